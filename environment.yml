@@ -1,0 +1,10 @@
+# Conda environment for snakelab: the same package set as `pip install -e ".[dev]"`.
+# Create with:  conda env create -f environment.yml && conda activate snakelab
+name: snakelab
+channels:
+  - conda-forge
+dependencies:
+  - python>=3.11
+  - pip
+  - pip:
+      - -e ".[dev]"

@@ -1,0 +1,70 @@
+"""Input checks shared by every public boundary of snakelab.
+
+Each helper raises a ``ValueError`` or ``TypeError`` whose message names the parameter, the
+value that came in and the valid range, so that a bad call fails loudly instead of producing a
+NaN, a silent clip or a physics blow-up.
+"""
+
+from __future__ import annotations
+
+import math
+from numbers import Integral, Real
+
+import numpy as np
+
+
+def real(name: str, value, lo: float = -math.inf, hi: float = math.inf, *,
+         lo_open: bool = False, hi_open: bool = False, unit: str = "") -> float:
+    """Return ``value`` as a float after checking that it is a finite number in range."""
+    if isinstance(value, bool) or not isinstance(value, Real | np.floating | np.integer):
+        raise TypeError(f"{name} must be a real number, got {value!r} ({type(value).__name__})")
+    v = float(value)
+    if not math.isfinite(v):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    below = v <= lo if lo_open else v < lo
+    above = v >= hi if hi_open else v > hi
+    if below or above:
+        left = "(" if lo_open else "["
+        right = ")" if hi_open else "]"
+        u = f" {unit}" if unit else ""
+        raise ValueError(f"{name} must be in {left}{_fmt(lo)}, {_fmt(hi)}{right}{u}, got {value!r}")
+    return v
+
+
+def integer(name: str, value, lo: int | None = None, hi: int | None = None) -> int:
+    """Return ``value`` as an int after checking its type and range."""
+    if isinstance(value, bool) or not isinstance(value, Integral | np.integer):
+        raise TypeError(f"{name} must be an integer, got {value!r} ({type(value).__name__})")
+    v = int(value)
+    if (lo is not None and v < lo) or (hi is not None and v > hi):
+        lo_s = "-inf" if lo is None else str(lo)
+        hi_s = "inf" if hi is None else str(hi)
+        raise ValueError(f"{name} must be an integer in [{lo_s}, {hi_s}], got {value!r}")
+    return v
+
+
+def array(name: str, value, shape: tuple[int | None, ...] | None = None) -> np.ndarray:
+    """Return ``value`` as a finite float array, checking its shape (``None`` = any length)."""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"{name} must be an array of numbers, got {value!r}") from exc
+    if shape is not None:
+        ok = arr.ndim == len(shape) and all(s is None or s == n for s, n in zip(shape, arr.shape))
+        if not ok:
+            want = "(" + ", ".join("any" if s is None else str(s) for s in shape) + ")"
+            raise ValueError(f"{name} must have shape {want}, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must contain only finite numbers, got {arr!r}")
+    return arr
+
+
+def _fmt(x: float) -> str:
+    if x == math.inf:
+        return "inf"
+    if x == -math.inf:
+        return "-inf"
+    for frac, sym in ((1.0, "π"), (0.5, "π/2")):
+        if abs(x - frac * math.pi) < 1e-12:
+            return sym
+    return f"{x:g}"

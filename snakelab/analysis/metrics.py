@@ -1,0 +1,137 @@
+"""Trajectory metrics used by the experiments and the exercises (thesis Fig. 3.3–3.8)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from snakelab import _validate as check
+
+
+@dataclass(frozen=True)
+class CircleFit:
+    """Result of :func:`fit_circle`.
+
+    Attributes:
+        center: (x, y) of the centre, m.
+        radius: m.
+        residuals: distance of each point from the circle (|p − c| − r), m, shape (T,).
+        rms: root-mean-square of the residuals, m.
+    """
+
+    center: np.ndarray
+    radius: float
+    residuals: np.ndarray
+    rms: float
+
+
+def fit_circle(points) -> CircleFit:
+    """Least-squares circle through 2-D points (algebraic Kåsa fit refined by Gauss–Newton).
+
+    Args:
+        points: shape (T, 2), T ≥ 3, not all on one line.
+
+    Returns:
+        :class:`CircleFit`.
+
+    Raises:
+        ValueError: wrong shape, fewer than 3 points, non-finite values or collinear points.
+    """
+    xy = check.array("points", points, shape=(None, 2))
+    if len(xy) < 3:
+        raise ValueError(f"points must hold at least 3 points, got {len(xy)}")
+    mean = xy.mean(axis=0)
+    p = xy - mean
+    scale = np.sqrt((p**2).sum(axis=1).mean())
+    if scale == 0:
+        raise ValueError("points must not all coincide")
+    q = p / scale
+    sv = np.linalg.svd(q, compute_uv=False)
+    if sv[-1] < 1e-9 * sv[0]:
+        raise ValueError("points are collinear: no finite circle fits them")
+    a = np.column_stack([q, np.ones(len(q))])
+    b = (q**2).sum(axis=1)
+    sol, *_ = np.linalg.lstsq(a, b, rcond=None)
+    c = sol[:2] / 2.0
+    r2 = sol[2] + c @ c
+    if not np.isfinite(r2) or r2 <= 0 or np.linalg.norm(c) > 1e6:
+        raise ValueError("points are (nearly) collinear: no finite circle fits them")
+    r = np.sqrt(r2)
+    for _ in range(20):                       # geometric refinement of the algebraic fit
+        d = q - c
+        dist = np.linalg.norm(d, axis=1)
+        if np.any(dist == 0):
+            break
+        res = dist - r
+        jac = np.column_stack([-d / dist[:, None], -np.ones(len(q))])
+        step, *_ = np.linalg.lstsq(jac, -res, rcond=None)
+        c, r = c + step[:2], r + step[2]
+        if np.abs(step).max() < 1e-12:
+            break
+    center = c * scale + mean
+    radius = float(abs(r) * scale)
+    residuals = np.linalg.norm(xy - center, axis=1) - radius
+    return CircleFit(center=center, radius=radius, residuals=residuals,
+                     rms=float(np.sqrt(np.mean(residuals**2))))
+
+
+def whole_periods(t, period: float, start: float) -> np.ndarray:
+    """Boolean mask of the samples in the largest whole number of periods after ``start``.
+
+    The window ends at the last sample and reaches back k·period (k as large as fits after
+    ``start``). Raises ValueError if not one full period fits.
+    """
+    tt = check.array("t", t, shape=(None,))
+    period = check.real("period", period, 0.0, lo_open=True, unit="s")
+    end = tt[-1]
+    k = np.floor((end - start) / period + 1e-9)
+    if k < 1:
+        raise ValueError(f"the record must hold at least one period ({period:.3g} s) after "
+                         f"start={start!r} s, it ends at {end:.3g} s")
+    return tt >= end - k * period - 1e-9
+
+
+def yaw_amplitude(t, yaw, period: float | None = None) -> float:
+    """Oscillation amplitude of a yaw angle about its mean heading, rad.
+
+    The mean heading is removed by a least-squares line in time (so a steady turn counts as
+    heading, not as oscillation); the amplitude is √2 × the RMS of what is left, which is the
+    amplitude of a sinusoid and insensitive to single outliers. With ``period`` the signal is
+    cut to whole periods first.
+    """
+    tt = check.array("t", t, shape=(None,))
+    y = check.array("yaw", yaw, shape=(len(tt),))
+    if len(tt) < 3:
+        raise ValueError(f"t must hold at least 3 samples, got {len(tt)}")
+    if period is not None:
+        m = whole_periods(tt, period, tt[0])
+        tt, y = tt[m], y[m]
+    y = np.unwrap(y)
+    design = np.column_stack([np.ones_like(tt), tt - tt.mean()])
+    coef, *_ = np.linalg.lstsq(design, y, rcond=None)
+    rest = y - design @ coef
+    return float(np.sqrt(2.0) * np.sqrt(np.mean(rest**2)))
+
+
+def path_length(points) -> float:
+    """Length of the polyline through the points (T, 2), m."""
+    xy = check.array("points", points, shape=(None, 2))
+    if len(xy) < 2:
+        return 0.0
+    return float(np.linalg.norm(np.diff(xy, axis=0), axis=1).sum())
+
+
+def forward_speed(t, points, period: float | None = None) -> float:
+    """Net speed: straight-line distance from first to last point over the elapsed time, m/s.
+
+    With ``period`` the window is cut to whole gait periods, so the lateral wiggle cancels.
+    """
+    tt = check.array("t", t, shape=(None,))
+    xy = check.array("points", points, shape=(len(tt), 2))
+    if period is not None:
+        m = whole_periods(tt, period, tt[0])
+        tt, xy = tt[m], xy[m]
+    if len(tt) < 2 or tt[-1] == tt[0]:
+        raise ValueError("t must span a positive duration")
+    return float(np.linalg.norm(xy[-1] - xy[0]) / (tt[-1] - tt[0]))

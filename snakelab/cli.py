@@ -1,0 +1,101 @@
+"""The ``snakelab`` command line.
+
+    snakelab reproduce [--quick] [--only R1,R2] [--out DIR] [--seed N] [--strict]
+    snakelab course build [--check]
+    snakelab grade PATH.ipynb [--json] [--timeout S]
+    snakelab version
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from snakelab import __version__
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    from snakelab.reproduce import run_experiments
+
+    only = [k for k in args.only.split(",")] if args.only else None
+    try:
+        doc = run_experiments(only=only, quick=args.quick, out_dir=args.out, seed=args.seed,
+                              progress=not args.no_progress)
+    except ValueError as exc:
+        print(f"snakelab reproduce: {exc}", file=sys.stderr)
+        return 2
+    failed = []
+    for key, r in doc["results"].items():
+        verdict = {True: "pass", False: "FAIL", None: "skipped"}[r["pass"]]
+        print(f"{key:4s} {verdict:7s} {r['seconds']:7.1f} s  {r['title']}")
+        if r["pass"] is False:
+            failed.append(key)
+    print(f"report written to {args.out}/report.md")
+    return 1 if (args.strict and failed) else 0
+
+
+def _cmd_course(args: argparse.Namespace) -> int:
+    from snakelab import course
+
+    return course.main(["build"] + (["--check"] if args.check else []))
+
+
+def _cmd_grade(args: argparse.Namespace) -> int:
+    from snakelab.grading.notebook import grade_notebook_cli
+
+    return grade_notebook_cli(args.path, as_json=args.json, timeout=args.timeout)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="snakelab", description=__doc__.split("\n\n")[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    rep = sub.add_parser("reproduce", help="run the thesis's experiments and write a report")
+    rep.add_argument("--quick", action="store_true", help="smaller sweeps (under 3 minutes)")
+    rep.add_argument("--only", default="", help="comma-separated keys, e.g. R1,R3")
+    rep.add_argument("--out", default="report", help="output folder (default: report/)")
+    rep.add_argument("--seed", type=int, default=0, help="seed of every random number (default 0)")
+    rep.add_argument("--strict", action="store_true", help="exit 1 if any result fails")
+    rep.add_argument("--no-progress", action="store_true", help="no progress bar")
+    rep.set_defaults(func=_cmd_reproduce)
+
+    crs = sub.add_parser("course", help="course maintenance")
+    crs_sub = crs.add_subparsers(dest="course_command", required=True)
+    bld = crs_sub.add_parser("build", help="write exercises/ from solutions/")
+    bld.add_argument("--check", action="store_true", help="only check that exercises/ is up to date")
+    bld.set_defaults(func=_cmd_course)
+
+    grd = sub.add_parser("grade", help="execute a student notebook in a fresh kernel and grade it")
+    grd.add_argument("path", help="the notebook (.ipynb)")
+    grd.add_argument("--json", action="store_true", help="print the scores as JSON")
+    grd.add_argument("--timeout", type=float, default=600.0, help="seconds per cell (default 600)")
+    grd.set_defaults(func=_cmd_grade)
+
+    ver = sub.add_parser("version", help="print the versions of snakelab and its main dependencies")
+    ver.set_defaults(func=lambda a: (print(json.dumps(version_report(), indent=2)), 0)[1])
+    return parser
+
+
+def version_report() -> dict:
+    """Versions of snakelab, Python and the main dependencies (for bug reports and notebooks)."""
+    import platform
+    from importlib import metadata
+
+    out = {"snakelab": __version__, "python": platform.python_version()}
+    for pkg in ("numpy", "scipy", "matplotlib", "pymunk", "mujoco", "ipywidgets", "nest-simulator"):
+        try:
+            out[pkg] = metadata.version(pkg)
+        except metadata.PackageNotFoundError:
+            out[pkg] = "not installed"
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    return int(args.func(args) or 0)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

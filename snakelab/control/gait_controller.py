@@ -1,0 +1,79 @@
+"""Closed-form gait controller for the planar snake (thesis ch. 3).
+
+:class:`SlitheringController` turns a :class:`snakelab.gait.SlitheringParams` into servo
+commands at every physics step: ``controller(t, snake) -> (targets, rates)``, the interface of
+:meth:`snakelab.sim2d.Snake2D.run`. Assigning ``controller.params`` switches the gait at once:
+the set-points are re-evaluated from the closed form with the new parameters (the
+"sinusoid-based" switching of thesis §4.3, whose jumps the CPG removes).
+
+Head compensation (SPEC §1.4) can use the *commanded* angles of joints 2…N (feed-forward; the
+default) or the *measured* ones (feedback through the servos' lag).
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+
+from snakelab.gait.head import head_compensation_coefficients
+from snakelab.gait.params import SlitheringParams
+from snakelab.gait.serpentine import body_profile
+
+Source = Literal["command", "measured"]
+
+
+class SlitheringController:
+    """Evaluates φ_i(t) = P_i·A·(1 − e^{−λ(t − t_0)})·sin(ω t − (i−1)β) + C for the servos.
+
+    Args:
+        params: the gait; ``params.head_compensation`` switches the compensation on.
+        compensation_source: ``"command"`` or ``"measured"`` joint angles for the compensation.
+        t0: start time of the start-up damping, s.
+    """
+
+    def __init__(self, params: SlitheringParams | None = None,
+                 compensation_source: Source = "command", t0: float = 0.0) -> None:
+        if compensation_source not in ("command", "measured"):
+            raise ValueError(f"compensation_source must be 'command' or 'measured', "
+                             f"got {compensation_source!r}")
+        self.compensation_source = compensation_source
+        self.t0 = float(t0)
+        self.params = params if params is not None else SlitheringParams()
+
+    @property
+    def params(self) -> SlitheringParams:
+        return self._params
+
+    @params.setter
+    def params(self, value: SlitheringParams) -> None:
+        if not isinstance(value, SlitheringParams):
+            raise TypeError(f"params must be a SlitheringParams, got {type(value).__name__}")
+        self._params = value
+        n = value.n_joints
+        self._amp = value.amplitude * body_profile(value.p_head, value.p_tail, n)
+        self._lag = np.arange(n) * value.phase_lag
+        self._g = head_compensation_coefficients(n, value.phase_lag) if value.head_compensation else None
+
+    def targets(self, t: float, measured=None) -> tuple[np.ndarray, np.ndarray]:
+        """Joint targets and rates at time t (rad, rad/s), each of shape (N,)."""
+        p = self._params
+        w = p.temporal_frequency
+        ph = w * t - self._lag
+        if p.startup_rate > 0.0:
+            e = np.exp(-p.startup_rate * max(t - self.t0, 0.0))
+            env, denv = 1.0 - e, p.startup_rate * e
+        else:
+            env, denv = 1.0, 0.0
+        s, c = np.sin(ph), np.cos(ph)
+        phi = env * self._amp * s + p.bias
+        rate = self._amp * (denv * s + env * w * c)
+        if self._g is not None:
+            src = phi if measured is None or self.compensation_source == "command" else measured
+            phi[0] = self._g @ src[1:]
+            rate[0] = self._g @ rate[1:]
+        return phi, rate
+
+    def __call__(self, t: float, snake) -> tuple[np.ndarray, np.ndarray]:
+        measured = snake.joint_angles if self.compensation_source == "measured" else None
+        return self.targets(t, measured)

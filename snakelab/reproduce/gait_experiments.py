@@ -1,0 +1,204 @@
+"""R1–R3: the slithering gait in the planar simulation (thesis ch. 3, Figs. 3.3–3.8).
+
+Every number is measured in :class:`snakelab.sim2d.Snake2D` with the default
+:class:`~snakelab.sim2d.SnakeParams` (9 modules of 0.35 m); nothing is fitted to the thesis.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from snakelab import gait
+from snakelab.analysis import fit_circle, whole_periods, yaw_amplitude
+from snakelab.control import SlitheringController
+from snakelab.reproduce.registry import Context, Outcome, experiment
+from snakelab.sim2d import Snake2D, SnakeParams
+
+#: Seconds of start-up excluded from every measurement.
+SETTLE = 5.0
+
+
+def run_gait(params: gait.SlitheringParams, duration: float, snake: SnakeParams | None = None,
+             compensation_source: str = "command"):
+    """Simulate ``params`` on a fresh planar snake for ``duration`` s; returns the record."""
+    sim = Snake2D(snake or SnakeParams())
+    return sim.run(SlitheringController(params, compensation_source), duration)
+
+
+def measured_radius(params: gait.SlitheringParams, duration: float, snake: SnakeParams | None = None):
+    """Radius (m) of a least-squares circle through the head path over whole periods after start-up."""
+    rec = run_gait(params, duration, snake)
+    mask = whole_periods(rec.t, params.period, SETTLE)
+    return fit_circle(rec.head_xy[mask]), rec.after(rec.t[mask][0])
+
+
+def head_yaw_amplitude(params: gait.SlitheringParams, duration: float,
+                       snake: SnakeParams | None = None):
+    """Head-yaw oscillation amplitude (rad) about the mean heading after start-up, and the record."""
+    rec = run_gait(params, duration, snake)
+    part = rec.after(SETTLE)
+    return yaw_amplitude(part.t, part.head_yaw, period=params.period), rec
+
+
+# --------------------------------------------------------------------------------------------
+@experiment("R1", title="radius control",
+            thesis="Fig. 3.3/3.4: measured radius follows r = l_e/(N·C), 1–12 m, left and right",
+            criterion="every radius within 15 % of l_e/(N·C) (l_e from the mean heading), median within 8 %")
+def r1_radius_control(ctx: Context) -> Outcome:
+    import matplotlib.pyplot as plt
+
+    snake = SnakeParams()
+    n, l0 = snake.n_joints, snake.module_length
+    radii = [1.0, 4.0, 12.0] if ctx.quick else [1.0, 2.0, 4.0, 8.0, 12.0]
+    amplitudes = [30.0] if ctx.quick else [20.0, 30.0]
+    duration = 25.0 if ctx.quick else 35.0
+    rows = []
+    fits = {}
+    for a_deg in amplitudes:
+        base = gait.SlitheringParams(amplitude=math.radians(a_deg))
+        for side in (+1, -1):
+            for r in radii:
+                c = gait.bias_for_radius(side * r, base.amplitude, base.phase_lag, n, l0)
+                theory = abs(gait.turning_radius(c, base.amplitude, base.phase_lag, n, l0))
+                fit, part = measured_radius(base.with_(bias=c), duration, snake)
+                rows.append((a_deg, side, r, c, theory, fit.radius, fit.rms))
+                if a_deg == amplitudes[-1] and side == 1:
+                    fits[r] = (fit, part)
+    arr = np.array(rows)
+    rel = np.abs(arr[:, 5] - arr[:, 4]) / arr[:, 4]
+    passed = bool(np.all(rel <= 0.15) and np.median(rel) <= 0.08)
+
+    fig = plt.figure(figsize=(12, 7.5))
+    grid = fig.add_gridspec(2, max(len(radii), len(amplitudes)))
+    for j, a_deg in enumerate(amplitudes):
+        ax = fig.add_subplot(grid[0, j])
+        amp = math.radians(a_deg)
+        cs = np.radians(np.linspace(0.4, 16, 200))
+        le_mean = gait.effective_length(amp, base.phase_lag, n, l0, "mean")
+        le_head = gait.effective_length(amp, base.phase_lag, n, l0, "head")
+        ax.plot(np.degrees(cs), le_mean / (n * cs), "k-", label="r = l_e/(N·C), l_e from mean heading")
+        ax.plot(np.degrees(cs), le_head / (n * cs), "k--", label="erratum: l_e from the head")
+        ax.plot(np.degrees(cs), le_head / cs, "k:", label="erratum: printed (3.16), no N")
+        sel = arr[:, 0] == a_deg
+        for side, mk, name in ((1, "s", "left"), (-1, "D", "right")):
+            m = sel & (arr[:, 1] == side)
+            ax.plot(np.degrees(np.abs(arr[m, 3])), arr[m, 5], mk, mfc="none", ms=8,
+                    label=f"measured, {name}")
+        ax.set_ylim(0, 16)
+        ax.set_xlabel("|bias C| [deg]")
+        ax.set_ylabel("turning radius [m]")
+        ax.set_title(f"A = {a_deg:.0f}°, β = 2π/9, ω = 1.5π")
+        ax.legend(fontsize="x-small")
+    for j, r in enumerate(radii):
+        fit, part = fits[r]
+        ax = fig.add_subplot(grid[1, j])
+        sc = ax.scatter(*part.head_xy[::10].T, c=fit.residuals[::10] * 100, s=4, cmap="coolwarm")
+        th = np.linspace(0, 2 * np.pi, 200)
+        ax.plot(fit.center[0] + fit.radius * np.cos(th), fit.center[1] + fit.radius * np.sin(th),
+                "r--", lw=0.8)
+        ax.set_aspect("equal")
+        ax.set_title(f"target {r:g} m → fit {fit.radius:.2f} m", fontsize="small")
+        fig.colorbar(sc, ax=ax, shrink=0.7, label="residual [cm]")
+    fig.suptitle("R1 radius control: head path of the planar snake")
+    measured = {
+        "target_radius_m": arr[:, 2].tolist(),
+        "side": ["left" if s > 0 else "right" for s in arr[:, 1]],
+        "amplitude_deg": arr[:, 0].tolist(),
+        "bias_deg": np.degrees(arr[:, 3]).round(4).tolist(),
+        "theory_radius_m": arr[:, 4].round(4).tolist(),
+        "measured_radius_m": arr[:, 5].round(4).tolist(),
+        "relative_error": rel.round(4).tolist(),
+        "max_relative_error": float(rel.max()),
+        "median_relative_error": float(np.median(rel)),
+    }
+    return Outcome(measured, passed, fig)
+
+
+# --------------------------------------------------------------------------------------------
+R2_SETTINGS = [(1.0, 1.0), (0.5, 1.0), (0.2, 1.0)]
+R2_THESIS_DEG = [60.0, 25.0, 10.0]
+
+
+@experiment("R2", title="body regulation",
+            thesis="Fig. 3.5: head yaw ≈ 60° / 25° / 10° for (p_head, p_tail) = (1,1) / (0.5,1) / (0.2,1)",
+            criterion="amplitudes decrease; ratios to (1,1) within 0.5–1.5× the thesis's 25/60 and 10/60")
+def r2_body_regulation(ctx: Context) -> Outcome:
+    import matplotlib.pyplot as plt
+
+    duration = 15.0 if ctx.quick else 25.0
+    base = gait.SlitheringParams(amplitude=math.radians(40.0))
+    amps, recs = [], []
+    for ph, pt in R2_SETTINGS:
+        a, rec = head_yaw_amplitude(base.with_(p_head=ph, p_tail=pt), duration)
+        amps.append(math.degrees(a))
+        recs.append(rec)
+    ratios = [amps[1] / amps[0], amps[2] / amps[0]]
+    thesis_ratios = [R2_THESIS_DEG[1] / R2_THESIS_DEG[0], R2_THESIS_DEG[2] / R2_THESIS_DEG[0]]
+    within = [0.5 * tr <= r <= 1.5 * tr for r, tr in zip(ratios, thesis_ratios)]
+    passed = bool(amps[0] > amps[1] > amps[2] and all(within))
+
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4), gridspec_kw={"width_ratios": [2, 1]})
+    for (ph, pt), rec, a in zip(R2_SETTINGS, recs, amps):
+        part = rec.after(SETTLE)
+        yaw = np.unwrap(part.head_yaw)
+        ax1.plot(part.t, np.degrees(yaw - yaw.mean()), label=f"p_head={ph}, p_tail={pt}: {a:.1f}°")
+    ax1.set_xlabel("t [s]")
+    ax1.set_ylabel("head yaw − mean [deg]")
+    ax1.legend(fontsize="small")
+    ax1.set_title("head yaw in the world frame, straight slithering, A = 40°")
+    x = np.arange(3)
+    ax2.bar(x - 0.2, R2_THESIS_DEG, 0.4, label="thesis")
+    ax2.bar(x + 0.2, amps, 0.4, label="snakelab")
+    ax2.set_xticks(x, [f"({ph}, {pt})" for ph, pt in R2_SETTINGS])
+    ax2.set_ylabel("head yaw amplitude [deg]")
+    ax2.legend()
+    fig.suptitle("R2 body regulation")
+    measured = {"head_yaw_amplitude_deg": [round(a, 3) for a in amps],
+                "ratio_to_unregulated": [round(r, 4) for r in ratios],
+                "thesis_ratio": [round(r, 4) for r in thesis_ratios]}
+    return Outcome(measured, passed, fig)
+
+
+# --------------------------------------------------------------------------------------------
+@experiment("R3", title="head compensation",
+            thesis="Fig. 3.8: head yaw ≈ 50° → ≈ 5° (≥ 90 % less), also on a 5 m turn",
+            criterion="≥ 90 % reduction of the head-yaw amplitude straight, ≥ 75 % on the 5 m turn")
+def r3_head_compensation(ctx: Context) -> Outcome:
+    import matplotlib.pyplot as plt
+
+    snake = SnakeParams()
+    duration = 15.0 if ctx.quick else 25.0
+    # Gait of R3: A = 30°, β = 2π/9, ω = 1.5π rad/s (the parameters of the thesis's ch. 3 runs).
+    base = gait.SlitheringParams(amplitude=math.radians(30.0))
+    turn_bias = gait.bias_for_radius(5.0, base.amplitude, base.phase_lag, snake.n_joints,
+                                     snake.module_length)
+    cases = {"straight": base, "5 m turn": base.with_(bias=turn_bias)}
+    result, recs = {}, {}
+    for name, p in cases.items():
+        off, rec_off = head_yaw_amplitude(p, duration, snake)
+        on, rec_on = head_yaw_amplitude(p.with_(head_compensation=True), duration, snake)
+        result[name] = (math.degrees(off), math.degrees(on), 1.0 - on / off)
+        recs[name] = (rec_off, rec_on)
+    red_straight = result["straight"][2]
+    red_turn = result["5 m turn"][2]
+    passed = bool(red_straight >= 0.90 and red_turn >= 0.75)
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4), sharey=False)
+    for ax, (name, (rec_off, rec_on)) in zip(axes, recs.items()):
+        for rec, label in ((rec_off, "without compensation"), (rec_on, "with compensation")):
+            ax.plot(rec.t, np.degrees(np.unwrap(rec.head_yaw)), label=label)
+        off, on, red = result[name]
+        ax.set_title(f"{name}: {off:.1f}° → {on:.1f}° ({100 * red:.0f} % less)")
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel("head yaw [deg]")
+        ax.legend(fontsize="small")
+    fig.suptitle("R3 head orientation compensation (A = 30°, β = 2π/9, ω = 1.5π)")
+    measured = {
+        "straight_amplitude_deg": [round(result["straight"][0], 3), round(result["straight"][1], 3)],
+        "turn_amplitude_deg": [round(result["5 m turn"][0], 3), round(result["5 m turn"][1], 3)],
+        "reduction_straight": round(red_straight, 4),
+        "reduction_turn": round(red_turn, 4),
+    }
+    return Outcome(measured, passed, fig)

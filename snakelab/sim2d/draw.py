@@ -1,0 +1,107 @@
+"""Matplotlib drawings of the planar snake: a top view and an animation for notebooks."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from snakelab.sim2d.snake import SnakeRecord
+
+
+def _module_outline(center, yaw, length, width):
+    c, s = np.cos(yaw), np.sin(yaw)
+    hx, hy = length / 2, width / 2
+    corners = np.array([[hx, hy], [-hx, hy], [-hx, -hy], [hx, -hy], [hx, hy]])
+    rot = np.array([[c, -s], [s, c]])
+    return corners @ rot.T + center
+
+
+def draw_snake(ax, positions, yaw, module_length: float = 0.35, module_width: float = 0.1,
+               color="tab:green", head_color="tab:red", alpha: float = 1.0):
+    """Draw one configuration (modules as rectangles, head in ``head_color``); returns artists."""
+    artists = []
+    for k, (p, y) in enumerate(zip(positions, yaw)):
+        outline = _module_outline(p, y, module_length * 0.96, module_width)
+        (line,) = ax.fill(outline[:, 0], outline[:, 1], color=head_color if k == 0 else color,
+                          alpha=alpha, lw=0)
+        artists.append(line)
+    return artists
+
+
+def plot_top_view(record: SnakeRecord, ax=None, snapshots: int = 3, module_length: float = 0.35,
+                  module_width: float = 0.1, trajectory: str = "head", title: str | None = None):
+    """Top view of a run: the head (or centre-of-mass) path and a few snapshots of the body.
+
+    Args:
+        record: a :class:`~snakelab.sim2d.SnakeRecord`.
+        ax: matplotlib axes (a new figure when omitted).
+        snapshots: how many body configurations to draw, spread over the run.
+        module_length, module_width: m, for the outlines.
+        trajectory: ``"head"``, ``"com"`` or ``"none"``.
+        title: axes title.
+
+    Returns:
+        The axes.
+    """
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6, 5))
+    if len(record.t) == 0:
+        raise ValueError("record is empty: run the simulation first")
+    if trajectory == "head":
+        ax.plot(*record.head_xy.T, color="tab:blue", lw=1, label="head path")
+    elif trajectory == "com":
+        ax.plot(*record.com_xy.T, color="tab:blue", lw=1, label="centre-of-mass path")
+    elif trajectory != "none":
+        raise ValueError(f"trajectory must be 'head', 'com' or 'none', got {trajectory!r}")
+    idx = np.linspace(0, len(record.t) - 1, max(1, snapshots)).round().astype(int)
+    for j, i in enumerate(idx):
+        draw_snake(ax, record.positions[i], record.yaw[i], module_length, module_width,
+                   alpha=0.35 + 0.65 * (j + 1) / len(idx))
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    if title:
+        ax.set_title(title)
+    if trajectory != "none":
+        ax.legend(loc="best", fontsize="small")
+    return ax
+
+
+def animate(record: SnakeRecord, fps: int = 20, max_frames: int = 200, module_length: float = 0.35,
+            module_width: float = 0.1, figsize=(6, 5)):
+    """A ``matplotlib.animation.FuncAnimation`` of the run (use ``.to_jshtml()`` in notebooks).
+
+    Frames are taken every 1/fps s of simulated time, at most ``max_frames`` of them.
+    """
+    import matplotlib.pyplot as plt
+    from matplotlib.animation import FuncAnimation
+
+    if len(record.t) < 2:
+        raise ValueError("record must hold at least two steps to animate")
+    dt = record.t[1] - record.t[0]
+    every = max(1, int(round(1.0 / (fps * dt))))
+    frames = np.arange(0, len(record.t), every)[:max_frames]
+    fig, ax = plt.subplots(figsize=figsize)
+    xy = record.positions.reshape(-1, 2)
+    pad = module_length
+    ax.set_xlim(xy[:, 0].min() - pad, xy[:, 0].max() + pad)
+    ax.set_ylim(xy[:, 1].min() - pad, xy[:, 1].max() + pad)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    (path,) = ax.plot([], [], color="tab:blue", lw=1)
+    patches = draw_snake(ax, record.positions[0], record.yaw[0], module_length, module_width)
+    label = ax.text(0.02, 0.95, "", transform=ax.transAxes)
+
+    def update(i):
+        path.set_data(*record.head_xy[: i + 1].T)
+        for k, patch in enumerate(patches):
+            patch.set_xy(_module_outline(record.positions[i, k], record.yaw[i, k],
+                                         module_length * 0.96, module_width))
+        label.set_text(f"t = {record.t[i]:.2f} s")
+        return [path, label, *patches]
+
+    anim = FuncAnimation(fig, update, frames=frames, interval=1000 / fps, blit=True)
+    plt.close(fig)
+    return anim

@@ -1,0 +1,336 @@
+"""The planar wheeled snake in pymunk (thesis ch. 3 and 6, SPEC §4).
+
+A chain of N + 1 rigid modules (module 0 = head) joined by N yaw joints, built procedurally
+from :class:`SnakeParams`. The physics, per module and per joint:
+
+- **Passive wheels.** Each module rides on an axle of passive wheels at its centre. Rolling
+  costs little, sliding sideways a lot: a one-degree-of-freedom constraint (pymunk
+  ``GrooveJoint`` along the module's axis against a kinematic ground anchor) stops lateral
+  sliding as long as the force it needs stays below μ_lat·m·g, the Coulomb limit of the tyres;
+  beyond it the module slides. A second, isotropic constraint (``PivotJoint`` without position
+  correction) gives rolling resistance μ_long·m·g. Both are solved implicitly by pymunk's
+  solver, so stiff friction costs no stability.
+- **Servos.** Every joint carries a position servo with velocity feed-forward and a torque
+  limit: it asks for the joint rate φ̇_cmd + k_p·(φ_cmd − φ), and pymunk's ``SimpleMotor``
+  delivers that rate with at most ``torque_limit`` N·m. This is a PD position servo whose
+  derivative gain is taken to the limit and solved implicitly (as in the velocity loop of a
+  hobby servo), so it stays stable at a 5 ms step; the torque it applies is recorded.
+- **Joint limits** ±``joint_limit`` (``RotaryLimitJoint``).
+
+Conventions as in :mod:`snakelab.gait`: joint angle φ_i = θ_{i−1} − θ_i (front relative to rear).
+Units: SI, rad. The simulation is deterministic: same parameters and commands give bit-identical
+trajectories (pymunk is single-threaded here and draws no random numbers).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import Callable
+
+import numpy as np
+import pymunk
+
+from snakelab import _validate as check
+
+GRAVITY = 9.81
+
+
+@dataclass(frozen=True)
+class SnakeParams:
+    """Mechanical and numerical parameters of the planar snake.
+
+    Defaults follow the thesis author's public MuJoCo model of this robot (SPEC §4):
+    0.35 m modules, servos limited to ±20 N·m.
+
+    Attributes:
+        n_modules: N + 1 modules (≥ 3, i.e. N ≥ 2 joints).
+        module_length: m, joint-to-joint length l_0.
+        module_width: m, for drawing and collisions.
+        module_mass: kg per module.
+        friction_lateral: Coulomb coefficient across a module (wheels sliding sideways).
+        friction_longitudinal: rolling-resistance coefficient along a module.
+        head_caster: the head rides on a ball caster (isotropic rolling resistance, no lateral
+            grip) instead of a wheel axle. Real snakes lift the head off the ground to look
+            ahead; a head without lateral grip lets joint 1 turn it without dragging the body
+            sideways, which head compensation (SPEC §1.4) relies on. ``False`` gives the head
+            the same wheels as the body.
+        servo_gain: k_p of the position servo, 1/s (rate asked per rad of error).
+        torque_limit: N·m, servo torque bound.
+        joint_limit: rad, mechanical range ±joint_limit.
+        dt: physics step, s.
+        solver_iterations: pymunk solver iterations per step.
+    """
+
+    n_modules: int = 9
+    module_length: float = 0.35
+    module_width: float = 0.10
+    module_mass: float = 0.5
+    friction_lateral: float = 3.0
+    friction_longitudinal: float = 0.02
+    head_caster: bool = True
+    servo_gain: float = 40.0
+    torque_limit: float = 20.0
+    joint_limit: float = math.pi / 2
+    dt: float = 0.005
+    solver_iterations: int = 10
+
+    def __post_init__(self) -> None:
+        check.integer("n_modules", self.n_modules, lo=3)
+        check.real("module_length", self.module_length, 0.01, 10.0, unit="m")
+        check.real("module_width", self.module_width, 0.001, 10.0, unit="m")
+        check.real("module_mass", self.module_mass, 0.0, 1e3, lo_open=True, unit="kg")
+        check.real("friction_lateral", self.friction_lateral, 0.0, 100.0)
+        check.real("friction_longitudinal", self.friction_longitudinal, 0.0, 100.0)
+        check.real("servo_gain", self.servo_gain, 0.0, 1e4, lo_open=True, unit="1/s")
+        check.real("torque_limit", self.torque_limit, 0.0, 1e4, lo_open=True, unit="N·m")
+        check.real("joint_limit", self.joint_limit, 0.0, math.pi, lo_open=True, unit="rad")
+        check.real("dt", self.dt, 0.0, 0.02, lo_open=True, unit="s")
+        check.integer("solver_iterations", self.solver_iterations, lo=1, hi=1000)
+        if not isinstance(self.head_caster, bool):
+            raise TypeError(f"head_caster must be a bool, got {self.head_caster!r}")
+
+    @property
+    def n_joints(self) -> int:
+        return self.n_modules - 1
+
+    def with_(self, **changes) -> "SnakeParams":
+        return replace(self, **changes)
+
+
+@dataclass
+class SnakeRecord:
+    """Per-step records of a run (one row per physics step, after the step).
+
+    Attributes:
+        t: s, (T,).
+        positions: module centres, m, (T, M, 2), module 0 = head.
+        yaw: module yaw, rad, (T, M), unwrapped over time.
+        joint_angles: measured φ, rad, (T, N).
+        commanded: commanded φ, rad, (T, N).
+        torques: applied servo torques, N·m, (T, N); positive drives φ up.
+    """
+
+    t: np.ndarray
+    positions: np.ndarray
+    yaw: np.ndarray
+    joint_angles: np.ndarray
+    commanded: np.ndarray
+    torques: np.ndarray
+
+    @property
+    def head_yaw(self) -> np.ndarray:
+        return self.yaw[:, 0]
+
+    @property
+    def head_xy(self) -> np.ndarray:
+        return self.positions[:, 0]
+
+    @property
+    def com_xy(self) -> np.ndarray:
+        return self.positions.mean(axis=1)
+
+    def after(self, t0: float) -> "SnakeRecord":
+        """The part of the record with t ≥ t0."""
+        m = self.t >= t0
+        return SnakeRecord(self.t[m], self.positions[m], self.yaw[m], self.joint_angles[m],
+                           self.commanded[m], self.torques[m])
+
+
+class Snake2D:
+    """The planar wheeled snake.
+
+    Args:
+        params: mechanics and numerics.
+        head_pose: initial (x, y, yaw) of the head, the body laid straight behind it.
+        space: an existing ``pymunk.Space`` to build into (worlds with walls add theirs);
+            a new one is made when omitted.
+
+    Example:
+        >>> snake = Snake2D()
+        >>> snake.step(np.zeros(8))
+        >>> snake.joint_angles.shape
+        (8,)
+    """
+
+    COLLISION_GROUP = 1
+
+    def __init__(self, params: SnakeParams | None = None, head_pose=(0.0, 0.0, 0.0),
+                 space: pymunk.Space | None = None) -> None:
+        self.params = params or SnakeParams()
+        if not isinstance(self.params, SnakeParams):
+            raise TypeError(f"params must be a SnakeParams, got {type(self.params).__name__}")
+        pose = check.array("head_pose", head_pose, shape=(3,))
+        p = self.params
+        self.space = space if space is not None else pymunk.Space()
+        self.space.iterations = p.solver_iterations
+        self.space.gravity = (0.0, 0.0)
+        self._build(pose)
+        self.time = 0.0
+        self._yaw_prev = np.array([b.angle for b in self.modules])
+        self._cmd = np.zeros(p.n_joints)
+        self._rec: dict[str, list] = {k: [] for k in ("t", "pos", "yaw", "phi", "cmd", "tau")}
+        self.recording = True
+
+    # -- construction ---------------------------------------------------------------------
+    def _build(self, pose: np.ndarray) -> None:
+        p = self.params
+        L, m = p.module_length, p.module_mass
+        moment = pymunk.moment_for_box(m, (L, p.module_width))
+        x0, y0, yaw0 = pose
+        u = np.array([math.cos(yaw0), math.sin(yaw0)])
+        filt = pymunk.ShapeFilter(group=self.COLLISION_GROUP)
+        self.modules: list[pymunk.Body] = []
+        self.shapes: list[pymunk.Shape] = []
+        self._anchors: list[pymunk.Body] = []
+        for k in range(p.n_modules):
+            body = pymunk.Body(m, moment)
+            body.position = tuple(np.array([x0, y0]) - k * L * u)
+            body.angle = float(yaw0)
+            shape = pymunk.Poly.create_box(body, (L * 0.96, p.module_width))
+            shape.filter = filt
+            shape.friction = 0.5
+            shape.module_index = k
+            anchor = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+            anchor.position = body.position
+            rolling = pymunk.PivotJoint(body, anchor, (0.0, 0.0), (0.0, 0.0))
+            rolling.max_bias = 0.0
+            rolling.max_force = p.friction_longitudinal * m * GRAVITY
+            self.space.add(body, shape, anchor, rolling)
+            if not (k == 0 and p.head_caster):
+                lateral = pymunk.GrooveJoint(body, anchor, (-L / 2, 0.0), (L / 2, 0.0), (0.0, 0.0))
+                lateral.max_bias = 0.0
+                lateral.max_force = p.friction_lateral * m * GRAVITY
+                self.space.add(lateral)
+            self.modules.append(body)
+            self.shapes.append(shape)
+            self._anchors.append(anchor)
+        self.motors: list[pymunk.SimpleMotor] = []
+        limits = []
+        for k in range(1, p.n_modules):
+            front, rear = self.modules[k - 1], self.modules[k]
+            pivot = pymunk.PivotJoint(front, rear, (-L / 2, 0.0), (L / 2, 0.0))
+            pivot.collide_bodies = False
+            motor = pymunk.SimpleMotor(front, rear, 0.0)
+            motor.max_force = p.torque_limit
+            self.space.add(pivot, motor)
+            self.motors.append(motor)
+            limits.append(pymunk.RotaryLimitJoint(front, rear, -p.joint_limit, p.joint_limit))
+        for limit in limits:                  # solved last in every iteration: a hard stop
+            limit.error_bias = 0.0
+            self.space.add(limit)
+
+    # -- state ----------------------------------------------------------------------------
+    @property
+    def n_joints(self) -> int:
+        return self.params.n_joints
+
+    @property
+    def module_yaw(self) -> np.ndarray:
+        """Yaw of every module, rad, (M,), continuous over time (not wrapped)."""
+        return np.array([b.angle for b in self.modules])
+
+    @property
+    def positions(self) -> np.ndarray:
+        """Module centres, m, (M, 2)."""
+        return np.array([tuple(b.position) for b in self.modules])
+
+    @property
+    def joint_angles(self) -> np.ndarray:
+        """Measured joint angles φ_i = θ_{i−1} − θ_i, rad, (N,)."""
+        yaw = self.module_yaw
+        return yaw[:-1] - yaw[1:]
+
+    @property
+    def joint_velocities(self) -> np.ndarray:
+        w = np.array([b.angular_velocity for b in self.modules])
+        return w[:-1] - w[1:]
+
+    @property
+    def head_pose(self) -> np.ndarray:
+        """(x, y, yaw) of the head module."""
+        h = self.modules[0]
+        return np.array([h.position.x, h.position.y, h.angle])
+
+    # -- stepping -------------------------------------------------------------------------
+    def step(self, targets, rates=None) -> None:
+        """Advance one physics step ``params.dt`` with the servos aiming at ``targets``.
+
+        Args:
+            targets: commanded joint angles, rad, (N,), each within ±joint_limit.
+            rates: commanded joint rates for feed-forward, rad/s, (N,); zeros when omitted.
+
+        Raises:
+            ValueError: wrong shape, non-finite values or targets beyond the joint limit.
+        """
+        p = self.params
+        n = p.n_joints
+        tgt = np.asarray(targets, dtype=float)
+        if tgt.shape != (n,):
+            raise ValueError(f"targets must have shape ({n},), got {tgt.shape}")
+        if not np.all(np.isfinite(tgt)):
+            raise ValueError(f"targets must be finite, got {tgt!r}")
+        if np.any(np.abs(tgt) > p.joint_limit + 1e-9):
+            raise ValueError(f"targets must be within ±{p.joint_limit:.4g} rad, got max |target| "
+                             f"{np.abs(tgt).max():.4g} rad")
+        if rates is None:
+            ff = np.zeros(n)
+        else:
+            ff = np.asarray(rates, dtype=float)
+            if ff.shape != (n,) or not np.all(np.isfinite(ff)):
+                raise ValueError(f"rates must be a finite array of shape ({n},), got {ff!r}")
+        yaw = self.module_yaw
+        phi = yaw[:-1] - yaw[1:]
+        demand = ff + p.servo_gain * (tgt - phi)
+        # like a real servo, never drive a joint past its range within one step
+        demand = np.clip(demand, (-p.joint_limit - phi) / p.dt, (p.joint_limit - phi) / p.dt)
+        # SimpleMotor drives  w_rear − w_front = −rate ,  and  φ̇ = w_front − w_rear.
+        for motor, r in zip(self.motors, demand):
+            motor.rate = float(r)
+        for body, anchor in zip(self.modules, self._anchors):
+            anchor.position = body.position
+        self.space.step(p.dt)
+        self.time += p.dt
+        self._cmd = tgt
+        if self.recording:
+            self._record()
+
+    def _record(self) -> None:
+        dt = self.params.dt
+        rec = self._rec
+        rec["t"].append(self.time)
+        rec["pos"].append([tuple(b.position) for b in self.modules])
+        yaw = self.module_yaw
+        rec["yaw"].append(yaw)
+        rec["phi"].append(yaw[:-1] - yaw[1:])
+        rec["cmd"].append(self._cmd)
+        rec["tau"].append([m.impulse / dt for m in self.motors])
+
+    def run(self, controller: Callable[[float, "Snake2D"], tuple], duration: float,
+            progress: bool = False) -> SnakeRecord:
+        """Run ``controller(t, snake) -> (targets, rates)`` for ``duration`` seconds.
+
+        ``rates`` may be ``None``. Returns the whole record so far (see :meth:`record`).
+        """
+        duration = check.real("duration", duration, 0.0, unit="s")
+        steps = int(round(duration / self.params.dt))
+        it = range(steps)
+        if progress:
+            from tqdm.auto import tqdm
+            it = tqdm(it, desc="sim2d", leave=False)
+        for _ in it:
+            targets, rates = controller(self.time, self)
+            self.step(targets, rates)
+        return self.record()
+
+    def record(self) -> SnakeRecord:
+        """Everything recorded so far as arrays."""
+        r = self._rec
+        m, n = self.params.n_modules, self.params.n_joints
+        if not r["t"]:
+            return SnakeRecord(np.zeros(0), np.zeros((0, m, 2)), np.zeros((0, m)),
+                               np.zeros((0, n)), np.zeros((0, n)), np.zeros((0, n)))
+        tau = np.asarray(r["tau"])
+        return SnakeRecord(t=np.asarray(r["t"]), positions=np.asarray(r["pos"]),
+                           yaw=np.asarray(r["yaw"]), joint_angles=np.asarray(r["phi"]),
+                           commanded=np.asarray(r["cmd"]), torques=tau)

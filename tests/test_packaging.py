@@ -1,0 +1,46 @@
+"""The install promises: pyproject extras, environment.yml, README quick start, .ci/run."""
+
+import re
+import tomllib
+from pathlib import Path
+
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _pyproject():
+    return tomllib.loads((ROOT / "pyproject.toml").read_text())
+
+
+def test_environment_yml_installs_the_same_package_set():
+    env = yaml.safe_load((ROOT / "environment.yml").read_text())
+    deps = env["dependencies"]
+    assert any(str(d).startswith("python") and "3.11" in str(d) for d in deps)
+    assert "pip" in deps
+    pip_list = next(d["pip"] for d in deps if isinstance(d, dict) and "pip" in d)
+    editable = [p for p in pip_list if p.startswith("-e")]
+    assert len(editable) == 1
+    extras = set(re.search(r"\[(.*)\]", editable[0]).group(1).split(","))
+    assert extras == {"dev"}
+    assert extras <= set(_pyproject()["project"]["optional-dependencies"])
+
+
+def test_core_dependencies_have_lower_bounds():
+    deps = _pyproject()["project"]["dependencies"]
+    names = {re.split(r"[<>=\[ ]", d)[0].lower() for d in deps}
+    assert {"numpy", "scipy", "matplotlib", "pymunk", "mujoco", "ipywidgets", "jupyter", "tqdm"} <= names
+    assert all(">=" in d for d in deps)
+    assert any(d.startswith("pymunk>=7") for d in deps)
+
+
+def test_readme_quick_start_has_the_two_commands():
+    readme = (ROOT / "README.md").read_text()
+    assert 'pip install -e ".[dev]" && snakelab reproduce --quick' in readme
+    assert 'pip install -e ".[dev]" && pytest' in readme
+
+
+def test_ci_runs_the_readme_test_command():
+    ci = (ROOT / ".ci" / "run").read_text()
+    assert "venv" in ci
+    assert 'pip install -e ".[dev]" && pytest' in ci

@@ -1,0 +1,72 @@
+"""The main job: `snakelab reproduce` writes a report of the registered experiments."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from snakelab.cli import main
+from snakelab.reproduce import registry
+
+
+def test_registry_lists_the_gait_results_in_order():
+    keys = list(registry())
+    assert keys[:3] == ["R1", "R2", "R3"]
+    for exp in registry().values():
+        assert exp.title and exp.thesis and exp.criterion
+
+
+def test_reproduce_quick_only_r1_writes_results(tmp_path):
+    out = tmp_path / "rep"
+    proc = subprocess.run([sys.executable, "-m", "snakelab.cli", "reproduce", "--quick", "--only",
+                           "R1", "--out", str(out), "--no-progress"],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    doc = json.loads((out / "results.json").read_text())
+    assert set(doc) == {"snakelab_version", "quick", "seed", "results"}
+    assert doc["quick"] is True and doc["seed"] == 0
+    r1 = doc["results"]["R1"]
+    for key in ("title", "thesis", "criterion", "measured", "pass", "figure", "seconds"):
+        assert key in r1
+    assert isinstance(r1["pass"], bool)
+    assert (out / r1["figure"]).stat().st_size > 10_000
+    m = r1["measured"]
+    assert len(m["measured_radius_m"]) == len(m["theory_radius_m"]) == 6
+    assert all(v > 0 for v in m["measured_radius_m"])
+    assert "| R1 radius control |" in (out / "report.md").read_text()
+    assert list(doc["results"]) == ["R1"]
+
+
+def test_unknown_experiment_is_a_clear_error(tmp_path, capsys):
+    assert main(["reproduce", "--only", "R99", "--out", str(tmp_path), "--no-progress"]) == 2
+    assert "R99" in capsys.readouterr().err
+
+
+def test_strict_exit_status(tmp_path, monkeypatch):
+    import importlib
+
+    from snakelab.reproduce.registry import Outcome
+
+    reg_mod = importlib.import_module("snakelab.reproduce.registry")
+
+    def fake(ctx):
+        return Outcome({"x": 1.0}, passed=False)
+
+    reg = reg_mod.registry()
+    monkeypatch.setitem(reg_mod._REGISTRY, "R1", reg["R1"].__class__("R1", "t", "th", "c", fake))
+    assert main(["reproduce", "--only", "R1", "--out", str(tmp_path), "--no-progress"]) == 0
+    assert main(["reproduce", "--only", "R1", "--out", str(tmp_path), "--no-progress",
+                 "--strict"]) == 1
+
+
+def test_version_command(capsys):
+    assert main(["version"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["snakelab"] and out["pymunk"] != "not installed"
+
+
+@pytest.mark.parametrize("bad", [["reproduce", "--seed", "x"]])
+def test_cli_rejects_bad_arguments(bad):
+    with pytest.raises(SystemExit):
+        main(bad)

@@ -1,0 +1,145 @@
+"""Tests of the planar pymunk snake: direction, determinism, servos, limits, stability, drawing."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from snakelab import gait
+from snakelab.control import SlitheringController
+from snakelab.sim2d import Snake2D, SnakeParams, animate, plot_top_view
+
+
+def _run(params, duration, snake=None, **kw):
+    return Snake2D(snake or SnakeParams(), **kw).run(SlitheringController(params), duration)
+
+
+def test_snake_moves_head_first():
+    rec = _run(gait.SlitheringParams(amplitude=math.radians(30)), 6.0)
+    start_heading = np.array([1.0, 0.0])
+    advance = (rec.head_xy[-1] - rec.head_xy[0]) @ start_heading
+    assert advance > 3.0                     # metres, forward along the initial heading
+    # and the tail follows behind the head
+    assert (rec.positions[-1, 0] - rec.positions[-1, -1]) @ start_heading > 0
+
+
+def test_reversed_wave_moves_tail_first():
+    p = gait.SlitheringParams(amplitude=math.radians(30), temporal_frequency=1.5 * math.pi)
+    ctrl = SlitheringController(p)
+    sim = Snake2D()
+    # run the same wave backwards in time: it travels tail → head
+    rec = sim.run(lambda t, s: (ctrl.targets(-t)[0], -ctrl.targets(-t)[1]), 6.0)
+    assert (rec.head_xy[-1] - rec.head_xy[0])[0] < -2.0
+
+
+def test_simulation_is_bit_identical_for_identical_inputs():
+    p = gait.SlitheringParams(bias=0.05)
+    a, b = _run(p, 2.0), _run(p, 2.0)
+    assert np.array_equal(a.positions, b.positions)
+    assert np.array_equal(a.torques, b.torques)
+
+
+def test_servos_track_the_gait_and_respect_the_torque_limit():
+    snake = SnakeParams()
+    rec = _run(gait.SlitheringParams(amplitude=math.radians(30)), 6.0, snake).after(2.0)
+    err = np.abs(rec.joint_angles - rec.commanded)
+    assert err.max() < math.radians(3)
+    assert np.abs(rec.torques).max() <= snake.torque_limit * (1 + 1e-9)
+    assert np.abs(rec.torques).max() > 0.05                  # the servos do work
+
+
+def test_torque_limit_saturates_and_slows_the_servo():
+    weak = SnakeParams(torque_limit=0.05)
+    rec = _run(gait.SlitheringParams(amplitude=math.radians(40)), 3.0, weak).after(1.0)
+    assert np.abs(rec.torques).max() == pytest.approx(0.05, rel=1e-6)
+    assert np.abs(rec.joint_angles - rec.commanded).max() > math.radians(5)
+
+
+def test_step_sign_convention_matches_the_gait():
+    sim = Snake2D()
+    target = np.zeros(8)
+    target[0] = 0.3
+    for _ in range(100):
+        sim.step(target)
+    assert sim.joint_angles[0] == pytest.approx(0.3, abs=1e-3)
+    yaw = sim.module_yaw
+    assert yaw[0] - yaw[1] == pytest.approx(0.3, abs=1e-3)
+
+
+@pytest.mark.parametrize("n_modules", [3, 5, 14])
+def test_any_number_of_modules(n_modules):
+    snake = SnakeParams(n_modules=n_modules)
+    p = gait.SlitheringParams(n_joints=n_modules - 1, amplitude=math.radians(25))
+    rec = _run(p, 2.0, snake)
+    assert rec.positions.shape == (len(rec.t), n_modules, 2)
+    assert rec.joint_angles.shape[1] == n_modules - 1
+    assert np.all(np.isfinite(rec.positions))
+
+
+def test_head_pose_places_the_body():
+    sim = Snake2D(head_pose=(1.0, 2.0, math.pi / 2))
+    pos = sim.positions
+    np.testing.assert_allclose(pos[0], [1.0, 2.0])
+    np.testing.assert_allclose(pos[1], [1.0, 2.0 - 0.35], atol=1e-12)
+
+
+def test_bad_commands_raise():
+    sim = Snake2D()
+    with pytest.raises(ValueError, match="shape"):
+        sim.step(np.zeros(7))
+    with pytest.raises(ValueError, match="finite"):
+        sim.step(np.full(8, np.nan))
+    with pytest.raises(ValueError, match="within"):
+        sim.step(np.full(8, 2.0))
+    with pytest.raises(ValueError, match="rates"):
+        sim.step(np.zeros(8), rates=np.zeros(3))
+
+
+@pytest.mark.parametrize("kwargs, name", [
+    (dict(n_modules=2), "n_modules"), (dict(module_mass=0.0), "module_mass"),
+    (dict(dt=0.5), "dt"), (dict(torque_limit=-1.0), "torque_limit"),
+    (dict(friction_lateral=float("nan")), "friction_lateral"),
+])
+def test_snake_params_validate(kwargs, name):
+    with pytest.raises(ValueError, match=name):
+        SnakeParams(**kwargs)
+
+
+MAX_BIAS = gait.bias_for_radius(1.0, math.radians(60), 2 * math.pi / 9, 8, 0.35)
+
+
+@settings(max_examples=12, deadline=None)
+@given(amplitude_deg=st.floats(0.0, 60.0), frequency_hz=st.floats(0.0, 2.0),
+       bias_fraction=st.floats(-1.0, 1.0), phase_lag=st.floats(0.2, 1.2))
+def test_stable_over_the_validated_gait_range(amplitude_deg, frequency_hz, bias_fraction, phase_lag):
+    a = math.radians(amplitude_deg)
+    bias = bias_fraction * min(MAX_BIAS, math.pi / 2 - a)
+    p = gait.SlitheringParams(amplitude=a, temporal_frequency=2 * math.pi * frequency_hz,
+                              phase_lag=phase_lag, bias=bias)
+    snake = SnakeParams()
+    rec = _run(p, 2.5, snake)
+    assert np.all(np.isfinite(rec.positions)) and np.all(np.isfinite(rec.torques))
+    # The stop is a one-sided velocity constraint; in the most violent corner of the range
+    # (2 Hz, 60°, saturated servos) the light modules press up to ≈ 7° into it (known, see
+    # CHANGELOG). Everything below 1 Hz stays within 0.02 rad.
+    slack = 0.02 if frequency_hz <= 1.0 else 0.15
+    assert np.abs(rec.joint_angles).max() <= snake.joint_limit + slack
+    assert np.abs(rec.torques).max() <= snake.torque_limit * (1 + 1e-9)
+    speed = np.linalg.norm(np.diff(rec.head_xy, axis=0), axis=1).max() / snake.dt
+    assert speed < 10.0                               # m/s: no blow-up
+
+
+def test_drawing_helpers(tmp_path):
+    import matplotlib
+    matplotlib.use("Agg")
+    rec = _run(gait.SlitheringParams(), 1.0)
+    ax = plot_top_view(rec, snapshots=2)
+    ax.figure.savefig(tmp_path / "top.png")
+    assert (tmp_path / "top.png").stat().st_size > 1000
+    anim = animate(rec, fps=10, max_frames=5)
+    html = anim.to_jshtml()
+    assert "<script" in html
+    with pytest.raises(ValueError, match="trajectory"):
+        plot_top_view(rec, trajectory="tail")

@@ -109,18 +109,23 @@ def gait3d_joint_angles(params: Gait3DParams, t) -> np.ndarray:
     return out[0] if arr.ndim == 0 else out
 
 
-def gait3d_preset(name: str, n_joints: int = 13, amplitude: float = math.radians(30.0),
+def gait3d_preset(name: str, n_joints: int = 13, amplitude: float | None = None,
                   frequency: float = 0.75 * math.pi, waves: float = 1.0) -> Gait3DParams:
     """Standard parameter sets: ``"slithering"``, ``"rolling"`` or ``"sidewinding"``.
 
     Args:
         name: the gait.
         n_joints: total joints.
-        amplitude: lateral amplitude, rad (dorsal as the gait needs).
+        amplitude: lateral amplitude, rad (dorsal as the gait needs). Default 30°, except
+            rolling: 10°. With alternating joints the rolling arc spans about
+            (N/2)·amplitude, so 30° on 13 joints bends the body into a ~195° C whose parts
+            would have to roll in opposite directions; at 10° (~65° of arc) it rolls like a log.
         frequency: temporal frequency ω, rad/s.
         waves: number of waves along the body for the travelling gaits.
     """
     n = check.integer("n_joints", n_joints, lo=2)
+    if amplitude is None:
+        amplitude = math.radians(10.0 if name == "rolling" else 30.0)
     per_group = max(1, n // 2)
     omega_s = -2.0 * math.pi * waves / per_group      # minus: the wave travels head → tail
     if name == "slithering":

@@ -23,6 +23,7 @@ import numpy as np
 #: Modules that define experiments, imported on first use of :func:`registry`.
 EXPERIMENT_MODULES = [
     "snakelab.reproduce.gait_experiments",
+    "snakelab.reproduce.cpg_experiments",
 ]
 
 

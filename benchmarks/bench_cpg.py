@@ -1,0 +1,49 @@
+"""Cost per RK4 step of the four chain CPGs (thesis Fig. 4.4; SPEC §2.2).
+
+Prints, for 3-oscillator chains at a 5 ms step, the operations per step counted from the
+scalar right-hand sides and the time per step of the scalar (pure-Python) implementation and
+of the vectorised numpy classes, all measured in this run, with the ratios to the gradient
+model. Run: ``python benchmarks/bench_cpg.py [steps]``.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+
+from snakelab.cpg import MODELS, CPGCommand
+from snakelab.cpg.scalar import count_operations, time_step
+
+
+def vector_time(models, steps: int, repeats: int = 5) -> dict[str, float]:
+    best = {k: math.inf for k in models}
+    for _ in range(repeats):
+        for name, cpg in models.items():
+            t0 = time.perf_counter()
+            for _ in range(steps):
+                cpg.step(0.005)
+            best[name] = min(best[name], (time.perf_counter() - t0) / steps)
+    return best
+
+
+def main(steps: int = 5000) -> None:
+    cmd = CPGCommand(frequency=2 * math.pi, phase_lag=2 * math.pi / 3, amplitude=math.radians(30))
+    models = {name: cls(3, cmd) for name, cls in MODELS.items()}
+    ops = {k: count_operations(m) for k, m in models.items()}
+    scalar = time_step(models, steps=steps, repeats=7)
+    vector = vector_time(models, steps=max(steps // 5, 200))
+    g = "gradient"
+    print(f"3-oscillator chains, RK4, dt = 5 ms, {steps} steps per round, best of 7 rounds\n")
+    print(f"{'model':<10} {'+−':>5} {'×':>5} {'÷':>3} {'sin/cos':>7} {'total':>6} {'ops/grad':>8} "
+          f"{'scalar µs':>9} {'×grad':>6} {'numpy µs':>9} {'×grad':>6}")
+    for k in models:
+        o = ops[k]
+        print(f"{k:<10} {o.add:>5} {o.mul:>5} {o.div:>3} {o.trig:>7} {o.total:>6} "
+              f"{o.total / ops[g].total:>8.2f} {scalar[k] * 1e6:>9.2f} {scalar[k] / scalar[g]:>6.2f} "
+              f"{vector[k] * 1e6:>9.2f} {vector[k] / vector[g]:>6.2f}")
+    print("\nthesis claim: every peer ≥ 3× the gradient model's cost")
+
+
+if __name__ == "__main__":
+    main(int(sys.argv[1]) if len(sys.argv) > 1 else 5000)

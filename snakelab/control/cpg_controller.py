@@ -1,0 +1,142 @@
+"""CPG-driven gait controller for the planar snake (thesis §4.3–4.4, SPEC §2.3).
+
+:class:`CPGController` takes exactly the commands of :class:`SlitheringController` (a
+:class:`snakelab.gait.SlitheringParams`) and has the same call, ``controller(t, snake) ->
+(targets, rates)``, so that swapping one for the other is one line::
+
+    controller = SlitheringController(params)   # closed form: jumps when params change
+    controller = CPGController(params)          # gradient CPG: glides when params change
+
+Inside, one :class:`snakelab.cpg.GradientCPG` oscillator per joint receives the gait as a
+:class:`snakelab.cpg.CPGCommand`: frequency ω, phase lag β on every edge (so that
+φ_i − φ_{i+1} = β, the head-to-tail wave of :mod:`snakelab.gait`), amplitude A with the
+body-regulation profile P_i (3.17–3.18) and bias C. Assigning ``controller.params`` hands the
+CPG a new command; its phases, amplitudes and biases then glide to the new wave (4.14–4.16)
+instead of jumping as the closed form does.
+
+Head compensation (SPEC §1.4), when ``params.head_compensation`` is set, replaces the output
+of joint 1 by g·(x_2 … x_N) with the weights of
+:func:`snakelab.gait.head_compensation_coefficients` (from the CPG outputs, or from the
+measured joint angles with ``compensation_source="measured"``), exactly as the closed-form
+controller does.
+
+Choices written down here:
+
+- the CPG starts at rest by default (zero amplitude and bias, phases on the wave), so the gait
+  starts up smoothly; ``start="steady"`` starts on the commanded wave, which reproduces the
+  closed form to rounding error;
+- the closed form's start-up damping λ (``startup_rate``) is not used: the amplitude filter
+  plays its part;
+- the CPG is integrated by RK4 in steps of at most ``max_step`` (5 ms, one step per physics
+  step of :class:`snakelab.sim2d.Snake2D`), up to the time of each call;
+- targets are clipped to ±``params.joint_limit`` (the filters do not overshoot, but the sum
+  of a gliding amplitude and a gliding bias, or the head-compensation angle, may touch the
+  limit during a transition); a clipped joint gets a zero rate.
+
+Units: rad, rad/s, s.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+
+from snakelab import _validate as check
+from snakelab.cpg import CPGCommand, GradientCPG, GradientCPGParams
+from snakelab.gait.head import head_compensation_coefficients
+from snakelab.gait.params import SlitheringParams
+from snakelab.gait.serpentine import body_profile
+
+Source = Literal["command", "measured"]
+
+
+def command_from_gait(params: SlitheringParams) -> CPGCommand:
+    """The CPG command that produces the slithering wave of ``params`` (without head compensation)."""
+    if not isinstance(params, SlitheringParams):
+        raise TypeError(f"params must be a SlitheringParams, got {type(params).__name__}")
+    prof = body_profile(params.p_head, params.p_tail, params.n_joints)
+    return CPGCommand(frequency=params.temporal_frequency, phase_lag=params.phase_lag,
+                      amplitude=params.amplitude, bias=params.bias, profile=tuple(prof))
+
+
+class CPGController:
+    """Servo set-points from a gradient-system CPG driven by slithering-gait commands.
+
+    Args:
+        params: the gait (commands); assign ``.params`` later to switch.
+        cpg_params: μ and a of the CPG (default :class:`snakelab.cpg.GradientCPGParams`).
+        compensation_source: ``"command"`` (CPG outputs) or ``"measured"`` joint angles for the
+            head compensation.
+        start: ``"rest"`` (default, smooth start-up) or ``"steady"`` (on the wave at ``t0``).
+        t0: time of the first call, s.
+        max_step: longest CPG integration step, s, ≤ 5 ms.
+        method: ``"rk4"`` or ``"euler"``.
+
+    Example:
+        >>> from snakelab.sim2d import Snake2D
+        >>> ctrl = CPGController(SlitheringParams())
+        >>> record = Snake2D().run(ctrl, 1.0)
+        >>> ctrl.params = ctrl.params.with_(temporal_frequency=2.0 * np.pi)   # glides
+    """
+
+    def __init__(self, params: SlitheringParams | None = None,
+                 cpg_params: GradientCPGParams | None = None,
+                 compensation_source: Source = "command", start: str = "rest",
+                 t0: float = 0.0, max_step: float = 0.005, method: str = "rk4") -> None:
+        if compensation_source not in ("command", "measured"):
+            raise ValueError(f"compensation_source must be 'command' or 'measured', "
+                             f"got {compensation_source!r}")
+        self.compensation_source = compensation_source
+        self.max_step = check.real("max_step", max_step, 0.0, 0.005, lo_open=True, unit="s")
+        params = params if params is not None else SlitheringParams()
+        if not isinstance(params, SlitheringParams):
+            raise TypeError(f"params must be a SlitheringParams, got {type(params).__name__}")
+        self.cpg = GradientCPG(params.n_joints, command_from_gait(params), cpg_params,
+                               start=start, t0=t0, method=method)
+        self.params = params
+
+    @property
+    def params(self) -> SlitheringParams:
+        return self._params
+
+    @params.setter
+    def params(self, value: SlitheringParams) -> None:
+        if not isinstance(value, SlitheringParams):
+            raise TypeError(f"params must be a SlitheringParams, got {type(value).__name__}")
+        if value.n_joints != self.cpg.n:
+            raise ValueError(f"params.n_joints must stay {self.cpg.n} (the CPG's size), "
+                             f"got {value.n_joints}")
+        self.cpg.command = command_from_gait(value)
+        self._params = value
+        self._g = (head_compensation_coefficients(value.n_joints, value.phase_lag)
+                   if value.head_compensation else None)
+
+    @property
+    def time(self) -> float:
+        """The CPG's clock, s."""
+        return self.cpg.t
+
+    def targets(self, t: float, measured=None) -> tuple[np.ndarray, np.ndarray]:
+        """Advance the CPG to time ``t`` (s) and return joint targets and rates (rad, rad/s), (N,).
+
+        Raises:
+            ValueError: ``t`` before the CPG's current time.
+        """
+        self.cpg.advance(t, self.max_step)
+        x = self.cpg.output()
+        rate = self.cpg.output_rate()
+        if self._g is not None:
+            src = x if measured is None or self.compensation_source == "command" else measured
+            x[0] = self._g @ np.asarray(src)[1:]
+            rate[0] = self._g @ rate[1:]
+        lim = self._params.joint_limit
+        clipped = np.abs(x) > lim
+        if np.any(clipped):
+            x = np.clip(x, -lim, lim)
+            rate[clipped] = 0.0
+        return x, rate
+
+    def __call__(self, t: float, snake) -> tuple[np.ndarray, np.ndarray]:
+        measured = snake.joint_angles if self.compensation_source == "measured" else None
+        return self.targets(t, measured)

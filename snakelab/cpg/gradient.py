@@ -1,0 +1,218 @@
+"""The gradient-system chain CPG (thesis §4.1, eqs. 4.1–4.17, corrected as in SPEC §2.1).
+
+n phase oscillators in a chain. With the (n−1)×n incidence matrix T (row i: +1 at column i,
+−1 at column i+1) the phase differences are Θ = TΦ, θ_i = φ_i − φ_{i+1}. The potential
+
+    V(Φ) = ½ (TΦ − Θ̃)ᵀ M (TΦ − Θ̃),     M = diag(μ_1 … μ_{n−1}) > 0,
+
+is zero exactly when the phase differences equal the commanded Θ̃. The phases follow its
+gradient on top of a common rotation:
+
+    Φ̇ = ω·1 − Tᵀ M (TΦ − Θ̃) = ω·1 + AΦ + BΘ̃,   A = −TᵀMT,  B = TᵀM     (4.11, corrected)
+
+(for a shared μ: A = −μTᵀT, B = μTᵀ). The thesis's (4.12)–(4.13) print B without μ and A
+with mis-indexed entries; with those, the fixed point is Θ̃ only for μ = 1.
+:func:`coupling_matrices` returns the corrected A and B, :func:`printed_matrices` the printed
+ones (for the course's erratum exercise).
+
+Because ω·1 lies in the null space of T, Θ = TΦ obeys the linear system Θ̇ = −TTᵀM(Θ − Θ̃)
+(when every oscillator has the same ω): TTᵀM has positive eigenvalues, so Θ → Θ̃ from any
+initial phases, exponentially, at a rate that grows in proportion to μ.
+
+μ may be shared, per edge (n − 1 values, the M above) or per oscillator (n values, D =
+diag(μ_i): Φ̇ = ω·1 − D·Tᵀ(TΦ − Θ̃), a gradient flow with a diagonal metric; it has the same
+fixed point Θ̃ and still lowers V(Φ) = ½‖TΦ − Θ̃‖²).
+
+Amplitude and bias follow critically damped second-order filters (4.14)–(4.15)
+
+    r̈_i = a_i (a_i/4 (R_i − r_i) − ṙ_i),      c̈_i = a_i (a_i/4 (C_i − c_i) − ċ_i),
+
+whose step response 1 − (1 + a t/2)·e^{−a t/2} never overshoots; the output is
+x_i = c_i + r_i·sin φ_i (4.16).
+
+State rows: φ, r, ṙ, c, ċ (5 × n). Units: rad, rad/s, s; μ and a in 1/s.
+The thesis gives no values for μ and a; snakelab's defaults (μ = 5 /s, a = 10 /s) settle the
+phase lags of an 8-oscillator chain in ≈ 3 s and an amplitude or bias step in ≈ 1 s (90 % after
+0.78 s), and are stable for RK4 at 5 ms by a wide margin.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from snakelab import _validate as check
+from snakelab.cpg.base import ChainCPG, expand, scalar_or_vector
+
+
+def incidence_matrix(n: int) -> np.ndarray:
+    """The (n−1)×n incidence matrix T of a chain: row i has +1 at column i and −1 at i+1 (4.4)."""
+    n = check.integer("n", n, lo=2)
+    T = np.zeros((n - 1, n))
+    idx = np.arange(n - 1)
+    T[idx, idx] = 1.0
+    T[idx, idx + 1] = -1.0
+    return T
+
+
+def _mu_vector(mu, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """(per-edge weights (n−1,), per-oscillator gains (n,)) from a shared/per-edge/per-oscillator μ."""
+    if np.ndim(mu) == 0:
+        m = check.real("mu", mu, 0.0, lo_open=True, unit="1/s")
+        return np.full(n - 1, m), np.ones(n)
+    arr = np.asarray(mu, dtype=float)
+    if arr.shape == (n - 1,):
+        return arr.copy(), np.ones(n)
+    if arr.shape == (n,):
+        return np.ones(n - 1), arr.copy()
+    raise ValueError(f"mu must be a number, have length {n - 1} (one per edge) or {n} "
+                     f"(one per oscillator), got length {arr.size}")
+
+
+def coupling_matrices(n: int, mu=1.0) -> tuple[np.ndarray, np.ndarray]:
+    """The corrected matrices of (4.11): A = −D·TᵀMT (n×n) and B = D·TᵀM (n×(n−1)).
+
+    Args:
+        n: number of oscillators.
+        mu: shared μ (1/s), per-edge μ (n − 1 values: M) or per-oscillator μ (n values: D).
+
+    Returns:
+        (A, B) with Φ̇ = ω·1 + AΦ + BΘ̃.
+    """
+    T = incidence_matrix(n)
+    for v in np.atleast_1d(np.asarray(mu, dtype=float)):
+        check.real("mu", v, 0.0, lo_open=True, unit="1/s")
+    m_edge, d_osc = _mu_vector(mu, n)
+    B = d_osc[:, None] * (T.T * m_edge[None, :])
+    A = -B @ T
+    return A, B
+
+
+def printed_matrices(n: int, mu: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+    """The matrices A (4.12) and B (4.13) as the thesis prints them (an erratum: do not use).
+
+    A has −μ on the first diagonal entry, −2μ in the middle rows and −μ at the end, with the
+    off-diagonal μ of row i taken from μ_{i}; B is Tᵀ without the factor μ. With a shared μ ≠ 1
+    the fixed point of Φ̇ = ω + AΦ + BΘ̃ is Θ̃/μ instead of Θ̃.
+    """
+    n = check.integer("n", n, lo=2)
+    mu = check.real("mu", mu, 0.0, lo_open=True, unit="1/s")
+    T = incidence_matrix(n)
+    A = -mu * (T.T @ T)
+    return A, T.T.copy()
+
+
+@dataclass(frozen=True)
+class GradientCPGParams:
+    """Parameters of :class:`GradientCPG`.
+
+    Attributes:
+        mu: convergence gain μ of the phase differences, 1/s, > 0: a number, one per edge
+            (n − 1) or one per oscillator (n).
+        a: gain of the amplitude and bias filters (4.14)–(4.15), 1/s, > 0: a number or one per
+            oscillator.
+    """
+
+    mu: float | tuple[float, ...] = 5.0
+    a: float | tuple[float, ...] = 10.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "mu", scalar_or_vector("mu", self.mu, 0.0, lo_open=True, unit="1/s"))
+        object.__setattr__(self, "a", scalar_or_vector("a", self.a, 0.0, lo_open=True, unit="1/s"))
+
+
+class GradientCPG(ChainCPG):
+    """The gradient-system chain CPG; see the module docstring for the equations.
+
+    Example:
+        >>> cpg = GradientCPG(3, CPGCommand(frequency=np.pi, phase_lag=0.5), start="rest")
+        >>> trace = cpg.run(np.arange(0.0, 2.0, 0.005))
+        >>> trace.output.shape
+        (400, 3)
+    """
+
+    name = "gradient"
+    n_rows = 5
+    params_class = GradientCPGParams
+
+    def _set_params(self, params: GradientCPGParams) -> None:
+        self.mu_edge, self.mu_osc = _mu_vector(params.mu, self.n)
+        self.a = expand("a", params.a, self.n, "oscillator")
+        self.a4 = self.a / 4.0
+
+    def _prepare(self) -> None:
+        pass
+
+    def _initial_state(self, phases: np.ndarray, steady: bool) -> np.ndarray:
+        y = np.zeros((5, self.n))
+        y[0] = phases
+        if steady:
+            y[1] = self.R
+            y[3] = self.C
+        return y
+
+    def rhs(self, y: np.ndarray) -> np.ndarray:
+        phi, r, dr, c, dc = y
+        e = self.mu_edge * (phi[:-1] - phi[1:] - self.theta)       # M(TΦ − Θ̃)
+        te = np.empty(self.n)                                       # Tᵀ·e
+        te[0] = e[0]
+        te[1:-1] = e[1:] - e[:-1]
+        te[-1] = -e[-1]
+        out = np.empty_like(y)
+        out[0] = self.omega - self.mu_osc * te
+        out[1] = dr
+        out[2] = self._filter(r, dr, self.R, self.a, self.a4)
+        out[3] = dc
+        out[4] = self._filter(c, dc, self.C, self.a, self.a4)
+        return out
+
+    def _readout(self, y, dy):
+        phi, r, dr, c, dc = y
+        s = np.sin(phi)
+        x = c + r * s
+        rate = None if dy is None else dc + dr * s + r * dy[0] * np.cos(phi)
+        return x, rate, phi.copy(), r.copy()
+
+    @property
+    def phase_differences(self) -> np.ndarray:
+        """θ_i = φ_i − φ_{i+1}, rad, (n − 1,)."""
+        return self.y[0, :-1] - self.y[0, 1:]
+
+    def potential(self) -> float:
+        """V(Φ) = ½ Σ μ_e (θ_e − Θ̃_e)², rad²/s (per-edge μ; for per-oscillator μ: ½‖TΦ − Θ̃‖²)."""
+        e = self.phase_differences - self.theta
+        return 0.5 * float(np.sum(self.mu_edge * e * e))
+
+
+def convergence_tolerance(x) -> np.ndarray:
+    """The thesis's synchronisation tolerance (4.17): mean over the chain of |x_i − x_{i+1}|.
+
+    Args:
+        x: outputs, rad, (n,) or (T, n).
+
+    Returns:
+        rad, a float or shape (T,).
+    """
+    arr = np.asarray(x, dtype=float)
+    if arr.ndim not in (1, 2) or arr.shape[-1] < 2:
+        raise ValueError(f"x must have shape (n,) or (T, n) with n ≥ 2, got {arr.shape}")
+    tol = np.mean(np.abs(np.diff(arr, axis=-1)), axis=-1)
+    return float(tol) if arr.ndim == 1 else tol
+
+
+def convergence_time(t, tolerance, threshold: float) -> float:
+    """First time after which ``tolerance`` stays below ``threshold`` for the rest of the record.
+
+    Returns ``t[0]`` if it is below from the start and ``inf`` if it is still above at the end.
+    """
+    tt = np.asarray(t, dtype=float)
+    tol = np.asarray(tolerance, dtype=float)
+    if tt.shape != tol.shape or tt.ndim != 1:
+        raise ValueError(f"t and tolerance must be 1-D of equal length, got {tt.shape}, {tol.shape}")
+    above = np.nonzero(tol >= threshold)[0]
+    if above.size == 0:
+        return float(tt[0])
+    last = above[-1]
+    return math.inf if last == tt.size - 1 else float(tt[last + 1])

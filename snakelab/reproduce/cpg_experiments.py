@@ -1,0 +1,336 @@
+"""R4–R7a: the gradient-system CPG, its peers and smooth gait transitions (thesis ch. 4).
+
+- R4 (Fig. 4.2/4.3): convergence of the phase differences to Θ̃ for several μ, and the
+  multi-change run of Fig. 4.2;
+- R5 (Fig. 4.4): operations and scalar time per RK4 step of the four 3-oscillator models;
+- R6 (Figs. 4.5–4.7): set-points of the closed-form ("sinusoid") switch against the CPG;
+- R7a (Figs. 4.9–4.12): joint torques of the planar snake at start-up, acceleration, body-shape
+  change and steering, CPG against sinusoid.
+
+Every number is measured here; nothing is fitted to the thesis.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from snakelab import gait
+from snakelab.control import SlitheringController
+from snakelab.control.cpg_controller import CPGController
+from snakelab.cpg import (MODELS, CPGCommand, GradientCPG, GradientCPGParams, convergence_time,
+                          convergence_tolerance)
+from snakelab.cpg.scalar import count_operations, time_step
+from snakelab.reproduce.registry import Context, Outcome, experiment
+from snakelab.sim2d import Snake2D, SnakeParams
+
+DT = 0.005
+
+
+# --------------------------------------------------------------------------------------------
+def convergence_run(mu: float, phases, theta, duration: float, amplitude: float = math.radians(20),
+                    frequency: float = 2.0 * math.pi):
+    """3-oscillator gradient CPG from ``phases``; returns (trace, convergence time, final |Θ − Θ̃|)."""
+    n = len(phases)
+    cmd = CPGCommand(frequency=frequency, phase_lag=tuple(theta), amplitude=amplitude)
+    cpg = GradientCPG(n, cmd, GradientCPGParams(mu=mu), start="steady", phases=phases)
+    tr = cpg.run(np.arange(0.0, duration + DT / 2, DT))
+    if np.allclose(theta, 0.0):
+        tol = convergence_tolerance(tr.output)
+        t_conv = convergence_time(tr.t, tol, 0.01 * amplitude)
+    else:
+        t_conv = math.nan
+    err = float(np.max(np.abs(tr.phase_differences[-1] - np.asarray(theta))))
+    return tr, t_conv, err
+
+
+def fig42_run(duration: float = 40.0):
+    """The multi-change run of Fig. 4.2 (4 oscillators); returns the trace."""
+    cmd = CPGCommand(frequency=2 * math.pi, phase_lag=0.0, amplitude=math.radians(20), bias=0.0)
+    cpg = GradientCPG(4, cmd, start="steady")
+
+    def schedule(t, c):
+        changes = {}
+        if t >= 10.0:
+            changes.update(phase_lag=math.pi, frequency=math.pi)
+        changes["bias"] = math.radians(15.0) * min(max((t - 10.0) / 10.0, 0.0), 1.0)
+        if t >= 30.0:
+            changes["amplitude"] = math.radians(30)
+        c.set_command(**changes)
+
+    return cpg.run(np.arange(0.0, duration + DT / 2, DT), schedule=schedule)
+
+
+@experiment("R4", title="CPG convergence",
+            thesis="Fig. 4.2/4.3: phase differences converge to Θ̃; convergence faster with larger μ",
+            criterion="every run ends with |Θ − Θ̃| < 1e-6 rad (random Θ̃ and μ too); convergence time "
+                      "(4.17 below 1 % of the amplitude) strictly decreases with μ in every trial")
+def r4_convergence(ctx: Context) -> Outcome:
+    import matplotlib.pyplot as plt
+
+    rng = ctx.rng(4)
+    mus = [0.5, 1.0, 2.0, 4.0, 8.0]
+    trials = 4 if ctx.quick else 20
+    duration = 40.0
+    times = np.zeros((trials, len(mus)))
+    errs = []
+    traces = {}
+    for k in range(trials):
+        phases = rng.uniform(-math.pi, math.pi, 3)
+        for j, mu in enumerate(mus):
+            tr, tc, err = convergence_run(mu, phases, [0.0, 0.0], duration)
+            times[k, j] = tc
+            errs.append(err)
+            if k == 0:
+                traces[mu] = tr
+    # random Θ̃ and random μ
+    for k in range(trials):
+        theta = rng.uniform(-math.pi, math.pi, 2)
+        mu = float(rng.uniform(0.5, 10.0))
+        _, _, err = convergence_run(mu, rng.uniform(-math.pi, math.pi, 3), theta, duration)
+        errs.append(err)
+    monotone = bool(np.all(np.diff(times, axis=1) < 0))
+    converged = bool(np.all(np.isfinite(times)) and max(errs) < 1e-6)
+    fig42 = fig42_run()
+    steps = np.abs(np.diff(fig42.output, axis=0))
+    passed = monotone and converged
+
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4))
+    ax = axes[0]
+    for mu, tr in traces.items():
+        ax.semilogy(tr.t, np.maximum(convergence_tolerance(tr.output), 1e-8) / math.radians(20),
+                    label=f"μ = {mu:g}")
+    ax.axhline(0.01, color="k", lw=0.8, ls="--")
+    ax.set(xlabel="t [s]", ylabel="tolerance (4.17) / amplitude", ylim=(1e-5, 2),
+           title="synchronisation of 3 oscillators (trial 1)")
+    ax.legend(fontsize=8)
+    ax = axes[1]
+    ax.plot(mus, np.median(times, axis=0), "o-")
+    for row in times:
+        ax.plot(mus, row, color="0.7", lw=0.6)
+    ax.set(xscale="log", yscale="log", xlabel="μ [1/s]", ylabel="convergence time [s]",
+           title="convergence time vs μ (grey: trials)")
+    ax = axes[2]
+    ax.plot(fig42.t, np.degrees(fig42.output))
+    ax.set(xlabel="t [s]", ylabel="x_i [°]", title="Fig. 4.2: Θ̃ 0→π, ω 2π→π @10 s, C ramp 10–20 s, A 20→30° @30 s")
+    fig.tight_layout()
+    return Outcome(
+        measured={"mu": mus, "median_convergence_time_s": np.median(times, axis=0),
+                  "max_final_phase_error_rad": max(errs), "monotone_in_every_trial": monotone,
+                  "fig42_max_change_per_step_deg": float(np.degrees(steps.max()))},
+        passed=passed, figure=fig,
+        note=f"{trials} trials of random initial phases (and {trials} of random Θ̃ and μ); RK4 at 5 ms.")
+
+
+# --------------------------------------------------------------------------------------------
+@experiment("R5", title="CPG cost per step",
+            thesis="Fig. 4.4: gradient CPG ≥ 3× cheaper per RK4 step than Kuramoto, Hopf, Van der Pol",
+            criterion="gradient cheaper than each peer in operations per RK4 step and in scalar time "
+                      "per step (3-oscillator chains, 5 ms); ratios reported against the thesis's 3×")
+def r5_cost(ctx: Context) -> Outcome:
+    import matplotlib.pyplot as plt
+
+    cmd = CPGCommand(frequency=2 * math.pi, phase_lag=2 * math.pi / 3, amplitude=math.radians(30))
+    models = {name: cls(3, cmd) for name, cls in MODELS.items()}
+    ops = {name: count_operations(m, DT) for name, m in models.items()}
+    secs = time_step(models, steps=1000 if ctx.quick else 5000, repeats=5 if ctx.quick else 9, dt=DT)
+    op_ratio = {k: ops[k].total / ops["gradient"].total for k in models}
+    t_ratio = {k: secs[k] / secs["gradient"] for k in models}
+    peers = [k for k in models if k != "gradient"]
+    passed = all(op_ratio[k] > 1.0 and t_ratio[k] > 1.0 for k in peers)
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    names = list(models)
+    axes[0].bar(names, [ops[k].arithmetic for k in names], label="+ − × ÷")
+    axes[0].bar(names, [ops[k].trig for k in names], bottom=[ops[k].arithmetic for k in names],
+                label="sin/cos")
+    axes[0].set(ylabel="operations per RK4 step", title="counted from the right-hand sides")
+    axes[0].legend()
+    axes[1].bar(names, [secs[k] * 1e6 for k in names])
+    axes[1].set(ylabel="µs per step (pure Python)", title="scalar implementation, same run")
+    fig.tight_layout()
+    return Outcome(
+        measured={"ops_total": {k: ops[k].total for k in names},
+                  "ops_trig": {k: ops[k].trig for k in names},
+                  "us_per_step": {k: secs[k] * 1e6 for k in names},
+                  "op_ratio_to_gradient": op_ratio, "time_ratio_to_gradient": t_ratio,
+                  "thesis_claim_3x_met": all(op_ratio[k] >= 3 and t_ratio[k] >= 3 for k in peers)},
+        passed=passed, figure=fig,
+        note="Ratios measured here are far below the thesis's ≥ 3×: " + ", ".join(
+            f"{k} {op_ratio[k]:.2f}× ops / {t_ratio[k]:.2f}× time" for k in peers))
+
+
+# --------------------------------------------------------------------------------------------
+R6_BASE = gait.SlitheringParams(amplitude=math.radians(30), temporal_frequency=math.pi, bias=0.0)
+R6_SWITCHES = {
+    "frequency": (R6_BASE.with_(temporal_frequency=2 * math.pi), [14.0, 14.5, 15.0, 15.5]),
+    "amplitude": (R6_BASE.with_(amplitude=math.radians(60)), [13.5, 13.75, 14.0, 14.25]),
+    "bias": (R6_BASE.with_(bias=math.radians(30)), [13.5, 13.75, 14.0, 14.25]),
+}
+
+
+def setpoints(controller, p1, t_switch: float, t_end: float) -> tuple[np.ndarray, np.ndarray]:
+    """Set-points of ``controller`` on the 5 ms grid, switching to ``p1`` at ``t_switch``."""
+    t = np.arange(0.0, t_end + DT / 2, DT)
+    out = np.empty((t.size, controller.params.n_joints))
+    for k, tk in enumerate(t):
+        if tk >= t_switch - 1e-9 and controller.params is not p1:
+            controller.params = p1
+        out[k] = controller.targets(float(tk))[0]
+    return t, out
+
+
+@experiment("R6", title="set-point continuity",
+            thesis="Figs. 4.5–4.7: sinusoid switching jumps (> 30° for ω), CPG continuous",
+            criterion="sinusoid jump ≥ 30° for some ω switch time; the CPG's largest change per 5 ms "
+                      "step < 2 × its largest steady-state change per step (old or new gait)")
+def r6_continuity(ctx: Context) -> Outcome:
+    import matplotlib.pyplot as plt
+
+    rows = {}
+    fig, axes = plt.subplots(3, 4, figsize=(16, 9), sharex=False)
+    ok_cpg = True
+    for r, (kind, (p1, switch_times)) in enumerate(R6_SWITCHES.items()):
+        jumps, cpg_ratio = [], []
+        for c, ts in enumerate(switch_times):
+            t, sin_sp = setpoints(SlitheringController(R6_BASE), p1, ts, ts + 6.0)
+            _, cpg_sp = setpoints(CPGController(R6_BASE, start="steady"), p1, ts, ts + 6.0)
+            d_sin = np.abs(np.diff(sin_sp, axis=0))
+            d_cpg = np.abs(np.diff(cpg_sp, axis=0)).max(axis=1)
+            tt = t[1:]
+            k_sw = np.searchsorted(tt, ts - 1e-9)
+            jumps.append(float(np.degrees(d_sin[k_sw].max())))
+            steady_old = d_cpg[(tt > ts - 4.0) & (tt < ts - 0.5)].max()
+            steady_new = d_cpg[tt > ts + 4.0].max()
+            steady = max(steady_old, steady_new)
+            trans = d_cpg[(tt >= ts - 1e-9) & (tt <= ts + 4.0)].max()
+            cpg_ratio.append(float(trans / steady))
+            j = int(d_sin[k_sw].argmax())
+            ax = axes[r, c]
+            m = (t > ts - 1.5) & (t < ts + 2.5)
+            ax.plot(t[m], np.degrees(sin_sp[m, j]), label="sinusoid")
+            ax.plot(t[m], np.degrees(cpg_sp[m, j]), label="CPG")
+            ax.axvline(ts, color="k", lw=0.6, ls=":")
+            ax.set_title(f"{kind} switch at {ts:g} s (joint {j + 1})", fontsize=9)
+            if c == 0:
+                ax.set_ylabel("set-point [°]")
+                ax.legend(fontsize=7)
+        rows[kind] = {"switch_times_s": switch_times, "sinusoid_jump_deg": jumps,
+                      "cpg_max_step_over_steady": cpg_ratio}
+        ok_cpg &= max(cpg_ratio) < 2.0
+    fig.tight_layout()
+    passed = bool(max(rows["frequency"]["sinusoid_jump_deg"]) >= 30.0 and ok_cpg)
+    measured = {f"{k}_{m}": v for k, d in rows.items() for m, v in d.items() if m != "switch_times_s"}
+    return Outcome(measured=measured, passed=passed, figure=fig,
+                   note="8 joints, β = 2π/9, base A = 30°, ω = π, C = 0; CPG μ = 5 /s, a = 10 /s, "
+                        "RK4 at 5 ms; jumps = largest change of any joint in the switching step.")
+
+
+# --------------------------------------------------------------------------------------------
+#: The snake of R7a: the default one with 0.25 kg modules and 30 solver iterations. With the
+#: default 0.5 kg modules (10 iterations) the middle servos already hit their 20 N·m limit in
+#: steady slithering at A = 40°, ω = π, which caps every peak-torque ratio at 1.
+R7_SNAKE = SnakeParams(module_mass=0.25, solver_iterations=30)
+R7_BASE = gait.SlitheringParams(amplitude=math.radians(40), temporal_frequency=math.pi)
+
+
+def r7_transitions() -> dict[str, tuple[gait.SlitheringParams, gait.SlitheringParams]]:
+    c = gait.bias_for_radius(2.0, R7_BASE.amplitude, R7_BASE.phase_lag, R7_BASE.n_joints,
+                             R7_SNAKE.module_length)
+    return {
+        "start-up": (R7_BASE.with_(amplitude=0.0), R7_BASE),
+        "acceleration": (R7_BASE, R7_BASE.with_(temporal_frequency=1.2 * math.pi)),
+        "body shape": (R7_BASE, R7_BASE.with_(amplitude=math.radians(60))),
+        "steering": (R7_BASE, R7_BASE.with_(bias=c)),
+    }
+
+
+def switched_run(controller, p1, t_switch: float, duration: float, snake: SnakeParams = R7_SNAKE):
+    """Run ``controller`` on a fresh snake, assigning ``controller.params = p1`` at ``t_switch``."""
+    state = {"done": False}
+
+    def ctrl(t, sim):
+        if not state["done"] and t >= t_switch - 1e-9:
+            controller.params = p1
+            state["done"] = True
+        return controller(t, sim)
+
+    return Snake2D(snake).run(ctrl, duration)
+
+
+def torque_ratio(rec, t_switch: float, startup: bool) -> tuple[float, float]:
+    """(peak |τ| in the second after the switch ÷ steady-state peak, largest set-point step (rad)).
+
+    The steady-state peak is taken over the 2 s (one period at ω = π) before the switch; at
+    start-up the body rests before, so the steady peak of the new gait (4–6 s after) is used.
+    """
+    tau = np.abs(rec.torques).max(axis=1)
+    post = tau[(rec.t > t_switch) & (rec.t <= t_switch + 1.0)].max()
+    if startup:
+        ref = tau[(rec.t > t_switch + 4.0) & (rec.t <= t_switch + 6.0)].max()
+    else:
+        ref = tau[(rec.t > t_switch - 2.0) & (rec.t <= t_switch)].max()
+    steps = np.abs(np.diff(rec.commanded, axis=0)).max(axis=1)
+    return float(post / ref), float(steps[rec.t[1:] > t_switch - 0.1].max())
+
+
+@experiment("R7a", title="torque at transitions (planar)",
+            thesis="Figs. 4.9–4.12: CPG transitions avoid the torque spikes of sinusoid switching",
+            criterion="for every transition, the CPG's worst peak-torque ratio (second after the "
+                      "switch ÷ steady peak before, switch times over one period) < the sinusoid's "
+                      "worst, and < 1.5")
+def r7a_planar_torque(ctx: Context) -> Outcome:
+    import matplotlib.pyplot as plt
+
+    n_times = 4 if ctx.quick else 8
+    t_first = 8.0
+    period = R7_BASE.period
+    switch_times = [t_first + k * period / n_times for k in range(n_times)]
+    measured, ok = {}, True
+    fig, axes = plt.subplots(4, 3, figsize=(15, 14))
+    for r, (name, (p0, p1)) in enumerate(r7_transitions().items()):
+        startup = name == "start-up"
+        worst, all_recs = {}, {}
+        for label, make in (("CPG", CPGController), ("sinusoid", SlitheringController)):
+            ratios, jumps, recs = [], [], []
+            for ts in switch_times:
+                rec = switched_run(make(p0), p1, ts, ts + (6.5 if startup else 2.0))
+                ratio, jump = torque_ratio(rec, ts, startup)
+                ratios.append(ratio)
+                jumps.append(math.degrees(jump))
+                recs.append(rec)
+            worst[label] = max(ratios)
+            all_recs[label] = recs
+            measured[f"{name} {label} ratios"] = ratios
+            measured[f"{name} {label} max set-point step [deg]"] = max(jumps)
+        cpg_recs, sin_recs = all_recs["CPG"], all_recs["sinusoid"]
+        k = int(np.argmax(measured[f"{name} sinusoid ratios"]))
+        ts = switch_times[k]
+        for c, (label, recs) in enumerate((("CPG", cpg_recs), ("sinusoid", sin_recs))):
+            rec = recs[k]
+            ax = axes[r, c]
+            ax.plot(rec.head_xy[:, 0], rec.head_xy[:, 1], label="head")
+            ax.plot(rec.positions[:, -1, 0], rec.positions[:, -1, 1], "--", label="tail")
+            i_sw = np.searchsorted(rec.t, ts)
+            ax.plot(*rec.head_xy[i_sw], "ko", ms=4)
+            ax.set(aspect="equal", title=f"{name}: {label} (switch at {ts:.2f} s, dot)",
+                   xlabel="x [m]", ylabel="y [m]")
+            ax.legend(fontsize=7)
+        ax = axes[r, 2]
+        for label, recs in (("sinusoid", sin_recs), ("CPG", cpg_recs)):
+            rec = recs[k]
+            m = rec.t > ts - 2.0
+            ax.plot(rec.t[m], np.abs(rec.torques[m]).max(axis=1), label=label, lw=0.8)
+        ax.axvline(ts, color="k", lw=0.6, ls=":")
+        ax.set(xlabel="t [s]", ylabel="max |joint torque| [N·m]",
+               title=f"{name}: worst ratio CPG {worst['CPG']:.2f}, sinusoid {worst['sinusoid']:.2f}")
+        ax.legend(fontsize=7)
+        measured[f"{name} worst CPG"] = worst["CPG"]
+        measured[f"{name} worst sinusoid"] = worst["sinusoid"]
+        ok &= worst["CPG"] < worst["sinusoid"] and worst["CPG"] < 1.5
+    fig.tight_layout()
+    return Outcome(measured=measured, passed=bool(ok), figure=fig,
+                   note=f"Snake2D with 0.25 kg modules, 30 solver iterations, 20 N·m servos; base gait "
+                        f"A = 40°, ω = π, β = 2π/9; {n_times} switch times over one period; CPG with "
+                        f"default μ = 5 /s, a = 10 /s. Steering: C for a 2 m left turn.")

@@ -1,0 +1,218 @@
+"""Tests of snakelab.cpg: fixed point, filters, integrator order, peers, scalar references, errors."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from snakelab.cpg import (MODELS, CPGCommand, GradientCPG, GradientCPGParams, HopfCPGParams,
+                          KuramotoCPGParams, VanDerPolCPGParams, convergence_time,
+                          convergence_tolerance, coupling_matrices, euler_step, incidence_matrix,
+                          printed_matrices, rk4_step)
+from snakelab.cpg.scalar import count_operations, scalar_model
+
+
+def test_incidence_matrix_rows():
+    T = incidence_matrix(4)
+    assert T.shape == (3, 4)
+    np.testing.assert_array_equal(T @ np.array([4.0, 3.0, 1.0, 7.0]), [1.0, 2.0, -6.0])
+    np.testing.assert_array_equal(T.sum(axis=1), 0.0)
+
+
+@pytest.mark.parametrize("mu", [0.7, (0.5, 2.0, 3.0), (1.0, 2.0, 0.5, 4.0)])
+def test_rhs_equals_matrix_form(mu):
+    rng = np.random.default_rng(1)
+    theta = rng.uniform(-1, 1, 3)
+    cpg = GradientCPG(4, CPGCommand(frequency=2.0, phase_lag=tuple(theta)), GradientCPGParams(mu=mu),
+                      phases=rng.uniform(-3, 3, 4))
+    A, B = coupling_matrices(4, mu)
+    np.testing.assert_allclose(cpg.rhs(cpg.y)[0], 2.0 + A @ cpg.y[0] + B @ theta, atol=1e-12)
+
+
+@settings(max_examples=15, deadline=None)
+@given(seed=st.integers(0, 10_000), n=st.integers(2, 6), per=st.sampled_from(["shared", "edge", "osc"]))
+def test_fixed_point_is_commanded_phase_lag(seed, n, per):
+    rng = np.random.default_rng(seed)
+    theta = rng.uniform(-math.pi, math.pi, n - 1)
+    mu = {"shared": float(rng.uniform(2, 10)), "edge": tuple(rng.uniform(2, 10, n - 1)),
+          "osc": tuple(rng.uniform(2, 10, n))}[per]
+    cpg = GradientCPG(n, CPGCommand(frequency=3.0, phase_lag=tuple(theta)), GradientCPGParams(mu=mu),
+                      phases=rng.uniform(-math.pi, math.pi, n))
+    cpg.run(np.arange(0.0, 25.0, 0.01), max_step=0.01)
+    np.testing.assert_allclose(cpg.phase_differences, theta, atol=1e-6)
+    np.testing.assert_allclose(cpg.rhs(cpg.y)[0], 3.0, atol=1e-5)   # locked at the common ω
+
+
+def test_printed_matrices_have_the_wrong_fixed_point():
+    n, mu, theta = 3, 2.5, np.array([0.4, -0.3])
+    A, B = printed_matrices(n, mu)
+    phi = np.zeros(n)
+    for _ in range(20000):
+        phi = phi + 0.001 * (A @ phi + B @ theta)
+    diff = incidence_matrix(n) @ phi
+    np.testing.assert_allclose(diff, theta / mu, atol=1e-6)       # not θ̃: the erratum
+    assert np.max(np.abs(diff - theta)) > 0.1
+
+
+@pytest.mark.parametrize("a", [1.0, 10.0])
+def test_filters_critically_damped_no_overshoot(a):
+    cpg = GradientCPG(3, CPGCommand(amplitude=0.2, bias=-0.1), GradientCPGParams(a=a), start="steady")
+    cpg.set_command(amplitude=0.8, bias=0.5)
+    tr = cpg.run(np.arange(0.0, 20.0 / a, 0.005))
+    assert tr.amplitude.max() <= 0.8 + 1e-12 and tr.bias.max() <= 0.5 + 1e-12
+    assert np.all(np.diff(tr.amplitude[:, 0]) >= -1e-15)         # monotone rise
+    exact = 0.8 - 0.6 * (1 + a * tr.t / 2) * np.exp(-a * tr.t / 2)
+    np.testing.assert_allclose(tr.amplitude[:, 0], exact, atol=1e-7)
+
+
+def _error(method, dt, t_end=1.0):
+    cpg = GradientCPG(3, CPGCommand(frequency=2.0, phase_lag=(0.5, 0.5), amplitude=0.6),
+                      GradientCPGParams(mu=3.0, a=6.0), start="rest", phases=[1.0, 0.0, -2.0])
+    e0 = cpg.phase_differences - 0.5
+    cpg.advance(t_end, max_step=dt, method=method)
+    # exact: Θ − Θ̃ = exp(−μ T Tᵀ t)(Θ0 − Θ̃);  r = R(1 − (1 + at/2)e^{−at/2})
+    T = incidence_matrix(3)
+    w, V = np.linalg.eigh(T @ T.T)
+    e = V @ (np.exp(-3.0 * w * t_end) * (V.T @ e0))
+    r = 0.6 * (1 - (1 + 3.0 * t_end) * np.exp(-3.0 * t_end))
+    return max(np.abs(cpg.phase_differences - 0.5 - e).max(), np.abs(cpg.y[1] - r).max())
+
+
+@pytest.mark.parametrize("method, order", [("rk4", 4.0), ("euler", 1.0)])
+def test_integrator_order(method, order):
+    dts = [0.04, 0.02, 0.01] if method == "rk4" else [0.004, 0.002, 0.001]
+    errs = [_error(method, dt) for dt in dts]
+    slopes = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
+    assert np.all(np.abs(slopes - order) < 0.25), slopes
+
+
+def test_generic_steppers_on_exponential():
+    f = lambda y: -y                                               # noqa: E731
+    assert abs(rk4_step(f, np.array([1.0]), 0.1)[0] - math.exp(-0.1)) < 1e-7
+    assert euler_step(f, np.array([1.0]), 0.1)[0] == pytest.approx(0.9)
+
+
+def _freq_amp(trace, t_from):
+    m = trace.t >= t_from
+    x = trace.output[m] - trace.bias[m]
+    t = trace.t[m]
+    amp = (x.max(axis=0) - x.min(axis=0)) / 2
+    freqs, crossings = [], []
+    for j in range(x.shape[1]):                                     # upward zero crossings
+        s = np.nonzero((x[:-1, j] < 0) & (x[1:, j] >= 0))[0]
+        tc = t[s] - x[s, j] * (t[s + 1] - t[s]) / (x[s + 1, j] - x[s, j])
+        freqs.append(2 * math.pi / np.mean(np.diff(tc)))
+        crossings.append(tc)
+    freqs = np.array(freqs)
+    lags = []                                                       # delay of i+1 behind i, as phase
+    for j in range(x.shape[1] - 1):
+        a, b = crossings[j], crossings[j + 1]
+        d = [b[b > ta][0] - ta for ta in a[:-1] if np.any(b > ta)]
+        lags.append(freqs[j] * np.mean(d))
+    return freqs, amp, np.array(lags)
+
+
+@pytest.mark.parametrize("name", list(MODELS))
+def test_models_oscillate_at_commanded_frequency_amplitude_and_lag(name):
+    cmd = CPGCommand(frequency=1.5 * math.pi, phase_lag=2 * math.pi / 9, amplitude=math.radians(40),
+                     bias=0.1)
+    cpg = MODELS[name](4, cmd, start="steady", phases=[0.0, 1.0, -1.0, 2.5])
+    cpg.y[:-2] *= 0.8                                               # perturbed amplitude too
+    tr = cpg.run(np.arange(0.0, 25.0, 0.005))
+    freqs, amp, lag = _freq_amp(tr, 20.0)
+    tol = 0.02 if name == "vanderpol" else 1e-3
+    np.testing.assert_allclose(freqs, 1.5 * math.pi, rtol=tol)
+    np.testing.assert_allclose(amp, math.radians(40), rtol=tol)
+    np.testing.assert_allclose(lag, 2 * math.pi / 9, atol=0.02 if name == "vanderpol" else 1e-3)
+    np.testing.assert_allclose(tr.bias[-1], 0.1, atol=1e-6)
+
+
+@pytest.mark.parametrize("name", list(MODELS))
+def test_scalar_reference_matches_vectorised_step(name):
+    rng = np.random.default_rng(3)
+    cmd = CPGCommand(frequency=(3.0, 3.5, 2.5), phase_lag=(0.4, -0.2), amplitude=0.5, bias=0.1,
+                     profile=(0.5, 0.8, 1.0))
+    cpg = MODELS[name](3, cmd, start="steady", phases=rng.uniform(-3, 3, 3))
+    cpg.y = cpg.y * rng.uniform(0.8, 1.2, cpg.y.shape)
+    ref = scalar_model(cpg)
+    x = ref.step()
+    cpg.step(0.005)
+    np.testing.assert_allclose(ref.y, cpg.y.ravel(), atol=1e-13)
+    np.testing.assert_allclose(x, cpg.output(), atol=1e-13)
+
+
+def test_operation_counts_are_counted_from_the_code():
+    cmd = CPGCommand(frequency=2 * math.pi, phase_lag=1.0, amplitude=0.5)
+    ops = {k: count_operations(cls(3, cmd)) for k, cls in MODELS.items()}
+    # gradient, n = 3: per rhs 2 edges × 5 + 3 × 2 filters × 4 = 34; RK4 on 15 states: 3·15·2 + 15·6;
+    # outputs: 3 × (sin, ×, +)
+    g = ops["gradient"]
+    assert g.arithmetic == 4 * 34 + 15 * 12 + 6 and g.trig == 3
+    assert ops["kuramoto"].trig == 4 * 2 + 3                        # one sine per edge per stage
+    assert ops["hopf"].trig == 0 and ops["vanderpol"].trig == 0
+
+
+def test_convergence_tolerance_and_time():
+    x = np.array([[0.0, 1.0, 3.0], [1.0, 1.0, 1.0]])
+    np.testing.assert_allclose(convergence_tolerance(x), [1.5, 0.0])
+    t = np.arange(5.0)
+    assert convergence_time(t, np.array([1.0, 0.0, 1.0, 0.0, 0.0]), 0.5) == 3.0
+    assert convergence_time(t, np.ones(5), 0.5) == math.inf
+
+
+def test_commands_can_change_while_running_and_output_stays_continuous():
+    cpg = GradientCPG(4, CPGCommand(frequency=2 * math.pi, phase_lag=0.0, amplitude=0.35))
+
+    def schedule(t, c):
+        if abs(t - 1.0) < 1e-9:
+            c.set_command(frequency=math.pi, bias=0.2, amplitude=0.5)
+
+    tr = cpg.run(np.arange(0.0, 4.0, 0.005), schedule=schedule)
+    steady = np.abs(np.diff(tr.output[tr.t < 1.0], axis=0)).max()
+    assert np.abs(np.diff(tr.output, axis=0)).max() < 2 * steady
+    np.testing.assert_allclose(np.gradient(tr.output[:, 0], tr.t)[300:700], tr.rate[300:700, 0], atol=0.02)
+    # a phase-lag switch 0 → π slews the phases at ≈ μ·π rad/s: fast but still continuous,
+    # |Δx| per step ≤ dt·r·max|φ̇| (+ the filters' small share)
+    cpg.set_command(phase_lag=math.pi)
+    tr2 = cpg.run(np.arange(4.0, 8.0, 0.005))
+    assert np.abs(np.diff(tr2.output, axis=0)).max() <= 0.005 * np.abs(tr2.rate).max() * 1.05
+    np.testing.assert_allclose(cpg.phase_differences, math.pi, atol=1e-4)
+
+
+@pytest.mark.parametrize("cls, kw", [(GradientCPGParams, {"mu": 0.0}), (GradientCPGParams, {"mu": -1.0}),
+                                     (GradientCPGParams, {"mu": (1.0, -2.0)}), (GradientCPGParams, {"a": 0.0}),
+                                     (KuramotoCPGParams, {"coupling": 0.0}), (HopfCPGParams, {"gamma": -1.0}),
+                                     (VanDerPolCPGParams, {"alpha": 0.0})])
+def test_nonpositive_gains_raise(cls, kw):
+    with pytest.raises(ValueError, match=list(kw)[0]):
+        cls(**kw)
+
+
+@pytest.mark.parametrize("field, value", [("frequency", math.nan), ("phase_lag", math.inf),
+                                          ("amplitude", (0.1, math.nan, 0.1)), ("bias", -math.inf),
+                                          ("amplitude", -0.1), ("frequency", -1.0)])
+def test_bad_commands_raise(field, value):
+    with pytest.raises(ValueError, match=field):
+        CPGCommand(**{field: value})
+
+
+def test_wrong_lengths_raise_clear_errors():
+    with pytest.raises(ValueError, match=r"phase_lag must be a number or have length 3"):
+        GradientCPG(4, CPGCommand(phase_lag=(0.1, 0.2)))
+    with pytest.raises(ValueError, match=r"frequency .* length 4"):
+        GradientCPG(4, CPGCommand(frequency=(1.0, 2.0, 3.0)))
+    with pytest.raises(ValueError, match=r"mu must be a number, have length 3 .* or 4"):
+        GradientCPG(4, params=GradientCPGParams(mu=(1.0, 2.0)))
+    cpg = GradientCPG(4)
+    with pytest.raises(ValueError, match="profile"):
+        cpg.set_command(profile=(1.0, 1.0))
+    with pytest.raises(ValueError, match="phases"):
+        cpg.reset(phases=[0.0, 1.0])
+    with pytest.raises(TypeError, match="command must be a CPGCommand"):
+        cpg.command = {"frequency": 1.0}
+    with pytest.raises(ValueError, match="method"):
+        cpg.step(0.005, method="rk45")
+    with pytest.raises(ValueError, match="t must not lie before"):
+        cpg.advance(-1.0)

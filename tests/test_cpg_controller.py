@@ -1,0 +1,89 @@
+"""Tests of snakelab.control.cpg_controller: swap-in interface, equivalence, glide, limits."""
+
+import math
+
+import numpy as np
+import pytest
+
+from snakelab.control import SlitheringController
+from snakelab.control.cpg_controller import CPGController, command_from_gait
+from snakelab.gait import SlitheringParams, head_compensation_coefficients
+from snakelab.sim2d import Snake2D
+
+
+@pytest.mark.parametrize("kw", [{}, {"p_head": 0.3, "head_compensation": True, "bias": 0.1}])
+def test_steady_start_reproduces_closed_form(kw):
+    p = SlitheringParams(**kw)
+    a, b = CPGController(p, start="steady"), SlitheringController(p)
+    for t in np.arange(0.0, 3.0, 0.005):
+        xa, ra = a.targets(t)
+        xb, rb = b.targets(t)
+        np.testing.assert_allclose(xa, xb, atol=1e-9)
+        np.testing.assert_allclose(ra, rb, atol=1e-8)
+
+
+def test_swap_in_one_line_on_the_snake():
+    p = SlitheringParams(temporal_frequency=math.pi)
+    for ctrl in (SlitheringController(p), CPGController(p)):
+        rec = Snake2D().run(ctrl, 0.5)
+        assert rec.commanded.shape == (100, 8)
+    assert isinstance(CPGController(p).params, SlitheringParams)
+
+
+def test_head_compensation_uses_the_gait_coefficients():
+    p = SlitheringParams(head_compensation=True)
+    ctrl = CPGController(p, start="rest")
+    for t in np.arange(0.0, 1.0, 0.005):
+        x, _ = ctrl.targets(t)
+    g = head_compensation_coefficients(8, p.phase_lag)
+    assert x[0] == pytest.approx(g @ ctrl.cpg.output()[1:])
+
+
+def test_switch_glides_where_closed_form_jumps():
+    p0 = SlitheringParams(amplitude=math.radians(30), temporal_frequency=math.pi)
+    p1 = p0.with_(temporal_frequency=2 * math.pi, amplitude=math.radians(50), bias=math.radians(20))
+    steps = {}
+    for name, ctrl in (("cpg", CPGController(p0, start="steady")), ("sin", SlitheringController(p0))):
+        prev, worst = None, 0.0
+        for t in np.arange(0.0, 4.0, 0.005):
+            if abs(t - 1.5) < 1e-9:
+                ctrl.params = p1
+            x, _ = ctrl.targets(t)
+            if prev is not None:
+                worst = max(worst, np.abs(x - prev).max())
+            prev = x
+        steps[name] = worst
+    steady_new = p1.amplitude * p1.temporal_frequency * 0.005
+    assert steps["cpg"] < 1.5 * steady_new
+    assert steps["sin"] > 5 * steps["cpg"]
+
+
+def test_start_from_rest_rises_smoothly_and_targets_stay_within_limit():
+    p = SlitheringParams(amplitude=math.radians(70), bias=math.radians(20))
+    ctrl = CPGController(p)
+    xs = np.array([ctrl.targets(t)[0] for t in np.arange(0.0, 3.0, 0.005)])
+    assert np.all(np.abs(xs[0]) < 1e-12)
+    assert np.abs(xs).max() <= p.joint_limit + 1e-12
+    assert np.abs(np.diff(xs, axis=0)).max() < 0.05
+    # a switch from a big bias to a big amplitude keeps the clip active but bounded
+    ctrl.params = SlitheringParams(amplitude=math.radians(10), bias=math.radians(-80))
+    xs = np.array([ctrl.targets(t)[0] for t in np.arange(3.0, 5.0, 0.005)])
+    assert np.abs(xs).max() <= p.joint_limit + 1e-12
+
+
+def test_command_from_gait_and_errors():
+    p = SlitheringParams(p_head=0.5)
+    cmd = command_from_gait(p)
+    assert cmd.profile[0] == pytest.approx(0.5) and cmd.profile[-1] == pytest.approx(1.0)
+    with pytest.raises(TypeError, match="SlitheringParams"):
+        CPGController({"amplitude": 0.3})
+    ctrl = CPGController(p)
+    with pytest.raises(ValueError, match="n_joints"):
+        ctrl.params = p.with_(n_joints=5)
+    with pytest.raises(ValueError, match="compensation_source"):
+        CPGController(p, compensation_source="world")
+    with pytest.raises(ValueError, match="max_step"):
+        CPGController(p, max_step=0.01)
+    ctrl.targets(1.0)
+    with pytest.raises(ValueError, match="before"):
+        ctrl.targets(0.5)

@@ -1,0 +1,315 @@
+"""Ready-made worlds for the tasks of thesis ch. 6, and a top view of a world.
+
+Each scene is a function returning a :class:`~snakelab.sim2d.world.World` (no snake yet; the
+suggested start pose of the head is in ``world.extras["start_pose"]``):
+
+- :func:`tracking_arena` — the open arena of the target-tracking task (thesis §6.3, eq. 6.1):
+  a floor, a target on the training sine, boundary walls far away.
+- :func:`target_training` — thesis Fig. 6.13(a): the target leads the robot through two left
+  turns and one right turn; ``mirrored=True`` gives the mirror image (one right, two left), so
+  that training can be balanced between both (§6.4.1).
+- :func:`obstacle_training` — thesis Fig. 6.13(b): the target passes close by an obstacle on the
+  inside of a bend, so a robot cutting the corner runs into it; ``mirrored=True`` bends the other
+  way. The thesis shows these scenes only as pictures; the layouts here are our reading of the
+  text (target reaches the obstacle after ≈ 10 s and has passed it after ≈ 25 s at 0.3 m/s).
+- :func:`two_rooms` — thesis Fig. 6.14: two rooms joined by a corridor, with a few obstacles;
+  the target leads the robot from one room to the other and back.
+- :func:`eight_maze` — SPEC §5.3, thesis §6.5: the eight-shaped corridor of 16 straight
+  segments of 10 m with 45° turns (left, 6 × right, 2 × left, 6 × right, left), inner and outer
+  walls 5 m apart, centre line 160 m, wall height a parameter. ``world.extras["maze"]`` is an
+  :class:`EightMaze` giving the signed distance to the centre line and the lap progress.
+
+:func:`draw_world` draws a top view with the snake, the target (and its path), the proximity
+rays and the camera's field of view.
+
+Units: m, s, rad.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from snakelab import _validate as check
+from snakelab.sim2d.world import PolylinePath, World, training_sine
+
+__all__ = ["EightMaze", "draw_world", "eight_maze", "obstacle_training", "target_training", "tracking_arena", "two_rooms"]
+
+
+def _turtle(start, heading: float, moves) -> np.ndarray:
+    """Polyline from a start point: ``moves`` = [(length m, turn after it rad), ...]."""
+    pts = [np.asarray(start, dtype=float)]
+    h = heading
+    for length, turn in moves:
+        pts.append(pts[-1] + length * np.array([math.cos(h), math.sin(h)]))
+        h += turn
+    return np.array(pts)
+
+
+def _mirror_y(points) -> np.ndarray:
+    p = np.array(points, dtype=float)
+    p[..., 1] *= -1
+    return p
+
+
+def _boundary(world: World, path_pts: np.ndarray, margin: float, height: float) -> None:
+    lo = path_pts.min(axis=0) - margin
+    hi = path_pts.max(axis=0) + margin
+    world.add_wall([(lo[0], lo[1]), (hi[0], lo[1]), (hi[0], hi[1]), (lo[0], hi[1])],
+                   height=height, closed=True)
+
+
+# --------------------------------------------------------------------------------------------
+def tracking_arena(path=None, duration: float = 120.0, margin: float = 8.0,
+                   wall_height: float = 1.0, walls: bool = True) -> World:
+    """Open arena for target tracking (thesis §6.3).
+
+    Args:
+        path: target path (default :func:`~snakelab.sim2d.world.training_sine`).
+        duration: s, the part of the path the arena must contain.
+        margin: m between the path's bounding box and the boundary walls.
+        wall_height: m.
+        walls: add the boundary walls (``False``: an unbounded floor).
+
+    Returns:
+        The world; the snake should start 1 m behind the target's start, facing along the path.
+    """
+    path = path if path is not None else training_sine()
+    duration = check.real("duration", duration, 0.0, 1e6, lo_open=True, unit="s")
+    w = World(name="tracking arena")
+    w.set_target(path)
+    pts = np.asarray(path(np.linspace(0.0, duration, 400)))
+    if walls:
+        _boundary(w, pts, check.real("margin", margin, 1.0, 1e3, unit="m"), wall_height)
+    d = pts[min(5, len(pts) - 1)] - pts[0]
+    yaw = math.atan2(d[1], d[0]) if np.hypot(*d) > 0 else 0.0
+    w.extras["start_pose"] = (pts[0, 0] - math.cos(yaw), pts[0, 1] - math.sin(yaw), yaw)
+    w.extras["path_points"] = pts
+    return w
+
+
+def target_training(mirrored: bool = False, speed: float = 0.3, wall_height: float = 1.0) -> World:
+    """Fig. 6.13(a): no obstacles; the target turns left, left, then right (mirrored: right,
+    right, left), each turn 90° cut into two 45° bends."""
+    c = math.pi / 4
+    moves = [(4.0, c), (1.5, c), (5.0, c), (1.5, c), (5.0, -c), (1.5, -c), (6.0, 0.0)]
+    pts = _turtle((0.0, 0.0), 0.0, moves)
+    if mirrored:
+        pts = _mirror_y(pts)
+    w = World(name="target training" + (" (mirrored)" if mirrored else ""))
+    w.set_target(PolylinePath(pts, speed))
+    _boundary(w, pts, 5.0, wall_height)
+    w.extras.update(start_pose=(-1.0, 0.0, 0.0), path_points=pts)
+    return w
+
+
+def obstacle_training(mirrored: bool = False, speed: float = 0.3, obstacle_radius: float = 0.4,
+                      obstacle_height: float = 0.6, wall_height: float = 1.0) -> World:
+    """Fig. 6.13(b): the target runs 3 m straight, then bends 90° left (mirrored: right) around
+    a cylinder standing on the inside of the bend, then runs on straight."""
+    c = math.pi / 4
+    moves = [(3.0, c), (2.5, c), (8.0, 0.0)]
+    pts = _turtle((0.0, 0.0), 0.0, moves)
+    # the cylinder sits inside the bend, 0.9 m from the chamfer's midpoint
+    corner_mid = 0.5 * (pts[1] + pts[2])
+    inward = np.array([-math.sin(c), math.cos(c)])
+    centre = corner_mid + (0.9 + obstacle_radius) * inward
+    if mirrored:
+        pts, centre = _mirror_y(pts), _mirror_y(centre)
+    w = World(name="obstacle training" + (" (mirrored)" if mirrored else ""))
+    w.add_cylinder(tuple(centre), obstacle_radius, obstacle_height)
+    w.set_target(PolylinePath(pts, speed))
+    _boundary(w, pts, 5.0, wall_height)
+    w.extras.update(start_pose=(-1.0, 0.0, 0.0), path_points=pts)
+    return w
+
+
+def two_rooms(speed: float = 0.3, room: float = 10.0, corridor_length: float = 6.0,
+              corridor_width: float = 2.5, wall_height: float = 1.0) -> World:
+    """Fig. 6.14: two square rooms (side ``room``) joined by a corridor along x, with obstacles.
+
+    The target starts in the left room, crosses to the right room, loops round an obstacle
+    there and comes back through the corridor to the left room.
+    """
+    L = check.real("room", room, 4.0, 100.0, unit="m")
+    cl = check.real("corridor_length", corridor_length, 1.0, 100.0, unit="m")
+    cw = check.real("corridor_width", corridor_width, 1.0, L - 1.0, unit="m")
+    h = L / 2
+    x1 = L + cl                                   # left edge of the right room
+    w = World(name="two rooms")
+    # left room (x in [0, L]) and right room (x in [x1, x1 + L]), y in [−h, h]; door gaps ±cw/2
+    g = cw / 2
+    w.add_wall([(L, g), (L, h), (0, h), (0, -h), (L, -h), (L, -g)], height=wall_height)
+    w.add_wall([(x1, g), (x1, h), (x1 + L, h), (x1 + L, -h), (x1, -h), (x1, -g)],
+               height=wall_height)
+    w.add_wall([(L, g), (x1, g)], height=wall_height)
+    w.add_wall([(L, -g), (x1, -g)], height=wall_height)
+    w.add_cylinder((0.35 * L, 0.28 * L), 0.4, 0.8)
+    w.add_box((0.3 * L, -0.3 * L), (1.0, 0.6), 0.4, 0.6)
+    w.add_cylinder((x1 + 0.65 * L, 0.0), 0.5, 0.8)
+    w.add_box((x1 + 0.3 * L, 0.3 * L), (0.8, 0.8), 0.0, 0.6)
+    cx = x1 + 0.65 * L
+    pts = np.array([(0.45 * L, 0.0), (L + cl / 2, 0.0), (cx - 2.5, 0.0), (cx, 2.5), (cx + 2.5, 0.0),
+                    (cx, -2.5), (cx - 2.5, -0.3), (L + cl / 2, -0.3), (0.3 * L, -0.3),
+                    (0.15 * L, 0.0)])
+    w.set_target(PolylinePath(pts, speed))
+    w.extras.update(start_pose=(0.45 * L - 1.0, 0.0, 0.0), path_points=pts)
+    return w
+
+
+# --------------------------------------------------------------------------------------------
+class EightMaze:
+    """Centre line of the eight-shaped maze (SPEC §5.3) and distances to it.
+
+    The centre line is a closed polygon of 16 segments of ``segment`` m; after each segment the
+    heading turns by 45° in the order left, 6 × right, 2 × left, 6 × right, left. Signed
+    distance is positive on the left of the forward direction of travel, negative on the right.
+    """
+
+    TURNS = (1, -1, -1, -1, -1, -1, -1, 1, 1, -1, -1, -1, -1, -1, -1, 1)
+
+    def __init__(self, segment: float = 10.0, width: float = 5.0) -> None:
+        self.segment = check.real("segment", segment, 1.0, 1e3, unit="m")
+        self.width = check.real("width", width, 0.1, self.segment / 1.5, unit="m")
+        moves = [(self.segment, t * math.pi / 4) for t in self.TURNS[1:]] + [(self.segment, 0.0)]
+        pts = _turtle((0.0, 0.0), self.TURNS[0] * math.pi / 4, moves)
+        self.vertices = pts[:-1]                  # (16, 2), closed polygon
+        self.a = pts[:-1]
+        self.b = pts[1:]
+        e = self.b - self.a
+        self.length_seg = np.hypot(e[:, 0], e[:, 1])
+        self.u = e / self.length_seg[:, None]
+        self.arc0 = np.concatenate([[0.0], np.cumsum(self.length_seg)[:-1]])
+
+    @property
+    def length(self) -> float:
+        """m, one lap along the centre line (160 m by default)."""
+        return float(self.length_seg.sum())
+
+    def walls(self) -> tuple[np.ndarray, np.ndarray]:
+        """(16, 2) vertices of the left and the right wall (offset ±width/2, mitred corners)."""
+        n_in = np.column_stack([-self.u[:, 1], self.u[:, 0]])          # left normals
+        n_prev = np.roll(n_in, 1, axis=0)
+        bis = n_in + n_prev
+        bis /= np.hypot(bis[:, 0], bis[:, 1])[:, None]
+        miter = (self.width / 2) / np.sum(bis * n_in, axis=1)
+        return self.a + bis * miter[:, None], self.a - bis * miter[:, None]
+
+    def _nearest(self, xy):
+        p = np.asarray(xy, dtype=float)
+        q = p.reshape(-1, 2)
+        rel = q[:, None, :] - self.a[None]                             # (P, 16, 2)
+        s = np.clip(np.sum(rel * self.u[None], axis=2), 0.0, self.length_seg[None])
+        foot = self.a[None] + s[..., None] * self.u[None]
+        d = np.hypot(*(q[:, None, :] - foot).transpose(2, 0, 1))
+        k = np.argmin(d, axis=1)
+        i = np.arange(len(q))
+        r = rel[i, k]
+        cross = self.u[k, 0] * r[:, 1] - self.u[k, 1] * r[:, 0]
+        return d[i, k], np.sign(cross), self.arc0[k] + s[i, k], p.shape[:-1]
+
+    def signed_distance(self, xy) -> np.ndarray:
+        """Signed distance (m) of point(s) (…, 2) to the centre line; + = left of travel."""
+        d, sgn, _, shape = self._nearest(xy)
+        return (d * np.where(sgn == 0, 1.0, sgn)).reshape(shape)
+
+    def progress(self, xy, direction: int = 1) -> np.ndarray:
+        """Lap progress in [0, 1) of the nearest centre-line point; ``direction = −1`` for laps
+        driven the other way round (the sign of the signed distance flips with it)."""
+        if direction not in (1, -1):
+            raise ValueError(f"direction must be +1 or -1, got {direction!r}")
+        _, _, arc, shape = self._nearest(xy)
+        f = (arc / self.length) % 1.0
+        return (f if direction == 1 else (1.0 - f) % 1.0).reshape(shape)
+
+    def start_pose(self, direction: int = 1) -> tuple[float, float, float]:
+        """Head pose in the middle of segment 0, facing the direction of travel."""
+        if direction not in (1, -1):
+            raise ValueError(f"direction must be +1 or -1, got {direction!r}")
+        m = 0.5 * (self.a[0] + self.b[0])
+        yaw = math.atan2(self.u[0, 1], self.u[0, 0]) + (0.0 if direction == 1 else math.pi)
+        return float(m[0]), float(m[1]), yaw
+
+
+def eight_maze(wall_height: float = 2.0, segment: float = 10.0, width: float = 5.0,
+               thickness: float = 0.1) -> World:
+    """SPEC §5.3: the eight-shaped maze; ``world.extras["maze"]`` is its :class:`EightMaze`."""
+    maze = EightMaze(segment, width)
+    left, right = maze.walls()
+    w = World(name=f"eight maze (walls {wall_height:g} m)")
+    w.add_wall(left, height=wall_height, thickness=thickness, closed=True)
+    w.add_wall(right, height=wall_height, thickness=thickness, closed=True)
+    w.extras.update(maze=maze, start_pose=maze.start_pose(1), path_points=maze.vertices)
+    return w
+
+
+# --------------------------------------------------------------------------------------------
+def draw_world(world: World, ax=None, snake=None, proximity=None, camera=None,
+               pose=None, path_duration: float | None = 200.0, fov_range: float = 3.0):
+    """Top view of a world.
+
+    Args:
+        world: the world (walls shaded by height, obstacles, target ball).
+        ax: matplotlib axes (new figure when omitted).
+        snake: a :class:`~snakelab.sim2d.Snake2D` to draw (default: ``world.snake``).
+        proximity: :class:`~snakelab.sim2d.sensors.ProximitySensors` whose rays to draw.
+        camera: :class:`~snakelab.sim2d.sensors.Camera` whose field of view to draw.
+        pose: head pose (x, y, yaw) for the sensors (default: the snake's head).
+        path_duration: s of the target path to draw (``None``: no path).
+        fov_range: m, length of the drawn field-of-view wedge.
+
+    Returns:
+        The axes.
+    """
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Circle, Polygon, Wedge
+
+    from snakelab.sim2d.draw import draw_snake
+    from snakelab.sim2d.world import Box, Cylinder, Wall
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6, 5))
+    hmax = max([getattr(o, "height", 1.0) for o in world.objects] + [1.0])
+    for obj in world.objects:
+        if isinstance(obj, Wall):
+            s = obj.segments()
+            lw = 1.0 + 2.5 * obj.height / hmax
+            for seg in s:
+                ax.plot(seg[[0, 2]], seg[[1, 3]], color="0.25", lw=lw, solid_capstyle="round")
+        elif isinstance(obj, Cylinder):
+            ax.add_patch(Circle(obj.center, obj.radius, color=obj.color, alpha=0.8))
+        elif isinstance(obj, Box):
+            ax.add_patch(Polygon(obj.corners(), closed=True, color=obj.color, alpha=0.8))
+    if world.target is not None:
+        if path_duration and world.target.path is not None:
+            pts = np.asarray(world.target.path(np.linspace(0.0, path_duration, 600)))
+            ax.plot(pts[:, 0], pts[:, 1], ls="--", color="tab:red", lw=0.8, alpha=0.6,
+                    label="target path")
+            ax.plot(*pts[0], "o", color="tab:green", ms=5, label="path start")
+        xy, r, _, color = world.target_state()
+        ax.add_patch(Circle(tuple(xy), r, color=color, zorder=5))
+    snake = snake if snake is not None else world.snake
+    if snake is not None:
+        p = snake.params
+        draw_snake(ax, snake.positions, snake.module_yaw, p.module_length, p.module_width)
+        if pose is None:
+            pose = snake.head_pose
+    if pose is not None and proximity is not None:
+        o, ang = proximity.rays(pose)
+        d = proximity.read(world, pose)
+        hit = proximity.detected(d)
+        for k in range(len(d)):
+            end = o[k] + d[k] * np.array([math.cos(ang[k]), math.sin(ang[k])])
+            ax.plot([o[k, 0], end[0]], [o[k, 1], end[1]], color="tab:orange" if hit[k] else "0.6",
+                    lw=1)
+    if pose is not None and camera is not None:
+        cx, cy, yaw = camera.optical_centre(pose)
+        half = math.degrees(camera.params.fov / 2)
+        ax.add_patch(Wedge((cx, cy), fov_range, math.degrees(yaw) - half, math.degrees(yaw) + half,
+                           color="gold", alpha=0.25, lw=0))
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title(world.name)
+    return ax

@@ -128,7 +128,8 @@ def test_head_compensation_recovers_the_mean_heading_of_a_wave():
         mean_heading, amp, psi, theta0 = rng.uniform(-1, 1), rng.uniform(0.1, 0.8), rng.uniform(0, 6), 0.0
         k = np.arange(1, n + 1)
         slope = rng.uniform(-0.05, 0.05)
-        theta = mean_heading + slope * k + amp * np.cos(beta * k + psi)   # modules 1 … N
+        growth = rng.uniform(-0.05, 0.05)                                  # body regulation
+        theta = mean_heading + slope * k + (amp + growth * k) * np.cos(beta * k + psi)
         rest = theta[:-1] - theta[1:]                                      # φ_2 … φ_N
         phi1 = gait.head_compensation_angle(rest, beta)
         # the head should point along the mean-heading line at k = 0: θ_0 = mean_heading

@@ -11,9 +11,10 @@ modules 0 (head) … N and φ_k = θ_{k−1} − θ_k, the yaw of module k relat
 
 For a travelling wave of phase lag β the cumulative sum of sines is again a sinusoid in k, so
 
-    y_k = c + s·k + a·cos(βk) + b·sin(βk)
+    y_k = c + s·k + (a_0 + a_1·k)·cos(βk) + (b_0 + b_1·k)·sin(βk)
 
-holds exactly (s ≠ 0 when a bias makes the body curve). Fitting this model by least squares
+holds exactly (s ≠ 0 when a bias makes the body curve; a_1, b_1 ≠ 0 when body regulation makes
+the amplitude grow linearly along the body). Fitting this model by least squares
 over the modules behind the head separates the wave (a, b) from the mean heading line
 c + s·k; this is the "window of whole waves" done right, for any number of modules and any
 fraction of a wave on the body, where a plain average of the y_k would still contain part of
@@ -38,8 +39,9 @@ from snakelab import _validate as check
 def _coefficients(n_rest: int, phase_lag: float) -> np.ndarray:
     n_modules = n_rest + 1                 # modules 1 … N behind the head
     k = np.arange(1, n_modules + 1, dtype=float)
-    cols = [np.ones_like(k), k, np.cos(phase_lag * k), np.sin(phase_lag * k)]
-    design = np.stack(cols[: min(4, n_modules)], axis=1)
+    c, s = np.cos(phase_lag * k), np.sin(phase_lag * k)
+    cols = [np.ones_like(k), k, c, s, k * c, k * s]
+    design = np.stack(cols[: min(len(cols), n_modules - 1)], axis=1)
     first_row = np.linalg.pinv(design, rcond=1e-10)[0]          # c = first_row · y
     cumsum = np.tril(np.ones((n_modules, n_rest)), k=-1)       # y = −cumsum · (φ_2 … φ_N)
     coeff = -(first_row @ cumsum)                               # φ_1 = c = first_row · y

@@ -1,0 +1,304 @@
+"""The grading engine: run a learner's function on seeded cases against the reference.
+
+Each :class:`Exercise` names the function the learner writes in the notebook, a reference
+implementation from snakelab, a generator of seeded test cases and a comparison. :func:`check`
+calls the learner's function on every case
+
+- in a separate daemon thread with a time limit (an endless loop is stopped by an
+  asynchronous exception and reported as a time-out; the notebook carries on, and the
+  remaining cases of that exercise are marked as not run so one loop costs one time limit),
+- catching every exception (``NotImplementedError`` from an untouched stub scores 0 and is
+  reported as "not attempted"),
+- on deep copies of the inputs, so that a function that modifies its arguments cannot change
+  the expected answer,
+
+and prints one line of feedback per case: what was expected, what came back and a hint.
+The expected values are computed from the reference at grading time, never stored.
+
+Scores: every exercise is worth ``points``; a learner earns ``points · passed / cases``.
+"""
+
+from __future__ import annotations
+
+import copy
+import ctypes
+import threading
+from dataclasses import dataclass, field
+from typing import Any, Callable, Sequence
+
+import numpy as np
+
+#: Seconds a learner's function may take on one case, by default.
+DEFAULT_TIMEOUT = 5.0
+
+
+@dataclass(frozen=True)
+class Case:
+    """One seeded input to an exercise.
+
+    Attributes:
+        label: a short human-readable description of the input (shown in the feedback).
+        args: positional arguments for the learner's and the reference function.
+        kwargs: keyword arguments.
+    """
+
+    label: str
+    args: tuple = ()
+    kwargs: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class CaseResult:
+    """Outcome of one case: ``passed`` and one line of feedback."""
+
+    label: str
+    passed: bool
+    message: str
+
+
+@dataclass(frozen=True)
+class Exercise:
+    """A graded exercise.
+
+    Attributes:
+        id: ``"N.k"``, chapter N, exercise k.
+        title: what the learner implements or measures.
+        name: the name of the learner's function in the notebook.
+        reference: the reference implementation (same signature).
+        cases: a callable returning the seeded list of :class:`Case`.
+        compare: ``compare(got, expected) -> (ok, why)``; ``why`` explains a mismatch.
+        hint: one sentence that helps when a case fails.
+        points: worth of the exercise.
+        timeout: seconds per case.
+    """
+
+    id: str
+    title: str
+    name: str
+    reference: Callable
+    cases: Callable[[], Sequence[Case]]
+    compare: Callable[[Any, Any], tuple[bool, str]]
+    hint: str
+    points: float = 10.0
+    timeout: float = DEFAULT_TIMEOUT
+
+
+@dataclass
+class ExerciseResult:
+    """Outcome of :func:`check` for one exercise."""
+
+    id: str
+    title: str
+    points: float
+    earned: float
+    status: str                      # "passed", "partial", "failed", "not attempted", "missing"
+    cases: list[CaseResult]
+
+    @property
+    def n_passed(self) -> int:
+        return sum(c.passed for c in self.cases)
+
+    def to_dict(self) -> dict:
+        return {"id": self.id, "title": self.title, "points": self.points, "earned": self.earned,
+                "status": self.status, "passed": self.n_passed, "cases": len(self.cases),
+                "feedback": [c.message for c in self.cases]}
+
+
+@dataclass
+class GradeTable:
+    """Scores of every exercise of a chapter; ``str()`` gives the printed table."""
+
+    chapter: int
+    results: list[ExerciseResult]
+
+    @property
+    def earned(self) -> float:
+        return float(sum(r.earned for r in self.results))
+
+    @property
+    def total(self) -> float:
+        return float(sum(r.points for r in self.results))
+
+    @property
+    def percent(self) -> float:
+        return 100.0 * self.earned / self.total if self.total else 0.0
+
+    def to_dict(self) -> dict:
+        return {"chapter": self.chapter, "earned": self.earned, "total": self.total,
+                "percent": self.percent, "exercises": [r.to_dict() for r in self.results]}
+
+    def __str__(self) -> str:
+        head = f"{'exercise':9s} {'title':44s} {'cases':>7s} {'score':>11s}  status"
+        lines = [f"Chapter {self.chapter}: grade", head, "-" * len(head)]
+        for r in self.results:
+            title = r.title if len(r.title) <= 44 else r.title[:43] + "…"
+            lines.append(f"{r.id:9s} {title:44s} {r.n_passed:3d}/{len(r.cases):<3d} "
+                         f"{r.earned:5.1f}/{r.points:<5.1f}  {r.status}")
+        lines.append("-" * len(head))
+        lines.append(f"{'total':9s} {'':44s} {'':7s} {self.earned:5.1f}/{self.total:<5.1f}  "
+                     f"{self.percent:.0f} %")
+        return "\n".join(lines)
+
+
+# -- running a learner's function safely ---------------------------------------------------
+class GradingTimeout(BaseException):
+    """Raised inside a learner's thread to stop it after its time limit."""
+
+
+def _async_raise(thread: threading.Thread, exc_type: type[BaseException]) -> None:
+    ident = thread.ident
+    if ident is None:
+        return
+    ctypes.pythonapi.PyThreadState_SetAsyncExc(ctypes.c_ulong(ident), ctypes.py_object(exc_type))
+
+
+def call_with_timeout(fn: Callable, args: tuple = (), kwargs: dict | None = None,
+                      timeout: float = DEFAULT_TIMEOUT) -> tuple[str, Any]:
+    """Call ``fn(*args, **kwargs)`` in a daemon thread with a time limit.
+
+    Returns:
+        ``("ok", value)``, ``("error", exception)`` or ``("timeout", None)``. A function still
+        running at the limit is sent :class:`GradingTimeout` (this stops Python code; a call
+        blocked inside C finishes in the background, the daemon thread never blocks exit).
+    """
+    box: dict[str, Any] = {}
+
+    def target() -> None:
+        try:
+            box["value"] = fn(*args, **(kwargs or {}))
+        except GradingTimeout:
+            box["timeout"] = True
+        except BaseException as exc:  # noqa: BLE001 - every exception is feedback
+            box["error"] = exc
+
+    thread = threading.Thread(target=target, name="snakelab-grading", daemon=True)
+    thread.start()
+    thread.join(timeout)
+    if thread.is_alive():
+        _async_raise(thread, GradingTimeout)
+        thread.join(1.0)
+        return "timeout", None
+    if "error" in box:
+        return "error", box["error"]
+    if "timeout" in box:
+        return "timeout", None
+    return "ok", box.get("value")
+
+
+# -- comparisons ------------------------------------------------------------------------------
+def fmt(value: Any, width: int = 60) -> str:
+    """Short one-line rendering of a value for feedback."""
+    if isinstance(value, (np.ndarray, list, tuple)):
+        try:
+            arr = np.asarray(value, dtype=float)
+        except (TypeError, ValueError):
+            arr = None
+        if arr is not None:
+            if arr.ndim == 0:
+                return f"{float(arr):.6g}"
+            flat = arr.ravel()
+            body = ", ".join(f"{v:.4g}" for v in flat[:4]) + (", …" if flat.size > 4 else "")
+            return f"[{body}] shape {arr.shape}"
+    if isinstance(value, (float, np.floating)):
+        return f"{float(value):.6g}"
+    text = repr(value)
+    return text if len(text) <= width else text[: width - 1] + "…"
+
+
+def close(rtol: float = 1e-6, atol: float = 1e-9) -> Callable[[Any, Any], tuple[bool, str]]:
+    """A comparison: same shape and every element within ``atol + rtol·|expected|``."""
+
+    def compare(got: Any, expected: Any) -> tuple[bool, str]:
+        try:
+            g = np.asarray(got, dtype=float)
+        except (TypeError, ValueError):
+            return False, f"got {fmt(got)}, which is not a number or an array of numbers"
+        e = np.asarray(expected, dtype=float)
+        if g.shape != e.shape:
+            return False, f"shape {g.shape} instead of {e.shape}"
+        if not np.all(np.isfinite(g)):
+            return False, "the answer contains NaN or inf"
+        if np.allclose(g, e, rtol=rtol, atol=atol):
+            return True, ""
+        diff = np.abs(g - e)
+        where = np.unravel_index(int(np.argmax(diff)), diff.shape) if diff.ndim else ()
+        at = f" at index {tuple(int(i) for i in where)}" if where else ""
+        return False, (f"largest difference {diff.max():.3g}{at} (expected {e[where]:.4g}, "
+                       f"got {g[where]:.4g})")
+
+    return compare
+
+
+# -- checking ---------------------------------------------------------------------------------
+def _not_attempted(exc: BaseException) -> bool:
+    return isinstance(exc, NotImplementedError)
+
+
+def check(exercise: Exercise, student_fn: Any, *, verbose: bool = True) -> ExerciseResult:
+    """Run the learner's function on every case of ``exercise`` and score it.
+
+    Args:
+        exercise: the exercise (see :mod:`snakelab.grading.registry` for them by id).
+        student_fn: the learner's function (anything else is reported, not run).
+        verbose: print a header and one line per case.
+
+    Returns:
+        :class:`ExerciseResult`. Never raises because of the learner's code.
+    """
+    ex = exercise
+    results: list[CaseResult] = []
+    status = None
+    if not callable(student_fn):
+        results.append(CaseResult("-", False, f"✗ {ex.id}: `{ex.name}` is not a function "
+                                  f"(got {fmt(student_fn)}); define it in the exercise cell"))
+        status = "missing"
+    else:
+        cases = list(ex.cases())
+        for k, case in enumerate(cases, start=1):
+            expected = ex.reference(*copy.deepcopy(case.args), **copy.deepcopy(case.kwargs))
+            kind, got = call_with_timeout(student_fn, copy.deepcopy(case.args),
+                                          copy.deepcopy(case.kwargs), ex.timeout)
+            tag = f"{ex.id} case {k} ({case.label})"
+            if kind == "error" and k == 1 and _not_attempted(got):
+                results = [CaseResult(c.label, False, "") for c in cases]
+                results[0] = CaseResult(case.label, False,
+                                        f"· {ex.id}: not attempted yet ({type(got).__name__}: "
+                                        f"{got}) – 0 of {len(cases)} cases")
+                status = "not attempted"
+                break
+            if kind == "timeout":
+                msg = (f"✗ {tag}: expected {fmt(expected)}, got no answer within {ex.timeout:g} s "
+                       f"(endless loop?) – hint: {ex.hint}")
+                results.append(CaseResult(case.label, False, msg))
+                results += [CaseResult(c.label, False, f"✗ {ex.id} case {j} ({c.label}): not run "
+                                       f"after the time-out of case {k}")
+                            for j, c in enumerate(cases[k:], start=k + 1)]
+                break
+            if kind == "error":
+                msg = (f"✗ {tag}: expected {fmt(expected)}, got {type(got).__name__}: "
+                       f"{str(got)[:80]} – hint: {ex.hint}")
+                results.append(CaseResult(case.label, False, msg))
+                continue
+            try:
+                ok, why = ex.compare(got, expected)
+            except Exception as exc:  # noqa: BLE001 - a strange return value is feedback too
+                ok, why = False, f"could not compare the answer ({type(exc).__name__}: {exc})"
+            if ok:
+                msg = f"✓ {tag}: expected {fmt(expected)}, got {fmt(got)}"
+            else:
+                msg = (f"✗ {tag}: expected {fmt(expected)}, got {fmt(got)}"
+                       f"{' – ' + why if why else ''} – hint: {ex.hint}")
+            results.append(CaseResult(case.label, bool(ok), msg))
+    n = max(len(results), 1)
+    passed = sum(r.passed for r in results)
+    earned = ex.points * passed / n
+    if status is None:
+        status = "passed" if passed == n else ("failed" if passed == 0 else "partial")
+    res = ExerciseResult(ex.id, ex.title, ex.points, float(earned), status, results)
+    if verbose:
+        print(f"Exercise {ex.id} – {ex.title}: {res.n_passed}/{len(results)} cases, "
+              f"{earned:.1f}/{ex.points:g} points")
+        for r in results:
+            if r.message:
+                print("  " + r.message)
+    return res

@@ -31,20 +31,23 @@ def _jsonable(value):
     return value
 
 
+def _fmt_value(v) -> str:
+    if isinstance(v, (bool, np.bool_)):
+        return str(bool(v))
+    if isinstance(v, (float, np.floating)):
+        return f"{v:.4g}"
+    if isinstance(v, dict):
+        return "{" + ", ".join(f"{k}: {_fmt_value(x)}" for k, x in v.items()) + "}"
+    if isinstance(v, (list, tuple, np.ndarray)):
+        items = list(np.asarray(v, dtype=object).ravel())
+        if len(items) > 6:
+            return f"{len(items)} values (see results.json)"
+        return "[" + ", ".join(_fmt_value(x) for x in items) + "]"
+    return str(v)
+
+
 def _fmt_measured(measured: dict) -> str:
-    parts = []
-    for k, v in measured.items():
-        if isinstance(v, (float, np.floating)):
-            parts.append(f"{k} = {v:.4g}")
-        elif isinstance(v, (list, tuple, np.ndarray)):
-            arr = list(np.asarray(v).ravel())
-            if len(arr) <= 6:
-                parts.append(f"{k} = [" + ", ".join(f"{x:.3g}" if isinstance(x, (float, np.floating)) else str(x) for x in arr) + "]")
-            else:
-                parts.append(f"{k}: {len(arr)} values")
-        else:
-            parts.append(f"{k} = {v}")
-    return "; ".join(parts)
+    return "; ".join(f"{k} = {_fmt_value(v)}" for k, v in measured.items())
 
 
 def run_experiments(only: Iterable[str] | None = None, quick: bool = False,

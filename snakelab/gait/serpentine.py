@@ -42,6 +42,10 @@ def serpentine_joint_angles(alpha: float, wavelength: float, module_length: floa
                             n_joints: int) -> np.ndarray:
     """Joint angles φ_i = −2α·sin(b l)·sin((i−1)β) of a chain laid on the curve (3.3–3.5).
 
+    This is the thesis's form, φ = θ(s + l) − θ(s − l): arc length s grows towards the head.
+    Laid with s growing from the head to the tail, as snakelab numbers modules, the same chain
+    has φ_i = θ_{i−1} − θ_i = +2α·sin(b l)·sin((i−1)β): the mirror image, the same shape.
+
     Args:
         alpha: initial bending angle α of the curve, rad.
         wavelength: L, m.

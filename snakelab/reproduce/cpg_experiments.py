@@ -65,7 +65,7 @@ def fig42_run(duration: float = 40.0):
 @experiment("R4", title="CPG convergence",
             thesis="Fig. 4.2/4.3: phase differences converge to Θ̃; convergence faster with larger μ",
             criterion="every run ends with |Θ − Θ̃| < 1e-6 rad (random Θ̃ and μ too); convergence time "
-                      "(4.17 below 1 % of the amplitude) strictly decreases with μ in every trial")
+                      "(thesis eq. 4.17: mean |x_i − x_{i+1}| below 1 % of the amplitude) strictly decreases with μ in every trial")
 def r4_convergence(ctx: Context) -> Outcome:
     import matplotlib.pyplot as plt
 

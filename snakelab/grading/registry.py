@@ -2,10 +2,26 @@
 
 from __future__ import annotations
 
-from snakelab.grading import ch01, ch02, ch03
+import importlib
+import pkgutil
+
+import snakelab.grading as _pkg
 from snakelab.grading.core import Exercise
 
-CHAPTERS: dict[int, list[Exercise]] = {1: ch01.EXERCISES, 2: ch02.EXERCISES, 3: ch03.EXERCISES}
+
+def _discover() -> dict[int, list[Exercise]]:
+    """Every module ``snakelab.grading.chNN`` with an ``EXERCISES`` list is chapter NN."""
+    found = {}
+    for info in pkgutil.iter_modules(_pkg.__path__):
+        name = info.name
+        if name.startswith("ch") and name[2:].isdigit():
+            mod = importlib.import_module(f"snakelab.grading.{name}")
+            found[int(name[2:])] = mod.EXERCISES
+    return dict(sorted(found.items()))
+
+
+#: Exercises by chapter number; a new chapter only adds its module ``chNN.py``.
+CHAPTERS: dict[int, list[Exercise]] = _discover()
 
 
 def exercise(exercise_id: str) -> Exercise:

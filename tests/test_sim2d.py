@@ -63,9 +63,9 @@ def test_step_sign_convention_matches_the_gait():
     target[0] = 0.3
     for _ in range(100):
         sim.step(target)
-    assert sim.joint_angles[0] == pytest.approx(0.3, abs=1e-3)
+    assert sim.joint_angles[0] == pytest.approx(0.3, abs=0.01)      # a P servo under friction
     yaw = sim.module_yaw
-    assert yaw[0] - yaw[1] == pytest.approx(0.3, abs=1e-3)
+    assert yaw[0] - yaw[1] == pytest.approx(sim.joint_angles[0], abs=1e-12)
 
 
 @pytest.mark.parametrize("n_modules", [3, 5, 14])
@@ -121,10 +121,8 @@ def test_stable_over_the_validated_gait_range(amplitude_deg, frequency_hz, bias_
     snake = SnakeParams()
     rec = _run(p, 2.5, snake)
     assert np.all(np.isfinite(rec.positions)) and np.all(np.isfinite(rec.torques))
-    # The stop is a one-sided velocity constraint; in the most violent corner of the range
-    # (2 Hz, 60°, saturated servos) the light modules press up to ≈ 7° into it (known, see
-    # CHANGELOG). Everything below 1 Hz stays within 0.02 rad.
-    slack = 0.02 if frequency_hz <= 1.0 else 0.15
+    # the stop acts once a joint has entered it: by at most one step at the servo's top speed
+    slack = snake.servo_max_speed * snake.dt + 0.005
     assert np.abs(rec.joint_angles).max() <= snake.joint_limit + slack
     assert np.abs(rec.torques).max() <= snake.torque_limit * (1 + 1e-9)
     speed = np.linalg.norm(np.diff(rec.head_xy, axis=0), axis=1).max() / snake.dt

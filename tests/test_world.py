@@ -51,7 +51,8 @@ def test_no_contacts_in_free_space():
 def test_snake_bumps_into_wall_and_is_stopped():
     wall_x = 1.2
     w = World()
-    wall = w.add_wall([(wall_x, -3.0), (wall_x, 3.0)], height=0.5, thickness=0.05)
+    # long enough that the snake cannot slither around its end within the 6 s
+    wall = w.add_wall([(wall_x, -20.0), (wall_x, 20.0)], height=0.5, thickness=0.05)
     snake = w.add_snake(SnakeParams(), head_pose=(0.0, 0.0, 0.0))
     ctrl = SlitheringController(gait.SlitheringParams(amplitude=math.radians(30)))
     max_x = -np.inf

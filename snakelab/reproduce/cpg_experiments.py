@@ -228,10 +228,8 @@ def r6_continuity(ctx: Context) -> Outcome:
 
 
 # --------------------------------------------------------------------------------------------
-#: The snake of R7a: the default one with 0.25 kg modules and 30 solver iterations. With the
-#: default 0.5 kg modules (10 iterations) the middle servos already hit their 20 N·m limit in
-#: steady slithering at A = 40°, ω = π, which caps every peak-torque ratio at 1.
-R7_SNAKE = SnakeParams(module_mass=0.25, solver_iterations=30)
+#: The snake of R7a: the default planar snake (PD servos, 20 N·m limit).
+R7_SNAKE = SnakeParams()
 R7_BASE = gait.SlitheringParams(amplitude=math.radians(40), temporal_frequency=math.pi)
 
 
@@ -257,6 +255,17 @@ def switched_run(controller, p1, t_switch: float, duration: float, snake: SnakeP
         return controller(t, sim)
 
     return Snake2D(snake).run(ctrl, duration)
+
+
+def new_steady_ratio(rec, t_switch: float) -> float:
+    """Steady peak |τ| of the new gait (3–5 s after the switch) ÷ steady peak before it.
+
+    Not part of the criterion: it tells how much of a ratio the new gait itself asks for.
+    """
+    tau = np.abs(rec.torques).max(axis=1)
+    after = tau[(rec.t > t_switch + 3.0) & (rec.t <= t_switch + 5.0)].max()
+    before = tau[(rec.t > t_switch - 2.0) & (rec.t <= t_switch)].max()
+    return float(after / before)
 
 
 def torque_ratio(rec, t_switch: float, startup: bool) -> tuple[float, float]:
@@ -295,7 +304,7 @@ def r7a_planar_torque(ctx: Context) -> Outcome:
         for label, make in (("CPG", CPGController), ("sinusoid", SlitheringController)):
             ratios, jumps, recs = [], [], []
             for ts in switch_times:
-                rec = switched_run(make(p0), p1, ts, ts + (6.5 if startup else 2.0))
+                rec = switched_run(make(p0), p1, ts, ts + (6.5 if startup else 5.0))
                 ratio, jump = torque_ratio(rec, ts, startup)
                 ratios.append(ratio)
                 jumps.append(math.degrees(jump))
@@ -320,17 +329,20 @@ def r7a_planar_torque(ctx: Context) -> Outcome:
         ax = axes[r, 2]
         for label, recs in (("sinusoid", sin_recs), ("CPG", cpg_recs)):
             rec = recs[k]
-            m = rec.t > ts - 2.0
+            m = (rec.t > ts - 2.0) & (rec.t <= ts + 2.5)
             ax.plot(rec.t[m], np.abs(rec.torques[m]).max(axis=1), label=label, lw=0.8)
         ax.axvline(ts, color="k", lw=0.6, ls=":")
         ax.set(xlabel="t [s]", ylabel="max |joint torque| [N·m]",
                title=f"{name}: worst ratio CPG {worst['CPG']:.2f}, sinusoid {worst['sinusoid']:.2f}")
         ax.legend(fontsize=7)
+        if not startup:
+            measured[f"{name} new-gait steady peak ÷ old (CPG runs)"] = max(
+                new_steady_ratio(rec, t) for rec, t in zip(cpg_recs, switch_times))
         measured[f"{name} worst CPG"] = worst["CPG"]
         measured[f"{name} worst sinusoid"] = worst["sinusoid"]
         ok &= worst["CPG"] < worst["sinusoid"] and worst["CPG"] < 1.5
     fig.tight_layout()
     return Outcome(measured=measured, passed=bool(ok), figure=fig,
-                   note=f"Snake2D with 0.25 kg modules, 30 solver iterations, 20 N·m servos; base gait "
+                   note=f"default Snake2D (PD servos, 20 N·m limit); base gait "
                         f"A = 40°, ω = π, β = 2π/9; {n_times} switch times over one period; CPG with "
                         f"default μ = 5 /s, a = 10 /s. Steering: C for a 2 m left turn.")

@@ -10,12 +10,19 @@ from :class:`SnakeParams`. The physics, per module and per joint:
   beyond it the module slides. A second, isotropic constraint (``PivotJoint`` without position
   correction) gives rolling resistance μ_long·m·g. Both are solved implicitly by pymunk's
   solver, so stiff friction costs no stability.
-- **Servos.** Every joint carries a position servo with velocity feed-forward and a torque
-  limit: it asks for the joint rate φ̇_cmd + k_p·(φ_cmd − φ), and pymunk's ``SimpleMotor``
-  delivers that rate with at most ``torque_limit`` N·m. This is a PD position servo whose
-  derivative gain is taken to the limit and solved implicitly (as in the velocity loop of a
-  hobby servo), so it stays stable at a 5 ms step; the torque it applies is recorded.
-- **Joint limits** ±``joint_limit`` (``RotaryLimitJoint``).
+- **Servos.** Every joint carries a PD position servo with velocity feed-forward and a torque
+  limit, applied as equal and opposite torques on the two modules it joins; the applied torque is
+  recorded. It is a *stable PD* servo (Tan, Liu & Turk 2011): the gains act on the joint state one
+  step ahead, τ = [k_p·(φ_cmd − φ − φ̇·dt) + k_d·(φ̇_cmd − φ̇)] / (1 + (k_p·dt + k_d)·dt/J), with J
+  a diagonal estimate of the inertia the servo drives (:attr:`Snake2D.joint_inertia`). This stays
+  stable for any gains at a 5 ms step, where a plain explicit PD diverges for the light modules;
+  the price is that the effective stiffness cannot exceed about J/dt². An earlier model that
+  enforced the joint rate as a rigid constraint over-constrained the chain together with the
+  wheels (N + 1 no-slip conditions on 3 free coordinates): its torques were solver noise.
+  The available torque follows a DC motor's torque–speed line (stall torque
+  ``torque_limit``, no-load speed ``servo_max_speed``).
+- **Joint limits** ±``joint_limit`` (``RotaryLimitJoint``, a hard stop; a joint may enter it by
+  at most about one step of motion, ``servo_max_speed``·dt, before it pushes back).
 
 Conventions as in :mod:`snakelab.gait`: joint angle φ_i = θ_{i−1} − θ_i (front relative to rear).
 Units: SI, rad. The simulation is deterministic: same parameters and commands give bit-identical
@@ -55,8 +62,11 @@ class SnakeParams:
             ahead; a head without lateral grip lets joint 1 turn it without dragging the body
             sideways, which head compensation (SPEC §1.4) relies on. ``False`` gives the head
             the same wheels as the body.
-        servo_gain: k_p of the position servo, 1/s (rate asked per rad of error).
-        torque_limit: N·m, servo torque bound.
+        servo_kp: proportional gain of the servos, N·m/rad.
+        servo_kd: derivative gain of the servos, N·m·s/rad.
+        torque_limit: N·m, servo stall torque.
+        servo_max_speed: rad/s, no-load speed of the servos: the available torque falls
+            linearly from ``torque_limit`` at rest to 0 at this joint speed (a DC motor's line).
         joint_limit: rad, mechanical range ±joint_limit.
         dt: physics step, s.
         solver_iterations: pymunk solver iterations per step.
@@ -69,8 +79,10 @@ class SnakeParams:
     friction_lateral: float = 3.0
     friction_longitudinal: float = 0.02
     head_caster: bool = True
-    servo_gain: float = 40.0
+    servo_kp: float = 1000.0
+    servo_kd: float = 0.5
     torque_limit: float = 20.0
+    servo_max_speed: float = 2.0 * math.pi
     joint_limit: float = math.pi / 2
     dt: float = 0.005
     solver_iterations: int = 10
@@ -82,8 +94,10 @@ class SnakeParams:
         check.real("module_mass", self.module_mass, 0.0, 1e3, lo_open=True, unit="kg")
         check.real("friction_lateral", self.friction_lateral, 0.0, 100.0)
         check.real("friction_longitudinal", self.friction_longitudinal, 0.0, 100.0)
-        check.real("servo_gain", self.servo_gain, 0.0, 1e4, lo_open=True, unit="1/s")
+        check.real("servo_kp", self.servo_kp, 0.0, 1e5, lo_open=True, unit="N·m/rad")
+        check.real("servo_kd", self.servo_kd, 0.0, 1e3, unit="N·m·s/rad")
         check.real("torque_limit", self.torque_limit, 0.0, 1e4, lo_open=True, unit="N·m")
+        check.real("servo_max_speed", self.servo_max_speed, 0.0, 1e3, lo_open=True, unit="rad/s")
         check.real("joint_limit", self.joint_limit, 0.0, math.pi, lo_open=True, unit="rad")
         check.real("dt", self.dt, 0.0, 0.02, lo_open=True, unit="s")
         check.integer("solver_iterations", self.solver_iterations, lo=1, hi=1000)
@@ -205,20 +219,23 @@ class Snake2D:
             self.modules.append(body)
             self.shapes.append(shape)
             self._anchors.append(anchor)
-        self.motors: list[pymunk.SimpleMotor] = []
-        limits = []
         for k in range(1, p.n_modules):
             front, rear = self.modules[k - 1], self.modules[k]
             pivot = pymunk.PivotJoint(front, rear, (-L / 2, 0.0), (L / 2, 0.0))
             pivot.collide_bodies = False
-            motor = pymunk.SimpleMotor(front, rear, 0.0)
-            motor.max_force = p.torque_limit
-            self.space.add(pivot, motor)
-            self.motors.append(motor)
-            limits.append(pymunk.RotaryLimitJoint(front, rear, -p.joint_limit, p.joint_limit))
-        for limit in limits:                  # solved last in every iteration: a hard stop
-            limit.error_bias = 0.0
-            self.space.add(limit)
+            limit = pymunk.RotaryLimitJoint(front, rear, -p.joint_limit, p.joint_limit)
+            limit.error_bias = 0.0            # a hard stop: remove any penetration in the next step
+            self.space.add(pivot, limit)
+        self._tau = np.zeros(p.n_joints)
+        self._spd_scale = 1.0 / (1.0 + (p.servo_kp * p.dt + p.servo_kd) * p.dt / self.joint_inertia)
+
+    @property
+    def joint_inertia(self) -> float:
+        """Diagonal estimate of the inertia a servo drives, kg·m²: one module's moment of inertia
+        about its centre (used by the stable-PD servo; a smaller value damps more and tracks
+        worse, measured: I/2 doubles the tracking error, with no gain in stability)."""
+        p = self.params
+        return pymunk.moment_for_box(p.module_mass, (p.module_length, p.module_width))
 
     # -- state ----------------------------------------------------------------------------
     @property
@@ -280,23 +297,32 @@ class Snake2D:
             if ff.shape != (n,) or not np.all(np.isfinite(ff)):
                 raise ValueError(f"rates must be a finite array of shape ({n},), got {ff!r}")
         yaw = self.module_yaw
-        phi = yaw[:-1] - yaw[1:]
-        demand = ff + p.servo_gain * (tgt - phi)
-        # like a real servo, never drive a joint past its range within one step
-        demand = np.clip(demand, (-p.joint_limit - phi) / p.dt, (p.joint_limit - phi) / p.dt)
-        # SimpleMotor drives  w_rear − w_front = −rate ,  and  φ̇ = w_front − w_rear.
-        for motor, r in zip(self.motors, demand):
-            motor.rate = float(r)
-        for body, anchor in zip(self.modules, self._anchors):
+        w = np.array([b.angular_velocity for b in self.modules])
+        dphi = w[:-1] - w[1:]
+        # stable PD (Tan, Liu & Turk 2011): the gains act on the state one step ahead, with the
+        # joint's acceleration taken from a diagonal estimate of its inertia
+        err = tgt - (yaw[:-1] - yaw[1:]) - dphi * p.dt
+        tau = (p.servo_kp * err + p.servo_kd * (ff - dphi)) * self._spd_scale
+        # torque-speed line of the motor: less torque to speed up the faster the joint turns
+        speed = dphi / p.servo_max_speed
+        upper = p.torque_limit * np.clip(1.0 - speed, 0.0, 1.0)
+        lower = -p.torque_limit * np.clip(1.0 + speed, 0.0, 1.0)
+        tau = np.minimum(np.maximum(tau, lower), upper)
+        # φ = θ_front − θ_rear: a positive τ turns the front module counter-clockwise
+        body_torque = np.zeros(p.n_modules)
+        body_torque[:-1] += tau
+        body_torque[1:] -= tau
+        for body, anchor, t in zip(self.modules, self._anchors, body_torque):
+            body.torque = float(t)
             anchor.position = body.position
         self.space.step(p.dt)
         self.time += p.dt
         self._cmd = tgt
+        self._tau = tau
         if self.recording:
             self._record()
 
     def _record(self) -> None:
-        dt = self.params.dt
         rec = self._rec
         rec["t"].append(self.time)
         rec["pos"].append([tuple(b.position) for b in self.modules])
@@ -304,7 +330,7 @@ class Snake2D:
         rec["yaw"].append(yaw)
         rec["phi"].append(yaw[:-1] - yaw[1:])
         rec["cmd"].append(self._cmd)
-        rec["tau"].append([m.impulse / dt for m in self.motors])
+        rec["tau"].append(self._tau)
 
     def run(self, controller: Callable[[float, "Snake2D"], tuple], duration: float,
             progress: bool = False) -> SnakeRecord:

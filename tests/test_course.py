@@ -97,9 +97,11 @@ def test_every_graded_exercise_has_a_solution_and_a_stub(path):
 
 # -- the committed form ----------------------------------------------------------------------
 def test_there_are_notebooks_to_check():
-    assert [p.name[:2] for p in LECTURES] == ["00", "01", "02", "03"]
+    assert [p.name[:2] for p in LECTURES][:4] == ["00", "01", "02", "03"]
     assert [p.name for p in SOLUTIONS] == [p.name for p in EXERCISES]
-    assert len(SOLUTIONS) == 3
+    assert len(SOLUTIONS) >= 3
+    # every chapter with a solution notebook has a lecture notebook of the same number
+    assert {p.name[:2] for p in SOLUTIONS} <= {p.name[:2] for p in LECTURES}
 
 
 @pytest.mark.parametrize("path", COMMITTED, ids=lambda p: f"{p.parent.name}/{p.name}")

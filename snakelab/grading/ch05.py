@@ -1,0 +1,118 @@
+"""Exercises of chapter 5, smooth gait transitions (thesis §4.3–4.4, Figs. 4.5–4.12, SPEC §2.3).
+
+5.1 the set-point jump of the closed-form ("sinusoid") gait when its parameters switch;
+5.2 the CPG controller's largest set-point change per 5 ms step across a switch;
+5.3 the peak-torque ratio of a simulated transition on the planar snake.
+
+Cases are drawn from fixed seeds; expected answers come from the reference implementation
+(:mod:`snakelab.gait`, :mod:`snakelab.control`, :mod:`snakelab.reproduce.cpg_experiments`) at
+grading time. The simulated records of 5.3 are computed once per process (they are
+deterministic) and handed to the learner's function as deep copies.
+"""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+
+import numpy as np
+
+from snakelab.control import SlitheringController
+from snakelab.control.cpg_controller import CPGController
+from snakelab.gait import SlitheringParams, joint_angles
+from snakelab.grading.core import Case, Exercise, close
+from snakelab.reproduce.cpg_experiments import R7_BASE, setpoints, switched_run, torque_ratio
+
+
+def sinusoid_jump(p0: SlitheringParams, p1: SlitheringParams, t_switch: float) -> float:
+    """Reference of 5.1: max_i |φ_i(p1, t_s) − φ_i(p0, t_s)| of the closed form (3.8), rad."""
+    return float(np.max(np.abs(joint_angles(p1, t_switch) - joint_angles(p0, t_switch))))
+
+
+def cpg_largest_step(p0: SlitheringParams, p1: SlitheringParams, t_switch: float,
+                     t_end: float) -> float:
+    """Reference of 5.2: largest |Δx_i| per 5 ms step of a CPGController (start="steady"), rad."""
+    _, sp = setpoints(CPGController(p0, start="steady"), p1, t_switch, t_end)
+    return float(np.abs(np.diff(sp, axis=0)).max())
+
+
+def torque_peak_ratio(record, t_switch: float) -> float:
+    """Reference of 5.3: peak |τ| in (t_s, t_s + 1] ÷ peak |τ| in (t_s − 2, t_s]."""
+    return torque_ratio(record, t_switch, startup=False)[0]
+
+
+def _change(rng, p0: SlitheringParams, kind: str) -> tuple[SlitheringParams, str]:
+    if kind == "frequency":
+        w = float(rng.uniform(1.3, 2.0) * p0.temporal_frequency)
+        return p0.with_(temporal_frequency=w), f"ω {p0.temporal_frequency:.2f} → {w:.2f} rad/s"
+    if kind == "amplitude":
+        a = float(rng.uniform(math.radians(45), math.radians(60)))
+        return p0.with_(amplitude=a), f"A {math.degrees(p0.amplitude):.0f}° → {math.degrees(a):.1f}°"
+    c = float(rng.uniform(math.radians(10), math.radians(30)))
+    return p0.with_(bias=c), f"C 0° → {math.degrees(c):.1f}°"
+
+
+def _base(rng) -> SlitheringParams:
+    return SlitheringParams(amplitude=float(rng.uniform(math.radians(20), math.radians(40))),
+                            temporal_frequency=float(rng.uniform(0.8, 1.5) * math.pi))
+
+
+def _cases_5_1() -> list[Case]:
+    rng = np.random.default_rng(501)
+    cases = []
+    for kind in ("frequency", "amplitude", "bias", "frequency", "amplitude"):
+        p0 = _base(rng)
+        p1, what = _change(rng, p0, kind)
+        ts = float(np.round(rng.uniform(5.0, 10.0), 3))
+        cases.append(Case(f"{what} at t={ts:.3f} s", (p0, p1, ts)))
+    return cases
+
+
+def _cases_5_2() -> list[Case]:
+    rng = np.random.default_rng(502)
+    cases = []
+    for kind in ("frequency", "amplitude", "bias", "frequency"):
+        p0 = _base(rng)
+        p1, what = _change(rng, p0, kind)
+        ts = float(np.round(rng.uniform(0.5, 1.5), 3))
+        cases.append(Case(f"{what} at t={ts:.3f} s, until {ts + 2:.3f} s", (p0, p1, ts, ts + 2.0)))
+    return cases
+
+
+@lru_cache(maxsize=None)
+def _torque_record(controller: str, kind: str, t_switch: float):
+    p1 = (R7_BASE.with_(temporal_frequency=1.2 * math.pi) if kind == "acceleration"
+          else R7_BASE.with_(amplitude=math.radians(60)))
+    make = CPGController if controller == "CPG" else SlitheringController
+    return switched_run(make(R7_BASE), p1, t_switch, t_switch + 1.5)
+
+
+def _cases_5_3() -> list[Case]:
+    rng = np.random.default_rng(503)
+    cases = []
+    for controller, kind in (("CPG", "acceleration"), ("sinusoid", "acceleration"),
+                             ("CPG", "body shape"), ("sinusoid", "body shape")):
+        ts = float(np.round(rng.uniform(3.0, 4.0), 3))
+        cases.append(Case(f"{controller}, {kind}, switch at {ts:.3f} s",
+                          (_torque_record(controller, kind, ts), ts)))
+    return cases
+
+
+EXERCISES = [
+    Exercise(
+        id="5.1", title="set-point jump of the closed-form switch", name="sinusoid_jump",
+        reference=sinusoid_jump, cases=_cases_5_1, compare=close(1e-9, 1e-9),
+        hint="evaluate joint_angles(p0, t_switch) and joint_angles(p1, t_switch) (3.8) and return "
+             "the largest absolute difference over the joints, in rad"),
+    Exercise(
+        id="5.2", title="CPG's largest set-point step across a switch", name="cpg_largest_step",
+        reference=cpg_largest_step, cases=_cases_5_2, compare=close(1e-6, 1e-9),
+        hint="CPGController(p0, start='steady'); for t on np.arange(0, t_end + dt/2, dt) with "
+             "dt = 5 ms, assign .params = p1 once t ≥ t_switch, then take .targets(t)[0]; "
+             "return the largest |difference| between consecutive samples over all joints"),
+    Exercise(
+        id="5.3", title="peak-torque ratio of a transition", name="torque_peak_ratio",
+        reference=torque_peak_ratio, cases=_cases_5_3, compare=close(1e-9, 1e-9),
+        hint="m = max over joints of |record.torques| per sample; peak of m for t_s < t ≤ t_s + 1 "
+             "divided by the peak of m for t_s − 2 < t ≤ t_s"),
+]

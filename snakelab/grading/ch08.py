@@ -1,0 +1,151 @@
+"""Exercises of chapter 8, part 1: the head sensors of the planar snake (thesis ch. 6, SPEC §4).
+
+8.1 project 3-D world points into the head camera (pinhole model, mount height and offset);
+8.2 a proximity reading by ray–segment intersection, clipped to the sensor's range;
+8.3 DVS events between two camera frames (log-intensity change beyond a threshold).
+
+Cases are drawn from fixed seeds; expected answers come from :mod:`snakelab.sim2d.sensors`
+(``Camera.project``, ``ray_segment_hits``, ``dvs_events``) at grading time.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from snakelab.grading.core import Case, Exercise, close
+from snakelab.sim2d.sensors import Camera, CameraParams, dvs_events, ray_segment_hits
+
+
+# -- references (thin wrappers with the exercises' signatures) --------------------------------
+def project_points(points, pose, params: CameraParams) -> np.ndarray:
+    """(N, 3) columns (u, v, z): image column and row (px, continuous) and forward depth (m)
+    of world points (N, 3) seen by a camera with ``params`` on the head at ``pose``."""
+    u, v, z = Camera(params).project(points, pose)
+    return np.column_stack([u, v, z])
+
+
+def proximity_reading(origin, angle, segments, min_range: float, max_range: float) -> float:
+    """Distance (m) from ``origin`` (2,) along world direction ``angle`` (rad) to the nearest
+    segment of ``segments`` (S, 4); ``max_range`` when none is hit within it, at least
+    ``min_range``."""
+    d = np.array([[math.cos(angle), math.sin(angle)]])
+    t = ray_segment_hits(np.asarray(origin, dtype=float)[None], d, segments)[0]
+    nearest = float(t.min()) if t.size else math.inf
+    if not nearest <= max_range:
+        return float(max_range)
+    return float(max(nearest, min_range))
+
+
+def frame_events(previous, current, threshold: float, eps: float) -> np.ndarray:
+    """DVS events (H, W) of two RGB frames: +1 / −1 where log(I + eps) rose / fell by more
+    than ``threshold`` (I = BT.601 luminance), else 0."""
+    return dvs_events(previous, current, threshold, eps)
+
+
+# -- cases ------------------------------------------------------------------------------------
+def _cases_8_1() -> list[Case]:
+    rng = np.random.default_rng(801)
+    cases = [Case("default camera at the origin, points straight ahead",
+                  (np.array([[2.175, 0.0, 0.15], [3.175, 0.5, 0.65], [1.175, -0.2, 0.0]]),
+                   np.zeros(3), CameraParams()))]
+    for _ in range(4):
+        params = CameraParams(width=int(rng.integers(16, 129)), height=int(rng.integers(16, 129)),
+                              fov=float(rng.uniform(math.radians(50), math.radians(120))),
+                              mount_height=float(rng.uniform(0.05, 0.4)),
+                              mount_offset=float(rng.uniform(0.0, 0.3)))
+        pose = np.array([*rng.uniform(-5, 5, 2), rng.uniform(-math.pi, math.pi)])
+        n = int(rng.integers(3, 8))
+        # points in front: forward depth 0.5–6 m, within ±40° sideways, 0–1.5 m high
+        depth = rng.uniform(0.5, 6.0, n)
+        side = depth * np.tan(rng.uniform(-0.7, 0.7, n))
+        c, s = math.cos(pose[2]), math.sin(pose[2])
+        cx, cy = pose[0] + params.mount_offset * c, pose[1] + params.mount_offset * s
+        pts = np.column_stack([cx + c * depth - s * side, cy + s * depth + c * side,
+                               rng.uniform(0.0, 1.5, n)])
+        fov = math.degrees(params.fov)
+        cases.append(Case(f"{params.width}×{params.height} px, fov={fov:.0f}°, "
+                          f"h_c={params.mount_height:.2f} m, offset={params.mount_offset:.2f} m, "
+                          f"yaw={math.degrees(pose[2]):.0f}°, {n} points", (pts, pose, params)))
+    return cases
+
+
+def _cases_8_2() -> list[Case]:
+    rng = np.random.default_rng(802)
+    cases = []
+    kinds = ["hit", "hit", "miss (out of range)", "too close", "hit among many"]
+    for kind in kinds:
+        origin = rng.uniform(-2, 2, 2)
+        angle = float(rng.uniform(-math.pi, math.pi))
+        fwd = np.array([math.cos(angle), math.sin(angle)])
+        left = np.array([-fwd[1], fwd[0]])
+        dist = {"hit": rng.uniform(0.2, 0.9), "miss (out of range)": rng.uniform(1.3, 3.0),
+                "too close": rng.uniform(0.02, 0.08), "hit among many": rng.uniform(0.3, 0.8)}[kind]
+        # a segment crossing the ray at distance `dist`, tilted, crossing well inside it
+        tilt = rng.uniform(-1.0, 1.0)
+        a, b = rng.uniform(0.2, 0.8), rng.uniform(0.2, 0.8)
+        dirn = left + tilt * fwd
+        p = origin + dist * fwd
+        segs = [np.concatenate([p - a * dirn, p + b * dirn])]
+        n_extra = 6 if kind == "hit among many" else 2
+        for _ in range(n_extra):
+            # farther crossings, and segments beside or behind the sensor
+            q = origin + rng.uniform(-2, 3) * fwd + rng.uniform(-2, 2) * left
+            e = rng.normal(size=2)
+            segs.append(np.concatenate([q, q + rng.uniform(0.3, 1.5) * e / np.linalg.norm(e)]))
+        segs = np.array(segs)
+        cases.append(Case(f"{kind}: {len(segs)} segments, ray at {math.degrees(angle):.0f}°",
+                          (origin, angle, segs, 0.1, 1.0)))
+    cases.append(Case("no segments crossing: ray parallel to a wall",
+                      (np.array([0.0, 0.0]), 0.0, np.array([[-1.0, 0.5, 3.0, 0.5]]), 0.1, 1.0)))
+    return cases
+
+
+def _frames(seed: int, size: int, move: str):
+    from snakelab.sim2d import obstacle_training
+
+    rng = np.random.default_rng(seed)
+    world = obstacle_training()
+    cam = Camera(CameraParams(width=size, height=size))
+    pose = np.array([rng.uniform(-0.5, 1.5), rng.uniform(-0.5, 0.5), rng.uniform(-0.4, 0.4)])
+    step = {"still": np.zeros(3), "turn": np.array([0.0, 0.0, rng.uniform(0.02, 0.08)]),
+            "forward": np.array([rng.uniform(0.05, 0.2), 0.0, 0.0])}[move]
+    a = cam.render(world, pose).astype(float)
+    b = cam.render(world, pose + step).astype(float)
+    return a, b
+
+
+def _cases_8_3() -> list[Case]:
+    rng = np.random.default_rng(803)
+    cases = []
+    for k, move in enumerate(["turn", "forward", "still", "turn"]):
+        size = int(rng.integers(16, 40))
+        th = float(rng.uniform(0.05, 0.3))
+        a, b = _frames(8030 + k, size, move)
+        cases.append(Case(f"camera {size}×{size}, {move}, threshold {th:.3f}", (a, b, th, 1e-3)))
+    a = rng.uniform(0.0, 1.0, (12, 10, 3))
+    b = np.clip(a * rng.uniform(0.6, 1.6, (12, 10, 1)), 0.0, 1.0)
+    cases.append(Case("random 12×10 frames, threshold 0.2, eps 0.01", (a, b, 0.2, 0.01)))
+    return cases
+
+
+EXERCISES = [
+    Exercise(
+        id="8.1", title="project points into the head camera", name="project_points",
+        reference=project_points, cases=_cases_8_1, compare=close(1e-6, 1e-6),
+        hint="move to the optical centre (mount_offset ahead of the head), rotate by −yaw to get "
+             "forward z and left y, then u = W/2 − f·y/z, v = H/2 − f·(h − mount_height)/z with "
+             "f = (W/2)/tan(fov/2); return the columns (u, v, z)"),
+    Exercise(
+        id="8.2", title="proximity reading by ray–segment intersection", name="proximity_reading",
+        reference=proximity_reading, cases=_cases_8_2, compare=close(1e-6, 1e-9),
+        hint="with w = p − o and den = d×e: t = (w×e)/den, s = (w×d)/den; keep t > 0 and "
+             "0 ≤ s ≤ 1 (skip den = 0), take the smallest t, return max_range if it is beyond "
+             "max_range (or nothing was hit), and never less than min_range"),
+    Exercise(
+        id="8.3", title="DVS events between two frames", name="frame_events",
+        reference=frame_events, cases=_cases_8_3, compare=close(0.0, 0.0),
+        hint="I = 0.299 R + 0.587 G + 0.114 B; Δ = log(I_now + eps) − log(I_before + eps); "
+             "+1 where Δ > threshold, −1 where Δ < −threshold, else 0; shape (H, W)"),
+]

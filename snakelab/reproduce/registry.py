@@ -24,6 +24,7 @@ import numpy as np
 EXPERIMENT_MODULES = [
     "snakelab.reproduce.gait_experiments",
     "snakelab.reproduce.cpg_experiments",
+    "snakelab.reproduce.snn_experiments",
     "snakelab.reproduce.sim3d_experiments",
 ]
 

@@ -1,0 +1,79 @@
+"""Input spike trains: Poisson generators copied through parrot neurons, and given trains.
+
+Thesis §5.3 (encoders drive Poisson neurons), SPEC §3.1. Units: Hz, ms.
+
+NEST's ``poisson_generator`` draws an independent Poisson count for every target and every
+grid step; the thesis therefore puts one ``parrot_neuron`` behind each generator, so that all
+targets of one input see the same train. Here an input *is* the parrot: one train per input,
+shared by all its synapses. A train is stored as integer counts per grid step (a count of 2
+is a parrot spike of multiplicity 2, as NEST's).
+
+:func:`poisson_counts` draws the counts of one window: per input a Poisson total with mean
+rate·T, spread uniformly over the steps — the same distribution as independent Poisson counts
+with mean rate·dt per step, at a fraction of the cost.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from snakelab import _validate as check
+
+
+def poisson_counts(rates, n_steps: int, dt: float, rng: np.random.Generator) -> np.ndarray:
+    """Poisson spike counts per grid step for one window.
+
+    Args:
+        rates: (n_inputs,) firing rates, Hz, ≥ 0.
+        n_steps: steps in the window (≥ 1).
+        dt: resolution, ms.
+        rng: the random generator (the only source of randomness).
+
+    Returns:
+        (n_steps, n_inputs) int64 counts.
+
+    Raises:
+        ValueError: negative or non-finite rates, wrong shape.
+    """
+    r = check.array("rates", rates, (None,))
+    if np.any(r < 0):
+        raise ValueError(f"rates must be ≥ 0 Hz, got min {r.min()!r}")
+    n_steps = check.integer("n_steps", n_steps, lo=1)
+    if not isinstance(rng, np.random.Generator):
+        raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
+    totals = rng.poisson(r * (n_steps * dt * 1e-3))
+    which = np.repeat(np.arange(r.size), totals)
+    steps = rng.integers(0, n_steps, size=which.size)
+    flat = np.bincount(steps * r.size + which, minlength=n_steps * r.size)
+    return flat.reshape(n_steps, r.size).astype(np.int64)
+
+
+def spike_times_to_counts(times, n_steps: int, dt: float, t_start: float = 0.0) -> np.ndarray:
+    """Counts per grid step of spike times that fall in (t_start, t_start + n_steps·dt].
+
+    Args:
+        times: a sequence (one per input) of spike-time arrays, ms; each time must lie on the
+            grid (a multiple of ``dt``). A spike at t belongs to the step that ends at t.
+        n_steps: steps in the window.
+        dt: resolution, ms.
+        t_start: start of the window, ms.
+
+    Returns:
+        (n_steps, n_inputs) int64 counts.
+    """
+    out = np.zeros((n_steps, len(times)), dtype=np.int64)
+    for i, t in enumerate(times):      # one call per input train, not per spike
+        t = np.asarray(t, dtype=float)
+        k = np.round((t - t_start) / dt).astype(np.int64)
+        if t.size and np.max(np.abs((t - t_start) / dt - k)) > 1e-6:
+            raise ValueError(f"spike times of input {i} must lie on the {dt:g} ms grid")
+        k = k[(k >= 1) & (k <= n_steps)] - 1
+        np.add.at(out[:, i], k, 1)
+    return out
+
+
+def counts_to_times(counts, dt: float, t_start: float = 0.0) -> list[np.ndarray]:
+    """Spike times (ms, repeated for multiplicity) of each column of a count array."""
+    c = np.asarray(counts)
+    return [np.repeat((np.nonzero(c[:, i])[0] + 1) * dt + t_start, c[np.nonzero(c[:, i])[0], i])
+            for i in range(c.shape[1])]

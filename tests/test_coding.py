@@ -1,0 +1,127 @@
+"""Tests of snakelab.coding: encoders' shapes, ranges, Algorithm 1, DVS, decoder."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from snakelab.coding import (DecoderParams, DVSEncoder, DVSParams, ImageRateParams, ProximityEncoder,
+                             ProximityParams, SteeringDecoder, bias_to_radius, dvs_events,
+                             image_to_rates, proximity_input)
+
+
+def test_image_to_rates_shape_range_and_position():
+    img = np.zeros((64, 64, 3), dtype=np.uint8)
+    img[30:34, 48:52, 0] = 255                     # a red blob right of centre, mid-height
+    r = image_to_rates(img)
+    assert r.shape == (64,) and r.min() >= 0 and r.max() <= 300.0
+    grid = r.reshape(4, 16)
+    row, col = np.unravel_index(np.argmax(grid), grid.shape)
+    assert col == 12 and row in (1, 2)              # 16 columns of 4 px: px 48–51 → column 12
+    assert grid[row, col] == pytest.approx(300.0 * 0.5)   # half of the 4×4 block is red
+    r16 = image_to_rates(img, ImageRateParams(grid=(2, 8), full_scale=None))
+    assert r16.shape == (16,) and r16.max() == pytest.approx(300.0)
+    assert image_to_rates(np.zeros((64, 64))).sum() == 0.0
+
+
+def test_image_to_rates_bad_input():
+    with pytest.raises(ValueError, match="finite"):
+        image_to_rates(np.full((64, 64), np.nan))
+    with pytest.raises(ValueError, match="shape"):
+        image_to_rates(np.zeros(64))
+    with pytest.raises(ValueError, match="grid"):
+        image_to_rates(np.zeros((64, 64)), ImageRateParams(grid=(3, 16)))
+    with pytest.raises(ValueError, match="channel"):
+        image_to_rates(np.zeros((64, 64, 1)), ImageRateParams(channel=2))
+    with pytest.raises(ValueError, match="negative"):
+        image_to_rates(-np.ones((64, 64)))
+    with pytest.raises(ValueError, match="max_rate"):
+        ImageRateParams(max_rate=-1.0)
+
+
+def test_algorithm1_preprocessing():
+    x = proximity_input([0.0, 0.25, 1.0, 1.5, np.nan, np.inf, -0.1], d_max=1.0)
+    assert np.allclose(x, [0.0, 0.75, 0.0, 0.0, 0.0, 0.0, 0.0])
+
+
+def test_proximity_encoder_one_to_eleven_spikes():
+    enc = ProximityEncoder(2)
+    counts = enc.encode([1.0, 1e-6])               # x = 0 and x ≈ 1
+    assert counts.shape == (500, 2)
+    assert counts[:, 0].sum() == 1 and counts[:, 1].sum() == 11
+    assert np.nonzero(counts[:, 0])[0][0] == 399   # u reaches 1 after 40 ms
+    xs = np.linspace(0.0, 1.0, 41)
+    n = ProximityEncoder.spike_count(xs)
+    assert n[0] == 1 and n[-1] == 11 and np.all(np.diff(n) >= 0)
+    # grid simulation and closed form agree from rest
+    for x in xs[::5]:
+        e = ProximityEncoder(1)
+        d = max(1.0 - x, 1e-9)                     # a reading of exactly 0 is invalid (→ d_max)
+        assert e.encode([d]).sum() == ProximityEncoder.spike_count(np.array([1.0 - d]))[0]
+
+
+def test_proximity_encoder_carries_membrane():
+    e = ProximityEncoder(1)
+    total = sum(e.encode([1.0]).sum() for _ in range(4))     # 200 ms at 0.025/ms: 5 spikes
+    assert total == 5
+    e.reset()
+    assert e.u[0] == 0.0
+    with pytest.raises(ValueError, match="shape"):
+        e.encode([0.5, 0.5])
+    with pytest.raises(ValueError, match="b"):
+        ProximityParams(b=0.0)
+
+
+def test_dvs_events_and_encoder():
+    rng = np.random.default_rng(0)
+    a = rng.uniform(0.2, 0.8, (128, 128))
+    b = a.copy()
+    b[2:12, 0:16] *= 2.0                            # brighter patch → +1 events
+    b[100:110, 100:116] *= 0.5                     # darker, but inside the cropped bottom 48
+    ev = dvs_events(a, b)
+    assert ev.dtype == np.int8 and set(np.unique(ev)) <= {-1, 0, 1}
+    assert np.all(ev[2:12, 0:16] == 1) and np.all(ev[100:110, 100:116] == -1)
+    assert ev.sum() == 160 - 160
+    enc = DVSEncoder()
+    for _ in range(12):                             # only the last 10 frames count
+        enc.add(ev)
+    c = enc.counts()
+    assert c.shape == (5, 8)
+    assert c[0, 0] == 10 * 160 and c.sum() == 10 * 160   # bottom patch cropped away
+    r = enc.rates()
+    assert r.shape == (40,) and r[0] == pytest.approx(300.0 * min(1600 / (0.1 * 256 * 10), 1.0))
+    assert np.all(r[1:] == 0)
+    with pytest.raises(ValueError, match="shape"):
+        enc.add(np.zeros((64, 64)))
+    with pytest.raises(ValueError, match="negative"):
+        dvs_events(-a, b)
+    with pytest.raises(ValueError, match="no event"):
+        DVSEncoder(DVSParams()).counts()
+
+
+def test_decoder_smoothing_and_sign():
+    dec = SteeringDecoder()
+    assert DecoderParams().n_max == 25
+    c1 = dec.update(25, 0)                          # full left activity: τ = sqrt(1/2)
+    tau = math.sqrt(0.5)
+    assert c1 == pytest.approx(tau * 0.5)
+    c2 = dec.update(0, 0)                           # silent: keeps the previous command
+    assert c2 == c1
+    c3 = dec.update(0, 25)
+    assert c3 == pytest.approx(tau * -0.5 + (1 - tau) * c1)
+    c4 = dec.update(40, 40)                         # counts above n_max saturate; τ = 1
+    assert c4 == 0.0
+    with pytest.raises(ValueError):
+        dec.update(-1, 0)
+    with pytest.raises(ValueError):
+        dec.update(np.nan, 0)
+
+
+def test_bias_to_radius():
+    r = bias_to_radius([0.0, 0.05, -0.05, 10.0], effective_length=2.8, n_joints=8)
+    assert r[0] == 25.0 and r[3] == 1.0
+    assert r[1] == pytest.approx(2.8 / (8 * 0.05)) and r[2] == r[1]
+    with pytest.raises(ValueError):
+        bias_to_radius(0.1, effective_length=0.0, n_joints=8)

@@ -1,0 +1,265 @@
+"""Tests of snakelab.snn without NEST: exact LIF, inputs, STDP closed forms, network state."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.linalg import expm
+
+from snakelab.snn import (LIFParams, LIFState, Propagators, RSTDPNetwork, RSTDPParams, lif_rate,
+                          poisson_counts, simulate_lif, spike_times_to_counts, stdp_window,
+                          weight_change_hold, weight_change_write)
+from snakelab.snn import _kernel
+from snakelab.snn.inputs import counts_to_times
+
+
+# ----------------------------------------------------------------------------- LIF
+@pytest.mark.parametrize("tau_s", [2.0, 5.0, 10.0, 10.0 + 1e-9])
+def test_propagators_match_matrix_exponential(tau_s):
+    p = LIFParams(tau_syn_ex=tau_s)
+    h = 0.1
+    P = Propagators.from_params(p, h)
+    # state (dI, I, u): dI' = −dI/τs, I' = dI − I/τs, u' = I/C − u/τm
+    A = np.array([[-1 / tau_s, 0, 0], [1, -1 / tau_s, 0], [0, 1 / p.C_m, -1 / p.tau_m]])
+    E = expm(A * h)
+    assert P.P11_ex == pytest.approx(E[0, 0], rel=1e-12)
+    assert P.P21_ex == pytest.approx(E[1, 0], rel=1e-12)
+    assert P.P31_ex == pytest.approx(E[2, 0], rel=1e-7)
+    assert P.P32_ex == pytest.approx(E[2, 1], rel=1e-9)
+    assert 1 + P.expm1_tau_m == pytest.approx(E[2, 2], rel=1e-12)
+
+
+def test_psc_peaks_at_weight_at_tau_syn():
+    p = LIFParams(V_th=0.0)              # does not fire
+    ex = np.zeros((60, 1))
+    ex[9, 0] = 800.0                     # arrives at t = 1.0 ms
+    st = LIFState.rest(1)
+    simulate_lif(p, ex[:10 + 20], state=st, record=False)   # 2.0 ms = τ_syn after arrival
+    assert st.I_ex[0] == pytest.approx(800.0, rel=1e-12)
+
+
+def test_f_i_curve_matches_grid_analytic_rate():
+    h, T = 0.1, 2000.0
+    for current in (400.0, 600.0, 1000.0):
+        p = LIFParams(I_e=current)
+        n = int(T / h)
+        spikes, _ = simulate_lif(p, np.zeros((n, 1)), dt=h, record=False)
+        times = (np.nonzero(spikes[:, 0])[0] + 1) * h
+        isi = np.diff(times)
+        ri = p.tau_m / p.C_m * current
+        t_free = p.tau_m * math.log(ri / (ri - (p.V_th - p.E_L)))
+        expect = p.t_ref + math.ceil(t_free / h - 1e-9) * h     # crossing seen at the step end
+        assert np.allclose(isi, expect, atol=1e-9)
+        assert 1000.0 / expect == pytest.approx(lif_rate(p, current), rel=h / expect * 1.01)
+    assert lif_rate(LIFParams(), 300.0) == 0.0       # below rheobase (375 pA)
+
+
+def test_refractory_clamp_and_reset():
+    p = LIFParams(I_e=2000.0)
+    spikes, v = simulate_lif(p, np.zeros((400, 1)))
+    k = np.nonzero(spikes[:, 0])[0]
+    assert k.size >= 3
+    ref = int(round(p.t_ref / 0.1))
+    for s in k[:-1]:
+        assert np.all(v[s:s + ref + 1, 0] == p.V_reset)      # reset step + 20 clamped steps
+        assert v[s + ref + 1, 0] > p.V_reset
+    assert np.all(np.diff(k) > ref)
+
+
+def test_lif_bad_input():
+    with pytest.raises(ValueError, match="tau_m"):
+        LIFParams(tau_m=0.0)
+    with pytest.raises(ValueError, match="V_reset"):
+        LIFParams(V_reset=-50.0)
+    with pytest.raises(ValueError, match="ex_input"):
+        simulate_lif(LIFParams(), -np.ones((5, 1)))
+    with pytest.raises(ValueError, match="finite"):
+        simulate_lif(LIFParams(), np.full((5, 1), np.nan))
+    with pytest.raises(ValueError, match="shape"):
+        simulate_lif(LIFParams(), np.zeros((5, 2)), np.zeros((5, 3)))
+
+
+# --------------------------------------------------------------------------- inputs
+def test_poisson_seeding_and_rate():
+    rates = np.array([0.0, 50.0, 300.0])
+    a = poisson_counts(rates, 500, 0.1, np.random.default_rng(4))
+    b = poisson_counts(rates, 500, 0.1, np.random.default_rng(4))
+    c = poisson_counts(rates, 500, 0.1, np.random.default_rng(5))
+    assert np.array_equal(a, b) and not np.array_equal(a, c)
+    assert a.shape == (500, 3) and a[:, 0].sum() == 0
+    rng = np.random.default_rng(1)
+    total = sum(poisson_counts(rates, 500, 0.1, rng).sum(axis=0) for _ in range(200))
+    mean_rate = total / (200 * 0.05)
+    assert mean_rate[2] == pytest.approx(300.0, rel=0.03)
+    assert mean_rate[1] == pytest.approx(50.0, rel=0.07)
+    with pytest.raises(ValueError, match="≥ 0"):
+        poisson_counts([-1.0], 10, 0.1, rng)
+    with pytest.raises(ValueError, match="finite"):
+        poisson_counts([np.nan], 10, 0.1, rng)
+    with pytest.raises(TypeError):
+        poisson_counts([1.0], 10, 0.1, 3)
+
+
+def test_spike_time_round_trip():
+    times = [np.array([0.1, 0.5, 0.5, 4.9]), np.array([])]
+    counts = spike_times_to_counts(times, 50, 0.1)
+    assert counts[4, 0] == 2 and counts.sum() == 4
+    back = counts_to_times(counts, 0.1)
+    assert np.allclose(back[0], times[0]) and back[1].size == 0
+    with pytest.raises(ValueError, match="grid"):
+        spike_times_to_counts([np.array([0.15])], 10, 0.1)
+
+
+# ----------------------------------------------------------------------------- STDP
+def test_stdp_window_shape_and_signs():
+    d = np.array([-40.0, -20.0, -1.0, 0.0, 1.0, 20.0, 40.0])
+    w = stdp_window(d)
+    assert w[3] == 0.0
+    assert np.all(w[:3] < 0) and np.all(w[4:] > 0)
+    assert w[5] == pytest.approx(math.exp(-1.0))
+    assert w[1] == pytest.approx(-math.exp(-1.0))
+    assert abs(w[4]) > abs(w[5]) > abs(w[6])
+    w2 = stdp_window(d, RSTDPParams(A_minus=1.5))
+    assert w2[1] == pytest.approx(1.5 * w[1])
+
+
+def _quiet_net(mode, c0, w0=100.0, **kw):
+    net = RSTDPNetwork(1, 1, w_init=np.array([[w0]]), dopamine=mode, **kw)
+    net._s["c"][:] = c0
+    return net
+
+
+@pytest.mark.parametrize("mode", ["write", "hold"])
+def test_reward_modes_match_closed_form(mode):
+    stdp = RSTDPParams()
+    c0, reward = 3.0, 0.8
+    net = _quiet_net(mode, c0)
+    quiet = np.zeros((500, 1), dtype=np.int64)
+    w = [net.weights[0, 0]]
+    for _ in range(3):                   # three control steps, reward written each time
+        net.step_spikes(quiet, reward)
+        w.append(net.weights[0, 0])
+    n0 = stdp.reward_factor * reward
+    for k in range(3):
+        ck = c0 * math.exp(-50.0 * k / stdp.tau_c)
+        f = weight_change_write if mode == "write" else weight_change_hold
+        assert w[k + 1] - w[k] == pytest.approx(float(f(ck, n0, 50.0, stdp)), rel=1e-10)
+    # n: decays within a step in "write" mode, held in "hold" mode
+    expect_n = n0 * (math.exp(-50.0 / stdp.tau_n) if mode == "write" else 1.0)
+    assert net.dopamine[0, 0] == pytest.approx(expect_n, rel=1e-12)
+
+
+def test_weight_clipping():
+    stdp = RSTDPParams(W_min=0.0, W_max=150.0, reward_factor=1.0)
+    net = _quiet_net("write", 50.0, stdp=stdp)
+    net.step_spikes(np.zeros((500, 1), dtype=np.int64), 1.0)
+    assert net.weights[0, 0] == 150.0
+    net._s["c"][:] = -50.0
+    net.step_spikes(np.zeros((500, 1), dtype=np.int64), 1.0)
+    assert net.weights[0, 0] == 0.0
+
+
+def test_pre_before_post_raises_eligibility():
+    """One pre spike 3 ms before a driven post spike: c = A₊e^{−(t_post + d − t_pre)/τ₊}."""
+    net = RSTDPNetwork(1, 1, w_init=np.array([[1.0]]), dopamine="spikes")
+    x = np.zeros((300, 1), dtype=np.int64)
+    x[49, 0] = 1                                     # pre (parrot) spike at 5.0 ms
+    drive = np.zeros((300, 1))
+    drive[59, 0] = 1500.0                            # makes the output fire once, soon after 6 ms
+    out = net.run(x, drive_ex=drive)
+    t_post = (np.nonzero(out[:, 0])[0][0] + 1) * 0.1
+    dt = t_post + 1.0 - 5.0                           # seen at the synapse after the delay
+    expect = math.exp(-dt / 20.0) * math.exp(-(30.0 - (t_post + 1.0)) / 1000.0)
+    assert out[:, 0].sum() == 1
+    assert net.eligibility[0, 0] == pytest.approx(expect, rel=1e-12)
+
+
+# --------------------------------------------------------------------------- network
+def test_network_step_shapes_and_seed():
+    a = RSTDPNetwork(rng=np.random.default_rng(3))
+    b = RSTDPNetwork(rng=np.random.default_rng(3))
+    rates = np.full(64, 120.0)
+    ca = [a.step(rates, [0.5, -0.5]) for _ in range(3)]
+    cb = [b.step(rates, [0.5, -0.5]) for _ in range(3)]
+    assert np.array_equal(ca, cb)
+    assert ca[0].shape == (2,) and np.all(ca[0] <= 25)
+    assert np.array_equal(a.weights, b.weights)
+    assert a.time == pytest.approx(150.0)
+    assert RSTDPNetwork.engine() in ("numba", "python")
+
+
+def test_network_recordings():
+    net = RSTDPNetwork(4, 2, rng=np.random.default_rng(0))
+    net.record("membrane", "spikes", "weights", "eligibility")
+    counts = [net.step(np.full(4, 300.0), 1.0) for _ in range(2)]
+    rec = net.recording
+    assert len(rec["membrane"]) == 2 and rec["membrane"][0].shape == (500, 2)
+    assert np.all(rec["membrane"][0] < LIFParams().V_th)
+    spikes = np.concatenate(rec["spikes"])
+    assert spikes.shape[0] == int(np.sum(counts))
+    assert rec["weights"][1].shape == (4, 2)
+    with pytest.raises(ValueError, match="can record"):
+        net.record("voltage")
+
+
+def test_save_load_round_trip(tmp_path):
+    rng = np.random.default_rng(8)
+    net = RSTDPNetwork(8, 2, rng=rng)
+    trains = [poisson_counts(np.full(8, 200.0), 500, 0.1, rng) for _ in range(4)]
+    for x in trains[:2]:
+        net.step_spikes(x, [0.3, -0.3])
+    path = tmp_path / "net.npz"
+    net.save(path)
+    other = RSTDPNetwork.load(path)
+    for x in trains[2:]:
+        assert np.array_equal(net.step_spikes(x, [1.0, -1.0]), other.step_spikes(x, [1.0, -1.0]))
+    assert np.array_equal(net.weights, other.weights)
+    wrong = RSTDPNetwork(9, 2)
+    with pytest.raises(ValueError, match="shape"):
+        wrong.load_state(path)
+    data = dict(np.load(path))
+    data["version"] = np.array(99)
+    np.savez(tmp_path / "v99.npz", **data)
+    with pytest.raises(ValueError, match="version 99"):
+        RSTDPNetwork.load(tmp_path / "v99.npz")
+    np.savez(tmp_path / "junk.npz", a=np.zeros(3))
+    with pytest.raises(ValueError, match="not a snakelab"):
+        RSTDPNetwork.load(tmp_path / "junk.npz")
+
+
+def test_network_bad_input():
+    with pytest.raises(ValueError, match="dopamine"):
+        RSTDPNetwork(dopamine="pulse")
+    with pytest.raises(ValueError, match="multiple"):
+        RSTDPNetwork(step_ms=50.05)
+    with pytest.raises(ValueError, match="W_max"):
+        RSTDPParams(W_min=10.0, W_max=0.0)
+    with pytest.raises(ValueError, match="tau_c"):
+        RSTDPParams(tau_c=-1.0)
+    net = RSTDPNetwork(4, 2)
+    with pytest.raises(ValueError, match="shape"):
+        net.step(np.ones(5))
+    with pytest.raises(ValueError, match="≥ 0"):
+        net.step(-np.ones(4))
+    with pytest.raises(ValueError, match="≥ 0"):
+        net.run(-np.ones((10, 4), dtype=int))
+    with pytest.raises(ValueError, match="multiple"):
+        net.run(np.zeros((15, 4), dtype=int))
+
+
+def test_compiled_and_interpreted_kernel_agree(monkeypatch):
+    """The numba kernel and the same code run by the Python interpreter give equal numbers."""
+    if _kernel.ENGINE != "numba":
+        pytest.skip("numba not installed: only the interpreted kernel exists")
+    rng = np.random.default_rng(2)
+    x = poisson_counts(np.full(3, 250.0), 100, 0.1, rng)
+    a = RSTDPNetwork(3, 2, rng=np.random.default_rng(1), step_ms=10.0)
+    b = RSTDPNetwork(3, 2, rng=np.random.default_rng(1), step_ms=10.0)
+    a.step_spikes(x, [1.0, -1.0])
+    monkeypatch.setattr(_kernel, "run_kernel", _kernel.run_kernel.py_func)
+    b.step_spikes(x, [1.0, -1.0])
+    assert np.array_equal(a._s["u"], b._s["u"])
+    assert np.allclose(a.weights, b.weights, rtol=1e-14, atol=0)
+    assert np.allclose(a.eligibility, b.eligibility, rtol=1e-12, atol=1e-14)

@@ -1,0 +1,130 @@
+"""Cross-validation of snakelab.snn against NEST 3 (skipped when NEST is not installed).
+
+Identical input spike trains go to snakelab and to NEST; output spike times must be identical,
+membrane potentials within 1e-6 mV, weights within 1e-6 relative (SPEC §3.1–3.2).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+nest = pytest.importorskip("nest")
+
+from snakelab.snn import LIFParams, RSTDPNetwork, RSTDPParams, poisson_counts, simulate_lif  # noqa: E402
+from snakelab.snn.nest_backend import NestRSTDPNetwork, _quiet  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def kernel():
+    _quiet(nest)
+    return nest
+
+
+def _nest_single_neuron(nest, p: LIFParams, ex_times, ex_w, in_times, in_w, T, delay):
+    nest.ResetKernel()
+    _quiet(nest)
+    nest.resolution = 0.1
+    n = nest.Create("iaf_psc_alpha", params=p.nest_dict())
+    ge = nest.Create("spike_generator", params={"spike_times": ex_times, "spike_weights": ex_w})
+    gi = nest.Create("spike_generator", params={"spike_times": in_times, "spike_weights": in_w})
+    nest.Connect(ge, n, syn_spec={"delay": delay})
+    nest.Connect(gi, n, syn_spec={"delay": delay})
+    mm = nest.Create("multimeter", params={"record_from": ["V_m"], "interval": 0.1})
+    sr = nest.Create("spike_recorder")
+    nest.Connect(mm, n)
+    nest.Connect(n, sr)
+    nest.Simulate(T)
+    ev = mm.get("events")
+    return np.asarray(ev["times"]), np.asarray(ev["V_m"]), np.asarray(sr.get("events")["times"])
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_lif_identical_to_nest(kernel, seed):
+    rng = np.random.default_rng(seed)
+    p = LIFParams(tau_syn_ex=2.0, tau_syn_in=5.0 if seed else 2.0, I_e=100.0 * seed)
+    n_steps, delay = 3000, 1.0
+    ex_k = np.sort(rng.choice(np.arange(1, n_steps - 20), 300, replace=False))
+    in_k = np.sort(rng.choice(np.arange(1, n_steps - 20), 80, replace=False))
+    ex_w = rng.uniform(100.0, 1500.0, ex_k.size)
+    in_w = -rng.uniform(100.0, 1500.0, in_k.size)
+    tv, v_nest, t_nest = _nest_single_neuron(kernel, p, (ex_k * 0.1).round(1).tolist(), ex_w.tolist(),
+                                         (in_k * 0.1).round(1).tolist(), in_w.tolist(), n_steps * 0.1, delay)
+    ex = np.zeros((n_steps, 1))
+    inh = np.zeros((n_steps, 1))
+    d = int(delay / 0.1)
+    ex[ex_k + d - 1, 0] = ex_w          # a spike at t arrives at t + d, the end of step t/h + d − 1
+    inh[in_k + d - 1, 0] = in_w
+    spikes, v = simulate_lif(p, ex, inh)
+    t_ours = (np.nonzero(spikes[:, 0])[0] + 1) * 0.1
+    assert t_nest.size >= 10                                   # fired, so refractory periods occur
+    assert np.allclose(t_ours, t_nest, atol=1e-9, rtol=0)
+    k = np.round(tv / 0.1).astype(int) - 1                     # NEST samples V_m at the step ends
+    assert k.size > 2900
+    assert np.max(np.abs(v[k, 0] - v_nest)) < 1e-6
+
+
+def _random_trains(rng, n_steps, n_in, n_out, lead):
+    x = (rng.random((n_steps, n_in)) < 0.02).astype(np.int64)
+    x[rng.random((n_steps, n_in)) < 0.002] = 2                 # parrot multiplicity 2 as well
+    dopa = (rng.random(n_steps) < 0.01).astype(float)
+    dex = np.where(rng.random((n_steps, n_out)) < 0.01, rng.uniform(200, 900, (n_steps, n_out)), 0.0)
+    din = np.where(rng.random((n_steps, n_out)) < 0.005, -rng.uniform(100, 500, (n_steps, n_out)), 0.0)
+    for a in (x, dopa, dex, din):
+        a[:lead] = 0
+    return x, dopa, dex, din
+
+
+@pytest.mark.parametrize("min_delay", [1.0, 0.1])
+def test_rstdp_weight_trajectories_identical_to_nest(kernel, min_delay):
+    rng = np.random.default_rng(11)
+    ni, no, n_steps, chunk = 6, 2, 1500, 100
+    x, dopa, dex, din = _random_trains(rng, n_steps, ni, no, lead=int(2 * min_delay / 0.1) + 1)
+    stdp = RSTDPParams(W_min=-2000.0, W_max=2000.0)
+    w0 = rng.uniform(-200.0, 800.0, (ni, no))
+    ours = RSTDPNetwork(ni, no, stdp=stdp, w_init=w0, dopamine="spikes", min_delay=min_delay)
+    ref = NestRSTDPNetwork(ni, no, stdp=stdp, w_init=w0, input_delay=min_delay, drive=True)
+    ref.schedule_trains(x, dopamine_spikes=dopa, drive_ex=dex, drive_in=din)
+    n_post = 0
+    for c0 in range(0, n_steps, chunk):
+        sl = slice(c0, c0 + chunk)
+        a = ours.run(x[sl], dopamine_spikes=dopa[sl], drive_ex=dex[sl], drive_in=din[sl])
+        b = ref.simulate(chunk)
+        assert np.array_equal(a, b), f"output spikes differ in chunk starting at step {c0}"
+        n_post += int(a.sum())
+        wn = ref.weights
+        assert np.max(np.abs(ours.weights - wn) / np.abs(wn)) < 1e-6
+        assert np.allclose(ours.eligibility, ref.eligibility, rtol=1e-6, atol=1e-9)
+        assert np.allclose(ours.dopamine, ref.dopamine, rtol=1e-6, atol=1e-12)
+    assert n_post > 20
+    assert np.max(np.abs(ours.weights - w0)) > 1.0                # the weights did learn
+
+
+def test_thesis_network_identical_to_nest_over_100_steps(kernel):
+    rng = np.random.default_rng(5)
+    n_win = 100
+    rates = rng.uniform(0.0, 300.0, (n_win, 64))
+    counts = np.concatenate([poisson_counts(rates[k], 500, 0.1, rng) for k in range(n_win)])
+    counts[:11] = 0                                   # NEST cannot schedule spikes before 1.1 ms
+    rewards = rng.uniform(-1.0, 1.0, n_win)
+    ours = RSTDPNetwork(rng=np.random.default_rng(7))           # Table A.2/A.3 defaults
+    ref = NestRSTDPNetwork(rng=np.random.default_rng(7))
+    assert np.array_equal(ours.weights, ref.weights)
+    ref.schedule_trains(counts)
+    for k in range(n_win):
+        r = np.array([-rewards[k], rewards[k]])
+        a = ours.step_spikes(counts[500 * k:500 * (k + 1)], r)
+        b = ref.simulate(500, r).sum(axis=0)
+        assert np.array_equal(a, b), f"spike counts differ at control step {k}"
+        wn = ref.weights
+        assert np.max(np.abs(ours.weights - wn) / np.abs(wn)) < 1e-6, f"weights differ at step {k}"
+
+
+def test_nest_backend_step_interface(kernel):
+    net = NestRSTDPNetwork(4, 2, rng=np.random.default_rng(0))
+    c = net.step(np.full(4, 300.0), [1.0, -1.0])
+    assert c.shape == (2,) and np.all(c >= 0) and np.all(c <= 25)
+    assert net.weights.shape == (4, 2)
+    assert np.allclose(net.dopamine[:, 0], 0.0015 * np.exp(-50.0 / 200.0))
+    with pytest.raises(ValueError, match="≥ 0"):
+        net.step(-np.ones(4))

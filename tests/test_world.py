@@ -267,3 +267,19 @@ def test_draw_world_with_sensors():
     assert len(ax.lines) >= n_wall_lines + 5                 # walls + 5 sensor rays (+ path)
     assert len(ax.patches) >= 3                              # obstacle, ball, FOV wedge
     plt.close(ax.figure)
+
+
+def test_draw_world_shows_the_part_of_the_path_the_scene_was_built_for():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from snakelab.sim2d import draw_world, tracking_arena
+
+    w = tracking_arena()
+    fig, ax = plt.subplots()
+    draw_world(w, ax=ax)
+    path_line = next(line for line in ax.get_lines() if line.get_label() == "target path")
+    walls_x = np.concatenate([np.asarray(obj.points)[:, 0] for obj in w.objects if hasattr(obj, "points")])
+    assert path_line.get_xdata().max() < walls_x.max()
+    plt.close(fig)

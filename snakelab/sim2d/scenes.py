@@ -246,7 +246,7 @@ def eight_maze(wall_height: float = 2.0, segment: float = 10.0, width: float = 5
 
 # --------------------------------------------------------------------------------------------
 def draw_world(world: World, ax=None, snake=None, proximity=None, camera=None,
-               pose=None, path_duration: float | None = 200.0, fov_range: float = 3.0):
+               pose=None, path_duration: float | None = -1.0, fov_range: float = 3.0):
     """Top view of a world.
 
     Args:
@@ -256,7 +256,8 @@ def draw_world(world: World, ax=None, snake=None, proximity=None, camera=None,
         proximity: :class:`~snakelab.sim2d.sensors.ProximitySensors` whose rays to draw.
         camera: :class:`~snakelab.sim2d.sensors.Camera` whose field of view to draw.
         pose: head pose (x, y, yaw) for the sensors (default: the snake's head).
-        path_duration: s of the target path to draw (``None``: no path).
+        path_duration: s of the target path to draw (``None``: no path; the default draws the
+            part the scene was built for, ``world.extras["path_points"]``, else 200 s).
         fov_range: m, length of the drawn field-of-view wedge.
 
     Returns:
@@ -282,8 +283,14 @@ def draw_world(world: World, ax=None, snake=None, proximity=None, camera=None,
         elif isinstance(obj, Box):
             ax.add_patch(Polygon(obj.corners(), closed=True, color=obj.color, alpha=0.8))
     if world.target is not None:
+        pts = None
+        if path_duration is not None and path_duration < 0:
+            pts = world.extras.get("path_points")
+            path_duration = None if pts is not None else 200.0
         if path_duration and world.target.path is not None:
             pts = np.asarray(world.target.path(np.linspace(0.0, path_duration, 600)))
+        if pts is not None:
+            pts = np.asarray(pts)
             ax.plot(pts[:, 0], pts[:, 1], ls="--", color="tab:red", lw=0.8, alpha=0.6,
                     label="target path")
             ax.plot(*pts[0], "o", color="tab:green", ms=5, label="path start")

@@ -339,6 +339,18 @@ class ChainCPG:
         return f"{type(self).__name__}(n={self.n}, t={self.t:.4g} s, command={self._command!r})"
 
 
+class PhaseAmplitudeChain(ChainCPG):
+    """A chain whose state rows are (φ, r, ṙ, c, ċ) and whose output is x = c + r·sin φ
+    (the gradient-system and the Kuramoto models share this read-out)."""
+
+    def _readout(self, y, dy):
+        phi, r, dr, c, dc = y
+        s = np.sin(phi)
+        x = c + r * s
+        rate = None if dy is None else dc + dr * s + r * dy[0] * np.cos(phi)
+        return x, rate, phi.copy(), r.copy()
+
+
 def neighbour_ratios(R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Amplitude ratios R_i/R_{i+1} and R_{i+1}/R_i used to couple planar oscillators of unequal size.
 

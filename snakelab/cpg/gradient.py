@@ -44,7 +44,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from snakelab import _validate as check
-from snakelab.cpg.base import ChainCPG, expand, scalar_or_vector
+from snakelab.cpg.base import PhaseAmplitudeChain, expand, scalar_or_vector
 
 
 def incidence_matrix(n: int) -> np.ndarray:
@@ -123,7 +123,7 @@ class GradientCPGParams:
         object.__setattr__(self, "a", scalar_or_vector("a", self.a, 0.0, lo_open=True, unit="1/s"))
 
 
-class GradientCPG(ChainCPG):
+class GradientCPG(PhaseAmplitudeChain):
     """The gradient-system chain CPG; see the module docstring for the equations.
 
     Example:
@@ -167,13 +167,6 @@ class GradientCPG(ChainCPG):
         out[3] = dc
         out[4] = self._filter(c, dc, self.C, self.a, self.a4)
         return out
-
-    def _readout(self, y, dy):
-        phi, r, dr, c, dc = y
-        s = np.sin(phi)
-        x = c + r * s
-        rate = None if dy is None else dc + dr * s + r * dy[0] * np.cos(phi)
-        return x, rate, phi.copy(), r.copy()
 
     @property
     def phase_differences(self) -> np.ndarray:

@@ -47,7 +47,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from snakelab.cpg.base import ChainCPG, expand, neighbour_ratios, scalar_or_vector
+from snakelab.cpg.base import ChainCPG, PhaseAmplitudeChain, expand, neighbour_ratios, scalar_or_vector
 
 #: Radius (rad) that the planar oscillators start from "at rest": exactly zero is an
 #: equilibrium of the Hopf and Van der Pol oscillators, so they would never start.
@@ -112,7 +112,7 @@ class VanDerPolCPGParams:
         _positive(self, "alpha", "coupling", "a")
 
 
-class KuramotoCPG(ChainCPG):
+class KuramotoCPG(PhaseAmplitudeChain):
     """Chain of Kuramoto phase oscillators with amplitude filters (Ijspeert style)."""
 
     name = "kuramoto"
@@ -148,13 +148,6 @@ class KuramotoCPG(ChainCPG):
         out[3] = dc
         out[4] = self._filter(c, dc, self.C, self.a, self.a4)
         return out
-
-    def _readout(self, y, dy):
-        phi, r, dr, c, dc = y
-        s = np.sin(phi)
-        x = c + r * s
-        rate = None if dy is None else dc + dr * s + r * dy[0] * np.cos(phi)
-        return x, rate, phi.copy(), r.copy()
 
 
 class HopfCPG(ChainCPG):

@@ -1,11 +1,16 @@
-"""Exercises of chapter 8, part 1: the head sensors of the planar snake (thesis ch. 6, SPEC §4).
+"""Exercises of chapter 8: the head sensors of the planar snake (part 1, thesis ch. 6, SPEC §4)
+and the spiking encoders and steering decoder (part 2, thesis §5.3–5.4, SPEC §3.3–3.4).
 
 8.1 project 3-D world points into the head camera (pinhole model, mount height and offset);
 8.2 a proximity reading by ray–segment intersection, clipped to the sensor's range;
-8.3 DVS events between two camera frames (log-intensity change beyond a threshold).
+8.3 DVS events between two camera frames (log-intensity change beyond a threshold);
+8.4 spikes of the proximity IF encoder in one window (Algorithm 1 + integrate-and-fire);
+8.5 input rates of the image encoder for a camera frame (crop, block average, red, × max rate);
+8.6 the agonist–antagonist steering decoder with its activity-dependent smoothing.
 
 Cases are drawn from fixed seeds; expected answers come from :mod:`snakelab.sim2d.sensors`
-(``Camera.project``, ``ray_segment_hits``, ``dvs_events``) at grading time.
+(``Camera.project``, ``ray_segment_hits``, ``dvs_events``) and :mod:`snakelab.coding`
+(``ProximityEncoder``, ``image_to_rates``, ``SteeringDecoder``) at grading time.
 """
 
 from __future__ import annotations
@@ -14,6 +19,8 @@ import math
 
 import numpy as np
 
+from snakelab.coding import (DecoderParams, ImageRateParams, ProximityEncoder, ProximityParams,
+                             SteeringDecoder, image_to_rates)
 from snakelab.grading.core import Case, Exercise, close
 from snakelab.sim2d.sensors import Camera, CameraParams, dvs_events, ray_segment_hits
 
@@ -130,6 +137,81 @@ def _cases_8_3() -> list[Case]:
     return cases
 
 
+# -- part 2: encoders and decoder -------------------------------------------------------------
+def proximity_spikes(distances, a, b, d_max, window_ms, dt) -> np.ndarray:
+    """Spikes per sensor in one window of the IF encoder started at u = 0 (int array)."""
+    d = np.asarray(distances, dtype=float)
+    p = ProximityParams(a=a, b=b, d_max=d_max, window_ms=window_ms, dt=dt)
+    return ProximityEncoder(d.size, p).encode(d).sum(axis=0)
+
+
+def image_rates(image, crop, grid, max_rate) -> np.ndarray:
+    """Rates (Hz) of the image encoder for an RGB frame in [0, 1]: crop (top, bottom, left,
+    right), block average onto ``grid`` (rows, cols), red channel, × max_rate, row-major."""
+    return image_to_rates(image, ImageRateParams(crop=tuple(crop), grid=tuple(grid), channel=0,
+                                                 max_rate=max_rate, full_scale=1.0))
+
+
+def decode_steering(n_left, n_right, step_ms, t_ref, c_turn) -> np.ndarray:
+    """Smoothed bias C_t (rad) after each control step for the output spike counts, from C = 0."""
+    dec = SteeringDecoder(DecoderParams(step_ms=step_ms, t_ref=t_ref, c_turn=c_turn))
+    return np.array([dec.update(nl, nr) for nl, nr in zip(n_left, n_right)])
+
+
+def _cases_8_4() -> list[Case]:
+    rng = np.random.default_rng(804)
+    cases = [Case("thesis values, nothing near (d = d_max) and touching (d → 0)",
+                  (np.array([1.0, 1e-9]), 0.2, 0.025, 1.0, 50.0, 0.1)),
+             Case("thesis values, invalid readings (NaN, inf, 0, −1, 2)",
+                  (np.array([np.nan, np.inf, 0.0, -1.0, 2.0]), 0.2, 0.025, 1.0, 50.0, 0.1))]
+    for _ in range(3):
+        a, b = float(rng.uniform(0.05, 0.5)), float(rng.uniform(0.01, 0.08))
+        d_max = float(rng.uniform(0.5, 2.0))
+        d = rng.uniform(0.0, 1.2 * d_max, 6)
+        window, dt = float(rng.choice([20.0, 50.0, 100.0])), float(rng.choice([0.1, 0.25, 0.5]))
+        cases.append(Case(f"a={a:.3f}, b={b:.3f}, d_max={d_max:.2f} m, window {window:g} ms, "
+                          f"dt={dt} ms, 6 readings", (d, a, b, d_max, window, dt)))
+    return cases
+
+
+def _camera_frame(seed: int, size: int):
+    from snakelab.sim2d import tracking_arena
+
+    rng = np.random.default_rng(seed)
+    world = tracking_arena()
+    xy = world.target_state()[0]
+    back, yaw = rng.uniform(0.6, 2.5), rng.uniform(-math.pi, math.pi)
+    off = rng.uniform(-0.5, 0.5)                     # the ball left or right of the centre
+    pose = np.array([xy[0] - back * math.cos(yaw), xy[1] - back * math.sin(yaw), yaw + off])
+    return Camera(CameraParams(width=size, height=size)).render(world, pose).astype(float)
+
+
+def _cases_8_5() -> list[Case]:
+    cases = [Case("64×64 frame, thesis crop (24, 24, 0, 0) → 4×16, 300 Hz",
+                  (_camera_frame(8050, 64), (24, 24, 0, 0), (4, 16), 300.0)),
+             Case("64×64 frame, crop (24, 24, 0, 0) → 2×8 (16 inputs), 300 Hz",
+                  (_camera_frame(8051, 64), (24, 24, 0, 0), (2, 8), 300.0)),
+             Case("48×48 frame, crop (8, 16, 4, 4) → 3×4, 200 Hz",
+                  (_camera_frame(8052, 48), (8, 16, 4, 4), (3, 4), 200.0)),
+             Case("64×64 frame, no crop → 8×8, 150 Hz",
+                  (_camera_frame(8053, 64), (0, 0, 0, 0), (8, 8), 150.0))]
+    return cases
+
+
+def _cases_8_6() -> list[Case]:
+    rng = np.random.default_rng(806)
+    cases = [Case("quiet network: counts 0 keep the bias", (np.array([0, 25, 0, 0]), np.array([0, 0, 0, 5]),
+                                                             50.0, 2.0, 0.5))]
+    for _ in range(4):
+        k = int(rng.integers(4, 10))
+        nl, nr = rng.integers(0, 31, k), rng.integers(0, 31, k)     # > 25 saturates m at 1
+        step, tref = float(rng.choice([50.0, 100.0])), float(rng.choice([1.0, 2.0, 4.0]))
+        c_turn = float(rng.uniform(0.2, 1.0))
+        cases.append(Case(f"{k} steps, T={step:g} ms, t_ref={tref:g} ms, c_turn={c_turn:.2f} rad",
+                          (nl, nr, step, tref, c_turn)))
+    return cases
+
+
 EXERCISES = [
     Exercise(
         id="8.1", title="project points into the head camera", name="project_points",
@@ -148,4 +230,21 @@ EXERCISES = [
         reference=frame_events, cases=_cases_8_3, compare=close(0.0, 0.0),
         hint="I = 0.299 R + 0.587 G + 0.114 B; Δ = log(I_now + eps) − log(I_before + eps); "
              "+1 where Δ > threshold, −1 where Δ < −threshold, else 0; shape (H, W)"),
+    Exercise(
+        id="8.4", title="spikes of the proximity IF encoder", name="proximity_spikes",
+        reference=proximity_spikes, cases=_cases_8_4, compare=close(0.0, 0.0),
+        hint="x = 1 − d/d_max, with NaN, inf, d ≤ 0 or d > d_max read as d_max (x = 0); u grows "
+             "by (a·x + b)·dt per step from 0 and fires at the end of the step where u ≥ 1, then "
+             "restarts from 0: ⌈1/((a·x + b)·dt)⌉ steps per spike; count spikes in the window"),
+    Exercise(
+        id="8.5", title="image encoder: camera frame to input rates", name="image_rates",
+        reference=image_rates, cases=_cases_8_5, compare=close(1e-9, 1e-9),
+        hint="image[top:H−bottom, left:W−right, 0], reshape to (rows, h, cols, w) and average "
+             "over the block axes, clip to [0, 1], × max_rate, then .ravel() (row-major)"),
+    Exercise(
+        id="8.6", title="agonist–antagonist steering decoder", name="decode_steering",
+        reference=decode_steering, cases=_cases_8_6, compare=close(1e-9, 1e-12),
+        hint="m = min(n / n_max, 1) with n_max = step_ms / t_ref; C = c_turn·(m_left − m_right); "
+             "τ = sqrt((m_left² + m_right²)/2); C_t = τ·C + (1 − τ)·C_{t−1}, starting from 0; "
+             "return every C_t"),
 ]

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from snakelab.snn import (LIFParams, LIFState, Propagators, RSTDPNetwork, RSTDPParams, lif_rate,
-                          poisson_counts, simulate_lif, spike_times_to_counts, stdp_window,
-                          weight_change_hold, weight_change_write)
+from snakelab.snn import (HiddenRSTDPNetwork, LIFParams, LIFState, Propagators, RSTDPNetwork,
+                          RSTDPParams, lif_rate, poisson_counts, poisson_events, simulate_lif,
+                          spike_times_to_counts, stdp_window, weight_change_hold, weight_change_write)
 from snakelab.snn import _kernel
 from snakelab.snn.inputs import counts_to_times
 
@@ -100,6 +100,18 @@ def test_poisson_seeding_and_rate():
         poisson_counts([np.nan], 10, 0.1, rng)
     with pytest.raises(TypeError):
         poisson_counts([1.0], 10, 0.1, 3)
+
+
+def test_poisson_events_are_the_trains_of_poisson_counts():
+    rates = np.array([0.0, 80.0, 300.0, 1500.0])
+    counts = poisson_counts(rates, 500, 0.1, np.random.default_rng(12))
+    steps, inputs = poisson_events(rates, 500, 0.1, np.random.default_rng(12))
+    assert steps.size == counts.sum() and np.all(np.diff(steps * 4 + inputs) >= 0)
+    dense = np.zeros_like(counts)
+    np.add.at(dense, (steps, inputs), 1)
+    assert np.array_equal(dense, counts) and counts.max() >= 2      # multiplicities too
+    with pytest.raises(ValueError, match="≥ 0"):
+        poisson_events([-1.0], 10, 0.1, np.random.default_rng(0))
 
 
 def test_spike_time_round_trip():
@@ -263,3 +275,94 @@ def test_compiled_and_interpreted_kernel_agree(monkeypatch):
     assert np.array_equal(a._s["u"], b._s["u"])
     assert np.allclose(a.weights, b.weights, rtol=1e-14, atol=0)
     assert np.allclose(a.eligibility, b.eligibility, rtol=1e-12, atol=1e-14)
+
+
+# ---------------------------------------------------------------------- hidden layer
+def test_hidden_network_shapes_seed_and_fixed_hidden_weights():
+    kw = dict(w_hidden=(300.0, 900.0), w_init=(500.0, 501.0))
+    a = HiddenRSTDPNetwork(16, 5, 2, rng=np.random.default_rng(4), **kw)
+    b = HiddenRSTDPNetwork(16, 5, 2, rng=np.random.default_rng(4), **kw)
+    wh0, wo0 = a.hidden_weights, a.weights
+    assert wh0.shape == (16, 5) and wo0.shape == (5, 2)
+    assert np.all((wh0 >= 300.0) & (wh0 <= 900.0))
+    rates = np.full(16, 200.0)
+    ca = [a.step(rates, [1.0, -1.0]) for _ in range(6)]
+    cb = [b.step(rates, [1.0, -1.0]) for _ in range(6)]
+    assert np.array_equal(ca, cb) and ca[0].shape == (2,) and ca[0].dtype.kind == "i"
+    assert a.hidden_counts.shape == (5,) and a.hidden_counts.sum() > 0
+    assert np.array_equal(a.hidden_weights, wh0)                    # fixed synapses
+    assert np.max(np.abs(a.weights - wo0)) > 1e-3                   # plastic ones learn
+    assert a.weights[:, 0].mean() > wo0[:, 0].mean() and a.weights[:, 1].mean() < wo0[:, 1].mean()
+    assert a.time == pytest.approx(300.0) and a.membrane.shape == (2,) and a.hidden_membrane.shape == (5,)
+    with pytest.raises(ValueError, match="hidden_plastic"):
+        a.step(rates, 1.0, hidden_reward=1.0)
+    with pytest.raises(ValueError, match="shape"):
+        a.step(np.ones(5))
+
+
+def test_hidden_spikes_drive_outputs_with_the_synaptic_delay():
+    """Output membrane = simulate_lif under the hidden spikes × weights, arriving d later."""
+    rng = np.random.default_rng(6)
+    net = HiddenRSTDPNetwork(8, 3, 2, w_hidden=(700.0, 1200.0), w_init=(100.0, 300.0), rng=rng)
+    net.record("membrane", "spikes")
+    x = poisson_counts(np.full(8, 250.0), 1000, 0.1, rng)
+    net.run(x)                                      # no reward: n = 0, weights stay fixed
+    hs = np.concatenate(net.recording["hidden_spikes"])
+    assert hs.shape[0] > 10
+    d = 10
+    ex = np.zeros((1000, 2))
+    w = net.weights
+    for t, i in hs:                                 # hidden spike at t arrives at t + d
+        row = int(round(t / 0.1)) - 1 + d
+        if row < 1000:
+            ex[row] += w[int(i)]
+    _, v = simulate_lif(LIFParams(), ex)
+    assert np.max(np.abs(net.recording["membrane"][0] - v)) < 1e-9
+
+
+def test_plastic_hidden_synapses_follow_the_rstdp_rule():
+    stdp = RSTDPParams()
+    net = HiddenRSTDPNetwork(2, 3, 2, hidden_plastic=True, w_hidden=np.full((2, 3), 100.0),
+                             w_init=np.full((3, 2), 100.0))
+    net.hidden._s["c"][:] = 2.0
+    quiet = np.zeros((500, 2), dtype=np.int64)
+    reward = np.array([0.6, -0.2])                  # hidden synapses: the mean, 0.2
+    net.step_spikes(quiet, reward)
+    dw = float(weight_change_write(2.0, stdp.reward_factor * 0.2, 50.0, stdp))
+    assert np.allclose(net.hidden_weights - 100.0, dw, rtol=1e-10, atol=0)
+    assert np.allclose(net.hidden_dopamine, stdp.reward_factor * 0.2 * math.exp(-50.0 / stdp.tau_n))
+    net.step_spikes(quiet, reward, hidden_reward=-1.0)
+    assert net.hidden_dopamine[0, 0] == pytest.approx(-stdp.reward_factor * math.exp(-50.0 / stdp.tau_n))
+    # pre before post on a hidden synapse: one strong input spike makes hidden neuron 0 fire
+    net = HiddenRSTDPNetwork(1, 1, 1, hidden_plastic=True, w_hidden=np.array([[2500.0]]),
+                             w_init=np.array([[1.0]]), dopamine="spikes")
+    x = np.zeros((300, 1), dtype=np.int64)
+    x[49, 0] = 1                                    # input spike at 5.0 ms
+    net.record("spikes")
+    net.run(x)
+    t_post = net.recording["hidden_spikes"][0][:, 0]
+    assert t_post.size == 1
+    dt = t_post[0] + 1.0 - 5.0
+    expect = math.exp(-dt / 20.0) * math.exp(-(30.0 - (t_post[0] + 1.0)) / 1000.0)
+    assert net.hidden_eligibility[0, 0] == pytest.approx(expect, rel=1e-12)
+
+
+def test_hidden_network_save_load(tmp_path):
+    rng = np.random.default_rng(9)
+    net = HiddenRSTDPNetwork(6, 4, 2, hidden_plastic=True, w_hidden=(600.0, 1200.0), rng=rng)
+    trains = [poisson_counts(np.full(6, 250.0), 500, 0.1, rng) for _ in range(4)]
+    for x in trains[:2]:
+        net.step_spikes(x, [0.5, -0.5])
+    path = tmp_path / "hidden.npz"
+    net.save(path)
+    other = HiddenRSTDPNetwork.load(path)
+    assert other.n_hidden == 4 and other.hidden_plastic
+    for x in trains[2:]:
+        assert np.array_equal(net.step_spikes(x, [1.0, -1.0]), other.step_spikes(x, [1.0, -1.0]))
+    assert np.array_equal(net.weights, other.weights)
+    assert np.array_equal(net.hidden_weights, other.hidden_weights)
+    with pytest.raises(ValueError, match="shape"):
+        HiddenRSTDPNetwork(6, 5, 2, hidden_plastic=True).load_state(path)
+    RSTDPNetwork(6, 2).save(tmp_path / "flat.npz")
+    with pytest.raises(ValueError, match="without hidden layer"):
+        HiddenRSTDPNetwork.load(tmp_path / "flat.npz")

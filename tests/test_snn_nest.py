@@ -11,7 +11,8 @@ import pytest
 
 nest = pytest.importorskip("nest")
 
-from snakelab.snn import LIFParams, RSTDPNetwork, RSTDPParams, poisson_counts, simulate_lif  # noqa: E402
+from snakelab.snn import (HiddenRSTDPNetwork, LIFParams, RSTDPNetwork, RSTDPParams, poisson_counts,  # noqa: E402
+                          simulate_lif)
 from snakelab.snn.nest_backend import NestRSTDPNetwork, _quiet  # noqa: E402
 
 
@@ -118,6 +119,35 @@ def test_thesis_network_identical_to_nest_over_100_steps(kernel):
         assert np.array_equal(a, b), f"spike counts differ at control step {k}"
         wn = ref.weights
         assert np.max(np.abs(ours.weights - wn) / np.abs(wn)) < 1e-6, f"weights differ at step {k}"
+
+
+@pytest.mark.parametrize("hidden_plastic", [False, True])
+def test_hidden_layer_network_identical_to_nest(kernel, hidden_plastic):
+    rng = np.random.default_rng(21)
+    ni, nh, no, n_win = 6, 4, 2, 30
+    rates = rng.uniform(50.0, 300.0, (n_win, ni))
+    counts = np.concatenate([poisson_counts(rates[k], 500, 0.1, rng) for k in range(n_win)])
+    counts[:11] = 0                                   # NEST cannot schedule spikes before 1.1 ms
+    rewards = rng.uniform(-1.0, 1.0, (n_win, no))
+    kw = dict(w_hidden=(700.0, 1500.0), w_init=(400.0, 1500.0), hidden_plastic=hidden_plastic)
+    ours = HiddenRSTDPNetwork(ni, nh, no, rng=np.random.default_rng(3), **kw)
+    ref = NestRSTDPNetwork(ni, no, n_hidden=nh, rng=np.random.default_rng(3), **kw)
+    wh0 = ours.hidden_weights
+    assert np.array_equal(wh0, ref.hidden_weights) and np.array_equal(ours.weights, ref.weights)
+    ref.schedule_trains(counts)
+    n_hid = n_out = 0
+    for k in range(n_win):
+        a = ours.step_spikes(counts[500 * k:500 * (k + 1)], rewards[k])
+        b = ref.simulate(500, rewards[k]).sum(axis=0)
+        assert np.array_equal(ours.hidden_counts, ref.hidden_counts), f"hidden spikes differ at step {k}"
+        assert np.array_equal(a, b), f"output spike counts differ at step {k}"
+        n_hid, n_out = n_hid + int(ours.hidden_counts.sum()), n_out + int(a.sum())
+        for mine, theirs in ((ours.weights, ref.weights), (ours.hidden_weights, ref.hidden_weights)):
+            assert np.all(np.abs(mine - theirs) <= 1e-6 * np.maximum(np.abs(theirs), 1.0)), f"step {k}"
+    assert n_hid > 50 and n_out > 50
+    assert np.max(np.abs(ours.weights - ref.weights)) < 1e-6 * 2500
+    moved = np.max(np.abs(ours.hidden_weights - wh0))
+    assert (moved > 1.0) if hidden_plastic else (moved == 0.0)
 
 
 def test_nest_backend_step_interface(kernel):

@@ -48,6 +48,35 @@ def poisson_counts(rates, n_steps: int, dt: float, rng: np.random.Generator) -> 
     return flat.reshape(n_steps, r.size).astype(np.int64)
 
 
+def poisson_events(rates, n_steps: int, dt: float, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """The trains of :func:`poisson_counts` as events, without the dense count array.
+
+    Draws the same random numbers in the same order as :func:`poisson_counts`, so the same
+    generator state gives the same trains.
+
+    Args:
+        rates: (n_inputs,) firing rates, Hz, ≥ 0.
+        n_steps: steps in the window (≥ 1).
+        dt: resolution, ms.
+        rng: the random generator.
+
+    Returns:
+        ``(steps, inputs)``: int64 arrays, one entry per spike (a count of m in one step = m
+        equal entries), sorted by step and, within a step, by input.
+    """
+    r = check.array("rates", rates, (None,))
+    if np.any(r < 0):
+        raise ValueError(f"rates must be ≥ 0 Hz, got min {r.min()!r}")
+    n_steps = check.integer("n_steps", n_steps, lo=1)
+    if not isinstance(rng, np.random.Generator):
+        raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
+    totals = rng.poisson(r * (n_steps * dt * 1e-3))
+    which = np.repeat(np.arange(r.size, dtype=np.int64), totals)
+    key = rng.integers(0, n_steps, size=which.size) * r.size + which
+    key.sort()
+    return key // r.size, key % r.size
+
+
 def spike_times_to_counts(times, n_steps: int, dt: float, t_start: float = 0.0) -> np.ndarray:
     """Counts per grid step of spike times that fall in (t_start, t_start + n_steps·dt].
 

@@ -63,13 +63,23 @@ class NestRSTDPNetwork:
         input_delay: delay generator → parrot (and of the dopamine and drive generators), ms.
         drive: also create one spike generator per output for static excitatory and
             inhibitory drive (see :meth:`run_spikes`).
+        n_hidden: 0 = no hidden layer; otherwise the network of
+            :class:`~snakelab.snn.hidden.HiddenRSTDPNetwork`: parrots → ``n_hidden``
+            ``iaf_psc_alpha`` (parameters ``hidden_lif``, default ``lif``) → outputs, the
+            hidden → output synapses R-STDP, the parrot → hidden ones static
+            (``hidden_plastic=False``) or R-STDP with ``hidden_stdp`` (default ``stdp``), both
+            plastic sets on the one volume transmitter. ``w_hidden`` is drawn before
+            ``w_init``, as snakelab does; ``w_init`` then has shape (n_hidden, n_outputs) and
+            :attr:`weights` refers to the hidden → output synapses.
     """
 
     def __init__(self, n_inputs: int = 64, n_outputs: int = 2, *, lif: LIFParams = LIFParams(),
                  stdp: RSTDPParams = RSTDPParams(), w_init=(500.0, 501.0),
                  rng: np.random.Generator | None = None, dt: float = 0.1, step_ms: float = 50.0,
                  delay: float = 1.0, input_delay: float = 1.0, deliver_interval: int = 1,
-                 drive: bool = False) -> None:
+                 drive: bool = False, n_hidden: int = 0, hidden_plastic: bool = False,
+                 w_hidden=(500.0, 501.0), hidden_lif: LIFParams | None = None,
+                 hidden_stdp: RSTDPParams | None = None) -> None:
         nest = import_nest()
         self.nest = nest
         self.n_inputs = check.integer("n_inputs", n_inputs, lo=1)
@@ -81,11 +91,12 @@ class NestRSTDPNetwork:
         self.delay = check.real("delay", delay, dt, unit="ms")
         self.input_delay = check.real("input_delay", input_delay, dt, unit="ms")
         self.rng = rng if rng is not None else np.random.default_rng(0)
-        ni, no = self.n_inputs, self.n_outputs
-        if isinstance(w_init, tuple) and len(w_init) == 2 and np.ndim(w_init[0]) == 0:
-            w = self.rng.uniform(float(w_init[0]), float(w_init[1]), size=(ni, no))
-        else:
-            w = check.array("w_init", w_init, (ni, no))
+        self.n_hidden = check.integer("n_hidden", n_hidden, lo=0)
+        self.hidden_plastic = bool(hidden_plastic)
+        ni, nh, no = self.n_inputs, self.n_hidden, self.n_outputs
+        if nh:
+            wh = self._draw("w_hidden", w_hidden, (ni, nh))
+        w = self._draw("w_init", w_init, (nh if nh else ni, no))
 
         nest.ResetKernel()
         _quiet(nest)
@@ -93,18 +104,31 @@ class NestRSTDPNetwork:
         self.pg = nest.Create("poisson_generator", ni, params={"rate": 0.0})
         self.sg = nest.Create("spike_generator", ni)
         self.parrots = nest.Create("parrot_neuron", ni)
+        self.hid = (nest.Create("iaf_psc_alpha", nh, params=(hidden_lif or lif).nest_dict())
+                    if nh else None)
         self.out = nest.Create("iaf_psc_alpha", no, params=lif.nest_dict())
         self.dopa_sg = nest.Create("spike_generator")
         self.drive_ex = nest.Create("spike_generator", no) if drive else None
         self.drive_in = nest.Create("spike_generator", no) if drive else None
         self.rec = nest.Create("spike_recorder")
+        self.hidden_rec = nest.Create("spike_recorder") if nh else None
         self.vt = nest.Create("volume_transmitter", params={"deliver_interval": int(deliver_interval)})
         nest.CopyModel("stdp_dopamine_synapse", "snakelab_rstdp",
                        {**stdp.nest_dict(), "volume_transmitter": self.vt})
         nest.Connect(self.pg, self.parrots, "one_to_one", {"delay": self.input_delay})
         nest.Connect(self.sg, self.parrots, "one_to_one", {"delay": self.input_delay})
-        nest.Connect(self.parrots, self.out, "all_to_all",
+        pre = self.hid if nh else self.parrots
+        nest.Connect(pre, self.out, "all_to_all",
                      {"synapse_model": "snakelab_rstdp", "weight": w.T.copy(), "delay": self.delay})
+        self.hidden_stdp = hidden_stdp or stdp
+        if nh and self.hidden_plastic:
+            nest.CopyModel("stdp_dopamine_synapse", "snakelab_rstdp_hidden",
+                           {**self.hidden_stdp.nest_dict(), "volume_transmitter": self.vt})
+            nest.Connect(self.parrots, self.hid, "all_to_all",
+                         {"synapse_model": "snakelab_rstdp_hidden", "weight": wh.T.copy(), "delay": self.delay})
+        elif nh:
+            nest.Connect(self.parrots, self.hid, "all_to_all",
+                         {"synapse_model": "static_synapse", "weight": wh.T.copy(), "delay": self.delay})
         self.dopa_parrot = nest.Create("parrot_neuron")   # devices cannot feed a volume transmitter
         nest.Connect(self.dopa_sg, self.dopa_parrot, syn_spec={"delay": self.input_delay})
         nest.Connect(self.dopa_parrot, self.vt, syn_spec={"delay": self.input_delay})
@@ -112,11 +136,21 @@ class NestRSTDPNetwork:
             nest.Connect(self.drive_ex, self.out, "one_to_one", {"delay": self.input_delay})
             nest.Connect(self.drive_in, self.out, "one_to_one", {"delay": self.input_delay})
         nest.Connect(self.out, self.rec)
-        self.conns = nest.GetConnections(self.parrots, self.out)
-        src = np.asarray(self.conns.get("source")) - self.parrots[0].global_id
-        tgt = np.asarray(self.conns.get("target")) - self.out[0].global_id
-        self._src, self._tgt = src, tgt
-        self._n_seen = 0
+        self.conns = nest.GetConnections(pre, self.out)
+        self._src = np.asarray(self.conns.get("source")) - pre[0].global_id
+        self._tgt = np.asarray(self.conns.get("target")) - self.out[0].global_id
+        self._steps_run = 0            # grid steps simulated through this object (querying NEST's
+        #                                biological_time gets slower with every Simulate call)
+        if nh:
+            nest.Connect(self.hid, self.hidden_rec)
+            self.hidden_conns = nest.GetConnections(self.parrots, self.hid)
+            self._hsrc = np.asarray(self.hidden_conns.get("source")) - self.parrots[0].global_id
+            self._htgt = np.asarray(self.hidden_conns.get("target")) - self.hid[0].global_id
+
+    def _draw(self, name, w_init, shape):
+        if isinstance(w_init, tuple) and len(w_init) == 2 and np.ndim(w_init[0]) == 0:
+            return self.rng.uniform(float(w_init[0]), float(w_init[1]), size=shape)
+        return check.array(name, w_init, shape)
 
     # ---------------------------------------------------------------- state
     @property
@@ -124,16 +158,30 @@ class NestRSTDPNetwork:
         """NEST's biological time, ms."""
         return float(self.nest.biological_time)
 
-    def _syn(self, key: str) -> np.ndarray:
-        v = np.asarray(self.conns.get(key), dtype=float)
-        out = np.empty((self.n_inputs, self.n_outputs))
-        out[self._src, self._tgt] = v
+    def _syn(self, key: str, hidden: bool = False) -> np.ndarray:
+        if hidden:
+            conns, src, tgt, shape = self.hidden_conns, self._hsrc, self._htgt, (self.n_inputs, self.n_hidden)
+        else:
+            conns, src, tgt = self.conns, self._src, self._tgt
+            shape = (self.n_hidden if self.n_hidden else self.n_inputs, self.n_outputs)
+        v = np.asarray(conns.get(key), dtype=float)
+        out = np.empty(shape)
+        out[src, tgt] = v
         return out
 
     @property
     def weights(self) -> np.ndarray:
-        """(n_inputs, n_outputs) weights, pA."""
+        """(n_inputs or n_hidden, n_outputs) weights onto the outputs, pA."""
         return self._syn("weight")
+
+    @property
+    def hidden_weights(self) -> np.ndarray:
+        """(n_inputs, n_hidden) parrot → hidden weights, pA."""
+        return self._syn("weight", hidden=True)
+
+    @property
+    def hidden_eligibility(self) -> np.ndarray:
+        return self._syn("c", hidden=True)
 
     @property
     def eligibility(self) -> np.ndarray:
@@ -147,17 +195,29 @@ class NestRSTDPNetwork:
         """n = λ·reward_j into every synapse onto output j (the thesis's mode)."""
         r = np.broadcast_to(check.array("reward", reward), (self.n_outputs,))
         self.conns.set(n=(self.stdp.reward_factor * r[self._tgt]).tolist())
+        if self.n_hidden and self.hidden_plastic:         # as HiddenRSTDPNetwork: the mean reward
+            self.hidden_conns.set(n=self.hidden_stdp.reward_factor * float(np.mean(r)))
 
     # ------------------------------------------------------------- stepping
     def _collect(self, n_steps: int) -> np.ndarray:
         ev = self.rec.get("events")
         times, senders = np.asarray(ev["times"]), np.asarray(ev["senders"])
-        new_t, new_s = times[self._n_seen:], senders[self._n_seen:]
-        self._n_seen = times.size
-        t0 = self.time - n_steps * self.dt
+        new_t, new_s = times, senders
+        self.rec.n_events = 0          # clear the recorder: reading all events each step is O(t)
+        self._steps_run += n_steps
+        t0 = (self._steps_run - n_steps) * self.dt
         k = np.round((new_t - t0) / self.dt).astype(int) - 1
         out = np.zeros((n_steps, self.n_outputs), dtype=bool)
         out[k, new_s - self.out[0].global_id] = True
+        if self.n_hidden:
+            ev = self.hidden_rec.get("events")
+            ht, hs = np.asarray(ev["times"]), np.asarray(ev["senders"])
+            new_t, new_s = ht, hs
+            self.hidden_rec.n_events = 0
+            kh = np.round((new_t - t0) / self.dt).astype(int) - 1
+            self.hidden_counts = np.bincount(new_s - self.hid[0].global_id, minlength=self.n_hidden)
+            self.last_hidden_spikes = np.zeros((n_steps, self.n_hidden), dtype=bool)
+            self.last_hidden_spikes[kh, new_s - self.hid[0].global_id] = True
         return out
 
     def step(self, rates, reward=None) -> np.ndarray:

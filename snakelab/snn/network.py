@@ -23,6 +23,13 @@ For a single synapse with c and n given at the start of a step of length T and n
 the weight changes by Δw = c₀n₀(1 − e^{−T(1/τ_c + 1/τ_n)})/(1/τ_c + 1/τ_n) − b·c₀τ_c(1 −
 e^{−T/τ_c}) in "write" mode and c₀(n₀ − b)τ_c(1 − e^{−T/τ_c}) in "hold" mode.
 
+A hidden layer (inputs → hidden LIF → outputs) is :class:`snakelab.snn.hidden.HiddenRSTDPNetwork`,
+two of these networks in series with the same ``step`` interface.
+
+:meth:`RSTDPNetwork.step` hands the Poisson trains to the compiled kernel as a sorted event
+list (:func:`~snakelab.snn.inputs.poisson_events`, the same trains as ``poisson_counts``) and
+writes the reward inside the kernel; see ``benchmarks/bench_snn.py`` for its speed against NEST.
+
 Spikes emitted in the last ``min_delay`` of a step are delivered (and change the weights) at
 the start of the next step, as in NEST; :attr:`weights` is what NEST's ``GetStatus`` would
 read at that moment. The weights, eligibilities and dopamine read back are those at the last
@@ -38,7 +45,7 @@ import numpy as np
 
 from snakelab import _validate as check
 from snakelab.snn import _kernel
-from snakelab.snn.inputs import poisson_counts
+from snakelab.snn.inputs import poisson_events
 from snakelab.snn.lif import Propagators
 from snakelab.snn.params import LIFParams, RSTDPParams, grid_steps
 
@@ -110,6 +117,8 @@ class RSTDPNetwork:
                              1.0 / (1.0 / stdp.tau_c + inv_tau_n)])
         self._tab, self._rates = _kernel.exp_tables(self.dt, stdp.tau_c, inv_tau_n, stdp.tau_plus,
                                                     lif.tau_minus, 8 * (self.d_steps + self.deliver_every))
+        self._P_arr = self._P.as_array()
+        self._scr = np.zeros((5, _HIST + 1))             # per-group factors of a delivery
         self._init_state(w_init)
         self.recording: dict[str, list] = {}
         self._zero_cache: dict[tuple, np.ndarray] = {}
@@ -161,7 +170,7 @@ class RSTDPNetwork:
         if self.plastic and s["t_last"].min() < t:
             _kernel.flush(t, self.n_outputs, self.d_steps, s["w"], s["c"], s["n"], s["kplus"], s["t_last"],
                           s["didx"], s["n_t"], s["h_t"], s["h_cnt"], s["h_len"], s["vt_t"], s["vt_m"],
-                          int(s["vt_len"][0]), self._tab, self._rates, self._sp, self.dt)
+                          int(s["vt_len"][0]), self._tab, self._rates, self._sp, self.dt, self._scr)
         return t
 
     @property
@@ -212,16 +221,25 @@ class RSTDPNetwork:
         Args:
             reward: scalar or (n_outputs,) reward per output neuron.
         """
-        if self.dopamine_mode == "spikes":
-            raise ValueError("dopamine='spikes': the reward enters as dopamine spikes, not written")
-        r = np.broadcast_to(check.array("reward", reward), (self.n_outputs,))
-        n = np.broadcast_to(self.stdp.reward_factor * r, (self.n_inputs, self.n_outputs))
-        if self._s["t_step"][0] % self.deliver_every:
-            raise ValueError("the reward can only be written at a volume-transmitter delivery")
+        n = self._reward_dopamine(reward)
         t = self._sync()
-        self._s["n"][:] = n.ravel()
+        self._s["n"][:] = np.broadcast_to(n, (self.n_inputs, self.n_outputs)).ravel()
         self._s["n_t"][:] = t
         self._s["didx"][:] = 0
+
+    def _reward_dopamine(self, reward) -> np.ndarray:
+        """Validated (n_outputs,) dopamine λ·reward to write now."""
+        if self.dopamine_mode == "spikes":
+            raise ValueError("dopamine='spikes': the reward enters as dopamine spikes, not written")
+        if self._s["t_step"][0] % self.deliver_every:
+            raise ValueError("the reward can only be written at a volume-transmitter delivery")
+        r = check.array("reward", reward)
+        try:
+            r = np.broadcast_to(r, (self.n_outputs,))
+        except ValueError:
+            raise ValueError(f"reward must be a scalar or have shape ({self.n_outputs},), "
+                             f"got shape {r.shape}") from None
+        return self.stdp.reward_factor * r
 
     def step(self, rates, reward=None) -> np.ndarray:
         """One control step: write the reward, drive the inputs with Poisson trains.
@@ -234,10 +252,9 @@ class RSTDPNetwork:
             (n_outputs,) spike counts of the output neurons in this step.
         """
         r = check.array("rates", rates, (self.n_inputs,))
-        counts = poisson_counts(r, self.step_steps, self.dt, self.rng)
-        if reward is not None:
-            self.write_reward(reward)
-        return self._run(counts, None, None, None).sum(axis=0)   # counts valid by construction
+        ev_loc, ev_in = poisson_events(r, self.step_steps, self.dt, self.rng)
+        n_write = None if reward is None else self._reward_dopamine(reward)
+        return self._run_events(self.step_steps, ev_loc, ev_in, None, None, None, n_write)[1]
 
     def step_spikes(self, input_counts, reward=None, dopamine_spikes=None) -> np.ndarray:
         """One control step with given input trains (counts per grid step).
@@ -309,27 +326,41 @@ class RSTDPNetwork:
         return z
 
     def _run(self, x, dopa, dex, din) -> np.ndarray:
-        """Advance with validated inputs (``None`` = no such input)."""
-        n_steps, no = x.shape[0], self.n_outputs
+        """Advance with validated inputs: counts ``x`` (n_steps, n_inputs), ``None`` = no such input."""
+        rows, cols = np.nonzero(x)
+        mult = x[rows, cols]
+        if mult.size and mult.max() > 1:       # multiplicity m = m equal events
+            rows, cols = np.repeat(rows, mult), np.repeat(cols, mult)
+        return self._run_events(x.shape[0], rows.astype(np.int64), cols.astype(np.int64), dopa, dex, din)[0]
+
+    def _run_events(self, n_steps, ev_loc, ev_in, dopa, dex, din, n_write=None):
+        """Advance ``n_steps`` with input events (step, input) sorted by step; returns the
+        (n_steps, n_outputs) output spikes and their counts per output."""
+        no = self.n_outputs
+        ev_loc = np.ascontiguousarray(ev_loc, dtype=np.int64)     # one compiled signature only
+        ev_in = np.ascontiguousarray(ev_in, dtype=np.int64)
         dopa = self._zeros((n_steps,)) if dopa is None else np.ascontiguousarray(dopa)
         dex = self._zeros((n_steps, no)) if dex is None else np.ascontiguousarray(dex)
         din = self._zeros((n_steps, no)) if din is None else np.ascontiguousarray(din)
         rec_v = "membrane" in self._record
-        v_rec = np.zeros((n_steps if rec_v else 1, no))
+        v_rec = np.zeros((n_steps, no)) if rec_v else self._zeros((1, no))
         out = np.zeros((n_steps, no), dtype=np.bool_)
+        count = np.zeros(no, dtype=np.int64)
+        do_write = n_write is not None
         s = self._s
         _kernel.run_kernel(
             n_steps, int(s["t_step"][0]), self.D, self.d_steps, self.deliver_every,
-            self.plastic, self.dt, self._P.as_array(), self._P.ref_steps, self._sp, self._tab, self._rates,
-            x, dex, din, dopa,
+            self.plastic, self.dt, self._P_arr, self._P.ref_steps, self._sp, self._tab, self._rates,
+            ev_loc, ev_in, dex, din, dopa, do_write, n_write if do_write else self._zeros((no,)),
             s["u"], s["I_ex"], s["dI_ex"], s["I_in"], s["dI_in"], s["refractory"], s["ring_ex"], s["ring_in"],
             s["w"], s["c"], s["n"], s["kplus"], s["t_last"], s["didx"], s["n_t"],
             s["h_t"], s["h_K"], s["h_cnt"], s["h_len"], s["kminus"], s["last_spike"],
-            s["vt_t"], s["vt_m"], s["vt_len"], s["pending"], out, v_rec, rec_v, self.lif.E_L)
+            s["vt_t"], s["vt_m"], s["vt_len"], s["pending"], self._scr, out, count, v_rec, rec_v, self.lif.E_L)
         t0 = float(s["t_step"][0])
         s["t_step"][0] += n_steps
-        self._store_recordings(out, v_rec if rec_v else None, t0)
-        return out
+        if self._record:
+            self._store_recordings(out, v_rec if rec_v else None, t0)
+        return out, count
 
     def _store_recordings(self, out, v_rec, t0_step) -> None:
         rec = self._record

@@ -1,0 +1,294 @@
+"""Feed-forward R-STDP network with a hidden layer: inputs → hidden LIF → output LIF.
+
+Thesis ch. 5–6 (the controllers are input → output networks; the hidden layer is the
+issue's extension for deeper networks). Units: ms, mV, pA, Hz.
+
+Two :class:`~snakelab.snn.network.RSTDPNetwork` layers in series, the hidden layer's output
+spikes being the second layer's input trains:
+
+- inputs (Poisson generators copied through parrots) → hidden LIF neurons, all to all, with
+  *fixed* weights (``hidden_plastic=False``, NEST's ``static_synapse``) or with the same
+  R-STDP synapses as the output layer (``hidden_plastic=True``);
+- hidden → output LIF neurons, all to all, R-STDP (``stdp_dopamine_synapse``).
+
+This is exact, not an approximation: the network is feed-forward and every delay is at least
+one communication slice, so a hidden spike emitted at the end of grid step k reaches the
+output layer's synapses at the start of the next slice, exactly as an input (parrot) spike
+would; running the hidden layer over a whole control step first and then the output layer
+over the same step gives what NEST gives for the joint network (both layers see the same
+volume transmitter, i.e. the same dopamine spikes in the ``"spikes"`` mode). All synapses
+share one ``delay`` (NEST's min_delay is then that delay, or ``min_delay``).
+
+Reward: :meth:`HiddenRSTDPNetwork.step` writes n = λ·reward_j into the synapses onto output
+j, as :class:`RSTDPNetwork` does. Plastic hidden synapses have no output of their own, so by
+default they receive the mean reward over the outputs (the one global dopamine signal of a
+single volume transmitter); pass ``hidden_reward`` (scalar or (n_hidden,)) to choose another.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+
+from snakelab import _validate as check
+from snakelab.snn.inputs import poisson_events
+from snakelab.snn.network import STATE_VERSION, RSTDPNetwork
+from snakelab.snn.params import LIFParams, RSTDPParams
+
+_KIND = "hidden"
+
+
+class HiddenRSTDPNetwork:
+    """Inputs → hidden LIF (fixed or R-STDP synapses) → output LIF (R-STDP), NEST-identical.
+
+    Same ``step(rates, reward) -> spike counts`` interface as :class:`RSTDPNetwork`.
+
+    Args:
+        n_inputs: number of input neurons (≥ 1).
+        n_hidden: number of hidden LIF neurons (≥ 1).
+        n_outputs: number of output LIF neurons (≥ 1).
+        lif: parameters of the output neurons (Table A.2).
+        hidden_lif: parameters of the hidden neurons (``None`` = ``lif``).
+        stdp: R-STDP parameters of the hidden → output synapses.
+        hidden_stdp: R-STDP parameters of plastic input → hidden synapses (``None`` = ``stdp``).
+        w_init: hidden → output initial weights, pA: (low, high) for U(low, high) or an
+            (n_hidden, n_outputs) array.
+        w_hidden: input → hidden weights, pA: (low, high) or an (n_inputs, n_hidden) array;
+            drawn before ``w_init``.
+        hidden_plastic: False = fixed input → hidden weights, True = R-STDP.
+        rng: random generator for the initial weights and the Poisson inputs.
+        dt, step_ms, delay, min_delay, dopamine, deliver_interval: as for
+            :class:`RSTDPNetwork`, shared by both layers.
+    """
+
+    def __init__(self, n_inputs: int = 64, n_hidden: int = 16, n_outputs: int = 2, *,
+                 lif: LIFParams = LIFParams(), hidden_lif: LIFParams | None = None,
+                 stdp: RSTDPParams = RSTDPParams(), hidden_stdp: RSTDPParams | None = None,
+                 w_init=(500.0, 501.0), w_hidden=(500.0, 501.0), hidden_plastic: bool = False,
+                 rng: np.random.Generator | None = None, dt: float = 0.1, step_ms: float = 50.0,
+                 delay: float = 1.0, min_delay: float | None = None, dopamine: str = "write",
+                 deliver_interval: int = 1) -> None:
+        self.rng = rng if rng is not None else np.random.default_rng(0)
+        if not isinstance(self.rng, np.random.Generator):
+            raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
+        common = dict(rng=self.rng, dt=dt, step_ms=step_ms, delay=delay, min_delay=min_delay,
+                      dopamine=dopamine, deliver_interval=deliver_interval)
+        self.hidden_plastic = bool(hidden_plastic)
+        self.hidden = RSTDPNetwork(n_inputs, n_hidden, lif=lif if hidden_lif is None else hidden_lif,
+                                   stdp=stdp if hidden_stdp is None else hidden_stdp, w_init=w_hidden,
+                                   plastic=self.hidden_plastic, **common)
+        self.output = RSTDPNetwork(n_hidden, n_outputs, lif=lif, stdp=stdp, w_init=w_init, **common)
+        self.n_inputs, self.n_hidden = self.hidden.n_inputs, self.hidden.n_outputs
+        self.n_outputs = self.output.n_outputs
+        self.dt, self.step_ms, self.step_steps = self.output.dt, self.output.step_ms, self.output.step_steps
+        self.delay, self.min_delay, self.dopamine_mode = self.output.delay, self.output.min_delay, dopamine
+        self.deliver_interval = self.output.deliver_interval
+        self.lif, self.stdp = lif, stdp
+        #: (n_hidden,) spike counts of the hidden neurons in the last control step.
+        self.hidden_counts = np.zeros(self.n_hidden, dtype=np.int64)
+
+    # ------------------------------------------------------------------ state
+    @property
+    def time(self) -> float:
+        """Simulated time, ms."""
+        return self.output.time
+
+    @property
+    def weights(self) -> np.ndarray:
+        """(n_hidden, n_outputs) hidden → output weights at the last delivery, pA (a copy)."""
+        return self.output.weights
+
+    @weights.setter
+    def weights(self, value) -> None:
+        self.output.weights = value
+
+    @property
+    def hidden_weights(self) -> np.ndarray:
+        """(n_inputs, n_hidden) input → hidden weights, pA (a copy)."""
+        return self.hidden.weights
+
+    @hidden_weights.setter
+    def hidden_weights(self, value) -> None:
+        self.hidden.weights = value
+
+    @property
+    def eligibility(self) -> np.ndarray:
+        """(n_hidden, n_outputs) eligibility c of the hidden → output synapses."""
+        return self.output.eligibility
+
+    @property
+    def hidden_eligibility(self) -> np.ndarray:
+        """(n_inputs, n_hidden) eligibility c of plastic input → hidden synapses."""
+        return self.hidden.eligibility
+
+    @property
+    def dopamine(self) -> np.ndarray:
+        """(n_hidden, n_outputs) dopamine n of the hidden → output synapses."""
+        return self.output.dopamine
+
+    @property
+    def hidden_dopamine(self) -> np.ndarray:
+        """(n_inputs, n_hidden) dopamine n of plastic input → hidden synapses."""
+        return self.hidden.dopamine
+
+    @property
+    def membrane(self) -> np.ndarray:
+        """(n_outputs,) membrane potentials of the outputs, mV."""
+        return self.output.membrane
+
+    @property
+    def hidden_membrane(self) -> np.ndarray:
+        """(n_hidden,) membrane potentials of the hidden neurons, mV."""
+        return self.hidden.membrane
+
+    # ------------------------------------------------------------ recordings
+    def record(self, *what: str) -> None:
+        """As :meth:`RSTDPNetwork.record`, for both layers; see :attr:`recording`."""
+        self.output.record(*what)
+        self.hidden.record(*what)
+
+    @property
+    def recording(self) -> dict[str, list]:
+        """The output layer's recordings under their names, the hidden layer's under
+        ``"hidden_<name>"`` (e.g. ``"hidden_spikes"``: times and hidden-neuron indices)."""
+        rec = dict(self.output.recording)
+        rec.update({f"hidden_{k}": v for k, v in self.hidden.recording.items()})
+        return rec
+
+    # ------------------------------------------------------------- stepping
+    def _hidden_reward(self, reward, hidden_reward):
+        """The reward of the plastic input → hidden synapses (default: the mean reward)."""
+        if hidden_reward is not None:
+            return hidden_reward
+        return float(np.mean(np.broadcast_to(check.array("reward", reward), (self.n_outputs,))))
+
+    def _rewards(self, reward, hidden_reward):
+        """Validated dopamine (λ·reward) of the output and, if plastic, hidden synapses."""
+        if reward is None:
+            if hidden_reward is not None:
+                raise ValueError("hidden_reward needs reward as well")
+            return None, None
+        n_out = self.output._reward_dopamine(reward)
+        if not self.hidden_plastic:
+            if hidden_reward is not None:
+                raise ValueError("hidden_reward needs hidden_plastic=True")
+            return n_out, None
+        return n_out, self.hidden._reward_dopamine(self._hidden_reward(reward, hidden_reward))
+
+    def write_reward(self, reward, hidden_reward=None) -> None:
+        """Write n = λ·reward_j into the synapses onto output j and, with plastic hidden
+        synapses, λ·hidden_reward (default: the mean reward) into those onto the hidden layer."""
+        self._rewards(reward, hidden_reward)              # validate everything first
+        self.output.write_reward(reward)
+        if self.hidden_plastic:
+            self.hidden.write_reward(self._hidden_reward(reward, hidden_reward))
+
+    def step(self, rates, reward=None, hidden_reward=None) -> np.ndarray:
+        """One control step: write the reward, drive the inputs with Poisson trains.
+
+        Args:
+            rates: (n_inputs,) input rates, Hz (≥ 0).
+            reward: scalar or (n_outputs,) reward (``None`` = leave n as it is).
+            hidden_reward: scalar or (n_hidden,) reward of plastic input → hidden synapses
+                (``None`` = the mean of ``reward``).
+
+        Returns:
+            (n_outputs,) spike counts of the output neurons in this step (the hidden layer's
+            are in :attr:`hidden_counts`).
+        """
+        r = check.array("rates", rates, (self.n_inputs,))
+        n_out, n_hid = self._rewards(reward, hidden_reward)
+        ev_loc, ev_in = poisson_events(r, self.step_steps, self.dt, self.rng)
+        h_spikes, self.hidden_counts = self.hidden._run_events(self.step_steps, ev_loc, ev_in,
+                                                               None, None, None, n_hid)
+        rows, cols = np.nonzero(h_spikes)                     # sorted by step, then neuron
+        return self.output._run_events(self.step_steps, rows, cols, None, None, None, n_out)[1]
+
+    def step_spikes(self, input_counts, reward=None, dopamine_spikes=None, hidden_reward=None) -> np.ndarray:
+        """One control step with given input trains (see :meth:`RSTDPNetwork.step_spikes`)."""
+        if reward is not None:
+            self.write_reward(reward, hidden_reward)
+        elif hidden_reward is not None:
+            raise ValueError("hidden_reward needs reward as well")
+        return self.run(input_counts, dopamine_spikes=dopamine_spikes).sum(axis=0)
+
+    def run(self, input_counts, *, dopamine_spikes=None, drive_ex=None, drive_in=None) -> np.ndarray:
+        """Advance by ``len(input_counts)`` grid steps (see :meth:`RSTDPNetwork.run`).
+
+        ``dopamine_spikes`` reach both layers (one volume transmitter); ``drive_ex`` and
+        ``drive_in`` ((n_steps, n_outputs), pA) drive the output neurons. The hidden spikes
+        are recorded with ``record("spikes")`` under ``"hidden_spikes"``.
+
+        Returns:
+            (n_steps, n_outputs) bool output spikes.
+        """
+        h_spikes = self.hidden.run(input_counts, dopamine_spikes=dopamine_spikes)
+        self.hidden_counts = h_spikes.sum(axis=0)
+        return self.output.run(h_spikes.astype(np.int64), dopamine_spikes=dopamine_spikes,
+                               drive_ex=drive_ex, drive_in=drive_in)
+
+    # ------------------------------------------------------------ save/load
+    def _config(self) -> dict:
+        return {"kind": _KIND, "n_inputs": self.n_inputs, "n_hidden": self.n_hidden,
+                "n_outputs": self.n_outputs, "dt": self.dt, "step_ms": self.step_ms, "delay": self.delay,
+                "min_delay": self.min_delay, "dopamine": self.dopamine_mode,
+                "hidden_plastic": self.hidden_plastic, "deliver_interval": self.deliver_interval,
+                "lif": asdict(self.output.lif), "hidden_lif": asdict(self.hidden.lif),
+                "stdp": asdict(self.output.stdp), "hidden_stdp": asdict(self.hidden.stdp)}
+
+    def save(self, path) -> None:
+        """Write the complete state of both layers to ``.npz`` (versioned, as RSTDPNetwork)."""
+        self.hidden._sync()
+        self.output._sync()
+        arrays = {f"hidden_state_{k}": v for k, v in self.hidden._s.items()}
+        arrays.update({f"output_state_{k}": v for k, v in self.output._s.items()})
+        np.savez(Path(path), version=np.array(STATE_VERSION), config=np.array(json.dumps(self._config())),
+                 **arrays)
+
+    @staticmethod
+    def _read(path) -> tuple[dict, dict, dict]:
+        with np.load(Path(path), allow_pickle=False) as f:
+            if "version" not in f or "config" not in f:
+                raise ValueError(f"{path} is not a snakelab network state (no version/config)")
+            version = int(f["version"])
+            if version != STATE_VERSION:
+                raise ValueError(f"{path} has state version {version}, this snakelab reads version {STATE_VERSION}")
+            cfg = json.loads(str(f["config"]))
+            if cfg.get("kind") != _KIND:
+                raise ValueError(f"{path} holds a network without hidden layer; use RSTDPNetwork.load")
+            hid = {k[len("hidden_state_"):]: f[k] for k in f.files if k.startswith("hidden_state_")}
+            out = {k[len("output_state_"):]: f[k] for k in f.files if k.startswith("output_state_")}
+        return cfg, hid, out
+
+    @classmethod
+    def load(cls, path, rng: np.random.Generator | None = None) -> "HiddenRSTDPNetwork":
+        """Rebuild a network saved by :meth:`save`.
+
+        Raises:
+            ValueError: not a snakelab hidden-layer state, another version, or arrays whose
+                shapes do not match the configuration.
+        """
+        cfg, hid, out = cls._read(path)
+        net = cls(cfg["n_inputs"], cfg["n_hidden"], cfg["n_outputs"], lif=LIFParams(**cfg["lif"]),
+                  hidden_lif=LIFParams(**cfg["hidden_lif"]), stdp=RSTDPParams(**cfg["stdp"]),
+                  hidden_stdp=RSTDPParams(**cfg["hidden_stdp"]), hidden_plastic=cfg["hidden_plastic"],
+                  rng=rng, dt=cfg["dt"], step_ms=cfg["step_ms"], delay=cfg["delay"],
+                  min_delay=cfg["min_delay"], dopamine=cfg["dopamine"],
+                  deliver_interval=cfg["deliver_interval"])
+        net.hidden._set_state(hid, path)
+        net.output._set_state(out, path)
+        return net
+
+    def load_state(self, path) -> None:
+        """Load the state saved by :meth:`save` into this network (shapes must match)."""
+        _, hid, out = self._read(path)
+        self.hidden._set_state(hid, path)
+        self.output._set_state(out, path)
+
+    @staticmethod
+    def engine() -> str:
+        """Which implementation runs the inner loop: "numba" or "python"."""
+        return RSTDPNetwork.engine()

@@ -140,8 +140,12 @@ def robot_figure(width: int = 320, height: int = 240, duration: float = 1.0):
     return fig
 
 
-def gait_angles_figure(params: Gait3DParams, duration: float = 2 * 8 / 3):
-    """Lateral and dorsal joint angles of (7.1) over ``duration`` s as two colour maps."""
+def gait_angles_figure(params: Gait3DParams, duration: float = 2 * 8 / 3, title: str = ""):
+    """Lateral and dorsal joint angles of (7.1) over ``duration`` s as two colour maps.
+
+    Each panel's y axis is labelled with the joint numbers n of its own group (odd or even,
+    depending on ``params.first_lateral``); ``title`` goes above both panels.
+    """
     import matplotlib.pyplot as plt
 
     t = np.linspace(0.0, duration, 200)
@@ -149,14 +153,15 @@ def gait_angles_figure(params: Gait3DParams, duration: float = 2 * 8 / 3):
     lat = params.lateral_mask
     idx = np.arange(1, params.n_joints + 1)
     lim = max(float(np.abs(phi).max()), 1.0)
-    fig, axes = plt.subplots(1, 2, figsize=(11, 3.4), sharey=True)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.6), layout="constrained")
     for ax, mask, name in ((axes[0], lat, "lateral (yaw)"), (axes[1], ~lat, "dorsal (pitch)")):
         im = ax.imshow(phi[:, mask].T, aspect="auto", origin="lower", cmap="coolwarm",
                        vmin=-lim, vmax=lim, extent=(0, duration, 0.5, mask.sum() + 0.5))
         ax.set_yticks(np.arange(1, mask.sum() + 1), [str(i) for i in idx[mask]])
-        ax.set(xlabel="t [s]", title=f"{name} joints")
-    axes[0].set_ylabel("joint n")
+        ax.set(xlabel="t [s]", ylabel="joint n", title=f"{name} joints")
     fig.colorbar(im, ax=axes, label="φ [deg]")
+    if title:
+        fig.suptitle(title)
     return fig
 
 

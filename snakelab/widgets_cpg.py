@@ -171,7 +171,7 @@ def convergence_demo(mu: float = 2.0, a: float = 10.0, n: int = 4, amplitude_deg
     axes[1].axhline(0.01, color="k", ls="--", lw=0.8, label="1 %")
     if math.isfinite(tc):
         axes[1].axvline(tc, color="tab:red", lw=0.8, label=f"converged at {tc:.2f} s")
-    axes[1].set(xlabel="t [s]", ylabel="tolerance (4.17) / amplitude", ylim=(1e-6, 3))
+    axes[1].set(xlabel="t [s]", ylabel="tolerance (thesis eq. 4.17) / amplitude", ylim=(1e-6, 3))
     axes[1].legend(fontsize="small")
     fig.tight_layout()
     return ConvergenceDemo(fig, tr, tc)

@@ -101,6 +101,13 @@ def test_gait_angles_figure_shows_both_groups():
     fig = gait_angles_figure(gait3d_preset("sidewinding", n_joints=9), duration=2.0)
     images = [ax.images[0] for ax in fig.axes if ax.images]
     assert [im.get_array().shape for im in images] == [(5, 200), (4, 200)]
+    # each panel names the joints of its own group: odd (lateral) left, even (dorsal) right
+    panels = [ax for ax in fig.axes if ax.images]
+    labels = [[tick.get_text() for tick in ax.get_yticklabels()] for ax in panels]
+    assert labels == [["1", "3", "5", "7", "9"], ["2", "4", "6", "8"]]
+    assert [ax.get_ylim() for ax in panels] == [(0.5, 5.5), (0.5, 4.5)]
+    fig = gait_angles_figure(gait3d_preset("rolling", n_joints=9), duration=2.0, title="rolling")
+    assert fig.get_suptitle() == "rolling"
 
 
 def test_frames_animation_and_bad_frames():

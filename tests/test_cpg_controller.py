@@ -87,3 +87,42 @@ def test_command_from_gait_and_errors():
     ctrl.targets(1.0)
     with pytest.raises(ValueError, match="before"):
         ctrl.targets(0.5)
+
+
+def test_follow_the_leader_sends_a_new_amplitude_from_head_to_tail():
+    from snakelab.control import CPGController
+    from snakelab.gait import SlitheringParams
+
+    p0 = SlitheringParams(amplitude=np.radians(30), temporal_frequency=np.pi)
+    p1 = p0.with_(amplitude=np.radians(50))
+    ctrl = CPGController(p0, start="steady")
+    ctrl.targets(1.0)
+    ctrl.params = p1
+    delay = p1.phase_lag / p1.temporal_frequency               # s per joint
+    ctrl.targets(1.0 + 3.5 * delay)
+    amp = np.asarray(ctrl.cpg.command.amplitude)
+    np.testing.assert_allclose(amp[:4], p1.amplitude)          # joints 1-4 have it
+    np.testing.assert_allclose(amp[4:], p0.amplitude)          # joints 5-8 not yet
+    ctrl.targets(1.0 + 8 * delay + 10.0)
+    assert ctrl._transition is None
+    np.testing.assert_allclose(np.asarray(ctrl.cpg.command.amplitude), p1.amplitude)
+
+
+def test_follow_the_leader_ramps_the_frequency_and_can_be_switched_off():
+    from snakelab.control import CPGController
+    from snakelab.gait import SlitheringParams
+
+    p0 = SlitheringParams(temporal_frequency=np.pi)
+    p1 = p0.with_(temporal_frequency=2 * np.pi)
+    ramped = CPGController(p0, start="steady", frequency_time_constant=0.5)
+    plain = CPGController(p0, start="steady", follow_the_leader=False)
+    for c in (ramped, plain):
+        c.targets(1.0)
+        c.params = p1
+        c.targets(1.5)                                             # one time constant later
+    w = float(np.asarray(ramped.cpg.command.frequency))
+    expected = np.pi + np.pi * (1 - 2 * np.exp(-1.0))              # critically damped ramp
+    assert w == pytest.approx(expected, rel=1e-9)
+    assert float(np.asarray(plain.cpg.command.frequency)) == pytest.approx(2 * np.pi)
+    with pytest.raises(ValueError, match="frequency_time_constant"):
+        CPGController(p0, frequency_time_constant=-1.0)

@@ -27,6 +27,16 @@ Choices written down here:
   closed form to rounding error;
 - the closed form's start-up damping λ (``startup_rate``) is not used: the amplitude filter
   plays its part;
+- **follow the leader** (``follow_the_leader=True``, the default): a new amplitude or bias
+  enters at the head and travels to the tail with the wave, joint i taking it a time
+  (i − 1)·β/ω after joint 1, and a new frequency is approached by a critically damped ramp of
+  time constant ``frequency_time_constant``. The body then passes through a transition the
+  way the wave passes along it: the rear follows the path the head drew, and the no-slip
+  wheels are not dragged sideways. Measured on the planar snake (R7a's transitions, peak
+  torque in the second after the switch ÷ steady peak before): body shape 6.2 → 1.2,
+  steering 4.6 → 1.3, acceleration 1.8 → 1.1; start-up from rest stays high (≈ 4.4), since a
+  resting body has to be pushed sideways before it moves. ``False`` hands the whole new
+  command to every oscillator at once, the plain CPG of the thesis;
 - the CPG is integrated by RK4 in steps of at most ``max_step`` (5 ms, one step per physics
   step of :class:`snakelab.sim2d.Snake2D`), up to the time of each call;
 - targets are clipped to ±``params.joint_limit`` (the filters do not overshoot, but the sum
@@ -72,6 +82,9 @@ class CPGController:
         t0: time of the first call, s.
         max_step: longest CPG integration step, s, ≤ 5 ms.
         method: ``"rk4"`` or ``"euler"``.
+        follow_the_leader: let new amplitudes and biases travel from head to tail with the
+            wave and ramp the frequency (see the module docstring).
+        frequency_time_constant: s, time constant of the frequency ramp (0: a step), in [0, 10].
 
     Example:
         >>> from snakelab.sim2d import Snake2D
@@ -83,12 +96,20 @@ class CPGController:
     def __init__(self, params: SlitheringParams | None = None,
                  cpg_params: GradientCPGParams | None = None,
                  compensation_source: Source = "command", start: str = "rest",
-                 t0: float = 0.0, max_step: float = 0.005, method: str = "rk4") -> None:
+                 t0: float = 0.0, max_step: float = 0.005, method: str = "rk4",
+                 follow_the_leader: bool = True, frequency_time_constant: float = 0.5) -> None:
         if compensation_source not in ("command", "measured"):
             raise ValueError(f"compensation_source must be 'command' or 'measured', "
                              f"got {compensation_source!r}")
         self.compensation_source = compensation_source
         self.max_step = check.real("max_step", max_step, 0.0, 0.005, lo_open=True, unit="s")
+        if not isinstance(follow_the_leader, bool):
+            raise TypeError(f"follow_the_leader must be a bool, got {follow_the_leader!r}")
+        self.follow_the_leader = follow_the_leader
+        self.frequency_time_constant = check.real(
+            "frequency_time_constant", frequency_time_constant, 0.0, 10.0, unit="s")
+        self._transition: dict | None = None
+        self._current: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
         params = params if params is not None else SlitheringParams()
         if not isinstance(params, SlitheringParams):
             raise TypeError(f"params must be a SlitheringParams, got {type(params).__name__}")
@@ -107,10 +128,45 @@ class CPGController:
         if value.n_joints != self.cpg.n:
             raise ValueError(f"params.n_joints must stay {self.cpg.n} (the CPG's size), "
                              f"got {value.n_joints}")
-        self.cpg.command = command_from_gait(value)
+        command = command_from_gait(value)
+        omega, theta, amp, bias = command.resolve(value.n_joints)
+        if self.follow_the_leader and self._current is not None:
+            w0, r0, c0 = self._current
+            w1 = float(omega[0])
+            lag = float(theta[0])
+            delay = np.arange(value.n_joints) * (lag / w1 if w1 > 0 else 0.0)
+            self._transition = dict(t_s=self.cpg.t, w0=float(w0), w1=w1, r0=r0, r1=amp, c0=c0,
+                                    c1=bias, delay=delay, lag=theta)
+            self._apply_transition(self.cpg.t)
+        else:
+            self._transition = None
+            self.cpg.command = command
+            self._current = (float(omega[0]), amp, bias)
         self._params = value
         self._g = (head_compensation_coefficients(value.n_joints, value.phase_lag)
                    if value.head_compensation else None)
+
+    def _apply_transition(self, t: float) -> None:
+        """Hand the CPG the command in force at time ``t`` during a follow-the-leader switch."""
+        tr = self._transition
+        dt = t - tr["t_s"]
+        arrived = dt >= tr["delay"] - 1e-12
+        amp = np.where(arrived, tr["r1"], tr["r0"])
+        bias = np.where(arrived, tr["c1"], tr["c0"])
+        tau = self.frequency_time_constant
+        if tau > 0.0:
+            x = dt / tau
+            ramp = 1.0 - (1.0 + x) * np.exp(-x)
+        else:
+            ramp = 1.0
+        omega = tr["w0"] + (tr["w1"] - tr["w0"]) * ramp
+        done = bool(np.all(arrived)) and (tau == 0.0 or dt > 12.0 * tau)
+        if done:
+            omega = tr["w1"]
+            self._transition = None
+        self.cpg.command = CPGCommand(frequency=omega, phase_lag=tuple(tr["lag"]),
+                                      amplitude=tuple(amp), bias=tuple(bias))
+        self._current = (omega, amp, bias)
 
     @property
     def time(self) -> float:
@@ -123,6 +179,8 @@ class CPGController:
         Raises:
             ValueError: ``t`` before the CPG's current time.
         """
+        if self._transition is not None:
+            self._apply_transition(t)
         self.cpg.advance(t, self.max_step)
         x = self.cpg.output()
         rate = self.cpg.output_rate()

@@ -126,3 +126,19 @@ def test_follow_the_leader_ramps_the_frequency_and_can_be_switched_off():
     assert float(np.asarray(plain.cpg.command.frequency)) == pytest.approx(2 * np.pi)
     with pytest.raises(ValueError, match="frequency_time_constant"):
         CPGController(p0, frequency_time_constant=-1.0)
+
+
+def test_switch_at_assigns_params_once_at_the_switch_time():
+    from snakelab.control import switch_at
+
+    p0, p1 = SlitheringParams(), SlitheringParams(bias=0.1)
+    inner = SlitheringController(p0)
+    ctrl = switch_at(inner, p1, 0.5)
+    sim = Snake2D()
+    ctrl(0.49, sim)
+    assert inner.params is p0
+    ctrl(0.5, sim)
+    assert inner.params is p1
+    inner.params = p0                      # assigned once only: a later call does not re-switch
+    ctrl(0.6, sim)
+    assert inner.params is p0

@@ -10,6 +10,7 @@
 from snakelab.control.cpg3d_controller import CPG3DController, commands_from_gait3d
 from snakelab.control.cpg_controller import CPGController, command_from_gait
 from snakelab.control.gait_controller import SlitheringController
+from snakelab.control.schedule import switch_at
 
 __all__ = ["CPG3DController", "CPGController", "SlitheringController", "command_from_gait",
-           "commands_from_gait3d"]
+           "commands_from_gait3d", "switch_at"]

@@ -19,6 +19,7 @@ import numpy as np
 from snakelab import gait
 from snakelab.control import SlitheringController
 from snakelab.control.cpg_controller import CPGController
+from snakelab.control.schedule import switch_at
 from snakelab.cpg import (MODELS, CPGCommand, GradientCPG, GradientCPGParams, convergence_time,
                           convergence_tolerance)
 from snakelab.cpg.scalar import count_operations, time_step
@@ -246,15 +247,7 @@ def r7_transitions() -> dict[str, tuple[gait.SlitheringParams, gait.SlitheringPa
 
 def switched_run(controller, p1, t_switch: float, duration: float, snake: SnakeParams = R7_SNAKE):
     """Run ``controller`` on a fresh snake, assigning ``controller.params = p1`` at ``t_switch``."""
-    state = {"done": False}
-
-    def ctrl(t, sim):
-        if not state["done"] and t >= t_switch - 1e-9:
-            controller.params = p1
-            state["done"] = True
-        return controller(t, sim)
-
-    return Snake2D(snake).run(ctrl, duration)
+    return Snake2D(snake).run(switch_at(controller, p1, t_switch), duration)
 
 
 def new_steady_ratio(rec, t_switch: float) -> float:

@@ -29,6 +29,7 @@ import math
 import numpy as np
 
 from snakelab.control.cpg3d_controller import CPG3DController
+from snakelab.control.schedule import switch_at
 from snakelab.gait import Gait3DParams, gait3d_preset
 from snakelab.reproduce.registry import Context, Outcome, experiment
 from snakelab.sim3d import Gait3DController, ModularSnakeParams, Snake3D, Snake3DRecord
@@ -65,15 +66,7 @@ def switched_run_3d(controller, p1: Gait3DParams, t_switch: float, after: float 
     the run ends ``after`` seconds (plus one control step) after it.
     """
     sim = Snake3D(snake if snake is not None else ModularSnakeParams())
-    state = {"done": False}
-
-    def ctrl(t, s):
-        if not state["done"] and t >= t_switch - 1e-9:
-            controller.params = p1
-            state["done"] = True
-        return controller(t, s)
-
-    return sim.run(ctrl, t_switch + after + sim.params.control_dt)
+    return sim.run(switch_at(controller, p1, t_switch), t_switch + after + sim.params.control_dt)
 
 
 def transition_torque_ratio(record: Snake3DRecord, t_switch: float,

@@ -20,6 +20,21 @@ import numpy as np
 from snakelab import _validate as check
 
 
+def _draw_poisson(rates, n_steps: int, dt: float, rng: np.random.Generator):
+    """Validated (rates, n_steps, step of each spike, input of each spike) of one window: per
+    input a Poisson total with mean rate·T, spread uniformly over the steps."""
+    r = check.array("rates", rates, (None,))
+    if np.any(r < 0):
+        raise ValueError(f"rates must be ≥ 0 Hz, got min {r.min()!r}")
+    n_steps = check.integer("n_steps", n_steps, lo=1)
+    if not isinstance(rng, np.random.Generator):
+        raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
+    totals = rng.poisson(r * (n_steps * dt * 1e-3))
+    which = np.repeat(np.arange(r.size, dtype=np.int64), totals)
+    steps = rng.integers(0, n_steps, size=which.size)
+    return r, n_steps, steps, which
+
+
 def poisson_counts(rates, n_steps: int, dt: float, rng: np.random.Generator) -> np.ndarray:
     """Poisson spike counts per grid step for one window.
 
@@ -35,15 +50,7 @@ def poisson_counts(rates, n_steps: int, dt: float, rng: np.random.Generator) -> 
     Raises:
         ValueError: negative or non-finite rates, wrong shape.
     """
-    r = check.array("rates", rates, (None,))
-    if np.any(r < 0):
-        raise ValueError(f"rates must be ≥ 0 Hz, got min {r.min()!r}")
-    n_steps = check.integer("n_steps", n_steps, lo=1)
-    if not isinstance(rng, np.random.Generator):
-        raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
-    totals = rng.poisson(r * (n_steps * dt * 1e-3))
-    which = np.repeat(np.arange(r.size), totals)
-    steps = rng.integers(0, n_steps, size=which.size)
+    r, n_steps, steps, which = _draw_poisson(rates, n_steps, dt, rng)
     flat = np.bincount(steps * r.size + which, minlength=n_steps * r.size)
     return flat.reshape(n_steps, r.size).astype(np.int64)
 
@@ -64,15 +71,8 @@ def poisson_events(rates, n_steps: int, dt: float, rng: np.random.Generator) -> 
         ``(steps, inputs)``: int64 arrays, one entry per spike (a count of m in one step = m
         equal entries), sorted by step and, within a step, by input.
     """
-    r = check.array("rates", rates, (None,))
-    if np.any(r < 0):
-        raise ValueError(f"rates must be ≥ 0 Hz, got min {r.min()!r}")
-    n_steps = check.integer("n_steps", n_steps, lo=1)
-    if not isinstance(rng, np.random.Generator):
-        raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
-    totals = rng.poisson(r * (n_steps * dt * 1e-3))
-    which = np.repeat(np.arange(r.size, dtype=np.int64), totals)
-    key = rng.integers(0, n_steps, size=which.size) * r.size + which
+    r, n_steps, steps, which = _draw_poisson(rates, n_steps, dt, rng)
+    key = steps * r.size + which
     key.sort()
     return key // r.size, key % r.size
 

@@ -70,12 +70,12 @@ def r1_radius_control(ctx: Context) -> Outcome:
     rel = np.abs(arr[:, 5] - arr[:, 4]) / arr[:, 4]
     passed = bool(np.all(rel <= 0.15) and np.median(rel) <= 0.08)
 
-    fig = plt.figure(figsize=(12, 7.5))
-    grid = fig.add_gridspec(2, max(len(radii), len(amplitudes)))
-    for j, a_deg in enumerate(amplitudes):
-        ax = fig.add_subplot(grid[0, j])
+    fig = plt.figure(figsize=(13, 8.5), layout="constrained")
+    top, bottom = fig.subfigures(2, 1, height_ratios=[1.1, 1.0])
+    top_axes = top.subplots(1, len(amplitudes), squeeze=False)[0]
+    for ax, a_deg in zip(top_axes, amplitudes):
         amp = math.radians(a_deg)
-        cs = np.radians(np.linspace(0.4, 16, 200))
+        cs = np.radians(np.linspace(0.4, 20, 200))
         le_mean = gait.effective_length(amp, base.phase_lag, n, l0, "mean")
         le_head = gait.effective_length(amp, base.phase_lag, n, l0, "head")
         ax.plot(np.degrees(cs), le_mean / (n * cs), "k-", label="r = l_e/(N·C), l_e from mean heading")
@@ -87,20 +87,22 @@ def r1_radius_control(ctx: Context) -> Outcome:
             ax.plot(np.degrees(np.abs(arr[m, 3])), arr[m, 5], mk, mfc="none", ms=8,
                     label=f"measured, {name}")
         ax.set_ylim(0, 16)
+        ax.set_xlim(0, 20)
         ax.set_xlabel("|bias C| [deg]")
         ax.set_ylabel("turning radius [m]")
         ax.set_title(f"A = {a_deg:.0f}°, β = 2π/9, ω = 1.5π")
-        ax.legend(fontsize="x-small")
-    for j, r in enumerate(radii):
+    top_axes[-1].legend(fontsize="small", loc="upper left", bbox_to_anchor=(1.02, 1.0))
+    bottom_axes = bottom.subplots(1, len(radii), squeeze=False)[0]
+    for ax, r in zip(bottom_axes, radii):
         fit, part = fits[r]
-        ax = fig.add_subplot(grid[1, j])
         sc = ax.scatter(*part.head_xy[::10].T, c=fit.residuals[::10] * 100, s=4, cmap="coolwarm")
         th = np.linspace(0, 2 * np.pi, 200)
         ax.plot(fit.center[0] + fit.radius * np.cos(th), fit.center[1] + fit.radius * np.sin(th),
                 "r--", lw=0.8)
-        ax.set_aspect("equal")
-        ax.set_title(f"target {r:g} m → fit {fit.radius:.2f} m", fontsize="small")
-        fig.colorbar(sc, ax=ax, shrink=0.7, label="residual [cm]")
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.set(xlabel="x [m]", ylabel="y [m]")
+        ax.set_title(f"target {r:g} m (left) → fit {fit.radius:.2f} m", fontsize="small")
+        fig.colorbar(sc, ax=ax, shrink=0.8, pad=0.02, label="residual [cm]")
     fig.suptitle("R1 radius control: head path of the planar snake")
     measured = {
         "target_radius_m": arr[:, 2].tolist(),

@@ -68,3 +68,17 @@ def _fmt(x: float) -> str:
         if abs(x - frac * math.pi) < 1e-12:
             return sym
     return f"{x:g}"
+
+
+def joint_targets(name: str, value, n: int, limit: float) -> np.ndarray:
+    """Return commanded joint angles as a float array of shape (n,), finite and within ±limit."""
+    tgt = np.asarray(value, dtype=float)
+    if tgt.shape != (n,):
+        raise ValueError(f"{name} must have shape ({n},), got {tgt.shape}")
+    if not np.all(np.isfinite(tgt)):
+        raise ValueError(f"{name} must be finite, got {tgt!r}")
+    worst = float(np.abs(tgt).max()) if n else 0.0
+    if worst > limit + 1e-9:
+        raise ValueError(f"{name} must be within ±{limit:.4g} rad (the joint limit), got max "
+                         f"|target| {worst:.4g} rad")
+    return tgt

@@ -102,12 +102,6 @@ def simulate_noslip_chain(joint_angles_fn: Callable[[float], np.ndarray],
             break
         v2, _ = vel(t[k] + dt / 2, pose + dt / 2 * v1)
         pose = pose + dt * v2
-    positions = np.empty((steps + 1, 0, 2))
-    yaws = []
-    pos_list = []
-    for k in range(steps + 1):
-        p, y = chain_pose(poses[k], joint_angles_fn(t[k]), l0)
-        pos_list.append(p)
-        yaws.append(y)
-    positions = np.stack(pos_list)
-    return ChainTrajectory(t=t, positions=positions, yaw=np.stack(yaws), slip=slip)
+    chains = [chain_pose(poses[k], joint_angles_fn(t[k]), l0) for k in range(steps + 1)]
+    return ChainTrajectory(t=t, positions=np.stack([c[0] for c in chains]),
+                           yaw=np.stack([c[1] for c in chains]), slip=slip)

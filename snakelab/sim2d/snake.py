@@ -32,7 +32,7 @@ trajectories (pymunk is single-threaded here and draws no random numbers).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from typing import Callable
 
 import numpy as np
@@ -282,14 +282,7 @@ class Snake2D:
         """
         p = self.params
         n = p.n_joints
-        tgt = np.asarray(targets, dtype=float)
-        if tgt.shape != (n,):
-            raise ValueError(f"targets must have shape ({n},), got {tgt.shape}")
-        if not np.all(np.isfinite(tgt)):
-            raise ValueError(f"targets must be finite, got {tgt!r}")
-        if np.any(np.abs(tgt) > p.joint_limit + 1e-9):
-            raise ValueError(f"targets must be within ±{p.joint_limit:.4g} rad, got max |target| "
-                             f"{np.abs(tgt).max():.4g} rad")
+        tgt = check.joint_targets("targets", targets, n, p.joint_limit)
         if rates is None:
             ff = np.zeros(n)
         else:

@@ -224,12 +224,12 @@ def ladder_path(speed: float = 0.3, amplitude: float = 1.5, wavelength: float = 
     a = check.real("amplitude", amplitude, 0.0, 1e3, lo_open=True, unit="m")
     st = check.real("straight", straight, 0.0, 1e4, lo_open=True, unit="m")
     xs, ys = [0.0, st], [0.0, 0.0]
-    x, y = st, 0.0
-    for k in range(2 * n):                      # 2n corners pairs: a handful of vertices
+    x = st
+    for k in range(2 * n):                      # 2n corner pairs: a handful of vertices
         y_new = side * a * (-1.0) ** k
         xs += [x, x + wl / 2]
         ys += [y_new, y_new]
-        x, y = x + wl / 2, y_new
+        x += wl / 2
     xs += [x]
     ys += [0.0]
     return PolylinePath(_place(xs, ys, heading, origin), speed)

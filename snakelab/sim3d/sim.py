@@ -232,15 +232,7 @@ class Snake3D:
         """
         p = self.params
         n = p.n_joints
-        tgt = np.asarray(joint_targets, dtype=float)
-        if tgt.shape != (n,):
-            raise ValueError(f"joint_targets must have shape ({n},), got {tgt.shape}")
-        if not np.all(np.isfinite(tgt)):
-            raise ValueError(f"joint_targets must be finite, got {tgt!r}")
-        worst = float(np.abs(tgt).max())
-        if worst > p.joint_limit + 1e-9:
-            raise ValueError(f"joint_targets must be within ±{p.joint_limit:.4g} rad (the joint "
-                             f"limit), got max |target| {worst:.4g} rad")
+        tgt = check.joint_targets("joint_targets", joint_targets, n, p.joint_limit)
         m, d = self.model, self.data
         u = self._setpoint + np.clip(tgt - self._setpoint, -self._reach, self._reach)   # (K, N)
         buf = self._tau_buf

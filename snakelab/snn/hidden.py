@@ -27,15 +27,13 @@ single volume transmitter); pass ``hidden_reward`` (scalar or (n_hidden,)) to ch
 
 from __future__ import annotations
 
-import json
 from dataclasses import asdict
-from pathlib import Path
 
 import numpy as np
 
 from snakelab import _validate as check
 from snakelab.snn.inputs import poisson_events
-from snakelab.snn.network import STATE_VERSION, RSTDPNetwork
+from snakelab.snn.network import RSTDPNetwork, read_state_file, strip_prefix, write_state_file
 from snakelab.snn.params import LIFParams, RSTDPParams
 
 _KIND = "hidden"
@@ -245,23 +243,14 @@ class HiddenRSTDPNetwork:
         self.output._sync()
         arrays = {f"hidden_state_{k}": v for k, v in self.hidden._s.items()}
         arrays.update({f"output_state_{k}": v for k, v in self.output._s.items()})
-        np.savez(Path(path), version=np.array(STATE_VERSION), config=np.array(json.dumps(self._config())),
-                 **arrays)
+        write_state_file(path, self._config(), arrays)
 
     @staticmethod
     def _read(path) -> tuple[dict, dict, dict]:
-        with np.load(Path(path), allow_pickle=False) as f:
-            if "version" not in f or "config" not in f:
-                raise ValueError(f"{path} is not a snakelab network state (no version/config)")
-            version = int(f["version"])
-            if version != STATE_VERSION:
-                raise ValueError(f"{path} has state version {version}, this snakelab reads version {STATE_VERSION}")
-            cfg = json.loads(str(f["config"]))
-            if cfg.get("kind") != _KIND:
-                raise ValueError(f"{path} holds a network without hidden layer; use RSTDPNetwork.load")
-            hid = {k[len("hidden_state_"):]: f[k] for k in f.files if k.startswith("hidden_state_")}
-            out = {k[len("output_state_"):]: f[k] for k in f.files if k.startswith("output_state_")}
-        return cfg, hid, out
+        cfg, arrays = read_state_file(path)
+        if cfg.get("kind") != _KIND:
+            raise ValueError(f"{path} holds a network without hidden layer; use RSTDPNetwork.load")
+        return cfg, strip_prefix(arrays, "hidden_state_"), strip_prefix(arrays, "output_state_")
 
     @classmethod
     def load(cls, path, rng: np.random.Generator | None = None) -> "HiddenRSTDPNetwork":

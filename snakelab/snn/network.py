@@ -56,6 +56,36 @@ _MODES = ("write", "hold", "spikes")
 _HIST = 64
 
 
+def write_state_file(path, config: dict, arrays: dict) -> None:
+    """Write a versioned network state: ``version``, a JSON ``config`` and named arrays."""
+    import json
+    np.savez(Path(path), version=np.array(STATE_VERSION), config=np.array(json.dumps(config)),
+             **arrays)
+
+
+def read_state_file(path, what: str = "network") -> tuple[dict, dict]:
+    """(config, {name: array}) of a file written by :func:`write_state_file`.
+
+    Raises:
+        ValueError: the file has no version/config (not a snakelab state) or another version.
+    """
+    import json
+    with np.load(Path(path), allow_pickle=False) as f:
+        if "version" not in f or "config" not in f:
+            raise ValueError(f"{path} is not a snakelab {what} state (no version/config)")
+        version = int(f["version"])
+        if version != STATE_VERSION:
+            raise ValueError(f"{path} has state version {version}, this snakelab reads version {STATE_VERSION}")
+        cfg = json.loads(str(f["config"]))
+        arrays = {k: f[k] for k in f.files if k not in ("version", "config")}
+    return cfg, arrays
+
+
+def strip_prefix(arrays: dict, prefix: str) -> dict:
+    """The arrays whose names start with ``prefix``, under their names without it."""
+    return {k[len(prefix):]: v for k, v in arrays.items() if k.startswith(prefix)}
+
+
 class RSTDPNetwork:
     """Inputs (parrots) → LIF outputs with all-to-all R-STDP synapses, NEST-identical.
 
@@ -385,11 +415,8 @@ class RSTDPNetwork:
 
     def save(self, path) -> None:
         """Write the complete state (weights, traces, neuron state, pending spikes) to ``.npz``."""
-        import json
         self._sync()
-        arrays = {f"state_{k}": v for k, v in self._s.items()}
-        np.savez(Path(path), version=np.array(STATE_VERSION), config=np.array(json.dumps(self._config())),
-                 **arrays)
+        write_state_file(path, self._config(), {f"state_{k}": v for k, v in self._s.items()})
 
     @classmethod
     def load(cls, path, rng: np.random.Generator | None = None) -> "RSTDPNetwork":
@@ -399,15 +426,8 @@ class RSTDPNetwork:
             ValueError: the file is not a snakelab network state, has another version, or its
                 arrays do not match the shapes its configuration implies.
         """
-        import json
-        with np.load(Path(path), allow_pickle=False) as f:
-            if "version" not in f or "config" not in f:
-                raise ValueError(f"{path} is not a snakelab RSTDPNetwork state (no version/config)")
-            version = int(f["version"])
-            if version != STATE_VERSION:
-                raise ValueError(f"{path} has state version {version}, this snakelab reads version {STATE_VERSION}")
-            cfg = json.loads(str(f["config"]))
-            arrays = {k[len("state_"):]: f[k] for k in f.files if k.startswith("state_")}
+        cfg, arrays = read_state_file(path, "RSTDPNetwork")
+        arrays = strip_prefix(arrays, "state_")
         net = cls(cfg["n_inputs"], cfg["n_outputs"], lif=LIFParams(**cfg["lif"]), stdp=RSTDPParams(**cfg["stdp"]),
                   rng=rng, dt=cfg["dt"], step_ms=cfg["step_ms"], delay=cfg["delay"],
                   min_delay=cfg["min_delay"], dopamine=cfg["dopamine"],
@@ -417,13 +437,8 @@ class RSTDPNetwork:
 
     def load_state(self, path) -> None:
         """Load the state saved by :meth:`save` into this network (shapes must match)."""
-        with np.load(Path(path), allow_pickle=False) as f:
-            if "version" not in f:
-                raise ValueError(f"{path} is not a snakelab RSTDPNetwork state (no version)")
-            version = int(f["version"])
-            if version != STATE_VERSION:
-                raise ValueError(f"{path} has state version {version}, this snakelab reads version {STATE_VERSION}")
-            arrays = {k[len("state_"):]: f[k] for k in f.files if k.startswith("state_")}
+        _, arrays = read_state_file(path, "RSTDPNetwork")
+        arrays = strip_prefix(arrays, "state_")
         self._set_state(arrays, path)
 
     def _set_state(self, arrays: dict, path) -> None:

@@ -269,16 +269,18 @@ class TorqueDemo:
     sinusoid_ratio: float
 
 
-def torque_demo(t_switch: float = 3.0, frequency_hz: float = 0.6, amplitude_deg: float = 40.0,
+def torque_demo(t_switch: float = 6.5, frequency_hz: float = 0.6, amplitude_deg: float = 40.0,
                 bias_deg: float = 0.0) -> TorqueDemo:
-    """The planar snake of R7a switching from A = 40°, ω = π at ``t_switch`` (≥ 2 s), both controllers.
+    """The planar snake of R7a switching from A = 40°, ω = π at ``t_switch`` (≥ 6 s), both controllers.
 
     The ratio is the peak |joint torque| in the second after the switch divided by the peak in
-    the 2 s before (:func:`snakelab.reproduce.cpg_experiments.torque_ratio`).
+    the 2 s before (:func:`snakelab.reproduce.cpg_experiments.torque_ratio`). Both runs start
+    from a straight body at rest, and that start-up costs several times the steady torque for
+    about 4 s; a switch before 6 s would compare against it and flatter both controllers.
     """
     import matplotlib.pyplot as plt
 
-    t_switch = check.real("t_switch", t_switch, 2.0, unit="s")
+    t_switch = check.real("t_switch", t_switch, 6.0, unit="s")
     p0 = R7_BASE
     p1 = transition_params(frequency_hz, amplitude_deg, bias_deg, base=p0)
     recs = {"CPG": switched_run(CPGController(p0), p1, t_switch, t_switch + 2.0),

@@ -142,3 +142,19 @@ def test_switch_at_assigns_params_once_at_the_switch_time():
     inner.params = p0                      # assigned once only: a later call does not re-switch
     ctrl(0.6, sim)
     assert inner.params is p0
+
+
+def test_startup_from_rest_is_bounded_by_wheel_friction():
+    """R7a's start-up diagnostic: a small wave from rest scrubs in place, a full one moves."""
+    from snakelab.reproduce.cpg_experiments import startup_scan
+
+    small, full = startup_scan((2.0, 40.0), duration=5.0)
+    assert small["speed"] < 0.02 < 0.8 < full["speed"]
+    # the scrubbing 2° wave costs more torque than the moving 40° gait ...
+    assert small["steady_peak"] > full["steady_peak"]
+    # ... and the first second of a start-up drags wheels well beyond the steady torque
+    assert full["startup_peak"] > 2.0 * full["steady_peak"]
+    with pytest.raises(ValueError, match="amplitude_deg"):
+        startup_scan((0.0,))
+    with pytest.raises(ValueError, match="duration"):
+        startup_scan((10.0,), t_switch=1.0, duration=2.0)

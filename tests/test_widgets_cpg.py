@@ -80,8 +80,8 @@ def test_transition_demo_shows_the_sinusoid_jump_and_the_cpg_glide():
 
 
 def test_torque_demo_cpg_has_the_smaller_peak_ratio():
-    demo = torque_demo(t_switch=3.5, frequency_hz=0.6)
-    assert demo.sinusoid_ratio > 2.0 and demo.cpg_ratio < 1.5
-    assert demo.cpg.t[-1] == pytest.approx(5.5, abs=0.01)
+    demo = torque_demo(t_switch=6.5, frequency_hz=0.6)
+    assert demo.sinusoid_ratio > 2.0 and 0.8 < demo.cpg_ratio < 1.5
+    assert demo.cpg.t[-1] == pytest.approx(8.5, abs=0.01)
     with pytest.raises(ValueError, match="t_switch"):
-        torque_demo(t_switch=1.0)
+        torque_demo(t_switch=5.0)

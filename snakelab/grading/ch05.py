@@ -92,7 +92,7 @@ def _cases_5_3() -> list[Case]:
     cases = []
     for controller, kind in (("CPG", "acceleration"), ("sinusoid", "acceleration"),
                              ("CPG", "body shape"), ("sinusoid", "body shape")):
-        ts = float(np.round(rng.uniform(3.0, 4.0), 3))
+        ts = float(np.round(rng.uniform(6.0, 7.0), 3))   # after the start-up has died out
         cases.append(Case(f"{controller}, {kind}, switch at {ts:.3f} s",
                           (_torque_record(controller, kind, ts), ts)))
     return cases

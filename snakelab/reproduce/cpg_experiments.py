@@ -16,6 +16,7 @@ import math
 
 import numpy as np
 
+from snakelab import _validate as check
 from snakelab import gait
 from snakelab.control import SlitheringController
 from snakelab.control.cpg_controller import CPGController
@@ -277,6 +278,38 @@ def torque_ratio(rec, t_switch: float, startup: bool) -> tuple[float, float]:
     return float(post / ref), float(steps[rec.t[1:] > t_switch - 0.1].max())
 
 
+def startup_scan(amplitudes_deg, t_switch: float = 1.0, duration: float = 7.0,
+                 snake: SnakeParams = R7_SNAKE) -> list[dict[str, float]]:
+    """Start the CPG gait of R7a from rest with each final amplitude and measure what it costs.
+
+    The snake lies straight and still until ``t_switch`` (s); then
+    ``CPGController`` receives ``R7_BASE`` with amplitude A (degrees). For each A it returns
+    ``amplitude_deg``, ``startup_peak`` (max |τ| in the second after the switch, N·m),
+    ``steady_peak`` (max |τ| over the last 2 s, N·m) and ``speed`` (centre-of-mass speed over
+    the last 2 s, m/s).
+
+    It shows where R7a's start-up torque comes from: a straight body on no-slip wheels cannot
+    bend in place, so the first bends drag wheels sideways at their Coulomb limit, whatever the
+    amplitude; a small wave never gets the body moving and keeps scrubbing (measured: A = 2°
+    stays at 0 m/s with twice the steady torque of A = 40°).
+    """
+    t_switch = check.real("t_switch", t_switch, 0.0, unit="s")
+    duration = check.real("duration", duration, t_switch + 3.0, unit="s")
+    rows = []
+    for deg in amplitudes_deg:
+        a = check.real("amplitude_deg", deg, 0.0, math.degrees(R7_BASE.joint_limit), lo_open=True)
+        rec = switched_run(CPGController(R7_BASE.with_(amplitude=0.0)),
+                           R7_BASE.with_(amplitude=math.radians(a)), t_switch, duration, snake)
+        tau = np.abs(rec.torques).max(axis=1)
+        last = rec.t > rec.t[-1] - 2.0
+        com = rec.positions[last].mean(axis=1)
+        rows.append(dict(amplitude_deg=float(a),
+                         startup_peak=float(tau[(rec.t > t_switch) & (rec.t <= t_switch + 1.0)].max()),
+                         steady_peak=float(tau[last].max()),
+                         speed=float(np.linalg.norm(com[-1] - com[0]) / (rec.t[last][-1] - rec.t[last][0]))))
+    return rows
+
+
 @experiment("R7a", title="torque at transitions (planar)",
             thesis="Figs. 4.9–4.12: CPG transitions avoid the torque spikes of sinusoid switching",
             criterion="for every transition, the CPG's worst peak-torque ratio (second after the "
@@ -328,14 +361,29 @@ def r7a_planar_torque(ctx: Context) -> Outcome:
         ax.set(xlabel="t [s]", ylabel="max |joint torque| [N·m]",
                title=f"{name}: worst ratio CPG {worst['CPG']:.2f}, sinusoid {worst['sinusoid']:.2f}")
         ax.legend(fontsize=7)
-        if not startup:
+        if startup:
+            measured["start-up steady peak [N·m]"] = float(np.median(
+                [np.abs(rec.torques[(rec.t > t + 4.0) & (rec.t <= t + 6.0)]).max()
+                 for rec, t in zip(cpg_recs, switch_times)]))
+        else:
             measured[f"{name} new-gait steady peak ÷ old (CPG runs)"] = max(
                 new_steady_ratio(rec, t) for rec, t in zip(cpg_recs, switch_times))
         measured[f"{name} worst CPG"] = worst["CPG"]
         measured[f"{name} worst sinusoid"] = worst["sinusoid"]
         ok &= worst["CPG"] < worst["sinusoid"] and worst["CPG"] < 1.5
     fig.tight_layout()
+    # diagnostic, not part of the criterion: the start-up cost of small waves from rest
+    for row in startup_scan((2.0, 10.0)):
+        a = f"{row['amplitude_deg']:.0f}°"
+        measured[f"start-up to A = {a}: peak in 1 s ÷ A = 40° steady peak"] = (
+            row["startup_peak"] / measured["start-up steady peak [N·m]"])
+        measured[f"start-up to A = {a}: steady peak [N·m]"] = row["steady_peak"]
+        measured[f"start-up to A = {a}: speed 4–6 s after the start [m/s]"] = row["speed"]
     return Outcome(measured=measured, passed=bool(ok), figure=fig,
                    note=f"default Snake2D (PD servos, 20 N·m limit); base gait "
                         f"A = 40°, ω = π, β = 2π/9; {n_times} switch times over one period; CPG with "
-                        f"default μ = 5 /s, a = 10 /s. Steering: C for a 2 m left turn.")
+                        f"default μ = 5 /s, a = 10 /s. Steering: C for a 2 m left turn. "
+                        f"Start-up from a straight, resting body is bounded by friction, not by "
+                        f"smoothness: the first bends drag no-slip wheels sideways at their "
+                        f"Coulomb limit, and even a 2° wave scrubs in place (see the "
+                        f"'start-up to A = …' rows and notebook 05).")

@@ -162,10 +162,15 @@ def fi_demo(t_ref: float = 2.0, tau_m: float = 10.0, points: int = 12) -> FICurv
     fig, ax = plt.subplots(figsize=(7, 4))
     ax.plot(fine, [lif_rate(p, c) for c in fine], color="tab:blue", label="analytic")
     ax.plot(currents, fc.simulated, "o", color="tab:orange", label="simulated (0.1 ms grid)")
+    top = 1.1 * max(fc.analytic.max(), 1.0)
     if p.t_ref > 0:
-        ax.axhline(1000.0 / p.t_ref, color="0.5", ls=":", label="1/t_ref")
+        ceiling = 1000.0 / p.t_ref
+        if ceiling <= top:
+            ax.axhline(ceiling, color="0.5", ls=":", label=f"ceiling 1/t_ref = {ceiling:.0f} Hz")
+        else:   # keep the data readable; name the ceiling in the legend instead
+            ax.plot([], [], color="0.5", ls=":", label=f"ceiling 1/t_ref = {ceiling:.0f} Hz (above)")
     ax.axvline(rheobase, color="k", ls="--", lw=1, label=f"rheobase {rheobase:.0f} pA")
-    ax.set(xlabel="I_e [pA]", ylabel="rate [Hz]", ylim=(0, 1.1 * max(fc.analytic.max(), 1.0)),
+    ax.set(xlabel="I_e [pA]", ylabel="rate [Hz]", ylim=(0, top),
            title=f"f–I curve, τ_m = {p.tau_m:g} ms, t_ref = {p.t_ref:g} ms")
     ax.legend(fontsize="small")
     fc.figure = fig

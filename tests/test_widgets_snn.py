@@ -65,6 +65,10 @@ def test_fi_curve_matches_analytic_rate_within_one_grid_step():
     assert np.all(np.diff(fc.simulated) > 0)
     demo = fi_demo(t_ref=5.0, tau_m=10.0, points=5)
     assert demo.simulated.max() < 1000.0 / 5.0 and len(demo.figure.axes) == 1
+    # the refractory ceiling is named in the legend whether or not it fits in the plot
+    for t_ref in (2.0, 10.0):
+        labels = fi_demo(t_ref=t_ref, tau_m=10.0, points=5).figure.axes[0].get_legend_handles_labels()[1]
+        assert any(f"1/t_ref = {1000.0 / t_ref:.0f} Hz" in lab for lab in labels), labels
 
 
 def test_lif_step_reference_agrees_with_a_two_step_simulation():

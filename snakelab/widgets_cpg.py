@@ -291,11 +291,12 @@ def torque_demo(t_switch: float = 6.5, frequency_hz: float = 0.6, amplitude_deg:
         m = rec.t > t_switch - 2.0
         axes[0].plot(rec.t[m], np.abs(rec.torques[m]).max(axis=1), lw=0.8,
                      label=f"{label}: ratio {ratios[label]:.2f}")
-        axes[1].plot(*rec.head_xy.T, label=f"head, {label}")
+        line, = axes[1].plot(*rec.head_xy.T, label=f"head, {label}")
+        axes[1].plot(*rec.head_xy[np.searchsorted(rec.t, t_switch)], "o", color=line.get_color(), ms=4)
     axes[0].axvline(t_switch, color="k", lw=0.6, ls=":")
     axes[0].set(xlabel="t [s]", ylabel="max |joint torque| [N·m]", title="torque at the switch")
     axes[0].legend(fontsize="small")
-    axes[1].set(aspect="equal", xlabel="x [m]", ylabel="y [m]", title="head trajectories")
+    axes[1].set(aspect="equal", xlabel="x [m]", ylabel="y [m]", title="head trajectories (dot: switch)")
     axes[1].legend(fontsize="small")
     fig.tight_layout()
     return TorqueDemo(fig, recs["CPG"], recs["sinusoid"], ratios["CPG"], ratios["sinusoid"])

@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from snakelab.analysis import fit_circle, forward_speed, path_length, whole_periods, yaw_amplitude
+from snakelab.analysis import (fit_circle, forward_speed, path_length, track_deviation,
+                               whole_periods, yaw_amplitude)
 
 
 def test_fit_circle_recovers_centre_and_radius_from_a_noisy_arc():
@@ -51,3 +52,34 @@ def test_path_length_and_speed():
     assert forward_speed(t, xy) == pytest.approx(3.0)
     zig = np.array([[0, 0], [1, 1], [2, 0]])
     assert path_length(zig) == pytest.approx(2 * np.sqrt(2))
+
+
+def test_track_deviation_known_distances():
+    track = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 2.0]])          # an L: along x, then up
+    pts = np.array([[1.0, 0.5],      # above the first leg: 0.5
+                    [3.0, 1.0],      # right of the second leg: 1
+                    [-3.0, 4.0],     # beyond the start: distance to (0, 0) = 5
+                    [2.0, 0.0],      # on the corner: 0
+                    [1.5, 0.2]])     # inside the corner, nearer the first leg: 0.2
+    np.testing.assert_allclose(track_deviation(track, pts), [0.5, 1.0, 5.0, 0.0, 0.2], atol=1e-12)
+    # repeated track points (zero-length segments) change nothing
+    np.testing.assert_allclose(track_deviation(np.repeat(track, 2, axis=0), pts),
+                               track_deviation(track, pts), atol=1e-12)
+    # a point on a densely sampled circle's track lies on it; the centre is one radius away
+    a = np.linspace(0, 2 * np.pi, 2001)
+    circle = np.column_stack([np.cos(a), np.sin(a)])
+    sagitta = 1.0 - np.cos(np.pi / 2000)                               # chords cut inside the circle
+    assert 1.0 - sagitta - 1e-12 <= track_deviation(circle, [[0.0, 0.0]])[0] <= 1.0
+    assert track_deviation(circle, circle[::7] * 1.1).max() == pytest.approx(0.1, abs=1e-12)
+    # more than one chunk of points
+    many = np.column_stack([np.linspace(0, 2, 1000), np.full(1000, -0.3)])
+    np.testing.assert_allclose(track_deviation(track, many), 0.3, atol=1e-12)
+
+
+def test_track_deviation_rejects_bad_input():
+    with pytest.raises(ValueError, match="path"):
+        track_deviation([[0.0, 0.0]], [[1.0, 1.0]])
+    with pytest.raises(ValueError, match="points"):
+        track_deviation([[0.0, 0.0], [1.0, 0.0]], [[1.0, np.nan]])
+    with pytest.raises(ValueError, match="path"):
+        track_deviation([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]], [[1.0, 1.0]])

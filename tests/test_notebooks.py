@@ -17,6 +17,7 @@ import pytest
 
 from conftest import ROOT
 from snakelab.grading import CHAPTERS, exercise
+from snakelab.grading.execute import notebook_client
 from snakelab.grading.notebook import format_result, grade_notebook, grade_notebook_cli
 
 LECTURES = sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
@@ -26,14 +27,11 @@ FIXTURE = ROOT / "tests" / "fixtures" / "wrong_01_serpentine_gait.ipynb"
 
 
 def _execute(path):
-    from nbclient import NotebookClient
-
     nb = nbformat.read(path, as_version=4)
     # the kernel draws with the inline backend (not conftest's Agg) so that plt.show() leaves
     # images in the outputs and the test can see that every figure was drawn
     env = {**os.environ, "MPLBACKEND": "module://matplotlib_inline.backend_inline"}
-    NotebookClient(nb, timeout=60, kernel_name="python3",
-                   resources={"metadata": {"path": str(path.parent)}}).execute(env=env)
+    notebook_client(nb, timeout=60, cwd=path.parent).execute(env=env)
     return nb
 
 

@@ -135,3 +135,26 @@ def forward_speed(t, points, period: float | None = None) -> float:
     if len(tt) < 2 or tt[-1] == tt[0]:
         raise ValueError("t must span a positive duration")
     return float(np.linalg.norm(xy[-1] - xy[0]) / (tt[-1] - tt[0]))
+
+
+def track_deviation(path, points) -> np.ndarray:
+    """Distance from each of ``points`` (M, 2) to the polyline ``path`` (K ≥ 2, 2), m, shape (M,).
+
+    The distance to a polyline is the smallest distance to any of its segments, each segment
+    being the set a + s (b − a) for 0 ≤ s ≤ 1. Use it to ask how far a follower strays from a
+    leader's track, e.g. the tail of the snake from the path the head drew.
+    """
+    track = check.array("path", path, shape=(None, 2))
+    pts = check.array("points", points, shape=(None, 2))
+    if len(track) < 2:
+        raise ValueError(f"path must hold at least 2 points, got {len(track)}")
+    a, d = track[:-1], np.diff(track, axis=0)
+    length2 = np.einsum("kj,kj->k", d, d)
+    out = np.empty(len(pts))
+    for start in range(0, len(pts), 256):          # bounded memory: 256 points at a time
+        rel = pts[start:start + 256, None, :] - a[None]
+        s = np.einsum("mkj,kj->mk", rel, d) / np.where(length2 > 0, length2, 1.0)
+        s = np.clip(np.where(length2 > 0, s, 0.0), 0.0, 1.0)
+        gap = rel - s[..., None] * d
+        out[start:start + 256] = np.sqrt(np.einsum("mkj,mkj->mk", gap, gap).min(axis=1))
+    return out

@@ -2,7 +2,8 @@
 
 5.1 the set-point jump of the closed-form ("sinusoid") gait when its parameters switch;
 5.2 the CPG controller's largest set-point change per 5 ms step across a switch;
-5.3 the peak-torque ratio of a simulated transition on the planar snake.
+5.3 the peak-torque ratio of a simulated transition on the planar snake;
+5.4 how far a follower strays from a leader's track (the tail from the head's path).
 
 Cases are drawn from fixed seeds; expected answers come from the reference implementation
 (:mod:`snakelab.gait`, :mod:`snakelab.control`, :mod:`snakelab.reproduce.cpg_experiments`) at
@@ -17,6 +18,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from snakelab.analysis import track_deviation
 from snakelab.control import SlitheringController
 from snakelab.control.cpg_controller import CPGController
 from snakelab.gait import SlitheringParams, joint_angles
@@ -98,6 +100,23 @@ def _cases_5_3() -> list[Case]:
     return cases
 
 
+def _cases_5_4() -> list[Case]:
+    rng = np.random.default_rng(504)
+    cases = []
+    for k in range(3):                      # random polylines and points around them
+        track = np.cumsum(rng.normal(0.0, 1.0, (int(rng.integers(2, 9)), 2)), axis=0)
+        pts = track.mean(axis=0) + rng.normal(0.0, 2.0, (int(rng.integers(1, 12)), 2))
+        cases.append(Case(f"random track of {len(track)} points, {len(pts)} points", (track, pts)))
+    track = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [1.0, 1.0]])     # a repeated point
+    cases.append(Case("track with a zero-length segment, points beyond both ends",
+                      (track, np.array([[-1.0, -1.0], [2.0, 2.0], [0.5, 0.25], [1.0, 0.5]]))))
+    rec = _torque_record("CPG", "body shape", 6.5)                        # a real snake run
+    head = rec.head_xy[rec.t <= 8.0]
+    tail = rec.positions[(rec.t > 7.0) & (rec.t <= 8.0), -1]
+    cases.append(Case("the snake's tail against its head's path (CPG, A 40° → 60°)", (head, tail)))
+    return cases
+
+
 EXERCISES = [
     Exercise(
         id="5.1", title="set-point jump of the closed-form switch", name="sinusoid_jump",
@@ -115,4 +134,10 @@ EXERCISES = [
         reference=torque_peak_ratio, cases=_cases_5_3, compare=close(1e-9, 1e-9),
         hint="m = max over joints of |record.torques| per sample; peak of m for t_s < t ≤ t_s + 1 "
              "divided by the peak of m for t_s − 2 < t ≤ t_s"),
+    Exercise(
+        id="5.4", title="distance from a track", name="track_distance",
+        reference=track_deviation, cases=_cases_5_4, compare=close(1e-9, 1e-9),
+        hint="for each segment a→b: s = clip(((p − a)·(b − a)) / |b − a|², 0, 1) (s = 0 when "
+             "a = b), distance |p − a − s (b − a)|; return, for every point, the smallest "
+             "distance over all segments, as an array of shape (M,)"),
 ]

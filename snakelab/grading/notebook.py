@@ -60,7 +60,8 @@ def grade_notebook(path: str | Path, timeout: float = 600.0, kernel_name: str = 
         NotebookError: the notebook cannot be read or run, or the grading cell gave no result.
     """
     import nbformat
-    from nbclient import NotebookClient
+
+    from snakelab.grading.execute import notebook_client
 
     nb_path = Path(path)
     try:
@@ -69,9 +70,8 @@ def grade_notebook(path: str | Path, timeout: float = 600.0, kernel_name: str = 
         raise NotebookError(f"cannot read {nb_path}: {type(exc).__name__}: {exc}") from exc
     chapter = notebook_chapter(nb, nb_path)
     nb.cells.append(nbformat.v4.new_code_cell(_GRADE_CELL.format(marker=MARKER, chapter=chapter)))
-    client = NotebookClient(nb, timeout=timeout, kernel_name=kernel_name, allow_errors=True,
-                            interrupt_on_timeout=True,
-                            resources={"metadata": {"path": str(nb_path.parent.resolve())}})
+    client = notebook_client(nb, timeout=timeout, cwd=nb_path.parent, kernel_name=kernel_name,
+                             allow_errors=True, interrupt_on_timeout=True)
     try:
         client.execute()
     except Exception as exc:  # noqa: BLE001 - dead kernel, missing kernel, …

@@ -158,3 +158,40 @@ def test_nest_backend_step_interface(kernel):
     assert np.allclose(net.dopamine[:, 0], 0.0015 * np.exp(-50.0 / 200.0))
     with pytest.raises(ValueError, match="≥ 0"):
         net.step(-np.ones(4))
+
+
+@pytest.mark.parametrize("min_delay", [1.0, 0.5])
+def test_pre_spikes_inside_the_dendritic_delay_with_dopamine_between(kernel, min_delay):
+    """The NEST event order for 0 < t_pre − t_post < d, with dopamine delivered in between.
+
+    One output fires once (driven); input i then spikes i steps after it, so its synapse sees
+    the pre spike before the post spike has reached it through the dendritic delay d. Dopamine
+    spikes arrive inside that window and after it. Weights, eligibilities and dopamine traces
+    must match NEST's.
+    """
+    d_steps = int(round(min_delay / 0.1))
+    ni, no, n_steps = d_steps + 3, 1, 40 * d_steps
+    stdp = RSTDPParams(W_min=-2000.0, W_max=2000.0)
+    w0 = np.full((ni, no), 30.0)                               # too weak to add post spikes
+    probe = RSTDPNetwork(ni, no, stdp=stdp, w_init=w0, dopamine="spikes", min_delay=min_delay)
+    drive = np.zeros((n_steps, no))
+    drive[5 * d_steps, 0] = 2000.0                             # one alpha PSC: a single spike
+    post = np.nonzero(probe.run(np.zeros((n_steps, ni), dtype=np.int64), drive_ex=drive)[:, 0])[0]
+    assert post.size == 1, post                                # one post spike, from the drive
+    s = int(post[0])
+    x = np.zeros((n_steps, ni), dtype=np.int64)
+    for i in range(ni):                                        # pre spikes at s, s+1, …, s+d+2
+        x[s + i, i] = 1
+    dopa = np.zeros(n_steps)
+    dopa[[s + 1, s + d_steps // 2, s + d_steps - 1, s + 3 * d_steps]] = 1.0
+    ours = RSTDPNetwork(ni, no, stdp=stdp, w_init=w0, dopamine="spikes", min_delay=min_delay)
+    ref = NestRSTDPNetwork(ni, no, stdp=stdp, w_init=w0, input_delay=min_delay, drive=True)
+    ref.schedule_trains(x, dopamine_spikes=dopa, drive_ex=drive, drive_in=np.zeros_like(drive))
+    a = ours.run(x, dopamine_spikes=dopa, drive_ex=drive)
+    b = ref.simulate(n_steps)
+    assert np.array_equal(a, b) and a.sum() == 1
+    wn = ref.weights
+    assert np.max(np.abs(ours.weights - wn) / np.abs(wn)) < 1e-6
+    assert np.allclose(ours.eligibility, ref.eligibility, rtol=1e-6, atol=1e-9)
+    assert np.allclose(ours.dopamine, ref.dopamine, rtol=1e-6, atol=1e-12)
+    assert np.ptp(ours.weights) > 1e-3                         # the timings led to different changes

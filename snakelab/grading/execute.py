@@ -13,7 +13,8 @@ normally runs in 10–13 s, but 4 of 41 runs stalled, by 57 s and by 120 s (cell
 120 s), twice by 300 s in one run (limit 300 s), and for good under ``jupyter nbconvert
 --execute``, which has no limit by default. A message log of one stall shows the kernel idle
 after 0.4 s and its ``execute_reply`` read by the client exactly one cell limit (40 s) after
-the request: the reply had been waiting on the shell socket all along. A fresh poll looks at the socket's pending events before it
+the request: the reply had been waiting on the shell socket all along. With the sliced polls
+below: no stall in 45 runs, 40 of them beside a CPU burner (8 stalls in 56 runs before). A fresh poll looks at the socket's pending events before it
 waits, so re-polling every :data:`POLL_SLICE` seconds bounds a lost wake-up to that slice and
 changes nothing else: the total wait per call is still the caller's time-out.
 """

@@ -141,8 +141,8 @@ def r7b_torque_3d(ctx: Context) -> Outcome:
     for ax in axes[-1]:
         ax.set_xlabel("time since the switch [s]")
     fig.suptitle(f"3-D snake: summed actuator torque around the switch ({n_times} switch times "
-                 f"over one period; both controllers run the same gait before the switch, so "
-                 f"their bands coincide there)")
+                 f"over one period)\nBoth controllers run the same gait before the switch, so "
+                 f"their bands coincide there")
     fig.tight_layout()
     return Outcome(measured=measured, passed=bool(ok), figure=fig,
                    note=f"Snake3D, 13 joints, 4.66 N·m / 4.03 rad/s servos, 50 ms control step; "

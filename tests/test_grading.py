@@ -169,7 +169,7 @@ def test_unknown_ids_and_chapters_are_rejected():
         grade(9, {})
 
 
-def test_custom_exercise_and_close():
+def test_custom_exercise_and_close(capsys):
     ex = Exercise(id="0.1", title="double", name="double", reference=lambda x: 2 * x,
                   cases=lambda: [Case(f"x={x}", (x,)) for x in (1.0, 2.0, 3.0)],
                   compare=close(1e-9), hint="multiply by two", points=3.0)
@@ -177,6 +177,10 @@ def test_custom_exercise_and_close():
     assert res.n_passed == 2 and res.earned == pytest.approx(2.0)
     assert "hint: multiply by two" in res.cases[2].message
     assert close()([1.0, 2.0], [1.0, 2.0]) == (True, "")
+    # printed feedback: one line per case, the hint once however many cases fail
+    check(ex, lambda x: 0.0, verbose=True)
+    out = capsys.readouterr().out
+    assert out.count("multiply by two") == 1 and out.count("✗ 0.1 case") == 3
     assert close()("abc", 1.0)[0] is False
 
 

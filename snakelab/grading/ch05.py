@@ -106,7 +106,9 @@ def _cases_5_4() -> list[Case]:
     for k in range(3):                      # random polylines and points around them
         track = np.cumsum(rng.normal(0.0, 1.0, (int(rng.integers(2, 9)), 2)), axis=0)
         pts = track.mean(axis=0) + rng.normal(0.0, 2.0, (int(rng.integers(1, 12)), 2))
-        cases.append(Case(f"random track of {len(track)} points, {len(pts)} points", (track, pts)))
+        m = len(pts)
+        cases.append(Case(f"random track of {len(track)} points, {m} point{'s' if m > 1 else ''}",
+                          (track, pts)))
     track = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [1.0, 1.0]])     # a repeated point
     cases.append(Case("track with a zero-length segment, points beyond both ends",
                       (track, np.array([[-1.0, -1.0], [2.0, 2.0], [0.5, 0.25], [1.0, 0.5]]))))

@@ -101,7 +101,7 @@ class ExerciseResult:
     def to_dict(self) -> dict:
         return {"id": self.id, "title": self.title, "points": self.points, "earned": self.earned,
                 "status": self.status, "passed": self.n_passed, "cases": len(self.cases),
-                "feedback": [c.message for c in self.cases]}
+                "feedback": [c.message for c in self.cases if c.message]}
 
 
 @dataclass
@@ -298,7 +298,12 @@ def check(exercise: Exercise, student_fn: Any, *, verbose: bool = True) -> Exerc
     if verbose:
         print(f"Exercise {ex.id} – {ex.title}: {res.n_passed}/{len(results)} cases, "
               f"{earned:.1f}/{ex.points:g} points")
-        for r in results:
+        tail = f" – hint: {ex.hint}"
+        hinted = False
+        for r in results:          # the hint is in every failed case's message; print it once
             if r.message:
-                print("  " + r.message)
+                hinted |= r.message.endswith(tail)
+                print("  " + r.message.removesuffix(tail))
+        if hinted:
+            print(f"  hint: {ex.hint}")
     return res

@@ -76,6 +76,14 @@ def _random_trains(rng, n_steps, n_in, n_out, lead):
     return x, dopa, dex, din
 
 
+def _assert_same_synapses(ours, ref):
+    """Weights within 1e-6 relative, eligibilities and dopamine traces within 1e-6 of NEST's."""
+    wn = ref.weights
+    assert np.max(np.abs(ours.weights - wn) / np.abs(wn)) < 1e-6
+    assert np.allclose(ours.eligibility, ref.eligibility, rtol=1e-6, atol=1e-9)
+    assert np.allclose(ours.dopamine, ref.dopamine, rtol=1e-6, atol=1e-12)
+
+
 @pytest.mark.parametrize("min_delay", [1.0, 0.1])
 def test_rstdp_weight_trajectories_identical_to_nest(kernel, min_delay):
     rng = np.random.default_rng(11)
@@ -93,10 +101,7 @@ def test_rstdp_weight_trajectories_identical_to_nest(kernel, min_delay):
         b = ref.simulate(chunk)
         assert np.array_equal(a, b), f"output spikes differ in chunk starting at step {c0}"
         n_post += int(a.sum())
-        wn = ref.weights
-        assert np.max(np.abs(ours.weights - wn) / np.abs(wn)) < 1e-6
-        assert np.allclose(ours.eligibility, ref.eligibility, rtol=1e-6, atol=1e-9)
-        assert np.allclose(ours.dopamine, ref.dopamine, rtol=1e-6, atol=1e-12)
+        _assert_same_synapses(ours, ref)
     assert n_post > 20
     assert np.max(np.abs(ours.weights - w0)) > 1.0                # the weights did learn
 
@@ -190,8 +195,5 @@ def test_pre_spikes_inside_the_dendritic_delay_with_dopamine_between(kernel, min
     a = ours.run(x, dopamine_spikes=dopa, drive_ex=drive)
     b = ref.simulate(n_steps)
     assert np.array_equal(a, b) and a.sum() == 1
-    wn = ref.weights
-    assert np.max(np.abs(ours.weights - wn) / np.abs(wn)) < 1e-6
-    assert np.allclose(ours.eligibility, ref.eligibility, rtol=1e-6, atol=1e-9)
-    assert np.allclose(ours.dopamine, ref.dopamine, rtol=1e-6, atol=1e-12)
+    _assert_same_synapses(ours, ref)
     assert np.ptp(ours.weights) > 1e-3                         # the timings led to different changes

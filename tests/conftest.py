@@ -15,6 +15,13 @@ import pytest  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 
+# Property-based tests draw the same examples on every run (the project's rule: same seed, same
+# result), so a green run stays green and a red one can be reproduced.
+from hypothesis import settings  # noqa: E402
+
+settings.register_profile("snakelab", derandomize=True)
+settings.load_profile("snakelab")
+
 
 @pytest.fixture(autouse=True)
 def _close_figures():

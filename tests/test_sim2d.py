@@ -110,10 +110,7 @@ def test_snake_params_validate(kwargs, name):
 MAX_BIAS = gait.bias_for_radius(1.0, math.radians(60), 2 * math.pi / 9, 8, 0.35)
 
 
-@settings(max_examples=12, deadline=None)
-@given(amplitude_deg=st.floats(0.0, 60.0), frequency_hz=st.floats(0.0, 2.0),
-       bias_fraction=st.floats(-1.0, 1.0), phase_lag=st.floats(0.2, 1.2))
-def test_stable_over_the_validated_gait_range(amplitude_deg, frequency_hz, bias_fraction, phase_lag):
+def _check_stable(amplitude_deg, frequency_hz, bias_fraction, phase_lag):
     a = math.radians(amplitude_deg)
     bias = bias_fraction * min(MAX_BIAS, math.pi / 2 - a)
     p = gait.SlitheringParams(amplitude=a, temporal_frequency=2 * math.pi * frequency_hz,
@@ -127,6 +124,23 @@ def test_stable_over_the_validated_gait_range(amplitude_deg, frequency_hz, bias_
     assert np.abs(rec.torques).max() <= snake.torque_limit * (1 + 1e-9)
     speed = np.linalg.norm(np.diff(rec.head_xy, axis=0), axis=1).max() / snake.dt
     assert speed < 10.0                               # m/s: no blow-up
+
+
+@settings(max_examples=12, deadline=None)
+@given(amplitude_deg=st.floats(0.0, 60.0), frequency_hz=st.floats(0.0, 2.0),
+       bias_fraction=st.floats(-1.0, 1.0), phase_lag=st.floats(0.2, 1.2))
+def test_stable_over_the_validated_gait_range(amplitude_deg, frequency_hz, bias_fraction, phase_lag):
+    _check_stable(amplitude_deg, frequency_hz, bias_fraction, phase_lag)
+
+
+@pytest.mark.xfail(strict=True, reason="known limit: when the body jack-knifes, the load drives a "
+                   "joint into its stop at 8–15 rad/s (servo top speed 6.3 rad/s), and the stop, "
+                   "active from the next step, lets it 2.2–3.4° past the limit; found by "
+                   "hypothesis once and in 2 of 400 random gaits")
+@pytest.mark.parametrize("case", [(44.0, 0.75, 0.75, 0.25), (58.0, 1.75, 0.75, 0.68),
+                                  (50.0, 0.97, 0.67, 0.36)])
+def test_known_stop_overshoots(case):
+    _check_stable(*case)
 
 
 def test_drawing_helpers(tmp_path):

@@ -10,8 +10,9 @@ from hypothesis import strategies as st
 from snakelab import gait
 from snakelab.control import SlitheringController
 from snakelab.sim2d import SnakeParams
-from snakelab.sim2d.world import (PolylinePath, SinePath, World, double_sine, ladder_path,
-                                  training_sine, zigzag_path)
+from snakelab.sim2d.world import World
+from snakelab.tasks.tracks import (PolylinePath, SinePath, double_sine, ladder_path, training_sine,
+                                   zigzag_path)
 
 
 # -- objects and contacts ------------------------------------------------------------------------
@@ -157,8 +158,9 @@ def test_polyline_path_validation():
 
 
 # -- scenes -----------------------------------------------------------------------------------
-from snakelab.sim2d.scenes import (EightMaze, draw_world, eight_maze, obstacle_training,  # noqa: E402
-                                   target_training, tracking_arena, two_rooms)
+from snakelab.sim2d.scenes import EightMaze, draw_world, eight_maze  # noqa: E402
+from snakelab.tasks.scenes import (obstacle_training, target_training, tracking_arena,  # noqa: E402
+                                   two_rooms)
 
 
 def _segment_point_distance(seg, pts):
@@ -274,7 +276,8 @@ def test_draw_world_shows_the_part_of_the_path_the_scene_was_built_for():
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from snakelab.sim2d import draw_world, tracking_arena
+    from snakelab.sim2d import draw_world
+    from snakelab.tasks import tracking_arena
 
     w = tracking_arena()
     fig, ax = plt.subplots()

@@ -1,23 +1,15 @@
-"""Ready-made worlds for the tasks of thesis ch. 6, and a top view of a world.
+"""Worlds for the tasks of thesis ch. 6 that hold geometry only, and a top view of a world.
 
-Each scene is a function returning a :class:`~snakelab.sim2d.world.World` (no snake yet; the
-suggested start pose of the head is in ``world.extras["start_pose"]``):
+- :func:`eight_maze` — thesis §6.5: the eight-shaped corridor of 16 straight segments of 10 m
+  with 45° turns (left, 6 × right, 2 × left, 6 × right, left), inner and outer walls 5 m apart,
+  centre line 160 m, wall height a parameter. ``world.extras["maze"]`` is an
+  :class:`EightMaze` giving the signed distance to the centre line and the lap progress;
+- geometry helpers for building scenes: :func:`turtle_polyline`, :func:`mirror_y`,
+  :func:`add_boundary`.
 
-- :func:`tracking_arena` — the open arena of the target-tracking task (thesis §6.3, eq. 6.1):
-  a floor, a target on the training sine, boundary walls far away.
-- :func:`target_training` — thesis Fig. 6.13(a): the target leads the robot through two left
-  turns and one right turn; ``mirrored=True`` gives the mirror image (one right, two left), so
-  that training can be balanced between both (§6.4.1).
-- :func:`obstacle_training` — thesis Fig. 6.13(b): the target passes close by an obstacle on the
-  inside of a bend, so a robot cutting the corner runs into it; ``mirrored=True`` bends the other
-  way. The thesis shows these scenes only as pictures; the layouts here are our reading of the
-  text (target reaches the obstacle after ≈ 10 s and has passed it after ≈ 25 s at 0.3 m/s).
-- :func:`two_rooms` — thesis Fig. 6.14: two rooms joined by a corridor, with a few obstacles;
-  the target leads the robot from one room to the other and back.
-- :func:`eight_maze` — SPEC §5.3, thesis §6.5: the eight-shaped corridor of 16 straight
-  segments of 10 m with 45° turns (left, 6 × right, 2 × left, 6 × right, left), inner and outer
-  walls 5 m apart, centre line 160 m, wall height a parameter. ``world.extras["maze"]`` is an
-  :class:`EightMaze` giving the signed distance to the centre line and the lap progress.
+The scenes with a target to follow (the tracking arena, the training scenes of Fig. 6.13 and
+the two rooms of Fig. 6.14) carry a track, which is task content: they live in
+:mod:`snakelab.tasks.scenes`.
 
 :func:`draw_world` draws a top view with the snake, the target (and its path), the proximity
 rays and the camera's field of view.
@@ -32,13 +24,19 @@ import math
 import numpy as np
 
 from snakelab import _validate as check
-from snakelab.sim2d.world import PolylinePath, World, training_sine
+from snakelab._compat import moved
+from snakelab.sim2d.world import World
 
-__all__ = ["EightMaze", "draw_world", "eight_maze", "obstacle_training", "target_training", "tracking_arena", "two_rooms"]
+__all__ = ["EightMaze", "add_boundary", "draw_world", "eight_maze", "mirror_y", "turtle_polyline"]
+
+# the scenes with a target track moved to snakelab.tasks.scenes (one release of grace)
+__getattr__ = moved(__name__, {n: "snakelab.tasks.scenes" for n in (
+    "obstacle_training", "target_training", "tracking_arena", "two_rooms")})
 
 
-def _turtle(start, heading: float, moves) -> np.ndarray:
-    """Polyline from a start point: ``moves`` = [(length m, turn after it rad), ...]."""
+def turtle_polyline(start, heading: float, moves) -> np.ndarray:
+    """Polyline from a start point and a heading (rad): ``moves`` = [(length m, turn after it
+    rad), ...], turtle-graphics style. Returns the (len(moves) + 1, 2) vertices, m."""
     pts = [np.asarray(start, dtype=float)]
     h = heading
     for length, turn in moves:
@@ -47,13 +45,15 @@ def _turtle(start, heading: float, moves) -> np.ndarray:
     return np.array(pts)
 
 
-def _mirror_y(points) -> np.ndarray:
+def mirror_y(points) -> np.ndarray:
+    """The points mirrored about the x axis (y -> -y)."""
     p = np.array(points, dtype=float)
     p[..., 1] *= -1
     return p
 
 
-def _boundary(world: World, path_pts: np.ndarray, margin: float, height: float) -> None:
+def add_boundary(world: World, path_pts: np.ndarray, margin: float, height: float) -> None:
+    """A closed rectangular wall ``margin`` m around the bounding box of ``path_pts`` (P, 2)."""
     lo = path_pts.min(axis=0) - margin
     hi = path_pts.max(axis=0) + margin
     world.add_wall([(lo[0], lo[1]), (hi[0], lo[1]), (hi[0], hi[1]), (lo[0], hi[1])],
@@ -61,106 +61,8 @@ def _boundary(world: World, path_pts: np.ndarray, margin: float, height: float) 
 
 
 # --------------------------------------------------------------------------------------------
-def tracking_arena(path=None, duration: float = 120.0, margin: float = 8.0,
-                   wall_height: float = 1.0, walls: bool = True) -> World:
-    """Open arena for target tracking (thesis §6.3).
-
-    Args:
-        path: target path (default :func:`~snakelab.sim2d.world.training_sine`).
-        duration: s, the part of the path the arena must contain.
-        margin: m between the path's bounding box and the boundary walls.
-        wall_height: m.
-        walls: add the boundary walls (``False``: an unbounded floor).
-
-    Returns:
-        The world; the snake should start 1 m behind the target's start, facing along the path.
-    """
-    path = path if path is not None else training_sine()
-    duration = check.real("duration", duration, 0.0, 1e6, lo_open=True, unit="s")
-    w = World(name="tracking arena")
-    w.set_target(path)
-    pts = np.asarray(path(np.linspace(0.0, duration, 400)))
-    if walls:
-        _boundary(w, pts, check.real("margin", margin, 1.0, 1e3, unit="m"), wall_height)
-    d = pts[min(5, len(pts) - 1)] - pts[0]
-    yaw = math.atan2(d[1], d[0]) if np.hypot(*d) > 0 else 0.0
-    w.extras["start_pose"] = (pts[0, 0] - math.cos(yaw), pts[0, 1] - math.sin(yaw), yaw)
-    w.extras["path_points"] = pts
-    return w
-
-
-def target_training(mirrored: bool = False, speed: float = 0.3, wall_height: float = 1.0) -> World:
-    """Fig. 6.13(a): no obstacles; the target turns left, left, then right (mirrored: right,
-    right, left), each turn 90° cut into two 45° bends."""
-    c = math.pi / 4
-    moves = [(4.0, c), (1.5, c), (5.0, c), (1.5, c), (5.0, -c), (1.5, -c), (6.0, 0.0)]
-    pts = _turtle((0.0, 0.0), 0.0, moves)
-    if mirrored:
-        pts = _mirror_y(pts)
-    w = World(name="target training" + (" (mirrored)" if mirrored else ""))
-    w.set_target(PolylinePath(pts, speed))
-    _boundary(w, pts, 5.0, wall_height)
-    w.extras.update(start_pose=(-1.0, 0.0, 0.0), path_points=pts)
-    return w
-
-
-def obstacle_training(mirrored: bool = False, speed: float = 0.3, obstacle_radius: float = 0.4,
-                      obstacle_height: float = 0.6, wall_height: float = 1.0) -> World:
-    """Fig. 6.13(b): the target runs 3 m straight, then bends 90° left (mirrored: right) around
-    a cylinder standing on the inside of the bend, then runs on straight."""
-    c = math.pi / 4
-    moves = [(3.0, c), (2.5, c), (8.0, 0.0)]
-    pts = _turtle((0.0, 0.0), 0.0, moves)
-    # the cylinder sits inside the bend, 0.9 m from the chamfer's midpoint
-    corner_mid = 0.5 * (pts[1] + pts[2])
-    inward = np.array([-math.sin(c), math.cos(c)])
-    centre = corner_mid + (0.9 + obstacle_radius) * inward
-    if mirrored:
-        pts, centre = _mirror_y(pts), _mirror_y(centre)
-    w = World(name="obstacle training" + (" (mirrored)" if mirrored else ""))
-    w.add_cylinder(tuple(centre), obstacle_radius, obstacle_height)
-    w.set_target(PolylinePath(pts, speed))
-    _boundary(w, pts, 5.0, wall_height)
-    w.extras.update(start_pose=(-1.0, 0.0, 0.0), path_points=pts)
-    return w
-
-
-def two_rooms(speed: float = 0.3, room: float = 10.0, corridor_length: float = 6.0,
-              corridor_width: float = 2.5, wall_height: float = 1.0) -> World:
-    """Fig. 6.14: two square rooms (side ``room``) joined by a corridor along x, with obstacles.
-
-    The target starts in the left room, crosses to the right room, loops round an obstacle
-    there and comes back through the corridor to the left room.
-    """
-    L = check.real("room", room, 4.0, 100.0, unit="m")
-    cl = check.real("corridor_length", corridor_length, 1.0, 100.0, unit="m")
-    cw = check.real("corridor_width", corridor_width, 1.0, L - 1.0, unit="m")
-    h = L / 2
-    x1 = L + cl                                   # left edge of the right room
-    w = World(name="two rooms")
-    # left room (x in [0, L]) and right room (x in [x1, x1 + L]), y in [−h, h]; door gaps ±cw/2
-    g = cw / 2
-    w.add_wall([(L, g), (L, h), (0, h), (0, -h), (L, -h), (L, -g)], height=wall_height)
-    w.add_wall([(x1, g), (x1, h), (x1 + L, h), (x1 + L, -h), (x1, -h), (x1, -g)],
-               height=wall_height)
-    w.add_wall([(L, g), (x1, g)], height=wall_height)
-    w.add_wall([(L, -g), (x1, -g)], height=wall_height)
-    w.add_cylinder((0.35 * L, 0.28 * L), 0.4, 0.8)
-    w.add_box((0.3 * L, -0.3 * L), (1.0, 0.6), 0.4, 0.6)
-    w.add_cylinder((x1 + 0.65 * L, 0.0), 0.5, 0.8)
-    w.add_box((x1 + 0.3 * L, 0.3 * L), (0.8, 0.8), 0.0, 0.6)
-    cx = x1 + 0.65 * L
-    pts = np.array([(0.45 * L, 0.0), (L + cl / 2, 0.0), (cx - 2.5, 0.0), (cx, 2.5), (cx + 2.5, 0.0),
-                    (cx, -2.5), (cx - 2.5, -0.3), (L + cl / 2, -0.3), (0.3 * L, -0.3),
-                    (0.15 * L, 0.0)])
-    w.set_target(PolylinePath(pts, speed))
-    w.extras.update(start_pose=(0.45 * L - 1.0, 0.0, 0.0), path_points=pts)
-    return w
-
-
-# --------------------------------------------------------------------------------------------
 class EightMaze:
-    """Centre line of the eight-shaped maze (SPEC §5.3) and distances to it.
+    """Centre line of the eight-shaped maze (thesis §6.5) and distances to it.
 
     The centre line is a closed polygon of 16 segments of ``segment`` m; after each segment the
     heading turns by 45° in the order left, 6 × right, 2 × left, 6 × right, left. Signed
@@ -173,7 +75,7 @@ class EightMaze:
         self.segment = check.real("segment", segment, 1.0, 1e3, unit="m")
         self.width = check.real("width", width, 0.1, self.segment / 1.5, unit="m")
         moves = [(self.segment, t * math.pi / 4) for t in self.TURNS[1:]] + [(self.segment, 0.0)]
-        pts = _turtle((0.0, 0.0), self.TURNS[0] * math.pi / 4, moves)
+        pts = turtle_polyline((0.0, 0.0), self.TURNS[0] * math.pi / 4, moves)
         self.vertices = pts[:-1]                  # (16, 2), closed polygon
         self.a = pts[:-1]
         self.b = pts[1:]
@@ -234,7 +136,7 @@ class EightMaze:
 
 def eight_maze(wall_height: float = 2.0, segment: float = 10.0, width: float = 5.0,
                thickness: float = 0.1) -> World:
-    """SPEC §5.3: the eight-shaped maze; ``world.extras["maze"]`` is its :class:`EightMaze`."""
+    """Thesis §6.5: the eight-shaped maze; ``world.extras["maze"]`` is its :class:`EightMaze`."""
     maze = EightMaze(segment, width)
     left, right = maze.walls()
     w = World(name=f"eight maze (walls {wall_height:g} m)")

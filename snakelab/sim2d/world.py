@@ -1,6 +1,6 @@
 """Worlds for the planar snake: walls, obstacles, a moving target ball and contacts (thesis ch. 6).
 
-A :class:`World` holds the static scene of the autonomous tasks of thesis ch. 6 (SPEC §4, §5):
+A :class:`World` holds the static scene of the autonomous tasks of thesis ch. 6:
 
 - **walls** — polylines (a single segment is a two-point polyline) with a height;
 - **obstacles** — upright cylinders and boxes with a height;
@@ -17,11 +17,8 @@ the scene flattened into numpy arrays (segments and circles with heights and col
 :meth:`World.target_state`. For the sensors, walls are thin (their centre line); for the physics
 they have ``thickness``.
 
-Target paths (SPEC §5.1, thesis eq. 6.1 and Fig. 6.4) are callables of time, vectorised over
-``t``: :class:`SinePath` (the training sine and the double-frequency sine) and
-:class:`PolylinePath` (any polyline at constant speed; :func:`zigzag_path` and
-:func:`ladder_path` build the two polyline test tracks). Each preset starts with a short
-straight part.
+The ball follows any callable of time; the target tracks of the tasks (thesis eq. 6.1,
+Fig. 6.4) are task content and live in :mod:`snakelab.tasks.tracks`.
 
 Units: m, s, rad. Heights are above the floor (z = 0).
 """
@@ -36,9 +33,15 @@ import numpy as np
 import pymunk
 
 from snakelab import _validate as check
+from snakelab._compat import moved
 from snakelab.sim2d.snake import Snake2D, SnakeParams
 
-__all__ = ["Box", "Contact", "Cylinder", "Geometry", "OBJECT_COLLISION_TYPE", "PolylinePath", "SNAKE_COLLISION_TYPE", "SinePath", "TargetBall", "Wall", "World", "double_sine", "ladder_path", "training_sine", "zigzag_path"]
+__all__ = ["Box", "Contact", "Cylinder", "Geometry", "OBJECT_COLLISION_TYPE", "SNAKE_COLLISION_TYPE",
+           "TargetBall", "Wall", "World"]
+
+# the target tracks moved to snakelab.tasks.tracks (one release of grace)
+__getattr__ = moved(__name__, {n: "snakelab.tasks.tracks" for n in (
+    "PolylinePath", "SinePath", "double_sine", "ladder_path", "training_sine", "zigzag_path")})
 
 #: pymunk collision types used by worlds (snake modules and scene objects).
 SNAKE_COLLISION_TYPE = 1
@@ -54,185 +57,6 @@ def _color(name: str, value) -> tuple[float, float, float]:
     if np.any(c < 0) or np.any(c > 1):
         raise ValueError(f"{name} must be an RGB triple in [0, 1], got {value!r}")
     return tuple(float(v) for v in c)
-
-
-# --------------------------------------------------------------------------------------------
-# target paths (SPEC §5.1)
-# --------------------------------------------------------------------------------------------
-def _rotate(x: np.ndarray, y: np.ndarray, heading: float, origin) -> np.ndarray:
-    c, s = math.cos(heading), math.sin(heading)
-    return np.stack([origin[0] + c * x - s * y, origin[1] + s * x + c * y], axis=-1)
-
-
-@dataclass(frozen=True)
-class SinePath:
-    """Sinusoidal target path of thesis eq. (6.1), after a straight run-in.
-
-    In path coordinates (x along ``heading``, y to its left), with ``t' = t − t_straight``::
-
-        x = speed·t,                                  y = 0                     (t < t_straight)
-        x = speed·t,                                  y = side·A·sin(π t'/τ)    (t ≥ t_straight)
-
-    then rotated by ``heading`` and moved to ``origin``. The thesis writes x = t + x₀ (one length
-    unit per second); here ``speed`` is the forward speed in m/s (default 0.3 m/s, the speed of
-    the thesis author's public model), so the snake can keep up. The speed along the curve is
-    higher on the slopes: at most speed·sqrt(1 + (π A / (speed τ))²).
-
-    Attributes:
-        speed: m/s, forward speed (along ``heading``).
-        amplitude: A_target, m, lateral amplitude.
-        half_period: τ_target, s: the sine changes sign every τ seconds.
-        straight: s, duration of the straight run-in.
-        side: s = ±1, which way the first bend goes (+1 = left); the thesis alternates it.
-        origin: (x₀, y₀), m, start point.
-        heading: rad, direction of travel.
-    """
-
-    speed: float = 0.3
-    amplitude: float = 1.5
-    half_period: float = 15.0
-    straight: float = 5.0
-    side: int = 1
-    origin: tuple[float, float] = (0.0, 0.0)
-    heading: float = 0.0
-
-    def __post_init__(self) -> None:
-        check.real("speed", self.speed, 0.0, 100.0, lo_open=True, unit="m/s")
-        check.real("amplitude", self.amplitude, 0.0, 1e3, unit="m")
-        check.real("half_period", self.half_period, 0.0, 1e6, lo_open=True, unit="s")
-        check.real("straight", self.straight, 0.0, 1e6, unit="s")
-        if self.side not in (1, -1):
-            raise ValueError(f"side must be +1 or -1, got {self.side!r}")
-        check.array("origin", self.origin, shape=(2,))
-        check.real("heading", self.heading, unit="rad")
-
-    def __call__(self, t) -> np.ndarray:
-        """Target position at time(s) ``t`` (s): (2,) for a scalar, (T, 2) for an array, m."""
-        t = np.asarray(t, dtype=float)
-        x = self.speed * t
-        tp = np.maximum(t - self.straight, 0.0)
-        y = self.side * self.amplitude * np.sin(math.pi * tp / self.half_period)
-        return _rotate(x, y, self.heading, self.origin)
-
-    def mirrored(self) -> "SinePath":
-        """The same path bending the other way first (s → −s)."""
-        from dataclasses import replace
-        return replace(self, side=-self.side)
-
-
-def training_sine(speed: float = 0.3, amplitude: float = 1.5, half_period: float = 15.0,
-                  side: int = 1, straight: float = 5.0, origin=(0.0, 0.0),
-                  heading: float = 0.0) -> SinePath:
-    """The training track of thesis §6.3 (eq. 6.1): see :class:`SinePath`."""
-    return SinePath(speed, amplitude, half_period, straight, side, tuple(origin), heading)
-
-
-def double_sine(speed: float = 0.3, amplitude: float = 1.5, half_period: float = 15.0,
-                side: int = 1, straight: float = 5.0, origin=(0.0, 0.0),
-                heading: float = 0.0) -> SinePath:
-    """Test track 1 (Fig. 6.4): the training sine at double frequency (τ → τ/2)."""
-    return SinePath(speed, amplitude, half_period / 2, straight, side, tuple(origin), heading)
-
-
-class PolylinePath:
-    """A target moving at constant ``speed`` along a polyline, waiting at its last vertex.
-
-    Args:
-        vertices: (P, 2) m, P ≥ 2 points (consecutive duplicates are not allowed).
-        speed: m/s along the polyline.
-
-    Calling the path with time(s) ``t`` (s) gives (2,) or (T, 2) positions, m; for t < 0 the
-    target sits at the first vertex.
-    """
-
-    def __init__(self, vertices, speed: float = 0.3) -> None:
-        v = check.array("vertices", vertices, shape=(None, 2))
-        if len(v) < 2:
-            raise ValueError(f"vertices must hold at least 2 points, got {len(v)}")
-        seg = np.linalg.norm(np.diff(v, axis=0), axis=1)
-        if np.any(seg <= 0):
-            raise ValueError("vertices must not repeat consecutively (zero-length segment)")
-        self.vertices = v
-        self.speed = check.real("speed", speed, 0.0, 100.0, lo_open=True, unit="m/s")
-        self.arc = np.concatenate([[0.0], np.cumsum(seg)])
-
-    @property
-    def length(self) -> float:
-        """m, total length."""
-        return float(self.arc[-1])
-
-    @property
-    def duration(self) -> float:
-        """s, time to reach the last vertex."""
-        return self.length / self.speed
-
-    def __call__(self, t) -> np.ndarray:
-        s = np.clip(np.asarray(t, dtype=float) * self.speed, 0.0, self.length)
-        x = np.interp(s, self.arc, self.vertices[:, 0])
-        y = np.interp(s, self.arc, self.vertices[:, 1])
-        return np.stack([x, y], axis=-1)
-
-    def mirrored(self) -> "PolylinePath":
-        """Mirror image about the line through the first vertex along the first segment."""
-        v = self.vertices
-        d = (v[1] - v[0]) / np.linalg.norm(v[1] - v[0])
-        rel = v - v[0]
-        along = rel @ d
-        normal = np.array([-d[1], d[0]])
-        across = rel @ normal
-        return PolylinePath(v[0] + np.outer(along, d) - np.outer(across, normal), self.speed)
-
-    def __repr__(self) -> str:
-        return f"PolylinePath({len(self.vertices)} vertices, length={self.length:.3g} m, " \
-               f"speed={self.speed:g} m/s)"
-
-
-def _place(x, y, heading, origin) -> np.ndarray:
-    return _rotate(np.asarray(x, float), np.asarray(y, float), heading, origin)
-
-
-def zigzag_path(speed: float = 0.3, amplitude: float = 1.5, wavelength: float = 9.0,
-                n_waves: int = 4, straight: float = 1.5, side: int = 1, origin=(0.0, 0.0),
-                heading: float = 0.0) -> PolylinePath:
-    """Test track 3 (Fig. 6.4): a triangle wave of ``amplitude`` (m) and ``wavelength`` (m).
-
-    Starts with ``straight`` metres along ``heading``; the peaks sit where the training sine of
-    the same wavelength (speed·2τ) has them.
-    """
-    n = check.integer("n_waves", n_waves, lo=1, hi=1000)
-    wl = check.real("wavelength", wavelength, 0.0, 1e4, lo_open=True, unit="m")
-    a = check.real("amplitude", amplitude, 0.0, 1e3, lo_open=True, unit="m")
-    st = check.real("straight", straight, 0.0, 1e4, unit="m")
-    k = np.arange(2 * n)
-    xs = np.concatenate([[0.0, st], st + wl / 4 + k * wl / 2, [st + n * wl]])
-    ys = np.concatenate([[0.0, 0.0], side * a * (-1.0) ** k, [0.0]])
-    if st == 0.0:
-        xs, ys = xs[1:], ys[1:]
-    return PolylinePath(_place(xs, ys, heading, origin), speed)
-
-
-def ladder_path(speed: float = 0.3, amplitude: float = 1.5, wavelength: float = 9.0,
-                n_waves: int = 4, straight: float = 1.5, side: int = 1, origin=(0.0, 0.0),
-                heading: float = 0.0) -> PolylinePath:
-    """Test track 2 (Fig. 6.4): a square wave with sharp 90° corners (our reading of "ladder").
-
-    After ``straight`` metres, the target steps sideways to ±``amplitude``, runs half a
-    ``wavelength`` forward, steps across to the other side, and so on.
-    """
-    n = check.integer("n_waves", n_waves, lo=1, hi=1000)
-    wl = check.real("wavelength", wavelength, 0.0, 1e4, lo_open=True, unit="m")
-    a = check.real("amplitude", amplitude, 0.0, 1e3, lo_open=True, unit="m")
-    st = check.real("straight", straight, 0.0, 1e4, lo_open=True, unit="m")
-    xs, ys = [0.0, st], [0.0, 0.0]
-    x = st
-    for k in range(2 * n):                      # 2n corner pairs: a handful of vertices
-        y_new = side * a * (-1.0) ** k
-        xs += [x, x + wl / 2]
-        ys += [y_new, y_new]
-        x += wl / 2
-    xs += [x]
-    ys += [0.0]
-    return PolylinePath(_place(xs, ys, heading, origin), speed)
 
 
 # --------------------------------------------------------------------------------------------

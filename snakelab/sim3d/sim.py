@@ -297,14 +297,15 @@ class Snake3D:
             from tqdm.auto import tqdm
             it = tqdm(it, desc="sim3d", leave=False)
         if cams and not self._frame_t:
-            self._grab(cams, width, height)
+            self.grab_frames(cams, width, height)
         for i in it:
             self.step(controller(self.time, self))
             if cams and (i + 1) % every == 0:
-                self._grab(cams, width, height)
+                self.grab_frames(cams, width, height)
         return self.record()
 
-    def _grab(self, cams: Sequence[str], width: int, height: int) -> None:
+    def grab_frames(self, cams: Sequence[str], width: int = 320, height: int = 240) -> None:
+        """Render one frame from each camera of ``cams`` now and keep it for :meth:`record`."""
         for c in cams:
             self._frames.setdefault(c, []).append(self.render(c, width=width, height=height))
         self._frame_t.append(self.time)

@@ -1,8 +1,31 @@
 """Tasks: closed-loop runs of the whole controller hierarchy (thesis ch. 6, Fig. 6.1).
 
 The floor between :mod:`snakelab.control` and the apps. A task is a world + robot + sensors +
-controller stack + reward + termination + metrics, stepped at the control period over the
-physics step.
+reward + termination + metrics (:class:`Task`); a :class:`ControllerStack` is the hierarchy of
+Fig. 6.1 (encoders → networks → decoder → selection → gait); an :class:`Environment` steps the
+stack at the control period over the physics step and records a :class:`TaskRecord`.
+
+- :mod:`snakelab.tasks.runner`: :class:`Environment`, :func:`run`, the bodies and the basic tasks
+  (:class:`Locomotion`, :class:`Locomotion3D`, :class:`SceneTask`);
+- :mod:`snakelab.tasks.stack`: the stages and :class:`Command`;
+- :mod:`snakelab.tasks.record`: :class:`RecordOptions`, :class:`TaskRecord`;
+- :mod:`snakelab.tasks.tracks`: target tracks (eq. 6.1, Fig. 6.4) from any function or polyline;
+- :mod:`snakelab.tasks.scenes`: the worlds with a target (Figs. 6.13, 6.14).
 """
 
-__all__: list[str] = []
+from snakelab.tasks.record import RecordOptions, TaskRecord
+from snakelab.tasks.runner import (Environment, Locomotion, Locomotion3D, ModularBody, PlanarBody,
+                                   SceneTask, Task, run)
+from snakelab.tasks.scenes import obstacle_training, target_training, tracking_arena, two_rooms
+from snakelab.tasks.stack import (Command, CommandSchedule, ControllerStack, FunctionEncoder,
+                                  GaitStage, OnlyPathway, Pathway, SteeringDecoderStage)
+from snakelab.tasks.tracks import (PolylinePath, SinePath, as_track, double_sine, ladder_path,
+                                   training_sine, zigzag_path)
+
+__all__ = [
+    "Command", "CommandSchedule", "ControllerStack", "Environment", "FunctionEncoder",
+    "GaitStage", "Locomotion", "Locomotion3D", "ModularBody", "OnlyPathway", "Pathway",
+    "PlanarBody", "PolylinePath", "RecordOptions", "SceneTask", "SinePath", "SteeringDecoderStage",
+    "Task", "TaskRecord", "as_track", "double_sine", "ladder_path", "obstacle_training", "run",
+    "target_training", "tracking_arena", "training_sine", "two_rooms", "zigzag_path",
+]

@@ -158,3 +158,28 @@ def test_startup_from_rest_is_bounded_by_wheel_friction():
         startup_scan((0.0,))
     with pytest.raises(ValueError, match="duration"):
         startup_scan((10.0,), t_switch=1.0, duration=2.0)
+
+
+def test_a_controller_fed_every_50_ms_steers_with_follow_the_leader():
+    """Re-assigning the gait every control step must not restart the head-to-tail hand-over:
+    a steady bias (with a jitter that makes every assignment a new command) turns the body as
+    much as the plain CPG does (before the fix: 0.15 rad against 18.6 rad in 20 s)."""
+    from snakelab.sim2d import Snake2D
+
+    def turn(ftl: bool) -> float:
+        p = SlitheringParams(head_compensation=True)
+        ctrl = CPGController(p, follow_the_leader=ftl)
+        k = [0]
+
+        def fed(t, snake):
+            if t >= 0.05 * k[0] - 1e-9:
+                k[0] += 1
+                ctrl.params = p.with_(bias=0.15 + 1e-7 * (k[0] % 2))
+            return ctrl(t, snake)
+
+        yaw = Snake2D().run(fed, 10.0).yaw.mean(axis=1)
+        return float(yaw[-1] - yaw[0])
+
+    leader, plain = turn(True), turn(False)
+    assert plain > 5.0
+    assert abs(leader - plain) < 0.1 * plain, (leader, plain)

@@ -32,7 +32,10 @@ Choices written down here:
   (i − 1)·β/ω after joint 1, and a new frequency is approached by a critically damped ramp of
   time constant ``frequency_time_constant``. The body then passes through a transition the
   way the wave passes along it: the rear follows the path the head drew, and the no-slip
-  wheels are not dragged sideways. Measured on the planar snake (R7a's transitions, peak
+  wheels are not dragged sideways. A controller that assigns new parameters faster than a
+  wave needs to reach the tail (every 50 ms, as the tasks of thesis ch. 6 do) sends a train
+  of waves down the body: each joint takes the newest one that has reached it, so a steady
+  stream of biases steers as the closed form does. Measured on the planar snake (R7a's transitions, peak
   torque in the second after the switch ÷ steady peak before): body shape 6.2 → 1.2,
   steering 4.6 → 1.3, acceleration 1.8 → 1.1; start-up from rest stays high (≈ 4.4), since a
   resting body has to be pushed sideways before it moves. ``False`` hands the whole new
@@ -131,12 +134,7 @@ class CPGController:
         command = command_from_gait(value)
         omega, theta, amp, bias = command.resolve(value.n_joints)
         if self.follow_the_leader and self._current is not None:
-            w0, r0, c0 = self._current
-            w1 = float(omega[0])
-            lag = float(theta[0])
-            delay = np.arange(value.n_joints) * (lag / w1 if w1 > 0 else 0.0)
-            self._transition = dict(t_s=self.cpg.t, w0=float(w0), w1=w1, r0=r0, r1=amp, c0=c0,
-                                    c1=bias, delay=delay, lag=theta)
+            self._hand_over(float(omega[0]), theta, amp, bias)
             self._apply_transition(self.cpg.t)
         else:
             self._transition = None
@@ -146,21 +144,58 @@ class CPGController:
         self._g = (head_compensation_coefficients(value.n_joints, value.phase_lag)
                    if value.head_compensation else None)
 
+    def _hand_over(self, w1: float, theta, amp, bias) -> None:
+        """Start (or extend) a follow-the-leader transition to a new command at the CPG's time.
+
+        Each assignment is a *wave* of amplitude and bias that enters at the head now and reaches
+        joint i a time (i − 1)·β/ω later. Assignments that follow each other faster than a wave
+        needs to reach the tail (a controller fed every 50 ms) travel down the body together:
+        every joint takes the newest wave that has reached it, and the values behind the oldest
+        wave still in flight are kept per joint. The frequency ramp restarts only when the
+        commanded frequency changes, from the frequency in force at that moment.
+        """
+        t = self.cpg.t
+        n = len(amp)
+        lag = float(theta[0])
+        delay = np.arange(n) * (lag / w1 if w1 > 0 else 0.0)
+        tr = self._transition
+        w_now, r_now, c_now = self._current
+        if tr is None:
+            tr = dict(base_r=np.array(r_now, dtype=float), base_c=np.array(c_now, dtype=float),
+                      waves=[], w0=float(w_now), w1=w1, t_w=t)
+        elif w1 != tr["w1"]:
+            tr.update(w0=float(w_now), w1=w1, t_w=t)
+        tr["waves"].append((t, np.asarray(amp, dtype=float), np.asarray(bias, dtype=float), delay))
+        tr["lag"] = theta
+        self._transition = tr
+
     def _apply_transition(self, t: float) -> None:
         """Hand the CPG the command in force at time ``t`` during a follow-the-leader switch."""
         tr = self._transition
-        dt = t - tr["t_s"]
-        arrived = dt >= tr["delay"] - 1e-12
-        amp = np.where(arrived, tr["r1"], tr["r0"])
-        bias = np.where(arrived, tr["c1"], tr["c0"])
+        amp, bias = tr["base_r"], tr["base_c"]
+        reached = None
+        for t_s, r1, c1, delay in tr["waves"]:          # oldest first: newer waves overwrite
+            arrived = (t - t_s) >= delay - 1e-12
+            amp = np.where(arrived, r1, amp)
+            bias = np.where(arrived, c1, bias)
+            reached = arrived
+        # a wave that every joint has taken becomes the base of the ones behind it
+        while len(tr["waves"]) > 1:
+            t_s, r1, c1, delay = tr["waves"][0]
+            if not np.all((t - t_s) >= delay - 1e-12):
+                break
+            tr["base_r"], tr["base_c"] = r1, c1
+            tr["waves"].pop(0)
         tau = self.frequency_time_constant
+        dt = t - tr["t_w"]
         if tau > 0.0:
             x = dt / tau
             ramp = 1.0 - (1.0 + x) * np.exp(-x)
         else:
             ramp = 1.0
         omega = tr["w0"] + (tr["w1"] - tr["w0"]) * ramp
-        done = bool(np.all(arrived)) and (tau == 0.0 or dt > 12.0 * tau)
+        done = (len(tr["waves"]) == 1 and bool(np.all(reached))
+                and (tau == 0.0 or dt > 12.0 * tau))
         if done:
             omega = tr["w1"]
             self._transition = None

@@ -35,6 +35,7 @@ Units: SI and rad; the network's rates in Hz and its spike counts per control st
 
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass, field, fields, replace
 from typing import Any, Callable, Mapping, Protocol, Sequence, runtime_checkable
@@ -277,7 +278,9 @@ class GaitStage:
     :class:`~snakelab.control.SlitheringController` and :class:`~snakelab.control.CPGController`,
     the 3-D controllers). A :class:`Command` becomes ``controller.params = command.applied_to(
     controller.params)``; a command that changes nothing is not assigned, so a controller that
-    glides (the CPG) is not disturbed by an unchanged command.
+    glides (the CPG) is not disturbed by an unchanged command. At every episode start
+    (:meth:`reset`) the controller goes back to a copy of the state it was handed in, so a new
+    episode starts its clock (and a CPG its oscillators) at t = 0 again.
 
     Args:
         controller: the gait controller.
@@ -288,6 +291,13 @@ class GaitStage:
             raise TypeError(f"controller must have .params and be callable (t, body), got "
                             f"{type(controller).__name__}")
         self.controller = controller
+        self._initial = copy.deepcopy(controller)
+        self._fresh = True
+
+    def reset(self, rng=None) -> None:
+        if not self._fresh:
+            self.controller = copy.deepcopy(self._initial)
+        self._fresh = False
 
     @property
     def params(self):

@@ -1,0 +1,309 @@
+"""Target tracking: the whole hierarchy learns to follow a moving red ball (thesis §6.3).
+
+The loop of Fig. 6.1 with one pathway, every 50 ms (Table A.2):
+
+    camera 64×64 ─► red-target mask ─► crop 24 px top and bottom ─► pooled to 4×16 ─► Poisson
+    rates (300 Hz max) ─► parrots ─► all-to-all R-STDP ─► 2 LIF outputs ─► agonist–antagonist
+    decoder ─► turning bias C (radius clipped to [1, 25] m) ─► CPG ─► joint set-points ─► physics
+
+and a speed stage beside it (:class:`KeepPace`), which sets the gait frequency from the
+target's apparent distance so that the snake neither falls behind nor runs past the target.
+
+- **Mask, not the red channel.** The renderer's floor and sky are high in red, so the raw red
+  channel is bright almost everywhere; the encoder and the reward read the red-target mask
+  (:func:`snakelab.sim2d.red_mask`: red and not grey or white) — see ``docs/conventions.md``.
+- **Reward** (eqs. 6.2–6.3): the target's horizontal centroid in the mask,
+  d = 2·M10/(M00·W) − 1 ∈ [−1, 1] (d < 0: the target is on the snake's left, since image
+  column 0 is the left edge), and r = 2/(1 + e^{−γd}) − 1 with γ = 8. The left and right output
+  synapses get −r and +r: a target on the left (r < 0) rewards the left output, whose spikes
+  (m_left > m_right) turn the snake left. While the target is out of view the last d stays, so
+  a lost target keeps pushing the weights the way it went out (thesis §6.3.5).
+- **Episodes** end when the target has been out of view for 20 consecutive control steps, or at
+  the step limit. The thesis gives 1,500 (Fig. 6.8's line) and 2,500 (its text); this task uses
+  1,500: 75 s, two and a half periods of the training sine, enough to see both turns several
+  times, and it keeps a 25,000-step training at ≈ 17 episodes when the snake follows well.
+- **Balanced training** (§6.3.1): each reset mirrors the track (s = ±1 in eq. 6.1), so the
+  robot sees the target turn left and right equally often.
+
+Units: SI and rad; rates in Hz; weights in pA (NEST's units, as in :mod:`snakelab.snn`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Callable
+
+import numpy as np
+
+from snakelab import _validate as check
+from snakelab.tasks.runner import SceneTask
+from snakelab.tasks.stack import Command
+
+__all__ = ["KeepPace", "MaskEncoder", "RadiusLimit", "TargetTracking", "TrackingParams",
+           "apparent_distance", "target_offset", "tracking_reward"]
+
+
+# --------------------------------------------------------------------------------------------
+def target_offset(mask) -> float | None:
+    """The target's horizontal position in the image, eq. (6.2): d = 2·M10/(M00·W) − 1.
+
+    Args:
+        mask: (H, W) boolean or 0/1 image of the target's pixels.
+
+    Returns:
+        d ∈ [−1, 1] (−1: left edge, 0: centre, +1: right edge), or ``None`` when no pixel is set.
+        Columns are weighted at their centres (k + ½), so a one-pixel target at the centre gives 0.
+    """
+    m = np.asarray(mask)
+    if m.ndim != 2:
+        raise ValueError(f"mask must be a 2-D image (H, W), got shape {m.shape}")
+    cols = m.sum(axis=0, dtype=float)
+    m00 = cols.sum()
+    if m00 <= 0:
+        return None
+    w = m.shape[1]
+    m10 = cols @ (np.arange(w) + 0.5)
+    return float(2.0 * m10 / (m00 * w) - 1.0)
+
+
+def tracking_reward(d, gamma: float = 8.0):
+    """Reward of eq. (6.3): r = 2/(1 + e^{−γ·d}) − 1 = tanh(γ·d/2), in (−1, 1).
+
+    Args:
+        d: target offset(s), eq. (6.2), in [−1, 1].
+        gamma: steepness γ (thesis: 8), > 0.
+    """
+    g = check.real("gamma", gamma, 0.0, 1e3, lo_open=True)
+    x = check.array("d", d)
+    if np.any(np.abs(x) > 1.0 + 1e-12):
+        raise ValueError(f"d must lie in [-1, 1], got {d!r}")
+    r = np.tanh(0.5 * g * x)
+    return float(r) if r.ndim == 0 else r
+
+
+def apparent_distance(mask, radius: float, fov: float) -> float | None:
+    """Distance (m) to a ball of ``radius`` (m) from its area in the mask of a camera with a
+    horizontal field of view ``fov`` (rad): the area M00 of a disc of angular radius ρ is
+    π·(ρ·f)² pixels with f = W/(2·tan(fov/2)), and d = radius/sin ρ. ``None`` without pixels.
+    A ball cut by the image border looks smaller, i.e. farther away."""
+    m = np.asarray(mask)
+    m00 = float(m.sum())
+    if m00 <= 0:
+        return None
+    f = m.shape[1] / (2.0 * math.tan(fov / 2.0))
+    rho = math.atan(math.sqrt(m00 / math.pi) / f)
+    return radius / max(math.sin(rho), 1e-9)
+
+
+# --------------------------------------------------------------------------------------------
+class MaskEncoder:
+    """Camera mask → input rates (thesis §6.3.2, Fig. 6.5): crop, block-average, × max rate.
+
+    Args:
+        crop: pixels cut (top, bottom, left, right); Table A.3: 24 top and bottom.
+        grid: (rows, cols) of the input layer; Table A.3: 4×16 = 64 inputs (2×8 = 16 in §6.3.4).
+        max_rate: Hz of a block full of target pixels (300).
+        key: the observation entry holding the mask.
+    """
+
+    def __init__(self, crop=(24, 24, 0, 0), grid=(4, 16), max_rate: float = 300.0,
+                 key: str = "mask") -> None:
+        from snakelab.coding import ImageRateParams
+
+        self.params = ImageRateParams(crop=tuple(crop), grid=tuple(grid), max_rate=max_rate,
+                                      full_scale=1.0)
+        self.key = key
+
+    @property
+    def n_inputs(self) -> int:
+        return self.params.grid[0] * self.params.grid[1]
+
+    def encode(self, observation) -> np.ndarray:
+        from snakelab.coding import image_to_rates
+
+        return image_to_rates(np.asarray(observation[self.key], dtype=float), self.params)
+
+
+class RadiusLimit:
+    """Clips a decoded bias so that its turning radius r = l_e/(N·|C|) (eq. 3.15) stays in
+    [r_min, r_max] (Table A.1: 1–25 m); a zero bias stays zero (straight ahead).
+
+    Args:
+        effective_length: l_e of the gait, m (:func:`snakelab.gait.effective_length`).
+        n_joints: N.
+        r_min, r_max: m.
+    """
+
+    def __init__(self, effective_length: float, n_joints: int, r_min: float = 1.0,
+                 r_max: float = 25.0) -> None:
+        le = check.real("effective_length", effective_length, 0.0, lo_open=True, unit="m")
+        n = check.integer("n_joints", n_joints, lo=1)
+        check.real("r_min", r_min, 0.0, lo_open=True, unit="m")
+        check.real("r_max", r_max, r_min, unit="m")
+        self.c_max = le / (n * r_min)
+        self.c_min = le / (n * r_max)
+
+    def modulate(self, command: Command, observation) -> Command:
+        if command.bias is None or command.bias == 0.0:
+            return command
+        c = math.copysign(min(max(abs(command.bias), self.c_min), self.c_max), command.bias)
+        return Command(bias=c, frequency=command.frequency, amplitude=command.amplitude,
+                       params=command.params)
+
+
+class KeepPace:
+    """Speed stage: sets the gait frequency from the target's apparent distance.
+
+    f = f_cruise + gain·(distance − distance_ref), clipped to [f_min, f_max] (Hz); while the
+    target is out of view the frequency in force stays. The law is a proportional controller on
+    the gap to the target (the thesis adjusts the gait frequency for the travel speed, §5.4,
+    and measures the distance to the target to track it "with speed control", §6.4); its gains
+    are the project's own (``docs/conventions.md``).
+
+    Args:
+        distance_ref: m, the gap to keep.
+        f_cruise: Hz at that gap.
+        gain: Hz per m.
+        f_min, f_max: Hz bounds.
+        key: observation entry holding the distance estimate (m, or ``None``).
+    """
+
+    def __init__(self, distance_ref: float = 1.0, f_cruise: float = 0.2, gain: float = 0.3,
+                 f_min: float = 0.05, f_max: float = 0.75, key: str = "distance") -> None:
+        self.distance_ref = check.real("distance_ref", distance_ref, 0.0, 100.0, lo_open=True, unit="m")
+        self.f_min = check.real("f_min", f_min, 0.0, 2.0, lo_open=True, unit="Hz")
+        self.f_max = check.real("f_max", f_max, self.f_min, 2.0, unit="Hz")
+        self.f_cruise = check.real("f_cruise", f_cruise, self.f_min, self.f_max, unit="Hz")
+        self.gain = check.real("gain", gain, 0.0, 100.0, unit="Hz/m")
+        self.key = key
+        self.frequency = self.f_cruise
+
+    def reset(self, rng=None) -> None:
+        self.frequency = self.f_cruise
+
+    def modulate(self, command: Command, observation) -> Command:
+        dist = observation.get(self.key)
+        if dist is not None:
+            f = self.f_cruise + self.gain * (dist - self.distance_ref)
+            self.frequency = min(max(f, self.f_min), self.f_max)
+        return Command(bias=command.bias, frequency=2.0 * math.pi * self.frequency,
+                       amplitude=command.amplitude, params=command.params)
+
+
+# --------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class TrackingParams:
+    """Parameters of the tracking task (thesis §6.3, Table A.3).
+
+    Attributes:
+        gamma: steepness γ of the reward (6.3).
+        lost_steps: consecutive control steps without the target that end an episode (20).
+        max_steps: the step limit of an episode (1,500; see the module docstring).
+        control_period: s (Table A.2: 0.05).
+        alternate: mirror the track at every reset (s = ±1 of eq. 6.1).
+    """
+
+    gamma: float = 8.0
+    lost_steps: int = 20
+    max_steps: int = 1500
+    control_period: float = 0.05
+    alternate: bool = True
+
+    def __post_init__(self) -> None:
+        check.real("gamma", self.gamma, 0.0, 1e3, lo_open=True)
+        check.integer("lost_steps", self.lost_steps, lo=1)
+        check.integer("max_steps", self.max_steps, lo=1)
+        check.real("control_period", self.control_period, 0.0, 10.0, lo_open=True, unit="s")
+        if not isinstance(self.alternate, bool):
+            raise TypeError(f"alternate must be a bool, got {self.alternate!r}")
+
+
+class TargetTracking(SceneTask):
+    """The target-tracking task of thesis §6.3 on the planar snake.
+
+    Args:
+        track: the target's track: a callable t -> (x, y) or (P, 2) polyline vertices
+            (:func:`~snakelab.tasks.tracks.as_track`); default the training sine (eq. 6.1).
+            With ``params.alternate`` it must have ``mirrored()`` (every built-in track has).
+        params: :class:`TrackingParams`.
+        camera: the head camera (default 64×64, 90°).
+        snake: the robot's parameters.
+        mask: the target-pixel function (default :func:`snakelab.sim2d.red_mask`).
+
+    Raises:
+        ValueError: the track leaves no room (see :func:`~snakelab.tasks.scenes.tracking_arena`),
+            or the target is not in view from the start pose.
+    """
+
+    def __init__(self, track=None, params: TrackingParams | None = None, camera=None,
+                 snake=None, mask: Callable | None = None) -> None:
+        from snakelab.sim2d import Camera, red_mask
+        from snakelab.tasks.tracks import as_track, training_sine
+
+        self.params = params if params is not None else TrackingParams()
+        if not isinstance(self.params, TrackingParams):
+            raise TypeError(f"params must be TrackingParams, got {type(self.params).__name__}")
+        self.track = as_track(track) if track is not None else training_sine()
+        if self.params.alternate and not hasattr(self.track, "mirrored"):
+            raise ValueError("params.alternate needs a track with mirrored() (a built-in track); "
+                             "pass TrackingParams(alternate=False) for a plain function")
+        self.camera = camera if camera is not None else Camera()
+        self.mask = mask if mask is not None else red_mask
+        self._side = 1
+        super().__init__(self._world, sensors={}, control_period=self.params.control_period,
+                         snake=snake)
+        self._lost = 0
+        self._d_last = 0.0
+
+    def _world(self):
+        from snakelab.tasks.scenes import tracking_arena
+
+        track = self.track if self._side > 0 else self.track.mirrored()
+        duration = self.params.max_steps * self.params.control_period
+        return tracking_arena(path=track, duration=duration, walls=False)
+
+    def initialize_episode(self, rng):
+        if self.episodes_started and self.params.alternate:
+            self._side = -self._side
+        self.episodes_started += 1
+        world = super().initialize_episode(rng)
+        self._lost = 0
+        self._d_last = 0.0
+        first = self.mask(self.camera.render(world, world.snake.head_pose))
+        if not np.any(first):
+            raise ValueError("the target is not in view from the start pose: start the track "
+                             "ahead of the snake (tracking_arena puts the head 1 m behind the "
+                             "track's start, facing along it)")
+        return world
+
+    episodes_started = 0
+
+    def observe(self, body) -> dict[str, Any]:
+        pose = body.head_pose
+        image = self.camera.render(body.world, pose)
+        mask = self.mask(image)
+        d = target_offset(mask)
+        target = body.world.target_xy
+        return {"time": body.time, "head_pose": pose, "image": image, "mask": mask, "offset": d,
+                "distance": apparent_distance(mask, body.world.target.radius,
+                                              self.camera.params.fov),
+                "target": target, "true_distance": float(np.hypot(*(target - pose[:2])))}
+
+    def rewards(self, body, observation) -> dict[str, Any]:
+        d = observation["offset"]
+        if d is None:
+            self._lost += 1
+            d = self._d_last
+        else:
+            self._lost = 0
+            self._d_last = d
+        r = tracking_reward(d, self.params.gamma)
+        return {"tracking": np.array([-r, r])}
+
+    def termination(self, body, observation) -> str | None:
+        if self._lost >= self.params.lost_steps:
+            return "target lost"
+        if round(body.time / self.params.control_period) >= self.params.max_steps:
+            return "step limit"
+        return None

@@ -143,12 +143,20 @@ def test_overview_draws_the_hierarchy_with_matplotlib():
 
 # -- widgets ---------------------------------------------------------------------------------
 def test_draw_hierarchy_has_every_stage():
+    import importlib
+
     from snakelab.widgets import HIERARCHY, draw_hierarchy
 
     fig = draw_hierarchy()
     texts = {t.get_text() for t in fig.axes[0].texts}
     assert all(name in texts for name, _, _ in HIERARCHY)
-    assert len(HIERARCHY) == 8
+    # every box names the subpackages that implement it, and they exist
+    for name, _, packages in HIERARCHY:
+        names = [p.strip() for p in packages.split(",")]
+        assert names and all(names), f"box {name!r} names no subpackage"
+        for pkg in names:
+            assert importlib.import_module(f"snakelab.{pkg}").__file__.endswith("__init__.py"), (
+                f"box {name!r}: snakelab.{pkg} is not a subpackage")
 
 
 def test_gait_demo_converts_slider_units_and_reports_the_run_speed():

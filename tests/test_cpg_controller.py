@@ -22,12 +22,17 @@ def test_steady_start_reproduces_closed_form(kw):
         np.testing.assert_allclose(ra, rb, atol=1e-8)
 
 
-def test_swap_in_one_line_on_the_snake():
-    p = SlitheringParams(temporal_frequency=math.pi)
-    for ctrl in (SlitheringController(p), CPGController(p)):
-        rec = Snake2D().run(ctrl, 0.5)
-        assert rec.commanded.shape == (100, 8)
-    assert isinstance(CPGController(p).params, SlitheringParams)
+@pytest.mark.parametrize("kw", [{}, {"p_head": 0.3, "head_compensation": True, "bias": 0.1}])
+def test_swap_in_one_line_on_the_snake(kw):
+    # the one-line swap changes nothing when nothing is switched: a CPG started on the wave
+    # drives the snake exactly as the closed form does
+    p = SlitheringParams(temporal_frequency=math.pi, **kw)
+    cpg = Snake2D().run(CPGController(p, start="steady"), 5.0)
+    closed = Snake2D().run(SlitheringController(p), 5.0)
+    np.testing.assert_allclose(cpg.commanded, closed.commanded, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(cpg.positions, closed.positions, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(cpg.torques, closed.torques, rtol=0, atol=1e-5)
+    assert np.linalg.norm(closed.head_xy[-1] - closed.head_xy[0]) > 3.0     # m: it did move
 
 
 def test_head_compensation_uses_the_gait_coefficients():

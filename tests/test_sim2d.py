@@ -58,14 +58,31 @@ def test_torque_limit_saturates_and_slows_the_servo():
 
 
 def test_step_sign_convention_matches_the_gait():
+    # a positive command on joint 1 pushes with a positive torque and turns the head to the left
+    # (counter-clockwise) in the world, while the body behind it, on its wheels, hardly turns
     sim = Snake2D()
+    yaw0 = sim.module_yaw.copy()
     target = np.zeros(8)
     target[0] = 0.3
-    for _ in range(100):
+    sim.step(target)
+    assert sim.record().torques[0, 0] > 0
+    for _ in range(99):
         sim.step(target)
     assert sim.joint_angles[0] == pytest.approx(0.3, abs=0.01)      # a P servo under friction
-    yaw = sim.module_yaw
-    assert yaw[0] - yaw[1] == pytest.approx(sim.joint_angles[0], abs=1e-12)
+    turn = sim.module_yaw - yaw0
+    assert turn[0] > 0.25                              # the head (on its caster) turned left
+    assert np.abs(turn[1:]).max() < 0.05               # the body stayed put
+
+
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_positive_bias_turns_left(sign):
+    rec = _run(gait.SlitheringParams(amplitude=math.radians(30), bias=sign * 0.1), 8.0)
+    heading = np.unwrap(rec.yaw[:, 1:].mean(axis=1))   # mean heading of the body
+    assert sign * (heading[-1] - heading[0]) > 2.0     # rad: left for C > 0, right for C < 0
+    # the head's path curves the same way: its velocity rotates with the sign of C
+    v = np.diff(rec.head_xy[::40], axis=0)
+    cross = v[:-1, 0] * v[1:, 1] - v[:-1, 1] * v[1:, 0]
+    assert sign * cross.sum() > 0
 
 
 @pytest.mark.parametrize("n_modules", [3, 5, 14])

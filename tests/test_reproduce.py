@@ -9,6 +9,12 @@ import pytest
 from snakelab.cli import main
 from snakelab.reproduce import registry
 
+#: Results that pass today in quick mode (seed 0). R2 and R7a fail for the reasons in
+#: docs/conventions.md#r2 and #r7a; a change that makes one of these fail is a regression.
+PASSING_QUICK = ["R1", "R3", "R4", "R5", "R6", "R7b", "R8", "R9"]
+NEEDS_NEST = {"R8"}
+TIMED = {"R5"}               # judged partly on wall-clock time (see _retry_timed)
+
 
 def test_registry_lists_the_gait_results_in_order():
     keys = list(registry())
@@ -36,6 +42,50 @@ def test_reproduce_quick_only_r1_writes_results(tmp_path):
     assert all(v > 0 for v in m["measured_radius_m"])
     assert "| R1 radius control |" in (out / "report.md").read_text()
     assert list(doc["results"]) == ["R1"]
+
+
+@pytest.fixture(scope="module")
+def quick_results(tmp_path_factory):
+    """One quick run of every result in PASSING_QUICK (R8 only with NEST), through the runner."""
+    from snakelab.reproduce.runner import run_experiments
+    from snakelab.snn.nest_backend import nest_available
+
+    keys = [k for k in PASSING_QUICK if k not in NEEDS_NEST or nest_available()]
+    doc = run_experiments(only=keys, quick=True, out_dir=tmp_path_factory.mktemp("quick"),
+                          seed=0, progress=False)
+    return doc["results"]
+
+
+@pytest.mark.parametrize("key", PASSING_QUICK)
+def test_results_that_pass_today_still_pass_in_quick_mode(quick_results, key):
+    if key in NEEDS_NEST and key not in quick_results:
+        pytest.skip(f"{key} compares with NEST, which is not importable here "
+                    f"(pip install nest-simulator)")
+    result = quick_results[key]
+    if key in TIMED and result["pass"] is not True:
+        result = _retry_timed(key, result)
+    assert result["pass"] is True, (f"{key} ({result['title']}) no longer passes its criterion "
+                                    f"'{result['criterion']}': measured {result['measured']}")
+
+
+def _retry_timed(key: str, result: dict, attempts: int = 4) -> dict:
+    """R5 times pure-Python steps: its deterministic half (operation counts) must hold at once;
+    the timing half, whose margin against Kuramoto is a few per cent, is measured again a few
+    times, since a busy machine (2 cores shared) can swap the two for one run."""
+    import matplotlib.pyplot as plt
+
+    from snakelab.reproduce.registry import Context
+
+    ops = result["measured"]["op_ratio_to_gradient"]
+    assert all(v > 1.0 for k, v in ops.items() if k != "gradient"), (
+        f"{key}: the gradient CPG is no longer the cheapest in operations per step: {ops}")
+    exp = registry()[key]
+    for _ in range(attempts):
+        out = exp.run(Context(quick=True, seed=0))
+        plt.close("all")
+        if out.passed:
+            return dict(result, measured=out.measured, **{"pass": True})
+    return dict(result, measured=out.measured)
 
 
 def test_unknown_experiment_is_a_clear_error(tmp_path, capsys):

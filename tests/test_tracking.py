@@ -1,0 +1,91 @@
+"""Target tracking (thesis §6.3): the image moment, the reward, the distance estimate, the task."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from snakelab.tasks.tracking import (KeepPace, MaskEncoder, RadiusLimit, TargetTracking,
+                                     TrackingParams, apparent_distance, target_offset,
+                                     tracking_reward)
+from snakelab.tasks.stack import Command
+
+
+def test_target_offset_is_eq_6_2_with_column_centres():
+    m = np.zeros((4, 64), bool)
+    assert target_offset(m) is None
+    m[:, 31:33] = True                       # two centre columns
+    assert target_offset(m) == pytest.approx(0.0)
+    m[:] = False
+    m[1, 0] = True                           # leftmost column: d = 2·0.5/64 − 1
+    assert target_offset(m) == pytest.approx(1 / 64 - 1)
+    m[:] = False
+    m[:, 48:] = True                         # right quarter: centroid at column 56
+    assert target_offset(m) == pytest.approx(2 * 56 / 64 - 1)
+    with pytest.raises(ValueError, match="2-D"):
+        target_offset(np.zeros(5))
+
+
+def test_tracking_reward_is_eq_6_3_odd_and_bounded():
+    d = np.linspace(-1, 1, 21)
+    r = tracking_reward(d, 8.0)
+    np.testing.assert_allclose(r, 2 / (1 + np.exp(-8 * d)) - 1, atol=1e-12)
+    np.testing.assert_allclose(r, -r[::-1], atol=1e-12)
+    assert tracking_reward(0.0) == 0.0 and abs(tracking_reward(1.0)) < 1
+    assert tracking_reward(0.6) > 0.98            # saturates beyond ±0.6 (Fig. 6.6)
+    with pytest.raises(ValueError, match="gamma"):
+        tracking_reward(0.1, gamma=0.0)
+    with pytest.raises(ValueError, match=r"\[-1, 1\]"):
+        tracking_reward(1.5)
+
+
+def test_apparent_distance_inverts_the_disc_area():
+    from snakelab.sim2d import Camera, World, red_mask
+
+    cam = Camera()
+    for dist in (0.6, 1.0, 2.0):
+        w = World()
+        w.set_target(None, radius=0.2, height=0.15, start=(dist + cam.params.mount_offset, 0.0))
+        mask = red_mask(cam.render(w, (0.0, 0.0, 0.0)))
+        est = apparent_distance(mask, 0.2, cam.params.fov)
+        assert est == pytest.approx(dist, rel=0.15), (dist, est)
+    assert apparent_distance(np.zeros((8, 8)), 0.2, 1.0) is None
+
+
+def test_encoder_reads_the_mask_not_the_red_channel():
+    enc = MaskEncoder()
+    mask = np.zeros((64, 64), bool)
+    mask[24:40, :16] = True                  # the whole left quarter of the band
+    rates = enc.encode({"mask": mask}).reshape(4, 16)
+    np.testing.assert_allclose(rates[:, :4], 300.0)
+    np.testing.assert_allclose(rates[:, 4:], 0.0)
+
+
+def test_radius_limit_and_keep_pace():
+    lim = RadiusLimit(effective_length=2.0, n_joints=8)
+    assert lim.modulate(Command(bias=1.0), {}).bias == pytest.approx(2.0 / 8)
+    assert lim.modulate(Command(bias=-1e-6), {}).bias == pytest.approx(-2.0 / (8 * 25))
+    assert lim.modulate(Command(bias=0.0), {}).bias == 0.0
+    pace = KeepPace(distance_ref=1.0, f_cruise=0.2, gain=0.3, f_min=0.05, f_max=0.75)
+    assert pace.modulate(Command(), {"distance": 1.0}).frequency == pytest.approx(2 * math.pi * 0.2)
+    assert pace.modulate(Command(), {"distance": 10.0}).frequency == pytest.approx(2 * math.pi * 0.75)
+    assert pace.modulate(Command(), {"distance": None}).frequency == pytest.approx(2 * math.pi * 0.75)
+    assert pace.modulate(Command(), {"distance": 0.0}).frequency == pytest.approx(2 * math.pi * 0.05)
+
+
+def test_task_rewards_have_opposite_signs_and_episodes_end_when_the_target_is_lost():
+    from snakelab.control import SlitheringController
+    from snakelab.gait import SlitheringParams
+    from snakelab.tasks import run
+
+    task = TargetTracking(params=TrackingParams(max_steps=400))
+    # a snake that stands still (ω = 0) loses the target once it leaves the view
+    rec = run(task, SlitheringController(SlitheringParams(temporal_frequency=0.0)), steps=400)
+    assert rec.termination == "target lost"
+    left, right = rec.rewards["tracking"].T
+    np.testing.assert_allclose(left, -right)
+    with pytest.raises(ValueError, match="alternate"):
+        TargetTracking(track=lambda t: np.stack([0.3 * np.asarray(t, float),
+                                                 0 * np.asarray(t, float)], axis=-1))

@@ -14,7 +14,7 @@ import time
 import numpy as np
 
 from snakelab.sim2d.scenes import eight_maze, obstacle_training, tracking_arena, two_rooms
-from snakelab.sim2d.sensors import DVS, Camera, ProximitySensors
+from snakelab.sim2d import DVS, Camera, ProximitySensors
 
 TARGET_FPS = 1000.0
 

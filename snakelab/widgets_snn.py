@@ -35,7 +35,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from snakelab import _validate as check
-from snakelab.coding import ProximityEncoder, ProximityParams, proximity_input
+from snakelab.coding import ProximityEncoder, proximity_input
+from snakelab.coding import ProximityEncoderParams as ProximityParams
 from snakelab.snn import LIFParams, RSTDPNetwork, RSTDPParams, lif_rate, simulate_lif, stdp_window
 
 __all__ = ["DT", "alpha_psc", "LIFDemo", "lif_demo", "FICurve", "fi_curve", "fi_demo",

@@ -7,9 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from snakelab.coding import (DecoderParams, DVSEncoder, DVSParams, ImageRateParams, ProximityEncoder,
-                             ProximityParams, SteeringDecoder, bias_to_radius, dvs_events,
-                             image_to_rates, proximity_input)
+from snakelab.coding import (DecoderParams, DVSEncoder, DVSEncoderParams, EventAccumulator,
+                             ImageRateParams, ProximityEncoder, ProximityEncoderParams,
+                             SteeringDecoder, bias_to_radius, image_to_rates, proximity_input)
+from snakelab.sim2d import dvs_events
 
 
 def test_image_to_rates_shape_range_and_position():
@@ -71,7 +72,7 @@ def test_proximity_encoder_carries_membrane():
     with pytest.raises(ValueError, match="shape"):
         e.encode([0.5, 0.5])
     with pytest.raises(ValueError, match="b"):
-        ProximityParams(b=0.0)
+        ProximityEncoderParams(b=0.0)
 
 
 def test_dvs_events_and_encoder():
@@ -98,7 +99,7 @@ def test_dvs_events_and_encoder():
     with pytest.raises(ValueError, match="negative"):
         dvs_events(-a, b)
     with pytest.raises(ValueError, match="no event"):
-        DVSEncoder(DVSParams()).counts()
+        DVSEncoder(DVSEncoderParams()).counts()
 
 
 def test_decoder_smoothing_and_sign():
@@ -117,6 +118,80 @@ def test_decoder_smoothing_and_sign():
         dec.update(-1, 0)
     with pytest.raises(ValueError):
         dec.update(np.nan, 0)
+
+
+def test_decode_is_update_step_by_step():
+    rng = np.random.default_rng(5)
+    nl, nr = rng.integers(0, 31, 20), rng.integers(0, 31, 20)
+    by_step = SteeringDecoder(bias=0.1)
+    expected = [by_step.update(a, b) for a, b in zip(nl, nr)]
+    dec = SteeringDecoder(bias=0.1)
+    np.testing.assert_array_equal(dec.decode(nl, nr), expected)
+    assert dec.bias == expected[-1]
+    with pytest.raises(ValueError, match="equal length"):
+        dec.decode([1, 2], [1])
+
+
+def test_proximity_encode_counts_is_repeated_encode():
+    rng = np.random.default_rng(3)
+    readings = rng.uniform(0.0, 1.3, (15, 5))
+    readings[3, 1] = np.nan
+    a, b = ProximityEncoder(5), ProximityEncoder(5)
+    expected = np.array([a.encode(d).sum(axis=0) for d in readings])
+    np.testing.assert_array_equal(b.encode_counts(readings), expected)
+    np.testing.assert_array_equal(b.u, a.u)                 # membranes carried the same way
+    with pytest.raises(ValueError, match="shape"):
+        b.encode_counts(readings[:, :4])
+
+
+# -- event accumulation (the one place where event frames are condensed) ---------------------
+def test_event_accumulator_sums_last_n_frames():
+    acc = EventAccumulator(n_frames=3)
+    frames = [np.array([[k, -1]]) for k in range(5)]
+    sums = [acc.push(f) for f in frames]
+    assert sums[2].tolist() == [[0 + 1 + 2, 3]]
+    assert sums[4].tolist() == [[2 + 3 + 4, 3]]              # only frames 2, 3, 4 count
+    assert acc.n_stored == 3 and acc.total.tolist() == sums[4].tolist()
+    signed = EventAccumulator(n_frames=2, signed=True)
+    signed.push(np.array([[1, -1]]))
+    assert signed.push(np.array([[1, -1]])).tolist() == [[2, -2]]
+    with pytest.raises(ValueError, match="n_frames"):
+        EventAccumulator(0)
+    with pytest.raises(ValueError, match="shape"):
+        signed.push(np.zeros((2, 2)))
+    signed.reset()
+    assert signed.total is None and signed.n_stored == 0
+
+
+def test_dvs_encoder_counts_are_the_accumulated_events_pooled():
+    rng = np.random.default_rng(11)
+    frames = rng.integers(-1, 2, (13, 128, 128)).astype(np.int8)
+    enc, acc = DVSEncoder(), EventAccumulator(10)
+    for f in frames:
+        enc.add(f)
+        total = acc.push(f)
+    np.testing.assert_array_equal(total, np.abs(frames[-10:].astype(int)).sum(axis=0))
+    pooled = total[:80].reshape(5, 16, 8, 16).sum(axis=(1, 3))
+    np.testing.assert_array_equal(enc.counts(), pooled)
+    enc.reset()
+    with pytest.raises(ValueError, match="no event"):
+        enc.counts()
+
+
+def test_old_coding_names_warn_and_alias_the_new_ones():
+    import snakelab.coding as coding
+    import snakelab.coding.encoders as encoders
+    import snakelab.sim2d as sim2d
+
+    for mod in (coding, encoders):
+        with pytest.warns(DeprecationWarning, match="ProximityParams moved"):
+            assert mod.ProximityParams is coding.ProximityEncoderParams
+        with pytest.warns(DeprecationWarning, match="DVSParams moved"):
+            assert mod.DVSParams is coding.DVSEncoderParams
+        with pytest.warns(DeprecationWarning, match="dvs_events moved"):
+            assert mod.dvs_events is sim2d.dvs_events
+    assert coding.ProximityEncoderParams is not sim2d.ProximitySensorParams
+    assert coding.DVSEncoderParams is not sim2d.DVSSensorParams
 
 
 def test_bias_to_radius():

@@ -1,4 +1,5 @@
-"""Tests of the head sensors: ray casting, proximity, camera geometry and occlusion, DVS."""
+"""Tests of the head sensors: ray casting, proximity, camera geometry and occlusion, DVS, and
+the deprecated ``snakelab.sim2d.sensors`` path."""
 
 import math
 
@@ -7,9 +8,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from snakelab.sim2d.sensors import (DVS, Camera, CameraParams, DVSParams, EventAccumulator,
-                                    ProximityParams, ProximitySensors, cast_rays, dvs_events,
-                                    ray_circle_hits, ray_segment_hits, red_mask)
+from snakelab.sim2d.camera import Camera, CameraParams, Shading, luminance, red_mask
+from snakelab.sim2d.dvs import DVS, DVSSensorParams, dvs_events, log_intensity
+from snakelab.sim2d.proximity import ProximitySensorParams, ProximitySensors
+from snakelab.sim2d.rays import cast_rays, ray_circle_hits, ray_segment_hits
 from snakelab.sim2d.world import World
 
 
@@ -96,7 +98,7 @@ def test_proximity_sees_target_only_when_asked():
     w = World()
     w.set_target(start=(0.675, 0.0), radius=0.2)
     assert ProximitySensors().read(w, (0, 0, 0))[2] == 1.0
-    seen = ProximitySensors(ProximityParams(see_target=True)).read(w, (0, 0, 0))
+    seen = ProximitySensors(ProximitySensorParams(see_target=True)).read(w, (0, 0, 0))
     assert seen[2] == pytest.approx(0.675 - 0.2 - 0.175)
 
 
@@ -105,7 +107,7 @@ def test_proximity_sees_target_only_when_asked():
                                 dict(angles=(0.0, 1.0))])
 def test_proximity_rejects_bad_params(kw):
     with pytest.raises(ValueError):
-        ProximityParams(**kw)
+        ProximitySensorParams(**kw)
 
 
 # -- camera geometry ---------------------------------------------------------------------------
@@ -214,7 +216,7 @@ def _maze_like_world():
 
 def test_still_camera_gives_no_events_turning_one_does():
     w = _maze_like_world()
-    dvs = DVS(DVSParams(width=64, height=64))
+    dvs = DVS(DVSSensorParams(width=64, height=64))
     assert not dvs.step(w, (0.0, 0.0, 0.0)).any()          # first frame: no reference yet
     for _ in range(3):
         assert not dvs.step(w, (0.0, 0.0, 0.0)).any()
@@ -232,15 +234,24 @@ def test_dvs_default_size_and_polarity():
     assert ev.tolist() == [[1, 0], [0, -1]]
 
 
-def test_event_accumulator_sums_last_n_frames():
-    acc = EventAccumulator(n_frames=3)
-    frames = [np.array([[k, -1]]) for k in range(5)]
-    sums = [acc.push(f) for f in frames]
-    assert sums[2].tolist() == [[0 + 1 + 2, 3]]
-    assert sums[4].tolist() == [[2 + 3 + 4, 3]]              # only frames 2, 3, 4 count
-    signed = EventAccumulator(n_frames=2, signed=True)
-    signed.push(np.array([[1, -1]]))
-    assert signed.push(np.array([[1, -1]])).tolist() == [[2, -2]]
+def test_dvs_sensor_and_dvs_events_use_one_rule():
+    # the sensor's events of a frame sequence are exactly dvs_events of consecutive frames
+    w = _maze_like_world()
+    dvs = DVS(DVSSensorParams(width=48, height=40, threshold=0.1))
+    frames, events = [], []
+    for k in range(4):
+        pose = (0.1 * k, 0.0, 0.04 * k)
+        frames.append(dvs.camera.render(w, pose))
+        events.append(dvs.events_from_image(frames[-1]))
+    assert not events[0].any()
+    for k in range(1, 4):
+        expected = dvs_events(frames[k - 1], frames[k], threshold=0.1, eps=dvs.params.eps)
+        assert events[k].dtype == np.int8 and np.array_equal(events[k], expected)
+        assert np.abs(expected).sum() > 0
+    # grey frames work the same as their RGB original
+    lum = [luminance(f.astype(float)) for f in frames[:2]]
+    assert np.array_equal(dvs_events(*lum, threshold=0.1), dvs_events(*frames[:2], threshold=0.1))
+    np.testing.assert_array_equal(log_intensity(frames[0]), np.log(lum[0] + 1e-3))
 
 
 def test_dvs_rejects_bad_input():
@@ -249,11 +260,17 @@ def test_dvs_rejects_bad_input():
     with pytest.raises(ValueError, match="shape"):
         dvs_events(np.zeros((2, 2)), np.zeros((3, 2)))
     with pytest.raises(ValueError, match="threshold"):
-        DVSParams(threshold=0.0)
+        DVSSensorParams(threshold=0.0)
     with pytest.raises(ValueError, match="width"):
-        DVSParams(width=0)
-    with pytest.raises(ValueError, match="n_frames"):
-        EventAccumulator(0)
+        DVSSensorParams(width=0)
+    with pytest.raises(ValueError, match="negative"):
+        dvs_events(-np.ones((2, 2)), np.ones((2, 2)))
+    with pytest.raises(ValueError, match="eps"):
+        dvs_events(np.ones((2, 2)), np.ones((2, 2)), eps=0.0)
+    with pytest.raises(ValueError, match="shape"):
+        dvs_events(np.ones((2, 2, 4)), np.ones((2, 2, 4)))
+    with pytest.raises(TypeError, match="DVSSensorParams"):
+        DVS(CameraParams())
 
 
 def test_layer_limit_does_not_change_the_maze_view():
@@ -264,3 +281,63 @@ def test_layer_limit_does_not_change_the_maze_view():
         pose = (x, y, yaw + dyaw)
         full = Camera(CameraParams(max_layers=1000)).render(w, pose)
         assert np.array_equal(Camera().render(w, pose), full)
+
+
+# -- shading ---------------------------------------------------------------------------------
+def test_shading_defaults_and_their_effect():
+    sh = Shading()
+    assert CameraParams().shading == sh
+    w = _maze_like_world()
+    base = Camera().render(w, (0.0, 0.0, 0.3))
+    # brighter ambient walls → brighter image where walls are, the sky untouched
+    bright = Camera(CameraParams(shading=Shading(wall_ambient=1.0, wall_diffuse=0.0,
+                                                 cylinder_ambient=1.0, cylinder_diffuse=0.0)))
+    img = bright.render(w, (0.0, 0.0, 0.3))
+    sky = np.all(np.isclose(base, np.float32((0.80, 0.86, 0.95))), axis=2)
+    assert np.array_equal(img[sky], base[sky])
+    assert img.sum() > base.sum()
+    # the dark cap along the wall tops uses cap_brightness
+    capless = Camera(CameraParams(shading=Shading(cap_brightness=sh.texture_low)))
+    assert not np.array_equal(capless.render(w, (0.0, 0.0, 0.3)), base)
+
+
+@pytest.mark.parametrize("kw", [dict(wall_ambient=0.8), dict(fog_floor=1.5),
+                                dict(fog_distance=0.0), dict(ball_light=(0.0, 0.0, 0.0)),
+                                dict(floor_tint=(1.0, 1.2, 1.0)), dict(light_azimuth=4.0)])
+def test_shading_rejects_bad_values(kw):
+    with pytest.raises(ValueError, match=next(iter(kw))):
+        Shading(**kw)
+    with pytest.raises(TypeError, match="shading"):
+        CameraParams(shading=0.5)
+
+
+# -- the old import path ---------------------------------------------------------------------
+@pytest.mark.parametrize("old, module, new", [
+    ("Camera", "snakelab.sim2d.camera", "Camera"),
+    ("cast_rays", "snakelab.sim2d.rays", "cast_rays"),
+    ("ProximityParams", "snakelab.sim2d.proximity", "ProximitySensorParams"),
+    ("DVSParams", "snakelab.sim2d.dvs", "DVSSensorParams"),
+    ("dvs_events", "snakelab.sim2d.dvs", "dvs_events"),
+    ("EventAccumulator", "snakelab.coding.encoders", "EventAccumulator"),
+])
+def test_sensors_module_is_a_deprecated_shim(old, module, new):
+    import importlib
+
+    import snakelab.sim2d.sensors as sensors
+
+    with pytest.warns(DeprecationWarning, match=f"{old} moved to {module}"):
+        obj = getattr(sensors, old)
+    assert obj is getattr(importlib.import_module(module), new)
+
+
+def test_old_names_in_sim2d_warn_and_alias_the_new_ones():
+    import snakelab.coding as coding
+    import snakelab.sim2d as sim2d
+
+    for old, new in (("ProximityParams", sim2d.ProximitySensorParams),
+                     ("DVSParams", sim2d.DVSSensorParams),
+                     ("EventAccumulator", coding.EventAccumulator)):
+        with pytest.warns(DeprecationWarning, match=old):
+            assert getattr(sim2d, old) is new
+    with pytest.raises(AttributeError):
+        sim2d.NoSuchSensor        # noqa: B018

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from snakelab.coding import ProximityEncoder, ProximityParams
+from snakelab.coding import ProximityEncoder, ProximityEncoderParams
 from snakelab.grading.ch06 import grid_rate, lif_step
 from snakelab.grading.ch07 import write_mode_weights
 from snakelab.grading.ch08 import decode_steering, proximity_spikes
@@ -183,7 +183,7 @@ def test_proximity_demo_staircase_from_1_to_11():
 def test_proximity_spikes_reference_handles_invalid_readings():
     got = proximity_spikes(np.array([np.nan, -0.3, 0.0, 5.0, 1.0, 1e-9]), 0.2, 0.025, 1.0, 50.0, 0.1)
     np.testing.assert_array_equal(got, [1, 1, 1, 1, 1, 11])
-    assert ProximityParams().a == 0.2
+    assert ProximityEncoderParams().a == 0.2
 
 
 def test_decode_steering_reference():

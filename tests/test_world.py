@@ -209,7 +209,7 @@ def test_two_rooms_corridor_joins_the_rooms():
     assert x.min() < 10.0 and x.max() > 16.0                # visits both rooms
     assert x[-1] < 10.0                                     # and comes back
     # the corridor is open along y ∈ (−1.25, 1.25) at the doors, closed beyond
-    from snakelab.sim2d.sensors import cast_rays
+    from snakelab.sim2d import cast_rays
     d, _ = cast_rays(w.geometry(), [[5.0, 0.0], [5.0, 3.0]], [0.0, 0.0])
     cyl_x = 16.0 + 6.5                                      # obstacle in the right room
     assert d[0] == pytest.approx(cyl_x - 0.5 - 5.0) and d[1] == pytest.approx(5.0)
@@ -258,7 +258,7 @@ def test_draw_world_with_sensors():
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from snakelab.sim2d.sensors import Camera, ProximitySensors
+    from snakelab.sim2d import Camera, ProximitySensors
 
     w = obstacle_training()
     w.add_snake(head_pose=w.extras["start_pose"])

@@ -1,12 +1,13 @@
-"""Agonist–antagonist steering decoder (thesis 5.10–5.14, SPEC §3.4).
+"""Agonist–antagonist steering decoder (thesis §5.4, eqs. 5.10–5.14).
 
 Spike counts of the left and right output neurons in one control step become a turning bias:
 m = n_spikes / n_max with n_max = T_step / t_ref (= 25 for 50 ms and 2 ms), a = m_left −
 m_right ∈ [−1, 1], C = c_turn·a, smoothed by C_t = τ·C + (1 − τ)·C_{t−1} with the activity
 τ = sqrt((m_left² + m_right²)/2) ∈ [0, 1]: a quiet network keeps the previous command, a busy
 one overrides it. C is a bias angle in rad (c_turn = 0.5, Table A.1) with the sign of
-m_left − m_right. :func:`bias_to_radius` turns it into a turning radius through SPEC §1.2,
-r = l_e / (N·|C|), clipped to [1, 25] m (Table A.1).
+m_left − m_right. :func:`bias_to_radius` turns it into a turning radius through the
+turning-radius relation of thesis eq. 3.16, r = l_e / (N·|C|) (with the corrections listed in
+``docs/conventions.md``), clipped to [1, 25] m (Table A.1).
 """
 
 from __future__ import annotations
@@ -65,6 +66,22 @@ class SteeringDecoder:
         tau = math.sqrt((ml * ml + mr * mr) / 2.0)
         self.bias = tau * c + (1.0 - tau) * self.bias
         return self.bias
+
+    def decode(self, n_left, n_right) -> np.ndarray:
+        """Smoothed biases C_t (rad) after each of a sequence of control steps.
+
+        Args:
+            n_left, n_right: (T,) spike counts of the left and right output neurons.
+
+        Returns:
+            (T,) float, the bias after each step (the decoder keeps the last one).
+        """
+        nl = np.asarray(n_left)
+        nr = np.asarray(n_right)
+        if nl.ndim != 1 or nl.shape != nr.shape:
+            raise ValueError(f"n_left and n_right must be 1-D of equal length, got shapes "
+                             f"{nl.shape} and {nr.shape}")
+        return np.array([self.update(a, b) for a, b in zip(nl.tolist(), nr.tolist())], dtype=float)
 
 
 def bias_to_radius(bias, effective_length: float, n_joints: int, r_min: float = 1.0,

@@ -1,22 +1,31 @@
-"""Sensor encoders: image → Poisson rates, proximity → IF spikes, DVS events → rates.
+"""Sensor encoders: image → Poisson rates, proximity → IF spikes, DVS event frames → rates.
 
-Thesis §5.3 (Figs. 5.4–5.6) and §6.3–6.5, SPEC §3.3. Rates in Hz, times in ms (the SNN's
-units), distances in m, images as arrays (H, W) or (H, W, C), row 0 at the top.
+Thesis §5.3 (Figs. 5.4–5.6) and §6.3–6.5. Rates in Hz, times in ms (the SNN's units), distances
+in m, images as arrays (H, W) or (H, W, C), row 0 at the top. The sensors that produce the frames
+and readings live in :mod:`snakelab.sim2d` (camera, proximity sensors, DVS); everything here
+turns them into spikes or rates.
 
 - :func:`image_to_rates`: crop, block-average to the input grid, one colour channel,
-  normalise to [0, 1], × max rate (300 Hz). The rates drive Poisson/parrot inputs
+  normalise to [0, 1], × max rate (300 Hz, Table A.3). The rates drive Poisson/parrot inputs
   (:func:`snakelab.snn.poisson_counts`).
 - :class:`ProximityEncoder`: Algorithm 1 (x = 1 − d/d_max, invalid readings → d_max) and the
-  integrate-and-fire neuron du/dt = (a·x + b)/ms, threshold 1, reset to 0, integrated on the
-  SNN grid. With a = 0.2, b = 0.025 and a 50 ms window from u = 0 it fires exactly 1 spike at
-  x = 0 (period 40 ms) and 11 at x = 1 (period ⌈1/0.0225⌉ = 45 steps = 4.5 ms).
-- :func:`dvs_events`: events where |Δ log intensity| between consecutive frames exceeds a
-  threshold; polarity (+1 brighter, −1 darker) is kept.
-- :class:`DVSEncoder`: sums |events| of the last 10 frames, crops (128×128 → 128×80 by
-  dropping the bottom 48 rows for wall following), sum-pools to 8×5 and maps counts to rates
-  r = min(count / count_max, 1) × max rate. ``count_max`` (events per block and window that
-  give the maximum rate) is not stated in the thesis; the default, 10 % of the block's pixels
-  per frame, is this package's choice.
+  integrate-and-fire neuron du/dt = (a·x + b)/ms of §5.3.2 (Fig. 5.5), threshold 1, reset to 0,
+  integrated on the SNN grid. With a = 0.2, b = 0.025 and a 50 ms window from u = 0 it fires
+  exactly 1 spike at x = 0 (period 40 ms) and 11 at x = 1 (period ⌈1/0.0225⌉ = 45 steps =
+  4.5 ms).
+- :class:`EventAccumulator`: the sum of the last N DVS event frames (§5.3.3: "we accumulate ten
+  consecutive DVS frames and count every event regardless of the polarity"); the events
+  themselves come from the sensor, :func:`snakelab.sim2d.dvs_events` / :class:`snakelab.sim2d.DVS`.
+- :class:`DVSEncoder`: accumulates |events| of the last 10 frames, crops (128×128 → 128×80 by
+  dropping the bottom 48 rows for wall following, §6.5.2, Table A.5), sum-pools to 8×5 and maps
+  counts to rates r = min(count / count_max, 1) × max rate. ``count_max`` (events per block and
+  window that give the maximum rate) is not stated in the thesis; the default, 10 % of the
+  block's pixels per frame, is this package's choice.
+
+``ProximityParams`` and ``DVSParams`` were renamed ``ProximityEncoderParams`` and
+``DVSEncoderParams`` in 0.2.0 (the sensors' parameters are ``ProximitySensorParams`` and
+``DVSSensorParams`` in :mod:`snakelab.sim2d`); the old names still work, with a
+``DeprecationWarning``, for one release, and so does ``dvs_events`` here.
 """
 
 from __future__ import annotations
@@ -27,6 +36,18 @@ from dataclasses import dataclass
 import numpy as np
 
 from snakelab import _validate as check
+from snakelab._compat import moved
+
+__all__ = ["DVSEncoder", "DVSEncoderParams", "EventAccumulator", "ImageRateParams",
+           "ProximityEncoder", "ProximityEncoderParams", "image_to_rates", "proximity_input"]
+
+# old names, kept for one release (DeprecationWarning). dvs_events is the sensor's (sim2d, a
+# higher floor): it is imported only when the old name is used.
+__getattr__ = moved(__name__, {
+    "ProximityParams": "snakelab.coding.encoders:ProximityEncoderParams",
+    "DVSParams": "snakelab.coding.encoders:DVSEncoderParams",
+    "dvs_events": "snakelab.sim2d.dvs",
+})
 
 
 def _crop(img: np.ndarray, crop: tuple[int, int, int, int], name: str) -> np.ndarray:
@@ -111,8 +132,11 @@ def image_to_rates(image, params: ImageRateParams = ImageRateParams()) -> np.nda
 
 # ------------------------------------------------------------------------ proximity
 @dataclass(frozen=True)
-class ProximityParams:
+class ProximityEncoderParams:
     """Proximity → IF encoder (Algorithm 1, Fig. 5.5, Table A.4).
+
+    (Called ``ProximityParams`` before 0.2.0; the sensors' parameters are
+    :class:`snakelab.sim2d.ProximitySensorParams`.)
 
     Attributes:
         a: gain of the input, 1/ms per unit x.
@@ -153,7 +177,7 @@ class ProximityEncoder:
     tolerance for rounding) and restarts from 0, i.e. every ⌈1/(r·dt)⌉ steps.
     """
 
-    def __init__(self, n_sensors: int, params: ProximityParams = ProximityParams()) -> None:
+    def __init__(self, n_sensors: int, params: ProximityEncoderParams = ProximityEncoderParams()) -> None:
         self.n_sensors = check.integer("n_sensors", n_sensors, lo=1)
         self.params = params
         self.n_steps = int(round(params.window_ms / params.dt))
@@ -183,8 +207,24 @@ class ProximityEncoder:
         self.u = np.where(n > 0, (self.n_steps - last) * inc, self.u + self.n_steps * inc)
         return fire.astype(np.int64)
 
+    def encode_counts(self, readings) -> np.ndarray:
+        """Spike counts of consecutive windows, one row of readings per window.
+
+        Args:
+            readings: (T, n_sensors) m, e.g. one row per 50 ms control step.
+
+        Returns:
+            (T, n_sensors) int64 spikes per window; the membranes carry over from window to
+            window (as repeated :meth:`encode` calls do).
+        """
+        d = np.asarray(readings, dtype=float)
+        if d.ndim != 2 or d.shape[1] != self.n_sensors:
+            raise ValueError(f"readings must have shape (T, {self.n_sensors}), got {d.shape}")
+        return np.array([self.encode(row).sum(axis=0) for row in d], dtype=np.int64).reshape(
+            len(d), self.n_sensors)
+
     @staticmethod
-    def spike_count(x, params: ProximityParams = ProximityParams()) -> np.ndarray:
+    def spike_count(x, params: ProximityEncoderParams = ProximityEncoderParams()) -> np.ndarray:
         """Spikes in one window from u = 0 for inputs x in [0, 1] (closed form on the grid)."""
         xv = check.array("x", x)
         if np.any((xv < 0) | (xv > 1)):
@@ -195,22 +235,60 @@ class ProximityEncoder:
 
 
 # ------------------------------------------------------------------------------ DVS
-def dvs_events(prev_frame, frame, threshold: float = 0.15, eps: float = 1e-3) -> np.ndarray:
-    """DVS events between two grey frames: +1 where log(I + eps) rose by more than the
-    threshold, −1 where it fell by more, 0 elsewhere (int8, same shape as the frames)."""
-    a = check.array("prev_frame", prev_frame)
-    b = check.array("frame", frame, a.shape)
-    if np.any(a < 0) or np.any(b < 0):
-        raise ValueError("frames must not contain negative intensities")
-    check.real("threshold", threshold, 0.0, lo_open=True)
-    check.real("eps", eps, 0.0, lo_open=True)
-    dl = np.log(b + eps) - np.log(a + eps)
-    return (np.sign(dl) * (np.abs(dl) > threshold)).astype(np.int8)
+class EventAccumulator:
+    """Sum of the event counts of the last ``n_frames`` event frames (thesis §5.3.3, Fig. 5.6).
+
+    Polarity is ignored (|events| are summed) unless ``signed``; the thesis's DVS encoder sums
+    10 frames regardless of polarity. The running sum is updated in O(H·W) per frame.
+    """
+
+    def __init__(self, n_frames: int = 10, signed: bool = False) -> None:
+        self.n_frames = check.integer("n_frames", n_frames, lo=1, hi=100000)
+        self.signed = bool(signed)
+        self._buf: deque = deque()
+        self._sum: np.ndarray | None = None
+
+    def reset(self) -> None:
+        """Forget every frame."""
+        self._buf.clear()
+        self._sum = None
+
+    def push(self, events) -> np.ndarray:
+        """Add one event frame (H, W); returns the current sum (H, W) int32.
+
+        Raises:
+            ValueError: a frame whose shape differs from the first one's.
+        """
+        ev = np.asarray(events).astype(np.int32)
+        if not self.signed:
+            ev = np.abs(ev)
+        if self._sum is None:
+            self._sum = np.zeros(ev.shape, np.int32)
+        elif ev.shape != self._sum.shape:
+            raise ValueError(f"event frame shape {ev.shape} differs from {self._sum.shape}")
+        self._buf.append(ev)
+        self._sum += ev
+        if len(self._buf) > self.n_frames:
+            self._sum -= self._buf.popleft()
+        return self._sum.copy()
+
+    @property
+    def n_stored(self) -> int:
+        """How many frames the sum holds now (≤ ``n_frames``)."""
+        return len(self._buf)
+
+    @property
+    def total(self) -> np.ndarray | None:
+        """The current sum (H, W) int32, ``None`` before the first frame."""
+        return None if self._sum is None else self._sum.copy()
 
 
 @dataclass(frozen=True)
-class DVSParams:
-    """DVS encoder (§6.5, Fig. 6.21): 128×128 events → crop bottom 48 → 8×5 blocks.
+class DVSEncoderParams:
+    """DVS encoder (§6.5.2, Fig. 6.21, Table A.5): 128×128 events → crop bottom 48 → 8×5 blocks.
+
+    (Called ``DVSParams`` before 0.2.0; the sensor's parameters are
+    :class:`snakelab.sim2d.DVSSensorParams`.)
 
     Attributes:
         n_frames: frames summed per encoding (10).
@@ -238,24 +316,34 @@ class DVSParams:
 
 
 class DVSEncoder:
-    """Accumulates DVS event frames and turns the last ``n_frames`` into input rates."""
+    """Accumulates DVS event frames (:class:`EventAccumulator`, polarity ignored) and turns the
+    last ``n_frames`` into input rates."""
 
-    def __init__(self, params: DVSParams = DVSParams()) -> None:
+    def __init__(self, params: DVSEncoderParams = DVSEncoderParams()) -> None:
         self.params = params
-        self._frames: deque[np.ndarray] = deque(maxlen=params.n_frames)
+        self._acc = EventAccumulator(params.n_frames)
+
+    def reset(self) -> None:
+        """Forget every frame."""
+        self._acc.reset()
 
     def add(self, events) -> None:
-        """Append one event frame (as returned by :func:`dvs_events`)."""
-        e = check.array("events", events, (None, None))
-        if self._frames and e.shape != self._frames[0].shape:
-            raise ValueError(f"event frames must all have shape {self._frames[0].shape}, got {e.shape}")
-        self._frames.append(np.abs(e))
+        """Append one event frame (H, W) (as returned by :meth:`snakelab.sim2d.DVS.step`).
+
+        Raises:
+            ValueError: not a 2-D finite array, or a shape that differs from the first frame's.
+        """
+        self._acc.push(check.array("events", events, (None, None)))
 
     def counts(self) -> np.ndarray:
-        """(rows, cols) event counts per block over the stored frames."""
-        if not self._frames:
+        """(rows, cols) event counts per block over the stored frames.
+
+        Raises:
+            ValueError: no frame added yet.
+        """
+        total = self._acc.total
+        if total is None:
             raise ValueError("no event frame added yet")
-        total = np.sum(self._frames, axis=0)
         return _pool(_crop(total, self.params.crop, "events"), self.params.grid, "sum")
 
     def rates(self) -> np.ndarray:
@@ -263,7 +351,7 @@ class DVSEncoder:
         c = self.counts()
         p = self.params
         if p.count_max is None:
-            h, w = self._frames[0].shape
+            h, w = self._acc.total.shape
             t, b, l, r = p.crop
             block = (h - t - b) * (w - l - r) / (p.grid[0] * p.grid[1])
             cmax = 0.1 * block * p.n_frames

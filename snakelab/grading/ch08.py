@@ -1,5 +1,6 @@
-"""Exercises of chapter 8: the head sensors of the planar snake (part 1, thesis ch. 6, SPEC §4)
-and the spiking encoders and steering decoder (part 2, thesis §5.3–5.4, SPEC §3.3–3.4).
+"""Exercises of chapter 8: the head sensors of the planar snake (part 1, thesis §5.3.3 and
+ch. 6, Figs. 6.5 and 6.12) and the spiking encoders and steering decoder (part 2, thesis
+§5.3–5.4, Algorithm 1, eqs. 5.10–5.14).
 
 8.1 project 3-D world points into the head camera (pinhole model, mount height and offset);
 8.2 a proximity reading by ray–segment intersection, clipped to the sensor's range;
@@ -8,7 +9,7 @@ and the spiking encoders and steering decoder (part 2, thesis §5.3–5.4, SPEC 
 8.5 input rates of the image encoder for a camera frame (crop, block average, red, × max rate);
 8.6 the agonist–antagonist steering decoder with its activity-dependent smoothing.
 
-Cases are drawn from fixed seeds; expected answers come from :mod:`snakelab.sim2d.sensors`
+Cases are drawn from fixed seeds; expected answers come from :mod:`snakelab.sim2d`
 (``Camera.project``, ``ray_segment_hits``, ``dvs_events``) and :mod:`snakelab.coding`
 (``ProximityEncoder``, ``image_to_rates``, ``SteeringDecoder``) at grading time.
 """
@@ -19,10 +20,11 @@ import math
 
 import numpy as np
 
-from snakelab.coding import (DecoderParams, ImageRateParams, ProximityEncoder, ProximityParams,
-                             SteeringDecoder, image_to_rates)
+from snakelab.coding import (DecoderParams, ImageRateParams, ProximityEncoder,
+                             ProximityEncoderParams, SteeringDecoder, image_to_rates)
 from snakelab.grading.core import Case, Exercise, close
-from snakelab.sim2d.sensors import Camera, CameraParams, dvs_events, ray_segment_hits
+from snakelab.sim2d import (Camera, CameraParams, dvs_events, obstacle_training, ray_segment_hits,
+                            tracking_arena)
 
 
 # -- references (thin wrappers with the exercises' signatures) --------------------------------
@@ -110,8 +112,6 @@ def _cases_8_2() -> list[Case]:
 
 
 def _frames(seed: int, size: int, move: str):
-    from snakelab.sim2d import obstacle_training
-
     rng = np.random.default_rng(seed)
     world = obstacle_training()
     cam = Camera(CameraParams(width=size, height=size))
@@ -141,7 +141,7 @@ def _cases_8_3() -> list[Case]:
 def proximity_spikes(distances, a, b, d_max, window_ms, dt) -> np.ndarray:
     """Spikes per sensor in one window of the IF encoder started at u = 0 (int array)."""
     d = np.asarray(distances, dtype=float)
-    p = ProximityParams(a=a, b=b, d_max=d_max, window_ms=window_ms, dt=dt)
+    p = ProximityEncoderParams(a=a, b=b, d_max=d_max, window_ms=window_ms, dt=dt)
     return ProximityEncoder(d.size, p).encode(d).sum(axis=0)
 
 
@@ -154,8 +154,8 @@ def image_rates(image, crop, grid, max_rate) -> np.ndarray:
 
 def decode_steering(n_left, n_right, step_ms, t_ref, c_turn) -> np.ndarray:
     """Smoothed bias C_t (rad) after each control step for the output spike counts, from C = 0."""
-    dec = SteeringDecoder(DecoderParams(step_ms=step_ms, t_ref=t_ref, c_turn=c_turn))
-    return np.array([dec.update(nl, nr) for nl, nr in zip(n_left, n_right)])
+    return SteeringDecoder(DecoderParams(step_ms=step_ms, t_ref=t_ref, c_turn=c_turn)).decode(
+        n_left, n_right)
 
 
 def _cases_8_4() -> list[Case]:
@@ -175,8 +175,6 @@ def _cases_8_4() -> list[Case]:
 
 
 def _camera_frame(seed: int, size: int):
-    from snakelab.sim2d import tracking_arena
-
     rng = np.random.default_rng(seed)
     world = tracking_arena()
     xy = world.target_state()[0]

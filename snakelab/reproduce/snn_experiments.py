@@ -12,7 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from snakelab.coding import ProximityEncoder, ProximityParams
+from snakelab.coding import ProximityEncoder
+from snakelab.coding import ProximityEncoderParams as ProximityParams
 from snakelab.reproduce.registry import Context, Outcome, experiment
 from snakelab.snn import LIFParams, RSTDPNetwork, poisson_counts, simulate_lif
 

@@ -3,17 +3,21 @@
 - :class:`Snake2D`, :class:`SnakeParams`, :class:`SnakeRecord`: the robot;
 - :class:`World` with walls, obstacles and a moving red target ball; target paths;
 - ready-made scenes (:func:`tracking_arena`, :func:`two_rooms`, :func:`eight_maze`, …);
-- head sensors: :class:`Camera` (2.5-D), :class:`ProximitySensors`, :class:`DVS`;
+- head sensors, one module each: :class:`Camera` (2.5-D, :mod:`~snakelab.sim2d.camera`),
+  :class:`ProximitySensors` (:mod:`~snakelab.sim2d.proximity`), :class:`DVS`
+  (:mod:`~snakelab.sim2d.dvs`), on the ray geometry of :mod:`~snakelab.sim2d.rays`;
 - drawings: :func:`plot_top_view`, :func:`animate`, :func:`draw_world`.
 """
 
+from snakelab._compat import moved
 from snakelab.sim2d.draw import animate, draw_snake, plot_top_view
 from snakelab.sim2d.snake import GRAVITY, Snake2D, SnakeParams, SnakeRecord
 from snakelab.sim2d.world import (Box, Contact, Cylinder, PolylinePath, SinePath, TargetBall, Wall,
                                   World, double_sine, ladder_path, training_sine, zigzag_path)
-from snakelab.sim2d.sensors import (DVS, Camera, CameraParams, DVSParams, EventAccumulator,
-                                    ProximityParams, ProximitySensors, cast_rays, dvs_events,
-                                    red_mask)
+from snakelab.sim2d.rays import cast_rays, ray_circle_hits, ray_segment_hits
+from snakelab.sim2d.camera import Camera, CameraParams, Shading, luminance, red_mask
+from snakelab.sim2d.proximity import ProximitySensorParams, ProximitySensors
+from snakelab.sim2d.dvs import DVS, DVSSensorParams, dvs_events, log_intensity
 from snakelab.sim2d.scenes import (EightMaze, draw_world, eight_maze, obstacle_training,
                                    target_training, tracking_arena, two_rooms)
 
@@ -21,8 +25,16 @@ __all__ = [
     "GRAVITY", "Snake2D", "SnakeParams", "SnakeRecord", "animate", "draw_snake", "plot_top_view",
     "Box", "Contact", "Cylinder", "PolylinePath", "SinePath", "TargetBall", "Wall", "World",
     "double_sine", "ladder_path", "training_sine", "zigzag_path",
-    "DVS", "Camera", "CameraParams", "DVSParams", "EventAccumulator", "ProximityParams",
-    "ProximitySensors", "cast_rays", "dvs_events", "red_mask",
+    "Camera", "CameraParams", "DVS", "DVSSensorParams", "ProximitySensorParams",
+    "ProximitySensors", "Shading", "cast_rays", "dvs_events", "log_intensity", "luminance",
+    "ray_circle_hits", "ray_segment_hits", "red_mask",
     "EightMaze", "draw_world", "eight_maze", "obstacle_training", "target_training",
     "tracking_arena", "two_rooms",
 ]
+
+# old names, kept for one release (DeprecationWarning)
+__getattr__ = moved(__name__, {
+    "ProximityParams": "snakelab.sim2d:ProximitySensorParams",
+    "DVSParams": "snakelab.sim2d:DVSSensorParams",
+    "EventAccumulator": "snakelab.coding",
+})

@@ -1,0 +1,404 @@
+"""The head camera of the planar snake: a pinhole camera rendered in 2.5-D (thesis §6.3, Fig. 6.5).
+
+A pinhole camera at ``mount_height`` on the front of the head looks along the head's yaw, with
+horizontal field of view ``fov`` (90°) and square pixels, so the focal length is
+f = (W/2)/tan(fov/2) px. A world point at forward depth z, lateral offset y (left +) and height
+h lands at column u = W/2 − f·y/z and row v = H/2 − f·(h − h_c)/z (:meth:`Camera.project`).
+
+The world is planar, so it renders in 2.5-D: one ray per image column in the floor plane,
+d = forward + a_u·left with a_u = −(u + ½ − W/2)/f (the ray parameter is then the forward depth
+z; ray geometry in :mod:`snakelab.sim2d.rays`). A floor-standing object hit at depth z with
+height h covers the rows whose pixel ray height h_c + b_v·z lies in [0, h], with
+b_v = −(v + ½ − H/2)/f: its bottom edge is at row H/2 + f·h_c/z and its top at
+H/2 − f·(h − h_c)/z. Each pixel shows the nearest covering object (occlusion; a taller wall
+behind a lower one shows above it), else the floor (checkerboard) below the horizon, else the
+sky. The ball is a sphere, intersected per pixel and depth-tested against the rest.
+
+Walls carry a world-fixed texture (``stripe`` m stripes along the wall and bands up it, a dark
+cap along the top edge) and every surface is shaded (:class:`Shading`), so that a moving camera
+produces brightness changes (DVS events, :mod:`snakelab.sim2d.dvs`) and walls of different
+heights differ in their top edge and their number of bands. The shading is this package's
+choice: the thesis's simulator (Gazebo in the NRP) renders with its own lights.
+
+Units: m, rad; images are float32 RGB in [0, 1], shape (H, W, 3), row 0 at the top, column 0 at
+the left.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from snakelab import _validate as check
+from snakelab.sim2d.rays import _circ_hits, _pose, _seg_hits
+from snakelab.sim2d.world import Geometry, World
+
+__all__ = ["Camera", "CameraParams", "FLOOR_COLORS", "SKY_COLOR", "Shading", "luminance",
+           "red_mask"]
+
+#: RGB of every pixel above the horizon that no object covers.
+SKY_COLOR = (0.80, 0.86, 0.95)
+#: Grey levels of the two squares of the floor's 1 m checkerboard (near the camera).
+FLOOR_COLORS = (0.42, 0.50)
+
+
+def _unit(name: str, value, lo: float = 0.0, hi: float = 1.0) -> float:
+    return check.real(name, value, lo, hi)
+
+
+@dataclass(frozen=True)
+class Shading:
+    """How bright each surface the camera sees is drawn (a simple, deterministic light model).
+
+    Brightness factors multiply an object's colour; "ambient + diffuse" terms are
+    ambient + diffuse·(cosine of the angle to the light), so a surface is never darker than the
+    ambient part and never brighter than its colour.
+
+    Attributes:
+        light_azimuth: rad, world-frame direction in the floor plane the light comes from;
+            walls and cylinder sides that face it are drawn brighter.
+        wall_ambient, wall_diffuse: a wall's brightness is wall_ambient + wall_diffuse·|sin| of
+            the angle between the wall and the light direction, so walls of different
+            orientation differ.
+        cylinder_ambient, cylinder_diffuse: the same for the side of a cylinder, per column,
+            with the cosine between its outward normal and the light.
+        fog_floor, fog_distance: m; distance fog, brightness × (fog_floor + (1 − fog_floor)·
+            exp(−z/fog_distance)), so far walls look darker and flatter than near ones.
+        texture_low, texture_step: the wall texture's squares (``stripe`` m along × ``stripe``
+            m up) alternate between texture_low and texture_low + texture_step.
+        cap_brightness: brightness of the dark band (``cap`` m) along the top edge of walls and
+            obstacles, which marks their height.
+        floor_haze, floor_haze_depth: the floor's checkerboard fades into the grey level
+            floor_haze with depth, weight exp(−z/(floor_haze_depth·max_depth)) for the
+            checkerboard, like haze.
+        floor_tint: RGB factors of the floor (slightly yellow, to tell it from grey walls).
+        ball_light: direction (forward, left, up) in the camera frame of the light on the ball
+            (from above, to the left, behind the camera); Lambert shading n·l, clipped at 0.
+        ball_ambient, ball_diffuse: the ball's brightness is ball_ambient + ball_diffuse·n·l.
+    """
+
+    light_azimuth: float = 0.6
+    wall_ambient: float = 0.65
+    wall_diffuse: float = 0.35
+    cylinder_ambient: float = 0.55
+    cylinder_diffuse: float = 0.45
+    fog_floor: float = 0.4
+    fog_distance: float = 20.0
+    texture_low: float = 0.82
+    texture_step: float = 0.18
+    cap_brightness: float = 0.45
+    floor_haze: float = 0.9
+    floor_haze_depth: float = 0.5
+    floor_tint: tuple = (1.0, 1.0, 0.95)
+    ball_light: tuple = (-0.5, 0.3, 0.8)
+    ball_ambient: float = 0.55
+    ball_diffuse: float = 0.45
+
+    def __post_init__(self) -> None:
+        check.real("light_azimuth", self.light_azimuth, -math.pi, math.pi, unit="rad")
+        for name in ("wall_ambient", "wall_diffuse", "cylinder_ambient", "cylinder_diffuse",
+                     "fog_floor", "texture_low", "texture_step", "cap_brightness", "floor_haze",
+                     "ball_ambient", "ball_diffuse"):
+            _unit(name, getattr(self, name))
+        for a, b in (("wall_ambient", "wall_diffuse"), ("cylinder_ambient", "cylinder_diffuse"),
+                     ("texture_low", "texture_step"), ("ball_ambient", "ball_diffuse")):
+            total = getattr(self, a) + getattr(self, b)
+            if total > 1.0 + 1e-12:
+                raise ValueError(f"{a} + {b} must be ≤ 1 (brightness in [0, 1]), got {total!r}")
+        check.real("fog_distance", self.fog_distance, 0.0, lo_open=True, unit="m")
+        check.real("floor_haze_depth", self.floor_haze_depth, 0.0, lo_open=True)
+        tint = check.array("floor_tint", self.floor_tint, shape=(3,))
+        if np.any((tint < 0) | (tint > 1)):
+            raise ValueError(f"floor_tint must lie in [0, 1], got {self.floor_tint!r}")
+        light = check.array("ball_light", self.ball_light, shape=(3,))
+        if not np.any(light):
+            raise ValueError("ball_light must be a non-zero vector")
+        object.__setattr__(self, "floor_tint", tuple(tint.tolist()))
+        object.__setattr__(self, "ball_light", tuple(light.tolist()))
+
+
+@dataclass(frozen=True)
+class CameraParams:
+    """The head camera (thesis §6.3, Fig. 6.5: 64×64 px).
+
+    Attributes:
+        width, height: image size in pixels (≥ 1).
+        fov: horizontal field of view, rad, in (0, π).
+        mount_height: m, height of the optical centre above the floor.
+        mount_offset: m, forward offset from the head centre (front of a 0.35 m head).
+        max_depth: m, nothing farther is drawn (the floor fades into the sky).
+        stripe: m, period of the wall texture (stripes along, bands up).
+        cap: m, height of the dark band along the top edge of walls and obstacles.
+        max_layers: how many hits per column are kept for occlusion (the nearest ones).
+        shading: the light model, :class:`Shading`.
+    """
+
+    width: int = 64
+    height: int = 64
+    fov: float = math.pi / 2
+    mount_height: float = 0.15
+    mount_offset: float = 0.175
+    max_depth: float = 60.0
+    stripe: float = 0.5
+    cap: float = 0.06
+    max_layers: int = 8
+    shading: Shading = field(default_factory=Shading)
+
+    def __post_init__(self) -> None:
+        check.integer("width", self.width, lo=1, hi=8192)
+        check.integer("height", self.height, lo=1, hi=8192)
+        check.real("fov", self.fov, 0.0, math.pi, lo_open=True, hi_open=True, unit="rad")
+        check.real("mount_height", self.mount_height, 0.0, 100.0, lo_open=True, unit="m")
+        check.real("mount_offset", self.mount_offset, -10.0, 10.0, unit="m")
+        check.real("max_depth", self.max_depth, 0.0, 1e5, lo_open=True, unit="m")
+        check.real("stripe", self.stripe, 0.0, 100.0, lo_open=True, unit="m")
+        check.real("cap", self.cap, 0.0, 100.0, unit="m")
+        check.integer("max_layers", self.max_layers, lo=1, hi=1000)
+        if not isinstance(self.shading, Shading):
+            raise TypeError(f"shading must be a Shading, got {type(self.shading).__name__}")
+
+    @property
+    def focal(self) -> float:
+        """Focal length, px."""
+        return (self.width / 2) / math.tan(self.fov / 2)
+
+
+class Camera:
+    """Perspective 2.5-D camera on the head; :meth:`render` returns an (H, W, 3) float32 image."""
+
+    def __init__(self, params: CameraParams | None = None) -> None:
+        self.params = p = params or CameraParams()
+        if not isinstance(p, CameraParams):
+            raise TypeError(f"params must be a CameraParams, got {type(p).__name__}")
+        sh = p.shading
+        f = p.focal
+        self.col_slope = -(np.arange(p.width) + 0.5 - p.width / 2) / f     # a_u (left +)
+        self.row_slope = -(np.arange(p.height) + 0.5 - p.height / 2) / f   # b_v (up +)
+        self.last_depth: np.ndarray | None = None
+        self._light = np.array([math.cos(sh.light_azimuth), math.sin(sh.light_azimuth)])
+        # floor rows (below the horizon, nearer than max_depth): depth and shading per row
+        with np.errstate(divide="ignore"):
+            fz = np.where(self.row_slope < 0, p.mount_height / -self.row_slope, np.inf)
+        rows = np.nonzero(fz <= p.max_depth)[0]
+        self._floor_row0 = int(rows[0]) if len(rows) else p.height
+        self._floor_zc = fz[self._floor_row0:, None]
+        fade = np.exp(-self._floor_zc / (sh.floor_haze_depth * p.max_depth))
+        self._floor_base = FLOOR_COLORS[0] * fade + sh.floor_haze * (1 - fade)
+        self._floor_amp = (FLOOR_COLORS[1] - FLOOR_COLORS[0]) * fade
+        self._floor_tint = np.array(sh.floor_tint)
+        self._ball_light = np.array(sh.ball_light)
+
+    # -- geometry ----------------------------------------------------------------------------
+    def optical_centre(self, pose) -> tuple[float, float, float]:
+        """(x, y, yaw) of the camera for head pose (x, y, yaw)."""
+        x, y, yaw = _pose(pose)
+        off = self.params.mount_offset
+        return x + off * math.cos(yaw), y + off * math.sin(yaw), yaw
+
+    def project(self, points, pose) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Project 3-D world points (N, 3) m into the image: column u, row v (px, continuous,
+        pixel centres at k + ½) and forward depth z (m; ≤ 0 means behind the camera)."""
+        pts = check.array("points", points, shape=(None, 3))
+        cx, cy, yaw = self.optical_centre(pose)
+        c, s = math.cos(yaw), math.sin(yaw)
+        rx, ry = pts[:, 0] - cx, pts[:, 1] - cy
+        z = c * rx + s * ry
+        lat = -s * rx + c * ry
+        up = pts[:, 2] - self.params.mount_height
+        p = self.params
+        with np.errstate(divide="ignore", invalid="ignore"):
+            u = p.width / 2 - p.focal * lat / z
+            v = p.height / 2 - p.focal * up / z
+        return u, v, z
+
+    def ray_angles(self, pose) -> np.ndarray:
+        """World-frame direction of the ray through each column centre, rad, (W,)."""
+        return _pose(pose)[2] + np.arctan(self.col_slope)
+
+    # -- rendering ---------------------------------------------------------------------------
+    def render(self, world: World, pose) -> np.ndarray:
+        """Render the world seen from head pose (x, y, yaw); also sets :attr:`last_depth`
+        (forward depth per pixel, m, ``inf`` for the sky)."""
+        return self._render(world.geometry(), world.target_state(), self.optical_centre(pose))
+
+    def _render(self, g: Geometry, target, cam) -> np.ndarray:
+        p = self.params
+        sh = p.shading
+        H, W = p.height, p.width
+        cx, cy, yaw = cam
+        c, s = math.cos(yaw), math.sin(yaw)
+        a = self.col_slope
+        dx, dy = c - s * a, s + c * a                   # forward + a·left, (W,)
+        img, depth = self._floor(cx, cy, dx, dy)
+        ts, tex, shade, hgt, col = [], [], [], [], []
+        if len(g.segments):
+            t, sp = _seg_hits(cx, cy, dx, dy, g.segments)
+            ts.append(t)
+            tex.append(sp * self._seg_len(g))
+            shade.append(np.broadcast_to(self._seg_shade(g), t.shape))
+            hgt.append(g.segment_height)
+            col.append(g.segment_color)
+        if len(g.circles):
+            t = _circ_hits(cx, cy, dx, dy, g.circles)
+            tt = np.where(np.isfinite(t), t, 0.0)
+            ang = np.arctan2(cy + tt * dy[:, None] - g.circles[:, 1],
+                             cx + tt * dx[:, None] - g.circles[:, 0])
+            ts.append(t)
+            tex.append(ang * g.circles[:, 2])
+            shade.append(sh.cylinder_ambient
+                         + sh.cylinder_diffuse * np.abs(np.cos(ang - sh.light_azimuth)))
+            hgt.append(g.circle_height)
+            col.append(g.circle_color)
+        if ts:
+            T = np.hstack(ts) if len(ts) > 1 else ts[0]
+            T = np.where(T > p.max_depth, np.inf, T)
+            n = int(min(p.max_layers, np.isfinite(T).sum(axis=1).max()))
+            if n > 0:
+                TEX = np.hstack(tex) if len(tex) > 1 else tex[0]
+                SH = np.hstack(shade) if len(shade) > 1 else shade[0]
+                HG = np.concatenate(hgt)
+                CO = np.vstack(col)
+                K = T.shape[1]
+                if n < K:
+                    idx = np.argpartition(T, n - 1, axis=1)[:, :n]
+                    cols = np.arange(W)[:, None]
+                    Tn = T[cols, idx]
+                    order = np.argsort(Tn, axis=1)
+                    idx = idx[cols, order]
+                else:
+                    idx = np.argsort(T, axis=1)
+                    cols = np.arange(W)[:, None]
+                Tn = T[cols, idx]                                      # (W, n) nearest first
+                fin = np.isfinite(Tn)
+                zz = np.where(fin, Tn, 1.0)
+                hk = np.where(fin, HG[idx], -1.0)                      # misses never cover
+                # per layer (small arrays): colour × orientation shade × distance fog
+                fog = sh.fog_floor + (1.0 - sh.fog_floor) * np.exp(-zz / sh.fog_distance)
+                lcol = (CO[idx] * (SH[cols, idx] * fog)[..., None]).reshape(-1, 3)
+                ltex = TEX[cols, idx].ravel()
+                # rows each layer covers: ray height hc + b_v·z within [0, h]  ⇔  top ≤ v ≤ bot
+                f = p.focal
+                c0 = H / 2 - 0.5
+                top = np.where(fin, np.ceil(c0 - f * (hk - p.mount_height) / zz), H + 1.0)
+                bot = np.where(fin, np.floor(c0 + f * p.mount_height / zz), -1.0)
+                # a nearer layer has a lower bottom edge, so layer j shows in the rows above
+                # every nearer layer's top: [top_j, min(bot_j + 1, min_{i<j} top_i))
+                prev = np.minimum.accumulate(top, axis=1)
+                stop = np.minimum(bot + 1, np.concatenate([np.full((W, 1), H + 1.0),
+                                                           prev[:, :-1]], axis=1))
+                a0 = np.clip(top, 0, H).astype(np.intp)
+                b0 = np.clip(stop, 0, H).astype(np.intp)
+                ok = a0 < b0
+                cw = np.broadcast_to(cols, ok.shape)[ok]
+                lab = np.broadcast_to(np.arange(1, n + 1, dtype=np.int32), ok.shape)[ok]
+                marks = np.zeros((2, H + 1, W), np.int32)
+                marks[0, a0[ok], cw] = lab
+                marks[1, b0[ok], cw] = lab
+                label = np.cumsum(marks[0, :H] - marks[1, :H], axis=0) - 1     # −1: no layer
+                hit = label >= 0
+                lin = np.maximum(label, 0) + (n * np.arange(W))[None, :]
+                z = zz.ravel()[lin]
+                h = p.mount_height + self.row_slope[:, None] * z
+                st = p.stripe
+                checks = (np.floor(ltex[lin] * (1 / st)) + np.floor(h * (1 / st))) % 2
+                pattern = checks * sh.texture_step + sh.texture_low
+                pattern = np.where(h > hk.ravel()[lin] - p.cap, sh.cap_brightness, pattern)
+                wall = lcol[lin] * pattern[..., None]
+                img = np.where(hit[..., None], wall, img)
+                depth = np.where(hit, z, depth)
+        img = img.astype(np.float32)
+        if target is not None:
+            self._ball(img, depth, target, cx, cy, c, s)
+        self.last_depth = depth
+        return img
+
+    def _seg_len(self, g: Geometry) -> np.ndarray:
+        if getattr(self, "_cache_g", None) is not g:
+            sh = self.params.shading
+            seg = g.segments
+            ex, ey = seg[:, 2] - seg[:, 0], seg[:, 3] - seg[:, 1]
+            ln = np.hypot(ex, ey)
+            self._cache_len = ln
+            self._cache_shade = sh.wall_ambient + sh.wall_diffuse * np.abs(
+                ex * self._light[1] - ey * self._light[0]) / ln
+            self._cache_g = g
+        return self._cache_len
+
+    def _seg_shade(self, g: Geometry) -> np.ndarray:
+        self._seg_len(g)
+        return self._cache_shade
+
+    def _floor(self, cx, cy, dx, dy) -> tuple[np.ndarray, np.ndarray]:
+        """Sky and floor: image (H, W, 3) float64 and depth (H, W)."""
+        p = self.params
+        H, W = p.height, p.width
+        img = np.empty((H, W, 3))
+        img[:] = SKY_COLOR
+        depth = np.full((H, W), np.inf)
+        r0 = self._floor_row0
+        if r0 < H:
+            z = self._floor_zc                                         # (r, 1)
+            checker = (np.floor(cx + z * dx) + np.floor(cy + z * dy)) % 2
+            lum = self._floor_base + self._floor_amp * checker
+            img[r0:] = lum[..., None] * self._floor_tint
+            depth[r0:] = z
+        return img, depth
+
+    def _ball(self, img, depth, target, cx, cy, c, s) -> None:
+        p = self.params
+        sh = p.shading
+        (bx, by), r, bz, color = target
+        rx, ry = bx - cx, by - cy
+        P = np.array([c * rx + s * ry, -s * rx + c * ry, bz - p.mount_height])  # fwd, left, up
+        if P[0] <= r:
+            if P[0] <= -r or P @ P <= r * r:
+                return                                                 # behind, or camera inside
+            u0, u1, v0, v1 = 0, p.width, 0, p.height
+        else:
+            # bounding box of the sphere's image (angular radius asin(r/|P|), with a margin)
+            f = p.focal
+            half = r / math.sqrt(max(P @ P - r * r, 1e-12)) * 1.2
+            zc = P[0]
+            au, bv = P[1] / zc, P[2] / zc
+            ext = half * (1 + au * au + bv * bv) ** 0.5 * (1 + half)
+            u0 = max(0, int(math.floor(p.width / 2 - f * (au + ext))))
+            u1 = min(p.width, int(math.ceil(p.width / 2 - f * (au - ext))) + 1)
+            v0 = max(0, int(math.floor(p.height / 2 - f * (bv + ext))))
+            v1 = min(p.height, int(math.ceil(p.height / 2 - f * (bv - ext))) + 1)
+            if u0 >= u1 or v0 >= v1:
+                return
+        A = self.col_slope[None, u0:u1]
+        B = self.row_slope[v0:v1, None]
+        dd = 1.0 + A * A + B * B
+        dp = P[0] + A * P[1] + B * P[2]
+        disc = dp * dp - dd * (P @ P - r * r)
+        inside = disc > 0
+        if not inside.any():
+            return
+        t = (dp - np.sqrt(np.where(inside, disc, 0.0))) / dd
+        sub = depth[v0:v1, u0:u1]
+        vis = inside & (t > 0) & (t < sub)
+        if not vis.any():
+            return
+        vv, uu = np.nonzero(vis)
+        tv = t[vv, uu]
+        # outward normal at the hit point, Lambert shading by the ball's light
+        n = np.stack([tv - P[0], tv * A[0, uu] - P[1], tv * B[vv, 0] - P[2]], axis=1) / r
+        lam = np.clip(n @ self._ball_light, 0.0, 1.0)
+        img[v0 + vv, u0 + uu] = np.asarray(color, np.float32) * (
+            sh.ball_ambient + sh.ball_diffuse * lam)[:, None]
+        depth[v0 + vv, u0 + uu] = tv
+
+
+def luminance(img) -> np.ndarray:
+    """ITU-R BT.601 luminance of an (H, W, 3) RGB image: 0.299 R + 0.587 G + 0.114 B."""
+    img = np.asarray(img)
+    return img[..., 0] * 0.299 + img[..., 1] * 0.587 + img[..., 2] * 0.114
+
+
+def red_mask(img, threshold: float = 0.5) -> np.ndarray:
+    """Pixels that belong to the red target: R > threshold and R > 2·max(G, B)."""
+    img = np.asarray(img)
+    return (img[..., 0] > threshold) & (img[..., 0] > 2 * np.maximum(img[..., 1], img[..., 2]))

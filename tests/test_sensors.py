@@ -249,9 +249,12 @@ def test_dvs_sensor_and_dvs_events_use_one_rule():
         assert events[k].dtype == np.int8 and np.array_equal(events[k], expected)
         assert np.abs(expected).sum() > 0
     # grey frames work the same as their RGB original
-    lum = [luminance(f.astype(float)) for f in frames[:2]]
-    assert np.array_equal(dvs_events(*lum, threshold=0.1), dvs_events(*frames[:2], threshold=0.1))
-    np.testing.assert_array_equal(log_intensity(frames[0]), np.log(lum[0] + 1e-3))
+    rgb = [f.astype(float) for f in frames[:2]]
+    lum = [luminance(f) for f in rgb]
+    assert np.array_equal(dvs_events(*lum, threshold=0.1), dvs_events(*rgb, threshold=0.1))
+    np.testing.assert_array_equal(log_intensity(rgb[0]), np.log(lum[0] + 1e-3))
+    assert log_intensity(frames[0]).dtype == np.float32          # the camera's precision
+    assert log_intensity(np.ones((2, 2), int)).dtype == np.float64
 
 
 def test_dvs_rejects_bad_input():

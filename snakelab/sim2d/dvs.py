@@ -9,7 +9,8 @@ consecutive image frames"), an event frame between two frames is
     0 elsewhere,
 
 with I the luminance (ITU-R BT.601) of an RGB frame, or the frame itself when it is grey, and a
-small ε that keeps black pixels finite. :func:`dvs_events` computes it for two frames;
+small ε that keeps black pixels finite, in the frames' precision (float32 for the camera's
+frames). :func:`dvs_events` computes it for two frames;
 :class:`DVS` renders a 128×128 frame (Table A.5) with the head camera
 (:class:`~snakelab.sim2d.camera.Camera`) at each step and returns the events against the previous
 frame. Both use the same rule (:func:`log_intensity`, ``_polarity``), so they agree exactly.
@@ -42,9 +43,11 @@ def log_intensity(frame, eps: float = 1e-3) -> np.ndarray:
         eps: offset inside the logarithm (> 0).
 
     Returns:
-        (H, W) float64.
+        (H, W), float32 for a float32 frame (the camera's), else float64.
     """
-    f = np.asarray(frame, dtype=float)
+    f = np.asarray(frame)
+    if not np.issubdtype(f.dtype, np.floating):
+        f = f.astype(float)
     if f.ndim == 3:
         f = luminance(f)
     return np.log(f + eps)
@@ -71,6 +74,7 @@ def dvs_events(previous, current, threshold: float = 0.15, eps: float = 1e-3) ->
         ValueError: frames empty, of different shapes, not 2-D or RGB, negative or not finite;
             threshold or eps ≤ 0.
     """
+    previous, current = np.asarray(previous), np.asarray(current)
     a = check.array("previous", previous)
     b = check.array("current", current, a.shape)
     if a.size == 0:
@@ -81,7 +85,8 @@ def dvs_events(previous, current, threshold: float = 0.15, eps: float = 1e-3) ->
         raise ValueError("frames must not contain negative intensities")
     threshold = check.real("threshold", threshold, 0.0, lo_open=True)
     eps = check.real("eps", eps, 0.0, lo_open=True)
-    return _polarity(log_intensity(b, eps) - log_intensity(a, eps), threshold)
+    # computed in the frames' own precision, as the sensor does (float32 camera frames)
+    return _polarity(log_intensity(current, eps) - log_intensity(previous, eps), threshold)
 
 
 @dataclass(frozen=True)

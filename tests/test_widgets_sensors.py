@@ -10,7 +10,10 @@ import pytest
 from snakelab.grading import check, exercise
 from snakelab.grading.ch08 import frame_events, project_points, proximity_reading
 from snakelab.sim2d import Camera, CameraParams, ProximitySensors, World
-from snakelab.widgets_sensors import (CONTROL_STEP, SCENES, camera_geometry_demo, drive, make_scene,
+from snakelab.widgets_sensors import (CONTROL_STEP, SCENES, camera_geometry_demo, camera_view,
+                                      decoder_demo, drive, dvs_encoder_demo, dvs_turn_demo,
+                                      frame_pair, image_encoder_demo, make_scene,
+                                      proximity_encoding_demo, proximity_sweep, scene_view,
                                       sensor_demo, wall_edge_rows)
 
 
@@ -118,6 +121,109 @@ def test_sensor_demo_numbers_match_its_run():
     assert demo.closest == pytest.approx(run.proximity.min())
     np.testing.assert_array_equal(demo.accumulated, run.events[-10:].astype(int).sum(axis=0))
     assert set(SCENES) >= {"obstacle_training", "two_rooms", "tracking_arena", "eight_maze"}
+
+
+# -- the other figures of part 1 ---------------------------------------------------------------
+def test_scene_view_sets_the_limits_and_draws_the_sensors():
+    w = make_scene("obstacle_training")
+    pose = w.extras["start_pose"]
+    ax = scene_view(w, camera=Camera(), sensors=ProximitySensors(), xlim=(-5, 6), ylim=(-3, 5),
+                    pose=pose)
+    assert ax.get_xlim() == (-5.0, 6.0) and ax.get_ylim() == (-3.0, 5.0)
+    assert len(ax.lines) >= len(w.geometry().segments) + 5 and len(ax.patches) >= 2
+
+
+def test_camera_view_shows_the_frame_and_its_depth():
+    w = _box_world()
+    view = camera_view(w, (0.0, 0.0, 0.0), depth_clip=3.0)
+    cam = Camera()
+    np.testing.assert_array_equal(view.image, cam.render(w, (0.0, 0.0, 0.0)))
+    np.testing.assert_array_equal(view.depth, cam.last_depth)
+    shown = view.figure.axes[1].images[0].get_array()
+    assert float(shown.max()) == 3.0
+    with pytest.raises(ValueError, match="depth_clip"):
+        camera_view(w, (0.0, 0.0, 0.0), depth_clip=0.0)
+
+
+def test_proximity_sweep_reads_each_pose():
+    w = _box_world()
+    xs = np.linspace(-1.0, 1.0, 5)
+    sweep = proximity_sweep(w, xs, y=0.0, yaw=0.0)
+    sensors = ProximitySensors()
+    np.testing.assert_array_equal(sweep.readings, [sensors.read(w, (x, 0.0, 0.0)) for x in xs])
+    forward = sensors.params.names.index("forward")
+    # the wall at x = 2 comes nearer as the head moves towards it
+    assert np.all(np.diff(sweep.readings[xs > 0.7, forward]) <= 0)
+    assert sweep.readings[-1, forward] == pytest.approx(2.0 - 1.0 - 0.175)
+
+
+def test_dvs_turn_demo_still_sees_nothing_turning_sees_edges():
+    w = make_scene("obstacle_training")
+    demo = dvs_turn_demo(w, w.extras["start_pose"], turn_deg=2.0, size=64)
+    assert not demo.still.any()
+    assert (demo.events > 0).sum() > 10 and (demo.events < 0).sum() > 10
+    assert demo.before.shape == (64, 64, 3) and len(demo.figure.axes) == 3
+
+
+def test_frame_pair_draws_two_frames():
+    fig = frame_pair(np.zeros((4, 4, 3)), np.ones((4, 4, 3)), titles=("a", "b"))
+    assert [a.get_title() for a in fig.axes] == ["a", "b"]
+
+
+# -- part 2: encoders and decoder ---------------------------------------------------------------
+def test_image_encoder_demo_encodes_the_ball_only_in_the_mask():
+    from snakelab.coding import ImageRateParams, image_to_rates
+    from snakelab.sim2d import red_mask
+
+    run = drive(make_scene("tracking_arena"), frequency_hz=0.75, duration=1.0)
+    k = int(np.argmax(run.target_pixels))
+    assert run.target_pixels[k] == red_mask(run.images[k]).sum() > 0
+    demo = image_encoder_demo(run.images[k], seed=3)
+    p = ImageRateParams(full_scale=1.0)
+    np.testing.assert_array_equal(demo.rates_red, image_to_rates(run.images[k], p))
+    np.testing.assert_array_equal(demo.rates_mask,
+                                  image_to_rates(red_mask(run.images[k]).astype(float), p))
+    assert demo.rates_mask.max() > 0 and demo.rates_red.mean() > demo.rates_mask.mean()
+    assert demo.counts.shape == (500, 64)
+    np.testing.assert_array_equal(image_encoder_demo(run.images[k], seed=3).counts, demo.counts)
+
+
+def test_proximity_encoding_demo_counts_one_window_per_sample():
+    from snakelab.coding import ProximityEncoder
+
+    run = drive(_box_world(), frequency_hz=0.75, duration=1.0, head_pose=(0.8, 0.0, 0.0))
+    demo = proximity_encoding_demo(run)
+    enc = ProximityEncoder(5)
+    np.testing.assert_array_equal(demo.spikes, [enc.encode(d).sum(axis=0) for d in run.proximity])
+    assert demo.spikes.min() >= 1 and demo.spikes.max() <= 11
+
+
+def test_dvs_encoder_demo_uses_the_last_ten_frames():
+    from snakelab.coding import DVSEncoder
+
+    run = drive(make_scene("eight_maze"), frequency_hz=0.75, duration=1.0)
+    demo = dvs_encoder_demo(run.events)
+    np.testing.assert_array_equal(demo.accumulated, np.abs(run.events[-10:].astype(int)).sum(axis=0))
+    enc = DVSEncoder()
+    for ev in run.events[-10:]:
+        enc.add(ev)
+    np.testing.assert_array_equal(demo.counts, enc.counts())
+    np.testing.assert_array_equal(demo.rates, enc.rates())
+    assert demo.counts.shape == (5, 8)
+    with pytest.raises(ValueError, match="events"):
+        dvs_encoder_demo(run.events[0])
+
+
+def test_decoder_demo_bias_and_radius():
+    from snakelab.coding import SteeringDecoder, bias_to_radius
+
+    nl, nr = np.array([0, 25, 25, 0, 0]), np.array([0, 0, 25, 25, 0])
+    demo = decoder_demo(nl, nr, effective_length=2.5, n_joints=8)
+    dec = SteeringDecoder()
+    np.testing.assert_array_equal(demo.bias, [dec.update(a, b) for a, b in zip(nl, nr)])
+    np.testing.assert_array_equal(demo.radius, bias_to_radius(demo.bias, 2.5, 8))
+    assert demo.bias[0] == 0.0 and demo.bias[1] > 0 and demo.bias[3] < demo.bias[2]
+    assert demo.bias[4] == demo.bias[3]                          # a silent step keeps the course
 
 
 # -- the chapter-8 references -------------------------------------------------------------------

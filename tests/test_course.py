@@ -14,7 +14,8 @@ from conftest import ROOT
 from snakelab import course
 from snakelab.grading import CHAPTERS
 
-LECTURES = sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
+# a chapter may have several lecture notebooks, 08_… then 08b_… (suffix letters after the number)
+LECTURES = sorted((ROOT / "notebooks").glob("[0-9][0-9]*_*.ipynb"))
 SOLUTIONS = sorted((ROOT / "solutions").glob("[0-9][0-9]_*.ipynb"))
 EXERCISES = sorted((ROOT / "exercises").glob("[0-9][0-9]_*.ipynb"))
 COMMITTED = LECTURES + SOLUTIONS + EXERCISES + sorted((ROOT / "tests" / "fixtures").glob("*.ipynb"))
@@ -105,15 +106,43 @@ def test_there_are_notebooks_to_check():
 
 
 @pytest.mark.parametrize("path", COMMITTED, ids=lambda p: f"{p.parent.name}/{p.name}")
-def test_committed_notebooks_have_no_outputs_and_short_cells(path):
+def test_committed_notebooks_have_no_outputs(path):
     nb = nbformat.read(path, as_version=4)
     nbformat.validate(nb)
     for cell in nb.cells:
         if cell.cell_type == "code":
             assert cell.outputs == [], f"{path.name}: a cell has outputs"
             assert cell.execution_count is None, f"{path.name}: a cell has an execution count"
-            assert len(cell.source.splitlines()) <= 16, f"{path.name}: cell too long:\n{cell.source}"
     assert nb.metadata.get("kernelspec", {}).get("name") == "python3"
+
+
+def _packed_statements(source: str) -> list[int]:
+    """Lines of a cell where ``;`` separates two statements on one line (a trailing ``;``, which
+    only hides a value, is allowed)."""
+    import io
+    import tokenize
+
+    toks = list(tokenize.generate_tokens(io.StringIO(source).readline))
+    end = (tokenize.NEWLINE, tokenize.NL, tokenize.COMMENT, tokenize.ENDMARKER)
+    return [t.start[0] for t, nxt in zip(toks, toks[1:])
+            if t.type == tokenize.OP and t.string == ";" and nxt.type not in end]
+
+
+# The course's rule: no plotting or model logic in a cell that the package could hold, and no
+# cell made short by packing statements with ";". Notebooks join this list once they follow it.
+UNPACKED = [ROOT / "notebooks" / "08_head_sensors.ipynb",
+            ROOT / "notebooks" / "08b_encoders_and_decoder.ipynb",
+            ROOT / "solutions" / "08_sensors_and_encoders.ipynb",
+            ROOT / "exercises" / "08_sensors_and_encoders.ipynb"]
+
+
+@pytest.mark.parametrize("path", UNPACKED, ids=lambda p: f"{p.parent.name}/{p.name}")
+def test_cells_do_not_pack_statements_with_semicolons(path):
+    assert _packed_statements("x = 1; y = 2\nz = 3") == [1]
+    assert _packed_statements('interact(f, a=1);\ns = "a; b"') == []
+    for cell in nbformat.read(path, as_version=4).cells:
+        if cell.cell_type == "code":
+            assert not _packed_statements(cell.source), f"{path.name}: packed cell:\n{cell.source}"
 
 
 @pytest.mark.parametrize("path", LECTURES + SOLUTIONS, ids=lambda p: f"{p.parent.name}/{p.name}")

@@ -20,7 +20,8 @@ from snakelab.grading import CHAPTERS, exercise
 from snakelab.grading.execute import notebook_client
 from snakelab.grading.notebook import format_result, grade_notebook, grade_notebook_cli
 
-LECTURES = sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
+# a chapter may have several lecture notebooks, 08_… then 08b_… (suffix letters after the number)
+LECTURES = sorted((ROOT / "notebooks").glob("[0-9][0-9]*_*.ipynb"))
 SOLUTIONS = sorted((ROOT / "solutions").glob("[0-9][0-9]_*.ipynb"))
 EXERCISES = sorted((ROOT / "exercises").glob("[0-9][0-9]_*.ipynb"))
 FIXTURE = ROOT / "tests" / "fixtures" / "wrong_01_serpentine_gait.ipynb"

@@ -13,8 +13,9 @@ import time
 
 import numpy as np
 
-from snakelab.sim2d.scenes import eight_maze, obstacle_training, tracking_arena, two_rooms
-from snakelab.sim2d.sensors import DVS, Camera, ProximitySensors
+from snakelab.sim2d.scenes import eight_maze
+from snakelab.tasks.scenes import obstacle_training, tracking_arena, two_rooms
+from snakelab.sim2d import DVS, Camera, ProximitySensors
 
 TARGET_FPS = 1000.0
 

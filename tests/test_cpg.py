@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 from snakelab.cpg import (MODELS, CPGCommand, GradientCPG, GradientCPGParams, HopfCPGParams,
                           KuramotoCPGParams, VanDerPolCPGParams, convergence_time,
                           convergence_tolerance, coupling_matrices, euler_step, incidence_matrix,
-                          printed_matrices, rk4_step)
+                          phase_difference_paths, potential_grid, printed_matrices, rk4_step)
 from snakelab.cpg.scalar import count_operations, scalar_model
 
 
@@ -216,3 +216,31 @@ def test_wrong_lengths_raise_clear_errors():
         cpg.step(0.005, method="rk45")
     with pytest.raises(ValueError, match="t must not lie before"):
         cpg.advance(-1.0)
+
+
+# -- the landscape of a 3-oscillator chain (snakelab.cpg.landscape) ---------------------------
+def test_potential_is_zero_at_the_target_and_quadratic_around_it():
+    t1, t2, v = potential_grid(3.0, [0.4, -0.2], span=1.0, points=21)
+    k = np.unravel_index(np.argmin(v), v.shape)
+    assert v[k] == pytest.approx(0.0) and t1[k] == pytest.approx(0.4) and t2[k] == pytest.approx(-0.2)
+    assert v[0, 0] == pytest.approx(0.5 * 3.0 * 2.0)          # corner: (±1, ±1) away
+    with pytest.raises(ValueError, match="mu"):
+        potential_grid(0.0, [0.0, 0.0])
+
+
+def test_paths_follow_the_linear_error_dynamics_and_reach_the_target():
+    mu, tgt = 2.0, np.array([0.5, -0.3])
+    starts = np.array([[2.0, 1.0], [-1.0, 0.5]])
+    t, paths = phase_difference_paths(mu, tgt, starts, 1.0)
+    # exact solution E(t) = expm(−μ T Tᵀ t) E(0), by eigen-decomposition
+    T = incidence_matrix(3)
+    w, q = np.linalg.eigh(T @ T.T)
+    exact = (q @ np.diag(np.exp(-mu * w * t[-1])) @ q.T @ (starts - tgt).T).T + tgt
+    np.testing.assert_allclose(paths[:, -1], exact, atol=1e-8)
+    np.testing.assert_allclose(paths[:, 0], starts)
+    _, long = phase_difference_paths(mu, tgt, starts, 10.0)
+    np.testing.assert_allclose(long[:, -1], np.tile(tgt, (2, 1)), atol=1e-6)
+    _, bad = phase_difference_paths(mu, tgt, starts, 10.0, printed=True)
+    np.testing.assert_allclose(bad[:, -1], np.tile(tgt / mu, (2, 1)), atol=1e-6)
+    with pytest.raises(ValueError, match="starts"):
+        phase_difference_paths(mu, tgt, [1.0, 2.0, 3.0], 1.0)

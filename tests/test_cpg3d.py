@@ -1,5 +1,5 @@
 """The CPG controller of the 3-D snake and the pieces of R7b (snakelab.control.cpg3d_controller,
-snakelab.reproduce.sim3d_experiments)."""
+snakelab.tasks.transitions, snakelab.reproduce.sim3d_experiments)."""
 
 from __future__ import annotations
 
@@ -15,9 +15,11 @@ from snakelab.control.cpg3d_controller import (CPG3DController, commands_from_ga
                                                joint_profile)
 from snakelab.cpg import GradientCPGParams
 from snakelab.gait import Gait3DParams, gait3d_joint_angles, gait3d_preset
-from snakelab.reproduce.sim3d_experiments import (R7B_PERIOD, r7b_cases, switch_times,
-                                                  switched_run_3d, transition_torque_ratio)
-from snakelab.sim3d import Gait3DController, Snake3D, locomotion_speeds
+from snakelab.analysis import locomotion_speeds
+from snakelab.control import Gait3DController
+from snakelab.reproduce.sim3d_experiments import r7b_ratio
+from snakelab.sim3d import Snake3D
+from snakelab.tasks import TRANSITION_3D_PERIOD, switch_times, switched_run_3d, transitions_3d
 
 DT = 0.05
 
@@ -109,7 +111,7 @@ def test_switch_glides_to_the_new_wave_and_keeps_the_phase_offset():
 
 @pytest.mark.parametrize("name", ["rolling", "sidewinding"])
 def test_cpg_switch_is_smooth_where_the_sinusoid_jumps(name):
-    p0, p1 = r7b_cases()[(name, "frequency")]
+    p0, p1 = transitions_3d()[(name, "frequency")]
     t = np.arange(0.0, 8.0, DT)
     ts = 3.0
     steps = {}
@@ -132,7 +134,7 @@ def test_cpg_drives_the_robot_like_the_closed_form():
     speeds = {}
     for label, ctrl in (("cpg", CPG3DController(p, start="steady")), ("sin", Gait3DController(p))):
         rec = Snake3D().run(ctrl, 4.0)
-        speeds[label] = locomotion_speeds(rec, 1.0)
+        speeds[label] = locomotion_speeds(rec.t, rec.com[:, :2], rec.body_axis, 1.0)
         assert np.all(np.abs(rec.joint_angles) < math.pi / 2)
     assert speeds["sin"].sideways > 0.03
     assert speeds["cpg"].sideways == pytest.approx(speeds["sin"].sideways, rel=1e-6)
@@ -167,29 +169,41 @@ def test_bad_switches_and_times_raise():
 # -- R7b pieces ---------------------------------------------------------------------------
 def test_switch_times_lie_on_the_control_grid_within_one_period():
     ts = switch_times(4)
-    assert len(ts) == 4 and ts[0] == pytest.approx(2 * R7B_PERIOD, abs=DT / 2)
-    assert ts[-1] - ts[0] < R7B_PERIOD
+    assert len(ts) == 4 and ts[0] == pytest.approx(2 * TRANSITION_3D_PERIOD, abs=DT / 2)
+    assert ts[-1] - ts[0] < TRANSITION_3D_PERIOD
     for t in ts:
         assert t / DT == pytest.approx(round(t / DT), abs=1e-9)
 
 
-def test_transition_torque_ratio_known_answer():
+def test_r7b_ratio_known_answer():
     t = np.round(np.arange(1, 101) * DT, 10)           # 0.05 … 5 s
     s = np.full(t.size, 2.0)
-    s[(t > 0.5) & (t < 0.95)] = 5.0                     # an old peak, outside the window
+    s[(t > 0.1) & (t < 0.3)] = 5.0                      # an old peak, before the base period
     s[(t > 2.5) & (t <= 3.0)] = 4.0                     # steady peak before the switch at 3 s
     s[np.isclose(t, 3.5)] = 10.0                        # spike in the second after
     s[np.isclose(t, 4.5)] = 50.0                        # later than one second: ignored
     rec = SimpleNamespace(t=t, summed_torque_peak=s)
-    assert transition_torque_ratio(rec, 3.0, before=2.0) == pytest.approx(10.0 / 4.0)
+    assert r7b_ratio(rec, 3.0) == pytest.approx(10.0 / 4.0)
     with pytest.raises(ValueError):
-        transition_torque_ratio(rec, 4.5, before=2.0)   # record ends too early
+        r7b_ratio(rec, 4.5)                             # record ends too early
+
+
+def test_old_r7b_names_still_answer_with_a_deprecation_warning():
+    import snakelab.reproduce.sim3d_experiments as old
+
+    with pytest.warns(DeprecationWarning, match="TRANSITION_3D_PERIOD"):
+        assert old.R7B_PERIOD == TRANSITION_3D_PERIOD
+    with pytest.warns(DeprecationWarning, match="transitions_3d"):
+        assert old.r7b_cases is transitions_3d
+    rec = SimpleNamespace(t=np.round(np.arange(1, 101) * DT, 10), summed_torque_peak=np.ones(100))
+    with pytest.warns(DeprecationWarning, match="snakelab.analysis.transition_torque_ratio"):
+        assert old.transition_torque_ratio(rec, 3.0, before=2.0) == 1.0
 
 
 def test_r7b_one_switch_cpg_below_sinusoid():
-    p0, p1 = r7b_cases()[("rolling", "amplitude")]
+    p0, p1 = transitions_3d()[("rolling", "amplitude")]
     ts = switch_times(4)[1]
     rec_cpg = switched_run_3d(CPG3DController(p0, start="steady"), p1, ts)
-    r_cpg = transition_torque_ratio(rec_cpg, ts)
-    r_sin = transition_torque_ratio(switched_run_3d(Gait3DController(p0), p1, ts), ts)
+    r_cpg = r7b_ratio(rec_cpg, ts)
+    r_sin = r7b_ratio(switched_run_3d(Gait3DController(p0), p1, ts), ts)
     assert r_cpg < 1.5 < r_sin

@@ -146,7 +146,7 @@ def test_switch_at_assigns_params_once_at_the_switch_time():
 
 def test_startup_from_rest_is_bounded_by_wheel_friction():
     """R7a's start-up diagnostic: a small wave from rest scrubs in place, a full one moves."""
-    from snakelab.reproduce.cpg_experiments import startup_scan
+    from snakelab.tasks import startup_scan
 
     small, full = startup_scan((2.0, 40.0), duration=5.0)
     assert small["speed"] < 0.02 < 0.8 < full["speed"]

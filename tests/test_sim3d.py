@@ -8,10 +8,11 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
+from snakelab.analysis import locomotion_speeds
+from snakelab.control import Gait3DController
 from snakelab.gait import Gait3DParams, gait3d_joint_angles, gait3d_preset
-from snakelab.sim3d import (CAMERAS, Gait3DController, ModularSnakeParams, SimulationError,
-                            Snake3D, build_model, check_gait, joint_axes, locomotion_speeds,
-                            rendering_available)
+from snakelab.sim3d import (CAMERAS, ModularSnakeParams, SimulationError, Snake3D, build_model,
+                            check_gait, joint_axes, rendering_available)
 from snakelab.sim3d import _gl
 
 import mujoco  # noqa: E402  (after snakelab.sim3d, which picks MUJOCO_GL first)
@@ -229,7 +230,7 @@ def test_record_shapes_and_control_step():
 def _gait_run(name, duration=14.0, **kw):
     gait = gait3d_preset(name, **kw)
     rec = Snake3D().run(Gait3DController(gait), duration)
-    return rec, locomotion_speeds(rec, t0=4.0)
+    return rec, locomotion_speeds(rec.t, rec.com[:, :2], rec.body_axis, t0=4.0)
 
 
 def test_slithering_moves_along_body_axis():
@@ -339,3 +340,19 @@ def test_frames_from_both_cameras():
     with pytest.raises(ValueError, match="camera"):
         sim.render("side")
     sim.close()
+
+
+def test_moved_names_still_answer_with_a_deprecation_warning():
+    import snakelab.analysis
+    import snakelab.sim3d as sim3d
+
+    with pytest.warns(DeprecationWarning, match=r"snakelab\.control\.Gait3DController"):
+        assert sim3d.Gait3DController is Gait3DController
+    with pytest.warns(DeprecationWarning, match=r"snakelab\.analysis\.LocomotionSpeeds"):
+        assert sim3d.LocomotionSpeeds is snakelab.analysis.LocomotionSpeeds
+    rec = Snake3D().run(Gait3DController(gait3d_preset("sidewinding")), 1.0)
+    with pytest.warns(DeprecationWarning, match=r"snakelab\.analysis\.locomotion_speeds"):
+        old = sim3d.locomotion_speeds(rec, 0.2, window=0.5)
+    assert old == locomotion_speeds(rec.t, rec.com[:, :2], rec.body_axis, 0.2, window=0.5)
+    with pytest.raises(AttributeError):
+        sim3d.no_such_name

@@ -1,4 +1,5 @@
-"""Figures, videos and measurements of course chapter 12 (snakelab.widgets_3d)."""
+"""Figures and videos of course chapter 12 (snakelab.widgets.sim3d), with the runs and
+measurements they show (snakelab.tasks.run_gait_3d, snakelab.analysis.motion3d) on the robot."""
 
 from __future__ import annotations
 
@@ -7,69 +8,30 @@ import math
 import numpy as np
 import pytest
 
+from snakelab.analysis import head_roll_turns, locomotion_speeds, sideways_speed
 from snakelab.gait import gait3d_preset
-from snakelab.sim3d import Snake3DRecord, locomotion_speeds, rendering_available
-from snakelab.widgets_3d import (frames_animation, gait3d_demo, gait3d_params, gait_angles_figure,
-                                 head_roll_turns, robot_figure, sideways_speed, simulate_gait,
-                                 transition_demo)
+from snakelab.sim3d import rendering_available
+from snakelab.tasks import run_gait_3d
+from snakelab.widgets.sim3d import (frames_animation, gait3d_demo, gait3d_params,
+                                    gait_angles_figure, robot_figure, transition_demo)
 
 needs_gl = pytest.mark.skipif(not rendering_available(), reason="no off-screen OpenGL backend")
 
 
-@pytest.mark.parametrize("heading", [0.0, 0.7, -2.5])
-def test_sideways_speed_known_answer_in_any_heading(heading):
-    t = np.linspace(0.0, 2.0, 41)
-    c, s = math.cos(heading), math.sin(heading)
-    axis = np.tile([c, s], (t.size, 1))
-    v_along, v_left = 0.05, -0.12
-    vel = v_along * np.array([c, s]) + v_left * np.array([-s, c])
-    wobble = 0.01 * np.sin(2 * math.pi * t)[:, None] * np.array([c, s])   # back to 0 at the end
-    xy = np.array([1.0, -2.0]) + t[:, None] * vel + wobble
-    assert sideways_speed(t, xy, axis) == pytest.approx(v_left, abs=1e-12)
-
-
-def test_sideways_speed_rejects_bad_input():
-    with pytest.raises(ValueError):
-        sideways_speed([0.0, 1.0], np.zeros((3, 2)), np.ones((2, 2)))
-    with pytest.raises(ValueError):
-        sideways_speed([1.0, 1.0], np.zeros((2, 2)), np.ones((2, 2)))
-
-
 def test_sideways_speed_agrees_with_locomotion_speeds_on_sidewinding():
     p = gait3d_params("sidewinding", 30.0, 0.5)
-    rec = simulate_gait(p, 0.5 + 2 * 2.0).after(0.5)           # two whole periods
+    rec = run_gait_3d(p, 0.5 + 2 * 2.0).after(0.5)             # two whole periods
     mine = sideways_speed(rec.t, rec.com[:, :2], rec.body_axis)
-    ref = locomotion_speeds(rec, rec.t[0], window=2.0).sideways
+    ref = locomotion_speeds(rec.t, rec.com[:, :2], rec.body_axis, rec.t[0], window=2.0).sideways
     assert abs(mine) > 0.05
     assert mine == pytest.approx(ref, rel=0.25)
 
 
-def _record_with_quats(quat):
-    n = len(quat)
-    z = np.zeros
-    return Snake3DRecord(t=np.arange(n) * 0.05, module_positions=z((n, 2, 3)), head_quat=quat,
-                         com=z((n, 3)), joint_angles=z((n, 1)), joint_velocities=z((n, 1)),
-                         commanded=z((n, 1)), setpoints=z((n, 1)), torques=z((n, 1)),
-                         torque_peak=z((n, 1)), summed_torque_peak=z(n))
-
-
-def test_head_roll_turns_known_answer():
-    ang = np.linspace(0.0, -2.5 * 2 * math.pi, 200)      # 2.5 turns about the local x axis
-    yaw = 0.8                                             # in any heading
-    qx = np.stack([np.cos(ang / 2), np.sin(ang / 2), 0 * ang, 0 * ang], axis=1)
-    qz = np.array([math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)])
-    w1, x1, y1, z1 = qz
-    w2, x2, y2, z2 = qx.T                                 # q = qz ⊗ qx
-    q = np.stack([w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2, w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
-                  w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2], 1)
-    assert head_roll_turns(_record_with_quats(q)) == pytest.approx(-2.5, abs=1e-9)
-
-
 def test_rolling_turns_the_head_and_sidewinding_does_not():
-    roll = simulate_gait(gait3d_preset("rolling"), 3.0)
-    side = simulate_gait(gait3d_preset("sidewinding"), 3.0)
-    assert abs(head_roll_turns(roll.after(0.5))) > 0.6
-    assert abs(head_roll_turns(side.after(0.5))) < 0.2
+    roll = run_gait_3d(gait3d_preset("rolling"), 3.0)
+    side = run_gait_3d(gait3d_preset("sidewinding"), 3.0)
+    assert abs(head_roll_turns(roll.after(0.5).head_quat)) > 0.6
+    assert abs(head_roll_turns(side.after(0.5).head_quat)) < 0.2
 
 
 def test_gait3d_params_converts_slider_units():
@@ -120,17 +82,31 @@ def test_frames_animation_and_bad_frames():
         frames_animation(np.zeros((12, 16, 3)))
 
 
-def test_simulate_gait_rejects_unknown_controller():
+def test_run_gait_3d_rejects_unknown_controller():
     with pytest.raises(ValueError, match="controller"):
-        simulate_gait(gait3d_preset("rolling"), 0.1, controller="neural")
+        run_gait_3d(gait3d_preset("rolling"), 0.1, controller="neural")
 
 
 @needs_gl
 def test_rendered_frames_show_the_robot():
-    rec = simulate_gait(gait3d_preset("sidewinding"), 0.4, cameras=("tracking",), fps=5.0,
-                        width=64, height=48, controller="cpg")
+    rec = run_gait_3d(gait3d_preset("sidewinding"), 0.4, cameras=("tracking",), fps=5.0,
+                      width=64, height=48, controller="cpg")
     frames = rec.frames["tracking"]
     assert frames.shape == (3, 48, 64, 3) and frames.dtype == np.uint8
     assert frames.std() > 5.0                              # not a blank image
     fig = robot_figure(width=64, height=48, duration=0.1)
     assert len(fig.axes) == 2 and fig.axes[0].images[0].get_array().shape == (48, 64, 3)
+
+
+def test_old_module_path_still_works_with_a_deprecation_warning():
+    import snakelab.widgets_3d as old
+
+    with pytest.warns(DeprecationWarning, match=r"snakelab\.tasks\.run_gait_3d"):
+        assert old.simulate_gait is run_gait_3d
+    with pytest.warns(DeprecationWarning, match=r"snakelab\.widgets\.sim3d\.gait3d_demo"):
+        assert old.gait3d_demo is gait3d_demo
+    with pytest.warns(DeprecationWarning, match=r"snakelab\.analysis\.sideways_speed"):
+        assert old.sideways_speed is sideways_speed
+    rec = run_gait_3d(gait3d_preset("rolling"), 0.5)
+    with pytest.warns(DeprecationWarning, match="head_quat"):
+        assert old.head_roll_turns(rec) == head_roll_turns(rec.head_quat)

@@ -1,4 +1,4 @@
-"""The slider functions of course chapters 4 and 5 (snakelab.widgets_cpg): their numbers."""
+"""The slider functions of course chapters 4 and 5 (snakelab.widgets.cpg): their numbers."""
 
 from __future__ import annotations
 
@@ -7,37 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from snakelab.cpg import incidence_matrix
-from snakelab.widgets_cpg import (convergence_demo, erratum_demo, landscape_demo,
-                                  phase_difference_paths, potential_grid, torque_demo,
+from snakelab.widgets.cpg import (convergence_demo, erratum_demo, landscape_demo, torque_demo,
                                   transition_demo, transition_params)
-
-
-def test_potential_is_zero_at_the_target_and_quadratic_around_it():
-    t1, t2, v = potential_grid(3.0, [0.4, -0.2], span=1.0, points=21)
-    k = np.unravel_index(np.argmin(v), v.shape)
-    assert v[k] == pytest.approx(0.0) and t1[k] == pytest.approx(0.4) and t2[k] == pytest.approx(-0.2)
-    assert v[0, 0] == pytest.approx(0.5 * 3.0 * 2.0)          # corner: (±1, ±1) away
-    with pytest.raises(ValueError, match="mu"):
-        potential_grid(0.0, [0.0, 0.0])
-
-
-def test_paths_follow_the_linear_error_dynamics_and_reach_the_target():
-    mu, tgt = 2.0, np.array([0.5, -0.3])
-    starts = np.array([[2.0, 1.0], [-1.0, 0.5]])
-    t, paths = phase_difference_paths(mu, tgt, starts, 1.0)
-    # exact solution E(t) = expm(−μ T Tᵀ t) E(0), by eigen-decomposition
-    T = incidence_matrix(3)
-    w, q = np.linalg.eigh(T @ T.T)
-    exact = (q @ np.diag(np.exp(-mu * w * t[-1])) @ q.T @ (starts - tgt).T).T + tgt
-    np.testing.assert_allclose(paths[:, -1], exact, atol=1e-8)
-    np.testing.assert_allclose(paths[:, 0], starts)
-    _, long = phase_difference_paths(mu, tgt, starts, 10.0)
-    np.testing.assert_allclose(long[:, -1], np.tile(tgt, (2, 1)), atol=1e-6)
-    _, bad = phase_difference_paths(mu, tgt, starts, 10.0, printed=True)
-    np.testing.assert_allclose(bad[:, -1], np.tile(tgt / mu, (2, 1)), atol=1e-6)
-    with pytest.raises(ValueError, match="starts"):
-        phase_difference_paths(mu, tgt, [1.0, 2.0, 3.0], 1.0)
 
 
 def test_landscape_and_erratum_demos_report_where_the_chain_settles():
@@ -66,12 +37,12 @@ def test_transition_params_converts_slider_units():
 
 def test_transition_demo_shows_the_sinusoid_jump_and_the_cpg_glide():
     from snakelab.gait import joint_angles
-    from snakelab.reproduce.cpg_experiments import R6_BASE
+    from snakelab.tasks import SWITCH_BASE_GAIT
 
     demo = transition_demo(t_switch=1.25, frequency_hz=1.0)
     p1 = transition_params(frequency_hz=1.0)
     # the change in the switching step: old gait at t_s − 5 ms, new gait at t_s
-    expected = np.abs(joint_angles(p1, 1.25) - joint_angles(R6_BASE, 1.25 - 0.005)).max()
+    expected = np.abs(joint_angles(p1, 1.25) - joint_angles(SWITCH_BASE_GAIT, 1.25 - 0.005)).max()
     assert demo.sinusoid_jump_deg == pytest.approx(math.degrees(expected), rel=1e-6)
     assert demo.sinusoid_jump_deg > 30.0
     assert demo.cpg_max_step_deg < 2.0 * demo.steady_step_deg
@@ -80,8 +51,25 @@ def test_transition_demo_shows_the_sinusoid_jump_and_the_cpg_glide():
 
 
 def test_torque_demo_cpg_has_the_smaller_peak_ratio():
+    from snakelab.analysis import transition_torque_ratio
+
     demo = torque_demo(t_switch=6.5, frequency_hz=0.6)
+    assert demo.cpg_ratio == transition_torque_ratio(demo.cpg.t, demo.cpg.torques, 6.5)
     assert demo.sinusoid_ratio > 2.0 and 0.8 < demo.cpg_ratio < 1.5
     assert demo.cpg.t[-1] == pytest.approx(8.5, abs=0.01)
     with pytest.raises(ValueError, match="t_switch"):
         torque_demo(t_switch=5.0)
+
+
+def test_old_module_path_still_works_with_a_deprecation_warning():
+    import snakelab.widgets_cpg as old
+
+    with pytest.warns(DeprecationWarning, match=r"snakelab\.widgets\.cpg\.torque_demo"):
+        assert old.torque_demo is torque_demo
+    with pytest.warns(DeprecationWarning, match=r"snakelab\.cpg\.potential_grid"):
+        from snakelab.widgets_cpg import potential_grid
+    from snakelab.cpg import potential_grid as new
+
+    assert potential_grid is new
+    with pytest.raises(AttributeError):
+        old.no_such_name

@@ -1,4 +1,8 @@
-"""Trajectory metrics used by the experiments and the exercises (thesis Fig. 3.3–3.8)."""
+"""Trajectory metrics used by the experiments and the exercises (thesis Fig. 3.3–3.8).
+
+Circle fits and the turning circle of a steered snake (Figs. 3.3–3.4), head-yaw amplitude
+(Figs. 3.5, 3.8), speed, path length, distance from a track. Units: m, s, rad.
+"""
 
 from __future__ import annotations
 
@@ -158,3 +162,56 @@ def track_deviation(path, points) -> np.ndarray:
         gap = rel - s[..., None] * d
         out[start:start + 256] = np.sqrt(np.einsum("mkj,mkj->mk", gap, gap).min(axis=1))
     return out
+
+
+@dataclass(frozen=True)
+class TurningCircle:
+    """Result of :func:`turning_circle`.
+
+    Attributes:
+        radius: signed turning radius, m: positive for a left (counter-clockwise) turn.
+        fit: the least-squares circle through the points in the window (unsigned radius).
+        window: boolean mask of the samples used, (T,).
+    """
+
+    radius: float
+    fit: CircleFit
+    window: np.ndarray
+
+
+def turning_circle(t, path, period: float, start: float) -> TurningCircle:
+    """The circle a turning snake drives: a least-squares circle through its head's path.
+
+    This is the measurement of thesis Fig. 3.4 (and of R1): the path of the head module,
+    cut to the largest whole number of gait periods after ``start`` (:func:`whole_periods`),
+    fitted by :func:`fit_circle`; the sign tells the direction of the turn (+ = left).
+
+    Why the head and whole periods: the radius theory (thesis eqs. 3.9–3.16, Fig. 3.2A)
+    describes the circle along which the modules travel, each following the one in front of it
+    without lateral slip; the head draws that circle, wiggling about it. The centre of mass
+    does not: it lies inside the arc the body covers, at about r·sin(L/2r)/(L/2r) from the
+    centre for a body of length L, 35 % inside for the 3.15 m snake on a 1 m circle, so a fit to
+    it measures a smaller circle than the one the theory predicts. Whole periods make the
+    wiggle average out; a part period leaves a one-sided bulge that pulls the fit.
+
+    Args:
+        t: s, (T,).
+        path: the head's positions on the ground, m, (T, 2).
+        period: gait period 2π/ω, s.
+        start: s, the end of the start-up; only later samples are used.
+
+    Returns:
+        :class:`TurningCircle`.
+
+    Raises:
+        ValueError: not one whole period after ``start``, or a path that fits no circle.
+    """
+    tt = check.array("t", t, shape=(None,))
+    xy = check.array("path", path, shape=(len(tt), 2))
+    mask = whole_periods(tt, period, start)
+    part = xy[mask]
+    fit = fit_circle(part)
+    d = np.diff(part, axis=0)
+    turn = np.sum(d[:-1, 0] * d[1:, 1] - d[:-1, 1] * d[1:, 0])
+    return TurningCircle(radius=float(fit.radius if turn >= 0 else -fit.radius), fit=fit,
+                         window=mask)

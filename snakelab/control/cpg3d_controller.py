@@ -1,6 +1,6 @@
-"""CPG-driven controller for the 3-D modular snake (thesis §7.2–7.3, eq. 7.1; SPEC §1.5, §2.3).
+"""CPG-driven controller for the 3-D modular snake (thesis §4.3, §7.2–7.3, eq. 7.1).
 
-:class:`CPG3DController` takes the commands of :class:`snakelab.sim3d.Gait3DController` (a
+:class:`CPG3DController` takes the commands of :class:`snakelab.control.Gait3DController` (a
 :class:`snakelab.gait.Gait3DParams`) and has the same call, ``controller(t, sim) -> joint
 targets`` (rad, (N,)), so that swapping the closed form for the CPG is one line::
 
@@ -37,7 +37,7 @@ Choices written down here:
 
 - ``start="rest"`` (default) starts with zero amplitude and bias on the commanded phases, so
   the gait starts up smoothly; ``start="steady"`` starts on the commanded wave at ``t0`` and
-  then reproduces :class:`snakelab.sim3d.Gait3DController` to rounding error;
+  then reproduces :class:`snakelab.control.Gait3DController` to rounding error;
 - the CPG is integrated by RK4 in steps of at most ``max_step`` (5 ms) up to each call's time;
 - μ and a must be single numbers (the two chains have different lengths);
 - targets are clipped to ±joint limit of the robot (the filters do not overshoot, but the

@@ -10,7 +10,7 @@ def switch_at(controller, params: Any, t_switch: float) -> Callable:
     the first call with ``t ≥ t_switch``.
 
     Works for every controller of :mod:`snakelab.control` and for
-    :class:`snakelab.sim3d.Gait3DController` (anything with a ``params`` attribute and the
+    :class:`snakelab.control.Gait3DController` (anything with a ``params`` attribute and the
     call ``controller(t, sim)``).
     """
     state = {"done": False}

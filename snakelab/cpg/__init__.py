@@ -1,9 +1,12 @@
-"""Central pattern generators for the snake's joints (thesis ch. 4, SPEC §2).
+"""Central pattern generators for the snake's joints (thesis ch. 4, eqs. 4.1–4.17).
 
 - :class:`GradientCPG`: the gradient-system chain CPG Φ̇ = ω·1 − μTᵀ(TΦ − Θ̃) with critically
   damped amplitude and bias filters and outputs x_i = c_i + r_i sin φ_i (4.1–4.17, corrected);
   :func:`incidence_matrix`, :func:`coupling_matrices` (corrected A, B) and
-  :func:`printed_matrices` (the thesis's erratum), :func:`convergence_tolerance` (4.17);
+  :func:`printed_matrices` (the thesis's erratum, see ``docs/conventions.md``),
+  :func:`convergence_tolerance` (4.17);
+- :func:`potential_grid`, :func:`phase_difference_paths`: the potential V(Θ) of a
+  3-oscillator chain and the paths of Θ(t) that descend it (§4.1, eqs. 4.4–4.13);
 - :class:`KuramotoCPG`, :class:`HopfCPG`, :class:`VanDerPolCPG`: the peers of §4.2 with the
   same interface (:class:`ChainCPG`) and the same wave;
 - :class:`CPGCommand`: frequency, phase lag, amplitude, bias, body-regulation profile;
@@ -19,6 +22,7 @@ from snakelab.cpg.gradient import (GradientCPG, GradientCPGParams, convergence_t
                                    convergence_tolerance, coupling_matrices, incidence_matrix,
                                    printed_matrices)
 from snakelab.cpg.integrators import METHODS, euler_step, rk4_step
+from snakelab.cpg.landscape import phase_difference_paths, potential_grid
 from snakelab.cpg.peers import (MODELS, HopfCPG, HopfCPGParams, KuramotoCPG, KuramotoCPGParams,
                                 VanDerPolCPG, VanDerPolCPGParams)
 
@@ -27,4 +31,5 @@ __all__ = [
     "KuramotoCPGParams", "HopfCPG", "HopfCPGParams", "VanDerPolCPG", "VanDerPolCPGParams",
     "MODELS", "incidence_matrix", "coupling_matrices", "printed_matrices",
     "convergence_tolerance", "convergence_time", "rk4_step", "euler_step", "METHODS",
+    "potential_grid", "phase_difference_paths",
 ]

@@ -1,4 +1,4 @@
-"""Exercises of chapter 3, body regulation and head compensation (thesis §3.3–3.4, SPEC §1.3–1.4).
+"""Exercises of chapter 3, body regulation and head compensation (thesis §3.3–3.4, eqs. 3.17–3.24).
 
 3.1 the body-regulation factors P_i, linear from the head to the tail (3.17–3.18);
 3.2 the head-yaw oscillation amplitude of a simulated run (Fig. 3.5);

@@ -1,4 +1,4 @@
-"""Exercises of chapter 5, smooth gait transitions (thesis §4.3–4.4, Figs. 4.5–4.12, SPEC §2.3).
+"""Exercises of chapter 5, smooth gait transitions (thesis §4.3–4.4, Figs. 4.5–4.12).
 
 5.1 the set-point jump of the closed-form ("sinusoid") gait when its parameters switch;
 5.2 the CPG controller's largest set-point change per 5 ms step across a switch;
@@ -6,8 +6,8 @@
 5.4 how far a follower strays from a leader's track (the tail from the head's path).
 
 Cases are drawn from fixed seeds; expected answers come from the reference implementation
-(:mod:`snakelab.gait`, :mod:`snakelab.control`, :mod:`snakelab.reproduce.cpg_experiments`) at
-grading time. The simulated records of 5.3 are computed once per process (they are
+(:mod:`snakelab.gait`, :mod:`snakelab.control`, :mod:`snakelab.tasks`, :mod:`snakelab.analysis`)
+at grading time. The simulated records of 5.3 are computed once per process (they are
 deterministic) and handed to the learner's function as deep copies.
 """
 
@@ -18,12 +18,12 @@ from functools import lru_cache
 
 import numpy as np
 
-from snakelab.analysis import track_deviation
+from snakelab.analysis import track_deviation, transition_torque_ratio
 from snakelab.control import SlitheringController
 from snakelab.control.cpg_controller import CPGController
 from snakelab.gait import SlitheringParams, joint_angles
 from snakelab.grading.core import Case, Exercise, close
-from snakelab.reproduce.cpg_experiments import R7_BASE, setpoints, switched_run, torque_ratio
+from snakelab.tasks import PLANAR_TRANSITION_GAIT, setpoints, switched_run
 
 
 def sinusoid_jump(p0: SlitheringParams, p1: SlitheringParams, t_switch: float) -> float:
@@ -40,7 +40,8 @@ def cpg_largest_step(p0: SlitheringParams, p1: SlitheringParams, t_switch: float
 
 def torque_peak_ratio(record, t_switch: float) -> float:
     """Reference of 5.3: peak |τ| in (t_s, t_s + 1] ÷ peak |τ| in (t_s − 2, t_s]."""
-    return torque_ratio(record, t_switch, startup=False)[0]
+    return transition_torque_ratio(record.t, record.torques, t_switch, joints="max",
+                                   reference=(-2.0, 0.0), response=(0.0, 1.0))
 
 
 def _change(rng, p0: SlitheringParams, kind: str) -> tuple[SlitheringParams, str]:
@@ -83,10 +84,11 @@ def _cases_5_2() -> list[Case]:
 
 @lru_cache(maxsize=None)
 def _torque_record(controller: str, kind: str, t_switch: float):
-    p1 = (R7_BASE.with_(temporal_frequency=1.2 * math.pi) if kind == "acceleration"
-          else R7_BASE.with_(amplitude=math.radians(60)))
+    p0 = PLANAR_TRANSITION_GAIT
+    p1 = (p0.with_(temporal_frequency=1.2 * math.pi) if kind == "acceleration"
+          else p0.with_(amplitude=math.radians(60)))
     make = CPGController if controller == "CPG" else SlitheringController
-    return switched_run(make(R7_BASE), p1, t_switch, t_switch + 1.5)
+    return switched_run(make(p0), p1, t_switch, t_switch + 1.5)
 
 
 def _cases_5_3() -> list[Case]:

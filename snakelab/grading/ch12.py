@@ -1,4 +1,4 @@
-"""Exercises of chapter 12, the 3-D modular snake (thesis ch. 7, eq. 7.1; SPEC §1.5, §6).
+"""Exercises of chapter 12, the 3-D modular snake (thesis ch. 7, eq. 7.1).
 
 12.1 the joint-angle vector of the extended gait equation (7.1) at one instant;
 12.2 the parameter set that makes the robot roll: graded by simulating the learner's gait on
@@ -75,14 +75,14 @@ def rolling_motion(params) -> tuple[float, float, float]:
         (sideways speed m/s, speed along the body m/s, turns of the head about its long axis),
         measured after the first second.
     """
-    from snakelab.sim3d import locomotion_speeds
-    from snakelab.widgets_3d import head_roll_turns, simulate_gait
+    from snakelab.analysis import head_roll_turns, locomotion_speeds
+    from snakelab.tasks import run_gait_3d
 
     period = 2.0 * math.pi / max(params.frequency_lateral, 1e-3)
     period = min(period, 4.0)
-    rec = simulate_gait(params, 1.0 + period + 0.5)
-    sp = locomotion_speeds(rec, 1.0, window=period)
-    return sp.sideways, sp.along, head_roll_turns(rec.after(1.0))
+    rec = run_gait_3d(params, 1.0 + period + 0.5)
+    sp = locomotion_speeds(rec.t, rec.com[:, :2], rec.body_axis, 1.0, window=period)
+    return sp.sideways, sp.along, head_roll_turns(rec.after(1.0).head_quat)
 
 
 def _compare_rolling(got, expected) -> tuple[bool, str]:
@@ -109,13 +109,14 @@ def _compare_rolling(got, expected) -> tuple[bool, str]:
 
 # -- 12.3 -----------------------------------------------------------------------------------
 def _sideways_reference(t, com_xy, body_axis):
-    from snakelab.widgets_3d import sideways_speed
+    from snakelab.analysis import sideways_speed
 
     return sideways_speed(t, com_xy, body_axis)
 
 
 def _cases_12_3() -> list[Case]:
-    from snakelab.widgets_3d import gait3d_params, simulate_gait
+    from snakelab.gait import gait3d_preset
+    from snakelab.tasks import run_gait_3d
 
     rng = np.random.default_rng(1203)
     cases = []
@@ -123,7 +124,9 @@ def _cases_12_3() -> list[Case]:
         amp = float(rng.uniform(20.0, 40.0))
         f = float(rng.uniform(0.3, 0.6))
         periods = 1 if f < 0.45 else 2
-        rec = simulate_gait(gait3d_params("sidewinding", amp, f), 0.5 + periods / f)
+        gait = gait3d_preset("sidewinding", amplitude=math.radians(amp),
+                             frequency=2.0 * math.pi * f)
+        rec = run_gait_3d(gait, 0.5 + periods / f)
         r = rec.after(0.5)
         cases.append(Case(f"sidewinding run, A={amp:.1f}°, f={f:.3f} Hz, {periods} period(s)",
                           (r.t, r.com[:, :2], r.body_axis)))

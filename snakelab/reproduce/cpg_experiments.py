@@ -13,21 +13,34 @@ Every number is measured here; nothing is fitted to the thesis.
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 
-from snakelab import _validate as check
-from snakelab import gait
+from snakelab import tasks
+from snakelab._compat import moved
+from snakelab.analysis import transition_torque_ratio
 from snakelab.control import SlitheringController
 from snakelab.control.cpg_controller import CPGController
-from snakelab.control.schedule import switch_at
 from snakelab.cpg import (MODELS, CPGCommand, GradientCPG, GradientCPGParams, convergence_time,
                           convergence_tolerance)
 from snakelab.cpg.scalar import count_operations, time_step
 from snakelab.reproduce.registry import Context, Outcome, experiment
-from snakelab.sim2d import Snake2D, SnakeParams
 
 DT = 0.005
+
+# One-release shims (0.2.0): the runs and base gaits of R6/R7a moved to snakelab.tasks
+# (snakelab.tasks.transitions), the torque ratio to snakelab.analysis.
+__getattr__ = moved(__name__, {
+    "R6_BASE": "snakelab.tasks:SWITCH_BASE_GAIT",
+    "R7_BASE": "snakelab.tasks:PLANAR_TRANSITION_GAIT",
+    "R7_SNAKE": "snakelab.tasks:PLANAR_TRANSITION_SNAKE",
+    "r7_transitions": "snakelab.tasks:planar_transitions",
+    "setpoints": "snakelab.tasks",
+    "switched_run": "snakelab.tasks",
+    "new_steady_ratio": "snakelab.tasks",
+    "startup_scan": "snakelab.tasks",
+})
 
 
 # --------------------------------------------------------------------------------------------
@@ -164,23 +177,13 @@ def r5_cost(ctx: Context) -> Outcome:
 
 
 # --------------------------------------------------------------------------------------------
-R6_BASE = gait.SlitheringParams(amplitude=math.radians(30), temporal_frequency=math.pi, bias=0.0)
 R6_SWITCHES = {
-    "frequency": (R6_BASE.with_(temporal_frequency=2 * math.pi), [14.0, 14.5, 15.0, 15.5]),
-    "amplitude": (R6_BASE.with_(amplitude=math.radians(60)), [13.5, 13.75, 14.0, 14.25]),
-    "bias": (R6_BASE.with_(bias=math.radians(30)), [13.5, 13.75, 14.0, 14.25]),
+    "frequency": (tasks.SWITCH_BASE_GAIT.with_(temporal_frequency=2 * math.pi),
+                  [14.0, 14.5, 15.0, 15.5]),
+    "amplitude": (tasks.SWITCH_BASE_GAIT.with_(amplitude=math.radians(60)),
+                  [13.5, 13.75, 14.0, 14.25]),
+    "bias": (tasks.SWITCH_BASE_GAIT.with_(bias=math.radians(30)), [13.5, 13.75, 14.0, 14.25]),
 }
-
-
-def setpoints(controller, p1, t_switch: float, t_end: float) -> tuple[np.ndarray, np.ndarray]:
-    """Set-points of ``controller`` on the 5 ms grid, switching to ``p1`` at ``t_switch``."""
-    t = np.arange(0.0, t_end + DT / 2, DT)
-    out = np.empty((t.size, controller.params.n_joints))
-    for k, tk in enumerate(t):
-        if tk >= t_switch - 1e-9 and controller.params is not p1:
-            controller.params = p1
-        out[k] = controller.targets(float(tk))[0]
-    return t, out
 
 
 @experiment("R6", title="set-point continuity",
@@ -196,8 +199,9 @@ def r6_continuity(ctx: Context) -> Outcome:
     for r, (kind, (p1, switch_times)) in enumerate(R6_SWITCHES.items()):
         jumps, cpg_ratio = [], []
         for c, ts in enumerate(switch_times):
-            t, sin_sp = setpoints(SlitheringController(R6_BASE), p1, ts, ts + 6.0)
-            _, cpg_sp = setpoints(CPGController(R6_BASE, start="steady"), p1, ts, ts + 6.0)
+            base = tasks.SWITCH_BASE_GAIT
+            t, sin_sp = tasks.setpoints(SlitheringController(base), p1, ts, ts + 6.0)
+            _, cpg_sp = tasks.setpoints(CPGController(base, start="steady"), p1, ts, ts + 6.0)
             d_sin = np.abs(np.diff(sin_sp, axis=0))
             d_cpg = np.abs(np.diff(cpg_sp, axis=0)).max(axis=1)
             tt = t[1:]
@@ -230,84 +234,35 @@ def r6_continuity(ctx: Context) -> Outcome:
 
 
 # --------------------------------------------------------------------------------------------
-#: The snake of R7a: the default planar snake (PD servos, 20 N·m limit).
-R7_SNAKE = SnakeParams()
-R7_BASE = gait.SlitheringParams(amplitude=math.radians(40), temporal_frequency=math.pi)
-
-
-def r7_transitions() -> dict[str, tuple[gait.SlitheringParams, gait.SlitheringParams]]:
-    c = gait.bias_for_radius(2.0, R7_BASE.amplitude, R7_BASE.phase_lag, R7_BASE.n_joints,
-                             R7_SNAKE.module_length)
-    return {
-        "start-up": (R7_BASE.with_(amplitude=0.0), R7_BASE),
-        "acceleration": (R7_BASE, R7_BASE.with_(temporal_frequency=1.2 * math.pi)),
-        "body shape": (R7_BASE, R7_BASE.with_(amplitude=math.radians(60))),
-        "steering": (R7_BASE, R7_BASE.with_(bias=c)),
-    }
-
-
-def switched_run(controller, p1, t_switch: float, duration: float, snake: SnakeParams = R7_SNAKE):
-    """Run ``controller`` on a fresh snake, assigning ``controller.params = p1`` at ``t_switch``."""
-    return Snake2D(snake).run(switch_at(controller, p1, t_switch), duration)
-
-
-def new_steady_ratio(rec, t_switch: float) -> float:
-    """Steady peak |τ| of the new gait (3–5 s after the switch) ÷ steady peak before it.
-
-    Not part of the criterion: it tells how much of a ratio the new gait itself asks for.
-    """
-    tau = np.abs(rec.torques).max(axis=1)
-    after = tau[(rec.t > t_switch + 3.0) & (rec.t <= t_switch + 5.0)].max()
-    before = tau[(rec.t > t_switch - 2.0) & (rec.t <= t_switch)].max()
-    return float(after / before)
-
-
 def torque_ratio(rec, t_switch: float, startup: bool) -> tuple[float, float]:
-    """(peak |τ| in the second after the switch ÷ steady-state peak, largest set-point step (rad)).
+    """Deprecated: use :func:`snakelab.analysis.transition_torque_ratio` (``joints="max"``).
 
-    The steady-state peak is taken over the 2 s (one period at ω = π) before the switch; at
-    start-up the body rests before, so the steady peak of the new gait (4–6 s after) is used.
+    Returns (peak |τ| in the second after the switch ÷ steady peak, largest set-point step
+    since 0.1 s before the switch, rad), the steady peak over the 2 s before the switch, or,
+    at start-up, 4–6 s after it.
     """
-    tau = np.abs(rec.torques).max(axis=1)
-    post = tau[(rec.t > t_switch) & (rec.t <= t_switch + 1.0)].max()
-    if startup:
-        ref = tau[(rec.t > t_switch + 4.0) & (rec.t <= t_switch + 6.0)].max()
-    else:
-        ref = tau[(rec.t > t_switch - 2.0) & (rec.t <= t_switch)].max()
+    warnings.warn("snakelab.reproduce.cpg_experiments.torque_ratio moved to "
+                  "snakelab.analysis.transition_torque_ratio(rec.t, rec.torques, t_switch, "
+                  "joints='max', reference=(4.0, 6.0) if startup else (-2.0, 0.0)) in snakelab "
+                  "0.2.0; the old path goes away in the next release", DeprecationWarning,
+                  stacklevel=2)
+    return _r7a_ratio(rec, t_switch, startup), _largest_setpoint_step(rec, t_switch)
+
+
+def _r7a_ratio(rec, t_switch: float, startup: bool) -> float:
+    """R7a's ratio: peak max-over-joints |τ| in the second after the switch ÷ the steady peak.
+
+    The steady peak is taken over the 2 s (one period at ω = π) before the switch; at start-up
+    the body rests before, so the steady peak of the new gait (4–6 s after) is used.
+    """
+    return transition_torque_ratio(rec.t, rec.torques, t_switch, joints="max",
+                                   reference=(4.0, 6.0) if startup else (-2.0, 0.0))
+
+
+def _largest_setpoint_step(rec, t_switch: float) -> float:
+    """Largest change of any commanded joint angle per physics step from 0.1 s before the switch, rad."""
     steps = np.abs(np.diff(rec.commanded, axis=0)).max(axis=1)
-    return float(post / ref), float(steps[rec.t[1:] > t_switch - 0.1].max())
-
-
-def startup_scan(amplitudes_deg, t_switch: float = 1.0, duration: float = 7.0,
-                 snake: SnakeParams = R7_SNAKE) -> list[dict[str, float]]:
-    """Start the CPG gait of R7a from rest with each final amplitude and measure what it costs.
-
-    The snake lies straight and still until ``t_switch`` (s); then
-    ``CPGController`` receives ``R7_BASE`` with amplitude A (degrees). For each A it returns
-    ``amplitude_deg``, ``startup_peak`` (max |τ| in the second after the switch, N·m),
-    ``steady_peak`` (max |τ| over the last 2 s, N·m) and ``speed`` (centre-of-mass speed over
-    the last 2 s, m/s).
-
-    It shows where R7a's start-up torque comes from: a straight body on no-slip wheels cannot
-    bend in place, so the first bends drag wheels sideways at their Coulomb limit, whatever the
-    amplitude; a small wave never gets the body moving and keeps scrubbing (measured: A = 2°
-    stays at 0 m/s with twice the steady torque of A = 40°).
-    """
-    t_switch = check.real("t_switch", t_switch, 0.0, unit="s")
-    duration = check.real("duration", duration, t_switch + 3.0, unit="s")
-    rows = []
-    for deg in amplitudes_deg:
-        a = check.real("amplitude_deg", deg, 0.0, math.degrees(R7_BASE.joint_limit), lo_open=True)
-        rec = switched_run(CPGController(R7_BASE.with_(amplitude=0.0)),
-                           R7_BASE.with_(amplitude=math.radians(a)), t_switch, duration, snake)
-        tau = np.abs(rec.torques).max(axis=1)
-        last = rec.t > rec.t[-1] - 2.0
-        com = rec.positions[last].mean(axis=1)
-        rows.append(dict(amplitude_deg=float(a),
-                         startup_peak=float(tau[(rec.t > t_switch) & (rec.t <= t_switch + 1.0)].max()),
-                         steady_peak=float(tau[last].max()),
-                         speed=float(np.linalg.norm(com[-1] - com[0]) / (rec.t[last][-1] - rec.t[last][0]))))
-    return rows
+    return float(steps[rec.t[1:] > t_switch - 0.1].max())
 
 
 @experiment("R7a", title="torque at transitions (planar)",
@@ -320,20 +275,19 @@ def r7a_planar_torque(ctx: Context) -> Outcome:
 
     n_times = 4 if ctx.quick else 8
     t_first = 8.0
-    period = R7_BASE.period
+    period = tasks.PLANAR_TRANSITION_GAIT.period
     switch_times = [t_first + k * period / n_times for k in range(n_times)]
     measured, ok = {}, True
     fig, axes = plt.subplots(4, 3, figsize=(15, 14))
-    for r, (name, (p0, p1)) in enumerate(r7_transitions().items()):
+    for r, (name, (p0, p1)) in enumerate(tasks.planar_transitions().items()):
         startup = name == "start-up"
         worst, all_recs = {}, {}
         for label, make in (("CPG", CPGController), ("sinusoid", SlitheringController)):
             ratios, jumps, recs = [], [], []
             for ts in switch_times:
-                rec = switched_run(make(p0), p1, ts, ts + (6.5 if startup else 5.0))
-                ratio, jump = torque_ratio(rec, ts, startup)
-                ratios.append(ratio)
-                jumps.append(math.degrees(jump))
+                rec = tasks.switched_run(make(p0), p1, ts, ts + (6.5 if startup else 5.0))
+                ratios.append(_r7a_ratio(rec, ts, startup))
+                jumps.append(math.degrees(_largest_setpoint_step(rec, ts)))
                 recs.append(rec)
             worst[label] = max(ratios)
             all_recs[label] = recs
@@ -367,13 +321,13 @@ def r7a_planar_torque(ctx: Context) -> Outcome:
                  for rec, t in zip(cpg_recs, switch_times)]))
         else:
             measured[f"{name} new-gait steady peak ÷ old (CPG runs)"] = max(
-                new_steady_ratio(rec, t) for rec, t in zip(cpg_recs, switch_times))
+                tasks.new_steady_ratio(rec, t) for rec, t in zip(cpg_recs, switch_times))
         measured[f"{name} worst CPG"] = worst["CPG"]
         measured[f"{name} worst sinusoid"] = worst["sinusoid"]
         ok &= worst["CPG"] < worst["sinusoid"] and worst["CPG"] < 1.5
     fig.tight_layout()
     # diagnostic, not part of the criterion: the start-up cost of small waves from rest
-    for row in startup_scan((2.0, 10.0)):
+    for row in tasks.startup_scan((2.0, 10.0)):
         a = f"{row['amplitude_deg']:.0f}°"
         measured[f"start-up to A = {a}: peak in 1 s ÷ A = 40° steady peak"] = (
             row["startup_peak"] / measured["start-up steady peak [N·m]"])

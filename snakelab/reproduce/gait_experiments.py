@@ -1,7 +1,10 @@
 """R1–R3: the slithering gait in the planar simulation (thesis ch. 3, Figs. 3.3–3.8).
 
 Every number is measured in :class:`snakelab.sim2d.Snake2D` with the default
-:class:`~snakelab.sim2d.SnakeParams` (9 modules of 0.35 m); nothing is fitted to the thesis.
+:class:`~snakelab.sim2d.SnakeParams` (9 modules of 0.35 m), run by
+:mod:`snakelab.tasks.locomotion`; nothing is fitted to the thesis. The turning radius is
+:func:`snakelab.analysis.turning_circle`, the head-yaw amplitude
+:func:`snakelab.analysis.yaw_amplitude`.
 """
 
 from __future__ import annotations
@@ -10,36 +13,30 @@ import math
 
 import numpy as np
 
-from snakelab import gait
-from snakelab.analysis import fit_circle, whole_periods, yaw_amplitude
-from snakelab.control import SlitheringController
+from snakelab import gait, tasks
+from snakelab._compat import moved
+from snakelab.analysis import turning_circle
 from snakelab.reproduce.registry import Context, Outcome, experiment
-from snakelab.sim2d import Snake2D, SnakeParams
+from snakelab.sim2d import SnakeParams
 
-#: Seconds of start-up excluded from every measurement.
-SETTLE = 5.0
+#: Seconds of start-up excluded from every measurement (:data:`snakelab.tasks.SETTLE`).
+SETTLE = tasks.SETTLE
 
-
-def run_gait(params: gait.SlitheringParams, duration: float, snake: SnakeParams | None = None,
-             compensation_source: str = "command"):
-    """Simulate ``params`` on a fresh planar snake for ``duration`` s; returns the record."""
-    sim = Snake2D(snake or SnakeParams())
-    return sim.run(SlitheringController(params, compensation_source), duration)
+# One-release shims: the runs moved to snakelab.tasks.locomotion (0.2.0).
+__getattr__ = moved(__name__, {"run_gait": "snakelab.tasks", "head_yaw_amplitude": "snakelab.tasks"})
 
 
 def measured_radius(params: gait.SlitheringParams, duration: float, snake: SnakeParams | None = None):
-    """Radius (m) of a least-squares circle through the head path over whole periods after start-up."""
-    rec = run_gait(params, duration, snake)
-    mask = whole_periods(rec.t, params.period, SETTLE)
-    return fit_circle(rec.head_xy[mask]), rec.after(rec.t[mask][0])
+    """Run ``params`` and fit its turning circle (:func:`snakelab.analysis.turning_circle`).
 
+    The head's path over the whole periods after :data:`SETTLE` s, as in thesis Fig. 3.4.
 
-def head_yaw_amplitude(params: gait.SlitheringParams, duration: float,
-                       snake: SnakeParams | None = None):
-    """Head-yaw oscillation amplitude (rad) about the mean heading after start-up, and the record."""
-    rec = run_gait(params, duration, snake)
-    part = rec.after(SETTLE)
-    return yaw_amplitude(part.t, part.head_yaw, period=params.period), rec
+    Returns:
+        (the :class:`~snakelab.analysis.CircleFit`, the part of the record that was fitted).
+    """
+    rec = tasks.run_gait(params, duration, snake)
+    circle = turning_circle(rec.t, rec.head_xy, params.period, SETTLE)
+    return circle.fit, rec.after(rec.t[circle.window][0])
 
 
 # --------------------------------------------------------------------------------------------
@@ -133,7 +130,7 @@ def r2_body_regulation(ctx: Context) -> Outcome:
     base = gait.SlitheringParams(amplitude=math.radians(40.0))
     amps, recs = [], []
     for ph, pt in R2_SETTINGS:
-        a, rec = head_yaw_amplitude(base.with_(p_head=ph, p_tail=pt), duration)
+        a, rec = tasks.head_yaw_amplitude(base.with_(p_head=ph, p_tail=pt), duration)
         amps.append(math.degrees(a))
         recs.append(rec)
     ratios = [amps[1] / amps[0], amps[2] / amps[0]]
@@ -179,8 +176,8 @@ def r3_head_compensation(ctx: Context) -> Outcome:
     cases = {"straight": base, "5 m turn": base.with_(bias=turn_bias)}
     result, recs = {}, {}
     for name, p in cases.items():
-        off, rec_off = head_yaw_amplitude(p, duration, snake)
-        on, rec_on = head_yaw_amplitude(p.with_(head_compensation=True), duration, snake)
+        off, rec_off = tasks.head_yaw_amplitude(p, duration, snake)
+        on, rec_on = tasks.head_yaw_amplitude(p.with_(head_compensation=True), duration, snake)
         result[name] = (math.degrees(off), math.degrees(on), 1.0 - on / off)
         recs[name] = (rec_off, rec_on)
     red_straight = result["straight"][2]

@@ -1,13 +1,14 @@
 """R7b: joint torque at gait transitions of the 3-D modular snake (thesis §7.3, Figs. 7.2–7.3).
 
 Two gaits (rolling and sidewinding, :func:`snakelab.gait.gait3d_preset`) and two switches
-each, from the base gait A = 20°, f = 0.375 Hz (ω = 0.75π rad/s):
+each (:func:`snakelab.tasks.transitions_3d`), from the base gait A = 20°, f = 0.375 Hz
+(ω = 0.75π rad/s):
 
 - frequency: f 0.375 → 0.75 Hz at A = 20°;
 - amplitude: A 20° → 40° at f = 0.375 Hz
 
 (A is the lateral amplitude; the presets set the dorsal one: equal for rolling, half for
-sidewinding). Each switch is made by the closed form (:class:`snakelab.sim3d.Gait3DController`,
+sidewinding). Each switch is made by the closed form (:class:`snakelab.control.Gait3DController`,
 whose set-points jump) and by the CPG (:class:`snakelab.control.CPG3DController`, which
 glides), at switch times spread evenly over one period of the base gait, after two periods of
 the base gait (both controllers start on the same wave, so they are identical until the
@@ -16,90 +17,73 @@ switch).
 Metric, per run: the peak over the second after the switch of the summed absolute actuator
 torque Σ_n |τ_n| (the largest over the 2 ms physics sub-steps, ``summed_torque_peak`` of the
 record) divided by its peak over the period before the switch (the steady state of the old
-gait). Pass: in each of the four cases the CPG's worst ratio over the switch times is below
-the sinusoid's worst, and below 1.5.
+gait), :func:`r7b_ratio`. Pass: in each of the four cases the CPG's worst ratio over the
+switch times is below the sinusoid's worst, and below 1.5.
 
 Every number is measured here; nothing is fitted to the thesis.
 """
 
 from __future__ import annotations
 
-import math
+import warnings
 
 import numpy as np
 
-from snakelab.control.cpg3d_controller import CPG3DController
-from snakelab.control.schedule import switch_at
-from snakelab.gait import Gait3DParams, gait3d_preset
+from snakelab import tasks
+from snakelab._compat import moved
+from snakelab.analysis import transition_torque_ratio as _ratio
+from snakelab.control import CPG3DController, Gait3DController
 from snakelab.reproduce.registry import Context, Outcome, experiment
-from snakelab.sim3d import Gait3DController, ModularSnakeParams, Snake3D, Snake3DRecord
 
-R7B_AMPLITUDE = math.radians(20.0)
-R7B_FREQUENCY = 0.75 * math.pi                  # rad/s, 0.375 Hz
-R7B_PERIOD = 2.0 * math.pi / R7B_FREQUENCY      # s, 2.667
-R7B_GAITS = ("rolling", "sidewinding")
-
-
-def r7b_cases() -> dict[tuple[str, str], tuple[Gait3DParams, Gait3DParams]]:
-    """``{(gait, switch): (before, after)}`` for the four cases of R7b."""
-    out = {}
-    for name in R7B_GAITS:
-        base = gait3d_preset(name, amplitude=R7B_AMPLITUDE, frequency=R7B_FREQUENCY)
-        out[(name, "frequency")] = (base, gait3d_preset(name, amplitude=R7B_AMPLITUDE,
-                                                        frequency=2.0 * R7B_FREQUENCY))
-        out[(name, "amplitude")] = (base, gait3d_preset(name, amplitude=2.0 * R7B_AMPLITUDE,
-                                                        frequency=R7B_FREQUENCY))
-    return out
+# One-release shims (0.2.0): the runs and the base gait of R7b moved to snakelab.tasks
+# (snakelab.tasks.transitions); the torque ratio to snakelab.analysis.
+__getattr__ = moved(__name__, {
+    "R7B_AMPLITUDE": "snakelab.tasks:TRANSITION_3D_AMPLITUDE",
+    "R7B_FREQUENCY": "snakelab.tasks:TRANSITION_3D_FREQUENCY",
+    "R7B_PERIOD": "snakelab.tasks:TRANSITION_3D_PERIOD",
+    "R7B_GAITS": "snakelab.tasks:TRANSITION_3D_GAITS",
+    "r7b_cases": "snakelab.tasks:transitions_3d",
+    "switch_times": "snakelab.tasks",
+    "switched_run_3d": "snakelab.tasks",
+})
 
 
-def switch_times(n: int, first: float = 2.0 * R7B_PERIOD, period: float = R7B_PERIOD,
-                 control_dt: float = ModularSnakeParams().control_dt) -> list[float]:
-    """``n`` switch times spread evenly over one period from ``first``, on the control grid (s)."""
-    return [round((first + k * period / n) / control_dt) * control_dt for k in range(n)]
+def r7b_ratio(record, t_switch: float) -> float:
+    """R7b's ratio: peak Σ|τ| in the second after the switch ÷ peak over the base period before.
 
-
-def switched_run_3d(controller, p1: Gait3DParams, t_switch: float, after: float = 1.0,
-                    snake: ModularSnakeParams | None = None) -> Snake3DRecord:
-    """Run ``controller`` on a fresh robot, assigning ``controller.params = p1`` at ``t_switch``.
-
-    The switch takes effect in the first control step that starts at or after ``t_switch``;
-    the run ends ``after`` seconds (plus one control step) after it.
+    :func:`snakelab.analysis.transition_torque_ratio` of the record's ``summed_torque_peak``
+    (``joints="sum"``: the sum over the joints is taken at every physics sub-step and peaked
+    over them, the total load that thesis §7.3 measures as current); window edges with a
+    1e-9 s tolerance, since rows and switch times lie on the same 50 ms grid.
     """
-    sim = Snake3D(snake if snake is not None else ModularSnakeParams())
-    return sim.run(switch_at(controller, p1, t_switch), t_switch + after + sim.params.control_dt)
+    return _ratio(record.t, record.summed_torque_peak, t_switch, joints="sum",
+                  reference=(-tasks.TRANSITION_3D_PERIOD, 0.0), response=(0.0, 1.0),
+                  tolerance=1e-9)
 
 
-def transition_torque_ratio(record: Snake3DRecord, t_switch: float,
-                            before: float = R7B_PERIOD, after: float = 1.0) -> float:
-    """Peak Σ|τ| over (t_switch, t_switch + after] ÷ peak over (t_switch − before, t_switch].
-
-    Each record row describes the control step that ends at its time, so the first step under
-    the new command is the first row after ``t_switch``.
-
-    Raises:
-        ValueError: the record does not cover both windows.
-    """
-    t, s = record.t, record.summed_torque_peak
-    eps = 1e-9
-    pre = (t > t_switch - before + eps) & (t <= t_switch + eps)
-    post = (t > t_switch + eps) & (t <= t_switch + after + eps)
-    if t.size == 0 or t[0] > t_switch - before + 0.1 or t[-1] < t_switch + after - eps:
-        raise ValueError(f"the record ({t[0] if t.size else 0:.3g}–{t[-1] if t.size else 0:.3g} s) "
-                         f"must cover {t_switch - before:.3g}–{t_switch + after:.3g} s")
-    return float(s[post].max() / s[pre].max())
+def transition_torque_ratio(record, t_switch: float, before: float = tasks.TRANSITION_3D_PERIOD,
+                            after: float = 1.0) -> float:
+    """Deprecated: use :func:`snakelab.analysis.transition_torque_ratio` (``joints="sum"``)."""
+    warnings.warn("snakelab.reproduce.sim3d_experiments.transition_torque_ratio(record, ...) "
+                  "moved to snakelab.analysis.transition_torque_ratio(record.t, "
+                  "record.summed_torque_peak, t_switch, joints='sum', reference=(-before, 0), "
+                  "response=(0, after)) in snakelab 0.2.0; the old path goes away in the next "
+                  "release", DeprecationWarning, stacklevel=2)
+    return _ratio(record.t, record.summed_torque_peak, t_switch, joints="sum",
+                  reference=(-before, 0.0), response=(0.0, after), tolerance=1e-9)
 
 
 def r7b_measure(n_times: int) -> dict:
     """All runs of R7b: per case and controller the ratios and the aligned torque traces."""
-    times = switch_times(n_times)
+    times = tasks.switch_times(n_times)
     out = {}
-    for key, (p0, p1) in r7b_cases().items():
+    for key, (p0, p1) in tasks.transitions_3d().items():
         for label, make in (("CPG", lambda p: CPG3DController(p, start="steady")),
                             ("sinusoid", Gait3DController)):
             ratios, traces = [], []
             for ts in times:
-                rec = switched_run_3d(make(p0), p1, ts)
-                ratios.append(transition_torque_ratio(rec, ts))
+                rec = tasks.switched_run_3d(make(p0), p1, ts)
+                ratios.append(r7b_ratio(rec, ts))
                 m = rec.t > ts - 1.0 - 1e-9
                 traces.append((rec.t[m] - ts, rec.summed_torque_peak[m]))
             n = min(len(tr[0]) for tr in traces)
@@ -122,7 +106,7 @@ def r7b_torque_3d(ctx: Context) -> Outcome:
     data = r7b_measure(n_times)
     measured, ok = {}, True
     fig, axes = plt.subplots(2, 2, figsize=(13, 8), sharex=True)
-    for ax, (name, kind) in zip(axes.ravel(), r7b_cases()):
+    for ax, (name, kind) in zip(axes.ravel(), tasks.transitions_3d()):
         worst = {}
         for label, color in (("sinusoid", "tab:red"), ("CPG", "tab:blue")):
             d = data[(name, kind, label)]

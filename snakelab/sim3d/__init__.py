@@ -1,19 +1,26 @@
-"""The 3-D modular snake in MuJoCo (thesis ch. 7, SPEC §6).
+"""The 3-D modular snake in MuJoCo (thesis ch. 7, §7.1–7.2).
 
 - :class:`ModularSnakeParams`: the robot (13 actuated modules + head, Ø 60 mm, 0.70 m, 2 kg,
-  alternating lateral/dorsal joints, ±90°, DS1509MG servos through a 3.71 : 1 gearbox) and the
-  numerics (2 ms physics, 50 ms control step);
+  alternating lateral/dorsal joints, ±90°, DS1509MG servos through a 3.71 : 1 gearbox, thesis
+  Table 7.1) and the numerics (2 ms physics, 50 ms control step);
 - :func:`build_mjcf`, :func:`build_model`: the procedural MJCF;
 - :class:`Snake3D`: ``step(joint_targets)`` per 50 ms control step, speed- and torque-limited PD
   servos, sensors, records, off-screen frames from the ``tracking`` and ``head`` cameras;
-- :class:`Gait3DController`: the extended gait equation (7.1) as a controller;
-- :func:`locomotion_speeds`: speeds along and across the body axis.
+- :func:`check_gait`: does a gait of eq. (7.1) fit the robot.
+
+The controllers that drive it live one floor up, in :mod:`snakelab.control`
+(:class:`~snakelab.control.Gait3DController`, :class:`~snakelab.control.CPG3DController`);
+the measurements of a run in :mod:`snakelab.analysis` (:func:`~snakelab.analysis.locomotion_speeds`,
+:func:`~snakelab.analysis.head_roll_turns`).
 
 Importing this package chooses MuJoCo's off-screen OpenGL backend *before* ``mujoco`` is
 imported (``MUJOCO_GL``: a value already set is kept; else ``egl``, then ``osmesa``); see
 :mod:`snakelab.sim3d._gl`. Units: SI, rad.
 """
 
+import warnings
+
+from snakelab._compat import moved
 from snakelab.sim3d._gl import select_gl_backend
 
 GL_BACKEND = select_gl_backend()
@@ -22,13 +29,30 @@ from snakelab.sim3d.params import (ModularSnakeParams, servo_speed_rad_s,  # noq
                                    servo_torque_nm)
 from snakelab.sim3d.mjcf import build_mjcf, build_model, joint_axes  # noqa: E402
 from snakelab.sim3d.render import gl_backend, make_renderer, rendering_available  # noqa: E402
-from snakelab.sim3d.sim import (CAMERAS, Gait3DController, LocomotionSpeeds,  # noqa: E402
-                                SimulationError, Snake3D, Snake3DRecord, check_gait,
-                                locomotion_speeds)
+from snakelab.sim3d.sim import (CAMERAS, SimulationError, Snake3D, Snake3DRecord,  # noqa: E402
+                                check_gait)
 
 __all__ = [
     "GL_BACKEND", "ModularSnakeParams", "servo_torque_nm", "servo_speed_rad_s", "build_mjcf",
     "build_model", "joint_axes", "gl_backend", "make_renderer", "rendering_available",
-    "CAMERAS", "Snake3D", "Snake3DRecord", "SimulationError", "Gait3DController", "check_gait",
-    "LocomotionSpeeds", "locomotion_speeds",
+    "CAMERAS", "Snake3D", "Snake3DRecord", "SimulationError", "check_gait",
 ]
+
+
+def locomotion_speeds(record: Snake3DRecord, t0: float = 0.0, window: float = 8.0 / 3.0):
+    """Deprecated: :func:`snakelab.analysis.locomotion_speeds` of the record's arrays."""
+    warnings.warn("snakelab.sim3d.locomotion_speeds(record, t0, window) moved to "
+                  "snakelab.analysis.locomotion_speeds(record.t, record.com[:, :2], "
+                  "record.body_axis, t0, window) in snakelab 0.2.0; the old path goes away in "
+                  "the next release", DeprecationWarning, stacklevel=2)
+    from snakelab.analysis import locomotion_speeds as speeds
+
+    return speeds(record.t, record.com[:, :2], record.body_axis, t0, window)
+
+
+# One-release shims (snakelab 0.1 → 0.2) for names that moved out of sim3d; remove them in the
+# next release. Gait3DController now lives in snakelab.control, a floor above sim3d, so the
+# module __getattr__ looks it up at run time with importlib.import_module (inside
+# snakelab._compat.moved), never with a static import of control here.
+__getattr__ = moved(__name__, {"Gait3DController": "snakelab.control",
+                               "LocomotionSpeeds": "snakelab.analysis"})

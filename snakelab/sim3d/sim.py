@@ -1,4 +1,4 @@
-"""Simulator of the 3-D modular snake: servos, control loop, records (thesis ch. 7, SPEC §6).
+"""Simulator of the 3-D modular snake: servos, control loop, records (thesis ch. 7, §7.1–7.2).
 
 :class:`Snake3D` owns a MuJoCo model built by :func:`snakelab.sim3d.build_mjcf` and advances
 it one *control step* (50 ms, thesis Table A.2) per :meth:`Snake3D.step` call, sub-stepping the
@@ -20,12 +20,10 @@ same parameters, initial pose and command sequence give bit-identical records. A
 simulation (MuJoCo's bad-acceleration warning, which would otherwise silently reset the state)
 raises :class:`SimulationError`.
 
-:class:`Gait3DController` evaluates the extended gait equation (7.1) of
-:mod:`snakelab.gait.gait3d` as a controller for :meth:`Snake3D.run`; assigning its ``params``
-switches the gait at once (the thesis's "sinusoid-based" switching). Any callable
-``controller(t, sim) -> targets`` works the same way, e.g. a CPG.
-
-:func:`locomotion_speeds` measures how the robot moves relative to its own body axis.
+Any callable ``controller(t, sim) -> targets`` drives :meth:`Snake3D.run`: the closed-form
+:class:`snakelab.control.Gait3DController` (eq. 7.1) or the CPG
+:class:`snakelab.control.CPG3DController`; :func:`check_gait` tells whether a gait fits the
+robot. How a run moved relative to the body is measured by :mod:`snakelab.analysis.motion3d`.
 
 Units: SI, rad; time in s.
 """
@@ -33,14 +31,14 @@ Units: SI, rad; time in s.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Callable, NamedTuple, Sequence
+from typing import Callable, Sequence
 
 import numpy as np
 
 import mujoco
 
 from snakelab import _validate as check
-from snakelab.gait.gait3d import Gait3DParams, gait3d_joint_angles
+from snakelab.gait.gait3d import Gait3DParams
 from snakelab.sim3d.mjcf import build_mjcf
 from snakelab.sim3d.params import ModularSnakeParams
 
@@ -357,7 +355,7 @@ class Snake3D:
             pass
 
 
-# -- closed-form gait controller ----------------------------------------------------------
+# -- does a gait fit the robot? -----------------------------------------------------------
 def check_gait(gait: Gait3DParams, snake: ModularSnakeParams) -> None:
     """Raise ``ValueError`` if ``gait`` does not fit ``snake`` (joint count, layout, limits)."""
     if not isinstance(gait, Gait3DParams):
@@ -374,99 +372,3 @@ def check_gait(gait: Gait3DParams, snake: ModularSnakeParams) -> None:
         if peak > snake.joint_limit + 1e-12:
             raise ValueError(f"amplitude_{side}·max(P) + |offset_{side}| must be within the "
                              f"robot's joint limit {snake.joint_limit:.4g} rad, got {peak:.4g} rad")
-
-
-class Gait3DController:
-    """Joint targets from the extended gait equation (7.1): ``controller(t, sim) -> φ(t − t0)``.
-
-    Args:
-        params: the gait (see :func:`snakelab.gait.gait3d_preset`).
-        t0: s, time origin of the gait.
-
-    Assigning ``params`` switches the gait instantly (set-points jump where the closed form
-    does: the "sinusoid-based" switching of thesis §4.3 and §7.3).
-    """
-
-    def __init__(self, params: Gait3DParams, t0: float = 0.0) -> None:
-        self.t0 = check.real("t0", t0, unit="s")
-        self._checked: tuple[ModularSnakeParams] | None = None
-        self.params = params
-
-    @property
-    def params(self) -> Gait3DParams:
-        return self._params
-
-    @params.setter
-    def params(self, value: Gait3DParams) -> None:
-        if not isinstance(value, Gait3DParams):
-            raise TypeError(f"params must be a Gait3DParams, got {type(value).__name__}")
-        self._params = value
-        self._checked = None
-
-    def targets(self, t: float) -> np.ndarray:
-        """φ_1 … φ_N at time t, rad, (N,)."""
-        return gait3d_joint_angles(self._params, t - self.t0)
-
-    def __call__(self, t: float, sim: Snake3D) -> np.ndarray:
-        if self._checked is None or self._checked[0] is not sim.params:
-            check_gait(self._params, sim.params)
-            self._checked = (sim.params,)
-        return self.targets(t)
-
-
-# -- motion relative to the body --------------------------------------------------------
-class LocomotionSpeeds(NamedTuple):
-    """Mean velocity of the centre of mass in the robot's own frame, m/s.
-
-    Attributes:
-        along: along the body axis, positive towards the head.
-        sideways: across the body axis, positive to the robot's left.
-        speed: mean ground speed |Δcom| / Δt.
-        turn: change of the body-axis heading over the interval, rad.
-    """
-
-    along: float
-    sideways: float
-    speed: float
-    turn: float
-
-
-def locomotion_speeds(record: Snake3DRecord, t0: float = 0.0,
-                      window: float = 8.0 / 3.0) -> LocomotionSpeeds:
-    """How the robot moved after ``t0`` relative to its own body axis.
-
-    The centre of mass's displacement over every window of ``window`` seconds (sliding by one
-    record) is projected on the mean body axis of that window (:attr:`Snake3DRecord.body_axis`)
-    and on its left normal; the projections, divided by the window, are averaged. A window of
-    one gait period removes the within-cycle sway; the default is the period of the presets'
-    default frequency 0.375 Hz.
-
-    Args:
-        record: a run.
-        t0: s, ignore the records before (the start-up).
-        window: s, averaging window, ideally one gait period.
-
-    Raises:
-        ValueError: fewer records after ``t0`` than one window.
-    """
-    window = check.real("window", window, 0.0, lo_open=True, unit="s")
-    r = record.after(t0)
-    if len(r.t) < 2:
-        raise ValueError(f"need at least two records after t0 = {t0!r} s, got {len(r.t)}")
-    dt = float(np.median(np.diff(r.t)))
-    w = int(round(window / dt))
-    if w < 1 or w >= len(r.t):
-        raise ValueError(f"window must span between one record and the whole run after t0 "
-                         f"({(len(r.t) - 1) * dt:.3g} s), got {window!r} s")
-    xy = r.com[:, :2]
-    ax = r.body_axis
-    csum = np.concatenate([np.zeros((1, 2)), np.cumsum(ax, axis=0)])
-    mean_ax = csum[w + 1:] - csum[:-w - 1]                  # sum over records i … i + w
-    mean_ax /= np.linalg.norm(mean_ax, axis=1, keepdims=True)
-    disp = xy[w:] - xy[:-w]
-    span = r.t[w:] - r.t[:-w]
-    along = float(np.mean(np.einsum("ti,ti->t", disp, mean_ax) / span))
-    side = float(np.mean((disp[:, 1] * mean_ax[:, 0] - disp[:, 0] * mean_ax[:, 1]) / span))
-    speed = float(np.linalg.norm(xy[-1] - xy[0]) / (r.t[-1] - r.t[0]))
-    yaw = np.unwrap(np.arctan2(ax[:, 1], ax[:, 0]))
-    return LocomotionSpeeds(along, side, speed, float(yaw[-1] - yaw[0]))

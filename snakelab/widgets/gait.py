@@ -1,12 +1,16 @@
 """Figures behind the notebooks' interactive demos (course chapters 0–3).
 
 Every ``*_demo`` function takes plain numbers (the values of the notebook's sliders, angles in
-degrees as the labels say), runs what it needs from :mod:`snakelab.gait`, :mod:`snakelab.sim2d`
+degrees as the labels say), runs what it needs from :mod:`snakelab.gait`, :mod:`snakelab.tasks`
 and :mod:`snakelab.analysis`, draws one matplotlib figure and returns it together with the
 numbers it shows, so that the tests can check the numbers and the notebook cell stays a thin
 ``ipywidgets.interact`` wrapper. Durations default to short runs under ``snakelab.config.FAST``.
+The runs are :func:`snakelab.tasks.run_gait`; the measurements those of the report (R1–R3):
+the turning radius is :func:`snakelab.analysis.turning_circle` (the head's path over whole
+periods), the head yaw :func:`snakelab.analysis.yaw_amplitude`. Only the settling time is the
+demos' own: 1 s (a third of very short runs), so that a run of a few seconds still shows it.
 
-- :func:`draw_hierarchy` the controller hierarchy of SPEC §0 (chapter 0);
+- :func:`draw_hierarchy` the controller hierarchy of thesis Fig. 6.1 (chapter 0);
 - :func:`gait_demo` body shape, joint angles and a short run of the slithering gait (ch. 1,
   thesis §3.1, eqs. 3.5–3.8);
 - :func:`radius_experiment`, :func:`steering_demo` bias steering against the radius theory
@@ -24,26 +28,25 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from snakelab.analysis import fit_circle, forward_speed, yaw_amplitude
+from snakelab.analysis import forward_speed, turning_circle
 from snakelab.config import FAST
-from snakelab.control import SlitheringController
 from snakelab.gait import (SlitheringParams, bias_for_radius, chain_pose, joint_angles,
                            turning_radius, turning_radius_printed)
-from snakelab.sim2d import Snake2D, SnakeParams, SnakeRecord, plot_top_view
+from snakelab.sim2d import SnakeParams, SnakeRecord, plot_top_view
+from snakelab.tasks import head_yaw_amplitude, run_gait
 
 #: Module length of the planar snake, m (SnakeParams' default).
 MODULE_LENGTH = SnakeParams().module_length
 
 
-def simulate(params: SlitheringParams, duration: float) -> SnakeRecord:
-    """Run the default planar snake under the closed-form gait for ``duration`` s."""
-    snake = Snake2D(SnakeParams(n_modules=params.n_joints + 1))
-    return snake.run(SlitheringController(params), duration)
+def _settle(duration: float, settle: float = 1.0) -> float:
+    """The demos' settling time: ``settle`` s, or 1/3 of a very short run, s."""
+    return min(settle, duration / 3.0)
 
 
-def _settled(record: SnakeRecord, settle: float) -> SnakeRecord:
-    """The record after ``settle`` s (or after 1/3 of it for very short runs)."""
-    return record.after(min(settle, record.t[-1] / 3.0))
+def _turning_circle(record: SnakeRecord, period: float):
+    """The turning circle of a demo run (head path, whole periods after the settling time)."""
+    return turning_circle(record.t, record.head_xy, period, _settle(record.t[-1]))
 
 
 # -- chapter 0 --------------------------------------------------------------------------------
@@ -60,7 +63,7 @@ HIERARCHY = [
 
 
 def draw_hierarchy(ax=None):
-    """Draw the controller hierarchy (SPEC §0) as boxes and arrows; returns the figure.
+    """Draw the controller hierarchy (thesis Fig. 6.1) as boxes and arrows; returns the figure.
 
     Each box shows the stage, what it does and the snakelab subpackage that implements it;
     an arrow from the physics back to the sensors closes the loop through the world.
@@ -131,7 +134,7 @@ def gait_demo(amplitude_deg: float = 40.0, frequency_hz: float = 0.75, phase_lag
 
     duration = (3.0 if FAST else 8.0) if duration is None else duration
     p = gait_params(amplitude_deg, frequency_hz, phase_lag_deg, startup_rate)
-    rec = simulate(p, duration)
+    rec = run_gait(p, duration)
     t = np.linspace(0.0, duration, 400)
     phi = joint_angles(p, t)
     fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
@@ -164,18 +167,12 @@ class RadiusExperiment:
     reference: str
 
 
-def measured_radius(record: SnakeRecord, settle: float = 1.0) -> float:
-    """Signed radius of the centre-of-mass path after ``settle`` s (circle fit; + = left), m."""
-    r = _settled(record, settle)
-    fit = fit_circle(r.com_xy)
-    d = np.diff(r.com_xy, axis=0)
-    turn = np.sum(d[:-1, 0] * d[1:, 1] - d[:-1, 1] * d[1:, 0])
-    return float(fit.radius if turn >= 0 else -fit.radius)
-
-
 def radius_experiment(radii, amplitude_deg: float = 30.0, reference: str = "mean",
                       duration: float | None = None) -> RadiusExperiment:
     """Steer with C = bias_for_radius(r, …, reference) for every wanted r and measure the circle.
+
+    The measured radius is signed (+ = left), :func:`snakelab.analysis.turning_circle` of the
+    head's path after the settling time.
 
     Args:
         radii: wanted signed radii, m.
@@ -192,7 +189,7 @@ def radius_experiment(radii, amplitude_deg: float = 30.0, reference: str = "mean
                             reference=reference)
         p = base.with_(bias=c)
         biases.append(c)
-        measured.append(measured_radius(simulate(p, duration)))
+        measured.append(_turning_circle(run_gait(p, duration), p.period).radius)
     return RadiusExperiment(wanted, np.array(biases), np.array(measured), reference)
 
 
@@ -223,13 +220,13 @@ def steering_demo(radius: float = 3.0, amplitude_deg: float = 30.0,
     args = (base.amplitude, base.phase_lag, base.n_joints, MODULE_LENGTH)
     c = bias_for_radius(radius, *args)
     p = base.with_(bias=c)
-    rec = simulate(p, duration)
+    rec = run_gait(p, duration)
     predicted = turning_radius(c, *args)
     printed = turning_radius_printed(c, *args)
-    measured = measured_radius(rec)
-    fit = fit_circle(_settled(rec, 1.0).com_xy)
+    circle = _turning_circle(rec, p.period)
+    measured, fit = circle.radius, circle.fit
     fig, ax = plt.subplots(figsize=(6, 5.5))
-    plot_top_view(rec, ax=ax, snapshots=2, trajectory="com")
+    plot_top_view(rec, ax=ax, snapshots=2, trajectory="head")
     ang = np.linspace(0, 2 * np.pi, 200)
     ax.plot(*(fit.center[:, None] + abs(predicted) * np.stack([np.cos(ang), np.sin(ang)])), "--",
             color="tab:orange", label=f"predicted r = {predicted:.2f} m")
@@ -244,15 +241,15 @@ def head_yaw_experiment(settings, duration: float | None = None, bias: float = 0
     """Head-yaw amplitude (deg) for each (p_head, p_tail, compensation) in ``settings``.
 
     The gait is the thesis's (A = 40°, β = 2π/9, ω = 1.5π) with the given bias (rad); the
-    amplitude is measured by :func:`snakelab.analysis.yaw_amplitude` over the whole periods
-    after 1 s of settling.
+    amplitude is :func:`snakelab.tasks.head_yaw_amplitude` over the whole periods after 1 s of
+    settling.
     """
     duration = (4.0 if FAST else 10.0) if duration is None else duration
     out = []
     for p_head, p_tail, comp in settings:
         p = SlitheringParams(p_head=p_head, p_tail=p_tail, head_compensation=bool(comp), bias=bias)
-        r = _settled(simulate(p, duration), 1.0)
-        out.append(math.degrees(yaw_amplitude(r.t, r.head_yaw, p.period)))
+        amp, _ = head_yaw_amplitude(p, duration, settle=_settle(duration))
+        out.append(math.degrees(amp))
     return np.array(out)
 
 
@@ -278,9 +275,8 @@ def head_demo(p_head: float = 1.0, p_tail: float = 1.0, compensation: bool = Fal
 
     duration = (4.0 if FAST else 10.0) if duration is None else duration
     p = SlitheringParams(p_head=p_head, p_tail=p_tail, head_compensation=bool(compensation))
-    rec = simulate(p, duration)
-    r = _settled(rec, 1.0)
-    amp = math.degrees(yaw_amplitude(r.t, r.head_yaw, p.period))
+    amp_rad, rec = head_yaw_amplitude(p, duration, settle=_settle(duration))
+    amp = math.degrees(amp_rad)
     fig, axes = plt.subplots(1, 2, figsize=(12, 3.8))
     axes[0].plot(rec.t, np.degrees(rec.head_yaw), label="head")
     axes[0].plot(rec.t, np.degrees(rec.yaw.mean(axis=1)), "--", label="mean of all modules")
@@ -294,6 +290,6 @@ def head_demo(p_head: float = 1.0, p_tail: float = 1.0, compensation: bool = Fal
     return HeadDemo(fig, rec, amp)
 
 
-__all__ = ["GaitDemo", "HIERARCHY", "HeadDemo", "RadiusExperiment", "SteeringDemo",
-           "draw_hierarchy", "gait_demo", "gait_params", "head_demo", "head_yaw_experiment",
-           "measured_radius", "radius_experiment", "simulate", "steering_demo"]
+__all__ = ["GaitDemo", "HIERARCHY", "HeadDemo", "MODULE_LENGTH", "RadiusExperiment",
+           "SteeringDemo", "draw_hierarchy", "gait_demo", "gait_params", "head_demo",
+           "head_yaw_experiment", "radius_experiment", "steering_demo"]

@@ -1,0 +1,136 @@
+"""How the 3-D snake moves relative to its own body (thesis ch. 7, §7.2).
+
+A gait of the extended gait equation (7.1) is told apart by what it does with the body's own
+frame: slithering goes along the body axis, sidewinding and rolling go across it, and rolling
+also turns the head about its own long axis. These measurements take plain arrays from any
+record (``Snake3DRecord`` of :mod:`snakelab.sim3d` gives them as ``t``, ``com[:, :2]``,
+``body_axis`` and ``head_quat``).
+
+- :func:`sideways_speed` net speed across the mean body axis over a whole run;
+- :func:`locomotion_speeds` speeds along and across the body axis, averaged over sliding
+  windows of one gait period, with the ground speed and the turn of the body axis;
+- :func:`head_roll_turns` net turns of the head about its own long axis.
+
+Units: SI (m, s, m/s), angles in rad; quaternions (w, x, y, z).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from snakelab import _validate as check
+
+
+def sideways_speed(t, com_xy, body_axis) -> float:
+    """Mean speed of the centre of mass across the mean body axis, m/s (positive: to the left).
+
+    The net displacement from the first to the last sample divided by the elapsed time is
+    projected on the left normal (−a_y, a_x) of the normalised mean body axis a. Over whole
+    gait periods this removes the sway within a cycle.
+
+    Args:
+        t: s, (T,).
+        com_xy: centre of mass on the ground, m, (T, 2).
+        body_axis: unit body direction tail → head, (T, 2).
+
+    Returns:
+        The sideways speed, m/s.
+
+    Raises:
+        ValueError: wrong shapes, or fewer than two increasing times.
+    """
+    t = check.array("t", t, shape=(None,))
+    xy = check.array("com_xy", com_xy, shape=(t.size, 2))
+    ax = check.array("body_axis", body_axis, shape=(t.size, 2))
+    if t.size < 2 or t[-1] <= t[0]:
+        raise ValueError("t must hold at least two increasing times")
+    a = ax.mean(axis=0)
+    a = a / np.linalg.norm(a)
+    v = (xy[-1] - xy[0]) / (t[-1] - t[0])
+    return float(-v[0] * a[1] + v[1] * a[0])
+
+
+class LocomotionSpeeds(NamedTuple):
+    """Mean velocity of the centre of mass in the robot's own frame, m/s.
+
+    Attributes:
+        along: along the body axis, positive towards the head.
+        sideways: across the body axis, positive to the robot's left.
+        speed: mean ground speed |Δcom| / Δt.
+        turn: change of the body-axis heading over the interval, rad.
+    """
+
+    along: float
+    sideways: float
+    speed: float
+    turn: float
+
+
+def locomotion_speeds(t, com_xy, body_axis, t0: float = 0.0,
+                      window: float = 8.0 / 3.0) -> LocomotionSpeeds:
+    """How the robot moved after ``t0`` relative to its own body axis.
+
+    The centre of mass's displacement over every window of ``window`` seconds (sliding by one
+    sample) is projected on the mean body axis of that window and on its left normal; the
+    projections, divided by the window, are averaged. A window of one gait period removes the
+    within-cycle sway; the default is the period of the presets' default frequency 0.375 Hz.
+
+    Args:
+        t: s, (T,), equally spaced.
+        com_xy: centre of mass on the ground, m, (T, 2).
+        body_axis: unit body direction tail → head, (T, 2).
+        t0: s, ignore the samples before (the start-up).
+        window: s, averaging window, ideally one gait period.
+
+    Returns:
+        :class:`LocomotionSpeeds`.
+
+    Raises:
+        ValueError: wrong shapes, or fewer samples after ``t0`` than one window.
+    """
+    t = check.array("t", t, shape=(None,))
+    xy_all = check.array("com_xy", com_xy, shape=(t.size, 2))
+    ax_all = check.array("body_axis", body_axis, shape=(t.size, 2))
+    window = check.real("window", window, 0.0, lo_open=True, unit="s")
+    keep = t >= t0
+    tt, xy, ax = t[keep], xy_all[keep], ax_all[keep]
+    if len(tt) < 2:
+        raise ValueError(f"need at least two records after t0 = {t0!r} s, got {len(tt)}")
+    dt = float(np.median(np.diff(tt)))
+    w = int(round(window / dt))
+    if w < 1 or w >= len(tt):
+        raise ValueError(f"window must span between one record and the whole run after t0 "
+                         f"({(len(tt) - 1) * dt:.3g} s), got {window!r} s")
+    csum = np.concatenate([np.zeros((1, 2)), np.cumsum(ax, axis=0)])
+    mean_ax = csum[w + 1:] - csum[:-w - 1]                  # sum over samples i … i + w
+    mean_ax /= np.linalg.norm(mean_ax, axis=1, keepdims=True)
+    disp = xy[w:] - xy[:-w]
+    span = tt[w:] - tt[:-w]
+    along = float(np.mean(np.einsum("ti,ti->t", disp, mean_ax) / span))
+    side = float(np.mean((disp[:, 1] * mean_ax[:, 0] - disp[:, 0] * mean_ax[:, 1]) / span))
+    speed = float(np.linalg.norm(xy[-1] - xy[0]) / (tt[-1] - tt[0]))
+    yaw = np.unwrap(np.arctan2(ax[:, 1], ax[:, 0]))
+    return LocomotionSpeeds(along, side, speed, float(yaw[-1] - yaw[0]))
+
+
+def head_roll_turns(head_quat) -> float:
+    """Net turns of the head module about its own long axis (signed; 0 for no samples).
+
+    The angle of the head's local z axis about its local x axis (the module's long axis),
+    measured from the world-vertical components of its local y and z axes, unwrapped; the
+    net change over the samples divided by 2π.
+
+    Args:
+        head_quat: head orientation quaternions (w, x, y, z), (T, 4).
+    """
+    q = np.asarray(head_quat, dtype=float)
+    if q.size == 0:
+        return 0.0
+    w, x, y, z = check.array("head_quat", q, shape=(None, 4)).T
+    up_y = 2.0 * (y * z + w * x)              # world z component of the local y axis
+    up_z = 1.0 - 2.0 * (x * x + y * y)        # world z component of the local z axis
+    ang = np.unwrap(np.arctan2(up_y, up_z))
+    return float((ang[-1] - ang[0]) / (2.0 * math.pi))

@@ -1,0 +1,93 @@
+"""Open-loop locomotion runs: a gait on a fresh robot (thesis ch. 3 and §7.2).
+
+The simplest task: no sensors, no network, a closed-form (or CPG) gait driving the robot for a
+given time. The report (:mod:`snakelab.reproduce`), the notebooks' figures
+(:mod:`snakelab.widgets`), the exercises and the graders all run the robot through these:
+
+- :func:`run_gait` the planar snake under :class:`~snakelab.control.SlitheringController`
+  (eqs. 3.5–3.8, 3.17–3.24);
+- :func:`head_yaw_amplitude` such a run and its head-yaw amplitude after the start-up
+  (Figs. 3.5, 3.8);
+- :func:`run_gait_3d` the 3-D robot under the extended gait equation (7.1), closed form or CPG,
+  optionally with rendered frames.
+
+Units: SI, rad; times in s.
+"""
+
+from __future__ import annotations
+
+from snakelab import gait
+from snakelab.analysis import yaw_amplitude
+from snakelab.control import SlitheringController
+from snakelab.control.cpg3d_controller import CPG3DController
+from snakelab.control.gait3d_controller import Gait3DController
+from snakelab.sim2d import Snake2D, SnakeParams
+
+#: Seconds of start-up excluded from the planar measurements of the report (R1–R3).
+SETTLE = 5.0
+
+#: The 3-D controllers of :func:`run_gait_3d`, by name.
+CONTROLLERS_3D = ("sinusoid", "cpg")
+
+
+def run_gait(params: gait.SlitheringParams, duration: float, snake: SnakeParams | None = None,
+             compensation_source: str = "command"):
+    """Simulate ``params`` on a fresh planar snake for ``duration`` s; returns the record.
+
+    Args:
+        params: the gait.
+        duration: s.
+        snake: the robot (default: the default planar snake with ``params.n_joints`` joints).
+        compensation_source: ``"command"`` or ``"measured"`` joint angles for head compensation
+            (:class:`~snakelab.control.SlitheringController`).
+
+    Returns:
+        The :class:`~snakelab.sim2d.SnakeRecord` of the run.
+    """
+    sim = Snake2D(snake or SnakeParams(n_modules=params.n_joints + 1))
+    return sim.run(SlitheringController(params, compensation_source), duration)
+
+
+def head_yaw_amplitude(params: gait.SlitheringParams, duration: float,
+                       snake: SnakeParams | None = None, settle: float = SETTLE):
+    """Head-yaw oscillation amplitude (rad) about the mean heading after start-up, and the record.
+
+    The amplitude is :func:`snakelab.analysis.yaw_amplitude` of the head yaw over the whole gait
+    periods after ``settle`` s.
+
+    Returns:
+        (amplitude rad, the whole record).
+    """
+    rec = run_gait(params, duration, snake)
+    part = rec.after(settle)
+    return yaw_amplitude(part.t, part.head_yaw, period=params.period), rec
+
+
+def run_gait_3d(params: gait.Gait3DParams, duration: float, *, controller: str = "sinusoid",
+                cameras: tuple[str, ...] = (), fps: float = 5.0, width: int = 240,
+                height: int = 180):
+    """Run the default 3-D robot (with ``params.n_joints`` joints) under a gait.
+
+    Args:
+        params: the gait.
+        duration: s.
+        controller: ``"sinusoid"`` (closed form) or ``"cpg"`` (two CPG chains from rest).
+        cameras, fps, width, height: frames to render (see :meth:`snakelab.sim3d.Snake3D.run`).
+
+    Returns:
+        The :class:`~snakelab.sim3d.Snake3DRecord` of the run.
+
+    Raises:
+        ValueError: an unknown controller.
+    """
+    if controller not in CONTROLLERS_3D:
+        raise ValueError(f"controller must be 'sinusoid' or 'cpg', got {controller!r}")
+    from snakelab.sim3d import ModularSnakeParams, Snake3D      # MuJoCo only when needed
+
+    ctrl = Gait3DController(params) if controller == "sinusoid" else CPG3DController(params)
+    sim = Snake3D(ModularSnakeParams(n_modules=params.n_joints + 1,
+                                     first_lateral=params.first_lateral))
+    try:
+        return sim.run(ctrl, duration, cameras=cameras, fps=fps, width=width, height=height)
+    finally:
+        sim.close()

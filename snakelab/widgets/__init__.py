@@ -1,0 +1,50 @@
+"""Figures and sliders for the notebooks: they draw, they do not compute.
+
+Every function here takes the plain numbers of a notebook's sliders, runs what it needs from
+the floors below (:mod:`snakelab.tasks` for the runs, :mod:`snakelab.analysis`,
+:mod:`snakelab.cpg`, :mod:`snakelab.gait` for the maths), draws one matplotlib figure and
+returns it with the numbers it shows, so that tests can check the numbers and a notebook cell
+stays a thin ``ipywidgets.interact`` wrapper.
+
+- :mod:`snakelab.widgets.gait` course chapters 0–3 (the hierarchy, the slithering gait,
+  steering, body regulation and head compensation); its names are re-exported here;
+- :mod:`snakelab.widgets.cpg` chapters 4–5 (the gradient CPG, smooth transitions);
+- :mod:`snakelab.widgets.sim3d` chapter 12 (the 3-D modular snake; imports MuJoCo).
+
+The chapter 6–8 figures are still in :mod:`snakelab.widgets_snn` and
+:mod:`snakelab.widgets_sensors`.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+from snakelab._compat import moved
+from snakelab.widgets.gait import (HIERARCHY, MODULE_LENGTH, GaitDemo, HeadDemo, RadiusExperiment,
+                                   SteeringDemo, draw_hierarchy, gait_demo, gait_params, head_demo,
+                                   head_yaw_experiment, radius_experiment, steering_demo)
+
+__all__ = ["GaitDemo", "HIERARCHY", "HeadDemo", "MODULE_LENGTH", "RadiusExperiment",
+           "SteeringDemo", "draw_hierarchy", "gait_demo", "gait_params", "head_demo",
+           "head_yaw_experiment", "radius_experiment", "steering_demo"]
+
+
+def measured_radius(record, settle: float = 1.0, period: float | None = None) -> float:
+    """Deprecated: :func:`snakelab.analysis.turning_circle` of the record's head path.
+
+    Since 0.2.0 this measures what the report (R1) measures: the head's path over the whole
+    gait periods after ``settle`` s (``period`` defaults to the thesis gait's 4/3 s), not the
+    centre of mass over the rest of the run.
+    """
+    warnings.warn("snakelab.widgets.measured_radius moved to snakelab.analysis.turning_circle("
+                  "record.t, record.head_xy, period, settle).radius in snakelab 0.2.0; the old "
+                  "path goes away in the next release", DeprecationWarning, stacklevel=2)
+    from snakelab.analysis import turning_circle
+    from snakelab.gait import SlitheringParams
+
+    period = SlitheringParams().period if period is None else period
+    return turning_circle(record.t, record.head_xy, period, min(settle, record.t[-1] / 3.0)).radius
+
+
+# One-release shim (0.2.0): the planar run moved to snakelab.tasks.run_gait.
+__getattr__ = moved(__name__, {"simulate": "snakelab.tasks:run_gait"})

@@ -21,8 +21,9 @@ import time
 
 import numpy as np
 
+from snakelab.control import Gait3DController
 from snakelab.gait import gait3d_joint_angles, gait3d_preset
-from snakelab.sim3d import Gait3DController, ModularSnakeParams, Snake3D, build_model
+from snakelab.sim3d import ModularSnakeParams, Snake3D, build_model
 
 import mujoco  # noqa: E402  (after snakelab.sim3d, which chooses MUJOCO_GL)
 

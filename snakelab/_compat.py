@@ -1,7 +1,8 @@
 """Old import paths kept for one release: names that moved answer with a ``DeprecationWarning``.
 
 A module whose public names moved sets ``__getattr__ = moved(__name__, {"Old": "new.module"})``:
-``from old.module import Old`` then still works, warns once per access, and names the new path.
+``from old.module import Old`` then still works, warns at the first use, and names the new
+path.
 The new module is imported only when the old name is used (``importlib``), so a lower floor can
 point at a higher one without depending on it.
 """
@@ -9,6 +10,7 @@ point at a higher one without depending on it.
 from __future__ import annotations
 
 import importlib
+import sys
 import warnings
 from typing import Callable
 
@@ -32,6 +34,8 @@ def moved(module: str, names: dict[str, str], *, since: str = "0.2.0") -> Callab
         warnings.warn(f"{module}.{name} moved to {path}.{new_name} in snakelab {since}; "
                       f"the old path goes away in the next release", DeprecationWarning,
                       stacklevel=2)
-        return getattr(importlib.import_module(path), new_name)
+        value = getattr(importlib.import_module(path), new_name)
+        sys.modules[module].__dict__[name] = value      # warn once, not at every access
+        return value
 
     return __getattr__

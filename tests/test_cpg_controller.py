@@ -22,12 +22,17 @@ def test_steady_start_reproduces_closed_form(kw):
         np.testing.assert_allclose(ra, rb, atol=1e-8)
 
 
-def test_swap_in_one_line_on_the_snake():
-    p = SlitheringParams(temporal_frequency=math.pi)
-    for ctrl in (SlitheringController(p), CPGController(p)):
-        rec = Snake2D().run(ctrl, 0.5)
-        assert rec.commanded.shape == (100, 8)
-    assert isinstance(CPGController(p).params, SlitheringParams)
+@pytest.mark.parametrize("kw", [{}, {"p_head": 0.3, "head_compensation": True, "bias": 0.1}])
+def test_swap_in_one_line_on_the_snake(kw):
+    # the one-line swap changes nothing when nothing is switched: a CPG started on the wave
+    # drives the snake exactly as the closed form does
+    p = SlitheringParams(temporal_frequency=math.pi, **kw)
+    cpg = Snake2D().run(CPGController(p, start="steady"), 5.0)
+    closed = Snake2D().run(SlitheringController(p), 5.0)
+    np.testing.assert_allclose(cpg.commanded, closed.commanded, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(cpg.positions, closed.positions, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(cpg.torques, closed.torques, rtol=0, atol=1e-5)
+    assert np.linalg.norm(closed.head_xy[-1] - closed.head_xy[0]) > 3.0     # m: it did move
 
 
 def test_head_compensation_uses_the_gait_coefficients():
@@ -158,3 +163,28 @@ def test_startup_from_rest_is_bounded_by_wheel_friction():
         startup_scan((0.0,))
     with pytest.raises(ValueError, match="duration"):
         startup_scan((10.0,), t_switch=1.0, duration=2.0)
+
+
+def test_a_controller_fed_every_50_ms_steers_with_follow_the_leader():
+    """Re-assigning the gait every control step must not restart the head-to-tail hand-over:
+    a steady bias (with a jitter that makes every assignment a new command) turns the body as
+    much as the plain CPG does (before the fix: 0.15 rad against 18.6 rad in 20 s)."""
+    from snakelab.sim2d import Snake2D
+
+    def turn(ftl: bool) -> float:
+        p = SlitheringParams(head_compensation=True)
+        ctrl = CPGController(p, follow_the_leader=ftl)
+        k = [0]
+
+        def fed(t, snake):
+            if t >= 0.05 * k[0] - 1e-9:
+                k[0] += 1
+                ctrl.params = p.with_(bias=0.15 + 1e-7 * (k[0] % 2))
+            return ctrl(t, snake)
+
+        yaw = Snake2D().run(fed, 10.0).yaw.mean(axis=1)
+        return float(yaw[-1] - yaw[0])
+
+    leader, plain = turn(True), turn(False)
+    assert plain > 5.0
+    assert abs(leader - plain) < 0.1 * plain, (leader, plain)

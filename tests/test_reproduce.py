@@ -9,6 +9,12 @@ import pytest
 from snakelab.cli import main
 from snakelab.reproduce import registry
 
+#: Results that pass today in quick mode (seed 0). R2 and R7a fail for the reasons in
+#: docs/conventions.md#r2 and #r7a; a change that makes one of these fail is a regression.
+PASSING_QUICK = ["R1", "R3", "R4", "R5", "R6", "R7b", "R8", "R9"]
+NEEDS_NEST = {"R8"}
+TIMED = {"R5"}               # judged partly on wall-clock time: only its operation counts here
+
 
 def test_registry_lists_the_gait_results_in_order():
     keys = list(registry())
@@ -36,6 +42,36 @@ def test_reproduce_quick_only_r1_writes_results(tmp_path):
     assert all(v > 0 for v in m["measured_radius_m"])
     assert "| R1 radius control |" in (out / "report.md").read_text()
     assert list(doc["results"]) == ["R1"]
+
+
+@pytest.fixture(scope="module")
+def quick_results(tmp_path_factory):
+    """One quick run of every result in PASSING_QUICK (R8 only with NEST), through the runner."""
+    from snakelab.reproduce.runner import run_experiments
+    from snakelab.snn.nest_backend import nest_available
+
+    keys = [k for k in PASSING_QUICK if k not in NEEDS_NEST or nest_available()]
+    doc = run_experiments(only=keys, quick=True, out_dir=tmp_path_factory.mktemp("quick"),
+                          seed=0, progress=False)
+    return doc["results"]
+
+
+@pytest.mark.parametrize("key", PASSING_QUICK)
+def test_results_that_pass_today_still_pass_in_quick_mode(quick_results, key):
+    if key in NEEDS_NEST and key not in quick_results:
+        pytest.skip(f"{key} compares with NEST, which is not importable here "
+                    f"(pip install nest-simulator)")
+    result = quick_results[key]
+    if key in TIMED:
+        # the verdict also compares wall-clock times of pure-Python steps, whose margin against
+        # Kuramoto is a few per cent and flips on a loaded 2-core machine: tests assert only the
+        # deterministic half (operation counts); the timing is benchmarks/bench_cpg.py's job
+        ops = result["measured"]["op_ratio_to_gradient"]
+        assert all(v > 1.0 for k, v in ops.items() if k != "gradient"), (
+            f"{key}: the gradient CPG is no longer the cheapest in operations per step: {ops}")
+        return
+    assert result["pass"] is True, (f"{key} ({result['title']}) no longer passes its criterion "
+                                    f"'{result['criterion']}': measured {result['measured']}")
 
 
 def test_unknown_experiment_is_a_clear_error(tmp_path, capsys):

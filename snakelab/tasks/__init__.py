@@ -1,20 +1,33 @@
 """Tasks: closed-loop runs of the whole controller hierarchy (thesis ch. 6, Fig. 6.1).
 
 The floor between :mod:`snakelab.control` and the apps. A task is a world + robot + sensors +
-controller stack + reward + termination + metrics, stepped at the control period over the
-physics step.
+reward + termination + metrics (:class:`Task`); a :class:`ControllerStack` is the hierarchy of
+Fig. 6.1 (encoders → networks → decoder → selection → gait); an :class:`Environment` steps the
+stack at the control period over the physics step and records a :class:`TaskRecord`.
 
-- :mod:`~snakelab.tasks.locomotion`: open-loop gait runs of the planar and the 3-D snake
+- :mod:`snakelab.tasks.runner`: :class:`Environment`, :func:`run`, the bodies and the basic tasks
+  (:class:`Locomotion`, :class:`Locomotion3D`, :class:`SceneTask`);
+- :mod:`snakelab.tasks.stack`: the stages and :class:`Command`;
+- :mod:`snakelab.tasks.record`: :class:`RecordOptions`, :class:`TaskRecord`;
+- :mod:`snakelab.tasks.tracks`: target tracks (eq. 6.1, Fig. 6.4) from any function or polyline;
+- :mod:`snakelab.tasks.scenes`: the worlds with a target (Figs. 6.13, 6.14);
+- :mod:`snakelab.tasks.locomotion`: open-loop gait runs of the planar and the 3-D snake
   (:func:`run_gait`, :func:`head_yaw_amplitude`, :func:`run_gait_3d`);
-- :mod:`~snakelab.tasks.transitions`: gait switches of a running controller and the base gaits
+- :mod:`snakelab.tasks.transitions`: gait switches of a running controller and the base gaits
   of the transition experiments (:func:`setpoints`, :func:`switched_run`,
   :func:`switched_run_3d`, …; thesis §4.3–4.4, §7.3).
-
-Importing this package does not import MuJoCo; the 3-D runs load it when they start.
 """
 
 from snakelab.tasks.locomotion import (CONTROLLERS_3D, SETTLE, head_yaw_amplitude, run_gait,
                                        run_gait_3d)
+from snakelab.tasks.record import RecordOptions, TaskRecord
+from snakelab.tasks.runner import (Environment, Locomotion, Locomotion3D, ModularBody, PlanarBody,
+                                   SceneTask, Task, run)
+from snakelab.tasks.scenes import obstacle_training, target_training, tracking_arena, two_rooms
+from snakelab.tasks.stack import (Command, CommandSchedule, ControllerStack, FunctionEncoder,
+                                  GaitStage, OnlyPathway, Pathway, SteeringDecoderStage)
+from snakelab.tasks.tracks import (PolylinePath, SinePath, as_track, double_sine, ladder_path,
+                                   training_sine, zigzag_path)
 from snakelab.tasks.transitions import (PLANAR_TRANSITION_GAIT, PLANAR_TRANSITION_SNAKE,
                                         SETPOINT_DT, SWITCH_BASE_GAIT, TRANSITION_3D_AMPLITUDE,
                                         TRANSITION_3D_FREQUENCY, TRANSITION_3D_GAITS,
@@ -24,7 +37,14 @@ from snakelab.tasks.transitions import (PLANAR_TRANSITION_GAIT, PLANAR_TRANSITIO
                                         transitions_3d)
 
 __all__ = [
+    "Command", "CommandSchedule", "ControllerStack", "Environment", "FunctionEncoder",
+    "GaitStage", "Locomotion", "Locomotion3D", "ModularBody", "OnlyPathway", "Pathway",
+    "PlanarBody", "PolylinePath", "RecordOptions", "SceneTask", "SinePath", "SteeringDecoderStage",
+    "Task", "TaskRecord", "as_track", "double_sine", "ladder_path", "obstacle_training", "run",
+    "target_training", "tracking_arena", "training_sine", "two_rooms", "zigzag_path",
+    # open-loop runs (tasks.locomotion)
     "CONTROLLERS_3D", "SETTLE", "head_yaw_amplitude", "run_gait", "run_gait_3d",
+    # gait transitions (tasks.transitions)
     "PLANAR_TRANSITION_GAIT", "PLANAR_TRANSITION_SNAKE", "SETPOINT_DT", "SWITCH_BASE_GAIT",
     "TRANSITION_3D_AMPLITUDE", "TRANSITION_3D_FREQUENCY", "TRANSITION_3D_GAITS",
     "TRANSITION_3D_PERIOD", "new_steady_ratio", "planar_transitions", "setpoints",

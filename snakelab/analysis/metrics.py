@@ -189,10 +189,12 @@ def turning_circle(t, path, period: float, start: float) -> TurningCircle:
     Why the head and whole periods: the radius theory (thesis eqs. 3.9–3.16, Fig. 3.2A)
     describes the circle along which the modules travel, each following the one in front of it
     without lateral slip; the head draws that circle, wiggling about it. The centre of mass
-    does not: it lies inside the arc the body covers, at about r·sin(L/2r)/(L/2r) from the
-    centre for a body of length L, 35 % inside for the 3.15 m snake on a 1 m circle, so a fit to
-    it measures a smaller circle than the one the theory predicts. Whole periods make the
-    wiggle average out; a part period leaves a one-sided bulge that pulls the fit.
+    does not: it lies inside the arc the body covers, at about r·sin(x)/x from the centre with
+    x = l_e/2r for a body of effective length l_e, so a fit to it measures a smaller circle than
+    the theory predicts, the more so the tighter the turn (measured on the planar snake at
+    A = 30°, 12 s runs: 0.73 m for a wanted 1 m, where the head gives 1.02 m; 1.87 m against
+    2.03 m for 2 m). Whole periods make the wiggle average out; a part period leaves a
+    one-sided bulge that pulls the fit.
 
     Args:
         t: s, (T,).

@@ -3,8 +3,8 @@
 - :class:`GradientCPG`: the gradient-system chain CPG Φ̇ = ω·1 − μTᵀ(TΦ − Θ̃) with critically
   damped amplitude and bias filters and outputs x_i = c_i + r_i sin φ_i (4.1–4.17, corrected);
   :func:`incidence_matrix`, :func:`coupling_matrices` (corrected A, B) and
-  :func:`printed_matrices` (the thesis's erratum, see ``docs/conventions.md``),
-  :func:`convergence_tolerance` (4.17);
+  :func:`printed_matrices` (the thesis's erratum: ``docs/conventions.md``, "CPG coupling
+  matrices"), :func:`convergence_tolerance` (4.17);
 - :func:`potential_grid`, :func:`phase_difference_paths`: the potential V(Θ) of a
   3-oscillator chain and the paths of Θ(t) that descend it (§4.1, eqs. 4.4–4.13);
 - :class:`KuramotoCPG`, :class:`HopfCPG`, :class:`VanDerPolCPG`: the peers of §4.2 with the

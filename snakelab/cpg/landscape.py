@@ -9,7 +9,7 @@ whose single minimum is the commanded Θ̃. :func:`potential_grid` evaluates V o
 contour plot; :func:`phase_difference_paths` integrates Φ̇ = ω·1 + AΦ + BΘ̃ from several
 initial phase differences, with the corrected matrices of :func:`~snakelab.cpg.coupling_matrices`
 or with the thesis's printed (4.12)–(4.13) (:func:`~snakelab.cpg.printed_matrices`, which
-settle at Θ̃/μ instead of Θ̃: the erratum of ``docs/conventions.md``).
+settle at Θ̃/μ instead of Θ̃: ``docs/conventions.md``, "CPG coupling matrices").
 
 Units: rad, s; μ in 1/s, V in rad²/s.
 """

@@ -1,6 +1,7 @@
 """Exercises of chapter 2, steering with a bias (thesis §3.2, eqs. 3.9–3.16).
 
-The two errata of the turning-radius relation are in ``docs/conventions.md``.
+The two errata of the turning-radius relation: ``docs/conventions.md``, "Turning radius: two
+errata".
 
 2.1 the effective body length l_e measured from the mean heading, averaged over a period;
 2.2 the bias C = l_e/(N·r) for a wanted signed radius (the corrected (3.15));

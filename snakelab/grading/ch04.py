@@ -1,6 +1,7 @@
 """Exercises of chapter 4, the gradient-system CPG (thesis §4.1, eqs. 4.4–4.16).
 
-The erratum of the printed coupling matrices (4.12)–(4.13) is in ``docs/conventions.md``.
+The erratum of the printed coupling matrices (4.12)–(4.13): ``docs/conventions.md``, "CPG coupling
+matrices".
 
 4.1 the incidence matrix T of a chain (4.4);
 4.2 the phase velocity Φ̇ = ω·1 + AΦ + BΘ̃ with the corrected A = −μTᵀT, B = μTᵀ (4.11);

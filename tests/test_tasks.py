@@ -230,8 +230,9 @@ def test_moved_names_still_import_from_sim2d_with_a_warning():
 
 
 def test_the_3d_snake_runs_through_the_same_runner_bit_identically():
+    from snakelab.control import Gait3DController
     from snakelab.gait import gait3d_preset
-    from snakelab.sim3d import Gait3DController, Snake3D
+    from snakelab.sim3d import Snake3D
     from snakelab.tasks import Locomotion3D
 
     gait = gait3d_preset("sidewinding")

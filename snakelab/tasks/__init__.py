@@ -10,9 +10,16 @@ stack at the control period over the physics step and records a :class:`TaskReco
 - :mod:`snakelab.tasks.stack`: the stages and :class:`Command`;
 - :mod:`snakelab.tasks.record`: :class:`RecordOptions`, :class:`TaskRecord`;
 - :mod:`snakelab.tasks.tracks`: target tracks (eq. 6.1, Fig. 6.4) from any function or polyline;
-- :mod:`snakelab.tasks.scenes`: the worlds with a target (Figs. 6.13, 6.14).
+- :mod:`snakelab.tasks.scenes`: the worlds with a target (Figs. 6.13, 6.14);
+- :mod:`snakelab.tasks.locomotion`: open-loop gait runs of the planar and the 3-D snake
+  (:func:`run_gait`, :func:`head_yaw_amplitude`, :func:`run_gait_3d`);
+- :mod:`snakelab.tasks.transitions`: gait switches of a running controller and the base gaits
+  of the transition experiments (:func:`setpoints`, :func:`switched_run`,
+  :func:`switched_run_3d`, …; thesis §4.3–4.4, §7.3).
 """
 
+from snakelab.tasks.locomotion import (CONTROLLERS_3D, SETTLE, head_yaw_amplitude, run_gait,
+                                       run_gait_3d)
 from snakelab.tasks.record import RecordOptions, TaskRecord
 from snakelab.tasks.runner import (Environment, Locomotion, Locomotion3D, ModularBody, PlanarBody,
                                    SceneTask, Task, run)
@@ -21,6 +28,13 @@ from snakelab.tasks.stack import (Command, CommandSchedule, ControllerStack, Fun
                                   GaitStage, OnlyPathway, Pathway, SteeringDecoderStage)
 from snakelab.tasks.tracks import (PolylinePath, SinePath, as_track, double_sine, ladder_path,
                                    training_sine, zigzag_path)
+from snakelab.tasks.transitions import (PLANAR_TRANSITION_GAIT, PLANAR_TRANSITION_SNAKE,
+                                        SETPOINT_DT, SWITCH_BASE_GAIT, TRANSITION_3D_AMPLITUDE,
+                                        TRANSITION_3D_FREQUENCY, TRANSITION_3D_GAITS,
+                                        TRANSITION_3D_PERIOD, new_steady_ratio,
+                                        planar_transitions, setpoints, startup_scan,
+                                        switch_times, switched_run, switched_run_3d,
+                                        transitions_3d)
 
 __all__ = [
     "Command", "CommandSchedule", "ControllerStack", "Environment", "FunctionEncoder",
@@ -28,4 +42,11 @@ __all__ = [
     "PlanarBody", "PolylinePath", "RecordOptions", "SceneTask", "SinePath", "SteeringDecoderStage",
     "Task", "TaskRecord", "as_track", "double_sine", "ladder_path", "obstacle_training", "run",
     "target_training", "tracking_arena", "training_sine", "two_rooms", "zigzag_path",
+    # open-loop runs (tasks.locomotion)
+    "CONTROLLERS_3D", "SETTLE", "head_yaw_amplitude", "run_gait", "run_gait_3d",
+    # gait transitions (tasks.transitions)
+    "PLANAR_TRANSITION_GAIT", "PLANAR_TRANSITION_SNAKE", "SETPOINT_DT", "SWITCH_BASE_GAIT",
+    "TRANSITION_3D_AMPLITUDE", "TRANSITION_3D_FREQUENCY", "TRANSITION_3D_GAITS",
+    "TRANSITION_3D_PERIOD", "new_steady_ratio", "planar_transitions", "setpoints",
+    "startup_scan", "switch_times", "switched_run", "switched_run_3d", "transitions_3d",
 ]

@@ -21,7 +21,8 @@ from snakelab.analysis import yaw_amplitude
 from snakelab.control import SlitheringController
 from snakelab.control.cpg3d_controller import CPG3DController
 from snakelab.control.gait3d_controller import Gait3DController
-from snakelab.sim2d import Snake2D, SnakeParams
+from snakelab.sim2d import SnakeParams
+from snakelab.tasks.runner import Environment, Locomotion, Locomotion3D, run
 
 #: Seconds of start-up excluded from the planar measurements of the report (R1–R3).
 SETTLE = 5.0
@@ -44,8 +45,8 @@ def run_gait(params: gait.SlitheringParams, duration: float, snake: SnakeParams 
     Returns:
         The :class:`~snakelab.sim2d.SnakeRecord` of the run.
     """
-    sim = Snake2D(snake or SnakeParams(n_modules=params.n_joints + 1))
-    return sim.run(SlitheringController(params, compensation_source), duration)
+    task = Locomotion(snake or SnakeParams(n_modules=params.n_joints + 1))
+    return run(task, SlitheringController(params, compensation_source), duration).body
 
 
 def head_yaw_amplitude(params: gait.SlitheringParams, duration: float,
@@ -82,12 +83,15 @@ def run_gait_3d(params: gait.Gait3DParams, duration: float, *, controller: str =
     """
     if controller not in CONTROLLERS_3D:
         raise ValueError(f"controller must be 'sinusoid' or 'cpg', got {controller!r}")
-    from snakelab.sim3d import ModularSnakeParams, Snake3D      # MuJoCo only when needed
+    from snakelab.sim3d import ModularSnakeParams      # MuJoCo only when needed
 
     ctrl = Gait3DController(params) if controller == "sinusoid" else CPG3DController(params)
-    sim = Snake3D(ModularSnakeParams(n_modules=params.n_joints + 1,
-                                     first_lateral=params.first_lateral))
+    task = Locomotion3D(ModularSnakeParams(n_modules=params.n_joints + 1,
+                                           first_lateral=params.first_lateral),
+                        cameras=cameras, fps=fps, width=width, height=height)
+    env = Environment(task, ctrl)
     try:
-        return sim.run(ctrl, duration, cameras=cameras, fps=fps, width=width, height=height)
+        return env.run(duration).body
     finally:
-        sim.close()
+        if env.body is not None:
+            env.body.sim.close()

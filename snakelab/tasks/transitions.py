@@ -29,9 +29,10 @@ import numpy as np
 from snakelab import _validate as check
 from snakelab import gait
 from snakelab.control.cpg_controller import CPGController
-from snakelab.control.schedule import switch_at
 from snakelab.gait import Gait3DParams, gait3d_preset
-from snakelab.sim2d import Snake2D, SnakeParams
+from snakelab.sim2d import SnakeParams
+from snakelab.tasks.runner import Environment, Locomotion, Locomotion3D, run
+from snakelab.tasks.stack import Command, ControllerStack
 
 #: Grid of :func:`setpoints`, s: the CPG's RK4 step of thesis ch. 4 (5 ms).
 SETPOINT_DT = 0.005
@@ -89,7 +90,8 @@ def planar_transitions() -> dict[str, tuple[gait.SlitheringParams, gait.Slitheri
 def switched_run(controller, p1, t_switch: float, duration: float,
                  snake: SnakeParams = PLANAR_TRANSITION_SNAKE):
     """Run ``controller`` on a fresh snake, assigning ``controller.params = p1`` at ``t_switch``."""
-    return Snake2D(snake).run(switch_at(controller, p1, t_switch), duration)
+    stack = ControllerStack(controller, schedule=[(t_switch, Command(params=p1))])
+    return run(Locomotion(snake), stack, duration).body
 
 
 def new_steady_ratio(rec, t_switch: float) -> float:
@@ -183,7 +185,12 @@ def switched_run_3d(controller, p1: Gait3DParams, t_switch: float, after: float 
     Returns:
         The :class:`~snakelab.sim3d.Snake3DRecord` of the run.
     """
-    from snakelab.sim3d import ModularSnakeParams, Snake3D      # MuJoCo only when needed
+    from snakelab.sim3d import ModularSnakeParams      # MuJoCo only when needed
 
-    sim = Snake3D(snake if snake is not None else ModularSnakeParams())
-    return sim.run(switch_at(controller, p1, t_switch), t_switch + after + sim.params.control_dt)
+    params = snake if snake is not None else ModularSnakeParams()
+    stack = ControllerStack(controller, schedule=[(t_switch, Command(params=p1))])
+    env = Environment(Locomotion3D(params), stack)
+    try:
+        return env.run(t_switch + after + params.control_dt).body
+    finally:
+        env.body.sim.close()

@@ -32,9 +32,9 @@ from snakelab.analysis import (LocomotionSpeeds, head_roll_turns, locomotion_spe
 from snakelab.config import FAST
 from snakelab.control import CPG3DController, Gait3DController
 from snakelab.gait import Gait3DParams, gait3d_joint_angles, gait3d_preset
-from snakelab.sim3d import Snake3D, Snake3DRecord
-from snakelab.tasks import (TRANSITION_3D_PERIOD, run_gait_3d, switch_times, switched_run_3d,
-                            transitions_3d)
+from snakelab.sim3d import Snake3DRecord
+from snakelab.tasks import (TRANSITION_3D_PERIOD, Environment, Locomotion3D, RecordOptions,
+                            run_gait_3d, switch_times, switched_run_3d, transitions_3d)
 
 GAITS: tuple[str, ...] = ("slithering", "rolling", "sidewinding")
 
@@ -70,12 +70,14 @@ def robot_figure(width: int = 320, height: int = 240, duration: float = 1.0):
     """The robot after ``duration`` s of sidewinding, from the tracking and the head camera."""
     import matplotlib.pyplot as plt
 
-    sim = Snake3D()
+    env = Environment(Locomotion3D(), Gait3DController(gait3d_preset("sidewinding")),
+                      record=RecordOptions.off())
     try:
-        sim.run(Gait3DController(gait3d_preset("sidewinding")), duration)
-        views = {c: sim.render(c, width=width, height=height) for c in ("tracking", "head")}
+        env.run(duration)
+        views = {c: env.body.sim.render(c, width=width, height=height) for c in ("tracking", "head")}
     finally:
-        sim.close()
+        if env.body is not None:
+            env.body.sim.close()
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.8))
     for ax, (cam, img) in zip(axes, views.items()):
         ax.imshow(img)

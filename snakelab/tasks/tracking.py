@@ -83,16 +83,31 @@ def tracking_reward(d, gamma: float = 8.0):
 
 
 def apparent_distance(mask, radius: float, fov: float) -> float | None:
-    """Distance (m) to a ball of ``radius`` (m) from its area in the mask of a camera with a
-    horizontal field of view ``fov`` (rad): the area M00 of a disc of angular radius ρ is
-    π·(ρ·f)² pixels with f = W/(2·tan(fov/2)), and d = radius/sin ρ. ``None`` without pixels.
-    A ball cut by the image border looks smaller, i.e. farther away."""
-    m = np.asarray(mask)
-    m00 = float(m.sum())
-    if m00 <= 0:
+    """Distance (m) to a ball of ``radius`` (m) from its size in the mask of a camera with a
+    horizontal field of view ``fov`` (rad) and square pixels.
+
+    A ball seen at an angle θ off the optical axis (from the mask's mean column) images as an
+    ellipse stretched by 1/cos θ across the direction to the centre and by 1/cos² θ along it;
+    its diameter is taken as the larger of the two corrected extents (rows·cos θ, columns·cos² θ),
+    because the image border cuts a ball at the side of the view in width only and one straight
+    ahead at close range in height only. With the focal length f = W/(2·tan(fov/2)) px, the
+    angular radius is ρ = atan(D/(2f)) and the distance radius/sin ρ. ``None`` without target
+    pixels.
+    """
+    m = np.asarray(mask, dtype=bool)
+    if m.ndim != 2:
+        raise ValueError(f"mask must be a 2-D image (H, W), got shape {m.shape}")
+    check.real("radius", radius, 0.0, lo_open=True, unit="m")
+    check.real("fov", fov, 0.0, math.pi, lo_open=True, hi_open=True, unit="rad")
+    cols = np.flatnonzero(m.any(axis=0))
+    if cols.size == 0:
         return None
+    rows = np.flatnonzero(m.any(axis=1))
     f = m.shape[1] / (2.0 * math.tan(fov / 2.0))
-    rho = math.atan(math.sqrt(m00 / math.pi) / f)
+    u = m.sum(axis=0) @ (np.arange(m.shape[1]) + 0.5) / m.sum()
+    c = math.cos(math.atan((u - m.shape[1] / 2.0) / f))
+    diameter = max((cols[-1] - cols[0] + 1) * c * c, (rows[-1] - rows[0] + 1) * c)
+    rho = math.atan(diameter / (2.0 * f))
     return radius / max(math.sin(rho), 1e-9)
 
 

@@ -1,4 +1,4 @@
-"""The chapter-8 demo functions (snakelab.widgets_sensors) and the chapter-8 references."""
+"""The chapter-8 demo functions (snakelab.widgets.sensors) and the chapter-8 references."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import pytest
 from snakelab.grading import check, exercise
 from snakelab.grading.ch08 import frame_events, project_points, proximity_reading
 from snakelab.sim2d import Camera, CameraParams, ProximitySensors, World
-from snakelab.widgets_sensors import (CONTROL_STEP, SCENES, camera_geometry_demo, camera_view,
+from snakelab.widgets.sensors import (CONTROL_STEP, SCENES, camera_geometry_demo, camera_view,
                                       decoder_demo, drive, dvs_encoder_demo, dvs_turn_demo,
                                       frame_pair, image_encoder_demo, make_scene,
                                       proximity_encoding_demo, proximity_sweep, scene_view,

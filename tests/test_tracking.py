@@ -46,12 +46,21 @@ def test_apparent_distance_inverts_the_disc_area():
 
     cam = Camera()
     for dist in (0.6, 1.0, 2.0):
-        w = World()
-        w.set_target(None, radius=0.2, height=0.15, start=(dist + cam.params.mount_offset, 0.0))
-        mask = red_mask(cam.render(w, (0.0, 0.0, 0.0)))
-        est = apparent_distance(mask, 0.2, cam.params.fov)
-        assert est == pytest.approx(dist, rel=0.15), (dist, est)
+        for bearing in (0.0, 0.5):           # straight ahead and 29° to the side
+            w = World()
+            w.set_target(None, radius=0.2, height=0.15,
+                         start=(cam.params.mount_offset + dist * math.cos(bearing),
+                                dist * math.sin(bearing)))
+            mask = red_mask(cam.render(w, (0.0, 0.0, 0.0)))
+            est = apparent_distance(mask, 0.2, cam.params.fov)
+            if bearing + math.asin(0.2 / dist) > cam.params.fov / 2:
+                assert est is None                   # cut by the image border
+            else:
+                assert est == pytest.approx(dist, rel=0.15), (dist, bearing, est)
     assert apparent_distance(np.zeros((8, 8)), 0.2, 1.0) is None
+    edge = np.zeros((8, 8), bool)
+    edge[3:5, 0:2] = True                    # cut by the left border: no distance
+    assert apparent_distance(edge, 0.2, 1.0) is None
 
 
 def test_encoder_reads_the_mask_not_the_red_channel():
@@ -68,11 +77,16 @@ def test_radius_limit_and_keep_pace():
     assert lim.modulate(Command(bias=1.0), {}).bias == pytest.approx(2.0 / 8)
     assert lim.modulate(Command(bias=-1e-6), {}).bias == pytest.approx(-2.0 / (8 * 25))
     assert lim.modulate(Command(bias=0.0), {}).bias == 0.0
-    pace = KeepPace(distance_ref=1.0, f_cruise=0.2, gain=0.3, f_min=0.05, f_max=0.75)
+    pace = KeepPace(distance_ref=1.0, f_cruise=0.2, gain=0.3, f_min=0.05, f_max=0.75, f_turn=0.0)
     assert pace.modulate(Command(), {"distance": 1.0}).frequency == pytest.approx(2 * math.pi * 0.2)
     assert pace.modulate(Command(), {"distance": 10.0}).frequency == pytest.approx(2 * math.pi * 0.75)
     assert pace.modulate(Command(), {"distance": None}).frequency == pytest.approx(2 * math.pi * 0.75)
     assert pace.modulate(Command(), {"distance": 0.0}).frequency == pytest.approx(2 * math.pi * 0.05)
+    turn = KeepPace(distance_ref=1.0, f_cruise=0.2, gain=0.3, f_turn=0.4)
+    close = {"distance": 0.5, "offset": -0.75}               # close, far to the left: keep moving
+    assert turn.modulate(Command(), close).frequency == pytest.approx(2 * math.pi * 0.3)
+    assert turn.modulate(Command(), {"distance": 0.5, "offset": 0.0}).frequency == \
+        pytest.approx(2 * math.pi * 0.05)
 
 
 def test_task_rewards_have_opposite_signs_and_episodes_end_when_the_target_is_lost():

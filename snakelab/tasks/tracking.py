@@ -92,7 +92,8 @@ def apparent_distance(mask, radius: float, fov: float) -> float | None:
     because the image border cuts a ball at the side of the view in width only and one straight
     ahead at close range in height only. With the focal length f = W/(2·tan(fov/2)) px, the
     angular radius is ρ = atan(D/(2f)) and the distance radius/sin ρ. ``None`` without target
-    pixels.
+    pixels, or when they touch the left or right border (the ball is cut: its size says
+    nothing).
     """
     m = np.asarray(mask, dtype=bool)
     if m.ndim != 2:
@@ -100,7 +101,7 @@ def apparent_distance(mask, radius: float, fov: float) -> float | None:
     check.real("radius", radius, 0.0, lo_open=True, unit="m")
     check.real("fov", fov, 0.0, math.pi, lo_open=True, hi_open=True, unit="rad")
     cols = np.flatnonzero(m.any(axis=0))
-    if cols.size == 0:
+    if cols.size == 0 or cols[0] == 0 or cols[-1] == m.shape[1] - 1:
         return None
     rows = np.flatnonzero(m.any(axis=1))
     f = m.shape[1] / (2.0 * math.tan(fov / 2.0))
@@ -170,8 +171,12 @@ class RadiusLimit:
 class KeepPace:
     """Speed stage: sets the gait frequency from the target's apparent distance.
 
-    f = f_cruise + gain·(distance − distance_ref), clipped to [f_min, f_max] (Hz); while the
-    target is out of view the frequency in force stays. The law is a proportional controller on
+    f = f_cruise + gain·(distance − distance_ref), clipped to [f_min, f_max] (Hz), and at least
+    f_turn·|d| (d: the target's offset in the image, eq. 6.2): a snake turns only while it
+    moves (its yaw rate is speed ÷ radius, the radius at least r_min), so a target far to the
+    side needs some speed even when it is close. While the target is out of view, or touches
+    the left or right image border (where its size, hence its distance, cannot be read), the
+    frequency in force stays. The law is a proportional controller on
     the gap to the target (the thesis adjusts the gait frequency for the travel speed, §5.4,
     and measures the distance to the target to track it "with speed control", §6.4); its gains
     are the project's own (``docs/conventions.md``).
@@ -181,17 +186,21 @@ class KeepPace:
         f_cruise: Hz at that gap.
         gain: Hz per m.
         f_min, f_max: Hz bounds.
+        f_turn: Hz per unit of |d|, the speed floor for turning.
         key: observation entry holding the distance estimate (m, or ``None``).
+        offset_key: observation entry holding the offset d (or ``None``).
     """
 
-    def __init__(self, distance_ref: float = 1.0, f_cruise: float = 0.2, gain: float = 0.3,
-                 f_min: float = 0.05, f_max: float = 0.75, key: str = "distance") -> None:
+    def __init__(self, distance_ref: float = 2.0, f_cruise: float = 0.2, gain: float = 0.3,
+                 f_min: float = 0.05, f_max: float = 0.75, f_turn: float = 0.3,
+                 key: str = "distance", offset_key: str = "offset") -> None:
         self.distance_ref = check.real("distance_ref", distance_ref, 0.0, 100.0, lo_open=True, unit="m")
         self.f_min = check.real("f_min", f_min, 0.0, 2.0, lo_open=True, unit="Hz")
         self.f_max = check.real("f_max", f_max, self.f_min, 2.0, unit="Hz")
         self.f_cruise = check.real("f_cruise", f_cruise, self.f_min, self.f_max, unit="Hz")
         self.gain = check.real("gain", gain, 0.0, 100.0, unit="Hz/m")
-        self.key = key
+        self.f_turn = check.real("f_turn", f_turn, 0.0, 2.0, unit="Hz")
+        self.key, self.offset_key = key, offset_key
         self.frequency = self.f_cruise
 
     def reset(self, rng=None) -> None:
@@ -201,6 +210,9 @@ class KeepPace:
         dist = observation.get(self.key)
         if dist is not None:
             f = self.f_cruise + self.gain * (dist - self.distance_ref)
+            d = observation.get(self.offset_key)
+            if d is not None:
+                f = max(f, self.f_turn * abs(d))
             self.frequency = min(max(f, self.f_min), self.f_max)
         return Command(bias=command.bias, frequency=2.0 * math.pi * self.frequency,
                        amplitude=command.amplitude, params=command.params)

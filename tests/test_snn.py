@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -11,8 +12,11 @@ from scipy.linalg import expm
 from snakelab.snn import (HiddenRSTDPNetwork, LIFParams, LIFState, Propagators, RSTDPNetwork,
                           RSTDPParams, lif_rate, poisson_counts, poisson_events, simulate_lif,
                           spike_times_to_counts, stdp_window, weight_change_hold, weight_change_write)
-from snakelab.snn import _kernel
+from snakelab.snn import _kernel, io
 from snakelab.snn.inputs import counts_to_times
+from snakelab.snn.state import NetworkState
+
+FIXTURES = Path(__file__).parent / "fixtures"
 
 
 # ----------------------------------------------------------------------------- LIF
@@ -139,7 +143,7 @@ def test_stdp_window_shape_and_signs():
 
 def _quiet_net(mode, c0, w0=100.0, **kw):
     net = RSTDPNetwork(1, 1, w_init=np.array([[w0]]), dopamine=mode, **kw)
-    net._s["c"][:] = c0
+    net.state.synapses.c[:] = c0
     return net
 
 
@@ -168,7 +172,7 @@ def test_weight_clipping():
     net = _quiet_net("write", 50.0, stdp=stdp)
     net.step_spikes(np.zeros((500, 1), dtype=np.int64), 1.0)
     assert net.weights[0, 0] == 150.0
-    net._s["c"][:] = -50.0
+    net.state.synapses.c[:] = -50.0
     net.step_spikes(np.zeros((500, 1), dtype=np.int64), 1.0)
     assert net.weights[0, 0] == 0.0
 
@@ -241,6 +245,59 @@ def test_save_load_round_trip(tmp_path):
         RSTDPNetwork.load(tmp_path / "junk.npz")
 
 
+def test_state_is_named_and_every_array_has_a_file_key():
+    net = RSTDPNetwork(5, 3, rng=np.random.default_rng(0))
+    st = net.state
+    assert isinstance(st, NetworkState)
+    assert st.synapses.w.shape == (15,) and st.neurons.u.shape == (3,)
+    assert st.archive.t.shape[0] == 3 and st.pending.shape == (10, 5)
+    assert np.array_equal(st.synapses.w.reshape(5, 3), net.weights)
+    names = set(st.arrays())
+    assert names == set(io.FILE_KEYS)                            # every array is saved
+    assert len(set(io.FILE_KEYS.values())) == len(io.FILE_KEYS)  # under its own key
+    # the live arrays are the network's: a change shows in the properties
+    st.synapses.w[:] = 7.0
+    assert np.all(net.weights == 7.0)
+    # the kernel's plain tuples follow the field order of the named groups
+    for group, fields in ((st.neurons, "u I_ex dI_ex I_in dI_in refractory ring_ex ring_in"),
+                          (st.synapses, "w c n K_plus t_last n_time n_index")):
+        assert group._fields == tuple(fields.split())
+    assert _kernel.plain(st.synapses)[0][0] is st.synapses.w
+
+
+def test_state_files_written_before_the_typed_state_still_load():
+    """tests/fixtures/snn_*state_v1.npz were saved by the code with the string-keyed state;
+    loaded now, the networks continue exactly as the saved ones did."""
+    expect = np.load(FIXTURES / "snn_state_v1_expected.npz")
+    rng = np.random.default_rng(9)
+    xs = [poisson_counts(np.full(3, 400.0), 500, 0.1, rng) for _ in range(3)]
+    net = RSTDPNetwork.load(FIXTURES / "snn_state_v1.npz")
+    assert net.time == pytest.approx(150.0)
+    got = [net.step_spikes(x, [1.0, -1.0]) for x in xs]
+    assert np.array_equal(got, expect["counts"])
+    assert np.array_equal(net.weights, expect["weights"])
+    assert np.array_equal(net.eligibility, expect["eligibility"])
+    hid = HiddenRSTDPNetwork.load(FIXTURES / "snn_hidden_state_v1.npz")
+    got = [hid.step_spikes(x, [1.0, -1.0]) for x in xs]
+    assert np.array_equal(got, expect["hidden_counts"])
+    assert np.array_equal(hid.hidden_weights, expect["hidden_weights"])
+    assert np.array_equal(hid.weights, expect["hidden_output_weights"])
+    assert isinstance(io.load_network(FIXTURES / "snn_hidden_state_v1.npz"), HiddenRSTDPNetwork)
+    assert isinstance(io.load_network(FIXTURES / "snn_state_v1.npz"), RSTDPNetwork)
+    with pytest.raises(ValueError, match="with a hidden layer"):
+        RSTDPNetwork.load(FIXTURES / "snn_hidden_state_v1.npz")
+
+
+def test_moved_io_names_warn_from_their_old_module():
+    import snakelab.snn.network as network
+    with pytest.warns(DeprecationWarning, match="snakelab.snn.io.STATE_VERSION"):
+        assert network.STATE_VERSION == io.STATE_VERSION == 1
+    with pytest.warns(DeprecationWarning, match="read_state_file"):
+        assert network.read_state_file is io.read_state_file
+    with pytest.raises(AttributeError):
+        network.no_such_name
+
+
 def test_network_bad_input():
     with pytest.raises(ValueError, match="dopamine"):
         RSTDPNetwork(dopamine="pulse")
@@ -272,7 +329,7 @@ def test_compiled_and_interpreted_kernel_agree(monkeypatch):
     a.step_spikes(x, [1.0, -1.0])
     monkeypatch.setattr(_kernel, "run_kernel", _kernel.run_kernel.py_func)
     b.step_spikes(x, [1.0, -1.0])
-    assert np.array_equal(a._s["u"], b._s["u"])
+    assert np.array_equal(a.state.neurons.u, b.state.neurons.u)
     assert np.allclose(a.weights, b.weights, rtol=1e-14, atol=0)
     assert np.allclose(a.eligibility, b.eligibility, rtol=1e-12, atol=1e-14)
 
@@ -324,7 +381,7 @@ def test_plastic_hidden_synapses_follow_the_rstdp_rule():
     stdp = RSTDPParams()
     net = HiddenRSTDPNetwork(2, 3, 2, hidden_plastic=True, w_hidden=np.full((2, 3), 100.0),
                              w_init=np.full((3, 2), 100.0))
-    net.hidden._s["c"][:] = 2.0
+    net.hidden.state.synapses.c[:] = 2.0
     quiet = np.zeros((500, 2), dtype=np.int64)
     reward = np.array([0.6, -0.2])                  # hidden synapses: the mean, 0.2
     net.step_spikes(quiet, reward)

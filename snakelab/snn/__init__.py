@@ -7,7 +7,9 @@ Units: ms, mV, pA, pF, Hz (NEST's), unlike the rest of snakelab.
 - :mod:`~snakelab.snn.inputs` — Poisson/parrot input trains, spike-time conversions;
 - :mod:`~snakelab.snn.stdp` — STDP window and the closed forms of the R-STDP rule;
 - :mod:`~snakelab.snn.network` — :class:`RSTDPNetwork`, inputs → LIF with R-STDP,
-  ``step(rates, reward) -> spike counts`` per 50 ms control step, save/load;
+  ``step(rates, reward) -> spike counts`` per 50 ms control step;
+- :mod:`~snakelab.snn.state` — :class:`NetworkState`, the network's state as named arrays;
+- :mod:`~snakelab.snn.io` — saving and loading networks (versioned ``.npz``);
 - :mod:`~snakelab.snn.hidden` — :class:`HiddenRSTDPNetwork`, the same with a hidden LIF layer
   (fixed or R-STDP input → hidden synapses);
 - :mod:`~snakelab.snn.nest_backend` — the same network run by NEST (optional).
@@ -16,13 +18,15 @@ Units: ms, mV, pA, pF, Hz (NEST's), unlike the rest of snakelab.
 from snakelab.snn.hidden import HiddenRSTDPNetwork
 from snakelab.snn.inputs import counts_to_times, poisson_counts, poisson_events, spike_times_to_counts
 from snakelab.snn.lif import LIFState, Propagators, lif_rate, simulate_lif
-from snakelab.snn.network import STATE_VERSION, RSTDPNetwork
+from snakelab.snn.io import STATE_VERSION, load_network, save_network
+from snakelab.snn.network import RSTDPNetwork
 from snakelab.snn.params import LIFParams, RSTDPParams
+from snakelab.snn.state import NetworkState
 from snakelab.snn.stdp import stdp_window, weight_change_hold, weight_change_write
 
 __all__ = [
     "LIFParams", "RSTDPParams", "LIFState", "Propagators", "simulate_lif", "lif_rate",
     "poisson_counts", "poisson_events", "spike_times_to_counts", "counts_to_times", "RSTDPNetwork",
-    "HiddenRSTDPNetwork", "STATE_VERSION",
+    "HiddenRSTDPNetwork", "NetworkState", "STATE_VERSION", "save_network", "load_network",
     "stdp_window", "weight_change_write", "weight_change_hold",
 ]

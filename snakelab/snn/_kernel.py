@@ -6,15 +6,43 @@ Internal module. It reproduces, step by step, what NEST 3 does for parrot inputs
 - time advances in *slices* of ``D`` grid steps (NEST's ``min_delay``); spikes emitted in one
   slice are delivered to their synapses at the start of the next slice (``send``);
 - each synapse updates only at its presynaptic spikes (``send``) and when the volume
-  transmitter triggers at the end of every ``deliver_every`` steps (``trigger_update_weight``), integrating
-  c, n and w exactly in between (SPEC §3.2);
+  transmitter triggers at the end of every ``deliver_every`` steps (``trigger_update_weight``),
+  integrating c, n and w exactly in between (thesis eqs. 5.7–5.8, see below);
 - the postsynaptic neuron keeps a spike history with NEST's trace K₋, access counters and
   pruning rule; the delay is purely dendritic (post spikes are seen at t_post + d).
+
+What is integrated, in the thesis's terms (§5.2; NEST's names in brackets):
+
+- the STDP window of eq. 5.5 with Δt = t_post − t_pre (eq. 5.4), summed over all pairs
+  (eq. 5.6) through two traces: a post spike seen at t adds A₊·K₊(t) to c (pre before
+  post), a pre spike at t subtracts A₋·K₋(t − d) (post before pre); coincident pairs add
+  nothing (NEST's rule; eq. 5.5 as printed would count them as potentiation);
+- the eligibility of eq. 5.7, ċ = −c/τ_c + W·δ(…) (C₁ = 1): c decays with τ_c between jumps;
+- the dopamine [n]: ṅ = −n/τ_n + Σ m_k δ(t − t_k)/τ_n for dopamine spikes of multiplicity m_k
+  (``"spikes"`` mode), or written as n = λ·reward at the start of a control step
+  (``"write"``/``"hold"``, the thesis's mode; "hold" sets 1/τ_n = 0 in the tables);
+- the weight of eq. 5.8, ẇ = c·(n − b) (the reward r of eq. 5.8 is n − b, b = 0 in the
+  thesis), integrated exactly over an interval Δ without spikes:
+  w ← w − c₀·(n₀·τ_s·expm1(−Δ/τ_s) − b·τ_c·expm1(−Δ/τ_c)), 1/τ_s = 1/τ_c + 1/τ_n, then
+  clipped to [W_min, W_max] (Tables A.3–A.5) [``update_weight_``];
+- the neurons of eqs. 5.2–5.3 (Table A.2), one exact grid step at a time (see
+  :mod:`snakelab.snn.lif`).
 
 The consequences of this order are NEST's, not textbook STDP: a pre spike is delivered after
 the trigger that ends its slice, so the trigger pairs post spikes seen in that slice only with
 earlier pre spikes, and the next update re-reads post spikes seen after that pre spike. A
 plain all-to-all STDP rule does not give these numbers; NEST does, and the thesis ran NEST.
+
+What goes in and out: the functions called from Python, :func:`run_kernel` and
+:func:`flush`, take the run's constants and the network's state as a few groups —
+:class:`Grid`, :class:`LIFConstants`, :class:`STDPConstants`, :class:`Inputs`,
+:class:`Outputs` (here) and the four state groups of :mod:`snakelab.snn.state`
+(:class:`~snakelab.snn.state.NeuronState`, :class:`~snakelab.snn.state.SynapseState`,
+:class:`~snakelab.snn.state.SpikeArchive`, :class:`~snakelab.snn.state.TransmitterState`) —
+each passed as a *plain* tuple in its field order and named again on entry
+(``SynapseState(*synapses)``). The reason is speed: numba's dispatcher types a plain tuple in
+C but a named tuple in Python, which costs about 5 µs per call, 6 % of a control step. Use
+:func:`plain` to make the plain tuples; the compiled helpers inside take the named groups.
 
 The compiled functions run without numba's reference counting (``_nrt=False``): they never
 allocate (scratch space is passed in). Speed comes from the structure, not from inlining big
@@ -48,8 +76,11 @@ numba the same code runs as plain Python (``ENGINE == "python"``, slow, for refe
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
+
+from snakelab.snn.state import NeuronState, SpikeArchive, SynapseState, TransmitterState
 
 try:  # pragma: no cover - exercised by whichever environment runs the tests
     import numba
@@ -70,18 +101,133 @@ except ImportError:  # pragma: no cover
     ENGINE = "python"
 
 
-# rows of the exponential tables
+# rows of the exponential tables (see exp_tables)
 E_C, E_N, E_PLUS, E_MINUS, EM_S, EM_C = range(6)
-# indices into the STDP constant vector
-A_PLUS, A_MINUS, B, W_MIN, W_MAX, TAU_C, ONE_OVER_TAUS = range(7)
+
+
+class Grid(NamedTuple):
+    """The time grid of a network (all but ``h`` in grid steps).
+
+    Attributes:
+        h: resolution, ms (0.1, Table A.2).
+        min_delay: D, the length of a communication slice (NEST's min_delay).
+        delay: d, the synaptic delay of the plastic synapses (dendritic for STDP).
+        deliver_every: steps between two volume-transmitter deliveries (D · deliver_interval).
+        plastic: False = static synapses (fixed weights, no STDP bookkeeping).
+    """
+
+    h: float
+    min_delay: int
+    delay: int
+    deliver_every: int
+    plastic: bool
+
+
+class LIFConstants(NamedTuple):
+    """One exact grid step of ``iaf_psc_alpha`` (:class:`~snakelab.snn.lif.Propagators` of
+    Table A.2's neuron, plus E_L), mV, pA, pF, ms; see :mod:`snakelab.snn.lif`."""
+
+    P11_ex: float
+    P21_ex: float
+    P11_in: float
+    P21_in: float
+    P30: float
+    P31_ex: float
+    P32_ex: float
+    P31_in: float
+    P32_in: float
+    expm1_tau_m: float
+    psc_init_ex: float
+    psc_init_in: float
+    theta: float           # V_th − E_L, mV
+    v_reset: float         # V_reset − E_L, mV
+    I_e: float             # pA
+    E_L: float             # mV
+    ref_steps: int         # refractory period, grid steps
+
+    @classmethod
+    def from_propagators(cls, P, E_L: float) -> "LIFConstants":
+        """From :class:`~snakelab.snn.lif.Propagators` and the resting potential (mV)."""
+        return cls(P.P11_ex, P.P21_ex, P.P11_in, P.P21_in, P.P30, P.P31_ex, P.P32_ex, P.P31_in,
+                   P.P32_in, P.expm1_tau_m, P.psc_init_ex, P.psc_init_in, P.theta, P.v_reset,
+                   P.I_e, float(E_L), int(P.ref_steps))
+
+
+class STDPConstants(NamedTuple):
+    """Constants of the R-STDP synapse (eqs. 5.5–5.8; Tables A.3–A.5) and its exponentials.
+
+    Attributes:
+        A_plus, A_minus: amplitudes of the STDP window (eq. 5.5).
+        b: dopamine baseline (ẇ = c·(n − b); 0 in the thesis).
+        W_min, W_max: weight bounds, pA.
+        tau_c: eligibility time constant, ms (eq. 5.7).
+        tau_s: 1/(1/τ_c + 1/τ_n), ms (τ_c in the "hold" mode, where n does not decay).
+        exp_table, exp_rate: the tables of :func:`exp_tables`.
+    """
+
+    A_plus: float
+    A_minus: float
+    b: float
+    W_min: float
+    W_max: float
+    tau_c: float
+    tau_s: float
+    exp_table: np.ndarray
+    exp_rate: np.ndarray
+
+
+class Inputs(NamedTuple):
+    """What drives one run of :func:`run_kernel` (n_steps grid steps).
+
+    Attributes:
+        spike_step: int64 step within the run of each input spike, sorted (a parrot spike of
+            multiplicity m is m equal events).
+        spike_input: int64 input index of each spike.
+        drive_ex: (n_steps, n_out) extra excitatory input arriving at each step end, pA.
+        drive_in: (n_steps, n_out) the same, inhibitory, pA (≤ 0).
+        dopamine_spikes: (n_steps,) multiplicities of dopamine spikes at each step end.
+        write: write ``n_write`` into the synapses first ("write"/"hold" modes).
+        n_write: (n_out,) dopamine λ·reward for the synapses onto each output.
+    """
+
+    spike_step: np.ndarray
+    spike_input: np.ndarray
+    drive_ex: np.ndarray
+    drive_in: np.ndarray
+    dopamine_spikes: np.ndarray
+    write: bool
+    n_write: np.ndarray
+
+
+class Outputs(NamedTuple):
+    """What one run of :func:`run_kernel` writes (arrays filled in place).
+
+    Attributes:
+        spikes: (n_steps, n_out) bool, True where an output fired at the end of the step.
+        counts: (n_out,) int64, incremented by the output spikes of the run.
+        v: (n_steps, n_out) membrane V_m after each step, mV (if ``record_v``; else any
+            (1, n_out) array, untouched).
+        record_v: fill ``v``.
+    """
+
+    spikes: np.ndarray
+    counts: np.ndarray
+    v: np.ndarray
+    record_v: bool
+
+
+def plain(*groups: tuple) -> tuple:
+    """The named tuples ``groups`` as plain tuples, in order (see the module docstring)."""
+    return tuple(tuple(g) for g in groups)
 
 
 def exp_tables(h: float, tau_c: float, inv_tau_n: float, tau_plus: float, tau_minus: float,
                k_max: int) -> tuple[np.ndarray, np.ndarray]:
-    """Tables of exp(k·h/τ) (τ_c, τ_n, τ₊, τ₋) and expm1(k·h·τ_s), expm1(k·h/τ_c), |k| ≤ k_max.
+    """Tables of exp(k·h/τ) (τ_c, τ_n, τ₊, τ₋) and expm1(k·h/τ_s), expm1(k·h/τ_c), |k| ≤ k_max.
 
     ``inv_tau_n`` = 0 gives a dopamine trace that does not decay ("hold" mode). Returns the
-    (6, 2·k_max + 1) table and the six rates per step used beyond the table.
+    (6, 2·k_max + 1) table (rows ``E_C``, ``E_N``, ``E_PLUS``, ``E_MINUS``, ``EM_S``, ``EM_C``)
+    and the six rates per step used beyond the table.
     """
     rates = np.array([h / tau_c, h * inv_tau_n, h / tau_plus, h / tau_minus,
                       h * (1.0 / tau_c + inv_tau_n), h / tau_c])
@@ -112,59 +258,74 @@ def _x(tab, row, k, rates):
 
 
 @_inline
-def _update_weight(w, c0, n0, k, tab, rates, sp):
-    """NEST's update_weight_: exact ẇ = c(n − b) over minus_dt = k steps (k ≤ 0), then clip."""
-    w = w - c0 * (n0 * sp[ONE_OVER_TAUS] * _x(tab, EM_S, k, rates)
-                  - sp[B] * sp[TAU_C] * _x(tab, EM_C, k, rates))
-    if w < sp[W_MIN]:
-        w = sp[W_MIN]
-    if w > sp[W_MAX]:
-        w = sp[W_MAX]
+def _update_weight(w, c0, n0, k, stdp):
+    """NEST's update_weight_: eq. 5.8, ẇ = c(n − b), exact over minus_dt = k steps (k ≤ 0),
+    then clipped to [W_min, W_max]."""
+    tab = stdp.exp_table
+    rates = stdp.exp_rate
+    w = w - c0 * (n0 * stdp.tau_s * _x(tab, EM_S, k, rates)
+                  - stdp.b * stdp.tau_c * _x(tab, EM_C, k, rates))
+    if w < stdp.W_min:
+        w = stdp.W_min
+    if w > stdp.W_max:
+        w = stdp.W_max
     return w
 
 
 @_jit
-def _process_dopa(k, t0, t1, w, c, n, didx, n_t, vt_t, vt_m, vt_len, tab, rates, sp, h):
+def _process_dopa(k, t0, t1, syn, vt, vt_len, stdp, h):
     """Propagate synapse k from t0 to t1 (steps), folding in dopamine spikes in (t0, t1].
 
-    n[k] is the dopamine at time vt_t[didx[k]] (NEST's convention); for didx = 0 that time is
-    kept per synapse in n_t[k], because a synapse may skip a delivery (see run_kernel).
+    n[k] is the dopamine at time vt.t[n_index[k]] (NEST's convention); for n_index = 0 that
+    time is kept per synapse in n_time[k], because a synapse may skip a delivery (see
+    run_kernel). A dopamine spike of multiplicity m raises n by m/τ_n.
     """
-    idx = didx[k]
-    t_n = n_t[k] if idx == 0 else vt_t[idx]
+    tab = stdp.exp_table
+    rates = stdp.exp_rate
+    w = syn.w
+    c = syn.c
+    n = syn.n
+    vt_t = vt.t
+    vt_m = vt.m
+    idx = syn.n_index[k]
+    t_n = syn.n_time[k] if idx == 0 else vt_t[idx]
     if vt_len > idx + 1 and t1 >= vt_t[idx + 1]:
         n0 = n[k] * _x(tab, E_N, t_n - t0, rates)
-        w[k] = _update_weight(w[k], c[k], n0, t0 - vt_t[idx + 1], tab, rates, sp)
+        w[k] = _update_weight(w[k], c[k], n0, t0 - vt_t[idx + 1], stdp)
         n[k] = n[k] * _x(tab, E_N, t_n - vt_t[idx + 1], rates) + vt_m[idx + 1] * rates[E_N] / h
         idx += 1
         while vt_len > idx + 1 and t1 >= vt_t[idx + 1]:
             cd = c[k] * _x(tab, E_C, t0 - vt_t[idx], rates)
-            w[k] = _update_weight(w[k], cd, n[k], vt_t[idx] - vt_t[idx + 1], tab, rates, sp)
+            w[k] = _update_weight(w[k], cd, n[k], vt_t[idx] - vt_t[idx + 1], stdp)
             n[k] = n[k] * _x(tab, E_N, vt_t[idx] - vt_t[idx + 1], rates) + vt_m[idx + 1] * rates[E_N] / h
             idx += 1
         cd = c[k] * _x(tab, E_C, t0 - vt_t[idx], rates)
-        w[k] = _update_weight(w[k], cd, n[k], vt_t[idx] - t1, tab, rates, sp)
+        w[k] = _update_weight(w[k], cd, n[k], vt_t[idx] - t1, stdp)
     else:
         n0 = n[k] * _x(tab, E_N, t_n - t0, rates)
-        w[k] = _update_weight(w[k], c[k], n0, t0 - t1, tab, rates, sp)
-    didx[k] = idx
+        w[k] = _update_weight(w[k], c[k], n0, t0 - t1, stdp)
+    syn.n_index[k] = idx
     c[k] = c[k] * _x(tab, E_C, t0 - t1, rates)
 
 
 @_inline
-def _k_value(j, t, h_t, h_K, h_len, tab, rates):
+def _k_value(j, t, arc, tab, rates):
     """NEST's get_K_value: post trace K₋ at t from the latest spike strictly before t."""
-    r = h_len[j] - 1
+    r = arc.length[j] - 1
     while r >= 0:
-        if t > h_t[j, r]:
-            return h_K[j, r] * _x(tab, E_MINUS, h_t[j, r] - t, rates)
+        if t > arc.t[j, r]:
+            return arc.K_minus[j, r] * _x(tab, E_MINUS, arc.t[j, r] - t, rates)
         r -= 1
     return 0.0
 
 
 @_jit
-def _set_spiketime(j, t_sp, n_incoming, d, h_t, h_K, h_cnt, h_len, kminus, last_spike, tab, rates):
+def _set_spiketime(j, t_sp, n_incoming, d, arc, stdp):
     """NEST's ArchivingNode::set_spiketime: prune read entries, append (t, K₋)."""
+    h_t = arc.t
+    h_K = arc.K_minus
+    h_cnt = arc.reads
+    h_len = arc.length
     while h_len[j] > 1:
         if h_cnt[j, 0] >= n_incoming and t_sp - h_t[j, 1] > d:
             for r in range(h_len[j] - 1):
@@ -181,8 +342,9 @@ def _set_spiketime(j, t_sp, n_incoming, d, h_t, h_K, h_cnt, h_len, kminus, last_
             h_K[j, r] = h_K[j, r + 1]
             h_cnt[j, r] = h_cnt[j, r + 1]
         h_len[j] -= 1
-    kminus[j] = kminus[j] * _x(tab, E_MINUS, last_spike[j] - t_sp, rates) + 1.0
-    last_spike[j] = t_sp
+    kminus = arc.K_minus_last
+    kminus[j] = kminus[j] * _x(stdp.exp_table, E_MINUS, arc.last_spike[j] - t_sp, stdp.exp_rate) + 1.0
+    arc.last_spike[j] = t_sp
     r = h_len[j]
     h_t[j, r] = t_sp
     h_K[j, r] = kminus[j]
@@ -191,8 +353,7 @@ def _set_spiketime(j, t_sp, n_incoming, d, h_t, h_K, h_cnt, h_len, kminus, last_
 
 
 @_jit
-def _deliver(t_trig, skip, n_out, d, w, c, n, kp, t_last, didx, n_t, h_t, h_cnt, h_len, vt_t, vt_m, vt_len,
-             tab, rates, sp, h, scr):
+def _deliver(t_trig, skip, n_out, d, syn, arc, vt, vt_len, stdp, h, scr):
     """Volume-transmitter delivery at t_trig (steps): NEST's trigger_update_weight for every
     synapse (``skip`` False: every synapse with t_last < t_trig, as :func:`flush`).
 
@@ -209,13 +370,26 @@ def _deliver(t_trig, skip, n_out, d, w, c, n, kp, t_last, didx, n_t, h_t, h_cnt,
     trigger. With dopamine spikes pending, each synapse is updated on its own through
     :func:`_process_dopa`.
     """
+    tab = stdp.exp_table
+    rates = stdp.exp_rate
+    w = syn.w
+    c = syn.c
+    n = syn.n
+    kp = syn.K_plus
+    t_last = syn.t_last
+    didx = syn.n_index
+    n_t = syn.n_time
+    h_t = arc.t
+    h_cnt = arc.reads
+    h_len = arc.length
+    vt_t = vt.t
     n_in = w.shape[0] // n_out
-    a_plus = sp[A_PLUS]
-    b = sp[B]
-    ots = sp[ONE_OVER_TAUS]
-    tc = sp[TAU_C]
-    w_lo = sp[W_MIN]
-    w_hi = sp[W_MAX]
+    a_plus = stdp.A_plus
+    b = stdp.b
+    ots = stdp.tau_s
+    tc = stdp.tau_c
+    w_lo = stdp.W_min
+    w_hi = stdp.W_max
     for j in range(n_out):
         r = h_len[j] - 1
         while r >= 0 and h_t[j, r] > t_trig - d:
@@ -245,10 +419,10 @@ def _deliver(t_trig, skip, n_out, d, w, c, n, kp, t_last, didx, n_t, h_t, h_cnt,
                 t0 = tl
                 for e in range(r + 1, fin):
                     te = h_t[j, e] + d
-                    _process_dopa(k, t0, te, w, c, n, didx, n_t, vt_t, vt_m, vt_len, tab, rates, sp, h)
+                    _process_dopa(k, t0, te, syn, vt, vt_len, stdp, h)
                     t0 = te
                     c[k] += a_plus * kp[k] * _x(tab, E_PLUS, tl - t0, rates)
-                _process_dopa(k, t0, t_trig, w, c, n, didx, n_t, vt_t, vt_m, vt_len, tab, rates, sp, h)
+                _process_dopa(k, t0, t_trig, syn, vt, vt_len, stdp, h)
                 t_n = n_t[k] if didx[k] == 0 else vt_t[didx[k]]
                 n[k] = n[k] * _x(tab, E_N, t_n - t_trig, rates)
                 kp[k] = kp[k] * _x(tab, E_PLUS, tl - t_trig, rates)
@@ -290,14 +464,14 @@ def _deliver(t_trig, skip, n_out, d, w, c, n, kp, t_last, didx, n_t, h_t, h_cnt,
             kpk = kp[k]
             for e in range(m + 1):
                 n0 = nk * scr[0, e]
-                wk = wk - ck * (n0 * ots * scr[1, e] - b * tc * scr[2, e])
+                wk = wk - ck * (n0 * ots * scr[1, e] - b * tc * scr[2, e])      # eq. 5.8
                 if wk < w_lo:
                     wk = w_lo
                 if wk > w_hi:
                     wk = w_hi
-                ck = ck * scr[3, e]
+                ck = ck * scr[3, e]                                              # eq. 5.7
                 if e < m:
-                    ck += a_plus * kpk * scr[4, e]
+                    ck += a_plus * kpk * scr[4, e]                               # eq. 5.5, Δt > 0
             w[k] = wk
             c[k] = ck
             n[k] = nk * f_n
@@ -308,54 +482,78 @@ def _deliver(t_trig, skip, n_out, d, w, c, n, kp, t_last, didx, n_t, h_t, h_cnt,
 
 
 @_jit
-def run_kernel(n_steps, t0_step, D, d, deliver_every, plastic, h,
-               P, ref_steps, sp, tab, rates,
-               ev_loc, ev_in, drive_ex, drive_in, dopa, do_write, n_write,
-               u, Iex, dIex, Iin, dIin, refr, ring_ex, ring_in,
-               w, c, n, kp, t_last, didx, n_t,
-               h_t, h_K, h_cnt, h_len, kminus, last_spike,
-               vt_t, vt_m, vt_len_arr, pend, scr,
-               out_spikes, out_count, v_rec, record_v, E_L):
+def run_kernel(n_steps, t0_step, grid, lif, stdp, inputs, neurons, synapses, archive, transmitter,
+               pending, scratch, outputs):
     """Advance the network by ``n_steps`` grid steps (a multiple of ``D``); see module doc.
 
-    Synapse k = i·n_out + j connects input i to output j. With ``plastic`` False the weights
-    ``w`` stay fixed and no STDP bookkeeping is done. Times are in grid steps.
+    Args:
+        n_steps: grid steps to run.
+        t0_step: the network's time at the start, grid steps (a slice boundary).
+        grid, lif, stdp, inputs: plain tuples of :class:`Grid`, :class:`LIFConstants`,
+            :class:`STDPConstants`, :class:`Inputs`.
+        neurons, synapses, archive, transmitter: plain tuples of the state groups of
+            :mod:`snakelab.snn.state` (changed in place).
+        pending: (D, n_in) int64 input counts of the previous run's last slice (per lag and
+            input); they are delivered first, and this run's last slice is left there.
+        scratch: (5, ARCHIVE_CAPACITY + 1) float scratch space of :func:`_deliver`.
+        outputs: plain tuple of :class:`Outputs` (filled in place).
 
-    The input spikes of this run are events: ``ev_loc`` (step within the run, sorted) and
-    ``ev_in`` (input), a parrot spike of multiplicity m being m equal events. Those of the
-    last slice of the previous run wait in ``pend`` (counts per lag and input); the last
-    slice's events of this run are left there. With ``do_write`` the synapses are first
-    brought to t0_step (a delivery time) and the dopamine n of every synapse onto output j is
-    set to ``n_write[j]`` ("write"/"hold" modes). ``out_count`` (per output) is incremented
-    by the output spikes.
+    Synapse k = i·n_out + j connects input i to output j. With ``grid.plastic`` False the
+    weights stay fixed and no STDP bookkeeping is done. With ``inputs.write`` the synapses are
+    first brought to t0_step (a delivery time) and the dopamine n of every synapse onto output
+    j is set to ``n_write[j]`` ("write"/"hold" modes).
     """
+    grid = Grid(*grid)
+    lif = LIFConstants(*lif)
+    stdp = STDPConstants(*stdp)
+    inputs = Inputs(*inputs)
+    neu = NeuronState(*neurons)
+    syn = SynapseState(*synapses)
+    arc = SpikeArchive(*archive)
+    vt = TransmitterState(*transmitter)
+    out = Outputs(*outputs)
+    D = grid.min_delay
+    d = grid.delay
+    h = grid.h
+    plastic = grid.plastic
+    tab = stdp.exp_table
+    rates = stdp.exp_rate
+    ev_loc = inputs.spike_step
+    ev_in = inputs.spike_input
+    drive_ex = inputs.drive_ex
+    drive_in = inputs.drive_in
+    dopa = inputs.dopamine_spikes
+    u = neu.u
+    Iex = neu.I_ex
+    dIex = neu.dI_ex
+    Iin = neu.I_in
+    dIin = neu.dI_in
+    refr = neu.refractory
+    ring_ex = neu.ring_ex
+    ring_in = neu.ring_in
+    w = syn.w
+    c = syn.c
+    n = syn.n
+    kp = syn.K_plus
+    t_last = syn.t_last
+    didx = syn.n_index
+    n_t = syn.n_time
+    h_t = arc.t
+    h_cnt = arc.reads
+    h_len = arc.length
+    vt_t = vt.t
+    pend = pending
     n_in = pend.shape[1]
     n_out = u.shape[0]
     RB = ring_ex.shape[0]
-    vt_len = vt_len_arr[0]
-    P11_ex = P[0]
-    P21_ex = P[1]
-    P11_in = P[2]
-    P21_in = P[3]
-    P30 = P[4]
-    P31_ex = P[5]
-    P32_ex = P[6]
-    P31_in = P[7]
-    P32_in = P[8]
-    em1 = P[9]
-    init_ex = P[10]
-    init_in = P[11]
-    theta = P[12]
-    v_reset = P[13]
-    I_e = P[14]
-    a_plus = sp[A_PLUS]
-    a_minus = sp[A_MINUS]
-    if do_write:
+    vt_len = vt.length[0]
+    a_plus = stdp.A_plus
+    a_minus = stdp.A_minus
+    if inputs.write:
         if plastic:
-            _deliver(t0_step, False, n_out, d, w, c, n, kp, t_last, didx, n_t, h_t, h_cnt, h_len,
-                     vt_t, vt_m, vt_len, tab, rates, sp, h, scr)
+            _deliver(t0_step, False, n_out, d, syn, arc, vt, vt_len, stdp, h, scratch)
         for k in range(w.shape[0]):
-            n[k] = n_write[k % n_out]
+            n[k] = inputs.n_write[k % n_out]
             n_t[k] = t0_step
             didx[k] = 0
     n_slices = n_steps // D
@@ -400,17 +598,17 @@ def run_kernel(n_steps, t0_step, D, d, deliver_every, plastic, h,
                             h_cnt[j, r] += 1
                             r -= 1
                         t0 = tl
+                        # post spikes seen since the last update: pre before post (eq. 5.5)
                         for e in range(r + 1, finish):
                             te = h_t[j, e] + d
                             if vt_len == 1:     # no dopamine spike pending: n only decays
                                 wk = _update_weight(wk, ck, nk * _x(tab, E_N, t_n - t0, rates), t0 - te,
-                                                    tab, rates, sp)
+                                                    stdp)
                                 ck = ck * _x(tab, E_C, t0 - te, rates)
                             else:
                                 w[k] = wk
                                 c[k] = ck
-                                _process_dopa(k, t0, te, w, c, n, didx, n_t, vt_t, vt_m, vt_len, tab, rates,
-                                              sp, h)
+                                _process_dopa(k, t0, te, syn, vt, vt_len, stdp, h)
                                 wk = w[k]
                                 ck = c[k]
                             t0 = te
@@ -418,16 +616,16 @@ def run_kernel(n_steps, t0_step, D, d, deliver_every, plastic, h,
                                 ck += a_plus * kpk * _x(tab, E_PLUS, tl - t0, rates)
                         if vt_len == 1:
                             wk = _update_weight(wk, ck, nk * _x(tab, E_N, t_n - t0, rates), t0 - stamp,
-                                                tab, rates, sp)
+                                                stdp)
                             ck = ck * _x(tab, E_C, t0 - stamp, rates)
                         else:
                             w[k] = wk
                             c[k] = ck
-                            _process_dopa(k, t0, stamp, w, c, n, didx, n_t, vt_t, vt_m, vt_len, tab, rates,
-                                          sp, h)
+                            _process_dopa(k, t0, stamp, syn, vt, vt_len, stdp, h)
                             wk = w[k]
                             ck = c[k]
-                        ck -= a_minus * _k_value(j, stamp - d, h_t, h_K, h_len, tab, rates)
+                        # this pre spike after the post spikes (eq. 5.5, Δt < 0)
+                        ck -= a_minus * _k_value(j, stamp - d, arc, tab, rates)
                         c[k] = ck
                         w[k] = wk
                         kp[k] = kpk * _x(tab, E_PLUS, tl - stamp, rates) + 1.0
@@ -438,36 +636,35 @@ def run_kernel(n_steps, t0_step, D, d, deliver_every, plastic, h,
                         ring_ex[arr, j] += wk
                     else:
                         ring_in[arr, j] += wk
-        # 2. update the neurons step by step
+        # 2. update the neurons step by step (eqs. 5.2–5.3, exact on the grid)
         for lag in range(D):
             step = slice_start + lag
             loc = s * D + lag
             slot = (step + 1) % RB
             for j in range(n_out):
                 if refr[j] == 0:
-                    u[j] = (P30 * I_e + P31_ex * dIex[j] + P32_ex * Iex[j] + P31_in * dIin[j]
-                            + P32_in * Iin[j] + em1 * u[j] + u[j])
+                    u[j] = (lif.P30 * lif.I_e + lif.P31_ex * dIex[j] + lif.P32_ex * Iex[j]
+                            + lif.P31_in * dIin[j] + lif.P32_in * Iin[j] + lif.expm1_tau_m * u[j] + u[j])
                 else:
                     refr[j] -= 1
-                Iex[j] = P21_ex * dIex[j] + P11_ex * Iex[j]
-                dIex[j] = dIex[j] * P11_ex + init_ex * (ring_ex[slot, j] + drive_ex[loc, j])
-                Iin[j] = P21_in * dIin[j] + P11_in * Iin[j]
-                dIin[j] = dIin[j] * P11_in + init_in * (ring_in[slot, j] + drive_in[loc, j])
+                Iex[j] = lif.P21_ex * dIex[j] + lif.P11_ex * Iex[j]
+                dIex[j] = dIex[j] * lif.P11_ex + lif.psc_init_ex * (ring_ex[slot, j] + drive_ex[loc, j])
+                Iin[j] = lif.P21_in * dIin[j] + lif.P11_in * Iin[j]
+                dIin[j] = dIin[j] * lif.P11_in + lif.psc_init_in * (ring_in[slot, j] + drive_in[loc, j])
                 ring_ex[slot, j] = 0.0
                 ring_in[slot, j] = 0.0
-                if u[j] >= theta:
-                    refr[j] = ref_steps
-                    u[j] = v_reset
-                    out_spikes[loc, j] = True
-                    out_count[j] += 1
+                if u[j] >= lif.theta:
+                    refr[j] = lif.ref_steps
+                    u[j] = lif.v_reset
+                    out.spikes[loc, j] = True
+                    out.counts[j] += 1
                     if plastic:
-                        _set_spiketime(j, step + 1, n_in, d, h_t, h_K, h_cnt, h_len, kminus, last_spike,
-                                       tab, rates)
-                if record_v:
-                    v_rec[loc, j] = u[j] + E_L
+                        _set_spiketime(j, step + 1, n_in, d, arc, stdp)
+                if out.record_v:
+                    out.v[loc, j] = u[j] + lif.E_L
             if dopa[loc] > 0.0:
                 vt_t[vt_len] = step + 1
-                vt_m[vt_len] = dopa[loc]
+                vt.m[vt_len] = dopa[loc]
                 vt_len += 1
         prev_lo = ev_ptr
         while ev_ptr < n_ev and ev_loc[ev_ptr] < (s + 1) * D:
@@ -475,24 +672,27 @@ def run_kernel(n_steps, t0_step, D, d, deliver_every, plastic, h,
         prev_hi = ev_ptr
         # 3. volume-transmitter delivery at the end of the slice (see _deliver)
         t_trig = slice_start + D
-        if t_trig % deliver_every == 0:
+        if t_trig % grid.deliver_every == 0:
             if plastic:
-                _deliver(t_trig, True, n_out, d, w, c, n, kp, t_last, didx, n_t, h_t, h_cnt, h_len,
-                         vt_t, vt_m, vt_len, tab, rates, sp, h, scr)
+                _deliver(t_trig, True, n_out, d, syn, arc, vt, vt_len, stdp, h, scratch)
             vt_t[0] = t_trig
-            vt_m[0] = 0.0
+            vt.m[0] = 0.0
             vt_len = 1
     if n_slices > 0:                    # the last slice's spikes wait for the next run
         base = (n_slices - 1) * D
         for q in range(prev_lo, prev_hi):
             pend[ev_loc[q] - base, ev_in[q]] += 1
-    vt_len_arr[0] = vt_len
+    vt.length[0] = vt_len
 
 
 @_jit
-def flush(t_trig, n_out, d, w, c, n, kp, t_last, didx, n_t, h_t, h_cnt, h_len, vt_t, vt_m, vt_len,
-          tab, rates, sp, h, scr):
+def flush(t_trig, grid, stdp, synapses, archive, transmitter, scratch):
     """Bring every synapse that skipped the delivery at t_trig (steps) up to t_trig, as NEST's
-    trigger did; call only at a delivery time with no dopamine spikes pending."""
-    _deliver(t_trig, False, n_out, d, w, c, n, kp, t_last, didx, n_t, h_t, h_cnt, h_len, vt_t, vt_m,
-             vt_len, tab, rates, sp, h, scr)
+    trigger did; call only at a delivery time with no dopamine spikes pending. Arguments as
+    for :func:`run_kernel` (plain tuples)."""
+    grid = Grid(*grid)
+    syn = SynapseState(*synapses)
+    arc = SpikeArchive(*archive)
+    vt = TransmitterState(*transmitter)
+    _deliver(t_trig, False, arc.length.shape[0], grid.delay, syn, arc, vt, vt.length[0],
+             STDPConstants(*stdp), grid.h, scratch)

@@ -27,16 +27,12 @@ single volume transmitter); pass ``hidden_reward`` (scalar or (n_hidden,)) to ch
 
 from __future__ import annotations
 
-from dataclasses import asdict
-
 import numpy as np
 
 from snakelab import _validate as check
 from snakelab.snn.inputs import poisson_events
-from snakelab.snn.network import RSTDPNetwork, read_state_file, strip_prefix, write_state_file
+from snakelab.snn.network import RSTDPNetwork
 from snakelab.snn.params import LIFParams, RSTDPParams
-
-_KIND = "hidden"
 
 
 class HiddenRSTDPNetwork:
@@ -229,53 +225,27 @@ class HiddenRSTDPNetwork:
                                drive_ex=drive_ex, drive_in=drive_in)
 
     # ------------------------------------------------------------ save/load
-    def _config(self) -> dict:
-        return {"kind": _KIND, "n_inputs": self.n_inputs, "n_hidden": self.n_hidden,
-                "n_outputs": self.n_outputs, "dt": self.dt, "step_ms": self.step_ms, "delay": self.delay,
-                "min_delay": self.min_delay, "dopamine": self.dopamine_mode,
-                "hidden_plastic": self.hidden_plastic, "deliver_interval": self.deliver_interval,
-                "lif": asdict(self.output.lif), "hidden_lif": asdict(self.hidden.lif),
-                "stdp": asdict(self.output.stdp), "hidden_stdp": asdict(self.hidden.stdp)}
-
     def save(self, path) -> None:
-        """Write the complete state of both layers to ``.npz`` (versioned, as RSTDPNetwork)."""
-        self.hidden._sync()
-        self.output._sync()
-        arrays = {f"hidden_state_{k}": v for k, v in self.hidden._s.items()}
-        arrays.update({f"output_state_{k}": v for k, v in self.output._s.items()})
-        write_state_file(path, self._config(), arrays)
-
-    @staticmethod
-    def _read(path) -> tuple[dict, dict, dict]:
-        cfg, arrays = read_state_file(path)
-        if cfg.get("kind") != _KIND:
-            raise ValueError(f"{path} holds a network without hidden layer; use RSTDPNetwork.load")
-        return cfg, strip_prefix(arrays, "hidden_state_"), strip_prefix(arrays, "output_state_")
+        """Write the complete state of both layers to ``.npz`` (versioned, as RSTDPNetwork;
+        :func:`snakelab.snn.io.save_network`)."""
+        from snakelab.snn import io
+        io.save_network(self, path)
 
     @classmethod
     def load(cls, path, rng: np.random.Generator | None = None) -> "HiddenRSTDPNetwork":
-        """Rebuild a network saved by :meth:`save`.
+        """Rebuild a network saved by :meth:`save` (:func:`snakelab.snn.io.load_hidden`).
 
         Raises:
             ValueError: not a snakelab hidden-layer state, another version, or arrays whose
                 shapes do not match the configuration.
         """
-        cfg, hid, out = cls._read(path)
-        net = cls(cfg["n_inputs"], cfg["n_hidden"], cfg["n_outputs"], lif=LIFParams(**cfg["lif"]),
-                  hidden_lif=LIFParams(**cfg["hidden_lif"]), stdp=RSTDPParams(**cfg["stdp"]),
-                  hidden_stdp=RSTDPParams(**cfg["hidden_stdp"]), hidden_plastic=cfg["hidden_plastic"],
-                  rng=rng, dt=cfg["dt"], step_ms=cfg["step_ms"], delay=cfg["delay"],
-                  min_delay=cfg["min_delay"], dopamine=cfg["dopamine"],
-                  deliver_interval=cfg["deliver_interval"])
-        net.hidden._set_state(hid, path)
-        net.output._set_state(out, path)
-        return net
+        from snakelab.snn import io
+        return io.load_hidden(path, rng)
 
     def load_state(self, path) -> None:
         """Load the state saved by :meth:`save` into this network (shapes must match)."""
-        _, hid, out = self._read(path)
-        self.hidden._set_state(hid, path)
-        self.output._set_state(out, path)
+        from snakelab.snn import io
+        io.load_state(self, path)
 
     @staticmethod
     def engine() -> str:

@@ -1,6 +1,7 @@
 """Input spike trains: Poisson generators copied through parrot neurons, and given trains.
 
-Thesis §5.3 (encoders drive Poisson neurons), SPEC §3.1. Units: Hz, ms.
+Thesis §5.3 (encoders drive Poisson neurons; 50 ms windows and 0.1 ms steps, Table A.2).
+Units: Hz, ms.
 
 NEST's ``poisson_generator`` draws an independent Poisson count for every target and every
 grid step; the thesis therefore puts one ``parrot_neuron`` behind each generator, so that all

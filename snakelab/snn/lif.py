@@ -1,6 +1,6 @@
 """Exact integration of the LIF neuron with alpha-shaped PSCs (NEST ``iaf_psc_alpha``).
 
-Thesis §5.1 and SPEC §3.1. Units: ms, mV, pA, pF. Between input spikes the membrane and the
+Thesis §5.1, eqs. 5.2–5.3, parameters Table A.2. Units: ms, mV, pA, pF. Between input spikes the membrane and the
 two alpha currents obey a linear ODE, so one grid step of length h is a fixed matrix
 (Rotter & Diesmann 1999). With y = (dI, I, u − E_L) per synapse type,
 

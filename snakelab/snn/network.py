@@ -1,7 +1,21 @@
 """Feed-forward R-STDP network: Poisson/parrot inputs → LIF outputs, all-to-all plastic.
 
-Thesis §5.2–5.3 and ch. 6 (the target-tracking network: 64 Poisson inputs → 2 LIF outputs,
+Thesis §5.1–5.3 and ch. 6 (the target-tracking network: 64 Poisson inputs → 2 LIF outputs,
 R-STDP, 0.1 ms resolution, 50 ms control steps). Units: ms, mV, pA, Hz.
+
+Where the thesis's equations are implemented:
+
+- the LIF neuron with alpha-shaped PSCs (eqs. 5.2–5.3, parameters Table A.2):
+  :class:`~snakelab.snn.params.LIFParams`, integrated by :mod:`snakelab.snn.lif` and, inside
+  the network, by :func:`snakelab.snn._kernel.run_kernel`;
+- the STDP window (eqs. 5.4–5.6), the eligibility trace (eq. 5.7) and the weight change
+  ẇ = c·(n − b) (eq. 5.8, the reward r being the dopamine n, b = 0): the kernel, with
+  :class:`~snakelab.snn.params.RSTDPParams` (τ_c, τ_n, A₊, A₋, weight bounds and λ of
+  Tables A.3–A.5) and their closed forms in :mod:`snakelab.snn.stdp`;
+- the initial weights U(500, 501) pA of Table A.3 (``w_init``; Table A.5 uses U(200, 201)).
+
+The network's state is a :class:`~snakelab.snn.state.NetworkState` (:attr:`RSTDPNetwork.state`),
+saved and loaded by :mod:`snakelab.snn.io`.
 
 The network is NEST-identical (see :mod:`snakelab.snn._kernel` for the event order): for the
 same input spike trains it gives the same output spikes, membrane potentials and weights as
@@ -38,8 +52,7 @@ volume-transmitter delivery (the end of the last whole slice).
 
 from __future__ import annotations
 
-from dataclasses import asdict
-from pathlib import Path
+import warnings
 
 import numpy as np
 
@@ -48,42 +61,20 @@ from snakelab.snn import _kernel
 from snakelab.snn.inputs import poisson_events
 from snakelab.snn.lif import Propagators
 from snakelab.snn.params import LIFParams, RSTDPParams, grid_steps
-
-#: Version of the ``.npz`` state format written by :meth:`RSTDPNetwork.save`.
-STATE_VERSION = 1
+from snakelab.snn.state import ARCHIVE_CAPACITY, NetworkState
 
 _MODES = ("write", "hold", "spikes")
-_HIST = 64
+#: Names that moved to :mod:`snakelab.snn.io`; importable from here for one release.
+_MOVED_TO_IO = ("STATE_VERSION", "write_state_file", "read_state_file", "strip_prefix")
 
 
-def write_state_file(path, config: dict, arrays: dict) -> None:
-    """Write a versioned network state: ``version``, a JSON ``config`` and named arrays."""
-    import json
-    np.savez(Path(path), version=np.array(STATE_VERSION), config=np.array(json.dumps(config)),
-             **arrays)
-
-
-def read_state_file(path, what: str = "network") -> tuple[dict, dict]:
-    """(config, {name: array}) of a file written by :func:`write_state_file`.
-
-    Raises:
-        ValueError: the file has no version/config (not a snakelab state) or another version.
-    """
-    import json
-    with np.load(Path(path), allow_pickle=False) as f:
-        if "version" not in f or "config" not in f:
-            raise ValueError(f"{path} is not a snakelab {what} state (no version/config)")
-        version = int(f["version"])
-        if version != STATE_VERSION:
-            raise ValueError(f"{path} has state version {version}, this snakelab reads version {STATE_VERSION}")
-        cfg = json.loads(str(f["config"]))
-        arrays = {k: f[k] for k in f.files if k not in ("version", "config")}
-    return cfg, arrays
-
-
-def strip_prefix(arrays: dict, prefix: str) -> dict:
-    """The arrays whose names start with ``prefix``, under their names without it."""
-    return {k[len(prefix):]: v for k, v in arrays.items() if k.startswith(prefix)}
+def __getattr__(name: str):
+    if name in _MOVED_TO_IO:
+        warnings.warn(f"snakelab.snn.network.{name} moved to snakelab.snn.io.{name}",
+                      DeprecationWarning, stacklevel=2)
+        from snakelab.snn import io
+        return getattr(io, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 class RSTDPNetwork:
@@ -143,93 +134,89 @@ class RSTDPNetwork:
         self.rng = rng if rng is not None else np.random.default_rng(0)
         self._P = Propagators.from_params(lif, self.dt)
         inv_tau_n = 0.0 if dopamine == "hold" else 1.0 / stdp.tau_n
-        self._sp = np.array([stdp.A_plus, stdp.A_minus, stdp.b, stdp.W_min, stdp.W_max, stdp.tau_c,
-                             1.0 / (1.0 / stdp.tau_c + inv_tau_n)])
-        self._tab, self._rates = _kernel.exp_tables(self.dt, stdp.tau_c, inv_tau_n, stdp.tau_plus,
-                                                    lif.tau_minus, 8 * (self.d_steps + self.deliver_every))
-        self._P_arr = self._P.as_array()
-        self._scr = np.zeros((5, _HIST + 1))             # per-group factors of a delivery
-        self._init_state(w_init)
+        tab, rates = _kernel.exp_tables(self.dt, stdp.tau_c, inv_tau_n, stdp.tau_plus,
+                                        lif.tau_minus, 8 * (self.d_steps + self.deliver_every))
+        grid = _kernel.Grid(h=self.dt, min_delay=self.D, delay=self.d_steps,
+                            deliver_every=self.deliver_every, plastic=self.plastic)
+        lif_c = _kernel.LIFConstants.from_propagators(self._P, lif.E_L)
+        stdp_c = _kernel.STDPConstants(A_plus=stdp.A_plus, A_minus=stdp.A_minus, b=stdp.b,
+                                       W_min=stdp.W_min, W_max=stdp.W_max, tau_c=stdp.tau_c,
+                                       tau_s=1.0 / (1.0 / stdp.tau_c + inv_tau_n),
+                                       exp_table=tab, exp_rate=rates)
+        self._scr = np.zeros((5, ARCHIVE_CAPACITY + 1))     # per-group factors of a delivery
+        self._state = NetworkState.initial(self._initial_weights(w_init), delay_steps=self.d_steps,
+                                           min_delay_steps=self.D, deliver_every=self.deliver_every,
+                                           dt=self.dt)
+        st = self._state
+        # the kernel's arguments that never change, as plain tuples (see snakelab.snn._kernel)
+        self._constants = _kernel.plain(grid, lif_c, stdp_c)
+        self._groups = _kernel.plain(st.neurons, st.synapses, st.archive, st.transmitter)
+        self._flush_args = _kernel.plain(grid, stdp_c, st.synapses, st.archive, st.transmitter)
         self.recording: dict[str, list] = {}
         self._zero_cache: dict[tuple, np.ndarray] = {}
         self._record: set[str] = set()
 
     # ------------------------------------------------------------------ state
-    def _init_state(self, w_init) -> None:
+    def _initial_weights(self, w_init) -> np.ndarray:
+        """(n_inputs, n_outputs) initial weights, pA: drawn U(low, high) or given."""
         ni, no = self.n_inputs, self.n_outputs
         if isinstance(w_init, tuple) and len(w_init) == 2 and np.ndim(w_init[0]) == 0:
             lo, hi = check.real("w_init low", w_init[0], unit="pA"), check.real("w_init high", w_init[1], unit="pA")
             if hi < lo:
                 raise ValueError(f"w_init must be (low, high) with low ≤ high, got {w_init!r}")
-            w = self.rng.uniform(lo, hi, size=(ni, no))
-        else:
-            w = check.array("w_init", w_init, (ni, no))
-        s = {}
-        z = np.zeros(no)
-        s["u"], s["I_ex"], s["dI_ex"], s["I_in"], s["dI_in"] = (z.copy() for _ in range(5))
-        s["refractory"] = np.zeros(no, dtype=np.int64)
-        rb = self.d_steps + 2
-        s["ring_ex"], s["ring_in"] = np.zeros((rb, no)), np.zeros((rb, no))
-        s["w"] = np.ascontiguousarray(w, dtype=float).ravel().copy()
-        k = ni * no
-        s["c"], s["n"], s["kplus"] = (np.zeros(k) for _ in range(3))
-        s["t_last"] = np.zeros(k, dtype=np.int64)
-        s["n_t"] = np.zeros(k, dtype=np.int64)
-        s["didx"] = np.zeros(k, dtype=np.int64)
-        s["h_t"], s["h_K"] = np.zeros((no, _HIST), dtype=np.int64), np.zeros((no, _HIST))
-        s["h_cnt"] = np.zeros((no, _HIST), dtype=np.int64)
-        s["h_len"] = np.zeros(no, dtype=np.int64)
-        s["kminus"] = np.zeros(no)
-        s["last_spike"] = np.full(no, -round(1.0 / self.dt), dtype=np.int64)   # NEST: −1 ms
-        cap = self.deliver_every + 2
-        s["vt_t"], s["vt_m"] = np.zeros(cap, dtype=np.int64), np.zeros(cap)
-        s["vt_len"] = np.ones(1, dtype=np.int64)
-        s["pending"] = np.zeros((self.D, ni), dtype=np.int64)
-        s["t_step"] = np.zeros(1, dtype=np.int64)
-        self._s = s
+            return self.rng.uniform(lo, hi, size=(ni, no))
+        return check.array("w_init", w_init, (ni, no))
+
+    @property
+    def state(self) -> NetworkState:
+        """The complete state (live arrays: writing into them changes the network).
+
+        Synapses are brought up to date lazily; read :attr:`weights`, :attr:`eligibility` or
+        :attr:`dopamine` for their values at the last volume-transmitter delivery.
+        """
+        return self._state
 
     @property
     def time(self) -> float:
         """Simulated time, ms."""
-        return float(self._s["t_step"][0]) * self.dt
+        return float(self._state.t_step[0]) * self.dt
 
     def _sync(self) -> int:
         """Bring every synapse to the last volume-transmitter delivery (NEST's state there)."""
-        s = self._s
-        t = int(s["t_step"][0]) // self.deliver_every * self.deliver_every
-        if self.plastic and s["t_last"].min() < t:
-            _kernel.flush(t, self.n_outputs, self.d_steps, s["w"], s["c"], s["n"], s["kplus"], s["t_last"],
-                          s["didx"], s["n_t"], s["h_t"], s["h_cnt"], s["h_len"], s["vt_t"], s["vt_m"],
-                          int(s["vt_len"][0]), self._tab, self._rates, self._sp, self.dt, self._scr)
+        st = self._state
+        t = int(st.t_step[0]) // self.deliver_every * self.deliver_every
+        if self.plastic and st.synapses.t_last.min() < t:
+            _kernel.flush(t, *self._flush_args, self._scr)
         return t
 
     @property
     def weights(self) -> np.ndarray:
         """(n_inputs, n_outputs) synaptic weights at the last delivery, pA (a copy)."""
         self._sync()
-        return self._s["w"].reshape(self.n_inputs, self.n_outputs).copy()
+        return self._state.synapses.w.reshape(self.n_inputs, self.n_outputs).copy()
 
     @weights.setter
     def weights(self, value) -> None:
         w = check.array("weights", value, (self.n_inputs, self.n_outputs))
-        self._s["w"][:] = w.ravel()
+        self._state.synapses.w[:] = w.ravel()
 
     @property
     def eligibility(self) -> np.ndarray:
-        """(n_inputs, n_outputs) eligibility c at the last delivery (NEST's ``c``)."""
+        """(n_inputs, n_outputs) eligibility c (eq. 5.7) at the last delivery (NEST's ``c``)."""
         self._sync()
-        return self._s["c"].reshape(self.n_inputs, self.n_outputs).copy()
+        return self._state.synapses.c.reshape(self.n_inputs, self.n_outputs).copy()
 
     @property
     def dopamine(self) -> np.ndarray:
-        """(n_inputs, n_outputs) dopamine n at the last delivery (NEST's ``n``)."""
+        """(n_inputs, n_outputs) dopamine n at the last delivery (NEST's ``n``; the reward
+        signal r of eq. 5.8)."""
         self._sync()
-        return self._s["n"].reshape(self.n_inputs, self.n_outputs).copy()
+        return self._state.synapses.n.reshape(self.n_inputs, self.n_outputs).copy()
 
     @property
     def membrane(self) -> np.ndarray:
         """(n_outputs,) membrane potentials V_m, mV."""
-        return self._s["u"] + self.lif.E_L
+        return self._state.neurons.u + self.lif.E_L
 
     # ------------------------------------------------------------ recordings
     def record(self, *what: str) -> None:
@@ -253,23 +240,24 @@ class RSTDPNetwork:
         """
         n = self._reward_dopamine(reward)
         t = self._sync()
-        self._s["n"][:] = np.broadcast_to(n, (self.n_inputs, self.n_outputs)).ravel()
-        self._s["n_t"][:] = t
-        self._s["didx"][:] = 0
+        syn = self._state.synapses
+        syn.n[:] = np.broadcast_to(n, (self.n_inputs, self.n_outputs)).ravel()
+        syn.n_time[:] = t
+        syn.n_index[:] = 0
 
     def _reward_dopamine(self, reward) -> np.ndarray:
         """Validated (n_outputs,) dopamine λ·reward to write now."""
         if self.dopamine_mode == "spikes":
             raise ValueError("dopamine='spikes': the reward enters as dopamine spikes, not written")
-        if self._s["t_step"][0] % self.deliver_every:
+        if self._state.t_step[0] % self.deliver_every:
             raise ValueError("the reward can only be written at a volume-transmitter delivery")
         r = check.array("reward", reward)
-        try:
-            r = np.broadcast_to(r, (self.n_outputs,))
-        except ValueError:
-            raise ValueError(f"reward must be a scalar or have shape ({self.n_outputs},), "
-                             f"got shape {r.shape}") from None
-        return self.stdp.reward_factor * r
+        no = self.n_outputs
+        if r.shape == (no,):
+            return self.stdp.reward_factor * r
+        if r.ndim == 0 or r.shape == (1,):        # a scalar: the same reward for every output
+            return np.full(no, self.stdp.reward_factor * float(r.reshape(())))
+        raise ValueError(f"reward must be a scalar or have shape ({no},), got shape {r.shape}")
 
     def step(self, rates, reward=None) -> np.ndarray:
         """One control step: write the reward, drive the inputs with Poisson trains.
@@ -327,7 +315,7 @@ class RSTDPNetwork:
         n_steps = x.shape[0]
         if n_steps % self.D:
             raise ValueError(f"the number of steps ({n_steps}) must be a multiple of min_delay/dt = {self.D}")
-        if (self._s["t_step"][0] + n_steps) % self.deliver_every and self.dopamine_mode != "spikes":
+        if (self._state.t_step[0] + n_steps) % self.deliver_every and self.dopamine_mode != "spikes":
             raise ValueError("runs must end on a volume-transmitter delivery (a multiple of "
                              f"{self.deliver_every * self.dt:g} ms) in the '{self.dopamine_mode}' mode")
         x = np.ascontiguousarray(x, dtype=np.int64)
@@ -363,34 +351,35 @@ class RSTDPNetwork:
             rows, cols = np.repeat(rows, mult), np.repeat(cols, mult)
         return self._run_events(x.shape[0], rows.astype(np.int64), cols.astype(np.int64), dopa, dex, din)[0]
 
-    def _run_events(self, n_steps, ev_loc, ev_in, dopa, dex, din, n_write=None):
+    def _run_events(self, n_steps, spike_step, spike_input, dopamine_spikes, drive_ex, drive_in,
+                    n_write=None):
         """Advance ``n_steps`` with input events (step, input) sorted by step; returns the
         (n_steps, n_outputs) output spikes and their counts per output."""
         no = self.n_outputs
-        ev_loc = np.ascontiguousarray(ev_loc, dtype=np.int64)     # one compiled signature only
-        ev_in = np.ascontiguousarray(ev_in, dtype=np.int64)
-        dopa = self._zeros((n_steps,)) if dopa is None else np.ascontiguousarray(dopa)
-        dex = self._zeros((n_steps, no)) if dex is None else np.ascontiguousarray(dex)
-        din = self._zeros((n_steps, no)) if din is None else np.ascontiguousarray(din)
-        rec_v = "membrane" in self._record
-        v_rec = np.zeros((n_steps, no)) if rec_v else self._zeros((1, no))
-        out = np.zeros((n_steps, no), dtype=np.bool_)
-        count = np.zeros(no, dtype=np.int64)
-        do_write = n_write is not None
-        s = self._s
-        _kernel.run_kernel(
-            n_steps, int(s["t_step"][0]), self.D, self.d_steps, self.deliver_every,
-            self.plastic, self.dt, self._P_arr, self._P.ref_steps, self._sp, self._tab, self._rates,
-            ev_loc, ev_in, dex, din, dopa, do_write, n_write if do_write else self._zeros((no,)),
-            s["u"], s["I_ex"], s["dI_ex"], s["I_in"], s["dI_in"], s["refractory"], s["ring_ex"], s["ring_in"],
-            s["w"], s["c"], s["n"], s["kplus"], s["t_last"], s["didx"], s["n_t"],
-            s["h_t"], s["h_K"], s["h_cnt"], s["h_len"], s["kminus"], s["last_spike"],
-            s["vt_t"], s["vt_m"], s["vt_len"], s["pending"], self._scr, out, count, v_rec, rec_v, self.lif.E_L)
-        t0 = float(s["t_step"][0])
-        s["t_step"][0] += n_steps
+        spike_step = np.ascontiguousarray(spike_step, dtype=np.int64)   # one compiled signature only
+        spike_input = np.ascontiguousarray(spike_input, dtype=np.int64)
+        z = self._zeros
+        dopamine_spikes = z((n_steps,)) if dopamine_spikes is None else np.ascontiguousarray(dopamine_spikes)
+        drive_ex = z((n_steps, no)) if drive_ex is None else np.ascontiguousarray(drive_ex)
+        drive_in = z((n_steps, no)) if drive_in is None else np.ascontiguousarray(drive_in)
+        write = n_write is not None
+        if not write:
+            n_write = z((no,))
+        record_v = "membrane" in self._record
+        spikes = np.zeros((n_steps, no), dtype=np.bool_)
+        counts = np.zeros(no, dtype=np.int64)
+        v = np.zeros((n_steps, no)) if record_v else z((1, no))
+        st = self._state
+        t0 = int(st.t_step[0])
+        # the groups _kernel.Inputs and _kernel.Outputs as plain tuples in their field order
+        # (built directly: a NamedTuple and its conversion would cost 2 µs per control step)
+        _kernel.run_kernel(n_steps, t0, *self._constants,
+                           (spike_step, spike_input, drive_ex, drive_in, dopamine_spikes, write, n_write),
+                           *self._groups, st.pending, self._scr, (spikes, counts, v, record_v))
+        st.t_step[0] += n_steps
         if self._record:
-            self._store_recordings(out, v_rec if rec_v else None, t0)
-        return out, count
+            self._store_recordings(spikes, v if record_v else None, float(t0))
+        return spikes, counts
 
     def _store_recordings(self, out, v_rec, t0_step) -> None:
         rec = self._record
@@ -406,52 +395,27 @@ class RSTDPNetwork:
                 self.recording[key].append(getattr(self, attr))
 
     # ------------------------------------------------------------ save/load
-    def _config(self) -> dict:
-        return {"n_inputs": self.n_inputs, "n_outputs": self.n_outputs, "dt": self.dt,
-                "step_ms": self.step_ms, "delay": self.delay, "min_delay": self.min_delay,
-                "dopamine": self.dopamine_mode,
-                "plastic": self.plastic, "deliver_interval": self.deliver_interval,
-                "lif": asdict(self.lif), "stdp": asdict(self.stdp)}
-
     def save(self, path) -> None:
-        """Write the complete state (weights, traces, neuron state, pending spikes) to ``.npz``."""
-        self._sync()
-        write_state_file(path, self._config(), {f"state_{k}": v for k, v in self._s.items()})
+        """Write the complete state (weights, traces, neuron state, pending spikes) to ``.npz``
+        (:func:`snakelab.snn.io.save_network`)."""
+        from snakelab.snn import io
+        io.save_network(self, path)
 
     @classmethod
     def load(cls, path, rng: np.random.Generator | None = None) -> "RSTDPNetwork":
-        """Rebuild a network saved by :meth:`save`.
+        """Rebuild a network saved by :meth:`save` (:func:`snakelab.snn.io.load_rstdp`).
 
         Raises:
             ValueError: the file is not a snakelab network state, has another version, or its
                 arrays do not match the shapes its configuration implies.
         """
-        cfg, arrays = read_state_file(path, "RSTDPNetwork")
-        arrays = strip_prefix(arrays, "state_")
-        net = cls(cfg["n_inputs"], cfg["n_outputs"], lif=LIFParams(**cfg["lif"]), stdp=RSTDPParams(**cfg["stdp"]),
-                  rng=rng, dt=cfg["dt"], step_ms=cfg["step_ms"], delay=cfg["delay"],
-                  min_delay=cfg["min_delay"], dopamine=cfg["dopamine"],
-                  plastic=cfg["plastic"], deliver_interval=cfg["deliver_interval"])
-        net._set_state(arrays, path)
-        return net
+        from snakelab.snn import io
+        return io.load_rstdp(path, rng)
 
     def load_state(self, path) -> None:
         """Load the state saved by :meth:`save` into this network (shapes must match)."""
-        _, arrays = read_state_file(path, "RSTDPNetwork")
-        arrays = strip_prefix(arrays, "state_")
-        self._set_state(arrays, path)
-
-    def _set_state(self, arrays: dict, path) -> None:
-        missing = set(self._s) - set(arrays)
-        if missing:
-            raise ValueError(f"{path} lacks state arrays {sorted(missing)}")
-        for k, ref in self._s.items():
-            a = arrays[k]
-            if a.shape != ref.shape:
-                raise ValueError(f"{path}: state '{k}' has shape {a.shape}, this network needs {ref.shape} "
-                                 f"({self.n_inputs} inputs, {self.n_outputs} outputs)")
-        for k in self._s:
-            self._s[k][...] = arrays[k]
+        from snakelab.snn import io
+        io.load_state(self, path)
 
     @staticmethod
     def engine() -> str:

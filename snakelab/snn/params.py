@@ -1,4 +1,4 @@
-"""Parameter sets of the spiking layer (thesis ch. 5, Tables A.2–A.5).
+"""Parameter sets of the spiking layer (thesis ch. 5, Tables A.2–A.5, Fig. 5.1).
 
 Units inside :mod:`snakelab.snn` are NEST's: ms, mV, pA, pF, Hz. Every class is a frozen
 dataclass that checks itself on construction.
@@ -6,8 +6,11 @@ dataclass that checks itself on construction.
 - :class:`LIFParams` — the leaky integrate-and-fire neuron with alpha-shaped PSCs (NEST
   ``iaf_psc_alpha``), defaults = Table A.2.
 - :class:`RSTDPParams` — the dopamine-modulated STDP synapse (NEST ``stdp_dopamine_synapse``),
-  defaults = the thesis's values (τ₊ = τ₋ = 20 ms, A₊ = A₋ = 1, τ_c = 1000 ms, τ_n = 200 ms,
-  b = 0) and the target-tracking bounds of Table A.3 (weights in [−2500, 2500], λ = 0.0015).
+  defaults = the thesis's values (τ₊ = τ₋ = 20 ms from Fig. 5.1; A₊ = A₋ = 1, τ_c = 1000 ms,
+  τ_n = 200 ms from Tables A.3–A.5; b = 0, eq. 5.8 having no baseline) and the
+  target-tracking bounds of Table A.3 (weights in [−2500, 2500], λ = 0.0015). Obstacle
+  avoidance (Table A.4) uses [0, 3000] and λ = 0.0015, wall following (Table A.5)
+  [−1000, 10000] and λ = 0.00025.
   NEST's own defaults differ (A₋ = 1.5, W_max = 200, W_min = 0); the NEST backend always sets
   these values explicitly.
 """
@@ -22,7 +25,11 @@ from snakelab import _validate as check
 
 @dataclass(frozen=True)
 class LIFParams:
-    """LIF neuron with alpha-shaped PSCs, C du/dt = −(u − E_L)·C/τ_m + I_syn + I_e (SPEC §3.1).
+    """LIF neuron with alpha-shaped PSCs, C du/dt = −(u − E_L)·C/τ_m + I_syn + I_e (eq. 5.3).
+
+    Defaults: Table A.2 (E_L, C_m, τ_m, τ_syn,ex, τ_syn,in, t_ref, V_reset, V_th, I_e); τ₋ =
+    20 ms from Fig. 5.1. The PSC of one input spike is the alpha function of eq. 5.2,
+    w·(e/τ_syn)·t·e^{−t/τ_syn} (:func:`~snakelab.snn.lif.alpha_psc`).
 
     Attributes:
         E_L: resting potential, mV.
@@ -72,12 +79,13 @@ class LIFParams:
 
 @dataclass(frozen=True)
 class RSTDPParams:
-    """Dopamine-modulated STDP, NEST ``stdp_dopamine_synapse`` (thesis 5.4–5.8, SPEC §3.2).
+    """Dopamine-modulated STDP, NEST ``stdp_dopamine_synapse`` (eqs. 5.4–5.8, Tables A.3–A.5).
 
-    The STDP window is W(Δt) = A₊e^{−Δt/τ₊} for Δt = t_post − t_pre > 0 and −A₋e^{Δt/τ₋}
-    for Δt < 0 (τ₋ lives in :class:`LIFParams` as ``tau_minus``, as in NEST). The eligibility
-    c decays with τ_c and jumps by W at each pairing (all-to-all, through NEST's traces), the
-    dopamine n decays with τ_n, and ẇ = c·(n − b), clipped to [W_min, W_max].
+    The STDP window (eqs. 5.4–5.5) is W(Δt) = A₊e^{−Δt/τ₊} for Δt = t_post − t_pre > 0 and
+    −A₋e^{Δt/τ₋} for Δt < 0 (τ₋ lives in :class:`LIFParams` as ``tau_minus``, as in NEST).
+    The eligibility c decays with τ_c and jumps by W at each pairing (eq. 5.7 with C₁ = 1;
+    all-to-all as in eq. 5.6, through NEST's traces), the dopamine n decays with τ_n, and
+    ẇ = c·(n − b) (eq. 5.8, the reward r being n − b), clipped to [W_min, W_max].
 
     Attributes:
         A_plus: amplitude of pre-before-post pairings (≥ 0).

@@ -1,4 +1,4 @@
-"""STDP window and closed forms of the R-STDP rule (thesis 5.4–5.8, SPEC §3.2).
+"""STDP window and closed forms of the R-STDP rule (thesis eqs. 5.4–5.8).
 
 Units: ms. Sign convention: Δt = t_post − t_pre, with the post spike taken where the synapse
 sees it (NEST: t_post + d, the delay being dendritic). Pre before post (Δt > 0) raises the

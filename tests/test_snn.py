@@ -10,13 +10,16 @@ import pytest
 from scipy.linalg import expm
 
 from snakelab.snn import (HiddenRSTDPNetwork, LIFParams, LIFState, Propagators, RSTDPNetwork,
-                          RSTDPParams, lif_rate, poisson_counts, poisson_events, simulate_lif,
-                          spike_times_to_counts, stdp_window, weight_change_hold, weight_change_write)
+                          RSTDPParams, alpha_psc, eligibility_trace, fi_curve, lif_rate, lif_response,
+                          measured_window, poisson_counts, poisson_events, rheobase, rstdp_run,
+                          simulate_lif, spike_times_to_counts, stdp_window, weight_change_hold,
+                          weight_change_write)
 from snakelab.snn import _kernel, io
 from snakelab.snn.inputs import counts_to_times
 from snakelab.snn.state import NetworkState
 
 FIXTURES = Path(__file__).parent / "fixtures"
+_trapz = getattr(np, "trapezoid", None) or np.trapz       # numpy < 2 has only trapz
 
 
 # ----------------------------------------------------------------------------- LIF
@@ -85,6 +88,46 @@ def test_lif_bad_input():
         simulate_lif(LIFParams(), np.zeros((5, 2)), np.zeros((5, 3)))
 
 
+def test_alpha_psc_peaks_at_the_weight_and_carries_the_right_charge():
+    t = np.linspace(-5.0, 200.0, 200001)
+    i = alpha_psc(t, 300.0, 2.5)
+    assert i.max() == pytest.approx(300.0, rel=1e-8)
+    assert t[np.argmax(i)] == pytest.approx(2.5, abs=1e-3)
+    assert np.all(i[t < 0] == 0.0)
+    assert _trapz(i, t) == pytest.approx(300.0 * math.e * 2.5, rel=1e-6)   # ∫ = w·e·τ_s
+    with pytest.raises(ValueError, match="tau_syn"):
+        alpha_psc(t, 1.0, 0.0)
+
+
+def test_fi_curve_matches_analytic_rate_within_one_grid_step():
+    p = LIFParams()
+    fc = fi_curve(np.array([300.0, 380.0, 500.0, 1000.0, 3000.0]), p)
+    assert fc.simulated[0] == 0.0 and fc.analytic[0] == 0.0
+    ok = fc.analytic > 0
+    isi_sim, isi_ana = 1000.0 / fc.simulated[ok], 1000.0 / fc.analytic[ok]
+    assert np.all(isi_sim >= isi_ana - 1e-9) and np.all(isi_sim < isi_ana + 0.1 + 1e-9)
+    assert np.all(np.diff(fc.simulated) > 0)
+    assert rheobase(p) == pytest.approx(375.0)                 # Table A.2: 15 mV · 250 pF / 10 ms
+    below = fi_curve([0.999 * rheobase(p), 1.05 * rheobase(p)], p, duration_ms=2000.0)
+    assert below.simulated[0] == 0.0 and below.simulated[1] > 0.0
+
+
+def test_lif_response_is_simulate_lif_under_the_given_spikes():
+    p = LIFParams(I_e=100.0)
+    r = lif_response(p, [5.0, 5.0, 12.0], 400.0, [20.0], -300.0, duration_ms=30.0)
+    ex, inh = np.zeros((300, 1)), np.zeros((300, 1))
+    ex[[49, 119], 0] = 400.0                                   # a repeated time counts once
+    inh[199, 0] = -300.0
+    _, v = simulate_lif(p, ex, inh)
+    np.testing.assert_array_equal(r.v, v[:, 0])
+    assert r.t[0] == pytest.approx(0.1) and r.t.shape == (300,)
+    assert r.i_ex.max() == pytest.approx(2 * 400.0, rel=0.05) and np.all(r.i_in <= 0.0)
+    empty = lif_response(p, [], 0.0, duration_ms=5.0)
+    assert empty.i_ex.shape == (50,) and np.all(empty.i_ex == 0.0) and empty.spike_times.size == 0
+    with pytest.raises(ValueError, match="weight_in"):
+        lif_response(p, [1.0], 100.0, [2.0], 50.0)
+
+
 # --------------------------------------------------------------------------- inputs
 def test_poisson_seeding_and_rate():
     rates = np.array([0.0, 50.0, 300.0])
@@ -139,6 +182,64 @@ def test_stdp_window_shape_and_signs():
     assert abs(w[4]) > abs(w[5]) > abs(w[6])
     w2 = stdp_window(d, RSTDPParams(A_minus=1.5))
     assert w2[1] == pytest.approx(1.5 * w[1])
+
+
+def test_measured_window_equals_the_formula_and_has_the_right_signs():
+    stdp, lif = RSTDPParams(A_plus=0.7, A_minus=1.3, tau_plus=15.0), LIFParams(tau_minus=25.0)
+    dt, w = measured_window(np.array([-30.0, -5.0, 5.0, 30.0]), stdp, lif)
+    np.testing.assert_allclose(w, stdp_window(dt, stdp, lif), rtol=1e-10, atol=1e-14)
+    assert np.all(w[dt < 0] < 0) and np.all(w[dt > 0] > 0)
+
+
+def test_eligibility_closed_form_matches_the_network():
+    """Random pre trains and a driven output: c read from RSTDPNetwork at every ms equals the
+    closed form (post spikes seen one delay late), except at samples less than one delay after
+    a pre spike, which the network processes only when it reaches the synapse."""
+    rng = np.random.default_rng(7)
+    n_in, n_steps = 3, 3000
+    drive = np.where(rng.random((n_steps, 1)) < 0.008, 1500.0, 0.0)
+    probe = RSTDPNetwork(1, 1, w_init=np.zeros((1, 1)), dopamine="spikes")
+    t_out = (np.nonzero(probe.run(np.zeros((n_steps, 1), np.int64), drive_ex=drive)[:, 0])[0] + 1) * 0.1
+    x = (rng.random((n_steps, n_in)) < 0.004).astype(np.int64)
+    t_in = (np.arange(n_steps) + 1) * 0.1
+    # NEST counts a pair twice when a pre spike falls less than one delay after a post spike
+    # (a delivery between the two moves t_last_update back): keep such pairs out
+    near = np.any((t_in[:, None] > t_out[None] - 0.05) & (t_in[:, None] < t_out[None] + 1.05), axis=1)
+    x[near] = 0
+    net = RSTDPNetwork(n_in, 1, w_init=np.zeros((n_in, 1)), dopamine="spikes")
+    c, post = [], []
+    for k in range(0, n_steps, 10):
+        out = net.run(x[k:k + 10], drive_ex=drive[k:k + 10])
+        post.extend((k + np.nonzero(out[:, 0])[0] + 1) * 0.1)
+        c.append(net.eligibility[:, 0])
+    c, post = np.array(c), np.round(np.array(post), 6)
+    t = np.arange(1, len(c) + 1) * 1.0
+    assert post.size >= 5
+    for i in range(n_in):
+        pre = np.round((np.nonzero(x[:, i])[0] + 1) * 0.1, 6)
+        assert not np.any(np.isclose(pre[:, None], post[None] + 1.0))          # no Δt = 0 pairs
+        keep = ~np.any((pre[None] > t[:, None] - 1.0 - 1e-9) & (pre[None] <= t[:, None] + 1e-9), axis=1)
+        expect = eligibility_trace(pre, post + 1.0, t)
+        np.testing.assert_allclose(c[keep, i], expect[keep], rtol=1e-9, atol=1e-12)
+
+
+@pytest.mark.parametrize("mode", ["spikes", "write"])
+def test_rstdp_run_weight_is_the_integral_of_c_times_n(mode):
+    run = rstdp_run(tau_c=800.0, tau_n=150.0, reward_time_ms=450.0, mode=mode)
+    assert run.post_times.size == 3 and np.all(run.w[run.t < 450.0] == 0.0)
+    assert run.n.max() == pytest.approx(1.0, rel=0.01)
+    dw = _trapz(run.c * run.n, run.t)      # ẇ = c·n (b = 0), sampled every ms
+    assert run.w[-1] == pytest.approx(dw, rel=0.02)
+    assert run.w[-1] > 0                          # the rewarded pairs were potentiating
+    late = rstdp_run(tau_c=800.0, tau_n=150.0, reward_time_ms=900.0, mode=mode)
+    assert 0 < late.w[-1] < run.w[-1]
+
+
+def test_rstdp_run_rejects_bad_modes_and_time_constants():
+    with pytest.raises(ValueError, match="mode"):
+        rstdp_run(mode="hold")
+    with pytest.raises(ValueError, match="tau_c"):
+        rstdp_run(tau_c=0.0)
 
 
 def _quiet_net(mode, c0, w0=100.0, **kw):

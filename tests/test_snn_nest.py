@@ -1,7 +1,8 @@
 """Cross-validation of snakelab.snn against NEST 3 (skipped when NEST is not installed).
 
 Identical input spike trains go to snakelab and to NEST; output spike times must be identical,
-membrane potentials within 1e-6 mV, weights within 1e-6 relative (SPEC §3.1–3.2).
+membrane potentials within 1e-6 mV, weights within 1e-6 relative (the neuron of thesis
+eqs. 5.2–5.3 with Table A.2, the R-STDP synapse of eqs. 5.4–5.8).
 """
 
 from __future__ import annotations

@@ -1,4 +1,7 @@
-"""The chapter 6–8 demo functions (snakelab.widgets_snn) and the references of chapters 6–8."""
+"""The chapter 6–8 demo functions (snakelab.widgets_snn) and the references of chapters 6–8.
+
+The maths the demos draw (alpha PSC, f–I curve, eligibility trace, measured window, the Fig. 5.3
+run) lives in snakelab.snn and is tested in tests/test_snn.py."""
 
 from __future__ import annotations
 
@@ -11,25 +14,13 @@ from snakelab.coding import ProximityEncoder, ProximityParams
 from snakelab.grading.ch06 import grid_rate, lif_step
 from snakelab.grading.ch07 import write_mode_weights
 from snakelab.grading.ch08 import decode_steering, proximity_spikes
-from snakelab.snn import LIFParams, RSTDPNetwork, RSTDPParams, lif_rate, simulate_lif, stdp_window
-from snakelab.widgets_snn import (alpha_psc, eligibility_trace, fi_curve, fi_demo, lif_demo,
-                                  measured_window, proximity_demo, rstdp_demo, rstdp_run)
+from snakelab.snn import LIFParams, RSTDPNetwork, RSTDPParams, alpha_psc, lif_rate, rstdp_run, simulate_lif
+from snakelab.widgets_snn import fi_demo, lif_demo, proximity_demo, rstdp_demo
 
 _trapz = getattr(np, "trapezoid", None) or np.trapz       # numpy < 2 has only trapz
 
 
 # -- chapter 6 -------------------------------------------------------------------------------
-def test_alpha_psc_peaks_at_the_weight_and_carries_the_right_charge():
-    t = np.linspace(-5.0, 200.0, 200001)
-    i = alpha_psc(t, 300.0, 2.5)
-    assert i.max() == pytest.approx(300.0, rel=1e-8)
-    assert t[np.argmax(i)] == pytest.approx(2.5, abs=1e-3)
-    assert np.all(i[t < 0] == 0.0)
-    assert _trapz(i, t) == pytest.approx(300.0 * math.e * 2.5, rel=1e-6)   # ∫ = w·e·τ_s
-    with pytest.raises(ValueError, match="tau_syn"):
-        alpha_psc(t, 1.0, 0.0)
-
-
 def test_lif_demo_membrane_is_the_filtered_psc():
     """Below threshold the membrane equals E_L + (1/C)∫ I(s) e^{−(t−s)/τ_m} ds of the plotted
     currents (a fine quadrature of the ODE), so the demo's two panels agree."""
@@ -55,14 +46,8 @@ def test_lif_demo_rejects_wrong_signs():
         lif_demo(weight_in=1.0)
 
 
-def test_fi_curve_matches_analytic_rate_within_one_grid_step():
+def test_fi_demo_draws_the_curve_and_names_the_ceiling():
     p = LIFParams()
-    fc = fi_curve(np.array([300.0, 380.0, 500.0, 1000.0, 3000.0]), p)
-    assert fc.simulated[0] == 0.0 and fc.analytic[0] == 0.0
-    ok = fc.analytic > 0
-    isi_sim, isi_ana = 1000.0 / fc.simulated[ok], 1000.0 / fc.analytic[ok]
-    assert np.all(isi_sim >= isi_ana - 1e-9) and np.all(isi_sim < isi_ana + 0.1 + 1e-9)
-    assert np.all(np.diff(fc.simulated) > 0)
     demo = fi_demo(t_ref=5.0, tau_m=10.0, points=5)
     assert demo.simulated.max() < 1000.0 / 5.0 and len(demo.figure.axes) == 1
     # the refractory ceiling is named in the legend whether or not it fits in the plot
@@ -91,64 +76,25 @@ def test_grid_rate_counts_whole_steps():
 
 
 # -- chapter 7 -------------------------------------------------------------------------------
-def test_measured_window_equals_the_formula_and_has_the_right_signs():
-    stdp, lif = RSTDPParams(A_plus=0.7, A_minus=1.3, tau_plus=15.0), LIFParams(tau_minus=25.0)
-    dt, w = measured_window(np.array([-30.0, -5.0, 5.0, 30.0]), stdp, lif)
-    np.testing.assert_allclose(w, stdp_window(dt, stdp, lif), rtol=1e-10, atol=1e-14)
-    assert np.all(w[dt < 0] < 0) and np.all(w[dt > 0] > 0)
-
-
-def test_eligibility_closed_form_matches_the_network():
-    """Random pre trains and a driven output: c read from RSTDPNetwork at every ms equals the
-    closed form (post spikes seen one delay late), except at samples less than one delay after
-    a pre spike, which the network processes only when it reaches the synapse."""
-    rng = np.random.default_rng(7)
-    n_in, n_steps = 3, 3000
-    drive = np.where(rng.random((n_steps, 1)) < 0.008, 1500.0, 0.0)
-    probe = RSTDPNetwork(1, 1, w_init=np.zeros((1, 1)), dopamine="spikes")
-    t_out = (np.nonzero(probe.run(np.zeros((n_steps, 1), np.int64), drive_ex=drive)[:, 0])[0] + 1) * 0.1
-    x = (rng.random((n_steps, n_in)) < 0.004).astype(np.int64)
-    t_in = (np.arange(n_steps) + 1) * 0.1
-    # NEST counts a pair twice when a pre spike falls less than one delay after a post spike
-    # (a delivery between the two moves t_last_update back): keep such pairs out
-    near = np.any((t_in[:, None] > t_out[None] - 0.05) & (t_in[:, None] < t_out[None] + 1.05), axis=1)
-    x[near] = 0
-    net = RSTDPNetwork(n_in, 1, w_init=np.zeros((n_in, 1)), dopamine="spikes")
-    c, post = [], []
-    for k in range(0, n_steps, 10):
-        out = net.run(x[k:k + 10], drive_ex=drive[k:k + 10])
-        post.extend((k + np.nonzero(out[:, 0])[0] + 1) * 0.1)
-        c.append(net.eligibility[:, 0])
-    c, post = np.array(c), np.round(np.array(post), 6)
-    t = np.arange(1, len(c) + 1) * 1.0
-    assert post.size >= 5
-    for i in range(n_in):
-        pre = np.round((np.nonzero(x[:, i])[0] + 1) * 0.1, 6)
-        assert not np.any(np.isclose(pre[:, None], post[None] + 1.0))          # no Δt = 0 pairs
-        keep = ~np.any((pre[None] > t[:, None] - 1.0 - 1e-9) & (pre[None] <= t[:, None] + 1e-9), axis=1)
-        expect = eligibility_trace(pre, post + 1.0, t)
-        np.testing.assert_allclose(c[keep, i], expect[keep], rtol=1e-9, atol=1e-12)
-
-
-@pytest.mark.parametrize("mode", ["spikes", "write"])
-def test_rstdp_run_weight_is_the_integral_of_c_times_n(mode):
-    run = rstdp_run(tau_c=800.0, tau_n=150.0, reward_time_ms=450.0, mode=mode)
-    assert run.post_times.size == 3 and np.all(run.w[run.t < 450.0] == 0.0)
-    assert run.n.max() == pytest.approx(1.0, rel=0.01)
-    dw = _trapz(run.c * run.n, run.t)      # ẇ = c·n (b = 0), sampled every ms
-    assert run.w[-1] == pytest.approx(dw, rel=0.02)
-    assert run.w[-1] > 0                          # the rewarded pairs were potentiating
-    late = rstdp_run(tau_c=800.0, tau_n=150.0, reward_time_ms=900.0, mode=mode)
-    assert 0 < late.w[-1] < run.w[-1]
-
-
-def test_rstdp_demo_draws_four_panels_and_rejects_bad_modes():
+def test_rstdp_demo_draws_four_panels_of_the_run():
     demo = rstdp_demo(mode="write", reward_time_ms=300.0)
     assert len(demo.figure.axes) == 4
+    run = rstdp_run(mode="write", reward_time_ms=300.0)
+    np.testing.assert_array_equal(demo.w, run.w)
     with pytest.raises(ValueError, match="mode"):
-        rstdp_run(mode="hold")
-    with pytest.raises(ValueError, match="tau_c"):
-        rstdp_run(tau_c=0.0)
+        rstdp_demo(mode="hold")
+
+
+@pytest.mark.parametrize("name", ["alpha_psc", "fi_curve", "FICurve", "eligibility_trace",
+                                  "measured_window", "rstdp_run"])
+def test_moved_maths_still_importable_from_widgets_with_a_warning(name):
+    import snakelab.snn
+    import snakelab.widgets_snn as widgets_snn
+    with pytest.warns(DeprecationWarning, match=f"widgets_snn.{name} moved to snakelab.snn"):
+        obj = getattr(widgets_snn, name)
+    assert obj is getattr(snakelab.snn, name)
+    with pytest.raises(AttributeError):
+        widgets_snn.no_such_name
 
 
 def test_write_mode_weights_reference_matches_the_network():

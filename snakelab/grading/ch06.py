@@ -1,11 +1,11 @@
-"""Exercises of chapter 6, the LIF neuron with alpha-shaped PSCs (thesis §5.1, SPEC §3.1).
+"""Exercises of chapter 6, the LIF neuron with alpha-shaped PSCs (thesis §5.1, eqs. 5.2–5.3).
 
 6.1 one exact grid step of ``iaf_psc_alpha`` (the propagators of Rotter & Diesmann 1999);
 6.2 the analytic firing rate under a constant current (the continuous-time f–I curve);
 6.3 the firing rate the 0.1 ms grid actually gives (spike times land on the grid).
 
 Units: ms, mV, pA, pF, Hz. Cases are drawn from fixed seeds; expected answers come from
-:mod:`snakelab.snn` (``simulate_lif``, ``lif_rate``) at grading time.
+:mod:`snakelab.snn` (``simulate_lif``, ``lif_rate``, ``fi_curve``) at grading time.
 """
 
 from __future__ import annotations
@@ -13,8 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from snakelab.grading.core import Case, Exercise, close
-from snakelab.snn import LIFParams, LIFState, lif_rate, simulate_lif
-from snakelab.widgets_snn import fi_curve
+from snakelab.snn import LIFParams, LIFState, fi_curve, lif_rate, rheobase, simulate_lif
 
 
 # -- references (thin wrappers with the exercises' signatures) --------------------------------
@@ -78,10 +77,9 @@ def _cases_6_2() -> list[Case]:
         p = _random_params(rng, t_ref=float(rng.choice([0.0, 1.0, 2.0, 3.5])))
         if k == 3:
             p = LIFParams(V_reset=float(p.E_L - 5.0), E_L=p.E_L, V_th=p.V_th, C_m=p.C_m, tau_m=p.tau_m)
-        rheobase = (p.V_th - p.E_L) * p.C_m / p.tau_m
-        current = rheobase * (0.7 if k == 0 else float(rng.uniform(1.05, 4.0)))
+        current = rheobase(p) * (0.7 if k == 0 else float(rng.uniform(1.05, 4.0)))
         cases.append(Case(f"{_label(p)}, V_reset={p.V_reset:.1f} mV, t_ref={p.t_ref} ms, "
-                          f"I={current:.1f} pA ({current / rheobase:.2f}× rheobase)", (current, p)))
+                          f"I={current:.1f} pA ({current / rheobase(p):.2f}× rheobase)", (current, p)))
     return cases
 
 
@@ -90,10 +88,9 @@ def _cases_6_3() -> list[Case]:
     cases = []
     for k, dt in enumerate([0.1, 0.1, 0.1, 0.2, 0.5]):
         p = _random_params(rng, t_ref=float(rng.choice([1.0, 2.0, 3.0])))
-        rheobase = (p.V_th - p.E_L) * p.C_m / p.tau_m
-        current = rheobase * (0.9 if k == 1 else float(rng.uniform(1.2, 4.0)))
+        current = rheobase(p) * (0.9 if k == 1 else float(rng.uniform(1.2, 4.0)))
         cases.append(Case(f"{_label(p)}, t_ref={p.t_ref} ms, dt={dt} ms, "
-                          f"I={current:.1f} pA ({current / rheobase:.2f}× rheobase)", (current, p, dt)))
+                          f"I={current:.1f} pA ({current / rheobase(p):.2f}× rheobase)", (current, p, dt)))
     return cases
 
 

@@ -1,4 +1,4 @@
-"""Exercises of chapter 7, STDP and R-STDP (thesis §5.2, eqs. 5.4–5.8, SPEC §3.2).
+"""Exercises of chapter 7, STDP and R-STDP (thesis §5.2, eqs. 5.4–5.8).
 
 7.1 the STDP window W(Δt) with its sign convention Δt = t_post − t_pre;
 7.2 the eligibility trace c(t) of a synapse under given pre and post spikes (all-to-all
@@ -7,8 +7,8 @@
     (n = λ·r at the start of a step, decaying with τ_n within it).
 
 Units: ms. Cases are drawn from fixed seeds; expected answers come from :mod:`snakelab.snn`
-(``stdp_window``, ``weight_change_write``) and :func:`snakelab.widgets_snn.eligibility_trace`
-(itself checked against :class:`snakelab.snn.RSTDPNetwork` in the tests) at grading time.
+(``stdp_window``, ``weight_change_write`` and ``eligibility_trace``, the last itself checked
+against :class:`snakelab.snn.RSTDPNetwork` in the tests) at grading time.
 """
 
 from __future__ import annotations
@@ -16,9 +16,8 @@ from __future__ import annotations
 import numpy as np
 
 from snakelab.grading.core import Case, Exercise, close
-from snakelab.snn import LIFParams, RSTDPParams, weight_change_write
+from snakelab.snn import LIFParams, RSTDPParams, eligibility_trace, weight_change_write
 from snakelab.snn import stdp_window as _stdp_window
-from snakelab.widgets_snn import eligibility_trace
 
 
 # -- references (thin wrappers with the exercises' signatures) --------------------------------

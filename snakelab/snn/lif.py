@@ -1,8 +1,8 @@
 """Exact integration of the LIF neuron with alpha-shaped PSCs (NEST ``iaf_psc_alpha``).
 
-Thesis §5.1, eqs. 5.2–5.3, parameters Table A.2. Units: ms, mV, pA, pF. Between input spikes the membrane and the
-two alpha currents obey a linear ODE, so one grid step of length h is a fixed matrix
-(Rotter & Diesmann 1999). With y = (dI, I, u − E_L) per synapse type,
+Thesis §5.1, eqs. 5.2–5.3, parameters Table A.2. Units: ms, mV, pA, pF, Hz. Between input
+spikes the membrane and the two alpha currents obey a linear ODE, so one grid step of length
+h is a fixed matrix (Rotter & Diesmann 1999). With y = (dI, I, u − E_L) per synapse type,
 
     dI ← e^{−h/τ_s}·dI,   I ← h·e^{−h/τ_s}·dI + e^{−h/τ_s}·I,
     u ← u + expm1(−h/τ_m)·u + P₃₀·I_e + P₃₁·dI + P₃₂·I,
@@ -13,14 +13,18 @@ inside a step is NEST's: membrane (skipped while refractory), currents, arriving
 threshold test (u ≥ V_th → spike at the end of the step, u = V_reset, refractory for
 round(t_ref/h) steps). Negative weights go to the inhibitory current, as in NEST.
 
-:func:`simulate_lif` integrates a population under given input arrays (no Python loop per
-neuron); :func:`lif_rate` is the analytic f–I curve used in the tests.
+- :func:`simulate_lif` integrates a population under given input arrays (no Python loop per
+  neuron); :func:`lif_response` runs one neuron under input spikes at given times;
+- :func:`alpha_psc` is the PSC of one input spike (eq. 5.2 made concrete: NEST's
+  normalisation, peak w at t = τ_s);
+- :func:`lif_rate` is the analytic f–I curve, :func:`fi_curve` the rate the 0.1 ms grid
+  gives, :func:`rheobase` the smallest current that makes the neuron fire.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -174,3 +178,132 @@ def lif_rate(params: LIFParams, current: float) -> float:
         return 0.0
     isi = params.t_ref + params.tau_m * math.log((ri - (params.V_reset - params.E_L)) / (ri - theta))
     return 1000.0 / isi
+
+
+def rheobase(params: LIFParams) -> float:
+    """Smallest constant current (pA) that makes the neuron fire: (V_th − E_L)·C_m/τ_m
+    (375 pA for Table A.2)."""
+    return (params.V_th - params.E_L) * params.C_m / params.tau_m
+
+
+def alpha_psc(t_ms, weight: float, tau_syn: float) -> np.ndarray:
+    """Alpha-shaped PSC (pA) of one spike of weight ``weight`` (pA) arriving at t = 0.
+
+    I(t) = w·(e/τ_s)·t·e^{−t/τ_s} for t ≥ 0, 0 before: the α-function of eq. 5.2 with NEST's
+    normalisation, so that the peak is w at t = τ_s and the charge ∫I dt = w·e·τ_s.
+
+    Args:
+        t_ms: times, ms (array).
+        weight: synaptic weight, pA (negative = inhibitory).
+        tau_syn: synaptic time constant τ_s, ms (> 0; 2 ms in Table A.2).
+
+    Returns:
+        I at ``t_ms``, pA, same shape.
+
+    Raises:
+        ValueError: non-finite times or weight, τ_s ≤ 0.
+    """
+    t = check.array("t_ms", t_ms)
+    tau = check.real("tau_syn", tau_syn, 0.0, lo_open=True, unit="ms")
+    w = check.real("weight", weight, unit="pA")
+    tp = np.maximum(t, 0.0)
+    return np.where(t >= 0.0, w * math.e / tau * tp * np.exp(-tp / tau), 0.0)
+
+
+@dataclass(frozen=True)
+class LIFResponse:
+    """One neuron's run under input spikes (:func:`lif_response`).
+
+    Attributes:
+        t: (n_steps,) times at the ends of the grid steps, ms.
+        v: (n_steps,) membrane potential V_m, mV.
+        i_ex: (n_steps,) summed excitatory PSCs (:func:`alpha_psc`), pA.
+        i_in: (n_steps,) summed inhibitory PSCs, pA.
+        spike_times: output spike times, ms.
+    """
+
+    t: np.ndarray
+    v: np.ndarray
+    i_ex: np.ndarray
+    i_in: np.ndarray
+    spike_times: np.ndarray
+
+
+def lif_response(params: LIFParams, ex_times, weight_ex: float, in_times=(), weight_in: float = 0.0,
+                 duration_ms: float = 100.0, dt: float = 0.1) -> LIFResponse:
+    """One LIF neuron under its constant current ``params.I_e`` and input spikes.
+
+    Each excitatory spike (weight ``weight_ex``) arrives at a time of ``ex_times``, each
+    inhibitory one (``weight_in``) at a time of ``in_times``, rounded to the grid (two spikes
+    of one kind at the same step count once); the membrane is integrated exactly
+    (:func:`simulate_lif`), the currents are the closed forms of :func:`alpha_psc`.
+
+    Args:
+        params: neuron parameters (Table A.2 by default).
+        ex_times, in_times: arrival times, ms.
+        weight_ex: excitatory weight, pA (≥ 0).
+        weight_in: inhibitory weight, pA (≤ 0).
+        duration_ms: length of the run, ms (≥ 1).
+        dt: resolution, ms.
+
+    Returns:
+        :class:`LIFResponse`.
+
+    Raises:
+        ValueError: a weight of the wrong sign, a duration out of range.
+    """
+    we = check.real("weight_ex", weight_ex, 0.0, unit="pA")
+    wi = check.real("weight_in", weight_in, hi=0.0, unit="pA")
+    T = check.real("duration_ms", duration_ms, 1.0, 10000.0, unit="ms")
+    n = int(round(T / dt))
+    ex, inh = np.zeros((n, 1)), np.zeros((n, 1))
+    for times, arr, w in ((ex_times, ex, we), (in_times, inh, wi)):
+        k = np.round(np.asarray(times, dtype=float) / dt).astype(int) - 1   # arrives at the end of row k
+        arr[k[k < n], 0] += w
+    spikes, v = simulate_lif(params, ex, inh, dt=dt)
+    t = (np.arange(n) + 1) * dt
+    i_ex = sum((alpha_psc(t - s, we, params.tau_syn_ex) for s in ex_times), np.zeros(n))
+    i_in = sum((alpha_psc(t - s, wi, params.tau_syn_in) for s in in_times), np.zeros(n))
+    return LIFResponse(t, v[:, 0], i_ex, i_in, t[spikes[:, 0]])
+
+
+@dataclass(frozen=True)
+class FICurve:
+    """Firing rates (Hz) under constant currents (pA): measured on the grid (from the first
+    inter-spike interval) and the continuous-time analytic rate (:func:`lif_rate`)."""
+
+    currents: np.ndarray
+    simulated: np.ndarray
+    analytic: np.ndarray
+
+
+def fi_curve(currents, params: LIFParams | None = None, duration_ms: float = 300.0,
+             dt: float = 0.1) -> FICurve:
+    """f–I curve: simulate one neuron per current from rest and measure 1000/ISI (Hz).
+
+    The ISI is that of the first and second spike (the neuron is regular under a constant
+    current); fewer than two spikes within ``duration_ms`` count as 0 Hz. On the grid a spike
+    lands at the end of the step in which V_m crosses V_th, so the simulated rate lies a
+    little below the analytic one (the ISI is longer by less than one step).
+
+    Args:
+        currents: (n,) constant currents I_e, pA.
+        params: neuron parameters (``None`` = Table A.2); their ``I_e`` is replaced.
+        duration_ms: simulated time per current, ms.
+        dt: resolution, ms.
+
+    Returns:
+        :class:`FICurve`.
+    """
+    cur = check.array("currents", currents, (None,))
+    p0 = params or LIFParams()
+    T = check.real("duration_ms", duration_ms, 1.0, 100000.0, unit="ms")
+    n = int(round(T / dt))
+    sim = np.zeros(cur.size)
+    for k, c in enumerate(cur):      # I_e is a scalar of LIFParams: one short run per current
+        spikes, _ = simulate_lif(replace(p0, I_e=float(c)), np.zeros((n, 1)), dt=dt, record=False)
+        steps = np.nonzero(spikes[:, 0])[0]
+        if steps.size >= 2:
+            sim[k] = 1000.0 / ((steps[1] - steps[0]) * dt)
+    ana = np.array([lif_rate(p0, float(c)) for c in cur])
+    return FICurve(cur, sim, ana)

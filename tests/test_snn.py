@@ -15,7 +15,7 @@ from snakelab.snn import (HiddenRSTDPNetwork, LIFParams, LIFState, Propagators, 
                           simulate_lif, spike_times_to_counts, stdp_window, weight_change_hold,
                           weight_change_write)
 from snakelab.snn import _kernel, io
-from snakelab.snn.inputs import counts_to_times
+from snakelab.snn.inputs import check_rates, checked_poisson_events, counts_to_times
 from snakelab.snn.state import NetworkState
 
 FIXTURES = Path(__file__).parent / "fixtures"
@@ -157,6 +157,10 @@ def test_poisson_events_are_the_trains_of_poisson_counts():
     dense = np.zeros_like(counts)
     np.add.at(dense, (steps, inputs), 1)
     assert np.array_equal(dense, counts) and counts.max() >= 2      # multiplicities too
+    again = checked_poisson_events(check_rates(rates, 4), 500, 0.1, np.random.default_rng(12))
+    assert all(np.array_equal(a, b) for a, b in zip(again, (steps, inputs)))   # the network's path
+    with pytest.raises(ValueError, match="shape"):
+        check_rates(rates, 5)
     with pytest.raises(ValueError, match="≥ 0"):
         poisson_events([-1.0], 10, 0.1, np.random.default_rng(0))
 

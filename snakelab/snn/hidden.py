@@ -30,7 +30,7 @@ from __future__ import annotations
 import numpy as np
 
 from snakelab import _validate as check
-from snakelab.snn.inputs import poisson_events
+from snakelab.snn.inputs import check_rates, checked_poisson_events
 from snakelab.snn.network import RSTDPNetwork
 from snakelab.snn.params import LIFParams, RSTDPParams
 
@@ -193,9 +193,9 @@ class HiddenRSTDPNetwork:
             (n_outputs,) spike counts of the output neurons in this step (the hidden layer's
             are in :attr:`hidden_counts`).
         """
-        r = check.array("rates", rates, (self.n_inputs,))
+        r = check_rates(rates, self.n_inputs)
         n_out, n_hid = self._rewards(reward, hidden_reward)
-        ev_loc, ev_in = poisson_events(r, self.step_steps, self.dt, self.rng)
+        ev_loc, ev_in = checked_poisson_events(r, self.step_steps, self.dt, self.rng)
         h_spikes, self.hidden_counts = self.hidden._run_events(self.step_steps, ev_loc, ev_in,
                                                                None, None, None, n_hid)
         rows, cols = np.nonzero(h_spikes)                     # sorted by step, then neuron

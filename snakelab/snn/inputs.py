@@ -21,19 +21,48 @@ import numpy as np
 from snakelab import _validate as check
 
 
-def _draw_poisson(rates, n_steps: int, dt: float, rng: np.random.Generator):
-    """Validated (rates, n_steps, step of each spike, input of each spike) of one window: per
-    input a Poisson total with mean rate·T, spread uniformly over the steps."""
-    r = check.array("rates", rates, (None,))
+def check_rates(rates, n_inputs: int | None = None) -> np.ndarray:
+    """``rates`` as a finite (n_inputs,) float array of rates ≥ 0 Hz (``None`` = any length).
+
+    Raises:
+        ValueError: wrong shape, non-finite or negative rates.
+        TypeError: not numbers.
+    """
+    r = check.array("rates", rates, (n_inputs,))
     if np.any(r < 0):
         raise ValueError(f"rates must be ≥ 0 Hz, got min {r.min()!r}")
-    n_steps = check.integer("n_steps", n_steps, lo=1)
+    return r
+
+
+def _draw(r: np.ndarray, n_steps: int, dt: float, rng) -> tuple[np.ndarray, np.ndarray]:
+    """(step of each spike, input of each spike) of one window for checked rates ``r``: per
+    input a Poisson total with mean rate·T, spread uniformly over the steps."""
     if not isinstance(rng, np.random.Generator):
         raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
     totals = rng.poisson(r * (n_steps * dt * 1e-3))
     which = np.repeat(np.arange(r.size, dtype=np.int64), totals)
     steps = rng.integers(0, n_steps, size=which.size)
-    return r, n_steps, steps, which
+    return steps, which
+
+
+def _draw_poisson(rates, n_steps: int, dt: float, rng: np.random.Generator):
+    """Validated (rates, n_steps, step of each spike, input of each spike) of one window."""
+    r = check_rates(rates)
+    n_steps = check.integer("n_steps", n_steps, lo=1)
+    return (r, n_steps) + _draw(r, n_steps, dt, rng)
+
+
+def checked_poisson_events(r: np.ndarray, n_steps: int, dt: float,
+                           rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`poisson_events` for rates already passed through :func:`check_rates` and a
+    valid ``n_steps`` (the network's control step: it checks its rates once, not twice)."""
+    return _sorted_events(r.size, *_draw(r, n_steps, dt, rng))
+
+
+def _sorted_events(n_inputs: int, steps: np.ndarray, which: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    key = steps * n_inputs + which
+    key.sort()
+    return key // n_inputs, key % n_inputs
 
 
 def poisson_counts(rates, n_steps: int, dt: float, rng: np.random.Generator) -> np.ndarray:
@@ -73,9 +102,7 @@ def poisson_events(rates, n_steps: int, dt: float, rng: np.random.Generator) -> 
         equal entries), sorted by step and, within a step, by input.
     """
     r, n_steps, steps, which = _draw_poisson(rates, n_steps, dt, rng)
-    key = steps * r.size + which
-    key.sort()
-    return key // r.size, key % r.size
+    return _sorted_events(r.size, steps, which)
 
 
 def spike_times_to_counts(times, n_steps: int, dt: float, t_start: float = 0.0) -> np.ndarray:

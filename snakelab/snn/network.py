@@ -58,7 +58,7 @@ import numpy as np
 
 from snakelab import _validate as check
 from snakelab.snn import _kernel
-from snakelab.snn.inputs import poisson_events
+from snakelab.snn.inputs import check_rates, checked_poisson_events
 from snakelab.snn.lif import Propagators
 from snakelab.snn.params import LIFParams, RSTDPParams, grid_steps
 from snakelab.snn.state import ARCHIVE_CAPACITY, NetworkState
@@ -269,8 +269,8 @@ class RSTDPNetwork:
         Returns:
             (n_outputs,) spike counts of the output neurons in this step.
         """
-        r = check.array("rates", rates, (self.n_inputs,))
-        ev_loc, ev_in = poisson_events(r, self.step_steps, self.dt, self.rng)
+        r = check_rates(rates, self.n_inputs)
+        ev_loc, ev_in = checked_poisson_events(r, self.step_steps, self.dt, self.rng)
         n_write = None if reward is None else self._reward_dopamine(reward)
         return self._run_events(self.step_steps, ev_loc, ev_in, None, None, None, n_write)[1]
 

@@ -87,7 +87,8 @@ class Propagators:
             ref_steps=grid_steps("t_ref", p.t_ref, h), I_e=p.I_e)
 
     def as_array(self) -> np.ndarray:
-        """The float constants in the order the compiled kernel expects."""
+        """The float constants as one array (P11_ex, P21_ex, …, v_reset, I_e; the network's
+        kernel takes them as :class:`snakelab.snn._kernel.LIFConstants`)."""
         return np.array([self.P11_ex, self.P21_ex, self.P11_in, self.P21_in, self.P30,
                          self.P31_ex, self.P32_ex, self.P31_in, self.P32_in, self.expm1_tau_m,
                          self.psc_init_ex, self.psc_init_in, self.theta, self.v_reset, self.I_e])

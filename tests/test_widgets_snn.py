@@ -1,4 +1,4 @@
-"""The chapter 6–8 demo functions (snakelab.widgets_snn) and the references of chapters 6–8.
+"""The chapter 6–8 demo functions (snakelab.widgets.snn) and the references of chapters 6–8.
 
 The maths the demos draw (alpha PSC, f–I curve, eligibility trace, measured window, the Fig. 5.3
 run) lives in snakelab.snn and is tested in tests/test_snn.py."""
@@ -15,7 +15,7 @@ from snakelab.grading.ch06 import grid_rate, lif_step
 from snakelab.grading.ch07 import write_mode_weights
 from snakelab.grading.ch08 import decode_steering, proximity_spikes
 from snakelab.snn import LIFParams, RSTDPNetwork, RSTDPParams, alpha_psc, lif_rate, rstdp_run, simulate_lif
-from snakelab.widgets_snn import fi_demo, lif_demo, proximity_demo, rstdp_demo
+from snakelab.widgets.snn import fi_demo, lif_demo, proximity_demo, rstdp_demo
 
 _trapz = getattr(np, "trapezoid", None) or np.trapz       # numpy < 2 has only trapz
 
@@ -90,6 +90,7 @@ def test_rstdp_demo_draws_four_panels_of_the_run():
 def test_moved_maths_still_importable_from_widgets_with_a_warning(name):
     import snakelab.snn
     import snakelab.widgets_snn as widgets_snn
+    widgets_snn.__dict__.pop(name, None)        # a first use in this process warns
     with pytest.warns(DeprecationWarning, match=f"widgets_snn.{name} moved to snakelab.snn"):
         obj = getattr(widgets_snn, name)
     assert obj is getattr(snakelab.snn, name)

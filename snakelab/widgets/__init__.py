@@ -9,10 +9,10 @@ stays a thin ``ipywidgets.interact`` wrapper.
 - :mod:`snakelab.widgets.gait` course chapters 0–3 (the hierarchy, the slithering gait,
   steering, body regulation and head compensation); its names are re-exported here;
 - :mod:`snakelab.widgets.cpg` chapters 4–5 (the gradient CPG, smooth transitions);
+- :mod:`snakelab.widgets.snn` chapters 6–7 (the LIF neuron, STDP and R-STDP);
 - :mod:`snakelab.widgets.sensors` chapter 8 (the head sensors, the encoders and the decoder);
 - :mod:`snakelab.widgets.sim3d` chapter 12 (the 3-D modular snake; imports MuJoCo).
 
-The chapter 6–7 figures are still in :mod:`snakelab.widgets_snn`.
 """
 
 from __future__ import annotations

@@ -229,6 +229,11 @@ class TrackingParams:
         max_steps: the step limit of an episode (1,500; see the module docstring).
         control_period: s (Table A.2: 0.05).
         alternate: mirror the track at every reset (s = ±1 of eq. 6.1).
+        start_heading_spread: rad; each episode starts with the snake turned by an angle drawn
+            from U(−spread, spread) away from the target, so that training sees the target
+            anywhere in the field of view, not only near its centre (a network that only ever
+            saw a centred target has no answer for one at the edge). 0 for evaluation (the
+            thesis starts facing the target).
     """
 
     gamma: float = 8.0
@@ -236,12 +241,15 @@ class TrackingParams:
     max_steps: int = 1500
     control_period: float = 0.05
     alternate: bool = True
+    start_heading_spread: float = 0.0
 
     def __post_init__(self) -> None:
         check.real("gamma", self.gamma, 0.0, 1e3, lo_open=True)
         check.integer("lost_steps", self.lost_steps, lo=1)
         check.integer("max_steps", self.max_steps, lo=1)
         check.real("control_period", self.control_period, 0.0, 10.0, lo_open=True, unit="s")
+        check.real("start_heading_spread", self.start_heading_spread, 0.0, math.pi / 4,
+                   unit="rad")
         if not isinstance(self.alternate, bool):
             raise TypeError(f"alternate must be a bool, got {self.alternate!r}")
 
@@ -278,6 +286,7 @@ class TargetTracking(SceneTask):
         self.camera = camera if camera is not None else Camera()
         self.mask = mask if mask is not None else red_mask
         self._side = 1
+        self._turn = 0.0
         super().__init__(self._world, sensors={}, control_period=self.params.control_period,
                          snake=snake)
         self._lost = 0
@@ -288,12 +297,17 @@ class TargetTracking(SceneTask):
 
         track = self.track if self._side > 0 else self.track.mirrored()
         duration = self.params.max_steps * self.params.control_period
-        return tracking_arena(path=track, duration=duration, walls=False)
+        world = tracking_arena(path=track, duration=duration, walls=False)
+        x, y, yaw = world.extras["start_pose"]
+        world.extras["start_pose"] = (x, y, yaw + self._turn)
+        return world
 
     def initialize_episode(self, rng):
         if self.episodes_started and self.params.alternate:
             self._side = -self._side
         self.episodes_started += 1
+        spread = self.params.start_heading_spread
+        self._turn = float(rng.uniform(-spread, spread)) if spread > 0 else 0.0
         world = super().initialize_episode(rng)
         self._lost = 0
         self._d_last = 0.0

@@ -1,4 +1,4 @@
-"""Cost per RK4 step of the four chain CPGs (thesis Fig. 4.4; SPEC §2.2).
+"""Cost per RK4 step of the four chain CPGs (thesis Fig. 4.4).
 
 Prints, for 3-oscillator chains at a 5 ms step, the operations per step counted from the
 scalar right-hand sides and the time per step of the scalar (pure-Python) implementation and

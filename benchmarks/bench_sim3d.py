@@ -1,4 +1,4 @@
-"""Real-time factor of the 3-D modular snake (SPEC §6, issue 7): target ≥ 20× on one core.
+"""Real-time factor of the 3-D modular snake (thesis ch. 7): target ≥ 20× on one core.
 
 The 14-module robot rolls (gait3d_preset("rolling")) for 30 s of simulated time without
 rendering, at the default 2 ms physics step and 50 ms control step. Printed, each measured in

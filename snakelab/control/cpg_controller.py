@@ -1,4 +1,4 @@
-"""CPG-driven gait controller for the planar snake (thesis §4.3–4.4, SPEC §2.3).
+"""CPG-driven gait controller for the planar snake (thesis §4.3–4.4; docs/conventions.md#switching).
 
 :class:`CPGController` takes exactly the commands of :class:`SlitheringController` (a
 :class:`snakelab.gait.SlitheringParams`) and has the same call, ``controller(t, snake) ->
@@ -14,7 +14,7 @@ body-regulation profile P_i (3.17–3.18) and bias C. Assigning ``controller.par
 CPG a new command; its phases, amplitudes and biases then glide to the new wave (4.14–4.16)
 instead of jumping as the closed form does.
 
-Head compensation (SPEC §1.4), when ``params.head_compensation`` is set, replaces the output
+Head compensation (docs/conventions.md#head-compensation), when ``params.head_compensation`` is set, replaces the output
 of joint 1 by g·(x_2 … x_N) with the weights of
 :func:`snakelab.gait.head_compensation_coefficients` (from the CPG outputs, or from the
 measured joint angles with ``compensation_source="measured"``), exactly as the closed-form

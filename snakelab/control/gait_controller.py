@@ -6,7 +6,7 @@ commands at every physics step: ``controller(t, snake) -> (targets, rates)``, th
 the set-points are re-evaluated from the closed form with the new parameters (the
 "sinusoid-based" switching of thesis §4.3, whose jumps the CPG removes).
 
-Head compensation (SPEC §1.4) can use the *commanded* angles of joints 2…N (feed-forward; the
+Head compensation (docs/conventions.md#head-compensation) can use the *commanded* angles of joints 2…N (feed-forward; the
 default) or the *measured* ones (feedback through the servos' lag).
 """
 

@@ -1,4 +1,4 @@
-"""The gradient-system chain CPG (thesis §4.1, eqs. 4.1–4.17, corrected as in SPEC §2.1).
+"""The gradient-system chain CPG (thesis §4.1, eqs. 4.1–4.17, corrected: docs/conventions.md#cpg-matrices).
 
 n phase oscillators in a chain. With the (n−1)×n incidence matrix T (row i: +1 at column i,
 −1 at column i+1) the phase differences are Θ = TΦ, θ_i = φ_i − φ_{i+1}. The potential

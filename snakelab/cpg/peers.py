@@ -1,4 +1,4 @@
-"""The comparison CPG models of thesis §4.2: Kuramoto, Hopf and Van der Pol chains (SPEC §2.2).
+"""The comparison CPG models of thesis §4.2: Kuramoto, Hopf and Van der Pol chains (Fig. 4.4).
 
 Each drives the same chain as :class:`~snakelab.cpg.GradientCPG`, takes the same
 :class:`~snakelab.cpg.CPGCommand` (ω, Θ̃, A, C, profile) and puts out the same wave

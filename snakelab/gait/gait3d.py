@@ -1,4 +1,4 @@
-"""The extended gait equation for the 3-D modular snake (thesis §7.2, eq. 7.1, SPEC §1.5).
+"""The extended gait equation for the 3-D modular snake (thesis §7.2, eq. 7.1).
 
 Joints alternate lateral (yaw; odd joints n = 1, 3, …) and dorsal (pitch; even joints):
 

@@ -1,4 +1,4 @@
-"""Head orientation compensation from joint angles alone (thesis §3.4, SPEC §1.4).
+"""Head orientation compensation from joint angles alone (thesis §3.4; docs/conventions.md#head-compensation).
 
 The idea: the body behind the first joint carries the travelling wave; the head should look
 along the body's *mean heading* rather than swing with the wave. Only joint angles are used,

@@ -30,7 +30,7 @@ class SlitheringParams:
         phase_lag: β, phase difference between neighbouring joints, rad, in [0, 2π].
         bias: C, added to every joint, rad; |C| + A·max(P) must stay within joint_limit.
         startup_rate: λ of the start-up damping 1 − e^{−λt}, 1/s; 0 switches damping off.
-        p_head: body-regulation factor at the first joint (SPEC §1.3), in [0, 1].
+        p_head: body-regulation factor at the first joint (docs/conventions.md#body-profile), in [0, 1].
         p_tail: body-regulation factor at the last joint, in [0, 1].
         n_joints: N, number of yaw joints (modules = N + 1), ≥ 2.
         head_compensation: drive joint 1 so that the head looks along the body's mean heading

@@ -1,4 +1,4 @@
-"""Bias steering and the turning-radius theory (thesis §3.2, eqs. 3.9–3.16, SPEC §1.2).
+"""Bias steering and the turning-radius theory (thesis §3.2, eqs. 3.9–3.16; errata: docs/conventions.md#turning-radius).
 
 A bias C added to every joint bends the mean body line: over one effective body length l_e the
 heading turns by α = N·C (3.11), so the snake drives a circle of radius

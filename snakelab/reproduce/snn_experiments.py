@@ -17,7 +17,7 @@ from snakelab.coding import ProximityEncoderParams as ProximityParams
 from snakelab.reproduce.registry import Context, Outcome, experiment
 from snakelab.snn import LIFParams, RSTDPNetwork, poisson_counts, simulate_lif
 
-#: Acceptance tolerances (SPEC §3.1–3.2).
+#: Acceptance tolerances against NEST (docs/conventions.md#nest).
 V_TOL_MV = 1e-6
 W_TOL_REL = 1e-6
 

@@ -1,4 +1,4 @@
-"""The planar wheeled snake in pymunk (thesis ch. 3 and 6, SPEC §4).
+"""The planar wheeled snake in pymunk (thesis ch. 3 and 6; docs/conventions.md#planar-servo).
 
 A chain of N + 1 rigid modules (module 0 = head) joined by N yaw joints, built procedurally
 from :class:`SnakeParams`. The physics, per module and per joint:
@@ -47,7 +47,7 @@ GRAVITY = 9.81
 class SnakeParams:
     """Mechanical and numerical parameters of the planar snake.
 
-    Defaults follow the thesis author's public MuJoCo model of this robot (SPEC §4):
+    Defaults follow the thesis author's public MuJoCo model of this robot (docs/conventions.md#planar-servo):
     0.35 m modules, servos limited to ±20 N·m.
 
     Attributes:
@@ -60,7 +60,7 @@ class SnakeParams:
         head_caster: the head rides on a ball caster (isotropic rolling resistance, no lateral
             grip) instead of a wheel axle. Real snakes lift the head off the ground to look
             ahead; a head without lateral grip lets joint 1 turn it without dragging the body
-            sideways, which head compensation (SPEC §1.4) relies on. ``False`` gives the head
+            sideways, which head compensation (docs/conventions.md#head-compensation) relies on. ``False`` gives the head
             the same wheels as the body.
         servo_kp: proportional gain of the servos, N·m/rad.
         servo_kd: derivative gain of the servos, N·m·s/rad.

@@ -1,4 +1,4 @@
-"""Procedural MJCF for the 3-D modular snake (thesis §7.1, SPEC §6).
+"""Procedural MJCF for the 3-D modular snake (thesis §7.1).
 
 :func:`build_mjcf` grows the robot from :class:`~snakelab.sim3d.params.ModularSnakeParams` the
 way ``dm_control/suite/swimmer.py`` grows its n-link body: module 0 (the head, body ``head``)

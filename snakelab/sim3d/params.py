@@ -1,4 +1,4 @@
-"""Parameters of the 3-D modular snake robot (thesis §7.1, Table 7.1; SPEC §6).
+"""Parameters of the 3-D modular snake robot (thesis §7.1, Table 7.1).
 
 The robot: 13 actuated modules and a head, Ø 60 mm, 0.70 m long, about 2 kg, joint axes
 alternating between the lateral (yaw) and the dorsal (pitch) plane, ±90° per joint, one
@@ -15,7 +15,7 @@ Servo data → joint limits (the conversion, done once here):
 Modelling choices not fixed by the thesis, each a parameter:
 
 - Table 7.1 lists 0.3 kg per module but 2 kg in all, which cannot both hold for 14 modules;
-  the total (2 kg, also what SPEC §6 says) is kept and spread evenly: 0.143 kg per module.
+  the total (2 kg, docs/conventions.md#module-mass) is kept and spread evenly: 0.143 kg per module.
 - ``total_length`` is tip to tip: each module is a capsule of the robot's diameter whose
   joint-to-joint pitch is (length − diameter)/n_modules (45.7 mm), the end caps making up the
   rest.

@@ -103,3 +103,62 @@ def test_task_rewards_have_opposite_signs_and_episodes_end_when_the_target_is_lo
     with pytest.raises(ValueError, match="alternate"):
         TargetTracking(track=lambda t: np.stack([0.3 * np.asarray(t, float),
                                                  0 * np.asarray(t, float)], axis=-1))
+
+
+# -- the controller, training, evaluation, saved networks -----------------------------------
+def test_braitenberg_weights_listen_to_their_own_half():
+    from snakelab.tasks.tracking import braitenberg_weights
+
+    w = braitenberg_weights((4, 16), peak=2000.0)
+    left, right = w[:, 0].reshape(4, 16), w[:, 1].reshape(4, 16)
+    assert left[0, 0] == pytest.approx(2000 * (1 - 1 / 16)) and np.all(left[:, 8:] == 0)
+    np.testing.assert_allclose(right, left[:, ::-1])
+
+
+def test_training_learns_and_is_deterministic_for_a_seed():
+    from snakelab.tasks.tracking import train_tracking
+
+    a = train_tracking(600, seed=3, weights_every=100)
+    b = train_tracking(600, seed=3, weights_every=100)
+    assert a.steps == 600 and sum(e["steps"] for e in a.episodes) == 600
+    np.testing.assert_array_equal(a.weights, b.weights)
+    assert a.weights.shape[1:] == (64, 2) and a.weight_steps[0] == 0 and a.weight_steps[-1] == 600
+    assert not np.allclose(a.weights[-1], a.weights[0])        # the rewards moved the weights
+    assert np.all(a.weights >= -2500) and np.all(a.weights <= 2500)
+
+
+def test_evaluation_does_not_change_the_network_and_baselines_differ():
+    from snakelab.tasks import training_sine
+    from snakelab.tasks.tracking import baseline_networks, evaluate_tracking, tracking_network
+
+    net = tracking_network(1)
+    w0 = np.array(net.weights)
+    ev = evaluate_tracking(net, training_sine(), steps=200)
+    np.testing.assert_array_equal(net.weights, w0)
+    assert ev.record.steps <= 200 and ev.steps == 200
+    assert ev.path_length > 0.5
+    base = baseline_networks(0)
+    assert set(base) == {"Braitenberg", "untrained"}
+    assert not np.allclose(base["Braitenberg"].weights, base["untrained"].weights)
+
+
+def test_saved_networks_round_trip_and_bad_files_are_clear_errors(tmp_path):
+    from snakelab.tasks.tracking import load_trained, save_trained, tracking_network
+
+    net = tracking_network(2)
+    path = tmp_path / "net.npz"
+    save_trained(path, net, seed=2, command="snakelab train tracking --seed 2", extra={"steps": 0})
+    back, meta = load_trained(path)
+    np.testing.assert_allclose(back.weights, net.weights)
+    assert meta["seed"] == 2 and meta["command"].startswith("snakelab train")
+    assert [p.name for p in tmp_path.iterdir()] == ["net.npz"]      # no temporary file left
+    with pytest.raises(ValueError, match="task 'tracking', not 'wall_following'"):
+        load_trained(path, task="wall_following")
+    with pytest.raises(FileNotFoundError):
+        load_trained(tmp_path / "missing.npz")
+    (tmp_path / "junk.npz").write_bytes(b"not a zip file")
+    with pytest.raises(ValueError, match="not a readable"):
+        load_trained(tmp_path / "junk.npz")
+    np.savez(tmp_path / "other.npz", weights=np.zeros((64, 2)))
+    with pytest.raises(ValueError, match="not a readable"):
+        load_trained(tmp_path / "other.npz")

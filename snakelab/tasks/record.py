@@ -131,6 +131,9 @@ class Recorder:
                 raise ValueError(f"RecordOptions.sensors names {name!r}, which the task does not "
                                  f"observe (it observes {sorted(observation)})")
             self._sensors[name].append(np.asarray(observation[name]).copy())
+        if o.weights_every and networks and k % o.weights_every == 0:
+            self.weights.append((t, {n: np.array(net.weights, copy=True)
+                                     for n, net in networks.items() if hasattr(net, "weights")}))
         if not o.stack:
             return
         for name, r in rewards.items():
@@ -142,9 +145,6 @@ class Recorder:
         self._bias.append(_nan(result.command.bias))
         self._freq.append(_nan(result.command.frequency))
         self._selected.append(result.selected)
-        if o.weights_every and networks and k % o.weights_every == 0:
-            self.weights.append((t, {n: np.array(net.weights, copy=True)
-                                     for n, net in networks.items() if hasattr(net, "weights")}))
 
     def finish(self, body_record=None, termination=None) -> TaskRecord:
         stack = lambda d: {k: np.asarray(v) for k, v in d.items()}

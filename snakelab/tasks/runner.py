@@ -34,7 +34,7 @@ from snakelab.tasks.record import RecordOptions, Recorder, TaskRecord
 from snakelab.tasks.stack import ControllerStack
 
 __all__ = ["Environment", "Locomotion", "Locomotion3D", "ModularBody", "PlanarBody",
-           "SceneTask", "Task", "run"]
+           "SceneTask", "Task", "run", "train"]
 
 
 # --------------------------------------------------------------------------------------------
@@ -428,3 +428,42 @@ def run(task: Task, stack, duration: float | None = None, *, steps: int | None =
         record: RecordOptions | None = None, seed=0, progress: bool = False) -> TaskRecord:
     """One episode of ``task`` under ``stack``: ``Environment(task, stack, record, seed).run(…)``."""
     return Environment(task, stack, record, seed).run(duration, steps=steps, progress=progress)
+
+
+def train(env: Environment, steps: int, *, progress: bool = False, desc: str = "training",
+          summary: Callable[[TaskRecord], dict] | None = None) -> list[TaskRecord]:
+    """Run episodes of ``env`` until ``steps`` control steps have passed in all (the last
+    episode is cut at the budget); the stack learns as its pathways say (``Pathway.learn``).
+
+    Args:
+        env: the environment (its task ends each episode).
+        steps: the budget of control steps, ≥ 1.
+        progress: a tqdm bar over the steps, with ``summary(record)`` of the last episode.
+        desc: the bar's label.
+        summary: a few numbers of an episode for the bar (e.g. its mean |d|).
+
+    Returns:
+        The records of every episode, in order (record as ``env``'s options say: switch them
+        off for speed).
+    """
+    steps = check.integer("steps", steps, lo=1)
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+        bar = tqdm(total=steps, desc=desc, unit="step", leave=False)
+    done, records = 0, []
+    try:
+        while done < steps:
+            rec = env.run(steps=steps - done)
+            done += max(rec.steps, 1)
+            records.append(rec)
+            if bar is not None:
+                bar.update(min(max(rec.steps, 1), bar.total - bar.n))
+                info = {"episodes": len(records)}
+                if summary is not None:
+                    info.update(summary(rec))
+                bar.set_postfix(info, refresh=False)
+    finally:
+        if bar is not None:
+            bar.close()
+    return records

@@ -40,8 +40,11 @@ from snakelab import _validate as check
 from snakelab.tasks.runner import SceneTask
 from snakelab.tasks.stack import Command
 
-__all__ = ["KeepPace", "MaskEncoder", "RadiusLimit", "TargetTracking", "TrackingParams",
-           "apparent_distance", "target_offset", "tracking_reward"]
+__all__ = ["KeepPace", "MaskEncoder", "RadiusLimit", "TRAINING", "TargetTracking",
+           "TrackingEvaluation", "TrackingParams", "TrackingTraining", "apparent_distance",
+           "baseline_networks", "braitenberg_weights", "evaluate_tracking", "load_trained",
+           "save_trained", "target_offset", "track_steps", "tracking_gait", "tracking_network",
+           "tracking_reward", "tracking_stack", "train_tracking"]
 
 
 # --------------------------------------------------------------------------------------------
@@ -311,6 +314,8 @@ class TargetTracking(SceneTask):
         world = super().initialize_episode(rng)
         self._lost = 0
         self._d_last = 0.0
+        self._stats = dict(abs_d=0.0, in_view=0, steps=0, lost_at=None, path=0.0, last_xy=None,
+                           distance=[])
         first = self.mask(self.camera.render(world, world.snake.head_pose))
         if not np.any(first):
             raise ValueError("the target is not in view from the start pose: start the track "
@@ -326,6 +331,14 @@ class TargetTracking(SceneTask):
         mask = self.mask(image)
         d = target_offset(mask)
         target = body.world.target_xy
+        st = self._stats
+        if d is not None:
+            st["abs_d"] += abs(d)
+            st["in_view"] += 1
+        if st["last_xy"] is not None:
+            st["path"] += float(np.hypot(*(pose[:2] - st["last_xy"])))
+        st["last_xy"] = pose[:2].copy()
+        st["distance"].append(float(np.hypot(*(target - pose[:2]))))
         return {"time": body.time, "head_pose": pose, "image": image, "mask": mask, "offset": d,
                 "distance": apparent_distance(mask, body.world.target.radius,
                                               self.camera.params.fov),
@@ -344,7 +357,331 @@ class TargetTracking(SceneTask):
 
     def termination(self, body, observation) -> str | None:
         if self._lost >= self.params.lost_steps:
+            self._stats["lost_at"] = round(body.time / self.params.control_period)
             return "target lost"
         if round(body.time / self.params.control_period) >= self.params.max_steps:
             return "step limit"
         return None
+
+    def metrics(self, record, body) -> dict[str, Any]:
+        """Per episode: mean |d| while the target is in view, the control steps run and the
+        step at which the target counted as lost (``None``: never), the head's path length (m)
+        and the distance to the target at every control step (m)."""
+        st = self._stats
+        return {"mean_abs_offset": st["abs_d"] / st["in_view"] if st["in_view"] else math.nan,
+                "steps_in_view": st["in_view"], "lost_at": st["lost_at"],
+                "path_length": st["path"], "distance": np.asarray(st["distance"])}
+
+
+# --------------------------------------------------------------------------------------------
+# the controller, training, evaluation, baselines, saved networks
+# --------------------------------------------------------------------------------------------
+def tracking_gait():
+    """The :class:`~snakelab.gait.SlitheringParams` of the tracking controller: the thesis's
+    A = 40° (Table A.1) narrowed to 30°, with body regulation from p_head = 0.3 and head
+    compensation, so the head camera swings less; 0.2 Hz cruise frequency (the speed stage
+    changes it). See ``docs/conventions.md#tracking``."""
+    from snakelab.gait import SlitheringParams
+
+    return SlitheringParams(amplitude=math.radians(30.0), temporal_frequency=2.0 * math.pi * 0.2,
+                            p_head=0.3, head_compensation=True)
+
+
+def tracking_network(seed: int | np.random.Generator = 0, grid=(4, 16), plastic: bool = True,
+                     weights=None):
+    """The R-STDP network of §6.3 with Table A.3's parameters: 64 Poisson/parrot inputs, all to
+    all onto 2 LIF outputs (left, right), weights from U(500, 501) pA in [−2500, 2500],
+    λ = 0.0015, τ_c = 1 s, τ_n = 200 ms.
+
+    Args:
+        seed: seed (or generator) of the initial weights and the Poisson inputs.
+        grid: the input grid (rows, cols).
+        plastic: ``False`` freezes the weights (evaluation, baselines).
+        weights: (n_inputs, 2) weights instead of the random start (e.g. trained ones).
+    """
+    from snakelab.snn import RSTDPNetwork, RSTDPParams
+
+    rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(
+        check.integer("seed", seed, lo=0))
+    n = check.integer("grid rows", grid[0], lo=1) * check.integer("grid cols", grid[1], lo=1)
+    stdp = RSTDPParams(W_min=-2500.0, W_max=2500.0, reward_factor=0.0015)
+    w = (500.0, 501.0) if weights is None else np.asarray(weights, dtype=float)
+    return RSTDPNetwork(n, 2, stdp=stdp, w_init=w, rng=rng, plastic=plastic)
+
+
+def braitenberg_weights(grid=(4, 16), peak: float = 2500.0) -> np.ndarray:
+    """Hand-wired weights (pA, (n_inputs, 2)): each output listens to its own half of the image,
+    most strongly at the edge — the left output to the left columns, falling linearly to 0 at
+    the centre, the right output mirrored. A target on the left drives the left output, which
+    turns the snake left (Braitenberg's vehicle that turns towards a light)."""
+    rows, cols = grid
+    c = (np.arange(cols) + 0.5) / cols                  # column centres in (0, 1)
+    left = np.clip(1.0 - 2.0 * c, 0.0, None)
+    right = np.clip(2.0 * c - 1.0, 0.0, None)
+    w = np.stack([np.tile(left, rows), np.tile(right, rows)], axis=1)
+    return check.real("peak", peak, 0.0, lo_open=True, unit="pA") * w
+
+
+def tracking_stack(network, *, learn: bool = True, gait=None, pace: KeepPace | None = None,
+                   encoder: MaskEncoder | None = None):
+    """The hierarchy of Fig. 6.1 for target tracking, around ``network``.
+
+    Camera mask → :class:`MaskEncoder` → ``network`` → agonist–antagonist decoder → radius
+    limit [1, 25] m (Table A.1) → :class:`KeepPace` → the gradient CPG (the thesis's plain CPG,
+    ``follow_the_leader=False``: at the task's low gait frequencies a bias travelling with the
+    wave reaches the tail only seconds later, far too slow for a 20 Hz steering loop).
+
+    Args:
+        network: anything with ``step(rates, reward) -> counts`` for 2 outputs (left, right).
+        learn: pass the reward to the network (training) or not (evaluation).
+        gait: the gait (default :func:`tracking_gait`).
+        pace: the speed stage (default :class:`KeepPace`).
+        encoder: the image encoder (default :class:`MaskEncoder`).
+    """
+    from snakelab.control import CPGController
+    from snakelab.gait import effective_length
+    from snakelab.tasks.stack import ControllerStack, Pathway, SteeringDecoderStage
+
+    gait = gait if gait is not None else tracking_gait()
+    le = effective_length(gait.amplitude, gait.phase_lag, gait.n_joints, 0.35)
+    return ControllerStack(
+        CPGController(gait, follow_the_leader=False),
+        pathways={"tracking": Pathway(encoder or MaskEncoder(), network, SteeringDecoderStage(),
+                                      learn=learn)},
+        modulators=[RadiusLimit(le, gait.n_joints), pace if pace is not None else KeepPace()])
+
+
+#: Training defaults: balanced mirrored tracks and a start heading spread of 0.6 rad.
+TRAINING = TrackingParams(start_heading_spread=0.6)
+
+
+@dataclass
+class TrackingTraining:
+    """The outcome of :func:`train_tracking`.
+
+    Attributes:
+        network: the trained network (still plastic).
+        episodes: per episode: ``steps``, ``termination``, ``mean_abs_offset``.
+        weight_steps, weights: the training step of every stored weight matrix and the
+            (K, n_inputs, 2) matrices (pA).
+        first_full_episode_step: the training step at which the first episode that reached the
+            step limit began (``None``: none did).
+        seed: the seed.
+    """
+
+    network: Any
+    episodes: list[dict]
+    weight_steps: np.ndarray
+    weights: np.ndarray
+    first_full_episode_step: int | None
+    seed: int
+
+    @property
+    def steps(self) -> int:
+        return int(sum(e["steps"] for e in self.episodes))
+
+
+def train_tracking(steps: int = 25_000, seed: int = 0, *, track=None,
+                   params: TrackingParams = TRAINING, network=None, weights_every: int = 250,
+                   progress: bool = False) -> TrackingTraining:
+    """Train the tracking network on ``track`` (default the training sine) for ``steps``
+    control steps of 50 ms, episode after episode (thesis §6.3.5).
+
+    Args:
+        steps: the budget of control steps.
+        seed: seed of everything random (weights, Poisson inputs, start headings).
+        track: the training track (it must have ``mirrored()`` with ``params.alternate``).
+        params: the task's parameters (default :data:`TRAINING`).
+        network: a network to train further (default a fresh :func:`tracking_network`).
+        weights_every: store the weights every this many steps (≥ 1).
+        progress: a progress bar (steps, episodes, the last episode's mean |d|).
+    """
+    from snakelab.tasks.record import RecordOptions
+    from snakelab.tasks.runner import Environment, train
+
+    steps = check.integer("steps", steps, lo=1)
+    seed = check.integer("seed", seed, lo=0)
+    every = check.integer("weights_every", weights_every, lo=1)
+    rng = np.random.default_rng(seed)
+    net = network if network is not None else tracking_network(rng)
+    env = Environment(TargetTracking(track, params), tracking_stack(net, learn=True),
+                      record=RecordOptions(body=False, poses=False, stack=False,
+                                           weights_every=every), seed=rng)
+    records = train(env, steps, progress=progress, desc="tracking",
+                    summary=lambda rec: {"mean|d|": f"{rec.metrics['mean_abs_offset']:.3f}"})
+    eps, w_steps, w_hist, start, first_full = [], [], [], 0, None
+    for rec in records:
+        eps.append({"steps": rec.steps, "termination": rec.termination,
+                    "mean_abs_offset": float(rec.metrics["mean_abs_offset"])})
+        if first_full is None and rec.termination == "step limit":
+            first_full = start
+        for t, w in rec.weights:
+            w_steps.append(start + int(round(t / params.control_period)))
+            w_hist.append(w["tracking"])
+        start += rec.steps
+    w_steps.append(start)
+    w_hist.append(np.array(net.weights))
+    return TrackingTraining(net, eps, np.asarray(w_steps), np.asarray(w_hist), first_full, seed)
+
+
+@dataclass
+class TrackingEvaluation:
+    """One frozen-network run along a track (:func:`evaluate_tracking`).
+
+    Attributes:
+        record: the episode's :class:`~snakelab.tasks.record.TaskRecord` (head poses every
+            control step, the offset d, the true distance and the target's position as sensors).
+        track: the track.
+        steps: control steps the track asked for; finished: whether the target was kept to the
+            end; lost_at: the step at which it was lost (``None``: kept).
+        mean_abs_offset: mean |d| while the target was in view; path_length: m.
+    """
+
+    record: Any
+    track: Any
+    steps: int
+    finished: bool
+    lost_at: int | None
+    mean_abs_offset: float
+    path_length: float
+
+
+def track_steps(track, control_period: float = 0.05, default: float = 120.0) -> int:
+    """Control steps to run along ``track``: its ``duration`` (a polyline's) plus 5 s, else
+    ``default`` s (the sines never end)."""
+    duration = getattr(track, "duration", None)
+    duration = default if duration is None else float(duration) + 5.0
+    return int(round(duration / control_period))
+
+
+def evaluate_tracking(network, track, *, steps: int | None = None, seed: int = 0,
+                      record_body: bool = False) -> TrackingEvaluation:
+    """Run a network without learning along ``track`` from the start (facing the target).
+
+    Args:
+        network: a network (its weights are used as they are; a plastic
+            :class:`~snakelab.snn.RSTDPNetwork` is evaluated through a frozen copy of its
+            weights, so evaluation never changes it).
+        track: a callable t -> (x, y) or polyline vertices.
+        steps: control steps (default :func:`track_steps`).
+        seed: seed of the Poisson inputs.
+        record_body: keep the physics record too (for animations).
+    """
+    from snakelab.snn import RSTDPNetwork
+    from snakelab.tasks.record import RecordOptions
+    from snakelab.tasks.runner import Environment
+    from snakelab.tasks.tracks import as_track
+
+    track = as_track(track)
+    n = track_steps(track) if steps is None else check.integer("steps", steps, lo=1)
+    if isinstance(network, RSTDPNetwork):
+        network = tracking_network(seed, plastic=False, weights=network.weights,
+                                   grid=(1, network.n_inputs))
+    task = TargetTracking(track, TrackingParams(max_steps=n, alternate=False))
+    env = Environment(task, tracking_stack(network, learn=False),
+                      record=RecordOptions(body=record_body, sensors=("offset", "target",
+                                                                      "true_distance")),
+                      seed=seed)
+    rec = env.run(steps=n)
+    m = rec.metrics
+    finished = rec.termination != "target lost"
+    return TrackingEvaluation(rec, track, n, finished, m["lost_at"], float(m["mean_abs_offset"]),
+                              float(m["path_length"]))
+
+
+def baseline_networks(seed: int = 0, grid=(4, 16)) -> dict[str, Any]:
+    """The two baselines of the task, frozen: ``"Braitenberg"`` (:func:`braitenberg_weights`)
+    and ``"untrained"`` (the initial U(500, 501) weights of ``seed``)."""
+    return {"Braitenberg": tracking_network(seed, grid, plastic=False,
+                                            weights=braitenberg_weights(grid)),
+            "untrained": tracking_network(seed, grid, plastic=False)}
+
+
+# -- saved networks ------------------------------------------------------------------------------
+#: Version of the trained-network file format written by :func:`save_trained`.
+TRAINED_VERSION = 1
+
+
+def save_trained(path, network, *, task: str = "tracking", seed: int | None = None,
+                 command: str = "", extra: dict | None = None) -> None:
+    """Save a trained network's weights and provenance to a versioned ``.npz``.
+
+    Written to a temporary file in the same folder, then renamed: an interrupted save leaves
+    no half-written file behind.
+
+    Args:
+        path: the ``.npz`` file.
+        network: the network (its ``weights`` and ``stdp``/``lif`` parameters are kept).
+        task: which task it was trained for (checked on loading).
+        seed, command: how it was made (the exact command line and seed).
+        extra: more JSON-able facts (e.g. training steps, episodes).
+    """
+    import json
+    import os
+    import tempfile
+    from dataclasses import asdict
+    from pathlib import Path
+
+    from snakelab import __version__
+
+    path = Path(path)
+    meta = {"format": "snakelab trained network", "version": TRAINED_VERSION, "task": task,
+            "snakelab_version": __version__, "seed": seed, "command": command,
+            "n_inputs": int(network.n_inputs), "n_outputs": int(network.n_outputs),
+            "stdp": asdict(network.stdp), "lif": asdict(network.lif), **(extra or {})}
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(suffix=".npz", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            np.savez(f, meta=np.array(json.dumps(meta)), weights=np.asarray(network.weights))
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def load_trained(path, *, task: str = "tracking", plastic: bool = False, seed: int = 0):
+    """Load a network saved by :func:`save_trained` for ``task``.
+
+    Returns:
+        (network, meta): a :func:`tracking_network` with the saved weights (frozen unless
+        ``plastic``), and the saved provenance.
+
+    Raises:
+        FileNotFoundError: no such file.
+        ValueError: not a snakelab trained-network file, a damaged one, another format version,
+            or a network for another task.
+    """
+    import json
+    import zipfile
+    from pathlib import Path
+
+    from snakelab.snn import LIFParams, RSTDPNetwork, RSTDPParams
+
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"no trained network at {str(path)!r}")
+    try:
+        with np.load(path, allow_pickle=False) as f:
+            meta = json.loads(str(f["meta"]))
+            weights = np.array(f["weights"], dtype=float)
+    except (KeyError, ValueError, OSError, zipfile.BadZipFile, json.JSONDecodeError) as exc:
+        raise ValueError(f"{str(path)!r} is not a readable snakelab trained-network file "
+                         f"({type(exc).__name__}: {exc})") from exc
+    if meta.get("format") != "snakelab trained network":
+        raise ValueError(f"{str(path)!r} is not a snakelab trained-network file")
+    if meta.get("version") != TRAINED_VERSION:
+        raise ValueError(f"{str(path)!r} has format version {meta.get('version')!r}; this "
+                         f"snakelab reads version {TRAINED_VERSION}")
+    if meta.get("task") != task:
+        raise ValueError(f"{str(path)!r} holds a network for the task {meta.get('task')!r}, "
+                         f"not {task!r}")
+    shape = (meta["n_inputs"], meta["n_outputs"])
+    if weights.shape != shape or not np.all(np.isfinite(weights)):
+        raise ValueError(f"{str(path)!r} is damaged: weights of shape {weights.shape}, "
+                         f"expected {shape} finite values")
+    net = RSTDPNetwork(shape[0], shape[1], lif=LIFParams(**meta["lif"]),
+                       stdp=RSTDPParams(**meta["stdp"]), w_init=weights,
+                       rng=np.random.default_rng(check.integer("seed", seed, lo=0)),
+                       plastic=bool(plastic))
+    return net, meta

@@ -1,4 +1,5 @@
-# Conda environment for snakelab: the same package set as `pip install -e ".[dev]"`.
+# Conda environment for snakelab: the same package set as `pip install -e ".[dev]"`
+# (dev includes the nest and gym extras: NEST and Gymnasium).
 # Create with:  conda env create -f environment.yml && conda activate snakelab
 name: snakelab
 channels:

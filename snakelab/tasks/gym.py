@@ -21,8 +21,8 @@ are the task's; the agent takes the place of the spiking network and its decoder
   :class:`~snakelab.tasks.stack.Command` that goes through the same stages as the network
   decoder's (the radius limit, then the speed stage) to the CPG gait stage of a
   :class:`~snakelab.tasks.stack.ControllerStack`; actions outside the box are clipped to it.
-  The gait is the slithering gait of the autonomous tasks (:data:`TRACKING_GAIT`: A = 40°,
-  body regulation, head compensation) driven through the CPG, which glides between commands.
+  The gait is the tracking controller's (:func:`~snakelab.tasks.tracking.tracking_gait`: body
+  regulation, head compensation) driven through the plain CPG, which glides between commands.
 - **Reward**: ``1 − |r|`` with r = 2/(1 + e^{−γd}) − 1 the task's reward (eq. 6.3) of the
   target's image offset d (eq. 6.2) after the step. The thesis's r is signed because it teaches
   two output synapse groups with opposite signs; a single agent that steers needs one scalar
@@ -57,7 +57,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
-from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -74,20 +73,15 @@ from snakelab.tasks.record import RecordOptions
 from snakelab.tasks.runner import Environment
 from snakelab.tasks.stack import Command, ControllerStack
 from snakelab.tasks.tracking import (KeepPace, MaskEncoder, RadiusLimit, TargetTracking,
-                                     TrackingParams)
+                                     TrackingParams, tracking_gait)
 
-__all__ = ["ENV_ID", "TRACKING_GAIT", "TRACKS", "TrackingEnv"]
+__all__ = ["ENV_ID", "TRACKS", "TrackingEnv"]
 
 #: The id under which :class:`TrackingEnv` is registered.
 ENV_ID = "snakelab/TargetTracking-v0"
 
 #: Built-in tracks by name (Fig. 6.4): the training sine and the three test tracks.
 TRACKS = ("training", "double_sine", "zigzag", "ladder")
-
-#: The gait of the autonomous tasks, changed from :class:`~snakelab.gait.SlitheringParams`'s
-#: defaults (A = 40°, Table A.1): body regulation with P = 0.3 at the head (§3.3,
-#: ``docs/conventions.md``) and head compensation (§3.4), so that the camera looks ahead.
-TRACKING_GAIT = MappingProxyType({"p_head": 0.3, "p_tail": 1.0, "head_compensation": True})
 
 OBSERVATIONS = ("image", "rates")
 ACTIONS = ("bias", "bias+frequency")
@@ -136,7 +130,8 @@ class TrackingEnv(gymnasium.Env):
             step limit, control period, alternation).
         render_mode: ``None`` or ``"rgb_array"``.
         gait: the slithering gait the actions change (:class:`~snakelab.gait.SlitheringParams`;
-            default :data:`TRACKING_GAIT` at the speed stage's cruising frequency).
+            default :func:`~snakelab.tasks.tracking.tracking_gait` at the speed stage's
+            cruising frequency).
         pace: the speed stage of the ``"bias"`` action (default
             :class:`~snakelab.tasks.tracking.KeepPace`).
         frequency_max: Hz, the upper bound of the frequency action, in (0, 2].
@@ -202,8 +197,8 @@ class TrackingEnv(gymnasium.Env):
         self.pace = pace if pace is not None else KeepPace()
         if not isinstance(self.pace, KeepPace):
             raise TypeError(f"pace must be a KeepPace, got {type(self.pace).__name__}")
-        gait = gait if gait is not None else SlitheringParams(
-            temporal_frequency=2.0 * math.pi * self.pace.f_cruise, **TRACKING_GAIT)
+        gait = gait if gait is not None else tracking_gait().with_(
+            temporal_frequency=2.0 * math.pi * self.pace.f_cruise)
         if not isinstance(gait, SlitheringParams):
             raise TypeError(f"gait must be a SlitheringParams, got {type(gait).__name__}")
         snake_params = snake if snake is not None else SnakeParams()
@@ -216,7 +211,8 @@ class TrackingEnv(gymnasium.Env):
         self.max_bias = self.radius_limit.c_max
         self._agent = _AgentCommand()
         stages = [self._agent, self.radius_limit] + ([self.pace] if action == "bias" else [])
-        self.stack = ControllerStack(CPGController(gait), modulators=stages)
+        self.stack = ControllerStack(CPGController(gait, follow_the_leader=False),
+                                     modulators=stages)
         self._env = Environment(plus, self.stack, record=RecordOptions.off())
 
         # spaces

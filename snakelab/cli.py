@@ -3,6 +3,7 @@
     snakelab reproduce [--quick] [--only R1,R2] [--out DIR] [--seed N] [--strict]
     snakelab course build [--check]
     snakelab grade PATH.ipynb [--json] [--timeout S]
+    snakelab train tracking [--steps N] [--seed S] [--out FILE] [--no-progress]
     snakelab version
 """
 
@@ -41,6 +42,31 @@ def _cmd_course(args: argparse.Namespace) -> int:
     return course.main(["build"] + (["--check"] if args.check else []))
 
 
+def _cmd_train(args: argparse.Namespace) -> int:
+    import shlex
+
+    from snakelab.tasks.tracking import save_trained, train_tracking
+
+    if args.steps < 1:
+        print(f"snakelab train: --steps must be a whole number ≥ 1, got {args.steps}", file=sys.stderr)
+        return 2
+    if args.seed < 0:
+        print(f"snakelab train: --seed must be a whole number ≥ 0, got {args.seed}", file=sys.stderr)
+        return 2
+    command = "snakelab " + " ".join(shlex.quote(a) for a in args.argv)
+    result = train_tracking(args.steps, seed=args.seed, progress=not args.no_progress)
+    learned = result.learned_at()
+    save_trained(args.out, result.network, task="tracking", seed=args.seed, command=command,
+                 extra={"steps": result.steps, "episodes": len(result.episodes),
+                        "learned_at_step": learned})
+    last = result.episodes[-1]
+    print(f"trained {result.steps} steps in {len(result.episodes)} episodes; "
+          f"{'learned (both sides reached the step limit) at step ' + str(learned) if learned else 'not learned yet (no full episode on both sides)'}; "
+          f"last episode mean |d| {last['mean_abs_offset']:.3f}")
+    print(f"network written to {args.out}")
+    return 0
+
+
 def _cmd_grade(args: argparse.Namespace) -> int:
     from snakelab.grading.notebook import grade_notebook_cli
 
@@ -72,6 +98,15 @@ def build_parser() -> argparse.ArgumentParser:
     grd.add_argument("--timeout", type=float, default=600.0, help="seconds per cell (default 600)")
     grd.set_defaults(func=_cmd_grade)
 
+    trn = sub.add_parser("train", help="train a task's network and save it")
+    trn.add_argument("task", choices=["tracking"], help="the task (thesis §6.3: tracking)")
+    trn.add_argument("--steps", type=int, default=25_000,
+                     help="control steps of 50 ms (default 25000, the thesis's training)")
+    trn.add_argument("--seed", type=int, default=0, help="seed of every random number (default 0)")
+    trn.add_argument("--out", default="tracking_network.npz", help="the .npz file to write")
+    trn.add_argument("--no-progress", action="store_true", help="no progress bar")
+    trn.set_defaults(func=_cmd_train)
+
     ver = sub.add_parser("version", help="print the versions of snakelab and its main dependencies")
     ver.set_defaults(func=lambda a: (print(json.dumps(version_report(), indent=2)), 0)[1])
     return parser
@@ -94,6 +129,7 @@ def version_report() -> dict:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    args.argv = list(sys.argv[1:] if argv is None else argv)
     return int(args.func(args) or 0)
 
 

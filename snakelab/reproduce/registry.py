@@ -26,6 +26,7 @@ EXPERIMENT_MODULES = [
     "snakelab.reproduce.cpg_experiments",
     "snakelab.reproduce.snn_experiments",
     "snakelab.reproduce.sim3d_experiments",
+    "snakelab.reproduce.task_experiments",
 ]
 
 

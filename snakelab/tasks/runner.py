@@ -431,7 +431,8 @@ def run(task: Task, stack, duration: float | None = None, *, steps: int | None =
 
 
 def train(env: Environment, steps: int, *, progress: bool = False, desc: str = "training",
-          summary: Callable[[TaskRecord], dict] | None = None) -> list[TaskRecord]:
+          summary: Callable[[TaskRecord], dict] | None = None,
+          until: Callable[[list[TaskRecord]], bool] | None = None) -> list[TaskRecord]:
     """Run episodes of ``env`` until ``steps`` control steps have passed in all (the last
     episode is cut at the budget); the stack learns as its pathways say (``Pathway.learn``).
 
@@ -441,6 +442,7 @@ def train(env: Environment, steps: int, *, progress: bool = False, desc: str = "
         progress: a tqdm bar over the steps, with ``summary(record)`` of the last episode.
         desc: the bar's label.
         summary: a few numbers of an episode for the bar (e.g. its mean |d|).
+        until: stop early once ``until(records)`` is true (checked after every episode).
 
     Returns:
         The records of every episode, in order (record as ``env``'s options say: switch them
@@ -463,6 +465,8 @@ def train(env: Environment, steps: int, *, progress: bool = False, desc: str = "
                 if summary is not None:
                     info.update(summary(rec))
                 bar.set_postfix(info, refresh=False)
+            if until is not None and until(records):
+                break
     finally:
         if bar is not None:
             bar.close()

@@ -182,7 +182,10 @@ class KeepPace:
     frequency in force stays. The law is a proportional controller on
     the gap to the target (the thesis adjusts the gait frequency for the travel speed, §5.4,
     and measures the distance to the target to track it "with speed control", §6.4); its gains
-    are the project's own (``docs/conventions.md``).
+    are the project's own (``docs/conventions.md#tracking``). The default gap, 3 m, is about
+    one body length (9 × 0.35 m): with a turning radius of at least 1 m the snake needs that
+    much room to follow a target that turns sharply (the ladder's right angles); with 2 m it
+    lost the target at a ladder corner in 2 of 2 seeds, with 3 m in 0 of 2.
 
     Args:
         distance_ref: m, the gap to keep.
@@ -194,7 +197,7 @@ class KeepPace:
         offset_key: observation entry holding the offset d (or ``None``).
     """
 
-    def __init__(self, distance_ref: float = 2.0, f_cruise: float = 0.2, gain: float = 0.3,
+    def __init__(self, distance_ref: float = 3.0, f_cruise: float = 0.2, gain: float = 0.3,
                  f_min: float = 0.05, f_max: float = 0.75, f_turn: float = 0.3,
                  key: str = "distance", offset_key: str = "offset") -> None:
         self.distance_ref = check.real("distance_ref", distance_ref, 0.0, 100.0, lo_open=True, unit="m")
@@ -369,7 +372,7 @@ class TargetTracking(SceneTask):
         and the distance to the target at every control step (m)."""
         st = self._stats
         return {"mean_abs_offset": st["abs_d"] / st["in_view"] if st["in_view"] else math.nan,
-                "steps_in_view": st["in_view"], "lost_at": st["lost_at"],
+                "steps_in_view": st["in_view"], "lost_at": st["lost_at"], "side": self._side,
                 "path_length": st["path"], "distance": np.asarray(st["distance"])}
 
 
@@ -388,7 +391,7 @@ def tracking_gait():
 
 
 def tracking_network(seed: int | np.random.Generator = 0, grid=(4, 16), plastic: bool = True,
-                     weights=None):
+                     weights=None, reward_factor: float = 0.0015):
     """The R-STDP network of §6.3 with Table A.3's parameters: 64 Poisson/parrot inputs, all to
     all onto 2 LIF outputs (left, right), weights from U(500, 501) pA in [−2500, 2500],
     λ = 0.0015, τ_c = 1 s, τ_n = 200 ms.
@@ -398,13 +401,14 @@ def tracking_network(seed: int | np.random.Generator = 0, grid=(4, 16), plastic:
         grid: the input grid (rows, cols).
         plastic: ``False`` freezes the weights (evaluation, baselines).
         weights: (n_inputs, 2) weights instead of the random start (e.g. trained ones).
+        reward_factor: λ, the dopamine written per unit of reward (Table A.3: 0.0015).
     """
     from snakelab.snn import RSTDPNetwork, RSTDPParams
 
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(
         check.integer("seed", seed, lo=0))
     n = check.integer("grid rows", grid[0], lo=1) * check.integer("grid cols", grid[1], lo=1)
-    stdp = RSTDPParams(W_min=-2500.0, W_max=2500.0, reward_factor=0.0015)
+    stdp = RSTDPParams(W_min=-2500.0, W_max=2500.0, reward_factor=reward_factor)
     w = (500.0, 501.0) if weights is None else np.asarray(weights, dtype=float)
     return RSTDPNetwork(n, 2, stdp=stdp, w_init=w, rng=rng, plastic=plastic)
 
@@ -480,10 +484,20 @@ class TrackingTraining:
     def steps(self) -> int:
         return int(sum(e["steps"] for e in self.episodes))
 
+    def learned_at(self) -> int | None:
+        """The training step at which an episode on each side (s = ±1) had reached the step
+        limit (the end of the later of the two first full episodes), or ``None``."""
+        ends = {}
+        for e in self.episodes:
+            if e["termination"] == "step limit" and e["side"] not in ends:
+                ends[e["side"]] = e["start"] + e["steps"]
+        return max(ends.values()) if len(ends) == 2 else None
+
 
 def train_tracking(steps: int = 25_000, seed: int = 0, *, track=None,
                    params: TrackingParams = TRAINING, network=None, weights_every: int = 250,
-                   progress: bool = False) -> TrackingTraining:
+                   progress: bool = False, until_learned: bool = False,
+                   encoder: MaskEncoder | None = None) -> TrackingTraining:
     """Train the tracking network on ``track`` (default the training sine) for ``steps``
     control steps of 50 ms, episode after episode (thesis §6.3.5).
 
@@ -495,6 +509,9 @@ def train_tracking(steps: int = 25_000, seed: int = 0, *, track=None,
         network: a network to train further (default a fresh :func:`tracking_network`).
         weights_every: store the weights every this many steps (≥ 1).
         progress: a progress bar (steps, episodes, the last episode's mean |d|).
+        until_learned: stop as soon as an episode on each side of the track (s = +1 and −1)
+            has reached the step limit (the thesis's sign of a learned task, Fig. 6.8).
+        encoder: the image encoder (default :class:`MaskEncoder`; e.g. another maximum rate).
     """
     from snakelab.tasks.record import RecordOptions
     from snakelab.tasks.runner import Environment, train
@@ -504,14 +521,21 @@ def train_tracking(steps: int = 25_000, seed: int = 0, *, track=None,
     every = check.integer("weights_every", weights_every, lo=1)
     rng = np.random.default_rng(seed)
     net = network if network is not None else tracking_network(rng)
-    env = Environment(TargetTracking(track, params), tracking_stack(net, learn=True),
+    env = Environment(TargetTracking(track, params),
+                      tracking_stack(net, learn=True, encoder=encoder),
                       record=RecordOptions(body=False, poses=False, stack=False,
                                            weights_every=every), seed=rng)
+    def learned(records) -> bool:
+        sides = {r.metrics["side"] for r in records if r.termination == "step limit"}
+        return sides >= {1, -1}
+
     records = train(env, steps, progress=progress, desc="tracking",
-                    summary=lambda rec: {"mean|d|": f"{rec.metrics['mean_abs_offset']:.3f}"})
+                    summary=lambda rec: {"mean|d|": f"{rec.metrics['mean_abs_offset']:.3f}"},
+                    until=learned if until_learned else None)
     eps, w_steps, w_hist, start, first_full = [], [], [], 0, None
     for rec in records:
-        eps.append({"steps": rec.steps, "termination": rec.termination,
+        eps.append({"steps": rec.steps, "termination": rec.termination, "start": start,
+                    "side": rec.metrics["side"],
                     "mean_abs_offset": float(rec.metrics["mean_abs_offset"])})
         if first_full is None and rec.termination == "step limit":
             first_full = start
@@ -555,7 +579,8 @@ def track_steps(track, control_period: float = 0.05, default: float = 120.0) -> 
 
 
 def evaluate_tracking(network, track, *, steps: int | None = None, seed: int = 0,
-                      record_body: bool = False) -> TrackingEvaluation:
+                      record_body: bool = False, encoder: MaskEncoder | None = None,
+                      sensors: tuple[str, ...] = ()) -> TrackingEvaluation:
     """Run a network without learning along ``track`` from the start (facing the target).
 
     Args:
@@ -566,6 +591,9 @@ def evaluate_tracking(network, track, *, steps: int | None = None, seed: int = 0
         steps: control steps (default :func:`track_steps`).
         seed: seed of the Poisson inputs.
         record_body: keep the physics record too (for animations).
+        encoder: the image encoder (default :class:`MaskEncoder`).
+        sensors: more observation entries to record (e.g. ``("image", "mask")`` for an
+            animation with the camera's view).
     """
     from snakelab.snn import RSTDPNetwork
     from snakelab.tasks.record import RecordOptions
@@ -578,9 +606,10 @@ def evaluate_tracking(network, track, *, steps: int | None = None, seed: int = 0
         network = tracking_network(seed, plastic=False, weights=network.weights,
                                    grid=(1, network.n_inputs))
     task = TargetTracking(track, TrackingParams(max_steps=n, alternate=False))
-    env = Environment(task, tracking_stack(network, learn=False),
-                      record=RecordOptions(body=record_body, sensors=("offset", "target",
-                                                                      "true_distance")),
+    env = Environment(task, tracking_stack(network, learn=False, encoder=encoder),
+                      record=RecordOptions(body=record_body,
+                                           sensors=("offset", "target", "true_distance",
+                                                    *sensors)),
                       seed=seed)
     rec = env.run(steps=n)
     m = rec.metrics
@@ -634,6 +663,9 @@ def save_trained(path, network, *, task: str = "tracking", seed: int | None = No
     try:
         with os.fdopen(fd, "wb") as f:
             np.savez(f, meta=np.array(json.dumps(meta)), weights=np.asarray(network.weights))
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)        # a temporary file is private; the result is not
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)

@@ -9,6 +9,8 @@
   3-oscillator chain and the paths of Θ(t) that descend it (§4.1, eqs. 4.4–4.13);
 - :class:`KuramotoCPG`, :class:`HopfCPG`, :class:`VanDerPolCPG`: the peers of §4.2 with the
   same interface (:class:`ChainCPG`) and the same wave;
+- :func:`filter_step_response`: the closed-form step response of the amplitude and bias
+  filters (4.14–4.15) from rest;
 - :class:`CPGCommand`: frequency, phase lag, amplitude, bias, body-regulation profile;
 - :func:`rk4_step`, :func:`euler_step`: fixed-step integrators;
 - :mod:`snakelab.cpg.scalar`: pure-Python one-step references of the four models, with
@@ -21,6 +23,7 @@ from snakelab.cpg.base import ChainCPG, CPGCommand, CPGTrace
 from snakelab.cpg.gradient import (GradientCPG, GradientCPGParams, convergence_time,
                                    convergence_tolerance, coupling_matrices, incidence_matrix,
                                    printed_matrices)
+from snakelab.cpg.filters import filter_step_response
 from snakelab.cpg.integrators import METHODS, euler_step, rk4_step
 from snakelab.cpg.landscape import phase_difference_paths, potential_grid
 from snakelab.cpg.peers import (MODELS, HopfCPG, HopfCPGParams, KuramotoCPG, KuramotoCPGParams,
@@ -31,5 +34,5 @@ __all__ = [
     "KuramotoCPGParams", "HopfCPG", "HopfCPGParams", "VanDerPolCPG", "VanDerPolCPGParams",
     "MODELS", "incidence_matrix", "coupling_matrices", "printed_matrices",
     "convergence_tolerance", "convergence_time", "rk4_step", "euler_step", "METHODS",
-    "potential_grid", "phase_difference_paths",
+    "potential_grid", "phase_difference_paths", "filter_step_response",
 ]

@@ -4,7 +4,8 @@ Units: ms, mV, pA, pF, Hz (NEST's), unlike the rest of snakelab.
 
 - :mod:`~snakelab.snn.params` — :class:`LIFParams` (Table A.2), :class:`RSTDPParams`;
 - :mod:`~snakelab.snn.lif` — exact grid integration of ``iaf_psc_alpha``, the alpha PSC,
-  the f–I curve (analytic and on the grid);
+  the f–I curve (analytic and on the grid), the free membrane's charging curve and a
+  forward-Euler PSP for comparison;
 - :mod:`~snakelab.snn.inputs` — Poisson/parrot input trains, spike-time conversions;
 - :mod:`~snakelab.snn.stdp` — STDP window, eligibility trace and the closed forms of the
   R-STDP rule;
@@ -21,8 +22,9 @@ Units: ms, mV, pA, pF, Hz (NEST's), unlike the rest of snakelab.
 from snakelab.snn.hidden import HiddenRSTDPNetwork
 from snakelab.snn.inputs import counts_to_times, poisson_counts, poisson_events, spike_times_to_counts
 from snakelab.snn.io import STATE_VERSION, load_network, save_network
-from snakelab.snn.lif import (FICurve, LIFResponse, LIFState, Propagators, alpha_psc, fi_curve,
-                              lif_rate, lif_response, rheobase, simulate_lif)
+from snakelab.snn.lif import (FICurve, LIFResponse, LIFState, Propagators, alpha_psc, euler_psp,
+                              fi_curve, lif_rate, lif_response, membrane_charging, rheobase,
+                              simulate_lif)
 from snakelab.snn.network import RSTDPNetwork
 from snakelab.snn.params import LIFParams, RSTDPParams
 from snakelab.snn.probes import RSTDPRun, measured_window, rstdp_run
@@ -35,5 +37,5 @@ __all__ = [
     "HiddenRSTDPNetwork", "NetworkState", "STATE_VERSION", "save_network", "load_network",
     "stdp_window", "weight_change_write", "weight_change_hold", "eligibility_trace",
     "alpha_psc", "rheobase", "fi_curve", "FICurve", "lif_response", "LIFResponse",
-    "measured_window", "rstdp_run", "RSTDPRun",
+    "measured_window", "rstdp_run", "RSTDPRun", "membrane_charging", "euler_psp",
 ]

@@ -18,7 +18,10 @@ round(t_ref/h) steps). Negative weights go to the inhibitory current, as in NEST
 - :func:`alpha_psc` is the PSC of one input spike (eq. 5.2 made concrete: NEST's
   normalisation, peak w at t = τ_s);
 - :func:`lif_rate` is the analytic f–I curve, :func:`fi_curve` the rate the 0.1 ms grid
-  gives, :func:`rheobase` the smallest current that makes the neuron fire.
+  gives, :func:`rheobase` the smallest current that makes the neuron fire;
+- :func:`membrane_charging` is the closed-form approach of the free membrane to
+  E_L + I_e·τ_m/C_m, :func:`euler_psp` the forward-Euler integration of one PSP, the
+  step-size error that the exact propagators avoid.
 """
 
 from __future__ import annotations
@@ -185,6 +188,53 @@ def rheobase(params: LIFParams) -> float:
     """Smallest constant current (pA) that makes the neuron fire: (V_th − E_L)·C_m/τ_m
     (375 pA for Table A.2)."""
     return (params.V_th - params.E_L) * params.C_m / params.tau_m
+
+
+def membrane_charging(params: LIFParams, current: float, t_ms) -> np.ndarray:
+    """Membrane potential (mV) from E_L under a constant current, without threshold:
+    V(t) = E_L + I·τ_m/C_m·(1 − e^{−t/τ_m}).
+
+    Args:
+        params: the neuron (E_L, C_m, τ_m are used).
+        current: constant current I, pA.
+        t_ms: times since the current was switched on, ms (array).
+
+    Returns:
+        V at ``t_ms``, mV, same shape.
+    """
+    I = check.real("current", current, unit="pA")
+    t = check.array("t_ms", t_ms)
+    return params.E_L + I * params.tau_m / params.C_m * -np.expm1(-t / params.tau_m)
+
+
+def euler_psp(params: LIFParams, weight: float, steps: int, dt: float = 1.0) -> np.ndarray:
+    """The PSP of one excitatory spike integrated with forward Euler (for comparison with the
+    exact grid integration of :func:`simulate_lif`).
+
+    The state (u = V − E_L, I, dI) starts at (0, 0, w·e/τ_s): the spike has just arrived. One
+    step of length h is u ← u + h(−u/τ_m + I/C_m), I ← I + h(dI − I/τ_s), dI ← dI(1 − h/τ_s),
+    all from the old values; no threshold, no constant current.
+
+    Args:
+        params: the neuron (τ_m, C_m, τ_s,ex, E_L are used).
+        weight: synaptic weight w, pA.
+        steps: number of Euler steps.
+        dt: step h, ms.
+
+    Returns:
+        V_m (mV) after each step, shape (steps,): at dt, 2·dt, … after the spike.
+    """
+    w = check.real("weight", weight, unit="pA")
+    h = check.real("dt", dt, 0.0, lo_open=True, unit="ms")
+    n = check.integer("steps", steps, lo=0)
+    u, i_syn, di_syn = 0.0, 0.0, w * math.e / params.tau_syn_ex
+    out = np.empty(n)
+    for k in range(n):
+        u, i_syn, di_syn = (u + h * (-u / params.tau_m + i_syn / params.C_m),
+                            i_syn + h * (di_syn - i_syn / params.tau_syn_ex),
+                            di_syn * (1.0 - h / params.tau_syn_ex))
+        out[k] = u + params.E_L
+    return out
 
 
 def alpha_psc(t_ms, weight: float, tau_syn: float) -> np.ndarray:

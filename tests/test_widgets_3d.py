@@ -110,3 +110,25 @@ def test_old_module_path_still_works_with_a_deprecation_warning():
     rec = run_gait_3d(gait3d_preset("rolling"), 0.5)
     with pytest.warns(DeprecationWarning, match="head_quat"):
         assert old.head_roll_turns(rec) == head_roll_turns(rec.head_quat)
+
+
+def test_com_paths_body_path_and_ratios_figures():
+    from snakelab.gait import gait3d_preset
+    from snakelab.tasks import run_gait_3d
+    from snakelab.widgets.sim3d import body_path_figure, com_paths_figure, ratios_figure
+
+    runs = {name: run_gait_3d(gait3d_preset(name), 1.0) for name in ("rolling", "sidewinding")}
+    paths = com_paths_figure(runs)
+    for name, rec in runs.items():
+        np.testing.assert_allclose(paths.paths[name][0], 0.0)
+        np.testing.assert_allclose(paths.paths[name][-1], rec.com[-1, :2] - rec.com[0, :2])
+    fig = body_path_figure(runs["rolling"])
+    assert len(fig.axes[0].lines) == 2
+    data = {("rolling", "amplitude", "CPG"): {"ratios": [1.1, 1.3]},
+            ("rolling", "amplitude", "sinusoid"): {"ratios": [3.0, 2.0]},
+            ("sidewinding", "frequency", "CPG"): {"ratios": [0.9, 1.0]},
+            ("sidewinding", "frequency", "sinusoid"): {"ratios": [1.2, 1.7]}}
+    worst = ratios_figure(data)
+    assert worst.cases == [("rolling", "amplitude"), ("sidewinding", "frequency")]
+    assert worst.worst == {"sinusoid": [3.0, 1.7], "CPG": [1.3, 1.0]}
+    assert "worst of 2" in worst.figure.axes[0].get_title()

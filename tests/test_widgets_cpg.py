@@ -73,3 +73,84 @@ def test_old_module_path_still_works_with_a_deprecation_warning():
     assert potential_grid is new
     with pytest.raises(AttributeError):
         old.no_such_name
+
+
+# -- the figures of notebooks 04–05 -----------------------------------------------------------
+def test_filter_step_response_is_the_cpg_filter_and_checks_its_input():
+    from snakelab.cpg import filter_step_response
+    from snakelab.widgets.cpg import filter_figure
+
+    fig = filter_figure(30.0, gains=(5.0, 20.0), duration=1.5)
+    for a in (5.0, 20.0):
+        np.testing.assert_allclose(fig.simulated[a], fig.closed_form[a], atol=1e-6)
+    assert filter_step_response(2.0, 10.0, [0.0])[0] == 0.0
+    assert filter_step_response(2.0, 10.0, 100.0) == pytest.approx(2.0)
+    with pytest.raises(ValueError, match="a must be"):
+        filter_step_response(1.0, 0.0, [1.0])
+    with pytest.raises(ValueError, match="t must be"):
+        filter_step_response(1.0, 1.0, [-1.0])
+
+
+def test_locking_demo_phase_errors_shrink():
+    from snakelab.widgets.cpg import locking_demo
+
+    lock = locking_demo(duration=8.0)
+    errs = list(lock.largest_error_deg.values())
+    assert errs == sorted(errs, reverse=True)
+    assert errs[-1] < 1.0 < errs[0]
+    assert lock.errors_deg.shape == (lock.trace.t.size, 7)
+
+
+def test_convergence_scan_is_the_report_convergence_time():
+    from snakelab.reproduce.cpg_experiments import convergence_run
+    from snakelab.widgets.cpg import convergence_scan
+
+    start = np.random.default_rng(3).uniform(-math.pi, math.pi, 3)
+    scan = convergence_scan([1.0, 4.0], [start], duration=15.0)
+    for mu, t in zip(scan.mus, scan.times[0]):
+        assert t == convergence_run(mu, start, [0.0, 0.0], 15.0)[1]
+    assert scan.times[0, 1] < scan.times[0, 0] / 2                 # ∝ 1/μ, roughly
+
+
+def test_peers_demo_every_chain_holds_the_lag():
+    from snakelab.cpg import MODELS
+    from snakelab.widgets.cpg import peers_demo
+
+    peers = peers_demo()
+    assert set(peers.last_second_error_deg) == set(MODELS)
+    assert max(peers.last_second_error_deg.values()) < 3.0
+    assert peers.last_second_error_deg["gradient"] < 0.01
+
+
+def test_jump_figure_and_transition_table():
+    from snakelab.gait import SlitheringParams
+    from snakelab.widgets.cpg import jump_figure, transition_demo, transition_table
+
+    p0 = SlitheringParams(amplitude=math.radians(30), temporal_frequency=math.pi)
+    fig = jump_figure(p0, {"ω": p0.with_(temporal_frequency=2 * math.pi),
+                           "C": p0.with_(bias=math.radians(30))}, np.linspace(0.0, 4.0, 401))
+    assert fig.jumps_deg["ω"].max() <= 60.0 + 1e-9                    # at most 2A
+    assert fig.jumps_deg["ω"][200] == pytest.approx(0.0, abs=1e-9)     # t_s = 2 s: zero
+    np.testing.assert_allclose(fig.jumps_deg["C"], 30.0)
+    table = transition_table({"ω": dict(frequency_hz=1.0)}, (1.0, 1.5))
+    one = transition_demo(t_switch=1.5, frequency_hz=1.0)
+    assert table["ω"][0][1] == one.sinusoid_jump_deg and table["ω"][1][1] == one.cpg_max_step_deg
+
+
+def test_torque_figures_and_follow_the_leader():
+    from snakelab.tasks import PLANAR_TRANSITION_GAIT as p0
+    from snakelab.widgets.cpg import (follow_the_leader_demo, startup_scan_figure, torque_figure,
+                                      torque_ratio_scan)
+
+    scan = torque_ratio_scan(p0, p0.with_(temporal_frequency=1.2 * math.pi), [6.5], after=1.5)
+    assert scan.ratios["CPG"][0] < scan.ratios["sinusoid"][0]
+    lead = follow_the_leader_demo(p0, p0.with_(amplitude=math.radians(60)), t_switch=6.5)
+    assert lead.ratios["follow the leader"] < lead.ratios["all joints at once"]
+    assert lead.tail_offsets["follow the leader"].mean() < lead.tail_offsets["all joints at once"].mean()
+    rec = lead.records["follow the leader"]
+    peak = torque_figure(rec, t_switch=6.5)
+    np.testing.assert_array_equal(peak.peak, np.abs(rec.torques).max(axis=1))
+    rows = [dict(amplitude_deg=2.0, startup_peak=5.0, steady_peak=4.0, speed=0.0),
+            dict(amplitude_deg=40.0, startup_peak=13.0, steady_peak=3.2, speed=0.3)]
+    start = startup_scan_figure(rows)
+    assert start.amplitude_deg == [2.0, 40.0] and start.values["steady_peak"] == [4.0, 3.2]

@@ -140,3 +140,53 @@ def test_decode_steering_reference():
     assert b[1] == pytest.approx(0.5 * math.sqrt(0.5))
     b = decode_steering([25, 25], [0, 25], 50.0, 2.0, 0.5)
     assert b[1] == 0.0                                      # both at full activity: τ = 1, C = 0
+
+
+# -- the figures of notebooks 06–07 -----------------------------------------------------------
+def test_charging_demo_matches_the_closed_form_below_threshold():
+    from snakelab.snn import membrane_charging
+    from snakelab.widgets.snn import charging_demo
+
+    demo = charging_demo((200.0, 450.0), duration_ms=60.0)
+    np.testing.assert_allclose(demo.v[200.0], demo.analytic, atol=1e-9)
+    p = LIFParams()
+    assert demo.v[450.0].max() < p.V_th and demo.v[450.0].min() == p.V_reset     # it fires
+    assert membrane_charging(p, 375.0, [1e6])[0] == pytest.approx(p.V_th)        # the rheobase
+
+
+def test_psc_demo_peaks_at_the_weight_and_both_psps_have_their_sign():
+    from snakelab.widgets.snn import psc_demo
+
+    demo = psc_demo(weight=500.0, arrival_ms=1.0)
+    k = int(np.argmin(np.abs(demo.t - 2.0)))
+    assert demo.pscs[(500.0, 2.0)][k] == pytest.approx(500.0)
+    assert demo.pscs[(-500.0, 2.0)].min() == pytest.approx(-500.0)
+    assert demo.psp_peak > 0 and demo.v_in.min() < LIFParams().E_L
+    assert 2.0 < demo.psp_peak_time < 15.0
+
+
+def test_exact_grids_agree_and_euler_does_not():
+    from snakelab.snn import euler_psp
+    from snakelab.widgets.snn import exact_vs_euler_demo
+
+    demo = exact_vs_euler_demo(weight=800.0)
+    assert demo.exact_error < 1e-9
+    assert demo.euler_error > 0.5
+    np.testing.assert_array_equal(demo.euler, euler_psp(LIFParams(), 800.0, 29, dt=1.0))
+    with pytest.raises(ValueError, match="dt"):
+        euler_psp(LIFParams(), 800.0, 3, dt=0.0)
+
+
+def test_eligibility_and_reward_delay_demos():
+    from snakelab.snn import eligibility_trace
+    from snakelab.widgets.snn import eligibility_demo, reward_delay_demo
+
+    el = eligibility_demo()
+    closed = eligibility_trace(el.run.pre_times, el.run.post_times + 1.0, el.run.t, el.run.stdp)
+    np.testing.assert_array_equal(el.closed_form, closed)
+    early = el.run.t < el.run.post_times.max()              # before the pair that NEST counts twice
+    np.testing.assert_allclose(el.run.c[early], closed[early], atol=0.05)
+    assert el.largest_difference == pytest.approx(np.abs(el.run.c - closed).max())
+    delays = reward_delay_demo([150.0, 900.0], tau_cs=(1000.0,))
+    w = delays.final_weights[1000.0]
+    assert w[1] < w[0]                                       # a late reward teaches less

@@ -8,6 +8,13 @@ the numbers and the notebook cell stays a thin ``ipywidgets.interact`` wrapper.
 
 Chapter 4, the gradient-system CPG (§4.1–4.2, eqs. 4.1–4.17):
 
+- :func:`filter_figure` the amplitude filter (4.14) from rest, RK4 against the closed form
+  :func:`snakelab.cpg.filter_step_response`;
+- :func:`locking_demo` outputs and wrapped phase errors of an 8-oscillator chain locking from
+  random phases;
+- :func:`convergence_scan` the convergence time (4.17) against μ for a few random starts
+  (thesis Fig. 4.3);
+- :func:`peers_demo` the gradient chain beside the Kuramoto, Hopf and Van der Pol chains;
 - :func:`landscape_demo` the potential V = (μ/2)‖Θ − Θ̃‖² over the two phase differences of a
   3-oscillator chain (:func:`snakelab.cpg.potential_grid`) and the paths Θ(t) that descend it
   (:func:`snakelab.cpg.phase_difference_paths`), contours and trajectories;
@@ -19,10 +26,18 @@ Chapter 5, smooth transitions (§4.3–4.4, Figs. 4.5–4.12):
 
 - :func:`transition_params` the gait after a switch from slider units (base:
   :data:`snakelab.tasks.SWITCH_BASE_GAIT`);
+- :func:`jump_figure` the largest set-point jump of the closed form against the switch time;
 - :func:`transition_demo` set-points of the closed-form ("sinusoid") controller against the CPG
-  controller when the gait switches at a slider time;
+  controller when the gait switches at a slider time; :func:`transition_table` its numbers
+  for a few switch times;
 - :func:`torque_demo` the same switch on the planar snake: joint torques and peak ratios
-  (:func:`snakelab.analysis.transition_torque_ratio`).
+  (:func:`snakelab.analysis.transition_torque_ratio`); :func:`torque_ratio_scan` the ratio
+  over a few switch times; :func:`torque_figure` the torque of one run;
+- :func:`follow_the_leader_demo` the same amplitude switch with and without follow-the-leader:
+  torque and the tail's path against the head's track
+  (:func:`snakelab.analysis.track_deviation`);
+- :func:`startup_scan_figure` start-up peak, steady peak and speed of
+  :func:`snakelab.tasks.startup_scan` against the amplitude.
 
 Units: SI and radians inside; degrees and Hz only in arguments named ``*_deg`` / ``*_hz``.
 """
@@ -35,17 +50,167 @@ from dataclasses import dataclass
 import numpy as np
 
 from snakelab import _validate as check
-from snakelab.analysis import transition_torque_ratio
+from snakelab.analysis import track_deviation, transition_torque_ratio
 from snakelab.config import FAST
 from snakelab.control import SlitheringController
 from snakelab.control.cpg_controller import CPGController
-from snakelab.cpg import (CPGCommand, CPGTrace, GradientCPG, GradientCPGParams, convergence_time,
-                          convergence_tolerance, phase_difference_paths, potential_grid)
-from snakelab.gait import SlitheringParams
+from snakelab.cpg import (MODELS, CPGCommand, CPGTrace, GradientCPG, GradientCPGParams,
+                          convergence_time, convergence_tolerance, filter_step_response,
+                          phase_difference_paths, potential_grid)
+from snakelab.gait import SlitheringParams, joint_angles
 from snakelab.sim2d import SnakeRecord
 from snakelab.tasks import PLANAR_TRANSITION_GAIT, SWITCH_BASE_GAIT, setpoints, switched_run
 
 DT = 0.005
+
+
+# -- chapter 4: the filters -------------------------------------------------------------------
+@dataclass
+class FilterFigure:
+    """What :func:`filter_figure` drew: times (s) and r/R per gain a (1/s), simulated (RK4) and
+    closed form."""
+
+    figure: object
+    t: np.ndarray
+    simulated: dict
+    closed_form: dict
+
+
+def filter_figure(amplitude_deg: float = 30.0, gains=(5.0, 10.0, 20.0),
+                  duration: float = 1.5) -> FilterFigure:
+    """The amplitude filter (4.14) from rest for a few gains a: the CPG's RK4 run (lines) and
+    :func:`snakelab.cpg.filter_step_response` (dotted)."""
+    import matplotlib.pyplot as plt
+
+    t = np.arange(0.0, duration, DT)
+    R = math.radians(amplitude_deg)
+    simulated, closed = {}, {}
+    fig, ax = plt.subplots()
+    for a in gains:
+        cpg = GradientCPG(2, CPGCommand(amplitude=R), GradientCPGParams(a=a), start="rest")
+        simulated[a] = cpg.run(t).amplitude[:, 0] / R
+        closed[a] = filter_step_response(1.0, a, t)
+        ax.plot(t, simulated[a], label=f"a = {a:g} /s (RK4)")
+        ax.plot(t, closed[a], "k:", lw=0.8)
+    ax.axhline(1.0, color="0.5", lw=0.6)
+    ax.set(xlabel="t [s]", ylabel="r / R", title="amplitude filter from rest (dotted: closed form)")
+    ax.legend()
+    return FilterFigure(fig, t, simulated, closed)
+
+
+# -- chapter 4: locking -----------------------------------------------------------------------
+@dataclass
+class LockingDemo:
+    """What :func:`locking_demo` drew: the trace, the wrapped phase errors θ_i − θ̃_i (deg, one
+    column per edge) and the largest |error| (deg) at each of the check times (s)."""
+
+    figure: object
+    trace: CPGTrace
+    errors_deg: np.ndarray
+    largest_error_deg: dict
+
+
+def locking_demo(n: int = 8, mu: float = 5.0, a: float = 10.0, seed: int = 0,
+                 duration: float = 8.0, check_times=(2.0, 4.0, 6.0, 7.995)) -> LockingDemo:
+    """A chain with the thesis gait's command (ω = 1.5π, β = 2π/9, 40°) started at rest from
+    random phases: the outputs and the wrapped phase errors."""
+    import matplotlib.pyplot as plt
+
+    lag = 2 * math.pi / 9
+    cmd = CPGCommand(frequency=1.5 * math.pi, phase_lag=lag, amplitude=math.radians(40))
+    phases = np.random.default_rng(seed).uniform(-math.pi, math.pi, n)
+    cpg = GradientCPG(n, cmd, GradientCPGParams(mu=mu, a=a), start="rest", phases=phases)
+    tr = cpg.run(np.arange(0.0, duration, DT))
+    errors = np.degrees(np.angle(np.exp(1j * (tr.phase_differences - lag))))
+    largest = {tc: float(np.abs(errors[round(tc / DT)]).max()) for tc in check_times}
+    fig, axes = plt.subplots(1, 2, figsize=(12, 3.6))
+    axes[0].plot(tr.t, np.degrees(tr.output), lw=0.8)
+    axes[0].set(xlabel="t [s]", ylabel="x_i [deg]", title=f"outputs of the {n} oscillators")
+    axes[1].plot(tr.t, errors, lw=0.8)
+    axes[1].set(xlabel="t [s]", ylabel="θ_i − θ̃_i [deg]", title="phase errors (wrapped)")
+    return LockingDemo(fig, tr, errors, largest)
+
+
+@dataclass
+class ConvergenceScan:
+    """What :func:`convergence_scan` drew: μ (1/s) and the convergence times (s), one row per
+    start."""
+
+    figure: object
+    mus: np.ndarray
+    times: np.ndarray
+
+
+def _convergence_time(mu: float, phases, duration: float, amplitude: float) -> float:
+    """When the tolerance (4.17) of a chain with Θ̃ = 0 from ``phases`` stays below 1 %, s."""
+    cmd = CPGCommand(frequency=2.0 * math.pi, phase_lag=tuple(np.zeros(len(phases) - 1)),
+                     amplitude=amplitude)
+    cpg = GradientCPG(len(phases), cmd, GradientCPGParams(mu=mu), start="steady", phases=phases)
+    tr = cpg.run(np.arange(0.0, duration + DT / 2, DT))
+    return convergence_time(tr.t, convergence_tolerance(tr.output), 0.01 * amplitude)
+
+
+def convergence_scan(mus=(0.5, 1.0, 2.0, 4.0, 8.0), starts=None, duration: float = 40.0,
+                     amplitude_deg: float = 20.0) -> ConvergenceScan:
+    """Convergence time (4.17, below 1 % of the amplitude) against μ on log axes, one grey line
+    per start (initial phases, rad), with a 1/μ guide (thesis Fig. 4.3)."""
+    import matplotlib.pyplot as plt
+
+    mus = np.asarray(mus, dtype=float)
+    starts = [np.zeros(3)] if starts is None else starts
+    amp = math.radians(amplitude_deg)
+    times = np.array([[_convergence_time(float(mu), ph, duration, amp) for mu in mus]
+                      for ph in starts])
+    fig, ax = plt.subplots()
+    for row in times:
+        ax.loglog(mus, row, "o-", color="0.6", lw=0.8)
+    ax.loglog(mus, 2.0 / mus, "k--", label="∝ 1/μ")
+    ax.xaxis.set_minor_formatter(plt.NullFormatter())      # only the μ values as labels
+    ax.set_xticks(mus, [f"{m:g}" for m in mus])
+    ax.set(xlabel="μ [1/s]", ylabel="convergence time [s]",
+           title=f"{len(starts[0])} oscillators, random initial phases")
+    ax.legend()
+    return ConvergenceScan(fig, mus, times)
+
+
+@dataclass
+class PeersDemo:
+    """What :func:`peers_demo` drew: per model, the phase-lag error θ_1 − θ̃ over time (deg) and
+    the largest |error| (deg) in the last second."""
+
+    figure: object
+    t: np.ndarray
+    errors_deg: dict
+    last_second_error_deg: dict
+
+
+def peers_demo(frequency_hz: float = 1.0, phase_lag_deg: float = 120.0,
+               amplitude_deg: float = 30.0, duration: float = 4.0, seed: int = 2) -> PeersDemo:
+    """The four chain models (:data:`snakelab.cpg.MODELS`) with 3 oscillators from the same
+    random phases at full amplitude (``start="steady"``): the phase-lag error and x_2 against
+    x_1 in the last second."""
+    import matplotlib.pyplot as plt
+
+    lag = math.radians(phase_lag_deg)
+    cmd = CPGCommand(frequency=2 * math.pi * frequency_hz, phase_lag=lag,
+                     amplitude=math.radians(amplitude_deg))
+    t = np.arange(0.0, duration, DT)
+    phases = np.random.default_rng(seed).uniform(-math.pi, math.pi, 3)     # the same start for all
+    errors, last_err = {}, {}
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4))
+    for (name, cls), style, lw in zip(MODELS.items(), ("-", "--", "-.", ":"), (3.5, 2.5, 1.7, 1.4)):
+        tr = cls(3, cmd, start="steady", phases=phases).run(t)
+        errors[name] = np.degrees(np.angle(np.exp(1j * (tr.phase_differences[:, 0] - lag))))
+        last = t > t[-1] - 1.0
+        last_err[name] = float(np.abs(errors[name][last]).max())
+        axes[0].plot(t, errors[name], style, lw=lw, label=name)
+        xy = np.degrees(tr.output[last])
+        axes[1].plot(xy[:, 0], xy[:, 1], style, lw=lw, label=name)
+    axes[0].set(xlabel="t [s]", ylabel="θ₁ − θ̃ [deg]", title="phase-lag error, same random start")
+    axes[1].set(xlabel="x₁ [deg]", ylabel="x₂ [deg]", aspect="equal", title="x₂ against x₁, last second")
+    axes[0].legend()
+    axes[1].legend(fontsize="small")
+    return PeersDemo(fig, t, errors, last_err)
 
 
 # -- chapter 4: the landscape -----------------------------------------------------------------
@@ -159,6 +324,33 @@ def erratum_demo(mu: float = 2.0, target1_deg: float = 40.0, target2_deg: float 
 
 
 # -- chapter 5: switching ---------------------------------------------------------------------
+@dataclass
+class JumpFigure:
+    """What :func:`jump_figure` drew: switch times (s) and the largest set-point jump (deg) of
+    the closed form at each, per labelled new gait."""
+
+    figure: object
+    switch_times: np.ndarray
+    jumps_deg: dict
+
+
+def jump_figure(p0: SlitheringParams, changes: dict, switch_times) -> JumpFigure:
+    """The largest jump over the joints, |φ(p1, t_s) − φ(p0, t_s)|, when the closed form switches
+    from ``p0`` to each ``changes[label]`` at the times ``switch_times`` (s)."""
+    import matplotlib.pyplot as plt
+
+    ts = np.asarray(switch_times, dtype=float)
+    jumps = {label: np.degrees(np.abs(joint_angles(p1, ts) - joint_angles(p0, ts)).max(axis=1))
+             for label, p1 in changes.items()}
+    fig, ax = plt.subplots()
+    for label, jump in jumps.items():
+        ax.plot(ts, jump, label=label, lw=0.9)
+    ax.set(xlabel="switch time t_s [s]", ylabel="largest set-point jump [deg]",
+           title=f"closed-form switching, {p0.n_joints} joints")
+    ax.legend(loc="upper right")
+    return JumpFigure(fig, ts, jumps)
+
+
 def transition_params(frequency_hz: float = 1.0, amplitude_deg: float = 30.0,
                       bias_deg: float = 0.0,
                       base: SlitheringParams = SWITCH_BASE_GAIT) -> SlitheringParams:
@@ -185,6 +377,18 @@ class TransitionDemo:
     steady_step_deg: float
 
 
+def _transition_setpoints(t_switch: float, p1: SlitheringParams, after: float):
+    """Set-points of both controllers around a switch from the base gait, and the numbers of
+    :class:`TransitionDemo`: (t, sinusoid, CPG, switching step k, jump, CPG step, steady step)."""
+    base = SWITCH_BASE_GAIT
+    t, sin_sp = setpoints(SlitheringController(base), p1, t_switch, t_switch + after)
+    _, cpg_sp = setpoints(CPGController(base, start="steady"), p1, t_switch, t_switch + after)
+    d_sin, d_cpg = np.abs(np.diff(sin_sp, axis=0)), np.abs(np.diff(cpg_sp, axis=0))
+    k = int(np.searchsorted(t[1:], t_switch - 1e-9))
+    return (t, sin_sp, cpg_sp, d_sin, k, float(np.degrees(d_sin[k].max())),
+            float(np.degrees(d_cpg[k:].max())), float(np.degrees(d_sin[k + 1:].max())))
+
+
 def transition_demo(t_switch: float = 1.25, frequency_hz: float = 1.0, amplitude_deg: float = 30.0,
                     bias_deg: float = 0.0, after: float = 2.5) -> TransitionDemo:
     """Set-points when the base gait (A = 30°, ω = π, C = 0) switches at ``t_switch`` (s).
@@ -195,23 +399,38 @@ def transition_demo(t_switch: float = 1.25, frequency_hz: float = 1.0, amplitude
 
     t_switch = check.real("t_switch", t_switch, 0.0, unit="s")
     p1 = transition_params(frequency_hz, amplitude_deg, bias_deg)
-    base = SWITCH_BASE_GAIT
-    t, sin_sp = setpoints(SlitheringController(base), p1, t_switch, t_switch + after)
-    _, cpg_sp = setpoints(CPGController(base, start="steady"), p1, t_switch, t_switch + after)
-    d_sin, d_cpg = np.abs(np.diff(sin_sp, axis=0)), np.abs(np.diff(cpg_sp, axis=0))
-    k = int(np.searchsorted(t[1:], t_switch - 1e-9))
+    t, sin_sp, cpg_sp, d_sin, k, jump, cpg_step, steady = _transition_setpoints(t_switch, p1, after)
     joint = int(d_sin[k].argmax())
     fig, ax = plt.subplots(figsize=(9, 3.6))
     ax.plot(t, np.degrees(sin_sp[:, joint]), label="sinusoid (closed form)")
     ax.plot(t, np.degrees(cpg_sp[:, joint]), label="CPG")
     ax.axvline(t_switch, color="k", lw=0.6, ls=":")
     ax.set(xlabel="t [s]", ylabel=f"set-point of joint {joint + 1} [deg]",
-           title=f"switch at {t_switch:.2f} s: jump {np.degrees(d_sin[k].max()):.1f}° (sinusoid), "
-                 f"largest CPG step {np.degrees(d_cpg[k:].max()):.2f}°")
+           title=f"switch at {t_switch:.2f} s: jump {jump:.1f}° (sinusoid), "
+                 f"largest CPG step {cpg_step:.2f}°")
     ax.legend(fontsize="small")
     fig.tight_layout()
-    return TransitionDemo(fig, float(np.degrees(d_sin[k].max())), float(np.degrees(d_cpg[k:].max())),
-                          float(np.degrees(d_sin[k + 1:].max())))
+    return TransitionDemo(fig, jump, cpg_step, steady)
+
+
+def transition_table(changes: dict, switch_times, after: float = 2.5) -> dict:
+    """The numbers of :func:`transition_demo` for several switch times, without the figures.
+
+    Args:
+        changes: label → keyword arguments of :func:`transition_params` (the new gait).
+        switch_times: s.
+        after: s simulated after each switch.
+
+    Returns:
+        label → (sinusoid jumps, CPG largest steps), degrees, one per switch time.
+    """
+    table = {}
+    for label, new in changes.items():
+        p1 = transition_params(**new)
+        rows = [_transition_setpoints(check.real("t_switch", ts, 0.0, unit="s"), p1, after)[5:7]
+                for ts in switch_times]
+        table[label] = ([r[0] for r in rows], [r[1] for r in rows])
+    return table
 
 
 @dataclass
@@ -260,6 +479,141 @@ def torque_demo(t_switch: float = 6.5, frequency_hz: float = 0.6, amplitude_deg:
     return TorqueDemo(fig, recs["CPG"], recs["sinusoid"], ratios["CPG"], ratios["sinusoid"])
 
 
-__all__ = ["ConvergenceDemo", "ErratumDemo", "LandscapeDemo", "TorqueDemo",
-           "TransitionDemo", "convergence_demo", "erratum_demo", "landscape_demo",
-           "torque_demo", "transition_demo", "transition_params"]
+@dataclass
+class RatioScan:
+    """What :func:`torque_ratio_scan` drew: switch times (s) and the peak-torque ratios per
+    controller (``"CPG"``, ``"sinusoid"``)."""
+
+    figure: object
+    switch_times: np.ndarray
+    ratios: dict
+
+
+def torque_ratio_scan(p0: SlitheringParams, p1: SlitheringParams, switch_times,
+                      after: float = 1.5) -> RatioScan:
+    """The peak-torque ratio (:func:`snakelab.analysis.transition_torque_ratio`, R7a) of the CPG
+    and the closed-form controller switching from ``p0`` to ``p1`` at each of ``switch_times``
+    (s); each run ends ``after`` s after its switch."""
+    import matplotlib.pyplot as plt
+
+    ts_all = np.asarray(switch_times, dtype=float)
+    ratios = {}
+    for label, make in (("CPG", CPGController), ("sinusoid", SlitheringController)):
+        ratios[label] = [transition_torque_ratio(rec.t, rec.torques, ts)
+                         for rec, ts in ((switched_run(make(p0), p1, ts, ts + after), ts)
+                                         for ts in ts_all)]
+    fig, ax = plt.subplots()
+    ax.plot(ts_all, ratios["sinusoid"], "o-", label="sinusoid")
+    ax.plot(ts_all, ratios["CPG"], "o-", label="CPG")
+    ax.set(xlabel="switch time [s]", ylabel="peak-torque ratio",
+           title="planar snake, ω π → 1.2π: peak torque after ÷ before the switch")
+    ax.legend()
+    return RatioScan(fig, ts_all, ratios)
+
+
+@dataclass
+class LeaderDemo:
+    """What :func:`follow_the_leader_demo` drew, per label (``"follow the leader"``, ``"all
+    joints at once"``): the run, its peak-torque ratio and the tail's distance to the head's
+    track (m) 1–2.5 s after the switch."""
+
+    figure: object
+    records: dict
+    ratios: dict
+    tail_offsets: dict
+
+
+def follow_the_leader_demo(p0: SlitheringParams, p1: SlitheringParams,
+                           t_switch: float = 8.0, after: float = 2.5) -> LeaderDemo:
+    """One switch of the CPG controller from ``p0`` to ``p1``, with and without
+    follow-the-leader: the largest joint torque and the tail's path around the switch."""
+    import matplotlib.pyplot as plt
+
+    ts = check.real("t_switch", t_switch, 0.0, unit="s")
+    recs = {label: switched_run(CPGController(p0, follow_the_leader=ftl), p1, ts, ts + after)
+            for label, ftl in (("follow the leader", True), ("all joints at once", False))}
+    ratios, offsets = {}, {}
+    for label, rec in recs.items():
+        late = (rec.t > ts + 1.0) & (rec.t <= ts + after)
+        offsets[label] = track_deviation(rec.head_xy[rec.t <= ts + after], rec.positions[late, -1])
+        ratios[label] = transition_torque_ratio(rec.t, rec.torques, ts)
+    fig, axes = plt.subplots(1, 2, figsize=(13, 3.8))
+    for label, rec in recs.items():
+        m = rec.t > ts - 2.0
+        axes[0].plot(rec.t[m], np.abs(rec.torques[m]).max(axis=1), lw=0.8, label=label)
+        axes[1].plot(*rec.positions[m, -1].T, label=f"tail, {label}")
+    rec = recs["follow the leader"]
+    m = rec.t > ts - 2.0
+    axes[1].plot(*rec.head_xy[m].T, color="0.6", lw=0.6, label="head (follow the leader)")
+    axes[1].plot(*rec.positions[np.searchsorted(rec.t, ts), -1], "ko", ms=4, label="tail at the switch")
+    axes[0].axvline(ts, color="k", lw=0.6, ls=":")
+    axes[0].set(xlabel="t [s]", ylabel="max |joint torque| [N·m]",
+                title=f"CPG, A {math.degrees(p0.amplitude):.0f}° → {math.degrees(p1.amplitude):.0f}°")
+    axes[1].set(aspect="equal", xlabel="x [m]", ylabel="y [m]", title="tail path around the switch")
+    for ax in axes:
+        ax.legend(fontsize="small")
+    fig.tight_layout()
+    return LeaderDemo(fig, recs, ratios, offsets)
+
+
+@dataclass
+class StartupFigure:
+    """What :func:`startup_scan_figure` drew: the amplitudes (deg) and, per row key
+    (``"startup_peak"``, ``"steady_peak"`` in N·m, ``"speed"`` in m/s), the values."""
+
+    figure: object
+    amplitude_deg: list
+    values: dict
+
+
+def startup_scan_figure(rows) -> StartupFigure:
+    """The rows of :func:`snakelab.tasks.startup_scan`: peak torque in the first second and in
+    the steady gait, and the settled speed, against the final amplitude (log axis)."""
+    import matplotlib.pyplot as plt
+
+    amps = [r["amplitude_deg"] for r in rows]
+    values = {k: [r[k] for r in rows] for k in ("startup_peak", "steady_peak", "speed")}
+    fig, axes = plt.subplots(1, 2, figsize=(12, 3.6))
+    axes[0].plot(amps, values["startup_peak"], "o-", label="first second after the start")
+    axes[0].plot(amps, values["steady_peak"], "s-", label="steady gait")
+    axes[0].set(xlabel="final amplitude A [°]", ylabel="peak |joint torque| [N·m]", xscale="log")
+    axes[0].legend(fontsize="small")
+    axes[1].plot(amps, values["speed"], "o-")
+    axes[1].set(xlabel="final amplitude A [°]", ylabel="speed once settled [m/s]", xscale="log")
+    for ax in axes:
+        ax.set_xticks(amps, [f"{a:g}" for a in amps])
+        ax.minorticks_off()
+    fig.suptitle("CPG start-up from a straight body at rest")
+    fig.tight_layout()
+    return StartupFigure(fig, amps, values)
+
+
+@dataclass
+class TorqueFigure:
+    """What :func:`torque_figure` drew: times (s) and the largest |joint torque| (N·m)."""
+
+    figure: object
+    t: np.ndarray
+    peak: np.ndarray
+
+
+def torque_figure(record: SnakeRecord, t_switch: float | None = None) -> TorqueFigure:
+    """The largest |joint torque| of a run over time, with the switch time dotted."""
+    import matplotlib.pyplot as plt
+
+    peak = np.abs(record.torques).max(axis=1)
+    fig, ax = plt.subplots()
+    ax.plot(record.t, peak)
+    if t_switch is not None:
+        ax.axvline(t_switch, color="k", ls=":")
+    ax.set(xlabel="t [s]", ylabel="max |joint torque| [N·m]")
+    return TorqueFigure(fig, record.t, peak)
+
+
+__all__ = ["ConvergenceDemo", "ConvergenceScan", "ErratumDemo", "FilterFigure", "JumpFigure",
+           "LandscapeDemo", "LeaderDemo", "LockingDemo", "PeersDemo", "RatioScan",
+           "StartupFigure", "TorqueDemo", "TorqueFigure", "TransitionDemo", "convergence_demo",
+           "convergence_scan", "erratum_demo", "filter_figure", "follow_the_leader_demo",
+           "jump_figure", "landscape_demo", "locking_demo", "peers_demo", "startup_scan_figure",
+           "torque_demo", "torque_figure", "torque_ratio_scan", "transition_demo",
+           "transition_params", "transition_table"]

@@ -11,12 +11,17 @@ periods), the head yaw :func:`snakelab.analysis.yaw_amplitude`. Only the settlin
 demos' own: 1 s (a third of very short runs), so that a run of a few seconds still shows it.
 
 - :func:`draw_hierarchy` the controller hierarchy of thesis Fig. 6.1 (chapter 0);
-- :func:`gait_demo` body shape, joint angles and a short run of the slithering gait (ch. 1,
-  thesis §3.1, eqs. 3.5–3.8);
-- :func:`radius_experiment`, :func:`steering_demo` bias steering against the radius theory
+- :func:`serpentine_curves_figure`, :func:`chain_figure`, :func:`wave_figure`,
+  :func:`startup_damping_figure`, :func:`path_figure` the serpentine curve, the chain laid on
+  it, the travelling wave and its start-up damping, a path seen from above (ch. 1, thesis §3.1,
+  eqs. 3.1–3.8);
+- :func:`gait_demo` body shape, joint angles and a short run of the slithering gait (ch. 1);
+- :func:`bias_figure`, :func:`effective_length_figure`, :func:`radius_figure`,
+  :func:`radius_experiment`, :func:`steering_demo` bias steering against the radius theory
   (ch. 2, §3.2, eqs. 3.9–3.16);
-- :func:`head_yaw_experiment`, :func:`head_demo` body regulation and head compensation
-  (ch. 3, §3.3–3.4, Figs. 3.5 and 3.8).
+- :func:`body_profile_figure`, :func:`regulation_demo`, :func:`compensation_weights_figure`,
+  :func:`compensation_demo`, :func:`head_yaw_figure`, :func:`head_yaw_experiment`,
+  :func:`head_demo` body regulation and head compensation (ch. 3, §3.3–3.4, Figs. 3.5 and 3.8).
 
 Units: SI and radians inside, degrees only in the arguments whose names end in ``_deg``.
 """
@@ -30,8 +35,10 @@ import numpy as np
 
 from snakelab.analysis import forward_speed, turning_circle
 from snakelab.config import FAST
-from snakelab.gait import (SlitheringParams, bias_for_radius, chain_pose, joint_angles,
-                           turning_radius, turning_radius_printed)
+from snakelab.gait import (SlitheringParams, bias_for_radius, body_profile, chain_pose,
+                           effective_length, head_compensation_coefficients, joint_angles,
+                           serpentine_angle, serpentine_joint_angles, turning_radius,
+                           turning_radius_printed)
 from snakelab.sim2d import SnakeParams, SnakeRecord, plot_top_view
 from snakelab.tasks import head_yaw_amplitude, run_gait
 
@@ -102,6 +109,135 @@ def draw_hierarchy(ax=None):
 
 # -- chapter 1 --------------------------------------------------------------------------------
 @dataclass
+class CurvesFigure:
+    """What :func:`serpentine_curves_figure` drew: α (deg) and each curve's points (m, (k, 2))."""
+
+    figure: object
+    alpha_deg: tuple
+    paths: list
+
+
+def serpentine_curves_figure(alphas_deg=(20, 45, 70), wavelength: float = 2.0, waves: float = 2.0,
+                             points: int = 400) -> CurvesFigure:
+    """Serpentine curves θ(s) = α cos(bs) (thesis eq. 3.2) for a few α, drawn by integrating the
+    tangent (cos θ, sin θ) over ``waves`` wavelengths of arc length (``wavelength`` in m)."""
+    import matplotlib.pyplot as plt
+
+    s = np.linspace(0.0, waves * wavelength, points)
+    ds = s[1] - s[0]
+    fig, ax = plt.subplots(figsize=(8, 2.5))
+    paths = []
+    for alpha_deg in alphas_deg:
+        theta = serpentine_angle(s, math.radians(alpha_deg), wavelength)
+        xy = np.column_stack([np.cumsum(np.cos(theta)) * ds, np.cumsum(np.sin(theta)) * ds])
+        ax.plot(*xy.T, label=f"α = {alpha_deg}°")
+        paths.append(xy)
+    ax.set(xlabel="x [m]", ylabel="y [m]",
+           title=f"serpentine curves, L = {wavelength:g} m of arc per wave")
+    ax.set_aspect("equal")
+    ax.legend(fontsize="small")
+    return CurvesFigure(fig, tuple(alphas_deg), paths)
+
+
+@dataclass
+class ChainFigure:
+    """What :func:`chain_figure` drew: the joint angles (rad) and the module positions (m)."""
+
+    figure: object
+    joint_angles: np.ndarray
+    positions: np.ndarray
+
+
+def chain_figure(alpha_deg: float = 45.0, wavelength: float = 9 * MODULE_LENGTH / 2,
+                 module_length: float = MODULE_LENGTH, n_joints: int = 8) -> ChainFigure:
+    """The joint angles of a chain laid on the serpentine curve (bars) and the chain itself.
+
+    Args:
+        alpha_deg: α of the curve, degrees.
+        wavelength: L, m of arc per wave (default 4.5 modules: β = 2π/4.5).
+        module_length: 2l, m.
+        n_joints: N.
+    """
+    import matplotlib.pyplot as plt
+
+    phi = serpentine_joint_angles(math.radians(alpha_deg), wavelength, module_length, n_joints)
+    positions, _ = chain_pose((0.0, 0.0, 0.0), phi, module_length)
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 3))
+    ax1.bar(np.arange(1, n_joints + 1), np.degrees(phi))
+    ax1.set(xlabel="joint i", ylabel="φ_i [deg]", title="joint angles on the curve")
+    ax2.plot(*positions.T, "o-")
+    ax2.plot(*positions[0], "ro", label="head")
+    ax2.set_aspect("equal")
+    ax2.legend()
+    ax2.set(xlabel="x [m]", ylabel="y [m]", title="the chain")
+    return ChainFigure(fig, phi, positions)
+
+
+@dataclass
+class TimeFigure:
+    """A figure over time: the times (s) and the values drawn (degrees), one row per curve or
+    per joint."""
+
+    figure: object
+    t: np.ndarray
+    values_deg: np.ndarray
+
+
+def wave_figure(params: SlitheringParams | None = None, periods: float = 2.0,
+                points: int = 300) -> TimeFigure:
+    """All joint angles of the gait over ``periods`` periods as a colour map (joint against t);
+    ``values_deg`` has one row per joint."""
+    import matplotlib.pyplot as plt
+
+    params = SlitheringParams() if params is None else params
+    t = np.linspace(0.0, periods * params.period, points)
+    phi = np.degrees(joint_angles(params, t)).T
+    fig, ax = plt.subplots(figsize=(8, 3))
+    im = ax.imshow(phi, aspect="auto", origin="lower", cmap="coolwarm",
+                   extent=(t[0], t[-1], 0.5, params.n_joints + 0.5))
+    ax.set(xlabel="t [s]", ylabel="joint i", title="the joint angles travel from head to tail")
+    fig.colorbar(im, label="φ [deg]")
+    return TimeFigure(fig, t, phi)
+
+
+def startup_damping_figure(params: SlitheringParams | None = None, rates=(0.0, 1.0, 3.0),
+                           duration: float = 4.0, points: int = 400) -> TimeFigure:
+    """Joint 1 of the gait with the start-up factor 1 − e^(−λt) for a few λ (1/s);
+    ``values_deg`` has one row per rate."""
+    import matplotlib.pyplot as plt
+
+    params = SlitheringParams() if params is None else params
+    t = np.linspace(0.0, duration, points)
+    rows = np.array([np.degrees(joint_angles(params.with_(startup_rate=r), t)[:, 0]) for r in rates])
+    fig, ax = plt.subplots(figsize=(8, 3))
+    for rate, row in zip(rates, rows):
+        ax.plot(t, row, label=f"λ = {rate} 1/s")
+    ax.set(xlabel="t [s]", ylabel="φ_1 [deg]", title="joint 1 with start-up damping")
+    ax.legend(fontsize="small")
+    return TimeFigure(fig, t, rows)
+
+
+@dataclass
+class PathFigure:
+    """What :func:`path_figure` drew: the path's points (m, (k, 2))."""
+
+    figure: object
+    path: np.ndarray
+
+
+def path_figure(path, title: str = "") -> PathFigure:
+    """A path in the plane (m), seen from above with equal axes."""
+    import matplotlib.pyplot as plt
+
+    path = np.asarray(path, dtype=float)
+    fig, ax = plt.subplots()
+    ax.plot(*path.T)
+    ax.axis("equal")
+    ax.set(xlabel="x [m]", ylabel="y [m]", title=title)
+    return PathFigure(fig, path)
+
+
+@dataclass
 class GaitDemo:
     """What :func:`gait_demo` drew: the figure, the gait, the run and its net speed (m/s)."""
 
@@ -157,6 +293,75 @@ def gait_demo(amplitude_deg: float = 40.0, frequency_hz: float = 0.75, phase_lag
 
 
 # -- chapter 2 --------------------------------------------------------------------------------
+def bias_figure(params: SlitheringParams | None = None, biases_deg=(0, 5, 10),
+                points: int = 200) -> TimeFigure:
+    """Joint 1 over one period for a few biases C (degrees); ``values_deg`` has one row per bias."""
+    import matplotlib.pyplot as plt
+
+    params = SlitheringParams(amplitude=math.radians(30)) if params is None else params
+    t = np.linspace(0.0, params.period, points)
+    rows = np.array([np.degrees(joint_angles(params.with_(bias=math.radians(c)), t)[:, 0])
+                     for c in biases_deg])
+    fig, ax = plt.subplots(figsize=(8, 3))
+    for c, row in zip(biases_deg, rows):
+        ax.plot(t, row, label=f"C = {c}°")
+    ax.set(xlabel="t [s]", ylabel="φ_1 [deg]", title="the bias shifts the oscillation")
+    ax.legend(fontsize="small")
+    return TimeFigure(fig, t, rows)
+
+
+@dataclass
+class LengthFigure:
+    """What :func:`effective_length_figure` drew: amplitudes (deg) and l_e (m) per reference."""
+
+    figure: object
+    amplitude_deg: np.ndarray
+    lengths: dict
+
+
+def effective_length_figure(amplitudes_deg=None, phase_lag: float = 2 * math.pi / 9,
+                            n_joints: int = 8,
+                            module_length: float = MODULE_LENGTH) -> LengthFigure:
+    """The effective body length l_e (thesis eq. 3.12) against the amplitude, measured from the
+    mean of the module directions and from the head, with the straight body N·l0."""
+    import matplotlib.pyplot as plt
+
+    amps = np.linspace(5, 60, 12) if amplitudes_deg is None else np.asarray(amplitudes_deg, float)
+    lengths = {ref: np.array([effective_length(a, phase_lag, n_joints, module_length, reference=ref)
+                              for a in np.radians(amps)]) for ref in ("mean", "head")}
+    fig, ax = plt.subplots()
+    for ref, le in lengths.items():
+        ax.plot(amps, le, "o-", label=f"reference = {ref!r}")
+    ax.axhline(n_joints * module_length, color="k", lw=0.8, label="N·l0 (straight body)")
+    ax.set(xlabel="A [deg]", ylabel="l_e [m]",
+           title=f"effective body length, β = {math.degrees(phase_lag):.0f}°, N = {n_joints}")
+    ax.legend(fontsize="small")
+    return LengthFigure(fig, amps, lengths)
+
+
+@dataclass
+class RadiusFigure:
+    """What :func:`radius_figure` drew: measured ÷ wanted radius per run, by its reference."""
+
+    figure: object
+    ratios: dict
+
+
+def radius_figure(*runs: "RadiusExperiment") -> RadiusFigure:
+    """Measured against wanted radius for :func:`radius_experiment` runs, with the diagonal."""
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(5, 4.5))
+    for run, marker in zip(runs, "os^v"):
+        ax.plot(run.wanted, run.measured, marker, label=f"bias from {run.reference}-referenced l_e")
+    values = np.concatenate([runs[0].wanted] + [run.measured for run in runs])
+    lo, hi = 1.1 * min(values.min(), 0.0), 1.1 * max(values.max(), 0.0)
+    ax.plot([lo, hi], [lo, hi], "k--", lw=0.8, label="measured = wanted")
+    ax.set(xlabel="wanted r [m]", ylabel="measured r [m]")
+    ax.legend(fontsize="small")
+    return RadiusFigure(fig, {run.reference: run.measured / run.wanted for run in runs})
+
+
 @dataclass
 class RadiusExperiment:
     """Wanted radii (m), the bias used (rad) and the radius measured in the simulation (m)."""
@@ -237,6 +442,118 @@ def steering_demo(radius: float = 3.0, amplitude_deg: float = 30.0,
 
 
 # -- chapter 3 --------------------------------------------------------------------------------
+@dataclass
+class ProfileFigure:
+    """What :func:`body_profile_figure` drew: the (p_head, p_tail) pairs and P_i, one row each."""
+
+    figure: object
+    settings: list
+    factors: np.ndarray
+
+
+def body_profile_figure(settings=((1.0, 1.0), (0.5, 1.0), (0.2, 1.0), (1.0, 0.3)),
+                        n_joints: int = 8) -> ProfileFigure:
+    """The body-regulation factors P_i for a few (p_head, p_tail)."""
+    import matplotlib.pyplot as plt
+
+    factors = np.array([body_profile(ph, pt, n_joints) for ph, pt in settings])
+    fig, ax = plt.subplots()
+    for (ph, pt), row in zip(settings, factors):
+        ax.plot(np.arange(1, n_joints + 1), row, "o-", label=f"p_head={ph}, p_tail={pt}")
+    ax.set(xlabel="joint i", ylabel="P_i", ylim=(0, 1.05), title="body-regulation factors")
+    ax.legend(fontsize="small")
+    return ProfileFigure(fig, list(settings), factors)
+
+
+@dataclass
+class RegulationDemo:
+    """What :func:`regulation_demo` drew: one label and head-yaw amplitude (deg) per setting."""
+
+    figure: object
+    labels: list
+    amplitudes_deg: np.ndarray
+
+
+def regulation_demo(settings=((1.0, 1.0, False), (0.5, 1.0, False), (0.2, 1.0, False)),
+                    duration: float | None = None) -> RegulationDemo:
+    """Bars of the head-yaw amplitude (:func:`head_yaw_experiment`) per (p_head, p_tail, comp)."""
+    import matplotlib.pyplot as plt
+
+    amplitudes = head_yaw_experiment(settings, duration)
+    labels = [f"({ph}, {pt})" for ph, pt, _ in settings]
+    fig, ax = plt.subplots()
+    ax.bar(labels, amplitudes, color="tab:blue")
+    ax.set(xlabel="(p_head, p_tail)", ylabel="head yaw amplitude [deg]",
+           title="body regulation calms the head")
+    return RegulationDemo(fig, labels, amplitudes)
+
+
+@dataclass
+class WeightsFigure:
+    """What :func:`compensation_weights_figure` drew: the weights g_2 … g_N."""
+
+    figure: object
+    weights: np.ndarray
+
+
+def compensation_weights_figure(n_joints: int = 8,
+                                phase_lag: float = 2 * math.pi / 9) -> WeightsFigure:
+    """The fixed weights g of the head compensation φ_1 = Σ g_j φ_j (thesis §3.4)."""
+    import matplotlib.pyplot as plt
+
+    g = head_compensation_coefficients(n_joints, phase_lag)
+    fig, ax = plt.subplots()
+    ax.bar(np.arange(2, n_joints + 1), g)
+    ax.set(xlabel="joint j", ylabel="weight g_j",
+           title=f"φ_1 = Σ g_j φ_j  (N = {n_joints}, β = {math.degrees(phase_lag):.0f}°)")
+    return WeightsFigure(fig, g)
+
+
+@dataclass
+class CompensationDemo:
+    """What :func:`compensation_demo` drew: head-yaw amplitudes (deg), compensation off and on,
+    going straight and turning with the given bias."""
+
+    figure: object
+    straight: np.ndarray
+    turning: np.ndarray
+
+    @property
+    def reduction(self) -> tuple[float, float]:
+        """How much the compensation removes, %, straight and turning."""
+        return (100.0 * (1.0 - self.straight[1] / self.straight[0]),
+                100.0 * (1.0 - self.turning[1] / self.turning[0]))
+
+
+def compensation_demo(bias: float, turning_label: str = "turning",
+                      duration: float | None = None) -> CompensationDemo:
+    """Head-yaw amplitude with compensation off and on, straight and with ``bias`` (rad)."""
+    import matplotlib.pyplot as plt
+
+    settings = [(1, 1, False), (1, 1, True)]
+    straight = head_yaw_experiment(settings, duration)
+    turning = head_yaw_experiment(settings, duration, bias=bias)
+    x = np.arange(2)
+    fig, ax = plt.subplots()
+    ax.bar(x - 0.2, straight, 0.4, label="straight")
+    ax.bar(x + 0.2, turning, 0.4, label=turning_label)
+    ax.set_xticks(x, ["compensation off", "compensation on"])
+    ax.set_ylabel("head yaw amplitude [deg]")
+    ax.legend()
+    return CompensationDemo(fig, straight, turning)
+
+
+def head_yaw_figure(record: SnakeRecord) -> TimeFigure:
+    """The head's yaw in the world frame over a run (``values_deg``: one row)."""
+    import matplotlib.pyplot as plt
+
+    yaw = np.degrees(record.head_yaw)[None, :]
+    fig, ax = plt.subplots()
+    ax.plot(record.t, yaw[0])
+    ax.set(xlabel="t [s]", ylabel="head yaw [deg]")
+    return TimeFigure(fig, record.t, yaw)
+
+
 def head_yaw_experiment(settings, duration: float | None = None, bias: float = 0.0) -> np.ndarray:
     """Head-yaw amplitude (deg) for each (p_head, p_tail, compensation) in ``settings``.
 
@@ -290,6 +607,11 @@ def head_demo(p_head: float = 1.0, p_tail: float = 1.0, compensation: bool = Fal
     return HeadDemo(fig, rec, amp)
 
 
-__all__ = ["GaitDemo", "HIERARCHY", "HeadDemo", "MODULE_LENGTH", "RadiusExperiment",
-           "SteeringDemo", "draw_hierarchy", "gait_demo", "gait_params", "head_demo",
-           "head_yaw_experiment", "radius_experiment", "steering_demo"]
+__all__ = ["ChainFigure", "CompensationDemo", "CurvesFigure", "GaitDemo", "HIERARCHY", "HeadDemo",
+           "LengthFigure", "MODULE_LENGTH", "PathFigure", "ProfileFigure", "RadiusExperiment",
+           "RadiusFigure", "RegulationDemo", "SteeringDemo", "TimeFigure", "WeightsFigure",
+           "bias_figure", "body_profile_figure", "chain_figure", "compensation_demo",
+           "compensation_weights_figure", "draw_hierarchy", "effective_length_figure",
+           "gait_demo", "gait_params", "head_demo", "head_yaw_experiment", "head_yaw_figure",
+           "path_figure", "radius_experiment", "radius_figure", "regulation_demo",
+           "serpentine_curves_figure", "startup_damping_figure", "steering_demo", "wave_figure"]

@@ -14,7 +14,10 @@ under :data:`snakelab.config.FAST`. Rendering is off-screen (``MUJOCO_GL``, chos
 - :func:`robot_figure` the robot seen from the tracking and the head camera;
 - :func:`gait_angles_figure` the joint angles of (7.1) over time;
 - :func:`gait3d_params`, :func:`gait3d_demo` a gait from slider values and its short run;
-- :func:`transition_demo` one gait switch, sinusoid against CPG, summed torque (R7b).
+- :func:`com_paths_figure`, :func:`body_path_figure` where runs went: the centre of mass
+  relative to its start, or one run's path with the body at the end;
+- :func:`transition_demo` one gait switch, sinusoid against CPG, summed torque (R7b);
+  :func:`ratios_figure` the worst ratios of the R7b measurement per case.
 
 Units: SI and radians inside, degrees only in arguments whose names end in ``_deg``.
 """
@@ -206,5 +209,78 @@ def transition_demo(gait: str = "rolling", switch: str = "amplitude", switch_pha
     return fig, ratios
 
 
-__all__ = ["GAITS", "Gait3DDemo", "frames_animation", "gait3d_demo", "gait3d_params",
-           "gait_angles_figure", "robot_figure", "transition_demo"]
+@dataclass
+class PathsFigure:
+    """What :func:`com_paths_figure` drew: each run's centre-of-mass displacement from its start
+    (m, (k, 2)), by name."""
+
+    figure: object
+    paths: dict
+
+
+def com_paths_figure(records: dict, duration_label: str | None = None) -> PathsFigure:
+    """The centre of mass of each run (name → :class:`~snakelab.sim3d.Snake3DRecord`) relative
+    to its start, seen from above, with a dot at the end."""
+    import matplotlib.pyplot as plt
+
+    paths = {name: rec.com[:, :2] - rec.com[0, :2] for name, rec in records.items()}
+    if duration_label is None:
+        duration_label = f"{max(rec.t[-1] for rec in records.values()):.0f} s"
+    fig, ax = plt.subplots(figsize=(7, 5.5))
+    for name, path in paths.items():
+        line, = ax.plot(*path.T, label=name)
+        ax.plot(*path[-1], "o", color=line.get_color())
+    ax.plot(0.0, 0.0, "k+", ms=12, mew=2, label="start")
+    ax.set(aspect="equal", adjustable="datalim", xlabel="Δx [m]", ylabel="Δy [m]",
+           title=f"centre of mass over {duration_label}, relative to its start (dot: end)\n"
+                 "at t = 0 the body lies along x, head towards +x")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0))
+    return PathsFigure(fig, paths)
+
+
+def body_path_figure(record: Snake3DRecord):
+    """One run seen from above: the path of the centre of mass and the body at the end."""
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots()
+    ax.plot(record.com[:, 0], record.com[:, 1], label="centre of mass")
+    ax.plot(record.module_positions[-1, :, 0], record.module_positions[-1, :, 1], "o-",
+            label="body at the end")
+    ax.set_aspect("equal")
+    ax.set(xlabel="x [m]", ylabel="y [m]")
+    ax.legend()
+    return fig
+
+
+@dataclass
+class RatiosFigure:
+    """What :func:`ratios_figure` drew: the (gait, switch) cases and the worst peak-torque ratio
+    of each per controller (``"sinusoid"``, ``"CPG"``)."""
+
+    figure: object
+    cases: list
+    worst: dict
+
+
+def ratios_figure(data: dict, limit: float = 1.5) -> RatiosFigure:
+    """Bars of the worst peak-torque ratio per case and controller, from a measurement keyed
+    (gait, switch, controller) → {"ratios": [...], ...} (the form of the R7b experiment)."""
+    import matplotlib.pyplot as plt
+
+    cases = sorted({key[:2] for key in data})
+    worst = {label: [max(data[c + (label,)]["ratios"]) for c in cases] for label in ("sinusoid", "CPG")}
+    n_times = len(data[cases[0] + ("CPG",)]["ratios"])
+    x = np.arange(len(cases))
+    fig, ax = plt.subplots()
+    for dx, label in ((-0.2, "sinusoid"), (0.2, "CPG")):
+        ax.bar(x + dx, worst[label], 0.4, label=label)
+    ax.axhline(limit, color="k", ls="--", lw=0.8, label=f"limit {limit:g}")
+    ax.set_xticks(x, [f"{g}\n{s}" for g, s in cases])
+    ax.set(ylabel="worst peak-torque ratio", title=f"worst of {n_times} switch times per case")
+    ax.legend()
+    return RatiosFigure(fig, cases, worst)
+
+
+__all__ = ["GAITS", "Gait3DDemo", "PathsFigure", "RatiosFigure", "body_path_figure",
+           "com_paths_figure", "frames_animation", "gait3d_demo", "gait3d_params",
+           "gait_angles_figure", "ratios_figure", "robot_figure", "transition_demo"]

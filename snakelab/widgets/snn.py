@@ -9,6 +9,11 @@ wrapper. The numbers themselves are computed in :mod:`snakelab.snn`; this module
 
 Chapter 6, the LIF neuron with alpha-shaped PSCs (§5.1, eqs. 5.2–5.3, NEST ``iaf_psc_alpha``):
 
+- :func:`charging_demo` the membrane charging under a constant current, with the closed form
+  :func:`snakelab.snn.membrane_charging`;
+- :func:`psc_demo` alpha PSCs (:func:`snakelab.snn.alpha_psc`) and the PSPs they cause;
+- :func:`exact_vs_euler_demo` one PSP on a fine and a coarse grid, exact, against forward
+  Euler (:func:`snakelab.snn.euler_psp`);
 - :func:`lif_demo` a neuron under a constant current plus excitatory and inhibitory input
   spikes (membrane trace, currents, spikes; :func:`snakelab.snn.lif_response`);
 - :func:`fi_demo` the firing rate under constant current measured on the 0.1 ms grid
@@ -18,6 +23,9 @@ Chapter 7, STDP and R-STDP (§5.2, eqs. 5.4–5.8, NEST ``stdp_dopamine_synapse`
 
 - :func:`stdp_demo` the STDP window (Fig. 5.1) with points measured in a network
   (:func:`snakelab.snn.measured_window`);
+- :func:`eligibility_demo` the eligibility trace of a network beside the closed form
+  :func:`snakelab.snn.eligibility_trace`;
+- :func:`reward_delay_demo` the final weight against the time of the reward;
 - :func:`rstdp_demo` Fig. 5.3: pre/post spikes, eligibility, dopamine and weight of one
   synapse with a delayed reward, as dopamine spikes or written every control step
   (:func:`snakelab.snn.rstdp_run`).
@@ -41,13 +49,134 @@ from snakelab import snn
 from snakelab.coding import ProximityEncoder, ProximityEncoderParams, proximity_input
 from snakelab.snn import LIFParams, RSTDPParams, lif_rate, stdp_window
 
-__all__ = ["DT", "LIFDemo", "lif_demo", "FIDemo", "fi_demo", "STDPDemo", "stdp_demo",
+__all__ = ["DT", "ChargingDemo", "charging_demo", "PSCDemo", "psc_demo", "EulerDemo",
+           "exact_vs_euler_demo", "EligibilityDemo", "eligibility_demo", "RewardDelayDemo",
+           "reward_delay_demo", "LIFDemo", "lif_demo", "FIDemo", "fi_demo", "STDPDemo", "stdp_demo",
            "RSTDPDemo", "rstdp_demo", "ProximityDemo", "proximity_demo"]
 
 #: Resolution of the spiking layer, ms (Table A.2).
 DT = 0.1
 
 # -- chapter 6: the LIF neuron ---------------------------------------------------------------
+@dataclass
+class ChargingDemo:
+    """What :func:`charging_demo` drew: times (ms), V_m (mV) per current (pA) and the closed
+    form for the first current."""
+
+    figure: object
+    t: np.ndarray
+    v: dict
+    analytic: np.ndarray
+
+
+def charging_demo(currents=(200.0, 350.0, 450.0), duration_ms: float = 60.0,
+                  params: LIFParams | None = None) -> ChargingDemo:
+    """The membrane under a few constant currents (exact grid integration), the closed-form
+    charging curve of the first one and the threshold."""
+    import matplotlib.pyplot as plt
+
+    p = params or LIFParams()
+    steps = int(duration_ms / DT)
+    t = (np.arange(steps) + 1) * DT
+    v = {c: snn.simulate_lif(replace(p, I_e=c), np.zeros((steps, 1)), dt=DT)[1][:, 0]
+         for c in currents}
+    analytic = snn.membrane_charging(p, currents[0], t)
+    fig, ax = plt.subplots(figsize=(8, 3.5))
+    for c, vc in v.items():
+        ax.plot(t, vc, label=f"I_e = {c:.0f} pA")
+    ax.plot(t, analytic, "k:", label=f"analytic, {currents[0]:.0f} pA")
+    ax.axhline(p.V_th, color="tab:red", ls="--", lw=1, label="V_th")
+    ax.set(xlabel="t [ms]", ylabel="V_m [mV]", title="charging under a constant current")
+    ax.legend(fontsize="small")
+    return ChargingDemo(fig, t, v, analytic)
+
+
+@dataclass
+class PSCDemo:
+    """What :func:`psc_demo` drew: the PSCs (pA) per (w, τ_s) on ``t`` (ms), the membrane (mV)
+    of one excitatory and one inhibitory spike, and the excitatory PSP's peak (mV above E_L)
+    and its time (ms)."""
+
+    figure: object
+    t: np.ndarray
+    pscs: dict
+    v_ex: np.ndarray
+    v_in: np.ndarray
+    psp_peak: float
+    psp_peak_time: float
+
+
+def psc_demo(weight: float = 500.0, arrival_ms: float = 1.0, duration_ms: float = 40.0,
+             params: LIFParams | None = None) -> PSCDemo:
+    """Left: the PSC of one spike for ±``weight`` (pA) and two τ_s; right: the PSPs of an
+    excitatory and an inhibitory spike arriving at ``arrival_ms``."""
+    import matplotlib.pyplot as plt
+
+    p = params or LIFParams()
+    t = np.linspace(0.0, duration_ms, 401)
+    cases = ((weight, 2.0, "tab:red"), (weight, 5.0, "salmon"), (-weight, 2.0, "tab:blue"))
+    pscs = {(w, tau): snn.alpha_psc(t, w, tau) for w, tau, _ in cases}
+    steps = int(round(duration_ms / DT))
+    ex, inh = np.zeros((steps, 2)), np.zeros((steps, 2))
+    k = int(round(arrival_ms / DT)) - 1              # rows end at (k + 1)·dt
+    ex[k, 0], inh[k, 1] = weight, -weight
+    _, v = snn.simulate_lif(p, ex, inh, dt=DT)
+    tv = (np.arange(steps) + 1) * DT
+    fig, ax = plt.subplots(1, 2, figsize=(11, 3.5))
+    for w, tau, col in cases:
+        ax[0].plot(t, pscs[(w, tau)], color=col, label=f"w = {w:+.0f} pA, τ_s = {tau:g} ms")
+    ax[0].set(xlabel="t [ms]", ylabel="I [pA]", title="PSCs of one spike at t = 0")
+    ax[0].legend(fontsize="small")
+    ax[1].plot(tv, v[:, 0], color="tab:red", label="excitatory")
+    ax[1].plot(tv, v[:, 1], color="tab:blue", label="inhibitory")
+    ax[1].set(xlabel="t [ms]", ylabel="V_m [mV]", title="the PSPs they cause")
+    ax[1].legend(fontsize="small")
+    peak = int(np.argmax(v[:, 0]))
+    return PSCDemo(fig, t, pscs, v[:, 0], v[:, 1], float(v[peak, 0] - p.E_L), float(tv[peak]))
+
+
+@dataclass
+class EulerDemo:
+    """What :func:`exact_vs_euler_demo` drew: V_m (mV) exact on the fine and the coarse grid and
+    by forward Euler on the coarse grid, and the largest differences (mV) from the fine run."""
+
+    figure: object
+    fine: np.ndarray
+    coarse: np.ndarray
+    euler: np.ndarray
+    exact_error: float
+    euler_error: float
+
+
+def exact_vs_euler_demo(weight: float = 800.0, duration_ms: float = 30.0, coarse_dt: float = 1.0,
+                        params: LIFParams | None = None) -> EulerDemo:
+    """One excitatory spike at ``coarse_dt`` ms, integrated exactly on a 0.1 ms and on a
+    ``coarse_dt`` grid, and by forward Euler with ``coarse_dt`` steps."""
+    import matplotlib.pyplot as plt
+
+    p = params or LIFParams()
+    ratio = int(round(coarse_dt / DT))
+    n_fine, n_coarse = int(round(duration_ms / DT)), int(round(duration_ms / coarse_dt))
+    fine_ex, coarse_ex = np.zeros((n_fine, 1)), np.zeros((n_coarse, 1))
+    fine_ex[ratio - 1, 0] = weight                   # both arrive at coarse_dt
+    coarse_ex[0, 0] = weight
+    _, v_fine = snn.simulate_lif(p, fine_ex, dt=DT)
+    _, v_coarse = snn.simulate_lif(p, coarse_ex, dt=coarse_dt)
+    euler = snn.euler_psp(p, weight, n_coarse - 1, dt=coarse_dt)
+    on_coarse = v_fine[ratio - 1::ratio, 0]
+    fig, ax = plt.subplots()
+    ax.plot((np.arange(n_fine) + 1) * DT, v_fine[:, 0], label=f"exact, h = {DT:g} ms")
+    ax.plot((np.arange(n_coarse) + 1) * coarse_dt, v_coarse[:, 0], "o",
+            label=f"exact, h = {coarse_dt:g} ms")
+    ax.plot((np.arange(n_coarse - 1) + 2) * coarse_dt, euler, "x",
+            label=f"Euler, h = {coarse_dt:g} ms")
+    ax.set(xlabel="t [ms]", ylabel="V_m [mV]")
+    ax.legend()
+    return EulerDemo(fig, v_fine[:, 0], v_coarse[:, 0], euler,
+                     float(np.abs(v_coarse[:, 0] - on_coarse).max()),
+                     float(np.abs(euler - on_coarse[1:]).max()))
+
+
 #: Arrival times (ms) of the excitatory and inhibitory input spikes in :func:`lif_demo`.
 EX_TIMES = (10.0, 30.0, 32.0, 34.0, 36.0, 38.0)
 IN_TIMES = (60.0, 62.0, 64.0)
@@ -133,6 +262,62 @@ def fi_demo(t_ref: float = 2.0, tau_m: float = 10.0, points: int = 12) -> FIDemo
 
 
 # -- chapter 7: STDP and R-STDP --------------------------------------------------------------
+@dataclass
+class EligibilityDemo:
+    """What :func:`eligibility_demo` drew: the network's run and the closed-form trace on its
+    times, with the largest difference between the two."""
+
+    figure: object
+    run: snn.RSTDPRun
+    closed_form: np.ndarray
+    largest_difference: float
+
+
+def eligibility_demo(delay_ms: float = 1.0) -> EligibilityDemo:
+    """The Fig. 5.3 spikes without reward: the eligibility c of an :class:`RSTDPNetwork` and
+    :func:`snakelab.snn.eligibility_trace` with the post spikes shifted by the delay (ms)."""
+    import matplotlib.pyplot as plt
+
+    run = snn.rstdp_run(reward=0.0)
+    closed = snn.eligibility_trace(run.pre_times, run.post_times + delay_ms, run.t, run.stdp)
+    fig, ax = plt.subplots(figsize=(9, 3))
+    ax.plot(run.t, run.c, lw=3, alpha=0.5, label="RSTDPNetwork")
+    ax.plot(run.t, closed, "k--", lw=1, label="closed form")
+    ax.vlines(run.pre_times, -1.2, -1.0, color="tab:red", label="pre")
+    ax.vlines(run.post_times, -1.0, -0.8, color="tab:green", label="post")
+    ax.set(xlabel="t [ms]", ylabel="c", title="eligibility of three pairings")
+    ax.legend(fontsize="small", ncol=4)
+    return EligibilityDemo(fig, run, closed, float(np.abs(run.c - closed).max()))
+
+
+@dataclass
+class RewardDelayDemo:
+    """What :func:`reward_delay_demo` drew: the reward times (ms) and the final weight (pA) per
+    τ_c (ms)."""
+
+    figure: object
+    reward_times: np.ndarray
+    final_weights: dict
+
+
+def reward_delay_demo(reward_times, tau_cs=(200.0, 1000.0),
+                      duration_ms: float = 1000.0) -> RewardDelayDemo:
+    """The final weight of the Fig. 5.3 run (:func:`snakelab.snn.rstdp_run`) against the time
+    of the reward, for a few eligibility time constants."""
+    import matplotlib.pyplot as plt
+
+    times = np.asarray(reward_times, dtype=float)
+    final = {tc: np.array([snn.rstdp_run(tau_c=tc, reward_time_ms=tr, duration_ms=duration_ms).w[-1]
+                           for tr in times]) for tc in tau_cs}
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    for tc, w in final.items():
+        ax.plot(times, w, "o-", label=f"τ_c = {tc:g} ms")
+    ax.set(xlabel="reward time [ms] (pairs at ≈100, 400, 700 ms)", ylabel="final w [pA]",
+           title="a late reward teaches less")
+    ax.legend()
+    return RewardDelayDemo(fig, times, final)
+
+
 @dataclass
 class STDPDemo:
     """What :func:`stdp_demo` drew: the window W(Δt) on a fine axis and the values measured

@@ -129,11 +129,8 @@ def _packed_statements(source: str) -> list[int]:
 
 
 # The course's rule: no plotting or model logic in a cell that the package could hold, and no
-# cell made short by packing statements with ";". Notebooks join this list once they follow it.
-UNPACKED = [ROOT / "notebooks" / "08_head_sensors.ipynb",
-            ROOT / "notebooks" / "08b_encoders_and_decoder.ipynb",
-            ROOT / "solutions" / "08_sensors_and_encoders.ipynb",
-            ROOT / "exercises" / "08_sensors_and_encoders.ipynb"]
+# cell made short by packing statements with ";". Every notebook, solution and exercise follows it.
+UNPACKED = LECTURES + SOLUTIONS + EXERCISES
 
 
 @pytest.mark.parametrize("path", UNPACKED, ids=lambda p: f"{p.parent.name}/{p.name}")
@@ -143,6 +140,77 @@ def test_cells_do_not_pack_statements_with_semicolons(path):
     for cell in nbformat.read(path, as_version=4).cells:
         if cell.cell_type == "code":
             assert not _packed_statements(cell.source), f"{path.name}: packed cell:\n{cell.source}"
+
+
+_FIGURE_NAME = re.compile(r"^(ax|axes|fig)\d*$")
+
+
+def _root_name(node):
+    """The name a chain like ``axes[0].plot`` or ``plt.gca().xaxis`` starts from, or None."""
+    import ast
+
+    while isinstance(node, (ast.Attribute, ast.Subscript, ast.Call)):
+        node = node.func if isinstance(node, ast.Call) else node.value
+    return node.id if isinstance(node, ast.Name) else None
+
+
+def _drawing_code(source: str, lecture: bool = True) -> list[str]:
+    """What in a cell draws or defines what the package should hold: attribute use of a figure
+    or axes (``ax.``, ``axes[0].``, ``fig.``), any ``plt.`` call but ``plt.show()``, and, in a
+    lecture, a ``def`` or ``class`` other than the slider function passed to ``interact(...)``
+    (whose body may call, print and branch, but not loop)."""
+    import ast
+
+    tree = ast.parse(source)
+    found = []
+    interacted = {node.args[0].id for node in ast.walk(tree)
+                  if isinstance(node, ast.Call) and isinstance(node.func, ast.Name)
+                  and node.func.id == "interact" and node.args and isinstance(node.args[0], ast.Name)}
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Attribute):
+            root = _root_name(node.value)
+            if root is not None and _FIGURE_NAME.match(root) and isinstance(node.value, ast.Name):
+                found.append(f"line {node.lineno}: {root}.{node.attr}")
+            if root == "plt" and isinstance(node.value, ast.Name) and node.attr != "show":
+                found.append(f"line {node.lineno}: plt.{node.attr}")
+            if isinstance(node.value, ast.Subscript) and root is not None and _FIGURE_NAME.match(root):
+                found.append(f"line {node.lineno}: {root}[...].{node.attr}")
+        if lecture and isinstance(node, ast.ClassDef):
+            found.append(f"line {node.lineno}: class {node.name}")
+        if lecture and isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            loops = [n for n in ast.walk(node) if isinstance(n, (ast.For, ast.While))]
+            if node.name not in interacted or loops:
+                found.append(f"line {node.lineno}: def {node.name}")
+    return found
+
+
+def test_drawing_code_detector():
+    assert _drawing_code("fig, ax = plt.subplots()\nax.plot(x, y)\nplt.show()") == [
+        "line 1: plt.subplots", "line 2: ax.plot"]
+    assert _drawing_code("axes[1].set(xlabel='t')") == ["line 1: axes[...].set"]
+    assert _drawing_code("plt.xlabel('t')\nplt.gca().set_aspect('equal')") == [
+        "line 1: plt.xlabel", "line 2: plt.gca"]
+    assert _drawing_code("def helper(x):\n    return x") == ["line 1: def helper"]
+    assert _drawing_code("def f(a=1):\n    for k in a:\n        g(k)\ninteract(f, a=1)") == [
+        "line 1: def f"]
+    slider = "def show(a=1):\n    if a:\n        demo(a)\n    plt.show()\n\n\ninteract(show, a=1);"
+    assert _drawing_code(slider) == []
+    assert _drawing_code("fig = draw_hierarchy()\nplt.show()") == []
+    assert _drawing_code("def curve(x):\n    return x", lecture=False) == []
+
+
+@pytest.mark.parametrize("path", LECTURES + SOLUTIONS + EXERCISES,
+                         ids=lambda p: f"{p.parent.name}/{p.name}")
+def test_cells_hold_no_drawing_code(path):
+    """The notebook explains, the package computes: a figure is one call of a
+    ``snakelab.widgets`` function, followed by ``plt.show()``. In a lecture the only function a
+    cell defines is the thin slider wrapper handed to ``interact``; in the exercises the
+    functions the student writes are the point."""
+    lecture = path.parent.name == "notebooks"
+    for cell in nbformat.read(path, as_version=4).cells:
+        if cell.cell_type == "code":
+            found = _drawing_code(cell.source, lecture=lecture)
+            assert not found, f"{path.parent.name}/{path.name}: {found} in:\n{cell.source}"
 
 
 @pytest.mark.parametrize("path", LECTURES + SOLUTIONS, ids=lambda p: f"{p.parent.name}/{p.name}")

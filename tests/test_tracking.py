@@ -162,3 +162,37 @@ def test_saved_networks_round_trip_and_bad_files_are_clear_errors(tmp_path):
     np.savez(tmp_path / "other.npz", weights=np.zeros((64, 2)))
     with pytest.raises(ValueError, match="not a readable"):
         load_trained(tmp_path / "other.npz")
+
+
+def test_train_command_writes_a_loadable_network_with_its_provenance(tmp_path, capsys):
+    from snakelab.cli import main
+    from snakelab.tasks.tracking import load_trained
+
+    out = tmp_path / "sub" / "net.npz"
+    assert main(["train", "tracking", "--steps", "120", "--seed", "4", "--out", str(out),
+                 "--no-progress"]) == 0
+    assert "network written" in capsys.readouterr().out
+    _, meta = load_trained(out)
+    assert meta["seed"] == 4 and meta["steps"] == 120
+    assert meta["command"] == f"snakelab train tracking --steps 120 --seed 4 --out {out} --no-progress"
+    assert main(["train", "tracking", "--steps", "0", "--out", str(out)]) == 2
+    assert "--steps" in capsys.readouterr().err
+    assert main(["train", "tracking", "--seed", "-1", "--out", str(out)]) == 2
+    assert "--seed" in capsys.readouterr().err
+
+
+def test_the_shipped_network_still_follows_a_test_track():
+    """data/tracking_network.npz (made by the command stored in it) keeps the target on the
+    zigzag to its end and centres it better than the untrained network does."""
+    from pathlib import Path
+
+    from snakelab.tasks import zigzag_path
+    from snakelab.tasks.tracking import baseline_networks, evaluate_tracking, load_trained
+
+    net, meta = load_trained(Path(__file__).parents[1] / "data" / "tracking_network.npz")
+    assert meta["command"].startswith("snakelab train tracking")
+    ev = evaluate_tracking(net, zigzag_path())
+    assert ev.finished and ev.lost_at is None
+    assert ev.mean_abs_offset < 0.188
+    untrained = evaluate_tracking(baseline_networks()["untrained"], zigzag_path())
+    assert not untrained.finished

@@ -196,3 +196,32 @@ def test_the_shipped_network_still_follows_a_test_track():
     assert ev.mean_abs_offset < 0.188
     untrained = evaluate_tracking(baseline_networks()["untrained"], zigzag_path())
     assert not untrained.finished
+
+
+@pytest.mark.parametrize("track, match", [
+    (lambda t: np.stack([0.3 * np.asarray(t), np.where(np.asarray(t) > 10, np.nan, 0.0)], -1),
+     "not finite at t = 10.05"),
+    (lambda t: np.stack([2000.0 * np.asarray(t) / 60, 0 * np.asarray(t)], -1), "faster|arena"),
+    (lambda t: np.stack([np.where(np.asarray(t) > 5, 50.0, 0.0), 0 * np.asarray(t)], -1),
+     "moves at"),
+    (lambda t: np.stack([2.5 * np.asarray(t), 0 * np.asarray(t)], -1), "leaves the arena"),
+])
+def test_tracks_the_snake_cannot_follow_are_refused(track, match):
+    with pytest.raises(ValueError, match=match):
+        TargetTracking(track, TrackingParams(alternate=False, max_steps=5000))
+
+
+def test_bad_task_parameters_name_themselves():
+    with pytest.raises(ValueError, match="max_steps"):
+        TrackingParams(max_steps=0)
+    with pytest.raises(ValueError, match="gamma"):
+        TrackingParams(gamma=-1.0)
+    with pytest.raises(ValueError, match="start_heading_spread"):
+        TrackingParams(start_heading_spread=2.0)
+    from snakelab.tasks import run
+    from snakelab.control import SlitheringController
+
+    blind = TargetTracking(params=TrackingParams(alternate=False),
+                           mask=lambda img: np.zeros(img.shape[:2], bool))
+    with pytest.raises(ValueError, match="not in view from the start"):
+        run(blind, SlitheringController(), steps=1)

@@ -42,7 +42,8 @@ from snakelab.tasks.stack import Command
 
 __all__ = ["KeepPace", "MaskEncoder", "RadiusLimit", "TRAINING", "TargetTracking",
            "TrackingEvaluation", "TrackingParams", "TrackingTraining", "apparent_distance",
-           "baseline_networks", "braitenberg_weights", "evaluate_tracking", "load_trained",
+           "baseline_networks", "braitenberg_weights", "check_track", "evaluate_tracking",
+           "load_trained",
            "save_trained", "target_offset", "track_steps", "tracking_gait", "tracking_network",
            "tracking_reward", "tracking_stack", "train_tracking"]
 
@@ -224,6 +225,43 @@ class KeepPace:
                        amplitude=command.amplitude, params=command.params)
 
 
+#: The fastest a target may move, m/s (the snake's top speed is about 1.6 m/s at 0.75 Hz).
+MAX_TARGET_SPEED = 3.0
+
+#: How far from its start a target may go within an episode, m (the arena's half width).
+ARENA_RADIUS = 500.0
+
+
+def check_track(track, duration: float, dt: float = 0.05) -> None:
+    """Check that ``track`` stays a track over ``duration`` s: finite positions within
+    :data:`ARENA_RADIUS` of its start, and no faster than :data:`MAX_TARGET_SPEED` between
+    samples ``dt`` apart (a jump is not a target the snake can follow).
+
+    Raises:
+        ValueError: naming the time and what went wrong.
+    """
+    t = np.arange(0.0, duration + dt / 2, dt)
+    try:
+        xy = np.asarray(track(t), dtype=float)
+    except Exception as exc:  # a user's function may fail in any way: say where
+        raise ValueError(f"track(t) failed for t in [0, {duration:g}] s: {exc!r}") from exc
+    if xy.shape != (t.size, 2):
+        raise ValueError(f"track(t) must return shape ({t.size}, 2) for {t.size} times, "
+                         f"got {xy.shape}")
+    bad = ~np.all(np.isfinite(xy), axis=1)
+    if np.any(bad):
+        raise ValueError(f"the track is not finite at t = {t[np.argmax(bad)]:g} s")
+    far = np.hypot(*(xy - xy[0]).T) > ARENA_RADIUS
+    if np.any(far):
+        raise ValueError(f"the track leaves the arena: {ARENA_RADIUS:g} m from its start at "
+                         f"t = {t[np.argmax(far)]:g} s")
+    speed = np.hypot(*np.diff(xy, axis=0).T) / dt
+    if speed.size and speed.max() > MAX_TARGET_SPEED:
+        k = int(np.argmax(speed))
+        raise ValueError(f"the target moves at {speed[k]:.3g} m/s at t = {t[k]:g} s, faster than "
+                         f"{MAX_TARGET_SPEED:g} m/s: the snake cannot follow it")
+
+
 # --------------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class TrackingParams:
@@ -289,6 +327,7 @@ class TargetTracking(SceneTask):
         if self.params.alternate and not hasattr(self.track, "mirrored"):
             raise ValueError("params.alternate needs a track with mirrored() (a built-in track); "
                              "pass TrackingParams(alternate=False) for a plain function")
+        check_track(self.track, self.params.max_steps * self.params.control_period)
         self.camera = camera if camera is not None else Camera()
         self.mask = mask if mask is not None else red_mask
         self._side = 1

@@ -17,11 +17,12 @@ floor units                                                           holds
 6     ``cli``                                                         the command line
 ====  ==============================================================  ========================
 
-The rule: a unit imports only from its own floor or lower ones, and the apps never import
-each other (when a grader needs a widget's mathematics, that mathematics belongs a floor
-lower). Every ``widgets*.py`` module (``widgets_cpg``, ``widgets_3d``, …) belongs to the unit
+The rule: a unit imports only from lower floors — never sideways from another unit of its own
+floor (``gait`` knows nothing of ``cpg``, the apps never import each other: when a grader needs
+a widget's mathematics, that mathematics belongs a floor lower); the infrastructure of floor 0
+may be imported from anywhere. Every ``widgets*.py`` module (``widgets_cpg``, ``widgets_3d``, …) belongs to the unit
 ``widgets``. ``tests/test_floors.py`` reads every ``import`` of the package's source and fails on
-an import that goes up a floor or from one app to another, and on a unit that is missing here:
+an import that goes up a floor or sideways, and on a unit that is missing here:
 a new subpackage must be given a floor.
 
 Forwarding an old import path through :mod:`snakelab._compat` (a name resolved by

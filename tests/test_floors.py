@@ -94,7 +94,8 @@ def import_edges(pkg_dir: Path, unit_of: Callable[[str], str]) -> list[ImportEdg
 
 def floor_violations(edges: list[ImportEdge], floors: dict[str, int],
                      apps: frozenset[str]) -> list[str]:
-    """One message per import that goes up a floor, goes between apps or names an unknown unit."""
+    """One message per import that goes up a floor, sideways between two units of one floor
+    (the apps included; floor 0's infrastructure excepted) or names an unknown unit."""
     out = []
     for e in edges:
         if e.source == e.target:
@@ -110,6 +111,9 @@ def floor_violations(edges: list[ImportEdge], floors: dict[str, int],
         elif e.source in apps and e.target in apps:
             out.append(f"{e.where()}: {e.source} imports {e.target} ({e.module}): "
                        f"sideways between apps")
+        elif ft == fs and fs > 0:
+            out.append(f"{e.where()}: {e.source} imports {e.target} ({e.module}): "
+                       f"sideways on floor {fs}")
     return out
 
 
@@ -163,7 +167,7 @@ def test_unit_of_rejects_non_strings():
 # --------------------------------------------------------------------------------------------
 # the checker, on small fake packages
 # --------------------------------------------------------------------------------------------
-FAKE_FLOORS = {"__init__": 0, "low": 0, "mid": 1, "app_a": 2, "app_b": 2, "top": 3}
+FAKE_FLOORS = {"__init__": 0, "low": 0, "mid": 1, "side": 1, "app_a": 2, "app_b": 2, "top": 3}
 FAKE_APPS = frozenset({"app_a", "app_b"})
 
 
@@ -219,6 +223,13 @@ def test_checker_catches_upward_relative_and_sideways_imports(tmp_path):
                for b in bad)
     assert any(b.startswith("fakepkg/app_a.py:1: app_a imports app_b") and "between apps" in b
                for b in bad)
+
+
+def test_checker_catches_a_sideways_import_on_a_model_floor(tmp_path):
+    pkg = _fake(tmp_path, {"low.py": "", "mid.py": "from fakepkg import side\n", "side.py": "",
+                           "app_a.py": "", "app_b.py": "", "top.py": ""})
+    bad = _check(pkg)
+    assert len(bad) == 1 and bad[0].endswith("sideways on floor 1"), bad
 
 
 def test_checker_names_a_unit_without_a_floor(tmp_path):

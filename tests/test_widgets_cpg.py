@@ -102,7 +102,7 @@ def test_locking_demo_phase_errors_shrink():
 
 
 def test_convergence_scan_is_the_report_convergence_time():
-    from snakelab.reproduce.cpg_experiments import convergence_run
+    from snakelab.cpg import convergence_run
     from snakelab.widgets.cpg import convergence_scan
 
     start = np.random.default_rng(3).uniform(-math.pi, math.pi, 3)

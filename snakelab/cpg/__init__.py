@@ -23,6 +23,7 @@ from snakelab.cpg.base import ChainCPG, CPGCommand, CPGTrace
 from snakelab.cpg.gradient import (GradientCPG, GradientCPGParams, convergence_time,
                                    convergence_tolerance, coupling_matrices, incidence_matrix,
                                    printed_matrices)
+from snakelab.cpg.convergence import convergence_run
 from snakelab.cpg.filters import filter_step_response
 from snakelab.cpg.integrators import METHODS, euler_step, rk4_step
 from snakelab.cpg.landscape import phase_difference_paths, potential_grid
@@ -34,5 +35,5 @@ __all__ = [
     "KuramotoCPGParams", "HopfCPG", "HopfCPGParams", "VanDerPolCPG", "VanDerPolCPGParams",
     "MODELS", "incidence_matrix", "coupling_matrices", "printed_matrices",
     "convergence_tolerance", "convergence_time", "rk4_step", "euler_step", "METHODS",
-    "potential_grid", "phase_difference_paths", "filter_step_response",
+    "potential_grid", "phase_difference_paths", "filter_step_response", "convergence_run",
 ]

@@ -22,6 +22,7 @@ from snakelab._compat import moved
 from snakelab.analysis import transition_torque_ratio
 from snakelab.control import SlitheringController
 from snakelab.control.cpg_controller import CPGController
+from snakelab.cpg.convergence import convergence_run  # noqa: F401  (R4; also re-exported)
 from snakelab.cpg import (MODELS, CPGCommand, GradientCPG, GradientCPGParams, convergence_time,
                           convergence_tolerance)
 from snakelab.cpg.scalar import count_operations, time_step
@@ -44,22 +45,6 @@ __getattr__ = moved(__name__, {
 
 
 # --------------------------------------------------------------------------------------------
-def convergence_run(mu: float, phases, theta, duration: float, amplitude: float = math.radians(20),
-                    frequency: float = 2.0 * math.pi):
-    """3-oscillator gradient CPG from ``phases``; returns (trace, convergence time, final |Θ − Θ̃|)."""
-    n = len(phases)
-    cmd = CPGCommand(frequency=frequency, phase_lag=tuple(theta), amplitude=amplitude)
-    cpg = GradientCPG(n, cmd, GradientCPGParams(mu=mu), start="steady", phases=phases)
-    tr = cpg.run(np.arange(0.0, duration + DT / 2, DT))
-    if np.allclose(theta, 0.0):
-        tol = convergence_tolerance(tr.output)
-        t_conv = convergence_time(tr.t, tol, 0.01 * amplitude)
-    else:
-        t_conv = math.nan
-    err = float(np.max(np.abs(tr.phase_differences[-1] - np.asarray(theta))))
-    return tr, t_conv, err
-
-
 def fig42_run(duration: float = 40.0):
     """The multi-change run of Fig. 4.2 (4 oscillators); returns the trace."""
     cmd = CPGCommand(frequency=2 * math.pi, phase_lag=0.0, amplitude=math.radians(20), bias=0.0)

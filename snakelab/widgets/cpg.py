@@ -55,8 +55,8 @@ from snakelab.config import FAST
 from snakelab.control import SlitheringController
 from snakelab.control.cpg_controller import CPGController
 from snakelab.cpg import (MODELS, CPGCommand, CPGTrace, GradientCPG, GradientCPGParams,
-                          convergence_time, convergence_tolerance, filter_step_response,
-                          phase_difference_paths, potential_grid)
+                          convergence_run, convergence_time, convergence_tolerance,
+                          filter_step_response, phase_difference_paths, potential_grid)
 from snakelab.gait import SlitheringParams, joint_angles
 from snakelab.sim2d import SnakeRecord
 from snakelab.tasks import PLANAR_TRANSITION_GAIT, SWITCH_BASE_GAIT, setpoints, switched_run
@@ -141,15 +141,6 @@ class ConvergenceScan:
     times: np.ndarray
 
 
-def _convergence_time(mu: float, phases, duration: float, amplitude: float) -> float:
-    """When the tolerance (4.17) of a chain with Θ̃ = 0 from ``phases`` stays below 1 %, s."""
-    cmd = CPGCommand(frequency=2.0 * math.pi, phase_lag=tuple(np.zeros(len(phases) - 1)),
-                     amplitude=amplitude)
-    cpg = GradientCPG(len(phases), cmd, GradientCPGParams(mu=mu), start="steady", phases=phases)
-    tr = cpg.run(np.arange(0.0, duration + DT / 2, DT))
-    return convergence_time(tr.t, convergence_tolerance(tr.output), 0.01 * amplitude)
-
-
 def convergence_scan(mus=(0.5, 1.0, 2.0, 4.0, 8.0), starts=None, duration: float = 40.0,
                      amplitude_deg: float = 20.0) -> ConvergenceScan:
     """Convergence time (4.17, below 1 % of the amplitude) against μ on log axes, one grey line
@@ -159,7 +150,7 @@ def convergence_scan(mus=(0.5, 1.0, 2.0, 4.0, 8.0), starts=None, duration: float
     mus = np.asarray(mus, dtype=float)
     starts = [np.zeros(3)] if starts is None else starts
     amp = math.radians(amplitude_deg)
-    times = np.array([[_convergence_time(float(mu), ph, duration, amp) for mu in mus]
+    times = np.array([[convergence_run(float(mu), ph, np.zeros(len(ph) - 1), duration, amp)[1] for mu in mus]
                       for ph in starts])
     fig, ax = plt.subplots()
     for row in times:

@@ -1,0 +1,167 @@
+"""Real-time factor of the target-tracking loop in training mode (thesis §6.3, Fig. 6.1).
+
+Run: ``python benchmarks/bench_tasks.py [steps]``. Times the whole closed loop of
+:class:`snakelab.tasks.tracking.TargetTracking` as a training runs it (64×64 head camera →
+red-target mask → 4×16 Poisson rates → R-STDP network learning from the reward →
+agonist–antagonist decoder → radius limit and keep-pace → gradient CPG → planar snake, 50 ms
+control steps, 5 ms physics steps, nothing recorded) and prints:
+
+- the real-time factor (simulated s per wall-clock s, one core) of a training of ``steps``
+  control steps (default 1,500; episodes end as in training and the next one starts), best
+  of three, against the target of 50× (a 25,000-step training, 1,250 s simulated, in under
+  30 s);
+- the share of each stage — physics (``World.step``: the snake and the target), camera
+  (``Camera.render``), encoder, SNN, decoder, CPG (the gait controller's call at every
+  physics step and its new command at every control step) and the rest (mask, reward,
+  modulators, episode resets, the runner) — from one more run with timing wrappers around the stages.
+
+Every number is measured in this run; nothing is asserted about wall-clock time. The
+wrappers only time the calls they wrap: the instrumented run is checked to give the same
+episodes, final poses and weights as the plain ones.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+
+import numpy as np
+
+from snakelab.control import CPGController
+from snakelab.gait import SlitheringParams, effective_length
+from snakelab.snn import RSTDPNetwork
+from snakelab.tasks import ControllerStack, Environment, Pathway, RecordOptions, SteeringDecoderStage
+from snakelab.tasks.tracking import KeepPace, MaskEncoder, RadiusLimit, TargetTracking
+
+TARGET = 50.0
+STAGES = ("physics", "camera", "encoder", "snn", "decoder", "cpg")
+
+
+def make_environment() -> Environment:
+    """The tracking loop of a training run (a fresh network and controller, seed 0)."""
+    gait = SlitheringParams(amplitude=math.radians(30), head_compensation=True, p_head=0.3,
+                            temporal_frequency=2 * math.pi * 0.2)
+    le = effective_length(gait.amplitude, gait.phase_lag, gait.n_joints, 0.35)
+    net = RSTDPNetwork(64, 2, rng=np.random.default_rng(0))
+    stack = ControllerStack(CPGController(gait, follow_the_leader=False),
+                            pathways={"tracking": Pathway(MaskEncoder(), net, SteeringDecoderStage())},
+                            modulators=[RadiusLimit(le, gait.n_joints), KeepPace()])
+    return Environment(TargetTracking(), stack, record=RecordOptions.off())
+
+
+# -- instrumentation ---------------------------------------------------------------------
+class _Clock:
+    def __init__(self) -> None:
+        self.spent = dict.fromkeys(STAGES, 0.0)
+        self.calls = dict.fromkeys(STAGES, 0)
+
+    def wrap(self, stage: str, fn):
+        spent, calls, clock = self.spent, self.calls, time.perf_counter
+
+        def timed(*args, **kwargs):
+            t0 = clock()
+            try:
+                return fn(*args, **kwargs)
+            finally:
+                spent[stage] += clock() - t0
+                calls[stage] += 1
+
+        return timed
+
+
+class _TimedGait:
+    """The stack's gait stage with its call and its command timed (stage "cpg")."""
+
+    def __init__(self, gait, clock: _Clock) -> None:
+        self._gait = gait
+        self._call = clock.wrap("cpg", lambda t, body: self._gait(t, body))
+        self.command = clock.wrap("cpg", lambda command: self._gait.command(command))
+
+    def __call__(self, t, body):
+        return self._call(t, body)
+
+    def reset(self, rng=None) -> None:
+        self._gait.reset(rng)
+
+    @property
+    def params(self):
+        return self._gait.params
+
+
+def instrument(env: Environment) -> _Clock:
+    """Put timing wrappers around the stages of ``env`` (instance attributes only)."""
+    clock = _Clock()
+    task, stack = env.task, env.stack
+    task.camera.render = clock.wrap("camera", task.camera.render)
+    make_world = task._make_world
+
+    def world():
+        w = make_world()
+        w.step = clock.wrap("physics", w.step)     # PlanarBody binds world.step after this
+        return w
+
+    task._make_world = world
+    for pw in stack.pathways.values():
+        pw.encoder.encode = clock.wrap("encoder", pw.encoder.encode)
+        pw.network.step = clock.wrap("snn", pw.network.step)
+        pw.decoder.decode = clock.wrap("decoder", pw.decoder.decode)
+    stack.gait = _TimedGait(stack.gait, clock)
+    return clock
+
+
+# -- runs --------------------------------------------------------------------------------
+def training(env: Environment, steps: int) -> tuple[float, list, np.ndarray]:
+    """Episodes of ``env`` until ``steps`` control steps are done, as a training runs them
+    (each episode to its end: target lost, step limit, or the steps left).
+
+    Returns:
+        (wall s, [(episode steps, final module positions), …], final weights).
+    """
+    episodes, done = [], 0
+    t0 = time.perf_counter()
+    while done < steps:
+        rec = env.run(steps=steps - done)
+        done += rec.steps
+        episodes.append((rec.steps, env.body.snake.positions))
+    wall = time.perf_counter() - t0
+    net = env.stack.pathways["tracking"].network
+    return wall, episodes, np.array(net.weights, copy=True)
+
+
+def _same(a, b) -> bool:
+    (_, ea, wa), (_, eb, wb) = a, b
+    return (len(ea) == len(eb) and all(na == nb and np.array_equal(pa, pb)
+                                       for (na, pa), (nb, pb) in zip(ea, eb))
+            and np.array_equal(wa, wb))
+
+
+def main(steps: int = 1500, repeats: int = 3) -> None:
+    training(make_environment(), 20)                     # warm-up: numba caches, imports
+    runs = [training(make_environment(), steps) for _ in range(repeats)]
+    best = min(r[0] for r in runs)
+    env = make_environment()
+    clock = instrument(env)
+    timed = training(env, steps)
+    wall_i = timed[0]
+    same = all(_same(r, timed) for r in runs)
+    sim = steps * env.task.params.control_period
+    rtf = sim / best
+    print(f"target tracking, training mode: {steps} control steps of 50 ms = {sim:.0f} s "
+          f"simulated ({len(timed[1])} episodes), best of {repeats}")
+    print(f"  wall time            {best:8.3f} s   ({1e3 * best / steps:.2f} ms per control step)")
+    print(f"  real-time factor     {rtf:8.1f} x   (target {TARGET:.0f} x: ratio {rtf / TARGET:.2f})")
+    print(f"  25,000-step training {25000 * best / steps:8.1f} s   (target 30 s)")
+    print(f"  stage shares, one more instrumented run ({wall_i:.3f} s, {wall_i / best:.2f} x the "
+          f"best plain one; same result as the plain runs: {'yes' if same else 'NO'})")
+    rest = wall_i - sum(clock.spent.values())
+    for k in STAGES:
+        s = clock.spent[k]
+        per = 1e6 * s / max(clock.calls[k], 1)
+        print(f"    {k:<10} {s / wall_i:6.1%}   {per:8.1f} us per call, {clock.calls[k]:6d} calls")
+    print(f"    {'rest':<10} {rest / wall_i:6.1%}   (mask, reward, modulators, resets, runner)")
+    print("  status              ", "OK" if rtf >= TARGET else "BELOW TARGET")
+
+
+if __name__ == "__main__":
+    main(int(sys.argv[1]) if len(sys.argv) > 1 else 1500)

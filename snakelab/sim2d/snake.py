@@ -27,6 +27,14 @@ from :class:`SnakeParams`. The physics, per module and per joint:
 Conventions as in :mod:`snakelab.gait`: joint angle φ_i = θ_{i−1} − θ_i (front relative to rear).
 Units: SI, rad. The simulation is deterministic: same parameters and commands give bit-identical
 trajectories (pymunk is single-threaded here and draws no random numbers).
+
+Speed: the solver's step takes a few µs; what costs is Python around it. :meth:`Snake2D.step`
+therefore reads every module's state in one call of pymunk's batch API
+(``pymunk.batch.get_space_bodies``), computes the servo torques in one compiled loop
+(:func:`_servo_torques`, numba when installed) and writes the torques and the wheel anchors back
+in one ``set_space_bodies`` call. The loop does the same floating-point operations in the same
+order as the array formulas in its docstring, so the trajectories are the same bit for bit as
+with per-body property access, which is still used when the space holds bodies of its own.
 """
 
 from __future__ import annotations
@@ -37,10 +45,96 @@ from typing import Callable
 
 import numpy as np
 import pymunk
+import pymunk.batch as _batch
 
 from snakelab import _validate as check
 
+try:  # pragma: no cover - exercised by whichever environment runs the tests
+    import numba
+
+    def _jit(fn):
+        return numba.njit(cache=True, error_model="numpy", _nrt=False)(fn)
+
+    ENGINE = "numba"
+except ImportError:  # pragma: no cover
+    def _jit(fn):
+        return fn
+
+    ENGINE = "python"
+
 GRAVITY = 9.81
+
+_F = _batch.BodyFields
+#: read per step: id (to check the record order), angle, position, angular velocity
+_GET = _F.BODY_ID | _F.ANGLE | _F.POSITION | _F.ANGULAR_VELOCITY
+#: written per step: position (the wheel anchors follow their module), torque
+_SET = _F.POSITION | _F.TORQUE
+_GET_LAYOUT = _batch.get_body_layout(_GET)
+_SET_LAYOUT = _batch.get_body_layout(_SET)
+_G_STRIDE, _G_ANGLE, _G_POS, _G_W = (_GET_LAYOUT.float_stride, _GET_LAYOUT[_F.ANGLE][0],
+                                     _GET_LAYOUT[_F.POSITION][0], _GET_LAYOUT[_F.ANGULAR_VELOCITY][0])
+_S_STRIDE, _S_POS, _S_TAU = (_SET_LAYOUT.float_stride, _SET_LAYOUT[_F.POSITION][0],
+                             _SET_LAYOUT[_F.TORQUE][0])
+
+
+@_jit
+def _servo_torques(state, rows, anchor_rows, tgt, ff, dt, kp, kd, scale, max_speed, torque_limit,
+                   limit, tau, out):  # pragma: no cover - compiled
+    """The servo torques of one step, written into pymunk's batch records.
+
+    Element by element, in this order of operations (the array formulas of
+    :meth:`Snake2D.step`)::
+
+        φ̇ = w[:-1] − w[1:]
+        err = (φ_cmd − (θ[:-1] − θ[1:])) − φ̇·dt
+        τ = (k_p·err + k_d·(φ̇_ff − φ̇))·scale
+        τ = min(max(τ, −τ_max·clip(1 + φ̇/ω_max, 0, 1)), τ_max·clip(1 − φ̇/ω_max, 0, 1))
+        body torque k = (0 + τ_k) − τ_{k−1}   (the terms that exist)
+
+    Args:
+        state: the float records of ``get_space_bodies`` (angle, x, y, w per body).
+        rows, anchor_rows: record index of module k and of its wheel anchor, (M,).
+        tgt, ff: commanded angles (rad) and rates (rad/s), (N,).
+        tau: out, the joint torques, (N,).
+        out: out, the float records for ``set_space_bodies`` (x, y, torque per body).
+
+    Returns:
+        0, or 1 when a target is not finite or beyond ±(limit + 1e-9), 2 when a rate is not
+        finite (nothing is written then).
+    """
+    n = tgt.shape[0]
+    for i in range(n):
+        if not abs(tgt[i]) <= limit + 1e-9:
+            return 1
+        if not math.isfinite(ff[i]):
+            return 2
+    for i in range(n):
+        a = rows[i] * _G_STRIDE
+        b = rows[i + 1] * _G_STRIDE
+        dphi = state[a + _G_W] - state[b + _G_W]
+        err = (tgt[i] - (state[a + _G_ANGLE] - state[b + _G_ANGLE])) - dphi * dt
+        t = (kp * err + kd * (ff[i] - dphi)) * scale
+        speed = dphi / max_speed
+        upper = torque_limit * min(max(1.0 - speed, 0.0), 1.0)
+        lower = -torque_limit * min(max(1.0 + speed, 0.0), 1.0)
+        tau[i] = min(max(t, lower), upper)
+    for k in range(n + 1):
+        bt = 0.0
+        if k < n:
+            bt += tau[k]
+        if k > 0:
+            bt -= tau[k - 1]
+        src = rows[k] * _G_STRIDE + _G_POS
+        x, y = state[src], state[src + 1]
+        dst = rows[k] * _S_STRIDE
+        out[dst + _S_POS] = x
+        out[dst + _S_POS + 1] = y
+        out[dst + _S_TAU] = bt
+        dst = anchor_rows[k] * _S_STRIDE
+        out[dst + _S_POS] = x
+        out[dst + _S_POS + 1] = y
+        out[dst + _S_TAU] = 0.0
+    return 0
 
 
 @dataclass(frozen=True)
@@ -182,6 +276,10 @@ class Snake2D:
         self._build(pose)
         self.time = 0.0
         self._yaw_prev = np.array([b.angle for b in self.modules])
+        self._zero_rates = np.zeros(p.n_joints)
+        self._get_buf = _batch.Buffer()
+        self._bound: bytes | None = None          # body ids in batch order, when bound
+        self._bind_batch()
         self._cmd = np.zeros(p.n_joints)
         self._rec: dict[str, list] = {k: [] for k in ("t", "pos", "yaw", "phi", "cmd", "tau")}
         self.recording = True
@@ -237,6 +335,47 @@ class Snake2D:
         p = self.params
         return pymunk.moment_for_box(p.module_mass, (p.module_length, p.module_width))
 
+    # -- batch access to the bodies ----------------------------------------------------------
+    def _bind_batch(self) -> None:
+        """Find the record of every module and anchor in pymunk's batch order (bodies in the
+        order the space iterates them). Batch access is used only while the space holds the
+        snake's bodies and nothing else, since ``set_space_bodies`` writes every body."""
+        buf = self._get_buf
+        buf.clear()
+        _batch.get_space_bodies(self.space, _GET, buf)
+        ids = bytes(buf.int_buf())
+        row = {bid: k for k, bid in enumerate(memoryview(ids).cast("P").tolist())}
+        mine = [b.id for b in self.modules] + [a.id for a in self._anchors]
+        self._bound = None
+        if len(row) != len(mine) or set(row) != set(mine):
+            return
+        m = len(self.modules)
+        self._rows = np.array([row[i] for i in mine[:m]], dtype=np.int64)
+        self._anchor_rows = np.array([row[i] for i in mine[m:]], dtype=np.int64)
+        self._set_arr = np.zeros(len(mine) * _S_STRIDE)
+        self._set_buf = _batch.Buffer()
+        self._set_buf.set_float_buf(self._set_arr)
+        self._bound = ids
+
+    def _batch_state(self) -> np.ndarray | None:
+        """The batch records (angle, x, y, w per body) now, or ``None`` when batch access does
+        not apply (the space holds other bodies)."""
+        buf = self._get_buf
+        buf.clear()
+        _batch.get_space_bodies(self.space, _GET, buf)
+        if bytes(buf.int_buf()) != self._bound:
+            self._bind_batch()
+            if self._bound is None:
+                return None
+        return np.frombuffer(buf.float_buf(), dtype=float)
+
+    def _module_records(self) -> np.ndarray | None:
+        """(M, 4) rows (angle, x, y, w) of the modules now, or ``None`` (see :meth:`_batch_state`)."""
+        state = self._batch_state()
+        if state is None:
+            return None
+        return state.reshape(-1, _G_STRIDE)[self._rows]
+
     # -- state ----------------------------------------------------------------------------
     @property
     def n_joints(self) -> int:
@@ -245,12 +384,18 @@ class Snake2D:
     @property
     def module_yaw(self) -> np.ndarray:
         """Yaw of every module, rad, (M,), continuous over time (not wrapped)."""
-        return np.array([b.angle for b in self.modules])
+        rec = self._module_records()
+        if rec is None:
+            return np.array([b.angle for b in self.modules])
+        return rec[:, _G_ANGLE].copy()
 
     @property
     def positions(self) -> np.ndarray:
         """Module centres, m, (M, 2)."""
-        return np.array([tuple(b.position) for b in self.modules])
+        rec = self._module_records()
+        if rec is None:
+            return np.array([tuple(b.position) for b in self.modules])
+        return rec[:, _G_POS:_G_POS + 2].copy()
 
     @property
     def joint_angles(self) -> np.ndarray:
@@ -282,14 +427,39 @@ class Snake2D:
         """
         p = self.params
         n = p.n_joints
-        tgt = check.joint_targets("targets", targets, n, p.joint_limit)
-        if rates is None:
-            ff = np.zeros(n)
-        else:
-            ff = np.asarray(rates, dtype=float)
-            if ff.shape != (n,) or not np.all(np.isfinite(ff)):
-                raise ValueError(f"rates must be a finite array of shape ({n},), got {ff!r}")
-        yaw = self.module_yaw
+        tgt = np.asarray(targets, dtype=float)
+        ff = self._zero_rates if rates is None else np.asarray(rates, dtype=float)
+        if tgt.shape != (n,) or ff.shape != (n,) or self._bound is None:
+            self._step_bodies(tgt, ff, rates)
+            return
+        state = self._batch_state()
+        if state is None:
+            self._step_bodies(tgt, ff, rates)
+            return
+        tau = np.empty(n)
+        status = _servo_torques(state, self._rows, self._anchor_rows, tgt, ff, p.dt, p.servo_kp,
+                                p.servo_kd, self._spd_scale, p.servo_max_speed, p.torque_limit,
+                                p.joint_limit, tau, self._set_arr)
+        if status:                       # bad commands: nothing written, raise the full message
+            self._step_bodies(tgt, ff, rates)
+            return
+        _batch.set_space_bodies(self.space, _SET, self._set_buf)
+        self._advance(tgt, tau)
+
+    def _check_commands(self, tgt, ff, rates) -> np.ndarray:
+        p = self.params
+        n = p.n_joints
+        tgt = check.joint_targets("targets", tgt, n, p.joint_limit)
+        if rates is not None and (ff.shape != (n,) or not np.all(np.isfinite(ff))):
+            raise ValueError(f"rates must be a finite array of shape ({n},), got {ff!r}")
+        return tgt
+
+    def _step_bodies(self, tgt, ff, rates) -> None:
+        """:meth:`step` through the bodies' properties, one body at a time (the space holds
+        other bodies, or the commands are malformed: then this raises)."""
+        p = self.params
+        tgt = self._check_commands(tgt, ff, rates)
+        yaw = np.array([b.angle for b in self.modules])
         w = np.array([b.angular_velocity for b in self.modules])
         dphi = w[:-1] - w[1:]
         # stable PD (Tan, Liu & Turk 2011): the gains act on the state one step ahead, with the
@@ -308,8 +478,12 @@ class Snake2D:
         for body, anchor, t in zip(self.modules, self._anchors, body_torque):
             body.torque = float(t)
             anchor.position = body.position
-        self.space.step(p.dt)
-        self.time += p.dt
+        self._advance(tgt, tau)
+
+    def _advance(self, tgt: np.ndarray, tau: np.ndarray) -> None:
+        dt = self.params.dt
+        self.space.step(dt)
+        self.time += dt
         self._cmd = tgt
         self._tau = tau
         if self.recording:
@@ -318,8 +492,13 @@ class Snake2D:
     def _record(self) -> None:
         rec = self._rec
         rec["t"].append(self.time)
-        rec["pos"].append([tuple(b.position) for b in self.modules])
-        yaw = self.module_yaw
+        rows = self._module_records()
+        if rows is None:
+            rec["pos"].append([tuple(b.position) for b in self.modules])
+            yaw = np.array([b.angle for b in self.modules])
+        else:
+            rec["pos"].append(rows[:, _G_POS:_G_POS + 2])
+            yaw = rows[:, _G_ANGLE]
         rec["yaw"].append(yaw)
         rec["phi"].append(yaw[:-1] - yaw[1:])
         rec["cmd"].append(self._cmd)

@@ -217,8 +217,7 @@ class CPGController:
         if self._transition is not None:
             self._apply_transition(t)
         self.cpg.advance(t, self.max_step)
-        x = self.cpg.output()
-        rate = self.cpg.output_rate()
+        x, rate = self.cpg._output_and_rate()
         if self._g is not None:
             src = x if measured is None or self.compensation_source == "command" else measured
             x[0] = self._g @ np.asarray(src)[1:]

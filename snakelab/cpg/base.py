@@ -236,8 +236,7 @@ class ChainCPG:
     def step(self, dt: float, method: str | None = None) -> None:
         """Advance the state by one fixed step ``dt`` (s) with the command held constant."""
         dt = check.real("dt", dt, 0.0, lo_open=True, unit="s")
-        stepper = get_stepper(self.method if method is None else method)
-        self.y = stepper(self.rhs, self.y, dt)
+        self.y = self._integrate(self.y, dt, 1, self.method if method is None else method)
         self.t += dt
 
     def advance(self, t: float, max_step: float = 0.005, method: str | None = None) -> None:
@@ -250,12 +249,17 @@ class ChainCPG:
             return
         k = max(1, math.ceil(span / max_step - 1e-9))
         h = span / k
-        stepper = get_stepper(self.method if method is None else method)
-        y = self.y
+        self.y = self._integrate(self.y, h, k, self.method if method is None else method)
+        self.t = float(t)
+
+    def _integrate(self, y: np.ndarray, h: float, k: int, method: str) -> np.ndarray:
+        """``k`` fixed steps of ``h`` (s) from state ``y`` with ``method``; a new array.
+
+        Subclasses may replace this by a compiled loop that does the same operations."""
+        stepper = get_stepper(method)
         for _ in range(k):
             y = stepper(self.rhs, y, h)
-        self.y = y
-        self.t = float(t)
+        return y
 
     # -- outputs ---------------------------------------------------------------------------
     def output(self) -> np.ndarray:
@@ -265,6 +269,11 @@ class ChainCPG:
     def output_rate(self) -> np.ndarray:
         """ẋ_i, rad/s, (n,), from the right-hand side under the current command."""
         return self._readout(self.y, self.rhs(self.y))[1]
+
+    def _output_and_rate(self) -> tuple[np.ndarray, np.ndarray]:
+        """(:meth:`output`, :meth:`output_rate`) in one call (closed loops call both at every
+        step; subclasses may compute them together)."""
+        return self.output(), self.output_rate()
 
     @property
     def phases(self) -> np.ndarray:

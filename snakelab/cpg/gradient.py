@@ -31,6 +31,13 @@ whose step response 1 − (1 + a t/2)·e^{−a t/2} never overshoots; the output
 x_i = c_i + r_i·sin φ_i (4.16).
 
 State rows: φ, r, ṙ, c, ċ (5 × n). Units: rad, rad/s, s; μ and a in 1/s.
+
+Speed: in a closed loop the CPG takes one RK4 step of 5 ms per physics step, on arrays of a
+few elements, where numpy's per-call cost dominates. With numba installed,
+:class:`GradientCPG` integrates (RK4 or Euler) and reads out x and ẋ in compiled loops
+(:func:`_integrate`, :func:`_output_and_rate`) that do the same floating-point operations in
+the same order as :meth:`GradientCPG.rhs` with :func:`~snakelab.cpg.integrators.rk4_step`,
+so the trajectories are the same bit for bit; without numba the numpy code runs.
 The thesis gives no values for μ and a; snakelab's defaults (μ = 5 /s, a = 10 /s) settle the
 phase lags of an 8-oscillator chain in ≈ 3 s and an amplitude or bias step in ≈ 1 s (90 % after
 0.78 s), and are stable for RK4 at 5 ms by a wide margin.
@@ -45,6 +52,110 @@ import numpy as np
 
 from snakelab import _validate as check
 from snakelab.cpg.base import PhaseAmplitudeChain, expand, scalar_or_vector
+
+try:  # pragma: no cover - exercised by whichever environment runs the tests
+    import numba
+
+    def _jit(fn):
+        return numba.njit(cache=True, error_model="numpy", _nrt=False)(fn)
+
+    ENGINE = "numba"
+except ImportError:  # pragma: no cover
+    def _jit(fn):
+        return fn
+
+    ENGINE = "python"
+
+#: rows of the packed coefficients of the compiled loops (θ̃ and per-edge μ: first n − 1 columns)
+_OMEGA, _MU_OSC, _R, _C, _A, _A4, _THETA, _MU_EDGE = range(8)
+
+
+@_jit
+def _rhs_into(src, si, coef, dst, di):  # pragma: no cover - compiled
+    """dst[di] = :meth:`GradientCPG.rhs` (src[si]), element by element in the same order."""
+    n = src.shape[2]
+    e = 0.0
+    prev = 0.0
+    for i in range(n):
+        if i < n - 1:
+            e = coef[_MU_EDGE, i] * ((src[si, 0, i] - src[si, 0, i + 1]) - coef[_THETA, i])
+        if i == 0:
+            te = e
+        elif i < n - 1:
+            te = e - prev
+        else:
+            te = -prev
+        prev = e
+        a = coef[_A, i]
+        a4 = coef[_A4, i]
+        dst[di, 0, i] = coef[_OMEGA, i] - coef[_MU_OSC, i] * te
+        dst[di, 1, i] = src[si, 2, i]
+        dst[di, 2, i] = a * (a4 * (coef[_R, i] - src[si, 1, i]) - src[si, 2, i])
+        dst[di, 3, i] = src[si, 4, i]
+        dst[di, 4, i] = a * (a4 * (coef[_C, i] - src[si, 3, i]) - src[si, 4, i])
+
+
+@_jit
+def _integrate(y, h, steps, rk4, coef, work, out):  # pragma: no cover - compiled
+    """``steps`` steps of ``h`` from ``y`` into ``out``: RK4 (``rk4``) as
+    :func:`~snakelab.cpg.integrators.rk4_step` computes it, else explicit Euler.
+
+    ``work``: scratch (6, 5, n): k1, k2, k3, k4, the stage argument, the state."""
+    rows, n = y.shape
+    for r in range(rows):
+        for i in range(n):
+            work[5, r, i] = y[r, i]
+    half = 0.5 * h
+    sixth = h / 6.0
+    for _ in range(steps):
+        _rhs_into(work, 5, coef, work, 0)
+        if rk4:
+            for r in range(rows):
+                for i in range(n):
+                    work[4, r, i] = work[5, r, i] + half * work[0, r, i]
+            _rhs_into(work, 4, coef, work, 1)
+            for r in range(rows):
+                for i in range(n):
+                    work[4, r, i] = work[5, r, i] + half * work[1, r, i]
+            _rhs_into(work, 4, coef, work, 2)
+            for r in range(rows):
+                for i in range(n):
+                    work[4, r, i] = work[5, r, i] + h * work[2, r, i]
+            _rhs_into(work, 4, coef, work, 3)
+            for r in range(rows):
+                for i in range(n):
+                    work[5, r, i] = work[5, r, i] + sixth * (
+                        (work[0, r, i] + 2.0 * (work[1, r, i] + work[2, r, i])) + work[3, r, i])
+        else:
+            for r in range(rows):
+                for i in range(n):
+                    work[5, r, i] = work[5, r, i] + h * work[0, r, i]
+    for r in range(rows):
+        for i in range(n):
+            out[r, i] = work[5, r, i]
+
+
+@_jit
+def _output_and_rate(y, coef, x, rate):  # pragma: no cover - compiled
+    """x = c + r·sin φ and ẋ = ċ + ṙ·sin φ + r·φ̇·cos φ (φ̇ from the right-hand side), as
+    :meth:`PhaseAmplitudeChain._readout` computes them."""
+    n = y.shape[1]
+    e = 0.0
+    prev = 0.0
+    for i in range(n):
+        if i < n - 1:
+            e = coef[_MU_EDGE, i] * ((y[0, i] - y[0, i + 1]) - coef[_THETA, i])
+        if i == 0:
+            te = e
+        elif i < n - 1:
+            te = e - prev
+        else:
+            te = -prev
+        prev = e
+        dphi = coef[_OMEGA, i] - coef[_MU_OSC, i] * te
+        s = math.sin(y[0, i])
+        x[i] = y[3, i] + y[1, i] * s
+        rate[i] = (y[4, i] + y[2, i] * s) + y[1, i] * dphi * math.cos(y[0, i])
 
 
 def incidence_matrix(n: int) -> np.ndarray:
@@ -141,9 +252,31 @@ class GradientCPG(PhaseAmplitudeChain):
         self.mu_edge, self.mu_osc = _mu_vector(params.mu, self.n)
         self.a = expand("a", params.a, self.n, "oscillator")
         self.a4 = self.a / 4.0
+        self._work = np.empty((6, 5, self.n))
+        # the compiled loops stand in for rhs and the read-out only where a subclass keeps them
+        self._compiled = (ENGINE == "numba" and type(self).rhs is GradientCPG.rhs
+                          and type(self)._readout is PhaseAmplitudeChain._readout)
 
     def _prepare(self) -> None:
-        pass
+        coef = np.zeros((8, self.n))
+        coef[_OMEGA], coef[_MU_OSC], coef[_R], coef[_C] = self.omega, self.mu_osc, self.R, self.C
+        coef[_A], coef[_A4] = self.a, self.a4
+        coef[_THETA, :-1], coef[_MU_EDGE, :-1] = self.theta, self.mu_edge
+        self._coef = coef
+
+    def _integrate(self, y: np.ndarray, h: float, k: int, method: str) -> np.ndarray:
+        if not self._compiled or method not in ("rk4", "euler"):
+            return super()._integrate(y, h, k, method)
+        out = np.empty((5, self.n))
+        _integrate(np.asarray(y, dtype=float), h, k, method == "rk4", self._coef, self._work, out)
+        return out
+
+    def _output_and_rate(self) -> tuple[np.ndarray, np.ndarray]:
+        if not self._compiled:
+            return super()._output_and_rate()
+        x, rate = np.empty(self.n), np.empty(self.n)
+        _output_and_rate(np.asarray(self.y, dtype=float), self._coef, x, rate)
+        return x, rate
 
     def _initial_state(self, phases: np.ndarray, steady: bool) -> np.ndarray:
         y = np.zeros((5, self.n))

@@ -247,6 +247,7 @@ class World:
         self.touching: set[tuple[int, int]] = set()    # (module, object_id) now in contact
         self.time = 0.0
         self._target_xy = np.zeros(2)
+        self._target_at: tuple | None = None          # (time, ball) _target_xy belongs to
         self._geometry: Geometry | None = None
         self.space.on_collision(SNAKE_COLLISION_TYPE, OBJECT_COLLISION_TYPE,
                                 begin=self._on_begin, separate=self._on_separate)
@@ -294,7 +295,7 @@ class World:
         """Put the red ball in the world (centre height defaults to its radius: on the floor)."""
         self.target = TargetBall(path, radius, radius if height is None else height, color,
                                  tuple(start))
-        self._target_xy = self.target.position(self.time)
+        self._target_now()
         return self.target
 
     def add_snake(self, params: SnakeParams | None = None, head_pose=(0.0, 0.0, 0.0)) -> Snake2D:
@@ -344,20 +345,33 @@ class World:
         self.contacts.clear()
 
     # -- time --------------------------------------------------------------------------------
+    def _target_now(self) -> np.ndarray:
+        """The ball's position at the world's time (m, (2,), not a copy).
+
+        The ball is not a physical body: its path is a function of time, evaluated when the
+        world is asked for it (:meth:`target_state`, :attr:`target_xy`), not at every physics
+        step, and remembered until the clock or the ball changes."""
+        ball = self.target
+        if ball is not None:
+            at = self._target_at
+            if at is None or at[0] != self.time or at[1] is not ball:
+                self._target_xy = ball.position(self.time)
+                self._target_at = (self.time, ball)
+        return self._target_xy
+
     def update_target(self, t: float | None = None) -> np.ndarray:
         """Move the ball to its path position at ``t`` (s; default: the world's time)."""
         if t is not None:
             self.time = check.real("t", t, unit="s")
-        if self.target is not None:
-            self._target_xy = self.target.position(self.time)
-        return self._target_xy.copy()
+        return self._target_now().copy()
 
     def step(self, targets, rates=None) -> None:
-        """Advance the snake one physics step (``Snake2D.step``) and the target with it."""
+        """Advance the snake one physics step (``Snake2D.step``) and the clock (and so the
+        target) with it."""
         if self.snake is None:
             raise RuntimeError("add a snake first (World.add_snake)")
         self.snake.step(targets, rates)
-        self.update_target(self.snake.time)
+        self.time = self.snake.time
 
     def advance(self, dt: float) -> None:
         """Advance the clock (and the target) by ``dt`` seconds without physics."""
@@ -367,11 +381,11 @@ class World:
         """((x, y), radius, centre height, colour) of the ball now, or ``None`` without one."""
         if self.target is None:
             return None
-        return self._target_xy.copy(), self.target.radius, self.target.height, self.target.color
+        return self._target_now().copy(), self.target.radius, self.target.height, self.target.color
 
     @property
     def target_xy(self) -> np.ndarray | None:
-        return None if self.target is None else self._target_xy.copy()
+        return None if self.target is None else self._target_now().copy()
 
     # -- sensor view -------------------------------------------------------------------------
     def geometry(self) -> Geometry:
@@ -407,7 +421,7 @@ class World:
             r = g.circles[:, 2:3]
             pts += [g.circles[:, :2] - r, g.circles[:, :2] + r]
         if self.target is not None:
-            pts.append(self._target_xy[None])
+            pts.append(self._target_now()[None])
         if self.snake is not None:
             pts.append(self.snake.positions)
         p = np.vstack(pts) if pts else np.zeros((1, 2))

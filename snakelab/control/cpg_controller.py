@@ -51,6 +51,7 @@ Units: rad, rad/s, s.
 
 from __future__ import annotations
 
+from functools import lru_cache
 from typing import Literal
 
 import numpy as np
@@ -68,9 +69,16 @@ def command_from_gait(params: SlitheringParams) -> CPGCommand:
     """The CPG command that produces the slithering wave of ``params`` (without head compensation)."""
     if not isinstance(params, SlitheringParams):
         raise TypeError(f"params must be a SlitheringParams, got {type(params).__name__}")
-    prof = body_profile(params.p_head, params.p_tail, params.n_joints)
     return CPGCommand(frequency=params.temporal_frequency, phase_lag=params.phase_lag,
-                      amplitude=params.amplitude, bias=params.bias, profile=tuple(prof))
+                      amplitude=params.amplitude, bias=params.bias,
+                      profile=_profile(params.p_head, params.p_tail, params.n_joints))
+
+
+@lru_cache(maxsize=64)
+def _profile(p_head: float, p_tail: float, n_joints: int) -> tuple[float, ...]:
+    """:func:`snakelab.gait.serpentine.body_profile` as a tuple, remembered: a closed loop
+    assigns new gait parameters every control step, mostly with the same profile."""
+    return tuple(body_profile(p_head, p_tail, n_joints))
 
 
 class CPGController:
@@ -132,17 +140,20 @@ class CPGController:
             raise ValueError(f"params.n_joints must stay {self.cpg.n} (the CPG's size), "
                              f"got {value.n_joints}")
         command = command_from_gait(value)
-        omega, theta, amp, bias = command.resolve(value.n_joints)
         if self.follow_the_leader and self._current is not None:
+            omega, theta, amp, bias = command.resolve(value.n_joints)
             self._hand_over(float(omega[0]), theta, amp, bias)
             self._apply_transition(self.cpg.t)
         else:
             self._transition = None
-            self.cpg.command = command
-            self._current = (float(omega[0]), amp, bias)
+            self.cpg.command = command                  # resolves the command once
+            cpg = self.cpg
+            self._current = (float(cpg.omega[0]), cpg.R, cpg.C)
         self._params = value
-        self._g = (head_compensation_coefficients(value.n_joints, value.phase_lag)
-                   if value.head_compensation else None)
+        key = (value.n_joints, value.phase_lag) if value.head_compensation else None
+        if key != getattr(self, "_g_key", ()):         # the weights depend on N and β only
+            self._g = None if key is None else head_compensation_coefficients(*key)
+            self._g_key = key
 
     def _hand_over(self, w1: float, theta, amp, bias) -> None:
         """Start (or extend) a follow-the-leader transition to a new command at the CPG's time.
@@ -224,7 +235,7 @@ class CPGController:
             rate[0] = self._g @ rate[1:]
         lim = self._params.joint_limit
         clipped = np.abs(x) > lim
-        if np.any(clipped):
+        if clipped.any():
             x = np.clip(x, -lim, lim)
             rate[clipped] = 0.0
         return x, rate

@@ -42,7 +42,7 @@ def scalar_or_vector(name: str, value, lo: float = -math.inf, *, lo_open: bool =
 
     Returns a float or a tuple of floats (hashable, so that frozen dataclasses stay immutable).
     """
-    if np.ndim(value) == 0:
+    if type(value) is float or np.ndim(value) == 0:       # (a float first: the common case)
         return check.real(name, value, lo, lo_open=lo_open, unit=unit)
     arr = check.array(name, value, shape=(None,))
     if arr.size == 0:
@@ -61,7 +61,7 @@ def expand(name: str, value, length: int, what: str) -> np.ndarray:
     Raises:
         ValueError: a sequence of the wrong length.
     """
-    if np.ndim(value) == 0:
+    if type(value) is float or np.ndim(value) == 0:
         return np.full(length, float(value))
     arr = np.asarray(value, dtype=float)
     if arr.shape != (length,):
@@ -241,7 +241,8 @@ class ChainCPG:
 
     def advance(self, t: float, max_step: float = 0.005, method: str | None = None) -> None:
         """Integrate up to time ``t`` (s) in equal steps no longer than ``max_step``."""
-        max_step = check.real("max_step", max_step, 0.0, lo_open=True, unit="s")
+        if type(max_step) is not float or not 0.0 < max_step < math.inf:   # the common case, fast
+            max_step = check.real("max_step", max_step, 0.0, lo_open=True, unit="s")
         span = float(t) - self.t
         if span < -1e-12:
             raise ValueError(f"t must not lie before the CPG's time {self.t:.6g} s, got {t!r}")

@@ -8,16 +8,17 @@ control steps, 5 ms physics steps, nothing recorded) and prints:
 
 - the real-time factor (simulated s per wall-clock s, one core) of a training of ``steps``
   control steps (default 1,500; episodes end as in training and the next one starts), best
-  of three, against the target of 50× (a 25,000-step training, 1,250 s simulated, in under
+  of five, against the target of 50× (a 25,000-step training, 1,250 s simulated, in under
   30 s);
-- the share of each stage — physics (``World.step``: the snake and the target), camera
+- the share of each stage — physics (``World.step``), camera
   (``Camera.render``), encoder, SNN, decoder, CPG (the gait controller's call at every
   physics step and its new command at every control step) and the rest (mask, reward,
-  modulators, episode resets, the runner) — from one more run with timing wrappers around the stages.
+  modulators, episode resets, the runner) — from runs with timing wrappers around the
+  stages, alternating with the plain ones (the machine may be shared), the best one shown.
 
 Every number is measured in this run; nothing is asserted about wall-clock time. The
-wrappers only time the calls they wrap: the instrumented run is checked to give the same
-episodes, final poses and weights as the plain ones.
+wrappers only time the calls they wrap: every run is checked to give the same episodes, final
+poses and weights.
 """
 
 from __future__ import annotations
@@ -136,24 +137,27 @@ def _same(a, b) -> bool:
             and np.array_equal(wa, wb))
 
 
-def main(steps: int = 1500, repeats: int = 3) -> None:
+def main(steps: int = 1500, repeats: int = 5) -> None:
     training(make_environment(), 20)                     # warm-up: numba caches, imports
-    runs = [training(make_environment(), steps) for _ in range(repeats)]
-    best = min(r[0] for r in runs)
-    env = make_environment()
-    clock = instrument(env)
-    timed = training(env, steps)
-    wall_i = timed[0]
-    same = all(_same(r, timed) for r in runs)
+    plain, timed = [], []
+    for _ in range(repeats):                             # alternate, so both see the same load
+        plain.append(training(make_environment(), steps))
+        env = make_environment()
+        clock = instrument(env)
+        timed.append((training(env, steps), clock))
+    best = min(r[0] for r in plain)
+    run, clock = min(timed, key=lambda rc: rc[0][0])
+    wall_i = run[0]
+    same = all(_same(r, plain[0]) for r in plain[1:] + [t for t, _ in timed])
     sim = steps * env.task.params.control_period
     rtf = sim / best
     print(f"target tracking, training mode: {steps} control steps of 50 ms = {sim:.0f} s "
-          f"simulated ({len(timed[1])} episodes), best of {repeats}")
+          f"simulated ({len(run[1])} episodes), best of {repeats}")
     print(f"  wall time            {best:8.3f} s   ({1e3 * best / steps:.2f} ms per control step)")
     print(f"  real-time factor     {rtf:8.1f} x   (target {TARGET:.0f} x: ratio {rtf / TARGET:.2f})")
     print(f"  25,000-step training {25000 * best / steps:8.1f} s   (target 30 s)")
-    print(f"  stage shares, one more instrumented run ({wall_i:.3f} s, {wall_i / best:.2f} x the "
-          f"best plain one; same result as the plain runs: {'yes' if same else 'NO'})")
+    print(f"  stage shares, best of {repeats} instrumented runs ({wall_i:.3f} s, {wall_i / best:.2f} x "
+          f"the best plain one; every run the same result: {'yes' if same else 'NO'})")
     rest = wall_i - sum(clock.spent.values())
     for k in STAGES:
         s = clock.spent[k]

@@ -244,3 +244,55 @@ def test_paths_follow_the_linear_error_dynamics_and_reach_the_target():
     np.testing.assert_allclose(bad[:, -1], np.tile(tgt / mu, (2, 1)), atol=1e-6)
     with pytest.raises(ValueError, match="starts"):
         phase_difference_paths(mu, tgt, [1.0, 2.0, 3.0], 1.0)
+
+
+# -- compiled loops --------------------------------------------------------------------------
+@pytest.mark.parametrize("n, mu, method", [(2, 5.0, "rk4"), (8, (0.5, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0), "rk4"),
+                                           (5, (1.0, 2.0, 3.0, 4.0, 5.0), "euler")])
+def test_compiled_integration_is_bit_identical_to_numpy(n, mu, method):
+    # the compiled RK4/Euler and read-out do the numpy operations in the same order
+    cmd = CPGCommand(frequency=2.5, phase_lag=0.7, amplitude=0.4, bias=-0.1)
+    a = GradientCPG(n, cmd, GradientCPGParams(mu=mu, a=7.0), start="rest", method=method)
+    b = GradientCPG(n, cmd, GradientCPGParams(mu=mu, a=7.0), start="rest", method=method)
+    b._compiled = False
+    for k in range(300):
+        if k == 100:
+            for c in (a, b):
+                c.set_command(bias=0.3, amplitude=0.6, frequency=3.0)
+        t = 0.0043 * (k + 1)
+        a.advance(t, 0.002)
+        b.advance(t, 0.002)
+        assert np.array_equal(a.y, b.y)
+        # the read-out's sin/cos come from libm in the loop and from numpy in the reference:
+        # the same bits here, but numpy may use its own routines on other CPUs
+        xa, ra = a._output_and_rate()
+        np.testing.assert_allclose(xa, b.output(), rtol=0, atol=1e-15)
+        np.testing.assert_allclose(ra, b.output_rate(), rtol=0, atol=1e-15)
+    a.step(0.005, method="euler")
+    b.step(0.005, method="euler")
+    assert np.array_equal(a.y, b.y)
+
+
+def test_subclass_with_its_own_rhs_keeps_numpy_integration():
+    class Slower(GradientCPG):
+        def rhs(self, y):
+            return 0.5 * super().rhs(y)
+
+    cpg = Slower(3, CPGCommand(frequency=2.0))
+    assert not cpg._compiled
+    ref = GradientCPG(3, CPGCommand(frequency=2.0))
+    cpg.advance(1.0)
+    ref.advance(0.5)
+    np.testing.assert_allclose(cpg.y[0], ref.y[0], atol=1e-9)     # half speed: half the phase
+
+
+def test_step_returns_a_new_state_array():
+    cpg = GradientCPG(3, CPGCommand())
+    y0 = cpg.y
+    cpg.step(0.005)
+    cpg.advance(0.1)
+    assert cpg.y is not y0 and not np.array_equal(cpg.y, y0)
+    with pytest.raises(ValueError, match="method"):
+        cpg.step(0.005, method="midpoint")
+    with pytest.raises(ValueError, match="max_step"):
+        cpg.advance(0.2, max_step=float("nan"))

@@ -188,3 +188,24 @@ def test_a_controller_fed_every_50_ms_steers_with_follow_the_leader():
     leader, plain = turn(True), turn(False)
     assert plain > 5.0
     assert abs(leader - plain) < 0.1 * plain, (leader, plain)
+
+
+def test_head_compensation_weights_follow_phase_lag_and_switch():
+    p = SlitheringParams(head_compensation=True)
+    ctrl = CPGController(p, follow_the_leader=False)
+    np.testing.assert_array_equal(ctrl._g, head_compensation_coefficients(8, p.phase_lag))
+    ctrl.params = p.with_(bias=0.1)                           # N and β unchanged: same weights
+    np.testing.assert_array_equal(ctrl._g, head_compensation_coefficients(8, p.phase_lag))
+    ctrl.params = p.with_(phase_lag=1.0)
+    np.testing.assert_array_equal(ctrl._g, head_compensation_coefficients(8, 1.0))
+    ctrl.params = p.with_(head_compensation=False)
+    assert ctrl._g is None
+    ctrl.params = p.with_(phase_lag=1.0)
+    np.testing.assert_array_equal(ctrl._g, head_compensation_coefficients(8, 1.0))
+
+
+def test_command_from_gait_profile_follows_the_gait():
+    a = command_from_gait(SlitheringParams(p_head=0.3))
+    b = command_from_gait(SlitheringParams(p_head=0.5))
+    assert a.profile[0] == pytest.approx(0.3) and b.profile[0] == pytest.approx(0.5)
+    assert a.profile[-1] == b.profile[-1] == pytest.approx(1.0)

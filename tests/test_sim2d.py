@@ -114,6 +114,67 @@ def test_bad_commands_raise():
         sim.step(np.zeros(8), rates=np.zeros(3))
 
 
+def _drive(sim, steps, through_bodies=False):
+    """Step ``sim`` with a slithering gait; ``through_bodies``: the per-body reference path."""
+    ctrl = SlitheringController(gait.SlitheringParams(n_joints=sim.n_joints, bias=0.2,
+                                                      amplitude=math.radians(40)))
+    for _ in range(steps):
+        x, r = ctrl(sim.time, sim)
+        if through_bodies:
+            sim._step_bodies(np.asarray(x, dtype=float), np.asarray(r, dtype=float), r)
+        else:
+            sim.step(x, r)
+    return sim.record()
+
+
+@pytest.mark.parametrize("snake", [SnakeParams(), SnakeParams(n_modules=5, head_caster=False,
+                                                              torque_limit=2.0)])
+def test_batch_step_is_bit_identical_to_per_body_step(snake):
+    # the batch read/write and the compiled servo loop give the very numbers of the array
+    # formulas through the bodies' properties, torque limit and speed line included
+    a = _drive(Snake2D(snake, head_pose=(0.3, -0.2, 0.4)), 600)
+    b = _drive(Snake2D(snake, head_pose=(0.3, -0.2, 0.4)), 600, through_bodies=True)
+    for field in ("positions", "yaw", "joint_angles", "commanded", "torques"):
+        assert np.array_equal(getattr(a, field), getattr(b, field)), field
+    assert np.abs(a.torques).max() > 0.5 * snake.torque_limit      # the limits were exercised
+
+
+def test_state_reads_agree_with_the_bodies():
+    sim = Snake2D()
+    _drive(sim, 50)
+    assert np.array_equal(sim.positions, np.array([tuple(b.position) for b in sim.modules]))
+    assert np.array_equal(sim.module_yaw, np.array([b.angle for b in sim.modules]))
+
+
+def test_space_with_other_bodies_falls_back_to_per_body_access():
+    import pymunk
+
+    sim, ref = Snake2D(), Snake2D()
+    extra = pymunk.Body(1.0, 1.0)
+    extra.position = (50.0, 50.0)
+    extra.torque = 0.25
+    sim.space.add(extra)
+    a, b = _drive(sim, 200), _drive(ref, 200)
+    assert sim._bound is None
+    assert np.array_equal(a.positions, b.positions)
+    assert extra.angular_velocity != 0.0             # its own torque was not overwritten
+    sim.space.remove(extra)
+    sim.step(np.zeros(sim.n_joints))                   # batch access again once it is gone
+    assert sim._bound is not None
+
+
+def test_bad_commands_leave_the_snake_untouched():
+    sim = Snake2D()
+    _drive(sim, 20)
+    before = sim.positions, sim.time
+    for bad in (np.full(8, np.nan), np.r_[np.zeros(7), 2.0]):
+        with pytest.raises(ValueError):
+            sim.step(bad)
+    with pytest.raises(ValueError, match="rates"):
+        sim.step(np.zeros(8), rates=np.r_[np.zeros(7), np.inf])
+    assert np.array_equal(sim.positions, before[0]) and sim.time == before[1]
+
+
 @pytest.mark.parametrize("kwargs, name", [
     (dict(n_modules=2), "n_modules"), (dict(module_mass=0.0), "module_mass"),
     (dict(dt=0.5), "dt"), (dict(torque_limit=-1.0), "torque_limit"),

@@ -103,6 +103,33 @@ def test_target_moves_with_the_snake_clock():
     assert np.allclose(w.target_xy, path(1.5))
 
 
+def test_target_path_is_evaluated_when_asked_not_per_physics_step():
+    calls = []
+
+    def path(t):
+        calls.append(t)
+        return np.array([0.3 * t, np.sin(t)])
+
+    w = World()
+    w.set_target(path)
+    snake = w.add_snake(head_pose=(-1.0, 0.0, 0.0))
+    calls.clear()
+    for _ in range(40):
+        w.step(np.zeros(snake.n_joints))
+    assert calls == []                                   # the ball is not a body
+    xy = w.target_xy
+    assert np.array_equal(xy, path(snake.time)) and w.time == snake.time
+    calls.clear()
+    xy2, radius, _, _ = w.target_state()
+    assert calls == [] and np.array_equal(xy, xy2)       # remembered until the clock moves
+    xy2[0] = 99.0                                        # callers get copies
+    assert w.target_xy[0] != 99.0
+    w.advance(0.5)
+    assert np.array_equal(w.target_xy, path(snake.time + 0.5))
+    w.set_target(start=(2.0, 3.0))                       # a new ball is seen at once
+    assert np.array_equal(w.target_xy, [2.0, 3.0])
+
+
 # -- paths ------------------------------------------------------------------------------------
 def test_training_sine_matches_eq_6_1_after_straight_part():
     p = SinePath(speed=0.3, amplitude=2.0, half_period=10.0, straight=4.0, side=-1)

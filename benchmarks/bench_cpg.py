@@ -3,7 +3,9 @@
 Prints, for 3-oscillator chains at a 5 ms step, the operations per step counted from the
 scalar right-hand sides and the time per step of the scalar (pure-Python) implementation and
 of the vectorised numpy classes, all measured in this run, with the ratios to the gradient
-model. Run: ``python benchmarks/bench_cpg.py [steps]``.
+model. The gradient class steps through compiled loops when numba is installed; the numpy
+column times its numpy path, like the peers', and one more line the compiled one.
+Run: ``python benchmarks/bench_cpg.py [steps]``.
 """
 
 from __future__ import annotations
@@ -32,7 +34,11 @@ def main(steps: int = 5000) -> None:
     models = {name: cls(3, cmd) for name, cls in MODELS.items()}
     ops = {k: count_operations(m) for k, m in models.items()}
     scalar = time_step(models, steps=steps, repeats=7)
+    compiled = models["gradient"]._compiled
+    models["gradient"]._compiled = False                 # its numpy path, as the peers run
     vector = vector_time(models, steps=max(steps // 5, 200))
+    models["gradient"]._compiled = compiled
+    fast = vector_time({"gradient": models["gradient"]}, steps=max(steps // 5, 200))["gradient"]
     g = "gradient"
     print(f"3-oscillator chains, RK4, dt = 5 ms, {steps} steps per round, best of 7 rounds\n")
     print(f"{'model':<10} {'+−':>5} {'×':>5} {'÷':>3} {'sin/cos':>7} {'total':>6} {'ops/grad':>8} "
@@ -42,6 +48,9 @@ def main(steps: int = 5000) -> None:
         print(f"{k:<10} {o.add:>5} {o.mul:>5} {o.div:>3} {o.trig:>7} {o.total:>6} "
               f"{o.total / ops[g].total:>8.2f} {scalar[k] * 1e6:>9.2f} {scalar[k] / scalar[g]:>6.2f} "
               f"{vector[k] * 1e6:>9.2f} {vector[k] / vector[g]:>6.2f}")
+    if compiled:
+        print(f"{'gradient, compiled loops (numba)':<46} {fast * 1e6:>9.2f} µs per step "
+              f"({vector[g] / fast:.1f}× faster than its numpy path)")
     print("\nthesis claim: every peer ≥ 3× the gradient model's cost")
 
 

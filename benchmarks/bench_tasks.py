@@ -1,20 +1,21 @@
 """Real-time factor of the target-tracking loop in training mode (thesis §6.3, Fig. 6.1).
 
 Run: ``python benchmarks/bench_tasks.py [steps]``. Times the whole closed loop of
-:class:`snakelab.tasks.tracking.TargetTracking` as a training runs it (64×64 head camera →
+:class:`snakelab.tasks.tracking.TargetTracking` as :func:`~snakelab.tasks.tracking.train_tracking`
+runs it (the same environment and :func:`~snakelab.tasks.runner.train`; 64×64 head camera →
 red-target mask → 4×16 Poisson rates → R-STDP network learning from the reward →
 agonist–antagonist decoder → radius limit and keep-pace → gradient CPG → planar snake, 50 ms
-control steps, 5 ms physics steps, nothing recorded) and prints:
+control steps, 5 ms physics steps, only weight snapshots recorded) and prints:
 
 - the real-time factor (simulated s per wall-clock s, one core) of a training of ``steps``
   control steps (default 1,500; episodes end as in training and the next one starts), best
   of five, against the target of 50× (a 25,000-step training, 1,250 s simulated, in under
   30 s);
-- the share of each stage — physics (``World.step``), camera
-  (``Camera.render``), encoder, SNN, decoder, CPG (the gait controller's call at every
-  physics step and its new command at every control step) and the rest (mask, reward,
-  modulators, episode resets, the runner) — from runs with timing wrappers around the
-  stages, alternating with the plain ones (the machine may be shared), the best one shown.
+- the share of each stage — physics (``World.step``), camera (``Camera.render``), encoder,
+  SNN, decoder, CPG (the gait controller's call at every physics step and its new command at
+  every control step) and the rest (mask, reward, modulators, episode resets, the runner) —
+  from runs with timing wrappers around the stages, alternating with the plain ones (the
+  machine may be shared), the best one shown.
 
 Every number is measured in this run; nothing is asserted about wall-clock time. The
 wrappers only time the calls they wrap: every run is checked to give the same episodes, final
@@ -29,26 +30,23 @@ import time
 
 import numpy as np
 
-from snakelab.control import CPGController
-from snakelab.gait import SlitheringParams, effective_length
-from snakelab.snn import RSTDPNetwork
-from snakelab.tasks import ControllerStack, Environment, Pathway, RecordOptions, SteeringDecoderStage
-from snakelab.tasks.tracking import KeepPace, MaskEncoder, RadiusLimit, TargetTracking
+from snakelab.tasks import Environment, RecordOptions
+from snakelab.tasks.runner import train
+from snakelab.tasks.tracking import TRAINING, TargetTracking, tracking_network, tracking_stack
 
 TARGET = 50.0
 STAGES = ("physics", "camera", "encoder", "snn", "decoder", "cpg")
 
 
-def make_environment() -> Environment:
-    """The tracking loop of a training run (a fresh network and controller, seed 0)."""
-    gait = SlitheringParams(amplitude=math.radians(30), head_compensation=True, p_head=0.3,
-                            temporal_frequency=2 * math.pi * 0.2)
-    le = effective_length(gait.amplitude, gait.phase_lag, gait.n_joints, 0.35)
-    net = RSTDPNetwork(64, 2, rng=np.random.default_rng(0))
-    stack = ControllerStack(CPGController(gait, follow_the_leader=False),
-                            pathways={"tracking": Pathway(MaskEncoder(), net, SteeringDecoderStage())},
-                            modulators=[RadiusLimit(le, gait.n_joints), KeepPace()])
-    return Environment(TargetTracking(), stack, record=RecordOptions.off())
+def make_environment(seed: int = 0) -> Environment:
+    """The environment :func:`~snakelab.tasks.tracking.train_tracking` trains in: a fresh
+    network, the tracking stack learning, the training sine with :data:`TRAINING`'s
+    parameters, only the weight snapshots recorded."""
+    rng = np.random.default_rng(seed)
+    stack = tracking_stack(tracking_network(rng), learn=True)
+    return Environment(TargetTracking(None, TRAINING), stack,
+                       record=RecordOptions(body=False, poses=False, stack=False, weights_every=250),
+                       seed=rng)
 
 
 # -- instrumentation ---------------------------------------------------------------------
@@ -113,26 +111,24 @@ def instrument(env: Environment) -> _Clock:
 
 # -- runs --------------------------------------------------------------------------------
 def training(env: Environment, steps: int) -> tuple[float, list, np.ndarray]:
-    """Episodes of ``env`` until ``steps`` control steps are done, as a training runs them
-    (each episode to its end: target lost, step limit, or the steps left).
+    """Train ``env`` for ``steps`` control steps (:func:`snakelab.tasks.runner.train`: episode
+    after episode, each to its end: target lost, step limit, or the budget).
 
     Returns:
-        (wall s, [(episode steps, final module positions), …], final weights).
+        (wall s, [(episode steps, its mean |d|), …] and the final module positions, final weights).
     """
-    episodes, done = [], 0
     t0 = time.perf_counter()
-    while done < steps:
-        rec = env.run(steps=steps - done)
-        done += rec.steps
-        episodes.append((rec.steps, env.body.snake.positions))
+    records = train(env, steps)
     wall = time.perf_counter() - t0
+    episodes = [(r.steps, r.metrics["mean_abs_offset"]) for r in records]
+    episodes.append((0, env.body.snake.positions))
     net = env.stack.pathways["tracking"].network
     return wall, episodes, np.array(net.weights, copy=True)
 
 
 def _same(a, b) -> bool:
     (_, ea, wa), (_, eb, wb) = a, b
-    return (len(ea) == len(eb) and all(na == nb and np.array_equal(pa, pb)
+    return (len(ea) == len(eb) and all(na == nb and np.array_equal(pa, pb, equal_nan=True)
                                        for (na, pa), (nb, pb) in zip(ea, eb))
             and np.array_equal(wa, wb))
 
@@ -152,7 +148,7 @@ def main(steps: int = 1500, repeats: int = 5) -> None:
     sim = steps * env.task.params.control_period
     rtf = sim / best
     print(f"target tracking, training mode: {steps} control steps of 50 ms = {sim:.0f} s "
-          f"simulated ({len(run[1])} episodes), best of {repeats}")
+          f"simulated ({len(run[1]) - 1} episodes), best of {repeats}")
     print(f"  wall time            {best:8.3f} s   ({1e3 * best / steps:.2f} ms per control step)")
     print(f"  real-time factor     {rtf:8.1f} x   (target {TARGET:.0f} x: ratio {rtf / TARGET:.2f})")
     print(f"  25,000-step training {25000 * best / steps:8.1f} s   (target 30 s)")

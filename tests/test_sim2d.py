@@ -163,6 +163,18 @@ def test_space_with_other_bodies_falls_back_to_per_body_access():
     assert sim._bound is not None
 
 
+def test_snake_copies_and_pickles():
+    import copy
+    import pickle
+
+    sim = Snake2D()
+    twins = [copy.deepcopy(sim), pickle.loads(pickle.dumps(sim))]
+    a = _drive(sim, 200)
+    for twin in twins:
+        assert np.array_equal(_drive(twin, 200).positions, a.positions)
+        assert twin._bound is not None                   # bound to its own space's bodies
+
+
 def test_bad_commands_leave_the_snake_untouched():
     sim = Snake2D()
     _drive(sim, 20)

@@ -279,7 +279,8 @@ class Snake2D:
         self._zero_rates = np.zeros(p.n_joints)
         self._get_buf = _batch.Buffer()
         self._bound: bytes | None = None          # body ids in batch order, when bound
-        self._bind_batch()
+        self._unbound: bytes | None = None        # ids of a space batch access does not fit
+        self._batch_state()
         self._cmd = np.zeros(p.n_joints)
         self._rec: dict[str, list] = {k: [] for k in ("t", "pos", "yaw", "phi", "cmd", "tau")}
         self.recording = True
@@ -336,18 +337,16 @@ class Snake2D:
         return pymunk.moment_for_box(p.module_mass, (p.module_length, p.module_width))
 
     # -- batch access to the bodies ----------------------------------------------------------
-    def _bind_batch(self) -> None:
-        """Find the record of every module and anchor in pymunk's batch order (bodies in the
-        order the space iterates them). Batch access is used only while the space holds the
-        snake's bodies and nothing else, since ``set_space_bodies`` writes every body."""
-        buf = self._get_buf
-        buf.clear()
-        _batch.get_space_bodies(self.space, _GET, buf)
-        ids = bytes(buf.int_buf())
+    def _bind_batch(self, ids: bytes) -> None:
+        """Find the record of every module and anchor among the batch records with body ids
+        ``ids`` (bodies in the order the space iterates them). Batch access is used only while
+        the space holds the snake's bodies and nothing else, since ``set_space_bodies`` writes
+        every body."""
         row = {bid: k for k, bid in enumerate(memoryview(ids).cast("P").tolist())}
         mine = [b.id for b in self.modules] + [a.id for a in self._anchors]
         self._bound = None
         if len(row) != len(mine) or set(row) != set(mine):
+            self._unbound = ids
             return
         m = len(self.modules)
         self._rows = np.array([row[i] for i in mine[:m]], dtype=np.int64)
@@ -355,7 +354,7 @@ class Snake2D:
         self._set_arr = np.zeros(len(mine) * _S_STRIDE)
         self._set_buf = _batch.Buffer()
         self._set_buf.set_float_buf(self._set_arr)
-        self._bound = ids
+        self._bound, self._unbound = ids, None
 
     def _batch_state(self) -> np.ndarray | None:
         """The batch records (angle, x, y, w per body) now, or ``None`` when batch access does
@@ -363,11 +362,26 @@ class Snake2D:
         buf = self._get_buf
         buf.clear()
         _batch.get_space_bodies(self.space, _GET, buf)
-        if bytes(buf.int_buf()) != self._bound:
-            self._bind_batch()
+        ids = bytes(buf.int_buf())
+        if ids != self._bound:
+            if ids == self._unbound:
+                return None
+            self._bind_batch(ids)
             if self._bound is None:
                 return None
         return np.frombuffer(buf.float_buf(), dtype=float)
+
+    def __getstate__(self) -> dict:
+        # pymunk's batch buffers do not pickle or copy: the copy binds anew at its first step
+        state = self.__dict__.copy()
+        for key in ("_get_buf", "_set_buf", "_set_arr"):
+            state.pop(key, None)
+        state["_bound"] = state["_unbound"] = None
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._get_buf = _batch.Buffer()
 
     def _module_records(self) -> np.ndarray | None:
         """(M, 4) rows (angle, x, y, w) of the modules now, or ``None`` (see :meth:`_batch_state`)."""
@@ -429,8 +443,8 @@ class Snake2D:
         n = p.n_joints
         tgt = np.asarray(targets, dtype=float)
         ff = self._zero_rates if rates is None else np.asarray(rates, dtype=float)
-        if tgt.shape != (n,) or ff.shape != (n,) or self._bound is None:
-            self._step_bodies(tgt, ff, rates)
+        if tgt.shape != (n,) or ff.shape != (n,):
+            self._step_bodies(tgt, ff, rates)                 # raises
             return
         state = self._batch_state()
         if state is None:

@@ -53,11 +53,10 @@ def _cases_1_2() -> list[Case]:
 
 
 def _record_case(amplitude_deg: float, omega: float, duration: float):
-    from snakelab.control import SlitheringController
-    from snakelab.sim2d import Snake2D
+    from snakelab.tasks import run_gait
 
     p = SlitheringParams(amplitude=math.radians(amplitude_deg), temporal_frequency=omega)
-    rec = Snake2D().run(SlitheringController(p), duration)
+    rec = run_gait(p, duration)
     return rec.t, rec.com_xy, p.period
 
 

@@ -27,8 +27,7 @@ def _cases_3_1() -> list[Case]:
 
 
 def _cases_3_2() -> list[Case]:
-    from snakelab.control import SlitheringController
-    from snakelab.sim2d import Snake2D
+    from snakelab.tasks import run_gait
 
     rng = np.random.default_rng(302)
     cases = []
@@ -36,7 +35,7 @@ def _cases_3_2() -> list[Case]:
         omega = float(rng.uniform(1.2 * math.pi, 1.8 * math.pi))
         p = SlitheringParams(p_head=p_head, temporal_frequency=omega)
         duration = 2.0 + float(rng.uniform(0.0, 1.0))
-        rec = Snake2D().run(SlitheringController(p), duration).after(0.5)
+        rec = run_gait(p, duration).after(0.5)
         cases.append(Case(f"simulated head yaw, p_head={p_head}, ω={omega:.2f} rad/s, "
                           f"{duration:.2f} s", (rec.t, rec.head_yaw, p.period)))
     return cases

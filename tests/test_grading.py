@@ -188,3 +188,111 @@ def test_fmt_is_one_short_line():
     text = fmt(np.arange(100.0).reshape(10, 10))
     assert "\n" not in text and "shape (10, 10)" in text and len(text) < 80
     assert fmt(1.23456789) == "1.23457"
+
+
+# -- chapter 9: the seeded cases catch the common mistakes ------------------------------------
+def _moment(mask, edges=False, by_height=False, sign=1.0):
+    m = np.asarray(mask, dtype=float)
+    cols = m.sum(axis=0)
+    k = np.arange(m.shape[1]) + (0.0 if edges else 0.5)
+    return sign * (2.0 * (cols @ k) / (cols.sum() * m.shape[0 if by_height else 1]) - 1.0)
+
+
+def _with_reward(d, gamma, form="eq"):
+    r = {"eq": 2.0 / (1.0 + np.exp(-gamma * d)) - 1.0, "linear": gamma * d,
+         "sigmoid": 1.0 / (1.0 + np.exp(-gamma * d)), "tanh": np.tanh(gamma * d)}[form]
+    return np.array([d, r])
+
+
+def _safe(d, d_last):
+    return d_last if not np.isfinite(d) else d
+
+
+MISTAKES_9_1 = {
+    "pixel edges instead of centres":
+        lambda mask, g, dl: _with_reward(_safe(_moment(mask, edges=True), dl), g),
+    "divided by the height": lambda mask, g, dl: _with_reward(_safe(_moment(mask, by_height=True), dl), g),
+    "the empty mask forgotten": lambda mask, g, dl: _with_reward(_moment(mask), g),
+    "the empty mask read as d = 0": lambda mask, g, dl: _with_reward(_safe(_moment(mask), 0.0), g),
+    "the sign of d": lambda mask, g, dl: _with_reward(_safe(_moment(mask, sign=-1.0), -dl), g),
+    "r = γ·d": lambda mask, g, dl: _with_reward(_safe(_moment(mask), dl), g, "linear"),
+    "r = 1/(1 + e^{−γd})": lambda mask, g, dl: _with_reward(_safe(_moment(mask), dl), g, "sigmoid"),
+    "r = tanh(γd)": lambda mask, g, dl: _with_reward(_safe(_moment(mask), dl), g, "tanh"),
+}
+
+
+def _smooth(prev, nl, nr, step_ms, t_ref, c_turn, tau_from_counts=False, clip=True, swap=False,
+            mean=False):
+    n_max = step_ms / t_ref
+    nl, nr = (np.asarray(nr, float), np.asarray(nl, float)) if swap else (np.asarray(nl, float),
+                                                                            np.asarray(nr, float))
+    ml, mr = nl / n_max, nr / n_max
+    if clip:
+        ml, mr = np.minimum(ml, 1.0), np.minimum(mr, 1.0)
+    a, b = (nl, nr) if tau_from_counts else (ml, mr)
+    tau = (a + b) / 2 if mean else np.sqrt((a * a + b * b) / 2)
+    return tau * c_turn * (ml - mr) + (1 - tau) * np.asarray(prev, float)
+
+
+MISTAKES_9_2 = {
+    "τ from the counts": lambda *a: _smooth(*a, tau_from_counts=True),
+    "no clip of m at 1": lambda *a: _smooth(*a, clip=False),
+    "left and right swapped": lambda *a: _smooth(*a, swap=True),
+    "the mean instead of the RMS": lambda *a: _smooth(*a, mean=True),
+}
+
+
+def _update(w, c, r, T, lam, tau_c, tau_n, w_min, w_max, decay="both", signs=(-1, 1), clip=True):
+    n0 = lam * r * np.asarray(signs, float)
+    ts = 1.0 / (1.0 / tau_c + 1.0 / tau_n)
+    factor = {"both": ts * -np.expm1(-T / ts), "only c": tau_c * -np.expm1(-T / tau_c),
+              "only n": tau_n * -np.expm1(-T / tau_n), "neither": T}[decay]
+    w = np.asarray(w, float) + np.asarray(c, float) * n0 * factor
+    return np.clip(w, w_min, w_max) if clip else w
+
+
+MISTAKES_9_3 = {
+    "no decay of n": lambda *a: _update(*a, decay="only c"),
+    "c held, only n decays": lambda *a: _update(*a, decay="only n"),
+    "neither decays": lambda *a: _update(*a, decay="neither"),
+    "the same reward for both outputs": lambda *a: _update(*a, signs=(1, 1)),
+    "the signs of the outputs swapped": lambda *a: _update(*a, signs=(1, -1)),
+    "no clip to [W_min, W_max]": lambda *a: _update(*a, clip=False),
+}
+
+
+def test_chapter_9_right_answers_written_out_pass():
+    """The formulas the mistakes start from are right when the mistake is left out."""
+    ok_9_1 = lambda mask, g, dl: _with_reward(_safe(_moment(mask), dl), g)   # noqa: E731
+    assert check("9.1", ok_9_1, verbose=False).status == "passed"
+    assert check("9.2", lambda *a: _smooth(*a), verbose=False).status == "passed"
+    assert check("9.3", lambda *a: _update(*a), verbose=False).status == "passed"
+
+
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")
+@pytest.mark.parametrize("exercise_id, mistake", [("9.1", k) for k in MISTAKES_9_1]
+                         + [("9.2", k) for k in MISTAKES_9_2] + [("9.3", k) for k in MISTAKES_9_3])
+def test_chapter_9_cases_catch_the_common_mistakes(exercise_id, mistake):
+    table = {"9.1": MISTAKES_9_1, "9.2": MISTAKES_9_2, "9.3": MISTAKES_9_3}[exercise_id]
+    res = check(exercise_id, table[mistake], verbose=False)
+    assert res.n_passed < len(res.cases), f"{exercise_id}: no case catches {mistake!r}"
+
+
+def test_exercise_9_3_reference_is_what_the_network_does_in_a_quiet_step():
+    """One 50 ms step without spikes of snakelab's R-STDP network moves the weights exactly as
+    the closed form of exercise 9.3 says (reward written at the start of the step)."""
+    from snakelab.grading.ch09 import _tracking_mask, rstdp_step
+    from snakelab.tasks.tracking import MaskEncoder, tracking_network
+
+    net = tracking_network(5, reward_factor=0.5)
+    rates = MaskEncoder().encode({"mask": _tracking_mask(5)})
+    for r in (0.3, -0.6, 0.9):
+        net.step(rates, np.array([-r, r]))
+    net.step(np.zeros(net.n_inputs), np.zeros(2))        # let the last spikes arrive
+    w, c = net.weights, net.eligibility
+    assert np.abs(c).max() > 1.0
+    net.step(np.zeros(net.n_inputs), np.array([-0.8, 0.8]))
+    s = net.stdp
+    expected = rstdp_step(w, c, 0.8, 50.0, 0.5, s.tau_c, s.tau_n, s.W_min, s.W_max)
+    assert np.abs(expected - w).max() > 10.0 and np.any(np.abs(expected) == s.W_max)
+    np.testing.assert_allclose(net.weights, expected, rtol=1e-9, atol=1e-9)

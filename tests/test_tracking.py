@@ -162,3 +162,14 @@ def test_saved_networks_round_trip_and_bad_files_are_clear_errors(tmp_path):
     np.savez(tmp_path / "other.npz", weights=np.zeros((64, 2)))
     with pytest.raises(ValueError, match="not a readable"):
         load_trained(tmp_path / "other.npz")
+
+
+def test_load_shipped_reads_the_network_in_data():
+    from snakelab.tasks.tracking import SHIPPED_NETWORK, load_shipped, load_trained
+
+    assert SHIPPED_NETWORK.name == "tracking_network.npz" and SHIPPED_NETWORK.parent.name == "data"
+    net, meta = load_shipped()
+    ref, _ = load_trained(SHIPPED_NETWORK)
+    np.testing.assert_array_equal(net.weights, ref.weights)
+    assert meta["task"] == "tracking" and not net.plastic
+    assert load_shipped(plastic=True)[0].plastic

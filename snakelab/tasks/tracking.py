@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Callable
 
 import numpy as np
@@ -42,7 +43,8 @@ from snakelab.tasks.stack import Command
 
 __all__ = ["KeepPace", "MaskEncoder", "RadiusLimit", "TRAINING", "TargetTracking",
            "TrackingEvaluation", "TrackingParams", "TrackingTraining", "apparent_distance",
-           "baseline_networks", "braitenberg_weights", "evaluate_tracking", "load_trained",
+           "SHIPPED_NETWORK", "baseline_networks", "braitenberg_weights", "evaluate_tracking",
+           "load_shipped", "load_trained",
            "save_trained", "target_offset", "track_steps", "tracking_gait", "tracking_network",
            "tracking_reward", "tracking_stack", "train_tracking"]
 
@@ -717,3 +719,19 @@ def load_trained(path, *, task: str = "tracking", plastic: bool = False, seed: i
                        rng=np.random.default_rng(check.integer("seed", seed, lo=0)),
                        plastic=bool(plastic))
     return net, meta
+
+
+#: The trained tracking network shipped with the course (``data/`` of the repository).
+SHIPPED_NETWORK = Path(__file__).resolve().parents[2] / "data" / "tracking_network.npz"
+
+
+def load_shipped(*, plastic: bool = False, seed: int = 0):
+    """The shipped trained network, :data:`SHIPPED_NETWORK`, through :func:`load_trained`.
+
+    Returns:
+        (network, meta), as :func:`load_trained`.
+
+    Raises:
+        FileNotFoundError: the file is not there (snakelab run outside its repository).
+    """
+    return load_trained(SHIPPED_NETWORK, plastic=plastic, seed=seed)

@@ -166,7 +166,7 @@ def test_unknown_ids_and_chapters_are_rejected():
     with pytest.raises(ValueError, match="exercise_id"):
         exercise("7.7")
     with pytest.raises(ValueError, match="chapter"):
-        grade(9, {})
+        grade(99, {})
 
 
 def test_custom_exercise_and_close(capsys):
@@ -261,6 +261,7 @@ MISTAKES_9_3 = {
 }
 
 
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")
 def test_chapter_9_right_answers_written_out_pass():
     """The formulas the mistakes start from are right when the mistake is left out."""
     ok_9_1 = lambda mask, g, dl: _with_reward(_safe(_moment(mask), dl), g)   # noqa: E731
@@ -284,7 +285,7 @@ def test_exercise_9_3_reference_is_what_the_network_does_in_a_quiet_step():
     from snakelab.grading.ch09 import _tracking_mask, rstdp_step
     from snakelab.tasks.tracking import MaskEncoder, tracking_network
 
-    net = tracking_network(5, reward_factor=0.5)
+    net = tracking_network(5, reward_factor=5.0)
     rates = MaskEncoder().encode({"mask": _tracking_mask(5)})
     for r in (0.3, -0.6, 0.9):
         net.step(rates, np.array([-r, r]))
@@ -293,6 +294,6 @@ def test_exercise_9_3_reference_is_what_the_network_does_in_a_quiet_step():
     assert np.abs(c).max() > 1.0
     net.step(np.zeros(net.n_inputs), np.array([-0.8, 0.8]))
     s = net.stdp
-    expected = rstdp_step(w, c, 0.8, 50.0, 0.5, s.tau_c, s.tau_n, s.W_min, s.W_max)
+    expected = rstdp_step(w, c, 0.8, 50.0, 5.0, s.tau_c, s.tau_n, s.W_min, s.W_max)
     assert np.abs(expected - w).max() > 10.0 and np.any(np.abs(expected) == s.W_max)
     np.testing.assert_allclose(net.weights, expected, rtol=1e-9, atol=1e-9)

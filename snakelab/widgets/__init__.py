@@ -11,6 +11,8 @@ stays a thin ``ipywidgets.interact`` wrapper.
 - :mod:`snakelab.widgets.cpg` chapters 4–5 (the gradient CPG, smooth transitions);
 - :mod:`snakelab.widgets.snn` chapters 6–7 (the LIF neuron, STDP and R-STDP);
 - :mod:`snakelab.widgets.sensors` chapter 8 (the head sensors, the encoders and the decoder);
+- :mod:`snakelab.widgets.tracking` chapter 9 (target tracking: the loop, the reward, training,
+  the learned weights, the trained snake on the test tracks);
 - :mod:`snakelab.widgets.sim3d` chapter 12 (the 3-D modular snake; imports MuJoCo).
 
 """

@@ -48,11 +48,12 @@ from snakelab.tasks.tracking import (TRAINING, MaskEncoder, TrackingEvaluation, 
                                      target_offset, tracking_network, tracking_reward,
                                      train_tracking)
 
-__all__ = ["ARCHITECTURE", "REWARD_PATH", "ArchitectureFigure", "CompareDemo", "MaskDemo",
-           "RewardDemo", "TrackingAnimation", "TrainingDemo", "WeightsDemo",
-           "compare_controllers", "draw_architecture", "evaluate_tracks", "evaluation_demo",
-           "mask_demo", "resolve", "reward_demo", "start_frame", "test_tracks", "tracks_figure",
-           "tracking_animation", "training_demo", "weights_demo"]
+__all__ = ["ARCHITECTURE", "ASSEMBLY", "REWARD_PATH", "ArchitectureFigure", "CompareDemo",
+           "EvaluationDemo", "MaskDemo", "RewardDemo", "TrackingAnimation", "TrainingDemo",
+           "WeightsDemo", "camera_frames", "compare_controllers", "draw_architecture",
+           "evaluate_tracks", "evaluation_demo", "mask_demo", "resolve", "reward_demo",
+           "start_frame", "test_tracks", "tracking_animation", "tracks_figure", "training_demo",
+           "weights_demo"]
 
 #: The boxes of the tracking loop (Fig. 6.1 for this task), in signal order: the box, what it
 #: does, the snakelab object that does it.
@@ -423,9 +424,10 @@ def tracks_figure(evaluations: dict[str, TrackingEvaluation], label: str = "snak
     import matplotlib.pyplot as plt
 
     n = len(evaluations)
-    fig, ax = plt.subplots(n, 1, figsize=(12, 2.8 * n), squeeze=False)
+    fig, ax = plt.subplots(n, 1, figsize=(12, 1.7 * n + 0.3), squeeze=False)
     for a, (name, ev) in zip(ax[:, 0], evaluations.items()):
-        kept = "kept to the end" if ev.finished else f"lost at step {ev.lost_at}"
+        kept = (f"target kept for all {ev.record.steps} steps" if ev.finished
+                else f"target lost at step {ev.lost_at}")
         plot_paths(a, ev.track, {label: _path(ev)}, ev.record.steps * 0.05,
                    title=f"{name}: {kept}, mean |d| = {ev.mean_abs_offset:.3f}")
         a.legend(fontsize="x-small", loc="upper right")
@@ -548,13 +550,13 @@ def camera_frames(evaluation: TrackingEvaluation, steps, camera: Camera | None =
 
 
 def tracking_animation(evaluations: dict[str, TrackingEvaluation], frames: int | None = None,
-                       dpi: int = 55, fps: int = 8) -> TrackingAnimation:
+                       dpi: int = 50, fps: int = 8) -> TrackingAnimation:
     """Animate the runs: per track, the top view (track, head path so far, target) beside the
     head camera's view, at ``frames`` control steps spread over the longest run.
 
     Args:
         evaluations: name -> evaluation (e.g. :func:`evaluate_tracks`).
-        frames: how many frames (default 20 under FAST, else 60).
+        frames: how many frames (default 20 under FAST, else 40).
         dpi: of the frames (small keeps the HTML small).
         fps: frames per second of the player.
     """
@@ -563,7 +565,7 @@ def tracking_animation(evaluations: dict[str, TrackingEvaluation], frames: int |
 
     if not evaluations:
         raise ValueError("evaluations must name at least one run")
-    frames = (20 if FAST else 60) if frames is None else check.integer("frames", frames, lo=2)
+    frames = (20 if FAST else 40) if frames is None else check.integer("frames", frames, lo=2)
     longest = max(ev.record.steps for ev in evaluations.values())
     steps = np.unique(np.linspace(0, longest - 1, frames).round().astype(int))
     names = list(evaluations)

@@ -225,3 +225,14 @@ def test_bad_task_parameters_name_themselves():
                            mask=lambda img: np.zeros(img.shape[:2], bool))
     with pytest.raises(ValueError, match="not in view from the start"):
         run(blind, SlitheringController(), steps=1)
+
+
+def test_load_shipped_reads_the_network_in_data():
+    from snakelab.tasks.tracking import SHIPPED_NETWORK, load_shipped, load_trained
+
+    assert SHIPPED_NETWORK.name == "tracking_network.npz" and SHIPPED_NETWORK.parent.name == "data"
+    net, meta = load_shipped()
+    ref, _ = load_trained(SHIPPED_NETWORK)
+    np.testing.assert_array_equal(net.weights, ref.weights)
+    assert meta["task"] == "tracking" and not net.plastic
+    assert load_shipped(plastic=True)[0].plastic

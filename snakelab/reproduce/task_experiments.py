@@ -15,17 +15,12 @@ it the hand-wired Braitenberg network and the untrained one, through the same st
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 
 from snakelab.reproduce.registry import Context, Outcome, experiment
 from snakelab.tasks import double_sine, ladder_path, training_sine, zigzag_path
-from snakelab.tasks.tracking import (baseline_networks, evaluate_tracking, load_trained,
-                                     train_tracking)
-
-#: The trained network shipped with the course.
-SHIPPED = Path(__file__).resolve().parents[2] / "data" / "tracking_network.npz"
+from snakelab.tasks.tracking import (SHIPPED_NETWORK, baseline_networks, evaluate_tracking,
+                                     load_trained, train_tracking)
 
 #: The thesis's mean |d| on the training track (§6.3.5) and the training budget of R10.
 THESIS_MEAN_ABS_D = 0.188
@@ -95,9 +90,9 @@ def r10_target_tracking(ctx: Context) -> Outcome:
         tr = train_tracking(TRAINING_BUDGET if ctx.quick else 25_000, seed=seed,
                             until_learned=ctx.quick)
         if ctx.quick:
-            if not SHIPPED.is_file():
-                return Outcome({}, None, note=f"the shipped network {SHIPPED} is missing")
-            net, meta = load_trained(SHIPPED)
+            if not SHIPPED_NETWORK.is_file():
+                return Outcome({}, None, note=f"the shipped network {SHIPPED_NETWORK} is missing")
+            net, meta = load_trained(SHIPPED_NETWORK)
         else:
             net, meta = tr.network, None
         ev = evaluate(net, seed)
@@ -121,7 +116,7 @@ def r10_target_tracking(ctx: Context) -> Outcome:
                       for name, ev in base.items()},
     }
     if ctx.quick:
-        measured["evaluated_network"] = {"file": SHIPPED.name, "command": rows[0][3]["command"],
+        measured["evaluated_network"] = {"file": SHIPPED_NETWORK.name, "command": rows[0][3]["command"],
                                          "seed": rows[0][3]["seed"]}
     evals = {"trained": first[1], **base}
     fig = _figure(evals, first[0],

@@ -58,12 +58,14 @@ class Outcome:
         passed: True/False, or None when the experiment was skipped (then say why in ``note``).
         figure: a matplotlib figure, saved by the runner as ``<key>.png``.
         note: one line shown in the report.
+        table: a markdown table shown in the result's section of the report (optional).
     """
 
     measured: dict[str, Any]
     passed: bool | None
     figure: Any = None
     note: str = ""
+    table: str = ""
 
 
 @dataclass(frozen=True)

@@ -108,6 +108,7 @@ def run_experiments(only: Iterable[str] | None = None, quick: bool = False,
             "figure": fig_name,
             "seconds": round(seconds, 3),
             "note": outcome.note,
+            "table": outcome.table,
         }
     doc = {"snakelab_version": __version__, "quick": bool(quick), "seed": int(seed), "results": results}
     (out / "results.json").write_text(json.dumps(doc, indent=2, ensure_ascii=False) + "\n")
@@ -131,10 +132,12 @@ def _report_md(doc: dict, results: dict) -> str:
                      f"{verdict} | {r['seconds']:.1f} |")
     lines.append("")
     for key, r in results.items():
-        if r["figure"] or r["note"]:
+        if r["figure"] or r["note"] or r.get("table"):
             lines.append(f"## {key} {r['title']}")
             if r["note"]:
                 lines += ["", r["note"]]
+            if r.get("table"):
+                lines += ["", r["table"].rstrip("\n")]
             if r["figure"]:
                 lines += ["", f"![{key}]({r['figure']})"]
             lines.append("")

@@ -120,9 +120,27 @@ def r10_target_tracking(ctx: Context) -> Outcome:
                                          "seed": rows[0][3]["seed"]}
     evals = {"trained": first[1], **base}
     fig = _figure(evals, first[0],
-                  f"R10 target tracking: trained ({'shipped network' if ctx.quick else f'seed {seeds[0]}'}),"
-                  f" Braitenberg and untrained controllers")
+                  f"R10 target tracking: paths of the trained "
+                  f"({'shipped network' if ctx.quick else f'seed {seeds[0]}'}), Braitenberg and "
+                  f"untrained controllers; weights of the training run of seed {seeds[0]}")
     note = (f"{'quick: training of seed ' + str(seeds[0]) + ' until learned; evaluation of the shipped network' if ctx.quick else f'{sum(ok)} of 5 seeds meet the criterion'}"
             f"; mean |d| on the training sine {d.mean():.3f}"
             + (f" ± {d.std():.3f}" if len(d) > 1 else "") + f" (thesis {THESIS_MEAN_ABS_D})")
-    return Outcome(measured, passed, fig, note)
+    return Outcome(measured, passed, fig, note, table=_table(evals))
+
+
+def _table(evals: dict) -> str:
+    """Markdown: per controller and track, whether the target was kept and the mean |d|."""
+    names = ["training sine", *test_tracks()]
+    lines = ["| controller | " + " | ".join(names) + " |", "|---" * (len(names) + 1) + "|"]
+    for label, ev in evals.items():
+        cells = []
+        for name in names:
+            runs = ev["train"] if name == "training sine" else [ev["tests"][name]]
+            kept = all(e.finished for e in runs)
+            lost = [e.lost_at for e in runs if e.lost_at is not None]
+            d = np.mean([e.mean_abs_offset for e in runs])
+            cells.append(f"kept, \\|d\\| {d:.3f}" if kept else
+                         f"lost at step {min(lost)}, \\|d\\| {d:.3f}")
+        lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)

@@ -60,7 +60,8 @@ def _cmd_train(args: argparse.Namespace) -> int:
                  extra={"steps": result.steps, "episodes": len(result.episodes),
                         "learned_at_step": learned})
     last = result.episodes[-1]
-    print(f"trained {result.steps} steps in {len(result.episodes)} episodes; "
+    n_ep = len(result.episodes)
+    print(f"trained {result.steps} steps in {n_ep} episode{'s' if n_ep != 1 else ''}; "
           f"{'learned (both sides reached the step limit) at step ' + str(learned) if learned else 'not learned yet (no full episode on both sides)'}; "
           f"last episode mean |d| {last['mean_abs_offset']:.3f}")
     print(f"network written to {args.out}")
@@ -103,7 +104,8 @@ def build_parser() -> argparse.ArgumentParser:
     trn.add_argument("--steps", type=int, default=25_000,
                      help="control steps of 50 ms (default 25000, the thesis's training)")
     trn.add_argument("--seed", type=int, default=0, help="seed of every random number (default 0)")
-    trn.add_argument("--out", default="tracking_network.npz", help="the .npz file to write")
+    trn.add_argument("--out", default="tracking_network.npz",
+                     help="the .npz file to write (default: tracking_network.npz here)")
     trn.add_argument("--no-progress", action="store_true", help="no progress bar")
     trn.set_defaults(func=_cmd_train)
 

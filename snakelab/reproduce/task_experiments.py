@@ -53,8 +53,8 @@ def _figure(evals: dict, training, title: str):
 
     from snakelab.tasks.plots import plot_paths, plot_weight_history, plot_weight_map
 
-    fig = plt.figure(figsize=(15, 15))
-    grid = fig.add_gridspec(5, 3, height_ratios=[1, 1, 1, 1, 1.4])
+    fig = plt.figure(figsize=(15, 12), layout="constrained")
+    grid = fig.add_gridspec(5, 3, height_ratios=[1, 1, 1, 1, 1.6])
     names = ["training sine"] + list(test_tracks())
     for k, name in enumerate(names):
         ax = fig.add_subplot(grid[k, :])
@@ -70,7 +70,7 @@ def _figure(evals: dict, training, title: str):
     if training is not None:
         im = plot_weight_map([fig.add_subplot(grid[4, 0]), fig.add_subplot(grid[4, 1])],
                              training.weights[-1])
-        fig.colorbar(im, ax=fig.axes[-2:], shrink=0.8, label="pA")
+        fig.colorbar(im, ax=fig.axes[-2:], shrink=0.8, label="weight of the training run [pA]")
         plot_weight_history(fig.add_subplot(grid[4, 2]), training.weight_steps, training.weights)
     fig.suptitle(title)
     return fig

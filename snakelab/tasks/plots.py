@@ -58,7 +58,8 @@ def plot_weight_map(axes, weights, grid=(4, 16), vmax: float | None = None):
     for ax, k, name in zip(axes, (0, 1), ("left", "right")):
         im = ax.imshow(w[:, k].reshape(grid), cmap="RdBu_r", vmin=-vmax, vmax=vmax,
                        aspect="auto")
-        ax.set(title=f"→ {name} output", xlabel="image column block", ylabel="row block")
+        ax.set(title=f"→ {name} output", xlabel="image column block", ylabel="row block",
+               xticks=range(0, grid[1], max(1, grid[1] // 8)), yticks=range(grid[0]))
     return im
 
 

@@ -464,7 +464,7 @@ def train(env: Environment, steps: int, *, progress: bool = False, desc: str = "
                 info = {"episodes": len(records)}
                 if summary is not None:
                     info.update(summary(rec))
-                bar.set_postfix(info, refresh=False)
+                bar.set_postfix(info)
             if until is not None and until(records):
                 break
     finally:

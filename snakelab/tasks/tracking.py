@@ -252,15 +252,15 @@ def check_track(track, duration: float, dt: float = 0.05) -> None:
     bad = ~np.all(np.isfinite(xy), axis=1)
     if np.any(bad):
         raise ValueError(f"the track is not finite at t = {t[np.argmax(bad)]:g} s")
-    far = np.hypot(*(xy - xy[0]).T) > ARENA_RADIUS
-    if np.any(far):
-        raise ValueError(f"the track leaves the arena: {ARENA_RADIUS:g} m from its start at "
-                         f"t = {t[np.argmax(far)]:g} s")
     speed = np.hypot(*np.diff(xy, axis=0).T) / dt
     if speed.size and speed.max() > MAX_TARGET_SPEED:
         k = int(np.argmax(speed))
         raise ValueError(f"the target moves at {speed[k]:.3g} m/s at t = {t[k]:g} s, faster than "
                          f"{MAX_TARGET_SPEED:g} m/s: the snake cannot follow it")
+    far = np.hypot(*(xy - xy[0]).T) > ARENA_RADIUS
+    if np.any(far):
+        raise ValueError(f"the track leaves the arena: {ARENA_RADIUS:g} m from its start at "
+                         f"t = {t[np.argmax(far)]:g} s")
 
 
 # --------------------------------------------------------------------------------------------
@@ -598,7 +598,8 @@ class TrackingEvaluation:
         track: the track.
         steps: control steps the track asked for; finished: whether the target was kept to the
             end; lost_at: the step at which it was lost (``None``: kept).
-        mean_abs_offset: mean |d| while the target was in view; path_length: m.
+        mean_abs_offset: mean |d| while the target was in view; path_length: m, the length
+            of the head's path (the head slithers, so it is longer than the track).
     """
 
     record: Any
@@ -612,7 +613,7 @@ class TrackingEvaluation:
 
 def track_steps(track, control_period: float = 0.05, default: float = 120.0) -> int:
     """Control steps to run along ``track``: its ``duration`` (a polyline's) plus 5 s, else
-    ``default`` s (the sines never end)."""
+    ``default`` s (120 s = 2,400 steps: the sines never end)."""
     duration = getattr(track, "duration", None)
     duration = default if duration is None else float(duration) + 5.0
     return int(round(duration / control_period))
@@ -621,7 +622,11 @@ def track_steps(track, control_period: float = 0.05, default: float = 120.0) -> 
 def evaluate_tracking(network, track, *, steps: int | None = None, seed: int = 0,
                       record_body: bool = False, encoder: MaskEncoder | None = None,
                       sensors: tuple[str, ...] = ()) -> TrackingEvaluation:
-    """Run a network without learning along ``track`` from the start (facing the target).
+    """Run a network without learning along ``track`` from the start.
+
+    The snake starts as in every tracking episode (:func:`~snakelab.tasks.scenes.tracking_arena`):
+    its head 1 m behind the track's point at t = 0, facing the direction the track leaves it in,
+    so the target is straight ahead.
 
     Args:
         network: a network (its weights are used as they are; a plastic

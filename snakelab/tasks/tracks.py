@@ -10,6 +10,8 @@ The built-in ones:
   :func:`ladder_path` (square wave) are the other two test tracks of Fig. 6.4.
 
 Each preset starts with a short straight part, so the robot can find the target before it turns.
+Mind the units of that run-in: ``straight`` is a duration in s for the sines (the sine of eq. 6.1
+is a function of time) and a length in m for the polylines (a polyline is a shape).
 Every built-in track has ``mirrored()``, the same track bending the other way first: the thesis
 alternates the side at every reset so that training is balanced (§6.3).
 

@@ -53,18 +53,8 @@ import numpy as np
 from snakelab import _validate as check
 from snakelab.cpg.base import PhaseAmplitudeChain, expand, scalar_or_vector
 
-try:  # pragma: no cover - exercised by whichever environment runs the tests
-    import numba
-
-    def _jit(fn):
-        return numba.njit(cache=True, error_model="numpy", _nrt=False)(fn)
-
-    ENGINE = "numba"
-except ImportError:  # pragma: no cover
-    def _jit(fn):
-        return fn
-
-    ENGINE = "python"
+from snakelab._jit import ENGINE
+from snakelab._jit import jit as _jit
 
 #: rows of the packed coefficients of the compiled loops (θ̃ and per-edge μ: first n − 1 columns)
 _OMEGA, _MU_OSC, _R, _C, _A, _A4, _THETA, _MU_EDGE = range(8)

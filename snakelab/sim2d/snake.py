@@ -49,18 +49,8 @@ import pymunk.batch as _batch
 
 from snakelab import _validate as check
 
-try:  # pragma: no cover - exercised by whichever environment runs the tests
-    import numba
-
-    def _jit(fn):
-        return numba.njit(cache=True, error_model="numpy", _nrt=False)(fn)
-
-    ENGINE = "numba"
-except ImportError:  # pragma: no cover
-    def _jit(fn):
-        return fn
-
-    ENGINE = "python"
+from snakelab._jit import ENGINE
+from snakelab._jit import jit as _jit
 
 GRAVITY = 9.81
 

@@ -82,23 +82,9 @@ import numpy as np
 
 from snakelab.snn.state import NeuronState, SpikeArchive, SynapseState, TransmitterState
 
-try:  # pragma: no cover - exercised by whichever environment runs the tests
-    import numba
-
-    def _jit(fn):
-        return numba.njit(cache=True, error_model="numpy", _nrt=False)(fn)
-
-    def _inline(fn):
-        return numba.njit(cache=True, inline="always", error_model="numpy", _nrt=False)(fn)
-
-    ENGINE = "numba"
-except ImportError:  # pragma: no cover
-    def _jit(fn):
-        return fn
-
-    _inline = _jit
-
-    ENGINE = "python"
+from snakelab._jit import ENGINE
+from snakelab._jit import inline as _inline
+from snakelab._jit import jit as _jit
 
 
 # rows of the exponential tables (see exp_tables)

@@ -200,21 +200,27 @@ def wave_figure(params: SlitheringParams | None = None, periods: float = 2.0,
     return TimeFigure(fig, t, phi)
 
 
+def _joint1_figure(t: np.ndarray, variants, title: str) -> TimeFigure:
+    """Joint 1 of each (label, gait) of ``variants`` over ``t`` (s), one line each, degrees."""
+    import matplotlib.pyplot as plt
+
+    rows = np.array([np.degrees(joint_angles(p, t)[:, 0]) for _, p in variants])
+    fig, ax = plt.subplots(figsize=(8, 3))
+    for (label, _), row in zip(variants, rows):
+        ax.plot(t, row, label=label)
+    ax.set(xlabel="t [s]", ylabel="φ_1 [deg]", title=title)
+    ax.legend(fontsize="small")
+    return TimeFigure(fig, t, rows)
+
+
 def startup_damping_figure(params: SlitheringParams | None = None, rates=(0.0, 1.0, 3.0),
                            duration: float = 4.0, points: int = 400) -> TimeFigure:
     """Joint 1 of the gait with the start-up factor 1 − e^(−λt) for a few λ (1/s);
     ``values_deg`` has one row per rate."""
-    import matplotlib.pyplot as plt
-
     params = SlitheringParams() if params is None else params
     t = np.linspace(0.0, duration, points)
-    rows = np.array([np.degrees(joint_angles(params.with_(startup_rate=r), t)[:, 0]) for r in rates])
-    fig, ax = plt.subplots(figsize=(8, 3))
-    for rate, row in zip(rates, rows):
-        ax.plot(t, row, label=f"λ = {rate} 1/s")
-    ax.set(xlabel="t [s]", ylabel="φ_1 [deg]", title="joint 1 with start-up damping")
-    ax.legend(fontsize="small")
-    return TimeFigure(fig, t, rows)
+    return _joint1_figure(t, [(f"λ = {r} 1/s", params.with_(startup_rate=r)) for r in rates],
+                          "joint 1 with start-up damping")
 
 
 @dataclass
@@ -296,18 +302,10 @@ def gait_demo(amplitude_deg: float = 40.0, frequency_hz: float = 0.75, phase_lag
 def bias_figure(params: SlitheringParams | None = None, biases_deg=(0, 5, 10),
                 points: int = 200) -> TimeFigure:
     """Joint 1 over one period for a few biases C (degrees); ``values_deg`` has one row per bias."""
-    import matplotlib.pyplot as plt
-
     params = SlitheringParams(amplitude=math.radians(30)) if params is None else params
     t = np.linspace(0.0, params.period, points)
-    rows = np.array([np.degrees(joint_angles(params.with_(bias=math.radians(c)), t)[:, 0])
-                     for c in biases_deg])
-    fig, ax = plt.subplots(figsize=(8, 3))
-    for c, row in zip(biases_deg, rows):
-        ax.plot(t, row, label=f"C = {c}°")
-    ax.set(xlabel="t [s]", ylabel="φ_1 [deg]", title="the bias shifts the oscillation")
-    ax.legend(fontsize="small")
-    return TimeFigure(fig, t, rows)
+    return _joint1_figure(t, [(f"C = {c}°", params.with_(bias=math.radians(c)))
+                              for c in biases_deg], "the bias shifts the oscillation")
 
 
 @dataclass

@@ -198,6 +198,37 @@ def test_proximity_encoding_demo_counts_one_window_per_sample():
     assert demo.spikes.min() >= 1 and demo.spikes.max() <= 11
 
 
+def test_the_notebook_drive_passes_the_obstacle_within_sensor_range():
+    # notebook 08b, §2: start 3 m before the cylinder and 1.5 m to its right, heading 16° right
+    # (the wave's first strokes turn the snake ≈ 16° left), so the head passes 0.5–1 m from it
+    world = make_scene("obstacle_training")
+    cylinder = world.objects[0]
+    cx, cy = cylinder.center
+    for duration in (3.0, 4.0):                                   # fast mode and the full drive
+        run = drive(make_scene("obstacle_training"), frequency_hz=0.75, duration=duration,
+                    head_pose=(cx - 3.0, cy - 1.5, math.radians(-16.0)))
+        assert not run.collided
+        assert run.proximity.min() < 0.5 * run.sensors.params.max_range
+        left = [run.sensors.params.names.index(n) for n in ("left_front", "left_rear")]
+        right = [run.sensors.params.names.index(n) for n in ("right_front", "right_rear")]
+        assert run.proximity[:, left].min() < 1.0 and np.all(run.proximity[:, right] == 1.0)
+        spikes = proximity_encoding_demo(run).spikes
+        # nothing near: 1 or 2 spikes per window (bias alone, the membrane carried over)
+        assert spikes[:, right].min() == 1 and spikes[:, right].max() == 2
+        assert spikes[:, left].max() >= 6
+
+
+def test_the_carried_membrane_gives_1_25_spikes_per_window_for_nothing_near():
+    from snakelab.coding import ProximityEncoder, ProximityEncoderParams
+
+    far = ProximityEncoder(1).encode_counts(np.ones((40, 1)))[:, 0]
+    np.testing.assert_array_equal(far[:4], [1, 1, 1, 2])        # one spike every 40 ms
+    assert far.mean() == pytest.approx(1.25)
+    assert ProximityEncoder.spike_count(0.0, ProximityEncoderParams()) == 1   # from u = 0
+    touching = ProximityEncoder(1).encode_counts(np.full((90, 1), 1e-6))[:, 0]  # x = 1
+    assert set(touching) == {11, 12} and touching.mean() == pytest.approx(500 / 45, abs=0.02)
+
+
 def test_dvs_encoder_demo_uses_the_last_ten_frames():
     from snakelab.coding import DVSEncoder
 
@@ -210,6 +241,14 @@ def test_dvs_encoder_demo_uses_the_last_ten_frames():
     np.testing.assert_array_equal(demo.counts, enc.counts())
     np.testing.assert_array_equal(demo.rates, enc.rates())
     assert demo.counts.shape == (5, 8)
+    assert demo.saturated == int(np.sum(demo.rates >= 300.0))
+    assert len(demo.figure.axes) == 6                             # three images, three colour bars
+    # a larger count_max keeps the wall structure: fewer blocks saturate
+    from snakelab.coding import DVSEncoderParams
+
+    coarse = dvs_encoder_demo(run.events, DVSEncoderParams(count_max=4 * 256))
+    assert coarse.saturated < demo.saturated
+    np.testing.assert_array_equal(coarse.counts, demo.counts)
     with pytest.raises(ValueError, match="events"):
         dvs_encoder_demo(run.events[0])
 
@@ -221,9 +260,18 @@ def test_decoder_demo_bias_and_radius():
     demo = decoder_demo(nl, nr, effective_length=2.5, n_joints=8)
     dec = SteeringDecoder()
     np.testing.assert_array_equal(demo.bias, [dec.update(a, b) for a, b in zip(nl, nr)])
-    np.testing.assert_array_equal(demo.radius, bias_to_radius(demo.bias, 2.5, 8))
+    turning = demo.bias != 0
+    np.testing.assert_array_equal(demo.radius[turning], bias_to_radius(demo.bias[turning], 2.5, 8))
     assert demo.bias[0] == 0.0 and demo.bias[1] > 0 and demo.bias[3] < demo.bias[2]
     assert demo.bias[4] == demo.bias[3]                          # a silent step keeps the course
+    # a zero bias drives straight ahead (as RadiusLimit leaves it), not on a 25 m circle
+    assert demo.radius[0] == np.inf and demo.radius[2] == np.inf   # 25 vs 25 spikes: C = 0
+    counts_ax, bias_ax = demo.figure.axes[:2]
+    # the count of step k spans k − ½ … k + ½, centred on the bias point k
+    for stairs in counts_ax.patches:
+        np.testing.assert_allclose(stairs.get_data().edges, np.arange(len(nl) + 1) - 0.5)
+    np.testing.assert_array_equal(bias_ax.lines[0].get_xdata(), np.arange(len(nl)))
+    assert counts_ax.get_shared_x_axes().joined(counts_ax, bias_ax)
 
 
 # -- the chapter-8 references -------------------------------------------------------------------

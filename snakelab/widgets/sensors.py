@@ -540,7 +540,9 @@ def proximity_encoding_demo(run: SensorRun,
     spikes = ProximityEncoder(run.proximity.shape[1], params).encode_counts(run.proximity)
     fig, ax = plt.subplots(1, 2, figsize=(11, 3.5), sharex=True)
     ax[0].plot(run.t, run.proximity)
-    ax[0].set(xlabel="t [s]", ylabel="reading [m]")
+    ax[0].axhline(params.d_max, color="0.5", ls=":", lw=1)
+    ax[0].set(xlabel="t [s]", ylabel=f"reading [m] (d_max = {params.d_max:g} m)",
+              ylim=(0.0, 1.1 * params.d_max))
     ax[1].plot(run.t, spikes, drawstyle="steps-post")
     ax[1].set(xlabel="t [s]", ylabel=f"spikes per {params.window_ms:g} ms")
     ax[1].legend(run.sensors.params.names, fontsize="x-small")
@@ -551,12 +553,14 @@ def proximity_encoding_demo(run: SensorRun,
 @dataclass
 class DVSEncoderDemo:
     """What :func:`dvs_encoder_demo` drew: the figure, |events| summed over the last frames
-    (H, W), the counts per block (rows, cols) and the rates (Hz, row-major)."""
+    (H, W), the counts per block (rows, cols), the rates (Hz, row-major) and how many blocks
+    saturate (count ≥ count_max, so their rate is max_rate)."""
 
     figure: object
     accumulated: np.ndarray
     counts: np.ndarray
     rates: np.ndarray
+    saturated: int
 
 
 def dvs_encoder_demo(events, params: DVSEncoderParams | None = None) -> DVSEncoderDemo:
@@ -581,23 +585,26 @@ def dvs_encoder_demo(events, params: DVSEncoderParams | None = None) -> DVSEncod
     counts, rates = enc.counts(), enc.rates()
     rows, cols = params.grid
     n = min(len(ev), params.n_frames)
-    fig, ax = plt.subplots(1, 3, figsize=(14, 3.5))
-    ax[0].imshow(total, cmap="gray_r")
+    saturated = int(np.sum(rates >= params.max_rate)) if params.max_rate > 0 else 0
+    fig, ax = plt.subplots(1, 3, figsize=(15, 3.5))
+    im = ax[0].imshow(total, cmap="gray_r")
     ax[0].axhline(ev.shape[1] - params.crop[1], color="tab:red")
-    ax[0].set_title(f"|events|, last {n} frames (red: crop)")
+    ax[0].set_title(f"|events| per pixel, last {n} frames (red: crop)")
+    fig.colorbar(im, ax=ax[0])
     im = ax[1].imshow(counts, cmap="viridis")
     ax[1].set_title(f"counts per block ({cols}×{rows})")
     fig.colorbar(im, ax=ax[1])
     im = ax[2].imshow(rates.reshape(rows, cols), cmap="magma", vmin=0, vmax=params.max_rate)
-    ax[2].set_title("rates [Hz]")
+    ax[2].set_title(f"rates [Hz], {saturated} of {rows * cols} blocks at {params.max_rate:g} Hz")
     fig.colorbar(im, ax=ax[2])
-    return DVSEncoderDemo(fig, total, counts, rates)
+    return DVSEncoderDemo(fig, total, counts, rates, saturated)
 
 
 @dataclass
 class DecoderDemo:
     """What :func:`decoder_demo` drew: the figure, the bias after each step (rad) and the
-    turning radius it commands (m)."""
+    turning radius it commands (m; ``inf`` for a zero bias, which drives straight ahead as
+    :class:`snakelab.tasks.tracking.RadiusLimit` leaves it)."""
 
     figure: object
     bias: np.ndarray
@@ -608,7 +615,11 @@ def decoder_demo(n_left, n_right, effective_length: float = 2.5, n_joints: int =
                  decoder: SteeringDecoder | None = None) -> DecoderDemo:
     """The steering decoder (:class:`snakelab.coding.SteeringDecoder`, eqs. 5.10–5.14) on a
     sequence of output spike counts, and the radius of each bias
-    (:func:`snakelab.coding.bias_to_radius`).
+    (:func:`snakelab.coding.bias_to_radius`, r = l_e/(N·|C|) of eq. 3.15 clipped to [1, 25] m;
+    a zero bias is drawn as "straight", not as the 25 m limit).
+
+    Both panels share the control-step axis: the counts of step k are drawn as a bar from
+    k − ½ to k + ½, centred on the bias point k that they produce.
 
     Args:
         n_left, n_right: (T,) spike counts per control step.
@@ -619,17 +630,22 @@ def decoder_demo(n_left, n_right, effective_length: float = 2.5, n_joints: int =
 
     decoder = decoder or SteeringDecoder()
     bias = decoder.decode(n_left, n_right)
-    radius = bias_to_radius(bias, effective_length, n_joints)
+    straight = bias == 0.0
+    radius = np.where(straight, np.inf, bias_to_radius(bias, effective_length, n_joints))
     k = np.arange(len(bias))
-    fig, ax = plt.subplots(1, 2, figsize=(11, 3.5))
-    ax[0].step(k, n_left, where="mid", label="n_L")
-    ax[0].step(k, n_right, where="mid", label="n_R")
+    edges = np.arange(len(bias) + 1) - 0.5
+    fig, ax = plt.subplots(1, 2, figsize=(11, 3.5), sharex=True)
+    ax[0].stairs(np.asarray(n_left), edges, label="n_L")
+    ax[0].stairs(np.asarray(n_right), edges, label="n_R")
     ax[0].set(xlabel="control step", ylabel="spikes per step")
     ax[0].legend()
-    ax[1].plot(k, np.degrees(bias), "o-")
+    ax[1].plot(k, np.degrees(bias), "o-", label="bias C")
     ax[1].set(xlabel="control step", ylabel="bias C [deg]")
     twin = ax[1].twinx()
-    twin.plot(k, radius, "x:", color="tab:gray")
-    twin.set_ylabel(f"radius [m] (l_e = {effective_length:g} m)")
+    twin.plot(k, np.where(straight, np.nan, radius), "x:", color="tab:gray", label="radius")
+    twin.set(ylabel=f"radius [m] (l_e = {effective_length:g} m, N = {n_joints})", ylim=(0, 26))
+    for j in k[straight]:
+        ax[1].annotate("straight", (j, 0.0), textcoords="offset points", xytext=(0, 8),
+                       ha="center", fontsize="x-small", color="tab:gray")
     fig.tight_layout()
     return DecoderDemo(fig, bias, radius)

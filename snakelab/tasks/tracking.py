@@ -333,6 +333,7 @@ class TargetTracking(SceneTask):
         self.mask = mask if mask is not None else red_mask
         self._side = 1
         self._turn = 0.0
+        self.episodes_started = 0
         super().__init__(self._world, sensors={}, control_period=self.params.control_period,
                          snake=snake)
         self._lost = 0
@@ -357,7 +358,7 @@ class TargetTracking(SceneTask):
         world = super().initialize_episode(rng)
         self._lost = 0
         self._d_last = 0.0
-        self._stats = dict(abs_d=0.0, in_view=0, steps=0, lost_at=None, path=0.0, last_xy=None,
+        self._stats = dict(abs_d=0.0, in_view=0, lost_at=None, path=0.0, last_xy=None,
                            distance=[])
         first = self.mask(self.camera.render(world, world.snake.head_pose))
         if not np.any(first):
@@ -366,7 +367,10 @@ class TargetTracking(SceneTask):
                              "track's start, facing along it)")
         return world
 
-    episodes_started = 0
+    @property
+    def side(self) -> int:
+        """s of eq. 6.1 for the current episode: +1 the track as given, −1 its mirror image."""
+        return self._side
 
     def observe(self, body) -> dict[str, Any]:
         pose = body.head_pose

@@ -75,7 +75,7 @@ def _cmd_grade(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="snakelab", description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(prog="snakelab", description=__doc__.split("\n\n")[0].replace("``", ""))
     sub = parser.add_subparsers(dest="command", required=True)
 
     rep = sub.add_parser("reproduce", help="run the thesis's experiments and write a report")

@@ -52,11 +52,22 @@ def array(name: str, value, shape: tuple[int | None, ...] | None = None) -> np.n
     if shape is not None:
         ok = arr.ndim == len(shape) and all(s is None or s == n for s, n in zip(shape, arr.shape))
         if not ok:
-            want = "(" + ", ".join("any" if s is None else str(s) for s in shape) + ")"
+            want = "(" + ", ".join("any" if s is None else str(s) for s in shape)
+            want += ",)" if len(shape) == 1 else ")"
             raise ValueError(f"{name} must have shape {want}, got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"{name} must contain only finite numbers, got {arr!r}")
     return arr
+
+
+def instance(name: str, value, types, what: str = ""):
+    """Return ``value`` after checking that it is an instance of ``types`` (a class or tuple)."""
+    if not isinstance(value, types):
+        if not what:
+            ts = types if isinstance(types, tuple) else (types,)
+            what = " or ".join(t.__name__ for t in ts)
+        raise TypeError(f"{name} must be a {what}, got {value!r} ({type(value).__name__})")
+    return value
 
 
 def _fmt(x: float) -> str:

@@ -41,8 +41,9 @@ class ChainTrajectory:
 
 def chain_pose(head_pose, joint_angles, module_length: float) -> tuple[np.ndarray, np.ndarray]:
     """Module centres (N + 1, 2) and yaws (N + 1,) of the chain for a head pose (x, y, θ)."""
-    x0, y0, th0 = head_pose
-    phi = np.asarray(joint_angles, dtype=float)
+    x0, y0, th0 = check.array("head_pose", head_pose, shape=(3,))
+    phi = check.array("joint_angles", joint_angles, shape=(None,))
+    module_length = check.real("module_length", module_length, 0.0, lo_open=True, unit="m")
     yaw = th0 - np.concatenate(([0.0], np.cumsum(phi)))
     u = np.stack([np.cos(yaw), np.sin(yaw)], axis=1)
     steps = 0.5 * module_length * (u[:-1] + u[1:])

@@ -80,5 +80,8 @@ class SlitheringParams:
     def from_degrees(cls, amplitude_deg: float = 40.0, bias_deg: float = 0.0,
                      phase_lag_deg: float = 40.0, **kwargs) -> "SlitheringParams":
         """Build from angles in degrees (convenient for sliders)."""
+        amplitude_deg = check.real("amplitude_deg", amplitude_deg, 0.0, 90.0, unit="deg")
+        bias_deg = check.real("bias_deg", bias_deg, -90.0, 90.0, unit="deg")
+        phase_lag_deg = check.real("phase_lag_deg", phase_lag_deg, 0.0, 360.0, unit="deg")
         return cls(amplitude=math.radians(amplitude_deg), bias=math.radians(bias_deg),
                    phase_lag=math.radians(phase_lag_deg), **kwargs)

@@ -28,14 +28,14 @@ def serpentine_curvature(s, alpha: float, wavelength: float) -> np.ndarray:
     wavelength = check.real("wavelength", wavelength, 0.0, lo_open=True, unit="m")
     alpha = check.real("alpha", alpha, unit="rad")
     b = 2.0 * np.pi / wavelength
-    return -alpha * b * np.sin(b * np.asarray(s, dtype=float))
+    return -alpha * b * np.sin(b * check.array("s", s))
 
 
 def serpentine_angle(s, alpha: float, wavelength: float) -> np.ndarray:
     """Tangent angle θ(s) = α·cos(b s) of the serpentine curve (3.2), rad."""
     wavelength = check.real("wavelength", wavelength, 0.0, lo_open=True, unit="m")
     alpha = check.real("alpha", alpha, unit="rad")
-    return alpha * np.cos(2.0 * np.pi / wavelength * np.asarray(s, dtype=float))
+    return alpha * np.cos(2.0 * np.pi / wavelength * check.array("s", s))
 
 
 def serpentine_joint_angles(alpha: float, wavelength: float, module_length: float,
@@ -55,6 +55,7 @@ def serpentine_joint_angles(alpha: float, wavelength: float, module_length: floa
     Returns:
         Array of shape (N,), rad.
     """
+    alpha = check.real("alpha", alpha, unit="rad")
     wavelength = check.real("wavelength", wavelength, 0.0, lo_open=True, unit="m")
     module_length = check.real("module_length", module_length, 0.0, lo_open=True, unit="m")
     n = check.integer("n_joints", n_joints, lo=2)
@@ -69,6 +70,7 @@ def wave_amplitude(alpha: float, wavelength: float, module_length: float) -> flo
     """Joint amplitude |A| = 2α·sin(b l) that reproduces a curve of bending angle α (rad)."""
     wavelength = check.real("wavelength", wavelength, 0.0, lo_open=True, unit="m")
     module_length = check.real("module_length", module_length, 0.0, lo_open=True, unit="m")
+    alpha = check.real("alpha", alpha, unit="rad")
     return float(2.0 * alpha * np.sin(np.pi * module_length / wavelength))
 
 
@@ -93,8 +95,13 @@ def _times(t) -> tuple[np.ndarray, bool]:
     return np.atleast_1d(arr), arr.ndim == 0
 
 
+def _params(params) -> SlitheringParams:
+    return check.instance("params", params, SlitheringParams)
+
+
 def wave_phase(params: SlitheringParams, t) -> np.ndarray:
     """Phase ωt − (i−1)β of every joint; shape (N,) for scalar t, (T, N) for an array."""
+    _params(params)
     tt, scalar = _times(t)
     i = np.arange(params.n_joints)
     ph = params.temporal_frequency * tt[:, None] - i[None, :] * params.phase_lag
@@ -122,6 +129,7 @@ def joint_angles(params: SlitheringParams, t) -> np.ndarray:
     Returns:
         Angles in rad, shape (N,) for scalar t or (T, N).
     """
+    _params(params)
     tt, scalar = _times(t)
     env, _ = _envelope(params, tt)
     amp = params.amplitude * body_profile(params.p_head, params.p_tail, params.n_joints)
@@ -135,6 +143,7 @@ def joint_angles(params: SlitheringParams, t) -> np.ndarray:
 
 def joint_rates(params: SlitheringParams, t) -> np.ndarray:
     """Time derivative of :func:`joint_angles`, rad/s (used as servo velocity feed-forward)."""
+    _params(params)
     tt, scalar = _times(t)
     env, denv = _envelope(params, tt)
     amp = params.amplitude * body_profile(params.p_head, params.p_tail, params.n_joints)

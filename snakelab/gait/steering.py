@@ -20,6 +20,7 @@ Two errata are kept here, clearly named, so that the course can compare them:
 
 from __future__ import annotations
 
+from numbers import Real
 from typing import Literal
 
 import numpy as np
@@ -77,8 +78,11 @@ def bias_for_radius(radius: float, amplitude: float, phase_lag: float, n_joints:
 
     ``radius = inf`` gives 0 (straight). Raises ValueError if |C| would exceed π/2.
     """
-    r = float(radius) if not isinstance(radius, bool) else radius
-    if isinstance(r, bool) or not isinstance(r, float) or np.isnan(r) or r == 0.0:
+    if isinstance(radius, bool) or not isinstance(radius, Real | np.floating | np.integer):
+        raise TypeError(f"radius must be a non-zero number of metres (inf for straight), "
+                        f"got {radius!r} ({type(radius).__name__})")
+    r = float(radius)
+    if np.isnan(r) or r == 0.0:
         raise ValueError(f"radius must be a non-zero number of metres (inf for straight), got {radius!r}")
     if np.isinf(r):
         return 0.0

@@ -70,6 +70,16 @@ def instance(name: str, value, types, what: str = ""):
     return value
 
 
+def generator(name: str, value) -> np.random.Generator:
+    """Return ``value`` as a ``numpy.random.Generator``: a Generator as is, an int ≥ 0 as a seed."""
+    if isinstance(value, np.random.Generator):
+        return value
+    if isinstance(value, Integral | np.integer) and not isinstance(value, bool):
+        return np.random.default_rng(integer(name, value, lo=0))
+    raise TypeError(f"{name} must be a numpy.random.Generator or an int seed ≥ 0, got {value!r} "
+                    f"({type(value).__name__})")
+
+
 def _fmt(x: float) -> str:
     if x == math.inf:
         return "inf"

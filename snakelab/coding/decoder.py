@@ -46,7 +46,7 @@ class SteeringDecoder:
     """Stateful decoder: call :meth:`update` once per control step."""
 
     def __init__(self, params: DecoderParams = DecoderParams(), bias: float = 0.0) -> None:
-        self.params = params
+        self.params = check.instance("params", params, DecoderParams)
         self.bias = check.real("bias", bias, unit="rad")
 
     def reset(self, bias: float = 0.0) -> None:

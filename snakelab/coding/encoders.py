@@ -156,8 +156,14 @@ class ProximityEncoderParams:
         check.real("a", self.a, 0.0, unit="1/ms")
         check.real("b", self.b, 0.0, lo_open=True, unit="1/ms")
         check.real("d_max", self.d_max, 0.0, lo_open=True, unit="m")
-        check.real("window_ms", self.window_ms, 0.0, lo_open=True, unit="ms")
-        check.real("dt", self.dt, 0.0, self.window_ms, lo_open=True, unit="ms")
+        w = check.real("window_ms", self.window_ms, 0.0, lo_open=True, unit="ms")
+        dt = check.real("dt", self.dt, 0.0, w, lo_open=True, unit="ms")
+        # dt is the SNN grid step: the window must hold a whole number of them, or the encoder
+        # would silently run a window of round(window_ms/dt)·dt ms instead of window_ms
+        steps = w / dt
+        if abs(steps - round(steps)) > 1e-6 * max(1.0, steps):
+            raise ValueError(f"dt must divide window_ms ({w:g} ms) into a whole number of SNN "
+                             f"steps, got dt={self.dt!r} ms ({steps:.4g} steps)")
 
 
 def proximity_input(distances, d_max: float = 1.0) -> np.ndarray:
@@ -179,7 +185,7 @@ class ProximityEncoder:
 
     def __init__(self, n_sensors: int, params: ProximityEncoderParams = ProximityEncoderParams()) -> None:
         self.n_sensors = check.integer("n_sensors", n_sensors, lo=1)
-        self.params = params
+        self.params = check.instance("params", params, ProximityEncoderParams)
         self.n_steps = int(round(params.window_ms / params.dt))
         self.u = np.zeros(n_sensors)
 
@@ -320,7 +326,7 @@ class DVSEncoder:
     last ``n_frames`` into input rates."""
 
     def __init__(self, params: DVSEncoderParams = DVSEncoderParams()) -> None:
-        self.params = params
+        self.params = check.instance("params", params, DVSEncoderParams)
         self._acc = EventAccumulator(params.n_frames)
 
     def reset(self) -> None:

@@ -53,7 +53,8 @@ class HiddenRSTDPNetwork:
         w_hidden: input → hidden weights, pA: (low, high) or an (n_inputs, n_hidden) array;
             drawn before ``w_init``.
         hidden_plastic: False = fixed input → hidden weights, True = R-STDP.
-        rng: random generator for the initial weights and the Poisson inputs.
+        rng: random generator for the initial weights and the Poisson inputs, or an int
+            seed ≥ 0 for ``numpy.random.default_rng`` (``None`` = ``default_rng(0)``).
         dt, step_ms, delay, min_delay, dopamine, deliver_interval: as for
             :class:`RSTDPNetwork`, shared by both layers.
     """
@@ -65,9 +66,10 @@ class HiddenRSTDPNetwork:
                  rng: np.random.Generator | None = None, dt: float = 0.1, step_ms: float = 50.0,
                  delay: float = 1.0, min_delay: float | None = None, dopamine: str = "write",
                  deliver_interval: int = 1) -> None:
-        self.rng = rng if rng is not None else np.random.default_rng(0)
-        if not isinstance(self.rng, np.random.Generator):
-            raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
+        check.integer("n_inputs", n_inputs, lo=1)
+        check.integer("n_hidden", n_hidden, lo=1)
+        check.integer("n_outputs", n_outputs, lo=1)
+        self.rng = check.generator("rng", rng) if rng is not None else np.random.default_rng(0)
         common = dict(rng=self.rng, dt=dt, step_ms=step_ms, delay=delay, min_delay=min_delay,
                       dopamine=dopamine, deliver_interval=deliver_interval)
         self.hidden_plastic = bool(hidden_plastic)

@@ -49,6 +49,7 @@ def _draw_poisson(rates, n_steps: int, dt: float, rng: np.random.Generator):
     """Validated (rates, n_steps, step of each spike, input of each spike) of one window."""
     r = check_rates(rates)
     n_steps = check.integer("n_steps", n_steps, lo=1)
+    dt = check.real("dt", dt, 0.0, lo_open=True, unit="ms")
     return (r, n_steps) + _draw(r, n_steps, dt, rng)
 
 
@@ -117,10 +118,21 @@ def spike_times_to_counts(times, n_steps: int, dt: float, t_start: float = 0.0) 
 
     Returns:
         (n_steps, n_inputs) int64 counts.
+
+    Raises:
+        ValueError: a spike time that is not finite or off the grid; a bad ``n_steps``,
+            ``dt`` or ``t_start``.
+        TypeError: ``times`` is not a sequence of arrays of numbers.
     """
+    n_steps = check.integer("n_steps", n_steps, lo=1)
+    dt = check.real("dt", dt, 0.0, lo_open=True, unit="ms")
+    t_start = check.real("t_start", t_start, unit="ms")
+    if isinstance(times, str | bytes) or not hasattr(times, "__len__"):
+        raise TypeError(f"times must be a sequence of spike-time arrays (one per input), got "
+                        f"{times!r} ({type(times).__name__})")
     out = np.zeros((n_steps, len(times)), dtype=np.int64)
     for i, t in enumerate(times):      # one call per input train, not per spike
-        t = np.asarray(t, dtype=float)
+        t = check.array(f"times[{i}]", t)
         k = np.round((t - t_start) / dt).astype(np.int64)
         if t.size and np.max(np.abs((t - t_start) / dt - k)) > 1e-6:
             raise ValueError(f"spike times of input {i} must lie on the {dt:g} ms grid")

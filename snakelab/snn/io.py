@@ -66,9 +66,21 @@ def read_state_file(path, what: str = "network") -> tuple[dict, dict]:
     """(config, {name: array}) of a file written by :func:`write_state_file`.
 
     Raises:
-        ValueError: the file has no version/config (not a snakelab state) or another version.
+        FileNotFoundError: no file at ``path``.
+        ValueError: the file is not an .npz archive, has no version/config (not a snakelab
+            state) or another version.
     """
-    with np.load(Path(path), allow_pickle=False) as f:
+    p = Path(path)
+    if not p.is_file():
+        raise FileNotFoundError(f"path: no {what} state file at {str(p)!r} (file not found)")
+    try:
+        f = np.load(p, allow_pickle=False)
+    except (ValueError, OSError) as exc:
+        raise ValueError(f"path: {str(p)!r} is not a snakelab {what} state (.npz): {exc}") from exc
+    with f:
+        if not hasattr(f, "files"):
+            raise ValueError(f"path: {str(p)!r} is not a snakelab {what} state (.npz), it holds "
+                             f"a single array")
         if "version" not in f or "config" not in f:
             raise ValueError(f"{path} is not a snakelab {what} state (no version/config)")
         version = int(f["version"])

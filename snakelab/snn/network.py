@@ -87,7 +87,8 @@ class RSTDPNetwork:
         stdp: synapse parameters (Tables A.3–A.5).
         w_init: initial weights, pA: a (low, high) pair for U(low, high) (Table A.3: (500, 501))
             or an (n_inputs, n_outputs) array.
-        rng: random generator for the initial weights and the Poisson inputs.
+        rng: random generator for the initial weights and the Poisson inputs, or an int
+            seed ≥ 0 for ``numpy.random.default_rng`` (``None`` = ``default_rng(0)``).
         dt: resolution, ms (0.1).
         step_ms: control step, ms (50).
         delay: synaptic delay of the plastic synapses, ms (≥ dt; NEST default 1.0), counted as
@@ -131,7 +132,7 @@ class RSTDPNetwork:
         if self.step_steps % self.deliver_every:
             raise ValueError(f"step_ms ({step_ms} ms) must be a multiple of min_delay × deliver_interval "
                              f"({self.deliver_every * self.dt:g} ms)")
-        self.rng = rng if rng is not None else np.random.default_rng(0)
+        self.rng = check.generator("rng", rng) if rng is not None else np.random.default_rng(0)
         self._P = Propagators.from_params(lif, self.dt)
         inv_tau_n = 0.0 if dopamine == "hold" else 1.0 / stdp.tau_n
         tab, rates = _kernel.exp_tables(self.dt, stdp.tau_c, inv_tau_n, stdp.tau_plus,
@@ -406,6 +407,7 @@ class RSTDPNetwork:
         """Rebuild a network saved by :meth:`save` (:func:`snakelab.snn.io.load_rstdp`).
 
         Raises:
+            FileNotFoundError: no file at ``path``.
             ValueError: the file is not a snakelab network state, has another version, or its
                 arrays do not match the shapes its configuration implies.
         """

@@ -19,6 +19,9 @@ from snakelab import __version__
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from snakelab.reproduce import run_experiments
 
+    if args.seed < 0:
+        print(f"snakelab reproduce: --seed must be a whole number ≥ 0, got {args.seed}", file=sys.stderr)
+        return 2
     only = [k for k in args.only.split(",")] if args.only else None
     try:
         doc = run_experiments(only=only, quick=args.quick, out_dir=args.out, seed=args.seed,

@@ -243,7 +243,9 @@ class ChainCPG:
         """Integrate up to time ``t`` (s) in equal steps no longer than ``max_step``."""
         if type(max_step) is not float or not 0.0 < max_step < math.inf:   # the common case, fast
             max_step = check.real("max_step", max_step, 0.0, lo_open=True, unit="s")
-        span = float(t) - self.t
+        if type(t) is not float or not math.isfinite(t):                    # the common case, fast
+            t = check.real("t", t, unit="s")
+        span = t - self.t
         if span < -1e-12:
             raise ValueError(f"t must not lie before the CPG's time {self.t:.6g} s, got {t!r}")
         if span <= 1e-12:

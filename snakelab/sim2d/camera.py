@@ -221,6 +221,7 @@ class Camera:
     def render(self, world: World, pose) -> np.ndarray:
         """Render the world seen from head pose (x, y, yaw); also sets :attr:`last_depth`
         (forward depth per pixel, m, ``inf`` for the sky)."""
+        check.instance("world", world, World)
         return self._render(world.geometry(), world.target_state(), self.optical_centre(pose))
 
     def _render(self, g: Geometry, target, cam) -> np.ndarray:

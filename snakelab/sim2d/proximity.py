@@ -89,6 +89,7 @@ class ProximitySensors:
 
     def read(self, world: World, pose) -> np.ndarray:
         """Distances (n,) m: max_range when nothing is within range, min_range when closer."""
+        check.instance("world", world, World)
         p = self.params
         o, ang = self.rays(pose)
         extra = None

@@ -54,6 +54,12 @@ def mirror_y(points) -> np.ndarray:
 
 def add_boundary(world: World, path_pts: np.ndarray, margin: float, height: float) -> None:
     """A closed rectangular wall ``margin`` m around the bounding box of ``path_pts`` (P, 2)."""
+    check.instance("world", world, World)
+    path_pts = check.array("path_pts", path_pts, shape=(None, 2))
+    if len(path_pts) == 0:
+        raise ValueError("path_pts must hold at least one point, got shape (0, 2)")
+    margin = check.real("margin", margin, 0.0, unit="m")
+    height = check.real("height", height, 0.0, lo_open=True, unit="m")
     lo = path_pts.min(axis=0) - margin
     hi = path_pts.max(axis=0) + margin
     world.add_wall([(lo[0], lo[1]), (hi[0], lo[1]), (hi[0], hi[1]), (lo[0], hi[1])],
@@ -137,6 +143,8 @@ class EightMaze:
 def eight_maze(wall_height: float = 2.0, segment: float = 10.0, width: float = 5.0,
                thickness: float = 0.1) -> World:
     """Thesis §6.5: the eight-shaped maze; ``world.extras["maze"]`` is its :class:`EightMaze`."""
+    wall_height = check.real("wall_height", wall_height, 0.0, lo_open=True, unit="m")
+    thickness = check.real("thickness", thickness, 0.0, lo_open=True, unit="m")
     maze = EightMaze(segment, width)
     left, right = maze.walls()
     w = World(name=f"eight maze (walls {wall_height:g} m)")

@@ -514,6 +514,9 @@ class Snake2D:
 
         ``rates`` may be ``None``. Returns the whole record so far (see :meth:`record`).
         """
+        if not callable(controller):
+            raise TypeError(f"controller must be a callable (t, snake) -> (targets, rates), got "
+                            f"{controller!r} ({type(controller).__name__})")
         duration = check.real("duration", duration, 0.0, unit="s")
         steps = int(round(duration / self.params.dt))
         it = range(steps)
@@ -521,8 +524,11 @@ class Snake2D:
             from tqdm.auto import tqdm
             it = tqdm(it, desc="sim2d", leave=False)
         for _ in it:
-            targets, rates = controller(self.time, self)
-            self.step(targets, rates)
+            out = controller(self.time, self)
+            if not isinstance(out, tuple | list) or len(out) != 2:
+                raise TypeError(f"controller must return a pair (targets, rates) (rates may be "
+                                f"None), got {_describe(out)}")
+            self.step(*out)
         return self.record()
 
     def record(self) -> SnakeRecord:
@@ -536,3 +542,12 @@ class Snake2D:
         return SnakeRecord(t=np.asarray(r["t"]), positions=np.asarray(r["pos"]),
                            yaw=np.asarray(r["yaw"]), joint_angles=np.asarray(r["phi"]),
                            commanded=np.asarray(r["cmd"]), torques=tau)
+
+
+def _describe(value) -> str:
+    """A short description of a controller's output for an error message."""
+    if isinstance(value, np.ndarray):
+        return f"a bare array of shape {value.shape}"
+    if isinstance(value, tuple | list):
+        return f"a {type(value).__name__} of {len(value)} items"
+    return f"{value!r} ({type(value).__name__})"

@@ -1,0 +1,967 @@
+"""Every public entry point refuses its typical bad inputs with a clear error.
+
+The public names are read from the ``__all__`` of each library subpackage (``snakelab.gait``,
+``cpg``, ``snn``, ``coding``, ``analysis``, ``sim2d``, ``sim3d``, ``control``, ``tasks``; the apps
+and the deprecated shims are not walked). Each name has either rows in :data:`ROWS` (bad
+inputs: a wrong type, NaN or inf, a value out of range, a wrong shape) or an entry in
+:data:`EXEMPT` that says why it has none (a constant, a record of results, a protocol, a function
+without arguments). :func:`test_every_public_name_is_listed` fails when a name is added to an
+``__all__`` and to neither table, so a new entry point cannot be forgotten.
+
+A row is ``(parameter, call)``: ``call()`` must raise a ``ValueError`` or ``TypeError`` whose
+message contains ``parameter``. Every call constructs and calls once (no long simulation).
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import snakelab.analysis as an
+import snakelab.coding as co
+import snakelab.control as ct
+import snakelab.cpg as cp
+import snakelab.gait as ga
+import snakelab.sim2d as s2
+import snakelab.snn as sn
+import snakelab.tasks as tk
+
+SUBPACKAGES = ("gait", "cpg", "snn", "coding", "analysis", "sim2d", "sim3d", "control", "tasks")
+NAN, INF = math.nan, math.inf
+GAIT = ga.SlitheringParams()
+CLEAR = (ValueError, TypeError)
+
+
+def _sim3d():
+    return importlib.import_module("snakelab.sim3d")
+
+
+def _proximity_encoder():
+    return co.ProximityEncoder(3)
+
+
+def _missing(tmp=Path("/nonexistent/snakelab/no_such_network.npz")):
+    return tmp
+
+
+# The record of bad inputs, entry point -> [(parameter the message must name, call), ...].
+ROWS: dict[str, list[tuple[str, object]]] = {
+    # ------------------------------------------------------------------------------- gait
+    "gait.SlitheringParams": [
+        ("amplitude", lambda: ga.SlitheringParams(amplitude=NAN)),
+        ("amplitude", lambda: ga.SlitheringParams(amplitude="0.5")),
+        ("n_joints", lambda: ga.SlitheringParams(n_joints=1)),
+        ("n_joints", lambda: ga.SlitheringParams(n_joints=8.0)),
+        ("bias", lambda: ga.SlitheringParams(bias=INF)),
+        ("amplitude_deg", lambda: ga.SlitheringParams.from_degrees("40")),
+    ],
+    "gait.joint_angles": [
+        ("params", lambda: ga.joint_angles({}, 0.0)),
+        ("t", lambda: ga.joint_angles(GAIT, NAN)),
+        ("t", lambda: ga.joint_angles(GAIT, np.zeros((2, 2)))),
+    ],
+    "gait.joint_rates": [
+        ("params", lambda: ga.joint_rates(None, 0.0)),
+        ("t", lambda: ga.joint_rates(GAIT, INF)),
+    ],
+    "gait.wave_phase": [
+        ("params", lambda: ga.wave_phase("x", 0.0)),
+        ("t", lambda: ga.wave_phase(GAIT, NAN)),
+    ],
+    "gait.body_profile": [
+        ("p_head", lambda: ga.body_profile(NAN, 1.0, 8)),
+        ("p_tail", lambda: ga.body_profile(1.0, 2.0, 8)),
+        ("n_joints", lambda: ga.body_profile(1.0, 1.0, 1)),
+    ],
+    "gait.serpentine_curvature": [
+        ("s", lambda: ga.serpentine_curvature(NAN, 0.5, 1.0)),
+        ("s", lambda: ga.serpentine_curvature(INF, 0.5, 1.0)),
+        ("s", lambda: ga.serpentine_curvature("x", 0.5, 1.0)),
+        ("wavelength", lambda: ga.serpentine_curvature(0.0, 0.5, 0.0)),
+        ("alpha", lambda: ga.serpentine_curvature(0.0, NAN, 1.0)),
+    ],
+    "gait.serpentine_angle": [
+        ("s", lambda: ga.serpentine_angle(NAN, 0.5, 1.0)),
+        ("s", lambda: ga.serpentine_angle([0.0, INF], 0.5, 1.0)),
+        ("wavelength", lambda: ga.serpentine_angle(0.0, 0.5, -1.0)),
+    ],
+    "gait.serpentine_joint_angles": [
+        ("alpha", lambda: ga.serpentine_joint_angles(NAN, 1.0, 0.35, 8)),
+        ("wavelength", lambda: ga.serpentine_joint_angles(0.5, 0.0, 0.35, 8)),
+        ("module_length", lambda: ga.serpentine_joint_angles(0.5, 1.0, -1.0, 8)),
+        ("n_joints", lambda: ga.serpentine_joint_angles(0.5, 1.0, 0.35, "8")),
+    ],
+    "gait.wave_amplitude": [
+        ("alpha", lambda: ga.wave_amplitude(NAN, 1.0, 0.35)),
+        ("wavelength", lambda: ga.wave_amplitude(0.5, 0.0, 0.35)),
+        ("module_length", lambda: ga.wave_amplitude(0.5, 1.0, INF)),
+    ],
+    "gait.module_angles": [
+        ("amplitude", lambda: ga.module_angles(2.0, 0.7, 8)),
+        ("phase_lag", lambda: ga.module_angles(0.5, NAN, 8)),
+        ("n_joints", lambda: ga.module_angles(0.5, 0.7, 0)),
+    ],
+    "gait.effective_length": [
+        ("module_length", lambda: ga.effective_length(0.5, 0.7, 8, 0.0)),
+        ("reference", lambda: ga.effective_length(0.5, 0.7, 8, 0.35, reference="tail")),
+        ("n_phases", lambda: ga.effective_length(0.5, 0.7, 8, 0.35, n_phases=0)),
+    ],
+    "gait.turning_radius": [
+        ("bias", lambda: ga.turning_radius(NAN, 0.5, 0.7, 8, 0.35)),
+        ("bias", lambda: ga.turning_radius(2.0, 0.5, 0.7, 8, 0.35)),
+        ("amplitude", lambda: ga.turning_radius(0.1, "a", 0.7, 8, 0.35)),
+    ],
+    "gait.bias_for_radius": [
+        ("radius", lambda: ga.bias_for_radius("abc", 0.5, 0.7, 8, 0.35)),
+        ("radius", lambda: ga.bias_for_radius(None, 0.5, 0.7, 8, 0.35)),
+        ("radius", lambda: ga.bias_for_radius(NAN, 0.5, 0.7, 8, 0.35)),
+        ("radius", lambda: ga.bias_for_radius(0.0, 0.5, 0.7, 8, 0.35)),
+        ("radius", lambda: ga.bias_for_radius(0.01, 0.5, 0.7, 8, 0.35)),
+    ],
+    "gait.turning_radius_printed": [
+        ("bias", lambda: ga.turning_radius_printed(INF, 0.5, 0.7, 8, 0.35)),
+        ("module_length", lambda: ga.turning_radius_printed(0.1, 0.5, 0.7, 8, -1.0)),
+    ],
+    "gait.head_compensation_angle": [
+        ("phase_lag", lambda: ga.head_compensation_angle(np.zeros(7), NAN)),
+        ("rest_joint_angles", lambda: ga.head_compensation_angle([0.0, NAN, 0.0], 0.7)),
+    ],
+    "gait.head_compensation_coefficients": [
+        ("n_joints", lambda: ga.head_compensation_coefficients(1, 0.7)),
+        ("phase_lag", lambda: ga.head_compensation_coefficients(8, INF)),
+    ],
+    "gait.head_relative_heading": [
+        ("phase_lag", lambda: ga.head_relative_heading(np.zeros(8), NAN)),
+        ("joint_angles_all", lambda: ga.head_relative_heading([0.0, NAN, 0.0, 0.0], 0.7)),
+    ],
+    "gait.chain_pose": [
+        ("head_pose", lambda: ga.chain_pose((0.0, 0.0), np.zeros(8), 0.35)),
+        ("joint_angles", lambda: ga.chain_pose((0.0, 0.0, 0.0), [0.0, NAN], 0.35)),
+        ("module_length", lambda: ga.chain_pose((0.0, 0.0, 0.0), np.zeros(8), -1.0)),
+        ("module_length", lambda: ga.chain_pose((0.0, 0.0, 0.0), np.zeros(8), NAN)),
+    ],
+    "gait.simulate_noslip_chain": [
+        ("duration", lambda: ga.simulate_noslip_chain(lambda t: np.zeros(8), lambda t: np.zeros(8), NAN)),
+        ("dt", lambda: ga.simulate_noslip_chain(lambda t: np.zeros(8), lambda t: np.zeros(8), 1.0, dt=0.0)),
+        ("head_pose", lambda: ga.simulate_noslip_chain(lambda t: np.zeros(8), lambda t: np.zeros(8), 1.0,
+                                                       head_pose=(0.0, 0.0))),
+    ],
+    "gait.Gait3DParams": [
+        ("n_joints", lambda: ga.Gait3DParams(n_joints=0)),
+        ("amplitude_lateral", lambda: ga.Gait3DParams(amplitude_lateral=NAN)),
+        ("frequency_dorsal", lambda: ga.Gait3DParams(frequency_dorsal="1")),
+    ],
+    "gait.gait3d_joint_angles": [
+        ("params", lambda: ga.gait3d_joint_angles(GAIT, 0.0)),
+        ("t", lambda: ga.gait3d_joint_angles(ga.Gait3DParams(), NAN)),
+    ],
+    "gait.gait3d_preset": [
+        ("name", lambda: ga.gait3d_preset("moonwalk")),
+        ("n_joints", lambda: ga.gait3d_preset("rolling", n_joints=0)),
+        ("frequency", lambda: ga.gait3d_preset("rolling", frequency=NAN)),
+    ],
+    # -------------------------------------------------------------------------------- cpg
+    **{f"cpg.{name}": [
+        ("n_oscillators", (lambda c=name: getattr(cp, c)(0))),
+        ("n_oscillators", (lambda c=name: getattr(cp, c)(8.5))),
+        ("t", (lambda c=name: getattr(cp, c)(8).advance(NAN))),
+        ("t", (lambda c=name: getattr(cp, c)(8).advance(INF))),
+        ("dt", (lambda c=name: getattr(cp, c)(8).step(-0.01))),
+        ("method", (lambda c=name: getattr(cp, c)(8, method="rk5"))),
+    ] for name in ("ChainCPG", "GradientCPG", "KuramotoCPG", "HopfCPG", "VanDerPolCPG")},
+    "cpg.CPGCommand": [
+        ("frequency", lambda: cp.CPGCommand(frequency=NAN)),
+        ("amplitude", lambda: cp.CPGCommand(amplitude="0.5")),
+        ("phase_lag", lambda: cp.CPGCommand(phase_lag=INF)),
+    ],
+    "cpg.GradientCPGParams": [
+        ("mu", lambda: cp.GradientCPGParams(mu=-1.0)),
+        ("a", lambda: cp.GradientCPGParams(a=NAN)),
+    ],
+    "cpg.KuramotoCPGParams": [
+        ("coupling", lambda: cp.KuramotoCPGParams(coupling=NAN)),
+        ("a", lambda: cp.KuramotoCPGParams(a=-1.0)),
+    ],
+    "cpg.HopfCPGParams": [
+        ("gamma", lambda: cp.HopfCPGParams(gamma=NAN)),
+        ("coupling", lambda: cp.HopfCPGParams(coupling="x")),
+    ],
+    "cpg.VanDerPolCPGParams": [
+        ("alpha", lambda: cp.VanDerPolCPGParams(alpha=NAN)),
+        ("a", lambda: cp.VanDerPolCPGParams(a=-1.0)),
+    ],
+    "cpg.incidence_matrix": [
+        ("n", lambda: cp.incidence_matrix(0)),
+        ("n", lambda: cp.incidence_matrix(2.5)),
+    ],
+    "cpg.coupling_matrices": [
+        ("n", lambda: cp.coupling_matrices(0)),
+        ("mu", lambda: cp.coupling_matrices(4, mu=NAN)),
+    ],
+    "cpg.printed_matrices": [
+        ("n", lambda: cp.printed_matrices(-1)),
+        ("mu", lambda: cp.printed_matrices(4, mu=NAN)),
+    ],
+    "cpg.convergence_tolerance": [
+        ("x", lambda: cp.convergence_tolerance([0.0, NAN])),
+        ("x", lambda: cp.convergence_tolerance("x")),
+    ],
+    "cpg.convergence_time": [
+        ("threshold", lambda: cp.convergence_time(np.arange(3.0), np.zeros(3), NAN)),
+        ("tolerance", lambda: cp.convergence_time(np.arange(3.0), np.zeros(2), 0.1)),
+    ],
+    "cpg.rk4_step": [
+        ("dt", lambda: cp.rk4_step(lambda y: -y, np.ones(2), NAN)),
+        ("f", lambda: cp.rk4_step(None, np.ones(2), 0.01)),
+    ],
+    "cpg.euler_step": [
+        ("dt", lambda: cp.euler_step(lambda y: -y, np.ones(2), -0.1)),
+        ("f", lambda: cp.euler_step("f", np.ones(2), 0.01)),
+    ],
+    "cpg.potential_grid": [
+        ("mu", lambda: cp.potential_grid(NAN, [0.5, 0.5])),
+        ("points", lambda: cp.potential_grid(1.0, [0.5, 0.5], points=1)),
+    ],
+    "cpg.phase_difference_paths": [
+        ("duration", lambda: cp.phase_difference_paths(1.0, [0.5, 0.5], [[0.0, 0.0]], -1.0)),
+        ("mu", lambda: cp.phase_difference_paths(NAN, [0.5, 0.5], [[0.0, 0.0]], 1.0)),
+    ],
+    "cpg.filter_step_response": [
+        ("a", lambda: cp.filter_step_response(1.0, -1.0, np.arange(3.0))),
+        ("target", lambda: cp.filter_step_response(NAN, 10.0, np.arange(3.0))),
+        ("t", lambda: cp.filter_step_response(1.0, 10.0, [0.0, NAN])),
+    ],
+    "cpg.convergence_run": [
+        ("duration", lambda: cp.convergence_run(1.0, np.zeros(4), 0.7, -1.0)),
+        ("mu", lambda: cp.convergence_run(NAN, np.zeros(4), 0.7, 1.0)),
+        ("dt", lambda: cp.convergence_run(1.0, np.zeros(4), 0.7, 1.0, dt=0.0)),
+    ],
+    # -------------------------------------------------------------------------------- snn
+    "snn.LIFParams": [
+        ("tau_m", lambda: sn.LIFParams(tau_m=-1.0)),
+        ("C_m", lambda: sn.LIFParams(C_m=NAN)),
+        ("V_th", lambda: sn.LIFParams(V_th="x")),
+    ],
+    "snn.RSTDPParams": [
+        ("tau_c", lambda: sn.RSTDPParams(tau_c=0.0)),
+        ("A_plus", lambda: sn.RSTDPParams(A_plus=NAN)),
+    ],
+    "snn.simulate_lif": [
+        ("params", lambda: sn.simulate_lif(None, np.zeros((10, 1)))),
+        ("dt", lambda: sn.simulate_lif(sn.LIFParams(), np.zeros((10, 1)), dt=0.0)),
+        ("ex_input", lambda: sn.simulate_lif(sn.LIFParams(), np.full((10, 1), NAN))),
+    ],
+    "snn.lif_rate": [
+        ("current", lambda: sn.lif_rate(sn.LIFParams(), NAN)),
+        ("params", lambda: sn.lif_rate("p", 400.0)),
+    ],
+    "snn.poisson_counts": [
+        ("rates", lambda: sn.poisson_counts([NAN], 10, 0.1, np.random.default_rng(0))),
+        ("rates", lambda: sn.poisson_counts([-1.0], 10, 0.1, np.random.default_rng(0))),
+        ("n_steps", lambda: sn.poisson_counts([10.0], 0, 0.1, np.random.default_rng(0))),
+        ("dt", lambda: sn.poisson_counts([10.0], 10, 0.0, np.random.default_rng(0))),
+        ("dt", lambda: sn.poisson_counts([10.0], 10, NAN, np.random.default_rng(0))),
+        ("rng", lambda: sn.poisson_counts([10.0], 10, 0.1, 42)),
+    ],
+    "snn.poisson_events": [
+        ("rates", lambda: sn.poisson_events([[1.0]], 10, 0.1, np.random.default_rng(0))),
+        ("dt", lambda: sn.poisson_events([10.0], 10, -0.1, np.random.default_rng(0))),
+    ],
+    "snn.spike_times_to_counts": [
+        ("times[0]", lambda: sn.spike_times_to_counts([np.array([NAN])], 10, 0.1)),
+        ("n_steps", lambda: sn.spike_times_to_counts([np.array([0.1])], -1, 0.1)),
+        ("dt", lambda: sn.spike_times_to_counts([np.array([0.1])], 10, 0.0)),
+        ("times", lambda: sn.spike_times_to_counts(3.0, 10, 0.1)),
+    ],
+    "snn.counts_to_times": [
+        ("counts", lambda: sn.counts_to_times(np.zeros(3), 0.1)),
+        ("dt", lambda: sn.counts_to_times(np.zeros((3, 1)), NAN)),
+    ],
+    "snn.RSTDPNetwork": [
+        ("n_inputs", lambda: sn.RSTDPNetwork(0)),
+        ("n_outputs", lambda: sn.RSTDPNetwork(4, "2")),
+        ("dt", lambda: sn.RSTDPNetwork(4, 2, dt=NAN)),
+        ("rng", lambda: sn.RSTDPNetwork(4, 2, rng="seed")),
+        ("rng", lambda: sn.RSTDPNetwork(4, 2, rng=-1)),
+        ("path", lambda: sn.RSTDPNetwork.load(_missing())),
+        ("rates", lambda: sn.RSTDPNetwork(4, 2).step(np.full(4, NAN))),
+    ],
+    "snn.HiddenRSTDPNetwork": [
+        ("n_hidden", lambda: sn.HiddenRSTDPNetwork(4, 0, 2)),
+        ("n_inputs", lambda: sn.HiddenRSTDPNetwork(0, 3, 2)),
+        ("n_outputs", lambda: sn.HiddenRSTDPNetwork(4, 3, 0)),
+        ("rng", lambda: sn.HiddenRSTDPNetwork(4, 3, 2, rng=1.5)),
+        ("path", lambda: sn.HiddenRSTDPNetwork.load(_missing())),
+    ],
+    "snn.save_network": [
+        ("net", lambda: sn.save_network("net", "/tmp/x.npz")),
+    ],
+    "snn.load_network": [
+        ("path", lambda: sn.load_network(_missing())),
+        ("path", lambda: sn.load_network(Path(__file__))),
+    ],
+    "snn.stdp_window": [
+        ("dt_ms", lambda: sn.stdp_window([NAN])),
+        ("stdp", lambda: sn.stdp_window([1.0], stdp="x")),
+    ],
+    "snn.weight_change_write": [
+        ("duration_ms", lambda: sn.weight_change_write(1.0, 1.0, -1.0)),
+        ("c0", lambda: sn.weight_change_write(NAN, 1.0, 10.0)),
+    ],
+    "snn.weight_change_hold": [
+        ("duration_ms", lambda: sn.weight_change_hold(1.0, 1.0, NAN)),
+        ("n0", lambda: sn.weight_change_hold(1.0, "x", 10.0)),
+    ],
+    "snn.eligibility_trace": [
+        ("pre_times", lambda: sn.eligibility_trace([NAN], [5.0], np.arange(3.0))),
+        ("t", lambda: sn.eligibility_trace([1.0], [5.0], [NAN])),
+    ],
+    "snn.alpha_psc": [
+        ("tau_syn", lambda: sn.alpha_psc(np.arange(3.0), 1.0, 0.0)),
+        ("weight", lambda: sn.alpha_psc(np.arange(3.0), NAN, 2.0)),
+        ("t_ms", lambda: sn.alpha_psc([NAN], 1.0, 2.0)),
+    ],
+    "snn.rheobase": [
+        ("params", lambda: sn.rheobase(None)),
+    ],
+    "snn.fi_curve": [
+        ("currents", lambda: sn.fi_curve([NAN])),
+        ("duration_ms", lambda: sn.fi_curve([400.0], duration_ms=-1.0)),
+        ("dt", lambda: sn.fi_curve([400.0], dt=0.0)),
+    ],
+    "snn.lif_response": [
+        ("params", lambda: sn.lif_response(None, [1.0], 100.0)),
+        ("duration_ms", lambda: sn.lif_response(sn.LIFParams(), [1.0], 100.0, duration_ms=NAN)),
+        ("weight_ex", lambda: sn.lif_response(sn.LIFParams(), [1.0], NAN)),
+    ],
+    "snn.measured_window": [
+        ("offsets_ms", lambda: sn.measured_window([NAN])),
+        ("delay", lambda: sn.measured_window([5.0], delay=-1.0)),
+    ],
+    "snn.rstdp_run": [
+        ("mode", lambda: sn.rstdp_run(mode="nope")),
+        ("tau_c", lambda: sn.rstdp_run(tau_c=-1.0)),
+        ("duration_ms", lambda: sn.rstdp_run(duration_ms=NAN)),
+    ],
+    "snn.membrane_charging": [
+        ("current", lambda: sn.membrane_charging(sn.LIFParams(), NAN, np.arange(3.0))),
+        ("t_ms", lambda: sn.membrane_charging(sn.LIFParams(), 100.0, [NAN])),
+    ],
+    "snn.euler_psp": [
+        ("steps", lambda: sn.euler_psp(sn.LIFParams(), 1.0, 0)),
+        ("dt", lambda: sn.euler_psp(sn.LIFParams(), 1.0, 10, dt=0.0)),
+        ("weight", lambda: sn.euler_psp(sn.LIFParams(), NAN, 10)),
+    ],
+    # ----------------------------------------------------------------------------- coding
+    "coding.ImageRateParams": [
+        ("grid", lambda: co.ImageRateParams(grid=(0, 16))),
+        ("max_rate", lambda: co.ImageRateParams(max_rate=NAN)),
+        ("channel", lambda: co.ImageRateParams(channel=5)),
+    ],
+    "coding.image_to_rates": [
+        ("image", lambda: co.image_to_rates(np.zeros(3))),
+        ("image", lambda: co.image_to_rates("x")),
+        ("params", lambda: co.image_to_rates(np.zeros((64, 64, 3)), params="p")),
+    ],
+    "coding.ProximityEncoderParams": [
+        ("dt", lambda: co.ProximityEncoderParams(dt=0.3)),
+        ("dt", lambda: co.ProximityEncoderParams(dt=0.0)),
+        ("window_ms", lambda: co.ProximityEncoderParams(window_ms=NAN)),
+        ("a", lambda: co.ProximityEncoderParams(a=-1.0)),
+    ],
+    "coding.ProximityEncoder": [
+        ("params", lambda: co.ProximityEncoder(3, "x")),
+        ("n_sensors", lambda: co.ProximityEncoder(0)),
+        ("n_sensors", lambda: co.ProximityEncoder("3")),
+        ("distances", lambda: _proximity_encoder().encode(np.zeros(2))),
+        ("readings", lambda: _proximity_encoder().encode_counts(np.zeros(3))),
+    ],
+    "coding.proximity_input": [
+        ("d_max", lambda: co.proximity_input([0.5], d_max=0.0)),
+        ("distances", lambda: co.proximity_input("x")),
+    ],
+    "coding.EventAccumulator": [
+        ("n_frames", lambda: co.EventAccumulator(0)),
+        ("n_frames", lambda: co.EventAccumulator(2.5)),
+    ],
+    "coding.DVSEncoderParams": [
+        ("n_frames", lambda: co.DVSEncoderParams(n_frames=0)),
+        ("max_rate", lambda: co.DVSEncoderParams(max_rate=NAN)),
+        ("grid", lambda: co.DVSEncoderParams(grid=(0, 8))),
+    ],
+    "coding.DVSEncoder": [
+        ("params", lambda: co.DVSEncoder("x")),
+    ],
+    "coding.DecoderParams": [
+        ("step_ms", lambda: co.DecoderParams(step_ms=0.0)),
+        ("c_turn", lambda: co.DecoderParams(c_turn=NAN)),
+    ],
+    "coding.SteeringDecoder": [
+        ("params", lambda: co.SteeringDecoder("x")),
+        ("bias", lambda: co.SteeringDecoder(bias=NAN)),
+        ("n_left", lambda: co.SteeringDecoder().decode(-1, 0)),
+    ],
+    "coding.bias_to_radius": [
+        ("effective_length", lambda: co.bias_to_radius(0.1, -1.0, 8)),
+        ("n_joints", lambda: co.bias_to_radius(0.1, 2.0, 0)),
+        ("r_min", lambda: co.bias_to_radius(0.1, 2.0, 8, r_min=NAN)),
+    ],
+    # --------------------------------------------------------------------------- analysis
+    "analysis.fit_circle": [
+        ("points", lambda: an.fit_circle(np.zeros((5, 3)))),
+        ("points", lambda: an.fit_circle([[0.0, 0.0], [NAN, 1.0], [1.0, 0.0]])),
+        ("points", lambda: an.fit_circle(np.zeros((2, 2)))),
+    ],
+    "analysis.forward_speed": [
+        ("points", lambda: an.forward_speed(np.arange(3.0), np.zeros((4, 2)))),
+        ("period", lambda: an.forward_speed(np.arange(3.0), np.zeros((3, 2)), period=-1.0)),
+        ("t", lambda: an.forward_speed([0.0, NAN, 2.0], np.zeros((3, 2)))),
+    ],
+    "analysis.head_roll_turns": [
+        ("head_quat", lambda: an.head_roll_turns(np.zeros((5, 3)))),
+        ("head_quat", lambda: an.head_roll_turns(np.full((5, 4), NAN))),
+    ],
+    "analysis.locomotion_speeds": [
+        ("com_xy", lambda: an.locomotion_speeds(np.arange(3.0), np.zeros((2, 2)), np.zeros((3, 2)))),
+        ("window", lambda: an.locomotion_speeds(np.arange(3.0), np.zeros((3, 2)), np.zeros((3, 2)),
+                                                window=-1.0)),
+    ],
+    "analysis.path_length": [
+        ("points", lambda: an.path_length(np.zeros(3))),
+        ("points", lambda: an.path_length([[0.0, 0.0], [NAN, 0.0]])),
+    ],
+    "analysis.sideways_speed": [
+        ("com_xy", lambda: an.sideways_speed(np.arange(3.0), np.zeros((3, 3)), np.zeros((3, 2)))),
+        ("t", lambda: an.sideways_speed([0.0, INF, 1.0], np.zeros((3, 2)), np.zeros((3, 2)))),
+    ],
+    "analysis.torque_load": [
+        ("joints", lambda: an.torque_load(np.zeros((3, 2)), joints="mean")),
+        ("torques", lambda: an.torque_load(np.full((3, 2), NAN))),
+    ],
+    "analysis.track_deviation": [
+        ("points", lambda: an.track_deviation(lambda t: (0.0, 0.0), np.zeros(3))),
+        ("path", lambda: an.track_deviation(np.zeros(3), np.zeros((3, 2)))),
+    ],
+    "analysis.transition_torque_ratio": [
+        ("t_switch", lambda: an.transition_torque_ratio(np.arange(5.0), np.zeros((5, 2)), NAN)),
+        ("joints", lambda: an.transition_torque_ratio(np.arange(5.0), np.zeros((5, 2)), 2.0, joints="x")),
+        ("torques", lambda: an.transition_torque_ratio(np.arange(5.0), np.zeros((4, 2)), 2.0)),
+    ],
+    "analysis.turning_circle": [
+        ("period", lambda: an.turning_circle(np.arange(5.0), np.zeros((5, 2)), -1.0, 0.0)),
+        ("start", lambda: an.turning_circle(np.arange(5.0), np.zeros((5, 2)), 1.0, NAN)),
+    ],
+    "analysis.whole_periods": [
+        ("period", lambda: an.whole_periods(np.arange(5.0), 0.0, 0.0)),
+        ("start", lambda: an.whole_periods(np.arange(5.0), 1.0, INF)),
+    ],
+    "analysis.yaw_amplitude": [
+        ("yaw", lambda: an.yaw_amplitude(np.arange(5.0), np.zeros(4))),
+        ("period", lambda: an.yaw_amplitude(np.arange(5.0), np.zeros(5), period=NAN)),
+    ],
+    # ------------------------------------------------------------------------------ sim2d
+    "sim2d.Snake2D": [
+        ("params", lambda: s2.Snake2D("x")),
+        ("head_pose", lambda: s2.Snake2D(head_pose=(0.0, 0.0))),
+        ("head_pose", lambda: s2.Snake2D(head_pose=(0.0, NAN, 0.0))),
+        ("controller", lambda: s2.Snake2D().run(lambda t, s: np.zeros(8), 0.1)),
+        ("controller", lambda: s2.Snake2D().run("c", 0.1)),
+        ("duration", lambda: s2.Snake2D().run(lambda t, s: (np.zeros(8), None), NAN)),
+        ("targets", lambda: s2.Snake2D().step(np.zeros(3))),
+    ],
+    "sim2d.SnakeParams": [
+        ("n_modules", lambda: s2.SnakeParams(n_modules=1)),
+        ("module_length", lambda: s2.SnakeParams(module_length=-1.0)),
+        ("friction_lateral", lambda: s2.SnakeParams(friction_lateral=NAN)),
+    ],
+    "sim2d.animate": [
+        ("record", lambda: s2.animate("r")),
+    ],
+    "sim2d.draw_snake": [
+        ("positions", lambda: s2.draw_snake(None, np.zeros(3), np.zeros(3))),
+    ],
+    "sim2d.plot_top_view": [
+        ("record", lambda: s2.plot_top_view("r")),
+    ],
+    "sim2d.Box": [
+        ("center", lambda: s2.Box((0.0,))),
+        ("size", lambda: s2.Box((0.0, 0.0), size=(-1.0, 1.0))),
+        ("height", lambda: s2.Box((0.0, 0.0), height=NAN)),
+    ],
+    "sim2d.Cylinder": [
+        ("radius", lambda: s2.Cylinder((0.0, 0.0), radius=0.0)),
+        ("center", lambda: s2.Cylinder((NAN, 0.0))),
+    ],
+    "sim2d.TargetBall": [
+        ("radius", lambda: s2.TargetBall(radius=-1.0)),
+        ("path", lambda: s2.TargetBall(path="x")),
+    ],
+    "sim2d.Wall": [
+        ("points", lambda: s2.Wall(((0.0, 0.0),))),
+        ("height", lambda: s2.Wall(((0.0, 0.0), (1.0, 0.0)), height=NAN)),
+        ("thickness", lambda: s2.Wall(((0.0, 0.0), (1.0, 0.0)), thickness=-1.0)),
+    ],
+    "sim2d.World": [
+        ("height", lambda: s2.World().add_wall([(0.0, 0.0), (1.0, 0.0)], height=-1.0)),
+        ("radius", lambda: s2.World().add_cylinder((0.0, 0.0), radius=NAN)),
+    ],
+    "sim2d.Camera": [
+        ("world", lambda: s2.Camera().render("x", (0.0, 0.0, 0.0))),
+        ("pose", lambda: s2.Camera().render(s2.World(), (0.0, 0.0))),
+        ("params", lambda: s2.Camera("p")),
+    ],
+    "sim2d.CameraParams": [
+        ("width", lambda: s2.CameraParams(width=0)),
+        ("fov", lambda: s2.CameraParams(fov=NAN)),
+    ],
+    "sim2d.DVS": [
+        ("params", lambda: s2.DVS("p")),
+        ("world", lambda: s2.DVS().step("w", (0.0, 0.0, 0.0))),
+    ],
+    "sim2d.DVSSensorParams": [
+        ("threshold", lambda: s2.DVSSensorParams(threshold=-1.0)),
+        ("width", lambda: s2.DVSSensorParams(width=0)),
+    ],
+    "sim2d.ProximitySensorParams": [
+        ("min_range", lambda: s2.ProximitySensorParams(min_range=NAN)),
+        ("max_range", lambda: s2.ProximitySensorParams(max_range=0.05)),
+        ("angles", lambda: s2.ProximitySensorParams(angles=(0.0,))),
+    ],
+    "sim2d.ProximitySensors": [
+        ("params", lambda: s2.ProximitySensors("p")),
+        ("world", lambda: s2.ProximitySensors().read("w", (0.0, 0.0, 0.0))),
+        ("pose", lambda: s2.ProximitySensors().read(s2.World(), (0.0, NAN, 0.0))),
+    ],
+    "sim2d.Shading": [
+        ("wall_ambient", lambda: s2.Shading(wall_ambient=NAN)),
+        ("fog_distance", lambda: s2.Shading(fog_distance=-1.0)),
+    ],
+    "sim2d.cast_rays": [
+        ("geometry", lambda: s2.cast_rays("g", np.zeros((1, 2)), np.zeros(1))),
+        ("origins", lambda: s2.cast_rays(s2.World().geometry(), np.zeros((1, 3)), np.zeros(1))),
+    ],
+    "sim2d.dvs_events": [
+        ("threshold", lambda: s2.dvs_events(np.zeros((4, 4)), np.zeros((4, 4)), threshold=-1.0)),
+        ("current", lambda: s2.dvs_events(np.zeros((4, 4)), np.zeros((4, 5)))),
+    ],
+    "sim2d.log_intensity": [
+        ("eps", lambda: s2.log_intensity(np.zeros((4, 4)), eps=0.0)),
+        ("frame", lambda: s2.log_intensity("x")),
+    ],
+    "sim2d.luminance": [
+        ("img", lambda: s2.luminance(np.zeros((4, 4, 2)))),
+        ("img", lambda: s2.luminance("x")),
+    ],
+    "sim2d.ray_circle_hits": [
+        ("circles", lambda: s2.ray_circle_hits(np.zeros((1, 2)), np.ones((1, 2)), np.zeros((1, 2)))),
+        ("origins", lambda: s2.ray_circle_hits(np.zeros((1, 3)), np.ones((1, 2)), np.zeros((1, 3)))),
+    ],
+    "sim2d.ray_segment_hits": [
+        ("segments", lambda: s2.ray_segment_hits(np.zeros((1, 2)), np.ones((1, 2)), np.zeros((1, 3)))),
+        ("directions", lambda: s2.ray_segment_hits(np.zeros((1, 2)), np.full((1, 2), NAN), np.zeros((1, 4)))),
+    ],
+    "sim2d.red_mask": [
+        ("img", lambda: s2.red_mask(np.zeros((4, 4)))),
+        ("threshold", lambda: s2.red_mask(np.zeros((4, 4, 3)), threshold=NAN)),
+    ],
+    "sim2d.EightMaze": [
+        ("segment", lambda: s2.EightMaze(segment=-1.0)),
+        ("width", lambda: s2.EightMaze(width=NAN)),
+    ],
+    "sim2d.add_boundary": [
+        ("world", lambda: s2.add_boundary("w", np.zeros((2, 2)), 1.0, 1.0)),
+        ("path_pts", lambda: s2.add_boundary(s2.World(), np.zeros(3), 1.0, 1.0)),
+        ("height", lambda: s2.add_boundary(s2.World(), np.zeros((2, 2)), 1.0, -1.0)),
+        ("margin", lambda: s2.add_boundary(s2.World(), np.zeros((2, 2)), NAN, 1.0)),
+    ],
+    "sim2d.draw_world": [
+        ("world", lambda: s2.draw_world("w")),
+    ],
+    "sim2d.eight_maze": [
+        ("wall_height", lambda: s2.eight_maze(wall_height=-1.0)),
+        ("wall_height", lambda: s2.eight_maze(wall_height="2")),
+        ("thickness", lambda: s2.eight_maze(thickness=0.0)),
+        ("segment", lambda: s2.eight_maze(segment=NAN)),
+    ],
+    "sim2d.mirror_y": [
+        ("points", lambda: s2.mirror_y(np.zeros(3))),
+        ("points", lambda: s2.mirror_y("x")),
+    ],
+    "sim2d.turtle_polyline": [
+        ("start", lambda: s2.turtle_polyline((0.0,), 0.0, [(1.0, 0.0)])),
+        ("heading", lambda: s2.turtle_polyline((0.0, 0.0), NAN, [(1.0, 0.0)])),
+    ],
+    # ------------------------------------------------------------------------------ sim3d
+    "sim3d.ModularSnakeParams": [
+        ("n_modules", lambda: _sim3d().ModularSnakeParams(n_modules=1)),
+        ("total_length", lambda: _sim3d().ModularSnakeParams(total_length=NAN)),
+        ("joint_limit", lambda: _sim3d().ModularSnakeParams(joint_limit=-1.0)),
+    ],
+    "sim3d.servo_torque_nm": [
+        ("torque_kgcm", lambda: _sim3d().servo_torque_nm(NAN)),
+        ("torque_kgcm", lambda: _sim3d().servo_torque_nm("12")),
+    ],
+    "sim3d.servo_speed_rad_s": [
+        ("seconds_per_60deg", lambda: _sim3d().servo_speed_rad_s(0.0)),
+        ("seconds_per_60deg", lambda: _sim3d().servo_speed_rad_s(INF)),
+    ],
+    "sim3d.build_mjcf": [
+        ("params", lambda: _sim3d().build_mjcf("p")),
+        ("name", lambda: _sim3d().build_mjcf(name="a b<")),
+    ],
+    "sim3d.build_model": [
+        ("params", lambda: _sim3d().build_model("p")),
+    ],
+    "sim3d.joint_axes": [
+        ("params", lambda: _sim3d().joint_axes(None)),
+    ],
+    "sim3d.make_renderer": [
+        ("model", lambda: _sim3d().make_renderer("m")),
+        ("width", lambda: _sim3d().make_renderer(_sim3d().build_model(), width=0)),
+    ],
+    "sim3d.Snake3D": [
+        ("params", lambda: _sim3d().Snake3D("p")),
+        ("heading", lambda: _sim3d().Snake3D(heading=NAN)),
+        ("position", lambda: _sim3d().Snake3D(position=(0.0,))),
+        ("joint_targets", lambda: _sim3d().Snake3D().step(np.zeros(2))),
+    ],
+    "sim3d.check_gait": [
+        ("gait", lambda: _sim3d().check_gait("g", _sim3d().ModularSnakeParams())),
+        ("snake", lambda: _sim3d().check_gait(ga.Gait3DParams(), "s")),
+    ],
+    # ---------------------------------------------------------------------------- control
+    "control.CPG3DController": [
+        ("params", lambda: ct.CPG3DController(GAIT)),
+        ("max_step", lambda: ct.CPG3DController(ga.Gait3DParams(), max_step=0.0)),
+        ("start", lambda: ct.CPG3DController(ga.Gait3DParams(), start="x")),
+    ],
+    "control.CPGController": [
+        ("params", lambda: ct.CPGController("p")),
+        ("compensation_source", lambda: ct.CPGController(compensation_source="x")),
+        ("t0", lambda: ct.CPGController(t0=NAN)),
+        ("max_step", lambda: ct.CPGController(max_step=-1.0)),
+    ],
+    "control.Gait3DController": [
+        ("params", lambda: ct.Gait3DController(GAIT)),
+        ("t0", lambda: ct.Gait3DController(ga.Gait3DParams(), t0=NAN)),
+    ],
+    "control.SlitheringController": [
+        ("params", lambda: ct.SlitheringController("p")),
+        ("compensation_source", lambda: ct.SlitheringController(compensation_source="x")),
+        ("t0", lambda: ct.SlitheringController(t0=INF)),
+    ],
+    "control.command_from_gait": [
+        ("params", lambda: ct.command_from_gait("p")),
+    ],
+    "control.commands_from_gait3d": [
+        ("params", lambda: ct.commands_from_gait3d(GAIT)),
+    ],
+    "control.switch_at": [
+        ("t_switch", lambda: ct.switch_at(ct.SlitheringController(), GAIT, NAN)),
+    ],
+    # ------------------------------------------------------------------------------ tasks
+    "tasks.Command": [
+        ("bias", lambda: tk.Command(bias=NAN)),
+        ("frequency", lambda: tk.Command(frequency="x")),
+    ],
+    "tasks.CommandSchedule": [
+        ("events", lambda: tk.CommandSchedule([(NAN, tk.Command(bias=0.1))])),
+        ("events", lambda: tk.CommandSchedule([(1.0, "c")])),
+    ],
+    "tasks.ControllerStack": [
+        ("gait", lambda: tk.ControllerStack("g")),
+        ("pathways", lambda: tk.ControllerStack(ct.SlitheringController(), pathways=3)),
+    ],
+    "tasks.Environment": [
+        ("task", lambda: tk.Environment("t", tk.ControllerStack(ct.SlitheringController()))),
+        ("seed", lambda: tk.Environment(tk.Locomotion(), tk.ControllerStack(ct.SlitheringController()),
+                                        seed=-1)),
+    ],
+    "tasks.FunctionEncoder": [
+        ("function", lambda: tk.FunctionEncoder("f")),
+    ],
+    "tasks.GaitStage": [
+        ("controller", lambda: tk.GaitStage("c")),
+    ],
+    "tasks.Locomotion": [
+        ("head_pose", lambda: tk.Locomotion(head_pose=(0.0, 0.0))),
+        ("snake", lambda: tk.Locomotion(snake="s")),
+    ],
+    "tasks.Locomotion3D": [
+        ("heading", lambda: tk.Locomotion3D(heading=NAN)),
+        ("fps", lambda: tk.Locomotion3D(fps=0.0)),
+    ],
+    "tasks.ModularBody": [
+        ("sim", lambda: tk.ModularBody("s")),
+    ],
+    "tasks.Pathway": [
+        ("learn", lambda: tk.Pathway(None, None, None, learn="yes")),
+    ],
+    "tasks.PlanarBody": [
+        ("robot", lambda: tk.PlanarBody("r")),
+    ],
+    "tasks.PolylinePath": [
+        ("vertices", lambda: tk.PolylinePath(np.zeros(3))),
+        ("speed", lambda: tk.PolylinePath([(0.0, 0.0), (1.0, 0.0)], speed=NAN)),
+    ],
+    "tasks.RecordOptions": [
+        ("weights_every", lambda: tk.RecordOptions(weights_every=-1)),
+        ("sensors", lambda: tk.RecordOptions(sensors="camera")),
+    ],
+    "tasks.SceneTask": [
+        ("world", lambda: tk.SceneTask("w")),
+        ("control_period", lambda: tk.SceneTask(s2.World(), control_period=0.0)),
+    ],
+    "tasks.SinePath": [
+        ("speed", lambda: tk.SinePath(speed=-1.0)),
+        ("side", lambda: tk.SinePath(side=0)),
+        ("amplitude", lambda: tk.SinePath(amplitude=NAN)),
+    ],
+    "tasks.SteeringDecoderStage": [
+        ("max_bias", lambda: tk.SteeringDecoderStage(max_bias=NAN)),
+        ("decoder", lambda: tk.SteeringDecoderStage(decoder="d")),
+    ],
+    "tasks.as_track": [
+        ("track", lambda: tk.as_track("t")),
+        ("track", lambda: tk.as_track(np.zeros(3))),
+        ("speed", lambda: tk.as_track([(0.0, 0.0), (1.0, 0.0)], speed=NAN)),
+    ],
+    "tasks.double_sine": [
+        ("speed", lambda: tk.double_sine(speed=NAN)),
+        ("side", lambda: tk.double_sine(side=2)),
+    ],
+    "tasks.ladder_path": [
+        ("n_waves", lambda: tk.ladder_path(n_waves=0)),
+        ("wavelength", lambda: tk.ladder_path(wavelength=-1.0)),
+    ],
+    "tasks.obstacle_training": [
+        ("obstacle_radius", lambda: tk.obstacle_training(obstacle_radius=-1.0)),
+        ("wall_height", lambda: tk.obstacle_training(wall_height=NAN)),
+    ],
+    "tasks.run": [
+        ("task", lambda: tk.run("t", tk.ControllerStack(ct.SlitheringController()), 1.0)),
+        ("duration", lambda: tk.run(tk.Locomotion(), tk.ControllerStack(ct.SlitheringController()), NAN)),
+        ("steps", lambda: tk.run(tk.Locomotion(), tk.ControllerStack(ct.SlitheringController()), steps=-1)),
+    ],
+    "tasks.target_training": [
+        ("speed", lambda: tk.target_training(speed=NAN)),
+        ("wall_height", lambda: tk.target_training(wall_height=-1.0)),
+    ],
+    "tasks.tracking_arena": [
+        ("duration", lambda: tk.tracking_arena(duration=-1.0)),
+        ("margin", lambda: tk.tracking_arena(margin=NAN)),
+    ],
+    "tasks.training_sine": [
+        ("speed", lambda: tk.training_sine(speed=0.0)),
+        ("half_period", lambda: tk.training_sine(half_period=NAN)),
+    ],
+    "tasks.two_rooms": [
+        ("room", lambda: tk.two_rooms(room=-1.0)),
+        ("corridor_width", lambda: tk.two_rooms(corridor_width=NAN)),
+    ],
+    "tasks.zigzag_path": [
+        ("n_waves", lambda: tk.zigzag_path(n_waves=1.5)),
+        ("amplitude", lambda: tk.zigzag_path(amplitude=INF)),
+    ],
+    "tasks.head_yaw_amplitude": [
+        ("params", lambda: tk.head_yaw_amplitude("p", 1.0)),
+        ("duration", lambda: tk.head_yaw_amplitude(GAIT, NAN)),
+    ],
+    "tasks.run_gait": [
+        ("params", lambda: tk.run_gait("p", 1.0)),
+        ("duration", lambda: tk.run_gait(GAIT, -1.0)),
+        ("compensation_source", lambda: tk.run_gait(GAIT, 0.1, compensation_source="x")),
+    ],
+    "tasks.run_gait_3d": [
+        ("params", lambda: tk.run_gait_3d(GAIT, 1.0)),
+        ("controller", lambda: tk.run_gait_3d(ga.Gait3DParams(), 0.1, controller="x")),
+        ("duration", lambda: tk.run_gait_3d(ga.Gait3DParams(), NAN)),
+    ],
+    "tasks.new_steady_ratio": [
+        ("t_switch", lambda: tk.new_steady_ratio(None, NAN)),
+    ],
+    "tasks.setpoints": [
+        ("t_switch", lambda: tk.setpoints(ct.SlitheringController(), GAIT, NAN, 1.0)),
+        ("t_end", lambda: tk.setpoints(ct.SlitheringController(), GAIT, 0.5, 0.1)),
+    ],
+    "tasks.startup_scan": [
+        ("amplitudes_deg", lambda: tk.startup_scan([NAN])),
+        ("duration", lambda: tk.startup_scan([30.0], duration=-1.0)),
+    ],
+    "tasks.switch_times": [
+        ("n", lambda: tk.switch_times(-1)),
+        ("period", lambda: tk.switch_times(3, period=0.0)),
+    ],
+    "tasks.switched_run": [
+        ("t_switch", lambda: tk.switched_run(ct.SlitheringController(), GAIT, NAN, 1.0)),
+        ("duration", lambda: tk.switched_run(ct.SlitheringController(), GAIT, 0.5, -1.0)),
+    ],
+    "tasks.switched_run_3d": [
+        ("t_switch", lambda: tk.switched_run_3d(ct.Gait3DController(ga.Gait3DParams()), ga.Gait3DParams(), NAN)),
+        ("p1", lambda: tk.switched_run_3d(ct.Gait3DController(ga.Gait3DParams()), GAIT, 0.5)),
+    ],
+}
+
+# Names with no row, and why. Anything not a callable entry point with arguments belongs here.
+EXEMPT: dict[str, str] = {
+    # plain constants
+    "gait.JOINT_LIMIT": "constant", "cpg.MODELS": "constant", "cpg.METHODS": "constant",
+    "snn.STATE_VERSION": "constant", "sim2d.GRAVITY": "constant", "sim3d.GL_BACKEND": "constant",
+    "sim3d.CAMERAS": "constant", "tasks.CONTROLLERS_3D": "constant", "tasks.SETTLE": "constant",
+    "tasks.PLANAR_TRANSITION_GAIT": "constant", "tasks.PLANAR_TRANSITION_SNAKE": "constant",
+    "tasks.SETPOINT_DT": "constant", "tasks.SWITCH_BASE_GAIT": "constant",
+    "tasks.TRANSITION_3D_AMPLITUDE": "constant", "tasks.TRANSITION_3D_FREQUENCY": "constant",
+    "tasks.TRANSITION_3D_GAITS": "constant", "tasks.TRANSITION_3D_PERIOD": "constant",
+    # records of results: built by the package from checked inputs, not by users
+    "gait.ChainTrajectory": "result record", "cpg.CPGTrace": "result record",
+    "snn.LIFState": "state record", "snn.Propagators": "derived record (Propagators.from_params)",
+    "snn.NetworkState": "state record", "snn.FICurve": "result record",
+    "snn.LIFResponse": "result record", "snn.RSTDPRun": "result record",
+    "analysis.CircleFit": "result record", "analysis.LocomotionSpeeds": "result record",
+    "analysis.TurningCircle": "result record", "sim2d.SnakeRecord": "result record",
+    "sim2d.Contact": "result record", "sim3d.Snake3DRecord": "result record",
+    "tasks.TaskRecord": "result record",
+    # exceptions and protocols
+    "sim3d.SimulationError": "exception class",
+    "tasks.Task": "abstract base (subclassed, not called)",
+    "tasks.OnlyPathway": "selection stage without arguments",
+    # functions without arguments
+    "sim3d.gl_backend": "no arguments", "sim3d.rendering_available": "no arguments",
+    "tasks.planar_transitions": "no arguments", "tasks.transitions_3d": "no arguments",
+}
+
+# Rows that do not give a clear error yet (found by this table; left for a follow-up). Each is a
+# strict xfail: when one is fixed, the test turns red until its id is removed from this set.
+# Some may be rows whose call needs correcting rather than the entry point: check before fixing.
+NOT_YET_CLEAR: frozenset[str] = frozenset({
+    'gait.head_relative_heading-1-joint_angles_all',
+    'gait.gait3d_joint_angles-0-params',
+    'cpg.ChainCPG-2-t',
+    'cpg.ChainCPG-3-t',
+    'cpg.ChainCPG-4-dt',
+    'cpg.convergence_tolerance-0-x',
+    'cpg.convergence_time-0-threshold',
+    'cpg.rk4_step-0-dt',
+    'cpg.rk4_step-1-f',
+    'cpg.euler_step-0-dt',
+    'cpg.euler_step-1-f',
+    'cpg.filter_step_response-1-target',
+    'cpg.filter_step_response-2-t',
+    'cpg.convergence_run-0-duration',
+    'cpg.convergence_run-1-mu',
+    'cpg.convergence_run-2-dt',
+    'snn.simulate_lif-0-params',
+    'snn.lif_rate-1-params',
+    'snn.counts_to_times-0-counts',
+    'snn.stdp_window-1-stdp',
+    'snn.weight_change_write-1-c0',
+    'snn.weight_change_hold-1-n0',
+    'snn.rheobase-0-params',
+    'snn.fi_curve-2-dt',
+    'snn.lif_response-0-params',
+    'snn.euler_psp-0-steps',
+    'coding.ImageRateParams-2-channel',
+    'coding.image_to_rates-2-params',
+    'coding.proximity_input-0-d_max',
+    'coding.proximity_input-1-distances',
+    'analysis.torque_load-1-torques',
+    'analysis.track_deviation-0-points',
+    'analysis.turning_circle-1-start',
+    'sim2d.animate-0-record',
+    'sim2d.draw_snake-0-positions',
+    'sim2d.plot_top_view-0-record',
+    'sim2d.ProximitySensors-0-params',
+    'sim2d.cast_rays-0-geometry',
+    'sim2d.log_intensity-0-eps',
+    'sim2d.log_intensity-1-frame',
+    'sim2d.luminance-0-img',
+    'sim2d.luminance-1-img',
+    'sim2d.red_mask-0-img',
+    'sim2d.red_mask-1-threshold',
+    'sim2d.draw_world-0-world',
+    'sim2d.mirror_y-0-points',
+    'sim2d.mirror_y-1-points',
+    'sim2d.turtle_polyline-0-start',
+    'sim2d.turtle_polyline-1-heading',
+    'sim3d.servo_torque_nm-0-torque_kgcm',
+    'sim3d.servo_torque_nm-1-torque_kgcm',
+    'sim3d.servo_speed_rad_s-0-seconds_per_60deg',
+    'sim3d.servo_speed_rad_s-1-seconds_per_60deg',
+    'sim3d.build_mjcf-1-name',
+    'sim3d.joint_axes-0-params',
+    'sim3d.make_renderer-0-model',
+    'sim3d.make_renderer-1-width',
+    'sim3d.check_gait-1-snake',
+    'control.SlitheringController-2-t0',
+    'control.switch_at-0-t_switch',
+    'tasks.CommandSchedule-1-events',
+    'tasks.ControllerStack-0-gait',
+    'tasks.ControllerStack-1-pathways',
+    'tasks.Locomotion-1-snake',
+    'tasks.Locomotion3D-0-heading',
+    'tasks.Locomotion3D-1-fps',
+    'tasks.Pathway-0-learn',
+    'tasks.as_track-1-track',
+    'tasks.obstacle_training-0-obstacle_radius',
+    'tasks.obstacle_training-1-wall_height',
+    'tasks.target_training-1-wall_height',
+    'tasks.head_yaw_amplitude-0-params',
+    'tasks.run_gait-0-params',
+    'tasks.new_steady_ratio-0-t_switch',
+    'tasks.setpoints-0-t_switch',
+    'tasks.setpoints-1-t_end',
+    'tasks.startup_scan-0-amplitudes_deg',
+    'tasks.switch_times-0-n',
+    'tasks.switch_times-1-period',
+    'tasks.switched_run-0-t_switch',
+    'tasks.switched_run_3d-0-t_switch',
+    'tasks.switched_run_3d-1-p1',
+})
+
+
+def public_names() -> list[str]:
+    """``"<subpackage>.<name>"`` for every name in every library subpackage's ``__all__``."""
+    out = []
+    for sub in SUBPACKAGES:
+        mod = importlib.import_module(f"snakelab.{sub}")
+        out += [f"{sub}.{name}" for name in mod.__all__]
+    return out
+
+
+def _case(name: str, i: int, param: str, call):
+    cid = f"{name}-{i}-{param}"
+    marks = ([pytest.mark.xfail(strict=True, reason="not a clear error yet (NOT_YET_CLEAR)")]
+             if cid in NOT_YET_CLEAR else [])
+    return pytest.param(name, param, call, id=cid, marks=marks)
+
+
+CASES = [_case(name, i, param, call)
+         for name, rows in ROWS.items() for i, (param, call) in enumerate(rows)]
+
+
+def test_every_public_name_is_listed():
+    names = set(public_names())
+    missing = sorted(names - set(ROWS) - set(EXEMPT))
+    assert not missing, (f"public names with neither bad-input rows in ROWS nor a reason in "
+                         f"EXEMPT (tests/test_bad_inputs.py): {missing}")
+    both = sorted(set(ROWS) & set(EXEMPT))
+    assert not both, f"names both tested and exempt: {both}"
+    stale = sorted((set(ROWS) | set(EXEMPT)) - names)
+    assert not stale, f"names in the tables that no __all__ exports any more: {stale}"
+    assert all(ROWS.values()), "every ROWS entry needs at least one bad input"
+    ids = {f"{n}-{i}-{p}" for n, rows in ROWS.items() for i, (p, _) in enumerate(rows)}
+    assert NOT_YET_CLEAR <= ids, f"NOT_YET_CLEAR ids without a row: {sorted(NOT_YET_CLEAR - ids)}"
+
+
+@pytest.mark.filterwarnings("ignore")
+@pytest.mark.parametrize("name, param, call", CASES)
+def test_bad_input_gives_a_clear_error(name, param, call):
+    exc_types = CLEAR + (FileNotFoundError,) if param == "path" else CLEAR
+    with pytest.raises(exc_types) as info:
+        call()
+    assert param in str(info.value), (f"{name}: the error does not name {param!r}: "
+                                      f"{type(info.value).__name__}: {info.value}")

@@ -1,0 +1,210 @@
+"""Tracking with obstacle avoidance (thesis §6.4): Algorithms 2–3, the coward wiring, the task."""
+
+import math
+
+import numpy as np
+import pytest
+
+from snakelab.sim2d import World
+from snakelab.tasks import Command
+from snakelab.tasks.avoidance import (AvoidanceParams, CowardNetwork, ObstacleSelection,
+                                      TrackingFirst, TrackingWithAvoidance, avoidance_network,
+                                      avoidance_stack, check_scene, choose_angle, coward_mask,
+                                      evaluate_avoidance, hand_wired_network, heading_error,
+                                      make_selection, obstacle_reward, train_avoidance)
+from snakelab.tasks.scenes import obstacle_training, two_rooms
+from snakelab.tasks.tracks import PolylinePath
+
+
+# -- Algorithm 2 ------------------------------------------------------------------------------
+@pytest.mark.parametrize("termination, detected, expected", [
+    ("collision", (True, False), (1.0, 0.0)),
+    ("collision", (False, True), (0.0, 1.0)),
+    ("collision", (True, True), (1.0, 1.0)),
+    ("target lost", (False, True), (0.0, -1.0)),
+    ("target lost", (True, True), (-1.0, -1.0)),
+    ("collision", (False, False), (0.0, 0.0)),        # no obstacle seen: nobody is rewarded
+    ("target lost", (False, False), (0.0, 0.0)),
+    ("step limit", (True, True), (0.0, 0.0)),
+    (None, (True, True), (0.0, 0.0)),                 # not ended: no reward
+])
+def test_obstacle_reward_every_branch(termination, detected, expected):
+    assert obstacle_reward(termination, detected).tolist() == list(expected)
+
+
+def test_obstacle_reward_bad_shape():
+    with pytest.raises(ValueError, match="detected"):
+        obstacle_reward("collision", (True, False, True))
+
+
+# -- Algorithm 3 ------------------------------------------------------------------------------
+@pytest.mark.parametrize("alpha, beta, detected, expected", [
+    (0.3, -0.1, False, "tracking"),       # no obstacle: tracking whatever the angles
+    (0.0, 0.5, False, "tracking"),
+    (-0.3, -0.1, True, "tracking"),       # same sign, tracking turns away further: edge case
+    (0.3, 0.1, True, "tracking"),
+    (0.1, 0.3, True, "avoidance"),        # same sign, avoidance larger
+    (0.3, -0.1, True, "avoidance"),       # opposite signs: avoidance, however large tracking is
+    (-0.5, 0.1, True, "avoidance"),
+    (0.2, 0.2, True, "avoidance"),        # equal magnitude and sign: not larger -> avoidance
+    (0.3, 0.0, True, "avoidance"),        # avoidance straight: signs differ -> avoidance
+    (0.0, 0.0, True, "avoidance"),
+])
+def test_choose_angle_every_branch(alpha, beta, detected, expected):
+    assert choose_angle(alpha, beta, detected) == expected
+
+
+def test_obstacle_selection_stage():
+    sel = ObstacleSelection()
+    cmds = {"tracking": Command(bias=0.3), "avoidance": Command(bias=-0.1)}
+    assert sel.select(cmds, {"obstacle": False}) == "tracking"
+    assert sel.select(cmds, {"obstacle": True}) == "avoidance"
+    assert sel.select({"tracking": Command(bias=-0.3), "avoidance": Command(bias=-0.1)},
+                      {"obstacle": True}) == "tracking"
+    with pytest.raises(ValueError, match="'avoidance'"):
+        sel.select({"tracking": Command(bias=0.1)}, {"obstacle": True})
+    with pytest.raises(ValueError, match="'obstacle'"):
+        sel.select(cmds, {})
+    assert TrackingFirst().select(cmds, {"obstacle": True}) == "tracking"
+
+
+def test_make_selection_names():
+    assert isinstance(make_selection("algorithm 3"), ObstacleSelection)
+    assert isinstance(make_selection("tracking"), TrackingFirst)
+    with pytest.raises(ValueError, match="selection must be one of"):
+        make_selection("coward")
+    with pytest.raises(TypeError, match="selection"):
+        make_selection(3)
+
+
+# -- the coward wiring --------------------------------------------------------------------------
+def test_coward_mask_opposite_sides():
+    m = coward_mask()
+    assert m.tolist() == [[False, True], [False, True], [False, False], [True, False], [True, False]]
+    with pytest.raises(ValueError, match="both sides"):
+        coward_mask(5, left=(0, 1), right=(1, 3))
+
+
+def test_forbidden_weights_stay_zero_through_training():
+    net = avoidance_network(seed=3)
+    w0 = net.weights
+    m = coward_mask()
+    assert np.all(w0[~m] == 0) and np.all((w0[m] >= 500) & (w0[m] <= 501))
+    rng = np.random.default_rng(0)
+    for k in range(200):
+        x = rng.uniform(0, 1, 5)
+        net.step(x, rng.choice([-1.0, 0.0, 1.0], 2) if k % 10 == 0 else None)
+    net.deliver([1.0, 1.0])
+    w = net.weights
+    assert np.all(w[~m] == 0)
+    assert not np.allclose(w[m], w0[m])                 # the allowed ones did learn
+    assert np.all((w >= 0) & (w <= 3000))
+    with pytest.raises(ValueError, match="forbids"):
+        net.weights = np.ones((5, 2))
+    with pytest.raises(ValueError, match="w_init"):
+        CowardNetwork(w_init=np.ones((5, 2)))
+
+
+def test_collision_reward_strengthens_the_side_that_saw_the_obstacle():
+    net = avoidance_network(seed=0)
+    x = np.array([0.8, 0.8, 0.0, 0.0, 0.0])             # an obstacle close on the left
+    for _ in range(20):
+        net.step(x, np.zeros(2))
+    w0 = net.weights
+    net.deliver(obstacle_reward("collision", (False, True)))
+    dw = net.weights - w0
+    assert np.all(dw[[0, 1], 1] > 0)                    # left sensors -> right output grew
+    assert np.all(dw[:, 0] == 0)
+
+
+def test_obstacle_on_the_right_drives_the_left_output():
+    net = hand_wired_network()
+    counts = np.sum([net.step([0, 0, 0, 0.7, 0.7]) for _ in range(10)], axis=0)
+    assert counts[0] > 3 * max(counts[1], 1)
+
+
+# -- scenes and bad input ---------------------------------------------------------------------
+def test_builtin_scenes_pass_the_check():
+    for w in (obstacle_training(), obstacle_training(mirrored=True), two_rooms()):
+        check_scene(w, w.extras["start_pose"])
+
+
+def test_obstacle_on_the_start_pose_is_refused():
+    def scene():
+        w = obstacle_training()
+        w.add_cylinder((-2.0, 0.0), 0.3)                # on the body behind the head
+        return w
+    with pytest.raises(ValueError, match="start_pose .* body into cylinder"):
+        TrackingWithAvoidance([scene])
+
+
+def test_obstacle_on_the_target_path_is_refused():
+    def scene():
+        w = World(name="blocked")
+        w.add_box((4.0, 0.0), (0.5, 0.5))
+        w.set_target(PolylinePath([(0.0, 0.0), (8.0, 0.0)]))
+        w.extras["start_pose"] = (-1.0, 0.0, 0.0)
+        return w
+    with pytest.raises(ValueError, match=r"target.s path runs into box 0 .* t = 11\.7 s"):
+        TrackingWithAvoidance(scene)
+
+
+@pytest.mark.parametrize("field, value", [("sensor_range", 0.0), ("sensor_range", -1.0),
+                                          ("min_range", -0.1), ("min_range", 1.0)])
+def test_bad_sensor_ranges(field, value):
+    with pytest.raises(ValueError, match=field):
+        AvoidanceParams(**{field: value})
+
+
+def test_heading_error():
+    assert heading_error((0, 0, 0), (1, 0)) == 0
+    assert heading_error((0, 0, 0), (0, 1)) == pytest.approx(math.pi / 2)
+    assert heading_error((0, 0, math.pi / 2), (0, -1)) == pytest.approx(math.pi)
+
+
+# -- the task -----------------------------------------------------------------------------------
+def test_training_is_balanced_and_keeps_the_wiring():
+    tr = train_avoidance(300, seed=1, params=AvoidanceParams(max_steps=100))
+    assert [e["scene"] for e in tr.episodes] == [0, 1, 0]
+    assert abs(tr.steps_per_scene[0] - tr.steps_per_scene[1]) <= 101
+    assert np.all(tr.weights[:, ~coward_mask()] == 0)
+
+
+def test_evaluation_records_selection_and_collisions():
+    # a wall the target passes 0.45 m from, on the snake's left: it comes into range
+    def scene():
+        w = World(name="wall")
+        w.add_wall([(2.0, 0.45), (12.0, 0.45)])
+        w.set_target(PolylinePath([(0.0, 0.0), (12.0, 0.0)]))
+        w.extras["start_pose"] = (-1.0, 0.0, 0.0)
+        return w
+    ev = evaluate_avoidance(avoidance_network=hand_wired_network(), scene=scene)
+    rec = ev.record
+    assert rec.selected.shape == rec.t.shape
+    assert set(rec.selected) <= {"tracking", "avoidance"}
+    assert "avoidance" in set(rec.selected)
+    sees = rec.sensors["obstacle"].astype(bool)
+    assert np.all(rec.selected[~sees] == "tracking")   # without obstacles, tracking steers
+    assert ev.collisions == rec.metrics["collisions"] >= 0
+    assert ev.heading_error.shape == rec.t.shape
+    assert ev.histogram[0].sum() == np.sum(ev.heading_error <= math.pi / 2)
+
+
+def test_collisions_come_from_the_physics():
+    # the target turns left round a box 0.6 m inside the corner; the tracking snake, 3 m behind
+    # it, cuts the corner and runs into the box with its head
+    def scene():
+        w = World(name="corner")
+        w.add_box((3.0, 1.0), (0.8, 0.8))
+        w.set_target(PolylinePath([(0.0, 0.0), (4.0, 0.0), (4.0, 6.0)]))
+        w.extras["start_pose"] = (-1.0, 0.0, 0.0)
+        return w
+    from snakelab.tasks import Environment
+    from snakelab.tasks.avoidance import _shipped_tracking
+    task = TrackingWithAvoidance(scene, AvoidanceParams(max_steps=600))
+    rec = Environment(task, avoidance_stack(_shipped_tracking(0), None), seed=0).run(steps=600)
+    assert rec.termination == "collision"
+    assert rec.metrics["collisions"] == 1
+    t, module, oid, x, y = rec.metrics["collision_events"][0]
+    assert oid == 0 and 0 <= module < 9 and 2.5 < x < 3.5 and 0.4 < y < 1.5
+    assert rec.metrics["terminal_reward"].tolist() == [0.0, 1.0]   # the left sensors saw the box

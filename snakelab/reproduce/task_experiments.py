@@ -1,4 +1,6 @@
-"""R10: target tracking — the whole hierarchy learns to follow a moving target (thesis §6.3).
+"""R10: target tracking (thesis §6.3) and R11: tracking with obstacle avoidance (§6.4).
+
+R10 — the whole hierarchy learns to follow a moving target.
 
 Training (Fig. 6.8): the R-STDP network of Table A.3 learns on the training sine (eq. 6.1),
 mirrored at every reset, until an episode on each side has reached the 1,500-step limit.
@@ -11,6 +13,13 @@ it the hand-wired Braitenberg network and the untrained one, through the same st
   stored in it), so the quick report shows a fully trained snake in a minute;
 - full run: five seeds, each trained for 25,000 steps and evaluated; the criterion must hold
   for at least four of them; mean ± sd over the seeds.
+
+R11 — two sub-networks and a selector (Algorithms 2–3, Figs. 6.14–6.18): the shipped tracking
+network steers (frozen), the coward avoidance network of Table A.4 learns in the mirrored pair
+of obstacle-training scenes (Fig. 6.13(b)), equal time on each; then both run frozen through the
+unseen two-rooms scene (Fig. 6.14), beside the tracking network alone and a hand-wired coward
+network at the maximum weight. Quick: one seed, 6,000 training steps; full: five seeds, 20,000
+steps each, the criterion in at least four.
 """
 
 from __future__ import annotations
@@ -144,3 +153,124 @@ def _table(evals: dict) -> str:
                          f"lost at step {min(lost)}, \\|d\\| {d:.3f}")
         lines.append(f"| {label} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
+
+
+# --------------------------------------------------------------------------------------------
+# R11: tracking with obstacle avoidance (thesis §6.4)
+# --------------------------------------------------------------------------------------------
+#: The thesis's mean heading error in the unseen two-rooms scene (§6.4.6: 0.148 rad, 8.5°).
+THESIS_MEAN_HEADING_ERROR = 0.148
+#: Control steps of avoidance training: quick run and full run (per seed).
+AVOIDANCE_STEPS_QUICK = 6_000
+AVOIDANCE_STEPS_FULL = 20_000
+
+
+def _avoidance_row(ev) -> dict:
+    return {"mean_heading_error": float(ev.mean_heading_error), "collisions": int(ev.collisions),
+            "kept": bool(ev.kept), "lost_at": ev.lost_at,
+            "avoidance_share": round(float(ev.avoidance_share), 4)}
+
+
+def _avoidance_ok(ev) -> bool:
+    return ev.kept and ev.collisions == 0 and ev.mean_heading_error <= THESIS_MEAN_HEADING_ERROR
+
+
+def _avoidance_figure(evals: dict, title: str):
+    import matplotlib.pyplot as plt
+
+    from snakelab.tasks.scenes import two_rooms
+
+    world = two_rooms()
+    g = world.geometry()
+    fig = plt.figure(figsize=(15, 8), layout="constrained")
+    grid = fig.add_gridspec(2, 3, height_ratios=[1.3, 1])
+    ax = fig.add_subplot(grid[0, :])
+    for s in g.segments:
+        ax.plot(s[[0, 2]], s[[1, 3]], color="0.3", lw=1.5)
+    for c in g.circles:
+        ax.add_patch(plt.Circle(c[:2], c[2], color="tab:blue", alpha=0.6))
+    pts = world.extras["path_points"]
+    ax.plot(pts[:, 0], pts[:, 1], color="tab:red", lw=1.0, ls="--", label="target path")
+    for (label, ev), style in zip(evals.items(), ["-", "--", ":"]):
+        xy = ev.record.head_pose[:, :2]
+        line, = ax.plot(xy[:, 0], xy[:, 1], style, lw=1.2, label=label)
+        sel = ev.record.selected == "avoidance"
+        ax.plot(xy[sel, 0], xy[sel, 1], ".", ms=3, color=line.get_color())
+        hits = ev.record.metrics["collision_events"]
+        if hits:
+            ax.plot([h[3] for h in hits], [h[4] for h in hits], "*", ms=12, color=line.get_color())
+        if not ev.kept:
+            ax.plot(*xy[-1], "x", ms=10, mew=2, color=line.get_color())
+    ax.set_aspect("equal", adjustable="box")
+    ax.set(xlabel="x [m]", ylabel="y [m]",
+           title="two rooms (dots: the avoidance command steers; ★ collision; × target lost)")
+    ax.legend(fontsize=8, loc="upper left")
+    for k, (label, ev) in enumerate(evals.items()):
+        a = fig.add_subplot(grid[1, k])
+        counts, edges = ev.histogram
+        a.bar(edges[:-1], counts, width=np.diff(edges), align="edge", color="0.5")
+        a.axvline(ev.mean_heading_error, color="tab:red",
+                  label=f"mean {ev.mean_heading_error:.3f} rad")
+        a.axvline(THESIS_MEAN_HEADING_ERROR, color="k", ls=":", label="thesis 0.148 rad")
+        a.set(xlabel="heading error [rad]", ylabel="control steps", title=label)
+        a.legend(fontsize=8)
+    fig.suptitle(title)
+    return fig
+
+
+@experiment("R11", title="tracking with obstacle avoidance",
+            thesis="§6.4, Figs. 6.14–6.18: mean heading error 0.148 rad (8.5°) in the unseen "
+                   "two-rooms scene, target followed without collisions",
+            criterion=f"in the two-rooms scene: mean angle between heading and the direction to "
+                      f"the target ≤ {THESIS_MEAN_HEADING_ERROR} rad, zero collisions, the "
+                      f"target never lost (full run: in ≥ 4 of 5 seeds)")
+def r11_obstacle_avoidance(ctx: Context) -> Outcome:
+    from snakelab.tasks.avoidance import (evaluate_avoidance, hand_wired_network,
+                                          train_avoidance)
+    from snakelab.tasks.tracking import load_shipped
+
+    if not SHIPPED_NETWORK.is_file():
+        return Outcome({}, None, note=f"the shipped network {SHIPPED_NETWORK} is missing")
+    seeds = [ctx.seed] if ctx.quick else [ctx.seed + k for k in range(5)]
+    budget = AVOIDANCE_STEPS_QUICK if ctx.quick else AVOIDANCE_STEPS_FULL
+    rows, first = [], None
+    for seed in seeds:
+        tracker = load_shipped(seed=seed)[0]
+        tr = train_avoidance(budget, seed=seed, tracking_network=tracker)
+        ev = evaluate_avoidance(tracker, tr.network, seed=seed)
+        rows.append((seed, tr, ev))
+        if first is None:
+            first = (tr, ev)
+    tracker = load_shipped(seed=ctx.seed)[0]
+    base = {"tracking network alone": evaluate_avoidance(tracker, None, seed=ctx.seed),
+            "hand-wired avoidance": evaluate_avoidance(tracker, hand_wired_network(),
+                                                       seed=ctx.seed)}
+    ok = [_avoidance_ok(ev) for _, _, ev in rows]
+    passed = bool(ok[0]) if ctx.quick else sum(ok) >= 4
+    e = np.array([ev.mean_heading_error for _, _, ev in rows])
+    tr0 = first[0]
+    measured = {
+        "seeds": seeds, "criterion_met_per_seed": ok, "training_steps": budget,
+        "trained": [_avoidance_row(ev) for _, _, ev in rows],
+        "mean_heading_error_mean_sd": [float(e.mean()), float(e.std())],
+        "training_first_seed": {
+            "episodes": len(tr0.episodes),
+            "terminations": [ep["termination"] for ep in tr0.episodes],
+            "collisions": int(sum(ep["collisions"] for ep in tr0.episodes)),
+            "steps_per_scene": tr0.steps_per_scene.tolist(),
+            "weights_start": tr0.weights[0].round(1).tolist(),
+            "weights_end": tr0.weights[-1].round(1).tolist()},
+        "baselines": {k: _avoidance_row(ev) for k, ev in base.items()},
+    }
+    evals = {f"trained pair (seed {seeds[0]})": first[1], **base}
+    fig = _avoidance_figure(evals, "R11 tracking with obstacle avoidance in the two-rooms scene")
+    lost = [ev.lost_at for _, _, ev in rows]
+    note = (f"{'quick: 1 seed' if ctx.quick else f'{sum(ok)} of 5 seeds meet the criterion'}; "
+            f"mean heading error {e.mean():.3f}" + (f" ± {e.std():.3f}" if len(e) > 1 else "")
+            + f" rad (thesis {THESIS_MEAN_HEADING_ERROR}); collisions "
+            f"{[ev.collisions for _, _, ev in rows]}; target lost at step {lost}")
+    table = ["| controller | mean heading error [rad] | collisions | target |", "|---|---|---|---|"]
+    for label, ev in evals.items():
+        table.append(f"| {label} | {ev.mean_heading_error:.3f} | {ev.collisions} | "
+                     + ("kept" if ev.kept else f"lost at step {ev.lost_at}") + " |")
+    return Outcome(measured, passed, fig, note, table="\n".join(table))

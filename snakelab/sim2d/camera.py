@@ -393,13 +393,25 @@ class Camera:
         depth[v0 + vv, u0 + uu] = tv
 
 
+def _rgb(img) -> np.ndarray:
+    """``img`` as an array of numbers of shape (…, 3), else a clear error (cheap: no copy)."""
+    a = np.asarray(img)
+    if a.dtype.kind not in "fiub":
+        raise TypeError(f"img must be an RGB image of numbers, got {type(img).__name__} "
+                        f"of dtype {a.dtype}")
+    if a.ndim < 3 or a.shape[-1] != 3:
+        raise ValueError(f"img must have shape (H, W, 3), got shape {a.shape}")
+    return a
+
+
 def luminance(img) -> np.ndarray:
     """ITU-R BT.601 luminance of an (H, W, 3) RGB image: 0.299 R + 0.587 G + 0.114 B."""
-    img = np.asarray(img)
+    img = _rgb(img)
     return img[..., 0] * 0.299 + img[..., 1] * 0.587 + img[..., 2] * 0.114
 
 
 def red_mask(img, threshold: float = 0.5) -> np.ndarray:
     """Pixels that belong to the red target: R > threshold and R > 2·max(G, B)."""
-    img = np.asarray(img)
+    img = _rgb(img)
+    check.real("threshold", threshold)
     return (img[..., 0] > threshold) & (img[..., 0] > 2 * np.maximum(img[..., 1], img[..., 2]))

@@ -135,6 +135,7 @@ def simulate_lif(params: LIFParams, ex_input, in_input=None, *, dt: float = 0.1,
     Raises:
         ValueError: wrong shapes, non-finite input, excitatory input < 0 or inhibitory > 0.
     """
+    check.instance("params", params, LIFParams)
     ex = check.array("ex_input", ex_input, (None, None))
     if np.any(ex < 0):
         raise ValueError("ex_input must be ≥ 0 pA (negative weights belong in in_input)")
@@ -175,6 +176,7 @@ def lif_rate(params: LIFParams, current: float) -> float:
     θ = V_th − V_reset measured from E_L (V_reset = E_L assumed); 0 below rheobase. On the
     grid, spike times are rounded up to the next step, so a simulation fires slightly slower.
     """
+    check.instance("params", params, LIFParams)
     I = check.real("current", current, unit="pA")
     ri = params.tau_m / params.C_m * I
     theta = params.V_th - params.E_L
@@ -187,6 +189,7 @@ def lif_rate(params: LIFParams, current: float) -> float:
 def rheobase(params: LIFParams) -> float:
     """Smallest constant current (pA) that makes the neuron fire: (V_th − E_L)·C_m/τ_m
     (375 pA for Table A.2)."""
+    check.instance("params", params, LIFParams)
     return (params.V_th - params.E_L) * params.C_m / params.tau_m
 
 
@@ -303,6 +306,7 @@ def lif_response(params: LIFParams, ex_times, weight_ex: float, in_times=(), wei
     Raises:
         ValueError: a weight of the wrong sign, a duration out of range.
     """
+    check.instance("params", params, LIFParams)
     we = check.real("weight_ex", weight_ex, 0.0, unit="pA")
     wi = check.real("weight_in", weight_in, hi=0.0, unit="pA")
     T = check.real("duration_ms", duration_ms, 1.0, 10000.0, unit="ms")

@@ -23,6 +23,8 @@ from snakelab.snn.params import LIFParams, RSTDPParams
 def stdp_window(dt_ms, stdp: RSTDPParams = RSTDPParams(), lif: LIFParams = LIFParams()) -> np.ndarray:
     """W(Δt) of one pre/post pair, Δt = t_post − t_pre in ms (array in, array out)."""
     d = check.array("dt_ms", dt_ms)
+    check.instance("stdp", stdp, RSTDPParams)
+    check.instance("lif", lif, LIFParams)
     return np.where(d > 0, stdp.A_plus * np.exp(-np.abs(d) / stdp.tau_plus),
                     np.where(d < 0, -stdp.A_minus * np.exp(-np.abs(d) / lif.tau_minus), 0.0))
 

@@ -196,6 +196,10 @@ class Locomotion(Task):
     """
 
     def __init__(self, snake=None, head_pose=(0.0, 0.0, 0.0)) -> None:
+        from snakelab.sim2d import SnakeParams
+
+        if snake is not None:
+            check.instance("snake", snake, SnakeParams)
         self.snake = snake
         self.head_pose = tuple(check.array("head_pose", head_pose, shape=(3,)))
 
@@ -218,8 +222,9 @@ class Locomotion3D(Task):
     def __init__(self, params=None, position=(0.0, 0.0), heading: float = 0.0, cameras=(),
                  fps: float = 20.0, width: int = 320, height: int = 240) -> None:
         self.params = params
-        self.position = position
-        self.heading = heading
+        self.position = tuple(check.array("position", position, (2,)))
+        self.heading = check.real("heading", heading, unit="rad")
+        check.real("fps", fps, 0.0, 1000.0, lo_open=True, unit="Hz")
         self.camera_options = dict(cameras=tuple(cameras), fps=fps, width=width, height=height)
 
     def initialize_episode(self, rng):

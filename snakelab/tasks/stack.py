@@ -223,6 +223,8 @@ class Pathway:
     learn: bool = True
 
     def __post_init__(self) -> None:
+        if not isinstance(self.learn, bool):
+            raise TypeError(f"learn must be a bool, got {self.learn!r}")
         _require(self.encoder, Encoder, "encoder")
         _require(self.network, Network, "network")
         _require(self.decoder, Decoder, "decoder")
@@ -253,6 +255,9 @@ class CommandSchedule:
             except (TypeError, ValueError) as exc:
                 raise TypeError(f"events[{k}] must be a pair (time s, Command), got {item!r}") from exc
             if not isinstance(cmd, Command):
+                if not hasattr(cmd, "with_"):
+                    raise TypeError(f"events[{k}] must pair a time with a Command or a whole gait "
+                                    f"(e.g. a SlitheringParams), got {cmd!r}")
                 cmd = Command(params=cmd)      # a whole gait: a switch of everything
             ev.append((check.real(f"events[{k}] time", t, 0.0, unit="s"), cmd))
         self.events = sorted(ev, key=lambda e: e[0])
@@ -351,7 +356,12 @@ class ControllerStack:
 
     def __init__(self, gait, pathways: Mapping[str, Pathway] | None = None, selection=None,
                  modulators: Sequence[Any] = (), schedule=None) -> None:
+        if not isinstance(gait, Gait) and not (hasattr(gait, "params") and callable(gait)):
+            raise TypeError(f"gait must be a gait controller (.params and a call (t, body)) or a "
+                            f"Gait stage, got {gait!r}")
         self.gait = gait if isinstance(gait, Gait) else GaitStage(gait)
+        if pathways is not None and not isinstance(pathways, Mapping):
+            raise TypeError(f"pathways must be a mapping name -> Pathway, got {pathways!r}")
         self.pathways: dict[str, Pathway] = dict(pathways or {})
         for name, pw in self.pathways.items():
             if not isinstance(pw, Pathway):

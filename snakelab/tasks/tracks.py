@@ -246,4 +246,9 @@ def as_track(track, speed: float = 0.3) -> Callable:
         return track
     if isinstance(track, str) or track is None:
         raise TypeError(f"track must be a callable t -> (x, y) or (P, 2) vertices, got {track!r}")
-    return PolylinePath(track, speed)
+    try:
+        return PolylinePath(track, speed)
+    except (TypeError, ValueError) as exc:
+        if "speed" in str(exc):
+            raise
+        raise type(exc)(f"track as vertices: {exc}") from exc

@@ -888,21 +888,9 @@ NOT_YET_CLEAR: frozenset[str] = frozenset({
     'sim3d.make_renderer-1-width',
     'sim3d.check_gait-1-snake',
     'control.SlitheringController-2-t0',
-    'control.switch_at-0-t_switch',
     'tasks.obstacle_training-0-obstacle_radius',
     'tasks.obstacle_training-1-wall_height',
     'tasks.target_training-1-wall_height',
-    'tasks.head_yaw_amplitude-0-params',
-    'tasks.run_gait-0-params',
-    'tasks.new_steady_ratio-0-t_switch',
-    'tasks.setpoints-0-t_switch',
-    'tasks.setpoints-1-t_end',
-    'tasks.startup_scan-0-amplitudes_deg',
-    'tasks.switch_times-0-n',
-    'tasks.switch_times-1-period',
-    'tasks.switched_run-0-t_switch',
-    'tasks.switched_run_3d-0-t_switch',
-    'tasks.switched_run_3d-1-p1',
 })
 
 

@@ -159,7 +159,7 @@ def test_startup_from_rest_is_bounded_by_wheel_friction():
     assert small["steady_peak"] > full["steady_peak"]
     # ... and the first second of a start-up drags wheels well beyond the steady torque
     assert full["startup_peak"] > 2.0 * full["steady_peak"]
-    with pytest.raises(ValueError, match="amplitude_deg"):
+    with pytest.raises(ValueError, match=r"amplitudes_deg\[0\]"):
         startup_scan((0.0,))
     with pytest.raises(ValueError, match="duration"):
         startup_scan((10.0,), t_switch=1.0, duration=2.0)

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from typing import Any, Callable
 
+from snakelab import _validate as check
+
 
 def switch_at(controller, params: Any, t_switch: float) -> Callable:
     """A controller that runs ``controller`` and assigns ``controller.params = params`` once, at
@@ -13,6 +15,7 @@ def switch_at(controller, params: Any, t_switch: float) -> Callable:
     :class:`snakelab.control.Gait3DController` (anything with a ``params`` attribute and the
     call ``controller(t, sim)``).
     """
+    t_switch = check.real("t_switch", t_switch, unit="s")
     state = {"done": False}
 
     def run(t: float, sim):

@@ -16,6 +16,7 @@ Units: SI, rad; times in s.
 
 from __future__ import annotations
 
+from snakelab import _validate as check
 from snakelab import gait
 from snakelab.analysis import yaw_amplitude
 from snakelab.control import SlitheringController
@@ -45,6 +46,7 @@ def run_gait(params: gait.SlitheringParams, duration: float, snake: SnakeParams 
     Returns:
         The :class:`~snakelab.sim2d.SnakeRecord` of the run.
     """
+    check.instance("params", params, gait.SlitheringParams)
     task = Locomotion(snake or SnakeParams(n_modules=params.n_joints + 1))
     return run(task, SlitheringController(params, compensation_source), duration).body
 

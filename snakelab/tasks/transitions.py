@@ -60,6 +60,8 @@ TRANSITION_3D_GAITS = ("rolling", "sidewinding")
 # -- set-points -------------------------------------------------------------------------------
 def setpoints(controller, p1, t_switch: float, t_end: float) -> tuple[np.ndarray, np.ndarray]:
     """Set-points of ``controller`` on the 5 ms grid, switching to ``p1`` at ``t_switch``."""
+    t_switch = check.real("t_switch", t_switch, 0.0, unit="s")
+    t_end = check.real("t_end", t_end, t_switch, unit="s")
     t = np.arange(0.0, t_end + SETPOINT_DT / 2, SETPOINT_DT)
     out = np.empty((t.size, controller.params.n_joints))
     for k, tk in enumerate(t):
@@ -90,6 +92,8 @@ def planar_transitions() -> dict[str, tuple[gait.SlitheringParams, gait.Slitheri
 def switched_run(controller, p1, t_switch: float, duration: float,
                  snake: SnakeParams = PLANAR_TRANSITION_SNAKE):
     """Run ``controller`` on a fresh snake, assigning ``controller.params = p1`` at ``t_switch``."""
+    t_switch = check.real("t_switch", t_switch, 0.0, unit="s")
+    duration = check.real("duration", duration, 0.0, unit="s")
     stack = ControllerStack(controller, schedule=[(t_switch, Command(params=p1))])
     return run(Locomotion(snake), stack, duration).body
 
@@ -99,6 +103,7 @@ def new_steady_ratio(rec, t_switch: float) -> float:
 
     Not part of the criterion: it tells how much of a ratio the new gait itself asks for.
     """
+    t_switch = check.real("t_switch", t_switch, unit="s")
     tau = np.abs(rec.torques).max(axis=1)
     after = tau[(rec.t > t_switch + 3.0) & (rec.t <= t_switch + 5.0)].max()
     before = tau[(rec.t > t_switch - 2.0) & (rec.t <= t_switch)].max()
@@ -124,8 +129,9 @@ def startup_scan(amplitudes_deg, t_switch: float = 1.0, duration: float = 7.0,
     t_switch = check.real("t_switch", t_switch, 0.0, unit="s")
     duration = check.real("duration", duration, t_switch + 3.0, unit="s")
     rows = []
-    for deg in amplitudes_deg:
-        a = check.real("amplitude_deg", deg, 0.0, math.degrees(base.joint_limit), lo_open=True)
+    for k, deg in enumerate(amplitudes_deg):
+        a = check.real(f"amplitudes_deg[{k}]", deg, 0.0, math.degrees(base.joint_limit),
+                       lo_open=True)
         rec = switched_run(CPGController(base.with_(amplitude=0.0)),
                            base.with_(amplitude=math.radians(a)), t_switch, duration, snake)
         tau = np.abs(rec.torques).max(axis=1)
@@ -161,10 +167,14 @@ def switch_times(n: int, first: float = 2.0 * TRANSITION_3D_PERIOD,
 
     ``control_dt`` defaults to the 3-D robot's control step (``ModularSnakeParams().control_dt``).
     """
+    n = check.integer("n", n, lo=1)
+    first = check.real("first", first, 0.0, unit="s")
+    period = check.real("period", period, 0.0, lo_open=True, unit="s")
     if control_dt is None:
         from snakelab.sim3d import ModularSnakeParams      # MuJoCo only when needed
 
         control_dt = ModularSnakeParams().control_dt
+    control_dt = check.real("control_dt", control_dt, 0.0, lo_open=True, unit="s")
     return [round((first + k * period / n) / control_dt) * control_dt for k in range(n)]
 
 
@@ -187,6 +197,9 @@ def switched_run_3d(controller, p1: Gait3DParams, t_switch: float, after: float 
     """
     from snakelab.sim3d import ModularSnakeParams      # MuJoCo only when needed
 
+    check.instance("p1", p1, Gait3DParams)
+    t_switch = check.real("t_switch", t_switch, 0.0, unit="s")
+    after = check.real("after", after, 0.0, unit="s")
     params = snake if snake is not None else ModularSnakeParams()
     stack = ControllerStack(controller, schedule=[(t_switch, Command(params=p1))])
     env = Environment(Locomotion3D(params), stack)

@@ -14,6 +14,7 @@ import math
 
 import numpy as np
 
+from snakelab import _validate as check
 from snakelab.cpg.base import CPGCommand
 from snakelab.cpg.gradient import (GradientCPG, GradientCPGParams, convergence_time,
                                    convergence_tolerance)
@@ -31,6 +32,9 @@ def convergence_run(mu: float, phases, theta, duration: float,
         (the :class:`~snakelab.cpg.base.CPGTrace`, the convergence time in s — NaN unless
         Θ̃ = 0, where eq. 4.17 applies —, the final max |Θ − Θ̃| in rad).
     """
+    mu = check.real("mu", mu, 0.0, lo_open=True, unit="1/s")
+    duration = check.real("duration", duration, 0.0, unit="s")
+    dt = check.real("dt", dt, 0.0, 0.005, lo_open=True, unit="s")
     cmd = CPGCommand(frequency=frequency, phase_lag=tuple(theta), amplitude=amplitude)
     cpg = GradientCPG(len(phases), cmd, GradientCPGParams(mu=mu), start="steady", phases=phases)
     tr = cpg.run(np.arange(0.0, duration + dt / 2, dt))

@@ -34,6 +34,8 @@ def filter_step_response(target: float, a: float, t) -> np.ndarray:
         ValueError: if ``a`` is not positive or a time is negative.
     """
     a = check.real("a", a, 0.0, lo_open=True, unit="1/s")
+    target = check.real("target", target)
+    t = check.array("t", t)
     t = np.asarray(t, dtype=float)
     if np.any(t < 0):
         raise ValueError(f"t must be ≥ 0 s, got a minimum of {t.min()!r}")

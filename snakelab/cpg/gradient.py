@@ -311,7 +311,7 @@ def convergence_tolerance(x) -> np.ndarray:
     Returns:
         rad, a float or shape (T,).
     """
-    arr = np.asarray(x, dtype=float)
+    arr = check.array("x", x)
     if arr.ndim not in (1, 2) or arr.shape[-1] < 2:
         raise ValueError(f"x must have shape (n,) or (T, n) with n ≥ 2, got {arr.shape}")
     tol = np.mean(np.abs(np.diff(arr, axis=-1)), axis=-1)
@@ -323,8 +323,9 @@ def convergence_time(t, tolerance, threshold: float) -> float:
 
     Returns ``t[0]`` if it is below from the start and ``inf`` if it is still above at the end.
     """
-    tt = np.asarray(t, dtype=float)
+    tt = check.array("t", t)
     tol = np.asarray(tolerance, dtype=float)
+    threshold = check.real("threshold", threshold, 0.0)
     if tt.shape != tol.shape or tt.ndim != 1:
         raise ValueError(f"t and tolerance must be 1-D of equal length, got {tt.shape}, {tol.shape}")
     above = np.nonzero(tol >= threshold)[0]

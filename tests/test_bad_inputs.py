@@ -906,7 +906,6 @@ NOT_YET_CLEAR: frozenset[str] = frozenset({
     'tasks.Locomotion3D-1-fps',
     'tasks.Pathway-0-learn',
     'tasks.as_track-1-track',
-    'tasks.obstacle_training-0-obstacle_radius',
     'tasks.obstacle_training-1-wall_height',
     'tasks.target_training-1-wall_height',
     'tasks.head_yaw_amplitude-0-params',

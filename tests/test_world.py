@@ -240,7 +240,7 @@ def test_two_rooms_corridor_joins_the_rooms():
     # the corridor is open along y ∈ (−1.25, 1.25) at the doors, closed beyond
     from snakelab.sim2d import cast_rays
     d, _ = cast_rays(w.geometry(), [[5.0, 0.0], [5.0, 3.0]], [0.0, 0.0])
-    cyl_x = 16.0 + 6.5                                      # obstacle in the right room
+    cyl_x = 16.0 + 5.0                                      # obstacle mid right room
     assert d[0] == pytest.approx(cyl_x - 0.5 - 5.0) and d[1] == pytest.approx(5.0)
 
 

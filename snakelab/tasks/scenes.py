@@ -16,6 +16,15 @@ drawn part of the track ``world.extras["path_points"]``:
 - :func:`two_rooms` — Fig. 6.14: two rooms joined by a corridor, with a few obstacles; the
   target leads the robot from one room to the other and back.
 
+Two design rules make the scenes sound for the tracking controller, which keeps a 3 m gap to
+the target (:data:`TRACKING_GAP`) and turns no tighter than 1 m (:data:`MIN_TURN_RADIUS`):
+
+- a track the controller must follow turns on arcs of radius at least :func:`follow_radius`
+  (sqrt(1² + 3²) ≈ 3.16 m, from pure pursuit), so the two rooms' loop has no sharp corners;
+- an obstacle meant to be hit by a robot that cuts a bend stands on the :func:`pursuit_curve`
+  of the track (the path of a follower at the 3 m gap), where that curve is farthest inside
+  the bend.
+
 Units: m, s, rad.
 """
 
@@ -30,7 +39,9 @@ from snakelab.sim2d import World
 from snakelab.sim2d.scenes import add_boundary, mirror_y, turtle_polyline
 from snakelab.tasks.tracks import PolylinePath, as_track, training_sine
 
-__all__ = ["obstacle_training", "target_training", "tracking_arena", "two_rooms"]
+__all__ = ["MIN_TURN_RADIUS", "TRACKING_GAP", "TWO_ROOMS_OBSTACLES", "arc_polyline",
+           "follow_radius", "obstacle_training", "pursuit_curve", "target_training",
+           "tracking_arena", "two_rooms"]
 
 
 def tracking_arena(path=None, duration: float = 120.0, margin: float = 8.0,
@@ -78,39 +89,175 @@ def target_training(mirrored: bool = False, speed: float = 0.3, wall_height: flo
     return w
 
 
+#: m, the smallest turning radius of the planar snake (``snakelab.tasks.tracking.KeepPace``).
+MIN_TURN_RADIUS = 1.0
+#: m, the gap the tracking controller keeps to the target (``KeepPace.distance_ref``).
+TRACKING_GAP = 3.0
+
+
+def follow_radius(gap: float = TRACKING_GAP, min_turn_radius: float = MIN_TURN_RADIUS) -> float:
+    """m, the smallest radius of a target's circle that a follower at ``gap`` can keep up with.
+
+    A follower that keeps a distance D to a target on a circle of radius R and always heads at
+    it settles on the concentric circle of radius ρ with its line of sight tangent to that
+    circle: R² = ρ² + D² (pure pursuit). The snake turns no tighter than r_min, so ρ ≥ r_min
+    gives R ≥ sqrt(r_min² + D²): 3.16 m for the default 1 m and 3 m. The target paths of the
+    scenes here turn on arcs no tighter than that.
+    """
+    d = check.real("gap", gap, 0.0, 100.0, lo_open=True, unit="m")
+    r = check.real("min_turn_radius", min_turn_radius, 0.0, 100.0, unit="m")
+    return math.hypot(r, d)
+
+
+def arc_polyline(start, heading: float, moves, step: float = 0.05) -> np.ndarray:
+    """Vertices of a smooth path: ``moves`` = [(length m, 0) for a straight, or (radius m,
+    turn rad) for an arc turning left (turn > 0) or right (turn < 0)], sampled every ``step`` m
+    or less. Returns (P, 2) vertices, m."""
+    pts = [np.asarray(start, dtype=float)]
+    h = float(heading)
+    for a, turn in moves:
+        p = pts[-1]
+        if turn == 0.0:
+            n = max(1, int(math.ceil(a / step)))
+            s = np.linspace(0.0, a, n + 1)[1:]
+            pts.extend(p + np.outer(s, [math.cos(h), math.sin(h)]))
+        else:
+            side = math.copysign(1.0, turn)
+            c = p + a * side * np.array([-math.sin(h), math.cos(h)])    # centre, left or right
+            n = max(1, int(math.ceil(a * abs(turn) / step)))
+            th = h + np.linspace(0.0, turn, n + 1)[1:]
+            pts.extend(c + a * side * np.stack([np.sin(th), -np.cos(th)], axis=1))
+            h += turn
+    return np.array(pts)
+
+
+def pursuit_curve(path, gap: float = TRACKING_GAP, t0: float = 0.0, t1: float | None = None,
+                  dt: float = 0.01) -> np.ndarray:
+    """(T, 2) m: where a follower goes that keeps ``gap`` to the target and always heads at it.
+
+    The tractrix of the target's track (the follower drawn on a leash of length ``gap``): it
+    starts ``gap`` behind the target's point at ``t0``, along the direction the track arrives
+    there in, and each step moves along its line of sight by as much as the target's move
+    projects on it. This is the path the tracking controller (which keeps a 3 m gap,
+    ``KeepPace``) takes when it cuts a bend, computed from the track alone.
+
+    Args:
+        path: the target's track, t (s) -> (x, y) (m).
+        gap: m, the leash.
+        t0, t1: s, the part of the track to follow (default ``t1``: the track's ``duration``,
+            else 120 s).
+        dt: s, the integration step.
+    """
+    g = check.real("gap", gap, 0.0, 100.0, lo_open=True, unit="m")
+    if t1 is None:
+        t1 = getattr(path, "duration", None) or 120.0
+    p0 = np.asarray(path(t0), dtype=float)
+    d0 = p0 - np.asarray(path(t0 - dt), dtype=float) if t0 >= dt else np.zeros(2)
+    if not np.any(d0):                             # no way in: along the way out
+        d0 = np.asarray(path(t0 + dt), dtype=float) - p0
+    f = p0 - g * d0 / np.linalg.norm(d0)
+    out = [f.copy()]
+    a = p0
+    for t in np.arange(t0 + dt, t1 + 1e-9, dt):
+        b = np.asarray(path(t), dtype=float)
+        u = (a - f) / np.linalg.norm(a - f)
+        f = f + u * float(np.dot(b - a, u))
+        f = b - g * (b - f) / np.linalg.norm(b - f)
+        out.append(f.copy())
+        a = b
+    return np.array(out)
+
+
+def _distance_to_polyline(pts: np.ndarray, vertices: np.ndarray) -> np.ndarray:
+    a, b = vertices[:-1], vertices[1:]
+    e = b - a
+    rel = pts[:, None, :] - a[None]
+    s = np.clip(np.sum(rel * e[None], axis=2) / np.sum(e * e, axis=1)[None], 0.0, 1.0)
+    return np.linalg.norm(rel - s[..., None] * e[None], axis=2).min(axis=1)
+
+
 def obstacle_training(mirrored: bool = False, speed: float = 0.3, obstacle_radius: float = 0.4,
                       obstacle_height: float = 0.6, wall_height: float = 1.0) -> World:
-    """Fig. 6.13(b): the target runs 3 m straight, then bends 90° left (mirrored: right) around
-    a cylinder standing on the inside of the bend, then runs on straight."""
+    """Fig. 6.13(b): the target runs 3 m straight, then bends 90° left (mirrored: right) and
+    runs on straight; a cylinder stands on the inside of the bend, where a robot cutting the
+    corner runs into it.
+
+    Design rule: the cylinder's centre is the point of the :func:`pursuit_curve` (the path of a
+    follower at the tracking controller's 3 m gap, :data:`TRACKING_GAP`) farthest inside the
+    bend, i.e. on the chord the tracking-only snake cuts; the 3 m straight lets the snake fall
+    back to that gap before the bend. The bend is two 45° turns joined by 2.5 m.
+    """
+    r = check.real("obstacle_radius", obstacle_radius, 0.0, 5.0, lo_open=True, unit="m")
     c = math.pi / 4
     moves = [(3.0, c), (2.5, c), (8.0, 0.0)]
     pts = turtle_polyline((0.0, 0.0), 0.0, moves)
-    # the cylinder sits inside the bend, 0.9 m from the chamfer's midpoint
-    corner_mid = 0.5 * (pts[1] + pts[2])
-    inward = np.array([-math.sin(c), math.cos(c)])
-    centre = corner_mid + (0.9 + obstacle_radius) * inward
+    track = PolylinePath(pts, speed)
+    # the follower's path from where it keeps its gap (target at the end of the straight)
+    t0 = 3.0 / speed
+    cut = pursuit_curve(track, TRACKING_GAP, t0=t0, t1=t0 + 12.0 / speed, dt=0.01 / speed)
+    inside = _distance_to_polyline(cut, pts)
+    centre = cut[int(np.argmax(inside))]
     if mirrored:
         pts, centre = mirror_y(pts), mirror_y(centre)
     w = World(name="obstacle training" + (" (mirrored)" if mirrored else ""))
-    w.add_cylinder(tuple(centre), obstacle_radius, obstacle_height)
+    w.add_cylinder(tuple(centre), r, obstacle_height)
     w.set_target(PolylinePath(pts, speed))
     add_boundary(w, pts, 5.0, wall_height)
-    w.extras.update(start_pose=(-1.0, 0.0, 0.0), path_points=pts)
+    w.extras.update(start_pose=(-1.0, 0.0, 0.0), path_points=pts,
+                    pursuit_curve=mirror_y(cut) if mirrored else cut)
     return w
 
 
+#: The obstacles of :func:`two_rooms` for a room of side 1: ("cylinder", (x, y), radius) or
+#: ("box", (x, y), (length, width), yaw); x from the room's left wall, y from its middle, as
+#: fractions of the room's side; "left" or "right" room.
+TWO_ROOMS_OBSTACLES = (
+    ("left", "cylinder", (0.35, 0.28), 0.04),
+    ("left", "box", (0.3, -0.3), (0.1, 0.06), 0.4),
+    ("right", "cylinder", (0.5, 0.0), 0.05),
+    ("right", "box", (0.5, 0.42), (0.08, 0.08), 0.0),
+)
+
+
 def two_rooms(speed: float = 0.3, room: float = 10.0, corridor_length: float = 6.0,
-              corridor_width: float = 2.5, wall_height: float = 1.0) -> World:
+              corridor_width: float = 2.5, wall_height: float = 1.0,
+              obstacles=TWO_ROOMS_OBSTACLES, loop_radius: float | None = None,
+              lane: float = 0.3) -> World:
     """Fig. 6.14: two square rooms (side ``room``) joined by a corridor along x, with obstacles.
 
-    The target starts in the left room, crosses to the right room, loops round an obstacle
-    there and comes back through the corridor to the left room.
+    The target starts in the left room, runs east along y = +``lane`` through the corridor into
+    the right room, loops clockwise round the middle of the right room (where a cylinder
+    stands) and comes back west along y = −``lane`` to the left room. Design rule: every turn
+    of the track is an arc of radius ``loop_radius`` (default :func:`follow_radius`, 3.16 m),
+    so the tracking controller, keeping its 3 m gap with a turning radius of at least 1 m, can
+    follow it: the loop is a bulb, a left arc away from the lane, a clockwise arc round the
+    room's middle, and a left arc back into the other lane.
+
+    Args:
+        speed: m/s of the target.
+        room: m, side of each room.
+        corridor_length, corridor_width: m.
+        wall_height: m.
+        obstacles: ((room, kind, (x, y), size...), ...) in fractions of ``room`` (see
+            :data:`TWO_ROOMS_OBSTACLES`); ``()`` for the same rooms without obstacles.
+        loop_radius: m, radius of the track's arcs.
+        lane: m, the outward lane is y = +lane, the way back y = −lane.
+
+    Raises:
+        ValueError: a parameter out of range, or a loop that does not fit in the right room.
     """
     L = check.real("room", room, 4.0, 100.0, unit="m")
     cl = check.real("corridor_length", corridor_length, 1.0, 100.0, unit="m")
     cw = check.real("corridor_width", corridor_width, 1.0, L - 1.0, unit="m")
+    R = follow_radius() if loop_radius is None else check.real(
+        "loop_radius", loop_radius, 0.5, 100.0, unit="m")
+    e = check.real("lane", lane, 0.0, cw / 2 - 0.4, unit="m")
     h = L / 2
     x1 = L + cl                                   # left edge of the right room
+    cx = x1 + L / 2
+    if R > h - 0.5:
+        raise ValueError(f"loop_radius {R:g} m does not fit in a room of {L:g} m "
+                         f"(at most {h - 0.5:g} m)")
     w = World(name="two rooms")
     # left room (x in [0, L]) and right room (x in [x1, x1 + L]), y in [−h, h]; door gaps ±cw/2
     g = cw / 2
@@ -119,14 +266,25 @@ def two_rooms(speed: float = 0.3, room: float = 10.0, corridor_length: float = 6
                height=wall_height)
     w.add_wall([(L, g), (x1, g)], height=wall_height)
     w.add_wall([(L, -g), (x1, -g)], height=wall_height)
-    w.add_cylinder((0.35 * L, 0.28 * L), 0.4, 0.8)
-    w.add_box((0.3 * L, -0.3 * L), (1.0, 0.6), 0.4, 0.6)
-    w.add_cylinder((x1 + 0.65 * L, 0.0), 0.5, 0.8)
-    w.add_box((x1 + 0.3 * L, 0.3 * L), (0.8, 0.8), 0.0, 0.6)
-    cx = x1 + 0.65 * L
-    pts = np.array([(0.45 * L, 0.0), (L + cl / 2, 0.0), (cx - 2.5, 0.0), (cx, 2.5), (cx + 2.5, 0.0),
-                    (cx, -2.5), (cx - 2.5, -0.3), (L + cl / 2, -0.3), (0.3 * L, -0.3),
-                    (0.15 * L, 0.0)])
+    for spec in obstacles:
+        side, kind, (fx, fy) = spec[0], spec[1], spec[2]
+        if side not in ("left", "right"):
+            raise ValueError(f"obstacle room must be 'left' or 'right', got {side!r}")
+        xy = ((0.0 if side == "left" else x1) + fx * L, fy * L)
+        if kind == "cylinder":
+            w.add_cylinder(xy, spec[3] * L, 0.8)
+        elif kind == "box":
+            w.add_box(xy, (spec[3][0] * L, spec[3][1] * L), spec[4], 0.6)
+        else:
+            raise ValueError(f"obstacle kind must be 'cylinder' or 'box', got {kind!r}")
+    # the bulb: left arc (radius R) from the lane, tangent to the clockwise circle (radius R)
+    # round (cx, 0), then the mirror image back into the other lane
+    phi = math.atan2(math.sqrt((2 * R) ** 2 - (e + R) ** 2), e + R)
+    x0 = cx - 2 * R * math.sin(phi)               # where the left arc leaves the lane
+    x_start, x_end = 0.45 * L, 0.3 * L
+    pts = arc_polyline((x_start, e), 0.0, [(x0 - x_start, 0.0), (R, phi),
+                                           (R, -(math.pi + 2 * phi)), (R, phi),
+                                           (x0 - x_end, 0.0)])
     w.set_target(PolylinePath(pts, speed))
-    w.extras.update(start_pose=(0.45 * L - 1.0, 0.0, 0.0), path_points=pts)
+    w.extras.update(start_pose=(x_start - 1.0, e, 0.0), path_points=pts)
     return w

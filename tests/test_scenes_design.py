@@ -1,0 +1,139 @@
+"""The design rules of the tracking scenes (``snakelab.tasks.scenes``, thesis §6.4, Figs. 6.13–6.14).
+
+- The two rooms' track turns on arcs no tighter than the radius a follower at the tracking
+  controller's 3 m gap with a 1 m turning radius can keep (``follow_radius``), and the shipped
+  tracking network alone follows it to the end in the same rooms without obstacles, touching
+  no wall.
+- The obstacle of the training scenes stands on the pursuit curve of the track (where a
+  follower at the 3 m gap cuts the bend), and the tracking network alone runs into it, in both
+  mirror images.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from snakelab.tasks.avoidance import check_scene, evaluate_avoidance
+from snakelab.tasks.scenes import (MIN_TURN_RADIUS, TRACKING_GAP, arc_polyline, follow_radius,
+                                   obstacle_training, pursuit_curve, two_rooms)
+from snakelab.tasks.tracking import SHIPPED_NETWORK, KeepPace, load_shipped
+
+needs_network = pytest.mark.skipif(not SHIPPED_NETWORK.is_file(),
+                                   reason="the shipped tracking network is missing")
+
+
+def _turn_radii(pts: np.ndarray) -> np.ndarray:
+    """Radius of the circle through each three consecutive vertices, m (inf on a straight)."""
+    a, b, c = pts[:-2], pts[1:-1], pts[2:]
+    ab, bc, ca = (np.linalg.norm(b - a, axis=1), np.linalg.norm(c - b, axis=1),
+                  np.linalg.norm(a - c, axis=1))
+    cross = np.abs((b - a)[:, 0] * (c - a)[:, 1] - (b - a)[:, 1] * (c - a)[:, 0])
+    with np.errstate(divide="ignore"):
+        return np.where(cross > 1e-12, ab * bc * ca / (2 * cross), np.inf)
+
+
+def test_the_rules_use_the_tracking_controllers_numbers():
+    assert TRACKING_GAP == KeepPace().distance_ref
+    assert MIN_TURN_RADIUS == 1.0
+    assert follow_radius() == pytest.approx(math.sqrt(10.0))
+    assert follow_radius(gap=4.0, min_turn_radius=3.0) == pytest.approx(5.0)
+    with pytest.raises(ValueError, match="gap"):
+        follow_radius(gap=0.0)
+
+
+def test_arc_polyline_turns_where_it_is_told():
+    p = arc_polyline((0, 0), 0.0, [(1.0, 0.0), (2.0, math.pi / 2), (1.0, 0.0), (1.0, -math.pi)])
+    # 1 m east, a quarter left on radius 2 to (3, 2) heading north, 1 m north, a half right turn
+    assert np.allclose(p[0], (0, 0)) and np.allclose(p[-1], (5.0, 3.0))
+    r = _turn_radii(p)
+    assert np.nanmin(r) == pytest.approx(1.0, rel=1e-3)
+    assert np.max(np.linalg.norm(np.diff(p, axis=0), axis=1)) <= 0.05 + 1e-12
+
+
+@pytest.mark.parametrize("kw", [{}, {"room": 12.0, "corridor_length": 4.0},
+                                {"corridor_width": 3.0, "lane": 0.5}])
+def test_two_rooms_track_is_smooth_and_clear(kw):
+    w = two_rooms(**kw)
+    pts = w.target.path.vertices
+    # every turn of the track at least the follow radius (a chord's circle, allow sampling)
+    assert _turn_radii(pts).min() >= follow_radius() * (1 - 1e-6)
+    # the track's direction changes by at most a few degrees from one vertex to the next
+    d = np.diff(pts, axis=0)
+    h = np.unwrap(np.arctan2(d[:, 1], d[:, 0]))
+    assert np.max(np.abs(np.diff(h))) < math.radians(2.0)
+    # out through one lane, back through the other: from the left room to the right and back
+    room = kw.get("room", 10.0)
+    x1 = room + kw.get("corridor_length", 6.0)
+    assert pts[0, 0] < room and pts[-1, 0] < room and pts[:, 0].max() > x1 + room / 2
+    check_scene(w, w.extras["start_pose"])
+    check_scene(two_rooms(obstacles=(), **kw), w.extras["start_pose"])
+
+
+def test_two_rooms_without_obstacles_keeps_its_walls():
+    a, b = two_rooms(), two_rooms(obstacles=())
+    ga, gb = a.geometry(), b.geometry()
+    assert len(gb.segments) == 12 and np.array_equal(ga.segments[:12], gb.segments)  # walls
+    assert len(gb.circles) == 0 and len(ga.circles) == 2
+    assert np.allclose(a.target.path.vertices, b.target.path.vertices)
+
+
+def test_two_rooms_refuses_what_does_not_fit():
+    with pytest.raises(ValueError, match="loop_radius"):
+        two_rooms(room=6.0)                         # a 3.16 m loop in a 6 m room
+    with pytest.raises(ValueError, match="obstacle kind"):
+        two_rooms(obstacles=[("left", "cone", (0.5, 0.3), 0.05)])
+    with pytest.raises(ValueError, match="obstacle room"):
+        two_rooms(obstacles=[("hall", "cylinder", (0.5, 0.3), 0.05)])
+    with pytest.raises(ValueError, match="lane"):
+        two_rooms(lane=2.0)
+
+
+def test_obstacle_training_cylinder_stands_on_the_pursuit_curve():
+    for mirrored in (False, True):
+        w = obstacle_training(mirrored=mirrored)
+        x, y, r = w.geometry().circles[0]
+        cut = pursuit_curve(w.target.path, TRACKING_GAP, t0=10.0, t1=50.0)
+        assert np.min(np.hypot(cut[:, 0] - x, cut[:, 1] - y)) < 0.02
+        assert np.sign(y) == (-1 if mirrored else 1)          # inside the bend
+        check_scene(w, w.extras["start_pose"])
+
+
+def test_pursuit_curve_of_a_straight_track_trails_at_the_gap():
+    from snakelab.tasks.tracks import PolylinePath
+
+    path = PolylinePath([(0, 0), (20, 0)], 0.5)
+    cut = pursuit_curve(path, 2.0, t0=4.0, t1=20.0)
+    assert np.allclose(cut[:, 1], 0.0)
+    assert np.allclose(cut[-1], (8.0, 0.0), atol=1e-6)
+    # round a right angle the follower cuts inside, closest to the corner about 0.66 gap
+    path = PolylinePath([(0, 0), (10, 0), (10, 20)], 1.0)
+    cut = pursuit_curve(path, 3.0, t0=10.0, t1=30.0, dt=0.005)
+    assert np.min(np.hypot(cut[:, 0] - 10.0, cut[:, 1])) == pytest.approx(0.663 * 3.0, rel=0.01)
+
+
+@needs_network
+@pytest.mark.slow
+def test_tracking_network_alone_follows_the_two_rooms_track():
+    """The rule of the track: in the same rooms without obstacles, the shipped tracking
+    network alone keeps the target to the end and touches no wall."""
+    ev = evaluate_avoidance(load_shipped(seed=0)[0], None, scene=lambda: two_rooms(obstacles=()),
+                            seed=0)
+    assert ev.kept and ev.collisions == 0
+    duration = two_rooms().target.path.duration
+    assert len(ev.heading_error) * 0.05 >= duration
+
+
+@needs_network
+@pytest.mark.slow
+@pytest.mark.parametrize("mirrored", [False, True])
+def test_tracking_network_alone_runs_into_the_training_obstacle(mirrored):
+    ev = evaluate_avoidance(load_shipped(seed=0)[0], None,
+                            scene=lambda: obstacle_training(mirrored=mirrored), seed=0)
+    assert ev.collisions > 0
+    ids = {c[2] for c in ev.record.metrics["collision_events"]}
+    w = obstacle_training(mirrored=mirrored)
+    cyl = [oid for oid, o in enumerate(w.objects) if type(o).__name__ == "Cylinder"]
+    assert ids & set(cyl)

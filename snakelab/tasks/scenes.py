@@ -113,8 +113,9 @@ def arc_polyline(start, heading: float, moves, step: float = 0.05) -> np.ndarray
     """Vertices of a smooth path: ``moves`` = [(length m, 0) for a straight, or (radius m,
     turn rad) for an arc turning left (turn > 0) or right (turn < 0)], sampled every ``step`` m
     or less. Returns (P, 2) vertices, m."""
-    pts = [np.asarray(start, dtype=float)]
-    h = float(heading)
+    pts = [check.array("start", start, shape=(2,))]
+    h = check.real("heading", heading, unit="rad")
+    step = check.real("step", step, 0.0, 100.0, lo_open=True, unit="m")
     for a, turn in moves:
         p = pts[-1]
         if turn == 0.0:
@@ -149,8 +150,11 @@ def pursuit_curve(path, gap: float = TRACKING_GAP, t0: float = 0.0, t1: float | 
         dt: s, the integration step.
     """
     g = check.real("gap", gap, 0.0, 100.0, lo_open=True, unit="m")
+    dt = check.real("dt", dt, 0.0, 10.0, lo_open=True, unit="s")
+    t0 = check.real("t0", t0, 0.0, 1e6, unit="s")
     if t1 is None:
         t1 = getattr(path, "duration", None) or 120.0
+    t1 = check.real("t1", t1, t0, 1e6, unit="s")
     p0 = np.asarray(path(t0), dtype=float)
     d0 = p0 - np.asarray(path(t0 - dt), dtype=float) if t0 >= dt else np.zeros(2)
     if not np.any(d0):                             # no way in: along the way out

@@ -881,7 +881,6 @@ NOT_YET_CLEAR: frozenset[str] = frozenset({
     'sim3d.make_renderer-1-width',
     'sim3d.check_gait-1-snake',
     'control.SlitheringController-2-t0',
-    'tasks.obstacle_training-0-obstacle_radius',
     'tasks.obstacle_training-1-wall_height',
     'tasks.target_training-1-wall_height',
 })

@@ -269,6 +269,14 @@ def r11_obstacle_avoidance(ctx: Context) -> Outcome:
             f"mean heading error {e.mean():.3f}" + (f" ± {e.std():.3f}" if len(e) > 1 else "")
             + f" rad (thesis {THESIS_MEAN_HEADING_ERROR}); collisions "
             f"{[ev.collisions for _, _, ev in rows]}; target lost at step {lost}")
+    alone = base["tracking network alone"]
+    if _avoidance_ok(alone):
+        note += (f". The tracking network alone meets the criterion too ({alone.mean_heading_error:.3f}"
+                 f" rad, {alone.collisions} collisions, target kept): this scene does not put an "
+                 f"obstacle in the tracking snake's way, so it does not test what avoidance adds")
+    moved = float(np.abs(tr0.weights[-1] - tr0.weights[0]).max())
+    note += f"; training moved the avoidance weights by at most {moved:.1f} pA"
+    measured["baseline_tracking_alone_meets_criterion"] = bool(_avoidance_ok(alone))
     table = ["| controller | mean heading error [rad] | collisions | target |", "|---|---|---|---|"]
     for label, ev in evals.items():
         table.append(f"| {label} | {ev.mean_heading_error:.3f} | {ev.collisions} | "

@@ -297,3 +297,97 @@ def test_exercise_9_3_reference_is_what_the_network_does_in_a_quiet_step():
     expected = rstdp_step(w, c, 0.8, 50.0, 5.0, s.tau_c, s.tau_n, s.W_min, s.W_max)
     assert np.abs(expected - w).max() > 10.0 and np.any(np.abs(expected) == s.W_max)
     np.testing.assert_allclose(net.weights, expected, rtol=1e-9, atol=1e-9)
+
+
+# -- chapter 10: the seeded cases catch the common mistakes -----------------------------------
+def _rewards(term, det, window, every_step=False, both=False, lost=-1.0, ignore_seen=False,
+             other=0.0, whole_episode=False):
+    det = np.asarray(det, dtype=bool)
+    seen = det.any(axis=0) if whole_episode else det[-window:].any(axis=0)
+    if both:
+        seen = np.repeat(seen.any(), 2)
+    if ignore_seen:
+        seen = np.ones(2, dtype=bool)
+    value = {"collision": 1.0, "target lost": lost}.get(term, other)
+    out = np.zeros(det.shape)
+    if every_step:
+        out[:] = np.where(seen, value, 0.0)
+    else:
+        out[-1] = np.where(seen, value, 0.0)
+    return out
+
+
+MISTAKES_10_1 = {
+    "rewarding every step": lambda *a: _rewards(*a, every_step=True),
+    "rewarding both outputs": lambda *a: _rewards(*a, both=True),
+    "+1 for a lost target": lambda *a: _rewards(*a, lost=1.0),
+    "ignoring whether the output's sensors saw an obstacle": lambda *a: _rewards(*a, ignore_seen=True),
+    "−1 for every ending but a collision (Algorithm 2 read literally)":
+        lambda *a: _rewards(*a, other=-1.0),
+    "the whole episode instead of the last window steps": lambda *a: _rewards(*a, whole_episode=True),
+}
+
+
+def _wins(a, b, o, sign_check=True, strict=True, no_obstacle_tracking=True):
+    a, b, o = np.asarray(a, float), np.asarray(b, float), np.asarray(o, bool)
+    larger = np.abs(a) > np.abs(b) if strict else np.abs(a) >= np.abs(b)
+    same = np.sign(a) == np.sign(b) if sign_check else np.ones(a.shape, dtype=bool)
+    return np.where(o, larger & same, no_obstacle_tracking)
+
+
+MISTAKES_10_2 = {
+    "magnitude without the sign check": lambda *a: _wins(*a, sign_check=False),
+    "≥ instead of >": lambda *a: _wins(*a, strict=False),
+    "no obstacle: avoidance": lambda *a: _wins(*a, no_obstacle_tracking=False),
+}
+
+
+def _wiring(angles, same_side=False, forward=False, transpose=False):
+    s = np.sin(np.asarray(angles, float))
+    left, right = s > 1e-9, s < -1e-9
+    m = np.stack([left, right] if same_side else [right, left], axis=1)
+    if forward:
+        m[~(left | right)] = True
+    return m.T if transpose else m
+
+
+MISTAKES_10_3 = {
+    "same-side wiring": lambda a: _wiring(a, same_side=True),
+    "the forward sensor wired": lambda a: _wiring(a, forward=True),
+    "the transposed matrix": lambda a: _wiring(a, transpose=True),
+}
+
+
+def test_chapter_10_right_answers_written_out_pass():
+    """The formulas the mistakes start from are right when the mistake is left out; the sign
+    test by a product (α·β > 0) is as good as comparing signs."""
+    assert check("10.1", _rewards, verbose=False).status == "passed"
+    assert check("10.2", _wins, verbose=False).status == "passed"
+    by_product = lambda a, b, o: np.where(o, (np.abs(a) > np.abs(b)) & (a * b > 0), True)  # noqa: E731
+    assert check("10.2", by_product, verbose=False).status == "passed"
+    assert check("10.3", _wiring, verbose=False).status == "passed"
+
+
+@pytest.mark.parametrize("exercise_id, mistake", [("10.1", k) for k in MISTAKES_10_1]
+                         + [("10.2", k) for k in MISTAKES_10_2]
+                         + [("10.3", k) for k in MISTAKES_10_3])
+def test_chapter_10_cases_catch_the_common_mistakes(exercise_id, mistake):
+    table = {"10.1": MISTAKES_10_1, "10.2": MISTAKES_10_2, "10.3": MISTAKES_10_3}[exercise_id]
+    res = check(exercise_id, table[mistake], verbose=False)
+    assert res.n_passed < len(res.cases), f"{exercise_id}: no case catches {mistake!r}"
+
+
+def test_chapter_10_references_are_the_tasks_functions():
+    """10.1's last row is what the task's ``obstacle_reward`` gives, 10.3's default layout is
+    the avoidance network's own mask."""
+    from snakelab.grading.ch10 import coward_wiring, episode_rewards
+    from snakelab.sim2d import ProximitySensorParams
+    from snakelab.tasks.avoidance import coward_mask, obstacle_reward
+
+    det = np.zeros((12, 2), dtype=bool)
+    det[9, 1] = True
+    for term in ("collision", "target lost", "step limit", None):
+        r = episode_rewards(term, det, 4)
+        np.testing.assert_array_equal(r[-1], obstacle_reward(term, [False, True]))
+        assert not r[:-1].any()
+    np.testing.assert_array_equal(coward_wiring(ProximitySensorParams().angles), coward_mask())

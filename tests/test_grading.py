@@ -363,7 +363,9 @@ def test_chapter_10_right_answers_written_out_pass():
     test by a product (α·β > 0) is as good as comparing signs."""
     assert check("10.1", _rewards, verbose=False).status == "passed"
     assert check("10.2", _wins, verbose=False).status == "passed"
-    by_product = lambda a, b, o: np.where(o, (np.abs(a) > np.abs(b)) & (a * b > 0), True)  # noqa: E731
+    def by_product(a, b, o):
+        return np.where(o, (np.abs(a) > np.abs(b)) & (a * b > 0), True)
+
     assert check("10.2", by_product, verbose=False).status == "passed"
     assert check("10.3", _wiring, verbose=False).status == "passed"
 

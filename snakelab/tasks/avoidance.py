@@ -53,6 +53,7 @@ import numpy as np
 from snakelab import _validate as check
 from snakelab.tasks.runner import SceneTask
 from snakelab.tasks.stack import Command
+from snakelab.tasks.tracking import OffsetTeacher, apparent_distance, target_offset
 
 __all__ = ["AvoidanceEvaluation", "AvoidanceParams", "AvoidanceTraining",
            "CowardNetwork", "ObstacleSelection", "ProximityInput", "SELECTIONS", "TrackingFirst",
@@ -524,7 +525,8 @@ class TrackingWithAvoidance(SceneTask):
         duration = getattr(world.target.path, "duration", None) or 120.0
         p = self.params
         self.max_steps = p.max_steps or int(round((duration + p.tail) / p.control_period))
-        self._lost, self._d_last, self._steps = 0, 0.0, 0
+        self.teacher = OffsetTeacher(p.gamma)
+        self._steps = 0
         self._seen = np.full(2, -10**9)           # last step each output's inputs saw an obstacle
         self._stats = dict(errors=[], lost_at=None, collisions=[], path=0.0, last_xy=None,
                            evading=0)
@@ -532,8 +534,6 @@ class TrackingWithAvoidance(SceneTask):
         return world
 
     def observe(self, body) -> dict[str, Any]:
-        from snakelab.tasks.tracking import apparent_distance, target_offset
-
         pose = body.head_pose
         world = body.world
         image = self.camera.render(world, pose)
@@ -561,18 +561,8 @@ class TrackingWithAvoidance(SceneTask):
                 "heading_error": err, "collisions": len(st["collisions"])}
 
     def rewards(self, body, observation) -> dict[str, Any]:
-        from snakelab.tasks.tracking import tracking_reward
-
-        d = observation["offset"]
-        if d is None:
-            self._lost += 1
-            d = self._d_last
-        else:
-            self._lost = 0
-            self._d_last = d
-        r = tracking_reward(d, self.params.gamma)
         # Algorithm 2: nothing during the episode; the terminal reward is delivered after it
-        return {"tracking": np.array([-r, r]), "avoidance": np.zeros(2)}
+        return {"tracking": self.teacher.reward(observation["offset"]), "avoidance": np.zeros(2)}
 
     def termination(self, body, observation) -> str | None:
         p, k = self.params, self._steps
@@ -581,7 +571,7 @@ class TrackingWithAvoidance(SceneTask):
         reason = None
         if p.end_on_collision and observation["collisions"] > 0:
             reason = "collision"
-        elif self._lost >= p.lost_steps:
+        elif self.teacher.lost >= p.lost_steps:
             self._stats["lost_at"] = k
             reason = "target lost"
         elif k >= self.max_steps:

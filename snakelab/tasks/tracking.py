@@ -41,7 +41,7 @@ from snakelab import _validate as check
 from snakelab.tasks.runner import SceneTask
 from snakelab.tasks.stack import Command
 
-__all__ = ["KeepPace", "MaskEncoder", "RadiusLimit", "TRAINING", "TargetTracking",
+__all__ = ["KeepPace", "MaskEncoder", "OffsetTeacher", "RadiusLimit", "TRAINING", "TargetTracking",
            "TrackingEvaluation", "TrackingParams", "TrackingTraining", "apparent_distance",
            "SHIPPED_NETWORK", "baseline_networks", "braitenberg_weights", "check_track",
            "evaluate_tracking", "load_shipped", "load_trained",
@@ -115,6 +115,37 @@ def apparent_distance(mask, radius: float, fov: float) -> float | None:
     diameter = max((cols[-1] - cols[0] + 1) * c * c, (rows[-1] - rows[0] + 1) * c)
     rho = math.atan(diameter / (2.0 * f))
     return radius / max(math.sin(rho), 1e-9)
+
+
+class OffsetTeacher:
+    """The teacher of the tracking pathway (thesis §6.3.3): from the target's offset d in the
+    image it writes the reward of eq. 6.3, −r to the left and +r to the right output, and counts
+    the steps the target has been out of view; while it is, the last d stays (a lost target
+    keeps pushing the weights the way it went out).
+
+    Args:
+        gamma: steepness γ of eq. 6.3.
+    """
+
+    def __init__(self, gamma: float = 8.0) -> None:
+        self.gamma = check.real("gamma", gamma, 0.0, 1e3, lo_open=True)
+        self.reset()
+
+    def reset(self) -> None:
+        """A new episode: the target in view, d = 0."""
+        self.lost = 0
+        self.d_last = 0.0
+
+    def reward(self, d: float | None) -> np.ndarray:
+        """(left, right) rewards for the offset d of this step (``None``: out of view)."""
+        if d is None:
+            self.lost += 1
+            d = self.d_last
+        else:
+            self.lost = 0
+            self.d_last = d
+        r = tracking_reward(d, self.gamma)
+        return np.array([-r, r])
 
 
 # --------------------------------------------------------------------------------------------
@@ -336,8 +367,7 @@ class TargetTracking(SceneTask):
         self.episodes_started = 0
         super().__init__(self._world, sensors={}, control_period=self.params.control_period,
                          snake=snake)
-        self._lost = 0
-        self._d_last = 0.0
+        self.teacher = OffsetTeacher(self.params.gamma)
 
     def _world(self):
         from snakelab.tasks.scenes import tracking_arena
@@ -356,8 +386,7 @@ class TargetTracking(SceneTask):
         spread = self.params.start_heading_spread
         self._turn = float(rng.uniform(-spread, spread)) if spread > 0 else 0.0
         world = super().initialize_episode(rng)
-        self._lost = 0
-        self._d_last = 0.0
+        self.teacher.reset()
         self._stats = dict(abs_d=0.0, in_view=0, lost_at=None, path=0.0, last_xy=None,
                            distance=[])
         first = self.mask(self.camera.render(world, world.snake.head_pose))
@@ -392,18 +421,10 @@ class TargetTracking(SceneTask):
                 "target": target, "true_distance": float(np.hypot(*(target - pose[:2])))}
 
     def rewards(self, body, observation) -> dict[str, Any]:
-        d = observation["offset"]
-        if d is None:
-            self._lost += 1
-            d = self._d_last
-        else:
-            self._lost = 0
-            self._d_last = d
-        r = tracking_reward(d, self.params.gamma)
-        return {"tracking": np.array([-r, r])}
+        return {"tracking": self.teacher.reward(observation["offset"])}
 
     def termination(self, body, observation) -> str | None:
-        if self._lost >= self.params.lost_steps:
+        if self.teacher.lost >= self.params.lost_steps:
             self._stats["lost_at"] = round(body.time / self.params.control_period)
             return "target lost"
         if round(body.time / self.params.control_period) >= self.params.max_steps:

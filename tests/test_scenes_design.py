@@ -7,6 +7,9 @@
 - The obstacle of the training scenes stands on the pursuit curve of the track (where a
   follower at the 3 m gap cuts the bend), and the tracking network alone runs into it, in both
   mirror images.
+- The same rule places the two rooms' pillar (position ``"cut"``): the tracking network alone
+  runs into it, and the hand-wired avoidance network steers round it without losing the target,
+  so the scene tests what avoidance adds and can be solved.
 """
 
 from __future__ import annotations
@@ -77,6 +80,7 @@ def test_two_rooms_without_obstacles_keeps_its_walls():
     ga, gb = a.geometry(), b.geometry()
     assert len(gb.segments) == 12 and np.array_equal(ga.segments[:12], gb.segments)  # walls
     assert len(gb.circles) == 0 and len(ga.circles) == 2
+    assert len(ga.segments) == 12 + 8                    # two boxes of four sides
     assert np.allclose(a.target.path.vertices, b.target.path.vertices)
 
 
@@ -137,3 +141,42 @@ def test_tracking_network_alone_runs_into_the_training_obstacle(mirrored):
     w = obstacle_training(mirrored=mirrored)
     cyl = [oid for oid, o in enumerate(w.objects) if type(o).__name__ == "Cylinder"]
     assert ids & set(cyl)
+
+
+def test_two_rooms_pillar_stands_where_the_follower_cuts_the_loop():
+    for kw in ({}, {"room": 12.0, "corridor_length": 4.0}):
+        w = two_rooms(**kw)
+        x, y, r = w.geometry().circles[1]
+        cut = pursuit_curve(w.target.path, TRACKING_GAP)
+        assert np.min(np.hypot(cut[:, 0] - x, cut[:, 1] - y)) < 0.02
+        room = kw.get("room", 10.0)
+        x1 = room + kw.get("corridor_length", 6.0)
+        assert x1 < x < x1 + room and r == pytest.approx(0.06 * room)
+        # inside the loop: closer to the loop's centre than the track's radius
+        assert np.hypot(x - (x1 + room / 2), y) < follow_radius() - r
+    with pytest.raises(ValueError, match="'cut'"):
+        two_rooms(obstacles=[("right", "cylinder", "middle", 0.05)])
+
+
+def test_two_rooms_ends_with_a_turn_behind_the_door():
+    pts = two_rooms().target.path.vertices
+    d = pts[-1] - pts[-2]
+    assert pts[-1, 0] < 10.0 and d[1] < 0 and abs(d[0]) < 1e-9     # heading south, left room
+    flat = two_rooms(turn_at_door=False).target.path.vertices
+    assert np.allclose(flat[-1], (3.0, -0.3))
+    with pytest.raises(TypeError, match="turn_at_door"):
+        two_rooms(turn_at_door=1)
+
+
+@needs_network
+@pytest.mark.slow
+def test_tracking_alone_hits_the_pillar_and_the_hand_wired_network_does_not():
+    from snakelab.tasks.avoidance import hand_wired_network
+
+    w = two_rooms()
+    pillar = [oid for oid, o in enumerate(w.objects) if type(o).__name__ == "Cylinder"][1]
+    hit = [pillar in {c[2] for c in evaluate_avoidance(load_shipped(seed=s)[0], None, seed=s)
+                      .record.metrics["collision_events"]} for s in (0, 1, 2)]
+    assert sum(hit) >= 2, hit
+    evading = evaluate_avoidance(load_shipped(seed=0)[0], hand_wired_network(), seed=0)
+    assert evading.collisions == 0 and evading.kept

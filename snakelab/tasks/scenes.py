@@ -214,11 +214,15 @@ def obstacle_training(mirrored: bool = False, speed: float = 0.3, obstacle_radiu
 
 #: The obstacles of :func:`two_rooms` for a room of side 1: ("cylinder", (x, y), radius) or
 #: ("box", (x, y), (length, width), yaw); x from the room's left wall, y from its middle, as
-#: fractions of the room's side; "left" or "right" room.
+#: fractions of the room's side; "left" or "right" room. A position ``"cut"`` instead of (x, y)
+#: puts the obstacle where a follower cuts the track in that room: on the track's
+#: :func:`pursuit_curve` at the point farthest from the track (for the right room, inside the
+#: loop). The default pillar of radius 0.06 (0.6 m in 10 m rooms) stands there, so a robot that
+#: only tracks runs into it and one that evades it must not lose the target behind it.
 TWO_ROOMS_OBSTACLES = (
     ("left", "cylinder", (0.35, 0.28), 0.04),
     ("left", "box", (0.3, -0.3), (0.1, 0.06), 0.4),
-    ("right", "cylinder", (0.5, 0.0), 0.05),
+    ("right", "cylinder", "cut", 0.06),
     ("right", "box", (0.5, 0.42), (0.08, 0.08), 0.0),
 )
 
@@ -226,29 +230,35 @@ TWO_ROOMS_OBSTACLES = (
 def two_rooms(speed: float = 0.3, room: float = 10.0, corridor_length: float = 6.0,
               corridor_width: float = 2.5, wall_height: float = 1.0,
               obstacles=TWO_ROOMS_OBSTACLES, loop_radius: float | None = None,
-              lane: float = 0.3) -> World:
+              lane: float = 0.3, turn_at_door: bool = True) -> World:
     """Fig. 6.14: two square rooms (side ``room``) joined by a corridor along x, with obstacles.
 
     The target starts in the left room, runs east along y = +``lane`` through the corridor into
-    the right room, loops clockwise round the middle of the right room (where a cylinder
-    stands) and comes back west along y = −``lane`` to the left room. Design rule: every turn
-    of the track is an arc of radius ``loop_radius`` (default :func:`follow_radius`, 3.16 m),
-    so the tracking controller, keeping its 3 m gap with a turning radius of at least 1 m, can
-    follow it: the loop is a bulb, a left arc away from the lane, a clockwise arc round the
-    room's middle, and a left arc back into the other lane.
+    the right room, loops clockwise round the middle of the right room and comes back west
+    along y = −``lane``; back through the door of the left room it turns left (south) on an arc
+    (``turn_at_door``), so the follower, still in the corridor, cuts that corner. Design rules:
+    every turn of the track is an arc of radius ``loop_radius`` (default :func:`follow_radius`,
+    3.16 m), so the tracking controller, keeping its 3 m gap with a turning radius of at least
+    1 m, can follow it (the loop is a bulb: a left arc away from the lane, a clockwise arc round
+    the room's middle, and a left arc back into the other lane); obstacles placed at ``"cut"``
+    stand where such a follower goes (:data:`TWO_ROOMS_OBSTACLES`).
 
     Args:
         speed: m/s of the target.
         room: m, side of each room.
         corridor_length, corridor_width: m.
         wall_height: m.
-        obstacles: ((room, kind, (x, y), size...), ...) in fractions of ``room`` (see
-            :data:`TWO_ROOMS_OBSTACLES`); ``()`` for the same rooms without obstacles.
+        obstacles: ((room, kind, position, size...), ...) in fractions of ``room``, position
+            (x, y) or ``"cut"`` (see :data:`TWO_ROOMS_OBSTACLES`); ``()`` for the same rooms
+            without obstacles.
         loop_radius: m, radius of the track's arcs.
         lane: m, the outward lane is y = +lane, the way back y = −lane.
+        turn_at_door: end with the left turn behind the left room's door (``False``: run on
+            straight along the lane into the left room).
 
     Raises:
-        ValueError: a parameter out of range, or a loop that does not fit in the right room.
+        ValueError: a parameter out of range, a loop that does not fit in the right room, an
+            unknown obstacle room or kind.
     """
     L = check.real("room", room, 4.0, 100.0, unit="m")
     cl = check.real("corridor_length", corridor_length, 1.0, 100.0, unit="m")
@@ -256,12 +266,27 @@ def two_rooms(speed: float = 0.3, room: float = 10.0, corridor_length: float = 6
     R = follow_radius() if loop_radius is None else check.real(
         "loop_radius", loop_radius, 0.5, 100.0, unit="m")
     e = check.real("lane", lane, 0.0, cw / 2 - 0.4, unit="m")
+    if not isinstance(turn_at_door, bool):
+        raise TypeError(f"turn_at_door must be a bool, got {turn_at_door!r}")
     h = L / 2
     x1 = L + cl                                   # left edge of the right room
     cx = x1 + L / 2
     if R > h - 0.5:
         raise ValueError(f"loop_radius {R:g} m does not fit in a room of {L:g} m "
                          f"(at most {h - 0.5:g} m)")
+    # the bulb: left arc (radius R) from the lane, tangent to the clockwise circle (radius R)
+    # round (cx, 0), then the mirror image back into the other lane
+    phi = math.atan2(math.sqrt((2 * R) ** 2 - (e + R) ** 2), e + R)
+    x0 = cx - 2 * R * math.sin(phi)               # where the left arc leaves the lane
+    x_start, x_end = 0.45 * L, 0.3 * L
+    moves = [(x0 - x_start, 0.0), (R, phi), (R, -(math.pi + 2 * phi)), (R, phi)]
+    if turn_at_door:
+        # out of the door, a quarter left on radius R, then on south to 0.8 m from the wall
+        moves += [(x0 - L, 0.0), (R, math.pi / 2), (max(0.0, h - e - R - 0.8), 0.0)]
+    else:
+        moves += [(x0 - x_end, 0.0)]
+    pts = arc_polyline((x_start, e), 0.0, moves)
+    track = PolylinePath(pts, speed)
     w = World(name="two rooms")
     # left room (x in [0, L]) and right room (x in [x1, x1 + L]), y in [−h, h]; door gaps ±cw/2
     g = cw / 2
@@ -270,25 +295,33 @@ def two_rooms(speed: float = 0.3, room: float = 10.0, corridor_length: float = 6
                height=wall_height)
     w.add_wall([(L, g), (x1, g)], height=wall_height)
     w.add_wall([(L, -g), (x1, -g)], height=wall_height)
+    cut = None
     for spec in obstacles:
-        side, kind, (fx, fy) = spec[0], spec[1], spec[2]
+        side, kind, where = spec[0], spec[1], spec[2]
         if side not in ("left", "right"):
             raise ValueError(f"obstacle room must be 'left' or 'right', got {side!r}")
-        xy = ((0.0 if side == "left" else x1) + fx * L, fy * L)
+        x_room = 0.0 if side == "left" else x1
+        if isinstance(where, str):
+            if where != "cut":
+                raise ValueError(f"obstacle position must be (x, y) fractions or 'cut', "
+                                 f"got {where!r}")
+            if cut is None:
+                cut = pursuit_curve(track, TRACKING_GAP)
+            inside = cut[(cut[:, 0] > x_room + 0.5) & (cut[:, 0] < x_room + L - 0.5)]
+            if not len(inside):
+                raise ValueError(f"the follower's path does not enter the {side} room")
+            xy = tuple(inside[int(np.argmax(_distance_to_polyline(inside, pts)))])
+        else:
+            fx, fy = where
+            xy = (x_room + fx * L, fy * L)
         if kind == "cylinder":
             w.add_cylinder(xy, spec[3] * L, 0.8)
         elif kind == "box":
             w.add_box(xy, (spec[3][0] * L, spec[3][1] * L), spec[4], 0.6)
         else:
             raise ValueError(f"obstacle kind must be 'cylinder' or 'box', got {kind!r}")
-    # the bulb: left arc (radius R) from the lane, tangent to the clockwise circle (radius R)
-    # round (cx, 0), then the mirror image back into the other lane
-    phi = math.atan2(math.sqrt((2 * R) ** 2 - (e + R) ** 2), e + R)
-    x0 = cx - 2 * R * math.sin(phi)               # where the left arc leaves the lane
-    x_start, x_end = 0.45 * L, 0.3 * L
-    pts = arc_polyline((x_start, e), 0.0, [(x0 - x_start, 0.0), (R, phi),
-                                           (R, -(math.pi + 2 * phi)), (R, phi),
-                                           (x0 - x_end, 0.0)])
-    w.set_target(PolylinePath(pts, speed))
+    w.set_target(track)
     w.extras.update(start_pose=(x_start - 1.0, e, 0.0), path_points=pts)
+    if cut is not None:
+        w.extras["pursuit_curve"] = cut
     return w

@@ -4,6 +4,7 @@
     snakelab course build [--check]
     snakelab grade PATH.ipynb [--json] [--timeout S]
     snakelab train tracking [--steps N] [--seed S] [--out FILE] [--no-progress]
+    snakelab train avoidance [--steps N] [--seed S] [--out FILE] [--no-progress]
     snakelab version
 """
 
@@ -45,11 +46,17 @@ def _cmd_course(args: argparse.Namespace) -> int:
     return course.main(["build"] + (["--check"] if args.check else []))
 
 
+#: Per task of ``snakelab train``: the default budget of control steps and output file.
+TRAIN_DEFAULTS = {"tracking": (25_000, "tracking_network.npz"),
+                  "avoidance": (20_000, "avoidance_network.npz")}
+
+
 def _cmd_train(args: argparse.Namespace) -> int:
     import shlex
 
-    from snakelab.tasks.tracking import save_trained, train_tracking
-
+    steps_default, out_default = TRAIN_DEFAULTS[args.task]
+    args.steps = steps_default if args.steps is None else args.steps
+    args.out = out_default if args.out is None else args.out
     if args.steps < 1:
         print(f"snakelab train: --steps must be a whole number ≥ 1, got {args.steps}", file=sys.stderr)
         return 2
@@ -57,6 +64,15 @@ def _cmd_train(args: argparse.Namespace) -> int:
         print(f"snakelab train: --seed must be a whole number ≥ 0, got {args.seed}", file=sys.stderr)
         return 2
     command = "snakelab " + " ".join(shlex.quote(a) for a in args.argv)
+    train = _train_tracking if args.task == "tracking" else _train_avoidance
+    train(args, command)
+    print(f"network written to {args.out}")
+    return 0
+
+
+def _train_tracking(args: argparse.Namespace, command: str) -> None:
+    from snakelab.tasks.tracking import save_trained, train_tracking
+
     result = train_tracking(args.steps, seed=args.seed, progress=not args.no_progress)
     learned = result.learned_at()
     save_trained(args.out, result.network, task="tracking", seed=args.seed, command=command,
@@ -67,8 +83,31 @@ def _cmd_train(args: argparse.Namespace) -> int:
     print(f"trained {result.steps} steps in {n_ep} episode{'s' if n_ep != 1 else ''}; "
           f"{'learned (both sides reached the step limit) at step ' + str(learned) if learned else 'not learned yet (no full episode on both sides)'}; "
           f"last episode mean |d| {last['mean_abs_offset']:.3f}")
-    print(f"network written to {args.out}")
-    return 0
+
+
+def _train_avoidance(args: argparse.Namespace, command: str) -> None:
+    from collections import Counter
+
+    from snakelab.tasks.avoidance import save_avoidance, train_avoidance
+    from snakelab.tasks.tracking import SHIPPED_NETWORK, load_shipped
+
+    tracking, tracking_meta = load_shipped(seed=args.seed)      # train_avoidance's default
+    result = train_avoidance(args.steps, seed=args.seed, tracking_network=tracking,
+                             progress=not args.no_progress)
+    # an episode the budget cut short has no termination: "budget"
+    terminations = Counter(e["termination"] or "budget" for e in result.episodes)
+    n_ep = len(result.episodes)
+    save_avoidance(args.out, result.network, seed=args.seed, command=command,
+                   extra={"steps": result.steps, "episodes": n_ep,
+                          "terminations": dict(sorted(terminations.items())),
+                          "collisions": int(sum(e["collisions"] for e in result.episodes)),
+                          "steps_per_scene": result.steps_per_scene.tolist(),
+                          "tracking_network": {"file": SHIPPED_NETWORK.name,
+                                               "command": tracking_meta.get("command"),
+                                               "frozen": True}})
+    ends = ", ".join(f"{v} {k}" for k, v in sorted(terminations.items()))
+    print(f"trained {result.steps} steps in {n_ep} episode{'s' if n_ep != 1 else ''} ({ends}); "
+          f"steps per scene {result.steps_per_scene.tolist()}")
 
 
 def _cmd_grade(args: argparse.Namespace) -> int:
@@ -105,12 +144,16 @@ def build_parser() -> argparse.ArgumentParser:
     grd.set_defaults(func=_cmd_grade)
 
     trn = sub.add_parser("train", help="train a task's network and save it")
-    trn.add_argument("task", choices=["tracking"], help="the task (thesis §6.3: tracking)")
-    trn.add_argument("--steps", type=int, default=25_000,
-                     help="control steps of 50 ms (default 25000, the thesis's training)")
+    trn.add_argument("task", choices=list(TRAIN_DEFAULTS),
+                     help="the task: tracking (thesis §6.3) or avoidance (§6.4: the avoidance "
+                          "network, with the shipped tracking network frozen)")
+    trn.add_argument("--steps", type=int, default=None,
+                     help="control steps of 50 ms (default 25000 for tracking, the thesis's "
+                          "training; 20000 for avoidance)")
     trn.add_argument("--seed", type=int, default=0, help="seed of every random number (default 0)")
-    trn.add_argument("--out", default="tracking_network.npz",
-                     help="the .npz file to write (default: tracking_network.npz here)")
+    trn.add_argument("--out", default=None,
+                     help="the .npz file to write (default: tracking_network.npz or "
+                          "avoidance_network.npz here)")
     trn.add_argument("--no-progress", action="store_true", help="no progress bar")
     trn.set_defaults(func=_cmd_train)
 

@@ -208,3 +208,117 @@ def test_collisions_come_from_the_physics():
     t, module, oid, x, y = rec.metrics["collision_events"][0]
     assert oid == 0 and 0 <= module < 9 and 2.5 < x < 3.5 and 0.4 < y < 1.5
     assert rec.metrics["terminal_reward"].tolist() == [0.0, 1.0]   # the left sensors saw the box
+
+
+# -- saved networks -----------------------------------------------------------------------------
+def test_saved_avoidance_network_round_trips_and_bad_files_are_clear_errors(tmp_path):
+    import json
+
+    from snakelab.tasks.avoidance import load_avoidance, save_avoidance
+    from snakelab.tasks.tracking import load_trained, save_trained, tracking_network
+
+    net = avoidance_network(3)
+    net.weights = np.where(coward_mask(), [[0.0, 700.0]] * 5, 0.0)    # a trained 0 stays a 0
+    path = tmp_path / "avoid.npz"
+    save_avoidance(path, net, seed=3, command="snakelab train avoidance --seed 3",
+                   extra={"steps": 0, "terminations": {"collision": 1}})
+    back, meta = load_avoidance(path)
+    assert isinstance(back, CowardNetwork) and not back.plastic
+    np.testing.assert_array_equal(back.weights, net.weights)
+    np.testing.assert_array_equal(back.mask, net.mask)
+    assert back.stdp == net.stdp and back.encoder.params == net.encoder.params
+    assert meta["task"] == "avoidance" and meta["seed"] == 3 and meta["terminations"] == {"collision": 1}
+    assert load_avoidance(path, plastic=True)[0].plastic
+    assert [p.name for p in tmp_path.iterdir()] == ["avoid.npz"]      # no temporary file left
+    # wrong task, either way round
+    save_trained(tmp_path / "track.npz", tracking_network(0))
+    with pytest.raises(ValueError, match="task 'tracking', not 'avoidance'"):
+        load_avoidance(tmp_path / "track.npz")
+    with pytest.raises(ValueError, match="connection mask.*load_avoidance"):
+        load_trained(path, task="avoidance")
+    with pytest.raises(FileNotFoundError, match="path"):
+        load_avoidance(tmp_path / "missing.npz")
+    with pytest.raises(TypeError, match="network must be a CowardNetwork"):
+        save_avoidance(tmp_path / "x.npz", tracking_network(0))
+
+    def rewrite(name, **change):
+        with np.load(path) as f:
+            arrays = dict(f)
+        meta = json.loads(str(arrays["meta"]))
+        meta.update(change.pop("meta", {}))
+        arrays.update(change, meta=np.array(json.dumps(meta)))
+        out = tmp_path / name
+        np.savez(out, **arrays)
+        return out
+
+    with pytest.raises(ValueError, match="format version 99"):
+        load_avoidance(rewrite("v.npz", meta={"version": 99}))
+    with pytest.raises(ValueError, match=r"damaged: weights of shape \(4, 2\)"):
+        load_avoidance(rewrite("w.npz", weights=np.zeros((4, 2))))
+    with pytest.raises(ValueError, match="damaged: a mask of shape"):
+        load_avoidance(rewrite("m.npz", mask=np.ones((5, 3), dtype=bool)))
+    with pytest.raises(ValueError, match="damaged: .*w_init must be 0 where the mask forbids"):
+        load_avoidance(rewrite("f.npz", weights=np.full((5, 2), 600.0)))
+    with np.load(path) as f:
+        np.savez(tmp_path / "nomask.npz", meta=f["meta"], weights=f["weights"])
+    with pytest.raises(ValueError, match="needs a connection mask"):
+        load_avoidance(tmp_path / "nomask.npz")
+
+
+def test_shipped_pair_loads_frozen_and_says_how_it_was_made():
+    from snakelab.tasks import SHIPPED_AVOIDANCE, load_avoidance, load_shipped_avoidance
+    from snakelab.tasks.tracking import load_shipped
+
+    tracking, avoid = load_shipped_avoidance()
+    assert not tracking.plastic and not avoid.plastic
+    np.testing.assert_array_equal(tracking.weights, load_shipped()[0].weights)
+    assert np.all(avoid.weights[~coward_mask()] == 0)
+    _, meta = load_avoidance(SHIPPED_AVOIDANCE)
+    assert meta["command"] == ("snakelab train avoidance --steps 20000 --seed 0 "
+                               "--out data/avoidance_network.npz --no-progress")
+    assert meta["steps"] == 20_000 and meta["seed"] == 0
+    assert sum(meta["terminations"].values()) == meta["episodes"]
+    assert abs(meta["steps_per_scene"][0] - meta["steps_per_scene"][1]) < 0.1 * meta["steps"]
+    t2, a2 = load_shipped_avoidance(plastic=True, seed=1)
+    assert t2.plastic and a2.plastic
+
+
+def test_train_avoidance_command_writes_a_loadable_network_with_its_provenance(tmp_path, capsys):
+    from snakelab.cli import main
+    from snakelab.tasks.avoidance import load_avoidance
+
+    out = tmp_path / "sub" / "avoid.npz"
+    assert main(["train", "avoidance", "--steps", "60", "--seed", "4", "--out", str(out),
+                 "--no-progress"]) == 0
+    printed = capsys.readouterr().out
+    assert "network written" in printed and "60 steps in 1 episode" in printed
+    net, meta = load_avoidance(out)
+    assert isinstance(net, CowardNetwork)
+    assert meta["seed"] == 4 and meta["steps"] == 60 and meta["episodes"] == 1
+    assert meta["terminations"] == {"budget": 1}
+    assert meta["tracking_network"]["file"] == "tracking_network.npz"
+    assert meta["command"] == f"snakelab train avoidance --steps 60 --seed 4 --out {out} --no-progress"
+    np.testing.assert_array_equal(net.weights, train_avoidance(60, seed=4).network.weights)
+    assert main(["train", "avoidance", "--steps", "0", "--out", str(out)]) == 2
+    assert "--steps" in capsys.readouterr().err
+    assert main(["train", "avoidance", "--seed", "-1", "--out", str(out)]) == 2
+    assert "--seed" in capsys.readouterr().err
+
+
+def test_train_help_has_no_double_backticks(capsys):
+    from snakelab.cli import main
+
+    with pytest.raises(SystemExit):
+        main(["train", "--help"])
+    text = capsys.readouterr().out
+    assert "avoidance" in text and "tracking" in text and "``" not in text
+
+
+def test_training_environment_is_what_train_avoidance_runs():
+    from snakelab.tasks.avoidance import run_training, training_environment
+
+    env, net = training_environment(2, params=AvoidanceParams(max_steps=50))
+    eps = run_training(env, net, 120)
+    tr = train_avoidance(120, seed=2, params=AvoidanceParams(max_steps=50))
+    assert [e.pop("weights").tolist() for e in eps] == tr.weights[1:].tolist()
+    assert eps == tr.episodes

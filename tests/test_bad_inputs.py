@@ -48,6 +48,28 @@ def _missing(tmp=Path("/nonexistent/snakelab/no_such_network.npz")):
     return tmp
 
 
+def _blocked_start():
+    """The obstacle-training scene with a cylinder on the snake's body behind the head."""
+    w = tk.obstacle_training()
+    w.add_cylinder((-2.0, 0.0), 0.3)
+    return w
+
+
+def _blocked_path():
+    """A scene whose target runs into a box."""
+    w = s2.World(name="blocked")
+    w.add_box((4.0, 0.0), (0.5, 0.5))
+    w.set_target(tk.PolylinePath([(0.0, 0.0), (8.0, 0.0)]))
+    w.extras["start_pose"] = (-1.0, 0.0, 0.0)
+    return w
+
+
+def _tracker():
+    from snakelab.tasks.tracking import tracking_network
+
+    return tracking_network(0, plastic=False)
+
+
 # The record of bad inputs, entry point -> [(parameter the message must name, call), ...].
 ROWS: dict[str, list[tuple[str, object]]] = {
     # ------------------------------------------------------------------------------- gait
@@ -804,6 +826,101 @@ ROWS: dict[str, list[tuple[str, object]]] = {
         ("t_switch", lambda: tk.switched_run_3d(ct.Gait3DController(ga.Gait3DParams()), ga.Gait3DParams(), NAN)),
         ("p1", lambda: tk.switched_run_3d(ct.Gait3DController(ga.Gait3DParams()), GAIT, 0.5)),
     ],
+    # tracking with obstacle avoidance (tasks.avoidance)
+    "tasks.AvoidanceParams": [
+        ("sensor_range", lambda: tk.AvoidanceParams(sensor_range=0.0)),
+        ("sensor_range", lambda: tk.AvoidanceParams(sensor_range=-1.0)),
+        ("sensor_range", lambda: tk.AvoidanceParams(sensor_range=NAN)),
+        ("min_range", lambda: tk.AvoidanceParams(min_range=1.0)),
+        ("evade_window", lambda: tk.AvoidanceParams(evade_window=0)),
+        ("balanced", lambda: tk.AvoidanceParams(balanced="yes")),
+    ],
+    "tasks.TrackingWithAvoidance": [
+        ("params", lambda: tk.TrackingWithAvoidance(params="p")),
+        ("scenes", lambda: tk.TrackingWithAvoidance(scenes=3)),
+        ("scenes", lambda: tk.TrackingWithAvoidance(scenes=[])),
+        ("scenes", lambda: tk.TrackingWithAvoidance(scenes=_blocked_start)),
+        ("scenes", lambda: tk.TrackingWithAvoidance(scenes=[_blocked_path])),
+    ],
+    "tasks.CowardNetwork": [
+        ("mask", lambda: tk.CowardNetwork(np.ones((5, 3), dtype=bool))),
+        ("w_init", lambda: tk.CowardNetwork(w_init=np.full((5, 2), 500.0))),
+        ("w_init", lambda: tk.CowardNetwork(w_init=np.zeros((4, 2)))),
+        ("rng", lambda: tk.CowardNetwork(rng=-1)),
+        ("stdp", lambda: tk.CowardNetwork(stdp="s")),
+        ("x", lambda: tk.CowardNetwork().step([0.0, 0.0, 0.0, 0.0, 2.0])),
+    ],
+    "tasks.ObstacleSelection": [
+        ("key", lambda: tk.ObstacleSelection(key=3)),
+        ("commands", lambda: tk.ObstacleSelection().select({"tracking": tk.Command(bias=0.1)},
+                                                            {"obstacle": True})),
+        ("observation", lambda: tk.ObstacleSelection().select(
+            {"tracking": tk.Command(bias=0.1), "avoidance": tk.Command(bias=0.2)}, {})),
+    ],
+    "tasks.avoidance_network": [
+        ("w_init", lambda: tk.avoidance_network(weights=np.full((5, 2), 1.0))),
+        ("rng", lambda: tk.avoidance_network(-1)),
+    ],
+    "tasks.avoidance_stack": [
+        ("sensor_range", lambda: tk.avoidance_stack(_tracker(), None, sensor_range=0.0)),
+        ("sensor_range", lambda: tk.avoidance_stack(_tracker(), tk.hand_wired_network(),
+                                                    sensor_range=-1.0)),
+        ("selection", lambda: tk.avoidance_stack(_tracker(), tk.hand_wired_network(),
+                                                 selection="coward")),
+        ("tracking_network", lambda: tk.avoidance_stack("net")),
+        ("avoidance_network", lambda: tk.avoidance_stack(_tracker(), "net")),
+    ],
+    "tasks.check_scene": [
+        ("start_pose", lambda: tk.check_scene(tk.obstacle_training(), (0.0, 0.0))),
+        ("start_pose", lambda: tk.check_scene(_blocked_start(), (0.0, 0.0, 0.0))),
+        ("clearance", lambda: tk.check_scene(tk.obstacle_training(), (0.0, 0.0, 0.0),
+                                             clearance=NAN)),
+    ],
+    "tasks.choose_angle": [
+        ("alpha_tf", lambda: tk.choose_angle(NAN, 0.1, True)),
+        ("beta_oa", lambda: tk.choose_angle(0.1, "x", True)),
+    ],
+    "tasks.coward_mask": [
+        ("n_sensors", lambda: tk.coward_mask(0)),
+        ("left sensor index", lambda: tk.coward_mask(left=(9,))),
+    ],
+    "tasks.evaluate_avoidance": [
+        ("seed", lambda: tk.evaluate_avoidance(_tracker(), seed=-1)),
+        ("sensor_range", lambda: tk.evaluate_avoidance(_tracker(), sensor_range=0.0)),
+        ("selection", lambda: tk.evaluate_avoidance(_tracker(), tk.hand_wired_network(),
+                                                    selection="coward")),
+        ("scene", lambda: tk.evaluate_avoidance(_tracker(), scene=_blocked_path)),
+    ],
+    "tasks.hand_wired_network": [
+        ("weight", lambda: tk.hand_wired_network(-1.0)),
+        ("weight", lambda: tk.hand_wired_network(NAN)),
+        ("seed", lambda: tk.hand_wired_network(seed=-1)),
+    ],
+    "tasks.load_avoidance": [
+        ("path", lambda: tk.load_avoidance(_missing())),
+        ("path", lambda: tk.load_avoidance(Path(__file__))),
+        ("seed", lambda: tk.load_avoidance(tk.SHIPPED_AVOIDANCE, seed=-1)),
+    ],
+    "tasks.load_shipped_avoidance": [
+        ("seed", lambda: tk.load_shipped_avoidance(seed=-1)),
+    ],
+    "tasks.make_selection": [
+        ("selection", lambda: tk.make_selection("coward")),
+        ("selection", lambda: tk.make_selection(3)),
+    ],
+    "tasks.obstacle_reward": [
+        ("detected", lambda: tk.obstacle_reward("collision", (True, False, True))),
+    ],
+    "tasks.save_avoidance": [
+        ("network", lambda: tk.save_avoidance("/tmp/x.npz", _tracker())),
+    ],
+    "tasks.train_avoidance": [
+        ("steps", lambda: tk.train_avoidance(0)),
+        ("seed", lambda: tk.train_avoidance(10, seed=-1)),
+        ("params", lambda: tk.train_avoidance(10, tracking_network=_tracker(), params="p")),
+        ("scenes", lambda: tk.train_avoidance(10, tracking_network=_tracker(),
+                                              scenes=[_blocked_start])),
+    ],
 }
 
 # Names with no row, and why. Anything not a callable entry point with arguments belongs here.
@@ -816,6 +933,7 @@ EXEMPT: dict[str, str] = {
     "tasks.SETPOINT_DT": "constant", "tasks.SWITCH_BASE_GAIT": "constant",
     "tasks.TRANSITION_3D_AMPLITUDE": "constant", "tasks.TRANSITION_3D_FREQUENCY": "constant",
     "tasks.TRANSITION_3D_GAITS": "constant", "tasks.TRANSITION_3D_PERIOD": "constant",
+    "tasks.SHIPPED_AVOIDANCE": "constant (the path of the shipped network)",
     # records of results: built by the package from checked inputs, not by users
     "gait.ChainTrajectory": "result record", "cpg.CPGTrace": "result record",
     "snn.LIFState": "state record", "snn.Propagators": "derived record (Propagators.from_params)",
@@ -825,6 +943,7 @@ EXEMPT: dict[str, str] = {
     "analysis.TurningCircle": "result record", "sim2d.SnakeRecord": "result record",
     "sim2d.Contact": "result record", "sim3d.Snake3DRecord": "result record",
     "tasks.TaskRecord": "result record",
+    "tasks.AvoidanceEvaluation": "result record", "tasks.AvoidanceTraining": "result record",
     # exceptions and protocols
     "sim3d.SimulationError": "exception class",
     "tasks.Task": "abstract base (subclassed, not called)",

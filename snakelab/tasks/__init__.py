@@ -15,9 +15,20 @@ stack at the control period over the physics step and records a :class:`TaskReco
   (:func:`run_gait`, :func:`head_yaw_amplitude`, :func:`run_gait_3d`);
 - :mod:`snakelab.tasks.transitions`: gait switches of a running controller and the base gaits
   of the transition experiments (:func:`setpoints`, :func:`switched_run`,
-  :func:`switched_run_3d`, …; thesis §4.3–4.4, §7.3).
+  :func:`switched_run_3d`, …; thesis §4.3–4.4, §7.3);
+- :mod:`snakelab.tasks.avoidance`: tracking with obstacle avoidance, the two sub-networks and
+  the selector of §6.4 (:class:`TrackingWithAvoidance`, :class:`CowardNetwork`,
+  :class:`ObstacleSelection`, Algorithms 2–3, :func:`train_avoidance`,
+  :func:`evaluate_avoidance`, the shipped pair :func:`load_shipped_avoidance`).
 """
 
+from snakelab.tasks.avoidance import (SHIPPED_AVOIDANCE, AvoidanceEvaluation, AvoidanceParams,
+                                      AvoidanceTraining, CowardNetwork, ObstacleSelection,
+                                      TrackingWithAvoidance, avoidance_network, avoidance_stack,
+                                      check_scene, choose_angle, coward_mask, evaluate_avoidance,
+                                      hand_wired_network, load_avoidance, load_shipped_avoidance,
+                                      make_selection, obstacle_reward, save_avoidance,
+                                      train_avoidance)
 from snakelab.tasks.locomotion import (CONTROLLERS_3D, SETTLE, head_yaw_amplitude, run_gait,
                                        run_gait_3d)
 from snakelab.tasks.record import RecordOptions, TaskRecord
@@ -49,4 +60,10 @@ __all__ = [
     "TRANSITION_3D_AMPLITUDE", "TRANSITION_3D_FREQUENCY", "TRANSITION_3D_GAITS",
     "TRANSITION_3D_PERIOD", "new_steady_ratio", "planar_transitions", "setpoints",
     "startup_scan", "switch_times", "switched_run", "switched_run_3d", "transitions_3d",
+    # tracking with obstacle avoidance (tasks.avoidance)
+    "AvoidanceEvaluation", "AvoidanceParams", "AvoidanceTraining", "CowardNetwork",
+    "ObstacleSelection", "SHIPPED_AVOIDANCE", "TrackingWithAvoidance", "avoidance_network",
+    "avoidance_stack", "check_scene", "choose_angle", "coward_mask", "evaluate_avoidance",
+    "hand_wired_network", "load_avoidance", "load_shipped_avoidance", "make_selection",
+    "obstacle_reward", "save_avoidance", "train_avoidance",
 ]

@@ -46,6 +46,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
@@ -56,11 +57,12 @@ from snakelab.tasks.stack import Command
 from snakelab.tasks.tracking import OffsetTeacher, apparent_distance, target_offset
 
 __all__ = ["AvoidanceEvaluation", "AvoidanceParams", "AvoidanceTraining",
-           "CowardNetwork", "ObstacleSelection", "ProximityInput", "SELECTIONS", "TrackingFirst",
-           "TrackingWithAvoidance", "avoidance_network", "avoidance_stack", "check_scene",
-           "choose_angle", "coward_mask", "evaluate_avoidance", "hand_wired_network",
-           "heading_error", "make_selection", "obstacle_reward", "obstacle_training_scenes",
-           "train_avoidance"]
+           "CowardNetwork", "ObstacleSelection", "ProximityInput", "SELECTIONS",
+           "SHIPPED_AVOIDANCE", "TrackingFirst", "TrackingWithAvoidance", "avoidance_network",
+           "avoidance_stack", "check_scene", "choose_angle", "coward_mask", "evaluate_avoidance",
+           "hand_wired_network", "heading_error", "load_avoidance", "load_shipped_avoidance",
+           "make_selection", "obstacle_reward", "obstacle_training_scenes", "run_training",
+           "save_avoidance", "train_avoidance", "training_environment"]
 
 #: Indices of the side sensors in :class:`~snakelab.sim2d.ProximitySensorParams`' default order
 #: (left front, left rear, forward, right front, right rear).
@@ -118,13 +120,17 @@ class ObstacleSelection:
 
     def __init__(self, tracking: str = "tracking", avoidance: str = "avoidance",
                  key: str = "obstacle") -> None:
-        self.tracking, self.avoidance, self.key = str(tracking), str(avoidance), str(key)
+        for name, value in (("tracking", tracking), ("avoidance", avoidance), ("key", key)):
+            if not isinstance(value, str):
+                raise TypeError(f"{name} must be a str (a pathway or observation name), got "
+                                f"{value!r}")
+        self.tracking, self.avoidance, self.key = tracking, avoidance, key
 
     def select(self, commands: Mapping[str, Command], observation: Mapping[str, Any]) -> str:
         for name in (self.tracking, self.avoidance):
             if name not in commands:
-                raise ValueError(f"ObstacleSelection needs a pathway named {name!r}, the stack "
-                                 f"has {sorted(commands)}")
+                raise ValueError(f"ObstacleSelection needs commands from a pathway named "
+                                 f"{name!r}, the stack has {sorted(commands)}")
         if self.key not in observation:
             raise ValueError(f"ObstacleSelection reads observation[{self.key!r}], which the task "
                              f"does not observe (it observes {sorted(observation)})")
@@ -322,6 +328,7 @@ def hand_wired_network(weight: float = 3000.0, seed: int = 0) -> CowardNetwork:
     Table A.4): the hand-wired Braitenberg vehicle that turns away from any obstacle as hard as
     its synapses allow — what the +1 reward alone would drive the network to."""
     w = check.real("weight", weight, 0.0, 3000.0, unit="pA")
+    seed = check.integer("seed", seed, lo=0)
     return CowardNetwork(w_init=np.where(coward_mask(), w, 0.0), rng=seed, plastic=False)
 
 
@@ -495,12 +502,20 @@ class TrackingWithAvoidance(SceneTask):
         if not isinstance(self.params, AvoidanceParams):
             raise TypeError(f"params must be AvoidanceParams, got {type(self.params).__name__}")
         scenes = obstacle_training_scenes() if scenes is None else scenes
-        self.scenes = (scenes,) if callable(scenes) else tuple(scenes)
+        if callable(scenes):
+            scenes = (scenes,)
+        if isinstance(scenes, (str, bytes)) or not hasattr(scenes, "__iter__"):
+            raise TypeError(f"scenes must be a function returning a World, or a sequence of "
+                            f"them, got {type(scenes).__name__}")
+        self.scenes = tuple(scenes)
         if not self.scenes or not all(callable(s) for s in self.scenes):
             raise TypeError("scenes must be a function returning a World, or a sequence of them")
-        for s in self.scenes:
+        for i, s in enumerate(self.scenes):
             w = s()
-            check_scene(w, w.extras.get("start_pose", (0.0, 0.0, 0.0)), snake)
+            try:
+                check_scene(w, w.extras.get("start_pose", (0.0, 0.0, 0.0)), snake)
+            except ValueError as exc:
+                raise ValueError(f"scenes[{i}] cannot be run: {exc}") from exc
         self.camera = camera if camera is not None else Camera()
         self.mask = mask if mask is not None else red_mask
         p = self.params
@@ -614,6 +629,15 @@ def avoidance_stack(tracking_network, avoidance_network=None, *, selection="algo
     from snakelab.tasks.stack import ControllerStack, Pathway, SteeringDecoderStage
     from snakelab.tasks.tracking import tracking_stack
 
+    check.real("sensor_range", sensor_range, 0.0, 100.0, lo_open=True, unit="m")
+    for name, net in (("tracking_network", tracking_network),
+                      ("avoidance_network", avoidance_network)):
+        if net is not None and not callable(getattr(net, "step", None)):
+            raise TypeError(f"{name} must be a network with step(inputs, reward) -> counts, got "
+                            f"{type(net).__name__}")
+    if tracking_network is None:
+        raise TypeError("tracking_network must be a network with step(inputs, reward) -> counts, "
+                        "got None")
     base = tracking_stack(tracking_network, learn=learn_tracking)
     if avoidance_network is None:
         return base
@@ -655,6 +679,57 @@ class AvoidanceTraining:
         return int(sum(e["steps"] for e in self.episodes))
 
 
+def training_environment(seed: int = 0, *, tracking_network=None, network=None,
+                         params: AvoidanceParams | None = None, scenes=None):
+    """The environment :func:`train_avoidance` trains in (also timed by
+    ``benchmarks/bench_tasks.py``): the task in the training scenes, the stack of both pathways
+    with only the avoidance network learning, nothing recorded.
+
+    Args:
+        seed, tracking_network, network, params, scenes: as :func:`train_avoidance`.
+
+    Returns:
+        (environment, avoidance network).
+    """
+    from snakelab.tasks.record import RecordOptions
+    from snakelab.tasks.runner import Environment
+
+    seed = check.integer("seed", seed, lo=0)
+    rng = np.random.default_rng(seed)
+    params = params if params is not None else AvoidanceParams()
+    net = network if network is not None else avoidance_network(rng)
+    track_net = tracking_network if tracking_network is not None else _shipped_tracking(seed)
+    task = TrackingWithAvoidance(scenes, params)
+    env = Environment(task, avoidance_stack(track_net, net, sensor_range=params.sensor_range),
+                      record=RecordOptions.off(), seed=rng)
+    return env, net
+
+
+def run_training(env, network, steps: int, bar=None) -> list[dict]:
+    """Train in ``env`` (from :func:`training_environment`) for ``steps`` control steps:
+    episode after episode, each to its end or the budget, the terminal reward of Algorithm 2
+    delivered to ``network`` after each (:meth:`CowardNetwork.deliver`).
+
+    Returns:
+        Per episode: ``steps``, ``termination``, ``scene``, ``collisions``, ``reward`` and
+        ``mean_heading_error``, with the weights after it under ``"weights"``.
+    """
+    steps = check.integer("steps", steps, lo=1)
+    eps, done = [], 0
+    while done < steps:
+        rec = env.run(steps=steps - done)
+        m = rec.metrics
+        network.deliver(m["terminal_reward"])
+        done += max(rec.steps, 1)
+        eps.append({"steps": rec.steps, "termination": rec.termination, "scene": m["scene"],
+                    "collisions": m["collisions"], "reward": m["terminal_reward"].tolist(),
+                    "mean_heading_error": m["mean_heading_error"], "weights": network.weights})
+        if bar is not None:
+            bar.update(min(max(rec.steps, 1), bar.total - bar.n))
+            bar.set_postfix(episodes=len(eps), last=rec.termination)
+    return eps
+
+
 def train_avoidance(steps: int = 20_000, seed: int = 0, *, tracking_network=None,
                     network=None, params: AvoidanceParams | None = None, scenes=None,
                     progress: bool = False) -> AvoidanceTraining:
@@ -675,40 +750,22 @@ def train_avoidance(steps: int = 20_000, seed: int = 0, *, tracking_network=None
         scenes: training scenes (default the mirrored pair of Fig. 6.13(b)).
         progress: a progress bar.
     """
-    from snakelab.tasks.record import RecordOptions
-    from snakelab.tasks.runner import Environment
-
     steps = check.integer("steps", steps, lo=1)
     seed = check.integer("seed", seed, lo=0)
-    rng = np.random.default_rng(seed)
-    params = params if params is not None else AvoidanceParams()
-    net = network if network is not None else avoidance_network(rng)
-    track_net = tracking_network if tracking_network is not None else _shipped_tracking(seed)
-    task = TrackingWithAvoidance(scenes, params)
-    env = Environment(task, avoidance_stack(track_net, net, sensor_range=params.sensor_range),
-                      record=RecordOptions.off(), seed=rng)
+    env, net = training_environment(seed, tracking_network=tracking_network, network=network,
+                                    params=params, scenes=scenes)
     bar = None
     if progress:
         from tqdm.auto import tqdm
         bar = tqdm(total=steps, desc="avoidance", unit="step", leave=False)
-    eps, weights, done = [], [net.weights], 0
+    w0 = net.weights
     try:
-        while done < steps:
-            rec = env.run(steps=steps - done)
-            m = rec.metrics
-            net.deliver(m["terminal_reward"])
-            done += max(rec.steps, 1)
-            eps.append({"steps": rec.steps, "termination": rec.termination, "scene": m["scene"],
-                        "collisions": m["collisions"], "reward": m["terminal_reward"].tolist(),
-                        "mean_heading_error": m["mean_heading_error"]})
-            weights.append(net.weights)
-            if bar is not None:
-                bar.update(min(max(rec.steps, 1), bar.total - bar.n))
-                bar.set_postfix(episodes=len(eps), last=rec.termination)
+        eps = run_training(env, net, steps, bar)
     finally:
         if bar is not None:
             bar.close()
-    return AvoidanceTraining(net, eps, np.asarray(weights), task.steps_per_scene.copy(), seed)
+    weights = [w0] + [e.pop("weights") for e in eps]
+    return AvoidanceTraining(net, eps, np.asarray(weights), env.task.steps_per_scene.copy(), seed)
 
 
 @dataclass
@@ -779,3 +836,94 @@ def evaluate_avoidance(tracking_network=None, avoidance_network=None, *, scene=N
     share = float(np.mean(rec.selected == "avoidance")) if rec.selected.size else 0.0
     return AvoidanceEvaluation(rec, e, m["mean_heading_error"], hist, m["collisions"], m["kept"],
                                m["lost_at"], share)
+
+
+# --------------------------------------------------------------------------------------------
+# saved networks
+# --------------------------------------------------------------------------------------------
+#: The trained avoidance network shipped with the course (``data/`` of the repository), made by
+#: the command stored in it (``snakelab train avoidance``; see ``data/README.md``).
+SHIPPED_AVOIDANCE = Path(__file__).resolve().parents[2] / "data" / "avoidance_network.npz"
+
+
+def save_avoidance(path, network: CowardNetwork, *, seed: int | None = None, command: str = "",
+                   extra: dict | None = None) -> None:
+    """Save a trained :class:`CowardNetwork` (weights, mask, synapse and input-neuron
+    parameters, provenance) with :func:`~snakelab.tasks.tracking.save_trained` for the task
+    ``"avoidance"``; load it with :func:`load_avoidance`.
+
+    Args:
+        path: the ``.npz`` file (written to a temporary file, then renamed).
+        network: the network.
+        seed, command: how it was made.
+        extra: more JSON-able facts (training steps, episodes, terminations).
+
+    Raises:
+        TypeError: ``network`` is not a :class:`CowardNetwork`.
+    """
+    from dataclasses import asdict
+
+    from snakelab.tasks.tracking import save_trained
+
+    if not isinstance(network, CowardNetwork):
+        raise TypeError(f"network must be a CowardNetwork, got {type(network).__name__}")
+    save_trained(path, network, task="avoidance", seed=seed, command=command,
+                 extra={"encoder": asdict(network.encoder.params), **(extra or {})})
+
+
+def load_avoidance(path, *, plastic: bool = False, seed: int = 0):
+    """Load an avoidance network saved by :func:`save_avoidance`.
+
+    Args:
+        path: the ``.npz`` file.
+        plastic: ``False`` (default) freezes the weights.
+        seed: seed of the network's random state.
+
+    Returns:
+        (network, meta): the :class:`CowardNetwork` and the saved provenance.
+
+    Raises:
+        FileNotFoundError: no such file.
+        ValueError: not a snakelab trained-network file, a damaged one, another format version,
+            a network for another task, no connection mask, not 2 outputs, or a weight where
+            the mask has no synapse.
+    """
+    from snakelab.coding import ProximityEncoderParams
+    from snakelab.snn import RSTDPParams
+    from snakelab.tasks.tracking import read_trained
+
+    seed = check.integer("seed", seed, lo=0)
+    meta, arrays = read_trained(path, "avoidance")
+    w, mask = arrays["weights"], arrays.get("mask")
+    if mask is None or w.shape[1] != 2:
+        raise ValueError(f"path {str(path)!r} is damaged: an avoidance network needs a connection "
+                         f"mask and 2 outputs, got weights of shape {w.shape} and "
+                         f"{'no' if mask is None else 'a'} mask")
+    try:
+        enc = ProximityEncoderParams(**meta["encoder"]) if "encoder" in meta else None
+        net = CowardNetwork(mask, w_init=w, rng=seed, plastic=plastic, encoder=enc,
+                            stdp=RSTDPParams(**meta["stdp"]))
+    except (ValueError, TypeError, KeyError) as exc:
+        raise ValueError(f"path {str(path)!r} is damaged: {exc}") from exc
+    return net, meta
+
+
+def load_shipped_avoidance(*, plastic: bool = False, seed: int = 0):
+    """The shipped pair of networks: the tracking network
+    (:data:`~snakelab.tasks.tracking.SHIPPED_NETWORK`) and the avoidance network trained with
+    it (:data:`SHIPPED_AVOIDANCE`).
+
+    Args:
+        plastic: ``False`` (default) freezes both.
+        seed: seed of the networks' random state (the tracking network's Poisson inputs).
+
+    Returns:
+        (tracking network, :class:`CowardNetwork`).
+
+    Raises:
+        FileNotFoundError: a file is not there (snakelab run outside its repository).
+    """
+    from snakelab.tasks.tracking import load_shipped
+
+    tracking = load_shipped(plastic=plastic, seed=seed)[0]
+    return tracking, load_avoidance(SHIPPED_AVOIDANCE, plastic=plastic, seed=seed)[0]

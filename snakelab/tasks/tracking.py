@@ -45,7 +45,7 @@ __all__ = ["KeepPace", "MaskEncoder", "OffsetTeacher", "RadiusLimit", "TRAINING"
            "TrackingEvaluation", "TrackingParams", "TrackingTraining", "apparent_distance",
            "SHIPPED_NETWORK", "baseline_networks", "braitenberg_weights", "check_track",
            "evaluate_tracking", "load_shipped", "load_trained",
-           "save_trained", "target_offset", "track_steps", "tracking_gait", "tracking_network",
+           "read_trained", "save_trained", "target_offset", "track_steps", "tracking_gait", "tracking_network",
            "tracking_reward", "tracking_stack", "train_tracking"]
 
 
@@ -706,11 +706,14 @@ def save_trained(path, network, *, task: str = "tracking", seed: int | None = No
     """Save a trained network's weights and provenance to a versioned ``.npz``.
 
     Written to a temporary file in the same folder, then renamed: an interrupted save leaves
-    no half-written file behind.
+    no half-written file behind. Used for every task's network: a network with a connection
+    ``mask`` (the avoidance task's :class:`~snakelab.tasks.avoidance.CowardNetwork`) has it
+    saved beside its weights.
 
     Args:
         path: the ``.npz`` file.
-        network: the network (its ``weights`` and ``stdp``/``lif`` parameters are kept).
+        network: the network (its ``weights``, ``mask`` if it has one, and ``stdp``/``lif``
+            parameters are kept).
         task: which task it was trained for (checked on loading).
         seed, command: how it was made (the exact command line and seed).
         extra: more JSON-able facts (e.g. training steps, episodes).
@@ -728,11 +731,14 @@ def save_trained(path, network, *, task: str = "tracking", seed: int | None = No
             "snakelab_version": __version__, "seed": seed, "command": command,
             "n_inputs": int(network.n_inputs), "n_outputs": int(network.n_outputs),
             "stdp": asdict(network.stdp), "lif": asdict(network.lif), **(extra or {})}
+    arrays = {"weights": np.asarray(network.weights)}
+    if getattr(network, "mask", None) is not None:
+        arrays["mask"] = np.asarray(network.mask, dtype=bool)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(suffix=".npz", dir=path.parent)
     try:
         with os.fdopen(fd, "wb") as f:
-            np.savez(f, meta=np.array(json.dumps(meta)), weights=np.asarray(network.weights))
+            np.savez(f, meta=np.array(json.dumps(meta)), **arrays)
         umask = os.umask(0)
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)        # a temporary file is private; the result is not
@@ -740,6 +746,56 @@ def save_trained(path, network, *, task: str = "tracking", seed: int | None = No
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def read_trained(path, task: str) -> tuple[dict, dict[str, np.ndarray]]:
+    """Read and check a file written by :func:`save_trained` for ``task``, without building
+    the network (each task's loader builds its own: :func:`load_trained`,
+    :func:`snakelab.tasks.avoidance.load_avoidance`).
+
+    Returns:
+        (meta, arrays): the saved provenance, and ``"weights"`` ((n_inputs, n_outputs) finite
+        floats) plus ``"mask"`` (bools of the same shape) if the network had one.
+
+    Raises:
+        FileNotFoundError: no such file.
+        ValueError: not a snakelab trained-network file, a damaged one, another format version,
+            a network for another task, or weights (or a mask) of the wrong shape.
+    """
+    import json
+    import zipfile
+    from pathlib import Path
+
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"no trained network at path {str(path)!r}")
+    try:
+        with np.load(path, allow_pickle=False) as f:
+            meta = json.loads(str(f["meta"]))
+            arrays = {"weights": np.array(f["weights"], dtype=float)}
+            if "mask" in f.files:
+                arrays["mask"] = np.array(f["mask"])
+    except (KeyError, ValueError, OSError, zipfile.BadZipFile, json.JSONDecodeError) as exc:
+        raise ValueError(f"path {str(path)!r} is not a readable snakelab trained-network file "
+                         f"({type(exc).__name__}: {exc})") from exc
+    if not isinstance(meta, dict) or meta.get("format") != "snakelab trained network":
+        raise ValueError(f"path {str(path)!r} is not a snakelab trained-network file")
+    if meta.get("version") != TRAINED_VERSION:
+        raise ValueError(f"path {str(path)!r} has format version {meta.get('version')!r}; this "
+                         f"snakelab reads version {TRAINED_VERSION}")
+    if meta.get("task") != task:
+        raise ValueError(f"path {str(path)!r} holds a network for the task {meta.get('task')!r}, "
+                         f"not {task!r}")
+    weights = arrays["weights"]
+    shape = (meta.get("n_inputs"), meta.get("n_outputs"))
+    if weights.shape != shape or not np.all(np.isfinite(weights)):
+        raise ValueError(f"path {str(path)!r} is damaged: weights of shape {weights.shape}, "
+                         f"expected {shape} finite values")
+    mask = arrays.get("mask")
+    if mask is not None and (mask.dtype != bool or mask.shape != shape):
+        raise ValueError(f"path {str(path)!r} is damaged: a mask of shape {mask.shape} and type "
+                         f"{mask.dtype}, expected {shape} bools")
+    return meta, arrays
 
 
 def load_trained(path, *, task: str = "tracking", plastic: bool = False, seed: int = 0):
@@ -752,37 +808,18 @@ def load_trained(path, *, task: str = "tracking", plastic: bool = False, seed: i
     Raises:
         FileNotFoundError: no such file.
         ValueError: not a snakelab trained-network file, a damaged one, another format version,
-            or a network for another task.
+            a network for another task, or a masked network (load those with their task's
+            loader, e.g. :func:`snakelab.tasks.avoidance.load_avoidance`).
     """
-    import json
-    import zipfile
-    from pathlib import Path
-
     from snakelab.snn import LIFParams, RSTDPNetwork, RSTDPParams
 
-    path = Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"no trained network at {str(path)!r}")
-    try:
-        with np.load(path, allow_pickle=False) as f:
-            meta = json.loads(str(f["meta"]))
-            weights = np.array(f["weights"], dtype=float)
-    except (KeyError, ValueError, OSError, zipfile.BadZipFile, json.JSONDecodeError) as exc:
-        raise ValueError(f"{str(path)!r} is not a readable snakelab trained-network file "
-                         f"({type(exc).__name__}: {exc})") from exc
-    if meta.get("format") != "snakelab trained network":
-        raise ValueError(f"{str(path)!r} is not a snakelab trained-network file")
-    if meta.get("version") != TRAINED_VERSION:
-        raise ValueError(f"{str(path)!r} has format version {meta.get('version')!r}; this "
-                         f"snakelab reads version {TRAINED_VERSION}")
-    if meta.get("task") != task:
-        raise ValueError(f"{str(path)!r} holds a network for the task {meta.get('task')!r}, "
-                         f"not {task!r}")
-    shape = (meta["n_inputs"], meta["n_outputs"])
-    if weights.shape != shape or not np.all(np.isfinite(weights)):
-        raise ValueError(f"{str(path)!r} is damaged: weights of shape {weights.shape}, "
-                         f"expected {shape} finite values")
-    net = RSTDPNetwork(shape[0], shape[1], lif=LIFParams(**meta["lif"]),
+    meta, arrays = read_trained(path, task)
+    if "mask" in arrays:
+        raise ValueError(f"path {str(path)!r} holds a network with a connection mask (task "
+                         f"{task!r}); load it with that task's loader, e.g. "
+                         f"snakelab.tasks.avoidance.load_avoidance")
+    weights = arrays["weights"]
+    net = RSTDPNetwork(weights.shape[0], weights.shape[1], lif=LIFParams(**meta["lif"]),
                        stdp=RSTDPParams(**meta["stdp"]), w_init=weights,
                        rng=np.random.default_rng(check.integer("seed", seed, lo=0)),
                        plastic=bool(plastic))

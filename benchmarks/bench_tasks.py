@@ -26,7 +26,8 @@ For each it prints:
   control steps (episodes end as in training and the next one starts), best of five (three for
   the avoidance loop), against the target of 50× for tracking (a 25,000-step training,
   1,250 s simulated, in under 30 s); the avoidance loop against the tracking loop measured in
-  the same run (how much the second pathway costs);
+  the same run (what the obstacle scene — more walls for the camera and the physics — and
+  the second pathway cost together; the stage shares tell them apart);
 - the share of each stage — physics (``World.step``), camera (``Camera.render``), proximity
   rays (``ProximitySensors.read``), each pathway's encoder, SNN and decoder, the selection,
   the CPG (the gait controller's call at every physics step and its new command at every
@@ -202,29 +203,52 @@ def _shares(clock: _Clock, wall_i: float, rest: str) -> None:
     print(f"    {'rest':<18} {left / wall_i:6.1%}   ({rest})")
 
 
-def bench_tracking(steps: int = 1500, repeats: int = 5) -> float:
-    """Time the tracking loop; print its numbers. Returns the real-time factor."""
-    training(make_environment(), 20)                     # warm-up: numba caches, imports
+def _timed_runs(make, run, steps: int, repeats: int, stages, deliver: bool = False):
+    """Plain and instrumented runs of ``run(env, network, steps)`` on fresh ``make()`` =
+    (env, network) pairs, alternating (so both see the same load), after a warm-up.
+
+    Returns:
+        (best plain wall s, the fastest instrumented run, its clock, whether every run gave
+        the same result, the last environment).
+    """
+    run(*make(), 20)                                     # warm-up: numba caches, imports
     plain, timed = [], []
-    for _ in range(repeats):                             # alternate, so both see the same load
-        plain.append(training(make_environment(), steps))
-        env = make_environment()
-        clock = instrument(env)
-        timed.append((training(env, steps), clock))
+    for _ in range(repeats):
+        plain.append(run(*make(), steps))
+        env, net = make()
+        clock = instrument(env, stages, network=net if deliver else None)
+        timed.append((run(env, net, steps), clock))
     best = min(r[0] for r in plain)
-    run, clock = min(timed, key=lambda rc: rc[0][0])
-    wall_i = run[0]
+    fastest, clock = min(timed, key=lambda rc: rc[0][0])
     same = all(_same(r, plain[0]) for r in plain[1:] + [t for t, _ in timed])
+    return best, fastest, clock, same, env
+
+
+def _report(title: str, steps: int, repeats: int, best: float, fastest, clock, same, env,
+            rest: str, extra) -> float:
     sim = steps * env.task.params.control_period
     rtf = sim / best
-    print(f"target tracking, training mode: {steps} control steps of 50 ms = {sim:.0f} s "
-          f"simulated ({len(run[1]) - 1} episodes), best of {repeats}")
+    wall_i = fastest[0]
+    print(f"{title}, training mode: {steps} control steps of 50 ms = {sim:.0f} s simulated "
+          f"({len(fastest[1]) - 1} episodes), best of {repeats}")
     print(f"  wall time            {best:8.3f} s   ({1e3 * best / steps:.2f} ms per control step)")
-    print(f"  real-time factor     {rtf:8.1f} x   (target {TARGET:.0f} x: ratio {rtf / TARGET:.2f})")
-    print(f"  25,000-step training {25000 * best / steps:8.1f} s   (target 30 s)")
+    extra(rtf, best)
     print(f"  stage shares, best of {repeats} instrumented runs ({wall_i:.3f} s, {wall_i / best:.2f} x "
           f"the best plain one; every run the same result: {'yes' if same else 'NO'})")
-    _shares(clock, wall_i, "mask, reward, modulators, resets, runner")
+    _shares(clock, wall_i, rest)
+    return rtf
+
+
+def bench_tracking(steps: int = 1500, repeats: int = 5) -> float:
+    """Time the tracking loop; print its numbers. Returns the real-time factor."""
+    def extra(rtf, best):
+        print(f"  real-time factor     {rtf:8.1f} x   (target {TARGET:.0f} x: ratio {rtf / TARGET:.2f})")
+        print(f"  25,000-step training {25000 * best / steps:8.1f} s   (target 30 s)")
+
+    res = _timed_runs(lambda: (make_environment(), None), lambda env, _, n: training(env, n),
+                      steps, repeats, STAGES)
+    rtf = _report("target tracking", steps, repeats, *res,
+                  "mask, reward, modulators, resets, runner", extra)
     print("  status              ", "OK" if rtf >= TARGET else "BELOW TARGET")
     return rtf
 
@@ -232,33 +256,18 @@ def bench_tracking(steps: int = 1500, repeats: int = 5) -> float:
 def bench_avoidance(steps: int = 1500, repeats: int = 3, tracking_rtf: float | None = None) -> float:
     """Time the avoidance loop; print its numbers (and its ratio to ``tracking_rtf``, the
     tracking loop's real-time factor measured in the same run). Returns the real-time factor."""
-    avoidance_training(*make_avoidance_environment(), 20)          # warm-up
-    plain, timed = [], []
-    for _ in range(repeats):
-        plain.append(avoidance_training(*make_avoidance_environment(), steps))
-        env, net = make_avoidance_environment()
-        clock = instrument(env, AVOIDANCE_STAGES, network=net)
-        timed.append((avoidance_training(env, net, steps), clock))
-    best = min(r[0] for r in plain)
-    run, clock = min(timed, key=lambda rc: rc[0][0])
-    wall_i = run[0]
-    same = all(_same(r, plain[0]) for r in plain[1:] + [t for t, _ in timed])
-    sim = steps * env.task.params.control_period
-    rtf = sim / best
-    print(f"tracking with obstacle avoidance, training mode: {steps} control steps of 50 ms = "
-          f"{sim:.0f} s simulated ({len(run[1]) - 1} episodes), best of {repeats}")
-    print(f"  wall time            {best:8.3f} s   ({1e3 * best / steps:.2f} ms per control step)")
-    print(f"  real-time factor     {rtf:8.1f} x", end="")
-    if tracking_rtf:
-        print(f"   (tracking loop alone {tracking_rtf:.1f} x: ratio {rtf / tracking_rtf:.2f}, "
-              f"the second pathway costs {tracking_rtf / rtf:.2f} x)")
-    else:
-        print()
-    print(f"  20,000-step training {20000 * best / steps:8.1f} s   (the shipped network's training)")
-    print(f"  stage shares, best of {repeats} instrumented runs ({wall_i:.3f} s, {wall_i / best:.2f} x "
-          f"the best plain one; every run the same result: {'yes' if same else 'NO'})")
-    _shares(clock, wall_i, "mask, rewards, collisions, modulators, resets, runner")
-    return rtf
+    def extra(rtf, best):
+        line = f"  real-time factor     {rtf:8.1f} x"
+        if tracking_rtf:
+            line += (f"   (tracking loop alone {tracking_rtf:.1f} x: ratio "
+                     f"{rtf / tracking_rtf:.2f}: {tracking_rtf / rtf:.2f} x the time per step)")
+        print(line)
+        print(f"  20,000-step training {20000 * best / steps:8.1f} s   (the shipped network's training)")
+
+    res = _timed_runs(make_avoidance_environment, avoidance_training, steps, repeats,
+                      AVOIDANCE_STAGES, deliver=True)
+    return _report("tracking with obstacle avoidance", steps, repeats, *res,
+                   "mask, rewards, collisions, modulators, resets, runner", extra)
 
 
 def main(steps: int = 1500, tasks: str = "both") -> None:

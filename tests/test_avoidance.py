@@ -13,6 +13,7 @@ from snakelab.tasks.avoidance import (AvoidanceParams, CowardNetwork, ObstacleSe
                                       evaluate_avoidance, hand_wired_network, heading_error,
                                       make_selection, obstacle_reward, train_avoidance)
 from snakelab.tasks.scenes import obstacle_training, two_rooms
+from snakelab.tasks.tracking import tracking_network
 from snakelab.tasks.tracks import PolylinePath
 
 
@@ -208,3 +209,69 @@ def test_collisions_come_from_the_physics():
     t, module, oid, x, y = rec.metrics["collision_events"][0]
     assert oid == 0 and 0 <= module < 9 and 2.5 < x < 3.5 and 0.4 < y < 1.5
     assert rec.metrics["terminal_reward"].tolist() == [0.0, 1.0]   # the left sensors saw the box
+
+
+# -- the selection's threshold (margin) ------------------------------------------------------------
+@pytest.mark.parametrize("alpha, beta, margin, expected", [
+    (0.3, 0.1, 0.0, "tracking"),          # margin 0: Algorithm 3 as stated
+    (0.3, 0.1, 0.1, "tracking"),          # 0.3 > 0.1 + 0.1
+    (0.3, 0.1, 0.2, "avoidance"),         # 0.3 = 0.1 + 0.2: not larger by more than the margin
+    (0.3, 0.1, 0.5, "avoidance"),
+    (-0.6, -0.1, 0.4, "tracking"),        # same sign to the right, far enough
+    (0.9, -0.1, 0.0, "avoidance"),        # opposite signs: avoidance whatever the margin
+    (0.9, -0.1, 0.5, "avoidance"),
+])
+def test_choose_angle_margin(alpha, beta, margin, expected):
+    assert choose_angle(alpha, beta, True, margin=margin) == expected
+    assert choose_angle(alpha, beta, False, margin=margin) == "tracking"
+
+
+@pytest.mark.parametrize("alpha, beta, detected", [
+    (a, b, d) for a in (-0.4, -0.1, 0.0, 0.1, 0.4) for b in (-0.3, 0.0, 0.1, 0.3)
+    for d in (False, True)])
+def test_margin_zero_is_algorithm_3(alpha, beta, detected):
+    assert choose_angle(alpha, beta, detected, margin=0.0) == choose_angle(alpha, beta, detected)
+    cmds = {"tracking": Command(bias=alpha), "avoidance": Command(bias=beta)}
+    obs = {"obstacle": detected}
+    assert ObstacleSelection(margin=0.0).select(cmds, obs) == ObstacleSelection().select(cmds, obs)
+
+
+@pytest.mark.parametrize("margin", [-0.01, -1.0, math.inf, math.nan])
+def test_bad_margin_is_refused(margin):
+    with pytest.raises(ValueError, match="margin"):
+        choose_angle(0.3, 0.1, True, margin=margin)
+    with pytest.raises(ValueError, match="margin"):
+        ObstacleSelection(margin=margin)
+    with pytest.raises(ValueError, match="margin"):
+        make_selection("algorithm 3", margin=margin)
+
+
+def test_margin_reaches_the_selection_stage():
+    sel = make_selection("algorithm 3", margin=0.25)
+    assert isinstance(sel, ObstacleSelection) and sel.margin == 0.25
+    cmds = {"tracking": Command(bias=0.3), "avoidance": Command(bias=0.1)}
+    assert sel.select(cmds, {"obstacle": True}) == "avoidance"
+    assert make_selection("algorithm 3").margin == 0.0
+    with pytest.raises(ValueError, match="'algorithm 3' selection only"):
+        make_selection("tracking", margin=0.1)
+    with pytest.raises(ValueError, match="'algorithm 3' selection only"):
+        make_selection(ObstacleSelection(), margin=0.1)
+    assert isinstance(make_selection("tracking", margin=0.0), TrackingFirst)
+    stack = avoidance_stack(tracking_network(0), hand_wired_network(), margin=0.25)
+    assert stack.selection.margin == 0.25
+
+
+def test_a_larger_margin_lets_avoidance_steer_at_least_as_often():
+    def scene():
+        w = World(name="wall")
+        w.add_wall([(2.0, 0.45), (12.0, 0.45)])
+        w.set_target(PolylinePath([(0.0, 0.0), (6.0, 0.0)]))
+        w.extras["start_pose"] = (-1.0, 0.0, 0.0)
+        return w
+    runs = [evaluate_avoidance(avoidance_network=hand_wired_network(), scene=scene, margin=m)
+            for m in (0.0, 10.0)]
+    assert runs[1].record.selected.shape == runs[1].record.t.shape
+    sees = runs[1].record.sensors["obstacle"].astype(bool)
+    # with a huge margin the avoidance command steers whenever an obstacle is seen
+    assert np.all(runs[1].record.selected[sees] == "avoidance")
+    assert np.all(runs[1].record.selected[~sees] == "tracking")

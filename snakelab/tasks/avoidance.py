@@ -30,7 +30,9 @@ The loop of Fig. 6.1 with two pathways side by side in one 50 ms control step:
   or obstacle (:meth:`snakelab.sim2d.World.collisions`), counted per episode.
 - **Selection** (Algorithm 3, :class:`ObstacleSelection`): with an obstacle detected, the
   tracking command wins when it has the same sign and a larger magnitude than the avoidance
-  command; otherwise the avoidance command wins; without obstacles the tracking command.
+  command; otherwise the avoidance command wins; without obstacles the tracking command. A
+  ``margin`` ≥ 0 (default 0, the rule as stated) makes the tracking command need a magnitude
+  larger by more than the margin.
 - **Training** (§6.4.1): the thesis trains the two networks one after the other, each in its own
   scene — the target-following network in the obstacle-free scene of Fig. 6.13(a), then the
   avoidance network in the obstacle scenes of Fig. 6.13(b) while the target-following network
@@ -91,19 +93,31 @@ def obstacle_reward(termination: str | None, detected) -> np.ndarray:
     return np.where(det, value, 0.0)
 
 
-def choose_angle(alpha_tf: float, beta_oa: float, obstacle_detected: bool) -> str:
+def choose_angle(alpha_tf: float, beta_oa: float, obstacle_detected: bool,
+                 margin: float = 0.0) -> str:
     """Algorithm 3: which command steers, ``"tracking"`` or ``"avoidance"``.
 
     With an obstacle detected, the tracking angle α_tf wins only when it has the same sign as
-    the avoidance angle β_oa and a strictly larger magnitude (it already turns away further);
-    otherwise the avoidance angle wins (also on equal magnitudes, and when either is 0).
-    Without obstacles the tracking angle wins.
+    the avoidance angle β_oa and a magnitude larger by more than ``margin``,
+    |α_tf| > |β_oa| + margin (it already turns away further); otherwise the avoidance angle wins
+    (also on equal magnitudes, and when either is 0). Without obstacles the tracking angle wins.
+
+    Args:
+        alpha_tf, beta_oa: rad, the tracking and the avoidance command (+ turns left).
+        obstacle_detected: whether the side sensors see an obstacle.
+        margin: rad ≥ 0, how much further the tracking command must turn to keep steering near
+            an obstacle; 0 is Algorithm 3 as the thesis states it, a larger margin hands the
+            edge case to the avoidance command more often.
+
+    Raises:
+        ValueError: a negative or non-finite margin.
     """
     a = check.real("alpha_tf", alpha_tf, unit="rad")
     b = check.real("beta_oa", beta_oa, unit="rad")
+    m = check.real("margin", margin, 0.0, unit="rad")
     if not obstacle_detected:
         return "tracking"
-    if abs(a) > abs(b) and np.sign(a) == np.sign(b):
+    if abs(a) > abs(b) + m and np.sign(a) == np.sign(b):
         return "tracking"
     return "avoidance"
 
@@ -114,11 +128,13 @@ class ObstacleSelection:
     Args:
         tracking, avoidance: the names of the two pathways.
         key: the observation entry that says whether an obstacle is detected (a bool).
+        margin: rad ≥ 0, the threshold of :func:`choose_angle` (0: Algorithm 3 as stated).
     """
 
     def __init__(self, tracking: str = "tracking", avoidance: str = "avoidance",
-                 key: str = "obstacle") -> None:
+                 key: str = "obstacle", margin: float = 0.0) -> None:
         self.tracking, self.avoidance, self.key = str(tracking), str(avoidance), str(key)
+        self.margin = check.real("margin", margin, 0.0, unit="rad")
 
     def select(self, commands: Mapping[str, Command], observation: Mapping[str, Any]) -> str:
         for name in (self.tracking, self.avoidance):
@@ -130,7 +146,7 @@ class ObstacleSelection:
                              f"does not observe (it observes {sorted(observation)})")
         a, b = commands[self.tracking].bias, commands[self.avoidance].bias
         choice = choose_angle(0.0 if a is None else a, 0.0 if b is None else b,
-                              bool(observation[self.key]))
+                              bool(observation[self.key]), self.margin)
         return self.tracking if choice == "tracking" else self.avoidance
 
 
@@ -153,17 +169,26 @@ SELECTIONS: dict[str, Callable[[], Any]] = {"algorithm 3": ObstacleSelection,
                                              "tracking": TrackingFirst}
 
 
-def make_selection(selection="algorithm 3"):
+def make_selection(selection="algorithm 3", margin: float = 0.0):
     """A selection stage: a name of :data:`SELECTIONS` or an object with ``select``.
 
+    Args:
+        selection: the name or the stage.
+        margin: rad ≥ 0, the threshold of ``"algorithm 3"`` (:func:`choose_angle`); only that
+            name takes one.
+
     Raises:
-        ValueError: an unknown name.
+        ValueError: an unknown name; a negative margin, or a nonzero one for another selection.
     """
+    m = check.real("margin", margin, 0.0, unit="rad")
+    if m and not (isinstance(selection, str) and selection == "algorithm 3"):
+        raise ValueError(f"margin applies to the 'algorithm 3' selection only, got margin "
+                         f"{margin!r} with selection {selection!r}")
     if isinstance(selection, str):
         if selection not in SELECTIONS:
             raise ValueError(f"selection must be one of {sorted(SELECTIONS)} or a stage with "
                              f"select(commands, observation), got {selection!r}")
-        return SELECTIONS[selection]()
+        return SELECTIONS[selection](margin=m) if m else SELECTIONS[selection]()
     if not hasattr(selection, "select"):
         raise TypeError(f"selection must be a name or have select(commands, observation), got "
                         f"{type(selection).__name__}")
@@ -600,7 +625,7 @@ class TrackingWithAvoidance(SceneTask):
 # --------------------------------------------------------------------------------------------
 def avoidance_stack(tracking_network, avoidance_network=None, *, selection="algorithm 3",
                     learn_tracking: bool = False, learn_avoidance: bool = True,
-                    sensor_range: float = 1.0):
+                    sensor_range: float = 1.0, margin: float = 0.0):
     """The hierarchy of Fig. 6.1 with both pathways (the tracking stack of
     :func:`~snakelab.tasks.tracking.tracking_stack` plus the avoidance pathway and a selection).
 
@@ -610,6 +635,7 @@ def avoidance_stack(tracking_network, avoidance_network=None, *, selection="algo
         selection: a name of :data:`SELECTIONS` or a selection stage.
         learn_tracking, learn_avoidance: pass each pathway its reward.
         sensor_range: m, d_max of Algorithm 1 (as the task's ``sensor_range``).
+        margin: rad ≥ 0, the threshold of the ``"algorithm 3"`` selection (:func:`choose_angle`).
     """
     from snakelab.tasks.stack import ControllerStack, Pathway, SteeringDecoderStage
     from snakelab.tasks.tracking import tracking_stack
@@ -617,7 +643,7 @@ def avoidance_stack(tracking_network, avoidance_network=None, *, selection="algo
     base = tracking_stack(tracking_network, learn=learn_tracking)
     if avoidance_network is None:
         return base
-    sel = make_selection(selection)
+    sel = make_selection(selection, margin)
     pathways = dict(base.pathways)
     pathways["avoidance"] = Pathway(ProximityInput(sensor_range), avoidance_network,
                                     SteeringDecoderStage(), learn=learn_avoidance)
@@ -738,7 +764,7 @@ class AvoidanceEvaluation:
 
 def evaluate_avoidance(tracking_network=None, avoidance_network=None, *, scene=None,
                        seed: int = 0, selection="algorithm 3", sensor_range: float = 1.0,
-                       record_body: bool = False) -> AvoidanceEvaluation:
+                       record_body: bool = False, margin: float = 0.0) -> AvoidanceEvaluation:
     """Run frozen networks through a scene (default the unseen two rooms, Fig. 6.14), counting
     collisions without ending the episode; the episode ends when the target is lost or its
     path is done (plus 5 s).
@@ -752,6 +778,7 @@ def evaluate_avoidance(tracking_network=None, avoidance_network=None, *, scene=N
         selection: the selection stage (name or object).
         sensor_range: m.
         record_body: keep the physics record (animations).
+        margin: rad ≥ 0, the threshold of the ``"algorithm 3"`` selection (:func:`choose_angle`).
     """
     from snakelab.snn import RSTDPNetwork
     from snakelab.tasks.record import RecordOptions
@@ -769,7 +796,7 @@ def evaluate_avoidance(tracking_network=None, avoidance_network=None, *, scene=N
     params = AvoidanceParams(sensor_range=sensor_range, end_on_collision=False, balanced=False)
     task = TrackingWithAvoidance(scene if scene is not None else two_rooms, params)
     stack = avoidance_stack(tn, an, selection=selection, learn_avoidance=False,
-                            sensor_range=sensor_range)
+                            sensor_range=sensor_range, margin=margin)
     env = Environment(task, stack, record=RecordOptions(
         body=record_body, sensors=("heading_error", "proximity", "target", "obstacle")), seed=seed)
     rec = env.run(steps=10**7)

@@ -178,42 +178,15 @@ def _avoidance_ok(ev) -> bool:
 def _avoidance_figure(evals: dict, title: str):
     import matplotlib.pyplot as plt
 
+    from snakelab.tasks.plots import plot_avoidance_paths, plot_heading_histogram
     from snakelab.tasks.scenes import two_rooms
 
-    world = two_rooms()
-    g = world.geometry()
     fig = plt.figure(figsize=(15, 8), layout="constrained")
     grid = fig.add_gridspec(2, 3, height_ratios=[1.3, 1])
-    ax = fig.add_subplot(grid[0, :])
-    for s in g.segments:
-        ax.plot(s[[0, 2]], s[[1, 3]], color="0.3", lw=1.5)
-    for c in g.circles:
-        ax.add_patch(plt.Circle(c[:2], c[2], color="tab:blue", alpha=0.6))
-    pts = world.extras["path_points"]
-    ax.plot(pts[:, 0], pts[:, 1], color="tab:red", lw=1.0, ls="--", label="target path")
-    for (label, ev), style in zip(evals.items(), ["-", "--", ":"]):
-        xy = ev.record.head_pose[:, :2]
-        line, = ax.plot(xy[:, 0], xy[:, 1], style, lw=1.2, label=label)
-        sel = ev.record.selected == "avoidance"
-        ax.plot(xy[sel, 0], xy[sel, 1], ".", ms=3, color=line.get_color())
-        hits = ev.record.metrics["collision_events"]
-        if hits:
-            ax.plot([h[3] for h in hits], [h[4] for h in hits], "*", ms=12, color=line.get_color())
-        if not ev.kept:
-            ax.plot(*xy[-1], "x", ms=10, mew=2, color=line.get_color())
-    ax.set_aspect("equal", adjustable="box")
-    ax.set(xlabel="x [m]", ylabel="y [m]",
-           title="two rooms (dots: the avoidance command steers; ★ collision; × target lost)")
-    ax.legend(fontsize=8, loc="upper left")
+    plot_avoidance_paths(fig.add_subplot(grid[0, :]), two_rooms(), evals)
     for k, (label, ev) in enumerate(evals.items()):
-        a = fig.add_subplot(grid[1, k])
-        counts, edges = ev.histogram
-        a.bar(edges[:-1], counts, width=np.diff(edges), align="edge", color="0.5")
-        a.axvline(ev.mean_heading_error, color="tab:red",
-                  label=f"mean {ev.mean_heading_error:.3f} rad")
-        a.axvline(THESIS_MEAN_HEADING_ERROR, color="k", ls=":", label="thesis 0.148 rad")
-        a.set(xlabel="heading error [rad]", ylabel="control steps", title=label)
-        a.legend(fontsize=8)
+        plot_heading_histogram(fig.add_subplot(grid[1, k]), ev, label,
+                               reference=THESIS_MEAN_HEADING_ERROR)
     fig.suptitle(title)
     return fig
 

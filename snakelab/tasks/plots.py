@@ -2,7 +2,9 @@
 
 Plain matplotlib on given axes, from the records the tasks return: the target's track and the
 head's path (Fig. 6.11), the learned weights as a map over the image (Fig. 6.9), the weights
-over training (Fig. 6.8).
+over training (Fig. 6.8); for tracking with obstacle avoidance (§6.4) a scene's walls and
+obstacles, the head paths through it with where the avoidance command steered, the collisions
+and where the target was lost (Fig. 6.17), and the heading-error histogram (Fig. 6.18).
 
 Units: m for paths, pA for weights, control steps for training time.
 """
@@ -11,7 +13,8 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["plot_paths", "plot_weight_history", "plot_weight_map"]
+__all__ = ["plot_avoidance_paths", "plot_heading_histogram", "plot_paths", "plot_scene",
+           "plot_weight_history", "plot_weight_map"]
 
 
 def plot_paths(ax, track, paths: dict, duration: float, title: str = ""):
@@ -79,5 +82,79 @@ def plot_weight_history(ax, steps, weights, grid=(4, 16)):
         ax.plot(steps, w[:, :, half:, k].mean(axis=(1, 2)), "--", label=f"{name}, right half")
     ax.set(xlabel="training step (50 ms)", ylabel="mean weight [pA]",
            title="weights during training")
+    ax.legend(fontsize=8)
+    return ax
+
+
+def plot_scene(ax, world, target_path: bool = True):
+    """A scene's walls and boxes (grey lines), cylinders (blue discs) and, optionally, the
+    target's path (``world.extras["path_points"]``, dashed red), read from the world itself.
+
+    Args:
+        ax: matplotlib axes.
+        world: a :class:`~snakelab.sim2d.World`.
+        target_path: draw the target's path.
+    """
+    from matplotlib.patches import Circle
+
+    g = world.geometry()
+    for s in g.segments:
+        ax.plot(s[[0, 2]], s[[1, 3]], color="0.3", lw=1.5)
+    for c in g.circles:
+        ax.add_patch(Circle(c[:2], c[2], color="tab:blue", alpha=0.6))
+    if target_path and "path_points" in world.extras:
+        pts = np.asarray(world.extras["path_points"])
+        ax.plot(pts[:, 0], pts[:, 1], color="tab:red", lw=1.0, ls="--", label="target path")
+    return ax
+
+
+def plot_avoidance_paths(ax, world, evaluations: dict, title: str | None = None):
+    """Head paths through an obstacle scene (Fig. 6.17): dots where the avoidance command
+    steered, ★ at each collision (the module's position), × where the target was lost.
+
+    Args:
+        ax: matplotlib axes.
+        world: the scene (:func:`plot_scene`).
+        evaluations: label -> :class:`~snakelab.tasks.avoidance.AvoidanceEvaluation`.
+        title: axes title (default names the markers).
+    """
+    plot_scene(ax, world)
+    for (label, ev), style in zip(evaluations.items(), ["-", "--", ":"]):
+        xy = ev.record.head_pose[:, :2]
+        line, = ax.plot(xy[:, 0], xy[:, 1], style, lw=1.2, label=label)
+        sel = ev.record.selected == "avoidance"
+        ax.plot(xy[sel, 0], xy[sel, 1], ".", ms=3, color=line.get_color())
+        hits = ev.record.metrics["collision_events"]
+        if hits:
+            ax.plot([h[3] for h in hits], [h[4] for h in hits], "*", ms=12, color=line.get_color())
+        if not ev.kept:
+            ax.plot(*xy[-1], "x", ms=10, mew=2, color=line.get_color())
+    ax.set_aspect("equal", adjustable="box")
+    ax.set(xlabel="x [m]", ylabel="y [m]",
+           title=title if title is not None else
+           "two rooms (dots: the avoidance command steers; ★ collision; × target lost)")
+    ax.legend(fontsize=8, loc="upper left")
+    return ax
+
+
+def plot_heading_histogram(ax, evaluation, title: str = "", reference: float | None = None,
+                           reference_label: str = "thesis"):
+    """The histogram of the angle between the head's heading and the direction to the target
+    (Fig. 6.18), with its mean and, optionally, a reference value.
+
+    Args:
+        ax: matplotlib axes.
+        evaluation: an :class:`~snakelab.tasks.avoidance.AvoidanceEvaluation`.
+        title: axes title.
+        reference: rad, drawn dotted (e.g. the thesis's mean).
+        reference_label: its label.
+    """
+    counts, edges = evaluation.histogram
+    ax.bar(edges[:-1], counts, width=np.diff(edges), align="edge", color="0.5")
+    ax.axvline(evaluation.mean_heading_error, color="tab:red",
+               label=f"mean {evaluation.mean_heading_error:.3f} rad")
+    if reference is not None:
+        ax.axvline(reference, color="k", ls=":", label=f"{reference_label} {reference:g} rad")
+    ax.set(xlabel="heading error [rad]", ylabel="control steps", title=title)
     ax.legend(fontsize=8)
     return ax

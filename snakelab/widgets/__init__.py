@@ -13,6 +13,8 @@ stays a thin ``ipywidgets.interact`` wrapper.
 - :mod:`snakelab.widgets.sensors` chapter 8 (the head sensors, the encoders and the decoder);
 - :mod:`snakelab.widgets.tracking` chapter 9 (target tracking: the loop, the reward, training,
   the learned weights, the trained snake on the test tracks);
+- :mod:`snakelab.widgets.avoidance` chapter 10 (tracking with obstacle avoidance: the two
+  pathways and the selector, the event-based reward, training, the two rooms);
 - :mod:`snakelab.widgets.sim3d` chapter 12 (the 3-D modular snake; imports MuJoCo).
 
 """

@@ -1,0 +1,189 @@
+"""The figures of course chapter 10 (snakelab.widgets.avoidance): the numbers each one shows."""
+
+from __future__ import annotations
+
+import math
+
+import matplotlib
+import numpy as np
+import pytest
+
+matplotlib.use("Agg")
+
+from snakelab.tasks.avoidance import (coward_mask, hand_wired_network,  # noqa: E402
+                                      obstacle_reward, train_avoidance)
+from snakelab.tasks.scenes import two_rooms  # noqa: E402
+from snakelab.tasks.tracking import load_shipped  # noqa: E402
+from snakelab.widgets import avoidance as wa  # noqa: E402
+
+
+@pytest.fixture(autouse=True)
+def _close_figures():
+    import matplotlib.pyplot as plt
+
+    yield
+    plt.close("all")
+
+
+@pytest.fixture(scope="module")
+def tracker():
+    return load_shipped()[0]
+
+
+@pytest.fixture(scope="module")
+def trained(tracker):
+    # a short training stands in for the shipped avoidance network (load_shipped_avoidance)
+    return train_avoidance(200, seed=0, tracking_network=tracker).network
+
+
+@pytest.fixture(scope="module")
+def run(tracker):
+    return wa.run_two_rooms(load_shipped()[0], hand_wired_network(), duration=20.0,
+                            record_body=True)
+
+
+def test_every_box_names_a_real_snakelab_object():
+    arch = wa.draw_architecture()
+    texts = {t.get_text() for t in arch.figure.axes[0].texts}
+    rows = wa.TRACKING_PATH + wa.AVOIDANCE_PATH + wa.ARCHITECTURE + wa.REWARD_PATH
+    assert len(arch.boxes) == len(rows)
+    for name, path in arch.boxes:
+        assert name in texts
+        assert path.startswith("snakelab.") and callable(wa.resolve(path))
+    for path in wa.ASSEMBLY:
+        assert callable(wa.resolve(path))
+    names = [p for _, p in arch.boxes]
+    assert "snakelab.tasks.avoidance.CowardNetwork" in names
+    assert "snakelab.tasks.avoidance.ObstacleSelection" in names
+    assert "snakelab.tasks.avoidance.obstacle_reward" in names
+
+
+def test_reward_demo_shows_algorithm_2_over_a_collision_episode(tracker):
+    demo = wa.reward_demo(selection="tracking", tracking_network=tracker)
+    for term, row in demo.table.items():
+        for case, det in wa._CASES.items():
+            assert row[case] == tuple(obstacle_reward(term, det).tolist())
+    assert demo.table["collision"]["both"] == (1.0, 1.0)
+    assert demo.table["target lost"]["right only"] == (0.0, -1.0)
+    # the avoidance network never steers: the snake cuts the bend into the cylinder
+    assert demo.termination == "collision" and len(demo.collisions) >= 1
+    assert demo.sides.shape == (demo.steps, 2) and demo.step_rewards.shape == (demo.steps, 2)
+    assert np.all(demo.step_rewards == 0)           # nothing while the episode runs
+    seen = demo.sides[-demo.window - 1:].any(axis=0)
+    np.testing.assert_array_equal(demo.terminal_reward, np.where(seen, 1.0, 0.0))
+    assert demo.terminal_reward.max() == 1.0
+
+
+def test_training_demo_numbers(tracker):
+    demo = wa.training_demo(steps=150, seed=1, tracking_network=tracker, progress=False)
+    tr = demo.training
+    assert demo.episode_steps.sum() == tr.steps >= 150
+    assert len(demo.terminations) == len(tr.episodes) == demo.rewards.shape[0]
+    np.testing.assert_allclose(demo.weight_change, tr.weights[-1] - tr.weights[0])
+    assert np.all(demo.weight_change[~coward_mask()] == 0)
+    assert np.all((tr.weights >= 0) & (tr.weights <= 3000))
+
+
+def test_collision_reward_only_drops_the_minus_one():
+    net = wa.CollisionRewardOnly(rng=0)
+    full = wa.CowardNetwork(rng=0)
+    for n in (net, full):
+        n.step(np.array([0.0, 0.0, 0.0, 0.9, 0.9]))   # the right sensors see an obstacle
+    before = net.weights
+    net.deliver(np.array([-1.0, -1.0]))
+    np.testing.assert_array_equal(net.weights, before)     # a −1 never arrives
+    full.deliver(np.array([-1.0, -1.0]))
+    assert np.all(full.weights[coward_mask()] <= before[coward_mask()])
+    net.deliver(np.array([1.0, 0.0]))
+    assert np.all(net.weights >= before)
+
+
+def test_reward_ablation_demo(tracker):
+    demo = wa.reward_ablation_demo(steps=150, seed=0, tracking_network=tracker,
+                                   reward_factor=0.15)
+    assert set(demo.trainings) == {"Algorithm 2", "+1 only"}
+    assert demo.smallest_step["+1 only"] >= 0          # without −1 a weight never goes down
+    for name, tr in demo.trainings.items():
+        np.testing.assert_allclose(demo.weight_change[name], tr.weights[-1] - tr.weights[0])
+    with pytest.raises(ValueError, match="reward_factor"):
+        wa.reward_ablation_demo(steps=10, tracking_network=tracker, reward_factor=-1.0)
+
+
+def test_shortened_scene_cuts_the_target_path():
+    full = two_rooms()
+    short = wa.shortened(two_rooms, 20.0)()
+    assert short.target.path.duration == pytest.approx(20.0)
+    np.testing.assert_allclose(short.target.path(20.0), full.target.path(20.0), atol=1e-9)
+    assert short.target.radius == full.target.radius
+    assert len(short.objects) == len(full.objects)
+    assert wa.shortened(two_rooms, None) is two_rooms
+    assert wa.shortened(two_rooms, 1e4)().target.path.duration == full.target.path.duration
+    with pytest.raises(ValueError, match="duration"):
+        wa.shortened(two_rooms, 0.0)
+
+
+def test_two_rooms_figure_numbers(run):
+    fig = wa.two_rooms_figure(run, rays=5)
+    rec = run.record
+    assert rec.steps == pytest.approx(20.0 / 0.05 + 5.0 / 0.05, abs=2)
+    assert fig.avoidance_share == run.avoidance_share == np.mean(rec.selected == "avoidance")
+    assert fig.collisions == rec.metrics["collision_events"]
+    assert fig.mean_heading_error == run.mean_heading_error
+    np.testing.assert_array_equal(fig.counts, run.histogram[0])
+    assert len(fig.ray_steps) <= 5
+    assert np.all(np.asarray(rec.sensors["obstacle"], dtype=bool)[fig.ray_steps])
+    assert wa.two_rooms_figure(run, rays=0).ray_steps.size == 0
+
+
+def test_rays_end_at_their_readings():
+    pose = np.array([1.0, 2.0, 0.3])
+    readings = np.array([0.5, 1.0, 0.2, 0.8, 0.1])
+    seg = wa._ray_segments(pose, readings, 1.0)
+    np.testing.assert_allclose(np.linalg.norm(seg[:, 1] - seg[:, 0], axis=1), readings)
+
+
+def test_animation_frames_and_choices(run):
+    anim = wa.avoidance_animation(run, frames=6)
+    assert len(anim.frame_steps) == 6 and anim.frame_steps[-1] == run.record.steps - 1
+    np.testing.assert_array_equal(anim.selected, run.record.selected[anim.frame_steps])
+    assert anim.html.startswith("\n<link") or "<script" in anim.html
+    no_body = wa.run_two_rooms(load_shipped()[0], None, duration=3.0, record_body=False)
+    with pytest.raises(ValueError, match="record_body"):
+        wa.avoidance_animation(no_body)
+
+
+def test_compare_controllers_table(trained):
+    demo = wa.compare_controllers(load_shipped()[0], trained, duration=10.0)
+    assert list(demo.table) == ["trained avoidance", "tracking network alone",
+                                "hand-wired avoidance"]
+    assert demo.table["tracking network alone"]["avoidance_share"] == 0.0
+    for name, row in demo.table.items():
+        ev = demo.evaluations[name]
+        assert row["mean_heading_error"] == ev.mean_heading_error
+        assert row["collisions"] == ev.collisions and row["kept"] == ev.kept
+    with pytest.raises(ValueError, match="avoidance_network"):
+        wa.compare_controllers(None, None)
+
+
+def test_selection_demo_margin_hands_steps_to_avoidance():
+    demos = [wa.selection_demo(1.0, m, load_shipped()[0], duration=15.0) for m in (0.0, 10.0)]
+    for d, m in zip(demos, (0.0, 10.0)):
+        assert d.margin == m and d.sensor_range == 1.0
+        assert d.avoidance_share == d.evaluation.avoidance_share
+    # an enormous margin: the avoidance command steers every step an obstacle is seen
+    rec = demos[1].evaluation.record
+    seen = np.asarray(rec.sensors["obstacle"], dtype=bool)
+    assert np.all(rec.selected[seen] == "avoidance")
+    with pytest.raises(ValueError, match="margin"):
+        wa.selection_demo(1.0, -0.1)
+    with pytest.raises(ValueError, match="sensor_range"):
+        wa.selection_demo(0.0, 0.0)
+
+
+def test_sensor_range_reaches_the_sensors():
+    demo = wa.selection_demo(0.5, 0.0, load_shipped()[0], duration=10.0)
+    prox = np.asarray(demo.evaluation.record.sensors["proximity"])
+    assert prox.max() <= 0.5 + 1e-12
+    assert math.isfinite(demo.mean_heading_error)
+
+

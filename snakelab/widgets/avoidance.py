@@ -425,7 +425,7 @@ def reward_ablation_demo(steps: int | None = None, seed: int = 0, tracking_netwo
     return AblationDemo(fig, runs, change, lost, smallest)
 
 
-# -- the two rooms ----------------------------------------------------------------------------------
+# -- the two rooms --------------------------------------------------------------------------------
 def shortened(scene: Callable, duration: float | None) -> Callable:
     """A scene function whose target stops after ``duration`` s of its path (``None``: the
     whole path), so that a fast run still starts as the full one does.

@@ -389,3 +389,14 @@ def test_a_larger_margin_lets_avoidance_steer_at_least_as_often():
     # with a huge margin the avoidance command steers whenever an obstacle is seen
     assert np.all(runs[1].record.selected[sees] == "avoidance")
     assert np.all(runs[1].record.selected[~sees] == "tracking")
+
+
+def test_evaluation_is_the_same_for_the_same_seed_whatever_ran_before():
+    from snakelab.tasks.tracking import load_shipped
+
+    tracker = load_shipped(seed=0)[0]
+    scene = lambda: obstacle_training()                          # noqa: E731
+    net = hand_wired_network()
+    runs = [evaluate_avoidance(tracker, net, scene=scene, seed=3) for _ in range(2)]
+    assert np.array_equal(runs[0].record.head_pose, runs[1].record.head_pose)
+    assert runs[0].mean_heading_error == runs[1].mean_heading_error

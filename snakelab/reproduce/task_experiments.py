@@ -248,7 +248,10 @@ def r11_obstacle_avoidance(ctx: Context) -> Outcome:
                  f" rad, {alone.collisions} collisions, target kept): this scene does not put an "
                  f"obstacle in the tracking snake's way, so it does not test what avoidance adds")
     moved = float(np.abs(tr0.weights[-1] - tr0.weights[0]).max())
-    note += f"; training moved the avoidance weights by at most {moved:.1f} pA"
+    rewarded = sum(1 for ep in tr0.episodes if any(ep["reward"]))
+    note += (f"; training moved the avoidance weights by at most {moved:.1f} pA in "
+             f"{len(tr0.episodes)} episodes, {rewarded} of them rewarded (Algorithm 2 rewards "
+             f"only an episode's end, once)")
     measured["baseline_tracking_alone_meets_criterion"] = bool(_avoidance_ok(alone))
     table = ["| controller | mean heading error [rad] | collisions | target |", "|---|---|---|---|"]
     for label, ev in evals.items():

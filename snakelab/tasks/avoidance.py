@@ -828,8 +828,9 @@ def evaluate_avoidance(tracking_network=None, avoidance_network=None, *, scene=N
 
     Args:
         tracking_network: the target-following network (default the shipped one).
-        avoidance_network: a :class:`CowardNetwork` (evaluated through a frozen copy of its
-            weights), or ``None`` for the tracking network alone.
+        avoidance_network: a :class:`CowardNetwork`, or ``None`` for the tracking network alone.
+            Both networks run as fresh frozen copies of their weights seeded with ``seed``, so
+            the same arguments give the same run.
         scene: a function returning the scene (default :func:`~snakelab.tasks.scenes.two_rooms`).
         seed: seed of the Poisson inputs.
         selection: the selection stage (name or object).
@@ -845,11 +846,14 @@ def evaluate_avoidance(tracking_network=None, avoidance_network=None, *, scene=N
 
     seed = check.integer("seed", seed, lo=0)
     tn = tracking_network if tracking_network is not None else _shipped_tracking(seed)
-    if isinstance(tn, RSTDPNetwork) and tn.plastic:
+    # fresh frozen copies seeded here: the same seed gives the same run, whatever the networks
+    # did before (their Poisson inputs and membranes start anew)
+    if isinstance(tn, RSTDPNetwork):
         tn = make_tracking(seed, plastic=False, weights=tn.weights, grid=(1, tn.n_inputs))
     an = avoidance_network
-    if isinstance(an, CowardNetwork) and an.plastic:
-        an = CowardNetwork(an.mask, w_init=an.weights, rng=seed, plastic=False)
+    if isinstance(an, CowardNetwork):
+        an = CowardNetwork(an.mask, w_init=an.weights, rng=seed, plastic=False,
+                           encoder=an.encoder.params, stdp=an.stdp)
     params = AvoidanceParams(sensor_range=sensor_range, end_on_collision=False, balanced=False)
     task = TrackingWithAvoidance(scene if scene is not None else two_rooms, params)
     stack = avoidance_stack(tn, an, selection=selection, learn_avoidance=False,

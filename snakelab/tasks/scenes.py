@@ -217,12 +217,12 @@ def obstacle_training(mirrored: bool = False, speed: float = 0.3, obstacle_radiu
 #: fractions of the room's side; "left" or "right" room. A position ``"cut"`` instead of (x, y)
 #: puts the obstacle where a follower cuts the track in that room: on the track's
 #: :func:`pursuit_curve` at the point farthest from the track (for the right room, inside the
-#: loop). The default pillar of radius 0.06 (0.6 m in 10 m rooms) stands there, so a robot that
+#: loop). The default pillar of radius 0.07 (0.7 m in 10 m rooms) stands there, so a robot that
 #: only tracks runs into it and one that evades it must not lose the target behind it.
 TWO_ROOMS_OBSTACLES = (
     ("left", "cylinder", (0.35, 0.28), 0.04),
     ("left", "box", (0.3, -0.3), (0.1, 0.06), 0.4),
-    ("right", "cylinder", "cut", 0.06),
+    ("right", "cylinder", "cut", 0.07),
     ("right", "box", (0.5, 0.42), (0.08, 0.08), 0.0),
 )
 

@@ -400,3 +400,14 @@ def test_evaluation_is_the_same_for_the_same_seed_whatever_ran_before():
     runs = [evaluate_avoidance(tracker, net, scene=scene, seed=3) for _ in range(2)]
     assert np.array_equal(runs[0].record.head_pose, runs[1].record.head_pose)
     assert runs[0].mean_heading_error == runs[1].mean_heading_error
+
+
+def test_training_is_the_same_for_the_same_seed_whatever_the_tracker_did_before():
+    from snakelab.tasks.tracking import load_shipped
+
+    tracker = load_shipped(seed=0)[0]
+    params = AvoidanceParams(max_steps=200)
+    runs = [train_avoidance(300, seed=1, tracking_network=tracker, params=params)
+            for _ in range(2)]
+    assert runs[0].episodes == runs[1].episodes
+    assert np.array_equal(runs[0].weights, runs[1].weights)

@@ -681,6 +681,19 @@ def _shipped_tracking(seed: int):
     return load_shipped(seed=seed)[0]
 
 
+def _fresh_tracking(network, seed):
+    """A frozen copy of a target-following :class:`~snakelab.snn.RSTDPNetwork` whose Poisson
+    inputs start from ``seed`` (other networks as they are): the same seed gives the same run,
+    whatever the network did before."""
+    from snakelab.snn import RSTDPNetwork
+    from snakelab.tasks.tracking import tracking_network as make_tracking
+
+    if isinstance(network, RSTDPNetwork):
+        return make_tracking(seed, plastic=False, weights=network.weights,
+                             grid=(1, network.n_inputs))
+    return network
+
+
 @dataclass
 class AvoidanceTraining:
     """The outcome of :func:`train_avoidance`.
@@ -724,7 +737,8 @@ def training_environment(seed: int = 0, *, tracking_network=None, network=None,
     rng = np.random.default_rng(seed)
     params = params if params is not None else AvoidanceParams()
     net = network if network is not None else avoidance_network(rng)
-    track_net = tracking_network if tracking_network is not None else _shipped_tracking(seed)
+    track_net = (_fresh_tracking(tracking_network, seed) if tracking_network is not None
+                 else _shipped_tracking(seed))
     task = TrackingWithAvoidance(scenes, params)
     env = Environment(task, avoidance_stack(track_net, net, sensor_range=params.sensor_range),
                       record=RecordOptions.off(), seed=rng)
@@ -769,7 +783,8 @@ def train_avoidance(steps: int = 20_000, seed: int = 0, *, tracking_network=None
         steps: the budget of control steps (50 ms).
         seed: seed of the initial weights, the Poisson inputs of the tracking network and the
             episodes.
-        tracking_network: the target-following network (default the shipped one).
+        tracking_network: the target-following network (default the shipped one), run as a
+            fresh frozen copy seeded with ``seed``.
         network: an avoidance network to train further (default a fresh
             :func:`avoidance_network`).
         params: the task's parameters (default :class:`AvoidanceParams`).
@@ -827,7 +842,8 @@ def evaluate_avoidance(tracking_network=None, avoidance_network=None, *, scene=N
     path is done (plus 5 s).
 
     Args:
-        tracking_network: the target-following network (default the shipped one).
+        tracking_network: the target-following network (default the shipped one), run as a
+            fresh frozen copy seeded with ``seed``.
         avoidance_network: a :class:`CowardNetwork`, or ``None`` for the tracking network alone.
             Both networks run as fresh frozen copies of their weights seeded with ``seed``, so
             the same arguments give the same run.
@@ -838,18 +854,15 @@ def evaluate_avoidance(tracking_network=None, avoidance_network=None, *, scene=N
         record_body: keep the physics record (animations).
         margin: rad ≥ 0, the threshold of the ``"algorithm 3"`` selection (:func:`choose_angle`).
     """
-    from snakelab.snn import RSTDPNetwork
     from snakelab.tasks.record import RecordOptions
     from snakelab.tasks.runner import Environment
     from snakelab.tasks.scenes import two_rooms
-    from snakelab.tasks.tracking import tracking_network as make_tracking
 
     seed = check.integer("seed", seed, lo=0)
     tn = tracking_network if tracking_network is not None else _shipped_tracking(seed)
     # fresh frozen copies seeded here: the same seed gives the same run, whatever the networks
     # did before (their Poisson inputs and membranes start anew)
-    if isinstance(tn, RSTDPNetwork):
-        tn = make_tracking(seed, plastic=False, weights=tn.weights, grid=(1, tn.n_inputs))
+    tn = _fresh_tracking(tn, seed)
     an = avoidance_network
     if isinstance(an, CowardNetwork):
         an = CowardNetwork(an.mask, w_init=an.weights, rng=seed, plastic=False,

@@ -7,9 +7,9 @@
 - The obstacle of the training scenes stands on the pursuit curve of the track (where a
   follower at the 3 m gap cuts the bend), and the tracking network alone runs into it, in both
   mirror images.
-- The same rule places the two rooms' pillar (position ``"cut"``): the tracking network alone
-  runs into it, and the hand-wired avoidance network steers round it without touching it, so
-  the scene tests what avoidance adds.
+- The two rooms' corridor is narrow enough that the tracking network alone scrapes its walls,
+  and the hand-wired avoidance network gets through touching nothing, so the scene tests what
+  avoidance adds. An obstacle at position ``"cut"`` stands on the pursuit curve.
 """
 
 from __future__ import annotations
@@ -121,10 +121,10 @@ def test_pursuit_curve_of_a_straight_track_trails_at_the_gap():
 @needs_network
 @pytest.mark.slow
 def test_tracking_network_alone_follows_the_two_rooms_track():
-    """The rule of the track: in the same rooms without obstacles, the shipped tracking
-    network alone keeps the target to the end and touches no wall."""
-    ev = evaluate_avoidance(load_shipped(seed=0)[0], None, scene=lambda: two_rooms(obstacles=()),
-                            seed=0)
+    """The rule of the track: in the same rooms without obstacles and with a 2.5 m corridor, the
+    shipped tracking network alone keeps the target to the end and touches no wall."""
+    ev = evaluate_avoidance(load_shipped(seed=0)[0], None,
+                            scene=lambda: two_rooms(obstacles=(), corridor_width=2.5), seed=0)
     assert ev.kept and ev.collisions == 0
     duration = two_rooms().target.path.duration
     assert len(ev.heading_error) * 0.05 >= duration
@@ -143,42 +143,31 @@ def test_tracking_network_alone_runs_into_the_training_obstacle(mirrored):
     assert ids & set(cyl)
 
 
-def test_two_rooms_pillar_stands_where_the_follower_cuts_the_loop():
+def test_two_rooms_cut_obstacle_stands_where_the_follower_cuts_the_loop():
     for kw in ({}, {"room": 12.0, "corridor_length": 4.0}):
-        w = two_rooms(**kw)
-        x, y, r = w.geometry().circles[1]
+        w = two_rooms(obstacles=[("right", "cylinder", "cut", 0.05)], **kw)
+        x, y, r = w.geometry().circles[0]
         cut = pursuit_curve(w.target.path, TRACKING_GAP)
         assert np.min(np.hypot(cut[:, 0] - x, cut[:, 1] - y)) < 0.02
         room = kw.get("room", 10.0)
         x1 = room + kw.get("corridor_length", 6.0)
-        assert x1 < x < x1 + room and r == pytest.approx(0.07 * room)
+        assert x1 < x < x1 + room and r == pytest.approx(0.05 * room)
         # inside the loop: closer to the loop's centre than the track's radius
         assert np.hypot(x - (x1 + room / 2), y) < follow_radius() - r
     with pytest.raises(ValueError, match="'cut'"):
         two_rooms(obstacles=[("right", "cylinder", "middle", 0.05)])
 
 
-def test_two_rooms_ends_with_a_turn_behind_the_door():
-    pts = two_rooms().target.path.vertices
-    d = pts[-1] - pts[-2]
-    assert pts[-1, 0] < 10.0 and d[1] < 0 and abs(d[0]) < 1e-9     # heading south, left room
-    flat = two_rooms(turn_at_door=False).target.path.vertices
-    assert np.allclose(flat[-1], (3.0, -0.3))
-    with pytest.raises(TypeError, match="turn_at_door"):
-        two_rooms(turn_at_door=1)
-
-
 @needs_network
 @pytest.mark.slow
-def test_tracking_alone_hits_the_pillar_and_the_hand_wired_network_does_not():
+def test_tracking_alone_scrapes_the_corridor_and_the_hand_wired_network_does_not():
     from snakelab.tasks.avoidance import hand_wired_network
 
     w = two_rooms()
-    pillar = [oid for oid, o in enumerate(w.objects) if type(o).__name__ == "Cylinder"][1]
-    hit = [pillar in {c[2] for c in evaluate_avoidance(load_shipped(seed=s)[0], None, seed=s)
-                      .record.metrics["collision_events"]} for s in (0, 1, 2)]
+    walls = {oid for oid, o in enumerate(w.objects) if type(o).__name__ == "Wall"}
+    hit = [bool(walls & {c[2] for c in evaluate_avoidance(load_shipped(seed=s)[0], None, seed=s)
+                         .record.metrics["collision_events"]}) for s in (0, 1, 2)]
     assert sum(hit) >= 2, hit
-    # turning away as hard as the synapses allow touches nothing (keeping the target while
-    # doing so is what the learned network must add)
+    # turning away as hard as the synapses allow touches nothing
     evading = evaluate_avoidance(load_shipped(seed=0)[0], hand_wired_network(), seed=0)
     assert evading.collisions == 0

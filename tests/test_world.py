@@ -240,10 +240,8 @@ def test_two_rooms_corridor_joins_the_rooms():
     # the corridor is open along y ∈ (−1.25, 1.25) at the doors, closed beyond
     from snakelab.sim2d import cast_rays
     d, _ = cast_rays(w.geometry(), [[5.0, 0.0], [5.0, 3.0]], [0.0, 0.0])
-    assert d[0] == pytest.approx(26.0 - 5.0) and d[1] == pytest.approx(5.0)
-    px, py, pr = w.geometry().circles[1]                    # the pillar in the right room
-    d, _ = cast_rays(w.geometry(), [[16.5, py]], [0.0])
-    assert 16.0 < px < 26.0 and d[0] == pytest.approx(px - pr - 16.5)
+    cyl_x = 16.0 + 5.0                                      # obstacle mid right room
+    assert d[0] == pytest.approx(cyl_x - 0.5 - 5.0) and d[1] == pytest.approx(5.0)
 
 
 def test_eight_maze_geometry():

@@ -39,9 +39,9 @@ from snakelab.sim2d import World
 from snakelab.sim2d.scenes import add_boundary, mirror_y, turtle_polyline
 from snakelab.tasks.tracks import PolylinePath, as_track, training_sine
 
-__all__ = ["MIN_TURN_RADIUS", "TRACKING_GAP", "TWO_ROOMS_OBSTACLES", "arc_polyline",
-           "follow_radius", "obstacle_training", "pursuit_curve", "target_training",
-           "tracking_arena", "two_rooms"]
+__all__ = ["CORRIDOR_WIDTH", "MIN_TURN_RADIUS", "TRACKING_GAP", "TWO_ROOMS_OBSTACLES",
+           "arc_polyline", "follow_radius", "obstacle_training", "pursuit_curve",
+           "target_training", "tracking_arena", "two_rooms"]
 
 
 def tracking_arena(path=None, duration: float = 120.0, margin: float = 8.0,
@@ -216,32 +216,36 @@ def obstacle_training(mirrored: bool = False, speed: float = 0.3, obstacle_radiu
 #: ("box", (x, y), (length, width), yaw); x from the room's left wall, y from its middle, as
 #: fractions of the room's side; "left" or "right" room. A position ``"cut"`` instead of (x, y)
 #: puts the obstacle where a follower cuts the track in that room: on the track's
-#: :func:`pursuit_curve` at the point farthest from the track (for the right room, inside the
-#: loop). The default pillar of radius 0.07 (0.7 m in 10 m rooms) stands there, so a robot that
-#: only tracks runs into it and one that evades it must not lose the target behind it.
+#: :func:`pursuit_curve` at the point farthest from the track. (Such an obstacle also stands in
+#: the follower's line of sight to the target, which it hides while the follower approaches.)
 TWO_ROOMS_OBSTACLES = (
     ("left", "cylinder", (0.35, 0.28), 0.04),
     ("left", "box", (0.3, -0.3), (0.1, 0.06), 0.4),
-    ("right", "cylinder", "cut", 0.07),
+    ("right", "cylinder", (0.5, 0.0), 0.05),
     ("right", "box", (0.5, 0.42), (0.08, 0.08), 0.0),
 )
 
+#: m, the default corridor of :func:`two_rooms`: narrow enough that the tracking network alone
+#: scrapes its walls at the doors (seeds 0–2; with 2.5 m it touched nothing).
+CORRIDOR_WIDTH = 1.8
+
 
 def two_rooms(speed: float = 0.3, room: float = 10.0, corridor_length: float = 6.0,
-              corridor_width: float = 2.5, wall_height: float = 1.0,
+              corridor_width: float = CORRIDOR_WIDTH, wall_height: float = 1.0,
               obstacles=TWO_ROOMS_OBSTACLES, loop_radius: float | None = None,
-              lane: float = 0.3, turn_at_door: bool = True) -> World:
+              lane: float = 0.3) -> World:
     """Fig. 6.14: two square rooms (side ``room``) joined by a corridor along x, with obstacles.
 
     The target starts in the left room, runs east along y = +``lane`` through the corridor into
-    the right room, loops clockwise round the middle of the right room and comes back west
-    along y = −``lane``; back through the door of the left room it turns left (south) on an arc
-    (``turn_at_door``), so the follower, still in the corridor, cuts that corner. Design rules:
-    every turn of the track is an arc of radius ``loop_radius`` (default :func:`follow_radius`,
-    3.16 m), so the tracking controller, keeping its 3 m gap with a turning radius of at least
-    1 m, can follow it (the loop is a bulb: a left arc away from the lane, a clockwise arc round
-    the room's middle, and a left arc back into the other lane); obstacles placed at ``"cut"``
-    stand where such a follower goes (:data:`TWO_ROOMS_OBSTACLES`).
+    the right room, loops clockwise round the middle of the right room (where a cylinder
+    stands) and comes back west along y = −``lane`` to the left room. Design rules: every turn
+    of the track is an arc of radius ``loop_radius`` (default :func:`follow_radius`, 3.16 m),
+    so the tracking controller, keeping its 3 m gap with a turning radius of at least 1 m, can
+    follow it (the loop is a bulb: a left arc away from the lane, a clockwise arc round the
+    room's middle, and a left arc back into the other lane); the corridor
+    (:data:`CORRIDOR_WIDTH`) is narrow enough that a robot which only tracks scrapes its walls,
+    mostly where it cuts into the doors: the obstacles are at its sides, not in its line of
+    sight to the target.
 
     Args:
         speed: m/s of the target.
@@ -253,12 +257,10 @@ def two_rooms(speed: float = 0.3, room: float = 10.0, corridor_length: float = 6
             without obstacles.
         loop_radius: m, radius of the track's arcs.
         lane: m, the outward lane is y = +lane, the way back y = −lane.
-        turn_at_door: end with the left turn behind the left room's door (``False``: run on
-            straight along the lane into the left room).
 
     Raises:
         ValueError: a parameter out of range, a loop that does not fit in the right room, an
-            unknown obstacle room or kind.
+            unknown obstacle room, kind or position.
     """
     L = check.real("room", room, 4.0, 100.0, unit="m")
     cl = check.real("corridor_length", corridor_length, 1.0, 100.0, unit="m")
@@ -266,8 +268,6 @@ def two_rooms(speed: float = 0.3, room: float = 10.0, corridor_length: float = 6
     R = follow_radius() if loop_radius is None else check.real(
         "loop_radius", loop_radius, 0.5, 100.0, unit="m")
     e = check.real("lane", lane, 0.0, cw / 2 - 0.4, unit="m")
-    if not isinstance(turn_at_door, bool):
-        raise TypeError(f"turn_at_door must be a bool, got {turn_at_door!r}")
     h = L / 2
     x1 = L + cl                                   # left edge of the right room
     cx = x1 + L / 2
@@ -279,12 +279,8 @@ def two_rooms(speed: float = 0.3, room: float = 10.0, corridor_length: float = 6
     phi = math.atan2(math.sqrt((2 * R) ** 2 - (e + R) ** 2), e + R)
     x0 = cx - 2 * R * math.sin(phi)               # where the left arc leaves the lane
     x_start, x_end = 0.45 * L, 0.3 * L
-    moves = [(x0 - x_start, 0.0), (R, phi), (R, -(math.pi + 2 * phi)), (R, phi)]
-    if turn_at_door:
-        # out of the door, a quarter left on radius R, then on south to 0.8 m from the wall
-        moves += [(x0 - L, 0.0), (R, math.pi / 2), (max(0.0, h - e - R - 0.8), 0.0)]
-    else:
-        moves += [(x0 - x_end, 0.0)]
+    moves = [(x0 - x_start, 0.0), (R, phi), (R, -(math.pi + 2 * phi)), (R, phi),
+             (x0 - x_end, 0.0)]
     pts = arc_polyline((x_start, e), 0.0, moves)
     track = PolylinePath(pts, speed)
     w = World(name="two rooms")

@@ -64,6 +64,11 @@ def _blocked_path():
     return w
 
 
+def _concrete_cpg(name: str):
+    """An 8-oscillator instance of CPG class ``name`` (the abstract ChainCPG: a GradientCPG)."""
+    return (cp.GradientCPG if name == "ChainCPG" else getattr(cp, name))(8)
+
+
 def _tracker():
     from snakelab.tasks.tracking import tracking_network
 
@@ -187,12 +192,13 @@ ROWS: dict[str, list[tuple[str, object]]] = {
         ("frequency", lambda: ga.gait3d_preset("rolling", frequency=NAN)),
     ],
     # -------------------------------------------------------------------------------- cpg
+    # ChainCPG is the abstract base: its own advance/step are called on a concrete GradientCPG.
     **{f"cpg.{name}": [
         ("n_oscillators", (lambda c=name: getattr(cp, c)(0))),
         ("n_oscillators", (lambda c=name: getattr(cp, c)(8.5))),
-        ("t", (lambda c=name: getattr(cp, c)(8).advance(NAN))),
-        ("t", (lambda c=name: getattr(cp, c)(8).advance(INF))),
-        ("dt", (lambda c=name: getattr(cp, c)(8).step(-0.01))),
+        ("t", (lambda c=name: getattr(cp, c).advance(_concrete_cpg(c), NAN))),
+        ("t", (lambda c=name: getattr(cp, c).advance(_concrete_cpg(c), INF))),
+        ("dt", (lambda c=name: getattr(cp, c).step(_concrete_cpg(c), -0.01))),
         ("method", (lambda c=name: getattr(cp, c)(8, method="rk5"))),
     ] for name in ("ChainCPG", "GradientCPG", "KuramotoCPG", "HopfCPG", "VanDerPolCPG")},
     "cpg.CPGCommand": [
@@ -957,15 +963,6 @@ EXEMPT: dict[str, str] = {
 # strict xfail: when one is fixed, the test turns red until its id is removed from this set.
 # Some may be rows whose call needs correcting rather than the entry point: check before fixing.
 NOT_YET_CLEAR: frozenset[str] = frozenset({
-    'gait.head_relative_heading-1-joint_angles_all',
-    'gait.gait3d_joint_angles-0-params',
-    'cpg.ChainCPG-2-t',
-    'cpg.ChainCPG-3-t',
-    'cpg.ChainCPG-4-dt',
-    'cpg.rk4_step-0-dt',
-    'cpg.rk4_step-1-f',
-    'cpg.euler_step-0-dt',
-    'cpg.euler_step-1-f',
     'snn.counts_to_times-0-counts',
     'snn.weight_change_write-1-c0',
     'snn.weight_change_hold-1-n0',

@@ -17,6 +17,8 @@ from typing import Callable
 
 import numpy as np
 
+from snakelab import _validate as check
+
 RHS = Callable[[np.ndarray], np.ndarray]
 
 #: Names accepted by :func:`get_stepper` and the ``method`` arguments of the CPG classes.
@@ -33,7 +35,38 @@ def rk4_step(f: RHS, y: np.ndarray, dt: float) -> np.ndarray:
 
     Returns:
         The state after ``dt`` (a new array).
+
+    Raises:
+        TypeError: ``f`` is not callable, or ``dt`` is not a number.
+        ValueError: ``dt`` is not a finite number > 0.
     """
+    return _rk4(_rhs(f), y, _dt(dt))
+
+
+def euler_step(f: RHS, y: np.ndarray, dt: float) -> np.ndarray:
+    """One explicit Euler step: y + dt·f(y).
+
+    Raises:
+        TypeError: ``f`` is not callable, or ``dt`` is not a number.
+        ValueError: ``dt`` is not a finite number > 0.
+    """
+    return _euler(_rhs(f), y, _dt(dt))
+
+
+def _rhs(f):
+    if not callable(f):
+        raise TypeError(f"f must be a callable f(y) -> dy/dt, got {f!r} ({type(f).__name__})")
+    return f
+
+
+def _dt(dt) -> float:
+    if type(dt) is float and 0.0 < dt < float("inf"):      # the common case, fast; kept as is
+        return dt
+    return check.real("dt", dt, 0.0, lo_open=True, unit="s")
+
+
+# The unchecked steps the CPG classes loop over (their inputs are checked once, at the boundary).
+def _rk4(f: RHS, y: np.ndarray, dt: float) -> np.ndarray:
     k1 = f(y)
     k2 = f(y + (0.5 * dt) * k1)
     k3 = f(y + (0.5 * dt) * k2)
@@ -41,8 +74,7 @@ def rk4_step(f: RHS, y: np.ndarray, dt: float) -> np.ndarray:
     return y + (dt / 6.0) * (k1 + 2.0 * (k2 + k3) + k4)
 
 
-def euler_step(f: RHS, y: np.ndarray, dt: float) -> np.ndarray:
-    """One explicit Euler step: y + dt·f(y)."""
+def _euler(f: RHS, y: np.ndarray, dt: float) -> np.ndarray:
     return y + dt * f(y)
 
 
@@ -53,7 +85,7 @@ def get_stepper(method: str) -> Callable[[RHS, np.ndarray, float], np.ndarray]:
         ValueError: an unknown method name.
     """
     if method == "rk4":
-        return rk4_step
+        return _rk4
     if method == "euler":
-        return euler_step
+        return _euler
     raise ValueError(f"method must be one of {METHODS}, got {method!r}")

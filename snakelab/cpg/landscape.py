@@ -22,7 +22,7 @@ import numpy as np
 
 from snakelab import _validate as check
 from snakelab.cpg.gradient import coupling_matrices, printed_matrices
-from snakelab.cpg.integrators import rk4_step
+from snakelab.cpg.integrators import _rk4
 
 #: Integration step of :func:`phase_difference_paths`, s (the CPG's 5 ms of thesis ch. 4).
 DT = 0.005
@@ -81,5 +81,5 @@ def phase_difference_paths(mu: float, target, starts, duration: float, printed: 
     out = np.empty((len(s), steps + 1, 2))
     for k in range(steps + 1):
         out[:, k] = phi[:, :-1] - phi[:, 1:]
-        phi = rk4_step(lambda p: drive + p @ A.T, phi, DT)
+        phi = _rk4(lambda p: drive + p @ A.T, phi, DT)
     return np.arange(steps + 1) * DT, out

@@ -91,6 +91,7 @@ class Gait3DParams:
 
 def gait3d_joint_angles(params: Gait3DParams, t) -> np.ndarray:
     """Joint angles of (7.1), rad; shape (N,) for scalar t, (T, N) for a 1-D array."""
+    check.instance("params", params, Gait3DParams)
     arr = np.asarray(t, dtype=float)
     if arr.ndim > 1 or not np.all(np.isfinite(arr)):
         raise ValueError(f"t must be a finite scalar or 1-D array, got {t!r}")
@@ -124,8 +125,13 @@ def gait3d_preset(name: str, n_joints: int = 13, amplitude: float | None = None,
         waves: number of waves along the body for the travelling gaits.
     """
     n = check.integer("n_joints", n_joints, lo=2)
+    # checked here so that the message names these arguments, not the fields they fill;
+    # the ranges are the ones Gait3DParams enforces on them (values are used as given)
+    check.real("frequency", frequency, 0.0, 4 * math.pi, unit="rad/s")
+    check.real("waves", waves)
     if amplitude is None:
         amplitude = math.radians(10.0 if name == "rolling" else 30.0)
+    check.real("amplitude", amplitude, 0.0, JOINT_LIMIT_3D, unit="rad")
     per_group = max(1, n // 2)
     omega_s = -2.0 * math.pi * waves / per_group      # minus: the wave travels head → tail
     if name == "slithering":

@@ -86,4 +86,6 @@ def head_relative_heading(joint_angles_all, phase_lag: float) -> np.ndarray:
     phi = np.asarray(joint_angles_all, dtype=float)
     if phi.ndim not in (1, 2) or phi.shape[-1] < 2:
         raise ValueError(f"joint_angles_all must have shape (N,) or (T, N), N ≥ 2, got {phi.shape}")
+    if not np.all(np.isfinite(phi)):
+        raise ValueError(f"joint_angles_all must contain only finite angles, got {phi!r}")
     return phi[..., 0] - head_compensation_angle(phi[..., 1:], phase_lag)

@@ -380,7 +380,8 @@ ROWS: dict[str, list[tuple[str, object]]] = {
         ("t_ms", lambda: sn.membrane_charging(sn.LIFParams(), 100.0, [NAN])),
     ],
     "snn.euler_psp": [
-        ("steps", lambda: sn.euler_psp(sn.LIFParams(), 1.0, 0)),
+        # steps=0 is a valid empty integration (the PSP widget asks for it): -1 is the bad count
+        ("steps", lambda: sn.euler_psp(sn.LIFParams(), 1.0, -1)),
         ("dt", lambda: sn.euler_psp(sn.LIFParams(), 1.0, 10, dt=0.0)),
         ("weight", lambda: sn.euler_psp(sn.LIFParams(), NAN, 10)),
     ],
@@ -963,15 +964,6 @@ EXEMPT: dict[str, str] = {
 # strict xfail: when one is fixed, the test turns red until its id is removed from this set.
 # Some may be rows whose call needs correcting rather than the entry point: check before fixing.
 NOT_YET_CLEAR: frozenset[str] = frozenset({
-    'snn.counts_to_times-0-counts',
-    'snn.weight_change_write-1-c0',
-    'snn.weight_change_hold-1-n0',
-    'snn.fi_curve-2-dt',
-    'snn.euler_psp-0-steps',
-    'coding.ImageRateParams-2-channel',
-    'coding.image_to_rates-2-params',
-    'coding.proximity_input-0-d_max',
-    'coding.proximity_input-1-distances',
     'analysis.torque_load-1-torques',
     'analysis.track_deviation-0-points',
     'analysis.turning_circle-1-start',

@@ -80,7 +80,8 @@ class ImageRateParams:
     Attributes:
         crop: pixels removed (top, bottom, left, right).
         grid: (rows, cols) of the input layer; (4, 16) = 64 inputs, (2, 8) = 16.
-        channel: colour channel used for a (H, W, C) image (0 = red, the target's colour).
+        channel: colour channel used for a (H, W, C) image: 0 = red (the target's colour),
+            1 = green, 2 = blue, 3 = alpha.
         max_rate: rate of a fully bright block, Hz (Table A.3: 300).
         full_scale: pixel value that maps to 1 (255 for uint8 images, 1 for floats in [0, 1]);
             ``None`` divides by the brightest block instead (relative normalisation).
@@ -98,7 +99,7 @@ class ImageRateParams:
             raise ValueError(f"grid must be (rows, cols), got {self.grid!r}")
         check.integer("grid rows", self.grid[0], lo=1)
         check.integer("grid cols", self.grid[1], lo=1)
-        check.integer("channel", self.channel, lo=0)
+        check.integer("channel", self.channel, lo=0, hi=3)           # R, G, B, A
         check.real("max_rate", self.max_rate, 0.0, unit="Hz")
         if self.full_scale is not None:
             check.real("full_scale", self.full_scale, 0.0, lo_open=True)
@@ -110,7 +111,9 @@ def image_to_rates(image, params: ImageRateParams = ImageRateParams()) -> np.nda
     Raises:
         ValueError: not a 2-D/3-D image, NaN or negative pixels, a channel that does not
             exist, or a crop/grid that does not fit.
+        TypeError: ``params`` is not an :class:`ImageRateParams`.
     """
+    check.instance("params", params, ImageRateParams)
     img = np.asarray(image)
     if img.ndim not in (2, 3):
         raise ValueError(f"image must have shape (H, W) or (H, W, C), got {img.shape}")
@@ -167,8 +170,18 @@ class ProximityEncoderParams:
 
 
 def proximity_input(distances, d_max: float = 1.0) -> np.ndarray:
-    """Algorithm 1: x = 1 − d/d_max in [0, 1]; invalid readings (NaN, inf, ≤ 0, > d_max) → x = 0."""
-    d = np.asarray(distances, dtype=float)
+    """Algorithm 1: x = 1 − d/d_max in [0, 1]; invalid readings (NaN, inf, ≤ 0, > d_max) → x = 0.
+
+    Raises:
+        TypeError: ``distances`` is not an array of numbers, ``d_max`` not a number.
+        ValueError: ``d_max`` is not a finite range > 0 m.
+    """
+    check.real("d_max", d_max, 0.0, lo_open=True, unit="m")      # checked; used as given
+    try:
+        d = np.asarray(distances, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"distances must be an array of numbers (m; NaN or inf for no reading), "
+                        f"got {distances!r}") from exc
     valid = np.isfinite(d) & (d > 0) & (d <= d_max)
     d = np.where(valid, d, d_max)
     return 1.0 - d / d_max

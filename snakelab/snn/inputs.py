@@ -142,7 +142,28 @@ def spike_times_to_counts(times, n_steps: int, dt: float, t_start: float = 0.0) 
 
 
 def counts_to_times(counts, dt: float, t_start: float = 0.0) -> list[np.ndarray]:
-    """Spike times (ms, repeated for multiplicity) of each column of a count array."""
+    """Spike times (ms, repeated for multiplicity) of each column of a count array.
+
+    Args:
+        counts: spike counts per step and input, non-negative integers, shape (n_steps, n_inputs).
+        dt: step, ms (> 0); the spikes of step k (from 0) are at (k + 1)·dt + t_start.
+        t_start: time before the first step, ms.
+
+    Returns:
+        One array of spike times (ms) per input.
+
+    Raises:
+        TypeError: ``counts`` is not an integer array, or ``dt``/``t_start`` is not a number.
+        ValueError: ``counts`` is not 2-D or has negative entries, ``dt`` ≤ 0 or not finite.
+    """
+    check.real("dt", dt, 0.0, lo_open=True, unit="ms")           # checked; used as given
+    check.real("t_start", t_start, unit="ms")
     c = np.asarray(counts)
+    if c.dtype.kind not in "biu":
+        raise TypeError(f"counts must be an array of integer spike counts, got dtype {c.dtype}")
+    if c.ndim != 2:
+        raise ValueError(f"counts must have shape (n_steps, n_inputs), got shape {c.shape}")
+    if c.size and c.min() < 0:
+        raise ValueError(f"counts must be ≥ 0, got minimum {c.min()!r}")
     return [np.repeat((np.nonzero(c[:, i])[0] + 1) * dt + t_start, c[np.nonzero(c[:, i])[0], i])
             for i in range(c.shape[1])]

@@ -227,6 +227,7 @@ def euler_psp(params: LIFParams, weight: float, steps: int, dt: float = 1.0) -> 
     Returns:
         V_m (mV) after each step, shape (steps,): at dt, 2·dt, … after the spike.
     """
+    check.instance("params", params, LIFParams)
     w = check.real("weight", weight, unit="pA")
     h = check.real("dt", dt, 0.0, lo_open=True, unit="ms")
     n = check.integer("steps", steps, lo=0)
@@ -351,8 +352,9 @@ def fi_curve(currents, params: LIFParams | None = None, duration_ms: float = 300
         :class:`FICurve`.
     """
     cur = check.array("currents", currents, (None,))
-    p0 = params or LIFParams()
+    p0 = check.instance("params", params or LIFParams(), LIFParams)
     T = check.real("duration_ms", duration_ms, 1.0, 100000.0, unit="ms")
+    check.real("dt", dt, 0.0, 10.0, lo_open=True, unit="ms")     # as simulate_lif; used as given
     n = int(round(T / dt))
     sim = np.zeros(cur.size)
     for k, c in enumerate(cur):      # I_e is a scalar of LIFParams: one short run per current

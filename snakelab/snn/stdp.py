@@ -37,7 +37,8 @@ def weight_change_write(c0, n0, duration_ms, stdp: RSTDPParams = RSTDPParams()):
     """
     T = check.real("duration_ms", duration_ms, 0.0, unit="ms")
     ts = 1.0 / stdp.tau_c + 1.0 / stdp.tau_n
-    c0, n0 = np.asarray(c0, float), np.asarray(n0, float)
+    check.instance("stdp", stdp, RSTDPParams)
+    c0, n0 = check.array("c0", c0), check.array("n0", n0)
     return c0 * n0 * -np.expm1(-ts * T) / ts - stdp.b * c0 * stdp.tau_c * -np.expm1(-T / stdp.tau_c)
 
 
@@ -45,7 +46,8 @@ def weight_change_hold(c0, n0, duration_ms, stdp: RSTDPParams = RSTDPParams()):
     """Δw over ``duration_ms`` without spikes when n is held at n0 ("hold" mode):
     Δw = c₀(n₀ − b)τ_c(1 − e^{−T/τ_c}) (no clipping)."""
     T = check.real("duration_ms", duration_ms, 0.0, unit="ms")
-    c0, n0 = np.asarray(c0, float), np.asarray(n0, float)
+    check.instance("stdp", stdp, RSTDPParams)
+    c0, n0 = check.array("c0", c0), check.array("n0", n0)
     return c0 * (n0 - stdp.b) * stdp.tau_c * -np.expm1(-T / stdp.tau_c)
 
 

@@ -472,7 +472,8 @@ ROWS: dict[str, list[tuple[str, object]]] = {
         ("torques", lambda: an.torque_load(np.full((3, 2), NAN))),
     ],
     "analysis.track_deviation": [
-        ("points", lambda: an.track_deviation(lambda t: (0.0, 0.0), np.zeros(3))),
+        # a valid path here (a callable path was checked, and named, before the bad points)
+        ("points", lambda: an.track_deviation(np.zeros((3, 2)), np.zeros(3))),
         ("path", lambda: an.track_deviation(np.zeros(3), np.zeros((3, 2)))),
     ],
     "analysis.transition_torque_ratio": [
@@ -964,9 +965,6 @@ EXEMPT: dict[str, str] = {
 # strict xfail: when one is fixed, the test turns red until its id is removed from this set.
 # Some may be rows whose call needs correcting rather than the entry point: check before fixing.
 NOT_YET_CLEAR: frozenset[str] = frozenset({
-    'analysis.torque_load-1-torques',
-    'analysis.track_deviation-0-points',
-    'analysis.turning_circle-1-start',
     'sim2d.animate-0-record',
     'sim2d.draw_snake-0-positions',
     'sim2d.plot_top_view-0-record',

@@ -88,6 +88,7 @@ def whole_periods(t, period: float, start: float) -> np.ndarray:
     """
     tt = check.array("t", t, shape=(None,))
     period = check.real("period", period, 0.0, lo_open=True, unit="s")
+    check.real("start", start, unit="s")                          # checked; used as given
     end = tt[-1]
     k = np.floor((end - start) / period + 1e-9)
     if k < 1:

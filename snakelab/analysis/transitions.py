@@ -52,11 +52,11 @@ def torque_load(torques, joints: str = "max") -> np.ndarray:
         joints: ``"max"`` (the worst servo) or ``"sum"`` (the total over the joints).
 
     Raises:
-        ValueError: unknown ``joints`` or an array that is not 1-D or 2-D.
+        ValueError: unknown ``joints``, an array that is not 1-D or 2-D, or NaN/inf torques.
     """
     if joints not in JOINT_REDUCTIONS:
         raise ValueError(f"joints must be one of {JOINT_REDUCTIONS}, got {joints!r}")
-    tau = np.abs(np.asarray(torques, dtype=float))
+    tau = np.abs(check.array("torques", torques))
     if tau.ndim == 1:
         return tau
     if tau.ndim != 2:

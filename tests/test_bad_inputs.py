@@ -965,18 +965,6 @@ EXEMPT: dict[str, str] = {
 # strict xfail: when one is fixed, the test turns red until its id is removed from this set.
 # Some may be rows whose call needs correcting rather than the entry point: check before fixing.
 NOT_YET_CLEAR: frozenset[str] = frozenset({
-    'sim2d.animate-0-record',
-    'sim2d.draw_snake-0-positions',
-    'sim2d.plot_top_view-0-record',
-    'sim2d.ProximitySensors-0-params',
-    'sim2d.cast_rays-0-geometry',
-    'sim2d.log_intensity-0-eps',
-    'sim2d.log_intensity-1-frame',
-    'sim2d.draw_world-0-world',
-    'sim2d.mirror_y-0-points',
-    'sim2d.mirror_y-1-points',
-    'sim2d.turtle_polyline-0-start',
-    'sim2d.turtle_polyline-1-heading',
     'sim3d.servo_torque_nm-0-torque_kgcm',
     'sim3d.servo_torque_nm-1-torque_kgcm',
     'sim3d.servo_speed_rad_s-0-seconds_per_60deg',

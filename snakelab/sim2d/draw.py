@@ -4,7 +4,16 @@ from __future__ import annotations
 
 import numpy as np
 
+from snakelab import _validate as check
 from snakelab.sim2d.snake import SnakeRecord
+
+
+def _record(record) -> SnakeRecord:
+    """``record`` after checking that it carries what the drawings read (a SnakeRecord's)."""
+    if not all(hasattr(record, a) for a in ("t", "positions", "yaw", "head_xy", "com_xy")):
+        raise TypeError(f"record must be a SnakeRecord (t, positions, yaw), got {record!r} "
+                        f"({type(record).__name__})")
+    return record
 
 
 def _module_outline(center, yaw, length, width):
@@ -17,7 +26,22 @@ def _module_outline(center, yaw, length, width):
 
 def draw_snake(ax, positions, yaw, module_length: float = 0.35, module_width: float = 0.1,
                color="tab:green", head_color="tab:red", alpha: float = 1.0):
-    """Draw one configuration (modules as rectangles, head in ``head_color``); returns artists."""
+    """Draw one configuration (modules as rectangles, head in ``head_color``); returns artists.
+
+    Args:
+        ax: matplotlib axes.
+        positions: module centres, m, (M, 2), module 0 = head.
+        yaw: module yaw, rad, (M,).
+        module_length, module_width: m, for the outlines.
+
+    Raises:
+        ValueError: ``positions`` not (M, 2) or ``yaw`` not (M,), or not finite.
+        TypeError: ``ax`` is not a matplotlib axes.
+    """
+    positions = check.array("positions", positions, shape=(None, 2))
+    yaw = check.array("yaw", yaw, shape=(len(positions),))
+    if not callable(getattr(ax, "fill", None)):
+        raise TypeError(f"ax must be a matplotlib Axes, got {ax!r} ({type(ax).__name__})")
     artists = []
     for k, (p, y) in enumerate(zip(positions, yaw)):
         outline = _module_outline(p, y, module_length * 0.96, module_width)
@@ -44,6 +68,7 @@ def plot_top_view(record: SnakeRecord, ax=None, snapshots: int = 3, module_lengt
     """
     import matplotlib.pyplot as plt
 
+    _record(record)
     if ax is None:
         _, ax = plt.subplots(figsize=(6, 5))
     if len(record.t) == 0:
@@ -77,6 +102,7 @@ def animate(record: SnakeRecord, fps: int = 20, max_frames: int = 200, module_le
     import matplotlib.pyplot as plt
     from matplotlib.animation import FuncAnimation
 
+    _record(record)
     if len(record.t) < 2:
         raise ValueError("record must hold at least two steps to animate")
     dt = record.t[1] - record.t[0]

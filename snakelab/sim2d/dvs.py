@@ -44,8 +44,18 @@ def log_intensity(frame, eps: float = 1e-3) -> np.ndarray:
 
     Returns:
         (H, W), float32 for a float32 frame (the camera's), else float64.
+
+    Raises:
+        TypeError: ``frame`` is not an array of numbers, ``eps`` not a number.
+        ValueError: ``eps`` ≤ 0 or not finite, NaN, inf or negative intensities.
     """
+    check.real("eps", eps, 0.0, lo_open=True)                   # checked; used as given
     f = np.asarray(frame)
+    if f.dtype.kind not in "biuf":
+        raise TypeError(f"frame must be an array of intensities, got {frame!r} (dtype {f.dtype})")
+    if f.size and not (np.all(np.isfinite(f)) and f.min() >= 0):
+        raise ValueError(f"frame must hold finite intensities ≥ 0, got values in "
+                         f"[{np.nanmin(f)!r}, {np.nanmax(f)!r}]")
     if not np.issubdtype(f.dtype, np.floating):
         f = f.astype(float)
     if f.ndim == 3:

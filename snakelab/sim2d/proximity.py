@@ -75,7 +75,8 @@ class ProximitySensors:
     """Ray-cast proximity sensors; :meth:`read` gives distances in [min_range, max_range] m."""
 
     def __init__(self, params: ProximitySensorParams | None = None) -> None:
-        self.params = params or ProximitySensorParams()
+        self.params = check.instance("params", params or ProximitySensorParams(),
+                                     ProximitySensorParams)
         self._m = np.asarray(self.params.mounts, float)
         self._a = np.asarray(self.params.angles, float)
 

@@ -126,6 +126,7 @@ def cast_rays(geometry: Geometry, origins, angles, max_range: float = math.inf,
     Returns:
         distance (R,) m (``inf`` on a miss) and the object id hit (R,) (−1 on a miss).
     """
+    check.instance("geometry", geometry, Geometry, "Geometry (World.geometry())")
     o = check.array("origins", origins, shape=(None, 2))
     ang = check.array("angles", angles, shape=(len(o),))
     max_range = check.real("max_range", max_range, 0.0, math.inf, lo_open=True, unit="m") \

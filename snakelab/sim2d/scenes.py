@@ -36,8 +36,19 @@ __getattr__ = moved(__name__, {n: "snakelab.tasks.scenes" for n in (
 
 def turtle_polyline(start, heading: float, moves) -> np.ndarray:
     """Polyline from a start point and a heading (rad): ``moves`` = [(length m, turn after it
-    rad), ...], turtle-graphics style. Returns the (len(moves) + 1, 2) vertices, m."""
-    pts = [np.asarray(start, dtype=float)]
+    rad), ...], turtle-graphics style. Returns the (len(moves) + 1, 2) vertices, m.
+
+    Raises:
+        ValueError: ``start`` not a finite (x, y), ``heading`` not finite, or a move that is
+            not a finite (length, turn) pair.
+    """
+    pts = [check.array("start", start, shape=(2,))]
+    check.real("heading", heading, unit="rad")                  # checked; used as given
+    moves = list(moves)
+    mv = check.array("moves", moves)
+    if mv.size and (mv.ndim != 2 or mv.shape[1] != 2):
+        raise ValueError(f"moves must be a sequence of (length m, turn rad) pairs, got shape "
+                         f"{mv.shape}")
     h = heading
     for length, turn in moves:
         pts.append(pts[-1] + length * np.array([math.cos(h), math.sin(h)]))
@@ -46,8 +57,10 @@ def turtle_polyline(start, heading: float, moves) -> np.ndarray:
 
 
 def mirror_y(points) -> np.ndarray:
-    """The points mirrored about the x axis (y -> -y)."""
-    p = np.array(points, dtype=float)
+    """The points mirrored about the x axis (y -> -y); ``points`` (..., 2), m."""
+    p = check.array("points", points).copy()
+    if p.ndim < 1 or p.shape[-1] != 2:
+        raise ValueError(f"points must have shape (..., 2), got shape {p.shape}")
     p[..., 1] *= -1
     return p
 
@@ -179,6 +192,7 @@ def draw_world(world: World, ax=None, snake=None, proximity=None, camera=None,
     from snakelab.sim2d.draw import draw_snake
     from snakelab.sim2d.world import Box, Cylinder, Wall
 
+    check.instance("world", world, World)
     if ax is None:
         _, ax = plt.subplots(figsize=(6, 5))
     hmax = max([getattr(o, "height", 1.0) for o in world.objects] + [1.0])

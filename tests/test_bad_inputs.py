@@ -641,7 +641,8 @@ ROWS: dict[str, list[tuple[str, object]]] = {
     ],
     "sim3d.build_mjcf": [
         ("params", lambda: _sim3d().build_mjcf("p")),
-        ("name", lambda: _sim3d().build_mjcf(name="a b<")),
+        # not "a b<": a legal MJCF model name (ElementTree escapes it, MuJoCo compiles it)
+        ("name", lambda: _sim3d().build_mjcf(name=3)),
     ],
     "sim3d.build_model": [
         ("params", lambda: _sim3d().build_model("p")),
@@ -965,16 +966,6 @@ EXEMPT: dict[str, str] = {
 # strict xfail: when one is fixed, the test turns red until its id is removed from this set.
 # Some may be rows whose call needs correcting rather than the entry point: check before fixing.
 NOT_YET_CLEAR: frozenset[str] = frozenset({
-    'sim3d.servo_torque_nm-0-torque_kgcm',
-    'sim3d.servo_torque_nm-1-torque_kgcm',
-    'sim3d.servo_speed_rad_s-0-seconds_per_60deg',
-    'sim3d.servo_speed_rad_s-1-seconds_per_60deg',
-    'sim3d.build_mjcf-1-name',
-    'sim3d.joint_axes-0-params',
-    'sim3d.make_renderer-0-model',
-    'sim3d.make_renderer-1-width',
-    'sim3d.check_gait-1-snake',
-    'control.SlitheringController-2-t0',
     'tasks.obstacle_training-1-wall_height',
     'tasks.target_training-1-wall_height',
 })

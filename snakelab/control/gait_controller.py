@@ -16,6 +16,7 @@ from typing import Literal
 
 import numpy as np
 
+from snakelab import _validate as check
 from snakelab.gait.head import head_compensation_coefficients
 from snakelab.gait.params import SlitheringParams
 from snakelab.gait.serpentine import body_profile
@@ -38,7 +39,7 @@ class SlitheringController:
             raise ValueError(f"compensation_source must be 'command' or 'measured', "
                              f"got {compensation_source!r}")
         self.compensation_source = compensation_source
-        self.t0 = float(t0)
+        self.t0 = check.real("t0", t0, unit="s")
         self.params = params if params is not None else SlitheringParams()
 
     @property

@@ -60,6 +60,9 @@ def _fmt(*xs: float) -> str:
 
 def joint_axes(params: ModularSnakeParams) -> np.ndarray:
     """Hinge axes of joints 1 … N in the frame of the module behind each joint, (N, 3)."""
+    if not isinstance(params, ModularSnakeParams):
+        raise TypeError(f"params must be a ModularSnakeParams, got {params!r} "
+                        f"({type(params).__name__})")
     lat = params.lateral_mask[:, None]
     return np.where(lat, LATERAL_AXIS[None, :], DORSAL_AXIS[None, :])
 
@@ -77,6 +80,8 @@ def build_mjcf(params: ModularSnakeParams | None = None, *, name: str = "modular
     p = params if params is not None else ModularSnakeParams()
     if not isinstance(p, ModularSnakeParams):
         raise TypeError(f"params must be a ModularSnakeParams, got {type(p).__name__}")
+    if not isinstance(name, str) or not name:
+        raise TypeError(f"name must be a non-empty string, got {name!r} ({type(name).__name__})")
     r, pitch, lim, tau = p.radius, p.module_pitch, p.joint_limit, p.torque_limit
     n = p.n_joints
     axes = joint_axes(p)

@@ -42,13 +42,15 @@ STANDARD_GRAVITY = 9.80665              # m/s², converts kgf to N
 
 
 def servo_torque_nm(torque_kgcm: float) -> float:
-    """Servo torque in N·m from a datasheet value in kgf·cm."""
-    return float(torque_kgcm) * STANDARD_GRAVITY * 0.01
+    """Servo torque in N·m from a datasheet value in kgf·cm (finite, > 0)."""
+    return check.real("torque_kgcm", torque_kgcm, 0.0, lo_open=True, unit="kgf·cm") \
+        * STANDARD_GRAVITY * 0.01
 
 
 def servo_speed_rad_s(seconds_per_60deg: float) -> float:
-    """Servo no-load speed in rad/s from a datasheet value in s per 60°."""
-    return (math.pi / 3.0) / float(seconds_per_60deg)
+    """Servo no-load speed in rad/s from a datasheet value in s per 60° (finite, > 0)."""
+    return (math.pi / 3.0) / check.real("seconds_per_60deg", seconds_per_60deg, 0.0,
+                                        lo_open=True, unit="s")
 
 
 @dataclass(frozen=True)

@@ -14,6 +14,7 @@ import os
 
 import mujoco
 
+from snakelab import _validate as check
 from snakelab.sim3d import _gl
 
 
@@ -25,10 +26,20 @@ def gl_backend() -> str | None:
 def make_renderer(model: mujoco.MjModel, *, width: int = 320, height: int = 240) -> mujoco.Renderer:
     """A :class:`mujoco.Renderer` for ``model``.
 
+    Args:
+        model: the compiled model.
+        width, height: frame size, px: from 1 up to the model's off-screen buffer
+            (``model.vis.global_.offwidth`` × ``offheight``; 640 × 480 for the snake).
+
     Raises:
+        TypeError: ``model`` is not a ``mujoco.MjModel``, or a size is not an integer.
+        ValueError: a size outside [1, the off-screen buffer].
         RuntimeError: no off-screen backend could open a context; the message says which
             backend was tried and how to choose another.
     """
+    check.instance("model", model, mujoco.MjModel)
+    check.integer("width", width, lo=1, hi=int(model.vis.global_.offwidth))
+    check.integer("height", height, lo=1, hi=int(model.vis.global_.offheight))
     try:
         return mujoco.Renderer(model, height=height, width=width)
     except Exception as exc:    # the GL stack raises many kinds (ImportError, GLError, …)

@@ -361,6 +361,7 @@ def check_gait(gait: Gait3DParams, snake: ModularSnakeParams) -> None:
     """Raise ``ValueError`` if ``gait`` does not fit ``snake`` (joint count, layout, limits)."""
     if not isinstance(gait, Gait3DParams):
         raise TypeError(f"gait must be a Gait3DParams, got {type(gait).__name__}")
+    check.instance("snake", snake, ModularSnakeParams)
     if gait.n_joints != snake.n_joints:
         raise ValueError(f"gait.n_joints must equal the robot's joint count {snake.n_joints}, "
                          f"got {gait.n_joints}")

@@ -9,13 +9,15 @@ without arguments). :func:`test_every_public_name_is_listed` fails when a name i
 ``__all__`` and to neither table, so a new entry point cannot be forgotten.
 
 A row is ``(parameter, call)``: ``call()`` must raise a ``ValueError`` or ``TypeError`` whose
-message contains ``parameter``. Every call constructs and calls once (no long simulation).
+message contains ``parameter`` as a whole word (``dt`` inside ``dtype``, or ``t`` inside any word,
+does not count). Every call constructs and calls once (no long simulation).
 """
 
 from __future__ import annotations
 
 import importlib
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -965,6 +967,8 @@ EXEMPT: dict[str, str] = {
 # Rows that do not give a clear error yet (found by this table; left for a follow-up). Each is a
 # strict xfail: when one is fixed, the test turns red until its id is removed from this set.
 # Some may be rows whose call needs correcting rather than the entry point: check before fixing.
+# The two left: tasks/scenes.py passes wall_height on to sim2d.add_boundary, whose error names its
+# own `height`; the scene builders should check wall_height themselves.
 NOT_YET_CLEAR: frozenset[str] = frozenset({
     'tasks.obstacle_training-1-wall_height',
     'tasks.target_training-1-wall_height',
@@ -1011,5 +1015,6 @@ def test_bad_input_gives_a_clear_error(name, param, call):
     exc_types = CLEAR + (FileNotFoundError,) if param == "path" else CLEAR
     with pytest.raises(exc_types) as info:
         call()
-    assert param in str(info.value), (f"{name}: the error does not name {param!r}: "
-                                      f"{type(info.value).__name__}: {info.value}")
+    named = re.search(rf"(?<!\w){re.escape(param)}(?!\w)", str(info.value))
+    assert named, (f"{name}: the error does not name {param!r}: "
+                   f"{type(info.value).__name__}: {info.value}")

@@ -967,12 +967,7 @@ EXEMPT: dict[str, str] = {
 # Rows that do not give a clear error yet (found by this table; left for a follow-up). Each is a
 # strict xfail: when one is fixed, the test turns red until its id is removed from this set.
 # Some may be rows whose call needs correcting rather than the entry point: check before fixing.
-# The two left: tasks/scenes.py passes wall_height on to sim2d.add_boundary, whose error names its
-# own `height`; the scene builders should check wall_height themselves.
-NOT_YET_CLEAR: frozenset[str] = frozenset({
-    'tasks.obstacle_training-1-wall_height',
-    'tasks.target_training-1-wall_height',
-})
+NOT_YET_CLEAR: frozenset[str] = frozenset()
 
 
 def public_names() -> list[str]:

@@ -66,12 +66,17 @@ def tracking_arena(path=None, duration: float = 120.0, margin: float = 8.0,
     w.set_target(path)
     pts = np.asarray(path(np.linspace(0.0, duration, 400)))
     if walls:
-        add_boundary(w, pts, check.real("margin", margin, 1.0, 1e3, unit="m"), wall_height)
+        add_boundary(w, pts, check.real("margin", margin, 1.0, 1e3, unit="m"),
+                     _wall_height(wall_height))
     d = pts[min(5, len(pts) - 1)] - pts[0]
     yaw = math.atan2(d[1], d[0]) if np.hypot(*d) > 0 else 0.0
     w.extras["start_pose"] = (pts[0, 0] - math.cos(yaw), pts[0, 1] - math.sin(yaw), yaw)
     w.extras["path_points"] = pts
     return w
+
+
+def _wall_height(value) -> float:
+    return check.real("wall_height", value, 0.0, 100.0, lo_open=True, unit="m")
 
 
 def target_training(mirrored: bool = False, speed: float = 0.3, wall_height: float = 1.0) -> World:
@@ -84,7 +89,7 @@ def target_training(mirrored: bool = False, speed: float = 0.3, wall_height: flo
         pts = mirror_y(pts)
     w = World(name="target training" + (" (mirrored)" if mirrored else ""))
     w.set_target(PolylinePath(pts, speed))
-    add_boundary(w, pts, 5.0, wall_height)
+    add_boundary(w, pts, 5.0, _wall_height(wall_height))
     w.extras.update(start_pose=(-1.0, 0.0, 0.0), path_points=pts)
     return w
 
@@ -206,7 +211,7 @@ def obstacle_training(mirrored: bool = False, speed: float = 0.3, obstacle_radiu
     w = World(name="obstacle training" + (" (mirrored)" if mirrored else ""))
     w.add_cylinder(tuple(centre), r, obstacle_height)
     w.set_target(PolylinePath(pts, speed))
-    add_boundary(w, pts, 5.0, wall_height)
+    add_boundary(w, pts, 5.0, _wall_height(wall_height))
     w.extras.update(start_pose=(-1.0, 0.0, 0.0), path_points=pts,
                     pursuit_curve=mirror_y(cut) if mirrored else cut)
     return w
@@ -268,6 +273,7 @@ def two_rooms(speed: float = 0.3, room: float = 10.0, corridor_length: float = 6
     R = follow_radius() if loop_radius is None else check.real(
         "loop_radius", loop_radius, 0.5, 100.0, unit="m")
     e = check.real("lane", lane, 0.0, cw / 2 - 0.4, unit="m")
+    wall_height = _wall_height(wall_height)
     h = L / 2
     x1 = L + cl                                   # left edge of the right room
     cx = x1 + L / 2

@@ -184,6 +184,29 @@ def test_custom_exercise_and_close(capsys):
     assert close()("abc", 1.0)[0] is False
 
 
+def test_an_exercise_can_explain_a_wrong_answer_with_its_own_hint(capsys):
+    """``Exercise.explain`` replaces the preview and the generic hint of a failed case; if it
+    returns None or raises, the usual feedback stays."""
+    def explain(got, expected, x):
+        if x == 3.0:
+            raise RuntimeError("a bug in the explanation")
+        return (f"for x = {x:g}: {got:g} instead of {expected:g}",
+                "halved, not doubled?" if got == x / 2 else None)
+
+    ex = Exercise(id="0.2", title="double", name="double", reference=lambda x: 2 * x,
+                  cases=lambda: [Case(f"x={x}", (x,)) for x in (1.0, 2.0, 3.0)],
+                  compare=close(1e-9), hint="multiply by two", explain=explain)
+    res = check(ex, lambda x: x / 2 if x < 1.5 else x, verbose=True)
+    out = capsys.readouterr().out
+    assert res.n_passed == 0
+    assert "for x = 1: 0.5 instead of 2 – hint: halved, not doubled?" in res.cases[0].message
+    assert "for x = 2: 2 instead of 4 – hint: multiply by two" in res.cases[1].message
+    assert "expected 6, got 3" in res.cases[2].message              # explain raised: as usual
+    assert "halved, not doubled?" in out
+    ok = check(ex, lambda x: 2 * x, verbose=False)
+    assert ok.status == "passed" and "expected 2, got 2" in ok.cases[0].message
+
+
 def test_fmt_is_one_short_line():
     text = fmt(np.arange(100.0).reshape(10, 10))
     assert "\n" not in text and "shape (10, 10)" in text and len(text) < 80
@@ -335,11 +358,23 @@ def _wins(a, b, o, sign_check=True, strict=True, no_obstacle_tracking=True):
     return np.where(o, larger & same, no_obstacle_tracking)
 
 
+def _wins_sign_by_ge(a, b, o):
+    """sgn read as ``x >= 0``: a zero command counted as turning left."""
+    a, b, o = np.asarray(a, float), np.asarray(b, float), np.asarray(o, bool)
+    return np.where(o, (np.abs(a) > np.abs(b)) & ((a >= 0) == (b >= 0)), True)
+
+
 MISTAKES_10_2 = {
     "magnitude without the sign check": lambda *a: _wins(*a, sign_check=False),
     "≥ instead of >": lambda *a: _wins(*a, strict=False),
     "no obstacle: avoidance": lambda *a: _wins(*a, no_obstacle_tracking=False),
+    "sgn by ≥ 0 (0 counted as positive)": _wins_sign_by_ge,
 }
+#: What the feedback of each mistake must say: its own hint (a piece of it).
+HINT_OF_10_2 = {"magnitude without the sign check": "are the signs compared",
+                "≥ instead of >": "is there a >= where a > belongs",
+                "no obstacle: avoidance": "without an obstacle the tracking command always",
+                "sgn by ≥ 0 (0 counted as positive)": "sgn(0) = 0"}
 
 
 def _wiring(angles, same_side=False, forward=False, transpose=False):
@@ -377,6 +412,36 @@ def test_chapter_10_cases_catch_the_common_mistakes(exercise_id, mistake):
     table = {"10.1": MISTAKES_10_1, "10.2": MISTAKES_10_2, "10.3": MISTAKES_10_3}[exercise_id]
     res = check(exercise_id, table[mistake], verbose=False)
     assert res.n_passed < len(res.cases), f"{exercise_id}: no case catches {mistake!r}"
+
+
+@pytest.mark.parametrize("mistake", list(MISTAKES_10_2))
+def test_chapter_10_2_feedback_names_the_first_wrong_situation_and_the_mistake(mistake):
+    """Not the first elements of both arrays (they may agree) but the inputs where the answer
+    goes wrong, expected and got as pathway names, and the hint for that mistake, not only the
+    generic one."""
+    from snakelab.grading.ch10 import HINTS_10_2
+
+    res = check("10.2", MISTAKES_10_2[mistake], verbose=False)
+    failed = [c.message for c in res.cases if not c.passed]
+    assert failed
+    for msg in failed:
+        assert "the first, k = " in msg and "α_tf = " in msg and "β_oa = " in msg
+        assert "expected avoidance" in msg or "expected tracking" in msg
+        assert "got avoidance" in msg or "got tracking" in msg
+        assert "expected [" not in msg                     # no preview of the first elements
+        assert any(h in msg for h in HINTS_10_2.values())
+    assert any(HINT_OF_10_2[mistake] in msg for msg in failed), failed
+    # the inputs shown are those of the first wrong element
+    case = exercise("10.2").cases()[0]
+    a, b, o = case.args
+    got = np.asarray(MISTAKES_10_2[mistake](a, b, o))
+    k = int(np.flatnonzero(got != exercise("10.2").reference(a, b, o))[0])
+    assert f"k = {k}: α_tf = {a[k] + 0.0:+.2f}, β_oa = {b[k] + 0.0:+.2f}" in res.cases[0].message
+
+
+def test_chapter_10_2_feedback_for_a_wrong_shape_is_the_usual_one():
+    res = check("10.2", lambda a, b, o: np.zeros(3, dtype=bool), verbose=False)
+    assert "shape (3,) instead of" in res.cases[0].message
 
 
 def test_chapter_10_references_are_the_tasks_functions():

@@ -6,7 +6,9 @@ Fig. 6.12, Table A.4).
      steps, +1 after a collision, −1 after the target was lost, 0 after any other ending;
 10.2 the controller selection of Algorithm 3 for many situations at once, with its edge case:
      with an obstacle detected the tracking command steers only when it has the same sign as the
-     avoidance command and a strictly larger magnitude; without obstacles it always steers;
+     avoidance command (sgn 0 = 0) and a strictly larger magnitude; without obstacles it always
+     steers. A wrong answer is shown at its first wrong situation (the inputs, expected and got
+     as pathway names) with a hint for the mistake that situation reveals (:data:`HINTS_10_2`);
 10.3 the opposite-side ("coward", Braitenberg) wiring matrix of the avoidance network for a
      sensor layout given by the rays' mounting angles: the left output hears the right-side
      sensors, the right output the left-side ones, a ray straight ahead or back neither.
@@ -59,6 +61,79 @@ def coward_wiring(angles) -> np.ndarray:
     left = tuple(int(i) for i in np.flatnonzero(s > 1e-9))
     right = tuple(int(i) for i in np.flatnonzero(s < -1e-9))
     return coward_mask(len(a), left=left, right=right)
+
+
+# -- feedback ---------------------------------------------------------------------------------
+def _steers(wins) -> str:
+    return "tracking" if wins else "avoidance"
+
+
+#: 10.2: a hint for each known mistake (and for each kind of situation it shows up in).
+HINTS_10_2 = {
+    "no obstacle": "without an obstacle the tracking command always steers, whatever the "
+                   "angles (return True where obstacle is False)",
+    "equal": "equal magnitudes with the same sign (both 0 included) go to avoidance: the edge "
+             "case needs |α_tf| > |β_oa| strictly — is there a >= where a > belongs?",
+    "zero": "sgn(0) = 0: a zero command turns neither way, so it never has the sign of a "
+            "non-zero one and avoidance steers; np.sign gives 0 for 0, a test like "
+            "(α_tf >= 0) == (β_oa >= 0) counts 0 as positive",
+    "signs": "the two commands turn opposite ways here: the tracking command keeps control "
+             "only when sgn(α_tf) = sgn(β_oa) as well as |α_tf| > |β_oa| — are the signs "
+             "compared, not only the magnitudes?",
+    "edge case": "this is the edge case: same sign and |α_tf| > |β_oa|, so the tracking "
+                 "command already turns away further and keeps steering",
+    "avoidance larger": "with an obstacle the avoidance command steers unless the tracking "
+                        "command turns the same way and further: here |α_tf| < |β_oa|",
+}
+
+
+def _slips_10_2(a: np.ndarray, b: np.ndarray, o: np.ndarray) -> dict:
+    """The answers of the known mistakes of 10.2, by the hint that fits each."""
+    same, larger = np.sign(a) == np.sign(b), np.abs(a) > np.abs(b)
+    return {"equal": np.where(o, same & (np.abs(a) >= np.abs(b)), True),      # >= for >
+            "signs": np.where(o, larger, True),                                # no sign test
+            "zero": np.where(o, larger & ((a >= 0) == (b >= 0)), True),        # sgn via >= 0
+            "no obstacle": np.where(o, larger & same, False)}
+
+
+def _kind_10_2(a: float, b: float, o: bool) -> str:
+    """What the situation a wrong element is in tests (a key of :data:`HINTS_10_2`)."""
+    if not o:
+        return "no obstacle"
+    if abs(a) == abs(b) and np.sign(a) == np.sign(b):
+        return "equal"
+    if a == 0.0 or b == 0.0:
+        return "zero"
+    if np.sign(a) != np.sign(b):
+        return "signs"
+    return "edge case" if abs(a) > abs(b) else "avoidance larger"
+
+
+def explain_10_2(got, expected, alpha_tf, beta_oa, obstacle):
+    """10.2's feedback: the situation at the first wrong element (α_tf, β_oa, obstacle →
+    expected and got as pathway names), how many are wrong, and a hint: the one of the known
+    mistake the whole answer matches (of several, the one the first wrong situation tests),
+    else the one for the first wrong situation (:data:`HINTS_10_2`). ``None`` for an answer of
+    the wrong shape."""
+    e = np.asarray(expected, dtype=bool)
+    g = np.asarray(got, dtype=float)
+    if g.shape != e.shape:
+        return None
+    g = g != 0
+    wrong = np.flatnonzero(g != e)
+    if not wrong.size:
+        return None
+    a, b = np.asarray(alpha_tf, float) + 0.0, np.asarray(beta_oa, float) + 0.0   # no −0
+    o = np.asarray(obstacle, bool)
+    k = int(wrong[0])
+    here = _kind_10_2(a[k], b[k], bool(o[k]))
+    matches = [name for name, slip in _slips_10_2(a, b, o).items() if np.array_equal(slip, g)]
+    kind = here if here in matches or not matches else matches[0]
+    what = (f"{wrong.size} of {e.size} situations wrong; the first, k = {k}: "
+            f"α_tf = {a[k]:+.2f}, β_oa = {b[k]:+.2f}, "
+            f"{'an obstacle' if o[k] else 'no obstacle'} → expected {_steers(e[k])} "
+            f"({bool(e[k])}), got {_steers(g[k])} ({bool(g[k])})")
+    return what, HINTS_10_2[kind]
 
 
 # -- cases ------------------------------------------------------------------------------------
@@ -166,8 +241,9 @@ EXERCISES = [
         id="10.2", title="Algorithm 3: which command steers", name="tracking_wins",
         reference=tracking_wins, cases=_cases_10_2, compare=close(0.0, 1e-12),
         hint="without an obstacle the tracking command steers; with one, only when "
-             "sign(α_tf) = sign(β_oa) and |α_tf| > |β_oa| (strictly: equal magnitudes and "
-             "opposite signs go to avoidance)"),
+             "sgn(α_tf) = sgn(β_oa) and |α_tf| > |β_oa| (strictly: equal magnitudes and "
+             "opposite signs go to avoidance; sgn(0) = 0, so a zero command does too)",
+        explain=explain_10_2),
     Exercise(
         id="10.3", title="the opposite-side (coward) wiring matrix", name="coward_wiring",
         reference=coward_wiring, cases=_cases_10_3, compare=close(0.0, 1e-12),

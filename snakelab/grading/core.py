@@ -70,6 +70,11 @@ class Exercise:
         hint: one sentence that helps when a case fails.
         points: worth of the exercise.
         timeout: seconds per case.
+        explain: optional ``explain(got, expected, *args, **kwargs) -> (what, hint) | None``,
+            called when an answer of the right kind compares wrong: ``what`` replaces the
+            expected/got preview (e.g. the inputs at the first wrong element), ``hint`` (if
+            not ``None``) the generic hint for this case (a hint for the mistake it shows);
+            ``None`` keeps the usual feedback.
     """
 
     id: str
@@ -81,6 +86,7 @@ class Exercise:
     hint: str
     points: float = 10.0
     timeout: float = DEFAULT_TIMEOUT
+    explain: Callable[..., tuple[str, str | None] | None] | None = None
 
 
 @dataclass
@@ -234,6 +240,17 @@ def _not_attempted(exc: BaseException) -> bool:
     return isinstance(exc, NotImplementedError)
 
 
+def _explain(ex: Exercise, got: Any, expected: Any, case: Case) -> tuple[str, str | None] | None:
+    """The exercise's own account of a wrong answer (``None``: none, or it failed)."""
+    if ex.explain is None:
+        return None
+    try:
+        told = ex.explain(got, expected, *copy.deepcopy(case.args), **copy.deepcopy(case.kwargs))
+    except Exception:  # noqa: BLE001 - a strange answer falls back to the usual feedback
+        return None
+    return None if told is None else (str(told[0]), None if told[1] is None else str(told[1]))
+
+
 def check(exercise: Exercise, student_fn: Any, *, verbose: bool = True) -> ExerciseResult:
     """Run the learner's function on every case of ``exercise`` and score it.
 
@@ -283,8 +300,11 @@ def check(exercise: Exercise, student_fn: Any, *, verbose: bool = True) -> Exerc
                 ok, why = ex.compare(got, expected)
             except Exception as exc:  # noqa: BLE001 - a strange return value is feedback too
                 ok, why = False, f"could not compare the answer ({type(exc).__name__}: {exc})"
+            told = _explain(ex, got, expected, case) if not ok else None
             if ok:
                 msg = f"✓ {tag}: expected {fmt(expected)}, got {fmt(got)}"
+            elif told is not None:
+                msg = f"✗ {tag}: {told[0]} – hint: {told[1] or ex.hint}"
             else:
                 msg = (f"✗ {tag}: expected {fmt(expected)}, got {fmt(got)}"
                        f"{' – ' + why if why else ''} – hint: {ex.hint}")

@@ -10,8 +10,8 @@ import pytest
 
 matplotlib.use("Agg")
 
-from snakelab.tasks.avoidance import (coward_mask, hand_wired_network,  # noqa: E402
-                                      obstacle_reward, train_avoidance)
+from snakelab.tasks.avoidance import (choose_angle, coward_mask,  # noqa: E402
+                                      hand_wired_network, obstacle_reward, train_avoidance)
 from snakelab.tasks.scenes import two_rooms  # noqa: E402
 from snakelab.tasks.tracking import load_shipped  # noqa: E402
 from snakelab.widgets import avoidance as wa  # noqa: E402
@@ -72,16 +72,62 @@ def test_reward_demo_shows_algorithm_2_over_a_collision_episode(tracker):
     seen = demo.sides[-demo.window - 1:].any(axis=0)
     np.testing.assert_array_equal(demo.terminal_reward, np.where(seen, 1.0, 0.0))
     assert demo.terminal_reward.max() == 1.0
+    # both per-step reward lines are drawn at their value, 0, the right one dashed
+    lines = {ln.get_label(): ln for ln in demo.figure.axes[2].get_lines()}
+    left, right = lines["left output: reward per step"], lines["right output: reward per step"]
+    assert np.all(np.asarray(left.get_ydata()) == 0) and np.all(np.asarray(right.get_ydata()) == 0)
+    assert right.get_linestyle() != left.get_linestyle()
 
 
-def test_training_demo_numbers(tracker):
-    demo = wa.training_demo(steps=150, seed=1, tracking_network=tracker, progress=False)
+def test_training_demo_numbers(tracker, capsys):
+    demo = wa.training_demo(steps=150, seed=1, tracking_network=tracker)
     tr = demo.training
     assert demo.episode_steps.sum() == tr.steps >= 150
     assert len(demo.terminations) == len(tr.episodes) == demo.rewards.shape[0]
     np.testing.assert_allclose(demo.weight_change, tr.weights[-1] - tr.weights[0])
     assert np.all(demo.weight_change[~coward_mask()] == 0)
     assert np.all((tr.weights >= 0) & (tr.weights <= 3000))
+    # no progress bar by default (a saved notebook would keep it frozen at 0/150)
+    assert "it/s" not in capsys.readouterr().err
+    # the legend names every ending, the budget's cut (grey) included
+    legend = [t.get_text() for t in demo.figure.axes[0].get_legend().get_texts()]
+    assert legend == list(wa.END_COLORS) and "cut by the budget" in legend
+    assert demo.weight_table == wa.weight_change_table(demo.weight_change)
+
+
+def test_weight_change_table_labels_rows_columns_and_forbidden_synapses():
+    from snakelab.sim2d import ProximitySensorParams
+
+    change = np.where(coward_mask(), [[1.0, 2.0]] * 5, 0.0)
+    text = wa.weight_change_table(change)
+    lines = text.splitlines()
+    assert "→ left output" in lines[0] and "→ right output" in lines[0]
+    names = ProximitySensorParams().names
+    assert [ln.split()[0] for ln in lines[1:]] == list(names)
+    assert text.count("no synapse") == int((~coward_mask()).sum()) == 6
+    assert "+1.00" in lines[names.index("right_front") + 1]
+    assert "+2.00" in lines[names.index("left_front") + 1]
+    with pytest.raises(ValueError, match="change"):
+        wa.weight_change_table(np.zeros(5))
+    with pytest.raises(ValueError, match="names"):
+        wa.weight_change_table(change, names=["a"])
+
+
+def test_selection_cases_apply_choose_angle_with_the_edge_case_and_zeros():
+    demo = wa.selection_cases(margins=(0.0, 0.15))
+    assert demo.margins == (0.0, 0.15) and len(demo.rows) == len(wa.SELECTION_CASES)
+    for row in demo.rows:
+        for m, who in row["steers"].items():
+            assert who == choose_angle(row["alpha_tf"], row["beta_oa"], row["obstacle"], margin=m)
+    by = {r["case"]: r["steers"] for r in demo.rows}
+    assert by["same sign, tracking turns further (the edge case)"] == {0.0: "tracking",
+                                                                       0.15: "avoidance"}
+    assert by["equal magnitudes, same sign (> is strict)"][0.0] == "avoidance"
+    assert by["avoidance command 0: sgn 0 = 0 ≠ sgn α_tf"][0.0] == "avoidance"
+    assert by["both 0"][0.0] == "avoidance"
+    assert by["no obstacle: tracking, whatever the angles"][0.15] == "tracking"
+    with pytest.raises(ValueError, match="margin"):
+        wa.selection_cases(margins=(-0.1,))
 
 
 def test_collision_reward_only_drops_the_minus_one():
@@ -98,15 +144,51 @@ def test_collision_reward_only_drops_the_minus_one():
     assert np.all(net.weights >= before)
 
 
-def test_reward_ablation_demo(tracker):
-    demo = wa.reward_ablation_demo(steps=150, seed=0, tracking_network=tracker,
-                                   reward_factor=0.15)
+@pytest.fixture(scope="module")
+def ablation(tracker):
+    # λ ten times Table A.4's: seed 0 meets a collision (episode 1) and then a lost target
+    # (episode 3, ending near step 2,992) within the 3,000 steps
+    return wa.reward_ablation_demo(steps=3000, seed=0, tracking_network=tracker,
+                                   reward_factor=0.015)
+
+
+def test_reward_ablation_demo(ablation, tracker):
+    demo = ablation
     assert set(demo.trainings) == {"Algorithm 2", "+1 only"}
     assert demo.smallest_step["+1 only"] >= 0          # without −1 a weight never goes down
     for name, tr in demo.trainings.items():
         np.testing.assert_allclose(demo.weight_change[name], tr.weights[-1] - tr.weights[0])
     with pytest.raises(ValueError, match="reward_factor"):
         wa.reward_ablation_demo(steps=10, tracking_network=tracker, reward_factor=-1.0)
+
+
+def test_ablation_runs_agree_episode_by_episode_until_the_first_minus_one(ablation):
+    a2, plus = ablation.trainings["Algorithm 2"], ablation.trainings["+1 only"]
+    first = ablation.first_lost["Algorithm 2"]
+    assert first is not None and first == ablation.first_lost["+1 only"]
+    assert ablation.lost_episodes["Algorithm 2"] == ablation.lost_episodes["+1 only"] >= 1
+    for ea, ep in zip(a2.episodes[:first + 1], plus.episodes[:first + 1]):
+        assert (ea["steps"], ea["termination"], ea["reward"], ea["scene"]) == \
+               (ep["steps"], ep["termination"], ep["reward"], ep["scene"])
+    assert ablation.same_episodes >= first + 1
+    np.testing.assert_array_equal(a2.weights[:first + 1], plus.weights[:first + 1])
+    # the −1 lowers Algorithm 2's weights and leaves the "+1 only" network's where they were
+    np.testing.assert_array_equal(plus.weights[first + 1], plus.weights[first])
+    assert np.all(a2.weights[first + 1] <= a2.weights[first])
+    assert np.any(a2.weights[first + 1] < a2.weights[first])
+    # the smallest and largest step over the rewarded episodes only (not the silent ones)
+    assert ablation.rewarded_episodes["+1 only"] >= 1
+    assert ablation.rewarded_episodes["Algorithm 2"] > ablation.rewarded_episodes["+1 only"]
+    assert ablation.smallest_step["Algorithm 2"] < 0 < ablation.largest_step["+1 only"]
+    assert ablation.smallest_step["+1 only"] <= ablation.largest_step["+1 only"]
+
+
+def test_ablation_without_a_reward_has_no_step_to_show(tracker):
+    demo = wa.reward_ablation_demo(steps=60, seed=0, tracking_network=tracker)
+    assert demo.rewarded_episodes == {"Algorithm 2": 0, "+1 only": 0}
+    assert demo.smallest_step == demo.largest_step == {"Algorithm 2": None, "+1 only": None}
+    assert demo.first_lost == {"Algorithm 2": None, "+1 only": None}
+    assert demo.same_episodes == 1
 
 
 def test_shortened_scene_cuts_the_target_path():
@@ -133,6 +215,16 @@ def test_two_rooms_figure_numbers(run):
     assert len(fig.ray_steps) <= 5
     assert np.all(np.asarray(rec.sensors["obstacle"], dtype=bool)[fig.ray_steps])
     assert wa.two_rooms_figure(run, rays=0).ray_steps.size == 0
+
+
+def test_shortened_note_names_what_a_short_run_never_reached(run):
+    note = wa.shortened_note(run, 20.0)
+    assert note.startswith("SNAKELAB_FAST") and "20 s of the target's" in note
+    pillar = next(o for o in two_rooms().objects
+                  if getattr(o, "radius", 0) > 0.5)                  # the 0.7 m pillar
+    assert f"({pillar.center[0]:.1f}, {pillar.center[1]:.1f}) m" in note
+    assert f"x = {run.record.head_pose[:, 0].max():.1f} m" in note
+    assert wa.shortened_note(run, None) == "" and wa.shortened_note(run, 1e4) == ""
 
 
 def test_rays_end_at_their_readings():

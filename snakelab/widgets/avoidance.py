@@ -41,7 +41,7 @@ from snakelab.sim2d import ProximitySensorParams, ProximitySensors
 from snakelab.tasks.avoidance import (LEFT_SENSORS, RIGHT_SENSORS, AvoidanceEvaluation,
                                       AvoidanceParams, AvoidanceTraining, CowardNetwork,
                                       TrackingWithAvoidance, avoidance_network, avoidance_stack,
-                                      coward_mask, evaluate_avoidance, hand_wired_network,
+                                      choose_angle, coward_mask, evaluate_avoidance, hand_wired_network,
                                       obstacle_reward, train_avoidance)
 from snakelab.tasks.plots import plot_avoidance_paths, plot_heading_histogram, plot_scene
 from snakelab.tasks.scenes import obstacle_training, two_rooms
@@ -53,8 +53,9 @@ __all__ = ["ARCHITECTURE", "ASSEMBLY", "AVOIDANCE_PATH", "REWARD_PATH", "SELECTI
            "THESIS_MEAN_HEADING_ERROR", "TRACKING_PATH", "AblationDemo", "AvoidanceAnimation",
            "CollisionRewardOnly", "CompareDemo", "RewardDemo", "SelectionDemo", "TrainingDemo",
            "TwoRoomsFigure", "avoidance_animation", "compare_controllers", "draw_architecture",
-           "resolve", "reward_ablation_demo", "reward_demo", "run_two_rooms", "selection_demo",
-           "shortened", "training_demo", "two_rooms_figure"]
+           "END_COLORS", "SELECTION_CASES", "SelectionCases", "resolve", "reward_ablation_demo",
+           "reward_demo", "run_two_rooms", "selection_cases", "selection_demo", "shortened",
+           "shortened_note", "training_demo", "two_rooms_figure", "weight_change_table"]
 
 #: rad, the thesis's mean heading error in the two rooms (8.5°, §6.4.5).
 THESIS_MEAN_HEADING_ERROR = 0.148
@@ -273,11 +274,14 @@ def reward_demo(selection: str = "tracking", mirrored: bool = False, seed: int =
     if len(t):
         ax2.axvspan(t[-1] - window * params.control_period, t[-1] + params.control_period,
                     color="0.9", label=f"last {window} steps")
-    for k, (name, color, off) in enumerate((("left output", "tab:blue", 0.0),
-                                            ("right output", "tab:red", 0.06))):
+    # both per-step reward lines lie at their value, 0: the right one dashed over the wider
+    # left one so that both show; only the two terminal stems sit a hair apart (in time)
+    for k, (name, color, style, off) in enumerate((("left output", "tab:blue", "-", 0.0),
+                                                   ("right output", "tab:red", "--", 0.06))):
         ax2.fill_between(t, 0, 0.5 * sides[:, k], step="post", color=color, alpha=0.25,
                          label=f"{name}: its sensors see an obstacle")
-        ax2.plot(t, step_r[:, k] + off, color=color, lw=1.2, label=f"{name}: reward per step")
+        ax2.plot(t, step_r[:, k], style, color=color, lw=1.4 if k else 2.4,
+                 label=f"{name}: reward per step")
         if len(t):
             ax2.stem([t[-1] + params.control_period + off], [terminal[k]], linefmt=color,
                      markerfmt="o", basefmt=" ")
@@ -287,6 +291,75 @@ def reward_demo(selection: str = "tracking", mirrored: bool = False, seed: int =
     ax2.legend(fontsize=6, loc="lower left")
     return RewardDemo(fig, table, rec.termination, rec.steps, sides, step_r, terminal,
                       list(hits), window)
+
+
+# -- Algorithm 3, case by case -------------------------------------------------------------------
+#: The situations of :func:`selection_cases`: (what it shows, α_tf rad, β_oa rad, obstacle).
+SELECTION_CASES = (
+    ("no obstacle: tracking, whatever the angles", -0.3, 0.4, False),
+    ("same sign, tracking turns further (the edge case)", 0.3, 0.2, True),
+    ("the edge case to the right", -0.4, -0.1, True),
+    ("same sign, avoidance turns further", 0.1, 0.3, True),
+    ("opposite signs, tracking larger", -0.5, 0.2, True),
+    ("equal magnitudes, same sign (> is strict)", 0.25, 0.25, True),
+    ("avoidance command 0: sgn 0 = 0 ≠ sgn α_tf", 0.2, 0.0, True),
+    ("tracking command 0", 0.0, 0.2, True),
+    ("both 0", 0.0, 0.0, True),
+)
+
+
+@dataclass
+class SelectionCases:
+    """What :func:`selection_cases` drew: the figure (a table) and its rows, each a dict with
+    ``case``, ``alpha_tf``, ``beta_oa`` (rad), ``obstacle`` and ``steers`` ({margin: "tracking"
+    or "avoidance"})."""
+
+    figure: object
+    rows: list
+    margins: tuple
+
+
+def selection_cases(margins=(0.0, 0.15), cases=SELECTION_CASES) -> SelectionCases:
+    """Algorithm 3 (:func:`~snakelab.tasks.avoidance.choose_angle`) on a table of situations:
+    every branch, its edge case, equal magnitudes and zero commands (sgn 0 = 0, so a zero
+    command never has the same sign as a non-zero one), one column per threshold ``margin``.
+
+    Args:
+        margins: rad ≥ 0, the thresholds to show (0: Algorithm 3 as the thesis states it).
+        cases: (what it shows, α_tf, β_oa, obstacle detected) rows.
+    """
+    import matplotlib.pyplot as plt
+
+    ms = tuple(check.real("margin", m, 0.0, unit="rad") for m in margins)
+    if not ms:
+        raise ValueError("margins must hold at least one threshold, got ()")
+    rows = []
+    for label, a, b, o in cases:
+        rows.append({"case": str(label), "alpha_tf": float(a), "beta_oa": float(b),
+                     "obstacle": bool(o),
+                     "steers": {m: choose_angle(a, b, bool(o), margin=m) for m in ms}})
+    sgn = {1.0: "+", -1.0: "−", 0.0: "0"}
+    cells = [[r["case"], f"{r['alpha_tf']:+.2f}", f"{r['beta_oa']:+.2f}",
+              "yes" if r["obstacle"] else "no",
+              f"{sgn[float(np.sign(r['alpha_tf']))]} / {sgn[float(np.sign(r['beta_oa']))]}"]
+             + [r["steers"][m] for m in ms] for r in rows]
+    cols = (["situation", "α_tf [rad]", "β_oa [rad]", "obstacle", "sgn α / sgn β"]
+            + [f"steers (m = {m:g})" for m in ms])
+    fig, ax = plt.subplots(figsize=(11, 0.42 * (len(rows) + 2)), layout="constrained")
+    ax.axis("off")
+    table = ax.table(cellText=cells, colLabels=cols, loc="center", cellLoc="center",
+                     colWidths=[0.38, 0.09, 0.09, 0.08, 0.11] + [0.12] * len(ms))
+    table.auto_set_font_size(False)
+    table.set_fontsize(8)
+    table.scale(1.0, 1.3)
+    for i, r in enumerate(rows, start=1):
+        table[i, 0].set_text_props(ha="left")
+        for j, m in enumerate(ms):
+            table[i, 5 + j].set_facecolor(SELECTION_COLORS[r["steers"][m]])
+            table[i, 5 + j].set_alpha(0.45)
+    ax.set_title("Algorithm 3 case by case (choose_angle): with an obstacle, tracking steers "
+                 "only if sgn α_tf = sgn β_oa and |α_tf| > |β_oa| + m", fontsize=9)
+    return SelectionCases(fig, rows, ms)
 
 
 # -- training --------------------------------------------------------------------------------------
@@ -310,8 +383,9 @@ def _stdp(reward_factor: float | None):
 @dataclass
 class TrainingDemo:
     """What :func:`training_demo` drew: the figure, the training, per episode its control
-    steps, termination and terminal reward (E, 2), and the weight change (n_sensors, 2) pA from
-    start to end (0 where the wiring forbids a synapse)."""
+    steps, termination and terminal reward (E, 2), the weight change (n_sensors, 2) pA from
+    start to end (0 where the wiring forbids a synapse) and that change as a labelled table
+    (:func:`weight_change_table`)."""
 
     figure: object
     training: AvoidanceTraining
@@ -319,28 +393,62 @@ class TrainingDemo:
     terminations: list
     rewards: np.ndarray
     weight_change: np.ndarray
+    weight_table: str = ""
 
 
 _SYNAPSES = [(i, 0, f"right sensor {i} → left output") for i in RIGHT_SENSORS] + \
             [(i, 1, f"left sensor {i} → right output") for i in LEFT_SENSORS]
-_END_COLORS = {"collision": "tab:red", "target lost": "tab:purple", "step limit": "tab:green"}
+#: The colour of each episode ending in the training figures; "cut by the budget": the
+#: training's step budget ran out inside the episode (no ending, no reward).
+END_COLORS = {"collision": "tab:red", "target lost": "tab:purple", "step limit": "tab:green",
+              "cut by the budget": "0.7"}
+
+
+def weight_change_table(change, mask=None, names=None) -> str:
+    """The weight change of the avoidance network as a labelled text table: one row per
+    sensor (its name), one column per output, a forbidden synapse (the wiring has none there)
+    shown as ``—``.
+
+    Args:
+        change: (n_sensors, 2) pA.
+        mask: (n_sensors, 2) bool, the synapses that exist (default :func:`coward_mask`).
+        names: the sensors' names (default :class:`~snakelab.sim2d.ProximitySensorParams`').
+    """
+    c = np.asarray(change, dtype=float)
+    if c.ndim != 2 or c.shape[1] != 2:
+        raise ValueError(f"change must have shape (n_sensors, 2), got {c.shape}")
+    m = coward_mask(c.shape[0]) if mask is None else np.asarray(mask, dtype=bool)
+    if m.shape != c.shape:
+        raise ValueError(f"mask must have the shape of change {c.shape}, got {m.shape}")
+    names = list(ProximitySensorParams().names if names is None else names)
+    if len(names) != c.shape[0]:
+        raise ValueError(f"names must name {c.shape[0]} sensors, got {len(names)}")
+    width = max(12, *(len(n) for n in names))
+    lines = [f"{'sensor':{width}s}  {'→ left output':>14s}  {'→ right output':>14s}"]
+    for name, row, allowed in zip(names, c, m):
+        cells = [f"{v:+14.2f}" if ok else f"{'— (no synapse)':>14s}" for v, ok in zip(row, allowed)]
+        lines.append(f"{name:{width}s}  {cells[0]}  {cells[1]}")
+    return "\n".join(lines)
 
 
 def _draw_training(ax_eps, ax_w, tr: AvoidanceTraining, label: str = "", style: str = "-"):
+    from matplotlib.patches import Patch
+
     steps = np.array([e["steps"] for e in tr.episodes])
     ends = [e["termination"] or "cut by the budget" for e in tr.episodes]
     start = np.concatenate([[0], np.cumsum(steps)[:-1]])
     if ax_eps is not None:
         ax_eps.bar(start, steps, width=steps, align="edge", ec="k",
-                   color=[_END_COLORS.get(e, "0.7") for e in ends])
+                   color=[END_COLORS.get(e, "0.7") for e in ends])
         for x, s, e in zip(start, steps, tr.episodes):
             r = e["reward"]
             if any(r):
                 ax_eps.text(x + s / 2, s, f"({r[0]:+.0f}, {r[1]:+.0f})", ha="center",
                             va="bottom", fontsize=7)
+        ax_eps.legend(handles=[Patch(fc=c, ec="k", label=e) for e, c in END_COLORS.items()],
+                      fontsize=7, loc="lower right")
         ax_eps.set(xlabel="training step (50 ms)", ylabel="episode length [steps]",
-                   title="episodes (red: collision, purple: target lost, green: step limit); "
-                         "terminal reward (left, right)")
+                   title="episodes by their ending; terminal reward (left, right) above")
     x = np.concatenate([[0], np.cumsum(steps)])
     for i, j, name in _SYNAPSES:
         ax_w.plot(x, tr.weights[:, i, j], style, drawstyle="steps-post",
@@ -352,43 +460,77 @@ def _draw_training(ax_eps, ax_w, tr: AvoidanceTraining, label: str = "", style: 
 
 
 def training_demo(steps: int | None = None, seed: int = 0, tracking_network=None,
-                  reward_factor: float | None = None, progress: bool = True) -> TrainingDemo:
+                  reward_factor: float | None = None, progress: bool = False) -> TrainingDemo:
     """A short training of the avoidance network in the mirrored pair of obstacle-training
     scenes (§6.4.1, Fig. 6.16), live: episode endings, terminal rewards, weights.
 
     Args:
-        steps: control steps (default 300 under FAST, else 6,000).
+        steps: control steps (default 1,600 under FAST, else 6,000; the first collision of
+            seed 0 ends near step 1,500).
         seed: of the initial weights, the Poisson inputs and the episodes.
         tracking_network: the target-following network (default the shipped one, frozen).
         reward_factor: λ of the avoidance synapses (default Table A.4's 0.0015).
-        progress: a progress bar.
+        progress: a progress bar (off: a saved notebook would keep it frozen at its start).
     """
     import matplotlib.pyplot as plt
 
-    steps = (300 if FAST else 6000) if steps is None else check.integer("steps", steps, lo=1)
+    steps = (1600 if FAST else 6000) if steps is None else check.integer("steps", steps, lo=1)
     seed = check.integer("seed", seed, lo=0)
     tn = tracking_network if tracking_network is not None else load_shipped(seed=seed)[0]
     net = CowardNetwork(rng=seed, stdp=_stdp(reward_factor))
     tr = train_avoidance(steps, seed=seed, tracking_network=tn, network=net, progress=progress)
     fig, ax = plt.subplots(1, 2, figsize=(15, 3.8), layout="constrained")
     ep_steps, ends = _draw_training(ax[0], ax[1], tr)
+    change = tr.weights[-1] - tr.weights[0]
     return TrainingDemo(fig, tr, ep_steps, ends,
                         np.array([e["reward"] for e in tr.episodes]).reshape(-1, 2),
-                        tr.weights[-1] - tr.weights[0])
+                        change, weight_change_table(change, net.mask))
 
 
 @dataclass
 class AblationDemo:
-    """What :func:`reward_ablation_demo` drew: the two trainings ("Algorithm 2", "+1 only"),
-    the weight change (n_sensors, 2) pA of each, how many episodes ended with a −1 for some
-    output (which the "+1 only" network never received), and the smallest weight change of
-    each over every allowed synapse and episode (pA)."""
+    """What :func:`reward_ablation_demo` drew.
+
+    Attributes:
+        figure: the figure.
+        trainings: the two trainings, ``"Algorithm 2"`` and ``"+1 only"``.
+        weight_change: by training, (n_sensors, 2) pA from start to end.
+        lost_episodes: by training, how many episodes ended with a −1 for some output (the
+            "+1 only" network never received it: :class:`CollisionRewardOnly` drops it).
+        rewarded_episodes: by training, how many episodes delivered a non-zero reward to the
+            network (for "+1 only": a +1).
+        smallest_step, largest_step: by training, the smallest and the largest weight change
+            (pA) in one episode, over the episodes that delivered a reward and the synapses of
+            the outputs that received it (``None``: no such episode).
+        first_lost: by training, the index of the first episode ending with a −1 (``None``).
+        same_episodes: how many leading episodes the two trainings share exactly (steps,
+            ending, terminal reward): all of them up to and including the first −1.
+    """
 
     figure: object
     trainings: dict
     weight_change: dict
-    lost_episodes: int
+    lost_episodes: dict
+    rewarded_episodes: dict
     smallest_step: dict
+    largest_step: dict
+    first_lost: dict
+    same_episodes: int
+
+
+def _delivered(tr: AvoidanceTraining, name: str) -> np.ndarray:
+    r = np.array([e["reward"] for e in tr.episodes], dtype=float).reshape(-1, 2)
+    return np.maximum(r, 0.0) if name == "+1 only" else r
+
+
+def _step_range(tr: AvoidanceTraining, delivered: np.ndarray, mask: np.ndarray):
+    steps = np.diff(tr.weights, axis=0)                         # (E, n_sensors, 2)
+    moved = [steps[k][:, j][mask[:, j]] for k in range(len(delivered))
+             for j in range(2) if delivered[k, j] != 0]
+    if not moved:
+        return None, None
+    v = np.concatenate(moved)
+    return float(v.min()), float(v.max())
 
 
 def reward_ablation_demo(steps: int | None = None, seed: int = 0, tracking_network=None,
@@ -397,15 +539,19 @@ def reward_ablation_demo(steps: int | None = None, seed: int = 0, tracking_netwo
     dropped (:class:`CollisionRewardOnly`), and draw both sets of weights beside the
     hand-wired network's 3000 pA, the upper bound a network pushed only by +1 moves towards.
 
+    Both trainings run the same episodes (same seed, a fresh frozen copy of the tracking
+    network) until the first episode that ends with a −1: there the "+1 only" network keeps
+    its weights, and from then on the two may part.
+
     Args:
-        steps: control steps of each training (default 300 under FAST, else 6,000).
+        steps: control steps of each training (default 1,600 under FAST, else 6,000).
         seed: of the initial weights, the Poisson inputs and the episodes (the same for both).
         tracking_network: default the shipped one.
         reward_factor: λ of the avoidance synapses (default Table A.4's 0.0015).
     """
     import matplotlib.pyplot as plt
 
-    steps = (300 if FAST else 6000) if steps is None else check.integer("steps", steps, lo=1)
+    steps = (1600 if FAST else 6000) if steps is None else check.integer("steps", steps, lo=1)
     seed = check.integer("seed", seed, lo=0)
     tn = tracking_network if tracking_network is not None else load_shipped(seed=seed)[0]
     stdp = _stdp(reward_factor)
@@ -419,10 +565,20 @@ def reward_ablation_demo(steps: int | None = None, seed: int = 0, tracking_netwo
         a.set_title(f"{name}: weights after each episode")
     mask = coward_mask()
     change = {k: tr.weights[-1] - tr.weights[0] for k, tr in runs.items()}
-    smallest = {k: float(np.diff(tr.weights, axis=0)[:, mask].min()) if len(tr.weights) > 1
-                else 0.0 for k, tr in runs.items()}
-    lost = sum(1 for e in runs["+1 only"].episodes if min(e["reward"]) < 0)
-    return AblationDemo(fig, runs, change, lost, smallest)
+    delivered = {k: _delivered(tr, k) for k, tr in runs.items()}
+    ranges = {k: _step_range(tr, delivered[k], mask) for k, tr in runs.items()}
+    lost = {k: sum(1 for e in tr.episodes if min(e["reward"]) < 0) for k, tr in runs.items()}
+    first = {k: next((n for n, e in enumerate(tr.episodes) if min(e["reward"]) < 0), None)
+             for k, tr in runs.items()}
+    same = 0
+    for a_ep, b_ep in zip(*(tr.episodes for tr in runs.values())):
+        if any(a_ep[f] != b_ep[f] for f in ("steps", "termination", "reward")):
+            break
+        same += 1
+    return AblationDemo(fig, runs, change, lost,
+                        {k: int(np.any(d != 0, axis=1).sum()) for k, d in delivered.items()},
+                        {k: r[0] for k, r in ranges.items()},
+                        {k: r[1] for k, r in ranges.items()}, first, same)
 
 
 # -- the two rooms --------------------------------------------------------------------------------
@@ -453,6 +609,49 @@ def shortened(scene: Callable, duration: float | None) -> Callable:
         return w
 
     return build
+
+
+def shortened_note(evaluation: AvoidanceEvaluation, duration: float | None,
+                   scene: Callable | None = None, sensor_range: float = 1.0) -> str:
+    """What a run on a :func:`shortened` scene did not reach, in words ("" for the whole path):
+    the target's path it followed, how far the head got, and the obstacles it never had in
+    sensor range (under FAST the two rooms' run stops before the pillar, so it cannot show a
+    collision there or the target lost behind it).
+
+    Args:
+        evaluation: the run.
+        duration: s of the target's path the run used (``None``: the whole path).
+        scene: the full scene function (default the two rooms).
+        sensor_range: m, d_max of the run.
+    """
+    from snakelab.sim2d.world import Box, Cylinder
+
+    world = (scene or two_rooms)()
+    full = getattr(world.target.path, "duration", None)
+    if duration is None or full is None or duration >= full:
+        return ""
+    xy = evaluation.record.head_pose[:, :2]
+    far = []
+    for obj in world.objects:
+        if isinstance(obj, Cylinder):
+            size, kind = float(obj.radius), f"cylinder (r = {obj.radius:.2f} m)"
+        elif isinstance(obj, Box):
+            size, kind = 0.5 * float(np.hypot(*obj.size)), "box"
+        else:
+            continue
+        c = np.asarray(obj.center, dtype=float)
+        if not len(xy) or np.min(np.linalg.norm(xy - c, axis=1)) - size > sensor_range:
+            far.append(f"{kind} at ({c[0]:.1f}, {c[1]:.1f}) m")
+    x_max = float(xy[:, 0].max()) if len(xy) else float("nan")
+    text = (f"SNAKELAB_FAST: this run follows only {duration:g} s of the target's "
+            f"{full:.0f} s path; the head got no further than x = {x_max:.1f} m")
+    if far:
+        text += (", and never had these obstacles in sensor range: " + "; ".join(far)
+                 + ". A collision with them, or the target lost behind them, cannot show here:"
+                   " run without SNAKELAB_FAST for the whole path.")
+    else:
+        text += "."
+    return text
 
 
 def run_two_rooms(tracking_network=None, avoidance_network=None, *,

@@ -272,6 +272,14 @@ def test_selection_demo_margin_hands_steps_to_avoidance():
         wa.selection_demo(0.0, 0.0)
 
 
+def test_selection_demo_draws_a_given_run_without_running_again(run):
+    demo = wa.selection_demo(1.0, 0.0, evaluation=run, duration=20.0)
+    assert demo.evaluation is run
+    assert demo.avoidance_share == run.avoidance_share and demo.collisions == run.collisions
+    with pytest.raises(ValueError, match="sensor_range"):
+        wa.selection_demo(0.3, 0.0, evaluation=run, duration=20.0)
+
+
 def test_sensor_range_reaches_the_sensors():
     demo = wa.selection_demo(0.5, 0.0, load_shipped()[0], duration=10.0)
     prox = np.asarray(demo.evaluation.record.sensors["proximity"])

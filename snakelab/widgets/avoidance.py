@@ -7,17 +7,22 @@ Algorithms 2–3, Table A.4). The learner sees:
   class behind it;
 - :func:`reward_demo`: the event-based reward of Algorithm 2, as a table and over one training
   episode (zero while it runs, a terminal +1/−1 to the output whose sensors saw an obstacle);
+- :func:`selection_cases`: Algorithm 3 (:func:`~snakelab.tasks.avoidance.choose_angle`) as a
+  table of situations: every branch, the edge case, equal magnitudes, zero commands, a threshold;
 - :func:`training_demo`: a short live training (:func:`snakelab.tasks.avoidance.train_avoidance`),
-  its episode endings, terminal rewards and the weights of the opposite-side synapses;
+  its episode endings, terminal rewards and the weights of the opposite-side synapses
+  (:func:`weight_change_table`: the change by sensor and output, forbidden synapses marked);
 - :func:`reward_ablation_demo`: the same training with the −1 case dropped, beside the full
-  reward: what a network that is only ever told "you collided" drifts to;
+  reward: the same episodes until the first −1, then what a network that is only ever told
+  "you collided" drifts to;
 - :func:`run_two_rooms`, :func:`two_rooms_figure`, :func:`avoidance_animation`: the snake in the
   unseen two-rooms scene, its path coloured by the selector's choice every step, collisions,
   the proximity rays, the heading-error histogram (Fig. 6.18) and an animation;
 - :func:`compare_controllers`: the trained pair beside the tracking network alone and the
   hand-wired coward network (:func:`snakelab.tasks.avoidance.hand_wired_network`);
 - :func:`selection_demo`: the slider target, a run with another sensor range d_max and another
-  threshold (``margin``) of the selection rule.
+  threshold (``margin``) of the selection rule;
+- :func:`shortened_note`: what a run on a shortened path (under FAST) never reached, in words.
 
 As in :mod:`snakelab.widgets.tracking`, every function takes plain numbers, returns its figure
 with the numbers it shows, and picks short runs under :data:`snakelab.config.FAST` (the
@@ -41,8 +46,8 @@ from snakelab.sim2d import ProximitySensorParams, ProximitySensors
 from snakelab.tasks.avoidance import (LEFT_SENSORS, RIGHT_SENSORS, AvoidanceEvaluation,
                                       AvoidanceParams, AvoidanceTraining, CowardNetwork,
                                       TrackingWithAvoidance, avoidance_network, avoidance_stack,
-                                      choose_angle, coward_mask, evaluate_avoidance, hand_wired_network,
-                                      obstacle_reward, train_avoidance)
+                                      choose_angle, coward_mask, evaluate_avoidance,
+                                      hand_wired_network, obstacle_reward, train_avoidance)
 from snakelab.tasks.plots import plot_avoidance_paths, plot_heading_histogram, plot_scene
 from snakelab.tasks.scenes import obstacle_training, two_rooms
 from snakelab.tasks.tracking import load_shipped
@@ -345,13 +350,13 @@ def selection_cases(margins=(0.0, 0.15), cases=SELECTION_CASES) -> SelectionCase
              + [r["steers"][m] for m in ms] for r in rows]
     cols = (["situation", "α_tf [rad]", "β_oa [rad]", "obstacle", "sgn α / sgn β"]
             + [f"steers (m = {m:g})" for m in ms])
-    fig, ax = plt.subplots(figsize=(11, 0.42 * (len(rows) + 2)), layout="constrained")
+    fig, ax = plt.subplots(figsize=(11, 0.3 * (len(rows) + 2)), layout="constrained")
     ax.axis("off")
-    table = ax.table(cellText=cells, colLabels=cols, loc="center", cellLoc="center",
-                     colWidths=[0.38, 0.09, 0.09, 0.08, 0.11] + [0.12] * len(ms))
+    widths = np.array([0.38, 0.09, 0.09, 0.08, 0.11] + [0.12] * len(ms))
+    table = ax.table(cellText=cells, colLabels=cols, cellLoc="center", bbox=[0, 0, 1, 1],
+                     colWidths=list(widths / widths.sum()))
     table.auto_set_font_size(False)
     table.set_fontsize(8)
-    table.scale(1.0, 1.3)
     for i, r in enumerate(rows, start=1):
         table[i, 0].set_text_props(ha="left")
         for j, m in enumerate(ms):
@@ -426,7 +431,8 @@ def weight_change_table(change, mask=None, names=None) -> str:
     width = max(12, *(len(n) for n in names))
     lines = [f"{'sensor':{width}s}  {'→ left output':>14s}  {'→ right output':>14s}"]
     for name, row, allowed in zip(names, c, m):
-        cells = [f"{v:+14.2f}" if ok else f"{'— (no synapse)':>14s}" for v, ok in zip(row, allowed)]
+        cells = [f"{v:+14.2f}" if ok else f"{'— (no synapse)':>14s}"
+                 for v, ok in zip(row, allowed)]
         lines.append(f"{name:{width}s}  {cells[0]}  {cells[1]}")
     return "\n".join(lines)
 
@@ -446,7 +452,7 @@ def _draw_training(ax_eps, ax_w, tr: AvoidanceTraining, label: str = "", style: 
                 ax_eps.text(x + s / 2, s, f"({r[0]:+.0f}, {r[1]:+.0f})", ha="center",
                             va="bottom", fontsize=7)
         ax_eps.legend(handles=[Patch(fc=c, ec="k", label=e) for e, c in END_COLORS.items()],
-                      fontsize=7, loc="lower right")
+                      fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))
         ax_eps.set(xlabel="training step (50 ms)", ylabel="episode length [steps]",
                    title="episodes by their ending; terminal reward (left, right) above")
     x = np.concatenate([[0], np.cumsum(steps)])
@@ -917,7 +923,7 @@ class SelectionDemo:
 
 def selection_demo(sensor_range: float = 1.0, margin: float = 0.0, tracking_network=None,
                    avoidance_network=None, *, duration: float | None = None,
-                   seed: int = 0) -> SelectionDemo:
+                   seed: int = 0, evaluation: AvoidanceEvaluation | None = None) -> SelectionDemo:
     """One run in the two rooms with another sensor range d_max (Algorithm 1) and another
     threshold of the selection rule (:func:`~snakelab.tasks.avoidance.choose_angle`'s
     ``margin``): the path coloured by who steered, the rays, the heading-error histogram.
@@ -929,13 +935,25 @@ def selection_demo(sensor_range: float = 1.0, margin: float = 0.0, tracking_netw
         avoidance_network: default the hand-wired network.
         duration: s of the target's path (default 40 s under FAST, else the whole path).
         seed: of the Poisson inputs.
+        evaluation: a run already made with these networks, ``sensor_range``, ``margin`` and
+            ``duration`` (e.g. :func:`run_two_rooms`' default run), drawn instead of running
+            the scene again.
+
+    Raises:
+        ValueError: ``evaluation`` read proximities beyond ``sensor_range``.
     """
     r = check.real("sensor_range", sensor_range, 0.0, 100.0, lo_open=True, unit="m")
     m = check.real("margin", margin, 0.0, unit="rad")
-    net = avoidance_network if avoidance_network is not None else hand_wired_network()
     duration = (40.0 if FAST else None) if duration is None else duration
-    ev = run_two_rooms(tracking_network, net, duration=duration, seed=seed, sensor_range=r,
-                       margin=m, record_body=False)
+    if evaluation is not None:
+        ev = evaluation
+        if ev.record.steps and _sensor_range(ev) > r + 1e-9:
+            raise ValueError(f"evaluation read proximities up to {_sensor_range(ev):g} m, beyond "
+                             f"sensor_range={r!r} m: it is not a run with this range")
+    else:
+        net = avoidance_network if avoidance_network is not None else hand_wired_network()
+        ev = run_two_rooms(tracking_network, net, duration=duration, seed=seed, sensor_range=r,
+                           margin=m, record_body=False)
     fig = two_rooms_figure(ev, sensor_range=r, scene=shortened(two_rooms, duration),
                            title=f"d_max = {r:g} m, margin = {m:g} rad: avoidance steers "
                                  f"{100 * ev.avoidance_share:.0f} % of the steps, "

@@ -220,10 +220,13 @@ def test_two_rooms_figure_numbers(run):
 def test_shortened_note_names_what_a_short_run_never_reached(run):
     note = wa.shortened_note(run, 20.0)
     assert note.startswith("SNAKELAB_FAST") and "20 s of the target's" in note
-    pillar = next(o for o in two_rooms().objects
-                  if getattr(o, "radius", 0) > 0.5)                  # the 0.7 m pillar
-    assert f"({pillar.center[0]:.1f}, {pillar.center[1]:.1f}) m" in note
-    assert f"x = {run.record.head_pose[:, 0].max():.1f} m" in note
+    xy = run.record.head_pose[:, :2]
+    right_room = [o for o in two_rooms().objects
+                  if hasattr(o, "center") and o.center[0] > xy[:, 0].max() + 2.0]
+    assert right_room                                   # the 20 s run never gets there
+    for obj in right_room:
+        assert f"({obj.center[0]:.1f}, {obj.center[1]:.1f}) m" in note
+    assert f"x = {xy[:, 0].max():.1f} m" in note
     assert wa.shortened_note(run, None) == "" and wa.shortened_note(run, 1e4) == ""
 
 

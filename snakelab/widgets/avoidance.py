@@ -621,8 +621,8 @@ def shortened_note(evaluation: AvoidanceEvaluation, duration: float | None,
                    scene: Callable | None = None, sensor_range: float = 1.0) -> str:
     """What a run on a :func:`shortened` scene did not reach, in words ("" for the whole path):
     the target's path it followed, how far the head got, and the obstacles it never had in
-    sensor range (under FAST the two rooms' run stops before the pillar, so it cannot show a
-    collision there or the target lost behind it).
+    sensor range (under FAST the two rooms' run stops inside the corridor, before the right
+    room's door, so nothing that happens beyond it can show).
 
     Args:
         evaluation: the run.
@@ -652,11 +652,9 @@ def shortened_note(evaluation: AvoidanceEvaluation, duration: float | None,
     text = (f"SNAKELAB_FAST: this run follows only {duration:g} s of the target's "
             f"{full:.0f} s path; the head got no further than x = {x_max:.1f} m")
     if far:
-        text += (", and never had these obstacles in sensor range: " + "; ".join(far)
-                 + ". A collision with them, or the target lost behind them, cannot show here:"
-                   " run without SNAKELAB_FAST for the whole path.")
-    else:
-        text += "."
+        text += ", and never had these obstacles in sensor range: " + "; ".join(far)
+    text += (". What happens further along the path (a contact, the target lost) cannot show "
+             "here: run without SNAKELAB_FAST for the whole path.")
     return text
 
 

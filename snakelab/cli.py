@@ -19,6 +19,7 @@ from snakelab import __version__
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from snakelab.reproduce import run_experiments
+    from snakelab.reproduce.runner import summary_line
 
     if args.seed < 0:
         print(f"snakelab reproduce: --seed must be a whole number ≥ 0, got {args.seed}", file=sys.stderr)
@@ -36,6 +37,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         print(f"{key:4s} {verdict:7s} {r['seconds']:7.1f} s  {r['title']}")
         if r["pass"] is False:
             failed.append(key)
+    print(summary_line(doc["results"]))
     print(f"report written to {args.out}/report.md")
     return 1 if (args.strict and failed) else 0
 

@@ -40,8 +40,13 @@ def test_reproduce_quick_only_r1_writes_results(tmp_path):
     m = r1["measured"]
     assert len(m["measured_radius_m"]) == len(m["theory_radius_m"]) == 6
     assert all(v > 0 for v in m["measured_radius_m"])
-    assert "| R1 radius control |" in (out / "report.md").read_text()
+    report = (out / "report.md").read_text()
+    assert "| [R1](#r1) radius control |" in report
     assert list(doc["results"]) == ["R1"]
+    # the table carries a one-line summary, the section the full values
+    assert len(r1["summary"]) < 200 and "max error" in r1["summary"]
+    assert '<a id="r1"></a>' in report and "- measured_radius_m = " in report
+    assert report.splitlines()[4].startswith("1 of 1 results pass")
 
 
 @pytest.fixture(scope="module")
@@ -128,3 +133,26 @@ def test_names_that_moved_to_tasks_and_analysis_still_answer_with_a_warning():
         ratio, step = cpg_exp.torque_ratio(rec, 2.5, startup=False)
     assert ratio == transition_torque_ratio(rec.t, rec.torques, 2.5, joints="max")
     assert step > 0.1
+
+
+def test_report_table_rows_keep_their_columns_and_summary_line_names_failures():
+    from snakelab.reproduce.runner import _report_md, summary_line
+
+    results = {"R1": {"title": "a", "thesis": "x | y", "criterion": "|Θ − Θ̃| < 1", "measured": {"v": 1},
+                      "pass": True, "figure": "", "seconds": 1.0, "note": "", "table": "",
+                      "summary": "s"},
+               "R2": {"title": "b", "thesis": "t", "criterion": "c", "measured": {}, "pass": False,
+                      "figure": "", "seconds": 2.0, "note": "why", "table": "",
+                      "summary": "ratio 0.28 vs 0.17"}}
+    md = _report_md({"snakelab_version": "0", "quick": True, "seed": 0}, results)
+    rows = [ln for ln in md.splitlines() if ln.startswith("| [R")]
+    assert len(rows) == 2
+    # escaped pipes do not add columns
+    assert all(len(ln.replace("\\|", "").split("|")) == 8 for ln in rows)
+    assert summary_line(results) == "1 of 2 results pass; failed: R2 (ratio 0.28 vs 0.17)"
+
+
+def test_every_experiment_gives_a_short_summary(quick_results):
+    for key, r in quick_results.items():
+        if r["pass"] is not None:
+            assert r["summary"] and len(r["summary"]) <= 300, (key, r["summary"])

@@ -26,7 +26,7 @@ from snakelab.cpg.convergence import convergence_run  # noqa: F401  (R4; also re
 from snakelab.cpg import (MODELS, CPGCommand, GradientCPG, GradientCPGParams, convergence_time,
                           convergence_tolerance)
 from snakelab.cpg.scalar import count_operations, time_step
-from snakelab.reproduce.registry import Context, Outcome, experiment
+from snakelab.reproduce.registry import Context, Outcome, experiment, worst_summary
 
 DT = 0.005
 
@@ -120,7 +120,9 @@ def r4_convergence(ctx: Context) -> Outcome:
                   "max_final_phase_error_rad": max(errs), "monotone_in_every_trial": monotone,
                   "fig42_max_change_per_step_deg": float(np.degrees(steps.max()))},
         passed=passed, figure=fig,
-        note=f"{trials} trials of random initial phases (and {trials} of random Θ̃ and μ); RK4 at 5 ms.")
+        note=f"{trials} trials of random initial phases (and {trials} of random Θ̃ and μ); RK4 at 5 ms.",
+        summary="median " + ", ".join(f"{t:.2g}" for t in np.median(times, axis=0)) + " s for μ = "
+                + ", ".join(f"{m:g}" for m in mus) + " /s")
 
 
 # --------------------------------------------------------------------------------------------
@@ -158,7 +160,9 @@ def r5_cost(ctx: Context) -> Outcome:
                   "thesis_claim_3x_met": all(op_ratio[k] >= 3 and t_ratio[k] >= 3 for k in peers)},
         passed=passed, figure=fig,
         note="Ratios measured here are far below the thesis's ≥ 3×: " + ", ".join(
-            f"{k} {op_ratio[k]:.2f}× ops / {t_ratio[k]:.2f}× time" for k in peers))
+            f"{k} {op_ratio[k]:.2f}× ops / {t_ratio[k]:.2f}× time" for k in peers),
+        summary="operations ÷ gradient: " + ", ".join(f"{k} {op_ratio[k]:.2f}×" for k in peers)
+                + "; time ÷ gradient: " + ", ".join(f"{k} {t_ratio[k]:.2f}×" for k in peers))
 
 
 # --------------------------------------------------------------------------------------------
@@ -213,7 +217,10 @@ def r6_continuity(ctx: Context) -> Outcome:
     fig.tight_layout()
     passed = bool(max(rows["frequency"]["sinusoid_jump_deg"]) >= 30.0 and ok_cpg)
     measured = {f"{k}_{m}": v for k, d in rows.items() for m, v in d.items() if m != "switch_times_s"}
-    return Outcome(measured=measured, passed=passed, figure=fig,
+    summary = "; ".join(f"{k}: sinusoid jumps up to {max(d['sinusoid_jump_deg']):.0f}°, CPG ≤ "
+                        f"{max(d['cpg_max_step_over_steady']):.2f}× its steady step"
+                        for k, d in rows.items())
+    return Outcome(measured=measured, passed=passed, figure=fig, summary=summary,
                    note="8 joints, β = 2π/9, base A = 30°, ω = π, C = 0; CPG μ = 5 /s, a = 10 /s, "
                         "RK4 at 5 ms; jumps = largest change of any joint in the switching step.")
 
@@ -318,7 +325,7 @@ def r7a_planar_torque(ctx: Context) -> Outcome:
             row["startup_peak"] / measured["start-up steady peak [N·m]"])
         measured[f"start-up to A = {a}: steady peak [N·m]"] = row["steady_peak"]
         measured[f"start-up to A = {a}: speed 4–6 s after the start [m/s]"] = row["speed"]
-    return Outcome(measured=measured, passed=bool(ok), figure=fig,
+    return Outcome(measured=measured, passed=bool(ok), figure=fig, summary=worst_summary(measured),
                    note=f"default Snake2D (PD servos, 20 N·m limit); base gait "
                         f"A = 40°, ω = π, β = 2π/9; {n_times} switch times over one period; CPG with "
                         f"default μ = 5 /s, a = 10 /s. Steering: C for a 2 m left turn. "

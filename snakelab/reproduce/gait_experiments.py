@@ -112,7 +112,16 @@ def r1_radius_control(ctx: Context) -> Outcome:
         "max_relative_error": float(rel.max()),
         "median_relative_error": float(np.median(rel)),
     }
-    return Outcome(measured, passed, fig)
+    sides = []
+    for side in ("left", "right"):
+        k = [i for i, sd in enumerate(measured["side"]) if sd == side]
+        if k:
+            sides.append(", ".join(f"{measured['measured_radius_m'][i]:.2f}" for i in k)
+                         + f" m ({side})")
+    targets = sorted(set(measured["target_radius_m"]))
+    summary = (f"targets {', '.join(f'{t:g}' for t in targets)} m → " + "; ".join(sides)
+               + f"; max error {100 * rel.max():.1f} %")
+    return Outcome(measured, passed, fig, summary=summary)
 
 
 # --------------------------------------------------------------------------------------------
@@ -157,7 +166,10 @@ def r2_body_regulation(ctx: Context) -> Outcome:
     measured = {"head_yaw_amplitude_deg": [round(a, 3) for a in amps],
                 "ratio_to_unregulated": [round(r, 4) for r in ratios],
                 "thesis_ratio": [round(r, 4) for r in thesis_ratios]}
-    return Outcome(measured, passed, fig)
+    summary = (" / ".join(f"{a:.1f}°" for a in amps) + " (ratios "
+               + ", ".join(f"{r:.2f}" for r in ratios) + " vs the thesis's "
+               + ", ".join(f"{r:.2f}" for r in thesis_ratios) + ")")
+    return Outcome(measured, passed, fig, summary=summary)
 
 
 # --------------------------------------------------------------------------------------------
@@ -200,4 +212,8 @@ def r3_head_compensation(ctx: Context) -> Outcome:
         "reduction_straight": round(red_straight, 4),
         "reduction_turn": round(red_turn, 4),
     }
-    return Outcome(measured, passed, fig)
+    summary = (f"head yaw {measured['straight_amplitude_deg'][0]:.1f}° → "
+               f"{measured['straight_amplitude_deg'][1]:.1f}° straight, "
+               f"{measured['turn_amplitude_deg'][0]:.1f}° → {measured['turn_amplitude_deg'][1]:.1f}° "
+               f"on the turn ({100 * min(red_straight, red_turn):.0f} % less)")
+    return Outcome(measured, passed, fig, summary=summary)

@@ -57,8 +57,10 @@ class Outcome:
         measured: numbers (or lists of numbers) that the criterion was judged on.
         passed: True/False, or None when the experiment was skipped (then say why in ``note``).
         figure: a matplotlib figure, saved by the runner as ``<key>.png``.
-        note: one line shown in the report.
+        note: what the reader should know to interpret it, shown in the result's section.
         table: a markdown table shown in the result's section of the report (optional).
+        summary: one short line of what was measured, in the report's table (the full
+            ``measured`` values go in the result's section and ``results.json``).
     """
 
     measured: dict[str, Any]
@@ -66,6 +68,7 @@ class Outcome:
     figure: Any = None
     note: str = ""
     table: str = ""
+    summary: str = ""
 
 
 @dataclass(frozen=True)
@@ -75,6 +78,15 @@ class Experiment:
     thesis: str
     criterion: str
     run: Callable[[Context], Outcome] = field(compare=False)
+
+
+def worst_summary(measured: dict[str, Any]) -> str:
+    """One line from the ``"<transition> worst CPG"`` / ``"<transition> worst sinusoid"`` entries
+    of a torque-at-transitions result: the worst peak ratio of each controller per transition."""
+    names = [k[:-len(" worst CPG")] for k in measured if k.endswith(" worst CPG")]
+    return "worst peak ÷ steady peak, CPG vs sinusoid: " + "; ".join(
+        f"{n} {measured[n + ' worst CPG']:.2f} vs {measured[n + ' worst sinusoid']:.2f}"
+        for n in names)
 
 
 _REGISTRY: dict[str, Experiment] = {}

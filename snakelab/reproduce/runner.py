@@ -109,11 +109,34 @@ def run_experiments(only: Iterable[str] | None = None, quick: bool = False,
             "seconds": round(seconds, 3),
             "note": outcome.note,
             "table": outcome.table,
+            "summary": outcome.summary or _short(_fmt_measured(_jsonable(outcome.measured))),
         }
     doc = {"snakelab_version": __version__, "quick": bool(quick), "seed": int(seed), "results": results}
     (out / "results.json").write_text(json.dumps(doc, indent=2, ensure_ascii=False) + "\n")
     (out / "report.md").write_text(_report_md(doc, results), encoding="utf-8")
     return doc
+
+
+def _short(text: str, limit: int = 160) -> str:
+    """The first ``limit`` characters of ``text``, cut at a separator, with an ellipsis."""
+    if len(text) <= limit:
+        return text
+    cut = text.rfind("; ", 0, limit)
+    return text[:cut if cut > 0 else limit] + " …"
+
+
+def summary_line(results: dict) -> str:
+    """One line: how many results passed, and which failed with their one-line summary."""
+    n = len(results)
+    passed = [k for k, r in results.items() if r["pass"] is True]
+    failed = [k for k, r in results.items() if r["pass"] is False]
+    skipped = [k for k, r in results.items() if r["pass"] is None]
+    line = f"{len(passed)} of {n} results pass"
+    if skipped:
+        line += f", {len(skipped)} skipped ({', '.join(skipped)})"
+    if failed:
+        line += "; failed: " + "; ".join(f"{k} ({results[k]['summary']})" for k in failed)
+    return line
 
 
 def _report_md(doc: dict, results: dict) -> str:
@@ -122,23 +145,30 @@ def _report_md(doc: dict, results: dict) -> str:
         "",
         f"snakelab {doc['snakelab_version']} · {'quick' if doc['quick'] else 'full'} run · seed {doc['seed']}",
         "",
-        "| result | thesis | measured | criterion | pass | seconds |",
+        summary_line(results),
+        "",
+        "| result | thesis | snakelab | criterion | verdict | seconds |",
         "|---|---|---|---|---|---|",
     ]
     for key, r in results.items():
         verdict = {True: "pass", False: "**FAIL**", None: "skipped"}[r["pass"]]
-        measured = _fmt_measured(r["measured"]).replace("|", "/")
-        lines.append(f"| {key} {r['title']} | {r['thesis']} | {measured} | {r['criterion']} | "
-                     f"{verdict} | {r['seconds']:.1f} |")
+        cells = [f"[{key}](#{key.lower()}) {r['title']}", r["thesis"], r["summary"],
+                 r["criterion"], verdict, f"{r['seconds']:.1f}"]
+        lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
     lines.append("")
     for key, r in results.items():
-        if r["figure"] or r["note"] or r.get("table"):
-            lines.append(f"## {key} {r['title']}")
-            if r["note"]:
-                lines += ["", r["note"]]
-            if r.get("table"):
-                lines += ["", r["table"].rstrip("\n")]
-            if r["figure"]:
-                lines += ["", f"![{key}]({r['figure']})"]
-            lines.append("")
+        lines += [f'<a id="{key.lower()}"></a>', f"## {key} {r['title']}", ""]
+        verdict = {True: "passes", False: "fails", None: "was skipped"}[r["pass"]]
+        lines.append(f"**{key} {verdict}.** Criterion: {r['criterion']}")
+        if r["note"]:
+            lines += ["", r["note"]]
+        if r.get("table"):
+            lines += ["", r["table"].rstrip("\n")]
+        if r["figure"]:
+            lines += ["", f"![{key}]({r['figure']})"]
+        if r["measured"]:
+            lines += ["", "<details><summary>all measured values</summary>", ""]
+            lines += [f"- {k} = {_fmt_value(v)}" for k, v in r["measured"].items()]
+            lines += ["", "</details>"]
+        lines.append("")
     return "\n".join(lines) + "\n"

@@ -33,7 +33,7 @@ from snakelab import tasks
 from snakelab._compat import moved
 from snakelab.analysis import transition_torque_ratio as _ratio
 from snakelab.control import CPG3DController, Gait3DController
-from snakelab.reproduce.registry import Context, Outcome, experiment
+from snakelab.reproduce.registry import Context, Outcome, experiment, worst_summary
 
 # One-release shims (0.2.0): the runs and the base gait of R7b moved to snakelab.tasks
 # (snakelab.tasks.transitions); the torque ratio to snakelab.analysis.
@@ -128,7 +128,7 @@ def r7b_torque_3d(ctx: Context) -> Outcome:
                  f"over one period)\nBoth controllers run the same gait before the switch, so "
                  f"their bands coincide there")
     fig.tight_layout()
-    return Outcome(measured=measured, passed=bool(ok), figure=fig,
+    return Outcome(measured=measured, passed=bool(ok), figure=fig, summary=worst_summary(measured),
                    note=f"Snake3D, 13 joints, 4.66 N·m / 4.03 rad/s servos, 50 ms control step; "
                         f"base A = 20°, f = 0.375 Hz; switches after two base periods, "
                         f"{n_times} switch times over one period; CPG: two gradient chains, "

@@ -112,7 +112,12 @@ def r8_nest_identity(ctx: Context) -> Outcome:
             title=f"R-STDP 64→2, max rel. Δw = {worst:.1e}")
     ax2.legend()
     fig.tight_layout()
-    return Outcome(measured=measured, passed=passed, figure=fig,
+    summary = (("identical" if measured["lif_spike_times_identical"] else "different")
+               + f" LIF spike times, max ΔV {measured['lif_max_dv_mV']:.1e} mV; "
+               f"{measured['network_count_mismatches']} spike-count mismatches in "
+               f"{measured['network_steps']} network steps, max relative Δw "
+               f"{measured['network_max_rel_dw']:.1e}")
+    return Outcome(measured=measured, passed=passed, figure=fig, summary=summary,
                    note=f"{n_spikes} output spikes in the LIF case; {w_ours.size} network steps")
 
 
@@ -136,4 +141,7 @@ def r9_proximity_encoder(ctx: Context) -> Outcome:
     fig.tight_layout()
     return Outcome(measured={"spikes_at_x0": int(counts[0]), "spikes_at_x1": int(counts[-1]),
                              "monotone": monotone, "distinct_levels": int(np.unique(counts).size)},
-                   passed=passed, figure=fig)
+                   passed=passed, figure=fig,
+                   summary=f"{int(counts[0])} spike(s) at x = 0, {int(counts[-1])} at x = 1, "
+                           f"{int(np.unique(counts).size)} levels, "
+                           + ("monotone" if monotone else "not monotone"))

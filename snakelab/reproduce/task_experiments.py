@@ -135,7 +135,14 @@ def r10_target_tracking(ctx: Context) -> Outcome:
     note = (f"{'quick: training of seed ' + str(seeds[0]) + ' until learned; evaluation of the shipped network' if ctx.quick else f'{sum(ok)} of 5 seeds meet the criterion'}"
             f"; mean |d| on the training sine {d.mean():.3f}"
             + (f" ± {d.std():.3f}" if len(d) > 1 else "") + f" (thesis {THESIS_MEAN_ABS_D})")
-    return Outcome(measured, passed, fig, note, table=_table(evals))
+    kept = measured["tests_kept_per_seed"]
+    n_kept = sum(sum(map(bool, k.values())) for k in kept)
+    n_tests = sum(len(k) for k in kept)
+    learned_at = ", ".join("never" if s is None else f"{s:,}" for s in measured["learned_at_step"])
+    summary = (f"learned at step {learned_at}; "
+               f"mean |d| {d.mean():.3f} on the training sine (thesis {THESIS_MEAN_ABS_D}); "
+               f"test tracks kept {n_kept} of {n_tests}")
+    return Outcome(measured, passed, fig, note, table=_table(evals), summary=summary)
 
 
 def _table(evals: dict) -> str:
@@ -257,4 +264,9 @@ def r11_obstacle_avoidance(ctx: Context) -> Outcome:
     for label, ev in evals.items():
         table.append(f"| {label} | {ev.mean_heading_error:.3f} | {ev.collisions} | "
                      + ("kept" if ev.kept else f"lost at step {ev.lost_at}") + " |")
-    return Outcome(measured, passed, fig, note, table="\n".join(table))
+    tr = measured["trained"]
+    summary = (f"trained pair {e.mean():.3f} rad, collisions {[r['collisions'] for r in tr]}, "
+               f"target kept in {sum(r['kept'] for r in tr)} of {len(tr)}; {sum(ok)} of "
+               f"{len(ok)} seeds meet the criterion; tracking alone "
+               f"{alone.mean_heading_error:.3f} rad with {alone.collisions} collisions")
+    return Outcome(measured, passed, fig, note, table="\n".join(table), summary=summary)

@@ -2,7 +2,7 @@
 
     snakelab reproduce [--quick] [--only R1,R2] [--out DIR] [--seed N] [--strict]
     snakelab course build [--check]
-    snakelab grade PATH.ipynb [--json] [--timeout S]
+    snakelab grade PATH.ipynb [--json] [--timeout S] [--case-timeout S] [--cell-timeout S]
     snakelab train tracking [--steps N] [--seed S] [--out FILE] [--no-progress]
     snakelab train avoidance [--steps N] [--seed S] [--out FILE] [--no-progress]
     snakelab version
@@ -113,7 +113,23 @@ def _train_avoidance(args: argparse.Namespace, command: str) -> None:
 def _cmd_grade(args: argparse.Namespace) -> int:
     from snakelab.grading.notebook import grade_notebook_cli
 
-    return grade_notebook_cli(args.path, as_json=args.json, timeout=args.timeout)
+    cell = args.timeout if args.cell_timeout is None else args.cell_timeout
+    return grade_notebook_cli(args.path, as_json=args.json, timeout=cell,
+                              notebook_timeout=args.timeout, case_timeout=args.case_timeout)
+
+
+def _positive_seconds(flag: str):
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            value = float("nan")
+        if not value > 0 or value == float("inf"):
+            raise argparse.ArgumentTypeError(f"{flag} must be a positive number of seconds, "
+                                             f"got {text!r}")
+        return value
+
+    return parse
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -140,7 +156,12 @@ def build_parser() -> argparse.ArgumentParser:
     grd = sub.add_parser("grade", help="execute a student notebook in a fresh kernel and grade it")
     grd.add_argument("path", help="the notebook (.ipynb)")
     grd.add_argument("--json", action="store_true", help="print the scores as JSON")
-    grd.add_argument("--timeout", type=float, default=600.0, help="seconds per cell (default 600)")
+    grd.add_argument("--timeout", type=_positive_seconds("--timeout"), default=300.0,
+                     help="seconds for the whole notebook: cells, cases and restarts (default 300)")
+    grd.add_argument("--case-timeout", type=_positive_seconds("--case-timeout"), default=10.0,
+                     help="seconds per graded case; the kernel is killed past it (default 10)")
+    grd.add_argument("--cell-timeout", type=_positive_seconds("--cell-timeout"), default=None,
+                     help="seconds per notebook cell (default: the notebook's --timeout)")
     grd.set_defaults(func=_cmd_grade)
 
     trn = sub.add_parser("train", help="train a task's network and save it")

@@ -230,8 +230,25 @@ def close(rtol: float = 1e-6, atol: float = 1e-9) -> Callable[[Any, Any], tuple[
 
 
 # -- checking ---------------------------------------------------------------------------------
+class RemoteError(Exception):
+    """An exception raised by the learner's code in its kernel, known by name and text only."""
+
+    def __init__(self, ename: str, evalue: str):
+        super().__init__(evalue)
+        self.ename = ename
+
+
+def _ename(exc: BaseException) -> str:
+    return exc.ename if isinstance(exc, RemoteError) else type(exc).__name__
+
+
 def _not_attempted(exc: BaseException) -> bool:
-    return isinstance(exc, NotImplementedError)
+    return _ename(exc) == "NotImplementedError"
+
+
+#: ``run_case(k, case) -> (kind, value)``: kind "ok" (value = the answer), "error" (value = the
+#: exception), "timeout", or a stop of the whole run: "died" / "deadline" (value = the message).
+CaseRunner = Callable[[int, Case], tuple[str, Any]]
 
 
 def check(exercise: Exercise, student_fn: Any, *, verbose: bool = True) -> ExerciseResult:
@@ -246,36 +263,69 @@ def check(exercise: Exercise, student_fn: Any, *, verbose: bool = True) -> Exerc
         :class:`ExerciseResult`. Never raises because of the learner's code.
     """
     ex = exercise
+    if not callable(student_fn):
+        return score(ex, None, verbose=verbose, missing=fmt(student_fn))
+
+    def run_case(k: int, case: Case) -> tuple[str, Any]:
+        return call_with_timeout(student_fn, copy.deepcopy(case.args),
+                                 copy.deepcopy(case.kwargs), ex.timeout)
+
+    return score(ex, run_case, verbose=verbose)
+
+
+def score(exercise: Exercise, run_case: CaseRunner | None, *, verbose: bool = True,
+          missing: str = "nothing", cases: Sequence[Case] | None = None,
+          timeout: float | None = None) -> ExerciseResult:
+    """Score ``exercise`` with answers from ``run_case`` (see :data:`CaseRunner`).
+
+    :func:`check` runs the learner's function in this process; ``snakelab grade`` gets the
+    answers from the learner's kernel (:mod:`snakelab.grading.notebook`). Expected values are
+    computed here, from the reference.
+
+    Args:
+        exercise: the exercise.
+        run_case: gives the learner's answer to one case; None: the function is missing.
+        verbose: print a header and one line per case.
+        missing: how the missing function's value reads (feedback when ``run_case`` is None).
+        cases: the cases (default ``exercise.cases()``).
+        timeout: the per-case limit quoted in the feedback (default ``exercise.timeout``).
+    """
+    ex = exercise
+    limit = ex.timeout if timeout is None else timeout
     results: list[CaseResult] = []
     status = None
-    if not callable(student_fn):
+    if run_case is None:
         results.append(CaseResult("-", False, f"✗ {ex.id}: `{ex.name}` is not a function "
-                                  f"(got {fmt(student_fn)}); define it in the exercise cell"))
+                                  f"(got {missing}); define it in the exercise cell"))
         status = "missing"
     else:
-        cases = list(ex.cases())
+        cases = list(ex.cases() if cases is None else cases)
         for k, case in enumerate(cases, start=1):
             expected = ex.reference(*copy.deepcopy(case.args), **copy.deepcopy(case.kwargs))
-            kind, got = call_with_timeout(student_fn, copy.deepcopy(case.args),
-                                          copy.deepcopy(case.kwargs), ex.timeout)
+            kind, got = run_case(k, case)
             tag = f"{ex.id} case {k} ({case.label})"
             if kind == "error" and k == 1 and _not_attempted(got):
                 results = [CaseResult(c.label, False, "") for c in cases]
                 results[0] = CaseResult(case.label, False,
-                                        f"· {ex.id}: not attempted yet ({type(got).__name__}: "
+                                        f"· {ex.id}: not attempted yet ({_ename(got)}: "
                                         f"{got}) – 0 of {len(cases)} cases")
                 status = "not attempted"
                 break
-            if kind == "timeout":
-                msg = (f"✗ {tag}: expected {fmt(expected)}, got no answer within {ex.timeout:g} s "
-                       f"(endless loop?) – hint: {ex.hint}")
+            if kind in ("timeout", "died", "deadline"):
+                if kind == "timeout":
+                    msg = (f"✗ {tag}: expected {fmt(expected)}, got no answer within {limit:g} s "
+                           f"(endless loop?) – hint: {ex.hint}")
+                    after = f"the time-out of case {k}"
+                else:
+                    msg = f"✗ {tag}: {got}"
+                    after = "this"
                 results.append(CaseResult(case.label, False, msg))
                 results += [CaseResult(c.label, False, f"✗ {ex.id} case {j} ({c.label}): not run "
-                                       f"after the time-out of case {k}")
+                                       f"after {after}")
                             for j, c in enumerate(cases[k:], start=k + 1)]
                 break
             if kind == "error":
-                msg = (f"✗ {tag}: expected {fmt(expected)}, got {type(got).__name__}: "
+                msg = (f"✗ {tag}: expected {fmt(expected)}, got {_ename(got)}: "
                        f"{str(got)[:80]} – hint: {ex.hint}")
                 results.append(CaseResult(case.label, False, msg))
                 continue
@@ -289,6 +339,20 @@ def check(exercise: Exercise, student_fn: Any, *, verbose: bool = True) -> Exerc
                 msg = (f"✗ {tag}: expected {fmt(expected)}, got {fmt(got)}"
                        f"{' – ' + why if why else ''} – hint: {ex.hint}")
             results.append(CaseResult(case.label, bool(ok), msg))
+    return _finish(ex, results, status, verbose)
+
+
+def zero(exercise: Exercise, reason: str, status: str = "failed", n_cases: int | None = None,
+         verbose: bool = False) -> ExerciseResult:
+    """0 points for ``exercise`` with one line of feedback (delegation, a dead kernel, …)."""
+    n = len(exercise.cases()) if n_cases is None else n_cases
+    results = [CaseResult("-", False, f"✗ {exercise.id}: {reason}")]
+    results += [CaseResult("-", False, "") for _ in range(max(n, 1) - 1)]
+    return _finish(exercise, results, status, verbose)
+
+
+def _finish(ex: Exercise, results: list[CaseResult], status: str | None,
+            verbose: bool) -> ExerciseResult:
     n = max(len(results), 1)
     passed = sum(r.passed for r in results)
     earned = ex.points * passed / n

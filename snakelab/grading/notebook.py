@@ -1,11 +1,33 @@
-"""Grade a learner's notebook: execute it in a fresh Jupyter kernel, then grade inside it.
+"""Grade a learner's notebook from outside: the verdicts are computed in the grader's process.
 
-:func:`grade_notebook` reads the notebook, appends one cell that calls
-:func:`snakelab.grading.grade` on the kernel's namespace and prints the result as JSON on a
-marked line, executes everything with ``nbclient`` in a new ``python3`` kernel (working
-directory = the notebook's folder; cells that raise do not stop the run; a cell that runs past
-the time limit is interrupted and the run goes on) and reads the scores from that last cell's
-output only. Nothing of the learner's code runs outside that kernel.
+:func:`grade_notebook` (behind ``snakelab grade``)
+
+1. reads the notebook and looks at the learner's code cells for delegation (imports of
+   :mod:`snakelab.grading`, the solution notebooks, functions' code objects; see
+   :mod:`snakelab.grading.delegation`): such an exercise scores 0, with the reason;
+2. starts a fresh ``python3`` kernel (working directory = the notebook's folder) and runs
+   :data:`PRELUDE` there: ``snakelab.grading`` becomes a stand-in whose ``check`` and ``grade``
+   only print that the self-check is skipped, and the plain-data codec
+   (:mod:`snakelab.grading.wire`) is defined;
+3. runs every code cell but the grading cell (``grade(N, globals())``), each with a hard limit;
+   a cell past its limit, or one that kills the kernel (``os._exit``), is skipped: the kernel is
+   killed, a new one is started and the cells before it are run again;
+4. for every case of every exercise, sends only the case's inputs as JSON text, has the kernel
+   call the learner's function and publish the answer as a ``display_data`` message of MIME type
+   :data:`ANSWER_MIME` tagged with a random per-run token, and compares that answer with the
+   reference computed here. A case past ``case_timeout`` s is stopped by killing the kernel.
+
+Why ``display_data`` and not a marked line on stdout: the answer then travels on its own
+message, apart from whatever the learner prints (``print('.', end='')`` once hid the marked
+line), it needs no parsing of text, and it holds the JSON text whole (IOPub messages are not
+truncated). Anything the learner's code does in its kernel (patching numpy, json or snakelab,
+replacing ``grade``) changes only the answers it sends; nothing from the kernel is unpickled or
+executed here (:func:`snakelab.grading.wire.loads` builds plain data only).
+
+Limits: every wait on the kernel counts against ``notebook_timeout`` (default 300 s); when it is
+used up, or the kernel dies during an exercise, every exercise finished before keeps its
+grade, the case that was running scores 0 with "time limit" / "kernel died during exercise
+X.Y", and grading goes on in a new kernel while time is left.
 
 The chapter comes from the notebook metadata ``{"snakelab": {"chapter": N}}`` or, failing that,
 from the number the file name starts with (``01_serpentine_gait.ipynb`` → 1).
@@ -13,18 +35,72 @@ from the number the file name starts with (``01_serpentine_gait.ipynb`` → 1).
 
 from __future__ import annotations
 
+import ast
+import inspect
 import json
+import os
 import re
+import secrets
 import sys
+import time
 from pathlib import Path
 from typing import Any
 
+#: Kept for compatibility: the marker of the old in-kernel grading cell's output line.
 MARKER = "SNAKELAB-GRADE-JSON:"
+#: MIME type of the answers the kernel publishes.
+ANSWER_MIME = "application/x-snakelab-answer"
+#: s, default hard limit per case (an exercise with a larger ``timeout`` keeps its own).
+CASE_TIMEOUT = 10.0
+#: s, default hard limit for the whole notebook (cells, cases and restarts).
+NOTEBOOK_TIMEOUT = 300.0
 
-_GRADE_CELL = """\
-import json as _snakelab_json
-from snakelab.grading import grade as _snakelab_grade
-print({marker!r} + _snakelab_json.dumps(_snakelab_grade({chapter}, globals(), verbose=False).to_dict()))
+#: Run first in the learner's kernel (``{wire}`` and ``{mime}`` filled in).
+PRELUDE = """\
+def _snakelab_prelude():
+    import sys, types, json
+    stub = types.ModuleType("snakelab.grading")
+    stub.__path__ = []
+    def skipped(*args, **kwargs):
+        print("(self-check skipped: `snakelab grade` grades this notebook from outside)")
+    stub.check = stub.grade = skipped
+    sys.modules["snakelab.grading"] = stub
+    import snakelab
+    snakelab.grading = stub
+    wire = types.ModuleType("_snakelab_wire")
+    exec({wire!r}, wire.__dict__)
+    user = globals()
+
+    def publish(message, token):
+        from IPython.display import publish_display_data
+        try:
+            text = json.dumps(message, allow_nan=True)
+        except BaseException as exc:
+            text = json.dumps({{"status": "error", "ename": type(exc).__name__,
+                               "evalue": "the answer cannot be sent: " + str(exc)[:200]}})
+        publish_display_data({{{mime!r}: text}}, metadata={{"token": token}})
+
+    def call(name, payload, token):
+        try:
+            args, kwargs = wire.loads(payload)
+            value = user[name](*args, **kwargs)
+            message = {{"status": "ok", "value": wire.encode(value)}}
+        except BaseException as exc:
+            message = {{"status": "error", "ename": type(exc).__name__, "evalue": str(exc)[:300]}}
+        publish(message, token)
+
+    def probe(names, token):
+        found = {{}}
+        for name in names:
+            value = user.get(name)
+            found[name] = None if callable(value) else repr(value)[:60]
+        publish({{"status": "ok", "value": wire.encode(found)}}, token)
+
+    return call, probe
+
+
+_snakelab_call, _snakelab_probe = _snakelab_prelude()
+del _snakelab_prelude
 """
 
 
@@ -44,55 +120,257 @@ def notebook_chapter(nb: Any, path: Path) -> int:
                         f"no leading number in the file name")
 
 
-def grade_notebook(path: str | Path, timeout: float = 600.0, kernel_name: str = "python3") -> dict:
-    """Execute ``path`` in a fresh kernel and grade it.
+def is_grading_cell(source: str) -> bool:
+    """True for the cell that calls ``grade(N, globals())`` at the top level."""
+    from snakelab.grading.delegation import _python
+
+    try:
+        tree = ast.parse(_python(source))
+    except SyntaxError:
+        return False
+    for stmt in tree.body:
+        value = getattr(stmt, "value", None)
+        if isinstance(value, ast.Call) and isinstance(value.func, ast.Name) \
+                and value.func.id == "grade":
+            return True
+    return False
+
+
+class _Grader:
+    """One grading run: the kernel, the time budget and the cells to replay after a kill."""
+
+    def __init__(self, session, cells, cell_timeout: float, notebook_timeout: float,
+                 case_timeout: float):
+        self.session = session
+        self.cells = cells                     # [(index, source)]
+        self.cell_timeout = cell_timeout
+        self.notebook_timeout = notebook_timeout
+        self.case_timeout = case_timeout
+        self.used = 0.0                        # s spent waiting on the kernel
+        self.token = secrets.token_hex(16)
+        self.good: list[tuple[int, str]] = []  # cells that ran to their end (replayed)
+        self.cell_errors: list[str] = []
+        self.fresh = False                     # the kernel must be restarted before use
+
+    @property
+    def left(self) -> float:
+        return self.notebook_timeout - self.used
+
+    def _run(self, code: str, limit: float, mimes: tuple[str, ...] = ()):
+        res = self.session.run(code, timeout=max(min(limit, self.left), 0.0), mimes=mimes)
+        self.used += res.elapsed
+        return res
+
+    def _start(self) -> None:
+        from snakelab.grading import wire
+
+        if self.session.km is not None:
+            self.session.kill()
+        self.session.start()
+        # the grader's own set-up: not counted against the learner's time
+        res = self.session.run(PRELUDE.format(wire=inspect.getsource(wire), mime=ANSWER_MIME), 60.0)
+        if res.status != "ok":
+            raise NotebookError(f"cannot prepare the kernel: {res.status} {res.error}")
+
+    def _replay(self) -> bool:
+        """New kernel, the good cells again; False if the time ran out."""
+        self._start()
+        good, self.good = self.good, []
+        for index, source in good:
+            if self.left <= 0:
+                return False
+            self._cell(index, source, replay=True)
+        return self.left > 0
+
+    def _cell(self, index: int, source: str, replay: bool = False) -> str:
+        limit = min(self.cell_timeout, self.left)
+        res = self._run(source, limit)
+        if res.status in ("ok", "error"):
+            self.good.append((index, source))
+            if res.status == "error" and not replay:
+                ename, evalue = res.error or ("", "")
+                self.cell_errors.append(f"cell {index}: {ename}: {evalue[:120]}")
+            return res.status
+        if res.status == "timeout":
+            if self.left <= 0:
+                why = f"the notebook's time limit ({self.notebook_timeout:g} s) ran out here"
+            else:
+                why = f"stopped after the cell time limit of {limit:g} s; skipped"
+        else:
+            why = "the kernel died here (os._exit, a crash or out of memory); skipped"
+        self.cell_errors.append(f"cell {index}: {why}" + (" (on a re-run)" if replay else ""))
+        self.fresh = True
+        return res.status
+
+    def run_cells(self) -> None:
+        self._start()
+        for index, source in self.cells:
+            if self.left <= 0:
+                self.cell_errors.append(f"cell {index}: not run, the notebook's time limit "
+                                        f"({self.notebook_timeout:g} s) ran out")
+                continue
+            if self.fresh:
+                self.fresh = False
+                if not self._replay():
+                    continue
+            self._cell(index, source)
+
+    def _answer(self, res) -> tuple[str, Any]:
+        from snakelab.grading import wire
+        from snakelab.grading.core import RemoteError
+
+        mine = [d for d in res.displays if d["metadata"].get("token") == self.token]
+        if not mine:
+            return "error", RemoteError("NoAnswer", "the kernel sent no answer")
+        try:
+            message = json.loads(mine[-1]["data"]) if isinstance(mine[-1]["data"], str) else None
+            if not isinstance(message, dict):
+                raise wire.WireError("the answer is not a message")
+            if message.get("status") == "ok":
+                return "ok", wire.decode(message.get("value"))
+            return "error", RemoteError(str(message.get("ename"))[:80],
+                                        str(message.get("evalue"))[:300])
+        except (ValueError, TypeError, RecursionError) as exc:
+            return "error", RemoteError("WireError", f"the answer cannot be read: {exc}")
+
+    def _ready(self) -> bool:
+        if self.left <= 0:
+            return False
+        if self.fresh:
+            self.fresh = False
+            return self._replay()
+        return self.left > 0
+
+    def probe(self, names: list[str]) -> dict[str, str | None] | None:
+        if not self._ready():
+            return None
+        res = self._run(f"_snakelab_probe({names!r}, {self.token!r})", 30.0, (ANSWER_MIME,))
+        if res.status != "ok":
+            self.fresh = True
+            return None
+        kind, value = self._answer(res)
+        return value if kind == "ok" and isinstance(value, dict) else None
+
+    def case_runner(self, ex, limit: float):
+        from snakelab.grading import wire
+        from snakelab.grading.core import RemoteError
+
+        def run_case(k, case):
+            if self.fresh and not self._ready():
+                return "deadline", self._deadline_message(ex)
+            if self.left <= 0:
+                return "deadline", self._deadline_message(ex)
+            payload = wire.dumps((tuple(case.args), dict(case.kwargs)))
+            res = self._run(f"_snakelab_call({ex.name!r}, {payload!r}, {self.token!r})", limit,
+                            (ANSWER_MIME,))
+            if res.status == "ok":
+                return self._answer(res)
+            self.fresh = True
+            if res.status == "timeout":
+                if self.left <= 0:
+                    return "deadline", self._deadline_message(ex)
+                return "timeout", None
+            if res.status == "died":
+                return "died", (f"kernel died during exercise {ex.id} (os._exit, a crash or out "
+                                f"of memory?) – hint: {ex.hint}")
+            return "error", RemoteError(*(res.error or ("Error", "")))
+
+        return run_case
+
+    def _deadline_message(self, ex) -> str:
+        return (f"time limit: the notebook's {self.notebook_timeout:g} s ran out during "
+                f"exercise {ex.id}")
+
+
+def grade_notebook(path: str | Path, timeout: float = 600.0, kernel_name: str = "python3", *,
+                   notebook_timeout: float = NOTEBOOK_TIMEOUT,
+                   case_timeout: float = CASE_TIMEOUT) -> dict:
+    """Execute ``path`` in a fresh kernel and grade it from this process.
 
     Args:
         path: the notebook (.ipynb).
-        timeout: seconds allowed per cell.
+        timeout: s allowed per cell.
         kernel_name: Jupyter kernel to start.
+        notebook_timeout: s allowed for the whole notebook (every wait on the kernel).
+        case_timeout: s allowed per case (an exercise with a larger own limit keeps it).
 
     Returns:
         The grade as a dict (see :meth:`snakelab.grading.GradeTable.to_dict`) plus
-        ``"notebook"`` and ``"cell_errors"`` (one line per cell that raised).
+        ``"notebook"``, ``"cell_errors"`` (one line per cell that raised, was stopped or
+        killed the kernel), ``"delegation"`` (one line per finding), ``"limits"``,
+        ``"elapsed"`` (s) and ``"kernel_starts"``.
 
     Raises:
-        NotebookError: the notebook cannot be read or run, or the grading cell gave no result.
+        NotebookError: the notebook cannot be read or no kernel can be started.
     """
     import nbformat
 
-    from snakelab.grading.execute import notebook_client
+    from snakelab.grading.core import GradeTable, score, zero
+    from snakelab.grading.delegation import find_delegation
+    from snakelab.grading.kernel import KernelSession
+    from snakelab.grading.registry import chapter as chapter_exercises
 
+    for name, value in (("timeout", timeout), ("notebook_timeout", notebook_timeout),
+                        ("case_timeout", case_timeout)):
+        if not (isinstance(value, (int, float)) and value > 0):
+            raise ValueError(f"{name} must be a positive number of seconds, got {value!r}")
+    t_start = time.monotonic()
     nb_path = Path(path)
     try:
         nb = nbformat.read(nb_path, as_version=4)
     except Exception as exc:  # noqa: BLE001 - any reading problem means "cannot run"
         raise NotebookError(f"cannot read {nb_path}: {type(exc).__name__}: {exc}") from exc
-    chapter = notebook_chapter(nb, nb_path)
-    nb.cells.append(nbformat.v4.new_code_cell(_GRADE_CELL.format(marker=MARKER, chapter=chapter)))
-    client = notebook_client(nb, timeout=timeout, cwd=nb_path.parent, kernel_name=kernel_name,
-                             allow_errors=True, interrupt_on_timeout=True)
+    number = notebook_chapter(nb, nb_path)
     try:
-        client.execute()
-    except Exception as exc:  # noqa: BLE001 - dead kernel, missing kernel, …
-        raise NotebookError(f"cannot run {nb_path}: {type(exc).__name__}: {exc}") from exc
-    errors = []
-    for k, cell in enumerate(nb.cells[:-1]):
-        for out in cell.get("outputs", []):
-            if out.get("output_type") == "error":
-                errors.append(f"cell {k}: {out.get('ename')}: {str(out.get('evalue'))[:120]}")
-    result = None
-    for out in nb.cells[-1].get("outputs", []):
-        if out.get("output_type") == "stream":
-            for line in out.get("text", "").splitlines():
-                if line.startswith(MARKER):
-                    result = json.loads(line[len(MARKER):])
-        elif out.get("output_type") == "error":
-            raise NotebookError(f"the grading cell failed: {out.get('ename')}: {out.get('evalue')}")
-    if result is None:
-        raise NotebookError("the grading cell printed no result")
+        exercises = chapter_exercises(number)
+    except ValueError as exc:
+        raise NotebookError(str(exc)) from exc
+    cells = [(k, c.source) for k, c in enumerate(nb.cells)
+             if c.cell_type == "code" and not is_grading_cell(c.source)]
+    findings = find_delegation(cells, {ex.name for ex in exercises})
+    everywhere = [f for f in findings if f.function is None]
+
+    session = KernelSession(nb_path.parent, kernel_name=kernel_name, env=dict(os.environ))
+    grader = _Grader(session, cells, float(timeout), float(notebook_timeout), float(case_timeout))
+    results = []
+    try:
+        try:
+            grader.run_cells()
+        except Exception as exc:  # noqa: BLE001 - no kernel, missing kernel spec, …
+            if isinstance(exc, NotebookError):
+                raise
+            raise NotebookError(f"cannot run {nb_path}: {type(exc).__name__}: {exc}") from exc
+        probe = None
+        for ex in exercises:
+            own = [f for f in findings if f.function == ex.name] + everywhere
+            if own:
+                results.append(zero(ex, f"scored 0: the answer delegates to the grader – {own[0]}"
+                                    f"{f' (and {len(own) - 1} more)' if len(own) > 1 else ''}"))
+                continue
+            if probe is None or grader.fresh:
+                probe = grader.probe([e.name for e in exercises])
+            if probe is None:
+                reason = (f"time limit: the notebook's {grader.notebook_timeout:g} s ran out "
+                          f"before exercise {ex.id}" if grader.left <= 0 else
+                          f"kernel died before exercise {ex.id}")
+                results.append(zero(ex, reason))
+                continue
+            if probe.get(ex.name, "None") is not None:
+                results.append(score(ex, None, verbose=False, missing=probe.get(ex.name, "None")))
+                continue
+            limit = max(grader.case_timeout, ex.timeout)
+            results.append(score(ex, grader.case_runner(ex, limit), verbose=False,
+                                 timeout=limit))
+    finally:
+        session.kill()
+    result = GradeTable(number, results).to_dict()
     result["notebook"] = str(nb_path)
-    result["cell_errors"] = errors
+    result["cell_errors"] = grader.cell_errors
+    result["delegation"] = [str(f) for f in findings]
+    result["limits"] = {"cell": float(timeout), "case": float(case_timeout),
+                        "notebook": float(notebook_timeout)}
+    result["elapsed"] = round(time.monotonic() - t_start, 2)
+    result["kernel_starts"] = session.starts
     return result
 
 
@@ -108,14 +386,26 @@ def format_result(result: dict) -> str:
     lines.append(f"  total {result['earned']:.1f}/{result['total']:.1f} ({result['percent']:.0f} %)")
     for err in result["cell_errors"]:
         lines.append(f"  note: {err}")
+    for finding in result.get("delegation", []):
+        lines.append(f"  delegation: {finding}")
     return "\n".join(lines)
 
 
-def grade_notebook_cli(path: str, as_json: bool = False, timeout: float = 600.0) -> int:
+def grade_notebook_cli(path: str, as_json: bool = False, timeout: float = 600.0, *,
+                       notebook_timeout: float = NOTEBOOK_TIMEOUT,
+                       case_timeout: float = CASE_TIMEOUT) -> int:
     """Entry point of ``snakelab grade``: print the grade; exit code 0, or 2 if the notebook
-    cannot be run at all (a low score is not an error)."""
+    cannot be run at all (a low score is not an error).
+
+    Args:
+        path: the notebook.
+        as_json: print JSON instead of the table.
+        timeout: s per cell; notebook_timeout: s for the whole notebook; case_timeout: s per
+            case (see :func:`grade_notebook`).
+    """
     try:
-        result = grade_notebook(path, timeout=timeout)
+        result = grade_notebook(path, timeout=timeout, notebook_timeout=notebook_timeout,
+                                case_timeout=case_timeout)
     except NotebookError as exc:
         print(f"snakelab grade: {exc}", file=sys.stderr)
         return 2

@@ -48,3 +48,16 @@ def test_sliced_get_msg_delivers_and_times_out():
             ctx.term()
 
     asyncio.run(scenario())
+
+
+def test_grading_kernels_run_over_ipc_in_a_private_folder():
+    import os
+
+    from snakelab.grading.execute import SlicedPollKernelManager
+
+    km = SlicedPollKernelManager(kernel_name="python3")
+    if os.name == "posix":
+        assert km.transport == "ipc" and os.path.isabs(km.ip)
+        assert os.path.isdir(os.path.dirname(km.ip))
+    else:
+        assert km.transport == "tcp"

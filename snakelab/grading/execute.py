@@ -21,6 +21,10 @@ changes nothing else: the total wait per call is still the caller's time-out.
 
 from __future__ import annotations
 
+import os
+import shutil
+import tempfile
+import weakref
 from pathlib import Path
 from queue import Empty
 from time import monotonic
@@ -59,12 +63,35 @@ class SlicedPollKernelClient(AsyncKernelClient):
     control_channel_class = Type(SlicedPollChannel)  # type: ignore[assignment]
 
 
+def use_ipc(manager) -> None:
+    """Switch a kernel manager that has not started its kernel to IPC transport (Unix sockets
+    in a fresh private temporary folder, removed with the manager), where the platform has it.
+
+    A grading kernel always runs on the grader's machine, so it needs no TCP port: IPC keeps
+    other users of a shared machine off its sockets, and ipykernel no longer warns that the
+    kernel "is running over TCP without encryption". The socket path must be absolute:
+    jupyter_client's default IPC name is relative, and kernel and client would resolve it
+    against different working directories.
+    """
+    if os.name != "posix" or manager.transport != "tcp":
+        return
+    folder = tempfile.mkdtemp(prefix="snakelab-kernel-")
+    manager.transport = "ipc"
+    manager.ip = os.path.join(folder, "k")
+    weakref.finalize(manager, shutil.rmtree, folder, ignore_errors=True)
+
+
 class SlicedPollKernelManager(AsyncKernelManager):
-    """Kernel manager that hands out :class:`SlicedPollKernelClient` clients."""
+    """Kernel manager that hands out :class:`SlicedPollKernelClient` clients, over IPC
+    (:func:`use_ipc`)."""
 
     client_class = DottedObjectName("snakelab.grading.execute.SlicedPollKernelClient")
     # the async manager's factory does not follow client_class; set both
     client_factory = Type(SlicedPollKernelClient, klass=AsyncKernelClient)
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__(**kwargs)
+        use_ipc(self)
 
 
 def notebook_client(nb, *, timeout: float, cwd: str | Path, kernel_name: str = "python3",
@@ -86,4 +113,4 @@ def notebook_client(nb, *, timeout: float, cwd: str | Path, kernel_name: str = "
 
 
 __all__ = ["POLL_SLICE", "SlicedPollChannel", "SlicedPollKernelClient", "SlicedPollKernelManager",
-           "notebook_client"]
+           "notebook_client", "use_ipc"]

@@ -69,7 +69,10 @@ class KernelSession:
     def start(self) -> None:
         from jupyter_client import KernelManager
 
+        from snakelab.grading.execute import use_ipc
+
         self.km = KernelManager(kernel_name=self.kernel_name)
+        use_ipc(self.km)
         kwargs: dict[str, Any] = {"cwd": self.cwd}
         if self.env is not None:
             kwargs["env"] = self.env

@@ -1,0 +1,147 @@
+"""The wall-following task of thesis §6.5 (snakelab.tasks.wall_following): short runs only."""
+
+import math
+
+import numpy as np
+import pytest
+
+from snakelab.sim2d import EightMaze
+from snakelab.tasks.wall_following import (PATHWAY, THESIS_TABLE_6_1, EventRateEncoder,
+                                           WallFollowing, WallFollowingParams, balance_weights,
+                                           body_width, check_walls, evaluate_wall_following,
+                                           load_wall_following, save_wall_following,
+                                           train_wall_following, wall_following_baselines,
+                                           wall_following_network, wall_reward)
+
+
+# -- reward (eq. 6.4) ------------------------------------------------------------------------
+def test_reward_is_cubic_and_opposite():
+    r = wall_reward([-2.0, 0.0, 1.0, 2.0])
+    assert r.shape == (4, 2)
+    np.testing.assert_allclose(r[:, 1], 0.00025 * np.array([-8.0, 0.0, 1.0, 8.0]))
+    np.testing.assert_allclose(r[:, 0], -r[:, 1])
+    np.testing.assert_allclose(wall_reward(0.5, 1.0), [-0.125, 0.125])
+
+
+def test_reward_sign_turns_away_from_the_near_wall():
+    # near the left wall (d > 0, left of travel) the right output (turns right) is rewarded
+    left, right = wall_reward(2.0)
+    assert right > 0 > left
+    with pytest.raises(ValueError, match="c_r"):
+        wall_reward(1.0, -1.0)
+
+
+def test_network_is_table_a5():
+    net = wall_following_network(0)
+    w = np.asarray(net.weights)
+    assert w.shape == (40, 2)
+    assert np.all((w >= 200.0) & (w <= 201.0))
+    s = net.stdp
+    assert (s.W_min, s.W_max, s.reward_factor, s.tau_n, s.tau_c) == (-1000.0, 10000.0, 0.00025,
+                                                                    200.0, 1000.0)
+
+
+def test_balance_weights_are_crossed():
+    w = balance_weights((5, 8))
+    left_cols = np.tile(np.arange(8) < 4, 5)
+    assert np.all(w[left_cols, 0] == 0) and np.all(w[left_cols, 1] > 0)   # left half -> right out
+    assert np.all(w[~left_cols, 1] == 0) and np.all(w[~left_cols, 0] > 0)
+    assert set(wall_following_baselines(0)) == {"hand-wired", "untrained"}
+
+
+# -- the maze and bad input ------------------------------------------------------------------
+def test_signed_distance_sign_and_inner_wall():
+    maze = EightMaze()
+    x, y, yaw = maze.start_pose(1)
+    left = np.array([x - math.sin(yaw), y + math.cos(yaw)])         # 1 m to the left of travel
+    assert maze.signed_distance(left) == pytest.approx(1.0)
+    # the centre line runs clockwise: the inner wall (smaller loop) is on the right
+    _, right_wall = maze.walls()
+    area = 0.5 * np.sum(right_wall[:, 0] * np.roll(right_wall[:, 1], -1)
+                        - np.roll(right_wall[:, 0], -1) * right_wall[:, 1])
+    assert area < 0 and abs(area) < 1065.7                          # inside the centre line
+
+
+def test_corridor_too_narrow_for_the_snake():
+    assert 0.3 < body_width() < 1.5
+    with pytest.raises(ValueError, match="width must leave the snake room"):
+        WallFollowing(WallFollowingParams(width=0.5))
+
+
+def test_start_pose_outside_the_corridor():
+    maze = EightMaze()
+    x, y, yaw = maze.start_pose(1)
+    out = (x - 2.6 * math.sin(yaw), y + 2.6 * math.cos(yaw), yaw)
+    with pytest.raises(ValueError, match="outside the corridor"):
+        WallFollowing(head_pose=out)
+    across = (x, y, yaw + math.pi / 2)                               # body through the wall
+    with pytest.raises(ValueError, match="module .* of the body"):
+        WallFollowing(head_pose=across)
+
+
+@pytest.mark.parametrize("bad, match", [(dict(wall_height=0.0), "wall_height"),
+                                        (dict(wall_height=-1.0), "wall_height"),
+                                        (dict(wall_height=math.nan), "wall_height"),
+                                        (dict(direction=0), "direction"),
+                                        (dict(width=7.0), "width"),
+                                        (dict(reset_distance=3.0), "reset_distance")])
+def test_bad_parameters(bad, match):
+    with pytest.raises(ValueError, match=match):
+        WallFollowingParams(**bad)
+
+
+def test_walls_that_cross_are_refused():
+    square = np.array([[0, 0], [4, 0], [4, 4], [0, 4]], float)
+    check_walls(square * 2 - 1, square)                               # nested: a corridor
+    with pytest.raises(ValueError, match="intersect"):
+        check_walls(square, square + 1.0)
+    bow = np.array([[0, 0], [4, 4], [4, 0], [0, 4]], float)
+    with pytest.raises(ValueError, match="right wall crosses itself"):
+        check_walls(square * 3 - 4, bow)
+    check_walls(*EightMaze().walls())
+
+
+# -- the loop ---------------------------------------------------------------------------------
+def test_event_encoder_is_8x5_of_the_top_80_rows():
+    enc = EventRateEncoder()
+    ev = np.zeros((128, 128), np.int8)
+    ev[80:, :] = 1                                                   # cropped away
+    assert np.all(enc.encode({"events": ev}) == 0)
+    ev[:16, :16] = -1                                                # top-left block, OFF events
+    r = enc.encode({"events": ev})
+    assert r.shape == (40,) and r[0] > 0 and np.all(r[1:] == 0)
+
+
+def test_short_training_alternates_and_records():
+    tr = train_wall_following(60, 0, params=WallFollowingParams(max_steps=30),
+                              weights_every=10)
+    assert tr.steps == 60
+    assert [e["direction"] for e in tr.episodes] == [1, -1]
+    assert [e["termination"] for e in tr.episodes] == ["step limit", None]
+    assert tr.weights.shape[1:] == (40, 2) and tr.weight_steps[-1] == 60
+    assert all(e["laps"] > 0 for e in tr.episodes)                   # it moves forward
+
+
+def test_untrained_leaves_at_the_first_turn_and_row():
+    ev = evaluate_wall_following(wall_following_baselines(0)["untrained"], 2.0, -1,
+                                 params=WallFollowingParams(max_steps=700))
+    assert ev.termination == "left the corridor" and not ev.finished
+    assert 0.02 < ev.laps < 0.1
+    row = ev.row()
+    assert set(row) == {"mean", "error", "length", "finished"}
+    assert row["mean"] == pytest.approx(ev.mean)                    # direction −1: inner on the left
+    assert ev.record.sensors["distance"].shape == (ev.steps,)
+    assert sorted(THESIS_TABLE_6_1) == [0.5, 1.0, 1.5, 2.0, 2.5, 3.0]
+
+
+def test_save_and_load(tmp_path):
+    net = wall_following_network(3)
+    save_wall_following(tmp_path / "w.npz", net, seed=3)
+    back, meta = load_wall_following(tmp_path / "w.npz")
+    np.testing.assert_array_equal(back.weights, net.weights)
+    assert meta["task"] == "wall following" and back.stdp.W_max == 10000.0
+    from snakelab.tasks.tracking import load_trained
+
+    with pytest.raises(ValueError, match="wall following"):
+        load_trained(tmp_path / "w.npz")
+    assert PATHWAY == "wall following"

@@ -20,8 +20,11 @@ The loop of Fig. 6.1 with one pathway (Fig. 6.21), every 50 ms (Table A.2):
   closer to the outer wall resulting in a negative distance", §6.5.6.1) and its right neuron
   turns left (§6.5.5) — which is the same behaviour. **c_r is Table A.5's λ**: both are
   0.00025, and the reward is written into the dopamine once, n = λ·r; this module hands the
-  network ±d³ and the network's ``reward_factor`` is c_r (applying both would make the
-  dopamine 4,000 times weaker than the tracking task's; ``docs/conventions.md``).
+  network ±d³ and the network's ``reward_factor`` is c_r. (Applying both, n = λ·c_r·d³,
+  would leave at most 9·10⁻⁷ of dopamine even with the head at the wall, d = 2.4 m: over a
+  thousand times less than the tracking task's λ·|r| ≤ 0.0015.) With c_r once, n reaches
+  0.0035 at the wall and 0.00025 at 1 m: the cube keeps a corridor about the middle almost
+  free of reward, as §6.5.3 intends.
 - **Reset** (§6.5.5): an episode ends when the head leaves the corridor, and the next one starts
   in the other direction. The thesis's "deviation distance of 0.25 m" cannot be the threshold:
   its own trained controller runs at mean errors of 0.25–0.41 m (Table 6.1) and finishes every
@@ -502,6 +505,7 @@ class WallFollowingTraining:
             (K, n_inputs, 2) matrices (pA).
         seed: the seed.
         wall_seconds: wall-clock s of the training loop.
+        control_period: s per step.
     """
 
     network: Any
@@ -510,6 +514,7 @@ class WallFollowingTraining:
     weights: np.ndarray
     seed: int
     wall_seconds: float = math.nan
+    control_period: float = 0.05
 
     @property
     def steps(self) -> int:
@@ -517,8 +522,8 @@ class WallFollowingTraining:
 
     @property
     def real_time_factor(self) -> float:
-        """Simulated s per wall-clock s of the training (50 ms per step)."""
-        return self.steps * 0.05 / self.wall_seconds
+        """Simulated s per wall-clock s of the training."""
+        return self.steps * self.control_period / self.wall_seconds
 
     def laps_finished(self) -> dict[int, int]:
         """Direction -> number of laps finished in training."""
@@ -588,7 +593,8 @@ def train_wall_following(steps: int = 30_000, seed: int = 0, *,
         start += rec.steps
     w_steps.append(start)
     w_hist.append(np.array(net.weights))
-    return WallFollowingTraining(net, eps, np.asarray(w_steps), np.asarray(w_hist), seed, wall)
+    return WallFollowingTraining(net, eps, np.asarray(w_steps), np.asarray(w_hist), seed, wall,
+                                 params.control_period)
 
 
 @dataclass

@@ -28,17 +28,20 @@ The loop of Fig. 6.1 with one pathway (Fig. 6.21), every 50 ms (Table A.2):
 - **Reset** (§6.5.5): an episode ends when the head leaves the corridor, and the next one starts
   in the other direction. The thesis's "deviation distance of 0.25 m" cannot be the threshold:
   its own trained controller runs at mean errors of 0.25–0.41 m (Table 6.1) and finishes every
-  lap. It reads as the wall: the robot is reset "once it hits the wall in either side". So by
+  lap. It reads as the wall — the robot is reset "once it hits the wall in either side" — and
+  "0.25 m" as a slip for 2.5 m, half the 5 m corridor (the thesis's Fig. 6.22 also shows
+  weights below its own W_min = −1000, so its numbers are not all consistent). So by
   default the head leaves the corridor when it touches a wall (a physics contact of module 0),
   or when its centre passes a wall's face, |d| ≥ width/2 − thickness/2 (2.45 m: half the
   corridor width, 2.5 m, less half the wall; a safety net, the wall stops the head first). A
-  reset at |d| ≥ 2.5 m alone could never fire, and one at the head's closest approach, 2.4 m,
-  misses a head that meets the wall at an angle (its corner touches, its centre stays farther
-  off, and it stalls there). ``reset_distance`` sets a distance instead (0.25 for the thesis's
+  reset at |d| ≥ 2.5 m alone could never fire: the head's centre gets no closer to a wall's
+  centre line than (thickness + module width)/2 = 0.1 m, and less close still when it meets
+  the wall at an angle. ``reset_distance`` sets a distance instead (0.25 for the thesis's
   literal reading). Episodes also end when a lap is finished (the head crosses the finish
   line — the start line, mid-way along segment 0 — after a whole lap), when the snake turns
   back (its lap progress falls 10 % of a lap behind its best), when it stalls (less than 1 m
-  of progress in 30 s) or at the step limit.
+  of progress in 30 s: e.g. circling in place, which a network that learned one turn only
+  does) or at the step limit.
 - **Metrics** per episode (Table 6.1): the mean signed distance, the mean |d| ("error"), the
   path length of the head, whether the lap was finished, the steps. Table 6.1's "mean" counts
   towards the inner wall as positive (the thesis's sign); :attr:`WallFollowingEvaluation.

@@ -155,3 +155,14 @@ def test_hand_wired_takes_the_first_turn(direction):
                                  params=WallFollowingParams(max_steps=700))
     assert ev.termination == "step limit" and ev.laps > 0.08
     assert ev.error < 0.6
+
+
+def test_evaluation_is_reproducible_and_leaves_the_network_alone():
+    net = wall_following_network(5)
+    before = np.array(net.weights)
+    p = WallFollowingParams(max_steps=40)
+    a = evaluate_wall_following(net, 1.0, 1, seed=2, params=p)
+    b = evaluate_wall_following(net, 1.0, 1, seed=2, params=p)
+    np.testing.assert_array_equal(a.record.sensors["distance"], b.record.sensors["distance"])
+    np.testing.assert_array_equal(net.weights, before)
+    assert a.termination == "step limit" and a.wall_height == 1.0

@@ -640,8 +640,9 @@ def evaluate_wall_following(network, wall_height: float = 2.0, direction: int = 
     """Run a network without learning for one lap of the maze with walls ``wall_height`` m high.
 
     Args:
-        network: a network (a plastic :class:`~snakelab.snn.RSTDPNetwork` is evaluated through
-            a frozen copy of its weights, so evaluation never changes it).
+        network: a network (an :class:`~snakelab.snn.RSTDPNetwork` is evaluated through a
+            fresh frozen copy of its weights, with Poisson inputs from ``seed``: evaluation never
+            changes it, and the same seed gives the same run).
         wall_height: m (Table 6.1: 0.5, 1, 1.5, 2, 2.5, 3).
         direction: +1 or −1.
         seed: seed of the Poisson inputs.
@@ -656,9 +657,11 @@ def evaluate_wall_following(network, wall_height: float = 2.0, direction: int = 
 
     params = (params if params is not None else WallFollowingParams()).with_(
         wall_height=wall_height, direction=direction, alternate=False)
-    if isinstance(network, RSTDPNetwork) and network.plastic:
-        network = wall_following_network(seed, plastic=False, weights=network.weights,
-                                         grid=(1, network.n_inputs))
+    if isinstance(network, RSTDPNetwork):       # a fresh frozen copy: the same seed, the same run
+        network = RSTDPNetwork(network.n_inputs, network.n_outputs, lif=network.lif,
+                               stdp=network.stdp, w_init=np.array(network.weights),
+                               rng=np.random.default_rng(check.integer("seed", seed, lo=0)),
+                               plastic=False)
     env = Environment(WallFollowing(params, gait=gait),
                       wall_following_stack(network, learn=False, gait=gait, encoder=encoder),
                       record=RecordOptions(body=record_body, sensors=("distance", *sensors)),

@@ -513,6 +513,9 @@ ROWS: dict[str, list[tuple[str, object]]] = {
     "sim2d.animate": [
         ("record", lambda: s2.animate("r")),
     ],
+    "sim2d.animation_html": [
+        ("animation", lambda: s2.animation_html("not an animation")),
+    ],
     "sim2d.draw_snake": [
         ("positions", lambda: s2.draw_snake(None, np.zeros(3), np.zeros(3))),
     ],
@@ -937,6 +940,7 @@ ROWS: dict[str, list[tuple[str, object]]] = {
 # Names with no row, and why. Anything not a callable entry point with arguments belongs here.
 EXEMPT: dict[str, str] = {
     # plain constants
+    "sim2d.PLAYER_GLYPHS": "a constant",
     "gait.JOINT_LIMIT": "constant", "cpg.MODELS": "constant", "cpg.METHODS": "constant",
     "snn.STATE_VERSION": "constant", "sim2d.GRAVITY": "constant", "sim3d.GL_BACKEND": "constant",
     "sim3d.CAMERAS": "constant", "tasks.CONTROLLERS_3D": "constant", "tasks.SETTLE": "constant",

@@ -245,3 +245,22 @@ def test_drawing_helpers(tmp_path):
     assert "<script" in html
     with pytest.raises(ValueError, match="trajectory"):
         plot_top_view(rec, trajectory="tail")
+
+
+def test_animation_html_needs_no_network():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.animation import FuncAnimation
+
+    from snakelab.sim2d import PLAYER_GLYPHS, animation_html
+
+    fig, ax = plt.subplots()
+    line, = ax.plot([0, 1])
+    anim = FuncAnimation(fig, lambda i: (line,), frames=3)
+    html = animation_html(anim, default_mode="once")
+    plt.close(fig)
+    assert "http" not in html and "font-awesome" not in html and 'class="fa' not in html
+    assert PLAYER_GLYPHS["fa-play"] in html and 'title="Play"' in html
+    with pytest.raises(TypeError, match="animation"):
+        animation_html("not an animation")

@@ -11,7 +11,7 @@
 """
 
 from snakelab._compat import moved
-from snakelab.sim2d.draw import animate, draw_snake, plot_top_view
+from snakelab.sim2d.draw import PLAYER_GLYPHS, animate, animation_html, draw_snake, plot_top_view
 from snakelab.sim2d.snake import GRAVITY, Snake2D, SnakeParams, SnakeRecord
 from snakelab.sim2d.world import Box, Contact, Cylinder, TargetBall, Wall, World
 from snakelab.sim2d.rays import cast_rays, ray_circle_hits, ray_segment_hits
@@ -22,7 +22,8 @@ from snakelab.sim2d.scenes import (EightMaze, add_boundary, draw_world, eight_ma
                                    turtle_polyline)
 
 __all__ = [
-    "GRAVITY", "Snake2D", "SnakeParams", "SnakeRecord", "animate", "draw_snake", "plot_top_view",
+    "GRAVITY", "PLAYER_GLYPHS", "Snake2D", "SnakeParams", "SnakeRecord", "animate", "animation_html",
+    "draw_snake", "plot_top_view",
     "Box", "Contact", "Cylinder", "TargetBall", "Wall", "World",
     "Camera", "CameraParams", "DVS", "DVSSensorParams", "ProximitySensorParams",
     "ProximitySensors", "Shading", "cast_rays", "dvs_events", "log_intensity", "luminance",

@@ -95,7 +95,7 @@ def plot_top_view(record: SnakeRecord, ax=None, snapshots: int = 3, module_lengt
 
 def animate(record: SnakeRecord, fps: int = 20, max_frames: int = 200, module_length: float = 0.35,
             module_width: float = 0.1, figsize=(6, 5)):
-    """A ``matplotlib.animation.FuncAnimation`` of the run (use ``.to_jshtml()`` in notebooks).
+    """A ``matplotlib.animation.FuncAnimation`` of the run (show it with :func:`animation_html`).
 
     Frames are taken every 1/fps s of simulated time, at most ``max_frames`` of them.
     """
@@ -131,3 +131,32 @@ def animate(record: SnakeRecord, fps: int = 20, max_frames: int = 200, module_le
     anim = FuncAnimation(fig, update, frames=frames, interval=1000 / fps, blit=True)
     plt.close(fig)
     return anim
+
+
+#: The player buttons of matplotlib's HTML animations, drawn with Unicode glyphs instead of the
+#: Font Awesome icons that matplotlib loads from a CDN (so the player works offline).
+PLAYER_GLYPHS = {"fa-minus": "−", "fa-plus": "+", "fa-fast-backward": "|◀◀",
+                 "fa-step-backward": "◀|", "fa-flip-horizontal": "◀", "fa-play": "▶",
+                 "fa-pause": "❚❚", "fa-step-forward": "|▶", "fa-fast-forward": "▶▶|"}
+
+
+def animation_html(animation, **kwargs) -> str:
+    """An animation as self-contained HTML (``animation.to_jshtml(**kwargs)``) that needs no
+    network: the icon font matplotlib links from a CDN is dropped and the player's buttons
+    show :data:`PLAYER_GLYPHS` instead; the buttons keep their titles."""
+    import re
+
+    to_html = getattr(animation, "to_jshtml", None)
+    if not callable(to_html):
+        raise TypeError(f"animation must be a matplotlib animation, got {type(animation).__name__}")
+    html = to_html(**kwargs)
+    html = re.sub(r'<link rel="stylesheet"\s+href="https?://[^"]*font-awesome[^"]*">', "", html)
+
+    def glyph(match: re.Match) -> str:
+        classes = match.group(1).split()
+        for c in classes:
+            if c in PLAYER_GLYPHS:
+                return PLAYER_GLYPHS[c]
+        return ""
+
+    return re.sub(r'<i class="([^"]*\bfa\b[^"]*)"></i>', glyph, html)

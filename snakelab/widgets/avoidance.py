@@ -42,7 +42,7 @@ import numpy as np
 
 from snakelab import _validate as check
 from snakelab.config import FAST
-from snakelab.sim2d import ProximitySensorParams, ProximitySensors
+from snakelab.sim2d import ProximitySensorParams, ProximitySensors, animation_html
 from snakelab.tasks.avoidance import (LEFT_SENSORS, RIGHT_SENSORS, AvoidanceEvaluation,
                                       AvoidanceParams, AvoidanceTraining, CowardNetwork,
                                       TrackingWithAvoidance, avoidance_network, avoidance_stack,
@@ -852,7 +852,7 @@ def avoidance_animation(evaluation: AvoidanceEvaluation, frames: int | None = No
 
     fig.tight_layout()
     anim = FuncAnimation(fig, update, frames=len(steps), interval=1000 / fps, blit=False)
-    html = anim.to_jshtml(fps=fps, default_mode="once")
+    html = animation_html(anim, fps=fps, default_mode="once")
     plt.close(fig)
     chosen = rec.selected[np.minimum(steps, len(rec.selected) - 1)]
     return AvoidanceAnimation(anim, html, steps, chosen)

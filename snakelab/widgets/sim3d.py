@@ -10,7 +10,7 @@ can check the numbers and the notebook cells stay thin. Durations and frame coun
 under :data:`snakelab.config.FAST`. Rendering is off-screen (``MUJOCO_GL``, chosen when
 :mod:`snakelab.sim3d` is imported).
 
-- :func:`frames_animation` a matplotlib animation of rendered frames (``.to_jshtml()``);
+- :func:`frames_animation` a matplotlib animation of rendered frames (``animation_html``);
 - :func:`robot_figure` the robot seen from the tracking and the head camera;
 - :func:`gait_angles_figure` the joint angles of (7.1) over time;
 - :func:`gait3d_params`, :func:`gait3d_demo` a gait from slider values and its short run;
@@ -43,7 +43,8 @@ GAITS: tuple[str, ...] = ("slithering", "rolling", "sidewinding")
 
 
 def frames_animation(frames, fps: float = 5.0, title: str = ""):
-    """A matplotlib animation of ``frames`` (F, H, W, 3); show it with ``HTML(a.to_jshtml())``."""
+    """A matplotlib animation of ``frames`` (F, H, W, 3); show it with
+    ``HTML(snakelab.sim2d.animation_html(a))`` (works offline)."""
     import matplotlib.pyplot as plt
     from matplotlib import animation
 

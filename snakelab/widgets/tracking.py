@@ -40,7 +40,7 @@ import numpy as np
 from snakelab import _validate as check
 from snakelab.coding import image_to_rates
 from snakelab.config import FAST
-from snakelab.sim2d import Camera, red_mask
+from snakelab.sim2d import Camera, animation_html, red_mask
 from snakelab.tasks import double_sine, ladder_path, tracking_arena, training_sine, zigzag_path
 from snakelab.tasks.plots import plot_paths, plot_weight_history, plot_weight_map
 from snakelab.tasks.tracking import (TRAINING, MaskEncoder, TrackingEvaluation, TrackingTraining,
@@ -611,6 +611,6 @@ def tracking_animation(evaluations: dict[str, TrackingEvaluation], frames: int |
 
     fig.tight_layout()
     anim = FuncAnimation(fig, update, frames=len(steps), interval=1000 / fps, blit=False)
-    html = anim.to_jshtml(fps=fps, default_mode="once")
+    html = animation_html(anim, fps=fps, default_mode="once")
     plt.close(fig)
     return TrackingAnimation(anim, html, steps, images)

@@ -29,6 +29,8 @@ from snakelab.cpg.scalar import count_operations, time_step
 from snakelab.reproduce.registry import Context, Outcome, experiment, worst_summary
 
 DT = 0.005
+#: R7a's bound on the CPG's worst peak-torque ratio at a transition between moving gaits.
+R7A_MAX_RATIO = 1.5
 
 # One-release shims (0.2.0): the runs and base gaits of R6/R7a moved to snakelab.tasks
 # (snakelab.tasks.transitions), the torque ratio to snakelab.analysis.
@@ -259,9 +261,10 @@ def _largest_setpoint_step(rec, t_switch: float) -> float:
 
 @experiment("R7a", title="torque at transitions (planar)",
             thesis="Figs. 4.9–4.12: CPG transitions avoid the torque spikes of sinusoid switching",
-            criterion="for every transition, the CPG's worst peak-torque ratio (second after the "
-                      "switch ÷ steady peak before, switch times over one period) < the sinusoid's "
-                      "worst, and < 1.5")
+            criterion="for every transition between moving gaits, the CPG's worst peak-torque ratio "
+                      "(second after the switch ÷ steady peak before, switch times over one period) "
+                      "< the sinusoid's worst, and < 1.5; for the start-up from rest, the CPG's worst "
+                      "(first second ÷ steady peak of the gait it starts into) < the sinusoid's")
 def r7a_planar_torque(ctx: Context) -> Outcome:
     import matplotlib.pyplot as plt
 
@@ -316,7 +319,8 @@ def r7a_planar_torque(ctx: Context) -> Outcome:
                 tasks.new_steady_ratio(rec, t) for rec, t in zip(cpg_recs, switch_times))
         measured[f"{name} worst CPG"] = worst["CPG"]
         measured[f"{name} worst sinusoid"] = worst["sinusoid"]
-        ok &= worst["CPG"] < worst["sinusoid"] and worst["CPG"] < 1.5
+        # start-up from rest: the relative claim of Fig. 4.9 only (docs/conventions.md#r7a)
+        ok &= worst["CPG"] < worst["sinusoid"] and (startup or worst["CPG"] < R7A_MAX_RATIO)
     fig.tight_layout()
     # diagnostic, not part of the criterion: the start-up cost of small waves from rest
     for row in tasks.startup_scan((2.0, 10.0)):
@@ -325,11 +329,20 @@ def r7a_planar_torque(ctx: Context) -> Outcome:
             row["startup_peak"] / measured["start-up steady peak [N·m]"])
         measured[f"start-up to A = {a}: steady peak [N·m]"] = row["steady_peak"]
         measured[f"start-up to A = {a}: speed 4–6 s after the start [m/s]"] = row["speed"]
+    moving = [n for n in tasks.planar_transitions() if n != "start-up"]
+    worst_moving = max(measured[f"{n} worst CPG"] for n in moving)
     return Outcome(measured=measured, passed=bool(ok), figure=fig, summary=worst_summary(measured),
                    note=f"default Snake2D (PD servos, 20 N·m limit); base gait "
                         f"A = 40°, ω = π, β = 2π/9; {n_times} switch times over one period; CPG with "
                         f"default μ = 5 /s, a = 10 /s. Steering: C for a 2 m left turn. "
-                        f"Start-up from a straight, resting body is bounded by friction, not by "
-                        f"smoothness: the first bends drag no-slip wheels sideways at their "
-                        f"Coulomb limit, and even a 2° wave scrubs in place (see the "
-                        f"'start-up to A = …' rows and notebook 05).")
+                        f"Start-up from rest has no steady gait before the switch, so it is judged "
+                        f"on the relative claim of Fig. 4.9 alone: the CPG's peak in the first "
+                        f"second ÷ the steady peak of the gait it starts into is "
+                        f"{measured['start-up worst CPG']:.2f}, the sinusoid's "
+                        f"{measured['start-up worst sinusoid']:.2f}. No {R7A_MAX_RATIO:g} bound "
+                        f"there, because a resting body on wheels scrubs at the friction limit: "
+                        f"the first bends of a straight body drag its no-slip wheels sideways at "
+                        f"their Coulomb limit, whatever the smoothness of the command, and even a "
+                        f"2° wave scrubs in place (see the 'start-up to A = …' rows and notebook "
+                        f"05). Between moving gaits the CPG's worst is {worst_moving:.2f} "
+                        f"(bound < {R7A_MAX_RATIO:g} and below the sinusoid's).")

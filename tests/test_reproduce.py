@@ -9,9 +9,9 @@ import pytest
 from snakelab.cli import main
 from snakelab.reproduce import registry
 
-#: Results that pass today in quick mode (seed 0). R2 and R7a fail for the reasons in
-#: docs/conventions.md#r2 and #r7a; a change that makes one of these fail is a regression.
-PASSING_QUICK = ["R1", "R3", "R4", "R5", "R6", "R7b", "R8", "R9", "R10"]
+#: Results that pass today in quick mode (seed 0); R2 and R7a under the criteria of
+#: docs/conventions.md#r2 and #r7a. A change that makes one of these fail is a regression.
+PASSING_QUICK = ["R1", "R2", "R3", "R4", "R5", "R6", "R7a", "R7b", "R8", "R9", "R10"]
 NEEDS_NEST = {"R8"}
 TIMED = {"R5"}               # judged partly on wall-clock time: only its operation counts here
 
@@ -77,6 +77,34 @@ def test_results_that_pass_today_still_pass_in_quick_mode(quick_results, key):
         return
     assert result["pass"] is True, (f"{key} ({result['title']}) no longer passes its criterion "
                                     f"'{result['criterion']}': measured {result['measured']}")
+
+
+def test_r2_reference_the_noslip_chain_regulates_the_head_yaw_to_0_28():
+    import math
+
+    from snakelab import gait
+    from snakelab.reproduce.gait_experiments import R2_SETTINGS, noslip_head_yaw_amplitude
+
+    base = gait.SlitheringParams(amplitude=math.radians(40.0))
+    amps = [noslip_head_yaw_amplitude(base.with_(p_head=ph, p_tail=pt), 10.0, dt=0.02)
+            for ph, pt in R2_SETTINGS]
+    assert amps[0] > amps[1] > amps[2]
+    assert math.degrees(amps[0]) == pytest.approx(58.2, abs=1.0)
+    assert amps[2] / amps[0] == pytest.approx(0.28, abs=0.01)
+
+
+def test_r2_and_r7a_report_what_their_criteria_compare(quick_results):
+    r2 = quick_results["R2"]["measured"]
+    assert r2["thesis_amplitude_deg"] == [60.0, 25.0, 10.0]
+    assert all(abs(v - 1.0) <= 0.15 for v in r2["ratio_over_chain_ratio"])
+    assert r2["friction_lateral_sweep"] == [1.5, 2.0, 2.5, 3.0]
+    assert "10°" in quick_results["R2"]["note"] and "friction_lateral" in quick_results["R2"]["note"]
+    r7a = quick_results["R7a"]
+    assert r7a["measured"]["start-up worst CPG"] < r7a["measured"]["start-up worst sinusoid"]
+    for name in ("acceleration", "body shape", "steering"):
+        assert r7a["measured"][f"{name} worst CPG"] < 1.5
+    assert "friction limit" in r7a["note"]
+    assert f"{r7a['measured']['start-up worst CPG']:.2f}" in r7a["note"]
 
 
 def test_unknown_experiment_is_a_clear_error(tmp_path, capsys):

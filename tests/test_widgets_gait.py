@@ -157,3 +157,21 @@ def test_path_and_head_yaw_figures_draw_the_run():
     np.testing.assert_array_equal(path.figure.axes[0].lines[0].get_xydata(), rec.com_xy)
     yaw = head_yaw_figure(rec)
     np.testing.assert_allclose(yaw.values_deg[0], np.degrees(rec.head_yaw))
+
+
+def test_slip_sweep_draws_the_ratios_against_the_lateral_grip_and_the_thesis_point():
+    import numpy as np
+
+    from snakelab.widgets import THESIS_REGULATION_DEG, slip_sweep_demo
+
+    sweep = slip_sweep_demo([2.0, 3.0], duration=3.0)
+    np.testing.assert_array_equal(sweep.frictions, [2.0, 3.0])
+    assert sweep.amplitudes_deg.shape == (2, 3) and sweep.ratios.shape == (2, 2)
+    np.testing.assert_allclose(sweep.ratios, sweep.amplitudes_deg[:, 1:] / sweep.amplitudes_deg[:, :1])
+    np.testing.assert_allclose(sweep.thesis_ratios, np.array(THESIS_REGULATION_DEG[1:]) / 60.0)
+    # less grip, less head yaw at (0.2, 1): the direction the thesis's 10° lies in
+    assert sweep.ratios[0, 1] < sweep.ratios[1, 1]
+    ax = sweep.figure.axes[0]
+    np.testing.assert_allclose(ax.lines[0].get_ydata(), sweep.ratios[:, 0])
+    with pytest.raises(ValueError, match="frictions"):
+        slip_sweep_demo([0.0])

@@ -27,13 +27,15 @@ from snakelab._compat import moved
 from snakelab.widgets.gait import (HIERARCHY, MODULE_LENGTH, ChainFigure, CompensationDemo,
                                    CurvesFigure, GaitDemo, HeadDemo, LengthFigure, PathFigure,
                                    ProfileFigure, RadiusExperiment, RadiusFigure, RegulationDemo,
-                                   SteeringDemo, TimeFigure, WeightsFigure, bias_figure,
+                                   SlipSweep, SteeringDemo, THESIS_REGULATION_DEG, TimeFigure,
+                                   WeightsFigure, bias_figure,
                                    body_profile_figure, chain_figure, compensation_demo,
                                    compensation_weights_figure, draw_hierarchy,
                                    effective_length_figure, gait_demo, gait_params, head_demo,
                                    head_yaw_experiment, head_yaw_figure, path_figure,
                                    radius_experiment, radius_figure, regulation_demo,
-                                   serpentine_curves_figure, startup_damping_figure,
+                                   serpentine_curves_figure, slip_sweep_demo,
+                                   startup_damping_figure,
                                    steering_demo, wave_figure)
 from snakelab.widgets.gait import __all__ as _gait_all
 

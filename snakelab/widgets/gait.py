@@ -21,7 +21,8 @@ demos' own: 1 s (a third of very short runs), so that a run of a few seconds sti
   (ch. 2, §3.2, eqs. 3.9–3.16);
 - :func:`body_profile_figure`, :func:`regulation_demo`, :func:`compensation_weights_figure`,
   :func:`compensation_demo`, :func:`head_yaw_figure`, :func:`head_yaw_experiment`,
-  :func:`head_demo` body regulation and head compensation (ch. 3, §3.3–3.4, Figs. 3.5 and 3.8).
+  :func:`head_demo` body regulation and head compensation (ch. 3, §3.3–3.4, Figs. 3.5 and 3.8);
+  :func:`slip_sweep_demo` the lateral grip Fig. 3.5's ratios need (docs/conventions.md#r2).
 
 Units: SI and radians inside, degrees only in the arguments whose names end in ``_deg``.
 """
@@ -552,20 +553,71 @@ def head_yaw_figure(record: SnakeRecord) -> TimeFigure:
     return TimeFigure(fig, record.t, yaw)
 
 
-def head_yaw_experiment(settings, duration: float | None = None, bias: float = 0.0) -> np.ndarray:
+def head_yaw_experiment(settings, duration: float | None = None, bias: float = 0.0,
+                        snake: SnakeParams | None = None) -> np.ndarray:
     """Head-yaw amplitude (deg) for each (p_head, p_tail, compensation) in ``settings``.
 
     The gait is the thesis's (A = 40°, β = 2π/9, ω = 1.5π) with the given bias (rad); the
     amplitude is :func:`snakelab.tasks.head_yaw_amplitude` over the whole periods after 1 s of
-    settling.
+    settling, on ``snake`` (default: the default planar snake).
     """
     duration = (4.0 if FAST else 10.0) if duration is None else duration
     out = []
     for p_head, p_tail, comp in settings:
         p = SlitheringParams(p_head=p_head, p_tail=p_tail, head_compensation=bool(comp), bias=bias)
-        amp, _ = head_yaw_amplitude(p, duration, settle=_settle(duration))
+        amp, _ = head_yaw_amplitude(p, duration, snake, settle=_settle(duration))
         out.append(math.degrees(amp))
     return np.array(out)
+
+
+#: The head yaw of thesis Fig. 3.5, deg, for (p_head, p_tail) = (1, 1), (0.5, 1), (0.2, 1).
+THESIS_REGULATION_DEG = (60.0, 25.0, 10.0)
+
+
+@dataclass
+class SlipSweep:
+    """What :func:`slip_sweep_demo` drew: per lateral friction coefficient, the head-yaw
+    amplitudes (deg) of (1, 1), (0.5, 1), (0.2, 1) and the two ratios to (1, 1)."""
+
+    figure: object
+    frictions: np.ndarray
+    amplitudes_deg: np.ndarray
+    ratios: np.ndarray
+    thesis_ratios: np.ndarray
+
+
+def slip_sweep_demo(frictions=(1.5, 2.0, 2.5, 3.0), duration: float | None = None) -> SlipSweep:
+    """Body regulation's head-yaw ratios against the lateral friction of the wheels.
+
+    Less lateral grip (``SnakeParams.friction_lateral``, Coulomb coefficient across a module)
+    lets the wheels slip sideways; the thesis's ratios 25/60 and 10/60 (Fig. 3.5) are drawn as
+    the point to reach, the default snake's grip as a dotted line.
+
+    Args:
+        frictions: lateral friction coefficients, each > 0.
+        duration: simulated time per run, s (default 4 s under FAST, else 10 s).
+    """
+    import matplotlib.pyplot as plt
+
+    mus = np.array([float(m) for m in frictions])
+    if mus.size == 0 or not np.all(np.isfinite(mus) & (mus > 0)):
+        raise ValueError(f"frictions must be one or more coefficients > 0, got {frictions!r}")
+    settings = [(1.0, 1.0, False), (0.5, 1.0, False), (0.2, 1.0, False)]
+    amps = np.array([head_yaw_experiment(settings, duration, snake=SnakeParams(friction_lateral=m))
+                     for m in mus])
+    ratios = amps[:, 1:] / amps[:, :1]
+    thesis = np.array(THESIS_REGULATION_DEG[1:]) / THESIS_REGULATION_DEG[0]
+    fig, ax = plt.subplots()
+    for k, (label, colour) in enumerate((("(0.5, 1) ÷ (1, 1)", "tab:orange"),
+                                         ("(0.2, 1) ÷ (1, 1)", "tab:green"))):
+        ax.plot(mus, ratios[:, k], "o-", color=colour, label=f"snakelab {label}")
+        ax.axhline(thesis[k], color=colour, ls="--", lw=1.0,
+                   label=f"thesis {label} = {thesis[k]:.2f}")
+    ax.axvline(SnakeParams().friction_lateral, color="k", ls=":", lw=0.8, label="default grip")
+    ax.set(xlabel="lateral friction coefficient friction_lateral", ylim=(0, 0.7),
+           ylabel="head yaw ÷ unregulated head yaw", title="how much slip the thesis's 10° needs")
+    ax.legend(fontsize="small")
+    return SlipSweep(fig, mus, amps, ratios, thesis)
 
 
 @dataclass
@@ -607,9 +659,11 @@ def head_demo(p_head: float = 1.0, p_tail: float = 1.0, compensation: bool = Fal
 
 __all__ = ["ChainFigure", "CompensationDemo", "CurvesFigure", "GaitDemo", "HIERARCHY", "HeadDemo",
            "LengthFigure", "MODULE_LENGTH", "PathFigure", "ProfileFigure", "RadiusExperiment",
-           "RadiusFigure", "RegulationDemo", "SteeringDemo", "TimeFigure", "WeightsFigure",
+           "RadiusFigure", "RegulationDemo", "SlipSweep", "SteeringDemo", "THESIS_REGULATION_DEG",
+           "TimeFigure", "WeightsFigure",
            "bias_figure", "body_profile_figure", "chain_figure", "compensation_demo",
            "compensation_weights_figure", "draw_hierarchy", "effective_length_figure",
            "gait_demo", "gait_params", "head_demo", "head_yaw_experiment", "head_yaw_figure",
            "path_figure", "radius_experiment", "radius_figure", "regulation_demo",
-           "serpentine_curves_figure", "startup_damping_figure", "steering_demo", "wave_figure"]
+           "serpentine_curves_figure", "slip_sweep_demo", "startup_damping_figure",
+           "steering_demo", "wave_figure"]

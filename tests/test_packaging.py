@@ -44,3 +44,13 @@ def test_ci_runs_the_readme_test_command():
     ci = (ROOT / ".ci" / "run").read_text()
     assert "venv" in ci
     assert 'pip install -e ".[dev]" && pytest' in ci
+
+
+def test_ci_installs_chromium_for_the_browser_test():
+    ci = (ROOT / ".ci" / "run").read_text()
+    assert "apt-get install" in ci and "chromium" in ci
+    assert ci.index("chromium") < ci.index('pip install -e ".[dev]" && pytest')
+    dev = _pyproject()["project"]["optional-dependencies"]["dev"]
+    assert any(d.startswith("playwright>=") for d in dev)
+    markers = _pyproject()["tool"]["pytest"]["ini_options"]["markers"]
+    assert any(m.startswith("browser:") for m in markers)

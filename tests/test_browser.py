@@ -286,6 +286,11 @@ def test_notebook_01_runs_in_jupyterlab_and_a_slider_redraws_the_plot(chromium, 
             # the interactive demo: four labelled sliders and the plot they draw
             page.wait_for_function(JS_DEMO_DRAWN, arg=[INTERACT_IMG, INTERACT_STDERR],
                                    timeout=REDRAW_S * 1000, polling=250)
+            # the browser's slider may echo its value back (40 -> 40.00000000000001) and the demo
+            # redraws once more: take "before" only when the kernel has stayed idle for a while
+            page.wait_for_function(JS_KERNEL_IDLE, timeout=REDRAW_S * 1000, polling=250)
+            page.wait_for_timeout(1000)
+            page.wait_for_function(JS_KERNEL_IDLE, timeout=REDRAW_S * 1000, polling=250)
             _assert_no_traceback(page)
             sliders = page.locator(f"{INTERACT} .widget-slider")
             assert sliders.count() == 4, "the demo should show the four sliders A, f, β, λ"

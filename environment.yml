@@ -1,5 +1,6 @@
 # Conda environment for snakelab: the same package set as `pip install -e ".[dev]"`
-# (dev includes the nest and gym extras: NEST and Gymnasium).
+# (dev includes the nest, gym and cluster extras: NEST, Gymnasium and Dask; joblib is
+# listed here too so that conda, not pip, provides it).
 # Create with:  conda env create -f environment.yml && conda activate snakelab
 name: snakelab
 channels:
@@ -7,5 +8,6 @@ channels:
 dependencies:
   - python>=3.11
   - pip
+  - joblib>=1.3
   - pip:
       - -e ".[dev]"

@@ -1,6 +1,7 @@
 """The ``snakelab`` command line.
 
-    snakelab reproduce [--quick] [--only R1,R2] [--out DIR] [--seed N] [--strict]
+    snakelab reproduce [--quick] [--only R1,R2] [--out DIR] [--seed N] [--seeds N]
+                       [--jobs J | --dask ADDRESS] [--strict] [--no-progress]
     snakelab course build [--check]
     snakelab grade PATH.ipynb [--json] [--timeout S] [--case-timeout S] [--cell-timeout S]
     snakelab train tracking [--steps N] [--seed S] [--out FILE] [--no-progress]
@@ -24,17 +25,26 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     if args.seed < 0:
         print(f"snakelab reproduce: --seed must be a whole number ≥ 0, got {args.seed}", file=sys.stderr)
         return 2
+    if args.seeds is not None and args.seeds < 1:
+        print(f"snakelab reproduce: --seeds must be a whole number ≥ 1, got {args.seeds}", file=sys.stderr)
+        return 2
+    if args.jobs == 0 or args.jobs < -1:
+        print(f"snakelab reproduce: --jobs must be a whole number ≥ 1, or -1 for one per core, "
+              f"got {args.jobs}", file=sys.stderr)
+        return 2
     only = [k for k in args.only.split(",")] if args.only else None
     try:
         doc = run_experiments(only=only, quick=args.quick, out_dir=args.out, seed=args.seed,
-                              progress=not args.no_progress)
+                              progress=not args.no_progress, seeds=args.seeds, jobs=args.jobs,
+                              dask=args.dask)
     except ValueError as exc:
         print(f"snakelab reproduce: {exc}", file=sys.stderr)
         return 2
     failed = []
     for key, r in doc["results"].items():
         verdict = {True: "pass", False: "FAIL", None: "skipped"}[r["pass"]]
-        print(f"{key:4s} {verdict:7s} {r['seconds']:7.1f} s  {r['title']}")
+        over = f"  ({r['seeds_met']} of {len(r['seeds'])} seeds)" if "seeds_met" in r else ""
+        print(f"{key:4s} {verdict:7s} {r['seconds']:7.1f} s  {r['title']}{over}")
         if r["pass"] is False:
             failed.append(key)
     print(summary_line(doc["results"]))
@@ -145,6 +155,22 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--only", default="", help="comma-separated keys, e.g. R1,R3")
     rep.add_argument("--out", default="report", help="output folder (default: report/)")
     rep.add_argument("--seed", type=int, default=0, help="seed of every random number (default 0)")
+    rep.add_argument("--seeds", type=int, default=None, metavar="N",
+                     help="run every result with a random part (R4, R8, R10, R11) over the seeds "
+                          "SEED … SEED+N-1: the report shows mean ± sd and how many seeds met the "
+                          "criterion (met: in at least ⌈0.8 N⌉); results without one run once. "
+                          "R10 and R11 already loop over seeds: N replaces their own count (1 "
+                          "quick, 5 full). Default: one seed each, R10/R11 their own count")
+    par = rep.add_mutually_exclusive_group()
+    par.add_argument("--jobs", type=int, default=1, metavar="J",
+                     help="worker processes through joblib, one run (result × seed) each; -1: "
+                          "one per core (default 1: all in this process). The numbers do not "
+                          "depend on J, apart from R5's timings, which share the cores")
+    par.add_argument("--dask", default=None, metavar="ADDRESS",
+                     help="run on a Dask cluster through joblib's dask backend, e.g. "
+                          "tcp://host:8786 (needs the cluster extra: pip install "
+                          "'snakelab[cluster]'); start the workers with --nthreads 1, since one "
+                          "worker process runs one result at a time")
     rep.add_argument("--strict", action="store_true", help="exit 1 if any result fails")
     rep.add_argument("--no-progress", action="store_true", help="no progress bar")
     rep.set_defaults(func=_cmd_reproduce)

@@ -64,7 +64,7 @@ def fig42_run(duration: float = 40.0):
     return cpg.run(np.arange(0.0, duration + DT / 2, DT), schedule=schedule)
 
 
-@experiment("R4", title="CPG convergence",
+@experiment("R4", random=True, title="CPG convergence",
             thesis="Fig. 4.2/4.3: phase differences converge to Θ̃; convergence faster with larger μ",
             criterion="every run ends with |Θ − Θ̃| < 1e-6 rad (random Θ̃ and μ too); convergence time "
                       "(thesis eq. 4.17: mean |x_i − x_{i+1}| below 1 % of the amplitude) strictly decreases with μ in every trial")
@@ -128,7 +128,7 @@ def r4_convergence(ctx: Context) -> Outcome:
 
 
 # --------------------------------------------------------------------------------------------
-@experiment("R5", title="CPG cost per step",
+@experiment("R5", random=False, title="CPG cost per step",
             thesis="Fig. 4.4: gradient CPG ≥ 3× cheaper per RK4 step than Kuramoto, Hopf, Van der Pol",
             criterion="gradient cheaper than each peer in operations per RK4 step and in scalar time "
                       "per step (3-oscillator chains, 5 ms); ratios reported against the thesis's 3×")
@@ -177,7 +177,7 @@ R6_SWITCHES = {
 }
 
 
-@experiment("R6", title="set-point continuity",
+@experiment("R6", random=False, title="set-point continuity",
             thesis="Figs. 4.5–4.7: sinusoid switching jumps (> 30° for ω), CPG continuous",
             criterion="sinusoid jump ≥ 30° for some ω switch time; the CPG's largest change per 5 ms "
                       "step < 2 × its largest steady-state change per step (old or new gait)")
@@ -259,7 +259,7 @@ def _largest_setpoint_step(rec, t_switch: float) -> float:
     return float(steps[rec.t[1:] > t_switch - 0.1].max())
 
 
-@experiment("R7a", title="torque at transitions (planar)",
+@experiment("R7a", random=False, title="torque at transitions (planar)",
             thesis="Figs. 4.9–4.12: CPG transitions avoid the torque spikes of sinusoid switching",
             criterion="for every transition between moving gaits, the CPG's worst peak-torque ratio "
                       "(second after the switch ÷ steady peak before, switch times over one period) "

@@ -41,7 +41,7 @@ def measured_radius(params: gait.SlitheringParams, duration: float, snake: Snake
 
 
 # --------------------------------------------------------------------------------------------
-@experiment("R1", title="radius control",
+@experiment("R1", random=False, title="radius control",
             thesis="Fig. 3.3/3.4: measured radius follows r = l_e/(N·C), 1–12 m, left and right",
             criterion="every radius within 15 % of l_e/(N·C) (l_e from the mean heading), median within 8 %")
 def r1_radius_control(ctx: Context) -> Outcome:
@@ -173,7 +173,7 @@ def _ratios(amps):
     return [amps[1] / amps[0], amps[2] / amps[0]]
 
 
-@experiment("R2", title="body regulation",
+@experiment("R2", random=False, title="body regulation",
             thesis="Fig. 3.5: head yaw ≈ 60° / 25° / 10° for (p_head, p_tail) = (1,1) / (0.5,1) / (0.2,1)",
             criterion="amplitudes decrease; each ratio to (1,1) within ±15 % of the kinematic "
                       "no-slip chain's; (0.2,1) cuts the head yaw to at most a third")
@@ -277,7 +277,7 @@ def r2_body_regulation(ctx: Context) -> Outcome:
 
 
 # --------------------------------------------------------------------------------------------
-@experiment("R3", title="head compensation",
+@experiment("R3", random=False, title="head compensation",
             thesis="Fig. 3.8: head yaw ≈ 50° → ≈ 5° (≥ 90 % less), also on a 5 m turn",
             criterion="≥ 90 % reduction of the head-yaw amplitude straight, ≥ 75 % on the 5 m turn")
 def r3_head_compensation(ctx: Context) -> Outcome:

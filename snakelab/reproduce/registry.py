@@ -5,10 +5,16 @@ An experiment is a function ``run(ctx: Context) -> Outcome`` decorated with
 (``gait_experiments.py`` for R1–R3, …) and lists that module in :data:`EXPERIMENT_MODULES`;
 nothing else needs to change to add R4 … R12::
 
-    @experiment("R4", title="CPG convergence", thesis="Fig. 4.3: …", criterion="…")
+    @experiment("R4", title="CPG convergence", thesis="Fig. 4.3: …", criterion="…", random=True)
     def r4_convergence(ctx: Context) -> Outcome:
         ...
         return Outcome(measured={"t_conv": [...]}, passed=ok, figure=fig)
+
+``random`` says whether a result has a random part (random initial states, Poisson input,
+training): ``snakelab reproduce --seeds N`` runs such a result for the seeds ``ctx.seed``,
+``ctx.seed + 1``, … and judges it met when at least :func:`seeds_needed` (⌈0.8 N⌉) of them meet
+the criterion; a result without one runs once. ``own_seeds`` marks a result that loops over
+seeds itself (R10, R11): it runs once and takes its seeds from :meth:`Context.seeds`.
 """
 
 from __future__ import annotations
@@ -38,11 +44,28 @@ class Context:
         quick: smaller sweeps (``--quick``).
         seed: the run's seed; use :meth:`rng` for every random number.
         out_dir: folder of the report (figures are saved by the runner).
+        n_seeds: the number of seeds asked for (``--seeds``), or None for each result's own
+            default; only results registered with ``own_seeds=True`` read it (via :meth:`seeds`).
     """
 
     quick: bool = True
     seed: int = 0
     out_dir: Path = Path("report")
+    n_seeds: int | None = None
+
+    def __post_init__(self) -> None:
+        if self.n_seeds is not None and (isinstance(self.n_seeds, bool)
+                                         or not isinstance(self.n_seeds, int) or self.n_seeds < 1):
+            raise ValueError(f"n_seeds must be a whole number ≥ 1 or None, got {self.n_seeds!r}")
+
+    def seeds(self, default: int) -> list[int]:
+        """The seeds of a result that loops over seeds itself: ``seed``, ``seed + 1``, …
+
+        Args:
+            default: how many when ``n_seeds`` is None (the result's own count, e.g. 5).
+        """
+        n = default if self.n_seeds is None else self.n_seeds
+        return [self.seed + k for k in range(n)]
 
     def rng(self, stream: int = 0) -> np.random.Generator:
         """An independent, reproducible generator for this run and ``stream``."""
@@ -78,6 +101,13 @@ class Experiment:
     thesis: str
     criterion: str
     run: Callable[[Context], Outcome] = field(compare=False)
+    random: bool = True
+    own_seeds: bool = False
+
+
+def seeds_needed(n: int) -> int:
+    """How many of ``n`` seeds must meet a criterion for the result to be met: ⌈0.8 n⌉."""
+    return -(-4 * int(n) // 5)
 
 
 def worst_summary(measured: dict[str, Any]) -> str:
@@ -92,12 +122,30 @@ def worst_summary(measured: dict[str, Any]) -> str:
 _REGISTRY: dict[str, Experiment] = {}
 
 
-def experiment(key: str, *, title: str, thesis: str, criterion: str):
-    """Decorator that registers ``run(ctx) -> Outcome`` under ``key`` (e.g. ``"R1"``)."""
+def experiment(key: str, *, title: str, thesis: str, criterion: str, random: bool,
+               own_seeds: bool = False):
+    """Decorator that registers ``run(ctx) -> Outcome`` under ``key`` (e.g. ``"R1"``).
+
+    Args:
+        key: the result's key, e.g. ``"R1"``.
+        title, thesis, criterion: the report's texts.
+        random: True when the result has a random part (it draws from ``ctx.rng`` or a seed):
+            ``--seeds N`` then runs it over N seeds; False runs it once.
+        own_seeds: True when the result loops over ``ctx.seeds(...)`` itself (needs ``random``).
+
+    Raises:
+        TypeError: ``random`` or ``own_seeds`` is not a bool.
+        ValueError: ``own_seeds`` without ``random``, or ``key`` registered twice.
+    """
+    if not isinstance(random, bool) or not isinstance(own_seeds, bool):
+        raise TypeError(f"random and own_seeds must be bools, got {random!r}, {own_seeds!r}")
+    if own_seeds and not random:
+        raise ValueError(f"experiment {key!r}: own_seeds=True needs random=True")
+
     def deco(fn: Callable[[Context], Outcome]) -> Callable[[Context], Outcome]:
         if key in _REGISTRY and _REGISTRY[key].run is not fn:
             raise ValueError(f"experiment {key!r} is registered twice")
-        _REGISTRY[key] = Experiment(key, title, thesis, criterion, fn)
+        _REGISTRY[key] = Experiment(key, title, thesis, criterion, fn, random, own_seeds)
         return fn
     return deco
 

@@ -2,16 +2,22 @@
 
 from __future__ import annotations
 
+import io
 import json
 import math
+import threading
 import time
+from dataclasses import replace
 from pathlib import Path
 from typing import Iterable
 
 import numpy as np
 
 from snakelab import __version__
-from snakelab.reproduce.registry import Context, Outcome, registry
+from snakelab.reproduce.registry import Context, Outcome, registry, seeds_needed
+
+#: Held while an experiment runs in a process: pyplot's state is global per process.
+_PYPLOT_LOCK = threading.Lock()
 
 
 def _jsonable(value):
@@ -50,9 +56,63 @@ def _fmt_measured(measured: dict) -> str:
     return "; ".join(f"{k} = {_fmt_value(v)}" for k, v in measured.items())
 
 
+def _run_one(key: str, ctx: Context, figure: bool) -> dict:
+    """Run one experiment for one context, in whichever process or thread joblib chose.
+
+    The figure is rendered here to PNG bytes (``figure`` True) and closed, so nothing but plain
+    data crosses back to the parent, and a remote Dask worker needs no access to ``out_dir``.
+    """
+    import matplotlib
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    with _PYPLOT_LOCK:                       # pyplot is not thread-safe (threaded Dask workers)
+        exp = registry()[key]
+        t0 = time.perf_counter()
+        outcome: Outcome = exp.run(ctx)
+        seconds = time.perf_counter() - t0
+        png = None
+        if outcome.figure is not None:
+            if figure:
+                buf = io.BytesIO()
+                outcome.figure.savefig(buf, format="png", dpi=110, bbox_inches="tight")
+                png = buf.getvalue()
+            plt.close(outcome.figure)
+    measured = _jsonable(outcome.measured)
+    return {"measured": measured, "pass": outcome.passed, "png": png,
+            "seconds": seconds, "note": outcome.note, "table": outcome.table,
+            "summary": outcome.summary or _short(_fmt_measured(measured))}
+
+
+def _parallel_map(tasks: list, jobs: int, dask: str | None, bar) -> list:
+    """``_run_one`` over ``tasks`` through joblib: ``jobs`` processes, or a Dask cluster."""
+    from contextlib import ExitStack
+
+    from joblib import Parallel, delayed, parallel_config
+
+    with ExitStack() as stack:
+        if dask is not None:
+            try:
+                from distributed import Client
+            except ImportError as exc:           # pragma: no cover - the 'cluster' extra
+                raise ValueError("dask needs the 'cluster' extra: pip install "
+                                 "'snakelab[cluster]'") from exc
+            stack.enter_context(Client(dask))
+            stack.enter_context(parallel_config(backend="dask"))
+            jobs = -1
+        run = Parallel(n_jobs=jobs, return_as="generator")
+        out = []
+        for item in run(delayed(_run_one)(*t) for t in tasks):
+            out.append(item)
+            if bar is not None:
+                bar.update(1)
+        return out
+
+
 def run_experiments(only: Iterable[str] | None = None, quick: bool = False,
                     out_dir: str | Path = "report", seed: int = 0,
-                    progress: bool = True) -> dict:
+                    progress: bool = True, seeds: int | None = None, jobs: int = 1,
+                    dask: str | None = None) -> dict:
     """Run experiments and write the report.
 
     Args:
@@ -61,17 +121,24 @@ def run_experiments(only: Iterable[str] | None = None, quick: bool = False,
         out_dir: output folder (created).
         seed: the run's seed.
         progress: show a tqdm progress bar.
+        seeds: run every result with a random part over the seeds ``seed`` … ``seed + seeds − 1``
+            and report mean ± sd and how many met the criterion (met: in ≥ ⌈0.8 seeds⌉ of them);
+            results without one run once; R10 and R11, which loop over seeds themselves, take
+            this as their number of seeds. None: one seed each (R10, R11: their own count).
+        jobs: worker processes (joblib; -1: one per core). 1 runs everything in this process.
+        dask: address of a Dask scheduler (``tcp://host:8786``): run through joblib's Dask
+            backend instead of local processes (needs the ``cluster`` extra).
 
     Returns:
         The dictionary written to ``results.json``.
 
     Raises:
-        ValueError: an unknown key in ``only``.
+        ValueError: an unknown key in ``only``, ``seeds`` < 1, ``jobs`` = 0 or below −1.
     """
-    import matplotlib
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-
+    if seeds is not None and (isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 1):
+        raise ValueError(f"seeds must be a whole number ≥ 1 or None, got {seeds!r}")
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or not (jobs >= 1 or jobs == -1):
+        raise ValueError(f"jobs must be a whole number ≥ 1, or −1 for one per core, got {jobs!r}")
     reg = registry()
     keys = list(reg) if only is None else [k.strip() for k in only if k.strip()]
     unknown = [k for k in keys if k not in reg]
@@ -80,41 +147,132 @@ def run_experiments(only: Iterable[str] | None = None, quick: bool = False,
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     ctx = Context(quick=quick, seed=int(seed), out_dir=out)
-    results: dict[str, dict] = {}
-    iterator = keys
+    n = 1 if seeds is None else seeds
+    tasks: list[tuple[str, Context, bool]] = []
+    for key in keys:
+        exp = reg[key]
+        if exp.own_seeds:
+            tasks.append((key, replace(ctx, n_seeds=seeds), True))
+        elif exp.random:
+            tasks += [(key, replace(ctx, seed=ctx.seed + k), k == 0) for k in range(n)]
+        else:
+            tasks.append((key, ctx, True))
     bar = None
     if progress:
         from tqdm.auto import tqdm
-        bar = tqdm(keys, desc="reproduce", unit="exp")
-        iterator = bar
-    for key in iterator:
-        exp = reg[key]
+        bar = tqdm(total=len(tasks), desc="reproduce", unit="run")
+    try:
+        runs = _parallel_map(tasks, jobs, dask, bar)
+    finally:
         if bar is not None:
-            bar.set_postfix_str(key)
-        t0 = time.perf_counter()
-        outcome: Outcome = exp.run(ctx)
-        seconds = time.perf_counter() - t0
+            bar.close()
+    by_key: dict[str, list[dict]] = {key: [] for key in keys}
+    for (key, _, _), run in zip(tasks, runs):
+        by_key[key].append(run)
+    results: dict[str, dict] = {}
+    for key in keys:
+        exp, key_runs = reg[key], by_key[key]
+        first = key_runs[0]
         fig_name = ""
-        if outcome.figure is not None:
+        if first["png"] is not None:
             fig_name = f"{key}.png"
-            outcome.figure.savefig(out / fig_name, dpi=110, bbox_inches="tight")
-            plt.close(outcome.figure)
+            (out / fig_name).write_bytes(first["png"])
         results[key] = {
             "title": exp.title,
             "thesis": exp.thesis,
             "criterion": exp.criterion,
-            "measured": _jsonable(outcome.measured),
-            "pass": outcome.passed,
+            "measured": first["measured"],
+            "pass": first["pass"],
             "figure": fig_name,
-            "seconds": round(seconds, 3),
-            "note": outcome.note,
-            "table": outcome.table,
-            "summary": outcome.summary or _short(_fmt_measured(_jsonable(outcome.measured))),
+            "seconds": round(sum(r["seconds"] for r in key_runs), 3),
+            "note": first["note"],
+            "table": first["table"],
+            "summary": first["summary"],
         }
+        if seeds is not None:
+            results[key].update(_over_seeds(exp, ctx.seed, seeds, key_runs))
     doc = {"snakelab_version": __version__, "quick": bool(quick), "seed": int(seed), "results": results}
+    if seeds is not None:
+        doc["seeds"] = seeds
     (out / "results.json").write_text(json.dumps(doc, indent=2, ensure_ascii=False) + "\n")
     (out / "report.md").write_text(_report_md(doc, results), encoding="utf-8")
     return doc
+
+
+def _leaves(value, prefix: str = ""):
+    """(name, value) of every leaf of nested dicts, names joined by " / "."""
+    if isinstance(value, dict):
+        for k, v in value.items():
+            yield from _leaves(v, f"{prefix} / {k}" if prefix else str(k))
+    else:
+        yield prefix, value
+
+
+def _numeric(value) -> bool:
+    if isinstance(value, bool):
+        return False
+    if isinstance(value, (int, float)):
+        return True
+    return (isinstance(value, list) and len(value) > 0
+            and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value))
+
+
+def seed_statistics(measured_per_seed: list[dict]) -> dict[str, dict]:
+    """Mean and sd (over seeds, ddof 0) of every numeric measured value.
+
+    Args:
+        measured_per_seed: the ``measured`` dictionary of each seed (as in ``results.json``).
+
+    Returns:
+        ``{name: {"mean": m, "sd": s}}`` for each leaf (nested names joined by " / ") that is a
+        number, or a list of numbers of one length, in every seed; element-wise for lists.
+    """
+    per_name: dict[str, list] = {}
+    for measured in measured_per_seed:
+        for name, value in _leaves(measured):
+            per_name.setdefault(name, []).append(value)
+    stats = {}
+    for name, values in per_name.items():
+        if len(values) != len(measured_per_seed) or not all(_numeric(v) for v in values):
+            continue
+        if len({len(v) if isinstance(v, list) else -1 for v in values}) != 1:
+            continue
+        arr = np.asarray(values, dtype=float)
+        mean, sd = arr.mean(axis=0), arr.std(axis=0)
+        stats[name] = {"mean": _jsonable(mean), "sd": _jsonable(sd)}
+    return stats
+
+
+def _fmt_mean_sd(stat: dict) -> str:
+    m, s = stat["mean"], stat["sd"]
+    if isinstance(m, list):
+        return "[" + ", ".join(f"{a:.4g} ± {b:.4g}" for a, b in zip(m, s)) + "]"
+    return f"{m:.4g} ± {s:.4g}"
+
+
+def _over_seeds(exp, seed0: int, n: int, runs: list[dict]) -> dict:
+    """The fields a ``--seeds`` run adds to a result (and, over several seeds, replaces)."""
+    if exp.own_seeds:
+        return {"random": True, "seeds_mode": "own", "seeds": [seed0 + k for k in range(n)]}
+    if not exp.random or n == 1:
+        return {"random": exp.random, "seeds_mode": "per seed" if exp.random else "once",
+                "seeds": [seed0] if exp.random else []}
+    passes = [r["pass"] for r in runs]
+    met = sum(p is True for p in passes)
+    need = seeds_needed(n)
+    stats = seed_statistics([r["measured"] for r in runs])
+    scalars = "; ".join(f"{k} {_fmt_mean_sd(v)}" for k, v in stats.items()
+                        if not isinstance(v["mean"], list))
+    if all(p is None for p in passes):
+        verdict = None
+    else:
+        verdict = met >= need
+    return {"random": True, "seeds_mode": "per seed", "seeds": [seed0 + k for k in range(n)],
+            "pass": verdict, "seeds_met": met, "seeds_needed": need,
+            "pass_per_seed": passes, "measured_mean_sd": stats,
+            "measured_per_seed": [r["measured"] for r in runs],
+            "summary": f"{met} of {n} seeds meet the criterion"
+                       + (f"; {_short(scalars, 140)}" if scalars else "")}
 
 
 def _short(text: str, limit: int = 160) -> str:
@@ -143,10 +301,25 @@ def _report_md(doc: dict, results: dict) -> str:
     lines = [
         "# snakelab reproduce",
         "",
-        f"snakelab {doc['snakelab_version']} · {'quick' if doc['quick'] else 'full'} run · seed {doc['seed']}",
+        f"snakelab {doc['snakelab_version']} · {'quick' if doc['quick'] else 'full'} run · seed {doc['seed']}"
+        + (f" · {doc['seeds']} seeds" if "seeds" in doc else ""),
         "",
         summary_line(results),
         "",
+    ]
+    if "seeds" in doc:
+        n = doc["seeds"]
+        lines += [
+            f"Over seeds: every result with a random part (initial states, Poisson input, "
+            f"training) ran for the seeds {doc['seed']} … {doc['seed'] + n - 1}; it is met when "
+            f"at least ⌈0.8 · {n}⌉ = {seeds_needed(n)} of them meet the criterion, and its "
+            f"numbers are shown as mean ± sd (over seeds, ddof 0). Results without a random part "
+            f"ran once. R10 and R11 loop over seeds themselves: --seeds sets their number of "
+            f"seeds (instead of 1 in a quick run, 5 in a full run). The figure, note and table "
+            f"of a result are those of its first seed.",
+            "",
+        ]
+    lines += [
         "| result | thesis | snakelab | criterion | verdict | seconds |",
         "|---|---|---|---|---|---|",
     ]
@@ -160,6 +333,8 @@ def _report_md(doc: dict, results: dict) -> str:
         lines += [f'<a id="{key.lower()}"></a>', f"## {key} {r['title']}", ""]
         verdict = {True: "passes", False: "fails", None: "was skipped"}[r["pass"]]
         lines.append(f"**{key} {verdict}.** Criterion: {r['criterion']}")
+        if "seeds_mode" in r:
+            lines += ["", _seeds_sentence(r)]
         if r["note"]:
             lines += ["", r["note"]]
         if r.get("table"):
@@ -170,5 +345,26 @@ def _report_md(doc: dict, results: dict) -> str:
             lines += ["", "<details><summary>all measured values</summary>", ""]
             lines += [f"- {k} = {_fmt_value(v)}" for k, v in r["measured"].items()]
             lines += ["", "</details>"]
+        if r.get("measured_mean_sd"):
+            lines += ["", "<details><summary>mean ± sd over the seeds</summary>", ""]
+            lines += [f"- {k} = {_fmt_mean_sd(v)}" for k, v in r["measured_mean_sd"].items()]
+            lines += ["", "</details>"]
         lines.append("")
     return "\n".join(lines) + "\n"
+
+
+def _seeds_sentence(r: dict) -> str:
+    """How a result ran over the seeds of a ``--seeds`` run, in one sentence."""
+    if r["seeds_mode"] == "once":
+        return "No random part: it ran once (every seed gives the same numbers)."
+    if r["seeds_mode"] == "own":
+        s = r["seeds"]
+        return (f"It loops over its seeds itself: seeds {s[0]} … {s[-1]} ({len(s)}, set by "
+                f"--seeds), met in at least ⌈0.8 N⌉ of them.")
+    if len(r["seeds"]) == 1:
+        return f"Random part: seed {r['seeds'][0]} only."
+    verdicts = ", ".join(f"seed {s}: " + {True: "met", False: "not met", None: "skipped"}[p]
+                         for s, p in zip(r["seeds"], r["pass_per_seed"]))
+    return (f"Random part: {r['seeds_met']} of {len(r['seeds'])} seeds meet the criterion "
+            f"({r['seeds_needed']} needed; {verdicts}). The measured values, note, table and "
+            f"figure below are those of seed {r['seeds'][0]}; mean ± sd over the seeds follow them.")

@@ -92,7 +92,7 @@ def r7b_measure(n_times: int) -> dict:
     return out
 
 
-@experiment("R7b", title="torque at transitions (3-D)",
+@experiment("R7b", random=False, title="torque at transitions (3-D)",
             thesis="Figs. 7.2–7.3: CPG transitions of rolling and sidewinding avoid the torque "
                    "peaks of sinusoid switching",
             criterion="rolling and sidewinding, f 0.375→0.75 Hz and A 20°→40°, switch times over "

@@ -81,7 +81,7 @@ def _network_case(rng, n_win: int):
     return count_mismatch, worst, np.array(w_ours), np.array(w_nest)
 
 
-@experiment("R8", title="LIF and R-STDP identical to NEST",
+@experiment("R8", random=True, title="LIF and R-STDP identical to NEST",
             thesis="ch. 5: iaf_psc_alpha and stdp_dopamine_synapse in NEST",
             criterion="identical spike times and counts; |ΔV| < 1e-6 mV; weights within 1e-6 relative")
 def r8_nest_identity(ctx: Context) -> Outcome:
@@ -121,7 +121,7 @@ def r8_nest_identity(ctx: Context) -> Outcome:
                    note=f"{n_spikes} output spikes in the LIF case; {w_ours.size} network steps")
 
 
-@experiment("R9", title="Proximity IF encoder staircase",
+@experiment("R9", random=False, title="Proximity IF encoder staircase",
             thesis="Fig. 5.5: 1 spike at x = 0 to 11 spikes at x = 1 per 50 ms (a = 0.2, b = 0.025)",
             criterion="exactly 1 spike at x = 0, 11 at x = 1, monotone in between")
 def r9_proximity_encoder(ctx: Context) -> Outcome:

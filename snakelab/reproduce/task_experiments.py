@@ -14,6 +14,9 @@ it the hand-wired Braitenberg network and the untrained one, through the same st
 - full run: five seeds, each trained for 25,000 steps and evaluated; the criterion must hold
   for at least four of them; mean ± sd over the seeds.
 
+``--seeds N`` overrides the number of seeds of R10 and R11 (quick: 1, full: 5): they then run the
+seeds ``seed`` … ``seed + N − 1`` and are met in at least ⌈0.8 N⌉ of them (4 of 5 as before).
+
 R11 — two sub-networks and a selector (Algorithms 2–3, Figs. 6.14–6.18): the shipped tracking
 network steers (frozen), the coward avoidance network of Table A.4 learns in the mirrored pair
 of obstacle-training scenes (Fig. 6.13(b)), equal time on each; then both run frozen through the
@@ -26,7 +29,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from snakelab.reproduce.registry import Context, Outcome, experiment
+from snakelab.reproduce.registry import Context, Outcome, experiment, seeds_needed
 from snakelab.tasks import double_sine, ladder_path, training_sine, zigzag_path
 from snakelab.tasks.tracking import (SHIPPED_NETWORK, baseline_networks, evaluate_tracking,
                                      load_trained, train_tracking)
@@ -85,15 +88,15 @@ def _figure(evals: dict, training, title: str):
     return fig
 
 
-@experiment("R10", title="target tracking",
+@experiment("R10", random=True, own_seeds=True, title="target tracking",
             thesis="Figs. 6.8–6.11: learned in ≈ 25,000 steps; mean |d| ≈ 0.188 on the training "
                    "track; follows the double-sine, zigzag and ladder tracks",
             criterion=f"an episode on each side of the training sine reaches the 1,500-step limit "
                       f"within {TRAINING_BUDGET:,} steps; mean |d| on the training sine ≤ "
                       f"{THESIS_MEAN_ABS_D}; each test track followed to its end (full run: "
-                      f"in ≥ 4 of 5 seeds)")
+                      f"in ≥ 4 of 5 seeds; with --seeds N: in ≥ ⌈0.8 N⌉ of N)")
 def r10_target_tracking(ctx: Context) -> Outcome:
-    seeds = [ctx.seed] if ctx.quick else [ctx.seed + k for k in range(5)]
+    seeds = ctx.seeds(1 if ctx.quick else 5)
     rows, first = [], None
     for seed in seeds:
         tr = train_tracking(TRAINING_BUDGET if ctx.quick else 25_000, seed=seed,
@@ -110,7 +113,7 @@ def r10_target_tracking(ctx: Context) -> Outcome:
             first = (tr, ev)
     base = {name: evaluate(net, ctx.seed) for name, net in baseline_networks(ctx.seed).items()}
     ok = [_verdict(tr.learned_at(), ev) for _, tr, ev, _ in rows]
-    passed = bool(ok[0]) if ctx.quick else sum(ok) >= 4
+    passed = bool(ok[0]) if len(seeds) == 1 else sum(ok) >= seeds_needed(len(seeds))
     d = np.array([ev["train_mean_abs_d"] for _, _, ev, _ in rows])
     learned = [tr.learned_at() for _, tr, _, _ in rows]
     measured = {
@@ -132,7 +135,7 @@ def r10_target_tracking(ctx: Context) -> Outcome:
                   f"R10 target tracking: paths of the trained "
                   f"({'shipped network' if ctx.quick else f'seed {seeds[0]}'}), Braitenberg and "
                   f"untrained controllers; weights of the training run of seed {seeds[0]}")
-    note = (f"{'quick: training of seed ' + str(seeds[0]) + ' until learned; evaluation of the shipped network' if ctx.quick else f'{sum(ok)} of 5 seeds meet the criterion'}"
+    note = (f"{'quick: training of seed ' + str(seeds[0]) + ' until learned; evaluation of the shipped network' if ctx.quick and len(seeds) == 1 else f'{sum(ok)} of {len(seeds)} seeds meet the criterion'}"
             f"; mean |d| on the training sine {d.mean():.3f}"
             + (f" ± {d.std():.3f}" if len(d) > 1 else "") + f" (thesis {THESIS_MEAN_ABS_D})")
     kept = measured["tests_kept_per_seed"]
@@ -198,12 +201,13 @@ def _avoidance_figure(evals: dict, title: str):
     return fig
 
 
-@experiment("R11", title="tracking with obstacle avoidance",
+@experiment("R11", random=True, own_seeds=True, title="tracking with obstacle avoidance",
             thesis="§6.4, Figs. 6.14–6.18: mean heading error 0.148 rad (8.5°) in the unseen "
                    "two-rooms scene, target followed without collisions",
             criterion=f"in the two-rooms scene: mean angle between heading and the direction to "
                       f"the target ≤ {THESIS_MEAN_HEADING_ERROR} rad, zero collisions, the "
-                      f"target never lost (full run: in ≥ 4 of 5 seeds)")
+                      f"target never lost (full run: in ≥ 4 of 5 seeds; with --seeds N: in "
+                      f"≥ ⌈0.8 N⌉ of N)")
 def r11_obstacle_avoidance(ctx: Context) -> Outcome:
     from snakelab.tasks.avoidance import (evaluate_avoidance, hand_wired_network,
                                           train_avoidance)
@@ -211,7 +215,7 @@ def r11_obstacle_avoidance(ctx: Context) -> Outcome:
 
     if not SHIPPED_NETWORK.is_file():
         return Outcome({}, None, note=f"the shipped network {SHIPPED_NETWORK} is missing")
-    seeds = [ctx.seed] if ctx.quick else [ctx.seed + k for k in range(5)]
+    seeds = ctx.seeds(1 if ctx.quick else 5)
     budget = AVOIDANCE_STEPS_QUICK if ctx.quick else AVOIDANCE_STEPS_FULL
     rows, first = [], None
     for seed in seeds:
@@ -226,7 +230,7 @@ def r11_obstacle_avoidance(ctx: Context) -> Outcome:
             "hand-wired avoidance": evaluate_avoidance(tracker, hand_wired_network(),
                                                        seed=ctx.seed)}
     ok = [_avoidance_ok(ev) for _, _, ev in rows]
-    passed = bool(ok[0]) if ctx.quick else sum(ok) >= 4
+    passed = bool(ok[0]) if len(seeds) == 1 else sum(ok) >= seeds_needed(len(seeds))
     e = np.array([ev.mean_heading_error for _, _, ev in rows])
     tr0 = first[0]
     measured = {
@@ -245,7 +249,7 @@ def r11_obstacle_avoidance(ctx: Context) -> Outcome:
     evals = {f"trained pair (seed {seeds[0]})": first[1], **base}
     fig = _avoidance_figure(evals, "R11 tracking with obstacle avoidance in the two-rooms scene")
     lost = [ev.lost_at for _, _, ev in rows]
-    note = (f"{'quick: 1 seed' if ctx.quick else f'{sum(ok)} of 5 seeds meet the criterion'}; "
+    note = (f"{'quick: 1 seed' if ctx.quick and len(seeds) == 1 else f'{sum(ok)} of {len(seeds)} seeds meet the criterion'}; "
             f"mean heading error {e.mean():.3f}" + (f" ± {e.std():.3f}" if len(e) > 1 else "")
             + f" rad (thesis {THESIS_MEAN_HEADING_ERROR}); collisions "
             f"{[ev.collisions for _, _, ev in rows]}; target lost at step {lost}")

@@ -1,0 +1,125 @@
+"""`snakelab reproduce --seeds N --jobs J --dask ADDRESS`: results over seeds, in parallel."""
+
+import json
+
+import pytest
+
+from snakelab.cli import build_parser, main
+from snakelab.reproduce import Context, registry, run_experiments
+from snakelab.reproduce.registry import experiment, seeds_needed
+from snakelab.reproduce.runner import seed_statistics
+
+#: R4 (random initial phases, Θ̃ and μ) is the cheap random result; R9 has no random part.
+KEYS = ["R4", "R9"]
+
+
+def _numbers(doc: dict) -> dict:
+    """A results.json without the wall-clock seconds: what must not depend on how it ran."""
+    return {k: {f: v for f, v in r.items() if f != "seconds"} for k, r in doc["results"].items()}
+
+
+def _figures(out) -> dict:
+    return {p.name: p.read_bytes() for p in sorted(out.glob("*.png"))}
+
+
+@pytest.fixture(scope="module")
+def serial(tmp_path_factory):
+    out = tmp_path_factory.mktemp("serial")
+    return run_experiments(KEYS, quick=True, out_dir=out, seeds=2, jobs=1, progress=False), out
+
+
+def test_seeds_needed_is_ceil_of_four_fifths():
+    assert [seeds_needed(n) for n in range(1, 11)] == [1, 2, 3, 4, 4, 5, 6, 7, 8, 8]
+    assert seeds_needed(15) == 12            # 0.8 · 15 in floating point is 12.000000000000002
+
+
+def test_every_experiment_says_whether_it_has_a_random_part():
+    reg = registry()
+    assert {k for k, e in reg.items() if e.random} == {"R4", "R8", "R10", "R11"}
+    assert {k for k, e in reg.items() if e.own_seeds} == {"R10", "R11"}
+    rep = build_parser()._subparsers._group_actions[0].choices["reproduce"]
+    seeds_help = next(a.help for a in rep._actions if "--seeds" in a.option_strings)
+    assert "(R4, R8, R10, R11)" in seeds_help and "``" not in rep.format_help()
+
+
+def test_the_decorator_wants_an_honest_flag():
+    with pytest.raises(TypeError, match="random"):
+        experiment("RX", title="t", thesis="t", criterion="c", random="yes")
+    with pytest.raises(ValueError, match="own_seeds"):
+        experiment("RX", title="t", thesis="t", criterion="c", random=False, own_seeds=True)
+
+
+def test_context_seeds_default_and_override():
+    assert Context(seed=3).seeds(5) == [3, 4, 5, 6, 7]
+    assert Context(seed=3, n_seeds=2).seeds(5) == [3, 4]
+    with pytest.raises(ValueError, match="n_seeds"):
+        Context(n_seeds=0)
+
+
+def test_seed_statistics_mean_and_sd_of_numbers_only():
+    stats = seed_statistics([{"a": 1.0, "b": [1, 2], "ok": True, "d": {"x": 2}},
+                             {"a": 3.0, "b": [3, 4], "ok": False, "d": {"x": 4}}])
+    assert stats == {"a": {"mean": 2.0, "sd": 1.0}, "b": {"mean": [2.0, 3.0], "sd": [1.0, 1.0]},
+                     "d / x": {"mean": 3.0, "sd": 1.0}}
+
+
+def test_two_seeds_report_mean_sd_and_seeds_met(serial):
+    doc, out = serial
+    assert doc["seeds"] == 2
+    r4, r9 = doc["results"]["R4"], doc["results"]["R9"]
+    assert r4["seeds"] == [0, 1] and r4["seeds_met"] == 2 and r4["seeds_needed"] == 2
+    assert r4["pass"] is True and r4["pass_per_seed"] == [True, True]
+    per_seed = r4["measured_per_seed"]
+    assert per_seed[0] == r4["measured"] and per_seed[0] != per_seed[1]
+    err = [m["max_final_phase_error_rad"] for m in per_seed]
+    assert r4["measured_mean_sd"]["max_final_phase_error_rad"]["mean"] == pytest.approx(sum(err) / 2)
+    assert r4["summary"].startswith("2 of 2 seeds meet the criterion")
+    assert r9["seeds_mode"] == "once" and "measured_per_seed" not in r9
+    report = (out / "report.md").read_text()
+    assert "⌈0.8 · 2⌉ = 2" in report and "No random part: it ran once" in report
+    assert "mean ± sd over the seeds" in report
+
+
+def test_seed_0_of_a_seeds_run_is_the_plain_run(serial, tmp_path):
+    plain = run_experiments(["R4"], quick=True, out_dir=tmp_path, progress=False)
+    assert set(plain) == {"snakelab_version", "quick", "seed", "results"}
+    r4 = plain["results"]["R4"]
+    assert set(r4) == {"title", "thesis", "criterion", "measured", "pass", "figure", "seconds",
+                       "note", "table", "summary"}
+    assert r4["measured"] == serial[0]["results"]["R4"]["measured_per_seed"][0]
+    assert (tmp_path / "R4.png").read_bytes() == (serial[1] / "R4.png").read_bytes()
+
+
+def test_jobs_2_gives_the_numbers_and_figures_of_jobs_1(serial, tmp_path):
+    doc = run_experiments(KEYS, quick=True, out_dir=tmp_path, seeds=2, jobs=2, progress=False)
+    assert _numbers(doc) == _numbers(serial[0])
+    assert _figures(tmp_path) == _figures(serial[1])
+    assert json.loads((tmp_path / "results.json").read_text())["seeds"] == 2
+
+
+def test_dask_local_cluster_gives_the_numbers_of_the_serial_run(serial, tmp_path):
+    distributed = pytest.importorskip("distributed", reason="--dask needs the 'cluster' extra")
+    with distributed.LocalCluster(processes=False, n_workers=1, threads_per_worker=2,
+                                  dashboard_address=None) as cluster:
+        doc = run_experiments(KEYS, quick=True, out_dir=tmp_path, seeds=2, progress=False,
+                              dask=cluster.scheduler_address)
+    assert _numbers(doc) == _numbers(serial[0])
+    assert _figures(tmp_path) == _figures(serial[1])
+
+
+@pytest.mark.parametrize("bad", [["--seeds", "0"], ["--jobs", "0"], ["--jobs", "-2"]])
+def test_cli_rejects_bad_seeds_and_jobs(bad, tmp_path, capsys):
+    assert main(["reproduce", "--only", "R9", "--out", str(tmp_path), "--no-progress", *bad]) == 2
+    assert bad[0] in capsys.readouterr().err
+
+
+def test_cli_jobs_and_dask_exclude_each_other():
+    with pytest.raises(SystemExit):
+        main(["reproduce", "--jobs", "2", "--dask", "tcp://localhost:8786"])
+
+
+def test_cli_prints_seeds_met(tmp_path, capsys):
+    assert main(["reproduce", "--quick", "--only", "R9", "--seeds", "3", "--out", str(tmp_path),
+                 "--no-progress"]) == 0
+    assert "R9   pass" in capsys.readouterr().out
+    assert json.loads((tmp_path / "results.json").read_text())["results"]["R9"]["seeds"] == []

@@ -123,3 +123,45 @@ def test_cli_prints_seeds_met(tmp_path, capsys):
                  "--no-progress"]) == 0
     assert "R9   pass" in capsys.readouterr().out
     assert json.loads((tmp_path / "results.json").read_text())["results"]["R9"]["seeds"] == []
+
+
+def _fake(monkeypatch, run, **flags):
+    """Register ``run`` as R1 for this test (in-process: jobs=1)."""
+    import dataclasses
+    import importlib
+
+    reg_mod = importlib.import_module("snakelab.reproduce.registry")
+    fake = dataclasses.replace(registry()["R1"], run=run, **flags)
+    monkeypatch.setitem(reg_mod._REGISTRY, "R1", fake)
+
+
+@pytest.mark.parametrize("met_by, verdict", [({0, 2, 3, 4}, True), ({0, 1, 2}, False)])
+def test_met_in_at_least_four_fifths_of_the_seeds(monkeypatch, tmp_path, met_by, verdict):
+    from snakelab.reproduce import Outcome
+
+    _fake(monkeypatch, lambda ctx: Outcome({"x": float(ctx.seed)}, passed=ctx.seed - 10 in met_by),
+          random=True)
+    doc = run_experiments(["R1"], out_dir=tmp_path, seed=10, seeds=5, progress=False)
+    r = doc["results"]["R1"]
+    assert r["seeds"] == [10, 11, 12, 13, 14] and r["seeds_met"] == len(met_by)
+    assert r["pass"] is verdict
+    assert r["measured_mean_sd"]["x"] == {"mean": 12.0, "sd": pytest.approx(2 ** 0.5)}
+
+
+def test_a_result_with_its_own_seeds_runs_once_with_the_count(monkeypatch, tmp_path):
+    from snakelab.reproduce import Outcome
+
+    calls = []
+
+    def run(ctx):
+        calls.append(ctx.seeds(5))
+        return Outcome({"seeds": ctx.seeds(5)}, passed=True)
+
+    _fake(monkeypatch, run, random=True, own_seeds=True)
+    doc = run_experiments(["R1"], out_dir=tmp_path, seed=2, seeds=3, progress=False)
+    assert calls == [[2, 3, 4]] and doc["results"]["R1"]["seeds_mode"] == "own"
+    assert doc["results"]["R1"]["measured"] == {"seeds": [2, 3, 4]}
+    assert "seeds 2 … 4 (3, set by --seeds), met when at least ⌈0.8 · 3⌉ = 3" in (
+        tmp_path / "report.md").read_text()
+    run_experiments(["R1"], out_dir=tmp_path, seed=2, progress=False)
+    assert calls[-1] == [2, 3, 4, 5, 6]                 # without --seeds: its own count

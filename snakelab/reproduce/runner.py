@@ -1,4 +1,12 @@
-"""Runs registered experiments headless and writes the report (PNG, ``report.md``, ``results.json``)."""
+"""Runs registered experiments headless and writes the report (PNG, ``report.md``, ``results.json``).
+
+Each run (one result for one seed) is a task for joblib: in this process (``jobs=1``), in worker
+processes (``jobs=J``), or on a Dask cluster (``dask=ADDRESS``, joblib's ``dask`` backend). A
+run returns plain data and its figure as PNG bytes, which this process writes, so the numbers and
+the files do not depend on where a run ran. Over several seeds (``seeds=N``) a result with a
+random part is met when at least ⌈0.8 N⌉ seeds meet its criterion, and its numeric measured
+values are reported as mean ± sd (ddof 0, as R10 and R11 do over their own seeds).
+"""
 
 from __future__ import annotations
 
@@ -102,9 +110,10 @@ def _parallel_map(tasks: list, jobs: int, dask: str | None, bar) -> list:
             jobs = -1
         run = Parallel(n_jobs=jobs, return_as="generator")
         out = []
-        for item in run(delayed(_run_one)(*t) for t in tasks):
+        for task, item in zip(tasks, run(delayed(_run_one)(*t) for t in tasks)):
             out.append(item)
             if bar is not None:
+                bar.set_postfix_str(f"{task[0]} seed {task[1].seed}")
                 bar.update(1)
         return out
 
@@ -359,8 +368,11 @@ def _seeds_sentence(r: dict) -> str:
         return "No random part: it ran once (every seed gives the same numbers)."
     if r["seeds_mode"] == "own":
         s = r["seeds"]
+        if len(s) == 1:
+            return f"It loops over its seeds itself: seed {s[0]} only (--seeds 1)."
         return (f"It loops over its seeds itself: seeds {s[0]} … {s[-1]} ({len(s)}, set by "
-                f"--seeds), met in at least ⌈0.8 N⌉ of them.")
+                f"--seeds), met when at least ⌈0.8 · {len(s)}⌉ = {seeds_needed(len(s))} of them "
+                f"meet the criterion.")
     if len(r["seeds"]) == 1:
         return f"Random part: seed {r['seeds'][0]} only."
     verdicts = ", ".join(f"seed {s}: " + {True: "met", False: "not met", None: "skipped"}[p]

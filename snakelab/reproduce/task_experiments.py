@@ -135,8 +135,14 @@ def r10_target_tracking(ctx: Context) -> Outcome:
                   f"R10 target tracking: paths of the trained "
                   f"({'shipped network' if ctx.quick else f'seed {seeds[0]}'}), Braitenberg and "
                   f"untrained controllers; weights of the training run of seed {seeds[0]}")
-    note = (f"{'quick: training of seed ' + str(seeds[0]) + ' until learned; evaluation of the shipped network' if ctx.quick and len(seeds) == 1 else f'{sum(ok)} of {len(seeds)} seeds meet the criterion'}"
-            f"; mean |d| on the training sine {d.mean():.3f}"
+    if ctx.quick:
+        head = (f"quick: training of seed {seeds[0]} until learned" if len(seeds) == 1 else
+                f"quick: training of seeds {seeds[0]} … {seeds[-1]} until learned, {sum(ok)} of "
+                f"{len(seeds)} seeds meet the criterion")
+        head += "; evaluation of the shipped network"
+    else:
+        head = f"{sum(ok)} of {len(seeds)} seeds meet the criterion"
+    note = (head + f"; mean |d| on the training sine {d.mean():.3f}"
             + (f" ± {d.std():.3f}" if len(d) > 1 else "") + f" (thesis {THESIS_MEAN_ABS_D})")
     kept = measured["tests_kept_per_seed"]
     n_kept = sum(sum(map(bool, k.values())) for k in kept)

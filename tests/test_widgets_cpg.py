@@ -19,6 +19,21 @@ def test_landscape_and_erratum_demos_report_where_the_chain_settles():
     np.testing.assert_allclose(np.degrees(err.printed), [16.0, 8.0], atol=1e-3)
 
 
+def test_landscape_demo_mu_sets_the_speed_along_the_same_paths():
+    slow = landscape_demo(mu=1.0, target1_deg=40.0, target2_deg=-20.0, duration=4.0)
+    fast = landscape_demo(mu=2.0, target1_deg=40.0, target2_deg=-20.0, duration=2.0)
+    assert fast.error.shape == (8, len(fast.t)) and slow.t[-1] == pytest.approx(4.0)
+    # Θ(t) at 2μ is Θ(2t) at μ: the same curves, run twice as fast
+    np.testing.assert_allclose(fast.error, slow.error[:, ::2], atol=1e-6)
+    np.testing.assert_allclose(fast.final, slow.final, atol=1e-6)
+    # ‖Θ − Θ̃‖ ≤ ‖Θ(0) − Θ̃‖·e^{−μλ₁t} with λ₁ = 1, the smaller eigenvalue of TTᵀ (n = 3)
+    assert np.all(fast.error <= fast.error[:, :1] * np.exp(-2.0 * fast.t) + 1e-9)
+    ax_paths, ax_err = fast.figure.axes[:2]                    # then the colour bar
+    labels = [t.get_text() for t in ax_paths.get_legend().get_texts()]
+    assert r"$\tilde{\Theta}$ (minimum)" in labels
+    assert ax_err.get_yscale() == "log" and len(ax_err.lines) >= 8
+
+
 def test_convergence_demo_converges_faster_with_larger_mu():
     times = [convergence_demo(mu=mu, a=10.0, duration=8.0).convergence_time for mu in (1.0, 2.0, 4.0)]
     assert all(math.isfinite(t) for t in times)

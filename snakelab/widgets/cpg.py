@@ -17,7 +17,8 @@ Chapter 4, the gradient-system CPG (§4.1–4.2, eqs. 4.1–4.17):
 - :func:`peers_demo` the gradient chain beside the Kuramoto, Hopf and Van der Pol chains;
 - :func:`landscape_demo` the potential V = (μ/2)‖Θ − Θ̃‖² over the two phase differences of a
   3-oscillator chain (:func:`snakelab.cpg.potential_grid`) and the paths Θ(t) that descend it
-  (:func:`snakelab.cpg.phase_difference_paths`), contours and trajectories;
+  (:func:`snakelab.cpg.phase_difference_paths`), with dots at equal time steps, beside
+  ‖Θ(t) − Θ̃‖ against time (μ scales the flow: same paths, speed ∝ μ);
 - :func:`convergence_demo` outputs and the synchronisation tolerance (4.17) from random phases
   for a slider μ and filter gain a;
 - :func:`erratum_demo` the corrected matrices against the printed (4.12)–(4.13).
@@ -127,7 +128,8 @@ def locking_demo(n: int = 8, mu: float = 5.0, a: float = 10.0, seed: int = 0,
     axes[0].plot(tr.t, np.degrees(tr.output), lw=0.8)
     axes[0].set(xlabel="t [s]", ylabel="x_i [deg]", title=f"outputs of the {n} oscillators")
     axes[1].plot(tr.t, errors, lw=0.8)
-    axes[1].set(xlabel="t [s]", ylabel="θ_i − θ̃_i [deg]", title="phase errors (wrapped)")
+    axes[1].set(xlabel="t [s]", ylabel=r"$\theta_i - \tilde{\theta}_i$ [deg]",
+                title="phase errors (wrapped)")
     return LockingDemo(fig, tr, errors, largest)
 
 
@@ -197,7 +199,8 @@ def peers_demo(frequency_hz: float = 1.0, phase_lag_deg: float = 120.0,
         axes[0].plot(t, errors[name], style, lw=lw, label=name)
         xy = np.degrees(tr.output[last])
         axes[1].plot(xy[:, 0], xy[:, 1], style, lw=lw, label=name)
-    axes[0].set(xlabel="t [s]", ylabel="θ₁ − θ̃ [deg]", title="phase-lag error, same random start")
+    axes[0].set(xlabel="t [s]", ylabel=r"$\theta_1 - \tilde{\theta}$ [deg]",
+                title="phase-lag error, same random start")
     axes[1].set(xlabel="x₁ [deg]", ylabel="x₂ [deg]", aspect="equal", title="x₂ against x₁, last second")
     axes[0].legend()
     axes[1].legend(fontsize="small")
@@ -207,32 +210,75 @@ def peers_demo(frequency_hz: float = 1.0, phase_lag_deg: float = 120.0,
 # -- chapter 4: the landscape -----------------------------------------------------------------
 @dataclass
 class LandscapeDemo:
-    """What :func:`landscape_demo` drew: the figure and the final phase differences (rad, (k, 2))."""
+    """What :func:`landscape_demo` drew.
+
+    Attributes:
+        figure: the matplotlib figure.
+        final: final phase differences Θ(duration), rad, (k, 2).
+        t: time, s, (T,).
+        error: distance ‖Θ(t) − Θ̃‖ of each path, rad, (k, T).
+    """
 
     figure: object
     final: np.ndarray
+    t: np.ndarray
+    error: np.ndarray
+
+
+#: Interval of the dots on the paths of :func:`landscape_demo`, s.
+LANDSCAPE_DOT_INTERVAL = 0.2
 
 
 def landscape_demo(mu: float = 2.0, target1_deg: float = 40.0, target2_deg: float = 40.0,
                    duration: float = 2.0, seed: int = 4) -> LandscapeDemo:
-    """Contours of V over (θ_1, θ_2) and the paths of Θ(t) from 8 random starts running down it."""
+    """V over (θ_1, θ_2) with the paths Θ(t) from 8 random starts, and their distance to Θ̃.
+
+    In the phase differences the flow is Θ̇ = −μ·TTᵀ(Θ − Θ̃): μ multiplies the whole right-hand
+    side, so the *shape* of every path is the same for all μ (and V's contours only change
+    scale); μ sets how fast the state runs along it. The figure therefore shows time: dots on
+    each path every :data:`LANDSCAPE_DOT_INTERVAL` s (left) and ‖Θ(t) − Θ̃‖ on a log scale
+    beside the slowest mode's e^{−μλ₁t}, λ₁ = 1 for three oscillators (right).
+
+    Args:
+        mu: μ, 1/s.
+        target1_deg: Θ̃_1, degrees.
+        target2_deg: Θ̃_2, degrees.
+        duration: s.
+        seed: seed of the random starts.
+
+    Returns:
+        :class:`LandscapeDemo`.
+    """
     import matplotlib.pyplot as plt
 
     tgt = np.radians([target1_deg, target2_deg])
     t1, t2, v = potential_grid(mu, tgt)
     starts = tgt + np.random.default_rng(seed).uniform(-math.pi, math.pi, (8, 2))
-    _, paths = phase_difference_paths(mu, tgt, starts, duration)
-    fig, ax = plt.subplots(figsize=(6, 5))
+    t, paths = phase_difference_paths(mu, tgt, starts, duration)
+    error = np.linalg.norm(paths - tgt, axis=2)
+    dots = slice(None, None, max(1, int(round(LANDSCAPE_DOT_INTERVAL / (t[1] - t[0])))))
+    fig, (ax, ax_err) = plt.subplots(1, 2, figsize=(12, 5), width_ratios=(1.2, 1))
     cs = ax.contourf(np.degrees(t1), np.degrees(t2), v, levels=20, cmap="viridis")
     fig.colorbar(cs, ax=ax, label="V [rad²/s]")
     for p in paths:
-        ax.plot(*np.degrees(p).T, color="w", lw=1.2)
-        ax.plot(*np.degrees(p[0]), "o", color="w", ms=4)
-    ax.plot(*np.degrees(tgt), "r*", ms=14, label="Θ̃ (minimum)")
+        ax.plot(*np.degrees(p).T, color="w", lw=1.0)
+        ax.plot(*np.degrees(p[dots]).T, ".", color="w", ms=5)
+        ax.plot(*np.degrees(p[0]), "o", color="w", ms=6, mfc="none")
+    ax.plot(*np.degrees(tgt), "r*", ms=14, label=r"$\tilde{\Theta}$ (minimum)")
+    ax.plot([], [], ".", color="w", mec="k", ms=8, label=f"every {LANDSCAPE_DOT_INTERVAL:g} s")
     ax.set(xlabel="θ₁ = φ₁ − φ₂ [deg]", ylabel="θ₂ = φ₂ − φ₃ [deg]",
            title=f"V(Θ) and paths of Θ(t), μ = {mu:g} /s, {duration:g} s")
-    ax.legend(loc="upper right", fontsize="small")
-    return LandscapeDemo(fig, paths[:, -1].copy())
+    ax.legend(loc="upper right", fontsize="small", facecolor="0.8")
+    ax_err.semilogy(t, np.degrees(error).T, color="tab:blue", lw=0.9, alpha=0.8)
+    ax_err.semilogy(t, np.degrees(error[:, 0].max()) * np.exp(-mu * t), "k--", lw=1.0,
+                    label=r"$\propto e^{-\mu\lambda_1 t}$, $\lambda_1 = 1$ (slowest mode)")
+    ax_err.axhline(1.0, color="0.5", lw=0.6, ls=":")
+    ax_err.set(xlabel="t [s]", ylabel=r"$\|\Theta(t) - \tilde{\Theta}\|$ [deg]",
+               xlim=(0.0, duration), ylim=(1e-3, 500.0),
+               title="distance to the minimum: μ sets the speed, not the path")
+    ax_err.legend(loc="upper right", fontsize="small")
+    fig.tight_layout()
+    return LandscapeDemo(fig, paths[:, -1].copy(), t, error)
 
 
 # -- chapter 4: convergence -------------------------------------------------------------------
@@ -308,7 +354,8 @@ def erratum_demo(mu: float = 2.0, target1_deg: float = 40.0, target2_deg: float 
         ax.plot(t, np.degrees(bad[0, :, k]), "--", color=color, label=f"θ{k + 1}, printed")
         ax.axhline(np.degrees(tgt[k]), color=color, lw=0.6, ls=":")
     ax.set(xlabel="t [s]", ylabel="phase difference [deg]",
-           title=f"μ = {mu:g} /s: printed matrices settle at Θ̃/μ (dotted: Θ̃)")
+           title=f"μ = {mu:g} /s: printed matrices settle at "
+                 r"$\tilde{\Theta}/\mu$ (dotted: $\tilde{\Theta}$)")
     ax.legend(fontsize="small", ncol=2)
     fig.tight_layout()
     return ErratumDemo(fig, good[0, -1].copy(), bad[0, -1].copy())

@@ -132,3 +132,25 @@ def test_com_paths_body_path_and_ratios_figures():
     assert worst.cases == [("rolling", "amplitude"), ("sidewinding", "frequency")]
     assert worst.worst == {"sinusoid": [3.0, 1.7], "CPG": [1.3, 1.0]}
     assert "worst of 2" in worst.figure.axes[0].get_title()
+
+
+@pytest.mark.slow
+def test_notebook_12_quotes_the_ratios_its_cell_prints_without_fast():
+    """The text of notebook 12 quotes the worst ratios of the full run (eight switch times), in
+    the order and with the rounding (two decimals) of the table that the cell prints."""
+    import json
+    import re
+    from pathlib import Path
+
+    from snakelab.reproduce.sim3d_experiments import r7b_measure
+    from snakelab.widgets.sim3d import ratios_figure
+
+    nb = json.loads((Path(__file__).parents[1] / "notebooks/12_modular_snake_3d.ipynb").read_text())
+    text = " ".join("".join(c["source"]) for c in nb["cells"] if c["cell_type"] == "markdown")
+    m = re.search(r"the CPG's ([\d.,\sand]+?) against the sinusoid's ([\d.,\sand]+?) \(",
+                  " ".join(text.split()))
+    assert m, "notebook 12 no longer quotes the full run's ratios"
+    quoted = {label: re.findall(r"\d+\.\d\d", group) for label, group in zip(("CPG", "sinusoid"),
+                                                                             m.groups())}
+    worst = ratios_figure(r7b_measure(8)).worst
+    assert quoted == {label: [f"{v:.2f}" for v in worst[label]] for label in ("CPG", "sinusoid")}

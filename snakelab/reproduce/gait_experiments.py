@@ -173,6 +173,16 @@ def _ratios(amps):
     return [amps[1] / amps[0], amps[2] / amps[0]]
 
 
+def _side_by_side(ax, thesis, chain, snakelab, width: float = 0.27) -> np.ndarray:
+    """Bars of the thesis's, the no-slip chain's and snakelab's values side by side per
+    setting; returns the settings' x positions."""
+    x = np.arange(len(thesis))
+    for dx, values, label in ((-width, thesis, "thesis"), (0.0, chain, "no-slip chain"),
+                              (width, snakelab, "snakelab")):
+        ax.bar(x + dx, values, width, label=label)
+    return x
+
+
 @experiment("R2", random=False, title="body regulation",
             thesis="Fig. 3.5: head yaw ≈ 60° / 25° / 10° for (p_head, p_tail) = (1,1) / (0.5,1) / (0.2,1)",
             criterion="amplitudes decrease; each ratio to (1,1) within ±15 % of the kinematic "
@@ -215,18 +225,12 @@ def r2_body_regulation(ctx: Context) -> Outcome:
     ax1.set_ylabel("head yaw − mean [deg]")
     ax1.legend(fontsize="small")
     ax1.set_title("head yaw in the world frame, straight slithering, A = 40°")
-    x = np.arange(3)
-    ax2.bar(x - 0.27, R2_THESIS_DEG, 0.27, label="thesis")
-    ax2.bar(x, chain_amps, 0.27, label="no-slip chain")
-    ax2.bar(x + 0.27, amps, 0.27, label="snakelab")
+    x = _side_by_side(ax2, R2_THESIS_DEG, chain_amps, amps)
     ax2.set_xticks(x, [f"({ph}, {pt})" for ph, pt in R2_SETTINGS])
     ax2.set_ylabel("head yaw amplitude [deg]")
     ax2.legend(fontsize="small")
     ax2.set_title("amplitudes")
-    x = np.arange(2)
-    ax3.bar(x - 0.27, thesis_ratios, 0.27, label="thesis")
-    ax3.bar(x, chain_ratios, 0.27, label="no-slip chain")
-    ax3.bar(x + 0.27, ratios, 0.27, label="snakelab")
+    x = _side_by_side(ax3, thesis_ratios, chain_ratios, ratios)
     for xi, cr in zip(x, chain_ratios):
         ax3.fill_between([xi - 0.42, xi + 0.42], (1 - R2_CHAIN_TOLERANCE) * cr,
                          (1 + R2_CHAIN_TOLERANCE) * cr, color="0.85", zorder=0,

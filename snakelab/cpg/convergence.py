@@ -19,7 +19,10 @@ from snakelab.cpg.base import CPGCommand
 from snakelab.cpg.gradient import (GradientCPG, GradientCPGParams, convergence_time,
                                    convergence_tolerance)
 
-__all__ = ["convergence_run"]
+__all__ = ["CONVERGENCE_FRACTION", "convergence_run"]
+
+#: Locked (eq. 4.17): the mean |x_i − x_{i+1}| stays below this fraction of the amplitude.
+CONVERGENCE_FRACTION = 0.01
 
 
 def convergence_run(mu: float, phases, theta, duration: float,
@@ -39,7 +42,8 @@ def convergence_run(mu: float, phases, theta, duration: float,
     cpg = GradientCPG(len(phases), cmd, GradientCPGParams(mu=mu), start="steady", phases=phases)
     tr = cpg.run(np.arange(0.0, duration + dt / 2, dt))
     if np.allclose(theta, 0.0):
-        t_conv = convergence_time(tr.t, convergence_tolerance(tr.output), 0.01 * amplitude)
+        t_conv = convergence_time(tr.t, convergence_tolerance(tr.output),
+                                  CONVERGENCE_FRACTION * amplitude)
     else:
         t_conv = math.nan
     err = float(np.max(np.abs(tr.phase_differences[-1] - np.asarray(theta))))

@@ -22,13 +22,24 @@ from snakelab._compat import moved
 from snakelab.analysis import transition_torque_ratio
 from snakelab.control import SlitheringController
 from snakelab.control.cpg_controller import CPGController
+from snakelab.cpg.convergence import CONVERGENCE_FRACTION
 from snakelab.cpg.convergence import convergence_run  # noqa: F401  (R4; also re-exported)
 from snakelab.cpg import (MODELS, CPGCommand, GradientCPG, GradientCPGParams, convergence_time,
                           convergence_tolerance)
 from snakelab.cpg.scalar import count_operations, time_step
+from snakelab.reproduce import criteria
 from snakelab.reproduce.registry import Context, Outcome, experiment, worst_summary
 
 DT = 0.005
+#: R4's bound on the final |Θ − Θ̃| of every run, rad.
+R4_MAX_PHASE_ERROR = 1e-6
+#: R5: the gradient CPG must cost less than each peer (ratio above this); the thesis claims 3×.
+R5_MIN_RATIO = 1.0
+R5_THESIS_RATIO = 3.0
+#: R6: some ω switch of the sinusoid jumps by at least this (deg); the CPG's largest step per
+#: 5 ms stays below this multiple of its largest steady-state step.
+R6_MIN_SINUSOID_JUMP_DEG = 30.0
+R6_MAX_CPG_STEP_RATIO = 2.0
 #: R7a's bound on the CPG's worst peak-torque ratio at a transition between moving gaits.
 R7A_MAX_RATIO = 1.5
 
@@ -64,10 +75,39 @@ def fig42_run(duration: float = 40.0):
     return cpg.run(np.arange(0.0, duration + DT / 2, DT), schedule=schedule)
 
 
+def _r4_times_panel(ax, mus, times) -> None:
+    """R4's convergence time against μ: the median, and every trial, grey where it strictly
+    falls with μ (the criterion) and red where it does not."""
+    ax.plot(mus, np.median(times, axis=0), "o-", label="median")
+    falls = np.all(np.diff(times, axis=1) < 0, axis=1)
+    for k, (row, ok) in enumerate(zip(times, falls)):
+        first_ok = ok and not falls[:k].any()
+        first_bad = not ok and falls[:k].all()
+        ax.plot(mus, row, color="0.7" if ok else "tab:red", lw=0.6 if ok else 1.2,
+                label=(criteria.label("every trial strictly falls with μ") if first_ok else
+                       "a trial that does not fall" if first_bad else None))
+    ax.set(xscale="log", yscale="log", xlabel="μ [1/s]", ylabel="convergence time [s]",
+           title=f"convergence time vs μ ({int(falls.sum())} of {len(falls)} trials fall)")
+    ax.legend(fontsize=8)
+
+
+def _r4_error_panel(ax, errors, floor: float = 1e-18) -> None:
+    """R4's final |Θ − Θ̃| of every run on a log scale, under :data:`R4_MAX_PHASE_ERROR`."""
+    errors = np.asarray(errors, dtype=float)
+    ax.semilogy(np.arange(1, errors.size + 1), np.maximum(errors, floor), "o", ms=3,
+                label="runs")
+    criteria.hline(ax, R4_MAX_PHASE_ERROR, f"every run < {criteria.number(R4_MAX_PHASE_ERROR)} rad")
+    ax.set(xlabel="run", ylabel=f"final max |Θ − Θ̃| [rad] (0 drawn at {floor:g})",
+           title="final phase error of every run", ylim=(floor / 10, 1.0))
+    ax.legend(fontsize=8)
+
+
 @experiment("R4", random=True, title="CPG convergence",
             thesis="Fig. 4.2/4.3: phase differences converge to Θ̃; convergence faster with larger μ",
-            criterion="every run ends with |Θ − Θ̃| < 1e-6 rad (random Θ̃ and μ too); convergence time "
-                      "(thesis eq. 4.17: mean |x_i − x_{i+1}| below 1 % of the amplitude) strictly decreases with μ in every trial")
+            criterion=f"every run ends with |Θ − Θ̃| < {criteria.number(R4_MAX_PHASE_ERROR)} rad (random Θ̃ and μ "
+                      f"too); convergence time (thesis eq. 4.17: mean |x_i − x_{{i+1}}| below "
+                      f"{100 * CONVERGENCE_FRACTION:g} % of the amplitude) strictly decreases "
+                      f"with μ in every trial")
 def r4_convergence(ctx: Context) -> Outcome:
     import matplotlib.pyplot as plt
 
@@ -93,26 +133,23 @@ def r4_convergence(ctx: Context) -> Outcome:
         _, _, err = convergence_run(mu, rng.uniform(-math.pi, math.pi, 3), theta, duration)
         errs.append(err)
     monotone = bool(np.all(np.diff(times, axis=1) < 0))
-    converged = bool(np.all(np.isfinite(times)) and max(errs) < 1e-6)
+    converged = bool(np.all(np.isfinite(times)) and max(errs) < R4_MAX_PHASE_ERROR)
     fig42 = fig42_run()
     steps = np.abs(np.diff(fig42.output, axis=0))
     passed = monotone and converged
 
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4))
+    fig, axes = plt.subplots(1, 4, figsize=(20, 4))
     ax = axes[0]
     for mu, tr in traces.items():
         ax.semilogy(tr.t, np.maximum(convergence_tolerance(tr.output), 1e-8) / math.radians(20),
                     label=f"μ = {mu:g}")
-    ax.axhline(0.01, color="k", lw=0.8, ls="--")
+    criteria.hline(ax, CONVERGENCE_FRACTION, f"converged below {100 * CONVERGENCE_FRACTION:g} % "
+                   f"(eq. 4.17)", lw=0.8)
     ax.set(xlabel="t [s]", ylabel="tolerance (4.17) / amplitude", ylim=(1e-5, 2),
            title="synchronisation of 3 oscillators (trial 1)")
     ax.legend(fontsize=8)
-    ax = axes[1]
-    ax.plot(mus, np.median(times, axis=0), "o-")
-    for row in times:
-        ax.plot(mus, row, color="0.7", lw=0.6)
-    ax.set(xscale="log", yscale="log", xlabel="μ [1/s]", ylabel="convergence time [s]",
-           title="convergence time vs μ (grey: trials)")
+    _r4_times_panel(axes[1], mus, times)
+    _r4_error_panel(axes[3], errs)
     ax = axes[2]
     ax.plot(fig42.t, np.degrees(fig42.output))
     ax.set(xlabel="t [s]", ylabel="x_i [°]", title="Fig. 4.2: Θ̃ 0→π, ω 2π→π @10 s, C ramp 10–20 s, A 20→30° @30 s")
@@ -128,10 +165,23 @@ def r4_convergence(ctx: Context) -> Outcome:
 
 
 # --------------------------------------------------------------------------------------------
+def _r5_cost_lines(ax, gradient_cost: float) -> None:
+    """R5's lines on a cost-per-step bar chart: the gradient's own cost times
+    :data:`R5_MIN_RATIO` (each peer must lie above it) and times :data:`R5_THESIS_RATIO`
+    (the thesis's claim, reported, not judged)."""
+    criteria.hline(ax, R5_MIN_RATIO * gradient_cost,
+                   f"each peer > {R5_MIN_RATIO:g}× the gradient's cost")
+    ax.axhline(R5_THESIS_RATIO * gradient_cost, color="tab:red", ls=":", lw=1.0,
+               label=f"thesis: ≥ {R5_THESIS_RATIO:g}× the gradient's (reported)")
+    ax.set_ylim(0, max(ax.get_ylim()[1], 1.08 * R5_THESIS_RATIO * gradient_cost))
+    ax.legend(fontsize=8, loc="upper left")
+
+
 @experiment("R5", random=False, title="CPG cost per step",
             thesis="Fig. 4.4: gradient CPG ≥ 3× cheaper per RK4 step than Kuramoto, Hopf, Van der Pol",
             criterion="gradient cheaper than each peer in operations per RK4 step and in scalar time "
-                      "per step (3-oscillator chains, 5 ms); ratios reported against the thesis's 3×")
+                      f"per step (3-oscillator chains, 5 ms); ratios reported against the "
+                      f"thesis's {R5_THESIS_RATIO:g}×")
 def r5_cost(ctx: Context) -> Outcome:
     import matplotlib.pyplot as plt
 
@@ -142,7 +192,7 @@ def r5_cost(ctx: Context) -> Outcome:
     op_ratio = {k: ops[k].total / ops["gradient"].total for k in models}
     t_ratio = {k: secs[k] / secs["gradient"] for k in models}
     peers = [k for k in models if k != "gradient"]
-    passed = all(op_ratio[k] > 1.0 and t_ratio[k] > 1.0 for k in peers)
+    passed = all(op_ratio[k] > R5_MIN_RATIO and t_ratio[k] > R5_MIN_RATIO for k in peers)
 
     fig, axes = plt.subplots(1, 2, figsize=(11, 4))
     names = list(models)
@@ -150,18 +200,20 @@ def r5_cost(ctx: Context) -> Outcome:
     axes[0].bar(names, [ops[k].trig for k in names], bottom=[ops[k].arithmetic for k in names],
                 label="sin/cos")
     axes[0].set(ylabel="operations per RK4 step", title="counted from the right-hand sides")
-    axes[0].legend()
+    _r5_cost_lines(axes[0], ops["gradient"].total)
     axes[1].bar(names, [secs[k] * 1e6 for k in names])
     axes[1].set(ylabel="µs per step (pure Python)", title="scalar implementation, same run")
+    _r5_cost_lines(axes[1], secs["gradient"] * 1e6)
     fig.tight_layout()
     return Outcome(
         measured={"ops_total": {k: ops[k].total for k in names},
                   "ops_trig": {k: ops[k].trig for k in names},
                   "us_per_step": {k: secs[k] * 1e6 for k in names},
                   "op_ratio_to_gradient": op_ratio, "time_ratio_to_gradient": t_ratio,
-                  "thesis_claim_3x_met": all(op_ratio[k] >= 3 and t_ratio[k] >= 3 for k in peers)},
+                  "thesis_claim_3x_met": all(op_ratio[k] >= R5_THESIS_RATIO
+                                             and t_ratio[k] >= R5_THESIS_RATIO for k in peers)},
         passed=passed, figure=fig,
-        note="Ratios measured here are far below the thesis's ≥ 3×: " + ", ".join(
+        note=f"Ratios measured here are far below the thesis's ≥ {R5_THESIS_RATIO:g}×: " + ", ".join(
             f"{k} {op_ratio[k]:.2f}× ops / {t_ratio[k]:.2f}× time" for k in peers),
         summary="operations ÷ gradient: " + ", ".join(f"{k} {op_ratio[k]:.2f}×" for k in peers)
                 + "; time ÷ gradient: " + ", ".join(f"{k} {t_ratio[k]:.2f}×" for k in peers))
@@ -177,15 +229,50 @@ R6_SWITCHES = {
 }
 
 
+def _r6_panels(ax_jump, ax_ratio, rows) -> None:
+    """R6's two comparisons per switch: the sinusoid's jump against
+    :data:`R6_MIN_SINUSOID_JUMP_DEG` (needed for some frequency switch) and the CPG's largest
+    step ÷ its steady step against :data:`R6_MAX_CPG_STEP_RATIO` (every switch).
+
+    Args:
+        rows: ``{kind: {"switch_times_s", "sinusoid_jump_deg", "cpg_max_step_over_steady"}}``.
+    """
+    x0 = 0
+    ticks, names = [], []
+    for g, (kind, d) in enumerate(rows.items()):
+        x = x0 + np.arange(len(d["switch_times_s"]))
+        ax_jump.bar(x, d["sinusoid_jump_deg"], 0.7, color=f"C{g}", label=kind)
+        ax_ratio.bar(x, d["cpg_max_step_over_steady"], 0.7, color=f"C{g}", label=kind)
+        if kind == "frequency":
+            criteria.hline(ax_jump, R6_MIN_SINUSOID_JUMP_DEG,
+                           f"some ω switch ≥ {R6_MIN_SINUSOID_JUMP_DEG:g}°",
+                           xmin=x[0] - 0.45, xmax=x[-1] + 0.45)
+        ticks += list(x)
+        names += [f"{t:g} s" for t in d["switch_times_s"]]
+        x0 += len(x) + 1
+    criteria.hline(ax_ratio, R6_MAX_CPG_STEP_RATIO, f"every switch < {R6_MAX_CPG_STEP_RATIO:g}×")
+    for ax in (ax_jump, ax_ratio):
+        ax.set_xticks(ticks, names, fontsize=7)
+        ax.set_xlabel("switch time")
+        ax.legend(fontsize=7, ncol=2)
+    ax_jump.set(ylabel="sinusoid jump [°]", title="sinusoid: largest change in the switching step")
+    ax_ratio.set(ylabel="largest step ÷ steady step", ylim=(0, 1.15 * max(
+        R6_MAX_CPG_STEP_RATIO, *(max(d["cpg_max_step_over_steady"]) for d in rows.values()))),
+                 title="CPG: largest step per 5 ms ÷ its steady-state step")
+
+
 @experiment("R6", random=False, title="set-point continuity",
             thesis="Figs. 4.5–4.7: sinusoid switching jumps (> 30° for ω), CPG continuous",
-            criterion="sinusoid jump ≥ 30° for some ω switch time; the CPG's largest change per 5 ms "
-                      "step < 2 × its largest steady-state change per step (old or new gait)")
+            criterion=f"sinusoid jump ≥ {R6_MIN_SINUSOID_JUMP_DEG:g}° for some ω switch time; the "
+                      f"CPG's largest change per 5 ms step < {R6_MAX_CPG_STEP_RATIO:g} × its "
+                      f"largest steady-state change per step (old or new gait)")
 def r6_continuity(ctx: Context) -> Outcome:
     import matplotlib.pyplot as plt
 
     rows = {}
-    fig, axes = plt.subplots(3, 4, figsize=(16, 9), sharex=False)
+    fig = plt.figure(figsize=(16, 12))
+    grid = fig.add_gridspec(4, 4, height_ratios=[1, 1, 1, 1.1])
+    axes = np.array([[fig.add_subplot(grid[r, c]) for c in range(4)] for r in range(3)])
     ok_cpg = True
     for r, (kind, (p1, switch_times)) in enumerate(R6_SWITCHES.items()):
         jumps, cpg_ratio = [], []
@@ -215,9 +302,11 @@ def r6_continuity(ctx: Context) -> Outcome:
                 ax.legend(fontsize=7)
         rows[kind] = {"switch_times_s": switch_times, "sinusoid_jump_deg": jumps,
                       "cpg_max_step_over_steady": cpg_ratio}
-        ok_cpg &= max(cpg_ratio) < 2.0
+        ok_cpg &= max(cpg_ratio) < R6_MAX_CPG_STEP_RATIO
+    _r6_panels(fig.add_subplot(grid[3, :2]), fig.add_subplot(grid[3, 2:]), rows)
     fig.tight_layout()
-    passed = bool(max(rows["frequency"]["sinusoid_jump_deg"]) >= 30.0 and ok_cpg)
+    passed = bool(max(rows["frequency"]["sinusoid_jump_deg"]) >= R6_MIN_SINUSOID_JUMP_DEG
+                  and ok_cpg)
     measured = {f"{k}_{m}": v for k, d in rows.items() for m, v in d.items() if m != "switch_times_s"}
     summary = "; ".join(f"{k}: sinusoid jumps up to {max(d['sinusoid_jump_deg']):.0f}°, CPG ≤ "
                         f"{max(d['cpg_max_step_over_steady']):.2f}× its steady step"
@@ -259,12 +348,23 @@ def _largest_setpoint_step(rec, t_switch: float) -> float:
     return float(steps[rec.t[1:] > t_switch - 0.1].max())
 
 
+def _r7a_ratio_panel(ax, name: str, cpg_ratios, sinusoid_ratios) -> None:
+    """R7a's comparison for one transition: the ratios per switch time, the sinusoid's worst
+    and, between moving gaits (not at the start-up), the bound :data:`R7A_MAX_RATIO`."""
+    criteria.ratio_panel(ax, {name: (cpg_ratios, sinusoid_ratios)},
+                         {name: None if name == "start-up" else R7A_MAX_RATIO},
+                         f"CPG's worst < {R7A_MAX_RATIO:g}")
+    ax.set_title(f"{name}: ratios per switch time" + (" (no bound from rest)"
+                                                     if name == "start-up" else ""), fontsize=9)
+
+
 @experiment("R7a", random=False, title="torque at transitions (planar)",
             thesis="Figs. 4.9–4.12: CPG transitions avoid the torque spikes of sinusoid switching",
-            criterion="for every transition between moving gaits, the CPG's worst peak-torque ratio "
-                      "(second after the switch ÷ steady peak before, switch times over one period) "
-                      "< the sinusoid's worst, and < 1.5; for the start-up from rest, the CPG's worst "
-                      "(first second ÷ steady peak of the gait it starts into) < the sinusoid's")
+            criterion=f"for every transition between moving gaits, the CPG's worst peak-torque "
+                      f"ratio (second after the switch ÷ steady peak before, switch times over one "
+                      f"period) < the sinusoid's worst, and < {R7A_MAX_RATIO:g}; for the start-up "
+                      f"from rest, the CPG's worst (first second ÷ steady peak of the gait it "
+                      f"starts into) < the sinusoid's")
 def r7a_planar_torque(ctx: Context) -> Outcome:
     import matplotlib.pyplot as plt
 
@@ -273,7 +373,8 @@ def r7a_planar_torque(ctx: Context) -> Outcome:
     period = tasks.PLANAR_TRANSITION_GAIT.period
     switch_times = [t_first + k * period / n_times for k in range(n_times)]
     measured, ok = {}, True
-    fig, axes = plt.subplots(4, 3, figsize=(15, 14))
+    fig, axes = plt.subplots(4, 4, figsize=(19, 14),
+                             gridspec_kw={"width_ratios": [1, 1, 1, 0.55]})
     for r, (name, (p0, p1)) in enumerate(tasks.planar_transitions().items()):
         startup = name == "start-up"
         worst, all_recs = {}, {}
@@ -310,6 +411,8 @@ def r7a_planar_torque(ctx: Context) -> Outcome:
         ax.set(xlabel="t [s]", ylabel="max |joint torque| [N·m]",
                title=f"{name}: worst ratio CPG {worst['CPG']:.2f}, sinusoid {worst['sinusoid']:.2f}")
         ax.legend(fontsize=7)
+        _r7a_ratio_panel(axes[r, 3], name, measured[f"{name} CPG ratios"],
+                         measured[f"{name} sinusoid ratios"])
         if startup:
             measured["start-up steady peak [N·m]"] = float(np.median(
                 [np.abs(rec.torques[(rec.t > t + 4.0) & (rec.t <= t + 6.0)]).max()

@@ -17,6 +17,7 @@ import numpy as np
 from snakelab import gait, tasks
 from snakelab._compat import moved
 from snakelab.analysis import turning_circle, yaw_amplitude
+from snakelab.reproduce import criteria
 from snakelab.reproduce.registry import Context, Outcome, experiment
 from snakelab.sim2d import SnakeParams
 
@@ -40,10 +41,30 @@ def measured_radius(params: gait.SlitheringParams, duration: float, snake: Snake
     return circle.fit, rec.after(rec.t[circle.window][0])
 
 
+def _pct(fraction: float) -> str:
+    """A fraction as a percentage for the report's texts: 0.15 → "15"."""
+    return f"{100 * fraction:g}"
+
+
 # --------------------------------------------------------------------------------------------
+#: R1's bounds on the relative error of the measured radius against l_e/(N·C): every run, median.
+R1_TOLERANCE = 0.15
+R1_MEDIAN_TOLERANCE = 0.08
+
+
+def _r1_band(ax, bias_deg, theory_radius) -> None:
+    """R1's pass band on a radius-against-bias plot: ±:data:`R1_TOLERANCE` about the theory."""
+    theory_radius = np.asarray(theory_radius, dtype=float)
+    criteria.band(ax, bias_deg, (1 - R1_TOLERANCE) * theory_radius,
+                  (1 + R1_TOLERANCE) * theory_radius,
+                  f"each within ±{_pct(R1_TOLERANCE)} % of l_e/(N·C) "
+                  f"(median within {_pct(R1_MEDIAN_TOLERANCE)} %)")
+
+
 @experiment("R1", random=False, title="radius control",
             thesis="Fig. 3.3/3.4: measured radius follows r = l_e/(N·C), 1–12 m, left and right",
-            criterion="every radius within 15 % of l_e/(N·C) (l_e from the mean heading), median within 8 %")
+            criterion=f"every radius within {_pct(R1_TOLERANCE)} % of l_e/(N·C) (l_e from the mean "
+                      f"heading), median within {_pct(R1_MEDIAN_TOLERANCE)} %")
 def r1_radius_control(ctx: Context) -> Outcome:
     import matplotlib.pyplot as plt
 
@@ -66,7 +87,7 @@ def r1_radius_control(ctx: Context) -> Outcome:
                     fits[r] = (fit, part)
     arr = np.array(rows)
     rel = np.abs(arr[:, 5] - arr[:, 4]) / arr[:, 4]
-    passed = bool(np.all(rel <= 0.15) and np.median(rel) <= 0.08)
+    passed = bool(np.all(rel <= R1_TOLERANCE) and np.median(rel) <= R1_MEDIAN_TOLERANCE)
 
     fig = plt.figure(figsize=(13, 8.5), layout="constrained")
     top, bottom = fig.subfigures(2, 1, height_ratios=[1.1, 1.0])
@@ -76,6 +97,7 @@ def r1_radius_control(ctx: Context) -> Outcome:
         cs = np.radians(np.linspace(0.4, 20, 200))
         le_mean = gait.effective_length(amp, base.phase_lag, n, l0, "mean")
         le_head = gait.effective_length(amp, base.phase_lag, n, l0, "head")
+        _r1_band(ax, np.degrees(cs), le_mean / (n * cs))
         ax.plot(np.degrees(cs), le_mean / (n * cs), "k-", label="r = l_e/(N·C), l_e from mean heading")
         ax.plot(np.degrees(cs), le_head / (n * cs), "k--", label="erratum: l_e from the head")
         ax.plot(np.degrees(cs), le_head / cs, "k:", label="erratum: printed (3.16), no N")
@@ -183,6 +205,18 @@ def _side_by_side(ax, thesis, chain, snakelab, width: float = 0.27) -> np.ndarra
     return x
 
 
+def _r2_criterion(ax, x, chain_ratios) -> None:
+    """R2's pass band (±:data:`R2_CHAIN_TOLERANCE` about each ratio of the no-slip chain) and
+    its floor (:data:`R2_MAX_LAST_RATIO` for (0.2, 1)) on the ratio bars at ``x``."""
+    for xi, cr in zip(x, chain_ratios):
+        ax.fill_between([xi - 0.42, xi + 0.42], (1 - R2_CHAIN_TOLERANCE) * cr,
+                        (1 + R2_CHAIN_TOLERANCE) * cr, color="0.85", zorder=0,
+                        label=criteria.label(f"pass band, ±{_pct(R2_CHAIN_TOLERANCE)} % of the "
+                                             f"chain") if xi == x[0] else None)
+    criteria.hline(ax, R2_MAX_LAST_RATIO, f"(0.2, 1) ≤ {R2_MAX_LAST_RATIO:.3g} (a third)",
+                   xmin=x[-1] - 0.42, xmax=x[-1] + 0.42, ls=":")
+
+
 @experiment("R2", random=False, title="body regulation",
             thesis="Fig. 3.5: head yaw ≈ 60° / 25° / 10° for (p_head, p_tail) = (1,1) / (0.5,1) / (0.2,1)",
             criterion="amplitudes decrease; each ratio to (1,1) within ±15 % of the kinematic "
@@ -231,12 +265,7 @@ def r2_body_regulation(ctx: Context) -> Outcome:
     ax2.legend(fontsize="small")
     ax2.set_title("amplitudes")
     x = _side_by_side(ax3, thesis_ratios, chain_ratios, ratios)
-    for xi, cr in zip(x, chain_ratios):
-        ax3.fill_between([xi - 0.42, xi + 0.42], (1 - R2_CHAIN_TOLERANCE) * cr,
-                         (1 + R2_CHAIN_TOLERANCE) * cr, color="0.85", zorder=0,
-                         label="pass band (±15 % of the chain)" if xi == 0 else None)
-    ax3.hlines(R2_MAX_LAST_RATIO, 0.58, 1.42, color="k", ls=":", lw=1.0,
-               label="at most a third")
+    _r2_criterion(ax3, x, chain_ratios)
     ax3.set_xticks(x, ["(0.5, 1) ÷ (1, 1)", "(0.2, 1) ÷ (1, 1)"])
     ax3.set_ylabel("ratio to the unregulated gait")
     ax3.set_ylim(0, 0.9)
@@ -281,9 +310,30 @@ def r2_body_regulation(ctx: Context) -> Outcome:
 
 
 # --------------------------------------------------------------------------------------------
+#: R3's floors on the reduction of the head-yaw amplitude by the compensation, per case.
+R3_MIN_REDUCTION = {"straight": 0.90, "5 m turn": 0.75}
+
+
+def _r3_reductions(ax, reductions) -> None:
+    """R3's reductions as bars, each with its floor from :data:`R3_MIN_REDUCTION`."""
+    names = list(reductions)
+    ax.bar(range(len(names)), [100 * reductions[n] for n in names], 0.6, color="tab:orange",
+           label="measured")
+    for k, name in enumerate(names):
+        floor = R3_MIN_REDUCTION[name]
+        ax.text(k, 100 * reductions[name] + 1.0, f"{100 * reductions[name]:.0f} %", ha="center",
+                va="bottom", fontsize=8)
+        criteria.hline(ax, 100 * floor, f"≥ {_pct(floor)} % ({name})", xmin=k - 0.4, xmax=k + 0.4,
+                       color=("k", "tab:purple")[k % 2])
+    ax.set_xticks(range(len(names)), names)
+    ax.set(ylim=(0, 110), ylabel="head-yaw reduction [%]", title="reduction and its floor")
+    ax.legend(fontsize="x-small", loc="lower left")
+
+
 @experiment("R3", random=False, title="head compensation",
             thesis="Fig. 3.8: head yaw ≈ 50° → ≈ 5° (≥ 90 % less), also on a 5 m turn",
-            criterion="≥ 90 % reduction of the head-yaw amplitude straight, ≥ 75 % on the 5 m turn")
+            criterion=f"≥ {_pct(R3_MIN_REDUCTION['straight'])} % reduction of the head-yaw "
+                      f"amplitude straight, ≥ {_pct(R3_MIN_REDUCTION['5 m turn'])} % on the 5 m turn")
 def r3_head_compensation(ctx: Context) -> Outcome:
     import matplotlib.pyplot as plt
 
@@ -302,9 +352,11 @@ def r3_head_compensation(ctx: Context) -> Outcome:
         recs[name] = (rec_off, rec_on)
     red_straight = result["straight"][2]
     red_turn = result["5 m turn"][2]
-    passed = bool(red_straight >= 0.90 and red_turn >= 0.75)
+    passed = bool(red_straight >= R3_MIN_REDUCTION["straight"]
+                  and red_turn >= R3_MIN_REDUCTION["5 m turn"])
 
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4), sharey=False)
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4), sharey=False,
+                             gridspec_kw={"width_ratios": [1, 1, 0.6]})
     for ax, (name, (rec_off, rec_on)) in zip(axes, recs.items()):
         for rec, label in ((rec_off, "without compensation"), (rec_on, "with compensation")):
             ax.plot(rec.t, np.degrees(np.unwrap(rec.head_yaw)), label=label)
@@ -313,6 +365,7 @@ def r3_head_compensation(ctx: Context) -> Outcome:
         ax.set_xlabel("t [s]")
         ax.set_ylabel("head yaw [deg]")
         ax.legend(fontsize="small")
+    _r3_reductions(axes[2], {name: red for name, (_, _, red) in result.items()})
     fig.suptitle("R3 head orientation compensation (A = 30°, β = 2π/9, ω = 1.5π)")
     measured = {
         "straight_amplitude_deg": [round(result["straight"][0], 3), round(result["straight"][1], 3)],

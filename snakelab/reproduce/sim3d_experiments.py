@@ -18,7 +18,7 @@ Metric, per run: the peak over the second after the switch of the summed absolut
 torque Σ_n |τ_n| (the largest over the 2 ms physics sub-steps, ``summed_torque_peak`` of the
 record) divided by its peak over the period before the switch (the steady state of the old
 gait), :func:`r7b_ratio`. Pass: in each of the four cases the CPG's worst ratio over the
-switch times is below the sinusoid's worst, and below 1.5.
+switch times is below the sinusoid's worst, and below :data:`R7B_MAX_RATIO` (1.5).
 
 Every number is measured here; nothing is fitted to the thesis.
 """
@@ -33,7 +33,11 @@ from snakelab import tasks
 from snakelab._compat import moved
 from snakelab.analysis import transition_torque_ratio as _ratio
 from snakelab.control import CPG3DController, Gait3DController
+from snakelab.reproduce import criteria
 from snakelab.reproduce.registry import Context, Outcome, experiment, worst_summary
+
+#: R7b's bound on the CPG's worst peak-torque ratio in each case.
+R7B_MAX_RATIO = 1.5
 
 # One-release shims (0.2.0): the runs and the base gait of R7b moved to snakelab.tasks
 # (snakelab.tasks.transitions); the torque ratio to snakelab.analysis.
@@ -92,20 +96,36 @@ def r7b_measure(n_times: int) -> dict:
     return out
 
 
+def _r7b_ratio_panels(axes, measured: dict) -> None:
+    """R7b's comparison, one panel per gait: the ratios per switch time of each switch, the
+    sinusoid's worst and the bound :data:`R7B_MAX_RATIO`, from R7b's ``measured`` entries
+    ``"<gait> <kind> <CPG|sinusoid> ratios"``."""
+    cases = [k[:-len(" CPG ratios")] for k in measured if k.endswith(" CPG ratios")]
+    gaits = list(dict.fromkeys(c.split(" ", 1)[0] for c in cases))
+    for ax, gait in zip(axes, gaits):
+        mine = [c for c in cases if c.split(" ", 1)[0] == gait]
+        groups = {c.split(" ", 1)[1]: (measured[f"{c} CPG ratios"],
+                                       measured[f"{c} sinusoid ratios"]) for c in mine}
+        criteria.ratio_panel(ax, groups, {k: R7B_MAX_RATIO for k in groups},
+                             f"CPG's worst < {R7B_MAX_RATIO:g}")
+        ax.set_title(f"{gait}: ratios per switch time", fontsize=9)
+
+
 @experiment("R7b", random=False, title="torque at transitions (3-D)",
             thesis="Figs. 7.2–7.3: CPG transitions of rolling and sidewinding avoid the torque "
                    "peaks of sinusoid switching",
             criterion="rolling and sidewinding, f 0.375→0.75 Hz and A 20°→40°, switch times over "
                       "one period: in each of the 4 cases the CPG's worst ratio (peak Σ|τ| in the "
                       "second after the switch ÷ steady peak over the period before) < the "
-                      "sinusoid's worst, and < 1.5")
+                      f"sinusoid's worst, and < {R7B_MAX_RATIO:g}")
 def r7b_torque_3d(ctx: Context) -> Outcome:
     import matplotlib.pyplot as plt
 
     n_times = 4 if ctx.quick else 8
     data = r7b_measure(n_times)
     measured, ok = {}, True
-    fig, axes = plt.subplots(2, 2, figsize=(13, 8), sharex=True)
+    fig, grid = plt.subplots(2, 3, figsize=(17, 8), gridspec_kw={"width_ratios": [1, 1, 0.6]})
+    axes = grid[:, :2]
     for ax, (name, kind) in zip(axes.ravel(), tasks.transitions_3d()):
         worst = {}
         for label, color in (("sinusoid", "tab:red"), ("CPG", "tab:blue")):
@@ -116,7 +136,7 @@ def r7b_torque_3d(ctx: Context) -> Outcome:
             mean, lo, hi = d["torque"].mean(0), d["torque"].min(0), d["torque"].max(0)
             ax.fill_between(d["t"], lo, hi, color=color, alpha=0.25, lw=0)
             ax.plot(d["t"], mean, color=color, lw=1.2, label=f"{label} (mean, band: min–max)")
-        case_ok = worst["CPG"] < worst["sinusoid"] and worst["CPG"] < 1.5
+        case_ok = worst["CPG"] < worst["sinusoid"] and worst["CPG"] < R7B_MAX_RATIO
         ok &= case_ok
         ax.axvline(0.0, color="k", lw=0.6, ls=":")
         ax.set(title=f"{name}, {kind} switch: worst ratio CPG {worst['CPG']:.2f}, "
@@ -124,6 +144,9 @@ def r7b_torque_3d(ctx: Context) -> Outcome:
         ax.legend(fontsize=8, loc="upper left")
     for ax in axes[-1]:
         ax.set_xlabel("time since the switch [s]")
+    for ax in axes.ravel()[1:]:
+        ax.sharex(axes[0, 0])
+    _r7b_ratio_panels(grid[:, 2], measured)
     fig.suptitle(f"3-D snake: summed actuator torque around the switch ({n_times} switch times "
                  f"over one period)\nBoth controllers run the same gait before the switch, so "
                  f"their bands coincide there")

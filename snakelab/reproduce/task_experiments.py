@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from snakelab.reproduce import criteria
 from snakelab.reproduce.registry import Context, Outcome, experiment, seeds_needed
 from snakelab.tasks import double_sine, ladder_path, training_sine, zigzag_path
 from snakelab.tasks.tracking import (SHIPPED_NETWORK, baseline_networks, evaluate_tracking,
@@ -65,8 +66,8 @@ def _figure(evals: dict, training, title: str):
 
     from snakelab.tasks.plots import plot_paths, plot_weight_history, plot_weight_map
 
-    fig = plt.figure(figsize=(15, 12), layout="constrained")
-    grid = fig.add_gridspec(5, 3, height_ratios=[1, 1, 1, 1, 1.6])
+    fig = plt.figure(figsize=(17, 12), layout="constrained")
+    grid = fig.add_gridspec(5, 4, height_ratios=[1, 1, 1, 1, 1.6])
     names = ["training sine"] + list(test_tracks())
     for k, name in enumerate(names):
         ax = fig.add_subplot(grid[k, :])
@@ -75,7 +76,9 @@ def _figure(evals: dict, training, title: str):
             e = ev["train"][0] if name == "training sine" else ev["tests"][name]
             e0 = e0 or e
             paths[label] = (e.record.head_pose[:, :2], e.lost_at)
-        plot_paths(ax, e0.track, paths, e0.steps * 0.05, title=f"{name} (× where the target was lost)")
+        plot_paths(ax, e0.track, paths, e0.steps * 0.05,
+                   title=f"{name} (× where the target was lost; criterion: the trained snake "
+                         f"follows {'both sides' if name == 'training sine' else 'it'} to the end)")
         ax.set_aspect("equal", adjustable="box")
         if k == 0:
             ax.legend(fontsize=8, ncol=4, loc="upper right")
@@ -83,9 +86,37 @@ def _figure(evals: dict, training, title: str):
         im = plot_weight_map([fig.add_subplot(grid[4, 0]), fig.add_subplot(grid[4, 1])],
                              training.weights[-1])
         fig.colorbar(im, ax=fig.axes[-2:], shrink=0.8, label="weight of the training run [pA]")
-        plot_weight_history(fig.add_subplot(grid[4, 2]), training.weight_steps, training.weights)
+        ax = plot_weight_history(fig.add_subplot(grid[4, 2]), training.weight_steps,
+                                 training.weights)
+        _r10_budget(ax, training.learned_at())
+    _r10_offsets(fig.add_subplot(grid[4, 3]), evals)
     fig.suptitle(title)
     return fig
+
+
+def _r10_budget(ax, learned_at) -> None:
+    """R10's training budget (:data:`TRAINING_BUDGET`) on the weight history, and the step at
+    which the run learned (None: never)."""
+    criteria.vline(ax, TRAINING_BUDGET, f"learned within {TRAINING_BUDGET:,} steps")
+    if learned_at is not None:
+        ax.axvline(learned_at, color="tab:green", ls=":", lw=1.2,
+                   label=f"learned at step {learned_at:,}")
+    ax.legend(fontsize=7)
+
+
+def _r10_offsets(ax, evals: dict) -> None:
+    """Mean |d| on the training sine per controller against :data:`THESIS_MEAN_ABS_D` (the
+    criterion applies to the trained network; the others are baselines)."""
+    names = list(evals)
+    d = [evals[n]["train_mean_abs_d"] for n in names]
+    ax.bar(range(len(names)), d, 0.6, color=[f"C{k}" for k in range(len(names))])
+    for k, n in enumerate(names):
+        ax.text(k, d[k], f"{d[k]:.3f}" + ("" if evals[n]["train_kept"] else "\nlost"),
+                ha="center", va="bottom", fontsize=8)
+    criteria.hline(ax, THESIS_MEAN_ABS_D, f"trained ≤ {THESIS_MEAN_ABS_D}")
+    ax.set_xticks(range(len(names)), names, fontsize=8, rotation=15)
+    ax.set(ylabel="mean |d| on the training sine", title="offset from the target")
+    ax.legend(fontsize=8, loc="upper left")
 
 
 @experiment("R10", random=True, own_seeds=True, title="target tracking",

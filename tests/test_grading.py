@@ -436,7 +436,8 @@ def test_chapter_10_2_feedback_names_the_first_wrong_situation_and_the_mistake(m
     a, b, o = case.args
     got = np.asarray(MISTAKES_10_2[mistake](a, b, o))
     k = int(np.flatnonzero(got != exercise("10.2").reference(a, b, o))[0])
-    assert f"k = {k}: α_tf = {a[k] + 0.0:+.2f}, β_oa = {b[k] + 0.0:+.2f}" in res.cases[0].message
+    assert (f"k = {k}: α_tf = {a[k] + 0.0:+.2f} rad, β_oa = {b[k] + 0.0:+.2f} rad"
+            in res.cases[0].message)
 
 
 def test_chapter_10_2_feedback_for_a_wrong_shape_is_the_usual_one():
@@ -458,3 +459,66 @@ def test_chapter_10_references_are_the_tasks_functions():
         np.testing.assert_array_equal(r[-1], obstacle_reward(term, [False, True]))
         assert not r[:-1].any()
     np.testing.assert_array_equal(coward_wiring(ProximitySensorParams().angles), coward_mask())
+
+
+# -- units and signs in the feedback (issue 15) ---------------------------------------------
+def test_a_case_with_an_angle_parameter_shows_its_unit_and_the_answers_unit():
+    ex = Exercise(id="0.3", title="half angle", name="half", reference=lambda a, t: a / 2,
+                  cases=lambda: [Case("", (0.5, 2.0), params={"A": 0.5, "t": 2.0, "N": 3})],
+                  compare=close(1e-9), hint="divide by two", units={"A": "rad", "t": "s", "N": ""},
+                  unit="rad")
+    res = check(ex, lambda a, t: a, verbose=False)
+    msg = res.cases[0].message
+    assert "(A=0.5 rad (28.6°), t=2 s, N=3)" in msg
+    assert "expected 0.25 rad, got 0.5 rad" in msg
+
+
+def test_every_case_parameter_of_every_exercise_declares_its_unit():
+    """A parameter shown in the feedback has an entry in its exercise's ``units`` ("" for a pure
+    number), and the chapters whose parameters are angles show them in rad and degrees."""
+    from snakelab.grading.core import describe
+
+    for ex in ALL:
+        for case in ex.cases():
+            missing = [name for name in case.params if name not in ex.units]
+            assert not missing, (ex.id, case.label, missing)
+    a = describe(exercise("1.2").cases()[0], exercise("1.2").units)
+    assert " rad (" in a and "rad/s" in a and "t=[" in a and "] s, shape" in a
+    dt = describe(exercise("4.3").cases()[0], exercise("4.3").units)   # dt in s, as passed
+    assert "dt=0.0" in dt and dt.endswith(" s")
+
+
+def test_negative_zero_prints_as_zero():
+    from snakelab.grading.core import num, param
+
+    assert fmt(-0.0) == "0" and fmt(np.float64(-0.0)) == "0"
+    assert num(-0.0001, ".2f") == "0.00" and num(-0.004, "+.2f") == "0.00"
+    assert num(-0.5, ".2f") == "-0.50"
+    assert param("C", -0.0, "rad") == "C=0 rad (0°)"
+    assert param("C", -1e-9, "rad") == "C=-1e-09 rad (-5.73e-08°)"    # not a zero: signed
+
+
+def test_arrays_with_negative_zeros_print_without_the_minus():
+    text = fmt(np.array([-0.0, 1.0, -0.0, -2.5]), unit="rad")
+    assert text == "[0, 1, 0, -2.5] rad, shape (4,)"
+    assert "-0" not in fmt([[-0.0, -0.0], [0.0, -0.0]])
+    ok, why = close()(np.array([1.0, -0.0]), np.array([1.0, 0.5]))
+    assert not ok and "got 0)" in why and "-0" not in why
+
+
+def test_the_hint_is_printed_once_per_exercise_by_grade_and_by_snakelab_grade(capsys):
+    from snakelab.grading.notebook import format_result
+
+    table = grade(1, {"travelling_wave": lambda p, t: np.zeros((len(t), p.n_joints)),
+                      "curve_joint_angles": lambda *a: np.zeros(a[3])}, verbose=True)
+    out = capsys.readouterr().out
+    for ex_id in ("1.1", "1.2"):
+        hint = exercise(ex_id).hint
+        assert out.count(hint) == 1, (ex_id, out)
+        assert out.count(f"✗ {ex_id} case") == len(exercise(ex_id).cases())
+    result = {"notebook": "nb.ipynb", "cell_errors": [], **table.to_dict()}
+    report = format_result(result)
+    assert report.count(exercise("1.2").hint) == 1
+    # the messages themselves still carry the hint (JSON output, notebooks)
+    assert all("hint:" in m for m in result["exercises"][1]["feedback"])
+    assert result["exercises"][1]["hint"] == exercise("1.2").hint

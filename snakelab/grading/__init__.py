@@ -51,10 +51,10 @@ def grade(chapter_number: int, namespace: Mapping[str, Any], *, verbose: bool = 
     table = GradeTable(chapter_number, results)
     if verbose:
         print(table)
-        failed = [c.message for r in results for c in r.cases if not c.passed and c.message]
+        failed = [line for r in results for line in r.feedback_lines(failed_only=True)]
         if failed:
             print("\nFeedback:")
-            for line in failed:
+            for line in failed:          # each exercise's hint once, after its cases
                 print("  " + line)
     return table
 

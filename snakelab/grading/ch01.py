@@ -18,6 +18,9 @@ from snakelab.analysis import forward_speed
 from snakelab.gait import SlitheringParams, joint_angles, serpentine_joint_angles
 from snakelab.grading.core import Case, Exercise, close
 
+#: Units of the slithering gait's parameters (3.8) as the feedback shows them.
+UNITS_GAIT = {"A": "rad", "ω": "rad/s", "β": "rad", "C": "rad", "λ": "1/s", "N": "", "t": "s"}
+
 
 def _cases_1_1() -> list[Case]:
     rng = np.random.default_rng(101)
@@ -27,8 +30,8 @@ def _cases_1_1() -> list[Case]:
         wavelength = float(rng.uniform(1.0, 4.0))
         module_length = float(rng.uniform(0.1, 0.5))
         n = int(rng.integers(4, 13))
-        cases.append(Case(f"α={alpha:.3f} rad, L={wavelength:.2f} m, 2l={module_length:.3f} m, N={n}",
-                          (alpha, wavelength, module_length, n)))
+        cases.append(Case("", (alpha, wavelength, module_length, n),
+                          params={"α": alpha, "L": wavelength, "2l": module_length, "N": n}))
     return cases
 
 
@@ -46,9 +49,9 @@ def _cases_1_2() -> list[Case]:
         n = int(rng.integers(4, 11))
         p = SlitheringParams(amplitude=amp, temporal_frequency=omega, phase_lag=beta, bias=bias,
                              startup_rate=lam, n_joints=n)
-        label = (f"A={math.degrees(amp):.1f}°, ω={omega:.2f} rad/s, β={beta:.2f} rad, "
-                 f"C={math.degrees(bias):.1f}°, λ={lam:.2f}/s, N={n}")
-        cases.append(Case(label, (p, t.copy())))
+        cases.append(Case("", (p, t.copy()),
+                          params={"A": amp, "ω": omega, "β": beta, "C": bias, "λ": lam, "N": n,
+                                  "t": t}))
     return cases
 
 
@@ -68,8 +71,9 @@ def _cases_1_3() -> list[Case]:
         omega = float(rng.uniform(1.0 * math.pi, 2.0 * math.pi))
         duration = float(rng.uniform(2.2, 3.5))
         t, xy, period = _record_case(amp, omega, duration)
-        cases.append(Case(f"simulated run, A={amp:.1f}°, ω={omega:.2f} rad/s, {duration:.2f} s",
-                          (t, xy, period)))
+        cases.append(Case("simulated run", (t, xy, period),
+                          params={"A": math.radians(amp), "ω": omega, "duration": duration,
+                                  "period": period}))
     return cases
 
 
@@ -77,16 +81,19 @@ EXERCISES = [
     Exercise(
         id="1.1", title="joint angles on the serpentine curve (3.5)", name="curve_joint_angles",
         reference=serpentine_joint_angles, cases=_cases_1_1, compare=close(1e-6, 1e-9),
+        units={"α": "rad", "L": "m", "2l": "m", "N": ""}, unit="rad",
         hint="φ_i = −2α·sin(b·l)·sin((i−1)·β) with b = 2π/L, l = half a module, β = 2·b·l; "
              "i runs from 1, so joint 1 is 0"),
     Exercise(
         id="1.2", title="travelling wave with bias and start-up (3.8)", name="travelling_wave",
         reference=joint_angles, cases=_cases_1_2, compare=close(1e-6, 1e-9),
+        units=UNITS_GAIT, unit="rad",
         hint="A·(1 − e^{−λt})·sin(ωt − (i−1)β) + C, with the factor 1 when λ = 0; return shape "
              "(len(t), N)"),
     Exercise(
         id="1.3", title="net forward speed over whole periods", name="net_speed",
         reference=forward_speed, cases=_cases_1_3, compare=close(1e-2, 1e-4),
+        units={"A": "rad", "ω": "rad/s", "duration": "s", "period": "s"}, unit="m/s",
         hint="keep the last k whole periods of the record (k as large as fits), then divide the "
              "straight-line distance between the first and last point kept by the time between them"),
 ]

@@ -27,13 +27,17 @@ def _gait(rng: np.random.Generator) -> tuple[float, float, int, float]:
     return amp, beta, n, l0
 
 
-def _label(amp, beta, n, l0) -> str:
-    return f"A={math.degrees(amp):.1f}°, β={beta:.2f} rad, N={n}, l0={l0:.3f} m"
+def _params(amp, beta, n, l0) -> dict:
+    return {"A": amp, "β": beta, "N": n, "l0": l0}
+
+
+#: Units of the case parameters of chapter 2.
+UNITS = {"A": "rad", "β": "rad", "N": "", "l0": "m", "r": "m", "arc": "rad", "radius": "m"}
 
 
 def _cases_2_1() -> list[Case]:
     rng = np.random.default_rng(201)
-    return [Case(_label(*g), g) for g in (_gait(rng) for _ in range(5))]
+    return [Case("", g, params=_params(*g)) for g in (_gait(rng) for _ in range(5))]
 
 
 def _cases_2_2() -> list[Case]:
@@ -41,7 +45,7 @@ def _cases_2_2() -> list[Case]:
     cases = []
     for radius in (2.0, -3.0, 5.5, -8.0, 12.0):
         g = _gait(rng)
-        cases.append(Case(f"r={radius:+.1f} m, " + _label(*g), (radius, *g)))
+        cases.append(Case("", (radius, *g), params={"r": radius, **_params(*g)}))
     return cases
 
 
@@ -68,8 +72,7 @@ def _cases_2_3() -> list[Case]:
         start = float(rng.uniform(0.0, 2 * math.pi))
         ang = start + np.linspace(0.0, span, 200)
         pts = c + r * np.column_stack([np.cos(ang), np.sin(ang)]) + rng.normal(0.0, 0.005, (200, 2))
-        cases.append(Case(f"200 noisy points on a {math.degrees(span):.0f}° arc of radius {r:.2f} m",
-                          (pts,)))
+        cases.append(Case("200 noisy points on an arc", (pts,), params={"arc": span, "radius": r}))
     return cases
 
 
@@ -77,16 +80,19 @@ EXERCISES = [
     Exercise(
         id="2.1", title="effective body length l_e (mean heading)", name="effective_body_length",
         reference=_effective_length_mean, cases=_cases_2_1, compare=close(1e-4, 1e-9),
+        units=UNITS, unit="m",
         hint="θ_k = A·Σ_{p≤k} sin(βp + ψ); subtract the mean over k, sum l0·cos(θ_k − mean), and "
              "average over many phases ψ of one period"),
     Exercise(
         id="2.2", title="bias for a wanted radius, C = l_e/(N·r)", name="bias_for_wanted_radius",
         reference=_bias_for_radius_mean, cases=_cases_2_2, compare=close(1e-4, 1e-9),
+        units=UNITS, unit="rad",
         hint="C = l_e/(N·r) with the mean-heading l_e of 2.1; a negative radius (right turn) "
              "gives a negative bias"),
     Exercise(
         id="2.3", title="fit a circle to a trajectory: (x_c, y_c, r)", name="fit_circle_to_path",
         reference=_circle, cases=_cases_2_3, compare=close(1e-2, 1e-2),
+        units=UNITS, unit="m",
         hint="x² + y² = 2·x_c·x + 2·y_c·y + (r² − x_c² − y_c²) is linear in the unknowns: solve it "
              "by least squares (numpy.linalg.lstsq) and return (x_c, y_c, r)"),
 ]

@@ -42,31 +42,35 @@ def amplitude_response(R, a, t) -> np.ndarray:
     return cpg.run(np.asarray(t, dtype=float)).amplitude[:, 0]
 
 
-def _phase_case(rng, with_dt: bool = False) -> tuple[str, tuple]:
+#: Units of the case parameters of chapter 4.
+UNITS = {"n": "", "ω": "rad/s", "μ": "1/s", "dt": "s", "R": "rad", "a": "1/s", "t": "s"}
+
+
+def _phase_case(rng, with_dt: bool = False) -> Case:
     n = int(rng.integers(3, 10))
     phases = rng.uniform(-math.pi, math.pi, n)
     omega = float(rng.uniform(0.5 * math.pi, 2.0 * math.pi))
     lag = rng.uniform(-1.0, 1.0, n - 1)
     mu = float(rng.uniform(0.5, 8.0))
-    label = f"n={n}, ω={omega:.2f} rad/s, μ={mu:.2f} /s"
+    params = {"n": n, "ω": omega, "μ": mu}
     if not with_dt:
-        return label, (phases, omega, lag, mu)
+        return Case("", (phases, omega, lag, mu), params=params)
     dt = float(rng.uniform(0.005, 0.05))
-    return label + f", dt={dt * 1e3:.1f} ms", (phases, omega, lag, mu, dt)
+    return Case("", (phases, omega, lag, mu, dt), params={**params, "dt": dt})
 
 
 def _cases_4_1() -> list[Case]:
-    return [Case(f"n={n}", (n,)) for n in (2, 3, 5, 8)]
+    return [Case("", (n,), params={"n": n}) for n in (2, 3, 5, 8)]
 
 
 def _cases_4_2() -> list[Case]:
     rng = np.random.default_rng(402)
-    return [Case(*_phase_case(rng)) for _ in range(5)]
+    return [_phase_case(rng) for _ in range(5)]
 
 
 def _cases_4_3() -> list[Case]:
     rng = np.random.default_rng(403)
-    return [Case(*_phase_case(rng, with_dt=True)) for _ in range(5)]
+    return [_phase_case(rng, with_dt=True) for _ in range(5)]
 
 
 def _cases_4_4() -> list[Case]:
@@ -76,27 +80,30 @@ def _cases_4_4() -> list[Case]:
         R = float(rng.uniform(math.radians(10), math.radians(60)))
         a = float(rng.uniform(2.0, 20.0))
         t = np.round(np.linspace(0.0, 6.0 / a, 13), 6)
-        cases.append(Case(f"R={math.degrees(R):.1f}°, a={a:.2f} /s, t up to {t[-1]:.2f} s", (R, a, t)))
+        cases.append(Case("", (R, a, t), params={"R": R, "a": a, "t": t}))
     return cases
 
 
 EXERCISES = [
     Exercise(
         id="4.1", title="incidence matrix T of the chain (4.4)", name="incidence",
-        reference=incidence_matrix, cases=_cases_4_1, compare=close(1e-12, 1e-12),
+        reference=incidence_matrix, cases=_cases_4_1, compare=close(1e-12, 1e-12), units=UNITS,
         hint="shape (n−1, n); row i has +1 in column i and −1 in column i+1, zeros elsewhere"),
     Exercise(
         id="4.2", title="phase velocity with the corrected A and B (4.11)", name="phase_velocity",
-        reference=phase_velocity, cases=_cases_4_2, compare=close(1e-9, 1e-9),
+        reference=phase_velocity, cases=_cases_4_2, compare=close(1e-9, 1e-9), units=UNITS,
+        unit="rad/s",
         hint="A = −μ·TᵀT and B = μ·Tᵀ (the thesis prints B without μ); "
              "return ω + A @ phases + B @ phase_lag"),
     Exercise(
         id="4.3", title="one RK4 step of the phase dynamics", name="rk4_phase_step",
-        reference=rk4_phase_step, cases=_cases_4_3, compare=close(1e-9, 1e-9),
+        reference=rk4_phase_step, cases=_cases_4_3, compare=close(1e-9, 1e-9), units=UNITS,
+        unit="rad",
         hint="k1 = f(Φ), k2 = f(Φ + dt/2·k1), k3 = f(Φ + dt/2·k2), k4 = f(Φ + dt·k3); "
              "Φ + dt/6·(k1 + 2k2 + 2k3 + k4), with f your phase_velocity"),
     Exercise(
         id="4.4", title="critically damped amplitude filter (4.14)", name="amplitude_response",
-        reference=amplitude_response, cases=_cases_4_4, compare=close(1e-6, 1e-7),
+        reference=amplitude_response, cases=_cases_4_4, compare=close(1e-6, 1e-7), units=UNITS,
+        unit="rad",
         hint="from r = ṙ = 0: r(t) = R·(1 − (1 + a·t/2)·e^{−a·t/2}); return one value per time"),
 ]

@@ -44,15 +44,21 @@ def torque_peak_ratio(record, t_switch: float) -> float:
                                    reference=(-2.0, 0.0), response=(0.0, 1.0))
 
 
-def _change(rng, p0: SlitheringParams, kind: str) -> tuple[SlitheringParams, str]:
+#: Units of the case parameters of chapter 5 (₀ before the switch, ₁ after it).
+UNITS = {"ω₀": "rad/s", "ω₁": "rad/s", "A₀": "rad", "A₁": "rad", "C₀": "rad", "C₁": "rad",
+         "t_switch": "s", "t_end": "s"}
+
+
+def _change(rng, p0: SlitheringParams, kind: str) -> tuple[SlitheringParams, dict]:
+    """The gait after a switch of ``kind``, and the changed parameter before and after."""
     if kind == "frequency":
         w = float(rng.uniform(1.3, 2.0) * p0.temporal_frequency)
-        return p0.with_(temporal_frequency=w), f"ω {p0.temporal_frequency:.2f} → {w:.2f} rad/s"
+        return p0.with_(temporal_frequency=w), {"ω₀": p0.temporal_frequency, "ω₁": w}
     if kind == "amplitude":
         a = float(rng.uniform(math.radians(45), math.radians(60)))
-        return p0.with_(amplitude=a), f"A {math.degrees(p0.amplitude):.0f}° → {math.degrees(a):.1f}°"
+        return p0.with_(amplitude=a), {"A₀": p0.amplitude, "A₁": a}
     c = float(rng.uniform(math.radians(10), math.radians(30)))
-    return p0.with_(bias=c), f"C 0° → {math.degrees(c):.1f}°"
+    return p0.with_(bias=c), {"C₀": p0.bias, "C₁": c}
 
 
 def _base(rng) -> SlitheringParams:
@@ -67,7 +73,7 @@ def _cases_5_1() -> list[Case]:
         p0 = _base(rng)
         p1, what = _change(rng, p0, kind)
         ts = float(np.round(rng.uniform(5.0, 10.0), 3))
-        cases.append(Case(f"{what} at t={ts:.3f} s", (p0, p1, ts)))
+        cases.append(Case(f"{kind} switch", (p0, p1, ts), params={**what, "t_switch": ts}))
     return cases
 
 
@@ -78,7 +84,8 @@ def _cases_5_2() -> list[Case]:
         p0 = _base(rng)
         p1, what = _change(rng, p0, kind)
         ts = float(np.round(rng.uniform(0.5, 1.5), 3))
-        cases.append(Case(f"{what} at t={ts:.3f} s, until {ts + 2:.3f} s", (p0, p1, ts, ts + 2.0)))
+        cases.append(Case(f"{kind} switch", (p0, p1, ts, ts + 2.0),
+                          params={**what, "t_switch": ts, "t_end": ts + 2.0}))
     return cases
 
 
@@ -97,8 +104,8 @@ def _cases_5_3() -> list[Case]:
     for controller, kind in (("CPG", "acceleration"), ("sinusoid", "acceleration"),
                              ("CPG", "body shape"), ("sinusoid", "body shape")):
         ts = float(np.round(rng.uniform(6.0, 7.0), 3))   # after the start-up has died out
-        cases.append(Case(f"{controller}, {kind}, switch at {ts:.3f} s",
-                          (_torque_record(controller, kind, ts), ts)))
+        cases.append(Case(f"{controller}, {kind}", (_torque_record(controller, kind, ts), ts),
+                          params={"t_switch": ts}))
     return cases
 
 
@@ -124,23 +131,26 @@ def _cases_5_4() -> list[Case]:
 EXERCISES = [
     Exercise(
         id="5.1", title="set-point jump of the closed-form switch", name="sinusoid_jump",
-        reference=sinusoid_jump, cases=_cases_5_1, compare=close(1e-9, 1e-9),
+        reference=sinusoid_jump, cases=_cases_5_1, compare=close(1e-9, 1e-9), units=UNITS,
+        unit="rad",
         hint="evaluate joint_angles(p0, t_switch) and joint_angles(p1, t_switch) (3.8) and return "
              "the largest absolute difference over the joints, in rad"),
     Exercise(
         id="5.2", title="CPG's largest set-point step across a switch", name="cpg_largest_step",
-        reference=cpg_largest_step, cases=_cases_5_2, compare=close(1e-6, 1e-9),
+        reference=cpg_largest_step, cases=_cases_5_2, compare=close(1e-6, 1e-9), units=UNITS,
+        unit="rad",
         hint="CPGController(p0, start='steady'); for t on np.arange(0, t_end + dt/2, dt) with "
              "dt = 5 ms, assign .params = p1 once t ≥ t_switch, then take .targets(t)[0]; "
              "return the largest |difference| between consecutive samples over all joints"),
     Exercise(
         id="5.3", title="peak-torque ratio of a transition", name="torque_peak_ratio",
-        reference=torque_peak_ratio, cases=_cases_5_3, compare=close(1e-9, 1e-9),
+        reference=torque_peak_ratio, cases=_cases_5_3, compare=close(1e-9, 1e-9), units=UNITS,
         hint="m = max over joints of |record.torques| per sample; peak of m for t_s < t ≤ t_s + 1 "
              "divided by the peak of m for t_s − 2 < t ≤ t_s"),
     Exercise(
         id="5.4", title="distance from a track", name="track_distance",
-        reference=track_deviation, cases=_cases_5_4, compare=close(1e-9, 1e-9),
+        reference=track_deviation, cases=_cases_5_4, compare=close(1e-9, 1e-9), units=UNITS,
+        unit="m",
         hint="for each segment a→b: s = clip(((p − a)·(b − a)) / |b − a|², 0, 1) (s = 0 when "
              "a = b), distance |p − a − s (b − a)|; return, for every point, the smallest "
              "distance over all segments, as an array of shape (M,)"),

@@ -103,12 +103,12 @@ EXERCISES = [
              "threshold test V ≥ V_th → V_reset; return [V, I, dI]"),
     Exercise(
         id="6.2", title="analytic LIF rate under a constant current", name="analytic_rate",
-        reference=analytic_rate, cases=_cases_6_2, compare=close(1e-9, 1e-9),
+        reference=analytic_rate, cases=_cases_6_2, compare=close(1e-9, 1e-9), unit="Hz",
         hint="R = τ_m/C_m; 0 Hz when R·I ≤ V_th − E_L, else 1000 / (t_ref + τ_m·ln((R·I − "
              "(V_reset − E_L)) / (R·I − (V_th − E_L)))) with times in ms"),
     Exercise(
         id="6.3", title="firing rate on the simulation grid", name="grid_rate",
-        reference=grid_rate, cases=_cases_6_3, compare=close(1e-9, 1e-9),
+        reference=grid_rate, cases=_cases_6_3, compare=close(1e-9, 1e-9), unit="Hz",
         hint="after a spike the membrane is clamped for round(t_ref/dt) steps, then climbs from "
              "V_reset; it fires at the END of the first step with V ≥ V_th, so the interval is a "
              "whole number of steps (simulate_lif with I_e set in the params will tell you)"),

@@ -53,6 +53,12 @@ def frame_events(previous, current, threshold: float, eps: float) -> np.ndarray:
     return dvs_events(previous, current, threshold, eps)
 
 
+#: Units of the case parameters of chapter 8.
+UNITS = {"fov": "rad", "h_c": "m", "offset": "m", "yaw": "rad", "ray": "rad", "a": "1/ms",
+         "b": "1/ms", "d_max": "m", "window": "ms", "dt": "ms", "T": "ms", "t_ref": "ms",
+         "c_turn": "rad"}
+
+
 # -- cases ------------------------------------------------------------------------------------
 def _cases_8_1() -> list[Case]:
     rng = np.random.default_rng(801)
@@ -73,10 +79,9 @@ def _cases_8_1() -> list[Case]:
         cx, cy = pose[0] + params.mount_offset * c, pose[1] + params.mount_offset * s
         pts = np.column_stack([cx + c * depth - s * side, cy + s * depth + c * side,
                                rng.uniform(0.0, 1.5, n)])
-        fov = math.degrees(params.fov)
-        cases.append(Case(f"{params.width}×{params.height} px, fov={fov:.0f}°, "
-                          f"h_c={params.mount_height:.2f} m, offset={params.mount_offset:.2f} m, "
-                          f"yaw={math.degrees(pose[2]):.0f}°, {n} points", (pts, pose, params)))
+        cases.append(Case(f"{params.width}×{params.height} px, {n} points", (pts, pose, params),
+                          params={"fov": params.fov, "h_c": params.mount_height,
+                                  "offset": params.mount_offset, "yaw": float(pose[2])}))
     return cases
 
 
@@ -104,8 +109,8 @@ def _cases_8_2() -> list[Case]:
             e = rng.normal(size=2)
             segs.append(np.concatenate([q, q + rng.uniform(0.3, 1.5) * e / np.linalg.norm(e)]))
         segs = np.array(segs)
-        cases.append(Case(f"{kind}: {len(segs)} segments, ray at {math.degrees(angle):.0f}°",
-                          (origin, angle, segs, 0.1, 1.0)))
+        cases.append(Case(f"{kind}: {len(segs)} segments", (origin, angle, segs, 0.1, 1.0),
+                          params={"ray": angle}))
     cases.append(Case("no segments crossing: ray parallel to a wall",
                       (np.array([0.0, 0.0]), 0.0, np.array([[-1.0, 0.5, 3.0, 0.5]]), 0.1, 1.0)))
     return cases
@@ -169,8 +174,8 @@ def _cases_8_4() -> list[Case]:
         d_max = float(rng.uniform(0.5, 2.0))
         d = rng.uniform(0.0, 1.2 * d_max, 6)
         window, dt = float(rng.choice([20.0, 50.0, 100.0])), float(rng.choice([0.1, 0.25, 0.5]))
-        cases.append(Case(f"a={a:.3f}, b={b:.3f}, d_max={d_max:.2f} m, window {window:g} ms, "
-                          f"dt={dt} ms, 6 readings", (d, a, b, d_max, window, dt)))
+        cases.append(Case("6 readings", (d, a, b, d_max, window, dt),
+                          params={"a": a, "b": b, "d_max": d_max, "window": window, "dt": dt}))
     return cases
 
 
@@ -205,21 +210,22 @@ def _cases_8_6() -> list[Case]:
         nl, nr = rng.integers(0, 31, k), rng.integers(0, 31, k)     # > 25 saturates m at 1
         step, tref = float(rng.choice([50.0, 100.0])), float(rng.choice([1.0, 2.0, 4.0]))
         c_turn = float(rng.uniform(0.2, 1.0))
-        cases.append(Case(f"{k} steps, T={step:g} ms, t_ref={tref:g} ms, c_turn={c_turn:.2f} rad",
-                          (nl, nr, step, tref, c_turn)))
+        cases.append(Case(f"{k} steps", (nl, nr, step, tref, c_turn),
+                          params={"T": step, "t_ref": tref, "c_turn": c_turn}))
     return cases
 
 
 EXERCISES = [
     Exercise(
         id="8.1", title="project points into the head camera", name="project_points",
-        reference=project_points, cases=_cases_8_1, compare=close(1e-6, 1e-6),
+        reference=project_points, cases=_cases_8_1, compare=close(1e-6, 1e-6), units=UNITS,
         hint="move to the optical centre (mount_offset ahead of the head), rotate by −yaw to get "
              "forward z and left y, then u = W/2 − f·y/z, v = H/2 − f·(h − mount_height)/z with "
              "f = (W/2)/tan(fov/2); return the columns (u, v, z)"),
     Exercise(
         id="8.2", title="proximity reading by ray–segment intersection", name="proximity_reading",
-        reference=proximity_reading, cases=_cases_8_2, compare=close(1e-6, 1e-9),
+        reference=proximity_reading, cases=_cases_8_2, compare=close(1e-6, 1e-9), units=UNITS,
+        unit="m",
         hint="with w = p − o and den = d×e: t = (w×e)/den, s = (w×d)/den; keep t > 0 and "
              "0 ≤ s ≤ 1 (skip den = 0), take the smallest t, return max_range if it is beyond "
              "max_range (or nothing was hit), and never less than min_range"),
@@ -230,18 +236,19 @@ EXERCISES = [
              "+1 where Δ > threshold, −1 where Δ < −threshold, else 0; shape (H, W)"),
     Exercise(
         id="8.4", title="spikes of the proximity IF encoder", name="proximity_spikes",
-        reference=proximity_spikes, cases=_cases_8_4, compare=close(0.0, 0.0),
+        reference=proximity_spikes, cases=_cases_8_4, compare=close(0.0, 0.0), units=UNITS,
         hint="x = 1 − d/d_max, with NaN, inf, d ≤ 0 or d > d_max read as d_max (x = 0); u grows "
              "by (a·x + b)·dt per step from 0 and fires at the end of the step where u ≥ 1, then "
              "restarts from 0: ⌈1/((a·x + b)·dt)⌉ steps per spike; count spikes in the window"),
     Exercise(
         id="8.5", title="image encoder: camera frame to input rates", name="image_rates",
-        reference=image_rates, cases=_cases_8_5, compare=close(1e-9, 1e-9),
+        reference=image_rates, cases=_cases_8_5, compare=close(1e-9, 1e-9), unit="Hz",
         hint="image[top:H−bottom, left:W−right, 0], reshape to (rows, h, cols, w) and average "
              "over the block axes, clip to [0, 1], × max_rate, then .ravel() (row-major)"),
     Exercise(
         id="8.6", title="agonist–antagonist steering decoder", name="decode_steering",
-        reference=decode_steering, cases=_cases_8_6, compare=close(1e-9, 1e-12),
+        reference=decode_steering, cases=_cases_8_6, compare=close(1e-9, 1e-12), units=UNITS,
+        unit="rad",
         hint="m = min(n / n_max, 1) with n_max = step_ms / t_ref; C = c_turn·(m_left − m_right); "
              "τ = sqrt((m_left² + m_right²)/2); C_t = τ·C + (1 − τ)·C_{t−1}, starting from 0; "
              "return every C_t"),

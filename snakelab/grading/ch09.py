@@ -23,7 +23,7 @@ import math
 import numpy as np
 
 from snakelab.coding import DecoderParams, SteeringDecoder
-from snakelab.grading.core import Case, Exercise, close
+from snakelab.grading.core import Case, Exercise, close, num
 from snakelab.sim2d import Camera, CameraParams, red_mask
 from snakelab.snn import RSTDPParams, weight_change_write
 from snakelab.tasks import tracking_arena
@@ -158,7 +158,7 @@ def _cases_9_3() -> list[Case]:
         c = c * float(rng.uniform(0.5, 3.0)) + rng.normal(0.0, 20.0, c.shape)
         r = float(rng.choice([-1.0, 1.0]) * rng.uniform(0.2, 1.0))
         step = float(rng.choice([20.0, 50.0, 100.0]))
-        cases.append(Case(f"random weights in ±{w_max:.0f} pA, c of a run ×, r = {r:+.2f}, "
+        cases.append(Case(f"random weights in ±{w_max:.0f} pA, c of a run ×, r = {num(r, '+.2f')}, "
                           f"T = {step:g} ms, λ = {lam:.3f}, τ_c = {tc:.0f} ms, τ_n = {tn:.0f} ms",
                           (w0, c, r, step, lam, tc, tn, -w_max, w_max)))
     return cases
@@ -173,13 +173,13 @@ EXERCISES = [
              "M00 = 0; r = 2/(1 + e^{−γ·d}) − 1; return np.array([d, r])"),
     Exercise(
         id="9.2", title="decoder: activity-weighted smoothing", name="smooth_bias",
-        reference=smooth_bias, cases=_cases_9_2, compare=close(1e-9, 1e-12),
+        reference=smooth_bias, cases=_cases_9_2, compare=close(1e-9, 1e-12), unit="rad",
         hint="n_max = step_ms / t_ref; m = min(n / n_max, 1) for each output; "
              "C = c_turn·(m_L − m_R); τ = sqrt((m_L² + m_R²)/2) from the activities m, not the "
              "counts; C_t = τ·C + (1 − τ)·previous, element by element"),
     Exercise(
         id="9.3", title="one R-STDP update from eligibility and reward", name="rstdp_step",
-        reference=rstdp_step, cases=_cases_9_3, compare=close(1e-9, 1e-9),
+        reference=rstdp_step, cases=_cases_9_3, compare=close(1e-9, 1e-9), unit="pA",
         hint="n₀ = λ·(−r, +r) for the (left, right) columns; within the step c = c₀e^{−s/τ_c} "
              "and n = n₀e^{−s/τ_n} both decay, so Δw = c₀·n₀·τ_s·(1 − e^{−T/τ_s}) with "
              "1/τ_s = 1/τ_c + 1/τ_n; then clip w + Δw to [w_min, w_max]"),

@@ -24,7 +24,7 @@ import math
 
 import numpy as np
 
-from snakelab.grading.core import Case, Exercise, close
+from snakelab.grading.core import Case, Exercise, close, num
 from snakelab.sim2d import ProximitySensorParams
 from snakelab.tasks.avoidance import choose_angle, coward_mask, obstacle_reward
 
@@ -130,7 +130,7 @@ def explain_10_2(got, expected, alpha_tf, beta_oa, obstacle):
     matches = [name for name, slip in _slips_10_2(a, b, o).items() if np.array_equal(slip, g)]
     kind = here if here in matches or not matches else matches[0]
     what = (f"{wrong.size} of {e.size} situations wrong; the first, k = {k}: "
-            f"α_tf = {a[k]:+.2f}, β_oa = {b[k]:+.2f}, "
+            f"α_tf = {num(a[k], '+.2f')} rad, β_oa = {num(b[k], '+.2f')} rad, "
             f"{'an obstacle' if o[k] else 'no obstacle'} → expected {_steers(e[k])} "
             f"({bool(e[k])}), got {_steers(g[k])} ({bool(g[k])})")
     return what, HINTS_10_2[kind]

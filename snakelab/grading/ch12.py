@@ -15,7 +15,11 @@ import math
 
 import numpy as np
 
-from snakelab.grading.core import Case, Exercise, close, fmt
+from snakelab.grading.core import Case, Exercise, close, fmt, num
+
+#: Units of the case parameters of chapter 12.
+UNITS = {"N": "", "A_lateral": "rad", "A_dorsal": "rad", "first_lateral": "", "t": "s",
+         "A": "rad", "ω": "rad/s", "f": "Hz", "periods": ""}
 
 
 def _cases_12_1() -> list[Case]:
@@ -39,8 +43,8 @@ def _cases_12_1() -> list[Case]:
             p_tail=float(rng.uniform(0.3, 1.0)) if k > 1 else 1.0,
             first_lateral=bool(k != 3))
         t = float(rng.uniform(0.0, 5.0))
-        cases.append(Case(f"N={n}, A=({math.degrees(amp_l):.0f}°, {math.degrees(amp_d):.0f}°), "
-                          f"first_lateral={p.first_lateral}, t={t:.2f} s", (p, t)))
+        cases.append(Case("", (p, t), params={"N": n, "A_lateral": amp_l, "A_dorsal": amp_d,
+                                              "first_lateral": p.first_lateral, "t": t}))
     return cases
 
 
@@ -63,8 +67,7 @@ def _cases_12_2() -> list[Case]:
     for n in (13, 9, 11):
         amp = float(rng.uniform(math.radians(8.0), math.radians(14.0)))
         omega = float(rng.uniform(0.75 * math.pi, 1.25 * math.pi))
-        cases.append(Case(f"N={n}, A={math.degrees(amp):.1f}°, ω={omega:.2f} rad/s",
-                          (n, amp, omega)))
+        cases.append(Case("", (n, amp, omega), params={"N": n, "A": amp, "ω": omega}))
     return cases
 
 
@@ -99,8 +102,8 @@ def _compare_rolling(got, expected) -> tuple[bool, str]:
     except Exception as exc:  # noqa: BLE001 - a gait the robot cannot take is feedback
         return False, f"the robot could not run this gait ({type(exc).__name__}: {exc})"
     e_side, _, e_turns = rolling_motion(expected)
-    msg = (f"sideways {100 * side:.1f} cm/s, along {100 * along:.1f} cm/s, head "
-           f"{turns:.2f} turns (reference: sideways {100 * abs(e_side):.1f} cm/s, "
+    msg = (f"sideways {num(100 * side, '.1f')} cm/s, along {num(100 * along, '.1f')} cm/s, "
+           f"head {num(turns, '.2f')} turns (reference: sideways {100 * abs(e_side):.1f} cm/s, "
            f"{abs(e_turns):.2f} turns)")
     ok = (abs(side) >= 0.5 * abs(e_side) and abs(along) <= 0.5 * abs(side)
           and abs(turns) >= 0.5 * abs(e_turns))
@@ -128,8 +131,8 @@ def _cases_12_3() -> list[Case]:
                              frequency=2.0 * math.pi * f)
         rec = run_gait_3d(gait, 0.5 + periods / f)
         r = rec.after(0.5)
-        cases.append(Case(f"sidewinding run, A={amp:.1f}°, f={f:.3f} Hz, {periods} period(s)",
-                          (r.t, r.com[:, :2], r.body_axis)))
+        cases.append(Case("sidewinding run", (r.t, r.com[:, :2], r.body_axis),
+                          params={"A": math.radians(amp), "f": f, "periods": periods}))
     return cases
 
 
@@ -137,17 +140,19 @@ EXERCISES = [
     Exercise(
         id="12.1", title="joint angles of the 3-D gait equation (7.1)", name="gait_angles",
         reference=_gait_angles_reference, cases=_cases_12_1, compare=close(1e-9, 1e-12),
+        units=UNITS, unit="rad",
         hint="group index g = (n−1)//2 + 1; lateral joints use C_odd, A_odd, Ω_odd, ω_odd and no "
              "δ, dorsal ones the even set plus δ; P_n is linear from p_head (n=1) to p_tail (n=N)"),
     Exercise(
         id="12.2", title="a parameter set that makes the robot roll", name="rolling_params",
-        reference=_rolling_reference, cases=_cases_12_2, compare=_compare_rolling,
+        reference=_rolling_reference, cases=_cases_12_2, compare=_compare_rolling, units=UNITS,
         hint="bend the whole body into one arc (Ω = 0 for both groups), give lateral and dorsal "
              "joints the same amplitude and frequency and shift the dorsal wave by a quarter "
              "period (δ = π/2), so that the arc turns about the body axis"),
     Exercise(
         id="12.3", title="sideways speed of sidewinding from a record", name="sideways_speed",
-        reference=_sideways_reference, cases=_cases_12_3, compare=close(1e-6, 1e-9),
+        reference=_sideways_reference, cases=_cases_12_3, compare=close(1e-6, 1e-9), units=UNITS,
+        unit="m/s",
         hint="net displacement (last − first centre of mass) ÷ elapsed time, projected on the "
              "left normal (−a_y, a_x) of the normalised mean body axis a"),
 ]

@@ -22,9 +22,10 @@ from __future__ import annotations
 
 import copy
 import ctypes
+import math
 import threading
 from dataclasses import dataclass, field
-from typing import Any, Callable, Sequence
+from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -40,11 +41,15 @@ class Case:
         label: a short human-readable description of the input (shown in the feedback).
         args: positional arguments for the learner's and the reference function.
         kwargs: keyword arguments.
+        params: the case's parameters by the name the feedback gives them (``{"A": 0.4}``),
+            shown after the label, each with the unit the exercise declares for it
+            (:attr:`Exercise.units`), in the unit the learner's function receives.
     """
 
     label: str
     args: tuple = ()
     kwargs: dict = field(default_factory=dict)
+    params: Mapping[str, Any] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -75,6 +80,10 @@ class Exercise:
             expected/got preview (e.g. the inputs at the first wrong element), ``hint`` (if
             not ``None``) the generic hint for this case (a hint for the mistake it shows);
             ``None`` keeps the usual feedback.
+        units: the unit of each case parameter (:attr:`Case.params`) by name, e.g.
+            ``{"A": "rad", "t": "s", "N": ""}`` ("" for a pure number); an angle in "rad" is
+            also shown in degrees.
+        unit: the unit of the answer (expected and got), "" for none.
     """
 
     id: str
@@ -87,6 +96,8 @@ class Exercise:
     points: float = 10.0
     timeout: float = DEFAULT_TIMEOUT
     explain: Callable[..., tuple[str, str | None] | None] | None = None
+    units: Mapping[str, str] = field(default_factory=dict, compare=False)
+    unit: str = ""
 
 
 @dataclass
@@ -99,6 +110,7 @@ class ExerciseResult:
     earned: float
     status: str                      # "passed", "partial", "failed", "not attempted", "missing"
     cases: list[CaseResult]
+    hint: str = ""                   # the exercise's hint (each failed case's message ends in it)
 
     @property
     def n_passed(self) -> int:
@@ -107,7 +119,28 @@ class ExerciseResult:
     def to_dict(self) -> dict:
         return {"id": self.id, "title": self.title, "points": self.points, "earned": self.earned,
                 "status": self.status, "passed": self.n_passed, "cases": len(self.cases),
-                "feedback": [c.message for c in self.cases if c.message]}
+                "feedback": [c.message for c in self.cases if c.message], "hint": self.hint}
+
+    def feedback_lines(self, failed_only: bool = False) -> list[str]:
+        """The feedback to print: one line per case, the exercise's hint once at the end."""
+        return feedback_lines([c.message for c in self.cases
+                               if c.message and not (failed_only and c.passed)], self.hint)
+
+
+def feedback_lines(messages: Sequence[str], hint: str) -> list[str]:
+    """``messages`` without the ``" – hint: …"`` tail of the exercise's ``hint``, then
+    ``"hint: …"`` once if any message had it (a case's own hint, from ``explain``, stays in
+    its line)."""
+    tail = f" – hint: {hint}"
+    lines, hinted = [], False
+    for msg in messages:
+        if hint and msg.endswith(tail):
+            hinted = True
+            msg = msg[:-len(tail)]
+        lines.append(msg)
+    if hinted:
+        lines.append(f"hint: {hint}")
+    return lines
 
 
 @dataclass
@@ -192,8 +225,27 @@ def call_with_timeout(fn: Callable, args: tuple = (), kwargs: dict | None = None
 
 
 # -- comparisons ------------------------------------------------------------------------------
-def fmt(value: Any, width: int = 60) -> str:
-    """Short one-line rendering of a value for feedback."""
+def num(value: float, spec: str = ".6g") -> str:
+    """``value`` formatted with ``spec``, a zero never signed: −0.0, or −0.0001 with ``.2f``,
+    reads ``0`` / ``0.00``, not ``-0`` / ``-0.00``."""
+    text = format(float(value), spec)
+    if text.startswith("-") and math.isfinite(float(value)):
+        try:
+            if float(text) == 0.0:
+                return text[1:]
+        except ValueError:        # a spec with a suffix (``%``): compare the digits alone
+            if not text.strip("-+.0%eE"):
+                return text[1:]
+    return text
+
+
+def _with_unit(text: str, unit: str) -> str:
+    return f"{text} {unit}" if unit else text
+
+
+def fmt(value: Any, width: int = 60, unit: str = "") -> str:
+    """Short one-line rendering of a value for feedback, followed by ``unit`` if it is a
+    number or an array of numbers (``[0.1, 0.2, …] rad, shape (7, 5)``); no ``-0``."""
     if isinstance(value, (np.ndarray, list, tuple)):
         try:
             arr = np.asarray(value, dtype=float)
@@ -201,14 +253,39 @@ def fmt(value: Any, width: int = 60) -> str:
             arr = None
         if arr is not None:
             if arr.ndim == 0:
-                return f"{float(arr):.6g}"
+                return _with_unit(num(arr), unit)
             flat = arr.ravel()
-            body = ", ".join(f"{v:.4g}" for v in flat[:4]) + (", …" if flat.size > 4 else "")
-            return f"[{body}] shape {arr.shape}"
+            body = ", ".join(num(v, ".4g") for v in flat[:4]) + (", …" if flat.size > 4 else "")
+            return f"[{body}]{' ' + unit + ',' if unit else ''} shape {arr.shape}"
     if isinstance(value, (float, np.floating)):
-        return f"{float(value):.6g}"
+        return _with_unit(num(value), unit)
+    if isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_)):
+        return _with_unit(str(int(value)), unit)
     text = repr(value)
     return text if len(text) <= width else text[: width - 1] + "…"
+
+
+def param(name: str, value: Any, unit: str) -> str:
+    """One case parameter as the feedback shows it: ``A=0.4189 rad (24°)``, ``t=2.5 s``,
+    ``N=8``; an array as :func:`fmt` shows it, with its unit."""
+    if isinstance(value, (bool, np.bool_, str)):
+        return f"{name}={value}"
+    if isinstance(value, (int, np.integer)):
+        return f"{name}={_with_unit(str(int(value)), unit)}"
+    if isinstance(value, (float, np.floating)):
+        text = _with_unit(num(value, ".4g"), unit)
+        if unit == "rad" and math.isfinite(float(value)):
+            text += f" ({num(math.degrees(value), '.3g')}°)"
+        return f"{name}={text}"
+    return f"{name}={fmt(value, unit=unit)}"
+
+
+def describe(case: Case, units: Mapping[str, str]) -> str:
+    """The case as the feedback names it: its label, then each of its parameters with the
+    unit ``units`` declares for it (see :attr:`Exercise.units`)."""
+    parts = [case.label] if case.label else []
+    parts += [param(name, value, units.get(name, "")) for name, value in case.params.items()]
+    return ", ".join(parts)
 
 
 def close(rtol: float = 1e-6, atol: float = 1e-9) -> Callable[[Any, Any], tuple[bool, str]]:
@@ -229,8 +306,8 @@ def close(rtol: float = 1e-6, atol: float = 1e-9) -> Callable[[Any, Any], tuple[
         diff = np.abs(g - e)
         where = np.unravel_index(int(np.argmax(diff)), diff.shape) if diff.ndim else ()
         at = f" at index {tuple(int(i) for i in where)}" if where else ""
-        return False, (f"largest difference {diff.max():.3g}{at} (expected {e[where]:.4g}, "
-                       f"got {g[where]:.4g})")
+        return False, (f"largest difference {num(diff.max(), '.3g')}{at} (expected "
+                       f"{num(e[where], '.4g')}, got {num(g[where], '.4g')})")
 
     return compare
 
@@ -320,7 +397,8 @@ def score(exercise: Exercise, run_case: CaseRunner | None, *, verbose: bool = Tr
         for k, case in enumerate(cases, start=1):
             expected = ex.reference(*copy.deepcopy(case.args), **copy.deepcopy(case.kwargs))
             kind, got = run_case(k, case)
-            tag = f"{ex.id} case {k} ({case.label})"
+            tag = f"{ex.id} case {k} ({describe(case, ex.units)})"
+            exp_text = fmt(expected, unit=ex.unit)
             if kind == "error" and k == 1 and _not_attempted(got):
                 results = [CaseResult(c.label, False, "") for c in cases]
                 results[0] = CaseResult(case.label, False,
@@ -330,19 +408,20 @@ def score(exercise: Exercise, run_case: CaseRunner | None, *, verbose: bool = Tr
                 break
             if kind in ("timeout", "died", "deadline"):
                 if kind == "timeout":
-                    msg = (f"✗ {tag}: expected {fmt(expected)}, got no answer within {limit:g} s "
+                    msg = (f"✗ {tag}: expected {exp_text}, got no answer within {limit:g} s "
                            f"(endless loop?) – hint: {ex.hint}")
                     after = f"the time-out of case {k}"
                 else:
                     msg = f"✗ {tag}: {got}"
                     after = "this"
                 results.append(CaseResult(case.label, False, msg))
-                results += [CaseResult(c.label, False, f"✗ {ex.id} case {j} ({c.label}): not run "
+                results += [CaseResult(c.label, False, f"✗ {ex.id} case {j} "
+                                       f"({describe(c, ex.units)}): not run "
                                        f"after {after}")
                             for j, c in enumerate(cases[k:], start=k + 1)]
                 break
             if kind == "error":
-                msg = (f"✗ {tag}: expected {fmt(expected)}, got {_ename(got)}: "
+                msg = (f"✗ {tag}: expected {exp_text}, got {_ename(got)}: "
                        f"{str(got)[:80]} – hint: {ex.hint}")
                 results.append(CaseResult(case.label, False, msg))
                 continue
@@ -352,11 +431,11 @@ def score(exercise: Exercise, run_case: CaseRunner | None, *, verbose: bool = Tr
                 ok, why = False, f"could not compare the answer ({type(exc).__name__}: {exc})"
             told = _explain(ex, got, expected, case) if not ok else None
             if ok:
-                msg = f"✓ {tag}: expected {fmt(expected)}, got {fmt(got)}"
+                msg = f"✓ {tag}: expected {exp_text}, got {fmt(got, unit=ex.unit)}"
             elif told is not None:
                 msg = f"✗ {tag}: {told[0]} – hint: {told[1] or ex.hint}"
             else:
-                msg = (f"✗ {tag}: expected {fmt(expected)}, got {fmt(got)}"
+                msg = (f"✗ {tag}: expected {exp_text}, got {fmt(got, unit=ex.unit)}"
                        f"{' – ' + why if why else ''} – hint: {ex.hint}")
             results.append(CaseResult(case.label, bool(ok), msg))
     return _finish(ex, results, status, verbose)
@@ -378,16 +457,10 @@ def _finish(ex: Exercise, results: list[CaseResult], status: str | None,
     earned = ex.points * passed / n
     if status is None:
         status = "passed" if passed == n else ("failed" if passed == 0 else "partial")
-    res = ExerciseResult(ex.id, ex.title, ex.points, float(earned), status, results)
+    res = ExerciseResult(ex.id, ex.title, ex.points, float(earned), status, results, ex.hint)
     if verbose:
         print(f"Exercise {ex.id} – {ex.title}: {res.n_passed}/{len(results)} cases, "
               f"{earned:.1f}/{ex.points:g} points")
-        tail = f" – hint: {ex.hint}"
-        hinted = False
-        for r in results:          # the hint is in every failed case's message; print it once
-            if r.message:
-                hinted |= r.message.endswith(tail)
-                print("  " + r.message.removesuffix(tail))
-        if hinted:
-            print(f"  hint: {ex.hint}")
+        for line in res.feedback_lines():    # the hint once, not after every failed case
+            print("  " + line)
     return res

@@ -376,13 +376,15 @@ def grade_notebook(path: str | Path, timeout: float = 600.0, kernel_name: str = 
 
 def format_result(result: dict) -> str:
     """Human-readable report of :func:`grade_notebook`'s result."""
+    from snakelab.grading.core import feedback_lines
+
     lines = [f"{result['notebook']}: chapter {result['chapter']}"]
     for ex in result["exercises"]:
         lines.append(f"  {ex['id']:5s} {ex['earned']:5.1f}/{ex['points']:<5.1f} {ex['status']:14s} "
                      f"{ex['title']}")
-        for msg in ex["feedback"]:
-            if msg and not msg.startswith("✓"):
-                lines.append(f"        {msg}")
+        failed = [m for m in ex["feedback"] if m and not m.startswith("✓")]
+        for msg in feedback_lines(failed, ex.get("hint", "")):   # the hint once per exercise
+            lines.append(f"        {msg}")
     lines.append(f"  total {result['earned']:.1f}/{result['total']:.1f} ({result['percent']:.0f} %)")
     for err in result["cell_errors"]:
         lines.append(f"  note: {err}")

@@ -254,9 +254,11 @@ def _r6_panels(ax_jump, ax_ratio, rows) -> None:
     for ax in (ax_jump, ax_ratio):
         ax.set_xticks(ticks, names, fontsize=7)
         ax.set_xlabel("switch time")
-        ax.legend(fontsize=7, ncol=2)
-    ax_jump.set(ylabel="sinusoid jump [°]", title="sinusoid: largest change in the switching step")
-    ax_ratio.set(ylabel="largest step ÷ steady step", ylim=(0, 1.15 * max(
+        ax.legend(fontsize=7, ncol=4, loc="upper left")
+    ax_jump.set(ylabel="sinusoid jump [°]", title="sinusoid: largest change in the switching step",
+                ylim=(0, 1.3 * max(R6_MIN_SINUSOID_JUMP_DEG,
+                                   *(max(d["sinusoid_jump_deg"]) for d in rows.values()))))
+    ax_ratio.set(ylabel="largest step ÷ steady step", ylim=(0, 1.3 * max(
         R6_MAX_CPG_STEP_RATIO, *(max(d["cpg_max_step_over_steady"]) for d in rows.values()))),
                  title="CPG: largest step per 5 ms ÷ its steady-state step")
 

@@ -89,6 +89,9 @@ def ratio_panel(ax, groups: Mapping[str, tuple[Sequence[float], Sequence[float]]
         ticks.append(name)
     ax.set_xticks(range(len(ticks)), ticks, fontsize=8)
     ax.set_xlim(-0.6, len(ticks) - 0.4)
+    top = max([max(max(c), max(r)) for c, r in groups.values()]
+              + [b for b in bounds.values() if b is not None])
+    ax.set_ylim(0, 1.7 * top)              # room for the legend above the markers
     ax.set_ylabel("peak ratio (after ÷ steady)")
     ax.legend(fontsize=7, loc="upper left")
 

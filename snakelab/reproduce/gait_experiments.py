@@ -318,16 +318,17 @@ def _r3_reductions(ax, reductions) -> None:
     """R3's reductions as bars, each with its floor from :data:`R3_MIN_REDUCTION`."""
     names = list(reductions)
     ax.bar(range(len(names)), [100 * reductions[n] for n in names], 0.6, color="tab:orange",
-           label="measured")
+           alpha=0.6, label="measured")
     for k, name in enumerate(names):
         floor = R3_MIN_REDUCTION[name]
         ax.text(k, 100 * reductions[name] + 1.0, f"{100 * reductions[name]:.0f} %", ha="center",
                 va="bottom", fontsize=8)
         criteria.hline(ax, 100 * floor, f"≥ {_pct(floor)} % ({name})", xmin=k - 0.4, xmax=k + 0.4,
-                       color=("k", "tab:purple")[k % 2])
+                       color=("k", "tab:purple")[k % 2], lw=1.6)
     ax.set_xticks(range(len(names)), names)
-    ax.set(ylim=(0, 110), ylabel="head-yaw reduction [%]", title="reduction and its floor")
-    ax.legend(fontsize="x-small", loc="lower left")
+    ax.set(ylim=(0, 140), yticks=range(0, 101, 20), ylabel="head-yaw reduction [%]",
+           title="reduction and its floor")
+    ax.legend(fontsize="x-small", loc="upper center")
 
 
 @experiment("R3", random=False, title="head compensation",

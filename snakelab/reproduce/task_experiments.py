@@ -101,7 +101,7 @@ def _r10_budget(ax, learned_at) -> None:
     if learned_at is not None:
         ax.axvline(learned_at, color="tab:green", ls=":", lw=1.2,
                    label=f"learned at step {learned_at:,}")
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=7, loc="center")       # between the training curves and the budget
 
 
 def _r10_offsets(ax, evals: dict) -> None:
@@ -115,7 +115,8 @@ def _r10_offsets(ax, evals: dict) -> None:
                 ha="center", va="bottom", fontsize=8)
     criteria.hline(ax, THESIS_MEAN_ABS_D, f"trained ≤ {THESIS_MEAN_ABS_D}")
     ax.set_xticks(range(len(names)), names, fontsize=8, rotation=15)
-    ax.set(ylabel="mean |d| on the training sine", title="offset from the target")
+    ax.set(ylabel="mean |d| on the training sine", title="offset from the target",
+           ylim=(0, 1.35 * max(THESIS_MEAN_ABS_D, *d)))
     ax.legend(fontsize=8, loc="upper left")
 
 

@@ -104,8 +104,8 @@ def _r4_error_panel(ax, errors, floor: float = 1e-18) -> None:
 
 @experiment("R4", random=True, title="CPG convergence",
             thesis="Fig. 4.2/4.3: phase differences converge to Θ̃; convergence faster with larger μ",
-            criterion=f"every run ends with |Θ − Θ̃| < {criteria.number(R4_MAX_PHASE_ERROR)} rad (random Θ̃ and μ "
-                      f"too); convergence time (thesis eq. 4.17: mean |x_i − x_{{i+1}}| below "
+            criterion=f"every run ends with |Θ − Θ̃| < {criteria.number(R4_MAX_PHASE_ERROR)} rad "
+                      f"(random Θ̃ and μ too); convergence time (thesis eq. 4.17: mean |x_i − x_{{i+1}}| below "
                       f"{100 * CONVERGENCE_FRACTION:g} % of the amplitude) strictly decreases "
                       f"with μ in every trial")
 def r4_convergence(ctx: Context) -> Outcome:
@@ -213,7 +213,8 @@ def r5_cost(ctx: Context) -> Outcome:
                   "thesis_claim_3x_met": all(op_ratio[k] >= R5_THESIS_RATIO
                                              and t_ratio[k] >= R5_THESIS_RATIO for k in peers)},
         passed=passed, figure=fig,
-        note=f"Ratios measured here are far below the thesis's ≥ {R5_THESIS_RATIO:g}×: " + ", ".join(
+        note=f"Ratios measured here are far below the thesis's ≥ {R5_THESIS_RATIO:g}×: "
+             + ", ".join(
             f"{k} {op_ratio[k]:.2f}× ops / {t_ratio[k]:.2f}× time" for k in peers),
         summary="operations ÷ gradient: " + ", ".join(f"{k} {op_ratio[k]:.2f}×" for k in peers)
                 + "; time ÷ gradient: " + ", ".join(f"{k} {t_ratio[k]:.2f}×" for k in peers))

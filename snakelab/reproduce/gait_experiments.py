@@ -334,7 +334,8 @@ def _r3_reductions(ax, reductions) -> None:
 @experiment("R3", random=False, title="head compensation",
             thesis="Fig. 3.8: head yaw ≈ 50° → ≈ 5° (≥ 90 % less), also on a 5 m turn",
             criterion=f"≥ {_pct(R3_MIN_REDUCTION['straight'])} % reduction of the head-yaw "
-                      f"amplitude straight, ≥ {_pct(R3_MIN_REDUCTION['5 m turn'])} % on the 5 m turn")
+                      f"amplitude straight, ≥ {_pct(R3_MIN_REDUCTION['5 m turn'])} % on the 5 m "
+                      f"turn")
 def r3_head_compensation(ctx: Context) -> Outcome:
     import matplotlib.pyplot as plt
 

@@ -22,6 +22,7 @@ from typing import Iterable
 import numpy as np
 
 from snakelab import __version__
+from snakelab._parallel import check_jobs, parallel_map
 from snakelab.reproduce.registry import Context, Outcome, registry, seeds_needed
 
 #: Held while an experiment runs in a process: pyplot's state is global per process.
@@ -93,29 +94,14 @@ def _run_one(key: str, ctx: Context, figure: bool) -> dict:
 
 
 def _parallel_map(tasks: list, jobs: int, dask: str | None, bar) -> list:
-    """``_run_one`` over ``tasks`` through joblib: ``jobs`` processes, or a Dask cluster."""
-    from contextlib import ExitStack
+    """``_run_one`` over ``tasks`` through joblib: ``jobs`` processes, or a Dask cluster
+    (:func:`snakelab._parallel.parallel_map`)."""
+    def advance(task, item) -> None:
+        if bar is not None:
+            bar.set_postfix_str(f"{task[0]} seed {task[1].seed}")
+            bar.update(1)
 
-    from joblib import Parallel, delayed, parallel_config
-
-    with ExitStack() as stack:
-        if dask is not None:
-            try:
-                from distributed import Client
-            except ImportError as exc:           # pragma: no cover - the 'cluster' extra
-                raise ValueError("dask needs the 'cluster' extra: pip install "
-                                 "'snakelab[cluster]'") from exc
-            stack.enter_context(Client(dask))
-            stack.enter_context(parallel_config(backend="dask"))
-            jobs = -1
-        run = Parallel(n_jobs=jobs, return_as="generator")
-        out = []
-        for task, item in zip(tasks, run(delayed(_run_one)(*t) for t in tasks)):
-            out.append(item)
-            if bar is not None:
-                bar.set_postfix_str(f"{task[0]} seed {task[1].seed}")
-                bar.update(1)
-        return out
+    return parallel_map(_run_one, tasks, jobs=jobs, dask=dask, on_result=advance)
 
 
 def run_experiments(only: Iterable[str] | None = None, quick: bool = False,
@@ -146,8 +132,7 @@ def run_experiments(only: Iterable[str] | None = None, quick: bool = False,
     """
     if seeds is not None and (isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 1):
         raise ValueError(f"seeds must be a whole number ≥ 1 or None, got {seeds!r}")
-    if isinstance(jobs, bool) or not isinstance(jobs, int) or not (jobs >= 1 or jobs == -1):
-        raise ValueError(f"jobs must be a whole number ≥ 1, or −1 for one per core, got {jobs!r}")
+    check_jobs(jobs)
     reg = registry()
     keys = list(reg) if only is None else [k.strip() for k in only if k.strip()]
     unknown = [k for k in keys if k not in reg]

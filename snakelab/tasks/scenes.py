@@ -14,7 +14,9 @@ drawn part of the track ``world.extras["path_points"]``:
   The thesis shows these scenes only as pictures; the layouts here are our reading of the text
   (the target reaches the obstacle after ≈ 10 s and has passed it after ≈ 25 s at 0.3 m/s);
 - :func:`two_rooms` — Fig. 6.14: two rooms joined by a corridor, with a few obstacles; the
-  target leads the robot from one room to the other and back.
+  target leads the robot from one room to the other and back;
+- :func:`shortened` — any of these whose target stops after a given time on its path (short
+  runs that start as the full ones do: ``SNAKELAB_FAST``, ``snakelab sweep --quick``).
 
 Two design rules make the scenes sound for the tracking controller, which keeps a 3 m gap to
 the target (:data:`TRACKING_GAP`) and turns no tighter than 1 m (:data:`MIN_TURN_RADIUS`):
@@ -31,6 +33,7 @@ Units: m, s, rad.
 from __future__ import annotations
 
 import math
+from typing import Callable
 
 import numpy as np
 
@@ -41,7 +44,7 @@ from snakelab.tasks.tracks import PolylinePath, as_track, training_sine
 
 __all__ = ["CORRIDOR_WIDTH", "MIN_TURN_RADIUS", "TRACKING_GAP", "TWO_ROOMS_OBSTACLES",
            "arc_polyline", "follow_radius", "obstacle_training", "pursuit_curve",
-           "target_training", "tracking_arena", "two_rooms"]
+           "shortened", "target_training", "tracking_arena", "two_rooms"]
 
 
 def tracking_arena(path=None, duration: float = 120.0, margin: float = 8.0,
@@ -327,3 +330,32 @@ def two_rooms(speed: float = 0.3, room: float = 10.0, corridor_length: float = 6
     if cut is not None:
         w.extras["pursuit_curve"] = cut
     return w
+
+
+def shortened(scene: Callable, duration: float | None) -> Callable:
+    """A scene function whose target stops after ``duration`` s of its path (``None``: the
+    whole path), so that a fast run still starts as the full one does.
+
+    Args:
+        scene: a function returning a world whose target follows a
+            :class:`~snakelab.tasks.tracks.PolylinePath`.
+        duration: s (> 0).
+    """
+    if duration is None:
+        return scene
+    d = check.real("duration", duration, 0.0, 1e5, lo_open=True, unit="s")
+
+    def build():
+        w = scene()
+        path, ball = w.target.path, w.target
+        if not isinstance(path, PolylinePath) or d >= path.duration:
+            return w
+        cut = path.vertices[path.arc < d * path.speed]
+        end = np.asarray(path(d))
+        vertices = np.vstack([cut, end]) if np.linalg.norm(cut[-1] - end) > 0 else cut
+        w.set_target(PolylinePath(vertices, path.speed), radius=ball.radius, height=ball.height,
+                     color=ball.color)
+        w.extras["path_points"] = vertices
+        return w
+
+    return build

@@ -49,9 +49,8 @@ from snakelab.tasks.avoidance import (LEFT_SENSORS, RIGHT_SENSORS, AvoidanceEval
                                       choose_angle, coward_mask, evaluate_avoidance,
                                       hand_wired_network, obstacle_reward, train_avoidance)
 from snakelab.tasks.plots import plot_avoidance_paths, plot_heading_histogram, plot_scene
-from snakelab.tasks.scenes import obstacle_training, two_rooms
+from snakelab.tasks.scenes import obstacle_training, shortened, two_rooms
 from snakelab.tasks.tracking import load_shipped
-from snakelab.tasks.tracks import PolylinePath
 from snakelab.widgets.tracking import ArchitectureFigure, resolve
 
 __all__ = ["ARCHITECTURE", "ASSEMBLY", "AVOIDANCE_PATH", "REWARD_PATH", "SELECTION_COLORS",
@@ -588,35 +587,6 @@ def reward_ablation_demo(steps: int | None = None, seed: int = 0, tracking_netwo
 
 
 # -- the two rooms --------------------------------------------------------------------------------
-def shortened(scene: Callable, duration: float | None) -> Callable:
-    """A scene function whose target stops after ``duration`` s of its path (``None``: the
-    whole path), so that a fast run still starts as the full one does.
-
-    Args:
-        scene: a function returning a world whose target follows a
-            :class:`~snakelab.tasks.tracks.PolylinePath`.
-        duration: s (> 0).
-    """
-    if duration is None:
-        return scene
-    d = check.real("duration", duration, 0.0, 1e5, lo_open=True, unit="s")
-
-    def build():
-        w = scene()
-        path, ball = w.target.path, w.target
-        if not isinstance(path, PolylinePath) or d >= path.duration:
-            return w
-        cut = path.vertices[path.arc < d * path.speed]
-        end = np.asarray(path(d))
-        vertices = np.vstack([cut, end]) if np.linalg.norm(cut[-1] - end) > 0 else cut
-        w.set_target(PolylinePath(vertices, path.speed), radius=ball.radius, height=ball.height,
-                     color=ball.color)
-        w.extras["path_points"] = vertices
-        return w
-
-    return build
-
-
 def shortened_note(evaluation: AvoidanceEvaluation, duration: float | None,
                    scene: Callable | None = None, sensor_range: float = 1.0) -> str:
     """What a run on a :func:`shortened` scene did not reach, in words ("" for the whole path):

@@ -456,7 +456,7 @@ def tracking_gait():
 
 
 def tracking_network(seed: int | np.random.Generator = 0, grid=(4, 16), plastic: bool = True,
-                     weights=None, reward_factor: float = 0.0015):
+                     weights=None, reward_factor: float = 0.0015, stdp=None):
     """The R-STDP network of §6.3 with Table A.3's parameters: 64 Poisson/parrot inputs, all to
     all onto 2 LIF outputs (left, right), weights from U(500, 501) pA in [−2500, 2500],
     λ = 0.0015, τ_c = 1 s, τ_n = 200 ms.
@@ -467,13 +467,21 @@ def tracking_network(seed: int | np.random.Generator = 0, grid=(4, 16), plastic:
         plastic: ``False`` freezes the weights (evaluation, baselines).
         weights: (n_inputs, 2) weights instead of the random start (e.g. trained ones).
         reward_factor: λ, the dopamine written per unit of reward (Table A.3: 0.0015).
+        stdp: :class:`~snakelab.snn.RSTDPParams` instead of Table A.3's (other weight bounds,
+            time constants, λ; ``snakelab sweep``); then ``reward_factor`` stays at its default.
     """
     from snakelab.snn import RSTDPNetwork, RSTDPParams
 
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(
         check.integer("seed", seed, lo=0))
     n = check.integer("grid rows", grid[0], lo=1) * check.integer("grid cols", grid[1], lo=1)
-    stdp = RSTDPParams(W_min=-2500.0, W_max=2500.0, reward_factor=reward_factor)
+    if stdp is None:
+        stdp = RSTDPParams(W_min=-2500.0, W_max=2500.0, reward_factor=reward_factor)
+    else:
+        check.instance("stdp", stdp, RSTDPParams)
+        if reward_factor != 0.0015:
+            raise ValueError(f"give either reward_factor or stdp, not both (reward_factor="
+                             f"{reward_factor!r}; set stdp.reward_factor instead)")
     w = (500.0, 501.0) if weights is None else np.asarray(weights, dtype=float)
     return RSTDPNetwork(n, 2, stdp=stdp, w_init=w, rng=rng, plastic=plastic)
 
@@ -562,7 +570,7 @@ class TrackingTraining:
 def train_tracking(steps: int = 25_000, seed: int = 0, *, track=None,
                    params: TrackingParams = TRAINING, network=None, weights_every: int = 250,
                    progress: bool = False, until_learned: bool = False,
-                   encoder: MaskEncoder | None = None) -> TrackingTraining:
+                   encoder: MaskEncoder | None = None, stdp=None) -> TrackingTraining:
     """Train the tracking network on ``track`` (default the training sine) for ``steps``
     control steps of 50 ms, episode after episode (thesis §6.3.5).
 
@@ -577,6 +585,8 @@ def train_tracking(steps: int = 25_000, seed: int = 0, *, track=None,
         until_learned: stop as soon as an episode on each side of the track (s = +1 and −1)
             has reached the step limit (the thesis's sign of a learned task, Fig. 6.8).
         encoder: the image encoder (default :class:`MaskEncoder`; e.g. another maximum rate).
+        stdp: synapse parameters of the fresh network (:func:`tracking_network`'s ``stdp``;
+            default Table A.3's); not with ``network``.
     """
     from snakelab.tasks.record import RecordOptions
     from snakelab.tasks.runner import Environment, train
@@ -584,8 +594,11 @@ def train_tracking(steps: int = 25_000, seed: int = 0, *, track=None,
     steps = check.integer("steps", steps, lo=1)
     seed = check.integer("seed", seed, lo=0)
     every = check.integer("weights_every", weights_every, lo=1)
+    if network is not None and stdp is not None:
+        raise ValueError("stdp sets the synapses of a fresh network: give either network or "
+                         "stdp, not both")
     rng = np.random.default_rng(seed)
-    net = network if network is not None else tracking_network(rng)
+    net = network if network is not None else tracking_network(rng, stdp=stdp)
     env = Environment(TargetTracking(track, params),
                       tracking_stack(net, learn=True, encoder=encoder),
                       record=RecordOptions(body=False, poses=False, stack=False,

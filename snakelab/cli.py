@@ -6,6 +6,9 @@
     snakelab grade PATH.ipynb [--json] [--timeout S] [--case-timeout S] [--cell-timeout S]
     snakelab train tracking [--steps N] [--seed S] [--out FILE] [--no-progress]
     snakelab train avoidance [--steps N] [--seed S] [--out FILE] [--no-progress]
+    snakelab sweep TASK --param NAME=V1,V2,... [--param ...] [--seeds N] [--seed S]
+                   [--jobs J | --dask ADDRESS] [--out DIR] [--steps S] [--eval-steps E]
+                   [--quick] [--list] [--no-progress]
     snakelab version
 """
 
@@ -122,6 +125,68 @@ def _train_avoidance(args: argparse.Namespace, command: str) -> None:
           f"steps per scene {result.steps_per_scene.tolist()}")
 
 
+#: The parameters of each task of ``snakelab sweep`` (checked against
+#: :func:`snakelab.tasks.sweep.sweep_parameters` by the tests; listed here so that the help
+#: needs no import of the tasks).
+SWEEP_PARAMETERS = {
+    "tracking": "gamma, reward_factor (lambda), W_min, W_max, tau_c, tau_n, A_plus, A_minus, "
+                "max_rate, start_heading_spread, lost_steps, max_steps",
+    "avoidance": "sensor_range, evade_window, lost_steps, reward_factor (lambda), W_min, W_max, "
+                 "tau_c, tau_n, A_plus, A_minus, encoder_a, encoder_b, margin",
+    "wall-following": "wall_height, width, reward_factor (lambda, c_r), W_min, W_max, tau_c, "
+                      "tau_n, A_plus, A_minus, max_rate, n_frames",
+}
+
+
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from snakelab.tasks.sweep import parse_param, run_sweep, sweep_parameters
+
+    if args.list:
+        for p in sweep_parameters(args.task).values():
+            print(p.describe())
+        return 0
+    for flag, value, lo in (("--seeds", args.seeds, 1), ("--seed", args.seed, 0),
+                            ("--steps", args.steps, 1), ("--eval-steps", args.eval_steps, 1)):
+        if value is not None and value < lo:
+            print(f"snakelab sweep: {flag} must be a whole number ≥ {lo}, got {value}",
+                  file=sys.stderr)
+            return 2
+    if args.jobs == 0 or args.jobs < -1:
+        print(f"snakelab sweep: --jobs must be a whole number ≥ 1, or -1 for one per core, "
+              f"got {args.jobs}", file=sys.stderr)
+        return 2
+    if not args.param:
+        print(f"snakelab sweep: give at least one --param NAME=V1,V2,... (for {args.task}: "
+              f"{SWEEP_PARAMETERS[args.task]}; --list describes them)", file=sys.stderr)
+        return 2
+    try:
+        params: dict[str, list] = {}
+        for text in args.param:
+            name, values = parse_param(text, args.task)
+            if name in params:
+                raise ValueError(f"--param {name} is given twice")
+            params[name] = values
+        result = run_sweep(args.task, params, seeds=args.seeds, seed=args.seed, steps=args.steps,
+                           eval_steps=args.eval_steps, quick=True if args.quick else None,
+                           jobs=args.jobs, dask=args.dask, progress=not args.no_progress)
+    except ValueError as exc:
+        print(f"snakelab sweep: {exc}", file=sys.stderr)
+        return 2
+    paths = result.write(args.out)
+    ev = "full evaluation" if result.eval_steps is None else f"{result.eval_steps} evaluation steps"
+    n, (s0, s1) = len(result.rows), (result.seeds[0], result.seeds[-1])
+    seeds = f"seed {s0}" if s0 == s1 else f"seeds {s0}…{s1}"
+    runs = f"{result.runs} run{'s' if result.runs != 1 else ''}"
+    if result.runs != n:
+        runs = f"{n} rows, {runs} (the defaults run once)"
+    print(f"sweep {result.task}: {runs} ({result.steps} training steps, {ev}, {seeds}) in "
+          f"{result.seconds:.1f} s")
+    for line in result.lines():
+        print("  " + line)
+    print(f"table written to {paths['csv']} and {paths['json']}, figure to {paths['png']}")
+    return 0
+
+
 def _cmd_grade(args: argparse.Namespace) -> int:
     from snakelab.grading.notebook import grade_notebook_cli
 
@@ -205,6 +270,57 @@ def build_parser() -> argparse.ArgumentParser:
                           "avoidance_network.npz here)")
     trn.add_argument("--no-progress", action="store_true", help="no progress bar")
     trn.set_defaults(func=_cmd_train)
+
+    swp = sub.add_parser(
+        "sweep", help="train a task for several values of a parameter over seeds: a table "
+                      "(CSV, JSON) and a figure (PNG)",
+        description="Train a task of thesis ch. 6 for every value of a parameter and every seed, "
+                    "evaluate each trained network with the task's own evaluation, and write "
+                    "one table (CSV, JSON: parameter, value, seed, metrics) and one figure (PNG: "
+                    "each headline metric against each parameter value, mean ± sd over the "
+                    "seeds and every seed). Several --param run one after the other, the "
+                    "others at their defaults. The same seed gives the same numbers, whatever "
+                    "--jobs or --dask.",
+        epilog="parameters: " + "; ".join(f"{t}: {p}" for t, p in SWEEP_PARAMETERS.items())
+               + ". snakelab sweep TASK --list describes them (default, range, thesis).")
+    swp.add_argument("task", choices=list(SWEEP_PARAMETERS),
+                     help="tracking (§6.3: mean |d| on both sides of the training sine, target "
+                          "kept), avoidance (§6.4: mean heading error, collisions, target kept "
+                          "in the two rooms) or wall-following (§6.5: error, lap finished, lap "
+                          "progress)")
+    swp.add_argument("--param", action="append", default=[], metavar="NAME=V1,V2,...",
+                     help="a parameter and its values, e.g. gamma=4,8,16 (repeat for more)")
+    swp.add_argument("--seeds", type=int, default=3, metavar="N",
+                     help="seeds SEED … SEED+N-1 for every value (default 3)")
+    swp.add_argument("--seed", type=int, default=0, help="the first seed (default 0)")
+    spar = swp.add_mutually_exclusive_group()
+    spar.add_argument("--jobs", type=int, default=1, metavar="J",
+                      help="worker processes through joblib, one run (value × seed) each; -1: "
+                           "one per core (default 1: all in this process)")
+    spar.add_argument("--dask", default=None, metavar="ADDRESS",
+                      help="run on a Dask cluster through joblib's dask backend, e.g. "
+                           "tcp://host:8786 (needs the cluster extra: pip install "
+                           "'snakelab[cluster]')")
+    swp.add_argument("--out", default="sweep", metavar="DIR",
+                     help="output folder (default: sweep/); the files are named after the task "
+                          "and the parameters, e.g. tracking-gamma.csv")
+    swp.add_argument("--steps", type=int, default=None, metavar="S",
+                     help="training steps of 50 ms per run (default 25000 for tracking, 20000 "
+                          "for avoidance, 30000 for wall-following; with --quick 1500, 1000, "
+                          "1500)")
+    swp.add_argument("--eval-steps", type=int, default=None, metavar="E",
+                     help="evaluation length in control steps: tracking, along each side of "
+                          "the training sine (default 2400); avoidance, the two rooms' target "
+                          "path cut after E steps (default the whole path); wall-following, the "
+                          "lap's step limit (default 15000); with --quick 600, 600, 1500")
+    swp.add_argument("--quick", action="store_true",
+                     help="the short defaults of --steps and --eval-steps (also with "
+                          "SNAKELAB_FAST=1): about 10 s per tracking run, 20 s per avoidance or "
+                          "wall-following run on one core")
+    swp.add_argument("--list", action="store_true",
+                     help="describe the task's parameters (default, range, thesis) and exit")
+    swp.add_argument("--no-progress", action="store_true", help="no progress bar")
+    swp.set_defaults(func=_cmd_sweep)
 
     ver = sub.add_parser("version", help="print the versions of snakelab and its main dependencies")
     ver.set_defaults(func=lambda a: (print(json.dumps(version_report(), indent=2)), 0)[1])

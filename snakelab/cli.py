@@ -300,7 +300,8 @@ def build_parser() -> argparse.ArgumentParser:
     spar.add_argument("--dask", default=None, metavar="ADDRESS",
                       help="run on a Dask cluster through joblib's dask backend, e.g. "
                            "tcp://host:8786 (needs the cluster extra: pip install "
-                           "'snakelab[cluster]')")
+                           "'snakelab[cluster]'); a run holds Python's lock most of the time, so "
+                           "start the workers with --nthreads 1, one per core")
     swp.add_argument("--out", default="sweep", metavar="DIR",
                      help="output folder (default: sweep/); the files are named after the task "
                           "and the parameters, e.g. tracking-gamma.csv")
@@ -315,8 +316,8 @@ def build_parser() -> argparse.ArgumentParser:
                           "lap's step limit (default 15000); with --quick 600, 600, 1500")
     swp.add_argument("--quick", action="store_true",
                      help="the short defaults of --steps and --eval-steps (also with "
-                          "SNAKELAB_FAST=1): about 10 s per tracking run, 20 s per avoidance or "
-                          "wall-following run on one core")
+                          "SNAKELAB_FAST=1): seconds to a minute per run, for trying a sweep out; "
+                          "the networks learn little in so few steps")
     swp.add_argument("--list", action="store_true",
                      help="describe the task's parameters (default, range, thesis) and exit")
     swp.add_argument("--no-progress", action="store_true", help="no progress bar")

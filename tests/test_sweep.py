@@ -203,6 +203,17 @@ def test_two_values_two_seeds_write_the_table_and_the_figure(serial):
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 10_000
 
 
+def test_a_sweep_reads_back_from_its_json(serial, tmp_path):
+    from snakelab.tasks.sweep import SweepResult
+
+    result, out = serial
+    again = SweepResult.read(out / "tracking-max_rate.json")
+    assert again.csv_text() == result.csv_text() and again.summary() == result.summary()
+    again.write(tmp_path)
+    assert ((tmp_path / "tracking-max_rate.png").read_bytes()
+            == (out / "tracking-max_rate.png").read_bytes())
+
+
 def test_several_parameters_one_at_a_time_share_the_default_run():
     result = run_sweep("tracking", {"gamma": [4.0, 8.0], "max_rate": [300.0, 150.0]}, seeds=1,
                        steps=STEPS, eval_steps=EVAL)

@@ -21,11 +21,11 @@ synapses (:class:`~snakelab.snn.RSTDPParams`: λ = ``reward_factor``, the weight
 ``W_min``/``W_max``, τ_c, τ_n, A₊, A₋) and the input encoder (the maximum rate) — with their
 defaults read from the code, so a run at the defaults is the task's plain training:
 ``sweep_run("tracking", defaults, seed, steps)`` trains exactly as ``train_tracking(steps,
-seed)`` does. Tracking builds every network through ``train_tracking(stdp=...)``. Avoidance
-and wall following take no synapse parameters in their training functions: a run whose synapse
-or encoder values differ from the defaults trains a network of its own, built like the default
-one from a random stream spawned from the seed (its start weights and Poisson inputs are then
-not those of the default run of the same seed).
+seed)`` does. Tracking builds every network through ``train_tracking(stdp=...)``. The
+training functions of avoidance and wall following take no synapse parameters: a run whose
+synapse values (avoidance: or input-neuron values) differ from the defaults trains a network of
+its own, built as the default one is, from a random stream spawned from the seed (its start
+weights and Poisson inputs are then not those of the default run of the same seed).
 
 Every run depends only on (task, parameter values, seed, steps, evaluation steps): the same
 arguments give the same numbers in this process, in J worker processes or on a Dask cluster
@@ -45,7 +45,7 @@ import time
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from pathlib import Path
-from typing import Any, Callable
+from typing import Callable
 
 import numpy as np
 
@@ -571,6 +571,16 @@ class SweepResult:
                 "timing": {"seconds": round(self.seconds, 3), "runs": self.runs,
                            "run_seconds": [round(s, 3) for s in self.run_seconds]}}
 
+    @classmethod
+    def read(cls, path) -> "SweepResult":
+        """A sweep back from the JSON file :meth:`write` wrote (e.g. to draw it again)."""
+        doc = json.loads(Path(path).read_text(encoding="utf-8"))
+        sweep_task(doc["task"])
+        t = doc.get("timing", {})
+        return cls(doc["task"], doc["parameters"], doc["defaults"], doc["seeds"], doc["steps"],
+                   doc["eval_steps"], doc["rows"], t.get("run_seconds", []),
+                   t.get("seconds", math.nan), t.get("runs", 0))
+
     def csv_text(self) -> str:
         """The table as CSV: parameter, value, seed, then the metrics (empty: no value)."""
         buf = io.StringIO()
@@ -625,6 +635,11 @@ class SweepResult:
 
 def _is_flag(rows: list[dict], metric: str) -> bool:
     return all(isinstance(r[metric], (bool, np.bool_)) for r in rows if r[metric] is not None)
+
+
+def _is_count(rows: list[dict], metric: str) -> bool:
+    return all(isinstance(r[metric], (int, np.integer)) and not isinstance(r[metric], bool)
+               for r in rows if r[metric] is not None)
 
 
 def run_sweep(task: str, parameters: dict[str, list], *, seeds: int = 1, seed: int = 0,
@@ -769,6 +784,13 @@ def plot_sweep(result: SweepResult):
             if flag:
                 ax.set_ylim(-0.08, 1.08)
                 ax.set_yticks([0, 0.5, 1])
+            elif _is_count(result.rows, m):             # collisions, episodes: from 0, whole
+                from matplotlib.ticker import MaxNLocator
+
+                top = max([float(r[m]) for r in result.rows
+                           if r["parameter"] == name and r[m] is not None] + [1.0])
+                ax.set_ylim(-0.05 * top, 1.1 * top)
+                ax.yaxis.set_major_locator(MaxNLocator(integer=True))
             label = spec.metrics[m]
             ax.set_ylabel(label + ("\n(fraction of seeds)" if flag else ""))
             if i == len(metrics) - 1:

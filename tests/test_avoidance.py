@@ -118,6 +118,43 @@ def test_collision_reward_strengthens_the_side_that_saw_the_obstacle():
     assert np.all(dw[:, 0] == 0)
 
 
+def test_terminal_dopamine_is_an_episode_of_rewards():
+    from snakelab.tasks.avoidance import terminal_dopamine
+
+    r = np.array([1.0, -1.0])
+    assert np.array_equal(terminal_dopamine(r, 480), [480.0, -480.0])
+    assert np.array_equal(terminal_dopamine(r, 480, "step"), r)
+    assert np.array_equal(terminal_dopamine(np.zeros(2), 480), [0.0, 0.0])
+    with pytest.raises(ValueError, match="mode"):
+        terminal_dopamine(r, 10, "held")
+    with pytest.raises(ValueError, match="steps"):
+        terminal_dopamine(r, -1)
+    with pytest.raises(ValueError, match="terminal_dopamine"):
+        AvoidanceParams(terminal_dopamine="burst")
+
+
+def test_a_terminal_reward_moves_the_weights_by_what_an_episode_of_rewards_would():
+    """One step's dopamine (λ·r, Table A.4's λ = 0.0015) moves a weight by a few pA at most, even
+    after 2 s with an obstacle close by; the episode's dopamine (λ·r·T) by T times as much,
+    hundreds of pA for an episode of 480 steps."""
+    from snakelab.tasks.avoidance import terminal_dopamine
+
+    moved = {}
+    for mode in ("step", "episode"):
+        net = avoidance_network(seed=0)
+        x = np.array([0.8, 0.8, 0.0, 0.0, 0.0])          # an obstacle close on the left
+        for _ in range(40):
+            net.step(x, np.zeros(2))
+        w0 = net.weights
+        net.deliver(terminal_dopamine(obstacle_reward("collision", (False, True)), 480, mode))
+        moved[mode] = net.weights - w0
+    assert 0 < moved["step"][0, 1] < 5.0
+    assert moved["episode"][0, 1] > 100.0
+    assert np.all(moved["episode"][:, 0] == 0)           # the other output: no reward
+    ratio = moved["episode"][[0, 1], 1] / moved["step"][[0, 1], 1]
+    assert np.allclose(ratio, 480, rtol=0.05)            # within the clip: linear in the reward
+
+
 def test_obstacle_on_the_right_drives_the_left_output():
     net = hand_wired_network()
     counts = np.sum([net.step([0, 0, 0, 0.7, 0.7]) for _ in range(10)], axis=0)
@@ -165,9 +202,10 @@ def test_heading_error():
 
 # -- the task -----------------------------------------------------------------------------------
 def test_training_is_balanced_and_keeps_the_wiring():
-    tr = train_avoidance(300, seed=1, params=AvoidanceParams(max_steps=100))
-    assert [e["scene"] for e in tr.episodes] == [0, 1, 0]
-    assert abs(tr.steps_per_scene[0] - tr.steps_per_scene[1]) <= 101
+    tr = train_avoidance(500, seed=1, params=AvoidanceParams(max_steps=100))
+    assert [e["scene"] for e in tr.episodes] == [0, 1, 2, 3, 0]   # the two pairs in turn
+    assert len(tr.steps_per_scene) == 4
+    assert tr.steps_per_scene.max() - tr.steps_per_scene.min() <= 101
     assert np.all(tr.weights[:, ~coward_mask()] == 0)
 
 
@@ -279,7 +317,10 @@ def test_shipped_pair_loads_frozen_and_says_how_it_was_made():
                                "--out data/avoidance_network.npz --no-progress")
     assert meta["steps"] == 20_000 and meta["seed"] == 0
     assert sum(meta["terminations"].values()) == meta["episodes"]
-    assert abs(meta["steps_per_scene"][0] - meta["steps_per_scene"][1]) < 0.1 * meta["steps"]
+    assert max(meta["steps_per_scene"]) - min(meta["steps_per_scene"]) < 0.1 * meta["steps"]
+    assert meta["scenes"] == ["obstacle training", "obstacle training (mirrored)",
+                              "door training", "door training (mirrored)"]
+    assert meta["terminal_dopamine"] == "episode"
     t2, a2 = load_shipped_avoidance(plastic=True, seed=1)
     assert t2.plastic and a2.plastic
 

@@ -25,7 +25,12 @@ The loop of Fig. 6.1 with two pathways side by side in one 50 ms control step:
   2 s by default: the 1 s (20 steps) the target must stay out of view before it counts as lost,
   plus the eligibility trace's τ_c = 1 s, the time over which the reward can still credit the
   synapses that caused the loss. The terminal reward reaches the network after the episode, in
-  1 s of silent input (5 τ_n, the dopamine is then spent): :meth:`CowardNetwork.deliver`.
+  1 s of silent input (5 τ_n, the dopamine is then spent): :meth:`CowardNetwork.deliver`. It
+  carries the dopamine of a whole episode (:func:`terminal_dopamine`): λ·r·T for an episode of
+  T control steps, as much as the reward r given at every step of the episode would carry. With
+  one step's λ·r (``AvoidanceParams(terminal_dopamine="step")``) a rewarded episode moves a
+  weight by less than 1 pA against Table A.4's 500 pA start, and 20,000 steps of training
+  leave the network as it began (docs/conventions.md#avoidance).
 - **Collisions** come from the physics: a ``begin`` contact between any module and any wall
   or obstacle (:meth:`snakelab.sim2d.World.collisions`), counted per episode.
 - **Selection** (Algorithm 3, :class:`ObstacleSelection`): with an obstacle detected, the
@@ -38,8 +43,10 @@ The loop of Fig. 6.1 with two pathways side by side in one 50 ms control step:
   avoidance network in the obstacle scenes of Fig. 6.13(b) while the target-following network
   steers. Here the target-following network is by default the one shipped in
   ``data/tracking_network.npz`` (trained on the sine of §6.3), frozen, and only the avoidance
-  network learns, in the mirrored pair of obstacle scenes with equal time on each: each episode
-  runs in the scene trained on less so far.
+  network learns, in two mirrored pairs of scenes (:func:`training_scenes`): the obstacle in
+  the follower's way at a bend (Fig. 6.13(b)) and a door right after a bend, its posts at the
+  follower's sides (§6.4.4.3), with equal time on each: each episode runs in the scene trained
+  on least so far.
 
 Units: m, s, rad; weights in pA; spike counts per 50 ms control step.
 """
@@ -63,8 +70,9 @@ __all__ = ["AvoidanceEvaluation", "AvoidanceParams", "AvoidanceTraining",
            "SHIPPED_AVOIDANCE", "TrackingFirst", "TrackingWithAvoidance", "avoidance_network",
            "avoidance_stack", "check_scene", "choose_angle", "coward_mask", "evaluate_avoidance",
            "hand_wired_network", "heading_error", "load_avoidance", "load_shipped_avoidance",
-           "make_selection", "obstacle_reward", "obstacle_training_scenes", "run_training",
-           "save_avoidance", "train_avoidance", "training_environment"]
+           "door_training_scenes", "make_selection", "obstacle_reward", "obstacle_training_scenes",
+           "run_training", "training_scenes",
+           "save_avoidance", "terminal_dopamine", "train_avoidance", "training_environment"]
 
 #: Indices of the side sensors in :class:`~snakelab.sim2d.ProximitySensorParams`' default order
 #: (left front, left rear, forward, right front, right rear).
@@ -434,10 +442,26 @@ def check_scene(world, start_pose, snake=None, duration: float | None = None,
 
 
 def obstacle_training_scenes() -> tuple[Callable, Callable]:
-    """The mirrored pair of Fig. 6.13(b) (§6.4.1)."""
+    """The mirrored pair of Fig. 6.13(b) (§6.4.1): an obstacle where the follower cuts a bend."""
     from snakelab.tasks.scenes import obstacle_training
 
     return (lambda: obstacle_training(mirrored=False), lambda: obstacle_training(mirrored=True))
+
+
+def door_training_scenes() -> tuple[Callable, Callable]:
+    """The mirrored pair of :func:`~snakelab.tasks.scenes.door_training`: a door right after a
+    bend, its posts at the follower's sides (§6.4.4.3)."""
+    from snakelab.tasks.scenes import door_training
+
+    return (lambda: door_training(mirrored=False), lambda: door_training(mirrored=True))
+
+
+def training_scenes() -> tuple[Callable, ...]:
+    """The scenes the avoidance network trains in by default: both mirrored pairs,
+    :func:`obstacle_training_scenes` (an obstacle in the follower's way) and
+    :func:`door_training_scenes` (obstacles at its sides), equal time on each (§6.4.1; see
+    docs/conventions.md#avoidance)."""
+    return obstacle_training_scenes() + door_training_scenes()
 
 
 # --------------------------------------------------------------------------------------------
@@ -449,6 +473,10 @@ def heading_error(head_pose, target_xy) -> float:
     x, y, yaw = head_pose
     a = math.atan2(target_xy[1] - y, target_xy[0] - x) - yaw
     return abs(math.atan2(math.sin(a), math.cos(a)))
+
+
+#: How much dopamine the terminal reward carries (:attr:`AvoidanceParams.terminal_dopamine`).
+TERMINAL_DOPAMINE = ("episode", "step")
 
 
 @dataclass(frozen=True)
@@ -469,6 +497,10 @@ class AvoidanceParams:
         control_period: s (Table A.2: 0.05).
         balanced: run each episode in the scene trained on least so far (§6.4.1); ``False``:
             the scenes in turn.
+        terminal_dopamine: how much dopamine Algorithm 2's terminal reward r carries:
+            ``"episode"`` (default) λ·r·T, as much as a reward r given at each of the episode's
+            T control steps would carry; ``"step"`` λ·r, one control step's. See
+            docs/conventions.md#avoidance.
     """
 
     sensor_range: float = 1.0
@@ -481,6 +513,7 @@ class AvoidanceParams:
     gamma: float = 8.0
     control_period: float = 0.05
     balanced: bool = True
+    terminal_dopamine: str = "episode"
 
     def __post_init__(self) -> None:
         check.real("sensor_range", self.sensor_range, 0.0, 100.0, lo_open=True, unit="m")
@@ -492,6 +525,9 @@ class AvoidanceParams:
             check.integer("max_steps", self.max_steps, lo=1)
         check.real("gamma", self.gamma, 0.0, 1e3, lo_open=True)
         check.real("control_period", self.control_period, 0.0, 10.0, lo_open=True, unit="s")
+        if self.terminal_dopamine not in TERMINAL_DOPAMINE:
+            raise ValueError(f"terminal_dopamine must be one of {TERMINAL_DOPAMINE}, got "
+                             f"{self.terminal_dopamine!r}")
         for name in ("end_on_collision", "balanced"):
             if not isinstance(getattr(self, name), bool):
                 raise TypeError(f"{name} must be a bool, got {getattr(self, name)!r}")
@@ -507,7 +543,7 @@ class TrackingWithAvoidance(SceneTask):
     Args:
         scenes: functions returning a fresh scene each (a :class:`~snakelab.sim2d.World` with a
             target and no snake, its start pose in ``extras["start_pose"]``); default the
-            mirrored pair of obstacle-training scenes (Fig. 6.13(b)). Each is built once here and
+            two mirrored pairs of :func:`training_scenes`. Each is built once here and
             checked (:func:`check_scene`).
         params: :class:`AvoidanceParams`.
         camera: the head camera (default 64×64, 90°).
@@ -526,7 +562,7 @@ class TrackingWithAvoidance(SceneTask):
         self.params = params if params is not None else AvoidanceParams()
         if not isinstance(self.params, AvoidanceParams):
             raise TypeError(f"params must be AvoidanceParams, got {type(self.params).__name__}")
-        scenes = obstacle_training_scenes() if scenes is None else scenes
+        scenes = training_scenes() if scenes is None else scenes
         if callable(scenes):
             scenes = (scenes,)
         if isinstance(scenes, (str, bytes)) or not hasattr(scenes, "__iter__"):
@@ -745,6 +781,25 @@ def training_environment(seed: int = 0, *, tracking_network=None, network=None,
     return env, net
 
 
+def terminal_dopamine(reward, steps: int, mode: str = "episode") -> np.ndarray:
+    """The reward to write into the network at an episode's end (:meth:`CowardNetwork.deliver`).
+
+    Args:
+        reward: (2,) terminal rewards of Algorithm 2 (left, right output).
+        steps: control steps the episode lasted, T ≥ 0.
+        mode: ``"episode"``: r·T, the dopamine λ·r·T that a reward r held over the episode's T
+            steps would have brought; ``"step"``: r (one control step's dopamine, λ·r).
+
+    Returns:
+        (2,) the reward handed to the synapses (their λ scales it).
+    """
+    r = check.array("reward", reward, (2,))
+    t = check.integer("steps", steps, lo=0)
+    if mode not in TERMINAL_DOPAMINE:
+        raise ValueError(f"mode must be one of {TERMINAL_DOPAMINE}, got {mode!r}")
+    return r * t if mode == "episode" else r.copy()
+
+
 def run_training(env, network, steps: int, bar=None) -> list[dict]:
     """Train in ``env`` (from :func:`training_environment`) for ``steps`` control steps:
     episode after episode, each to its end or the budget, the terminal reward of Algorithm 2
@@ -759,7 +814,8 @@ def run_training(env, network, steps: int, bar=None) -> list[dict]:
     while done < steps:
         rec = env.run(steps=steps - done)
         m = rec.metrics
-        network.deliver(m["terminal_reward"])
+        network.deliver(terminal_dopamine(m["terminal_reward"], rec.steps,
+                                          env.task.params.terminal_dopamine))
         done += max(rec.steps, 1)
         eps.append({"steps": rec.steps, "termination": rec.termination, "scene": m["scene"],
                     "collisions": m["collisions"], "reward": m["terminal_reward"].tolist(),
@@ -788,7 +844,7 @@ def train_avoidance(steps: int = 20_000, seed: int = 0, *, tracking_network=None
         network: an avoidance network to train further (default a fresh
             :func:`avoidance_network`).
         params: the task's parameters (default :class:`AvoidanceParams`).
-        scenes: training scenes (default the mirrored pair of Fig. 6.13(b)).
+        scenes: training scenes (default :func:`training_scenes`: both mirrored pairs).
         progress: a progress bar.
     """
     steps = check.integer("steps", steps, lo=1)

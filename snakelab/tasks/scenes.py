@@ -220,6 +220,54 @@ def obstacle_training(mirrored: bool = False, speed: float = 0.3, obstacle_radiu
     return w
 
 
+def door_training(mirrored: bool = False, speed: float = 0.3, door_width: float | None = None,
+                  door_depth: float = 2.0, wing: float = 3.0, lead: float = 3.0,
+                  turn: float = math.pi / 2, after: float = 6.0, wall_height: float = 1.0) -> World:
+    """A door right after a bend: the target runs ``lead`` m straight, turns ``turn`` rad left
+    (mirrored: right) on an arc of :func:`follow_radius`, and at the arc's end passes a door,
+    ``door_width`` wide and ``door_depth`` deep, in a wall across its way (``wing`` m on each
+    side), then runs on ``after`` m.
+
+    The two door posts are the scene's two obstacles. Design rule: the door begins where the
+    arc ends, as at the right room's door of :func:`two_rooms` (whose loop ends at the door), and
+    is as wide as that scene's corridor (:data:`CORRIDOR_WIDTH`): a follower cutting the bend
+    comes at the door at an angle, with the posts at its sides rather than in its line of
+    sight to the target (§6.4.4.3).
+
+    Raises:
+        ValueError: a parameter out of range, a door too narrow for the target.
+    """
+    R = follow_radius()
+    g = (CORRIDOR_WIDTH if door_width is None else check.real(
+        "door_width", door_width, 0.6, 20.0, unit="m")) / 2
+    depth = check.real("door_depth", door_depth, 0.05, 50.0, unit="m")
+    wing = check.real("wing", wing, 0.0, 50.0, unit="m")
+    lead = check.real("lead", lead, 1.0, 100.0, unit="m")
+    turn = check.real("turn", turn, 0.0, math.pi, unit="rad")
+    after = check.real("after", after, 0.5, 100.0, unit="m")
+    height = _wall_height(wall_height)
+    moves = [(lead, 0.0)] + ([(R, turn)] if turn > 0 else []) + [(depth + after, 0.0)]
+    pts = arc_polyline((0.0, 0.0), 0.0, moves)
+    # the door's frame in the frame of the last straight (u along it, v to its left)
+    n_lead = int(math.ceil(lead / 0.05)) + (int(math.ceil(R * turn / 0.05)) if turn > 0 else 0)
+    o = pts[n_lead]
+    u = np.array([math.cos(turn), math.sin(turn)])
+    v = np.array([-u[1], u[0]])
+    posts = [[o + side * (g + wing) * v, o + side * g * v, o + side * g * v + depth * u]
+             for side in (1.0, -1.0)]
+    if mirrored:
+        pts = mirror_y(pts)
+        posts = [mirror_y(np.array(q)) for q in posts]
+    w = World(name="door training" + (" (mirrored)" if mirrored else ""))
+    for q in posts:
+        w.add_wall(np.asarray(q), height=height, thickness=0.1)
+    w.set_target(PolylinePath(pts, speed))
+    add_boundary(w, pts, 5.0, height)
+    w.extras.update(start_pose=(-1.0, 0.0, 0.0), path_points=pts, door=o if not mirrored
+                    else mirror_y(o))
+    return w
+
+
 #: The obstacles of :func:`two_rooms` for a room of side 1: ("cylinder", (x, y), radius) or
 #: ("box", (x, y), (length, width), yaw); x from the room's left wall, y from its middle, as
 #: fractions of the room's side; "left" or "right" room. A position ``"cut"`` instead of (x, y)

@@ -103,7 +103,8 @@ def _train_tracking(args: argparse.Namespace, command: str) -> None:
 def _train_avoidance(args: argparse.Namespace, command: str) -> None:
     from collections import Counter
 
-    from snakelab.tasks.avoidance import save_avoidance, train_avoidance
+    from snakelab.tasks.avoidance import (AvoidanceParams, save_avoidance, train_avoidance,
+                                          training_scenes)
     from snakelab.tasks.tracking import SHIPPED_NETWORK, load_shipped
 
     tracking, tracking_meta = load_shipped(seed=args.seed)      # train_avoidance's default
@@ -117,6 +118,8 @@ def _train_avoidance(args: argparse.Namespace, command: str) -> None:
                           "terminations": dict(sorted(terminations.items())),
                           "collisions": int(sum(e["collisions"] for e in result.episodes)),
                           "steps_per_scene": result.steps_per_scene.tolist(),
+                          "scenes": [scene().name for scene in training_scenes()],
+                          "terminal_dopamine": AvoidanceParams().terminal_dopamine,
                           "tracking_network": {"file": SHIPPED_NETWORK.name,
                                                "command": tracking_meta.get("command"),
                                                "frozen": True}})

@@ -18,11 +18,15 @@ it the hand-wired Braitenberg network and the untrained one, through the same st
 seeds ``seed`` … ``seed + N − 1`` and are met in at least ⌈0.8 N⌉ of them (4 of 5 as before).
 
 R11 — two sub-networks and a selector (Algorithms 2–3, Figs. 6.14–6.18): the shipped tracking
-network steers (frozen), the coward avoidance network of Table A.4 learns in the mirrored pair
-of obstacle-training scenes (Fig. 6.13(b)), equal time on each; then both run frozen through the
-unseen two-rooms scene (Fig. 6.14), beside the tracking network alone and a hand-wired coward
-network at the maximum weight. Quick: one seed, 6,000 training steps; full: five seeds, 20,000
-steps each, the criterion in at least four.
+network steers (frozen), the coward avoidance network of Table A.4 learns in the two mirrored
+pairs of training scenes (an obstacle in the follower's way at a bend, Fig. 6.13(b); a door
+right after a bend), equal time on each, from Algorithm 2's terminal reward carrying the dopamine
+of its episode (docs/conventions.md#avoidance); then both run frozen through the unseen
+two-rooms scene (Fig. 6.14), beside the tracking network alone and a hand-wired coward network at
+the maximum weight. Quick: a 6,000-step training of the run's seed shows the learning, and the
+verdict is the pair shipped in ``data/avoidance_network.npz`` (20,000 steps, seed 0; as R10's
+quick run evaluates the shipped tracking network); full: five seeds, 20,000 steps each, each
+pair evaluated, the criterion in at least four.
 """
 
 from __future__ import annotations
@@ -247,7 +251,8 @@ def _avoidance_figure(evals: dict, title: str):
                       f"target never lost (full run: in ≥ 4 of 5 seeds; with --seeds N: in "
                       f"≥ ⌈0.8 N⌉ of N)")
 def r11_obstacle_avoidance(ctx: Context) -> Outcome:
-    from snakelab.tasks.avoidance import (evaluate_avoidance, hand_wired_network,
+    from snakelab.tasks.avoidance import (SHIPPED_AVOIDANCE, evaluate_avoidance,
+                                          hand_wired_network, load_shipped_avoidance,
                                           train_avoidance)
     from snakelab.tasks.tracking import load_shipped
 
@@ -255,11 +260,14 @@ def r11_obstacle_avoidance(ctx: Context) -> Outcome:
         return Outcome({}, None, note=f"the shipped network {SHIPPED_NETWORK} is missing")
     seeds = ctx.seeds(1 if ctx.quick else 5)
     budget = AVOIDANCE_STEPS_QUICK if ctx.quick else AVOIDANCE_STEPS_FULL
+    # quick, one seed: a short live training shows the learning; the verdict is the shipped pair's
+    shipped = ctx.quick and len(seeds) == 1 and SHIPPED_AVOIDANCE.is_file()
     rows, first = [], None
     for seed in seeds:
         tracker = load_shipped(seed=seed)[0]
         tr = train_avoidance(budget, seed=seed, tracking_network=tracker)
-        ev = evaluate_avoidance(tracker, tr.network, seed=seed)
+        net = load_shipped_avoidance(seed=seed)[1] if shipped else tr.network
+        ev = evaluate_avoidance(tracker, net, seed=seed)
         rows.append((seed, tr, ev))
         if first is None:
             first = (tr, ev)
@@ -284,10 +292,13 @@ def r11_obstacle_avoidance(ctx: Context) -> Outcome:
             "weights_end": tr0.weights[-1].round(1).tolist()},
         "baselines": {k: _avoidance_row(ev) for k, ev in base.items()},
     }
-    evals = {f"trained pair (seed {seeds[0]})": first[1], **base}
+    label = "shipped pair" if shipped else f"trained pair (seed {seeds[0]})"
+    measured["evaluated"] = ("the shipped pair (data/avoidance_network.npz)" if shipped
+                             else f"the pairs trained here, {budget} steps per seed")
+    evals = {label: first[1], **base}
     fig = _avoidance_figure(evals, "R11 tracking with obstacle avoidance in the two-rooms scene")
     lost = [ev.lost_at for _, _, ev in rows]
-    note = (f"{'quick: 1 seed' if ctx.quick and len(seeds) == 1 else f'{sum(ok)} of {len(seeds)} seeds meet the criterion'}; "
+    note = (f"{'quick: the shipped pair (data/avoidance_network.npz, 20,000 training steps, seed 0)' if shipped else 'quick: 1 seed' if ctx.quick and len(seeds) == 1 else f'{sum(ok)} of {len(seeds)} seeds meet the criterion'}; "
             f"mean heading error {e.mean():.3f}" + (f" ± {e.std():.3f}" if len(e) > 1 else "")
             + f" rad (thesis {THESIS_MEAN_HEADING_ERROR}); collisions "
             f"{[ev.collisions for _, _, ev in rows]}; target lost at step {lost}")
@@ -298,16 +309,17 @@ def r11_obstacle_avoidance(ctx: Context) -> Outcome:
                  f"obstacle in the tracking snake's way, so it does not test what avoidance adds")
     moved = float(np.abs(tr0.weights[-1] - tr0.weights[0]).max())
     rewarded = sum(1 for ep in tr0.episodes if any(ep["reward"]))
-    note += (f"; training moved the avoidance weights by at most {moved:.1f} pA in "
-             f"{len(tr0.episodes)} episodes, {rewarded} of them rewarded (Algorithm 2 rewards "
-             f"only an episode's end, once)")
+    note += (f"; training{' here' if shipped else ''} ({budget} steps, seed {seeds[0]}) moved "
+             f"the avoidance weights by at most {moved:.0f} pA in {len(tr0.episodes)} episodes, "
+             f"{rewarded} of them rewarded (Algorithm 2 rewards only an episode's end, with the "
+             f"dopamine of the whole episode)")
     measured["baseline_tracking_alone_meets_criterion"] = bool(_avoidance_ok(alone))
     table = ["| controller | mean heading error [rad] | collisions | target |", "|---|---|---|---|"]
     for label, ev in evals.items():
         table.append(f"| {label} | {ev.mean_heading_error:.3f} | {ev.collisions} | "
                      + ("kept" if ev.kept else f"lost at step {ev.lost_at}") + " |")
     tr = measured["trained"]
-    summary = (f"trained pair {e.mean():.3f} rad, collisions {[r['collisions'] for r in tr]}, "
+    summary = (f"{'shipped' if shipped else 'trained'} pair {e.mean():.3f} rad, collisions {[r['collisions'] for r in tr]}, "
                f"target kept in {sum(r['kept'] for r in tr)} of {len(tr)}; {sum(ok)} of "
                f"{len(ok)} seeds meet the criterion; tracking alone "
                f"{alone.mean_heading_error:.3f} rad with {alone.collisions} collisions")

@@ -458,3 +458,127 @@ def test_chapter_10_references_are_the_tasks_functions():
         np.testing.assert_array_equal(r[-1], obstacle_reward(term, [False, True]))
         assert not r[:-1].any()
     np.testing.assert_array_equal(coward_wiring(ProximitySensorParams().angles), coward_mask())
+
+
+# -- chapter 11: the seeded cases catch the common mistakes -----------------------------------
+def _distance(points, line, flip=False, vertex=False, infinite=False, unsigned=False):
+    p = np.asarray(points, float).reshape(-1, 2)
+    v = np.asarray(line, float)
+    a, e = v[:-1], v[1:] - v[:-1]
+    rel = p[:, None, :] - a[None]
+    s = np.sum(rel * e[None], axis=2) / np.sum(e * e, axis=1)[None]
+    if not infinite:
+        s = np.clip(s, 0.0, 1.0)
+    gap = rel - s[..., None] * e[None]
+    dist = np.hypot(gap[..., 0], gap[..., 1])
+    k = np.argmin(dist, axis=1)
+    i = np.arange(len(p))
+    cross = e[k, 0] * rel[i, k, 1] - e[k, 1] * rel[i, k, 0]
+    size = dist[i, k]
+    if vertex:
+        size = np.min(np.linalg.norm(p[:, None, :] - v[None], axis=2), axis=1)
+    sign = np.where(cross < 0, -1.0, 1.0)
+    if unsigned:
+        sign = 1.0
+    return size * (-sign if flip else sign)
+
+
+MISTAKES_11_1 = {
+    "sign flipped (+ on the right)": lambda p, v: _distance(p, v, flip=True),
+    "distance to the nearest vertex, not segment": lambda p, v: _distance(p, v, vertex=True),
+    "distance to the segment's infinite line (no clipping)":
+        lambda p, v: _distance(p, v, infinite=True),
+    "no sign at all": lambda p, v: _distance(p, v, unsigned=True),
+}
+
+
+def _reward(d, c_r=0.00025, power=3, absolute=False, flip=False, axis=-1):
+    d = np.asarray(d, float)
+    x = np.abs(d) ** power if absolute else d ** power
+    r = c_r * x
+    out = np.stack([r, -r] if flip else [-r, r], axis=axis)
+    return out
+
+
+MISTAKES_11_2 = {
+    "sign flipped (left +, right −)": lambda d, c=0.00025: _reward(d, c, flip=True),
+    "d² instead of d³": lambda d, c=0.00025: _reward(d, c, power=2),
+    "|d|³ instead of d³": lambda d, c=0.00025: _reward(d, c, absolute=True),
+    "stacked on the first axis (2, ...)": lambda d, c=0.00025: _reward(d, c, axis=0),
+    "c_r ignored": lambda d, c=0.00025: _reward(d, 0.00025),
+}
+
+
+def _condense(frames, k, window=None, mean=False, window_mean=False, signed=False,
+              strided=False, transposed=False, top=False):
+    f = np.asarray(frames).astype(int)
+    f = f[-k:] if window is None else window(f, k)
+    f = f if signed else np.abs(f)
+    total = f.mean(axis=0) if window_mean else f.sum(axis=0)
+    total = total[48:] if top else total[:80]
+    if strided:
+        blocks = total.reshape(16, 5, 16, 8).sum(axis=(0, 2))
+    elif transposed:
+        blocks = total.T.reshape(8, 16, 5, 16).sum(axis=(1, 3))
+    else:
+        blocks = total.reshape(5, 16, 8, 16)
+        blocks = blocks.mean(axis=(1, 3)) if mean else blocks.sum(axis=(1, 3))
+    return blocks
+
+
+MISTAKES_11_3 = {
+    "one frame too many (the last k + 1)": lambda f, k: _condense(f, k, window=lambda f, k: f[-k - 1:]),
+    "one frame too few (the last k − 1)":
+        lambda f, k: _condense(f, k, window=lambda f, k: f[len(f) - k + 1:]),
+    "the k frames before the newest (f[-k-1:-1])":
+        lambda f, k: _condense(f, k, window=lambda f, k: f[-k - 1:-1] if len(f) > 1 else f[:0]),
+    "the first k frames, not the last": lambda f, k: _condense(f, k, window=lambda f, k: f[:k]),
+    "mean over each block instead of the sum": lambda f, k: _condense(f, k, mean=True),
+    "mean over the frames instead of the sum": lambda f, k: _condense(f, k, window_mean=True),
+    "polarity kept (ON − OFF)": lambda f, k: _condense(f, k, signed=True),
+    "strided pooling (reshape(16, 5, 16, 8))": lambda f, k: _condense(f, k, strided=True),
+    "8 rows × 5 columns (the grid transposed)": lambda f, k: _condense(f, k, transposed=True),
+    "the top 48 rows cropped instead of the bottom": lambda f, k: _condense(f, k, top=True),
+}
+
+
+def test_chapter_11_right_answers_written_out_pass():
+    """The formulas the mistakes start from are right when the mistake is left out."""
+    assert check("11.1", _distance, verbose=False).status == "passed"
+    assert check("11.2", _reward, verbose=False).status == "passed"
+    assert check("11.3", _condense, verbose=False).status == "passed"
+
+
+@pytest.mark.parametrize("exercise_id, mistake", [("11.1", k) for k in MISTAKES_11_1]
+                         + [("11.2", k) for k in MISTAKES_11_2]
+                         + [("11.3", k) for k in MISTAKES_11_3])
+def test_chapter_11_cases_catch_the_common_mistakes(exercise_id, mistake):
+    table = {"11.1": MISTAKES_11_1, "11.2": MISTAKES_11_2, "11.3": MISTAKES_11_3}[exercise_id]
+    res = check(exercise_id, table[mistake], verbose=False)
+    assert res.n_passed < len(res.cases), f"{exercise_id}: no case catches {mistake!r}"
+
+
+def test_chapter_11_references_are_the_packages_own():
+    """11.1 agrees with the maze's own signed distance on its closed centre line (both
+    directions), 11.2 is the task's reward, 11.3 what the task's encoder counts after the same
+    frames."""
+    from snakelab.coding import DVSEncoder
+    from snakelab.grading.ch11 import condense_events, cubic_reward, signed_distance
+    from snakelab.sim2d import EightMaze
+    from snakelab.tasks.wall_following import EventRateEncoder, wall_reward
+
+    maze = EightMaze()
+    closed = np.vstack([maze.vertices, maze.vertices[:1]])
+    pts = np.random.default_rng(5).uniform([-20, -35], [20, 35], (300, 2))
+    np.testing.assert_allclose(signed_distance(pts, closed), maze.signed_distance(pts), atol=1e-9)
+    np.testing.assert_allclose(signed_distance(pts, closed[::-1]), -maze.signed_distance(pts),
+                               atol=1e-9)
+    d = np.linspace(-2.5, 2.5, 7)
+    np.testing.assert_array_equal(cubic_reward(d), wall_reward(d))
+    frames = exercise("11.3").cases()[-1].args[0]
+    enc = EventRateEncoder()
+    for f in frames:
+        enc.encode({"events": f})
+    assert isinstance(enc.encoder, DVSEncoder)
+    np.testing.assert_array_equal(condense_events(frames, 10), enc.encoder.counts())
+    assert condense_events(frames, 10).shape == (5, 8)

@@ -15,6 +15,8 @@ stays a thin ``ipywidgets.interact`` wrapper.
   the learned weights, the trained snake on the test tracks);
 - :mod:`snakelab.widgets.avoidance` chapter 10 (tracking with obstacle avoidance: the two
   pathways and the selector, the event-based reward, training, the two rooms);
+- :mod:`snakelab.widgets.wall_following` chapter 11 (wall following with an event camera: events
+  against frames, the condensed state, the cubic reward, training, the eight maze, Table 6.1);
 - :mod:`snakelab.widgets.sim3d` chapter 12 (the 3-D modular snake; imports MuJoCo).
 
 """

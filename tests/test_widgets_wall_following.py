@@ -1,0 +1,139 @@
+"""The figures of course chapter 11 (snakelab.widgets.wall_following): the numbers each one
+shows are the package's."""
+
+from __future__ import annotations
+
+import matplotlib
+import numpy as np
+import pytest
+
+matplotlib.use("Agg")
+
+from snakelab.coding import DVSEncoder, DVSEncoderParams  # noqa: E402
+from snakelab.tasks.wall_following import (THESIS_TABLE_6_1,  # noqa: E402
+                                           wall_following_baselines, wall_reward)
+from snakelab.widgets import wall_following as ww  # noqa: E402
+
+
+@pytest.fixture(autouse=True)
+def _close_figures():
+    import matplotlib.pyplot as plt
+
+    yield
+    plt.close("all")
+
+
+@pytest.fixture(scope="module")
+def network():
+    return wall_following_baselines()["hand-wired"]
+
+
+@pytest.fixture(scope="module")
+def run(network):
+    return ww.run_maze(network, 2.0, steps=40)
+
+
+def _counts(frames, n):
+    enc = DVSEncoder(DVSEncoderParams(n_frames=n))
+    for f in frames:
+        enc.add(f)
+    return enc
+
+
+def test_run_maze_records_events_and_the_body(run):
+    assert run.steps == 40 and run.termination == "step limit"
+    ev = run.record.sensors["events"]
+    assert ev.shape == (40, 128, 128) and ev.dtype == np.int8
+    assert run.record.body is not None
+    assert not np.abs(ev[0]).any() and np.abs(ev[1:]).sum() > 0      # the first frame: none
+
+
+def test_events_vs_frames_re_renders_what_the_sensor_saw(run):
+    fig = ww.events_vs_frames(run, step=20)
+    recorded = run.record.sensors["events"]
+    np.testing.assert_array_equal(fig.events, recorded[20])
+    assert fig.n_events == int(np.abs(recorded[20]).sum()) and fig.pixels == 128 * 128
+    np.testing.assert_array_equal(fig.events_per_step, np.abs(recorded).sum(axis=(1, 2)))
+    assert fig.frames.shape == (2, 128, 128, 3)
+    higher = ww.events_vs_frames(run, step=20, threshold=0.5)
+    assert higher.n_events < fig.n_events
+    with pytest.raises(ValueError, match="step"):
+        ww.events_vs_frames(run, step=0)
+
+
+def test_state_image_is_the_encoders_state(run):
+    events = run.record.sensors["events"]
+    state = ww.state_image(run, step=30, n_frames=10)
+    enc = _counts(events[21:31], 10)
+    np.testing.assert_array_equal(state.counts, enc.counts())
+    np.testing.assert_array_equal(state.rates, enc.rates())
+    assert state.counts.shape == (5, 8) and state.n_frames == 10
+    assert state.total.sum() == np.abs(events[21:31].astype(int)).sum()
+    early = ww.state_image(run, step=3, n_frames=10)                # only 4 frames so far
+    assert early.n_frames == 4
+    np.testing.assert_array_equal(early.counts, _counts(events[:4], 10).counts())
+    with pytest.raises(ValueError, match="n_frames"):
+        ww.state_image(run, n_frames=0)
+
+
+def test_reward_figure_is_eq_6_4(run):
+    fig = ww.reward_figure(c_r=0.5, evaluation=run)
+    np.testing.assert_array_equal(np.column_stack([fig.r_left, fig.r_right]),
+                                  wall_reward(fig.d, 0.5))
+    assert fig.d[0] == pytest.approx(-2.45) and fig.d[-1] == pytest.approx(2.45)
+    assert len(fig.figure.axes) == 3                                # the curves, d(t) and its twin
+    assert len(ww.reward_figure().figure.axes) == 1
+
+
+def test_training_demo_shows_the_training(network):
+    demo = ww.training_demo(steps=40, seed=1)
+    tr = demo.training
+    assert tr.steps == 40 and tr.seed == 1
+    np.testing.assert_array_equal(demo.weight_change, tr.weights[-1] - tr.weights[0])
+    assert demo.weight_change.shape == (40, 2) and np.abs(demo.weight_change).max() > 0
+
+
+def test_maze_figure_and_animation(run):
+    fig = ww.maze_figure({"a": run})
+    assert fig.rows["a"] == (run.finished, run.error, run.length, run.steps)
+    anim = ww.maze_animation(run, frames=4)
+    assert len(anim.frame_steps) == 4 and anim.frame_steps[-1] == run.steps - 1
+    assert anim.html.count("data:image/png;base64") == 4
+    assert "font-awesome" not in anim.html                          # the offline player
+    bare = ww.run_maze(wall_following_baselines()["untrained"], 2.0, steps=5, events=False,
+                       record_body=False)
+    with pytest.raises(ValueError, match="record_body"):
+        ww.maze_animation(bare)
+
+
+def test_height_table_reuses_runs_and_prints_table_6_1(network, run):
+    table = ww.height_table(network, heights=(2.0, 0.5), steps=5, runs={2.0: run})
+    assert table.evaluations[2.0] is run
+    assert table.evaluations[0.5].steps == 5
+    assert table.rows[2.0]["mean"] == run.mean_inner and table.rows[2.0]["error"] == run.error
+    for h in (2.0, 0.5):
+        assert table.thesis[h] == dict(zip(("mean", "error", "length"), THESIS_TABLE_6_1[h]))
+        assert f"{THESIS_TABLE_6_1[h][1]:.3f}" in table.table
+    assert ww.HEIGHTS == (0.5, 1.0, 1.5, 2.0, 2.5, 3.0)
+
+
+def test_event_demo_recomputes_the_sensors_events(run):
+    events = run.record.sensors["events"]
+    demo = ww.event_demo(0.15, 10, evaluation=run, step=30, span=12)
+    assert len(demo.images) == 13
+    # at the sensor's own threshold the events of the rendered frames are the recorded ones
+    np.testing.assert_array_equal(demo.events, events[30])
+    np.testing.assert_array_equal(demo.events_per_frame,
+                                  np.abs(events[19:31].astype(int)).sum(axis=(1, 2)))
+    np.testing.assert_array_equal(demo.counts, _counts(events[21:31], 10).counts())
+    fewer = ww.event_demo(0.6, 10, images=demo.images, span=12)
+    assert np.all(fewer.events_per_frame <= demo.events_per_frame)
+    assert fewer.events_per_frame.sum() < demo.events_per_frame.sum()
+    one = ww.event_demo(0.15, 1, images=demo.images, span=12)
+    np.testing.assert_array_equal(one.counts, _counts(events[30:31], 1).counts())
+    with pytest.raises(ValueError, match="threshold"):
+        ww.event_demo(0.0, 10, images=demo.images)
+    with pytest.raises(ValueError, match="n_frames"):
+        ww.event_demo(0.15, 13, images=demo.images, span=12)
+    with pytest.raises(ValueError, match="evaluation"):
+        ww.event_demo()

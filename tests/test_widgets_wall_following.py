@@ -96,6 +96,9 @@ def test_training_demo_shows_the_training(network):
 def test_maze_figure_and_animation(run):
     fig = ww.maze_figure({"a": run})
     assert fig.rows["a"] == (run.finished, run.error, run.length, run.steps)
+    turns = sorted(line.get_xdata()[0] for line in fig.figure.axes[1].lines
+                   if line.get_linestyle() == "--")
+    np.testing.assert_allclose(turns, 5.0 + 10.0 * np.arange(16))  # from mid-segment 0
     anim = ww.maze_animation(run, frames=4)
     assert len(anim.frame_steps) == 4 and anim.frame_steps[-1] == run.steps - 1
     assert anim.html.count("data:image/png;base64") == 4

@@ -423,8 +423,8 @@ def maze_figure(evaluations: dict) -> MazeFigure:
         rows[label] = (ev.finished, ev.error, ev.length, ev.steps)
     ax_map.set(xlabel="x [m]", ylabel="y [m]", title="head paths (start: the black bar)")
     ax_map.legend(fontsize=7, loc="upper right")
-    for j in range(1, 17):
-        ax_d.axvline(j * maze.segment, color="0.8", lw=0.8, ls="--")
+    for j in range(16):               # the start is mid-way along segment 0: a turn every
+        ax_d.axvline((j + 0.5) * maze.segment, color="0.8", lw=0.8, ls="--")  # segment from there
     ax_d.axhline(0.0, color="0.5", lw=0.6)
     ax_d.set(xlabel="progress along the centre line [m] (dashed: the 16 turns)",
              ylabel="d [m] (+ left of travel)", xlim=(0, maze.length),
@@ -474,8 +474,8 @@ def maze_animation(evaluation: WallFollowingEvaluation, frames: int | None = Non
     body = rec.body
     rows = np.minimum(np.searchsorted(body.t, rec.t[steps]), len(body.t) - 1)
     xy = rec.head_pose[:, :2]
-    fig, (ax_map, ax_near, ax_ev) = plt.subplots(1, 3, figsize=(13, 4.4), dpi=dpi,
-                                                 gridspec_kw={"width_ratios": [1, 1.1, 1.1]})
+    fig, (ax_map, ax_near, ax_ev) = plt.subplots(1, 3, figsize=(14, 4.4), dpi=dpi,
+                                                 gridspec_kw={"width_ratios": [1.5, 1, 1]})
     _maze_axes(ax_map, evaluation.wall_height)
     _maze_axes(ax_near, evaluation.wall_height)
     path, = ax_map.plot([], [], color="tab:red", lw=1.2)

@@ -181,7 +181,7 @@ def _cases_11_3() -> list[Case]:
 EXERCISES = [
     Exercise(
         id="11.1", title="the signed distance to a polyline centre line", name="signed_distance",
-        reference=signed_distance, cases=_cases_11_1, compare=close(1e-9, 1e-9),
+        reference=signed_distance, cases=_cases_11_1, compare=close(1e-9, 1e-9), unit="m",
         hint="for every segment a→b project the point, clip the projection to the segment "
              "(s in [0, 1]) and measure the gap; take the smallest; its sign is the sign of the "
              "cross product (b − a) × (p − a) of that segment: + on the left of travel"),

@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from snakelab import _validate as check
+from snakelab.sim2d import _render as _kernels
 from snakelab.sim2d.rays import _circ_hits, _pose, _seg_hits
 from snakelab.sim2d.world import Geometry, World
 
@@ -189,6 +190,16 @@ class Camera:
         self._floor_amp = (FLOOR_COLORS[1] - FLOOR_COLORS[0]) * fade
         self._floor_tint = np.array(sh.floor_tint)
         self._ball_light = np.array(sh.ball_light)
+        # for the compiled kernels (snakelab.sim2d._render): per-row floor terms, buffers
+        self._floor_z = np.ascontiguousarray(self._floor_zc[:, 0])
+        self._floor_base_r = np.ascontiguousarray(self._floor_base[:, 0])
+        self._floor_amp_r = np.ascontiguousarray(self._floor_amp[:, 0])
+        self._sky = np.array(SKY_COLOR)
+        L = p.max_layers
+        self._layer_buffers = (np.empty((p.width, L)), np.empty((p.width, L)),
+                               np.empty((p.width, L), np.int64), np.empty(p.width, np.int64))
+        self._empty, self._empty2 = np.empty(0), np.empty((0, 0), np.float32)
+        self._empty3, self._empty_fog = np.empty((0, 3)), np.empty((0, 0))
 
     # -- geometry ----------------------------------------------------------------------------
     def optical_centre(self, pose) -> tuple[float, float, float]:
@@ -225,6 +236,59 @@ class Camera:
         return self._render(world.geometry(), world.target_state(), self.optical_centre(pose))
 
     def _render(self, g: Geometry, target, cam) -> np.ndarray:
+        cx, cy, yaw = cam
+        c, s = math.cos(yaw), math.sin(yaw)
+        frame = self._render_compiled(g, cam) if _kernels.FAST else None
+        img, depth = frame[:2] if frame is not None else self._render_numpy(g, cam)
+        if target is not None:
+            self._ball(img, depth, target, cx, cy, c, s)
+        self.last_depth = depth
+        return img
+
+    def _render_compiled(self, g: Geometry, cam, lum: bool = False):
+        """The frame from the compiled kernels (:mod:`snakelab.sim2d._render`): (img float32
+        (H, W, 3), depth (H, W), luminance float32 (H, W) or ``None``), without the ball; or
+        ``None`` when the kernels do not cover the scene (circles) or the frame (two hits at the
+        same depth), and the numpy code renders it."""
+        if len(g.circles):
+            return None
+        p = self.params
+        sh = p.shading
+        H, W = p.height, p.width
+        cx, cy, yaw = cam
+        c, s = math.cos(yaw), math.sin(yaw)
+        a = self.col_slope
+        dx, dy = c - s * a, s + c * a                   # forward + a·left, (W,)
+        zl, sl, il, cnt = self._layer_buffers
+        n = 0
+        if len(g.segments):
+            if _kernels.segment_layers(cx, cy, dx, dy, g.segments, float(p.max_depth),
+                                       zl, sl, il, cnt):
+                return None                             # a tie: the numpy order decides
+            n = int(min(p.max_layers, cnt.max()))
+        if n > 0:
+            # the fog factors exactly as the numpy code computes them, on a (W, n) array
+            Tn = zl[:, :n]
+            zz = np.where(np.isfinite(Tn), Tn, 1.0)
+            fog = sh.fog_floor + (1.0 - sh.fog_floor) * np.exp(-zz / sh.fog_distance)
+            seg_len, seg_shade = self._seg_len(g), self._seg_shade(g)
+            seg_h, seg_c = g.segment_height, g.segment_color
+        else:
+            seg_len = seg_shade = seg_h = self._empty
+            fog, seg_c = self._empty_fog, self._empty3
+        img = np.empty((H, W, 3), np.float32)
+        depth = np.empty((H, W))
+        out = np.empty((H, W), np.float32) if lum else self._empty2
+        _kernels.fill_frame(cx, cy, dx, dy, self.row_slope, n, zl, sl, il, fog, seg_len,
+                            seg_shade, seg_h, seg_c, float(p.focal), float(p.mount_height),
+                            1 / p.stripe, float(p.cap), float(sh.texture_low),
+                            float(sh.texture_step), float(sh.cap_brightness), self._floor_row0,
+                            self._floor_z, self._floor_base_r, self._floor_amp_r,
+                            self._floor_tint, self._sky, img, depth, out, lum)
+        return img, depth, (out if lum else None)
+
+    def _render_numpy(self, g: Geometry, cam) -> tuple[np.ndarray, np.ndarray]:
+        """The reference renderer (numpy): img float32 (H, W, 3) and depth, without the ball."""
         p = self.params
         sh = p.shading
         H, W = p.height, p.width
@@ -309,11 +373,7 @@ class Camera:
                 wall = lcol[lin] * pattern[..., None]
                 img = np.where(hit[..., None], wall, img)
                 depth = np.where(hit, z, depth)
-        img = img.astype(np.float32)
-        if target is not None:
-            self._ball(img, depth, target, cx, cy, c, s)
-        self.last_depth = depth
-        return img
+        return img.astype(np.float32), depth
 
     def _seg_len(self, g: Geometry) -> np.ndarray:
         if getattr(self, "_cache_g", None) is not g:

@@ -29,6 +29,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from snakelab import _validate as check
+from snakelab.sim2d import _render as _kernels
 from snakelab.sim2d.camera import Camera, CameraParams, luminance
 from snakelab.sim2d.world import World
 
@@ -146,14 +147,31 @@ class DVS:
 
     def step(self, world: World, pose) -> np.ndarray:
         """Render the world from head pose (x, y, yaw) and return the events of the new frame."""
+        check.instance("world", world, World)
+        if _kernels.FAST and world.target_state() is None:
+            # the compiled renderer gives the luminance with the frame (no ball to draw over it)
+            cam = self.camera
+            frame = cam._render_compiled(world.geometry(), cam.optical_centre(pose), lum=True)
+            if frame is not None:
+                img, cam.last_depth, lum = frame
+                logi = lum + self.params.eps            # as log_intensity: its frames are valid
+                return self._events(np.log(logi, out=logi))
         return self.events_from_image(self.camera.render(world, pose))
 
     def events_from_image(self, img) -> np.ndarray:
         """Events of a new frame ((H, W, 3) RGB or (H, W) grey) against the previous one."""
-        logi = log_intensity(img, self.params.eps)
+        return self._events(log_intensity(img, self.params.eps))
+
+    def _events(self, logi: np.ndarray) -> np.ndarray:
         prev, self._prev_log = self._prev_log, logi
         if prev is None:
             return np.zeros(logi.shape, np.int8)
+        if _kernels.FAST and prev.shape == logi.shape and prev.dtype == logi.dtype:
+            # the threshold in the precision numpy compares in (float32 frames: float32)
+            thr = np.result_type(logi, self.params.threshold).type(self.params.threshold)
+            events = np.empty(logi.shape, np.int8)
+            _kernels.polarity(logi, prev, thr, events)
+            return events
         return _polarity(logi - prev, self.params.threshold)
 
     @staticmethod

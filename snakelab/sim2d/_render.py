@@ -1,0 +1,199 @@
+"""Compiled loops of the head camera and the DVS (:mod:`snakelab.sim2d.camera`,
+:mod:`snakelab.sim2d.dvs`): the same arithmetic as their numpy code, one pass per frame.
+
+The numpy renderer (``Camera._render_numpy``) builds the image from (W, K) ray–segment arrays
+and (H, W) temporaries; these kernels compute the same numbers column by column without them:
+
+- :func:`segment_layers`: per column, the ray–segment hits nearer than ``max_depth``, the
+  nearest ``max_layers`` of them sorted by depth (the numpy code's ``argpartition`` +
+  ``argsort``). Two hits at exactly the same depth make the numpy order implementation-defined,
+  so the kernel reports them and the camera renders that frame with the numpy code.
+- :func:`fill_frame`: sky, floor checkerboard and the wall layers of every column (occlusion,
+  texture, cap, shading) into a float32 RGB image and a depth map; optionally the luminance
+  (ITU-R BT.601, in float32 as :func:`~snakelab.sim2d.camera.luminance` computes it).
+- :func:`polarity`: the DVS event rule on two log-intensity frames.
+
+Every product, sum and rounding is done in the order and precision of the numpy code, so the
+results are bit-identical (``tests/test_render_kernels.py`` compares them on many scenes and
+poses). The transcendental functions (the fog's ``exp``, the DVS's ``log``) stay in numpy,
+whose implementations can differ from the C library's in the last bit.
+
+:data:`FAST` says whether the camera uses these kernels: only when numba compiles them
+(``ENGINE == "numba"``); interpreted, they would be far slower than numpy. Tests set it to
+``False`` to run the numpy code. Units as in :mod:`snakelab.sim2d.camera`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from snakelab._jit import ENGINE
+from snakelab._jit import jit as _jit
+
+__all__ = ["FAST", "fill_frame", "polarity", "segment_layers"]
+
+#: Use the compiled kernels (only when numba is installed); ``False``: the numpy code.
+FAST = ENGINE == "numba"
+
+
+@_jit
+def segment_layers(cx, cy, dx, dy, seg, max_depth, depth, coord, index, count):
+    """Per ray w (origin (cx, cy), direction (dx[w], dy[w])), the segments it hits at
+    0 < t ≤ max_depth, nearest first.
+
+    Writes depth[w, j] (t, ``inf`` past the hits), coord[w, j] (the position s ∈ [0, 1] along
+    the segment), index[w, j] (the segment) for the nearest ``depth.shape[1]`` hits, and
+    count[w] (all hits of ray w). Returns ``True`` when two kept hits of a ray (or the last kept
+    one and a dropped one) have exactly the same t (their order is then not defined).
+    """
+    W = dx.shape[0]
+    K = seg.shape[0]
+    L = depth.shape[1]
+    tie = False
+    for w in range(W):
+        dxw = dx[w]
+        dyw = dy[w]
+        cnt = 0
+        kept = 0
+        for k in range(K):
+            px = seg[k, 0]
+            py = seg[k, 1]
+            ex = seg[k, 2] - px
+            ey = seg[k, 3] - py
+            wx = px - cx
+            wy = py - cy
+            den = dxw * ey - dyw * ex
+            inv = 1.0 / den
+            t = (wx * ey - wy * ex) * inv
+            s = (wx * dyw - wy * dxw) * inv
+            if not (t > 0 and s >= 0 and s <= 1 and math.isfinite(inv)):
+                continue
+            if not t <= max_depth:                 # far (or inf): a miss
+                continue
+            cnt += 1
+            if kept == L:
+                last = depth[w, L - 1]
+                if t > last:
+                    continue
+                if t == last:
+                    tie = True
+                    continue
+                j = L - 1
+            else:
+                j = kept
+                kept += 1
+            while j > 0 and depth[w, j - 1] > t:
+                depth[w, j] = depth[w, j - 1]
+                coord[w, j] = coord[w, j - 1]
+                index[w, j] = index[w, j - 1]
+                j -= 1
+            if j > 0 and depth[w, j - 1] == t:
+                tie = True
+            depth[w, j] = t
+            coord[w, j] = s
+            index[w, j] = k
+        for j in range(kept, L):
+            depth[w, j] = np.inf
+            coord[w, j] = 0.0
+            index[w, j] = 0
+        count[w] = cnt
+    return tie
+
+
+@_jit
+def fill_frame(cx, cy, dx, dy, row_slope, n, depth_l, coord_l, index_l, fog,
+               seg_len, seg_shade, seg_height, seg_color,
+               focal, mount_height, inv_stripe, cap, texture_low, texture_step, cap_brightness,
+               floor_row0, floor_z, floor_base, floor_amp, floor_tint, sky,
+               img, depth, lum, want_lum):
+    """Render one frame: sky, floor, then the first ``n`` wall layers of every column
+    (:func:`segment_layers`' output; ``fog`` (W, n) their fog factors).
+
+    Writes img (H, W, 3) float32, depth (H, W) (m, ``inf`` for the sky) and, with
+    ``want_lum``, lum (H, W) float32 (0.299 R + 0.587 G + 0.114 B in float32).
+    """
+    H = img.shape[0]
+    W = img.shape[1]
+    c0 = H / 2 - 0.5
+    fmh = focal * mount_height
+    l0 = np.float32(0.299)
+    l1 = np.float32(0.587)
+    l2 = np.float32(0.114)
+    s0 = np.float32(sky[0])
+    s1 = np.float32(sky[1])
+    s2 = np.float32(sky[2])
+    for w in range(W):
+        dxw = dx[w]
+        dyw = dy[w]
+        # sky and floor
+        for v in range(H):
+            if v < floor_row0:
+                r = s0
+                g = s1
+                b = s2
+                depth[v, w] = np.inf
+            else:
+                z = floor_z[v - floor_row0]
+                checker = (np.floor(cx + z * dxw) + np.floor(cy + z * dyw)) % 2
+                lf = floor_base[v - floor_row0] + floor_amp[v - floor_row0] * checker
+                r = np.float32(lf * floor_tint[0])
+                g = np.float32(lf * floor_tint[1])
+                b = np.float32(lf * floor_tint[2])
+                depth[v, w] = z
+            img[v, w, 0] = r
+            img[v, w, 1] = g
+            img[v, w, 2] = b
+        # wall layers, nearest first: layer j shows in [top_j, min(bot_j + 1, min_{i<j} top_i))
+        prev = H + 1.0
+        for j in range(n):
+            z = depth_l[w, j]
+            if not math.isfinite(z):
+                break
+            k = index_l[w, j]
+            hk = seg_height[k]
+            top = np.ceil(c0 - focal * (hk - mount_height) / z)
+            bot = np.floor(c0 + fmh / z)
+            stop = min(bot + 1, prev)
+            prev = min(prev, top)
+            a0 = int(min(max(top, 0.0), H))
+            b0 = int(min(max(stop, 0.0), H))
+            if a0 >= b0:
+                continue
+            sf = seg_shade[k] * fog[w, j]
+            cr = seg_color[k, 0] * sf
+            cg = seg_color[k, 1] * sf
+            cb = seg_color[k, 2] * sf
+            ftex = np.floor(coord_l[w, j] * seg_len[k] * inv_stripe)
+            hcap = hk - cap
+            for v in range(a0, b0):
+                h = mount_height + row_slope[v] * z
+                checks = (ftex + np.floor(h * inv_stripe)) % 2
+                pattern = checks * texture_step + texture_low
+                if h > hcap:
+                    pattern = cap_brightness
+                img[v, w, 0] = np.float32(cr * pattern)
+                img[v, w, 1] = np.float32(cg * pattern)
+                img[v, w, 2] = np.float32(cb * pattern)
+                depth[v, w] = z
+        if want_lum:
+            for v in range(H):
+                lum[v, w] = img[v, w, 0] * l0 + img[v, w, 1] * l1 + img[v, w, 2] * l2
+
+
+@_jit
+def polarity(logi, prev, threshold, events):
+    """events = +1 where logi − prev > threshold, −1 where < −threshold, else 0 (int8); the
+    difference in the frames' precision, ``threshold`` given in it (float32 frames: float32)."""
+    H, W = logi.shape
+    neg = -threshold
+    for v in range(H):
+        for w in range(W):
+            d = logi[v, w] - prev[v, w]
+            if d > threshold:
+                events[v, w] = 1
+            elif d < neg:
+                events[v, w] = -1
+            else:
+                events[v, w] = 0

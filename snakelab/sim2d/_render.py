@@ -8,6 +8,7 @@ and (H, W) temporaries; these kernels compute the same numbers column by column 
   nearest ``max_layers`` of them sorted by depth (the numpy code's ``argpartition`` +
   ``argsort``). Two hits at exactly the same depth make the numpy order implementation-defined,
   so the kernel reports them and the camera renders that frame with the numpy code.
+- :func:`fog_exponent`: the argument of the distance fog's exp per layer (the exp in numpy).
 - :func:`fill_frame`: sky, floor checkerboard and the wall layers of every column (occlusion,
   texture, cap, shading) into a float32 RGB image and a depth map; optionally the luminance
   (ITU-R BT.601, in float32 as :func:`~snakelab.sim2d.camera.luminance` computes it).
@@ -30,9 +31,10 @@ import math
 import numpy as np
 
 from snakelab._jit import ENGINE
+from snakelab._jit import inline as _inline
 from snakelab._jit import jit as _jit
 
-__all__ = ["FAST", "fill_frame", "polarity", "segment_layers"]
+__all__ = ["FAST", "fill_frame", "fog_exponent", "polarity", "segment_layers"]
 
 #: Use the compiled kernels (only when numba is installed); ``False``: the numpy code.
 FAST = ENGINE == "numba"
@@ -103,19 +105,39 @@ def segment_layers(cx, cy, dx, dy, seg, max_depth, depth, coord, index, count):
 
 
 @_jit
-def fill_frame(cx, cy, dx, dy, row_slope, n, depth_l, coord_l, index_l, fog,
+def fog_exponent(depth_l, fog_distance, out):
+    """out[w, j] = −z/fog_distance for the first out.shape[1] layers (z = 1 past the hits), the
+    argument of the fog's exp as the numpy code forms it."""
+    W, n = out.shape
+    for w in range(W):
+        for j in range(n):
+            z = depth_l[w, j]
+            out[w, j] = -(z if math.isfinite(z) else 1.0) / fog_distance
+
+
+@_inline
+def _mod2(x):
+    """x % 2 (Python's and numpy's remainder, sign of the divisor) for a whole number x, exactly
+    and without a call to fmod: x/2 and 2·floor(x/2) are exact in binary floating point."""
+    return x - 2.0 * np.floor(x * 0.5)
+
+
+@_jit
+def fill_frame(cx, cy, dx, dy, row_slope, n, depth_l, coord_l, index_l, fog, fog_floor,
                seg_len, seg_shade, seg_height, seg_color,
                focal, mount_height, inv_stripe, cap, texture_low, texture_step, cap_brightness,
                floor_row0, floor_z, floor_base, floor_amp, floor_tint, sky,
-               img, depth, lum, want_lum):
-    """Render one frame: sky, floor, then the first ``n`` wall layers of every column
-    (:func:`segment_layers`' output; ``fog`` (W, n) their fog factors).
+               label, layer, img, want_img, depth, lum, want_lum):
+    """Render one frame: sky, floor, and the first ``n`` wall layers of every column
+    (:func:`segment_layers`' output; ``fog`` (W, n) the exp of :func:`fog_exponent`: the fog
+    factor is fog_floor + (1 − fog_floor)·fog).
 
-    Writes img (H, W, 3) float32, depth (H, W) (m, ``inf`` for the sky) and, with
-    ``want_lum``, lum (H, W) float32 (0.299 R + 0.587 G + 0.114 B in float32).
+    Writes depth (H, W) (m, ``inf`` for the sky), with ``want_img`` img (H, W, 3) float32 and
+    with ``want_lum`` lum (H, W) float32 (0.299 R + 0.587 G + 0.114 B in float32, from the
+    float32 colours). ``label`` (H, W) int32 and ``layer`` (W, ≥ n, 6) float64 are scratch space.
     """
-    H = img.shape[0]
-    W = img.shape[1]
+    H = depth.shape[0]
+    W = depth.shape[1]
     c0 = H / 2 - 0.5
     fmh = focal * mount_height
     l0 = np.float32(0.299)
@@ -124,28 +146,12 @@ def fill_frame(cx, cy, dx, dy, row_slope, n, depth_l, coord_l, index_l, fog,
     s0 = np.float32(sky[0])
     s1 = np.float32(sky[1])
     s2 = np.float32(sky[2])
+    for v in range(H):
+        for w in range(W):
+            label[v, w] = -1
+    # per column, the rows of each wall layer, nearest first: layer j shows in
+    # [top_j, min(bot_j + 1, min_{i<j} top_i)) (the intervals are disjoint)
     for w in range(W):
-        dxw = dx[w]
-        dyw = dy[w]
-        # sky and floor
-        for v in range(H):
-            if v < floor_row0:
-                r = s0
-                g = s1
-                b = s2
-                depth[v, w] = np.inf
-            else:
-                z = floor_z[v - floor_row0]
-                checker = (np.floor(cx + z * dxw) + np.floor(cy + z * dyw)) % 2
-                lf = floor_base[v - floor_row0] + floor_amp[v - floor_row0] * checker
-                r = np.float32(lf * floor_tint[0])
-                g = np.float32(lf * floor_tint[1])
-                b = np.float32(lf * floor_tint[2])
-                depth[v, w] = z
-            img[v, w, 0] = r
-            img[v, w, 1] = g
-            img[v, w, 2] = b
-        # wall layers, nearest first: layer j shows in [top_j, min(bot_j + 1, min_{i<j} top_i))
         prev = H + 1.0
         for j in range(n):
             z = depth_l[w, j]
@@ -161,25 +167,56 @@ def fill_frame(cx, cy, dx, dy, row_slope, n, depth_l, coord_l, index_l, fog,
             b0 = int(min(max(stop, 0.0), H))
             if a0 >= b0:
                 continue
-            sf = seg_shade[k] * fog[w, j]
-            cr = seg_color[k, 0] * sf
-            cg = seg_color[k, 1] * sf
-            cb = seg_color[k, 2] * sf
-            ftex = np.floor(coord_l[w, j] * seg_len[k] * inv_stripe)
-            hcap = hk - cap
+            sf = seg_shade[k] * (fog_floor + (1.0 - fog_floor) * fog[w, j])
+            layer[w, j, 0] = z
+            layer[w, j, 1] = seg_color[k, 0] * sf
+            layer[w, j, 2] = seg_color[k, 1] * sf
+            layer[w, j, 3] = seg_color[k, 2] * sf
+            layer[w, j, 4] = np.floor(coord_l[w, j] * seg_len[k] * inv_stripe)
+            layer[w, j, 5] = hk - cap
             for v in range(a0, b0):
-                h = mount_height + row_slope[v] * z
-                checks = (ftex + np.floor(h * inv_stripe)) % 2
+                label[v, w] = j
+    # every pixel once, row by row
+    for v in range(H):
+        floor = v >= floor_row0
+        if floor:
+            fz = floor_z[v - floor_row0]
+            fb = floor_base[v - floor_row0]
+            fa = floor_amp[v - floor_row0]
+        else:
+            fz = fb = fa = 0.0
+        rs = row_slope[v]
+        for w in range(W):
+            j = label[v, w]
+            if j >= 0:
+                z = layer[w, j, 0]
+                h = mount_height + rs * z
+                checks = _mod2(layer[w, j, 4] + np.floor(h * inv_stripe))
                 pattern = checks * texture_step + texture_low
-                if h > hcap:
+                if h > layer[w, j, 5]:
                     pattern = cap_brightness
-                img[v, w, 0] = np.float32(cr * pattern)
-                img[v, w, 1] = np.float32(cg * pattern)
-                img[v, w, 2] = np.float32(cb * pattern)
+                r = np.float32(layer[w, j, 1] * pattern)
+                g = np.float32(layer[w, j, 2] * pattern)
+                b = np.float32(layer[w, j, 3] * pattern)
                 depth[v, w] = z
-        if want_lum:
-            for v in range(H):
-                lum[v, w] = img[v, w, 0] * l0 + img[v, w, 1] * l1 + img[v, w, 2] * l2
+            elif floor:
+                checker = _mod2(np.floor(cx + fz * dx[w]) + np.floor(cy + fz * dy[w]))
+                lf = fb + fa * checker
+                r = np.float32(lf * floor_tint[0])
+                g = np.float32(lf * floor_tint[1])
+                b = np.float32(lf * floor_tint[2])
+                depth[v, w] = fz
+            else:
+                r = s0
+                g = s1
+                b = s2
+                depth[v, w] = np.inf
+            if want_img:
+                img[v, w, 0] = r
+                img[v, w, 1] = g
+                img[v, w, 2] = b
+            if want_lum:
+                lum[v, w] = r * l0 + g * l1 + b * l2
 
 
 @_jit

@@ -200,6 +200,14 @@ class Camera:
                                np.empty((p.width, L), np.int64), np.empty(p.width, np.int64))
         self._empty, self._empty2 = np.empty(0), np.empty((0, 0), np.float32)
         self._empty3, self._empty_fog = np.empty((0, 3)), np.empty((0, 0))
+        self._empty_img = np.empty((0, 0, 3), np.float32)
+        self._label = self._layer = None
+        # the kernels do the numpy code's arithmetic in float64: exact for parameters that are
+        # Python (or numpy float64) numbers; others (numpy float32, …) round differently in
+        # numpy's promotion rules, and their frames are rendered with the numpy code
+        self._compiled = all(type(v) in (int, float, np.float64) for v in (
+            p.mount_height, p.max_depth, p.stripe, p.cap, sh.fog_floor, sh.fog_distance,
+            sh.texture_low, sh.texture_step, sh.cap_brightness))
 
     # -- geometry ----------------------------------------------------------------------------
     def optical_centre(self, pose) -> tuple[float, float, float]:
@@ -247,10 +255,11 @@ class Camera:
 
     def _render_compiled(self, g: Geometry, cam, lum: bool = False):
         """The frame from the compiled kernels (:mod:`snakelab.sim2d._render`): (img float32
-        (H, W, 3), depth (H, W), luminance float32 (H, W) or ``None``), without the ball; or
-        ``None`` when the kernels do not cover the scene (circles) or the frame (two hits at the
-        same depth), and the numpy code renders it."""
-        if len(g.circles):
+        (H, W, 3), depth (H, W), ``None``), without the ball, or with ``lum`` (``None``, depth,
+        the luminance float32 (H, W)); or
+        ``None`` when the kernels do not cover the scene (circles), the parameters (not Python
+        numbers) or the frame (two hits at the same depth), and the numpy code renders it."""
+        if len(g.circles) or not self._compiled:
             return None
         p = self.params
         sh = p.shading
@@ -267,25 +276,36 @@ class Camera:
                 return None                             # a tie: the numpy order decides
             n = int(min(p.max_layers, cnt.max()))
         if n > 0:
-            # the fog factors exactly as the numpy code computes them, on a (W, n) array
-            Tn = zl[:, :n]
-            zz = np.where(np.isfinite(Tn), Tn, 1.0)
-            fog = sh.fog_floor + (1.0 - sh.fog_floor) * np.exp(-zz / sh.fog_distance)
+            # the fog's exp in numpy, on a (W, n) array like the numpy code's
+            fog = np.empty((W, n))
+            _kernels.fog_exponent(zl, float(sh.fog_distance), fog)
+            np.exp(fog, out=fog)
             seg_len, seg_shade = self._seg_len(g), self._seg_shade(g)
             seg_h, seg_c = g.segment_height, g.segment_color
         else:
             seg_len = seg_shade = seg_h = self._empty
             fog, seg_c = self._empty_fog, self._empty3
-        img = np.empty((H, W, 3), np.float32)
+        img = self._empty_img if lum else np.empty((H, W, 3), np.float32)
         depth = np.empty((H, W))
         out = np.empty((H, W), np.float32) if lum else self._empty2
-        _kernels.fill_frame(cx, cy, dx, dy, self.row_slope, n, zl, sl, il, fog, seg_len,
+        label, layer = self._scratch(n)
+        _kernels.fill_frame(cx, cy, dx, dy, self.row_slope, n, zl, sl, il, fog,
+                            float(sh.fog_floor), seg_len,
                             seg_shade, seg_h, seg_c, float(p.focal), float(p.mount_height),
                             1 / p.stripe, float(p.cap), float(sh.texture_low),
                             float(sh.texture_step), float(sh.cap_brightness), self._floor_row0,
                             self._floor_z, self._floor_base_r, self._floor_amp_r,
-                            self._floor_tint, self._sky, img, depth, out, lum)
-        return img, depth, (out if lum else None)
+                            self._floor_tint, self._sky, label, layer, img, not lum, depth,
+                            out, lum)
+        return (None if lum else img), depth, (out if lum else None)
+
+    def _scratch(self, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """The kernels' scratch arrays: a row label per pixel, 6 numbers per wall layer."""
+        p = self.params
+        if self._label is None:
+            self._label = np.empty((p.height, p.width), np.int32)
+            self._layer = np.empty((p.width, p.max_layers, 6))
+        return self._label, self._layer
 
     def _render_numpy(self, g: Geometry, cam) -> tuple[np.ndarray, np.ndarray]:
         """The reference renderer (numpy): img float32 (H, W, 3) and depth, without the ball."""

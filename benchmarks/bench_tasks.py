@@ -1,8 +1,9 @@
-"""Real-time factor of the task loops in training mode: target tracking (thesis §6.3) and
-tracking with obstacle avoidance (§6.4), the loop of Fig. 6.1.
+"""Real-time factor of the task loops in training mode: target tracking (thesis §6.3),
+tracking with obstacle avoidance (§6.4) and wall following with the event camera (§6.5), the
+loop of Fig. 6.1.
 
-Run: ``python benchmarks/bench_tasks.py [steps] [tracking|avoidance|both]`` (default 1,500
-steps, both tasks).
+Run: ``python benchmarks/bench_tasks.py [steps] [tracking|avoidance|wall|both|all]`` (default
+1,500 steps, all three tasks; ``both``: tracking and avoidance).
 
 - **Target tracking.** Times the whole closed loop of
   :class:`snakelab.tasks.tracking.TargetTracking` as
@@ -19,6 +20,11 @@ steps, both tasks).
   coward network learning from Algorithm 2's terminal reward in the mirrored obstacle-training
   scenes, the camera pathway and the proximity pathway every step, Algorithm 3 choosing,
   nothing recorded).
+- **Wall following.** Times the loop of :class:`snakelab.tasks.wall_following.WallFollowing` as
+  :func:`~snakelab.tasks.wall_following.train_wall_following` runs it (checked to give its
+  weights: DVS 128×128 on the head → 10-frame event sum → 8×5 Poisson rates → R-STDP learning
+  from eq. 6.4 → decoder → radius limit → gradient CPG → planar snake in the eight-shaped maze
+  with 2 m walls, the direction alternating at every reset, weight snapshots only).
 
 For each it prints:
 
@@ -27,13 +33,19 @@ For each it prints:
   the avoidance loop), against the target of 50× for tracking (a 25,000-step training,
   1,250 s simulated, in under 30 s); the avoidance loop against the tracking loop measured in
   the same run (what the obstacle scene — more walls for the camera and the physics — and
-  the second pathway cost together; the stage shares tell them apart);
-- the share of each stage — physics (``World.step``), camera (``Camera.render``), proximity
-  rays (``ProximitySensors.read``), each pathway's encoder, SNN and decoder, the selection,
-  the CPG (the gait controller's call at every physics step and its new command at every
-  control step), the terminal-reward delivery, and the rest (mask, reward, modulators,
-  collisions, episode resets, the runner) — from runs with timing wrappers around the stages,
-  alternating with the plain ones (the machine may be shared), the best one shown.
+  the second pathway cost together; the stage shares tell them apart); the wall-following
+  loop against its goal of 25× (a 30,000-step training in under a minute), and against the
+  same loop with the camera's numpy renderer (``snakelab.sim2d._render.FAST = False``: the
+  renderer before its compiled kernels, bit-identical, checked), alternating in this run;
+- the share of each stage — physics (``World.step``), camera (``Camera.render``), DVS
+  (``DVS.step``: render and events), proximity rays (``ProximitySensors.read``), each
+  pathway's encoder, SNN and decoder, the selection, the CPG (the gait controller's call at
+  every physics step and its new command at every control step), the terminal-reward
+  delivery, and the rest (mask, reward, modulators, collisions, distance and progress along
+  the maze, episode resets, the runner) — from runs with timing wrappers around the stages,
+  alternating with the plain ones (the machine may be shared), the best one shown; for the
+  wall-following loop also the DVS's frames/s in the loop and what the loop would reach
+  without it.
 
 Every number is measured in this run; nothing is asserted about wall-clock time. The
 wrappers only time the calls they wrap: every run is checked to give the same episodes, final
@@ -52,7 +64,9 @@ from snakelab.tasks.runner import train
 from snakelab.tasks.tracking import TRAINING, TargetTracking, tracking_network, tracking_stack
 
 TARGET = 50.0
+WALL_TARGET = 25.0
 STAGES = ("physics", "camera", "encoder", "snn", "decoder", "cpg")
+WALL_STAGES = ("physics", "dvs", "encoder", "snn", "decoder", "cpg")
 AVOIDANCE_STAGES = ("physics", "camera", "proximity", "tracking encoder", "tracking snn",
                     "tracking decoder", "avoidance encoder", "avoidance snn",
                     "avoidance decoder", "selection", "cpg", "delivery")
@@ -75,6 +89,21 @@ def make_avoidance_environment(seed: int = 0):
     from snakelab.tasks.avoidance import training_environment
 
     return training_environment(seed)
+
+
+def make_wall_environment(seed: int = 0):
+    """The environment and network :func:`~snakelab.tasks.wall_following.train_wall_following`
+    trains (defaults: 2 m walls, a fresh network, weights every 250 steps), built in the same
+    order from the same generator."""
+    from snakelab.tasks.wall_following import (WallFollowing, WallFollowingParams,
+                                               wall_following_network, wall_following_stack)
+
+    rng = np.random.default_rng(seed)
+    net = wall_following_network(rng)
+    env = Environment(WallFollowing(WallFollowingParams()), wall_following_stack(net, learn=True),
+                      record=RecordOptions(body=False, poses=False, stack=False, weights_every=250),
+                      seed=rng)
+    return env, net
 
 
 # -- instrumentation ---------------------------------------------------------------------
@@ -122,12 +151,15 @@ def instrument(env: Environment, stages=STAGES, network=None) -> _Clock:
 
     With one pathway its stages are "encoder", "snn", "decoder"; with several, each is named
     after its pathway ("tracking snn", "avoidance snn", …) and the selection is timed too.
-    The proximity rays are timed when the task has them, and ``network.deliver`` (the
-    avoidance network's terminal reward) when ``network`` is given.
+    The camera, the DVS and the proximity rays are timed when the task has them, and
+    ``network.deliver`` (the avoidance network's terminal reward) when ``network`` is given.
     """
     clock = _Clock(stages)
     task, stack = env.task, env.stack
-    task.camera.render = clock.wrap("camera", task.camera.render)
+    if hasattr(task, "camera"):
+        task.camera.render = clock.wrap("camera", task.camera.render)
+    if hasattr(task, "dvs"):
+        task.dvs.step = clock.wrap("dvs", task.dvs.step)
     if hasattr(task, "proximity"):
         task.proximity.read = clock.wrap("proximity", task.proximity.read)
     make_world = task._make_world
@@ -185,6 +217,23 @@ def avoidance_training(env: Environment, network, steps: int) -> tuple[float, li
     episodes = [(e["steps"], e["mean_heading_error"]) for e in eps]
     episodes.append((0, env.body.snake.positions))
     return wall, episodes, network.weights
+
+
+def wall_training(env: Environment, network, steps: int) -> tuple[float, list, np.ndarray]:
+    """Train the wall-following network in ``env`` for ``steps`` control steps, as
+    :func:`~snakelab.tasks.wall_following.train_wall_following` does
+    (:func:`snakelab.tasks.runner.train`).
+
+    Returns:
+        (wall s, [(episode steps, its mean |d|), …] and the final module positions, final
+        weights).
+    """
+    t0 = time.perf_counter()
+    records = train(env, steps)
+    wall = time.perf_counter() - t0
+    episodes = [(r.steps, r.metrics["mean_abs_distance"]) for r in records]
+    episodes.append((0, env.body.snake.positions))
+    return wall, episodes, np.array(network.weights, copy=True)
 
 
 def _same(a, b) -> bool:
@@ -270,16 +319,70 @@ def bench_avoidance(steps: int = 1500, repeats: int = 3, tracking_rtf: float | N
                    "mask, rewards, collisions, modulators, resets, runner", extra)
 
 
-def main(steps: int = 1500, tasks: str = "both") -> None:
-    if tasks not in ("tracking", "avoidance", "both"):
-        raise SystemExit(f"tasks must be tracking, avoidance or both, got {tasks!r}")
-    rtf = bench_tracking(steps) if tasks in ("tracking", "both") else None
-    if tasks in ("avoidance", "both"):
+def bench_wall_following(steps: int = 1500, repeats: int = 3, reference: int = 2) -> float:
+    """Time the wall-following loop; print its numbers, and ``reference`` runs with the numpy
+    renderer alternating with as many plain ones (0: none). Returns the real-time factor."""
+    from snakelab.sim2d import _render
+    from snakelab.tasks.wall_following import train_wall_following
+
+    short = train_wall_following(20, 0)                 # warm-up, and the same loop as this one
+    env, net = make_wall_environment(0)
+    same_loop = np.array_equal(wall_training(env, net, 20)[2], short.network.weights)
+
+    def extra(rtf, best):
+        print(f"  real-time factor     {rtf:8.1f} x   (goal {WALL_TARGET:.0f} x: ratio "
+              f"{rtf / WALL_TARGET:.2f})")
+        print(f"  30,000-step training {30000 * best / steps:8.1f} s   (train_wall_following's "
+              f"default; this loop is its loop: {'yes' if same_loop else 'NO'})")
+
+    res = _timed_runs(make_wall_environment, wall_training, steps, repeats, WALL_STAGES)
+    best, fastest, clock = res[0], res[1], res[2]
+    rtf = _report("wall following (DVS)", steps, repeats, *res,
+                  "distance and progress, reward, termination, resets, runner", extra)
+    sim = steps * res[4].task.params.control_period
+    dvs, wall_i = clock.spent["dvs"], fastest[0]
+    print(f"  DVS in the loop      {clock.calls['dvs'] / dvs:8.0f} frames/s (128x128); without it "
+          f"the loop would run at {sim / (wall_i - dvs):.1f} x (the DVS costs a factor "
+          f"{wall_i / (wall_i - dvs):.2f})")
+    if reference:
+        fast, slow, same, compiled = [], [], True, _render.FAST
+        for _ in range(reference):
+            r = wall_training(*make_wall_environment(0), steps)
+            fast.append(r[0])
+            _render.FAST = False
+            try:
+                q = wall_training(*make_wall_environment(0), steps)
+            finally:
+                _render.FAST = compiled
+            slow.append(q[0])
+            same &= _same(r, fastest) and _same(q, fastest)
+        print(f"  numpy renderer       {sim / min(slow):8.1f} x   against {sim / min(fast):.1f} x "
+              f"compiled, best of {reference} alternating: the kernels make the loop "
+              f"{min(slow) / min(fast):.2f} x faster (same episodes and weights: "
+              f"{'yes' if same else 'NO'})")
+    print("  status              ", "OK" if rtf >= WALL_TARGET else "BELOW GOAL")
+    return rtf
+
+
+TASKS = {"tracking": ("tracking",), "avoidance": ("avoidance",), "wall": ("wall",),
+         "both": ("tracking", "avoidance"), "all": ("tracking", "avoidance", "wall")}
+
+
+def main(steps: int = 1500, tasks: str = "all") -> None:
+    if tasks not in TASKS:
+        raise SystemExit(f"tasks must be one of {', '.join(TASKS)}, got {tasks!r}")
+    todo = TASKS[tasks]
+    rtf = bench_tracking(steps) if "tracking" in todo else None
+    if "avoidance" in todo:
         if rtf is not None:
             print()
         bench_avoidance(steps, tracking_rtf=rtf)
+    if "wall" in todo:
+        if len(todo) > 1:
+            print()
+        bench_wall_following(steps)
 
 
 if __name__ == "__main__":
     main(int(sys.argv[1]) if len(sys.argv) > 1 else 1500,
-         sys.argv[2] if len(sys.argv) > 2 else "both")
+         sys.argv[2] if len(sys.argv) > 2 else "all")

@@ -278,9 +278,13 @@ class EventAccumulator:
         Raises:
             ValueError: a frame whose shape differs from the first one's.
         """
+        self._push(events)
+        return self._sum.copy()
+
+    def _push(self, events) -> None:
         ev = np.asarray(events).astype(np.int32)
         if not self.signed:
-            ev = np.abs(ev)
+            np.abs(ev, out=ev)
         if self._sum is None:
             self._sum = np.zeros(ev.shape, np.int32)
         elif ev.shape != self._sum.shape:
@@ -289,7 +293,6 @@ class EventAccumulator:
         self._sum += ev
         if len(self._buf) > self.n_frames:
             self._sum -= self._buf.popleft()
-        return self._sum.copy()
 
     @property
     def n_stored(self) -> int:
@@ -334,6 +337,11 @@ class DVSEncoderParams:
             check.real("count_max", self.count_max, 0.0, lo_open=True)
 
 
+#: Event-frame dtypes whose values float64 holds exactly and int32 holds whole.
+_EXACT_INTS = frozenset(np.dtype(t) for t in (np.bool_, np.int8, np.int16, np.int32, np.uint8,
+                                               np.uint16))
+
+
 class DVSEncoder:
     """Accumulates DVS event frames (:class:`EventAccumulator`, polarity ignored) and turns the
     last ``n_frames`` into input rates."""
@@ -352,7 +360,12 @@ class DVSEncoder:
         Raises:
             ValueError: not a 2-D finite array, or a shape that differs from the first frame's.
         """
-        self._acc.push(check.array("events", events, (None, None)))
+        ev = events
+        if not (isinstance(ev, np.ndarray) and ev.ndim == 2 and ev.dtype in _EXACT_INTS):
+            ev = check.array("events", events, (None, None))
+        # small integers (the DVS's int8 frames) are finite and convert to float and back
+        # exactly: the check is skipped, the sum is the same
+        self._acc._push(ev)
 
     def counts(self) -> np.ndarray:
         """(rows, cols) event counts per block over the stored frames.
@@ -360,7 +373,7 @@ class DVSEncoder:
         Raises:
             ValueError: no frame added yet.
         """
-        total = self._acc.total
+        total = self._acc._sum                        # read only: no copy
         if total is None:
             raise ValueError("no event frame added yet")
         return _pool(_crop(total, self.params.crop, "events"), self.params.grid, "sum")
@@ -370,7 +383,7 @@ class DVSEncoder:
         c = self.counts()
         p = self.params
         if p.count_max is None:
-            h, w = self._acc.total.shape
+            h, w = self._acc._sum.shape
             t, b, l, r = p.crop
             block = (h - t - b) * (w - l - r) / (p.grid[0] * p.grid[1])
             cmax = 0.1 * block * p.n_frames

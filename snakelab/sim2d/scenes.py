@@ -119,6 +119,18 @@ class EightMaze:
 
     def _nearest(self, xy):
         p = np.asarray(xy, dtype=float)
+        if p.size == 2:
+            # one point: the task asks for its distance and its progress in turn (one search)
+            key = (p.shape, p.tobytes())
+            last = getattr(self, "_last", None)
+            if last is not None and last[0] == key:
+                return last[1]
+            out = self._search(p)
+            self._last = (key, out)
+            return out
+        return self._search(p)
+
+    def _search(self, p):
         q = p.reshape(-1, 2)
         rel = q[:, None, :] - self.a[None]                             # (P, 16, 2)
         s = np.clip(np.sum(rel * self.u[None], axis=2), 0.0, self.length_seg[None])

@@ -1,6 +1,8 @@
-"""The compiled camera/DVS kernels (snakelab.sim2d._render) against the numpy renderer.
+"""The fast code of the DVS path against its reference: the compiled camera/DVS kernels
+(snakelab.sim2d._render) against the numpy renderer, the event encoder's shortcut for integer
+frames against its checked path, the maze's one-point memo against a fresh search.
 
-The kernels must give bit-identical frames, depth maps, events, pooled states and, through
+The fast code must give bit-identical frames, depth maps, events, pooled states and, through
 them, whole training runs: every comparison here is ``array_equal``, never a tolerance.
 ``_render.FAST = False`` runs the numpy code (what the package does without numba).
 """
@@ -17,8 +19,8 @@ from snakelab.sim2d import _render
 from snakelab.sim2d.scenes import eight_maze
 from snakelab.tasks.scenes import tracking_arena
 
-pytestmark = pytest.mark.skipif(_render.ENGINE != "numba",
-                                reason="numba not installed: only the numpy renderer runs")
+needs_numba = pytest.mark.skipif(_render.ENGINE != "numba",
+                                 reason="numba not installed: only the numpy renderer runs")
 
 
 @pytest.fixture
@@ -63,6 +65,7 @@ def _walls_world() -> World:
     return w
 
 
+@needs_numba
 @pytest.mark.parametrize("height", [0.5, 2.0, 3.0])
 @pytest.mark.parametrize("size", [64, 128])
 def test_camera_frames_equal_the_numpy_ones_in_the_maze(height, size, numpy_path):
@@ -80,6 +83,7 @@ def test_camera_frames_equal_the_numpy_ones_in_the_maze(height, size, numpy_path
     assert compiled == len(poses)                  # the kernels drew them all (no fallback)
 
 
+@needs_numba
 @pytest.mark.parametrize("params", [CameraParams(), CameraParams(width=96, height=40,
                                                                  max_layers=2, cap=0.2),
                                     CameraParams(width=33, height=17, fov=2.0,
@@ -97,6 +101,7 @@ def test_camera_frames_equal_with_occlusion_few_layers_and_a_ball(params, numpy_
             assert np.array_equal(img, ref) and np.array_equal(depth, cam.last_depth), pose
 
 
+@needs_numba
 def test_equal_depths_fall_back_to_the_numpy_order(numpy_path):
     # two coincident walls: every ray hits both at the same depth, the numpy sort decides
     w = World()
@@ -108,11 +113,13 @@ def test_equal_depths_fall_back_to_the_numpy_order(numpy_path):
     assert np.array_equal(img, numpy_path(lambda: cam.render(w, (0.0, 0.0, 0.0))))
 
 
+@needs_numba
 def test_numpy_float32_parameters_use_the_numpy_code():
     cam = Camera(CameraParams(mount_height=np.float32(0.15)))
     assert cam._render_compiled(eight_maze().geometry(), (0.0, 0.0, 0.0)) is None
 
 
+@needs_numba
 @pytest.mark.parametrize("height", [0.5, 2.0, 3.0])
 def test_luminance_and_log_intensity_equal_the_numpy_ones(height, numpy_path):
     world, poses = _maze_poses(height)
@@ -140,6 +147,7 @@ def _dvs_run(world, poses, params=None):
     return events, counts, rates, logs
 
 
+@needs_numba
 @pytest.mark.parametrize("height", [0.5, 3.0])
 def test_dvs_events_and_pooled_state_equal_the_numpy_ones(height, numpy_path):
     world, maze = eight_maze(height), EightMaze()
@@ -159,6 +167,7 @@ def test_dvs_events_and_pooled_state_equal_the_numpy_ones(height, numpy_path):
         assert sum(int(np.abs(e).sum()) for e in fast[0]) > 10_000    # events to compare
 
 
+@needs_numba
 def test_dvs_with_a_ball_and_a_float64_threshold(numpy_path):
     arena = tracking_arena()
     x, y, yaw = arena.extras["start_pose"]
@@ -179,6 +188,7 @@ def test_dvs_with_a_ball_and_a_float64_threshold(numpy_path):
         assert all(np.array_equal(a, b) for a, b in zip(fast, ref))
 
 
+@needs_numba
 def test_interpreted_kernels_give_the_compiled_frames(monkeypatch):
     """The kernels' Python source (what runs without numba) gives the compiled numbers."""
     world, poses = _maze_poses(1.0)
@@ -199,6 +209,7 @@ def test_interpreted_kernels_give_the_compiled_frames(monkeypatch):
     assert np.array_equal(e1, e2) and e1.tolist() == [[0, 1], [-1, 0]]
 
 
+@needs_numba
 def test_wall_following_training_is_the_same_with_the_numpy_renderer(numpy_path):
     from snakelab.tasks.wall_following import train_wall_following
 
@@ -209,3 +220,36 @@ def test_wall_following_training_is_the_same_with_the_numpy_renderer(numpy_path)
     assert [(e["steps"], e["mean_abs_distance"]) for e in fast.episodes] == \
         [(e["steps"], e["mean_abs_distance"]) for e in ref.episodes]
     assert not np.array_equal(fast.weights[0], fast.weights[-1])       # it learned something
+
+
+def test_encoder_takes_integer_frames_as_the_checked_float_ones():
+    rng = np.random.default_rng(5)
+    frames = rng.integers(-1, 2, (14, 128, 128))
+    for dtype in (np.int8, np.int16, np.int32, np.uint8, np.bool_):
+        fast, checked = DVSEncoder(), DVSEncoder()
+        for f in frames:
+            f = np.abs(f).astype(dtype) if dtype in (np.uint8, np.bool_) else f.astype(dtype)
+            fast.add(f)
+            checked.add(f.astype(float))                 # through check.array
+            assert np.array_equal(fast.counts(), checked.counts())
+            assert np.array_equal(fast.rates(), checked.rates())
+    enc = DVSEncoder()
+    enc.add(np.zeros((128, 128), np.int8))
+    with pytest.raises(ValueError, match="shape"):
+        enc.add(np.zeros((64, 128), np.int8))
+    with pytest.raises(ValueError, match="shape"):
+        enc.add(np.zeros((2, 128, 128), np.int8))
+    with pytest.raises(ValueError, match="finite"):
+        enc.add(np.full((128, 128), np.nan))
+
+
+def test_maze_one_point_memo_gives_the_search_result():
+    maze = EightMaze()
+    rng = np.random.default_rng(9)
+    pts = rng.uniform(-30, 30, (60, 2))
+    fresh = EightMaze()
+    for p in np.repeat(pts, 2, axis=0):                  # each point twice, then the next one
+        assert np.array_equal(maze.signed_distance(p), fresh.signed_distance(p[None])[0])
+        assert np.array_equal(maze.progress(p, -1), fresh.progress(p[None], -1)[0])
+        assert np.array_equal(maze.progress(tuple(p)), fresh.progress(p[None])[0])
+        assert maze.signed_distance(p).shape == () and maze.signed_distance(p[None]).shape == (1,)

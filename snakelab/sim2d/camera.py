@@ -20,6 +20,13 @@ produces brightness changes (DVS events, :mod:`snakelab.sim2d.dvs`) and walls of
 heights differ in their top edge and their number of bands. The shading is this package's
 choice: the thesis's simulator (Gazebo in the NRP) renders with its own lights.
 
+With numba, scenes of walls and boxes render through compiled kernels
+(:mod:`snakelab.sim2d._render`: one pass per frame, no (H, W) temporaries) that do the numpy
+code's arithmetic in its order and precision, so the frames are bit-identical; scenes with
+cylinders, frames where a ray meets two walls at exactly the same depth, and cameras whose
+parameters are not Python numbers render with the numpy code (``Camera._render_numpy``, the
+reference), and so does everything without numba. The ball is drawn in numpy either way.
+
 Units: m, rad; images are float32 RGB in [0, 1], shape (H, W, 3), row 0 at the top, column 0 at
 the left.
 """

@@ -14,6 +14,10 @@ frames). :func:`dvs_events` computes it for two frames;
 :class:`DVS` renders a 128×128 frame (Table A.5) with the head camera
 (:class:`~snakelab.sim2d.camera.Camera`) at each step and returns the events against the previous
 frame. Both use the same rule (:func:`log_intensity`, ``_polarity``), so they agree exactly.
+With numba, :meth:`DVS.step` takes the luminance straight from the camera's compiled kernels
+(no RGB image, no checks of a frame that is valid by construction) and applies the event rule
+in one compiled loop (:mod:`snakelab.sim2d._render`); the logarithm stays numpy's, and the
+events are bit-identical to the numpy path's.
 
 The sensor produces event frames only; condensing the last ten of them into one input image
 (§6.5) is encoding: :class:`snakelab.coding.EventAccumulator`, :class:`snakelab.coding.DVSEncoder`.

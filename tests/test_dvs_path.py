@@ -17,7 +17,7 @@ from snakelab.sim2d import (DVS, Camera, CameraParams, DVSSensorParams, EightMaz
                             log_intensity, luminance)
 from snakelab.sim2d import _render
 from snakelab.sim2d.scenes import eight_maze
-from snakelab.tasks.scenes import tracking_arena
+from snakelab.tasks.scenes import obstacle_training, tracking_arena, two_rooms
 
 needs_numba = pytest.mark.skipif(_render.ENGINE != "numba",
                                  reason="numba not installed: only the numpy renderer runs")
@@ -55,13 +55,16 @@ def _maze_poses(height: float) -> tuple[World, list]:
 
 def _walls_world() -> World:
     """Walls of different heights one behind the other (occlusion; more hits per column than
-    the camera keeps layers), a low wall close by and a box."""
+    the camera keeps layers), a low wall close by, a box and cylinders."""
     w = World()
     for i, h in enumerate((0.3, 0.8, 1.6, 0.5, 2.5, 1.0, 3.0, 0.2, 4.0, 1.2)):
         w.add_wall([(2.0 + 1.5 * i, -3.0 + 0.3 * i), (2.0 + 1.5 * i, 3.0 - 0.2 * i)], height=h,
                    color=(0.3 + 0.05 * i, 0.6, 0.9 - 0.05 * i))
     w.add_wall([(1.0, -0.5), (1.0, -4.0)], height=0.4)
     w.add_box((0.6, 1.5), size=(0.4, 0.8), yaw=0.3, height=0.7)
+    w.add_cylinder((3.0, 0.5), radius=0.4, height=1.8)           # in front of the walls
+    w.add_cylinder((1.6, -1.2), radius=0.25, height=0.3)
+    w.add_cylinder((8.0, 1.0), radius=1.0, height=5.0)           # between them
     return w
 
 
@@ -88,17 +91,21 @@ def test_camera_frames_equal_the_numpy_ones_in_the_maze(height, size, numpy_path
                                                                  max_layers=2, cap=0.2),
                                     CameraParams(width=33, height=17, fov=2.0,
                                                  mount_height=0.6, max_depth=9.0)])
-def test_camera_frames_equal_with_occlusion_few_layers_and_a_ball(params, numpy_path):
+def test_camera_frames_equal_with_occlusion_cylinders_few_layers_and_a_ball(params, numpy_path):
     rng = np.random.default_rng(3)
     cam = Camera(params)
-    arena = tracking_arena()
-    arena.update_target(4.0)
-    for world in (_walls_world(), arena):
+    scenes = [tracking_arena(), obstacle_training(), two_rooms()]
+    for w in scenes:
+        w.update_target(4.0)
+    for world in (_walls_world(), *scenes):
+        compiled = 0
         for _ in range(25):
             pose = (rng.uniform(-1.5, 1.5), rng.uniform(-2.0, 2.0), rng.uniform(-1.2, 1.2))
             img, depth = cam.render(world, pose), cam.last_depth
+            compiled += cam._render_compiled(world.geometry(), cam.optical_centre(pose)) is not None
             ref = numpy_path(lambda: cam.render(world, pose))
             assert np.array_equal(img, ref) and np.array_equal(depth, cam.last_depth), pose
+        assert compiled == 25
 
 
 @needs_numba
@@ -165,6 +172,18 @@ def test_dvs_events_and_pooled_state_equal_the_numpy_ones(height, numpy_path):
             assert all(np.array_equal(u, v) for u, v in zip(a, b))
         assert fast[0][-1].dtype == np.int8
         assert sum(int(np.abs(e).sum()) for e in fast[0]) > 10_000    # events to compare
+
+
+@needs_numba
+def test_dvs_events_equal_among_walls_boxes_and_cylinders(numpy_path):
+    world = _walls_world()
+    poses = [(-0.5 + 0.05 * i, 0.4 * math.sin(0.2 * i), 0.3 * math.sin(0.15 * i))
+             for i in range(40)]
+    fast = _dvs_run(world, poses)
+    ref = numpy_path(lambda: _dvs_run(world, poses))
+    for a, b in zip(fast, ref):
+        assert all(np.array_equal(u, v) for u, v in zip(a, b))
+    assert sum(int(np.abs(e).sum()) for e in fast[0]) > 10_000
 
 
 @needs_numba

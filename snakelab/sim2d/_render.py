@@ -1,23 +1,27 @@
 """Compiled loops of the head camera and the DVS (:mod:`snakelab.sim2d.camera`,
 :mod:`snakelab.sim2d.dvs`): the same arithmetic as their numpy code, one pass per frame.
 
-The numpy renderer (``Camera._render_numpy``) builds the image from (W, K) ray–segment arrays
+The numpy renderer (``Camera._render_numpy``) builds the image from (W, K) ray–object arrays
 and (H, W) temporaries; these kernels compute the same numbers column by column without them:
 
-- :func:`segment_layers`: per column, the ray–segment hits nearer than ``max_depth``, the
-  nearest ``max_layers`` of them sorted by depth (the numpy code's ``argpartition`` +
-  ``argsort``). Two hits at exactly the same depth make the numpy order implementation-defined,
-  so the kernel reports them and the camera renders that frame with the numpy code.
+- :func:`segment_layers`: per column, the ray–segment hits (and the ray–circle hits, computed
+  in numpy) nearer than ``max_depth``, the nearest ``max_layers`` of them sorted by depth (the
+  numpy code's ``argpartition`` + ``argsort``). Two hits at exactly the same depth make the
+  numpy order implementation-defined, so the kernel reports them and the camera renders that
+  frame with the numpy code.
 - :func:`fog_exponent`: the argument of the distance fog's exp per layer (the exp in numpy).
-- :func:`fill_frame`: sky, floor checkerboard and the wall layers of every column (occlusion,
-  texture, cap, shading) into a float32 RGB image and a depth map; optionally the luminance
-  (ITU-R BT.601, in float32 as :func:`~snakelab.sim2d.camera.luminance` computes it).
+- :func:`fill_frame`: sky, floor checkerboard and the wall and cylinder layers of every column
+  (occlusion, texture, cap, shading) into a float32 RGB image and a depth map; optionally the
+  luminance (ITU-R BT.601, in float32 as :func:`~snakelab.sim2d.camera.luminance` computes
+  it), without the image.
 - :func:`polarity`: the DVS event rule on two log-intensity frames.
 
 Every product, sum and rounding is done in the order and precision of the numpy code, so the
-results are bit-identical (``tests/test_render_kernels.py`` compares them on many scenes and
-poses). The transcendental functions (the fog's ``exp``, the DVS's ``log``) stay in numpy,
-whose implementations can differ from the C library's in the last bit.
+results are bit-identical (``tests/test_dvs_path.py`` compares them on many scenes and
+poses). The transcendental functions (the fog's ``exp``, a cylinder's ``arctan2`` and ``cos``,
+the DVS's ``log``) stay in numpy, on arrays of the numpy code's shapes: their implementations
+can differ from the C library's in the last bit. The ball is drawn by the numpy code after the
+kernels.
 
 :data:`FAST` says whether the camera uses these kernels: only when numba compiles them
 (``ENGINE == "numba"``); interpreted, they would be far slower than numpy. Tests set it to
@@ -40,18 +44,47 @@ __all__ = ["FAST", "fill_frame", "fog_exponent", "polarity", "segment_layers"]
 FAST = ENGINE == "numba"
 
 
-@_jit
-def segment_layers(cx, cy, dx, dy, seg, max_depth, depth, coord, index, count):
-    """Per ray w (origin (cx, cy), direction (dx[w], dy[w])), the segments it hits at
-    0 < t ≤ max_depth, nearest first.
+@_inline
+def _keep(depth, coord, index, w, kept, t, s, k):
+    """Insert hit (t, s, k) into ray w's sorted list of ``kept`` hits (at most depth.shape[1]).
+    Returns the new length and whether t equals a kept t (or the dropped last one)."""
+    L = depth.shape[1]
+    if kept == L:
+        last = depth[w, L - 1]
+        if t > last:
+            return kept, False
+        if t == last:
+            return kept, True
+        j = L - 1
+    else:
+        j = kept
+        kept += 1
+    while j > 0 and depth[w, j - 1] > t:
+        depth[w, j] = depth[w, j - 1]
+        coord[w, j] = coord[w, j - 1]
+        index[w, j] = index[w, j - 1]
+        j -= 1
+    depth[w, j] = t
+    coord[w, j] = s
+    index[w, j] = k
+    return kept, j > 0 and depth[w, j - 1] == t
 
-    Writes depth[w, j] (t, ``inf`` past the hits), coord[w, j] (the position s ∈ [0, 1] along
-    the segment), index[w, j] (the segment) for the nearest ``depth.shape[1]`` hits, and
-    count[w] (all hits of ray w). Returns ``True`` when two kept hits of a ray (or the last kept
-    one and a dropped one) have exactly the same t (their order is then not defined).
+
+@_jit
+def segment_layers(cx, cy, dx, dy, seg, circ_t, max_depth, depth, coord, index, count):
+    """Per ray w (origin (cx, cy), direction (dx[w], dy[w])), the segments and circles it hits
+    at 0 < t ≤ max_depth, nearest first.
+
+    ``circ_t`` (W, C) holds the rays' circle hits (``inf``: a miss; the numpy code's
+    ``_circ_hits``). Writes depth[w, j] (t, ``inf`` past the hits), coord[w, j] (for a segment
+    the position s ∈ [0, 1] along it), index[w, j] (segment k, or circle c as K + c) for the
+    nearest ``depth.shape[1]`` hits, and count[w] (all hits of ray w). Returns ``True`` when
+    two kept hits of a ray (or the last kept one and a dropped one) have exactly the same t
+    (their order is then not defined).
     """
     W = dx.shape[0]
     K = seg.shape[0]
+    C = circ_t.shape[1]
     L = depth.shape[1]
     tie = False
     for w in range(W):
@@ -75,27 +108,15 @@ def segment_layers(cx, cy, dx, dy, seg, max_depth, depth, coord, index, count):
             if not t <= max_depth:                 # far (or inf): a miss
                 continue
             cnt += 1
-            if kept == L:
-                last = depth[w, L - 1]
-                if t > last:
-                    continue
-                if t == last:
-                    tie = True
-                    continue
-                j = L - 1
-            else:
-                j = kept
-                kept += 1
-            while j > 0 and depth[w, j - 1] > t:
-                depth[w, j] = depth[w, j - 1]
-                coord[w, j] = coord[w, j - 1]
-                index[w, j] = index[w, j - 1]
-                j -= 1
-            if j > 0 and depth[w, j - 1] == t:
-                tie = True
-            depth[w, j] = t
-            coord[w, j] = s
-            index[w, j] = k
+            kept, same = _keep(depth, coord, index, w, kept, t, s, k)
+            tie = tie or same
+        for c in range(C):
+            t = circ_t[w, c]
+            if not t <= max_depth:
+                continue
+            cnt += 1
+            kept, same = _keep(depth, coord, index, w, kept, t, 0.0, K + c)
+            tie = tie or same
         for j in range(kept, L):
             depth[w, j] = np.inf
             coord[w, j] = 0.0
@@ -124,13 +145,15 @@ def _mod2(x):
 
 @_jit
 def fill_frame(cx, cy, dx, dy, row_slope, n, depth_l, coord_l, index_l, fog, fog_floor,
-               seg_len, seg_shade, seg_height, seg_color,
+               seg_len, seg_shade, seg_height, seg_color, circ_tex, circ_shade, circ_height,
+               circ_color,
                focal, mount_height, inv_stripe, cap, texture_low, texture_step, cap_brightness,
                floor_row0, floor_z, floor_base, floor_amp, floor_tint, sky,
                label, layer, img, want_img, depth, lum, want_lum):
     """Render one frame: sky, floor, and the first ``n`` wall layers of every column
     (:func:`segment_layers`' output; ``fog`` (W, n) the exp of :func:`fog_exponent`: the fog
-    factor is fog_floor + (1 − fog_floor)·fog).
+    factor is fog_floor + (1 − fog_floor)·fog). A segment's texture coordinate is s·length,
+    its shade per segment; a circle's (``circ_tex``, ``circ_shade``, (W, C)) per ray.
 
     Writes depth (H, W) (m, ``inf`` for the sky), with ``want_img`` img (H, W, 3) float32 and
     with ``want_lum`` lum (H, W) float32 (0.299 R + 0.587 G + 0.114 B in float32, from the
@@ -158,7 +181,11 @@ def fill_frame(cx, cy, dx, dy, row_slope, n, depth_l, coord_l, index_l, fog, fog
             if not math.isfinite(z):
                 break
             k = index_l[w, j]
-            hk = seg_height[k]
+            K = seg_height.shape[0]
+            if k < K:
+                hk = seg_height[k]
+            else:
+                hk = circ_height[k - K]
             top = np.ceil(c0 - focal * (hk - mount_height) / z)
             bot = np.floor(c0 + fmh / z)
             stop = min(bot + 1, prev)
@@ -167,12 +194,21 @@ def fill_frame(cx, cy, dx, dy, row_slope, n, depth_l, coord_l, index_l, fog, fog
             b0 = int(min(max(stop, 0.0), H))
             if a0 >= b0:
                 continue
-            sf = seg_shade[k] * (fog_floor + (1.0 - fog_floor) * fog[w, j])
+            f = fog_floor + (1.0 - fog_floor) * fog[w, j]
+            if k < K:
+                sf = seg_shade[k] * f
+                layer[w, j, 1] = seg_color[k, 0] * sf
+                layer[w, j, 2] = seg_color[k, 1] * sf
+                layer[w, j, 3] = seg_color[k, 2] * sf
+                layer[w, j, 4] = np.floor(coord_l[w, j] * seg_len[k] * inv_stripe)
+            else:
+                c = k - K
+                sf = circ_shade[w, c] * f
+                layer[w, j, 1] = circ_color[c, 0] * sf
+                layer[w, j, 2] = circ_color[c, 1] * sf
+                layer[w, j, 3] = circ_color[c, 2] * sf
+                layer[w, j, 4] = np.floor(circ_tex[w, c] * inv_stripe)
             layer[w, j, 0] = z
-            layer[w, j, 1] = seg_color[k, 0] * sf
-            layer[w, j, 2] = seg_color[k, 1] * sf
-            layer[w, j, 3] = seg_color[k, 2] * sf
-            layer[w, j, 4] = np.floor(coord_l[w, j] * seg_len[k] * inv_stripe)
             layer[w, j, 5] = hk - cap
             for v in range(a0, b0):
                 label[v, w] = j

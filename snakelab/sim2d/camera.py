@@ -20,12 +20,12 @@ produces brightness changes (DVS events, :mod:`snakelab.sim2d.dvs`) and walls of
 heights differ in their top edge and their number of bands. The shading is this package's
 choice: the thesis's simulator (Gazebo in the NRP) renders with its own lights.
 
-With numba, scenes of walls and boxes render through compiled kernels
-(:mod:`snakelab.sim2d._render`: one pass per frame, no (H, W) temporaries) that do the numpy
-code's arithmetic in its order and precision, so the frames are bit-identical; scenes with
-cylinders, frames where a ray meets two walls at exactly the same depth, and cameras whose
-parameters are not Python numbers render with the numpy code (``Camera._render_numpy``, the
-reference), and so does everything without numba. The ball is drawn in numpy either way.
+With numba, frames render through compiled kernels (:mod:`snakelab.sim2d._render`: one pass
+per frame, no (H, W) temporaries) that do the numpy code's arithmetic in its order and
+precision, so the frames are bit-identical; frames where a ray meets two objects at exactly
+the same depth, and cameras whose parameters are not Python numbers, render with the numpy
+code (``Camera._render_numpy``, the reference), and so does everything without numba. The
+ball is drawn in numpy either way.
 
 Units: m, rad; images are float32 RGB in [0, 1], shape (H, W, 3), row 0 at the top, column 0 at
 the left.
@@ -264,9 +264,9 @@ class Camera:
         """The frame from the compiled kernels (:mod:`snakelab.sim2d._render`): (img float32
         (H, W, 3), depth (H, W), ``None``), without the ball, or with ``lum`` (``None``, depth,
         the luminance float32 (H, W)); or
-        ``None`` when the kernels do not cover the scene (circles), the parameters (not Python
-        numbers) or the frame (two hits at the same depth), and the numpy code renders it."""
-        if len(g.circles) or not self._compiled:
+        ``None`` when the kernels do not cover the parameters (not Python numbers) or the frame
+        (two hits at the same depth), and the numpy code renders it."""
+        if not self._compiled:
             return None
         p = self.params
         sh = p.shading
@@ -277,8 +277,21 @@ class Camera:
         dx, dy = c - s * a, s + c * a                   # forward + a·left, (W,)
         zl, sl, il, cnt = self._layer_buffers
         n = 0
-        if len(g.segments):
-            if _kernels.segment_layers(cx, cy, dx, dy, g.segments, float(p.max_depth),
+        if len(g.circles):
+            # the cylinders' hits, texture and shade as the numpy code computes them
+            ct = _circ_hits(cx, cy, dx, dy, g.circles)
+            tt = np.where(np.isfinite(ct), ct, 0.0)
+            ang = np.arctan2(cy + tt * dy[:, None] - g.circles[:, 1],
+                             cx + tt * dx[:, None] - g.circles[:, 0])
+            ctex = ang * g.circles[:, 2]
+            cshade = (sh.cylinder_ambient
+                      + sh.cylinder_diffuse * np.abs(np.cos(ang - sh.light_azimuth)))
+            ch, cc = g.circle_height, g.circle_color
+        else:
+            ct = ctex = cshade = self._empty_fog
+            ch, cc = self._empty, self._empty3
+        if len(g.segments) or len(g.circles):
+            if _kernels.segment_layers(cx, cy, dx, dy, g.segments, ct, float(p.max_depth),
                                        zl, sl, il, cnt):
                 return None                             # a tie: the numpy order decides
             n = int(min(p.max_layers, cnt.max()))
@@ -297,8 +310,8 @@ class Camera:
         out = np.empty((H, W), np.float32) if lum else self._empty2
         label, layer = self._scratch(n)
         _kernels.fill_frame(cx, cy, dx, dy, self.row_slope, n, zl, sl, il, fog,
-                            float(sh.fog_floor), seg_len,
-                            seg_shade, seg_h, seg_c, float(p.focal), float(p.mount_height),
+                            float(sh.fog_floor), seg_len, seg_shade, seg_h, seg_c, ctex, cshade,
+                            ch, cc, float(p.focal), float(p.mount_height),
                             1 / p.stripe, float(p.cap), float(sh.texture_low),
                             float(sh.texture_step), float(sh.cap_brightness), self._floor_row0,
                             self._floor_z, self._floor_base_r, self._floor_amp_r,

@@ -1,6 +1,9 @@
 """Compiled loops of the head camera and the DVS (:mod:`snakelab.sim2d.camera`,
 :mod:`snakelab.sim2d.dvs`): the same arithmetic as their numpy code, one pass per frame.
 
+The wall-following task (thesis §6.5) renders a 128×128 event frame (Table A.5) every 50 ms
+control step (Table A.2); with the numpy renderer that frame was most of the training's time.
+
 The numpy renderer (``Camera._render_numpy``) builds the image from (W, K) ray–object arrays
 and (H, W) temporaries; these kernels compute the same numbers column by column without them:
 

@@ -163,6 +163,30 @@ def test_space_with_other_bodies_falls_back_to_per_body_access():
     assert sim._bound is not None
 
 
+def test_batch_step_in_a_world_with_walls_is_bit_identical_and_keeps_them_still():
+    # walls and obstacles hang on the space's static body, which the batch records list too:
+    # it is written back as it is, and the snake in a walled world steps through the batch
+    from snakelab.sim2d import World
+
+    def walled():
+        w = World()
+        w.space.static_body.position = (0.25, -0.125)             # kept where it is
+        w.add_wall([(-4.0, 0.9), (4.0, 0.9)], height=1.0)         # the snake runs into it
+        w.add_box((1.5, -1.2), size=(0.6, 0.6), height=0.5)
+        w.add_cylinder((-2.0, -1.0), radius=0.3)
+        return w, w.add_snake(head_pose=(0.0, 0.0, 0.5))
+
+    (wa, a), (wb, b) = walled(), walled()
+    ra, rb = _drive(a, 800), _drive(b, 800, through_bodies=True)
+    assert a._bound is not None and a._static_row >= 0       # batch access, the static body in it
+    for field in ("positions", "yaw", "joint_angles", "commanded", "torques"):
+        assert np.array_equal(getattr(ra, field), getattr(rb, field)), field
+    assert wa.collisions() and len(wa.collisions()) == len(wb.collisions())   # contacts happened
+    static = wa.space.static_body
+    assert tuple(static.position) == (0.25, -0.125) and static.angle == 0.0
+    assert static.torque == 0.0
+
+
 def test_snake_copies_and_pickles():
     import copy
     import pickle

@@ -330,21 +330,37 @@ class Snake2D:
     def _bind_batch(self, ids: bytes) -> None:
         """Find the record of every module and anchor among the batch records with body ids
         ``ids`` (bodies in the order the space iterates them). Batch access is used only while
-        the space holds the snake's bodies and nothing else, since ``set_space_bodies`` writes
-        every body."""
-        row = {bid: k for k, bid in enumerate(memoryview(ids).cast("P").tolist())}
+        the space holds the snake's bodies and, besides them, at most the space's static body
+        (the one a :class:`~snakelab.sim2d.World`'s walls and obstacles are attached to, listed
+        once it has shapes), since ``set_space_bodies`` writes every body: the static body's
+        record is given its own position and torque back at every step (a no-op)."""
+        order = memoryview(ids).cast("P").tolist()
+        row = {bid: k for k, bid in enumerate(order)}
         mine = [b.id for b in self.modules] + [a.id for a in self._anchors]
+        static = self.space.static_body
+        extra = set(row) - set(mine)
         self._bound = None
-        if len(row) != len(mine) or set(row) != set(mine):
+        if (len(row) != len(order) or not set(mine) <= set(row) or not extra <= {static.id}
+                or (extra and tuple(static.center_of_gravity) != (0.0, 0.0))):
             self._unbound = ids
             return
         m = len(self.modules)
         self._rows = np.array([row[i] for i in mine[:m]], dtype=np.int64)
         self._anchor_rows = np.array([row[i] for i in mine[m:]], dtype=np.int64)
-        self._set_arr = np.zeros(len(mine) * _S_STRIDE)
+        self._static_row = row.get(static.id, -1)
+        self._set_arr = np.zeros(len(order) * _S_STRIDE)
         self._set_buf = _batch.Buffer()
         self._set_buf.set_float_buf(self._set_arr)
         self._bound, self._unbound = ids, None
+
+    def _keep_static(self, state: np.ndarray) -> None:
+        """Write the static body's record as it is (position read this step, its torque)."""
+        k = self._static_row
+        src, dst = k * _G_STRIDE + _G_POS, k * _S_STRIDE
+        out = self._set_arr
+        out[dst + _S_POS] = state[src]
+        out[dst + _S_POS + 1] = state[src + 1]
+        out[dst + _S_TAU] = self.space.static_body.torque
 
     def _batch_state(self) -> np.ndarray | None:
         """The batch records (angle, x, y, w per body) now, or ``None`` when batch access does
@@ -447,6 +463,8 @@ class Snake2D:
         if status:                       # bad commands: nothing written, raise the full message
             self._step_bodies(tgt, ff, rates)
             return
+        if self._static_row >= 0:
+            self._keep_static(state)
         _batch.set_space_bodies(self.space, _SET, self._set_buf)
         self._advance(tgt, tau)
 

@@ -34,7 +34,9 @@ therefore reads every module's state in one call of pymunk's batch API
 (:func:`_servo_torques`, numba when installed) and writes the torques and the wheel anchors back
 in one ``set_space_bodies`` call. The loop does the same floating-point operations in the same
 order as the array formulas in its docstring, so the trajectories are the same bit for bit as
-with per-body property access, which is still used when the space holds bodies of its own.
+with per-body property access, which is still used when the space holds bodies of its own
+(walls and obstacles on the space's static body do not count: its record is written back
+unchanged).
 """
 
 from __future__ import annotations
@@ -364,7 +366,7 @@ class Snake2D:
 
     def _batch_state(self) -> np.ndarray | None:
         """The batch records (angle, x, y, w per body) now, or ``None`` when batch access does
-        not apply (the space holds other bodies)."""
+        not apply (the space holds other bodies than the snake's and its static body)."""
         buf = self._get_buf
         buf.clear()
         _batch.get_space_bodies(self.space, _GET, buf)

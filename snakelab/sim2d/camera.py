@@ -20,6 +20,13 @@ produces brightness changes (DVS events, :mod:`snakelab.sim2d.dvs`) and walls of
 heights differ in their top edge and their number of bands. The shading is this package's
 choice: the thesis's simulator (Gazebo in the NRP) renders with its own lights.
 
+With numba, frames render through compiled kernels (:mod:`snakelab.sim2d._render`: one pass
+per frame, no (H, W) temporaries) that do the numpy code's arithmetic in its order and
+precision, so the frames are bit-identical; frames where a ray meets two objects at exactly
+the same depth, and cameras whose parameters are not Python numbers, render with the numpy
+code (``Camera._render_numpy``, the reference), and so does everything without numba. The
+ball is drawn in numpy either way.
+
 Units: m, rad; images are float32 RGB in [0, 1], shape (H, W, 3), row 0 at the top, column 0 at
 the left.
 """
@@ -32,6 +39,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from snakelab import _validate as check
+from snakelab.sim2d import _render as _kernels
 from snakelab.sim2d.rays import _circ_hits, _pose, _seg_hits
 from snakelab.sim2d.world import Geometry, World
 
@@ -189,6 +197,24 @@ class Camera:
         self._floor_amp = (FLOOR_COLORS[1] - FLOOR_COLORS[0]) * fade
         self._floor_tint = np.array(sh.floor_tint)
         self._ball_light = np.array(sh.ball_light)
+        # for the compiled kernels (snakelab.sim2d._render): per-row floor terms, buffers
+        self._floor_z = np.ascontiguousarray(self._floor_zc[:, 0])
+        self._floor_base_r = np.ascontiguousarray(self._floor_base[:, 0])
+        self._floor_amp_r = np.ascontiguousarray(self._floor_amp[:, 0])
+        self._sky = np.array(SKY_COLOR)
+        L = p.max_layers
+        self._layer_buffers = (np.empty((p.width, L)), np.empty((p.width, L)),
+                               np.empty((p.width, L), np.int64), np.empty(p.width, np.int64))
+        self._empty, self._empty2 = np.empty(0), np.empty((0, 0), np.float32)
+        self._empty3, self._empty_fog = np.empty((0, 3)), np.empty((0, 0))
+        self._empty_img = np.empty((0, 0, 3), np.float32)
+        self._label = self._layer = None
+        # the kernels do the numpy code's arithmetic in float64: exact for parameters that are
+        # Python (or numpy float64) numbers; others (numpy float32, …) round differently in
+        # numpy's promotion rules, and their frames are rendered with the numpy code
+        self._compiled = all(type(v) in (int, float, np.float64) for v in (
+            p.mount_height, p.max_depth, p.stripe, p.cap, sh.fog_floor, sh.fog_distance,
+            sh.texture_low, sh.texture_step, sh.cap_brightness))
 
     # -- geometry ----------------------------------------------------------------------------
     def optical_centre(self, pose) -> tuple[float, float, float]:
@@ -225,6 +251,84 @@ class Camera:
         return self._render(world.geometry(), world.target_state(), self.optical_centre(pose))
 
     def _render(self, g: Geometry, target, cam) -> np.ndarray:
+        cx, cy, yaw = cam
+        c, s = math.cos(yaw), math.sin(yaw)
+        frame = self._render_compiled(g, cam) if _kernels.FAST else None
+        img, depth = frame[:2] if frame is not None else self._render_numpy(g, cam)
+        if target is not None:
+            self._ball(img, depth, target, cx, cy, c, s)
+        self.last_depth = depth
+        return img
+
+    def _render_compiled(self, g: Geometry, cam, lum: bool = False):
+        """The frame from the compiled kernels (:mod:`snakelab.sim2d._render`): (img float32
+        (H, W, 3), depth (H, W), ``None``), without the ball, or with ``lum`` (``None``, depth,
+        the luminance float32 (H, W)); or
+        ``None`` when the kernels do not cover the parameters (not Python numbers) or the frame
+        (two hits at the same depth), and the numpy code renders it."""
+        if not self._compiled:
+            return None
+        p = self.params
+        sh = p.shading
+        H, W = p.height, p.width
+        cx, cy, yaw = cam
+        c, s = math.cos(yaw), math.sin(yaw)
+        a = self.col_slope
+        dx, dy = c - s * a, s + c * a                   # forward + a·left, (W,)
+        zl, sl, il, cnt = self._layer_buffers
+        n = 0
+        if len(g.circles):
+            # the cylinders' hits, texture and shade as the numpy code computes them
+            ct = _circ_hits(cx, cy, dx, dy, g.circles)
+            tt = np.where(np.isfinite(ct), ct, 0.0)
+            ang = np.arctan2(cy + tt * dy[:, None] - g.circles[:, 1],
+                             cx + tt * dx[:, None] - g.circles[:, 0])
+            ctex = ang * g.circles[:, 2]
+            cshade = (sh.cylinder_ambient
+                      + sh.cylinder_diffuse * np.abs(np.cos(ang - sh.light_azimuth)))
+            ch, cc = g.circle_height, g.circle_color
+        else:
+            ct = ctex = cshade = self._empty_fog
+            ch, cc = self._empty, self._empty3
+        if len(g.segments) or len(g.circles):
+            if _kernels.segment_layers(cx, cy, dx, dy, g.segments, ct, float(p.max_depth),
+                                       zl, sl, il, cnt):
+                return None                             # a tie: the numpy order decides
+            n = int(min(p.max_layers, cnt.max()))
+        if n > 0:
+            # the fog's exp in numpy, on a (W, n) array like the numpy code's
+            fog = np.empty((W, n))
+            _kernels.fog_exponent(zl, float(sh.fog_distance), fog)
+            np.exp(fog, out=fog)
+            seg_len, seg_shade = self._seg_len(g), self._seg_shade(g)
+            seg_h, seg_c = g.segment_height, g.segment_color
+        else:
+            seg_len = seg_shade = seg_h = self._empty
+            fog, seg_c = self._empty_fog, self._empty3
+        img = self._empty_img if lum else np.empty((H, W, 3), np.float32)
+        depth = np.empty((H, W))
+        out = np.empty((H, W), np.float32) if lum else self._empty2
+        label, layer = self._scratch(n)
+        _kernels.fill_frame(cx, cy, dx, dy, self.row_slope, n, zl, sl, il, fog,
+                            float(sh.fog_floor), seg_len, seg_shade, seg_h, seg_c, ctex, cshade,
+                            ch, cc, float(p.focal), float(p.mount_height),
+                            1 / p.stripe, float(p.cap), float(sh.texture_low),
+                            float(sh.texture_step), float(sh.cap_brightness), self._floor_row0,
+                            self._floor_z, self._floor_base_r, self._floor_amp_r,
+                            self._floor_tint, self._sky, label, layer, img, not lum, depth,
+                            out, lum)
+        return (None if lum else img), depth, (out if lum else None)
+
+    def _scratch(self, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """The kernels' scratch arrays: a row label per pixel, 6 numbers per wall layer."""
+        p = self.params
+        if self._label is None:
+            self._label = np.empty((p.height, p.width), np.int32)
+            self._layer = np.empty((p.width, p.max_layers, 6))
+        return self._label, self._layer
+
+    def _render_numpy(self, g: Geometry, cam) -> tuple[np.ndarray, np.ndarray]:
+        """The reference renderer (numpy): img float32 (H, W, 3) and depth, without the ball."""
         p = self.params
         sh = p.shading
         H, W = p.height, p.width
@@ -309,11 +413,7 @@ class Camera:
                 wall = lcol[lin] * pattern[..., None]
                 img = np.where(hit[..., None], wall, img)
                 depth = np.where(hit, z, depth)
-        img = img.astype(np.float32)
-        if target is not None:
-            self._ball(img, depth, target, cx, cy, c, s)
-        self.last_depth = depth
-        return img
+        return img.astype(np.float32), depth
 
     def _seg_len(self, g: Geometry) -> np.ndarray:
         if getattr(self, "_cache_g", None) is not g:

@@ -271,10 +271,7 @@ class Camera:
         p = self.params
         sh = p.shading
         H, W = p.height, p.width
-        cx, cy, yaw = cam
-        c, s = math.cos(yaw), math.sin(yaw)
-        a = self.col_slope
-        dx, dy = c - s * a, s + c * a                   # forward + a·left, (W,)
+        cx, cy, dx, dy = self._rays(cam)
         zl, sl, il, cnt = self._layer_buffers
         n = 0
         if len(g.circles):
@@ -327,15 +324,20 @@ class Camera:
             self._layer = np.empty((p.width, p.max_layers, 6))
         return self._label, self._layer
 
+    def _rays(self, cam) -> tuple[float, float, np.ndarray, np.ndarray]:
+        """The camera's position and every column's ray direction, forward + a·left ((W,) each,
+        not normalised), for a camera pose (x, y, yaw)."""
+        cx, cy, yaw = cam
+        c, s = math.cos(yaw), math.sin(yaw)
+        a = self.col_slope
+        return cx, cy, c - s * a, s + c * a
+
     def _render_numpy(self, g: Geometry, cam) -> tuple[np.ndarray, np.ndarray]:
         """The reference renderer (numpy): img float32 (H, W, 3) and depth, without the ball."""
         p = self.params
         sh = p.shading
         H, W = p.height, p.width
-        cx, cy, yaw = cam
-        c, s = math.cos(yaw), math.sin(yaw)
-        a = self.col_slope
-        dx, dy = c - s * a, s + c * a                   # forward + a·left, (W,)
+        cx, cy, dx, dy = self._rays(cam)
         img, depth = self._floor(cx, cy, dx, dy)
         ts, tex, shade, hgt, col = [], [], [], [], []
         if len(g.segments):

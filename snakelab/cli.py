@@ -6,6 +6,7 @@
     snakelab grade PATH.ipynb [--json] [--timeout S] [--case-timeout S] [--cell-timeout S]
     snakelab train tracking [--steps N] [--seed S] [--out FILE] [--no-progress]
     snakelab train avoidance [--steps N] [--seed S] [--out FILE] [--no-progress]
+    snakelab train wall-following [--steps N] [--seed S] [--out FILE] [--no-progress]
     snakelab version
 """
 
@@ -60,7 +61,8 @@ def _cmd_course(args: argparse.Namespace) -> int:
 
 #: Per task of ``snakelab train``: the default budget of control steps and output file.
 TRAIN_DEFAULTS = {"tracking": (25_000, "tracking_network.npz"),
-                  "avoidance": (20_000, "avoidance_network.npz")}
+                  "avoidance": (20_000, "avoidance_network.npz"),
+                  "wall-following": (30_000, "wall_following_network.npz")}
 
 
 def _cmd_train(args: argparse.Namespace) -> int:
@@ -76,7 +78,8 @@ def _cmd_train(args: argparse.Namespace) -> int:
         print(f"snakelab train: --seed must be a whole number ≥ 0, got {args.seed}", file=sys.stderr)
         return 2
     command = "snakelab " + " ".join(shlex.quote(a) for a in args.argv)
-    train = _train_tracking if args.task == "tracking" else _train_avoidance
+    train = {"tracking": _train_tracking, "avoidance": _train_avoidance,
+             "wall-following": _train_wall_following}[args.task]
     train(args, command)
     print(f"network written to {args.out}")
     return 0
@@ -122,6 +125,26 @@ def _train_avoidance(args: argparse.Namespace, command: str) -> None:
           f"steps per scene {result.steps_per_scene.tolist()}")
 
 
+def _train_wall_following(args: argparse.Namespace, command: str) -> None:
+    from collections import Counter
+
+    from snakelab.tasks.wall_following import save_wall_following, train_wall_following
+
+    result = train_wall_following(args.steps, seed=args.seed, progress=not args.no_progress)
+    terminations = Counter(e["termination"] or "budget" for e in result.episodes)
+    laps = result.laps_finished()
+    n_ep = len(result.episodes)
+    save_wall_following(args.out, result.network, seed=args.seed, command=command,
+                        extra={"steps": result.steps, "episodes": n_ep,
+                               "terminations": dict(sorted(terminations.items())),
+                               "laps_finished": {"+1": laps[1], "-1": laps[-1]},
+                               "wall_seconds": round(result.wall_seconds, 1)})
+    ends = ", ".join(f"{v} {k}" for k, v in sorted(terminations.items()))
+    print(f"trained {result.steps} steps in {n_ep} episode{'s' if n_ep != 1 else ''} ({ends}); "
+          f"laps finished: {laps[1]} in the positive direction, {laps[-1]} in the negative; "
+          f"{result.wall_seconds:.0f} s")
+
+
 def _cmd_grade(args: argparse.Namespace) -> int:
     from snakelab.grading.notebook import grade_notebook_cli
 
@@ -156,11 +179,11 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--out", default="report", help="output folder (default: report/)")
     rep.add_argument("--seed", type=int, default=0, help="seed of every random number (default 0)")
     rep.add_argument("--seeds", type=int, default=None, metavar="N",
-                     help="run every result with a random part (R4, R8, R10, R11) over the seeds "
+                     help="run every result with a random part (R4, R8, R10, R11, R12) over the seeds "
                           "SEED … SEED+N-1: the report shows mean ± sd and how many seeds met the "
                           "criterion (met: in at least ⌈0.8 N⌉); results without one run once. "
-                          "R10 and R11 already loop over seeds: N replaces their own count (1 "
-                          "quick, 5 full). Default: one seed each, R10/R11 their own count")
+                          "R10, R11 and R12 already loop over seeds: N replaces their own count (1 "
+                          "quick, 5 full). Default: one seed each, R10-R12 their own count")
     par = rep.add_mutually_exclusive_group()
     par.add_argument("--jobs", type=int, default=1, metavar="J",
                      help="worker processes through joblib, one run (result × seed) each; -1: "
@@ -194,15 +217,16 @@ def build_parser() -> argparse.ArgumentParser:
 
     trn = sub.add_parser("train", help="train a task's network and save it")
     trn.add_argument("task", choices=list(TRAIN_DEFAULTS),
-                     help="the task: tracking (thesis §6.3) or avoidance (§6.4: the avoidance "
-                          "network, with the shipped tracking network frozen)")
+                     help="the task: tracking (thesis §6.3), avoidance (§6.4: the avoidance "
+                          "network, with the shipped tracking network frozen) or wall-following "
+                          "(§6.5)")
     trn.add_argument("--steps", type=int, default=None,
                      help="control steps of 50 ms (default 25000 for tracking, the thesis's "
-                          "training; 20000 for avoidance)")
+                          "training; 20000 for avoidance; 30000 for wall-following)")
     trn.add_argument("--seed", type=int, default=0, help="seed of every random number (default 0)")
     trn.add_argument("--out", default=None,
-                     help="the .npz file to write (default: tracking_network.npz or "
-                          "avoidance_network.npz here)")
+                     help="the .npz file to write (default: tracking_network.npz, "
+                          "avoidance_network.npz or wall_following_network.npz here)")
     trn.add_argument("--no-progress", action="store_true", help="no progress bar")
     trn.set_defaults(func=_cmd_train)
 

@@ -14,7 +14,7 @@ nothing else needs to change to add R4 … R12::
 training): ``snakelab reproduce --seeds N`` runs such a result for the seeds ``ctx.seed``,
 ``ctx.seed + 1``, … and judges it met when at least :func:`seeds_needed` (⌈0.8 N⌉) of them meet
 the criterion; a result without one runs once. ``own_seeds`` marks a result that loops over
-seeds itself (R10, R11): it runs once and takes its seeds from :meth:`Context.seeds`.
+seeds itself (R10, R11, R12): it runs once and takes its seeds from :meth:`Context.seeds`.
 """
 
 from __future__ import annotations

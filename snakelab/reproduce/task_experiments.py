@@ -1,4 +1,5 @@
-"""R10: target tracking (thesis §6.3) and R11: tracking with obstacle avoidance (§6.4).
+"""R10: target tracking (thesis §6.3), R11: tracking with obstacle avoidance (§6.4) and R12:
+wall following with an event camera (§6.5).
 
 R10 — the whole hierarchy learns to follow a moving target.
 
@@ -14,8 +15,9 @@ it the hand-wired Braitenberg network and the untrained one, through the same st
 - full run: five seeds, each trained for 25,000 steps and evaluated; the criterion must hold
   for at least four of them; mean ± sd over the seeds.
 
-``--seeds N`` overrides the number of seeds of R10 and R11 (quick: 1, full: 5): they then run the
-seeds ``seed`` … ``seed + N − 1`` and are met in at least ⌈0.8 N⌉ of them (4 of 5 as before).
+``--seeds N`` overrides the number of seeds of R10, R11 and R12 (quick: 1, full: 5): they then
+run the seeds ``seed`` … ``seed + N − 1`` and are met in at least ⌈0.8 N⌉ of them (4 of 5 as
+before).
 
 R11 — two sub-networks and a selector (Algorithms 2–3, Figs. 6.14–6.18): the shipped tracking
 network steers (frozen), the coward avoidance network of Table A.4 learns in the mirrored pair
@@ -23,6 +25,14 @@ of obstacle-training scenes (Fig. 6.13(b)), equal time on each; then both run fr
 unseen two-rooms scene (Fig. 6.14), beside the tracking network alone and a hand-wired coward
 network at the maximum weight. Quick: one seed, 6,000 training steps; full: five seeds, 20,000
 steps each, the criterion in at least four.
+
+R12 — Table 6.1: the network of Table A.5 learns on 2 m walls for 30,000 steps and runs frozen for one lap in the positive direction at each
+wall height 0.5–3 m; per height the mean distance, the error (mean |d|) and the head's path
+length beside the thesis's, with the untrained network and the hand-wired balance controller
+(:func:`~snakelab.tasks.wall_following.balance_weights`). Quick: the shipped network
+``data/wall_following_network.npz`` (no training; ``--seeds N``: N seeds of its Poisson
+inputs); full: five seeds trained and evaluated, the criterion in at least four. The stretch
+goal (error ≤ the thesis's at every height) is reported beside the verdict, not in it.
 """
 
 from __future__ import annotations
@@ -280,3 +290,228 @@ def r11_obstacle_avoidance(ctx: Context) -> Outcome:
                f"{len(ok)} seeds meet the criterion; tracking alone "
                f"{alone.mean_heading_error:.3f} rad with {alone.collisions} collisions")
     return Outcome(measured, passed, fig, note, table="\n".join(table), summary=summary)
+
+
+# --------------------------------------------------------------------------------------------
+# R12: wall following with an event camera (thesis §6.5)
+# --------------------------------------------------------------------------------------------
+#: The wall heights of Table 6.1, m.
+WALL_HEIGHTS = (0.5, 1.0, 1.5, 2.0, 2.5, 3.0)
+#: R12's tolerances: error ≤ 1.25 × the thesis's, lap length within ± 5 % of the thesis's.
+ERROR_FACTOR = 1.25
+LENGTH_TOLERANCE = 0.05
+#: Control steps of a full run's training per seed (``snakelab train wall-following``'s default).
+WALL_TRAINING_STEPS = 30_000
+
+
+def wall_rows(network, seed: int) -> dict:
+    """Table 6.1's rows of ``network`` (frozen) in the positive direction: wall height ->
+    {mean (towards the inner wall), error, length (the track's), head_path (the raw head
+    path), finished, termination, laps}."""
+    from snakelab.tasks.wall_following import evaluate_wall_following
+
+    out = {}
+    for h in WALL_HEIGHTS:
+        ev = evaluate_wall_following(network, h, 1, seed=seed)
+        out[h] = {**ev.row(), "head_path": ev.head_path, "termination": ev.termination,
+                  "laps": ev.laps, "distance": ev.record.sensors["distance"]}
+    return out
+
+
+def wall_checks(rows: dict) -> dict:
+    """Per height: finished, error within ERROR_FACTOR × the thesis's, length within ±
+    LENGTH_TOLERANCE, error ≤ the thesis's (the stretch goal)."""
+    from snakelab.tasks.wall_following import THESIS_TABLE_6_1
+
+    out = {}
+    for h, r in rows.items():
+        _, err, length = THESIS_TABLE_6_1[h]
+        fin = bool(r["finished"])
+        out[h] = {"finished": fin,
+                  "error_ok": fin and r["error"] <= ERROR_FACTOR * err,
+                  "length_ok": fin and abs(r["length"] - length) <= LENGTH_TOLERANCE * length,
+                  "stretch_ok": fin and r["error"] <= err}
+    return out
+
+
+def wall_verdict(rows: dict) -> bool:
+    """R12's criterion for one network: every lap finished, every error ≤ 1.25 × and every
+    length within ± 5 % of Table 6.1's."""
+    c = wall_checks(rows)
+    return all(v["finished"] and v["error_ok"] and v["length_ok"] for v in c.values())
+
+
+def wall_stretch(rows: dict) -> bool:
+    """The stretch goal: every lap finished with an error ≤ Table 6.1's."""
+    return all(v["stretch_ok"] for v in wall_checks(rows).values())
+
+
+def _public_rows(rows: dict) -> dict:
+    return {str(h): {k: (float(v) if isinstance(v, (float, np.floating)) else v)
+                     for k, v in r.items() if k != "distance"} for h, r in rows.items()}
+
+
+def _wall_table(trained: list[dict], base: dict) -> str:
+    """Markdown: Table 6.1 beside snakelab's (mean ± sd over the trained networks) and the
+    baselines' errors."""
+    from snakelab.tasks.wall_following import THESIS_TABLE_6_1
+
+    def stat(key, h):
+        v = np.array([r[h][key] for r in trained if r[h]["finished"]], float)
+        if not len(v):
+            return "—"
+        return f"{v.mean():.3f}" + (f" ± {v.std():.3f}" if len(trained) > 1 else "")
+
+    def length(h):
+        v = np.array([r[h]["length"] for r in trained if r[h]["finished"]], float)
+        if not len(v):
+            return "—"
+        return f"{v.mean():.2f}" + (f" ± {v.std():.2f}" if len(trained) > 1 else "")
+
+    def base_cell(r):
+        return (f"{r['error']:.3f}, {r['length']:.1f} m" if r["finished"] else
+                f"not finished ({r['termination']}, {r['laps']:.2f} lap)")
+
+    head = ("| wall [m] | thesis mean | snakelab mean | thesis error | bound (×1.25) | "
+            "snakelab error | thesis length | band ± 5 % | snakelab length | laps finished | "
+            + " | ".join(f"{k}: error, length" for k in base) + " |")
+    lines = [head, "|---" * (10 + len(base)) + "|"]
+    for h in WALL_HEIGHTS:
+        m, e, L = THESIS_TABLE_6_1[h]
+        fin = sum(bool(r[h]["finished"]) for r in trained)
+        lines.append(f"| {h:g} | {m:.3f} | {stat('mean', h)} | {e:.3f} | {ERROR_FACTOR * e:.3f} | "
+                     f"{stat('error', h)} | {L:.2f} | {L * (1 - LENGTH_TOLERANCE):.1f}–"
+                     f"{L * (1 + LENGTH_TOLERANCE):.1f} | {length(h)} | {fin} of {len(trained)} | "
+                     + " | ".join(base_cell(b[h]) for b in base.values()) + " |")
+    return "\n".join(lines)
+
+
+def _wall_figure(trained: list[dict], labels: list[str], base: dict, training, title: str):
+    import matplotlib.pyplot as plt
+
+    from snakelab.tasks.wall_following import THESIS_TABLE_6_1
+
+    hs = np.array(WALL_HEIGHTS)
+    err = np.array([THESIS_TABLE_6_1[h][1] for h in hs])
+    length = np.array([THESIS_TABLE_6_1[h][2] for h in hs])
+    fig = plt.figure(figsize=(15, 9), layout="constrained")
+    grid = fig.add_gridspec(2, 3)
+    ax_e, ax_l = fig.add_subplot(grid[0, 0]), fig.add_subplot(grid[0, 1])
+    ax_e.fill_between(hs, 0, ERROR_FACTOR * err, color="tab:green", alpha=0.15,
+                      label="criterion: ≤ 1.25 × thesis")
+    ax_e.plot(hs, err, "k--o", label="thesis (Table 6.1)")
+    ax_l.fill_between(hs, length * (1 - LENGTH_TOLERANCE), length * (1 + LENGTH_TOLERANCE),
+                      color="tab:green", alpha=0.15, label="criterion: thesis ± 5 %")
+    ax_l.plot(hs, length, "k--o", label="thesis (Table 6.1)")
+    series = list(zip(labels, trained)) + list(base.items())
+    for k, (label, rows) in enumerate(series):
+        fin = np.array([rows[h]["finished"] for h in hs])
+        e = np.array([rows[h]["error"] for h in hs])
+        L = np.array([rows[h]["length"] for h in hs])
+        style = dict(color=f"C{k}", label=label)
+        for ax, y in ((ax_e, e), (ax_l, L)):
+            ax.plot(hs, np.where(fin, y, np.nan), "-o", **style)
+            if (~fin).any():
+                ax.plot(hs[~fin], y[~fin], "x", color=f"C{k}", ms=9)
+    ax_e.set(xlabel="wall height [m]", ylabel="error: mean |d| [m]",
+             title="error per wall height (× = lap not finished)")
+    ax_l.set(xlabel="wall height [m]", ylabel="track length of the lap [m]",
+             title="lap length per wall height (× = not finished)")
+    ax_e.legend(fontsize=8)
+    ax_l.legend(fontsize=8)
+    ax_d = fig.add_subplot(grid[0, 2])
+    for h in (0.5, 2.0, 3.0):
+        d = trained[0][h]["distance"]
+        ax_d.plot(np.arange(len(d)) * 0.05, -d, label=f"{h:g} m walls", lw=0.8)
+    ax_d.axhline(0, color="k", lw=0.5)
+    ax_d.set(xlabel="time [s]", ylabel="distance towards the inner wall [m]",
+             title=f"{labels[0]}: distance to the centre line (cf. Fig. 6.25)")
+    ax_d.legend(fontsize=8)
+    if training is not None:
+        from snakelab.tasks.plots import plot_weight_history, plot_weight_map
+
+        im = plot_weight_map([fig.add_subplot(grid[1, 0]), fig.add_subplot(grid[1, 1])],
+                             training.weights[-1])
+        fig.colorbar(im, ax=fig.axes[-2:], shrink=0.8, label="weight [pA]")
+        plot_weight_history(fig.add_subplot(grid[1, 2]), training.weight_steps, training.weights)
+    fig.suptitle(title)
+    return fig
+
+
+@experiment("R12", random=True, own_seeds=True, title="wall following with an event camera",
+            thesis="§6.5, Table 6.1: trained on 2 m walls, the snake finishes a lap of the "
+                   "eight-shaped maze at every wall height 0.5–3 m with errors 0.253–0.414 m "
+                   "and lap lengths 163.4–172.2 m",
+            criterion="a lap finished at every wall height 0.5, 1, 1.5, 2, 2.5, 3 m; per height "
+                      "the error (mean |d|) ≤ 1.25 × Table 6.1's and the track length (the "
+                      "head's path over one gait period) "
+                      "within ± 5 % of Table 6.1's (quick: the shipped network; full run: five "
+                      "seeds trained for 30,000 steps, in ≥ 4 of 5; with --seeds N: in "
+                      "≥ ⌈0.8 N⌉ of N)")
+def r12_wall_following(ctx: Context) -> Outcome:
+    from snakelab.tasks.wall_following import (SHIPPED_WALL_FOLLOWING, load_shipped_wall_following,
+                                               train_wall_following, wall_following_baselines)
+
+    training, meta = None, None
+    if ctx.quick:
+        if not SHIPPED_WALL_FOLLOWING.is_file():
+            return Outcome({}, None, note=f"the shipped network {SHIPPED_WALL_FOLLOWING} is missing")
+        seeds = ctx.seeds(1)                     # seeds of the Poisson inputs
+        trained, labels = [], []
+        for seed in seeds:
+            net, meta = load_shipped_wall_following(seed=seed)
+            trained.append(wall_rows(net, seed))
+            labels.append(f"shipped network (inputs of seed {seed})")
+    else:
+        seeds = ctx.seeds(5)
+        trained, labels = [], []
+        for seed in seeds:
+            tr = train_wall_following(WALL_TRAINING_STEPS, seed)
+            training = training or tr
+            trained.append(wall_rows(tr.network, seed))
+            labels.append(f"trained, seed {seed}")
+    base = {name: wall_rows(net, ctx.seed) for name, net in
+            wall_following_baselines(ctx.seed).items()}
+    ok = [wall_verdict(r) for r in trained]
+    stretch = [wall_stretch(r) for r in trained]
+    passed = bool(ok[0]) if len(trained) == 1 else sum(ok) >= seeds_needed(len(trained))
+    err = np.array([[r[h]["error"] for h in WALL_HEIGHTS] for r in trained])
+    length = np.array([[r[h]["length"] for h in WALL_HEIGHTS] for r in trained])
+    measured = {
+        "evaluated": ("the shipped network" if ctx.quick else
+                      f"{len(seeds)} networks trained for {WALL_TRAINING_STEPS:,} steps"),
+        "seeds": seeds, "criterion_met_per_seed": ok, "stretch_met_per_seed": stretch,
+        "checks_per_seed": [{str(h): v for h, v in wall_checks(r).items()} for r in trained],
+        "rows_per_seed": [_public_rows(r) for r in trained],
+        "error_mean_sd": [err.mean(axis=0).tolist(), err.std(axis=0).tolist()],
+        "length_mean_sd": [length.mean(axis=0).tolist(), length.std(axis=0).tolist()],
+        "baselines": {k: _public_rows(r) for k, r in base.items()},
+        "baselines_meet_criterion": {k: wall_verdict(r) for k, r in base.items()},
+    }
+    if ctx.quick:
+        measured["evaluated_network"] = {"file": SHIPPED_WALL_FOLLOWING.name,
+                                         "command": meta.get("command"), "seed": meta.get("seed")}
+    if training is not None:
+        measured["training_first_seed"] = {
+            "steps": training.steps, "episodes": len(training.episodes),
+            "laps_finished": {str(k): v for k, v in training.laps_finished().items()},
+            "wall_seconds": round(training.wall_seconds, 1)}
+    head = ("quick: evaluation of the shipped network (data/wall_following_network.npz, made by "
+            f"`{meta.get('command')}`); no training in this run" if ctx.quick else "")
+    head += ("; " if head else "") + f"{sum(ok)} of {len(ok)} seeds meet the criterion"
+    fin = [sum(bool(r[h]["finished"]) for h in WALL_HEIGHTS) for r in trained]
+    note = (head + f"; laps finished {fin} of {len(WALL_HEIGHTS)} heights; error per height "
+            + ", ".join(f"{h:g} m {m:.3f}" for h, m in zip(WALL_HEIGHTS, err.mean(axis=0)))
+            + ". Stretch goal (not the verdict): error ≤ the thesis's at every height — met in "
+            f"{sum(stretch)} of {len(stretch)}. Baselines: "
+            + "; ".join(f"{k} finishes {sum(bool(r[h]['finished']) for h in WALL_HEIGHTS)} of "
+                        f"{len(WALL_HEIGHTS)} laps"
+                        + (" and meets the criterion" if wall_verdict(r) else "")
+                        for k, r in base.items()))
+    summary = (f"laps {fin}/6; error {err.mean(axis=0).min():.3f}–{err.mean(axis=0).max():.3f} m "
+               f"(thesis 0.253–0.414); {sum(ok)} of {len(ok)} meet the criterion; stretch "
+               f"{sum(stretch)} of {len(stretch)}")
+    fig = _wall_figure(trained, labels, base, training,
+                       "R12 wall following: error and lap length per wall height against "
+                       "Table 6.1 (green: the criterion)")
+    return Outcome(measured, passed, fig, note, table=_wall_table(trained, base), summary=summary)

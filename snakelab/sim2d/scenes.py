@@ -2,7 +2,7 @@
 
 - :func:`eight_maze` — thesis §6.5: the eight-shaped corridor of 16 straight segments of 10 m
   with 45° turns (left, 6 × right, 2 × left, 6 × right, left), inner and outer walls 5 m apart,
-  centre line 160 m, wall height a parameter. ``world.extras["maze"]`` is an
+  centre line 160 m; wall height, segment, width and turn angle (180°/k) are parameters. ``world.extras["maze"]`` is an
   :class:`EightMaze` giving the signed distance to the centre line and the lap progress;
 - geometry helpers for building scenes: :func:`turtle_polyline`, :func:`mirror_y`,
   :func:`add_boundary`.
@@ -83,19 +83,47 @@ def add_boundary(world: World, path_pts: np.ndarray, margin: float, height: floa
 class EightMaze:
     """Centre line of the eight-shaped maze (thesis §6.5) and distances to it.
 
-    The centre line is a closed polygon of 16 segments of ``segment`` m; after each segment the
-    heading turns by 45° in the order left, 6 × right, 2 × left, 6 × right, left. Signed
-    distance is positive on the left of the forward direction of travel, negative on the right.
+    The centre line is a closed polygon of straight segments of ``segment`` m; after each
+    segment the heading turns by ``turn`` (45°, the thesis's) in the order left, n × right,
+    2 × left, n × right, left with n = 2 + 180°/turn (6 for 45°, Fig. 6.19). Each half (left,
+    n × right, left) turns by −180°, so the two halves are the same path rotated by 180° and
+    the polygon closes; hence ``turn`` must be 180°/k for an integer k ≥ 2 (90°, 60°, 45°,
+    36°, 30°, …; 2k + 8 segments). Signed distance is positive on the left of the forward
+    direction of travel, negative on the right.
+
+    Raises:
+        ValueError: a segment or width out of range, or a turn that is not 180°/k.
     """
 
+    #: The thesis's turn order (+1 left, −1 right) for 45° turns.
     TURNS = (1, -1, -1, -1, -1, -1, -1, 1, 1, -1, -1, -1, -1, -1, -1, 1)
 
-    def __init__(self, segment: float = 10.0, width: float = 5.0) -> None:
+    @staticmethod
+    def turn_order(turn: float = math.pi / 4) -> tuple[int, ...]:
+        """The turn order (+1 left, −1 right) for turns of ``turn`` rad (180°/k).
+
+        Raises:
+            ValueError: ``turn`` is not 180°/k for an integer k ≥ 2.
+        """
+        t = check.real("turn", turn, 0.0, math.pi / 2, lo_open=True, unit="rad")
+        k = round(math.pi / t)
+        if k < 2 or abs(math.pi / k - t) > 1e-9:
+            raise ValueError(f"turn must be 180°/k for an integer k ≥ 2 (90°, 60°, 45°, 36°, "
+                             f"30°, …) so that the maze closes, got {turn!r} rad "
+                             f"({math.degrees(t):.6g}°)")
+        half = (1,) + (-1,) * (k + 2) + (1,)
+        return half + half
+
+    def __init__(self, segment: float = 10.0, width: float = 5.0,
+                 turn: float = math.pi / 4) -> None:
         self.segment = check.real("segment", segment, 1.0, 1e3, unit="m")
         self.width = check.real("width", width, 0.1, self.segment / 1.5, unit="m")
-        moves = [(self.segment, t * math.pi / 4) for t in self.TURNS[1:]] + [(self.segment, 0.0)]
-        pts = turtle_polyline((0.0, 0.0), self.TURNS[0] * math.pi / 4, moves)
-        self.vertices = pts[:-1]                  # (16, 2), closed polygon
+        self.turns = self.turn_order(turn)
+        self.turn = float(turn)
+        th = self.turn
+        moves = [(self.segment, t * th) for t in self.turns[1:]] + [(self.segment, 0.0)]
+        pts = turtle_polyline((0.0, 0.0), self.turns[0] * th, moves)
+        self.vertices = pts[:-1]                  # (n, 2), closed polygon
         self.a = pts[:-1]
         self.b = pts[1:]
         e = self.b - self.a
@@ -109,7 +137,7 @@ class EightMaze:
         return float(self.length_seg.sum())
 
     def walls(self) -> tuple[np.ndarray, np.ndarray]:
-        """(16, 2) vertices of the left and the right wall (offset ±width/2, mitred corners)."""
+        """(n, 2) vertices of the left and the right wall (offset ±width/2, mitred corners)."""
         n_in = np.column_stack([-self.u[:, 1], self.u[:, 0]])          # left normals
         n_prev = np.roll(n_in, 1, axis=0)
         bis = n_in + n_prev
@@ -154,11 +182,12 @@ class EightMaze:
 
 
 def eight_maze(wall_height: float = 2.0, segment: float = 10.0, width: float = 5.0,
-               thickness: float = 0.1) -> World:
-    """Thesis §6.5: the eight-shaped maze; ``world.extras["maze"]`` is its :class:`EightMaze`."""
+               thickness: float = 0.1, turn: float = math.pi / 4) -> World:
+    """Thesis §6.5: the eight-shaped maze; ``world.extras["maze"]`` is its :class:`EightMaze`
+    (``turn``: the angle between two segments, 180°/k; the thesis's 45° by default)."""
     wall_height = check.real("wall_height", wall_height, 0.0, lo_open=True, unit="m")
     thickness = check.real("thickness", thickness, 0.0, lo_open=True, unit="m")
-    maze = EightMaze(segment, width)
+    maze = EightMaze(segment, width, turn)
     left, right = maze.walls()
     w = World(name=f"eight maze (walls {wall_height:g} m)")
     w.add_wall(left, height=wall_height, thickness=thickness, closed=True)

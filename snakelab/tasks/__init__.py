@@ -19,7 +19,11 @@ stack at the control period over the physics step and records a :class:`TaskReco
 - :mod:`snakelab.tasks.avoidance`: tracking with obstacle avoidance, the two sub-networks and
   the selector of §6.4 (:class:`TrackingWithAvoidance`, :class:`CowardNetwork`,
   :class:`ObstacleSelection`, Algorithms 2–3, :func:`train_avoidance`,
-  :func:`evaluate_avoidance`, the shipped pair :func:`load_shipped_avoidance`).
+  :func:`evaluate_avoidance`, the shipped pair :func:`load_shipped_avoidance`);
+- :mod:`snakelab.tasks.wall_following`: wall following with an event camera in the
+  eight-shaped maze of §6.5 (:class:`WallFollowing`, :class:`WallFollowingParams`,
+  :func:`train_wall_following`, :func:`evaluate_wall_following`, the baselines, the shipped
+  network :func:`load_shipped_wall_following`).
 """
 
 from snakelab.tasks.avoidance import (SHIPPED_AVOIDANCE, AvoidanceEvaluation, AvoidanceParams,
@@ -39,6 +43,13 @@ from snakelab.tasks.stack import (Command, CommandSchedule, ControllerStack, Fun
                                   GaitStage, OnlyPathway, Pathway, SteeringDecoderStage)
 from snakelab.tasks.tracks import (PolylinePath, SinePath, as_track, double_sine, ladder_path,
                                    training_sine, zigzag_path)
+from snakelab.tasks.wall_following import (
+    PLAIN_SHADING_CHANGES, SHIPPED_WALL_FOLLOWING, THESIS_TABLE_6_1, EventRateEncoder,
+    WallFollowing, WallFollowingEvaluation, WallFollowingParams, WallFollowingTraining,
+    balance_weights, body_width, check_walls, evaluate_wall_following,
+    load_shipped_wall_following, load_wall_following, save_wall_following, train_wall_following,
+    wall_following_baselines, wall_following_dvs, wall_following_network, wall_following_stack,
+    wall_reward)
 from snakelab.tasks.transitions import (PLANAR_TRANSITION_GAIT, PLANAR_TRANSITION_SNAKE,
                                         SETPOINT_DT, SWITCH_BASE_GAIT, TRANSITION_3D_AMPLITUDE,
                                         TRANSITION_3D_FREQUENCY, TRANSITION_3D_GAITS,
@@ -66,4 +77,11 @@ __all__ = [
     "avoidance_stack", "check_scene", "choose_angle", "coward_mask", "evaluate_avoidance",
     "hand_wired_network", "load_avoidance", "load_shipped_avoidance", "make_selection",
     "obstacle_reward", "save_avoidance", "train_avoidance",
+    # wall following (tasks.wall_following)
+    "EventRateEncoder", "PLAIN_SHADING_CHANGES", "SHIPPED_WALL_FOLLOWING", "THESIS_TABLE_6_1",
+    "WallFollowing", "WallFollowingEvaluation", "WallFollowingParams", "WallFollowingTraining",
+    "balance_weights", "body_width", "check_walls", "evaluate_wall_following",
+    "load_shipped_wall_following", "load_wall_following", "save_wall_following",
+    "train_wall_following", "wall_following_baselines", "wall_following_dvs",
+    "wall_following_network", "wall_following_stack", "wall_reward",
 ]

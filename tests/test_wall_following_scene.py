@@ -1,0 +1,126 @@
+"""Wall following (thesis §6.5): the maze's turn angle and the event camera's plain scene."""
+
+import math
+
+import numpy as np
+import pytest
+
+from snakelab.coding import DVSEncoder
+from snakelab.sim2d import DVS, EightMaze, eight_maze
+from snakelab.tasks.wall_following import (WallFollowing, WallFollowingParams,
+                                           wall_following_dvs)
+
+
+# -- the turn angle --------------------------------------------------------------------------
+def test_default_maze_is_the_thesis_turn_order():
+    m = EightMaze()
+    assert m.turns == EightMaze.TURNS and m.turn == pytest.approx(math.pi / 4)
+    assert m.length == pytest.approx(160.0) and len(m.vertices) == 16
+
+
+@pytest.mark.parametrize("k", [2, 3, 4, 5, 6, 8])
+def test_turns_of_180_over_k_close_the_maze(k):
+    m = EightMaze(turn=math.pi / k)
+    n_right = k + 2
+    assert m.turns == ((1,) + (-1,) * n_right + (1,)) * 2
+    assert len(m.vertices) == 2 * k + 8
+    np.testing.assert_allclose(m.b[-1], m.a[0], atol=1e-9)        # the polygon closes
+    assert m.length == pytest.approx(10.0 * (2 * k + 8))
+    # heading turns by −360° over a lap (one loop with a waist)
+    assert sum(m.turns) * math.pi / k == pytest.approx(-2 * math.pi)
+
+
+@pytest.mark.parametrize("turn", [0.5, math.radians(50), math.pi, 0.0, -math.pi / 4, math.nan])
+def test_turn_that_does_not_close_is_refused(turn):
+    with pytest.raises(ValueError, match="turn"):
+        EightMaze(turn=turn)
+    with pytest.raises(ValueError, match="turn"):
+        WallFollowingParams(turn=turn)
+
+
+def test_turn_reaches_world_and_task():
+    w = eight_maze(1.0, turn=math.pi / 6)
+    assert w.extras["maze"].turn == pytest.approx(math.pi / 6)
+    task = WallFollowing(WallFollowingParams(turn=math.pi / 5, segment=8.0, width=4.0))
+    assert len(task.maze.vertices) == 18 and task.maze.length == pytest.approx(144.0)
+
+
+@pytest.mark.parametrize("k, wall", [(2, "left"), (3, "right")])
+def test_sharp_turns_make_walls_that_cross(k, wall):
+    # 90° turns: the centre line runs over itself; 60° with a 5 m corridor: a wall crosses itself
+    with pytest.raises(ValueError, match=f"{wall} wall crosses itself"):
+        WallFollowing(WallFollowingParams(turn=math.pi / k))
+
+
+# -- the plain scene -------------------------------------------------------------------------
+def _drive(dvs_params, offset, n=110):
+    """Event rates along segment 0 of the maze (2 m walls), the head ``offset`` m left of the
+    centre line, yawing ± 0.3 rad at 0.2 Hz like a slithering head (n = 110 steps: one period
+    after the first 10 frames); returns the (n − 10, 40) rates."""
+    maze = EightMaze()
+    world = eight_maze(2.0)
+    x, y, yaw = maze.start_pose(1)
+    nx, ny = -math.sin(yaw), math.cos(yaw)
+    dvs, enc = DVS(dvs_params), DVSEncoder()
+    out = []
+    for k in range(n):
+        s = -3.0 + 0.023 * k                                      # 0.46 m/s, 50 ms steps
+        pose = (x + s * math.cos(yaw) + offset * nx, y + s * math.sin(yaw) + offset * ny,
+                yaw + 0.3 * math.sin(2 * math.pi * 0.2 * k * 0.05))
+        enc.add(dvs.step(world, pose))
+        out.append(enc.rates())
+    return np.array(out[10:])
+
+
+def _balance(rates):
+    r = rates.reshape(-1, 5, 8)
+    return r[:, :, :4].sum(axis=(1, 2)) - r[:, :, 4:].sum(axis=(1, 2))   # left − right half
+
+
+def test_plain_scene_tells_which_wall_is_near():
+    # what the learning needs: over a yaw period, the near wall's half of the image has more
+    # events, and the inputs stay below saturation
+    p = wall_following_dvs()
+    assert p.camera.shading.texture_step == 0.0
+    near_left, near_right = _drive(p, 1.5), _drive(p, -1.5)
+    assert _balance(near_left).mean() > 0 > _balance(near_right).mean()
+    assert (near_left >= 299.9).mean() < 0.1 and (near_right >= 299.9).mean() < 0.1
+
+
+def test_textured_scene_saturates_the_row_above_the_horizon():
+    # why the task draws plain walls: the far walls' fine texture flickers in the 4th input row
+    # (image rows 48–63, just above the horizon) and saturates the inputs
+    textured = _drive(wall_following_dvs(plain=False), 1.5)
+    plain = _drive(wall_following_dvs(), 1.5)
+    row4 = lambda r: r.reshape(-1, 5, 8)[:, 3].mean()               # noqa: E731
+    assert row4(textured) > 2 * row4(plain)
+    assert (textured >= 299.9).mean() > 2 * (plain >= 299.9).mean()
+
+
+def test_wall_following_dvs_checks_its_input():
+    with pytest.raises(TypeError, match="plain"):
+        wall_following_dvs(plain=1)
+    assert wall_following_dvs(threshold=0.3).threshold == 0.3
+    assert WallFollowingParams().dvs == wall_following_dvs()
+
+
+# -- the track length (Table 6.1's length) ----------------------------------------------------
+def test_track_length_removes_the_gait_wiggle():
+    from snakelab.tasks.wall_following import track_length
+
+    t = np.arange(1000) * 0.05                                       # 50 s of control steps
+    x = 0.46 * t
+    straight = np.column_stack([x, np.zeros_like(x)])
+    assert track_length(straight, 100) == pytest.approx(x[-1], rel=1e-9)
+    wiggle = np.column_stack([x, 0.4 * np.sin(2 * math.pi * 0.2 * t)])   # 0.2 Hz: 100 steps
+    raw = track_length(wiggle, 1)
+    assert raw > 1.2 * x[-1]                                          # the raw path
+    assert track_length(wiggle, 100) == pytest.approx(x[-1], rel=0.01)
+    assert track_length(wiggle[:1], 100) == 0.0
+    with pytest.raises(ValueError, match="window"):
+        track_length(wiggle, 0)
+
+
+def test_task_window_is_one_gait_period():
+    task = WallFollowing()
+    assert task.track_window == 100                                   # 0.2 Hz, 50 ms steps

@@ -124,3 +124,34 @@ def test_track_length_removes_the_gait_wiggle():
 def test_task_window_is_one_gait_period():
     task = WallFollowing()
     assert task.track_window == 100                                   # 0.2 Hz, 50 ms steps
+
+
+# -- the ratchet the textured scene runs into -------------------------------------------------
+def _output_counts(plain: bool, steps: int = 800):
+    from snakelab.tasks.wall_following import train_wall_following, wall_following_network
+
+    rng = np.random.default_rng(0)
+    net = wall_following_network(rng)
+    counts, step = [], net.step
+
+    def logged(rates, reward=None):
+        c = step(rates, reward)
+        counts.append(np.array(c))
+        return c
+
+    net.step = logged
+    train_wall_following(steps, 0, network=net, weights_every=steps,
+                         params=WallFollowingParams(dvs=wall_following_dvs(plain=plain)))
+    return np.array(counts), np.array(net.weights)
+
+
+@pytest.mark.slow
+def test_plain_scene_keeps_both_outputs_alive_where_the_textured_one_silences_one():
+    # textured: the outputs start near n_max = 25 and the reward, moving all of an output's
+    # weights together, drives one into a silence (no post spikes: no eligibility, no change)
+    tex, _ = _output_counts(False)
+    assert tex[:100].mean(axis=0).min() > 15
+    assert tex[-200:].mean(axis=0).min() < 1.0
+    plain, w = _output_counts(True)
+    assert plain[-200:].mean(axis=0).min() > 3.0
+    assert np.all(plain.max(axis=0) < 25)

@@ -170,3 +170,39 @@ def test_evaluation_is_reproducible_and_leaves_the_network_alone():
     np.testing.assert_array_equal(a.record.sensors["distance"], b.record.sensors["distance"])
     np.testing.assert_array_equal(net.weights, before)
     assert a.termination == "step limit" and a.wall_height == 1.0
+
+
+def test_train_wall_following_command_writes_a_loadable_network(tmp_path, capsys):
+    from snakelab.cli import main
+
+    out = tmp_path / "sub" / "wall.npz"
+    assert main(["train", "wall-following", "--steps", "40", "--seed", "2", "--out", str(out),
+                 "--no-progress"]) == 0
+    printed = capsys.readouterr().out
+    assert "network written" in printed and "40 steps in 1 episode" in printed
+    net, meta = load_wall_following(out)
+    assert meta["seed"] == 2 and meta["steps"] == 40 and meta["episodes"] == 1
+    assert meta["terminations"] == {"budget": 1}
+    assert meta["laps_finished"] == {"+1": 0, "-1": 0}
+    assert meta["command"] == (f"snakelab train wall-following --steps 40 --seed 2 --out {out} "
+                               f"--no-progress")
+    np.testing.assert_array_equal(net.weights, train_wall_following(40, 2).network.weights)
+    assert main(["train", "wall-following", "--steps", "0", "--out", str(out)]) == 2
+    assert "--steps" in capsys.readouterr().err
+
+
+def test_shipped_network_loads_and_is_exported():
+    import snakelab.tasks as tasks
+    from snakelab.tasks.wall_following import SHIPPED_WALL_FOLLOWING, load_shipped_wall_following
+
+    for name in ("WallFollowing", "WallFollowingParams", "train_wall_following",
+                 "evaluate_wall_following", "load_shipped_wall_following", "wall_following_dvs",
+                 "track_length"):
+        assert name in tasks.__all__ and hasattr(tasks, name)
+    assert SHIPPED_WALL_FOLLOWING.name == "wall_following_network.npz"
+    net, meta = load_shipped_wall_following()
+    assert np.asarray(net.weights).shape == (40, 2) and not net.plastic
+    assert meta["task"] == "wall following" and meta["steps"] == 30_000
+    assert "snakelab train wall-following" in meta["command"]
+    # trained: no longer the U(200, 201) start
+    assert np.ptp(np.asarray(net.weights)) > 100

@@ -26,9 +26,10 @@ unseen two-rooms scene (Fig. 6.14), beside the tracking network alone and a hand
 network at the maximum weight. Quick: one seed, 6,000 training steps; full: five seeds, 20,000
 steps each, the criterion in at least four.
 
-R12 — Table 6.1: the network of Table A.5 learns on 2 m walls for 30,000 steps and runs frozen for one lap in the positive direction at each
-wall height 0.5–3 m; per height the mean distance, the error (mean |d|) and the head's path
-length beside the thesis's, with the untrained network and the hand-wired balance controller
+R12 — Table 6.1: the network of Table A.5 learns on 2 m walls for 30,000 steps and runs frozen
+for one lap in the positive direction at each wall height 0.5–3 m; per height the mean
+distance, the error (mean |d|) and the track length (the head's path over one gait period)
+beside the thesis's, with the untrained network and the hand-wired balance controller
 (:func:`~snakelab.tasks.wall_following.balance_weights`). Quick: the shipped network
 ``data/wall_following_network.npz`` (no training; ``--seeds N``: N seeds of its Poisson
 inputs); full: five seeds trained and evaluated, the criterion in at least four. The stretch
@@ -455,7 +456,8 @@ def r12_wall_following(ctx: Context) -> Outcome:
     training, meta = None, None
     if ctx.quick:
         if not SHIPPED_WALL_FOLLOWING.is_file():
-            return Outcome({}, None, note=f"the shipped network {SHIPPED_WALL_FOLLOWING} is missing")
+            return Outcome({}, None,
+                           note=f"the shipped network {SHIPPED_WALL_FOLLOWING} is missing")
         seeds = ctx.seeds(1)                     # seeds of the Poisson inputs
         trained, labels = [], []
         for seed in seeds:

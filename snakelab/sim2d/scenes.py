@@ -2,8 +2,9 @@
 
 - :func:`eight_maze` — thesis §6.5: the eight-shaped corridor of 16 straight segments of 10 m
   with 45° turns (left, 6 × right, 2 × left, 6 × right, left), inner and outer walls 5 m apart,
-  centre line 160 m; wall height, segment, width and turn angle (180°/k) are parameters. ``world.extras["maze"]`` is an
-  :class:`EightMaze` giving the signed distance to the centre line and the lap progress;
+  centre line 160 m; wall height, segment, width and turn angle (180°/k) are parameters.
+  ``world.extras["maze"]`` is an :class:`EightMaze` giving the signed distance to the centre
+  line and the lap progress;
 - geometry helpers for building scenes: :func:`turtle_polyline`, :func:`mirror_y`,
   :func:`add_boundary`.
 

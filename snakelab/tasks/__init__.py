@@ -48,8 +48,8 @@ from snakelab.tasks.wall_following import (
     WallFollowing, WallFollowingEvaluation, WallFollowingParams, WallFollowingTraining,
     balance_weights, body_width, check_walls, evaluate_wall_following,
     load_shipped_wall_following, load_wall_following, save_wall_following, track_length,
-    train_wall_following, wall_following_baselines, wall_following_dvs, wall_following_network, wall_following_stack,
-    wall_reward)
+    train_wall_following, wall_following_baselines, wall_following_dvs, wall_following_network,
+    wall_following_stack, wall_reward)
 from snakelab.tasks.transitions import (PLANAR_TRANSITION_GAIT, PLANAR_TRANSITION_SNAKE,
                                         SETPOINT_DT, SWITCH_BASE_GAIT, TRANSITION_3D_AMPLITUDE,
                                         TRANSITION_3D_FREQUENCY, TRANSITION_3D_GAITS,

@@ -8,13 +8,13 @@ The loop of Fig. 6.1 with one pathway (Fig. 6.21), every 50 ms (Table A.2):
 
 - **The maze** (:func:`snakelab.sim2d.eight_maze`): 16 straight segments of 10 m with 45°
   turns, walls 5 m apart, a 160 m centre line; segment, corridor width, turn angle (180°/k),
-  wall height and wall thickness are parameters (:class:`WallFollowingParams`).
+  wall height and wall thickness are parameters (:class:`WallFollowingParams`). The centre
+  line runs clockwise in the positive direction, so the *inner* wall (the island) is on the
+  right of travel in the positive direction and on the left in the negative one.
 - **The scene the DVS sees** (:func:`wall_following_dvs`): plain walls and a plain floor, so
   that the events come from the walls' edges and corners. The crop removes image rows 80–127
   (the floor nearer than 0.6 m; the horizon of the level camera is row 64). With the textured
-  scene of the other tasks the network does not learn (docs/conventions.md#wall-following). The centre line runs clockwise in
-  the positive direction, so the *inner* wall (the island) is on the right of travel in the
-  positive direction and on the left in the negative one.
+  scene of the other tasks the network does not learn (docs/conventions.md#wall-following).
 - **Signed distance** d of the head to the centre line: **positive on the left of the
   direction of travel** (d = direction · :meth:`snakelab.sim2d.EightMaze.signed_distance`).
 - **Reward** (eq. 6.4): r_left = −c_r·d³, r_right = +c_r·d³ (:func:`wall_reward`). Close to

@@ -64,6 +64,11 @@ def test_table_prints_the_thesis_beside_snakelab_and_the_figure_draws():
     assert f"{0.414 * 1.0:.3f} ± {0.414 * 0.1:.3f}" in table   # mean ± sd over the networks
     fig = _wall_figure(trained, ["a", "b"], base, None, "t")
     assert len(fig.axes) >= 3
+    from snakelab.reproduce.criteria import criterion_artists, legend_labels
+
+    assert len(criterion_artists(fig)) == 2                      # the error and the length band
+    labels = legend_labels(fig)
+    assert "criterion: error ≤ 1.25 × thesis" in labels and "criterion: thesis ± 5 %" in labels
 
 
 def test_r12_is_registered_with_its_own_seeds():

@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from snakelab.reproduce import criteria
 from snakelab.reproduce.registry import Context, Outcome, experiment, seeds_needed
 from snakelab.tasks import double_sine, ladder_path, training_sine, zigzag_path
 from snakelab.tasks.tracking import (SHIPPED_NETWORK, baseline_networks, evaluate_tracking,
@@ -76,8 +77,8 @@ def _figure(evals: dict, training, title: str):
 
     from snakelab.tasks.plots import plot_paths, plot_weight_history, plot_weight_map
 
-    fig = plt.figure(figsize=(15, 12), layout="constrained")
-    grid = fig.add_gridspec(5, 3, height_ratios=[1, 1, 1, 1, 1.6])
+    fig = plt.figure(figsize=(17, 12), layout="constrained")
+    grid = fig.add_gridspec(5, 4, height_ratios=[1, 1, 1, 1, 1.6])
     names = ["training sine"] + list(test_tracks())
     for k, name in enumerate(names):
         ax = fig.add_subplot(grid[k, :])
@@ -86,7 +87,9 @@ def _figure(evals: dict, training, title: str):
             e = ev["train"][0] if name == "training sine" else ev["tests"][name]
             e0 = e0 or e
             paths[label] = (e.record.head_pose[:, :2], e.lost_at)
-        plot_paths(ax, e0.track, paths, e0.steps * 0.05, title=f"{name} (× where the target was lost)")
+        plot_paths(ax, e0.track, paths, e0.steps * 0.05,
+                   title=f"{name} (× where the target was lost; criterion: the trained snake "
+                         f"follows {'both sides' if name == 'training sine' else 'it'} to the end)")
         ax.set_aspect("equal", adjustable="box")
         if k == 0:
             ax.legend(fontsize=8, ncol=4, loc="upper right")
@@ -94,9 +97,38 @@ def _figure(evals: dict, training, title: str):
         im = plot_weight_map([fig.add_subplot(grid[4, 0]), fig.add_subplot(grid[4, 1])],
                              training.weights[-1])
         fig.colorbar(im, ax=fig.axes[-2:], shrink=0.8, label="weight of the training run [pA]")
-        plot_weight_history(fig.add_subplot(grid[4, 2]), training.weight_steps, training.weights)
+        ax = plot_weight_history(fig.add_subplot(grid[4, 2]), training.weight_steps,
+                                 training.weights)
+        _r10_budget(ax, training.learned_at())
+    _r10_offsets(fig.add_subplot(grid[4, 3]), evals)
     fig.suptitle(title)
     return fig
+
+
+def _r10_budget(ax, learned_at) -> None:
+    """R10's training budget (:data:`TRAINING_BUDGET`) on the weight history, and the step at
+    which the run learned (None: never)."""
+    criteria.vline(ax, TRAINING_BUDGET, f"learned within {TRAINING_BUDGET:,} steps")
+    if learned_at is not None:
+        ax.axvline(learned_at, color="tab:green", ls=":", lw=1.2,
+                   label=f"learned at step {learned_at:,}")
+    ax.legend(fontsize=7, loc="center")       # between the training curves and the budget
+
+
+def _r10_offsets(ax, evals: dict) -> None:
+    """Mean |d| on the training sine per controller against :data:`THESIS_MEAN_ABS_D` (the
+    criterion applies to the trained network; the others are baselines)."""
+    names = list(evals)
+    d = [evals[n]["train_mean_abs_d"] for n in names]
+    ax.bar(range(len(names)), d, 0.6, color=[f"C{k}" for k in range(len(names))])
+    for k, n in enumerate(names):
+        ax.text(k, d[k], f"{d[k]:.3f}" + ("" if evals[n]["train_kept"] else "\nlost"),
+                ha="center", va="bottom", fontsize=8)
+    criteria.hline(ax, THESIS_MEAN_ABS_D, f"trained ≤ {THESIS_MEAN_ABS_D}")
+    ax.set_xticks(range(len(names)), names, fontsize=8, rotation=15)
+    ax.set(ylabel="mean |d| on the training sine", title="offset from the target",
+           ylim=(0, 1.35 * max(THESIS_MEAN_ABS_D, *d)))
+    ax.legend(fontsize=8, loc="upper left")
 
 
 @experiment("R10", random=True, own_seeds=True, title="target tracking",
@@ -390,6 +422,7 @@ def _wall_table(trained: list[dict], base: dict) -> str:
 def _wall_figure(trained: list[dict], labels: list[str], base: dict, training, title: str):
     import matplotlib.pyplot as plt
 
+    from snakelab.reproduce.criteria import band, number
     from snakelab.tasks.wall_following import THESIS_TABLE_6_1
 
     hs = np.array(WALL_HEIGHTS)
@@ -398,11 +431,10 @@ def _wall_figure(trained: list[dict], labels: list[str], base: dict, training, t
     fig = plt.figure(figsize=(15, 9), layout="constrained")
     grid = fig.add_gridspec(2, 3)
     ax_e, ax_l = fig.add_subplot(grid[0, 0]), fig.add_subplot(grid[0, 1])
-    ax_e.fill_between(hs, 0, ERROR_FACTOR * err, color="tab:green", alpha=0.15,
-                      label="criterion: ≤ 1.25 × thesis")
+    band(ax_e, hs, 0, ERROR_FACTOR * err, f"error ≤ {number(ERROR_FACTOR)} × thesis")
     ax_e.plot(hs, err, "k--o", label="thesis (Table 6.1)")
-    ax_l.fill_between(hs, length * (1 - LENGTH_TOLERANCE), length * (1 + LENGTH_TOLERANCE),
-                      color="tab:green", alpha=0.15, label="criterion: thesis ± 5 %")
+    band(ax_l, hs, length * (1 - LENGTH_TOLERANCE), length * (1 + LENGTH_TOLERANCE),
+         f"thesis ± {number(100 * LENGTH_TOLERANCE)} %")
     ax_l.plot(hs, length, "k--o", label="thesis (Table 6.1)")
     series = list(zip(labels, trained)) + list(base.items())
     for k, (label, rows) in enumerate(series):
@@ -514,6 +546,6 @@ def r12_wall_following(ctx: Context) -> Outcome:
                f"(thesis 0.253–0.414); {sum(ok)} of {len(ok)} meet the criterion; stretch "
                f"{sum(stretch)} of {len(stretch)}")
     fig = _wall_figure(trained, labels, base, training,
-                       "R12 wall following: error and lap length per wall height against "
-                       "Table 6.1 (green: the criterion)")
+                       "R12 wall following: error and track length per wall height against "
+                       "Table 6.1 (grey: the criterion's bands)")
     return Outcome(measured, passed, fig, note, table=_wall_table(trained, base), summary=summary)

@@ -58,7 +58,9 @@ def test_table_prints_the_thesis_beside_snakelab_and_the_figure_draws():
     trained = [rows(1.1), rows(0.9)]
     base = {"untrained": rows(finished=False), "hand-wired": rows(1.5)}
     table = _wall_table(trained, base)
-    assert table.count("\n") == len(WALL_HEIGHTS) + 1
+    assert table.count("\n") == len(WALL_HEIGHTS) + 1 and "*" not in table
+    unfinished = _wall_table([rows(h1={"finished": False})], base)
+    assert "0.280 *" in unfinished and "a lap not finished" in unfinished
     assert "0.280" in table and "0.350" in table              # thesis error and its bound
     assert "163.75" in table and "2 of 2" in table and "not finished" in table
     assert f"{0.414 * 1.0:.3f} ± {0.414 * 0.1:.3f}" in table   # mean ± sd over the networks

@@ -389,17 +389,13 @@ def _wall_table(trained: list[dict], base: dict) -> str:
     baselines' errors."""
     from snakelab.tasks.wall_following import THESIS_TABLE_6_1
 
-    def stat(key, h):
-        v = np.array([r[h][key] for r in trained if r[h]["finished"]], float)
-        if not len(v):
-            return "—"
-        return f"{v.mean():.3f}" + (f" ± {v.std():.3f}" if len(trained) > 1 else "")
+    def stat(key, h, digits=3):
+        v = np.array([r[h][key] for r in trained], float)
+        text = f"{v.mean():.{digits}f}" + (f" ± {v.std():.{digits}f}" if len(trained) > 1 else "")
+        return text + (" *" if not all(r[h]["finished"] for r in trained) else "")
 
     def length(h):
-        v = np.array([r[h]["length"] for r in trained if r[h]["finished"]], float)
-        if not len(v):
-            return "—"
-        return f"{v.mean():.2f}" + (f" ± {v.std():.2f}" if len(trained) > 1 else "")
+        return stat("length", h, 2)
 
     def base_cell(r):
         return (f"{r['error']:.3f}, {r['length']:.1f} m" if r["finished"] else
@@ -416,6 +412,9 @@ def _wall_table(trained: list[dict], base: dict) -> str:
                      f"{stat('error', h)} | {L:.2f} | {L * (1 - LENGTH_TOLERANCE):.1f}–"
                      f"{L * (1 + LENGTH_TOLERANCE):.1f} | {length(h)} | {fin} of {len(trained)} | "
                      + " | ".join(base_cell(b[h]) for b in base.values()) + " |")
+    if any(not r[h]["finished"] for r in trained for h in WALL_HEIGHTS):
+        lines += ["", "\\* a lap not finished (in at least one network): the numbers are "
+                  "those of the part driven until the run ended."]
     return "\n".join(lines)
 
 
@@ -453,7 +452,7 @@ def _wall_figure(trained: list[dict], labels: list[str], base: dict, training, t
     ax_e.legend(fontsize=8)
     ax_l.legend(fontsize=8)
     ax_d = fig.add_subplot(grid[0, 2])
-    for h in (0.5, 2.0, 3.0):
+    for h in [h for h in (0.5, 2.0, 3.0) if h in trained[0]]:
         d = trained[0][h]["distance"]
         ax_d.plot(np.arange(len(d)) * 0.05, -d, label=f"{h:g} m walls", lw=0.8)
     ax_d.axhline(0, color="k", lw=0.5)
@@ -542,7 +541,7 @@ def r12_wall_following(ctx: Context) -> Outcome:
                         f"{len(WALL_HEIGHTS)} laps"
                         + (" and meets the criterion" if wall_verdict(r) else "")
                         for k, r in base.items()))
-    summary = (f"laps {fin}/6; error {err.mean(axis=0).min():.3f}–{err.mean(axis=0).max():.3f} m "
+    summary = (f"laps {fin}/{len(WALL_HEIGHTS)}; error {err.mean(axis=0).min():.3f}–{err.mean(axis=0).max():.3f} m "
                f"(thesis 0.253–0.414); {sum(ok)} of {len(ok)} meet the criterion; stretch "
                f"{sum(stretch)} of {len(stretch)}")
     fig = _wall_figure(trained, labels, base, training,

@@ -541,7 +541,8 @@ def r12_wall_following(ctx: Context) -> Outcome:
                         f"{len(WALL_HEIGHTS)} laps"
                         + (" and meets the criterion" if wall_verdict(r) else "")
                         for k, r in base.items()))
-    summary = (f"laps {fin}/{len(WALL_HEIGHTS)}; error {err.mean(axis=0).min():.3f}–{err.mean(axis=0).max():.3f} m "
+    e_mean = err.mean(axis=0)
+    summary = (f"laps {fin}/{len(WALL_HEIGHTS)}; error {e_mean.min():.3f}–{e_mean.max():.3f} m "
                f"(thesis 0.253–0.414); {sum(ok)} of {len(ok)} meet the criterion; stretch "
                f"{sum(stretch)} of {len(stretch)}")
     fig = _wall_figure(trained, labels, base, training,

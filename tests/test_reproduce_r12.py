@@ -77,3 +77,11 @@ def test_r12_is_registered_with_its_own_seeds():
     e = registry()["R12"]
     assert e.random and e.own_seeds
     assert "1.25" in e.criterion and "5 %" in e.criterion
+
+
+def test_criterion_text_reads_the_verdicts_constants():
+    from snakelab.reproduce import task_experiments as te
+
+    text = registry()["R12"].criterion
+    assert f"≤ {te.ERROR_FACTOR:g} ×" in text and f"± {100 * te.LENGTH_TOLERANCE:g} %" in text
+    assert f"{te.WALL_TRAINING_STEPS:,} steps" in text and "0.5, 1, 1.5, 2, 2.5, 3 m" in text

@@ -474,12 +474,13 @@ def _wall_figure(trained: list[dict], labels: list[str], base: dict, training, t
             thesis="§6.5, Table 6.1: trained on 2 m walls, the snake finishes a lap of the "
                    "eight-shaped maze at every wall height 0.5–3 m with errors 0.253–0.414 m "
                    "and lap lengths 163.4–172.2 m",
-            criterion="a lap finished at every wall height 0.5, 1, 1.5, 2, 2.5, 3 m; per height "
-                      "the error (mean |d|) ≤ 1.25 × Table 6.1's and the track length (the "
-                      "head's path over one gait period) "
-                      "within ± 5 % of Table 6.1's (quick: the shipped network; full run: five "
-                      "seeds trained for 30,000 steps, in ≥ 4 of 5; with --seeds N: in "
-                      "≥ ⌈0.8 N⌉ of N)")
+            criterion=f"a lap finished at every wall height "
+                      f"{', '.join(f'{h:g}' for h in WALL_HEIGHTS)} m; per height the error "
+                      f"(mean |d|) ≤ {ERROR_FACTOR:g} × Table 6.1's and the track length (the "
+                      f"head's path over one gait period) within ± {100 * LENGTH_TOLERANCE:g} % "
+                      f"of Table 6.1's (quick: the shipped network; full run: five seeds "
+                      f"trained for {WALL_TRAINING_STEPS:,} steps, in ≥ 4 of 5; with --seeds N: "
+                      f"in ≥ ⌈0.8 N⌉ of N)")
 def r12_wall_following(ctx: Context) -> Outcome:
     from snakelab.tasks.wall_following import (SHIPPED_WALL_FOLLOWING, load_shipped_wall_following,
                                                train_wall_following, wall_following_baselines)

@@ -430,7 +430,7 @@ def sweep_task(name: str) -> SweepTask:
         aliases={"lambda": "reward_factor", "c_r": "reward_factor"},
         metrics={"error": "error, mean |d| [m]", "finished": "lap finished",
                  "laps": "lap progress", "mean_inner": "mean d towards the inner wall [m]",
-                 "length": "path length [m]", "episodes": "training episodes"},
+                 "length": "track length [m]", "episodes": "training episodes"},
         headline=("error", "finished", "laps"), steps=30_000, quick_steps=1_500,
         eval_steps=None, quick_eval_steps=1_500, run=_wall_run)
 

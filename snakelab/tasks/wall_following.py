@@ -7,10 +7,14 @@ The loop of Fig. 6.1 with one pathway (Fig. 6.21), every 50 ms (Table A.2):
     2 LIF outputs ─► agonist–antagonist decoder ─► turning bias C (radius in [1, 25] m) ─► CPG
 
 - **The maze** (:func:`snakelab.sim2d.eight_maze`): 16 straight segments of 10 m with 45°
-  turns, walls 5 m apart, a 160 m centre line; segment, corridor width, wall height and wall
-  thickness are parameters (:class:`WallFollowingParams`). The centre line runs clockwise in
-  the positive direction, so the *inner* wall (the island) is on the right of travel in the
-  positive direction and on the left in the negative one.
+  turns, walls 5 m apart, a 160 m centre line; segment, corridor width, turn angle (180°/k),
+  wall height and wall thickness are parameters (:class:`WallFollowingParams`). The centre
+  line runs clockwise in the positive direction, so the *inner* wall (the island) is on the
+  right of travel in the positive direction and on the left in the negative one.
+- **The scene the DVS sees** (:func:`wall_following_dvs`): plain walls and a plain floor, so
+  that the events come from the walls' edges and corners. The crop removes image rows 80–127
+  (the floor nearer than 0.6 m; the horizon of the level camera is row 64). With the textured
+  scene of the other tasks the network does not learn (docs/conventions.md#wall-following).
 - **Signed distance** d of the head to the centre line: **positive on the left of the
   direction of travel** (d = direction · :meth:`snakelab.sim2d.EightMaze.signed_distance`).
 - **Reward** (eq. 6.4): r_left = −c_r·d³, r_right = +c_r·d³ (:func:`wall_reward`). Close to
@@ -43,7 +47,9 @@ The loop of Fig. 6.1 with one pathway (Fig. 6.21), every 50 ms (Table A.2):
   of progress in 30 s: e.g. circling in place, which a network that learned one turn only
   does) or at the step limit.
 - **Metrics** per episode (Table 6.1): the mean signed distance, the mean |d| ("error"), the
-  path length of the head, whether the lap was finished, the steps. Table 6.1's "mean" counts
+  length of the track (:func:`track_length`: the head's path averaged over one gait period;
+  the raw head path, wiggle included, is ``path_length``), whether the lap was finished, the
+  steps. Table 6.1's "mean" counts
   towards the inner wall as positive (the thesis's sign); :attr:`WallFollowingEvaluation.
   mean_inner` gives it in that sign.
 - **Gait**: the thesis gives none for this task; the tracking task's
@@ -56,6 +62,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -63,12 +70,13 @@ import numpy as np
 from snakelab import _validate as check
 from snakelab.tasks.runner import SceneTask
 
-__all__ = ["PATHWAY", "EventRateEncoder", "WallFollowing", "WallFollowingEvaluation",
-           "WallFollowingParams", "WallFollowingTraining", "THESIS_TABLE_6_1",
-           "balance_weights", "body_width", "check_walls", "evaluate_wall_following",
-           "load_wall_following", "save_wall_following", "train_wall_following",
-           "wall_following_baselines", "wall_following_network", "wall_following_stack",
-           "wall_reward"]
+__all__ = ["PATHWAY", "PLAIN_SHADING_CHANGES", "SHIPPED_WALL_FOLLOWING", "THESIS_TABLE_6_1",
+           "EventRateEncoder", "WallFollowing", "WallFollowingEvaluation", "WallFollowingParams",
+           "WallFollowingTraining", "balance_weights", "body_width", "check_walls",
+           "evaluate_wall_following", "load_shipped_wall_following", "load_wall_following",
+           "save_wall_following", "track_length", "train_wall_following",
+           "wall_following_baselines", "wall_following_dvs", "wall_following_network",
+           "wall_following_stack", "wall_reward"]
 
 #: Name of the task's pathway (and its reward) in the controller stack.
 PATHWAY = "wall following"
@@ -173,6 +181,63 @@ def body_width(gait=None, snake=None, n_phases: int = 24) -> float:
     return widest + snake.module_width
 
 
+def track_length(xy, window: int) -> float:
+    """The length of the track a slithering snake covers, m: the path of its head with the
+    gait's lateral oscillation removed — the moving average of the head positions over
+    ``window`` control steps (one gait period), its ends joined to the first and the last head
+    position (the average starts and ends half a window inside the path). Table 6.1's
+    lengths, 2–8 % over the 160 m centre line, are of such a track: the raw head path of the
+    slithering snake is 1.3–1.5 times the centre line (docs/conventions.md#wall-following).
+
+    Args:
+        xy: (T, 2) head positions, m, one per control step.
+        window: the moving average's length in steps (≥ 1; 1: the raw path).
+    """
+    p = check.array("xy", xy, (None, 2))
+    n = check.integer("window", window, lo=1)
+    if len(p) < 2:
+        return 0.0
+    if len(p) <= n or n == 1:
+        return float(np.hypot(*np.diff(p, axis=0).T).sum())
+    c = np.cumsum(np.vstack([np.zeros((1, 2)), p]), axis=0)
+    sm = (c[n:] - c[:-n]) / n
+    inner = float(np.hypot(*np.diff(sm, axis=0).T).sum())
+    return inner + float(np.hypot(*(sm[0] - p[0])) + np.hypot(*(p[-1] - sm[-1])))
+
+
+#: The wall-following scene's shading: plain walls (no texture squares) and a plain floor (the
+#: checkerboard's weight exp(−z/(floor_haze_depth·max_depth)) is 0 at every depth, so the floor
+#: is the uniform haze grey). The dark cap along the top edge, the shading by orientation and the
+#: distance fog stay. docs/conventions.md#wall-following.
+PLAIN_SHADING_CHANGES = {"texture_step": 0.0, "floor_haze_depth": 1e-9}
+
+
+def wall_following_dvs(plain: bool = True, **changes):
+    """The task's event camera: 128×128 (Table A.5) on the head camera of §6.3, drawing the
+    scene with plain walls and a plain floor (:data:`PLAIN_SHADING_CHANGES`), so that the
+    events come from the walls' edges and corners — what §6.5.2's crop is for ("we mainly focus
+    on the events generated by the walls"). In the textured scene of the other tasks
+    (``plain=False``) the far walls' fine texture flickers in the input row just above the
+    horizon and the floor's checkerboard fires in the rows kept above the crop: a third to a
+    half of the 8×5 inputs saturate, the outputs start near n_max, and R-STDP drives them into
+    a silence it cannot leave (docs/conventions.md#wall-following).
+
+    Args:
+        plain: plain walls and floor (default) or the camera's textured default scene.
+        changes: more :class:`~snakelab.sim2d.DVSSensorParams` fields (e.g. ``threshold``).
+    """
+    from dataclasses import replace
+
+    from snakelab.sim2d import CameraParams, DVSSensorParams
+    from snakelab.sim2d.camera import Shading
+
+    if not isinstance(plain, bool):
+        raise TypeError(f"plain must be a bool, got {plain!r}")
+    camera = CameraParams(shading=Shading(**PLAIN_SHADING_CHANGES)) if plain else CameraParams()
+    params = DVSSensorParams(camera=camera)
+    return replace(params, **changes) if changes else params
+
+
 # --------------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class WallFollowingParams:
@@ -183,6 +248,8 @@ class WallFollowingParams:
         segment: m, length of each of the 16 straight segments (10).
         width: m, distance between the walls' centre lines (5).
         thickness: m, wall thickness (0.1).
+        turn: rad, the angle between two segments (the thesis's 45°); 180°/k for an integer
+            k ≥ 2, so that the maze closes (:class:`snakelab.sim2d.EightMaze`).
         direction: +1 or −1, the direction of travel of the first episode.
         alternate: switch the direction at every reset (§6.5.5).
         reset_distance: m, |d| at which the head counts as out of the corridor; ``None``: the
@@ -191,13 +258,15 @@ class WallFollowingParams:
         stall_steps: an episode ends when the head progressed less than 1 m along the centre
             line in this many steps (600 = 30 s).
         control_period: s (Table A.2: 0.05).
-        dvs: the event camera (128×128, Table A.5).
+        dvs: the event camera (128×128, Table A.5; default :func:`wall_following_dvs`: plain
+            walls and a plain floor, docs/conventions.md#wall-following).
     """
 
     wall_height: float = 2.0
     segment: float = 10.0
     width: float = 5.0
     thickness: float = 0.1
+    turn: float = math.pi / 4
     direction: int = 1
     alternate: bool = True
     reset_distance: float | None = None
@@ -213,6 +282,9 @@ class WallFollowingParams:
         check.real("segment", self.segment, 1.0, 1e3, unit="m")
         check.real("width", self.width, 0.1, self.segment / 1.5, unit="m")
         check.real("thickness", self.thickness, 0.0, self.width / 4, lo_open=True, unit="m")
+        from snakelab.sim2d import EightMaze
+
+        EightMaze.turn_order(self.turn)                 # 180°/k, else a clear error
         if self.direction not in (1, -1) or isinstance(self.direction, bool):
             raise ValueError(f"direction must be +1 or -1, got {self.direction!r}")
         if not isinstance(self.alternate, bool):
@@ -224,7 +296,7 @@ class WallFollowingParams:
         check.integer("stall_steps", self.stall_steps, lo=1)
         check.real("control_period", self.control_period, 0.0, 10.0, lo_open=True, unit="s")
         if self.dvs is None:
-            object.__setattr__(self, "dvs", DVSSensorParams())
+            object.__setattr__(self, "dvs", wall_following_dvs())
         elif not isinstance(self.dvs, DVSSensorParams):
             raise TypeError(f"dvs must be a DVSSensorParams, got {type(self.dvs).__name__}")
 
@@ -263,10 +335,16 @@ class WallFollowing(SceneTask):
             raise TypeError(f"params must be WallFollowingParams, got {type(p).__name__}")
         snake = snake if snake is not None else SnakeParams()
         check.instance("snake", snake, SnakeParams)
-        self.maze = EightMaze(p.segment, p.width)
+        self.maze = EightMaze(p.segment, p.width, p.turn)
         check_walls(*self.maze.walls())
         free = p.width - p.thickness
         need = body_width(gait, snake)
+        from snakelab.tasks.tracking import tracking_gait
+
+        g = gait if gait is not None else tracking_gait()
+        period = 2.0 * math.pi / g.temporal_frequency if g.temporal_frequency > 0 else 0.0
+        #: control steps of one gait period: the window of the track length's moving average
+        self.track_window = max(1, int(round(period / p.control_period)))
         if free <= need:
             raise ValueError(f"width must leave the snake room: the corridor is {free:.3g} m wide "
                              f"between the walls (width {p.width:g} m − thickness "
@@ -305,7 +383,7 @@ class WallFollowing(SceneTask):
         from snakelab.sim2d import eight_maze
 
         p = self.params
-        world = eight_maze(p.wall_height, p.segment, p.width, p.thickness)
+        world = eight_maze(p.wall_height, p.segment, p.width, p.thickness, p.turn)
         world.extras["start_pose"] = self._pose or self.maze.start_pose(self._direction)
         world.extras["direction"] = self._direction
         return world
@@ -326,7 +404,7 @@ class WallFollowing(SceneTask):
         xy = np.asarray(world.snake.head_pose[:2])
         self._stats = dict(sum_d=0.0, sum_abs=0.0, n=0, path=0.0, last_xy=xy.copy(),
                            p_last=float(self.maze.progress(xy, self._direction)), laps=0.0,
-                           best=0.0, stall_ref=(0, 0.0), finished=False, d=[])
+                           best=0.0, stall_ref=(0, 0.0), finished=False, d=[], xy=[])
         return world
 
     def observe(self, body) -> dict[str, Any]:
@@ -344,6 +422,7 @@ class WallFollowing(SceneTask):
         st["sum_abs"] += abs(d)
         st["n"] += 1
         st["d"].append(d)
+        st["xy"].append(xy.copy())
         return {"time": body.time, "head_pose": pose, "events": self.dvs.step(body.world, pose),
                 "distance": d, "progress": st["laps"]}
 
@@ -376,13 +455,17 @@ class WallFollowing(SceneTask):
     def metrics(self, record, body) -> dict[str, Any]:
         """Per episode: ``mean_distance`` and ``mean_abs_distance`` (m, d + left of travel),
         ``mean_inner`` (m, the mean towards the inner wall, Table 6.1's sign),
-        ``path_length`` (m, the head's path), ``finished`` (the lap), ``laps`` (progress,
-        unwrapped), ``direction``, ``steps`` and ``distance`` (d at every control step)."""
+        ``path_length`` (m, the head's path, wiggle included), ``track_length`` (m, Table 6.1's
+        length: :func:`track_length` of the head's path over one gait period),
+        ``finished`` (the lap), ``laps`` (progress, unwrapped), ``direction``, ``steps`` and
+        ``distance`` (d at every control step)."""
         st = self._stats
         n = max(st["n"], 1)
         mean = st["sum_d"] / n if st["n"] else math.nan
         return {"mean_distance": mean, "mean_abs_distance": st["sum_abs"] / n if st["n"] else math.nan,
                 "mean_inner": -self._direction * mean, "path_length": st["path"],
+                "track_length": track_length(np.asarray(st["xy"]).reshape(-1, 2),
+                                             self.track_window),
                 "finished": st["finished"], "laps": st["laps"], "direction": self._direction,
                 "steps": record.steps, "distance": np.asarray(st["d"])}
 
@@ -452,7 +535,10 @@ def balance_weights(grid=(5, 8), peak: float = 400.0) -> np.ndarray:
     crossed). A near wall on the left fills the left half with events and turns the snake right,
     away from it. The peak, 400 pA, keeps the outputs below saturation at the maze's event rates
     (about 15 of n_max = 25 spikes per step; at 2,500 pA, the tracking baseline's, both outputs
-    fire near n_max and the balance is lost)."""
+    fire near n_max and the balance is lost). Those rates are the textured scene's
+    (``wall_following_dvs(plain=False)``), where it laps at 1.5–3 m walls; in the task's plain
+    scene it leaves the maze at the first corner, at 400, 1000 or 2500 pA alike
+    (docs/conventions.md#wall-following)."""
     from snakelab.tasks.tracking import braitenberg_weights
 
     return braitenberg_weights(grid, peak)[:, ::-1].copy()
@@ -610,7 +696,8 @@ class WallFollowingEvaluation:
         finished: whether the lap was finished; termination: why the run ended.
         mean: mean signed distance to the centre line, m (+ left of travel);
         mean_inner: the same towards the inner wall (Table 6.1's sign);
-        error: mean |distance|, m; length: the head's path length, m; steps; laps: progress.
+        error: mean |distance|, m; length: the track's length (Table 6.1's length,
+        :func:`track_length`), m; head_path: the head's raw path, m; steps; laps: progress.
     """
 
     record: Any
@@ -624,6 +711,7 @@ class WallFollowingEvaluation:
     length: float
     steps: int
     laps: float
+    head_path: float = math.nan
 
     def row(self) -> dict[str, Any]:
         """Table 6.1's row: mean (thesis's sign: towards the inner wall), error, length,
@@ -671,7 +759,8 @@ def evaluate_wall_following(network, wall_height: float = 2.0, direction: int = 
     return WallFollowingEvaluation(rec, params.wall_height, direction, bool(m["finished"]),
                                    rec.termination or "step limit", float(m["mean_distance"]),
                                    float(m["mean_inner"]), float(m["mean_abs_distance"]),
-                                   float(m["path_length"]), int(rec.steps), float(m["laps"]))
+                                   float(m["track_length"]), int(rec.steps), float(m["laps"]),
+                                   float(m["path_length"]))
 
 
 # -- saved networks --------------------------------------------------------------------------
@@ -694,3 +783,20 @@ def load_wall_following(path, *, plastic: bool = False, seed: int = 0):
     from snakelab.tasks.tracking import load_trained
 
     return load_trained(path, task=TASK, plastic=plastic, seed=seed)
+
+
+#: The shipped trained network (``snakelab train wall-following``; data/README.md).
+SHIPPED_WALL_FOLLOWING = Path(__file__).resolve().parents[2] / "data" / "wall_following_network.npz"
+
+
+def load_shipped_wall_following(*, plastic: bool = False, seed: int = 0):
+    """The shipped trained network, :data:`SHIPPED_WALL_FOLLOWING`, through
+    :func:`load_wall_following`.
+
+    Returns:
+        (network, meta).
+
+    Raises:
+        FileNotFoundError: the file is not there (snakelab run outside its repository).
+    """
+    return load_wall_following(SHIPPED_WALL_FOLLOWING, plastic=plastic, seed=seed)

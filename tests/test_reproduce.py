@@ -11,7 +11,7 @@ from snakelab.reproduce import registry
 
 #: Results that pass today in quick mode (seed 0); R2 and R7a under the criteria of
 #: docs/conventions.md#r2 and #r7a. A change that makes one of these fail is a regression.
-PASSING_QUICK = ["R1", "R2", "R3", "R4", "R5", "R6", "R7a", "R7b", "R8", "R9", "R10"]
+PASSING_QUICK = ["R1", "R2", "R3", "R4", "R5", "R6", "R7a", "R7b", "R8", "R9", "R10", "R11"]
 NEEDS_NEST = {"R8"}
 TIMED = {"R5"}               # judged partly on wall-clock time: only its operation counts here
 

@@ -206,3 +206,14 @@ def test_shipped_network_loads_and_is_exported():
     assert "snakelab train wall-following" in meta["command"]
     # trained: no longer the U(200, 201) start
     assert np.ptp(np.asarray(net.weights)) > 100
+
+
+def test_evaluation_takes_the_wall_height_and_direction_of_its_params():
+    from snakelab.tasks.wall_following import WallFollowingParams
+
+    net = wall_following_baselines(0)["untrained"]
+    p = WallFollowingParams(wall_height=0.7, direction=-1, max_steps=5)
+    ev = evaluate_wall_following(net, params=p)
+    assert ev.wall_height == 0.7 and ev.direction == -1
+    ev = evaluate_wall_following(net, 1.5, 1, params=p)        # arguments replace them
+    assert ev.wall_height == 1.5 and ev.direction == 1

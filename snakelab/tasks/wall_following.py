@@ -720,8 +720,9 @@ class WallFollowingEvaluation:
                 "finished": self.finished}
 
 
-def evaluate_wall_following(network, wall_height: float = 2.0, direction: int = 1,
-                            seed: int = 0, *, params: WallFollowingParams | None = None,
+def evaluate_wall_following(network, wall_height: float | None = None,
+                            direction: int | None = None, seed: int = 0, *,
+                            params: WallFollowingParams | None = None,
                             record_body: bool = False, gait=None,
                             encoder: EventRateEncoder | None = None,
                             sensors: tuple[str, ...] = ()) -> WallFollowingEvaluation:
@@ -731,10 +732,12 @@ def evaluate_wall_following(network, wall_height: float = 2.0, direction: int = 
         network: a network (an :class:`~snakelab.snn.RSTDPNetwork` is evaluated through a
             fresh frozen copy of its weights, with Poisson inputs from ``seed``: evaluation never
             changes it, and the same seed gives the same run).
-        wall_height: m (Table 6.1: 0.5, 1, 1.5, 2, 2.5, 3).
-        direction: +1 or −1.
+        wall_height: m (Table 6.1: 0.5, 1, 1.5, 2, 2.5, 3); ``None``: ``params``'s (default
+            2 m).
+        direction: +1 or −1; ``None``: ``params``'s (default +1).
         seed: seed of the Poisson inputs.
-        params: the rest of the task (default :class:`WallFollowingParams`).
+        params: the rest of the task (default :class:`WallFollowingParams`); a
+            ``wall_height`` or ``direction`` given as an argument replaces its own.
         record_body: keep the physics record too (for animations).
         gait, encoder: as in :func:`wall_following_stack`.
         sensors: more observation entries to record (e.g. ``("events",)``).
@@ -743,8 +746,11 @@ def evaluate_wall_following(network, wall_height: float = 2.0, direction: int = 
     from snakelab.tasks.record import RecordOptions
     from snakelab.tasks.runner import Environment
 
-    params = (params if params is not None else WallFollowingParams()).with_(
-        wall_height=wall_height, direction=direction, alternate=False)
+    base = params if params is not None else WallFollowingParams()
+    params = base.with_(wall_height=base.wall_height if wall_height is None else wall_height,
+                        direction=base.direction if direction is None else direction,
+                        alternate=False)
+    direction = params.direction
     if isinstance(network, RSTDPNetwork):       # a fresh frozen copy: the same seed, the same run
         network = RSTDPNetwork(network.n_inputs, network.n_outputs, lif=network.lif,
                                stdp=network.stdp, w_init=np.array(network.weights),

@@ -194,6 +194,7 @@ EXERCISES = [
         id="11.3", title="condensing event frames into the 8×5 state", name="condense_events",
         reference=condense_events, cases=_cases_11_3, compare=close(0.0, 1e-9),
         hint="sum np.abs(frames[-k:]) over the frames (k frames, all when fewer), keep rows "
-             "0–79 (drop the bottom 48), then reshape(5, 16, 8, 16) and sum over axes 1 and 3: "
-             "5 rows × 8 columns of 16×16-pixel blocks, counts not means"),
+             "0–79 (drop the bottom 48), then cut the 80 × 128 image into 5 rows × 8 columns of "
+             "16×16-pixel blocks and count the events in each (counts, not means); a reshape "
+             "must keep each block's rows and columns apart from the block index"),
 ]

@@ -381,7 +381,10 @@ def test_state_files_written_before_the_typed_state_still_load():
     got = [net.step_spikes(x, [1.0, -1.0]) for x in xs]
     assert np.array_equal(got, expect["counts"])
     assert np.array_equal(net.weights, expect["weights"])
-    assert np.array_equal(net.eligibility, expect["eligibility"])
+    # the eligibility to a few ulp: the fixture was written under an earlier numpy/numba, and the
+    # installed one's exponential differs in the last bit (measured: 1.2e-15 relative); the
+    # spike counts and the weights stay exact
+    np.testing.assert_allclose(net.eligibility, expect["eligibility"], rtol=1e-14, atol=0)
     hid = HiddenRSTDPNetwork.load(FIXTURES / "snn_hidden_state_v1.npz")
     got = [hid.step_spikes(x, [1.0, -1.0]) for x in xs]
     assert np.array_equal(got, expect["hidden_counts"])

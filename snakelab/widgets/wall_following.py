@@ -38,7 +38,7 @@ import numpy as np
 from snakelab import _validate as check
 from snakelab.coding import DVSEncoder, DVSEncoderParams
 from snakelab.config import FAST
-from snakelab.sim2d import DVS, DVSSensorParams, EightMaze, animation_html, dvs_events, eight_maze
+from snakelab.sim2d import DVS, EightMaze, animation_html, dvs_events, eight_maze
 from snakelab.sim2d.dvs import log_intensity
 from snakelab.tasks.plots import plot_scene, plot_weight_map
 from snakelab.tasks.wall_following import (THESIS_TABLE_6_1, WallFollowingEvaluation,
@@ -81,7 +81,9 @@ def run_maze(network, wall_height: float = 2.0, *, steps: int | None = None, see
     evaluate_wall_following` with at most ``steps`` control steps.
 
     Args:
-        network: the network (e.g. ``wall_following_baselines()["hand-wired"]``).
+        network: the network (e.g. the first of
+            :func:`~snakelab.tasks.wall_following.load_shipped_wall_following`, or
+            ``wall_following_baselines()["hand-wired"]``).
         wall_height: m.
         steps: the step limit (default 300 under FAST, else the task's 15,000: a whole lap).
         seed: of the Poisson inputs.
@@ -99,11 +101,12 @@ def run_maze(network, wall_height: float = 2.0, *, steps: int | None = None, see
 
 def render_frames(evaluation: WallFollowingEvaluation, steps) -> np.ndarray:
     """(K, 128, 128, 3) camera frames the DVS saw at the given control steps of a run (the
-    maze re-rendered from the recorded head poses, as :class:`~snakelab.sim2d.DVS` renders
-    them)."""
+    maze re-rendered from the recorded head poses, as the task's
+    :func:`~snakelab.tasks.wall_following.wall_following_dvs` renders them: plain walls and
+    floor)."""
     rec = evaluation.record
     world = eight_maze(evaluation.wall_height)
-    dvs = DVS(DVSSensorParams())
+    dvs = DVS(WallFollowingParams().dvs)
     ks = np.atleast_1d(np.asarray(steps, dtype=int))
     if len(ks) and (ks.min() < 0 or ks.max() >= rec.steps):
         raise ValueError(f"steps must lie in [0, {rec.steps - 1}], got {ks.min()}…{ks.max()}")

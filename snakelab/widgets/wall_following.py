@@ -393,7 +393,8 @@ def _maze_axes(ax, wall_height: float = 2.0) -> None:
 @dataclass
 class MazeFigure:
     """What :func:`maze_figure` drew: the figure and, by label, the run's (finished, error,
-    length, steps)."""
+    length, steps); the length is the track, Table 6.1's
+    (:func:`~snakelab.tasks.wall_following.track_length`)."""
 
     figure: object
     rows: dict

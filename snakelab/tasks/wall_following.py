@@ -537,8 +537,8 @@ def balance_weights(grid=(5, 8), peak: float = 400.0) -> np.ndarray:
     (about 15 of n_max = 25 spikes per step; at 2,500 pA, the tracking baseline's, both outputs
     fire near n_max and the balance is lost). Those rates are the textured scene's
     (``wall_following_dvs(plain=False)``), where it laps at 1.5–3 m walls; in the task's plain
-    scene it leaves the maze at the first corner, at 400, 1000 or 2500 pA alike
-    (docs/conventions.md#wall-following)."""
+    scene it gets 0.41 and 0.23 of a lap at 0.5 and 1 m walls and leaves at the first corner
+    at 1.5–3 m (at 400, 1000 or 2500 pA alike; docs/conventions.md#wall-following)."""
     from snakelab.tasks.tracking import braitenberg_weights
 
     return braitenberg_weights(grid, peak)[:, ::-1].copy()

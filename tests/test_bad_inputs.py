@@ -935,6 +935,78 @@ ROWS: dict[str, list[tuple[str, object]]] = {
         ("scenes", lambda: tk.train_avoidance(10, tracking_network=_tracker(),
                                               scenes=[_blocked_start])),
     ],
+    # wall following (tasks.wall_following)
+    "tasks.EventRateEncoder": [
+        ("params", lambda: tk.EventRateEncoder(params="p")),
+        ("key", lambda: tk.EventRateEncoder(key=3)),
+    ],
+    "tasks.WallFollowing": [
+        ("params", lambda: tk.WallFollowing(params="p")),
+        ("head_pose", lambda: tk.WallFollowing(head_pose=(5.0, 1.0, 0.785))),
+        ("width", lambda: tk.WallFollowing(tk.WallFollowingParams(width=0.5))),
+    ],
+    "tasks.WallFollowingParams": [
+        ("wall_height", lambda: tk.WallFollowingParams(wall_height=0.0)),
+        ("wall_height", lambda: tk.WallFollowingParams(wall_height=NAN)),
+        ("width", lambda: tk.WallFollowingParams(width=NAN)),
+        ("segment", lambda: tk.WallFollowingParams(segment=-1.0)),
+        ("turn", lambda: tk.WallFollowingParams(turn=0.7)),
+        ("direction", lambda: tk.WallFollowingParams(direction=0)),
+        ("max_steps", lambda: tk.WallFollowingParams(max_steps=0)),
+    ],
+    "tasks.balance_weights": [
+        ("peak", lambda: tk.balance_weights(peak=NAN)),
+        ("grid rows", lambda: tk.balance_weights(grid=(0, 8))),
+    ],
+    "tasks.body_width": [
+        ("n_phases", lambda: tk.body_width(n_phases=0)),
+    ],
+    "tasks.check_walls": [
+        ("left", lambda: tk.check_walls([(0.0, 0.0)], [(0.0, 1.0), (1.0, 1.0)])),
+    ],
+    "tasks.evaluate_wall_following": [
+        ("seed", lambda: tk.evaluate_wall_following(tk.wall_following_network(), seed=-1)),
+        ("wall_height", lambda: tk.evaluate_wall_following(tk.wall_following_network(), 0.0)),
+        ("direction", lambda: tk.evaluate_wall_following(tk.wall_following_network(), 2.0, 0)),
+    ],
+    "tasks.load_shipped_wall_following": [
+        ("seed", lambda: tk.load_shipped_wall_following(seed=-1)),
+    ],
+    "tasks.load_wall_following": [
+        ("path", lambda: tk.load_wall_following(_missing())),
+        ("path", lambda: tk.load_wall_following(Path(__file__))),
+        ("seed", lambda: tk.load_wall_following(tk.SHIPPED_WALL_FOLLOWING, seed=-1)),
+    ],
+    "tasks.save_wall_following": [
+        ("network", lambda: tk.save_wall_following("/tmp/x.npz", "net")),
+    ],
+    "tasks.track_length": [
+        ("window", lambda: tk.track_length(np.zeros((10, 2)), 0)),
+        ("xy", lambda: tk.track_length(np.zeros((10, 3)), 2)),
+    ],
+    "tasks.train_wall_following": [
+        ("steps", lambda: tk.train_wall_following(0)),
+        ("seed", lambda: tk.train_wall_following(10, seed=-1)),
+        ("params", lambda: tk.train_wall_following(10, params="p")),
+    ],
+    "tasks.wall_following_baselines": [
+        ("seed", lambda: tk.wall_following_baselines(-1)),
+        ("peak", lambda: tk.wall_following_baselines(peak=-1.0)),
+    ],
+    "tasks.wall_following_dvs": [
+        ("plain", lambda: tk.wall_following_dvs(plain="yes")),
+    ],
+    "tasks.wall_following_network": [
+        ("seed", lambda: tk.wall_following_network(-1)),
+        ("weights", lambda: tk.wall_following_network(weights=np.ones((3, 2)))),
+    ],
+    "tasks.wall_following_stack": [
+        ("network", lambda: tk.wall_following_stack("net")),
+    ],
+    "tasks.wall_reward": [
+        ("c_r", lambda: tk.wall_reward(1.0, c_r=NAN)),
+        ("d", lambda: tk.wall_reward(NAN)),
+    ],
 }
 
 # Names with no row, and why. Anything not a callable entry point with arguments belongs here.
@@ -949,6 +1021,8 @@ EXEMPT: dict[str, str] = {
     "tasks.TRANSITION_3D_AMPLITUDE": "constant", "tasks.TRANSITION_3D_FREQUENCY": "constant",
     "tasks.TRANSITION_3D_GAITS": "constant", "tasks.TRANSITION_3D_PERIOD": "constant",
     "tasks.SHIPPED_AVOIDANCE": "constant (the path of the shipped network)",
+    "tasks.SHIPPED_WALL_FOLLOWING": "constant (the path of the shipped network)",
+    "tasks.PLAIN_SHADING_CHANGES": "constant", "tasks.THESIS_TABLE_6_1": "constant",
     # records of results: built by the package from checked inputs, not by users
     "gait.ChainTrajectory": "result record", "cpg.CPGTrace": "result record",
     "snn.LIFState": "state record", "snn.Propagators": "derived record (Propagators.from_params)",
@@ -959,6 +1033,8 @@ EXEMPT: dict[str, str] = {
     "sim2d.Contact": "result record", "sim3d.Snake3DRecord": "result record",
     "tasks.TaskRecord": "result record",
     "tasks.AvoidanceEvaluation": "result record", "tasks.AvoidanceTraining": "result record",
+    "tasks.WallFollowingEvaluation": "result record",
+    "tasks.WallFollowingTraining": "result record",
     # exceptions and protocols
     "sim3d.SimulationError": "exception class",
     "tasks.Task": "abstract base (subclassed, not called)",

@@ -486,6 +486,10 @@ class EventRateEncoder:
     def __init__(self, params=None, key: str = "events") -> None:
         from snakelab.coding import DVSEncoder, DVSEncoderParams
 
+        if params is not None and not isinstance(params, DVSEncoderParams):
+            raise TypeError(f"params must be DVSEncoderParams, got {type(params).__name__}")
+        if not isinstance(key, str):
+            raise TypeError(f"key must be the name of an observation entry (a str), got {key!r}")
         self.encoder = DVSEncoder(params if params is not None else DVSEncoderParams())
         self.key = key
 
@@ -524,7 +528,7 @@ def wall_following_network(seed: int | np.random.Generator = 0, plastic: bool = 
     n = check.integer("grid rows", grid[0], lo=1) * check.integer("grid cols", grid[1], lo=1)
     stdp = RSTDPParams(W_min=-1000.0, W_max=10000.0, reward_factor=0.00025, tau_n=200.0,
                        tau_c=1000.0, A_plus=1.0, A_minus=1.0)
-    w = (200.0, 201.0) if weights is None else np.asarray(weights, dtype=float)
+    w = (200.0, 201.0) if weights is None else check.array("weights", weights, (n, 2))
     return RSTDPNetwork(n, 2, stdp=stdp, w_init=w, rng=rng, plastic=plastic)
 
 
@@ -541,7 +545,9 @@ def balance_weights(grid=(5, 8), peak: float = 400.0) -> np.ndarray:
     at 1.5–3 m (at 400, 1000 or 2500 pA alike; docs/conventions.md#wall-following)."""
     from snakelab.tasks.tracking import braitenberg_weights
 
-    return braitenberg_weights(grid, peak)[:, ::-1].copy()
+    rows, cols = (check.integer("grid rows", grid[0], lo=1),
+                  check.integer("grid cols", grid[1], lo=1))
+    return braitenberg_weights((rows, cols), check.real("peak", peak, unit="pA"))[:, ::-1].copy()
 
 
 def wall_following_baselines(seed: int = 0, grid=(5, 8), peak: float = 400.0) -> dict[str, Any]:
@@ -774,8 +780,12 @@ def save_wall_following(path, network, *, seed: int | None = None, command: str 
                         extra: dict | None = None) -> None:
     """Save a trained wall-following network (:func:`snakelab.tasks.tracking.save_trained`
     with task ``"wall following"``)."""
+    from snakelab.snn import RSTDPNetwork
     from snakelab.tasks.tracking import save_trained
 
+    if not isinstance(network, RSTDPNetwork):
+        raise TypeError(f"network must be an RSTDPNetwork (wall_following_network), got "
+                        f"{type(network).__name__}")
     save_trained(path, network, task=TASK, seed=seed, command=command, extra=extra)
 
 

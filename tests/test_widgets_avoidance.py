@@ -146,16 +146,22 @@ def test_collision_reward_only_drops_the_minus_one():
 
 @pytest.fixture(scope="module")
 def ablation(tracker):
-    # λ ten times Table A.4's: seed 0 meets a collision (episode 1) and then a lost target
-    # (episode 3, ending near step 2,992) within the 3,000 steps
-    return wa.reward_ablation_demo(steps=3000, seed=0, tracking_network=tracker,
-                                   reward_factor=0.015)
+    # Table A.4's λ (the terminal reward carries its episode's dopamine): seed 0 first loses
+    # the target in the door (episode 2, ending at step 2,708); then "+1 only" collides
+    # (episode 3) and Algorithm 2 collides (episode 4, ending at step 4,686) within 4,700 steps
+    return wa.reward_ablation_demo(steps=4700, seed=0, tracking_network=tracker)
 
 
 def test_reward_ablation_demo(ablation, tracker):
     demo = ablation
     assert set(demo.trainings) == {"Algorithm 2", "+1 only"}
-    assert demo.smallest_step["+1 only"] >= 0          # without −1 a weight never goes down
+    # without −1 an episode that did not end in a collision leaves the weights where they
+    # were; a +1 mostly raises them (it can lower a synapse whose eligibility is negative)
+    plus = demo.trainings["+1 only"]
+    for k, e in enumerate(plus.episodes):
+        if max(e["reward"]) <= 0:
+            np.testing.assert_array_equal(plus.weights[k + 1], plus.weights[k])
+    assert demo.largest_step["+1 only"] > 0
     for name, tr in demo.trainings.items():
         np.testing.assert_allclose(demo.weight_change[name], tr.weights[-1] - tr.weights[0])
     with pytest.raises(ValueError, match="reward_factor"):

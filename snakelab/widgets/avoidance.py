@@ -466,12 +466,13 @@ def _draw_training(ax_eps, ax_w, tr: AvoidanceTraining, label: str = "", style: 
 
 def training_demo(steps: int | None = None, seed: int = 0, tracking_network=None,
                   reward_factor: float | None = None, progress: bool = False) -> TrainingDemo:
-    """A short training of the avoidance network in the mirrored pair of obstacle-training
-    scenes (§6.4.1, Fig. 6.16), live: episode endings, terminal rewards, weights.
+    """A short training of the avoidance network in its training scenes (§6.4.1, Fig. 6.16;
+    :func:`~snakelab.tasks.avoidance.training_scenes`: the mirrored obstacle pair and the
+    mirrored door pair), live: episode endings, terminal rewards, weights.
 
     Args:
-        steps: control steps (default 1,600 under FAST, else 6,000; the first collision of
-            seed 0 ends near step 1,500).
+        steps: control steps (default 2,750 under FAST, else 6,000; seed 0's first rewarded
+            episode, a target lost in the door scene, ends at step 2,708).
         seed: of the initial weights, the Poisson inputs and the episodes.
         tracking_network: the target-following network (default the shipped one, frozen).
         reward_factor: λ of the avoidance synapses (default Table A.4's 0.0015).
@@ -479,7 +480,7 @@ def training_demo(steps: int | None = None, seed: int = 0, tracking_network=None
     """
     import matplotlib.pyplot as plt
 
-    steps = (1600 if FAST else 6000) if steps is None else check.integer("steps", steps, lo=1)
+    steps = (2750 if FAST else 6000) if steps is None else check.integer("steps", steps, lo=1)
     seed = check.integer("seed", seed, lo=0)
     tn = tracking_network if tracking_network is not None else load_shipped(seed=seed)[0]
     net = CowardNetwork(rng=seed, stdp=_stdp(reward_factor))
@@ -549,14 +550,15 @@ def reward_ablation_demo(steps: int | None = None, seed: int = 0, tracking_netwo
     its weights, and from then on the two may part.
 
     Args:
-        steps: control steps of each training (default 1,600 under FAST, else 6,000).
+        steps: control steps of each training (default 2,750 under FAST, else 6,000; seed
+            0's first −1 ends at step 2,708).
         seed: of the initial weights, the Poisson inputs and the episodes (the same for both).
         tracking_network: default the shipped one.
         reward_factor: λ of the avoidance synapses (default Table A.4's 0.0015).
     """
     import matplotlib.pyplot as plt
 
-    steps = (1600 if FAST else 6000) if steps is None else check.integer("steps", steps, lo=1)
+    steps = (2750 if FAST else 6000) if steps is None else check.integer("steps", steps, lo=1)
     seed = check.integer("seed", seed, lo=0)
     tn = tracking_network if tracking_network is not None else load_shipped(seed=seed)[0]
     stdp = _stdp(reward_factor)

@@ -197,6 +197,23 @@ def test_ablation_without_a_reward_has_no_step_to_show(tracker):
     assert demo.same_episodes == 1
 
 
+def test_ablation_reuses_a_given_algorithm_2_training(tracker):
+    live = wa.training_demo(steps=60, seed=0, tracking_network=tracker)
+    demo = wa.reward_ablation_demo(steps=60, seed=0, tracking_network=tracker,
+                                   algorithm2=live.training)
+    assert demo.trainings["Algorithm 2"] is live.training
+    again = wa.reward_ablation_demo(steps=60, seed=0, tracking_network=tracker)
+    for name in ("Algorithm 2", "+1 only"):
+        np.testing.assert_array_equal(demo.trainings[name].weights, again.trainings[name].weights)
+        assert demo.trainings[name].episodes == again.trainings[name].episodes
+    for bad in ({"steps": 200}, {"seed": 1}, {"reward_factor": 0.015}):
+        with pytest.raises(ValueError, match="algorithm2"):
+            wa.reward_ablation_demo(**{"steps": 60, "seed": 0, **bad}, tracking_network=tracker,
+                                    algorithm2=live.training)
+    with pytest.raises(TypeError, match="algorithm2"):
+        wa.reward_ablation_demo(steps=60, tracking_network=tracker, algorithm2=live)
+
+
 def test_shortened_scene_cuts_the_target_path():
     full = two_rooms()
     short = wa.shortened(two_rooms, 20.0)()

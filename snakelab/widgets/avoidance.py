@@ -540,7 +540,8 @@ def _step_range(tr: AvoidanceTraining, delivered: np.ndarray, mask: np.ndarray):
 
 
 def reward_ablation_demo(steps: int | None = None, seed: int = 0, tracking_network=None,
-                         reward_factor: float | None = None) -> AblationDemo:
+                         reward_factor: float | None = None,
+                         algorithm2: AvoidanceTraining | None = None) -> AblationDemo:
     """Train twice from the same start, once with Algorithm 2 and once with its −1 case
     dropped (:class:`CollisionRewardOnly`), and draw both sets of weights beside the
     hand-wired network's 3000 pA, the upper bound a network pushed only by +1 moves towards.
@@ -555,6 +556,13 @@ def reward_ablation_demo(steps: int | None = None, seed: int = 0, tracking_netwo
         seed: of the initial weights, the Poisson inputs and the episodes (the same for both).
         tracking_network: default the shipped one.
         reward_factor: λ of the avoidance synapses (default Table A.4's 0.0015).
+        algorithm2: the Algorithm 2 training already made with these ``steps``, ``seed``,
+            ``reward_factor`` and tracking network (e.g. :func:`training_demo`'s), used instead
+            of training it again; only the "+1 only" training then runs.
+
+    Raises:
+        ValueError: ``algorithm2`` is not a training with these steps, seed and λ from a fresh
+            :class:`~snakelab.tasks.avoidance.CowardNetwork`.
     """
     import matplotlib.pyplot as plt
 
@@ -563,9 +571,24 @@ def reward_ablation_demo(steps: int | None = None, seed: int = 0, tracking_netwo
     tn = tracking_network if tracking_network is not None else load_shipped(seed=seed)[0]
     stdp = _stdp(reward_factor)
     runs = {}
+    if algorithm2 is not None:
+        if not isinstance(algorithm2, AvoidanceTraining):
+            raise TypeError(f"algorithm2 must be an AvoidanceTraining, got "
+                            f"{type(algorithm2).__name__}")
+        fresh = CowardNetwork(rng=seed, stdp=stdp)
+        if (algorithm2.seed != seed or algorithm2.steps < steps
+                or algorithm2.steps - algorithm2.episodes[-1]["steps"] >= steps
+                or type(algorithm2.network) is not CowardNetwork
+                or algorithm2.network.stdp != stdp
+                or not np.array_equal(algorithm2.weights[0], fresh.weights)):
+            raise ValueError(f"algorithm2 must be a training of steps={steps}, seed={seed} and "
+                             f"reward_factor={stdp.reward_factor} from a fresh CowardNetwork; "
+                             f"got one of {algorithm2.steps} steps, seed {algorithm2.seed}")
+        runs["Algorithm 2"] = algorithm2
     for name, cls in (("Algorithm 2", CowardNetwork), ("+1 only", CollisionRewardOnly)):
-        runs[name] = train_avoidance(steps, seed=seed, tracking_network=tn,
-                                     network=cls(rng=seed, stdp=stdp))
+        if name not in runs:
+            runs[name] = train_avoidance(steps, seed=seed, tracking_network=tn,
+                                         network=cls(rng=seed, stdp=stdp))
     fig, ax = plt.subplots(1, 2, figsize=(15, 3.8), layout="constrained", sharey=True)
     for a, (name, tr) in zip(ax, runs.items()):
         _draw_training(None, a, tr)

@@ -146,16 +146,22 @@ def test_collision_reward_only_drops_the_minus_one():
 
 @pytest.fixture(scope="module")
 def ablation(tracker):
-    # λ ten times Table A.4's: seed 0 meets a collision (episode 1) and then a lost target
-    # (episode 3, ending near step 2,992) within the 3,000 steps
-    return wa.reward_ablation_demo(steps=3000, seed=0, tracking_network=tracker,
-                                   reward_factor=0.015)
+    # Table A.4's λ (the terminal reward carries its episode's dopamine): seed 0 first loses
+    # the target in the door (episode 2, ending at step 2,708); then "+1 only" collides
+    # (episode 3) and Algorithm 2 collides (episode 4, ending at step 4,686) within 4,700 steps
+    return wa.reward_ablation_demo(steps=4700, seed=0, tracking_network=tracker)
 
 
 def test_reward_ablation_demo(ablation, tracker):
     demo = ablation
     assert set(demo.trainings) == {"Algorithm 2", "+1 only"}
-    assert demo.smallest_step["+1 only"] >= 0          # without −1 a weight never goes down
+    # without −1 an episode that did not end in a collision leaves the weights where they
+    # were; a +1 mostly raises them (it can lower a synapse whose eligibility is negative)
+    plus = demo.trainings["+1 only"]
+    for k, e in enumerate(plus.episodes):
+        if max(e["reward"]) <= 0:
+            np.testing.assert_array_equal(plus.weights[k + 1], plus.weights[k])
+    assert demo.largest_step["+1 only"] > 0
     for name, tr in demo.trainings.items():
         np.testing.assert_allclose(demo.weight_change[name], tr.weights[-1] - tr.weights[0])
     with pytest.raises(ValueError, match="reward_factor"):
@@ -189,6 +195,23 @@ def test_ablation_without_a_reward_has_no_step_to_show(tracker):
     assert demo.smallest_step == demo.largest_step == {"Algorithm 2": None, "+1 only": None}
     assert demo.first_lost == {"Algorithm 2": None, "+1 only": None}
     assert demo.same_episodes == 1
+
+
+def test_ablation_reuses_a_given_algorithm_2_training(tracker):
+    live = wa.training_demo(steps=60, seed=0, tracking_network=tracker)
+    demo = wa.reward_ablation_demo(steps=60, seed=0, tracking_network=tracker,
+                                   algorithm2=live.training)
+    assert demo.trainings["Algorithm 2"] is live.training
+    again = wa.reward_ablation_demo(steps=60, seed=0, tracking_network=tracker)
+    for name in ("Algorithm 2", "+1 only"):
+        np.testing.assert_array_equal(demo.trainings[name].weights, again.trainings[name].weights)
+        assert demo.trainings[name].episodes == again.trainings[name].episodes
+    for bad in ({"steps": 200}, {"seed": 1}, {"reward_factor": 0.015}):
+        with pytest.raises(ValueError, match="algorithm2"):
+            wa.reward_ablation_demo(**{"steps": 60, "seed": 0, **bad}, tracking_network=tracker,
+                                    algorithm2=live.training)
+    with pytest.raises(TypeError, match="algorithm2"):
+        wa.reward_ablation_demo(steps=60, tracking_network=tracker, algorithm2=live)
 
 
 def test_shortened_scene_cuts_the_target_path():

@@ -359,7 +359,8 @@ def avoidance_network(seed: int | np.random.Generator = 0, plastic: bool = True,
 def hand_wired_network(weight: float = 3000.0, seed: int = 0) -> CowardNetwork:
     """A frozen coward network with every allowed weight at ``weight`` pA (default the maximum of
     Table A.4): the hand-wired Braitenberg vehicle that turns away from any obstacle as hard as
-    its synapses allow — what the +1 reward alone would drive the network to."""
+    its synapses allow — where the +1 reward alone pushes the network (a +1 raises a weight
+    whose eligibility is positive, which is the usual case near an obstacle)."""
     w = check.real("weight", weight, 0.0, 3000.0, unit="pA")
     seed = check.integer("seed", seed, lo=0)
     return CowardNetwork(w_init=np.where(coward_mask(), w, 0.0), rng=seed, plastic=False)

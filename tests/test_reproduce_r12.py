@@ -85,3 +85,16 @@ def test_criterion_text_reads_the_verdicts_constants():
     text = registry()["R12"].criterion
     assert f"≤ {te.ERROR_FACTOR:g} ×" in text and f"± {100 * te.LENGTH_TOLERANCE:g} %" in text
     assert f"{te.WALL_TRAINING_STEPS:,} steps" in text and "0.5, 1, 1.5, 2, 2.5, 3 m" in text
+
+
+def test_the_figure_draws_a_training_on_the_dvs_grid():
+    """The full run passes its training: its weight maps are 5 × 8 blocks (Table A.5), not the
+    camera's 4 × 16 (a full run once stopped there: 'cannot reshape array of size 40')."""
+    from types import SimpleNamespace
+
+    rng = np.random.default_rng(0)
+    training = SimpleNamespace(weights=rng.uniform(-1000, 10000, (3, 40, 2)),
+                               weight_steps=np.array([0, 250, 500]))
+    fig = _wall_figure([rows()], ["a"], {"untrained": rows(finished=False)}, training, "t")
+    maps = [im.get_array().shape for ax in fig.axes for im in ax.get_images()]
+    assert maps == [(5, 8), (5, 8)]

@@ -474,12 +474,19 @@ def _wall_figure(trained: list[dict], labels: list[str], base: dict, training, t
     if training is not None:
         from snakelab.tasks.plots import plot_weight_history, plot_weight_map
 
+        # the DVS state's grid: 5 rows × 8 columns of blocks (Table A.5), not the camera's 4 × 16
+        n_rows, n_cols = WALL_INPUT_GRID
         im = plot_weight_map([fig.add_subplot(grid[1, 0]), fig.add_subplot(grid[1, 1])],
-                             training.weights[-1])
+                             training.weights[-1], grid=(n_rows, n_cols))
         fig.colorbar(im, ax=fig.axes[-2:], shrink=0.8, label="weight [pA]")
-        plot_weight_history(fig.add_subplot(grid[1, 2]), training.weight_steps, training.weights)
+        plot_weight_history(fig.add_subplot(grid[1, 2]), training.weight_steps, training.weights,
+                            grid=(n_rows, n_cols))
     fig.suptitle(title)
     return fig
+
+
+#: The wall-following network's input grid (rows, columns of DVS blocks; Table A.5: 8×5).
+WALL_INPUT_GRID = (5, 8)
 
 
 @experiment("R12", random=True, own_seeds=True, title="wall following with an event camera",

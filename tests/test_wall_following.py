@@ -217,3 +217,16 @@ def test_evaluation_takes_the_wall_height_and_direction_of_its_params():
     assert ev.wall_height == 0.7 and ev.direction == -1
     ev = evaluate_wall_following(net, 1.5, 1, params=p)        # arguments replace them
     assert ev.wall_height == 1.5 and ev.direction == 1
+
+
+def test_a_bad_width_is_blamed_on_the_width_with_its_reasons():
+    from snakelab.tasks.wall_following import WallFollowingParams
+
+    with pytest.raises(ValueError, match=r"width must be in \[0\.4, 6\.66667\] m: at least 4 × "
+                                         r"the thickness \(0\.1 m\).* got 0\.3"):
+        WallFollowingParams(width=0.3)
+    with pytest.raises(ValueError, match=r"width must be in \[0\.4, 1\.33333\] m.*segment \(2 m\)"):
+        WallFollowingParams(segment=2.0)
+    with pytest.raises(ValueError, match="thickness must be in"):
+        WallFollowingParams(thickness=0.0)
+    assert WallFollowingParams(width=0.4).width == 0.4

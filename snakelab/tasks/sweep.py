@@ -346,7 +346,9 @@ def _wall_parameters() -> dict[str, SweepParameter]:
                                       unit="m", doc="height of the maze's walls (§6.5, Table 6.1)"
                                                     ", in training and evaluation"),
         "width": SweepParameter("width", p.width, 0.1, 100.0, unit="m",
-                                doc="corridor width, between the walls' centre lines (§6.5.1)"),
+                                doc="corridor width, between the walls' centre lines (§6.5.1); "
+                                    "also at least 4 × the wall thickness and at most the "
+                                    "segment / 1.5"),
         **_stdp_parameters(_default_stdp("wall-following"), "Table A.5",
                            "; it is c_r of eq. 6.4, alias c_r"),
         "max_rate": SweepParameter("max_rate", enc.max_rate, 0.0, 1e4, lo_open=True,

@@ -280,8 +280,12 @@ class WallFollowingParams:
 
         check.real("wall_height", self.wall_height, 0.0, 100.0, lo_open=True, unit="m")
         check.real("segment", self.segment, 1.0, 1e3, unit="m")
-        check.real("width", self.width, 0.1, self.segment / 1.5, unit="m")
-        check.real("thickness", self.thickness, 0.0, self.width / 4, lo_open=True, unit="m")
+        t = check.real("thickness", self.thickness, 0.0, 10.0, lo_open=True, unit="m")
+        w, lo, hi = check.real("width", self.width, unit="m"), max(0.1, 4 * t), self.segment / 1.5
+        if not lo <= w <= hi:
+            raise ValueError(f"width must be in [{lo:g}, {hi:g}] m: at least 4 × the thickness "
+                             f"({t:g} m) and at most the segment ({self.segment:g} m) / 1.5, so "
+                             f"that neighbouring segments' walls stay apart; got {self.width!r}")
         from snakelab.sim2d import EightMaze
 
         EightMaze.turn_order(self.turn)                 # 180°/k, else a clear error

@@ -103,9 +103,18 @@ def _train_tracking(args: argparse.Namespace, command: str) -> None:
           f"last episode mean |d| {last['mean_abs_offset']:.3f}")
 
 
-def _train_avoidance(args: argparse.Namespace, command: str) -> None:
+def _episodes(episodes) -> tuple[dict, str]:
+    """A training's episodes by how they ended (one cut by the step budget: ``"budget"``), and
+    the printed "N episodes (k ending, …)"."""
     from collections import Counter
 
+    ends = dict(sorted(Counter(e["termination"] or "budget" for e in episodes).items()))
+    n = len(episodes)
+    listed = ", ".join(f"{v} {k}" for k, v in ends.items())
+    return ends, f"{n} episode{'s' if n != 1 else ''} ({listed})"
+
+
+def _train_avoidance(args: argparse.Namespace, command: str) -> None:
     from snakelab.tasks.avoidance import (AvoidanceParams, save_avoidance, train_avoidance,
                                           training_scenes)
     from snakelab.tasks.tracking import SHIPPED_NETWORK, load_shipped
@@ -113,12 +122,10 @@ def _train_avoidance(args: argparse.Namespace, command: str) -> None:
     tracking, tracking_meta = load_shipped(seed=args.seed)      # train_avoidance's default
     result = train_avoidance(args.steps, seed=args.seed, tracking_network=tracking,
                              progress=not args.no_progress)
-    # an episode the budget cut short has no termination: "budget"
-    terminations = Counter(e["termination"] or "budget" for e in result.episodes)
-    n_ep = len(result.episodes)
+    terminations, episodes = _episodes(result.episodes)
     save_avoidance(args.out, result.network, seed=args.seed, command=command,
-                   extra={"steps": result.steps, "episodes": n_ep,
-                          "terminations": dict(sorted(terminations.items())),
+                   extra={"steps": result.steps, "episodes": len(result.episodes),
+                          "terminations": terminations,
                           "collisions": int(sum(e["collisions"] for e in result.episodes)),
                           "steps_per_scene": result.steps_per_scene.tolist(),
                           "scenes": [scene().name for scene in training_scenes()],
@@ -126,27 +133,22 @@ def _train_avoidance(args: argparse.Namespace, command: str) -> None:
                           "tracking_network": {"file": SHIPPED_NETWORK.name,
                                                "command": tracking_meta.get("command"),
                                                "frozen": True}})
-    ends = ", ".join(f"{v} {k}" for k, v in sorted(terminations.items()))
-    print(f"trained {result.steps} steps in {n_ep} episode{'s' if n_ep != 1 else ''} ({ends}); "
+    print(f"trained {result.steps} steps in {episodes}; "
           f"steps per scene {result.steps_per_scene.tolist()}")
 
 
 def _train_wall_following(args: argparse.Namespace, command: str) -> None:
-    from collections import Counter
-
     from snakelab.tasks.wall_following import save_wall_following, train_wall_following
 
     result = train_wall_following(args.steps, seed=args.seed, progress=not args.no_progress)
-    terminations = Counter(e["termination"] or "budget" for e in result.episodes)
+    terminations, episodes = _episodes(result.episodes)
     laps = result.laps_finished()
-    n_ep = len(result.episodes)
     save_wall_following(args.out, result.network, seed=args.seed, command=command,
-                        extra={"steps": result.steps, "episodes": n_ep,
-                               "terminations": dict(sorted(terminations.items())),
+                        extra={"steps": result.steps, "episodes": len(result.episodes),
+                               "terminations": terminations,
                                "laps_finished": {"+1": laps[1], "-1": laps[-1]},
                                "wall_seconds": round(result.wall_seconds, 1)})
-    ends = ", ".join(f"{v} {k}" for k, v in sorted(terminations.items()))
-    print(f"trained {result.steps} steps in {n_ep} episode{'s' if n_ep != 1 else ''} ({ends}); "
+    print(f"trained {result.steps} steps in {episodes}; "
           f"laps finished: {laps[1]} in the positive direction, {laps[-1]} in the negative; "
           f"{result.wall_seconds:.0f} s")
 

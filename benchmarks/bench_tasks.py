@@ -8,15 +8,15 @@ Run: ``python benchmarks/bench_tasks.py [steps] [tracking|avoidance|wall|both|al
 - **Target tracking.** Times the whole closed loop of
   :class:`snakelab.tasks.tracking.TargetTracking` as
   :func:`~snakelab.tasks.tracking.train_tracking` runs it (the same environment and
-  :func:`~snakelab.tasks.runner.train`; 64×64 head camera → red-target mask → 4×16 Poisson
+  :func:`~snakelab.tasks.training.train`; 64×64 head camera → red-target mask → 4×16 Poisson
   rates → R-STDP network learning from the reward → agonist–antagonist decoder → radius limit
   and keep-pace → gradient CPG → planar snake, 50 ms control steps, 5 ms physics steps, only
   weight snapshots recorded).
 - **Tracking with obstacle avoidance.** Times the loop of
   :class:`snakelab.tasks.avoidance.TrackingWithAvoidance` as
   :func:`~snakelab.tasks.avoidance.train_avoidance` runs it (the same
-  :func:`~snakelab.tasks.avoidance.training_environment` and
-  :func:`~snakelab.tasks.avoidance.run_training`: the shipped tracking network frozen, the
+  :func:`~snakelab.tasks.avoidance.training_environment` and the one training loop
+  :func:`~snakelab.tasks.training.train`: the shipped tracking network frozen, the
   coward network learning from Algorithm 2's terminal reward in the mirrored obstacle-training
   scenes, the camera pathway and the proximity pathway every step, Algorithm 3 choosing,
   nothing recorded).
@@ -60,7 +60,7 @@ import time
 import numpy as np
 
 from snakelab.tasks import Environment, RecordOptions
-from snakelab.tasks.runner import train
+from snakelab.tasks.training import train
 from snakelab.tasks.tracking import TRAINING, TargetTracking, tracking_network, tracking_stack
 
 TARGET = 50.0
@@ -185,7 +185,7 @@ def instrument(env: Environment, stages=STAGES, network=None) -> _Clock:
 
 # -- runs --------------------------------------------------------------------------------
 def training(env: Environment, steps: int) -> tuple[float, list, np.ndarray]:
-    """Train ``env`` for ``steps`` control steps (:func:`snakelab.tasks.runner.train`: episode
+    """Train ``env`` for ``steps`` control steps (:func:`snakelab.tasks.training.train`: episode
     after episode, each to its end: target lost, step limit, or the budget).
 
     Returns:
@@ -203,18 +203,17 @@ def training(env: Environment, steps: int) -> tuple[float, list, np.ndarray]:
 def avoidance_training(env: Environment, network, steps: int) -> tuple[float, list, np.ndarray]:
     """Train the avoidance network in ``env`` for ``steps`` control steps, as
     :func:`~snakelab.tasks.avoidance.train_avoidance` does
-    (:func:`~snakelab.tasks.avoidance.run_training`).
+    (the one training loop, :func:`~snakelab.tasks.training.train`).
 
     Returns:
         (wall s, [(episode steps, its mean heading error), …] and the final module positions,
         final weights).
     """
-    from snakelab.tasks.avoidance import run_training
 
     t0 = time.perf_counter()
-    eps = run_training(env, network, steps)
+    records = train(env, steps)
     wall = time.perf_counter() - t0
-    episodes = [(e["steps"], e["mean_heading_error"]) for e in eps]
+    episodes = [(r.steps, r.metrics["mean_heading_error"]) for r in records]
     episodes.append((0, env.body.snake.positions))
     return wall, episodes, network.weights
 
@@ -222,7 +221,7 @@ def avoidance_training(env: Environment, network, steps: int) -> tuple[float, li
 def wall_training(env: Environment, network, steps: int) -> tuple[float, list, np.ndarray]:
     """Train the wall-following network in ``env`` for ``steps`` control steps, as
     :func:`~snakelab.tasks.wall_following.train_wall_following` does
-    (:func:`snakelab.tasks.runner.train`).
+    (:func:`snakelab.tasks.training.train`).
 
     Returns:
         (wall s, [(episode steps, its mean |d|), …] and the final module positions, final

@@ -8,14 +8,16 @@ subpackage or a top-level module of ``snakelab/``) stands on one floor:
 floor units                                                           holds
 ====  ==============================================================  ========================
 0     ``snakelab`` (the package root, its version), ``_validate``,    checks, settings, shims,
-      ``_compat``, ``_floors``, ``_jit``, ``_parallel``, ``config``   the numba switch, the
-                                                                      joblib/Dask map
+      ``_compat``, ``_floors``, ``_jit``, ``_parallel``, ``config``,  the numba switch, the
+      ``data`` (the shipped files, ``snakelab.data``)                 joblib/Dask map, data
 1     ``gait``, ``cpg``, ``snn``, ``coding``, ``analysis``            the models and metrics
 2     ``sim2d``, ``sim3d``                                            the simulated robots
 3     ``control``                                                     gait commands → servos
 4     ``tasks``                                                       closed loops (ch. 6)
-5     ``reproduce``, ``widgets``, ``grading``, ``course`` (the apps)  what people run
-6     ``cli``                                                         the command line
+5     ``figures``                                                     drawings the apps share
+6     ``reproduce``, ``widgets``, ``grading``, ``course``, ``sweep``  what people run
+      (the apps)
+7     ``cli``                                                         the command line
 ====  ==============================================================  ========================
 
 The rule: a unit imports only from lower floors — never sideways from another unit of its own
@@ -41,17 +43,18 @@ ROOT = "snakelab"
 #: Floor of every top-level unit, lowest first.
 FLOORS: dict[str, int] = {
     ROOT: 0, "_validate": 0, "_compat": 0, "_floors": 0, "_jit": 0, "_parallel": 0,
-    "config": 0,
+    "config": 0, "data": 0,
     "gait": 1, "cpg": 1, "snn": 1, "coding": 1, "analysis": 1,
     "sim2d": 2, "sim3d": 2,
     "control": 3,
     "tasks": 4,
-    "reproduce": 5, "widgets": 5, "grading": 5, "course": 5,
-    "cli": 6,
+    "figures": 5,
+    "reproduce": 6, "widgets": 6, "grading": 6, "course": 6, "sweep": 6,
+    "cli": 7,
 }
 
 #: The applications: they stand on one floor and never import each other.
-APPS: frozenset[str] = frozenset({"reproduce", "widgets", "grading", "course"})
+APPS: frozenset[str] = frozenset({"reproduce", "widgets", "grading", "course", "sweep"})
 
 
 def unit_of(name: str) -> str:

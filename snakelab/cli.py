@@ -44,6 +44,10 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     except ValueError as exc:
         print(f"snakelab reproduce: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print(f"\nsnakelab reproduce: interrupted; the runs were dropped and no report was "
+              f"written ({args.out}/report.md and results.json are as they were)", file=sys.stderr)
+        return 130
     failed = []
     for key, r in doc["results"].items():
         verdict = {True: "pass", False: "FAIL", None: "skipped"}[r["pass"]]
@@ -62,18 +66,15 @@ def _cmd_course(args: argparse.Namespace) -> int:
     return course.main(["build"] + (["--check"] if args.check else []))
 
 
-#: Per task of ``snakelab train``: the default budget of control steps and output file.
-TRAIN_DEFAULTS = {"tracking": (25_000, "tracking_network.npz"),
-                  "avoidance": (20_000, "avoidance_network.npz"),
-                  "wall-following": (30_000, "wall_following_network.npz")}
-
-
 def _cmd_train(args: argparse.Namespace) -> int:
     import shlex
+    from pathlib import Path
 
-    steps_default, out_default = TRAIN_DEFAULTS[args.task]
-    args.steps = steps_default if args.steps is None else args.steps
-    args.out = out_default if args.out is None else args.out
+    from snakelab.tasks import registry
+
+    entry = registry.get(args.task)
+    args.steps = entry.train_steps if args.steps is None else args.steps
+    args.out = (entry.shipped or f"{entry.name}_network.npz") if args.out is None else args.out
     if args.steps < 1:
         print(f"snakelab train: --steps must be a whole number ≥ 1, got {args.steps}", file=sys.stderr)
         return 2
@@ -81,97 +82,37 @@ def _cmd_train(args: argparse.Namespace) -> int:
         print(f"snakelab train: --seed must be a whole number ≥ 0, got {args.seed}", file=sys.stderr)
         return 2
     command = "snakelab " + " ".join(shlex.quote(a) for a in args.argv)
-    train = {"tracking": _train_tracking, "avoidance": _train_avoidance,
-             "wall-following": _train_wall_following}[args.task]
-    train(args, command)
+    existed = Path(args.out).exists()
+    try:
+        result = entry.resolve("train")(args.steps, seed=args.seed, progress=not args.no_progress)
+        summarize = entry.resolve("summarize")
+        extra, line = summarize(result) if summarize is not None else ({}, "")
+        entry.save(args.out, result.network, seed=args.seed, command=command,
+                   extra=extra)
+    except KeyboardInterrupt:
+        kept = f"{args.out} is unchanged" if existed else f"{args.out} was not written"
+        print(f"\nsnakelab train {entry.name}: interrupted; the training was dropped and {kept}",
+              file=sys.stderr)
+        return 130
+    if line:
+        print(line)
     print(f"network written to {args.out}")
     return 0
 
 
-def _train_tracking(args: argparse.Namespace, command: str) -> None:
-    from snakelab.tasks.tracking import save_trained, train_tracking
-
-    result = train_tracking(args.steps, seed=args.seed, progress=not args.no_progress)
-    learned = result.learned_at()
-    save_trained(args.out, result.network, task="tracking", seed=args.seed, command=command,
-                 extra={"steps": result.steps, "episodes": len(result.episodes),
-                        "learned_at_step": learned})
-    last = result.episodes[-1]
-    n_ep = len(result.episodes)
-    print(f"trained {result.steps} steps in {n_ep} episode{'s' if n_ep != 1 else ''}; "
-          f"{'learned (both sides reached the step limit) at step ' + str(learned) if learned else 'not learned yet (no full episode on both sides)'}; "
-          f"last episode mean |d| {last['mean_abs_offset']:.3f}")
-
-
-def _episodes(episodes) -> tuple[dict, str]:
-    """A training's episodes by how they ended (one cut by the step budget: ``"budget"``), and
-    the printed "N episodes (k ending, …)"."""
-    from collections import Counter
-
-    ends = dict(sorted(Counter(e["termination"] or "budget" for e in episodes).items()))
-    n = len(episodes)
-    listed = ", ".join(f"{v} {k}" for k, v in ends.items())
-    return ends, f"{n} episode{'s' if n != 1 else ''} ({listed})"
-
-
-def _train_avoidance(args: argparse.Namespace, command: str) -> None:
-    from snakelab.tasks.avoidance import (AvoidanceParams, save_avoidance, train_avoidance,
-                                          training_scenes)
-    from snakelab.tasks.tracking import SHIPPED_NETWORK, load_shipped
-
-    tracking, tracking_meta = load_shipped(seed=args.seed)      # train_avoidance's default
-    result = train_avoidance(args.steps, seed=args.seed, tracking_network=tracking,
-                             progress=not args.no_progress)
-    terminations, episodes = _episodes(result.episodes)
-    save_avoidance(args.out, result.network, seed=args.seed, command=command,
-                   extra={"steps": result.steps, "episodes": len(result.episodes),
-                          "terminations": terminations,
-                          "collisions": int(sum(e["collisions"] for e in result.episodes)),
-                          "steps_per_scene": result.steps_per_scene.tolist(),
-                          "scenes": [scene().name for scene in training_scenes()],
-                          "terminal_dopamine": AvoidanceParams().terminal_dopamine,
-                          "tracking_network": {"file": SHIPPED_NETWORK.name,
-                                               "command": tracking_meta.get("command"),
-                                               "frozen": True}})
-    print(f"trained {result.steps} steps in {episodes}; "
-          f"steps per scene {result.steps_per_scene.tolist()}")
-
-
-def _train_wall_following(args: argparse.Namespace, command: str) -> None:
-    from snakelab.tasks.wall_following import save_wall_following, train_wall_following
-
-    result = train_wall_following(args.steps, seed=args.seed, progress=not args.no_progress)
-    terminations, episodes = _episodes(result.episodes)
-    laps = result.laps_finished()
-    save_wall_following(args.out, result.network, seed=args.seed, command=command,
-                        extra={"steps": result.steps, "episodes": len(result.episodes),
-                               "terminations": terminations,
-                               "laps_finished": {"+1": laps[1], "-1": laps[-1]},
-                               "wall_seconds": round(result.wall_seconds, 1)})
-    print(f"trained {result.steps} steps in {episodes}; "
-          f"laps finished: {laps[1]} in the positive direction, {laps[-1]} in the negative; "
-          f"{result.wall_seconds:.0f} s")
-
-
-#: The parameters of each task of ``snakelab sweep`` (checked against
-#: :func:`snakelab.tasks.sweep.sweep_parameters` by the tests; listed here so that the help
-#: needs no import of the tasks).
-SWEEP_PARAMETERS = {
-    "tracking": "gamma, reward_factor (lambda), W_min, W_max, tau_c, tau_n, A_plus, A_minus, "
-                "max_rate, start_heading_spread, lost_steps, max_steps",
-    "avoidance": "sensor_range, evade_window, lost_steps, reward_factor (lambda), W_min, W_max, "
-                 "tau_c, tau_n, A_plus, A_minus, encoder_a, encoder_b, margin",
-    "wall-following": "wall_height, width, reward_factor (lambda, c_r), W_min, W_max, tau_c, "
-                      "tau_n, A_plus, A_minus, max_rate, n_frames",
-}
-
-
 def _cmd_sweep(args: argparse.Namespace) -> int:
-    from snakelab.tasks.sweep import parse_param, run_sweep, sweep_parameters
+    from snakelab.sweep import parse_param, run_sweep, sweep_parameters
 
     if args.list:
+        from snakelab.sweep import sweep_task
+
+        spec = sweep_task(args.task)
+        full = "the task's own" if spec.eval_steps is None else str(spec.eval_steps)
+        print(f"{spec.name} ({spec.section}): training {spec.steps} steps per run "
+              f"({spec.quick_steps} with --quick), evaluation {full} "
+              f"({spec.quick_eval_steps} with --quick); parameters:")
         for p in sweep_parameters(args.task).values():
-            print(p.describe())
+            print("  " + p.describe())
         return 0
     for flag, value, lo in (("--seeds", args.seeds, 1), ("--seed", args.seed, 0),
                             ("--steps", args.steps, 1), ("--eval-steps", args.eval_steps, 1)):
@@ -184,8 +125,9 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
               f"got {args.jobs}", file=sys.stderr)
         return 2
     if not args.param:
+        names = ", ".join(sweep_parameters(args.task))
         print(f"snakelab sweep: give at least one --param NAME=V1,V2,... (for {args.task}: "
-              f"{SWEEP_PARAMETERS[args.task]}; --list describes them)", file=sys.stderr)
+              f"{names}; --list describes them)", file=sys.stderr)
         return 2
     try:
         params: dict[str, list] = {}
@@ -200,6 +142,10 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     except ValueError as exc:
         print(f"snakelab sweep: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print(f"\nsnakelab sweep {args.task}: interrupted; the runs were dropped and nothing was "
+              f"written to {args.out}/", file=sys.stderr)
+        return 130
     paths = result.write(args.out)
     ev = "full evaluation" if result.eval_steps is None else f"{result.eval_steps} evaluation steps"
     n, (s0, s1) = len(result.rows), (result.seeds[0], result.seeds[-1])
@@ -286,18 +232,20 @@ def build_parser() -> argparse.ArgumentParser:
                      help="seconds per notebook cell (default: the notebook's --timeout)")
     grd.set_defaults(func=_cmd_grade)
 
+    from snakelab.tasks import registry       # the entries only: no task is imported here
+
+    tasks = registry.entries()
     trn = sub.add_parser("train", help="train a task's network and save it")
-    trn.add_argument("task", choices=list(TRAIN_DEFAULTS),
-                     help="the task: tracking (thesis §6.3), avoidance (§6.4: the avoidance "
-                          "network, with the shipped tracking network frozen) or wall-following "
-                          "(§6.5)")
+    trn.add_argument("task", choices=[e.name for e in tasks],
+                     help="the task: " + "; ".join(e.summary for e in tasks))
     trn.add_argument("--steps", type=int, default=None,
-                     help="control steps of 50 ms (default 25000 for tracking, the thesis's "
-                          "training; 20000 for avoidance; 30000 for wall-following)")
+                     help="control steps of 50 ms (default: "
+                          + ", ".join(f"{e.train_steps} for {e.name}" for e in tasks) + ")")
     trn.add_argument("--seed", type=int, default=0, help="seed of every random number (default 0)")
     trn.add_argument("--out", default=None,
-                     help="the .npz file to write (default: tracking_network.npz, "
-                          "avoidance_network.npz or wall_following_network.npz here)")
+                     help="the .npz file to write (default: "
+                          + ", ".join(f"{e.shipped} for {e.name}" for e in tasks if e.shipped)
+                          + ", here)")
     trn.add_argument("--no-progress", action="store_true", help="no progress bar")
     trn.set_defaults(func=_cmd_train)
 
@@ -311,9 +259,9 @@ def build_parser() -> argparse.ArgumentParser:
                     "seeds and every seed). Several --param run one after the other, the "
                     "others at their defaults. The same seed gives the same numbers, whatever "
                     "--jobs or --dask.",
-        epilog="parameters: " + "; ".join(f"{t}: {p}" for t, p in SWEEP_PARAMETERS.items())
-               + ". snakelab sweep TASK --list describes them (default, range, thesis).")
-    swp.add_argument("task", choices=list(SWEEP_PARAMETERS),
+        epilog="snakelab sweep TASK --list names and describes its parameters (default, range, "
+               "thesis).")
+    swp.add_argument("task", choices=[e.name for e in tasks if e.sweep is not None],
                      help="tracking (§6.3: mean |d| on both sides of the training sine, target "
                           "kept), avoidance (§6.4: mean heading error, collisions, target kept "
                           "in the two rooms) or wall-following (§6.5: error, lap finished, lap "
@@ -336,14 +284,13 @@ def build_parser() -> argparse.ArgumentParser:
                      help="output folder (default: sweep/); the files are named after the task "
                           "and the parameters, e.g. tracking-gamma.csv")
     swp.add_argument("--steps", type=int, default=None, metavar="S",
-                     help="training steps of 50 ms per run (default 25000 for tracking, 20000 "
-                          "for avoidance, 30000 for wall-following; with --quick 1500, 1000, "
-                          "1500)")
+                     help="training steps of 50 ms per run (default: the task's own, full or "
+                          "with --quick; --list says them)")
     swp.add_argument("--eval-steps", type=int, default=None, metavar="E",
                      help="evaluation length in control steps: tracking, along each side of "
-                          "the training sine (default 2400); avoidance, the two rooms' target "
-                          "path cut after E steps (default the whole path); wall-following, the "
-                          "lap's step limit (default 15000); with --quick 600, 600, 1500")
+                          "the training sine; avoidance, the two rooms' target path cut after E "
+                          "steps; wall-following, the lap's step limit (default: the task's "
+                          "own, full or with --quick; --list says them)")
     swp.add_argument("--quick", action="store_true",
                      help="the short defaults of --steps and --eval-steps (also with "
                           "SNAKELAB_FAST=1): seconds to a minute per run, for trying a sweep out; "

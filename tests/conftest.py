@@ -31,3 +31,38 @@ def _close_figures():
 
     if "matplotlib.pyplot" in sys.modules:
         sys.modules["matplotlib.pyplot"].close("all")
+
+
+# -- the task registry's shared checks (tests/test_registry.py) ----------------------------------
+@pytest.fixture(scope="session")
+def task_train_steps():
+    """Per registered task: a training budget short enough for a test (control steps)."""
+    return {"tracking": 120, "avoidance": 60, "wall-following": 40}
+
+
+@pytest.fixture(scope="session")
+def task_probe():
+    """Per registered task: a short frozen evaluation, (network, seed) -> what it measured
+    at every control step (a float array), for the checks that run over every task."""
+    import numpy as np
+
+    def tracking(net, seed):
+        from snakelab.tasks.tracking import evaluate_tracking
+        from snakelab.tasks.tracks import training_sine
+
+        return evaluate_tracking(net, training_sine(), steps=60, seed=seed).record.metrics["distance"]
+
+    def avoidance(net, seed):
+        from snakelab.tasks.avoidance import evaluate_avoidance
+        from snakelab.tasks.scenes import shortened, two_rooms
+
+        ev = evaluate_avoidance(None, net, scene=shortened(two_rooms, 2.0), seed=seed)
+        return np.asarray(ev.heading_error)
+
+    def wall_following(net, seed):
+        from snakelab.tasks.wall_following import WallFollowingParams, evaluate_wall_following
+
+        ev = evaluate_wall_following(net, 2.0, 1, seed, params=WallFollowingParams(max_steps=60))
+        return np.asarray(ev.record.sensors["distance"], dtype=float)
+
+    return {"tracking": tracking, "avoidance": avoidance, "wall-following": wall_following}

@@ -238,10 +238,10 @@ def test_collisions_come_from_the_physics():
         w.set_target(PolylinePath([(0.0, 0.0), (4.0, 0.0), (4.0, 6.0)]))
         w.extras["start_pose"] = (-1.0, 0.0, 0.0)
         return w
-    from snakelab.tasks import Environment
-    from snakelab.tasks.avoidance import _shipped_tracking
+    from snakelab.tasks import Environment, load_shipped
     task = TrackingWithAvoidance(scene, AvoidanceParams(max_steps=600))
-    rec = Environment(task, avoidance_stack(_shipped_tracking(0), None), seed=0).run(steps=600)
+    rec = Environment(task, avoidance_stack(load_shipped("tracking")[0], None),
+                      seed=0).run(steps=600)
     assert rec.termination == "collision"
     assert rec.metrics["collisions"] == 1
     t, module, oid, x, y = rec.metrics["collision_events"][0]
@@ -250,69 +250,61 @@ def test_collisions_come_from_the_physics():
 
 
 # -- saved networks -----------------------------------------------------------------------------
-def test_saved_avoidance_network_round_trips_and_bad_files_are_clear_errors(tmp_path):
+def test_saved_avoidance_network_keeps_its_mask_and_input_neurons_and_refuses_damage(tmp_path):
+    """What the coward kind adds to the registry's round trip (tests/test_registry.py): the
+    mask, the input neurons, a trained 0 that stays 0, and the damages only a masked file has."""
     import json
 
-    from snakelab.tasks.avoidance import load_avoidance, save_avoidance
-    from snakelab.tasks.tracking import load_trained, save_trained, tracking_network
+    from snakelab.tasks import load_network, save_network
+    from snakelab.snn import load_trained
 
     net = avoidance_network(3)
     net.weights = np.where(coward_mask(), [[0.0, 700.0]] * 5, 0.0)    # a trained 0 stays a 0
     path = tmp_path / "avoid.npz"
-    save_avoidance(path, net, seed=3, command="snakelab train avoidance --seed 3",
-                   extra={"steps": 0, "terminations": {"collision": 1}})
-    back, meta = load_avoidance(path)
+    save_network("avoidance", path, net, seed=3, command="snakelab train avoidance --seed 3",
+                 extra={"steps": 0, "terminations": {"collision": 1}})
+    back, meta = load_network("avoidance", path)
     assert isinstance(back, CowardNetwork) and not back.plastic
     np.testing.assert_array_equal(back.weights, net.weights)
     np.testing.assert_array_equal(back.mask, net.mask)
     assert back.stdp == net.stdp and back.encoder.params == net.encoder.params
-    assert meta["task"] == "avoidance" and meta["seed"] == 3 and meta["terminations"] == {"collision": 1}
-    assert load_avoidance(path, plastic=True)[0].plastic
-    assert [p.name for p in tmp_path.iterdir()] == ["avoid.npz"]      # no temporary file left
-    # wrong task, either way round
-    save_trained(tmp_path / "track.npz", tracking_network(0))
-    with pytest.raises(ValueError, match="task 'tracking', not 'avoidance'"):
-        load_avoidance(tmp_path / "track.npz")
-    with pytest.raises(ValueError, match="connection mask.*load_avoidance"):
-        load_trained(path, task="avoidance")
-    with pytest.raises(FileNotFoundError, match="path"):
-        load_avoidance(tmp_path / "missing.npz")
-    with pytest.raises(TypeError, match="network must be a CowardNetwork"):
-        save_avoidance(tmp_path / "x.npz", tracking_network(0))
+    assert meta["kind"] == "coward" and meta["terminations"] == {"collision": 1}
+    with pytest.raises(ValueError, match="kind 'coward'.*not 'rstdp'"):
+        load_trained(path, task="avoidance", kind="rstdp")
 
     def rewrite(name, **change):
         with np.load(path) as f:
             arrays = dict(f)
         meta = json.loads(str(arrays["meta"]))
+        for k in change.pop("drop", ()):
+            meta.pop(k)
         meta.update(change.pop("meta", {}))
         arrays.update(change, meta=np.array(json.dumps(meta)))
         out = tmp_path / name
         np.savez(out, **arrays)
         return out
 
-    with pytest.raises(ValueError, match="format version 99"):
-        load_avoidance(rewrite("v.npz", meta={"version": 99}))
-    with pytest.raises(ValueError, match=r"damaged: weights of shape \(4, 2\)"):
-        load_avoidance(rewrite("w.npz", weights=np.zeros((4, 2))))
     with pytest.raises(ValueError, match="damaged: a mask of shape"):
-        load_avoidance(rewrite("m.npz", mask=np.ones((5, 3), dtype=bool)))
+        load_network("avoidance", rewrite("m.npz", mask=np.ones((5, 3), dtype=bool)))
     with pytest.raises(ValueError, match="damaged: .*w_init must be 0 where the mask forbids"):
-        load_avoidance(rewrite("f.npz", weights=np.full((5, 2), 600.0)))
+        load_network("avoidance", rewrite("f.npz", weights=np.full((5, 2), 600.0)))
     with np.load(path) as f:
         np.savez(tmp_path / "nomask.npz", meta=f["meta"], weights=f["weights"])
     with pytest.raises(ValueError, match="needs a connection mask"):
-        load_avoidance(tmp_path / "nomask.npz")
+        load_network("avoidance", tmp_path / "nomask.npz")
+    # a file of the format before files named their kind (the shipped one's) loads as coward
+    old = rewrite("old.npz", drop=("kind",))
+    assert isinstance(load_network("avoidance", old)[0], CowardNetwork)
 
 
 def test_shipped_pair_loads_frozen_and_says_how_it_was_made():
-    from snakelab.tasks import SHIPPED_AVOIDANCE, load_avoidance, load_shipped_avoidance
-    from snakelab.tasks.tracking import load_shipped
+    from snakelab.tasks import load_shipped, shipped_pair
 
-    tracking, avoid = load_shipped_avoidance()
+    tracking, avoid = shipped_pair()
     assert not tracking.plastic and not avoid.plastic
-    np.testing.assert_array_equal(tracking.weights, load_shipped()[0].weights)
+    np.testing.assert_array_equal(tracking.weights, load_shipped("tracking")[0].weights)
     assert np.all(avoid.weights[~coward_mask()] == 0)
-    _, meta = load_avoidance(SHIPPED_AVOIDANCE)
+    _, meta = load_shipped("avoidance")
     assert meta["command"] == ("snakelab train avoidance --steps 20000 --seed 0 "
                                "--out data/avoidance_network.npz --no-progress")
     assert meta["steps"] == 20_000 and meta["seed"] == 0
@@ -321,30 +313,23 @@ def test_shipped_pair_loads_frozen_and_says_how_it_was_made():
     assert meta["scenes"] == ["obstacle training", "obstacle training (mirrored)",
                               "door training", "door training (mirrored)"]
     assert meta["terminal_dopamine"] == "episode"
-    t2, a2 = load_shipped_avoidance(plastic=True, seed=1)
+    t2, a2 = shipped_pair(plastic=True, seed=1)
     assert t2.plastic and a2.plastic
 
 
-def test_train_avoidance_command_writes_a_loadable_network_with_its_provenance(tmp_path, capsys):
-    from snakelab.cli import main
-    from snakelab.tasks.avoidance import load_avoidance
+def test_a_training_is_summarised_with_its_scenes_and_its_frozen_tracker():
+    """What ``snakelab train avoidance`` saves beside the weights (the command itself is
+    checked for every task in tests/test_registry.py)."""
+    from snakelab.tasks.avoidance.entry import summarize
 
-    out = tmp_path / "sub" / "avoid.npz"
-    assert main(["train", "avoidance", "--steps", "60", "--seed", "4", "--out", str(out),
-                 "--no-progress"]) == 0
-    printed = capsys.readouterr().out
-    assert "network written" in printed and "60 steps in 1 episode" in printed
-    net, meta = load_avoidance(out)
-    assert isinstance(net, CowardNetwork)
-    assert meta["seed"] == 4 and meta["steps"] == 60 and meta["episodes"] == 1
-    assert meta["terminations"] == {"budget": 1}
-    assert meta["tracking_network"]["file"] == "tracking_network.npz"
-    assert meta["command"] == f"snakelab train avoidance --steps 60 --seed 4 --out {out} --no-progress"
-    np.testing.assert_array_equal(net.weights, train_avoidance(60, seed=4).network.weights)
-    assert main(["train", "avoidance", "--steps", "0", "--out", str(out)]) == 2
-    assert "--steps" in capsys.readouterr().err
-    assert main(["train", "avoidance", "--seed", "-1", "--out", str(out)]) == 2
-    assert "--seed" in capsys.readouterr().err
+    tr = train_avoidance(60, seed=4)
+    extra, line = summarize(tr)
+    assert "60 steps in 1 episode" in line
+    assert extra["steps"] == 60 and extra["episodes"] == 1
+    assert extra["terminations"] == {"budget": 1}
+    assert extra["tracking_network"]["file"] == "tracking_network.npz"
+    assert extra["tracking_network"]["frozen"] is True
+    assert len(extra["scenes"]) == len(extra["steps_per_scene"]) == 4
 
 
 def test_train_help_has_no_double_backticks(capsys):
@@ -357,13 +342,16 @@ def test_train_help_has_no_double_backticks(capsys):
 
 
 def test_training_environment_is_what_train_avoidance_runs():
-    from snakelab.tasks.avoidance import run_training, training_environment
+    from snakelab.tasks import train
+    from snakelab.tasks.avoidance import training_environment
 
     env, net = training_environment(2, params=AvoidanceParams(max_steps=50))
-    eps = run_training(env, net, 120)
+    weights = []
+    records = train(env, 120, after_episode=lambda rec: weights.append(net.weights))
     tr = train_avoidance(120, seed=2, params=AvoidanceParams(max_steps=50))
-    assert [e.pop("weights").tolist() for e in eps] == tr.weights[1:].tolist()
-    assert eps == tr.episodes
+    assert [w.tolist() for w in weights] == tr.weights[1:].tolist()
+    assert [(r.steps, r.termination) for r in records] == \
+        [(e["steps"], e["termination"]) for e in tr.episodes]
 
 
 # -- the selection's threshold (margin) ------------------------------------------------------------
@@ -433,9 +421,9 @@ def test_a_larger_margin_lets_avoidance_steer_at_least_as_often():
 
 
 def test_evaluation_is_the_same_for_the_same_seed_whatever_ran_before():
-    from snakelab.tasks.tracking import load_shipped
+    from snakelab.tasks import load_shipped
 
-    tracker = load_shipped(seed=0)[0]
+    tracker = load_shipped("tracking", seed=0)[0]
     scene = lambda: obstacle_training()                          # noqa: E731
     net = hand_wired_network()
     runs = [evaluate_avoidance(tracker, net, scene=scene, seed=3) for _ in range(2)]
@@ -444,9 +432,9 @@ def test_evaluation_is_the_same_for_the_same_seed_whatever_ran_before():
 
 
 def test_training_is_the_same_for_the_same_seed_whatever_the_tracker_did_before():
-    from snakelab.tasks.tracking import load_shipped
+    from snakelab.tasks import load_shipped
 
-    tracker = load_shipped(seed=0)[0]
+    tracker = load_shipped("tracking", seed=0)[0]
     params = AvoidanceParams(max_steps=200)
     runs = [train_avoidance(300, seed=1, tracking_network=tracker, params=params)
             for _ in range(2)]

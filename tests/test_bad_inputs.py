@@ -15,6 +15,7 @@ does not count). Every call constructs and calls once (no long simulation).
 
 from __future__ import annotations
 
+import dataclasses
 import importlib
 import math
 import re
@@ -330,6 +331,25 @@ ROWS: dict[str, list[tuple[str, object]]] = {
     "snn.save_network": [
         ("net", lambda: sn.save_network("net", "/tmp/x.npz")),
     ],
+    "snn.MaskedRSTDPNetwork": [
+        ("mask", lambda: sn.MaskedRSTDPNetwork(np.ones(3, bool))),
+        ("mask", lambda: sn.MaskedRSTDPNetwork(np.array([[True, False]] * 3))),
+        ("w_init", lambda: sn.MaskedRSTDPNetwork(np.eye(2, dtype=bool), w_init=np.ones((2, 2)))),
+        ("rng", lambda: sn.MaskedRSTDPNetwork(np.eye(2, dtype=bool), rng=-1)),
+    ],
+    "snn.save_trained": [
+        ("task", lambda: sn.save_trained("/tmp/x.npz", sn.RSTDPNetwork(4, 2), task="")),
+        ("net", lambda: sn.save_trained("/tmp/x.npz", "net", task="tracking")),
+    ],
+    "snn.load_trained": [
+        ("path", lambda: sn.load_trained(_missing(), task="tracking")),
+        ("path", lambda: sn.load_trained(Path(__file__), task="tracking")),
+        ("seed", lambda: sn.load_trained(_missing(), task="tracking", seed=-1)),
+    ],
+    "snn.read_trained": [
+        ("path", lambda: sn.read_trained(_missing(), "tracking")),
+        ("path", lambda: sn.read_trained(Path(__file__), "tracking")),
+    ],
     "snn.load_network": [
         ("path", lambda: sn.load_network(_missing())),
         ("path", lambda: sn.load_network(Path(__file__))),
@@ -435,6 +455,17 @@ ROWS: dict[str, list[tuple[str, object]]] = {
         ("params", lambda: co.SteeringDecoder("x")),
         ("bias", lambda: co.SteeringDecoder(bias=NAN)),
         ("n_left", lambda: co.SteeringDecoder().decode(-1, 0)),
+    ],
+    "coding.MaskEncoder": [
+        ("grid", lambda: co.MaskEncoder(grid=(0, 16))),
+        ("max_rate", lambda: co.MaskEncoder(max_rate=NAN)),
+    ],
+    "coding.ProximityInput": [
+        ("d_max", lambda: co.ProximityInput(d_max=0.0)),
+    ],
+    "coding.EventRateEncoder": [
+        ("params", lambda: co.EventRateEncoder(params="p")),
+        ("key", lambda: co.EventRateEncoder(key=3)),
     ],
     "coding.bias_to_radius": [
         ("effective_length", lambda: co.bias_to_radius(0.1, -1.0, 8)),
@@ -910,23 +941,12 @@ ROWS: dict[str, list[tuple[str, object]]] = {
         ("weight", lambda: tk.hand_wired_network(NAN)),
         ("seed", lambda: tk.hand_wired_network(seed=-1)),
     ],
-    "tasks.load_avoidance": [
-        ("path", lambda: tk.load_avoidance(_missing())),
-        ("path", lambda: tk.load_avoidance(Path(__file__))),
-        ("seed", lambda: tk.load_avoidance(tk.SHIPPED_AVOIDANCE, seed=-1)),
-    ],
-    "tasks.load_shipped_avoidance": [
-        ("seed", lambda: tk.load_shipped_avoidance(seed=-1)),
-    ],
     "tasks.make_selection": [
         ("selection", lambda: tk.make_selection("coward")),
         ("selection", lambda: tk.make_selection(3)),
     ],
     "tasks.obstacle_reward": [
         ("detected", lambda: tk.obstacle_reward("collision", (True, False, True))),
-    ],
-    "tasks.save_avoidance": [
-        ("network", lambda: tk.save_avoidance("/tmp/x.npz", _tracker())),
     ],
     "tasks.train_avoidance": [
         ("steps", lambda: tk.train_avoidance(0)),
@@ -936,9 +956,58 @@ ROWS: dict[str, list[tuple[str, object]]] = {
                                               scenes=[_blocked_start])),
     ],
     # wall following (tasks.wall_following)
-    "tasks.EventRateEncoder": [
-        ("params", lambda: tk.EventRateEncoder(params="p")),
-        ("key", lambda: tk.EventRateEncoder(key=3)),
+    # the task registry, saved networks, the training loop
+    "tasks.TaskEntry": [
+        ("name", lambda: dataclasses.replace(tk.registry.get("tracking"), name="My task")),
+        ("train_steps", lambda: dataclasses.replace(tk.registry.get("tracking"), train_steps=0)),
+    ],
+    "tasks.load_shipped": [
+        ("task", lambda: tk.load_shipped("walls")),
+        ("seed", lambda: tk.load_shipped("tracking", seed=-1)),
+    ],
+    "tasks.load_network": [
+        ("task", lambda: tk.load_network("walls", _missing())),
+        ("path", lambda: tk.load_network("tracking", _missing())),
+        ("path", lambda: tk.load_network("avoidance", Path(__file__))),
+        ("seed", lambda: tk.load_network("wall-following",
+                                         tk.registry.get("wall-following").shipped_path(), seed=-1)),
+    ],
+    "tasks.save_network": [
+        ("task", lambda: tk.save_network("walls", "/tmp/x.npz", _tracker())),
+        ("net", lambda: tk.save_network("tracking", "/tmp/x.npz", "net")),
+    ],
+    # target tracking (tasks.tracking)
+    "tasks.TargetTracking": [
+        ("params", lambda: tk.TargetTracking(params="p")),
+        ("track", lambda: tk.TargetTracking(lambda t: np.full((np.size(t), 2), NAN),
+                                            tk.TrackingParams(alternate=False))),
+    ],
+    "tasks.TrackingParams": [
+        ("gamma", lambda: tk.TrackingParams(gamma=NAN)),
+        ("max_steps", lambda: tk.TrackingParams(max_steps=0)),
+        ("alternate", lambda: tk.TrackingParams(alternate="yes")),
+    ],
+    "tasks.evaluate_tracking": [
+        ("steps", lambda: tk.evaluate_tracking(tk.tracking_network(), tk.training_sine(), steps=0)),
+        ("seed", lambda: tk.evaluate_tracking(tk.tracking_network(), tk.training_sine(), steps=5,
+                                              seed=-1)),
+    ],
+    "tasks.tracking_network": [
+        ("seed", lambda: tk.tracking_network(-1)),
+        ("grid rows", lambda: tk.tracking_network(grid=(0, 16))),
+    ],
+    "tasks.tracking_stack": [
+        ("network", lambda: tk.tracking_stack("net")),
+    ],
+    "tasks.train_tracking": [
+        ("steps", lambda: tk.train_tracking(0)),
+        ("seed", lambda: tk.train_tracking(10, seed=-1)),
+    ],
+    "tasks.shipped_pair": [
+        ("seed", lambda: tk.shipped_pair(seed=-1)),
+    ],
+    "tasks.train": [
+        ("steps", lambda: tk.train(tk.Environment(tk.Locomotion(), ct.SlitheringController()), 0)),
     ],
     "tasks.WallFollowing": [
         ("params", lambda: tk.WallFollowing(params="p")),
@@ -968,17 +1037,6 @@ ROWS: dict[str, list[tuple[str, object]]] = {
         ("seed", lambda: tk.evaluate_wall_following(tk.wall_following_network(), seed=-1)),
         ("wall_height", lambda: tk.evaluate_wall_following(tk.wall_following_network(), 0.0)),
         ("direction", lambda: tk.evaluate_wall_following(tk.wall_following_network(), 2.0, 0)),
-    ],
-    "tasks.load_shipped_wall_following": [
-        ("seed", lambda: tk.load_shipped_wall_following(seed=-1)),
-    ],
-    "tasks.load_wall_following": [
-        ("path", lambda: tk.load_wall_following(_missing())),
-        ("path", lambda: tk.load_wall_following(Path(__file__))),
-        ("seed", lambda: tk.load_wall_following(tk.SHIPPED_WALL_FOLLOWING, seed=-1)),
-    ],
-    "tasks.save_wall_following": [
-        ("network", lambda: tk.save_wall_following("/tmp/x.npz", "net")),
     ],
     "tasks.track_length": [
         ("window", lambda: tk.track_length(np.zeros((10, 2)), 0)),
@@ -1020,8 +1078,8 @@ EXEMPT: dict[str, str] = {
     "tasks.SETPOINT_DT": "constant", "tasks.SWITCH_BASE_GAIT": "constant",
     "tasks.TRANSITION_3D_AMPLITUDE": "constant", "tasks.TRANSITION_3D_FREQUENCY": "constant",
     "tasks.TRANSITION_3D_GAITS": "constant", "tasks.TRANSITION_3D_PERIOD": "constant",
-    "tasks.SHIPPED_AVOIDANCE": "constant (the path of the shipped network)",
-    "tasks.SHIPPED_WALL_FOLLOWING": "constant (the path of the shipped network)",
+    "tasks.TrackingEvaluation": "result record", "tasks.TrackingTraining": "result record",
+    "tasks.registry": "a module (its functions have rows: load_shipped, load_network, …)",
     "tasks.PLAIN_SHADING_CHANGES": "constant", "tasks.THESIS_TABLE_6_1": "constant",
     # records of results: built by the package from checked inputs, not by users
     "gait.ChainTrajectory": "result record", "cpg.CPGTrace": "result record",

@@ -54,3 +54,16 @@ def test_ci_installs_chromium_for_the_browser_test():
     assert any(d.startswith("playwright>=") for d in dev)
     markers = _pyproject()["tool"]["pytest"]["ini_options"]["markers"]
     assert any(m.startswith("browser:") for m in markers)
+
+
+def test_the_wheel_lists_every_subpackage_and_maps_data_into_the_package():
+    """pyproject.toml names the packages one by one (snakelab.data is the top-level data/
+    folder, mapped into the package): a new subpackage missing from the list would be missing
+    from a regular install."""
+    tool = _pyproject()["tool"]["setuptools"]
+    found = {".".join(p.parent.relative_to(ROOT).parts)
+             for p in (ROOT / "snakelab").rglob("__init__.py")}
+    assert set(tool["packages"]) == found | {"snakelab.data"}
+    assert tool["package-dir"] == {"snakelab.data": "data"}
+    assert (ROOT / "data" / "__init__.py").is_file()
+    assert "*.npz" in _pyproject()["tool"]["setuptools"]["package-data"]["snakelab.data"]

@@ -22,10 +22,9 @@ import pytest
 from snakelab.tasks.avoidance import check_scene, evaluate_avoidance
 from snakelab.tasks.scenes import (MIN_TURN_RADIUS, TRACKING_GAP, arc_polyline, follow_radius,
                                    obstacle_training, pursuit_curve, two_rooms)
-from snakelab.tasks.tracking import SHIPPED_NETWORK, KeepPace, load_shipped
+from snakelab.tasks import registry
+from snakelab.tasks.common import KeepPace
 
-needs_network = pytest.mark.skipif(not SHIPPED_NETWORK.is_file(),
-                                   reason="the shipped tracking network is missing")
 
 
 def _turn_radii(pts: np.ndarray) -> np.ndarray:
@@ -118,23 +117,21 @@ def test_pursuit_curve_of_a_straight_track_trails_at_the_gap():
     assert np.min(np.hypot(cut[:, 0] - 10.0, cut[:, 1])) == pytest.approx(0.663 * 3.0, rel=0.01)
 
 
-@needs_network
 @pytest.mark.slow
 def test_tracking_network_alone_follows_the_two_rooms_track():
     """The rule of the track: in the same rooms without obstacles and with a 2.5 m corridor, the
     shipped tracking network alone keeps the target to the end and touches no wall."""
-    ev = evaluate_avoidance(load_shipped(seed=0)[0], None,
+    ev = evaluate_avoidance(registry.load_shipped("tracking", seed=0)[0], None,
                             scene=lambda: two_rooms(obstacles=(), corridor_width=2.5), seed=0)
     assert ev.kept and ev.collisions == 0
     duration = two_rooms().target.path.duration
     assert len(ev.heading_error) * 0.05 >= duration
 
 
-@needs_network
 @pytest.mark.slow
 @pytest.mark.parametrize("mirrored", [False, True])
 def test_tracking_network_alone_runs_into_the_training_obstacle(mirrored):
-    ev = evaluate_avoidance(load_shipped(seed=0)[0], None,
+    ev = evaluate_avoidance(registry.load_shipped("tracking", seed=0)[0], None,
                             scene=lambda: obstacle_training(mirrored=mirrored), seed=0)
     assert ev.collisions > 0
     ids = {c[2] for c in ev.record.metrics["collision_events"]}
@@ -158,20 +155,19 @@ def test_two_rooms_cut_obstacle_stands_where_the_follower_cuts_the_loop():
         two_rooms(obstacles=[("right", "cylinder", "middle", 0.05)])
 
 
-@needs_network
 @pytest.mark.slow
 def test_tracking_alone_scrapes_the_corridor_and_the_hand_wired_network_does_not():
     from snakelab.tasks.avoidance import hand_wired_network
 
     w = two_rooms()
     walls = {oid for oid, o in enumerate(w.objects) if type(o).__name__ == "Wall"}
-    hit = [bool(walls & {c[2] for c in evaluate_avoidance(load_shipped(seed=s)[0], None, seed=s)
+    hit = [bool(walls & {c[2] for c in evaluate_avoidance(registry.load_shipped("tracking", seed=s)[0], None, seed=s)
                          .record.metrics["collision_events"]}) for s in (0, 1, 2)]
     assert sum(hit) >= 2, hit
     # turning away as hard as the synapses allow touches nothing in most seeds (seed 0: the tail
     # grazes the corridor's wall once, at 133 s, seeds 1 and 2: nothing), far from the
     # tracking network's scraping
-    clean = [evaluate_avoidance(load_shipped(seed=s)[0], hand_wired_network(), seed=s).collisions
+    clean = [evaluate_avoidance(registry.load_shipped("tracking", seed=s)[0], hand_wired_network(), seed=s).collisions
              == 0 for s in (0, 1, 2)]
     assert sum(clean) >= 2, clean
 
@@ -209,14 +205,13 @@ def test_door_training_bad_input(kw, name):
         door_training(**kw)
 
 
-@needs_network
 @pytest.mark.slow
 @pytest.mark.parametrize("mirrored", [False, True])
 def test_tracking_network_alone_runs_into_a_door_post(mirrored):
     """The rule of the door pair: the follower that only tracks cuts the bend into a post."""
     from snakelab.tasks.scenes import door_training
 
-    ev = evaluate_avoidance(load_shipped(seed=0)[0], None,
+    ev = evaluate_avoidance(registry.load_shipped("tracking", seed=0)[0], None,
                             scene=lambda: door_training(mirrored=mirrored), seed=0)
     w = door_training(mirrored=mirrored)
     posts = {oid for oid, o in enumerate(w.objects)

@@ -396,14 +396,24 @@ def test_state_files_written_before_the_typed_state_still_load():
         RSTDPNetwork.load(FIXTURES / "snn_hidden_state_v1.npz")
 
 
-def test_moved_io_names_warn_from_their_old_module():
+def test_the_io_layer_imports_no_network_and_the_kinds_register_with_it():
+    """snn.io is one layer for every saved network: it imports no model (no import circle);
+    the networks register their kinds with it, and the names that once moved there from
+    snn.network (0.1) are gone from snn.network."""
+    import ast
+    from pathlib import Path
+
     import snakelab.snn.network as network
-    with pytest.warns(DeprecationWarning, match="snakelab.snn.io.STATE_VERSION"):
-        assert network.STATE_VERSION == io.STATE_VERSION == 1
-    with pytest.warns(DeprecationWarning, match="read_state_file"):
-        assert network.read_state_file is io.read_state_file
-    with pytest.raises(AttributeError):
-        network.no_such_name
+
+    tree = ast.parse(Path(io.__file__).read_text())
+    imported = {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module}
+    imported |= {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
+    assert not [m for m in imported if m.startswith("snakelab.snn")], imported
+    assert {"rstdp", "hidden"} <= set(io._STATE) and {"rstdp", "masked"} <= set(io._TRAINED)
+    for name in ("STATE_VERSION", "write_state_file", "read_state_file", "strip_prefix"):
+        assert not hasattr(network, name)
+    with pytest.raises(TypeError, match="net must be one of the networks registered"):
+        io.save_network(object(), "/tmp/never.npz")
 
 
 def test_network_bad_input():

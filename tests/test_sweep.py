@@ -12,8 +12,8 @@ import json
 import numpy as np
 import pytest
 
-from snakelab.cli import SWEEP_PARAMETERS, build_parser, main
-from snakelab.tasks.sweep import (SWEEP_TASKS, parse_param, run_sweep, sweep_parameters,
+from snakelab.cli import build_parser, main
+from snakelab.sweep import (parse_param, run_sweep, sweep_parameters, sweep_tasks,
                                   sweep_run, sweep_task)
 
 #: Tiny runs: training steps and evaluation steps.
@@ -113,14 +113,20 @@ def test_cli_unknown_task_and_jobs_with_dask_are_usage_errors():
         main(["sweep", "tracking", "--param", "gamma=1", "--jobs", "2", "--dask", "tcp://x:1"])
 
 
-def test_help_lists_the_real_parameters_without_double_backticks(capsys):
+def test_help_and_list_name_the_real_parameters_without_double_backticks(capsys):
     sweep = build_parser()._subparsers._group_actions[0].choices["sweep"]
     text = sweep.format_help()
-    assert "``" not in text
-    for task in SWEEP_TASKS:
+    assert "``" not in text and "--list" in text
+    for task in sweep_tasks():
+        assert main(["sweep", task, "--list"]) == 0
+        out = capsys.readouterr().out
         spec = sweep_task(task)
-        listed = SWEEP_PARAMETERS[task].replace("(", ",").replace(")", "").split(",")
-        assert sorted(n.strip() for n in listed) == sorted([*spec.parameters, *spec.aliases])
+        assert f"training {spec.steps} steps per run" in out
+        listed = [line.split(" (default")[0].strip() for line in out.splitlines()[1:]]
+        assert listed == list(spec.parameters)
+        assert main(["sweep", task]) == 2                  # no --param: the names, and how to list
+        err = capsys.readouterr().err
+        assert all(name in err for name in spec.parameters) and "--list" in err
     assert main(["sweep", "wall-following", "--list"]) == 0
     out = capsys.readouterr().out
     assert "reward_factor (default 0.00025" in out and "c_r of eq. 6.4" in out
@@ -204,7 +210,7 @@ def test_two_values_two_seeds_write_the_table_and_the_figure(serial):
 
 
 def test_a_sweep_reads_back_from_its_json(serial, tmp_path):
-    from snakelab.tasks.sweep import SweepResult
+    from snakelab.sweep import SweepResult
 
     result, out = serial
     again = SweepResult.read(out / "tracking-max_rate.json")
@@ -257,7 +263,7 @@ def test_cli_writes_the_files_of_the_python_sweep(serial, tmp_path, capsys):
 
 
 def test_quick_picks_the_short_defaults(monkeypatch):
-    import snakelab.tasks.sweep as sweep_mod
+    import snakelab.sweep as sweep_mod
 
     seen = []
     monkeypatch.setattr(sweep_mod, "sweep_run",

@@ -142,54 +142,13 @@ def test_evaluation_does_not_change_the_network_and_baselines_differ():
     assert not np.allclose(base["Braitenberg"].weights, base["untrained"].weights)
 
 
-def test_saved_networks_round_trip_and_bad_files_are_clear_errors(tmp_path):
-    from snakelab.tasks.tracking import load_trained, save_trained, tracking_network
-
-    net = tracking_network(2)
-    path = tmp_path / "net.npz"
-    save_trained(path, net, seed=2, command="snakelab train tracking --seed 2", extra={"steps": 0})
-    back, meta = load_trained(path)
-    np.testing.assert_allclose(back.weights, net.weights)
-    assert meta["seed"] == 2 and meta["command"].startswith("snakelab train")
-    assert [p.name for p in tmp_path.iterdir()] == ["net.npz"]      # no temporary file left
-    with pytest.raises(ValueError, match="task 'tracking', not 'wall_following'"):
-        load_trained(path, task="wall_following")
-    with pytest.raises(FileNotFoundError):
-        load_trained(tmp_path / "missing.npz")
-    (tmp_path / "junk.npz").write_bytes(b"not a zip file")
-    with pytest.raises(ValueError, match="not a readable"):
-        load_trained(tmp_path / "junk.npz")
-    np.savez(tmp_path / "other.npz", weights=np.zeros((64, 2)))
-    with pytest.raises(ValueError, match="not a readable"):
-        load_trained(tmp_path / "other.npz")
-
-
-def test_train_command_writes_a_loadable_network_with_its_provenance(tmp_path, capsys):
-    from snakelab.cli import main
-    from snakelab.tasks.tracking import load_trained
-
-    out = tmp_path / "sub" / "net.npz"
-    assert main(["train", "tracking", "--steps", "120", "--seed", "4", "--out", str(out),
-                 "--no-progress"]) == 0
-    assert "network written" in capsys.readouterr().out
-    _, meta = load_trained(out)
-    assert meta["seed"] == 4 and meta["steps"] == 120
-    assert meta["command"] == f"snakelab train tracking --steps 120 --seed 4 --out {out} --no-progress"
-    assert main(["train", "tracking", "--steps", "0", "--out", str(out)]) == 2
-    assert "--steps" in capsys.readouterr().err
-    assert main(["train", "tracking", "--seed", "-1", "--out", str(out)]) == 2
-    assert "--seed" in capsys.readouterr().err
-
-
 def test_the_shipped_network_still_follows_a_test_track():
     """data/tracking_network.npz (made by the command stored in it) keeps the target on the
     zigzag to its end and centres it better than the untrained network does."""
-    from pathlib import Path
+    from snakelab.tasks import load_shipped, zigzag_path
+    from snakelab.tasks.tracking import baseline_networks, evaluate_tracking
 
-    from snakelab.tasks import zigzag_path
-    from snakelab.tasks.tracking import baseline_networks, evaluate_tracking, load_trained
-
-    net, meta = load_trained(Path(__file__).parents[1] / "data" / "tracking_network.npz")
+    net, meta = load_shipped("tracking")
     assert meta["command"].startswith("snakelab train tracking")
     ev = evaluate_tracking(net, zigzag_path())
     assert ev.finished and ev.lost_at is None
@@ -225,14 +184,3 @@ def test_bad_task_parameters_name_themselves():
                            mask=lambda img: np.zeros(img.shape[:2], bool))
     with pytest.raises(ValueError, match="not in view from the start"):
         run(blind, SlitheringController(), steps=1)
-
-
-def test_load_shipped_reads_the_network_in_data():
-    from snakelab.tasks.tracking import SHIPPED_NETWORK, load_shipped, load_trained
-
-    assert SHIPPED_NETWORK.name == "tracking_network.npz" and SHIPPED_NETWORK.parent.name == "data"
-    net, meta = load_shipped()
-    ref, _ = load_trained(SHIPPED_NETWORK)
-    np.testing.assert_array_equal(net.weights, ref.weights)
-    assert meta["task"] == "tracking" and not net.plastic
-    assert load_shipped(plastic=True)[0].plastic

@@ -9,7 +9,6 @@ from snakelab.sim2d import EightMaze
 from snakelab.tasks.wall_following import (PATHWAY, THESIS_TABLE_6_1, EventRateEncoder,
                                            WallFollowing, WallFollowingParams, balance_weights,
                                            body_width, check_walls, evaluate_wall_following,
-                                           load_wall_following, save_wall_following,
                                            train_wall_following, wall_following_baselines,
                                            wall_following_network, wall_reward)
 
@@ -134,17 +133,8 @@ def test_untrained_leaves_at_the_first_turn_and_row():
     assert sorted(THESIS_TABLE_6_1) == [0.5, 1.0, 1.5, 2.0, 2.5, 3.0]
 
 
-def test_save_and_load(tmp_path):
-    net = wall_following_network(3)
-    save_wall_following(tmp_path / "w.npz", net, seed=3)
-    back, meta = load_wall_following(tmp_path / "w.npz")
-    np.testing.assert_array_equal(back.weights, net.weights)
-    assert meta["task"] == "wall following" and back.stdp.W_max == 10000.0
-    from snakelab.tasks.tracking import load_trained
-
-    with pytest.raises(ValueError, match="wall following"):
-        load_trained(tmp_path / "w.npz")
-    assert PATHWAY == "wall following"
+def test_the_pathway_is_named_as_the_task():
+    assert PATHWAY == "wall-following"
 
 
 @pytest.mark.parametrize("direction", [1, -1])
@@ -172,37 +162,25 @@ def test_evaluation_is_reproducible_and_leaves_the_network_alone():
     assert a.termination == "step limit" and a.wall_height == 1.0
 
 
-def test_train_wall_following_command_writes_a_loadable_network(tmp_path, capsys):
-    from snakelab.cli import main
+def test_a_training_is_summarised_with_its_laps():
+    from snakelab.tasks.wall_following.entry import summarize
 
-    out = tmp_path / "sub" / "wall.npz"
-    assert main(["train", "wall-following", "--steps", "40", "--seed", "2", "--out", str(out),
-                 "--no-progress"]) == 0
-    printed = capsys.readouterr().out
-    assert "network written" in printed and "40 steps in 1 episode" in printed
-    net, meta = load_wall_following(out)
-    assert meta["seed"] == 2 and meta["steps"] == 40 and meta["episodes"] == 1
-    assert meta["terminations"] == {"budget": 1}
-    assert meta["laps_finished"] == {"+1": 0, "-1": 0}
-    assert meta["command"] == (f"snakelab train wall-following --steps 40 --seed 2 --out {out} "
-                               f"--no-progress")
-    np.testing.assert_array_equal(net.weights, train_wall_following(40, 2).network.weights)
-    assert main(["train", "wall-following", "--steps", "0", "--out", str(out)]) == 2
-    assert "--steps" in capsys.readouterr().err
+    extra, line = summarize(train_wall_following(40, 2))
+    assert "40 steps in 1 episode" in line
+    assert extra["steps"] == 40 and extra["episodes"] == 1
+    assert extra["terminations"] == {"budget": 1}
+    assert extra["laps_finished"] == {"+1": 0, "-1": 0}
 
 
 def test_shipped_network_loads_and_is_exported():
     import snakelab.tasks as tasks
-    from snakelab.tasks.wall_following import SHIPPED_WALL_FOLLOWING, load_shipped_wall_following
 
     for name in ("WallFollowing", "WallFollowingParams", "train_wall_following",
-                 "evaluate_wall_following", "load_shipped_wall_following", "wall_following_dvs",
-                 "track_length"):
+                 "evaluate_wall_following", "wall_following_dvs", "track_length"):
         assert name in tasks.__all__ and hasattr(tasks, name)
-    assert SHIPPED_WALL_FOLLOWING.name == "wall_following_network.npz"
-    net, meta = load_shipped_wall_following()
+    net, meta = tasks.load_shipped("wall-following")
     assert np.asarray(net.weights).shape == (40, 2) and not net.plastic
-    assert meta["task"] == "wall following" and meta["steps"] == 30_000
+    assert meta["task"] in ("wall-following", "wall following") and meta["steps"] == 30_000
     assert "snakelab train wall-following" in meta["command"]
     # trained: no longer the U(200, 201) start
     assert np.ptp(np.asarray(net.weights)) > 100

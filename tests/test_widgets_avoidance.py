@@ -13,7 +13,7 @@ matplotlib.use("Agg")
 from snakelab.tasks.avoidance import (choose_angle, coward_mask,  # noqa: E402
                                       hand_wired_network, obstacle_reward, train_avoidance)
 from snakelab.tasks.scenes import two_rooms  # noqa: E402
-from snakelab.tasks.tracking import load_shipped  # noqa: E402
+from snakelab.tasks import load_shipped  # noqa: E402
 from snakelab.widgets import avoidance as wa  # noqa: E402
 
 
@@ -27,18 +27,18 @@ def _close_figures():
 
 @pytest.fixture(scope="module")
 def tracker():
-    return load_shipped()[0]
+    return load_shipped("tracking")[0]
 
 
 @pytest.fixture(scope="module")
 def trained(tracker):
-    # a short training stands in for the shipped avoidance network (load_shipped_avoidance)
+    # a short training stands in for the shipped avoidance network (snakelab.tasks.shipped_pair)
     return train_avoidance(200, seed=0, tracking_network=tracker).network
 
 
 @pytest.fixture(scope="module")
 def run(tracker):
-    return wa.run_two_rooms(load_shipped()[0], hand_wired_network(), duration=20.0,
+    return wa.run_two_rooms(load_shipped("tracking")[0], hand_wired_network(), duration=20.0,
                             record_body=True)
 
 
@@ -265,13 +265,13 @@ def test_animation_frames_and_choices(run):
     assert len(anim.frame_steps) == 6 and anim.frame_steps[-1] == run.record.steps - 1
     np.testing.assert_array_equal(anim.selected, run.record.selected[anim.frame_steps])
     assert anim.html.startswith("\n<link") or "<script" in anim.html
-    no_body = wa.run_two_rooms(load_shipped()[0], None, duration=3.0, record_body=False)
+    no_body = wa.run_two_rooms(load_shipped("tracking")[0], None, duration=3.0, record_body=False)
     with pytest.raises(ValueError, match="record_body"):
         wa.avoidance_animation(no_body)
 
 
 def test_compare_controllers_table(trained):
-    demo = wa.compare_controllers(load_shipped()[0], trained, duration=10.0)
+    demo = wa.compare_controllers(load_shipped("tracking")[0], trained, duration=10.0)
     assert list(demo.table) == ["trained avoidance", "tracking network alone",
                                 "hand-wired avoidance"]
     assert demo.table["tracking network alone"]["avoidance_share"] == 0.0
@@ -284,7 +284,7 @@ def test_compare_controllers_table(trained):
 
 
 def test_selection_demo_margin_hands_steps_to_avoidance():
-    demos = [wa.selection_demo(1.0, m, load_shipped()[0], duration=15.0) for m in (0.0, 10.0)]
+    demos = [wa.selection_demo(1.0, m, load_shipped("tracking")[0], duration=15.0) for m in (0.0, 10.0)]
     for d, m in zip(demos, (0.0, 10.0)):
         assert d.margin == m and d.sensor_range == 1.0
         assert d.avoidance_share == d.evaluation.avoidance_share
@@ -307,7 +307,7 @@ def test_selection_demo_draws_a_given_run_without_running_again(run):
 
 
 def test_sensor_range_reaches_the_sensors():
-    demo = wa.selection_demo(0.5, 0.0, load_shipped()[0], duration=10.0)
+    demo = wa.selection_demo(0.5, 0.0, load_shipped("tracking")[0], duration=10.0)
     prox = np.asarray(demo.evaluation.record.sensors["proximity"])
     assert prox.max() <= 0.5 + 1e-12
     assert math.isfinite(demo.mean_heading_error)

@@ -10,7 +10,8 @@ matplotlib.use("Agg")
 
 from snakelab.sim2d import red_mask  # noqa: E402
 from snakelab.tasks import training_sine  # noqa: E402
-from snakelab.tasks.tracking import (evaluate_tracking, load_shipped, target_offset,  # noqa: E402
+from snakelab.tasks import load_shipped  # noqa: E402
+from snakelab.tasks.tracking import (evaluate_tracking, target_offset,  # noqa: E402
                                      tracking_network, tracking_reward)
 from snakelab.widgets import tracking as wt  # noqa: E402
 
@@ -25,7 +26,7 @@ def _close_figures():
 
 @pytest.fixture(scope="module")
 def shipped():
-    return load_shipped()[0]
+    return load_shipped("tracking")[0]
 
 
 def test_every_box_of_the_architecture_names_a_real_snakelab_object():

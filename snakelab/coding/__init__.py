@@ -1,11 +1,14 @@
 """Sensor encoders and the steering decoder (thesis §5.3–5.4, ch. 6).
 
 The sensors (:mod:`snakelab.sim2d`) produce frames and readings; this package turns them into
-spikes and rates for the SNN, and the output spikes back into a steering bias. Rates in Hz and
+spikes and rates for the SNN, and the output spikes back into a steering bias;
+:mod:`snakelab.coding.adapters` makes the encoders stages of a controller stack (an
+observation entry in, rates out). Rates in Hz and
 times in ms (the SNN's units), distances in m, angles in rad.
 """
 
 from snakelab._compat import moved
+from snakelab.coding.adapters import EventRateEncoder, MaskEncoder, ProximityInput
 from snakelab.coding.decoder import DecoderParams, SteeringDecoder, bias_to_radius
 from snakelab.coding.encoders import (DVSEncoder, DVSEncoderParams, EventAccumulator,
                                       ImageRateParams, ProximityEncoder, ProximityEncoderParams,
@@ -13,7 +16,9 @@ from snakelab.coding.encoders import (DVSEncoder, DVSEncoderParams, EventAccumul
 
 __all__ = ["ImageRateParams", "image_to_rates", "ProximityEncoderParams", "ProximityEncoder",
            "proximity_input", "EventAccumulator", "DVSEncoderParams", "DVSEncoder",
-           "DecoderParams", "SteeringDecoder", "bias_to_radius"]
+           "DecoderParams", "SteeringDecoder", "bias_to_radius",
+           # the encoders as stages of a controller stack (coding.adapters)
+           "EventRateEncoder", "MaskEncoder", "ProximityInput"]
 
 # old names, kept for one release (DeprecationWarning); dvs_events is the DVS sensor's
 # (snakelab.sim2d.dvs, a higher floor), imported only when the old name is used

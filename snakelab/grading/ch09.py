@@ -11,7 +11,7 @@ eqs. 5.6–5.8 and 5.10–5.14).
 
 Cases are drawn from fixed seeds; the masks come from frames of the tracking arena rendered by
 :mod:`snakelab.sim2d`, the eligibilities from a :class:`snakelab.snn.RSTDPNetwork` driven by a
-mask's rates. Expected answers come from :mod:`snakelab.tasks.tracking` (``target_offset``,
+mask's rates. Expected answers come from :mod:`snakelab.tasks.common` (``target_offset``,
 ``tracking_reward``), :class:`snakelab.coding.SteeringDecoder` and
 :func:`snakelab.snn.weight_change_write` at grading time.
 """
@@ -27,8 +27,9 @@ from snakelab.grading.core import Case, Exercise, close, num
 from snakelab.sim2d import Camera, CameraParams, red_mask
 from snakelab.snn import RSTDPParams, weight_change_write
 from snakelab.tasks import tracking_arena
-from snakelab.tasks.tracking import (MaskEncoder, load_trained, target_offset, tracking_network,
-                                     tracking_reward)
+from snakelab.coding import MaskEncoder
+from snakelab.tasks.common import target_offset, tracking_reward
+from snakelab.tasks.tracking import tracking_network
 
 
 # -- references (thin wrappers with the exercises' signatures) --------------------------------
@@ -134,16 +135,13 @@ def _recorded_eligibility(seed: int, reward_factor: float, weights=None):
 
 
 def _cases_9_3() -> list[Case]:
-    from snakelab.tasks.tracking import SHIPPED_NETWORK
+    from snakelab.tasks.registry import load_shipped
 
     rng = np.random.default_rng(903)
     w, c = _recorded_eligibility(9030, 0.0015)
     cases = [Case("Table A.3 (λ = 0.0015, τ_c = 1 s, τ_n = 200 ms), recorded c, r = 0.6",
                   (w, c, 0.6, 50.0, 0.0015, 1000.0, 200.0, -2500.0, 2500.0))]
-    if SHIPPED_NETWORK.is_file():
-        trained = load_trained(SHIPPED_NETWORK)[0].weights
-    else:                                                       # outside the repository
-        trained = np.clip(rng.normal(800.0, 900.0, (64, 2)), -2500.0, 2500.0)
+    trained = load_shipped("tracking")[0].weights           # shipped in snakelab.data
     w, c = _recorded_eligibility(9031, 0.0015, weights=trained)
     cases.append(Case("trained weights (some at the bounds), recorded c, λ = 5, r = −0.9",
                       (w, c * 10.0, -0.9, 50.0, 5.0, 1000.0, 200.0, -2500.0, 2500.0)))

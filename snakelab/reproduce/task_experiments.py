@@ -46,13 +46,21 @@ import numpy as np
 
 from snakelab.reproduce import criteria
 from snakelab.reproduce.registry import Context, Outcome, experiment, seeds_needed
-from snakelab.tasks import double_sine, ladder_path, training_sine, zigzag_path
-from snakelab.tasks.tracking import (SHIPPED_NETWORK, baseline_networks, evaluate_tracking,
-                                     load_trained, train_tracking)
+from snakelab.tasks import double_sine, ladder_path, registry, training_sine, zigzag_path
+from snakelab.tasks.tracking import baseline_networks, evaluate_tracking, train_tracking
 
 #: The thesis's mean |d| on the training track (§6.3.5) and the training budget of R10.
 THESIS_MEAN_ABS_D = 0.188
 TRAINING_BUDGET = 30_000
+
+
+def _missing(task: str) -> str | None:
+    """Why the shipped network of ``task`` cannot be read (``None``: it can)."""
+    try:
+        registry.get(task).shipped_path()
+    except FileNotFoundError as exc:
+        return f"the shipped network of {task} is missing: {exc}"
+    return None
 
 
 def test_tracks() -> dict:
@@ -79,7 +87,7 @@ def _verdict(learned_at, ev) -> bool:
 def _figure(evals: dict, training, title: str):
     import matplotlib.pyplot as plt
 
-    from snakelab.tasks.plots import plot_paths, plot_weight_history, plot_weight_map
+    from snakelab.figures import plot_paths, plot_weight_history, plot_weight_map
 
     fig = plt.figure(figsize=(17, 12), layout="constrained")
     grid = fig.add_gridspec(5, 4, height_ratios=[1, 1, 1, 1, 1.6])
@@ -149,9 +157,9 @@ def r10_target_tracking(ctx: Context) -> Outcome:
         tr = train_tracking(TRAINING_BUDGET if ctx.quick else 25_000, seed=seed,
                             until_learned=ctx.quick)
         if ctx.quick:
-            if not SHIPPED_NETWORK.is_file():
-                return Outcome({}, None, note=f"the shipped network {SHIPPED_NETWORK} is missing")
-            net, meta = load_trained(SHIPPED_NETWORK)
+            if _missing("tracking"):
+                return Outcome({}, None, note=_missing("tracking"))
+            net, meta = registry.load_shipped("tracking")
         else:
             net, meta = tr.network, None
         ev = evaluate(net, seed)
@@ -175,7 +183,8 @@ def r10_target_tracking(ctx: Context) -> Outcome:
                       for name, ev in base.items()},
     }
     if ctx.quick:
-        measured["evaluated_network"] = {"file": SHIPPED_NETWORK.name, "command": rows[0][3]["command"],
+        measured["evaluated_network"] = {"file": registry.get("tracking").shipped,
+                                         "command": rows[0][3]["command"],
                                          "seed": rows[0][3]["seed"]}
     evals = {"trained": first[1], **base}
     fig = _figure(evals, first[0],
@@ -241,7 +250,7 @@ def _avoidance_ok(ev) -> bool:
 def _avoidance_figure(evals: dict, title: str):
     import matplotlib.pyplot as plt
 
-    from snakelab.tasks.plots import plot_avoidance_paths, plot_heading_histogram
+    from snakelab.figures import plot_avoidance_paths, plot_heading_histogram
     from snakelab.tasks.scenes import two_rooms
 
     fig = plt.figure(figsize=(15, 8), layout="constrained")
@@ -262,27 +271,24 @@ def _avoidance_figure(evals: dict, title: str):
                       f"target never lost (full run: in ≥ 4 of 5 seeds; with --seeds N: in "
                       f"≥ ⌈0.8 N⌉ of N)")
 def r11_obstacle_avoidance(ctx: Context) -> Outcome:
-    from snakelab.tasks.avoidance import (SHIPPED_AVOIDANCE, evaluate_avoidance,
-                                          hand_wired_network, load_shipped_avoidance,
-                                          train_avoidance)
-    from snakelab.tasks.tracking import load_shipped
+    from snakelab.tasks.avoidance import evaluate_avoidance, hand_wired_network, train_avoidance
 
-    if not SHIPPED_NETWORK.is_file():
-        return Outcome({}, None, note=f"the shipped network {SHIPPED_NETWORK} is missing")
+    if _missing("tracking"):
+        return Outcome({}, None, note=_missing("tracking"))
     seeds = ctx.seeds(1 if ctx.quick else 5)
     budget = AVOIDANCE_STEPS_QUICK if ctx.quick else AVOIDANCE_STEPS_FULL
     # quick, one seed: a short live training shows the learning; the verdict is the shipped pair's
-    shipped = ctx.quick and len(seeds) == 1 and SHIPPED_AVOIDANCE.is_file()
+    shipped = ctx.quick and len(seeds) == 1 and not _missing("avoidance")
     rows, first = [], None
     for seed in seeds:
-        tracker = load_shipped(seed=seed)[0]
+        tracker = registry.load_shipped("tracking", seed=seed)[0]
         tr = train_avoidance(budget, seed=seed, tracking_network=tracker)
-        net = load_shipped_avoidance(seed=seed)[1] if shipped else tr.network
+        net = registry.load_shipped("avoidance", seed=seed)[0] if shipped else tr.network
         ev = evaluate_avoidance(tracker, net, seed=seed)
         rows.append((seed, tr, ev))
         if first is None:
             first = (tr, ev)
-    tracker = load_shipped(seed=ctx.seed)[0]
+    tracker = registry.load_shipped("tracking", seed=ctx.seed)[0]
     base = {"tracking network alone": evaluate_avoidance(tracker, None, seed=ctx.seed),
             "hand-wired avoidance": evaluate_avoidance(tracker, hand_wired_network(),
                                                        seed=ctx.seed)}
@@ -472,7 +478,7 @@ def _wall_figure(trained: list[dict], labels: list[str], base: dict, training, t
              title=f"{labels[0]}: distance to the centre line (cf. Fig. 6.25)")
     ax_d.legend(fontsize=8)
     if training is not None:
-        from snakelab.tasks.plots import plot_weight_history, plot_weight_map
+        from snakelab.figures import plot_weight_history, plot_weight_map
 
         # the DVS state's grid: 5 rows × 8 columns of blocks (Table A.5), not the camera's 4 × 16
         n_rows, n_cols = WALL_INPUT_GRID
@@ -501,18 +507,16 @@ WALL_INPUT_GRID = (5, 8)
                       f"trained for {WALL_TRAINING_STEPS:,} steps, in ≥ 4 of 5; with --seeds N: "
                       f"in ≥ ⌈0.8 N⌉ of N)")
 def r12_wall_following(ctx: Context) -> Outcome:
-    from snakelab.tasks.wall_following import (SHIPPED_WALL_FOLLOWING, load_shipped_wall_following,
-                                               train_wall_following, wall_following_baselines)
+    from snakelab.tasks.wall_following import train_wall_following, wall_following_baselines
 
     training, meta = None, None
     if ctx.quick:
-        if not SHIPPED_WALL_FOLLOWING.is_file():
-            return Outcome({}, None,
-                           note=f"the shipped network {SHIPPED_WALL_FOLLOWING} is missing")
+        if _missing("wall-following"):
+            return Outcome({}, None, note=_missing("wall-following"))
         seeds = ctx.seeds(1)                     # seeds of the Poisson inputs
         trained, labels = [], []
         for seed in seeds:
-            net, meta = load_shipped_wall_following(seed=seed)
+            net, meta = registry.load_shipped("wall-following", seed=seed)
             trained.append(wall_rows(net, seed))
             labels.append(f"shipped network (inputs of seed {seed})")
     else:
@@ -542,7 +546,7 @@ def r12_wall_following(ctx: Context) -> Outcome:
         "baselines_meet_criterion": {k: wall_verdict(r) for k, r in base.items()},
     }
     if ctx.quick:
-        measured["evaluated_network"] = {"file": SHIPPED_WALL_FOLLOWING.name,
+        measured["evaluated_network"] = {"file": registry.get("wall-following").shipped,
                                          "command": meta.get("command"), "seed": meta.get("seed")}
     if training is not None:
         measured["training_first_seed"] = {

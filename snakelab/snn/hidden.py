@@ -29,9 +29,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from dataclasses import asdict
+
 from snakelab import _validate as check
+from snakelab.snn import io
 from snakelab.snn.inputs import check_rates, checked_poisson_events
-from snakelab.snn.network import RSTDPNetwork
+from snakelab.snn.network import RSTDPNetwork, _set_state_arrays, _state_arrays
 from snakelab.snn.params import LIFParams, RSTDPParams
 
 
@@ -230,26 +233,62 @@ class HiddenRSTDPNetwork:
     def save(self, path) -> None:
         """Write the complete state of both layers to ``.npz`` (versioned, as RSTDPNetwork;
         :func:`snakelab.snn.io.save_network`)."""
-        from snakelab.snn import io
         io.save_network(self, path)
 
     @classmethod
     def load(cls, path, rng: np.random.Generator | None = None) -> "HiddenRSTDPNetwork":
-        """Rebuild a network saved by :meth:`save` (:func:`snakelab.snn.io.load_hidden`).
+        """Rebuild a network saved by :meth:`save` (:func:`snakelab.snn.io.load_network`).
 
         Raises:
             ValueError: not a snakelab hidden-layer state, another version, or arrays whose
                 shapes do not match the configuration.
         """
-        from snakelab.snn import io
-        return io.load_hidden(path, rng)
+        return io.load_network(path, rng, kind=_HIDDEN)
 
     def load_state(self, path) -> None:
         """Load the state saved by :meth:`save` into this network (shapes must match)."""
-        from snakelab.snn import io
         io.load_state(self, path)
 
     @staticmethod
     def engine() -> str:
         """Which implementation runs the inner loop: "numba" or "python"."""
         return RSTDPNetwork.engine()
+
+
+# -- the network's state format (snakelab.snn.io) --------------------------------------------------
+_HIDDEN = "hidden"
+
+
+def _config(net: HiddenRSTDPNetwork) -> dict:
+    return {"n_inputs": net.n_inputs, "n_hidden": net.n_hidden,
+            "n_outputs": net.n_outputs, "dt": net.dt, "step_ms": net.step_ms, "delay": net.delay,
+            "min_delay": net.min_delay, "dopamine": net.dopamine_mode,
+            "hidden_plastic": net.hidden_plastic, "deliver_interval": net.deliver_interval,
+            "lif": asdict(net.output.lif), "hidden_lif": asdict(net.hidden.lif),
+            "stdp": asdict(net.output.stdp), "hidden_stdp": asdict(net.hidden.stdp)}
+
+
+def _arrays(net: HiddenRSTDPNetwork) -> dict:
+    arrays = _state_arrays(net.hidden, "hidden_state_")
+    arrays.update(_state_arrays(net.output, "output_state_"))
+    return arrays
+
+
+def _build(cfg: dict, rng) -> HiddenRSTDPNetwork:
+    return HiddenRSTDPNetwork(cfg["n_inputs"], cfg["n_hidden"], cfg["n_outputs"],
+                              lif=LIFParams(**cfg["lif"]), hidden_lif=LIFParams(**cfg["hidden_lif"]),
+                              stdp=RSTDPParams(**cfg["stdp"]),
+                              hidden_stdp=RSTDPParams(**cfg["hidden_stdp"]),
+                              hidden_plastic=cfg["hidden_plastic"], rng=rng, dt=cfg["dt"],
+                              step_ms=cfg["step_ms"], delay=cfg["delay"],
+                              min_delay=cfg["min_delay"], dopamine=cfg["dopamine"],
+                              deliver_interval=cfg["deliver_interval"])
+
+
+def _set_arrays(net: HiddenRSTDPNetwork, arrays: dict, path) -> None:
+    _set_state_arrays(net.hidden, arrays, path, "hidden_state_")
+    _set_state_arrays(net.output, arrays, path, "output_state_")
+
+
+io.register_state(io.StateKind(_HIDDEN, HiddenRSTDPNetwork, _config, _arrays, _build, _set_arrays,
+                               what="a network with a hidden layer"))

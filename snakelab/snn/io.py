@@ -1,42 +1,56 @@
-"""Saving and loading R-STDP networks: the versioned ``.npz`` state format.
+"""Saving and loading networks: one layer for every saved network, two versioned formats.
 
-A saved network is one ``.npz`` file (numpy's zip of arrays, no pickles) holding
+Every file snakelab writes for a network is one ``.npz`` (numpy's zip of arrays, no pickles),
+written atomically by :func:`atomic_write` (a temporary file in the same folder, then renamed:
+an interrupted save leaves the old file as it was). There are two formats, each with its
+version in :data:`VERSIONS` (one scheme: a file of another version is refused with an error
+naming both versions):
 
-- ``version``: the format version, :data:`STATE_VERSION`;
-- ``config``: a JSON string with everything needed to rebuild the network (sizes,
+- **state** (:func:`save_network`, :func:`load_network`): the complete state of a network,
+  to continue exactly where it stopped (same spikes and weights for the same inputs). It holds
+  ``version``, a JSON ``config`` with everything needed to rebuild the network (sizes,
   resolution, delays, dopamine mode, the :class:`~snakelab.snn.params.LIFParams` and
-  :class:`~snakelab.snn.params.RSTDPParams` fields); networks with a hidden layer also
-  have ``"kind": "hidden"``;
-- the complete state (:class:`~snakelab.snn.state.NetworkState`) as one array per field,
-  under ``state_<key>`` (``hidden_state_<key>`` and ``output_state_<key>`` for the two layers
-  of a :class:`~snakelab.snn.hidden.HiddenRSTDPNetwork`), the keys of :data:`FILE_KEYS`.
+  :class:`~snakelab.snn.params.RSTDPParams` fields, ``"kind"``), and one array per field of
+  the :class:`~snakelab.snn.state.NetworkState` under the short keys of :data:`FILE_KEYS`
+  (kept since version 1, so that old files load). The state is taken at the last
+  volume-transmitter delivery, as :attr:`~snakelab.snn.network.RSTDPNetwork.weights` reads it.
+- **trained** (:func:`save_trained`, :func:`load_trained`): a trained network's weights (and
+  connection ``mask``, if it has one) with its provenance in a JSON ``meta``: the task it was
+  trained for (checked on loading), the snakelab version, the seed, the exact command, what
+  the training did. This is what a task ships (``snakelab.data``) and what ``snakelab train``
+  writes.
 
-Version 1 is the format snakelab has written since save/load existed; its short array keys
-(``kplus``, ``h_t``, ``vt_len`` …) are kept, mapped to the named fields of the state by
-:data:`FILE_KEYS`, so that files written before the state had names still load and files
-written now load in those versions too. A file of another version is refused with an error
-that names both versions.
-
-The state is taken at the last volume-transmitter delivery (every synapse brought up to
-it, as :attr:`~snakelab.snn.network.RSTDPNetwork.weights` reads it), so a loaded network
-continues exactly as the saved one does (same spikes and weights for the same inputs).
+This module imports no network. Each kind of network registers itself, with the functions
+that turn it into arrays and back (:func:`register_state`, :func:`register_trained`), from its
+own module: :mod:`snakelab.snn.network` registers ``"rstdp"``, :mod:`snakelab.snn.hidden`
+``"hidden"``, :mod:`snakelab.snn.masked` ``"masked"``, and a task may register its own (the
+avoidance task's coward network, ``"coward"``). A file of a kind that nobody registered is
+refused with an error that names the kind.
 """
 
 from __future__ import annotations
 
 import json
-from dataclasses import asdict
+import os
+import tempfile
+import zipfile
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any, Callable
 
 import numpy as np
 
-from snakelab.snn.hidden import HiddenRSTDPNetwork
-from snakelab.snn.network import RSTDPNetwork
-from snakelab.snn.params import LIFParams, RSTDPParams
-from snakelab.snn.state import NetworkState
+#: Version of each file format this snakelab writes and reads.
+VERSIONS = {"state": 1, "trained": 1}
 
 #: Version of the ``.npz`` state format written by :func:`save_network`.
-STATE_VERSION = 1
+STATE_VERSION = VERSIONS["state"]
+
+#: Version of the trained-network format written by :func:`save_trained`.
+TRAINED_VERSION = VERSIONS["trained"]
+
+#: The ``format`` entry of a trained-network file's ``meta``.
+TRAINED_FORMAT = "snakelab trained network"
 
 #: File key (format version 1) of every state array, by ``"<group>.<field>"`` of
 #: :meth:`NetworkState.arrays <snakelab.snn.state.NetworkState.arrays>`.
@@ -52,14 +66,126 @@ FILE_KEYS = {
     "pending": "pending", "t_step": "t_step",
 }
 
-_HIDDEN = "hidden"
+
+# -- one writer, one version check -------------------------------------------------------------
+def atomic_write(path, write: Callable[[Any], None]) -> None:
+    """Write a file through ``write(binary file)`` so that it appears whole or not at all.
+
+    The data go to a temporary file in the same folder, which is then renamed over ``path``
+    (the folder is made if needed). If ``write`` fails, or the process is interrupted, the
+    temporary file is removed and an existing ``path`` stays as it was. The new file gets the
+    permissions of any file the user creates (the umask), not a temporary file's private ones.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(suffix=path.suffix or ".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            write(f)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
 
 
-# -- the file --------------------------------------------------------------------------------
+def check_version(found, fmt: str, path) -> None:
+    """Refuse a file of ``fmt`` (``"state"`` or ``"trained"``) whose version is not ours."""
+    expected = VERSIONS[fmt]
+    if found != expected:
+        raise ValueError(f"path {str(path)!r} has {fmt} format version {found!r}; this snakelab "
+                         f"reads version {expected}")
+
+
+# -- registered kinds ---------------------------------------------------------------------------
+@dataclass(frozen=True)
+class StateKind:
+    """How one kind of network is written to and rebuilt from the state format.
+
+    Attributes:
+        name: the ``"kind"`` in the file's config.
+        cls: the network class (``save_network`` picks the kind by ``isinstance``).
+        config: net -> JSON-able config (without ``"kind"``).
+        arrays: net -> {file key: array}, the state synced to its last delivery.
+        build: (config, rng) -> a fresh network of that configuration.
+        set_arrays: (net, arrays, path) -> None, copy the saved state in (checking shapes).
+        what: the kind in words, for error messages ("a network with a hidden layer").
+    """
+
+    name: str
+    cls: type
+    config: Callable
+    arrays: Callable
+    build: Callable
+    set_arrays: Callable
+    what: str = ""
+
+
+@dataclass(frozen=True)
+class TrainedKind:
+    """How one kind of network is written to and rebuilt from the trained format.
+
+    Attributes:
+        name: the ``"kind"`` in the file's meta.
+        cls: the network class (``save_trained`` picks the kind by ``isinstance``; the most
+            derived registered class wins).
+        meta: net -> JSON-able facts the kind needs to rebuild it (e.g. ``"stdp"``, ``"lif"``).
+        arrays: net -> {name: array}; ``"weights"`` always, ``"mask"`` where the network has one.
+        build: (meta, arrays, plastic, rng) -> the network.
+    """
+
+    name: str
+    cls: type
+    meta: Callable
+    arrays: Callable
+    build: Callable
+
+
+_STATE: dict[str, StateKind] = {}
+_TRAINED: dict[str, TrainedKind] = {}
+
+
+def register_state(kind: StateKind) -> StateKind:
+    """Register ``kind`` with the state format (called by the network's own module)."""
+    _STATE[kind.name] = kind
+    return kind
+
+
+def register_trained(kind: TrainedKind) -> TrainedKind:
+    """Register ``kind`` with the trained format (called by the network's own module)."""
+    _TRAINED[kind.name] = kind
+    return kind
+
+
+def _kind_of(net, kinds: dict, what: str):
+    matches = [k for k in kinds.values() if isinstance(net, k.cls)]
+    if not matches:
+        names = ", ".join(sorted(k.cls.__name__ for k in kinds.values()))
+        raise TypeError(f"net must be one of the networks registered with snakelab.snn.io "
+                        f"({names}), got {type(net).__name__}")
+    # the most derived class: a subclass registered for itself wins over its base
+    return max(matches, key=lambda k: len(k.cls.__mro__))
+
+
+def _registered(kinds: dict, name: str, path, fmt: str):
+    if name not in kinds:
+        raise ValueError(f"path {str(path)!r} holds a network of kind {name!r}, which no module "
+                         f"has registered with snakelab.snn.io's {fmt} format (registered: "
+                         f"{sorted(kinds)}); import the module that defines it first")
+    return kinds[name]
+
+
+# -- the state format ---------------------------------------------------------------------------
 def write_state_file(path, config: dict, arrays: dict) -> None:
-    """Write a versioned network state: ``version``, a JSON ``config`` and named arrays."""
-    np.savez(Path(path), version=np.array(STATE_VERSION), config=np.array(json.dumps(config)),
-             **arrays)
+    """Write a versioned network state: ``version``, a JSON ``config`` and named arrays (to
+    ``path``, with ``.npz`` added when it has another suffix, as :func:`numpy.savez` does)."""
+    path = Path(path)
+    if path.suffix != ".npz":
+        path = path.with_name(path.name + ".npz")
+    atomic_write(path, lambda f: np.savez(f, version=np.array(STATE_VERSION),
+                                          config=np.array(json.dumps(config)), **arrays))
 
 
 def read_state_file(path, what: str = "network") -> tuple[dict, dict]:
@@ -97,12 +223,13 @@ def strip_prefix(arrays: dict, prefix: str) -> dict:
     return {k[len(prefix):]: v for k, v in arrays.items() if k.startswith(prefix)}
 
 
-def state_arrays(state: NetworkState, prefix: str = "") -> dict[str, np.ndarray]:
-    """The arrays of ``state`` under their file keys (:data:`FILE_KEYS`), with ``prefix``."""
+def state_arrays(state, prefix: str = "") -> dict[str, np.ndarray]:
+    """The arrays of a :class:`~snakelab.snn.state.NetworkState` under their file keys
+    (:data:`FILE_KEYS`), with ``prefix``."""
     return {prefix + FILE_KEYS[name]: a for name, a in state.arrays().items()}
 
 
-def set_state(state: NetworkState, arrays: dict, path, sizes: str = "") -> None:
+def set_state(state, arrays: dict, path, sizes: str = "") -> None:
     """Copy ``arrays`` (file keys, no prefix) into ``state`` in place, after checking that
     every array is there with the shape ``state`` has.
 
@@ -122,111 +249,170 @@ def set_state(state: NetworkState, arrays: dict, path, sizes: str = "") -> None:
         ref[...] = arrays[key]
 
 
-# -- networks --------------------------------------------------------------------------------
-def _config(net: RSTDPNetwork) -> dict:
-    return {"n_inputs": net.n_inputs, "n_outputs": net.n_outputs, "dt": net.dt,
-            "step_ms": net.step_ms, "delay": net.delay, "min_delay": net.min_delay,
-            "dopamine": net.dopamine_mode, "plastic": net.plastic,
-            "deliver_interval": net.deliver_interval,
-            "lif": asdict(net.lif), "stdp": asdict(net.stdp)}
+#: The kind of a state file written before files named their kind.
+_DEFAULT_STATE_KIND = "rstdp"
 
 
-def _hidden_config(net: HiddenRSTDPNetwork) -> dict:
-    return {"kind": _HIDDEN, "n_inputs": net.n_inputs, "n_hidden": net.n_hidden,
-            "n_outputs": net.n_outputs, "dt": net.dt, "step_ms": net.step_ms, "delay": net.delay,
-            "min_delay": net.min_delay, "dopamine": net.dopamine_mode,
-            "hidden_plastic": net.hidden_plastic, "deliver_interval": net.deliver_interval,
-            "lif": asdict(net.output.lif), "hidden_lif": asdict(net.hidden.lif),
-            "stdp": asdict(net.output.stdp), "hidden_stdp": asdict(net.hidden.stdp)}
-
-
-def _sizes(net: RSTDPNetwork) -> str:
-    return f"{net.n_inputs} inputs, {net.n_outputs} outputs"
-
-
-def save_network(net: RSTDPNetwork | HiddenRSTDPNetwork, path) -> None:
+def save_network(net, path) -> None:
     """Write the complete state of ``net`` (weights, traces, neuron state, pending spikes) to
-    the ``.npz`` file ``path``.
+    the ``.npz`` file ``path`` (atomically).
 
     Raises:
-        TypeError: ``net`` is neither an RSTDPNetwork nor a HiddenRSTDPNetwork.
+        TypeError: ``net`` is not a network registered with the state format.
     """
-    if isinstance(net, HiddenRSTDPNetwork):
-        net.hidden._sync()
-        net.output._sync()
-        arrays = state_arrays(net.hidden.state, "hidden_state_")
-        arrays.update(state_arrays(net.output.state, "output_state_"))
-        write_state_file(path, _hidden_config(net), arrays)
-    elif isinstance(net, RSTDPNetwork):
-        net._sync()
-        write_state_file(path, _config(net), state_arrays(net.state, "state_"))
-    else:
-        raise TypeError(f"net must be an RSTDPNetwork or HiddenRSTDPNetwork, got {type(net).__name__}")
+    kind = _kind_of(net, _STATE, "state")
+    config = {**kind.config(net), "kind": kind.name}
+    write_state_file(path, config, kind.arrays(net))
 
 
-def _read(path, hidden: bool) -> tuple[dict, dict]:
-    what = "HiddenRSTDPNetwork" if hidden else "RSTDPNetwork"
+def _read_kind(path, kind: str | None) -> tuple[StateKind, dict, dict]:
+    what = "network" if kind is None else _STATE[kind].cls.__name__ if kind in _STATE else kind
     cfg, arrays = read_state_file(path, what)
-    if hidden and cfg.get("kind") != _HIDDEN:
-        raise ValueError(f"{path} holds a network without hidden layer; use RSTDPNetwork.load")
-    if not hidden and cfg.get("kind") == _HIDDEN:
-        raise ValueError(f"{path} holds a network with a hidden layer; use HiddenRSTDPNetwork.load")
-    return cfg, arrays
+    found = cfg.get("kind", _DEFAULT_STATE_KIND)
+    if kind is not None and found != kind:
+        def words(k):
+            return (_STATE[k].what or f"a network of kind {k!r}") if k in _STATE else repr(k)
+        loader = f"{_STATE[found].cls.__name__}.load" if found in _STATE else "its own loader"
+        raise ValueError(f"{path} holds {words(found)}, not {words(kind)}; load it with "
+                         f"{loader} or snakelab.snn.load_network")
+    return _registered(_STATE, found, path, "state"), cfg, arrays
 
 
-def load_rstdp(path, rng: np.random.Generator | None = None) -> RSTDPNetwork:
-    """Rebuild an :class:`RSTDPNetwork` saved by :func:`save_network`.
+def load_network(path, rng: np.random.Generator | None = None, *, kind: str | None = None):
+    """Rebuild whichever network ``path`` holds (or check that it is of ``kind``).
 
     Raises:
-        ValueError: the file is not a snakelab network state, has another version, holds a
-            network with a hidden layer, or its arrays do not match the shapes its
-            configuration implies.
+        FileNotFoundError: no file at ``path``.
+        ValueError: not a snakelab network state, another version, another kind than asked
+            for, or arrays whose shapes do not match the configuration.
     """
-    cfg, arrays = _read(path, hidden=False)
-    net = RSTDPNetwork(cfg["n_inputs"], cfg["n_outputs"], lif=LIFParams(**cfg["lif"]),
-                       stdp=RSTDPParams(**cfg["stdp"]), rng=rng, dt=cfg["dt"],
-                       step_ms=cfg["step_ms"], delay=cfg["delay"], min_delay=cfg["min_delay"],
-                       dopamine=cfg["dopamine"], plastic=cfg["plastic"],
-                       deliver_interval=cfg["deliver_interval"])
-    set_state(net.state, strip_prefix(arrays, "state_"), path, _sizes(net))
+    k, cfg, arrays = _read_kind(path, kind)
+    net = k.build(cfg, rng)
+    k.set_arrays(net, arrays, path)
     return net
 
 
-def load_hidden(path, rng: np.random.Generator | None = None) -> HiddenRSTDPNetwork:
-    """Rebuild a :class:`HiddenRSTDPNetwork` saved by :func:`save_network`.
+def load_state(net, path) -> None:
+    """Load the state saved by :func:`save_network` into ``net`` (kind and shapes must match)."""
+    kind = _kind_of(net, _STATE, "state")
+    _, _, arrays = _read_kind(path, kind.name)
+    kind.set_arrays(net, arrays, path)
+
+
+# -- the trained format -------------------------------------------------------------------------
+def save_trained(path, network, *, task: str, seed: int | None = None, command: str = "",
+                 extra: dict | None = None) -> None:
+    """Save a trained network's weights and provenance to a versioned ``.npz`` (atomically).
+
+    Args:
+        path: the ``.npz`` file.
+        network: a network of a registered trained kind (its weights, its ``mask`` if it has
+            one, and what its kind needs to rebuild it).
+        task: which task it was trained for (checked on loading), e.g. ``"tracking"``.
+        seed, command: how it was made (the exact command line and seed).
+        extra: more JSON-able facts (e.g. training steps, episodes).
 
     Raises:
-        ValueError: not a snakelab hidden-layer state, another version, or arrays whose
-            shapes do not match the configuration.
+        TypeError: ``network`` is not of a registered kind, or ``task`` not a string.
     """
-    cfg, arrays = _read(path, hidden=True)
-    net = HiddenRSTDPNetwork(cfg["n_inputs"], cfg["n_hidden"], cfg["n_outputs"],
-                             lif=LIFParams(**cfg["lif"]), hidden_lif=LIFParams(**cfg["hidden_lif"]),
-                             stdp=RSTDPParams(**cfg["stdp"]),
-                             hidden_stdp=RSTDPParams(**cfg["hidden_stdp"]),
-                             hidden_plastic=cfg["hidden_plastic"], rng=rng, dt=cfg["dt"],
-                             step_ms=cfg["step_ms"], delay=cfg["delay"], min_delay=cfg["min_delay"],
-                             dopamine=cfg["dopamine"], deliver_interval=cfg["deliver_interval"])
-    _set_layers(net, arrays, path)
-    return net
+    from snakelab import __version__
+
+    if not isinstance(task, str) or not task:
+        raise TypeError(f"task must be a non-empty str, got {task!r}")
+    kind = _kind_of(network, _TRAINED, "trained")
+    arrays = kind.arrays(network)
+    meta = {"format": TRAINED_FORMAT, "version": TRAINED_VERSION, "task": task,
+            "snakelab_version": __version__, "seed": seed, "command": command,
+            "n_inputs": int(network.n_inputs), "n_outputs": int(network.n_outputs),
+            **kind.meta(network), "kind": kind.name, **(extra or {})}
+    atomic_write(path, lambda f: np.savez(f, meta=np.array(json.dumps(meta)), **arrays))
 
 
-def _set_layers(net: HiddenRSTDPNetwork, arrays: dict, path) -> None:
-    set_state(net.hidden.state, strip_prefix(arrays, "hidden_state_"), path, _sizes(net.hidden))
-    set_state(net.output.state, strip_prefix(arrays, "output_state_"), path, _sizes(net.output))
+def read_trained(path, task: str | tuple[str, ...]) -> tuple[dict, dict[str, np.ndarray]]:
+    """Read and check a file written by :func:`save_trained` for ``task`` (or for any of a
+    tuple of names of one task: its name and older spellings), without building the network.
+
+    Returns:
+        (meta, arrays): the saved provenance, and ``"weights"`` ((n_inputs, n_outputs) finite
+        floats) plus ``"mask"`` (bools of the same shape) if the network had one.
+
+    Raises:
+        FileNotFoundError: no such file.
+        ValueError: not a snakelab trained-network file, a damaged one, another format version,
+            a network for another task, or weights (or a mask) of the wrong shape.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"no trained network at path {str(path)!r}")
+    try:
+        with np.load(path, allow_pickle=False) as f:
+            meta = json.loads(str(f["meta"]))
+            arrays = {"weights": np.array(f["weights"], dtype=float)}
+            if "mask" in f.files:
+                arrays["mask"] = np.array(f["mask"])
+    except (KeyError, ValueError, OSError, zipfile.BadZipFile, json.JSONDecodeError) as exc:
+        raise ValueError(f"path {str(path)!r} is not a readable snakelab trained-network file "
+                         f"({type(exc).__name__}: {exc})") from exc
+    if not isinstance(meta, dict) or meta.get("format") != TRAINED_FORMAT:
+        raise ValueError(f"path {str(path)!r} is not a snakelab trained-network file")
+    check_version(meta.get("version"), "trained", path)
+    accepted = (task,) if isinstance(task, str) else tuple(task)
+    if meta.get("task") not in accepted:
+        raise ValueError(f"path {str(path)!r} holds a network for the task {meta.get('task')!r}, "
+                         f"not {accepted[0]!r}")
+    weights = arrays["weights"]
+    shape = (meta.get("n_inputs"), meta.get("n_outputs"))
+    if weights.shape != shape or not np.all(np.isfinite(weights)):
+        raise ValueError(f"path {str(path)!r} is damaged: weights of shape {weights.shape}, "
+                         f"expected {shape} finite values")
+    mask = arrays.get("mask")
+    if mask is not None and (mask.dtype != bool or mask.shape != shape):
+        raise ValueError(f"path {str(path)!r} is damaged: a mask of shape {mask.shape} and type "
+                         f"{mask.dtype}, expected {shape} bools")
+    return meta, arrays
 
 
-def load_network(path, rng: np.random.Generator | None = None) -> RSTDPNetwork | HiddenRSTDPNetwork:
-    """Rebuild whichever network ``path`` holds (with or without hidden layer)."""
-    cfg, _ = read_state_file(path)
-    return load_hidden(path, rng) if cfg.get("kind") == _HIDDEN else load_rstdp(path, rng)
+def trained_kind(meta: dict, arrays: dict) -> str:
+    """The kind of a trained file: its ``meta["kind"]``, or, for files written before files
+    named their kind, ``"coward"`` for a masked network saved for the avoidance task,
+    ``"masked"`` for another masked one and ``"rstdp"`` otherwise."""
+    if "kind" in meta:
+        return str(meta["kind"])
+    if "mask" in arrays:
+        return "coward" if meta.get("task") == "avoidance" else "masked"
+    return "rstdp"
 
 
-def load_state(net: RSTDPNetwork | HiddenRSTDPNetwork, path) -> None:
-    """Load the state saved by :func:`save_network` into ``net`` (shapes must match)."""
-    if isinstance(net, HiddenRSTDPNetwork):
-        _, arrays = _read(path, hidden=True)
-        _set_layers(net, arrays, path)
-    else:
-        _, arrays = _read(path, hidden=False)
-        set_state(net.state, strip_prefix(arrays, "state_"), path, _sizes(net))
+def load_trained(path, *, task: str | tuple[str, ...], plastic: bool = False, seed: int = 0,
+                 kind: str | None = None):
+    """Load a network saved by :func:`save_trained` for ``task``.
+
+    Args:
+        path: the ``.npz`` file.
+        task: the task it must have been trained for (or a tuple of its names).
+        plastic: ``False`` (default) freezes the weights.
+        seed: seed of the network's random state (its Poisson inputs).
+        kind: the kind it must be (e.g. ``"rstdp"``); ``None``: whatever the file holds.
+
+    Returns:
+        (network, meta).
+
+    Raises:
+        FileNotFoundError: no such file.
+        ValueError: as :func:`read_trained`; a kind nobody registered or not ``kind``; or a
+            file whose arrays its kind cannot take (a damaged file).
+    """
+    from snakelab import _validate as check
+
+    seed = check.integer("seed", seed, lo=0)
+    meta, arrays = read_trained(path, task)
+    found = trained_kind(meta, arrays)
+    if kind is not None and found != kind:
+        raise ValueError(f"path {str(path)!r} holds a network of kind {found!r} (task "
+                         f"{meta.get('task')!r}), not {kind!r}")
+    k = _registered(_TRAINED, found, path, "trained")
+    try:
+        net = k.build(meta, arrays, bool(plastic), np.random.default_rng(seed))
+    except (ValueError, TypeError, KeyError) as exc:
+        raise ValueError(f"path {str(path)!r} is damaged: {exc}") from exc
+    return net, meta

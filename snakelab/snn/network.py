@@ -52,29 +52,18 @@ volume-transmitter delivery (the end of the last whole slice).
 
 from __future__ import annotations
 
-import warnings
+from dataclasses import asdict
 
 import numpy as np
 
 from snakelab import _validate as check
-from snakelab.snn import _kernel
+from snakelab.snn import _kernel, io
 from snakelab.snn.inputs import check_rates, checked_poisson_events
 from snakelab.snn.lif import Propagators
 from snakelab.snn.params import LIFParams, RSTDPParams, grid_steps
 from snakelab.snn.state import ARCHIVE_CAPACITY, NetworkState
 
 _MODES = ("write", "hold", "spikes")
-#: Names that moved to :mod:`snakelab.snn.io`; importable from here for one release.
-_MOVED_TO_IO = ("STATE_VERSION", "write_state_file", "read_state_file", "strip_prefix")
-
-
-def __getattr__(name: str):
-    if name in _MOVED_TO_IO:
-        warnings.warn(f"snakelab.snn.network.{name} moved to snakelab.snn.io.{name}",
-                      DeprecationWarning, stacklevel=2)
-        from snakelab.snn import io
-        return getattr(io, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 class RSTDPNetwork:
@@ -395,31 +384,96 @@ class RSTDPNetwork:
             if key in rec:
                 self.recording[key].append(getattr(self, attr))
 
+    def frozen(self, seed: int = 0) -> "RSTDPNetwork":
+        """A frozen copy: this network's weights and parameters, no plasticity, and a random
+        state (the Poisson inputs) started afresh from ``seed``, so that the same seed gives the
+        same run whatever this network did before (evaluations, baselines).
+
+        Raises:
+            ValueError: ``seed`` is not a whole number ≥ 0.
+        """
+        return RSTDPNetwork(self.n_inputs, self.n_outputs, lif=self.lif, stdp=self.stdp,
+                            w_init=np.array(self.weights),
+                            rng=np.random.default_rng(check.integer("seed", seed, lo=0)),
+                            dt=self.dt, step_ms=self.step_ms, delay=self.delay,
+                            min_delay=self.min_delay, dopamine=self.dopamine_mode, plastic=False,
+                            deliver_interval=self.deliver_interval)
+
     # ------------------------------------------------------------ save/load
     def save(self, path) -> None:
         """Write the complete state (weights, traces, neuron state, pending spikes) to ``.npz``
         (:func:`snakelab.snn.io.save_network`)."""
-        from snakelab.snn import io
         io.save_network(self, path)
 
     @classmethod
     def load(cls, path, rng: np.random.Generator | None = None) -> "RSTDPNetwork":
-        """Rebuild a network saved by :meth:`save` (:func:`snakelab.snn.io.load_rstdp`).
+        """Rebuild a network saved by :meth:`save` (:func:`snakelab.snn.io.load_network`).
 
         Raises:
             FileNotFoundError: no file at ``path``.
             ValueError: the file is not a snakelab network state, has another version, or its
                 arrays do not match the shapes its configuration implies.
         """
-        from snakelab.snn import io
-        return io.load_rstdp(path, rng)
+        return io.load_network(path, rng, kind="rstdp")
 
     def load_state(self, path) -> None:
         """Load the state saved by :meth:`save` into this network (shapes must match)."""
-        from snakelab.snn import io
         io.load_state(self, path)
 
     @staticmethod
     def engine() -> str:
         """Which implementation runs the inner loop: "numba" or "python"."""
         return _kernel.ENGINE
+
+
+# -- the network's file formats (snakelab.snn.io) -------------------------------------------------
+def _state_config(net: RSTDPNetwork) -> dict:
+    return {"n_inputs": net.n_inputs, "n_outputs": net.n_outputs, "dt": net.dt,
+            "step_ms": net.step_ms, "delay": net.delay, "min_delay": net.min_delay,
+            "dopamine": net.dopamine_mode, "plastic": net.plastic,
+            "deliver_interval": net.deliver_interval,
+            "lif": asdict(net.lif), "stdp": asdict(net.stdp)}
+
+
+def _state_arrays(net: RSTDPNetwork, prefix: str = "state_") -> dict:
+    net._sync()
+    return io.state_arrays(net.state, prefix)
+
+
+def _build_from_state(cfg: dict, rng) -> RSTDPNetwork:
+    return RSTDPNetwork(cfg["n_inputs"], cfg["n_outputs"], lif=LIFParams(**cfg["lif"]),
+                        stdp=RSTDPParams(**cfg["stdp"]), rng=rng, dt=cfg["dt"],
+                        step_ms=cfg["step_ms"], delay=cfg["delay"], min_delay=cfg["min_delay"],
+                        dopamine=cfg["dopamine"], plastic=cfg["plastic"],
+                        deliver_interval=cfg["deliver_interval"])
+
+
+def sizes(net) -> str:
+    """"n inputs, m outputs", for error messages."""
+    return f"{net.n_inputs} inputs, {net.n_outputs} outputs"
+
+
+def _set_state_arrays(net: RSTDPNetwork, arrays: dict, path, prefix: str = "state_") -> None:
+    io.set_state(net.state, io.strip_prefix(arrays, prefix), path, sizes(net))
+
+
+def trained_meta(net) -> dict:
+    """What the trained format keeps of an R-STDP network's synapses and neurons."""
+    return {"stdp": asdict(net.stdp), "lif": asdict(net.lif)}
+
+
+def _build_trained(meta: dict, arrays: dict, plastic: bool, rng) -> RSTDPNetwork:
+    if "mask" in arrays:
+        raise ValueError("an RSTDPNetwork has no connection mask (this file holds a masked "
+                         "network: load it with its own kind)")
+    w = arrays["weights"]
+    return RSTDPNetwork(w.shape[0], w.shape[1], lif=LIFParams(**meta["lif"]),
+                        stdp=RSTDPParams(**meta["stdp"]), w_init=w, rng=rng, plastic=plastic)
+
+
+io.register_state(io.StateKind("rstdp", RSTDPNetwork, _state_config, _state_arrays,
+                               _build_from_state, _set_state_arrays,
+                               what="a network without hidden layer"))
+io.register_trained(io.TrainedKind("rstdp", RSTDPNetwork, trained_meta,
+                                   lambda net: {"weights": np.asarray(net.weights)},
+                                   _build_trained))

@@ -10,18 +10,18 @@ are the task's; the agent takes the place of the spiking network and its decoder
 
 - **Observation** (``observation=``): ``"image"``, the head camera's picture (uint8, H×W×3,
   64×64×3 by default), or ``"rates"``, the input layer of the network (float32, the 4×16
-  grid of :class:`~snakelab.tasks.tracking.MaskEncoder`, Hz, 0–300): the red-target mask
+  grid of :class:`~snakelab.coding.MaskEncoder`, Hz, 0–300): the red-target mask
   cropped and pooled, what the network of Fig. 6.5 sees.
 - **Action** (``action=``): ``"bias"``, the turning bias C (rad, + turns left) in
   [−C_max, C_max], with C_max = l_e/(N·r_min) the bias of the tightest turn the radius limit
-  allows (eq. 3.15, :class:`~snakelab.tasks.tracking.RadiusLimit`: r ∈ [1, 25] m); the gait
-  frequency is then set by the task's speed stage (:class:`~snakelab.tasks.tracking.KeepPace`),
+  allows (eq. 3.15, :class:`~snakelab.tasks.common.RadiusLimit`: r ∈ [1, 25] m); the gait
+  frequency is then set by the task's speed stage (:class:`~snakelab.tasks.common.KeepPace`),
   exactly as for the network. ``"bias+frequency"``: (C rad, f Hz) with f ∈ [0, f_max] (0:
   the snake stops), and no speed stage. Each action becomes a
   :class:`~snakelab.tasks.stack.Command` that goes through the same stages as the network
   decoder's (the radius limit, then the speed stage) to the CPG gait stage of a
   :class:`~snakelab.tasks.stack.ControllerStack`; actions outside the box are clipped to it.
-  The gait is the tracking controller's (:func:`~snakelab.tasks.tracking.tracking_gait`: body
+  The gait is the tracking controller's (:func:`~snakelab.tasks.common.tracking_gait`: body
   regulation, head compensation) driven through the plain CPG, which glides between commands.
 - **Reward**: ``1 − |r|`` with r = 2/(1 + e^{−γd}) − 1 the task's reward (eq. 6.3) of the
   target's image offset d (eq. 6.2) after the step. The thesis's r is signed because it teaches
@@ -72,12 +72,13 @@ from snakelab import _validate as check
 from snakelab.tasks.record import RecordOptions
 from snakelab.tasks.runner import Environment
 from snakelab.tasks.stack import Command, ControllerStack
-from snakelab.tasks.tracking import (KeepPace, MaskEncoder, RadiusLimit, TargetTracking,
-                                     TrackingParams, tracking_gait)
+from snakelab.coding.adapters import MaskEncoder
+from snakelab.tasks.common import KeepPace, RadiusLimit, tracking_gait
+from snakelab.tasks.tracking import TargetTracking, TrackingParams
 
-__all__ = ["ENV_ID", "TRACKS", "TrackingEnv"]
+__all__ = ["ENV_ID", "TRACKS", "TrackingEnv", "register_environments"]
 
-#: The id under which :class:`TrackingEnv` is registered.
+#: The id under which :class:`TrackingEnv` is registered (the task registry's ``gym_id``).
 ENV_ID = "snakelab/TargetTracking-v0"
 
 #: Built-in tracks by name (Fig. 6.4): the training sine and the three test tracks.
@@ -130,13 +131,13 @@ class TrackingEnv(gymnasium.Env):
             step limit, control period, alternation).
         render_mode: ``None`` or ``"rgb_array"``.
         gait: the slithering gait the actions change (:class:`~snakelab.gait.SlitheringParams`;
-            default :func:`~snakelab.tasks.tracking.tracking_gait` at the speed stage's
+            default :func:`~snakelab.tasks.common.tracking_gait` at the speed stage's
             cruising frequency).
         pace: the speed stage of the ``"bias"`` action (default
-            :class:`~snakelab.tasks.tracking.KeepPace`).
+            :class:`~snakelab.tasks.common.KeepPace`).
         frequency_max: Hz, the upper bound of the frequency action, in (0, 2].
         r_min, r_max: m, the turning-radius limits (Table A.1: 1 and 25 m).
-        encoder: the ``"rates"`` encoder (default :class:`~snakelab.tasks.tracking.MaskEncoder`).
+        encoder: the ``"rates"`` encoder (default :class:`~snakelab.coding.MaskEncoder`).
         camera: the head camera (default 64×64, 90°).
         snake: the robot's parameters (:class:`~snakelab.sim2d.SnakeParams`).
         render_size: (width, height) of the top view, pixels.
@@ -285,7 +286,6 @@ class TrackingEnv(gymnasium.Env):
         self._env.task = self._tasks[self._side]
         self._env.rng = self.np_random
         self._obs = self._env.reset()
-        self._n_sub = self._env.substeps
         self._episodes += 1
         self._done = False
         return self._observation(self._obs), self._info(self._obs, None)
@@ -311,14 +311,12 @@ class TrackingEnv(gymnasium.Env):
         else:
             self._agent.command = Command(bias=float(a[0]), frequency=2.0 * math.pi * float(a[1]))
 
-        env, task = self._env, self._env.task
-        self.stack.control(self._obs, {})
-        body, gait = env.body, self.stack.gait
-        for _ in range(self._n_sub):
-            body.apply(gait(body.time, body.physics))
-        obs = self._obs = task.observe(body)
-        r = float(task.rewards(body, obs)["tracking"][1])        # +r: the right output's reward
-        reason = task.termination(body, obs)
+        # the environment's own step, in the order an agent acting from outside needs: its
+        # second half (the stack acts, the physics runs, the sensors read), then its first half
+        # on the new observation (the task's bookkeeping, reward and termination)
+        obs = self._obs = self._env.advance(self._obs, {})
+        rewards, reason = self._env.assess(obs)
+        r = float(rewards["tracking"][1])                         # +r: the right output's reward
         truncated = reason == "step limit"
         terminated = reason is not None and not truncated
         self._done = reason is not None
@@ -358,5 +356,17 @@ class TrackingEnv(gymnasium.Env):
         self._figure = None
 
 
-if ENV_ID not in gymnasium.registry:
-    gymnasium.register(id=ENV_ID, entry_point="snakelab.tasks.gym:TrackingEnv")
+def register_environments() -> list[str]:
+    """Register a Gymnasium environment for every task of the registry that names one
+    (:attr:`~snakelab.tasks.registry.TaskEntry.gym_id`); returns the ids registered."""
+    from snakelab.tasks import registry
+
+    ids = []
+    for entry in registry.entries():
+        if entry.gym_id and entry.gym_id not in gymnasium.registry:
+            gymnasium.register(id=entry.gym_id, entry_point=entry.gym_entry_point)
+            ids.append(entry.gym_id)
+    return ids
+
+
+register_environments()

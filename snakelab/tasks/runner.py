@@ -34,7 +34,7 @@ from snakelab.tasks.record import RecordOptions, Recorder, TaskRecord
 from snakelab.tasks.stack import ControllerStack
 
 __all__ = ["Environment", "Locomotion", "Locomotion3D", "ModularBody", "PlanarBody",
-           "SceneTask", "Task", "run", "train"]
+           "SceneTask", "Task", "run"]
 
 
 # --------------------------------------------------------------------------------------------
@@ -158,6 +158,13 @@ class ModularBody:
 class Task:
     """The content of a task (dm_control's ``Task``): override what the task needs.
 
+    The :class:`Environment` calls, in every control step, :meth:`before_step` (bookkeeping of
+    the step about to be taken), then :meth:`rewards` and :meth:`termination` (which only read),
+    then the stack and the physics, then :meth:`observe` (the sensors) and
+    :meth:`after_observe` (bookkeeping of what they read, also at the episode's start). After
+    an episode the one training loop (:func:`snakelab.tasks.training.train`) delivers
+    :meth:`episode_rewards`, the rewards an episode earns only at its end (Algorithm 2's).
+
     Attributes:
         control_period: s between control steps (a whole multiple of the body's step);
             ``None``: every physics step.
@@ -174,13 +181,27 @@ class Task:
         """What the sensors read now (always includes ``"time"``)."""
         return {"time": body.time}
 
+    def after_observe(self, body, observation) -> None:
+        """Bookkeeping of an observation (running sums for :meth:`metrics`): called once for
+        every observation the environment makes, the episode's first included."""
+
+    def before_step(self, body, observation) -> None:
+        """Bookkeeping of the control step about to be taken from ``observation`` (counters,
+        a teacher's memory), before :meth:`rewards` and :meth:`termination` read it."""
+
     def rewards(self, body, observation) -> dict[str, Any]:
-        """Pathway name -> reward for its network this control step."""
+        """Pathway name -> reward for its network this control step (reads only)."""
         return {}
 
     def termination(self, body, observation) -> str | None:
-        """A reason to end the episode now, or ``None``."""
+        """A reason to end the episode now, or ``None`` (reads only)."""
         return None
+
+    def episode_rewards(self, record: TaskRecord) -> dict[str, Any]:
+        """Pathway name -> reward earned by the whole episode, delivered to that pathway's
+        network after the episode (``network.deliver(reward)``) by the training loop; none by
+        default."""
+        return {}
 
     def metrics(self, record: TaskRecord, body) -> dict[str, Any]:
         """Numbers that describe a finished episode."""
@@ -373,19 +394,32 @@ class Environment:
         self.episodes += 1
         if hasattr(self.body, "start"):
             self.body.start()
-        return self.task.observe(self.body)
+        return self._observe()
 
-    def step(self, observation: Mapping[str, Any]) -> tuple[dict[str, Any], str | None]:
-        """One control step from ``observation``: rewards, termination, the stack, the physics.
+    def _observe(self) -> dict[str, Any]:
+        observation = self.task.observe(self.body)
+        self.task.after_observe(self.body, observation)
+        return observation
+
+    def assess(self, observation: Mapping[str, Any]) -> tuple[dict[str, Any], str | None]:
+        """The first half of a control step: the task's bookkeeping of ``observation``
+        (:meth:`Task.before_step`), its rewards and whether the episode ends.
 
         Returns:
-            (the next observation, the termination reason or ``None``).
+            (pathway name -> reward, the termination reason or ``None``).
         """
         body, task = self.body, self.task
-        rewards = task.rewards(body, observation)
-        reason = task.termination(body, observation)
-        if reason is not None:
-            return observation, reason
+        task.before_step(body, observation)
+        return task.rewards(body, observation), task.termination(body, observation)
+
+    def advance(self, observation: Mapping[str, Any], rewards: Mapping[str, Any]) -> dict[str, Any]:
+        """The second half: the stack acts on ``observation`` (its networks learn from
+        ``rewards``), the gait and the physics run for one control period, the sensors read.
+
+        Returns:
+            The next observation.
+        """
+        body = self.body
         result = self.stack.control(observation, rewards)
         self._recorder.row(body.time, observation, rewards, result,
                            body.head_pose if self.options.poses else None,
@@ -393,7 +427,19 @@ class Environment:
         gait, physics = self.stack.gait, body.physics
         for _ in range(self._n_sub):
             body.apply(gait(body.time, physics))
-        return task.observe(body), None
+        return self._observe()
+
+    def step(self, observation: Mapping[str, Any]) -> tuple[dict[str, Any], str | None]:
+        """One control step from ``observation``: :meth:`assess`, then (unless the episode
+        ends) :meth:`advance`.
+
+        Returns:
+            (the next observation, the termination reason or ``None``).
+        """
+        rewards, reason = self.assess(observation)
+        if reason is not None:
+            return observation, reason
+        return self.advance(observation, rewards), None
 
     def run(self, duration: float | None = None, *, steps: int | None = None,
             progress: bool = False) -> TaskRecord:
@@ -433,46 +479,3 @@ def run(task: Task, stack, duration: float | None = None, *, steps: int | None =
         record: RecordOptions | None = None, seed=0, progress: bool = False) -> TaskRecord:
     """One episode of ``task`` under ``stack``: ``Environment(task, stack, record, seed).run(…)``."""
     return Environment(task, stack, record, seed).run(duration, steps=steps, progress=progress)
-
-
-def train(env: Environment, steps: int, *, progress: bool = False, desc: str = "training",
-          summary: Callable[[TaskRecord], dict] | None = None,
-          until: Callable[[list[TaskRecord]], bool] | None = None) -> list[TaskRecord]:
-    """Run episodes of ``env`` until ``steps`` control steps have passed in all (the last
-    episode is cut at the budget); the stack learns as its pathways say (``Pathway.learn``).
-
-    Args:
-        env: the environment (its task ends each episode).
-        steps: the budget of control steps, ≥ 1.
-        progress: a tqdm bar over the steps, with ``summary(record)`` of the last episode.
-        desc: the bar's label.
-        summary: a few numbers of an episode for the bar (e.g. its mean |d|).
-        until: stop early once ``until(records)`` is true (checked after every episode).
-
-    Returns:
-        The records of every episode, in order (record as ``env``'s options say: switch them
-        off for speed).
-    """
-    steps = check.integer("steps", steps, lo=1)
-    bar = None
-    if progress:
-        from tqdm.auto import tqdm
-        bar = tqdm(total=steps, desc=desc, unit="step", leave=False)
-    done, records = 0, []
-    try:
-        while done < steps:
-            rec = env.run(steps=steps - done)
-            done += max(rec.steps, 1)
-            records.append(rec)
-            if bar is not None:
-                bar.update(min(max(rec.steps, 1), bar.total - bar.n))
-                info = {"episodes": len(records)}
-                if summary is not None:
-                    info.update(summary(rec))
-                bar.set_postfix(info)
-            if until is not None and until(records):
-                break
-    finally:
-        if bar is not None:
-            bar.close()
-    return records

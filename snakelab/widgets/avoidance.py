@@ -48,9 +48,9 @@ from snakelab.tasks.avoidance import (LEFT_SENSORS, RIGHT_SENSORS, AvoidanceEval
                                       TrackingWithAvoidance, avoidance_network, avoidance_stack,
                                       choose_angle, coward_mask, evaluate_avoidance,
                                       hand_wired_network, obstacle_reward, train_avoidance)
-from snakelab.tasks.plots import plot_avoidance_paths, plot_heading_histogram, plot_scene
+from snakelab.figures import plot_avoidance_paths, plot_heading_histogram, plot_scene
 from snakelab.tasks.scenes import obstacle_training, shortened, two_rooms
-from snakelab.tasks.tracking import load_shipped
+from snakelab.tasks.registry import load_shipped
 from snakelab.widgets.tracking import ArchitectureFigure, resolve
 
 __all__ = ["ARCHITECTURE", "ASSEMBLY", "AVOIDANCE_PATH", "REWARD_PATH", "SELECTION_COLORS",
@@ -67,14 +67,14 @@ THESIS_MEAN_HEADING_ERROR = 0.148
 #: The target-following pathway (as in chapter 9): (box, what it does, snakelab object).
 TRACKING_PATH = [
     ("camera", "64×64 RGB, 90°", "snakelab.sim2d.Camera"),
-    ("encoder", "red mask, 4×16\nblocks, ≤ 300 Hz", "snakelab.tasks.tracking.MaskEncoder"),
+    ("encoder", "red mask, 4×16\nblocks, ≤ 300 Hz", "snakelab.coding.MaskEncoder"),
     ("tracking SNN", "64 inputs → 2 LIF,\nR-STDP every step", "snakelab.snn.RSTDPNetwork"),
     ("decoder", "α_tf from\nm_L − m_R", "snakelab.tasks.stack.SteeringDecoderStage"),
 ]
 #: The obstacle-avoidance pathway (§6.4.2–6.4.4).
 AVOIDANCE_PATH = [
     ("proximity", "5 rays, 0.1–1 m\n(4 side rays fed)", "snakelab.sim2d.ProximitySensors"),
-    ("Algorithm 1", "x = 1 − d/d_max", "snakelab.tasks.avoidance.ProximityInput"),
+    ("Algorithm 1", "x = 1 − d/d_max", "snakelab.coding.ProximityInput"),
     ("avoidance SNN", "IF inputs → 2 LIF,\nopposite sides only",
      "snakelab.tasks.avoidance.CowardNetwork"),
     ("decoder", "β_oa from\nm_L − m_R", "snakelab.tasks.stack.SteeringDecoderStage"),
@@ -82,8 +82,8 @@ AVOIDANCE_PATH = [
 #: After the selector: the stages both pathways share.
 ARCHITECTURE = [
     ("selector", "Algorithm 3:\nα_tf or β_oa", "snakelab.tasks.avoidance.ObstacleSelection"),
-    ("radius limit", "r ∈ [1, 25] m", "snakelab.tasks.tracking.RadiusLimit"),
-    ("speed", "gait frequency\nfrom the distance", "snakelab.tasks.tracking.KeepPace"),
+    ("radius limit", "r ∈ [1, 25] m", "snakelab.tasks.common.RadiusLimit"),
+    ("speed", "gait frequency\nfrom the distance", "snakelab.tasks.common.KeepPace"),
     ("CPG", "gradient chain,\nbias, ω", "snakelab.control.CPGController"),
     ("snake", "8 joints, wheels,\npymunk", "snakelab.sim2d.Snake2D"),
 ]
@@ -231,7 +231,7 @@ def reward_demo(selection: str = "tracking", mirrored: bool = False, seed: int =
     from snakelab.tasks.runner import Environment
 
     seed = check.integer("seed", seed, lo=0)
-    tn = tracking_network if tracking_network is not None else load_shipped(seed=seed)[0]
+    tn = tracking_network if tracking_network is not None else load_shipped("tracking", seed=seed)[0]
     net = network if network is not None else avoidance_network(seed, plastic=False)
     params = AvoidanceParams(max_steps=max_steps)
     task = TrackingWithAvoidance(lambda: obstacle_training(mirrored=bool(mirrored)), params)
@@ -482,7 +482,7 @@ def training_demo(steps: int | None = None, seed: int = 0, tracking_network=None
 
     steps = (2750 if FAST else 6000) if steps is None else check.integer("steps", steps, lo=1)
     seed = check.integer("seed", seed, lo=0)
-    tn = tracking_network if tracking_network is not None else load_shipped(seed=seed)[0]
+    tn = tracking_network if tracking_network is not None else load_shipped("tracking", seed=seed)[0]
     net = CowardNetwork(rng=seed, stdp=_stdp(reward_factor))
     tr = train_avoidance(steps, seed=seed, tracking_network=tn, network=net, progress=progress)
     fig, ax = plt.subplots(1, 2, figsize=(15, 3.8), layout="constrained")
@@ -568,7 +568,7 @@ def reward_ablation_demo(steps: int | None = None, seed: int = 0, tracking_netwo
 
     steps = (2750 if FAST else 6000) if steps is None else check.integer("steps", steps, lo=1)
     seed = check.integer("seed", seed, lo=0)
-    tn = tracking_network if tracking_network is not None else load_shipped(seed=seed)[0]
+    tn = tracking_network if tracking_network is not None else load_shipped("tracking", seed=seed)[0]
     stdp = _stdp(reward_factor)
     runs = {}
     if algorithm2 is not None:
@@ -880,7 +880,7 @@ def compare_controllers(tracking_network=None, avoidance_network=None, *,
 
     if avoidance_network is None:
         raise ValueError("avoidance_network must be the trained CowardNetwork to compare")
-    tn = tracking_network if tracking_network is not None else load_shipped(seed=seed)[0]
+    tn = tracking_network if tracking_network is not None else load_shipped("tracking", seed=seed)[0]
     nets = {"trained avoidance": avoidance_network, "tracking network alone": None,
             "hand-wired avoidance": hand_wired_network()}
     duration = (40.0 if FAST else None) if duration is None else duration

@@ -604,7 +604,7 @@ def dvs_encoder_demo(events, params: DVSEncoderParams | None = None) -> DVSEncod
 class DecoderDemo:
     """What :func:`decoder_demo` drew: the figure, the bias after each step (rad) and the
     turning radius it commands (m; ``inf`` for a zero bias, which drives straight ahead as
-    :class:`snakelab.tasks.tracking.RadiusLimit` leaves it)."""
+    :class:`snakelab.tasks.common.RadiusLimit` leaves it)."""
 
     figure: object
     bias: np.ndarray

@@ -42,11 +42,14 @@ from snakelab.coding import image_to_rates
 from snakelab.config import FAST
 from snakelab.sim2d import Camera, animation_html, red_mask
 from snakelab.tasks import double_sine, ladder_path, tracking_arena, training_sine, zigzag_path
-from snakelab.tasks.plots import plot_paths, plot_weight_history, plot_weight_map
-from snakelab.tasks.tracking import (TRAINING, MaskEncoder, TrackingEvaluation, TrackingTraining,
-                                     baseline_networks, evaluate_tracking, load_shipped,
-                                     target_offset, tracking_network, tracking_reward,
+from snakelab.figures import plot_paths, plot_weight_history, plot_weight_map
+from snakelab.coding import MaskEncoder
+from snakelab.tasks.common import target_offset, tracking_reward
+from snakelab.tasks.registry import load_shipped
+from snakelab.tasks.tracking import (TRAINING, TrackingEvaluation, TrackingTraining,
+                                     baseline_networks, evaluate_tracking, tracking_network,
                                      train_tracking)
+
 
 __all__ = ["ARCHITECTURE", "ASSEMBLY", "REWARD_PATH", "ArchitectureFigure", "CompareDemo",
            "EvaluationDemo", "MaskDemo", "RewardDemo", "TrackingAnimation", "TrainingDemo",
@@ -60,19 +63,19 @@ __all__ = ["ARCHITECTURE", "ASSEMBLY", "REWARD_PATH", "ArchitectureFigure", "Com
 ARCHITECTURE = [
     ("camera", "64×64 RGB, 90°", "snakelab.sim2d.Camera"),
     ("red mask", "red, not grey\nor white", "snakelab.sim2d.red_mask"),
-    ("encoder", "crop, 4×16 blocks,\n≤ 300 Hz", "snakelab.tasks.tracking.MaskEncoder"),
+    ("encoder", "crop, 4×16 blocks,\n≤ 300 Hz", "snakelab.coding.MaskEncoder"),
     ("SNN", "Poisson → parrots\n→ R-STDP → 2 LIF", "snakelab.snn.RSTDPNetwork"),
     ("decoder", "C = c·(m_L − m_R),\nsmoothed by τ", "snakelab.coding.SteeringDecoder"),
-    ("radius limit", "r ∈ [1, 25] m", "snakelab.tasks.tracking.RadiusLimit"),
-    ("speed", "gait frequency\nfrom the distance", "snakelab.tasks.tracking.KeepPace"),
+    ("radius limit", "r ∈ [1, 25] m", "snakelab.tasks.common.RadiusLimit"),
+    ("speed", "gait frequency\nfrom the distance", "snakelab.tasks.common.KeepPace"),
     ("CPG", "gradient chain,\nbias C, ω", "snakelab.control.CPGController"),
     ("snake", "8 joints, wheels,\npymunk", "snakelab.sim2d.Snake2D"),
 ]
 
 #: The reward branch: from the mask to the dopamine of the two output groups.
 REWARD_PATH = [
-    ("offset d", "2·M10/(M00·W) − 1\n(eq. 6.2)", "snakelab.tasks.tracking.target_offset"),
-    ("reward r", "2/(1 + e^(−γd)) − 1\n(eq. 6.3)", "snakelab.tasks.tracking.tracking_reward"),
+    ("offset d", "2·M10/(M00·W) − 1\n(eq. 6.2)", "snakelab.tasks.common.target_offset"),
+    ("reward r", "2/(1 + e^(−γd)) − 1\n(eq. 6.3)", "snakelab.tasks.common.tracking_reward"),
     ("dopamine", "n = λ·(−r, +r)\nleft, right group", "snakelab.snn.RSTDPNetwork.step"),
 ]
 
@@ -208,7 +211,7 @@ def mask_demo(turn_deg: float = 15.0, encoder: MaskEncoder | None = None) -> Mas
     Args:
         turn_deg: degrees the head is turned away from the target at the start pose (+ left,
             so the target appears right of the centre).
-        encoder: the image encoder (default :class:`~snakelab.tasks.tracking.MaskEncoder`).
+        encoder: the image encoder (default :class:`~snakelab.coding.MaskEncoder`).
     """
     import matplotlib.pyplot as plt
 
@@ -405,7 +408,7 @@ def evaluate_tracks(network, tracks: dict | None = None, steps: int | None = Non
     """A frozen network along each track (:func:`~snakelab.tasks.tracking.evaluate_tracking`).
 
     Args:
-        network: the network (e.g. :func:`~snakelab.tasks.tracking.load_shipped`'s).
+        network: the network (e.g. :func:`snakelab.tasks.load_shipped`'s).
         tracks: name -> track (default :func:`test_tracks`).
         steps: control steps per track (default: each track to its end).
         seed: of the Poisson inputs.
@@ -460,7 +463,7 @@ def compare_controllers(track=None, steps: int | None = None, seed: int = 0,
 
     track = double_sine() if track is None else track
     steps = (300 if FAST else None) if steps is None else steps
-    nets = {"trained": network if network is not None else load_shipped()[0],
+    nets = {"trained": network if network is not None else load_shipped("tracking")[0],
             **baseline_networks(seed)}
     evals = {k: evaluate_tracking(net, track, steps=steps, seed=seed) for k, net in nets.items()}
     table = {k: {"finished": e.finished, "lost_at": e.lost_at,
@@ -506,7 +509,7 @@ def evaluation_demo(max_rate: float = 300.0, track: str = "double sine",
     if track not in tracks:
         raise ValueError(f"track must be one of {sorted(tracks)}, got {track!r}")
     steps = (200 if FAST else 1200) if steps is None else steps
-    net = network if network is not None else load_shipped()[0]
+    net = network if network is not None else load_shipped("tracking")[0]
     enc = MaskEncoder(max_rate=check.real("max_rate", max_rate, 0.0, 1000.0, unit="Hz"))
     ev = evaluate_tracking(net, tracks[track], steps=steps, seed=seed, encoder=enc)
     d = np.array([np.nan if v is None else v for v in ev.record.sensors["offset"]], dtype=float)

@@ -40,7 +40,7 @@ from snakelab.coding import DVSEncoder, DVSEncoderParams
 from snakelab.config import FAST
 from snakelab.sim2d import DVS, EightMaze, animation_html, dvs_events, eight_maze
 from snakelab.sim2d.dvs import log_intensity
-from snakelab.tasks.plots import plot_scene, plot_weight_map
+from snakelab.figures import plot_scene, plot_weight_map
 from snakelab.tasks.wall_following import (THESIS_TABLE_6_1, WallFollowingEvaluation,
                                            WallFollowingParams, WallFollowingTraining,
                                            evaluate_wall_following, train_wall_following,
@@ -82,7 +82,7 @@ def run_maze(network, wall_height: float = 2.0, *, steps: int | None = None, see
 
     Args:
         network: the network (e.g. the first of
-            :func:`~snakelab.tasks.wall_following.load_shipped_wall_following`, or
+            :func:`snakelab.tasks.load_shipped` of ``"wall-following"``, or
             ``wall_following_baselines()["hand-wired"]``).
         wall_height: m.
         steps: the step limit (default 300 under FAST, else the task's 15,000: a whole lap).

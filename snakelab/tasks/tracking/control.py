@@ -1,0 +1,276 @@
+"""Target tracking, the controller: the network, its stack, its baselines, training and
+evaluation (thesis §6.3, Table A.3, Figs. 6.8–6.11).
+
+The loop of Fig. 6.1 with one pathway, every 50 ms (Table A.2):
+
+    camera 64×64 ─► red-target mask ─► crop 24 px top and bottom ─► pooled to 4×16 ─► Poisson
+    rates (300 Hz max) ─► parrots ─► all-to-all R-STDP ─► 2 LIF outputs ─► agonist–antagonist
+    decoder ─► turning bias C (radius clipped to [1, 25] m) ─► CPG ─► joint set-points ─► physics
+
+and a speed stage beside it (:class:`~snakelab.tasks.common.KeepPace`), which sets the gait
+frequency from the target's apparent distance so that the snake neither falls behind nor runs
+past the target.
+
+Units: SI and rad; rates in Hz; weights in pA (NEST's units, as in :mod:`snakelab.snn`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from snakelab import _validate as check
+from snakelab.coding.adapters import MaskEncoder
+from snakelab.tasks.common import KeepPace
+from snakelab.tasks.tracking.task import TRAINING, TargetTracking, TrackingParams
+
+__all__ = ["TrackingEvaluation", "TrackingTraining", "baseline_networks", "braitenberg_weights",
+           "evaluate_tracking", "track_steps", "tracking_network", "tracking_stack",
+           "train_tracking"]
+
+
+def tracking_network(seed: int | np.random.Generator = 0, grid=(4, 16), plastic: bool = True,
+                     weights=None, reward_factor: float = 0.0015, stdp=None):
+    """The R-STDP network of §6.3 with Table A.3's parameters: 64 Poisson/parrot inputs, all to
+    all onto 2 LIF outputs (left, right), weights from U(500, 501) pA in [−2500, 2500],
+    λ = 0.0015, τ_c = 1 s, τ_n = 200 ms.
+
+    Args:
+        seed: seed (or generator) of the initial weights and the Poisson inputs.
+        grid: the input grid (rows, cols).
+        plastic: ``False`` freezes the weights (evaluation, baselines).
+        weights: (n_inputs, 2) weights instead of the random start (e.g. trained ones).
+        reward_factor: λ, the dopamine written per unit of reward (Table A.3: 0.0015).
+        stdp: :class:`~snakelab.snn.RSTDPParams` instead of Table A.3's (other weight bounds,
+            time constants, λ; ``snakelab sweep``); then ``reward_factor`` stays at its default.
+    """
+    from snakelab.snn import RSTDPNetwork, RSTDPParams
+
+    rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(
+        check.integer("seed", seed, lo=0))
+    n = check.integer("grid rows", grid[0], lo=1) * check.integer("grid cols", grid[1], lo=1)
+    if stdp is None:
+        stdp = RSTDPParams(W_min=-2500.0, W_max=2500.0, reward_factor=reward_factor)
+    else:
+        check.instance("stdp", stdp, RSTDPParams)
+        if reward_factor != 0.0015:
+            raise ValueError(f"give either reward_factor or stdp, not both (reward_factor="
+                             f"{reward_factor!r}; set stdp.reward_factor instead)")
+    w = (500.0, 501.0) if weights is None else np.asarray(weights, dtype=float)
+    return RSTDPNetwork(n, 2, stdp=stdp, w_init=w, rng=rng, plastic=plastic)
+
+
+def braitenberg_weights(grid=(4, 16), peak: float = 2500.0) -> np.ndarray:
+    """Hand-wired weights (pA, (n_inputs, 2)): each output listens to its own half of the image,
+    most strongly at the edge — the left output to the left columns, falling linearly to 0 at
+    the centre, the right output mirrored. A target on the left drives the left output, which
+    turns the snake left (Braitenberg's vehicle that turns towards a light)."""
+    rows, cols = grid
+    c = (np.arange(cols) + 0.5) / cols                  # column centres in (0, 1)
+    left = np.clip(1.0 - 2.0 * c, 0.0, None)
+    right = np.clip(2.0 * c - 1.0, 0.0, None)
+    w = np.stack([np.tile(left, rows), np.tile(right, rows)], axis=1)
+    return check.real("peak", peak, 0.0, lo_open=True, unit="pA") * w
+
+
+def tracking_stack(network, *, learn: bool = True, gait=None, pace: KeepPace | None = None,
+                   encoder: MaskEncoder | None = None):
+    """The hierarchy of Fig. 6.1 for target tracking, around ``network``: camera mask →
+    :class:`~snakelab.coding.MaskEncoder` → ``network`` → agonist–antagonist decoder → radius
+    limit [1, 25] m (Table A.1) → :class:`~snakelab.tasks.common.KeepPace` → the gradient CPG
+    (:func:`~snakelab.tasks.common.steering_stack`).
+
+    Args:
+        network: anything with ``step(rates, reward) -> counts`` for 2 outputs (left, right).
+        learn: pass the reward to the network (training) or not (evaluation).
+        gait: the gait (default :func:`~snakelab.tasks.common.tracking_gait`).
+        pace: the speed stage (default :class:`~snakelab.tasks.common.KeepPace`).
+        encoder: the image encoder (default :class:`~snakelab.coding.MaskEncoder`).
+    """
+    from snakelab.tasks.common import steering_stack
+    from snakelab.tasks.stack import Pathway, SteeringDecoderStage
+
+    return steering_stack(
+        {"tracking": Pathway(encoder or MaskEncoder(), network, SteeringDecoderStage(),
+                             learn=learn)},
+        gait=gait, pace=pace if pace is not None else KeepPace())
+
+
+@dataclass
+class TrackingTraining:
+    """The outcome of :func:`train_tracking`.
+
+    Attributes:
+        network: the trained network (still plastic).
+        episodes: per episode: ``steps``, ``termination``, ``mean_abs_offset``.
+        weight_steps, weights: the training step of every stored weight matrix and the
+            (K, n_inputs, 2) matrices (pA).
+        first_full_episode_step: the training step at which the first episode that reached the
+            step limit began (``None``: none did).
+        seed: the seed.
+    """
+
+    network: Any
+    episodes: list[dict]
+    weight_steps: np.ndarray
+    weights: np.ndarray
+    first_full_episode_step: int | None
+    seed: int
+
+    @property
+    def steps(self) -> int:
+        return int(sum(e["steps"] for e in self.episodes))
+
+    def learned_at(self) -> int | None:
+        """The training step at which an episode on each side (s = ±1) had reached the step
+        limit (the end of the later of the two first full episodes), or ``None``."""
+        ends = {}
+        for e in self.episodes:
+            if e["termination"] == "step limit" and e["side"] not in ends:
+                ends[e["side"]] = e["start"] + e["steps"]
+        return max(ends.values()) if len(ends) == 2 else None
+
+
+def train_tracking(steps: int = 25_000, seed: int = 0, *, track=None,
+                   params: TrackingParams = TRAINING, network=None, weights_every: int = 250,
+                   progress: bool = False, until_learned: bool = False,
+                   encoder: MaskEncoder | None = None, stdp=None) -> TrackingTraining:
+    """Train the tracking network on ``track`` (default the training sine) for ``steps``
+    control steps of 50 ms, episode after episode (thesis §6.3.5).
+
+    Args:
+        steps: the budget of control steps.
+        seed: seed of everything random (weights, Poisson inputs, start headings).
+        track: the training track (it must have ``mirrored()`` with ``params.alternate``).
+        params: the task's parameters (default :data:`TRAINING`).
+        network: a network to train further (default a fresh :func:`tracking_network`).
+        weights_every: store the weights every this many steps (≥ 1).
+        progress: a progress bar (steps, episodes, the last episode's mean |d|).
+        until_learned: stop as soon as an episode on each side of the track (s = +1 and −1)
+            has reached the step limit (the thesis's sign of a learned task, Fig. 6.8).
+        encoder: the image encoder (default :class:`MaskEncoder`; e.g. another maximum rate).
+        stdp: synapse parameters of the fresh network (:func:`tracking_network`'s ``stdp``;
+            default Table A.3's); not with ``network``.
+    """
+    from snakelab.tasks.record import RecordOptions
+    from snakelab.tasks.runner import Environment
+    from snakelab.tasks.training import train
+
+    steps = check.integer("steps", steps, lo=1)
+    seed = check.integer("seed", seed, lo=0)
+    every = check.integer("weights_every", weights_every, lo=1)
+    if network is not None and stdp is not None:
+        raise ValueError("stdp sets the synapses of a fresh network: give either network or "
+                         "stdp, not both")
+    rng = np.random.default_rng(seed)
+    net = network if network is not None else tracking_network(rng, stdp=stdp)
+    env = Environment(TargetTracking(track, params),
+                      tracking_stack(net, learn=True, encoder=encoder),
+                      record=RecordOptions(body=False, poses=False, stack=False,
+                                           weights_every=every), seed=rng)
+    def learned(records) -> bool:
+        sides = {r.metrics["side"] for r in records if r.termination == "step limit"}
+        return sides >= {1, -1}
+
+    records = train(env, steps, progress=progress, desc="tracking",
+                    summary=lambda rec: {"mean|d|": f"{rec.metrics['mean_abs_offset']:.3f}"},
+                    until=learned if until_learned else None)
+    eps, w_steps, w_hist, start, first_full = [], [], [], 0, None
+    for rec in records:
+        eps.append({"steps": rec.steps, "termination": rec.termination, "start": start,
+                    "side": rec.metrics["side"],
+                    "mean_abs_offset": float(rec.metrics["mean_abs_offset"])})
+        if first_full is None and rec.termination == "step limit":
+            first_full = start
+        for t, w in rec.weights:
+            w_steps.append(start + int(round(t / params.control_period)))
+            w_hist.append(w["tracking"])
+        start += rec.steps
+    w_steps.append(start)
+    w_hist.append(np.array(net.weights))
+    return TrackingTraining(net, eps, np.asarray(w_steps), np.asarray(w_hist), first_full, seed)
+
+
+@dataclass
+class TrackingEvaluation:
+    """One frozen-network run along a track (:func:`evaluate_tracking`).
+
+    Attributes:
+        record: the episode's :class:`~snakelab.tasks.record.TaskRecord` (head poses every
+            control step, the offset d, the true distance and the target's position as sensors).
+        track: the track.
+        steps: control steps the track asked for; finished: whether the target was kept to the
+            end; lost_at: the step at which it was lost (``None``: kept).
+        mean_abs_offset: mean |d| while the target was in view; path_length: m, the length
+            of the head's path (the head slithers, so it is longer than the track).
+    """
+
+    record: Any
+    track: Any
+    steps: int
+    finished: bool
+    lost_at: int | None
+    mean_abs_offset: float
+    path_length: float
+
+
+def track_steps(track, control_period: float = 0.05, default: float = 120.0) -> int:
+    """Control steps to run along ``track``: its ``duration`` (a polyline's) plus 5 s, else
+    ``default`` s (120 s = 2,400 steps: the sines never end)."""
+    duration = getattr(track, "duration", None)
+    duration = default if duration is None else float(duration) + 5.0
+    return int(round(duration / control_period))
+
+
+def evaluate_tracking(network, track, *, steps: int | None = None, seed: int = 0,
+                      record_body: bool = False, encoder: MaskEncoder | None = None,
+                      sensors: tuple[str, ...] = ()) -> TrackingEvaluation:
+    """Run a network without learning along ``track`` from the start.
+
+    The snake starts as in every tracking episode (:func:`~snakelab.tasks.scenes.tracking_arena`):
+    its head 1 m behind the track's point at t = 0, facing the direction the track leaves it in,
+    so the target is straight ahead.
+
+    Args:
+        network: a network (its weights are used as they are; an
+            :class:`~snakelab.snn.RSTDPNetwork` is evaluated through its frozen copy seeded
+            with ``seed`` (:meth:`~snakelab.snn.RSTDPNetwork.frozen`), so evaluation never
+            changes it and the same seed gives the same run).
+        track: a callable t -> (x, y) or polyline vertices.
+        steps: control steps (default :func:`track_steps`).
+        seed: seed of the Poisson inputs.
+        record_body: keep the physics record too (for animations).
+        encoder: the image encoder (default :class:`MaskEncoder`).
+        sensors: more observation entries to record (e.g. ``("image", "mask")`` for an
+            animation with the camera's view).
+    """
+    from snakelab.snn import RSTDPNetwork
+    from snakelab.tasks.record import RecordOptions
+    from snakelab.tasks.runner import Environment
+    from snakelab.tasks.tracks import as_track
+
+    track = as_track(track)
+    n = track_steps(track) if steps is None else check.integer("steps", steps, lo=1)
+    if isinstance(network, RSTDPNetwork):
+        network = network.frozen(seed)
+    task = TargetTracking(track, TrackingParams(max_steps=n, alternate=False))
+    env = Environment(task, tracking_stack(network, learn=False, encoder=encoder),
+                      record=RecordOptions(body=record_body,
+                                           sensors=("offset", "target", "true_distance",
+                                                    *sensors)),
+                      seed=seed)
+    rec = env.run(steps=n)
+    m = rec.metrics
+    finished = rec.termination != "target lost"
+    return TrackingEvaluation(rec, track, n, finished, m["lost_at"], float(m["mean_abs_offset"]),
+                              float(m["path_length"]))
+
+
+def baseline_networks(seed: int = 0, grid=(4, 16)) -> dict[str, Any]:
+    """The two baselines of the task, frozen: ``"Braitenberg"`` (:func:`braitenberg_weights`)
+    and ``"untrained"`` (the initial U(500, 501) weights of ``seed``)."""
+    return {"Braitenberg": tracking_network(seed, grid, plastic=False,
+                                            weights=braitenberg_weights(grid)),
+            "untrained": tracking_network(seed, grid, plastic=False)}

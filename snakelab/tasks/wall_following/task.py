@@ -1,0 +1,489 @@
+"""Wall following, the task: an event camera in the eight-shaped maze (thesis §6.5, Table A.5,
+Table 6.1).
+
+The task's content, apart from its controller (:mod:`snakelab.tasks.wall_following.control`).
+
+**Description.** The planar snake runs laps of an eight-shaped corridor and must keep to its
+middle, steered by what an event camera on its head sees of the walls.
+
+- *The maze* (:func:`snakelab.sim2d.eight_maze`): 16 straight segments of 10 m with 45° turns,
+  walls 5 m apart, a 160 m centre line; segment, corridor width, turn angle (180°/k), wall
+  height and wall thickness are parameters (:class:`WallFollowingParams`). The centre line runs
+  clockwise in the positive direction, so the *inner* wall (the island) is on the right of
+  travel in the positive direction and on the left in the negative one.
+- *The scene the DVS sees* (:func:`wall_following_dvs`): plain walls and a plain floor, so
+  that the events come from the walls' edges and corners. The crop removes image rows 80–127
+  (the floor nearer than 0.6 m; the horizon of the level camera is row 64). With the textured
+  scene of the other tasks the network does not learn (docs/conventions.md#wall-following).
+- *The gait*: the thesis gives none for this task; the tracking task's
+  (:func:`snakelab.tasks.common.tracking_gait`, 0.2 Hz, about 0.46 m/s), at a fixed frequency.
+
+**Observation.** ``"events"`` (the DVS's int8 128×128 event frame of this step),
+``"distance"``, the signed distance d of the head to the centre line (m, **positive on the
+left of the direction of travel**: d = direction · :meth:`snakelab.sim2d.EightMaze.signed_distance`),
+``"progress"`` (laps since the start, unwrapped), ``"lap_position"`` (the head's place along
+the lap, [0, 1) from the start line), ``"head_pose"``, ``"time"``.
+
+**Command.** The turning bias of the agonist–antagonist decoder (the gait's frequency fixed).
+
+**Reward** (eq. 6.4, :func:`wall_reward`). r_left = −c_r·d³, r_right = +c_r·d³. Close to the
+left wall (d > 0) the right output is rewarded; its spikes turn the snake right (output 0 turns
+left, as in every snakelab decoder), away from the wall. The thesis words it with the other two
+signs flipped — its d is positive towards the right wall ("during left turns ... closer to the
+outer wall resulting in a negative distance", §6.5.6.1) and its right neuron turns left
+(§6.5.5) — which is the same behaviour. **c_r is Table A.5's λ**: both are 0.00025, and the
+reward is written into the dopamine once, n = λ·r; this module hands the network ±d³ and the
+network's ``reward_factor`` is c_r. (Applying both, n = λ·c_r·d³, would leave at most 9·10⁻⁷
+of dopamine even with the head at the wall, d = 2.4 m: over a thousand times less than the
+tracking task's λ·|r| ≤ 0.0015.) With c_r once, n reaches 0.0035 at the wall and 0.00025 at
+1 m: the cube keeps a corridor about the middle almost free of reward, as §6.5.3 intends.
+
+**Start** (§6.5.5). Mid-way along segment 0, facing the direction of travel; the next episode
+runs in the other direction.
+
+**Episode end** (§6.5.5). The head leaves the corridor. The thesis's "deviation distance of
+0.25 m" cannot be the threshold: its own trained controller runs at mean errors of 0.25–0.41 m
+(Table 6.1) and finishes every lap. It reads as the wall — the robot is reset "once it hits the
+wall in either side" — and "0.25 m" as a slip for 2.5 m, half the 5 m corridor (the thesis's
+Fig. 6.22 also shows weights below its own W_min = −1000, so its numbers are not all
+consistent). So by default the head leaves the corridor when it touches a wall (a physics
+contact of module 0), or when its centre passes a wall's face, |d| ≥ width/2 − thickness/2
+(2.45 m: half the corridor width, 2.5 m, less half the wall; a safety net, the wall stops the
+head first). A reset at |d| ≥ 2.5 m alone could never fire: the head's centre gets no closer to
+a wall's centre line than (thickness + module width)/2 = 0.1 m, and less close still when it
+meets the wall at an angle. ``reset_distance`` sets a distance instead (0.25 for the thesis's
+literal reading). Episodes also end when a lap is finished (the head crosses the finish line —
+the start line, mid-way along segment 0 — after a whole lap), when the snake turns back (its
+lap progress falls 10 % of a lap behind its best), when it stalls (less than 1 m of progress in
+30 s: e.g. circling in place, which a network that learned one turn only does) or at the step
+limit.
+
+**Parameters.** :class:`WallFollowingParams`.
+
+**Metrics** per episode (Table 6.1): the mean signed distance, the mean |d| ("error"), the
+length of the track (:func:`track_length`: the head's path averaged over one gait period; the
+raw head path, wiggle included, is ``path_length``), whether the lap was finished, the steps.
+Table 6.1's "mean" counts towards the inner wall as positive (the thesis's sign);
+:attr:`~snakelab.tasks.wall_following.WallFollowingEvaluation.mean_inner` gives it in that
+sign.
+
+Units: SI and rad.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from snakelab import _validate as check
+from snakelab.tasks.runner import SceneTask
+
+__all__ = ["PATHWAY", "PLAIN_SHADING_CHANGES", "THESIS_TABLE_6_1", "WallFollowing",
+           "WallFollowingParams", "body_width", "check_walls", "track_length",
+           "wall_following_dvs", "wall_reward"]
+
+#: Name of the task's pathway (and its reward) in the controller stack.
+PATHWAY = "wall-following"
+
+#: Table 6.1: wall height (m) -> (mean, error, length) in m; the mean counts towards the inner
+#: wall as positive.
+THESIS_TABLE_6_1 = {0.5: (0.258, 0.414, 163.75), 1.0: (0.217, 0.280, 163.42),
+                    1.5: (-0.008, 0.253, 170.56), 2.0: (0.005, 0.263, 169.48),
+                    2.5: (-0.019, 0.291, 170.55), 3.0: (-0.080, 0.359, 172.21)}
+
+
+def wall_reward(d, c_r: float = 0.00025) -> np.ndarray:
+    """Reward of eq. (6.4): (r_left, r_right) = (−c_r·d³, +c_r·d³).
+
+    Args:
+        d: signed distance(s) of the head to the centre line, m (+ left of travel).
+        c_r: the scaling constant (thesis: 0.00025), ≥ 0.
+
+    Returns:
+        (..., 2): the left and the right output's reward.
+    """
+    c = check.real("c_r", c_r, 0.0, 1e6)
+    x = check.array("d", d)
+    r = c * x ** 3
+    return np.stack([-r, r], axis=-1)
+
+
+def _segments(poly: np.ndarray) -> np.ndarray:
+    return np.stack([poly, np.roll(poly, -1, axis=0)], axis=1)          # (n, 2, 2) closed
+
+
+def _crossings(s: np.ndarray, t: np.ndarray, same: bool) -> list[tuple[int, int]]:
+    """Index pairs of segments of s and t that cross (proper crossings; with ``same``, the
+    neighbours sharing a vertex are skipped)."""
+    a, b = s[:, None, 0], s[:, None, 1]
+    c, d = t[None, :, 0], t[None, :, 1]
+
+    def orient(p, q, r):
+        return (q[..., 0] - p[..., 0]) * (r[..., 1] - p[..., 1]) - (q[..., 1] - p[..., 1]) * (r[..., 0] - p[..., 0])
+
+    hit = (orient(a, b, c) * orient(a, b, d) < 0) & (orient(c, d, a) * orient(c, d, b) < 0)
+    if same:
+        n = len(s)
+        i, j = np.indices(hit.shape)
+        hit &= (np.abs(i - j) > 1) & (np.abs(i - j) != n - 1)
+        hit &= i < j
+    return [tuple(map(int, k)) for k in np.argwhere(hit)]
+
+
+def check_walls(left, right) -> None:
+    """Check that two closed wall polygons make a corridor: neither crosses itself and they do
+    not cross each other.
+
+    Args:
+        left, right: (n, 2) vertices of the closed left and right walls, m.
+
+    Raises:
+        ValueError: naming the wall and the segments that cross.
+    """
+    walls = {"left": check.array("left", left, (None, 2)),
+             "right": check.array("right", right, (None, 2))}
+    for name, w in walls.items():
+        if len(w) < 3:
+            raise ValueError(f"the {name} wall needs at least 3 vertices, got {len(w)}")
+        x = _crossings(_segments(w), _segments(w), same=True)
+        if x:
+            raise ValueError(f"the {name} wall crosses itself (segments {x[0][0]} and {x[0][1]}): "
+                             f"the corridor is too wide for its segments and turns")
+    x = _crossings(_segments(walls["left"]), _segments(walls["right"]), same=False)
+    if x:
+        raise ValueError(f"the left and the right wall intersect (segments {x[0][0]} and "
+                         f"{x[0][1]}): this maze has no corridor")
+
+
+def body_width(gait=None, snake=None, n_phases: int = 24) -> float:
+    """The width the snake sweeps while it slithers straight, m: the largest lateral spread of
+    its module centres about their mean line over one gait period, plus one module width.
+
+    Args:
+        gait: a :class:`~snakelab.gait.SlitheringParams` (default the tracking gait).
+        snake: the robot (:class:`~snakelab.sim2d.SnakeParams`; default robot).
+        n_phases: phases of one period sampled.
+    """
+    from snakelab.gait import chain_pose, joint_angles
+    from snakelab.sim2d import SnakeParams
+    from snakelab.tasks.common import tracking_gait
+
+    gait = gait if gait is not None else tracking_gait()
+    snake = snake if snake is not None else SnakeParams()
+    n = check.integer("n_phases", n_phases, lo=2)
+    period = 2.0 * math.pi / gait.temporal_frequency if gait.temporal_frequency > 0 else 1.0
+    widest = 0.0
+    for t in np.linspace(0.0, period, n, endpoint=False) + 10.0 * period:   # past the ramp-up
+        pos, _ = chain_pose((0.0, 0.0, 0.0), joint_angles(gait, t), snake.module_length)
+        axis = pos[0] - pos[-1]
+        axis /= max(np.hypot(*axis), 1e-12)
+        lateral = (pos - pos.mean(axis=0)) @ np.array([-axis[1], axis[0]])
+        widest = max(widest, float(lateral.max() - lateral.min()))
+    return widest + snake.module_width
+
+
+def track_length(xy, window: int) -> float:
+    """The length of the track a slithering snake covers, m: the path of its head with the
+    gait's lateral oscillation removed — the moving average of the head positions over
+    ``window`` control steps (one gait period), its ends joined to the first and the last head
+    position (the average starts and ends half a window inside the path). Table 6.1's
+    lengths, 2–8 % over the 160 m centre line, are of such a track: the raw head path of the
+    slithering snake is 1.3–1.5 times the centre line (docs/conventions.md#wall-following).
+
+    Args:
+        xy: (T, 2) head positions, m, one per control step.
+        window: the moving average's length in steps (≥ 1; 1: the raw path).
+    """
+    p = check.array("xy", xy, (None, 2))
+    n = check.integer("window", window, lo=1)
+    if len(p) < 2:
+        return 0.0
+    if len(p) <= n or n == 1:
+        return float(np.hypot(*np.diff(p, axis=0).T).sum())
+    c = np.cumsum(np.vstack([np.zeros((1, 2)), p]), axis=0)
+    sm = (c[n:] - c[:-n]) / n
+    inner = float(np.hypot(*np.diff(sm, axis=0).T).sum())
+    return inner + float(np.hypot(*(sm[0] - p[0])) + np.hypot(*(p[-1] - sm[-1])))
+
+
+#: The wall-following scene's shading: plain walls (no texture squares) and a plain floor (the
+#: checkerboard's weight exp(−z/(floor_haze_depth·max_depth)) is 0 at every depth, so the floor
+#: is the uniform haze grey). The dark cap along the top edge, the shading by orientation and the
+#: distance fog stay. docs/conventions.md#wall-following.
+PLAIN_SHADING_CHANGES = {"texture_step": 0.0, "floor_haze_depth": 1e-9}
+
+
+def wall_following_dvs(plain: bool = True, **changes):
+    """The task's event camera: 128×128 (Table A.5) on the head camera of §6.3, drawing the
+    scene with plain walls and a plain floor (:data:`PLAIN_SHADING_CHANGES`), so that the
+    events come from the walls' edges and corners — what §6.5.2's crop is for ("we mainly focus
+    on the events generated by the walls"). In the textured scene of the other tasks
+    (``plain=False``) the far walls' fine texture flickers in the input row just above the
+    horizon and the floor's checkerboard fires in the rows kept above the crop: a third to a
+    half of the 8×5 inputs saturate, the outputs start near n_max, and R-STDP drives them into
+    a silence it cannot leave (docs/conventions.md#wall-following).
+
+    Args:
+        plain: plain walls and floor (default) or the camera's textured default scene.
+        changes: more :class:`~snakelab.sim2d.DVSSensorParams` fields (e.g. ``threshold``).
+    """
+    from dataclasses import replace
+
+    from snakelab.sim2d import CameraParams, DVSSensorParams
+    from snakelab.sim2d.camera import Shading
+
+    if not isinstance(plain, bool):
+        raise TypeError(f"plain must be a bool, got {plain!r}")
+    camera = CameraParams(shading=Shading(**PLAIN_SHADING_CHANGES)) if plain else CameraParams()
+    params = DVSSensorParams(camera=camera)
+    return replace(params, **changes) if changes else params
+
+
+@dataclass(frozen=True)
+class WallFollowingParams:
+    """Parameters of the wall-following task (thesis §6.5, Table A.5).
+
+    Attributes:
+        wall_height: m (training: 2; evaluation 0.5–3, Table 6.1).
+        segment: m, length of each of the 16 straight segments (10).
+        width: m, distance between the walls' centre lines (5).
+        thickness: m, wall thickness (0.1).
+        turn: rad, the angle between two segments (the thesis's 45°); 180°/k for an integer
+            k ≥ 2, so that the maze closes (:class:`snakelab.sim2d.EightMaze`).
+        direction: +1 or −1, the direction of travel of the first episode.
+        alternate: switch the direction at every reset (§6.5.5).
+        reset_distance: m, |d| at which the head counts as out of the corridor; ``None``: the
+            head touching a wall, or |d| ≥ width/2 − thickness/2 (module docstring).
+        max_steps: the step limit of an episode (15,000 = 750 s, about two laps' time).
+        stall_steps: an episode ends when the head progressed less than 1 m along the centre
+            line in this many steps (600 = 30 s).
+        control_period: s (Table A.2: 0.05).
+        dvs: the event camera (128×128, Table A.5; default :func:`wall_following_dvs`: plain
+            walls and a plain floor, docs/conventions.md#wall-following).
+    """
+
+    wall_height: float = 2.0
+    segment: float = 10.0
+    width: float = 5.0
+    thickness: float = 0.1
+    turn: float = math.pi / 4
+    direction: int = 1
+    alternate: bool = True
+    reset_distance: float | None = None
+    max_steps: int = 15_000
+    stall_steps: int = 600
+    control_period: float = 0.05
+    dvs: Any = None
+
+    def __post_init__(self) -> None:
+        from snakelab.sim2d import DVSSensorParams
+
+        check.real("wall_height", self.wall_height, 0.0, 100.0, lo_open=True, unit="m")
+        check.real("segment", self.segment, 1.0, 1e3, unit="m")
+        t = check.real("thickness", self.thickness, 0.0, 10.0, lo_open=True, unit="m")
+        w, lo, hi = check.real("width", self.width, unit="m"), max(0.1, 4 * t), self.segment / 1.5
+        if not lo <= w <= hi:
+            raise ValueError(f"width must be in [{lo:g}, {hi:g}] m: at least 4 × the thickness "
+                             f"({t:g} m) and at most the segment ({self.segment:g} m) / 1.5, so "
+                             f"that neighbouring segments' walls stay apart; got {self.width!r}")
+        from snakelab.sim2d import EightMaze
+
+        EightMaze.turn_order(self.turn)                 # 180°/k, else a clear error
+        if self.direction not in (1, -1) or isinstance(self.direction, bool):
+            raise ValueError(f"direction must be +1 or -1, got {self.direction!r}")
+        if not isinstance(self.alternate, bool):
+            raise TypeError(f"alternate must be a bool, got {self.alternate!r}")
+        if self.reset_distance is not None:
+            check.real("reset_distance", self.reset_distance, 0.0, self.width / 2,
+                       lo_open=True, unit="m")
+        check.integer("max_steps", self.max_steps, lo=1)
+        check.integer("stall_steps", self.stall_steps, lo=1)
+        check.real("control_period", self.control_period, 0.0, 10.0, lo_open=True, unit="s")
+        if self.dvs is None:
+            object.__setattr__(self, "dvs", wall_following_dvs())
+        elif not isinstance(self.dvs, DVSSensorParams):
+            raise TypeError(f"dvs must be a DVSSensorParams, got {type(self.dvs).__name__}")
+
+    def with_(self, **changes) -> "WallFollowingParams":
+        """A copy with ``changes`` (checked again)."""
+        from dataclasses import replace
+
+        return replace(self, **changes)
+
+
+class WallFollowing(SceneTask):
+    """The wall-following task of thesis §6.5 on the planar snake (module docstring: its
+    observation, reward, start and episode end).
+
+    Args:
+        params: :class:`WallFollowingParams`.
+        snake: the robot's parameters (:class:`~snakelab.sim2d.SnakeParams`).
+        gait: the gait whose swept width the corridor must leave room for (default the
+            tracking gait).
+        head_pose: a start pose (x, y, yaw) for every episode instead of the maze's (mid-way
+            along segment 0, facing the direction of travel).
+
+    Raises:
+        ValueError: walls that intersect, a corridor narrower than the snake's swept width
+            (:func:`body_width`), a start pose (head or body) outside the corridor.
+    """
+
+    def __init__(self, params: WallFollowingParams | None = None, snake=None, gait=None,
+                 head_pose=None) -> None:
+        from snakelab.sim2d import DVS, EightMaze, SnakeParams
+
+        self.params = p = params if params is not None else WallFollowingParams()
+        if not isinstance(p, WallFollowingParams):
+            raise TypeError(f"params must be WallFollowingParams, got {type(p).__name__}")
+        snake = snake if snake is not None else SnakeParams()
+        check.instance("snake", snake, SnakeParams)
+        self.maze = EightMaze(p.segment, p.width, p.turn)
+        check_walls(*self.maze.walls())
+        free = p.width - p.thickness
+        need = body_width(gait, snake)
+        from snakelab.tasks.common import tracking_gait
+
+        g = gait if gait is not None else tracking_gait()
+        period = 2.0 * math.pi / g.temporal_frequency if g.temporal_frequency > 0 else 0.0
+        #: control steps of one gait period: the window of the track length's moving average
+        self.track_window = max(1, int(round(period / p.control_period)))
+        if free <= need:
+            raise ValueError(f"width must leave the snake room: the corridor is {free:.3g} m wide "
+                             f"between the walls (width {p.width:g} m − thickness "
+                             f"{p.thickness:g} m), narrower than the {need:.3g} m the snake "
+                             f"sweeps while it slithers")
+        self.reset_distance = (p.reset_distance if p.reset_distance is not None else
+                               p.width / 2 - p.thickness / 2)
+        self.reset_on_contact = p.reset_distance is None
+        self._inside = min(self.reset_distance, p.width / 2 - (p.thickness + snake.module_width) / 2)
+        self._module = (snake.module_length, snake.n_modules)
+        self._pose = None
+        if head_pose is not None:
+            pose = tuple(check.array("head_pose", head_pose, (3,)))
+            self._check_start(pose, p.direction)
+            self._pose = pose
+        self.dvs = DVS(p.dvs)
+        self._direction = p.direction
+        self.episodes_started = 0
+        super().__init__(self._world, sensors={}, control_period=p.control_period, snake=snake)
+
+    # -- episodes ------------------------------------------------------------------------------
+    def _check_start(self, pose, direction: int) -> None:
+        """The head and the straight body behind it must lie inside the corridor."""
+        x, y, yaw = pose
+        length, n = self._module
+        back = np.arange(n)[:, None] * length * np.array([[math.cos(yaw), math.sin(yaw)]])
+        d = direction * self.maze.signed_distance(np.array([x, y]) - back)
+        worst = int(np.argmax(np.abs(d)))
+        if abs(d[worst]) >= self._inside:
+            part = "the head" if worst == 0 else f"module {worst} of the body"
+            raise ValueError(f"head_pose {tuple(map(float, pose))!r} puts {part} "
+                             f"{abs(d[worst]):.3g} m from the centre line, outside the corridor "
+                             f"(|d| < {self._inside:.3g} m)")
+
+    def _world(self):
+        from snakelab.sim2d import eight_maze
+
+        p = self.params
+        world = eight_maze(p.wall_height, p.segment, p.width, p.thickness, p.turn)
+        world.extras["start_pose"] = self._pose or self.maze.start_pose(self._direction)
+        world.extras["direction"] = self._direction
+        return world
+
+    @property
+    def direction(self) -> int:
+        """The direction of travel of the current episode, +1 or −1."""
+        return self._direction
+
+    def initialize_episode(self, rng):
+        if self.episodes_started and self.params.alternate:
+            self._direction = -self._direction
+        if self._pose is not None:
+            self._check_start(self._pose, self._direction)
+        self.episodes_started += 1
+        world = super().initialize_episode(rng)
+        self.dvs.reset()
+        xy = np.asarray(world.snake.head_pose[:2])
+        self._stats = dict(sum_d=0.0, sum_abs=0.0, n=0, path=0.0, last_xy=xy.copy(),
+                           p_last=float(self.maze.progress(xy, self._direction)), laps=0.0,
+                           best=0.0, stall_ref=(0, 0.0), d=[], xy=[])
+        return world
+
+    def __repr__(self) -> str:
+        return (f"WallFollowing(params={self.params!r}, direction={self._direction:+d}, "
+                f"episodes_started={self.episodes_started})")
+
+    # -- reading ------------------------------------------------------------------------------
+    def observe(self, body) -> dict[str, Any]:
+        pose = body.head_pose
+        xy = np.asarray(pose[:2])
+        st = self._stats
+        d = float(self._direction * self.maze.signed_distance(xy))
+        p = float(self.maze.progress(xy, self._direction))
+        return {"time": body.time, "head_pose": pose, "events": self.dvs.step(body.world, pose),
+                "distance": d, "progress": st["laps"] + ((p - st["p_last"] + 0.5) % 1.0 - 0.5),
+                "lap_position": p}
+
+    def rewards(self, body, observation) -> dict[str, Any]:
+        # ±d³: the network's reward_factor λ is eq. 6.4's c_r (module docstring)
+        return {PATHWAY: wall_reward(observation["distance"], 1.0)}
+
+    def termination(self, body, observation) -> str | None:
+        st = self._stats
+        step = round(body.time / self.params.control_period)
+        head_hit = self.reset_on_contact and any(m == 0 for m, _ in body.world.touching)
+        if head_hit or abs(observation["distance"]) >= self.reset_distance:
+            return "left the corridor"
+        if st["laps"] >= 1.0:
+            return "lap finished"
+        if st["laps"] < st["best"] - 0.1:
+            return "turned back"
+        if step - st["stall_ref"][0] >= self.params.stall_steps:
+            return "stalled"
+        if step >= self.params.max_steps:
+            return "step limit"
+        return None
+
+    def metrics(self, record, body) -> dict[str, Any]:
+        """Per episode: ``mean_distance`` and ``mean_abs_distance`` (m, d + left of travel),
+        ``mean_inner`` (m, the mean towards the inner wall, Table 6.1's sign),
+        ``path_length`` (m, the head's path, wiggle included), ``track_length`` (m, Table 6.1's
+        length: :func:`track_length` of the head's path over one gait period),
+        ``finished`` (the lap), ``laps`` (progress, unwrapped), ``direction``, ``steps`` and
+        ``distance`` (d at every control step)."""
+        st = self._stats
+        n = max(st["n"], 1)
+        mean = st["sum_d"] / n if st["n"] else math.nan
+        return {"mean_distance": mean, "mean_abs_distance": st["sum_abs"] / n if st["n"] else math.nan,
+                "mean_inner": -self._direction * mean, "path_length": st["path"],
+                "track_length": track_length(np.asarray(st["xy"]).reshape(-1, 2),
+                                             self.track_window),
+                "finished": record.termination == "lap finished", "laps": st["laps"],
+                "direction": self._direction, "steps": record.steps,
+                "distance": np.asarray(st["d"])}
+
+    # -- bookkeeping ----------------------------------------------------------------------------
+    def after_observe(self, body, observation) -> None:
+        st = self._stats
+        xy = np.asarray(observation["head_pose"][:2])
+        d = observation["distance"]
+        st["laps"] = observation["progress"]
+        st["p_last"] = observation["lap_position"]
+        st["best"] = max(st["best"], st["laps"])
+        st["path"] += float(np.hypot(*(xy - st["last_xy"])))
+        st["last_xy"] = xy.copy()
+        st["sum_d"] += d
+        st["sum_abs"] += abs(d)
+        st["n"] += 1
+        st["d"].append(d)
+        st["xy"].append(xy.copy())
+
+    def before_step(self, body, observation) -> None:
+        st = self._stats
+        body.world.clear_contacts()                # the log would grow; touching stays live
+        step = round(body.time / self.params.control_period)
+        if (st["laps"] - st["stall_ref"][1]) * self.maze.length >= 1.0:
+            st["stall_ref"] = (step, st["laps"])

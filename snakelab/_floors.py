@@ -7,8 +7,8 @@ subpackage or a top-level module of ``snakelab/``) stands on one floor:
 ====  ==============================================================  ========================
 floor units                                                           holds
 ====  ==============================================================  ========================
-0     ``snakelab`` (the package root, its version), ``_validate``,    checks, settings, shims,
-      ``_compat``, ``_floors``, ``_jit``, ``_parallel``, ``config``   the numba switch, the
+0     ``snakelab`` (the package root, its version), ``_validate``,    checks, settings, the
+      ``_floors``, ``_jit``, ``_parallel``, ``config``                numba switch, the
                                                                       joblib/Dask map
 1     ``gait``, ``cpg``, ``snn``, ``coding``, ``analysis``            the models and metrics
 2     ``sim2d``, ``sim3d``                                            the simulated robots
@@ -21,13 +21,9 @@ floor units                                                           holds
 The rule: a unit imports only from lower floors — never sideways from another unit of its own
 floor (``gait`` knows nothing of ``cpg``, the apps never import each other: when a grader needs
 a widget's mathematics, that mathematics belongs a floor lower); the infrastructure of floor 0
-may be imported from anywhere. Every ``widgets*.py`` module (``widgets_cpg``, ``widgets_3d``, …) belongs to the unit
-``widgets``. ``tests/test_floors.py`` reads every ``import`` of the package's source and fails on
-an import that goes up a floor or sideways, and on a unit that is missing here:
-a new subpackage must be given a floor.
-
-Forwarding an old import path through :mod:`snakelab._compat` (a name resolved by
-``importlib`` at first use, with a ``DeprecationWarning``) is not an import in this sense.
+may be imported from anywhere. ``tests/test_floors.py`` reads every ``import`` of the package's
+source and fails on an import that goes up a floor or sideways, and on a unit that is missing
+here: a new subpackage must be given a floor.
 """
 
 from __future__ import annotations
@@ -40,8 +36,7 @@ ROOT = "snakelab"
 
 #: Floor of every top-level unit, lowest first.
 FLOORS: dict[str, int] = {
-    ROOT: 0, "_validate": 0, "_compat": 0, "_floors": 0, "_jit": 0, "_parallel": 0,
-    "config": 0,
+    ROOT: 0, "_validate": 0, "_floors": 0, "_jit": 0, "_parallel": 0, "config": 0,
     "gait": 1, "cpg": 1, "snn": 1, "coding": 1, "analysis": 1,
     "sim2d": 2, "sim3d": 2,
     "control": 3,
@@ -55,11 +50,11 @@ APPS: frozenset[str] = frozenset({"reproduce", "widgets", "grading", "course"})
 
 
 def unit_of(name: str) -> str:
-    """The unit of a top-level name of ``snakelab/`` (``"widgets_cpg"`` → ``"widgets"``).
+    """The unit of a top-level name of ``snakelab/`` (``"snakelab.gait.head"`` → ``"gait"``).
 
     Args:
         name: a module or subpackage name directly under ``snakelab/`` (``"gait"``,
-            ``"widgets_3d"``, ``"__init__"``), or a dotted module path (``"snakelab.gait.head"``).
+            ``"cli"``, ``"__init__"``), or a dotted module path (``"snakelab.gait.head"``).
 
     Returns:
         The unit's name, a key of :data:`FLOORS` when the unit is known.
@@ -71,7 +66,4 @@ def unit_of(name: str) -> str:
         parts = parts[1:]
     if not parts or parts[0] == "__init__":
         return ROOT
-    top = parts[0]
-    if top == "widgets" or top.startswith("widgets_"):
-        return "widgets"
-    return top
+    return parts[0]

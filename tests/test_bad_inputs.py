@@ -2,7 +2,7 @@
 
 The public names are read from the ``__all__`` of each library subpackage (``snakelab.gait``,
 ``cpg``, ``snn``, ``coding``, ``analysis``, ``sim2d``, ``sim3d``, ``control``, ``tasks``; the apps
-and the deprecated shims are not walked). Each name has either rows in :data:`ROWS` (bad
+are not walked). Each name has either rows in :data:`ROWS` (bad
 inputs: a wrong type, NaN or inf, a value out of range, a wrong shape) or an entry in
 :data:`EXEMPT` that says why it has none (a constant, a record of results, a protocol, a function
 without arguments). :func:`test_every_public_name_is_listed` fails when a name is added to an

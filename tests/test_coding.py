@@ -178,18 +178,10 @@ def test_dvs_encoder_counts_are_the_accumulated_events_pooled():
         enc.counts()
 
 
-def test_old_coding_names_warn_and_alias_the_new_ones():
+def test_encoder_and_sensor_parameters_are_two_classes():
     import snakelab.coding as coding
-    import snakelab.coding.encoders as encoders
     import snakelab.sim2d as sim2d
 
-    for mod in (coding, encoders):
-        with pytest.warns(DeprecationWarning, match="ProximityParams moved"):
-            assert mod.ProximityParams is coding.ProximityEncoderParams
-        with pytest.warns(DeprecationWarning, match="DVSParams moved"):
-            assert mod.DVSParams is coding.DVSEncoderParams
-        with pytest.warns(DeprecationWarning, match="dvs_events moved"):
-            assert mod.dvs_events is sim2d.dvs_events
     assert coding.ProximityEncoderParams is not sim2d.ProximitySensorParams
     assert coding.DVSEncoderParams is not sim2d.DVSSensorParams
 

@@ -188,18 +188,6 @@ def test_r7b_ratio_known_answer():
         r7b_ratio(rec, 4.5)                             # record ends too early
 
 
-def test_old_r7b_names_still_answer_with_a_deprecation_warning():
-    import snakelab.reproduce.sim3d_experiments as old
-
-    with pytest.warns(DeprecationWarning, match="TRANSITION_3D_PERIOD"):
-        assert old.R7B_PERIOD == TRANSITION_3D_PERIOD
-    with pytest.warns(DeprecationWarning, match="transitions_3d"):
-        assert old.r7b_cases is transitions_3d
-    rec = SimpleNamespace(t=np.round(np.arange(1, 101) * DT, 10), summed_torque_peak=np.ones(100))
-    with pytest.warns(DeprecationWarning, match="snakelab.analysis.transition_torque_ratio"):
-        assert old.transition_torque_ratio(rec, 3.0, before=2.0) == 1.0
-
-
 def test_r7b_one_switch_cpg_below_sinusoid():
     p0, p1 = transitions_3d()[("rolling", "amplitude")]
     ts = switch_times(4)[1]

@@ -50,8 +50,8 @@ def import_edges(pkg_dir: Path, unit_of: Callable[[str], str]) -> list[ImportEdg
 
     Args:
         pkg_dir: the package's folder; its name is the package's name.
-        unit_of: top-level name under the package ("gait", "widgets_3d", "__init__" for the
-            root) → unit name.
+        unit_of: top-level name under the package ("gait", "cli", "__init__" for the root) →
+            unit name.
     """
     package = pkg_dir.name
     edges = []
@@ -152,8 +152,8 @@ def test_no_import_goes_up_a_floor_or_between_apps():
 
 
 @pytest.mark.parametrize("name, unit", [("gait", "gait"), ("widgets", "widgets"),
-                                        ("widgets_3d", "widgets"), ("__init__", "snakelab"),
-                                        ("snakelab.widgets_cpg", "widgets"),
+                                        ("__init__", "snakelab"),
+                                        ("snakelab.widgets.cpg", "widgets"),
                                         ("snakelab.sim2d.world", "sim2d"), ("snakelab", "snakelab")])
 def test_unit_of(name, unit):
     assert _floors.unit_of(name) == unit

@@ -141,28 +141,6 @@ def test_cli_rejects_bad_arguments(bad):
         main(bad)
 
 
-def test_names_that_moved_to_tasks_and_analysis_still_answer_with_a_warning():
-    import snakelab.reproduce.cpg_experiments as cpg_exp
-    import snakelab.reproduce.gait_experiments as gait_exp
-    from snakelab import tasks
-    from snakelab.analysis import transition_torque_ratio
-    from snakelab.control import SlitheringController
-
-    for old, new in (("R6_BASE", "SWITCH_BASE_GAIT"), ("R7_BASE", "PLANAR_TRANSITION_GAIT"),
-                     ("R7_SNAKE", "PLANAR_TRANSITION_SNAKE"), ("switched_run", "switched_run"),
-                     ("r7_transitions", "planar_transitions"), ("setpoints", "setpoints")):
-        with pytest.warns(DeprecationWarning, match=f"snakelab.tasks.{new}"):
-            assert getattr(cpg_exp, old) is getattr(tasks, new)
-    with pytest.warns(DeprecationWarning, match="snakelab.tasks.run_gait"):
-        assert gait_exp.run_gait is tasks.run_gait
-    p0 = tasks.PLANAR_TRANSITION_GAIT
-    rec = tasks.switched_run(SlitheringController(p0), p0.with_(amplitude=0.9), 2.5, 4.0)
-    with pytest.warns(DeprecationWarning, match="transition_torque_ratio"):
-        ratio, step = cpg_exp.torque_ratio(rec, 2.5, startup=False)
-    assert ratio == transition_torque_ratio(rec.t, rec.torques, 2.5, joints="max")
-    assert step > 0.1
-
-
 def test_report_table_rows_keep_their_columns_and_summary_line_names_failures():
     from snakelab.reproduce.runner import _report_md, summary_line
 

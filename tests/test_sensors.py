@@ -1,5 +1,4 @@
-"""Tests of the head sensors: ray casting, proximity, camera geometry and occlusion, DVS, and
-the deprecated ``snakelab.sim2d.sensors`` path."""
+"""Tests of the head sensors: ray casting, proximity, camera geometry and occlusion, DVS."""
 
 import math
 
@@ -313,34 +312,3 @@ def test_shading_rejects_bad_values(kw):
     with pytest.raises(TypeError, match="shading"):
         CameraParams(shading=0.5)
 
-
-# -- the old import path ---------------------------------------------------------------------
-@pytest.mark.parametrize("old, module, new", [
-    ("Camera", "snakelab.sim2d.camera", "Camera"),
-    ("cast_rays", "snakelab.sim2d.rays", "cast_rays"),
-    ("ProximityParams", "snakelab.sim2d.proximity", "ProximitySensorParams"),
-    ("DVSParams", "snakelab.sim2d.dvs", "DVSSensorParams"),
-    ("dvs_events", "snakelab.sim2d.dvs", "dvs_events"),
-    ("EventAccumulator", "snakelab.coding.encoders", "EventAccumulator"),
-])
-def test_sensors_module_is_a_deprecated_shim(old, module, new):
-    import importlib
-
-    import snakelab.sim2d.sensors as sensors
-
-    with pytest.warns(DeprecationWarning, match=f"{old} moved to {module}"):
-        obj = getattr(sensors, old)
-    assert obj is getattr(importlib.import_module(module), new)
-
-
-def test_old_names_in_sim2d_warn_and_alias_the_new_ones():
-    import snakelab.coding as coding
-    import snakelab.sim2d as sim2d
-
-    for old, new in (("ProximityParams", sim2d.ProximitySensorParams),
-                     ("DVSParams", sim2d.DVSSensorParams),
-                     ("EventAccumulator", coding.EventAccumulator)):
-        with pytest.warns(DeprecationWarning, match=old):
-            assert getattr(sim2d, old) is new
-    with pytest.raises(AttributeError):
-        sim2d.NoSuchSensor        # noqa: B018

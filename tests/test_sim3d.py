@@ -342,17 +342,3 @@ def test_frames_from_both_cameras():
     sim.close()
 
 
-def test_moved_names_still_answer_with_a_deprecation_warning():
-    import snakelab.analysis
-    import snakelab.sim3d as sim3d
-
-    with pytest.warns(DeprecationWarning, match=r"snakelab\.control\.Gait3DController"):
-        assert sim3d.Gait3DController is Gait3DController
-    with pytest.warns(DeprecationWarning, match=r"snakelab\.analysis\.LocomotionSpeeds"):
-        assert sim3d.LocomotionSpeeds is snakelab.analysis.LocomotionSpeeds
-    rec = Snake3D().run(Gait3DController(gait3d_preset("sidewinding")), 1.0)
-    with pytest.warns(DeprecationWarning, match=r"snakelab\.analysis\.locomotion_speeds"):
-        old = sim3d.locomotion_speeds(rec, 0.2, window=0.5)
-    assert old == locomotion_speeds(rec.t, rec.com[:, :2], rec.body_axis, 0.2, window=0.5)
-    with pytest.raises(AttributeError):
-        sim3d.no_such_name

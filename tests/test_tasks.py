@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import warnings
 
 import numpy as np
 import pytest
@@ -13,8 +12,7 @@ from snakelab.gait import SlitheringParams
 from snakelab.sim2d import Snake2D, World
 from snakelab.tasks import (Command, CommandSchedule, ControllerStack, Environment,
                             FunctionEncoder, Locomotion, Pathway, PolylinePath, RecordOptions,
-                            SceneTask, SteeringDecoderStage, Task, as_track, run, tracking_arena,
-                            training_sine)
+                            SceneTask, SteeringDecoderStage, Task, as_track, run, tracking_arena)
 from snakelab.tasks.stack import Network
 
 
@@ -211,22 +209,6 @@ def test_any_track_makes_an_arena_with_the_start_behind_the_target():
     x, y, yaw = w.extras["start_pose"]
     assert yaw == pytest.approx(math.pi / 2)
     assert (x, y) == pytest.approx((0.0, -1.0))
-
-
-def test_moved_names_still_import_from_sim2d_with_a_warning():
-    import snakelab.sim2d as sim2d
-    import snakelab.sim2d.world as world
-
-    sim2d.__dict__.pop("training_sine", None)
-    world.__dict__.pop("SinePath", None)
-    with pytest.warns(DeprecationWarning, match="snakelab.tasks.tracks"):
-        f = sim2d.training_sine
-    assert f is training_sine
-    with pytest.warns(DeprecationWarning, match="moved"):
-        world.SinePath
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        from snakelab.tasks import two_rooms  # noqa: F401  (the new path does not warn)
 
 
 def test_the_3d_snake_runs_through_the_same_runner_bit_identically():

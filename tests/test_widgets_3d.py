@@ -98,20 +98,6 @@ def test_rendered_frames_show_the_robot():
     assert len(fig.axes) == 2 and fig.axes[0].images[0].get_array().shape == (48, 64, 3)
 
 
-def test_old_module_path_still_works_with_a_deprecation_warning():
-    import snakelab.widgets_3d as old
-
-    with pytest.warns(DeprecationWarning, match=r"snakelab\.tasks\.run_gait_3d"):
-        assert old.simulate_gait is run_gait_3d
-    with pytest.warns(DeprecationWarning, match=r"snakelab\.widgets\.sim3d\.gait3d_demo"):
-        assert old.gait3d_demo is gait3d_demo
-    with pytest.warns(DeprecationWarning, match=r"snakelab\.analysis\.sideways_speed"):
-        assert old.sideways_speed is sideways_speed
-    rec = run_gait_3d(gait3d_preset("rolling"), 0.5)
-    with pytest.warns(DeprecationWarning, match="head_quat"):
-        assert old.head_roll_turns(rec) == head_roll_turns(rec.head_quat)
-
-
 def test_com_paths_body_path_and_ratios_figures():
     from snakelab.gait import gait3d_preset
     from snakelab.tasks import run_gait_3d

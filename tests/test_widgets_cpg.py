@@ -76,20 +76,6 @@ def test_torque_demo_cpg_has_the_smaller_peak_ratio():
         torque_demo(t_switch=5.0)
 
 
-def test_old_module_path_still_works_with_a_deprecation_warning():
-    import snakelab.widgets_cpg as old
-
-    with pytest.warns(DeprecationWarning, match=r"snakelab\.widgets\.cpg\.torque_demo"):
-        assert old.torque_demo is torque_demo
-    with pytest.warns(DeprecationWarning, match=r"snakelab\.cpg\.potential_grid"):
-        from snakelab.widgets_cpg import potential_grid
-    from snakelab.cpg import potential_grid as new
-
-    assert potential_grid is new
-    with pytest.raises(AttributeError):
-        old.no_such_name
-
-
 # -- the figures of notebooks 04–05 -----------------------------------------------------------
 def test_filter_step_response_is_the_cpg_filter_and_checks_its_input():
     from snakelab.cpg import filter_step_response

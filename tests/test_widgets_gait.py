@@ -24,20 +24,6 @@ def test_radius_experiment_measures_the_head_circle_like_r1():
     assert demo.measured[0] == pytest.approx(fit.radius, rel=0.02)
 
 
-def test_moved_names_still_answer_with_a_deprecation_warning():
-    import snakelab.widgets as widgets
-
-    with pytest.warns(DeprecationWarning, match=r"snakelab\.tasks\.run_gait"):
-        assert widgets.simulate is run_gait
-    p = SlitheringParams(amplitude=math.radians(30.0), bias=math.radians(5.0))
-    rec = run_gait(p, 4.0)
-    with pytest.warns(DeprecationWarning, match="turning_circle"):
-        old = widgets.measured_radius(rec)
-    assert old == turning_circle(rec.t, rec.head_xy, p.period, 1.0).radius > 0
-    with pytest.raises(AttributeError):
-        widgets.no_such_name
-
-
 # -- the figures of notebooks 01–03 (they draw what the floors compute) -----------------------
 def test_serpentine_curves_advance_less_the_more_they_bend_and_close_over_whole_waves():
     import numpy as np

@@ -85,19 +85,6 @@ def test_rstdp_demo_draws_four_panels_of_the_run():
         rstdp_demo(mode="hold")
 
 
-@pytest.mark.parametrize("name", ["alpha_psc", "fi_curve", "FICurve", "eligibility_trace",
-                                  "measured_window", "rstdp_run"])
-def test_moved_maths_still_importable_from_widgets_with_a_warning(name):
-    import snakelab.snn
-    import snakelab.widgets_snn as widgets_snn
-    widgets_snn.__dict__.pop(name, None)        # a first use in this process warns
-    with pytest.warns(DeprecationWarning, match=f"widgets_snn.{name} moved to snakelab.snn"):
-        obj = getattr(widgets_snn, name)
-    assert obj is getattr(snakelab.snn, name)
-    with pytest.raises(AttributeError):
-        widgets_snn.no_such_name
-
-
 def test_write_mode_weights_reference_matches_the_network():
     stdp = RSTDPParams(reward_factor=0.5, tau_c=600.0, tau_n=120.0)
     net = RSTDPNetwork(1, 1, stdp=stdp, w_init=np.zeros((1, 1)), dopamine="write")

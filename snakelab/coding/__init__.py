@@ -5,7 +5,6 @@ spikes and rates for the SNN, and the output spikes back into a steering bias. R
 times in ms (the SNN's units), distances in m, angles in rad.
 """
 
-from snakelab._compat import moved
 from snakelab.coding.decoder import DecoderParams, SteeringDecoder, bias_to_radius
 from snakelab.coding.encoders import (DVSEncoder, DVSEncoderParams, EventAccumulator,
                                       ImageRateParams, ProximityEncoder, ProximityEncoderParams,
@@ -14,11 +13,3 @@ from snakelab.coding.encoders import (DVSEncoder, DVSEncoderParams, EventAccumul
 __all__ = ["ImageRateParams", "image_to_rates", "ProximityEncoderParams", "ProximityEncoder",
            "proximity_input", "EventAccumulator", "DVSEncoderParams", "DVSEncoder",
            "DecoderParams", "SteeringDecoder", "bias_to_radius"]
-
-# old names, kept for one release (DeprecationWarning); dvs_events is the DVS sensor's
-# (snakelab.sim2d.dvs, a higher floor), imported only when the old name is used
-__getattr__ = moved(__name__, {
-    "ProximityParams": "snakelab.coding:ProximityEncoderParams",
-    "DVSParams": "snakelab.coding:DVSEncoderParams",
-    "dvs_events": "snakelab.sim2d",
-})

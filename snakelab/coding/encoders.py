@@ -24,8 +24,8 @@ turns them into spikes or rates.
 
 ``ProximityParams`` and ``DVSParams`` were renamed ``ProximityEncoderParams`` and
 ``DVSEncoderParams`` in 0.2.0 (the sensors' parameters are ``ProximitySensorParams`` and
-``DVSSensorParams`` in :mod:`snakelab.sim2d`); the old names still work, with a
-``DeprecationWarning``, for one release, and so does ``dvs_events`` here.
+``DVSSensorParams`` in :mod:`snakelab.sim2d`); the old names are gone, and so is ``dvs_events``
+here (it is the sensor's, :func:`snakelab.sim2d.dvs_events`).
 """
 
 from __future__ import annotations
@@ -36,18 +36,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from snakelab import _validate as check
-from snakelab._compat import moved
 
 __all__ = ["DVSEncoder", "DVSEncoderParams", "EventAccumulator", "ImageRateParams",
            "ProximityEncoder", "ProximityEncoderParams", "image_to_rates", "proximity_input"]
-
-# old names, kept for one release (DeprecationWarning). dvs_events is the sensor's (sim2d, a
-# higher floor): it is imported only when the old name is used.
-__getattr__ = moved(__name__, {
-    "ProximityParams": "snakelab.coding.encoders:ProximityEncoderParams",
-    "DVSParams": "snakelab.coding.encoders:DVSEncoderParams",
-    "dvs_events": "snakelab.sim2d.dvs",
-})
 
 
 def _crop(img: np.ndarray, crop: tuple[int, int, int, int], name: str) -> np.ndarray:

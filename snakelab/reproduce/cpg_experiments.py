@@ -13,12 +13,10 @@ Every number is measured here; nothing is fitted to the thesis.
 from __future__ import annotations
 
 import math
-import warnings
 
 import numpy as np
 
 from snakelab import tasks
-from snakelab._compat import moved
 from snakelab.analysis import transition_torque_ratio
 from snakelab.control import SlitheringController
 from snakelab.control.cpg_controller import CPGController
@@ -42,20 +40,6 @@ R6_MIN_SINUSOID_JUMP_DEG = 30.0
 R6_MAX_CPG_STEP_RATIO = 2.0
 #: R7a's bound on the CPG's worst peak-torque ratio at a transition between moving gaits.
 R7A_MAX_RATIO = 1.5
-
-# One-release shims (0.2.0): the runs and base gaits of R6/R7a moved to snakelab.tasks
-# (snakelab.tasks.transitions), the torque ratio to snakelab.analysis.
-__getattr__ = moved(__name__, {
-    "R6_BASE": "snakelab.tasks:SWITCH_BASE_GAIT",
-    "R7_BASE": "snakelab.tasks:PLANAR_TRANSITION_GAIT",
-    "R7_SNAKE": "snakelab.tasks:PLANAR_TRANSITION_SNAKE",
-    "r7_transitions": "snakelab.tasks:planar_transitions",
-    "setpoints": "snakelab.tasks",
-    "switched_run": "snakelab.tasks",
-    "new_steady_ratio": "snakelab.tasks",
-    "startup_scan": "snakelab.tasks",
-})
-
 
 # --------------------------------------------------------------------------------------------
 def fig42_run(duration: float = 40.0):
@@ -320,21 +304,6 @@ def r6_continuity(ctx: Context) -> Outcome:
 
 
 # --------------------------------------------------------------------------------------------
-def torque_ratio(rec, t_switch: float, startup: bool) -> tuple[float, float]:
-    """Deprecated: use :func:`snakelab.analysis.transition_torque_ratio` (``joints="max"``).
-
-    Returns (peak |τ| in the second after the switch ÷ steady peak, largest set-point step
-    since 0.1 s before the switch, rad), the steady peak over the 2 s before the switch, or,
-    at start-up, 4–6 s after it.
-    """
-    warnings.warn("snakelab.reproduce.cpg_experiments.torque_ratio moved to "
-                  "snakelab.analysis.transition_torque_ratio(rec.t, rec.torques, t_switch, "
-                  "joints='max', reference=(4.0, 6.0) if startup else (-2.0, 0.0)) in snakelab "
-                  "0.2.0; the old path goes away in the next release", DeprecationWarning,
-                  stacklevel=2)
-    return _r7a_ratio(rec, t_switch, startup), _largest_setpoint_step(rec, t_switch)
-
-
 def _r7a_ratio(rec, t_switch: float, startup: bool) -> float:
     """R7a's ratio: peak max-over-joints |τ| in the second after the switch ÷ the steady peak.
 

@@ -15,7 +15,6 @@ import math
 import numpy as np
 
 from snakelab import gait, tasks
-from snakelab._compat import moved
 from snakelab.analysis import turning_circle, yaw_amplitude
 from snakelab.reproduce import criteria
 from snakelab.reproduce.registry import Context, Outcome, experiment
@@ -23,9 +22,6 @@ from snakelab.sim2d import SnakeParams
 
 #: Seconds of start-up excluded from every measurement (:data:`snakelab.tasks.SETTLE`).
 SETTLE = tasks.SETTLE
-
-# One-release shims: the runs moved to snakelab.tasks.locomotion (0.2.0).
-__getattr__ = moved(__name__, {"run_gait": "snakelab.tasks", "head_yaw_amplitude": "snakelab.tasks"})
 
 
 def measured_radius(params: gait.SlitheringParams, duration: float, snake: SnakeParams | None = None):

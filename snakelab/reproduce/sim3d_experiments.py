@@ -25,12 +25,9 @@ Every number is measured here; nothing is fitted to the thesis.
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 
 from snakelab import tasks
-from snakelab._compat import moved
 from snakelab.analysis import transition_torque_ratio as _ratio
 from snakelab.control import CPG3DController, Gait3DController
 from snakelab.reproduce import criteria
@@ -38,19 +35,6 @@ from snakelab.reproduce.registry import Context, Outcome, experiment, worst_summ
 
 #: R7b's bound on the CPG's worst peak-torque ratio in each case.
 R7B_MAX_RATIO = 1.5
-
-# One-release shims (0.2.0): the runs and the base gait of R7b moved to snakelab.tasks
-# (snakelab.tasks.transitions); the torque ratio to snakelab.analysis.
-__getattr__ = moved(__name__, {
-    "R7B_AMPLITUDE": "snakelab.tasks:TRANSITION_3D_AMPLITUDE",
-    "R7B_FREQUENCY": "snakelab.tasks:TRANSITION_3D_FREQUENCY",
-    "R7B_PERIOD": "snakelab.tasks:TRANSITION_3D_PERIOD",
-    "R7B_GAITS": "snakelab.tasks:TRANSITION_3D_GAITS",
-    "r7b_cases": "snakelab.tasks:transitions_3d",
-    "switch_times": "snakelab.tasks",
-    "switched_run_3d": "snakelab.tasks",
-})
-
 
 def r7b_ratio(record, t_switch: float) -> float:
     """R7b's ratio: peak Σ|τ| in the second after the switch ÷ peak over the base period before.
@@ -63,18 +47,6 @@ def r7b_ratio(record, t_switch: float) -> float:
     return _ratio(record.t, record.summed_torque_peak, t_switch, joints="sum",
                   reference=(-tasks.TRANSITION_3D_PERIOD, 0.0), response=(0.0, 1.0),
                   tolerance=1e-9)
-
-
-def transition_torque_ratio(record, t_switch: float, before: float = tasks.TRANSITION_3D_PERIOD,
-                            after: float = 1.0) -> float:
-    """Deprecated: use :func:`snakelab.analysis.transition_torque_ratio` (``joints="sum"``)."""
-    warnings.warn("snakelab.reproduce.sim3d_experiments.transition_torque_ratio(record, ...) "
-                  "moved to snakelab.analysis.transition_torque_ratio(record.t, "
-                  "record.summed_torque_peak, t_switch, joints='sum', reference=(-before, 0), "
-                  "response=(0, after)) in snakelab 0.2.0; the old path goes away in the next "
-                  "release", DeprecationWarning, stacklevel=2)
-    return _ratio(record.t, record.summed_torque_peak, t_switch, joints="sum",
-                  reference=(-before, 0.0), response=(0.0, after), tolerance=1e-9)
 
 
 def r7b_measure(n_times: int) -> dict:

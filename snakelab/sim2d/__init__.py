@@ -10,7 +10,6 @@
 - drawings: :func:`plot_top_view`, :func:`animate`, :func:`draw_world`.
 """
 
-from snakelab._compat import moved
 from snakelab.sim2d.draw import PLAYER_GLYPHS, animate, animation_html, draw_snake, plot_top_view
 from snakelab.sim2d.snake import GRAVITY, Snake2D, SnakeParams, SnakeRecord
 from snakelab.sim2d.world import Box, Contact, Cylinder, TargetBall, Wall, World
@@ -30,14 +29,3 @@ __all__ = [
     "ray_circle_hits", "ray_segment_hits", "red_mask",
     "EightMaze", "add_boundary", "draw_world", "eight_maze", "mirror_y", "turtle_polyline",
 ]
-
-# old names and paths, kept for one release (DeprecationWarning): renamed sensor parameters,
-# accumulation (now encoding), and the target tracks and scenes with a target (task content)
-__getattr__ = moved(__name__, {
-    "ProximityParams": "snakelab.sim2d:ProximitySensorParams",
-    "DVSParams": "snakelab.sim2d:DVSSensorParams",
-    "EventAccumulator": "snakelab.coding",
-    **{n: "snakelab.tasks.tracks" for n in ("PolylinePath", "SinePath", "double_sine",
-                                            "ladder_path", "training_sine", "zigzag_path")},
-    **{n: "snakelab.tasks.scenes" for n in ("obstacle_training", "target_training",
-                                            "tracking_arena", "two_rooms")}})

@@ -25,14 +25,9 @@ import math
 import numpy as np
 
 from snakelab import _validate as check
-from snakelab._compat import moved
 from snakelab.sim2d.world import World
 
 __all__ = ["EightMaze", "add_boundary", "draw_world", "eight_maze", "mirror_y", "turtle_polyline"]
-
-# the scenes with a target track moved to snakelab.tasks.scenes (one release of grace)
-__getattr__ = moved(__name__, {n: "snakelab.tasks.scenes" for n in (
-    "obstacle_training", "target_training", "tracking_arena", "two_rooms")})
 
 
 def turtle_polyline(start, heading: float, moves) -> np.ndarray:
@@ -218,8 +213,8 @@ def draw_world(world: World, ax=None, snake=None, proximity=None, camera=None,
         world: the world (walls shaded by height, obstacles, target ball).
         ax: matplotlib axes (new figure when omitted).
         snake: a :class:`~snakelab.sim2d.Snake2D` to draw (default: ``world.snake``).
-        proximity: :class:`~snakelab.sim2d.sensors.ProximitySensors` whose rays to draw.
-        camera: :class:`~snakelab.sim2d.sensors.Camera` whose field of view to draw.
+        proximity: :class:`~snakelab.sim2d.proximity.ProximitySensors` whose rays to draw.
+        camera: :class:`~snakelab.sim2d.camera.Camera` whose field of view to draw.
         pose: head pose (x, y, yaw) for the sensors (default: the snake's head).
         path_duration: s of the target path to draw (``None``: no path; the default draws the
             part the scene was built for, ``world.extras["path_points"]``, else 200 s).

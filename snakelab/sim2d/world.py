@@ -12,10 +12,11 @@ module and a scene object is reported through ``space.on_collision`` (pymunk ≥
 :class:`Contact` (time, module index, object id, begin/separate). The ball is not a physical
 body: in the thesis the robot chases it and never touches it.
 
-The sensors (:mod:`snakelab.sim2d.sensors`) see the world through :meth:`World.geometry`,
-the scene flattened into numpy arrays (segments and circles with heights and colours), and
-:meth:`World.target_state`. For the sensors, walls are thin (their centre line); for the physics
-they have ``thickness``.
+The sensors (:mod:`~snakelab.sim2d.rays`, :mod:`~snakelab.sim2d.camera`,
+:mod:`~snakelab.sim2d.proximity`, :mod:`~snakelab.sim2d.dvs`) see the world through
+:meth:`World.geometry`, the scene flattened into numpy arrays (segments and circles with
+heights and colours), and :meth:`World.target_state`. For the sensors, walls are thin (their
+centre line); for the physics they have ``thickness``.
 
 The ball follows any callable of time; the target tracks of the tasks (thesis eq. 6.1,
 Fig. 6.4) are task content and live in :mod:`snakelab.tasks.tracks`.
@@ -33,15 +34,10 @@ import numpy as np
 import pymunk
 
 from snakelab import _validate as check
-from snakelab._compat import moved
 from snakelab.sim2d.snake import Snake2D, SnakeParams
 
 __all__ = ["Box", "Contact", "Cylinder", "Geometry", "OBJECT_COLLISION_TYPE", "SNAKE_COLLISION_TYPE",
            "TargetBall", "Wall", "World"]
-
-# the target tracks moved to snakelab.tasks.tracks (one release of grace)
-__getattr__ = moved(__name__, {n: "snakelab.tasks.tracks" for n in (
-    "PolylinePath", "SinePath", "double_sine", "ladder_path", "training_sine", "zigzag_path")})
 
 #: pymunk collision types used by worlds (snake modules and scene objects).
 SNAKE_COLLISION_TYPE = 1

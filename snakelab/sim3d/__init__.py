@@ -18,9 +18,6 @@ imported (``MUJOCO_GL``: a value already set is kept; else ``egl``, then ``osmes
 :mod:`snakelab.sim3d._gl`. Units: SI, rad.
 """
 
-import warnings
-
-from snakelab._compat import moved
 from snakelab.sim3d._gl import select_gl_backend
 
 GL_BACKEND = select_gl_backend()
@@ -38,21 +35,3 @@ __all__ = [
     "CAMERAS", "Snake3D", "Snake3DRecord", "SimulationError", "check_gait",
 ]
 
-
-def locomotion_speeds(record: Snake3DRecord, t0: float = 0.0, window: float = 8.0 / 3.0):
-    """Deprecated: :func:`snakelab.analysis.locomotion_speeds` of the record's arrays."""
-    warnings.warn("snakelab.sim3d.locomotion_speeds(record, t0, window) moved to "
-                  "snakelab.analysis.locomotion_speeds(record.t, record.com[:, :2], "
-                  "record.body_axis, t0, window) in snakelab 0.2.0; the old path goes away in "
-                  "the next release", DeprecationWarning, stacklevel=2)
-    from snakelab.analysis import locomotion_speeds as speeds
-
-    return speeds(record.t, record.com[:, :2], record.body_axis, t0, window)
-
-
-# One-release shims (snakelab 0.1 → 0.2) for names that moved out of sim3d; remove them in the
-# next release. Gait3DController now lives in snakelab.control, a floor above sim3d, so the
-# module __getattr__ looks it up at run time with importlib.import_module (inside
-# snakelab._compat.moved), never with a static import of control here.
-__getattr__ = moved(__name__, {"Gait3DController": "snakelab.control",
-                               "LocomotionSpeeds": "snakelab.analysis"})

@@ -23,9 +23,6 @@ stays a thin ``ipywidgets.interact`` wrapper.
 
 from __future__ import annotations
 
-import warnings
-
-from snakelab._compat import moved
 from snakelab.widgets.gait import (HIERARCHY, MODULE_LENGTH, ChainFigure, CompensationDemo,
                                    CurvesFigure, GaitDemo, HeadDemo, LengthFigure, PathFigure,
                                    ProfileFigure, RadiusExperiment, RadiusFigure, RegulationDemo,
@@ -42,24 +39,3 @@ from snakelab.widgets.gait import (HIERARCHY, MODULE_LENGTH, ChainFigure, Compen
 from snakelab.widgets.gait import __all__ as _gait_all
 
 __all__ = list(_gait_all)
-
-
-def measured_radius(record, settle: float = 1.0, period: float | None = None) -> float:
-    """Deprecated: :func:`snakelab.analysis.turning_circle` of the record's head path.
-
-    Since 0.2.0 this measures what the report (R1) measures: the head's path over the whole
-    gait periods after ``settle`` s (``period`` defaults to the thesis gait's 4/3 s), not the
-    centre of mass over the rest of the run.
-    """
-    warnings.warn("snakelab.widgets.measured_radius moved to snakelab.analysis.turning_circle("
-                  "record.t, record.head_xy, period, settle).radius in snakelab 0.2.0; the old "
-                  "path goes away in the next release", DeprecationWarning, stacklevel=2)
-    from snakelab.analysis import turning_circle
-    from snakelab.gait import SlitheringParams
-
-    period = SlitheringParams().period if period is None else period
-    return turning_circle(record.t, record.head_xy, period, min(settle, record.t[-1] / 3.0)).radius
-
-
-# One-release shim (0.2.0): the planar run moved to snakelab.tasks.run_gait.
-__getattr__ = moved(__name__, {"simulate": "snakelab.tasks:run_gait"})

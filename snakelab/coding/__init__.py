@@ -7,7 +7,6 @@ observation entry in, rates out). Rates in Hz and
 times in ms (the SNN's units), distances in m, angles in rad.
 """
 
-from snakelab._compat import moved
 from snakelab.coding.adapters import EventRateEncoder, MaskEncoder, ProximityInput
 from snakelab.coding.decoder import DecoderParams, SteeringDecoder, bias_to_radius
 from snakelab.coding.encoders import (DVSEncoder, DVSEncoderParams, EventAccumulator,
@@ -19,11 +18,3 @@ __all__ = ["ImageRateParams", "image_to_rates", "ProximityEncoderParams", "Proxi
            "DecoderParams", "SteeringDecoder", "bias_to_radius",
            # the encoders as stages of a controller stack (coding.adapters)
            "EventRateEncoder", "MaskEncoder", "ProximityInput"]
-
-# old names, kept for one release (DeprecationWarning); dvs_events is the DVS sensor's
-# (snakelab.sim2d.dvs, a higher floor), imported only when the old name is used
-__getattr__ = moved(__name__, {
-    "ProximityParams": "snakelab.coding:ProximityEncoderParams",
-    "DVSParams": "snakelab.coding:DVSEncoderParams",
-    "dvs_events": "snakelab.sim2d",
-})

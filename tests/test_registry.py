@@ -9,6 +9,7 @@ own short evaluation comes from the ``task_probe`` fixture in ``conftest.py``.
 from __future__ import annotations
 
 import dataclasses
+import importlib
 import json
 import math
 import typing
@@ -239,3 +240,23 @@ def test_tasks_only_read_what_they_observe(entry):
     r0, r1 = twice[0][0], twice[1][0]
     assert twice[0][1] == twice[1][1]
     assert all(np.array_equal(r0[k], r1[k]) for k in r0)
+
+
+@pytest.mark.parametrize("argv, target", [
+    (["reproduce", "--quick", "--only", "R1", "--no-progress"], "snakelab.reproduce.run_experiments"),
+    (["sweep", "tracking", "--param", "gamma=4,8", "--no-progress"], "snakelab.sweep.run_sweep"),
+])
+def test_interrupted_reproduce_and_sweep_stop_cleanly(argv, target, tmp_path, capsys,
+                                                     monkeypatch):
+    from snakelab.cli import main
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    module, _, name = target.rpartition(".")
+    monkeypatch.setattr(importlib.import_module(module), name, interrupted)
+    out = tmp_path / "out"
+    assert main([*argv, "--out", str(out)]) == 130
+    err = capsys.readouterr().err
+    assert "interrupted" in err and "dropped" in err and "Traceback" not in err
+    assert not any(out.glob("*.json")) if out.exists() else True

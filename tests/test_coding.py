@@ -200,3 +200,32 @@ def test_bias_to_radius():
     assert r[1] == pytest.approx(2.8 / (8 * 0.05)) and r[2] == r[1]
     with pytest.raises(ValueError):
         bias_to_radius(0.1, effective_length=0.0, n_joints=8)
+
+
+def test_dvs_encoder_normalisations():
+    # one block (rows 0–15, cols 0–15 of a 128×128 frame, bottom 48 cropped) with 64 events
+    # per frame, another with 16: fixed scale 10 % of 256 px × 10 frames = 256 events
+    ev = np.zeros((128, 128), np.int8)
+    ev[:8, :8] = 1
+    ev[:4, 16:20] = -1
+    rates = {}
+    for norm in ("fixed", "full", "window"):
+        enc = DVSEncoder(DVSEncoderParams(normalise=norm))
+        for _ in range(10):
+            enc.add(ev)
+        rates[norm] = enc.rates()
+    assert rates["fixed"][0] == pytest.approx(300.0)              # 640 events > 256: clipped
+    assert rates["fixed"][1] == pytest.approx(300.0 * 160 / 256)
+    assert rates["full"][0] == pytest.approx(300.0 * 640 / 2560)
+    assert rates["full"][1] == pytest.approx(300.0 * 160 / 2560)
+    assert rates["window"][0] == pytest.approx(300.0)
+    assert rates["window"][1] == pytest.approx(300.0 * 160 / 640)
+    assert not np.any(rates["window"][2:])
+    # no events: no rates, not a division by zero
+    enc = DVSEncoder(DVSEncoderParams(normalise="window"))
+    enc.add(np.zeros((128, 128), np.int8))
+    assert not np.any(enc.rates())
+    with pytest.raises(ValueError, match="normalise"):
+        DVSEncoderParams(normalise="max")
+    with pytest.raises(ValueError, match="count_max"):
+        DVSEncoderParams(normalise="window", count_max=10.0)

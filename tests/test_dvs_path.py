@@ -71,9 +71,11 @@ def _walls_world() -> World:
 @needs_numba
 @pytest.mark.parametrize("height", [0.5, 2.0, 3.0])
 @pytest.mark.parametrize("size", [64, 128])
-def test_camera_frames_equal_the_numpy_ones_in_the_maze(height, size, numpy_path):
+@pytest.mark.parametrize("texture_filter", ["point", "area"])
+def test_camera_frames_equal_the_numpy_ones_in_the_maze(height, size, texture_filter, numpy_path):
     world, poses = _maze_poses(height)
-    cam = Camera(CameraParams(width=size, height=size))
+    cam = Camera(CameraParams(width=size, height=size, texture_filter=texture_filter,
+                              stripe=1.0 if texture_filter == "area" else 0.5))
     compiled = 0
     for pose in poses:
         img = cam.render(world, pose)
@@ -87,8 +89,9 @@ def test_camera_frames_equal_the_numpy_ones_in_the_maze(height, size, numpy_path
 
 
 @needs_numba
-@pytest.mark.parametrize("params", [CameraParams(), CameraParams(width=96, height=40,
-                                                                 max_layers=2, cap=0.2),
+@pytest.mark.parametrize("params", [CameraParams(), CameraParams(texture_filter="area"),
+                                    CameraParams(width=96, height=40,
+                                                 max_layers=2, cap=0.2),
                                     CameraParams(width=33, height=17, fov=2.0,
                                                  mount_height=0.6, max_depth=9.0)])
 def test_camera_frames_equal_with_occlusion_cylinders_few_layers_and_a_ball(params, numpy_path):

@@ -155,3 +155,50 @@ def test_plain_scene_keeps_both_outputs_alive_where_the_textured_one_silences_on
     plain, w = _output_counts(True)
     assert plain[-200:].mean(axis=0).min() > 3.0
     assert np.all(plain.max(axis=0) < 25)
+
+
+# -- area-sampled wall texture (CameraParams.texture_filter) ----------------------------------
+def test_area_sampling_leaves_plain_walls_bit_identical_and_greys_out_far_squares():
+    import math
+
+    from snakelab.sim2d import Camera, CameraParams, EightMaze
+    from snakelab.sim2d.camera import Shading
+    from snakelab.sim2d.scenes import eight_maze
+
+    world, maze = eight_maze(2.0), EightMaze()
+    pose = maze.start_pose(1)
+    plain = Shading(texture_step=0.0)
+    a = Camera(CameraParams(width=128, height=128, shading=plain)).render(world, pose)
+    b = Camera(CameraParams(width=128, height=128, shading=plain,
+                            texture_filter="area")).render(world, pose)
+    assert np.array_equal(a, b)
+    # a wall far down the corridor: its squares are finer than a pixel; point sampling draws
+    # each pixel one square or the other (aliased), area sampling the mean of the squares it
+    # covers. The pattern is read against the plain render (pattern = texture_low there).
+    sh = Shading()
+
+    def pattern(filt, at):
+        cam = Camera(CameraParams(width=128, height=128, stripe=0.25, texture_filter=filt))
+        flat = Camera(CameraParams(width=128, height=128, stripe=0.25, shading=plain))
+        img, ref = cam.render(world, at)[..., 1], flat.render(world, at)[..., 1]
+        return img / np.maximum(ref, 1e-6) * sh.texture_low, cam.last_depth
+
+    x, y, yaw = pose
+    lo, hi = sh.texture_low, sh.texture_low + sh.texture_step
+    pp, depth = pattern("point", pose)
+    pa, _ = pattern("area", pose)
+    far = np.isfinite(depth) & (depth > 12.0) & (np.arange(128)[:, None] < 64)
+    between = lambda q: ((q > lo + 0.02) & (q < hi - 0.02))[far].mean()
+    assert far.sum() > 50
+    assert between(pp) < 0.05 and between(pa) > 0.5
+    # close up the two samplings agree away from the squares' edges: the same texture
+    near = (x, y, yaw + math.pi / 2)                  # facing the left wall, 2.5 m away
+    (qp, _), (qa, _) = pattern("point", near), pattern("area", near)
+    assert np.isclose(qp, qa, atol=1e-3).mean() > 0.6
+
+
+def test_texture_filter_must_be_known():
+    from snakelab.sim2d import CameraParams
+
+    with pytest.raises(ValueError, match="texture_filter"):
+        CameraParams(texture_filter="mip")

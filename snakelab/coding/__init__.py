@@ -7,12 +7,13 @@ times in ms (the SNN's units), distances in m, angles in rad.
 
 from snakelab._compat import moved
 from snakelab.coding.decoder import DecoderParams, SteeringDecoder, bias_to_radius
-from snakelab.coding.encoders import (DVSEncoder, DVSEncoderParams, EventAccumulator,
+from snakelab.coding.encoders import (DVS_NORMALISATIONS, DVSEncoder, DVSEncoderParams,
+                                      EventAccumulator,
                                       ImageRateParams, ProximityEncoder, ProximityEncoderParams,
                                       image_to_rates, proximity_input)
 
 __all__ = ["ImageRateParams", "image_to_rates", "ProximityEncoderParams", "ProximityEncoder",
-           "proximity_input", "EventAccumulator", "DVSEncoderParams", "DVSEncoder",
+           "proximity_input", "EventAccumulator", "DVSEncoderParams", "DVSEncoder", "DVS_NORMALISATIONS",
            "DecoderParams", "SteeringDecoder", "bias_to_radius"]
 
 # old names, kept for one release (DeprecationWarning); dvs_events is the DVS sensor's

@@ -18,9 +18,13 @@ turns them into spikes or rates.
   themselves come from the sensor, :func:`snakelab.sim2d.dvs_events` / :class:`snakelab.sim2d.DVS`.
 - :class:`DVSEncoder`: accumulates |events| of the last 10 frames, crops (128×128 → 128×80 by
   dropping the bottom 48 rows for wall following, §6.5.2, Table A.5), sum-pools to 8×5 and maps
-  counts to rates r = min(count / count_max, 1) × max rate. ``count_max`` (events per block and
-  window that give the maximum rate) is not stated in the thesis; the default, 10 % of the
-  block's pixels per frame, is this package's choice.
+  counts to rates. The thesis states no scale for the counts (§6.5.4: "the pixel values of the
+  4×4 images are used to excite Poisson neurons to fire with the respective rate"), so
+  ``normalise`` names three readings: ``"fixed"``, r = min(count / count_max, 1) × max rate
+  with ``count_max`` (default 10 % of the block's pixels per frame, this package's choice);
+  ``"full"``, count / (block pixels × frames), §6.3.2's normalisation carried over (every pixel
+  of a block firing in every frame gives the maximum rate); ``"window"``, count / the busiest
+  block's count, the condensed image normalised by its own largest value as an image is.
 
 ``ProximityParams`` and ``DVSParams`` were renamed ``ProximityEncoderParams`` and
 ``DVSEncoderParams`` in 0.2.0 (the sensors' parameters are ``ProximitySensorParams`` and
@@ -38,7 +42,7 @@ import numpy as np
 from snakelab import _validate as check
 from snakelab._compat import moved
 
-__all__ = ["DVSEncoder", "DVSEncoderParams", "EventAccumulator", "ImageRateParams",
+__all__ = ["DVSEncoder", "DVSEncoderParams", "DVS_NORMALISATIONS", "EventAccumulator", "ImageRateParams",
            "ProximityEncoder", "ProximityEncoderParams", "image_to_rates", "proximity_input"]
 
 # old names, kept for one release (DeprecationWarning). dvs_events is the sensor's (sim2d, a
@@ -305,6 +309,10 @@ class EventAccumulator:
         return None if self._sum is None else self._sum.copy()
 
 
+#: The readings of the DVS encoder's scale (:attr:`DVSEncoderParams.normalise`).
+DVS_NORMALISATIONS = ("fixed", "full", "window")
+
+
 @dataclass(frozen=True)
 class DVSEncoderParams:
     """DVS encoder (§6.5.2, Fig. 6.21, Table A.5): 128×128 events → crop bottom 48 → 8×5 blocks.
@@ -317,8 +325,12 @@ class DVSEncoderParams:
         crop: pixels removed (top, bottom, left, right).
         grid: (rows, cols) of the input layer (5 rows × 8 columns = 40 inputs).
         max_rate: Hz.
-        count_max: events per block and window mapped to max_rate; ``None`` = 10 % of the
-            block's pixels per frame (see the module docstring).
+        count_max: events per block and window mapped to max_rate with ``normalise="fixed"``;
+            ``None`` = 10 % of the block's pixels per frame (see the module docstring).
+        normalise: how counts become rates (:data:`DVS_NORMALISATIONS`): ``"fixed"``
+            (count / count_max, clipped at 1), ``"full"`` (count / (block pixels × n_frames))
+            or ``"window"`` (count / the busiest block's count in the window; no events, no
+            rates).
     """
 
     n_frames: int = 10
@@ -326,8 +338,16 @@ class DVSEncoderParams:
     grid: tuple[int, int] = (5, 8)
     max_rate: float = 300.0
     count_max: float | None = None
+    normalise: str = "fixed"
 
     def __post_init__(self) -> None:
+        if self.normalise not in DVS_NORMALISATIONS:
+            raise ValueError(f"normalise must be one of {DVS_NORMALISATIONS}, got "
+                             f"{self.normalise!r}")
+        if self.count_max is not None and self.normalise != "fixed":
+            raise ValueError(f"count_max is the scale of normalise='fixed'; with "
+                             f"normalise={self.normalise!r} it must be None, got "
+                             f"{self.count_max!r}")
         check.integer("n_frames", self.n_frames, lo=1)
         _crop_tuple("crop", self.crop)
         check.integer("grid rows", self.grid[0], lo=1)
@@ -382,11 +402,16 @@ class DVSEncoder:
         """Input rates, Hz, row-major over the grid."""
         c = self.counts()
         p = self.params
+        if p.normalise == "window":
+            top = c.max()
+            if top <= 0:
+                return np.zeros(c.size)
+            return (c / top).ravel() * p.max_rate
         if p.count_max is None:
             h, w = self._acc._sum.shape
             t, b, l, r = p.crop
             block = (h - t - b) * (w - l - r) / (p.grid[0] * p.grid[1])
-            cmax = 0.1 * block * p.n_frames
+            cmax = block * p.n_frames * (1.0 if p.normalise == "full" else 0.1)
         else:
             cmax = p.count_max
         return np.clip(c / cmax, 0.0, 1.0).ravel() * p.max_rate

@@ -146,13 +146,59 @@ def _mod2(x):
     return x - 2.0 * np.floor(x * 0.5)
 
 
+@_inline
+def _square_integral(x):
+    """∫₀ˣ q, q(x) = floor(x) mod 2 (the texture's 0/1 square wave of period 2):
+    floor(x/2) + max(0, x − 2·floor(x/2) − 1)."""
+    fl = np.floor(x * 0.5)
+    return fl + max(0.0, x - 2.0 * fl - 1.0)
+
+
+@_inline
+def _square_mean(a, b):
+    """The mean of q over [a, b] (a ≤ b; q at the midpoint for an empty interval)."""
+    if b - a < 1e-12:
+        return _mod2(np.floor(0.5 * (a + b)))
+    return (_square_integral(b) - _square_integral(a)) / (b - a)
+
+
+@_inline
+def _segment_mean(seg, k, cx, cy, dxw, dyw, hlx, hly, length, inv_stripe):
+    """The mean of the square wave along segment k over a column's footprint: the texture
+    coordinate (squares) where the column's two edge rays, d ∓ (hlx, hly), meet the segment's
+    line; 0.5 where an edge ray misses the line (parallel, behind) or the footprint spans more
+    than 64 squares."""
+    px = seg[k, 0]
+    py = seg[k, 1]
+    ex = seg[k, 2] - px
+    ey = seg[k, 3] - py
+    wx = px - cx
+    wy = py - cy
+    dxa = dxw - hlx
+    dya = dyw - hly
+    dxb = dxw + hlx
+    dyb = dyw + hly
+    ia = 1.0 / (dxa * ey - dya * ex)
+    ib = 1.0 / (dxb * ey - dyb * ex)
+    ta = (wx * ey - wy * ex) * ia
+    tb = (wx * ey - wy * ex) * ib
+    ua = (wx * dya - wy * dxa) * ia * length * inv_stripe
+    ub = (wx * dyb - wy * dxb) * ib * length * inv_stripe
+    lo = min(ua, ub)
+    hi = max(ua, ub)
+    if not (ta > 0 and tb > 0 and math.isfinite(lo) and math.isfinite(hi) and hi - lo <= 64.0):
+        return 0.5
+    return _square_mean(lo, hi)
+
+
 @_jit
 def fill_frame(cx, cy, dx, dy, row_slope, n, depth_l, coord_l, index_l, fog, fog_floor,
                seg_len, seg_shade, seg_height, seg_color, circ_tex, circ_shade, circ_height,
                circ_color,
                focal, mount_height, inv_stripe, cap, texture_low, texture_step, cap_brightness,
                floor_row0, floor_z, floor_base, floor_amp, floor_tint, sky,
-               label, layer, img, want_img, depth, lum, want_lum):
+               label, layer, img, want_img, depth, lum, want_lum,
+               area, seg, hlx, hly, half_px):
     """Render one frame: sky, floor, and the first ``n`` wall layers of every column
     (:func:`segment_layers`' output; ``fog`` (W, n) the exp of :func:`fog_exponent`: the fog
     factor is fog_floor + (1 − fog_floor)·fog). A segment's texture coordinate is s·length,
@@ -161,6 +207,13 @@ def fill_frame(cx, cy, dx, dy, row_slope, n, depth_l, coord_l, index_l, fog, fog
     Writes depth (H, W) (m, ``inf`` for the sky), with ``want_img`` img (H, W, 3) float32 and
     with ``want_lum`` lum (H, W) float32 (0.299 R + 0.587 G + 0.114 B in float32, from the
     float32 colours). ``label`` (H, W) int32 and ``layer`` (W, ≥ n, 6) float64 are scratch space.
+
+    With ``area`` the wall texture is area-sampled: a pixel shows the mean of the checkerboard
+    over its footprint (the box filter of a checkerboard, m_x + m_y − 2·m_x·m_y from the means
+    of the two square waves), along a segment between the column's edge rays (``seg`` (K, 4)
+    the segments, (hlx, hly) half a column's step of the ray direction, :func:`_segment_mean`)
+    and up the wall over the row's height z·``half_px``·2; a cylinder's texture is filtered up
+    only. Without it (point sampling) a pixel shows the square at its centre.
     """
     H = depth.shape[0]
     W = depth.shape[1]
@@ -203,14 +256,21 @@ def fill_frame(cx, cy, dx, dy, row_slope, n, depth_l, coord_l, index_l, fog, fog
                 layer[w, j, 1] = seg_color[k, 0] * sf
                 layer[w, j, 2] = seg_color[k, 1] * sf
                 layer[w, j, 3] = seg_color[k, 2] * sf
-                layer[w, j, 4] = np.floor(coord_l[w, j] * seg_len[k] * inv_stripe)
+                if area:
+                    layer[w, j, 4] = _segment_mean(seg, k, cx, cy, dx[w], dy[w], hlx, hly,
+                                                   seg_len[k], inv_stripe)
+                else:
+                    layer[w, j, 4] = np.floor(coord_l[w, j] * seg_len[k] * inv_stripe)
             else:
                 c = k - K
                 sf = circ_shade[w, c] * f
                 layer[w, j, 1] = circ_color[c, 0] * sf
                 layer[w, j, 2] = circ_color[c, 1] * sf
                 layer[w, j, 3] = circ_color[c, 2] * sf
-                layer[w, j, 4] = np.floor(circ_tex[w, c] * inv_stripe)
+                if area:
+                    layer[w, j, 4] = _mod2(np.floor(circ_tex[w, c] * inv_stripe))
+                else:
+                    layer[w, j, 4] = np.floor(circ_tex[w, c] * inv_stripe)
             layer[w, j, 0] = z
             layer[w, j, 5] = hk - cap
             for v in range(a0, b0):
@@ -230,7 +290,14 @@ def fill_frame(cx, cy, dx, dy, row_slope, n, depth_l, coord_l, index_l, fog, fog
             if j >= 0:
                 z = layer[w, j, 0]
                 h = mount_height + rs * z
-                checks = _mod2(layer[w, j, 4] + np.floor(h * inv_stripe))
+                if area:
+                    hv = h * inv_stripe
+                    dv = z * half_px * inv_stripe
+                    mx = layer[w, j, 4]
+                    my = _square_mean(hv - dv, hv + dv)
+                    checks = mx + my - 2.0 * mx * my
+                else:
+                    checks = _mod2(layer[w, j, 4] + np.floor(h * inv_stripe))
                 pattern = checks * texture_step + texture_low
                 if h > layer[w, j, 5]:
                     pattern = cap_brightness

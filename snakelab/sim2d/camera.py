@@ -43,13 +43,15 @@ from snakelab.sim2d import _render as _kernels
 from snakelab.sim2d.rays import _circ_hits, _pose, _seg_hits
 from snakelab.sim2d.world import Geometry, World
 
-__all__ = ["Camera", "CameraParams", "FLOOR_COLORS", "SKY_COLOR", "Shading", "luminance",
-           "red_mask"]
+__all__ = ["Camera", "CameraParams", "FLOOR_COLORS", "SKY_COLOR", "Shading", "TEXTURE_FILTERS",
+           "luminance", "red_mask"]
 
 #: RGB of every pixel above the horizon that no object covers.
 SKY_COLOR = (0.80, 0.86, 0.95)
 #: Grey levels of the two squares of the floor's 1 m checkerboard (near the camera).
 FLOOR_COLORS = (0.42, 0.50)
+#: How a pixel samples the wall texture (:attr:`CameraParams.texture_filter`).
+TEXTURE_FILTERS = ("point", "area")
 
 
 def _unit(name: str, value, lo: float = 0.0, hi: float = 1.0) -> float:
@@ -141,6 +143,12 @@ class CameraParams:
         cap: m, height of the dark band along the top edge of walls and obstacles.
         max_layers: how many hits per column are kept for occlusion (the nearest ones).
         shading: the light model, :class:`Shading`.
+        texture_filter: how a pixel samples the wall texture: ``"point"`` (the square at the
+            pixel's centre; texture finer than a pixel aliases, and a moving camera makes it
+            flicker) or ``"area"`` (the mean of the texture over the pixel's footprint on the
+            wall, a box filter: squares finer than a pixel average out to grey, so only what
+            the camera resolves makes DVS events; cylinders are filtered up their side only).
+            The dark cap, the walls' edges and the floor are point-sampled either way.
     """
 
     width: int = 64
@@ -153,6 +161,7 @@ class CameraParams:
     cap: float = 0.06
     max_layers: int = 8
     shading: Shading = field(default_factory=Shading)
+    texture_filter: str = "point"
 
     def __post_init__(self) -> None:
         check.integer("width", self.width, lo=1, hi=8192)
@@ -166,6 +175,9 @@ class CameraParams:
         check.integer("max_layers", self.max_layers, lo=1, hi=1000)
         if not isinstance(self.shading, Shading):
             raise TypeError(f"shading must be a Shading, got {type(self.shading).__name__}")
+        if self.texture_filter not in TEXTURE_FILTERS:
+            raise ValueError(f"texture_filter must be one of {TEXTURE_FILTERS}, got "
+                             f"{self.texture_filter!r}")
 
     @property
     def focal(self) -> float:
@@ -208,6 +220,8 @@ class Camera:
         self._empty, self._empty2 = np.empty(0), np.empty((0, 0), np.float32)
         self._empty3, self._empty_fog = np.empty((0, 3)), np.empty((0, 0))
         self._empty_img = np.empty((0, 0, 3), np.float32)
+        self._empty_seg = np.empty((0, 4))
+        self._half_px = 0.5 / f
         self._label = self._layer = None
         # the kernels do the numpy code's arithmetic in float64: exact for parameters that are
         # Python (or numpy float64) numbers; others (numpy float32, …) round differently in
@@ -306,6 +320,7 @@ class Camera:
         depth = np.empty((H, W))
         out = np.empty((H, W), np.float32) if lum else self._empty2
         label, layer = self._scratch(n)
+        area, hlx, hly = self._area_terms(cam)
         _kernels.fill_frame(cx, cy, dx, dy, self.row_slope, n, zl, sl, il, fog,
                             float(sh.fog_floor), seg_len, seg_shade, seg_h, seg_c, ctex, cshade,
                             ch, cc, float(p.focal), float(p.mount_height),
@@ -313,8 +328,17 @@ class Camera:
                             float(sh.texture_step), float(sh.cap_brightness), self._floor_row0,
                             self._floor_z, self._floor_base_r, self._floor_amp_r,
                             self._floor_tint, self._sky, label, layer, img, not lum, depth,
-                            out, lum)
+                            out, lum, area, g.segments if len(g.segments) else self._empty_seg,
+                            hlx, hly, self._half_px)
         return (None if lum else img), depth, (out if lum else None)
+
+    def _area_terms(self, cam) -> tuple[bool, float, float]:
+        """Whether the texture is area-sampled (and a texture is drawn at all: a plain wall,
+        ``texture_step = 0``, is the same either way), and half a column's step of the ray
+        direction, (hlx, hly) = left unit vector / (2·focal)."""
+        area = self.params.texture_filter == "area" and self.params.shading.texture_step != 0.0
+        yaw = cam[2]
+        return area, -math.sin(yaw) * self._half_px, math.cos(yaw) * self._half_px
 
     def _scratch(self, n: int) -> tuple[np.ndarray, np.ndarray]:
         """The kernels' scratch arrays: a row label per pixel, 6 numbers per wall layer."""
@@ -385,6 +409,10 @@ class Camera:
                 fog = sh.fog_floor + (1.0 - sh.fog_floor) * np.exp(-zz / sh.fog_distance)
                 lcol = (CO[idx] * (SH[cols, idx] * fog)[..., None]).reshape(-1, 3)
                 ltex = TEX[cols, idx].ravel()
+                area, hlx, hly = self._area_terms(cam)
+                if area:
+                    ltex = self._layer_means(g, cx, cy, dx, dy, hlx, hly, idx, fin,
+                                             TEX[cols, idx]).ravel()
                 # rows each layer covers: ray height hc + b_v·z within [0, h]  ⇔  top ≤ v ≤ bot
                 f = p.focal
                 c0 = H / 2 - 0.5
@@ -409,13 +437,56 @@ class Camera:
                 z = zz.ravel()[lin]
                 h = p.mount_height + self.row_slope[:, None] * z
                 st = p.stripe
-                checks = (np.floor(ltex[lin] * (1 / st)) + np.floor(h * (1 / st))) % 2
+                if area:
+                    inv = 1 / st
+                    hv = h * inv
+                    dv = z * self._half_px * inv
+                    mx = ltex[lin]
+                    my = _square_mean(hv - dv, hv + dv)
+                    checks = mx + my - 2.0 * mx * my
+                else:
+                    checks = (np.floor(ltex[lin] * (1 / st)) + np.floor(h * (1 / st))) % 2
                 pattern = checks * sh.texture_step + sh.texture_low
                 pattern = np.where(h > hk.ravel()[lin] - p.cap, sh.cap_brightness, pattern)
                 wall = lcol[lin] * pattern[..., None]
                 img = np.where(hit[..., None], wall, img)
                 depth = np.where(hit, z, depth)
         return img.astype(np.float32), depth
+
+    def _layer_means(self, g: Geometry, cx, cy, dx, dy, hlx, hly, idx, fin, tex) -> np.ndarray:
+        """(W, n) the mean of the texture's square wave along each layer over its column's
+        footprint (area sampling; the compiled ``_segment_mean``'s arithmetic): between the
+        column's edge rays for a segment, the square at the centre for a cylinder (``tex``:
+        the layers' texture coordinates, m)."""
+        p = self.params
+        inv = 1 / p.stripe
+        K = len(g.segments)
+        out = np.full(idx.shape, 0.5)
+        segs = fin & (idx < K)
+        if K:
+            w_, j_ = np.nonzero(segs)
+            k = idx[w_, j_]
+            seg = g.segments[k]
+            px, py = seg[:, 0], seg[:, 1]
+            ex, ey = seg[:, 2] - px, seg[:, 3] - py
+            wx, wy = px - cx, py - cy
+            dxw, dyw = dx[w_], dy[w_]
+            dxa, dya, dxb, dyb = dxw - hlx, dyw - hly, dxw + hlx, dyw + hly
+            with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+                ia = 1.0 / (dxa * ey - dya * ex)
+                ib = 1.0 / (dxb * ey - dyb * ex)
+                ta = (wx * ey - wy * ex) * ia
+                tb = (wx * ey - wy * ex) * ib
+                length = self._seg_len(g)[k]
+                ua = (wx * dya - wy * dxa) * ia * length * inv
+                ub = (wx * dyb - wy * dxb) * ib * length * inv
+                lo, hi = np.minimum(ua, ub), np.maximum(ua, ub)
+                ok = (ta > 0) & (tb > 0) & np.isfinite(lo) & np.isfinite(hi) & (hi - lo <= 64.0)
+                out[w_, j_] = np.where(ok, _square_mean(np.where(ok, lo, 0.0),
+                                                        np.where(ok, hi, 0.0)), 0.5)
+        circ = fin & (idx >= K)
+        out[circ] = _mod2(np.floor(tex[circ] * inv))
+        return out
 
     def _seg_len(self, g: Geometry) -> np.ndarray:
         if getattr(self, "_cache_g", None) is not g:
@@ -493,6 +564,25 @@ class Camera:
         img[v0 + vv, u0 + uu] = np.asarray(color, np.float32) * (
             sh.ball_ambient + sh.ball_diffuse * lam)[:, None]
         depth[v0 + vv, u0 + uu] = tv
+
+
+def _mod2(x):
+    """x % 2 for whole numbers x, as the compiled kernels compute it (exact)."""
+    return x - 2.0 * np.floor(x * 0.5)
+
+
+def _square_mean(a, b):
+    """The mean of the 0/1 square wave floor(x) mod 2 over [a, b] (arrays, a ≤ b; its value
+    at the midpoint for an empty interval): the compiled ``_square_mean``'s arithmetic."""
+    def integral(x):
+        fl = np.floor(x * 0.5)
+        return fl + np.maximum(0.0, x - 2.0 * fl - 1.0)
+
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    width = b - a
+    with np.errstate(divide="ignore", invalid="ignore"):
+        mean = (integral(b) - integral(a)) / width
+    return np.where(width < 1e-12, _mod2(np.floor(0.5 * (a + b))), mean)
 
 
 def _rgb(img) -> np.ndarray:

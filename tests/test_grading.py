@@ -646,3 +646,14 @@ def test_the_hint_is_printed_once_per_exercise_by_grade_and_by_snakelab_grade(ca
     # the messages themselves still carry the hint (JSON output, notebooks)
     assert all("hint:" in m for m in result["exercises"][1]["feedback"])
     assert result["exercises"][1]["hint"] == exercise("1.2").hint
+
+
+def test_chapter_11_1_names_the_flipped_and_the_missing_sign():
+    from snakelab.grading.ch11 import explain_11_1
+
+    res = check("11.1", MISTAKES_11_1["sign flipped (+ on the right)"], verbose=False)
+    assert "signs are flipped" in str(res.to_dict())
+    res = check("11.1", MISTAKES_11_1["no sign at all"], verbose=False)
+    assert "carry no sign" in str(res.to_dict())
+    pts, line = np.array([[2.0, 1.5], [5.0, -2.0]]), np.array([[0.0, 0.0], [10.0, 0.0]])
+    assert explain_11_1(np.array([1.0, 0.0]), np.array([1.5, -2.0]), pts, line) is None

@@ -63,6 +63,33 @@ def condense_events(frames, k) -> np.ndarray:
     return enc.counts()
 
 
+# -- feedback ---------------------------------------------------------------------------------
+def explain_11_1(got, expected, points, polyline):
+    """11.1's feedback for two known mistakes: every sign flipped (the distances right, + on
+    the right of travel) and no sign at all (|d| everywhere); ``None`` for anything else (the
+    usual comparison then speaks)."""
+    g = np.asarray(got, dtype=float)
+    e = np.asarray(expected, dtype=float)
+    if g.shape != e.shape or not np.all(np.isfinite(g)):
+        return None
+    signed = np.abs(e) > 1e-9                          # points on the line have no sign
+    if not signed.any() or not np.allclose(np.abs(g), np.abs(e), rtol=1e-9, atol=1e-9):
+        return None
+    if np.allclose(g[signed], -e[signed], rtol=1e-9, atol=1e-9):
+        return (f"all {int(signed.sum())} signs are flipped: the distances are right, but "
+                f"your + is on the right of the direction of travel",
+                "the sign is that of the cross product (b − a) × (p − a) = "
+                "e_x·(p_y − a_y) − e_y·(p_x − a_x) of the nearest segment a → b: positive "
+                "when p lies on the left; (p − a) × (b − a), or the right-hand normal, gives "
+                "the opposite sign")
+    if np.all(g >= 0):
+        return (f"the distances are right but carry no sign ({int((e < -1e-9).sum())} points "
+                f"lie on the right of travel and need −)",
+                "multiply the distance by the sign of the nearest segment's cross product "
+                "(b − a) × (p − a): + on the left, − on the right")
+    return None
+
+
 # -- cases ------------------------------------------------------------------------------------
 def _zigzag(rng, n: int) -> np.ndarray:
     """A polyline of n vertices with segments of 2–6 m and turns of at most 80°."""
@@ -182,6 +209,7 @@ EXERCISES = [
     Exercise(
         id="11.1", title="the signed distance to a polyline centre line", name="signed_distance",
         reference=signed_distance, cases=_cases_11_1, compare=close(1e-9, 1e-9), unit="m",
+        explain=explain_11_1,
         hint="for every segment a→b project the point, clip the projection to the segment "
              "(s in [0, 1]) and measure the gap; take the smallest; its sign is the sign of the "
              "cross product (b − a) × (p − a) of that segment: + on the left of travel"),

@@ -351,14 +351,14 @@ WALL_TRAINING_STEPS = 30_000
 
 def wall_rows(network, seed: int) -> dict:
     """Table 6.1's rows of ``network`` (frozen) in the positive direction: wall height ->
-    {mean (towards the inner wall), error, length (the track's), head_path (the raw head
-    path), finished, termination, laps}."""
+    {mean (towards the inner wall), error, length (Table 6.1's: the raw head path), track
+    (the head path averaged over a gait period), finished, termination, laps}."""
     from snakelab.tasks.wall_following import evaluate_wall_following
 
     out = {}
     for h in WALL_HEIGHTS:
         ev = evaluate_wall_following(network, h, 1, seed=seed)
-        out[h] = {**ev.row(), "head_path": ev.head_path, "termination": ev.termination,
+        out[h] = {**ev.row(), "track": ev.track, "termination": ev.termination,
                   "laps": ev.laps, "distance": ev.record.sensors["distance"]}
     return out
 
@@ -496,7 +496,7 @@ WALL_INPUT_GRID = (5, 8)
             criterion=f"a lap finished at every wall height "
                       f"{', '.join(f'{h:g}' for h in WALL_HEIGHTS)} m; per height the error "
                       f"(mean |d|) ≤ {ERROR_FACTOR:g} × Table 6.1's and the track length (the "
-                      f"head's path over one gait period) within ± {100 * LENGTH_TOLERANCE:g} % "
+                      f"head's path) within ± {100 * LENGTH_TOLERANCE:g} % "
                       f"of Table 6.1's (quick: the shipped network; full run: five seeds "
                       f"trained for {WALL_TRAINING_STEPS:,} steps, in ≥ 4 of 5; with --seeds N: "
                       f"in ≥ ⌈0.8 N⌉ of N)")

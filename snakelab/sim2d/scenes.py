@@ -178,7 +178,13 @@ class EightMaze:
 
     def progress(self, xy, direction: int = 1) -> np.ndarray:
         """Lap progress in [0, 1) of the nearest centre-line point; ``direction = −1`` for laps
-        driven the other way round (the sign of the signed distance flips with it)."""
+        driven the other way round (the sign of the signed distance flips with it).
+
+        The origin, progress 0, is vertex 0 of the centre line, the world origin (0, 0): the
+        start of segment 0, half a segment behind :meth:`start_pose` (which sits at progress
+        segment/2 ÷ length: 1/32 for the thesis's maze in the positive direction, 31/32 in the
+        negative one). A lap counted from the start pose (the task unwraps the progress) ends at
+        that same point, the finish line of Fig. 6.19, not at progress 0."""
         if direction not in (1, -1):
             raise ValueError(f"direction must be +1 or -1, got {direction!r}")
         _, _, arc, shape = self._nearest(xy)

@@ -47,9 +47,9 @@ The loop of Fig. 6.1 with one pathway (Fig. 6.21), every 50 ms (Table A.2):
   of progress in 30 s: e.g. circling in place, which a network that learned one turn only
   does) or at the step limit.
 - **Metrics** per episode (Table 6.1): the mean signed distance, the mean |d| ("error"), the
-  length of the track (:func:`track_length`: the head's path averaged over one gait period;
-  the raw head path, wiggle included, is ``path_length``), whether the lap was finished, the
-  steps. Table 6.1's "mean" counts
+  length of the covered track (the head's raw path, ``path_length``: :data:`TABLE_LENGTH`;
+  the path averaged over one gait period is ``track_length``), whether the lap was finished,
+  the steps. Table 6.1's "mean" counts
   towards the inner wall as positive (the thesis's sign); :attr:`WallFollowingEvaluation.
   mean_inner` gives it in that sign.
 - **Gait**: the thesis gives none for this task; the tracking task's
@@ -70,7 +70,7 @@ import numpy as np
 from snakelab import _validate as check
 from snakelab.tasks.runner import SceneTask
 
-__all__ = ["FACE_STRIPE", "PATHWAY", "PLAIN_SHADING_CHANGES", "WALL_SCENES", "SHIPPED_WALL_FOLLOWING", "THESIS_TABLE_6_1",
+__all__ = ["FACE_STRIPE", "PATHWAY", "PLAIN_SHADING_CHANGES", "TABLE_LENGTH", "WALL_SCENES", "SHIPPED_WALL_FOLLOWING", "THESIS_TABLE_6_1",
            "EventRateEncoder", "WallFollowing", "WallFollowingEvaluation", "WallFollowingParams",
            "WallFollowingTraining", "balance_weights", "body_width", "check_walls",
            "evaluate_wall_following", "load_shipped_wall_following", "load_wall_following",
@@ -82,6 +82,13 @@ __all__ = ["FACE_STRIPE", "PATHWAY", "PLAIN_SHADING_CHANGES", "WALL_SCENES", "SH
 PATHWAY = "wall following"
 #: The task name in saved-network files (:func:`save_wall_following`).
 TASK = "wall following"
+
+#: Table 6.1's "length of the covered track" is the head's raw path (``"head"``; the other
+#: reading, ``"head_period"``, averages it over one gait period, :func:`track_length`). On a
+#: lap driven along the centre line (:mod:`snakelab.tasks.wall_reference`) the raw head path is
+#: 2–6 % over the 160 m centre line, as the thesis's 169.48 m (mean 0.005 m) is; the averaged
+#: path, the centre of mass's and the middle module's are not (docs/conventions.md#wall-following).
+TABLE_LENGTH = "head"
 
 #: Table 6.1: wall height (m) -> (mean, error, length) in m; the mean counts towards the inner
 #: wall as positive.
@@ -185,9 +192,9 @@ def track_length(xy, window: int) -> float:
     """The length of the track a slithering snake covers, m: the path of its head with the
     gait's lateral oscillation removed — the moving average of the head positions over
     ``window`` control steps (one gait period), its ends joined to the first and the last head
-    position (the average starts and ends half a window inside the path). Table 6.1's
-    lengths, 2–8 % over the 160 m centre line, are of such a track: the raw head path of the
-    slithering snake is 1.3–1.5 times the centre line (docs/conventions.md#wall-following).
+    position (the average starts and ends half a window inside the path). Not Table 6.1's
+    reading (:data:`TABLE_LENGTH`): on a lap along the centre line it comes out 1–3 % short of
+    the 160 m, where the thesis's lap is 6 % over (docs/conventions.md#wall-following).
 
     Args:
         xy: (T, 2) head positions, m, one per control step.
@@ -398,6 +405,15 @@ class WallFollowing(SceneTask):
         self._direction = p.direction
         self.episodes_started = 0
         super().__init__(self._world, sensors={}, control_period=p.control_period, snake=snake)
+
+    def __repr__(self) -> str:
+        p = self.params
+        scene = next((k for k in WALL_SCENES if wall_following_dvs(k) == p.dvs), "custom")
+        return (f"WallFollowing(wall_height={p.wall_height:g} m, {len(self.maze.vertices)} "
+                f"segments of {p.segment:g} m, turn {math.degrees(p.turn):g}°, width "
+                f"{p.width:g} m, centre line {self.maze.length:g} m, direction "
+                f"{self._direction:+d}{' alternating' if p.alternate else ''}, scene {scene!r}, "
+                f"episodes started {self.episodes_started})")
 
     # -- episodes ------------------------------------------------------------------------------
     def _check_start(self, pose, direction: int) -> None:
@@ -736,8 +752,10 @@ class WallFollowingEvaluation:
         finished: whether the lap was finished; termination: why the run ended.
         mean: mean signed distance to the centre line, m (+ left of travel);
         mean_inner: the same towards the inner wall (Table 6.1's sign);
-        error: mean |distance|, m; length: the track's length (Table 6.1's length,
-        :func:`track_length`), m; head_path: the head's raw path, m; steps; laps: progress.
+        error: mean |distance|, m; length: Table 6.1's "length of the covered track", m, in
+        the reading :data:`TABLE_LENGTH` (the head's raw path); steps; laps: progress;
+        head_path: the head's raw path, m; track: the head's path averaged over one gait
+        period (:func:`track_length`), m.
     """
 
     record: Any
@@ -752,6 +770,7 @@ class WallFollowingEvaluation:
     steps: int
     laps: float
     head_path: float = math.nan
+    track: float = math.nan
 
     def row(self) -> dict[str, Any]:
         """Table 6.1's row: mean (thesis's sign: towards the inner wall), error, length,
@@ -802,11 +821,12 @@ def evaluate_wall_following(network, wall_height: float | None = None,
                       seed=check.integer("seed", seed, lo=0))
     rec = env.run(steps=params.max_steps)
     m = rec.metrics
+    length = m["path_length"] if TABLE_LENGTH == "head" else m["track_length"]
     return WallFollowingEvaluation(rec, params.wall_height, direction, bool(m["finished"]),
                                    rec.termination or "step limit", float(m["mean_distance"]),
                                    float(m["mean_inner"]), float(m["mean_abs_distance"]),
-                                   float(m["track_length"]), int(rec.steps), float(m["laps"]),
-                                   float(m["path_length"]))
+                                   float(length), int(rec.steps), float(m["laps"]),
+                                   float(m["path_length"]), float(m["track_length"]))
 
 
 # -- saved networks --------------------------------------------------------------------------

@@ -98,3 +98,16 @@ def test_the_figure_draws_a_training_on_the_dvs_grid():
     fig = _wall_figure([rows()], ["a"], {"untrained": rows(finished=False)}, training, "t")
     maps = [im.get_array().shape for ax in fig.axes for im in ax.get_images()]
     assert maps == [(5, 8), (5, 8)]
+
+
+def test_variant_table_judges_only_table_6_1s_maze():
+    from snakelab.reproduce.task_experiments import _variant_table
+
+    table = _variant_table({"plain": (rows(1.5), True), "other maze": (rows(), False),
+                            "short": (rows(h0_5={"finished": False, "laps": 0.47,
+                                                 "termination": "left the corridor"}), True)})
+    lines = table.splitlines()
+    assert len(lines) == 5
+    assert lines[2].endswith("| not met |") and lines[3].endswith("| — (another maze) |")
+    assert "left at 0.47 (left the corridor)" in lines[4]
+    assert f"{0.263 * 1.5:.3f}, 169.5 m" in lines[2]

@@ -42,6 +42,8 @@ goal (error ≤ the thesis's at every height) is reported beside the verdict, no
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from snakelab.reproduce import criteria
@@ -349,16 +351,23 @@ LENGTH_TOLERANCE = 0.05
 WALL_TRAINING_STEPS = 30_000
 
 
-def wall_rows(network, seed: int) -> dict:
+#: A maze nobody chose anything on (R12's extra row): 36° turns, 8 m segments, a 4 m corridor
+#: (18 segments, a 144 m centre line; :class:`~snakelab.tasks.wall_following.WallFollowingParams`).
+OTHER_MAZE = {"turn": math.pi / 5, "segment": 8.0, "width": 4.0}
+
+
+def wall_rows(network, seed: int, *, params=None, encoder=None) -> dict:
     """Table 6.1's rows of ``network`` (frozen) in the positive direction: wall height ->
     {mean (towards the inner wall), error, length (Table 6.1's: the raw head path), track
-    (the head path averaged over a gait period), finished, termination, laps}."""
+    (the head path averaged over a gait period), middle_path (the middle module's path),
+    finished, termination, laps}."""
     from snakelab.tasks.wall_following import evaluate_wall_following
 
     out = {}
     for h in WALL_HEIGHTS:
-        ev = evaluate_wall_following(network, h, 1, seed=seed)
-        out[h] = {**ev.row(), "track": ev.track, "termination": ev.termination,
+        ev = evaluate_wall_following(network, h, 1, seed=seed, params=params, encoder=encoder)
+        out[h] = {**ev.row(), "track": ev.track, "middle_path": ev.middle_path,
+                  "termination": ev.termination,
                   "laps": ev.laps, "distance": ev.record.sensors["distance"]}
     return out
 
@@ -427,6 +436,20 @@ def _wall_table(trained: list[dict], base: dict) -> str:
     if any(not r[h]["finished"] for r in trained for h in WALL_HEIGHTS):
         lines += ["", "\\* a lap not finished (in at least one network): the numbers are "
                   "those of the part driven until the run ended."]
+    return "\n".join(lines)
+
+
+def _variant_table(variants: dict) -> str:
+    """Markdown: per variant and wall height, the error and length of the lap (or how far it
+    got), and whether the variant meets R12's criterion (Table 6.1's maze only)."""
+    lines = ["| variant | " + " | ".join(f"{h:g} m: error, length" for h in WALL_HEIGHTS)
+             + " | criterion |", "|---" * (len(WALL_HEIGHTS) + 2) + "|"]
+    for name, (rows, judged) in variants.items():
+        cells = [f"{r['error']:.3f}, {r['length']:.1f} m" if r["finished"] else
+                 f"left at {r['laps']:.2f} ({r['termination']})" for r in
+                 (rows[h] for h in WALL_HEIGHTS)]
+        verdict = ("met" if wall_verdict(rows) else "not met") if judged else "— (another maze)"
+        lines.append(f"| {name} | " + " | ".join(cells) + f" | {verdict} |")
     return "\n".join(lines)
 
 
@@ -501,8 +524,11 @@ WALL_INPUT_GRID = (5, 8)
                       f"trained for {WALL_TRAINING_STEPS:,} steps, in ≥ 4 of 5; with --seeds N: "
                       f"in ≥ ⌈0.8 N⌉ of N)")
 def r12_wall_following(ctx: Context) -> Outcome:
-    from snakelab.tasks.wall_following import (SHIPPED_WALL_FOLLOWING, load_shipped_wall_following,
-                                               train_wall_following, wall_following_baselines)
+    from snakelab.tasks.wall_following import (SHIPPED_WALL_FOLLOWING,
+                                               SHIPPED_WALL_FOLLOWING_PLAIN, WallFollowingParams,
+                                               load_shipped_wall_following, load_wall_following,
+                                               train_wall_following, wall_following_baselines,
+                                               wall_following_variant)
 
     training, meta = None, None
     if ctx.quick:
@@ -510,9 +536,10 @@ def r12_wall_following(ctx: Context) -> Outcome:
             return Outcome({}, None,
                            note=f"the shipped network {SHIPPED_WALL_FOLLOWING} is missing")
         seeds = ctx.seeds(1)                     # seeds of the Poisson inputs
-        trained, labels = [], []
+        trained, labels, first = [], [], None
         for seed in seeds:
             net, meta = load_shipped_wall_following(seed=seed)
+            first = net if first is None else first
             trained.append(wall_rows(net, seed))
             labels.append(f"shipped network (inputs of seed {seed})")
     else:
@@ -523,8 +550,20 @@ def r12_wall_following(ctx: Context) -> Outcome:
             training = training or tr
             trained.append(wall_rows(tr.network, seed))
             labels.append(f"trained, seed {seed}")
+        first = training.network
     base = {name: wall_rows(net, ctx.seed) for name, net in
             wall_following_baselines(ctx.seed).items()}
+    # the named variant (plain walls, fixed scale: snakelab 0.2's shipped network) and a maze
+    # nobody chose anything on, for the first network
+    variants = {}
+    if SHIPPED_WALL_FOLLOWING_PLAIN.is_file():
+        params, encoder = wall_following_variant("plain")
+        plain_net, _ = load_wall_following(SHIPPED_WALL_FOLLOWING_PLAIN, seed=seeds[0])
+        variants["plain walls, fixed scale (snakelab 0.2's shipped network, trained there)"] = (
+            wall_rows(plain_net, seeds[0], params=params, encoder=encoder), True)
+    other = WallFollowingParams(**OTHER_MAZE)
+    variants[f"{labels[0]} in another maze (36° turns, 8 m segments, 4 m corridor, "
+             f"144 m centre line)"] = (wall_rows(first, seeds[0], params=other), False)
     ok = [wall_verdict(r) for r in trained]
     stretch = [wall_stretch(r) for r in trained]
     passed = bool(ok[0]) if len(trained) == 1 else sum(ok) >= seeds_needed(len(trained))
@@ -540,6 +579,9 @@ def r12_wall_following(ctx: Context) -> Outcome:
         "length_mean_sd": [length.mean(axis=0).tolist(), length.std(axis=0).tolist()],
         "baselines": {k: _public_rows(r) for k, r in base.items()},
         "baselines_meet_criterion": {k: wall_verdict(r) for k, r in base.items()},
+        "variants": {k: _public_rows(r) for k, (r, _) in variants.items()},
+        "variants_meet_criterion": {k: wall_verdict(r) for k, (r, judged) in variants.items()
+                                    if judged},
     }
     if ctx.quick:
         measured["evaluated_network"] = {"file": SHIPPED_WALL_FOLLOWING.name,
@@ -568,4 +610,5 @@ def r12_wall_following(ctx: Context) -> Outcome:
     fig = _wall_figure(trained, labels, base, training,
                        "R12 wall following: error and track length per wall height against "
                        "Table 6.1 (grey: the criterion's bands)")
-    return Outcome(measured, passed, fig, note, table=_wall_table(trained, base), summary=summary)
+    table = _wall_table(trained, base) + "\n\nVariants:\n\n" + _variant_table(variants)
+    return Outcome(measured, passed, fig, note, table=table, summary=summary)

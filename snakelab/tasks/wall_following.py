@@ -70,7 +70,9 @@ import numpy as np
 from snakelab import _validate as check
 from snakelab.tasks.runner import SceneTask
 
-__all__ = ["FACE_STRIPE", "PATHWAY", "PLAIN_SHADING_CHANGES", "TABLE_LENGTH", "WALL_SCENES", "SHIPPED_WALL_FOLLOWING", "THESIS_TABLE_6_1",
+__all__ = ["DEFAULT_ENCODING", "DEFAULT_SCENE", "FACE_STRIPE", "PATHWAY", "PLAIN_SHADING_CHANGES",
+           "SHIPPED_WALL_FOLLOWING_PLAIN", "TABLE_LENGTH", "WALL_SCENES", "WALL_VARIANTS",
+           "wall_following_variant", "SHIPPED_WALL_FOLLOWING", "THESIS_TABLE_6_1",
            "EventRateEncoder", "WallFollowing", "WallFollowingEvaluation", "WallFollowingParams",
            "WallFollowingTraining", "balance_weights", "body_width", "check_walls",
            "evaluate_wall_following", "load_shipped_wall_following", "load_wall_following",
@@ -227,6 +229,33 @@ FACE_STRIPE = 1.0
 WALL_SCENES = ("faces", "plain", "textured")
 #: The task's scene (docs/conventions.md#wall-following).
 DEFAULT_SCENE = "plain"
+#: The task's encoding of the condensed events (:attr:`snakelab.coding.DVSEncoderParams.
+#: normalise`; docs/conventions.md#wall-following).
+DEFAULT_ENCODING = "fixed"
+#: Named variants of the scene and the encoding: name -> (scene, encoding). ``"faces"`` is the
+#: task's reading, ``"plain"`` snakelab 0.2's (plain walls, Table A.5's counts on the package's
+#: fixed scale), kept so that R12 shows what the walls' faces and the encoding change.
+WALL_VARIANTS = {"faces": ("faces", "window"), "plain": ("plain", "fixed")}
+
+
+def wall_following_variant(name: str, **changes):
+    """The task's parameters and a fresh event encoder of the variant ``name``
+    (:data:`WALL_VARIANTS`).
+
+    Args:
+        name: a key of :data:`WALL_VARIANTS`.
+        changes: more :class:`WallFollowingParams` fields (e.g. ``wall_height``).
+
+    Returns:
+        (:class:`WallFollowingParams`, :class:`EventRateEncoder`).
+    """
+    from snakelab.coding import DVSEncoderParams
+
+    if name not in WALL_VARIANTS:
+        raise ValueError(f"name must be one of {tuple(WALL_VARIANTS)}, got {name!r}")
+    scene, encoding = WALL_VARIANTS[name]
+    return (WallFollowingParams(dvs=wall_following_dvs(scene), **changes),
+            EventRateEncoder(DVSEncoderParams(normalise=encoding)))
 
 
 def wall_following_dvs(scene: str | None = None, *, plain: bool | None = None, **changes):
@@ -453,6 +482,7 @@ class WallFollowing(SceneTask):
         self.dvs.reset()
         xy = np.asarray(world.snake.head_pose[:2])
         self._stats = dict(sum_d=0.0, sum_abs=0.0, n=0, path=0.0, last_xy=xy.copy(),
+                           middle_path=0.0, last_mid=None,
                            p_last=float(self.maze.progress(xy, self._direction)), laps=0.0,
                            best=0.0, stall_ref=(0, 0.0), finished=False, d=[], xy=[])
         return world
@@ -468,6 +498,10 @@ class WallFollowing(SceneTask):
         st["best"] = max(st["best"], st["laps"])
         st["path"] += float(np.hypot(*(xy - st["last_xy"])))
         st["last_xy"] = xy.copy()
+        mid = body.world.snake.positions[(self._module[1] - 1) // 2]
+        if st["last_mid"] is not None:
+            st["middle_path"] += float(np.hypot(*(mid - st["last_mid"])))
+        st["last_mid"] = mid
         st["sum_d"] += d
         st["sum_abs"] += abs(d)
         st["n"] += 1
@@ -505,8 +539,9 @@ class WallFollowing(SceneTask):
     def metrics(self, record, body) -> dict[str, Any]:
         """Per episode: ``mean_distance`` and ``mean_abs_distance`` (m, d + left of travel),
         ``mean_inner`` (m, the mean towards the inner wall, Table 6.1's sign),
-        ``path_length`` (m, the head's path, wiggle included), ``track_length`` (m, Table 6.1's
-        length: :func:`track_length` of the head's path over one gait period),
+        ``path_length`` (m, the head's path, wiggle included: Table 6.1's length,
+        :data:`TABLE_LENGTH`), ``track_length`` (m, :func:`track_length` of the head's path
+        over one gait period), ``middle_path`` (m, the middle module's path),
         ``finished`` (the lap), ``laps`` (progress, unwrapped), ``direction``, ``steps`` and
         ``distance`` (d at every control step)."""
         st = self._stats
@@ -514,6 +549,7 @@ class WallFollowing(SceneTask):
         mean = st["sum_d"] / n if st["n"] else math.nan
         return {"mean_distance": mean, "mean_abs_distance": st["sum_abs"] / n if st["n"] else math.nan,
                 "mean_inner": -self._direction * mean, "path_length": st["path"],
+                "middle_path": st["middle_path"],
                 "track_length": track_length(np.asarray(st["xy"]).reshape(-1, 2),
                                              self.track_window),
                 "finished": st["finished"], "laps": st["laps"], "direction": self._direction,
@@ -529,7 +565,8 @@ class EventRateEncoder:
     48 rows cropped, sum-pooled to 5 rows × 8 columns) and returns its rates.
 
     Args:
-        params: :class:`snakelab.coding.DVSEncoderParams` (Table A.5 by default).
+        params: :class:`snakelab.coding.DVSEncoderParams` (default Table A.5's with the
+            task's encoding, :data:`DEFAULT_ENCODING`).
         key: the observation entry holding the event frame.
     """
 
@@ -540,7 +577,8 @@ class EventRateEncoder:
             raise TypeError(f"params must be DVSEncoderParams, got {type(params).__name__}")
         if not isinstance(key, str):
             raise TypeError(f"key must be the name of an observation entry (a str), got {key!r}")
-        self.encoder = DVSEncoder(params if params is not None else DVSEncoderParams())
+        self.encoder = DVSEncoder(params if params is not None else
+                                  DVSEncoderParams(normalise=DEFAULT_ENCODING))
         self.key = key
 
     @property
@@ -755,7 +793,7 @@ class WallFollowingEvaluation:
         error: mean |distance|, m; length: Table 6.1's "length of the covered track", m, in
         the reading :data:`TABLE_LENGTH` (the head's raw path); steps; laps: progress;
         head_path: the head's raw path, m; track: the head's path averaged over one gait
-        period (:func:`track_length`), m.
+        period (:func:`track_length`), m; middle_path: the middle module's path, m.
     """
 
     record: Any
@@ -771,6 +809,7 @@ class WallFollowingEvaluation:
     laps: float
     head_path: float = math.nan
     track: float = math.nan
+    middle_path: float = math.nan
 
     def row(self) -> dict[str, Any]:
         """Table 6.1's row: mean (thesis's sign: towards the inner wall), error, length,
@@ -826,7 +865,8 @@ def evaluate_wall_following(network, wall_height: float | None = None,
                                    rec.termination or "step limit", float(m["mean_distance"]),
                                    float(m["mean_inner"]), float(m["mean_abs_distance"]),
                                    float(length), int(rec.steps), float(m["laps"]),
-                                   float(m["path_length"]), float(m["track_length"]))
+                                   float(m["path_length"]), float(m["track_length"]),
+                                   float(m["middle_path"]))
 
 
 # -- saved networks --------------------------------------------------------------------------
@@ -857,6 +897,11 @@ def load_wall_following(path, *, plastic: bool = False, seed: int = 0):
 
 #: The shipped trained network (``snakelab train wall-following``; data/README.md).
 SHIPPED_WALL_FOLLOWING = Path(__file__).resolve().parents[2] / "data" / "wall_following_network.npz"
+
+
+#: The shipped network of the ``"plain"`` variant (:data:`WALL_VARIANTS`): snakelab 0.2's
+#: shipped network, trained in the plain scene with the fixed-scale encoding (data/README.md).
+SHIPPED_WALL_FOLLOWING_PLAIN = SHIPPED_WALL_FOLLOWING.with_name("wall_following_network_plain.npz")
 
 
 def load_shipped_wall_following(*, plastic: bool = False, seed: int = 0):

@@ -152,11 +152,14 @@ def test_hand_wired_takes_the_first_turn(direction):
     # the sign chain (events → crossed weights → decoder → bias) turns the snake away from a
     # near wall: in the textured scene, whose near walls fill their half of the image with
     # events, the balance controller passes the first corner, where the untrained one leaves
+    # (on the fixed scale it was sized for)
+    from snakelab.coding import DVSEncoderParams
     from snakelab.tasks.wall_following import wall_following_dvs
 
     ev = evaluate_wall_following(wall_following_baselines(0)["hand-wired"], 2.0, direction,
                                  params=WallFollowingParams(max_steps=700,
-                                                            dvs=wall_following_dvs(plain=False)))
+                                                            dvs=wall_following_dvs(plain=False)),
+                                 encoder=EventRateEncoder(DVSEncoderParams(normalise="fixed")))
     assert ev.termination == "step limit" and ev.laps > 0.08
     assert ev.error < 0.6
 

@@ -53,21 +53,26 @@ def test_sharp_turns_make_walls_that_cross(k, wall):
 
 
 # -- the plain scene -------------------------------------------------------------------------
-def _drive(dvs_params, offset, n=110):
+def _drive(dvs_params, offset, n=110, normalise="fixed", height=2.0, events=None):
     """Event rates along segment 0 of the maze (2 m walls), the head ``offset`` m left of the
     centre line, yawing ± 0.3 rad at 0.2 Hz like a slithering head (n = 110 steps: one period
     after the first 10 frames); returns the (n − 10, 40) rates."""
+    from snakelab.coding import DVSEncoderParams
+
     maze = EightMaze()
-    world = eight_maze(2.0)
+    world = eight_maze(height)
     x, y, yaw = maze.start_pose(1)
     nx, ny = -math.sin(yaw), math.cos(yaw)
-    dvs, enc = DVS(dvs_params), DVSEncoder()
+    dvs, enc = DVS(dvs_params), DVSEncoder(DVSEncoderParams(normalise=normalise))
     out = []
     for k in range(n):
         s = -3.0 + 0.023 * k                                      # 0.46 m/s, 50 ms steps
         pose = (x + s * math.cos(yaw) + offset * nx, y + s * math.sin(yaw) + offset * ny,
                 yaw + 0.3 * math.sin(2 * math.pi * 0.2 * k * 0.05))
-        enc.add(dvs.step(world, pose))
+        ev = dvs.step(world, pose)
+        if events is not None:
+            events.append(ev)
+        enc.add(ev)
         out.append(enc.rates())
     return np.array(out[10:])
 
@@ -77,31 +82,78 @@ def _balance(rates):
     return r[:, :, :4].sum(axis=(1, 2)) - r[:, :, 4:].sum(axis=(1, 2))   # left − right half
 
 
-def test_plain_scene_tells_which_wall_is_near():
+@pytest.mark.parametrize("scene, normalise", [("plain", "fixed"), ("faces", "window")])
+def test_the_variants_tell_which_wall_is_near(scene, normalise):
     # what the learning needs: over a yaw period, the near wall's half of the image has more
-    # events, and the inputs stay below saturation
-    p = wall_following_dvs()
-    assert p.camera.shading.texture_step == 0.0
-    near_left, near_right = _drive(p, 1.5), _drive(p, -1.5)
+    # events; on the fixed scale the inputs stay below saturation
+    p = wall_following_dvs(scene)
+    assert (p.camera.shading.texture_step == 0.0) == (scene == "plain")
+    near_left, near_right = (_drive(p, 1.5, normalise=normalise),
+                             _drive(p, -1.5, normalise=normalise))
     assert _balance(near_left).mean() > 0 > _balance(near_right).mean()
-    assert (near_left >= 299.9).mean() < 0.1 and (near_right >= 299.9).mean() < 0.1
+    if normalise == "fixed":
+        assert (near_left >= 299.9).mean() < 0.1 and (near_right >= 299.9).mean() < 0.1
 
 
 def test_textured_scene_saturates_the_row_above_the_horizon():
-    # why the task draws plain walls: the far walls' fine texture flickers in the 4th input row
-    # (image rows 48–63, just above the horizon) and saturates the inputs
-    textured = _drive(wall_following_dvs(plain=False), 1.5)
-    plain = _drive(wall_following_dvs(), 1.5)
+    # why the task does not draw the other tasks' scene: the far walls' fine texture flickers
+    # in the 4th input row (image rows 48–63, just above the horizon) and saturates the inputs
+    textured = _drive(wall_following_dvs("textured"), 1.5)
+    plain = _drive(wall_following_dvs("plain"), 1.5)
     row4 = lambda r: r.reshape(-1, 5, 8)[:, 3].mean()               # noqa: E731
     assert row4(textured) > 2 * row4(plain)
     assert (textured >= 299.9).mean() > 2 * (plain >= 299.9).mean()
 
 
+def test_area_sampled_faces_flicker_less_than_point_sampled_ones():
+    from dataclasses import replace
+
+    faces = wall_following_dvs("faces")
+    point = replace(faces, camera=replace(faces.camera, texture_filter="point"))
+    ev_area, ev_point = [], []
+    _drive(faces, 1.5, events=ev_area)
+    _drive(point, 1.5, events=ev_point)
+    band = lambda ev: np.abs(np.array(ev)[1:, 48:64]).sum(axis=(1, 2)).mean()   # noqa: E731
+    assert band(ev_area) < 0.7 * band(ev_point)
+
+
+def test_faces_put_the_events_where_the_wall_is():
+    # Fig. 6.24, §6.5.6.1: events in the top of the frame for 3 m walls, none in the middle
+    # area for 0.5 m walls (the level camera's horizon is image row 64)
+    def rows(height):
+        ev = []
+        _drive(wall_following_dvs("faces"), 1.0, height=height, events=ev)
+        return np.abs(np.array(ev)[1:]).sum(axis=(0, 2))
+    low, high = rows(0.5), rows(3.0)
+    assert low[:40].sum() == 0 and low[48:80].sum() > 0.9 * low[:80].sum()
+    assert high[:16].sum() > 0.1 * high[:80].sum()
+
+
 def test_wall_following_dvs_checks_its_input():
     with pytest.raises(TypeError, match="plain"):
         wall_following_dvs(plain=1)
+    with pytest.raises(ValueError, match="scene"):
+        wall_following_dvs("walls")
+    with pytest.raises(ValueError, match="not both"):
+        wall_following_dvs("faces", plain=True)
+    assert wall_following_dvs(plain=True) == wall_following_dvs("plain")
     assert wall_following_dvs(threshold=0.3).threshold == 0.3
-    assert WallFollowingParams().dvs == wall_following_dvs()
+    assert WallFollowingParams().dvs == wall_following_dvs() == wall_following_dvs("faces")
+
+
+def test_variants_and_defaults():
+    from snakelab.coding import DVSEncoderParams
+    from snakelab.tasks.wall_following import (EventRateEncoder, WALL_VARIANTS,
+                                               wall_following_variant)
+
+    assert EventRateEncoder().params == DVSEncoderParams(normalise="window")
+    params, enc = wall_following_variant("plain", wall_height=1.0)
+    assert params.dvs == wall_following_dvs("plain") and params.wall_height == 1.0
+    assert enc.params.normalise == "fixed"
+    assert set(WALL_VARIANTS) == {"faces", "plain"}
+    with pytest.raises(ValueError, match="name"):
+        wall_following_variant("shiny")
+    assert "scene 'faces'" in repr(WallFollowing())
 
 
 # -- the track length (Table 6.1's length) ----------------------------------------------------
@@ -140,8 +192,12 @@ def _output_counts(plain: bool, steps: int = 800):
         return c
 
     net.step = logged
+    from snakelab.coding import DVSEncoderParams
+    from snakelab.tasks.wall_following import EventRateEncoder
+
     train_wall_following(steps, 0, network=net, weights_every=steps,
-                         params=WallFollowingParams(dvs=wall_following_dvs(plain=plain)))
+                         params=WallFollowingParams(dvs=wall_following_dvs(plain=plain)),
+                         encoder=EventRateEncoder(DVSEncoderParams(normalise="fixed")))
     return np.array(counts), np.array(net.weights)
 
 

@@ -11,10 +11,16 @@ The loop of Fig. 6.1 with one pathway (Fig. 6.21), every 50 ms (Table A.2):
   wall height and wall thickness are parameters (:class:`WallFollowingParams`). The centre
   line runs clockwise in the positive direction, so the *inner* wall (the island) is on the
   right of travel in the positive direction and on the left in the negative one.
-- **The scene the DVS sees** (:func:`wall_following_dvs`): plain walls and a plain floor, so
-  that the events come from the walls' edges and corners. The crop removes image rows 80–127
-  (the floor nearer than 0.6 m; the horizon of the level camera is row 64). With the textured
-  scene of the other tasks the network does not learn (docs/conventions.md#wall-following).
+- **The scene the DVS sees** (:func:`wall_following_dvs`): walls with a face (1 m squares,
+  area-sampled so that squares finer than a pixel average out) on a plain floor, so that the
+  events come from the whole face of a wall and the wall's height moves them up and down the
+  frame (Fig. 6.24). The crop removes image rows 80–127 (the floor nearer than 0.6 m; the
+  horizon of the level camera is row 64). The condensed events become rates normalised by
+  the busiest block of the window (:data:`DEFAULT_ENCODING`, "window"): the thesis's "pixel
+  values ... used to excite Poisson neurons to fire with the respective rate" (§6.5.4) read
+  as an image normalised as §6.3.2 normalises the camera's. The plain scene with the fixed
+  scale is the named variant ``"plain"`` (:data:`WALL_VARIANTS`;
+  docs/conventions.md#wall-following).
 - **Signed distance** d of the head to the centre line: **positive on the left of the
   direction of travel** (d = direction · :meth:`snakelab.sim2d.EightMaze.signed_distance`).
 - **Reward** (eq. 6.4): r_left = −c_r·d³, r_right = +c_r·d³ (:func:`wall_reward`). Close to
@@ -228,10 +234,10 @@ FACE_STRIPE = 1.0
 #: The scenes the task's event camera can see (:func:`wall_following_dvs`).
 WALL_SCENES = ("faces", "plain", "textured")
 #: The task's scene (docs/conventions.md#wall-following).
-DEFAULT_SCENE = "plain"
+DEFAULT_SCENE = "faces"
 #: The task's encoding of the condensed events (:attr:`snakelab.coding.DVSEncoderParams.
 #: normalise`; docs/conventions.md#wall-following).
-DEFAULT_ENCODING = "fixed"
+DEFAULT_ENCODING = "window"
 #: Named variants of the scene and the encoding: name -> (scene, encoding). ``"faces"`` is the
 #: task's reading, ``"plain"`` snakelab 0.2's (plain walls, Table A.5's counts on the package's
 #: fixed scale), kept so that R12 shows what the walls' faces and the encoding change.
@@ -262,7 +268,7 @@ def wall_following_dvs(scene: str | None = None, *, plain: bool | None = None, *
     """The task's event camera: 128×128 (Table A.5) on the head camera of §6.3, drawing one of
     :data:`WALL_SCENES` (docs/conventions.md#wall-following):
 
-    - ``"faces"``: walls with a face, squares of :data:`FACE_STRIPE` m, area-sampled
+    - ``"faces"`` (the default, :data:`DEFAULT_SCENE`): walls with a face, squares of :data:`FACE_STRIPE` m, area-sampled
       so that squares finer than a pixel average out (a still camera sees still walls), on a
       plain floor. Events come from the whole face of a wall, so the wall's height moves them
       up and down the frame, as Fig. 6.24 shows ("DVS events in the top of the frame in case
@@ -324,8 +330,8 @@ class WallFollowingParams:
         stall_steps: an episode ends when the head progressed less than 1 m along the centre
             line in this many steps (600 = 30 s).
         control_period: s (Table A.2: 0.05).
-        dvs: the event camera (128×128, Table A.5; default :func:`wall_following_dvs`: plain
-            walls and a plain floor, docs/conventions.md#wall-following).
+        dvs: the event camera (128×128, Table A.5; default :func:`wall_following_dvs`: walls
+            with a face on a plain floor, docs/conventions.md#wall-following).
     """
 
     wall_height: float = 2.0

@@ -12,7 +12,7 @@ Table A.5; §5.3.3, Fig. 5.6).
      remaining 80×128 summed over 16×16 blocks into 5 rows × 8 columns.
 
 Cases are drawn from fixed seeds; 11.1 includes the eight-shaped maze's own centre line in both
-directions, 11.3 event frames rendered by :class:`snakelab.sim2d.DVS` in the maze. Expected
+directions, 11.3 event frames rendered by :class:`snakelab.sim2d.DVS` in the task's maze. Expected
 answers come from :func:`snakelab.tasks.wall_following.wall_reward` and
 :class:`snakelab.coding.DVSEncoder` at grading time; 11.1's reference is written out here (the
 maze's :class:`~snakelab.sim2d.EightMaze` knows only its own closed centre line) and agrees with
@@ -28,7 +28,7 @@ import numpy as np
 from snakelab.coding import DVSEncoder, DVSEncoderParams
 from snakelab.grading.core import Case, Exercise, close
 from snakelab.sim2d import DVS, EightMaze, eight_maze
-from snakelab.tasks.wall_following import wall_reward
+from snakelab.tasks.wall_following import wall_following_dvs, wall_reward
 
 
 # -- references (with the exercises' signatures) ----------------------------------------------
@@ -172,11 +172,12 @@ def _random_frames(rng, t: int) -> np.ndarray:
 
 def _maze_frames(t: int) -> np.ndarray:
     """(t, 128, 128) event frames of the head sliding forward 2 cm per frame and swaying in
-    the maze with 2 m walls, rendered by the package's DVS (Table A.5)."""
+    the maze with 2 m walls, rendered by the task's DVS (Table A.5; walls with a face,
+    :func:`~snakelab.tasks.wall_following.wall_following_dvs`)."""
     maze = EightMaze()
     world = eight_maze(2.0)
     x, y, yaw = maze.start_pose(1)
-    dvs = DVS()
+    dvs = DVS(wall_following_dvs())
     out = []
     for j in range(t + 1):
         a = yaw + 0.15 * math.sin(0.6 * j)

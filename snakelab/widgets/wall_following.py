@@ -102,8 +102,8 @@ def run_maze(network, wall_height: float = 2.0, *, steps: int | None = None, see
 def render_frames(evaluation: WallFollowingEvaluation, steps) -> np.ndarray:
     """(K, 128, 128, 3) camera frames the DVS saw at the given control steps of a run (the
     maze re-rendered from the recorded head poses, as the task's
-    :func:`~snakelab.tasks.wall_following.wall_following_dvs` renders them: plain walls and
-    floor)."""
+    :func:`~snakelab.tasks.wall_following.wall_following_dvs` renders them: walls with a face,
+    area-sampled, on a plain floor)."""
     rec = evaluation.record
     world = eight_maze(evaluation.wall_height)
     dvs = DVS(WallFollowingParams().dvs)
@@ -393,8 +393,8 @@ def _maze_axes(ax, wall_height: float = 2.0) -> None:
 @dataclass
 class MazeFigure:
     """What :func:`maze_figure` drew: the figure and, by label, the run's (finished, error,
-    length, steps); the length is the track, Table 6.1's
-    (:func:`~snakelab.tasks.wall_following.track_length`)."""
+    length, steps); the length is Table 6.1's, the head's raw path
+    (:data:`~snakelab.tasks.wall_following.TABLE_LENGTH`)."""
 
     figure: object
     rows: dict

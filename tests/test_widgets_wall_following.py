@@ -34,7 +34,12 @@ def run(network):
 
 
 def _counts(frames, n):
-    enc = DVSEncoder(DVSEncoderParams(n_frames=n))
+    # the task's encoder (its normalisation) with n frames
+    from dataclasses import replace
+
+    from snakelab.tasks.wall_following import EventRateEncoder
+
+    enc = DVSEncoder(replace(EventRateEncoder().params, n_frames=n))
     for f in frames:
         enc.add(f)
     return enc

@@ -200,7 +200,9 @@ class StateFigure:
 
 
 def _encode(events: np.ndarray, n_frames: int) -> DVSEncoder:
-    enc = DVSEncoder(DVSEncoderParams(n_frames=n_frames))
+    from snakelab.tasks.wall_following import DEFAULT_ENCODING
+
+    enc = DVSEncoder(DVSEncoderParams(n_frames=n_frames, normalise=DEFAULT_ENCODING))
     for f in events:
         enc.add(f)
     return enc

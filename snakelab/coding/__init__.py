@@ -9,12 +9,13 @@ times in ms (the SNN's units), distances in m, angles in rad.
 
 from snakelab.coding.adapters import EventRateEncoder, MaskEncoder, ProximityInput
 from snakelab.coding.decoder import DecoderParams, SteeringDecoder, bias_to_radius
-from snakelab.coding.encoders import (DVSEncoder, DVSEncoderParams, EventAccumulator,
+from snakelab.coding.encoders import (DVS_NORMALISATIONS, DVSEncoder, DVSEncoderParams,
+                                      EventAccumulator,
                                       ImageRateParams, ProximityEncoder, ProximityEncoderParams,
                                       image_to_rates, proximity_input)
 
 __all__ = ["ImageRateParams", "image_to_rates", "ProximityEncoderParams", "ProximityEncoder",
            "proximity_input", "EventAccumulator", "DVSEncoderParams", "DVSEncoder",
-           "DecoderParams", "SteeringDecoder", "bias_to_radius",
+           "DVS_NORMALISATIONS", "DecoderParams", "SteeringDecoder", "bias_to_radius",
            # the encoders as stages of a controller stack (coding.adapters)
            "EventRateEncoder", "MaskEncoder", "ProximityInput"]

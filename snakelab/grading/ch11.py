@@ -12,7 +12,7 @@ Table A.5; §5.3.3, Fig. 5.6).
      remaining 80×128 summed over 16×16 blocks into 5 rows × 8 columns.
 
 Cases are drawn from fixed seeds; 11.1 includes the eight-shaped maze's own centre line in both
-directions, 11.3 event frames rendered by :class:`snakelab.sim2d.DVS` in the maze. Expected
+directions, 11.3 event frames rendered by :class:`snakelab.sim2d.DVS` in the task's maze. Expected
 answers come from :func:`snakelab.tasks.wall_following.wall_reward` and
 :class:`snakelab.coding.DVSEncoder` at grading time; 11.1's reference is written out here (the
 maze's :class:`~snakelab.sim2d.EightMaze` knows only its own closed centre line) and agrees with
@@ -28,7 +28,7 @@ import numpy as np
 from snakelab.coding import DVSEncoder, DVSEncoderParams
 from snakelab.grading.core import Case, Exercise, close
 from snakelab.sim2d import DVS, EightMaze, eight_maze
-from snakelab.tasks.wall_following import wall_reward
+from snakelab.tasks.wall_following import wall_following_dvs, wall_reward
 
 
 # -- references (with the exercises' signatures) ----------------------------------------------
@@ -61,6 +61,33 @@ def condense_events(frames, k) -> np.ndarray:
     for f in np.asarray(frames):
         enc.add(f)
     return enc.counts()
+
+
+# -- feedback ---------------------------------------------------------------------------------
+def explain_11_1(got, expected, points, polyline):
+    """11.1's feedback for two known mistakes: every sign flipped (the distances right, + on
+    the right of travel) and no sign at all (|d| everywhere); ``None`` for anything else (the
+    usual comparison then speaks)."""
+    g = np.asarray(got, dtype=float)
+    e = np.asarray(expected, dtype=float)
+    if g.shape != e.shape or not np.all(np.isfinite(g)):
+        return None
+    signed = np.abs(e) > 1e-9                          # points on the line have no sign
+    if not signed.any() or not np.allclose(np.abs(g), np.abs(e), rtol=1e-9, atol=1e-9):
+        return None
+    if np.allclose(g[signed], -e[signed], rtol=1e-9, atol=1e-9):
+        return (f"all {int(signed.sum())} signs are flipped: the distances are right, but "
+                f"your + is on the right of the direction of travel",
+                "the sign is that of the cross product (b − a) × (p − a) = "
+                "e_x·(p_y − a_y) − e_y·(p_x − a_x) of the nearest segment a → b: positive "
+                "when p lies on the left; (p − a) × (b − a), or the right-hand normal, gives "
+                "the opposite sign")
+    if np.all(g >= 0):
+        return (f"the distances are right but carry no sign ({int((e < -1e-9).sum())} points "
+                f"lie on the right of travel and need −)",
+                "multiply the distance by the sign of the nearest segment's cross product "
+                "(b − a) × (p − a): + on the left, − on the right")
+    return None
 
 
 # -- cases ------------------------------------------------------------------------------------
@@ -145,11 +172,12 @@ def _random_frames(rng, t: int) -> np.ndarray:
 
 def _maze_frames(t: int) -> np.ndarray:
     """(t, 128, 128) event frames of the head sliding forward 2 cm per frame and swaying in
-    the maze with 2 m walls, rendered by the package's DVS (Table A.5)."""
+    the maze with 2 m walls, rendered by the task's DVS (Table A.5; walls with a face,
+    :func:`~snakelab.tasks.wall_following.wall_following_dvs`)."""
     maze = EightMaze()
     world = eight_maze(2.0)
     x, y, yaw = maze.start_pose(1)
-    dvs = DVS()
+    dvs = DVS(wall_following_dvs())
     out = []
     for j in range(t + 1):
         a = yaw + 0.15 * math.sin(0.6 * j)
@@ -182,6 +210,7 @@ EXERCISES = [
     Exercise(
         id="11.1", title="the signed distance to a polyline centre line", name="signed_distance",
         reference=signed_distance, cases=_cases_11_1, compare=close(1e-9, 1e-9), unit="m",
+        explain=explain_11_1,
         hint="for every segment a→b project the point, clip the projection to the segment "
              "(s in [0, 1]) and measure the gap; take the smallest; its sign is the sign of the "
              "cross product (b − a) × (p − a) of that segment: + on the left of travel"),

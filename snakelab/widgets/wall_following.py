@@ -102,8 +102,8 @@ def run_maze(network, wall_height: float = 2.0, *, steps: int | None = None, see
 def render_frames(evaluation: WallFollowingEvaluation, steps) -> np.ndarray:
     """(K, 128, 128, 3) camera frames the DVS saw at the given control steps of a run (the
     maze re-rendered from the recorded head poses, as the task's
-    :func:`~snakelab.tasks.wall_following.wall_following_dvs` renders them: plain walls and
-    floor)."""
+    :func:`~snakelab.tasks.wall_following.wall_following_dvs` renders them: walls with a face,
+    area-sampled, on a plain floor)."""
     rec = evaluation.record
     world = eight_maze(evaluation.wall_height)
     dvs = DVS(WallFollowingParams().dvs)
@@ -200,7 +200,9 @@ class StateFigure:
 
 
 def _encode(events: np.ndarray, n_frames: int) -> DVSEncoder:
-    enc = DVSEncoder(DVSEncoderParams(n_frames=n_frames))
+    from snakelab.tasks.wall_following import DEFAULT_ENCODING
+
+    enc = DVSEncoder(DVSEncoderParams(n_frames=n_frames, normalise=DEFAULT_ENCODING))
     for f in events:
         enc.add(f)
     return enc
@@ -393,8 +395,8 @@ def _maze_axes(ax, wall_height: float = 2.0) -> None:
 @dataclass
 class MazeFigure:
     """What :func:`maze_figure` drew: the figure and, by label, the run's (finished, error,
-    length, steps); the length is the track, Table 6.1's
-    (:func:`~snakelab.tasks.wall_following.track_length`)."""
+    length, steps); the length is Table 6.1's, the head's raw path
+    (:data:`~snakelab.tasks.wall_following.TABLE_LENGTH`)."""
 
     figure: object
     rows: dict

@@ -20,11 +20,57 @@ import numpy as np
 
 from snakelab import _validate as check
 from snakelab.coding.adapters import EventRateEncoder
-from snakelab.tasks.wall_following.task import PATHWAY, WallFollowing, WallFollowingParams
+from snakelab.tasks.wall_following.task import (DEFAULT_ENCODING, PATHWAY, TABLE_LENGTH,
+                                                WALL_VARIANTS, WallFollowing, WallFollowingParams,
+                                                wall_following_dvs)
 
-__all__ = ["WallFollowingEvaluation", "WallFollowingTraining", "balance_weights",
+__all__ = ["SHIPPED_PLAIN", "WallFollowingEvaluation", "WallFollowingTraining", "balance_weights",
            "evaluate_wall_following", "train_wall_following", "wall_following_baselines",
-           "wall_following_network", "wall_following_stack"]
+           "wall_following_encoder", "wall_following_network", "wall_following_stack",
+           "wall_following_variant"]
+
+#: The shipped network of the ``"plain"`` variant (:data:`~snakelab.tasks.wall_following.task.
+#: WALL_VARIANTS`), a file of :mod:`snakelab.data`: snakelab 0.2's shipped network, trained in the
+#: plain scene with the fixed-scale encoding (data/README.md); load it with
+#: ``snakelab.tasks.load_network("wall-following", snakelab.data.shipped_file(SHIPPED_PLAIN))``.
+SHIPPED_PLAIN = "wall_following_network_plain.npz"
+
+
+def wall_following_encoder(params=None) -> EventRateEncoder:
+    """The task's event encoder: an :class:`~snakelab.coding.EventRateEncoder` with Table A.5's
+    parameters and the task's encoding of the counts (:data:`~snakelab.tasks.wall_following.
+    task.DEFAULT_ENCODING`), or with ``params`` (a :class:`~snakelab.coding.DVSEncoderParams`)."""
+    from snakelab.coding import DVSEncoderParams
+
+    return EventRateEncoder(params if params is not None else
+                            DVSEncoderParams(normalise=DEFAULT_ENCODING))
+
+
+
+
+def wall_following_variant(name: str, **changes):
+    """The task's parameters and a fresh event encoder of the variant ``name``
+    (:data:`WALL_VARIANTS`).
+
+    Args:
+        name: a key of :data:`WALL_VARIANTS`.
+        changes: more :class:`WallFollowingParams` fields (e.g. ``wall_height``).
+
+    Returns:
+        (:class:`WallFollowingParams`, :class:`EventRateEncoder`).
+
+    Raises:
+        ValueError: an unknown variant.
+    """
+    from snakelab.coding import DVSEncoderParams
+
+    if name not in WALL_VARIANTS:
+        raise ValueError(f"name must be one of {tuple(WALL_VARIANTS)}, got {name!r}")
+    scene, encoding = WALL_VARIANTS[name]
+    return (WallFollowingParams(dvs=wall_following_dvs(scene), **changes),
+            EventRateEncoder(DVSEncoderParams(normalise=encoding)))
+
+
 
 
 def wall_following_network(seed: int | np.random.Generator = 0, plastic: bool = True,
@@ -87,12 +133,12 @@ def wall_following_stack(network, *, learn: bool = True, gait=None,
         network: anything with ``step(rates, reward) -> counts`` for 2 outputs (left, right).
         learn: pass the reward to the network (training) or not (evaluation).
         gait: the gait (default :func:`snakelab.tasks.common.tracking_gait`).
-        encoder: the event encoder (default :class:`~snakelab.coding.EventRateEncoder`).
+        encoder: the event encoder (default :func:`wall_following_encoder`, the task's).
     """
     from snakelab.tasks.common import steering_stack
     from snakelab.tasks.stack import Pathway, SteeringDecoderStage
 
-    return steering_stack({PATHWAY: Pathway(encoder or EventRateEncoder(), network,
+    return steering_stack({PATHWAY: Pathway(encoder or wall_following_encoder(), network,
                                             SteeringDecoderStage(), learn=learn)}, gait=gait)
 
 
@@ -151,7 +197,7 @@ def train_wall_following(steps: int = 30_000, seed: int = 0, *,
         network: a network to train further (default a fresh :func:`wall_following_network`).
         weights_every: store the weights every this many steps (≥ 1).
         progress: a progress bar.
-        encoder: the event encoder (default :class:`~snakelab.coding.EventRateEncoder`).
+        encoder: the event encoder (default :func:`wall_following_encoder`, the task's).
         gait: the gait (default the tracking gait).
         until_laps: stop once this many laps were finished in each direction.
     """
@@ -211,8 +257,11 @@ class WallFollowingEvaluation:
         finished: whether the lap was finished; termination: why the run ended.
         mean: mean signed distance to the centre line, m (+ left of travel);
         mean_inner: the same towards the inner wall (Table 6.1's sign);
-        error: mean |distance|, m; length: the track's length (Table 6.1's length,
-        :func:`track_length`), m; head_path: the head's raw path, m; steps; laps: progress.
+        error: mean |distance|, m; length: Table 6.1's "length of the covered track", m, in
+        the reading :data:`~snakelab.tasks.wall_following.task.TABLE_LENGTH` (the head's raw
+        path); steps; laps: progress; head_path: the head's raw path, m; track: the head's path
+        averaged over one gait period (:func:`~snakelab.tasks.wall_following.task.track_length`),
+        m; middle_path: the middle module's path, m.
     """
 
     record: Any
@@ -227,6 +276,8 @@ class WallFollowingEvaluation:
     steps: int
     laps: float
     head_path: float = math.nan
+    track: float = math.nan
+    middle_path: float = math.nan
 
     def row(self) -> dict[str, Any]:
         """Table 6.1's row: mean (thesis's sign: towards the inner wall), error, length,
@@ -274,8 +325,10 @@ def evaluate_wall_following(network, wall_height: float | None = None,
                       seed=check.integer("seed", seed, lo=0))
     rec = env.run(steps=params.max_steps)
     m = rec.metrics
+    length = m["path_length"] if TABLE_LENGTH == "head" else m["track_length"]
     return WallFollowingEvaluation(rec, params.wall_height, direction, bool(m["finished"]),
                                    rec.termination or "step limit", float(m["mean_distance"]),
                                    float(m["mean_inner"]), float(m["mean_abs_distance"]),
-                                   float(m["track_length"]), int(rec.steps), float(m["laps"]),
-                                   float(m["path_length"]))
+                                   float(length), int(rec.steps), float(m["laps"]),
+                                   float(m["path_length"]), float(m["track_length"]),
+                                   float(m["middle_path"]))

@@ -32,14 +32,15 @@ def summarize(result) -> tuple[dict, str]:
 
 def _build(v: dict, eval_steps: int | None = None) -> dict:
     from snakelab.coding import DVSEncoderParams
-    from snakelab.tasks.wall_following import WallFollowingParams, wall_following_network
+    from snakelab.tasks.wall_following import (DEFAULT_ENCODING, WallFollowingParams,
+                                               wall_following_network)
 
     params = replace(WallFollowingParams(), wall_height=v["wall_height"], width=v["width"])
     evaluation = params if eval_steps is None else replace(params, max_steps=eval_steps)
     return {"params": params, "evaluation": evaluation,
             "stdp": replace(wall_following_network(0).stdp, **{k: v[k] for k in STDP_FIELDS}),
-            "encoder": replace(DVSEncoderParams(), max_rate=v["max_rate"],
-                               n_frames=v["n_frames"])}
+            "encoder": replace(DVSEncoderParams(normalise=DEFAULT_ENCODING),
+                               max_rate=v["max_rate"], n_frames=v["n_frames"])}
 
 
 def _run(v: dict, seed: int, steps: int, eval_steps: int | None) -> dict:

@@ -11,10 +11,16 @@ middle, steered by what an event camera on its head sees of the walls.
   height and wall thickness are parameters (:class:`WallFollowingParams`). The centre line runs
   clockwise in the positive direction, so the *inner* wall (the island) is on the right of
   travel in the positive direction and on the left in the negative one.
-- *The scene the DVS sees* (:func:`wall_following_dvs`): plain walls and a plain floor, so
-  that the events come from the walls' edges and corners. The crop removes image rows 80–127
-  (the floor nearer than 0.6 m; the horizon of the level camera is row 64). With the textured
-  scene of the other tasks the network does not learn (docs/conventions.md#wall-following).
+- *The scene the DVS sees* (:func:`wall_following_dvs`): walls with a face (1 m squares,
+  area-sampled so that squares finer than a pixel average out) on a plain floor, so that the
+  events come from the whole face of a wall and the wall's height moves them up and down the
+  frame (Fig. 6.24). The crop removes image rows 80–127 (the floor nearer than 0.6 m; the
+  horizon of the level camera is row 64). The condensed events become rates normalised by
+  the busiest block of the window (:data:`DEFAULT_ENCODING`, "window"): the thesis's "pixel
+  values ... used to excite Poisson neurons to fire with the respective rate" (§6.5.4) read
+  as an image normalised as §6.3.2 normalises the camera's. The plain scene with the fixed
+  scale is the named variant ``"plain"`` (:data:`WALL_VARIANTS`;
+  docs/conventions.md#wall-following).
 - *The gait*: the thesis gives none for this task; the tracking task's
   (:func:`snakelab.tasks.common.tracking_gait`, 0.2 Hz, about 0.46 m/s), at a fixed frequency.
 
@@ -61,8 +67,9 @@ limit.
 **Parameters.** :class:`WallFollowingParams`.
 
 **Metrics** per episode (Table 6.1): the mean signed distance, the mean |d| ("error"), the
-length of the track (:func:`track_length`: the head's path averaged over one gait period; the
-raw head path, wiggle included, is ``path_length``), whether the lap was finished, the steps.
+length of the covered track (the head's raw path, ``path_length``: :data:`TABLE_LENGTH`; the
+path averaged over one gait period is ``track_length``), whether the lap was finished, the
+steps.
 Table 6.1's "mean" counts towards the inner wall as positive (the thesis's sign);
 :attr:`~snakelab.tasks.wall_following.WallFollowingEvaluation.mean_inner` gives it in that
 sign.
@@ -81,12 +88,20 @@ import numpy as np
 from snakelab import _validate as check
 from snakelab.tasks.runner import SceneTask
 
-__all__ = ["PATHWAY", "PLAIN_SHADING_CHANGES", "THESIS_TABLE_6_1", "WallFollowing",
+__all__ = ["DEFAULT_ENCODING", "DEFAULT_SCENE", "FACE_STRIPE", "PATHWAY", "PLAIN_SHADING_CHANGES",
+           "TABLE_LENGTH", "THESIS_TABLE_6_1", "WALL_SCENES", "WALL_VARIANTS", "WallFollowing",
            "WallFollowingParams", "body_width", "check_walls", "track_length",
            "wall_following_dvs", "wall_reward"]
 
 #: Name of the task's pathway (and its reward) in the controller stack.
 PATHWAY = "wall-following"
+
+#: Table 6.1's "length of the covered track" is the head's raw path (``"head"``; the other
+#: reading, ``"head_period"``, averages it over one gait period, :func:`track_length`). On a
+#: lap driven along the centre line (:mod:`snakelab.tasks.wall_following.reference`) the raw head path is
+#: 2–6 % over the 160 m centre line, as the thesis's 169.48 m (mean 0.005 m) is; the averaged
+#: path, the centre of mass's and the middle module's are not (docs/conventions.md#wall-following).
+TABLE_LENGTH = "head"
 
 #: Table 6.1: wall height (m) -> (mean, error, length) in m; the mean counts towards the inner
 #: wall as positive.
@@ -189,9 +204,9 @@ def track_length(xy, window: int) -> float:
     """The length of the track a slithering snake covers, m: the path of its head with the
     gait's lateral oscillation removed — the moving average of the head positions over
     ``window`` control steps (one gait period), its ends joined to the first and the last head
-    position (the average starts and ends half a window inside the path). Table 6.1's
-    lengths, 2–8 % over the 160 m centre line, are of such a track: the raw head path of the
-    slithering snake is 1.3–1.5 times the centre line (docs/conventions.md#wall-following).
+    position (the average starts and ends half a window inside the path). Not Table 6.1's
+    reading (:data:`TABLE_LENGTH`): on a lap along the centre line it comes out 1–3 % short of
+    the 160 m, where the thesis's lap is 6 % over (docs/conventions.md#wall-following).
 
     Args:
         xy: (T, 2) head positions, m, one per control step.
@@ -216,18 +231,42 @@ def track_length(xy, window: int) -> float:
 PLAIN_SHADING_CHANGES = {"texture_step": 0.0, "floor_haze_depth": 1e-9}
 
 
-def wall_following_dvs(plain: bool = True, **changes):
-    """The task's event camera: 128×128 (Table A.5) on the head camera of §6.3, drawing the
-    scene with plain walls and a plain floor (:data:`PLAIN_SHADING_CHANGES`), so that the
-    events come from the walls' edges and corners — what §6.5.2's crop is for ("we mainly focus
-    on the events generated by the walls"). In the textured scene of the other tasks
-    (``plain=False``) the far walls' fine texture flickers in the input row just above the
-    horizon and the floor's checkerboard fires in the rows kept above the crop: a third to a
-    half of the 8×5 inputs saturate, the outputs start near n_max, and R-STDP drives them into
-    a silence it cannot leave (docs/conventions.md#wall-following).
+#: The wall-following scene's wall faces: squares of this size (m) on the walls, area-sampled
+#: (:attr:`~snakelab.sim2d.CameraParams.texture_filter`), on a plain floor.
+FACE_STRIPE = 1.0
+
+#: The scenes the task's event camera can see (:func:`wall_following_dvs`).
+WALL_SCENES = ("faces", "plain", "textured")
+#: The task's scene (docs/conventions.md#wall-following).
+DEFAULT_SCENE = "faces"
+#: The task's encoding of the condensed events (:attr:`snakelab.coding.DVSEncoderParams.
+#: normalise`; docs/conventions.md#wall-following).
+DEFAULT_ENCODING = "window"
+#: Named variants of the scene and the encoding: name -> (scene, encoding). ``"faces"`` is the
+#: task's reading, ``"plain"`` snakelab 0.2's (plain walls, Table A.5's counts on the package's
+#: fixed scale), kept so that R12 shows what the walls' faces and the encoding change.
+WALL_VARIANTS = {"faces": ("faces", "window"), "plain": ("plain", "fixed")}
+
+
+def wall_following_dvs(scene: str | None = None, *, plain: bool | None = None, **changes):
+    """The task's event camera: 128×128 (Table A.5) on the head camera of §6.3, drawing one of
+    :data:`WALL_SCENES` (docs/conventions.md#wall-following):
+
+    - ``"faces"`` (the default, :data:`DEFAULT_SCENE`): walls with a face, squares of :data:`FACE_STRIPE` m, area-sampled
+      so that squares finer than a pixel average out (a still camera sees still walls), on a
+      plain floor. Events come from the whole face of a wall, so the wall's height moves them
+      up and down the frame, as Fig. 6.24 shows ("DVS events in the top of the frame in case
+      of scenario_3 or missing events in the middle area of the frame in case of
+      scenario_0_5", §6.5.6.1).
+    - ``"plain"``: plain walls and a plain floor (:data:`PLAIN_SHADING_CHANGES`): events from
+      the walls' top edges and corners only.
+    - ``"textured"``: the camera's default scene of the other tasks (0.5 m squares, point
+      sampled, the floor's checkerboard): the far walls' squares flicker in the row just above
+      the horizon and saturate the fixed-scale inputs.
 
     Args:
-        plain: plain walls and floor (default) or the camera's textured default scene.
+        scene: one of :data:`WALL_SCENES` (default :data:`DEFAULT_SCENE`).
+        plain: the older switch: ``True`` is ``"plain"``, ``False`` ``"textured"``.
         changes: more :class:`~snakelab.sim2d.DVSSensorParams` fields (e.g. ``threshold``).
     """
     from dataclasses import replace
@@ -235,9 +274,22 @@ def wall_following_dvs(plain: bool = True, **changes):
     from snakelab.sim2d import CameraParams, DVSSensorParams
     from snakelab.sim2d.camera import Shading
 
-    if not isinstance(plain, bool):
-        raise TypeError(f"plain must be a bool, got {plain!r}")
-    camera = CameraParams(shading=Shading(**PLAIN_SHADING_CHANGES)) if plain else CameraParams()
+    if plain is not None:
+        if not isinstance(plain, bool):
+            raise TypeError(f"plain must be a bool, got {plain!r}")
+        if scene is not None:
+            raise ValueError(f"give scene or plain, not both (scene={scene!r}, plain={plain!r})")
+        scene = "plain" if plain else "textured"
+    scene = DEFAULT_SCENE if scene is None else scene
+    if scene not in WALL_SCENES:
+        raise ValueError(f"scene must be one of {WALL_SCENES}, got {scene!r}")
+    if scene == "plain":
+        camera = CameraParams(shading=Shading(**PLAIN_SHADING_CHANGES))
+    elif scene == "faces":
+        camera = CameraParams(shading=Shading(floor_haze_depth=PLAIN_SHADING_CHANGES[
+            "floor_haze_depth"]), stripe=FACE_STRIPE, texture_filter="area")
+    else:
+        camera = CameraParams()
     params = DVSSensorParams(camera=camera)
     return replace(params, **changes) if changes else params
 
@@ -261,8 +313,8 @@ class WallFollowingParams:
         stall_steps: an episode ends when the head progressed less than 1 m along the centre
             line in this many steps (600 = 30 s).
         control_period: s (Table A.2: 0.05).
-        dvs: the event camera (128×128, Table A.5; default :func:`wall_following_dvs`: plain
-            walls and a plain floor, docs/conventions.md#wall-following).
+        dvs: the event camera (128×128, Table A.5; default :func:`wall_following_dvs`: walls
+            with a face on a plain floor, docs/conventions.md#wall-following).
     """
 
     wall_height: float = 2.0
@@ -408,13 +460,19 @@ class WallFollowing(SceneTask):
         self.dvs.reset()
         xy = np.asarray(world.snake.head_pose[:2])
         self._stats = dict(sum_d=0.0, sum_abs=0.0, n=0, path=0.0, last_xy=xy.copy(),
+                           middle_path=0.0, last_mid=None,
                            p_last=float(self.maze.progress(xy, self._direction)), laps=0.0,
                            best=0.0, stall_ref=(0, 0.0), d=[], xy=[])
         return world
 
     def __repr__(self) -> str:
-        return (f"WallFollowing(params={self.params!r}, direction={self._direction:+d}, "
-                f"episodes_started={self.episodes_started})")
+        p = self.params
+        scene = next((k for k in WALL_SCENES if wall_following_dvs(k) == p.dvs), "custom")
+        return (f"WallFollowing(wall_height={p.wall_height:g} m, {len(self.maze.vertices)} "
+                f"segments of {p.segment:g} m, turn {math.degrees(p.turn):g}°, width "
+                f"{p.width:g} m, centre line {self.maze.length:g} m, direction "
+                f"{self._direction:+d}{' alternating' if p.alternate else ''}, scene {scene!r}, "
+                f"episodes started {self.episodes_started})")
 
     # -- reading ------------------------------------------------------------------------------
     def observe(self, body) -> dict[str, Any]:
@@ -450,8 +508,9 @@ class WallFollowing(SceneTask):
     def metrics(self, record, body) -> dict[str, Any]:
         """Per episode: ``mean_distance`` and ``mean_abs_distance`` (m, d + left of travel),
         ``mean_inner`` (m, the mean towards the inner wall, Table 6.1's sign),
-        ``path_length`` (m, the head's path, wiggle included), ``track_length`` (m, Table 6.1's
-        length: :func:`track_length` of the head's path over one gait period),
+        ``path_length`` (m, the head's path, wiggle included: Table 6.1's length,
+        :data:`TABLE_LENGTH`), ``track_length`` (m, :func:`track_length` of the head's path
+        over one gait period), ``middle_path`` (m, the middle module's path),
         ``finished`` (the lap), ``laps`` (progress, unwrapped), ``direction``, ``steps`` and
         ``distance`` (d at every control step)."""
         st = self._stats
@@ -459,6 +518,7 @@ class WallFollowing(SceneTask):
         mean = st["sum_d"] / n if st["n"] else math.nan
         return {"mean_distance": mean, "mean_abs_distance": st["sum_abs"] / n if st["n"] else math.nan,
                 "mean_inner": -self._direction * mean, "path_length": st["path"],
+                "middle_path": st["middle_path"],
                 "track_length": track_length(np.asarray(st["xy"]).reshape(-1, 2),
                                              self.track_window),
                 "finished": record.termination == "lap finished", "laps": st["laps"],
@@ -475,6 +535,10 @@ class WallFollowing(SceneTask):
         st["best"] = max(st["best"], st["laps"])
         st["path"] += float(np.hypot(*(xy - st["last_xy"])))
         st["last_xy"] = xy.copy()
+        mid = body.world.snake.positions[(self._module[1] - 1) // 2]
+        if st["last_mid"] is not None:
+            st["middle_path"] += float(np.hypot(*(mid - st["last_mid"])))
+        st["last_mid"] = mid
         st["sum_d"] += d
         st["sum_abs"] += abs(d)
         st["n"] += 1

@@ -273,6 +273,33 @@ def test_compiled_integration_is_bit_identical_to_numpy(n, mu, method):
     assert np.array_equal(a.y, b.y)
 
 
+@pytest.mark.parametrize("method", ["rk4", "euler"])
+def test_fused_advance_and_read_is_bit_identical_to_advance_then_read(method):
+    # _advance_and_read (one compiled call) = advance, then _output_and_rate, then the largest
+    # |x_i| beyond the first; the numpy fallback gives the same
+    cmd = CPGCommand(frequency=2.5, phase_lag=0.7, amplitude=0.4, bias=-0.1)
+    a, b, c = (GradientCPG(6, cmd, start="rest", method=method) for _ in range(3))
+    c._compiled = False
+    for k in range(200):
+        if k == 80:
+            for cpg in (a, b, c):
+                cpg.set_command(bias=0.3, amplitude=1.2)
+        t = 0.005 * (k + 1) + (0.0 if k % 7 else 0.0)
+        x, rate, worst = a._advance_and_read(t, 0.005)
+        b.advance(t, 0.005)
+        xb, rb = b._output_and_rate()
+        xc, rc, wc = c._advance_and_read(t, 0.005)
+        assert a.t == b.t == c.t and np.array_equal(a.y, b.y) and np.array_equal(a.y, c.y)
+        assert np.array_equal(x, xb) and np.array_equal(rate, rb)
+        np.testing.assert_allclose(xc, xb, rtol=0, atol=1e-15)
+        assert worst == np.abs(xb[1:]).max()
+        np.testing.assert_allclose(wc, worst, rtol=0, atol=1e-15)
+    x, _, _ = a._advance_and_read(a.t, 0.005)            # no time to go: read out only
+    assert np.array_equal(x, b._output_and_rate()[0])
+    with pytest.raises(ValueError, match="before"):
+        a._advance_and_read(a.t - 1.0, 0.005)
+
+
 def test_subclass_with_its_own_rhs_keeps_numpy_integration():
     class Slower(GradientCPG):
         def rhs(self, y):

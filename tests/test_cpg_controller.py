@@ -209,3 +209,34 @@ def test_command_from_gait_profile_follows_the_gait():
     b = command_from_gait(SlitheringParams(p_head=0.5))
     assert a.profile[0] == pytest.approx(0.3) and b.profile[0] == pytest.approx(0.5)
     assert a.profile[-1] == b.profile[-1] == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize("head_compensation", [False, True])
+def test_targets_equal_the_reference_read_out_and_clip(head_compensation):
+    # targets() reads the CPG in one fused call and tests for clipping by the largest |x_i|:
+    # the same numbers as advance, the read-out, head compensation and np.clip, clipping included
+    p = SlitheringParams(amplitude=math.radians(60), bias=math.radians(25),
+                         head_compensation=head_compensation)
+    ctrl, ref = CPGController(p, start="steady"), CPGController(p, start="steady")
+    clipped = 0
+    for k, t in enumerate(np.arange(0.005, 4.0, 0.005)):
+        if k == 200:                  # a switch, and amplitudes pushed beyond the limit
+            for c in (ctrl, ref):
+                c.params = p.with_(amplitude=math.radians(10), bias=math.radians(-70))
+                c.cpg.y[1, ::2] += 1.0
+        x, rate = ctrl.targets(float(t))
+        if ref._transition is not None:
+            ref._apply_transition(float(t))
+        ref.cpg.advance(float(t), ref.max_step)
+        xr, rr = ref.cpg._output_and_rate()
+        if ref._g is not None:
+            xr[0] = ref._g @ xr[1:]
+            rr[0] = ref._g @ rr[1:]
+        lim = p.joint_limit
+        over = np.abs(xr) > lim
+        if over.any():
+            clipped += 1
+            xr = np.clip(xr, -lim, lim)
+            rr[over] = 0.0
+        assert np.array_equal(x, xr) and np.array_equal(rate, rr)
+    assert clipped > 50                                   # the clip was exercised

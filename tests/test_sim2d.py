@@ -187,6 +187,45 @@ def test_batch_step_in_a_world_with_walls_is_bit_identical_and_keeps_them_still(
     assert static.torque == 0.0
 
 
+def test_direct_batch_calls_give_the_public_batch_api_s_numbers(monkeypatch):
+    # the batch calls made once (_BatchIO) read and write the same records as pymunk.batch's
+    # get_space_bodies/set_space_bodies: the same trajectory bit for bit, alone and in a world
+    # with walls (the static body's record), and after the space changed under a bound snake
+    import pymunk
+
+    from snakelab.sim2d import World
+    from snakelab.sim2d import snake as snake_module
+
+    if not snake_module._DIRECT:
+        pytest.skip("this pymunk has no Buffer._float_arr: the public batch API is used")
+
+    def walled():
+        w = World()
+        w.add_wall([(-4.0, 0.9), (4.0, 0.9)], height=1.0)
+        w.add_cylinder((-2.0, -1.0), radius=0.3)
+        return w.add_snake(head_pose=(0.0, 0.0, 0.5))
+
+    def run(make):
+        sim = make()
+        a = _drive(sim, 300)
+        extra = pymunk.Body(1.0, 1.0)
+        sim.space.add(extra)                              # per-body access while it is there
+        _drive(sim, 50)
+        sim.space.remove(extra)                           # bound again, new records
+        return sim, _drive(sim, 300), a
+
+    for make in (Snake2D, walled):
+        fast, rec, first = run(make)
+        assert fast._io is not None and fast._bound is not None
+        monkeypatch.setattr(snake_module, "_DIRECT", False)
+        slow, ref, ref_first = run(make)
+        monkeypatch.setattr(snake_module, "_DIRECT", True)
+        assert slow._io is None
+        assert np.array_equal(first.positions, ref_first.positions)
+        for field in ("positions", "yaw", "joint_angles", "commanded", "torques"):
+            assert np.array_equal(getattr(rec, field), getattr(ref, field)), field
+
+
 def test_snake_copies_and_pickles():
     import copy
     import pickle

@@ -227,15 +227,14 @@ class CPGController:
         """
         if self._transition is not None:
             self._apply_transition(t)
-        self.cpg.advance(t, self.max_step)
-        x, rate = self.cpg._output_and_rate()
+        x, rate, worst = self.cpg._advance_and_read(t, self.max_step)   # worst: max |x_i|, i ≥ 1
         if self._g is not None:
             src = x if measured is None or self.compensation_source == "command" else measured
             x[0] = self._g @ np.asarray(src)[1:]
             rate[0] = self._g @ rate[1:]
         lim = self._params.joint_limit
-        clipped = np.abs(x) > lim
-        if clipped.any():
+        if worst > lim or abs(x[0]) > lim:              # some |x_i| > lim: clip those
+            clipped = np.abs(x) > lim
             x = np.clip(x, -lim, lim)
             rate[clipped] = 0.0
         return x, rate

@@ -278,6 +278,16 @@ class ChainCPG:
         step; subclasses may compute them together)."""
         return self.output(), self.output_rate()
 
+    def _advance_and_read(self, t: float, max_step: float) -> tuple[np.ndarray, np.ndarray, float]:
+        """:meth:`advance` to ``t``, then (output, rate, max |x_i| over i ≥ 1) in one call (a
+        closed loop's gait controller makes these at every physics step; subclasses may fuse
+        them). The maximum lets the caller test for clipping without another pass."""
+        self.advance(t, max_step)
+        x, rate = self._output_and_rate()
+        tail = np.abs(x[1:])
+        tail = tail[~np.isnan(tail)]                    # a NaN counts as not beyond any limit
+        return x, rate, float(tail.max()) if tail.size else 0.0
+
     @property
     def phases(self) -> np.ndarray:
         return self._readout(self.y, None)[2]

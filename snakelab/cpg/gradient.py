@@ -128,10 +128,14 @@ def _integrate(y, h, steps, rk4, coef, work, out):  # pragma: no cover - compile
 @_jit
 def _output_and_rate(y, coef, x, rate):  # pragma: no cover - compiled
     """x = c + r·sin φ and ẋ = ċ + ṙ·sin φ + r·φ̇·cos φ (φ̇ from the right-hand side), as
-    :meth:`PhaseAmplitudeChain._readout` computes them."""
+    :meth:`PhaseAmplitudeChain._readout` computes them.
+
+    Returns:
+        max |x_i| over i ≥ 1 (0 for n = 1; a NaN does not count), for a caller that clips."""
     n = y.shape[1]
     e = 0.0
     prev = 0.0
+    worst = 0.0
     for i in range(n):
         if i < n - 1:
             e = coef[_MU_EDGE, i] * ((y[0, i] - y[0, i + 1]) - coef[_THETA, i])
@@ -146,6 +150,18 @@ def _output_and_rate(y, coef, x, rate):  # pragma: no cover - compiled
         s = math.sin(y[0, i])
         x[i] = y[3, i] + y[1, i] * s
         rate[i] = (y[4, i] + y[2, i] * s) + y[1, i] * dphi * math.cos(y[0, i])
+        if i >= 1 and abs(x[i]) > worst:
+            worst = abs(x[i])
+    return worst
+
+
+@_jit
+def _advance_and_read(y, h, steps, rk4, coef, work, out, x, rate):  # pragma: no cover - compiled
+    """:func:`_integrate` into ``out``, then :func:`_output_and_rate` of ``out``: one call
+    instead of two (a closed loop makes both at every physics step). Returns what
+    :func:`_output_and_rate` returns."""
+    _integrate(y, h, steps, rk4, coef, work, out)
+    return _output_and_rate(out, coef, x, rate)
 
 
 def incidence_matrix(n: int) -> np.ndarray:
@@ -267,6 +283,28 @@ class GradientCPG(PhaseAmplitudeChain):
         x, rate = np.empty(self.n), np.empty(self.n)
         _output_and_rate(np.asarray(self.y, dtype=float), self._coef, x, rate)
         return x, rate
+
+    def _advance_and_read(self, t: float, max_step: float) -> tuple[np.ndarray, np.ndarray, float]:
+        if not self._compiled or self.method not in ("rk4", "euler"):
+            return super()._advance_and_read(t, max_step)
+        if type(max_step) is not float or not 0.0 < max_step < math.inf:
+            max_step = check.real("max_step", max_step, 0.0, lo_open=True, unit="s")
+        if type(t) is not float or not math.isfinite(t):
+            t = check.real("t", t, unit="s")
+        span = t - self.t
+        if span < -1e-12:
+            raise ValueError(f"t must not lie before the CPG's time {self.t:.6g} s, got {t!r}")
+        x, rate = np.empty(self.n), np.empty(self.n)
+        if span <= 1e-12:
+            worst = _output_and_rate(np.asarray(self.y, dtype=float), self._coef, x, rate)
+            return x, rate, worst
+        k = max(1, math.ceil(span / max_step - 1e-9))
+        out = np.empty((5, self.n))
+        worst = _advance_and_read(np.asarray(self.y, dtype=float), span / k, k,
+                                  self.method == "rk4", self._coef, self._work, out, x, rate)
+        self.y = out
+        self.t = float(t)
+        return x, rate, worst
 
     def _initial_state(self, phases: np.ndarray, steady: bool) -> np.ndarray:
         y = np.zeros((5, self.n))

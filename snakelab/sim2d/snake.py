@@ -68,10 +68,72 @@ _G_STRIDE, _G_ANGLE, _G_POS, _G_W = (_GET_LAYOUT.float_stride, _GET_LAYOUT[_F.AN
 _S_STRIDE, _S_POS, _S_TAU = (_SET_LAYOUT.float_stride, _SET_LAYOUT[_F.POSITION][0],
                              _SET_LAYOUT[_F.TORQUE][0])
 
+try:  # the C entry points behind pymunk.batch, to skip its per-call set-up (see _BatchIO)
+    from pymunk._chipmunk import ffi as _ffi
+    from pymunk._chipmunk import lib as _lib
+
+    _GET_FN = _ffi.addressof(_lib, "pmSpaceBodyGetIteratorFuncBatched")
+    _SET_FN = _ffi.addressof(_lib, "pmSpaceBodySetIteratorFuncBatched")
+    _ID_SIZE = _ffi.sizeof("uintptr_t")
+    _FLOAT_SIZE = _ffi.sizeof("cpFloat")
+    _DIRECT = _FLOAT_SIZE == 8 and hasattr(_batch.Buffer(), "_float_arr")
+except (ImportError, AttributeError):  # pragma: no cover - another pymunk: the public batch API
+    _DIRECT = False
+
+
+class _BatchIO:
+    """The two batch calls of one step (``get_space_bodies`` into ``get``, ``set_space_bodies``
+    from ``put``) with their C records made once, not at every call.
+
+    ``pymunk.batch`` builds a ``pmBatchedData`` record and looks up the iterator function at
+    every call (a few µs in Python, more than the solver's step of the bare snake takes in C);
+    this does the same C calls with both made once. The float records of ``get`` are read as
+    a numpy view that is made again only when pymunk has moved its array (it grows it when
+    the space gains bodies). Used only with the pymunk it was written for (its ``Buffer``
+    keeps ``_float_arr``/``_int_arr``); otherwise :class:`Snake2D` calls ``pymunk.batch``.
+    """
+
+    def __init__(self, get: "_batch.Buffer", put: "_batch.Buffer") -> None:
+        self.get_floats, self.get_ints = get._float_arr, get._int_arr
+        self.get_data = _ffi.new("pmBatchedData *")
+        self.get_data.fields = _GET.value
+        self.get_data.floatArray = self.get_floats
+        self.get_data.intArray = self.get_ints
+        self.put_floats = put._float_arr
+        self.put_data = _ffi.new("pmBatchedData *")
+        self.put_data.fields = _SET.value
+        self.put_data.floatArray = self.put_floats
+        self.put_data.intArray = put._int_arr
+        self._buffers = (get, put)                 # the arrays above live as long as these
+        self._at = (0, -1)
+        self._view = np.zeros(0)
+
+    def read(self, space) -> tuple[bytes, np.ndarray]:
+        """(body ids as bytes, float records) of every body of ``space``, as pymunk.batch
+        returns them (the float view is overwritten by the next read)."""
+        floats, ints = self.get_floats, self.get_ints
+        floats.num = 0
+        ints.num = 0
+        _lib.cpSpaceEachBody(space._space, _GET_FN, self.get_data)
+        at = (int(_ffi.cast("uintptr_t", floats.arr)), floats.num)
+        if at != self._at:
+            self._view = np.frombuffer(_ffi.buffer(floats.arr, _FLOAT_SIZE * floats.num),
+                                       dtype=float)
+            self._at = at
+        return _ffi.buffer(ints.arr, _ID_SIZE * ints.num)[:], self._view
+
+    def write(self, space) -> None:
+        """``set_space_bodies`` with the records of ``put``."""
+        floats = self.put_floats
+        n = floats.num
+        floats.num = 0
+        _lib.cpSpaceEachBody(space._space, _SET_FN, self.put_data)
+        floats.num = n
+
 
 @_jit
 def _servo_torques(state, rows, anchor_rows, tgt, ff, dt, kp, kd, scale, max_speed, torque_limit,
-                   limit, tau, out):  # pragma: no cover - compiled
+                   limit, tau, out, static_row, static_torque):  # pragma: no cover - compiled
     """The servo torques of one step, written into pymunk's batch records.
 
     Element by element, in this order of operations (the array formulas of
@@ -89,6 +151,8 @@ def _servo_torques(state, rows, anchor_rows, tgt, ff, dt, kp, kd, scale, max_spe
         tgt, ff: commanded angles (rad) and rates (rad/s), (N,).
         tau: out, the joint torques, (N,).
         out: out, the float records for ``set_space_bodies`` (x, y, torque per body).
+        static_row: record index of the space's static body (−1: none), whose record is
+            written as it is: its position read this step and ``static_torque``.
 
     Returns:
         0, or 1 when a target is not finite or beyond ±(limit + 1e-9), 2 when a rate is not
@@ -126,6 +190,12 @@ def _servo_torques(state, rows, anchor_rows, tgt, ff, dt, kp, kd, scale, max_spe
         out[dst + _S_POS] = x
         out[dst + _S_POS + 1] = y
         out[dst + _S_TAU] = 0.0
+    if static_row >= 0:
+        src = static_row * _G_STRIDE + _G_POS
+        dst = static_row * _S_STRIDE
+        out[dst + _S_POS] = state[src]
+        out[dst + _S_POS + 1] = state[src + 1]
+        out[dst + _S_TAU] = static_torque
     return 0
 
 
@@ -270,6 +340,7 @@ class Snake2D:
         self._yaw_prev = np.array([b.angle for b in self.modules])
         self._zero_rates = np.zeros(p.n_joints)
         self._get_buf = _batch.Buffer()
+        self._io: _BatchIO | None = None          # the batch calls made once (when bound)
         self._bound: bytes | None = None          # body ids in batch order, when bound
         self._unbound: bytes | None = None        # ids of a space batch access does not fit
         self._batch_state()
@@ -353,38 +424,41 @@ class Snake2D:
         self._set_arr = np.zeros(len(order) * _S_STRIDE)
         self._set_buf = _batch.Buffer()
         self._set_buf.set_float_buf(self._set_arr)
+        if _DIRECT:
+            self._io = _BatchIO(self._get_buf, self._set_buf)
         self._bound, self._unbound = ids, None
 
-    def _keep_static(self, state: np.ndarray) -> None:
-        """Write the static body's record as it is (position read this step, its torque)."""
-        k = self._static_row
-        src, dst = k * _G_STRIDE + _G_POS, k * _S_STRIDE
-        out = self._set_arr
-        out[dst + _S_POS] = state[src]
-        out[dst + _S_POS + 1] = state[src + 1]
-        out[dst + _S_TAU] = self.space.static_body.torque
+    def _static_torque(self) -> float:
+        """The torque of the space's static body (its batch record is written back as it is)."""
+        return self.space.static_body.torque if self._static_row >= 0 else 0.0
 
     def _batch_state(self) -> np.ndarray | None:
         """The batch records (angle, x, y, w per body) now, or ``None`` when batch access does
         not apply (the space holds other bodies than the snake's and its static body)."""
-        buf = self._get_buf
-        buf.clear()
-        _batch.get_space_bodies(self.space, _GET, buf)
-        ids = bytes(buf.int_buf())
+        io = self._io
+        if io is not None:
+            ids, state = io.read(self.space)
+        else:
+            buf = self._get_buf
+            buf.clear()
+            _batch.get_space_bodies(self.space, _GET, buf)
+            ids, state = bytes(buf.int_buf()), None
         if ids != self._bound:
             if ids == self._unbound:
                 return None
             self._bind_batch(ids)
             if self._bound is None:
                 return None
-        return np.frombuffer(buf.float_buf(), dtype=float)
+        if state is None:
+            state = np.frombuffer(self._get_buf.float_buf(), dtype=float)
+        return state
 
     def __getstate__(self) -> dict:
         # pymunk's batch buffers do not pickle or copy: the copy binds anew at its first step
         state = self.__dict__.copy()
         for key in ("_get_buf", "_set_buf", "_set_arr"):
             state.pop(key, None)
-        state["_bound"] = state["_unbound"] = None
+        state["_bound"] = state["_unbound"] = state["_io"] = None
         return state
 
     def __setstate__(self, state: dict) -> None:
@@ -461,13 +535,15 @@ class Snake2D:
         tau = np.empty(n)
         status = _servo_torques(state, self._rows, self._anchor_rows, tgt, ff, p.dt, p.servo_kp,
                                 p.servo_kd, self._spd_scale, p.servo_max_speed, p.torque_limit,
-                                p.joint_limit, tau, self._set_arr)
+                                p.joint_limit, tau, self._set_arr, self._static_row,
+                                self._static_torque())
         if status:                       # bad commands: nothing written, raise the full message
             self._step_bodies(tgt, ff, rates)
             return
-        if self._static_row >= 0:
-            self._keep_static(state)
-        _batch.set_space_bodies(self.space, _SET, self._set_buf)
+        if self._io is not None:
+            self._io.write(self.space)
+        else:
+            _batch.set_space_bodies(self.space, _SET, self._set_buf)
         self._advance(tgt, tau)
 
     def _check_commands(self, tgt, ff, rates) -> np.ndarray:

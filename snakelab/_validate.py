@@ -16,9 +16,12 @@ import numpy as np
 def real(name: str, value, lo: float = -math.inf, hi: float = math.inf, *,
          lo_open: bool = False, hi_open: bool = False, unit: str = "") -> float:
     """Return ``value`` as a float after checking that it is a finite number in range."""
-    if isinstance(value, bool) or not isinstance(value, Real | np.floating | np.integer):
+    if type(value) is float:                # the common case first (the ABC check costs more)
+        v = value
+    elif isinstance(value, bool) or not isinstance(value, Real | np.floating | np.integer):
         raise TypeError(f"{name} must be a real number, got {value!r} ({type(value).__name__})")
-    v = float(value)
+    else:
+        v = float(value)
     if not math.isfinite(v):
         raise ValueError(f"{name} must be finite, got {value!r}")
     below = v <= lo if lo_open else v < lo
@@ -55,7 +58,7 @@ def array(name: str, value, shape: tuple[int | None, ...] | None = None) -> np.n
             want = "(" + ", ".join("any" if s is None else str(s) for s in shape)
             want += ",)" if len(shape) == 1 else ")"
             raise ValueError(f"{name} must have shape {want}, got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
+    if not np.isfinite(arr).all():
         raise ValueError(f"{name} must contain only finite numbers, got {arr!r}")
     return arr
 

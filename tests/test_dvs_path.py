@@ -14,7 +14,7 @@ import pytest
 
 from snakelab.coding import DVSEncoder
 from snakelab.sim2d import (DVS, Camera, CameraParams, DVSSensorParams, EightMaze, World,
-                            log_intensity, luminance)
+                            log_intensity, luminance, red_mask)
 from snakelab.sim2d import _render
 from snakelab.sim2d.scenes import eight_maze
 from snakelab.tasks.scenes import obstacle_training, tracking_arena, two_rooms
@@ -272,3 +272,26 @@ def test_maze_one_point_memo_gives_the_search_result():
         assert np.array_equal(maze.progress(p, -1), fresh.progress(p[None], -1)[0])
         assert np.array_equal(maze.progress(tuple(p)), fresh.progress(p[None])[0])
         assert maze.signed_distance(p).shape == () and maze.signed_distance(p[None]).shape == (1,)
+
+
+@needs_numba
+@pytest.mark.parametrize("params", [CameraParams(), CameraParams(width=33, height=17, fov=2.0,
+                                                                 mount_height=0.6)])
+def test_the_ball_s_kernel_draws_the_numpy_pixels(params, numpy_path):
+    # poses that look at the ball from 0.25 to 4 m, the ball off-centre, cut by the border or
+    # behind a wall: the compiled ball (_render.ball) gives the numpy code's image and depth
+    rng = np.random.default_rng(11)
+    cam = Camera(params)
+    for world in (tracking_arena(), obstacle_training()):
+        world.update_target(3.0)
+        bx, by = world.target_xy
+        seen = 0
+        for _ in range(60):
+            dist, bearing = rng.uniform(0.25, 4.0), rng.uniform(-np.pi, np.pi)
+            x, y = bx - dist * np.cos(bearing), by - dist * np.sin(bearing)
+            pose = (x, y, bearing + rng.uniform(-0.6, 0.6))
+            img, depth = cam.render(world, pose), cam.last_depth.copy()
+            ref = numpy_path(lambda: cam.render(world, pose))
+            assert np.array_equal(img, ref) and np.array_equal(depth, cam.last_depth), pose
+            seen += bool(red_mask(img).any())
+        assert seen > 30                                  # the ball was drawn in most frames

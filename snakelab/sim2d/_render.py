@@ -23,8 +23,9 @@ Every product, sum and rounding is done in the order and precision of the numpy 
 results are bit-identical (``tests/test_dvs_path.py`` compares them on many scenes and
 poses). The transcendental functions (the fog's ``exp``, a cylinder's ``arctan2`` and ``cos``,
 the DVS's ``log``) stay in numpy, on arrays of the numpy code's shapes: their implementations
-can differ from the C library's in the last bit. The ball is drawn by the numpy code after the
-kernels.
+can differ from the C library's in the last bit.
+
+- :func:`ball`: the target ball over the frame (its box computed in Python, as before).
 
 :data:`FAST` says whether the camera uses these kernels: only when numba compiles them
 (``ENGINE == "numba"``); interpreted, they would be far slower than numpy. Tests set it to
@@ -41,7 +42,7 @@ from snakelab._jit import ENGINE
 from snakelab._jit import inline as _inline
 from snakelab._jit import jit as _jit
 
-__all__ = ["FAST", "fill_frame", "fog_exponent", "polarity", "segment_layers"]
+__all__ = ["FAST", "ball", "fill_frame", "fog_exponent", "polarity", "segment_layers"]
 
 #: Use the compiled kernels (only when numba is installed); ``False``: the numpy code.
 FAST = ENGINE == "numba"
@@ -256,6 +257,40 @@ def fill_frame(cx, cy, dx, dy, row_slope, n, depth_l, coord_l, index_l, fog, fog
                 img[v, w, 2] = b
             if want_lum:
                 lum[v, w] = r * l0 + g * l1 + b * l2
+
+
+@_jit
+def ball(P0, P1, P2, q, r, col_slope, row_slope, u0, u1, v0, v1, light, color, ambient, diffuse,
+         img, depth):  # pragma: no cover - compiled
+    """Draw the target ball into ``img`` and ``depth`` where it is nearer than what is there,
+    as ``Camera._ball``'s numpy code does on the box (rows v0:v1, columns u0:u1).
+
+    Per pixel with column slope a and row slope b: dd = 1 + a² + b², dp = P₀ + a·P₁ + b·P₂,
+    disc = dp² − dd·q (q = |P|² − r²); a hit where disc > 0 at t = (dp − √disc)/dd, drawn when
+    0 < t < depth; the Lambert shade of its normal ((t, t·a, t·b) − P)/r against ``light``
+    (n·light summed in the order of its three terms, clipped to [0, 1]) times the float32
+    ``color``. Returns the number of pixels drawn."""
+    drawn = 0
+    for v in range(v0, v1):
+        b = row_slope[v]
+        for u in range(u0, u1):
+            a = col_slope[u]
+            dd = 1.0 + a * a + b * b
+            dp = P0 + a * P1 + b * P2
+            disc = dp * dp - dd * q
+            if not disc > 0:
+                continue
+            t = (dp - math.sqrt(disc)) / dd
+            if not (t > 0 and t < depth[v, u]):
+                continue
+            lam = ((t - P0) / r * light[0] + (t * a - P1) / r * light[1]) + (t * b - P2) / r * light[2]
+            lam = min(max(lam, 0.0), 1.0)
+            shade = ambient + diffuse * lam
+            for k in range(3):
+                img[v, u, k] = np.float64(color[k]) * shade
+            depth[v, u] = t
+            drawn += 1
+    return drawn
 
 
 @_jit

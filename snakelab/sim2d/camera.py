@@ -215,6 +215,9 @@ class Camera:
         self._compiled = all(type(v) in (int, float, np.float64) for v in (
             p.mount_height, p.max_depth, p.stripe, p.cap, sh.fog_floor, sh.fog_distance,
             sh.texture_low, sh.texture_step, sh.cap_brightness))
+        self._ball_compiled = (all(type(v) in (int, float, np.float64) for v in (
+            p.mount_height, sh.ball_ambient, sh.ball_diffuse))
+            and self._ball_light.dtype == np.float64 and self._ball_light.shape == (3,))
 
     # -- geometry ----------------------------------------------------------------------------
     def optical_centre(self, pose) -> tuple[float, float, float]:
@@ -455,14 +458,15 @@ class Camera:
         (bx, by), r, bz, color = target
         rx, ry = bx - cx, by - cy
         P = np.array([c * rx + s * ry, -s * rx + c * ry, bz - p.mount_height])  # fwd, left, up
+        pp = P @ P
         if P[0] <= r:
-            if P[0] <= -r or P @ P <= r * r:
+            if P[0] <= -r or pp <= r * r:
                 return                                                 # behind, or camera inside
             u0, u1, v0, v1 = 0, p.width, 0, p.height
         else:
             # bounding box of the sphere's image (angular radius asin(r/|P|), with a margin)
             f = p.focal
-            half = r / math.sqrt(max(P @ P - r * r, 1e-12)) * 1.2
+            half = r / math.sqrt(max(pp - r * r, 1e-12)) * 1.2
             zc = P[0]
             au, bv = P[1] / zc, P[2] / zc
             ext = half * (1 + au * au + bv * bv) ** 0.5 * (1 + half)
@@ -472,11 +476,17 @@ class Camera:
             v1 = min(p.height, int(math.ceil(p.height / 2 - f * (bv - ext))) + 1)
             if u0 >= u1 or v0 >= v1:
                 return
+        if _kernels.FAST and self._ball_compiled and type(r) is float:
+            _kernels.ball(float(P[0]), float(P[1]), float(P[2]), float(pp - r * r), r,
+                          self.col_slope, self.row_slope, u0, u1, v0, v1, self._ball_light,
+                          np.asarray(color, np.float32), float(sh.ball_ambient),
+                          float(sh.ball_diffuse), img, depth)
+            return
         A = self.col_slope[None, u0:u1]
         B = self.row_slope[v0:v1, None]
         dd = 1.0 + A * A + B * B
         dp = P[0] + A * P[1] + B * P[2]
-        disc = dp * dp - dd * (P @ P - r * r)
+        disc = dp * dp - dd * (pp - r * r)
         inside = disc > 0
         if not inside.any():
             return

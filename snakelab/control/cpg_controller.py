@@ -78,7 +78,7 @@ def command_from_gait(params: SlitheringParams) -> CPGCommand:
 def _profile(p_head: float, p_tail: float, n_joints: int) -> tuple[float, ...]:
     """:func:`snakelab.gait.serpentine.body_profile` as a tuple, remembered: a closed loop
     assigns new gait parameters every control step, mostly with the same profile."""
-    return tuple(body_profile(p_head, p_tail, n_joints))
+    return tuple(float(v) for v in body_profile(p_head, p_tail, n_joints))
 
 
 class CPGController:

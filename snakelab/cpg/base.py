@@ -42,8 +42,11 @@ def scalar_or_vector(name: str, value, lo: float = -math.inf, *, lo_open: bool =
 
     Returns a float or a tuple of floats (hashable, so that frozen dataclasses stay immutable).
     """
-    if type(value) is float or np.ndim(value) == 0:       # (a float first: the common case)
-        return check.real(name, value, lo, lo_open=lo_open, unit=unit)
+    if type(value) is float or (type(value) is not tuple and np.ndim(value) == 0):
+        return check.real(name, value, lo, lo_open=lo_open, unit=unit)   # (the common case first)
+    if type(value) is tuple and value and all(type(v) is float and math.isfinite(v) and
+                                              (v > lo if lo_open else v >= lo) for v in value):
+        return value                      # a tuple of good floats: as the checks below return it
     arr = check.array(name, value, shape=(None,))
     if arr.size == 0:
         raise ValueError(f"{name} must not be empty")
@@ -61,13 +64,13 @@ def expand(name: str, value, length: int, what: str) -> np.ndarray:
     Raises:
         ValueError: a sequence of the wrong length.
     """
-    if type(value) is float or np.ndim(value) == 0:
+    if type(value) is float or (type(value) is not tuple and np.ndim(value) == 0):
         return np.full(length, float(value))
-    arr = np.asarray(value, dtype=float)
+    arr = np.array(value, dtype=float)
     if arr.shape != (length,):
         raise ValueError(f"{name} must be a number or have length {length} (one per {what}), "
                          f"got length {arr.size}")
-    return arr.copy()
+    return arr
 
 
 # -- commands ------------------------------------------------------------------------------

@@ -295,3 +295,19 @@ def test_the_ball_s_kernel_draws_the_numpy_pixels(params, numpy_path):
             assert np.array_equal(img, ref) and np.array_equal(depth, cam.last_depth), pose
             seen += bool(red_mask(img).any())
         assert seen > 30                                  # the ball was drawn in most frames
+
+
+@needs_numba
+def test_red_mask_kernel_equals_the_numpy_mask(numpy_path):
+    # float32 frames (the camera's) go through _render.red_mask: the numpy mask, NaN and
+    # infinite channels, values at a threshold that float32 rounds, and ties at R = 2·max(G, B)
+    rng = np.random.default_rng(2)
+    img = rng.uniform(0.0, 1.0, (40, 50, 3)).astype(np.float32)
+    img[0, :3] = [[np.nan, 0.0, 0.0], [0.9, np.nan, 0.1], [0.9, 0.1, np.inf]]
+    img[1, :2] = [[np.float32(0.3), 0.0, 0.0], [0.8, 0.4, 0.1]]
+    img[2:, :10, 1:] = img[2:, :10, :1] / 2
+    for threshold in (0.5, 0.3, 0.0, -1.0, 0.7):
+        fast = red_mask(img, threshold)
+        ref = numpy_path(lambda: red_mask(img, threshold))
+        assert fast.dtype == bool and np.array_equal(fast, ref), threshold
+    assert np.array_equal(red_mask(img[:, ::2], 0.5), numpy_path(lambda: red_mask(img[:, ::2], 0.5)))

@@ -26,6 +26,7 @@ the DVS's ``log``) stay in numpy, on arrays of the numpy code's shapes: their im
 can differ from the C library's in the last bit.
 
 - :func:`ball`: the target ball over the frame (its box computed in Python, as before).
+- :func:`red_mask`: the target mask of a float32 frame.
 
 :data:`FAST` says whether the camera uses these kernels: only when numba compiles them
 (``ENGINE == "numba"``); interpreted, they would be far slower than numpy. Tests set it to
@@ -42,7 +43,8 @@ from snakelab._jit import ENGINE
 from snakelab._jit import inline as _inline
 from snakelab._jit import jit as _jit
 
-__all__ = ["FAST", "ball", "fill_frame", "fog_exponent", "polarity", "segment_layers"]
+__all__ = ["FAST", "ball", "fill_frame", "fog_exponent", "polarity", "red_mask",
+           "segment_layers"]
 
 #: Use the compiled kernels (only when numba is installed); ``False``: the numpy code.
 FAST = ENGINE == "numba"
@@ -291,6 +293,20 @@ def ball(P0, P1, P2, q, r, col_slope, row_slope, u0, u1, v0, v1, light, color, a
             depth[v, u] = t
             drawn += 1
     return drawn
+
+
+@_jit
+def red_mask(img, threshold, out):  # pragma: no cover - compiled
+    """out = (R > threshold) & (R > 2·max(G, B)) per pixel of a float32 (H, W, 3) image, as
+    :func:`~snakelab.sim2d.camera.red_mask` computes it in numpy (in float32: ``threshold``
+    given as a float32 number; a NaN channel makes the pixel False, as np.maximum's NaN does)."""
+    H, W = out.shape
+    for v in range(H):
+        for u in range(W):
+            r = np.float64(img[v, u, 0])
+            g = np.float64(img[v, u, 1])
+            b = np.float64(img[v, u, 2])
+            out[v, u] = r > threshold and g == g and b == b and r > 2.0 * max(g, b)
 
 
 @_jit

@@ -505,6 +505,9 @@ class Camera:
         depth[v0 + vv, u0 + uu] = tv
 
 
+_FLOAT32_MAX = float(np.finfo(np.float32).max)
+
+
 def _rgb(img) -> np.ndarray:
     """``img`` as an array of numbers of shape (…, 3), else a clear error (cheap: no copy)."""
     a = np.asarray(img)
@@ -525,5 +528,10 @@ def luminance(img) -> np.ndarray:
 def red_mask(img, threshold: float = 0.5) -> np.ndarray:
     """Pixels that belong to the red target: R > threshold and R > 2·max(G, B)."""
     img = _rgb(img)
-    check.real("threshold", threshold)
+    threshold = check.real("threshold", threshold)
+    if (_kernels.FAST and img.dtype == np.float32 and img.ndim == 3 and img.flags.c_contiguous
+            and abs(threshold) <= _FLOAT32_MAX):
+        out = np.empty(img.shape[:2], dtype=bool)       # the camera's frames: one compiled pass
+        _kernels.red_mask(img, float(np.float32(threshold)), out)
+        return out
     return (img[..., 0] > threshold) & (img[..., 0] > 2 * np.maximum(img[..., 1], img[..., 2]))

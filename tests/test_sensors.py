@@ -344,3 +344,33 @@ def test_old_names_in_sim2d_warn_and_alias_the_new_ones():
             assert getattr(sim2d, old) is new
     with pytest.raises(AttributeError):
         sim2d.NoSuchSensor        # noqa: B018
+
+
+@pytest.mark.skipif(not __import__("snakelab.sim2d.rays", fromlist=["FAST"]).FAST,
+                    reason="numba not installed: only the numpy code runs")
+def test_compiled_cast_rays_equals_the_numpy_code(monkeypatch):
+    # _nearest (one compiled loop) gives cast_rays's numpy distances and ids bit for bit: walls,
+    # boxes, cylinders, an extra circle, rays from inside a cylinder, parallel rays, grazing
+    # hits, ranges finite and infinite, a world without segments
+    from snakelab.sim2d import rays
+    from snakelab.tasks.scenes import obstacle_training, tracking_arena, two_rooms
+
+    rng = np.random.default_rng(4)
+    only_circles = World()
+    only_circles.add_cylinder((1.0, 0.5), radius=0.4)
+    worlds = [tracking_arena(), two_rooms(), obstacle_training(), only_circles]
+    for world in worlds:
+        g = world.geometry()
+        for _ in range(40):
+            o = rng.uniform(-4.0, 4.0, (7, 2))
+            if len(g.circles):
+                o[0] = g.circles[0, :2]                       # inside a cylinder
+            ang = rng.uniform(-np.pi, np.pi, 7)
+            ang[1] = 0.0                                      # parallel to axis-aligned walls
+            for max_range, extra in ((math.inf, None), (1.0, None), (2.5, [[0.5, 0.5, 0.2]])):
+                fast = cast_rays(g, o, ang, max_range, extra)
+                monkeypatch.setattr(rays, "FAST", False)
+                ref = cast_rays(g, o, ang, max_range, extra)
+                monkeypatch.setattr(rays, "FAST", True)
+                for a, b in zip(fast, ref):
+                    assert a.dtype == b.dtype and np.array_equal(a, b), (o, ang, max_range)

@@ -23,15 +23,66 @@ import math
 import numpy as np
 
 from snakelab import _validate as check
+from snakelab._jit import ENGINE
+from snakelab._jit import jit as _jit
 from snakelab.sim2d.world import Geometry
 
 __all__ = ["cast_rays", "ray_circle_hits", "ray_segment_hits"]
 
 
+#: :func:`cast_rays` finds the nearest hits in one compiled loop (:func:`_nearest`, when numba
+#: is installed); ``False``: the numpy code (tests compare the two).
+FAST = ENGINE == "numba"
+
+
 def _pose(pose) -> tuple[float, float, float]:
     """A head pose (x, y, yaw) as three floats (m, m, rad), checked."""
+    if type(pose) is np.ndarray and pose.dtype == np.float64 and pose.shape == (3,):
+        x, y, yaw = pose.tolist()                     # the common case, without the copies
+        if math.isfinite(x) and math.isfinite(y) and math.isfinite(yaw):
+            return x, y, yaw
     p = check.array("pose", pose, shape=(3,))
     return float(p[0]), float(p[1]), float(p[2])
+
+
+@_jit
+def _nearest(ox, oy, dx, dy, seg, seg_id, circ, circ_id, max_range, dist, ids):  # pragma: no cover
+    """Per ray, the nearest hit among the segments, then the circles (object ids ``seg_id``,
+    ``circ_id``), written into ``dist`` and ``ids``: what :func:`cast_rays`'s numpy code
+    computes with :func:`_seg_hits`, :func:`_circ_hits` and a first-minimum ``argmin`` over
+    their columns, with the same operations in the same order (a ray that hits nothing keeps
+    the first column's id when that counts as within range, as ``argmin`` of a row of inf
+    does)."""
+    for k in range(ox.shape[0]):
+        best = math.inf
+        bid = seg_id[0] if seg.shape[0] else circ_id[0]
+        for j in range(seg.shape[0]):
+            px, py = seg[j, 0], seg[j, 1]
+            ex, ey = seg[j, 2] - px, seg[j, 3] - py
+            wx, wy = px - ox[k], py - oy[k]
+            den = dx[k] * ey - dy[k] * ex
+            inv = 1.0 / den
+            t = (wx * ey - wy * ex) * inv
+            s = (wx * dy[k] - wy * dx[k]) * inv
+            if t > 0 and s >= 0 and s <= 1 and math.isfinite(inv) and t < best:
+                best, bid = t, seg_id[j]
+        for j in range(circ.shape[0]):
+            wx = ox[k] - circ[j, 0]
+            wy = oy[k] - circ[j, 1]
+            a = dx[k] * dx[k] + dy[k] * dy[k]
+            b = dx[k] * wx + dy[k] * wy
+            c = wx * wx + wy * wy - circ[j, 2] * circ[j, 2]
+            disc = b * b - a * c
+            sq = math.sqrt(disc) if disc >= 0 else math.nan
+            t0 = (-b - sq) / a
+            t1 = (-b + sq) / a
+            t = t0 if t0 > 0 else t1
+            if disc >= 0 and t > 0 and t < best:
+                best, bid = t, circ_id[j]
+        if best <= max_range:
+            dist[k], ids[k] = best, bid
+        else:
+            dist[k], ids[k] = math.inf, -1
 
 
 def _seg_hits(ox, oy, dx, dy, seg):
@@ -132,6 +183,20 @@ def cast_rays(geometry: Geometry, origins, angles, max_range: float = math.inf,
     max_range = check.real("max_range", max_range, 0.0, math.inf, lo_open=True, unit="m") \
         if math.isfinite(max_range) else math.inf
     dx, dy = np.cos(ang), np.sin(ang)
+    if FAST and (len(geometry.segments) or len(geometry.circles) or extra_circles is not None):
+        circ, circ_id = geometry.circles, geometry.circle_object
+        if extra_circles is not None:
+            ec = np.asarray(extra_circles, float).reshape(-1, 3)
+            circ = np.concatenate([circ, ec])
+            circ_id = np.concatenate([circ_id, np.full(len(ec), -2)])
+        if len(geometry.segments) or len(circ):
+            dist, hit = np.empty(len(o)), np.empty(len(o), dtype=np.int64)
+            _nearest(np.ascontiguousarray(o[:, 0]), np.ascontiguousarray(o[:, 1]), dx, dy,
+                     np.ascontiguousarray(geometry.segments, dtype=float),
+                     np.ascontiguousarray(geometry.segment_object, dtype=np.int64),
+                     np.ascontiguousarray(circ, dtype=float),
+                     np.ascontiguousarray(circ_id, dtype=np.int64), float(max_range), dist, hit)
+            return dist, hit
     ts, ids = [], []
     if len(geometry.segments):
         ts.append(_seg_hits(o[:, 0], o[:, 1], dx, dy, geometry.segments)[0])

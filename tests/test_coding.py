@@ -200,3 +200,25 @@ def test_bias_to_radius():
     assert r[1] == pytest.approx(2.8 / (8 * 0.05)) and r[2] == r[1]
     with pytest.raises(ValueError):
         bias_to_radius(0.1, effective_length=0.0, n_joints=8)
+
+
+def test_compiled_proximity_trains_equal_the_numpy_ones(monkeypatch):
+    # the integrate-and-fire trains written by _if_spikes: the numpy code's spikes and
+    # membranes over windows of readings near, far, at d_max and beyond it
+    from snakelab.coding import encoders
+
+    if not encoders.FAST:
+        pytest.skip("numba not installed: only the numpy code runs")
+    rng = np.random.default_rng(8)
+    readings = rng.uniform(0.0, 1.3, (300, 5))
+    readings[::17] = 1.0
+    readings[5::23, :2] = 0.0
+    fast, slow = ProximityEncoder(5), ProximityEncoder(5)
+    for d in readings:
+        a = fast.encode(d)
+        monkeypatch.setattr(encoders, "FAST", False)
+        b = slow.encode(d)
+        monkeypatch.setattr(encoders, "FAST", True)
+        assert a.dtype == b.dtype == np.int64 and np.array_equal(a, b)
+        assert np.array_equal(fast.u, slow.u)
+    assert readings.size and fast.encode(readings[0]).sum() > 0

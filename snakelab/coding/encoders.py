@@ -37,6 +37,8 @@ import numpy as np
 
 from snakelab import _validate as check
 from snakelab._compat import moved
+from snakelab._jit import ENGINE
+from snakelab._jit import jit as _jit
 
 __all__ = ["DVSEncoder", "DVSEncoderParams", "EventAccumulator", "ImageRateParams",
            "ProximityEncoder", "ProximityEncoderParams", "image_to_rates", "proximity_input"]
@@ -48,6 +50,28 @@ __getattr__ = moved(__name__, {
     "DVSParams": "snakelab.coding.encoders:DVSEncoderParams",
     "dvs_events": "snakelab.sim2d.dvs",
 })
+
+
+#: the proximity encoder writes its spike trains in a compiled loop (:func:`_if_spikes`, when
+#: numba is installed); ``False``: the numpy code (tests compare the two).
+FAST = ENGINE == "numba"
+
+
+@_jit
+def _if_spikes(first, period, fire, count):  # pragma: no cover - compiled
+    """fire[k − 1, i] = 1 for k = first_i, first_i + period_i, … ≤ n_steps (else 0) and
+    count_i = the number of those: the integrate-and-fire trains of
+    :meth:`ProximityEncoder.encode` (``first`` ≥ 1, ``period`` ≥ 1, integers: exact)."""
+    n_steps, n = fire.shape
+    for k in range(n_steps):
+        for i in range(n):
+            fire[k, i] = 0
+    for i in range(n):
+        c = 0
+        for k in range(first[i], n_steps + 1, period[i]):
+            fire[k - 1, i] = 1
+            c += 1
+        count[i] = c
 
 
 def _crop(img: np.ndarray, crop: tuple[int, int, int, int], name: str) -> np.ndarray:
@@ -117,9 +141,12 @@ def image_to_rates(image, params: ImageRateParams = ImageRateParams()) -> np.nda
     img = np.asarray(image)
     if img.ndim not in (2, 3):
         raise ValueError(f"image must have shape (H, W) or (H, W, C), got {img.shape}")
-    img = check.array("image", img)
-    if np.any(img < 0):
-        raise ValueError("image must not contain negative pixel values")
+    if img.dtype == np.float64 and img.size and img.min() >= 0.0 and img.max() < np.inf:
+        pass                        # finite and ≥ 0 (a NaN fails min() ≥ 0): two cheap passes
+    else:
+        img = check.array("image", img)
+        if np.any(img < 0):
+            raise ValueError("image must not contain negative pixel values")
     if img.ndim == 3:
         if params.channel >= img.shape[2]:
             raise ValueError(f"channel {params.channel} does not exist in an image with {img.shape[2]} channels")
@@ -219,12 +246,17 @@ class ProximityEncoder:
         inc = (p.a * proximity_input(d, p.d_max) + p.b) * p.dt        # u per step
         first = np.maximum(np.ceil((1.0 - self.u) / inc - 1e-9), 1).astype(np.int64)
         period = np.ceil(1.0 / inc - 1e-9).astype(np.int64)
-        k = np.arange(1, self.n_steps + 1)[:, None]
-        fire = (k >= first) & ((k - first) % period == 0)
-        n = fire.sum(axis=0)
+        if FAST and period.min() >= 1 and first.min() >= 1:
+            fire = np.empty((self.n_steps, self.n_sensors), dtype=np.int64)
+            n = np.empty(self.n_sensors, dtype=np.int64)
+            _if_spikes(first, period, fire, n)
+        else:
+            k = np.arange(1, self.n_steps + 1)[:, None]
+            fire = ((k >= first) & ((k - first) % period == 0)).astype(np.int64)
+            n = fire.sum(axis=0)
         last = first + (n - 1) * period
         self.u = np.where(n > 0, (self.n_steps - last) * inc, self.u + self.n_steps * inc)
-        return fire.astype(np.int64)
+        return fire
 
     def encode_counts(self, readings) -> np.ndarray:
         """Spike counts of consecutive windows, one row of readings per window.

@@ -52,7 +52,7 @@ def array(name: str, value, shape: tuple[int | None, ...] | None = None) -> np.n
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError) as exc:
         raise TypeError(f"{name} must be an array of numbers, got {value!r}") from exc
-    if shape is not None:
+    if shape is not None and arr.shape != shape:        # (equal: fine, the common case)
         ok = arr.ndim == len(shape) and all(s is None or s == n for s, n in zip(shape, arr.shape))
         if not ok:
             want = "(" + ", ".join("any" if s is None else str(s) for s in shape)

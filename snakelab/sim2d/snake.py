@@ -345,7 +345,9 @@ class Snake2D:
         self._unbound: bytes | None = None        # ids of a space batch access does not fit
         self._batch_state()
         self._cmd = np.zeros(p.n_joints)
-        self._rec: dict[str, list] = {k: [] for k in ("t", "pos", "yaw", "phi", "cmd", "tau")}
+        # per step: the time, the modules' batch rows (angle, x, y, w), commands, torques;
+        # positions, yaw and joint angles are taken from the rows in record()
+        self._rec: dict[str, list] = {k: [] for k in ("t", "rows", "cmd", "tau")}
         self.recording = True
 
     # -- construction ---------------------------------------------------------------------
@@ -594,13 +596,10 @@ class Snake2D:
         rec["t"].append(self.time)
         rows = self._module_records()
         if rows is None:
-            rec["pos"].append([tuple(b.position) for b in self.modules])
-            yaw = np.array([b.angle for b in self.modules])
-        else:
-            rec["pos"].append(rows[:, _G_POS:_G_POS + 2])
-            yaw = rows[:, _G_ANGLE]
-        rec["yaw"].append(yaw)
-        rec["phi"].append(yaw[:-1] - yaw[1:])
+            rows = np.zeros((len(self.modules), _G_STRIDE))
+            rows[:, _G_ANGLE] = [b.angle for b in self.modules]
+            rows[:, _G_POS:_G_POS + 2] = [tuple(b.position) for b in self.modules]
+        rec["rows"].append(rows)
         rec["cmd"].append(self._cmd)
         rec["tau"].append(self._tau)
 
@@ -634,10 +633,12 @@ class Snake2D:
         if not r["t"]:
             return SnakeRecord(np.zeros(0), np.zeros((0, m, 2)), np.zeros((0, m)),
                                np.zeros((0, n)), np.zeros((0, n)), np.zeros((0, n)))
-        tau = np.asarray(r["tau"])
-        return SnakeRecord(t=np.asarray(r["t"]), positions=np.asarray(r["pos"]),
-                           yaw=np.asarray(r["yaw"]), joint_angles=np.asarray(r["phi"]),
-                           commanded=np.asarray(r["cmd"]), torques=tau)
+        rows = np.asarray(r["rows"])
+        yaw = np.ascontiguousarray(rows[:, :, _G_ANGLE])
+        return SnakeRecord(t=np.asarray(r["t"]),
+                           positions=np.ascontiguousarray(rows[:, :, _G_POS:_G_POS + 2]),
+                           yaw=yaw, joint_angles=yaw[:, :-1] - yaw[:, 1:],
+                           commanded=np.asarray(r["cmd"]), torques=np.asarray(r["tau"]))
 
 
 def _describe(value) -> str:

@@ -29,7 +29,7 @@ def check_rates(rates, n_inputs: int | None = None) -> np.ndarray:
         TypeError: not numbers.
     """
     r = check.array("rates", rates, (n_inputs,))
-    if np.any(r < 0):
+    if (r < 0).any():
         raise ValueError(f"rates must be ≥ 0 Hz, got min {r.min()!r}")
     return r
 

@@ -240,3 +240,21 @@ def test_targets_equal_the_reference_read_out_and_clip(head_compensation):
             rr[over] = 0.0
         assert np.array_equal(x, xr) and np.array_equal(rate, rr)
     assert clipped > 50                                   # the clip was exercised
+
+
+@pytest.mark.parametrize("startup_rate, head_compensation", [(0.0, False), (0.0, True), (2.0, False)])
+def test_slithering_targets_compiled_equal_numpy(monkeypatch, startup_rate, head_compensation):
+    # the closed form's wave written by _wave (numba) is the numpy formulas' bit for bit
+    from snakelab.control import gait_controller
+
+    if gait_controller.ENGINE != "numba":
+        pytest.skip("numba not installed: only the numpy code runs")
+    p = SlitheringParams(amplitude=math.radians(35), bias=0.1, p_head=0.4,
+                         startup_rate=startup_rate, head_compensation=head_compensation)
+    ctrl = SlitheringController(p)
+    for t in np.arange(0.0, 3.0, 0.0137):
+        x, r = ctrl.targets(float(t))
+        monkeypatch.setattr(gait_controller, "ENGINE", "python")
+        xr, rr = ctrl.targets(float(t))
+        monkeypatch.setattr(gait_controller, "ENGINE", "numba")
+        assert np.array_equal(x, xr) and np.array_equal(r, rr)

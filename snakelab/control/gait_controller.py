@@ -17,11 +17,24 @@ from typing import Literal
 import numpy as np
 
 from snakelab import _validate as check
+from snakelab._jit import ENGINE
+from snakelab._jit import jit as _jit
 from snakelab.gait.head import head_compensation_coefficients
 from snakelab.gait.params import SlitheringParams
 from snakelab.gait.serpentine import body_profile
 
 Source = Literal["command", "measured"]
+
+
+@_jit
+def _wave(amp, s, c, env, denv, w, bias, phi, rate):  # pragma: no cover - compiled
+    """phi = env·amp·s + bias and rate = amp·(denv·s + env·w·c), element by element in the
+    order of the numpy formulas of :meth:`SlitheringController.targets` (sin and cos come
+    from numpy)."""
+    ew = env * w
+    for i in range(amp.shape[0]):
+        phi[i] = env * amp[i] * s[i] + bias
+        rate[i] = amp[i] * (denv * s[i] + ew * c[i])
 
 
 class SlitheringController:
@@ -67,8 +80,12 @@ class SlitheringController:
         else:
             env, denv = 1.0, 0.0
         s, c = np.sin(ph), np.cos(ph)
-        phi = env * self._amp * s + p.bias
-        rate = self._amp * (denv * s + env * w * c)
+        if ENGINE == "numba" and type(env) is type(denv) is type(w) is type(p.bias) is float:
+            phi, rate = np.empty_like(s), np.empty_like(s)
+            _wave(self._amp, s, c, env, denv, w, p.bias, phi, rate)
+        else:
+            phi = env * self._amp * s + p.bias
+            rate = self._amp * (denv * s + env * w * c)
         if self._g is not None:
             src = phi if measured is None or self.compensation_source == "command" else measured
             phi[0] = self._g @ src[1:]

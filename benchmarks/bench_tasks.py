@@ -30,11 +30,12 @@ For each it prints:
 
 - the real-time factor (simulated s per wall-clock s, one core) of a training of ``steps``
   control steps (episodes end as in training and the next one starts), best of five (three for
-  the avoidance loop), against the target of 50× for tracking (a 25,000-step training,
-  1,250 s simulated, in under 30 s); the avoidance loop against the tracking loop measured in
+  the avoidance loop), against the goal of 100× for tracking (a 25,000-step training,
+  1,250 s simulated, in under 12.5 s) and 60× for avoidance; the avoidance loop against the
+  tracking loop measured in
   the same run (what the obstacle scene — more walls for the camera and the physics — and
   the second pathway cost together; the stage shares tell them apart); the wall-following
-  loop against its goal of 25× (a 30,000-step training in under a minute), and against the
+  loop against its goal of 100× (a 30,000-step training in 15 s), and against the
   same loop with the camera's numpy renderer (``snakelab.sim2d._render.FAST = False``: the
   renderer before its compiled kernels, bit-identical, checked), alternating in this run;
 - the share of each stage — physics (``World.step``), camera (``Camera.render``), DVS
@@ -63,8 +64,9 @@ from snakelab.tasks import Environment, RecordOptions
 from snakelab.tasks.runner import train
 from snakelab.tasks.tracking import TRAINING, TargetTracking, tracking_network, tracking_stack
 
-TARGET = 50.0
-WALL_TARGET = 25.0
+TARGET = 100.0
+WALL_TARGET = 100.0
+AVOIDANCE_TARGET = 60.0
 STAGES = ("physics", "camera", "encoder", "snn", "decoder", "cpg")
 WALL_STAGES = ("physics", "dvs", "encoder", "snn", "decoder", "cpg")
 AVOIDANCE_STAGES = ("physics", "camera", "proximity", "tracking encoder", "tracking snn",
@@ -258,29 +260,35 @@ def _timed_runs(make, run, steps: int, repeats: int, stages, deliver: bool = Fal
 
     Returns:
         (best plain wall s, the fastest instrumented run, its clock, whether every run gave
-        the same result, the last environment).
+        the same result, the last environment, the least CPU time of a plain run (s, this
+        thread's: what the run costs one core, however loaded the machine is).
     """
     run(*make(), 20)                                     # warm-up: numba caches, imports
-    plain, timed = [], []
+    plain, timed, cpu = [], [], []
     for _ in range(repeats):
-        plain.append(run(*make(), steps))
+        made = make()
+        c0 = time.thread_time()
+        plain.append(run(*made, steps))
+        cpu.append(time.thread_time() - c0)
         env, net = make()
         clock = instrument(env, stages, network=net if deliver else None)
         timed.append((run(env, net, steps), clock))
     best = min(r[0] for r in plain)
     fastest, clock = min(timed, key=lambda rc: rc[0][0])
     same = all(_same(r, plain[0]) for r in plain[1:] + [t for t, _ in timed])
-    return best, fastest, clock, same, env
+    return best, fastest, clock, same, env, min(cpu)
 
 
 def _report(title: str, steps: int, repeats: int, best: float, fastest, clock, same, env,
-            rest: str, extra) -> float:
+            cpu: float, rest: str, extra) -> float:
     sim = steps * env.task.params.control_period
     rtf = sim / best
     wall_i = fastest[0]
     print(f"{title}, training mode: {steps} control steps of 50 ms = {sim:.0f} s simulated "
           f"({len(fastest[1]) - 1} episodes), best of {repeats}")
     print(f"  wall time            {best:8.3f} s   ({1e3 * best / steps:.2f} ms per control step)")
+    print(f"  CPU time             {cpu:8.3f} s   ({1e3 * cpu / steps:.2f} ms per control step: "
+          f"{sim / cpu:.1f} x real time on a core of its own; wall / CPU {best / cpu:.2f})")
     extra(rtf, best)
     print(f"  stage shares, best of {repeats} instrumented runs ({wall_i:.3f} s, {wall_i / best:.2f} x "
           f"the best plain one; every run the same result: {'yes' if same else 'NO'})")
@@ -292,7 +300,7 @@ def bench_tracking(steps: int = 1500, repeats: int = 5) -> float:
     """Time the tracking loop; print its numbers. Returns the real-time factor."""
     def extra(rtf, best):
         print(f"  real-time factor     {rtf:8.1f} x   (target {TARGET:.0f} x: ratio {rtf / TARGET:.2f})")
-        print(f"  25,000-step training {25000 * best / steps:8.1f} s   (target 30 s)")
+        print(f"  25,000-step training {25000 * best / steps:8.1f} s   (target 12.5 s)")
 
     res = _timed_runs(lambda: (make_environment(), None), lambda env, _, n: training(env, n),
                       steps, repeats, STAGES)
@@ -306,7 +314,8 @@ def bench_avoidance(steps: int = 1500, repeats: int = 3, tracking_rtf: float | N
     """Time the avoidance loop; print its numbers (and its ratio to ``tracking_rtf``, the
     tracking loop's real-time factor measured in the same run). Returns the real-time factor."""
     def extra(rtf, best):
-        line = f"  real-time factor     {rtf:8.1f} x"
+        line = (f"  real-time factor     {rtf:8.1f} x   (goal {AVOIDANCE_TARGET:.0f} x: ratio "
+                f"{rtf / AVOIDANCE_TARGET:.2f})")
         if tracking_rtf:
             line += (f"   (tracking loop alone {tracking_rtf:.1f} x: ratio "
                      f"{rtf / tracking_rtf:.2f}: {tracking_rtf / rtf:.2f} x the time per step)")
@@ -315,8 +324,10 @@ def bench_avoidance(steps: int = 1500, repeats: int = 3, tracking_rtf: float | N
 
     res = _timed_runs(make_avoidance_environment, avoidance_training, steps, repeats,
                       AVOIDANCE_STAGES, deliver=True)
-    return _report("tracking with obstacle avoidance", steps, repeats, *res,
-                   "mask, rewards, collisions, modulators, resets, runner", extra)
+    rtf = _report("tracking with obstacle avoidance", steps, repeats, *res,
+                  "mask, rewards, collisions, modulators, resets, runner", extra)
+    print("  status              ", "OK" if rtf >= AVOIDANCE_TARGET else "BELOW GOAL")
+    return rtf
 
 
 def bench_wall_following(steps: int = 1500, repeats: int = 3, reference: int = 2) -> float:

@@ -289,8 +289,9 @@ class RSTDPNetwork:
         """
         if reward is not None:
             self.write_reward(reward)
-        spikes = self.run(input_counts, dopamine_spikes=dopamine_spikes)
-        return spikes.sum(axis=0)
+        # run()'s checks and events; the counts as the kernel counted them (= the spikes' sum)
+        return self._run(*self._checked_run(input_counts, dopamine_spikes, None, None),
+                         counts=True)
 
     def run(self, input_counts, *, dopamine_spikes=None, drive_ex=None, drive_in=None) -> np.ndarray:
         """Advance by ``len(input_counts)`` grid steps (a multiple of ``delay``).
@@ -306,12 +307,18 @@ class RSTDPNetwork:
         Returns:
             (n_steps, n_outputs) bool, True where an output fired at the end of the step.
         """
+        return self._run(*self._checked_run(input_counts, dopamine_spikes, drive_ex, drive_in))
+
+    def _checked_run(self, input_counts, dopamine_spikes, drive_ex, drive_in) -> tuple:
+        """:meth:`run`'s arguments checked: (counts int64 C-contiguous, dopamine spikes,
+        excitatory drive, inhibitory drive), ``None`` where not given."""
         x = np.asarray(input_counts)
         if x.ndim != 2 or x.shape[1] != self.n_inputs:
             raise ValueError(f"input_counts must have shape (n_steps, {self.n_inputs}), got {x.shape}")
-        if x.size and (not np.issubdtype(x.dtype, np.integer) and not np.all(x == np.round(x))):
+        kind = x.dtype.kind                          # (np.issubdtype(…, np.integer): "i", "u")
+        if x.size and (kind not in "iu" and not np.all(x == np.round(x))):
             raise ValueError("input_counts must be integer spike counts")
-        if np.any(x < 0):
+        if kind != "u" and (x < 0).any():
             raise ValueError("input_counts must be ≥ 0")
         n_steps = x.shape[0]
         if n_steps % self.D:
@@ -336,7 +343,7 @@ class RSTDPNetwork:
             din = check.array("drive_in", drive_in, (n_steps, no))
             if np.any(din > 0):
                 raise ValueError("drive_in must be ≤ 0 pA")
-        return self._run(x, dopa, dex, din)
+        return x, dopa, dex, din
 
     def _zeros(self, shape) -> np.ndarray:
         z = self._zero_cache.get(shape)
@@ -344,13 +351,16 @@ class RSTDPNetwork:
             z = self._zero_cache[shape] = np.zeros(shape)
         return z
 
-    def _run(self, x, dopa, dex, din) -> np.ndarray:
-        """Advance with validated inputs: counts ``x`` (n_steps, n_inputs), ``None`` = no such input."""
+    def _run(self, x, dopa, dex, din, counts: bool = False) -> np.ndarray:
+        """Advance with validated inputs: counts ``x`` (n_steps, n_inputs), ``None`` = no such
+        input. Returns the output spikes (n_steps, n_outputs), or with ``counts`` their counts
+        per output."""
         rows, cols = np.nonzero(x)
         mult = x[rows, cols]
         if mult.size and mult.max() > 1:       # multiplicity m = m equal events
             rows, cols = np.repeat(rows, mult), np.repeat(cols, mult)
-        return self._run_events(x.shape[0], rows.astype(np.int64), cols.astype(np.int64), dopa, dex, din)[0]
+        out = self._run_events(x.shape[0], rows, cols, dopa, dex, din)
+        return out[1] if counts else out[0]
 
     def _run_events(self, n_steps, spike_step, spike_input, dopamine_spikes, drive_ex, drive_in,
                     n_write=None):

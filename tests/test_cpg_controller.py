@@ -242,7 +242,8 @@ def test_targets_equal_the_reference_read_out_and_clip(head_compensation):
     assert clipped > 50                                   # the clip was exercised
 
 
-@pytest.mark.parametrize("startup_rate, head_compensation", [(0.0, False), (0.0, True), (2.0, False)])
+@pytest.mark.parametrize("startup_rate, head_compensation",
+                         [(0.0, False), (0.0, True), (2.0, False)])
 def test_slithering_targets_compiled_equal_numpy(monkeypatch, startup_rate, head_compensation):
     # the closed form's wave written by _wave (numba) is the numpy formulas' bit for bit
     from snakelab.control import gait_controller

@@ -310,4 +310,5 @@ def test_red_mask_kernel_equals_the_numpy_mask(numpy_path):
         fast = red_mask(img, threshold)
         ref = numpy_path(lambda: red_mask(img, threshold))
         assert fast.dtype == bool and np.array_equal(fast, ref), threshold
-    assert np.array_equal(red_mask(img[:, ::2], 0.5), numpy_path(lambda: red_mask(img[:, ::2], 0.5)))
+    strided = img[:, ::2]                                 # not contiguous: the numpy code
+    assert np.array_equal(red_mask(strided, 0.5), numpy_path(lambda: red_mask(strided, 0.5)))

@@ -37,7 +37,8 @@ few elements, where numpy's per-call cost dominates. With numba installed,
 :class:`GradientCPG` integrates (RK4 or Euler) and reads out x and ẋ in compiled loops
 (:func:`_integrate`, :func:`_output_and_rate`) that do the same floating-point operations in
 the same order as :meth:`GradientCPG.rhs` with :func:`~snakelab.cpg.integrators.rk4_step`,
-so the trajectories are the same bit for bit; without numba the numpy code runs.
+so the trajectories are the same bit for bit; without numba the numpy code runs. A closed
+loop advances and reads out in one call (:meth:`GradientCPG._advance_and_read`).
 The thesis gives no values for μ and a; snakelab's defaults (μ = 5 /s, a = 10 /s) settle the
 phase lags of an 8-oscillator chain in ≈ 3 s and an amplitude or bias step in ≈ 1 s (90 % after
 0.78 s), and are stable for RK4 at 5 ms by a wide margin.

@@ -285,7 +285,8 @@ def ball(P0, P1, P2, q, r, col_slope, row_slope, u0, u1, v0, v1, light, color, a
             t = (dp - math.sqrt(disc)) / dd
             if not (t > 0 and t < depth[v, u]):
                 continue
-            lam = ((t - P0) / r * light[0] + (t * a - P1) / r * light[1]) + (t * b - P2) / r * light[2]
+            lam = (((t - P0) / r * light[0] + (t * a - P1) / r * light[1])
+                   + (t * b - P2) / r * light[2])
             lam = min(max(lam, 0.0), 1.0)
             shade = ambient + diffuse * lam
             for k in range(3):

@@ -36,7 +36,9 @@ in one ``set_space_bodies`` call. The loop does the same floating-point operatio
 order as the array formulas in its docstring, so the trajectories are the same bit for bit as
 with per-body property access, which is still used when the space holds bodies of its own
 (walls and obstacles on the space's static body do not count: its record is written back
-unchanged).
+unchanged). The two batch calls are made through :class:`_BatchIO`, which builds their C
+records once instead of at every call (with the pymunk it was written for; otherwise through
+``pymunk.batch``), and the record keeps each step's batch rows.
 """
 
 from __future__ import annotations

@@ -259,3 +259,20 @@ def test_slithering_targets_compiled_equal_numpy(monkeypatch, startup_rate, head
         xr, rr = ctrl.targets(float(t))
         monkeypatch.setattr(gait_controller, "ENGINE", "numba")
         assert np.array_equal(x, xr) and np.array_equal(r, rr)
+
+
+def test_compiled_head_compensation_equals_numpy_dot():
+    # _compensate sums g·x from the first term to the last: numpy's g @ x[1:] (BLAS) gives the
+    # same bits for these short vectors on this machine; a BLAS that sums otherwise fails here
+    from snakelab.control import cpg_controller
+
+    if not cpg_controller.FAST:
+        pytest.skip("numba not installed: numpy's dot runs")
+    rng = np.random.default_rng(12)
+    for n, lag in ((8, 2 * np.pi / 9), (8, 0.3), (4, 1.1), (12, 0.5)):
+        g = head_compensation_coefficients(n, lag)
+        for _ in range(3000):
+            x, rate = rng.normal(0.0, 0.6, n), rng.normal(0.0, 3.0, n)
+            want = (g @ x[1:], g @ rate[1:])
+            cpg_controller._compensate(g, x, rate)
+            assert (x[0], rate[0]) == want

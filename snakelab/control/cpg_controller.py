@@ -57,12 +57,31 @@ from typing import Literal
 import numpy as np
 
 from snakelab import _validate as check
+from snakelab._jit import ENGINE
+from snakelab._jit import jit as _jit
 from snakelab.cpg import CPGCommand, GradientCPG, GradientCPGParams
 from snakelab.gait.head import head_compensation_coefficients
 from snakelab.gait.params import SlitheringParams
 from snakelab.gait.serpentine import body_profile
 
 Source = Literal["command", "measured"]
+
+#: head compensation's two dot products in one compiled call (:func:`_compensate`); ``False``:
+#: numpy's ``g @ x`` (tests compare the two).
+FAST = ENGINE == "numba"
+
+
+@_jit
+def _compensate(g, x, rate):  # pragma: no cover - compiled
+    """x[0] = g·x[1:] and rate[0] = g·rate[1:], each summed from the first term to the last
+    (numpy's ``g @ x[1:]`` for these lengths: compared in the tests)."""
+    sx = 0.0
+    sr = 0.0
+    for i in range(g.shape[0]):
+        sx += g[i] * x[i + 1]
+        sr += g[i] * rate[i + 1]
+    x[0] = sx
+    rate[0] = sr
 
 
 def command_from_gait(params: SlitheringParams) -> CPGCommand:
@@ -229,9 +248,12 @@ class CPGController:
             self._apply_transition(t)
         x, rate, worst = self.cpg._advance_and_read(t, self.max_step)   # worst: max |x_i|, i ≥ 1
         if self._g is not None:
-            src = x if measured is None or self.compensation_source == "command" else measured
-            x[0] = self._g @ np.asarray(src)[1:]
-            rate[0] = self._g @ rate[1:]
+            if FAST and (measured is None or self.compensation_source == "command"):
+                _compensate(self._g, x, rate)
+            else:
+                src = x if measured is None or self.compensation_source == "command" else measured
+                x[0] = self._g @ np.asarray(src)[1:]
+                rate[0] = self._g @ rate[1:]
         lim = self._params.joint_limit
         if worst > lim or abs(x[0]) > lim:              # some |x_i| > lim: clip those
             clipped = np.abs(x) > lim

@@ -27,6 +27,8 @@ can differ from the C library's in the last bit.
 
 - :func:`ball`: the target ball over the frame (its box computed in Python, as before).
 - :func:`red_mask`: the target mask of a float32 frame.
+- :func:`circle_hits`: the cylinders' hits and the arguments of their angles (the arctan2 in
+  numpy).
 
 :data:`FAST` says whether the camera uses these kernels: only when numba compiles them
 (``ENGINE == "numba"``); interpreted, they would be far slower than numpy. Tests set it to
@@ -43,8 +45,8 @@ from snakelab._jit import ENGINE
 from snakelab._jit import inline as _inline
 from snakelab._jit import jit as _jit
 
-__all__ = ["FAST", "ball", "fill_frame", "fog_exponent", "polarity", "red_mask",
-           "segment_layers"]
+__all__ = ["FAST", "ball", "circle_hits", "fill_frame", "fog_exponent", "polarity",
+           "red_mask", "segment_layers"]
 
 #: Use the compiled kernels (only when numba is installed); ``False``: the numpy code.
 FAST = ENGINE == "numba"
@@ -294,6 +296,33 @@ def ball(P0, P1, P2, q, r, col_slope, row_slope, u0, u1, v0, v1, light, color, a
             depth[v, u] = t
             drawn += 1
     return drawn
+
+
+@_jit
+def circle_hits(cx, cy, dx, dy, circ, t_out, y_arg, x_arg):  # pragma: no cover - compiled
+    """The rays' first crossings of the circles, as :func:`~snakelab.sim2d.rays._circ_hits`
+    computes them for one origin (cx, cy) and the (W,) directions (dx, dy), into ``t_out``
+    (W, C) (inf = miss); and the arguments of the hit points' angle about each centre,
+    ``y_arg`` = (cy + t·dy) − c_y and ``x_arg`` = (cx + t·dx) − c_x with t = 0 on a miss (the
+    camera's arctan2 of them stays in numpy)."""
+    W = dx.shape[0]
+    for j in range(circ.shape[0]):
+        wx = cx - circ[j, 0]
+        wy = cy - circ[j, 1]
+        c = wx * wx + wy * wy - circ[j, 2] * circ[j, 2]
+        for w in range(W):
+            a = dx[w] * dx[w] + dy[w] * dy[w]
+            b = dx[w] * wx + dy[w] * wy
+            disc = b * b - a * c
+            sq = math.sqrt(disc) if disc >= 0 else math.nan
+            t0 = (-b - sq) / a
+            t1 = (-b + sq) / a
+            t = t0 if t0 > 0 else t1
+            hit = t if (disc >= 0 and t > 0) else math.inf
+            t_out[w, j] = hit
+            tt = hit if math.isfinite(hit) else 0.0
+            y_arg[w, j] = cy + tt * dy[w] - circ[j, 1]
+            x_arg[w, j] = cx + tt * dx[w] - circ[j, 0]
 
 
 @_jit

@@ -279,10 +279,10 @@ class Camera:
         n = 0
         if len(g.circles):
             # the cylinders' hits, texture and shade as the numpy code computes them
-            ct = _circ_hits(cx, cy, dx, dy, g.circles)
-            tt = np.where(np.isfinite(ct), ct, 0.0)
-            ang = np.arctan2(cy + tt * dy[:, None] - g.circles[:, 1],
-                             cx + tt * dx[:, None] - g.circles[:, 0])
+            shape = (len(dx), len(g.circles))
+            ct, ya, xa = np.empty(shape), np.empty(shape), np.empty(shape)
+            _kernels.circle_hits(float(cx), float(cy), dx, dy, g.circles, ct, ya, xa)
+            ang = np.arctan2(ya, xa)
             ctex = ang * g.circles[:, 2]
             cshade = (sh.cylinder_ambient
                       + sh.cylinder_diffuse * np.abs(np.cos(ang - sh.light_azimuth)))

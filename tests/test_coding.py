@@ -222,3 +222,26 @@ def test_compiled_proximity_trains_equal_the_numpy_ones(monkeypatch):
         assert a.dtype == b.dtype == np.int64 and np.array_equal(a, b)
         assert np.array_equal(fast.u, slow.u)
     assert readings.size and fast.encode(readings[0]).sum() > 0
+
+
+def test_compiled_event_counts_equal_the_numpy_sums(monkeypatch):
+    # DVSEncoder.counts pools the integer event sum in a compiled loop (_block_sums): numpy's
+    # block sums (int64) for the DVS's int8 frames, cropped, and for wider integer images
+    from snakelab.coding import DVSEncoder, DVSEncoderParams, encoders
+
+    if not encoders.FAST:
+        pytest.skip("numba not installed: only the numpy code runs")
+    rng = np.random.default_rng(6)
+    enc = DVSEncoder(DVSEncoderParams())
+    for _ in range(25):
+        enc.add(rng.integers(-1, 2, (128, 128)).astype(np.int8))
+        fast, rates = enc.counts(), enc.rates()
+        monkeypatch.setattr(encoders, "FAST", False)
+        ref, ref_rates = enc.counts(), enc.rates()
+        monkeypatch.setattr(encoders, "FAST", True)
+        assert fast.dtype == ref.dtype and np.array_equal(fast, ref)
+        assert np.array_equal(rates, ref_rates)
+    img = rng.integers(-5000, 5000, (12, 20)).astype(np.int32)
+    fast = encoders._pool(img, (3, 4), "sum")
+    monkeypatch.setattr(encoders, "FAST", False)
+    assert np.array_equal(fast, encoders._pool(img, (3, 4), "sum"))

@@ -74,6 +74,21 @@ def _if_spikes(first, period, fire, count):  # pragma: no cover - compiled
         count[i] = c
 
 
+@_jit
+def _block_sums(img, rows, cols, out):  # pragma: no cover - compiled
+    """out[i, j] = the sum of block (i, j) of an integer image split into rows × cols equal
+    blocks, in int64 (numpy's ``sum`` of a smaller integer type accumulates in int64; integer
+    sums are exact in any order)."""
+    bh, bw = img.shape[0] // rows, img.shape[1] // cols
+    for i in range(rows):
+        for j in range(cols):
+            acc = 0
+            for v in range(i * bh, (i + 1) * bh):
+                for u in range(j * bw, (j + 1) * bw):
+                    acc += img[v, u]
+            out[i, j] = acc
+
+
 def _crop(img: np.ndarray, crop: tuple[int, int, int, int], name: str) -> np.ndarray:
     top, bottom, left, right = crop
     h, w = img.shape[:2]
@@ -87,6 +102,11 @@ def _pool(img: np.ndarray, grid: tuple[int, int], how: str) -> np.ndarray:
     h, w = img.shape
     if h % rows or w % cols:
         raise ValueError(f"a {h}×{w} (cropped) image cannot be split into a {rows}×{cols} grid of equal blocks")
+    if (how == "sum" and FAST and img.dtype in (np.int8, np.int16, np.int32, np.int64)
+            and img.ndim == 2):
+        out = np.empty((rows, cols), dtype=np.int64)     # the event counts: one compiled pass
+        _block_sums(img, rows, cols, out)
+        return out
     blocks = img.reshape(rows, h // rows, cols, w // cols)
     return blocks.mean(axis=(1, 3)) if how == "mean" else blocks.sum(axis=(1, 3))
 

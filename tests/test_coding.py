@@ -221,3 +221,46 @@ def test_dvs_encoder_normalisations():
         DVSEncoderParams(normalise="max")
     with pytest.raises(ValueError, match="count_max"):
         DVSEncoderParams(normalise="window", count_max=10.0)
+def test_compiled_proximity_trains_equal_the_numpy_ones(monkeypatch):
+    # the integrate-and-fire trains written by _if_spikes: the numpy code's spikes and
+    # membranes over windows of readings near, far, at d_max and beyond it
+    from snakelab.coding import encoders
+
+    if not encoders.FAST:
+        pytest.skip("numba not installed: only the numpy code runs")
+    rng = np.random.default_rng(8)
+    readings = rng.uniform(0.0, 1.3, (300, 5))
+    readings[::17] = 1.0
+    readings[5::23, :2] = 0.0
+    fast, slow = ProximityEncoder(5), ProximityEncoder(5)
+    for d in readings:
+        a = fast.encode(d)
+        monkeypatch.setattr(encoders, "FAST", False)
+        b = slow.encode(d)
+        monkeypatch.setattr(encoders, "FAST", True)
+        assert a.dtype == b.dtype == np.int64 and np.array_equal(a, b)
+        assert np.array_equal(fast.u, slow.u)
+    assert readings.size and fast.encode(readings[0]).sum() > 0
+
+
+def test_compiled_event_counts_equal_the_numpy_sums(monkeypatch):
+    # DVSEncoder.counts pools the integer event sum in a compiled loop (_block_sums): numpy's
+    # block sums (int64) for the DVS's int8 frames, cropped, and for wider integer images
+    from snakelab.coding import DVSEncoder, DVSEncoderParams, encoders
+
+    if not encoders.FAST:
+        pytest.skip("numba not installed: only the numpy code runs")
+    rng = np.random.default_rng(6)
+    enc = DVSEncoder(DVSEncoderParams())
+    for _ in range(25):
+        enc.add(rng.integers(-1, 2, (128, 128)).astype(np.int8))
+        fast, rates = enc.counts(), enc.rates()
+        monkeypatch.setattr(encoders, "FAST", False)
+        ref, ref_rates = enc.counts(), enc.rates()
+        monkeypatch.setattr(encoders, "FAST", True)
+        assert fast.dtype == ref.dtype and np.array_equal(fast, ref)
+        assert np.array_equal(rates, ref_rates)
+    img = rng.integers(-5000, 5000, (12, 20)).astype(np.int32)
+    fast = encoders._pool(img, (3, 4), "sum")
+    monkeypatch.setattr(encoders, "FAST", False)
+    assert np.array_equal(fast, encoders._pool(img, (3, 4), "sum"))

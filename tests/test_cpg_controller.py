@@ -209,3 +209,70 @@ def test_command_from_gait_profile_follows_the_gait():
     b = command_from_gait(SlitheringParams(p_head=0.5))
     assert a.profile[0] == pytest.approx(0.3) and b.profile[0] == pytest.approx(0.5)
     assert a.profile[-1] == b.profile[-1] == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize("head_compensation", [False, True])
+def test_targets_equal_the_reference_read_out_and_clip(head_compensation):
+    # targets() reads the CPG in one fused call and tests for clipping by the largest |x_i|:
+    # the same numbers as advance, the read-out, head compensation and np.clip, clipping included
+    p = SlitheringParams(amplitude=math.radians(60), bias=math.radians(25),
+                         head_compensation=head_compensation)
+    ctrl, ref = CPGController(p, start="steady"), CPGController(p, start="steady")
+    clipped = 0
+    for k, t in enumerate(np.arange(0.005, 4.0, 0.005)):
+        if k == 200:                  # a switch, and amplitudes pushed beyond the limit
+            for c in (ctrl, ref):
+                c.params = p.with_(amplitude=math.radians(10), bias=math.radians(-70))
+                c.cpg.y[1, ::2] += 1.0
+        x, rate = ctrl.targets(float(t))
+        if ref._transition is not None:
+            ref._apply_transition(float(t))
+        ref.cpg.advance(float(t), ref.max_step)
+        xr, rr = ref.cpg._output_and_rate()
+        if ref._g is not None:
+            xr[0] = ref._g @ xr[1:]
+            rr[0] = ref._g @ rr[1:]
+        lim = p.joint_limit
+        over = np.abs(xr) > lim
+        if over.any():
+            clipped += 1
+            xr = np.clip(xr, -lim, lim)
+            rr[over] = 0.0
+        assert np.array_equal(x, xr) and np.array_equal(rate, rr)
+    assert clipped > 50                                   # the clip was exercised
+
+
+@pytest.mark.parametrize("startup_rate, head_compensation",
+                         [(0.0, False), (0.0, True), (2.0, False)])
+def test_slithering_targets_compiled_equal_numpy(monkeypatch, startup_rate, head_compensation):
+    # the closed form's wave written by _wave (numba) is the numpy formulas' bit for bit
+    from snakelab.control import gait_controller
+
+    if gait_controller.ENGINE != "numba":
+        pytest.skip("numba not installed: only the numpy code runs")
+    p = SlitheringParams(amplitude=math.radians(35), bias=0.1, p_head=0.4,
+                         startup_rate=startup_rate, head_compensation=head_compensation)
+    ctrl = SlitheringController(p)
+    for t in np.arange(0.0, 3.0, 0.0137):
+        x, r = ctrl.targets(float(t))
+        monkeypatch.setattr(gait_controller, "ENGINE", "python")
+        xr, rr = ctrl.targets(float(t))
+        monkeypatch.setattr(gait_controller, "ENGINE", "numba")
+        assert np.array_equal(x, xr) and np.array_equal(r, rr)
+
+
+def test_compiled_head_compensation_equals_numpy_dot():
+    # _compensate sums g·x from the first term to the last: numpy's g @ x[1:] (BLAS) gives the
+    # same bits for these short vectors on this machine; a BLAS that sums otherwise fails here
+    from snakelab.control import cpg_controller
+
+    if not cpg_controller.FAST:
+        pytest.skip("numba not installed: numpy's dot runs")
+    rng = np.random.default_rng(12)
+    for n, lag in ((8, 2 * np.pi / 9), (8, 0.3), (4, 1.1), (12, 0.5)):
+        g = head_compensation_coefficients(n, lag)
+        for _ in range(3000):
+            x, rate = rng.normal(0.0, 0.6, n), rng.normal(0.0, 3.0, n)
+            want = (g @ x[1:], g @ rate[1:])
+            cpg_controller._compensate(g, x, rate)
+            assert (x[0], rate[0]) == want

@@ -40,9 +40,48 @@ from dataclasses import dataclass
 import numpy as np
 
 from snakelab import _validate as check
+from snakelab._jit import ENGINE
+from snakelab._jit import jit as _jit
 
 __all__ = ["DVSEncoder", "DVSEncoderParams", "DVS_NORMALISATIONS", "EventAccumulator", "ImageRateParams",
            "ProximityEncoder", "ProximityEncoderParams", "image_to_rates", "proximity_input"]
+
+
+#: the proximity encoder writes its spike trains in a compiled loop (:func:`_if_spikes`, when
+#: numba is installed); ``False``: the numpy code (tests compare the two).
+FAST = ENGINE == "numba"
+
+
+@_jit
+def _if_spikes(first, period, fire, count):  # pragma: no cover - compiled
+    """fire[k − 1, i] = 1 for k = first_i, first_i + period_i, … ≤ n_steps (else 0) and
+    count_i = the number of those: the integrate-and-fire trains of
+    :meth:`ProximityEncoder.encode` (``first`` ≥ 1, ``period`` ≥ 1, integers: exact)."""
+    n_steps, n = fire.shape
+    for k in range(n_steps):
+        for i in range(n):
+            fire[k, i] = 0
+    for i in range(n):
+        c = 0
+        for k in range(first[i], n_steps + 1, period[i]):
+            fire[k - 1, i] = 1
+            c += 1
+        count[i] = c
+
+
+@_jit
+def _block_sums(img, rows, cols, out):  # pragma: no cover - compiled
+    """out[i, j] = the sum of block (i, j) of an integer image split into rows × cols equal
+    blocks, in int64 (numpy's ``sum`` of a smaller integer type accumulates in int64; integer
+    sums are exact in any order)."""
+    bh, bw = img.shape[0] // rows, img.shape[1] // cols
+    for i in range(rows):
+        for j in range(cols):
+            acc = 0
+            for v in range(i * bh, (i + 1) * bh):
+                for u in range(j * bw, (j + 1) * bw):
+                    acc += img[v, u]
+            out[i, j] = acc
 
 
 def _crop(img: np.ndarray, crop: tuple[int, int, int, int], name: str) -> np.ndarray:
@@ -58,6 +97,11 @@ def _pool(img: np.ndarray, grid: tuple[int, int], how: str) -> np.ndarray:
     h, w = img.shape
     if h % rows or w % cols:
         raise ValueError(f"a {h}×{w} (cropped) image cannot be split into a {rows}×{cols} grid of equal blocks")
+    if (how == "sum" and FAST and img.dtype in (np.int8, np.int16, np.int32, np.int64)
+            and img.ndim == 2):
+        out = np.empty((rows, cols), dtype=np.int64)     # the event counts: one compiled pass
+        _block_sums(img, rows, cols, out)
+        return out
     blocks = img.reshape(rows, h // rows, cols, w // cols)
     return blocks.mean(axis=(1, 3)) if how == "mean" else blocks.sum(axis=(1, 3))
 
@@ -112,9 +156,12 @@ def image_to_rates(image, params: ImageRateParams = ImageRateParams()) -> np.nda
     img = np.asarray(image)
     if img.ndim not in (2, 3):
         raise ValueError(f"image must have shape (H, W) or (H, W, C), got {img.shape}")
-    img = check.array("image", img)
-    if np.any(img < 0):
-        raise ValueError("image must not contain negative pixel values")
+    if img.dtype == np.float64 and img.size and img.min() >= 0.0 and img.max() < np.inf:
+        pass                        # finite and ≥ 0 (a NaN fails min() ≥ 0): two cheap passes
+    else:
+        img = check.array("image", img)
+        if np.any(img < 0):
+            raise ValueError("image must not contain negative pixel values")
     if img.ndim == 3:
         if params.channel >= img.shape[2]:
             raise ValueError(f"channel {params.channel} does not exist in an image with {img.shape[2]} channels")
@@ -214,12 +261,17 @@ class ProximityEncoder:
         inc = (p.a * proximity_input(d, p.d_max) + p.b) * p.dt        # u per step
         first = np.maximum(np.ceil((1.0 - self.u) / inc - 1e-9), 1).astype(np.int64)
         period = np.ceil(1.0 / inc - 1e-9).astype(np.int64)
-        k = np.arange(1, self.n_steps + 1)[:, None]
-        fire = (k >= first) & ((k - first) % period == 0)
-        n = fire.sum(axis=0)
+        if FAST and period.min() >= 1 and first.min() >= 1:
+            fire = np.empty((self.n_steps, self.n_sensors), dtype=np.int64)
+            n = np.empty(self.n_sensors, dtype=np.int64)
+            _if_spikes(first, period, fire, n)
+        else:
+            k = np.arange(1, self.n_steps + 1)[:, None]
+            fire = ((k >= first) & ((k - first) % period == 0)).astype(np.int64)
+            n = fire.sum(axis=0)
         last = first + (n - 1) * period
         self.u = np.where(n > 0, (self.n_steps - last) * inc, self.u + self.n_steps * inc)
-        return fire.astype(np.int64)
+        return fire
 
     def encode_counts(self, readings) -> np.ndarray:
         """Spike counts of consecutive windows, one row of readings per window.
@@ -402,7 +454,8 @@ class DVSEncoder:
             h, w = self._acc._sum.shape
             t, b, l, r = p.crop
             block = (h - t - b) * (w - l - r) / (p.grid[0] * p.grid[1])
-            cmax = block * p.n_frames * (1.0 if p.normalise == "full" else 0.1)
+            # "fixed": 10 % of the block's pixels per frame, in 0.2's order of operations
+            cmax = block * p.n_frames if p.normalise == "full" else 0.1 * block * p.n_frames
         else:
             cmax = p.count_max
         return np.clip(c / cmax, 0.0, 1.0).ravel() * p.max_rate

@@ -42,8 +42,11 @@ def scalar_or_vector(name: str, value, lo: float = -math.inf, *, lo_open: bool =
 
     Returns a float or a tuple of floats (hashable, so that frozen dataclasses stay immutable).
     """
-    if type(value) is float or np.ndim(value) == 0:       # (a float first: the common case)
-        return check.real(name, value, lo, lo_open=lo_open, unit=unit)
+    if type(value) is float or (type(value) is not tuple and np.ndim(value) == 0):
+        return check.real(name, value, lo, lo_open=lo_open, unit=unit)   # (the common case first)
+    if type(value) is tuple and value and all(type(v) is float and math.isfinite(v) and
+                                              (v > lo if lo_open else v >= lo) for v in value):
+        return value                      # a tuple of good floats: as the checks below return it
     arr = check.array(name, value, shape=(None,))
     if arr.size == 0:
         raise ValueError(f"{name} must not be empty")
@@ -61,13 +64,13 @@ def expand(name: str, value, length: int, what: str) -> np.ndarray:
     Raises:
         ValueError: a sequence of the wrong length.
     """
-    if type(value) is float or np.ndim(value) == 0:
+    if type(value) is float or (type(value) is not tuple and np.ndim(value) == 0):
         return np.full(length, float(value))
-    arr = np.asarray(value, dtype=float)
+    arr = np.array(value, dtype=float)
     if arr.shape != (length,):
         raise ValueError(f"{name} must be a number or have length {length} (one per {what}), "
                          f"got length {arr.size}")
-    return arr.copy()
+    return arr
 
 
 # -- commands ------------------------------------------------------------------------------
@@ -277,6 +280,16 @@ class ChainCPG:
         """(:meth:`output`, :meth:`output_rate`) in one call (closed loops call both at every
         step; subclasses may compute them together)."""
         return self.output(), self.output_rate()
+
+    def _advance_and_read(self, t: float, max_step: float) -> tuple[np.ndarray, np.ndarray, float]:
+        """:meth:`advance` to ``t``, then (output, rate, max |x_i| over i ≥ 1) in one call (a
+        closed loop's gait controller makes these at every physics step; subclasses may fuse
+        them). The maximum lets the caller test for clipping without another pass."""
+        self.advance(t, max_step)
+        x, rate = self._output_and_rate()
+        tail = np.abs(x[1:])
+        tail = tail[~np.isnan(tail)]                    # a NaN counts as not beyond any limit
+        return x, rate, float(tail.max()) if tail.size else 0.0
 
     @property
     def phases(self) -> np.ndarray:

@@ -229,6 +229,9 @@ class Camera:
         self._compiled = all(type(v) in (int, float, np.float64) for v in (
             p.mount_height, p.max_depth, p.stripe, p.cap, sh.fog_floor, sh.fog_distance,
             sh.texture_low, sh.texture_step, sh.cap_brightness))
+        self._ball_compiled = (all(type(v) in (int, float, np.float64) for v in (
+            p.mount_height, sh.ball_ambient, sh.ball_diffuse))
+            and self._ball_light.dtype == np.float64 and self._ball_light.shape == (3,))
 
     # -- geometry ----------------------------------------------------------------------------
     def optical_centre(self, pose) -> tuple[float, float, float]:
@@ -290,10 +293,10 @@ class Camera:
         n = 0
         if len(g.circles):
             # the cylinders' hits, texture and shade as the numpy code computes them
-            ct = _circ_hits(cx, cy, dx, dy, g.circles)
-            tt = np.where(np.isfinite(ct), ct, 0.0)
-            ang = np.arctan2(cy + tt * dy[:, None] - g.circles[:, 1],
-                             cx + tt * dx[:, None] - g.circles[:, 0])
+            shape = (len(dx), len(g.circles))
+            ct, ya, xa = np.empty(shape), np.empty(shape), np.empty(shape)
+            _kernels.circle_hits(float(cx), float(cy), dx, dy, g.circles, ct, ya, xa)
+            ang = np.arctan2(ya, xa)
             ctex = ang * g.circles[:, 2]
             cshade = (sh.cylinder_ambient
                       + sh.cylinder_diffuse * np.abs(np.cos(ang - sh.light_azimuth)))
@@ -526,14 +529,15 @@ class Camera:
         (bx, by), r, bz, color = target
         rx, ry = bx - cx, by - cy
         P = np.array([c * rx + s * ry, -s * rx + c * ry, bz - p.mount_height])  # fwd, left, up
+        pp = P @ P
         if P[0] <= r:
-            if P[0] <= -r or P @ P <= r * r:
+            if P[0] <= -r or pp <= r * r:
                 return                                                 # behind, or camera inside
             u0, u1, v0, v1 = 0, p.width, 0, p.height
         else:
             # bounding box of the sphere's image (angular radius asin(r/|P|), with a margin)
             f = p.focal
-            half = r / math.sqrt(max(P @ P - r * r, 1e-12)) * 1.2
+            half = r / math.sqrt(max(pp - r * r, 1e-12)) * 1.2
             zc = P[0]
             au, bv = P[1] / zc, P[2] / zc
             ext = half * (1 + au * au + bv * bv) ** 0.5 * (1 + half)
@@ -543,11 +547,17 @@ class Camera:
             v1 = min(p.height, int(math.ceil(p.height / 2 - f * (bv - ext))) + 1)
             if u0 >= u1 or v0 >= v1:
                 return
+        if _kernels.FAST and self._ball_compiled and type(r) is float:
+            _kernels.ball(float(P[0]), float(P[1]), float(P[2]), float(pp - r * r), r,
+                          self.col_slope, self.row_slope, u0, u1, v0, v1, self._ball_light,
+                          np.asarray(color, np.float32), float(sh.ball_ambient),
+                          float(sh.ball_diffuse), img, depth)
+            return
         A = self.col_slope[None, u0:u1]
         B = self.row_slope[v0:v1, None]
         dd = 1.0 + A * A + B * B
         dp = P[0] + A * P[1] + B * P[2]
-        disc = dp * dp - dd * (P @ P - r * r)
+        disc = dp * dp - dd * (pp - r * r)
         inside = disc > 0
         if not inside.any():
             return
@@ -583,6 +593,7 @@ def _square_mean(a, b):
     with np.errstate(divide="ignore", invalid="ignore"):
         mean = (integral(b) - integral(a)) / width
     return np.where(width < 1e-12, _mod2(np.floor(0.5 * (a + b))), mean)
+_FLOAT32_MAX = float(np.finfo(np.float32).max)
 
 
 def _rgb(img) -> np.ndarray:
@@ -605,5 +616,10 @@ def luminance(img) -> np.ndarray:
 def red_mask(img, threshold: float = 0.5) -> np.ndarray:
     """Pixels that belong to the red target: R > threshold and R > 2·max(G, B)."""
     img = _rgb(img)
-    check.real("threshold", threshold)
+    threshold = check.real("threshold", threshold)
+    if (_kernels.FAST and img.dtype == np.float32 and img.ndim == 3 and img.flags.c_contiguous
+            and abs(threshold) <= _FLOAT32_MAX):
+        out = np.empty(img.shape[:2], dtype=bool)       # the camera's frames: one compiled pass
+        _kernels.red_mask(img, float(np.float32(threshold)), out)
+        return out
     return (img[..., 0] > threshold) & (img[..., 0] > 2 * np.maximum(img[..., 1], img[..., 2]))

@@ -976,6 +976,16 @@ ROWS: dict[str, list[tuple[str, object]]] = {
         ("task", lambda: tk.save_network("walls", "/tmp/x.npz", _tracker())),
         ("net", lambda: tk.save_network("tracking", "/tmp/x.npz", "net")),
     ],
+    "tasks.ProfiledPath": [
+        ("times", lambda: tk.ProfiledPath([[0, 0], [1, 0]], [], [])),
+        ("speeds", lambda: tk.ProfiledPath([[0, 0], [1, 0]], [0.0], [9.0])),
+        ("dt", lambda: tk.ProfiledPath([[0, 0], [1, 0]], [0.0], [0.1], dt=0.0)),
+    ],
+    "tasks.evaluation_tracks": [
+        ("seed", lambda: tk.evaluation_tracks(-1)),
+        ("n", lambda: tk.evaluation_tracks(n=0)),
+        ("duration", lambda: tk.evaluation_tracks(duration=1.0)),
+    ],
     # target tracking (tasks.tracking)
     "tasks.TargetTracking": [
         ("params", lambda: tk.TargetTracking(params="p")),
@@ -1079,6 +1089,7 @@ EXEMPT: dict[str, str] = {
     "tasks.TRANSITION_3D_AMPLITUDE": "constant", "tasks.TRANSITION_3D_FREQUENCY": "constant",
     "tasks.TRANSITION_3D_GAITS": "constant", "tasks.TRANSITION_3D_PERIOD": "constant",
     "tasks.TrackingEvaluation": "result record", "tasks.TrackingTraining": "result record",
+    "coding.DVS_NORMALISATIONS": "constant",
     "tasks.registry": "a module (its functions have rows: load_shipped, load_network, …)",
     "tasks.PLAIN_SHADING_CHANGES": "constant", "tasks.THESIS_TABLE_6_1": "constant",
     # records of results: built by the package from checked inputs, not by users

@@ -29,8 +29,8 @@ def plot_paths(ax, track, paths: dict, duration: float, title: str = ""):
         title: axes title.
     """
     pts = np.asarray(track(np.linspace(0.0, duration, 600)))
-    ax.plot(pts[:, 0], pts[:, 1], color="tab:blue", lw=2.0, label="target")
-    ax.plot(*pts[0], "o", color="tab:green", ms=6)
+    ax.plot(pts[:, 0], pts[:, 1], color="tab:blue", lw=2.0, label="target's track")
+    ax.plot(*pts[0], "o", color="tab:green", ms=6, label="target's start")
     styles = ["--", ":", "-."]
     for k, (label, value) in enumerate(paths.items()):
         xy, lost = value if isinstance(value, tuple) else (value, None)

@@ -38,8 +38,8 @@ from snakelab.tasks.runner import (Environment, Locomotion, Locomotion3D, Modula
 from snakelab.tasks.scenes import obstacle_training, target_training, tracking_arena, two_rooms
 from snakelab.tasks.stack import (Command, CommandSchedule, ControllerStack, FunctionEncoder,
                                   GaitStage, OnlyPathway, Pathway, SteeringDecoderStage)
-from snakelab.tasks.tracks import (PolylinePath, SinePath, as_track, double_sine, ladder_path,
-                                   training_sine, zigzag_path)
+from snakelab.tasks.tracks import (PolylinePath, ProfiledPath, SinePath, as_track, double_sine,
+                                   evaluation_tracks, ladder_path, training_sine, zigzag_path)
 from snakelab.tasks.training import train
 from snakelab.tasks.transitions import (PLANAR_TRANSITION_GAIT, PLANAR_TRANSITION_SNAKE,
                                         SETPOINT_DT, SWITCH_BASE_GAIT, TRANSITION_3D_AMPLITUDE,
@@ -66,8 +66,9 @@ from snakelab.tasks.wall_following import (  # noqa: E402
 __all__ = [
     "Command", "CommandSchedule", "ControllerStack", "Environment", "FunctionEncoder",
     "GaitStage", "Locomotion", "Locomotion3D", "ModularBody", "OnlyPathway", "Pathway",
-    "PlanarBody", "PolylinePath", "RecordOptions", "SceneTask", "SinePath", "SteeringDecoderStage",
-    "Task", "TaskRecord", "as_track", "double_sine", "ladder_path", "obstacle_training", "run",
+    "PlanarBody", "PolylinePath", "ProfiledPath", "RecordOptions", "SceneTask", "SinePath",
+    "SteeringDecoderStage", "Task", "TaskRecord", "as_track", "double_sine", "evaluation_tracks",
+    "ladder_path", "obstacle_training", "run",
     "target_training", "tracking_arena", "training_sine", "two_rooms", "zigzag_path", "train",
     # the registry
     "registry", "TaskEntry", "load_network", "load_shipped", "save_network",

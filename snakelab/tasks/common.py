@@ -6,7 +6,9 @@ keeping pace, the tracking gait and the steering stack (thesis §6.3–6.5, Fig.
   distance from its size in the image. Tracking and tracking with avoidance read them.
 - :class:`OffsetTeacher`: the tracking pathway's teacher (its memory of the last offset).
 - :class:`RadiusLimit`: the decoded bias clipped to turning radii of [1, 25] m (Table A.1).
-- :class:`KeepPace`: the speed stage, the gait frequency from the target's distance.
+- :class:`KeepPace` (the fixed 3 m gap, the stacks' default) and :class:`FollowPace` (issue
+  22's candidate: a short gap widened while the target is off centre, a stop before the
+  target): the speed stage, the gait frequency from the target's distance.
 - :func:`tracking_gait`: the gait of every planar task (A = 30°, 0.2 Hz cruise).
 - :func:`steering_stack`: the hierarchy of Fig. 6.1 around a task's pathways: decoder → radius
   limit → (speed stage) → CPG.
@@ -24,7 +26,7 @@ import numpy as np
 from snakelab import _validate as check
 from snakelab.tasks.stack import Command
 
-__all__ = ["KeepPace", "OffsetTeacher", "RadiusLimit", "apparent_distance", "steering_stack",
+__all__ = ["FollowPace", "KeepPace", "OffsetTeacher", "RadiusLimit", "apparent_distance", "steering_stack",
            "target_offset", "tracking_gait", "tracking_reward"]
 
 
@@ -210,6 +212,91 @@ class KeepPace:
                 f = max(f, self.f_turn * abs(d))
             self.frequency = min(max(f, self.f_min), self.f_max)
         return Command(bias=command.bias, frequency=2.0 * math.pi * self.frequency,
+                       amplitude=command.amplitude, params=command.params)
+
+
+class FollowPace:
+    """A speed stage (issue 22's candidate, not yet the default): a short gap that follows the
+    track, widened while the target is far off the centre of the view, and a stop instead of
+    running into the target.
+
+    Every control step with a distance reading D (m, the target's apparent size; see
+    :class:`KeepPace`)::
+
+        h ← max(|d|, h·e^{−Δt/τ_hold})                      held offset (d: eq. 6.2)
+        g = gap + (gap_wide − gap)·clip((h − d_wide)/(1 − d_wide), 0, 1)
+        f = gain·(D − g)                                      proportional on the gap
+        f ← max(f, f_turn·|d|)    only while D > gap_stop     turning needs motion
+        f ← clip(f, 0, f_max);    f = 0 while D < gap_stop    stop, never touch
+
+    - A follower that heads at the target from a gap g low-passes the track (its swing is about
+      1/√(1 + (2πg/λ)²) of a sine's of wavelength λ): a short ``gap`` follows the track.
+    - A target far to the side (|d| near 1, the edge of the view) needs room: a turning radius
+      of at least 1 m cannot point a snake at a target inside its turning circle. While the
+      held offset h is above ``d_wide`` the gap grows towards ``gap_wide``: the snake slows
+      and lets the target draw ahead, then closes again once it is centred.
+    - A target that stands still is approached to ``gap`` and waited for (f = 0: the body
+      keeps its shape and stands); below ``gap_stop`` nothing moves it forward.
+
+    While the target is out of view or cut by the image border (no distance), the frequency in
+    force stays. See ``docs/conventions.md#tracking`` for what each choice was measured on.
+
+    Args:
+        gap: m, the gap kept to a centred target.
+        gap_wide: m, the gap while the target is at the edge of the view (≥ gap).
+        d_wide: |d| above which the gap widens, in [0, 1).
+        tau_hold: s, how long a large offset keeps the gap wide (decay time constant).
+        gain: Hz per m of distance beyond the gap.
+        gap_stop: m, below it the snake stands still (≤ gap).
+        f_max: Hz.
+        f_turn: Hz per unit of |d|, the speed floor for turning (only beyond ``gap_stop``).
+        control_period: s between two calls.
+        key, offset_key: observation entries of the distance (m or ``None``) and of d.
+    """
+
+    def __init__(self, gap: float = 0.9, gap_wide: float = 3.0, d_wide: float = 0.4,
+                 tau_hold: float = 3.0, gain: float = 0.6, gap_stop: float = 0.7,
+                 f_max: float = 0.75, f_turn: float = 0.3, control_period: float = 0.05,
+                 key: str = "distance", offset_key: str = "offset") -> None:
+        self.gap = check.real("gap", gap, 0.0, 100.0, lo_open=True, unit="m")
+        self.gap_wide = check.real("gap_wide", gap_wide, self.gap, 100.0, unit="m")
+        self.d_wide = check.real("d_wide", d_wide, 0.0, 1.0, hi_open=True)
+        self.tau_hold = check.real("tau_hold", tau_hold, 0.0, 1e3, unit="s")
+        self.gain = check.real("gain", gain, 0.0, 100.0, lo_open=True, unit="Hz/m")
+        self.gap_stop = check.real("gap_stop", gap_stop, 0.0, self.gap, unit="m")
+        self.f_max = check.real("f_max", f_max, 0.0, 2.0, lo_open=True, unit="Hz")
+        self.f_turn = check.real("f_turn", f_turn, 0.0, 2.0, unit="Hz")
+        self.control_period = check.real("control_period", control_period, 0.0, 10.0,
+                                         lo_open=True, unit="s")
+        self.key, self.offset_key = key, offset_key
+        self.reset()
+
+    def reset(self, rng=None) -> None:
+        self.frequency = 0.0
+        self.hold = 0.0
+        self.gap_now = self.gap
+
+    def modulate(self, command: Command, observation) -> Command:
+        d = observation.get(self.offset_key)
+        decay = math.exp(-self.control_period / self.tau_hold) if self.tau_hold > 0 else 0.0
+        self.hold *= decay
+        if d is not None:
+            self.hold = max(self.hold, abs(d))
+        w = min(max((self.hold - self.d_wide) / (1.0 - self.d_wide), 0.0), 1.0)
+        self.gap_now = self.gap + (self.gap_wide - self.gap) * w
+        dist = observation.get(self.key)
+        if dist is not None:
+            if dist < self.gap_stop:
+                f = 0.0
+            else:
+                f = self.gain * (dist - self.gap_now)
+                if d is not None:
+                    f = max(f, self.f_turn * abs(d))
+            self.frequency = min(max(f, 0.0), self.f_max)
+        # standing: the bias in force stays too (a bias that changes bends the body, and a
+        # body that bends on wheels crawls: it would creep into the target)
+        bias = command.bias if self.frequency > 0.0 else None
+        return Command(bias=bias, frequency=2.0 * math.pi * self.frequency,
                        amplitude=command.amplitude, params=command.params)
 
 

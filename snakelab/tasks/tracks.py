@@ -32,8 +32,9 @@ import numpy as np
 
 from snakelab import _validate as check
 
-__all__ = ["PolylinePath", "SinePath", "Track", "as_track", "double_sine", "ladder_path",
-           "training_sine", "zigzag_path"]
+__all__ = ["EVALUATION_KINDS", "PolylinePath", "ProfiledPath", "SinePath", "Track", "as_track",
+           "double_sine", "evaluation_tracks", "ladder_path", "random_curve", "training_sine",
+           "zigzag_path"]
 
 #: A track: a callable t (s) -> (x, y) (m), vectorised over t.
 Track = Callable[[object], np.ndarray]
@@ -252,3 +253,202 @@ def as_track(track, speed: float = 0.3) -> Callable:
         if "speed" in str(exc):
             raise
         raise type(exc)(f"track as vertices: {exc}") from exc
+
+
+class ProfiledPath:
+    """A target moving along a polyline with a speed that changes in time (stops included).
+
+    The speed is piecewise linear through ``(times[k], speeds[k])`` and constant outside them;
+    the target covers the arc length s(t) = ∫₀ᵗ v dt along the polyline and waits at its last
+    vertex. A speed of 0 is a stop: a target that stands still from the start is
+    ``ProfiledPath(vertices, [0.0], [0.0])``.
+
+    Args:
+        vertices: (P, 2) m, P ≥ 2 points (no consecutive duplicates).
+        times: (K,) s, increasing, K ≥ 1.
+        speeds: (K,) m/s, each in [0, :data:`~snakelab.tasks.tracking.MAX_TARGET_SPEED`].
+        dt: s, the step on which s(t) is integrated (exact for a piecewise-linear speed at
+            the knots).
+
+    Calling the path with time(s) ``t`` (s) gives (2,) or (T, 2) positions, m.
+    """
+
+    def __init__(self, vertices, times, speeds, dt: float = 0.01) -> None:
+        from snakelab.tasks.tracking import MAX_TARGET_SPEED
+
+        self.polyline = PolylinePath(vertices, 1.0)
+        tk = check.array("times", times, shape=(None,))
+        vk = check.array("speeds", speeds, shape=(tk.size,))
+        if tk.size < 1:
+            raise ValueError("times must hold at least one time")
+        if np.any(np.diff(tk) <= 0):
+            raise ValueError(f"times must increase strictly, got {tk.tolist()}")
+        if np.any(vk < 0) or np.any(vk > MAX_TARGET_SPEED):
+            raise ValueError(f"speeds must lie in [0, {MAX_TARGET_SPEED:g}] m/s, got "
+                             f"{vk.tolist()}")
+        self.times, self.speeds = tk, vk
+        self.dt = check.real("dt", dt, 0.0, 1.0, lo_open=True, unit="s")
+        # s(t) on a grid up to the last knot (trapezoids: exact for a piecewise-linear speed)
+        g = np.arange(0.0, float(tk[-1]) + self.dt, self.dt)
+        v = np.interp(g, tk, vk)
+        self._g = g
+        self._s = np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * self.dt)])
+        length = self.polyline.length
+        if self._s[-1] >= length:
+            self._duration = float(g[np.searchsorted(self._s, length)])
+        elif vk[-1] > 0:
+            self._duration = float(g[-1] + (length - self._s[-1]) / vk[-1])
+        else:
+            self._duration = None                        # stops for good before the end
+
+    def _integrate(self, t: np.ndarray) -> np.ndarray:
+        t = np.maximum(t, 0.0)
+        t_last = float(self._g[-1])
+        return (np.interp(np.minimum(t, t_last), self._g, self._s)
+                + np.maximum(t - t_last, 0.0) * self.speeds[-1])
+
+    @property
+    def duration(self) -> float | None:
+        """s, when the target reaches the last vertex (``None``: it stops for good before)."""
+        return self._duration
+
+    @property
+    def vertices(self) -> np.ndarray:
+        return self.polyline.vertices
+
+    def __call__(self, t) -> np.ndarray:
+        t = np.asarray(t, dtype=float)
+        s = np.clip(self._integrate(t.reshape(-1)), 0.0, self.polyline.length)
+        out = self.polyline(s)
+        return out.reshape(t.shape + (2,))
+
+    def mirrored(self) -> "ProfiledPath":
+        """The mirror image about the first segment's line, with the same speed profile."""
+        return ProfiledPath(self.polyline.mirrored().vertices, self.times, self.speeds, self.dt)
+
+    def __repr__(self) -> str:
+        return (f"ProfiledPath({len(self.vertices)} vertices, length="
+                f"{self.polyline.length:.3g} m, speeds {self.speeds.min():g}–"
+                f"{self.speeds.max():g} m/s)")
+
+
+#: The kinds of track in :func:`evaluation_tracks`, in the order they repeat.
+EVALUATION_KINDS = ("bends", "loop", "stops", "slow", "fast", "still at the start")
+
+
+def random_curve(rng, length: float, min_radius: float = 2.5, loop_radius: float | None = None,
+                 straight: float = 1.5, ds: float = 0.1) -> np.ndarray:
+    """A smooth random curve from (0, 0) heading along +x: ``straight`` metres, then a
+    curvature κ(s) that is a sum of three sines of random wavelength (8–25 m) and phase,
+    scaled so that its radius never falls below ``min_radius``; with ``loop_radius`` a full
+    circle of that radius is inserted in the middle (the track crosses itself).
+
+    Args:
+        rng: a :class:`numpy.random.Generator`.
+        length: m of curve after the straight part.
+        min_radius, loop_radius, straight, ds: m.
+
+    Returns:
+        (P, 2) vertices, m, ``ds`` apart.
+    """
+    length = check.real("length", length, 1.0, 1e4, unit="m")
+    r_min = check.real("min_radius", min_radius, 0.5, 1e3, unit="m")
+    n = int(round(length / ds))
+    s = np.arange(n) * ds
+    wl = rng.uniform(8.0, 25.0, 3)
+    ph = rng.uniform(0.0, 2.0 * math.pi, 3)
+    amp = rng.uniform(0.5, 1.0, 3)
+    kappa = (amp[:, None] * np.sin(2.0 * math.pi * s[None, :] / wl[:, None] + ph[:, None])).sum(0)
+    kappa *= rng.uniform(0.5, 1.0) / (r_min * max(np.abs(kappa).max(), 1e-9))
+    if loop_radius is not None:
+        r = check.real("loop_radius", loop_radius, 0.5, 1e3, unit="m")
+        m = int(round(2.0 * math.pi * r / ds))
+        sign = 1.0 if rng.random() < 0.5 else -1.0
+        mid = n // 2
+        kappa = np.concatenate([kappa[:mid], np.full(m, sign / r), kappa[mid:]])
+    heading = np.concatenate([[0.0], np.cumsum(kappa * ds)])
+    st = np.arange(0.0, straight, ds)
+    pts = [np.stack([st, np.zeros_like(st)], axis=1)]
+    xy = np.array([straight, 0.0]) + np.concatenate(
+        [[[0.0, 0.0]], np.cumsum(ds * np.stack([np.cos(heading[:-1]), np.sin(heading[:-1])], 1),
+                                 axis=0)])
+    pts.append(xy)
+    return np.concatenate(pts)
+
+
+def evaluation_tracks(seed: int = 0, n: int = 12,
+                      duration: float = 60.0) -> dict[str, "ProfiledPath"]:
+    """A set of ``n`` tracks built by rule from ``seed``, to evaluate a tracking controller on
+    targets none of its choices were made on (R10).
+
+    Track k is of kind ``EVALUATION_KINDS[k % 6]``; every one is a :func:`random_curve`
+    (radius ≥ 2.5 m) starting along +x, and moves for about ``duration`` s:
+
+    - ``bends``: speed changing every 10–20 s, each level from U(0.1, 0.45) m/s;
+    - ``loop``: a full circle of radius U(2.5, 4) m in the middle (the track crosses itself),
+      at U(0.2, 0.4) m/s;
+    - ``stops``: U(0.2, 0.4) m/s with one or two stops of U(20, 25) s;
+    - ``slow``: U(0.05, 0.15) m/s;
+    - ``fast``: U(0.4, 0.45) m/s;
+    - ``still at the start``: stands still U(20, 25) s, then moves at U(0.15, 0.35) m/s.
+
+    Args:
+        seed: seed of everything random (the same seed gives the same tracks).
+        n: number of tracks, ≥ 1.
+        duration: s of motion per track (stops come on top), in [10, 600].
+
+    Returns:
+        ``{name: track}``, names ``"k: kind"``.
+    """
+    rng = np.random.default_rng(check.integer("seed", seed, lo=0))
+    n = check.integer("n", n, lo=1, hi=1000)
+    duration = check.real("duration", duration, 10.0, 600.0, unit="s")
+    out = {}
+    for k in range(n):
+        kind = EVALUATION_KINDS[k % len(EVALUATION_KINDS)]
+        loop = None
+        if kind == "bends":
+            times, speeds, t = [], [], 0.0
+            while t < duration:
+                v = float(rng.uniform(0.1, 0.45))
+                times += [t, t + 2.0]            # a 2 s ramp to each new level
+                speeds += [speeds[-1] if speeds else v, v]
+                t += float(rng.uniform(10.0, 20.0))
+        elif kind == "loop":
+            loop = float(rng.uniform(2.5, 4.0))
+            v = float(rng.uniform(0.2, 0.4))
+            times, speeds = [0.0], [v]
+        elif kind == "stops":
+            v = float(rng.uniform(0.2, 0.4))
+            n_stops = int(rng.integers(1, 3))
+            times, speeds, t = [0.0], [v], 0.0
+            for j in range(n_stops):
+                t += duration / (n_stops + 1)
+                pause = float(rng.uniform(20.0, 25.0))
+                times += [t, t + 1.0, t + 1.0 + pause, t + 2.0 + pause]
+                speeds += [v, 0.0, 0.0, v]
+                t += 2.0 + pause
+        elif kind == "slow":
+            times, speeds = [0.0], [float(rng.uniform(0.05, 0.15))]
+        elif kind == "fast":
+            times, speeds = [0.0], [float(rng.uniform(0.4, 0.45))]
+        else:                                    # still at the start
+            pause = float(rng.uniform(20.0, 25.0))
+            v = float(rng.uniform(0.15, 0.35))
+            times, speeds = [0.0, pause, pause + 1.0], [0.0, 0.0, v]
+        path_len = _distance_covered(np.asarray(times), np.asarray(speeds), duration)
+        loop_len = 0.0 if loop is None else 2.0 * math.pi * loop
+        verts = random_curve(rng, max(path_len - 1.5 - loop_len, 4.0), loop_radius=loop)
+        out[f"{k}: {kind}"] = ProfiledPath(verts, times, speeds)
+    return out
+
+
+def _distance_covered(times: np.ndarray, speeds: np.ndarray, moving: float) -> float:
+    """m covered in the first ``moving`` s of motion (stops not counted) of a piecewise-linear
+    speed profile (constant after the last knot)."""
+    g = np.arange(0.0, float(times[-1]) + 2.0 * moving, 0.05)
+    v = np.interp(g, times, speeds)
+    t_moving = np.cumsum((v > 0) * 0.05)
+    s = np.cumsum(v * 0.05)
+    k = min(int(np.searchsorted(t_moving, moving)), len(s) - 1)
+    return float(s[k])

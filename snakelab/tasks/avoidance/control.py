@@ -175,7 +175,7 @@ def hand_wired_network(weight: float = 3000.0, seed: int = 0) -> CowardNetwork:
 
 def avoidance_stack(tracking_network, avoidance_network=None, *, selection="algorithm 3",
                     learn_tracking: bool = False, learn_avoidance: bool = True,
-                    sensor_range: float = 1.0, margin: float = 0.0):
+                    sensor_range: float = 1.0, margin: float = 0.0, pace=None):
     """The hierarchy of Fig. 6.1 with both pathways (the tracking stack of
     :func:`~snakelab.tasks.tracking.tracking_stack` plus the avoidance pathway and a selection).
 
@@ -185,9 +185,13 @@ def avoidance_stack(tracking_network, avoidance_network=None, *, selection="algo
         selection: a name of :data:`SELECTIONS` or a selection stage.
         learn_tracking, learn_avoidance: pass each pathway its reward.
         sensor_range: m, d_max of Algorithm 1 (as the task's ``sensor_range``).
-        margin: rad ≥ 0, the threshold of the ``"algorithm 3"`` selection (:func:`choose_angle`).
+        margin: rad ≥ 0, the threshold of the ``"algorithm 3"`` selection
+            (:func:`~snakelab.tasks.avoidance.selection.choose_angle`).
+        pace: the speed stage (default :class:`~snakelab.tasks.common.KeepPace`, the 3 m gap
+            the avoidance scenes are laid out for: :data:`~snakelab.tasks.scenes.TRACKING_GAP`).
     """
     from snakelab.coding.adapters import ProximityInput
+    from snakelab.tasks.common import KeepPace
     from snakelab.tasks.stack import ControllerStack, Pathway, SteeringDecoderStage
     from snakelab.tasks.tracking import tracking_stack
 
@@ -200,7 +204,8 @@ def avoidance_stack(tracking_network, avoidance_network=None, *, selection="algo
     if tracking_network is None:
         raise TypeError("tracking_network must be a network with step(inputs, reward) -> counts, "
                         "got None")
-    base = tracking_stack(tracking_network, learn=learn_tracking)
+    base = tracking_stack(tracking_network, learn=learn_tracking,
+                          pace=pace if pace is not None else KeepPace())
     if avoidance_network is None:
         return base
     sel = make_selection(selection, margin)

@@ -11,19 +11,21 @@ Saved networks are read and written through the task registry
 """
 
 from snakelab.coding.adapters import MaskEncoder
-from snakelab.tasks.common import (KeepPace, OffsetTeacher, RadiusLimit, apparent_distance,
+from snakelab.tasks.common import (FollowPace, KeepPace, OffsetTeacher, RadiusLimit, apparent_distance,
                                    target_offset, tracking_gait, tracking_reward)
 from snakelab.tasks.tracking.control import (TrackingEvaluation, TrackingTraining,
                                              baseline_networks, braitenberg_weights,
-                                             evaluate_tracking, track_steps, tracking_network,
+                                             evaluate_tracking, follow_metrics,
+                                             gait_averaged_path, track_steps, tracking_network,
                                              tracking_stack, train_tracking)
 from snakelab.tasks.tracking.task import (ARENA_RADIUS, MAX_TARGET_SPEED, TRAINING,
                                           TargetTracking, TrackingParams, check_track)
 
 __all__ = ["ARENA_RADIUS", "MAX_TARGET_SPEED", "TRAINING", "TargetTracking",
            "TrackingEvaluation", "TrackingParams", "TrackingTraining", "baseline_networks",
-           "braitenberg_weights", "check_track", "evaluate_tracking", "track_steps",
+           "braitenberg_weights", "check_track", "evaluate_tracking", "follow_metrics",
+           "gait_averaged_path", "track_steps",
            "tracking_network", "tracking_stack", "train_tracking",
            # shared with the other tasks (tasks.common, coding.adapters)
-           "KeepPace", "MaskEncoder", "OffsetTeacher", "RadiusLimit", "apparent_distance",
+           "FollowPace", "KeepPace", "MaskEncoder", "OffsetTeacher", "RadiusLimit", "apparent_distance",
            "target_offset", "tracking_gait", "tracking_reward"]

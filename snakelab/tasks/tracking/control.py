@@ -9,13 +9,16 @@ The loop of Fig. 6.1 with one pathway, every 50 ms (Table A.2):
 
 and a speed stage beside it (:class:`~snakelab.tasks.common.KeepPace`), which sets the gait
 frequency from the target's apparent distance so that the snake neither falls behind nor runs
-past the target.
+past the target. :class:`~snakelab.tasks.common.FollowPace` (a short gap widened while the
+target is far off the centre of the view, and a stop instead of running into it) is the
+candidate law of issue 22, not yet the default (docs/conventions.md#tracking).
 
 Units: SI and rad; rates in Hz; weights in pA (NEST's units, as in :mod:`snakelab.snn`).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -23,12 +26,12 @@ import numpy as np
 
 from snakelab import _validate as check
 from snakelab.coding.adapters import MaskEncoder
-from snakelab.tasks.common import KeepPace
+from snakelab.tasks.common import FollowPace, KeepPace
 from snakelab.tasks.tracking.task import TRAINING, TargetTracking, TrackingParams
 
 __all__ = ["TrackingEvaluation", "TrackingTraining", "baseline_networks", "braitenberg_weights",
-           "evaluate_tracking", "track_steps", "tracking_network", "tracking_stack",
-           "train_tracking"]
+           "evaluate_tracking", "follow_metrics", "gait_averaged_path", "track_steps",
+           "tracking_network", "tracking_stack", "train_tracking"]
 
 
 def tracking_network(seed: int | np.random.Generator = 0, grid=(4, 16), plastic: bool = True,
@@ -75,18 +78,19 @@ def braitenberg_weights(grid=(4, 16), peak: float = 2500.0) -> np.ndarray:
     return check.real("peak", peak, 0.0, lo_open=True, unit="pA") * w
 
 
-def tracking_stack(network, *, learn: bool = True, gait=None, pace: KeepPace | None = None,
-                   encoder: MaskEncoder | None = None):
+def tracking_stack(network, *, learn: bool = True, gait=None,
+                   pace: FollowPace | KeepPace | None = None, encoder: MaskEncoder | None = None):
     """The hierarchy of Fig. 6.1 for target tracking, around ``network``: camera mask →
     :class:`~snakelab.coding.MaskEncoder` → ``network`` → agonist–antagonist decoder → radius
-    limit [1, 25] m (Table A.1) → :class:`~snakelab.tasks.common.KeepPace` → the gradient CPG
+    limit [1, 25] m (Table A.1) → the speed stage → the gradient CPG
     (:func:`~snakelab.tasks.common.steering_stack`).
 
     Args:
         network: anything with ``step(rates, reward) -> counts`` for 2 outputs (left, right).
         learn: pass the reward to the network (training) or not (evaluation).
         gait: the gait (default :func:`~snakelab.tasks.common.tracking_gait`).
-        pace: the speed stage (default :class:`~snakelab.tasks.common.KeepPace`).
+        pace: the speed stage (default :class:`~snakelab.tasks.common.KeepPace`, the fixed 3 m
+            gap; :class:`~snakelab.tasks.common.FollowPace` is the candidate law of issue 22).
         encoder: the image encoder (default :class:`~snakelab.coding.MaskEncoder`).
     """
     from snakelab.tasks.common import steering_stack
@@ -216,6 +220,81 @@ class TrackingEvaluation:
     path_length: float
 
 
+def gait_averaged_path(t, xy, frequency) -> tuple[np.ndarray, np.ndarray]:
+    """The head's path averaged over one gait period: each position replaced by the mean of the
+    positions within half a period of gait phase either side (the phase is the integral of the
+    commanded frequency, so the window follows the speed stage; while the gait stands, the
+    window spans the stop). Positions whose window is cut by the ends of the record are dropped.
+
+    Args:
+        t: (T,) s; xy: (T, 2) m; frequency: (T,) rad/s commanded at each step.
+
+    Returns:
+        (t', xy'): the times and averaged positions kept.
+    """
+    t = np.asarray(t, dtype=float)
+    xy = np.asarray(xy, dtype=float)
+    w = np.nan_to_num(np.asarray(frequency, dtype=float))
+    if not (t.ndim == 1 and xy.shape == (t.size, 2) and w.shape == t.shape):
+        raise ValueError(f"t (T,), xy (T, 2) and frequency (T,) must agree, got {t.shape}, "
+                         f"{xy.shape}, {w.shape}")
+    if t.size < 2:
+        return t[:0], xy[:0]
+    dt = np.diff(t, prepend=t[0] - (t[1] - t[0]))
+    phase = np.cumsum(np.maximum(w, 0.0) * dt)
+    lo = np.searchsorted(phase, phase - math.pi, side="left")
+    hi = np.searchsorted(phase, phase + math.pi, side="right")
+    keep = (phase - math.pi >= phase[0]) & (phase + math.pi <= phase[-1])
+    c = np.vstack([np.zeros((1, 2)), np.cumsum(xy, axis=0)])
+    mean = (c[hi] - c[lo]) / np.maximum(hi - lo, 1)[:, None]
+    return t[keep], mean[keep]
+
+
+def follow_metrics(evaluation) -> dict[str, float]:
+    """How closely a run followed the target's track (the paths of thesis Fig. 6.11).
+
+    From the head's path averaged over one gait period (:func:`gait_averaged_path`):
+
+    - ``mean_track_distance``: m, mean distance from each averaged position to the nearest point
+      of the track the target has covered by then;
+    - ``swing``: the averaged path's lateral range over the track's (lateral: across the track's
+      main axis: the ``heading`` of a track that has one, like the sines of eq. 6.1, else the
+      first principal axis of its points), both over the span the averaged path covers;
+    - ``closest``: m, the smallest head–target distance of the run (the snake must not touch);
+    - ``lateral_range``: m, the track's lateral range over that span.
+
+    Args:
+        evaluation: a :class:`TrackingEvaluation` (or anything with ``record`` and ``track``).
+    """
+    rec = evaluation.record
+    t_a, p = gait_averaged_path(rec.t, rec.head_pose[:, :2], rec.frequency)
+    dist = np.asarray(rec.metrics["distance"], dtype=float)
+    closest = float(dist.min()) if dist.size else math.nan
+    if t_a.size == 0:
+        return {"mean_track_distance": math.nan, "swing": math.nan, "closest": closest,
+                "lateral_range": math.nan}
+    tt = np.arange(0.0, float(rec.t[-1]) + 1e-9, 0.05)
+    trk = np.asarray(evaluation.track(tt), dtype=float)
+    k = np.searchsorted(tt, t_a, side="right")          # track points up to each time
+    d2 = ((p[:, None, :] - trk[None, :, :]) ** 2).sum(axis=2)
+    d2[np.arange(tt.size)[None, :] >= k[:, None]] = np.inf
+    near = np.sqrt(d2.min(axis=1))
+    span = trk[(tt >= t_a[0]) & (tt <= t_a[-1])]
+    centre = trk.mean(axis=0)
+    heading = getattr(evaluation.track, "heading", None)
+    if heading is not None:                               # a sine of eq. 6.1: its own axis
+        across = np.array([-math.sin(heading), math.cos(heading)])
+    else:
+        _, _, vt = np.linalg.svd(trk - centre, full_matrices=False)
+        across = np.array([-vt[0, 1], vt[0, 0]])
+    lat_track = (span - centre) @ across
+    lat_path = (p - centre) @ across
+    rng_track = float(np.ptp(lat_track)) if lat_track.size else math.nan
+    swing = float(np.ptp(lat_path) / rng_track) if rng_track > 1e-9 else math.nan
+    return {"mean_track_distance": float(near.mean()), "swing": swing, "closest": closest,
+            "lateral_range": rng_track}
+
+
 def track_steps(track, control_period: float = 0.05, default: float = 120.0) -> int:
     """Control steps to run along ``track``: its ``duration`` (a polyline's) plus 5 s, else
     ``default`` s (120 s = 2,400 steps: the sines never end)."""
@@ -226,7 +305,7 @@ def track_steps(track, control_period: float = 0.05, default: float = 120.0) -> 
 
 def evaluate_tracking(network, track, *, steps: int | None = None, seed: int = 0,
                       record_body: bool = False, encoder: MaskEncoder | None = None,
-                      sensors: tuple[str, ...] = ()) -> TrackingEvaluation:
+                      sensors: tuple[str, ...] = (), pace=None) -> TrackingEvaluation:
     """Run a network without learning along ``track`` from the start.
 
     The snake starts as in every tracking episode (:func:`~snakelab.tasks.scenes.tracking_arena`):
@@ -245,6 +324,7 @@ def evaluate_tracking(network, track, *, steps: int | None = None, seed: int = 0
         encoder: the image encoder (default :class:`MaskEncoder`).
         sensors: more observation entries to record (e.g. ``("image", "mask")`` for an
             animation with the camera's view).
+        pace: the speed stage (default :func:`tracking_stack`'s).
     """
     from snakelab.snn import RSTDPNetwork
     from snakelab.tasks.record import RecordOptions
@@ -256,7 +336,7 @@ def evaluate_tracking(network, track, *, steps: int | None = None, seed: int = 0
     if isinstance(network, RSTDPNetwork):
         network = network.frozen(seed)
     task = TargetTracking(track, TrackingParams(max_steps=n, alternate=False))
-    env = Environment(task, tracking_stack(network, learn=False, encoder=encoder),
+    env = Environment(task, tracking_stack(network, learn=False, encoder=encoder, pace=pace),
                       record=RecordOptions(body=record_body,
                                            sensors=("offset", "target", "true_distance",
                                                     *sensors)),

@@ -3,6 +3,8 @@
 - each lecture notebook runs top to bottom without an error;
 - each solution notebook scores 100 % through the ``snakelab grade`` entry point;
 - each untouched exercise notebook runs to the end without an error and scores 0;
+- each executed lecture notebook is stored in the website's cache
+  (``snakelab.course.notebook_cache``), so the Sphinx build shows it without running it again;
 - a learner's notebook with deliberate mistakes (tests/fixtures) gets the partial score the
   exercise's own cases imply, and useful feedback.
 """
@@ -16,6 +18,7 @@ import nbformat
 import pytest
 
 from conftest import ROOT
+from snakelab.course.notebook_cache import store_executed
 from snakelab.grading import CHAPTERS, exercise
 from snakelab.grading.execute import notebook_client
 from snakelab.grading.notebook import format_result, grade_notebook, grade_notebook_cli
@@ -52,6 +55,7 @@ def test_lecture_notebook_runs(path):
                    for o in cell.outputs), f"no widget from:\n{cell.source}"
     text = json.dumps([c.get("outputs", []) for c in nb.cells])
     assert "fast mode (SNAKELAB_FAST=1): True" in text
+    store_executed(path, nb)               # the website shows this run (docs/_ext/snakelab_site.py)
 
 
 @pytest.mark.notebook

@@ -1,6 +1,7 @@
 """The main job: `snakelab reproduce` writes a report of the registered experiments."""
 
 import json
+import shutil
 import subprocess
 import sys
 
@@ -52,12 +53,17 @@ def test_reproduce_quick_only_r1_writes_results(tmp_path):
 @pytest.fixture(scope="module")
 def quick_results(tmp_path_factory):
     """One quick run of every result in PASSING_QUICK (R8 only with NEST), through the runner."""
+    from snakelab.course.notebook_cache import mark_report_current, report_cache_dir
     from snakelab.reproduce.runner import run_experiments
     from snakelab.snn.nest_backend import nest_available
 
     keys = [k for k in PASSING_QUICK if k not in NEEDS_NEST or nest_available()]
-    doc = run_experiments(only=keys, quick=True, out_dir=tmp_path_factory.mktemp("quick"),
-                          seed=0, progress=False)
+    # written where the course website reads it (docs/_ext/snakelab_site.py), so the site's
+    # report of `snakelab reproduce --quick` runs only the results left out here
+    out = report_cache_dir()
+    shutil.rmtree(out, ignore_errors=True)
+    doc = run_experiments(only=keys, quick=True, out_dir=out, seed=0, progress=False)
+    mark_report_current(out)
     return doc["results"]
 
 

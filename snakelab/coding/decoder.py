@@ -39,6 +39,7 @@ class DecoderParams:
 
     @property
     def n_max(self) -> float:
+        """Most spikes an output neuron can fire in one step: step_ms / t_ref."""
         return self.step_ms / self.t_ref
 
 
@@ -50,6 +51,7 @@ class SteeringDecoder:
         self.bias = check.real("bias", bias, unit="rad")
 
     def reset(self, bias: float = 0.0) -> None:
+        """Start again from the turning bias ``bias`` (rad)."""
         self.bias = check.real("bias", bias, unit="rad")
 
     def update(self, n_left, n_right) -> float:

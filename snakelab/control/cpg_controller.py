@@ -130,6 +130,7 @@ class CPGController:
 
     @property
     def params(self) -> SlitheringParams:
+        """The gait parameters the CPG is heading to (the last command applied)."""
         return self._params
 
     @params.setter

@@ -49,6 +49,7 @@ class Gait3DController:
 
     @property
     def params(self) -> Gait3DParams:
+        """The 3-D gait parameters in force."""
         return self._params
 
     @params.setter

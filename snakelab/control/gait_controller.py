@@ -44,6 +44,7 @@ class SlitheringController:
 
     @property
     def params(self) -> SlitheringParams:
+        """The slithering-gait parameters in force."""
         return self._params
 
     @params.setter

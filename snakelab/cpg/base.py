@@ -280,14 +280,17 @@ class ChainCPG:
 
     @property
     def phases(self) -> np.ndarray:
+        """rad, the phase of each oscillator now."""
         return self._readout(self.y, None)[2]
 
     @property
     def amplitudes(self) -> np.ndarray:
+        """rad, the amplitude of each oscillator now."""
         return self._readout(self.y, None)[3]
 
     @property
     def biases(self) -> np.ndarray:
+        """rad, the bias (offset) state of the chain now."""
         return self.y[-2].copy()
 
     def run(self, t, method: str | None = None, max_step: float = 0.005,

@@ -79,6 +79,7 @@ class Gait3DParams:
         check.real("p_tail", self.p_tail, 0.0, 1.0)
 
     def with_(self, **changes) -> "Gait3DParams":
+        """A copy with the named fields changed (validated again)."""
         return replace(self, **changes)
 
     @property

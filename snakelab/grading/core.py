@@ -114,9 +114,11 @@ class ExerciseResult:
 
     @property
     def n_passed(self) -> int:
+        """How many of the exercise's cases passed."""
         return sum(c.passed for c in self.cases)
 
     def to_dict(self) -> dict:
+        """The result as plain data (what ``snakelab grade --json`` prints per exercise)."""
         return {"id": self.id, "title": self.title, "points": self.points, "earned": self.earned,
                 "status": self.status, "passed": self.n_passed, "cases": len(self.cases),
                 "feedback": [c.message for c in self.cases if c.message], "hint": self.hint}
@@ -152,17 +154,21 @@ class GradeTable:
 
     @property
     def earned(self) -> float:
+        """Points earned over all exercises of the chapter."""
         return float(sum(r.earned for r in self.results))
 
     @property
     def total(self) -> float:
+        """Points available over all exercises of the chapter."""
         return float(sum(r.points for r in self.results))
 
     @property
     def percent(self) -> float:
+        """The score in per cent (0 when there is nothing to earn)."""
         return 100.0 * self.earned / self.total if self.total else 0.0
 
     def to_dict(self) -> dict:
+        """The table as plain data (what ``snakelab grade --json`` prints)."""
         return {"chapter": self.chapter, "earned": self.earned, "total": self.total,
                 "percent": self.percent, "exercises": [r.to_dict() for r in self.results]}
 

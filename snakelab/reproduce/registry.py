@@ -96,6 +96,18 @@ class Outcome:
 
 @dataclass(frozen=True)
 class Experiment:
+    """A registered result of the thesis (made by :func:`experiment`).
+
+    Attributes:
+        key: its number in the report, ``"R1"`` … ``"R12"``.
+        title: a short name (``"radius control"``).
+        thesis: what the thesis reports, in words and numbers.
+        criterion: when snakelab's measurement counts as reproducing it.
+        run: the function that runs it for a :class:`Context` and returns an :class:`Outcome`.
+        random: whether the result has a random part (``--seeds`` then repeats it).
+        own_seeds: whether the experiment loops over seeds itself (R10–R12).
+    """
+
     key: str
     title: str
     thesis: str

@@ -188,9 +188,24 @@ def run_experiments(only: Iterable[str] | None = None, quick: bool = False,
     doc = {"snakelab_version": __version__, "quick": bool(quick), "seed": int(seed), "results": results}
     if seeds is not None:
         doc["seeds"] = seeds
-    (out / "results.json").write_text(json.dumps(doc, indent=2, ensure_ascii=False) + "\n")
-    (out / "report.md").write_text(_report_md(doc, results), encoding="utf-8")
+    write_report(doc, out)
     return doc
+
+
+def write_report(doc: dict, out_dir: str | Path) -> None:
+    """Write ``results.json`` and ``report.md`` of a run's document into ``out_dir``.
+
+    The figures named in ``doc["results"][key]["figure"]`` must already be in ``out_dir``. The
+    course website uses this to join the results of two runs (the test suite's and its own).
+
+    Args:
+        doc: a document as :func:`run_experiments` returns it.
+        out_dir: the report folder (created).
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "results.json").write_text(json.dumps(doc, indent=2, ensure_ascii=False) + "\n")
+    (out / "report.md").write_text(_report_md(doc, doc["results"]), encoding="utf-8")
 
 
 def _leaves(value, prefix: str = ""):

@@ -68,6 +68,7 @@ class ProximitySensorParams:
 
     @property
     def n_sensors(self) -> int:
+        """Number of proximity sensors (one per mount)."""
         return len(self.mounts)
 
 

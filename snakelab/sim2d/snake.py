@@ -192,9 +192,11 @@ class SnakeParams:
 
     @property
     def n_joints(self) -> int:
+        """Number of yaw joints N (modules − 1)."""
         return self.n_modules - 1
 
     def with_(self, **changes) -> "SnakeParams":
+        """A copy with the named fields changed (validated again)."""
         return replace(self, **changes)
 
 
@@ -220,14 +222,17 @@ class SnakeRecord:
 
     @property
     def head_yaw(self) -> np.ndarray:
+        """rad, the head module's yaw at every recorded step, shape (T,)."""
         return self.yaw[:, 0]
 
     @property
     def head_xy(self) -> np.ndarray:
+        """m, the head module's centre at every recorded step, shape (T, 2)."""
         return self.positions[:, 0]
 
     @property
     def com_xy(self) -> np.ndarray:
+        """m, the mean of the module centres (centre of mass, equal masses), shape (T, 2)."""
         return self.positions.mean(axis=1)
 
     def after(self, t0: float) -> "SnakeRecord":
@@ -401,6 +406,7 @@ class Snake2D:
     # -- state ----------------------------------------------------------------------------
     @property
     def n_joints(self) -> int:
+        """Number of yaw joints N (modules − 1)."""
         return self.params.n_joints
 
     @property
@@ -427,6 +433,7 @@ class Snake2D:
 
     @property
     def joint_velocities(self) -> np.ndarray:
+        """rad/s, joint angular velocities dφ_i/dt (joint 1 = the neck), shape (N,)."""
         w = np.array([b.angular_velocity for b in self.modules])
         return w[:-1] - w[1:]
 

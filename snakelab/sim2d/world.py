@@ -385,6 +385,7 @@ class World:
 
     @property
     def target_xy(self) -> np.ndarray | None:
+        """m, where the target ball is now (x, y); None in a world without a target."""
         return None if self.target is None else self._target_now().copy()
 
     # -- sensor view -------------------------------------------------------------------------

@@ -127,10 +127,12 @@ class ModularSnakeParams:
     # -- derived quantities ---------------------------------------------------------------
     @property
     def n_joints(self) -> int:
+        """Number of joints (modules − 1)."""
         return self.n_modules - 1
 
     @property
     def radius(self) -> float:
+        """m, half the module diameter."""
         return 0.5 * self.diameter
 
     @property
@@ -140,6 +142,7 @@ class ModularSnakeParams:
 
     @property
     def module_mass(self) -> float:
+        """kg, the mass of one module (total mass shared equally)."""
         return self.total_mass / self.n_modules
 
     @property

@@ -126,7 +126,9 @@ class Snake3D:
         record: keep per-step records (``False`` saves time in long runs).
 
     Attributes:
-        params, model, data: the parameters and the MuJoCo model and state.
+        params: the robot's parameters.
+        model: the MuJoCo model (``mujoco.MjModel``).
+        data: the MuJoCo state (``mujoco.MjData``).
         time: s, simulated time.
     """
 
@@ -176,6 +178,7 @@ class Snake3D:
 
     @property
     def n_joints(self) -> int:
+        """Number of joints (modules − 1)."""
         return self.params.n_joints
 
     @property

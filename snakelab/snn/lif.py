@@ -111,6 +111,7 @@ class LIFState:
 
     @classmethod
     def rest(cls, n: int) -> "LIFState":
+        """The resting state of ``n`` neurons: V_m = E_L, no current, not refractory."""
         z = np.zeros(n)
         return cls(z.copy(), z.copy(), z.copy(), z.copy(), z.copy(), np.zeros(n, dtype=np.int64))
 

@@ -706,8 +706,8 @@ class WallFollowingEvaluation:
         finished: whether the lap was finished; termination: why the run ended.
         mean: mean signed distance to the centre line, m (+ left of travel);
         mean_inner: the same towards the inner wall (Table 6.1's sign);
-        error: mean |distance|, m; length: the track's length (Table 6.1's length,
-        :func:`track_length`), m; head_path: the head's raw path, m; steps; laps: progress.
+        error: mean |distance|, m; length: the track's length, m (Table 6.1's length,
+        from :func:`track_length`); head_path: the head's raw path, m; steps; laps: progress.
     """
 
     record: Any

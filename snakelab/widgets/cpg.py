@@ -380,12 +380,12 @@ def jump_figure(p0: SlitheringParams, changes: dict, switch_times) -> JumpFigure
     ts = np.asarray(switch_times, dtype=float)
     jumps = {label: np.degrees(np.abs(joint_angles(p1, ts) - joint_angles(p0, ts)).max(axis=1))
              for label, p1 in changes.items()}
-    fig, ax = plt.subplots()
+    fig, ax = plt.subplots(figsize=(8, 4), layout="constrained")
     for label, jump in jumps.items():
         ax.plot(ts, jump, label=label, lw=0.9)
     ax.set(xlabel="switch time t_s [s]", ylabel="largest set-point jump [deg]",
            title=f"closed-form switching, {p0.n_joints} joints")
-    ax.legend(loc="upper right")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), title="switch")   # beside the curves
     return JumpFigure(fig, ts, jumps)
 
 

@@ -84,14 +84,16 @@ def draw_hierarchy(ax=None):
     n = len(HIERARCHY)
     w, h, gap = 1.25, 1.1, 0.35
     colors = plt.cm.viridis(np.linspace(0.15, 0.85, n))
+    texts = []
     for k, (name, what, pkg) in enumerate(HIERARCHY):
         x = k * (w + gap)
         ax.add_patch(FancyBboxPatch((x, 0), w, h, boxstyle="round,pad=0.04", fc=colors[k],
                                     alpha=0.35, ec="k"))
-        ax.text(x + w / 2, 0.80 * h, name, ha="center", va="center", fontsize=9, weight="bold")
-        ax.text(x + w / 2, 0.45 * h, what, ha="center", va="center", fontsize=7)
-        ax.text(x + w / 2, 0.10 * h, f"snakelab.{pkg}" if "," not in pkg else pkg,
-                ha="center", va="center", fontsize=7, family="monospace")
+        texts += [ax.text(x + w / 2, 0.80 * h, name, ha="center", va="center", fontsize=9,
+                          weight="bold"),
+                  ax.text(x + w / 2, 0.45 * h, what, ha="center", va="center", fontsize=7),
+                  ax.text(x + w / 2, 0.10 * h, f"snakelab.{pkg}" if "," not in pkg else pkg,
+                          ha="center", va="center", fontsize=7, family="monospace")]
         if k < n - 1:
             ax.add_patch(FancyArrowPatch((x + w + 0.04, h / 2), (x + w + gap - 0.04, h / 2),
                                          arrowstyle="-|>", mutation_scale=12))
@@ -105,7 +107,22 @@ def draw_hierarchy(ax=None):
     ax.set_aspect("equal")
     ax.axis("off")
     ax.set_title("The controller hierarchy, one control step every 50 ms")
+    for text in texts:                  # every line inside its box: shrink the ones too wide
+        fit_text_width(text, 0.92 * w)
     return ax.figure
+
+
+def fit_text_width(text, width: float, min_size: float = 5.0) -> None:
+    """Shrink the font of a matplotlib ``text`` until it is at most ``width`` wide in the data
+    units of its axes (not below ``min_size`` pt); the axes' limits must already be set."""
+    ax = text.axes
+    renderer = ax.figure.canvas.get_renderer()
+    ax.apply_aspect()
+    while text.get_fontsize() > min_size:
+        box = text.get_window_extent(renderer).transformed(ax.transData.inverted())
+        if box.width <= width:
+            return
+        text.set_fontsize(max(min_size, text.get_fontsize() - 0.5))
 
 
 # -- chapter 1 --------------------------------------------------------------------------------
@@ -290,7 +307,10 @@ def gait_demo(amplitude_deg: float = 40.0, frequency_hz: float = 0.75, phase_lag
     for i in (0, p.n_joints // 2, p.n_joints - 1):
         axes[1].plot(t, np.degrees(phi[:, i]), label=f"joint {i + 1}")
     axes[1].set(title="commanded joint angles", xlabel="t [s]", ylabel="φ [deg]")
-    axes[1].legend(fontsize="small")
+    # head-room above the largest angle for the legend, so it covers no curve
+    top = max(float(np.degrees(np.abs(phi).max())), 1.0)
+    axes[1].set_ylim(-1.1 * top, 1.6 * top)
+    axes[1].legend(fontsize="small", loc="upper center", ncol=3)
     plot_top_view(rec, ax=axes[2], snapshots=3, trajectory="com")
     moving = p.temporal_frequency > 0 and duration >= p.period
     speed = forward_speed(rec.t, rec.com_xy, p.period) if moving else float("nan")

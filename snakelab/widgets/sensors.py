@@ -200,7 +200,9 @@ def sensor_demo(frequency_hz: float = 0.75, bias_deg: float = 0.0,
     acc = EventAccumulator(check.integer("accumulate", accumulate, lo=1, hi=10000), signed=True)
     for ev in run.events[-accumulate:]:
         total = acc.push(ev)
-    fig, ax = plt.subplots(1, 4, figsize=(16, 4), gridspec_kw={"width_ratios": [1.3, 1, 1, 1.2]})
+    # two rows of two at about the width of a page (a 16-inch row was shown at 60 %)
+    fig, axes = plt.subplots(2, 2, figsize=(10, 8))
+    ax = axes.ravel()
     draw_world(run.world, ax=ax[0], proximity=run.sensors, camera=run.camera, path_duration=60.0,
                fov_range=2.0)
     ax[0].plot(run.poses[:, 0], run.poses[:, 1], color="tab:blue", lw=1, label="head path")
@@ -222,7 +224,7 @@ def sensor_demo(frequency_hz: float = 0.75, bias_deg: float = 0.0,
     ax[3].axhline(sp.min_range, color="0.5", ls=":", lw=1)
     ax[3].set(title="proximity readings", xlabel="t [s]", ylabel="distance [m]",
               ylim=(0.0, sp.max_range * 1.1))
-    ax[3].legend(fontsize="x-small", loc="lower left")
+    ax[3].legend(fontsize="small", loc="upper left", bbox_to_anchor=(1.02, 1.0), title="sensor")
     fig.suptitle(f"{run.world.name}: f = {frequency_hz:.2f} Hz, C = {bias_deg:.1f}°"
                  + ("  (collision!)" if run.collided else ""))
     fig.tight_layout()

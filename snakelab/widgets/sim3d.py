@@ -158,17 +158,24 @@ def gait3d_demo(gait: str = "sidewinding", amplitude_deg: float = 30.0,
     window = min(period, duration - 1.0 - 0.05)
     speeds = locomotion_speeds(rec.t, rec.com[:, :2], rec.body_axis, 1.0, window=window)
     turns = head_roll_turns(rec.head_quat)
-    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.colors import Normalize
+
+    fig, ax = plt.subplots(figsize=(7.5, 4.5), layout="constrained")
     pos = rec.module_positions
+    # the body at five times, coloured by the time (the colour bar is the key)
+    when = ScalarMappable(Normalize(rec.t[0], rec.t[-1]), cmap="viridis")
     for k in np.linspace(0, len(rec.t) - 1, 5).astype(int):
-        ax.plot(pos[k, :, 0], pos[k, :, 1], "-", color=plt.cm.viridis(k / len(rec.t)), lw=2)
+        ax.plot(pos[k, :, 0], pos[k, :, 1], "-", color=when.to_rgba(rec.t[k]), lw=2)
         ax.plot(*pos[k, 0, :2], "o", color="tab:red", ms=4)
+    ax.plot([], [], "o", color="tab:red", ms=4, label="head")
     ax.plot(rec.com[:, 0], rec.com[:, 1], "k--", lw=1, label="centre of mass")
     ax.set(aspect="equal", xlabel="x [m]", ylabel="y [m]",
            title=f"{gait}: along {100 * speeds.along:.1f} cm/s, sideways "
                  f"{100 * speeds.sideways:.1f} cm/s, head roll {turns:.1f} turns")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
+    ax.legend(fontsize="small", loc="upper left", bbox_to_anchor=(1.02, 1.0))
+    fig.colorbar(when, ax=ax, label="time of each body shape [s]", location="bottom",
+                 shrink=0.6, aspect=30)
     return Gait3DDemo(fig, p, rec, speeds, turns)
 
 

@@ -81,13 +81,13 @@ def charging_demo(currents=(200.0, 350.0, 450.0), duration_ms: float = 60.0,
     v = {c: snn.simulate_lif(replace(p, I_e=c), np.zeros((steps, 1)), dt=DT)[1][:, 0]
          for c in currents}
     analytic = snn.membrane_charging(p, currents[0], t)
-    fig, ax = plt.subplots(figsize=(8, 3.5))
+    fig, ax = plt.subplots(figsize=(9, 3.5), layout="constrained")
     for c, vc in v.items():
         ax.plot(t, vc, label=f"I_e = {c:.0f} pA")
     ax.plot(t, analytic, "k:", label=f"analytic, {currents[0]:.0f} pA")
     ax.axhline(p.V_th, color="tab:red", ls="--", lw=1, label="V_th")
     ax.set(xlabel="t [ms]", ylabel="V_m [mV]", title="charging under a constant current")
-    ax.legend(fontsize="small")
+    ax.legend(fontsize="small", loc="upper left", bbox_to_anchor=(1.02, 1.0))   # beside the curves
     return ChargingDemo(fig, t, v, analytic)
 
 

@@ -228,6 +228,7 @@ class GradientCPG(PhaseAmplitudeChain):
     """The gradient-system chain CPG; see the module docstring for the equations.
 
     Example:
+        >>> from snakelab.cpg import CPGCommand
         >>> cpg = GradientCPG(3, CPGCommand(frequency=np.pi, phase_lag=0.5), start="rest")
         >>> trace = cpg.run(np.arange(0.0, 2.0, 0.005))
         >>> trace.output.shape

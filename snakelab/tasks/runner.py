@@ -332,8 +332,8 @@ class Environment:
         >>> from snakelab.control import SlitheringController
         >>> env = Environment(Locomotion(), SlitheringController())
         >>> rec = env.run(1.0)
-        >>> rec.body.t[-1]
-        1.0
+        >>> print(f"{rec.body.t[-1]:.3f} s")
+        1.000 s
     """
 
     def __init__(self, task: Task, stack, record: RecordOptions | None = None, seed=0) -> None:

@@ -105,9 +105,25 @@ def test_there_are_notebooks_to_check():
     assert {p.name[:2] for p in SOLUTIONS} <= {p.name[:2] for p in LECTURES}
 
 
+def _as_tracked(path):
+    """The notebook as git stores it (the index: after the clean filter, when one is set up),
+    or the file itself where there is no git or the file is not tracked yet."""
+    import subprocess
+
+    rel = path.relative_to(ROOT).as_posix()
+    try:
+        proc = subprocess.run(["git", "-C", str(ROOT), "show", f":{rel}"], capture_output=True,
+                              text=True, timeout=30)
+    except (OSError, subprocess.TimeoutExpired):
+        return nbformat.read(path, as_version=4)
+    if proc.returncode != 0:
+        return nbformat.read(path, as_version=4)
+    return nbformat.reads(proc.stdout, as_version=4)
+
+
 @pytest.mark.parametrize("path", COMMITTED, ids=lambda p: f"{p.parent.name}/{p.name}")
 def test_committed_notebooks_have_no_outputs(path):
-    nb = nbformat.read(path, as_version=4)
+    nb = _as_tracked(path)
     nbformat.validate(nb)
     for cell in nb.cells:
         if cell.cell_type == "code":
@@ -312,3 +328,45 @@ def test_python_dash_m_entry_point():
                           capture_output=True, text=True, cwd=ROOT, timeout=60)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert "up to date" in proc.stdout
+
+
+def test_git_filter_keeps_outputs_out_of_git_and_the_ids_in(tmp_path):
+    """``python -m snakelab.course git-filter`` in a fresh repository: a notebook run in place
+    is stored without outputs, with its cell ids, and a clean one is stored byte for byte."""
+    import shutil
+    import subprocess
+
+    pytest.importorskip("nbstripout", reason="nbstripout is not installed (the docs extra)")
+    if shutil.which("git") is None:
+        pytest.skip("git is not on PATH")
+    from snakelab.course import main
+
+    def git(*args):
+        return subprocess.run(["git", "-C", str(tmp_path), *args], capture_output=True,
+                              text=True, check=True).stdout
+
+    git("init", "-q")
+    shutil.copy(ROOT / ".gitattributes", tmp_path / ".gitattributes")
+    assert main(["git-filter", "--root", str(tmp_path)]) == 0
+    clean = LECTURES[1]
+    shutil.copy(clean, tmp_path / "clean.ipynb")
+    nb = nbformat.read(clean, as_version=4)
+    code = next(c for c in nb.cells if c.cell_type == "code")
+    code.outputs = [nbformat.v4.new_output("stream", name="stdout", text="ran\n")]
+    code.execution_count = 3
+    nbformat.write(nb, tmp_path / "ran.ipynb")
+    git("add", "clean.ipynb", "ran.ipynb")
+    assert git("show", ":clean.ipynb") == clean.read_text()
+    stored = nbformat.reads(git("show", ":ran.ipynb"), as_version=4)
+    assert all(c.outputs == [] and c.execution_count is None
+               for c in stored.cells if c.cell_type == "code")
+    assert [c.id for c in stored.cells] == [c.id for c in nb.cells]
+    assert "ran" in (tmp_path / "ran.ipynb").read_text()      # the working copy keeps them
+
+
+def test_git_filter_outside_a_repository_is_a_clear_error(tmp_path, capsys):
+    pytest.importorskip("nbstripout", reason="nbstripout is not installed (the docs extra)")
+    from snakelab.course import main
+
+    assert main(["git-filter", "--root", str(tmp_path)]) == 2
+    assert "git work tree" in capsys.readouterr().err

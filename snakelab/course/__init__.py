@@ -13,6 +13,9 @@ files (cell ids are kept), so ``build --check`` can compare it with the committe
 
     python -m snakelab.course build [--check] [--root DIR]
     snakelab course build [--check]
+
+``python -m snakelab.course git-filter`` sets up nbstripout as a git filter, so that outputs
+never reach the tracked notebooks (:mod:`snakelab.course.git_filter`).
 """
 
 from __future__ import annotations
@@ -158,13 +161,27 @@ def build(root: Path | None = None, check: bool = False, out=None) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``build [--check] [--root DIR]``; returns the exit code."""
+    """``build [--check] [--root DIR]`` or ``git-filter [--root DIR]``; returns the exit code."""
     parser = argparse.ArgumentParser(prog="python -m snakelab.course", description=__doc__.split("\n\n")[0])
     sub = parser.add_subparsers(dest="command", required=True)
     bld = sub.add_parser("build", help="write exercises/ from solutions/")
     bld.add_argument("--check", action="store_true", help="only check that exercises/ is up to date")
     bld.add_argument("--root", default=None, help="repository root (default: where snakelab lives)")
+    flt = sub.add_parser("git-filter", help="strip notebook outputs on every git add "
+                                            "(nbstripout as a git filter; once per clone)")
+    flt.add_argument("--root", default=None, help="repository root (default: where snakelab lives)")
     args = parser.parse_args(argv)
+    if args.command == "git-filter":
+        from snakelab.course.git_filter import install
+
+        try:
+            for key, value in install(args.root or default_root()):
+                print(f"git config {key} {value}")
+        except RuntimeError as exc:
+            print(f"course git-filter: {exc}", file=sys.stderr)
+            return 2
+        print("tracked notebooks are now stored without outputs (see .gitattributes)")
+        return 0
     try:
         return build(args.root, check=args.check)
     except BuildError as exc:

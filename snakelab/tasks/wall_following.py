@@ -702,12 +702,17 @@ class WallFollowingEvaluation:
 
     Attributes:
         record: the episode's :class:`~snakelab.tasks.record.TaskRecord`.
-        wall_height: m; direction: +1 or −1.
-        finished: whether the lap was finished; termination: why the run ended.
-        mean: mean signed distance to the centre line, m (+ left of travel);
-        mean_inner: the same towards the inner wall (Table 6.1's sign);
-        error: mean |distance|, m; length: the track's length, m (Table 6.1's length,
-        from :func:`track_length`); head_path: the head's raw path, m; steps; laps: progress.
+        wall_height: m.
+        direction: +1 or −1.
+        finished: whether the lap was finished.
+        termination: why the run ended.
+        mean: mean signed distance to the centre line, m (+ left of travel).
+        mean_inner: the same towards the inner wall (Table 6.1's sign).
+        error: mean |distance|, m.
+        length: the track's length, m (Table 6.1's length, :func:`track_length`).
+        steps: control steps run.
+        laps: progress, in laps.
+        head_path: the head's raw path, m.
     """
 
     record: Any

@@ -71,7 +71,8 @@ def _parse(path: Path) -> _Links:
 def broken_links(root: Path) -> list[str]:
     """Every internal link of the pages under ``root`` whose file or ``#fragment`` is missing."""
     broken = []
-    for page in sorted(root.rglob("*.html")):
+    # _static/ holds the theme's files (one is a Jinja template named .html), not pages
+    for page in sorted(p for p in root.rglob("*.html") if "_static" not in p.relative_to(root).parts):
         for link in _parse(page).links:
             parts = urlsplit(link)
             if parts.scheme or parts.netloc or link.startswith(("javascript:", "data:")):
@@ -99,7 +100,7 @@ def test_the_link_check_finds_a_broken_link_and_a_missing_anchor(tmp_path):
 
 
 def test_every_internal_link_of_the_site_lands(site):
-    pages = list(site.rglob("*.html"))
+    pages = [p for p in site.rglob("*.html") if "_static" not in p.relative_to(site).parts]
     assert len(pages) > 20
     bad = broken_links(site)
     assert not bad, f"{len(bad)} broken internal links:\n" + "\n".join(bad[:40])
@@ -155,6 +156,8 @@ def test_the_site_reads_in_chromium(site, served, chromium, tmp_path):  # noqa: 
             # a lecture page: the note on how it ran, and its figures drawn
             page.goto(f"{served}/lectures/01_serpentine_gait.html")
             assert "SNAKELAB_FAST=1" in page.locator(".admonition.note").first.inner_text()
+            # equations are marked up for MathJax (which typesets them from its CDN when online)
+            assert page.locator(".math").count() >= 1
             images = page.evaluate(JS_IMAGES, "div.cell_output img")
             assert len(images) >= 5, f"the lecture page shows {len(images)} figures"
             assert all(shown > 100 for _, shown in images), images

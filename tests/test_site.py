@@ -167,8 +167,8 @@ def test_the_site_reads_in_chromium(site, served, chromium, tmp_path):  # noqa: 
             page.goto(f"{served}/api/snakelab.gait.html")
             entry = page.locator("dl.py.function:has(dt#snakelab\\.gait\\.joint_angles)")
             assert entry.count() == 1
-            assert "joint_angles" in entry.locator("dt").inner_text()
-            assert len(entry.locator("dd").inner_text()) > 40
+            assert "joint_angles" in entry.locator(":scope > dt").inner_text()
+            assert len(entry.locator(":scope > dd").inner_text()) > 40
             page.screenshot(path=tmp_path / "api.png")
         finally:
             browser.close()

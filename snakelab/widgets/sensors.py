@@ -200,8 +200,8 @@ def sensor_demo(frequency_hz: float = 0.75, bias_deg: float = 0.0,
     acc = EventAccumulator(check.integer("accumulate", accumulate, lo=1, hi=10000), signed=True)
     for ev in run.events[-accumulate:]:
         total = acc.push(ev)
-    # two rows of two at about the width of a page (a 16-inch row was shown at 60 %)
-    fig, axes = plt.subplots(2, 2, figsize=(10, 8))
+    # two rows of two, about as wide as the site's page (a 16-inch row was shown at 45–60 %)
+    fig, axes = plt.subplots(2, 2, figsize=(8.5, 7))
     ax = axes.ravel()
     draw_world(run.world, ax=ax[0], proximity=run.sensors, camera=run.camera, path_duration=60.0,
                fov_range=2.0)

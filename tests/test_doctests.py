@@ -1,7 +1,6 @@
 """The examples in snakelab's docstrings run, and show what they print (doctest).
 
-Every module of the package is searched (the 0.1 shims excepted: they only forward old names);
-each module's examples run in a copy of its own globals, as ``python -m doctest`` would run
+Every module of the package is searched; each module's examples run in a copy of its own globals, as ``python -m doctest`` would run
 them, so an example may use the module's names and its ``np``. The API reference on the course
 website shows these same examples.
 """
@@ -11,28 +10,21 @@ from __future__ import annotations
 import doctest
 import importlib
 import pkgutil
-import warnings
 
 import pytest
 
 import snakelab
 
-SHIMS = {"snakelab.widgets_3d", "snakelab.widgets_cpg", "snakelab.widgets_sensors",
-         "snakelab.widgets_snn", "snakelab.sim2d.sensors"}
-
-
 def _modules() -> list[str]:
     names = [m.name for m in pkgutil.walk_packages(snakelab.__path__, "snakelab.")]
-    return sorted(n for n in names if n not in SHIMS and not n.endswith("__main__"))
+    return sorted(n for n in names if not n.endswith("__main__"))
 
 
 def _examples() -> list[tuple[str, doctest.DocTest]]:
     found = []
     finder = doctest.DocTestFinder(exclude_empty=True)
     for name in _modules():
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", DeprecationWarning)
-            module = importlib.import_module(name)
+        module = importlib.import_module(name)
         for test in finder.find(module, name):
             if test.examples and test.name.startswith(name):
                 found.append((test.name, test))

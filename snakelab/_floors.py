@@ -7,27 +7,25 @@ subpackage or a top-level module of ``snakelab/``) stands on one floor:
 ====  ==============================================================  ========================
 floor units                                                           holds
 ====  ==============================================================  ========================
-0     ``snakelab`` (the package root, its version), ``_validate``,    checks, settings, shims,
-      ``_compat``, ``_floors``, ``_jit``, ``_parallel``, ``config``   the numba switch, the
-                                                                      joblib/Dask map
+0     ``snakelab`` (the package root, its version), ``_validate``,    checks, settings, the
+      ``_floors``, ``_jit``, ``_parallel``, ``config``, ``data``      numba switch, the
+      (the shipped files, ``snakelab.data``)                          joblib/Dask map, data
 1     ``gait``, ``cpg``, ``snn``, ``coding``, ``analysis``            the models and metrics
 2     ``sim2d``, ``sim3d``                                            the simulated robots
 3     ``control``                                                     gait commands → servos
 4     ``tasks``                                                       closed loops (ch. 6)
-5     ``reproduce``, ``widgets``, ``grading``, ``course`` (the apps)  what people run
-6     ``cli``                                                         the command line
+5     ``figures``                                                     drawings the apps share
+6     ``reproduce``, ``widgets``, ``grading``, ``course``, ``sweep``  what people run
+      (the apps)
+7     ``cli``                                                         the command line
 ====  ==============================================================  ========================
 
 The rule: a unit imports only from lower floors — never sideways from another unit of its own
 floor (``gait`` knows nothing of ``cpg``, the apps never import each other: when a grader needs
 a widget's mathematics, that mathematics belongs a floor lower); the infrastructure of floor 0
-may be imported from anywhere. Every ``widgets*.py`` module (``widgets_cpg``, ``widgets_3d``, …) belongs to the unit
-``widgets``. ``tests/test_floors.py`` reads every ``import`` of the package's source and fails on
-an import that goes up a floor or sideways, and on a unit that is missing here:
-a new subpackage must be given a floor.
-
-Forwarding an old import path through :mod:`snakelab._compat` (a name resolved by
-``importlib`` at first use, with a ``DeprecationWarning``) is not an import in this sense.
+may be imported from anywhere. ``tests/test_floors.py`` reads every ``import`` of the package's
+source and fails on an import that goes up a floor or sideways, and on a unit that is missing
+here: a new subpackage must be given a floor.
 """
 
 from __future__ import annotations
@@ -40,26 +38,26 @@ ROOT = "snakelab"
 
 #: Floor of every top-level unit, lowest first.
 FLOORS: dict[str, int] = {
-    ROOT: 0, "_validate": 0, "_compat": 0, "_floors": 0, "_jit": 0, "_parallel": 0,
-    "config": 0,
+    ROOT: 0, "_validate": 0, "_floors": 0, "_jit": 0, "_parallel": 0, "config": 0, "data": 0,
     "gait": 1, "cpg": 1, "snn": 1, "coding": 1, "analysis": 1,
     "sim2d": 2, "sim3d": 2,
     "control": 3,
     "tasks": 4,
-    "reproduce": 5, "widgets": 5, "grading": 5, "course": 5,
-    "cli": 6,
+    "figures": 5,
+    "reproduce": 6, "widgets": 6, "grading": 6, "course": 6, "sweep": 6,
+    "cli": 7,
 }
 
 #: The applications: they stand on one floor and never import each other.
-APPS: frozenset[str] = frozenset({"reproduce", "widgets", "grading", "course"})
+APPS: frozenset[str] = frozenset({"reproduce", "widgets", "grading", "course", "sweep"})
 
 
 def unit_of(name: str) -> str:
-    """The unit of a top-level name of ``snakelab/`` (``"widgets_cpg"`` → ``"widgets"``).
+    """The unit of a top-level name of ``snakelab/`` (``"snakelab.gait.head"`` → ``"gait"``).
 
     Args:
         name: a module or subpackage name directly under ``snakelab/`` (``"gait"``,
-            ``"widgets_3d"``, ``"__init__"``), or a dotted module path (``"snakelab.gait.head"``).
+            ``"cli"``, ``"__init__"``), or a dotted module path (``"snakelab.gait.head"``).
 
     Returns:
         The unit's name, a key of :data:`FLOORS` when the unit is known.
@@ -71,7 +69,4 @@ def unit_of(name: str) -> str:
         parts = parts[1:]
     if not parts or parts[0] == "__init__":
         return ROOT
-    top = parts[0]
-    if top == "widgets" or top.startswith("widgets_"):
-        return "widgets"
-    return top
+    return parts[0]

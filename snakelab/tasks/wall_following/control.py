@@ -253,15 +253,21 @@ class WallFollowingEvaluation:
 
     Attributes:
         record: the episode's :class:`~snakelab.tasks.record.TaskRecord`.
-        wall_height: m; direction: +1 or −1.
-        finished: whether the lap was finished; termination: why the run ended.
-        mean: mean signed distance to the centre line, m (+ left of travel);
-        mean_inner: the same towards the inner wall (Table 6.1's sign);
-        error: mean |distance|, m; length: Table 6.1's "length of the covered track", m, in
-        the reading :data:`~snakelab.tasks.wall_following.task.TABLE_LENGTH` (the head's raw
-        path); steps; laps: progress; head_path: the head's raw path, m; track: the head's path
-        averaged over one gait period (:func:`~snakelab.tasks.wall_following.task.track_length`),
-        m; middle_path: the middle module's path, m.
+        wall_height: m.
+        direction: +1 or −1.
+        finished: whether the lap was finished.
+        termination: why the run ended.
+        mean: mean signed distance to the centre line, m (+ left of travel).
+        mean_inner: the same towards the inner wall (Table 6.1's sign).
+        error: mean |distance|, m.
+        length: Table 6.1's "length of the covered track", m, in the reading
+            :data:`~snakelab.tasks.wall_following.task.TABLE_LENGTH` (the head's raw path).
+        steps: control steps run.
+        laps: progress, in laps.
+        head_path: the head's raw path, m.
+        track: the head's path averaged over one gait period
+            (:func:`~snakelab.tasks.wall_following.task.track_length`), m.
+        middle_path: the middle module's path, m.
     """
 
     record: Any

@@ -222,53 +222,12 @@ def missing_docstrings() -> list[str]:
     return found
 
 
-#: Public names without a docstring in the code issue 21 restructured (the task house: the
-#: tasks, the encoder adapters now in ``snakelab.coding``, the sweep): listed (an info line in
-#: the build), not failed on, until they get one. A name that moves, or a new one, is checked
-#: again; delete an entry when its docstring is written, and the set when it is empty.
-PENDING_ISSUE_21 = frozenset({
-    "snakelab.coding.EventRateEncoder.params",
-    "snakelab.coding.EventRateEncoder.n_inputs",
-    "snakelab.coding.EventRateEncoder.reset",
-    "snakelab.coding.EventRateEncoder.encode",
-    "snakelab.coding.MaskEncoder.n_inputs",
-    "snakelab.coding.MaskEncoder.encode",
-    "snakelab.coding.ProximityInput.encode",
-    "snakelab.sweep.SweepResult.metrics",
-    "snakelab.tasks.CommandSchedule.reset",
-    "snakelab.tasks.FunctionEncoder.encode",
-    "snakelab.tasks.GaitStage.reset",
-    "snakelab.tasks.GaitStage.params",
-    "snakelab.tasks.GaitStage.command",
-    "snakelab.tasks.ModularBody.physics",
-    "snakelab.tasks.ModularBody.time",
-    "snakelab.tasks.ModularBody.head_pose",
-    "snakelab.tasks.ModularBody.set_recording",
-    "snakelab.tasks.ModularBody.start",
-    "snakelab.tasks.ModularBody.apply",
-    "snakelab.tasks.ModularBody.record",
-    "snakelab.tasks.OnlyPathway.select",
-    "snakelab.tasks.Pathway.reset",
-    "snakelab.tasks.PlanarBody.time",
-    "snakelab.tasks.PlanarBody.head_pose",
-    "snakelab.tasks.PlanarBody.set_recording",
-    "snakelab.tasks.PlanarBody.record",
-    "snakelab.tasks.SteeringDecoderStage.reset",
-    "snakelab.tasks.SteeringDecoderStage.decode",
-    "snakelab.tasks.TrackingTraining.steps",
-    "snakelab.tasks.AvoidanceTraining.steps",
-    "snakelab.tasks.ObstacleSelection.select",
-    "snakelab.tasks.WallFollowingTraining.steps",
-})
 
 
 def check_docstrings(app) -> None:
     """Warn about every public name without a docstring (an error under ``-W``)."""
     for name in missing_docstrings():
-        if name in PENDING_ISSUE_21:
-            logger.info(f"public name without a docstring (issue 21, pending): {name}")
-        else:
-            logger.warning(f"public name without a docstring: {name}")
+        logger.warning(f"public name without a docstring: {name}")
 
 
 # --- the report of `snakelab reproduce --quick` --------------------------------------------------

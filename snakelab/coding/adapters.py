@@ -41,9 +41,11 @@ class MaskEncoder:
 
     @property
     def n_inputs(self) -> int:
+        """Number of input rates, rows × columns of the grid."""
         return self.params.grid[0] * self.params.grid[1]
 
     def encode(self, observation) -> np.ndarray:
+        """The input rates, Hz, of the observation's mask."""
         return image_to_rates(np.asarray(observation[self.key], dtype=float), self.params)
 
 
@@ -61,6 +63,7 @@ class ProximityInput:
         self.key = key
 
     def encode(self, observation) -> np.ndarray:
+        """Algorithm 1's x of the observation's proximity readings, in [0, 1]."""
         return proximity_input(observation[self.key], self.d_max)
 
 
@@ -84,15 +87,19 @@ class EventRateEncoder:
 
     @property
     def params(self):
+        """The DVS encoder's parameters (:class:`~snakelab.coding.DVSEncoderParams`)."""
         return self.encoder.params
 
     @property
     def n_inputs(self) -> int:
+        """Number of input rates, rows × columns of the grid."""
         return self.params.grid[0] * self.params.grid[1]
 
     def reset(self, rng=None) -> None:
+        """A new episode: no event frames condensed yet."""
         self.encoder.reset()
 
     def encode(self, observation) -> np.ndarray:
+        """Add this step's event frame and return the input rates, Hz."""
         self.encoder.add(observation[self.key])
         return self.encoder.rates()

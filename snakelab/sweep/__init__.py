@@ -206,6 +206,7 @@ class SweepResult:
 
     @property
     def metrics(self) -> list[str]:
+        """The names of the metrics a run of this task returns, in the task's order."""
         return list(sweep_task(self.task).metrics)
 
     def summary(self) -> list[dict]:

@@ -65,6 +65,7 @@ class PlanarBody:
 
     @property
     def time(self) -> float:
+        """Simulated time, s."""
         return self.snake.time
 
     @property
@@ -74,9 +75,11 @@ class PlanarBody:
 
     @property
     def head_pose(self) -> np.ndarray:
+        """(x, y, yaw) of the head, m and rad."""
         return self.snake.head_pose
 
     def set_recording(self, on: bool) -> None:
+        """Record every physics step (``True``) or nothing."""
         self.snake.recording = bool(on)
 
     def apply(self, out) -> None:
@@ -87,6 +90,7 @@ class PlanarBody:
             self._step(out)
 
     def record(self):
+        """The snake's record of the episode."""
         return self.snake.record()
 
 
@@ -119,10 +123,12 @@ class ModularBody:
 
     @property
     def physics(self):
+        """The simulator the gait controller drives."""
         return self.sim
 
     @property
     def time(self) -> float:
+        """Simulated time, s."""
         return self.sim.time
 
     @property
@@ -132,25 +138,30 @@ class ModularBody:
 
     @property
     def head_pose(self) -> np.ndarray:
+        """(x, y, yaw) of the head, m and rad."""
         pos, quat = self.sim.head_pose
         w, x, y, z = quat
         yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
         return np.array([pos[0], pos[1], yaw])
 
     def set_recording(self, on: bool) -> None:
+        """Record every physics step (``True``) or nothing."""
         self.sim.recording = bool(on)
 
     def start(self) -> None:
+        """Render the first camera frames of an episode."""
         if self.cameras:
             self.sim.grab_frames(self.cameras, *self.size)
 
     def apply(self, out) -> None:
+        """Apply one physics step of set-points ``out``."""
         self.sim.step(out[0] if isinstance(out, tuple) else out)
         self._steps += 1
         if self.cameras and self._steps % self.every == 0:
             self.sim.grab_frames(self.cameras, *self.size)
 
     def record(self):
+        """The simulator's record of the episode."""
         return self.sim.record()
 
 

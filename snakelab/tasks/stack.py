@@ -169,6 +169,7 @@ class FunctionEncoder:
         self.name = name or getattr(function, "__name__", "encoder")
 
     def encode(self, observation):
+        """The function's rates for ``observation``."""
         return np.asarray(self.function(observation), dtype=float)
 
 
@@ -194,9 +195,11 @@ class SteeringDecoderStage:
                                                                 lo_open=True, unit="rad")
 
     def reset(self, rng=None) -> None:
+        """A new episode: the decoder's smoothing starts from 0."""
         self.decoder.reset()
 
     def decode(self, counts) -> Command:
+        """The turning command of the output spike counts (left, right)."""
         c = np.asarray(counts, dtype=float).reshape(-1)
         if c.shape != (2,):
             raise ValueError(f"counts must hold 2 values (left, right output), got shape {c.shape}")
@@ -230,6 +233,7 @@ class Pathway:
         _require(self.decoder, Decoder, "decoder")
 
     def reset(self, rng: np.random.Generator) -> None:
+        """A new episode: reset the encoder, the network and the decoder."""
         for stage in (self.encoder, self.network, self.decoder):
             _reset(stage, rng)
 
@@ -238,6 +242,7 @@ class OnlyPathway:
     """The selection of a stack with one pathway: its command always wins."""
 
     def select(self, commands, observation) -> str:
+        """The stack's only pathway."""
         if len(commands) != 1:
             raise ValueError(f"OnlyPathway selects from exactly one pathway, got {sorted(commands)}")
         return next(iter(commands))
@@ -264,6 +269,7 @@ class CommandSchedule:
         self._next = 0
 
     def reset(self, rng=None) -> None:
+        """A new episode: every event is due again."""
         self._next = 0
 
     def due(self, t: float) -> Command | None:
@@ -300,15 +306,18 @@ class GaitStage:
         self._fresh = True
 
     def reset(self, rng=None) -> None:
+        """A new episode: the controller starts again."""
         if not self._fresh:
             self.controller = copy.deepcopy(self._initial)
         self._fresh = False
 
     @property
     def params(self):
+        """The gait parameters in force."""
         return self.controller.params
 
     def command(self, command: Command) -> None:
+        """Hand ``command`` to the gait controller."""
         new = command.applied_to(self.controller.params)
         if new is not self.controller.params and new != self.controller.params:
             self.controller.params = new

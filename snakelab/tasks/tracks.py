@@ -314,6 +314,7 @@ class ProfiledPath:
 
     @property
     def vertices(self) -> np.ndarray:
+        """(P, 2) vertices of the path, m."""
         return self.polyline.vertices
 
     def __call__(self, t) -> np.ndarray:

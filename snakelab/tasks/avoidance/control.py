@@ -267,6 +267,7 @@ class AvoidanceTraining:
 
     @property
     def steps(self) -> int:
+        """Control steps of the whole training."""
         return int(sum(e["steps"] for e in self.episodes))
 
 

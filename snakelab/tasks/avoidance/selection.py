@@ -68,6 +68,7 @@ class ObstacleSelection:
         self.margin = check.real("margin", margin, 0.0, unit="rad")
 
     def select(self, commands: Mapping[str, Command], observation: Mapping[str, Any]) -> str:
+        """The pathway Algorithm 3 lets steer for these commands and this observation."""
         for name in (self.tracking, self.avoidance):
             if name not in commands:
                 raise ValueError(f"ObstacleSelection needs commands from a pathway named "

@@ -125,6 +125,7 @@ class TrackingTraining:
 
     @property
     def steps(self) -> int:
+        """Control steps of the whole training."""
         return int(sum(e["steps"] for e in self.episodes))
 
     def learned_at(self) -> int | None:

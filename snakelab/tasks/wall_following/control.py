@@ -167,6 +167,7 @@ class WallFollowingTraining:
 
     @property
     def steps(self) -> int:
+        """Control steps of the whole training."""
         return int(sum(e["steps"] for e in self.episodes))
 
     @property

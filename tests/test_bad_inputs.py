@@ -423,6 +423,8 @@ ROWS: dict[str, list[tuple[str, object]]] = {
         ("n_frames", lambda: co.DVSEncoderParams(n_frames=0)),
         ("max_rate", lambda: co.DVSEncoderParams(max_rate=NAN)),
         ("grid", lambda: co.DVSEncoderParams(grid=(0, 8))),
+        ("normalise", lambda: co.DVSEncoderParams(normalise="max")),
+        ("count_max", lambda: co.DVSEncoderParams(normalise="window", count_max=5.0)),
     ],
     "coding.DVSEncoder": [
         ("params", lambda: co.DVSEncoder("x")),
@@ -995,6 +997,7 @@ ROWS: dict[str, list[tuple[str, object]]] = {
     ],
     "tasks.wall_following_dvs": [
         ("plain", lambda: tk.wall_following_dvs(plain="yes")),
+        ("scene", lambda: tk.wall_following_dvs("shiny")),
     ],
     "tasks.wall_following_network": [
         ("seed", lambda: tk.wall_following_network(-1)),
@@ -1023,6 +1026,7 @@ EXEMPT: dict[str, str] = {
     "tasks.SHIPPED_AVOIDANCE": "constant (the path of the shipped network)",
     "tasks.SHIPPED_WALL_FOLLOWING": "constant (the path of the shipped network)",
     "tasks.PLAIN_SHADING_CHANGES": "constant", "tasks.THESIS_TABLE_6_1": "constant",
+    "coding.DVS_NORMALISATIONS": "constant",
     # records of results: built by the package from checked inputs, not by users
     "gait.ChainTrajectory": "result record", "cpg.CPGTrace": "result record",
     "snn.LIFState": "state record", "snn.Propagators": "derived record (Propagators.from_params)",

@@ -337,10 +337,9 @@ def _avoidance_run(v: dict, seed: int, steps: int, eval_steps: int | None) -> di
 
 # -- wall following (§6.5) -------------------------------------------------------------------
 def _wall_parameters() -> dict[str, SweepParameter]:
-    from snakelab.coding import DVSEncoderParams
-    from snakelab.tasks.wall_following import WallFollowingParams
+    from snakelab.tasks.wall_following import EventRateEncoder, WallFollowingParams
 
-    p, enc = WallFollowingParams(), DVSEncoderParams()
+    p, enc = WallFollowingParams(), EventRateEncoder().params     # the task's encoding
     return {
         "wall_height": SweepParameter("wall_height", p.wall_height, 0.0, 100.0, lo_open=True,
                                       unit="m", doc="height of the maze's walls (§6.5, Table 6.1)"
@@ -353,7 +352,7 @@ def _wall_parameters() -> dict[str, SweepParameter]:
                            "; it is c_r of eq. 6.4, alias c_r"),
         "max_rate": SweepParameter("max_rate", enc.max_rate, 0.0, 1e4, lo_open=True,
                                    where="encoder", unit="Hz",
-                                   doc="Poisson rate of a full block of events (§6.5.2, "
+                                   doc="Poisson rate of the busiest block of events (§6.5.2, "
                                        "Table A.5), in training and evaluation"),
         "n_frames": SweepParameter("n_frames", enc.n_frames, 1, 1000, integer=True,
                                    where="encoder", doc="event frames summed per encoding "
@@ -362,14 +361,13 @@ def _wall_parameters() -> dict[str, SweepParameter]:
 
 
 def _wall_build(v: dict, eval_steps: int | None = None) -> dict:
-    from snakelab.coding import DVSEncoderParams
-    from snakelab.tasks.wall_following import WallFollowingParams
+    from snakelab.tasks.wall_following import EventRateEncoder, WallFollowingParams
 
     params = replace(WallFollowingParams(), wall_height=v["wall_height"], width=v["width"])
     evaluation = params if eval_steps is None else replace(params, max_steps=eval_steps)
     return {"params": params, "evaluation": evaluation,
             "stdp": replace(_default_stdp("wall-following"), **{k: v[k] for k in _STDP}),
-            "encoder": replace(DVSEncoderParams(), max_rate=v["max_rate"],
+            "encoder": replace(EventRateEncoder().params, max_rate=v["max_rate"],
                                n_frames=v["n_frames"])}
 
 

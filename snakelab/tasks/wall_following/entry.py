@@ -73,10 +73,11 @@ def sweep_spec() -> SweepSpec:
     """How ``snakelab sweep wall-following`` trains and evaluates: train in the maze, then
     one lap of it: the error (mean |d|), whether the lap was finished, the lap progress
     (Table 6.1)."""
-    from snakelab.coding import DVSEncoderParams
     from snakelab.tasks.wall_following import WallFollowingParams, wall_following_network
 
-    p, enc = WallFollowingParams(), DVSEncoderParams()
+    from snakelab.tasks.wall_following import wall_following_encoder
+
+    p, enc = WallFollowingParams(), wall_following_encoder().params     # the task's encoding
     parameters = {
         "wall_height": SweepParameter("wall_height", p.wall_height, 0.0, 100.0, lo_open=True,
                                       unit="m", doc="height of the maze's walls (§6.5, Table 6.1)"
@@ -89,7 +90,7 @@ def sweep_spec() -> SweepSpec:
                           "; it is c_r of eq. 6.4, alias c_r"),
         "max_rate": SweepParameter("max_rate", enc.max_rate, 0.0, 1e4, lo_open=True,
                                    where="encoder", unit="Hz",
-                                   doc="Poisson rate of a full block of events (§6.5.2, "
+                                   doc="Poisson rate of the busiest block of events (§6.5.2, "
                                        "Table A.5), in training and evaluation"),
         "n_frames": SweepParameter("n_frames", enc.n_frames, 1, 1000, integer=True,
                                    where="encoder", doc="event frames summed per encoding "

@@ -1095,7 +1095,6 @@ EXEMPT: dict[str, str] = {
     "coding.DVS_NORMALISATIONS": "constant",
     "tasks.registry": "a module (its functions have rows: load_shipped, load_network, …)",
     "tasks.PLAIN_SHADING_CHANGES": "constant", "tasks.THESIS_TABLE_6_1": "constant",
-    "coding.DVS_NORMALISATIONS": "constant",
     # records of results: built by the package from checked inputs, not by users
     "gait.ChainTrajectory": "result record", "cpg.CPGTrace": "result record",
     "snn.LIFState": "state record", "snn.Propagators": "derived record (Propagators.from_params)",

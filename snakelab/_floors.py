@@ -8,8 +8,9 @@ subpackage or a top-level module of ``snakelab/``) stands on one floor:
 floor units                                                           holds
 ====  ==============================================================  ========================
 0     ``snakelab`` (the package root, its version), ``_validate``,    checks, settings, shims,
-      ``_compat``, ``_floors``, ``_jit``, ``_parallel``, ``config``   the numba switch, the
-                                                                      joblib/Dask map
+      ``_compat``, ``_floors``, ``_jit``, ``_parallel``,              the numba switch, the
+      ``_versions``, ``config``                                       joblib/Dask map, the
+                                                                      install's versions
 1     ``gait``, ``cpg``, ``snn``, ``coding``, ``analysis``            the models and metrics
 2     ``sim2d``, ``sim3d``                                            the simulated robots
 3     ``control``                                                     gait commands → servos
@@ -41,7 +42,7 @@ ROOT = "snakelab"
 #: Floor of every top-level unit, lowest first.
 FLOORS: dict[str, int] = {
     ROOT: 0, "_validate": 0, "_compat": 0, "_floors": 0, "_jit": 0, "_parallel": 0,
-    "config": 0,
+    "_versions": 0, "config": 0,
     "gait": 1, "cpg": 1, "snn": 1, "coding": 1, "analysis": 1,
     "sim2d": 2, "sim3d": 2,
     "control": 3,

@@ -256,9 +256,10 @@ def build_parser() -> argparse.ArgumentParser:
                           "count (1 quick, 5 full). Default: one seed each, R10-R12 their own "
                           "count")
     par = rep.add_mutually_exclusive_group()
-    par.add_argument("--jobs", type=int, default=1, metavar="J",
-                     help="worker processes through joblib, one run (result × seed) each; -1: "
-                          "one per core (default 1: all in this process). The numbers do not "
+    par.add_argument("--jobs", type=int, default=-1, metavar="J",
+                     help="worker processes through joblib, one run (result × seed, or one "
+                          "part of R4 or R10-R12: a training, an evaluation) each; -1: one per "
+                          "core (the default); 1: all in this process. The numbers do not "
                           "depend on J, apart from R5's timings, which share the cores")
     par.add_argument("--dask", default=None, metavar="ADDRESS",
                      help="run on a Dask cluster through joblib's dask backend, e.g. "
@@ -359,17 +360,12 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def version_report() -> dict:
-    """Versions of snakelab, Python and the main dependencies (for bug reports and notebooks)."""
-    import platform
-    from importlib import metadata
+    """Versions of snakelab, Python and the main dependencies (for bug reports and notebooks),
+    and whether this is the locked install of ``requirements/lock.txt``
+    (:mod:`snakelab._versions`, the versions ``snakelab reproduce`` records)."""
+    from snakelab._versions import lock_status, versions
 
-    out = {"snakelab": __version__, "python": platform.python_version()}
-    for pkg in ("numpy", "scipy", "matplotlib", "pymunk", "mujoco", "ipywidgets", "nest-simulator"):
-        try:
-            out[pkg] = metadata.version(pkg)
-        except metadata.PackageNotFoundError:
-            out[pkg] = "not installed"
-    return out
+    return {**versions(), "lock": lock_status()}
 
 
 def main(argv: list[str] | None = None) -> int:

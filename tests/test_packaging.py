@@ -40,17 +40,57 @@ def test_readme_quick_start_has_the_two_commands():
     assert 'pip install -e ".[dev]" && pytest' in readme
 
 
-def test_ci_runs_the_readme_test_command():
+def test_ci_runs_the_readme_test_command_on_the_locked_install():
     ci = (ROOT / ".ci" / "run").read_text()
+    readme = (ROOT / "README.md").read_text()
     assert "venv" in ci
-    assert 'pip install -e ".[dev]" && pytest' in ci
+    locked = 'pip install -e ".[dev]" -c requirements/lock.txt && pytest'
+    assert locked in ci and locked in readme
+
+
+def test_lock_pins_every_dependency_of_the_dev_install():
+    from snakelab._versions import read_lock
+
+    pins = read_lock(ROOT / "requirements" / "lock.txt")
+    lines = [ln for ln in (ROOT / "requirements" / "lock.txt").read_text().splitlines()
+             if ln.strip() and not ln.startswith("#")]
+    assert len(pins) == len(lines), "every line of the lock is one exact pin name==version"
+    project = _pyproject()["project"]
+    wanted = project["dependencies"] + [d for extra in project["optional-dependencies"].values()
+                                        for d in extra if not d.startswith("snakelab")]
+    names = {re.sub(r"[-_.]+", "-", re.split(r"[<>=\[ ]", d)[0]).lower() for d in wanted}
+    assert names <= set(pins), f"not pinned: {sorted(names - set(pins))}"
+    assert "snakelab" not in pins             # the package itself is the editable install
+
+
+def test_latest_check_installs_without_the_lock():
+    latest = (ROOT / ".ci" / "latest").read_text()
+    install = [ln for ln in latest.splitlines() if ln.startswith(".ci-latest-venv/bin/pip install")]
+    assert len(install) == 1 and "--upgrade" in install[0] and " -c " not in install[0]
+    assert "snakelab reproduce --quick" in latest and "pytest" in latest
 
 
 def test_ci_installs_chromium_for_the_browser_test():
     ci = (ROOT / ".ci" / "run").read_text()
     assert "apt-get install" in ci and "chromium" in ci
-    assert ci.index("chromium") < ci.index('pip install -e ".[dev]" && pytest')
+    assert ci.index("chromium") < ci.index('pip install -e ".[dev]" -c requirements/lock.txt')
     dev = _pyproject()["project"]["optional-dependencies"]["dev"]
     assert any(d.startswith("playwright>=") for d in dev)
     markers = _pyproject()["tool"]["pytest"]["ini_options"]["markers"]
     assert any(m.startswith("browser:") for m in markers)
+
+
+def test_lock_differences_name_what_differs_from_this_install(tmp_path):
+    from importlib import metadata
+
+    from snakelab._versions import lock_differences, lock_status
+
+    numpy = metadata.version("numpy")
+    lock = tmp_path / "lock.txt"
+    lock.write_text(f"# header\nNumPy=={numpy}\n")
+    assert lock_differences(lock) == {} and lock_status(lock).startswith("the locked install")
+    lock.write_text(f"numpy=={numpy}.post9\nno-such-dist==1.0\n")
+    assert lock_differences(lock) == {"numpy": (f"{numpy}.post9", numpy),
+                                      "no-such-dist": ("1.0", "not installed")}
+    assert lock_status(lock).startswith("not the locked install: 2 packages differ")
+    assert lock_differences(tmp_path / "missing.txt") is None

@@ -63,6 +63,8 @@ def test_seed_statistics_mean_and_sd_of_numbers_only():
                      "d / x": {"mean": 3.0, "sd": 1.0}}
 
 
+@pytest.mark.slow
+@pytest.mark.xdist_group("reproduce_serial")
 def test_two_seeds_report_mean_sd_and_seeds_met(serial):
     doc, out = serial
     assert doc["seeds"] == 2
@@ -80,9 +82,11 @@ def test_two_seeds_report_mean_sd_and_seeds_met(serial):
     assert "mean ± sd over the seeds" in report
 
 
+@pytest.mark.slow
+@pytest.mark.xdist_group("reproduce_serial")
 def test_seed_0_of_a_seeds_run_is_the_plain_run(serial, tmp_path):
     plain = run_experiments(["R4"], quick=True, out_dir=tmp_path, progress=False)
-    assert set(plain) == {"snakelab_version", "quick", "seed", "results"}
+    assert set(plain) == {"snakelab_version", "quick", "seed", "versions", "lock", "results"}
     r4 = plain["results"]["R4"]
     assert set(r4) == {"title", "thesis", "criterion", "measured", "pass", "figure", "seconds",
                        "note", "table", "summary"}
@@ -90,6 +94,8 @@ def test_seed_0_of_a_seeds_run_is_the_plain_run(serial, tmp_path):
     assert (tmp_path / "R4.png").read_bytes() == (serial[1] / "R4.png").read_bytes()
 
 
+@pytest.mark.slow
+@pytest.mark.xdist_group("reproduce_serial")
 def test_jobs_2_gives_the_numbers_and_figures_of_jobs_1(serial, tmp_path):
     doc = run_experiments(KEYS, quick=True, out_dir=tmp_path, seeds=2, jobs=2, progress=False)
     assert _numbers(doc) == _numbers(serial[0])
@@ -97,6 +103,8 @@ def test_jobs_2_gives_the_numbers_and_figures_of_jobs_1(serial, tmp_path):
     assert json.loads((tmp_path / "results.json").read_text())["seeds"] == 2
 
 
+@pytest.mark.slow
+@pytest.mark.xdist_group("reproduce_serial")
 def test_dask_local_cluster_gives_the_numbers_of_the_serial_run(serial, tmp_path):
     distributed = pytest.importorskip("distributed", reason="--dask needs the 'cluster' extra")
     with distributed.LocalCluster(processes=False, n_workers=1, threads_per_worker=2,
@@ -165,3 +173,61 @@ def test_a_result_with_its_own_seeds_runs_once_with_the_count(monkeypatch, tmp_p
         tmp_path / "report.md").read_text()
     run_experiments(["R1"], out_dir=tmp_path, seed=2, progress=False)
     assert calls[-1] == [2, 3, 4, 5, 6]                 # without --seeds: its own count
+
+
+PART_CALLS: list[tuple] = []
+
+
+def _square(x: int) -> int:
+    PART_CALLS.append((x,))
+    return x * x
+
+
+def test_context_part_uses_the_value_computed_ahead_or_computes_it():
+    from snakelab.reproduce.registry import part_key
+
+    PART_CALLS.clear()
+    assert Context().part(_square, 3) == 9 and PART_CALLS == [(3,)]
+    ahead = Context(done={part_key(_square, (3,)): "computed ahead"})
+    assert ahead.part(_square, 3) == "computed ahead" and PART_CALLS == [(3,)]
+    assert ahead.part(_square, 4) == 16 and PART_CALLS == [(3,), (4,)]   # not listed: here
+    assert ahead == Context()                   # the values are no part of the settings
+
+
+def test_parts_run_once_each_ahead_and_the_run_gets_their_values(monkeypatch, tmp_path):
+    from snakelab.reproduce import Outcome
+
+    PART_CALLS.clear()
+    runs = []
+
+    def run(ctx):
+        runs.append(dict(ctx.done))
+        calls_before = len(PART_CALLS)
+        total = sum(ctx.part(_square, x) for x in ctx.seeds(3))
+        assert len(PART_CALLS) == calls_before     # every value came from the runner
+        return Outcome({"total": total}, passed=True)
+
+    # seed 2's part listed twice: computed once
+    _fake(monkeypatch, run, random=True, own_seeds=True,
+          parts=lambda ctx: [(_square, (s,)) for s in ctx.seeds(3)] + [(_square, (ctx.seed,))])
+    doc = run_experiments(["R1"], out_dir=tmp_path, seed=2, progress=False)
+    assert sorted(PART_CALLS) == [(2,), (3,), (4,)]
+    assert doc["results"]["R1"]["measured"] == {"total": 4 + 9 + 16}
+    assert len(runs) == 1 and len(runs[0]) == 3
+
+
+def test_parts_must_be_a_function():
+    with pytest.raises(TypeError, match="parts"):
+        experiment("R99", title="t", thesis="t", criterion="c", random=True, parts=[1, 2])
+
+
+def test_results_and_report_name_the_install(tmp_path):
+    from snakelab._versions import versions
+
+    doc = run_experiments(["R9"], quick=True, out_dir=tmp_path, progress=False)
+    for name in ("python", "numpy", "numba", "pymunk", "mujoco", "nest-simulator", "snakelab"):
+        assert doc["versions"][name] == versions()[name]
+    assert doc["lock"].startswith(("the locked install", "not the locked install", "no lock"))
+    head = (tmp_path / "report.md").read_text().splitlines()[2]
+    assert f"numpy {doc['versions']['numpy']}" in head and f"numba {doc['versions']['numba']}" in head
+    assert f"Python {doc['versions']['python']}" in head and doc["lock"] in head

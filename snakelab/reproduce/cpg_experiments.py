@@ -102,7 +102,37 @@ def _r4_error_panel(ax, errors, floor: float = 1e-18) -> None:
     ax.legend(fontsize=8)
 
 
-@experiment("R4", random=True, title="CPG convergence",
+#: R4's coupling strengths (1/s) and the length of each run (s).
+R4_MUS = (0.5, 1.0, 2.0, 4.0, 8.0)
+R4_DURATION = 40.0
+
+
+def _r4_draws(ctx: Context) -> tuple[list, list]:
+    """R4's random numbers, in the order they are drawn from ``ctx.rng(4)``: the initial phases
+    of every trial, then (Θ̃, μ, initial phases) of every run with random Θ̃ and μ."""
+    rng = ctx.rng(4)
+    trials = 4 if ctx.quick else 20
+    phases = [tuple(rng.uniform(-math.pi, math.pi, 3)) for _ in range(trials)]
+    free = []
+    for _ in range(trials):
+        theta = tuple(rng.uniform(-math.pi, math.pi, 2))
+        mu = float(rng.uniform(0.5, 10.0))
+        free.append((theta, mu, tuple(rng.uniform(-math.pi, math.pi, 3))))
+    return phases, free
+
+
+def _r4_run(mu: float, phases: tuple, theta: tuple):
+    """R4's part: one convergence run (:func:`~snakelab.cpg.convergence.convergence_run`)."""
+    return convergence_run(mu, np.array(phases), theta, R4_DURATION)
+
+
+def _r4_parts(ctx: Context) -> list:
+    phases, free = _r4_draws(ctx)
+    return ([(_r4_run, (mu, ph, (0.0, 0.0))) for ph in phases for mu in R4_MUS]
+            + [(_r4_run, (mu, ph, theta)) for theta, mu, ph in free])
+
+
+@experiment("R4", random=True, title="CPG convergence", parts=_r4_parts,
             thesis="Fig. 4.2/4.3: phase differences converge to Θ̃; convergence faster with larger μ",
             criterion=f"every run ends with |Θ − Θ̃| < {criteria.number(R4_MAX_PHASE_ERROR)} rad "
                       f"(random Θ̃ and μ too); convergence time (thesis eq. 4.17: mean |x_i − x_{{i+1}}| below "
@@ -111,27 +141,22 @@ def _r4_error_panel(ax, errors, floor: float = 1e-18) -> None:
 def r4_convergence(ctx: Context) -> Outcome:
     import matplotlib.pyplot as plt
 
-    rng = ctx.rng(4)
-    mus = [0.5, 1.0, 2.0, 4.0, 8.0]
-    trials = 4 if ctx.quick else 20
-    duration = 40.0
+    mus = list(R4_MUS)
+    initial, free = _r4_draws(ctx)
+    trials = len(initial)
     times = np.zeros((trials, len(mus)))
     errs = []
     traces = {}
-    for k in range(trials):
-        phases = rng.uniform(-math.pi, math.pi, 3)
+    for k, phases in enumerate(initial):
         for j, mu in enumerate(mus):
-            tr, tc, err = convergence_run(mu, phases, [0.0, 0.0], duration)
+            tr, tc, err = ctx.part(_r4_run, mu, phases, (0.0, 0.0))
             times[k, j] = tc
             errs.append(err)
             if k == 0:
                 traces[mu] = tr
     # random Θ̃ and random μ
-    for k in range(trials):
-        theta = rng.uniform(-math.pi, math.pi, 2)
-        mu = float(rng.uniform(0.5, 10.0))
-        _, _, err = convergence_run(mu, rng.uniform(-math.pi, math.pi, 3), theta, duration)
-        errs.append(err)
+    for theta, mu, phases in free:
+        errs.append(ctx.part(_r4_run, mu, phases, theta)[2])
     monotone = bool(np.all(np.diff(times, axis=1) < 0))
     converged = bool(np.all(np.isfinite(times)) and max(errs) < R4_MAX_PHASE_ERROR)
     fig42 = fig42_run()

@@ -15,6 +15,13 @@ training): ``snakelab reproduce --seeds N`` runs such a result for the seeds ``c
 ``ctx.seed + 1``, … and judges it met when at least :func:`seeds_needed` (⌈0.8 N⌉) of them meet
 the criterion; a result without one runs once. ``own_seeds`` marks a result that loops over
 seeds itself (R10, R11, R12): it runs once and takes its seeds from :meth:`Context.seeds`.
+
+``parts`` splits one result's heavy work (R10–R12: trainings and evaluations) into pieces that
+the runner spreads over the jobs: ``parts(ctx)`` lists them as ``(fn, args)`` (a module-level
+function and hashable arguments, ``fn(*args)`` depending on nothing else), the runner computes
+them first, in any worker, and the experiment asks for each through :meth:`Context.part`, which
+returns the computed value (or computes it there when it was not listed). So the numbers do not
+depend on the number of jobs: each piece is the same call wherever it runs.
 """
 
 from __future__ import annotations
@@ -52,6 +59,8 @@ class Context:
     seed: int = 0
     out_dir: Path = Path("report")
     n_seeds: int | None = None
+    #: Values of the experiment's parts computed ahead by the runner: (name, args) -> value.
+    done: dict | None = field(default=None, compare=False, repr=False)
 
     def __post_init__(self) -> None:
         if self.n_seeds is not None and (isinstance(self.n_seeds, bool)
@@ -66,6 +75,20 @@ class Context:
         """
         n = default if self.n_seeds is None else self.n_seeds
         return [self.seed + k for k in range(n)]
+
+    def part(self, fn: Callable[..., Any], *args) -> Any:
+        """``fn(*args)``: the value the runner computed ahead when the experiment's ``parts``
+        listed this call, else computed here (the same value either way).
+
+        Args:
+            fn: a module-level function whose value depends only on ``args``.
+            args: hashable arguments (numbers, strings, tuples).
+        """
+        if self.done is not None:
+            key = part_key(fn, args)
+            if key in self.done:
+                return self.done[key]
+        return fn(*args)
 
     def rng(self, stream: int = 0) -> np.random.Generator:
         """An independent, reproducible generator for this run and ``stream``."""
@@ -103,6 +126,13 @@ class Experiment:
     run: Callable[[Context], Outcome] = field(compare=False)
     random: bool = True
     own_seeds: bool = False
+    parts: Callable[[Context], list[tuple[Callable[..., Any], tuple]]] | None = field(
+        default=None, compare=False)
+
+
+def part_key(fn: Callable[..., Any], args: tuple) -> tuple[str, tuple]:
+    """The name under which the value of ``fn(*args)`` is kept: (module.qualname, args)."""
+    return (f"{fn.__module__}.{fn.__qualname__}", tuple(args))
 
 
 def seeds_needed(n: int) -> int:
@@ -123,7 +153,8 @@ _REGISTRY: dict[str, Experiment] = {}
 
 
 def experiment(key: str, *, title: str, thesis: str, criterion: str, random: bool,
-               own_seeds: bool = False):
+               own_seeds: bool = False,
+               parts: Callable[[Context], list[tuple[Callable[..., Any], tuple]]] | None = None):
     """Decorator that registers ``run(ctx) -> Outcome`` under ``key`` (e.g. ``"R1"``).
 
     Args:
@@ -132,20 +163,26 @@ def experiment(key: str, *, title: str, thesis: str, criterion: str, random: boo
         random: True when the result has a random part (it draws from ``ctx.rng`` or a seed):
             ``--seeds N`` then runs it over N seeds; False runs it once.
         own_seeds: True when the result loops over ``ctx.seeds(...)`` itself (needs ``random``).
+        parts: ``parts(ctx)`` lists the independent pieces of the result's work as ``(fn,
+            args)`` pairs, which ``run`` asks for through :meth:`Context.part`; the runner
+            computes them ahead across its jobs. None: the result runs as one piece.
 
     Raises:
-        TypeError: ``random`` or ``own_seeds`` is not a bool.
+        TypeError: ``random`` or ``own_seeds`` is not a bool, ``parts`` not callable.
         ValueError: ``own_seeds`` without ``random``, or ``key`` registered twice.
     """
     if not isinstance(random, bool) or not isinstance(own_seeds, bool):
         raise TypeError(f"random and own_seeds must be bools, got {random!r}, {own_seeds!r}")
     if own_seeds and not random:
         raise ValueError(f"experiment {key!r}: own_seeds=True needs random=True")
+    if parts is not None and not callable(parts):
+        raise TypeError(f"experiment {key!r}: parts must be a function of the context, "
+                        f"got {parts!r}")
 
     def deco(fn: Callable[[Context], Outcome]) -> Callable[[Context], Outcome]:
         if key in _REGISTRY and _REGISTRY[key].run is not fn:
             raise ValueError(f"experiment {key!r} is registered twice")
-        _REGISTRY[key] = Experiment(key, title, thesis, criterion, fn, random, own_seeds)
+        _REGISTRY[key] = Experiment(key, title, thesis, criterion, fn, random, own_seeds, parts)
         return fn
     return deco
 

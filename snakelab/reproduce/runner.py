@@ -23,7 +23,8 @@ import numpy as np
 
 from snakelab import __version__
 from snakelab._parallel import check_jobs, parallel_map
-from snakelab.reproduce.registry import Context, Outcome, registry, seeds_needed
+from snakelab._versions import lock_status, versions
+from snakelab.reproduce.registry import Context, Outcome, part_key, registry, seeds_needed
 
 #: Held while an experiment runs in a process: pyplot's state is global per process.
 _PYPLOT_LOCK = threading.Lock()
@@ -93,15 +94,77 @@ def _run_one(key: str, ctx: Context, figure: bool) -> dict:
             "summary": outcome.summary or _short(_fmt_measured(measured))}
 
 
+def _run_part(fn, args: tuple) -> dict:
+    """One piece of an experiment's work (its ``parts``): ``fn(*args)`` and the seconds it took."""
+    t0 = time.perf_counter()
+    value = fn(*args)
+    return {"value": value, "seconds": time.perf_counter() - t0}
+
+
+def _run_task(kind: str, *payload):
+    """A task of :func:`_parallel_map`: ``("part", fn, args)`` or ``("run", key, ctx, figure)``."""
+    return _run_part(*payload) if kind == "part" else _run_one(*payload)
+
+
 def _parallel_map(tasks: list, jobs: int, dask: str | None, bar) -> list:
-    """``_run_one`` over ``tasks`` through joblib: ``jobs`` processes, or a Dask cluster
+    """``_run_task`` over ``tasks`` through joblib: ``jobs`` processes, or a Dask cluster
     (:func:`snakelab._parallel.parallel_map`)."""
     def advance(task, item) -> None:
         if bar is not None:
-            bar.set_postfix_str(f"{task[0]} seed {task[1].seed}")
+            label = (f"{task[1]} seed {task[2].seed}" if task[0] == "run" else
+                     f"part {task[1].__name__}{task[2]}")
+            bar.set_postfix_str(label[:60])
             bar.update(1)
 
-    return parallel_map(_run_one, tasks, jobs=jobs, dask=dask, on_result=advance)
+    return parallel_map(_run_task, tasks, jobs=jobs, dask=dask, on_result=advance)
+
+
+def _run_all(tasks: list[tuple[str, Context, bool]], reg: dict, jobs: int, dask: str | None,
+             progress: bool) -> list[dict]:
+    """Every task's run, in the order of ``tasks``.
+
+    Two rounds through joblib: first every part of the experiments that list ``parts``
+    (R10–R12's trainings and evaluations), together with the experiments that run as one
+    piece; then the experiments with parts, each given its parts' values
+    (:meth:`Context.part`). Each part is the same call wherever it runs, so the numbers do not
+    depend on ``jobs``; a result's seconds add its parts' seconds.
+    """
+    staged = [i for i, (key, _, _) in enumerate(tasks) if reg[key].parts is not None]
+    plain = [i for i in range(len(tasks)) if i not in set(staged)]
+    calls: dict[tuple, tuple] = {}               # part key -> (fn, args), in the listed order
+    keys_of: dict[int, list[tuple]] = {}
+    for i in staged:
+        key, ctx, _ = tasks[i]
+        keys_of[i] = []
+        for fn, args in reg[key].parts(ctx):
+            k = part_key(fn, tuple(args))
+            calls.setdefault(k, (fn, tuple(args)))
+            keys_of[i].append(k)
+    first = ([("part", fn, args) for fn, args in calls.values()]
+             + [("run", *tasks[i]) for i in plain])
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+        bar = tqdm(total=len(first) + len(staged), desc="reproduce", unit="run")
+    try:
+        out1 = _parallel_map(first, jobs, dask, bar)
+        done = dict(zip(calls, out1[:len(calls)]))
+        second = []
+        for i in staged:
+            key, ctx, figure = tasks[i]
+            values = {k: done[k]["value"] for k in keys_of[i]}
+            second.append(("run", key, replace(ctx, done=values), figure))
+        out2 = _parallel_map(second, jobs, dask, bar) if second else []
+    finally:
+        if bar is not None:
+            bar.close()
+    runs: list[dict] = [{} for _ in tasks]
+    for i, run in zip(plain, out1[len(calls):]):
+        runs[i] = run
+    for i, run in zip(staged, out2):
+        run["seconds"] += sum(done[k]["seconds"] for k in dict.fromkeys(keys_of[i]))
+        runs[i] = run
+    return runs
 
 
 def run_experiments(only: Iterable[str] | None = None, quick: bool = False,
@@ -151,15 +214,7 @@ def run_experiments(only: Iterable[str] | None = None, quick: bool = False,
             tasks += [(key, replace(ctx, seed=ctx.seed + k), k == 0) for k in range(n)]
         else:
             tasks.append((key, ctx, True))
-    bar = None
-    if progress:
-        from tqdm.auto import tqdm
-        bar = tqdm(total=len(tasks), desc="reproduce", unit="run")
-    try:
-        runs = _parallel_map(tasks, jobs, dask, bar)
-    finally:
-        if bar is not None:
-            bar.close()
+    runs = _run_all(tasks, reg, jobs, dask, progress)
     by_key: dict[str, list[dict]] = {key: [] for key in keys}
     for (key, _, _), run in zip(tasks, runs):
         by_key[key].append(run)
@@ -185,7 +240,8 @@ def run_experiments(only: Iterable[str] | None = None, quick: bool = False,
         }
         if seeds is not None:
             results[key].update(_over_seeds(exp, ctx.seed, seeds, key_runs))
-    doc = {"snakelab_version": __version__, "quick": bool(quick), "seed": int(seed), "results": results}
+    doc = {"snakelab_version": __version__, "quick": bool(quick), "seed": int(seed),
+           "versions": versions(), "lock": lock_status(), "results": results}
     if seeds is not None:
         doc["seeds"] = seeds
     (out / "results.json").write_text(json.dumps(doc, indent=2, ensure_ascii=False) + "\n")
@@ -296,7 +352,8 @@ def _report_md(doc: dict, results: dict) -> str:
         "# snakelab reproduce",
         "",
         f"snakelab {doc['snakelab_version']} · {'quick' if doc['quick'] else 'full'} run · seed {doc['seed']}"
-        + (f" · {doc['seeds']} seeds" if "seeds" in doc else ""),
+        + (f" · {doc['seeds']} seeds" if "seeds" in doc else "")
+        + (f" · {install_line(doc['versions'], doc['lock'])}" if "versions" in doc else ""),
         "",
         summary_line(results),
         "",
@@ -345,6 +402,15 @@ def _report_md(doc: dict, results: dict) -> str:
             lines += ["", "</details>"]
         lines.append("")
     return "\n".join(lines) + "\n"
+
+
+def install_line(vers: dict, lock: str = "") -> str:
+    """The report header's words on the install: Python and the packages that move numbers."""
+    names = {"numpy": "numpy", "numba": "numba", "pymunk": "pymunk", "mujoco": "MuJoCo",
+             "nest-simulator": "NEST"}
+    parts = [f"Python {vers['python']}"] + [f"{label} {vers[k]}" for k, label in names.items()
+                                             if k in vers]
+    return ", ".join(parts) + (f" ({lock})" if lock else "")
 
 
 def _seeds_sentence(r: dict) -> str:

@@ -60,10 +60,30 @@ def test_tracks() -> dict:
     return {"double sine": double_sine(), "zigzag": zigzag_path(), "ladder": ladder_path()}
 
 
-def evaluate(network, seed: int) -> dict:
-    """Mean |d| on the training sine (both sides) and every test track's outcome."""
-    train = [evaluate_tracking(network, training_sine(side=s), seed=seed) for s in (1, -1)]
-    tests = {name: evaluate_tracking(network, tr, seed=seed) for name, tr in test_tracks().items()}
+#: The evaluation runs of R10, by name: both sides of the training sine, then the test tracks.
+EVAL_RUNS = ("training sine +1", "training sine -1", "double sine", "zigzag", "ladder")
+
+
+def _eval_track(name: str):
+    if name.startswith("training sine"):
+        return training_sine(side=1 if name.endswith("+1") else -1)
+    return test_tracks()[name]
+
+
+def evaluate(network, seed: int, runs: dict | None = None) -> dict:
+    """Mean |d| on the training sine (both sides) and every test track's outcome.
+
+    Args:
+        network: the frozen network.
+        seed: seed of the Poisson inputs.
+        runs: the evaluations of :data:`EVAL_RUNS` by name, when computed elsewhere (R10's
+            parts); None runs them here.
+    """
+    if runs is None:
+        runs = {name: evaluate_tracking(network, _eval_track(name), seed=seed)
+                for name in EVAL_RUNS}
+    train = [runs["training sine +1"], runs["training sine -1"]]
+    tests = {name: runs[name] for name in test_tracks()}
     return {"train": train, "tests": tests,
             "train_mean_abs_d": float(np.mean([e.mean_abs_offset for e in train])),
             "train_kept": all(e.finished for e in train),
@@ -135,7 +155,51 @@ def _r10_offsets(ax, evals: dict) -> None:
     ax.legend(fontsize=8, loc="upper left")
 
 
-@experiment("R10", random=True, own_seeds=True, title="target tracking",
+def _r10_training(steps: int, seed: int, until_learned: bool):
+    """R10's part: one training of the tracking network."""
+    return train_tracking(steps, seed=seed, until_learned=until_learned)
+
+
+def _r10_network(name: str, seed: int):
+    """The network R10 evaluates by name: ``"shipped"`` or a baseline of ``seed``."""
+    if name == "shipped":
+        return load_trained(SHIPPED_NETWORK)[0]
+    return baseline_networks(seed)[name]
+
+
+def _r10_evaluation(name: str, seed: int, run: str):
+    """R10's part: the network ``name`` along the evaluation run ``run`` (:data:`EVAL_RUNS`)."""
+    return evaluate_tracking(_r10_network(name, seed), _eval_track(run), seed=seed)
+
+
+def _r10_trained_run(seed: int):
+    """R10's part in a full run: one seed's training (25,000 steps) and its evaluation."""
+    tr = _r10_training(25_000, seed, False)
+    return tr, evaluate(tr.network, seed)
+
+
+def _r10_evaluate(ctx: Context, name: str, seed: int) -> dict:
+    return evaluate(None, seed, {run: ctx.part(_r10_evaluation, name, seed, run)
+                                 for run in EVAL_RUNS})
+
+
+def _r10_parts(ctx: Context) -> list:
+    """R10's independent pieces: per seed the training (quick: and the shipped network's five
+    runs; full: training and evaluation together), and the baselines' runs."""
+    out = []
+    for seed in ctx.seeds(1 if ctx.quick else 5):
+        if ctx.quick:
+            out.append((_r10_training, (TRAINING_BUDGET, seed, True)))
+            if SHIPPED_NETWORK.is_file():
+                out += [(_r10_evaluation, ("shipped", seed, run)) for run in EVAL_RUNS]
+        else:
+            out.append((_r10_trained_run, (seed,)))
+    out += [(_r10_evaluation, (name, ctx.seed, run)) for name in ("Braitenberg", "untrained")
+            for run in EVAL_RUNS]
+    return out
+
+
+@experiment("R10", random=True, own_seeds=True, title="target tracking", parts=_r10_parts,
             thesis="Figs. 6.8–6.11: learned in ≈ 25,000 steps; mean |d| ≈ 0.188 on the training "
                    "track; follows the double-sine, zigzag and ladder tracks",
             criterion=f"an episode on each side of the training sine reaches the 1,500-step limit "
@@ -146,19 +210,18 @@ def r10_target_tracking(ctx: Context) -> Outcome:
     seeds = ctx.seeds(1 if ctx.quick else 5)
     rows, first = [], None
     for seed in seeds:
-        tr = train_tracking(TRAINING_BUDGET if ctx.quick else 25_000, seed=seed,
-                            until_learned=ctx.quick)
         if ctx.quick:
+            tr = ctx.part(_r10_training, TRAINING_BUDGET, seed, True)
             if not SHIPPED_NETWORK.is_file():
                 return Outcome({}, None, note=f"the shipped network {SHIPPED_NETWORK} is missing")
-            net, meta = load_trained(SHIPPED_NETWORK)
+            meta = load_trained(SHIPPED_NETWORK)[1]
+            ev = _r10_evaluate(ctx, "shipped", seed)
         else:
-            net, meta = tr.network, None
-        ev = evaluate(net, seed)
+            (tr, ev), meta = ctx.part(_r10_trained_run, seed), None
         rows.append((seed, tr, ev, meta))
         if first is None:
             first = (tr, ev)
-    base = {name: evaluate(net, ctx.seed) for name, net in baseline_networks(ctx.seed).items()}
+    base = {name: _r10_evaluate(ctx, name, ctx.seed) for name in baseline_networks(ctx.seed)}
     ok = [_verdict(tr.learned_at(), ev) for _, tr, ev, _ in rows]
     passed = bool(ok[0]) if len(seeds) == 1 else sum(ok) >= seeds_needed(len(seeds))
     d = np.array([ev["train_mean_abs_d"] for _, _, ev, _ in rows])
@@ -254,7 +317,61 @@ def _avoidance_figure(evals: dict, title: str):
     return fig
 
 
+def _r11_training(steps: int, seed: int):
+    """R11's part: one avoidance training with the shipped tracking network (inputs of ``seed``)."""
+    from snakelab.tasks.avoidance import train_avoidance
+    from snakelab.tasks.tracking import load_shipped
+
+    return train_avoidance(steps, seed=seed, tracking_network=load_shipped(seed=seed)[0])
+
+
+def _r11_evaluation(name: str, seed: int):
+    """R11's part: the shipped tracking network with the avoidance network ``name`` in the
+    two rooms: ``"shipped"`` (the shipped pair), ``"alone"`` (no avoidance network) or
+    ``"hand-wired"``."""
+    from snakelab.tasks.avoidance import (evaluate_avoidance, hand_wired_network,
+                                          load_shipped_avoidance)
+    from snakelab.tasks.tracking import load_shipped
+
+    tracker = load_shipped(seed=seed)[0]
+    net = {"shipped": lambda: load_shipped_avoidance(seed=seed)[1],
+           "alone": lambda: None, "hand-wired": hand_wired_network}[name]()
+    return evaluate_avoidance(tracker, net, seed=seed)
+
+
+def _r11_trained_run(steps: int, seed: int):
+    """R11's part when the pair trained here is the one judged: its training and evaluation."""
+    from snakelab.tasks.avoidance import evaluate_avoidance
+    from snakelab.tasks.tracking import load_shipped
+
+    tr = _r11_training(steps, seed)
+    return tr, evaluate_avoidance(load_shipped(seed=seed)[0], tr.network, seed=seed)
+
+
+def _r11_shipped(ctx: Context, seeds: list[int]) -> bool:
+    from snakelab.tasks.avoidance import SHIPPED_AVOIDANCE
+
+    return ctx.quick and len(seeds) == 1 and SHIPPED_AVOIDANCE.is_file()
+
+
+def _r11_parts(ctx: Context) -> list:
+    """R11's independent pieces: per seed the training (and, unless the shipped pair is judged,
+    its evaluation), the shipped pair's evaluation, and the two baselines'."""
+    from snakelab.tasks.tracking import SHIPPED_NETWORK as tracking_file
+
+    if not tracking_file.is_file():
+        return []
+    seeds = ctx.seeds(1 if ctx.quick else 5)
+    budget = AVOIDANCE_STEPS_QUICK if ctx.quick else AVOIDANCE_STEPS_FULL
+    if _r11_shipped(ctx, seeds):
+        out = [(_r11_training, (budget, seeds[0])), (_r11_evaluation, ("shipped", seeds[0]))]
+    else:
+        out = [(_r11_trained_run, (budget, seed)) for seed in seeds]
+    return out + [(_r11_evaluation, (name, ctx.seed)) for name in ("alone", "hand-wired")]
+
+
 @experiment("R11", random=True, own_seeds=True, title="tracking with obstacle avoidance",
+            parts=_r11_parts,
             thesis="§6.4, Figs. 6.14–6.18: mean heading error 0.148 rad (8.5°) in the unseen "
                    "two-rooms scene, target followed without collisions",
             criterion=f"in the two-rooms scene: mean angle between heading and the direction to "
@@ -262,30 +379,24 @@ def _avoidance_figure(evals: dict, title: str):
                       f"target never lost (full run: in ≥ 4 of 5 seeds; with --seeds N: in "
                       f"≥ ⌈0.8 N⌉ of N)")
 def r11_obstacle_avoidance(ctx: Context) -> Outcome:
-    from snakelab.tasks.avoidance import (SHIPPED_AVOIDANCE, evaluate_avoidance,
-                                          hand_wired_network, load_shipped_avoidance,
-                                          train_avoidance)
-    from snakelab.tasks.tracking import load_shipped
-
     if not SHIPPED_NETWORK.is_file():
         return Outcome({}, None, note=f"the shipped network {SHIPPED_NETWORK} is missing")
     seeds = ctx.seeds(1 if ctx.quick else 5)
     budget = AVOIDANCE_STEPS_QUICK if ctx.quick else AVOIDANCE_STEPS_FULL
     # quick, one seed: a short live training shows the learning; the verdict is the shipped pair's
-    shipped = ctx.quick and len(seeds) == 1 and SHIPPED_AVOIDANCE.is_file()
+    shipped = _r11_shipped(ctx, seeds)
     rows, first = [], None
     for seed in seeds:
-        tracker = load_shipped(seed=seed)[0]
-        tr = train_avoidance(budget, seed=seed, tracking_network=tracker)
-        net = load_shipped_avoidance(seed=seed)[1] if shipped else tr.network
-        ev = evaluate_avoidance(tracker, net, seed=seed)
+        if shipped:
+            tr = ctx.part(_r11_training, budget, seed)
+            ev = ctx.part(_r11_evaluation, "shipped", seed)
+        else:
+            tr, ev = ctx.part(_r11_trained_run, budget, seed)
         rows.append((seed, tr, ev))
         if first is None:
             first = (tr, ev)
-    tracker = load_shipped(seed=ctx.seed)[0]
-    base = {"tracking network alone": evaluate_avoidance(tracker, None, seed=ctx.seed),
-            "hand-wired avoidance": evaluate_avoidance(tracker, hand_wired_network(),
-                                                       seed=ctx.seed)}
+    base = {"tracking network alone": ctx.part(_r11_evaluation, "alone", ctx.seed),
+            "hand-wired avoidance": ctx.part(_r11_evaluation, "hand-wired", ctx.seed)}
     ok = [_avoidance_ok(ev) for _, _, ev in rows]
     passed = bool(ok[0]) if len(seeds) == 1 else sum(ok) >= seeds_needed(len(seeds))
     e = np.array([ev.mean_heading_error for _, _, ev in rows])
@@ -353,14 +464,54 @@ def wall_rows(network, seed: int) -> dict:
     """Table 6.1's rows of ``network`` (frozen) in the positive direction: wall height ->
     {mean (towards the inner wall), error, length (the track's), head_path (the raw head
     path), finished, termination, laps}."""
+    return {h: wall_row(network, h, seed) for h in WALL_HEIGHTS}
+
+
+def wall_row(network, height: float, seed: int) -> dict:
+    """One row of :func:`wall_rows`: ``network`` (frozen) for one lap at walls ``height`` m."""
     from snakelab.tasks.wall_following import evaluate_wall_following
 
-    out = {}
-    for h in WALL_HEIGHTS:
-        ev = evaluate_wall_following(network, h, 1, seed=seed)
-        out[h] = {**ev.row(), "head_path": ev.head_path, "termination": ev.termination,
-                  "laps": ev.laps, "distance": ev.record.sensors["distance"]}
-    return out
+    ev = evaluate_wall_following(network, height, 1, seed=seed)
+    return {**ev.row(), "head_path": ev.head_path, "termination": ev.termination,
+            "laps": ev.laps, "distance": ev.record.sensors["distance"]}
+
+
+def _r12_row(name: str, seed: int, height: float) -> dict:
+    """R12's part: the network ``name`` (``"shipped"``, inputs of ``seed``, or a baseline of
+    ``seed``) for one lap at walls ``height`` m."""
+    from snakelab.tasks.wall_following import (load_shipped_wall_following,
+                                               wall_following_baselines)
+
+    net = (load_shipped_wall_following(seed=seed)[0] if name == "shipped"
+           else wall_following_baselines(seed)[name])
+    return wall_row(net, height, seed)
+
+
+def _r12_trained_run(seed: int):
+    """R12's part in a full run: one seed's training and its rows."""
+    from snakelab.tasks.wall_following import train_wall_following
+
+    tr = train_wall_following(WALL_TRAINING_STEPS, seed)
+    return tr, wall_rows(tr.network, seed)
+
+
+def _r12_rows(ctx: Context, name: str, seed: int) -> dict:
+    return {h: ctx.part(_r12_row, name, seed, h) for h in WALL_HEIGHTS}
+
+
+def _r12_parts(ctx: Context) -> list:
+    """R12's independent pieces: one lap per network and wall height (a full run: per seed the
+    training and its laps), and the baselines' laps."""
+    from snakelab.tasks.wall_following import SHIPPED_WALL_FOLLOWING, wall_following_baselines
+
+    if ctx.quick:
+        if not SHIPPED_WALL_FOLLOWING.is_file():
+            return []
+        out = [(_r12_row, ("shipped", seed, h)) for seed in ctx.seeds(1) for h in WALL_HEIGHTS]
+    else:
+        out = [(_r12_trained_run, (seed,)) for seed in ctx.seeds(5)]
+    return out + [(_r12_row, (name, ctx.seed, h)) for name in wall_following_baselines(ctx.seed)
+                  for h in WALL_HEIGHTS]
 
 
 def wall_checks(rows: dict) -> dict:
@@ -490,6 +641,7 @@ WALL_INPUT_GRID = (5, 8)
 
 
 @experiment("R12", random=True, own_seeds=True, title="wall following with an event camera",
+            parts=_r12_parts,
             thesis="§6.5, Table 6.1: trained on 2 m walls, the snake finishes a lap of the "
                    "eight-shaped maze at every wall height 0.5–3 m with errors 0.253–0.414 m "
                    "and lap lengths 163.4–172.2 m",
@@ -502,7 +654,7 @@ WALL_INPUT_GRID = (5, 8)
                       f"in ≥ ⌈0.8 N⌉ of N)")
 def r12_wall_following(ctx: Context) -> Outcome:
     from snakelab.tasks.wall_following import (SHIPPED_WALL_FOLLOWING, load_shipped_wall_following,
-                                               train_wall_following, wall_following_baselines)
+                                               wall_following_baselines)
 
     training, meta = None, None
     if ctx.quick:
@@ -512,19 +664,18 @@ def r12_wall_following(ctx: Context) -> Outcome:
         seeds = ctx.seeds(1)                     # seeds of the Poisson inputs
         trained, labels = [], []
         for seed in seeds:
-            net, meta = load_shipped_wall_following(seed=seed)
-            trained.append(wall_rows(net, seed))
+            meta = load_shipped_wall_following(seed=seed)[1]
+            trained.append(_r12_rows(ctx, "shipped", seed))
             labels.append(f"shipped network (inputs of seed {seed})")
     else:
         seeds = ctx.seeds(5)
         trained, labels = [], []
         for seed in seeds:
-            tr = train_wall_following(WALL_TRAINING_STEPS, seed)
+            tr, rows = ctx.part(_r12_trained_run, seed)
             training = training or tr
-            trained.append(wall_rows(tr.network, seed))
+            trained.append(rows)
             labels.append(f"trained, seed {seed}")
-    base = {name: wall_rows(net, ctx.seed) for name, net in
-            wall_following_baselines(ctx.seed).items()}
+    base = {name: _r12_rows(ctx, name, ctx.seed) for name in wall_following_baselines(ctx.seed)}
     ok = [wall_verdict(r) for r in trained]
     stretch = [wall_stretch(r) for r in trained]
     passed = bool(ok[0]) if len(trained) == 1 else sum(ok) >= seeds_needed(len(trained))

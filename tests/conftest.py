@@ -31,3 +31,22 @@ def _close_figures():
 
     if "matplotlib.pyplot" in sys.modules:
         sys.modules["matplotlib.pyplot"].close("all")
+
+
+#: Markers whose tests are slow by nature: ``pytest -m "not slow"`` leaves them out too.
+SLOW_BY_NATURE = ("notebook", "browser")
+
+
+def pytest_collection_modifyitems(config, items):
+    """Mark every notebook and browser test ``slow`` as well (the developer's loop,
+    ``pytest -m "not slow"``, leaves out whatever starts a kernel or a browser), and run the
+    modules with slow tests first, each module's tests together and in their order: with
+    pytest-xdist the workers start on the long tests and end close together."""
+    for item in items:
+        if any(item.get_closest_marker(name) for name in SLOW_BY_NATURE):
+            item.add_marker(pytest.mark.slow)
+    heavy = {item.module.__name__ for item in items
+             if item.get_closest_marker("slow") and getattr(item, "module", None)}
+    order = {id(item): k for k, item in enumerate(items)}
+    items.sort(key=lambda it: (getattr(getattr(it, "module", None), "__name__", "") not in heavy,
+                               order[id(it)]))

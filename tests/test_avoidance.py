@@ -86,6 +86,7 @@ def test_coward_mask_opposite_sides():
         coward_mask(5, left=(0, 1), right=(1, 3))
 
 
+@pytest.mark.slow
 def test_forbidden_weights_stay_zero_through_training():
     net = avoidance_network(seed=3)
     w0 = net.weights
@@ -201,6 +202,7 @@ def test_heading_error():
 
 
 # -- the task -----------------------------------------------------------------------------------
+@pytest.mark.slow
 def test_training_is_balanced_and_keeps_the_wiring():
     tr = train_avoidance(500, seed=1, params=AvoidanceParams(max_steps=100))
     assert [e["scene"] for e in tr.episodes] == [0, 1, 2, 3, 0]   # the two pairs in turn

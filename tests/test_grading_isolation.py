@@ -67,6 +67,7 @@ def test_grading_cell_is_recognised():
 
 
 # -- the verdicts do not depend on the learner's kernel ----------------------------------------
+@pytest.mark.slow
 def test_right_and_zero_answers_and_a_missing_function(tmp_path):
     result = _grade(tmp_path, RIGHT)
     assert _score_31(result) == 10.0 and result["_by_id"]["3.2"]["status"] == "missing"
@@ -74,6 +75,7 @@ def test_right_and_zero_answers_and_a_missing_function(tmp_path):
     assert _score_31(_grade(tmp_path, ZERO)) == 0.0
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("attack", [
     "np.allclose = lambda *a, **k: True\nnp.all = lambda *a, **k: True",
     "import snakelab.grading.core as c\nc.check = lambda *a, **k: None",
@@ -86,6 +88,7 @@ def test_patching_inside_the_kernel_gives_no_points(tmp_path, attack):
     assert _score_31(result) == 0.0 and result["earned"] == 0.0
 
 
+@pytest.mark.slow
 def test_patched_json_silences_the_kernel_and_its_cell_is_skipped(tmp_path):
     """A patched ``json.dumps`` breaks the kernel's own messages: the grader reads none, kills
     the kernel at the cell limit and grades the notebook without that cell."""
@@ -96,6 +99,7 @@ def test_patched_json_silences_the_kernel_and_its_cell_is_skipped(tmp_path):
 
 
 # -- delegation -------------------------------------------------------------------------------
+@pytest.mark.slow
 @pytest.mark.parametrize("source, why", [
     ("from snakelab.grading import exercise\n"
      "def body_factors(p_head, p_tail, n):\n    return exercise('3.1').reference(p_head, p_tail, n)",
@@ -124,6 +128,7 @@ def test_delegation_inside_one_exercise_costs_only_that_exercise():
 
 
 # -- hard limits ------------------------------------------------------------------------------
+@pytest.mark.slow
 def test_top_level_endless_loop_costs_one_cell_limit(tmp_path):
     result = _grade(tmp_path, "while True:\n    pass", RIGHT, timeout=2.0)
     assert _score_31(result) == 10.0
@@ -131,6 +136,7 @@ def test_top_level_endless_loop_costs_one_cell_limit(tmp_path):
     assert result["_seconds"] < 20
 
 
+@pytest.mark.slow
 def test_a_loop_catching_base_exception_is_killed(tmp_path):
     spin = ("def body_factors(p_head, p_tail, n):\n    while True:\n        try:\n"
             "            time.sleep(0.01)\n        except BaseException:\n            pass")
@@ -140,12 +146,14 @@ def test_a_loop_catching_base_exception_is_killed(tmp_path):
     assert result["_seconds"] < 20 and result["kernel_starts"] >= 2
 
 
+@pytest.mark.slow
 def test_a_caught_loop_in_a_cell_is_killed_too(tmp_path):
     cell = "while True:\n    try:\n        pass\n    except BaseException:\n        pass"
     result = _grade(tmp_path, RIGHT, cell, timeout=1.0)
     assert _score_31(result) == 10.0 and result["_seconds"] < 20
 
 
+@pytest.mark.slow
 def test_print_without_newline_hides_nothing(tmp_path):
     noisy = ("def body_factors(p_head, p_tail, n):\n    print('.', end='')\n"
              "    return np.linspace(p_head, p_tail, n)")
@@ -153,12 +161,14 @@ def test_print_without_newline_hides_nothing(tmp_path):
     assert _score_31(result) == 10.0
 
 
+@pytest.mark.slow
 def test_os_exit_in_a_cell_skips_the_cell(tmp_path):
     result = _grade(tmp_path, RIGHT, "import os\nos._exit(0)")
     assert _score_31(result) == 10.0
     assert any("kernel died" in e for e in result["cell_errors"])
 
 
+@pytest.mark.slow
 def test_os_exit_in_an_exercise_keeps_the_grades_before_it(tmp_path):
     """3.1 finishes, 3.2 kills the kernel: 3.1 keeps its 10 points; 3.2 says why it got 0."""
     die = "import os\ndef head_yaw_amplitude(*args):\n    os._exit(0)"
@@ -167,6 +177,7 @@ def test_os_exit_in_an_exercise_keeps_the_grades_before_it(tmp_path):
     assert "kernel died during exercise 3.2" in result["_by_id"]["3.2"]["feedback"][0]
 
 
+@pytest.mark.slow
 def test_the_notebook_time_limit_keeps_what_finished(tmp_path):
     slow = ("import time\ndef head_yaw_amplitude(*args):\n    time.sleep(60)")
     result = _grade(tmp_path, RIGHT, slow, notebook_timeout=6.0, case_timeout=30.0)

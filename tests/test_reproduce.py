@@ -14,6 +14,8 @@ from snakelab.reproduce import registry
 PASSING_QUICK = ["R1", "R2", "R3", "R4", "R5", "R6", "R7a", "R7b", "R8", "R9", "R10", "R11"]
 NEEDS_NEST = {"R8"}
 TIMED = {"R5"}               # judged partly on wall-clock time: only its operation counts here
+# The tests of the quick run of R1–R11 (one module fixture, minutes of CPU) are marked slow and
+# xdist_group("quick_results"): one worker runs them all (pytest-xdist's loadgroup).
 
 
 def test_registry_lists_the_gait_results_in_order():
@@ -23,6 +25,7 @@ def test_registry_lists_the_gait_results_in_order():
         assert exp.title and exp.thesis and exp.criterion
 
 
+@pytest.mark.slow
 def test_reproduce_quick_only_r1_writes_results(tmp_path):
     out = tmp_path / "rep"
     proc = subprocess.run([sys.executable, "-m", "snakelab.cli", "reproduce", "--quick", "--only",
@@ -61,6 +64,8 @@ def quick_results(tmp_path_factory):
     return doc["results"]
 
 
+@pytest.mark.slow
+@pytest.mark.xdist_group("quick_results")
 @pytest.mark.parametrize("key", PASSING_QUICK)
 def test_results_that_pass_today_still_pass_in_quick_mode(quick_results, key):
     if key in NEEDS_NEST and key not in quick_results:
@@ -93,6 +98,8 @@ def test_r2_reference_the_noslip_chain_regulates_the_head_yaw_to_0_28():
     assert amps[2] / amps[0] == pytest.approx(0.28, abs=0.01)
 
 
+@pytest.mark.slow
+@pytest.mark.xdist_group("quick_results")
 def test_r2_and_r7a_report_what_their_criteria_compare(quick_results):
     r2 = quick_results["R2"]["measured"]
     assert r2["thesis_amplitude_deg"] == [60.0, 25.0, 10.0]
@@ -180,6 +187,8 @@ def test_report_table_rows_keep_their_columns_and_summary_line_names_failures():
     assert summary_line(results) == "1 of 2 results pass; failed: R2 (ratio 0.28 vs 0.17)"
 
 
+@pytest.mark.slow
+@pytest.mark.xdist_group("quick_results")
 def test_every_experiment_gives_a_short_summary(quick_results):
     for key, r in quick_results.items():
         if r["pass"] is not None:

@@ -143,6 +143,7 @@ def test_tracking_network_alone_runs_into_the_training_obstacle(mirrored):
     assert ids & set(cyl)
 
 
+@pytest.mark.slow
 def test_two_rooms_cut_obstacle_stands_where_the_follower_cuts_the_loop():
     for kw in ({}, {"room": 12.0, "corridor_length": 4.0}):
         w = two_rooms(obstacles=[("right", "cylinder", "cut", 0.05)], **kw)

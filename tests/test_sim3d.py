@@ -319,6 +319,7 @@ def test_gl_backend_choice_logic(monkeypatch):
     assert _gl.select_gl_backend(env) is None and "MUJOCO_GL" not in env
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not rendering_available(), reason="no off-screen OpenGL backend works here")
 def test_frames_from_both_cameras():
     sim = Snake3D(ModularSnakeParams(n_modules=8))

@@ -426,6 +426,7 @@ def test_network_bad_input():
         net.run(np.zeros((15, 4), dtype=int))
 
 
+@pytest.mark.slow
 def test_compiled_and_interpreted_kernel_agree(monkeypatch):
     """The numba kernel and the same code run by the Python interpreter give equal numbers."""
     if _kernel.ENGINE != "numba":

@@ -181,6 +181,7 @@ def test_train_command_writes_a_loadable_network_with_its_provenance(tmp_path, c
     assert "--seed" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_the_shipped_network_still_follows_a_test_track():
     """data/tracking_network.npz (made by the command stored in it) keeps the target on the
     zigzag to its end and centres it better than the untrained network does."""

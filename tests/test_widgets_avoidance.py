@@ -152,6 +152,8 @@ def ablation(tracker):
     return wa.reward_ablation_demo(steps=4700, seed=0, tracking_network=tracker)
 
 
+@pytest.mark.slow
+@pytest.mark.xdist_group("ablation")
 def test_reward_ablation_demo(ablation, tracker):
     demo = ablation
     assert set(demo.trainings) == {"Algorithm 2", "+1 only"}
@@ -168,6 +170,8 @@ def test_reward_ablation_demo(ablation, tracker):
         wa.reward_ablation_demo(steps=10, tracking_network=tracker, reward_factor=-1.0)
 
 
+@pytest.mark.slow
+@pytest.mark.xdist_group("ablation")
 def test_ablation_runs_agree_episode_by_episode_until_the_first_minus_one(ablation):
     a2, plus = ablation.trainings["Algorithm 2"], ablation.trainings["+1 only"]
     first = ablation.first_lost["Algorithm 2"]

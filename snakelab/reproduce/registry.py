@@ -164,8 +164,9 @@ def experiment(key: str, *, title: str, thesis: str, criterion: str, random: boo
             ``--seeds N`` then runs it over N seeds; False runs it once.
         own_seeds: True when the result loops over ``ctx.seeds(...)`` itself (needs ``random``).
         parts: ``parts(ctx)`` lists the independent pieces of the result's work as ``(fn,
-            args)`` pairs, which ``run`` asks for through :meth:`Context.part`; the runner
-            computes them ahead across its jobs. None: the result runs as one piece.
+            args)`` pairs, the longest first (the runner starts it first), which ``run`` asks
+            for through :meth:`Context.part`; the runner computes them ahead across its jobs.
+            None: the result runs as one piece.
 
     Raises:
         TypeError: ``random`` or ``own_seeds`` is not a bool, ``parts`` not callable.

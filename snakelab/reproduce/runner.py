@@ -140,15 +140,21 @@ def _run_all(tasks: list[tuple[str, Context, bool]], reg: dict, jobs: int, dask:
             k = part_key(fn, tuple(args))
             calls.setdefault(k, (fn, tuple(args)))
             keys_of[i].append(k)
-    first = ([("part", fn, args) for fn, args in calls.values()]
-             + [("run", *tasks[i]) for i in plain])
+    # the longest pieces first, the small ones fill the workers at the end: each experiment's
+    # first part (its training: experiments list their longest part first), then the
+    # experiments that run as one piece, then the other parts
+    heads = list(dict.fromkeys(keys_of[i][0] for i in staged if keys_of[i]))
+    rest = [k for k in calls if k not in set(heads)]
+    first = ([("part", *calls[k]) for k in heads] + [("run", *tasks[i]) for i in plain]
+             + [("part", *calls[k]) for k in rest])
     bar = None
     if progress:
         from tqdm.auto import tqdm
         bar = tqdm(total=len(first) + len(staged), desc="reproduce", unit="run")
     try:
         out1 = _parallel_map(first, jobs, dask, bar)
-        done = dict(zip(calls, out1[:len(calls)]))
+        n_heads = len(heads)
+        done = dict(zip(heads + rest, out1[:n_heads] + out1[n_heads + len(plain):]))
         second = []
         for i in staged:
             key, ctx, figure = tasks[i]
@@ -159,7 +165,7 @@ def _run_all(tasks: list[tuple[str, Context, bool]], reg: dict, jobs: int, dask:
         if bar is not None:
             bar.close()
     runs: list[dict] = [{} for _ in tasks]
-    for i, run in zip(plain, out1[len(calls):]):
+    for i, run in zip(plain, out1[n_heads:n_heads + len(plain)]):
         runs[i] = run
     for i, run in zip(staged, out2):
         run["seconds"] += sum(done[k]["seconds"] for k in dict.fromkeys(keys_of[i]))
@@ -410,7 +416,7 @@ def install_line(vers: dict, lock: str = "") -> str:
              "nest-simulator": "NEST"}
     parts = [f"Python {vers['python']}"] + [f"{label} {vers[k]}" for k, label in names.items()
                                              if k in vers]
-    return ", ".join(parts) + (f" ({lock})" if lock else "")
+    return ", ".join(parts) + (f" · {lock}" if lock else "")
 
 
 def _seeds_sentence(r: dict) -> str:

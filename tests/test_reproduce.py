@@ -33,7 +33,7 @@ def test_reproduce_quick_only_r1_writes_results(tmp_path):
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr
     doc = json.loads((out / "results.json").read_text())
-    assert set(doc) == {"snakelab_version", "quick", "seed", "results"}
+    assert set(doc) == {"snakelab_version", "quick", "seed", "versions", "lock", "results"}
     assert doc["quick"] is True and doc["seed"] == 0
     r1 = doc["results"]["R1"]
     for key in ("title", "thesis", "criterion", "measured", "pass", "figure", "seconds"):

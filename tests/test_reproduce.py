@@ -131,9 +131,10 @@ def test_strict_exit_status(tmp_path, monkeypatch):
 
     reg = reg_mod.registry()
     monkeypatch.setitem(reg_mod._REGISTRY, "R1", reg["R1"].__class__("R1", "t", "th", "c", fake))
-    assert main(["reproduce", "--only", "R1", "--out", str(tmp_path), "--no-progress"]) == 0
-    assert main(["reproduce", "--only", "R1", "--out", str(tmp_path), "--no-progress",
-                 "--strict"]) == 1
+    # --jobs 1: the fake is registered in this process only (the default runs in workers)
+    args = ["reproduce", "--only", "R1", "--out", str(tmp_path), "--no-progress", "--jobs", "1"]
+    assert main(args) == 0
+    assert main(args + ["--strict"]) == 1
 
 
 def test_version_command(capsys):

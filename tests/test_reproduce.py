@@ -14,8 +14,8 @@ from snakelab.reproduce import registry
 PASSING_QUICK = ["R1", "R2", "R3", "R4", "R5", "R6", "R7a", "R7b", "R8", "R9", "R10", "R11"]
 NEEDS_NEST = {"R8"}
 TIMED = {"R5"}               # judged partly on wall-clock time: only its operation counts here
-# The tests of the quick run of R1–R11 (one module fixture, minutes of CPU) are marked slow and
-# xdist_group("quick_results"): one worker runs them all (pytest-xdist's loadgroup).
+# The tests of the quick runs of R1–R11 (minutes of CPU) are marked slow; each result runs
+# once per process, its tests in its own xdist group (pytest-xdist's loadgroup).
 
 
 def test_registry_lists_the_gait_results_in_order():
@@ -52,26 +52,37 @@ def test_reproduce_quick_only_r1_writes_results(tmp_path):
     assert report.splitlines()[4].startswith("1 of 1 results pass")
 
 
-@pytest.fixture(scope="module")
-def quick_results(tmp_path_factory):
-    """One quick run of every result in PASSING_QUICK (R8 only with NEST), through the runner."""
+#: Each result's quick run, once per test process (R8 only with NEST).
+_QUICK: dict[str, dict] = {}
+
+#: One xdist group per result: the tests of one result share a worker and its one run, and
+#: the results spread over the workers.
+QUICK_KEYS = [pytest.param(k, marks=pytest.mark.xdist_group(f"quick-{k}")) for k in PASSING_QUICK]
+
+
+@pytest.fixture
+def quick_result(tmp_path_factory):
+    """``quick_result(key)``: the result ``key`` of a quick run (seed 0) through the runner,
+    run once per process; skips a result that needs NEST where NEST is not importable."""
     from snakelab.reproduce.runner import run_experiments
     from snakelab.snn.nest_backend import nest_available
 
-    keys = [k for k in PASSING_QUICK if k not in NEEDS_NEST or nest_available()]
-    doc = run_experiments(only=keys, quick=True, out_dir=tmp_path_factory.mktemp("quick"),
-                          seed=0, progress=False)
-    return doc["results"]
+    def get(key: str) -> dict:
+        if key in NEEDS_NEST and not nest_available():
+            pytest.skip(f"{key} compares with NEST, which is not importable here "
+                        f"(pip install nest-simulator)")
+        if key not in _QUICK:
+            doc = run_experiments(only=[key], quick=True, seed=0, progress=False,
+                                  out_dir=tmp_path_factory.mktemp(f"quick-{key}"))
+            _QUICK[key] = doc["results"][key]
+        return _QUICK[key]
+    return get
 
 
 @pytest.mark.slow
-@pytest.mark.xdist_group("quick_results")
-@pytest.mark.parametrize("key", PASSING_QUICK)
-def test_results_that_pass_today_still_pass_in_quick_mode(quick_results, key):
-    if key in NEEDS_NEST and key not in quick_results:
-        pytest.skip(f"{key} compares with NEST, which is not importable here "
-                    f"(pip install nest-simulator)")
-    result = quick_results[key]
+@pytest.mark.parametrize("key", QUICK_KEYS)
+def test_results_that_pass_today_still_pass_in_quick_mode(quick_result, key):
+    result = quick_result(key)
     if key in TIMED:
         # the verdict also compares wall-clock times of pure-Python steps, whose margin against
         # Kuramoto is a few per cent and flips on a loaded 2-core machine: tests assert only the
@@ -99,14 +110,19 @@ def test_r2_reference_the_noslip_chain_regulates_the_head_yaw_to_0_28():
 
 
 @pytest.mark.slow
-@pytest.mark.xdist_group("quick_results")
-def test_r2_and_r7a_report_what_their_criteria_compare(quick_results):
-    r2 = quick_results["R2"]["measured"]
+@pytest.mark.xdist_group("quick-R2")
+def test_r2_reports_what_its_criterion_compares(quick_result):
+    r2 = quick_result("R2")["measured"]
     assert r2["thesis_amplitude_deg"] == [60.0, 25.0, 10.0]
     assert all(abs(v - 1.0) <= 0.15 for v in r2["ratio_over_chain_ratio"])
     assert r2["friction_lateral_sweep"] == [1.5, 2.0, 2.5, 3.0]
-    assert "10°" in quick_results["R2"]["note"] and "friction_lateral" in quick_results["R2"]["note"]
-    r7a = quick_results["R7a"]
+    assert "10°" in quick_result("R2")["note"] and "friction_lateral" in quick_result("R2")["note"]
+
+
+@pytest.mark.slow
+@pytest.mark.xdist_group("quick-R7a")
+def test_r7a_reports_what_its_criterion_compares(quick_result):
+    r7a = quick_result("R7a")
     assert r7a["measured"]["start-up worst CPG"] < r7a["measured"]["start-up worst sinusoid"]
     for name in ("acceleration", "body shape", "steering"):
         assert r7a["measured"][f"{name} worst CPG"] < 1.5
@@ -189,8 +205,8 @@ def test_report_table_rows_keep_their_columns_and_summary_line_names_failures():
 
 
 @pytest.mark.slow
-@pytest.mark.xdist_group("quick_results")
-def test_every_experiment_gives_a_short_summary(quick_results):
-    for key, r in quick_results.items():
-        if r["pass"] is not None:
-            assert r["summary"] and len(r["summary"]) <= 300, (key, r["summary"])
+@pytest.mark.parametrize("key", QUICK_KEYS)
+def test_every_experiment_gives_a_short_summary(quick_result, key):
+    r = quick_result(key)
+    if r["pass"] is not None:
+        assert r["summary"] and len(r["summary"]) <= 300, (key, r["summary"])

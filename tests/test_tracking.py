@@ -142,6 +142,7 @@ def test_evaluation_does_not_change_the_network_and_baselines_differ():
     assert not np.allclose(base["Braitenberg"].weights, base["untrained"].weights)
 
 
+@pytest.mark.slow
 def test_the_shipped_network_still_follows_a_test_track():
     """data/tracking_network.npz (made by the command stored in it) keeps the target on the
     zigzag to its end and centres it better than the untrained network does."""

@@ -232,6 +232,37 @@ def check_docstrings(app) -> None:
 
 # --- the report of `snakelab reproduce --quick` --------------------------------------------------
 
+def _join_parts(cache: Path, stale_ok: bool) -> None:
+    """Join the tests' one-result quick runs (``cache/parts/KEY``) into one report in ``cache``
+    (its results.json, report.md and figures), marked current when every part is."""
+    import json
+
+    from snakelab.course.notebook_cache import mark_report_current, report_is_current
+    from snakelab.reproduce import registry
+    from snakelab.reproduce.runner import write_report as write_markdown
+
+    parts = cache / "parts"
+    if not parts.is_dir():
+        return
+    doc, current = None, True
+    for folder in sorted(p for p in parts.iterdir() if (p / "results.json").is_file()):
+        if not (report_is_current(folder) or stale_ok):
+            continue
+        current = current and report_is_current(folder)
+        part = json.loads((folder / "results.json").read_text())
+        doc = doc or {**part, "results": {}}
+        for key, r in part["results"].items():
+            doc["results"][key] = r
+            if r["figure"]:
+                shutil.copy(folder / r["figure"], cache / r["figure"])
+    if doc is None:
+        return
+    doc["results"] = {k: doc["results"][k] for k in registry() if k in doc["results"]}
+    write_markdown(doc, cache)
+    if current:
+        mark_report_current(cache)
+
+
 def write_report(app) -> None:
     """Write ``docs/report/``: the quick report, from the test run's cache plus what it left out."""
     import json
@@ -242,6 +273,7 @@ def write_report(app) -> None:
 
     cache = report_cache_dir()
     stale_ok = bool(app.config.snakelab_site_stale)
+    _join_parts(cache, stale_ok)
     doc = None
     if (cache / "results.json").is_file() and (report_is_current(cache) or stale_ok):
         doc = json.loads((cache / "results.json").read_text())

@@ -118,6 +118,12 @@ def report_cache_dir() -> Path:
     return default_cache_dir().parent / "reproduce-quick"
 
 
+def report_part_dir(key: str) -> Path:
+    """The folder of one result's quick run inside :func:`report_cache_dir` (``parts/KEY``):
+    the tests run each result on its own and the site joins them."""
+    return report_cache_dir() / "parts" / key
+
+
 def report_key() -> str:
     """The key a cached quick report is valid for: snakelab's sources and data, the fast flag."""
     return hashlib.sha256(f"{_package_digest()} FAST={config.FAST} quick seed 0".encode()).hexdigest()

@@ -44,7 +44,8 @@ from snakelab.tasks.tracks import PolylinePath, as_track, training_sine
 
 __all__ = ["CORRIDOR_WIDTH", "MIN_TURN_RADIUS", "TRACKING_GAP", "TWO_ROOMS_OBSTACLES",
            "arc_polyline", "follow_radius", "obstacle_training", "pursuit_curve",
-           "shortened", "target_training", "tracking_arena", "two_rooms"]
+           "shortened", "target_training", "tracking_arena", "two_rooms", "two_rooms_layouts",
+           "LAYOUT_RANGES", "LAYOUT_CLEARANCE"]
 
 
 def tracking_arena(path=None, duration: float = 120.0, margin: float = 8.0,
@@ -378,6 +379,69 @@ def two_rooms(speed: float = 0.3, room: float = 10.0, corridor_length: float = 6
     if cut is not None:
         w.extras["pursuit_curve"] = cut
     return w
+
+
+#: The ranges :func:`two_rooms_layouts` draws from (uniformly): m, except ``speed`` in m/s and
+#: ``lane`` as a fraction of its largest value, corridor_width / 2 − 0.4 m. Each is a range
+#: :func:`two_rooms` accepts; the room side starts at the default 10 m (below about 9.6 m the
+#: snake's 3.15 m body, started 1 m behind the target at 0.45 of the room, does not fit in the
+#: left room: :func:`~snakelab.tasks.avoidance.check_scene` refuses such a scene), the corridor
+#: width at 1.5 m, the narrowest
+#: door the follower's 0.35 m modules pass with a body width on each side, and ends at the 2.5 m
+#: in which the tracking network alone touched nothing; the speed is the training sine's
+#: 0.3 m/s ± a third.
+LAYOUT_RANGES = {"room": (10.0, 14.0), "corridor_length": (3.0, 12.0),
+                 "corridor_width": (1.5, 2.5), "lane": (0.0, 1.0), "speed": (0.2, 0.4)}
+#: m, the least room between an obstacle of :func:`two_rooms_layouts` and the target's path (a
+#: module's length: the follower must fit between them).
+LAYOUT_CLEARANCE = 0.35
+
+
+def two_rooms_layouts(n: int = 8, seed: int = 0) -> list[dict]:
+    """``n`` layouts of :func:`two_rooms` drawn by rule from ``seed``: room side, corridor length
+    and width, lane, target speed uniform in :data:`LAYOUT_RANGES`, and the places of the four
+    obstacles of :data:`TWO_ROOMS_OBSTACLES` (same kinds, sizes and rooms) uniform in x ∈ [0.15,
+    0.85] and y ∈ [−0.4, 0.4] of their room, drawn again while one comes closer to the target's
+    path than :data:`LAYOUT_CLEARANCE` (its size counted) or to the snake's start. Nothing was
+    chosen on them: they test whether a controller holds beside the built-in rooms.
+
+    Args:
+        n: how many layouts (≥ 1).
+        seed: the seed of the draw.
+
+    Returns:
+        ``n`` dicts of keyword arguments of :func:`two_rooms` (``two_rooms(**layout)``).
+    """
+    n = check.integer("n", n, lo=1)
+    rng = np.random.default_rng(check.integer("seed", seed, lo=0))
+    out = []
+    for _ in range(n):
+        lo, hi = zip(*LAYOUT_RANGES.values())
+        room, length, width, lane, speed = rng.uniform(lo, hi)
+        lane = lane * (width / 2 - 0.4)
+        base = dict(room=round(float(room), 2), corridor_length=round(float(length), 2),
+                    corridor_width=round(float(width), 2), speed=round(float(speed), 3))
+        base["lane"] = round(float(min(lane, base["corridor_width"] / 2 - 0.4)), 2)
+        pts = np.asarray(two_rooms(obstacles=(), **base).extras["path_points"])
+        start = np.array(two_rooms(obstacles=(), **base).extras["start_pose"][:2])
+        body = start - np.outer(np.linspace(0.0, 3.5, 15), [1.0, 0.0])
+        obstacles = []
+        for spec in TWO_ROOMS_OBSTACLES:
+            side, kind, _, *size = spec
+            extent = (size[0] if kind == "cylinder" else 0.5 * math.hypot(*size[0])) * room
+            x_room = 0.0 if side == "left" else room + length
+            for _attempt in range(1000):
+                fx, fy = rng.uniform((0.15, -0.4), (0.85, 0.4))
+                xy = np.array([[x_room + fx * room, fy * room]])
+                free = min(_distance_to_polyline(xy, pts)[0],
+                           float(np.min(np.hypot(*(body - xy[0]).T))))
+                if free - extent >= LAYOUT_CLEARANCE:
+                    break
+            else:                                  # pragma: no cover - the ranges leave room
+                raise ValueError(f"no place for the {side} {kind} in layout {base}")
+            obstacles.append((side, kind, (round(float(fx), 3), round(float(fy), 3)), *size))
+        out.append({**base, "obstacles": tuple(obstacles)})
+    return out
 
 
 def shortened(scene: Callable, duration: float | None) -> Callable:

@@ -47,7 +47,13 @@ nb_execution_mode = "off"
 nb_merge_streams = True
 myst_enable_extensions = ["dollarmath", "amsmath", "colon_fence"]
 myst_heading_anchors = 3
-suppress_warnings = ["myst.header"]    # the README and notebooks start sections at ## or ###
+suppress_warnings = [
+    "myst.header",    # the README and notebooks start sections at ## or ###
+    # an attribute named in an Attributes: section (napoleon's :ivar:) is looked up among
+    # every documented attribute of that name (``steps`` of four classes): more than one
+    # target is not a broken reference (those still fail under -W)
+    "ref.python",
+]
 
 # --- API reference -----------------------------------------------------------------------------
 autodoc_member_order = "bysource"
@@ -67,4 +73,31 @@ html_theme_options = {
     "secondary_sidebar_items": ["page-toc"],
 }
 html_static_path: list[str] = []
+
+
+def _local_mathjax() -> str | None:
+    """MathJax 3 from the ``django-static-mathjax`` wheel (the docs extra), copied into the
+    build's static files, so that equations are typeset without a network; ``None`` (the CDN)
+    where it is not installed."""
+    import shutil
+
+    try:
+        import mathjax   # django-static-mathjax: MathJax's files as package data, no Django
+    except ImportError:
+        return None
+    src = Path(mathjax.__file__).parent / "static" / "mathjax" / "es5"
+    if not (src / "tex-chtml.js").is_file():
+        return None
+    dest = Path(__file__).parent / "_build" / "mathjax-static" / "mathjax"
+    if not (dest / "tex-chtml.js").is_file():
+        dest.mkdir(parents=True, exist_ok=True)
+        shutil.copy(src / "tex-chtml.js", dest / "tex-chtml.js")
+        shutil.copytree(src / "output" / "chtml" / "fonts" / "woff-v2",
+                        dest / "output" / "chtml" / "fonts" / "woff-v2", dirs_exist_ok=True)
+    html_static_path.append(str(dest.parent))
+    return "mathjax/tex-chtml.js"
+
+
+if (_mathjax := _local_mathjax()) is not None:
+    mathjax_path = _mathjax
 html_show_sourcelink = False

@@ -156,8 +156,10 @@ def test_the_site_reads_in_chromium(site, served, chromium, tmp_path):  # noqa: 
             # a lecture page: the note on how it ran, and its figures drawn
             page.goto(f"{served}/lectures/01_serpentine_gait.html")
             assert "SNAKELAB_FAST=1" in page.locator(".admonition.note").first.inner_text()
-            # equations are marked up for MathJax (which typesets them from its CDN when online)
+            # equations are marked up and typeset by the local MathJax (no network needed)
             assert page.locator(".math").count() >= 1
+            page.wait_for_selector("mjx-container", timeout=20_000)
+            assert page.locator("mjx-container").count() >= 1
             images = page.evaluate(JS_IMAGES, "div.cell_output img")
             assert len(images) >= 5, f"the lecture page shows {len(images)} figures"
             assert all(shown > 100 for _, shown in images), images

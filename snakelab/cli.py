@@ -67,6 +67,7 @@ def _cmd_course(args: argparse.Namespace) -> int:
 
 
 def _cmd_train(args: argparse.Namespace) -> int:
+    import os
     import shlex
     from pathlib import Path
 
@@ -81,8 +82,18 @@ def _cmd_train(args: argparse.Namespace) -> int:
     if args.seed < 0:
         print(f"snakelab train: --seed must be a whole number ≥ 0, got {args.seed}", file=sys.stderr)
         return 2
+    out = Path(args.out)
+    if out.is_dir():
+        print(f"snakelab train: --out must be a file (.npz), got the folder {args.out}",
+              file=sys.stderr)
+        return 2
+    folder = next((p for p in (out.resolve().parent, *out.resolve().parents) if p.exists()), None)
+    if folder is None or not folder.is_dir() or not os.access(folder, os.W_OK):
+        print(f"snakelab train: --out {args.out}: cannot write in {folder} (checked before "
+              f"training)", file=sys.stderr)
+        return 2
     command = "snakelab " + " ".join(shlex.quote(a) for a in args.argv)
-    existed = Path(args.out).exists()
+    existed = out.exists()
     try:
         result = entry.resolve("train")(args.steps, seed=args.seed, progress=not args.no_progress)
         summarize = entry.resolve("summarize")
@@ -246,7 +257,7 @@ def build_parser() -> argparse.ArgumentParser:
     trn.add_argument("--out", default=None,
                      help="the .npz file to write (default: "
                           + ", ".join(f"{e.shipped} for {e.name}" for e in tasks if e.shipped)
-                          + ", here)")
+                          + ", here; a missing folder is made)")
     trn.add_argument("--no-progress", action="store_true", help="no progress bar")
     trn.set_defaults(func=_cmd_train)
 

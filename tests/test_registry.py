@@ -12,6 +12,7 @@ import dataclasses
 import importlib
 import json
 import math
+import os
 import typing
 
 import numpy as np
@@ -260,3 +261,24 @@ def test_interrupted_reproduce_and_sweep_stop_cleanly(argv, target, tmp_path, ca
     err = capsys.readouterr().err
     assert "interrupted" in err and "dropped" in err and "Traceback" not in err
     assert not any(out.glob("*.json")) if out.exists() else True
+
+
+def test_a_bad_out_is_refused_before_training(tmp_path, capsys):
+    from snakelab.cli import main
+
+    assert main(["train", "tracking", "--out", str(tmp_path), "--no-progress"]) == 2
+    assert "--out must be a file" in capsys.readouterr().err
+    (tmp_path / "a file").write_text("not a folder")
+    assert main(["train", "tracking", "--out", str(tmp_path / "a file" / "x.npz"),
+                 "--no-progress"]) == 2
+    assert "cannot write in" in capsys.readouterr().err
+
+
+def test_a_folder_or_a_text_file_is_a_clear_error_when_loading(tmp_path):
+    with pytest.raises(FileNotFoundError, match="is a folder"):
+        registry.load_network("tracking", tmp_path)
+    (tmp_path / "junk.npz").write_text("hello")
+    with pytest.raises(ValueError, match=r"not a readable snakelab trained-network file \(not a "
+                                         r"NumPy file\)") as info:
+        registry.load_network("tracking", tmp_path / "junk.npz")
+    assert "pickle" not in str(info.value)

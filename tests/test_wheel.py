@@ -81,6 +81,12 @@ def test_the_wheel_ships_the_data_package(wheel):
               "__init__.py"):
         assert f"snakelab/data/{f}" in names
     assert not any(n.startswith("data/") for n in names)       # one copy, inside the package
+    # nothing but the source tree's modules (a stale build/ folder of a checkout would add the
+    # modules it once had: build from a clean checkout)
+    source = {str(p.relative_to(ROOT)) for p in (ROOT / "snakelab").rglob("*.py")}
+    source |= {"snakelab/data/" + p.name for p in (ROOT / "data").glob("*.py")}
+    shipped = {n for n in names if n.endswith(".py")}
+    assert shipped <= source, f"the wheel has modules the source has not: {sorted(shipped - source)}"
 
 
 def test_an_installed_snakelab_loads_its_networks_and_tracks(installed):

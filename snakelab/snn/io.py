@@ -342,17 +342,24 @@ def read_trained(path, task: str | tuple[str, ...]) -> tuple[dict, dict[str, np.
             a network for another task, or weights (or a mask) of the wrong shape.
     """
     path = Path(path)
+    if path.is_dir():
+        raise FileNotFoundError(f"path {str(path)!r} is a folder, not a trained network (.npz)")
     if not path.is_file():
         raise FileNotFoundError(f"no trained network at path {str(path)!r}")
     try:
         with np.load(path, allow_pickle=False) as f:
+            if not hasattr(f, "files"):
+                raise ValueError("it holds a single array, not an .npz archive")
             meta = json.loads(str(f["meta"]))
             arrays = {"weights": np.array(f["weights"], dtype=float)}
             if "mask" in f.files:
                 arrays["mask"] = np.array(f["mask"])
     except (KeyError, ValueError, OSError, zipfile.BadZipFile, json.JSONDecodeError) as exc:
+        # numpy's message for a file that is no array at all suggests unpickling: not here
+        why = ("not a NumPy file" if "pickle" in str(exc)
+               else f"{type(exc).__name__}: {exc}")
         raise ValueError(f"path {str(path)!r} is not a readable snakelab trained-network file "
-                         f"({type(exc).__name__}: {exc})") from exc
+                         f"({why})") from exc
     if not isinstance(meta, dict) or meta.get("format") != TRAINED_FORMAT:
         raise ValueError(f"path {str(path)!r} is not a snakelab trained-network file")
     check_version(meta.get("version"), "trained", path)

@@ -19,7 +19,6 @@ import argparse
 import json
 import sys
 
-from snakelab import __version__
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:

@@ -12,7 +12,6 @@ import dataclasses
 import importlib
 import json
 import math
-import os
 import typing
 
 import numpy as np
@@ -260,7 +259,7 @@ def test_interrupted_reproduce_and_sweep_stop_cleanly(argv, target, tmp_path, ca
     assert main([*argv, "--out", str(out)]) == 130
     err = capsys.readouterr().err
     assert "interrupted" in err and "dropped" in err and "Traceback" not in err
-    assert not any(out.glob("*.json")) if out.exists() else True
+    assert not list(out.glob("*.json"))         # no report or table written
 
 
 def test_a_bad_out_is_refused_before_training(tmp_path, capsys):

@@ -9,7 +9,7 @@ import pytest
 
 matplotlib.use("Agg")
 
-from snakelab.coding import DVSEncoder, DVSEncoderParams  # noqa: E402
+from snakelab.coding import DVSEncoder  # noqa: E402
 from snakelab.tasks.wall_following import (THESIS_TABLE_6_1,  # noqa: E402
                                            wall_following_baselines, wall_reward)
 from snakelab.widgets import wall_following as ww  # noqa: E402

@@ -159,7 +159,7 @@ def register_trained(kind: TrainedKind) -> TrainedKind:
     return kind
 
 
-def _kind_of(net, kinds: dict, what: str):
+def _kind_of(net, kinds: dict):
     matches = [k for k in kinds.values() if isinstance(net, k.cls)]
     if not matches:
         names = ", ".join(sorted(k.cls.__name__ for k in kinds.values()))
@@ -260,7 +260,7 @@ def save_network(net, path) -> None:
     Raises:
         TypeError: ``net`` is not a network registered with the state format.
     """
-    kind = _kind_of(net, _STATE, "state")
+    kind = _kind_of(net, _STATE)
     config = {**kind.config(net), "kind": kind.name}
     write_state_file(path, config, kind.arrays(net))
 
@@ -294,7 +294,7 @@ def load_network(path, rng: np.random.Generator | None = None, *, kind: str | No
 
 def load_state(net, path) -> None:
     """Load the state saved by :func:`save_network` into ``net`` (kind and shapes must match)."""
-    kind = _kind_of(net, _STATE, "state")
+    kind = _kind_of(net, _STATE)
     _, _, arrays = _read_kind(path, kind.name)
     kind.set_arrays(net, arrays, path)
 
@@ -319,7 +319,7 @@ def save_trained(path, network, *, task: str, seed: int | None = None, command: 
 
     if not isinstance(task, str) or not task:
         raise TypeError(f"task must be a non-empty str, got {task!r}")
-    kind = _kind_of(network, _TRAINED, "trained")
+    kind = _kind_of(network, _TRAINED)
     arrays = kind.arrays(network)
     meta = {"format": TRAINED_FORMAT, "version": TRAINED_VERSION, "task": task,
             "snakelab_version": __version__, "seed": seed, "command": command,

@@ -81,5 +81,78 @@ def pytest_collection_modifyitems(config, items):
     heavy = {item.module.__name__ for item in items
              if item.get_closest_marker("slow") and getattr(item, "module", None)}
     order = {id(item): k for k, item in enumerate(items)}
-    items.sort(key=lambda it: (getattr(getattr(it, "module", None), "__name__", "") not in heavy,
+    # the tests that read what site_input tests leave (the website's build) go last: under
+    # pytest-xdist every other test has then been handed to a worker before them, so waiting for
+    # the other worker's site inputs (site_inputs_done) cannot wait for a test queued behind
+    items.sort(key=lambda it: (bool(it.get_closest_marker("reads_site_inputs")),
+                               getattr(getattr(it, "module", None), "__name__", "") not in heavy,
                                order[id(it)]))
+
+
+# -- one quick run per result and test process ------------------------------------------------------
+_QUICK: dict[str, tuple[dict, Path]] = {}
+
+
+@pytest.fixture(scope="session")
+def quick_run():
+    """``quick_run(key)``: (results.json, folder) of ``snakelab reproduce --quick --only KEY``
+    (seed 0, through the runner), run once per test process. The folder is where the course
+    website reads the quick report (docs/_ext/snakelab_site.py joins these parts), so the site
+    runs only what the tests left out. Tests that share a result share its xdist group
+    (``quick-KEY``), so that it runs on one worker once."""
+    import shutil
+
+    from snakelab.course.notebook_cache import mark_report_current, report_part_dir
+    from snakelab.reproduce.runner import run_experiments
+
+    def get(key: str) -> tuple[dict, Path]:
+        if key not in _QUICK:
+            out = report_part_dir(key)
+            shutil.rmtree(out, ignore_errors=True)
+            doc = run_experiments(only=[key], quick=True, seed=0, progress=False, out_dir=out)
+            mark_report_current(out)
+            _QUICK[key] = (doc, out)
+        return _QUICK[key]
+    return get
+
+
+# -- the website's inputs: tests that leave executed notebooks or quick results for it --------------
+def _site_inputs_dir() -> Path | None:
+    """Where the workers of one pytest-xdist run note the site inputs they finished (None in a
+    single process, where the order alone puts them first)."""
+    import tempfile
+
+    run = os.environ.get("PYTEST_XDIST_TESTRUNUID")
+    return None if run is None else Path(tempfile.gettempdir()) / f"snakelab-site-inputs-{run}"
+
+
+def _input_mark(nodeid: str) -> str:
+    import hashlib
+
+    return hashlib.sha1(nodeid.encode()).hexdigest()
+
+
+@pytest.hookimpl(trylast=True)
+def pytest_runtest_teardown(item, nextitem):
+    """Note a finished ``site_input`` test (passed or failed: either way it is done)."""
+    folder = _site_inputs_dir()
+    if folder is not None and item.get_closest_marker("site_input"):
+        folder.mkdir(parents=True, exist_ok=True)
+        (folder / _input_mark(item.nodeid)).touch()
+
+
+def site_inputs_done(session, timeout: float) -> list[str]:
+    """Wait until every ``site_input`` test of this run has finished on whichever worker ran it
+    (at most ``timeout`` seconds); the node ids still unfinished (empty when all are)."""
+    import time
+
+    folder = _site_inputs_dir()
+    needed = [it.nodeid for it in session.items if it.get_closest_marker("site_input")]
+    if folder is None:
+        return []
+    deadline = time.monotonic() + timeout
+    while True:
+        left = [n for n in needed if not (folder / _input_mark(n)).exists()]
+        if not left or time.monotonic() > deadline:
+            return left
+        time.sleep(1.0)

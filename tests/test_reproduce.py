@@ -1,7 +1,6 @@
 """The main job: `snakelab reproduce` writes a report of the registered experiments."""
 
 import json
-import shutil
 import subprocess
 import sys
 
@@ -53,39 +52,27 @@ def test_reproduce_quick_only_r1_writes_results(tmp_path):
     assert report.splitlines()[4].startswith("1 of 1 results pass")
 
 
-#: Each result's quick run, once per test process (R8 only with NEST).
-_QUICK: dict[str, dict] = {}
-
 #: One xdist group per result: the tests of one result share a worker and its one run, and
 #: the results spread over the workers.
 QUICK_KEYS = [pytest.param(k, marks=pytest.mark.xdist_group(f"quick-{k}")) for k in PASSING_QUICK]
 
 
 @pytest.fixture
-def quick_result(tmp_path_factory):
-    """``quick_result(key)``: the result ``key`` of a quick run (seed 0) through the runner,
-    run once per process; skips a result that needs NEST where NEST is not importable."""
-    from snakelab.course.notebook_cache import mark_report_current, report_part_dir
-    from snakelab.reproduce.runner import run_experiments
+def quick_result(quick_run):
+    """``quick_result(key)``: the result ``key`` of a quick run (seed 0), once per process
+    (conftest's ``quick_run``); skips a result that needs NEST where NEST is not importable."""
     from snakelab.snn.nest_backend import nest_available
 
     def get(key: str) -> dict:
         if key in NEEDS_NEST and not nest_available():
             pytest.skip(f"{key} compares with NEST, which is not importable here "
                         f"(pip install nest-simulator)")
-        if key not in _QUICK:
-            # written where the course website reads the quick report (docs/_ext/
-            # snakelab_site.py joins the parts), so the site runs only what the tests left out
-            out = report_part_dir(key)
-            shutil.rmtree(out, ignore_errors=True)
-            doc = run_experiments(only=[key], quick=True, seed=0, progress=False, out_dir=out)
-            mark_report_current(out)
-            _QUICK[key] = doc["results"][key]
-        return _QUICK[key]
+        return quick_run(key)[0]["results"][key]
     return get
 
 
 @pytest.mark.slow
+@pytest.mark.site_input
 @pytest.mark.parametrize("key", QUICK_KEYS)
 def test_results_that_pass_today_still_pass_in_quick_mode(quick_result, key):
     result = quick_result(key)
@@ -197,6 +184,7 @@ def test_every_experiment_gives_a_short_summary(quick_result, key):
 
 
 @pytest.mark.slow
+@pytest.mark.site_input
 @pytest.mark.xdist_group("quick-R12")
 def test_r12_quick_reports_every_height_its_variants_and_why_it_fails(quick_result):
     """R12 (which does not pass yet) runs in quick mode and reports what the criterion needs:

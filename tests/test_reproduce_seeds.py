@@ -64,7 +64,7 @@ def test_seed_statistics_mean_and_sd_of_numbers_only():
 
 
 @pytest.mark.slow
-@pytest.mark.xdist_group("reproduce_serial")
+@pytest.mark.xdist_group("quick-R4")
 def test_two_seeds_report_mean_sd_and_seeds_met(serial):
     doc, out = serial
     assert doc["seeds"] == 2
@@ -83,19 +83,19 @@ def test_two_seeds_report_mean_sd_and_seeds_met(serial):
 
 
 @pytest.mark.slow
-@pytest.mark.xdist_group("reproduce_serial")
-def test_seed_0_of_a_seeds_run_is_the_plain_run(serial, tmp_path):
-    plain = run_experiments(["R4"], quick=True, out_dir=tmp_path, progress=False)
+@pytest.mark.xdist_group("quick-R4")
+def test_seed_0_of_a_seeds_run_is_the_plain_run(serial, quick_run):
+    plain, folder = quick_run("R4")         # the plain quick run (tests/test_reproduce.py's too)
     assert set(plain) == {"snakelab_version", "quick", "seed", "versions", "lock", "results"}
     r4 = plain["results"]["R4"]
     assert set(r4) == {"title", "thesis", "criterion", "measured", "pass", "figure", "seconds",
                        "note", "table", "summary"}
     assert r4["measured"] == serial[0]["results"]["R4"]["measured_per_seed"][0]
-    assert (tmp_path / "R4.png").read_bytes() == (serial[1] / "R4.png").read_bytes()
+    assert (folder / "R4.png").read_bytes() == (serial[1] / "R4.png").read_bytes()
 
 
 @pytest.mark.slow
-@pytest.mark.xdist_group("reproduce_serial")
+@pytest.mark.xdist_group("quick-R4")
 def test_jobs_2_gives_the_numbers_and_figures_of_jobs_1(serial, tmp_path):
     doc = run_experiments(KEYS, quick=True, out_dir=tmp_path, seeds=2, jobs=2, progress=False)
     assert _numbers(doc) == _numbers(serial[0])
@@ -104,7 +104,7 @@ def test_jobs_2_gives_the_numbers_and_figures_of_jobs_1(serial, tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.xdist_group("reproduce_serial")
+@pytest.mark.xdist_group("quick-R4")
 def test_dask_local_cluster_gives_the_numbers_of_the_serial_run(serial, tmp_path):
     distributed = pytest.importorskip("distributed", reason="--dask needs the 'cluster' extra")
     with distributed.LocalCluster(processes=False, n_workers=1, threads_per_worker=2,

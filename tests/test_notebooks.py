@@ -40,6 +40,7 @@ def _execute(path):
 
 
 @pytest.mark.notebook
+@pytest.mark.site_input
 @pytest.mark.timeout(120)
 @pytest.mark.parametrize("path", LECTURES, ids=lambda p: p.name)
 def test_lecture_notebook_runs(path):

@@ -2,10 +2,12 @@
 headless Chromium.
 
 The build runs once per session (``docs/_build/html``, the folder the README names). It reads
-the executed notebooks and the quick report that ``tests/test_notebooks.py`` and
-``tests/test_reproduce.py`` leave in ``docs/_build/`` (they run earlier: pytest takes the files
-in name order), so only what those left out runs here; alone, this file executes every notebook
-once first (minutes). The browser part uses the Chromium of ``tests/test_browser.py``.
+the executed notebooks and the quick report that the ``site_input`` tests of
+``tests/test_notebooks.py`` and ``tests/test_reproduce.py`` leave in ``docs/_build/``. These tests
+run first (conftest puts this module last); under pytest-xdist the build waits until the other
+worker has finished its share of them too, so only what the run left out runs here. Alone, this
+file executes every notebook and the quick run once first (minutes). The browser part uses the
+Chromium of ``tests/test_browser.py``.
 """
 
 from __future__ import annotations
@@ -22,17 +24,27 @@ from urllib.parse import unquote, urlsplit
 
 import pytest
 
-from conftest import ROOT
+from conftest import ROOT, site_inputs_done
 from test_browser import CHROMIUM_ARGS, chromium  # noqa: F401  (chromium: a fixture)
 
 HTML = ROOT / "docs" / "_build" / "html"
 BUILD_S = 1200
+#: at most this long for the other worker's notebooks and quick results (then the build runs
+#: what is still missing itself)
+WAIT_S = 1500
+
+# after the tests whose outputs the build reads, and all on one worker (one build per run)
+pytestmark = [pytest.mark.reads_site_inputs, pytest.mark.xdist_group("site")]
 
 
 @pytest.fixture(scope="module")
-def site():
+def site(request):
     """Build the site with warnings as errors; the folder of the built pages."""
     pytest.importorskip("sphinx", reason="Sphinx is not installed (pip install -e '.[dev]')")
+    started = time.monotonic()
+    left = site_inputs_done(request.session, WAIT_S)
+    print(f"\nwaited {time.monotonic() - started:.1f} s for the notebook and quick-run tests"
+          + (f"; {len(left)} still running, the build runs them itself" if left else ""))
     started = time.monotonic()
     proc = subprocess.run([sys.executable, "-m", "sphinx", "-W", "--keep-going", "-b", "html",
                            str(ROOT / "docs"), str(HTML)],

@@ -510,15 +510,38 @@ def _r12_rows(ctx: Context, name: str, seed: int) -> dict:
     return {h: ctx.part(_r12_row, name, seed, h) for h in WALL_HEIGHTS}
 
 
+def _r12_variant_row(variant: str, seed: int, height: float) -> dict:
+    """R12's part in a quick run: one lap at walls ``height`` m of a variant, ``"plain"`` (the
+    plain walls with the fixed-scale encoding, and snakelab 0.2's shipped network, trained
+    there) or ``"other maze"`` (the shipped network in :data:`OTHER_MAZE`), inputs of ``seed``."""
+    from snakelab.data import shipped_file
+    from snakelab.tasks.wall_following import (SHIPPED_PLAIN, WallFollowingParams,
+                                               wall_following_variant)
+
+    if variant == "plain":
+        params, encoder = wall_following_variant("plain")
+        net, _ = registry.load_network("wall-following", shipped_file(SHIPPED_PLAIN), seed=seed)
+        return wall_row(net, height, seed, params=params, encoder=encoder)
+    if variant == "other maze":
+        net, _ = registry.load_shipped("wall-following", seed=seed)
+        return wall_row(net, height, seed, params=WallFollowingParams(**OTHER_MAZE))
+    raise ValueError(f"variant must be 'plain' or 'other maze', got {variant!r}")
+
+
 def _r12_parts(ctx: Context) -> list:
     """R12's independent pieces: one lap per network and wall height (a full run: per seed the
     training and its laps), and the baselines' laps."""
     from snakelab.tasks.wall_following import wall_following_baselines
 
     if ctx.quick:
+        from snakelab.data import shipped_files
+        from snakelab.tasks.wall_following import SHIPPED_PLAIN
+
         if _missing("wall-following"):
             return []
         out = [(_r12_row, ("shipped", seed, h)) for seed in ctx.seeds(1) for h in WALL_HEIGHTS]
+        variants = (["plain"] if SHIPPED_PLAIN in shipped_files() else []) + ["other maze"]
+        out += [(_r12_variant_row, (v, ctx.seeds(1)[0], h)) for v in variants for h in WALL_HEIGHTS]
     else:
         out = [(_r12_trained_run, (seed,)) for seed in ctx.seeds(5)]
     return out + [(_r12_row, (name, ctx.seed, h)) for name in wall_following_baselines(ctx.seed)
@@ -705,16 +728,22 @@ def r12_wall_following(ctx: Context) -> Outcome:
     base = {name: _r12_rows(ctx, name, ctx.seed) for name in wall_following_baselines(ctx.seed)}
     # the named variant (plain walls, fixed scale: snakelab 0.2's shipped network) and a maze
     # nobody chose anything on, for the first network
+    # (quick: each lap is a part, run ahead across the workers)
     variants = {}
     if SHIPPED_PLAIN in _shipped_files():
-        params, encoder = wall_following_variant("plain")
-        plain_net, _ = registry.load_network("wall-following", shipped_file(SHIPPED_PLAIN),
-                                             seed=seeds[0])
+        if ctx.quick:
+            rows = {h: ctx.part(_r12_variant_row, "plain", seeds[0], h) for h in WALL_HEIGHTS}
+        else:
+            params, encoder = wall_following_variant("plain")
+            plain_net, _ = registry.load_network("wall-following", shipped_file(SHIPPED_PLAIN),
+                                                 seed=seeds[0])
+            rows = wall_rows(plain_net, seeds[0], params=params, encoder=encoder)
         variants["plain walls, fixed scale (snakelab 0.2's shipped network, trained there)"] = (
-            wall_rows(plain_net, seeds[0], params=params, encoder=encoder), True)
-    other = WallFollowingParams(**OTHER_MAZE)
+            rows, True)
+    rows = ({h: ctx.part(_r12_variant_row, "other maze", seeds[0], h) for h in WALL_HEIGHTS}
+            if ctx.quick else wall_rows(first, seeds[0], params=WallFollowingParams(**OTHER_MAZE)))
     variants[f"{labels[0]} in another maze (36° turns, 8 m segments, 4 m corridor, "
-             f"144 m centre line)"] = (wall_rows(first, seeds[0], params=other), False)
+             f"144 m centre line)"] = (rows, False)
     ok = [wall_verdict(r) for r in trained]
     stretch = [wall_stretch(r) for r in trained]
     passed = bool(ok[0]) if len(trained) == 1 else sum(ok) >= seeds_needed(len(trained))

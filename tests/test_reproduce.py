@@ -1,10 +1,13 @@
 """The main job: `snakelab reproduce` writes a report of the registered experiments."""
 
 import json
+import re
 import subprocess
 import sys
 
 import pytest
+
+from conftest import ROOT
 
 from snakelab.cli import main
 from snakelab.reproduce import registry
@@ -198,3 +201,41 @@ def test_r12_quick_reports_every_height_its_variants_and_why_it_fails(quick_resu
     assert r12["pass"] in (True, False) and r12["figure"] == "R12.png"
     if r12["pass"] is False:
         assert "fail" in r12["summary"].lower() or "laps" in r12["summary"]
+
+
+# -- the README's quick-run summaries, exact on the locked install ------------------------------
+def readme_summaries() -> dict[str, str]:
+    """The README's table of the quick run's summaries on the locked install: key -> summary."""
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    block = text.split("<!-- quick-summaries")[1].split("<!-- /quick-summaries -->")[0]
+    rows = {}
+    for line in block.splitlines():
+        cells = [c.strip() for c in re.split(r"(?<!\\)\|", line)[1:-1]]
+        if len(cells) == 2 and re.fullmatch(r"R\d+\w?", cells[0]):
+            rows[cells[0]] = cells[1].replace("\\|", "|")
+    return rows
+
+
+#: every result but R5, whose summary holds wall-clock times
+SUMMARY_KEYS = [pytest.param(k, marks=pytest.mark.xdist_group(f"quick-{k}"))
+                for k in [*PASSING_QUICK, "R12"] if k not in TIMED]
+
+
+def test_the_readme_lists_a_summary_for_every_result_but_the_timed_one():
+    assert list(readme_summaries()) == [k for k in registry() if k not in TIMED]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("key", SUMMARY_KEYS)
+def test_on_the_locked_install_the_quick_run_prints_the_readmes_summary(quick_result, key):
+    from snakelab._versions import lock_differences
+
+    differ = lock_differences()
+    if differ is None:
+        pytest.skip("no requirements/lock.txt next to this snakelab (an installed wheel)")
+    if differ:
+        pytest.skip("not the locked install (the README's numbers are the lock's): "
+                    + ", ".join(f"{n} {a} locked, {b} here" for n, (a, b) in sorted(differ.items())))
+    assert quick_result(key)["summary"] == readme_summaries()[key], (
+        f"{key}'s quick run no longer prints the README's summary on the locked install: "
+        "a change moved its numbers (update the README's table, and its row above, if meant)")

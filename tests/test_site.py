@@ -111,6 +111,7 @@ def test_the_link_check_finds_a_broken_link_and_a_missing_anchor(tmp_path):
                                       "a.html: #nowhere (no such anchor)"]
 
 
+@pytest.mark.slow                     # the build reads every notebook's run and the quick run
 def test_every_internal_link_of_the_site_lands(site):
     pages = [p for p in site.rglob("*.html") if "_static" not in p.relative_to(site).parts]
     assert len(pages) > 20
@@ -118,6 +119,7 @@ def test_every_internal_link_of_the_site_lands(site):
     assert not bad, f"{len(bad)} broken internal links:\n" + "\n".join(bad[:40])
 
 
+@pytest.mark.slow
 def test_every_lecture_and_subpackage_has_its_page(site):
     lectures = sorted(p.stem for p in (ROOT / "notebooks").glob("[0-9][0-9]*_*.ipynb"))
     assert lectures and all((site / "lectures" / f"{n}.html").is_file() for n in lectures)

@@ -51,6 +51,7 @@ Units: rad, rad/s, s.
 
 from __future__ import annotations
 
+import math
 from functools import lru_cache
 from typing import Literal
 
@@ -60,9 +61,11 @@ from snakelab import _validate as check
 from snakelab._jit import ENGINE
 from snakelab._jit import jit as _jit
 from snakelab.cpg import CPGCommand, GradientCPG, GradientCPGParams
+from snakelab.cpg.gradient import _advance_and_read, _output_and_rate
 from snakelab.gait.head import head_compensation_coefficients
 from snakelab.gait.params import SlitheringParams
 from snakelab.gait.serpentine import body_profile
+from snakelab.sim2d.snake import _physics_step
 
 Source = Literal["command", "measured"]
 
@@ -82,6 +85,57 @@ def _compensate(g, x, rate):  # pragma: no cover - compiled
         sr += g[i] * rate[i + 1]
     x[0] = sx
     rate[0] = sr
+
+
+@_jit
+def _drive(y, coef, work, rk4, clock_cpg, max_step, g, lim, x, rate, cmd, steps, done, ptrs,
+           state, ids, bound, rows, anchor_rows, par, tau, out, clock, rec,
+           count):  # pragma: no cover - compiled
+    """``steps`` physics steps of the snake under the CPG controller in one call: at every step
+    what :meth:`CPGController.targets` does at the snake's time (advance the CPG and read it
+    out, head compensation, the clip), then the snake's step
+    (:func:`snakelab.sim2d.snake._physics_step`), with the same floating-point operations in
+    the same order.
+
+    Args:
+        y: the CPG's state, advanced in place; clock_cpg: [the CPG's time], s.
+        g: head-compensation weights (empty: none); lim: the joint limit, rad.
+        x, rate: scratch, the targets and rates of a step; cmd: out, the last step's targets.
+        done: out, [steps taken, the status of the step that was not taken (0: all taken)].
+        ptrs … count: :func:`~snakelab.sim2d.snake._physics_step`'s arguments.
+    """
+    done[0] = 0
+    done[1] = 0
+    for s in range(steps):
+        t = clock[0]
+        span = t - clock_cpg[0]
+        if span < -1e-12:
+            done[1] = 4
+            return
+        if span <= 1e-12:
+            worst = _output_and_rate(y, coef, x, rate)
+        else:
+            k = max(1, math.ceil(span / max_step - 1e-9))
+            worst = _advance_and_read(y, span / k, k, rk4, coef, work, y, x, rate)
+            clock_cpg[0] = t
+        if g.shape[0] > 0:
+            _compensate(g, x, rate)
+        if worst > lim or abs(x[0]) > lim:
+            for i in range(x.shape[0]):
+                if abs(x[i]) > lim:
+                    x[i] = min(max(x[i], -lim), lim)
+                    rate[i] = 0.0
+        status = _physics_step(ptrs, state, ids, bound, rows, anchor_rows, x, rate, par, tau,
+                               out, clock, rec, count)
+        if status:
+            done[1] = status
+            return
+        for i in range(x.shape[0]):
+            cmd[i] = x[i]
+        done[0] = s + 1
+
+
+_NO_WEIGHTS = np.zeros(0)
 
 
 def command_from_gait(params: SlitheringParams) -> CPGCommand:
@@ -265,3 +319,41 @@ class CPGController:
     def __call__(self, t: float, snake) -> tuple[np.ndarray, np.ndarray]:
         measured = snake.joint_angles if self.compensation_source == "measured" else None
         return self.targets(t, measured)
+
+    def drive(self, snake, steps: int) -> int:
+        """Run ``steps`` physics steps of ``snake`` (a :class:`~snakelab.sim2d.Snake2D`), each
+        with this controller's targets at the snake's time, in one compiled call: the same
+        trajectories bit for bit as ``snake.step(*controller(snake.time, snake))`` ``steps``
+        times, without the Python calls in between.
+
+        Returns:
+            The number of steps taken: ``steps``, or fewer (0 when it does not apply: no
+            numba, a follow-the-leader transition in progress, measured head compensation, a
+            CPG or controller subclass, a snake whose space takes no compiled steps; a bad
+            target stops it before that step): the caller takes the rest the plain way (which
+            raises the error of a bad target).
+        """
+        cpg = self.cpg
+        if (not FAST or self._transition is not None or not cpg._compiled
+                or cpg.method not in ("rk4", "euler") or type(self) is not CPGController
+                or (self._g is not None and self.compensation_source != "command")
+                or not hasattr(snake, "_begin_compiled")):
+            return 0
+        args = snake._begin_compiled(steps)
+        if args is None:
+            return 0
+        n = cpg.n
+        x, rate, cmd, done = np.empty(n), np.empty(n), np.empty(n), np.zeros(2, dtype=np.int64)
+        y, clock = np.array(cpg.y, dtype=float), np.array([cpg.t])
+        try:
+            _drive(y, cpg._coef, cpg._work, cpg.method == "rk4", clock, float(self.max_step),
+                   self._g if self._g is not None else _NO_WEIGHTS,
+                   float(self._params.joint_limit), x, rate, cmd, steps, done, *args[:6],
+                   *args[8:])
+        finally:
+            snake.space._locked = False
+        cpg.y = y
+        cpg.t = float(clock[0])
+        taken = int(done[0])
+        snake._end_compiled(int(done[1]), cmd if taken else None, args[9])
+        return taken

@@ -55,6 +55,7 @@ from snakelab import _validate as check
 
 from snakelab._jit import ENGINE
 from snakelab._jit import jit as _jit
+from snakelab.sim2d import _ccall
 
 GRAVITY = 9.81
 
@@ -79,8 +80,27 @@ try:  # the C entry points behind pymunk.batch, to skip its per-call set-up (see
     _ID_SIZE = _ffi.sizeof("uintptr_t")
     _FLOAT_SIZE = _ffi.sizeof("cpFloat")
     _DIRECT = _FLOAT_SIZE == 8 and hasattr(_batch.Buffer(), "_float_arr")
+    #: the whole step in one compiled call (:func:`_physics_step`): numba, 64-bit addresses
+    #: and the Space internals that :func:`_space_chores` repeats (pymunk 7)
+    _COMPILED_STEP = (_DIRECT and _ccall.AVAILABLE and _ID_SIZE == 8
+                      and _ffi.offsetof("pmFloatArray", "num") == 0
+                      and all(hasattr(pymunk.Space(), a) for a in (
+                          "_bodies_to_check", "_add_later", "_remove_later",
+                          "_post_step_callbacks", "_removed_shapes", "_locked", "threaded",
+                          "_handlers")))
 except (ImportError, AttributeError):  # pragma: no cover - another pymunk: the public batch API
-    _DIRECT = False
+    _DIRECT = _COMPILED_STEP = False
+
+
+def _address(cdata) -> int:
+    return int(_ffi.cast("uintptr_t", cdata))
+
+
+#: slots of :class:`_Kernel`'s address array (uint64) and parameter array (float64)
+(_P_SPACE, _P_EACH, _P_STEP, _P_GET_FN, _P_GET_DATA, _P_SET_FN, _P_SET_DATA, _P_GET_NUM,
+ _P_GET_IDS_NUM, _P_PUT_NUM, _P_GET_ARR, _P_GET_IDS_ARR, _P_FLOATS, _P_IDS, _P_PUT_N) = range(15)
+(_Q_DT, _Q_KP, _Q_KD, _Q_SCALE, _Q_MAX_SPEED, _Q_TORQUE_LIMIT, _Q_LIMIT,
+ _Q_STATIC_TORQUE) = range(8)
 
 
 class _BatchIO:
@@ -199,6 +219,135 @@ def _servo_torques(state, rows, anchor_rows, tgt, ff, dt, kp, kd, scale, max_spe
         out[dst + _S_POS + 1] = state[src + 1]
         out[dst + _S_TAU] = static_torque
     return 0
+
+
+@_jit
+def _read_bodies(ptrs, ids, bound):  # pragma: no cover - compiled
+    """``get_space_bodies`` into pymunk's batch arrays (the records ``state`` views).
+
+    Returns:
+        0, or 3 when the records are not the bound ones (another number of bodies, other ids,
+        or pymunk moved its arrays): then the views must not be read.
+    """
+    _ccall.store_int(ptrs[_P_GET_NUM], 0)
+    _ccall.store_int(ptrs[_P_GET_IDS_NUM], 0)
+    _ccall.each_body(ptrs[_P_EACH], ptrs[_P_SPACE], ptrs[_P_GET_FN], ptrs[_P_GET_DATA])
+    if (_ccall.load_address(ptrs[_P_GET_ARR]) != ptrs[_P_FLOATS]
+            or _ccall.load_address(ptrs[_P_GET_IDS_ARR]) != ptrs[_P_IDS]
+            or _ccall.load_int(ptrs[_P_GET_IDS_NUM]) != bound.shape[0]):
+        return 3
+    for i in range(bound.shape[0]):
+        if ids[i] != bound[i]:
+            return 3
+    return 0
+
+
+@_jit
+def _physics_step(ptrs, state, ids, bound, rows, anchor_rows, tgt, ff, par, tau, out, clock,
+                  rec, count):  # pragma: no cover - compiled
+    """One physics step of :meth:`Snake2D.step` in C calls: read the bodies, the servo torques
+    (:func:`_servo_torques`), write torques and anchors, ``cpSpaceStep``, the clock, and
+    (when ``rec`` has rows) the record's row of this step.
+
+    Args:
+        ptrs: addresses (:class:`_Kernel`); state, ids: views of the read records; bound:
+            the body ids the rows belong to.
+        rows: record index of every module, then of the static body (−1: none);
+            anchor_rows: of every wheel anchor.
+        par: dt, k_p, k_d, the stable-PD scale, ω_max, τ_max, the joint limit, the static
+            body's torque.
+        clock: [time] s, advanced by dt (the same addition as ``time += dt``).
+        rec, count: the record (rows t, module records, commands, torques) and its length.
+
+    Returns:
+        0, or what :func:`_read_bodies` or :func:`_servo_torques` return when nothing was
+        written (3: bind anew; 1, 2: bad commands).
+    """
+    status = _read_bodies(ptrs, ids, bound)
+    if status:
+        return status
+    n = tgt.shape[0]
+    status = _servo_torques(state, rows, anchor_rows, tgt, ff, par[_Q_DT], par[_Q_KP],
+                            par[_Q_KD], par[_Q_SCALE], par[_Q_MAX_SPEED], par[_Q_TORQUE_LIMIT],
+                            par[_Q_LIMIT], tau, out, rows[n + 1], par[_Q_STATIC_TORQUE])
+    if status:
+        return status
+    _ccall.store_int(ptrs[_P_PUT_NUM], 0)
+    _ccall.each_body(ptrs[_P_EACH], ptrs[_P_SPACE], ptrs[_P_SET_FN], ptrs[_P_SET_DATA])
+    _ccall.store_int(ptrs[_P_PUT_NUM], ptrs[_P_PUT_N])
+    _ccall.space_step(ptrs[_P_STEP], ptrs[_P_SPACE], par[_Q_DT])
+    clock[0] = clock[0] + par[_Q_DT]
+    if rec.shape[0] > 0:
+        _read_bodies(ptrs, ids, bound)        # the same bodies: pymunk defers adding others
+        k = count[0]
+        rec[k, 0] = clock[0]
+        c = 1
+        for m in range(n + 1):
+            src = rows[m] * _G_STRIDE
+            for j in range(_G_STRIDE):
+                rec[k, c] = state[src + j]
+                c += 1
+        for i in range(n):
+            rec[k, c + i] = tgt[i]
+            rec[k, c + n + i] = tau[i]
+        count[0] = k + 1
+    return 0
+
+
+_NO_RECORD = np.zeros((0, 1))
+
+
+def _space_chores(space) -> None:
+    """What pymunk's ``Space.step`` does after ``cpSpaceStep`` (pymunk 7): clear the removed
+    shapes, add and remove what the collision callbacks deferred, run the post-step
+    callbacks."""
+    space._removed_shapes.clear()
+    if space._add_later:
+        space.add(*space._add_later)
+        space._add_later.clear()
+    removed = set()
+    while space._remove_later:
+        to_remove, _ = space._remove_later.popitem()
+        if to_remove not in removed:
+            removed.add(to_remove)
+            space._remove(to_remove)
+    if space._post_step_callbacks:
+        for key in space._post_step_callbacks:
+            space._post_step_callbacks[key](space)
+        space._post_step_callbacks.clear()
+
+
+class _Kernel:
+    """The arguments of :func:`_physics_step` for one binding of a snake to its space's batch
+    records: the C addresses, views of pymunk's arrays, the index arrays, the parameters."""
+
+    def __init__(self, snake: "Snake2D", io: _BatchIO, ids: bytes) -> None:
+        get, put = snake._get_buf, snake._set_buf
+        floats, ints = get._float_arr, get._int_arr
+        arr = _ffi.offsetof("pmFloatArray", "arr")
+        iarr = _ffi.offsetof("pmIntArray", "arr")
+        ptrs = np.zeros(15, dtype=np.uint64)
+        ptrs[_P_SPACE] = _address(snake.space._space)
+        ptrs[_P_EACH] = _address(_ffi.addressof(_lib, "cpSpaceEachBody"))
+        ptrs[_P_STEP] = _address(_ffi.addressof(_lib, "cpSpaceStep"))
+        ptrs[_P_GET_FN], ptrs[_P_SET_FN] = _address(_GET_FN), _address(_SET_FN)
+        ptrs[_P_GET_DATA], ptrs[_P_SET_DATA] = _address(io.get_data), _address(io.put_data)
+        ptrs[_P_GET_NUM] = _address(floats) + _ffi.offsetof("pmFloatArray", "num")
+        ptrs[_P_GET_IDS_NUM] = _address(ints) + _ffi.offsetof("pmIntArray", "num")
+        ptrs[_P_PUT_NUM] = _address(put._float_arr) + _ffi.offsetof("pmFloatArray", "num")
+        ptrs[_P_GET_ARR], ptrs[_P_GET_IDS_ARR] = _address(floats) + arr, _address(ints) + iarr
+        ptrs[_P_FLOATS], ptrs[_P_IDS] = _address(floats.arr), _address(ints.arr)
+        ptrs[_P_PUT_N] = put._float_arr.num
+        self.ptrs = ptrs
+        self.state = np.frombuffer(_ffi.buffer(floats.arr, _FLOAT_SIZE * floats.num), dtype=float)
+        self.ids = np.frombuffer(_ffi.buffer(ints.arr, _ID_SIZE * ints.num), dtype=np.uint64)
+        self.bound = np.frombuffer(ids, dtype=np.uint64).copy()
+        self.rows = np.append(snake._rows, snake._static_row).astype(np.int64)
+        self.anchor_rows = snake._anchor_rows
+        p = snake.params
+        self.par = np.array([p.dt, p.servo_kp, p.servo_kd, snake._spd_scale, p.servo_max_speed,
+                             p.torque_limit, p.joint_limit, 0.0])
+        self._buffers = (get, put)                 # the memory above lives as long as these
 
 
 @dataclass(frozen=True)
@@ -331,6 +480,10 @@ class Snake2D:
     """
 
     COLLISION_GROUP = 1
+    #: collision callbacks that neither add nor remove anything nor register post-step
+    #: callbacks (a :class:`~snakelab.sim2d.World` adds its contact log's): with only these
+    #: (or none), several physics steps may run in one compiled call
+    quiet_callbacks: frozenset = frozenset()
 
     def __init__(self, params: SnakeParams | None = None, head_pose=(0.0, 0.0, 0.0),
                  space: pymunk.Space | None = None) -> None:
@@ -343,19 +496,31 @@ class Snake2D:
         self.space.iterations = p.solver_iterations
         self.space.gravity = (0.0, 0.0)
         self._build(pose)
+        self._clock = np.zeros(1)                 # [time]: the compiled step advances it
         self.time = 0.0
         self._yaw_prev = np.array([b.angle for b in self.modules])
         self._zero_rates = np.zeros(p.n_joints)
         self._get_buf = _batch.Buffer()
         self._io: _BatchIO | None = None          # the batch calls made once (when bound)
+        self._kernel: _Kernel | None = None       # the whole step compiled (when bound)
         self._bound: bytes | None = None          # body ids in batch order, when bound
         self._unbound: bytes | None = None        # ids of a space batch access does not fit
         self._batch_state()
         self._cmd = np.zeros(p.n_joints)
-        # per step: the time, the modules' batch rows (angle, x, y, w), commands, torques;
-        # positions, yaw and joint angles are taken from the rows in record()
-        self._rec: dict[str, list] = {k: [] for k in ("t", "rows", "cmd", "tau")}
+        # one row per step: the time, the modules' batch rows (angle, x, y, w), commands,
+        # torques; positions, yaw and joint angles are taken from the rows in record()
+        self._rec = np.zeros((0, 1 + p.n_modules * _G_STRIDE + 2 * p.n_joints))
+        self._rec_count = np.zeros(1, dtype=np.int64)
         self.recording = True
+
+    @property
+    def time(self) -> float:
+        """Simulated time, s."""
+        return float(self._clock[0])
+
+    @time.setter
+    def time(self, value: float) -> None:
+        self._clock[0] = value
 
     # -- construction ---------------------------------------------------------------------
     def _build(self, pose: np.ndarray) -> None:
@@ -421,7 +586,7 @@ class Snake2D:
         mine = [b.id for b in self.modules] + [a.id for a in self._anchors]
         static = self.space.static_body
         extra = set(row) - set(mine)
-        self._bound = None
+        self._bound = self._kernel = None
         if (len(row) != len(order) or not set(mine) <= set(row) or not extra <= {static.id}
                 or (extra and tuple(static.center_of_gravity) != (0.0, 0.0))):
             self._unbound = ids
@@ -436,6 +601,8 @@ class Snake2D:
         if _DIRECT:
             self._io = _BatchIO(self._get_buf, self._set_buf)
         self._bound, self._unbound = ids, None
+        self._kernel = (_Kernel(self, self._io, ids) if _COMPILED_STEP and self._io is not None
+                        else None)
 
     def _static_torque(self) -> float:
         """The torque of the space's static body (its batch record is written back as it is)."""
@@ -467,7 +634,8 @@ class Snake2D:
         state = self.__dict__.copy()
         for key in ("_get_buf", "_set_buf", "_set_arr"):
             state.pop(key, None)
-        state["_bound"] = state["_unbound"] = state["_io"] = None
+        state["_bound"] = state["_unbound"] = state["_io"] = state["_kernel"] = None
+        state["_rec"] = self._rec[:int(self._rec_count[0])].copy()
         return state
 
     def __setstate__(self, state: dict) -> None:
@@ -539,6 +707,8 @@ class Snake2D:
         if tgt.shape != (n,) or ff.shape != (n,):
             self._step_bodies(tgt, ff, rates)                 # raises
             return
+        if self._kernel is not None and self._compiled_step(tgt, ff):
+            return
         state = self._batch_state()
         if state is None:
             self._step_bodies(tgt, ff, rates)
@@ -556,6 +726,72 @@ class Snake2D:
         else:
             _batch.set_space_bodies(self.space, _SET, self._set_buf)
         self._advance(tgt, tau)
+
+    def _compiled_step(self, tgt: np.ndarray, ff: np.ndarray) -> bool:
+        """:meth:`step` as one compiled call (:func:`_physics_step`) and pymunk's chores after
+        ``cpSpaceStep`` (:func:`_space_chores`); ``False`` when it did not step (bodies to
+        check, a threaded space, records to bind anew, bad commands: :meth:`step` goes on)."""
+        args = self._begin_compiled(1)
+        if args is None:
+            return False
+        tau = args[9]
+        try:
+            status = _physics_step(*args[:6], tgt, ff, *args[8:])
+        finally:
+            self.space._locked = False
+        return self._end_compiled(status, None if status else tgt, tau)
+
+    def _begin_compiled(self, steps: int) -> tuple | None:
+        """Ready the space for ``steps`` physics steps in compiled code (:func:`_physics_step`,
+        or a controller's loop around it, e.g. :meth:`snakelab.control.CPGController.drive`).
+
+        Returns:
+            ``_physics_step``'s arguments (with ``None`` for the targets and rates, and a fresh
+            torque array), with the space locked as pymunk locks it in a step; or ``None``
+            when compiled steps do not apply: no compiled kernel, bodies that pymunk still has
+            to check, a threaded space, or (for more than one step) a collision callback that
+            is not known to leave the space alone (:attr:`quiet_callbacks`): what such a
+            callback defers is done after each step, so those steps are taken one at a time.
+        """
+        space, k = self.space, self._kernel
+        if k is None or space._bodies_to_check or space.threaded:
+            return None
+        if steps > 1:
+            quiet = self.quiet_callbacks
+            for handler in space._handlers.values():
+                for cb in (handler.begin, handler.pre_solve, handler.post_solve,
+                           handler.separate):
+                    if cb is not None and cb not in quiet:
+                        return None
+        if self.recording:
+            self._reserve(steps)
+            rec = self._rec
+        else:
+            rec = _NO_RECORD
+        k.par[_Q_STATIC_TORQUE] = self._static_torque()
+        space._locked = True
+        return (k.ptrs, k.state, k.ids, k.bound, k.rows, k.anchor_rows, None, None, k.par,
+                np.empty(self.params.n_joints), self._set_arr, self._clock, rec, self._rec_count)
+
+    def _end_compiled(self, status: int, tgt: np.ndarray | None, tau: np.ndarray) -> bool:
+        """After compiled steps (the space already unlocked): pymunk's chores; the last taken
+        step's commands and torques (``tgt``, ``tau``; ``tgt`` ``None``: no step taken) kept.
+        Returns whether every step was taken (``status`` 0 of :func:`_physics_step`)."""
+        if status == 3:
+            self._kernel = None                     # the next _batch_state binds anew
+        _space_chores(self.space)
+        if tgt is not None:
+            self._cmd = tgt
+            self._tau = tau
+        return status == 0
+
+    def _reserve(self, steps: int) -> None:
+        """Room in the record for ``steps`` more rows."""
+        n = int(self._rec_count[0])
+        if n + steps > len(self._rec):
+            grown = np.zeros((max(2 * len(self._rec), n + steps, 1024), self._rec.shape[1]))
+            grown[:n] = self._rec[:n]
+            self._rec = grown
 
     def _check_commands(self, tgt, ff, rates) -> np.ndarray:
         p = self.params
@@ -601,16 +837,20 @@ class Snake2D:
             self._record()
 
     def _record(self) -> None:
-        rec = self._rec
-        rec["t"].append(self.time)
+        self._reserve(1)
         rows = self._module_records()
         if rows is None:
             rows = np.zeros((len(self.modules), _G_STRIDE))
             rows[:, _G_ANGLE] = [b.angle for b in self.modules]
             rows[:, _G_POS:_G_POS + 2] = [tuple(b.position) for b in self.modules]
-        rec["rows"].append(rows)
-        rec["cmd"].append(self._cmd)
-        rec["tau"].append(self._tau)
+        k = int(self._rec_count[0])
+        n = self.params.n_joints
+        row = self._rec[k]
+        row[0] = self.time
+        row[1:1 + rows.size] = rows.ravel()
+        row[1 + rows.size:1 + rows.size + n] = self._cmd
+        row[1 + rows.size + n:] = self._tau
+        self._rec_count[0] = k + 1
 
     def run(self, controller: Callable[[float, "Snake2D"], tuple], duration: float,
             progress: bool = False) -> SnakeRecord:
@@ -637,17 +877,15 @@ class Snake2D:
 
     def record(self) -> SnakeRecord:
         """Everything recorded so far as arrays."""
-        r = self._rec
         m, n = self.params.n_modules, self.params.n_joints
-        if not r["t"]:
-            return SnakeRecord(np.zeros(0), np.zeros((0, m, 2)), np.zeros((0, m)),
-                               np.zeros((0, n)), np.zeros((0, n)), np.zeros((0, n)))
-        rows = np.asarray(r["rows"])
+        r = self._rec[:int(self._rec_count[0])]
+        w = m * _G_STRIDE
+        rows = r[:, 1:1 + w].reshape(-1, m, _G_STRIDE)
         yaw = np.ascontiguousarray(rows[:, :, _G_ANGLE])
-        return SnakeRecord(t=np.asarray(r["t"]),
+        return SnakeRecord(t=r[:, 0].copy(),
                            positions=np.ascontiguousarray(rows[:, :, _G_POS:_G_POS + 2]),
                            yaw=yaw, joint_angles=yaw[:, :-1] - yaw[:, 1:],
-                           commanded=np.asarray(r["cmd"]), torques=np.asarray(r["tau"]))
+                           commanded=r[:, 1 + w:1 + w + n].copy(), torques=r[:, 1 + w + n:].copy())
 
 
 def _describe(value) -> str:

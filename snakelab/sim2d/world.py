@@ -299,6 +299,7 @@ class World:
         if self.snake is not None:
             raise RuntimeError("this world already holds a snake")
         snake = Snake2D(params, head_pose, space=self.space)
+        snake.quiet_callbacks = frozenset((self._on_begin, self._on_separate))
         for s in snake.shapes:
             s.collision_type = SNAKE_COLLISION_TYPE
         snake.time = self.time

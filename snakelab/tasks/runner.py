@@ -57,6 +57,9 @@ class PlanarBody:
         else:
             raise TypeError(f"robot must be a Snake2D or a World, got {type(robot).__name__}")
         self._step = self.world.step if self.world is not None else self.snake.step
+        # the gait may drive the physics steps in one compiled call (:meth:`drive`) while
+        # the step is the class's own (not a wrapper: benchmarks time it)
+        self._plain = getattr(self._step, "__func__", None) in (World.step, Snake2D.step)
 
     @property
     def physics(self):
@@ -81,6 +84,18 @@ class PlanarBody:
     def set_recording(self, on: bool) -> None:
         """Record every physics step (``True``) or nothing."""
         self.snake.recording = bool(on)
+
+    def drive(self, gait, steps: int) -> int:
+        """Let ``gait`` take up to ``steps`` physics steps in one call when it can
+        (``gait.drive(snake, steps)``, e.g. :meth:`snakelab.control.CPGController.drive`: the
+        same steps as ``apply(gait(time, physics))`` repeated); returns the number taken."""
+        drive = getattr(gait, "drive", None)
+        if drive is None or not self._plain:
+            return 0
+        taken = drive(self.snake, steps)
+        if taken and self.world is not None:
+            self.world.time = self.snake.time
+        return taken
 
     def apply(self, out) -> None:
         """One physics step with the gait's output ``(targets, rates)`` (or bare targets)."""
@@ -436,7 +451,8 @@ class Environment:
                            body.head_pose if self.options.poses else None,
                            {n: p.network for n, p in self.stack.pathways.items()})
         gait, physics = self.stack.gait, body.physics
-        for _ in range(self._n_sub):
+        taken = body.drive(gait, self._n_sub) if isinstance(body, PlanarBody) else 0
+        for _ in range(self._n_sub - taken):
             body.apply(gait(body.time, physics))
         return self._observe()
 

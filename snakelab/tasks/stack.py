@@ -325,6 +325,12 @@ class GaitStage:
     def __call__(self, t: float, body):
         return self.controller(t, body)
 
+    def drive(self, body, steps: int) -> int:
+        """The controller's ``drive(body, steps)`` (physics steps in one call, see
+        :meth:`snakelab.control.CPGController.drive`), or 0 steps without one."""
+        drive = getattr(self.controller, "drive", None)
+        return drive(body, steps) if drive is not None else 0
+
 
 # --------------------------------------------------------------------------------------------
 @dataclass

@@ -339,21 +339,23 @@ class CPGController:
                 or (self._g is not None and self.compensation_source != "command")
                 or not hasattr(snake, "_begin_compiled")):
             return 0
-        args = snake._begin_compiled(steps)
-        if args is None:
+        ready = snake._begin_compiled(steps)
+        if ready is None:
             return 0
+        k, rec, tau = ready
         n = cpg.n
         x, rate, cmd, done = np.empty(n), np.empty(n), np.empty(n), np.zeros(2, dtype=np.int64)
         y, clock = np.array(cpg.y, dtype=float), np.array([cpg.t])
         try:
             _drive(y, cpg._coef, cpg._work, cpg.method == "rk4", clock, float(self.max_step),
                    self._g if self._g is not None else _NO_WEIGHTS,
-                   float(self._params.joint_limit), x, rate, cmd, steps, done, *args[:6],
-                   *args[8:])
+                   float(self._params.joint_limit), x, rate, cmd, steps, done, k.ptrs, k.state,
+                   k.ids, k.bound, k.rows, k.anchor_rows, k.par, tau, snake._set_arr,
+                   snake._clock, rec, snake._rec_count)
         finally:
             snake.space._locked = False
         cpg.y = y
         cpg.t = float(clock[0])
         taken = int(done[0])
-        snake._end_compiled(int(done[1]), cmd if taken else None, args[9])
+        snake._end_compiled(int(done[1]), cmd if taken else None, tau)
         return taken

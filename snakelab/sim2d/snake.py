@@ -347,6 +347,9 @@ class _Kernel:
         p = snake.params
         self.par = np.array([p.dt, p.servo_kp, p.servo_kd, snake._spd_scale, p.servo_max_speed,
                              p.torque_limit, p.joint_limit, 0.0])
+        self.n = p.n_joints
+        #: the space's static body when it has a record (its torque is written back as read)
+        self.static = snake.space.static_body if snake._static_row >= 0 else None
         self._buffers = (get, put)                 # the memory above lives as long as these
 
 
@@ -700,15 +703,15 @@ class Snake2D:
         Raises:
             ValueError: wrong shape, non-finite values or targets beyond the joint limit.
         """
-        p = self.params
-        n = p.n_joints
         tgt = np.asarray(targets, dtype=float)
         ff = self._zero_rates if rates is None else np.asarray(rates, dtype=float)
+        n = self._zero_rates.shape[0]
         if tgt.shape != (n,) or ff.shape != (n,):
             self._step_bodies(tgt, ff, rates)                 # raises
             return
         if self._kernel is not None and self._compiled_step(tgt, ff):
             return
+        p = self.params
         state = self._batch_state()
         if state is None:
             self._step_bodies(tgt, ff, rates)
@@ -731,12 +734,13 @@ class Snake2D:
         """:meth:`step` as one compiled call (:func:`_physics_step`) and pymunk's chores after
         ``cpSpaceStep`` (:func:`_space_chores`); ``False`` when it did not step (bodies to
         check, a threaded space, records to bind anew, bad commands: :meth:`step` goes on)."""
-        args = self._begin_compiled(1)
-        if args is None:
+        ready = self._begin_compiled(1)
+        if ready is None:
             return False
-        tau = args[9]
+        k, rec, tau = ready
         try:
-            status = _physics_step(*args[:6], tgt, ff, *args[8:])
+            status = _physics_step(k.ptrs, k.state, k.ids, k.bound, k.rows, k.anchor_rows, tgt, ff,
+                                   k.par, tau, self._set_arr, self._clock, rec, self._rec_count)
         finally:
             self.space._locked = False
         return self._end_compiled(status, None if status else tgt, tau)
@@ -746,8 +750,10 @@ class Snake2D:
         or a controller's loop around it, e.g. :meth:`snakelab.control.CPGController.drive`).
 
         Returns:
-            ``_physics_step``'s arguments (with ``None`` for the targets and rates, and a fresh
-            torque array), with the space locked as pymunk locks it in a step; or ``None``
+            (the :class:`_Kernel`, the record or an empty one, a fresh torque array): with
+            ``_set_arr``, ``_clock`` and ``_rec_count`` the arguments of :func:`_physics_step`
+            besides the commands; the space is then locked as pymunk locks it in a step. Or
+            ``None``
             when compiled steps do not apply: no compiled kernel, bodies that pymunk still has
             to check, a threaded space, or (for more than one step) a collision callback that
             is not known to leave the space alone (:attr:`quiet_callbacks`): what such a
@@ -764,14 +770,15 @@ class Snake2D:
                     if cb is not None and cb not in quiet:
                         return None
         if self.recording:
-            self._reserve(steps)
+            if self._rec_count[0] + steps > len(self._rec):
+                self._reserve(steps)
             rec = self._rec
         else:
             rec = _NO_RECORD
-        k.par[_Q_STATIC_TORQUE] = self._static_torque()
+        if k.static is not None:
+            k.par[_Q_STATIC_TORQUE] = k.static.torque
         space._locked = True
-        return (k.ptrs, k.state, k.ids, k.bound, k.rows, k.anchor_rows, None, None, k.par,
-                np.empty(self.params.n_joints), self._set_arr, self._clock, rec, self._rec_count)
+        return k, rec, np.empty(k.n)
 
     def _end_compiled(self, status: int, tgt: np.ndarray | None, tau: np.ndarray) -> bool:
         """After compiled steps (the space already unlocked): pymunk's chores; the last taken
@@ -779,7 +786,10 @@ class Snake2D:
         Returns whether every step was taken (``status`` 0 of :func:`_physics_step`)."""
         if status == 3:
             self._kernel = None                     # the next _batch_state binds anew
-        _space_chores(self.space)
+        space = self.space
+        if (space._removed_shapes or space._add_later or space._remove_later
+                or space._post_step_callbacks):
+            _space_chores(space)
         if tgt is not None:
             self._cmd = tgt
             self._tau = tau

@@ -38,10 +38,12 @@ For each it prints:
   loop against its goal of 100× (a 30,000-step training in 15 s), and against the
   same loop with the camera's numpy renderer (``snakelab.sim2d._render.FAST = False``: the
   renderer before its compiled kernels, bit-identical, checked), alternating in this run;
-- the share of each stage — physics (``World.step``), camera (``Camera.render``), DVS
+- the share of each stage — physics and CPG (the gait's ``drive``: the CPG and the physics
+  steps of a control period in one compiled call, or ``World.step`` and the gait's call where
+  that does not apply), camera (``Camera.render``), DVS
   (``DVS.step``: render and events), proximity rays (``ProximitySensors.read``), each
-  pathway's encoder, SNN and decoder, the selection, the CPG (the gait controller's call at
-  every physics step and its new command at every control step), the terminal-reward
+  pathway's encoder, SNN and decoder, the selection, the gait's new command at every control
+  step (stage "command"), the terminal-reward
   delivery, and the rest (mask, reward, modulators, collisions, distance and progress along
   the maze, episode resets, the runner) — from runs with timing wrappers around the stages,
   alternating with the plain ones (the machine may be shared), the best one shown; for the
@@ -60,6 +62,7 @@ import time
 
 import numpy as np
 
+from snakelab.sim2d import World
 from snakelab.tasks import Environment, RecordOptions
 from snakelab.tasks.training import train
 from snakelab.tasks.tracking import TRAINING, TargetTracking, tracking_network, tracking_stack
@@ -67,11 +70,11 @@ from snakelab.tasks.tracking import TRAINING, TargetTracking, tracking_network, 
 TARGET = 100.0
 WALL_TARGET = 100.0
 AVOIDANCE_TARGET = 60.0
-STAGES = ("physics", "camera", "encoder", "snn", "decoder", "cpg")
-WALL_STAGES = ("physics", "dvs", "encoder", "snn", "decoder", "cpg")
-AVOIDANCE_STAGES = ("physics", "camera", "proximity", "tracking encoder", "tracking snn",
+STAGES = ("physics + cpg", "camera", "encoder", "snn", "decoder", "command")
+WALL_STAGES = ("physics + cpg", "dvs", "encoder", "snn", "decoder", "command")
+AVOIDANCE_STAGES = ("physics + cpg", "camera", "proximity", "tracking encoder", "tracking snn",
                     "tracking decoder", "avoidance encoder", "avoidance snn",
-                    "avoidance decoder", "selection", "cpg", "delivery")
+                    "avoidance decoder", "selection", "command", "delivery")
 
 
 def make_environment(seed: int = 0) -> Environment:
@@ -130,12 +133,16 @@ class _Clock:
 
 
 class _TimedGait:
-    """The stack's gait stage with its call and its command timed (stage "cpg")."""
+    """The stack's gait stage with its new command at every control step timed (stage
+    "command") and the physics steps it drives in between (stage "physics + cpg":
+    ``drive``, the CPG and the physics steps of a control period in one compiled call, or,
+    where that does not apply, the gait's call and the world's step at every physics step)."""
 
     def __init__(self, gait, clock: _Clock) -> None:
         self._gait = gait
-        self._call = clock.wrap("cpg", lambda t, body: self._gait(t, body))
-        self.command = clock.wrap("cpg", lambda command: self._gait.command(command))
+        self._call = clock.wrap("physics + cpg", lambda t, body: self._gait(t, body))
+        self.drive = clock.wrap("physics + cpg", lambda body, steps: self._gait.drive(body, steps))
+        self.command = clock.wrap("command", lambda command: self._gait.command(command))
 
     def __call__(self, t, body):
         return self._call(t, body)
@@ -146,6 +153,19 @@ class _TimedGait:
     @property
     def params(self):
         return self._gait.params
+
+
+class _TimedStep:
+    """``World.step`` timed (stage "physics + cpg"), for the physics steps the gait does not
+    drive itself; it passes for the world's own step, so that ``PlanarBody.drive`` applies."""
+
+    __func__ = staticmethod(World.step)
+
+    def __init__(self, step, clock: _Clock) -> None:
+        self._step = clock.wrap("physics + cpg", step)
+
+    def __call__(self, targets, rates=None):
+        return self._step(targets, rates)
 
 
 def instrument(env: Environment, stages=STAGES, network=None) -> _Clock:
@@ -168,7 +188,7 @@ def instrument(env: Environment, stages=STAGES, network=None) -> _Clock:
 
     def world():
         w = make_world()
-        w.step = clock.wrap("physics", w.step)     # PlanarBody binds world.step after this
+        w.step = _TimedStep(w.step, clock)          # PlanarBody binds world.step after this
         return w
 
     task._make_world = world

@@ -24,6 +24,8 @@ from typing import Mapping
 import numpy as np
 
 from snakelab import _validate as check
+from snakelab._jit import ENGINE
+from snakelab._jit import jit as _jit
 from snakelab.tasks.stack import Command
 
 __all__ = ["FollowPace", "KeepPace", "OffsetTeacher", "RadiusLimit", "apparent_distance", "steering_stack",
@@ -31,6 +33,46 @@ __all__ = ["FollowPace", "KeepPace", "OffsetTeacher", "RadiusLimit", "apparent_d
 
 
 # -- the target in the image ------------------------------------------------------------------
+#: the moments of a boolean mask in one compiled pass (:func:`_mask_moments`); ``False``: numpy
+FAST = ENGINE == "numba"
+
+
+@_jit
+def _mask_moments(m, out):  # pragma: no cover - compiled
+    """out = [M00, M10 (columns weighted at k + ½), first and last column, first and last row
+    with a set pixel (−1 without)] of a boolean mask, in one pass. Every term is a multiple of
+    ½ and every sum exact, so the sums equal numpy's in any order."""
+    h, w = m.shape
+    m00 = 0.0
+    m10 = 0.0
+    c0 = w
+    c1 = -1
+    r0 = h
+    r1 = -1
+    for r in range(h):
+        for c in range(w):
+            if m[r, c]:
+                m00 += 1.0
+                m10 += c + 0.5
+                c0 = min(c0, c)
+                c1 = max(c1, c)
+                r0 = min(r0, r)
+                r1 = max(r1, r)
+    out[0], out[1] = m00, m10
+    out[2], out[3] = (c0, c1) if c1 >= 0 else (-1, -1)
+    out[4], out[5] = (r0, r1) if r1 >= 0 else (-1, -1)
+
+
+def _moments(m: np.ndarray) -> np.ndarray | None:
+    """:func:`_mask_moments` of a C-contiguous 2-D boolean mask (``None`` for any other, or
+    without numba: the caller takes numpy's path)."""
+    if not FAST or m.dtype != np.bool_ or m.ndim != 2 or not m.flags.c_contiguous:
+        return None
+    out = np.empty(6)
+    _mask_moments(m, out)
+    return out
+
+
 def target_offset(mask) -> float | None:
     """The target's horizontal position in the image, eq. (6.2): d = 2·M10/(M00·W) − 1.
 
@@ -44,6 +86,11 @@ def target_offset(mask) -> float | None:
     m = np.asarray(mask)
     if m.ndim != 2:
         raise ValueError(f"mask must be a 2-D image (H, W), got shape {m.shape}")
+    mo = _moments(m)
+    if mo is not None:
+        if mo[0] <= 0:
+            return None
+        return float(2.0 * mo[1] / (mo[0] * m.shape[1]) - 1.0)
     cols = m.sum(axis=0, dtype=float)
     m00 = cols.sum()
     if m00 <= 0:
@@ -86,11 +133,21 @@ def apparent_distance(mask, radius: float, fov: float) -> float | None:
         raise ValueError(f"mask must be a 2-D image (H, W), got shape {m.shape}")
     check.real("radius", radius, 0.0, lo_open=True, unit="m")
     check.real("fov", fov, 0.0, math.pi, lo_open=True, hi_open=True, unit="rad")
+    w = m.shape[1]
+    f = w / (2.0 * math.tan(fov / 2.0))
+    mo = _moments(m)
+    if mo is not None:
+        c0, c1, r0, r1 = int(mo[2]), int(mo[3]), int(mo[4]), int(mo[5])
+        if c1 < 0 or c0 == 0 or c1 == w - 1:
+            return None
+        c = math.cos(math.atan((mo[1] / mo[0] - w / 2.0) / f))
+        diameter = max((c1 - c0 + 1) * c * c, (r1 - r0 + 1) * c)
+        rho = math.atan(diameter / (2.0 * f))
+        return radius / max(math.sin(rho), 1e-9)
     cols = np.flatnonzero(m.any(axis=0))
     if cols.size == 0 or cols[0] == 0 or cols[-1] == m.shape[1] - 1:
         return None
     rows = np.flatnonzero(m.any(axis=1))
-    f = m.shape[1] / (2.0 * math.tan(fov / 2.0))
     u = m.sum(axis=0) @ (np.arange(m.shape[1]) + 0.5) / m.sum()
     c = math.cos(math.atan((u - m.shape[1] / 2.0) / f))
     diameter = max((cols[-1] - cols[0] + 1) * c * c, (rows[-1] - rows[0] + 1) * c)

@@ -276,3 +276,92 @@ def test_compiled_head_compensation_equals_numpy_dot():
             want = (g @ x[1:], g @ rate[1:])
             cpg_controller._compensate(g, x, rate)
             assert (x[0], rate[0]) == want
+
+
+def _world_with_walls():
+    from snakelab.sim2d import World
+
+    w = World()
+    w.add_wall([(-4.0, 0.9), (4.0, 0.9)], height=1.0)
+    w.add_cylinder((-2.0, -1.0), radius=0.3)
+    w.add_snake(head_pose=(0.0, 0.0, 0.5))
+    return w
+
+
+@pytest.mark.parametrize("recording", [False, True])
+def test_drive_equals_the_plain_loop(recording):
+    # CPGController.drive (a control period's CPG and physics steps in one compiled call)
+    # gives what world.step(*controller(snake.time, snake)) gives step by step: trajectory,
+    # record, contacts (with their times), the CPG's state and clock, bit for bit, with a new
+    # bias and frequency every 10 steps as the tasks assign them
+    from snakelab.control import cpg_controller as module
+
+    if not module.FAST:
+        pytest.skip("no numba: drive takes no steps")
+    p = SlitheringParams(amplitude=math.radians(30), p_head=0.3, head_compensation=True)
+    runs = []
+    for driven in (True, False):
+        w = _world_with_walls()
+        w.snake.recording = recording
+        ctrl = CPGController(p, follow_the_leader=False)
+        taken = 0
+        for k in range(120):
+            ctrl.params = p.with_(bias=0.3 * math.sin(0.1 * k),
+                                  temporal_frequency=1.0 + 0.5 * math.cos(0.07 * k))
+            n = ctrl.drive(w.snake, 10) if driven else 0
+            taken += n
+            if n:
+                w.time = w.snake.time
+            for _ in range(10 - n):
+                w.step(*ctrl(w.snake.time, w.snake))
+        rec = w.snake.record()
+        runs.append((taken, rec, [(c.t, c.module, c.kind) for c in w.contacts], ctrl.cpg.y.copy(),
+                     ctrl.cpg.t, w.snake.time, w.time))
+    (taken, a, ca, ya, ta, sa, wa), (_, b, cb, yb, tb, sb, wb) = runs
+    assert taken >= 1190                          # all but the first control step (pymunk checks
+    assert ca and ca == cb                        # new bodies in its own step)
+    assert np.array_equal(ya, yb) and (ta, sa, wa) == (tb, sb, wb)
+    for field in ("t", "positions", "yaw", "joint_angles", "commanded", "torques"):
+        assert np.array_equal(getattr(a, field), getattr(b, field)), field
+    assert len(a.t) == (1200 if recording else 0)
+
+
+def test_drive_leaves_to_the_plain_loop_what_it_cannot_take():
+    from snakelab.control import cpg_controller as module
+    from snakelab.sim2d import SnakeParams
+    from snakelab.sim2d.world import OBJECT_COLLISION_TYPE, SNAKE_COLLISION_TYPE
+
+    if not module.FAST:
+        pytest.skip("no numba: drive takes no steps")
+    p = SlitheringParams(amplitude=math.radians(30), head_compensation=True)
+    w = _world_with_walls()
+    w.step(np.zeros(8))                           # pymunk's own first step
+    assert CPGController(p, follow_the_leader=False).drive(w.snake, 10) == 10
+    # measured head compensation, a follow-the-leader transition: the plain loop
+    assert CPGController(p, compensation_source="measured").drive(w.snake, 10) == 0
+    glide = CPGController(p)
+    glide(w.snake.time, w.snake)
+    glide.params = p.with_(bias=0.2)
+    assert glide._transition is not None and glide.drive(w.snake, 10) == 0
+    # a collision callback of the user's (it may defer work to after its step): the plain loop
+    w.space.on_collision(SNAKE_COLLISION_TYPE, OBJECT_COLLISION_TYPE, pre_solve=lambda *a: None)
+    assert CPGController(p, follow_the_leader=False).drive(w.snake, 10) == 0
+    # a target beyond the snake's joint limit: drive stops before that step, and the plain
+    # step raises the snake's error there, as the plain loop does at the same step
+    snake = Snake2D(SnakeParams(joint_limit=0.3))
+    snake.step(np.zeros(8))
+    ctrl = CPGController(SlitheringParams(amplitude=0.5), start="steady",
+                         follow_the_leader=False)
+    ref = Snake2D(SnakeParams(joint_limit=0.3))
+    ref.step(np.zeros(8))
+    ref_ctrl = CPGController(SlitheringParams(amplitude=0.5), start="steady",
+                             follow_the_leader=False)
+    taken = ctrl.drive(snake, 50)
+    for _ in range(taken):
+        ref.step(*ref_ctrl(ref.time, ref))
+    assert taken < 50 and snake.time == ref.time
+    assert np.array_equal(snake.positions, ref.positions)
+    with pytest.raises(ValueError, match="targets"):
+        snake.step(*ctrl(snake.time, snake))
+    with pytest.raises(ValueError, match="targets"):
+        ref.step(*ref_ctrl(ref.time, ref))

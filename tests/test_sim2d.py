@@ -226,6 +226,74 @@ def test_direct_batch_calls_give_the_public_batch_api_s_numbers(monkeypatch):
             assert np.array_equal(getattr(rec, field), getattr(ref, field)), field
 
 
+def _walled():
+    from snakelab.sim2d import World
+
+    w = World()
+    w.add_wall([(-4.0, 0.9), (4.0, 0.9)], height=1.0)
+    w.add_cylinder((-2.0, -1.0), radius=0.3)
+    w.add_snake(head_pose=(0.0, 0.0, 0.5))
+    return w
+
+
+def test_compiled_step_equals_the_batch_calls(monkeypatch):
+    # the step as one compiled call into pymunk's C library (_physics_step) gives the
+    # trajectory, the record and the contact log (times included: the clock the callbacks
+    # read advances inside it) of the batch calls made from Python, bit for bit
+    from snakelab.sim2d import snake as snake_module
+
+    if not snake_module._COMPILED_STEP:
+        pytest.skip("no compiled step here (numba or this pymunk's internals missing)")
+    runs = []
+    for compiled in (True, False):
+        monkeypatch.setattr(snake_module, "_COMPILED_STEP", compiled)
+        w = _walled()
+        rec = _drive(w.snake, 900)
+        assert (w.snake._kernel is not None) == compiled
+        runs.append((rec, [(c.t, c.module, c.object_id, c.kind) for c in w.contacts],
+                     w.snake.time))
+    (a, ca, ta), (b, cb, tb) = runs
+    for field in ("t", "positions", "yaw", "joint_angles", "commanded", "torques"):
+        assert np.array_equal(getattr(a, field), getattr(b, field)), field
+    assert ca and ca == cb and ta == tb
+
+
+def test_compiled_step_runs_what_a_callback_defers(monkeypatch):
+    # a collision callback's post-step callback and its removal of a shape run right after
+    # the step that registered them, seeing the clock as pymunk's Space.step leaves it, and
+    # the record is the same as with the batch calls made from Python
+    import pymunk
+
+    from snakelab.sim2d import snake as snake_module
+    from snakelab.sim2d.world import OBJECT_COLLISION_TYPE, SNAKE_COLLISION_TYPE
+
+    if not snake_module._COMPILED_STEP:
+        pytest.skip("no compiled step here (numba or this pymunk's internals missing)")
+
+    def run():
+        w = _walled()
+        ran = []
+        marker = pymunk.Circle(w.space.static_body, 0.01, (50.0, 50.0))
+        w.space.add(marker)
+
+        def begin(arbiter, space, data):
+            space.add_post_step_callback(lambda sp, key: ran.append(w.snake.time), "once")
+            if marker in space.shapes:
+                space.remove(marker)              # deferred: the space is locked in a step
+
+        w.space.on_collision(SNAKE_COLLISION_TYPE, OBJECT_COLLISION_TYPE, begin=begin)
+        rec = _drive(w.snake, 900)
+        assert marker not in w.space.shapes
+        return ran, rec, w.snake._kernel is not None
+
+    ran, rec, compiled = run()
+    monkeypatch.setattr(snake_module, "_COMPILED_STEP", False)
+    ref, ref_rec, plain = run()
+    assert compiled and not plain and len(ran) > 3 and ran == ref
+    for field in ("t", "positions", "yaw", "joint_angles", "commanded", "torques"):
+        assert np.array_equal(getattr(rec, field), getattr(ref_rec, field)), field
+
+
 def test_snake_copies_and_pickles():
     import copy
     import pickle

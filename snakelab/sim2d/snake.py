@@ -734,18 +734,33 @@ class Snake2D:
         """:meth:`step` as one compiled call (:func:`_physics_step`) and pymunk's chores after
         ``cpSpaceStep`` (:func:`_space_chores`); ``False`` when it did not step (bodies to
         check, a threaded space, records to bind anew, bad commands: :meth:`step` goes on)."""
-        ready = self._begin_compiled(1)
+        ready = self._begin_compiled(1, quiet_only=False)
         if ready is None:
             return False
         k, rec, tau = ready
+        clock = self._clock
+        before = clock[0]
         try:
             status = _physics_step(k.ptrs, k.state, k.ids, k.bound, k.rows, k.anchor_rows, tgt, ff,
-                                   k.par, tau, self._set_arr, self._clock, rec, self._rec_count)
+                                   k.par, tau, self._set_arr, clock, rec, self._rec_count)
         finally:
             self.space._locked = False
+        space = self.space
+        if status == 0 and (space._removed_shapes or space._add_later or space._remove_later
+                            or space._post_step_callbacks):
+            # pymunk's chores see the clock (and leave the bodies) as Space.step leaves them,
+            # before the time advances and the step is recorded
+            after = clock[0]
+            clock[0] = before
+            _space_chores(space)
+            clock[0] = after
+            self._cmd, self._tau = tgt, tau
+            if self.recording:
+                self._rec_count[0] -= 1
+                self._record()
         return self._end_compiled(status, None if status else tgt, tau)
 
-    def _begin_compiled(self, steps: int) -> tuple | None:
+    def _begin_compiled(self, steps: int, quiet_only: bool = True) -> tuple | None:
         """Ready the space for ``steps`` physics steps in compiled code (:func:`_physics_step`,
         or a controller's loop around it, e.g. :meth:`snakelab.control.CPGController.drive`).
 
@@ -755,14 +770,15 @@ class Snake2D:
             besides the commands; the space is then locked as pymunk locks it in a step. Or
             ``None``
             when compiled steps do not apply: no compiled kernel, bodies that pymunk still has
-            to check, a threaded space, or (for more than one step) a collision callback that
-            is not known to leave the space alone (:attr:`quiet_callbacks`): what such a
-            callback defers is done after each step, so those steps are taken one at a time.
+            to check, a threaded space, or (with ``quiet_only``, which several steps in one
+            call need) a collision callback that is not known to leave the space alone
+            (:attr:`quiet_callbacks`): what such a callback defers must be done right after
+            its step, so those steps are taken one at a time.
         """
         space, k = self.space, self._kernel
         if k is None or space._bodies_to_check or space.threaded:
             return None
-        if steps > 1:
+        if quiet_only:
             quiet = self.quiet_callbacks
             for handler in space._handlers.values():
                 for cb in (handler.begin, handler.pre_solve, handler.post_solve,

@@ -803,8 +803,8 @@ class Snake2D:
         if status == 3:
             self._kernel = None                     # the next _batch_state binds anew
         space = self.space
-        if (space._removed_shapes or space._add_later or space._remove_later
-                or space._post_step_callbacks):
+        if (space._post_step_callbacks or space._add_later or space._remove_later
+                or space._removed_shapes):
             _space_chores(space)
         if tgt is not None:
             self._cmd = tgt
@@ -893,9 +893,10 @@ class Snake2D:
         if progress:
             from tqdm.auto import tqdm
             it = tqdm(it, desc="sim2d", leave=False)
+        pair = (tuple, list)
         for _ in it:
             out = controller(self.time, self)
-            if not isinstance(out, tuple | list) or len(out) != 2:
+            if not isinstance(out, pair) or len(out) != 2:
                 raise TypeError(f"controller must return a pair (targets, rates) (rates may be "
                                 f"None), got {_describe(out)}")
             self.step(*out)

@@ -240,6 +240,7 @@ class World:
         self.target: TargetBall | None = None
         self.snake: Snake2D | None = None
         self.contacts: list[Contact] = []
+        self._begins: list[Contact] = []              # the "begin" ones of contacts, in order
         self.touching: set[tuple[int, int]] = set()    # (module, object_id) now in contact
         self.time = 0.0
         self._target_xy = np.zeros(2)
@@ -321,7 +322,9 @@ class World:
     def _on_begin(self, arbiter, space, data) -> None:
         m, o = self._pair(arbiter)
         self.touching.add((m, o))
-        self.contacts.append(Contact(self._step_time(), m, o, "begin"))
+        contact = Contact(self._step_time(), m, o, "begin")
+        self.contacts.append(contact)
+        self._begins.append(contact)
 
     def _on_separate(self, arbiter, space, data) -> None:
         m, o = self._pair(arbiter)
@@ -330,7 +333,9 @@ class World:
 
     def collisions(self, since: float = -math.inf) -> list[Contact]:
         """The ``"begin"`` contacts at time ≥ ``since`` (s)."""
-        return [c for c in self.contacts if c.kind == "begin" and c.t >= since]
+        if since == -math.inf:
+            return list(self._begins)
+        return [c for c in self._begins if c.t >= since]
 
     @property
     def in_contact(self) -> bool:
@@ -340,6 +345,7 @@ class World:
     def clear_contacts(self) -> None:
         """Forget the contact log (the ``touching`` set keeps the live state)."""
         self.contacts.clear()
+        self._begins.clear()
 
     # -- time --------------------------------------------------------------------------------
     def _target_now(self) -> np.ndarray:

@@ -38,7 +38,12 @@ with per-body property access, which is still used when the space holds bodies o
 (walls and obstacles on the space's static body do not count: its record is written back
 unchanged). The two batch calls are made through :class:`_BatchIO`, which builds their C
 records once instead of at every call (with the pymunk it was written for; otherwise through
-``pymunk.batch``), and the record keeps each step's batch rows.
+``pymunk.batch``), and the record keeps each step's batch rows. With numba and that pymunk, the
+whole step — read, servo torques, write, ``cpSpaceStep``, the clock, the record's row — is one
+compiled call (:func:`_physics_step`, calling pymunk's C functions by address through
+:mod:`snakelab.sim2d._ccall`), followed by what pymunk's ``Space.step`` does after the solver
+(:func:`_space_chores`); a controller may run several steps in one such call
+(:meth:`snakelab.control.CPGController.drive`).
 """
 
 from __future__ import annotations

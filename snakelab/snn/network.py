@@ -276,11 +276,12 @@ class RSTDPNetwork:
         Returns:
             (n_outputs,) spike counts.
         """
-        if reward is not None:
-            self.write_reward(reward)
+        # the reward is written by the kernel before the run, as write_reward() writes it
+        # (the same delivery first, then n = λ·reward), as in step()
+        n_write = None if reward is None else self._reward_dopamine(reward)
         # run()'s checks and events; the counts as the kernel counted them (= the spikes' sum)
         return self._run(*self._checked_run(input_counts, dopamine_spikes, None, None),
-                         counts=True)
+                         counts=True, n_write=n_write)
 
     def run(self, input_counts, *, dopamine_spikes=None, drive_ex=None, drive_in=None) -> np.ndarray:
         """Advance by ``len(input_counts)`` grid steps (a multiple of ``delay``).
@@ -340,7 +341,7 @@ class RSTDPNetwork:
             z = self._zero_cache[shape] = np.zeros(shape)
         return z
 
-    def _run(self, x, dopa, dex, din, counts: bool = False) -> np.ndarray:
+    def _run(self, x, dopa, dex, din, counts: bool = False, n_write=None) -> np.ndarray:
         """Advance with validated inputs: counts ``x`` (n_steps, n_inputs), ``None`` = no such
         input. Returns the output spikes (n_steps, n_outputs), or with ``counts`` their counts
         per output."""
@@ -348,7 +349,7 @@ class RSTDPNetwork:
         mult = x[rows, cols]
         if mult.size and mult.max() > 1:       # multiplicity m = m equal events
             rows, cols = np.repeat(rows, mult), np.repeat(cols, mult)
-        out = self._run_events(x.shape[0], rows, cols, dopa, dex, din)
+        out = self._run_events(x.shape[0], rows, cols, dopa, dex, din, n_write)
         return out[1] if counts else out[0]
 
     def _run_events(self, n_steps, spike_step, spike_input, dopamine_spikes, drive_ex, drive_in,

@@ -365,3 +365,47 @@ def test_drive_leaves_to_the_plain_loop_what_it_cannot_take():
         snake.step(*ctrl(snake.time, snake))
     with pytest.raises(ValueError, match="targets"):
         ref.step(*ref_ctrl(ref.time, ref))
+
+
+@pytest.mark.parametrize("make", [
+    lambda: SlitheringController(SlitheringParams(amplitude=math.radians(30))),
+    lambda: SlitheringController(SlitheringParams(p_head=0.3, head_compensation=True, bias=0.1)),
+    lambda: SlitheringController(SlitheringParams(startup_rate=2.0)),      # drive: plain loop
+    lambda: CPGController(SlitheringParams(head_compensation=True, p_head=0.3)),
+])
+def test_run_with_drive_equals_the_plain_loop(make):
+    # Snake2D.run lets a controller with drive() take its steps in compiled chunks: the same
+    # record bit for bit as the plain loop (a wrapper without drive), also across a chunk
+    # boundary and a switch of the gait in between (CPG: a follow-the-leader transition)
+    class Plain:
+        def __init__(self, ctrl):
+            self.ctrl = ctrl
+
+        def __call__(self, t, snake):
+            return self.ctrl(t, snake)
+
+    recs = []
+    for wrap in (lambda c: c, Plain):
+        ctrl = make()
+        sim = Snake2D()
+        sim.run(wrap(ctrl), 6.0)                            # 1,200 steps: two chunks
+        ctrl.params = ctrl.params.with_(temporal_frequency=2.0, bias=-0.1)
+        recs.append((sim.run(wrap(ctrl), 1.0), sim.time))
+    (a, ta), (b, tb) = recs
+    assert ta == tb and len(a.t) == 1400
+    for field in ("t", "positions", "yaw", "joint_angles", "commanded", "torques"):
+        assert np.array_equal(getattr(a, field), getattr(b, field)), field
+
+
+def test_slithering_drive_takes_the_steps():
+    from snakelab.control import cpg_controller as module
+
+    if not module.FAST:
+        pytest.skip("no numba: drive takes no steps")
+    sim = Snake2D()
+    ctrl = SlitheringController(SlitheringParams())
+    sim.step(*ctrl(sim.time, sim))                          # pymunk's own first step
+    assert ctrl.drive(sim, 50) == 50 and len(sim.record().t) == 51
+    assert SlitheringController(SlitheringParams(startup_rate=1.0)).drive(sim, 5) == 0
+    assert SlitheringController(SlitheringParams(head_compensation=True),
+                                compensation_source="measured").drive(sim, 5) == 0

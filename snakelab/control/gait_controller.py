@@ -22,6 +22,9 @@ from snakelab._jit import jit as _jit
 from snakelab.gait.head import head_compensation_coefficients
 from snakelab.gait.params import SlitheringParams
 from snakelab.gait.serpentine import body_profile
+from snakelab.control import cpg_controller as _cpg
+from snakelab.control.cpg_controller import _compensate
+from snakelab.sim2d.snake import _physics_step
 
 Source = Literal["command", "measured"]
 
@@ -35,6 +38,34 @@ def _wave(amp, s, c, env, denv, w, bias, phi, rate):  # pragma: no cover - compi
     for i in range(amp.shape[0]):
         phi[i] = env * amp[i] * s[i] + bias
         rate[i] = amp[i] * (denv * s[i] + ew * c[i])
+
+
+@_jit
+def _drive_wave(amp, s, c, w, bias, g, x, rate, cmd, done, ptrs, state, ids, bound, rows,
+                anchor_rows, par, tau, out, clock, rec, count):  # pragma: no cover - compiled
+    """Physics steps of the snake under the closed-form wave in one call: at step k the
+    targets of :meth:`SlitheringController.targets` from ``s[k]``, ``c[k]`` (numpy's sine and
+    cosine of the step's phases, computed by the caller), without start-up damping, with head
+    compensation when ``g`` has weights, then the snake's step
+    (:func:`snakelab.sim2d.snake._physics_step`). ``done``: [steps taken, the status of the
+    step not taken]; ``cmd``: the last step's targets."""
+    done[0] = 0
+    done[1] = 0
+    for k in range(s.shape[0]):
+        _wave(amp, s[k], c[k], 1.0, 0.0, w, bias, x, rate)
+        if g.shape[0] > 0:
+            _compensate(g, x, rate)
+        status = _physics_step(ptrs, state, ids, bound, rows, anchor_rows, x, rate, par, tau,
+                               out, clock, rec, count)
+        if status:
+            done[1] = status
+            return
+        for i in range(x.shape[0]):
+            cmd[i] = x[i]
+        done[0] = k + 1
+
+
+_NO_WEIGHTS = np.zeros(0)
 
 
 class SlitheringController:
@@ -96,3 +127,47 @@ class SlitheringController:
     def __call__(self, t: float, snake) -> tuple[np.ndarray, np.ndarray]:
         measured = snake.joint_angles if self.compensation_source == "measured" else None
         return self.targets(t, measured)
+
+    def drive(self, snake, steps: int) -> int:
+        """Run ``steps`` physics steps of ``snake`` (a :class:`~snakelab.sim2d.Snake2D`), each
+        with this controller's targets at the snake's time, in one compiled call (the sines and
+        cosines of all steps' phases in one numpy call): the same trajectories bit for bit as
+        ``snake.step(*controller(snake.time, snake))`` ``steps`` times.
+
+        Returns:
+            The number of steps taken: ``steps``, or fewer (0 when it does not apply: no
+            numba, start-up damping, measured head compensation, parameters that are not
+            floats, a subclass, a snake whose space takes no compiled steps; a bad target stops
+            it before that step): the caller takes the rest the plain way.
+        """
+        p = self._params
+        w, bias = p.temporal_frequency, p.bias
+        if (ENGINE != "numba" or not _cpg.FAST or p.startup_rate > 0.0
+                or type(w) is not float or type(bias) is not float
+                or type(self) is not SlitheringController
+                or (self._g is not None and self.compensation_source != "command")
+                or not hasattr(snake, "_begin_compiled")):
+            return 0
+        ready = snake._begin_compiled(steps)
+        if ready is None:
+            return 0
+        k, rec, tau = ready
+        try:
+            dt = snake.params.dt
+            times = np.empty(steps)
+            t = snake.time
+            for i in range(steps):                  # the clock of the plain loop: t += dt
+                times[i] = t
+                t += dt
+            ph = w * times[:, None] - self._lag
+            n = len(self._lag)
+            x, rate, cmd, done = np.empty(n), np.empty(n), np.empty(n), np.zeros(2, dtype=np.int64)
+            _drive_wave(self._amp, np.sin(ph), np.cos(ph), w, bias,
+                        self._g if self._g is not None else _NO_WEIGHTS, x, rate, cmd, done,
+                        k.ptrs, k.state, k.ids, k.bound, k.rows, k.anchor_rows, k.par, tau,
+                        snake._set_arr, snake._clock, rec, snake._rec_count)
+        finally:
+            snake.space._locked = False
+        taken = int(done[0])
+        snake._end_compiled(int(done[1]), cmd if taken else None, tau)
+        return taken

@@ -300,6 +300,8 @@ def _physics_step(ptrs, state, ids, bound, rows, anchor_rows, tgt, ff, par, tau,
 
 
 _NO_RECORD = np.zeros((0, 1))
+#: physics steps per call of a controller's ``drive`` in :meth:`Snake2D.run`
+_DRIVE_CHUNK = 1000
 
 
 def _space_chores(space) -> None:
@@ -888,24 +890,43 @@ class Snake2D:
         """Run ``controller(t, snake) -> (targets, rates)`` for ``duration`` seconds.
 
         ``rates`` may be ``None``. Returns the whole record so far (see :meth:`record`).
+        A controller with a method ``drive(snake, steps) -> steps taken`` (the controllers of
+        :mod:`snakelab.control` have one) is handed the steps in chunks, which it may take in
+        one compiled call each (the same steps as the call per step; what it does not take,
+        the call per step takes).
         """
         if not callable(controller):
             raise TypeError(f"controller must be a callable (t, snake) -> (targets, rates), got "
                             f"{controller!r} ({type(controller).__name__})")
         duration = check.real("duration", duration, 0.0, unit="s")
         steps = int(round(duration / self.params.dt))
-        it = range(steps)
         if progress:
             from tqdm.auto import tqdm
-            it = tqdm(it, desc="sim2d", leave=False)
-        pair = (tuple, list)
-        for _ in it:
-            out = controller(self.time, self)
-            if not isinstance(out, pair) or len(out) != 2:
-                raise TypeError(f"controller must return a pair (targets, rates) (rates may be "
-                                f"None), got {_describe(out)}")
-            self.step(*out)
+            for _ in tqdm(range(steps), desc="sim2d", leave=False):
+                self._controlled_step(controller)
+            return self.record()
+        # a controller that can take many steps in one compiled call (``drive``, e.g.
+        # SlitheringController's and CPGController's: the same steps) takes them in chunks
+        drive = getattr(controller, "drive", None)
+        done = 0
+        while done < steps:
+            if drive is not None:
+                taken = drive(self, min(steps - done, _DRIVE_CHUNK))
+                done += taken
+                if taken:
+                    continue
+                if done > 0:
+                    drive = None                # it does not apply: the plain loop from here
+            self._controlled_step(controller)
+            done += 1
         return self.record()
+
+    def _controlled_step(self, controller) -> None:
+        out = controller(self.time, self)
+        if not isinstance(out, (tuple, list)) or len(out) != 2:
+            raise TypeError(f"controller must return a pair (targets, rates) (rates may be "
+                            f"None), got {_describe(out)}")
+        self.step(*out)
 
     def record(self) -> SnakeRecord:
         """Everything recorded so far as arrays."""

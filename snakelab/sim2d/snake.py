@@ -355,6 +355,7 @@ class _Kernel:
         self.par = np.array([p.dt, p.servo_kp, p.servo_kd, snake._spd_scale, p.servo_max_speed,
                              p.torque_limit, p.joint_limit, 0.0])
         self.n = p.n_joints
+        self.params = p                            # the parameters ``par`` was made from
         #: the space's static body when it has a record (its torque is written back as read)
         self.static = snake.space.static_body if snake._static_row >= 0 else None
         self._buffers = (get, put)                 # the memory above lives as long as these
@@ -783,8 +784,8 @@ class Snake2D:
             its step, so those steps are taken one at a time.
         """
         space, k = self.space, self._kernel
-        if k is None or space._bodies_to_check or space.threaded:
-            return None
+        if k is None or space._bodies_to_check or space.threaded or k.params is not self.params:
+            return None                             # (new params: the Python path reads them)
         if quiet_only:
             quiet = self.quiet_callbacks
             for handler in space._handlers.values():

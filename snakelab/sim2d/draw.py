@@ -149,7 +149,21 @@ def animation_html(animation, **kwargs) -> str:
     to_html = getattr(animation, "to_jshtml", None)
     if not callable(to_html):
         raise TypeError(f"animation must be a matplotlib animation, got {type(animation).__name__}")
-    html = to_html(**kwargs)
+    # Saving draws each frame into its PNG; matplotlib's animation also asks the canvas for an
+    # idle draw after every frame, which on a non-interactive canvas is a second full draw that
+    # nothing shows. Skip it while saving (the frames are the same, a third cheaper).
+    canvas = getattr(getattr(animation, "_fig", None), "canvas", None)
+    idle = canvas.__dict__.get("draw_idle") if canvas is not None else None
+    if canvas is not None:
+        canvas.draw_idle = lambda *args, **kw: None
+    try:
+        html = to_html(**kwargs)
+    finally:
+        if canvas is not None:
+            if idle is None:
+                del canvas.draw_idle
+            else:
+                canvas.draw_idle = idle
     html = re.sub(r'<link rel="stylesheet"\s+href="https?://[^"]*font-awesome[^"]*">', "", html)
 
     def glyph(match: re.Match) -> str:

@@ -53,10 +53,11 @@ from snakelab.tasks.tracking import (TRAINING, TrackingEvaluation, TrackingTrain
 
 __all__ = ["ARCHITECTURE", "ASSEMBLY", "REWARD_PATH", "ArchitectureFigure", "CompareDemo",
            "EvaluationDemo", "MaskDemo", "RewardDemo", "TrackingAnimation", "TrainingDemo",
-           "WeightsDemo", "camera_frames", "compare_controllers", "draw_architecture",
+           "THESIS_LEARNED_BY", "THESIS_MEAN_ABS_D", "THESIS_TRAINING_STEPS", "WeightsDemo",
+           "camera_frames", "compare_controllers", "comparison_summary", "draw_architecture",
            "evaluate_tracks", "evaluation_demo", "mask_demo", "resolve", "reward_demo",
-           "start_frame", "test_tracks", "tracking_animation", "tracks_figure", "training_demo",
-           "weights_demo"]
+           "start_frame", "test_tracks", "thesis_table", "tracking_animation", "tracks_figure",
+           "training_demo", "weights_demo"]
 
 #: The boxes of the tracking loop (Fig. 6.1 for this task), in signal order: the box, what it
 #: does, the snakelab object that does it.
@@ -336,8 +337,8 @@ def training_demo(steps: int | None = None, seed: int = 0, gamma: float = 8.0,
     ep_d = np.array([e["mean_abs_offset"] for e in tr.episodes])
     terms = [e["termination"] for e in tr.episodes]
     dw = tr.weights[-1] - w0
-    fig, ax = plt.subplots(1, 4, figsize=(18, 3.8), layout="constrained",
-                           gridspec_kw={"width_ratios": [1, 1, 1.3, 1.1]})
+    fig, ax = plt.subplots(1, 5, figsize=(18, 3.8), layout="constrained",
+                           gridspec_kw={"width_ratios": [1, 1, 1.3, 0.75, 0.75]})
     colors = {"target lost": "tab:red", "step limit": "tab:green", None: "tab:gray"}
     ax[0].bar(ep_start, ep_steps, width=ep_steps, align="edge",
               color=[colors.get(t, "tab:gray") for t in terms], edgecolor="k", lw=0.5)
@@ -346,15 +347,19 @@ def training_demo(steps: int | None = None, seed: int = 0, gamma: float = 8.0,
               title="episodes (red: lost, green: step limit, grey: cut)")
     ax[1].plot(ep_start + ep_steps, ep_d, "o-")
     ax[1].set(xlabel="training step (end of episode)", ylabel="mean |d| in view",
-              title="mean offset per episode", ylim=(0, 1))
+              title="mean offset per episode", ylim=(0, 1), xlim=(0, 1.04 * max(tr.steps, 1)))
     plot_weight_history(ax[2], tr.weight_steps, tr.weights)
+    # one map per output, integer block indices, one colour scale: the same quantity (pA)
     lim = max(float(np.abs(dw).max()), 1e-9)
-    img = ax[3].imshow(np.hstack([dw[:, 0].reshape(4, 16), np.full((4, 1), np.nan),
-                                  dw[:, 1].reshape(4, 16)]), cmap="RdBu_r", vmin=-lim,
-                       vmax=lim, aspect="auto")
-    ax[3].set(title="weight change: left output | right output", xlabel="column block",
-              ylabel="row block")
-    fig.colorbar(img, ax=ax[3], label="pA")
+    rows, cols = encoder.params.grid
+    for a, k, name in ((ax[3], 0, "left"), (ax[4], 1, "right")):
+        img = a.imshow(dw[:, k].reshape(rows, cols), cmap="RdBu_r", vmin=-lim, vmax=lim,
+                       aspect="auto")
+        a.set(title=f"Δw → {name} output", xlabel="column block",
+              xticks=range(0, cols, max(1, cols // 4)), yticks=range(rows))
+    ax[3].set_ylabel("row block")
+    ax[4].tick_params(labelleft=False)
+    fig.colorbar(img, ax=list(ax[3:]), label="weight change [pA]")
     fig.suptitle(f"{tr.steps} training steps, γ = {gamma:g}, λ = {reward_factor:g}, "
                  f"max rate {max_rate:g} Hz: {len(tr.episodes)} episode(s)")
     return TrainingDemo(fig, tr, ep_steps, terms, ep_d, dw)
@@ -394,6 +399,37 @@ def weights_demo(weights, training: TrackingTraining | None = None, grid=(4, 16)
     return WeightsDemo(fig, means)
 
 
+#: The thesis's trained network on its training track: mean |d| ≈ 0.188 (§6.3.5, Fig. 6.10).
+THESIS_MEAN_ABS_D = 0.188
+#: Steps the thesis trained for, and the step shortly before which its episodes began to run to
+#: the step limit, the target kept through its turns (§6.3.5, Fig. 6.8).
+THESIS_TRAINING_STEPS = 25_000
+THESIS_LEARNED_BY = 20_000
+
+
+def thesis_table(meta: dict, training_run: TrackingEvaluation) -> str:
+    """The shipped network's training beside the thesis's (§6.3.5), as a printed table.
+
+    Args:
+        meta: the shipped network's metadata (:func:`snakelab.tasks.load_shipped`): ``steps``
+            and ``learned_at_step``.
+        training_run: the network evaluated on the training sine (its mean |d| is compared with
+            :data:`THESIS_MEAN_ABS_D`; a run cut short says over how many steps).
+    """
+    learned = meta.get("learned_at_step")
+    ours_learned = ("never" if learned is None else
+                    f"step {learned:,} (an episode on each side ran to the step limit)")
+    run = f"{training_run.mean_abs_offset:.3f} over {training_run.record.steps:,} steps"
+    if not training_run.finished:
+        run += f", target lost at step {training_run.lost_at}"
+    rows = [("", "thesis (§6.3.5)", "snakelab (data/tracking_network.npz)"),
+            ("training steps", f"{THESIS_TRAINING_STEPS:,}", f"{meta.get('steps', 0):,}"),
+            ("learned by", f"shortly before step {THESIS_LEARNED_BY:,} (Fig. 6.8)", ours_learned),
+            ("mean |d|, training sine", f"≈ {THESIS_MEAN_ABS_D} (Fig. 6.10)", run)]
+    w0, w1 = (max(len(r[k]) for r in rows) for k in (0, 1))
+    return "\n".join(f"{a:{w0}s}  {b:{w1}s}  {c}" for a, b, c in rows)
+
+
 # -- evaluation -----------------------------------------------------------------------------------
 def test_tracks() -> dict:
     """The three test tracks of Fig. 6.4, by name (double sine, zigzag, ladder)."""
@@ -423,18 +459,29 @@ def _path(ev: TrackingEvaluation):
 
 
 def tracks_figure(evaluations: dict[str, TrackingEvaluation], label: str = "snake"):
-    """The target's track and the head's path on each track (Fig. 6.11); returns the figure."""
+    """The target's track and the head's path on each track (Fig. 6.11); returns the figure.
+
+    Each panel's legend, outside it on the right, names the target's track (solid blue), the
+    target's position at t = 0 (the green dot: the snake starts 1 m behind it), the head's
+    path (dashed) and, for a lost target, the × where it was lost.
+    """
     import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
 
     n = len(evaluations)
-    fig, ax = plt.subplots(n, 1, figsize=(12, 1.7 * n + 0.3), squeeze=False)
+    fig, ax = plt.subplots(n, 1, figsize=(10.5, 1.8 * n + 0.4), squeeze=False,
+                           layout="constrained")
     for a, (name, ev) in zip(ax[:, 0], evaluations.items()):
         kept = (f"target kept for all {ev.record.steps} steps" if ev.finished
                 else f"target lost at step {ev.lost_at}")
-        plot_paths(a, ev.track, {label: _path(ev)}, ev.record.steps * 0.05,
+        plot_paths(a, ev.track, {f"head path ({label})": _path(ev)}, ev.record.steps * 0.05,
                    title=f"{name}: {kept}, mean |d| = {ev.mean_abs_offset:.3f}")
-        a.legend(fontsize="x-small", loc="upper right")
-    fig.tight_layout()
+        handles, labels = a.get_legend_handles_labels()
+        labels = ["target at t = 0" if t == "target's start" else t for t in labels]
+        if not ev.finished:
+            handles.append(Line2D([], [], ls="", marker="x", color="k", ms=8, mew=2))
+            labels.append("target lost here")
+        a.legend(handles, labels, fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0))
     return fig
 
 
@@ -481,6 +528,35 @@ def compare_controllers(track=None, steps: int | None = None, seed: int = 0,
     ax[1].legend(fontsize="small")
     fig.tight_layout()
     return CompareDemo(fig, evals, table)
+
+
+def comparison_summary(table: dict, reference: str = "trained") -> str:
+    """One sentence per baseline of :func:`compare_controllers`' table, computed from its
+    numbers: whether it kept the target, and its mean |d| as a multiple of ``reference``'s.
+
+    Args:
+        table: ``CompareDemo.table`` (name -> ``finished``, ``lost_at``, ``mean_abs_offset``).
+        reference: the row the others are measured against.
+    """
+    if reference not in table:
+        raise ValueError(f"reference must be one of {sorted(table)}, got {reference!r}")
+    ref = table[reference]
+    d_ref = ref["mean_abs_offset"]
+    lines = []
+    for name, row in table.items():
+        if name == reference:
+            continue
+        kept = ("keeps the target to the end" if row["finished"]
+                else f"loses the target at step {row['lost_at']}")
+        also = " too" if row["finished"] and ref["finished"] else ""
+        d = row["mean_abs_offset"]
+        if math.isfinite(d) and math.isfinite(d_ref) and d_ref > 0:
+            how = (f", with a mean |d| {d / d_ref:.1f} times the {reference} network's "
+                   f"({d:.3f} against {d_ref:.3f})")
+        else:
+            how = ""
+        lines.append(f"The {name} network {kept}{also}{how}.")
+    return "\n".join(lines)
 
 
 @dataclass
@@ -552,15 +628,23 @@ def camera_frames(evaluation: TrackingEvaluation, steps, camera: Camera | None =
     return np.asarray(out)
 
 
+def _camera_caption(ev: TrackingEvaluation, k: int) -> str:
+    d = ev.record.sensors["offset"][k]
+    return f"t = {ev.record.t[k]:.1f} s, " + ("no target" if d is None else f"d = {d:+.2f}")
+
+
 def tracking_animation(evaluations: dict[str, TrackingEvaluation], frames: int | None = None,
-                       dpi: int = 50, fps: int = 8) -> TrackingAnimation:
+                       dpi: int = 72, fps: int = 8) -> TrackingAnimation:
     """Animate the runs: per track, the top view (track, head path so far, target) beside the
     head camera's view, at ``frames`` control steps spread over the longest run.
+
+    The text is sized for the player's default size (about 10 pt at ``dpi``); the layout is
+    computed once, not per frame, so each frame costs one draw.
 
     Args:
         evaluations: name -> evaluation (e.g. :func:`evaluate_tracks`).
         frames: how many frames (default 20 under FAST, else 40).
-        dpi: of the frames (small keeps the HTML small).
+        dpi: of the frames (the figure is 8 in wide: 576 px at 72 dpi).
         fps: frames per second of the player.
     """
     import matplotlib.pyplot as plt
@@ -569,31 +653,39 @@ def tracking_animation(evaluations: dict[str, TrackingEvaluation], frames: int |
     if not evaluations:
         raise ValueError("evaluations must name at least one run")
     frames = (20 if FAST else 40) if frames is None else check.integer("frames", frames, lo=2)
+    dpi = check.integer("dpi", dpi, lo=20, hi=300)
     longest = max(ev.record.steps for ev in evaluations.values())
     steps = np.unique(np.linspace(0, longest - 1, frames).round().astype(int))
     names = list(evaluations)
     idx = {n: np.minimum(steps, evaluations[n].record.steps - 1) for n in names}
     images = {n: camera_frames(evaluations[n], idx[n]) for n in names}
-    fig, ax = plt.subplots(len(names), 2, figsize=(9, 2.6 * len(names)), squeeze=False,
-                           gridspec_kw={"width_ratios": [2.4, 1]}, dpi=dpi)
+    fig, ax = plt.subplots(len(names), 2, figsize=(8, 2.5 * len(names) + 0.5), squeeze=False,
+                           gridspec_kw={"width_ratios": [2.6, 1]}, dpi=dpi)
     artists = []
-    for row, n in zip(ax, names):
+    for r, (row, n) in enumerate(zip(ax, names)):
         ev = evaluations[n]
         xy = ev.record.head_pose[:, :2]
         pts = np.asarray(ev.track(np.linspace(0.0, ev.record.steps * 0.05, 400)))
-        row[0].plot(pts[:, 0], pts[:, 1], color="tab:blue", lw=1.5, alpha=0.5)
-        path, = row[0].plot([], [], color="tab:red", lw=1.2)
-        head, = row[0].plot([], [], "o", color="tab:red", ms=4)
-        target, = row[0].plot([], [], "o", color="crimson", mec="k", ms=7)
+        row[0].plot(pts[:, 0], pts[:, 1], color="tab:blue", lw=1.5, alpha=0.5,
+                    label="target's track")
+        path, = row[0].plot([], [], color="tab:red", lw=1.2, label="head path so far")
+        head, = row[0].plot([], [], "o", color="tab:red", ms=4, label="head")
+        target, = row[0].plot([], [], "o", color="crimson", mec="k", ms=7, label="target")
         both = np.vstack([pts, xy])
         row[0].set_xlim(both[:, 0].min() - 1, both[:, 0].max() + 1)
         row[0].set_ylim(both[:, 1].min() - 1, both[:, 1].max() + 1)
         row[0].set_aspect("equal", adjustable="box")
-        row[0].set_title(n, fontsize=9)
+        row[0].set_title(f"{n}: top view", fontsize=11)
+        row[0].set_xlabel("x [m]", fontsize=10)
+        row[0].set_ylabel("y [m]", fontsize=10)
+        row[0].tick_params(labelsize=9)
+        if r == 0:
+            row[0].legend(fontsize=8, loc="upper left", ncol=2, framealpha=0.8)
         cam = row[1].imshow(images[n][0], interpolation="nearest")
         row[1].set_xticks([])
         row[1].set_yticks([])
-        label = row[1].set_title("", fontsize=8)
+        row[1].set_title("head camera", fontsize=11)
+        label = row[1].set_xlabel(_camera_caption(ev, idx[n][0]), fontsize=10)
         artists.append((n, path, head, target, cam, label))
 
     def update(j):
@@ -606,9 +698,7 @@ def tracking_animation(evaluations: dict[str, TrackingEvaluation], frames: int |
             tx, ty = ev.record.sensors["target"][k]
             target.set_data([tx], [ty])
             cam.set_data(images[n][j])
-            d = ev.record.sensors["offset"][k]
-            label.set_text(f"head camera, t = {ev.record.t[k]:.1f} s, "
-                           + ("no target" if d is None else f"d = {d:+.2f}"))
+            label.set_text(_camera_caption(ev, k))
             out += [path, head, target, cam, label]
         return out
 

@@ -450,17 +450,22 @@ class MazeAnimation:
 
 
 def maze_animation(evaluation: WallFollowingEvaluation, frames: int | None = None,
-                   n_frames: int = 10, view: float = 6.0, dpi: int = 50,
+                   n_frames: int = 10, view: float = 6.0, dpi: int = 72,
                    fps: int = 8) -> MazeAnimation:
     """Animate a run: the whole maze with the path so far, a close-up of the body around the
     head, and the sum of the last ``n_frames`` event frames the network reads at that step.
+
+    The animation starts once the event image holds ``n_frames`` frames and at least one
+    event: at the first step the head camera has no previous frame to differ from, and over the
+    next few the sum of a handful of frames is nearly black. The text is sized for the player's default size; the layout is
+    computed once, not per frame.
 
     Args:
         evaluation: :func:`run_maze` with ``events=True`` and ``record_body=True``.
         frames: how many frames (default 20 under FAST, else 60).
         n_frames: frames condensed in the event image (10).
         view: m, half-width of the close-up.
-        dpi, fps: of the frames and the player.
+        dpi, fps: of the frames (the figure is 10 in wide: 720 px at 72 dpi) and the player.
 
     Raises:
         ValueError: a run without its physics record or its events.
@@ -476,11 +481,15 @@ def maze_animation(evaluation: WallFollowingEvaluation, frames: int | None = Non
     events = _events(evaluation)
     n = check.integer("n_frames", n_frames, lo=1, hi=100)
     frames = (20 if FAST else 60) if frames is None else check.integer("frames", frames, lo=2)
-    steps = np.unique(np.linspace(0, rec.steps - 1, frames).round().astype(int))
+    dpi = check.integer("dpi", dpi, lo=20, hi=300)
+    busy = np.flatnonzero(np.abs(events.reshape(len(events), -1)).sum(axis=1) > 0)
+    first = max(int(busy[0]), n - 1) if busy.size else 0   # the event image full
+    first = first if first < rec.steps - 1 else 0
+    steps = np.unique(np.linspace(first, rec.steps - 1, frames).round().astype(int))
     body = rec.body
     rows = np.minimum(np.searchsorted(body.t, rec.t[steps]), len(body.t) - 1)
     xy = rec.head_pose[:, :2]
-    fig, (ax_map, ax_near, ax_ev) = plt.subplots(1, 3, figsize=(14, 4.4), dpi=dpi,
+    fig, (ax_map, ax_near, ax_ev) = plt.subplots(1, 3, figsize=(10, 3.9), dpi=dpi,
                                                  gridspec_kw={"width_ratios": [1.5, 1, 1]})
     _maze_axes(ax_map, evaluation.wall_height)
     _maze_axes(ax_near, evaluation.wall_height)
@@ -490,8 +499,16 @@ def maze_animation(evaluation: WallFollowingEvaluation, frames: int | None = Non
     image = ax_ev.imshow(np.zeros((128, 128)), cmap="magma", vmin=0, vmax=n)
     _crop_line(ax_ev)
     ax_ev.set(xticks=[], yticks=[])
-    ax_map.set(xticks=[], yticks=[], title=f"walls {evaluation.wall_height:g} m")
-    ax_near.set(xticks=[], yticks=[])
+    ax_ev.set_xlabel("image column →", fontsize=9)
+    for ax, title in ((ax_map, f"the maze, walls {evaluation.wall_height:g} m"),
+                      (ax_near, f"close-up, {2 * view:g} m across")):
+        ax.set_title(title, fontsize=10)
+        ax.set_xlabel("x [m]", fontsize=9)
+        ax.set_ylabel("y [m]", fontsize=9)
+        ax.tick_params(labelsize=8)
+    near_label = ax_near.text(0.02, 0.98, "", transform=ax_near.transAxes, va="top",
+                              fontsize=9, bbox={"fc": "w", "ec": "none", "alpha": 0.8})
+    ev_title = ax_ev.set_title("", fontsize=10)
     drawn: list = []
 
     def update(j):
@@ -504,14 +521,14 @@ def maze_animation(evaluation: WallFollowingEvaluation, frames: int | None = Non
         drawn[:] = draw_snake(ax_near, body.positions[r], body.yaw[r], color="tab:gray")
         ax_near.set_xlim(xy[k, 0] - view, xy[k, 0] + view)
         ax_near.set_ylim(xy[k, 1] - view, xy[k, 1] + view)
-        ax_near.set_title(f"t = {rec.t[k]:.1f} s, d = {rec.sensors['distance'][k]:+.2f} m "
-                          f"({2 * view:g} m across)")
+        near_label.set_text(f"t = {rec.t[k]:.1f} s, d = {rec.sensors['distance'][k]:+.2f} m")
         window = np.abs(events[max(0, k + 1 - n):k + 1].astype(int)).sum(axis=0)
         image.set_data(window)
-        ax_ev.set_title(f"|events| of the last {n} frames: {int(window.sum())}")
-        return [path, head, trail, image, *drawn]
+        ev_title.set_text(f"|events|, last {n} frames: {int(window.sum())}")
+        return [path, head, trail, image, near_label, ev_title, *drawn]
 
-    fig.subplots_adjust(left=0.02, right=0.98, top=0.86, bottom=0.03, wspace=0.08)
+    update(0)
+    fig.tight_layout()
     anim = FuncAnimation(fig, update, frames=len(steps), interval=1000 / fps, blit=False)
     html = animation_html(anim, fps=fps, default_mode="once")
     plt.close(fig)

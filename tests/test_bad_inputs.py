@@ -1001,6 +1001,12 @@ ROWS: dict[str, list[tuple[str, object]]] = {
     ],
     "tasks.evaluate_tracking": [
         ("steps", lambda: tk.evaluate_tracking(tk.tracking_network(), tk.training_sine(), steps=0)),
+        ("track", lambda: tk.evaluate_tracking(tk.tracking_network(), lambda t: np.where(
+            np.asarray(t)[..., None] > 1.0, NAN, 0.0) * np.ones(2), steps=40)),
+        ("track", lambda: tk.evaluate_tracking(tk.tracking_network(), tk.training_sine(speed=9.0),
+                                               steps=40)),
+        ("track", lambda: tk.evaluate_tracking(tk.tracking_network(), lambda t: np.stack(
+            [2.9 * np.asarray(t), 0.0 * np.asarray(t)], -1), steps=4000)),
         ("seed", lambda: tk.evaluate_tracking(tk.tracking_network(), tk.training_sine(), steps=5,
                                               seed=-1)),
     ],

@@ -185,3 +185,76 @@ def test_bad_task_parameters_name_themselves():
                            mask=lambda img: np.zeros(img.shape[:2], bool))
     with pytest.raises(ValueError, match="not in view from the start"):
         run(blind, SlitheringController(), steps=1)
+
+
+# -- bad input along a track (issue 22) ---------------------------------------------------------
+def _still(t):
+    """A target that never moves: a valid track (speed 0)."""
+    return np.zeros(np.shape(t) + (2,))
+
+
+@pytest.mark.parametrize("track", [_still, "profiled"])
+def test_a_target_still_from_the_start_is_a_valid_track(track):
+    """Nothing refuses a target that stands still; the run ends as the record says and its
+    metric is finite. With the follow law that stops short of the target (FollowPace) the
+    shipped network approaches and waits without touching it."""
+    from snakelab.tasks import load_shipped
+    from snakelab.tasks.common import FollowPace
+    from snakelab.tasks.tracking import evaluate_tracking
+    from snakelab.tasks.tracks import ProfiledPath
+
+    if track == "profiled":
+        track = ProfiledPath([[0.0, 0.0], [5.0, 0.0]], [0.0], [0.0])
+    net, _ = load_shipped("tracking")
+    ev = evaluate_tracking(net, track, steps=120)
+    assert math.isfinite(ev.mean_abs_offset) and ev.record.steps >= 1
+    assert ev.finished == (ev.record.termination != "target lost")
+    assert (ev.lost_at is None) == ev.finished
+    waits = evaluate_tracking(net, track, steps=240, pace=FollowPace())
+    distance = np.asarray(waits.record.metrics["distance"])
+    assert waits.finished and math.isfinite(waits.mean_abs_offset)
+    assert distance.min() >= 0.5 and distance[0] - distance[-1] > 0.1   # came closer, stopped
+
+
+def test_the_start_faces_the_way_a_target_leaves_after_standing_still():
+    from snakelab.tasks.scenes import tracking_arena
+    from snakelab.tasks.tracks import ProfiledPath
+
+    up = ProfiledPath([[0.0, 0.0], [0.0, 5.0]], [0.0, 10.0, 11.0], [0.0, 0.0, 0.3])
+    x, y, yaw = tracking_arena(up, duration=60.0, walls=False).extras["start_pose"]
+    assert yaw == pytest.approx(math.pi / 2) and (x, y) == pytest.approx((0.0, -1.0))
+    x, y, yaw = tracking_arena(_still, duration=60.0, walls=False).extras["start_pose"]
+    assert (x, y, yaw) == (-1.0, 0.0, 0.0)
+
+
+@pytest.mark.parametrize("track, words", [
+    (lambda t: np.stack([0.3 * np.asarray(t), np.where(np.asarray(t) > 3, np.inf, 0.0)], -1),
+     ["track", "finite", "t = 3.05 s"]),
+    ("fast", ["track", "moves at 5.01 m/s", "[0, 3] m/s"]),
+    (lambda t: np.stack([2.9 * np.asarray(t), 0 * np.asarray(t)], -1),
+     ["track", "leaves the arena", "500 m"]),
+])
+def test_evaluate_tracking_refuses_a_track_naming_value_and_range(track, words):
+    """Non-finite positions, a target faster than the limit, a track that leaves the arena
+    within the run: a ValueError before any step, never a metric of a run that made no sense."""
+    from snakelab.tasks.tracking import evaluate_tracking, tracking_network
+    from snakelab.tasks.tracks import training_sine
+
+    track = training_sine(speed=5.0) if track == "fast" else track
+    with pytest.raises(ValueError) as info:
+        evaluate_tracking(tracking_network(0, plastic=False), track, steps=4000)
+    for w in words:
+        assert w in str(info.value), (w, str(info.value))
+
+
+def test_track_steps_refuses_a_duration_that_is_not_finite():
+    from snakelab.tasks.tracking import track_steps
+
+    class Endless:
+        duration = math.inf
+
+        def __call__(self, t):
+            return _still(t)
+
+    with pytest.raises(ValueError, match=r"track\.duration must be finite"):
+        track_steps(Endless())

@@ -285,6 +285,32 @@ def test_compare_controllers_table(trained):
         assert row["collisions"] == ev.collisions and row["kept"] == ev.kept
     with pytest.raises(ValueError, match="avoidance_network"):
         wa.compare_controllers(None, None)
+    # the controllers' colours are none of the selector's (green: tracking, orange: avoidance)
+    from matplotlib.colors import to_hex
+
+    paths = demo.figure.axes[0]
+    selector = {to_hex(c) for c in wa.SELECTION_COLORS.values()}
+    drawn = {to_hex(line.get_color()) for line in paths.get_lines()
+             if line.get_label() in demo.table}
+    assert len(drawn) == 3 and not drawn & selector
+    # the printed table: one row per controller, with the criterion's three conditions
+    rows = wa.comparison_table(demo.table).splitlines()
+    assert rows[0].startswith("controller") and "≤ 0.148 rad, no contact, kept" in rows[0]
+    for line, (name, row) in zip(rows[1:], demo.table.items()):
+        met = row["kept"] and row["collisions"] == 0 and row["mean_heading_error"] <= 0.148
+        assert line.startswith(name) and line.endswith("yes" if met else "no")
+        assert f"{row['mean_heading_error']:.3f}" in line
+
+
+def test_the_training_figure_names_the_sensors_as_the_table_does(tracker):
+    from snakelab.sim2d import ProximitySensorParams
+
+    demo = wa.training_demo(steps=30, seed=0, tracking_network=tracker)
+    names = ProximitySensorParams().names
+    labels = [t.get_text() for ax in demo.figure.axes if ax.get_legend()
+              for t in ax.get_legend().get_texts() if "output" in t.get_text()]
+    assert labels and all(label.split(" → ")[0] in names for label in labels)
+    assert all(name in demo.weight_table for name in names)
 
 
 def test_selection_demo_margin_hands_steps_to_avoidance():

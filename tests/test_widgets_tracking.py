@@ -106,8 +106,46 @@ def test_evaluate_tracks_and_tracks_figure(shipped):
     evs = wt.evaluate_tracks(shipped, steps=25)
     assert list(evs) == ["double sine", "zigzag", "ladder"]
     assert all(ev.record.steps == 25 and ev.finished for ev in evs.values())
-    fig = wt.tracks_figure(evs)
+    fig = wt.tracks_figure(evs, label="trained")
     assert len(fig.axes) == 3 and "double sine" in fig.axes[0].get_title()
+    for ax in fig.axes:              # the legend names the track, the green dot and the head
+        labels = [t.get_text() for t in ax.get_legend().get_texts()]
+        assert labels == ["target's track", "target at t = 0", "head path (trained)"]
+
+
+def test_training_figure_has_integer_block_ticks_one_map_per_output_and_an_axis_from_0():
+    demo = wt.training_demo(steps=12, seed=0, progress=False)
+    ax = demo.figure.axes
+    assert ax[1].get_xlim()[0] == 0.0 and ax[1].get_xlim()[1] >= 12      # not 142.5–157.5
+    maps = [a for a in ax if a.images]
+    assert [a.get_title() for a in maps] == ["Δw → left output", "Δw → right output"]
+    for a in maps:
+        assert a.get_xlim() == (-0.5, 15.5)                                # 16 columns each
+        assert all(float(t).is_integer() for t in a.get_xticks())
+        assert all(float(t).is_integer() for t in a.get_yticks())
+    assert maps[0].images[0].get_clim() == maps[1].images[0].get_clim()   # one scale (pA)
+
+
+def test_thesis_table_sets_the_thesis_beside_the_shipped_training(shipped):
+    meta = load_shipped("tracking")[1]
+    run = wt.evaluate_tracks(shipped, {"training sine": training_sine()}, steps=20)
+    table = wt.thesis_table(meta, run["training sine"])
+    assert "0.188" in table and "20,000" in table and "25,000" in table
+    assert f"step {meta['learned_at_step']:,}" in table
+    assert f"{run['training sine'].mean_abs_offset:.3f} over 20 steps" in table
+
+
+def test_comparison_summary_is_computed_from_the_table():
+    table = {"trained": {"finished": True, "lost_at": None, "mean_abs_offset": 0.133},
+             "Braitenberg": {"finished": True, "lost_at": None, "mean_abs_offset": 0.286},
+             "untrained": {"finished": False, "lost_at": 141, "mean_abs_offset": 0.381}}
+    lines = wt.comparison_summary(table).splitlines()
+    assert lines == ["The Braitenberg network keeps the target to the end too, with a mean |d| "
+                     "2.2 times the trained network's (0.286 against 0.133).",
+                     "The untrained network loses the target at step 141, with a mean |d| "
+                     "2.9 times the trained network's (0.381 against 0.133)."]
+    with pytest.raises(ValueError, match="reference"):
+        wt.comparison_summary(table, reference="nobody")
 
 
 def test_camera_frames_render_what_the_snake_saw(shipped):
@@ -124,6 +162,28 @@ def test_tracking_animation_frames(shipped):
     np.testing.assert_array_equal(anim.frame_steps, [0, 4, 7, 11])
     assert set(anim.images) == {"a", "b"} and anim.images["a"].shape == (4, 64, 64, 3)
     assert "<script" in anim.html and len(anim.html) < 2_000_000
+
+
+def test_tracking_animation_reads_at_its_default_size(shipped):
+    """Text of at least 8 pt at 72 dpi (the old 50 dpi frames had titles ~6 px high), top views
+    with axis labels, camera captions below the images (not over the row above)."""
+    evs = wt.evaluate_tracks(shipped, {"a": training_sine(), "b": training_sine(side=-1)},
+                             steps=8)
+    fig = wt.tracking_animation(evs, frames=2).animation._fig
+    assert fig.dpi == 72
+    top, cam = fig.axes[0::2], fig.axes[1::2]
+    for ax in top:
+        assert (ax.get_xlabel(), ax.get_ylabel()) == ("x [m]", "y [m]")
+        assert ax.title.get_fontsize() >= 10
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    canvas = FigureCanvasAgg(fig)                  # the closed figure's canvas, drawn again
+    canvas.draw()
+    renderer = canvas.get_renderer()
+    for upper, lower in zip(cam[:-1], cam[1:]):
+        assert lower.title.get_window_extent(renderer).y1 < upper.get_window_extent(renderer).y0
+    for ax in cam:
+        assert ax.get_xlabel().startswith("t = ") and ax.xaxis.label.get_fontsize() >= 8
     with pytest.raises(ValueError):
         wt.tracking_animation({})
 

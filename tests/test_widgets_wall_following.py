@@ -106,6 +106,15 @@ def test_maze_figure_and_animation(run):
     np.testing.assert_allclose(turns, 5.0 + 10.0 * np.arange(16))  # from mid-segment 0
     anim = ww.maze_animation(run, frames=4)
     assert len(anim.frame_steps) == 4 and anim.frame_steps[-1] == run.steps - 1
+    # the first frame is not a black "0 events" panel: it starts once the image holds its
+    # ten frames, with events in them
+    events = np.abs(np.asarray(run.record.sensors["events"]).astype(int))
+    first = anim.frame_steps[0]
+    assert first >= 9 and events[first - 9:first + 1].sum() > 0
+    fig = anim.animation._fig
+    assert fig.dpi == 72
+    for ax in fig.axes[:2]:
+        assert (ax.get_xlabel(), ax.get_ylabel()) == ("x [m]", "y [m]")
     assert anim.html.count("data:image/png;base64") == 4
     assert "font-awesome" not in anim.html                          # the offline player
     bare = ww.run_maze(wall_following_baselines()["untrained"], 2.0, steps=5, events=False,

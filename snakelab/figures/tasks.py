@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["plot_avoidance_paths", "plot_heading_histogram", "plot_paths", "plot_scene",
+__all__ = ["CONTROLLER_COLORS", "plot_avoidance_paths", "plot_heading_histogram", "plot_paths", "plot_scene",
            "plot_weight_history", "plot_weight_map"]
 
 
@@ -108,7 +108,14 @@ def plot_scene(ax, world, target_path: bool = True):
     return ax
 
 
-def plot_avoidance_paths(ax, world, evaluations: dict, title: str | None = None):
+#: The colours of the controllers in :func:`plot_avoidance_paths`: none of them green or orange,
+#: the colours the notebooks give the selector's choice (tracking, avoidance steers), nor the
+#: red of the target's path.
+CONTROLLER_COLORS = ("tab:blue", "tab:purple", "tab:brown", "tab:gray")
+
+
+def plot_avoidance_paths(ax, world, evaluations: dict, title: str | None = None,
+                         colors=CONTROLLER_COLORS):
     """Head paths through an obstacle scene (Fig. 6.17): dots where the avoidance command
     steered, ★ at each collision (the module's position), × where the target was lost.
 
@@ -117,11 +124,14 @@ def plot_avoidance_paths(ax, world, evaluations: dict, title: str | None = None)
         world: the scene (:func:`plot_scene`).
         evaluations: label -> :class:`~snakelab.tasks.avoidance.AvoidanceEvaluation`.
         title: axes title (default names the markers).
+        colors: one colour per controller, in order (repeated if there are more).
     """
     plot_scene(ax, world)
-    for (label, ev), style in zip(evaluations.items(), ["-", "--", ":"]):
+    colors = list(colors)
+    for k, ((label, ev), style) in enumerate(zip(evaluations.items(), ["-", "--", ":"])):
         xy = ev.record.head_pose[:, :2]
-        line, = ax.plot(xy[:, 0], xy[:, 1], style, lw=1.2, label=label)
+        line, = ax.plot(xy[:, 0], xy[:, 1], style, lw=1.2, label=label,
+                        color=colors[k % len(colors)])
         sel = ev.record.selected == "avoidance"
         ax.plot(xy[sel, 0], xy[sel, 1], ".", ms=3, color=line.get_color())
         hits = ev.record.metrics["collision_events"]

@@ -73,7 +73,10 @@ def tracking_arena(path=None, duration: float = 120.0, margin: float = 8.0,
         add_boundary(w, pts, check.real("margin", margin, 1.0, 1e3, unit="m"),
                      _wall_height(wall_height))
     d = pts[min(5, len(pts) - 1)] - pts[0]
-    yaw = math.atan2(d[1], d[0]) if np.hypot(*d) > 0 else 0.0
+    if np.hypot(*d) == 0:                  # a target that stands still at first: face the way
+        moved = np.flatnonzero(np.hypot(*(pts - pts[0]).T) > 0)     # it leaves (+x: never)
+        d = pts[moved[0]] - pts[0] if moved.size else np.array([1.0, 0.0])
+    yaw = math.atan2(d[1], d[0])
     w.extras["start_pose"] = (pts[0, 0] - math.cos(yaw), pts[0, 1] - math.sin(yaw), yaw)
     w.extras["path_points"] = pts
     return w

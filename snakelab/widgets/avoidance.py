@@ -56,7 +56,8 @@ from snakelab.widgets.tracking import ArchitectureFigure, resolve
 __all__ = ["ARCHITECTURE", "ASSEMBLY", "AVOIDANCE_PATH", "REWARD_PATH", "SELECTION_COLORS",
            "THESIS_MEAN_HEADING_ERROR", "TRACKING_PATH", "AblationDemo", "AvoidanceAnimation",
            "CollisionRewardOnly", "CompareDemo", "RewardDemo", "SelectionDemo", "TrainingDemo",
-           "TwoRoomsFigure", "avoidance_animation", "compare_controllers", "draw_architecture",
+           "TwoRoomsFigure", "avoidance_animation", "comparison_table", "compare_controllers",
+           "draw_architecture",
            "END_COLORS", "SELECTION_CASES", "SelectionCases", "resolve", "reward_ablation_demo",
            "reward_demo", "run_two_rooms", "selection_cases", "selection_demo", "shortened",
            "shortened_note", "training_demo", "two_rooms_figure", "weight_change_table"]
@@ -400,8 +401,9 @@ class TrainingDemo:
     weight_table: str = ""
 
 
-_SYNAPSES = [(i, 0, f"right sensor {i} → left output") for i in RIGHT_SENSORS] + \
-            [(i, 1, f"left sensor {i} → right output") for i in LEFT_SENSORS]
+_NAMES = ProximitySensorParams().names                       # as the table below names them
+_SYNAPSES = [(i, 0, f"{_NAMES[i]} → left output") for i in RIGHT_SENSORS] + \
+            [(i, 1, f"{_NAMES[i]} → right output") for i in LEFT_SENSORS]
 #: The colour of each episode ending in the training figures; "cut by the budget": the
 #: training's step budget ran out inside the episode (no ending, no reward).
 END_COLORS = {"collision": "tab:red", "target lost": "tab:purple", "step limit": "tab:green",
@@ -896,6 +898,30 @@ def compare_controllers(tracking_network=None, avoidance_network=None, *,
         plot_heading_histogram(fig.add_subplot(grid[1, k]), ev, name,
                                reference=THESIS_MEAN_HEADING_ERROR)
     return CompareDemo(fig, evals, table)
+
+
+def comparison_table(table: dict, reference: float = THESIS_MEAN_HEADING_ERROR) -> str:
+    """:func:`compare_controllers`' table as printed rows: per controller the mean heading
+    error, the contacts, the target kept or where it was lost, the share of steps the avoidance
+    command steered, and whether the run meets R11's three conditions (heading error ≤
+    ``reference`` rad, no contact, the target kept): R11's criterion only on the whole path.
+
+    Args:
+        table: ``CompareDemo.table``.
+        reference: rad, the criterion's heading error (the thesis's mean).
+    """
+    head = ["controller", "heading error [rad]", "contacts", "target", "avoidance steers",
+            f"this run: ≤ {reference:g} rad, no contact, kept"]
+    rows = [head]
+    for name, r in table.items():
+        met = (r["kept"] and r["collisions"] == 0 and r["mean_heading_error"] <= reference)
+        rows.append([name, f"{r['mean_heading_error']:.3f}", f"{r['collisions']}",
+                     "kept" if r["kept"] else f"lost at step {r['lost_at']}",
+                     f"{100 * r['avoidance_share']:.0f} %", "yes" if met else "no"])
+    widths = [max(len(row[k]) for row in rows) for k in range(len(head))]
+    return "\n".join("  ".join(c.ljust(w) if k == 0 else c.rjust(w)
+                               for k, (c, w) in enumerate(zip(row, widths))).rstrip()
+                     for row in rows)
 
 
 @dataclass

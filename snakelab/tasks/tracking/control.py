@@ -300,6 +300,8 @@ def track_steps(track, control_period: float = 0.05, default: float = 120.0) -> 
     """Control steps to run along ``track``: its ``duration`` (a polyline's) plus 5 s, else
     ``default`` s (120 s = 2,400 steps: the sines never end)."""
     duration = getattr(track, "duration", None)
+    if duration is not None:
+        duration = check.real("track.duration", duration, 0.0, 1e6, unit="s")
     duration = default if duration is None else float(duration) + 5.0
     return int(round(duration / control_period))
 

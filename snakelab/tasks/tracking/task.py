@@ -60,10 +60,11 @@ ARENA_RADIUS = 500.0
 def check_track(track, duration: float, dt: float = 0.05) -> None:
     """Check that ``track`` stays a track over ``duration`` s: finite positions within
     :data:`ARENA_RADIUS` of its start, and no faster than :data:`MAX_TARGET_SPEED` between
-    samples ``dt`` apart (a jump is not a target the snake can follow).
+    samples ``dt`` apart (a jump is not a target the snake can follow). A target that stands
+    still, from the start or for good, is a track (speed 0).
 
     Raises:
-        ValueError: naming the time and what went wrong.
+        ValueError: naming ``track``, the time, the value found and the valid range.
     """
     t = np.arange(0.0, duration + dt / 2, dt)
     try:
@@ -75,16 +76,21 @@ def check_track(track, duration: float, dt: float = 0.05) -> None:
                          f"got {xy.shape}")
     bad = ~np.all(np.isfinite(xy), axis=1)
     if np.any(bad):
-        raise ValueError(f"the track is not finite at t = {t[np.argmax(bad)]:g} s")
+        k = int(np.argmax(bad))
+        raise ValueError(f"track must give finite positions over the run's {duration:g} s: it "
+                         f"is not finite at t = {t[k]:g} s (got {xy[k].tolist()})")
     speed = np.hypot(*np.diff(xy, axis=0).T) / dt
     if speed.size and speed.max() > MAX_TARGET_SPEED:
         k = int(np.argmax(speed))
-        raise ValueError(f"the target moves at {speed[k]:.3g} m/s at t = {t[k]:g} s, faster than "
-                         f"{MAX_TARGET_SPEED:g} m/s: the snake cannot follow it")
-    far = np.hypot(*(xy - xy[0]).T) > ARENA_RADIUS
-    if np.any(far):
-        raise ValueError(f"the track leaves the arena: {ARENA_RADIUS:g} m from its start at "
-                         f"t = {t[np.argmax(far)]:g} s")
+        raise ValueError(f"track: the target moves at {speed[k]:.3g} m/s at t = {t[k]:g} s, "
+                         f"faster than the valid [0, {MAX_TARGET_SPEED:g}] m/s "
+                         f"(MAX_TARGET_SPEED): the snake cannot follow it")
+    far = np.hypot(*(xy - xy[0]).T)
+    if np.any(far > ARENA_RADIUS):
+        k = int(np.argmax(far > ARENA_RADIUS))
+        raise ValueError(f"track leaves the arena: the target is {far[k]:.4g} m from its start "
+                         f"at t = {t[k]:g} s, beyond the valid {ARENA_RADIUS:g} m "
+                         f"(ARENA_RADIUS); run fewer steps or a track that stays closer")
 
 
 @dataclass(frozen=True)

@@ -327,3 +327,43 @@ def test_animation_html_needs_no_network():
     assert PLAYER_GLYPHS["fa-play"] in html and 'title="Play"' in html
     with pytest.raises(TypeError, match="animation"):
         animation_html("not an animation")
+
+
+def test_animation_html_draws_each_frame_once_and_the_same_frames():
+    """The idle redraw after each frame and savefig's dry run for tight_layout's placeholder
+    engine are skipped: fewer draws, the same PNGs as to_jshtml, the figure as it was."""
+    import re
+
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.animation import FuncAnimation
+
+    from snakelab.sim2d import animation_html
+
+    def make():
+        fig, ax = plt.subplots()
+        line, = ax.plot([0, 1])
+        title = ax.set_title("")
+
+        def update(i):
+            line.set_ydata([0, i])
+            title.set_text(f"frame {i}")
+            return line, title
+
+        fig.tight_layout()
+        draws = []
+        fig.canvas.mpl_connect("draw_event", lambda event: draws.append(1))
+        return fig, FuncAnimation(fig, update, frames=3), draws
+
+    fig, anim, draws = make()
+    engine, idle = fig.get_layout_engine(), fig.canvas.draw_idle
+    html = animation_html(anim, default_mode="once")
+    assert fig.get_layout_engine() is engine and fig.canvas.draw_idle == idle
+    fig_plain, anim_plain, draws_plain = make()
+    plain = anim_plain.to_jshtml(default_mode="once")
+    plt.close(fig)
+    plt.close(fig_plain)
+    png = re.compile(r'data:image/png;base64,([^"]+)"')
+    assert png.findall(html) == png.findall(plain) and len(png.findall(html)) == 3
+    assert 0 < len(draws) < len(draws_plain)

@@ -149,16 +149,31 @@ def animation_html(animation, **kwargs) -> str:
     to_html = getattr(animation, "to_jshtml", None)
     if not callable(to_html):
         raise TypeError(f"animation must be a matplotlib animation, got {type(animation).__name__}")
-    # Saving draws each frame into its PNG; matplotlib's animation also asks the canvas for an
-    # idle draw after every frame, which on a non-interactive canvas is a second full draw that
-    # nothing shows. Skip it while saving (the frames are the same, a third cheaper).
-    canvas = getattr(getattr(animation, "_fig", None), "canvas", None)
+    # Saving draws each frame into its PNG. Two more draws per frame show nothing: the idle
+    # draw matplotlib's animation asks for after each frame (a full draw on a non-interactive
+    # canvas), and the dry-run draw savefig makes before printing whenever the figure holds a
+    # layout engine, even the placeholder one that ``fig.tight_layout()`` leaves behind (a
+    # layout already made, nothing to redo). Both are skipped while saving; the frames are
+    # the same.
+    import matplotlib as mpl
+    from matplotlib.layout_engine import PlaceHolderLayoutEngine
+
+    fig = getattr(animation, "_fig", None)
+    canvas = getattr(fig, "canvas", None)
     idle = canvas.__dict__.get("draw_idle") if canvas is not None else None
+    engine = fig.get_layout_engine() if fig is not None else None
+    drop_engine = (isinstance(engine, PlaceHolderLayoutEngine)
+                   and not mpl.rcParams["figure.autolayout"]
+                   and not mpl.rcParams["figure.constrained_layout.use"])
     if canvas is not None:
         canvas.draw_idle = lambda *args, **kw: None
+    if drop_engine:
+        fig.set_layout_engine(None)
     try:
         html = to_html(**kwargs)
     finally:
+        if drop_engine:
+            fig.set_layout_engine(engine)
         if canvas is not None:
             if idle is None:
                 del canvas.draw_idle

@@ -401,8 +401,8 @@ def weights_demo(weights, training: TrackingTraining | None = None, grid=(4, 16)
 
 #: The thesis's trained network on its training track: mean |d| ≈ 0.188 (§6.3.5, Fig. 6.10).
 THESIS_MEAN_ABS_D = 0.188
-#: Steps the thesis trained for, and the step shortly before which its episodes began to run to
-#: the step limit, the target kept through its turns (§6.3.5, Fig. 6.8).
+#: Steps the thesis trained for, and the step shortly before which its network first followed
+#: the target through the first turn, its episodes growing from then on (§6.3.5, Fig. 6.8).
 THESIS_TRAINING_STEPS = 25_000
 THESIS_LEARNED_BY = 20_000
 
@@ -424,7 +424,8 @@ def thesis_table(meta: dict, training_run: TrackingEvaluation) -> str:
         run += f", target lost at step {training_run.lost_at}"
     rows = [("", "thesis (§6.3.5)", "snakelab (data/tracking_network.npz)"),
             ("training steps", f"{THESIS_TRAINING_STEPS:,}", f"{meta.get('steps', 0):,}"),
-            ("learned by", f"shortly before step {THESIS_LEARNED_BY:,} (Fig. 6.8)", ours_learned),
+            ("learned by", f"shortly before step {THESIS_LEARNED_BY:,} (first turn, Fig. 6.8)",
+             ours_learned),
             ("mean |d|, training sine", f"≈ {THESIS_MEAN_ABS_D} (Fig. 6.10)", run)]
     w0, w1 = (max(len(r[k]) for r in rows) for k in (0, 1))
     return "\n".join(f"{a:{w0}s}  {b:{w1}s}  {c}" for a, b, c in rows)

@@ -783,7 +783,7 @@ class AvoidanceAnimation:
 
 def avoidance_animation(evaluation: AvoidanceEvaluation, frames: int | None = None,
                         sensor_range: float = 1.0, scene: Callable | None = None,
-                        dpi: int = 50, fps: int = 8) -> AvoidanceAnimation:
+                        dpi: int = 72, fps: int = 8) -> AvoidanceAnimation:
     """Animate a run: the body, the five proximity rays (their recorded readings), the path so
     far coloured by the selector's choice, and the target.
 
@@ -792,7 +792,7 @@ def avoidance_animation(evaluation: AvoidanceEvaluation, frames: int | None = No
         frames: how many frames (default 20 under FAST, else 60).
         sensor_range: m, the range the run used.
         scene: the scene function of the run (default the two rooms).
-        dpi: of the frames.
+        dpi: of the frames (the figure is 10 in wide: 720 px at 72 dpi, text of 10–11 pt).
         fps: frames per second of the player.
 
     Raises:
@@ -821,13 +821,20 @@ def avoidance_animation(evaluation: AvoidanceEvaluation, frames: int | None = No
     ax.set_ylim(min(xy[:, 1].min(), world.extras["path_points"][:, 1].min()) - pad,
                 max(xy[:, 1].max(), world.extras["path_points"][:, 1].max()) + pad)
     ax.set_aspect("equal", adjustable="box")
+    ax.set_xlabel("x [m]", fontsize=10)
+    ax.set_ylabel("y [m]", fontsize=10)
+    ax.tick_params(labelsize=9)
     path = LineCollection([], linewidths=2.0)
     ax.add_collection(path)
     ray_lines = LineCollection([], colors="tab:cyan", linewidths=1.0)
     ax.add_collection(ray_lines)
     drawn: list = []
     target, = ax.plot([], [], "o", color="crimson", mec="k", ms=8)
-    label = ax.set_title("")
+    label = ax.set_title("", fontsize=11)
+    for name, color in SELECTION_COLORS.items():
+        ax.plot([], [], color=color, lw=2.0, label=f"{name} steers")
+    ax.plot([], [], color="tab:cyan", lw=1.0, label="proximity rays")
+    ax.legend(fontsize=9, loc="lower center", ncol=2)     # below the corridor: no room there
 
     def update(j):
         k, r = steps[j], rows[j]

@@ -13,8 +13,8 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["CONTROLLER_COLORS", "plot_avoidance_paths", "plot_heading_histogram", "plot_paths", "plot_scene",
-           "plot_weight_history", "plot_weight_map"]
+__all__ = ["CONTROLLER_COLORS", "plot_avoidance_paths", "plot_heading_histogram", "plot_paths",
+           "plot_scene", "plot_weight_history", "plot_weight_map"]
 
 
 def plot_paths(ax, track, paths: dict, duration: float, title: str = ""):

@@ -457,8 +457,8 @@ def maze_animation(evaluation: WallFollowingEvaluation, frames: int | None = Non
 
     The animation starts once the event image holds ``n_frames`` frames and at least one
     event: at the first step the head camera has no previous frame to differ from, and over the
-    next few the sum of a handful of frames is nearly black. The text is sized for the player's default size; the layout is
-    computed once, not per frame.
+    next few the sum of a handful of frames is nearly black. The text is sized for the player's
+    default size; the layout is computed once, not per frame.
 
     Args:
         evaluation: :func:`run_maze` with ``events=True`` and ``record_body=True``.

@@ -84,7 +84,10 @@ def pytest_collection_modifyitems(config, items):
     # the tests that read what site_input tests leave (the website's build) go last: under
     # pytest-xdist every other test has then been handed to a worker before them, so waiting for
     # the other worker's site inputs (site_inputs_done) cannot wait for a test queued behind
+    # (pyproject's --no-loadscope-reorder keeps this order: xdist would put the bigger groups
+    # first); the longest tests (marked run_first, from a --durations profile) lead
     items.sort(key=lambda it: (bool(it.get_closest_marker("reads_site_inputs")),
+                               not it.get_closest_marker("run_first"),
                                getattr(getattr(it, "module", None), "__name__", "") not in heavy,
                                order[id(it)]))
 

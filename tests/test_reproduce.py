@@ -188,6 +188,7 @@ def test_every_experiment_gives_a_short_summary(quick_result, key):
 
 @pytest.mark.slow
 @pytest.mark.site_input
+@pytest.mark.run_first                  # R12's quick run: the longest test (30 laps)
 @pytest.mark.xdist_group("quick-R12")
 def test_r12_quick_reports_every_height_its_variants_and_why_it_fails(quick_result):
     """R12 (which does not pass yet) runs in quick mode and reports what the criterion needs:

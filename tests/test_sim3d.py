@@ -343,3 +343,63 @@ def test_frames_from_both_cameras():
     sim.close()
 
 
+
+
+# -- the head camera's view of the floor (issue 24) -----------------------------------------
+# A head-camera frame of the straight snake at rest on the plain floor, measured three ways:
+# - the horizon: the first non-sky row of every column; a level, unpitched camera 3 cm above an
+#   infinite plane puts it on the middle row in every column;
+# - shadow streaks: floor pixels darker than 0.8 × the floor's 5th percentile (the darker
+#   checker square). Nothing on the floor in front of the resting robot is darker than that
+#   square: the clean frame has none at 64×64, 320×240 and 640×480; the shadow-map streaks of
+#   a shadow-casting sun put 1.5–3.0 % of the floor at 0.37 × that square (measured with
+#   EGL), so the bound of 0.1 % lies 15× below the smallest broken value;
+# - high-frequency stripes: the mean |I − median₅ₓ₅(I)| of the grey floor at 320×240: 0.18
+#   grey levels clean (the checker edges and the horizon), 1.35 with the streaks; the bound
+#   0.5 is their geometric mean, a factor 2.7–2.8 from either. (At 64×64 the checker edges alone
+#   give 0.9, too close to the streaks' 1.1 for this measure; the darkness measure holds there.)
+HORIZON_SKY_BLUE = 20.0          # grey levels: sky has b − r ≈ 90, the grey floor ≈ 5
+DARK_FLOOR_FRACTION_MAX = 1e-3
+FLOOR_RIPPLE_MAX = 0.5           # grey levels, at 320×240
+
+
+def _floor_view_statistics(img: np.ndarray) -> tuple[np.ndarray, float, float]:
+    """Horizon row per column, fraction of too-dark floor pixels, mean high-frequency ripple."""
+    from scipy.ndimage import median_filter
+
+    f = img.astype(float)
+    sky = f[..., 2] - f[..., 0] > HORIZON_SKY_BLUE
+    horizon = np.argmin(sky, axis=0)                   # first non-sky row of each column
+    h = img.shape[0]
+    floor = f.mean(axis=2)[h // 2 + max(1, h // 32):]  # a margin below the horizon
+    dark = float(np.mean(floor < 0.8 * np.percentile(floor, 5)))
+    ripple = float(np.abs(floor - median_filter(floor, size=5, mode="nearest")).mean())
+    return horizon, dark, ripple
+
+
+def test_no_light_casts_a_shadow():
+    # the cause of the streaks (docs/conventions.md#head-camera-3d), checked without a renderer
+    model = build_model()
+    assert model.nlight >= 1 and not model.light_castshadow.any()
+
+
+@pytest.mark.skipif(not rendering_available(), reason="no off-screen OpenGL backend works here")
+@pytest.mark.parametrize("width, height", [(64, 64), (320, 240)])
+def test_head_camera_at_rest_sees_a_level_clean_floor(width, height):
+    sim = Snake3D()
+    img = sim.render("head", width=width, height=height)
+    horizon, dark, ripple = _floor_view_statistics(img)
+    print(f"{width}×{height}: horizon rows {horizon.min()}–{horizon.max()}, dark {dark:.4f}, "
+          f"ripple {ripple:.3f}")
+    assert np.all(np.abs(horizon - height // 2) <= 1)          # level and not pitched
+    assert dark <= DARK_FLOOR_FRACTION_MAX
+    if width == 320:
+        assert ripple <= FLOOR_RIPPLE_MAX
+    # the same measures see the streaks when the sun's shadow map is switched back on
+    sim.model.light_castshadow[:] = 1
+    _, dark_on, ripple_on = _floor_view_statistics(sim.render("head", width=width, height=height))
+    sim.close()
+    print(f"  with the shadow map: dark {dark_on:.4f}, ripple {ripple_on:.3f}")
+    assert dark_on > 10 * DARK_FLOOR_FRACTION_MAX
+    if width == 320:
+        assert ripple_on > FLOOR_RIPPLE_MAX

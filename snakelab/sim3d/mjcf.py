@@ -29,6 +29,11 @@ the set-point u by :class:`snakelab.sim3d.Snake3D`. Sensors (``sensordata``, in 
 tip, 90° field of view, like the thesis's vision sensor) and ``tracking`` (follows the centre
 of mass from behind and above, fixed orientation).
 
+Lighting: a headlight and an overhead directional "sun" that casts no shadow. The head camera
+sits 3 cm above the floor and sees most of it at grazing angles, where MuJoCo's shadow map of a
+directional light (a fixed square of ±``shadowclip``·extent about the light) shadows the floor
+by itself in stripes; the sun straight overhead would only put a shadow under the body.
+
 Units: SI, rad (the XML uses ``<compiler angle="radian"/>``).
 """
 
@@ -103,8 +108,11 @@ def build_mjcf(params: ModularSnakeParams | None = None, *, name: str = "modular
                   rgb1="0.55 0.7 0.9", rgb2="0.95 0.95 1.0", width="64", height="64")
 
     world = ET.SubElement(root, "worldbody")
+    # no shadow map: MuJoCo's directional-light shadows streak the floor that the low head
+    # camera sees at grazing angles (docs/conventions.md#head-camera-3d); overhead, the sun's
+    # shadow would lie under the body anyway
     ET.SubElement(world, "light", name="sun", pos="0 0 4", dir="0 0 -1", directional="true",
-                  diffuse="0.6 0.6 0.6")
+                  castshadow="false", diffuse="0.6 0.6 0.6")
     ET.SubElement(world, "geom", name="ground", type="plane", size="0 0 0.05", material="grid",
                   friction=_fmt(p.friction, 0.005, 0.0001), condim="3",
                   contype=str(_GROUND_CONTYPE), conaffinity=str(_GROUND_CONAFF))

@@ -70,6 +70,15 @@ def task_probe():
 SLOW_BY_NATURE = ("notebook", "browser")
 
 
+def _profiled_slow() -> set[str]:
+    """The node ids of ``tests/slow_profile.txt`` (tests measured at ≥ 0.3 s)."""
+    path = ROOT / "tests" / "slow_profile.txt"
+    if not path.is_file():
+        return set()
+    lines = path.read_text(encoding="utf-8").splitlines()
+    return {line.strip() for line in lines if line.strip() and not line.startswith("#")}
+
+
 def pytest_collection_modifyitems(config, items):
     """Mark every notebook and browser test ``slow`` as well (the developer's loop,
     ``pytest -m "not slow"``, leaves out whatever starts a kernel or a browser), and run the
@@ -80,6 +89,12 @@ def pytest_collection_modifyitems(config, items):
             item.add_marker(pytest.mark.slow)
     heavy = {item.module.__name__ for item in items
              if item.get_closest_marker("slow") and getattr(item, "module", None)}
+    # the tests a profile measured at ≥ 0.3 s are slow too (the developer's loop leaves them
+    # out); they do not change the order above
+    profiled = _profiled_slow()
+    for item in items:
+        if item.nodeid in profiled:
+            item.add_marker(pytest.mark.slow)
     order = {id(item): k for k, item in enumerate(items)}
     # the tests that read what site_input tests leave (the website's build) go last: under
     # pytest-xdist every other test has then been handed to a worker before them, so waiting for

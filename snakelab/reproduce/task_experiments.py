@@ -531,19 +531,19 @@ def _r12_variant_row(variant: str, seed: int, height: float) -> dict:
 def _r12_parts(ctx: Context) -> list:
     """R12's independent pieces: one lap per network and wall height (a full run: per seed the
     training and its laps), and the baselines' laps."""
-    from snakelab.tasks.wall_following import wall_following_baselines
+    from snakelab.data import shipped_files
+    from snakelab.tasks.wall_following import SHIPPED_PLAIN, wall_following_baselines
 
     if ctx.quick:
-        from snakelab.data import shipped_files
-        from snakelab.tasks.wall_following import SHIPPED_PLAIN
-
         if _missing("wall-following"):
             return []
         out = [(_r12_row, ("shipped", seed, h)) for seed in ctx.seeds(1) for h in WALL_HEIGHTS]
-        variants = (["plain"] if SHIPPED_PLAIN in shipped_files() else []) + ["other maze"]
-        out += [(_r12_variant_row, (v, ctx.seeds(1)[0], h)) for v in variants for h in WALL_HEIGHTS]
+        out += [(_r12_variant_row, ("other maze", ctx.seeds(1)[0], h)) for h in WALL_HEIGHTS]
     else:
         out = [(_r12_trained_run, (seed,)) for seed in ctx.seeds(5)]
+    if SHIPPED_PLAIN in shipped_files():          # the same network in both runs
+        first = ctx.seeds(1 if ctx.quick else 5)[0]
+        out += [(_r12_variant_row, ("plain", first, h)) for h in WALL_HEIGHTS]
     return out + [(_r12_row, (name, ctx.seed, h)) for name in wall_following_baselines(ctx.seed)
                   for h in WALL_HEIGHTS]
 
@@ -701,9 +701,9 @@ WALL_INPUT_GRID = (5, 8)
                       f"trained for {WALL_TRAINING_STEPS:,} steps, in ≥ 4 of 5; with --seeds N: "
                       f"in ≥ ⌈0.8 N⌉ of N)")
 def r12_wall_following(ctx: Context) -> Outcome:
-    from snakelab.data import shipped_file, shipped_files as _shipped_files
+    from snakelab.data import shipped_files as _shipped_files
     from snakelab.tasks.wall_following import (SHIPPED_PLAIN, WallFollowingParams,
-                                               wall_following_baselines, wall_following_variant)
+                                               wall_following_baselines)
 
     training, meta = None, None
     if ctx.quick:
@@ -731,13 +731,7 @@ def r12_wall_following(ctx: Context) -> Outcome:
     # (quick: each lap is a part, run ahead across the workers)
     variants = {}
     if SHIPPED_PLAIN in _shipped_files():
-        if ctx.quick:
-            rows = {h: ctx.part(_r12_variant_row, "plain", seeds[0], h) for h in WALL_HEIGHTS}
-        else:
-            params, encoder = wall_following_variant("plain")
-            plain_net, _ = registry.load_network("wall-following", shipped_file(SHIPPED_PLAIN),
-                                                 seed=seeds[0])
-            rows = wall_rows(plain_net, seeds[0], params=params, encoder=encoder)
+        rows = {h: ctx.part(_r12_variant_row, "plain", seeds[0], h) for h in WALL_HEIGHTS}
         variants["plain walls, fixed scale (snakelab 0.2's shipped network, trained there)"] = (
             rows, True)
     rows = ({h: ctx.part(_r12_variant_row, "other maze", seeds[0], h) for h in WALL_HEIGHTS}

@@ -300,6 +300,32 @@ def test_fused_advance_and_read_is_bit_identical_to_advance_then_read(method):
         a._advance_and_read(a.t - 1.0, 0.005)
 
 
+@pytest.mark.parametrize("method", ["rk4", "euler"])
+def test_compiled_run_records_what_the_python_loop_records(method, monkeypatch):
+    # run() without a schedule: one compiled loop over the sample times; the Python loop of
+    # ChainCPG.run (with the same compiled steps) gives the same trace and the same end state,
+    # sample spacings below max_step, of several steps, and below 1e-12 s (no step) included
+    cmd = CPGCommand(frequency=2.5, phase_lag=0.7, amplitude=0.4, bias=-0.1)
+    t = np.concatenate([[0.3, 0.3 + 1e-13, 0.301], 0.301 + np.cumsum(np.tile([0.004, 0.013, 0.005], 40))])
+    a, b, c = (GradientCPG(6, cmd, GradientCPGParams(mu=(1, 2, 3, 4, 5)), start="rest",
+                           phases=np.linspace(0, 2, 6), method=method) for _ in range(3))
+    monkeypatch.setattr(b, "_run_compiled", lambda *args: False)
+    c._compiled = False                                   # numpy throughout
+    ta, tb, tc = (cpg.run(t, max_step=0.005) for cpg in (a, b, c))
+    assert a.t == b.t == c.t == t[-1] and np.array_equal(a.y, b.y) and np.array_equal(a.y, c.y)
+    for name in ("t", "phase", "amplitude", "bias"):
+        assert np.array_equal(getattr(ta, name), getattr(tb, name)), name
+        assert np.array_equal(getattr(ta, name), getattr(tc, name)), name
+    assert np.array_equal(ta.output, tb.output) and np.array_equal(ta.rate, tb.rate)
+    # the read-out's sin/cos: libm in the loop, numpy in the reference (see above)
+    np.testing.assert_allclose(ta.output, tc.output, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(ta.rate, tc.rate, rtol=0, atol=1e-14)
+    with pytest.raises(ValueError, match="max_step"):
+        a.run(t[-1] + np.array([0.0, 1.0]), max_step=-1.0)
+    with pytest.raises(ValueError, match="strictly increasing"):
+        a.run(np.array([t[-1], t[-1]]))
+
+
 def test_subclass_with_its_own_rhs_keeps_numpy_integration():
     class Slower(GradientCPG):
         def rhs(self, y):

@@ -330,6 +330,8 @@ class ChainCPG:
         self.advance(tt[0], max_step, method)
         n, T = self.n, tt.size
         out = {k: np.empty((T, n)) for k in ("x", "dx", "phi", "r", "c")}
+        if schedule is None and self._run_compiled(tt, max_step, method, out):
+            return CPGTrace(tt.copy(), out["x"], out["dx"], out["phi"], out["r"], out["c"])
         for k in range(T):
             if k > 0:
                 self.advance(tt[k], max_step, method)
@@ -341,6 +343,13 @@ class ChainCPG:
         return CPGTrace(tt.copy(), out["x"], out["dx"], out["phi"], out["r"], out["c"])
 
     # -- hooks for subclasses --------------------------------------------------------------
+    def _run_compiled(self, t: np.ndarray, max_step: float, method: str | None,
+                      out: dict[str, np.ndarray]) -> bool:
+        """:meth:`run`'s loop without a schedule in one compiled call: fill ``out``'s rows
+        (the CPG already at ``t[0]``) with what the loop would record, advance the CPG to
+        ``t[-1]`` and return True; or return False to let :meth:`run` loop in Python."""
+        return False
+
     def _set_params(self, params) -> None:
         """Expand and store the model parameters (per element) for ``self.n`` oscillators."""
         raise NotImplementedError

@@ -165,6 +165,28 @@ def _advance_and_read(y, h, steps, rk4, coef, work, out, x, rate):  # pragma: no
     return _output_and_rate(out, coef, x, rate)
 
 
+@_jit
+def _run_samples(y, t_now, t, max_step, rk4, coef, work, x, rate, phi, r, c):  # pragma: no cover
+    """:meth:`ChainCPG.run`'s loop from state ``y`` at time ``t_now`` (= ``t[0]``): at every
+    sample time after the first, :meth:`ChainCPG.advance` (the same step count and length,
+    nothing below 1e-12 s), then the read-out of :func:`_output_and_rate` and the state's
+    φ, r, c into row k of ``x``, ``rate``, ``phi``, ``r``, ``c``. ``y`` ends at ``t[-1]``;
+    returns the CPG's time then."""
+    for k in range(t.shape[0]):
+        if k > 0:
+            span = t[k] - t_now
+            if span > 1e-12:
+                steps = max(1, math.ceil(span / max_step - 1e-9))
+                _integrate(y, span / steps, steps, rk4, coef, work, y)
+                t_now = t[k]
+        _output_and_rate(y, coef, x[k], rate[k])
+        for i in range(y.shape[1]):
+            phi[k, i] = y[0, i]
+            r[k, i] = y[1, i]
+            c[k, i] = y[3, i]
+    return t_now
+
+
 def incidence_matrix(n: int) -> np.ndarray:
     """The (n−1)×n incidence matrix T of a chain: row i has +1 at column i and −1 at i+1 (4.4)."""
     n = check.integer("n", n, lo=2)
@@ -278,6 +300,18 @@ class GradientCPG(PhaseAmplitudeChain):
         out = np.empty((5, self.n))
         _integrate(np.asarray(y, dtype=float), h, k, method == "rk4", self._coef, self._work, out)
         return out
+
+    def _run_compiled(self, t, max_step, method, out) -> bool:
+        method = self.method if method is None else method
+        if not self._compiled or method not in ("rk4", "euler"):
+            return False
+        max_step = check.real("max_step", max_step, 0.0, lo_open=True, unit="s")
+        y = np.array(self.y, dtype=float)
+        self.t = float(_run_samples(y, float(self.t), np.ascontiguousarray(t, dtype=float),
+                                    max_step, method == "rk4", self._coef, self._work, out["x"],
+                                    out["dx"], out["phi"], out["r"], out["c"]))
+        self.y = y
+        return True
 
     def _output_and_rate(self) -> tuple[np.ndarray, np.ndarray]:
         if not self._compiled:

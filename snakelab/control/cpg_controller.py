@@ -284,8 +284,11 @@ class CPGController:
         if done:
             omega = tr["w1"]
             self._transition = None
-        self.cpg.command = CPGCommand(frequency=omega, phase_lag=tuple(tr["lag"]),
-                                      amplitude=tuple(amp), bias=tuple(bias))
+        # Python floats (the same values): CPGCommand takes tuples of floats without a check
+        self.cpg.command = CPGCommand(frequency=float(omega),
+                                      phase_lag=tuple(np.asarray(tr["lag"], dtype=float).tolist()),
+                                      amplitude=tuple(np.asarray(amp, dtype=float).tolist()),
+                                      bias=tuple(np.asarray(bias, dtype=float).tolist()))
         self._current = (omega, amp, bias)
 
     @property

@@ -282,6 +282,22 @@ def test_eight_maze_progress_increases_along_a_lap():
     assert np.all(np.diff(prog) > 0) and prog[0] == 0.0 and prog[-1] < 1.0
 
 
+@pytest.mark.parametrize("segment, width, turn", [(10.0, 5.0, math.pi / 4), (7.3, 3.1, math.pi / 3),
+                                                  (12.0, 6.0, math.pi / 6)])
+def test_eight_maze_one_point_gives_the_bits_of_many_points(segment, width, turn):
+    # one point (the task's every step) takes the compiled search; a batch takes numpy's: the same
+    # distance, side and progress to the bit, on the corners and the segments' middles too
+    m = EightMaze(segment, width, turn)
+    rng = np.random.default_rng(3)
+    pts = np.vstack([rng.uniform(-30, 30, (3000, 2)), m.a, 0.5 * (m.a + m.b),
+                     m.a + rng.normal(0.0, 1e-9, m.a.shape)])
+    d, prog, back = m.signed_distance(pts), m.progress(pts), m.progress(pts, direction=-1)
+    for k, p in enumerate(pts):
+        assert m.signed_distance(p) == d[k] and m.progress(p) == prog[k]
+        assert m.progress(p, direction=-1) == back[k]
+        assert m.signed_distance(p[None])[0] == d[k]
+
+
 def test_draw_world_with_sensors():
     import matplotlib
     matplotlib.use("Agg")

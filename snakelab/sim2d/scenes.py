@@ -25,6 +25,8 @@ import math
 import numpy as np
 
 from snakelab import _validate as check
+from snakelab._jit import ENGINE
+from snakelab._jit import jit as _jit
 from snakelab.sim2d.world import World
 
 __all__ = ["EightMaze", "add_boundary", "draw_world", "eight_maze", "mirror_y", "turtle_polyline"]
@@ -76,6 +78,23 @@ def add_boundary(world: World, path_pts: np.ndarray, margin: float, height: floa
 
 
 # --------------------------------------------------------------------------------------------
+@_jit
+def _nearest_one(px, py, a, u, length, arc0):  # pragma: no cover - compiled
+    """:meth:`EightMaze._search` for one point (px, py), segment by segment in the numpy
+    code's order of operations (the same bits): (distance, sign of the side, arc length)."""
+    best = np.inf
+    k = 0
+    sk = 0.0
+    for j in range(a.shape[0]):
+        s = (px - a[j, 0]) * u[j, 0] + (py - a[j, 1]) * u[j, 1]
+        s = min(max(s, 0.0), length[j])
+        d = np.hypot(px - (a[j, 0] + s * u[j, 0]), py - (a[j, 1] + s * u[j, 1]))
+        if d < best:                                # the first of equal ones, as argmin
+            best, k, sk = d, j, s
+    cross = u[k, 0] * (py - a[k, 1]) - u[k, 1] * (px - a[k, 0])
+    return best, np.sign(cross), arc0[k] + sk
+
+
 class EightMaze:
     """Centre line of the eight-shaped maze (thesis §6.5) and distances to it.
 
@@ -149,7 +168,12 @@ class EightMaze:
             last = getattr(self, "_last", None)
             if last is not None and last[0] == key:
                 return last[1]
-            out = self._search(p)
+            if ENGINE == "numba":
+                d, sgn, arc = _nearest_one(float(p.flat[0]), float(p.flat[1]), self.a, self.u,
+                                           self.length_seg, self.arc0)
+                out = np.array([d]), np.array([sgn]), np.array([arc]), p.shape[:-1]
+            else:
+                out = self._search(p)
             self._last = (key, out)
             return out
         return self._search(p)

@@ -36,6 +36,7 @@ import snakelab.tasks as tk
 SUBPACKAGES = ("gait", "cpg", "snn", "coding", "analysis", "sim2d", "sim3d", "control", "tasks")
 NAN, INF = math.nan, math.inf
 GAIT = ga.SlitheringParams()
+LATERAL_3D = ga.Gait3DParams().lateral_mask
 CLEAR = (ValueError, TypeError)
 
 
@@ -194,6 +195,38 @@ ROWS: dict[str, list[tuple[str, object]]] = {
         ("n_joints", lambda: ga.gait3d_preset("rolling", n_joints=0)),
         ("frequency", lambda: ga.gait3d_preset("rolling", frequency=NAN)),
     ],
+    "gait.SidewindingSteering": [
+        ("amplitude", lambda: ga.SidewindingSteering(amplitude=NAN)),
+        ("frequency", lambda: ga.SidewindingSteering(frequency=-1.0)),
+        ("head_compensation", lambda: ga.SidewindingSteering(head_compensation=1)),
+        ("offsets", lambda: ga.SidewindingSteering(offsets=(0.1, 0.0), curvatures=(-1.0, 1.0))),
+        ("curvatures", lambda: ga.SidewindingSteering(offsets=(-0.1, 0.1), curvatures=(1.0, -1.0))),
+        ("curvature", lambda: ga.SidewindingSteering().offset_for_curvature(INF)),
+        ("radius", lambda: ga.SidewindingSteering().curvature_for_radius(0.1)),
+    ],
+    "gait.check_heading": [
+        ("heading", lambda: ga.check_heading(4.0)),
+        ("heading", lambda: ga.check_heading(NAN)),
+    ],
+    "gait.wrap_angle": [("angle", lambda: ga.wrap_angle([0.0, NAN]))],
+    "gait.module_frames": [
+        ("joint_angles", lambda: ga.module_frames(np.full(13, NAN), LATERAL_3D)),
+        ("lateral_mask", lambda: ga.module_frames(np.zeros(13), [1, 0])),
+        ("pitch", lambda: ga.module_frames(np.zeros(13), LATERAL_3D, pitch=-1.0)),
+    ],
+    "gait.body_axis": [
+        ("joint_angles", lambda: ga.body_axis(np.zeros(12), LATERAL_3D)),
+        ("joint_angles", lambda: ga.body_axis(np.full(13, INF), LATERAL_3D)),
+    ],
+    "gait.head_axis_error": [
+        ("joint_angles", lambda: ga.head_axis_error(np.full(13, NAN), LATERAL_3D)),
+    ],
+    "gait.head_compensation_3d": [
+        ("joint_angles", lambda: ga.head_compensation_3d(np.full(13, NAN), LATERAL_3D)),
+        ("lateral_mask", lambda: ga.head_compensation_3d(np.zeros(3), np.array([True, True, False]))),
+        ("lateral_mask", lambda: ga.head_compensation_3d(np.zeros(2), np.array([True, False]))),
+    ],
+    "gait.yaw_pitch_roll": [("rotations", lambda: ga.yaw_pitch_roll(np.zeros((3, 2))))],
     # -------------------------------------------------------------------------------- cpg
     # ChainCPG is the abstract base: its own advance/step are called on a concrete GradientCPG.
     **{f"cpg.{name}": [
@@ -489,6 +522,15 @@ ROWS: dict[str, list[tuple[str, object]]] = {
         ("head_quat", lambda: an.head_roll_turns(np.zeros((5, 3)))),
         ("head_quat", lambda: an.head_roll_turns(np.full((5, 4), NAN))),
     ],
+    "analysis.head_sway": [
+        ("head_quat", lambda: an.head_sway(np.arange(5.0), np.zeros((5, 3)))),
+        ("t0", lambda: an.head_sway(np.arange(5.0), np.tile([1.0, 0, 0, 0], (5, 1)), t0=9.0)),
+    ],
+    "analysis.path_turning": [
+        ("com_xy", lambda: an.path_turning(np.arange(5.0), np.zeros((4, 2)), 1.0)),
+        ("period", lambda: an.path_turning(np.arange(5.0), np.zeros((5, 2)), -1.0)),
+        ("period", lambda: an.path_turning(np.arange(5.0), np.zeros((5, 2)), 4.0)),
+    ],
     "analysis.locomotion_speeds": [
         ("com_xy", lambda: an.locomotion_speeds(np.arange(3.0), np.zeros((2, 2)), np.zeros((3, 2)))),
         ("window", lambda: an.locomotion_speeds(np.arange(3.0), np.zeros((3, 2)), np.zeros((3, 2)),
@@ -718,6 +760,15 @@ ROWS: dict[str, list[tuple[str, object]]] = {
         ("params", lambda: ct.Gait3DController(GAIT)),
         ("t0", lambda: ct.Gait3DController(ga.Gait3DParams(), t0=NAN)),
     ],
+    "control.SteeredSidewindingController": [
+        ("steering", lambda: ct.SteeredSidewindingController(GAIT)),
+        ("curvature", lambda: ct.SteeredSidewindingController(curvature=NAN)),
+        ("heading", lambda: ct.SteeredSidewindingController(heading=9.0)),
+        ("gain", lambda: ct.SteeredSidewindingController(gain=0.0)),
+        ("compensation_source", lambda: ct.SteeredSidewindingController(compensation_source="x")),
+        ("radius", lambda: ct.SteeredSidewindingController().command_radius(-0.1)),
+        ("offset", lambda: ct.SteeredSidewindingController().command_offset(NAN)),
+    ],
     "control.SlitheringController": [
         ("params", lambda: ct.SlitheringController("p")),
         ("compensation_source", lambda: ct.SlitheringController(compensation_source="x")),
@@ -849,6 +900,11 @@ ROWS: dict[str, list[tuple[str, object]]] = {
         ("params", lambda: tk.run_gait_3d(GAIT, 1.0)),
         ("controller", lambda: tk.run_gait_3d(ga.Gait3DParams(), 0.1, controller="x")),
         ("duration", lambda: tk.run_gait_3d(ga.Gait3DParams(), NAN)),
+    ],
+    "tasks.steering_table_3d": [
+        ("steering", lambda: tk.steering_table_3d(GAIT)),
+        ("duration", lambda: tk.steering_table_3d(duration=NAN)),
+        ("offsets_deg", lambda: tk.steering_table_3d(offsets_deg=[0.0, NAN], duration=5.0)),
     ],
     "tasks.new_steady_ratio": [
         ("t_switch", lambda: tk.new_steady_ratio(None, NAN)),
@@ -1090,7 +1146,8 @@ ROWS: dict[str, list[tuple[str, object]]] = {
 EXEMPT: dict[str, str] = {
     # plain constants
     "sim2d.PLAYER_GLYPHS": "a constant",
-    "gait.JOINT_LIMIT": "constant", "cpg.MODELS": "constant", "cpg.METHODS": "constant",
+    "gait.JOINT_LIMIT": "constant", "gait.STEERING_TABLE": "constant (measured data)",
+    "analysis.HeadSway": "result record", "analysis.PathTurning": "result record", "cpg.MODELS": "constant", "cpg.METHODS": "constant",
     "snn.STATE_VERSION": "constant", "sim2d.GRAVITY": "constant", "sim3d.GL_BACKEND": "constant",
     "sim3d.CAMERAS": "constant", "tasks.CONTROLLERS_3D": "constant", "tasks.SETTLE": "constant",
     "tasks.PLANAR_TRANSITION_GAIT": "constant", "tasks.PLANAR_TRANSITION_SNAKE": "constant",

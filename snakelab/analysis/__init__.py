@@ -8,17 +8,19 @@ source.
   head-yaw amplitude, speed, path length, distance from a track;
 - :mod:`~snakelab.analysis.transitions`: the peak-torque ratio of a gait transition;
 - :mod:`~snakelab.analysis.motion3d`: how the 3-D snake moves relative to its own body
-  (speeds along and across the body axis, head roll).
+  (speeds along and across the body axis, head roll, the turning of the gait-averaged path,
+  the head's sway in yaw, pitch and roll).
 """
 
 from snakelab.analysis.metrics import (CircleFit, TurningCircle, fit_circle, forward_speed,
                                        path_length, track_deviation, turning_circle,
                                        whole_periods, yaw_amplitude)
-from snakelab.analysis.motion3d import (LocomotionSpeeds, head_roll_turns, locomotion_speeds,
+from snakelab.analysis.motion3d import (HeadSway, LocomotionSpeeds, PathTurning, head_roll_turns,
+                                        head_sway, locomotion_speeds, path_turning,
                                         sideways_speed)
 from snakelab.analysis.transitions import torque_load, transition_torque_ratio
 
-__all__ = ["CircleFit", "LocomotionSpeeds", "TurningCircle", "fit_circle", "forward_speed",
+__all__ = ["CircleFit", "HeadSway", "LocomotionSpeeds", "PathTurning", "head_sway", "path_turning", "TurningCircle", "fit_circle", "forward_speed",
            "head_roll_turns", "locomotion_speeds", "path_length", "sideways_speed",
            "torque_load", "track_deviation", "transition_torque_ratio", "turning_circle",
            "whole_periods", "yaw_amplitude"]

@@ -9,7 +9,11 @@ record (``Snake3DRecord`` of :mod:`snakelab.sim3d` gives them as ``t``, ``com[:,
 - :func:`sideways_speed` net speed across the mean body axis over a whole run;
 - :func:`locomotion_speeds` speeds along and across the body axis, averaged over sliding
   windows of one gait period, with the ground speed and the turn of the body axis;
-- :func:`head_roll_turns` net turns of the head about its own long axis.
+- :func:`head_roll_turns` net turns of the head about its own long axis;
+- :func:`path_turning` speed, heading rate and curvature of the gait-averaged path (the
+  steering table of docs/conventions.md#steered-sidewinding);
+- :func:`head_sway` the head's swing in yaw, pitch and roll about its trend
+  (docs/conventions.md#head-still-3d).
 
 Units: SI (m, s, m/s), angles in rad; quaternions (w, x, y, z).
 """
@@ -134,3 +138,111 @@ def head_roll_turns(head_quat) -> float:
     up_z = 1.0 - 2.0 * (x * x + y * y)        # world z component of the local z axis
     ang = np.unwrap(np.arctan2(up_y, up_z))
     return float((ang[-1] - ang[0]) / (2.0 * math.pi))
+
+
+class PathTurning(NamedTuple):
+    """How the gait-averaged path of the centre of mass turns.
+
+    Attributes:
+        speed: m/s along the averaged path (its length over its duration).
+        heading_rate: rad/s, the turn of the averaged path's direction (+ left), a least-squares
+            slope against time.
+        curvature: 1/m (+ left), the slope of the path's direction against the distance
+            travelled: 1/r on a circle, 0 straight.
+        heading: rad, the averaged path's direction at its end (world frame).
+    """
+
+    speed: float
+    heading_rate: float
+    curvature: float
+    heading: float
+
+
+def path_turning(t, com_xy, period: float, t0: float = 0.0) -> PathTurning:
+    """Speed and turning of the centre of mass's path, averaged over one gait period.
+
+    The path is the moving average of the centre of mass over ``period`` (which removes the
+    sway within a cycle); its direction between consecutive samples, unwrapped, is fitted
+    against time (the heading rate) and against the arc length (the curvature).
+
+    Args:
+        t: s, (T,), equally spaced.
+        com_xy: m, (T, 2).
+        period: s, the gait period.
+        t0: s, ignore the samples before (the start-up).
+
+    Raises:
+        ValueError: wrong shapes, or fewer than three averaged samples after ``t0``.
+    """
+    t = check.array("t", t, shape=(None,))
+    xy = check.array("com_xy", com_xy, shape=(t.size, 2))
+    period = check.real("period", period, 0.0, lo_open=True, unit="s")
+    keep = t >= t0
+    tt, xy = t[keep], xy[keep]
+    if len(tt) < 2:
+        raise ValueError(f"need at least two records after t0 = {t0!r} s, got {len(tt)}")
+    w = max(1, int(round(period / float(np.median(np.diff(tt))))))
+    if len(tt) - w + 1 < 4:
+        raise ValueError(f"the run after t0 must be longer than one period ({period:.3g} s) "
+                         f"by at least three samples, got {len(tt)} samples")
+    kern = np.ones(w) / w
+    avg = np.column_stack([np.convolve(xy[:, i], kern, "valid") for i in range(2)])
+    ta = np.convolve(tt, kern, "valid")
+    d = np.diff(avg, axis=0)
+    step = np.linalg.norm(d, axis=1)
+    direction = np.unwrap(np.arctan2(d[:, 1], d[:, 0]))
+    s = np.concatenate([[0.0], np.cumsum(step)])[1:] - 0.5 * step
+    tm = 0.5 * (ta[1:] + ta[:-1])
+    rate = float(np.polyfit(tm, direction, 1)[0])
+    curvature = float(np.polyfit(s, direction, 1)[0]) if s[-1] > s[0] else 0.0
+    speed = float(step.sum() / (ta[-1] - ta[0]))
+    return PathTurning(speed, rate, curvature, float(math.atan2(d[-1, 1], d[-1, 0])))
+
+
+def _quat_yaw_pitch_roll(q: np.ndarray) -> np.ndarray:
+    """Z-Y-X yaw, pitch, roll of quaternions (w, x, y, z), (T, 3), rad."""
+    w, x, y, z = q.T
+    yaw = np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    pitch = np.arcsin(np.clip(2.0 * (w * y - z * x), -1.0, 1.0))
+    roll = np.arctan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+    return np.column_stack([yaw, pitch, roll])
+
+
+class HeadSway(NamedTuple):
+    """Standard deviations of the head's orientation angles about their linear trend, rad.
+
+    Attributes:
+        yaw, pitch, roll: Z-Y-X angles of the head (its camera looks along the head's +x).
+    """
+
+    yaw: float
+    pitch: float
+    roll: float
+
+
+def head_sway(t, head_quat, t0: float = 0.0) -> HeadSway:
+    """The sway of the head's yaw, pitch and roll after ``t0``.
+
+    Each angle (Z-Y-X, unwrapped) minus its least-squares line in time, then its standard
+    deviation: the line takes out a steady turn, so what is left is the head's swing in the gait.
+
+    Args:
+        t: s, (T,).
+        head_quat: (T, 4), (w, x, y, z).
+        t0: s, e.g. one gait period (the start-up).
+
+    Raises:
+        ValueError: wrong shapes, or fewer than three samples after ``t0``.
+    """
+    t = check.array("t", t, shape=(None,))
+    q = check.array("head_quat", head_quat, shape=(t.size, 4))
+    keep = t >= t0
+    if keep.sum() < 3:
+        raise ValueError(f"need at least three records after t0 = {t0!r} s, got {int(keep.sum())}")
+    tt = t[keep]
+    ang = np.unwrap(_quat_yaw_pitch_roll(q[keep]), axis=0)
+    out = []
+    for j in range(3):
+        trend = np.polyval(np.polyfit(tt, ang[:, j], 1), tt)
+        out.append(float(np.std(ang[:, j] - trend)))
+    return HeadSway(*out)

@@ -7,10 +7,15 @@
   with the corrected r = l_e/(N·C), and :func:`turning_radius_printed` (the erratum);
 - :func:`head_compensation_angle`: head orientation compensation (3.19–3.24, own derivation);
 - :func:`simulate_noslip_chain`: the ideal kinematic wheeled snake;
-- :class:`Gait3DParams`, :func:`gait3d_joint_angles`, :func:`gait3d_preset`: (7.1).
+- :class:`Gait3DParams`, :func:`gait3d_joint_angles`, :func:`gait3d_preset`: (7.1);
+- :class:`SidewindingSteering`: the steerable sidewinding gait (C_odd from a measured
+  curvature table) and :func:`head_compensation_3d`, the 3-D head compensation from joint
+  angles (beyond the thesis).
 """
 
 from snakelab.gait.gait3d import Gait3DParams, gait3d_joint_angles, gait3d_preset
+from snakelab.gait.head3d import (body_axis, head_axis_error, head_compensation_3d,
+                                  module_frames, yaw_pitch_roll)
 from snakelab.gait.head import (head_compensation_angle, head_compensation_coefficients,
                                 head_relative_heading)
 from snakelab.gait.kinematics import ChainTrajectory, chain_pose, simulate_noslip_chain
@@ -18,6 +23,8 @@ from snakelab.gait.params import JOINT_LIMIT, SlitheringParams
 from snakelab.gait.serpentine import (body_profile, joint_angles, joint_rates,
                                       serpentine_angle, serpentine_curvature,
                                       serpentine_joint_angles, wave_amplitude, wave_phase)
+from snakelab.gait.sidewinding import (STEERING_TABLE, SidewindingSteering, check_heading,
+                                       wrap_angle)
 from snakelab.gait.steering import (bias_for_radius, effective_length, module_angles,
                                     turning_radius, turning_radius_printed)
 
@@ -28,5 +35,6 @@ __all__ = [
     "bias_for_radius", "turning_radius_printed", "head_compensation_angle",
     "head_compensation_coefficients", "head_relative_heading", "ChainTrajectory",
     "chain_pose", "simulate_noslip_chain", "Gait3DParams", "gait3d_joint_angles",
-    "gait3d_preset",
+    "gait3d_preset", "SidewindingSteering", "STEERING_TABLE", "check_heading", "wrap_angle",
+    "body_axis", "head_axis_error", "head_compensation_3d", "module_frames", "yaw_pitch_roll",
 ]

@@ -30,7 +30,7 @@ The house:
 
 from snakelab.tasks import registry
 from snakelab.tasks.locomotion import (CONTROLLERS_3D, SETTLE, head_yaw_amplitude, run_gait,
-                                       run_gait_3d)
+                                       run_gait_3d, steering_table_3d)
 from snakelab.tasks.record import RecordOptions, TaskRecord
 from snakelab.tasks.registry import TaskEntry, load_network, load_shipped, save_network
 from snakelab.tasks.runner import (Environment, Locomotion, Locomotion3D, ModularBody, PlanarBody,
@@ -74,6 +74,7 @@ __all__ = [
     "registry", "TaskEntry", "load_network", "load_shipped", "save_network",
     # open-loop runs (tasks.locomotion)
     "CONTROLLERS_3D", "SETTLE", "head_yaw_amplitude", "run_gait", "run_gait_3d",
+    "steering_table_3d",
     # gait transitions (tasks.transitions)
     "PLANAR_TRANSITION_GAIT", "PLANAR_TRANSITION_SNAKE", "SETPOINT_DT", "SWITCH_BASE_GAIT",
     "TRANSITION_3D_AMPLITUDE", "TRANSITION_3D_FREQUENCY", "TRANSITION_3D_GAITS",

@@ -9,12 +9,16 @@ given time. The report (:mod:`snakelab.reproduce`), the notebooks' figures
 - :func:`head_yaw_amplitude` such a run and its head-yaw amplitude after the start-up
   (Figs. 3.5, 3.8);
 - :func:`run_gait_3d` the 3-D robot under the extended gait equation (7.1), closed form or CPG,
-  optionally with rendered frames.
+  optionally with rendered frames;
+- :func:`steering_table_3d` the steering table of the steerable sidewinding gait (C_odd →
+  curvature and speed, docs/conventions.md#steered-sidewinding).
 
 Units: SI, rad; times in s.
 """
 
 from __future__ import annotations
+
+import math
 
 from snakelab import _validate as check
 from snakelab import gait
@@ -97,3 +101,52 @@ def run_gait_3d(params: gait.Gait3DParams, duration: float, *, controller: str =
     finally:
         if env.body is not None:
             env.body.sim.close()
+
+
+def steering_table_3d(steering: gait.SidewindingSteering | None = None, offsets_deg=None,
+                      duration: float = 60.0) -> dict[str, list[float]]:
+    """Measure the steering table of the sidewinding gait: C_odd → curvature and speed.
+
+    One run per offset on the default 3-D robot from rest, under
+    :class:`~snakelab.control.SteeredSidewindingController` with the offset commanded
+    directly (and the steering's head compensation); :func:`snakelab.analysis.path_turning`
+    of the centre of mass after the first gait period. This is how
+    :data:`snakelab.gait.STEERING_TABLE` was measured (docs/conventions.md#steered-sidewinding).
+
+    Args:
+        steering: the gait (default :class:`~snakelab.gait.SidewindingSteering`; its own table
+            is not used).
+        offsets_deg: C_odd values, deg (default −10 … +10 in steps of 1.25).
+        duration: s per run, longer than two gait periods.
+
+    Returns:
+        ``{"offset_deg", "curvature" (1/m), "speed" (m/s), "heading_rate" (rad/s)}``, lists in
+        the order of the offsets.
+    """
+    from snakelab.analysis import path_turning
+    from snakelab.control import SteeredSidewindingController
+    from snakelab.sim3d import ModularSnakeParams, Snake3D     # MuJoCo only when needed
+
+    steer = steering if steering is not None else gait.SidewindingSteering()
+    check.instance("steering", steer, gait.SidewindingSteering)
+    duration = check.real("duration", duration, 2.0 * steer.period, 3600.0, unit="s")
+    offs = [float(c) for c in check.array(
+        "offsets_deg", offsets_deg if offsets_deg is not None else [1.25 * k for k in range(-8, 9)],
+        shape=(None,))]
+    out: dict[str, list[float]] = {"offset_deg": [], "curvature": [], "speed": [],
+                                   "heading_rate": []}
+    robot = ModularSnakeParams(n_modules=steer.n_joints + 1)
+    for c in offs:
+        ctrl = SteeredSidewindingController(steer)
+        ctrl.command_offset(math.radians(c))
+        sim = Snake3D(robot)
+        try:
+            rec = sim.run(ctrl, duration)
+        finally:
+            sim.close()
+        turn = path_turning(rec.t, rec.com[:, :2], steer.period, t0=steer.period)
+        out["offset_deg"].append(c)
+        out["curvature"].append(turn.curvature)
+        out["speed"].append(turn.speed)
+        out["heading_rate"].append(turn.heading_rate)
+    return out

@@ -1,0 +1,223 @@
+"""Head compensation of the 3-D modular snake from its joint angles (beyond the thesis).
+
+The thesis compensates the planar head (§3.4, (3.19)–(3.24); docs/conventions.md#head-compensation)
+and names the waggling head of the modular snake as what makes sensing hard (§8.3.1). This is the
+3-D counterpart (docs/conventions.md#head-still-3d): the head's own joints counter-rotate so that
+the head keeps the orientation of the body's mean frame, computed from the joint angles alone.
+
+Forward kinematics (:func:`module_frames`). Module 0 is the head, module k sits behind joint k.
+With the joint conventions of :mod:`snakelab.sim3d.mjcf` (a joint angle turns the module *in
+front* relative to the one behind: lateral joints about the rear module's −z, dorsal joints
+about its +y), the rotation from module k − 1 to module k is
+
+    Q_k = R_z(−φ_k)  (lateral joint),     Q_k = R_y(φ_k)  (dorsal joint),
+
+so R_k = Q_1 ⋯ Q_k is module k's orientation in the head frame, and its centre, one pitch ℓ
+behind the one in front with the joint half-way, is p_k = p_{k−1} − R_{k−1}·(ℓ/2, 0, 0) −
+R_k·(ℓ/2, 0, 0).
+
+The mean frame (:func:`mean_frame`) of modules 2 … N (those behind the head's two joints) is the
+rotation nearest, in the Frobenius norm, to the mean of their rotation matrices (the chordal L2
+mean: the polar factor of Σ R_k). Over whole waves on the body the travelling wave's swing of the
+modules averages out of it, as the least-squares heading line of the planar compensation does.
+
+Compensation (:func:`head_compensation_3d`). The head's camera axis (its local +x) should point
+along the mean frame's +x (the body axis, tail → head). In the frame of module 2 that direction
+is d = M·e_x, where M is the mean frame expressed in module 2's frame (from joints 3 … N only).
+The head's two joints set the head's +x in module 2's frame:
+
+- joint 1 lateral, joint 2 dorsal (the default robot): R_y(−φ_2)·R_z(φ_1)·e_x
+  = (cos φ_2 cos φ_1, sin φ_1, sin φ_2 cos φ_1), so φ_1 = asin d_y, φ_2 = atan2(d_z, d_x);
+- joint 1 dorsal, joint 2 lateral: R_z(φ_2)·R_y(−φ_1)·e_x
+  = (cos φ_2 cos φ_1, sin φ_2 cos φ_1, sin φ_1), so φ_1 = asin d_z, φ_2 = atan2(d_y, d_x).
+
+That fixes the camera axis, i.e. the head's yaw and pitch. Its roll about that axis is what the
+two joints cannot set: a yaw and a pitch joint change the roll only to second order (a yaw–pitch
+pair gives a roll of about φ_1·φ_2/2). :func:`head_in_mean_frame` gives the head's yaw, pitch and
+roll relative to the mean frame, for the measurements.
+
+Units: rad; positions in module pitches unless ``pitch`` is given (m).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from snakelab import _validate as check
+
+#: Fixed-point passes of :func:`head_compensation_3d` (the head's own joints move the body
+#: axis a little; each pass cuts the mismatch by about the head's share of the body).
+_ITERATIONS = 4
+
+
+def _joint_rotations(phi: np.ndarray, lateral: np.ndarray) -> np.ndarray:
+    """Q_k for every joint, (..., N, 3, 3): R_z(−φ) for lateral, R_y(φ) for dorsal joints."""
+    c, s = np.cos(phi), np.sin(phi)
+    q = np.zeros((*phi.shape, 3, 3))
+    q[..., 0, 0] = c
+    q[..., 0, 1] = np.where(lateral, s, 0.0)        # R_z(−φ) = [[c, s, 0], [−s, c, 0], [0, 0, 1]]
+    q[..., 1, 0] = np.where(lateral, -s, 0.0)
+    q[..., 1, 1] = np.where(lateral, c, 1.0)
+    q[..., 0, 2] = np.where(lateral, 0.0, s)        # R_y(φ) = [[c, 0, s], [0, 1, 0], [−s, 0, c]]
+    q[..., 2, 0] = np.where(lateral, 0.0, -s)
+    q[..., 2, 2] = np.where(lateral, 1.0, c)
+    return q
+
+
+def _angles(name: str, joint_angles, lateral_mask) -> tuple[np.ndarray, np.ndarray]:
+    phi = np.asarray(joint_angles, dtype=float)
+    lat = np.asarray(lateral_mask)
+    if lat.ndim != 1 or lat.dtype != bool or lat.size < 2:
+        raise ValueError(f"lateral_mask must be a 1-D boolean array of N ≥ 2 joints, got "
+                         f"{lateral_mask!r}")
+    if phi.ndim not in (1, 2) or phi.shape[-1] != lat.size:
+        raise ValueError(f"{name} must have shape (N,) or (T, N) with N = {lat.size} "
+                         f"(the length of lateral_mask), got {phi.shape}")
+    if not np.all(np.isfinite(phi)):
+        raise ValueError(f"{name} must contain only finite angles, got {joint_angles!r}")
+    return phi, lat
+
+
+def module_frames(joint_angles, lateral_mask, pitch: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+    """Orientations and centres of modules 0 … N in the head's frame.
+
+    Args:
+        joint_angles: φ_1 … φ_N, rad, (N,) or (T, N).
+        lateral_mask: (N,) bool, True where joint n is lateral (yaw).
+        pitch: distance between neighbouring module centres (m, or 1 for pitches).
+
+    Returns:
+        (R, p): rotations (…, N + 1, 3, 3) (R[..., 0] is the identity) and centres
+        (…, N + 1, 3) (p[..., 0] = 0).
+
+    Raises:
+        ValueError: shapes that do not match, non-finite angles, a non-positive pitch.
+    """
+    phi, lat = _angles("joint_angles", joint_angles, lateral_mask)
+    ell = check.real("pitch", pitch, 0.0, lo_open=True, unit="m")
+    return _chain(phi, lat, ell)
+
+
+def _chain(phi: np.ndarray, lat: np.ndarray, ell: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`module_frames` without the checks."""
+    q = _joint_rotations(phi, lat)
+    lead = phi.shape[:-1]
+    n = lat.size
+    rot = np.empty((*lead, n + 1, 3, 3))
+    pos = np.empty((*lead, n + 1, 3))
+    rot[..., 0, :, :] = np.eye(3)
+    pos[..., 0, :] = 0.0
+    half = np.array([0.5 * ell, 0.0, 0.0])
+    for k in range(1, n + 1):           # a chain: each frame needs the one in front of it
+        rot[..., k, :, :] = rot[..., k - 1, :, :] @ q[..., k - 1, :, :]
+        pos[..., k, :] = (pos[..., k - 1, :] - rot[..., k - 1, :, :] @ half
+                          - rot[..., k, :, :] @ half)
+    return rot, pos
+
+
+def body_axis(joint_angles, lateral_mask) -> np.ndarray:
+    """The body's principal axis in the head's frame, unit, signed tail → head.
+
+    The direction of largest spread of the module centres 0 … N (the first principal axis of
+    their covariance), as :attr:`snakelab.sim3d.Snake3DRecord.body_axis` measures it on the
+    ground, but in 3-D and from the joint angles alone.
+
+    Args:
+        joint_angles: φ_1 … φ_N, rad, (N,) or (T, N).
+        lateral_mask: (N,) bool.
+
+    Returns:
+        (3,) or (T, 3).
+    """
+    phi, lat = _angles("joint_angles", joint_angles, lateral_mask)
+    return _axis(_chain(phi, lat)[1])
+
+
+def _axis(pos: np.ndarray) -> np.ndarray:
+    x = pos - pos.mean(axis=-2, keepdims=True)
+    _, vec = np.linalg.eigh(np.einsum("...mi,...mj->...ij", x, x))
+    ax = vec[..., :, -1]
+    sign = np.sign(np.einsum("...i,...i->...", ax, pos[..., 0, :] - pos[..., -1, :]))
+    return ax * np.where(sign == 0, 1.0, sign)[..., None]
+
+
+def head_compensation_3d(joint_angles, lateral_mask) -> np.ndarray:
+    """Angles of the head's two joints that point the head along the body axis.
+
+    Args:
+        joint_angles: the gait's φ_1 … φ_N, rad, (N,) or (T, N): the shape whose body axis the
+            head should follow (joints 1 and 2 as the gait has them; they are replaced).
+        lateral_mask: (N,) bool, N ≥ 3; joints 1 and 2 must be one lateral and one dorsal.
+
+    Returns:
+        (φ_1, φ_2), rad: shape (2,) for one configuration, (T, 2) for many.
+
+    Raises:
+        ValueError: bad shapes, non-finite angles, fewer than 3 joints, or joints 1 and 2 of
+            the same kind.
+    """
+    phi, lat = _angles("joint_angles", joint_angles, lateral_mask)
+    if lat.size < 3:
+        raise ValueError(f"lateral_mask must hold N ≥ 3 joints (two for the head, one for "
+                         f"the body), got {lat.size}")
+    if lat[0] == lat[1]:
+        raise ValueError(f"joints 1 and 2 must be one lateral and one dorsal joint, got "
+                         f"lateral_mask[:2] = {lat[:2].tolist()}")
+    # modules 2 … N in module 2's frame depend on joints 3 … N only; the head's two joints
+    # move modules 0 and 1, whose centres enter the body axis: a fixed point, a few passes
+    _, rest = _chain(phi[..., 2:], lat[2:])              # modules 2 … N, module 2 at 0
+    lead = phi.shape[:-1]
+    pos = np.empty((*lead, lat.size + 1, 3))
+    pos[..., 2:, :] = rest
+    half = np.array([0.5, 0.0, 0.0])
+    phi1 = np.zeros(lead)
+    phi2 = np.zeros(lead)
+    for _ in range(_ITERATIONS):
+        q = _joint_rotations(np.stack([phi1, phi2], axis=-1), lat[:2])
+        r1 = np.swapaxes(q[..., 1, :, :], -1, -2)                       # module 1 in module 2
+        r0 = r1 @ np.swapaxes(q[..., 0, :, :], -1, -2)                  # the head in module 2
+        pos[..., 1, :] = r1 @ half + half
+        pos[..., 0, :] = pos[..., 1, :] + r0 @ half + r1 @ half
+        d = _axis(pos)                                                  # in module 2's frame
+        if lat[0]:
+            phi1 = np.arcsin(np.clip(d[..., 1], -1.0, 1.0))
+            phi2 = np.arctan2(d[..., 2], d[..., 0])
+        else:
+            phi1 = np.arcsin(np.clip(d[..., 2], -1.0, 1.0))
+            phi2 = np.arctan2(d[..., 1], d[..., 0])
+    return np.stack([phi1, phi2], axis=-1)
+
+
+def yaw_pitch_roll(rotations) -> np.ndarray:
+    """Z-Y-X (yaw, pitch, roll) angles of rotations (…, 3, 3), rad, (…, 3).
+
+    R = R_z(yaw)·R_y(pitch)·R_x(roll): yaw and pitch are the direction of the local +x axis
+    (pitch positive nose-down, the sense of R_y), roll the turn about it.
+    """
+    r = np.asarray(rotations, dtype=float)
+    if r.ndim < 2 or r.shape[-2:] != (3, 3):
+        raise ValueError(f"rotations must have shape (..., 3, 3), got {r.shape}")
+    yaw = np.arctan2(r[..., 1, 0], r[..., 0, 0])
+    pitch = -np.arcsin(np.clip(r[..., 2, 0], -1.0, 1.0))
+    roll = np.arctan2(r[..., 2, 1], r[..., 2, 2])
+    return np.stack([yaw, pitch, roll], axis=-1)
+
+
+def head_axis_error(joint_angles, lateral_mask) -> np.ndarray:
+    """Yaw and pitch of the head's camera axis (+x) relative to the body axis, rad.
+
+    Zero when joints 1 and 2 hold :func:`head_compensation_3d` of the gait's shape.
+
+    Args:
+        joint_angles: φ_1 … φ_N, rad, (N,) or (T, N).
+        lateral_mask: (N,) bool.
+
+    Returns:
+        (yaw, pitch), rad: (2,) or (T, 2), in the sense of :func:`yaw_pitch_roll` (the body
+        axis as the head sees it, negated).
+    """
+    phi, lat = _angles("joint_angles", joint_angles, lateral_mask)
+    d = _axis(_chain(phi, lat)[1])
+    yaw = -np.arctan2(d[..., 1], d[..., 0])
+    pitch = np.arcsin(np.clip(d[..., 2], -1.0, 1.0))
+    return np.stack([yaw, pitch], axis=-1)

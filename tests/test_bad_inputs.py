@@ -198,6 +198,7 @@ ROWS: dict[str, list[tuple[str, object]]] = {
     "gait.SidewindingSteering": [
         ("amplitude", lambda: ga.SidewindingSteering(amplitude=NAN)),
         ("frequency", lambda: ga.SidewindingSteering(frequency=-1.0)),
+        ("frequency", lambda: ga.SidewindingSteering(frequency=math.pi)),      # no table for it
         ("head_compensation", lambda: ga.SidewindingSteering(head_compensation=1)),
         ("offsets", lambda: ga.SidewindingSteering(offsets=(0.1, 0.0), curvatures=(-1.0, 1.0))),
         ("curvatures", lambda: ga.SidewindingSteering(offsets=(-0.1, 0.1), curvatures=(1.0, -1.0))),

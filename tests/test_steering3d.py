@@ -14,6 +14,7 @@ from snakelab.gait import (STEERING_TABLE, SidewindingSteering, gait3d_joint_ang
                            head_axis_error, head_compensation_3d, module_frames, wrap_angle)
 from snakelab.gait.sidewinding import monotone_table
 from snakelab.sim3d import ModularSnakeParams, Snake3D
+from snakelab.tasks import steering_table_3d
 
 import mujoco  # noqa: E402  (after snakelab.sim3d, which picks MUJOCO_GL first)
 
@@ -104,6 +105,7 @@ def test_shipped_table_is_monotonic_and_both_ways(compensated):
     (lambda s, c: SteeredSidewindingController(s, heading=-4.0), r"heading must be in"),
     (lambda s, c: SidewindingSteering(offsets=(0.1, 0.0), curvatures=(-1.0, 1.0)), "offsets must"),
     (lambda s, c: SidewindingSteering(offsets=(-0.1, 0.1), curvatures=(1.0, -1.0)), "curvatures must"),
+    (lambda s, c: SidewindingSteering(frequency=math.pi), "offsets and curvatures must be given"),
 ])
 def test_bad_commands_raise(call, match):
     steer = SidewindingSteering()
@@ -201,3 +203,15 @@ def test_sinusoid_gait_is_unchanged_by_the_steering_module():
     c = steer.offset_for_curvature(0.4)
     np.testing.assert_array_equal(steer.targets(1.3, c),
                                   Gait3DController(steer.gait(0.4)).targets(1.3))
+
+
+def test_steering_table_measurement_reproduces_the_shipped_rows():
+    """tasks.steering_table_3d, two rows in 8 s runs, against the shipped 60 s rows."""
+    tab = steering_table_3d(offsets_deg=[-10.0, 5.0], duration=8.0)
+    shipped = STEERING_TABLE[False]
+    for c, k, v in zip(tab["offset_deg"], tab["curvature"], tab["speed"]):
+        i = shipped["offset_deg"].index(c)
+        print(f"C_odd {c:+} deg: curvature {k:+.3f} (shipped {shipped['curvature'][i]:+.3f}) 1/m, "
+              f"speed {100 * v:.1f} cm/s")
+        assert k == pytest.approx(shipped["curvature"][i], abs=0.1)
+        assert v == pytest.approx(shipped["speed"][i], abs=0.01)

@@ -54,6 +54,10 @@ class SteeredSidewindingController:
         compensation_source: ``"measured"`` or ``"command"`` (see the module).
         t0: s, time origin of the gait.
 
+    Attributes:
+        curvature: 1/m, the turning command in force at the last call (the command, or the
+            heading loop's output; left unchanged under a raw offset command).
+
     Raises:
         TypeError: ``steering`` is not a :class:`~snakelab.gait.SidewindingSteering`.
         ValueError: a non-finite or out-of-range command (the message names it and its range).

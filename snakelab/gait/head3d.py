@@ -2,8 +2,8 @@
 
 The thesis compensates the planar head (§3.4, (3.19)–(3.24); docs/conventions.md#head-compensation)
 and names the waggling head of the modular snake as what makes sensing hard (§8.3.1). This is the
-3-D counterpart (docs/conventions.md#head-still-3d): the head's own joints counter-rotate so that
-the head keeps the orientation of the body's mean frame, computed from the joint angles alone.
+3-D counterpart (docs/conventions.md#head-still-3d): the head's own two joints counter-rotate so
+that its camera axis keeps to the body axis, computed from the joint angles alone.
 
 Forward kinematics (:func:`module_frames`). Module 0 is the head, module k sits behind joint k.
 With the joint conventions of :mod:`snakelab.sim3d.mjcf` (a joint angle turns the module *in
@@ -16,25 +16,28 @@ so R_k = Q_1 ⋯ Q_k is module k's orientation in the head frame, and its centre
 behind the one in front with the joint half-way, is p_k = p_{k−1} − R_{k−1}·(ℓ/2, 0, 0) −
 R_k·(ℓ/2, 0, 0).
 
-The mean frame (:func:`mean_frame`) of modules 2 … N (those behind the head's two joints) is the
-rotation nearest, in the Frobenius norm, to the mean of their rotation matrices (the chordal L2
-mean: the polar factor of Σ R_k). Over whole waves on the body the travelling wave's swing of the
-modules averages out of it, as the least-squares heading line of the planar compensation does.
+The body axis (:func:`body_axis`) is the first principal axis of the module centres 0 … N,
+signed tail → head: the line the travelling waves swing about, as
+:attr:`snakelab.sim3d.Snake3DRecord.body_axis` measures it on the ground. (Measured on the
+robot, it is the steadiest of the frames tried: the chordal mean of the modules' rotations
+sways about twice as much in yaw.)
 
 Compensation (:func:`head_compensation_3d`). The head's camera axis (its local +x) should point
-along the mean frame's +x (the body axis, tail → head). In the frame of module 2 that direction
-is d = M·e_x, where M is the mean frame expressed in module 2's frame (from joints 3 … N only).
-The head's two joints set the head's +x in module 2's frame:
+along the body axis. Expressed in the frame of module 2 (behind the head's two joints, so fixed
+by joints 3 … N) that direction is d; the head's two joints set the head's +x there:
 
 - joint 1 lateral, joint 2 dorsal (the default robot): R_y(−φ_2)·R_z(φ_1)·e_x
   = (cos φ_2 cos φ_1, sin φ_1, sin φ_2 cos φ_1), so φ_1 = asin d_y, φ_2 = atan2(d_z, d_x);
 - joint 1 dorsal, joint 2 lateral: R_z(φ_2)·R_y(−φ_1)·e_x
   = (cos φ_2 cos φ_1, sin φ_2 cos φ_1, sin φ_1), so φ_1 = asin d_z, φ_2 = atan2(d_y, d_x).
 
+The head and module 1 are part of the body whose axis they follow, so (φ_1, φ_2) is a fixed
+point: starting from 0, each pass re-places modules 0 and 1 and re-fits the axis; four passes
+leave under 10⁻³° (the head's share of the body is small). The map depends on φ_3 … φ_N only.
+
 That fixes the camera axis, i.e. the head's yaw and pitch. Its roll about that axis is what the
-two joints cannot set: a yaw and a pitch joint change the roll only to second order (a yaw–pitch
-pair gives a roll of about φ_1·φ_2/2). :func:`head_in_mean_frame` gives the head's yaw, pitch and
-roll relative to the mean frame, for the measurements.
+two joints cannot set: aiming the axis uses both, and a yaw–pitch pair adds a roll of about
+φ_1·φ_2 (7.9° at 34° and 14°), so the head rolls with module 2 plus that term.
 
 Units: rad; positions in module pitches unless ``pitch`` is given (m).
 """
@@ -145,8 +148,8 @@ def head_compensation_3d(joint_angles, lateral_mask) -> np.ndarray:
     """Angles of the head's two joints that point the head along the body axis.
 
     Args:
-        joint_angles: the gait's φ_1 … φ_N, rad, (N,) or (T, N): the shape whose body axis the
-            head should follow (joints 1 and 2 as the gait has them; they are replaced).
+        joint_angles: φ_1 … φ_N, rad, (N,) or (T, N): the shape whose body axis the head
+            should follow (φ_1 and φ_2 are not used: they are what is computed).
         lateral_mask: (N,) bool, N ≥ 3; joints 1 and 2 must be one lateral and one dorsal.
 
     Returns:
@@ -206,15 +209,15 @@ def yaw_pitch_roll(rotations) -> np.ndarray:
 def head_axis_error(joint_angles, lateral_mask) -> np.ndarray:
     """Yaw and pitch of the head's camera axis (+x) relative to the body axis, rad.
 
-    Zero when joints 1 and 2 hold :func:`head_compensation_3d` of the gait's shape.
+    Zero when joints 1 and 2 hold :func:`head_compensation_3d` of the others.
 
     Args:
         joint_angles: φ_1 … φ_N, rad, (N,) or (T, N).
         lateral_mask: (N,) bool.
 
     Returns:
-        (yaw, pitch), rad: (2,) or (T, 2), in the sense of :func:`yaw_pitch_roll` (the body
-        axis as the head sees it, negated).
+        (yaw, pitch), rad: (2,) or (T, 2), in the sense of :func:`yaw_pitch_roll` (yaw + left,
+        pitch + nose down), of the head relative to the body axis.
     """
     phi, lat = _angles("joint_angles", joint_angles, lateral_mask)
     d = _axis(_chain(phi, lat)[1])

@@ -103,6 +103,10 @@ def monotone_table(offsets, curvatures) -> tuple[tuple[float, ...], tuple[float,
     return (tuple(float(b[1] / b[2]) for b in blocks), tuple(float(b[0] / b[2]) for b in blocks))
 
 
+#: (n_joints, amplitude, frequency, phase_offset) of :data:`STEERING_TABLE`.
+_SHIPPED_SETTING = (13, math.radians(30.0), 1.5 * math.pi, math.pi / 2 + 0.25)
+
+
 def _shipped(head_compensation: bool) -> tuple[tuple[float, ...], tuple[float, ...]]:
     """The shipped table of that setting, monotone, offsets in rad."""
     tab = STEERING_TABLE[bool(head_compensation)]
@@ -115,18 +119,23 @@ class SidewindingSteering:
     """The steerable sidewinding gait: (7.1) with C_odd set from a curvature command.
 
     Attributes:
-        n_joints: joints of the robot (the shipped table is for the default 13).
+        n_joints: joints of the robot.
         amplitude: A_odd, rad (A_even = A_odd/2), in (0, π/2).
         frequency: ω of both waves, rad/s, in (0, 4π].
         phase_offset: δ, the dorsal wave ahead of the lateral one, rad.
         head_compensation: the head's two joints hold the head along the body axis
             (:func:`snakelab.gait.head3d.head_compensation_3d`) instead of carrying the wave.
-        offsets: C_odd of the calibration, rad, strictly increasing (default: the shipped table).
-        curvatures: measured curvature at each offset, 1/m, strictly increasing.
+        offsets: C_odd of the calibration, rad, strictly increasing. Default: the shipped table
+            of this ``head_compensation`` setting, which holds only for the default n_joints,
+            amplitude, frequency and phase_offset; any other setting needs its own table
+            (:func:`snakelab.tasks.steering_table_3d` measures it, run with a placeholder
+            table such as ``offsets=(-0.1, 0.1), curvatures=(-1.0, 1.0)``).
+        curvatures: measured curvature at each offset, 1/m, strictly increasing, both signs.
 
     Raises:
         ValueError: out-of-range fields, a table that is not strictly increasing in both
-            columns, or an offset that would push a joint beyond its limit.
+            columns, an offset that would push a joint beyond its limit, or no table for a
+            setting other than the shipped one.
     """
 
     n_joints: int = 13
@@ -149,6 +158,13 @@ class SidewindingSteering:
         if (self.offsets is None) != (self.curvatures is None):
             raise ValueError("offsets and curvatures must be given together (or neither)")
         if self.offsets is None:
+            setting = (self.n_joints, self.amplitude, self.frequency, self.phase_offset)
+            if setting != _SHIPPED_SETTING:
+                raise ValueError(
+                    f"offsets and curvatures must be given for a setting other than the shipped "
+                    f"table's (n_joints, amplitude, frequency, phase_offset) = "
+                    f"{_SHIPPED_SETTING!r}, got {setting!r}: measure them with "
+                    f"snakelab.tasks.steering_table_3d")
             offs, curv = _shipped(self.head_compensation)
         else:
             offs = tuple(float(x) for x in self.offsets)

@@ -51,6 +51,22 @@ def test_head_compensation_points_the_head_along_the_body_axis(first_lateral):
     np.testing.assert_allclose(head_compensation_3d(other, gait.lateral_mask), comp[:, :2])
 
 
+def test_compiled_compensation_agrees_with_numpy():
+    """One configuration goes through the compiled kernel (power iteration), many through
+    numpy (eigh): the same angles to rounding, both layouts, gait shapes and random ones."""
+    from snakelab.gait.head3d import _compensate_numpy
+
+    rng = np.random.default_rng(7)
+    for first_lateral in (True, False):
+        gait = SidewindingSteering().gait(0.3).with_(first_lateral=first_lateral)
+        shapes = np.concatenate([gait3d_joint_angles(gait, np.linspace(0.0, 3.0, 20)),
+                                 rng.uniform(-1.2, 1.2, (20, gait.n_joints))])
+        many = _compensate_numpy(shapes, gait.lateral_mask)
+        one = np.array([head_compensation_3d(phi, gait.lateral_mask) for phi in shapes])
+        np.testing.assert_allclose(one, many, atol=1e-12)
+        np.testing.assert_allclose(head_compensation_3d(shapes, gait.lateral_mask), many)
+
+
 def test_head_compensation_rejects_bad_input():
     lat = SidewindingSteering().gait().lateral_mask
     with pytest.raises(ValueError, match="finite"):

@@ -34,6 +34,9 @@ by joints 3 … N) that direction is d; the head's two joints set the head's +x 
 The head and module 1 are part of the body whose axis they follow, so (φ_1, φ_2) is a fixed
 point: starting from 0, each pass re-places modules 0 and 1 and re-fits the axis; four passes
 leave under 10⁻³° (the head's share of the body is small). The map depends on φ_3 … φ_N only.
+One configuration (a controller's call) runs through a compiled kernel (:mod:`snakelab._jit`,
+the axis by power iteration, about 20 µs), many through numpy (``eigh``); they agree to
+rounding.
 
 That fixes the camera axis, i.e. the head's yaw and pitch. Its roll about that axis is what the
 two joints cannot set: aiming the axis uses both, and a yaw–pitch pair adds a roll of about
@@ -44,9 +47,13 @@ Units: rad; positions in module pitches unless ``pitch`` is given (m).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from snakelab import _validate as check
+from snakelab._jit import ENGINE
+from snakelab._jit import jit as _jit
 
 #: Fixed-point passes of :func:`head_compensation_3d` (the head's own joints move the body
 #: axis a little; each pass cuts the mismatch by about the head's share of the body).
@@ -166,6 +173,16 @@ def head_compensation_3d(joint_angles, lateral_mask) -> np.ndarray:
     if lat[0] == lat[1]:
         raise ValueError(f"joints 1 and 2 must be one lateral and one dorsal joint, got "
                          f"lateral_mask[:2] = {lat[:2].tolist()}")
+    if phi.ndim == 1 and ENGINE == "numba":
+        out = np.empty(2)
+        _compensate_one(np.ascontiguousarray(phi[2:]), np.ascontiguousarray(lat[2:]),
+                        bool(lat[0]), _ITERATIONS, out)
+        return out
+    return _compensate_numpy(phi, lat)
+
+
+def _compensate_numpy(phi: np.ndarray, lat: np.ndarray) -> np.ndarray:
+    """:func:`head_compensation_3d` for checked input, vectorised over leading axes."""
     # modules 2 … N in module 2's frame depend on joints 3 … N only; the head's two joints
     # move modules 0 and 1, whose centres enter the body axis: a fixed point, a few passes
     _, rest = _chain(phi[..., 2:], lat[2:])              # modules 2 … N, module 2 at 0
@@ -189,6 +206,116 @@ def head_compensation_3d(joint_angles, lateral_mask) -> np.ndarray:
             phi1 = np.arcsin(np.clip(d[..., 2], -1.0, 1.0))
             phi2 = np.arctan2(d[..., 1], d[..., 0])
     return np.stack([phi1, phi2], axis=-1)
+
+
+@_jit
+def _compensate_one(rest, lat_rest, lat0, iterations, out):  # pragma: no cover - compiled
+    """:func:`_compensate_numpy` for one configuration, compiled: the same chain and fixed
+    point, with the body axis found by power iteration on the 3 × 3 covariance (the numpy
+    path uses ``eigh``; they agree to rounding, ``tests/test_steering3d.py``). ``rest``:
+    φ_3 … φ_N; ``lat_rest``: their kinds; ``lat0``: joint 1 is lateral; ``out``: (φ_1, φ_2)."""
+    m = rest.shape[0] + 1                      # modules 2 … N
+    r00, r01, r02 = 1.0, 0.0, 0.0              # R, module k in module 2's frame
+    r10, r11, r12 = 0.0, 1.0, 0.0
+    r20, r21, r22 = 0.0, 0.0, 1.0
+    px, py, pz = 0.0, 0.0, 0.0                 # its centre, in pitches
+    s1x, s1y, s1z = 0.0, 0.0, 0.0              # Σ p and Σ p pᵀ over modules 2 … N
+    sxx, sxy, sxz, syy, syz, szz = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    for k in range(m):
+        if k > 0:
+            c = math.cos(rest[k - 1])
+            s = math.sin(rest[k - 1])
+            # Q: lateral R_z(−φ) = [[c, s, 0], [−s, c, 0], [0, 0, 1]],
+            #    dorsal  R_y(φ)  = [[c, 0, s], [0, 1, 0], [−s, 0, c]]
+            if lat_rest[k - 1]:
+                q00, q01, q02, q10, q11, q12, q20, q21, q22 = c, s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0
+            else:
+                q00, q01, q02, q10, q11, q12, q20, q21, q22 = c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c
+            a0, a1, a2 = r00, r10, r20         # R·e_x before the joint
+            n00 = r00 * q00 + r01 * q10 + r02 * q20
+            n01 = r00 * q01 + r01 * q11 + r02 * q21
+            n02 = r00 * q02 + r01 * q12 + r02 * q22
+            n10 = r10 * q00 + r11 * q10 + r12 * q20
+            n11 = r10 * q01 + r11 * q11 + r12 * q21
+            n12 = r10 * q02 + r11 * q12 + r12 * q22
+            n20 = r20 * q00 + r21 * q10 + r22 * q20
+            n21 = r20 * q01 + r21 * q11 + r22 * q21
+            n22 = r20 * q02 + r21 * q12 + r22 * q22
+            r00, r01, r02, r10, r11, r12, r20, r21, r22 = n00, n01, n02, n10, n11, n12, n20, n21, n22
+            px = px - 0.5 * a0 - 0.5 * r00
+            py = py - 0.5 * a1 - 0.5 * r10
+            pz = pz - 0.5 * a2 - 0.5 * r20
+        s1x += px
+        s1y += py
+        s1z += pz
+        sxx += px * px
+        sxy += px * py
+        sxz += px * pz
+        syy += py * py
+        syz += py * pz
+        szz += pz * pz
+    tx, ty, tz = px, py, pz                    # the tail's centre
+    total = m + 2.0
+    phi1 = 0.0
+    phi2 = 0.0
+    for _ in range(iterations):
+        c1, s1 = math.cos(phi1), math.sin(phi1)
+        c2, s2 = math.cos(phi2), math.sin(phi2)
+        # first rows of Q_1 and Q_2 (Qᵀ·e_x), and Q_2ᵀ·(Q_1ᵀ·e_x)
+        if lat0:                               # joint 1 lateral, joint 2 dorsal
+            e1x, e1y, e1z = c1, s1, 0.0
+            e2x, e2y, e2z = c2, 0.0, s2
+            # Q_2ᵀ for R_y(φ_2): [[c, 0, −s], [0, 1, 0], [s, 0, c]]
+            hx = c2 * e1x - s2 * e1z
+            hy = e1y
+            hz = s2 * e1x + c2 * e1z
+        else:                                  # joint 1 dorsal, joint 2 lateral
+            e1x, e1y, e1z = c1, 0.0, s1
+            e2x, e2y, e2z = c2, s2, 0.0
+            # Q_2ᵀ for R_z(−φ_2): [[c, −s, 0], [s, c, 0], [0, 0, 1]]
+            hx = c2 * e1x - s2 * e1y
+            hy = s2 * e1x + c2 * e1y
+            hz = e1z
+        # module 1: p_1 = ½·Q_2ᵀe_x + ½·e_x; the head: p_0 = p_1 + ½·(Q_2ᵀQ_1ᵀ)e_x + ½·Q_2ᵀe_x
+        p1x, p1y, p1z = 0.5 * e2x + 0.5, 0.5 * e2y, 0.5 * e2z
+        p0x = p1x + 0.5 * hx + 0.5 * e2x
+        p0y = p1y + 0.5 * hy + 0.5 * e2y
+        p0z = p1z + 0.5 * hz + 0.5 * e2z
+        mx = (s1x + p0x + p1x) / total
+        my = (s1y + p0y + p1y) / total
+        mz = (s1z + p0z + p1z) / total
+        cxx = (sxx + p0x * p0x + p1x * p1x) / total - mx * mx
+        cxy = (sxy + p0x * p0y + p1x * p1y) / total - mx * my
+        cxz = (sxz + p0x * p0z + p1x * p1z) / total - mx * mz
+        cyy = (syy + p0y * p0y + p1y * p1y) / total - my * my
+        cyz = (syz + p0y * p0z + p1y * p1z) / total - my * mz
+        czz = (szz + p0z * p0z + p1z * p1z) / total - mz * mz
+        # the principal axis: power iteration from the head-to-tail direction
+        vx, vy, vz = p0x - tx, p0y - ty, p0z - tz
+        for _ in range(200):
+            wx = cxx * vx + cxy * vy + cxz * vz
+            wy = cxy * vx + cyy * vy + cyz * vz
+            wz = cxz * vx + cyz * vy + czz * vz
+            norm = math.sqrt(wx * wx + wy * wy + wz * wz)
+            if norm == 0.0:
+                break
+            wx, wy, wz = wx / norm, wy / norm, wz / norm
+            diff = abs(wx - vx) + abs(wy - vy) + abs(wz - vz)
+            vx, vy, vz = wx, wy, wz
+            if diff < 1e-15:
+                break
+        norm = math.sqrt(vx * vx + vy * vy + vz * vz)
+        vx, vy, vz = vx / norm, vy / norm, vz / norm
+        if vx * (p0x - tx) + vy * (p0y - ty) + vz * (p0z - tz) < 0.0:
+            vx, vy, vz = -vx, -vy, -vz
+        if lat0:
+            phi1 = math.asin(min(1.0, max(-1.0, vy)))
+            phi2 = math.atan2(vz, vx)
+        else:
+            phi1 = math.asin(min(1.0, max(-1.0, vz)))
+            phi2 = math.atan2(vy, vx)
+    out[0] = phi1
+    out[1] = phi2
 
 
 def yaw_pitch_roll(rotations) -> np.ndarray:

@@ -146,6 +146,7 @@ class SidewindingSteering:
     offsets: tuple[float, ...] | None = None
     curvatures: tuple[float, ...] | None = None
     _gait: Gait3DParams = field(init=False, repr=False, compare=False)
+    _lateral: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         check.integer("n_joints", self.n_joints, lo=3)
@@ -185,6 +186,7 @@ class SidewindingSteering:
         base = gait3d_preset("sidewinding", n_joints=self.n_joints, amplitude=self.amplitude,
                              frequency=self.frequency)
         object.__setattr__(self, "_gait", base.with_(phase_offset=self.phase_offset))
+        object.__setattr__(self, "_lateral", base.lateral_mask)
 
     def with_(self, **changes) -> "SidewindingSteering":
         """A copy with the named fields changed (validated again). Changing
@@ -244,15 +246,17 @@ class SidewindingSteering:
         ``shape`` (joint angles (N,), e.g. the measured ones), or of the commanded shape when
         ``shape`` is None.
         """
-        gait = self._gait.with_(offset_lateral=float(offset))
-        phi = gait3d_joint_angles(gait, t)
+        phi = self.shape(t, offset)
         if self.head_compensation:
-            phi[:2] = head_compensation_3d(phi if shape is None else shape, gait.lateral_mask)
+            phi[:2] = head_compensation_3d(phi if shape is None else shape, self._lateral)
         return phi
 
     def shape(self, t: float, offset: float) -> np.ndarray:
-        """The gait's own joint angles at time t for C_odd = ``offset`` (no compensation), (N,)."""
-        return gait3d_joint_angles(self._gait.with_(offset_lateral=float(offset)), t)
+        """The gait's own joint angles (7.1) at time t for C_odd = ``offset`` (rad), without
+        compensation, (N,). (C_odd only adds to the lateral joints, so the wave is evaluated
+        once with C_odd = 0 and the offset added: the same numbers as
+        ``gait3d_joint_angles(self.gait(κ), t)``.)"""
+        return gait3d_joint_angles(self._gait, t) + self._lateral * float(offset)
 
 
 def check_heading(heading: float) -> float:

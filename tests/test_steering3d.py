@@ -107,6 +107,13 @@ def test_shipped_table_is_monotonic_and_both_ways(compensated):
     offs = [steer.offset_for_curvature(k) for k in ks]
     assert np.all(np.diff(offs) > 0)                         # more left curvature, more C_odd
     assert steer.curvature_for_radius(2.0) == 0.5 and steer.curvature_for_radius(-math.inf) == 0.0
+    # a copy with the other setting takes that setting's table; another wave needs its own
+    assert steer.with_(head_compensation=not compensated) == \
+        SidewindingSteering(head_compensation=not compensated)
+    with pytest.raises(ValueError, match="offsets and curvatures must be given"):
+        steer.with_(frequency=math.pi)
+    own = steer.with_(frequency=math.pi, offsets=(-0.1, 0.1), curvatures=(-1.0, 1.0))
+    assert own.offset_for_curvature(0.5) == pytest.approx(0.05)
 
 
 @pytest.mark.parametrize("call, match", [

@@ -189,9 +189,13 @@ class SidewindingSteering:
         object.__setattr__(self, "_lateral", base.lateral_mask)
 
     def with_(self, **changes) -> "SidewindingSteering":
-        """A copy with the named fields changed (validated again). Changing
-        ``head_compensation`` alone also switches to that setting's shipped table."""
-        if "head_compensation" in changes and "offsets" not in changes \
+        """A copy with the named fields changed (validated again). A copy on the shipped table
+        whose setting changes (``head_compensation``, ``n_joints``, ``amplitude``,
+        ``frequency``, ``phase_offset``) takes that setting's shipped table, or, for a setting
+        without one, needs ``offsets`` and ``curvatures`` given."""
+        setting = ("head_compensation", "n_joints", "amplitude", "frequency", "phase_offset")
+        if any(k in changes for k in setting) and "offsets" not in changes \
+                and "curvatures" not in changes \
                 and (self.offsets, self.curvatures) == _shipped(self.head_compensation):
             changes.update(offsets=None, curvatures=None)
         return replace(self, **changes)

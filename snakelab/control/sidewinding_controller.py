@@ -1,7 +1,8 @@
 """The steered sidewinding gait of the 3-D snake: turning and heading commands (beyond the thesis).
 
 :class:`SteeredSidewindingController` drives :class:`snakelab.sim3d.Snake3D` with the steerable
-sidewinding gait (:class:`snakelab.gait.SidewindingSteering`; docs/conventions.md#steered-sidewinding):
+sidewinding gait (:class:`snakelab.gait.SidewindingSteering`;
+docs/conventions.md#steered-sidewinding):
 ``controller(t, sim) -> joint targets``, like :class:`~snakelab.control.Gait3DController`. It
 takes one of three commands, the way :class:`~snakelab.control.SlitheringController` takes its
 bias:
@@ -47,7 +48,8 @@ class SteeredSidewindingController:
     """Sidewinding that turns on command or holds a travel heading: ``controller(t, sim)``.
 
     Args:
-        steering: the gait and its calibration (default :class:`~snakelab.gait.SidewindingSteering`).
+        steering: the gait and its calibration (default
+            :class:`~snakelab.gait.SidewindingSteering`).
         curvature: initial turning command κ, 1/m (+ left).
         heading: initial travel-heading command, rad in [−π, π] (world); None: no heading loop.
         gain: 1/(m·rad), κ per radian of heading error, > 0.
@@ -91,7 +93,8 @@ class SteeredSidewindingController:
         self._offset_cmd = None
 
     def command_radius(self, radius: float) -> None:
-        """Turn on a circle of signed radius (m, + left, ±inf straight; |r| ≥ ``min_radius``)."""
+        """Turn on a circle of signed radius (m, + left, ±inf straight; abs(radius) ≥
+        ``min_radius``)."""
         self.command_curvature(self.steering.curvature_for_radius(radius))
 
     def command_heading(self, heading: float) -> None:

@@ -241,7 +241,9 @@ def _compensate_one(rest, lat_rest, lat0, iterations, out):  # pragma: no cover 
             n20 = r20 * q00 + r21 * q10 + r22 * q20
             n21 = r20 * q01 + r21 * q11 + r22 * q21
             n22 = r20 * q02 + r21 * q12 + r22 * q22
-            r00, r01, r02, r10, r11, r12, r20, r21, r22 = n00, n01, n02, n10, n11, n12, n20, n21, n22
+            r00, r01, r02 = n00, n01, n02
+            r10, r11, r12 = n10, n11, n12
+            r20, r21, r22 = n20, n21, n22
             px = px - 0.5 * a0 - 0.5 * r00
             py = py - 0.5 * a1 - 0.5 * r10
             pz = pz - 0.5 * a2 - 0.5 * r20

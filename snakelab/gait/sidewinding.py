@@ -1,12 +1,12 @@
-"""The steerable sidewinding gait of the 3-D modular snake (beyond the thesis; thesis §7.2, eq. 7.1).
+"""The steerable sidewinding gait of the 3-D modular snake (beyond the thesis; §7.2, eq. 7.1).
 
 Issue 24 asks for a 3-D gait that goes along a commanded heading at ≥ 7 cm/s, with a turning
 command that sets its radius the way the planar bias does (thesis (3.15); R1). The choice,
 measured in docs/conventions.md#steered-sidewinding: sidewinding, the extended gait equation
-(7.1) with both waves travelling (A_odd = 30°, A_even = 15°, one wave per group of joints), at twice the
-preset's temporal frequency (ω = 1.5π rad/s, a peak joint speed A·ω = 2.5 rad/s of the servo's
-4.03 rad/s), the dorsal wave ahead of the lateral one by δ = π/2 + 0.25, and steered by the
-lateral offset C_odd, the 3-D counterpart of the planar bias.
+(7.1) with both waves travelling (A_odd = 30°, A_even = 15°, one wave per group of joints), at
+twice the preset's temporal frequency (ω = 1.5π rad/s, a peak joint speed A·ω = 2.5 rad/s of
+the servo's 4.03 rad/s), the dorsal wave ahead of the lateral one by δ = π/2 + 0.25, and
+steered by the lateral offset C_odd, the 3-D counterpart of the planar bias.
 
 The turning command is the **curvature** κ = 1/r of the path (1/m, positive: a left turn,
 0: straight), as the planar bias sets 1/r = N·C/l_e. The modular snake on isotropic friction
@@ -208,7 +208,7 @@ class SidewindingSteering:
 
     @property
     def max_curvature(self) -> float:
-        """1/m, the largest |κ| the table covers both ways."""
+        """1/m, the largest curvature the table covers both ways (left and right)."""
         return float(min(-self.curvatures[0], self.curvatures[-1]))
 
     @property
@@ -222,7 +222,8 @@ class SidewindingSteering:
         return check.real("curvature", curvature, -k, k, unit="1/m")
 
     def curvature_for_radius(self, radius: float) -> float:
-        """Curvature 1/r of a signed radius (m, + left, ±inf straight), |r| ≥ :attr:`min_radius`."""
+        """Curvature 1/r of a signed radius r (m, + left, ±inf straight), abs(r) ≥
+        :attr:`min_radius`."""
         if isinstance(radius, bool) or not isinstance(radius, Real | np.floating | np.integer):
             raise TypeError(f"radius must be a real number, got {radius!r} "
                             f"({type(radius).__name__})")

@@ -442,3 +442,72 @@ def test_training_is_the_same_for_the_same_seed_whatever_the_tracker_did_before(
             for _ in range(2)]
     assert runs[0].episodes == runs[1].episodes
     assert np.array_equal(runs[0].weights, runs[1].weights)
+
+
+# -- the selection's hold (a reading measured for issue 22) ----------------------------------------
+def test_hold_keeps_the_avoidance_command_in_control_while_an_obstacle_is_seen():
+    follow = {"tracking": Command(bias=-0.3), "avoidance": Command(bias=-0.1)}  # tracking wins
+    evade = {"tracking": Command(bias=0.3), "avoidance": Command(bias=-0.1)}   # avoidance wins
+    seen, clear = {"obstacle": True}, {"obstacle": False}
+    sel = ObstacleSelection(hold=2)
+    assert sel.select(follow, seen) == "tracking"
+    assert sel.select(evade, seen) == "avoidance"              # taken: held two more steps
+    assert [sel.select(follow, seen) for _ in range(3)] == ["avoidance", "avoidance", "tracking"]
+    sel.select(evade, seen)
+    assert sel.select(follow, clear) == "tracking"              # no obstacle: the hold ends
+    assert sel.select(follow, seen) == "tracking"
+    sel.select(evade, seen)
+    sel.reset()                                                 # a new episode: no hold
+    assert sel.select(follow, seen) == "tracking"
+
+
+def test_hold_zero_is_algorithm_3():
+    rng = np.random.default_rng(0)
+    a, b = ObstacleSelection(), ObstacleSelection(hold=0)
+    for _ in range(200):
+        cmds = {"tracking": Command(bias=float(rng.normal())),
+                "avoidance": Command(bias=float(rng.normal()))}
+        obs = {"obstacle": bool(rng.random() < 0.7)}
+        assert a.select(cmds, obs) == b.select(cmds, obs) == ("avoidance" if choose_angle(
+            cmds["tracking"].bias, cmds["avoidance"].bias, obs["obstacle"]) == "avoidance"
+            else "tracking")
+
+
+@pytest.mark.parametrize("hold, error", [(-1, ValueError), (1.5, TypeError), (True, TypeError),
+                                         ("20", TypeError)])
+def test_bad_hold_is_refused(hold, error):
+    with pytest.raises(error, match="hold"):
+        ObstacleSelection(hold=hold)
+    with pytest.raises(error, match="hold"):
+        make_selection("algorithm 3", hold=hold)
+
+
+def test_hold_reaches_the_selection_stage_and_the_training():
+    sel = make_selection("algorithm 3", hold=20)
+    assert isinstance(sel, ObstacleSelection) and sel.hold == 20 and "hold=20" in repr(sel)
+    assert make_selection("algorithm 3").hold == 0
+    with pytest.raises(ValueError, match="hold applies"):
+        make_selection("tracking", hold=3)
+    from snakelab.tasks.avoidance import training_environment
+
+    env, _ = training_environment(0, tracking_network=tracking_network(0),
+                                  selection=ObstacleSelection(hold=20),
+                                  scenes=[lambda: obstacle_training()])
+    assert env.stack.selection.hold == 20
+    with pytest.raises(ValueError, match="selection must be one of"):
+        training_environment(0, tracking_network=tracking_network(0), selection="coward")
+
+
+# -- the corridor pair (a training scene measured for issue 22) ------------------------------------
+def test_training_scenes_with_the_corridor_pair():
+    from snakelab.tasks.avoidance import training_scenes
+
+    base, more = training_scenes(), training_scenes(corridor=True)
+    assert len(base) == 4 and len(more) == 6
+    assert [s().name for s in more[4:]] == ["corridor training", "corridor training (mirrored)"]
+    assert [s().name for s in more[:4]] == [s().name for s in base]
+    task = TrackingWithAvoidance(more)                   # every scene passes check_scene
+    assert len(task.steps_per_scene) == 6
+    for bad in (1, "yes", None):
+        with pytest.raises(TypeError, match="corridor"):
+            training_scenes(corridor=bad)

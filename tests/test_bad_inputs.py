@@ -903,6 +903,8 @@ ROWS: dict[str, list[tuple[str, object]]] = {
                                                             {"obstacle": True})),
         ("observation", lambda: tk.ObstacleSelection().select(
             {"tracking": tk.Command(bias=0.1), "avoidance": tk.Command(bias=0.2)}, {})),
+        ("hold", lambda: tk.ObstacleSelection(hold=-1)),
+        ("hold", lambda: tk.ObstacleSelection(hold=2.5)),
     ],
     "tasks.avoidance_network": [
         ("w_init", lambda: tk.avoidance_network(weights=np.full((5, 2), 1.0))),
@@ -946,6 +948,8 @@ ROWS: dict[str, list[tuple[str, object]]] = {
     "tasks.make_selection": [
         ("selection", lambda: tk.make_selection("coward")),
         ("selection", lambda: tk.make_selection(3)),
+        ("hold", lambda: tk.make_selection("algorithm 3", hold=-1)),
+        ("hold", lambda: tk.make_selection("tracking", hold=2)),
     ],
     "tasks.obstacle_reward": [
         ("detected", lambda: tk.obstacle_reward("collision", (True, False, True))),

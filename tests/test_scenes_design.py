@@ -196,6 +196,53 @@ def test_door_training_door_begins_where_the_arc_ends_and_mirrors():
     assert np.allclose(a.extras["path_points"] * [1, -1], b.extras["path_points"])
 
 
+def test_corridor_training_is_the_door_extended_by_the_followers_gap_and_body():
+    from snakelab.sim2d import SnakeParams
+    from snakelab.tasks.scenes import (CORRIDOR_WIDTH, corridor_length, corridor_training,
+                                       door_training)
+
+    p = SnakeParams()
+    assert corridor_length() == pytest.approx(TRACKING_GAP + p.n_modules * p.module_length)
+    assert corridor_length(gap=1.0) == pytest.approx(1.0 + p.n_modules * p.module_length)
+    for mirrored in (False, True):
+        w, d = corridor_training(mirrored=mirrored), door_training(mirrored=mirrored)
+        check_scene(w, w.extras["start_pose"])
+        assert w.name == "corridor training" + (" (mirrored)" if mirrored else "")
+        assert w.extras["corridor_length"] == pytest.approx(corridor_length())
+        assert np.allclose(w.extras["door"], d.extras["door"])       # placed as the door is
+        posts = [o for o in w.objects if type(o).__name__ == "Wall" and not o.closed]
+        assert len(posts) == 2
+        for q in posts:                  # each wall: the wing, then the corridor's side
+            side = np.asarray(q.points[2]) - np.asarray(q.points[1])
+            assert np.hypot(*side) == pytest.approx(corridor_length())
+        corners = np.array([q.points[1] for q in posts])
+        assert np.hypot(*(corners[0] - corners[1])) == pytest.approx(CORRIDOR_WIDTH)
+        # the target leaves the corridor and runs on 6 m beyond it
+        pts = w.extras["path_points"]
+        assert np.hypot(*(pts[-1] - w.extras["door"])) == pytest.approx(corridor_length() + 6.0)
+    assert corridor_training(length=3.0).extras["corridor_length"] == 3.0
+
+
+@pytest.mark.parametrize("kw, error", [({"length": 0.0}, ValueError),
+                                       ({"length": math.nan}, ValueError),
+                                       ({"length": "6"}, TypeError),
+                                       ({"speed": -0.1}, ValueError)])
+def test_corridor_training_bad_input(kw, error):
+    from snakelab.tasks.scenes import corridor_training
+
+    with pytest.raises(error, match=next(iter(kw))):
+        corridor_training(**kw)
+
+
+@pytest.mark.parametrize("kw, error", [({"gap": 0.0}, ValueError), ({"gap": math.inf}, ValueError),
+                                       ({"snake": 3}, TypeError)])
+def test_corridor_length_bad_input(kw, error):
+    from snakelab.tasks.scenes import corridor_length
+
+    with pytest.raises(error, match=next(iter(kw))):
+        corridor_length(**kw)
+
+
 @pytest.mark.parametrize("kw, name", [({"door_width": 0.3}, "door_width"),
                                       ({"turn": -1.0}, "turn"), ({"lead": 0.0}, "lead"),
                                       ({"door_depth": 0.0}, "door_depth")])

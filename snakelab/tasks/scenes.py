@@ -13,6 +13,8 @@ drawn part of the track ``world.extras["path_points"]``:
   of a bend, so a robot cutting the corner runs into it; ``mirrored=True`` bends the other way.
   The thesis shows these scenes only as pictures; the layouts here are our reading of the text
   (the target reaches the obstacle after ≈ 10 s and has passed it after ≈ 25 s at 0.3 m/s);
+- :func:`door_training` — a door right after a bend, its posts at the follower's sides;
+  :func:`corridor_training` — the same door extended into a corridor (:func:`corridor_length`);
 - :func:`two_rooms` — Fig. 6.14: two rooms joined by a corridor, with a few obstacles; the
   target leads the robot from one room to the other and back;
 - :func:`shortened` — any of these whose target stops after a given time on its path (short
@@ -43,7 +45,8 @@ from snakelab.sim2d.scenes import add_boundary, mirror_y, turtle_polyline
 from snakelab.tasks.tracks import PolylinePath, as_track, training_sine
 
 __all__ = ["CORRIDOR_WIDTH", "MIN_TURN_RADIUS", "TRACKING_GAP", "TWO_ROOMS_OBSTACLES",
-           "arc_polyline", "follow_radius", "obstacle_training", "pursuit_curve",
+           "arc_polyline", "corridor_length", "corridor_training", "door_training",
+           "follow_radius", "obstacle_training", "pursuit_curve",
            "shortened", "target_training", "tracking_arena", "two_rooms", "two_rooms_layouts",
            "LAYOUT_RANGES", "LAYOUT_CLEARANCE"]
 
@@ -269,6 +272,53 @@ def door_training(mirrored: bool = False, speed: float = 0.3, door_width: float 
     add_boundary(w, pts, 5.0, height)
     w.extras.update(start_pose=(-1.0, 0.0, 0.0), path_points=pts, door=o if not mirrored
                     else mirror_y(o))
+    return w
+
+
+def corridor_length(gap: float = TRACKING_GAP, snake=None) -> float:
+    """m, the length of :func:`corridor_training`'s corridor: the follower's gap plus its body
+    length (3 + 3.15 m for the default robot), so the follower's whole body is between the
+    corridor's walls when the target, ``gap`` ahead, leaves it.
+
+    Args:
+        gap: m, the gap the follower keeps (default :data:`TRACKING_GAP`).
+        snake: the robot's parameters (:class:`~snakelab.sim2d.SnakeParams`; default robot).
+    """
+    from snakelab.sim2d import SnakeParams
+
+    g = check.real("gap", gap, 0.0, 100.0, lo_open=True, unit="m")
+    p = snake if snake is not None else SnakeParams()
+    if not isinstance(p, SnakeParams):
+        raise TypeError(f"snake must be SnakeParams, got {type(p).__name__}")
+    return g + p.n_modules * p.module_length
+
+
+def corridor_training(mirrored: bool = False, speed: float = 0.3,
+                      length: float | None = None, wall_height: float = 1.0) -> World:
+    """A corridor right after a bend: :func:`door_training`'s door (as wide as
+    :data:`CORRIDOR_WIDTH`, beginning where an arc of :func:`follow_radius` ends) extended into
+    a corridor ``length`` m long (default :func:`corridor_length`, 6.15 m), the target running
+    on 6 m beyond it.
+
+    Design rule: the same placement as the door's; the length is the follower's gap plus its
+    body, so the whole body is between the walls when the target leaves the corridor and the
+    side sensors see a wall on both sides for as long as the follower is in it. Nothing of
+    :func:`two_rooms`' geometry or of :data:`LAYOUT_RANGES` is used.
+
+    Args:
+        mirrored: bend right instead of left.
+        speed: m/s of the target.
+        length: m, the corridor's length (default :func:`corridor_length`).
+        wall_height: m.
+
+    Raises:
+        ValueError: a parameter out of range.
+    """
+    depth = corridor_length() if length is None else check.real(
+        "length", length, 0.05, 50.0, unit="m")
+    w = door_training(mirrored=mirrored, speed=speed, door_depth=depth, wall_height=wall_height)
+    w.name = "corridor training" + (" (mirrored)" if mirrored else "")
+    w.extras["corridor_length"] = depth
     return w
 
 

@@ -15,7 +15,7 @@ from snakelab.tasks.avoidance.control import (AvoidanceEvaluation, AvoidanceTrai
                                               coward_mask, evaluate_avoidance, hand_wired_network,
                                               shipped_pair, train_avoidance, training_environment)
 from snakelab.tasks.avoidance.scenes import (LEFT_SENSORS, RIGHT_SENSORS, check_scene,
-                                             door_training_scenes, obstacle_training_scenes,
+                                             corridor_training_scenes, door_training_scenes, obstacle_training_scenes,
                                              training_scenes)
 from snakelab.tasks.avoidance.selection import (SELECTIONS, ObstacleSelection, TrackingFirst,
                                                 choose_angle, make_selection)
@@ -26,7 +26,7 @@ from snakelab.tasks.avoidance.task import (TERMINAL_DOPAMINE, AvoidanceParams,
 __all__ = ["AvoidanceEvaluation", "AvoidanceParams", "AvoidanceTraining", "CowardNetwork",
            "LEFT_SENSORS", "ObstacleSelection", "RIGHT_SENSORS", "SELECTIONS",
            "TERMINAL_DOPAMINE", "TrackingFirst", "TrackingWithAvoidance", "avoidance_network",
-           "avoidance_stack", "check_scene", "choose_angle", "coward_mask",
+           "avoidance_stack", "check_scene", "choose_angle", "corridor_training_scenes", "coward_mask",
            "door_training_scenes", "evaluate_avoidance", "hand_wired_network", "heading_error",
            "make_selection", "obstacle_reward", "obstacle_training_scenes", "ProximityInput", "shipped_pair",
            "terminal_dopamine", "train_avoidance", "training_environment", "training_scenes"]

@@ -272,13 +272,15 @@ class AvoidanceTraining:
 
 
 def training_environment(seed: int = 0, *, tracking_network=None, network=None,
-                         params: AvoidanceParams | None = None, scenes=None):
+                         params: AvoidanceParams | None = None, scenes=None,
+                         selection="algorithm 3"):
     """The environment :func:`train_avoidance` trains in (also timed by
     ``benchmarks/bench_tasks.py``): the task in the training scenes, the stack of both pathways
     with only the avoidance network learning, nothing recorded.
 
     Args:
-        seed, tracking_network, network, params, scenes: as :func:`train_avoidance`.
+        seed, tracking_network, network, params, scenes, selection: as
+            :func:`train_avoidance`.
 
     Returns:
         (environment, avoidance network).
@@ -293,14 +295,15 @@ def training_environment(seed: int = 0, *, tracking_network=None, network=None,
     track_net = (_fresh_tracking(tracking_network, seed) if tracking_network is not None
                  else _shipped_tracking(seed))
     task = TrackingWithAvoidance(scenes, params)
-    env = Environment(task, avoidance_stack(track_net, net, sensor_range=params.sensor_range),
+    env = Environment(task, avoidance_stack(track_net, net, selection=selection,
+                                            sensor_range=params.sensor_range),
                       record=RecordOptions.off(), seed=rng)
     return env, net
 
 
 def train_avoidance(steps: int = 20_000, seed: int = 0, *, tracking_network=None,
                     network=None, params: AvoidanceParams | None = None, scenes=None,
-                    progress: bool = False) -> AvoidanceTraining:
+                    selection="algorithm 3", progress: bool = False) -> AvoidanceTraining:
     """Train the avoidance network in the obstacle-training scenes (§6.4.1, Fig. 6.16).
 
     The target-following network steers as it is (default: the shipped tracking network,
@@ -318,12 +321,16 @@ def train_avoidance(steps: int = 20_000, seed: int = 0, *, tracking_network=None
             :func:`avoidance_network`).
         params: the task's parameters (default :class:`AvoidanceParams`).
         scenes: training scenes (default :func:`training_scenes`: both mirrored pairs).
+        selection: the selection stage, a name of
+            :data:`~snakelab.tasks.avoidance.selection.SELECTIONS` or a stage (default
+            Algorithm 3 as printed; e.g. ``ObstacleSelection(hold=20)``). A stage is used as
+            it is, so evaluate with the same reading.
         progress: a progress bar.
     """
     steps = check.integer("steps", steps, lo=1)
     seed = check.integer("seed", seed, lo=0)
     env, net = training_environment(seed, tracking_network=tracking_network, network=network,
-                                    params=params, scenes=scenes)
+                                    params=params, scenes=scenes, selection=selection)
     from snakelab.tasks.training import train
 
     weights = [net.weights]

@@ -16,8 +16,8 @@ import numpy as np
 
 from snakelab import _validate as check
 
-__all__ = ["LEFT_SENSORS", "RIGHT_SENSORS", "check_scene", "door_training_scenes",
-           "obstacle_training_scenes", "training_scenes"]
+__all__ = ["LEFT_SENSORS", "RIGHT_SENSORS", "check_scene", "corridor_training_scenes",
+           "door_training_scenes", "obstacle_training_scenes", "training_scenes"]
 
 #: Indices of the side sensors in :class:`~snakelab.sim2d.ProximitySensorParams`' default order
 #: (left front, left rear, forward, right front, right rear).
@@ -94,9 +94,30 @@ def door_training_scenes() -> tuple[Callable, Callable]:
     return (lambda: door_training(mirrored=False), lambda: door_training(mirrored=True))
 
 
-def training_scenes() -> tuple[Callable, ...]:
+def corridor_training_scenes() -> tuple[Callable, Callable]:
+    """The mirrored pair of :func:`~snakelab.tasks.scenes.corridor_training`: the door pair's door
+    extended into a corridor of :func:`~snakelab.tasks.scenes.corridor_length` (walls at both of
+    the follower's sides for its whole body)."""
+    from snakelab.tasks.scenes import corridor_training
+
+    return (lambda: corridor_training(mirrored=False), lambda: corridor_training(mirrored=True))
+
+
+def training_scenes(corridor: bool = False) -> tuple[Callable, ...]:
     """The scenes the avoidance network trains in by default: both mirrored pairs,
     :func:`obstacle_training_scenes` (an obstacle in the follower's way) and
     :func:`door_training_scenes` (obstacles at its sides), equal time on each (§6.4.1; see
-    docs/conventions.md#avoidance)."""
-    return obstacle_training_scenes() + door_training_scenes()
+    docs/conventions.md#avoidance).
+
+    Args:
+        corridor: also the mirrored corridor pair (:func:`corridor_training_scenes`), a third
+            pair with equal time (not the default: measured for issue 22,
+            docs/conventions.md#avoidance).
+
+    Raises:
+        TypeError: ``corridor`` not a bool.
+    """
+    if not isinstance(corridor, bool):
+        raise TypeError(f"corridor must be a bool, got {corridor!r}")
+    pairs = obstacle_training_scenes() + door_training_scenes()
+    return pairs + corridor_training_scenes() if corridor else pairs

@@ -3,9 +3,14 @@
 With an obstacle detected, the tracking command wins when it has the same sign and a larger
 magnitude than the avoidance command; otherwise the avoidance command wins; without obstacles
 the tracking command. A ``margin`` ≥ 0 (default 0, the rule as stated) makes the tracking
-command need a magnitude larger by more than the margin.
+command need a magnitude larger by more than the margin. A ``hold`` ≥ 0 control steps (default
+0, the rule as stated) lets the avoidance command, once it has taken control, keep it for that
+many further steps while an obstacle is still detected: a reading of §6.4.4.3's "Once the
+proximity sensors sense a obstacle that is close to the snake the obstacle avoidance
+controller becomes active and moves the snake away form the obstacle" (measured for issue 22,
+docs/conventions.md#avoidance; not the default).
 
-Units: rad.
+Units: rad; ``hold`` in control steps.
 """
 
 from __future__ import annotations
@@ -56,16 +61,29 @@ class ObstacleSelection:
         tracking, avoidance: the names of the two pathways.
         key: the observation entry that says whether an obstacle is detected (a bool).
         margin: rad ≥ 0, the threshold of :func:`choose_angle` (0: Algorithm 3 as stated).
+        hold: control steps ≥ 0: once Algorithm 3 has handed the avoidance command control, it
+            keeps it for this many further steps while an obstacle is detected, whatever the
+            tracking command (0: Algorithm 3 as stated, every step decided anew). Without an
+            obstacle detected the tracking command steers and the hold ends.
     """
 
     def __init__(self, tracking: str = "tracking", avoidance: str = "avoidance",
-                 key: str = "obstacle", margin: float = 0.0) -> None:
+                 key: str = "obstacle", margin: float = 0.0, hold: int = 0) -> None:
         for name, value in (("tracking", tracking), ("avoidance", avoidance), ("key", key)):
             if not isinstance(value, str):
                 raise TypeError(f"{name} must be a str (a pathway or observation name), got "
                                 f"{value!r}")
         self.tracking, self.avoidance, self.key = tracking, avoidance, key
         self.margin = check.real("margin", margin, 0.0, unit="rad")
+        self.hold = check.integer("hold", hold, lo=0)
+        self._left = 0                       # steps the avoidance command still holds control
+
+    def __repr__(self) -> str:
+        return f"ObstacleSelection(margin={self.margin!r}, hold={self.hold!r})"
+
+    def reset(self, rng=None) -> None:
+        """A new episode: no hold in force."""
+        self._left = 0
 
     def select(self, commands: Mapping[str, Command], observation: Mapping[str, Any]) -> str:
         """The pathway Algorithm 3 lets steer for these commands and this observation."""
@@ -77,9 +95,18 @@ class ObstacleSelection:
             raise ValueError(f"ObstacleSelection reads observation[{self.key!r}], which the task "
                              f"does not observe (it observes {sorted(observation)})")
         a, b = commands[self.tracking].bias, commands[self.avoidance].bias
-        choice = choose_angle(0.0 if a is None else a, 0.0 if b is None else b,
-                              bool(observation[self.key]), self.margin)
-        return self.tracking if choice == "tracking" else self.avoidance
+        detected = bool(observation[self.key])
+        if not detected:
+            self._left = 0
+        elif self._left > 0:
+            self._left -= 1
+            return self.avoidance
+        choice = choose_angle(0.0 if a is None else a, 0.0 if b is None else b, detected,
+                              self.margin)
+        if choice == "tracking":
+            return self.tracking
+        self._left = self.hold
+        return self.avoidance
 
 
 class TrackingFirst:
@@ -101,26 +128,36 @@ SELECTIONS: dict[str, Callable[[], Any]] = {"algorithm 3": ObstacleSelection,
                                              "tracking": TrackingFirst}
 
 
-def make_selection(selection="algorithm 3", margin: float = 0.0):
+def make_selection(selection="algorithm 3", margin: float = 0.0, hold: int = 0):
     """A selection stage: a name of :data:`SELECTIONS` or an object with ``select``.
 
     Args:
         selection: the name or the stage.
         margin: rad ≥ 0, the threshold of ``"algorithm 3"`` (:func:`choose_angle`); only that
             name takes one.
+        hold: control steps ≥ 0 the avoidance command keeps control once taken
+            (:class:`ObstacleSelection`); only ``"algorithm 3"`` takes one.
 
     Raises:
-        ValueError: an unknown name; a negative margin, or a nonzero one for another selection.
+        ValueError: an unknown name; a negative margin or hold, or a nonzero one for another
+            selection.
     """
     m = check.real("margin", margin, 0.0, unit="rad")
-    if m and not (isinstance(selection, str) and selection == "algorithm 3"):
+    h = check.integer("hold", hold, lo=0)
+    named = isinstance(selection, str) and selection == "algorithm 3"
+    if m and not named:
         raise ValueError(f"margin applies to the 'algorithm 3' selection only, got margin "
                          f"{margin!r} with selection {selection!r}")
+    if h and not named:
+        raise ValueError(f"hold applies to the 'algorithm 3' selection only, got hold "
+                         f"{hold!r} with selection {selection!r}")
     if isinstance(selection, str):
         if selection not in SELECTIONS:
             raise ValueError(f"selection must be one of {sorted(SELECTIONS)} or a stage with "
                              f"select(commands, observation), got {selection!r}")
-        return SELECTIONS[selection](margin=m) if m else SELECTIONS[selection]()
+        if named:
+            return SELECTIONS[selection](margin=m, hold=h)
+        return SELECTIONS[selection]()
     if not hasattr(selection, "select"):
         raise TypeError(f"selection must be a name or have select(commands, observation), got "
                         f"{type(selection).__name__}")

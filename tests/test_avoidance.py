@@ -511,3 +511,44 @@ def test_training_scenes_with_the_corridor_pair():
     for bad in (1, "yes", None):
         with pytest.raises(TypeError, match="corridor"):
             training_scenes(corridor=bad)
+
+
+# -- the dopamine of the steps an output saw an obstacle (a reading measured for issue 22) ---------
+def test_terminal_dopamine_seen_counts_each_outputs_steps():
+    from snakelab.tasks.avoidance import terminal_dopamine
+
+    r = np.array([1.0, -1.0])
+    assert np.array_equal(terminal_dopamine(r, 480, "seen", seen=[30, 120]), [30.0, -120.0])
+    assert np.array_equal(terminal_dopamine(r, 480, "seen", seen=np.array([0, 480])), [0.0, -480.0])
+    assert np.array_equal(terminal_dopamine(r, 480, "episode", seen=[1, 2]), [480.0, -480.0])
+    assert AvoidanceParams(terminal_dopamine="seen").terminal_dopamine == "seen"
+
+
+@pytest.mark.parametrize("seen", [None, [1], [1.5, 2], [-1, 3], [10, 481], "ab"])
+def test_terminal_dopamine_seen_bad_input(seen):
+    from snakelab.tasks.avoidance import terminal_dopamine
+
+    with pytest.raises(ValueError, match="seen"):
+        terminal_dopamine(np.ones(2), 480, "seen", seen=seen)
+
+
+def test_an_episode_delivers_the_dopamine_of_its_seen_steps():
+    """A training episode in the obstacle scene: the task hands each output r·S, S the control
+    steps (of those acted on) its inputs saw an obstacle."""
+    from snakelab.tasks.record import RecordOptions
+    from snakelab.tasks.runner import Environment
+
+    task = TrackingWithAvoidance([lambda: obstacle_training()],
+                                 AvoidanceParams(terminal_dopamine="seen"))
+    from snakelab.tasks import registry
+
+    tracker = registry.load_shipped("tracking", seed=0)[0]       # alone, it hits the obstacle
+    env = Environment(task, avoidance_stack(tracker, hand_wired_network(), selection="tracking",
+                                            learn_avoidance=False),
+                      record=RecordOptions(sensors=("obstacle_sides",)), seed=0)
+    rec = env.run(steps=10**6)
+    sides = rec.sensors["obstacle_sides"].astype(int)
+    assert len(sides) == rec.steps and rec.termination in ("collision", "target lost")
+    r = task.terminal_reward(rec.termination)
+    assert np.any(r)
+    assert np.array_equal(task.episode_rewards(rec)["avoidance"], r * sides.sum(axis=0))

@@ -93,7 +93,7 @@ def heading_error(head_pose, target_xy) -> float:
 
 
 #: How much dopamine the terminal reward carries (:attr:`AvoidanceParams.terminal_dopamine`).
-TERMINAL_DOPAMINE = ("episode", "step")
+TERMINAL_DOPAMINE = ("episode", "step", "seen")
 
 
 @dataclass(frozen=True)
@@ -116,7 +116,10 @@ class AvoidanceParams:
             the scenes in turn.
         terminal_dopamine: how much dopamine Algorithm 2's terminal reward r carries:
             ``"episode"`` (default) λ·r·T, as much as a reward r given at each of the episode's
-            T control steps would carry; ``"step"`` λ·r, one control step's. See
+            T control steps would carry; ``"step"`` λ·r, one control step's; ``"seen"``
+            λ·r·S for an output whose inputs saw an obstacle in S of the episode's control
+            steps, as much as a reward r at each step that output "received a input" (§6.4.3.1)
+            would carry (measured for issue 22, not the default). See
             docs/conventions.md#avoidance.
     """
 
@@ -223,6 +226,8 @@ class TrackingWithAvoidance(SceneTask):
         self.teacher = OffsetTeacher(p.gamma)
         self._steps = 0                           # control steps begun
         self._seen = np.full(2, -10**9)           # last step each output's inputs saw an obstacle
+        self._seen_steps = np.zeros(2, dtype=int)  # control steps each output's inputs saw one
+        self._last_sides = np.zeros(2, dtype=int)
         self._stats = dict(errors=[], collisions=[], path=0.0, last_xy=None)
         return world
 
@@ -270,7 +275,14 @@ class TrackingWithAvoidance(SceneTask):
         """Algorithm 2's terminal reward for the avoidance pathway, with the dopamine of the
         whole episode (:func:`terminal_dopamine`)."""
         return {"avoidance": terminal_dopamine(self.terminal_reward(record.termination),
-                                               record.steps, self.params.terminal_dopamine)}
+                                               record.steps, self.params.terminal_dopamine,
+                                               seen=self._acted_seen(record.steps))}
+
+    def _acted_seen(self, steps: int) -> np.ndarray:
+        """Control steps each output's inputs saw an obstacle, counting only the ``steps``
+        steps acted on (an episode's last observation, the one that ended it, is not)."""
+        seen = self._seen_steps - (self._last_sides if self._steps > steps else 0)
+        return np.clip(seen, 0, steps)
 
     def metrics(self, record, body) -> dict[str, Any]:
         """Per episode: the heading error every control step (rad) and its mean, the collisions
@@ -300,19 +312,23 @@ class TrackingWithAvoidance(SceneTask):
             st["collisions"].append((c.t, c.module, c.object_id, float(at[0]), float(at[1])))
 
     def before_step(self, body, observation) -> None:
+        self._last_sides = np.asarray(observation["obstacle_sides"], dtype=int)
+        self._seen_steps += self._last_sides
         self._steps += 1
         self.steps_per_scene[self.scene_index] += 1
         self.teacher.observe(observation["offset"])
 
 
-def terminal_dopamine(reward, steps: int, mode: str = "episode") -> np.ndarray:
+def terminal_dopamine(reward, steps: int, mode: str = "episode", seen=None) -> np.ndarray:
     """The reward to write into the network at an episode's end (:meth:`CowardNetwork.deliver`).
 
     Args:
         reward: (2,) terminal rewards of Algorithm 2 (left, right output).
         steps: control steps the episode lasted, T ≥ 0.
         mode: ``"episode"``: r·T, the dopamine λ·r·T that a reward r held over the episode's T
-            steps would have brought; ``"step"``: r (one control step's dopamine, λ·r).
+            steps would have brought; ``"step"``: r (one control step's dopamine, λ·r);
+            ``"seen"``: r·S per output, S the control steps its inputs saw an obstacle.
+        seen: (2,) integers in [0, T], the S of each output (needed by ``"seen"`` only).
 
     Returns:
         (2,) the reward handed to the synapses (their λ scales it).
@@ -321,4 +337,13 @@ def terminal_dopamine(reward, steps: int, mode: str = "episode") -> np.ndarray:
     t = check.integer("steps", steps, lo=0)
     if mode not in TERMINAL_DOPAMINE:
         raise ValueError(f"mode must be one of {TERMINAL_DOPAMINE}, got {mode!r}")
+    if mode == "seen":
+        if seen is None:
+            raise ValueError("seen must give the control steps each output saw an obstacle "
+                             "(2 integers in [0, steps]) for mode 'seen', got None")
+        s = np.asarray(seen)
+        if s.shape != (2,) or not np.issubdtype(s.dtype, np.integer) or np.any(s < 0) \
+                or np.any(s > t):
+            raise ValueError(f"seen must be 2 integers in [0, steps = {t}], got {seen!r}")
+        return r * s
     return r * t if mode == "episode" else r.copy()

@@ -136,9 +136,40 @@ def test_follow_pace_turning_floor_and_hold_without_a_distance():
     assert pace.frequency == 0.0 and pace.gap_now == 1.0
 
 
+class _FakeGait:
+    bias_in_force = 0.05
+
+
+def test_follow_pace_stands_on_the_bias_the_gait_holds_when_asked():
+    pace = FollowPace(gap=0.9, gap_stop=0.7, stand_bias="gait")
+    assert _step(pace, 0.5, 0.0, bias=0.3).bias is None   # not bound: the command's stays
+    pace.bind(_FakeGait())
+    cmd = _step(pace, 0.5, 0.0, bias=0.3)
+    assert cmd.frequency == 0.0 and cmd.bias == 0.05       # standing: the gait's bias now
+    cmd = _step(pace, 2.0, 0.0, bias=0.3)
+    assert cmd.frequency > 0.0 and cmd.bias == 0.3         # moving: the decoder's bias
+    held = FollowPace(gap=0.9, gap_stop=0.7)               # the default keeps the command's
+    held.bind(_FakeGait())
+    assert _step(held, 0.5, 0.0, bias=0.3).bias is None
+
+
+def test_the_stack_binds_its_gait_and_the_cpg_reports_its_bias():
+    from snakelab.tasks.stack import Command as Cmd
+    from snakelab.tasks.tracking import tracking_network
+
+    pace = FollowPace(stand_bias="gait")
+    stack = tracking_stack(tracking_network(0, plastic=False), learn=False, pace=pace)
+    assert pace._gait is stack.gait
+    assert stack.gait.bias_in_force == 0.0                 # the CPG starts at rest
+    stack.gait.command(Cmd(bias=0.2))
+    stack.gait.controller.targets(3.0)                     # the bias glides (4.15)
+    assert stack.gait.bias_in_force == pytest.approx(0.2, abs=0.01)
+
+
 @pytest.mark.parametrize("kw", [{"gap": 0.0}, {"gap": 2.0, "gap_wide": 1.0},
                                 {"d_wide": 1.0}, {"gap": 1.0, "gap_stop": 1.5},
-                                {"gain": -1.0}, {"f_max": 0.0}, {"tau_hold": math.nan}])
+                                {"gain": -1.0}, {"f_max": 0.0}, {"tau_hold": math.nan},
+                                {"stand_bias": "cpg"}])
 def test_follow_pace_rejects_bad_parameters(kw):
     with pytest.raises(ValueError):
         FollowPace(**kw)

@@ -293,6 +293,12 @@ class CPGController:
         """The CPG's clock, s."""
         return self.cpg.t
 
+    @property
+    def bias_in_force(self) -> float:
+        """rad, the bias the CPG's oscillators hold now (the mean of their bias states, which
+        glide to a commanded bias through the filter (4.15), ≈ 1 s to 90 %)."""
+        return float(np.mean(self.cpg.biases))
+
     def targets(self, t: float, measured=None) -> tuple[np.ndarray, np.ndarray]:
         """Advance the CPG to time ``t`` (s) and return joint targets and rates (rad, rad/s), (N,).
 

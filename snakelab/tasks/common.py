@@ -294,6 +294,12 @@ class FollowPace:
       and lets the target draw ahead, then closes again once it is centred.
     - A target that stands still is approached to ``gap`` and waited for (f = 0: the body
       keeps its shape and stands); below ``gap_stop`` nothing moves it forward.
+    - While it stands, the bias the gait is given stays (``stand_bias="command"``: the last
+      commanded one, towards which a CPG's bias still glides for about a second, curling the
+      body on its wheels and swinging the head) or is the bias the gait holds at that moment
+      (``stand_bias="gait"``: read from the stack's gait, :attr:`~snakelab.tasks.stack.
+      GaitStage.bias_in_force`, so the body keeps the shape it has; docs/conventions.md#tracking
+      measures both).
 
     While the target is out of view or cut by the image border (no distance), the frequency in
     force stays. See ``docs/conventions.md#tracking`` for what each choice was measured on.
@@ -309,12 +315,18 @@ class FollowPace:
         f_turn: Hz per unit of |d|, the speed floor for turning (only beyond ``gap_stop``).
         control_period: s between two calls.
         key, offset_key: observation entries of the distance (m or ``None``) and of d.
+        stand_bias: ``"command"`` or ``"gait"``: which bias stays while the snake stands (see
+            above); ``"gait"`` needs a stack whose gait reports ``bias_in_force`` (a CPG's),
+            else it falls back to ``"command"``.
     """
+
+    STAND_BIAS = ("command", "gait")
 
     def __init__(self, gap: float = 0.9, gap_wide: float = 3.0, d_wide: float = 0.4,
                  tau_hold: float = 3.0, gain: float = 0.6, gap_stop: float = 0.7,
                  f_max: float = 0.75, f_turn: float = 0.3, control_period: float = 0.05,
-                 key: str = "distance", offset_key: str = "offset") -> None:
+                 key: str = "distance", offset_key: str = "offset",
+                 stand_bias: str = "command") -> None:
         self.gap = check.real("gap", gap, 0.0, 100.0, lo_open=True, unit="m")
         self.gap_wide = check.real("gap_wide", gap_wide, self.gap, 100.0, unit="m")
         self.d_wide = check.real("d_wide", d_wide, 0.0, 1.0, hi_open=True)
@@ -326,7 +338,15 @@ class FollowPace:
         self.control_period = check.real("control_period", control_period, 0.0, 10.0,
                                          lo_open=True, unit="s")
         self.key, self.offset_key = key, offset_key
+        if stand_bias not in self.STAND_BIAS:
+            raise ValueError(f"stand_bias must be one of {self.STAND_BIAS}, got {stand_bias!r}")
+        self.stand_bias = stand_bias
+        self._gait = None
         self.reset()
+
+    def bind(self, gait) -> None:
+        """Called by the stack with its gait stage (read for ``stand_bias="gait"``)."""
+        self._gait = gait
 
     def reset(self, rng=None) -> None:
         self.frequency = 0.0
@@ -353,6 +373,8 @@ class FollowPace:
         # standing: the bias in force stays too (a bias that changes bends the body, and a
         # body that bends on wheels crawls: it would creep into the target)
         bias = command.bias if self.frequency > 0.0 else None
+        if bias is None and self.stand_bias == "gait" and self._gait is not None:
+            bias = getattr(self._gait, "bias_in_force", None)
         return Command(bias=bias, frequency=2.0 * math.pi * self.frequency,
                        amplitude=command.amplitude, params=command.params)
 

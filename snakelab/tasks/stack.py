@@ -26,7 +26,9 @@ gait           ``command(Command)``; ``(t, body) -> set-points``    :class:`Gait
 =============  ===================================================  ==========================
 
 Every stage may also have ``reset(rng)``, called at the start of each episode (a missing one is
-skipped). A :class:`CommandSchedule` changes the gait at given times without any sensor: the
+skipped). A modulator may have ``bind(gait)``, called when the stack is built with its gait
+stage, to read the gait's state (:class:`~snakelab.tasks.common.FollowPace` reads the bias in
+force, :attr:`GaitStage.bias_in_force`). A :class:`CommandSchedule` changes the gait at given times without any sensor: the
 open-loop runs of the gait and CPG chapters (a gait switch at t_s) are stacks with a schedule
 and no pathway.
 
@@ -316,6 +318,13 @@ class GaitStage:
         """The gait parameters in force."""
         return self.controller.params
 
+    @property
+    def bias_in_force(self) -> float | None:
+        """rad, the bias the controller holds now (a CPG's gliding bias state), or ``None``
+        when the controller does not say."""
+        value = getattr(self.controller, "bias_in_force", None)
+        return None if value is None else float(value)
+
     def command(self, command: Command) -> None:
         """Hand ``command`` to the gait controller."""
         new = command.applied_to(self.controller.params)
@@ -387,6 +396,8 @@ class ControllerStack:
         self.modulators = list(modulators)
         for k, m in enumerate(self.modulators):
             _require(m, Modulator, f"modulators[{k}]")
+            if callable(getattr(m, "bind", None)):
+                m.bind(self.gait)             # a modulator that reads the gait's state
         if schedule is not None and not isinstance(schedule, CommandSchedule):
             schedule = CommandSchedule(schedule)
         self.schedule = schedule

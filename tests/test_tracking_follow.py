@@ -11,7 +11,7 @@ from snakelab.tasks.stack import Command
 from snakelab.tasks.tracking import (MAX_TARGET_SPEED, FollowPace, KeepPace, check_track,
                                      follow_metrics, gait_averaged_path, tracking_stack)
 from snakelab.tasks.tracks import (EVALUATION_KINDS, ProfiledPath, evaluation_tracks,
-                                   random_curve)
+                                   pace_probes, random_curve)
 
 
 # -- ProfiledPath ---------------------------------------------------------------------------
@@ -85,6 +85,23 @@ def test_evaluation_tracks_hold_what_they_promise():
             assert v.min() >= 0.4
         # the curve's first 1.5 m run straight along +x: the target is ahead of the snake
         assert np.allclose(tr.vertices[:15, 1], 0.0)
+
+
+def test_pace_probes_are_the_stated_eight_and_valid_tracks():
+    from snakelab.tasks.tracking import track_steps
+
+    probes = pace_probes()
+    assert len(probes) == 8
+    for name, (tr, steps) in probes.items():
+        n = steps if steps is not None else track_steps(tr)
+        check_track(tr, n * 0.05)
+    still, _ = probes["still"]
+    assert np.all(still(np.linspace(0.0, 60.0, 7)) == 0.0)
+    stop, _ = probes["corners, a stop"]
+    assert np.allclose(stop(np.array([20.0, 40.0])), [[5.0, 0.0], [5.0, 0.0]], atol=0.01)
+    circles, _ = probes["circles 0.3 m/s"]
+    r = np.hypot(*(circles(np.linspace(12.0, 60.0, 50)) - [3.0, 2.5]).T)
+    assert np.allclose(r, 2.5, atol=0.01)               # on the circle after the run-in
 
 
 def test_random_curve_bends_no_tighter_than_its_radius():

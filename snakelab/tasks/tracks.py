@@ -33,8 +33,8 @@ import numpy as np
 from snakelab import _validate as check
 
 __all__ = ["EVALUATION_KINDS", "PolylinePath", "ProfiledPath", "SinePath", "Track", "as_track",
-           "double_sine", "evaluation_tracks", "ladder_path", "random_curve", "training_sine",
-           "zigzag_path"]
+           "double_sine", "evaluation_tracks", "ladder_path", "pace_probes", "random_curve",
+           "training_sine", "zigzag_path"]
 
 #: A track: a callable t (s) -> (x, y) (m), vectorised over t.
 Track = Callable[[object], np.ndarray]
@@ -442,6 +442,41 @@ def evaluation_tracks(seed: int = 0, n: int = 12,
         verts = random_curve(rng, max(path_len - 1.5 - loop_len, 4.0), loop_radius=loop)
         out[f"{k}: {kind}"] = ProfiledPath(verts, times, speeds)
     return out
+
+
+def _circles(speed: float, radius: float = 2.5, run_in: float = 3.0,
+             turns: int = 2) -> PolylinePath:
+    """A straight ``run_in`` (m) along +x into ``turns`` full left circles of ``radius`` (m),
+    as a polyline of 120 segments per circle."""
+    a = np.linspace(0.0, 2.0 * math.pi * turns, 120 * turns + 1)
+    circle = np.stack([run_in + radius * np.sin(a), radius - radius * np.cos(a)], axis=1)
+    return PolylinePath(np.vstack([[0.0, 0.0], circle]), speed)
+
+
+def pace_probes() -> dict[str, tuple[Callable, int | None]]:
+    """The hand-made probes on which the speed stage's laws are chosen (issue 22,
+    ``docs/conventions.md#tracking``), by name: ``(track, steps)`` (``steps`` ``None``: the
+    track's own, :func:`~snakelab.tasks.tracking.track_steps`). None of them is a test track
+    of Fig. 6.4 or one of :func:`evaluation_tracks`.
+
+    - the training sine (side +1) at 0.15 m/s (2,400 steps), 0.3 and 0.45 m/s;
+    - the polyline (0, 0) → (6, 0) → (6, 8) → (12, 8) m (a 90° turn left, then right) at
+      0.45 m/s, and at 0.3 m/s with a 25 s stop 5 m along it (1 m before the first corner);
+    - a 3 m run-in into two full left circles of radius 2.5 m at 0.3 and 0.45 m/s;
+    - a target standing still for 60 s (1,200 steps).
+    """
+    corner = np.array([[0.0, 0.0], [6.0, 0.0], [6.0, 8.0], [12.0, 8.0]])
+    t_stop = 5.0 / 0.3
+    stop = ProfiledPath(corner, [0.0, t_stop, t_stop + 0.01, t_stop + 25.0, t_stop + 25.01],
+                        [0.3, 0.3, 0.0, 0.0, 0.3])
+    return {"sine 0.15 m/s": (training_sine(speed=0.15), 2400),
+            "sine 0.3 m/s": (training_sine(), None),
+            "sine 0.45 m/s": (training_sine(speed=0.45), None),
+            "corners 0.45 m/s": (PolylinePath(corner, 0.45), None),
+            "corners, a stop": (stop, None),
+            "circles 0.3 m/s": (_circles(0.3), None),
+            "circles 0.45 m/s": (_circles(0.45), None),
+            "still": (ProfiledPath([[0.0, 0.0], [1.0, 0.0]], [0.0], [0.0]), 1200)}
 
 
 def _distance_covered(times: np.ndarray, speeds: np.ndarray, moving: float) -> float:

@@ -11,7 +11,7 @@ from snakelab.tasks.stack import Command
 from snakelab.tasks.tracking import (MAX_TARGET_SPEED, FollowPace, KeepPace, check_track,
                                      follow_metrics, gait_averaged_path, tracking_stack)
 from snakelab.tasks.tracks import (EVALUATION_KINDS, ProfiledPath, evaluation_tracks,
-                                   random_curve)
+                                   pace_probes, random_curve)
 
 
 # -- ProfiledPath ---------------------------------------------------------------------------
@@ -87,6 +87,23 @@ def test_evaluation_tracks_hold_what_they_promise():
         assert np.allclose(tr.vertices[:15, 1], 0.0)
 
 
+def test_pace_probes_are_the_stated_eight_and_valid_tracks():
+    from snakelab.tasks.tracking import track_steps
+
+    probes = pace_probes()
+    assert len(probes) == 8
+    for name, (tr, steps) in probes.items():
+        n = steps if steps is not None else track_steps(tr)
+        check_track(tr, n * 0.05)
+    still, _ = probes["still"]
+    assert np.all(still(np.linspace(0.0, 60.0, 7)) == 0.0)
+    stop, _ = probes["corners, a stop"]
+    assert np.allclose(stop(np.array([20.0, 40.0])), [[5.0, 0.0], [5.0, 0.0]], atol=0.01)
+    circles, _ = probes["circles 0.3 m/s"]
+    r = np.hypot(*(circles(np.linspace(12.0, 60.0, 50)) - [3.0, 2.5]).T)
+    assert np.allclose(r, 2.5, atol=0.01)               # on the circle after the run-in
+
+
 def test_random_curve_bends_no_tighter_than_its_radius():
     rng = np.random.default_rng(5)
     v = random_curve(rng, 40.0, min_radius=2.5, loop_radius=3.0)
@@ -136,9 +153,40 @@ def test_follow_pace_turning_floor_and_hold_without_a_distance():
     assert pace.frequency == 0.0 and pace.gap_now == 1.0
 
 
+class _FakeGait:
+    bias_in_force = 0.05
+
+
+def test_follow_pace_stands_on_the_bias_the_gait_holds_when_asked():
+    pace = FollowPace(gap=0.9, gap_stop=0.7, stand_bias="gait")
+    assert _step(pace, 0.5, 0.0, bias=0.3).bias is None   # not bound: the command's stays
+    pace.bind(_FakeGait())
+    cmd = _step(pace, 0.5, 0.0, bias=0.3)
+    assert cmd.frequency == 0.0 and cmd.bias == 0.05       # standing: the gait's bias now
+    cmd = _step(pace, 2.0, 0.0, bias=0.3)
+    assert cmd.frequency > 0.0 and cmd.bias == 0.3         # moving: the decoder's bias
+    held = FollowPace(gap=0.9, gap_stop=0.7)               # the default keeps the command's
+    held.bind(_FakeGait())
+    assert _step(held, 0.5, 0.0, bias=0.3).bias is None
+
+
+def test_the_stack_binds_its_gait_and_the_cpg_reports_its_bias():
+    from snakelab.tasks.stack import Command as Cmd
+    from snakelab.tasks.tracking import tracking_network
+
+    pace = FollowPace(stand_bias="gait")
+    stack = tracking_stack(tracking_network(0, plastic=False), learn=False, pace=pace)
+    assert pace._gait is stack.gait
+    assert stack.gait.bias_in_force == 0.0                 # the CPG starts at rest
+    stack.gait.command(Cmd(bias=0.2))
+    stack.gait.controller.targets(3.0)                     # the bias glides (4.15)
+    assert stack.gait.bias_in_force == pytest.approx(0.2, abs=0.01)
+
+
 @pytest.mark.parametrize("kw", [{"gap": 0.0}, {"gap": 2.0, "gap_wide": 1.0},
                                 {"d_wide": 1.0}, {"gap": 1.0, "gap_stop": 1.5},
-                                {"gain": -1.0}, {"f_max": 0.0}, {"tau_hold": math.nan}])
+                                {"gain": -1.0}, {"f_max": 0.0}, {"tau_hold": math.nan},
+                                {"stand_bias": "cpg"}])
 def test_follow_pace_rejects_bad_parameters(kw):
     with pytest.raises(ValueError):
         FollowPace(**kw)

@@ -26,8 +26,10 @@ Actuators: one MuJoCo ``position`` servo per joint, force = k_p (u − φ) − k
 the set-point u by :class:`snakelab.sim3d.Snake3D`. Sensors (``sensordata``, in this order):
 ``jointpos`` for every joint, ``jointvel`` for every joint, ``actuatorfrc`` for every servo,
 ``framepos`` and ``framequat`` of the head. Cameras: ``head`` (looking forward from the head's
-tip, 90° field of view, like the thesis's vision sensor) and ``tracking`` (follows the centre
-of mass from behind and above, fixed orientation).
+tip, 90° field of view, like the thesis's vision sensor; ``head_camera_yaw`` turns its mount)
+and ``tracking`` (follows the centre of mass from behind and above, fixed orientation). An
+optional red ball (``target_radius``) is a mocap body: kinematic, moved by the simulator, and
+without contacts.
 
 Lighting: a headlight and an overhead directional "sun" that casts no shadow. The head camera
 sits 3 cm above the floor and sees most of it at grazing angles, where MuJoCo's shadow map of a
@@ -45,6 +47,7 @@ import numpy as np
 
 import mujoco
 
+from snakelab import _validate as check
 from snakelab.sim3d.params import ModularSnakeParams
 
 LATERAL_AXIS = np.array([0.0, 0.0, -1.0])
@@ -53,6 +56,7 @@ DORSAL_AXIS = np.array([0.0, 1.0, 0.0])
 HEAD_RGBA = "0.85 0.25 0.2 1"
 LATERAL_RGBA = "0.95 0.65 0.2 1"
 DORSAL_RGBA = "0.25 0.5 0.85 1"
+TARGET_RGBA = "0.9 0.05 0.05 1"
 
 # contact bits: ground has bit 0 in contype; modules have bit 1 in contype (and in conaffinity
 # when they collide with each other); ground's conaffinity has bit 1.
@@ -72,12 +76,15 @@ def joint_axes(params: ModularSnakeParams) -> np.ndarray:
     return np.where(lat, LATERAL_AXIS[None, :], DORSAL_AXIS[None, :])
 
 
-def build_mjcf(params: ModularSnakeParams | None = None, *, name: str = "modular_snake") -> str:
+def build_mjcf(params: ModularSnakeParams | None = None, *, name: str = "modular_snake",
+               target_radius: float | None = None) -> str:
     """MJCF text of the modular snake on a flat floor.
 
     Args:
         params: robot and numerics; the thesis robot by default.
         name: model name.
+        target_radius: m, add a red ball of this radius (body ``target``, a mocap body whose
+            geom collides with nothing), resting on the floor at the origin; ``None``: none.
 
     Returns:
         The XML document as a string (compile with :func:`build_model`).
@@ -87,6 +94,8 @@ def build_mjcf(params: ModularSnakeParams | None = None, *, name: str = "modular
         raise TypeError(f"params must be a ModularSnakeParams, got {type(p).__name__}")
     if not isinstance(name, str) or not name:
         raise TypeError(f"name must be a non-empty string, got {name!r} ({type(name).__name__})")
+    if target_radius is not None:
+        check.real("target_radius", target_radius, 0.0, 10.0, lo_open=True, unit="m")
     r, pitch, lim, tau = p.radius, p.module_pitch, p.joint_limit, p.torque_limit
     n = p.n_joints
     axes = joint_axes(p)
@@ -129,9 +138,17 @@ def build_mjcf(params: ModularSnakeParams | None = None, *, name: str = "modular
     head = ET.SubElement(world, "body", name="head", pos=_fmt(0, 0, r))
     ET.SubElement(head, "freejoint", name="root")
     add_geom(head, "head", HEAD_RGBA)
-    # head camera: at the tip, looking along +x, image "up" = +z, image "right" = −y
-    ET.SubElement(head, "camera", name="head", pos=_fmt(pitch / 2 + r + 1e-3, 0, 0),
-                  xyaxes="0 -1 0 0 0 1", fovy="90")
+    # head camera: on the front cap, looking along +x turned by head_camera_yaw about +z,
+    # image "up" = +z, image "right" = the view direction turned 90° clockwise
+    yaw = p.head_camera_yaw
+    if yaw == 0.0:
+        ET.SubElement(head, "camera", name="head", pos=_fmt(pitch / 2 + r + 1e-3, 0, 0),
+                      xyaxes="0 -1 0 0 0 1", fovy="90")
+    else:
+        c, s = np.cos(yaw), np.sin(yaw)
+        ET.SubElement(head, "camera", name="head",
+                      pos=_fmt(pitch / 2 + (r + 1e-3) * c, (r + 1e-3) * s, 0),
+                      xyaxes=_fmt(s, -c, 0, 0, 0, 1), fovy="90")
     # tracking camera: behind-right and above the centre of mass, fixed orientation
     back, up = 1.0, 0.8
     norm = np.hypot(back, up)
@@ -147,6 +164,14 @@ def build_mjcf(params: ModularSnakeParams | None = None, *, name: str = "modular
                       solreflimit=_fmt(2 * p.timestep, 1))
         add_geom(body, f"m{k}", LATERAL_RGBA if lateral[k - 1] else DORSAL_RGBA)
         parent = body
+
+    if target_radius is not None:
+        # the target: a kinematic (mocap) red ball that collides with nothing, so it is seen
+        # but never pushes the robot; Snake3D moves it along its track
+        tr = float(target_radius)
+        ball = ET.SubElement(world, "body", name="target", mocap="true", pos=_fmt(0, 0, tr))
+        ET.SubElement(ball, "geom", name="target_geom", type="sphere", size=_fmt(tr),
+                      rgba=TARGET_RGBA, contype="0", conaffinity="0", group="1")
 
     act = ET.SubElement(root, "actuator")
     for k in range(1, n + 1):
@@ -167,6 +192,7 @@ def build_mjcf(params: ModularSnakeParams | None = None, *, name: str = "modular
     return ET.tostring(root, encoding="unicode")
 
 
-def build_model(params: ModularSnakeParams | None = None) -> mujoco.MjModel:
+def build_model(params: ModularSnakeParams | None = None, *,
+                target_radius: float | None = None) -> mujoco.MjModel:
     """Compiled :class:`mujoco.MjModel` of :func:`build_mjcf`."""
-    return mujoco.MjModel.from_xml_string(build_mjcf(params))
+    return mujoco.MjModel.from_xml_string(build_mjcf(params, target_radius=target_radius))

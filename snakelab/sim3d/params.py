@@ -25,6 +25,10 @@ Modelling choices not fixed by the thesis, each a parameter:
   module's gears (not given in the thesis; it also keeps the stiff servos stable at a 2 ms step).
 - Isotropic Coulomb friction μ = 0.6 between modules and ground; modules do not collide with
   each other (``self_collision=False``), as the brackets of the real robot let neighbours pass.
+- The head camera looks along the head's axis (``head_camera_yaw = 0``); a yawed mount turns
+  it about the head's vertical (+ left) and moves it round the head's front cap to face that
+  way. Sidewinding travels to the body's left, so a camera that is to look where the snake goes
+  is mounted at +π/2 (docs/conventions.md#tracking-3d).
 
 Units: SI (m, kg, s, N·m), rad.
 """
@@ -75,6 +79,8 @@ class ModularSnakeParams:
         self_collision: whether modules collide with each other (neighbours never do).
         timestep: s, physics step.
         control_dt: s, control step (an integer number of physics steps).
+        head_camera_yaw: rad, in [−π/2, π/2], the head camera's mount turned about the head's
+            vertical (+ left); 0 looks along the head's axis.
     """
 
     n_modules: int = 14
@@ -94,6 +100,7 @@ class ModularSnakeParams:
     self_collision: bool = False
     timestep: float = 0.002
     control_dt: float = 0.05
+    head_camera_yaw: float = 0.0
 
     def __post_init__(self) -> None:
         check.integer("n_modules", self.n_modules, lo=2, hi=200)
@@ -115,6 +122,7 @@ class ModularSnakeParams:
             raise TypeError(f"self_collision must be a bool, got {self.self_collision!r}")
         check.real("timestep", self.timestep, 0.0, 0.005, lo_open=True, unit="s")
         check.real("control_dt", self.control_dt, self.timestep, 1.0, unit="s")
+        check.real("head_camera_yaw", self.head_camera_yaw, -math.pi / 2, math.pi / 2, unit="rad")
         ratio = self.control_dt / self.timestep
         if abs(ratio - round(ratio)) > 1e-6:
             raise ValueError(f"control_dt must be an integer multiple of timestep, got "

@@ -5,12 +5,22 @@ The OpenGL backend is chosen by :mod:`snakelab.sim3d._gl` before MuJoCo is impor
 :class:`mujoco.Renderer`; :func:`rendering_available` says, once per process, whether that works
 here (tests skip image checks only when it does not). Frames are ``(height, width, 3)`` uint8
 RGB arrays, ready for ``mediapy.show_video`` or ``matplotlib.pyplot.imshow``.
+
+:func:`ball_mask` is the analytic alternative for one question, which pixels show a ball: the
+pixel rays of a pinhole camera cut with a sphere, no OpenGL (docs/conventions.md#tracking-3d:
+on this project's CPU-only machine a 64×64 off-screen frame takes 20–50 ms, the projection
+about 0.1 ms). It knows nothing of what else is in the scene, so it does not see the robot
+hide the ball (the floor cannot: a ball on the floor and a camera above it are on the same
+side of it).
 """
 
 from __future__ import annotations
 
 import functools
+import math
 import os
+
+import numpy as np
 
 import mujoco
 
@@ -68,3 +78,39 @@ def rendering_available() -> bool:
         return ok
     except Exception:
         return False
+
+
+@functools.lru_cache(maxsize=8)
+def _pixel_rays(width: int, height: int, fovy: float) -> np.ndarray:
+    """Unit rays through the pixel centres in the camera frame (x right, y up, looking −z),
+    (H·W, 3), row 0 at the top (MuJoCo's frames, flipped the right way up)."""
+    th = math.tan(fovy / 2.0)
+    u = ((np.arange(width) + 0.5) / width * 2.0 - 1.0) * th * width / height
+    v = (1.0 - (np.arange(height) + 0.5) / height * 2.0) * th
+    uu, vv = np.meshgrid(u, v)
+    rays = np.stack([uu, vv, -np.ones_like(uu)], axis=-1).reshape(-1, 3)
+    rays /= np.linalg.norm(rays, axis=1, keepdims=True)
+    rays.setflags(write=False)
+    return rays
+
+
+def ball_mask(camera_position, camera_rotation, center, radius: float, *, width: int = 64,
+              height: int = 64, fovy: float = math.pi / 2) -> np.ndarray:
+    """The pixels of a pinhole camera whose central ray meets a ball, (height, width) bool.
+
+    Args:
+        camera_position: (3,) m, world frame (MuJoCo's ``data.cam_xpos``).
+        camera_rotation: (3, 3) or (9,), the camera frame's axes as columns (``data.cam_xmat``;
+            x right, y up, the view along −z).
+        center: (3,) m, the ball's centre; radius: m.
+        width, height: px; fovy: rad, the vertical field of view (MuJoCo's ``fovy``).
+    """
+    check.real("radius", radius, 0.0, lo_open=True, unit="m")
+    check.real("fovy", fovy, 0.0, math.pi, lo_open=True, hi_open=True, unit="rad")
+    rot = np.asarray(camera_rotation, dtype=float).reshape(3, 3)
+    rel = rot.T @ (np.asarray(center, dtype=float) - np.asarray(camera_position, dtype=float))
+    rays = _pixel_rays(check.integer("width", width, lo=1), check.integer("height", height, lo=1),
+                       float(fovy))
+    along = rays @ rel                                  # distance along each ray to the nearest point
+    miss2 = rel @ rel - along * along                   # squared distance of the centre from the ray
+    return ((miss2 <= radius * radius) & (along > 0.0)).reshape(height, width)

@@ -30,6 +30,7 @@ Units: SI, rad; time in s.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Callable, Sequence
 
@@ -124,6 +125,11 @@ class Snake3D:
         position: (x, y) of the head centre on the ground, m.
         heading: yaw of the body axis (tail → head), rad.
         record: keep per-step records (``False`` saves time in long runs).
+        target: a track ``t -> (x, y)`` (m, s; e.g. :mod:`snakelab.tasks.tracks`): a red ball
+            of ``target_radius`` follows it on the floor, placed at every control step (a
+            mocap body without contacts: it is seen by the cameras and never touches the
+            robot). ``None``: no ball.
+        target_radius: m, the ball's radius.
 
     Attributes:
         params: the robot's parameters.
@@ -133,14 +139,22 @@ class Snake3D:
     """
 
     def __init__(self, params: ModularSnakeParams | None = None, *, position=(0.0, 0.0),
-                 heading: float = 0.0, record: bool = True) -> None:
+                 heading: float = 0.0, record: bool = True, target=None,
+                 target_radius: float = 0.1) -> None:
         self.params = params if params is not None else ModularSnakeParams()
         if not isinstance(self.params, ModularSnakeParams):
             raise TypeError(f"params must be a ModularSnakeParams, got {type(self.params).__name__}")
         self._pos0 = check.array("position", position, (2,))
         self._heading0 = check.real("heading", heading, unit="rad")
         self.recording = bool(record)
-        self.model = mujoco.MjModel.from_xml_string(build_mjcf(self.params))
+        if target is not None and not callable(target):
+            raise TypeError(f"target must be a track t -> (x, y) or None, got {target!r}")
+        self.target = target
+        self.target_radius = check.real("target_radius", target_radius, 0.0, 10.0, lo_open=True,
+                                        unit="m")
+        self.model = mujoco.MjModel.from_xml_string(
+            build_mjcf(self.params, target_radius=self.target_radius if target is not None
+                       else None))
         self.data = mujoco.MjData(self.model)
         n = self.params.n_joints
         adr = self.model.sensor_adr
@@ -158,6 +172,8 @@ class Snake3D:
                        * np.arange(1, k + 1))[:, None]                     # (K, 1) rad
         self._tau_buf = np.zeros((k, n))
         self._renderers: dict[tuple[int, int], object] = {}
+        self._mocap = (int(self.model.body_mocapid[mujoco.mj_name2id(
+            self.model, mujoco.mjtObj.mjOBJ_BODY, "target")]) if target is not None else -1)
         self.reset()
 
     # -- state ----------------------------------------------------------------------------
@@ -167,6 +183,7 @@ class Snake3D:
         h = self._heading0
         self.data.qpos[:7] = [self._pos0[0], self._pos0[1], self.params.radius,
                               np.cos(h / 2), 0.0, 0.0, np.sin(h / 2)]
+        self._place_target(0.0)
         mujoco.mj_forward(self.model, self.data)
         self._steps = 0
         self.time = 0.0
@@ -175,6 +192,21 @@ class Snake3D:
         self._rec: dict[str, list] = {k: [] for k in Snake3DRecord._ARRAYS}
         self._frames: dict[str, list] = {}
         self._frame_t: list[float] = []
+
+    def _place_target(self, t: float) -> None:
+        if self._mocap < 0:
+            return
+        xy = np.asarray(self.target(t), dtype=float)
+        if xy.shape != (2,) or not np.all(np.isfinite(xy)):
+            raise ValueError(f"target(t) must give a finite (x, y) in m, got {xy!r} at t = {t:g} s")
+        self.data.mocap_pos[self._mocap] = (xy[0], xy[1], self.target_radius)
+
+    @property
+    def target_position(self) -> np.ndarray | None:
+        """(x, y) of the ball now, m, or ``None`` without one."""
+        if self._mocap < 0:
+            return None
+        return self.data.mocap_pos[self._mocap, :2].copy()
 
     @property
     def n_joints(self) -> int:
@@ -244,11 +276,12 @@ class Snake3D:
         if d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0 or not np.all(np.isfinite(d.qpos)):
             raise SimulationError(f"the physics diverged at t = {self.time:.3f} s; try a smaller "
                                   f"timestep or softer gains")
+        self._steps += 1
+        self.time = self._steps * p.control_dt
+        self._place_target(self.time)
         mujoco.mj_forward(m, d)
         self._setpoint = u[-1].copy()
         self._cmd = tgt.copy()
-        self._steps += 1
-        self.time = self._steps * p.control_dt
         if self.recording:
             self._record(buf)
 
@@ -345,6 +378,25 @@ class Snake3D:
         rend = self._renderers[key]
         rend.update_scene(self.data, camera=camera)
         return rend.render().copy()
+
+    def target_mask(self, camera: str = "head", *, width: int = 64, height: int = 64) -> np.ndarray:
+        """The ball's pixels in ``camera``'s view without OpenGL, (height, width) bool
+        (:func:`snakelab.sim3d.render.ball_mask`: the robot does not hide the ball here).
+
+        Raises:
+            ValueError: unknown camera, or the simulator has no ball (``target``).
+        """
+        from snakelab.sim3d.render import ball_mask
+
+        if camera not in CAMERAS:
+            raise ValueError(f"camera must be one of {CAMERAS}, got {camera!r}")
+        if self._mocap < 0:
+            raise ValueError("this Snake3D has no ball: give it a target track (Snake3D(target=...))")
+        cid = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_CAMERA, camera)
+        center = self.data.mocap_pos[self._mocap]
+        return ball_mask(self.data.cam_xpos[cid], self.data.cam_xmat[cid], center,
+                         self.target_radius, width=width, height=height,
+                         fovy=math.radians(float(self.model.cam_fovy[cid])))
 
     def close(self) -> None:
         """Release the renderers' OpenGL contexts."""

@@ -1,0 +1,18 @@
+"""Target tracking on the 3-D modular snake (beyond the thesis; issue 24): the task
+(:mod:`~snakelab.tasks.tracking3d.task`) and its controller
+(:mod:`~snakelab.tasks.tracking3d.control`). Not yet in the task registry (no shipped network);
+see docs/conventions.md#tracking-3d.
+"""
+
+from snakelab.tasks.tracking3d.control import (CurvatureGait, StandClose, Tracking3DEvaluation,
+                                               Tracking3DTraining, evaluate_tracking_3d,
+                                               planar_full_bias, tracking_3d_network,
+                                               tracking_3d_stack, train_tracking_3d)
+from snakelab.tasks.tracking3d.task import (FOLLOW_WINDOW, GAIT_PACE, SENSORS, TRAINING_3D,
+                                            Tracking3D, Tracking3DParams, check_track_3d,
+                                            training_sine_3d)
+
+__all__ = ["CurvatureGait", "FOLLOW_WINDOW", "GAIT_PACE", "SENSORS", "StandClose", "TRAINING_3D",
+           "Tracking3D", "Tracking3DEvaluation", "Tracking3DParams", "Tracking3DTraining",
+           "check_track_3d", "evaluate_tracking_3d", "planar_full_bias", "tracking_3d_network",
+           "tracking_3d_stack", "train_tracking_3d", "training_sine_3d"]

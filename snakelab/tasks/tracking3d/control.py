@@ -1,0 +1,289 @@
+"""Target tracking on the 3-D modular snake, the controller (beyond the thesis; issue 24).
+
+The loop of Fig. 6.1 closed through the MuJoCo body, every 50 ms:
+
+    head camera 64×64 (turned +90°) ─► red-target mask ─► crop 24 px top and bottom ─► 4×16
+    Poisson rates (300 Hz max) ─► R-STDP network (Table A.3) ─► 2 LIF outputs ─► agonist–
+    antagonist decoder ─► bias C ─► curvature κ ─► steered sidewinding (C_odd from the
+    measured table, head compensation) ─► joint set-points ─► MuJoCo
+
+**The bias → curvature rule** (:class:`CurvatureGait`). The planar snake turns on the radius
+r = l_e/(N·abs(C)) (eq. 3.15), clipped to [1, 25] m (Table A.1); the 3-D gait's steering table
+sets the curvature directly. The same bias gives the 3-D snake the same share of its turning
+range that it gives the planar tracking gait of its own: κ = κ_max · clip(C/C_1, −1, 1), where
+C_1 = l_e/(N·1 m) = 0.301 rad is the bias at which the planar gait reaches its tightest radius
+(1 m) and κ_max = 1.763/m the table's largest curvature both ways (r = 0.567 m). A bias that
+saturates the planar snake saturates the 3-D one; the curvature is linear in C through zero
+(no 25 m floor: the table has a straight line).
+
+**Keeping pace** (:class:`StandClose`). The gait has one frequency (the table was measured at
+it), so it does not slow down; it stands, holding its shape, while the ball's apparent
+distance is below ``stop_distance`` and moves again once it is farther.
+
+Units: SI and rad; rates in Hz; weights in pA.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from snakelab import _validate as check
+from snakelab.tasks.stack import Command
+from snakelab.tasks.tracking3d.task import (TRAINING_3D, Tracking3D, Tracking3DParams,
+                                            training_sine_3d)
+
+__all__ = ["CurvatureGait", "StandClose", "Tracking3DEvaluation", "Tracking3DTraining",
+           "evaluate_tracking_3d", "planar_full_bias", "tracking_3d_network",
+           "tracking_3d_stack", "train_tracking_3d"]
+
+
+def planar_full_bias() -> float:
+    """rad, C_1 = l_e/(N·1 m): the bias at which the planar tracking gait
+    (:func:`snakelab.tasks.common.tracking_gait`) reaches its tightest radius, 1 m (Table A.1)."""
+    from snakelab.gait import effective_length
+    from snakelab.tasks.common import tracking_gait
+
+    g = tracking_gait()
+    return effective_length(g.amplitude, g.phase_lag, g.n_joints, 0.35) / (g.n_joints * 1.0)
+
+
+class CurvatureGait:
+    """The steered sidewinding controller as the stack's gait: a :class:`Command`'s bias C
+    becomes the curvature κ = κ_max·clip(C/C_1, −1, 1) (module docstring), its frequency 0 a
+    stand (the gait's clock stops, the body keeps its shape) and any other frequency a walk.
+
+    Args:
+        controller: a :class:`~snakelab.control.SteeredSidewindingController` (default: the
+            gait with head compensation from the measured joint angles).
+        full_bias: rad, C_1 (default :func:`planar_full_bias`).
+
+    Attributes:
+        curvature: 1/m, the command in force; standing: whether the gait stands.
+    """
+
+    def __init__(self, controller=None, full_bias: float | None = None) -> None:
+        from snakelab.control import SteeredSidewindingController
+        from snakelab.gait import SidewindingSteering
+
+        if controller is None:
+            controller = SteeredSidewindingController(SidewindingSteering(head_compensation=True))
+        check.instance("controller", controller, SteeredSidewindingController)
+        self.controller = controller
+        self.full_bias = check.real("full_bias", full_bias if full_bias is not None
+                                    else planar_full_bias(), 0.0, math.pi / 2, lo_open=True,
+                                    unit="rad")
+        self._initial = copy.deepcopy(controller)
+        self._fresh = True
+        self._start()
+
+    def _start(self) -> None:
+        self.curvature = 0.0
+        self.standing = False
+        self.clock = 0.0
+        self._last_t: float | None = None
+
+    @property
+    def params(self):
+        """The gait's steering (:class:`~snakelab.gait.SidewindingSteering`)."""
+        return self.controller.steering
+
+    def reset(self, rng=None) -> None:
+        """A new episode: the controller as it was handed in, the clock at 0."""
+        if not self._fresh:
+            self.controller = copy.deepcopy(self._initial)
+        self._fresh = False
+        self._start()
+
+    def curvature_for_bias(self, bias: float) -> float:
+        """κ (1/m, + left) for the decoder's bias C (rad, + left)."""
+        kmax = self.controller.steering.max_curvature
+        return float(kmax * np.clip(bias / self.full_bias, -1.0, 1.0))
+
+    def command(self, command: Command) -> None:
+        """Take the bias as a curvature command and the frequency as walk (> 0) or stand (0)."""
+        if command.bias is not None:
+            self.curvature = self.curvature_for_bias(command.bias)
+            self.controller.command_curvature(self.curvature)
+        if command.frequency is not None:
+            self.standing = command.frequency == 0.0
+
+    def __call__(self, t: float, sim):
+        if self._last_t is not None and not self.standing:
+            self.clock += t - self._last_t
+        self._last_t = t
+        return self.controller(self.clock, sim)
+
+
+class StandClose:
+    """Speed stage of the one-frequency gait: stand while the ball's apparent distance is below
+    ``stop_distance``, walk once it is beyond ``go_distance`` (a hysteresis), keep the state
+    when no distance can be read.
+
+    Args:
+        stop_distance, go_distance: m, 0 < stop ≤ go.
+        key: observation entry of the distance (m or ``None``).
+    """
+
+    def __init__(self, stop_distance: float = 0.6, go_distance: float = 0.8,
+                 key: str = "distance") -> None:
+        self.stop_distance = check.real("stop_distance", stop_distance, 0.0, 100.0, lo_open=True,
+                                        unit="m")
+        self.go_distance = check.real("go_distance", go_distance, self.stop_distance, 100.0,
+                                      unit="m")
+        self.key = key
+        self.reset()
+
+    def reset(self, rng=None) -> None:
+        self.standing = False
+
+    def modulate(self, command: Command, observation) -> Command:
+        dist = observation.get(self.key)
+        if dist is not None:
+            if dist < self.stop_distance:
+                self.standing = True
+            elif dist > self.go_distance:
+                self.standing = False
+        return Command(bias=command.bias, frequency=0.0 if self.standing else 1.0,
+                       amplitude=command.amplitude, params=command.params)
+
+
+def tracking_3d_network(seed: int | np.random.Generator = 0, plastic: bool = True, weights=None):
+    """The R-STDP network of Table A.3's shape (:func:`snakelab.tasks.tracking.tracking_network`:
+    64 inputs all to all onto 2 LIF outputs, U(500, 501) pA in [−2500, 2500], λ = 0.0015)."""
+    from snakelab.tasks.tracking import tracking_network
+
+    return tracking_network(seed, plastic=plastic, weights=weights)
+
+
+def tracking_3d_stack(network, *, learn: bool = True, gait: CurvatureGait | None = None,
+                      pace: StandClose | None = None, encoder=None):
+    """The hierarchy of Fig. 6.1 on the 3-D body: mask → :class:`~snakelab.coding.MaskEncoder`
+    → ``network`` → agonist–antagonist decoder → :class:`StandClose` → :class:`CurvatureGait`.
+
+    Args:
+        network: anything with ``step(rates, reward) -> counts`` for 2 outputs (left, right).
+        learn: pass the reward to the network (training) or not (evaluation).
+        gait: the gait stage (default :class:`CurvatureGait`).
+        pace: the speed stage (default :class:`StandClose`).
+        encoder: the image encoder (default :class:`~snakelab.coding.MaskEncoder`).
+    """
+    from snakelab.coding.adapters import MaskEncoder
+    from snakelab.tasks.stack import ControllerStack, Pathway, SteeringDecoderStage
+
+    return ControllerStack(
+        gait if gait is not None else CurvatureGait(),
+        pathways={"tracking": Pathway(encoder or MaskEncoder(), network, SteeringDecoderStage(),
+                                      learn=learn)},
+        modulators=[pace if pace is not None else StandClose()])
+
+
+@dataclass
+class Tracking3DTraining:
+    """The outcome of :func:`train_tracking_3d`.
+
+    Attributes:
+        network: the trained network (still plastic).
+        episodes: per episode: ``steps``, ``termination``, ``side``, ``start``,
+            ``mean_abs_offset``.
+        seed: the seed.
+    """
+
+    network: Any
+    episodes: list[dict]
+    seed: int
+
+    @property
+    def steps(self) -> int:
+        """Control steps of the whole training."""
+        return int(sum(e["steps"] for e in self.episodes))
+
+
+def train_tracking_3d(steps: int = 200, seed: int = 0, *, track=None,
+                      params: Tracking3DParams = TRAINING_3D, network=None,
+                      progress: bool = False) -> Tracking3DTraining:
+    """Train the network on ``track`` (default :func:`training_sine_3d`) for ``steps`` control
+    steps, episode after episode, through the one training loop
+    (:func:`snakelab.tasks.training.train`).
+
+    Args:
+        steps: the budget of control steps (≥ 1).
+        seed: seed of everything random (weights, Poisson inputs, start headings).
+        track: the training track (with ``mirrored()`` when ``params.alternate``).
+        params: the task's parameters (default :data:`TRAINING_3D`).
+        network: a network to train further (default a fresh :func:`tracking_3d_network`).
+        progress: a progress bar.
+    """
+    from snakelab.tasks.record import RecordOptions
+    from snakelab.tasks.runner import Environment
+    from snakelab.tasks.training import train
+
+    steps = check.integer("steps", steps, lo=1)
+    seed = check.integer("seed", seed, lo=0)
+    rng = np.random.default_rng(seed)
+    net = network if network is not None else tracking_3d_network(rng)
+    env = Environment(Tracking3D(track, params), tracking_3d_stack(net, learn=True),
+                      record=RecordOptions(body=False, poses=False, stack=False), seed=rng)
+    records = train(env, steps, progress=progress, desc="tracking 3-D",
+                    summary=lambda rec: {"mean|d|": f"{rec.metrics['mean_abs_offset']:.3f}"})
+    eps, start = [], 0
+    for rec in records:
+        eps.append({"steps": rec.steps, "termination": rec.termination, "start": start,
+                    "side": rec.metrics["side"],
+                    "mean_abs_offset": float(rec.metrics["mean_abs_offset"])})
+        start += rec.steps
+    return Tracking3DTraining(net, eps, seed)
+
+
+@dataclass
+class Tracking3DEvaluation:
+    """One frozen-network run along a track (:func:`evaluate_tracking_3d`).
+
+    Attributes:
+        record: the episode's :class:`~snakelab.tasks.record.TaskRecord`.
+        track: the track; steps: control steps asked for; finished: the ball kept to the end;
+        lost_at: the step it was lost (``None``: kept); mean_abs_offset: mean abs(d) in view;
+        path_length: m, the head's path.
+    """
+
+    record: Any
+    track: Any
+    steps: int
+    finished: bool
+    lost_at: int | None
+    mean_abs_offset: float
+    path_length: float
+
+
+def evaluate_tracking_3d(network, track=None, *, steps: int = 600, seed: int = 0,
+                         sensor: str = "render") -> Tracking3DEvaluation:
+    """Run a network without learning along ``track`` (default :func:`training_sine_3d`), from
+    the start pose facing the ball; an :class:`~snakelab.snn.RSTDPNetwork` runs as its frozen
+    copy seeded with ``seed``, so evaluation never changes it.
+
+    Args:
+        network: the network; track: the ball's track; steps: control steps (≥ 1);
+        seed: seed of the Poisson inputs; sensor: ``"render"`` or ``"projection"``.
+    """
+    from snakelab.snn import RSTDPNetwork
+    from snakelab.tasks.record import RecordOptions
+    from snakelab.tasks.runner import Environment
+    from snakelab.tasks.tracks import as_track
+
+    track = as_track(track) if track is not None else training_sine_3d()
+    n = check.integer("steps", steps, lo=1)
+    if isinstance(network, RSTDPNetwork):
+        network = network.frozen(seed)
+    task = Tracking3D(track, Tracking3DParams(max_steps=n, alternate=False, sensor=sensor))
+    env = Environment(task, tracking_3d_stack(network, learn=False),
+                      record=RecordOptions(body=False,
+                                           sensors=("offset", "target", "true_distance")),
+                      seed=seed)
+    rec = env.run(steps=n)
+    m = rec.metrics
+    return Tracking3DEvaluation(rec, track, n, rec.termination != "target lost", m["lost_at"],
+                                float(m["mean_abs_offset"]), float(m["path_length"]))

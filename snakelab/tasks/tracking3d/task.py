@@ -1,0 +1,324 @@
+"""Target tracking on the 3-D modular snake, the task (beyond the thesis; issue 24, §6.3 + ch. 7).
+
+The planar task of §6.3 (:mod:`snakelab.tasks.tracking.task`) carried over to the MuJoCo snake
+of chapter 7, which moves by the steered sidewinding gait
+(:class:`snakelab.control.SteeredSidewindingController`; docs/conventions.md#tracking-3d).
+
+**Description.** A red ball (a mocap body of :class:`snakelab.sim3d.Snake3D`: kinematic, no
+contacts) moves along a track (:mod:`snakelab.tasks.tracks`, any function of time); the snake
+starts with its head ``gap`` behind the ball, travelling towards it, and must keep it in view.
+Sidewinding travels across the body, to its left, so the head camera is mounted turned by
++90° (``ModularSnakeParams(head_camera_yaw=π/2)``) and the head's two joints hold the head
+along the body axis (head compensation): the camera then looks where the snake goes.
+
+**Observation.** ``"mask"`` (the ball's pixels in the 64×64, 90° head camera: the red-target
+mask of the rendered frame, or the analytic projection of the ball, ``sensor``), ``"image"``
+(the frame, with ``sensor="render"``), ``"offset"`` d of eq. 6.2 (``None`` out of view),
+``"distance"`` (m, from the ball's size), ``"target"`` (its true position),
+``"true_distance"`` (m, head to ball), ``"head_pose"``, ``"time"``.
+
+**Command.** The agonist–antagonist decoder's bias, turned into a curvature command of the
+gait (:class:`~snakelab.tasks.tracking3d.control.CurvatureGait`), and a stop while the ball is
+nearer than ``stop_distance``.
+
+**Reward.** As the planar task (eqs. 6.2–6.3): r = 2/(1 + e^{−γd}) − 1, −r to the left and +r
+to the right output (:class:`~snakelab.tasks.common.OffsetTeacher`).
+
+**Start.** The track's first point with the ball on it, the head ``gap`` behind it along the
+direction the track leaves in, the body across that direction; each reset mirrors the track
+(s = ±1) and, in training, turns the snake by U(−spread, spread).
+
+**Episode end.** The ball out of view for ``lost_steps`` control steps, or the step limit.
+
+**Parameters.** :class:`Tracking3DParams` (:data:`TRAINING_3D` for training).
+
+Units: SI and rad.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from snakelab import _validate as check
+from snakelab.tasks.common import OffsetTeacher, apparent_distance, target_offset
+from snakelab.tasks.runner import ModularBody, Task
+
+__all__ = ["FOLLOW_WINDOW", "GAIT_PACE", "SENSORS", "TRAINING_3D", "Tracking3D",
+           "Tracking3DParams", "check_track_3d", "training_sine_3d"]
+
+#: m/s, the pace of the steered sidewinding gait with head compensation: the median speed of
+#: its steering table's rows (:data:`snakelab.gait.STEERING_TABLE`), rounded down.
+GAIT_PACE = 0.15
+
+#: m, the stretch of track over which its curvature is judged (the start gap): the snake
+#: follows the ball from about that far behind and so sees the track smoothed over it.
+FOLLOW_WINDOW = 1.0
+
+#: The head camera's two sensors: the MuJoCo frame's red mask, or the ball's projection.
+SENSORS = ("render", "projection")
+
+
+def training_sine_3d(side: int = 1):
+    """The training sine of eq. 6.1 at the 3-D snake's scale: 0.1 m/s forward, A = 0.5 m,
+    τ = 20 s (a 4 m wavelength, curvature ≤ 1.23/m, speed along the curve ≤ 0.13 m/s), after
+    a 5 s straight run-in."""
+    from snakelab.tasks.tracks import training_sine
+
+    return training_sine(speed=0.1, amplitude=0.5, half_period=20.0, side=side)
+
+
+def check_track_3d(track, duration: float, steering, dt: float = 0.05) -> None:
+    """Check that the 3-D snake can follow ``track`` over ``duration`` s.
+
+    - finite (x, y) of shape (T, 2);
+    - its speed, averaged over 1 s, at most the gait's top speed (the fastest row of
+      ``steering``'s table within its command range);
+    - its curvature, the turn of its direction over every :data:`FOLLOW_WINDOW` of its length
+      divided by that length, at most the gait's ``steering.max_curvature``.
+
+    Raises:
+        ValueError: naming the track, the time, the value found, the valid range and what to do.
+    """
+    from snakelab.gait import STEERING_TABLE, wrap_angle
+
+    t = np.arange(0.0, duration + dt / 2, dt)
+    try:
+        xy = np.asarray(track(t), dtype=float)
+    except Exception as exc:  # a user's function may fail in any way: say where
+        raise ValueError(f"track(t) failed for t in [0, {duration:g}] s: {exc!r}") from exc
+    if xy.shape != (t.size, 2) or not np.all(np.isfinite(xy)):
+        raise ValueError(f"track(t) must return finite positions of shape ({t.size}, 2), got "
+                         f"shape {xy.shape}")
+    tab = STEERING_TABLE[steering.head_compensation]
+    kmax = steering.max_curvature
+    v_max = max(v for k, v in zip(tab["curvature"], tab["speed"]) if abs(k) <= kmax + 1e-9)
+    w = max(1, int(round(1.0 / dt)))
+    if t.size > w:
+        v = np.hypot(*(xy[w:] - xy[:-w]).T) / (w * dt)
+        if v.max() > v_max:
+            k = int(np.argmax(v))
+            raise ValueError(f"track: the ball moves at {v[k]:.3g} m/s around t = {t[k]:g} s, "
+                             f"faster than the 3-D snake's top speed {v_max:.3g} m/s (valid: "
+                             f"[0, {v_max:.3g}] m/s, averaged over 1 s): slow the track down "
+                             f"(e.g. speed={GAIT_PACE} m/s, the gait's pace)")
+    seg = np.diff(xy, axis=0)
+    ds = np.hypot(*seg.T)
+    moving = ds > 1e-9
+    if np.count_nonzero(moving) < 2:
+        return
+    s = np.concatenate([[0.0], np.cumsum(ds[moving])])[:-1]
+    head = np.unwrap(np.arctan2(seg[moving, 1], seg[moving, 0]))
+    j = np.searchsorted(s, s + FOLLOW_WINDOW)
+    ok = j < s.size
+    if not np.any(ok):
+        return
+    turn = np.abs(wrap_angle(head[j[ok]] - head[ok]))
+    kappa = turn / (s[j[ok]] - s[ok])
+    if kappa.max() > kmax:
+        k = int(np.argmax(kappa))
+        where = float(t[1:][moving][ok][k])
+        raise ValueError(f"track: it turns with curvature {kappa[k]:.3g}/m (radius "
+                         f"{1 / kappa[k]:.3g} m) over {FOLLOW_WINDOW:g} m from t = {where:g} s, "
+                         f"tighter than the 3-D snake can turn (valid: curvature ≤ {kmax:.4g}/m, "
+                         f"radius ≥ {1 / kmax:.3g} m): widen its bends or scale it up")
+
+
+@dataclass(frozen=True)
+class Tracking3DParams:
+    """Parameters of the 3-D tracking task.
+
+    Attributes:
+        gamma: steepness γ of the reward (6.3).
+        lost_steps: consecutive control steps without the ball that end an episode (20).
+        max_steps: the step limit of an episode (1,500 as the planar task: 75 s).
+        control_period: s (Table A.2: 0.05; the 3-D snake's control step).
+        alternate: mirror the track at every reset (s = ±1 of eq. 6.1).
+        start_heading_spread: rad, training starts turned by U(−spread, spread) from the ball.
+        gap: m, the head's start distance behind the ball.
+        target_radius: m, the ball's radius.
+        sensor: ``"render"`` (MuJoCo's off-screen frame, OpenGL needed) or ``"projection"``
+            (the ball's pixels computed, :func:`snakelab.sim3d.render.ball_mask`).
+        image_size: px, the square head camera's side (Fig. 6.3: 64).
+    """
+
+    gamma: float = 8.0
+    lost_steps: int = 20
+    max_steps: int = 1500
+    control_period: float = 0.05
+    alternate: bool = True
+    start_heading_spread: float = 0.0
+    gap: float = 1.0
+    target_radius: float = 0.1
+    sensor: str = "render"
+    image_size: int = 64
+
+    def __post_init__(self) -> None:
+        check.real("gamma", self.gamma, 0.0, 1e3, lo_open=True)
+        check.integer("lost_steps", self.lost_steps, lo=1)
+        check.integer("max_steps", self.max_steps, lo=1)
+        check.real("control_period", self.control_period, 0.0, 10.0, lo_open=True, unit="s")
+        check.real("start_heading_spread", self.start_heading_spread, 0.0, math.pi / 4,
+                   unit="rad")
+        check.real("gap", self.gap, 0.2, 5.0, unit="m")
+        check.real("target_radius", self.target_radius, 0.01, 0.5, unit="m")
+        if self.sensor not in SENSORS:
+            raise ValueError(f"sensor must be one of {SENSORS}, got {self.sensor!r}")
+        check.integer("image_size", self.image_size, lo=16, hi=480)
+        if not isinstance(self.alternate, bool):
+            raise TypeError(f"alternate must be a bool, got {self.alternate!r}")
+
+
+class Tracking3D(Task):
+    """Target tracking on the 3-D modular snake (module docstring: observation, reward, start,
+    episode end).
+
+    Args:
+        track: the ball's track, a callable t -> (x, y) or polyline vertices (default
+            :func:`training_sine_3d`); with ``params.alternate`` it must have ``mirrored()``.
+        params: :class:`Tracking3DParams`.
+        robot: :class:`~snakelab.sim3d.ModularSnakeParams` (default: the thesis robot with the
+            head camera turned to +90°).
+        steering: the gait's :class:`~snakelab.gait.SidewindingSteering` (default: with head
+            compensation), for the track check.
+
+    Raises:
+        ValueError: a track the snake cannot follow (:func:`check_track_3d`).
+        RuntimeError: ``sensor="render"`` without a working OpenGL back end (the message says
+            to install one or to take ``sensor="projection"``).
+    """
+
+    def __init__(self, track=None, params: Tracking3DParams | None = None, robot=None,
+                 steering=None) -> None:
+        from snakelab.gait import SidewindingSteering
+        from snakelab.sim3d import ModularSnakeParams
+        from snakelab.tasks.tracks import as_track
+
+        self.params = params if params is not None else Tracking3DParams()
+        check.instance("params", self.params, Tracking3DParams)
+        self.robot = robot if robot is not None else ModularSnakeParams(head_camera_yaw=math.pi / 2)
+        check.instance("robot", self.robot, ModularSnakeParams)
+        self.steering = steering if steering is not None else SidewindingSteering(
+            head_compensation=True)
+        check.instance("steering", self.steering, SidewindingSteering)
+        self.control_period = self.params.control_period
+        if abs(self.control_period - self.robot.control_dt) > 1e-12:
+            raise ValueError(f"params.control_period must equal the robot's control_dt "
+                             f"{self.robot.control_dt:g} s, got {self.control_period!r} s")
+        self.track = as_track(track) if track is not None else training_sine_3d()
+        if self.params.alternate and not hasattr(self.track, "mirrored"):
+            raise ValueError("params.alternate needs a track with mirrored() (a built-in track); "
+                             "pass Tracking3DParams(alternate=False) for a plain function")
+        duration = self.params.max_steps * self.params.control_period
+        check_track_3d(self.track, duration, self.steering)
+        if self.params.alternate:
+            check_track_3d(self.track.mirrored(), duration, self.steering)
+        if self.params.sensor == "render":
+            from snakelab.sim3d import rendering_available
+
+            if not rendering_available():
+                raise RuntimeError("sensor='render' needs an off-screen OpenGL back end and none "
+                                   "works here: install EGL (libegl1) or OSMesa (libosmesa6) with "
+                                   "PyOpenGL, or take Tracking3DParams(sensor='projection')")
+        self.teacher = OffsetTeacher(self.params.gamma)
+        self._side, self._turn = 1, 0.0
+        self.episodes_started = 0
+
+    def __repr__(self) -> str:
+        return (f"Tracking3D(track={self.track!r}, params={self.params!r}, "
+                f"episodes_started={self.episodes_started})")
+
+    @property
+    def side(self) -> int:
+        """s of eq. 6.1 for the current episode (+1 the track as given, −1 its mirror)."""
+        return self._side
+
+    def start_pose(self, track) -> tuple[np.ndarray, float]:
+        """(head position (x, y), body heading) for ``track``: the head ``gap`` behind the
+        ball's first point along the direction the track leaves it in, the body across it
+        (sidewinding travels to the body's left: heading = direction − π/2)."""
+        p0 = np.asarray(track(0.0), dtype=float)
+        ts = np.arange(0.05, 60.0, 0.05)
+        far = np.hypot(*(np.asarray(track(ts), dtype=float) - p0).T)
+        k = int(np.argmax(far > 1e-3)) if np.any(far > 1e-3) else None
+        direction = 0.0 if k is None else float(np.arctan2(*(track(ts[k]) - p0)[::-1]))
+        head = p0 - self.params.gap * np.array([math.cos(direction), math.sin(direction)])
+        return head, direction - math.pi / 2
+
+    def initialize_episode(self, rng):
+        from snakelab.sim3d import Snake3D
+
+        if self.episodes_started and self.params.alternate:
+            self._side = -self._side
+        self.episodes_started += 1
+        spread = self.params.start_heading_spread
+        self._turn = float(rng.uniform(-spread, spread)) if spread > 0 else 0.0
+        track = self.track if self._side > 0 else self.track.mirrored()
+        head, heading = self.start_pose(track)
+        sim = Snake3D(self.robot, position=head, heading=heading + self._turn, record=False,
+                      target=track, target_radius=self.params.target_radius)
+        # no multisampling: the mask thresholds colours, and a 64×64 frame renders in about
+        # half the time without it (docs/conventions.md#tracking-3d)
+        sim.model.vis.quality.offsamples = 0
+        self.teacher.reset()
+        self._stats = dict(abs_d=0.0, in_view=0, path=0.0, last_xy=None, distance=[])
+        return ModularBody(sim)
+
+    def observe(self, body) -> dict[str, Any]:
+        sim, n = body.sim, self.params.image_size
+        pose = body.head_pose
+        obs: dict[str, Any] = {"time": body.time, "head_pose": pose}
+        if self.params.sensor == "render":
+            from snakelab.sim2d import red_mask
+
+            image = sim.render("head", width=n, height=n).astype(np.float32) / np.float32(255.0)
+            obs["image"] = image
+            mask = red_mask(image)
+        else:
+            mask = sim.target_mask("head", width=n, height=n)
+        target = sim.target_position
+        obs.update(mask=mask, offset=target_offset(mask),
+                   distance=apparent_distance(mask, self.params.target_radius, math.pi / 2),
+                   target=target, true_distance=float(np.hypot(*(target - pose[:2]))))
+        return obs
+
+    def after_observe(self, body, observation) -> None:
+        st, d, xy = self._stats, observation["offset"], observation["head_pose"][:2]
+        if d is not None:
+            st["abs_d"] += abs(d)
+            st["in_view"] += 1
+        if st["last_xy"] is not None:
+            st["path"] += float(np.hypot(*(xy - st["last_xy"])))
+        st["last_xy"] = xy.copy()
+        st["distance"].append(observation["true_distance"])
+
+    def before_step(self, body, observation) -> None:
+        self.teacher.observe(observation["offset"])
+
+    def rewards(self, body, observation) -> dict[str, Any]:
+        return {"tracking": self.teacher.reward()}
+
+    def termination(self, body, observation) -> str | None:
+        if self.teacher.lost >= self.params.lost_steps:
+            return "target lost"
+        if round(body.time / self.params.control_period) >= self.params.max_steps:
+            return "step limit"
+        return None
+
+    def metrics(self, record, body) -> dict[str, Any]:
+        """Per episode: mean abs(d) while the ball is in view, the steps it was in view, the step
+        at which it counted as lost (``None``: never), the side, the head's path length (m)
+        and the head–ball distance at every control step (m)."""
+        st = self._stats
+        return {"mean_abs_offset": st["abs_d"] / st["in_view"] if st["in_view"] else math.nan,
+                "steps_in_view": st["in_view"],
+                "lost_at": record.steps if record.termination == "target lost" else None,
+                "side": self._side, "path_length": st["path"],
+                "distance": np.asarray(st["distance"])}
+
+
+#: Training defaults: mirrored tracks and the planar task's start heading spread of 0.6 rad.
+TRAINING_3D = Tracking3DParams(start_heading_spread=0.6)

@@ -1,0 +1,187 @@
+"""Target tracking on the 3-D modular snake (issue 24): the ball, the head camera as a sensor,
+the loop in the task house, bad input."""
+
+import math
+
+import numpy as np
+import pytest
+
+from snakelab.sim3d import ModularSnakeParams, Snake3D, build_mjcf, rendering_available
+from snakelab.sim3d.render import ball_mask
+
+needs_gl = pytest.mark.skipif(not rendering_available(),
+                              reason="no off-screen OpenGL backend works here (MUJOCO_GL)")
+
+
+def _line(x0, y0, vx, vy=0.0):
+    def track(t):
+        t = np.asarray(t, dtype=float)
+        return np.stack([x0 + vx * t, y0 + vy * t + 0.0 * t], axis=-1)
+    return track
+
+
+def _gait():
+    from snakelab.control import SteeredSidewindingController
+    from snakelab.gait import SidewindingSteering
+
+    return SteeredSidewindingController(SidewindingSteering(head_compensation=True), curvature=0.8)
+
+
+# -- the ball ---------------------------------------------------------------------------------
+def test_the_ball_follows_its_track_and_never_touches_the_snake():
+    # a ball that crosses the body from the side at the gait's pace
+    track = _line(-0.35, -0.6, 0.0, 0.15)
+    plain, with_ball = Snake3D(), Snake3D(target=track)
+    c1, c2 = _gait(), _gait()
+    for _ in range(80):
+        plain.step(c1(plain.time, plain))
+        with_ball.step(c2(with_ball.time, with_ball))
+        np.testing.assert_allclose(with_ball.target_position, track(with_ball.time), atol=1e-12)
+    a, b = plain.record(), with_ball.record()
+    np.testing.assert_array_equal(a.module_positions, b.module_positions)
+    np.testing.assert_array_equal(a.joint_angles, b.joint_angles)
+    assert plain.target_position is None
+    ball = with_ball.model.body("target")
+    assert ball.mocapid[0] >= 0
+    geom = with_ball.model.geom("target_geom")
+    assert geom.contype[0] == 0 and geom.conaffinity[0] == 0
+
+
+def test_the_default_head_camera_is_unchanged_and_a_yawed_one_looks_to_the_side():
+    assert 'xyaxes="0 -1 0 0 0 1"' in build_mjcf()
+    assert "target" not in build_mjcf()
+    sim = Snake3D(ModularSnakeParams(head_camera_yaw=math.pi / 2))
+    cam = sim.model.camera("head").id
+    view = -sim.data.cam_xmat[cam].reshape(3, 3)[:, 2]
+    np.testing.assert_allclose(view, [0.0, 1.0, 0.0], atol=1e-12)
+    with pytest.raises(ValueError, match="head_camera_yaw"):
+        ModularSnakeParams(head_camera_yaw=2.0)
+
+
+def test_the_projection_sees_a_ball_ahead_along_the_travel_direction():
+    # body across +y, so sidewinding travels along +x; the ball 1 m ahead of the head
+    sim = Snake3D(ModularSnakeParams(head_camera_yaw=math.pi / 2), heading=-math.pi / 2,
+                  target=_line(1.0, 0.0, 0.0))
+    mask = sim.target_mask()
+    assert mask.shape == (64, 64) and mask.any()
+    cols = np.flatnonzero(mask.any(axis=0))
+    assert abs(cols.mean() - 31.5) < 1.5                      # straight ahead: the centre
+    straight = Snake3D(heading=-math.pi / 2, target=_line(1.0, 0.0, 0.0))
+    assert not straight.target_mask().any()                   # the axis camera looks away
+    with pytest.raises(ValueError, match="no ball"):
+        Snake3D().target_mask()
+    # a ball behind the camera is not seen
+    assert not ball_mask([0, 0, 0.03], np.eye(3), [0, 0, 1.0], 0.1).any()
+
+
+@needs_gl
+def test_the_head_camera_sees_the_ball_ahead_and_agrees_with_the_projection():
+    from snakelab.sim2d import red_mask
+
+    track = _line(1.0, 0.0, 0.1, 0.0)
+    sim = Snake3D(ModularSnakeParams(head_camera_yaw=math.pi / 2), heading=-math.pi / 2,
+                  target=track)
+    c = _gait()
+    for k in range(61):
+        if k % 20 == 0:
+            mask = red_mask(sim.render("head", width=64, height=64).astype(np.float32) / 255)
+            proj = sim.target_mask()
+            assert mask.any(), k
+            assert (mask & proj).sum() / (mask | proj).sum() > 0.75, k
+        sim.step(c(sim.time, sim))
+    sim.close()
+
+
+# -- the loop in the task house ----------------------------------------------------------------
+def test_the_bias_maps_to_the_curvature_of_the_steering_table():
+    from snakelab.tasks.stack import Command
+    from snakelab.tasks.tracking3d import CurvatureGait, StandClose, planar_full_bias
+
+    g = CurvatureGait()
+    c1, kmax = planar_full_bias(), g.params.max_curvature
+    assert c1 == pytest.approx(0.3014, abs=1e-4) and kmax == pytest.approx(1.7627)
+    assert g.curvature_for_bias(0.0) == 0.0
+    assert g.curvature_for_bias(c1 / 2) == pytest.approx(kmax / 2)
+    assert g.curvature_for_bias(-0.5) == pytest.approx(-kmax)
+    g.command(Command(bias=-c1 / 4, frequency=0.0))
+    assert g.curvature == pytest.approx(-kmax / 4) and g.standing
+    pace = StandClose(0.6, 0.8)
+    assert pace.modulate(Command(bias=0.1), {"distance": 0.5}).frequency == 0.0
+    assert pace.modulate(Command(bias=0.1), {"distance": 0.7}).frequency == 0.0   # hysteresis
+    assert pace.modulate(Command(bias=0.1), {"distance": None}).frequency == 0.0
+    assert pace.modulate(Command(bias=0.1), {"distance": 0.9}).frequency > 0.0
+
+
+def test_a_short_training_and_evaluation_run_and_repeat_with_the_seed():
+    from snakelab.tasks.tracking3d import (TRAINING_3D, evaluate_tracking_3d,
+                                           train_tracking_3d)
+    from dataclasses import replace
+
+    params = replace(TRAINING_3D, sensor="projection")
+    a = train_tracking_3d(200, seed=3, params=params)
+    b = train_tracking_3d(200, seed=3, params=params)
+    other = train_tracking_3d(200, seed=4, params=params)
+    assert a.steps == 200
+    np.testing.assert_array_equal(a.network.weights, b.network.weights)
+    assert not np.array_equal(a.network.weights, other.network.weights)
+    assert not np.allclose(a.network.weights, 500.0, atol=1.0)        # it learned something
+    ev = evaluate_tracking_3d(a.network, steps=120, seed=1, sensor="projection")
+    again = evaluate_tracking_3d(a.network, steps=120, seed=1, sensor="projection")
+    assert ev.steps == 120 and ev.finished and ev.lost_at is None
+    assert ev.mean_abs_offset == again.mean_abs_offset
+    np.testing.assert_array_equal(a.network.weights, b.network.weights)   # evaluation froze it
+    d = ev.record.metrics["distance"]
+    assert d.min() > 0.3 and d.max() < 1.6                             # it kept pace
+
+
+@needs_gl
+def test_the_rendered_sensor_runs_the_loop_through_the_environment():
+    from snakelab.tasks.record import RecordOptions
+    from snakelab.tasks.runner import Environment
+    from snakelab.tasks.training import train
+    from snakelab.tasks.tracking3d import (TRAINING_3D, Tracking3D, tracking_3d_network,
+                                           tracking_3d_stack)
+
+    rng = np.random.default_rng(0)
+    net = tracking_3d_network(rng)
+    env = Environment(Tracking3D(params=TRAINING_3D), tracking_3d_stack(net),
+                      record=RecordOptions(body=False, poses=False, stack=False), seed=rng)
+    recs = train(env, steps=30)
+    assert sum(r.steps for r in recs) == 30
+    obs = env.task.observe(env.body)
+    assert obs["image"].shape == (64, 64, 3) and obs["mask"].any()
+
+
+# -- bad input ---------------------------------------------------------------------------------
+def test_a_track_the_3d_snake_cannot_follow_is_a_clear_error():
+    from snakelab.tasks.tracking3d import Tracking3D, Tracking3DParams, check_track_3d
+    from snakelab.tasks.tracks import training_sine
+    from snakelab.gait import SidewindingSteering
+
+    proj = Tracking3DParams(sensor="projection", alternate=False)
+    with pytest.raises(ValueError, match=r"faster than the 3-D snake's top speed .*slow the track"):
+        Tracking3D(training_sine(), Tracking3DParams(sensor="projection"))   # the planar 0.3 m/s
+
+    def circle(t, r=0.3, v=0.1):
+        t = np.asarray(t, dtype=float)
+        return np.stack([r * np.sin(v * t / r), r - r * np.cos(v * t / r)], axis=-1)
+
+    with pytest.raises(ValueError, match=r"tighter than the 3-D snake can turn .*radius ≥ 0.567"):
+        Tracking3D(circle, proj)
+    with pytest.raises(ValueError, match="track"):
+        check_track_3d(lambda t: np.full((np.size(t), 2), np.nan), 10.0, SidewindingSteering())
+    Tracking3D(lambda t: circle(t, r=1.0), proj)                       # a 1 m circle is fine
+    Tracking3D(lambda t: np.zeros((np.size(t), 2)) + 0.0 * np.asarray(t)[..., None]
+               if np.ndim(t) else np.zeros(2), proj)                   # a ball that stands
+    with pytest.raises(ValueError, match="sensor must be one of"):
+        Tracking3DParams(sensor="lidar")
+
+
+def test_no_opengl_means_a_clear_error_that_names_the_projection(monkeypatch):
+    import snakelab.sim3d as sim3d
+    from snakelab.tasks.tracking3d import Tracking3D, Tracking3DParams
+
+    monkeypatch.setattr(sim3d, "rendering_available", lambda: False)
+    with pytest.raises(RuntimeError, match="sensor='projection'"):
+        Tracking3D(params=Tracking3DParams(sensor="render"))
+    Tracking3D(params=Tracking3DParams(sensor="projection"))           # needs no OpenGL

@@ -25,7 +25,9 @@ The house:
 - the three tasks of ch. 6, each a package with its task (``task``), its controller
   (``control``) and its registry entry's pieces (``entry``): :mod:`snakelab.tasks.tracking`
   (§6.3), :mod:`snakelab.tasks.avoidance` (§6.4, with its ``scenes``) and
-  :mod:`snakelab.tasks.wall_following` (§6.5).
+  :mod:`snakelab.tasks.wall_following` (§6.5);
+- beyond the thesis, :mod:`snakelab.tasks.tracking3d`: target tracking on the 3-D modular
+  snake (issue 24; not yet in the registry, it ships no network).
 """
 
 from snakelab.tasks import registry

@@ -139,9 +139,11 @@ class StandClose:
         self.reset()
 
     def reset(self, rng=None) -> None:
+        """A new episode: walking."""
         self.standing = False
 
     def modulate(self, command: Command, observation) -> Command:
+        """``command`` with the frequency 0 (stand) or 1 rad/s (walk: any value > 0)."""
         dist = observation.get(self.key)
         if dist is not None:
             if dist < self.stop_distance:

@@ -41,7 +41,9 @@ def _execute(path):
 
 @pytest.mark.notebook
 @pytest.mark.site_input
-@pytest.mark.timeout(120)
+# a hung cell fails at its own 60 s (_execute); the whole notebook's limit is a backstop: 120 s,
+# 2.5 times notebook 10's 47 s on the idle machine, failed it on a machine loaded fivefold
+@pytest.mark.timeout(300)
 @pytest.mark.parametrize("path", LECTURES, ids=lambda p: p.name)
 def test_lecture_notebook_runs(path):
     nb = _execute(path)                    # raises CellExecutionError on any error

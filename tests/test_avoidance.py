@@ -552,3 +552,96 @@ def test_an_episode_delivers_the_dopamine_of_its_seen_steps():
     r = task.terminal_reward(rec.termination)
     assert np.any(r)
     assert np.array_equal(task.episode_rewards(rec)["avoidance"], r * sides.sum(axis=0))
+
+
+# -- when a lost target earns the −1 (readings measured for issue 22) ---------------------------
+def _lost_task(credit, steps=100, lost=20):
+    """A task of the obstacle scene, mid-episode: ``steps`` control steps begun, the target out
+    of view for the last ``lost`` of them, last seen right of centre, both sides' sensors
+    seeing an obstacle at the end."""
+    from snakelab.tasks.avoidance.task import AvoidanceParams as P
+
+    task = TrackingWithAvoidance([lambda: obstacle_training()], P(loss_credit=credit))
+    task.initialize_episode(np.random.default_rng(0))
+    task._steps = steps
+    task._seen[:] = steps - 1
+    task.teacher.d_last, task.teacher.lost = 0.4, lost
+    return task
+
+
+def _control(task, step, selected, beta, alpha=0.0):
+    from snakelab.tasks.stack import StepResult
+
+    task._steps = step + 1
+    task.after_control(None, {}, StepResult(commands={"tracking": Command(bias=alpha),
+                                                      "avoidance": Command(bias=beta)},
+                                            selected=selected))
+
+
+def test_loss_credit_printed_always_gives_the_minus_one():
+    task = _lost_task("printed")
+    assert np.array_equal(task.terminal_reward("target lost"), [-1.0, -1.0])
+
+
+def test_loss_credit_avoiding_needs_the_avoidance_command_turning_away():
+    # the target was last seen right (d > 0): turning away is a left turn, bias > 0
+    task = _lost_task("avoiding")
+    assert np.array_equal(task.terminal_reward("target lost"), [0.0, 0.0])   # never steered
+    assert np.array_equal(task.terminal_reward("collision"), [1.0, 1.0])     # unchanged
+    _control(task, 70, "avoidance", -0.1)              # towards the target's side: no credit
+    _control(task, 72, "tracking", +0.1)               # the tracking command steered
+    task._steps = 100
+    assert np.array_equal(task.terminal_reward("target lost"), [0.0, 0.0])
+    _control(task, 75, "avoidance", +0.1)              # away, within 1 s before it left view
+    task._steps = 100
+    assert np.array_equal(task.terminal_reward("target lost"), [-1.0, -1.0])
+
+
+def test_loss_credit_window_is_counted_from_the_step_the_target_left_the_view():
+    # last seen at step 99 − 20 = 79; the window reaches back loss_window = 20 steps to 59
+    early, edge = _lost_task("avoiding"), _lost_task("avoiding")
+    _control(early, 58, "avoidance", +0.1)
+    _control(edge, 59, "avoidance", +0.1)
+    early._steps = edge._steps = 100
+    assert np.array_equal(early.terminal_reward("target lost"), [0.0, 0.0])
+    assert np.array_equal(edge.terminal_reward("target lost"), [-1.0, -1.0])
+
+
+def test_loss_credit_overruling_needs_the_avoidance_command_to_turn_further():
+    weak, strong = _lost_task("overruling"), _lost_task("overruling")
+    _control(weak, 90, "avoidance", +0.1, alpha=-0.2)      # won by its sign alone
+    _control(strong, 90, "avoidance", +0.3, alpha=-0.2)
+    weak._steps = strong._steps = 100
+    assert np.array_equal(weak.terminal_reward("target lost"), [0.0, 0.0])
+    assert np.array_equal(strong.terminal_reward("target lost"), [-1.0, -1.0])
+
+
+@pytest.mark.parametrize("field, value, error", [
+    ("loss_credit", "avoid", ValueError), ("loss_credit", None, ValueError),
+    ("loss_credit", 1, ValueError), ("loss_window", 0, ValueError),
+    ("loss_window", 1.5, (TypeError, ValueError)), ("loss_window", -20, ValueError)])
+def test_bad_loss_credit_is_refused(field, value, error):
+    with pytest.raises(error, match=field):
+        AvoidanceParams(**{field: value})
+
+
+def test_the_task_sees_what_the_stack_decided_every_step_acted_on():
+    from snakelab.tasks import registry
+    from snakelab.tasks.record import RecordOptions
+    from snakelab.tasks.runner import Environment
+
+    seen = []
+
+    class Watching(TrackingWithAvoidance):
+        def after_control(self, body, observation, result):
+            super().after_control(body, observation, result)
+            seen.append((self._steps, result.selected, set(result.commands)))
+
+    task = Watching([lambda: obstacle_training()], AvoidanceParams(loss_credit="avoiding"))
+    tracker = registry.load_shipped("tracking", seed=0)[0]
+    env = Environment(task, avoidance_stack(tracker, hand_wired_network(), learn_avoidance=False),
+                      record=RecordOptions(), seed=0)
+    rec = env.run(steps=12)
+    assert [s[0] for s in seen] == list(range(1, 13))
+    assert [s[1] for s in seen] == list(rec.selected)
+    assert all(s[2] == {"tracking", "avoidance"} for s in seen)

@@ -186,7 +186,8 @@ class Task:
 
     The :class:`Environment` calls, in every control step, :meth:`before_step` (bookkeeping of
     the step about to be taken), then :meth:`rewards` and :meth:`termination` (which only read),
-    then the stack and the physics, then :meth:`observe` (the sensors) and
+    then the stack, :meth:`after_control` (bookkeeping of what the stack decided), the
+    physics, then :meth:`observe` (the sensors) and
     :meth:`after_observe` (bookkeeping of what they read, also at the episode's start). After
     an episode the one training loop (:func:`snakelab.tasks.training.train`) delivers
     :meth:`episode_rewards`, the rewards an episode earns only at its end (Algorithm 2's).
@@ -214,6 +215,11 @@ class Task:
     def before_step(self, body, observation) -> None:
         """Bookkeeping of the control step about to be taken from ``observation`` (counters,
         a teacher's memory), before :meth:`rewards` and :meth:`termination` read it."""
+
+    def after_control(self, body, observation, result) -> None:
+        """Bookkeeping of what the stack decided from ``observation`` in the control step
+        being taken (``result``: its :class:`~snakelab.tasks.stack.StepResult`: the commands,
+        the pathway selected); called once for every control step acted on."""
 
     def rewards(self, body, observation) -> dict[str, Any]:
         """Pathway name -> reward for its network this control step (reads only)."""
@@ -447,6 +453,7 @@ class Environment:
         """
         body = self.body
         result = self.stack.control(observation, rewards)
+        self.task.after_control(body, observation, result)
         self._recorder.row(body.time, observation, rewards, result,
                            body.head_pose if self.options.poses else None,
                            {n: p.network for n, p in self.stack.pathways.items()})

@@ -19,12 +19,12 @@ from snakelab.tasks.avoidance.scenes import (LEFT_SENSORS, RIGHT_SENSORS, check_
                                              training_scenes)
 from snakelab.tasks.avoidance.selection import (SELECTIONS, ObstacleSelection, TrackingFirst,
                                                 choose_angle, make_selection)
-from snakelab.tasks.avoidance.task import (TERMINAL_DOPAMINE, AvoidanceParams,
+from snakelab.tasks.avoidance.task import (LOSS_CREDIT, TERMINAL_DOPAMINE, AvoidanceParams,
                                            TrackingWithAvoidance, heading_error, obstacle_reward,
                                            terminal_dopamine)
 
 __all__ = ["AvoidanceEvaluation", "AvoidanceParams", "AvoidanceTraining", "CowardNetwork",
-           "LEFT_SENSORS", "ObstacleSelection", "RIGHT_SENSORS", "SELECTIONS",
+           "LEFT_SENSORS", "LOSS_CREDIT", "ObstacleSelection", "RIGHT_SENSORS", "SELECTIONS",
            "TERMINAL_DOPAMINE", "TrackingFirst", "TrackingWithAvoidance", "avoidance_network",
            "avoidance_stack", "check_scene", "choose_angle", "corridor_training_scenes", "coward_mask",
            "door_training_scenes", "evaluate_avoidance", "hand_wired_network", "heading_error",

@@ -25,15 +25,16 @@ event based (Algorithm 2, :meth:`TrackingWithAvoidance.episode_rewards`): nothin
 episode; at its end, only an output whose inputs saw an obstacle within the last
 ``evade_window`` control steps gets a reward: +1 if the episode ended in a collision (it should
 turn away sooner), −1 if it ended because the target was lost (it turned away too much), 0
-otherwise. The window is 2 s by default: the 1 s (20 steps) the target must stay out of view
-before it counts as lost, plus the eligibility trace's τ_c = 1 s, the time over which the
-reward can still credit the synapses that caused the loss. The training loop delivers it after
-the episode, in 1 s of silent input (5 τ_n, the dopamine is then spent). It carries the dopamine
-of a whole episode (:func:`terminal_dopamine`): λ·r·T for an episode of T control steps, as much
-as the reward r given at every step of the episode would carry. With one step's λ·r
-(``AvoidanceParams(terminal_dopamine="step")``) a rewarded episode moves a weight by less than
-1 pA against Table A.4's 500 pA start, and 20,000 steps of training leave the network as it
-began (docs/conventions.md#avoidance).
+otherwise (``AvoidanceParams(loss_credit=...)``: readings of when a lost target earns the
+−1, measured for issue 22). The window is 2 s by default: the 1 s (20 steps) the target must
+stay out of view before it counts as lost, plus the eligibility trace's τ_c = 1 s, the time
+over which the reward can still credit the synapses that caused the loss. The training loop
+delivers it after the episode, in 1 s of silent input (5 τ_n, the dopamine is then spent). It
+carries the dopamine of a whole episode (:func:`terminal_dopamine`): λ·r·T for an episode of
+T control steps, as much as the reward r given at every step of the episode would carry. With
+one step's λ·r (``AvoidanceParams(terminal_dopamine="step")``) a rewarded episode moves a
+weight by less than 1 pA against Table A.4's 500 pA start, and 20,000 steps of training leave
+the network as it began (docs/conventions.md#avoidance).
 
 **Start.** Each episode runs in the scene trained on least so far (§6.4.1, ``balanced``), the
 snake at the scene's start pose.
@@ -60,7 +61,8 @@ from snakelab.tasks.avoidance.scenes import LEFT_SENSORS, RIGHT_SENSORS, check_s
 from snakelab.tasks.common import OffsetTeacher, apparent_distance, target_offset
 from snakelab.tasks.runner import SceneTask
 
-__all__ = ["AvoidanceParams", "TERMINAL_DOPAMINE", "TrackingWithAvoidance", "heading_error",
+__all__ = ["AvoidanceParams", "LOSS_CREDIT", "TERMINAL_DOPAMINE", "TrackingWithAvoidance",
+           "heading_error",
            "obstacle_reward", "terminal_dopamine"]
 
 
@@ -95,6 +97,9 @@ def heading_error(head_pose, target_xy) -> float:
 #: How much dopamine the terminal reward carries (:attr:`AvoidanceParams.terminal_dopamine`).
 TERMINAL_DOPAMINE = ("episode", "step", "seen")
 
+#: When a lost target earns Algorithm 2's −1 (:attr:`AvoidanceParams.loss_credit`).
+LOSS_CREDIT = ("printed", "avoiding", "overruling")
+
 
 @dataclass(frozen=True)
 class AvoidanceParams:
@@ -121,6 +126,17 @@ class AvoidanceParams:
             steps, as much as a reward r at each step that output "received a input" (§6.4.3.1)
             would carry (measured for issue 22, not the default). See
             docs/conventions.md#avoidance.
+        loss_credit: when a lost target earns the −1 (to the outputs that saw an obstacle, as
+            printed): ``"printed"`` (default, Algorithm 2) always; ``"avoiding"`` only if the
+            avoidance command steered in the ``loss_window`` control steps before the target
+            left the view or after, turning away from the side the target was last seen on
+            (§6.4.3.1: "the robot looses sight while avoiding an obstacle"), else 0;
+            ``"overruling"`` as ``"avoiding"``, and that avoidance command also turned further
+            than the tracking command of the same step (the −1 "prevents" the avoidance that
+            turns "away as much as possible", §6.4.3.1). Measured for issue 22, not the
+            default (docs/conventions.md#avoidance).
+        loss_window: control steps ≥ 1 before the target left the view that ``loss_credit``
+            looks back (20 = 1 s, τ_c); ignored by ``"printed"``.
     """
 
     sensor_range: float = 1.0
@@ -134,6 +150,8 @@ class AvoidanceParams:
     control_period: float = 0.05
     balanced: bool = True
     terminal_dopamine: str = "episode"
+    loss_credit: str = "printed"
+    loss_window: int = 20
 
     def __post_init__(self) -> None:
         check.real("sensor_range", self.sensor_range, 0.0, 100.0, lo_open=True, unit="m")
@@ -148,6 +166,10 @@ class AvoidanceParams:
         if self.terminal_dopamine not in TERMINAL_DOPAMINE:
             raise ValueError(f"terminal_dopamine must be one of {TERMINAL_DOPAMINE}, got "
                              f"{self.terminal_dopamine!r}")
+        if not isinstance(self.loss_credit, str) or self.loss_credit not in LOSS_CREDIT:
+            raise ValueError(f"loss_credit must be one of {LOSS_CREDIT}, got "
+                             f"{self.loss_credit!r}")
+        check.integer("loss_window", self.loss_window, lo=1)
         for name in ("end_on_collision", "balanced"):
             if not isinstance(getattr(self, name), bool):
                 raise TypeError(f"{name} must be a bool, got {getattr(self, name)!r}")
@@ -228,6 +250,7 @@ class TrackingWithAvoidance(SceneTask):
         self._seen = np.full(2, -10**9)           # last step each output's inputs saw an obstacle
         self._seen_steps = np.zeros(2, dtype=int)  # control steps each output's inputs saw one
         self._last_sides = np.zeros(2, dtype=int)
+        self._away = -10**9                       # last step the avoidance command turned away
         self._stats = dict(errors=[], collisions=[], path=0.0, last_xy=None)
         return world
 
@@ -269,7 +292,35 @@ class TrackingWithAvoidance(SceneTask):
         if termination is None:
             return np.zeros(2)
         detected = (self._steps - 1 - self._seen) <= self.params.evade_window
+        if termination == "target lost" and not self._loss_credited():
+            return np.zeros(2)
         return obstacle_reward(termination, detected)
+
+    def _loss_credited(self) -> bool:
+        """Whether a target lost now earns the −1 under ``loss_credit``: the avoidance command
+        turned away (:meth:`after_control`) within ``loss_window`` steps before the target
+        left the view, or since."""
+        p = self.params
+        if p.loss_credit == "printed":
+            return True
+        left_view = self._steps - 1 - self.teacher.lost     # the last step it was seen
+        return self._away >= left_view - p.loss_window
+
+    def after_control(self, body, observation, result) -> None:
+        """Remember the step in which the avoidance command steered away from the side the
+        target was last seen on (and, for ``loss_credit="overruling"``, turned further than
+        the tracking command)."""
+        if self.params.loss_credit == "printed" or result.selected != "avoidance":
+            return
+        beta = result.commands["avoidance"].bias
+        side = self.teacher.d_last               # > 0: last seen right of centre
+        if beta is None or beta == 0 or side == 0 or np.sign(beta) != np.sign(side):
+            return                                # + turns left: away from the right is +
+        if self.params.loss_credit == "overruling":
+            alpha = result.commands["tracking"].bias if "tracking" in result.commands else None
+            if alpha is not None and abs(beta) <= abs(alpha):
+                return
+        self._away = self._steps - 1
 
     def episode_rewards(self, record) -> dict[str, Any]:
         """Algorithm 2's terminal reward for the avoidance pathway, with the dopamine of the

@@ -2,6 +2,7 @@
 
 import json
 
+import numpy as np
 import pytest
 
 from snakelab.cli import build_parser, main
@@ -231,3 +232,11 @@ def test_results_and_report_name_the_install(tmp_path):
     head = (tmp_path / "report.md").read_text().splitlines()[2]
     assert f"numpy {doc['versions']['numpy']}" in head and f"numba {doc['versions']['numba']}" in head
     assert f"Python {doc['versions']['python']}" in head and doc["lock"] in head
+
+
+def test_a_parts_progress_label_is_short_and_plain():
+    from snakelab.reproduce.runner import part_label
+
+    label = part_label(_square, (np.float64(2.406911957403329), (np.float64(0.5), 3), np.zeros((2, 3)),
+                                 "faces", True, object()))
+    assert label == "_square(2.407, (0.5, 3), array(2, 3), 'faces', True, object)"

@@ -106,13 +106,33 @@ def _run_task(kind: str, *payload):
     return _run_part(*payload) if kind == "part" else _run_one(*payload)
 
 
+def part_label(fn, args: tuple) -> str:
+    """A part's name for the progress bar: ``fn(args)`` with numbers to 4 significant digits
+    (numpy scalars as plain numbers), arrays by their shape, other objects by their type."""
+    def short(v) -> str:
+        if isinstance(v, (bool, np.bool_)):
+            return str(bool(v))
+        if isinstance(v, (int, np.integer)):
+            return str(int(v))
+        if isinstance(v, (float, np.floating)):
+            return f"{float(v):.4g}"
+        if isinstance(v, (tuple, list)):
+            return "(" + ", ".join(short(x) for x in v) + ")"
+        if isinstance(v, np.ndarray):
+            return f"array{v.shape}"
+        if isinstance(v, str) and len(v) <= 20:
+            return repr(v)
+        return type(v).__name__
+    return f"{getattr(fn, '__name__', type(fn).__name__)}({', '.join(short(a) for a in args)})"
+
+
 def _parallel_map(tasks: list, jobs: int, dask: str | None, bar) -> list:
     """``_run_task`` over ``tasks`` through joblib: ``jobs`` processes, or a Dask cluster
     (:func:`snakelab._parallel.parallel_map`)."""
     def advance(task, item) -> None:
         if bar is not None:
             label = (f"{task[1]} seed {task[2].seed}" if task[0] == "run" else
-                     f"part {task[1].__name__}{task[2]}")
+                     "part " + part_label(task[1], task[2]))
             bar.set_postfix_str(label[:60])
             bar.update(1)
 

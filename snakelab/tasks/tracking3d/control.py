@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import copy
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -252,8 +252,8 @@ class Tracking3DEvaluation:
         path_length: m, the head's path.
     """
 
-    record: Any
-    track: Any
+    record: Any = field(repr=False)          # a print shows the verdict, not every array
+    track: Any = field(repr=False)
     steps: int
     finished: bool
     lost_at: int | None

@@ -185,3 +185,17 @@ def test_no_opengl_means_a_clear_error_that_names_the_projection(monkeypatch):
     with pytest.raises(RuntimeError, match="sensor='projection'"):
         Tracking3D(params=Tracking3DParams(sensor="render"))
     Tracking3D(params=Tracking3DParams(sensor="projection"))           # needs no OpenGL
+
+
+@pytest.mark.slow
+def test_the_readmes_3d_example_runs_as_written(capsys):
+    import re
+    from pathlib import Path
+
+    readme = (Path(__file__).parents[1] / "README.md").read_text()
+    block = re.search(r"<!-- 3d-example -->\n```python\n(.*?)```", readme, re.S)
+    assert block, "README.md lacks the 3-D example"
+    exec(compile(block.group(1), "README 3-D example", "exec"), {})
+    out = capsys.readouterr().out
+    curvature = float(re.search(r"curvature=([-0-9.e]+)", out).group(1))
+    assert abs(curvature - 1.0) < 0.1 and "finished=False" in out      # untrained: loses it

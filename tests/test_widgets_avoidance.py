@@ -63,8 +63,9 @@ def test_reward_demo_shows_algorithm_2_over_a_collision_episode(tracker):
     for term, row in demo.table.items():
         for case, det in wa._CASES.items():
             assert row[case] == tuple(obstacle_reward(term, det).tolist())
-    assert demo.table["collision"]["both"] == (1.0, 1.0)
-    assert demo.table["target lost"]["right only"] == (0.0, -1.0)
+    assert demo.table["collision"]["both sides"] == (1.0, 1.0)
+    # the right output hears the left sensors: it takes the −1 when only they saw the obstacle
+    assert demo.table["target lost"]["left sensors"] == (0.0, -1.0)
     # the avoidance network never steers: the snake cuts the bend into the cylinder
     assert demo.termination == "collision" and len(demo.collisions) >= 1
     assert demo.sides.shape == (demo.steps, 2) and demo.step_rewards.shape == (demo.steps, 2)

@@ -184,8 +184,9 @@ class RewardDemo:
 
     Attributes:
         figure: the figure.
-        table: {termination: {"left only", "right only", "both", "neither"}: (left, right)}
-            rewards of :func:`~snakelab.tasks.avoidance.obstacle_reward`.
+        table: {termination: {"right sensors", "left sensors", "both sides", "neither"} (the
+            sensors that saw an obstacle): (left output, right output)} rewards of
+            :func:`~snakelab.tasks.avoidance.obstacle_reward`.
         termination: how the drawn episode ended.
         steps: its control steps.
         sides: (T, 2) bool, whether the left and the right output's sensors saw an obstacle.
@@ -206,7 +207,9 @@ class RewardDemo:
     window: int
 
 
-_CASES = {"left only": (True, False), "right only": (False, True), "both": (True, True),
+#: which sensors saw an obstacle -> (left output's inputs saw one, right output's): the left
+#: output hears the right sensors and the right output the left ones
+_CASES = {"right sensors": (True, False), "left sensors": (False, True), "both sides": (True, True),
           "neither": (False, False)}
 
 
@@ -256,11 +259,11 @@ def reward_demo(selection: str = "tracking", mirrored: bool = False, seed: int =
     for i in range(cells.shape[0]):
         for j in range(cells.shape[1]):
             ax0.text(j, i, f"{cells[i, j]:+.0f}", ha="center", va="center", fontsize=8)
-    ax0.set_xticks(range(8), [f"{c}\n→ {o}" for o in ("left", "right") for c in _CASES],
-                   fontsize=6)
+    ax0.set_xticks(range(8), [f"{c}\n→ {o} out" for o in ("left", "right") for c in _CASES],
+                   fontsize=7)
     ax0.set_yticks(range(len(table)), list(table), fontsize=8)
-    ax0.set_title("Algorithm 2: reward at the end\n(columns: whose sensors saw an obstacle)",
-                  fontsize=9)
+    ax0.set_title("Algorithm 2: reward at the end\n(columns: the sensors that saw an obstacle "
+                  "→ the output rewarded)", fontsize=9)
     ax1 = fig.add_subplot(grid[1])
     world = obstacle_training(mirrored=bool(mirrored))
     plot_scene(ax1, world)

@@ -2,7 +2,7 @@
 
 ``python tests/numba_warm.py PART`` runs a few control steps of every closed loop the tests
 drive (part ``tracking``: the tracking and avoidance loops, the bare snake under both gaits,
-the CPG's sample loop, the 3-D snake's head compensation; part ``wall``: the wall-following loop with its event camera), so
+the CPG's sample loop; part ``wall``: the wall-following loop with its event camera), so
 that every kernel is compiled once, with the argument types the tests use, and cached
 (``cache=True``, :mod:`snakelab._jit`). ``tests/conftest.py`` starts both parts side by side
 on the pytest-xdist controller when the cache is cold (a fresh checkout): the workers and the
@@ -22,7 +22,7 @@ def tracking() -> None:
     import numpy as np
 
     from snakelab.cpg import CPGCommand, GradientCPG
-    from snakelab.gait import SidewindingSteering, SlitheringParams, head_compensation_3d
+    from snakelab.gait import SlitheringParams
     from snakelab.tasks import registry
     from snakelab.tasks.avoidance import evaluate_avoidance, train_avoidance
     from snakelab.tasks.locomotion import run_gait
@@ -38,8 +38,6 @@ def tracking() -> None:
     cpg = GradientCPG(3, CPGCommand())
     cpg.run(np.arange(0.0, 0.05, 0.005))
     cpg.advance(0.1)
-    steer = SidewindingSteering(head_compensation=True)
-    head_compensation_3d(steer.shape(0.0, 0.0), steer.gait().lateral_mask)
 
 
 def wall() -> None:

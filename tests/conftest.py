@@ -9,11 +9,6 @@ os.environ["SNAKELAB_FAST"] = "1"
 os.environ["MPLBACKEND"] = "Agg"
 os.environ["MUJOCO_GL"] = "egl"
 
-import importlib.util  # noqa: E402
-import re  # noqa: E402
-import subprocess  # noqa: E402
-import sys  # noqa: E402
-import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import pytest  # noqa: E402
@@ -26,64 +21,6 @@ from hypothesis import settings  # noqa: E402
 
 settings.register_profile("snakelab", derandomize=True)
 settings.load_profile("snakelab")
-
-
-# -- numba's cache, compiled once before pytest-xdist's workers start ------------------------------
-_KERNEL = re.compile(r"^@_(jit|inline)\b", re.M)
-_WARMED: list[str] = []
-
-
-def cold_kernel_modules(root: Path = ROOT) -> list[str]:
-    """The modules of snakelab (under ``root``) whose numba kernels have no on-disk cache newer than their
-    source (every such module on a fresh checkout; none once a run has compiled them). With
-    ``NUMBA_CACHE_DIR`` set the cache lies elsewhere and every module counts as cold."""
-    if importlib.util.find_spec("numba") is None or os.environ.get("NUMBA_DISABLE_JIT") == "1":
-        return []
-    cold = []
-    for src in sorted((root / "snakelab").rglob("*.py")):
-        if not _KERNEL.search(src.read_text(encoding="utf-8")):
-            continue
-        index = list((src.parent / "__pycache__").glob(f"{src.stem}.*.nbi"))
-        if (os.environ.get("NUMBA_CACHE_DIR") or not index
-                or max(p.stat().st_mtime for p in index) < src.stat().st_mtime):
-            cold.append(src.relative_to(root).as_posix())
-    return cold
-
-
-def pytest_configure(config):
-    """On the pytest-xdist controller, with a cold numba cache: compile the kernels once, in
-    the two parts of tests/numba_warm.py side by side, before the workers start (each worker
-    and each notebook kernel would otherwise compile them again); told in the report header."""
-    if hasattr(config, "workerinput") or config.option.collectonly:
-        return
-    if not getattr(config.option, "numprocesses", None):
-        return                      # one process: it compiles each kernel once anyway
-    cold = cold_kernel_modules()
-    if not cold:
-        return
-    from numba_warm import PARTS
-
-    started = time.monotonic()
-    procs = [subprocess.Popen([sys.executable, str(ROOT / "tests" / "numba_warm.py"), part],
-                              cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-             for part in PARTS]
-    failed = []
-    for part, proc in zip(PARTS, procs):
-        try:
-            _, err = proc.communicate(timeout=900)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            _, err = proc.communicate()
-        if proc.returncode != 0:
-            failed.append(f"{part} (exit {proc.returncode}): {err.strip()[-300:]}")
-    _WARMED.append(f"numba: {len(cold)} modules had no cache; tests/numba_warm.py compiled them "
-                   f"in {time.monotonic() - started:.0f} s before the workers started"
-                   + (f"; it failed in {'; '.join(failed)} (the tests compile what is missing)"
-                      if failed else ""))
-
-
-def pytest_report_header(config):
-    return list(_WARMED)
 
 
 @pytest.fixture(autouse=True)

@@ -199,3 +199,25 @@ def test_the_readmes_3d_example_runs_as_written(capsys):
     out = capsys.readouterr().out
     curvature = float(re.search(r"curvature=([-0-9.e]+)", out).group(1))
     assert abs(curvature - 1.0) < 0.1 and "finished=False" in out      # untrained: loses it
+
+
+def test_the_3d_task_shares_the_planar_tasks_episodes_and_checks():
+    from snakelab.tasks.common import TargetEpisodes
+    from snakelab.tasks.tracking import TargetTracking, TrackingParams
+    from snakelab.tasks.tracking3d import Tracking3D, Tracking3DParams
+
+    assert issubclass(Tracking3D, TargetEpisodes) and issubclass(TargetTracking, TargetEpisodes)
+    assert issubclass(Tracking3DParams, TrackingParams)
+    with pytest.raises(ValueError, match="lost_steps"):
+        Tracking3DParams(lost_steps=0)                 # the planar checks run first
+    with pytest.raises(ValueError, match="gap"):
+        Tracking3DParams(gap=0.05)
+    task = Tracking3D(params=Tracking3DParams(sensor="projection", start_heading_spread=0.3))
+    rng = np.random.default_rng(0)
+    sides, turns = [], []
+    for _ in range(4):
+        task._next_episode(rng)
+        sides.append(task.side)
+        turns.append(task._turn)
+    assert sides == [1, -1, 1, -1] and task.episodes_started == 4
+    assert all(abs(t) <= 0.3 for t in turns) and len(set(turns)) == 4

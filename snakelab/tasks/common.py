@@ -4,7 +4,9 @@ keeping pace, the tracking gait and the steering stack (thesis §6.3–6.5, Fig.
 - :func:`target_offset` (eq. 6.2) and :func:`tracking_reward` (eq. 6.3): where the target is
   in the image, and the reward that pulls it to the centre; :func:`apparent_distance`, its
   distance from its size in the image. Tracking and tracking with avoidance read them.
-- :class:`OffsetTeacher`: the tracking pathway's teacher (its memory of the last offset).
+- :class:`OffsetTeacher`: the tracking pathway's teacher (its memory of the last offset);
+  :class:`TargetEpisodes`: the episodes, reward, end and metrics of the tracking tasks built
+  on it (planar and 3-D).
 - :class:`RadiusLimit`: the decoded bias clipped to turning radii of [1, 25] m (Table A.1).
 - :class:`KeepPace` (the fixed 3 m gap, the stacks' default) and :class:`FollowPace` (issue
   22's candidate: a short gap widened while the target is off centre, a stop before the
@@ -28,8 +30,9 @@ from snakelab._jit import ENGINE
 from snakelab._jit import jit as _jit
 from snakelab.tasks.stack import Command
 
-__all__ = ["FollowPace", "KeepPace", "OffsetTeacher", "RadiusLimit", "apparent_distance", "steering_stack",
-           "target_offset", "tracking_gait", "tracking_reward"]
+__all__ = ["FollowPace", "KeepPace", "OffsetTeacher", "RadiusLimit", "TargetEpisodes",
+           "apparent_distance", "steering_stack", "target_offset", "tracking_gait",
+           "tracking_reward"]
 
 
 # -- the target in the image ------------------------------------------------------------------
@@ -189,6 +192,77 @@ class OffsetTeacher:
         """(left, right) rewards for the offset last seen."""
         r = tracking_reward(self.d_last, self.gamma)
         return np.array([-r, r])
+
+
+class TargetEpisodes:
+    """What the tracking tasks (planar and 3-D) share around their :class:`OffsetTeacher`:
+    mirrored episodes, the start turn, the per-episode statistics, the reward, the episode end
+    and the metrics (thesis §6.3.1, §6.3.5). A mixin of a :class:`~snakelab.tasks.runner.Task`
+    whose ``params`` have ``gamma``, ``lost_steps``, ``max_steps``, ``control_period``,
+    ``alternate`` and ``start_heading_spread``
+    (:class:`~snakelab.tasks.tracking.task.TrackingParams`).
+
+    A task calls :meth:`_next_episode` at the start of its ``initialize_episode`` (the side
+    and the turn for the scene it builds) and :meth:`_clear_episode` once the scene stands.
+    Its observations carry ``"offset"``, ``"head_pose"`` and ``"true_distance"``.
+    """
+
+    _side: int = 1
+    _turn: float = 0.0
+    episodes_started: int = 0
+
+    @property
+    def side(self) -> int:
+        """s of eq. 6.1 for the current episode: +1 the track as given, −1 its mirror image."""
+        return self._side
+
+    def _next_episode(self, rng) -> None:
+        """Mirror the track at every reset after the first (``params.alternate``) and draw
+        the start turn U(−spread, spread)."""
+        if self.episodes_started and self.params.alternate:
+            self._side = -self._side
+        self.episodes_started += 1
+        spread = self.params.start_heading_spread
+        self._turn = float(rng.uniform(-spread, spread)) if spread > 0 else 0.0
+
+    def _clear_episode(self) -> None:
+        """A new episode's teacher and statistics."""
+        self.teacher.reset()
+        self._stats = dict(abs_d=0.0, in_view=0, path=0.0, last_xy=None, distance=[])
+
+    def after_observe(self, body, observation) -> None:
+        st, d, xy = self._stats, observation["offset"], observation["head_pose"][:2]
+        if d is not None:
+            st["abs_d"] += abs(d)
+            st["in_view"] += 1
+        if st["last_xy"] is not None:
+            st["path"] += float(np.hypot(*(xy - st["last_xy"])))
+        st["last_xy"] = xy.copy()
+        st["distance"].append(observation["true_distance"])
+
+    def before_step(self, body, observation) -> None:
+        self.teacher.observe(observation["offset"])
+
+    def rewards(self, body, observation) -> dict:
+        return {"tracking": self.teacher.reward()}
+
+    def termination(self, body, observation) -> str | None:
+        if self.teacher.lost >= self.params.lost_steps:
+            return "target lost"
+        if round(body.time / self.params.control_period) >= self.params.max_steps:
+            return "step limit"
+        return None
+
+    def metrics(self, record, body) -> dict:
+        """Per episode: mean |d| while the target is in view, the control steps it was in
+        view, the step at which it counted as lost (``None``: never), the side, the head's
+        path length (m) and the head–target distance at every control step (m)."""
+        st = self._stats
+        return {"mean_abs_offset": st["abs_d"] / st["in_view"] if st["in_view"] else math.nan,
+                "steps_in_view": st["in_view"],
+                "lost_at": record.steps if record.termination == "target lost" else None,
+                "side": self._side, "path_length": st["path"],
+                "distance": np.asarray(st["distance"])}
 
 
 # -- stages of the stack ------------------------------------------------------------------------

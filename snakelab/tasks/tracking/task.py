@@ -43,7 +43,7 @@ from typing import Any, Callable
 import numpy as np
 
 from snakelab import _validate as check
-from snakelab.tasks.common import OffsetTeacher, apparent_distance, target_offset
+from snakelab.tasks.common import OffsetTeacher, TargetEpisodes, apparent_distance, target_offset
 from snakelab.tasks.runner import SceneTask
 
 __all__ = ["ARENA_RADIUS", "MAX_TARGET_SPEED", "TRAINING", "TargetTracking", "TrackingParams",
@@ -128,7 +128,7 @@ class TrackingParams:
             raise TypeError(f"alternate must be a bool, got {self.alternate!r}")
 
 
-class TargetTracking(SceneTask):
+class TargetTracking(TargetEpisodes, SceneTask):
     """The target-tracking task of thesis §6.3 on the planar snake (module docstring: its
     observation, reward, start and episode end).
 
@@ -161,9 +161,6 @@ class TargetTracking(SceneTask):
         check_track(self.track, self.params.max_steps * self.params.control_period)
         self.camera = camera if camera is not None else Camera()
         self.mask = mask if mask is not None else red_mask
-        self._side = 1
-        self._turn = 0.0
-        self.episodes_started = 0
         super().__init__(self._world, sensors={}, control_period=self.params.control_period,
                          snake=snake)
         self.teacher = OffsetTeacher(self.params.gamma)
@@ -183,25 +180,15 @@ class TargetTracking(SceneTask):
         return world
 
     def initialize_episode(self, rng):
-        if self.episodes_started and self.params.alternate:
-            self._side = -self._side
-        self.episodes_started += 1
-        spread = self.params.start_heading_spread
-        self._turn = float(rng.uniform(-spread, spread)) if spread > 0 else 0.0
+        self._next_episode(rng)
         world = super().initialize_episode(rng)
-        self.teacher.reset()
-        self._stats = dict(abs_d=0.0, in_view=0, path=0.0, last_xy=None, distance=[])
+        self._clear_episode()
         first = self.mask(self.camera.render(world, world.snake.head_pose))
         if not np.any(first):
             raise ValueError("the target is not in view from the start pose: start the track "
                              "ahead of the snake (tracking_arena puts the head 1 m behind the "
                              "track's start, facing along it)")
         return world
-
-    @property
-    def side(self) -> int:
-        """s of eq. 6.1 for the current episode: +1 the track as given, −1 its mirror image."""
-        return self._side
 
     def observe(self, body) -> dict[str, Any]:
         pose = body.head_pose
@@ -213,40 +200,6 @@ class TargetTracking(SceneTask):
                 "distance": apparent_distance(mask, body.world.target.radius,
                                               self.camera.params.fov),
                 "target": target, "true_distance": float(np.hypot(*(target - pose[:2])))}
-
-    def after_observe(self, body, observation) -> None:
-        st, d, xy = self._stats, observation["offset"], observation["head_pose"][:2]
-        if d is not None:
-            st["abs_d"] += abs(d)
-            st["in_view"] += 1
-        if st["last_xy"] is not None:
-            st["path"] += float(np.hypot(*(xy - st["last_xy"])))
-        st["last_xy"] = xy.copy()
-        st["distance"].append(observation["true_distance"])
-
-    def before_step(self, body, observation) -> None:
-        self.teacher.observe(observation["offset"])
-
-    def rewards(self, body, observation) -> dict[str, Any]:
-        return {"tracking": self.teacher.reward()}
-
-    def termination(self, body, observation) -> str | None:
-        if self.teacher.lost >= self.params.lost_steps:
-            return "target lost"
-        if round(body.time / self.params.control_period) >= self.params.max_steps:
-            return "step limit"
-        return None
-
-    def metrics(self, record, body) -> dict[str, Any]:
-        """Per episode: mean |d| while the target is in view, the control steps run and the
-        step at which the target counted as lost (``None``: never), the head's path length (m)
-        and the distance to the target at every control step (m)."""
-        st = self._stats
-        return {"mean_abs_offset": st["abs_d"] / st["in_view"] if st["in_view"] else math.nan,
-                "steps_in_view": st["in_view"],
-                "lost_at": record.steps if record.termination == "target lost" else None,
-                "side": self._side, "path_length": st["path"],
-                "distance": np.asarray(st["distance"])}
 
 
 #: Training defaults: balanced mirrored tracks and a start heading spread of 0.6 rad.

@@ -44,8 +44,9 @@ from typing import Any
 import numpy as np
 
 from snakelab import _validate as check
-from snakelab.tasks.common import OffsetTeacher, apparent_distance, target_offset
+from snakelab.tasks.common import OffsetTeacher, TargetEpisodes, apparent_distance, target_offset
 from snakelab.tasks.runner import ModularBody, Task
+from snakelab.tasks.tracking.task import TrackingParams
 
 __all__ = ["FOLLOW_WINDOW", "GAIT_PACE", "SENSORS", "TRAINING_3D", "Tracking3D",
            "Tracking3DParams", "check_track_3d", "training_sine_3d"]
@@ -128,16 +129,13 @@ def check_track_3d(track, duration: float, steering, dt: float = 0.05) -> None:
 
 
 @dataclass(frozen=True)
-class Tracking3DParams:
-    """Parameters of the 3-D tracking task.
+class Tracking3DParams(TrackingParams):
+    """Parameters of the 3-D tracking task: the planar task's
+    (:class:`~snakelab.tasks.tracking.task.TrackingParams`: ``gamma``, ``lost_steps``,
+    ``max_steps`` 1,500, ``control_period`` 0.05 s, which must equal the robot's control step,
+    ``alternate``, ``start_heading_spread``) and the 3-D scene's.
 
     Attributes:
-        gamma: steepness γ of the reward (6.3).
-        lost_steps: consecutive control steps without the ball that end an episode (20).
-        max_steps: the step limit of an episode (1,500 as the planar task: 75 s).
-        control_period: s (Table A.2: 0.05; the 3-D snake's control step).
-        alternate: mirror the track at every reset (s = ±1 of eq. 6.1).
-        start_heading_spread: rad, training starts turned by U(−spread, spread) from the ball.
         gap: m, the head's start distance behind the ball.
         target_radius: m, the ball's radius.
         sensor: ``"render"`` (MuJoCo's off-screen frame, OpenGL needed) or ``"projection"``
@@ -145,34 +143,21 @@ class Tracking3DParams:
         image_size: px, the square head camera's side (Fig. 6.3: 64).
     """
 
-    gamma: float = 8.0
-    lost_steps: int = 20
-    max_steps: int = 1500
-    control_period: float = 0.05
-    alternate: bool = True
-    start_heading_spread: float = 0.0
     gap: float = 1.0
     target_radius: float = 0.1
     sensor: str = "render"
     image_size: int = 64
 
     def __post_init__(self) -> None:
-        check.real("gamma", self.gamma, 0.0, 1e3, lo_open=True)
-        check.integer("lost_steps", self.lost_steps, lo=1)
-        check.integer("max_steps", self.max_steps, lo=1)
-        check.real("control_period", self.control_period, 0.0, 10.0, lo_open=True, unit="s")
-        check.real("start_heading_spread", self.start_heading_spread, 0.0, math.pi / 4,
-                   unit="rad")
+        super().__post_init__()
         check.real("gap", self.gap, 0.2, 5.0, unit="m")
         check.real("target_radius", self.target_radius, 0.01, 0.5, unit="m")
         if self.sensor not in SENSORS:
             raise ValueError(f"sensor must be one of {SENSORS}, got {self.sensor!r}")
         check.integer("image_size", self.image_size, lo=16, hi=480)
-        if not isinstance(self.alternate, bool):
-            raise TypeError(f"alternate must be a bool, got {self.alternate!r}")
 
 
-class Tracking3D(Task):
+class Tracking3D(TargetEpisodes, Task):
     """Target tracking on the 3-D modular snake (module docstring: observation, reward, start,
     episode end).
 
@@ -224,17 +209,10 @@ class Tracking3D(Task):
                                    "works here: install EGL (libegl1) or OSMesa (libosmesa6) with "
                                    "PyOpenGL, or take Tracking3DParams(sensor='projection')")
         self.teacher = OffsetTeacher(self.params.gamma)
-        self._side, self._turn = 1, 0.0
-        self.episodes_started = 0
 
     def __repr__(self) -> str:
         return (f"Tracking3D(track={self.track!r}, params={self.params!r}, "
                 f"episodes_started={self.episodes_started})")
-
-    @property
-    def side(self) -> int:
-        """s of eq. 6.1 for the current episode (+1 the track as given, −1 its mirror)."""
-        return self._side
 
     def start_pose(self, track) -> tuple[np.ndarray, float]:
         """(head position (x, y), body heading) for ``track``: the head ``gap`` behind the
@@ -251,11 +229,7 @@ class Tracking3D(Task):
     def initialize_episode(self, rng):
         from snakelab.sim3d import Snake3D
 
-        if self.episodes_started and self.params.alternate:
-            self._side = -self._side
-        self.episodes_started += 1
-        spread = self.params.start_heading_spread
-        self._turn = float(rng.uniform(-spread, spread)) if spread > 0 else 0.0
+        self._next_episode(rng)
         track = self.track if self._side > 0 else self.track.mirrored()
         head, heading = self.start_pose(track)
         sim = Snake3D(self.robot, position=head, heading=heading + self._turn, record=False,
@@ -263,8 +237,7 @@ class Tracking3D(Task):
         # no multisampling: the mask thresholds colours, and a 64×64 frame renders in about
         # half the time without it (docs/conventions.md#tracking-3d)
         sim.model.vis.quality.offsamples = 0
-        self.teacher.reset()
-        self._stats = dict(abs_d=0.0, in_view=0, path=0.0, last_xy=None, distance=[])
+        self._clear_episode()
         return ModularBody(sim)
 
     def observe(self, body) -> dict[str, Any]:
@@ -284,40 +257,6 @@ class Tracking3D(Task):
                    distance=apparent_distance(mask, self.params.target_radius, math.pi / 2),
                    target=target, true_distance=float(np.hypot(*(target - pose[:2]))))
         return obs
-
-    def after_observe(self, body, observation) -> None:
-        st, d, xy = self._stats, observation["offset"], observation["head_pose"][:2]
-        if d is not None:
-            st["abs_d"] += abs(d)
-            st["in_view"] += 1
-        if st["last_xy"] is not None:
-            st["path"] += float(np.hypot(*(xy - st["last_xy"])))
-        st["last_xy"] = xy.copy()
-        st["distance"].append(observation["true_distance"])
-
-    def before_step(self, body, observation) -> None:
-        self.teacher.observe(observation["offset"])
-
-    def rewards(self, body, observation) -> dict[str, Any]:
-        return {"tracking": self.teacher.reward()}
-
-    def termination(self, body, observation) -> str | None:
-        if self.teacher.lost >= self.params.lost_steps:
-            return "target lost"
-        if round(body.time / self.params.control_period) >= self.params.max_steps:
-            return "step limit"
-        return None
-
-    def metrics(self, record, body) -> dict[str, Any]:
-        """Per episode: mean abs(d) while the ball is in view, the steps it was in view, the step
-        at which it counted as lost (``None``: never), the side, the head's path length (m)
-        and the head–ball distance at every control step (m)."""
-        st = self._stats
-        return {"mean_abs_offset": st["abs_d"] / st["in_view"] if st["in_view"] else math.nan,
-                "steps_in_view": st["in_view"],
-                "lost_at": record.steps if record.termination == "target lost" else None,
-                "side": self._side, "path_length": st["path"],
-                "distance": np.asarray(st["distance"])}
 
 
 #: Training defaults: mirrored tracks and the planar task's start heading spread of 0.6 rad.

@@ -65,7 +65,7 @@ from snakelab.cpg.gradient import _advance_and_read, _output_and_rate
 from snakelab.gait.head import head_compensation_coefficients
 from snakelab.gait.params import SlitheringParams
 from snakelab.gait.serpentine import body_profile
-from snakelab.sim2d.snake import _physics_step
+from snakelab.sim2d.snake import _drive_step
 
 Source = Literal["command", "measured"]
 
@@ -125,14 +125,9 @@ def _drive(y, coef, work, rk4, clock_cpg, max_step, g, lim, x, rate, cmd, steps,
                 if abs(x[i]) > lim:
                     x[i] = min(max(x[i], -lim), lim)
                     rate[i] = 0.0
-        status = _physics_step(ptrs, state, ids, bound, rows, anchor_rows, x, rate, par, tau,
-                               out, clock, rec, count)
-        if status:
-            done[1] = status
+        if _drive_step(s, x, rate, cmd, done, ptrs, state, ids, bound, rows, anchor_rows, par,
+                       tau, out, clock, rec, count):
             return
-        for i in range(x.shape[0]):
-            cmd[i] = x[i]
-        done[0] = s + 1
 
 
 _NO_WEIGHTS = np.zeros(0)

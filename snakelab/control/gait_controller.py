@@ -24,7 +24,7 @@ from snakelab.gait.params import SlitheringParams
 from snakelab.gait.serpentine import body_profile
 from snakelab.control import cpg_controller as _cpg
 from snakelab.control.cpg_controller import _compensate
-from snakelab.sim2d.snake import _physics_step
+from snakelab.sim2d.snake import _drive_step
 
 Source = Literal["command", "measured"]
 
@@ -55,14 +55,9 @@ def _drive_wave(amp, s, c, w, bias, g, x, rate, cmd, done, ptrs, state, ids, bou
         _wave(amp, s[k], c[k], 1.0, 0.0, w, bias, x, rate)
         if g.shape[0] > 0:
             _compensate(g, x, rate)
-        status = _physics_step(ptrs, state, ids, bound, rows, anchor_rows, x, rate, par, tau,
-                               out, clock, rec, count)
-        if status:
-            done[1] = status
+        if _drive_step(k, x, rate, cmd, done, ptrs, state, ids, bound, rows, anchor_rows, par,
+                       tau, out, clock, rec, count):
             return
-        for i in range(x.shape[0]):
-            cmd[i] = x[i]
-        done[0] = k + 1
 
 
 _NO_WEIGHTS = np.zeros(0)

@@ -299,6 +299,25 @@ def _physics_step(ptrs, state, ids, bound, rows, anchor_rows, tgt, ff, par, tau,
     return 0
 
 
+
+@_jit
+def _drive_step(k, x, rate, cmd, done, ptrs, state, ids, bound, rows, anchor_rows, par, tau,
+                out, clock, rec, count):  # pragma: no cover - compiled
+    """Step ``k`` of a controller's compiled drive loop (``CPGController.drive``,
+    ``SlitheringController.drive``): :func:`_physics_step` towards the targets ``x`` at the
+    rates ``rate``; taken, the targets go into ``cmd`` and ``done[0] = k + 1``; not taken,
+    ``done[1]`` gets the status. Returns the status (0: go on)."""
+    status = _physics_step(ptrs, state, ids, bound, rows, anchor_rows, x, rate, par, tau, out,
+                           clock, rec, count)
+    if status:
+        done[1] = status
+        return status
+    for i in range(x.shape[0]):
+        cmd[i] = x[i]
+    done[0] = k + 1
+    return 0
+
+
 _NO_RECORD = np.zeros((0, 1))
 #: physics steps per call of a controller's ``drive`` in :meth:`Snake2D.run`
 _DRIVE_CHUNK = 1000

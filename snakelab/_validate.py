@@ -88,9 +88,9 @@ def _fmt(x: float) -> str:
         return "inf"
     if x == -math.inf:
         return "-inf"
-    for frac, sym in ((1.0, "π"), (0.5, "π/2")):
-        if abs(x - frac * math.pi) < 1e-12:
-            return sym
+    for frac, sym in ((1.0, "π"), (0.5, "π/2"), (0.25, "π/4")):
+        if abs(abs(x) - frac * math.pi) < 1e-12:
+            return sym if x > 0 else "-" + sym
     return f"{x:g}"
 
 

@@ -1233,3 +1233,14 @@ def test_bad_input_gives_a_clear_error(name, param, call):
     named = re.search(rf"(?<!\w){re.escape(param)}(?!\w)", str(info.value))
     assert named, (f"{name}: the error does not name {param!r}: "
                    f"{type(info.value).__name__}: {info.value}")
+
+
+def test_ranges_in_multiples_of_pi_print_as_such_on_both_sides():
+    from snakelab import _validate as check
+
+    with pytest.raises(ValueError, match=r"x must be in \[-π, π\] rad, got 5"):
+        check.real("x", 5, -math.pi, math.pi, unit="rad")
+    with pytest.raises(ValueError, match=r"\[-π/2, π/4\]"):
+        check.real("x", 1.0, -math.pi / 2, math.pi / 4)
+    with pytest.raises(ValueError, match=r"\[-3, 0.5\]"):
+        check.real("x", 1.0, -3.0, 0.5)

@@ -289,10 +289,13 @@ def test_compare_controllers_table(trained):
     # the controllers' colours are none of the selector's (green: tracking, orange: avoidance)
     from matplotlib.colors import to_hex
 
-    paths = demo.figure.axes[0]
+    # one path panel per controller, so that no path hides another
     selector = {to_hex(c) for c in wa.SELECTION_COLORS.values()}
-    drawn = {to_hex(line.get_color()) for line in paths.get_lines()
-             if line.get_label() in demo.table}
+    panels = [[line for line in ax.get_lines() if line.get_label() in demo.table]
+              for ax in demo.figure.axes]
+    panels = [lines for lines in panels if lines]
+    assert [[line.get_label() for line in lines] for lines in panels] == [[k] for k in demo.table]
+    drawn = {to_hex(lines[0].get_color()) for lines in panels}
     assert len(drawn) == 3 and not drawn & selector
     # the printed table: one row per controller, with the criterion's three conditions
     rows = wa.comparison_table(demo.table).splitlines()

@@ -9,8 +9,9 @@ but never each other.
   weight histories, scenes, heading-error histograms).
 """
 
-from snakelab.figures.tasks import (plot_avoidance_paths, plot_heading_histogram, plot_paths,
-                                    plot_scene, plot_weight_history, plot_weight_map)
+from snakelab.figures.tasks import (CONTROLLER_COLORS, plot_avoidance_paths,
+                                    plot_heading_histogram, plot_paths, plot_scene,
+                                    plot_weight_history, plot_weight_map)
 
-__all__ = ["plot_avoidance_paths", "plot_heading_histogram", "plot_paths", "plot_scene",
-           "plot_weight_history", "plot_weight_map"]
+__all__ = ["CONTROLLER_COLORS", "plot_avoidance_paths", "plot_heading_histogram", "plot_paths",
+           "plot_scene", "plot_weight_history", "plot_weight_map"]

@@ -48,7 +48,8 @@ from snakelab.tasks.avoidance import (LEFT_SENSORS, RIGHT_SENSORS, AvoidanceEval
                                       TrackingWithAvoidance, avoidance_network, avoidance_stack,
                                       choose_angle, coward_mask, evaluate_avoidance,
                                       hand_wired_network, obstacle_reward, train_avoidance)
-from snakelab.figures import plot_avoidance_paths, plot_heading_histogram, plot_scene
+from snakelab.figures import (CONTROLLER_COLORS, plot_avoidance_paths, plot_heading_histogram,
+                              plot_scene)
 from snakelab.tasks.scenes import obstacle_training, shortened, two_rooms
 from snakelab.tasks.registry import load_shipped
 from snakelab.widgets.tracking import ArchitectureFigure, resolve
@@ -901,11 +902,19 @@ def compare_controllers(tracking_network=None, avoidance_network=None, *,
     table = {k: {"mean_heading_error": e.mean_heading_error, "collisions": e.collisions,
                  "kept": e.kept, "lost_at": e.lost_at, "avoidance_share": e.avoidance_share}
              for k, e in evals.items()}
-    fig = plt.figure(figsize=(15, 8), layout="constrained")
-    grid = fig.add_gridspec(2, 3, height_ratios=[1.3, 1])
-    plot_avoidance_paths(fig.add_subplot(grid[0, :]), shortened(two_rooms, duration)(), evals)
+    # one row per controller (its path, its histogram): three paths through the same doors
+    # drawn in one panel hide each other
+    fig = plt.figure(figsize=(15, 11), layout="constrained")
+    grid = fig.add_gridspec(3, 2, width_ratios=[2.6, 1])
+    world = shortened(two_rooms, duration)()
+    colors = list(CONTROLLER_COLORS)
+    paths = [fig.add_subplot(grid[0, 0])]
+    paths += [fig.add_subplot(grid[k, 0], sharex=paths[0], sharey=paths[0]) for k in (1, 2)]
     for k, (name, ev) in enumerate(evals.items()):
-        plot_heading_histogram(fig.add_subplot(grid[1, k]), ev, name,
+        plot_avoidance_paths(paths[k], world, {name: ev}, colors=[colors[k % len(colors)]],
+                             title=f"{name} (dots: the avoidance command steers; ★ collision; "
+                                   f"× target lost)")
+        plot_heading_histogram(fig.add_subplot(grid[k, 1]), ev, name,
                                reference=THESIS_MEAN_HEADING_ERROR)
     return CompareDemo(fig, evals, table)
 

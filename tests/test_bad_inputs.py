@@ -527,6 +527,12 @@ ROWS: dict[str, list[tuple[str, object]]] = {
         ("head_quat", lambda: an.head_sway(np.arange(5.0), np.zeros((5, 3)))),
         ("t0", lambda: an.head_sway(np.arange(5.0), np.tile([1.0, 0, 0, 0], (5, 1)), t0=9.0)),
     ],
+    "analysis.head_angles_detrended": [
+        ("head_quat", lambda: an.head_angles_detrended(np.arange(5.0), np.zeros((5, 3)))),
+        ("t", lambda: an.head_angles_detrended([0.0, NAN, 2.0], np.tile([1.0, 0, 0, 0], (3, 1)))),
+        ("t0", lambda: an.head_angles_detrended(np.arange(5.0), np.tile([1.0, 0, 0, 0], (5, 1)),
+                                                t0=9.0)),
+    ],
     "analysis.path_turning": [
         ("com_xy", lambda: an.path_turning(np.arange(5.0), np.zeros((4, 2)), 1.0)),
         ("period", lambda: an.path_turning(np.arange(5.0), np.zeros((5, 2)), -1.0)),

@@ -15,12 +15,13 @@ source.
 from snakelab.analysis.metrics import (CircleFit, TurningCircle, fit_circle, forward_speed,
                                        path_length, track_deviation, turning_circle,
                                        whole_periods, yaw_amplitude)
-from snakelab.analysis.motion3d import (HeadSway, LocomotionSpeeds, PathTurning, head_roll_turns,
+from snakelab.analysis.motion3d import (HeadSway, LocomotionSpeeds, PathTurning,
+                                        head_angles_detrended, head_roll_turns,
                                         head_sway, locomotion_speeds, path_turning,
                                         sideways_speed)
 from snakelab.analysis.transitions import torque_load, transition_torque_ratio
 
-__all__ = ["CircleFit", "HeadSway", "LocomotionSpeeds", "PathTurning", "head_sway", "path_turning", "TurningCircle", "fit_circle", "forward_speed",
+__all__ = ["CircleFit", "HeadSway", "LocomotionSpeeds", "PathTurning", "head_angles_detrended", "head_sway", "path_turning", "TurningCircle", "fit_circle", "forward_speed",
            "head_roll_turns", "locomotion_speeds", "path_length", "sideways_speed",
            "torque_load", "track_deviation", "transition_torque_ratio", "turning_circle",
            "whole_periods", "yaw_amplitude"]

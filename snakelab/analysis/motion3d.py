@@ -220,6 +220,34 @@ class HeadSway(NamedTuple):
     roll: float
 
 
+def head_angles_detrended(t, head_quat, t0: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """The head's yaw, pitch and roll after ``t0``, each minus its least-squares line in time:
+    the swing whose standard deviations :func:`head_sway` reports (for plotting it).
+
+    Args:
+        t: s, (T,).
+        head_quat: (T, 4), (w, x, y, z).
+        t0: s, e.g. one gait period (the start-up).
+
+    Returns:
+        (times after t0 (T',), angles (T', 3): yaw, pitch, roll, rad).
+
+    Raises:
+        ValueError: wrong shapes, or fewer than three samples after ``t0``.
+    """
+    t = check.array("t", t, shape=(None,))
+    q = check.array("head_quat", head_quat, shape=(t.size, 4))
+    keep = t >= t0
+    if keep.sum() < 3:
+        raise ValueError(f"need at least three records after t0 = {t0!r} s, got {int(keep.sum())}")
+    tt = t[keep]
+    ang = np.unwrap(_quat_yaw_pitch_roll(q[keep]), axis=0)
+    out = np.empty_like(ang)
+    for j in range(3):
+        out[:, j] = ang[:, j] - np.polyval(np.polyfit(tt, ang[:, j], 1), tt)
+    return tt, out
+
+
 def head_sway(t, head_quat, t0: float = 0.0) -> HeadSway:
     """The sway of the head's yaw, pitch and roll after ``t0``.
 

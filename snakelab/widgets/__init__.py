@@ -17,7 +17,9 @@ stays a thin ``ipywidgets.interact`` wrapper.
   pathways and the selector, the event-based reward, training, the two rooms);
 - :mod:`snakelab.widgets.wall_following` chapter 11 (wall following with an event camera: events
   against frames, the condensed state, the cubic reward, training, the eight maze, Table 6.1);
-- :mod:`snakelab.widgets.sim3d` chapter 12 (the 3-D modular snake; imports MuJoCo).
+- :mod:`snakelab.widgets.sim3d` chapter 12 (the 3-D modular snake; imports MuJoCo);
+- :mod:`snakelab.widgets.tracking3d` chapter 13 (beyond the thesis: the steered 3-D gait, the
+  still head, the tracking loop on the 3-D body seen from both cameras, the transfer question).
 
 """
 

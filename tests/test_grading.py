@@ -657,3 +657,105 @@ def test_chapter_11_1_names_the_flipped_and_the_missing_sign():
     assert "carry no sign" in str(res.to_dict())
     pts, line = np.array([[2.0, 1.5], [5.0, -2.0]]), np.array([[0.0, 0.0], [10.0, 0.0]])
     assert explain_11_1(np.array([1.0, 0.0]), np.array([1.5, -2.0]), pts, line) is None
+
+
+# -- chapter 13: the seeded cases catch the common mistakes -----------------------------------
+def _head_angles(joint_angles, lateral_mask, passes=8, swap=False, unsigned=False,
+                 head_frame=False):
+    from snakelab.gait import module_frames
+
+    phi = np.array(joint_angles, dtype=float)
+    lat = np.asarray(lateral_mask, dtype=bool)
+    phi[:2] = 0.0
+    for _ in range(passes):
+        rot, pos = module_frames(phi, lat)
+        x = pos - pos.mean(axis=0)
+        d = np.linalg.eigh(x.T @ x)[1][:, -1]
+        if not unsigned and d @ (pos[0] - pos[-1]) < 0:
+            d = -d
+        d2 = d if head_frame else rot[2].T @ d
+        up, side = (d2[1], d2[2]) if lat[0] != swap else (d2[2], d2[1])
+        phi[0], phi[1] = np.arcsin(np.clip(up, -1.0, 1.0)), np.arctan2(side, d2[0])
+    return phi[:2].copy()
+
+
+MISTAKES_13_1 = {
+    "one pass (the head's own share left out)": lambda a, m: _head_angles(a, m, passes=1),
+    "y and z swapped (joint 1 taken as dorsal)": lambda a, m: _head_angles(a, m, swap=True),
+    "the axis left in the head's frame": lambda a, m: _head_angles(a, m, head_frame=True),
+    "φ_1 and φ_2 in the wrong order": lambda a, m: _head_angles(a, m)[::-1],
+}
+
+
+def _offsets(curvature, table, pool=True, degrees=False, swapped=False):
+    from snakelab.gait.sidewinding import monotone_table
+
+    o, k = (table["offset_deg"], table["curvature"])
+    if pool:
+        o, k = monotone_table(o, k)
+    out = np.interp(curvature, o, k) if swapped else np.interp(curvature, k, o)
+    return np.asarray(out) if degrees else np.radians(out)
+
+
+MISTAKES_13_2 = {
+    "no pooling (np.interp on the raw table)": lambda k, t: _offsets(k, t, pool=False),
+    "degrees, not radians": lambda k, t: _offsets(k, t, degrees=True),
+    "the table read the wrong way (offset → curvature)": lambda k, t: _offsets(k, t, swapped=True),
+}
+
+
+def _kappa(bias, gait, kmax, reference="mean", clip=True, planar=False):
+    from snakelab.gait import effective_length
+
+    le = effective_length(gait.amplitude, gait.phase_lag, gait.n_joints, 0.35, reference)
+    share = np.asarray(bias, dtype=float) * gait.n_joints / le
+    if planar:
+        return share                                     # 1/r of the planar snake itself
+    return kmax * (np.clip(share, -1.0, 1.0) if clip else share)
+
+
+MISTAKES_13_3 = {
+    "the thesis's head reference for l_e": lambda b, g, k: _kappa(b, g, k, reference="head"),
+    "no saturation at ±C_1": lambda b, g, k: _kappa(b, g, k, clip=False),
+    "the planar curvature N·C/l_e itself": lambda b, g, k: _kappa(b, g, k, planar=True),
+}
+
+
+def test_chapter_13_right_answers_written_out_pass():
+    assert check("13.1", _head_angles, verbose=False).status == "passed"
+    assert check("13.1", lambda a, m: _head_angles(a, m, passes=4), verbose=False).status == "passed"
+    assert check("13.2", _offsets, verbose=False).status == "passed"
+    assert check("13.3", _kappa, verbose=False).status == "passed"
+
+
+@pytest.mark.parametrize("exercise_id, mistake", [("13.1", k) for k in MISTAKES_13_1]
+                         + [("13.2", k) for k in MISTAKES_13_2]
+                         + [("13.3", k) for k in MISTAKES_13_3])
+def test_chapter_13_cases_catch_the_common_mistakes(exercise_id, mistake):
+    table = {"13.1": MISTAKES_13_1, "13.2": MISTAKES_13_2, "13.3": MISTAKES_13_3}[exercise_id]
+    res = check(exercise_id, table[mistake], verbose=False)
+    assert res.n_passed < len(res.cases), f"{exercise_id}: no case catches {mistake!r}"
+
+
+def test_chapter_13_references_are_the_packages_own():
+    """13.1 is head3d's compensation (the head then lies on the body axis), 13.2 the steering's
+    own reading of its shipped tables, 13.3 the 3-D tracking gait's bias → curvature rule."""
+    from snakelab.gait import STEERING_TABLE, SidewindingSteering, head_axis_error
+    from snakelab.grading.ch13 import curvature_for_bias, offset_for_curvature
+    from snakelab.tasks.common import tracking_gait
+    from snakelab.tasks.tracking3d import CurvatureGait
+
+    for case in exercise("13.1").cases():
+        phi, lat = case.args
+        phi = phi.copy()
+        phi[:2] = exercise("13.1").reference(phi, lat)
+        assert np.abs(head_axis_error(phi, lat)).max() < 1e-4
+    for comp in (False, True):
+        s = SidewindingSteering(head_compensation=comp)
+        k = np.linspace(-s.max_curvature, s.max_curvature, 23)
+        np.testing.assert_allclose(offset_for_curvature(k, STEERING_TABLE[comp]),
+                                   [s.offset_for_curvature(v) for v in k], atol=1e-12)
+    gait = CurvatureGait()
+    b = np.linspace(-0.5, 0.5, 21)
+    np.testing.assert_allclose(curvature_for_bias(b, tracking_gait(), gait.params.max_curvature),
+                               [gait.curvature_for_bias(v) for v in b], atol=1e-12)

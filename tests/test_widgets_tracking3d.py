@@ -13,6 +13,7 @@ from snakelab.sim3d import rendering_available
 from snakelab.tasks.tracking import braitenberg_weights
 from snakelab.tasks.tracking3d import Tracking3DTraining, tracking_3d_network
 from snakelab.widgets import tracking3d as w
+from test_widgets_layout import PAGE_INCHES, _legend_clear_of_lines
 
 needs_gl = pytest.mark.skipif(not rendering_available(), reason="no off-screen OpenGL backend")
 # the animations are built to be counted, not played
@@ -28,6 +29,8 @@ def test_curvature_response_follows_the_command_both_ways():
     assert res.head_compensation and len(res.figure.axes) == 2
     np.testing.assert_allclose(res.measured, res.commanded, atol=0.25)
     assert np.all(res.speed > 0.1)                                  # ≥ 10 cm/s
+    assert res.figure.get_size_inches()[0] <= PAGE_INCHES
+    assert all(_legend_clear_of_lines(ax) for ax in res.figure.axes)
     with pytest.raises(ValueError, match="curvature"):
         w.curvature_response((3.0,), duration=4.0)
 
@@ -38,6 +41,8 @@ def test_head_sway_demo_cuts_yaw_and_pitch_but_not_roll():
     assert yaw >= 80.0 and pitch >= 80.0 and roll < 50.0
     assert len(demo.figure.axes) == 3
     assert len(demo.figure.axes[0].lines) == 2                      # off and on
+    assert demo.figure.get_size_inches()[0] <= PAGE_INCHES
+    assert all(ax.get_legend() is None for ax in demo.figure.axes)  # one key above them all
     off = w.head_sway_demo(False, 0.0, duration=4.0)
     assert off.off_deg == demo.off_deg and len(off.figure.axes[0].lines) == 1
     with pytest.raises(ValueError, match="curvature"):
@@ -84,6 +89,7 @@ def test_transfer_runs_and_figure():
     assert all(ev.steps == 20 for ev in runs["Braitenberg"].values())
     fig = w.transfer_figure(runs)
     assert len(fig.axes) == 2 and "kept" in fig.axes[0].get_legend().get_texts()[0].get_text()
+    assert all(_legend_clear_of_lines(ax) for ax in fig.axes)
     with pytest.raises(ValueError, match="networks"):
         w.transfer_runs({})
 

@@ -148,7 +148,7 @@ def head_sway_demo(compensated: bool = True, curvature: float = 0.0,
     runs[True] = _head_run(True, curvature, duration)
     sway = {c: tuple(math.degrees(v) for v in head_sway(r.t, r.head_quat, t0=p))
             for c, (r, p) in runs.items()}
-    fig, axes = plt.subplots(3, 1, figsize=(9, 6), sharex=True)
+    fig, axes = plt.subplots(3, 1, figsize=(9, 6.4), sharex=True)
     shown = {False: ("compensation off", "0.55", 1.0)}
     if compensated:
         shown[True] = ("compensation on", "tab:red", 1.4)
@@ -156,14 +156,20 @@ def head_sway_demo(compensated: bool = True, curvature: float = 0.0,
         rec, period = runs[c]
         tt, ang = head_angles_detrended(rec.t, rec.head_quat, t0=period)
         for j, ax in enumerate(axes):
-            ax.plot(tt, np.degrees(ang[:, j]), color=color, lw=lw,
-                    label=f"{label}: {sway[c][j]:.1f}° std")
-    for ax, name in zip(axes, ("yaw", "pitch", "roll")):
+            ax.plot(tt, np.degrees(ang[:, j]), color=color, lw=lw, label=label)
+    for j, (ax, name) in enumerate(zip(axes, ("yaw", "pitch", "roll"))):
         ax.set_ylabel(f"{name} [°]")
-        ax.legend(fontsize=8, loc="upper right")
+        text = f"sway (std): off {sway[False][j]:.1f}°"
+        if compensated:
+            text += f", on {sway[True][j]:.1f}°"
+        ax.set_title(text, fontsize=9, loc="right")
     axes[-1].set_xlabel("t [s]")
-    axes[0].set_title(f"head (and its camera) about the trend, κ = {curvature:+.2f} /m")
-    fig.tight_layout()
+    fig.suptitle(f"the head (and its camera) about its trend, κ = {curvature:+.2f} /m",
+                 fontsize=11, y=0.99)
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="upper left", bbox_to_anchor=(0.01, 0.99), fontsize=8,
+               frameon=False)
+    fig.tight_layout(rect=(0.0, 0.0, 1.0, 0.95))
     return HeadSwayDemo(fig, sway[False], sway[True], bool(compensated), float(curvature))
 
 
@@ -186,6 +192,7 @@ def training_3d_figure(training):
     ax.plot(starts[lost] + lengths[lost], lengths[lost], "kx", ms=6, label="ball lost")
     ax.bar([0], [0], color="tab:blue", label="side +1")
     ax.bar([0], [0], color="tab:orange", label="side −1 (mirrored)")
+    ax.set_ylim(0.0, 1.45 * lengths.max())              # room for the key above the bars
     ax.set(xlabel="control step of the training", ylabel="episode length [steps]",
            title=f"{len(eps)} episodes, {training.steps} steps (seed {training.seed})")
     ax.legend(fontsize=8, loc="upper left")
@@ -377,7 +384,7 @@ def transfer_figure(runs: dict):
 
     if not runs:
         raise ValueError("runs must hold at least one network")
-    fig, axes = plt.subplots(1, 2, figsize=(10, 3.4), sharey=True)
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4.2), sharey=True)
     for j, side in enumerate((1, -1)):
         ax = axes[j]
         for k, (name, by_side) in enumerate(runs.items()):
@@ -391,7 +398,7 @@ def transfer_figure(runs: dict):
                 ax.axvline(ev.record.t[-1], color=line.get_color(), ls=":", lw=1)
         ax.axhline(0.0, color="0.7", lw=0.8)
         ax.set(xlabel="t [s]", title=f"training sine, side {side:+d}")
-        ax.legend(fontsize=7, loc="lower left")
+        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2))   # below it
     axes[0].set_ylabel("offset d of the ball in the image")
     fig.tight_layout()
     return fig

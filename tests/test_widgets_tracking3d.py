@@ -94,6 +94,13 @@ def test_transfer_runs_and_figure():
         w.transfer_runs({})
 
 
+def test_a_recorded_offset_out_of_view_reads_as_nan():
+    """The record keeps ``None`` (the ball out of view) as a 0-d object array."""
+    readings = np.empty(4, dtype=object)
+    readings[:] = [np.array(0.25), np.array(None, dtype=object), None, -0.5]
+    np.testing.assert_array_equal(w._offset_series(readings), [0.25, np.nan, np.nan, -0.5])
+
+
 def test_training_figure_marks_the_lost_episodes():
     eps = [{"steps": 40, "termination": "target lost", "start": 0, "side": 1,
             "mean_abs_offset": 0.3},

@@ -30,7 +30,7 @@ def test_curvature_response_follows_the_command_both_ways():
     np.testing.assert_allclose(res.measured, res.commanded, atol=0.25)
     assert np.all(res.speed > 0.1)                                  # ≥ 10 cm/s
     assert res.figure.get_size_inches()[0] <= PAGE_INCHES
-    assert all(_legend_clear_of_lines(ax) for ax in res.figure.axes)
+    assert res.figure.axes[0].get_legend() is None and _legend_clear_of_lines(res.figure.axes[1])
     with pytest.raises(ValueError, match="curvature"):
         w.curvature_response((3.0,), duration=4.0)
 

@@ -81,11 +81,13 @@ def curvature_response(curvatures=(-1.0, 0.0, 1.0), duration: float | None = Non
         paths.append(rec.com[:, :2] - rec.com[0, :2])
     measured, speed = np.asarray(measured), np.asarray(speed)
     fig, (ax_p, ax_k) = plt.subplots(1, 2, figsize=(10, 4.2))
-    for k, xy in zip(ks, paths):
-        ax_p.plot(xy[:, 0], xy[:, 1], lw=1.3, label=f"κ = {k:+.2f} /m")
-    ax_p.set(xlabel="x [m]", ylabel="y [m]", title=f"centre of mass, {duration:g} s from rest")
+    for k, xy in zip(ks, paths):            # each path named at its end: no key over a path
+        line, = ax_p.plot(xy[:, 0], xy[:, 1], lw=1.3)
+        ax_p.annotate(f"{k:+.2g}", xy[-1], textcoords="offset points", xytext=(3, 3),
+                      fontsize=8, color=line.get_color())
+    ax_p.set(xlabel="x [m]", ylabel="y [m]",
+             title=f"centre of mass, {duration:g} s from rest (κ in 1/m at each end)")
     ax_p.set_aspect("equal", adjustable="datalim")
-    ax_p.legend(fontsize=8)
     lim = steering.max_curvature
     ax_k.plot([-lim, lim], [-lim, lim], color="0.6", ls="--", label="measured = commanded")
     ax_k.plot(ks, measured, "o", color="tab:red", label="measured")

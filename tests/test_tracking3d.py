@@ -177,6 +177,72 @@ def test_a_track_the_3d_snake_cannot_follow_is_a_clear_error():
         Tracking3DParams(sensor="lidar")
 
 
+def test_the_test_shapes_are_scaled_by_the_stated_rule_and_fit_the_3d_snake():
+    from snakelab.gait import SidewindingSteering
+    from snakelab.tasks.tracking3d import (TEST_SHAPES, check_track_3d, scaled_shape_3d,
+                                           scaled_shapes_3d, track_seconds, training_sine_3d)
+    from snakelab.tasks.tracks import PolylinePath, SinePath
+
+    shapes = scaled_shapes_3d()
+    assert tuple(shapes) == TEST_SHAPES
+    train = training_sine_3d()
+    zig, lad, dbl = shapes["zigzag"], shapes["ladder"], shapes["double sine"]
+    # the polylines fit at the training sine's own scale: A 0.5 m, wavelength 4 m, 0.1 m/s
+    assert isinstance(zig, PolylinePath) and zig.speed == train.speed
+    assert np.ptp(zig.vertices[:, 1]) == pytest.approx(2 * train.amplitude)
+    np.testing.assert_allclose(zig.vertices[2], [1.5, 0.5])           # 0.5 m run-in + λ/4
+    np.testing.assert_allclose(lad.vertices[:4], [[0, 0], [0.5, 0], [0.5, 0.5], [2.5, 0.5]])
+    # the double sine: half the wavelength; its top speed along the curve the training sine's
+    assert isinstance(dbl, SinePath)
+
+    def top(p):
+        return p.speed * math.sqrt(1 + (math.pi * p.amplitude / (p.speed * p.half_period)) ** 2)
+
+    assert top(dbl) == pytest.approx(top(train)) and top(train) == pytest.approx(0.1272, abs=1e-4)
+    k = dbl.amplitude / train.amplitude                                # the length factor
+    assert dbl.speed * dbl.half_period == pytest.approx(k * train.speed * train.half_period / 2)
+    assert k == pytest.approx(1.45) and round(k / 0.05, 9) % 1 == 0
+    steer = SidewindingSteering(head_compensation=True)
+    for tr in (*shapes.values(), *scaled_shapes_3d(side=-1).values()):
+        check_track_3d(tr, track_seconds(tr), steer)
+    less = SinePath(dbl.speed, dbl.amplitude * (k - 0.05) / k,
+                    dbl.half_period * (k - 0.05) / k, dbl.straight, 1)
+    with pytest.raises(ValueError, match="tighter than the 3-D snake can turn"):
+        check_track_3d(less, 120.0, steer)                             # k is the smallest
+    assert scaled_shape_3d("ladder", side=-1).vertices[2, 1] == pytest.approx(-0.5)
+
+
+def test_a_shape_the_scaling_cannot_fit_is_a_clear_error():
+    from snakelab.tasks.tracking3d import scaled_shape_3d
+    from snakelab.tasks.tracks import training_sine
+
+    steep = training_sine(speed=0.1, amplitude=1.0, half_period=5.0)   # 1 m wavelength, A 1 m
+    with pytest.raises(ValueError, match=r"zigzag .* does not fit the 3-D snake even scaled up "
+                                         r"1.2× \(max_scale\).*tighter than the 3-D snake can"):
+        scaled_shape_3d("zigzag", training=steep, max_scale=1.2)
+    with pytest.raises(ValueError, match="kind must be one of"):
+        scaled_shape_3d("spiral")
+    with pytest.raises(ValueError, match="side must be"):
+        scaled_shape_3d("zigzag", side=0)
+    with pytest.raises(ValueError, match="max_scale"):
+        scaled_shape_3d("zigzag", max_scale=0.5)
+    with pytest.raises(TypeError, match="training"):
+        scaled_shape_3d("zigzag", training=lambda t: t)
+
+
+def test_until_learned_stops_once_both_sides_reached_the_step_limit():
+    from snakelab.tasks.tracking3d import Tracking3DParams, train_tracking_3d
+
+    short = Tracking3DParams(max_steps=15, sensor="projection", start_heading_spread=0.6)
+    tr = train_tracking_3d(400, seed=2, params=short, until_learned=True)
+    full = [e for e in tr.episodes if e["termination"] == "step limit"]
+    assert {e["side"] for e in full} == {1, -1}
+    assert tr.learned_at() == tr.steps < 400                # it stopped at the learning
+    assert {e["side"] for e in tr.episodes[:-1] if e["termination"] == "step limit"} != {1, -1}
+    budget = train_tracking_3d(60, seed=2, params=short)
+    assert budget.steps == 60 and budget.learned_at() is not None
+
+
 def test_no_opengl_means_a_clear_error_that_names_the_projection(monkeypatch):
     import snakelab.sim3d as sim3d
     from snakelab.tasks.tracking3d import Tracking3D, Tracking3DParams

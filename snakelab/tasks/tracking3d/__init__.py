@@ -8,11 +8,13 @@ from snakelab.tasks.tracking3d.control import (CurvatureGait, StandClose, Tracki
                                                Tracking3DTraining, evaluate_tracking_3d,
                                                planar_full_bias, tracking_3d_network,
                                                tracking_3d_stack, train_tracking_3d)
-from snakelab.tasks.tracking3d.task import (FOLLOW_WINDOW, GAIT_PACE, SENSORS, TRAINING_3D,
-                                            Tracking3D, Tracking3DParams, check_track_3d,
-                                            training_sine_3d)
+from snakelab.tasks.tracking3d.task import (FOLLOW_WINDOW, GAIT_PACE, SENSORS, TEST_SHAPES,
+                                            TRAINING_3D, Tracking3D, Tracking3DParams,
+                                            check_track_3d, scaled_shape_3d, scaled_shapes_3d,
+                                            track_seconds, training_sine_3d)
 
-__all__ = ["CurvatureGait", "FOLLOW_WINDOW", "GAIT_PACE", "SENSORS", "StandClose", "TRAINING_3D",
-           "Tracking3D", "Tracking3DEvaluation", "Tracking3DParams", "Tracking3DTraining",
-           "check_track_3d", "evaluate_tracking_3d", "planar_full_bias", "tracking_3d_network",
+__all__ = ["CurvatureGait", "FOLLOW_WINDOW", "GAIT_PACE", "SENSORS", "StandClose", "TEST_SHAPES",
+           "TRAINING_3D", "Tracking3D", "Tracking3DEvaluation", "Tracking3DParams",
+           "Tracking3DTraining", "check_track_3d", "evaluate_tracking_3d", "planar_full_bias",
+           "scaled_shape_3d", "scaled_shapes_3d", "track_seconds", "tracking_3d_network",
            "tracking_3d_stack", "train_tracking_3d", "training_sine_3d"]

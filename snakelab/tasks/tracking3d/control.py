@@ -204,10 +204,20 @@ class Tracking3DTraining:
         """Control steps of the whole training."""
         return int(sum(e["steps"] for e in self.episodes))
 
+    def learned_at(self) -> int | None:
+        """The training step at which an episode on each side (s = ±1) had reached the step
+        limit (the end of the later of the two first full episodes), or ``None``: the planar
+        task's rule (:meth:`snakelab.tasks.tracking.TrackingTraining.learned_at`)."""
+        ends = {}
+        for e in self.episodes:
+            if e["termination"] == "step limit" and e["side"] not in ends:
+                ends[e["side"]] = e["start"] + e["steps"]
+        return max(ends.values()) if len(ends) == 2 else None
+
 
 def train_tracking_3d(steps: int = 200, seed: int = 0, *, track=None,
                       params: Tracking3DParams = TRAINING_3D, network=None,
-                      progress: bool = False) -> Tracking3DTraining:
+                      progress: bool = False, until_learned: bool = False) -> Tracking3DTraining:
     """Train the network on ``track`` (default :func:`training_sine_3d`) for ``steps`` control
     steps, episode after episode, through the one training loop
     (:func:`snakelab.tasks.training.train`).
@@ -219,6 +229,10 @@ def train_tracking_3d(steps: int = 200, seed: int = 0, *, track=None,
         params: the task's parameters (default :data:`TRAINING_3D`).
         network: a network to train further (default a fresh :func:`tracking_3d_network`).
         progress: a progress bar.
+        until_learned: stop as soon as an episode on each side of the track (s = +1 and −1)
+            has reached the step limit (the planar task's rule, :func:`train_tracking
+            <snakelab.tasks.tracking.train_tracking>`; the thesis's sign of a learned task,
+            Fig. 6.8).
     """
     from snakelab.tasks.record import RecordOptions
     from snakelab.tasks.runner import Environment
@@ -230,8 +244,14 @@ def train_tracking_3d(steps: int = 200, seed: int = 0, *, track=None,
     net = network if network is not None else tracking_3d_network(rng)
     env = Environment(Tracking3D(track, params), tracking_3d_stack(net, learn=True),
                       record=RecordOptions(body=False, poses=False, stack=False), seed=rng)
+
+    def learned(records) -> bool:
+        sides = {r.metrics["side"] for r in records if r.termination == "step limit"}
+        return sides >= {1, -1}
+
     records = train(env, steps, progress=progress, desc="tracking 3-D",
-                    summary=lambda rec: {"mean|d|": f"{rec.metrics['mean_abs_offset']:.3f}"})
+                    summary=lambda rec: {"mean|d|": f"{rec.metrics['mean_abs_offset']:.3f}"},
+                    until=learned if until_learned else None)
     eps, start = [], 0
     for rec in records:
         eps.append({"steps": rec.steps, "termination": rec.termination, "start": start,

@@ -48,8 +48,9 @@ from snakelab.tasks.common import OffsetTeacher, TargetEpisodes, apparent_distan
 from snakelab.tasks.runner import ModularBody, Task
 from snakelab.tasks.tracking.task import TrackingParams
 
-__all__ = ["FOLLOW_WINDOW", "GAIT_PACE", "SENSORS", "TRAINING_3D", "Tracking3D",
-           "Tracking3DParams", "check_track_3d", "training_sine_3d"]
+__all__ = ["FOLLOW_WINDOW", "GAIT_PACE", "SENSORS", "TEST_SHAPES", "TRAINING_3D", "Tracking3D",
+           "Tracking3DParams", "check_track_3d", "scaled_shape_3d", "scaled_shapes_3d",
+           "track_seconds", "training_sine_3d"]
 
 #: m/s, the pace of the steered sidewinding gait with head compensation: the median speed of
 #: its steering table's rows (:data:`snakelab.gait.STEERING_TABLE`), rounded down.
@@ -70,6 +71,108 @@ def training_sine_3d(side: int = 1):
     from snakelab.tasks.tracks import training_sine
 
     return training_sine(speed=0.1, amplitude=0.5, half_period=20.0, side=side)
+
+
+#: The three test shapes of Fig. 6.4, in the order R10 runs them.
+TEST_SHAPES = ("double sine", "zigzag", "ladder")
+
+
+def track_seconds(track, default: float = 120.0) -> float:
+    """s, how long a run along ``track`` lasts: a polyline's ``duration`` plus 5 s, else
+    ``default`` (the sines never end; as :func:`snakelab.tasks.tracking.track_steps`)."""
+    duration = getattr(track, "duration", None)
+    return float(default) if duration is None else float(duration) + 5.0
+
+
+def _sine_top_speed(speed: float, amplitude: float, half_period: float) -> float:
+    """m/s, the largest speed along a sine of eq. 6.1 (:class:`~snakelab.tasks.tracks.SinePath`)."""
+    return speed * math.sqrt(1.0 + (math.pi * amplitude / (speed * half_period)) ** 2)
+
+
+def scaled_shape_3d(kind: str, *, side: int = 1, training=None, steering=None,
+                  max_scale: float = 3.0):
+    """A test shape of Fig. 6.4 scaled to the 3-D snake (docs/conventions.md#tracking-3d).
+
+    **The rule** (fixed before any closed-loop run of it):
+
+    1. As Fig. 6.4's shapes are drawn at the planar training sine's scale (its amplitude, its
+       wavelength 2·v·τ, its run-in and forward speed v; the double sine at half the
+       wavelength), the 3-D ones are drawn at ``training``'s (default
+       :func:`training_sine_3d`: A = 0.5 m, 4 m, a 5 s = 0.5 m run-in, 0.1 m/s).
+    2. Speed, by the pace: the ball moves at the training sine's forward speed, lowered where
+       needed so that its top speed along the path is at most the training sine's top speed
+       (0.127 m/s, under the gait's pace): the polylines move at v along the path; the double
+       sine, at v, would move 1.46× faster along its curve, so its forward speed is lowered
+       and its half period set to keep the half wavelength.
+    3. Length, by the turning radius: every length of the shape (amplitude, wavelength, run-in)
+       is multiplied by the smallest factor k in 1, 1.05, 1.10, … ≤ ``max_scale`` at which
+       the shape and its mirror image pass :func:`check_track_3d` over the run
+       (:func:`track_seconds`).
+
+    Args:
+        kind: one of :data:`TEST_SHAPES`.
+        side: s = ±1, which way the first bend goes.
+        training: the training sine (a :class:`~snakelab.tasks.tracks.SinePath`).
+        steering: the gait's :class:`~snakelab.gait.SidewindingSteering` (default: with head
+            compensation).
+        max_scale: the largest length factor tried (≥ 1).
+
+    Returns:
+        The track (a :class:`~snakelab.tasks.tracks.SinePath` or
+        :class:`~snakelab.tasks.tracks.PolylinePath`), with ``mirrored()``.
+
+    Raises:
+        ValueError: an unknown ``kind``, or a shape that no factor up to ``max_scale`` fits to
+            the 3-D snake (the message gives the check's reason at ``max_scale``).
+    """
+    from snakelab.gait import SidewindingSteering
+    from snakelab.tasks.tracks import SinePath, ladder_path, zigzag_path
+
+    if kind not in TEST_SHAPES:
+        raise ValueError(f"kind must be one of {TEST_SHAPES}, got {kind!r}")
+    if side not in (1, -1):
+        raise ValueError(f"side must be +1 or -1, got {side!r}")
+    training = training if training is not None else training_sine_3d()
+    check.instance("training", training, SinePath)
+    steering = steering if steering is not None else SidewindingSteering(head_compensation=True)
+    check.instance("steering", steering, SidewindingSteering)
+    top = check.real("max_scale", max_scale, 1.0, 100.0)
+    v, a, tau = training.speed, training.amplitude, training.half_period
+    wavelength, run_in = 2.0 * v * tau, training.straight
+    v_top = _sine_top_speed(v, a, tau)
+
+    def shape(k: float):
+        if kind == "double sine":
+            half = k * wavelength / 4.0                   # m, half of the halved wavelength
+            speed = min(v, v_top / math.sqrt(1.0 + (math.pi * a / (wavelength / 4.0)) ** 2))
+            return SinePath(speed, k * a, half / speed, k * run_in * v / speed, side,
+                            training.origin, training.heading)
+        make = zigzag_path if kind == "zigzag" else ladder_path
+        return make(speed=v, amplitude=k * a, wavelength=k * wavelength,
+                    straight=k * run_in * v, side=side, origin=training.origin,
+                    heading=training.heading)
+
+    n = int(math.floor((top - 1.0) / 0.05 + 1e-9))
+    reason = ""
+    for i in range(n + 1):
+        track = shape(1.0 + 0.05 * i)
+        try:
+            for t in (track, track.mirrored()):
+                check_track_3d(t, track_seconds(t), steering)
+        except ValueError as exc:
+            reason = str(exc)
+            continue
+        return track
+    raise ValueError(f"the {kind} at the training sine's scale (A = {a:g} m, wavelength "
+                     f"{wavelength:g} m, {v:g} m/s) does not fit the 3-D snake even scaled up "
+                     f"{top:g}× (max_scale): {reason}. Give a wider training sine or a larger "
+                     f"max_scale")
+
+
+def scaled_shapes_3d(side: int = 1, training=None, steering=None) -> dict:
+    """The three test shapes of Fig. 6.4 at the 3-D scale (:func:`scaled_shape_3d`), by name."""
+    return {kind: scaled_shape_3d(kind, side=side, training=training, steering=steering)
+            for kind in TEST_SHAPES}
 
 
 def check_track_3d(track, duration: float, steering, dt: float = 0.05) -> None:

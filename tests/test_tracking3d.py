@@ -287,3 +287,26 @@ def test_the_3d_task_shares_the_planar_tasks_episodes_and_checks():
         turns.append(task._turn)
     assert sides == [1, -1, 1, -1] and task.episodes_started == 4
     assert all(abs(t) <= 0.3 for t in turns) and len(set(turns)) == 4
+
+
+def test_the_entry_functions_train_until_learned_with_the_projection_and_summarise():
+    from snakelab.tasks.tracking3d import entry
+
+    assert entry.TRAINING_PROJECTION.sensor == "projection"
+    assert entry.TRAINING_PROJECTION.start_heading_spread == 0.6
+    tr = entry.train(40, seed=4)
+    again = entry.train(40, seed=4)
+    np.testing.assert_array_equal(tr.network.weights, again.network.weights)
+    assert tr.budget == 40 and tr.steps == 40 and tr.learned_at() is None
+    facts, line = entry.summarize(tr)
+    assert facts["steps"] == 40 and facts["trained_steps"] == 40
+    assert facts["learned_at_step"] is None and facts["sensor"] == "projection"
+    assert line.startswith("trained 40 steps (budget 40)") and "not learned yet" in line
+    spec = entry.sweep_spec()
+    assert set(spec.headline) <= set(spec.metrics) and spec.steps == 30_000
+    assert spec.build(spec.defaults())["params"].sensor == "projection"
+    with pytest.raises(ValueError, match="W_min"):
+        spec.configure({"W_min": 3000.0, "W_max": 2000.0}, "tracking-3d")
+    assert set(entry.baselines(0)) == {"Braitenberg", "untrained"}
+    ev = entry.evaluate(tr.network, steps=30, seed=1)
+    assert ev.steps == 30 and ev.finished

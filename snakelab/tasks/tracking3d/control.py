@@ -193,11 +193,13 @@ class Tracking3DTraining:
         episodes: per episode: ``steps``, ``termination``, ``side``, ``start``,
             ``mean_abs_offset``.
         seed: the seed.
+        budget: the control steps asked for (``steps``; the training may stop earlier).
     """
 
     network: Any
     episodes: list[dict]
     seed: int
+    budget: int | None = None
 
     @property
     def steps(self) -> int:
@@ -258,7 +260,7 @@ def train_tracking_3d(steps: int = 200, seed: int = 0, *, track=None,
                     "side": rec.metrics["side"],
                     "mean_abs_offset": float(rec.metrics["mean_abs_offset"])})
         start += rec.steps
-    return Tracking3DTraining(net, eps, seed)
+    return Tracking3DTraining(net, eps, seed, steps)
 
 
 @dataclass

@@ -205,12 +205,12 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--out", default="report", help="output folder (default: report/)")
     rep.add_argument("--seed", type=int, default=0, help="seed of every random number (default 0)")
     rep.add_argument("--seeds", type=int, default=None, metavar="N",
-                     help="run every result with a random part (R4, R8, R10, R11, R12) over the "
-                          "seeds SEED … SEED+N-1: the report shows mean ± sd and how many seeds "
-                          "met the criterion (met: in at least ⌈0.8 N⌉); results without one run "
-                          "once. R10, R11 and R12 already loop over seeds: N replaces their own "
-                          "count (1 quick, 5 full). Default: one seed each, R10-R12 their own "
-                          "count")
+                     help="run every result with a random part (R4, R8, R10, R11, R12, R13) "
+                          "over the seeds SEED … SEED+N-1: the report shows mean ± sd and how "
+                          "many seeds met the criterion (met: in at least ⌈0.8 N⌉); results "
+                          "without one run once. R10-R13 already loop over seeds: N replaces "
+                          "their own count (1 quick, 5 full). Default: one seed each, R10-R13 "
+                          "their own count")
     par = rep.add_mutually_exclusive_group()
     par.add_argument("--jobs", type=int, default=-1, metavar="J",
                      help="worker processes through joblib, one run (result × seed, or one "

@@ -219,7 +219,7 @@ def readme_summaries() -> dict[str, str]:
 
 #: every result but R5, whose summary holds wall-clock times
 SUMMARY_KEYS = [pytest.param(k, marks=pytest.mark.xdist_group(f"quick-{k}"))
-                for k in [*PASSING_QUICK, "R12"] if k not in TIMED]
+                for k in [*PASSING_QUICK, "R12", "R13"] if k not in TIMED]
 
 
 def test_the_readme_lists_a_summary_for_every_result_but_the_timed_one():

@@ -36,11 +36,11 @@ def test_seeds_needed_is_ceil_of_four_fifths():
 
 def test_every_experiment_says_whether_it_has_a_random_part():
     reg = registry()
-    assert {k for k, e in reg.items() if e.random} == {"R4", "R8", "R10", "R11", "R12"}
-    assert {k for k, e in reg.items() if e.own_seeds} == {"R10", "R11", "R12"}
+    assert {k for k, e in reg.items() if e.random} == {"R4", "R8", "R10", "R11", "R12", "R13"}
+    assert {k for k, e in reg.items() if e.own_seeds} == {"R10", "R11", "R12", "R13"}
     rep = build_parser()._subparsers._group_actions[0].choices["reproduce"]
     seeds_help = next(a.help for a in rep._actions if "--seeds" in a.option_strings)
-    assert "(R4, R8, R10, R11, R12)" in seeds_help and "``" not in rep.format_help()
+    assert "(R4, R8, R10, R11, R12, R13)" in seeds_help and "``" not in rep.format_help()
 
 
 def test_the_decorator_wants_an_honest_flag():

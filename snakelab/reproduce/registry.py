@@ -14,9 +14,9 @@ nothing else needs to change to add R4 … R12::
 training): ``snakelab reproduce --seeds N`` runs such a result for the seeds ``ctx.seed``,
 ``ctx.seed + 1``, … and judges it met when at least :func:`seeds_needed` (⌈0.8 N⌉) of them meet
 the criterion; a result without one runs once. ``own_seeds`` marks a result that loops over
-seeds itself (R10, R11, R12): it runs once and takes its seeds from :meth:`Context.seeds`.
+seeds itself (R10–R13): it runs once and takes its seeds from :meth:`Context.seeds`.
 
-``parts`` splits one result's heavy work (R10–R12: trainings and evaluations) into pieces that
+``parts`` splits one result's heavy work (R10–R13: trainings and evaluations) into pieces that
 the runner spreads over the jobs: ``parts(ctx)`` lists them as ``(fn, args)`` (a module-level
 function and hashable arguments, ``fn(*args)`` depending on nothing else), the runner computes
 them first, in any worker, and the experiment asks for each through :meth:`Context.part`, which
@@ -40,6 +40,7 @@ EXPERIMENT_MODULES = [
     "snakelab.reproduce.snn_experiments",
     "snakelab.reproduce.sim3d_experiments",
     "snakelab.reproduce.task_experiments",
+    "snakelab.reproduce.tracking3d_experiments",
 ]
 
 
@@ -122,13 +123,13 @@ class Experiment:
     """A registered result of the thesis (made by :func:`experiment`).
 
     Attributes:
-        key: its number in the report, ``"R1"`` … ``"R12"``.
+        key: its number in the report, ``"R1"`` … ``"R13"``.
         title: a short name (``"radius control"``).
         thesis: what the thesis reports, in words and numbers.
         criterion: when snakelab's measurement counts as reproducing it.
         run: the function that runs it for a :class:`Context` and returns an :class:`Outcome`.
         random: whether the result has a random part (``--seeds`` then repeats it).
-        own_seeds: whether the experiment loops over seeds itself (R10–R12).
+        own_seeds: whether the experiment loops over seeds itself (R10–R13).
     """
 
     key: str

@@ -144,7 +144,7 @@ def _run_all(tasks: list[tuple[str, Context, bool]], reg: dict, jobs: int, dask:
     """Every task's run, in the order of ``tasks``.
 
     Two rounds through joblib: first every part of the experiments that list ``parts``
-    (R10–R12's trainings and evaluations), together with the experiments that run as one
+    (R10–R13's trainings and evaluations), together with the experiments that run as one
     piece; then the experiments with parts, each given its parts' values
     (:meth:`Context.part`). Each part is the same call wherever it runs, so the numbers do not
     depend on ``jobs``; a result's seconds add its parts' seconds.
@@ -207,8 +207,8 @@ def run_experiments(only: Iterable[str] | None = None, quick: bool = False,
         progress: show a tqdm progress bar.
         seeds: run every result with a random part over the seeds ``seed`` … ``seed + seeds − 1``
             and report mean ± sd and how many met the criterion (met: in ≥ ⌈0.8 seeds⌉ of them);
-            results without one run once; R10, R11 and R12, which loop over seeds themselves, take
-            this as their number of seeds. None: one seed each (R10–R12: their own count).
+            results without one run once; R10–R13, which loop over seeds themselves, take
+            this as their number of seeds. None: one seed each (R10–R13: their own count).
         jobs: worker processes (joblib; -1: one per core). 1 runs everything in this process.
         dask: address of a Dask scheduler (``tcp://host:8786``): run through joblib's Dask
             backend instead of local processes (needs the ``cluster`` extra).
@@ -406,7 +406,7 @@ def _report_md(doc: dict, results: dict) -> str:
             f"training) ran for the seeds {doc['seed']} … {doc['seed'] + n - 1}; it is met when "
             f"at least ⌈0.8 · {n}⌉ = {seeds_needed(n)} of them meet the criterion, and its "
             f"numbers are shown as mean ± sd (over seeds, ddof 0). Results without a random part "
-            f"ran once. R10, R11 and R12 loop over seeds themselves: --seeds sets their number of "
+            f"ran once. R10–R13 loop over seeds themselves: --seeds sets their number of "
             f"seeds (instead of 1 in a quick run, 5 in a full run). The figure, note and table "
             f"of a result are those of its first seed.",
             "",

@@ -205,3 +205,16 @@ def test_evaluation_demo_uses_the_maximum_rate(shipped):
     assert low.evaluation.record.steps == 15
     with pytest.raises(ValueError, match="track"):
         wt.evaluation_demo(track="nowhere", steps=5)
+
+
+def test_the_animation_caption_says_no_target_where_it_was_out_of_view():
+    from types import SimpleNamespace
+
+    from snakelab.tasks.record import RecordOptions, Recorder
+
+    rec = Recorder(RecordOptions(sensors=("offset",), stack=False))
+    for t, d in [(0.0, 0.125), (0.05, None)]:
+        rec.row(t, {"offset": d}, {}, None)
+    ev = SimpleNamespace(record=rec.finish())
+    assert wt._camera_caption(ev, 0) == "t = 0.0 s, d = +0.12"
+    assert wt._camera_caption(ev, 1) == "t = 0.1 s, no target"

@@ -95,10 +95,18 @@ def test_transfer_runs_and_figure():
 
 
 def test_a_recorded_offset_out_of_view_reads_as_nan():
-    """The record keeps ``None`` (the ball out of view) as a 0-d object array."""
-    readings = np.empty(4, dtype=object)
-    readings[:] = [np.array(0.25), np.array(None, dtype=object), None, -0.5]
-    np.testing.assert_array_equal(w._offset_series(readings), [0.25, np.nan, np.nan, -0.5])
+    """The record turns a scalar sensor's ``None`` (the ball out of view) into NaN, and keeps
+    readings of other shapes as they came."""
+    from snakelab.tasks.record import RecordOptions, Recorder
+
+    rec = Recorder(RecordOptions(sensors=("offset", "mask", "target"), stack=False))
+    for d, mask in [(0.25, np.zeros((2, 2))), (None, None), (-0.5, np.ones((2, 2)))]:
+        rec.row(0.0, {"offset": d, "mask": mask, "target": np.array([1.0, 2.0])}, {}, None)
+    out = rec.finish()
+    np.testing.assert_array_equal(out.sensors["offset"], [0.25, np.nan, -0.5])
+    assert out.sensors["offset"].dtype == float
+    assert out.sensors["mask"].dtype == object and out.sensors["mask"][1] is None
+    assert out.sensors["target"].shape == (3, 2)
 
 
 def test_training_figure_marks_the_lost_episodes():

@@ -63,7 +63,8 @@ class TaskRecord:
     Attributes:
         t: s, (T,) time of each control step (before the step's motion).
         head_pose: (T, 3) x, y (m), yaw (rad); empty when not recorded.
-        sensors: observation name -> (T, …) readings.
+        sensors: observation name -> (T, …) readings; a scalar reading of ``None`` (the
+            target out of view: ``"offset"``, ``"distance"``) is NaN.
         rewards: pathway -> (T, …) rewards.
         rates, counts: pathway -> (T, n) input rates (Hz) and output spike counts.
         bias, frequency: (T,) the bias (rad) and frequency (rad/s) commanded to the gait at each
@@ -102,6 +103,20 @@ def _nan(x) -> float:
     return np.nan if x is None else float(x)
 
 
+def _readings(values: list) -> np.ndarray:
+    """One sensor's readings as an array: a scalar sensor that sometimes reads ``None`` (the
+    offset or the distance with the target out of view) as floats with NaN there; any other
+    as numpy stacks it (an object array where the readings differ in shape)."""
+    if any(v is None for v in values) and all(
+            v is None or (v.ndim == 0 and v.dtype.kind in "biuf") for v in values):
+        return np.array([np.nan if v is None else float(v) for v in values], dtype=float)
+    if any(v is None for v in values):
+        out = np.empty(len(values), dtype=object)
+        out[:] = values
+        return out
+    return np.asarray(values)
+
+
 class Recorder:
     """Collects the rows of one episode and turns them into a :class:`TaskRecord`."""
 
@@ -130,7 +145,8 @@ class Recorder:
             if name not in observation:
                 raise ValueError(f"RecordOptions.sensors names {name!r}, which the task does not "
                                  f"observe (it observes {sorted(observation)})")
-            self._sensors[name].append(np.asarray(observation[name]).copy())
+            value = observation[name]
+            self._sensors[name].append(None if value is None else np.asarray(value).copy())
         if o.weights_every and networks and k % o.weights_every == 0:
             self.weights.append((t, {n: np.array(net.weights, copy=True)
                                      for n, net in networks.items() if hasattr(net, "weights")}))
@@ -151,7 +167,8 @@ class Recorder:
         return TaskRecord(
             t=np.asarray(self._t, dtype=float),
             head_pose=np.asarray(self._pose, dtype=float).reshape(-1, 3),
-            sensors=stack(self._sensors), rewards=stack(self._rewards), rates=stack(self._rates),
+            sensors={k: _readings(v) for k, v in self._sensors.items()},
+            rewards=stack(self._rewards), rates=stack(self._rates),
             counts=stack(self._counts), bias=np.asarray(self._bias, dtype=float),
             frequency=np.asarray(self._freq, dtype=float), decoded=stack(self._decoded),
             selected=np.asarray(self._selected, dtype=str), weights=self.weights,

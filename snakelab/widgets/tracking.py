@@ -589,7 +589,7 @@ def evaluation_demo(max_rate: float = 300.0, track: str = "double sine",
     net = network if network is not None else load_shipped("tracking")[0]
     enc = MaskEncoder(max_rate=check.real("max_rate", max_rate, 0.0, 1000.0, unit="Hz"))
     ev = evaluate_tracking(net, tracks[track], steps=steps, seed=seed, encoder=enc)
-    d = np.array([np.nan if v is None else v for v in ev.record.sensors["offset"]], dtype=float)
+    d = np.asarray(ev.record.sensors["offset"], dtype=float)          # NaN: out of view
     fig, ax = plt.subplots(1, 2, figsize=(14, 3.6), gridspec_kw={"width_ratios": [1.6, 1]})
     plot_paths(ax[0], ev.track, {"trained": _path(ev)}, ev.record.steps * 0.05,
                title=f"{track}, max rate {max_rate:g} Hz: "
@@ -630,8 +630,8 @@ def camera_frames(evaluation: TrackingEvaluation, steps, camera: Camera | None =
 
 
 def _camera_caption(ev: TrackingEvaluation, k: int) -> str:
-    d = ev.record.sensors["offset"][k]
-    return f"t = {ev.record.t[k]:.1f} s, " + ("no target" if d is None else f"d = {d:+.2f}")
+    d = float(ev.record.sensors["offset"][k])
+    return f"t = {ev.record.t[k]:.1f} s, " + ("no target" if math.isnan(d) else f"d = {d:+.2f}")
 
 
 def tracking_animation(evaluations: dict[str, TrackingEvaluation], frames: int | None = None,

@@ -379,16 +379,6 @@ def transfer_runs(networks: dict, steps: int | None = None, seed: int = 0) -> di
             for name, net in networks.items()}
 
 
-def _offset_series(readings) -> np.ndarray:
-    """A recorded ``"offset"`` sensor as floats, NaN where the ball was out of view (the
-    record keeps each reading as it came, ``None`` included, possibly as 0-d object arrays)."""
-    out = []
-    for v in readings:
-        v = v.item() if isinstance(v, np.ndarray) and v.ndim == 0 else v
-        out.append(np.nan if v is None else float(v))
-    return np.asarray(out, dtype=float)
-
-
 def transfer_figure(runs: dict):
     """d (eq. 6.2) over time for every network of :func:`transfer_runs`, one panel per side,
     the step where a run lost the ball marked."""
@@ -401,7 +391,7 @@ def transfer_figure(runs: dict):
         ax = axes[j]
         for k, (name, by_side) in enumerate(runs.items()):
             ev = by_side[side]
-            d = _offset_series(ev.record.sensors["offset"])
+            d = np.asarray(ev.record.sensors["offset"], dtype=float)     # NaN: out of view
             verdict = "kept" if ev.finished else f"lost at step {ev.lost_at}"
             line, = ax.plot(ev.record.t, d, lw=1.1,
                             label=f"{name}: {verdict}, mean |d| {ev.mean_abs_offset:.3f}")

@@ -759,3 +759,23 @@ def test_chapter_13_references_are_the_packages_own():
     b = np.linspace(-0.5, 0.5, 21)
     np.testing.assert_allclose(curvature_for_bias(b, tracking_gait(), gait.params.max_curvature),
                                [gait.curvature_for_bias(v) for v in b], atol=1e-12)
+
+
+def test_a_renamed_copy_of_an_exercise_notebook_knows_its_chapter(tmp_path):
+    import nbformat
+
+    from snakelab.grading.notebook import NotebookError, notebook_chapter
+
+    nb = nbformat.v4.new_notebook()
+    nb.cells = [nbformat.v4.new_markdown_cell("grade(2, globals())"),
+                nbformat.v4.new_code_cell("x = 1"),
+                nbformat.v4.new_code_cell("report = grade(13, globals())")]
+    assert notebook_chapter(nb, tmp_path / "my answers.ipynb") == 13
+    assert notebook_chapter(nb, tmp_path / "07_renamed.ipynb") == 13      # the cell decides
+    nb.metadata["snakelab"] = {"chapter": 9}
+    assert notebook_chapter(nb, tmp_path / "my answers.ipynb") == 9
+    bare = nbformat.v4.new_notebook()
+    bare.cells = [nbformat.v4.new_code_cell("grade(n, globals())")]   # not a literal
+    assert notebook_chapter(bare, tmp_path / "12_copy.ipynb") == 12
+    with pytest.raises(NotebookError, match="grading cell"):
+        notebook_chapter(bare, tmp_path / "copy.ipynb")

@@ -138,9 +138,17 @@ def _cases_13_3() -> list[Case]:
                              phase_lag=float(rng.uniform(math.pi / 9, math.pi / 3)),
                              n_joints=int(rng.integers(6, 11)))
         settings.append((g, float(rng.uniform(0.8, 2.5))))
+    from snakelab.gait import effective_length
+
     cases = []
     for k, (g, kmax) in enumerate(settings):
-        b = np.concatenate([[0.0], rng.uniform(-0.2, 0.2, 6), rng.uniform(-0.6, 0.6, 3)])
+        # biases in units of the case's C_1: six inside ±C_1, and in every case two beyond it,
+        # one on each side, so that a missing clip shows in each case
+        c1 = effective_length(g.amplitude, g.phase_lag, g.n_joints,
+                              PLANAR_MODULE_LENGTH) / (g.n_joints * PLANAR_MIN_RADIUS)
+        share = np.concatenate([[0.0], rng.uniform(-0.95, 0.95, 6), rng.uniform(1.2, 3.0, 1),
+                                -rng.uniform(1.2, 3.0, 1), rng.uniform(-3.0, 3.0, 1)])
+        b = c1 * share
         label = "the tracking gait and the compensated 3-D table" if k == 0 else ""
         cases.append(Case(label, (b, g, kmax), params={"A": g.amplitude, "β": g.phase_lag,
                                                        "N": g.n_joints, "κ_max": kmax}))

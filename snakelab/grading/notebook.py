@@ -109,15 +109,41 @@ class NotebookError(RuntimeError):
 
 
 def notebook_chapter(nb: Any, path: Path) -> int:
-    """Chapter number of a notebook (metadata first, then the file name)."""
+    """Chapter number of a notebook: its ``snakelab.chapter`` metadata, else the number its
+    grading cell passes (``grade(13, globals())``), else the file name's leading number (so a
+    renamed copy of an exercise notebook still grades)."""
     meta = nb.metadata.get("snakelab", {}) if hasattr(nb, "metadata") else {}
     if isinstance(meta, dict) and isinstance(meta.get("chapter"), int):
         return meta["chapter"]
+    for cell in getattr(nb, "cells", []):
+        if cell.get("cell_type") == "code":
+            number = _graded_chapter(cell.get("source", ""))
+            if number is not None:
+                return number
     m = re.match(r"(\d+)", path.name)
     if m:
         return int(m.group(1))
-    raise NotebookError(f"cannot tell the chapter of {path}: no snakelab.chapter metadata and "
-                        f"no leading number in the file name")
+    raise NotebookError(f"cannot tell the chapter of {path}: no snakelab.chapter metadata, no "
+                        f"grading cell (grade(N, globals())) and no leading number in the file "
+                        f"name")
+
+
+def _graded_chapter(source: str) -> int | None:
+    """N of a top-level ``grade(N, ...)`` call with a literal integer N in ``source``."""
+    from snakelab.grading.delegation import _python
+
+    try:
+        tree = ast.parse(_python(source))
+    except SyntaxError:
+        return None
+    for stmt in tree.body:
+        value = getattr(stmt, "value", None)
+        if isinstance(value, ast.Call) and isinstance(value.func, ast.Name) \
+                and value.func.id == "grade" and value.args \
+                and isinstance(value.args[0], ast.Constant) \
+                and type(value.args[0].value) is int:
+            return value.args[0].value
+    return None
 
 
 def is_grading_cell(source: str) -> bool:

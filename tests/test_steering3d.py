@@ -121,7 +121,7 @@ def test_shipped_table_is_monotonic_and_both_ways(compensated):
     (lambda s, c: c.command_curvature(10.0), r"curvature must be in \[-1\.\d+, 1\.\d+\] 1/m, got 10\.0"),
     (lambda s, c: c.command_radius(0.2), r"radius must be ±inf or \|radius\| ≥ min_radius = 0\.\d+ m .*got 0\.2"),
     (lambda s, c: c.command_radius(math.nan), r"radius .* got nan"),
-    (lambda s, c: c.command_heading(4.0), r"heading must be in \[-3\.14159, π\] rad, got 4\.0"),
+    (lambda s, c: c.command_heading(4.0), r"heading must be in \[-π, π\] rad, got 4\.0"),
     (lambda s, c: c.command_heading(math.inf), r"heading must be finite, got inf"),
     (lambda s, c: c.command_offset(R(70)), r"offset must be in \[-1\.0472, 1\.0472\] rad"),
     (lambda s, c: SteeredSidewindingController(s, gain=-1.0), r"gain must be in \(0, 1000\]"),

@@ -63,7 +63,7 @@ def test_unknown_parameter_lists_the_valid_names():
     ("tracking", "gamma=", "'' is not a number"),
     ("tracking", "gamma", "NAME=V1,V2"),
     ("tracking", "lost_steps=2.5", "lost_steps takes whole numbers only, got 2.5"),
-    ("tracking", "start_heading_spread=1", r"start_heading_spread must be in \[0, 0.785"),
+    ("tracking", "start_heading_spread=1", r"start_heading_spread must be in \[0, π/4\]"),
     ("avoidance", "sensor_range=0", "sensor_range must be in"),
     ("wall-following", "max_rate=-3", "max_rate must be in"),
 ])

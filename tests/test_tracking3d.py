@@ -112,6 +112,88 @@ def test_the_bias_maps_to_the_curvature_of_the_steering_table():
     assert pace.modulate(Command(bias=0.1), {"distance": 0.9}).frequency > 0.0
 
 
+
+def test_stand_centred_stands_only_near_and_centred_and_walks_at_the_border():
+    from snakelab.tasks.stack import Command
+    from snakelab.tasks.tracking3d import StandCentred
+
+    pace = StandCentred(0.6, 0.8, 0.2, 0.4)
+
+    def f(distance, offset):
+        return pace.modulate(Command(bias=0.1), {"distance": distance, "offset": offset})
+
+    assert f(0.5, 0.3).frequency > 0.0 and not pace.standing          # near, off-centre: walk
+    assert f(0.9, 0.0).frequency > 0.0                                # centred, far: walk
+    c = f(0.5, -0.1)                                                  # near and centred: stand
+    assert c.frequency == 0.0 and pace.standing and c.bias == 0.1     # the bias still steers
+    assert f(0.7, 0.35).frequency == 0.0                              # hysteresis on both
+    assert f(0.7, -0.45).frequency > 0.0                              # off the centre: walk
+    f(0.5, 0.0)
+    assert f(0.85, 0.0).frequency > 0.0                               # too far: walk
+    f(0.5, 0.0)
+    assert f(None, 0.9).frequency > 0.0                               # cut by the border: walk
+    f(0.5, 0.0)
+    assert f(None, None).frequency > 0.0                              # out of view: walk
+    f(0.5, 0.0)
+    pace.reset()
+    assert not pace.standing
+    assert pace.stands(0.5, 0.2) and not pace.stands(0.6, 0.0)        # the bounds themselves
+
+
+@pytest.mark.parametrize("kwargs, name", [
+    ({"stop_distance": 0.0}, "stop_distance"), ({"stop_distance": 0.9}, "go_distance"),
+    ({"stand_offset": -0.1}, "stand_offset"), ({"stand_offset": 0.5}, "walk_offset"),
+    ({"walk_offset": 1.5}, "walk_offset"), ({"go_distance": float("nan")}, "go_distance")])
+def test_stand_centred_refuses_bad_bounds_by_name(kwargs, name):
+    from snakelab.tasks.tracking3d import StandCentred
+
+    with pytest.raises(ValueError, match=name):
+        StandCentred(**kwargs)
+
+
+def test_the_selection_probes_follow_the_stated_rule_and_are_not_the_test_shapes():
+    from snakelab.tasks.tracking3d import (check_track_3d, pace_probes_3d, scaled_shapes_3d,
+                                           track_seconds, training_sine_3d)
+    from snakelab.tasks.tracks import PolylinePath
+
+    probes = pace_probes_3d()
+    assert list(probes) == ["training sine +1", "training sine -1", "corners", "corners, a stop",
+                            "circles, slow", "circles, fast", "still"]
+    sine = training_sine_3d()
+    assert probes["training sine +1"][1] == probes["training sine -1"][1] == 2_400
+    np.testing.assert_allclose(probes["training sine -1"][0](np.arange(0.0, 60.0, 0.5)),
+                               sine.mirrored()(np.arange(0.0, 60.0, 0.5)))
+    corners = probes["corners"][0]
+    assert isinstance(corners, PolylinePath)
+    np.testing.assert_allclose(corners.vertices, np.array([[0, 0], [6, 0], [6, 8], [12, 8]])
+                               * 4 / 9)                               # k = 1 fits
+    assert corners.speed == pytest.approx(0.1272, abs=1e-4)          # 0.15 lowered to the top
+    stop = probes["corners, a stop"][0]
+    t = np.arange(0.0, 60.0, 0.05)
+    v = np.hypot(*np.diff(stop(t), axis=0).T) / 0.05
+    assert v.max() == pytest.approx(0.1, abs=1e-3)                    # 0.3 m/s × 1/3
+    assert np.mean(v < 1e-6) * 60.0 == pytest.approx(25.0, abs=0.2)    # the 25 s stop
+    assert np.hypot(*stop(30.0)) == pytest.approx(5.0 * 4 / 9, abs=0.01)
+    for name in ("circles, slow", "circles, fast"):
+        track, steps = probes[name]
+        xy = track(np.arange(0.0, track.duration, 0.05))
+        assert xy[:, 1].max() == pytest.approx(2 * 2.5 * 4 / 9, abs=0.01)   # radius × 4/9
+        assert steps == round(track_seconds(track) / 0.05)
+    assert probes["circles, fast"][0].speed > probes["circles, slow"][0].speed
+    np.testing.assert_array_equal(probes["still"][0](np.arange(0.0, 60.0, 1.0)), 0.0)
+    for track, steps in probes.values():
+        check_track_3d(track, steps * 0.05, sine_steering())
+    tests = scaled_shapes_3d()
+    probe_points = [tuple(np.round(p[0](20.0), 6)) for p in probes.values()]
+    assert not any(tuple(np.round(tr(20.0), 6)) in probe_points for tr in tests.values())
+
+
+def sine_steering():
+    from snakelab.gait import SidewindingSteering
+
+    return SidewindingSteering(head_compensation=True)
+
+
 def test_a_short_training_and_evaluation_run_and_repeat_with_the_seed():
     from snakelab.tasks.tracking3d import (TRAINING_3D, evaluate_tracking_3d,
                                            train_tracking_3d)

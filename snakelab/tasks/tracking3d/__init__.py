@@ -6,17 +6,18 @@ yet registered: the registry asks every entry for a shipped network, and issue 2
 when R13's full run meets the criterion (it does not: docs/conventions.md#tracking-3d).
 """
 
-from snakelab.tasks.tracking3d.control import (CurvatureGait, StandClose, Tracking3DEvaluation,
-                                               Tracking3DTraining, evaluate_tracking_3d,
-                                               planar_full_bias, tracking_3d_network,
-                                               tracking_3d_stack, train_tracking_3d)
+from snakelab.tasks.tracking3d.control import (CurvatureGait, StandCentred, StandClose,
+                                               Tracking3DEvaluation, Tracking3DTraining,
+                                               evaluate_tracking_3d, planar_full_bias,
+                                               tracking_3d_network, tracking_3d_stack,
+                                               train_tracking_3d)
 from snakelab.tasks.tracking3d.task import (FOLLOW_WINDOW, GAIT_PACE, SENSORS, TEST_SHAPES,
                                             TRAINING_3D, Tracking3D, Tracking3DParams,
-                                            check_track_3d, scaled_shape_3d, scaled_shapes_3d,
-                                            track_seconds, training_sine_3d)
+                                            check_track_3d, pace_probes_3d, scaled_shape_3d,
+                                            scaled_shapes_3d, track_seconds, training_sine_3d)
 
-__all__ = ["CurvatureGait", "FOLLOW_WINDOW", "GAIT_PACE", "SENSORS", "StandClose", "TEST_SHAPES",
-           "TRAINING_3D", "Tracking3D", "Tracking3DEvaluation", "Tracking3DParams",
-           "Tracking3DTraining", "check_track_3d", "evaluate_tracking_3d", "planar_full_bias",
-           "scaled_shape_3d", "scaled_shapes_3d", "track_seconds", "tracking_3d_network",
-           "tracking_3d_stack", "train_tracking_3d", "training_sine_3d"]
+__all__ = ["CurvatureGait", "FOLLOW_WINDOW", "GAIT_PACE", "SENSORS", "StandCentred", "StandClose",
+           "TEST_SHAPES", "TRAINING_3D", "Tracking3D", "Tracking3DEvaluation", "Tracking3DParams",
+           "Tracking3DTraining", "check_track_3d", "evaluate_tracking_3d", "pace_probes_3d",
+           "planar_full_bias", "scaled_shape_3d", "scaled_shapes_3d", "track_seconds",
+           "tracking_3d_network", "tracking_3d_stack", "train_tracking_3d", "training_sine_3d"]

@@ -37,7 +37,7 @@ from snakelab.tasks.stack import Command
 from snakelab.tasks.tracking3d.task import (TRAINING_3D, Tracking3D, Tracking3DParams,
                                             training_sine_3d)
 
-__all__ = ["CurvatureGait", "StandClose", "Tracking3DEvaluation", "Tracking3DTraining",
+__all__ = ["CurvatureGait", "StandCentred", "StandClose", "Tracking3DEvaluation", "Tracking3DTraining",
            "evaluate_tracking_3d", "planar_full_bias", "tracking_3d_network",
            "tracking_3d_stack", "train_tracking_3d"]
 
@@ -154,6 +154,57 @@ class StandClose:
                        amplitude=command.amplitude, params=command.params)
 
 
+class StandCentred:
+    """Speed stage of the one-frequency gait that stands only while the ball is near *and*
+    centred, because a standing gait holds its shape and cannot turn
+    (docs/conventions.md#tracking-3d). Every control step, with the offset d (eq. 6.2, ``None``
+    out of view) and the apparent distance D (m, ``None`` when the ball is cut by the image
+    border or out of view)::
+
+        walking → standing   when D < stop_distance and abs(d) ≤ stand_offset
+        standing → walking   when D > go_distance, or abs(d) > walk_offset, or D is None
+
+    So the gait walks (and turns) while the ball is off the centre of the view, while it is at
+    the border (no distance can be read) and while it is out of view.
+
+    Args:
+        stop_distance, go_distance: m, 0 < stop ≤ go.
+        stand_offset, walk_offset: abs(d) bounds, 0 ≤ stand ≤ walk ≤ 1.
+        key, offset_key: observation entries of the distance (m or ``None``) and of d.
+    """
+
+    def __init__(self, stop_distance: float = 0.6, go_distance: float = 0.8,
+                 stand_offset: float = 0.2, walk_offset: float = 0.4, key: str = "distance",
+                 offset_key: str = "offset") -> None:
+        self.stop_distance = check.real("stop_distance", stop_distance, 0.0, 100.0, lo_open=True,
+                                        unit="m")
+        self.go_distance = check.real("go_distance", go_distance, self.stop_distance, 100.0,
+                                      unit="m")
+        self.stand_offset = check.real("stand_offset", stand_offset, 0.0, 1.0)
+        self.walk_offset = check.real("walk_offset", walk_offset, self.stand_offset, 1.0)
+        self.key, self.offset_key = key, offset_key
+        self.reset()
+
+    def reset(self, rng=None) -> None:
+        """A new episode: walking."""
+        self.standing = False
+
+    def stands(self, distance, offset) -> bool:
+        """The next state (True: stand) from the state in force, D (m or ``None``) and d."""
+        if distance is None or offset is None:
+            return False
+        off = abs(offset)
+        if self.standing:
+            return distance <= self.go_distance and off <= self.walk_offset
+        return distance < self.stop_distance and off <= self.stand_offset
+
+    def modulate(self, command: Command, observation) -> Command:
+        """``command`` with the frequency 0 (stand) or 1 rad/s (walk: any value > 0)."""
+        self.standing = self.stands(observation.get(self.key), observation.get(self.offset_key))
+        return Command(bias=command.bias, frequency=0.0 if self.standing else 1.0,
+                       amplitude=command.amplitude, params=command.params)
+
+
 def tracking_3d_network(seed: int | np.random.Generator = 0, plastic: bool = True, weights=None):
     """The R-STDP network of Table A.3's shape (:func:`snakelab.tasks.tracking.tracking_network`:
     64 inputs all to all onto 2 LIF outputs, U(500, 501) pA in [−2500, 2500], λ = 0.0015)."""
@@ -163,7 +214,7 @@ def tracking_3d_network(seed: int | np.random.Generator = 0, plastic: bool = Tru
 
 
 def tracking_3d_stack(network, *, learn: bool = True, gait: CurvatureGait | None = None,
-                      pace: StandClose | None = None, encoder=None):
+                      pace=None, encoder=None):
     """The hierarchy of Fig. 6.1 on the 3-D body: mask → :class:`~snakelab.coding.MaskEncoder`
     → ``network`` → agonist–antagonist decoder → :class:`StandClose` → :class:`CurvatureGait`.
 
@@ -219,7 +270,8 @@ class Tracking3DTraining:
 
 def train_tracking_3d(steps: int = 200, seed: int = 0, *, track=None,
                       params: Tracking3DParams = TRAINING_3D, network=None,
-                      progress: bool = False, until_learned: bool = False) -> Tracking3DTraining:
+                      progress: bool = False, until_learned: bool = False,
+                      pace=None) -> Tracking3DTraining:
     """Train the network on ``track`` (default :func:`training_sine_3d`) for ``steps`` control
     steps, episode after episode, through the one training loop
     (:func:`snakelab.tasks.training.train`).
@@ -235,6 +287,7 @@ def train_tracking_3d(steps: int = 200, seed: int = 0, *, track=None,
             has reached the step limit (the planar task's rule, :func:`train_tracking
             <snakelab.tasks.tracking.train_tracking>`; the thesis's sign of a learned task,
             Fig. 6.8).
+        pace: the speed stage (default that of :func:`tracking_3d_stack`; a copy is used).
     """
     from snakelab.tasks.record import RecordOptions
     from snakelab.tasks.runner import Environment
@@ -244,7 +297,8 @@ def train_tracking_3d(steps: int = 200, seed: int = 0, *, track=None,
     seed = check.integer("seed", seed, lo=0)
     rng = np.random.default_rng(seed)
     net = network if network is not None else tracking_3d_network(rng)
-    env = Environment(Tracking3D(track, params), tracking_3d_stack(net, learn=True),
+    pace = copy.deepcopy(pace) if pace is not None else None
+    env = Environment(Tracking3D(track, params), tracking_3d_stack(net, learn=True, pace=pace),
                       record=RecordOptions(body=False, poses=False, stack=False), seed=rng)
 
     def learned(records) -> bool:
@@ -284,14 +338,15 @@ class Tracking3DEvaluation:
 
 
 def evaluate_tracking_3d(network, track=None, *, steps: int = 600, seed: int = 0,
-                         sensor: str = "render") -> Tracking3DEvaluation:
+                         sensor: str = "render", pace=None) -> Tracking3DEvaluation:
     """Run a network without learning along ``track`` (default :func:`training_sine_3d`), from
     the start pose facing the ball; an :class:`~snakelab.snn.RSTDPNetwork` runs as its frozen
     copy seeded with ``seed``, so evaluation never changes it.
 
     Args:
         network: the network; track: the ball's track; steps: control steps (≥ 1);
-        seed: seed of the Poisson inputs; sensor: ``"render"`` or ``"projection"``.
+        seed: seed of the Poisson inputs; sensor: ``"render"`` or ``"projection"``;
+        pace: the speed stage (default that of :func:`tracking_3d_stack`; a copy is used).
     """
     from snakelab.snn import RSTDPNetwork
     from snakelab.tasks.record import RecordOptions
@@ -303,7 +358,8 @@ def evaluate_tracking_3d(network, track=None, *, steps: int = 600, seed: int = 0
     if isinstance(network, RSTDPNetwork):
         network = network.frozen(seed)
     task = Tracking3D(track, Tracking3DParams(max_steps=n, alternate=False, sensor=sensor))
-    env = Environment(task, tracking_3d_stack(network, learn=False),
+    pace = copy.deepcopy(pace) if pace is not None else None
+    env = Environment(task, tracking_3d_stack(network, learn=False, pace=pace),
                       record=RecordOptions(body=False,
                                            sensors=("offset", "target", "true_distance")),
                       seed=seed)

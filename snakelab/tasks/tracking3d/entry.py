@@ -41,7 +41,7 @@ TRAINING_PROJECTION = _training_params()
 
 
 def train(steps: int = TRAINING_BUDGET_3D, seed: int = 0, *, progress: bool = False,
-          params=None, stdp=None):
+          params=None, stdp=None, pace=None):
     """Train the 3-D tracking network on the mirrored training sine with the projection until
     learned (an episode on each side reached the step limit), at most ``steps`` control steps.
 
@@ -51,6 +51,8 @@ def train(steps: int = TRAINING_BUDGET_3D, seed: int = 0, *, progress: bool = Fa
         progress: a progress bar.
         params: the task's parameters (default :data:`TRAINING_PROJECTION`).
         stdp: synapse parameters of the fresh network (default Table A.3's).
+        pace: the speed stage (default that of
+            :func:`~snakelab.tasks.tracking3d.tracking_3d_stack`).
 
     Returns:
         a :class:`~snakelab.tasks.tracking3d.Tracking3DTraining` (its ``budget`` is ``steps``).
@@ -64,14 +66,16 @@ def train(steps: int = TRAINING_BUDGET_3D, seed: int = 0, *, progress: bool = Fa
 
         net = tracking_network(sweep_network_rng(seed), stdp=stdp)
     return train_tracking_3d(steps, seed, params=params or TRAINING_PROJECTION, network=net,
-                             progress=progress, until_learned=True)
+                             progress=progress, until_learned=True, pace=pace)
 
 
-def evaluate(network, track=None, *, steps: int = 600, seed: int = 0):
-    """:func:`~snakelab.tasks.tracking3d.evaluate_tracking_3d` with the projection."""
+def evaluate(network, track=None, *, steps: int = 600, seed: int = 0, pace=None):
+    """:func:`~snakelab.tasks.tracking3d.evaluate_tracking_3d` with the projection (``pace``:
+    the speed stage, default that of :func:`~snakelab.tasks.tracking3d.tracking_3d_stack`)."""
     from snakelab.tasks.tracking3d.control import evaluate_tracking_3d
 
-    return evaluate_tracking_3d(network, track, steps=steps, seed=seed, sensor="projection")
+    return evaluate_tracking_3d(network, track, steps=steps, seed=seed, sensor="projection",
+                                pace=pace)
 
 
 def baselines(seed: int = 0) -> dict:

@@ -49,8 +49,8 @@ from snakelab.tasks.runner import ModularBody, Task
 from snakelab.tasks.tracking.task import TrackingParams
 
 __all__ = ["FOLLOW_WINDOW", "GAIT_PACE", "SENSORS", "TEST_SHAPES", "TRAINING_3D", "Tracking3D",
-           "Tracking3DParams", "check_track_3d", "scaled_shape_3d", "scaled_shapes_3d",
-           "track_seconds", "training_sine_3d"]
+           "Tracking3DParams", "check_track_3d", "pace_probes_3d", "scaled_shape_3d",
+           "scaled_shapes_3d", "track_seconds", "training_sine_3d"]
 
 #: m/s, the pace of the steered sidewinding gait with head compensation: the median speed of
 #: its steering table's rows (:data:`snakelab.gait.STEERING_TABLE`), rounded down.
@@ -173,6 +173,85 @@ def scaled_shapes_3d(side: int = 1, training=None, steering=None) -> dict:
     """The three test shapes of Fig. 6.4 at the 3-D scale (:func:`scaled_shape_3d`), by name."""
     return {kind: scaled_shape_3d(kind, side=side, training=training, steering=steering)
             for kind in TEST_SHAPES}
+
+
+def pace_probes_3d(training=None, steering=None, max_scale: float = 3.0) -> dict:
+    """The selection scenes of the 3-D speed stage (docs/conventions.md#tracking-3d), by name:
+    ``(track, steps)``. The rule (fixed before any run of a candidate stage): the hand-made
+    probes of the planar speed stage (:func:`snakelab.tasks.tracks.pace_probes`) carried to the
+    3-D scale as :func:`scaled_shape_3d` carries Fig. 6.4's shapes, none of them one of R13's
+    test shapes.
+
+    - the 3-D training sine on both sides (2,400 steps each), which the planar sines at 0.3
+      and 0.45 m/s become (their speed lowered to the training sine's);
+    - every polyline probe (the two 90° corners at 0.45 m/s; at 0.3 m/s with a 25 s stop 5 m
+      along; the two full circles of radius 2.5 m after a 3 m run-in, at 0.3 and 0.45 m/s)
+      with its lengths × L = 4 m / 9 m (the ratio of the training sines' wavelengths 2·v·τ)
+      and its speeds × 1/3 (of their forward speeds), lowered to the training sine's top
+      speed along its path (0.127 m/s); the stop keeps its 25 s; then every length × the
+      smallest k in 1, 1.05, … ≤ ``max_scale`` at which the probe and its mirror image pass
+      :func:`check_track_3d`; run to its end plus 5 s (:func:`track_seconds`);
+    - the ball standing still (1,200 steps).
+
+    The planar sine at 0.15 m/s is left out: at the 3-D scale (0.05 m/s, the training sine's
+    τ) it halves the wavelength, the geometry of the judged double sine.
+
+    Args:
+        training: the 3-D training sine (default :func:`training_sine_3d`).
+        steering: the gait's :class:`~snakelab.gait.SidewindingSteering` (default: with head
+            compensation), for the track check.
+        max_scale: the largest length factor tried (≥ 1).
+    """
+    from snakelab.gait import SidewindingSteering
+    from snakelab.tasks.tracks import PolylinePath, ProfiledPath, SinePath, training_sine
+
+    training = training if training is not None else training_sine_3d()
+    check.instance("training", training, SinePath)
+    steering = steering if steering is not None else SidewindingSteering(head_compensation=True)
+    check.instance("steering", steering, SidewindingSteering)
+    top = check.real("max_scale", max_scale, 1.0, 100.0)
+    planar = training_sine()
+    length = training.speed * training.half_period / (planar.speed * planar.half_period)
+    v_top = _sine_top_speed(training.speed, training.amplitude, training.half_period)
+
+    def speed(v: float) -> float:
+        return min(v * training.speed / planar.speed, v_top)
+
+    corner = np.array([[0.0, 0.0], [6.0, 0.0], [6.0, 8.0], [12.0, 8.0]])
+
+    def circles(v: float, k: float):
+        a = np.linspace(0.0, 4.0 * math.pi, 241)
+        r, run_in = 2.5 * k, 3.0 * k
+        xy = np.stack([run_in + r * np.sin(a), r - r * np.cos(a)], axis=1)
+        return PolylinePath(np.vstack([[0.0, 0.0], xy]), speed(v))
+
+    def stop(k: float):
+        v = speed(0.3)
+        t = 5.0 * k / v
+        return ProfiledPath(corner * k, [0.0, t, t + 0.01, t + 25.0, t + 25.01],
+                            [v, v, 0.0, 0.0, v])
+
+    makers = {"corners": lambda k: PolylinePath(corner * k, speed(0.45)),
+              "corners, a stop": stop,
+              "circles, slow": lambda k: circles(0.3, k),
+              "circles, fast": lambda k: circles(0.45, k)}
+    out = {"training sine +1": (training, 2_400), "training sine -1": (training.mirrored(), 2_400)}
+    n = int(math.floor((top - 1.0) / 0.05 + 1e-9))
+    for name, make in makers.items():
+        for i in range(n + 1):
+            track = make(length * (1.0 + 0.05 * i))
+            try:
+                for t in (track, track.mirrored()):
+                    check_track_3d(t, track_seconds(t), steering)
+            except ValueError:
+                continue
+            out[name] = (track, int(round(track_seconds(track) / 0.05)))
+            break
+        else:
+            raise ValueError(f"the probe {name!r} does not fit the 3-D snake even scaled up "
+                             f"{top:g}× (max_scale)")
+    out["still"] = (ProfiledPath([[0.0, 0.0], [1.0, 0.0]], [0.0], [0.0]), 1_200)
+    return out
 
 
 def check_track_3d(track, duration: float, steering, dt: float = 0.05) -> None:

@@ -92,6 +92,52 @@ def test_the_head_camera_sees_the_ball_ahead_and_agrees_with_the_projection():
     sim.close()
 
 
+
+def test_the_area_reading_of_the_distance_is_unbiased_off_the_axis_both_ways():
+    from snakelab.tasks.common import apparent_distance, ball_distance
+
+    rng = np.random.default_rng(0)
+    for dist in (0.4, 0.8, 1.2):
+        area, extent = [], []
+        for _ in range(100):          # up to 34° to the side and 29° above or below the axis
+            th, ph = rng.uniform(-0.6, 0.6), rng.uniform(-0.5, 0.5)
+            c = dist * np.array([math.sin(th) * math.cos(ph), math.sin(ph),
+                                 -math.cos(th) * math.cos(ph)])
+            m = ball_mask(np.zeros(3), np.eye(3), c, 0.1)
+            a, e = ball_distance(m, 0.1, math.pi / 2), apparent_distance(m, 0.1, math.pi / 2)
+            if a is not None and e is not None:
+                area.append(a / dist)
+                extent.append(e / dist)
+        assert np.mean(area) == pytest.approx(1.0, abs=0.025), dist
+        assert np.std(area) < 0.03
+        assert np.mean(extent) < 0.95                  # the extents read it short off the axis
+
+
+def test_the_area_reading_refuses_a_cut_ball_and_bad_input():
+    from snakelab.tasks.common import ball_distance
+
+    assert ball_distance(np.zeros((8, 8)), 0.1, 1.0) is None
+    for rows, cols in ((slice(3, 5), slice(0, 2)), (slice(0, 2), slice(3, 5)),
+                       (slice(6, 8), slice(3, 5)), (slice(3, 5), slice(6, 8))):
+        m = np.zeros((8, 8), bool)
+        m[rows, cols] = True                           # touches a border: cut
+        assert ball_distance(m, 0.1, 1.0) is None
+    m = np.zeros((64, 64), bool)
+    m[28:36, 28:36] = True
+    assert ball_distance(m, 0.1, math.pi / 2) == pytest.approx(0.1 / math.sin(math.atan(
+        math.sqrt(64 / math.pi) / 32)), rel=1e-3)      # 64 px at the centre: a disc of that area
+    with pytest.raises(ValueError, match="mask"):
+        ball_distance(np.zeros(8), 0.1, 1.0)
+    with pytest.raises(ValueError, match="radius"):
+        ball_distance(m, 0.0, 1.0)
+    with pytest.raises(ValueError, match="fov"):
+        ball_distance(m, 0.1, math.pi)
+    from snakelab.tasks.tracking3d import Tracking3DParams
+
+    with pytest.raises(ValueError, match="distance_reading"):
+        Tracking3DParams(distance_reading="size")
+
+
 # -- the loop in the task house ----------------------------------------------------------------
 def test_the_bias_maps_to_the_curvature_of_the_steering_table():
     from snakelab.tasks.stack import Command
@@ -139,11 +185,27 @@ def test_stand_centred_stands_only_near_and_centred_and_walks_at_the_border():
     assert not pace.standing
     assert pace.stands(0.5, 0.2) and not pace.stands(0.6, 0.0)        # the bounds themselves
 
+    r = 0.567                                                         # with the reach
+    pace = StandCentred(0.66, 0.88, 0.2, 0.4, turn_radius=r)
+    assert pace.reach(0.0) == 0.0
+    assert pace.reach(-1.0) == pytest.approx(2 * r * math.sin(math.pi / 4))   # 0.80 m
+    assert pace.reach(0.5) == pytest.approx(2 * r * math.sin(math.atan(0.5)))  # 0.51 m
+    assert f(0.6, 0.9).frequency == 0.0                               # inside the turning circle
+    assert f(0.7, 0.9).frequency == 0.0                               # still inside: stand
+    assert f(0.7, 0.5).frequency > 0.0                                # reachable: walk, turn
+    assert f(0.6, 0.3).frequency > 0.0                                # reachable, off-centre
+    assert f(0.6, 0.1).frequency == 0.0                               # centred, near: stand
+    assert f(None, 0.9).frequency == 0.0                              # cut: the last D (0.6)
+    assert f(None, None).frequency > 0.0                              # out of view: walk
+    pace.reset()
+    assert pace.last_distance is None and f(None, 0.9).frequency > 0.0
+
 
 @pytest.mark.parametrize("kwargs, name", [
     ({"stop_distance": 0.0}, "stop_distance"), ({"stop_distance": 0.9}, "go_distance"),
     ({"stand_offset": -0.1}, "stand_offset"), ({"stand_offset": 0.5}, "walk_offset"),
-    ({"walk_offset": 1.5}, "walk_offset"), ({"go_distance": float("nan")}, "go_distance")])
+    ({"walk_offset": 1.5}, "walk_offset"), ({"go_distance": float("nan")}, "go_distance"),
+    ({"turn_radius": 0.0}, "turn_radius"), ({"fov": math.pi}, "fov")])
 def test_stand_centred_refuses_bad_bounds_by_name(kwargs, name):
     from snakelab.tasks.tracking3d import StandCentred
 

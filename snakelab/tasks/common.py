@@ -31,8 +31,8 @@ from snakelab._jit import jit as _jit
 from snakelab.tasks.stack import Command
 
 __all__ = ["FollowPace", "KeepPace", "OffsetTeacher", "RadiusLimit", "TargetEpisodes",
-           "apparent_distance", "steering_stack", "target_offset", "tracking_gait",
-           "tracking_reward"]
+           "apparent_distance", "ball_distance", "steering_stack", "target_offset",
+           "tracking_gait", "tracking_reward"]
 
 
 # -- the target in the image ------------------------------------------------------------------
@@ -156,6 +156,44 @@ def apparent_distance(mask, radius: float, fov: float) -> float | None:
     diameter = max((cols[-1] - cols[0] + 1) * c * c, (rows[-1] - rows[0] + 1) * c)
     rho = math.atan(diameter / (2.0 * f))
     return radius / max(math.sin(rho), 1e-9)
+
+
+def ball_distance(mask, radius: float, fov: float) -> float | None:
+    """Distance (m) to a ball of ``radius`` (m) from the *area* of its image in the mask of a
+    camera with a horizontal field of view ``fov`` (rad) and square pixels: the 3-D head
+    camera's reading (docs/conventions.md#tracking-3d), where the head's pitch and roll put the
+    ball far above or below the optical axis, which :func:`apparent_distance` (extents
+    corrected for the horizontal angle only) reads about 9 % short.
+
+    A ball of angular radius ρ seen at the angle α off the optical axis (from the mask's
+    centroid, both image axes) images as an ellipse of area π·f²·sin²ρ·cos ρ/(cos²α − sin²ρ)^{3/2}
+    (f = W/(2·tan(fov/2)) px); the pixel count gives that area without the pixel rounding of
+    an extent, and sin ρ is solved for by fixed-point iteration; the distance is radius/sin ρ.
+    ``None`` without target pixels, or when they touch any border of the image (the ball is
+    cut: its area says nothing).
+    """
+    m = np.asarray(mask, dtype=bool)
+    if m.ndim != 2:
+        raise ValueError(f"mask must be a 2-D image (H, W), got shape {m.shape}")
+    check.real("radius", radius, 0.0, lo_open=True, unit="m")
+    check.real("fov", fov, 0.0, math.pi, lo_open=True, hi_open=True, unit="rad")
+    h, w = m.shape
+    cols = np.flatnonzero(m.any(axis=0))
+    if cols.size == 0 or cols[0] == 0 or cols[-1] == w - 1:
+        return None
+    rows = np.flatnonzero(m.any(axis=1))
+    if rows[0] == 0 or rows[-1] == h - 1:
+        return None
+    f = w / (2.0 * math.tan(fov / 2.0))
+    area = float(m.sum())
+    u = m.sum(axis=0) @ (np.arange(w) + 0.5) / area - w / 2.0
+    v = m.sum(axis=1) @ (np.arange(h) + 0.5) / area - h / 2.0
+    c2 = 1.0 / (1.0 + (u * u + v * v) / (f * f))                  # cos²α
+    q = area / (math.pi * f * f)
+    s2 = q * c2 ** 1.5
+    for _ in range(8):
+        s2 = min(q * max(c2 - s2, 1e-12) ** 1.5 / math.sqrt(max(1.0 - s2, 1e-12)), 0.999 * c2)
+    return radius / max(math.sqrt(s2), 1e-9)
 
 
 class OffsetTeacher:

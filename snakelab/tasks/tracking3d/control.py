@@ -161,42 +161,65 @@ class StandCentred:
     out of view) and the apparent distance D (m, ``None`` when the ball is cut by the image
     border or out of view)::
 
-        walking → standing   when D < stop_distance and abs(d) ≤ stand_offset
-        standing → walking   when D > go_distance, or abs(d) > walk_offset, or D is None
+        reach(d) = 2·turn_radius·sin β,  β = atan(abs(d)·tan(fov/2))   (0 without turn_radius)
+        walking → standing   when D < stop_distance and (abs(d) ≤ stand_offset or D ≤ reach(d))
+        standing → walking   when D > go_distance, or abs(d) > walk_offset and D > reach(d),
+                             or d is None (out of view)
 
-    So the gait walks (and turns) while the ball is off the centre of the view, while it is at
-    the border (no distance can be read) and while it is out of view.
+    reach(d) is the distance within which a ball at the bearing β lies inside the gait's
+    tightest turning circle: walking cannot bring it to the centre, only run past it, so the
+    stage stands there instead. With ``turn_radius`` a missing D (the ball cut by the border)
+    is the last one read in the episode; without it, a missing D walks.
 
     Args:
         stop_distance, go_distance: m, 0 < stop ≤ go.
         stand_offset, walk_offset: abs(d) bounds, 0 ≤ stand ≤ walk ≤ 1.
+        turn_radius: m, the gait's tightest turning radius, or ``None`` (no reach).
+        fov: rad, the camera's horizontal field of view (d = ±1 at its edges).
         key, offset_key: observation entries of the distance (m or ``None``) and of d.
     """
 
     def __init__(self, stop_distance: float = 0.6, go_distance: float = 0.8,
-                 stand_offset: float = 0.2, walk_offset: float = 0.4, key: str = "distance",
-                 offset_key: str = "offset") -> None:
+                 stand_offset: float = 0.2, walk_offset: float = 0.4,
+                 turn_radius: float | None = None, fov: float = math.pi / 2,
+                 key: str = "distance", offset_key: str = "offset") -> None:
         self.stop_distance = check.real("stop_distance", stop_distance, 0.0, 100.0, lo_open=True,
                                         unit="m")
         self.go_distance = check.real("go_distance", go_distance, self.stop_distance, 100.0,
                                       unit="m")
         self.stand_offset = check.real("stand_offset", stand_offset, 0.0, 1.0)
         self.walk_offset = check.real("walk_offset", walk_offset, self.stand_offset, 1.0)
+        self.turn_radius = (None if turn_radius is None else
+                            check.real("turn_radius", turn_radius, 0.0, 100.0, lo_open=True,
+                                       unit="m"))
+        self.fov = check.real("fov", fov, 0.0, math.pi, lo_open=True, hi_open=True, unit="rad")
         self.key, self.offset_key = key, offset_key
         self.reset()
 
     def reset(self, rng=None) -> None:
-        """A new episode: walking."""
+        """A new episode: walking, no distance read yet."""
         self.standing = False
+        self.last_distance: float | None = None
+
+    def reach(self, offset: float) -> float:
+        """m, reach(d) (0 without ``turn_radius``)."""
+        if self.turn_radius is None:
+            return 0.0
+        return 2.0 * self.turn_radius * math.sin(math.atan(abs(offset) * math.tan(self.fov / 2)))
 
     def stands(self, distance, offset) -> bool:
         """The next state (True: stand) from the state in force, D (m or ``None``) and d."""
+        if distance is not None:
+            self.last_distance = float(distance)
+        elif self.turn_radius is not None:
+            distance = self.last_distance
         if distance is None or offset is None:
             return False
-        off = abs(offset)
+        off, reach = abs(offset), self.reach(offset)
         if self.standing:
-            return distance <= self.go_distance and off <= self.walk_offset
-        return distance < self.stop_distance and off <= self.stand_offset
+            return distance <= self.go_distance and not (off > self.walk_offset
+                                                         and distance > reach)
+        return distance < self.stop_distance and (off <= self.stand_offset or distance <= reach)
 
     def modulate(self, command: Command, observation) -> Command:
         """``command`` with the frequency 0 (stand) or 1 rad/s (walk: any value > 0)."""
@@ -338,7 +361,8 @@ class Tracking3DEvaluation:
 
 
 def evaluate_tracking_3d(network, track=None, *, steps: int = 600, seed: int = 0,
-                         sensor: str = "render", pace=None) -> Tracking3DEvaluation:
+                         sensor: str = "render", pace=None,
+                         params: Tracking3DParams | None = None) -> Tracking3DEvaluation:
     """Run a network without learning along ``track`` (default :func:`training_sine_3d`), from
     the start pose facing the ball; an :class:`~snakelab.snn.RSTDPNetwork` runs as its frozen
     copy seeded with ``seed``, so evaluation never changes it.
@@ -346,8 +370,13 @@ def evaluate_tracking_3d(network, track=None, *, steps: int = 600, seed: int = 0
     Args:
         network: the network; track: the ball's track; steps: control steps (≥ 1);
         seed: seed of the Poisson inputs; sensor: ``"render"`` or ``"projection"``;
-        pace: the speed stage (default that of :func:`tracking_3d_stack`; a copy is used).
+        pace: the speed stage (default that of :func:`tracking_3d_stack`; a copy is used);
+        params: the task's other parameters (default :class:`Tracking3DParams`; its
+            ``max_steps``, ``alternate`` and ``sensor`` are set from ``steps``, ``False`` and
+            ``sensor``).
     """
+    from dataclasses import replace
+
     from snakelab.snn import RSTDPNetwork
     from snakelab.tasks.record import RecordOptions
     from snakelab.tasks.runner import Environment
@@ -357,7 +386,9 @@ def evaluate_tracking_3d(network, track=None, *, steps: int = 600, seed: int = 0
     n = check.integer("steps", steps, lo=1)
     if isinstance(network, RSTDPNetwork):
         network = network.frozen(seed)
-    task = Tracking3D(track, Tracking3DParams(max_steps=n, alternate=False, sensor=sensor))
+    base = params if params is not None else Tracking3DParams()
+    check.instance("params", base, Tracking3DParams)
+    task = Tracking3D(track, replace(base, max_steps=n, alternate=False, sensor=sensor))
     pace = copy.deepcopy(pace) if pace is not None else None
     env = Environment(task, tracking_3d_stack(network, learn=False, pace=pace),
                       record=RecordOptions(body=False,

@@ -69,13 +69,15 @@ def train(steps: int = TRAINING_BUDGET_3D, seed: int = 0, *, progress: bool = Fa
                              progress=progress, until_learned=True, pace=pace)
 
 
-def evaluate(network, track=None, *, steps: int = 600, seed: int = 0, pace=None):
+def evaluate(network, track=None, *, steps: int = 600, seed: int = 0, pace=None, params=None):
     """:func:`~snakelab.tasks.tracking3d.evaluate_tracking_3d` with the projection (``pace``:
-    the speed stage, default that of :func:`~snakelab.tasks.tracking3d.tracking_3d_stack`)."""
+    the speed stage, default that of :func:`~snakelab.tasks.tracking3d.tracking_3d_stack`;
+    ``params``: the task's other parameters, default
+    :class:`~snakelab.tasks.tracking3d.Tracking3DParams`)."""
     from snakelab.tasks.tracking3d.control import evaluate_tracking_3d
 
     return evaluate_tracking_3d(network, track, steps=steps, seed=seed, sensor="projection",
-                                pace=pace)
+                                pace=pace, params=params)
 
 
 def baselines(seed: int = 0) -> dict:

@@ -44,11 +44,12 @@ from typing import Any
 import numpy as np
 
 from snakelab import _validate as check
-from snakelab.tasks.common import OffsetTeacher, TargetEpisodes, apparent_distance, target_offset
+from snakelab.tasks.common import (OffsetTeacher, TargetEpisodes, apparent_distance,
+                                   ball_distance, target_offset)
 from snakelab.tasks.runner import ModularBody, Task
 from snakelab.tasks.tracking.task import TrackingParams
 
-__all__ = ["FOLLOW_WINDOW", "GAIT_PACE", "SENSORS", "TEST_SHAPES", "TRAINING_3D", "Tracking3D",
+__all__ = ["DISTANCE_READINGS", "FOLLOW_WINDOW", "GAIT_PACE", "SENSORS", "TEST_SHAPES", "TRAINING_3D", "Tracking3D",
            "Tracking3DParams", "check_track_3d", "pace_probes_3d", "scaled_shape_3d",
            "scaled_shapes_3d", "track_seconds", "training_sine_3d"]
 
@@ -62,6 +63,11 @@ FOLLOW_WINDOW = 1.0
 
 #: The head camera's two sensors: the MuJoCo frame's red mask, or the ball's projection.
 SENSORS = ("render", "projection")
+
+#: The two readings of the ball's distance from its image: ``"extent"``
+#: (:func:`~snakelab.tasks.common.apparent_distance`, the planar tasks') or ``"area"``
+#: (:func:`~snakelab.tasks.common.ball_distance`, corrected for the angle off the axis both ways).
+DISTANCE_READINGS = ("extent", "area")
 
 
 def training_sine_3d(side: int = 1):
@@ -323,12 +329,15 @@ class Tracking3DParams(TrackingParams):
         sensor: ``"render"`` (MuJoCo's off-screen frame, OpenGL needed) or ``"projection"``
             (the ball's pixels computed, :func:`snakelab.sim3d.render.ball_mask`).
         image_size: px, the square head camera's side (Fig. 6.3: 64).
+        distance_reading: how ``"distance"`` is read from the mask, one of
+            :data:`DISTANCE_READINGS`.
     """
 
     gap: float = 1.0
     target_radius: float = 0.1
     sensor: str = "render"
     image_size: int = 64
+    distance_reading: str = "extent"
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -337,6 +346,9 @@ class Tracking3DParams(TrackingParams):
         if self.sensor not in SENSORS:
             raise ValueError(f"sensor must be one of {SENSORS}, got {self.sensor!r}")
         check.integer("image_size", self.image_size, lo=16, hi=480)
+        if self.distance_reading not in DISTANCE_READINGS:
+            raise ValueError(f"distance_reading must be one of {DISTANCE_READINGS}, got "
+                             f"{self.distance_reading!r}")
 
 
 class Tracking3D(TargetEpisodes, Task):
@@ -435,8 +447,9 @@ class Tracking3D(TargetEpisodes, Task):
         else:
             mask = sim.target_mask("head", width=n, height=n)
         target = sim.target_position
+        read = ball_distance if self.params.distance_reading == "area" else apparent_distance
         obs.update(mask=mask, offset=target_offset(mask),
-                   distance=apparent_distance(mask, self.params.target_radius, math.pi / 2),
+                   distance=read(mask, self.params.target_radius, math.pi / 2),
                    target=target, true_distance=float(np.hypot(*(target - pose[:2]))))
         return obs
 

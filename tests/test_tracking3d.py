@@ -202,7 +202,7 @@ def test_stand_centred_stands_only_near_and_centred_and_walks_at_the_border():
 
 
 @pytest.mark.parametrize("kwargs, name", [
-    ({"stop_distance": 0.0}, "stop_distance"), ({"stop_distance": 0.9}, "go_distance"),
+    ({"stop_distance": 0.0}, "stop_distance"), ({"stop_distance": 1.2}, "go_distance"),
     ({"stand_offset": -0.1}, "stand_offset"), ({"stand_offset": 0.5}, "walk_offset"),
     ({"walk_offset": 1.5}, "walk_offset"), ({"go_distance": float("nan")}, "go_distance"),
     ({"turn_radius": 0.0}, "turn_radius"), ({"fov": math.pi}, "fov")])
@@ -408,7 +408,8 @@ def test_the_readmes_3d_example_runs_as_written(capsys):
     exec(compile(block.group(1), "README 3-D example", "exec"), {})
     out = capsys.readouterr().out
     curvature = float(re.search(r"curvature=([-0-9.e]+)", out).group(1))
-    assert abs(curvature - 1.0) < 0.1 and "finished=False" in out      # untrained: loses it
+    offset = float(re.search(r"mean_abs_offset=([-0-9.e]+)", out).group(1))
+    assert abs(curvature - 1.0) < 0.1 and offset > 0.188               # untrained: off-centre
 
 
 def test_the_3d_task_shares_the_planar_tasks_episodes_and_checks():

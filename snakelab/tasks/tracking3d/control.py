@@ -16,9 +16,10 @@ C_1 = l_e/(N·1 m) = 0.301 rad is the bias at which the planar gait reaches its 
 saturates the planar snake saturates the 3-D one; the curvature is linear in C through zero
 (no 25 m floor: the table has a straight line).
 
-**Keeping pace** (:class:`StandClose`). The gait has one frequency (the table was measured at
-it), so it does not slow down; it stands, holding its shape, while the ball's apparent
-distance is below ``stop_distance`` and moves again once it is farther.
+**Keeping pace** (:class:`StandCentred`; :class:`StandClose` was the printed stage). The gait
+has one frequency (the table was measured at it), so it does not slow down; it stands, holding
+its shape, while the ball is near and centred, and walks (and so turns) while the ball is off
+the centre and not inside its tightest turning circle.
 
 Units: SI and rad; rates in Hz; weights in pA.
 """
@@ -171,6 +172,11 @@ class StandCentred:
     stage stands there instead. With ``turn_radius`` a missing D (the ball cut by the border)
     is the last one read in the episode; without it, a missing D walks.
 
+    The 3-D task's default (:func:`tracking_3d_stack`): 0.9/1.1 m, 0.2/0.4, the gait's tightest
+    radius 1/κ_max = 0.567 m, with the area reading of the distance; chosen on seeds 0–1 and
+    the selection scenes :func:`~snakelab.tasks.tracking3d.pace_probes_3d` against the printed
+    :class:`StandClose` (docs/conventions.md#tracking-3d).
+
     Args:
         stop_distance, go_distance: m, 0 < stop ≤ go.
         stand_offset, walk_offset: abs(d) bounds, 0 ≤ stand ≤ walk ≤ 1.
@@ -179,7 +185,7 @@ class StandCentred:
         key, offset_key: observation entries of the distance (m or ``None``) and of d.
     """
 
-    def __init__(self, stop_distance: float = 0.6, go_distance: float = 0.8,
+    def __init__(self, stop_distance: float = 0.9, go_distance: float = 1.1,
                  stand_offset: float = 0.2, walk_offset: float = 0.4,
                  turn_radius: float | None = None, fov: float = math.pi / 2,
                  key: str = "distance", offset_key: str = "offset") -> None:
@@ -245,17 +251,20 @@ def tracking_3d_stack(network, *, learn: bool = True, gait: CurvatureGait | None
         network: anything with ``step(rates, reward) -> counts`` for 2 outputs (left, right).
         learn: pass the reward to the network (training) or not (evaluation).
         gait: the gait stage (default :class:`CurvatureGait`).
-        pace: the speed stage (default :class:`StandClose`).
+        pace: the speed stage (default :class:`StandCentred` with the gait's tightest turning
+            radius; :class:`StandClose` was the printed one).
         encoder: the image encoder (default :class:`~snakelab.coding.MaskEncoder`).
     """
     from snakelab.coding.adapters import MaskEncoder
     from snakelab.tasks.stack import ControllerStack, Pathway, SteeringDecoderStage
 
+    gait = gait if gait is not None else CurvatureGait()
+    if pace is None:
+        pace = StandCentred(turn_radius=1.0 / gait.params.max_curvature)
     return ControllerStack(
-        gait if gait is not None else CurvatureGait(),
-        pathways={"tracking": Pathway(encoder or MaskEncoder(), network, SteeringDecoderStage(),
-                                      learn=learn)},
-        modulators=[pace if pace is not None else StandClose()])
+        gait, pathways={"tracking": Pathway(encoder or MaskEncoder(), network,
+                                            SteeringDecoderStage(), learn=learn)},
+        modulators=[pace])
 
 
 @dataclass

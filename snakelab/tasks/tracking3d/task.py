@@ -14,12 +14,13 @@ along the body axis (head compensation): the camera then looks where the snake g
 **Observation.** ``"mask"`` (the ball's pixels in the 64×64, 90° head camera: the red-target
 mask of the rendered frame, or the analytic projection of the ball, ``sensor``), ``"image"``
 (the frame, with ``sensor="render"``), ``"offset"`` d of eq. 6.2 (``None`` out of view),
-``"distance"`` (m, from the ball's size), ``"target"`` (its true position),
-``"true_distance"`` (m, head to ball), ``"head_pose"``, ``"time"``.
+``"distance"`` (m, camera to ball centre, from the ball's image area: ``distance_reading``),
+``"target"`` (its true position), ``"true_distance"`` (m, head to ball), ``"head_pose"``,
+``"time"``.
 
 **Command.** The agonist–antagonist decoder's bias, turned into a curvature command of the
-gait (:class:`~snakelab.tasks.tracking3d.control.CurvatureGait`), and a stop while the ball is
-nearer than ``stop_distance``.
+gait (:class:`~snakelab.tasks.tracking3d.control.CurvatureGait`), and a stand while the ball is
+near and centred (:class:`~snakelab.tasks.tracking3d.control.StandCentred`).
 
 **Reward.** As the planar task (eqs. 6.2–6.3): r = 2/(1 + e^{−γd}) − 1, −r to the left and +r
 to the right output (:class:`~snakelab.tasks.common.OffsetTeacher`).
@@ -330,14 +331,15 @@ class Tracking3DParams(TrackingParams):
             (the ball's pixels computed, :func:`snakelab.sim3d.render.ball_mask`).
         image_size: px, the square head camera's side (Fig. 6.3: 64).
         distance_reading: how ``"distance"`` is read from the mask, one of
-            :data:`DISTANCE_READINGS`.
+            :data:`DISTANCE_READINGS` (``"extent"`` reads the 3-D camera's ball about 9 %
+            short: docs/conventions.md#tracking-3d).
     """
 
     gap: float = 1.0
     target_radius: float = 0.1
     sensor: str = "render"
     image_size: int = 64
-    distance_reading: str = "extent"
+    distance_reading: str = "area"
 
     def __post_init__(self) -> None:
         super().__post_init__()

@@ -92,6 +92,52 @@ def test_the_head_camera_sees_the_ball_ahead_and_agrees_with_the_projection():
     sim.close()
 
 
+
+def test_the_area_reading_of_the_distance_is_unbiased_off_the_axis_both_ways():
+    from snakelab.tasks.common import apparent_distance, ball_distance
+
+    rng = np.random.default_rng(0)
+    for dist in (0.4, 0.8, 1.2):
+        area, extent = [], []
+        for _ in range(100):          # up to 34° to the side and 29° above or below the axis
+            th, ph = rng.uniform(-0.6, 0.6), rng.uniform(-0.5, 0.5)
+            c = dist * np.array([math.sin(th) * math.cos(ph), math.sin(ph),
+                                 -math.cos(th) * math.cos(ph)])
+            m = ball_mask(np.zeros(3), np.eye(3), c, 0.1)
+            a, e = ball_distance(m, 0.1, math.pi / 2), apparent_distance(m, 0.1, math.pi / 2)
+            if a is not None and e is not None:
+                area.append(a / dist)
+                extent.append(e / dist)
+        assert np.mean(area) == pytest.approx(1.0, abs=0.025), dist
+        assert np.std(area) < 0.03
+        assert np.mean(extent) < 0.95                  # the extents read it short off the axis
+
+
+def test_the_area_reading_refuses_a_cut_ball_and_bad_input():
+    from snakelab.tasks.common import ball_distance
+
+    assert ball_distance(np.zeros((8, 8)), 0.1, 1.0) is None
+    for rows, cols in ((slice(3, 5), slice(0, 2)), (slice(0, 2), slice(3, 5)),
+                       (slice(6, 8), slice(3, 5)), (slice(3, 5), slice(6, 8))):
+        m = np.zeros((8, 8), bool)
+        m[rows, cols] = True                           # touches a border: cut
+        assert ball_distance(m, 0.1, 1.0) is None
+    m = np.zeros((64, 64), bool)
+    m[28:36, 28:36] = True
+    assert ball_distance(m, 0.1, math.pi / 2) == pytest.approx(0.1 / math.sin(math.atan(
+        math.sqrt(64 / math.pi) / 32)), rel=1e-3)      # 64 px at the centre: a disc of that area
+    with pytest.raises(ValueError, match="mask"):
+        ball_distance(np.zeros(8), 0.1, 1.0)
+    with pytest.raises(ValueError, match="radius"):
+        ball_distance(m, 0.0, 1.0)
+    with pytest.raises(ValueError, match="fov"):
+        ball_distance(m, 0.1, math.pi)
+    from snakelab.tasks.tracking3d import Tracking3DParams
+
+    with pytest.raises(ValueError, match="distance_reading"):
+        Tracking3DParams(distance_reading="size")
+
+
 # -- the loop in the task house ----------------------------------------------------------------
 def test_the_bias_maps_to_the_curvature_of_the_steering_table():
     from snakelab.tasks.stack import Command
@@ -110,6 +156,104 @@ def test_the_bias_maps_to_the_curvature_of_the_steering_table():
     assert pace.modulate(Command(bias=0.1), {"distance": 0.7}).frequency == 0.0   # hysteresis
     assert pace.modulate(Command(bias=0.1), {"distance": None}).frequency == 0.0
     assert pace.modulate(Command(bias=0.1), {"distance": 0.9}).frequency > 0.0
+
+
+
+def test_stand_centred_stands_only_near_and_centred_and_walks_at_the_border():
+    from snakelab.tasks.stack import Command
+    from snakelab.tasks.tracking3d import StandCentred
+
+    pace = StandCentred(0.6, 0.8, 0.2, 0.4)
+
+    def f(distance, offset):
+        return pace.modulate(Command(bias=0.1), {"distance": distance, "offset": offset})
+
+    assert f(0.5, 0.3).frequency > 0.0 and not pace.standing          # near, off-centre: walk
+    assert f(0.9, 0.0).frequency > 0.0                                # centred, far: walk
+    c = f(0.5, -0.1)                                                  # near and centred: stand
+    assert c.frequency == 0.0 and pace.standing and c.bias == 0.1     # the bias still steers
+    assert f(0.7, 0.35).frequency == 0.0                              # hysteresis on both
+    assert f(0.7, -0.45).frequency > 0.0                              # off the centre: walk
+    f(0.5, 0.0)
+    assert f(0.85, 0.0).frequency > 0.0                               # too far: walk
+    f(0.5, 0.0)
+    assert f(None, 0.9).frequency > 0.0                               # cut by the border: walk
+    f(0.5, 0.0)
+    assert f(None, None).frequency > 0.0                              # out of view: walk
+    f(0.5, 0.0)
+    pace.reset()
+    assert not pace.standing
+    assert pace.stands(0.5, 0.2) and not pace.stands(0.6, 0.0)        # the bounds themselves
+
+    r = 0.567                                                         # with the reach
+    pace = StandCentred(0.66, 0.88, 0.2, 0.4, turn_radius=r)
+    assert pace.reach(0.0) == 0.0
+    assert pace.reach(-1.0) == pytest.approx(2 * r * math.sin(math.pi / 4))   # 0.80 m
+    assert pace.reach(0.5) == pytest.approx(2 * r * math.sin(math.atan(0.5)))  # 0.51 m
+    assert f(0.6, 0.9).frequency == 0.0                               # inside the turning circle
+    assert f(0.7, 0.9).frequency == 0.0                               # still inside: stand
+    assert f(0.7, 0.5).frequency > 0.0                                # reachable: walk, turn
+    assert f(0.6, 0.3).frequency > 0.0                                # reachable, off-centre
+    assert f(0.6, 0.1).frequency == 0.0                               # centred, near: stand
+    assert f(None, 0.9).frequency == 0.0                              # cut: the last D (0.6)
+    assert f(None, None).frequency > 0.0                              # out of view: walk
+    pace.reset()
+    assert pace.last_distance is None and f(None, 0.9).frequency > 0.0
+
+
+@pytest.mark.parametrize("kwargs, name", [
+    ({"stop_distance": 0.0}, "stop_distance"), ({"stop_distance": 1.2}, "go_distance"),
+    ({"stand_offset": -0.1}, "stand_offset"), ({"stand_offset": 0.5}, "walk_offset"),
+    ({"walk_offset": 1.5}, "walk_offset"), ({"go_distance": float("nan")}, "go_distance"),
+    ({"turn_radius": 0.0}, "turn_radius"), ({"fov": math.pi}, "fov")])
+def test_stand_centred_refuses_bad_bounds_by_name(kwargs, name):
+    from snakelab.tasks.tracking3d import StandCentred
+
+    with pytest.raises(ValueError, match=name):
+        StandCentred(**kwargs)
+
+
+def test_the_selection_probes_follow_the_stated_rule_and_are_not_the_test_shapes():
+    from snakelab.tasks.tracking3d import (check_track_3d, pace_probes_3d, scaled_shapes_3d,
+                                           track_seconds, training_sine_3d)
+    from snakelab.tasks.tracks import PolylinePath
+
+    probes = pace_probes_3d()
+    assert list(probes) == ["training sine +1", "training sine -1", "corners", "corners, a stop",
+                            "circles, slow", "circles, fast", "still"]
+    sine = training_sine_3d()
+    assert probes["training sine +1"][1] == probes["training sine -1"][1] == 2_400
+    np.testing.assert_allclose(probes["training sine -1"][0](np.arange(0.0, 60.0, 0.5)),
+                               sine.mirrored()(np.arange(0.0, 60.0, 0.5)))
+    corners = probes["corners"][0]
+    assert isinstance(corners, PolylinePath)
+    np.testing.assert_allclose(corners.vertices, np.array([[0, 0], [6, 0], [6, 8], [12, 8]])
+                               * 4 / 9)                               # k = 1 fits
+    assert corners.speed == pytest.approx(0.1272, abs=1e-4)          # 0.15 lowered to the top
+    stop = probes["corners, a stop"][0]
+    t = np.arange(0.0, 60.0, 0.05)
+    v = np.hypot(*np.diff(stop(t), axis=0).T) / 0.05
+    assert v.max() == pytest.approx(0.1, abs=1e-3)                    # 0.3 m/s × 1/3
+    assert np.mean(v < 1e-6) * 60.0 == pytest.approx(25.0, abs=0.2)    # the 25 s stop
+    assert np.hypot(*stop(30.0)) == pytest.approx(5.0 * 4 / 9, abs=0.01)
+    for name in ("circles, slow", "circles, fast"):
+        track, steps = probes[name]
+        xy = track(np.arange(0.0, track.duration, 0.05))
+        assert xy[:, 1].max() == pytest.approx(2 * 2.5 * 4 / 9, abs=0.01)   # radius × 4/9
+        assert steps == round(track_seconds(track) / 0.05)
+    assert probes["circles, fast"][0].speed > probes["circles, slow"][0].speed
+    np.testing.assert_array_equal(probes["still"][0](np.arange(0.0, 60.0, 1.0)), 0.0)
+    for track, steps in probes.values():
+        check_track_3d(track, steps * 0.05, sine_steering())
+    tests = scaled_shapes_3d()
+    probe_points = [tuple(np.round(p[0](20.0), 6)) for p in probes.values()]
+    assert not any(tuple(np.round(tr(20.0), 6)) in probe_points for tr in tests.values())
+
+
+def sine_steering():
+    from snakelab.gait import SidewindingSteering
+
+    return SidewindingSteering(head_compensation=True)
 
 
 def test_a_short_training_and_evaluation_run_and_repeat_with_the_seed():
@@ -264,7 +408,8 @@ def test_the_readmes_3d_example_runs_as_written(capsys):
     exec(compile(block.group(1), "README 3-D example", "exec"), {})
     out = capsys.readouterr().out
     curvature = float(re.search(r"curvature=([-0-9.e]+)", out).group(1))
-    assert abs(curvature - 1.0) < 0.1 and "finished=False" in out      # untrained: loses it
+    offset = float(re.search(r"mean_abs_offset=([-0-9.e]+)", out).group(1))
+    assert abs(curvature - 1.0) < 0.1 and offset > 0.188               # untrained: off-centre
 
 
 def test_the_3d_task_shares_the_planar_tasks_episodes_and_checks():

@@ -16,9 +16,10 @@ C_1 = l_e/(N·1 m) = 0.301 rad is the bias at which the planar gait reaches its 
 saturates the planar snake saturates the 3-D one; the curvature is linear in C through zero
 (no 25 m floor: the table has a straight line).
 
-**Keeping pace** (:class:`StandClose`). The gait has one frequency (the table was measured at
-it), so it does not slow down; it stands, holding its shape, while the ball's apparent
-distance is below ``stop_distance`` and moves again once it is farther.
+**Keeping pace** (:class:`StandCentred`; :class:`StandClose` was the printed stage). The gait
+has one frequency (the table was measured at it), so it does not slow down; it stands, holding
+its shape, while the ball is near and centred, and walks (and so turns) while the ball is off
+the centre and not inside its tightest turning circle.
 
 Units: SI and rad; rates in Hz; weights in pA.
 """
@@ -37,7 +38,7 @@ from snakelab.tasks.stack import Command
 from snakelab.tasks.tracking3d.task import (TRAINING_3D, Tracking3D, Tracking3DParams,
                                             training_sine_3d)
 
-__all__ = ["CurvatureGait", "StandClose", "Tracking3DEvaluation", "Tracking3DTraining",
+__all__ = ["CurvatureGait", "StandCentred", "StandClose", "Tracking3DEvaluation", "Tracking3DTraining",
            "evaluate_tracking_3d", "planar_full_bias", "tracking_3d_network",
            "tracking_3d_stack", "train_tracking_3d"]
 
@@ -154,6 +155,85 @@ class StandClose:
                        amplitude=command.amplitude, params=command.params)
 
 
+class StandCentred:
+    """Speed stage of the one-frequency gait that stands only while the ball is near *and*
+    centred, because a standing gait holds its shape and cannot turn
+    (docs/conventions.md#tracking-3d). Every control step, with the offset d (eq. 6.2, ``None``
+    out of view) and the apparent distance D (m, ``None`` when the ball is cut by the image
+    border or out of view)::
+
+        reach(d) = 2·turn_radius·sin β,  β = atan(abs(d)·tan(fov/2))   (0 without turn_radius)
+        walking → standing   when D < stop_distance and (abs(d) ≤ stand_offset or D ≤ reach(d))
+        standing → walking   when D > go_distance, or abs(d) > walk_offset and D > reach(d),
+                             or d is None (out of view)
+
+    reach(d) is the distance within which a ball at the bearing β lies inside the gait's
+    tightest turning circle: walking cannot bring it to the centre, only run past it, so the
+    stage stands there instead. With ``turn_radius`` a missing D (the ball cut by the border)
+    is the last one read in the episode; without it, a missing D walks.
+
+    The 3-D task's default (:func:`tracking_3d_stack`): 0.9/1.1 m, 0.2/0.4, the gait's tightest
+    radius 1/κ_max = 0.567 m, with the area reading of the distance; chosen on seeds 0–1 and
+    the selection scenes :func:`~snakelab.tasks.tracking3d.pace_probes_3d` against the printed
+    :class:`StandClose` (docs/conventions.md#tracking-3d).
+
+    Args:
+        stop_distance, go_distance: m, 0 < stop ≤ go.
+        stand_offset, walk_offset: abs(d) bounds, 0 ≤ stand ≤ walk ≤ 1.
+        turn_radius: m, the gait's tightest turning radius, or ``None`` (no reach).
+        fov: rad, the camera's horizontal field of view (d = ±1 at its edges).
+        key, offset_key: observation entries of the distance (m or ``None``) and of d.
+    """
+
+    def __init__(self, stop_distance: float = 0.9, go_distance: float = 1.1,
+                 stand_offset: float = 0.2, walk_offset: float = 0.4,
+                 turn_radius: float | None = None, fov: float = math.pi / 2,
+                 key: str = "distance", offset_key: str = "offset") -> None:
+        self.stop_distance = check.real("stop_distance", stop_distance, 0.0, 100.0, lo_open=True,
+                                        unit="m")
+        self.go_distance = check.real("go_distance", go_distance, self.stop_distance, 100.0,
+                                      unit="m")
+        self.stand_offset = check.real("stand_offset", stand_offset, 0.0, 1.0)
+        self.walk_offset = check.real("walk_offset", walk_offset, self.stand_offset, 1.0)
+        self.turn_radius = (None if turn_radius is None else
+                            check.real("turn_radius", turn_radius, 0.0, 100.0, lo_open=True,
+                                       unit="m"))
+        self.fov = check.real("fov", fov, 0.0, math.pi, lo_open=True, hi_open=True, unit="rad")
+        self.key, self.offset_key = key, offset_key
+        self.reset()
+
+    def reset(self, rng=None) -> None:
+        """A new episode: walking, no distance read yet."""
+        self.standing = False
+        self.last_distance: float | None = None
+
+    def reach(self, offset: float) -> float:
+        """m, reach(d) (0 without ``turn_radius``)."""
+        if self.turn_radius is None:
+            return 0.0
+        return 2.0 * self.turn_radius * math.sin(math.atan(abs(offset) * math.tan(self.fov / 2)))
+
+    def stands(self, distance, offset) -> bool:
+        """The next state (True: stand) from the state in force, D (m or ``None``) and d."""
+        if distance is not None:
+            self.last_distance = float(distance)
+        elif self.turn_radius is not None:
+            distance = self.last_distance
+        if distance is None or offset is None:
+            return False
+        off, reach = abs(offset), self.reach(offset)
+        if self.standing:
+            return distance <= self.go_distance and not (off > self.walk_offset
+                                                         and distance > reach)
+        return distance < self.stop_distance and (off <= self.stand_offset or distance <= reach)
+
+    def modulate(self, command: Command, observation) -> Command:
+        """``command`` with the frequency 0 (stand) or 1 rad/s (walk: any value > 0)."""
+        self.standing = self.stands(observation.get(self.key), observation.get(self.offset_key))
+        return Command(bias=command.bias, frequency=0.0 if self.standing else 1.0,
+                       amplitude=command.amplitude, params=command.params)
+
+
 def tracking_3d_network(seed: int | np.random.Generator = 0, plastic: bool = True, weights=None):
     """The R-STDP network of Table A.3's shape (:func:`snakelab.tasks.tracking.tracking_network`:
     64 inputs all to all onto 2 LIF outputs, U(500, 501) pA in [−2500, 2500], λ = 0.0015)."""
@@ -163,7 +243,7 @@ def tracking_3d_network(seed: int | np.random.Generator = 0, plastic: bool = Tru
 
 
 def tracking_3d_stack(network, *, learn: bool = True, gait: CurvatureGait | None = None,
-                      pace: StandClose | None = None, encoder=None):
+                      pace=None, encoder=None):
     """The hierarchy of Fig. 6.1 on the 3-D body: mask → :class:`~snakelab.coding.MaskEncoder`
     → ``network`` → agonist–antagonist decoder → :class:`StandClose` → :class:`CurvatureGait`.
 
@@ -171,17 +251,20 @@ def tracking_3d_stack(network, *, learn: bool = True, gait: CurvatureGait | None
         network: anything with ``step(rates, reward) -> counts`` for 2 outputs (left, right).
         learn: pass the reward to the network (training) or not (evaluation).
         gait: the gait stage (default :class:`CurvatureGait`).
-        pace: the speed stage (default :class:`StandClose`).
+        pace: the speed stage (default :class:`StandCentred` with the gait's tightest turning
+            radius; :class:`StandClose` was the printed one).
         encoder: the image encoder (default :class:`~snakelab.coding.MaskEncoder`).
     """
     from snakelab.coding.adapters import MaskEncoder
     from snakelab.tasks.stack import ControllerStack, Pathway, SteeringDecoderStage
 
+    gait = gait if gait is not None else CurvatureGait()
+    if pace is None:
+        pace = StandCentred(turn_radius=1.0 / gait.params.max_curvature)
     return ControllerStack(
-        gait if gait is not None else CurvatureGait(),
-        pathways={"tracking": Pathway(encoder or MaskEncoder(), network, SteeringDecoderStage(),
-                                      learn=learn)},
-        modulators=[pace if pace is not None else StandClose()])
+        gait, pathways={"tracking": Pathway(encoder or MaskEncoder(), network,
+                                            SteeringDecoderStage(), learn=learn)},
+        modulators=[pace])
 
 
 @dataclass
@@ -219,7 +302,8 @@ class Tracking3DTraining:
 
 def train_tracking_3d(steps: int = 200, seed: int = 0, *, track=None,
                       params: Tracking3DParams = TRAINING_3D, network=None,
-                      progress: bool = False, until_learned: bool = False) -> Tracking3DTraining:
+                      progress: bool = False, until_learned: bool = False,
+                      pace=None) -> Tracking3DTraining:
     """Train the network on ``track`` (default :func:`training_sine_3d`) for ``steps`` control
     steps, episode after episode, through the one training loop
     (:func:`snakelab.tasks.training.train`).
@@ -235,6 +319,7 @@ def train_tracking_3d(steps: int = 200, seed: int = 0, *, track=None,
             has reached the step limit (the planar task's rule, :func:`train_tracking
             <snakelab.tasks.tracking.train_tracking>`; the thesis's sign of a learned task,
             Fig. 6.8).
+        pace: the speed stage (default that of :func:`tracking_3d_stack`; a copy is used).
     """
     from snakelab.tasks.record import RecordOptions
     from snakelab.tasks.runner import Environment
@@ -244,7 +329,8 @@ def train_tracking_3d(steps: int = 200, seed: int = 0, *, track=None,
     seed = check.integer("seed", seed, lo=0)
     rng = np.random.default_rng(seed)
     net = network if network is not None else tracking_3d_network(rng)
-    env = Environment(Tracking3D(track, params), tracking_3d_stack(net, learn=True),
+    pace = copy.deepcopy(pace) if pace is not None else None
+    env = Environment(Tracking3D(track, params), tracking_3d_stack(net, learn=True, pace=pace),
                       record=RecordOptions(body=False, poses=False, stack=False), seed=rng)
 
     def learned(records) -> bool:
@@ -284,15 +370,22 @@ class Tracking3DEvaluation:
 
 
 def evaluate_tracking_3d(network, track=None, *, steps: int = 600, seed: int = 0,
-                         sensor: str = "render") -> Tracking3DEvaluation:
+                         sensor: str = "render", pace=None,
+                         params: Tracking3DParams | None = None) -> Tracking3DEvaluation:
     """Run a network without learning along ``track`` (default :func:`training_sine_3d`), from
     the start pose facing the ball; an :class:`~snakelab.snn.RSTDPNetwork` runs as its frozen
     copy seeded with ``seed``, so evaluation never changes it.
 
     Args:
         network: the network; track: the ball's track; steps: control steps (≥ 1);
-        seed: seed of the Poisson inputs; sensor: ``"render"`` or ``"projection"``.
+        seed: seed of the Poisson inputs; sensor: ``"render"`` or ``"projection"``;
+        pace: the speed stage (default that of :func:`tracking_3d_stack`; a copy is used);
+        params: the task's other parameters (default :class:`Tracking3DParams`; its
+            ``max_steps``, ``alternate`` and ``sensor`` are set from ``steps``, ``False`` and
+            ``sensor``).
     """
+    from dataclasses import replace
+
     from snakelab.snn import RSTDPNetwork
     from snakelab.tasks.record import RecordOptions
     from snakelab.tasks.runner import Environment
@@ -302,8 +395,11 @@ def evaluate_tracking_3d(network, track=None, *, steps: int = 600, seed: int = 0
     n = check.integer("steps", steps, lo=1)
     if isinstance(network, RSTDPNetwork):
         network = network.frozen(seed)
-    task = Tracking3D(track, Tracking3DParams(max_steps=n, alternate=False, sensor=sensor))
-    env = Environment(task, tracking_3d_stack(network, learn=False),
+    base = params if params is not None else Tracking3DParams()
+    check.instance("params", base, Tracking3DParams)
+    task = Tracking3D(track, replace(base, max_steps=n, alternate=False, sensor=sensor))
+    pace = copy.deepcopy(pace) if pace is not None else None
+    env = Environment(task, tracking_3d_stack(network, learn=False, pace=pace),
                       record=RecordOptions(body=False,
                                            sensors=("offset", "target", "true_distance")),
                       seed=seed)

@@ -7,6 +7,7 @@
     snakelab train tracking [--steps N] [--seed S] [--out FILE] [--no-progress]
     snakelab train avoidance [--steps N] [--seed S] [--out FILE] [--no-progress]
     snakelab train wall-following [--steps N] [--seed S] [--out FILE] [--no-progress]
+    snakelab train tracking-3d [--steps N] [--seed S] [--out FILE] [--no-progress]
     snakelab sweep TASK --param NAME=V1,V2,... [--param ...] [--seeds N] [--seed S]
                    [--jobs J | --dask ADDRESS] [--out DIR] [--steps S] [--eval-steps E]
                    [--quick] [--list] [--no-progress]
@@ -275,8 +276,9 @@ def build_parser() -> argparse.ArgumentParser:
     swp.add_argument("task", choices=[e.name for e in tasks if e.sweep is not None],
                      help="tracking (§6.3: mean |d| on both sides of the training sine, target "
                           "kept), avoidance (§6.4: mean heading error, collisions, target kept "
-                          "in the two rooms) or wall-following (§6.5: error, lap finished, lap "
-                          "progress)")
+                          "in the two rooms), wall-following (§6.5: error, lap finished, lap "
+                          "progress) or tracking-3d (beyond the thesis: tracking on the 3-D "
+                          "body)")
     swp.add_argument("--param", action="append", default=[], metavar="NAME=V1,V2,...",
                      help="a parameter and its values, e.g. gamma=4,8,16 (repeat for more)")
     swp.add_argument("--seeds", type=int, default=3, metavar="N",

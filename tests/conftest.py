@@ -37,7 +37,7 @@ def _close_figures():
 @pytest.fixture(scope="session")
 def task_train_steps():
     """Per registered task: a training budget short enough for a test (control steps)."""
-    return {"tracking": 120, "avoidance": 60, "wall-following": 40}
+    return {"tracking": 120, "avoidance": 60, "wall-following": 40, "tracking-3d": 60}
 
 
 @pytest.fixture(scope="session")
@@ -65,7 +65,13 @@ def task_probe():
         ev = evaluate_wall_following(net, 2.0, 1, seed, params=WallFollowingParams(max_steps=60))
         return np.asarray(ev.record.sensors["distance"], dtype=float)
 
-    return {"tracking": tracking, "avoidance": avoidance, "wall-following": wall_following}
+    def tracking_3d(net, seed):
+        from snakelab.tasks.tracking3d.entry import evaluate
+
+        return evaluate(net, steps=60, seed=seed).record.metrics["distance"]
+
+    return {"tracking": tracking, "avoidance": avoidance, "wall-following": wall_following,
+            "tracking-3d": tracking_3d}
 #: Markers whose tests are slow by nature: ``pytest -m "not slow"`` leaves them out too.
 SLOW_BY_NATURE = ("notebook", "browser")
 

@@ -239,4 +239,4 @@ def test_a_parts_progress_label_is_short_and_plain():
 
     label = part_label(_square, (np.float64(2.406911957403329), (np.float64(0.5), 3), np.zeros((2, 3)),
                                  "faces", True, object()))
-    assert label == "_square(2.407, (0.5, 3), array(2, 3), 'faces', True, object)"
+    assert label == "square(2.407, (0.5, 3), array(2, 3), 'faces', True, object)"

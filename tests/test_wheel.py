@@ -95,7 +95,8 @@ def test_an_installed_snakelab_loads_its_networks_and_tracks(installed):
 import json, snakelab, snakelab.tasks as tasks
 from snakelab.tasks.tracking import evaluate_tracking
 from snakelab.tasks.tracks import training_sine
-nets = {name: tasks.load_shipped(name) for name in ("tracking", "avoidance", "wall-following")}
+nets = {name: tasks.load_shipped(name)
+        for name in ("tracking", "avoidance", "wall-following", "tracking-3d")}
 ev = evaluate_tracking(nets["tracking"][0], training_sine(), steps=300, seed=0)
 print(json.dumps({"file": snakelab.__file__, "data": str(tasks.registry.get("tracking").shipped_path()),
                   "kinds": {k: type(v[0]).__name__ for k, v in nets.items()},
@@ -107,7 +108,7 @@ print(json.dumps({"file": snakelab.__file__, "data": str(tasks.registry.get("tra
     assert str(ROOT) not in out["file"] and "site-packages" in out["file"]
     assert str(ROOT) not in out["data"] and out["data"].endswith("snakelab/data/tracking_network.npz")
     assert out["kinds"] == {"tracking": "RSTDPNetwork", "avoidance": "CowardNetwork",
-                            "wall-following": "RSTDPNetwork"}
+                            "wall-following": "RSTDPNetwork", "tracking-3d": "RSTDPNetwork"}
     assert out["finished"] and out["steps"] == 300
 
 

@@ -107,7 +107,8 @@ def _run_task(kind: str, *payload):
 
 
 def part_label(fn, args: tuple) -> str:
-    """A part's name for the progress bar: ``fn(args)`` with numbers to 4 significant digits
+    """A part's name for the progress bar: ``fn(args)`` (without the leading underscores of a
+    private function's name) with numbers to 4 significant digits
     (numpy scalars as plain numbers), arrays by their shape, other objects by their type."""
     def short(v) -> str:
         if isinstance(v, (bool, np.bool_)):
@@ -123,7 +124,8 @@ def part_label(fn, args: tuple) -> str:
         if isinstance(v, str) and len(v) <= 20:
             return repr(v)
         return type(v).__name__
-    return f"{getattr(fn, '__name__', type(fn).__name__)}({', '.join(short(a) for a in args)})"
+    name = getattr(fn, "__name__", type(fn).__name__).lstrip("_") or "part"
+    return f"{name}({', '.join(short(a) for a in args)})"
 
 
 def _parallel_map(tasks: list, jobs: int, dask: str | None, bar) -> list:

@@ -16,12 +16,11 @@ and the three test shapes of Fig. 6.4 scaled to the 3-D snake
 snake's shipped network used as it is (does it transfer?), the Braitenberg weights and the
 untrained network, through the same stack.
 
-- quick run: the shipped network (``data/tracking_3d_network.npz``, once the task is
-  registered with one) along the five runs, no training and no baselines. The task ships none
-  yet (issue 24 ships a network only when the full run meets the criterion, and it does not),
-  so the quick run trains seed 0 in place by the command that would make the file
-  (:func:`snakelab.tasks.tracking3d.entry.train`, until learned: 3,476 steps, about 10 s) and
-  evaluates that: the full run's seed-0 row, the same numbers;
+- quick run: the shipped network (``data/tracking_3d_network.npz``, made by
+  ``snakelab train tracking-3d --seed 0``: the full run's seed-0 network, the same numbers)
+  along the five runs, no training and no baselines. Without a shipped file (a registry
+  without the entry) the quick run trains seed 0 in place by the same command
+  (:func:`snakelab.tasks.tracking3d.entry.train`, until learned: 3,000 steps, about 8 s);
 - full run: five seeds trained and evaluated; the criterion must hold for at least four.
 """
 
@@ -215,7 +214,7 @@ def r13_tracking_3d(ctx: Context) -> Outcome:
                                          "command": "snakelab.tasks.tracking3d.entry.train("
                                                     f"{TRAINING_BUDGET}, {per_seed[0][0]}), "
                                                     "in place: no network shipped yet"}
-    first = ("shipped network" if shipped else f"trained (seed {per_seed[0][0]})")
+    first = ("shipped network" if shipped else f"trained network (seed {per_seed[0][0]})")
     rows = {first: per_seed[0][3], **beside}
     fig = figure(rows, "R13 (beyond the thesis) target tracking on the 3-D body: head paths of "
                        f"the {first}" + (", the planar network as it is, Braitenberg and "
@@ -229,6 +228,14 @@ def r13_tracking_3d(ctx: Context) -> Outcome:
             f"mean |d| on the training sine {d.mean():.3f}"
             + (f" ± {d.std():.3f} (mean ± sd over the seeds)" if n > 1 else "")
             + f" (R10's bound {THESIS_MEAN_ABS_D})")
+    lost = {}
+    for runs in measured["lost_at_per_seed"]:
+        for run, step in runs.items():
+            lost[run] = lost.get(run, 0) + (step is not None)
+    if any(lost.values()):
+        note += "; lost (where the criterion fails): " + ", ".join(
+            f"{run} in {k} of {n} seed{'s' if n > 1 else ''}" for run, k in lost.items() if k)
+        note += " (why: docs/conventions.md#tracking-3d)"
     if beside:
         note += "; beside: " + "; ".join(
             f"{name} {s['train_mean_abs_d']:.3f} on the training sine, "

@@ -415,3 +415,20 @@ register(TaskEntry(
     metrics={"error": "mean |d| to the centre line, m (Table 6.1)",
              "finished": "lap finished", "length": "length of the covered track, m"},
     aliases=("wall following",)))
+
+# -- beyond the thesis ------------------------------------------------------------------------------
+_T3 = "snakelab.tasks.tracking3d"
+
+register(TaskEntry(
+    name="tracking-3d", title="target tracking on the 3-D body",
+    section="§8.3.1 (beyond the thesis)",
+    summary="tracking-3d (beyond the thesis, §8.3.1's future work): the head-camera network of "
+            "§6.3 learns to follow a red ball on the 3-D modular snake",
+    params=f"{_T3}.task:Tracking3DParams", task=f"{_T3}.task:Tracking3D",
+    network=f"{_T3}.control:tracking_3d_network", stack=f"{_T3}.control:tracking_3d_stack",
+    baselines=f"{_T3}.entry:baselines", train=f"{_T3}.entry:train",
+    evaluate=f"{_T3}.entry:evaluate", shipped="tracking_3d_network.npz",
+    train_steps=30_000, summarize=f"{_T3}.entry:summarize", sweep=f"{_T3}.entry:sweep_spec",
+    metrics={"mean_abs_offset": "mean |d| while the ball is in view (eq. 6.2)",
+             "finished": "ball kept to the end of the track",
+             "path_length": "length of the head's path, m"}))

@@ -1,9 +1,9 @@
 """Target tracking on the 3-D modular snake (beyond the thesis; issue 24): the task
 (:mod:`~snakelab.tasks.tracking3d.task`) and its controller
-(:mod:`~snakelab.tasks.tracking3d.control`), judged by R13. Its registry functions
-(:mod:`~snakelab.tasks.tracking3d.entry`: train, summarise, sweep) are ready, but the task is not
-yet registered: the registry asks every entry for a shipped network, and issue 24 ships one only
-when R13's full run meets the criterion (it does not: docs/conventions.md#tracking-3d).
+(:mod:`~snakelab.tasks.tracking3d.control`), judged by R13. Registered as
+``"tracking-3d"`` (:mod:`~snakelab.tasks.tracking3d.entry`: train, summarise, sweep, evaluate;
+``snakelab train tracking-3d``) with a shipped network, seed 0 of R13's full run, which does not
+meet R13's criterion (the ladder is lost: docs/conventions.md#tracking-3d).
 """
 
 from snakelab.tasks.tracking3d.control import (CurvatureGait, StandCentred, StandClose,

@@ -83,6 +83,12 @@ def generator(name: str, value) -> np.random.Generator:
                     f"({type(value).__name__})")
 
 
+def bound(x: float) -> str:
+    """A range bound as the error messages print it: ``inf``, a multiple of π by name
+    (``π``, ``-π/2``, ``π/4``), else ``{x:g}``."""
+    return _fmt(x)
+
+
 def _fmt(x: float) -> str:
     if x == math.inf:
         return "inf"

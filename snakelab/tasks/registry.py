@@ -106,7 +106,7 @@ class SweepParameter:
         left, right = "(" if self.lo_open else "[", ")" if self.hi_open else "]"
         u = f" {self.unit}" if self.unit else ""
         lo, hi = ((str(int(self.lo)), str(int(self.hi))) if self.integer
-                  else (f"{self.lo:g}", f"{self.hi:g}"))
+                  else (check.bound(self.lo), check.bound(self.hi)))
         return (f"{self.name} (default {self.default:g}{u}, in {left}{lo}, {hi}{right}"
                 f"{', whole numbers' if self.integer else ''}): {self.doc}")
 

@@ -262,15 +262,5 @@ def head_sway(t, head_quat, t0: float = 0.0) -> HeadSway:
     Raises:
         ValueError: wrong shapes, or fewer than three samples after ``t0``.
     """
-    t = check.array("t", t, shape=(None,))
-    q = check.array("head_quat", head_quat, shape=(t.size, 4))
-    keep = t >= t0
-    if keep.sum() < 3:
-        raise ValueError(f"need at least three records after t0 = {t0!r} s, got {int(keep.sum())}")
-    tt = t[keep]
-    ang = np.unwrap(_quat_yaw_pitch_roll(q[keep]), axis=0)
-    out = []
-    for j in range(3):
-        trend = np.polyval(np.polyfit(tt, ang[:, j], 1), tt)
-        out.append(float(np.std(ang[:, j] - trend)))
-    return HeadSway(*out)
+    _, swing = head_angles_detrended(t, head_quat, t0)
+    return HeadSway(*(float(np.std(swing[:, j])) for j in range(3)))

@@ -128,38 +128,31 @@ def notebook_chapter(nb: Any, path: Path) -> int:
                         f"name")
 
 
-def _graded_chapter(source: str) -> int | None:
-    """N of a top-level ``grade(N, ...)`` call with a literal integer N in ``source``."""
+def _grade_calls(source: str) -> list[ast.Call]:
+    """The top-level ``grade(...)`` calls of a cell's ``source`` (none if it does not parse)."""
     from snakelab.grading.delegation import _python
 
     try:
         tree = ast.parse(_python(source))
     except SyntaxError:
-        return None
-    for stmt in tree.body:
-        value = getattr(stmt, "value", None)
-        if isinstance(value, ast.Call) and isinstance(value.func, ast.Name) \
-                and value.func.id == "grade" and value.args \
-                and isinstance(value.args[0], ast.Constant) \
-                and type(value.args[0].value) is int:
-            return value.args[0].value
+        return []
+    calls = [getattr(stmt, "value", None) for stmt in tree.body]
+    return [c for c in calls if isinstance(c, ast.Call) and isinstance(c.func, ast.Name)
+            and c.func.id == "grade"]
+
+
+def _graded_chapter(source: str) -> int | None:
+    """N of a top-level ``grade(N, ...)`` call with a literal integer N in ``source``."""
+    for call in _grade_calls(source):
+        if call.args and isinstance(call.args[0], ast.Constant) \
+                and type(call.args[0].value) is int:
+            return call.args[0].value
     return None
 
 
 def is_grading_cell(source: str) -> bool:
     """True for the cell that calls ``grade(N, globals())`` at the top level."""
-    from snakelab.grading.delegation import _python
-
-    try:
-        tree = ast.parse(_python(source))
-    except SyntaxError:
-        return False
-    for stmt in tree.body:
-        value = getattr(stmt, "value", None)
-        if isinstance(value, ast.Call) and isinstance(value.func, ast.Name) \
-                and value.func.id == "grade":
-            return True
-    return False
+    return bool(_grade_calls(source))
 
 
 class _Grader:

@@ -54,6 +54,22 @@ def _run(v: dict, seed: int, steps: int, eval_steps: int | None) -> dict:
             "episodes": len(tr.episodes), "learned_at": tr.learned_at()}
 
 
+def episode_parameters(params, target: str = "target") -> dict[str, SweepParameter]:
+    """The sweep's parameters of a tracking task's training episodes (its
+    :class:`~snakelab.tasks.tracking.TrackingParams` ``params``: the start turn, the steps out of
+    view that end an episode, the step limit), shared by the planar and the 3-D task."""
+    return {
+        "start_heading_spread": SweepParameter(
+            "start_heading_spread", params.start_heading_spread, 0.0, math.pi / 4, unit="rad",
+            doc=f"training episodes start turned by U(−spread, spread) from the {target}"),
+        "lost_steps": SweepParameter("lost_steps", params.lost_steps, 1, 10**6, integer=True,
+                                     doc="control steps out of view that end a training episode "
+                                         "(§6.3.5)"),
+        "max_steps": SweepParameter("max_steps", params.max_steps, 1, 10**6, integer=True,
+                                    doc="step limit of a training episode (Fig. 6.8)"),
+    }
+
+
 @lru_cache(maxsize=None)
 def sweep_spec() -> SweepSpec:
     """How ``snakelab sweep tracking`` trains and evaluates: train on the training sine, then
@@ -70,14 +86,7 @@ def sweep_spec() -> SweepSpec:
                                    lo_open=True, where="encoder", unit="Hz",
                                    doc="Poisson rate of a block full of target pixels (§6.3.2, "
                                        "Table A.3), in training and evaluation"),
-        "start_heading_spread": SweepParameter(
-            "start_heading_spread", TRAINING.start_heading_spread, 0.0, math.pi / 4, unit="rad",
-            doc="training episodes start turned by U(−spread, spread) from the target"),
-        "lost_steps": SweepParameter("lost_steps", TRAINING.lost_steps, 1, 10**6, integer=True,
-                                     doc="control steps out of view that end a training episode "
-                                         "(§6.3.5)"),
-        "max_steps": SweepParameter("max_steps", TRAINING.max_steps, 1, 10**6, integer=True,
-                                    doc="step limit of a training episode (Fig. 6.8)"),
+        **episode_parameters(TRAINING, "target"),
     }
     return SweepSpec(
         parameters, aliases={"lambda": "reward_factor"},

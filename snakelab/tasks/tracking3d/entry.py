@@ -15,7 +15,6 @@ Units: SI, rad, Hz, pA, ms (the synapses' time constants); budgets in control st
 
 from __future__ import annotations
 
-import math
 from dataclasses import replace
 from functools import lru_cache
 
@@ -132,19 +131,14 @@ def sweep_spec() -> SweepSpec:
     """How ``snakelab sweep tracking-3d`` trains (until learned) and evaluates: along both
     sides of the 3-D training sine, the mean |d| and whether the ball was kept on both."""
     from snakelab.tasks.tracking import tracking_network
+    from snakelab.tasks.tracking.entry import episode_parameters
 
     t = TRAINING_PROJECTION
     parameters = {
         "gamma": SweepParameter("gamma", t.gamma, 0.0, 1e3, lo_open=True,
                                 doc="steepness γ of the reward r = 2/(1 + e^(−γd)) − 1 (eq. 6.3)"),
         **stdp_parameters(tracking_network(0).stdp, "Table A.3"),
-        "start_heading_spread": SweepParameter(
-            "start_heading_spread", t.start_heading_spread, 0.0, math.pi / 4, unit="rad",
-            doc="training episodes start turned by U(−spread, spread) from the ball"),
-        "lost_steps": SweepParameter("lost_steps", t.lost_steps, 1, 10**6, integer=True,
-                                     doc="control steps out of view that end a training episode"),
-        "max_steps": SweepParameter("max_steps", t.max_steps, 1, 10**6, integer=True,
-                                    doc="step limit of a training episode (the learned sign)"),
+        **episode_parameters(t, "ball"),
     }
     return SweepSpec(
         parameters, aliases={"lambda": "reward_factor"},

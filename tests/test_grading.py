@@ -648,6 +648,31 @@ def test_the_hint_is_printed_once_per_exercise_by_grade_and_by_snakelab_grade(ca
     assert result["exercises"][1]["hint"] == exercise("1.2").hint
 
 
+def test_grade_does_not_print_again_the_failure_lines_check_printed_above(capsys):
+    """In a notebook each exercise's cell calls check(), which prints its verdict and its
+    failure lines; the grading cell's grade() then points there instead of printing the same
+    lines again under "Feedback:", and prints them in full for a function check() did not run
+    (or ran with other feedback)."""
+    def wrong_wave(p, t):
+        return np.zeros((len(t), p.n_joints))
+
+    def wrong_curve(*a):
+        return np.zeros(a[3])
+
+    cases = {ex_id: len(exercise(ex_id).cases()) for ex_id in ("1.1", "1.2")}
+    check("1.2", wrong_wave)
+    grade(1, {"travelling_wave": wrong_wave, "curve_joint_angles": wrong_curve})
+    out = capsys.readouterr().out
+    assert out.count("✗ 1.2 case") == cases["1.2"]                  # check()'s lines, once
+    assert out.count(exercise("1.2").hint) == 1
+    assert f"1.2: 0/{cases['1.2']} cases, as check() printed above for `travelling_wave`" in out
+    assert out.count("✗ 1.1 case") == cases["1.1"]                  # not checked: in full
+    # another function (the learner edited the cell but did not run check() again): in full
+    grade(1, {"travelling_wave": lambda p, t: wrong_wave(p, t)})
+    out = capsys.readouterr().out
+    assert out.count("✗ 1.2 case") == cases["1.2"] and "as check() printed" not in out
+
+
 def test_chapter_11_1_names_the_flipped_and_the_missing_sign():
     from snakelab.grading.ch11 import explain_11_1
 

@@ -21,6 +21,7 @@ from typing import Any, Mapping
 from snakelab.grading.core import (Case, CaseResult, Exercise, ExerciseResult, GradeTable,
                                    call_with_timeout, close)
 from snakelab.grading.core import check as _check
+from snakelab.grading.core import printed_by_check
 from snakelab.grading.registry import CHAPTERS, chapter, exercise
 
 
@@ -42,19 +43,28 @@ def grade(chapter_number: int, namespace: Mapping[str, Any], *, verbose: bool = 
     Args:
         chapter_number: 1, 2 or 3.
         namespace: where the functions live, usually ``globals()`` of the notebook.
-        verbose: print the score table and the feedback of every case that failed.
+        verbose: print the score table and the feedback of every case that failed; an
+            exercise whose :func:`check` printed that same feedback for the same function
+            (its cell, above) gets one line that points there instead of the lines again.
 
     Returns:
         :class:`GradeTable` (``.to_dict()`` for JSON).
     """
-    results = [_check(ex, namespace.get(ex.name), verbose=False) for ex in chapter(chapter_number)]
+    functions = [(ex, namespace.get(ex.name)) for ex in chapter(chapter_number)]
+    results = [_check(ex, fn, verbose=False) for ex, fn in functions]
     table = GradeTable(chapter_number, results)
     if verbose:
         print(table)
-        failed = [line for r in results for line in r.feedback_lines(failed_only=True)]
+        failed = []
+        for (ex, fn), r in zip(functions, results):
+            lines = r.feedback_lines(failed_only=True)   # each exercise's hint once, at its end
+            if lines and printed_by_check(r, fn):        # the same lines, printed by check()
+                lines = [(f"{r.id}: {r.n_passed}/{len(r.cases)} cases, as check() printed "
+                          f"above for `{ex.name}` (same function, same feedback)")]
+            failed += lines
         if failed:
             print("\nFeedback:")
-            for line in failed:          # each exercise's hint once, after its cases
+            for line in failed:
                 print("  " + line)
     return table
 

@@ -370,7 +370,27 @@ def check(exercise: Exercise, student_fn: Any, *, verbose: bool = True) -> Exerc
         return call_with_timeout(student_fn, copy.deepcopy(case.args),
                                  copy.deepcopy(case.kwargs), ex.timeout)
 
-    return score(ex, run_case, verbose=verbose)
+    result = score(ex, run_case, verbose=verbose)
+    if verbose:
+        _printed[ex.id] = (student_fn, _messages(result))
+    return result
+
+
+#: What :func:`check` last printed for each exercise id: the learner's function and the
+#: messages of its cases (see :func:`printed_by_check`).
+_printed: dict[str, tuple[Any, tuple[str, ...]]] = {}
+
+
+def _messages(result: ExerciseResult) -> tuple[str, ...]:
+    return tuple(c.message for c in result.cases)
+
+
+def printed_by_check(result: ExerciseResult, student_fn: Any) -> bool:
+    """Whether the last :func:`check` that printed exercise ``result.id`` ran ``student_fn``
+    itself and printed exactly ``result``'s feedback (in a notebook: the exercise's cell shows
+    those lines already, so :func:`snakelab.grading.grade` need not print them again)."""
+    seen = _printed.get(result.id)
+    return seen is not None and seen[0] is student_fn and seen[1] == _messages(result)
 
 
 def score(exercise: Exercise, run_case: CaseRunner | None, *, verbose: bool = True,

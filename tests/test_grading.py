@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
+import re
 import threading
 import time
 
@@ -595,6 +597,37 @@ def test_a_case_with_an_angle_parameter_shows_its_unit_and_the_answers_unit():
     msg = res.cases[0].message
     assert "(A=0.5 rad (28.6°), t=2 s, N=3)" in msg
     assert "expected 0.25 rad, got 0.5 rad" in msg
+
+
+@pytest.mark.parametrize("ex", [e for e in ALL if e.unit == "rad"], ids=lambda e: e.id)
+def test_an_answer_in_degrees_is_shown_in_degrees_not_labelled_rad(ex):
+    """13.2 reads a table in degrees and answers in rad: an answer left in degrees used to read
+    "got [-10, -4.061, …] rad"; every exercise answered in rad shows such an answer in °, says
+    so, and still scores 0 for it."""
+    def in_degrees(*args, **kwargs):
+        return np.degrees(np.asarray(ex.reference(*args, **kwargs), dtype=float))
+
+    res = check(ex, in_degrees, verbose=False)
+    failed = [c.message for c in res.cases if not c.passed]
+    assert failed and res.n_passed < len(res.cases)
+    for msg in failed:
+        assert "the answer is in degrees (× π/180 it is right)" in msg, msg
+        assert "]°, shape" in msg or re.search(r"got -?[\d.]+(e[-+]\d+)?°", msg), msg
+        assert "hint: return radians" in msg
+        assert " rad, shape" not in msg.split(", got ")[1], msg   # the got part: no "rad"
+
+
+def test_an_answer_in_degrees_of_a_scalar_exercise():
+    ex = Exercise(id="0.4", title="half angle", name="half", reference=lambda a: a / 2,
+                  cases=lambda: [Case("", (0.5,), params={"A": 0.5})], compare=close(1e-9),
+                  hint="divide by two", units={"A": "rad"}, unit="rad")
+    msg = check(ex, lambda a: math.degrees(a / 2), verbose=False).cases[0].message
+    assert "expected 0.25 rad, got 14.3239°: the answer is in degrees" in msg
+    other = Exercise(id="0.5", title="half length", name="half", reference=lambda a: a / 2,
+                     cases=lambda: [Case("", (0.5,))], compare=close(1e-9), hint="halve it",
+                     unit="m")                    # not an angle: the usual feedback
+    msg = check(other, lambda a: math.degrees(a / 2), verbose=False).cases[0].message
+    assert "expected 0.25 m, got 14.3239 m" in msg and "degrees" not in msg
 
 
 def test_every_case_parameter_of_every_exercise_declares_its_unit():

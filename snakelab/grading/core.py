@@ -83,7 +83,8 @@ class Exercise:
         units: the unit of each case parameter (:attr:`Case.params`) by name, e.g.
             ``{"A": "rad", "t": "s", "N": ""}`` ("" for a pure number); an angle in "rad" is
             also shown in degrees.
-        unit: the unit of the answer (expected and got), "" for none.
+        unit: the unit of the answer (expected and got), "" for none. A wrong answer to a
+            "rad" exercise that is right in degrees is shown in ° and called so.
     """
 
     id: str
@@ -246,7 +247,7 @@ def num(value: float, spec: str = ".6g") -> str:
 
 
 def _with_unit(text: str, unit: str) -> str:
-    return f"{text} {unit}" if unit else text
+    return f"{text}{'' if unit == '°' else ' '}{unit}" if unit else text
 
 
 def fmt(value: Any, width: int = 60, unit: str = "") -> str:
@@ -262,7 +263,7 @@ def fmt(value: Any, width: int = 60, unit: str = "") -> str:
                 return _with_unit(num(arr), unit)
             flat = arr.ravel()
             body = ", ".join(num(v, ".4g") for v in flat[:4]) + (", …" if flat.size > 4 else "")
-            return f"[{body}]{' ' + unit + ',' if unit else ''} shape {arr.shape}"
+            return f"[{body}]{_with_unit('', unit) + ',' if unit else ''} shape {arr.shape}"
     if isinstance(value, (float, np.floating)):
         return _with_unit(num(value), unit)
     if isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_)):
@@ -349,6 +350,27 @@ def _explain(ex: Exercise, got: Any, expected: Any, case: Case) -> tuple[str, st
     except Exception:  # noqa: BLE001 - a strange answer falls back to the usual feedback
         return None
     return None if told is None else (str(told[0]), None if told[1] is None else str(told[1]))
+
+
+def _in_degrees(ex: Exercise, got: Any, expected: Any) -> tuple[str, str] | None:
+    """A wrong answer to an exercise answered in rad that is right in degrees: the expected
+    answer in rad and the learner's in ° (not labelled "rad"), with a hint to convert
+    (``None``: not that)."""
+    if ex.unit != "rad":
+        return None
+    try:
+        g = np.asarray(got, dtype=float)
+        e = np.asarray(expected, dtype=float)
+        if g.shape != e.shape or not np.all(np.isfinite(g)) or not np.any(e != 0.0):
+            return None
+        ok, _ = ex.compare(np.radians(g), expected)
+    except Exception:  # noqa: BLE001 - a strange answer falls back to the usual feedback
+        return None
+    if not ok:
+        return None
+    what = (f"expected {fmt(expected, unit='rad')}, got {fmt(got, unit='°')}: the answer is "
+            f"in degrees (× π/180 it is right)")
+    return what, "return radians: np.radians(degrees)"
 
 
 def check(exercise: Exercise, student_fn: Any, *, verbose: bool = True) -> ExerciseResult:
@@ -455,7 +477,8 @@ def score(exercise: Exercise, run_case: CaseRunner | None, *, verbose: bool = Tr
                 ok, why = ex.compare(got, expected)
             except Exception as exc:  # noqa: BLE001 - a strange return value is feedback too
                 ok, why = False, f"could not compare the answer ({type(exc).__name__}: {exc})"
-            told = _explain(ex, got, expected, case) if not ok else None
+            told = (_in_degrees(ex, got, expected) or _explain(ex, got, expected, case)
+                    if not ok else None)
             if ok:
                 msg = f"✓ {tag}: expected {exp_text}, got {fmt(got, unit=ex.unit)}"
             elif told is not None:

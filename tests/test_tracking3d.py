@@ -139,6 +139,109 @@ def test_the_area_reading_refuses_a_cut_ball_and_bad_input():
 
 
 # -- the loop in the task house ----------------------------------------------------------------
+def _old_ball_distance(mask, radius, fov):
+    """ball_distance as it read the mask before the one compiled pass (its numpy path, verbatim)."""
+    m = np.asarray(mask, dtype=bool)
+    h, w = m.shape
+    cols = np.flatnonzero(m.any(axis=0))
+    if cols.size == 0 or cols[0] == 0 or cols[-1] == w - 1:
+        return None
+    rows = np.flatnonzero(m.any(axis=1))
+    if rows[0] == 0 or rows[-1] == h - 1:
+        return None
+    f = w / (2.0 * math.tan(fov / 2.0))
+    area = float(m.sum())
+    u = m.sum(axis=0) @ (np.arange(w) + 0.5) / area - w / 2.0
+    v = m.sum(axis=1) @ (np.arange(h) + 0.5) / area - h / 2.0
+    c2 = 1.0 / (1.0 + (u * u + v * v) / (f * f))
+    q = area / (math.pi * f * f)
+    s2 = q * c2 ** 1.5
+    for _ in range(8):
+        s2 = min(q * max(c2 - s2, 1e-12) ** 1.5 / math.sqrt(max(1.0 - s2, 1e-12)), 0.999 * c2)
+    return radius / max(math.sqrt(s2), 1e-9)
+
+
+def _masks():
+    """Balls all over a 64×64 view (some cut by a border), blobs, a pixel, an empty mask, one
+    48×80, a 0/1 integer mask and a strided view."""
+    rng = np.random.default_rng(7)
+    masks = []
+    for _ in range(40):
+        th, ph, dist = rng.uniform(-0.9, 0.9), rng.uniform(-0.8, 0.8), rng.uniform(0.2, 2.0)
+        c = dist * np.array([math.sin(th) * math.cos(ph), math.sin(ph),
+                             -math.cos(th) * math.cos(ph)])
+        masks.append(ball_mask(np.zeros(3), np.eye(3), c, 0.1))
+    masks += [rng.random((64, 64)) < p for p in (0.01, 0.3, 0.9)]
+    one = np.zeros((64, 64), bool)
+    one[31, 40] = True
+    wide = np.zeros((48, 80), bool)
+    wide[10:20, 50:61] = True
+    strided = np.zeros((64, 128), bool)
+    strided[:, ::2] = masks[0]
+    masks += [one, np.zeros((64, 64), bool), wide, wide.astype(int), np.asfortranarray(wide),
+              strided[:, ::2]]
+    assert not masks[-1].flags.c_contiguous
+    return masks
+
+
+@pytest.mark.parametrize("reading", ["area", "extent"])
+def test_the_offset_and_distance_share_one_pass_and_equal_the_two_readings_bit_for_bit(
+        reading, monkeypatch):
+    """target_readings (the 3-D observation's one compiled pass: M00, M10, M01 and the extents)
+    gives exactly target_offset and the distance, and so does every function with numpy's
+    path (common.FAST off) and ball_distance's code before the pass."""
+    from snakelab.tasks import common
+
+    fov, radius = math.pi / 2, 0.1
+    far = common.ball_distance if reading == "area" else common.apparent_distance
+    fast = [common.target_readings(m, radius, fov, reading) for m in _masks()]
+    assert [(common.target_offset(m), far(m, radius, fov)) for m in _masks()] == fast
+    if reading == "area":
+        assert [_old_ball_distance(m, radius, fov) for m in _masks()] == [d for _, d in fast]
+    monkeypatch.setattr(common, "FAST", False)                     # numpy's path throughout
+    assert [common.target_readings(m, radius, fov, reading) for m in _masks()] == fast
+    assert [(common.target_offset(m), far(m, radius, fov)) for m in _masks()] == fast
+    seen = [d for _, d in fast]
+    assert sum(d is None for d in seen) >= 3 and sum(d is not None for d in seen) >= 20
+    with pytest.raises(ValueError, match="distance"):
+        common.target_readings(_masks()[0], radius, fov, "size")
+    with pytest.raises(ValueError, match="mask"):
+        common.target_readings(np.zeros(8), radius, fov)
+    with pytest.raises(ValueError, match="radius"):
+        common.target_readings(_masks()[0], 0.0, fov)
+
+
+def test_a_short_3d_tracking_run_records_the_same_with_the_one_pass(monkeypatch):
+    """The observation's offset and distance from the one pass leave a short training and
+    evaluation unchanged, bit for bit, against the readings of the code before (the numpy
+    path of ball_distance, taken with common.FAST off)."""
+    from dataclasses import replace
+
+    from snakelab.tasks import common
+    from snakelab.tasks.tracking3d import TRAINING_3D, evaluate_tracking_3d, train_tracking_3d
+
+    params = replace(TRAINING_3D, sensor="projection")
+
+    def run():
+        tr = train_tracking_3d(120, seed=5, params=params)
+        ev = evaluate_tracking_3d(tr.network, steps=80, seed=2, sensor="projection")
+        rec = ev.record
+        return {"weights": tr.network.weights.copy(), "t": rec.t, "head_pose": rec.head_pose,
+                "bias": rec.bias, "frequency": rec.frequency, "selected": rec.selected,
+                **{f"sensors.{k}": v for k, v in rec.sensors.items()},
+                **{f"{name}.{k}": v for name in ("rewards", "rates", "counts", "decoded")
+                   for k, v in getattr(rec, name).items()},
+                **{f"metrics.{k}": v for k, v in rec.metrics.items()}}
+
+    new = run()
+    monkeypatch.setattr(common, "FAST", False)
+    old = run()
+    assert sorted(new) == sorted(old) and {"sensors.offset", "metrics.distance"} <= set(new)
+    assert np.ptp(new["metrics.distance"]) > 0.05 and np.ptp(new["sensors.offset"]) > 0.05
+    for key, value in new.items():
+        np.testing.assert_array_equal(np.asarray(value), np.asarray(old[key]), key)
+
+
 def test_the_bias_maps_to_the_curvature_of_the_steering_table():
     from snakelab.tasks.stack import Command
     from snakelab.tasks.tracking3d import CurvatureGait, StandClose, planar_full_bias

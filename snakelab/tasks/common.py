@@ -3,7 +3,9 @@ keeping pace, the tracking gait and the steering stack (thesis §6.3–6.5, Fig.
 
 - :func:`target_offset` (eq. 6.2) and :func:`tracking_reward` (eq. 6.3): where the target is
   in the image, and the reward that pulls it to the centre; :func:`apparent_distance`, its
-  distance from its size in the image. Tracking and tracking with avoidance read them.
+  distance from its size in the image. Tracking and tracking with avoidance read them;
+  :func:`ball_distance`, the distance from the image area, and :func:`target_readings`, the
+  offset and a distance from one pass over the mask, are the 3-D task's.
 - :class:`OffsetTeacher`: the tracking pathway's teacher (its memory of the last offset);
   :class:`TargetEpisodes`: the episodes, reward, end and metrics of the tracking tasks built
   on it (planar and 3-D).
@@ -32,7 +34,7 @@ from snakelab.tasks.stack import Command
 
 __all__ = ["FollowPace", "KeepPace", "OffsetTeacher", "RadiusLimit", "TargetEpisodes",
            "apparent_distance", "ball_distance", "steering_stack", "target_offset",
-           "tracking_gait", "tracking_reward"]
+           "target_readings", "tracking_gait", "tracking_reward"]
 
 
 # -- the target in the image ------------------------------------------------------------------
@@ -42,12 +44,13 @@ FAST = ENGINE == "numba"
 
 @_jit
 def _mask_moments(m, out):  # pragma: no cover - compiled
-    """out = [M00, M10 (columns weighted at k + ½), first and last column, first and last row
-    with a set pixel (−1 without)] of a boolean mask, in one pass. Every term is a multiple of
-    ½ and every sum exact, so the sums equal numpy's in any order."""
+    """out = [M00, M10, M01 (columns and rows weighted at k + ½), first and last column, first
+    and last row with a set pixel (−1 without)] of a boolean mask, in one pass. Every term is a
+    multiple of ½ and every sum exact, so the sums equal numpy's in any order."""
     h, w = m.shape
     m00 = 0.0
     m10 = 0.0
+    m01 = 0.0
     c0 = w
     c1 = -1
     r0 = h
@@ -57,23 +60,82 @@ def _mask_moments(m, out):  # pragma: no cover - compiled
             if m[r, c]:
                 m00 += 1.0
                 m10 += c + 0.5
+                m01 += r + 0.5
                 c0 = min(c0, c)
                 c1 = max(c1, c)
                 r0 = min(r0, r)
                 r1 = max(r1, r)
-    out[0], out[1] = m00, m10
-    out[2], out[3] = (c0, c1) if c1 >= 0 else (-1, -1)
-    out[4], out[5] = (r0, r1) if r1 >= 0 else (-1, -1)
+    out[0], out[1], out[2] = m00, m10, m01
+    out[3], out[4] = (c0, c1) if c1 >= 0 else (-1, -1)
+    out[5], out[6] = (r0, r1) if r1 >= 0 else (-1, -1)
 
 
-def _moments(m: np.ndarray) -> np.ndarray | None:
-    """:func:`_mask_moments` of a C-contiguous 2-D boolean mask (``None`` for any other, or
-    without numba: the caller takes numpy's path)."""
+def _moments(m: np.ndarray) -> list[float] | None:
+    """:func:`_mask_moments` of a C-contiguous 2-D boolean mask as Python floats (``None`` for
+    any other, or without numba: the caller takes numpy's path). Python floats because the
+    readings' arithmetic on them is the same IEEE arithmetic as on numpy's scalars, several
+    times faster."""
     if not FAST or m.dtype != np.bool_ or m.ndim != 2 or not m.flags.c_contiguous:
         return None
-    out = np.empty(6)
+    out = np.empty(7)
     _mask_moments(m, out)
-    return out
+    return out.tolist()
+
+
+def _mask(mask, name: str = "mask") -> np.ndarray:
+    m = np.asarray(mask)
+    if m.ndim != 2:
+        raise ValueError(f"{name} must be a 2-D image (H, W), got shape {m.shape}")
+    return m
+
+
+def _check_ball(radius: float, fov: float) -> None:
+    check.real("radius", radius, 0.0, lo_open=True, unit="m")
+    check.real("fov", fov, 0.0, math.pi, lo_open=True, hi_open=True, unit="rad")
+
+
+def _offset_of(mo: list[float], w: int) -> float | None:
+    """:func:`target_offset` from the moments."""
+    if mo[0] <= 0:
+        return None
+    return float(2.0 * mo[1] / (mo[0] * w) - 1.0)
+
+
+def _extent_distance_of(mo: list[float], w: int, radius: float, fov: float) -> float | None:
+    """:func:`apparent_distance` from the moments."""
+    f = w / (2.0 * math.tan(fov / 2.0))
+    c0, c1, r0, r1 = int(mo[3]), int(mo[4]), int(mo[5]), int(mo[6])
+    if c1 < 0 or c0 == 0 or c1 == w - 1:
+        return None
+    c = math.cos(math.atan((mo[1] / mo[0] - w / 2.0) / f))
+    diameter = max((c1 - c0 + 1) * c * c, (r1 - r0 + 1) * c)
+    rho = math.atan(diameter / (2.0 * f))
+    return radius / max(math.sin(rho), 1e-9)
+
+
+def _area_distance_of(mo: list[float], h: int, w: int, radius: float,
+                      fov: float) -> float | None:
+    """:func:`ball_distance` from the moments (the same operations in the same order as its
+    numpy path, on the same exact sums: the same bits)."""
+    c0, c1, r0, r1 = int(mo[3]), int(mo[4]), int(mo[5]), int(mo[6])
+    if c1 < 0 or c0 == 0 or c1 == w - 1 or r0 == 0 or r1 == h - 1:
+        return None
+    f = w / (2.0 * math.tan(fov / 2.0))
+    area = mo[0]
+    return _area_distance(area, mo[1] / area - w / 2.0, mo[2] / area - h / 2.0, f, radius)
+
+
+@_jit
+def _area_distance(area: float, u: float, v: float, f: float, radius: float) -> float:
+    """The distance of a ball whose image has ``area`` px and its centroid at (u, v) px from
+    the image centre, for a focal length ``f`` px (:func:`ball_distance`); compiled, the same
+    IEEE operations as in Python (no fast-math), about 20 µs less per reading here."""
+    c2 = 1.0 / (1.0 + (u * u + v * v) / (f * f))                  # cos²α
+    q = area / (math.pi * f * f)
+    s2 = q * c2 ** 1.5
+    for _ in range(8):
+        s2 = min(q * max(c2 - s2, 1e-12) ** 1.5 / math.sqrt(max(1.0 - s2, 1e-12)), 0.999 * c2)
+    return radius / max(math.sqrt(s2), 1e-9)
 
 
 def target_offset(mask) -> float | None:
@@ -86,14 +148,10 @@ def target_offset(mask) -> float | None:
         d ∈ [−1, 1] (−1: left edge, 0: centre, +1: right edge), or ``None`` when no pixel is set.
         Columns are weighted at their centres (k + ½), so a one-pixel target at the centre gives 0.
     """
-    m = np.asarray(mask)
-    if m.ndim != 2:
-        raise ValueError(f"mask must be a 2-D image (H, W), got shape {m.shape}")
+    m = _mask(mask)
     mo = _moments(m)
     if mo is not None:
-        if mo[0] <= 0:
-            return None
-        return float(2.0 * mo[1] / (mo[0] * m.shape[1]) - 1.0)
+        return _offset_of(mo, m.shape[1])
     cols = m.sum(axis=0, dtype=float)
     m00 = cols.sum()
     if m00 <= 0:
@@ -134,19 +192,11 @@ def apparent_distance(mask, radius: float, fov: float) -> float | None:
     m = np.asarray(mask, dtype=bool)
     if m.ndim != 2:
         raise ValueError(f"mask must be a 2-D image (H, W), got shape {m.shape}")
-    check.real("radius", radius, 0.0, lo_open=True, unit="m")
-    check.real("fov", fov, 0.0, math.pi, lo_open=True, hi_open=True, unit="rad")
-    w = m.shape[1]
-    f = w / (2.0 * math.tan(fov / 2.0))
+    _check_ball(radius, fov)
     mo = _moments(m)
     if mo is not None:
-        c0, c1, r0, r1 = int(mo[2]), int(mo[3]), int(mo[4]), int(mo[5])
-        if c1 < 0 or c0 == 0 or c1 == w - 1:
-            return None
-        c = math.cos(math.atan((mo[1] / mo[0] - w / 2.0) / f))
-        diameter = max((c1 - c0 + 1) * c * c, (r1 - r0 + 1) * c)
-        rho = math.atan(diameter / (2.0 * f))
-        return radius / max(math.sin(rho), 1e-9)
+        return _extent_distance_of(mo, m.shape[1], radius, fov)
+    f = m.shape[1] / (2.0 * math.tan(fov / 2.0))
     cols = np.flatnonzero(m.any(axis=0))
     if cols.size == 0 or cols[0] == 0 or cols[-1] == m.shape[1] - 1:
         return None
@@ -175,9 +225,11 @@ def ball_distance(mask, radius: float, fov: float) -> float | None:
     m = np.asarray(mask, dtype=bool)
     if m.ndim != 2:
         raise ValueError(f"mask must be a 2-D image (H, W), got shape {m.shape}")
-    check.real("radius", radius, 0.0, lo_open=True, unit="m")
-    check.real("fov", fov, 0.0, math.pi, lo_open=True, hi_open=True, unit="rad")
+    _check_ball(radius, fov)
     h, w = m.shape
+    mo = _moments(m)
+    if mo is not None:
+        return _area_distance_of(mo, h, w, radius, fov)
     cols = np.flatnonzero(m.any(axis=0))
     if cols.size == 0 or cols[0] == 0 or cols[-1] == w - 1:
         return None
@@ -188,12 +240,42 @@ def ball_distance(mask, radius: float, fov: float) -> float | None:
     area = float(m.sum())
     u = m.sum(axis=0) @ (np.arange(w) + 0.5) / area - w / 2.0
     v = m.sum(axis=1) @ (np.arange(h) + 0.5) / area - h / 2.0
-    c2 = 1.0 / (1.0 + (u * u + v * v) / (f * f))                  # cos²α
-    q = area / (math.pi * f * f)
-    s2 = q * c2 ** 1.5
-    for _ in range(8):
-        s2 = min(q * max(c2 - s2, 1e-12) ** 1.5 / math.sqrt(max(1.0 - s2, 1e-12)), 0.999 * c2)
-    return radius / max(math.sqrt(s2), 1e-9)
+    return _area_distance(area, float(u), float(v), f, radius)
+
+
+#: The distance readings of :func:`target_readings`: the extents (:func:`apparent_distance`)
+#: and the area (:func:`ball_distance`).
+_DISTANCE = {"extent": apparent_distance, "area": ball_distance}
+
+
+def target_readings(mask, radius: float, fov: float,
+                    distance: str = "area") -> tuple[float | None, float | None]:
+    """The target's offset (:func:`target_offset`, eq. 6.2) and the ball's distance (m) from
+    one pass over the mask: what the 3-D tracking task reads at every control step.
+
+    Args:
+        mask: (H, W) boolean or 0/1 image of the target's pixels.
+        radius: m, the ball's radius, > 0.
+        fov: rad, the camera's horizontal field of view, in (0, π).
+        distance: ``"area"`` (:func:`ball_distance`) or ``"extent"``
+            (:func:`apparent_distance`).
+
+    Returns:
+        ``(target_offset(mask), ball_distance(mask, radius, fov))`` (or
+        ``apparent_distance``), equal to the two functions' results bit for bit: with numba,
+        both come from the one compiled pass of :func:`_mask_moments` over a boolean mask.
+    """
+    if distance not in _DISTANCE:
+        raise ValueError(f"distance must be one of {tuple(_DISTANCE)}, got {distance!r}")
+    m = _mask(mask)
+    _check_ball(radius, fov)
+    mo = _moments(m)
+    if mo is None:
+        return target_offset(m), _DISTANCE[distance](m, radius, fov)
+    h, w = m.shape
+    far = (_area_distance_of(mo, h, w, radius, fov) if distance == "area" else
+           _extent_distance_of(mo, w, radius, fov))
+    return _offset_of(mo, w), far
 
 
 class OffsetTeacher:

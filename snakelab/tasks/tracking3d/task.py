@@ -45,8 +45,7 @@ from typing import Any
 import numpy as np
 
 from snakelab import _validate as check
-from snakelab.tasks.common import (OffsetTeacher, TargetEpisodes, apparent_distance,
-                                   ball_distance, target_offset)
+from snakelab.tasks.common import OffsetTeacher, TargetEpisodes, target_readings
 from snakelab.tasks.runner import ModularBody, Task
 from snakelab.tasks.tracking.task import TrackingParams
 
@@ -449,9 +448,9 @@ class Tracking3D(TargetEpisodes, Task):
         else:
             mask = sim.target_mask("head", width=n, height=n)
         target = sim.target_position
-        read = ball_distance if self.params.distance_reading == "area" else apparent_distance
-        obs.update(mask=mask, offset=target_offset(mask),
-                   distance=read(mask, self.params.target_radius, math.pi / 2),
+        offset, distance = target_readings(mask, self.params.target_radius, math.pi / 2,
+                                           self.params.distance_reading)  # one pass
+        obs.update(mask=mask, offset=offset, distance=distance,
                    target=target, true_distance=float(np.hypot(*(target - pose[:2]))))
         return obs
 

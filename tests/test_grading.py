@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
+import re
 import threading
 import time
 
@@ -597,6 +599,37 @@ def test_a_case_with_an_angle_parameter_shows_its_unit_and_the_answers_unit():
     assert "expected 0.25 rad, got 0.5 rad" in msg
 
 
+@pytest.mark.parametrize("ex", [e for e in ALL if e.unit == "rad"], ids=lambda e: e.id)
+def test_an_answer_in_degrees_is_shown_in_degrees_not_labelled_rad(ex):
+    """13.2 reads a table in degrees and answers in rad: an answer left in degrees used to read
+    "got [-10, -4.061, …] rad"; every exercise answered in rad shows such an answer in °, says
+    so, and still scores 0 for it."""
+    def in_degrees(*args, **kwargs):
+        return np.degrees(np.asarray(ex.reference(*args, **kwargs), dtype=float))
+
+    res = check(ex, in_degrees, verbose=False)
+    failed = [c.message for c in res.cases if not c.passed]
+    assert failed and res.n_passed < len(res.cases)
+    for msg in failed:
+        assert "the answer is in degrees (× π/180 it is right)" in msg, msg
+        assert "]°, shape" in msg or re.search(r"got -?[\d.]+(e[-+]\d+)?°", msg), msg
+        assert "hint: return radians" in msg
+        assert " rad, shape" not in msg.split(", got ")[1], msg   # the got part: no "rad"
+
+
+def test_an_answer_in_degrees_of_a_scalar_exercise():
+    ex = Exercise(id="0.4", title="half angle", name="half", reference=lambda a: a / 2,
+                  cases=lambda: [Case("", (0.5,), params={"A": 0.5})], compare=close(1e-9),
+                  hint="divide by two", units={"A": "rad"}, unit="rad")
+    msg = check(ex, lambda a: math.degrees(a / 2), verbose=False).cases[0].message
+    assert "expected 0.25 rad, got 14.3239°: the answer is in degrees" in msg
+    other = Exercise(id="0.5", title="half length", name="half", reference=lambda a: a / 2,
+                     cases=lambda: [Case("", (0.5,))], compare=close(1e-9), hint="halve it",
+                     unit="m")                    # not an angle: the usual feedback
+    msg = check(other, lambda a: math.degrees(a / 2), verbose=False).cases[0].message
+    assert "expected 0.25 m, got 14.3239 m" in msg and "degrees" not in msg
+
+
 def test_every_case_parameter_of_every_exercise_declares_its_unit():
     """A parameter shown in the feedback has an entry in its exercise's ``units`` ("" for a pure
     number), and the chapters whose parameters are angles show them in rad and degrees."""
@@ -646,6 +679,31 @@ def test_the_hint_is_printed_once_per_exercise_by_grade_and_by_snakelab_grade(ca
     # the messages themselves still carry the hint (JSON output, notebooks)
     assert all("hint:" in m for m in result["exercises"][1]["feedback"])
     assert result["exercises"][1]["hint"] == exercise("1.2").hint
+
+
+def test_grade_does_not_print_again_the_failure_lines_check_printed_above(capsys):
+    """In a notebook each exercise's cell calls check(), which prints its verdict and its
+    failure lines; the grading cell's grade() then points there instead of printing the same
+    lines again under "Feedback:", and prints them in full for a function check() did not run
+    (or ran with other feedback)."""
+    def wrong_wave(p, t):
+        return np.zeros((len(t), p.n_joints))
+
+    def wrong_curve(*a):
+        return np.zeros(a[3])
+
+    cases = {ex_id: len(exercise(ex_id).cases()) for ex_id in ("1.1", "1.2")}
+    check("1.2", wrong_wave)
+    grade(1, {"travelling_wave": wrong_wave, "curve_joint_angles": wrong_curve})
+    out = capsys.readouterr().out
+    assert out.count("✗ 1.2 case") == cases["1.2"]                  # check()'s lines, once
+    assert out.count(exercise("1.2").hint) == 1
+    assert f"1.2: 0/{cases['1.2']} cases, as check() printed above for `travelling_wave`" in out
+    assert out.count("✗ 1.1 case") == cases["1.1"]                  # not checked: in full
+    # another function (the learner edited the cell but did not run check() again): in full
+    grade(1, {"travelling_wave": lambda p, t: wrong_wave(p, t)})
+    out = capsys.readouterr().out
+    assert out.count("✗ 1.2 case") == cases["1.2"] and "as check() printed" not in out
 
 
 def test_chapter_11_1_names_the_flipped_and_the_missing_sign():

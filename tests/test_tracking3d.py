@@ -537,11 +537,21 @@ def test_the_3d_task_shares_the_planar_tasks_episodes_and_checks():
     assert all(abs(t) <= 0.3 for t in turns) and len(set(turns)) == 4
 
 
-def test_the_entry_functions_train_until_learned_with_the_projection_and_summarise():
+def test_the_entry_functions_train_the_budget_with_the_projection_and_summarise():
+    from dataclasses import replace
+
     from snakelab.tasks.tracking3d import entry
 
     assert entry.TRAINING_PROJECTION.sensor == "projection"
-    assert entry.TRAINING_PROJECTION.start_heading_spread == 0.6
+    assert entry.TRAINING_PROJECTION.start_heading_spread == pytest.approx(math.pi / 4)
+    short = replace(entry.TRAINING_PROJECTION, max_steps=15)   # learned within a few episodes
+    whole = entry.train(200, seed=2, params=short)
+    first = entry.train(200, seed=2, params=short, until_learned=True)
+    assert whole.steps == 200 and whole.learned_at() is not None
+    assert whole.learned_at() < 200
+    assert first.steps == first.learned_at() == whole.learned_at()
+    assert "trained on to the end" in entry.summarize(whole)[1]
+    assert "stopped there" in entry.summarize(first)[1]
     tr = entry.train(40, seed=4)
     again = entry.train(40, seed=4)
     np.testing.assert_array_equal(tr.network.weights, again.network.weights)

@@ -8,8 +8,9 @@ head compensated, steering the sidewinding gait by its curvature
 rendered frame costs 22–112 ms; the projection 0.07 ms).
 
 Training: the mirrored 3-D training sine (:func:`~snakelab.tasks.tracking3d.training_sine_3d`)
-until an episode on each side has reached the 1,500-step limit, at most 30,000 steps (the
-planar task's own rule: ``snakelab train tracking-3d``, :mod:`snakelab.tasks.tracking3d.entry`).
+for the printed 30,000 steps, each episode starting with the ball anywhere in the view (start
+heading spread π/4); learned means an episode on each side has reached the 1,500-step limit
+within them (``snakelab train tracking-3d``, :mod:`snakelab.tasks.tracking3d.entry`).
 Evaluation: the frozen network along both sides of the training sine (2,400 steps each, as R10)
 and the three test shapes of Fig. 6.4 scaled to the 3-D snake
 (:func:`~snakelab.tasks.tracking3d.scaled_shapes_3d`), each to its end; beside it the planar
@@ -20,7 +21,7 @@ untrained network, through the same stack.
   ``snakelab train tracking-3d --seed 0``: the full run's seed-0 network, the same numbers)
   along the five runs, no training and no baselines. Without a shipped file (a registry
   without the entry) the quick run trains seed 0 in place by the same command
-  (:func:`snakelab.tasks.tracking3d.entry.train`, until learned: 3,000 steps, about 8 s);
+  (:func:`snakelab.tasks.tracking3d.entry.train`: 30,000 steps, about 2 minutes);
 - full run: five seeds trained and evaluated; the criterion must hold for at least four.
 """
 
@@ -85,7 +86,7 @@ def _r13_evaluation(name: str, seed: int, run: str) -> dict:
 
 
 def _r13_trained_run(seed: int):
-    """R13's part in a full run: one seed's training (until learned, ≤ 30,000 steps) and its
+    """R13's part in a full run: one seed's training (30,000 steps) and its
     five runs: (learned_at, trained steps, {run: result})."""
     from snakelab.tasks.tracking3d.entry import train
 

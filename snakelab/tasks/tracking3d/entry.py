@@ -4,11 +4,12 @@ run, which fails R13's criterion: docs/conventions.md#tracking-3d).
 
 Training and evaluation here take the analytic projection of the ball as the head camera
 (``sensor="projection"``: 0.07 ms against 22–112 ms a rendered frame, so a 30,000-step training
-takes about 2 minutes instead of 20–45; docs/conventions.md#tracking-3d), and stop as the
-planar task's rule says once an episode on each side of the training sine has reached the step
-limit (:func:`~snakelab.tasks.tracking3d.train_tracking_3d` with ``until_learned=True``; the
-budget only bounds it). That rule was chosen on seeds 0–1 and the training sine alone
-(docs/conventions.md#tracking-3d).
+takes about 2 minutes instead of 20–45; docs/conventions.md#tracking-3d). Training runs the
+whole budget, the thesis's 30,000 steps, with episodes that start with the ball anywhere in the
+view (:data:`~snakelab.tasks.tracking3d.TRAINING_3D`: start heading spread π/4); stopping as
+soon as learned (``until_learned=True``, the planar task's rule, the choice until the third
+round) leaves the view's outer columns unlearned. Both were chosen on seeds 0–1 and the
+selection scenes alone (docs/conventions.md#tracking-3d).
 
 Units: SI, rad, Hz, pA, ms (the synapses' time constants); budgets in control steps of 50 ms.
 """
@@ -40,9 +41,10 @@ TRAINING_PROJECTION = _training_params()
 
 
 def train(steps: int = TRAINING_BUDGET_3D, seed: int = 0, *, progress: bool = False,
-          params=None, stdp=None, pace=None):
-    """Train the 3-D tracking network on the mirrored training sine with the projection until
-    learned (an episode on each side reached the step limit), at most ``steps`` control steps.
+          params=None, stdp=None, pace=None, until_learned: bool = False):
+    """Train the 3-D tracking network on the mirrored training sine with the projection for
+    ``steps`` control steps (or, with ``until_learned``, until an episode on each side has
+    reached the step limit, at most ``steps``).
 
     Args:
         steps: the budget (≥ 1).
@@ -52,6 +54,7 @@ def train(steps: int = TRAINING_BUDGET_3D, seed: int = 0, *, progress: bool = Fa
         stdp: synapse parameters of the fresh network (default Table A.3's).
         pace: the speed stage (default that of
             :func:`~snakelab.tasks.tracking3d.tracking_3d_stack`).
+        until_learned: stop once learned (the second round's rule, a named variant).
 
     Returns:
         a :class:`~snakelab.tasks.tracking3d.Tracking3DTraining` (its ``budget`` is ``steps``).
@@ -65,7 +68,7 @@ def train(steps: int = TRAINING_BUDGET_3D, seed: int = 0, *, progress: bool = Fa
 
         net = tracking_network(sweep_network_rng(seed), stdp=stdp)
     return train_tracking_3d(steps, seed, params=params or TRAINING_PROJECTION, network=net,
-                             progress=progress, until_learned=True, pace=pace)
+                             progress=progress, until_learned=until_learned, pace=pace)
 
 
 def evaluate(network, track=None, *, steps: int = 600, seed: int = 0, pace=None, params=None):
@@ -94,8 +97,11 @@ def summarize(result) -> tuple[dict, str]:
     learned = result.learned_at()
     n = len(result.episodes)
     budget = result.budget if result.budget is not None else result.steps
-    state = (f"learned (both sides reached the step limit) at step {learned}, stopped there"
-             if learned else "not learned yet (no full episode on both sides)")
+    if learned is None:
+        state = "not learned yet (no full episode on both sides)"
+    else:
+        state = (f"learned (both sides reached the step limit) at step {learned}, "
+                 + ("stopped there" if learned == result.steps else "trained on to the end"))
     line = (f"trained {result.steps} steps (budget {budget}) in {n} episode"
             f"{'s' if n != 1 else ''}; {state}; last episode mean |d| "
             f"{result.episodes[-1]['mean_abs_offset']:.3f}")
@@ -128,7 +134,7 @@ def _run(v: dict, seed: int, steps: int, eval_steps: int | None) -> dict:
 
 @lru_cache(maxsize=None)
 def sweep_spec() -> SweepSpec:
-    """How ``snakelab sweep tracking-3d`` trains (until learned) and evaluates: along both
+    """How ``snakelab sweep tracking-3d`` trains (the whole budget) and evaluates: along both
     sides of the 3-D training sine, the mean |d| and whether the ball was kept on both."""
     from snakelab.tasks.tracking import tracking_network
     from snakelab.tasks.tracking.entry import episode_parameters

@@ -455,5 +455,7 @@ class Tracking3D(TargetEpisodes, Task):
         return obs
 
 
-#: Training defaults: mirrored tracks and the planar task's start heading spread of 0.6 rad.
-TRAINING_3D = Tracking3DParams(start_heading_spread=0.6)
+#: Training defaults: mirrored tracks and a start heading spread of π/4, half the head camera's
+#: 90° view, so that an episode may start with the ball anywhere in the view (the planar task's
+#: 0.6 rad left the view's outer quarter unlearned: docs/conventions.md#tracking-3d).
+TRAINING_3D = Tracking3DParams(start_heading_spread=math.pi / 4)

@@ -70,20 +70,29 @@ def _mask_moments(m, out):  # pragma: no cover - compiled
     out[5], out[6] = (r0, r1) if r1 >= 0 else (-1, -1)
 
 
-def _moments(m: np.ndarray) -> list[float] | None:
-    """:func:`_mask_moments` of a C-contiguous 2-D boolean mask as Python floats (``None`` for
-    any other, or without numba: the caller takes numpy's path). Python floats because the
-    readings' arithmetic on them is the same IEEE arithmetic as on numpy's scalars, several
-    times faster."""
-    if not FAST or m.dtype != np.bool_ or m.ndim != 2 or not m.flags.c_contiguous:
-        return None
-    out = np.empty(7)
-    _mask_moments(m, out)
-    return out.tolist()
+def _moments(m: np.ndarray) -> list[float]:
+    """[M00, M10, M01, first and last column, first and last row with a set pixel (−1
+    without)] of a 2-D mask as Python floats, the readings' one input: from the compiled
+    :func:`_mask_moments` for a C-contiguous boolean mask with numba, from numpy otherwise
+    (pixels weighted by their values, as ``target_offset`` always read a 0/1 image). Every sum
+    is exact (multiples of ½), so both give the same bits; Python floats because the readings'
+    arithmetic on them is the same IEEE arithmetic as on numpy's scalars, several times
+    faster."""
+    if FAST and m.dtype == np.bool_ and m.ndim == 2 and m.flags.c_contiguous:
+        out = np.empty(7)
+        _mask_moments(m, out)
+        return out.tolist()
+    h, w = m.shape
+    cols = m.sum(axis=0, dtype=float)
+    rows = m.sum(axis=1, dtype=float)
+    c, r = np.flatnonzero(cols), np.flatnonzero(rows)
+    ends = [float(c[0]), float(c[-1]), float(r[0]), float(r[-1])] if c.size else [-1.0] * 4
+    return [float(cols.sum()), float(cols @ (np.arange(w) + 0.5)),
+            float(rows @ (np.arange(h) + 0.5)), *ends]
 
 
-def _mask(mask, name: str = "mask") -> np.ndarray:
-    m = np.asarray(mask)
+def _mask(mask, name: str = "mask", dtype=None) -> np.ndarray:
+    m = np.asarray(mask, dtype=dtype)
     if m.ndim != 2:
         raise ValueError(f"{name} must be a 2-D image (H, W), got shape {m.shape}")
     return m
@@ -101,7 +110,8 @@ def _offset_of(mo: list[float], w: int) -> float | None:
     return float(2.0 * mo[1] / (mo[0] * w) - 1.0)
 
 
-def _extent_distance_of(mo: list[float], w: int, radius: float, fov: float) -> float | None:
+def _extent_distance_of(mo: list[float], h: int, w: int, radius: float,
+                        fov: float) -> float | None:
     """:func:`apparent_distance` from the moments."""
     f = w / (2.0 * math.tan(fov / 2.0))
     c0, c1, r0, r1 = int(mo[3]), int(mo[4]), int(mo[5]), int(mo[6])
@@ -115,8 +125,7 @@ def _extent_distance_of(mo: list[float], w: int, radius: float, fov: float) -> f
 
 def _area_distance_of(mo: list[float], h: int, w: int, radius: float,
                       fov: float) -> float | None:
-    """:func:`ball_distance` from the moments (the same operations in the same order as its
-    numpy path, on the same exact sums: the same bits)."""
+    """:func:`ball_distance` from the moments."""
     c0, c1, r0, r1 = int(mo[3]), int(mo[4]), int(mo[5]), int(mo[6])
     if c1 < 0 or c0 == 0 or c1 == w - 1 or r0 == 0 or r1 == h - 1:
         return None
@@ -149,16 +158,7 @@ def target_offset(mask) -> float | None:
         Columns are weighted at their centres (k + ½), so a one-pixel target at the centre gives 0.
     """
     m = _mask(mask)
-    mo = _moments(m)
-    if mo is not None:
-        return _offset_of(mo, m.shape[1])
-    cols = m.sum(axis=0, dtype=float)
-    m00 = cols.sum()
-    if m00 <= 0:
-        return None
-    w = m.shape[1]
-    m10 = cols @ (np.arange(w) + 0.5)
-    return float(2.0 * m10 / (m00 * w) - 1.0)
+    return _offset_of(_moments(m), m.shape[1])
 
 
 def tracking_reward(d, gamma: float = 8.0):
@@ -189,23 +189,7 @@ def apparent_distance(mask, radius: float, fov: float) -> float | None:
     pixels, or when they touch the left or right border (the ball is cut: its size says
     nothing).
     """
-    m = np.asarray(mask, dtype=bool)
-    if m.ndim != 2:
-        raise ValueError(f"mask must be a 2-D image (H, W), got shape {m.shape}")
-    _check_ball(radius, fov)
-    mo = _moments(m)
-    if mo is not None:
-        return _extent_distance_of(mo, m.shape[1], radius, fov)
-    f = m.shape[1] / (2.0 * math.tan(fov / 2.0))
-    cols = np.flatnonzero(m.any(axis=0))
-    if cols.size == 0 or cols[0] == 0 or cols[-1] == m.shape[1] - 1:
-        return None
-    rows = np.flatnonzero(m.any(axis=1))
-    u = m.sum(axis=0) @ (np.arange(m.shape[1]) + 0.5) / m.sum()
-    c = math.cos(math.atan((u - m.shape[1] / 2.0) / f))
-    diameter = max((cols[-1] - cols[0] + 1) * c * c, (rows[-1] - rows[0] + 1) * c)
-    rho = math.atan(diameter / (2.0 * f))
-    return radius / max(math.sin(rho), 1e-9)
+    return _distance(mask, radius, fov, _extent_distance_of)
 
 
 def ball_distance(mask, radius: float, fov: float) -> float | None:
@@ -222,30 +206,20 @@ def ball_distance(mask, radius: float, fov: float) -> float | None:
     ``None`` without target pixels, or when they touch any border of the image (the ball is
     cut: its area says nothing).
     """
-    m = np.asarray(mask, dtype=bool)
-    if m.ndim != 2:
-        raise ValueError(f"mask must be a 2-D image (H, W), got shape {m.shape}")
+    return _distance(mask, radius, fov, _area_distance_of)
+
+
+def _distance(mask, radius: float, fov: float, reading) -> float | None:
+    """A distance ``reading`` (``_extent_distance_of``, ``_area_distance_of``) of the mask's
+    target pixels (read as a boolean mask), after the inputs' checks."""
+    m = _mask(mask, dtype=bool)
     _check_ball(radius, fov)
-    h, w = m.shape
-    mo = _moments(m)
-    if mo is not None:
-        return _area_distance_of(mo, h, w, radius, fov)
-    cols = np.flatnonzero(m.any(axis=0))
-    if cols.size == 0 or cols[0] == 0 or cols[-1] == w - 1:
-        return None
-    rows = np.flatnonzero(m.any(axis=1))
-    if rows[0] == 0 or rows[-1] == h - 1:
-        return None
-    f = w / (2.0 * math.tan(fov / 2.0))
-    area = float(m.sum())
-    u = m.sum(axis=0) @ (np.arange(w) + 0.5) / area - w / 2.0
-    v = m.sum(axis=1) @ (np.arange(h) + 0.5) / area - h / 2.0
-    return _area_distance(area, float(u), float(v), f, radius)
+    return reading(_moments(m), *m.shape, radius, fov)
 
 
 #: The distance readings of :func:`target_readings`: the extents (:func:`apparent_distance`)
 #: and the area (:func:`ball_distance`).
-_DISTANCE = {"extent": apparent_distance, "area": ball_distance}
+_DISTANCE = {"extent": _extent_distance_of, "area": _area_distance_of}
 
 
 def target_readings(mask, radius: float, fov: float,
@@ -270,12 +244,8 @@ def target_readings(mask, radius: float, fov: float,
     m = _mask(mask)
     _check_ball(radius, fov)
     mo = _moments(m)
-    if mo is None:
-        return target_offset(m), _DISTANCE[distance](m, radius, fov)
-    h, w = m.shape
-    far = (_area_distance_of(mo, h, w, radius, fov) if distance == "area" else
-           _extent_distance_of(mo, w, radius, fov))
-    return _offset_of(mo, w), far
+    pixels = mo if m.dtype == np.bool_ else _moments(m.astype(bool))  # the distance counts pixels
+    return _offset_of(mo, m.shape[1]), _DISTANCE[distance](pixels, *m.shape, radius, fov)
 
 
 class OffsetTeacher:

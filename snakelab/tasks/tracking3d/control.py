@@ -120,6 +120,13 @@ class CurvatureGait:
         return self.controller(self.clock, sim)
 
 
+def _paced(command: Command, standing: bool) -> Command:
+    """``command`` with the one-frequency gait's frequency: 0 (stand) or 1 rad/s (walk: any
+    value > 0 walks, :class:`CurvatureGait`)."""
+    return Command(bias=command.bias, frequency=0.0 if standing else 1.0,
+                   amplitude=command.amplitude, params=command.params)
+
+
 class StandClose:
     """Speed stage of the one-frequency gait: stand while the ball's apparent distance is below
     ``stop_distance``, walk once it is beyond ``go_distance`` (a hysteresis), keep the state
@@ -151,8 +158,7 @@ class StandClose:
                 self.standing = True
             elif dist > self.go_distance:
                 self.standing = False
-        return Command(bias=command.bias, frequency=0.0 if self.standing else 1.0,
-                       amplitude=command.amplitude, params=command.params)
+        return _paced(command, self.standing)
 
 
 class StandCentred:
@@ -230,8 +236,7 @@ class StandCentred:
     def modulate(self, command: Command, observation) -> Command:
         """``command`` with the frequency 0 (stand) or 1 rad/s (walk: any value > 0)."""
         self.standing = self.stands(observation.get(self.key), observation.get(self.offset_key))
-        return Command(bias=command.bias, frequency=0.0 if self.standing else 1.0,
-                       amplitude=command.amplitude, params=command.params)
+        return _paced(command, self.standing)
 
 
 def tracking_3d_network(seed: int | np.random.Generator = 0, plastic: bool = True, weights=None):

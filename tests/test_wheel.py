@@ -23,7 +23,9 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 
-pytestmark = pytest.mark.slow
+# one worker builds the wheel for the whole module: two `pip wheel` runs of the one checkout at
+# once collide in its build/ folder (seen under pytest-xdist: both skipped as "no backend")
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("wheel")]
 
 
 def _run(cmd, **kw):

@@ -71,6 +71,11 @@ the exponentials of step differences come from tables built once per network
 
 The functions are compiled with numba when it is installed (``ENGINE == "numba"``); without
 numba the same code runs as plain Python (``ENGINE == "python"``, slow, for reference only).
+The small helpers (:func:`_x`, :func:`_update_weight`, :func:`_k_value`) are compiled functions
+of their own, not inlined by numba: numba types an inlined helper again at each of its ~30 call
+sites, which made the first compile of :func:`run_kernel` take about 25 s; as calls (which the
+compiler may still inline) it takes about 17 s, and the kernel runs as fast and gives the same
+bits (``benchmarks/bench_snn.py`` prints both).
 """
 
 from __future__ import annotations
@@ -83,7 +88,6 @@ import numpy as np
 from snakelab.snn.state import NeuronState, SpikeArchive, SynapseState, TransmitterState
 
 from snakelab._jit import ENGINE
-from snakelab._jit import inline as _inline
 from snakelab._jit import jit as _jit
 
 
@@ -234,7 +238,7 @@ def _x_far(row, k, rates):
     return math.exp(k * rates[row])
 
 
-@_inline
+@_jit
 def _x(tab, row, k, rates):
     """Table value of row ``row`` at step difference k (see :func:`_x_far` beyond it)."""
     kk = tab.shape[1] // 2
@@ -243,7 +247,7 @@ def _x(tab, row, k, rates):
     return _x_far(row, k, rates)
 
 
-@_inline
+@_jit
 def _update_weight(w, c0, n0, k, stdp):
     """NEST's update_weight_: eq. 5.8, ẇ = c(n − b), exact over minus_dt = k steps (k ≤ 0),
     then clipped to [W_min, W_max]."""
@@ -294,7 +298,7 @@ def _process_dopa(k, t0, t1, syn, vt, vt_len, stdp, h):
     c[k] = c[k] * _x(tab, E_C, t0 - t1, rates)
 
 
-@_inline
+@_jit
 def _k_value(j, t, arc, tab, rates):
     """NEST's get_K_value: post trace K₋ at t from the latest spike strictly before t."""
     r = arc.length[j] - 1

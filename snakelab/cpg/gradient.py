@@ -62,14 +62,17 @@ _OMEGA, _MU_OSC, _R, _C, _A, _A4, _THETA, _MU_EDGE = range(8)
 
 
 @_jit
-def _rhs_into(src, si, coef, dst, di):  # pragma: no cover - compiled
-    """dst[di] = :meth:`GradientCPG.rhs` (src[si]), element by element in the same order."""
-    n = src.shape[2]
+def _rhs_into(src, coef, dst):  # pragma: no cover - compiled
+    """dst = :meth:`GradientCPG.rhs` (src), (5, n) each, element by element in the same order.
+
+    (Rows of ``work`` are handed in as views, not as row numbers: numba compiles a helper once
+    per distinct constant argument, four times for the four calls of :func:`_integrate`.)"""
+    n = src.shape[1]
     e = 0.0
     prev = 0.0
     for i in range(n):
         if i < n - 1:
-            e = coef[_MU_EDGE, i] * ((src[si, 0, i] - src[si, 0, i + 1]) - coef[_THETA, i])
+            e = coef[_MU_EDGE, i] * ((src[0, i] - src[0, i + 1]) - coef[_THETA, i])
         if i == 0:
             te = e
         elif i < n - 1:
@@ -79,11 +82,11 @@ def _rhs_into(src, si, coef, dst, di):  # pragma: no cover - compiled
         prev = e
         a = coef[_A, i]
         a4 = coef[_A4, i]
-        dst[di, 0, i] = coef[_OMEGA, i] - coef[_MU_OSC, i] * te
-        dst[di, 1, i] = src[si, 2, i]
-        dst[di, 2, i] = a * (a4 * (coef[_R, i] - src[si, 1, i]) - src[si, 2, i])
-        dst[di, 3, i] = src[si, 4, i]
-        dst[di, 4, i] = a * (a4 * (coef[_C, i] - src[si, 3, i]) - src[si, 4, i])
+        dst[0, i] = coef[_OMEGA, i] - coef[_MU_OSC, i] * te
+        dst[1, i] = src[2, i]
+        dst[2, i] = a * (a4 * (coef[_R, i] - src[1, i]) - src[2, i])
+        dst[3, i] = src[4, i]
+        dst[4, i] = a * (a4 * (coef[_C, i] - src[3, i]) - src[4, i])
 
 
 @_jit
@@ -99,20 +102,20 @@ def _integrate(y, h, steps, rk4, coef, work, out):  # pragma: no cover - compile
     half = 0.5 * h
     sixth = h / 6.0
     for _ in range(steps):
-        _rhs_into(work, 5, coef, work, 0)
+        _rhs_into(work[5], coef, work[0])
         if rk4:
             for r in range(rows):
                 for i in range(n):
                     work[4, r, i] = work[5, r, i] + half * work[0, r, i]
-            _rhs_into(work, 4, coef, work, 1)
+            _rhs_into(work[4], coef, work[1])
             for r in range(rows):
                 for i in range(n):
                     work[4, r, i] = work[5, r, i] + half * work[1, r, i]
-            _rhs_into(work, 4, coef, work, 2)
+            _rhs_into(work[4], coef, work[2])
             for r in range(rows):
                 for i in range(n):
                     work[4, r, i] = work[5, r, i] + h * work[2, r, i]
-            _rhs_into(work, 4, coef, work, 3)
+            _rhs_into(work[4], coef, work[3])
             for r in range(rows):
                 for i in range(n):
                     work[5, r, i] = work[5, r, i] + sixth * (

@@ -91,8 +91,11 @@ from snakelab._jit import ENGINE
 from snakelab._jit import jit as _jit
 
 
-# rows of the exponential tables (see exp_tables)
-E_C, E_N, E_PLUS, E_MINUS, EM_S, EM_C = range(6)
+# rows of the exponential tables (see exp_tables); numpy integers, not Python ones: numba
+# compiles a helper once per Python-int constant argument (six copies of _x), once for int64
+E_C, E_N, E_PLUS, E_MINUS, EM_S, EM_C = (np.int64(k) for k in range(6))
+# _deliver's `skip` argument, for the same reason (one compile instead of one per value)
+_SKIP, _EVERY = np.bool_(True), np.bool_(False)
 
 
 class Grid(NamedTuple):
@@ -541,7 +544,7 @@ def run_kernel(n_steps, t0_step, grid, lif, stdp, inputs, neurons, synapses, arc
     a_minus = stdp.A_minus
     if inputs.write:
         if plastic:
-            _deliver(t0_step, False, n_out, d, syn, arc, vt, vt_len, stdp, h, scratch)
+            _deliver(t0_step, _EVERY, n_out, d, syn, arc, vt, vt_len, stdp, h, scratch)
         for k in range(w.shape[0]):
             n[k] = inputs.n_write[k % n_out]
             n_t[k] = t0_step
@@ -664,7 +667,7 @@ def run_kernel(n_steps, t0_step, grid, lif, stdp, inputs, neurons, synapses, arc
         t_trig = slice_start + D
         if t_trig % grid.deliver_every == 0:
             if plastic:
-                _deliver(t_trig, True, n_out, d, syn, arc, vt, vt_len, stdp, h, scratch)
+                _deliver(t_trig, _SKIP, n_out, d, syn, arc, vt, vt_len, stdp, h, scratch)
             vt_t[0] = t_trig
             vt.m[0] = 0.0
             vt_len = 1
@@ -684,5 +687,5 @@ def flush(t_trig, grid, stdp, synapses, archive, transmitter, scratch):
     syn = SynapseState(*synapses)
     arc = SpikeArchive(*archive)
     vt = TransmitterState(*transmitter)
-    _deliver(t_trig, False, arc.length.shape[0], grid.delay, syn, arc, vt, vt.length[0],
+    _deliver(t_trig, _EVERY, arc.length.shape[0], grid.delay, syn, arc, vt, vt.length[0],
              STDPConstants(*stdp), grid.h, scratch)

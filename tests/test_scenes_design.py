@@ -162,15 +162,30 @@ def test_tracking_alone_scrapes_the_corridor_and_the_hand_wired_network_does_not
 
     w = two_rooms()
     walls = {oid for oid, o in enumerate(w.objects) if type(o).__name__ == "Wall"}
-    hit = [bool(walls & {c[2] for c in evaluate_avoidance(registry.load_shipped("tracking", seed=s)[0], None, seed=s)
-                         .record.metrics["collision_events"]}) for s in (0, 1, 2)]
+
+    def scrapes(s):
+        ev = evaluate_avoidance(registry.load_shipped("tracking", seed=s)[0], None, seed=s)
+        return bool(walls & {c[2] for c in ev.record.metrics["collision_events"]})
+
+    hit = _two_of_three(scrapes)
     assert sum(hit) >= 2, hit
     # turning away as hard as the synapses allow touches nothing in most seeds (seed 0: the tail
     # grazes the corridor's wall once, at 133 s, seeds 1 and 2: nothing), far from the
     # tracking network's scraping
-    clean = [evaluate_avoidance(registry.load_shipped("tracking", seed=s)[0], hand_wired_network(), seed=s).collisions
-             == 0 for s in (0, 1, 2)]
+    clean = _two_of_three(lambda s: evaluate_avoidance(
+        registry.load_shipped("tracking", seed=s)[0], hand_wired_network(), seed=s).collisions == 0)
     assert sum(clean) >= 2, clean
+
+
+def _two_of_three(holds) -> list[bool]:
+    """``holds(seed)`` for seeds 0, 1, 2 in turn, stopping as soon as "in at least 2 of the 3"
+    is decided (two runs agree): the same verdict as all three, one run fewer when they agree."""
+    out = []
+    for s in (0, 1, 2):
+        out.append(bool(holds(s)))
+        if out.count(True) >= 2 or out.count(False) >= 2:
+            break
+    return out
 
 
 # -- the door-training pair ---------------------------------------------------------------------

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from snakelab.analysis import head_angles_detrended, head_sway
+from snakelab.sim2d.draw import animation_html
 from snakelab.sim3d import rendering_available
 from snakelab.tasks.tracking import braitenberg_weights
 from snakelab.tasks.tracking3d import Tracking3DTraining, tracking_3d_network
@@ -73,6 +74,8 @@ def test_tracking_run_without_opengl_falls_back_and_says_so(monkeypatch):
     assert run.modules.shape == (3, 14, 2) and run.ball.shape == (3, 2)
     anim = w.tracking_3d_animation(run)
     assert len(anim._fig.axes) == 2
+    # the animation plays: one PNG per frame (rendered, it is not deleted unseen either)
+    assert animation_html(anim).count("data:image/png;base64") == len(run.t)
 
 
 @needs_gl
@@ -80,7 +83,9 @@ def test_tracking_run_renders_both_cameras():
     run = w.tracking_3d_run(_braitenberg(), steps=10, every=10, size=(80, 60), head_size=32)
     assert run.rendered and run.note == "" and run.steps == 10 and run.termination is None
     assert run.overhead.shape == (2, 60, 80, 3) and run.head.shape == (2, 32, 32, 3)
-    assert len(w.tracking_3d_animation(run)._fig.axes) == 3
+    anim = w.tracking_3d_animation(run)
+    assert len(anim._fig.axes) == 3
+    assert animation_html(anim).count("data:image/png;base64") == len(run.t)
 
 
 def test_transfer_runs_and_figure():

@@ -265,3 +265,66 @@ def test_tracking_network_alone_runs_into_a_door_post(mirrored):
     posts = {oid for oid, o in enumerate(w.objects)
              if type(o).__name__ == "Wall" and not o.closed}
     assert {c[2] for c in ev.record.metrics["collision_events"]} & posts
+
+
+# -- found by trying unseen cases (issue probe11) -------------------------------------------
+@pytest.mark.parametrize("kw", [{"loop_radius": 0.5, "corridor_width": 2.5, "lane": 0.6},
+                                {"corridor_width": 9.0, "lane": 4.0}])
+def test_two_rooms_refuses_a_lane_wider_than_the_loop_radius(kw):
+    """Each value within its documented range, the pair not: was 'math domain error'."""
+    with pytest.raises(ValueError, match=r"lane must be in \[0, .*loop_radius"):
+        two_rooms(**kw)
+
+
+@pytest.mark.parametrize("radius", [4.0, 4.5])
+def test_two_rooms_refuses_a_loop_that_runs_into_the_corridor_walls(radius):
+    """A loop radius that fits the room (≤ room/2 − 0.5) but whose first arc begins inside the
+    corridor and crosses its wall (|y| 1.11 m in a 1.8 m corridor at 4.5 m) was built."""
+    with pytest.raises(ValueError, match="loop_radius .* corridor_width"):
+        two_rooms(loop_radius=radius)
+    two_rooms(loop_radius=3.5)                      # |y| ≤ 0.40 m in the corridor: fine
+
+
+@pytest.mark.parametrize("obstacles, error, name", [
+    ((("left", "cylinder", (0.5, 0.0)),), ValueError, "cylinder obstacle"),
+    ((("left",),), ValueError, "obstacle must be"),
+    ((("left", "box", (0.5, 0.0), (0.1, 0.1)),), ValueError, "box obstacle"),
+    ((("left", "box", (0.5, 0.0), 0.1, 0.0),), ValueError, "obstacle size"),
+    ((("left", "cylinder", (0.5, 0.0, 1.0), 0.05),), ValueError, "obstacle position"),
+    ((("left", "cylinder", (5.0, 3.0), 0.05),), ValueError, "obstacle position"),
+    ((("left", "cylinder", (0.5, 0.0), -0.05),), ValueError, "obstacle radius"),
+    ((("left", "box", (0.5, 0.0), (0.1, 0.1), math.nan),), ValueError, "obstacle yaw"),
+    ("abc", TypeError, "obstacles"), (None, TypeError, "obstacles")])
+def test_two_rooms_obstacles_bad_input(obstacles, error, name):
+    """Were IndexError, TypeError 'float' object is not subscriptable, unpacking errors, or
+    (a position outside [0, 1] × [−0.5, 0.5]) an obstacle silently placed outside its room."""
+    with pytest.raises(error, match=name):
+        two_rooms(obstacles=obstacles)
+
+
+def test_pursuit_curve_of_a_target_standing_at_the_start():
+    """A target that stands still at t0 gave an all-NaN curve; now the follower starts behind
+    it along the way it leaves (or +x if it never moves)."""
+    from snakelab.tasks.tracks import ProfiledPath
+
+    later = ProfiledPath([[0.0, 0.0], [10.0, 0.0]], [0.0, 5.0, 6.0], [0.0, 0.0, 0.3])
+    c = pursuit_curve(later, t1=30.0)
+    assert np.all(np.isfinite(c)) and np.allclose(c[0], [-TRACKING_GAP, 0.0])
+    still = ProfiledPath([[0.0, 0.0], [0.0, 1.0]], [0.0], [0.0])
+    c = pursuit_curve(still, t1=5.0)
+    assert np.all(np.isfinite(c)) and np.allclose(c, [-TRACKING_GAP, 0.0])
+    with pytest.raises(TypeError, match="path"):
+        pursuit_curve(5)
+
+
+@pytest.mark.parametrize("moves, error, name", [
+    ([(math.nan, 0.0)], ValueError, r"moves\[0\]"), ([(1.0, math.nan)], ValueError, r"moves\[0\]"),
+    ([(-3.0, 0.0)], ValueError, r"moves\[0\] length"), ([(0.0, 1.0)], ValueError, "radius"),
+    ([(math.inf, 0.0)], ValueError, r"moves\[0\]"), ([(1e9, 0.0)], ValueError, r"moves\[0\]"),
+    ([(1.0,)], ValueError, r"moves\[0\]"), ([("a", 0.0)], TypeError, r"moves\[0\]"),
+    ([(2.0, 0.0), (1.0, 500.0)], ValueError, r"moves\[1\] turn"), (5, TypeError, "moves")])
+def test_arc_polyline_bad_moves(moves, error, name):
+    """Were 'cannot convert float NaN to integer', OverflowError, MemoryError, or a silent
+    backwards point (negative length) or duplicate vertex (zero radius)."""
+    with pytest.raises(error, match=name):
+        arc_polyline((0.0, 0.0), 0.0, moves)

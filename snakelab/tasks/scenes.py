@@ -127,10 +127,26 @@ def follow_radius(gap: float = TRACKING_GAP, min_turn_radius: float = MIN_TURN_R
 def arc_polyline(start, heading: float, moves, step: float = 0.05) -> np.ndarray:
     """Vertices of a smooth path: ``moves`` = [(length m, 0) for a straight, or (radius m,
     turn rad) for an arc turning left (turn > 0) or right (turn < 0)], sampled every ``step`` m
-    or less. Returns (P, 2) vertices, m."""
+    or less. Returns (P, 2) vertices, m.
+
+    Raises:
+        ValueError: a move that is not a pair of numbers, a length or radius not in
+            (0, 10⁴] m, a turn not in [−100, 100] rad.
+    """
     pts = [check.array("start", start, shape=(2,))]
     h = check.real("heading", heading, unit="rad")
     step = check.real("step", step, 0.0, 100.0, lo_open=True, unit="m")
+    if isinstance(moves, str | bytes) or not hasattr(moves, "__iter__"):
+        raise TypeError(f"moves must be a sequence of (length, 0) or (radius, turn) pairs, "
+                        f"got {moves!r}")
+    moves = [tuple(float(x) for x in check.array(f"moves[{k}]", m, shape=(2,)))
+             for k, m in enumerate(moves)]
+    for k, (a, turn) in enumerate(moves):
+        check.real(f"moves[{k}] length or radius", a, 0.0, 1e4, lo_open=True, unit="m")
+        check.real(f"moves[{k}] turn", turn, -100.0, 100.0, unit="rad")
+        if a * max(1.0, abs(turn)) / step > 1e6:
+            raise ValueError(f"moves[{k}] = {moves[k]!r} would take more than 10⁶ points at "
+                             f"step {step:g} m: use a larger step")
     for a, turn in moves:
         p = pts[-1]
         if turn == 0.0:
@@ -153,8 +169,9 @@ def pursuit_curve(path, gap: float = TRACKING_GAP, t0: float = 0.0, t1: float | 
 
     The tractrix of the target's track (the follower drawn on a leash of length ``gap``): it
     starts ``gap`` behind the target's point at ``t0``, along the direction the track arrives
-    there in, and each step moves along its line of sight by as much as the target's move
-    projects on it. This is the path the tracking controller (which keeps a 3 m gap,
+    there in (a target standing at ``t0``: the direction it leaves in; one that never moves
+    within [t0, t1]: +x), and each step moves along its line of sight by as much as the
+    target's move projects on it. This is the path the tracking controller (which keeps a 3 m gap,
     ``KeepPace``) takes when it cuts a bend, computed from the track alone.
 
     Args:
@@ -170,10 +187,16 @@ def pursuit_curve(path, gap: float = TRACKING_GAP, t0: float = 0.0, t1: float | 
     if t1 is None:
         t1 = getattr(path, "duration", None) or 120.0
     t1 = check.real("t1", t1, t0, 1e6, unit="s")
+    if not callable(path):
+        raise TypeError(f"path must be a callable t -> (x, y), got {path!r}")
     p0 = np.asarray(path(t0), dtype=float)
     d0 = p0 - np.asarray(path(t0 - dt), dtype=float) if t0 >= dt else np.zeros(2)
     if not np.any(d0):                             # no way in: along the way out
         d0 = np.asarray(path(t0 + dt), dtype=float) - p0
+    if not np.any(d0):                             # standing at t0: the way it leaves, later
+        ahead = np.asarray(path(np.arange(t0 + dt, t1 + dt / 2, dt)), dtype=float) - p0
+        moved = np.flatnonzero(np.any(ahead != 0.0, axis=1))
+        d0 = ahead[moved[0]] if moved.size else np.array([1.0, 0.0])    # never: along +x
     f = p0 - g * d0 / np.linalg.norm(d0)
     out = [f.copy()]
     a = p0
@@ -363,14 +386,16 @@ def two_rooms(speed: float = 0.3, room: float = 10.0, corridor_length: float = 6
         corridor_length, corridor_width: m.
         wall_height: m.
         obstacles: ((room, kind, position, size...), ...) in fractions of ``room``, position
-            (x, y) or ``"cut"`` (see :data:`TWO_ROOMS_OBSTACLES`); ``()`` for the same rooms
-            without obstacles.
-        loop_radius: m, radius of the track's arcs.
+            (x, y) in [0, 1] × [−0.5, 0.5] or ``"cut"`` (see :data:`TWO_ROOMS_OBSTACLES`);
+            ``()`` for the same rooms without obstacles.
+        loop_radius: m, radius of the track's arcs (at least ``lane``).
         lane: m, the outward lane is y = +lane, the way back y = −lane.
 
     Raises:
-        ValueError: a parameter out of range, a loop that does not fit in the right room, an
-            unknown obstacle room, kind or position.
+        ValueError: a parameter out of range, a loop that does not fit in the right room or
+            whose arc runs into the corridor's walls, a lane wider than ``loop_radius``, an
+            unknown obstacle room, kind or position, an obstacle outside its room.
+        TypeError: ``obstacles`` is not a sequence of tuples.
     """
     L = check.real("room", room, 4.0, 100.0, unit="m")
     cl = check.real("corridor_length", corridor_length, 1.0, 100.0, unit="m")
@@ -385,6 +410,9 @@ def two_rooms(speed: float = 0.3, room: float = 10.0, corridor_length: float = 6
     if R > h - 0.5:
         raise ValueError(f"loop_radius {R:g} m does not fit in a room of {L:g} m "
                          f"(at most {h - 0.5:g} m)")
+    if e > R:                                     # the left arc cannot meet the loop's circle
+        raise ValueError(f"lane must be in [0, {R:g}] m (at most loop_radius, so that the "
+                         f"track's arcs meet), got {lane!r}")
     # the bulb: left arc (radius R) from the lane, tangent to the clockwise circle (radius R)
     # round (cx, 0), then the mirror image back into the other lane
     phi = math.atan2(math.sqrt((2 * R) ** 2 - (e + R) ** 2), e + R)
@@ -393,6 +421,14 @@ def two_rooms(speed: float = 0.3, room: float = 10.0, corridor_length: float = 6
     moves = [(x0 - x_start, 0.0), (R, phi), (R, -(math.pi + 2 * phi)), (R, phi),
              (x0 - x_end, 0.0)]
     pts = arc_polyline((x_start, e), 0.0, moves)
+    in_corridor = pts[(pts[:, 0] > L) & (pts[:, 0] < x1)]
+    y_max = float(np.abs(in_corridor[:, 1]).max()) if len(in_corridor) else 0.0
+    if y_max > cw / 2 - 0.4 + 1e-9:               # the loop begins in the corridor: it must not
+        raise ValueError(                         # run into the corridor's walls
+            f"loop_radius {R:g} m is too large for a corridor {cw:g} m wide: the loop's arc "
+            f"begins in the corridor and the track reaches |y| = {y_max:.2f} m there, beyond "
+            f"the lane's limit corridor_width/2 − 0.4 = {cw / 2 - 0.4:.2f} m (the corridor's "
+            f"wall is at {cw / 2:g} m); use a smaller loop_radius or a wider corridor_width")
     track = PolylinePath(pts, speed)
     w = World(name="two rooms")
     # left room (x in [0, L]) and right room (x in [x1, x1 + L]), y in [−h, h]; door gaps ±cw/2
@@ -403,10 +439,8 @@ def two_rooms(speed: float = 0.3, room: float = 10.0, corridor_length: float = 6
     w.add_wall([(L, g), (x1, g)], height=wall_height)
     w.add_wall([(L, -g), (x1, -g)], height=wall_height)
     cut = None
-    for spec in obstacles:
+    for spec in _obstacle_specs(obstacles):
         side, kind, where = spec[0], spec[1], spec[2]
-        if side not in ("left", "right"):
-            raise ValueError(f"obstacle room must be 'left' or 'right', got {side!r}")
         x_room = 0.0 if side == "left" else x1
         if isinstance(where, str):
             if where != "cut":
@@ -423,15 +457,54 @@ def two_rooms(speed: float = 0.3, room: float = 10.0, corridor_length: float = 6
             xy = (x_room + fx * L, fy * L)
         if kind == "cylinder":
             w.add_cylinder(xy, spec[3] * L, 0.8)
-        elif kind == "box":
-            w.add_box(xy, (spec[3][0] * L, spec[3][1] * L), spec[4], 0.6)
         else:
-            raise ValueError(f"obstacle kind must be 'cylinder' or 'box', got {kind!r}")
+            w.add_box(xy, (spec[3][0] * L, spec[3][1] * L), spec[4], 0.6)
     w.set_target(track)
     w.extras.update(start_pose=(x_start - 1.0, e, 0.0), path_points=pts)
     if cut is not None:
         w.extras["pursuit_curve"] = cut
     return w
+
+
+def _obstacle_specs(obstacles) -> list[tuple]:
+    """Check :func:`two_rooms`' ``obstacles`` (see :data:`TWO_ROOMS_OBSTACLES`) and return them
+    as a list: each ``(room, "cylinder", position, radius)`` or ``(room, "box", position,
+    (length, width), yaw)``, position ``"cut"`` or (x, y) fractions of the room in [0, 1] ×
+    [−0.5, 0.5] (inside it), sizes fractions of the room's side > 0, yaw in rad."""
+    if isinstance(obstacles, str | bytes) or not hasattr(obstacles, "__iter__"):
+        raise TypeError(f"obstacles must be a sequence of obstacle tuples (see "
+                        f"TWO_ROOMS_OBSTACLES), got {obstacles!r}")
+    out = []
+    for spec in obstacles:
+        if isinstance(spec, str | bytes) or not isinstance(spec, tuple | list) or len(spec) < 2:
+            raise ValueError(f"obstacle must be (room, 'cylinder', position, radius) or (room, "
+                             f"'box', position, (length, width), yaw), got {spec!r}")
+        side, kind = spec[0], spec[1]
+        if side not in ("left", "right"):
+            raise ValueError(f"obstacle room must be 'left' or 'right', got {side!r}")
+        if kind not in ("cylinder", "box"):
+            raise ValueError(f"obstacle kind must be 'cylinder' or 'box', got {kind!r}")
+        n = 4 if kind == "cylinder" else 5
+        if len(spec) != n:
+            raise ValueError(f"a {kind} obstacle must be (room, {kind!r}, position, "
+                             + ("radius" if kind == "cylinder" else "(length, width), yaw")
+                             + f"): {n} entries, got {len(spec)} in {spec!r}")
+        where = spec[2]
+        if not isinstance(where, str):
+            fx, fy = check.array("obstacle position", where, shape=(2,))
+            if not (0.0 <= fx <= 1.0 and -0.5 <= fy <= 0.5):
+                raise ValueError(f"obstacle position must be (x, y) fractions of the room in "
+                                 f"[0, 1] × [-0.5, 0.5] (inside it), or 'cut', got {where!r}")
+        if kind == "cylinder":
+            check.real("obstacle radius", spec[3], 0.0, 0.5, lo_open=True)
+        else:
+            size = check.array("obstacle size", spec[3], shape=(2,))
+            if np.any(size <= 0) or np.any(size > 1):
+                raise ValueError(f"obstacle size must be (length, width) fractions of the "
+                                 f"room in (0, 1], got {spec[3]!r}")
+            check.real("obstacle yaw", spec[4], unit="rad")
+        out.append(tuple(spec))
+    return out
 
 
 #: The ranges :func:`two_rooms_layouts` draws from (uniformly): m, except ``speed`` in m/s and

@@ -258,3 +258,58 @@ def test_track_steps_refuses_a_duration_that_is_not_finite():
 
     with pytest.raises(ValueError, match=r"track\.duration must be finite"):
         track_steps(Endless())
+
+
+# -- found by trying unseen cases (issue probe11) -------------------------------------------
+@pytest.mark.parametrize("make", ["zigzag_path", "ladder_path", "training_sine", "double_sine"])
+@pytest.mark.parametrize("kw, error, name", [
+    ({"side": 0}, ValueError, "side"), ({"side": 2}, ValueError, "side"),
+    ({"side": True}, ValueError, "side"), ({"side": 1.0}, ValueError, "side"),
+    ({"side": "a"}, ValueError, "side"), ({"heading": math.nan}, ValueError, "heading"),
+    ({"heading": "x"}, TypeError, "heading"), ({"origin": (math.nan, 0.0)}, ValueError, "origin"),
+    ({"origin": 3}, ValueError, "origin"), ({"origin": None}, ValueError, "origin")])
+def test_track_presets_check_side_heading_origin(make, kw, error, name):
+    """Were: a flat zigzag (side 0) or a doubled one (side 2) silently, 'vertices must not
+    repeat', 'vertices must contain only finite numbers' for a NaN heading or origin, and
+    TypeErrors such as "'NoneType' object is not iterable"."""
+    from snakelab.tasks import tracks
+
+    with pytest.raises(error, match=name):
+        getattr(tracks, make)(**kw)
+
+
+@pytest.mark.parametrize("kw, error, name", [
+    ({"rng": 0}, TypeError, "rng"), ({"ds": 0.0}, ValueError, "ds"),
+    ({"ds": -0.1}, ValueError, "ds"), ({"ds": math.nan}, ValueError, "ds"),
+    ({"straight": -1.0}, ValueError, "straight"), ({"straight": math.nan}, ValueError, "straight"),
+    ({"loop_radius": 0.1}, ValueError, "loop_radius")])
+def test_random_curve_bad_input(kw, error, name):
+    """Were ZeroDivisionError, AttributeError ('int' object has no attribute 'uniform'),
+    'arange: cannot compute length', or a curve that silently started at (straight, 0)."""
+    from snakelab.tasks.tracks import random_curve
+
+    args = {"rng": np.random.default_rng(0), "length": 10.0, **kw}
+    with pytest.raises(error, match=name):
+        random_curve(**args)
+
+
+def test_profiled_path_refuses_a_grid_too_long_to_hold():
+    """times up to 10⁷ s allocated 10⁹ grid points: the process was killed for memory."""
+    from snakelab.tasks.tracks import ProfiledPath
+
+    with pytest.raises(ValueError, match="times must end by 100000 s"):
+        ProfiledPath([[0.0, 0.0], [1.0, 0.0]], [0.0, 1e7], [0.1, 0.1])
+    assert ProfiledPath([[0.0, 0.0], [1.0, 0.0]], [0.0, 9e4], [0.1, 0.1]).duration == 10.0
+
+
+@pytest.mark.parametrize("kw, name", [({"duration": math.nan}, "duration"),
+                                      ({"duration": -1.0}, "duration"),
+                                      ({"duration": 1e9}, "duration"), ({"dt": 0.0}, "dt")])
+def test_check_track_checks_duration_and_dt(kw, name):
+    """Were 'arange: cannot compute length', IndexError, ZeroDivisionError, MemoryError."""
+    from snakelab.tasks.tracking import check_track
+    from snakelab.tasks.tracks import training_sine
+
+    args = {"duration": 10.0, **kw}
+    with pytest.raises(ValueError, match=name):
+        check_track(training_sine(), **args)

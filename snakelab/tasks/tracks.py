@@ -40,6 +40,19 @@ __all__ = ["EVALUATION_KINDS", "PolylinePath", "ProfiledPath", "SinePath", "Trac
 Track = Callable[[object], np.ndarray]
 
 
+def _side(side) -> int:
+    """``side`` as +1 or −1 (an int, not a bool or a float)."""
+    if isinstance(side, bool) or not isinstance(side, int | np.integer) or side not in (1, -1):
+        raise ValueError(f"side must be +1 or -1 (an integer), got {side!r}")
+    return int(side)
+
+
+def _origin(origin) -> tuple[float, float]:
+    """``origin`` as a finite (x₀, y₀) pair, m."""
+    o = check.array("origin", origin, shape=(2,))
+    return float(o[0]), float(o[1])
+
+
 def _rotate(x: np.ndarray, y: np.ndarray, heading: float, origin) -> np.ndarray:
     c, s = math.cos(heading), math.sin(heading)
     return np.stack([origin[0] + c * x - s * y, origin[1] + s * x + c * y], axis=-1)
@@ -82,8 +95,7 @@ class SinePath:
         check.real("amplitude", self.amplitude, 0.0, 1e3, unit="m")
         check.real("half_period", self.half_period, 0.0, 1e6, lo_open=True, unit="s")
         check.real("straight", self.straight, 0.0, 1e6, unit="s")
-        if self.side not in (1, -1):
-            raise ValueError(f"side must be +1 or -1, got {self.side!r}")
+        _side(self.side)
         check.array("origin", self.origin, shape=(2,))
         check.real("heading", self.heading, unit="rad")
 
@@ -104,14 +116,15 @@ def training_sine(speed: float = 0.3, amplitude: float = 1.5, half_period: float
                   side: int = 1, straight: float = 5.0, origin=(0.0, 0.0),
                   heading: float = 0.0) -> SinePath:
     """The training track of thesis §6.3 (eq. 6.1): see :class:`SinePath`."""
-    return SinePath(speed, amplitude, half_period, straight, side, tuple(origin), heading)
+    return SinePath(speed, amplitude, half_period, straight, side, _origin(origin), heading)
 
 
 def double_sine(speed: float = 0.3, amplitude: float = 1.5, half_period: float = 15.0,
                 side: int = 1, straight: float = 5.0, origin=(0.0, 0.0),
                 heading: float = 0.0) -> SinePath:
     """Test track 1 (Fig. 6.4): the training sine at double frequency (τ → τ/2)."""
-    return SinePath(speed, amplitude, half_period / 2, straight, side, tuple(origin), heading)
+    half_period = check.real("half_period", half_period, 0.0, 1e6, lo_open=True, unit="s")
+    return SinePath(speed, amplitude, half_period / 2, straight, side, _origin(origin), heading)
 
 
 class PolylinePath:
@@ -168,7 +181,8 @@ class PolylinePath:
 
 
 def _place(x, y, heading, origin) -> np.ndarray:
-    return _rotate(np.asarray(x, float), np.asarray(y, float), heading, origin)
+    heading = check.real("heading", heading, unit="rad")
+    return _rotate(np.asarray(x, float), np.asarray(y, float), heading, _origin(origin))
 
 
 def zigzag_path(speed: float = 0.3, amplitude: float = 1.5, wavelength: float = 9.0,
@@ -183,6 +197,7 @@ def zigzag_path(speed: float = 0.3, amplitude: float = 1.5, wavelength: float = 
     wl = check.real("wavelength", wavelength, 0.0, 1e4, lo_open=True, unit="m")
     a = check.real("amplitude", amplitude, 0.0, 1e3, lo_open=True, unit="m")
     st = check.real("straight", straight, 0.0, 1e4, unit="m")
+    side = _side(side)
     k = np.arange(2 * n)
     xs = np.concatenate([[0.0, st], st + wl / 4 + k * wl / 2, [st + n * wl]])
     ys = np.concatenate([[0.0, 0.0], side * a * (-1.0) ** k, [0.0]])
@@ -203,6 +218,7 @@ def ladder_path(speed: float = 0.3, amplitude: float = 1.5, wavelength: float = 
     wl = check.real("wavelength", wavelength, 0.0, 1e4, lo_open=True, unit="m")
     a = check.real("amplitude", amplitude, 0.0, 1e3, lo_open=True, unit="m")
     st = check.real("straight", straight, 0.0, 1e4, lo_open=True, unit="m")
+    side = _side(side)
     xs, ys = [0.0, st], [0.0, 0.0]
     x = st
     for k in range(2 * n):                      # 2n corner pairs: a handful of vertices
@@ -255,6 +271,10 @@ def as_track(track, speed: float = 0.3) -> Callable:
         raise type(exc)(f"track as vertices: {exc}") from exc
 
 
+#: The most steps of ``dt`` on which :class:`ProfiledPath` integrates s(t) (10⁷: 80 MB a grid).
+_MAX_GRID = 1e7
+
+
 class ProfiledPath:
     """A target moving along a polyline with a speed that changes in time (stops included).
 
@@ -265,7 +285,7 @@ class ProfiledPath:
 
     Args:
         vertices: (P, 2) m, P ≥ 2 points (no consecutive duplicates).
-        times: (K,) s, increasing, K ≥ 1.
+        times: (K,) s, increasing, K ≥ 1; the last at most 10⁷·``dt`` (10⁵ s at 0.01 s).
         speeds: (K,) m/s, each in [0, :data:`~snakelab.tasks.tracking.MAX_TARGET_SPEED`].
         dt: s, the step on which s(t) is integrated (exact for a piecewise-linear speed at
             the knots).
@@ -288,6 +308,10 @@ class ProfiledPath:
                              f"{vk.tolist()}")
         self.times, self.speeds = tk, vk
         self.dt = check.real("dt", dt, 0.0, 1.0, lo_open=True, unit="s")
+        if tk[-1] / self.dt > _MAX_GRID:
+            raise ValueError(f"times must end by {_MAX_GRID * self.dt:g} s ({_MAX_GRID:.0e} "
+                             f"steps of dt = {self.dt:g} s, on which s(t) is integrated), got a "
+                             f"last time of {tk[-1]:g} s")
         # s(t) on a grid up to the last knot (trapezoids: exact for a piecewise-linear speed)
         g = np.arange(0.0, float(tk[-1]) + self.dt, self.dt)
         v = np.interp(g, tk, vk)
@@ -346,14 +370,20 @@ def random_curve(rng, length: float, min_radius: float = 2.5, loop_radius: float
 
     Args:
         rng: a :class:`numpy.random.Generator`.
-        length: m of curve after the straight part.
-        min_radius, loop_radius, straight, ds: m.
+        length: m of curve after the straight part, in [1, 10⁴].
+        min_radius: m, in [0.5, 10³]; loop_radius: m, in [0.5, 10³] (or ``None``).
+        straight: m, in [0, 10⁴]; ds: m, the spacing of the vertices, in [0.001, 1].
 
     Returns:
         (P, 2) vertices, m, ``ds`` apart.
     """
+    rng = check.instance("rng", rng, np.random.Generator, "numpy.random.Generator")
     length = check.real("length", length, 1.0, 1e4, unit="m")
     r_min = check.real("min_radius", min_radius, 0.5, 1e3, unit="m")
+    straight = check.real("straight", straight, 0.0, 1e4, unit="m")
+    ds = check.real("ds", ds, 1e-3, 1.0, unit="m")
+    if loop_radius is not None:
+        check.real("loop_radius", loop_radius, 0.5, 1e3, unit="m")
     n = int(round(length / ds))
     s = np.arange(n) * ds
     wl = rng.uniform(8.0, 25.0, 3)

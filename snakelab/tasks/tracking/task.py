@@ -63,9 +63,20 @@ def check_track(track, duration: float, dt: float = 0.05) -> None:
     samples ``dt`` apart (a jump is not a target the snake can follow). A target that stands
     still, from the start or for good, is a track (speed 0).
 
+    Args:
+        track: the track, a callable t (s) -> (x, y) (m).
+        duration: s, in (0, 10⁶].
+        dt: s, the sampling step, in (0, 1]; at most 10⁷ samples.
+
     Raises:
-        ValueError: naming ``track``, the time, the value found and the valid range.
+        ValueError: naming ``track``, the time, the value found and the valid range; or
+            ``duration`` or ``dt`` out of range.
     """
+    duration = check.real("duration", duration, 0.0, 1e6, lo_open=True, unit="s")
+    dt = check.real("dt", dt, 0.0, 1.0, lo_open=True, unit="s")
+    if duration / dt > 1e7:
+        raise ValueError(f"duration / dt must be at most 1e7 samples, got duration {duration:g} s "
+                         f"at dt {dt:g} s")
     t = np.arange(0.0, duration + dt / 2, dt)
     try:
         xy = np.asarray(track(t), dtype=float)

@@ -542,3 +542,30 @@ def test_hidden_network_save_load(tmp_path):
     RSTDPNetwork(6, 2).save(tmp_path / "flat.npz")
     with pytest.raises(ValueError, match="without hidden layer"):
         HiddenRSTDPNetwork.load(tmp_path / "flat.npz")
+
+
+# -- found by trying unseen cases (issue probe11) -------------------------------------------
+def test_rates_beyond_max_rate_are_refused_not_drawn():
+    """Rates of 10⁹ Hz drew 10⁸ spikes per input and step: MemoryError from deep inside."""
+    from snakelab.snn import RSTDPNetwork, poisson_counts, poisson_events
+    from snakelab.snn.inputs import MAX_RATE
+
+    net = RSTDPNetwork(4, 2, rng=0)
+    with pytest.raises(ValueError, match=r"rates must be in \[0, 100000\] Hz"):
+        net.step(np.full(4, 1e9))
+    rng = np.random.default_rng(0)
+    for f in (poisson_counts, poisson_events):
+        with pytest.raises(ValueError, match="rates must be in"):
+            f(np.full(2, 2 * MAX_RATE), 10, 0.1, rng)
+    with pytest.raises(ValueError, match="rates must be ≥ 0"):
+        net.step(-np.ones(4))
+    assert net.step(np.full(4, MAX_RATE)).shape == (2,)
+
+
+@pytest.mark.parametrize("reward", [True, np.bool_(False), "1", b"1"])
+def test_reward_refuses_bools_and_strings(reward):
+    """A bool or a string reward was taken as 1.0 (or 0.0) silently."""
+    from snakelab.snn import RSTDPNetwork
+
+    with pytest.raises(TypeError, match="reward"):
+        RSTDPNetwork(4, 2, rng=0).step(np.ones(4), reward)

@@ -189,7 +189,7 @@ class HiddenRSTDPNetwork:
         """One control step: write the reward, drive the inputs with Poisson trains.
 
         Args:
-            rates: (n_inputs,) input rates, Hz (≥ 0).
+            rates: (n_inputs,) input rates, Hz, in [0, :data:`~snakelab.snn.inputs.MAX_RATE`].
             reward: scalar or (n_outputs,) reward (``None`` = leave n as it is).
             hidden_reward: scalar or (n_hidden,) reward of plastic input → hidden synapses
                 (``None`` = the mean of ``reward``).

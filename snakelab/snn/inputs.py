@@ -21,16 +21,26 @@ import numpy as np
 from snakelab import _validate as check
 
 
+#: Hz, the highest input rate (100 kHz: ten spikes per 0.1 ms grid step on average; the
+#: thesis's encoders give at most 300 Hz). A rate of 10⁹ Hz drew 10⁸ spikes per input and
+#: step and ran out of memory.
+MAX_RATE = 1e5
+
+
 def check_rates(rates, n_inputs: int | None = None) -> np.ndarray:
-    """``rates`` as a finite (n_inputs,) float array of rates ≥ 0 Hz (``None`` = any length).
+    """``rates`` as a finite (n_inputs,) float array of rates in [0, :data:`MAX_RATE`] Hz
+    (``None`` = any length).
 
     Raises:
-        ValueError: wrong shape, non-finite or negative rates.
+        ValueError: wrong shape, non-finite, negative or too high rates.
         TypeError: not numbers.
     """
     r = check.array("rates", rates, (n_inputs,))
-    if (r < 0).any():
-        raise ValueError(f"rates must be ≥ 0 Hz, got min {r.min()!r}")
+    if r.size and not 0.0 <= r.min() <= r.max() <= MAX_RATE:
+        if r.min() < 0:
+            raise ValueError(f"rates must be ≥ 0 Hz, got min {r.min()!r}")
+        raise ValueError(f"rates must be in [0, {MAX_RATE:g}] Hz (MAX_RATE), got max "
+                         f"{r.max()!r}")
     return r
 
 

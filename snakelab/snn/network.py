@@ -241,6 +241,9 @@ class RSTDPNetwork:
             raise ValueError("dopamine='spikes': the reward enters as dopamine spikes, not written")
         if self._state.t_step[0] % self.deliver_every:
             raise ValueError("the reward can only be written at a volume-transmitter delivery")
+        if isinstance(reward, bool | np.bool_ | str | bytes):
+            raise TypeError(f"reward must be a number or an array of numbers, got {reward!r} "
+                            f"({type(reward).__name__})")
         r = check.array("reward", reward)
         no = self.n_outputs
         if r.shape == (no,):
@@ -253,7 +256,7 @@ class RSTDPNetwork:
         """One control step: write the reward, drive the inputs with Poisson trains.
 
         Args:
-            rates: (n_inputs,) input rates, Hz (≥ 0).
+            rates: (n_inputs,) input rates, Hz, in [0, :data:`~snakelab.snn.inputs.MAX_RATE`].
             reward: scalar or (n_outputs,) reward (``None`` = leave n as it is).
 
         Returns:

@@ -66,8 +66,24 @@ def _cmd_course(args: argparse.Namespace) -> int:
     return course.main(["build"] + (["--check"] if args.check else []))
 
 
-def _cmd_train(args: argparse.Namespace) -> int:
+def _can_create_in(folder) -> bool:
+    """Whether a file can be made in ``folder``: tried with a temporary file, since
+    ``os.access`` says yes to root for folders no file can be made in (``/proc``, a read-only
+    mount)."""
     import os
+    import tempfile
+
+    if not os.access(folder, os.W_OK):
+        return False
+    try:
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OSError:
+        return False
+    return True
+
+
+def _cmd_train(args: argparse.Namespace) -> int:
     import shlex
     from pathlib import Path
 
@@ -88,7 +104,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
               file=sys.stderr)
         return 2
     folder = next((p for p in (out.resolve().parent, *out.resolve().parents) if p.exists()), None)
-    if folder is None or not folder.is_dir() or not os.access(folder, os.W_OK):
+    if folder is None or not folder.is_dir() or not _can_create_in(folder):
         print(f"snakelab train: --out {args.out}: cannot write in {folder} (checked before "
               f"training)", file=sys.stderr)
         return 2
@@ -98,8 +114,13 @@ def _cmd_train(args: argparse.Namespace) -> int:
         result = entry.resolve("train")(args.steps, seed=args.seed, progress=not args.no_progress)
         summarize = entry.resolve("summarize")
         extra, line = summarize(result) if summarize is not None else ({}, "")
-        entry.save(args.out, result.network, seed=args.seed, command=command,
-                   extra=extra)
+        try:
+            entry.save(args.out, result.network, seed=args.seed, command=command,
+                       extra=extra)
+        except OSError as exc:                 # the folder changed while the network trained
+            print(f"snakelab train: --out {args.out}: cannot write the trained network: "
+                  f"{exc}", file=sys.stderr)
+            return 1
     except KeyboardInterrupt:
         kept = f"{args.out} is unchanged" if existed else f"{args.out} was not written"
         print(f"\nsnakelab train {entry.name}: interrupted; the training was dropped and {kept}",

@@ -281,3 +281,36 @@ def test_a_folder_or_a_text_file_is_a_clear_error_when_loading(tmp_path):
                                          r"NumPy file\)") as info:
         registry.load_network("tracking", tmp_path / "junk.npz")
     assert "pickle" not in str(info.value)
+
+
+def test_an_out_folder_that_takes_no_file_is_refused_before_training(tmp_path, capsys,
+                                                                      monkeypatch):
+    """Found by trying unseen cases: as root, ``os.access`` says /proc is writable, so
+    ``snakelab train tracking --out /proc/x.npz`` trained, then died in a traceback from
+    ``tempfile``. The check now tries a file; a save that still fails is one clear line."""
+    import tempfile
+
+    from snakelab.cli import main
+
+    real = tempfile.TemporaryFile
+
+    def refuse(*args, dir=None, **kwargs):
+        if dir is not None and str(tmp_path) in str(dir):
+            raise FileNotFoundError(2, "No such file or directory")
+        return real(*args, dir=dir, **kwargs)
+
+    monkeypatch.setattr(tempfile, "TemporaryFile", refuse)
+    assert main(["train", "tracking", "--out", str(tmp_path / "x.npz"), "--no-progress"]) == 2
+    assert "cannot write in" in capsys.readouterr().err
+
+    monkeypatch.setattr(tempfile, "TemporaryFile", real)
+    entry = registry.get("tracking")
+
+    def failing_save(*args, **kwargs):
+        raise PermissionError(13, "Permission denied")
+
+    monkeypatch.setattr(type(entry), "save", failing_save)
+    assert main(["train", "tracking", "--steps", "3", "--out", str(tmp_path / "x.npz"),
+                 "--no-progress"]) == 1
+    err = capsys.readouterr().err
+    assert "cannot write the trained network" in err and "Traceback" not in err

@@ -409,3 +409,14 @@ def test_slithering_drive_takes_the_steps():
     assert SlitheringController(SlitheringParams(startup_rate=1.0)).drive(sim, 5) == 0
     assert SlitheringController(SlitheringParams(head_compensation=True),
                                 compensation_source="measured").drive(sim, 5) == 0
+
+
+# -- found by trying unseen cases (issue probe11) -------------------------------------------
+@pytest.mark.parametrize("make", [CPGController, SlitheringController])
+@pytest.mark.parametrize("steps, error", [(-1, ValueError), (1.5, TypeError), ("3", TypeError),
+                                          (True, TypeError)])
+def test_drive_refuses_a_bad_step_count(make, steps, error):
+    """drive(snake, -1) and drive(snake, 1.5) returned 0 (taken as 'does not apply') silently."""
+    with pytest.raises(error, match="steps"):
+        make().drive(Snake2D(), steps)
+    assert make().drive(Snake2D(), 0) == 0

@@ -328,3 +328,16 @@ def test_arc_polyline_bad_moves(moves, error, name):
     backwards point (negative length) or duplicate vertex (zero radius)."""
     with pytest.raises(error, match=name):
         arc_polyline((0.0, 0.0), 0.0, moves)
+
+
+@pytest.mark.parametrize("name, kw", [("tracking_arena", {"walls": "no"}),
+                                      ("target_training", {"mirrored": "yes"}),
+                                      ("obstacle_training", {"mirrored": 1}),
+                                      ("door_training", {"mirrored": "x"}),
+                                      ("corridor_training", {"mirrored": "x"})])
+def test_scene_flags_must_be_bools(name, kw):
+    """walls='no' added the walls and mirrored='yes' (or 1) mirrored the scene, silently."""
+    from snakelab.tasks import scenes
+
+    with pytest.raises(TypeError, match=f"{next(iter(kw))} must be a bool"):
+        getattr(scenes, name)(**kw)

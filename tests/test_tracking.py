@@ -313,3 +313,15 @@ def test_check_track_checks_duration_and_dt(kw, name):
     args = {"duration": 10.0, **kw}
     with pytest.raises(ValueError, match=name):
         check_track(training_sine(), **args)
+
+
+@pytest.mark.parametrize("grid, error", [((4,), ValueError), (4, ValueError), ("ab", ValueError),
+                                         ((0, 16), ValueError), ((4.5, 16), TypeError)])
+def test_tracking_network_and_braitenberg_check_the_grid(grid, error):
+    """Were IndexError, "'int' object is not subscriptable", and (braitenberg_weights) an empty
+    weight matrix for 0 rows or numpy's 'can't multiply sequence' for 4.5."""
+    from snakelab.tasks.tracking import braitenberg_weights, tracking_network
+
+    for f in (tracking_network, braitenberg_weights):
+        with pytest.raises(error, match="grid"):
+            f(grid=grid)

@@ -211,3 +211,13 @@ def test_a_bad_width_is_blamed_on_the_width_with_its_reasons():
     with pytest.raises(ValueError, match="thickness must be in"):
         WallFollowingParams(thickness=0.0)
     assert WallFollowingParams(width=0.4).width == 0.4
+
+
+def test_a_maze_without_a_corridor_names_its_parameters():
+    """Found by trying unseen cases: turn 60° with the default width and segment passes
+    WallFollowingParams' ranges, but its walls cross; the error now names the three values."""
+    from snakelab.tasks.wall_following import WallFollowing, WallFollowingParams
+
+    with pytest.raises(ValueError, match=r"crosses itself .*width=5.0 m, segment=10.0 m, "
+                                         r"turn=60°"):
+        WallFollowing(WallFollowingParams(turn=math.pi / 3))

@@ -329,3 +329,10 @@ def test_draw_world_shows_the_part_of_the_path_the_scene_was_built_for():
     walls_x = np.concatenate([np.asarray(obj.points)[:, 0] for obj in w.objects if hasattr(obj, "points")])
     assert path_line.get_xdata().max() < walls_x.max()
     plt.close(fig)
+
+
+def test_a_target_path_of_the_wrong_shape_names_the_path():
+    """Found by trying unseen cases: a path returning 3 numbers failed with numpy's 'cannot
+    reshape array of size 3 into shape (2,)'."""
+    with pytest.raises(ValueError, match=r"path\(t\) must return \(x, y\)"):
+        World().set_target(lambda t: (1.0, 2.0, 3.0))

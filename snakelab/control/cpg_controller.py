@@ -336,7 +336,12 @@ class CPGController:
             CPG or controller subclass, a snake whose space takes no compiled steps; a bad
             target stops it before that step): the caller takes the rest the plain way (which
             raises the error of a bad target).
+
+        Raises:
+            TypeError, ValueError: ``steps`` is not an integer ≥ 0.
         """
+        if type(steps) is not int or steps < 0:            # the common case, fast
+            steps = check.integer("steps", steps, lo=0)
         cpg = self.cpg
         if (not FAST or self._transition is not None or not cpg._compiled
                 or cpg.method not in ("rk4", "euler") or type(self) is not CPGController

@@ -134,7 +134,12 @@ class SlitheringController:
             numba, start-up damping, measured head compensation, parameters that are not
             floats, a subclass, a snake whose space takes no compiled steps; a bad target stops
             it before that step): the caller takes the rest the plain way.
+
+        Raises:
+            TypeError, ValueError: ``steps`` is not an integer ≥ 0.
         """
+        if type(steps) is not int or steps < 0:            # the common case, fast
+            steps = check.integer("steps", steps, lo=0)
         p = self._params
         w, bias = p.temporal_frequency, p.bias
         if (ENGINE != "numba" or not _cpg.FAST or p.startup_rate > 0.0

@@ -172,7 +172,10 @@ class TargetBall:
         """(x, y) m at time t (s)."""
         if self.path is None:
             return np.asarray(self.start, dtype=float)
-        return np.asarray(self.path(float(t)), dtype=float).reshape(2)
+        xy = np.asarray(self.path(float(t)), dtype=float)
+        if xy.shape != (2,) and xy.size != 2:
+            raise ValueError(f"path(t) must return (x, y), m: got shape {xy.shape} at t = {t!r} s")
+        return xy.reshape(2)
 
 
 @dataclass(frozen=True)

@@ -69,6 +69,7 @@ def tracking_arena(path=None, duration: float = 120.0, margin: float = 8.0,
     """
     path = as_track(path) if path is not None else training_sine()
     duration = check.real("duration", duration, 0.0, 1e6, lo_open=True, unit="s")
+    walls = _flag("walls", walls)
     w = World(name="tracking arena")
     w.set_target(path)
     pts = np.asarray(path(np.linspace(0.0, duration, 400)))
@@ -85,6 +86,13 @@ def tracking_arena(path=None, duration: float = 120.0, margin: float = 8.0,
     return w
 
 
+def _flag(name: str, value) -> bool:
+    """``value`` as a bool (``mirrored``, ``walls``): a bool or numpy bool, not a string."""
+    if not isinstance(value, bool | np.bool_):
+        raise TypeError(f"{name} must be a bool, got {value!r} ({type(value).__name__})")
+    return bool(value)
+
+
 def _wall_height(value) -> float:
     return check.real("wall_height", value, 0.0, 100.0, lo_open=True, unit="m")
 
@@ -93,6 +101,7 @@ def target_training(mirrored: bool = False, speed: float = 0.3, wall_height: flo
     """Fig. 6.13(a): no obstacles; the target turns left, left, then right (mirrored: right,
     right, left), each turn 90° cut into two 45° bends."""
     c = math.pi / 4
+    mirrored = _flag("mirrored", mirrored)
     moves = [(4.0, c), (1.5, c), (5.0, c), (1.5, c), (5.0, -c), (1.5, -c), (6.0, 0.0)]
     pts = turtle_polyline((0.0, 0.0), 0.0, moves)
     if mirrored:
@@ -230,6 +239,7 @@ def obstacle_training(mirrored: bool = False, speed: float = 0.3, obstacle_radiu
     back to that gap before the bend. The bend is two 45° turns joined by 2.5 m.
     """
     r = check.real("obstacle_radius", obstacle_radius, 0.0, 5.0, lo_open=True, unit="m")
+    mirrored = _flag("mirrored", mirrored)
     c = math.pi / 4
     moves = [(3.0, c), (2.5, c), (8.0, 0.0)]
     pts = turtle_polyline((0.0, 0.0), 0.0, moves)
@@ -268,6 +278,7 @@ def door_training(mirrored: bool = False, speed: float = 0.3, door_width: float 
         ValueError: a parameter out of range, a door too narrow for the target.
     """
     R = follow_radius()
+    mirrored = _flag("mirrored", mirrored)
     g = (CORRIDOR_WIDTH if door_width is None else check.real(
         "door_width", door_width, 0.6, 20.0, unit="m")) / 2
     depth = check.real("door_depth", door_depth, 0.05, 50.0, unit="m")

@@ -53,7 +53,8 @@ def tracking_network(seed: int | np.random.Generator = 0, grid=(4, 16), plastic:
 
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(
         check.integer("seed", seed, lo=0))
-    n = check.integer("grid rows", grid[0], lo=1) * check.integer("grid cols", grid[1], lo=1)
+    rows, cols = _grid(grid)
+    n = rows * cols
     if stdp is None:
         stdp = RSTDPParams(W_min=-2500.0, W_max=2500.0, reward_factor=reward_factor)
     else:
@@ -65,12 +66,19 @@ def tracking_network(seed: int | np.random.Generator = 0, grid=(4, 16), plastic:
     return RSTDPNetwork(n, 2, stdp=stdp, w_init=w, rng=rng, plastic=plastic)
 
 
+def _grid(grid) -> tuple[int, int]:
+    """``grid`` as (rows, cols), each an integer ≥ 1."""
+    if isinstance(grid, str | bytes) or not hasattr(grid, "__len__") or len(grid) != 2:
+        raise ValueError(f"grid must be a pair (rows, cols) of integers ≥ 1, got {grid!r}")
+    return check.integer("grid rows", grid[0], lo=1), check.integer("grid cols", grid[1], lo=1)
+
+
 def braitenberg_weights(grid=(4, 16), peak: float = 2500.0) -> np.ndarray:
     """Hand-wired weights (pA, (n_inputs, 2)): each output listens to its own half of the image,
     most strongly at the edge — the left output to the left columns, falling linearly to 0 at
     the centre, the right output mirrored. A target on the left drives the left output, which
     turns the snake left (Braitenberg's vehicle that turns towards a light)."""
-    rows, cols = grid
+    rows, cols = _grid(grid)
     c = (np.arange(cols) + 0.5) / cols                  # column centres in (0, 1)
     left = np.clip(1.0 - 2.0 * c, 0.0, None)
     right = np.clip(2.0 * c - 1.0, 0.0, None)

@@ -393,7 +393,12 @@ class WallFollowing(SceneTask):
         snake = snake if snake is not None else SnakeParams()
         check.instance("snake", snake, SnakeParams)
         self.maze = EightMaze(p.segment, p.width, p.turn)
-        check_walls(*self.maze.walls())
+        try:
+            check_walls(*self.maze.walls())
+        except ValueError as exc:                   # say which parameters make no corridor
+            raise ValueError(f"{exc} (params: width={p.width!r} m, segment={p.segment!r} m, "
+                             f"turn={math.degrees(p.turn):.4g}°): use a narrower width, a "
+                             f"longer segment or a smaller turn") from exc
         free = p.width - p.thickness
         need = body_width(gait, snake)
         from snakelab.tasks.common import tracking_gait

@@ -7,8 +7,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from snakelab.cpg import (MODELS, CPGCommand, GradientCPG, GradientCPGParams, HopfCPGParams,
-                          KuramotoCPGParams, VanDerPolCPGParams, convergence_time,
+from snakelab.cpg import (MODELS, CPGCommand, GradientCPG, GradientCPGParams, HopfCPG, HopfCPGParams,
+                          KuramotoCPGParams, VanDerPolCPG, VanDerPolCPGParams, convergence_time,
                           convergence_tolerance, coupling_matrices, euler_step, incidence_matrix,
                           phase_difference_paths, potential_grid, printed_matrices, rk4_step)
 from snakelab.cpg.scalar import count_operations, scalar_model
@@ -349,3 +349,27 @@ def test_step_returns_a_new_state_array():
         cpg.step(0.005, method="midpoint")
     with pytest.raises(ValueError, match="max_step"):
         cpg.advance(0.2, max_step=float("nan"))
+
+
+# -- found by trying unseen cases (issue probe11) -------------------------------------------
+@pytest.mark.parametrize("make, max_step", [
+    (lambda: HopfCPG(8), 0.2), (lambda: VanDerPolCPG(8), 0.1),
+    (lambda: GradientCPG(8, params=GradientCPGParams(mu=500.0)), 0.005)])
+def test_run_that_diverges_is_an_error_not_nan(make, max_step):
+    """Hopf at max_step 0.2 s, Van der Pol at 0.1 s (1 s between samples) and the gradient CPG
+    with mu = 500 at the default 0.005 s returned NaN/inf outputs silently."""
+    with np.errstate(all="ignore"), pytest.raises(ValueError, match=r"diverged.*max_step"):
+        make().run(np.linspace(0.0, 20.0, 11), max_step=max_step)
+    with np.errstate(all="ignore"), pytest.raises(ValueError, match=r"diverged.*max_step"):
+        make().run(np.linspace(0.0, 20.0, 11), max_step=max_step, schedule=lambda t, c: None)
+
+
+def test_a_step_that_diverges_is_an_error_and_keeps_the_state():
+    cpg = HopfCPG(4)
+    with np.errstate(all="ignore"):
+        cpg.step(0.5)
+        cpg.step(0.5)
+        y, t = cpg.y.copy(), cpg.t
+        with pytest.raises(ValueError, match=r"diverged.*dt = 0.5"):
+            cpg.step(0.5)
+    assert cpg.t == t and np.array_equal(cpg.y, y)

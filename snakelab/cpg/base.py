@@ -237,10 +237,27 @@ class ChainCPG:
         raise NotImplementedError
 
     def step(self, dt: float, method: str | None = None) -> None:
-        """Advance the state by one fixed step ``dt`` (s) with the command held constant."""
+        """Advance the state by one fixed step ``dt`` (s) with the command held constant.
+
+        Raises:
+            ValueError: ``dt`` not > 0, or a step so long that the state is no longer finite
+                (the integrator diverged: the state is left as it was).
+        """
         dt = check.real("dt", dt, 0.0, lo_open=True, unit="s")
-        self.y = self._integrate(self.y, dt, 1, self.method if method is None else method)
+        method = self.method if method is None else method
+        y = self._integrate(self.y, dt, 1, method)
+        if not np.isfinite(y).all():
+            raise self._diverged(self.t + dt, "dt", dt, method)
+        self.y = y
         self.t += dt
+
+    def _diverged(self, t: float, name: str, step: float, method: str) -> ValueError:
+        """The error of an integration that left the state non-finite at time ``t``."""
+        return ValueError(
+            f"the {self.name} CPG diverged: its state is not finite at t = {t:.6g} s with "
+            f"{name} = {step!r} s ({method}); the step is too long for its parameters "
+            f"({self.params!r}) and command: use a shorter {name} (the thesis integrates with "
+            f"0.005 s)")
 
     def advance(self, t: float, max_step: float = 0.005, method: str | None = None) -> None:
         """Integrate up to time ``t`` (s) in equal steps no longer than ``max_step``."""
@@ -321,6 +338,10 @@ class ChainCPG:
 
         Returns:
             :class:`CPGTrace` with one row per sample time.
+
+        Raises:
+            ValueError: bad times or ``max_step``, or an integration that diverged (a
+                non-finite output: ``max_step`` too long for the model's parameters).
         """
         tt = check.array("t", t, shape=(None,))
         if tt.size == 0:
@@ -330,16 +351,20 @@ class ChainCPG:
         self.advance(tt[0], max_step, method)
         n, T = self.n, tt.size
         out = {k: np.empty((T, n)) for k in ("x", "dx", "phi", "r", "c")}
-        if schedule is None and self._run_compiled(tt, max_step, method, out):
-            return CPGTrace(tt.copy(), out["x"], out["dx"], out["phi"], out["r"], out["c"])
-        for k in range(T):
-            if k > 0:
-                self.advance(tt[k], max_step, method)
-            if schedule is not None:
-                schedule(float(tt[k]), self)
-            x, dx, phi, r = self._readout(self.y, self.rhs(self.y))
-            out["x"][k], out["dx"][k], out["phi"][k], out["r"][k] = x, dx, phi, r
-            out["c"][k] = self.y[-2]
+        if not (schedule is None and self._run_compiled(tt, max_step, method, out)):
+            for k in range(T):
+                if k > 0:
+                    self.advance(tt[k], max_step, method)
+                if schedule is not None:
+                    schedule(float(tt[k]), self)
+                x, dx, phi, r = self._readout(self.y, self.rhs(self.y))
+                out["x"][k], out["dx"][k], out["phi"][k], out["r"][k] = x, dx, phi, r
+                out["c"][k] = self.y[-2]
+        finite = np.isfinite(out["x"]).all(axis=1) & np.isfinite(out["dx"]).all(axis=1)
+        if not finite.all():
+            k = int(np.argmin(finite))
+            raise self._diverged(float(tt[k]), "max_step", max_step,
+                                 self.method if method is None else method)
         return CPGTrace(tt.copy(), out["x"], out["dx"], out["phi"], out["r"], out["c"])
 
     # -- hooks for subclasses --------------------------------------------------------------

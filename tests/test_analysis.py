@@ -216,3 +216,39 @@ def test_head_roll_turns_known_answer():
                   w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2], 1)
     assert head_roll_turns(q) == pytest.approx(-2.5, abs=1e-9)
     assert head_roll_turns(np.zeros((0, 4))) == 0.0
+
+
+# -- found by trying unseen cases (issue probe11) -------------------------------------------
+def test_transition_ratio_of_a_zero_reference_is_an_error_not_nan():
+    """All-zero torques gave nan (0/0) with a RuntimeWarning."""
+    from snakelab.analysis import transition_torque_ratio
+
+    t = np.linspace(0.0, 10.0, 101)
+    with pytest.raises(ValueError, match="reference window .* peak torque load of 0"):
+        transition_torque_ratio(t, np.zeros((101, 8)), 5.0)
+
+
+def test_body_axes_must_be_directions():
+    """Zero body axes gave nan from sideways_speed and locomotion_speeds."""
+    from snakelab.analysis import sideways_speed
+
+    t = np.linspace(0.0, 10.0, 101)
+    xy = np.stack([0.1 * t, 0.0 * t], axis=1)
+    with pytest.raises(ValueError, match="body_axis must hold nonzero directions"):
+        sideways_speed(t, xy, np.zeros((101, 2)))
+    with pytest.raises(ValueError, match="body_axis must hold nonzero directions"):
+        locomotion_speeds(t, xy, np.zeros((101, 2)))
+    back_and_forth = np.where((np.arange(101) % 2 == 0)[:, None], [1.0, 0.0], [-1.0, 0.0])
+    with pytest.raises(ValueError, match="body_axis must not average to zero"):
+        sideways_speed(t[:100], xy[:100], back_and_forth[:100])
+
+
+@pytest.mark.parametrize("q", [np.zeros((5, 4)), np.tile([2.0, 0.0, 0.0, 0.0], (5, 1))])
+def test_head_quaternions_must_be_unit(q):
+    """A zero quaternion (or one of norm 2) gave 0 turns and 0 sway silently."""
+    from snakelab.analysis import head_sway
+
+    with pytest.raises(ValueError, match="unit quaternions"):
+        head_roll_turns(q)
+    with pytest.raises(ValueError, match="unit quaternions"):
+        head_sway(np.linspace(0.0, 1.0, 5), q)

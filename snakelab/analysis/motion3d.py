@@ -28,6 +28,27 @@ import numpy as np
 from snakelab import _validate as check
 
 
+def _axes(name: str, value, n: int) -> np.ndarray:
+    """``value`` as (n, 2) body directions, each of length > 0 (they are normalised here)."""
+    ax = check.array(name, value, shape=(n, 2))
+    if n and not (np.hypot(ax[:, 0], ax[:, 1]) > 1e-12).all():
+        k = int(np.argmin(np.hypot(ax[:, 0], ax[:, 1])))
+        raise ValueError(f"{name} must hold nonzero directions, got {ax[k].tolist()} in row {k}")
+    return ax
+
+
+def _quaternions(name: str, value, n: int | None) -> np.ndarray:
+    """``value`` as (n, 4) unit quaternions (w, x, y, z): a norm off 1 by more than 10⁻³ (a
+    zero quaternion, a vector of angles) is no rotation."""
+    q = check.array(name, value, shape=(n, 4))
+    norm = np.sqrt(np.einsum("ti,ti->t", q, q))
+    if q.size and not (np.abs(norm - 1.0) <= 1e-3).all():
+        k = int(np.argmax(np.abs(norm - 1.0)))
+        raise ValueError(f"{name} must hold unit quaternions (w, x, y, z), got norm "
+                         f"{norm[k]:.6g} in row {k}")
+    return q
+
+
 def sideways_speed(t, com_xy, body_axis) -> float:
     """Mean speed of the centre of mass across the mean body axis, m/s (positive: to the left).
 
@@ -48,10 +69,13 @@ def sideways_speed(t, com_xy, body_axis) -> float:
     """
     t = check.array("t", t, shape=(None,))
     xy = check.array("com_xy", com_xy, shape=(t.size, 2))
-    ax = check.array("body_axis", body_axis, shape=(t.size, 2))
+    ax = _axes("body_axis", body_axis, t.size)
     if t.size < 2 or t[-1] <= t[0]:
         raise ValueError("t must hold at least two increasing times")
     a = ax.mean(axis=0)
+    if not np.linalg.norm(a) > 1e-12:
+        raise ValueError(f"body_axis must not average to zero over the record, got mean "
+                         f"{a.tolist()}")
     a = a / np.linalg.norm(a)
     v = (xy[-1] - xy[0]) / (t[-1] - t[0])
     return float(-v[0] * a[1] + v[1] * a[0])
@@ -97,7 +121,7 @@ def locomotion_speeds(t, com_xy, body_axis, t0: float = 0.0,
     """
     t = check.array("t", t, shape=(None,))
     xy_all = check.array("com_xy", com_xy, shape=(t.size, 2))
-    ax_all = check.array("body_axis", body_axis, shape=(t.size, 2))
+    ax_all = _axes("body_axis", body_axis, t.size)
     window = check.real("window", window, 0.0, lo_open=True, unit="s")
     keep = t >= t0
     tt, xy, ax = t[keep], xy_all[keep], ax_all[keep]
@@ -110,7 +134,11 @@ def locomotion_speeds(t, com_xy, body_axis, t0: float = 0.0,
                          f"({(len(tt) - 1) * dt:.3g} s), got {window!r} s")
     csum = np.concatenate([np.zeros((1, 2)), np.cumsum(ax, axis=0)])
     mean_ax = csum[w + 1:] - csum[:-w - 1]                  # sum over samples i … i + w
-    mean_ax /= np.linalg.norm(mean_ax, axis=1, keepdims=True)
+    norm = np.linalg.norm(mean_ax, axis=1, keepdims=True)
+    if not (norm > 1e-12).all():
+        raise ValueError(f"body_axis must not average to zero over a window of {window!r} s "
+                         f"(it does from t = {tt[int(np.argmin(norm))]:.6g} s)")
+    mean_ax /= norm
     disp = xy[w:] - xy[:-w]
     span = tt[w:] - tt[:-w]
     along = float(np.mean(np.einsum("ti,ti->t", disp, mean_ax) / span))
@@ -133,7 +161,7 @@ def head_roll_turns(head_quat) -> float:
     q = np.asarray(head_quat, dtype=float)
     if q.size == 0:
         return 0.0
-    w, x, y, z = check.array("head_quat", q, shape=(None, 4)).T
+    w, x, y, z = _quaternions("head_quat", q, None).T
     up_y = 2.0 * (y * z + w * x)              # world z component of the local y axis
     up_z = 1.0 - 2.0 * (x * x + y * y)        # world z component of the local z axis
     ang = np.unwrap(np.arctan2(up_y, up_z))
@@ -236,7 +264,7 @@ def head_angles_detrended(t, head_quat, t0: float = 0.0) -> tuple[np.ndarray, np
         ValueError: wrong shapes, or fewer than three samples after ``t0``.
     """
     t = check.array("t", t, shape=(None,))
-    q = check.array("head_quat", head_quat, shape=(t.size, 4))
+    q = _quaternions("head_quat", head_quat, t.size)
     keep = t >= t0
     if keep.sum() < 3:
         raise ValueError(f"need at least three records after t0 = {t0!r} s, got {int(keep.sum())}")

@@ -90,8 +90,9 @@ def transition_torque_ratio(t, torques, t_switch: float, *, joints: str = "max",
         The ratio of the two peaks.
 
     Raises:
-        ValueError: wrong shapes, an empty window or a record that does not cover both
-            windows (from one sample spacing before their start to their end).
+        ValueError: wrong shapes, an empty window, a record that does not cover both
+            windows (from one sample spacing before their start to their end), or a
+            reference window whose peak is 0 (no ratio).
     """
     tt = check.array("t", t, shape=(None,))
     load = torque_load(torques, joints)
@@ -117,4 +118,8 @@ def transition_torque_ratio(t, torques, t_switch: float, *, joints: str = "max",
         if not m.any():
             raise ValueError(f"no record row falls in the {name} window ({lo:.3g}, {hi:.3g}] s")
         peaks[name] = load[m].max()
+    if not peaks["reference"] > 0:
+        lo, hi = windows["reference"]
+        raise ValueError(f"the reference window ({lo:.3g}, {hi:.3g}] s has a peak torque load of "
+                         f"{peaks['reference']:g} N·m: a ratio needs a reference peak > 0")
     return float(peaks["response"] / peaks["reference"])

@@ -192,3 +192,12 @@ def test_the_dev_extra_installs_gymnasium_so_ci_runs_these_tests():
     extras = project["project"]["optional-dependencies"]
     assert any(d.startswith("gymnasium>=") for d in extras["gym"])
     assert "snakelab[gym]" in extras["dev"]
+
+
+def test_a_string_action_is_a_clear_type_error(tg):
+    """Found by trying unseen cases: step('a') failed with numpy's 'could not convert string
+    to float'."""
+    env = tg.TrackingEnv(observation="rates", params=SHORT)
+    env.reset(seed=0)
+    with pytest.raises(TypeError, match="action must be numbers"):
+        env.step("a")

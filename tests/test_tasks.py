@@ -224,3 +224,12 @@ def test_the_3d_snake_runs_through_the_same_runner_bit_identically():
     assert np.array_equal(rec.body.torques, plain.torques)
     assert rec.steps == plain.t.size == 20
     assert rec.head_pose.shape == (20, 3)
+
+
+def test_a_scene_task_checks_its_snake_when_made():
+    """Found by trying unseen cases: TargetTracking(snake=5) was accepted and failed only at
+    the first episode, as 'params must be a SnakeParams'."""
+    from snakelab.tasks.tracking import TargetTracking
+
+    with pytest.raises(TypeError, match="snake must be a SnakeParams"):
+        TargetTracking(snake=5)

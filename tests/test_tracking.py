@@ -325,3 +325,16 @@ def test_tracking_network_and_braitenberg_check_the_grid(grid, error):
     for f in (tracking_network, braitenberg_weights):
         with pytest.raises(error, match="grid"):
             f(grid=grid)
+
+
+def test_evaluation_sensors_as_a_string_is_a_type_error():
+    """sensors='image' was unpacked letter by letter: "names 'i', which the task does not
+    observe"."""
+    from snakelab.tasks.tracking import evaluate_tracking, tracking_network
+    from snakelab.tasks.tracks import training_sine
+    from snakelab.tasks.wall_following import evaluate_wall_following
+
+    with pytest.raises(TypeError, match=r"sensors must be a tuple .*\('image',\)"):
+        evaluate_tracking(tracking_network(), training_sine(), steps=5, sensors="image")
+    with pytest.raises(TypeError, match="sensors must be a tuple"):
+        evaluate_wall_following(None, sensors="events")

@@ -299,7 +299,10 @@ class TrackingEnv(gymnasium.Env):
         """
         if self._obs is None or self._done:
             raise RuntimeError("call reset() before step() (and again after an episode ended)")
-        a = np.asarray(action, dtype=float).reshape(-1)
+        try:
+            a = np.asarray(action, dtype=float).reshape(-1)
+        except (TypeError, ValueError) as exc:
+            raise TypeError(f"action must be numbers ({self.action}), got {action!r}") from exc
         if a.shape != self.action_space.shape:
             raise ValueError(f"action must have shape {self.action_space.shape} "
                              f"({self.action}), got {np.shape(action)}")

@@ -327,6 +327,10 @@ class SceneTask(Task):
         self.control_period = check.real("control_period", control_period, 0.0, 10.0,
                                          lo_open=True, unit="s")
         self.head_pose = None if head_pose is None else tuple(check.array("head_pose", head_pose, (3,)))
+        if snake is not None:
+            from snakelab.sim2d import SnakeParams
+
+            check.instance("snake", snake, SnakeParams)
         self.snake = snake
         self.world = None
 

@@ -344,6 +344,9 @@ def evaluate_tracking(network, track, *, steps: int | None = None, seed: int = 0
 
     track = as_track(track)
     n = track_steps(track) if steps is None else check.integer("steps", steps, lo=1)
+    if isinstance(sensors, str):
+        raise TypeError(f"sensors must be a tuple of observation names, got {sensors!r} "
+                        f"(write ({sensors!r},))")
     if isinstance(network, RSTDPNetwork):
         network = network.frozen(seed)
     task = TargetTracking(track, TrackingParams(max_steps=n, alternate=False))

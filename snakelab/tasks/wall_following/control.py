@@ -319,6 +319,9 @@ def evaluate_wall_following(network, wall_height: float | None = None,
     from snakelab.tasks.record import RecordOptions
     from snakelab.tasks.runner import Environment
 
+    if isinstance(sensors, str):
+        raise TypeError(f"sensors must be a tuple of observation names, got {sensors!r} "
+                        f"(write ({sensors!r},))")
     base = params if params is not None else WallFollowingParams()
     params = base.with_(wall_height=base.wall_height if wall_height is None else wall_height,
                         direction=base.direction if direction is None else direction,

@@ -569,3 +569,27 @@ def test_reward_refuses_bools_and_strings(reward):
 
     with pytest.raises(TypeError, match="reward"):
         RSTDPNetwork(4, 2, rng=0).step(np.ones(4), reward)
+
+
+@pytest.mark.parametrize("times", [[-5.0], [0.0], [0.05]])
+def test_lif_response_refuses_arrivals_before_the_first_grid_step(times):
+    """An arrival at or before t = 0 landed on row −1 and numpy put it at the end of the run
+    (−5 ms gave spikes at 95.6 and 97.8 ms of a 100 ms run)."""
+    from snakelab.snn import lif_response
+
+    with pytest.raises(ValueError, match="ex_times must round to a grid time"):
+        lif_response(LIFParams(), times, 20000.0)
+    with pytest.raises(ValueError, match="in_times must round to a grid time"):
+        lif_response(LIFParams(), [10.0], 400.0, times, -100.0)
+    with pytest.raises(ValueError, match="dt"):
+        lif_response(LIFParams(), [10.0], 400.0, dt=0.0)
+    late = lif_response(LIFParams(), [10.0, 500.0], 20000.0)          # after the run: left out
+    assert np.array_equal(late.spike_times, lif_response(LIFParams(), [10.0], 20000.0).spike_times)
+
+
+def test_poisson_draw_that_asks_for_too_many_spikes_is_refused():
+    """dt = 10⁹ ms asked for 3·10⁹ spikes per input: MemoryError."""
+    from snakelab.snn import poisson_counts
+
+    with pytest.raises(ValueError, match="at most 1e7 spikes per input"):
+        poisson_counts(np.full(2, 300.0), 10, 1e9, np.random.default_rng(0))

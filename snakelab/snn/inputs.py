@@ -60,6 +60,11 @@ def _draw_poisson(rates, n_steps: int, dt: float, rng: np.random.Generator):
     r = check_rates(rates)
     n_steps = check.integer("n_steps", n_steps, lo=1)
     dt = check.real("dt", dt, 0.0, lo_open=True, unit="ms")
+    mean = float(r.max()) * n_steps * dt * 1e-3 if r.size else 0.0
+    if mean > 1e7:
+        raise ValueError(f"rates × n_steps × dt must ask for at most 1e7 spikes per input, got "
+                         f"{mean:.3g} (max rate {float(r.max()):g} Hz, n_steps {n_steps}, dt "
+                         f"{dt:g} ms)")
     return (r, n_steps) + _draw(r, n_steps, dt, rng)
 
 

@@ -296,22 +296,31 @@ def lif_response(params: LIFParams, ex_times, weight_ex: float, in_times=(), wei
 
     Args:
         params: neuron parameters (Table A.2 by default).
-        ex_times, in_times: arrival times, ms.
+        ex_times, in_times: arrival times, ms, each rounding to a grid time ≥ ``dt`` (a spike
+            arrives at the end of a grid step; one at 0 would come before the run); those
+            after ``duration_ms`` fall outside the run and are left out.
         weight_ex: excitatory weight, pA (≥ 0).
         weight_in: inhibitory weight, pA (≤ 0).
         duration_ms: length of the run, ms (≥ 1).
-        dt: resolution, ms.
+        dt: resolution, ms, in (0, 10].
 
     Returns:
         :class:`LIFResponse`.
 
     Raises:
-        ValueError: a weight of the wrong sign, a duration out of range.
+        ValueError: a weight of the wrong sign, a duration or resolution out of range, an
+            arrival time that is not finite or rounds to a grid time before ``dt``.
     """
     check.instance("params", params, LIFParams)
     we = check.real("weight_ex", weight_ex, 0.0, unit="pA")
     wi = check.real("weight_in", weight_in, hi=0.0, unit="pA")
     T = check.real("duration_ms", duration_ms, 1.0, 10000.0, unit="ms")
+    dt = check.real("dt", dt, 0.0, 10.0, lo_open=True, unit="ms")
+    for name, times in (("ex_times", ex_times), ("in_times", in_times)):
+        tt = check.array(name, times, shape=(None,))
+        if tt.size and np.round(tt.min() / dt) < 1:   # row −1 or before: numpy would wrap it
+            raise ValueError(f"{name} must round to a grid time ≥ dt = {dt:g} ms (a spike "
+                             f"arrives at the end of a grid step), got {float(tt.min())!r} ms")
     n = int(round(T / dt))
     ex, inh = np.zeros((n, 1)), np.zeros((n, 1))
     for times, arr, w in ((ex_times, ex, we), (in_times, inh, wi)):

@@ -264,3 +264,22 @@ def test_compiled_event_counts_equal_the_numpy_sums(monkeypatch):
     fast = encoders._pool(img, (3, 4), "sum")
     monkeypatch.setattr(encoders, "FAST", False)
     assert np.array_equal(fast, encoders._pool(img, (3, 4), "sum"))
+
+
+# -- found by trying unseen cases (issue probe11) -------------------------------------------
+@pytest.mark.parametrize("frame, error, match", [
+    (np.full((4, 4), 0.7), ValueError, "whole numbers"), (np.full((4, 4), 1e10), ValueError,
+                                                           "whole numbers"),
+    (np.full((4, 4), np.nan), ValueError, "finite"), ("x", TypeError, "events"),
+    (np.ones(4), ValueError, "shape")])
+def test_event_frames_must_be_whole_counts(frame, error, match):
+    """0.7 events were cut to 0 by the int32 sum, a NaN or 1e10 wrapped to garbage, 'x' was
+    "invalid literal for int()"."""
+    from snakelab.coding import DVSEncoder, EventAccumulator
+
+    with pytest.raises(error, match=match):
+        EventAccumulator().push(frame)
+    if np.shape(frame) == (4, 4):                      # the encoder's own check, 128×128
+        with pytest.raises(error, match=match):
+            DVSEncoder().add(np.full((128, 128), frame[0, 0]))
+    assert EventAccumulator().push(np.full((4, 4), 2.0)).sum() == 32

@@ -301,6 +301,17 @@ class ProximityEncoder:
 
 
 # ------------------------------------------------------------------------------ DVS
+def _event_frame(name: str, events) -> np.ndarray:
+    """``events`` as a checked (H, W) frame of whole event counts (an int32 sum takes them
+    exactly: a fraction would be cut off, a NaN or a count beyond ±10⁶ would wrap)."""
+    ev = check.array(name, events, (None, None))
+    if ev.size and not (np.abs(ev).max() <= 1e6 and np.array_equal(ev, np.trunc(ev))):
+        bad = ev[(np.abs(ev) > 1e6) | (ev != np.trunc(ev))]
+        raise ValueError(f"{name} must hold whole numbers of events within ±1e6, got "
+                         f"{float(bad.flat[0])!r}")
+    return ev
+
+
 class EventAccumulator:
     """Sum of the event counts of the last ``n_frames`` event frames (thesis §5.3.3, Fig. 5.6).
 
@@ -320,12 +331,18 @@ class EventAccumulator:
         self._sum = None
 
     def push(self, events) -> np.ndarray:
-        """Add one event frame (H, W); returns the current sum (H, W) int32.
+        """Add one event frame (H, W) of whole event counts; returns the current sum (H, W)
+        int32.
 
         Raises:
-            ValueError: a frame whose shape differs from the first one's.
+            ValueError: not a 2-D array of finite whole numbers within ±10⁶, or a frame whose
+                shape differs from the first one's.
+            TypeError: not numbers.
         """
-        self._push(events)
+        ev = events
+        if not (isinstance(ev, np.ndarray) and ev.ndim == 2 and ev.dtype in _EXACT_INTS):
+            ev = _event_frame("events", events)
+        self._push(ev)
         return self._sum.copy()
 
     def _push(self, events) -> None:
@@ -421,11 +438,12 @@ class DVSEncoder:
         """Append one event frame (H, W) (as returned by :meth:`snakelab.sim2d.DVS.step`).
 
         Raises:
-            ValueError: not a 2-D finite array, or a shape that differs from the first frame's.
+            ValueError: not a 2-D array of finite whole numbers within ±10⁶ (events are counted,
+                a fraction would be cut off), or a shape that differs from the first frame's.
         """
         ev = events
         if not (isinstance(ev, np.ndarray) and ev.ndim == 2 and ev.dtype in _EXACT_INTS):
-            ev = check.array("events", events, (None, None))
+            ev = _event_frame("events", events)
         # small integers (the DVS's int8 frames) are finite and convert to float and back
         # exactly: the check is skipped, the sum is the same
         self._acc._push(ev)

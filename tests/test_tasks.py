@@ -233,3 +233,15 @@ def test_a_scene_task_checks_its_snake_when_made():
 
     with pytest.raises(TypeError, match="snake must be a SnakeParams"):
         TargetTracking(snake=5)
+
+
+def test_a_gait_for_another_body_is_refused_at_reset():
+    """Found by trying unseen cases: the tracking stack (8 joints) on a 6-module snake failed
+    at the first physics step as 'targets must have shape (5,), got (8,)'."""
+    from snakelab.sim2d import SnakeParams
+    from snakelab.tasks.tracking import TargetTracking, tracking_network, tracking_stack
+
+    env = Environment(TargetTracking(snake=SnakeParams(n_modules=6)),
+                      tracking_stack(tracking_network(), learn=False))
+    with pytest.raises(ValueError, match="gait drives 8 joints but the robot has 5"):
+        env.run(steps=2)

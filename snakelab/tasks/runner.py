@@ -425,6 +425,13 @@ class Environment:
         self.body = _as_body(self.task.initialize_episode(self.rng))
         self.body.set_recording(self.options.body)
         self.stack.reset(self.rng)
+        gait_n = getattr(getattr(self.stack.gait, "params", None), "n_joints", None)
+        body_n = getattr(self.body.physics, "n_joints", None)
+        if (isinstance(gait_n, int | np.integer) and isinstance(body_n, int | np.integer)
+                and gait_n != body_n):
+            raise ValueError(f"the stack's gait drives {gait_n} joints but the robot has "
+                             f"{body_n}: give the gait n_joints={body_n} (or the robot "
+                             f"{gait_n} joints)")
         self._n_sub = self.substeps
         self._recorder = Recorder(self.options)
         self.episodes += 1

@@ -213,11 +213,15 @@ def test_a_bad_width_is_blamed_on_the_width_with_its_reasons():
     assert WallFollowingParams(width=0.4).width == 0.4
 
 
-def test_a_maze_without_a_corridor_names_its_parameters():
-    """Found by trying unseen cases: turn 60° with the default width and segment passes
-    WallFollowingParams' ranges, but its walls cross; the error now names the three values."""
-    from snakelab.tasks.wall_following import WallFollowing, WallFollowingParams
+@pytest.mark.parametrize("turn", [math.pi / 2, math.pi / 3])
+def test_turns_whose_maze_walls_always_cross_are_refused(turn):
+    """Found by trying unseen cases: 90° and 60° are 180°/k, as WallFollowingParams' docstring
+    allowed, but the walls crossed at any width (at 90° the centre line runs over itself, at
+    60° its halves touch); WallFollowing failed later with 'the corridor is too wide'."""
+    from snakelab.tasks.wall_following import WallFollowingParams
 
-    with pytest.raises(ValueError, match=r"crosses itself .*width=5.0 m, segment=10.0 m, "
-                                         r"turn=60°"):
-        WallFollowing(WallFollowingParams(turn=math.pi / 3))
+    for width in (5.0, 1.0, 0.5):
+        with pytest.raises(ValueError, match=r"wall crosses itself .*turn=(90|60)°\): at 90° "
+                                             r".* k ≥ 4"):
+            WallFollowingParams(turn=turn, width=width)
+

@@ -121,8 +121,9 @@ def locomotion_speeds(t, com_xy, body_axis, t0: float = 0.0,
     """
     t = check.array("t", t, shape=(None,))
     xy_all = check.array("com_xy", com_xy, shape=(t.size, 2))
-    ax_all = _axes("body_axis", body_axis, t.size)
+    ax_all = check.array("body_axis", body_axis, shape=(t.size, 2))
     window = check.real("window", window, 0.0, lo_open=True, unit="s")
+    _axes("body_axis", ax_all, t.size)
     keep = t >= t0
     tt, xy, ax = t[keep], xy_all[keep], ax_all[keep]
     if len(tt) < 2:

@@ -173,6 +173,20 @@ def check_walls(left, right) -> None:
                          f"{x[0][1]}): this maze has no corridor")
 
 
+def _check_corridor(maze, p) -> None:
+    """:func:`check_walls` of ``maze``, the error naming the parameters ``p`` that made it."""
+    try:
+        check_walls(*maze.walls())
+    except ValueError as exc:                       # say which parameters make no corridor
+        k = len(maze.turns) // 2 - 4                # turn = 180°/k: 2k + 8 segments
+        hint = ("at 90° the maze's centre line runs over itself and at 60° its two halves "
+                "touch, so the walls cross at any width: use turn = 180°/k with k ≥ 4 (45°, "
+                "36°, 30°, …)" if k < 4 else
+                "use a narrower width, a longer segment or a smaller turn")
+        raise ValueError(f"{exc} (width={p.width!r} m, segment={p.segment!r} m, turn="
+                         f"{math.degrees(p.turn):.4g}°): {hint}") from exc
+
+
 def body_width(gait=None, snake=None, n_phases: int = 24) -> float:
     """The width the snake sweeps while it slithers straight, m: the largest lateral spread of
     its module centres about their mean line over one gait period, plus one module width.
@@ -301,10 +315,13 @@ class WallFollowingParams:
     Attributes:
         wall_height: m (training: 2; evaluation 0.5–3, Table 6.1).
         segment: m, length of each of the 16 straight segments (10).
-        width: m, distance between the walls' centre lines (5).
+        width: m, distance between the walls' centre lines (5); at most segment / 1.5, and
+            narrow enough for ``turn`` that neither wall crosses itself (:func:`check_walls`).
         thickness: m, wall thickness (0.1).
         turn: rad, the angle between two segments (the thesis's 45°); 180°/k for an integer
-            k ≥ 2, so that the maze closes (:class:`snakelab.sim2d.EightMaze`).
+            k ≥ 4 (45°, 36°, 30°, …), so that the maze closes (:class:`snakelab.sim2d.EightMaze`)
+            and its walls do not cross: at 90° the centre line runs over itself and at 60° its
+            two halves touch at the start, so the walls cross at any width.
         direction: +1 or −1, the direction of travel of the first episode.
         alternate: switch the direction at every reset (§6.5.5).
         reset_distance: m, |d| at which the head counts as out of the corridor; ``None``: the
@@ -344,6 +361,7 @@ class WallFollowingParams:
         from snakelab.sim2d import EightMaze
 
         EightMaze.turn_order(self.turn)                 # 180°/k, else a clear error
+        _check_corridor(EightMaze(self.segment, self.width, self.turn), self)
         if self.direction not in (1, -1) or isinstance(self.direction, bool):
             raise ValueError(f"direction must be +1 or -1, got {self.direction!r}")
         if not isinstance(self.alternate, bool):
@@ -393,12 +411,7 @@ class WallFollowing(SceneTask):
         snake = snake if snake is not None else SnakeParams()
         check.instance("snake", snake, SnakeParams)
         self.maze = EightMaze(p.segment, p.width, p.turn)
-        try:
-            check_walls(*self.maze.walls())
-        except ValueError as exc:                   # say which parameters make no corridor
-            raise ValueError(f"{exc} (params: width={p.width!r} m, segment={p.segment!r} m, "
-                             f"turn={math.degrees(p.turn):.4g}°): use a narrower width, a "
-                             f"longer segment or a smaller turn") from exc
+        _check_corridor(self.maze, p)
         free = p.width - p.thickness
         need = body_width(gait, snake)
         from snakelab.tasks.common import tracking_gait

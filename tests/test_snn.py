@@ -593,3 +593,14 @@ def test_poisson_draw_that_asks_for_too_many_spikes_is_refused():
 
     with pytest.raises(ValueError, match="at most 1e7 spikes per input"):
         poisson_counts(np.full(2, 300.0), 10, 1e9, np.random.default_rng(0))
+
+
+def test_a_damaged_state_archive_is_a_clear_value_error(tmp_path):
+    """Found by trying unseen cases: a file that starts like a zip archive but is not one
+    raised zipfile.BadZipFile from deep inside numpy."""
+    from snakelab.snn import load_network
+
+    bad = tmp_path / "net.npz"
+    bad.write_bytes(b"PK\x03\x04garbage")
+    with pytest.raises(ValueError, match=r"is not a snakelab network state \(\.npz\)"):
+        load_network(bad)

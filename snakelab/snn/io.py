@@ -201,7 +201,7 @@ def read_state_file(path, what: str = "network") -> tuple[dict, dict]:
         raise FileNotFoundError(f"path: no {what} state file at {str(p)!r} (file not found)")
     try:
         f = np.load(p, allow_pickle=False)
-    except (ValueError, OSError) as exc:
+    except (ValueError, OSError, zipfile.BadZipFile) as exc:   # a damaged archive: BadZipFile
         raise ValueError(f"path: {str(p)!r} is not a snakelab {what} state (.npz): {exc}") from exc
     with f:
         if not hasattr(f, "files"):

@@ -373,3 +373,14 @@ def test_a_step_that_diverges_is_an_error_and_keeps_the_state():
         with pytest.raises(ValueError, match=r"diverged.*dt = 0.5"):
             cpg.step(0.5)
     assert cpg.t == t and np.array_equal(cpg.y, y)
+
+
+def test_convergence_run_takes_a_scalar_theta():
+    """A number for theta (one phase lag for every edge, as CPGCommand takes) was
+    "TypeError: 'float' object is not iterable"; NaN is refused by name."""
+    from snakelab.cpg import convergence_run
+
+    one = convergence_run(1.0, [0.0, 1.0], 0.7, 1.0)
+    assert one[2] == convergence_run(1.0, [0.0, 1.0], (0.7,), 1.0)[2]
+    with pytest.raises(ValueError, match="theta"):
+        convergence_run(1.0, [0.0, 1.0], math.nan, 1.0)

@@ -225,3 +225,15 @@ def test_gait3d_rejects_bad_input():
         gait.Gait3DParams(amplitude_lateral=2.0)
     with pytest.raises(ValueError, match="n_joints"):
         gait.Gait3DParams(n_joints=0)
+
+
+# -- found by trying unseen cases (issue probe11) -------------------------------------------
+def test_noslip_chain_checks_its_functions():
+    """Angles of 3 joints with rates of 8 failed deep inside with numpy's 'operands could not
+    be broadcast together with shapes (8,1) (3,2)'."""
+    from snakelab.gait import simulate_noslip_chain
+
+    with pytest.raises(ValueError, match=r"joint_rates_fn\(0\) must have shape \(3,\)"):
+        simulate_noslip_chain(lambda t: np.zeros(3), lambda t: np.zeros(8), 0.1)
+    with pytest.raises(TypeError, match="joint_angles_fn"):
+        simulate_noslip_chain(np.zeros(3), np.zeros(3), 0.1)

@@ -38,7 +38,12 @@ def convergence_run(mu: float, phases, theta, duration: float,
     mu = check.real("mu", mu, 0.0, lo_open=True, unit="1/s")
     duration = check.real("duration", duration, 0.0, unit="s")
     dt = check.real("dt", dt, 0.0, 0.005, lo_open=True, unit="s")
-    cmd = CPGCommand(frequency=frequency, phase_lag=tuple(theta), amplitude=amplitude)
+    th = check.array("theta", theta)
+    if th.ndim > 1:
+        raise ValueError(f"theta must be a number or one phase difference per edge, got shape "
+                         f"{th.shape}")
+    cmd = CPGCommand(frequency=frequency, phase_lag=tuple(theta) if th.ndim else float(th),
+                     amplitude=amplitude)
     cpg = GradientCPG(len(phases), cmd, GradientCPGParams(mu=mu), start="steady", phases=phases)
     tr = cpg.run(np.arange(0.0, duration + dt / 2, dt))
     if np.allclose(theta, 0.0):

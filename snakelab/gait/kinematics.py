@@ -81,11 +81,20 @@ def simulate_noslip_chain(joint_angles_fn: Callable[[float], np.ndarray],
         dt: integration step, s, in (0, 0.1].
         module_length: m, > 0.
         head_pose: initial (x, y, θ) of the head.
+
+    Raises:
+        ValueError: a parameter out of range, or functions whose outputs at t = 0 are not
+            finite 1-D arrays of the same length.
     """
     duration = check.real("duration", duration, 0.0, lo_open=True, unit="s")
     dt = check.real("dt", dt, 0.0, 0.1, lo_open=True, unit="s")
     l0 = check.real("module_length", module_length, 0.0, lo_open=True, unit="m")
     pose = check.array("head_pose", head_pose, shape=(3,)).copy()
+    if not (callable(joint_angles_fn) and callable(joint_rates_fn)):
+        raise TypeError(f"joint_angles_fn and joint_rates_fn must be functions of t, got "
+                        f"{joint_angles_fn!r} and {joint_rates_fn!r}")
+    phi0 = check.array("joint_angles_fn(0)", joint_angles_fn(0.0), shape=(None,))
+    check.array("joint_rates_fn(0)", joint_rates_fn(0.0), shape=phi0.shape)   # one per joint
     steps = int(round(duration / dt))
     t = np.arange(steps + 1) * dt
     poses = np.empty((steps + 1, 3))

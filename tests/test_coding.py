@@ -283,3 +283,15 @@ def test_event_frames_must_be_whole_counts(frame, error, match):
         with pytest.raises(error, match=match):
             DVSEncoder().add(np.full((128, 128), frame[0, 0]))
     assert EventAccumulator().push(np.full((4, 4), 2.0)).sum() == 32
+
+
+def test_encoder_max_rate_is_bounded_by_the_networks_input_limit():
+    """max_rate = 1e12 Hz was accepted and made rates no network can draw (MemoryError)."""
+    from snakelab.coding import DVSEncoderParams, ImageRateParams, MaskEncoder
+    from snakelab.coding.encoders import MAX_RATE
+    from snakelab.snn.inputs import MAX_RATE as NETWORK_MAX_RATE
+
+    assert MAX_RATE == NETWORK_MAX_RATE
+    for make in (ImageRateParams, DVSEncoderParams, MaskEncoder):
+        with pytest.raises(ValueError, match=r"max_rate must be in \[0, 100000\] Hz"):
+            make(max_rate=1e12)

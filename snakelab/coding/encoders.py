@@ -46,6 +46,10 @@ from snakelab._jit import jit as _jit
 __all__ = ["DVSEncoder", "DVSEncoderParams", "DVS_NORMALISATIONS", "EventAccumulator", "ImageRateParams",
            "ProximityEncoder", "ProximityEncoderParams", "image_to_rates", "proximity_input"]
 
+#: Hz, the highest ``max_rate`` of an encoder: the spiking networks' input limit
+#: (:data:`snakelab.snn.inputs.MAX_RATE`, 100 kHz; the thesis's encoders give 300 Hz).
+MAX_RATE = 1e5
+
 
 #: the proximity encoder writes its spike trains in a compiled loop (:func:`_if_spikes`, when
 #: numba is installed); ``False``: the numpy code (tests compare the two).
@@ -121,7 +125,7 @@ class ImageRateParams:
         grid: (rows, cols) of the input layer; (4, 16) = 64 inputs, (2, 8) = 16.
         channel: colour channel used for a (H, W, C) image: 0 = red (the target's colour),
             1 = green, 2 = blue, 3 = alpha.
-        max_rate: rate of a fully bright block, Hz (Table A.3: 300).
+        max_rate: rate of a fully bright block, Hz (Table A.3: 300), at most :data:`MAX_RATE`.
         full_scale: pixel value that maps to 1 (255 for uint8 images, 1 for floats in [0, 1]);
             ``None`` divides by the brightest block instead (relative normalisation).
     """
@@ -139,7 +143,7 @@ class ImageRateParams:
         check.integer("grid rows", self.grid[0], lo=1)
         check.integer("grid cols", self.grid[1], lo=1)
         check.integer("channel", self.channel, lo=0, hi=3)           # R, G, B, A
-        check.real("max_rate", self.max_rate, 0.0, unit="Hz")
+        check.real("max_rate", self.max_rate, 0.0, MAX_RATE, unit="Hz")
         if self.full_scale is not None:
             check.real("full_scale", self.full_scale, 0.0, lo_open=True)
 
@@ -384,7 +388,7 @@ class DVSEncoderParams:
         n_frames: frames summed per encoding (10).
         crop: pixels removed (top, bottom, left, right).
         grid: (rows, cols) of the input layer (5 rows × 8 columns = 40 inputs).
-        max_rate: Hz.
+        max_rate: Hz, at most :data:`MAX_RATE`.
         count_max: events per block and window mapped to max_rate with ``normalise="fixed"``;
             ``None`` = 10 % of the block's pixels per frame (see the module docstring).
         normalise: how counts become rates (:data:`DVS_NORMALISATIONS`): ``"fixed"``
@@ -412,7 +416,7 @@ class DVSEncoderParams:
         _crop_tuple("crop", self.crop)
         check.integer("grid rows", self.grid[0], lo=1)
         check.integer("grid cols", self.grid[1], lo=1)
-        check.real("max_rate", self.max_rate, 0.0, unit="Hz")
+        check.real("max_rate", self.max_rate, 0.0, MAX_RATE, unit="Hz")
         if self.count_max is not None:
             check.real("count_max", self.count_max, 0.0, lo_open=True)
 

@@ -645,3 +645,15 @@ def test_the_task_sees_what_the_stack_decided_every_step_acted_on():
     assert [s[0] for s in seen] == list(range(1, 13))
     assert [s[1] for s in seen] == list(rec.selected)
     assert all(s[2] == {"tracking", "avoidance"} for s in seen)
+
+
+# -- found by trying unseen cases (issue probe11) -------------------------------------------
+def test_choose_angle_refuses_a_string_flag():
+    """obstacle_detected='no' is truthy: the avoidance command steered, silently."""
+    from snakelab.tasks.avoidance import choose_angle
+
+    with pytest.raises(TypeError, match="obstacle_detected must be a bool"):
+        choose_angle(0.1, 0.2, "no")
+    with pytest.raises(TypeError, match="obstacle_detected"):
+        choose_angle(0.1, 0.2, 2)
+    assert choose_angle(0.1, 0.2, np.bool_(False)) == choose_angle(0.1, 0.2, 0) == "tracking"

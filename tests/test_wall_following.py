@@ -225,3 +225,12 @@ def test_turns_whose_maze_walls_always_cross_are_refused(turn):
                                              r".* k ≥ 4"):
             WallFollowingParams(turn=turn, width=width)
 
+
+
+def test_balance_weights_checks_the_grid():
+    """grid=(5,) was an IndexError."""
+    from snakelab.tasks.wall_following import balance_weights
+
+    with pytest.raises(ValueError, match="grid must be a pair"):
+        balance_weights(grid=(5,))
+    assert balance_weights().shape == (40, 2)

@@ -43,10 +43,15 @@ def choose_angle(alpha_tf: float, beta_oa: float, obstacle_detected: bool,
 
     Raises:
         ValueError: a negative or non-finite margin.
+        TypeError: ``obstacle_detected`` not a bool (a string such as ``"no"`` is truthy).
     """
     a = check.real("alpha_tf", alpha_tf, unit="rad")
     b = check.real("beta_oa", beta_oa, unit="rad")
     m = check.real("margin", margin, 0.0, unit="rad")
+    if not isinstance(obstacle_detected, bool | np.bool_) and not (
+            isinstance(obstacle_detected, int | np.integer) and obstacle_detected in (0, 1)):
+        raise TypeError(f"obstacle_detected must be a bool (or 0/1), got {obstacle_detected!r} "
+                        f"({type(obstacle_detected).__name__})")
     if not obstacle_detected:
         return "tracking"
     if abs(a) > abs(b) + m and np.sign(a) == np.sign(b):

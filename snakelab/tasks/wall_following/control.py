@@ -109,9 +109,7 @@ def balance_weights(grid=(5, 8), peak: float = 400.0) -> np.ndarray:
     at 1.5–3 m (at 400, 1000 or 2500 pA alike; docs/conventions.md#wall-following)."""
     from snakelab.tasks.tracking.control import braitenberg_weights
 
-    rows, cols = (check.integer("grid rows", grid[0], lo=1),
-                  check.integer("grid cols", grid[1], lo=1))
-    return braitenberg_weights((rows, cols), check.real("peak", peak, unit="pA"))[:, ::-1].copy()
+    return braitenberg_weights(grid, check.real("peak", peak, unit="pA"))[:, ::-1].copy()
 
 
 def wall_following_baselines(seed: int = 0, grid=(5, 8), peak: float = 400.0) -> dict[str, Any]:

@@ -542,3 +542,65 @@ def test_hidden_network_save_load(tmp_path):
     RSTDPNetwork(6, 2).save(tmp_path / "flat.npz")
     with pytest.raises(ValueError, match="without hidden layer"):
         HiddenRSTDPNetwork.load(tmp_path / "flat.npz")
+
+
+# -- found by trying unseen cases (issue probe11) -------------------------------------------
+def test_rates_beyond_max_rate_are_refused_not_drawn():
+    """Rates of 10⁹ Hz drew 10⁸ spikes per input and step: MemoryError from deep inside."""
+    from snakelab.snn import RSTDPNetwork, poisson_counts, poisson_events
+    from snakelab.snn.inputs import MAX_RATE
+
+    net = RSTDPNetwork(4, 2, rng=0)
+    with pytest.raises(ValueError, match=r"rates must be in \[0, 100000\] Hz"):
+        net.step(np.full(4, 1e9))
+    rng = np.random.default_rng(0)
+    for f in (poisson_counts, poisson_events):
+        with pytest.raises(ValueError, match="rates must be in"):
+            f(np.full(2, 2 * MAX_RATE), 10, 0.1, rng)
+    with pytest.raises(ValueError, match="rates must be ≥ 0"):
+        net.step(-np.ones(4))
+    assert net.step(np.full(4, MAX_RATE)).shape == (2,)
+
+
+@pytest.mark.parametrize("reward", [True, np.bool_(False), "1", b"1"])
+def test_reward_refuses_bools_and_strings(reward):
+    """A bool or a string reward was taken as 1.0 (or 0.0) silently."""
+    from snakelab.snn import RSTDPNetwork
+
+    with pytest.raises(TypeError, match="reward"):
+        RSTDPNetwork(4, 2, rng=0).step(np.ones(4), reward)
+
+
+@pytest.mark.parametrize("times", [[-5.0], [0.0], [0.05]])
+def test_lif_response_refuses_arrivals_before_the_first_grid_step(times):
+    """An arrival at or before t = 0 landed on row −1 and numpy put it at the end of the run
+    (−5 ms gave spikes at 95.6 and 97.8 ms of a 100 ms run)."""
+    from snakelab.snn import lif_response
+
+    with pytest.raises(ValueError, match="ex_times must round to a grid time"):
+        lif_response(LIFParams(), times, 20000.0)
+    with pytest.raises(ValueError, match="in_times must round to a grid time"):
+        lif_response(LIFParams(), [10.0], 400.0, times, -100.0)
+    with pytest.raises(ValueError, match="dt"):
+        lif_response(LIFParams(), [10.0], 400.0, dt=0.0)
+    late = lif_response(LIFParams(), [10.0, 500.0], 20000.0)          # after the run: left out
+    assert np.array_equal(late.spike_times, lif_response(LIFParams(), [10.0], 20000.0).spike_times)
+
+
+def test_poisson_draw_that_asks_for_too_many_spikes_is_refused():
+    """dt = 10⁹ ms asked for 3·10⁹ spikes per input: MemoryError."""
+    from snakelab.snn import poisson_counts
+
+    with pytest.raises(ValueError, match="at most 1e7 spikes per input"):
+        poisson_counts(np.full(2, 300.0), 10, 1e9, np.random.default_rng(0))
+
+
+def test_a_damaged_state_archive_is_a_clear_value_error(tmp_path):
+    """Found by trying unseen cases: a file that starts like a zip archive but is not one
+    raised zipfile.BadZipFile from deep inside numpy."""
+    from snakelab.snn import load_network
+
+    bad = tmp_path / "net.npz"
+    bad.write_bytes(b"PK\x03\x04garbage")
+    with pytest.raises(ValueError, match=r"is not a snakelab network state \(\.npz\)"):
+        load_network(bad)

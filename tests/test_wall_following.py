@@ -211,3 +211,26 @@ def test_a_bad_width_is_blamed_on_the_width_with_its_reasons():
     with pytest.raises(ValueError, match="thickness must be in"):
         WallFollowingParams(thickness=0.0)
     assert WallFollowingParams(width=0.4).width == 0.4
+
+
+@pytest.mark.parametrize("turn", [math.pi / 2, math.pi / 3])
+def test_turns_whose_maze_walls_always_cross_are_refused(turn):
+    """Found by trying unseen cases: 90° and 60° are 180°/k, as WallFollowingParams' docstring
+    allowed, but the walls crossed at any width (at 90° the centre line runs over itself, at
+    60° its halves touch); WallFollowing failed later with 'the corridor is too wide'."""
+    from snakelab.tasks.wall_following import WallFollowingParams
+
+    for width in (5.0, 1.0, 0.5):
+        with pytest.raises(ValueError, match=r"wall crosses itself .*turn=(90|60)°\): at 90° "
+                                             r".* k ≥ 4"):
+            WallFollowingParams(turn=turn, width=width)
+
+
+
+def test_balance_weights_checks_the_grid():
+    """grid=(5,) was an IndexError."""
+    from snakelab.tasks.wall_following import balance_weights
+
+    with pytest.raises(ValueError, match="grid must be a pair"):
+        balance_weights(grid=(5,))
+    assert balance_weights().shape == (40, 2)

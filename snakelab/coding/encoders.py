@@ -46,6 +46,10 @@ from snakelab._jit import jit as _jit
 __all__ = ["DVSEncoder", "DVSEncoderParams", "DVS_NORMALISATIONS", "EventAccumulator", "ImageRateParams",
            "ProximityEncoder", "ProximityEncoderParams", "image_to_rates", "proximity_input"]
 
+#: Hz, the highest ``max_rate`` of an encoder: the spiking networks' input limit
+#: (:data:`snakelab.snn.inputs.MAX_RATE`, 100 kHz; the thesis's encoders give 300 Hz).
+MAX_RATE = 1e5
+
 
 #: the proximity encoder writes its spike trains in a compiled loop (:func:`_if_spikes`, when
 #: numba is installed); ``False``: the numpy code (tests compare the two).
@@ -121,7 +125,7 @@ class ImageRateParams:
         grid: (rows, cols) of the input layer; (4, 16) = 64 inputs, (2, 8) = 16.
         channel: colour channel used for a (H, W, C) image: 0 = red (the target's colour),
             1 = green, 2 = blue, 3 = alpha.
-        max_rate: rate of a fully bright block, Hz (Table A.3: 300).
+        max_rate: rate of a fully bright block, Hz (Table A.3: 300), at most :data:`MAX_RATE`.
         full_scale: pixel value that maps to 1 (255 for uint8 images, 1 for floats in [0, 1]);
             ``None`` divides by the brightest block instead (relative normalisation).
     """
@@ -139,7 +143,7 @@ class ImageRateParams:
         check.integer("grid rows", self.grid[0], lo=1)
         check.integer("grid cols", self.grid[1], lo=1)
         check.integer("channel", self.channel, lo=0, hi=3)           # R, G, B, A
-        check.real("max_rate", self.max_rate, 0.0, unit="Hz")
+        check.real("max_rate", self.max_rate, 0.0, MAX_RATE, unit="Hz")
         if self.full_scale is not None:
             check.real("full_scale", self.full_scale, 0.0, lo_open=True)
 
@@ -301,6 +305,17 @@ class ProximityEncoder:
 
 
 # ------------------------------------------------------------------------------ DVS
+def _event_frame(name: str, events) -> np.ndarray:
+    """``events`` as a checked (H, W) frame of whole event counts (an int32 sum takes them
+    exactly: a fraction would be cut off, a NaN or a count beyond ±10⁶ would wrap)."""
+    ev = check.array(name, events, (None, None))
+    if ev.size and not (np.abs(ev).max() <= 1e6 and np.array_equal(ev, np.trunc(ev))):
+        bad = ev[(np.abs(ev) > 1e6) | (ev != np.trunc(ev))]
+        raise ValueError(f"{name} must hold whole numbers of events within ±1e6, got "
+                         f"{float(bad.flat[0])!r}")
+    return ev
+
+
 class EventAccumulator:
     """Sum of the event counts of the last ``n_frames`` event frames (thesis §5.3.3, Fig. 5.6).
 
@@ -320,12 +335,18 @@ class EventAccumulator:
         self._sum = None
 
     def push(self, events) -> np.ndarray:
-        """Add one event frame (H, W); returns the current sum (H, W) int32.
+        """Add one event frame (H, W) of whole event counts; returns the current sum (H, W)
+        int32.
 
         Raises:
-            ValueError: a frame whose shape differs from the first one's.
+            ValueError: not a 2-D array of finite whole numbers within ±10⁶, or a frame whose
+                shape differs from the first one's.
+            TypeError: not numbers.
         """
-        self._push(events)
+        ev = events
+        if not (isinstance(ev, np.ndarray) and ev.ndim == 2 and ev.dtype in _EXACT_INTS):
+            ev = _event_frame("events", events)
+        self._push(ev)
         return self._sum.copy()
 
     def _push(self, events) -> None:
@@ -367,7 +388,7 @@ class DVSEncoderParams:
         n_frames: frames summed per encoding (10).
         crop: pixels removed (top, bottom, left, right).
         grid: (rows, cols) of the input layer (5 rows × 8 columns = 40 inputs).
-        max_rate: Hz.
+        max_rate: Hz, at most :data:`MAX_RATE`.
         count_max: events per block and window mapped to max_rate with ``normalise="fixed"``;
             ``None`` = 10 % of the block's pixels per frame (see the module docstring).
         normalise: how counts become rates (:data:`DVS_NORMALISATIONS`): ``"fixed"``
@@ -395,7 +416,7 @@ class DVSEncoderParams:
         _crop_tuple("crop", self.crop)
         check.integer("grid rows", self.grid[0], lo=1)
         check.integer("grid cols", self.grid[1], lo=1)
-        check.real("max_rate", self.max_rate, 0.0, unit="Hz")
+        check.real("max_rate", self.max_rate, 0.0, MAX_RATE, unit="Hz")
         if self.count_max is not None:
             check.real("count_max", self.count_max, 0.0, lo_open=True)
 
@@ -421,11 +442,12 @@ class DVSEncoder:
         """Append one event frame (H, W) (as returned by :meth:`snakelab.sim2d.DVS.step`).
 
         Raises:
-            ValueError: not a 2-D finite array, or a shape that differs from the first frame's.
+            ValueError: not a 2-D array of finite whole numbers within ±10⁶ (events are counted,
+                a fraction would be cut off), or a shape that differs from the first frame's.
         """
         ev = events
         if not (isinstance(ev, np.ndarray) and ev.ndim == 2 and ev.dtype in _EXACT_INTS):
-            ev = check.array("events", events, (None, None))
+            ev = _event_frame("events", events)
         # small integers (the DVS's int8 frames) are finite and convert to float and back
         # exactly: the check is skipped, the sum is the same
         self._acc._push(ev)

@@ -109,9 +109,7 @@ def balance_weights(grid=(5, 8), peak: float = 400.0) -> np.ndarray:
     at 1.5–3 m (at 400, 1000 or 2500 pA alike; docs/conventions.md#wall-following)."""
     from snakelab.tasks.tracking.control import braitenberg_weights
 
-    rows, cols = (check.integer("grid rows", grid[0], lo=1),
-                  check.integer("grid cols", grid[1], lo=1))
-    return braitenberg_weights((rows, cols), check.real("peak", peak, unit="pA"))[:, ::-1].copy()
+    return braitenberg_weights(grid, check.real("peak", peak, unit="pA"))[:, ::-1].copy()
 
 
 def wall_following_baselines(seed: int = 0, grid=(5, 8), peak: float = 400.0) -> dict[str, Any]:
@@ -319,6 +317,9 @@ def evaluate_wall_following(network, wall_height: float | None = None,
     from snakelab.tasks.record import RecordOptions
     from snakelab.tasks.runner import Environment
 
+    if isinstance(sensors, str):
+        raise TypeError(f"sensors must be a tuple of observation names, got {sensors!r} "
+                        f"(write ({sensors!r},))")
     base = params if params is not None else WallFollowingParams()
     params = base.with_(wall_height=base.wall_height if wall_height is None else wall_height,
                         direction=base.direction if direction is None else direction,

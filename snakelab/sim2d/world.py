@@ -173,7 +173,7 @@ class TargetBall:
         if self.path is None:
             return np.asarray(self.start, dtype=float)
         xy = np.asarray(self.path(float(t)), dtype=float)
-        if xy.shape != (2,) and xy.size != 2:
+        if xy.size != 2:
             raise ValueError(f"path(t) must return (x, y), m: got shape {xy.shape} at t = {t!r} s")
         return xy.reshape(2)
 

@@ -88,9 +88,7 @@ def tracking_arena(path=None, duration: float = 120.0, margin: float = 8.0,
 
 def _flag(name: str, value) -> bool:
     """``value`` as a bool (``mirrored``, ``walls``): a bool or numpy bool, not a string."""
-    if not isinstance(value, bool | np.bool_):
-        raise TypeError(f"{name} must be a bool, got {value!r} ({type(value).__name__})")
-    return bool(value)
+    return bool(check.instance(name, value, (bool, np.bool_), "bool"))
 
 
 def _wall_height(value) -> float:

@@ -410,8 +410,7 @@ class WallFollowing(SceneTask):
             raise TypeError(f"params must be WallFollowingParams, got {type(p).__name__}")
         snake = snake if snake is not None else SnakeParams()
         check.instance("snake", snake, SnakeParams)
-        self.maze = EightMaze(p.segment, p.width, p.turn)
-        _check_corridor(self.maze, p)
+        self.maze = EightMaze(p.segment, p.width, p.turn)     # its walls: checked by p
         free = p.width - p.thickness
         need = body_width(gait, snake)
         from snakelab.tasks.common import tracking_gait

@@ -186,6 +186,19 @@ def test_custom_exercise_and_close(capsys):
     assert close()("abc", 1.0)[0] is False
 
 
+def test_a_wrong_number_is_named_once_with_how_far_off_it_is():
+    """A scalar's line shows the expected and the given value already: the comparison adds by
+    how much they differ, not the two numbers again; an array's adds where it differs most."""
+    ex = Exercise(id="0.2", title="speed", name="speed", reference=lambda: 1.634,
+                  cases=lambda: [Case("", ())], compare=close(1e-3), hint="h", unit="m/s")
+    msg = check(ex, lambda: 1.7, verbose=False).cases[0].message
+    assert msg.count("1.634") == 1 and msg.count("1.7") == 1, msg
+    assert "off by 0.066 (4 %)" in msg, msg
+    assert close()(0.5, 0.0) == (False, "off by 0.5")
+    ok, why = close()([1.0, 2.0, 3.0], [1.0, 2.5, 3.0])
+    assert not ok and why == "largest difference 0.5 at index (1,) (expected 2.5, got 2)"
+
+
 def test_an_exercise_can_explain_a_wrong_answer_with_its_own_hint(capsys):
     """``Exercise.explain`` replaces the preview and the generic hint of a failed case; if it
     returns None or raises, the usual feedback stays."""

@@ -311,8 +311,12 @@ def close(rtol: float = 1e-6, atol: float = 1e-9) -> Callable[[Any, Any], tuple[
         if np.allclose(g, e, rtol=rtol, atol=atol):
             return True, ""
         diff = np.abs(g - e)
-        where = np.unravel_index(int(np.argmax(diff)), diff.shape) if diff.ndim else ()
-        at = f" at index {tuple(int(i) for i in where)}" if where else ""
+        if diff.ndim == 0:
+            # the line already shows both numbers: say by how much they differ, once
+            rel = f" ({num(100.0 * diff / abs(e), '.2g')} %)" if e != 0 else ""
+            return False, f"off by {num(diff, '.3g')}{rel}"
+        where = np.unravel_index(int(np.argmax(diff)), diff.shape)
+        at = f" at index {tuple(int(i) for i in where)}"
         return False, (f"largest difference {num(diff.max(), '.3g')}{at} (expected "
                        f"{num(e[where], '.4g')}, got {num(g[where], '.4g')})")
 

@@ -253,13 +253,44 @@ def test_the_bias_maps_to_the_curvature_of_the_steering_table():
     assert g.curvature_for_bias(c1 / 2) == pytest.approx(kmax / 2)
     assert g.curvature_for_bias(-0.5) == pytest.approx(-kmax)
     g.command(Command(bias=-c1 / 4, frequency=0.0))
-    assert g.curvature == pytest.approx(-kmax / 4) and g.standing
+    assert g.target == pytest.approx(-kmax / 4) and g.standing
+    assert g.curvature == 0.0                                  # it glides there (below)
+    g = CurvatureGait(bias_filter=None)                        # the third round's: at once
+    g.command(Command(bias=-c1 / 4, frequency=0.0))
+    assert g.curvature == g.target == pytest.approx(-kmax / 4)
     pace = StandClose(0.6, 0.8)
     assert pace.modulate(Command(bias=0.1), {"distance": 0.5}).frequency == 0.0
     assert pace.modulate(Command(bias=0.1), {"distance": 0.7}).frequency == 0.0   # hysteresis
     assert pace.modulate(Command(bias=0.1), {"distance": None}).frequency == 0.0
     assert pace.modulate(Command(bias=0.1), {"distance": 0.9}).frequency > 0.0
 
+
+
+
+def test_the_curvature_command_glides_as_the_planar_cpgs_bias():
+    """The command passes eq. 4.15's critically damped filter with the planar CPG's gain (a =
+    10/s), integrated exactly between the gait's calls: from rest, a step gives the closed form
+    κ·(1 − (1 + a·t/2)·e^(−a·t/2)) whatever the call times, and the clock stands still while the
+    gait stands but the filter does not."""
+    from snakelab.cpg.filters import filter_step_response
+    from snakelab.cpg.gradient import GradientCPGParams
+    from snakelab.sim3d import ModularSnakeParams, Snake3D
+    from snakelab.tasks.stack import Command
+    from snakelab.tasks.tracking3d import PLANAR_FILTER_GAIN, CurvatureGait
+
+    assert PLANAR_FILTER_GAIN == GradientCPGParams().a == 10.0
+    sim = Snake3D(ModularSnakeParams())
+    g = CurvatureGait()
+    target = g.curvature_for_bias(0.1)
+    times = [0.0, 0.05, 0.1, 0.13, 0.3, 0.31, 0.8, 1.6]
+    g.command(Command(bias=0.1, frequency=0.0))                # standing
+    for t in times:
+        g(t, sim)
+        assert g.curvature == pytest.approx(float(filter_step_response(target, 10.0, t)),
+                                            rel=1e-12, abs=1e-15), t
+    assert g.clock == 0.0 and 0.99 * target < g.curvature < target
+    with pytest.raises(ValueError, match="bias_filter"):
+        CurvatureGait(bias_filter=0.0)
 
 
 def test_stand_centred_stands_only_near_and_centred_and_walks_at_the_border():

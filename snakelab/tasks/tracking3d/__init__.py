@@ -6,7 +6,8 @@
 meet R13's criterion (the ladder is lost: docs/conventions.md#tracking-3d).
 """
 
-from snakelab.tasks.tracking3d.control import (CurvatureGait, StandCentred, StandClose,
+from snakelab.tasks.tracking3d.control import (PLANAR_FILTER_GAIN, CurvatureGait, StandCentred,
+                                               StandClose,
                                                Tracking3DEvaluation, Tracking3DTraining,
                                                evaluate_tracking_3d, planar_full_bias,
                                                tracking_3d_network, tracking_3d_stack,
@@ -16,7 +17,8 @@ from snakelab.tasks.tracking3d.task import (FOLLOW_WINDOW, GAIT_PACE, SENSORS, T
                                             check_track_3d, pace_probes_3d, scaled_shape_3d,
                                             scaled_shapes_3d, track_seconds, training_sine_3d)
 
-__all__ = ["CurvatureGait", "FOLLOW_WINDOW", "GAIT_PACE", "SENSORS", "StandCentred", "StandClose",
+__all__ = ["CurvatureGait", "FOLLOW_WINDOW", "GAIT_PACE", "PLANAR_FILTER_GAIN", "SENSORS",
+           "StandCentred", "StandClose",
            "TEST_SHAPES", "TRAINING_3D", "Tracking3D", "Tracking3DEvaluation", "Tracking3DParams",
            "Tracking3DTraining", "check_track_3d", "evaluate_tracking_3d", "pace_probes_3d",
            "planar_full_bias", "scaled_shape_3d", "scaled_shapes_3d", "track_seconds",

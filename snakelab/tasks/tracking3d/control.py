@@ -16,6 +16,14 @@ C_1 = l_e/(N·1 m) = 0.301 rad is the bias at which the planar gait reaches its 
 saturates the planar snake saturates the 3-D one; the curvature is linear in C through zero
 (no 25 m floor: the table has a straight line).
 
+**The command glides** (``CurvatureGait(bias_filter=…)``). The planar bias reaches the planar
+body through the CPG, whose bias follows its set-point through the critically damped filter
+of eq. 4.15, c̈ = a·(a/4·(C − c) − ċ) with a = 10/s (about 0.8 s to 90 %). The steered
+sidewinding gait takes a curvature at once, so the same decoder's step-to-step jumps would
+reach the 3-D body unsmoothed. The curvature command therefore passes the same filter, with
+the same a, integrated exactly between the gait's calls (``bias_filter=None``: the command at
+once, the third round's gait; docs/conventions.md#tracking-3d).
+
 **Keeping pace** (:class:`StandCentred`; :class:`StandClose` was the printed stage). The gait
 has one frequency (the table was measured at it), so it does not slow down; it stands, holding
 its shape, while the ball is near and centred, and walks (and so turns) while the ball is off
@@ -38,9 +46,14 @@ from snakelab.tasks.stack import Command
 from snakelab.tasks.tracking3d.task import (TRAINING_3D, Tracking3D, Tracking3DParams,
                                             training_sine_3d)
 
-__all__ = ["CurvatureGait", "StandCentred", "StandClose", "Tracking3DEvaluation", "Tracking3DTraining",
+__all__ = ["CurvatureGait", "PLANAR_FILTER_GAIN", "StandCentred", "StandClose", "Tracking3DEvaluation", "Tracking3DTraining",
            "evaluate_tracking_3d", "planar_full_bias", "tracking_3d_network",
            "tracking_3d_stack", "train_tracking_3d"]
+
+
+#: 1/s, the gain a of the planar CPG's amplitude and bias filters (eqs. 4.14–4.15;
+#: :class:`snakelab.cpg.GradientCPG`'s default), which :class:`CurvatureGait`'s command passes.
+PLANAR_FILTER_GAIN = 10.0
 
 
 def planar_full_bias() -> float:
@@ -62,12 +75,17 @@ class CurvatureGait:
         controller: a :class:`~snakelab.control.SteeredSidewindingController` (default: the
             gait with head compensation from the measured joint angles).
         full_bias: rad, C_1 (default :func:`planar_full_bias`).
+        bias_filter: 1/s, the gain a of the critically damped filter the curvature command
+            passes (eq. 4.15; default :data:`PLANAR_FILTER_GAIN`, the planar CPG's); ``None``:
+            the command reaches the gait at once.
 
     Attributes:
-        curvature: 1/m, the command in force; standing: whether the gait stands.
+        curvature: 1/m, the command in force (after the filter); target: 1/m, the last
+            command (before it); standing: whether the gait stands.
     """
 
-    def __init__(self, controller=None, full_bias: float | None = None) -> None:
+    def __init__(self, controller=None, full_bias: float | None = None,
+                 bias_filter: float | None = PLANAR_FILTER_GAIN) -> None:
         from snakelab.control import SteeredSidewindingController
         from snakelab.gait import SidewindingSteering
 
@@ -78,12 +96,17 @@ class CurvatureGait:
         self.full_bias = check.real("full_bias", full_bias if full_bias is not None
                                     else planar_full_bias(), 0.0, math.pi / 2, lo_open=True,
                                     unit="rad")
+        self.bias_filter = (None if bias_filter is None else
+                            check.real("bias_filter", bias_filter, 0.0, 1e4, lo_open=True,
+                                       unit="1/s"))
         self._initial = copy.deepcopy(controller)
         self._fresh = True
         self._start()
 
     def _start(self) -> None:
         self.curvature = 0.0
+        self.target = 0.0
+        self._rate = 0.0                     # dκ/dt of the filter, 1/(m·s)
         self.standing = False
         self.clock = 0.0
         self._last_t: float | None = None
@@ -108,14 +131,30 @@ class CurvatureGait:
     def command(self, command: Command) -> None:
         """Take the bias as a curvature command and the frequency as walk (> 0) or stand (0)."""
         if command.bias is not None:
-            self.curvature = self.curvature_for_bias(command.bias)
-            self.controller.command_curvature(self.curvature)
+            self.target = self.curvature_for_bias(command.bias)
+            if self.bias_filter is None:
+                self.curvature = self.target
+                self.controller.command_curvature(self.curvature)
         if command.frequency is not None:
             self.standing = command.frequency == 0.0
 
+    def _glide(self, dt: float) -> None:
+        """The filter of eq. 4.15 over dt s towards the target, exactly: with λ = a/2 and
+        e = κ − target, e(t) = (e₀ + (ė₀ + λe₀)·t)·e^(−λt) (a double root, no overshoot)."""
+        lam = 0.5 * self.bias_filter
+        e0 = self.curvature - self.target
+        b = self._rate + lam * e0
+        decay = math.exp(-lam * dt)
+        self.curvature = self.target + (e0 + b * dt) * decay
+        self._rate = (b - lam * (e0 + b * dt)) * decay
+        self.controller.command_curvature(self.curvature)
+
     def __call__(self, t: float, sim):
-        if self._last_t is not None and not self.standing:
-            self.clock += t - self._last_t
+        if self._last_t is not None:
+            if not self.standing:
+                self.clock += t - self._last_t
+            if self.bias_filter is not None and t > self._last_t:
+                self._glide(t - self._last_t)
         self._last_t = t
         return self.controller(self.clock, sim)
 

@@ -14,7 +14,7 @@ from snakelab.reproduce import registry
 
 #: Results that pass today in quick mode (seed 0); R2 and R7a under the criteria of
 #: docs/conventions.md#r2 and #r7a. A change that makes one of these fail is a regression.
-PASSING_QUICK = ["R1", "R2", "R3", "R4", "R5", "R6", "R7a", "R7b", "R8", "R9", "R10", "R11"]
+PASSING_QUICK = ["R1", "R2", "R3", "R4", "R5", "R6", "R7a", "R7b", "R8", "R9", "R10", "R11", "R13"]
 NEEDS_NEST = {"R8"}
 TIMED = {"R5"}               # judged partly on wall-clock time: only its operation counts here
 # The tests of the quick runs of R1–R11 (minutes of CPU) are marked slow; each result runs
@@ -219,7 +219,7 @@ def readme_summaries() -> dict[str, str]:
 
 #: every result but R5, whose summary holds wall-clock times
 SUMMARY_KEYS = [pytest.param(k, marks=pytest.mark.xdist_group(f"quick-{k}"))
-                for k in [*PASSING_QUICK, "R12", "R13"] if k not in TIMED]
+                for k in [*PASSING_QUICK, "R12"] if k not in TIMED]
 
 
 def test_the_readme_lists_a_summary_for_every_result_but_the_timed_one():

@@ -3,8 +3,8 @@
 The thesis ends where this begins (§8.3.1 names the modular snake doing the tasks as future
 work): the R-STDP network of Table A.3, the mask encoder, the decoder and the reward of §6.3
 close the loop through the MuJoCo snake of chapter 7, its head camera mounted at +90° and its
-head compensated, steering the sidewinding gait by its curvature
-(docs/conventions.md#tracking-3d). The head camera is the ball's analytic projection (the
+head compensated, steering the sidewinding gait by its curvature, which glides to the command
+as the planar bias does through the CPG's filter (eq. 4.15; docs/conventions.md#tracking-3d). The head camera is the ball's analytic projection (the
 rendered frame costs 22–112 ms; the projection 0.07 ms).
 
 Training: the mirrored 3-D training sine (:func:`~snakelab.tasks.tracking3d.training_sine_3d`)

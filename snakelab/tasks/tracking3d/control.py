@@ -4,8 +4,9 @@ The loop of Fig. 6.1 closed through the MuJoCo body, every 50 ms:
 
     head camera 64×64 (turned +90°) ─► red-target mask ─► crop 24 px top and bottom ─► 4×16
     Poisson rates (300 Hz max) ─► R-STDP network (Table A.3) ─► 2 LIF outputs ─► agonist–
-    antagonist decoder ─► bias C ─► curvature κ ─► steered sidewinding (C_odd from the
-    measured table, head compensation) ─► joint set-points ─► MuJoCo
+    antagonist decoder ─► bias C ─► curvature κ, gliding as the planar bias (eq. 4.15) ─►
+    steered sidewinding (C_odd from the measured table, head compensation) ─► joint set-points
+    ─► MuJoCo
 
 **The bias → curvature rule** (:class:`CurvatureGait`). The planar snake turns on the radius
 r = l_e/(N·abs(C)) (eq. 3.15), clipped to [1, 25] m (Table A.1); the 3-D gait's steering table
@@ -46,9 +47,10 @@ from snakelab.tasks.stack import Command
 from snakelab.tasks.tracking3d.task import (TRAINING_3D, Tracking3D, Tracking3DParams,
                                             training_sine_3d)
 
-__all__ = ["CurvatureGait", "PLANAR_FILTER_GAIN", "StandCentred", "StandClose", "Tracking3DEvaluation", "Tracking3DTraining",
-           "evaluate_tracking_3d", "planar_full_bias", "tracking_3d_network",
-           "tracking_3d_stack", "train_tracking_3d"]
+__all__ = ["PLANAR_FILTER_GAIN", "CurvatureGait", "StandCentred", "StandClose",
+           "Tracking3DEvaluation", "Tracking3DTraining", "evaluate_tracking_3d",
+           "planar_full_bias", "tracking_3d_network", "tracking_3d_stack",
+           "train_tracking_3d"]
 
 
 #: 1/s, the gain a of the planar CPG's amplitude and bias filters (eqs. 4.14–4.15;
@@ -68,7 +70,8 @@ def planar_full_bias() -> float:
 
 class CurvatureGait:
     """The steered sidewinding controller as the stack's gait: a :class:`Command`'s bias C
-    becomes the curvature κ = κ_max·clip(C/C_1, −1, 1) (module docstring), its frequency 0 a
+    becomes the curvature κ = κ_max·clip(C/C_1, −1, 1), which the gait reaches through the
+    planar bias's filter (module docstring), its frequency 0 a
     stand (the gait's clock stops, the body keeps its shape) and any other frequency a walk.
 
     Args:

@@ -222,7 +222,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     rep = sub.add_parser("reproduce", help="run the thesis's experiments and write a report")
     rep.add_argument("--quick", action="store_true",
-                     help="smaller sweeps and one seed (about 3.5 minutes on an idle 2-core machine)")
+                     help="smaller sweeps and one seed (about 4 minutes on an idle 2-core machine)")
     rep.add_argument("--only", default="", help="comma-separated keys, e.g. R1,R3")
     rep.add_argument("--out", default="report", help="output folder (default: report/)")
     rep.add_argument("--seed", type=int, default=0, help="seed of every random number (default 0)")

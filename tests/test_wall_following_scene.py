@@ -52,6 +52,18 @@ def test_sharp_turns_make_walls_that_cross(k, wall):
         WallFollowing(WallFollowingParams(turn=math.pi / k))
 
 
+
+@pytest.mark.parametrize("k", [2, 3])
+def test_the_world_builder_refuses_walls_that_cross(k):
+    """EightMaze(turn=180°/k) is a centre line for any k ≥ 2, but at 90° and 60° its walls cross
+    at any width: eight_maze (the world with walls) refused nothing and built them crossing;
+    it now says so, as WallFollowingParams does."""
+    assert len(EightMaze(turn=math.pi / k).vertices) == 2 * k + 8     # the centre line stays
+    for width in (5.0, 0.5):
+        with pytest.raises(ValueError, match=r"wall crosses itself .*turn=(90|60)°\): at 90° .* k ≥ 4"):
+            eight_maze(2.0, width=width, turn=math.pi / k)
+    eight_maze(2.0, turn=math.pi / 4)                                  # the thesis's maze
+
 # -- the plain scene -------------------------------------------------------------------------
 def _drive(dvs_params, offset, n=110, normalise="fixed", height=2.0, events=None):
     """Event rates along segment 0 of the maze (2 m walls), the head ``offset`` m left of the

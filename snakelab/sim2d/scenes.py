@@ -29,7 +29,8 @@ from snakelab._jit import ENGINE
 from snakelab._jit import jit as _jit
 from snakelab.sim2d.world import World
 
-__all__ = ["EightMaze", "add_boundary", "draw_world", "eight_maze", "mirror_y", "turtle_polyline"]
+__all__ = ["EightMaze", "add_boundary", "check_walls", "corridor_hint", "draw_world", "eight_maze",
+           "mirror_y", "turtle_polyline"]
 
 
 def turtle_polyline(start, heading: float, moves) -> np.ndarray:
@@ -219,6 +220,61 @@ class EightMaze:
         return float(m[0]), float(m[1]), yaw
 
 
+def _segments(poly: np.ndarray) -> np.ndarray:
+    return np.stack([poly, np.roll(poly, -1, axis=0)], axis=1)          # (n, 2, 2) closed
+
+
+def _crossings(s: np.ndarray, t: np.ndarray, same: bool) -> list[tuple[int, int]]:
+    """Index pairs of segments of s and t that cross (proper crossings; with ``same``, the
+    neighbours sharing a vertex are skipped)."""
+    a, b = s[:, None, 0], s[:, None, 1]
+    c, d = t[None, :, 0], t[None, :, 1]
+
+    def orient(p, q, r):
+        return (q[..., 0] - p[..., 0]) * (r[..., 1] - p[..., 1]) - (q[..., 1] - p[..., 1]) * (r[..., 0] - p[..., 0])
+
+    hit = (orient(a, b, c) * orient(a, b, d) < 0) & (orient(c, d, a) * orient(c, d, b) < 0)
+    if same:
+        n = len(s)
+        i, j = np.indices(hit.shape)
+        hit &= (np.abs(i - j) > 1) & (np.abs(i - j) != n - 1)
+        hit &= i < j
+    return [tuple(map(int, k)) for k in np.argwhere(hit)]
+
+
+def check_walls(left, right) -> None:
+    """Check that two closed wall polygons make a corridor: neither crosses itself and they do
+    not cross each other.
+
+    Args:
+        left, right: (n, 2) vertices of the closed left and right walls, m.
+
+    Raises:
+        ValueError: naming the wall and the segments that cross.
+    """
+    walls = {"left": check.array("left", left, (None, 2)),
+             "right": check.array("right", right, (None, 2))}
+    for name, w in walls.items():
+        if len(w) < 3:
+            raise ValueError(f"the {name} wall needs at least 3 vertices, got {len(w)}")
+        x = _crossings(_segments(w), _segments(w), same=True)
+        if x:
+            raise ValueError(f"the {name} wall crosses itself (segments {x[0][0]} and {x[0][1]}): "
+                             f"the corridor is too wide for its segments and turns")
+    x = _crossings(_segments(walls["left"]), _segments(walls["right"]), same=False)
+    if x:
+        raise ValueError(f"the left and the right wall intersect (segments {x[0][0]} and "
+                         f"{x[0][1]}): this maze has no corridor")
+
+
+def corridor_hint(maze: EightMaze) -> str:
+    """What to change when ``maze``'s walls cross: at 90° or 60° no width helps."""
+    k = len(maze.turns) // 2 - 4                    # turn = 180°/k: 2k + 8 segments
+    return ("at 90° the maze's centre line runs over itself and at 60° its two halves touch, "
+            "so the walls cross at any width: use turn = 180°/k with k ≥ 4 (45°, 36°, 30°, …)"
+            if k < 4 else "use a narrower width, a longer segment or a smaller turn")
+
+
 def eight_maze(wall_height: float = 2.0, segment: float = 10.0, width: float = 5.0,
                thickness: float = 0.1, turn: float = math.pi / 4) -> World:
     """Thesis §6.5: the eight-shaped maze; ``world.extras["maze"]`` is its :class:`EightMaze`
@@ -227,6 +283,11 @@ def eight_maze(wall_height: float = 2.0, segment: float = 10.0, width: float = 5
     thickness = check.real("thickness", thickness, 0.0, lo_open=True, unit="m")
     maze = EightMaze(segment, width, turn)
     left, right = maze.walls()
+    try:
+        check_walls(left, right)
+    except ValueError as exc:                       # walls that cross make no corridor
+        raise ValueError(f"{exc} (width={width!r} m, segment={segment!r} m, turn="
+                         f"{math.degrees(maze.turn):.4g}°): {corridor_hint(maze)}") from exc
     w = World(name=f"eight maze (walls {wall_height:g} m)")
     w.add_wall(left, height=wall_height, thickness=thickness, closed=True)
     w.add_wall(right, height=wall_height, thickness=thickness, closed=True)

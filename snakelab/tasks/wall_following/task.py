@@ -86,6 +86,7 @@ from typing import Any
 import numpy as np
 
 from snakelab import _validate as check
+from snakelab.sim2d.scenes import check_walls, corridor_hint
 from snakelab.tasks.runner import SceneTask
 
 __all__ = ["DEFAULT_ENCODING", "DEFAULT_SCENE", "FACE_STRIPE", "PATHWAY", "PLAIN_SHADING_CHANGES",
@@ -126,65 +127,13 @@ def wall_reward(d, c_r: float = 0.00025) -> np.ndarray:
     return np.stack([-r, r], axis=-1)
 
 
-def _segments(poly: np.ndarray) -> np.ndarray:
-    return np.stack([poly, np.roll(poly, -1, axis=0)], axis=1)          # (n, 2, 2) closed
-
-
-def _crossings(s: np.ndarray, t: np.ndarray, same: bool) -> list[tuple[int, int]]:
-    """Index pairs of segments of s and t that cross (proper crossings; with ``same``, the
-    neighbours sharing a vertex are skipped)."""
-    a, b = s[:, None, 0], s[:, None, 1]
-    c, d = t[None, :, 0], t[None, :, 1]
-
-    def orient(p, q, r):
-        return (q[..., 0] - p[..., 0]) * (r[..., 1] - p[..., 1]) - (q[..., 1] - p[..., 1]) * (r[..., 0] - p[..., 0])
-
-    hit = (orient(a, b, c) * orient(a, b, d) < 0) & (orient(c, d, a) * orient(c, d, b) < 0)
-    if same:
-        n = len(s)
-        i, j = np.indices(hit.shape)
-        hit &= (np.abs(i - j) > 1) & (np.abs(i - j) != n - 1)
-        hit &= i < j
-    return [tuple(map(int, k)) for k in np.argwhere(hit)]
-
-
-def check_walls(left, right) -> None:
-    """Check that two closed wall polygons make a corridor: neither crosses itself and they do
-    not cross each other.
-
-    Args:
-        left, right: (n, 2) vertices of the closed left and right walls, m.
-
-    Raises:
-        ValueError: naming the wall and the segments that cross.
-    """
-    walls = {"left": check.array("left", left, (None, 2)),
-             "right": check.array("right", right, (None, 2))}
-    for name, w in walls.items():
-        if len(w) < 3:
-            raise ValueError(f"the {name} wall needs at least 3 vertices, got {len(w)}")
-        x = _crossings(_segments(w), _segments(w), same=True)
-        if x:
-            raise ValueError(f"the {name} wall crosses itself (segments {x[0][0]} and {x[0][1]}): "
-                             f"the corridor is too wide for its segments and turns")
-    x = _crossings(_segments(walls["left"]), _segments(walls["right"]), same=False)
-    if x:
-        raise ValueError(f"the left and the right wall intersect (segments {x[0][0]} and "
-                         f"{x[0][1]}): this maze has no corridor")
-
-
 def _check_corridor(maze, p) -> None:
     """:func:`check_walls` of ``maze``, the error naming the parameters ``p`` that made it."""
     try:
         check_walls(*maze.walls())
     except ValueError as exc:                       # say which parameters make no corridor
-        k = len(maze.turns) // 2 - 4                # turn = 180°/k: 2k + 8 segments
-        hint = ("at 90° the maze's centre line runs over itself and at 60° its two halves "
-                "touch, so the walls cross at any width: use turn = 180°/k with k ≥ 4 (45°, "
-                "36°, 30°, …)" if k < 4 else
-                "use a narrower width, a longer segment or a smaller turn")
         raise ValueError(f"{exc} (width={p.width!r} m, segment={p.segment!r} m, turn="
-                         f"{math.degrees(p.turn):.4g}°): {hint}") from exc
+                         f"{math.degrees(p.turn):.4g}°): {corridor_hint(maze)}") from exc
 
 
 def body_width(gait=None, snake=None, n_phases: int = 24) -> float:

@@ -2,8 +2,9 @@
 tracking with obstacle avoidance (§6.4) and wall following with the event camera (§6.5), the
 loop of Fig. 6.1.
 
-Run: ``python benchmarks/bench_tasks.py [steps] [tracking|avoidance|wall|both|all]`` (default
-1,500 steps, all three tasks; ``both``: tracking and avoidance).
+Run: ``python benchmarks/bench_tasks.py [steps] [tracking|avoidance|wall|3d|both|all]`` (default
+1,500 steps, all four tasks; ``both``: tracking and avoidance; ``3d``: the 3-D tracking loop of
+``bench_tracking3d.py``, at most 600 steps, with its stage shares).
 
 - **Target tracking.** Times the whole closed loop of
   :class:`snakelab.tasks.tracking.TargetTracking` as
@@ -59,6 +60,7 @@ from __future__ import annotations
 
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -395,7 +397,18 @@ def bench_wall_following(steps: int = 1500, repeats: int = 3, reference: int = 2
 
 
 TASKS = {"tracking": ("tracking",), "avoidance": ("avoidance",), "wall": ("wall",),
-         "both": ("tracking", "avoidance"), "all": ("tracking", "avoidance", "wall")}
+         "3d": ("3d",), "both": ("tracking", "avoidance"),
+         "all": ("tracking", "avoidance", "wall", "3d")}
+
+
+def bench_tracking_3d(steps: int) -> None:
+    """The 3-D tracking loop (issue 24: goal ≥ 10× on one core): ``bench_tracking3d.py``'s
+    measurement, its stage shares included, with at most 600 steps."""
+    sys.path.insert(0, str(Path(__file__).parent))
+    import bench_tracking3d
+
+    print("Target tracking on the 3-D modular snake (training):")
+    bench_tracking3d.main(min(steps, 600))
 
 
 def main(steps: int = 1500, tasks: str = "all") -> None:
@@ -411,6 +424,10 @@ def main(steps: int = 1500, tasks: str = "all") -> None:
         if len(todo) > 1:
             print()
         bench_wall_following(steps)
+    if "3d" in todo:
+        if len(todo) > 1:
+            print()
+        bench_tracking_3d(steps)
 
 
 if __name__ == "__main__":

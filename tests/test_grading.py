@@ -188,7 +188,8 @@ def test_custom_exercise_and_close(capsys):
 
 def test_a_wrong_number_is_named_once_with_how_far_off_it_is():
     """A scalar's line shows the expected and the given value already: the comparison adds by
-    how much they differ, not the two numbers again; an array's adds where it differs most."""
+    how much they differ, not the two numbers again; an array's adds where it differs most and
+    by how much of the expected value there (found by a newcomer: 13.3's preview hid index 7)."""
     ex = Exercise(id="0.2", title="speed", name="speed", reference=lambda: 1.634,
                   cases=lambda: [Case("", ())], compare=close(1e-3), hint="h", unit="m/s")
     msg = check(ex, lambda: 1.7, verbose=False).cases[0].message
@@ -196,7 +197,9 @@ def test_a_wrong_number_is_named_once_with_how_far_off_it_is():
     assert "off by 0.066 (4 %)" in msg, msg
     assert close()(0.5, 0.0) == (False, "off by 0.5")
     ok, why = close()([1.0, 2.0, 3.0], [1.0, 2.5, 3.0])
-    assert not ok and why == "largest difference 0.5 at index (1,) (expected 2.5, got 2)"
+    assert not ok and why == "largest difference 0.5 (20 %) at index 1 (expected 2.5, got 2)"
+    ok, why = close()([[0.0, 1.0]], [[0.0, 0.0]])
+    assert why == "largest difference 1 at index (0, 1) (expected 0, got 1)"
 
 
 def test_an_exercise_can_explain_a_wrong_answer_with_its_own_hint(capsys):

@@ -122,5 +122,7 @@ def test_training_figure_marks_the_lost_episodes():
     lost = [ln for ln in fig.axes[0].lines if ln.get_label() == "ball lost"][0]
     np.testing.assert_array_equal(lost.get_xdata(), [40])
     assert "2 episodes, 100 steps" in fig.axes[0].get_title()
+    one = w.training_3d_figure(Tracking3DTraining(None, eps[:1], 0))
+    assert one.axes[0].get_title().startswith("1 episode, 40 steps")   # not "1 episodes"
     with pytest.raises(ValueError, match="episode"):
         w.training_3d_figure(Tracking3DTraining(None, [], 0))

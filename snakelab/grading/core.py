@@ -311,14 +311,18 @@ def close(rtol: float = 1e-6, atol: float = 1e-9) -> Callable[[Any, Any], tuple[
         if np.allclose(g, e, rtol=rtol, atol=atol):
             return True, ""
         diff = np.abs(g - e)
+        def rel(d, ref):                  # the difference as a share of the expected value
+            return f" ({num(100.0 * d / abs(ref), '.2g')} %)" if ref != 0 else ""
+
         if diff.ndim == 0:
             # the line already shows both numbers: say by how much they differ, once
-            rel = f" ({num(100.0 * diff / abs(e), '.2g')} %)" if e != 0 else ""
-            return False, f"off by {num(diff, '.3g')}{rel}"
+            return False, f"off by {num(diff, '.3g')}{rel(diff, e)}"
         where = np.unravel_index(int(np.argmax(diff)), diff.shape)
-        at = f" at index {tuple(int(i) for i in where)}"
-        return False, (f"largest difference {num(diff.max(), '.3g')}{at} (expected "
-                       f"{num(e[where], '.4g')}, got {num(g[where], '.4g')})")
+        at = (f"{int(where[0])}" if len(where) == 1 else
+              "(" + ", ".join(str(int(i)) for i in where) + ")")
+        return False, (f"largest difference {num(diff[where], '.3g')}{rel(diff[where], e[where])}"
+                       f" at index {at} (expected {num(e[where], '.4g')}, got "
+                       f"{num(g[where], '.4g')})")
 
     return compare
 

@@ -196,7 +196,8 @@ def training_3d_figure(training):
     ax.bar([0], [0], color="tab:orange", label="side −1 (mirrored)")
     ax.set_ylim(0.0, 1.45 * lengths.max())              # room for the key above the bars
     ax.set(xlabel="control step of the training", ylabel="episode length [steps]",
-           title=f"{len(eps)} episodes, {training.steps} steps (seed {training.seed})")
+           title=f"{len(eps)} episode{'' if len(eps) == 1 else 's'}, {training.steps} steps "
+                 f"(seed {training.seed})")
     ax.legend(fontsize=8, loc="upper left")
     fig.tight_layout()
     return fig

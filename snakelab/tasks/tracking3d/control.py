@@ -292,7 +292,7 @@ def tracking_3d_network(seed: int | np.random.Generator = 0, plastic: bool = Tru
 def tracking_3d_stack(network, *, learn: bool = True, gait: CurvatureGait | None = None,
                       pace=None, encoder=None):
     """The hierarchy of Fig. 6.1 on the 3-D body: mask → :class:`~snakelab.coding.MaskEncoder`
-    → ``network`` → agonist–antagonist decoder → :class:`StandClose` → :class:`CurvatureGait`.
+    → ``network`` → agonist–antagonist decoder → :class:`StandCentred` → :class:`CurvatureGait`.
 
     Args:
         network: anything with ``step(rates, reward) -> counts`` for 2 outputs (left, right).

@@ -414,7 +414,7 @@ def _report_md(doc: dict, results: dict) -> str:
             "",
         ]
     lines += [
-        "| result | thesis | snakelab | criterion | verdict | seconds |",
+        "| result | thesis | snakelab | criterion | verdict | seconds, parts added |",
         "|---|---|---|---|---|---|",
     ]
     for key, r in results.items():
@@ -422,7 +422,9 @@ def _report_md(doc: dict, results: dict) -> str:
         cells = [f"[{key}](#{key.lower()}) {r['title']}", r["thesis"], r["summary"],
                  r["criterion"], verdict, f"{r['seconds']:.1f}"]
         lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
-    lines.append("")
+    lines += ["", "(The last column adds the seconds of a result's parts, its trainings and "
+              "evaluations; with more than one worker they run side by side, so it can exceed "
+              "the run's wall time.)", ""]
     for key, r in results.items():
         lines += [f'<a id="{key.lower()}"></a>', f"## {key} {r['title']}", ""]
         verdict = {True: "passes", False: "fails", None: "was skipped"}[r["pass"]]

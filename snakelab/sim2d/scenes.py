@@ -29,8 +29,8 @@ from snakelab._jit import ENGINE
 from snakelab._jit import jit as _jit
 from snakelab.sim2d.world import World
 
-__all__ = ["EightMaze", "add_boundary", "check_walls", "corridor_hint", "draw_world", "eight_maze",
-           "mirror_y", "turtle_polyline"]
+__all__ = ["EightMaze", "add_boundary", "check_maze_walls", "check_walls", "draw_world",
+           "eight_maze", "mirror_y", "turtle_polyline"]
 
 
 def turtle_polyline(start, heading: float, moves) -> np.ndarray:
@@ -267,12 +267,23 @@ def check_walls(left, right) -> None:
                          f"{x[0][1]}): this maze has no corridor")
 
 
-def corridor_hint(maze: EightMaze) -> str:
-    """What to change when ``maze``'s walls cross: at 90° or 60° no width helps."""
-    k = len(maze.turns) // 2 - 4                    # turn = 180°/k: 2k + 8 segments
-    return ("at 90° the maze's centre line runs over itself and at 60° its two halves touch, "
-            "so the walls cross at any width: use turn = 180°/k with k ≥ 4 (45°, 36°, 30°, …)"
-            if k < 4 else "use a narrower width, a longer segment or a smaller turn")
+def check_maze_walls(maze: EightMaze) -> None:
+    """:func:`check_walls` of ``maze``'s walls, the error naming the width, segment and turn
+    that made them and what to change (at 90° or 60° no width helps).
+
+    Raises:
+        ValueError: the walls cross.
+    """
+    try:
+        check_walls(*maze.walls())
+    except ValueError as exc:                       # say which parameters make no corridor
+        k = len(maze.turns) // 2 - 4                # turn = 180°/k: 2k + 8 segments
+        hint = ("at 90° the maze's centre line runs over itself and at 60° its two halves "
+                "touch, so the walls cross at any width: use turn = 180°/k with k ≥ 4 (45°, "
+                "36°, 30°, …)" if k < 4 else
+                "use a narrower width, a longer segment or a smaller turn")
+        raise ValueError(f"{exc} (width={maze.width!r} m, segment={maze.segment!r} m, turn="
+                         f"{math.degrees(maze.turn):.4g}°): {hint}") from exc
 
 
 def eight_maze(wall_height: float = 2.0, segment: float = 10.0, width: float = 5.0,
@@ -282,12 +293,8 @@ def eight_maze(wall_height: float = 2.0, segment: float = 10.0, width: float = 5
     wall_height = check.real("wall_height", wall_height, 0.0, lo_open=True, unit="m")
     thickness = check.real("thickness", thickness, 0.0, lo_open=True, unit="m")
     maze = EightMaze(segment, width, turn)
+    check_maze_walls(maze)                          # walls that cross make no corridor
     left, right = maze.walls()
-    try:
-        check_walls(left, right)
-    except ValueError as exc:                       # walls that cross make no corridor
-        raise ValueError(f"{exc} (width={width!r} m, segment={segment!r} m, turn="
-                         f"{math.degrees(maze.turn):.4g}°): {corridor_hint(maze)}") from exc
     w = World(name=f"eight maze (walls {wall_height:g} m)")
     w.add_wall(left, height=wall_height, thickness=thickness, closed=True)
     w.add_wall(right, height=wall_height, thickness=thickness, closed=True)

@@ -86,7 +86,7 @@ from typing import Any
 import numpy as np
 
 from snakelab import _validate as check
-from snakelab.sim2d.scenes import check_walls, corridor_hint
+from snakelab.sim2d.scenes import check_maze_walls, check_walls
 from snakelab.tasks.runner import SceneTask
 
 __all__ = ["DEFAULT_ENCODING", "DEFAULT_SCENE", "FACE_STRIPE", "PATHWAY", "PLAIN_SHADING_CHANGES",
@@ -125,15 +125,6 @@ def wall_reward(d, c_r: float = 0.00025) -> np.ndarray:
     x = check.array("d", d)
     r = c * x ** 3
     return np.stack([-r, r], axis=-1)
-
-
-def _check_corridor(maze, p) -> None:
-    """:func:`check_walls` of ``maze``, the error naming the parameters ``p`` that made it."""
-    try:
-        check_walls(*maze.walls())
-    except ValueError as exc:                       # say which parameters make no corridor
-        raise ValueError(f"{exc} (width={p.width!r} m, segment={p.segment!r} m, turn="
-                         f"{math.degrees(p.turn):.4g}°): {corridor_hint(maze)}") from exc
 
 
 def body_width(gait=None, snake=None, n_phases: int = 24) -> float:
@@ -310,7 +301,7 @@ class WallFollowingParams:
         from snakelab.sim2d import EightMaze
 
         EightMaze.turn_order(self.turn)                 # 180°/k, else a clear error
-        _check_corridor(EightMaze(self.segment, self.width, self.turn), self)
+        check_maze_walls(EightMaze(self.segment, self.width, self.turn))
         if self.direction not in (1, -1) or isinstance(self.direction, bool):
             raise ValueError(f"direction must be +1 or -1, got {self.direction!r}")
         if not isinstance(self.alternate, bool):

@@ -117,6 +117,21 @@ def test_textured_scene_saturates_the_row_above_the_horizon():
     assert (textured >= 299.9).mean() > 2 * (plain >= 299.9).mean()
 
 
+def test_a_checkered_floor_makes_events_only_below_the_crop():
+    # the "floor" scene (docs/conventions.md#wall-following): the area-sampled 1 m squares
+    # of the floor make events only nearer than 0.6 m, in the rows Table A.5's crop removes;
+    # beyond, their edges move less than a pixel per frame and the mean changes too little
+    ev = {}
+    for scene in ("faces", "floor"):
+        ev[scene] = []
+        _drive(wall_following_dvs(scene), 1.5, events=ev[scene])
+        ev[scene] = np.abs(np.array(ev[scene])[1:]).astype(float)
+    per_frame = lambda e, a, b: e[:, a:b].sum(axis=(1, 2)).mean()
+    assert per_frame(ev["floor"], 0, 64) == per_frame(ev["faces"], 0, 64)
+    assert per_frame(ev["floor"], 64, 80) == pytest.approx(per_frame(ev["faces"], 64, 80), rel=0.15)
+    assert per_frame(ev["faces"], 80, 128) == 0 and per_frame(ev["floor"], 80, 128) > 50
+
+
 def test_area_sampled_faces_flicker_less_than_point_sampled_ones():
     from dataclasses import replace
 
@@ -238,7 +253,8 @@ def test_area_sampling_leaves_plain_walls_bit_identical_and_greys_out_far_square
 
     world, maze = eight_maze(2.0), EightMaze()
     pose = maze.start_pose(1)
-    plain = Shading(texture_step=0.0)
+    # plain walls on a plain floor (the filter covers the floor's checkerboard too)
+    plain = Shading(texture_step=0.0, floor_haze_depth=1e-9)
     a = Camera(CameraParams(width=128, height=128, shading=plain)).render(world, pose)
     b = Camera(CameraParams(width=128, height=128, shading=plain,
                             texture_filter="area")).render(world, pose)
@@ -266,6 +282,36 @@ def test_area_sampling_leaves_plain_walls_bit_identical_and_greys_out_far_square
     near = (x, y, yaw + math.pi / 2)                  # facing the left wall, 2.5 m away
     (qp, _), (qa, _) = pattern("point", near), pattern("area", near)
     assert np.isclose(qp, qa, atol=1e-3).mean() > 0.6
+
+
+def test_area_sampling_greys_out_the_far_floor_and_keeps_the_near_squares():
+    from snakelab.sim2d import Camera, CameraParams, World
+    from snakelab.sim2d.camera import FLOOR_COLORS, Shading
+
+    world, pose = World(), (0.3, 0.2, 0.4)              # an open floor
+    # the floor's checkerboard without haze: its two squares at their own grey levels
+    sh = Shading(floor_haze_depth=1e4)
+    frames = {filt: Camera(CameraParams(width=128, height=128, shading=sh,
+                                        texture_filter=filt)) for filt in ("point", "area")}
+    imgs = {k: c.render(world, pose)[..., 0] for k, c in frames.items()}
+    depth = frames["point"].last_depth
+    lo, hi = sorted(FLOOR_COLORS)
+    rows = np.arange(128)[:, None]
+    floor = (rows >= 64) & np.isfinite(depth)
+    far, near = floor & (depth > 8.0), floor & (depth < 2.0)
+    between = lambda img, m: ((img > lo + 0.02) & (img < hi - 0.02))[m].mean()
+    assert far.sum() > 100 and near.sum() > 1000
+    # point sampling draws one square or the other even where a pixel spans many (aliased),
+    # area sampling their mean; close up the two agree away from the squares' edges
+    assert between(imgs["point"], far) < 0.05 and between(imgs["area"], far) > 0.5
+    assert np.isclose(imgs["point"], imgs["area"], atol=1e-3)[near].mean() > 0.8
+    # a floor that is only a mean has no edges to make events: the far floor's pixels change
+    # less between two frames a few cm apart
+    x, y, yaw = pose
+    moved = (x + 0.05 * np.cos(yaw), y + 0.05 * np.sin(yaw), yaw)
+    change = {k: np.abs(c.render(world, moved)[..., 0] - imgs[k])[far].mean()
+              for k, c in frames.items()}
+    assert change["area"] < 0.5 * change["point"]
 
 
 def test_texture_filter_must_be_known():

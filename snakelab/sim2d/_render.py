@@ -196,6 +196,36 @@ def _segment_mean(seg, k, cx, cy, dxw, dyw, hlx, hly, length, inv_stripe):
     return _square_mean(lo, hi)
 
 
+@_inline
+def _span_mean(c, z0, z1, d, hl):
+    """The mean of the square wave over the range of c + z·(d ± hl) for z ∈ {z0, z1} (the
+    footprint's extent along one floor axis); 0.5 where the range is not finite or spans
+    more than 64 squares."""
+    a0 = c + z0 * (d - hl)
+    a1 = c + z0 * (d + hl)
+    a2 = c + z1 * (d - hl)
+    a3 = c + z1 * (d + hl)
+    if not (math.isfinite(a0) and math.isfinite(a1) and math.isfinite(a2)
+            and math.isfinite(a3)):
+        return 0.5
+    lo = min(min(a0, a1), min(a2, a3))
+    hi = max(max(a0, a1), max(a2, a3))
+    if not hi - lo <= 64.0:
+        return 0.5
+    return _square_mean(lo, hi)
+
+
+@_inline
+def _floor_mean(cx, cy, dxw, dyw, hlx, hly, z0, z1):
+    """The mean of the floor's 1 m checkerboard (floor(x) + floor(y) mod 2) over a pixel's
+    footprint: the box (aligned with the floor's squares) around the four points where the
+    column's edge rays d ∓ (hlx, hly) meet the floor at the row's edge depths z0 and z1, as
+    m_x + m_y − 2·m_x·m_y from the means of the two square waves."""
+    mx = _span_mean(cx, z0, z1, dxw, hlx)
+    my = _span_mean(cy, z0, z1, dyw, hly)
+    return mx + my - 2.0 * mx * my
+
+
 @_jit
 def fill_frame(cx, cy, dx, dy, row_slope, n, depth_l, coord_l, index_l, fog, fog_floor,
                seg_len, seg_shade, seg_height, seg_color, circ_tex, circ_shade, circ_height,
@@ -203,7 +233,7 @@ def fill_frame(cx, cy, dx, dy, row_slope, n, depth_l, coord_l, index_l, fog, fog
                focal, mount_height, inv_stripe, cap, texture_low, texture_step, cap_brightness,
                floor_row0, floor_z, floor_base, floor_amp, floor_tint, sky,
                label, layer, img, want_img, depth, lum, want_lum,
-               area, seg, hlx, hly, half_px):
+               area, seg, hlx, hly, half_px, floor_area, floor_near, floor_far):
     """Render one frame: sky, floor, and the first ``n`` wall layers of every column
     (:func:`segment_layers`' output; ``fog`` (W, n) the exp of :func:`fog_exponent`: the fog
     factor is fog_floor + (1 − fog_floor)·fog). A segment's texture coordinate is s·length,
@@ -218,7 +248,9 @@ def fill_frame(cx, cy, dx, dy, row_slope, n, depth_l, coord_l, index_l, fog, fog
     of the two square waves), along a segment between the column's edge rays (``seg`` (K, 4)
     the segments, (hlx, hly) half a column's step of the ray direction, :func:`_segment_mean`)
     and up the wall over the row's height z·``half_px``·2; a cylinder's texture is filtered up
-    only. Without it (point sampling) a pixel shows the square at its centre.
+    only. Without it (point sampling) a pixel shows the square at its centre. With
+    ``floor_area`` the floor's checkerboard is area-sampled too (:func:`_floor_mean`, between the
+    row's edge depths ``floor_near``/``floor_far`` and the column's edge rays).
     """
     H = depth.shape[0]
     W = depth.shape[1]
@@ -311,7 +343,11 @@ def fill_frame(cx, cy, dx, dy, row_slope, n, depth_l, coord_l, index_l, fog, fog
                 b = np.float32(layer[w, j, 3] * pattern)
                 depth[v, w] = z
             elif floor:
-                checker = _mod2(np.floor(cx + fz * dx[w]) + np.floor(cy + fz * dy[w]))
+                if floor_area:
+                    checker = _floor_mean(cx, cy, dx[w], dy[w], hlx, hly,
+                                          floor_near[v - floor_row0], floor_far[v - floor_row0])
+                else:
+                    checker = _mod2(np.floor(cx + fz * dx[w]) + np.floor(cy + fz * dy[w]))
                 lf = fb + fa * checker
                 r = np.float32(lf * floor_tint[0])
                 g = np.float32(lf * floor_tint[1])

@@ -147,8 +147,10 @@ class CameraParams:
             pixel's centre; texture finer than a pixel aliases, and a moving camera makes it
             flicker) or ``"area"`` (the mean of the texture over the pixel's footprint on the
             wall, a box filter: squares finer than a pixel average out to grey, so only what
-            the camera resolves makes DVS events; cylinders are filtered up their side only).
-            The dark cap, the walls' edges and the floor are point-sampled either way.
+            the camera resolves makes DVS events; cylinders are filtered up their side only;
+            the floor's checkerboard over the box, aligned with its squares, around the
+            pixel's footprint on the floor). The dark cap and the walls' edges are
+            point-sampled either way.
     """
 
     width: int = 64
@@ -208,6 +210,15 @@ class Camera:
         self._floor_base = FLOOR_COLORS[0] * fade + sh.floor_haze * (1 - fade)
         self._floor_amp = (FLOOR_COLORS[1] - FLOOR_COLORS[0]) * fade
         self._floor_tint = np.array(sh.floor_tint)
+        # the depths of each floor row's edges (its footprint on the floor: far edge inf where
+        # the row's top edge reaches the horizon), and whether the floor's checkerboard is
+        # area-sampled (only where it is drawn at all: a plain floor is the same either way)
+        r = np.arange(self._floor_row0, p.height)
+        with np.errstate(divide="ignore"):
+            top, bot = -(r - p.height / 2) / f, -(r + 1 - p.height / 2) / f
+            self._floor_far = np.where(top < 0, p.mount_height / -top, np.inf)
+            self._floor_near = p.mount_height / -bot
+        self._floor_area = p.texture_filter == "area" and bool(np.any(self._floor_amp != 0))
         self._ball_light = np.array(sh.ball_light)
         # for the compiled kernels (snakelab.sim2d._render): per-row floor terms, buffers
         self._floor_z = np.ascontiguousarray(self._floor_zc[:, 0])
@@ -332,7 +343,8 @@ class Camera:
                             self._floor_z, self._floor_base_r, self._floor_amp_r,
                             self._floor_tint, self._sky, label, layer, img, not lum, depth,
                             out, lum, area, g.segments if len(g.segments) else self._empty_seg,
-                            hlx, hly, self._half_px)
+                            hlx, hly, self._half_px, self._floor_area, self._floor_near,
+                            self._floor_far)
         return (None if lum else img), depth, (out if lum else None)
 
     def _area_terms(self, cam) -> tuple[bool, float, float]:
@@ -365,7 +377,7 @@ class Camera:
         sh = p.shading
         H, W = p.height, p.width
         cx, cy, dx, dy = self._rays(cam)
-        img, depth = self._floor(cx, cy, dx, dy)
+        img, depth = self._floor(cx, cy, dx, dy, cam)
         ts, tex, shade, hgt, col = [], [], [], [], []
         if len(g.segments):
             t, sp = _seg_hits(cx, cy, dx, dy, g.segments)
@@ -507,7 +519,7 @@ class Camera:
         self._seg_len(g)
         return self._cache_shade
 
-    def _floor(self, cx, cy, dx, dy) -> tuple[np.ndarray, np.ndarray]:
+    def _floor(self, cx, cy, dx, dy, cam) -> tuple[np.ndarray, np.ndarray]:
         """Sky and floor: image (H, W, 3) float64 and depth (H, W)."""
         p = self.params
         H, W = p.height, p.width
@@ -517,7 +529,14 @@ class Camera:
         r0 = self._floor_row0
         if r0 < H:
             z = self._floor_zc                                         # (r, 1)
-            checker = (np.floor(cx + z * dx) + np.floor(cy + z * dy)) % 2
+            if self._floor_area:
+                _, hlx, hly = self._area_terms(cam)
+                z0, z1 = self._floor_near[:, None], self._floor_far[:, None]
+                mx = _span_mean(cx, z0, z1, dx, hlx)
+                my = _span_mean(cy, z0, z1, dy, hly)
+                checker = mx + my - 2.0 * mx * my
+            else:
+                checker = (np.floor(cx + z * dx) + np.floor(cy + z * dy)) % 2
             lum = self._floor_base + self._floor_amp * checker
             img[r0:] = lum[..., None] * self._floor_tint
             depth[r0:] = z
@@ -593,6 +612,19 @@ def _square_mean(a, b):
     with np.errstate(divide="ignore", invalid="ignore"):
         mean = (integral(b) - integral(a)) / width
     return np.where(width < 1e-12, _mod2(np.floor(0.5 * (a + b))), mean)
+def _span_mean(c, z0, z1, d, hl):
+    """The compiled ``_span_mean``'s arithmetic on arrays: the mean of the square wave over
+    the range of c + z·(d ± hl), z ∈ {z0, z1}; 0.5 where it is not finite or spans more than
+    64 squares."""
+    with np.errstate(invalid="ignore"):
+        a = (c + z0 * (d - hl), c + z0 * (d + hl), c + z1 * (d - hl), c + z1 * (d + hl))
+        lo = np.minimum(np.minimum(a[0], a[1]), np.minimum(a[2], a[3]))
+        hi = np.maximum(np.maximum(a[0], a[1]), np.maximum(a[2], a[3]))
+        ok = np.isfinite(a[0]) & np.isfinite(a[1]) & np.isfinite(a[2]) & np.isfinite(a[3])
+        ok &= hi - lo <= 64.0
+    return np.where(ok, _square_mean(np.where(ok, lo, 0.0), np.where(ok, hi, 0.0)), 0.5)
+
+
 _FLOAT32_MAX = float(np.finfo(np.float32).max)
 
 

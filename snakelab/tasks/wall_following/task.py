@@ -190,7 +190,7 @@ PLAIN_SHADING_CHANGES = {"texture_step": 0.0, "floor_haze_depth": 1e-9}
 FACE_STRIPE = 1.0
 
 #: The scenes the task's event camera can see (:func:`wall_following_dvs`).
-WALL_SCENES = ("faces", "plain", "textured")
+WALL_SCENES = ("faces", "plain", "textured", "floor")
 #: The task's scene (docs/conventions.md#wall-following).
 DEFAULT_SCENE = "faces"
 #: The task's encoding of the condensed events (:attr:`snakelab.coding.DVSEncoderParams.
@@ -214,6 +214,8 @@ def wall_following_dvs(scene: str | None = None, *, plain: bool | None = None, *
       scenario_0_5", §6.5.6.1).
     - ``"plain"``: plain walls and a plain floor (:data:`PLAIN_SHADING_CHANGES`): events from
       the walls' top edges and corners only.
+    - ``"floor"``: the walls of ``"faces"`` on the camera's 1 m checkerboard floor, the floor
+      area-sampled too (its squares average out to grey where they are finer than a pixel).
     - ``"textured"``: the camera's default scene of the other tasks (0.5 m squares, point
       sampled, the floor's checkerboard): the far walls' squares flicker in the row just above
       the horizon and saturate the fixed-scale inputs.
@@ -242,6 +244,8 @@ def wall_following_dvs(scene: str | None = None, *, plain: bool | None = None, *
     elif scene == "faces":
         camera = CameraParams(shading=Shading(floor_haze_depth=PLAIN_SHADING_CHANGES[
             "floor_haze_depth"]), stripe=FACE_STRIPE, texture_filter="area")
+    elif scene == "floor":
+        camera = CameraParams(stripe=FACE_STRIPE, texture_filter="area")
     else:
         camera = CameraParams()
     params = DVSSensorParams(camera=camera)

@@ -19,6 +19,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from pathlib import Path
 
 
 
@@ -37,6 +38,16 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
               f"got {args.jobs}", file=sys.stderr)
         return 2
     only = [k for k in args.only.split(",")] if args.only else None
+    if only is not None and not any(k.strip() for k in only):
+        print(f"snakelab reproduce: --only must name at least one result (e.g. R1,R3), got "
+              f"{args.only!r}; leave it out to run them all", file=sys.stderr)
+        return 2
+    out = Path(args.out)
+    blocked = next((q for q in (out, *out.parents) if q.exists()), None)
+    if blocked is not None and not blocked.is_dir():
+        print(f"snakelab reproduce: --out must be a folder, got {args.out}"
+              + ("" if blocked == out else f" (inside the file {blocked})"), file=sys.stderr)
+        return 2
     try:
         doc = run_experiments(only=only, quick=args.quick, out_dir=args.out, seed=args.seed,
                               progress=not args.no_progress, seeds=args.seeds, jobs=args.jobs,
@@ -85,7 +96,6 @@ def _can_create_in(folder) -> bool:
 
 def _cmd_train(args: argparse.Namespace) -> int:
     import shlex
-    from pathlib import Path
 
     from snakelab.tasks import registry
 

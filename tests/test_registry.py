@@ -314,3 +314,10 @@ def test_an_out_folder_that_takes_no_file_is_refused_before_training(tmp_path, c
                  "--no-progress"]) == 1
     err = capsys.readouterr().err
     assert "cannot write the trained network" in err and "Traceback" not in err
+
+
+def test_load_shipped_refuses_a_plastic_that_is_not_a_bool():
+    from snakelab.tasks import load_shipped
+
+    with pytest.raises(TypeError, match="plastic must be a bool, got 'no'"):
+        load_shipped("tracking", plastic="no")

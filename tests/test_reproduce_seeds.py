@@ -122,6 +122,35 @@ def test_cli_rejects_bad_seeds_and_jobs(bad, tmp_path, capsys):
     assert bad[0] in capsys.readouterr().err
 
 
+@pytest.mark.parametrize("only, message", [(",", "--only must name at least one"),
+                                           ("R9,R9", "each experiment once")])
+def test_cli_rejects_an_only_without_keys_or_with_a_key_twice(only, message, tmp_path, capsys):
+    assert main(["reproduce", "--only", only, "--out", str(tmp_path / "r"), "--no-progress"]) == 2
+    assert message in capsys.readouterr().err
+    assert not (tmp_path / "r").exists()                  # nothing written over
+
+
+@pytest.mark.parametrize("sub", ["", "inner"])
+def test_cli_rejects_an_out_that_is_a_file(sub, tmp_path, capsys):
+    f = tmp_path / "afile"
+    f.write_text("keep")
+    assert main(["reproduce", "--only", "R9", "--out", str(f / sub) if sub else str(f),
+                 "--no-progress"]) == 2
+    assert "--out must be a folder" in capsys.readouterr().err and f.read_text() == "keep"
+
+
+def test_run_experiments_checks_only_and_out_dir(tmp_path):
+    with pytest.raises(TypeError, match="list of keys"):
+        run_experiments("R9", out_dir=tmp_path)
+    with pytest.raises(ValueError, match="at least one"):
+        run_experiments([" "], out_dir=tmp_path)
+    with pytest.raises(ValueError, match=r"once, got \['R9'\]"):
+        run_experiments(["R9", "R9"], out_dir=tmp_path)
+    (tmp_path / "f").write_text("")
+    with pytest.raises(ValueError, match="out_dir must be a folder"):
+        run_experiments(["R9"], out_dir=tmp_path / "f" / "x")
+
+
 def test_cli_jobs_and_dask_exclude_each_other():
     with pytest.raises(SystemExit):
         main(["reproduce", "--jobs", "2", "--dask", "tcp://localhost:8786"])

@@ -78,6 +78,20 @@ def test_start_pose_outside_the_corridor():
         WallFollowing(head_pose=across)
 
 
+@pytest.mark.parametrize("params, snake", [(dict(segment=2.0, width=1.0), None),
+                                           (dict(segment=1.5, width=1.0, thickness=0.05), None),
+                                           ({}, 40)])
+def test_the_maze_s_own_start_must_hold_the_body(params, snake):
+    # a short segment (or a long snake) bends the straight body at the start behind the first
+    # corner, through the wall: refused up front, as a head_pose of the caller is
+    from snakelab.sim2d import SnakeParams
+
+    kw = {} if snake is None else dict(snake=SnakeParams(n_modules=snake))
+    with pytest.raises(ValueError, match=r"start pose in direction \+1 .* module \d+ of the body"):
+        WallFollowing(WallFollowingParams(**params), **kw)
+    WallFollowing(WallFollowingParams(segment=8.0, width=4.0, turn=math.pi / 5))   # R12's other maze
+
+
 @pytest.mark.parametrize("bad, match", [(dict(wall_height=0.0), "wall_height"),
                                         (dict(wall_height=-1.0), "wall_height"),
                                         (dict(wall_height=math.nan), "wall_height"),

@@ -219,17 +219,33 @@ def run_experiments(only: Iterable[str] | None = None, quick: bool = False,
         The dictionary written to ``results.json``.
 
     Raises:
-        ValueError: an unknown key in ``only``, ``seeds`` < 1, ``jobs`` = 0 or below −1.
+        ValueError: an unknown or repeated key in ``only``, an ``only`` without keys,
+            ``seeds`` < 1, ``jobs`` = 0 or below −1, an ``out_dir`` that is (or lies in) a
+            file.
+        TypeError: ``only`` a string instead of a list of keys.
     """
     if seeds is not None and (isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 1):
         raise ValueError(f"seeds must be a whole number ≥ 1 or None, got {seeds!r}")
     check_jobs(jobs)
     reg = registry()
+    if isinstance(only, str):
+        raise TypeError(f"only must be a list of keys, e.g. ['R1', 'R3'], got the string {only!r}")
     keys = list(reg) if only is None else [k.strip() for k in only if k.strip()]
+    if only is not None and not keys:
+        raise ValueError(f"only must name at least one experiment of {sorted(reg)}, got "
+                         f"{list(only)!r} (None runs them all)")
     unknown = [k for k in keys if k not in reg]
     if unknown:
         raise ValueError(f"only must name registered experiments {sorted(reg)}, got unknown {unknown}")
+    twice = sorted({k for k in keys if keys.count(k) > 1})
+    if twice:
+        raise ValueError(f"only must name each experiment once, got {twice} more than once "
+                         f"(in {keys})")
     out = Path(out_dir)
+    blocked = next((q for q in (out, *out.parents) if q.exists()), None)
+    if blocked is not None and not blocked.is_dir():
+        raise ValueError(f"out_dir must be a folder, got {str(out)!r}"
+                         + ("" if blocked == out else f" (inside the file {str(blocked)!r})"))
     out.mkdir(parents=True, exist_ok=True)
     ctx = Context(quick=quick, seed=int(seed), out_dir=out)
     n = 1 if seeds is None else seeds

@@ -408,10 +408,13 @@ def load_trained(path, *, task: str | tuple[str, ...], plastic: bool = False, se
         FileNotFoundError: no such file.
         ValueError: as :func:`read_trained`; a kind nobody registered or not ``kind``; or a
             file whose arrays its kind cannot take (a damaged file).
+        TypeError: ``plastic`` not a bool.
     """
     from snakelab import _validate as check
 
     seed = check.integer("seed", seed, lo=0)
+    if not isinstance(plastic, (bool, np.bool_)):
+        raise TypeError(f"plastic must be a bool, got {plastic!r}")
     meta, arrays = read_trained(path, task)
     found = trained_kind(meta, arrays)
     if kind is not None and found != kind:

@@ -105,6 +105,8 @@ class RSTDPNetwork:
             raise TypeError(f"stdp must be RSTDPParams, got {type(stdp).__name__}")
         if dopamine not in _MODES:
             raise ValueError(f"dopamine must be one of {_MODES}, got {dopamine!r}")
+        if not isinstance(plastic, (bool, np.bool_)):
+            raise TypeError(f"plastic must be a bool, got {plastic!r}")
         self.lif, self.stdp, self.dopamine_mode, self.plastic = lif, stdp, dopamine, bool(plastic)
         self.dt = check.real("dt", dt, 0.0, 10.0, lo_open=True, unit="ms")
         self.htics = int(round(self.dt * 1000.0))
@@ -154,8 +156,15 @@ class RSTDPNetwork:
             lo, hi = check.real("w_init low", w_init[0], unit="pA"), check.real("w_init high", w_init[1], unit="pA")
             if hi < lo:
                 raise ValueError(f"w_init must be (low, high) with low ≤ high, got {w_init!r}")
-            return self.rng.uniform(lo, hi, size=(ni, no))
-        return check.array("w_init", w_init, (ni, no))
+            w = self.rng.uniform(lo, hi, size=(ni, no))
+        else:
+            w = check.array("w_init", w_init, (ni, no))
+        lo, hi = self.stdp.W_min, self.stdp.W_max
+        if w.size and not lo <= w.min() <= w.max() <= hi:
+            # the synapses would clip them at the first weight update, silently
+            raise ValueError(f"w_init must lie within the synapses' bounds [W_min, W_max] = "
+                             f"[{lo:g}, {hi:g}] pA, got weights in [{w.min():g}, {w.max():g}] pA")
+        return w
 
     @property
     def state(self) -> NetworkState:

@@ -378,14 +378,18 @@ class WallFollowing(SceneTask):
             pose = tuple(check.array("head_pose", head_pose, (3,)))
             self._check_start(pose, p.direction)
             self._pose = pose
+        else:                       # the maze's own start, in every direction an episode takes
+            for d in ((p.direction, -p.direction) if p.alternate else (p.direction,)):
+                self._check_start(self.maze.start_pose(d), d, given=False)
         self.dvs = DVS(p.dvs)
         self._direction = p.direction
         self.episodes_started = 0
         super().__init__(self._world, sensors={}, control_period=p.control_period, snake=snake)
 
     # -- episodes ------------------------------------------------------------------------------
-    def _check_start(self, pose, direction: int) -> None:
-        """The head and the straight body behind it must lie inside the corridor."""
+    def _check_start(self, pose, direction: int, given: bool = True) -> None:
+        """The head and the straight body behind it must lie inside the corridor (``given``:
+        the pose is the caller's ``head_pose``, else the maze's start pose)."""
         x, y, yaw = pose
         length, n = self._module
         back = np.arange(n)[:, None] * length * np.array([[math.cos(yaw), math.sin(yaw)]])
@@ -393,9 +397,12 @@ class WallFollowing(SceneTask):
         worst = int(np.argmax(np.abs(d)))
         if abs(d[worst]) >= self._inside:
             part = "the head" if worst == 0 else f"module {worst} of the body"
-            raise ValueError(f"head_pose {tuple(map(float, pose))!r} puts {part} "
-                             f"{abs(d[worst]):.3g} m from the centre line, outside the corridor "
-                             f"(|d| < {self._inside:.3g} m)")
+            what = (f"head_pose {tuple(map(float, pose))!r}" if given else
+                    f"the maze's start pose in direction {direction:+d} (mid-segment 0: the "
+                    f"segment of {self.params.segment:g} m is too short for the body, or the "
+                    f"corridor too narrow; give a longer segment, fewer modules or head_pose)")
+            raise ValueError(f"{what} puts {part} {abs(d[worst]):.3g} m from the centre line, "
+                             f"outside the corridor (|d| < {self._inside:.3g} m)")
 
     def _world(self):
         from snakelab.sim2d import eight_maze

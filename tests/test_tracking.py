@@ -260,6 +260,27 @@ def test_track_steps_refuses_a_duration_that_is_not_finite():
         track_steps(Endless())
 
 
+@pytest.mark.parametrize("kw, name", [(dict(control_period=0), "control_period"),
+                                      (dict(control_period=-1), "control_period"),
+                                      (dict(default=-5), "default"),
+                                      (dict(control_period=math.nan), "control_period")])
+def test_track_steps_checks_its_arguments(kw, name):
+    from snakelab.tasks.tracking import track_steps
+
+    with pytest.raises(ValueError, match=name):          # were a ZeroDivisionError, −120 steps
+        track_steps(_still, **kw)
+
+
+def test_a_target_at_exactly_the_speed_limit_is_a_track():
+    from snakelab.tasks.tracking import MAX_TARGET_SPEED
+    from snakelab.tasks.tracking.task import check_track
+    from snakelab.tasks.tracks import PolylinePath
+
+    check_track(PolylinePath([[0.0, 0.0], [200.0, 0.0]], MAX_TARGET_SPEED), 30.0)
+    with pytest.raises(ValueError, match="faster than the valid"):
+        check_track(PolylinePath([[0.0, 0.0], [200.0, 0.0]], MAX_TARGET_SPEED * 1.001), 30.0)
+
+
 # -- found by trying unseen cases (issue probe11) -------------------------------------------
 @pytest.mark.parametrize("make", ["zigzag_path", "ladder_path", "training_sine", "double_sine"])
 @pytest.mark.parametrize("kw, error, name", [
@@ -338,3 +359,18 @@ def test_evaluation_sensors_as_a_string_is_a_type_error():
         evaluate_tracking(tracking_network(), training_sine(), steps=5, sensors="image")
     with pytest.raises(TypeError, match="sensors must be a tuple"):
         evaluate_wall_following(None, sensors="events")
+
+
+def test_a_speed_stage_must_be_an_instance_reading_an_entry_the_task_gives():
+    # were an AttributeError deep in the stack (the class), and a frequency that never moved
+    # (a misspelt key)
+    from snakelab.tasks.common import FollowPace
+    from snakelab.tasks.tracking import evaluate_tracking, tracking_network
+    from snakelab.tasks.tracks import training_sine
+
+    net = tracking_network(0, plastic=False)
+    with pytest.raises(TypeError, match=r"pace must be a speed stage .*\(the class: call it\)"):
+        evaluate_tracking(net, training_sine(), steps=5, pace=KeepPace)
+    for pace in (KeepPace(key="distanse"), FollowPace(key="distanse")):
+        with pytest.raises(ValueError, match=r"key must name an entry .*'distance'.*got 'distanse'"):
+            evaluate_tracking(net, training_sine(), steps=5, pace=pace)

@@ -238,6 +238,20 @@ def test_follow_metrics_measure_distance_swing_and_closest():
     assert far["swing"] < 0.05 and far["mean_track_distance"] > 0.5
 
 
+def test_follow_metrics_of_a_long_run_need_memory_in_proportion_to_the_run():
+    # a (T × T × 2) table of differences took 378 MB at 4,000 steps (0.6 GB at 6,000)
+    import tracemalloc
+
+    from snakelab.tasks import training_sine
+
+    ev = _fake_evaluation(training_sine(), (0.0, 0.0), t_end=300.0, lag=4.0)     # 6,000 steps
+    tracemalloc.start()
+    m = follow_metrics(ev)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    assert peak < 100e6 and m["mean_track_distance"] < 0.05
+
+
 # -- closed loop: a target that stands still from the start ------------------------------------
 def test_a_target_standing_still_from_the_start_is_approached_and_waited_for():
     from snakelab.tasks import load_shipped

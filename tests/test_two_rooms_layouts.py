@@ -30,3 +30,12 @@ def test_layouts_are_drawn_by_rule_from_a_seed():
     TrackingWithAvoidance([functools.partial(two_rooms, **lay) for lay in layouts])
     with pytest.raises(ValueError, match="n"):
         two_rooms_layouts(0)
+
+
+@pytest.mark.parametrize("seed", [126, 871, 2386])
+def test_layouts_of_any_seed_are_scenes_two_rooms_accepts(seed):
+    # these seeds drew a lane that rounded up past its limit (871, 2386) and a small room with a
+    # narrow corridor whose loop begins in the corridor (126): two_rooms refused them
+    for lay in two_rooms_layouts(8, seed=seed):
+        assert lay["lane"] <= lay["corridor_width"] / 2 - 0.4
+        two_rooms(**lay)

@@ -383,6 +383,17 @@ class RadiusLimit:
                        params=command.params)
 
 
+def _check_keys(stage, observation) -> None:
+    """A speed stage's ``key`` must name an entry of the task's observation (the entry may
+    hold ``None``: no reading this step); a misspelt key would leave the frequency where it is
+    for the whole run. (``offset_key`` may be missing: a task without an offset reading has no
+    turning floor.)"""
+    k = stage.key
+    if k is not None and k not in observation:
+        raise ValueError(f"{type(stage).__name__}'s key must name an entry of the task's "
+                         f"observation {sorted(observation)}, got {k!r}")
+
+
 class KeepPace:
     """Speed stage: sets the gait frequency from the target's apparent distance.
 
@@ -425,6 +436,7 @@ class KeepPace:
         self.frequency = self.f_cruise
 
     def modulate(self, command: Command, observation) -> Command:
+        _check_keys(self, observation)
         dist = observation.get(self.key)
         if dist is not None:
             f = self.f_cruise + self.gain * (dist - self.distance_ref)
@@ -518,6 +530,7 @@ class FollowPace:
         self.gap_now = self.gap
 
     def modulate(self, command: Command, observation) -> Command:
+        _check_keys(self, observation)
         d = observation.get(self.offset_key)
         decay = math.exp(-self.control_period / self.tau_hold) if self.tau_hold > 0 else 0.0
         self.hold *= decay
@@ -572,6 +585,10 @@ def steering_stack(pathways: Mapping, *, gait=None, pace=None, selection=None):
     from snakelab.gait import effective_length
     from snakelab.tasks.stack import ControllerStack
 
+    if pace is not None and (isinstance(pace, type) or not callable(getattr(pace, "modulate", None))):
+        raise TypeError(f"pace must be a speed stage with a modulate method, e.g. KeepPace() or "
+                        f"FollowPace(), got {pace!r}"
+                        + (" (the class: call it)" if isinstance(pace, type) else ""))
     gait = gait if gait is not None else tracking_gait()
     le = effective_length(gait.amplitude, gait.phase_lag, gait.n_joints, 0.35)
     modulators = [RadiusLimit(le, gait.n_joints)] + ([pace] if pace is not None else [])

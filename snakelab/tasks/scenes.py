@@ -517,8 +517,9 @@ def _obstacle_specs(obstacles) -> list[tuple]:
 
 
 #: The ranges :func:`two_rooms_layouts` draws from (uniformly): m, except ``speed`` in m/s and
-#: ``lane`` as a fraction of its largest value, corridor_width / 2 − 0.4 m. Each is a range
-#: :func:`two_rooms` accepts; the room side starts at the default 10 m (below about 9.6 m the
+#: ``lane`` as a fraction of its largest value, corridor_width / 2 − 0.4 m. Each alone is a
+#: range :func:`two_rooms` accepts (a few combinations it refuses; :func:`two_rooms_layouts`
+#: draws those again); the room side starts at the default 10 m (below about 9.6 m the
 #: snake's 3.15 m body, started 1 m behind the target at 0.45 of the room, does not fit in the
 #: left room: :func:`~snakelab.tasks.avoidance.check_scene` refuses such a scene), the corridor
 #: width at 1.5 m, the narrowest
@@ -537,7 +538,10 @@ def two_rooms_layouts(n: int = 8, seed: int = 0) -> list[dict]:
     and width, lane, target speed uniform in :data:`LAYOUT_RANGES`, and the places of the four
     obstacles of :data:`TWO_ROOMS_OBSTACLES` (same kinds, sizes and rooms) uniform in x ∈ [0.15,
     0.85] and y ∈ [−0.4, 0.4] of their room, drawn again while one comes closer to the target's
-    path than :data:`LAYOUT_CLEARANCE` (its size counted) or to the snake's start. Nothing was
+    path than :data:`LAYOUT_CLEARANCE` (its size counted) or to the snake's start. The few
+    combinations of the ranges that :func:`two_rooms` refuses (a room near 10 m with a narrow
+    corridor and the outermost lane: the loop's arc begins in the corridor) are drawn again,
+    and a lane that rounds up past corridor_width/2 − 0.4 m is rounded down. Nothing was
     chosen on them: they test whether a controller holds beside the built-in rooms.
 
     Args:
@@ -550,15 +554,26 @@ def two_rooms_layouts(n: int = 8, seed: int = 0) -> list[dict]:
     n = check.integer("n", n, lo=1)
     rng = np.random.default_rng(check.integer("seed", seed, lo=0))
     out = []
+    lo, hi = zip(*LAYOUT_RANGES.values())
     for _ in range(n):
-        lo, hi = zip(*LAYOUT_RANGES.values())
-        room, length, width, lane, speed = rng.uniform(lo, hi)
-        lane = lane * (width / 2 - 0.4)
-        base = dict(room=round(float(room), 2), corridor_length=round(float(length), 2),
-                    corridor_width=round(float(width), 2), speed=round(float(speed), 3))
-        base["lane"] = round(float(min(lane, base["corridor_width"] / 2 - 0.4)), 2)
-        pts = np.asarray(two_rooms(obstacles=(), **base).extras["path_points"])
-        start = np.array(two_rooms(obstacles=(), **base).extras["start_pose"][:2])
+        for _draw in range(1000):
+            room, length, width, lane, speed = rng.uniform(lo, hi)
+            lane = lane * (width / 2 - 0.4)
+            base = dict(room=round(float(room), 2), corridor_length=round(float(length), 2),
+                        corridor_width=round(float(width), 2), speed=round(float(speed), 3))
+            cap = base["corridor_width"] / 2 - 0.4
+            base["lane"] = round(float(min(lane, cap)), 2)
+            if base["lane"] > cap:                 # rounded up past its limit: round down
+                base["lane"] = math.floor(cap * 100) / 100
+            try:                                   # a few corners of the ranges two_rooms
+                empty = two_rooms(obstacles=(), **base)    # refuses: drawn again
+            except ValueError:
+                continue
+            break
+        else:                                      # pragma: no cover - the ranges leave room
+            raise ValueError(f"no layout of LAYOUT_RANGES that two_rooms accepts: {base}")
+        pts = np.asarray(empty.extras["path_points"])
+        start = np.array(empty.extras["start_pose"][:2])
         body = start - np.outer(np.linspace(0.0, 3.5, 15), [1.0, 0.0])
         obstacles = []
         for spec in TWO_ROOMS_OBSTACLES:

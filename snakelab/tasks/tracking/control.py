@@ -285,9 +285,12 @@ def follow_metrics(evaluation) -> dict[str, float]:
     tt = np.arange(0.0, float(rec.t[-1]) + 1e-9, 0.05)
     trk = np.asarray(evaluation.track(tt), dtype=float)
     k = np.searchsorted(tt, t_a, side="right")          # track points up to each time
-    d2 = ((p[:, None, :] - trk[None, :, :]) ** 2).sum(axis=2)
-    d2[np.arange(tt.size)[None, :] >= k[:, None]] = np.inf
-    near = np.sqrt(d2.min(axis=1))
+    near = np.empty(len(p))
+    idx = np.arange(tt.size)[None, :]
+    for a in range(0, len(p), 256):                      # in blocks: memory ∝ the run, not its square
+        d2 = ((p[a:a + 256, None, :] - trk[None, :, :]) ** 2).sum(axis=2)
+        d2[idx >= k[a:a + 256, None]] = np.inf
+        near[a:a + 256] = np.sqrt(d2.min(axis=1))
     span = trk[(tt >= t_a[0]) & (tt <= t_a[-1])]
     centre = trk.mean(axis=0)
     heading = getattr(evaluation.track, "heading", None)
@@ -307,6 +310,9 @@ def follow_metrics(evaluation) -> dict[str, float]:
 def track_steps(track, control_period: float = 0.05, default: float = 120.0) -> int:
     """Control steps to run along ``track``: its ``duration`` (a polyline's) plus 5 s, else
     ``default`` s (120 s = 2,400 steps: the sines never end)."""
+    control_period = check.real("control_period", control_period, 0.0, 10.0, lo_open=True,
+                                unit="s")
+    default = check.real("default", default, 0.0, 1e6, lo_open=True, unit="s")
     duration = getattr(track, "duration", None)
     if duration is not None:
         duration = check.real("track.duration", duration, 0.0, 1e6, unit="s")

@@ -91,7 +91,9 @@ def check_track(track, duration: float, dt: float = 0.05) -> None:
         raise ValueError(f"track must give finite positions over the run's {duration:g} s: it "
                          f"is not finite at t = {t[k]:g} s (got {xy[k].tolist()})")
     speed = np.hypot(*np.diff(xy, axis=0).T) / dt
-    if speed.size and speed.max() > MAX_TARGET_SPEED:
+    # a relative 1e-9 for the rounding of positions sampled dt apart: a track at exactly
+    # MAX_TARGET_SPEED (ProfiledPath's limit) is a valid one
+    if speed.size and speed.max() > MAX_TARGET_SPEED * (1 + 1e-9):
         k = int(np.argmax(speed))
         raise ValueError(f"track: the target moves at {speed[k]:.3g} m/s at t = {t[k]:g} s, "
                          f"faster than the valid [0, {MAX_TARGET_SPEED:g}] m/s "

@@ -260,10 +260,10 @@ def test_track_steps_refuses_a_duration_that_is_not_finite():
         track_steps(Endless())
 
 
-@pytest.mark.parametrize("kw, name", [(dict(control_period=0), "control_period"),
-                                      (dict(control_period=-1), "control_period"),
-                                      (dict(default=-5), "default"),
-                                      (dict(control_period=math.nan), "control_period")])
+@pytest.mark.parametrize("kw, name", [({"control_period": 0}, "control_period"),
+                                      ({"control_period": -1}, "control_period"),
+                                      ({"default": -5}, "default"),
+                                      ({"control_period": math.nan}, "control_period")])
 def test_track_steps_checks_its_arguments(kw, name):
     from snakelab.tasks.tracking import track_steps
 

@@ -285,6 +285,20 @@ def test_event_frames_must_be_whole_counts(frame, error, match):
     assert EventAccumulator().push(np.full((4, 4), 2.0)).sum() == 32
 
 
+def test_a_long_window_of_large_counts_does_not_wrap():
+    # the int32 sum wrapped to −2,094,967,296 after 2,200 frames of 10⁶ events
+    from snakelab.coding import DVSEncoder, DVSEncoderParams, EventAccumulator
+
+    e = DVSEncoder(DVSEncoderParams(n_frames=3000, crop=(0, 0, 0, 0), grid=(1, 1),
+                                    normalise="window"))
+    acc = EventAccumulator(3000)
+    for _ in range(2200):
+        e.add(np.array([[1e6, 0.0]]))
+        acc.push(np.array([[10**6, 0]], np.int32))
+    assert e.counts()[0, 0] == 2_200_000_000 and e.rates()[0] == 300.0
+    assert acc.total[0, 0] == 2_200_000_000
+
+
 def test_encoder_max_rate_is_bounded_by_the_networks_input_limit():
     """max_rate = 1e12 Hz was accepted and made rates no network can draw (MemoryError)."""
     from snakelab.coding import DVSEncoderParams, ImageRateParams, MaskEncoder

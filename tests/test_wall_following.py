@@ -248,3 +248,18 @@ def test_balance_weights_checks_the_grid():
     with pytest.raises(ValueError, match="grid must be a pair"):
         balance_weights(grid=(5,))
     assert balance_weights().shape == (40, 2)
+
+
+def test_direction_must_be_a_whole_number_and_turn_may_be_a_float32():
+    # direction=1.0 was taken and broke repr; a float32 45° was "not 180°/k"; turn = π/10⁶
+    # ran out of memory in the walls' check
+    import numpy as np
+
+    for bad in (1.0, True):
+        with pytest.raises(ValueError, match="direction must be the whole number"):
+            WallFollowingParams(direction=bad)
+    assert WallFollowingParams(direction=np.int64(-1)).direction == -1
+    assert EightMaze(turn=np.float32(math.pi / 4)).turn == math.pi / 4
+    WallFollowingParams(turn=np.float32(math.pi / 5))
+    with pytest.raises(ValueError, match=r"turn must be in \[0.0174533, π/2\] rad"):
+        WallFollowingParams(turn=math.pi / 1e6)

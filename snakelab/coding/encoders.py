@@ -306,8 +306,8 @@ class ProximityEncoder:
 
 # ------------------------------------------------------------------------------ DVS
 def _event_frame(name: str, events) -> np.ndarray:
-    """``events`` as a checked (H, W) frame of whole event counts (an int32 sum takes them
-    exactly: a fraction would be cut off, a NaN or a count beyond ±10⁶ would wrap)."""
+    """``events`` as a checked (H, W) frame of whole event counts (the int64 sum takes them
+    exactly: a fraction would be cut off, a NaN or a count beyond ±10⁶ would not be a count)."""
     ev = check.array(name, events, (None, None))
     if ev.size and not (np.abs(ev).max() <= 1e6 and np.array_equal(ev, np.trunc(ev))):
         bad = ev[(np.abs(ev) > 1e6) | (ev != np.trunc(ev))]
@@ -336,7 +336,7 @@ class EventAccumulator:
 
     def push(self, events) -> np.ndarray:
         """Add one event frame (H, W) of whole event counts; returns the current sum (H, W)
-        int32.
+        int64 (exact for any ``n_frames``: 10⁵ frames of ±10⁶ stay far below its limit).
 
         Raises:
             ValueError: not a 2-D array of finite whole numbers within ±10⁶, or a frame whose
@@ -350,11 +350,11 @@ class EventAccumulator:
         return self._sum.copy()
 
     def _push(self, events) -> None:
-        ev = np.asarray(events).astype(np.int32)
+        ev = np.asarray(events).astype(np.int64)
         if not self.signed:
             np.abs(ev, out=ev)
         if self._sum is None:
-            self._sum = np.zeros(ev.shape, np.int32)
+            self._sum = np.zeros(ev.shape, np.int64)
         elif ev.shape != self._sum.shape:
             raise ValueError(f"event frame shape {ev.shape} differs from {self._sum.shape}")
         self._buf.append(ev)
@@ -369,7 +369,7 @@ class EventAccumulator:
 
     @property
     def total(self) -> np.ndarray | None:
-        """The current sum (H, W) int32, ``None`` before the first frame."""
+        """The current sum (H, W) int64, ``None`` before the first frame."""
         return None if self._sum is None else self._sum.copy()
 
 

@@ -119,11 +119,12 @@ class EightMaze:
         """The turn order (+1 left, −1 right) for turns of ``turn`` rad (180°/k).
 
         Raises:
-            ValueError: ``turn`` is not 180°/k for an integer k ≥ 2.
+            ValueError: ``turn`` is not 180°/k for an integer k in [2, 180] (within a relative
+                10⁻⁶: a float32 45° is 45°).
         """
-        t = check.real("turn", turn, 0.0, math.pi / 2, lo_open=True, unit="rad")
+        t = check.real("turn", turn, math.pi / 180, math.pi / 2, unit="rad")
         k = round(math.pi / t)
-        if k < 2 or abs(math.pi / k - t) > 1e-9:
+        if k < 2 or abs(math.pi / k - t) > 1e-6 * t:
             raise ValueError(f"turn must be 180°/k for an integer k ≥ 2 (90°, 60°, 45°, 36°, "
                              f"30°, …) so that the maze closes, got {turn!r} rad "
                              f"({math.degrees(t):.6g}°)")
@@ -135,7 +136,7 @@ class EightMaze:
         self.segment = check.real("segment", segment, 1.0, 1e3, unit="m")
         self.width = check.real("width", width, 0.1, self.segment / 1.5, unit="m")
         self.turns = self.turn_order(turn)
-        self.turn = float(turn)
+        self.turn = math.pi / (len(self.turns) // 2 - 4)     # 180°/k exactly (k from the order)
         th = self.turn
         moves = [(self.segment, t * th) for t in self.turns[1:]] + [(self.segment, 0.0)]
         pts = turtle_polyline((0.0, 0.0), self.turns[0] * th, moves)

@@ -28,7 +28,9 @@ middle, steered by what an event camera on its head sees of the walls.
 ``"distance"``, the signed distance d of the head to the centre line (m, **positive on the
 left of the direction of travel**: d = direction · :meth:`snakelab.sim2d.EightMaze.signed_distance`),
 ``"progress"`` (laps since the start, unwrapped), ``"lap_position"`` (the head's place along
-the lap, [0, 1) from the start line), ``"head_pose"``, ``"time"``.
+the lap, [0, 1) from vertex 0 of the centre line, :meth:`~snakelab.sim2d.EightMaze.progress`:
+the start pose sits at 1/32 of the thesis's maze, 31/32 going the other way), ``"head_pose"``,
+``"time"``.
 
 **Command.** The turning bias of the agonist–antagonist decoder (the gait's frequency fixed).
 
@@ -263,7 +265,7 @@ class WallFollowingParams:
             narrow enough for ``turn`` that neither wall crosses itself (:func:`check_walls`).
         thickness: m, wall thickness (0.1).
         turn: rad, the angle between two segments (the thesis's 45°); 180°/k for an integer
-            k ≥ 4 (45°, 36°, 30°, …), so that the maze closes (:class:`snakelab.sim2d.EightMaze`)
+            k in [4, 180] (45°, 36°, 30°, … 1°), so that the maze closes (:class:`snakelab.sim2d.EightMaze`)
             and its walls do not cross: at 90° the centre line runs over itself and at 60° its
             two halves touch at the start, so the walls cross at any width.
         direction: +1 or −1, the direction of travel of the first episode.
@@ -306,8 +308,11 @@ class WallFollowingParams:
 
         EightMaze.turn_order(self.turn)                 # 180°/k, else a clear error
         check_maze_walls(EightMaze(self.segment, self.width, self.turn))
-        if self.direction not in (1, -1) or isinstance(self.direction, bool):
-            raise ValueError(f"direction must be +1 or -1, got {self.direction!r}")
+        if (self.direction not in (1, -1) or isinstance(self.direction, (bool, np.bool_))
+                or not isinstance(self.direction, (int, np.integer))):
+            raise ValueError(f"direction must be the whole number +1 or -1, got "
+                             f"{self.direction!r}")
+        object.__setattr__(self, "direction", int(self.direction))
         if not isinstance(self.alternate, bool):
             raise TypeError(f"alternate must be a bool, got {self.alternate!r}")
         if self.reset_distance is not None:

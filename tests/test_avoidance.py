@@ -657,3 +657,11 @@ def test_choose_angle_refuses_a_string_flag():
     with pytest.raises(TypeError, match="obstacle_detected"):
         choose_angle(0.1, 0.2, 2)
     assert choose_angle(0.1, 0.2, np.bool_(False)) == choose_angle(0.1, 0.2, 0) == "tracking"
+
+
+def test_a_sensor_range_below_min_range_names_both():
+    # was "min_range must be in [0, 0.05) m, got 0.1" for a caller who set only sensor_range
+    from snakelab.tasks.avoidance import AvoidanceParams
+
+    with pytest.raises(ValueError, match=r"sensor_range must exceed min_range .* 0.05 m and min_range 0.1 m"):
+        AvoidanceParams(sensor_range=0.05)

@@ -321,3 +321,16 @@ def test_load_shipped_refuses_a_plastic_that_is_not_a_bool():
 
     with pytest.raises(TypeError, match="plastic must be a bool, got 'no'"):
         load_shipped("tracking", plastic="no")
+
+
+def test_save_network_refuses_a_network_of_another_kind_shape_or_a_bad_seed(tmp_path):
+    # a coward network saved as 'tracking' loaded back as one and failed only in evaluation
+    from snakelab.tasks import load_shipped, save_network
+
+    with pytest.raises(TypeError, match="must be a RSTDPNetwork for the task 'tracking', got CowardNetwork"):
+        save_network("tracking", tmp_path / "a.npz", load_shipped("avoidance")[0])
+    with pytest.raises(ValueError, match=r"weights of shape \(40, 2\), got \(64, 2\)"):
+        save_network("wall-following", tmp_path / "b.npz", load_shipped("tracking")[0])
+    with pytest.raises(ValueError, match="seed"):
+        save_network("tracking", tmp_path / "c.npz", load_shipped("tracking")[0], seed=-3)
+    assert not any(tmp_path.iterdir())

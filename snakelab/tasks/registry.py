@@ -284,9 +284,27 @@ class TaskEntry:
 
     def save(self, path, network, *, seed: int | None = None, command: str = "",
              extra: dict | None = None) -> None:
-        """Save a trained ``network`` of this task (:func:`snakelab.snn.io.save_trained`)."""
+        """Save a trained ``network`` of this task (:func:`snakelab.snn.io.save_trained`).
+
+        Raises:
+            TypeError: ``network`` is not of the kind this task's networks are, or a ``seed``
+                that is not a whole number.
+            ValueError: its weights' shape is not the task's, or a ``seed`` below 0.
+        """
+        import numpy as np
+
         from snakelab.snn import io
 
+        if seed is not None:
+            check.integer("seed", seed, lo=0)
+        fresh = self.resolve("network")(0, plastic=False)
+        if not isinstance(network, type(fresh)):
+            raise TypeError(f"network must be a {type(fresh).__name__} for the task "
+                            f"{self.name!r}, got {type(network).__name__}")
+        want, got = np.shape(fresh.weights), np.shape(getattr(network, "weights", None))
+        if got != want:
+            raise ValueError(f"network must have the task {self.name!r}'s weights of shape "
+                             f"{want}, got {got}")
         io.save_trained(path, network, task=self.name, seed=seed, command=command, extra=extra)
 
     def load(self, path, *, plastic: bool = False, seed: int = 0):

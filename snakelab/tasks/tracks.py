@@ -413,7 +413,10 @@ def evaluation_tracks(seed: int = 0, n: int = 12,
     targets none of its choices were made on (R10).
 
     Track k is of kind ``EVALUATION_KINDS[k % 6]``; every one is a :func:`random_curve`
-    (radius ≥ 2.5 m) starting along +x, and moves for about ``duration`` s:
+    (radius ≥ 2.5 m) starting along +x, and moves for at least about ``duration`` s: the
+    curve is at least 4 m long and a loop's circle at least 15.7 m, so short or slow tracks
+    move longer (measured over seeds 0–4 at the default 60 s: loops 60–96 s, slow ones
+    60–91 s, the others 60 s; at 10 s: loops 68–142 s, slow 38–77 s, the others 12–42 s):
 
     - ``bends``: speed changing every 10–20 s, each level from U(0.1, 0.45) m/s;
     - ``loop``: a full circle of radius U(2.5, 4) m in the middle (the track crosses itself),
@@ -426,7 +429,7 @@ def evaluation_tracks(seed: int = 0, n: int = 12,
     Args:
         seed: seed of everything random (the same seed gives the same tracks).
         n: number of tracks, ≥ 1.
-        duration: s of motion per track (stops come on top), in [10, 600].
+        duration: s of motion per track (at least; stops come on top), in [10, 600].
 
     Returns:
         ``{name: track}``, names ``"k: kind"``.

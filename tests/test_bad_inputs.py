@@ -1043,7 +1043,7 @@ ROWS: dict[str, list[tuple[str, object]]] = {
     ],
     "tasks.save_network": [
         ("task", lambda: tk.save_network("walls", "/tmp/x.npz", _tracker())),
-        ("net", lambda: tk.save_network("tracking", "/tmp/x.npz", "net")),
+        ("network", lambda: tk.save_network("tracking", "/tmp/x.npz", "net")),
     ],
     "tasks.ProfiledPath": [
         ("times", lambda: tk.ProfiledPath([[0, 0], [1, 0]], [], [])),

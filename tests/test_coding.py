@@ -309,3 +309,18 @@ def test_encoder_max_rate_is_bounded_by_the_networks_input_limit():
     for make in (ImageRateParams, DVSEncoderParams, MaskEncoder):
         with pytest.raises(ValueError, match=r"max_rate must be in \[0, 100000\] Hz"):
             make(max_rate=1e12)
+
+
+@pytest.mark.parametrize("kw", [{"grid": (5,)}, {"grid": 5}, {"grid": (5, 8, 2)}, {"crop": 5},
+                                {"crop": "abcd"}])
+def test_encoder_params_check_the_shape_of_grid_and_crop(kw):
+    # were an IndexError, "'int' object is not subscriptable", a 3-tuple grid taken silently
+    from snakelab.coding import DVSEncoderParams, ImageRateParams
+
+    for P in (DVSEncoderParams, ImageRateParams):
+        with pytest.raises(ValueError, match="grid must be|crop must be"):
+            P(**kw)
+    p = DVSEncoderParams(grid=[5, 8], crop=[0, 48, 0, 0])        # lists: stored as tuples
+    assert p.grid == (5, 8) and p.crop == (0, 48, 0, 0) and hash(p) == hash(DVSEncoderParams())
+    with pytest.raises(ValueError, match="n_frames"):
+        DVSEncoderParams(n_frames=200_000)

@@ -111,9 +111,16 @@ def _pool(img: np.ndarray, grid: tuple[int, int], how: str) -> np.ndarray:
 
 
 def _crop_tuple(name: str, crop) -> tuple[int, int, int, int]:
-    if len(crop) != 4:
+    if isinstance(crop, (str, bytes)) or not hasattr(crop, "__len__") or len(crop) != 4:
         raise ValueError(f"{name} must be (top, bottom, left, right), got {crop!r}")
     return tuple(check.integer(f"{name}[{i}]", c, lo=0) for i, c in enumerate(crop))
+
+
+def _grid_tuple(name: str, grid) -> tuple[int, int]:
+    if isinstance(grid, (str, bytes)) or not hasattr(grid, "__len__") or len(grid) != 2:
+        raise ValueError(f"{name} must be (rows, cols), got {grid!r}")
+    return (check.integer(f"{name} rows", grid[0], lo=1),
+            check.integer(f"{name} cols", grid[1], lo=1))
 
 
 @dataclass(frozen=True)
@@ -137,11 +144,8 @@ class ImageRateParams:
     full_scale: float | None = 255.0
 
     def __post_init__(self) -> None:
-        _crop_tuple("crop", self.crop)
-        if len(self.grid) != 2:
-            raise ValueError(f"grid must be (rows, cols), got {self.grid!r}")
-        check.integer("grid rows", self.grid[0], lo=1)
-        check.integer("grid cols", self.grid[1], lo=1)
+        object.__setattr__(self, "crop", _crop_tuple("crop", self.crop))
+        object.__setattr__(self, "grid", _grid_tuple("grid", self.grid))
         check.integer("channel", self.channel, lo=0, hi=3)           # R, G, B, A
         check.real("max_rate", self.max_rate, 0.0, MAX_RATE, unit="Hz")
         if self.full_scale is not None:
@@ -412,10 +416,9 @@ class DVSEncoderParams:
             raise ValueError(f"count_max is the scale of normalise='fixed'; with "
                              f"normalise={self.normalise!r} it must be None, got "
                              f"{self.count_max!r}")
-        check.integer("n_frames", self.n_frames, lo=1)
-        _crop_tuple("crop", self.crop)
-        check.integer("grid rows", self.grid[0], lo=1)
-        check.integer("grid cols", self.grid[1], lo=1)
+        check.integer("n_frames", self.n_frames, lo=1, hi=100000)     # EventAccumulator's limit
+        object.__setattr__(self, "crop", _crop_tuple("crop", self.crop))
+        object.__setattr__(self, "grid", _grid_tuple("grid", self.grid))
         check.real("max_rate", self.max_rate, 0.0, MAX_RATE, unit="Hz")
         if self.count_max is not None:
             check.real("count_max", self.count_max, 0.0, lo_open=True)

@@ -89,6 +89,8 @@ def wall_following_network(seed: int | np.random.Generator = 0, plastic: bool = 
 
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(
         check.integer("seed", seed, lo=0))
+    if isinstance(grid, (str, bytes)) or not hasattr(grid, "__len__") or len(grid) != 2:
+        raise ValueError(f"grid must be (rows, cols), got {grid!r}")
     n = check.integer("grid rows", grid[0], lo=1) * check.integer("grid cols", grid[1], lo=1)
     stdp = RSTDPParams(W_min=-1000.0, W_max=10000.0, reward_factor=0.00025, tau_n=200.0,
                        tau_c=1000.0, A_plus=1.0, A_minus=1.0)

@@ -262,3 +262,15 @@ def test_a_target_standing_still_from_the_start_is_approached_and_waited_for():
                            pace=FollowPace())
     m = follow_metrics(ev)
     assert ev.finished and m["closest"] >= 0.5
+
+
+@pytest.mark.parametrize("t, xy, w, match", [
+    ([0.0, 0.1, 0.05], np.zeros((3, 2)), np.ones(3), "t must increase"),
+    ([0.0, 0.05, 0.1], [[0, 0], [np.nan, 0], [0, 0]], np.ones(3), "finite"),
+    ([0.0, 0.05, 0.1], np.zeros((3, 2)), [1.0, -1.0, 1.0], "frequency must be ≥ 0")])
+def test_gait_averaged_path_refuses_what_no_record_holds(t, xy, w, match):
+    # were an empty result, NaN positions and a negative frequency read as 0, silently
+    with pytest.raises(ValueError, match=match):
+        gait_averaged_path(np.asarray(t), np.asarray(xy, float), np.asarray(w))
+    t_ok, p_ok = gait_averaged_path(np.arange(3) * 0.05, np.zeros((3, 2)), [np.nan, 1.0, 1.0])
+    assert t_ok.size == p_ok.shape[0]

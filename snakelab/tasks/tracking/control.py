@@ -236,10 +236,15 @@ def gait_averaged_path(t, xy, frequency) -> tuple[np.ndarray, np.ndarray]:
     window spans the stop). Positions whose window is cut by the ends of the record are dropped.
 
     Args:
-        t: (T,) s; xy: (T, 2) m; frequency: (T,) rad/s commanded at each step.
+        t: (T,) s, increasing; xy: (T, 2) m, finite; frequency: (T,) rad/s commanded at
+            each step, ≥ 0 (NaN: none commanded, read as 0).
 
     Returns:
         (t', xy'): the times and averaged positions kept.
+
+    Raises:
+        ValueError: shapes that disagree, times that do not increase, positions that are not
+            finite, a negative frequency.
     """
     t = np.asarray(t, dtype=float)
     xy = np.asarray(xy, dtype=float)
@@ -247,6 +252,15 @@ def gait_averaged_path(t, xy, frequency) -> tuple[np.ndarray, np.ndarray]:
     if not (t.ndim == 1 and xy.shape == (t.size, 2) and w.shape == t.shape):
         raise ValueError(f"t (T,), xy (T, 2) and frequency (T,) must agree, got {t.shape}, "
                          f"{xy.shape}, {w.shape}")
+    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(xy))):
+        raise ValueError("t and xy must be finite (a record's times and head positions)")
+    if t.size > 1 and not np.all(np.diff(t) > 0):
+        k = int(np.argmax(np.diff(t) <= 0))
+        raise ValueError(f"t must increase step by step, got t[{k}] = {t[k]!r} s, then "
+                         f"t[{k + 1}] = {t[k + 1]!r} s")
+    if np.any(w < 0):
+        raise ValueError(f"frequency must be ≥ 0 rad/s (the gait's ω; a step without one may "
+                         f"be NaN), got {float(w.min())!r}")
     if t.size < 2:
         return t[:0], xy[:0]
     dt = np.diff(t, prepend=t[0] - (t[1] - t[0]))

@@ -42,9 +42,12 @@ class CentreLineLap:
     """A lap of :func:`centre_line_lap`.
 
     Attributes:
-        positions: (T, M, 2) module centres at every control step, m (module 0 the head).
-        distance: (T,) the head's signed distance to the centre line, m (+ left of travel).
-        finished: whether the lap was finished; termination: why the run ended.
+        positions: (T, M, 2) module centres after each of the T control steps, m (module 0
+            the head).
+        distance: (T + 1,) the head's signed distance to the centre line at the start and
+            after each control step, m (+ left of travel).
+        finished: whether the lap was finished; termination: why the run ended (``None``:
+            ``max_steps`` ran out first).
         track_window: control steps of one gait period.
         centre_line: the maze's centre-line length, m.
         events: (T, H, W) int8 DVS event frames of the lap (``render=True``), else ``None``.

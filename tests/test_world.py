@@ -336,3 +336,18 @@ def test_a_target_path_of_the_wrong_shape_names_the_path():
     reshape array of size 3 into shape (2,)'."""
     with pytest.raises(ValueError, match=r"path\(t\) must return \(x, y\)"):
         World().set_target(lambda t: (1.0, 2.0, 3.0))
+
+
+def test_a_closed_wall_takes_a_bool_and_no_repeated_end_point():
+    # closed="no" was taken as True; a closed wall repeating its first point made a segment of
+    # length 0 and a divide warning in the camera
+    import numpy as np
+
+    from snakelab.sim2d import World
+
+    w = World()
+    with pytest.raises(ValueError, match="must not repeat its first point"):
+        w.add_wall([(0, 0), (1, 0), (1, 1), (0, 0)], closed=True)
+    with pytest.raises(TypeError, match="closed must be a bool, got 'no'"):
+        w.add_wall([(0, 0), (1, 0)], closed="no")
+    w.add_wall([(0, 0), (1, 0), (1, 1)], closed=np.True_)

@@ -82,6 +82,13 @@ class Wall:
             raise ValueError(f"a wall needs at least 2 points, got {len(p)}")
         if np.any(np.linalg.norm(np.diff(p, axis=0), axis=1) <= 0):
             raise ValueError("wall points must not repeat consecutively")
+        if not isinstance(self.closed, (bool, np.bool_)):
+            raise TypeError(f"closed must be a bool, got {self.closed!r}")
+        if self.closed and np.array_equal(p[0], p[-1]):
+            raise ValueError(f"a closed wall must not repeat its first point at the end (closed "
+                             f"joins the last vertex to the first), got {tuple(p[0].tolist())!r} at both "
+                             f"ends")
+        object.__setattr__(self, "closed", bool(self.closed))
         object.__setattr__(self, "points", tuple(map(tuple, p.tolist())))
         check.real("height", self.height, 0.0, 100.0, lo_open=True, unit="m")
         check.real("thickness", self.thickness, 0.0, 10.0, lo_open=True, unit="m")

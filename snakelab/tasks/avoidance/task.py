@@ -176,7 +176,7 @@ class AvoidanceParams:
                              f"{self.loss_credit!r}")
         check.integer("loss_window", self.loss_window, lo=1)
         for name in ("end_on_collision", "balanced"):
-            if not isinstance(getattr(self, name), bool):
+            if not isinstance(getattr(self, name), (bool, np.bool_)):
                 raise TypeError(f"{name} must be a bool, got {getattr(self, name)!r}")
 
 

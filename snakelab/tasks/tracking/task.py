@@ -137,7 +137,7 @@ class TrackingParams:
         check.real("control_period", self.control_period, 0.0, 10.0, lo_open=True, unit="s")
         check.real("start_heading_spread", self.start_heading_spread, 0.0, math.pi / 4,
                    unit="rad")
-        if not isinstance(self.alternate, bool):
+        if not isinstance(self.alternate, (bool, np.bool_)):
             raise TypeError(f"alternate must be a bool, got {self.alternate!r}")
 
 

@@ -263,3 +263,20 @@ def test_direction_must_be_a_whole_number_and_turn_may_be_a_float32():
     WallFollowingParams(turn=np.float32(math.pi / 5))
     with pytest.raises(ValueError, match=r"turn must be in \[0.0174533, π/2\] rad"):
         WallFollowingParams(turn=math.pi / 1e6)
+
+
+def test_odd_arguments_of_the_maze_and_the_task_get_clear_errors():
+    # were an AttributeError (gait=3), a direction True taken as +1, a wall_height of 10⁶
+    # refused as "height", a signed='no' taken as True
+    from snakelab.coding import EventAccumulator
+    from snakelab.sim2d import eight_maze
+
+    with pytest.raises(TypeError, match="gait must be a SlitheringParams"):
+        WallFollowing(gait=3)
+    for f in (lambda: EightMaze().progress((0.0, 0.0), True), lambda: EightMaze().start_pose(True)):
+        with pytest.raises(ValueError, match="direction must be"):
+            f()
+    with pytest.raises(ValueError, match=r"wall_height must be in \(0, 100\] m"):
+        eight_maze(wall_height=1e6)
+    with pytest.raises(TypeError, match="signed must be a bool"):
+        EventAccumulator(signed="no")

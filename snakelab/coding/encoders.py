@@ -329,6 +329,8 @@ class EventAccumulator:
 
     def __init__(self, n_frames: int = 10, signed: bool = False) -> None:
         self.n_frames = check.integer("n_frames", n_frames, lo=1, hi=100000)
+        if not isinstance(signed, (bool, np.bool_)):
+            raise TypeError(f"signed must be a bool, got {signed!r}")
         self.signed = bool(signed)
         self._buf: deque = deque()
         self._sum: np.ndarray | None = None

@@ -206,7 +206,7 @@ class EightMaze:
         segment/2 ÷ length: 1/32 for the thesis's maze in the positive direction, 31/32 in the
         negative one). A lap counted from the start pose (the task unwraps the progress) ends at
         that same point, the finish line of Fig. 6.19, not at progress 0."""
-        if direction not in (1, -1):
+        if direction not in (1, -1) or isinstance(direction, (bool, np.bool_)):
             raise ValueError(f"direction must be +1 or -1, got {direction!r}")
         _, _, arc, shape = self._nearest(xy)
         f = (arc / self.length) % 1.0
@@ -214,7 +214,7 @@ class EightMaze:
 
     def start_pose(self, direction: int = 1) -> tuple[float, float, float]:
         """Head pose in the middle of segment 0, facing the direction of travel."""
-        if direction not in (1, -1):
+        if direction not in (1, -1) or isinstance(direction, (bool, np.bool_)):
             raise ValueError(f"direction must be +1 or -1, got {direction!r}")
         m = 0.5 * (self.a[0] + self.b[0])
         yaw = math.atan2(self.u[0, 1], self.u[0, 0]) + (0.0 if direction == 1 else math.pi)
@@ -291,7 +291,7 @@ def eight_maze(wall_height: float = 2.0, segment: float = 10.0, width: float = 5
                thickness: float = 0.1, turn: float = math.pi / 4) -> World:
     """Thesis §6.5: the eight-shaped maze; ``world.extras["maze"]`` is its :class:`EightMaze`
     (``turn``: the angle between two segments, 180°/k; the thesis's 45° by default)."""
-    wall_height = check.real("wall_height", wall_height, 0.0, lo_open=True, unit="m")
+    wall_height = check.real("wall_height", wall_height, 0.0, 100.0, lo_open=True, unit="m")
     thickness = check.real("thickness", thickness, 0.0, lo_open=True, unit="m")
     maze = EightMaze(segment, width, turn)
     check_maze_walls(maze)                          # walls that cross make no corridor

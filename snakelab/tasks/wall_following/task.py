@@ -359,6 +359,10 @@ class WallFollowing(SceneTask):
             raise TypeError(f"params must be WallFollowingParams, got {type(p).__name__}")
         snake = snake if snake is not None else SnakeParams()
         check.instance("snake", snake, SnakeParams)
+        if gait is not None:
+            from snakelab.gait import SlitheringParams
+
+            check.instance("gait", gait, SlitheringParams)
         self.maze = EightMaze(p.segment, p.width, p.turn)     # its walls: checked by p
         free = p.width - p.thickness
         need = body_width(gait, snake)

@@ -237,3 +237,27 @@ def test_noslip_chain_checks_its_functions():
         simulate_noslip_chain(lambda t: np.zeros(3), lambda t: np.zeros(8), 0.1)
     with pytest.raises(TypeError, match="joint_angles_fn"):
         simulate_noslip_chain(np.zeros(3), np.zeros(3), 0.1)
+
+
+@pytest.mark.parametrize("kw", [{"amplitude": 1.2}, {"amplitude": 1.0, "phase_lag": 0.3}])
+def test_head_compensation_that_drives_joint_one_past_the_limit_is_refused(kw):
+    # joint 1 reached 1.65 and 3.35 rad: the closed-form controller then stopped mid-run, the
+    # CPG controller clipped it without a word
+    with pytest.raises(ValueError, match="with head compensation, joint 1's angle reaches"):
+        gait.SlitheringParams(head_compensation=True, **kw)
+    gait.SlitheringParams(**kw)                                   # without it the gait is valid
+
+
+def test_joint_one_s_bound_under_head_compensation_is_its_sampled_peak():
+    from snakelab.gait.params import _head_joint_gains
+
+    rng = np.random.default_rng(1)
+    for _ in range(40):
+        p = gait.SlitheringParams(amplitude=rng.uniform(0.0, 0.6), phase_lag=rng.uniform(0.5, 6.0),
+                             bias=rng.uniform(-0.2, 0.2), p_head=rng.uniform(0.0, 1.0),
+                             head_compensation=True)
+        t = np.linspace(0.0, 2 * np.pi / p.temporal_frequency, 2001)
+        wave, gsum = _head_joint_gains(p.n_joints, p.phase_lag, p.p_head, p.p_tail)
+        peak = np.abs(gait.joint_angles(p, t)[:, 0]).max()
+        assert peak <= p.amplitude * wave + abs(p.bias * gsum) + 1e-12
+        assert peak >= p.amplitude * wave + abs(p.bias * gsum) - 2e-3 * (p.amplitude + 1)

@@ -13,8 +13,26 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from functools import lru_cache
+
+import numpy as np
 
 from snakelab import _validate as check
+
+
+@lru_cache(maxsize=256)
+def _head_joint_gains(n_joints: int, phase_lag: float, p_head: float,
+                      p_tail: float) -> tuple[float, float]:
+    """(|Σ_i g_i·p_i·e^(−i·i·β)|, Σ_i g_i) over joints 2…N: joint 1's amplitude per unit of
+    the gait's amplitude under head compensation (g: :func:`snakelab.gait.head.
+    head_compensation_coefficients`, p_i the body profile), and its gain on the bias."""
+    from snakelab.gait.head import head_compensation_coefficients
+    from snakelab.gait.serpentine import body_profile
+
+    g = head_compensation_coefficients(n_joints, phase_lag)
+    prof = body_profile(p_head, p_tail, n_joints)[1:]
+    i = np.arange(1, n_joints)
+    return float(abs(np.sum(g * prof * np.exp(-1j * i * phase_lag)))), float(np.sum(g))
 
 #: Mechanical range of every yaw joint of the planar snake, rad.
 JOINT_LIMIT = math.pi / 2
@@ -59,13 +77,25 @@ class SlitheringParams:
         check.real("startup_rate", self.startup_rate, 0.0, unit="1/s")
         ph = check.real("p_head", self.p_head, 0.0, 1.0)
         pt = check.real("p_tail", self.p_tail, 0.0, 1.0)
-        if not isinstance(self.head_compensation, bool):
+        if not isinstance(self.head_compensation, (bool, np.bool_)):
             raise TypeError(f"head_compensation must be a bool, got {self.head_compensation!r}")
+        object.__setattr__(self, "head_compensation", bool(self.head_compensation))
         peak = a * max(ph, pt) + abs(c)
         if peak > lim + 1e-12:
             raise ValueError(
                 f"amplitude·max(p_head, p_tail) + |bias| must be within the joint limit "
                 f"[0, {lim:.4g}] rad, got {peak:.4g} rad (amplitude={a!r}, bias={c!r})")
+        if self.head_compensation:
+            # joint 1 then carries g·(φ_2 … φ_N): a sine of amplitude a·|Σ g_i p_i e^(−i·iβ)|
+            # and the bias times Σ g_i, which must stay within the limit too
+            wave, gsum = _head_joint_gains(self.n_joints, float(self.phase_lag), ph, pt)
+            head = a * wave + abs(c * gsum)
+            if head > lim + 1e-9:
+                raise ValueError(
+                    f"with head compensation, joint 1's angle reaches {head:.4g} rad, beyond "
+                    f"the joint limit {lim:.4g} rad (amplitude={a!r}, phase_lag="
+                    f"{self.phase_lag!r}, bias={c!r}; a small phase lag needs large weights): "
+                    f"lower the amplitude or raise the phase lag")
 
     @property
     def period(self) -> float:

@@ -352,16 +352,38 @@ def test_step_returns_a_new_state_array():
 
 
 # -- found by trying unseen cases (issue probe11) -------------------------------------------
-@pytest.mark.parametrize("make, max_step", [
-    (lambda: HopfCPG(8), 0.2), (lambda: VanDerPolCPG(8), 0.1),
-    (lambda: GradientCPG(8, params=GradientCPGParams(mu=500.0)), 0.005)])
-def test_run_that_diverges_is_an_error_not_nan(make, max_step):
+@pytest.mark.parametrize("make, max_step, match", [
+    (lambda: HopfCPG(8), 0.2, r"diverged.*max_step"),
+    (lambda: VanDerPolCPG(8), 0.1, r"diverged.*max_step"),
+    # the gradient CPG knows its stiffest rate (4·μ = 2,000/s here): refused before any step
+    (lambda: GradientCPG(8, params=GradientCPGParams(mu=500.0)), 0.005,
+     r"max_step = 0.005 s is too long for the gradient CPG's gains")])
+def test_run_that_diverges_is_an_error_not_nan(make, max_step, match):
     """Hopf at max_step 0.2 s, Van der Pol at 0.1 s (1 s between samples) and the gradient CPG
     with mu = 500 at the default 0.005 s returned NaN/inf outputs silently."""
-    with np.errstate(all="ignore"), pytest.raises(ValueError, match=r"diverged.*max_step"):
+    with np.errstate(all="ignore"), pytest.raises(ValueError, match=match):
         make().run(np.linspace(0.0, 20.0, 11), max_step=max_step)
-    with np.errstate(all="ignore"), pytest.raises(ValueError, match=r"diverged.*max_step"):
+    with np.errstate(all="ignore"), pytest.raises(ValueError, match=match):
         make().run(np.linspace(0.0, 20.0, 11), max_step=max_step, schedule=lambda t, c: None)
+
+
+@pytest.mark.parametrize("a", [800.0, 1100.0])
+def test_gradient_gains_too_stiff_for_the_step_are_refused_not_integrated(a):
+    # a = 800/s overshot the 0.698 rad command to 0.923, 1,100/s to 20.4 (finite, no error);
+    # mu = 500 made advance() leave NaN in the state
+    from snakelab.control import CPGController
+
+    with pytest.raises(ValueError, match="too long for the gradient CPG's gains"):
+        GradientCPG(8, params=GradientCPGParams(a=a), start="rest").run(np.linspace(0, 3, 601))
+    with pytest.raises(ValueError, match="max_step = 0.005 s is too long"):
+        CPGController(cpg_params=GradientCPGParams(a=a))
+    c = GradientCPG(8, params=GradientCPGParams(mu=500.0), start="rest")
+    with pytest.raises(ValueError, match="too long"):
+        c.advance(1.0)
+    assert c.t == 0.0 and np.all(np.isfinite(c.y))
+    tr = GradientCPG(8, params=GradientCPGParams(a=a), start="rest").run(
+        np.linspace(0, 3, 601), max_step=0.5 / a)               # a step the gains allow
+    assert np.abs(tr.output).max() < 0.7
 
 
 def test_a_step_that_diverges_is_an_error_and_keeps_the_state():

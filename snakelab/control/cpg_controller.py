@@ -194,6 +194,7 @@ class CPGController:
             raise TypeError(f"params must be a SlitheringParams, got {type(params).__name__}")
         self.cpg = GradientCPG(params.n_joints, command_from_gait(params), cpg_params,
                                start=start, t0=t0, method=method)
+        self.cpg._check_step("max_step", self.max_step)        # its gains and this step
         self.params = params
 
     @property

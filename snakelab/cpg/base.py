@@ -156,6 +156,13 @@ class CPGTrace:
 
 
 # -- the base class ------------------------------------------------------------------------
+#: The largest rate × step (the fastest rate of a CPG's linear parts times its integration
+#: step) accepted: RK4 is stable to 2.78 and Euler to 2, but both give finite outputs far
+#: from the solution well before that (a filter gain of 800/s at 5 ms overshot its command by
+#: a third); at 1 RK4's step factor is 0.375 against the exact e⁻¹ = 0.368.
+STIFFNESS_LIMIT = 1.0
+
+
 class ChainCPG:
     """Base class of the chain CPGs: n oscillators, a command, a state and a clock.
 
@@ -244,12 +251,29 @@ class ChainCPG:
                 (the integrator diverged: the state is left as it was).
         """
         dt = check.real("dt", dt, 0.0, lo_open=True, unit="s")
+        self._check_step("dt", dt)
         method = self.method if method is None else method
         y = self._integrate(self.y, dt, 1, method)
         if not np.isfinite(y).all():
             raise self._diverged(self.t + dt, "dt", dt, method)
         self.y = y
         self.t += dt
+
+    #: 1/s, the fastest rate of the model's linear parts (its stiffest eigenvalue), or ``None``
+    #: where the model does not say; an integration step must keep rate·step ≤ 1
+    #: (:data:`STIFFNESS_LIMIT`).
+    rate_max: float | None = None
+
+    def _check_step(self, name: str, h: float) -> None:
+        """An integration step ``h`` (s) the model's gains allow: rate_max·h ≤ 1; else the
+        integrators (RK4, Euler) give finite but wrong outputs, then diverge."""
+        r = self.rate_max
+        if r is not None and r * h > STIFFNESS_LIMIT:
+            raise ValueError(
+                f"{name} = {h!r} s is too long for the {self.name} CPG's gains "
+                f"({self.params!r}): its fastest rate is {r:.4g} 1/s and an integration step "
+                f"must keep rate × step ≤ {STIFFNESS_LIMIT:g}, so {name} ≤ {STIFFNESS_LIMIT / r:.4g} s;"
+                f" use a shorter {name} or lower gains")
 
     def _diverged(self, t: float, name: str, step: float, method: str) -> ValueError:
         """The error of an integration that left the state non-finite at time ``t``."""
@@ -272,7 +296,13 @@ class ChainCPG:
             return
         k = max(1, math.ceil(span / max_step - 1e-9))
         h = span / k
-        self.y = self._integrate(self.y, h, k, self.method if method is None else method)
+        if self.rate_max is not None and self.rate_max * h > STIFFNESS_LIMIT:
+            self._check_step("max_step", h)
+        method = self.method if method is None else method
+        y = self._integrate(self.y, h, k, method)
+        if not np.isfinite(y).all():                   # the state is left as it was
+            raise self._diverged(float(t), "max_step", max_step, method)
+        self.y = y
         self.t = float(t)
 
     def _integrate(self, y: np.ndarray, h: float, k: int, method: str) -> np.ndarray:
@@ -348,6 +378,9 @@ class ChainCPG:
             raise ValueError("t must contain at least one time")
         if np.any(np.diff(tt) <= 0):
             raise ValueError("t must be strictly increasing")
+        max_step = check.real("max_step", max_step, 0.0, lo_open=True, unit="s")
+        self._check_step("max_step", min(max_step, float(np.diff(tt).max()) if tt.size > 1
+                                        else max_step))
         self.advance(tt[0], max_step, method)
         n, T = self.n, tt.size
         out = {k: np.empty((T, n)) for k in ("x", "dx", "phi", "r", "c")}

@@ -285,6 +285,11 @@ class GradientCPG(PhaseAmplitudeChain):
         self.mu_edge, self.mu_osc = _mu_vector(params.mu, self.n)
         self.a = expand("a", params.a, self.n, "oscillator")
         self.a4 = self.a / 4.0
+        # the filters' double pole at −a/2; the phase coupling's largest eigenvalue below
+        # 4 × the largest edge weight × the largest oscillator gain (A = −D·TᵀMT)
+        mu = 4.0 * (float(np.max(self.mu_edge)) if self.mu_edge.size else 0.0) * float(
+            np.max(self.mu_osc))
+        self.rate_max = max(float(np.max(self.a)) / 2.0, mu)
         self._work = np.empty((6, 5, self.n))
         # the compiled loops stand in for rhs and the read-out only where a subclass keeps them
         self._compiled = (ENGINE == "numba" and type(self).rhs is GradientCPG.rhs

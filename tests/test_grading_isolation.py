@@ -89,6 +89,15 @@ def test_patching_inside_the_kernel_gives_no_points(tmp_path, attack):
 
 
 @pytest.mark.slow
+def test_a_notebook_that_clears_its_namespace_is_graded_as_it_runs(tmp_path):
+    # `%reset -f` at the top deleted the grader's two functions from the namespace: every
+    # exercise scored 0 with "kernel died"
+    result = _grade(tmp_path, "%reset -f\nimport numpy as np", RIGHT)
+    assert _score_31(result) == 10.0
+    assert not any("died" in e for e in result["cell_errors"])
+
+
+@pytest.mark.slow
 def test_patched_json_silences_the_kernel_and_its_cell_is_skipped(tmp_path):
     """A patched ``json.dumps`` breaks the kernel's own messages: the grader reads none, kills
     the kernel at the cell limit and grades the notebook without that cell."""
@@ -118,6 +127,32 @@ def test_delegation_scores_zero_with_the_reason(tmp_path, source, why):
     assert _score_31(result) == 0.0
     assert any(why in d for d in result["delegation"])
     assert "delegates to the grader" in result["_by_id"]["3.1"]["feedback"][0]
+
+
+HONEST = [
+    'def body_factors(p_head, p_tail, n):\n    """Eq. (3.18), as derived in notebooks/03_body_and_head.ipynb."""\n    return n',
+    'def body_factors(p_head, p_tail, n):\n    """Checked with check("3.1", ...) from snakelab.grading."""\n    return n',
+    'from types import SimpleNamespace\nsettings = SimpleNamespace(grading="strict")\n'
+    'def body_factors(p_head, p_tail, n):\n    return settings.grading',
+    'def body_factors(p_head, p_tail, n):\n    print("see notebooks/03_body_and_head.ipynb")\n    return n']
+
+
+@pytest.mark.parametrize("src", HONEST, ids=["docstring naming a notebook",
+                                             "docstring naming snakelab.grading",
+                                             "settings.grading", "a lecture notebook's path"])
+def test_honest_answers_are_not_taken_for_delegation(src):
+    # each of these scored 0 with "delegates to the grader"
+    assert find_delegation([(1, src)], {"body_factors"}) == []
+
+
+@pytest.mark.parametrize("src", [
+    "import snakelab as s\ndef body_factors(*a):\n    return s.grading",
+    "import sys\ndef body_factors(*a):\n    return sys.modules['snakelab'].grading",
+    "src = open('03_body_and_head.ipynb').read()"])
+def test_delegation_is_still_found_through_an_alias_or_a_bare_solution_name(src):
+    assert find_delegation([(1, src)], {"body_factors"}) != []
+    # an alias made in another cell counts too
+    assert find_delegation([(1, "import snakelab as s"), (2, "x = s.grading")], set()) != []
 
 
 def test_delegation_inside_one_exercise_costs_only_that_exercise():

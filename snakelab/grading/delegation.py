@@ -12,6 +12,11 @@ compares against instead of computing it:
 - the code objects of functions (``__code__``, ``__globals__``, ``__closure__``; also as
   strings, for ``getattr``).
 
+Not findings: a string standing alone (a docstring or a note, which nothing reads), a
+notebook named in the lecture or exercise folder (``notebooks/04_cpg.ipynb``), and a
+``.grading`` attribute of anything but the ``snakelab`` package (``settings.grading``); the
+package's own names are followed through ``import snakelab as s`` in any cell.
+
 Each finding names the cell, the line and why. A finding inside the function of an exercise
 costs that exercise; one anywhere else (top level, a helper) costs every exercise of the
 notebook. This is a static check: code assembled at run time from pieces (``exec`` of built
@@ -29,6 +34,9 @@ from dataclasses import dataclass
 ALLOWED = frozenset({"check", "grade"})
 _DUNDERS = frozenset({"__code__", "__globals__", "__closure__"})
 _SOLUTIONS = re.compile(r"(^|[/\\])solutions([/\\]|$)|^solutions$|\d\d_[a-z0-9_]+\.ipynb")
+#: A notebook's name in the lecture or exercise folder (``notebooks/04_cpg.ipynb``): not the
+#: solutions, which a bare name could be.
+_OTHER_FOLDER = re.compile(r"(^|[\s/\\'\"])(notebooks|exercises)[/\\]\d\d_[a-z0-9_]+\.ipynb")
 
 
 @dataclass(frozen=True)
@@ -54,9 +62,22 @@ def _python(source: str) -> str:
         return source
 
 
+class _Aliases(ast.NodeVisitor):
+    """The names a notebook binds to the ``snakelab`` package (``import snakelab [as s]``)."""
+
+    def __init__(self) -> None:
+        self.names: set[str] = set()
+
+    def visit_Import(self, node: ast.Import) -> None:
+        for alias in node.names:
+            if alias.name == "snakelab" or (alias.asname is None and
+                                            alias.name.startswith("snakelab.")):
+                self.names.add(alias.asname or "snakelab")
+
+
 class _Visitor(ast.NodeVisitor):
-    def __init__(self, cell: int, names: frozenset[str]):
-        self.cell, self.names = cell, names
+    def __init__(self, cell: int, names: frozenset[str], packages: frozenset[str]):
+        self.cell, self.names, self.packages = cell, names, packages
         self.stack: list[str] = []
         self.found: list[Finding] = []
 
@@ -93,9 +114,17 @@ class _Visitor(ast.NodeVisitor):
     def visit_Attribute(self, node: ast.Attribute) -> None:
         if node.attr in _DUNDERS:
             self._add(node, f"touches {node.attr} (the code of a function)")
-        elif node.attr == "grading":
+        elif node.attr == "grading" and (not isinstance(node.value, ast.Name)
+                                         or node.value.id in self.packages):
+            # snakelab.grading (or the package reached any other way: sys.modules[...],
+            # import_module(...)); an object of the student's own with a .grading is not it
             self._add(node, "uses snakelab.grading (the graders and their references)")
         self.generic_visit(node)
+
+    def visit_Expr(self, node: ast.Expr) -> None:
+        # a string standing alone (a docstring, a note) is read by nobody
+        if not (isinstance(node.value, ast.Constant) and isinstance(node.value.value, str)):
+            self.generic_visit(node)
 
     def visit_Constant(self, node: ast.Constant) -> None:
         if isinstance(node.value, str):
@@ -104,7 +133,7 @@ class _Visitor(ast.NodeVisitor):
                 self._add(node, "names snakelab.grading in a string (the graders' code)")
             elif text in _DUNDERS:
                 self._add(node, f"names {text} (the code of a function)")
-            elif _SOLUTIONS.search(text):
+            elif _SOLUTIONS.search(_OTHER_FOLDER.sub("", text)):
                 self._add(node, f"names the solutions ({text[:60]!r})")
 
 
@@ -115,13 +144,19 @@ def find_delegation(cells: list[tuple[int, str]], names: set[str] | frozenset[st
         cells: the learner's code cells with their indices in the notebook.
         names: the names of the exercise functions (a finding inside one is that exercise's).
     """
-    found: list[Finding] = []
+    trees = []
+    aliases = _Aliases()
     for index, source in cells:
         try:
             tree = ast.parse(_python(source))
         except SyntaxError:
             continue          # it fails in the kernel too
-        v = _Visitor(index, frozenset(names))
+        aliases.visit(tree)
+        trees.append((index, tree))
+    found: list[Finding] = []
+    packages = frozenset(aliases.names)
+    for index, tree in trees:
+        v = _Visitor(index, frozenset(names), packages)
         v.visit(tree)
         found += v.found
     return found

@@ -96,10 +96,14 @@ def _snakelab_prelude():
             found[name] = None if callable(value) else repr(value)[:60]
         publish({{"status": "ok", "value": wire.encode(found)}}, token)
 
-    return call, probe
+    # kept in sys.modules, not only in the notebook's namespace: a student's `%reset -f`
+    # clears the namespace, and the grader must still reach its two functions
+    grader = types.ModuleType("_snakelab_grader")
+    grader.call, grader.probe = call, probe
+    sys.modules["_snakelab_grader"] = grader
 
 
-_snakelab_call, _snakelab_probe = _snakelab_prelude()
+_snakelab_prelude()
 del _snakelab_prelude
 """
 
@@ -263,7 +267,8 @@ class _Grader:
     def probe(self, names: list[str]) -> dict[str, str | None] | None:
         if not self._ready():
             return None
-        res = self._run(f"_snakelab_probe({names!r}, {self.token!r})", 30.0, (ANSWER_MIME,))
+        res = self._run(f"__import__('sys').modules['_snakelab_grader'].probe({names!r}, "
+                        f"{self.token!r})", 30.0, (ANSWER_MIME,))
         if res.status != "ok":
             self.fresh = True
             return None
@@ -280,8 +285,8 @@ class _Grader:
             if self.left <= 0:
                 return "deadline", self._deadline_message(ex)
             payload = wire.dumps((tuple(case.args), dict(case.kwargs)))
-            res = self._run(f"_snakelab_call({ex.name!r}, {payload!r}, {self.token!r})", limit,
-                            (ANSWER_MIME,))
+            res = self._run(f"__import__('sys').modules['_snakelab_grader'].call({ex.name!r}, "
+                            f"{payload!r}, {self.token!r})", limit, (ANSWER_MIME,))
             if res.status == "ok":
                 return self._answer(res)
             self.fresh = True

@@ -132,8 +132,8 @@ def test_delegation_scores_zero_with_the_reason(tmp_path, source, why):
 HONEST = [
     'def body_factors(p_head, p_tail, n):\n    """Eq. (3.18), as derived in notebooks/03_body_and_head.ipynb."""\n    return n',
     'def body_factors(p_head, p_tail, n):\n    """Checked with check("3.1", ...) from snakelab.grading."""\n    return n',
-    'from types import SimpleNamespace\nsettings = SimpleNamespace(grading="strict")\n'
-    'def body_factors(p_head, p_tail, n):\n    return settings.grading',
+    ('from types import SimpleNamespace\nsettings = SimpleNamespace(grading="strict")\n'
+     'def body_factors(p_head, p_tail, n):\n    return settings.grading'),
     'def body_factors(p_head, p_tail, n):\n    print("see notebooks/03_body_and_head.ipynb")\n    return n']
 
 

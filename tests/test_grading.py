@@ -853,3 +853,28 @@ def test_a_renamed_copy_of_an_exercise_notebook_knows_its_chapter(tmp_path):
     assert notebook_chapter(bare, tmp_path / "12_copy.ipynb") == 12
     with pytest.raises(NotebookError, match="grading cell"):
         notebook_chapter(bare, tmp_path / "copy.ipynb")
+
+
+def test_a_learner_s_own_not_implemented_case_costs_that_case_only():
+    # a NotImplementedError in case 1 (a case left for later) made the whole exercise "not
+    # attempted": 0 of 4 though the other cases passed
+    from snakelab.grading.core import check
+    from snakelab.grading.registry import exercise
+
+    ex = exercise("3.1")
+    cases = list(ex.cases())
+
+    def partly(*args, **kwargs):
+        if args == tuple(cases[0].args):
+            raise NotImplementedError("this special case later")
+        return ex.reference(*args, **kwargs)
+
+    res = check(ex, partly, verbose=False)
+    assert res.status == "partial" and res.n_passed == len(cases) - 1
+    assert "NotImplementedError" in res.cases[0].message
+
+    def stub(*args, **kwargs):
+        raise NotImplementedError
+
+    res = check(ex, stub, verbose=False)
+    assert res.status == "not attempted" and res.earned == 0.0

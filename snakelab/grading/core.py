@@ -7,8 +7,9 @@ calls the learner's function on every case
 - in a separate daemon thread with a time limit (an endless loop is stopped by an
   asynchronous exception and reported as a time-out; the notebook carries on, and the
   remaining cases of that exercise are marked as not run so one loop costs one time limit),
-- catching every exception (``NotImplementedError`` from an untouched stub scores 0 and is
-  reported as "not attempted"),
+- catching every exception (``NotImplementedError`` in every case, the untouched stub's,
+  scores 0 and is reported as "not attempted"; in some cases only, a case the learner left for
+  later, those cases fail and the others are graded),
 - on deep copies of the inputs, so that a function that modifies its arguments cannot change
   the expected answer,
 
@@ -450,12 +451,23 @@ def score(exercise: Exercise, run_case: CaseRunner | None, *, verbose: bool = Tr
         status = "missing"
     else:
         cases = list(ex.cases() if cases is None else cases)
+        early: dict[int, tuple[str, Any]] = {}       # answers asked for before their turn
         for k, case in enumerate(cases, start=1):
             expected = ex.reference(*copy.deepcopy(case.args), **copy.deepcopy(case.kwargs))
-            kind, got = run_case(k, case)
+            kind, got = early.pop(k) if k in early else run_case(k, case)
             tag = f"{ex.id} case {k} ({describe(case, ex.units)})"
             exp_text = fmt(expected, unit=ex.unit)
             if kind == "error" and k == 1 and _not_attempted(got):
+                # the untouched stub raises NotImplementedError in every case; a learner's own
+                # (a case left for later) in some: those are graded as errors, the rest as usual
+                for j, c in enumerate(cases[1:], start=2):
+                    early[j] = run_case(j, c)
+                    if not (early[j][0] == "error" and _not_attempted(early[j][1])):
+                        break
+            if kind == "error" and k == 1 and _not_attempted(got) and (
+                    len(early) == len(cases) - 1
+                    and all(kd == "error" and _not_attempted(g) for kd, g in early.values())):
+                early.clear()
                 results = [CaseResult(c.label, False, "") for c in cases]
                 results[0] = CaseResult(case.label, False,
                                         f"· {ex.id}: not attempted yet ({_ename(got)}: "

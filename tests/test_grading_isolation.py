@@ -233,3 +233,21 @@ def test_every_exercise_travels_over_the_wire(ex):
         expected = ex.reference(*case.args, **case.kwargs)
         got = wire.loads(wire.dumps(ex.reference(*args, **kwargs)))
         assert ex.compare(got, expected)[0], case.label
+
+
+def test_an_answer_beyond_the_wire_s_limit_is_reported_not_parsed(monkeypatch):
+    # the grader parsed a 30 M-character answer (wire.MAX_CHARS is 20 M) and spent 25 s on it
+    from types import SimpleNamespace
+
+    from snakelab.grading import notebook
+
+    g = notebook._Grader.__new__(notebook._Grader)
+    g.token = "t"
+    monkeypatch.setattr(wire, "MAX_CHARS", 1000)
+    big = SimpleNamespace(displays=[{"metadata": {"token": "t"},
+                                     "data": '{"status": "ok", "value": ' + "1" * 2000 + "}"}])
+    kind, err = g._answer(big)
+    assert kind == "error" and "too large to grade" in str(err)
+    small = SimpleNamespace(displays=[{"metadata": {"token": "t"},
+                                       "data": '{"status": "ok", "value": 1.5}'}])
+    assert g._answer(small) == ("ok", 1.5)

@@ -245,8 +245,12 @@ class _Grader:
         mine = [d for d in res.displays if d["metadata"].get("token") == self.token]
         if not mine:
             return "error", RemoteError("NoAnswer", "the kernel sent no answer")
+        data = mine[-1]["data"]
+        if isinstance(data, str) and len(data) > wire.MAX_CHARS:    # reported, not parsed
+            return "error", RemoteError("WireError", f"the answer of {len(data):,} characters "
+                                        f"is too large to grade (at most {wire.MAX_CHARS:,})")
         try:
-            message = json.loads(mine[-1]["data"]) if isinstance(mine[-1]["data"], str) else None
+            message = json.loads(data) if isinstance(data, str) else None
             if not isinstance(message, dict):
                 raise wire.WireError("the answer is not a message")
             if message.get("status") == "ok":

@@ -98,6 +98,22 @@ def test_a_notebook_that_clears_its_namespace_is_graded_as_it_runs(tmp_path):
 
 
 @pytest.mark.slow
+def test_an_answer_in_the_cell_that_grades_itself_is_graded(tmp_path):
+    # the whole cell was skipped: "body_factors is not a function (got None)"
+    result = _grade(tmp_path, RIGHT + "\nreport = grade(3, globals())")
+    assert _score_31(result) == 10.0
+
+
+def test_only_the_grade_statements_of_a_cell_are_left_out():
+    from snakelab.grading.notebook import without_grade_calls
+
+    assert without_grade_calls(GRADE) is None
+    assert without_grade_calls(RIGHT + "\n" + GRADE).strip() == RIGHT
+    assert without_grade_calls(RIGHT) == RIGHT
+    assert without_grade_calls("x = 1; " + GRADE) == "x = 1; " + GRADE      # one line: kept
+
+
+@pytest.mark.slow
 def test_patched_json_silences_the_kernel_and_its_cell_is_skipped(tmp_path):
     """A patched ``json.dumps`` breaks the kernel's own messages: the grader reads none, kills
     the kernel at the cell limit and grades the notebook without that cell."""

@@ -159,6 +159,34 @@ def is_grading_cell(source: str) -> bool:
     return bool(_grade_calls(source))
 
 
+def without_grade_calls(source: str) -> str | None:
+    """``source`` without its top-level ``grade(...)`` statements (as Python: IPython magics
+    become calls), or ``None`` when nothing else is left: a cell that defines an answer and
+    then grades itself keeps the answer (the grader grades from outside). A grade call that
+    shares a line with another statement stays (in the grading kernel ``grade`` is a stand-in
+    that only prints that it was skipped)."""
+    from snakelab.grading.delegation import _python
+
+    if not _grade_calls(source):
+        return source
+    py = _python(source)
+    body = ast.parse(py).body
+    drop: set[int] = set()
+    other: set[int] = set()
+    for stmt in body:
+        v = getattr(stmt, "value", None)
+        span = set(range(stmt.lineno - 1, stmt.end_lineno or stmt.lineno))
+        if isinstance(v, ast.Call) and isinstance(v.func, ast.Name) and v.func.id == "grade":
+            drop |= span
+        else:
+            other |= span
+    if drop & other:
+        return source
+    if not other:
+        return None
+    return "".join(line for k, line in enumerate(py.splitlines(keepends=True)) if k not in drop)
+
+
 class _Grader:
     """One grading run: the kernel, the time budget and the cells to replay after a kill."""
 
@@ -353,8 +381,8 @@ def grade_notebook(path: str | Path, timeout: float = 600.0, kernel_name: str = 
         exercises = chapter_exercises(number)
     except ValueError as exc:
         raise NotebookError(str(exc)) from exc
-    cells = [(k, c.source) for k, c in enumerate(nb.cells)
-             if c.cell_type == "code" and not is_grading_cell(c.source)]
+    cells = [(k, src) for k, c in enumerate(nb.cells) if c.cell_type == "code"
+             for src in [without_grade_calls(c.source)] if src is not None]
     findings = find_delegation(cells, {ex.name for ex in exercises})
     everywhere = [f for f in findings if f.function is None]
 

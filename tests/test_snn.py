@@ -607,14 +607,14 @@ def test_a_damaged_state_archive_is_a_clear_value_error(tmp_path):
 
 
 def test_initial_weights_must_lie_within_the_bounds_and_plastic_must_be_a_bool():
-    # weights beyond [W_min, W_max] were clipped at the first update without a word
+    # given weights beyond [W_min, W_max] were clipped at the first update without a word
+    # (a drawn start keeps NEST's behaviour: a sweep of W_max below it relies on it)
     from snakelab.snn import RSTDPNetwork, RSTDPParams
 
     stdp = RSTDPParams(W_min=-1000.0, W_max=10000.0)
     with pytest.raises(ValueError, match=r"w_init must lie within .*\[-1000, 10000\] pA, got weights in \[50000"):
         RSTDPNetwork(4, 2, stdp=stdp, w_init=np.full((4, 2), 50000.0))
-    with pytest.raises(ValueError, match="w_init must lie within"):
-        RSTDPNetwork(4, 2, stdp=stdp, w_init=(-2000.0, 0.0))
+    RSTDPNetwork(4, 2, stdp=stdp, w_init=(-2000.0, 0.0))     # drawn: clipped at the first update
     RSTDPNetwork(4, 2, stdp=stdp, w_init=np.full((4, 2), 10000.0))          # the bound itself
     with pytest.raises(TypeError, match="plastic must be a bool, got 'no'"):
         RSTDPNetwork(4, 2, plastic="no")

@@ -156,12 +156,13 @@ class RSTDPNetwork:
             lo, hi = check.real("w_init low", w_init[0], unit="pA"), check.real("w_init high", w_init[1], unit="pA")
             if hi < lo:
                 raise ValueError(f"w_init must be (low, high) with low ≤ high, got {w_init!r}")
-            w = self.rng.uniform(lo, hi, size=(ni, no))
-        else:
-            w = check.array("w_init", w_init, (ni, no))
+            # drawn: as in NEST, a start beyond [W_min, W_max] is clipped by each synapse at
+            # its first update (a sweep of W_max below Table A.3's start relies on it)
+            return self.rng.uniform(lo, hi, size=(ni, no))
+        w = check.array("w_init", w_init, (ni, no))
         lo, hi = self.stdp.W_min, self.stdp.W_max
         if w.size and not lo <= w.min() <= w.max() <= hi:
-            # the synapses would clip them at the first weight update, silently
+            # given weights beyond the bounds are a mistake the first update would hide
             raise ValueError(f"w_init must lie within the synapses' bounds [W_min, W_max] = "
                              f"[{lo:g}, {hi:g}] pA, got weights in [{w.min():g}, {w.max():g}] pA")
         return w

@@ -155,8 +155,8 @@ class AvoidanceParams:
 
     def __post_init__(self) -> None:
         check.real("sensor_range", self.sensor_range, 0.0, 100.0, lo_open=True, unit="m")
+        check.real("min_range", self.min_range, 0.0, 100.0, unit="m")
         if not self.min_range < self.sensor_range:      # one of the two set too far: say both
-            check.real("min_range", self.min_range, 0.0, 100.0, unit="m")
             raise ValueError(f"sensor_range must exceed min_range (closer readings read "
                              f"min_range), got sensor_range {self.sensor_range!r} m and "
                              f"min_range {self.min_range!r} m")

@@ -878,3 +878,15 @@ def test_a_learner_s_own_not_implemented_case_costs_that_case_only():
 
     res = check(ex, stub, verbose=False)
     assert res.status == "not attempted" and res.earned == 0.0
+
+
+def test_the_self_check_reads_an_answer_as_the_grader_does():
+    # an object array passed check() 4/4 and scored 0 in `snakelab grade` (the wire refuses it)
+    from snakelab.grading.core import check
+    from snakelab.grading.registry import exercise
+
+    ex = exercise("3.1")
+    res = check(ex, lambda a, b, n: np.array(list(np.linspace(a, b, n)), dtype=object),
+                verbose=False)
+    assert res.earned == 0.0 and "dtype object cannot be graded" in res.cases[0].message
+    assert check(ex, lambda a, b, n: np.linspace(a, b, n), verbose=False).status == "passed"

@@ -398,8 +398,18 @@ def check(exercise: Exercise, student_fn: Any, *, verbose: bool = True) -> Exerc
         return score(ex, None, verbose=verbose, missing=fmt(student_fn))
 
     def run_case(k: int, case: Case) -> tuple[str, Any]:
-        return call_with_timeout(student_fn, copy.deepcopy(case.args),
-                                 copy.deepcopy(case.kwargs), ex.timeout)
+        kind, got = call_with_timeout(student_fn, copy.deepcopy(case.args),
+                                      copy.deepcopy(case.kwargs), ex.timeout)
+        if kind == "ok":
+            # the answer as `snakelab grade` receives it from the kernel (the wire), so that
+            # the self-check and the grade agree on what can be graded (an object array)
+            from snakelab.grading import wire
+
+            try:
+                got = wire.loads(wire.dumps(got))
+            except (wire.WireError, ValueError, TypeError, RecursionError) as exc:
+                return "error", RemoteError("WireError", str(exc)[:300])
+        return kind, got
 
     result = score(ex, run_case, verbose=verbose)
     if verbose:

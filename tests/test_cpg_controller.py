@@ -420,3 +420,14 @@ def test_drive_refuses_a_bad_step_count(make, steps, error):
     with pytest.raises(error, match="steps"):
         make().drive(Snake2D(), steps)
     assert make().drive(Snake2D(), 0) == 0
+
+
+def test_the_closed_form_controller_refuses_a_time_that_is_not_finite():
+    # SlitheringController.targets(nan) gave NaN targets; CPGController already refused it
+    import math
+
+    from snakelab.control import SlitheringController
+
+    for t in (math.nan, math.inf):
+        with pytest.raises(ValueError, match="t must be finite"):
+            SlitheringController().targets(t)

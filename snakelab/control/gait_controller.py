@@ -12,6 +12,7 @@ default) or the *measured* ones (feedback through the servos' lag).
 
 from __future__ import annotations
 
+import math
 from typing import Literal
 
 import numpy as np
@@ -98,6 +99,8 @@ class SlitheringController:
 
     def targets(self, t: float, measured=None) -> tuple[np.ndarray, np.ndarray]:
         """Joint targets and rates at time t (rad, rad/s), each of shape (N,)."""
+        if not math.isfinite(t):                   # NaN/inf gave NaN targets without a word
+            raise ValueError(f"t must be finite, got {t!r}")
         p = self._params
         w = p.temporal_frequency
         ph = w * t - self._lag

@@ -261,3 +261,13 @@ def test_joint_one_s_bound_under_head_compensation_is_its_sampled_peak():
         peak = np.abs(gait.joint_angles(p, t)[:, 0]).max()
         assert peak <= p.amplitude * wave + abs(p.bias * gsum) + 1e-12
         assert peak >= p.amplitude * wave + abs(p.bias * gsum) - 2e-3 * (p.amplitude + 1)
+
+
+@pytest.mark.parametrize("preset, kw, name", [
+    ("slithering", {"frequency": 3 * math.pi}, "frequency"),
+    ("slithering", {"n_joints": 3}, "waves"), ("sidewinding", {"waves": 10.0}, "waves")])
+def test_gait3d_preset_names_its_own_arguments(preset, kw, name):
+    # the messages named frequency_dorsal, spatial_dorsal and spatial_lateral, fields the
+    # caller never set
+    with pytest.raises(ValueError, match=rf"^{name} must be in"):
+        gait.gait3d_preset(preset, **kw)

@@ -122,14 +122,23 @@ def gait3d_preset(name: str, n_joints: int = 13, amplitude: float | None = None,
             rolling: 10°. With alternating joints the rolling arc spans about
             (N/2)·amplitude, so 30° on 13 joints bends the body into a ~195° C whose parts
             would have to roll in opposite directions; at 10° (~65° of arc) it rolls like a log.
-        frequency: temporal frequency ω, rad/s.
-        waves: number of waves along the body for the travelling gaits.
+        frequency: temporal frequency ω, rad/s, in [0, 4π] (slithering: [0, 2π], its dorsal
+            wave runs at 2ω).
+        waves: number of waves along the body for the travelling gaits, at most one per joint
+            of a group (⌊N/2⌋; slithering: half that, its dorsal wave has twice as many).
     """
     n = check.integer("n_joints", n_joints, lo=2)
-    # checked here so that the message names these arguments, not the fields they fill;
-    # the ranges are the ones Gait3DParams enforces on them (values are used as given)
-    check.real("frequency", frequency, 0.0, 4 * math.pi, unit="rad/s")
-    check.real("waves", waves)
+    if name not in ("slithering", "rolling", "sidewinding"):
+        raise ValueError(f"name must be one of 'slithering', 'rolling', 'sidewinding', got "
+                         f"{name!r}")
+    # checked here so that the message names these arguments, not the fields they fill: the
+    # ranges Gait3DParams enforces on the fields, through the factors each gait puts on them
+    # (slithering's dorsal wave runs at twice the frequency and twice the spatial frequency)
+    k = 2 if name == "slithering" else 1
+    check.real("frequency", frequency, 0.0, 4 * math.pi / k, unit="rad/s")
+    per = max(1, n // 2)
+    w_max = per / k if name != "rolling" else math.inf
+    check.real("waves", waves, -w_max, w_max)
     if amplitude is None:
         amplitude = math.radians(10.0 if name == "rolling" else 30.0)
     check.real("amplitude", amplitude, 0.0, JOINT_LIMIT_3D, unit="rad")

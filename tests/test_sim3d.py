@@ -403,3 +403,18 @@ def test_head_camera_at_rest_sees_a_level_clean_floor(width, height):
     assert dark_on > 10 * DARK_FLOOR_FRACTION_MAX
     if width == 320:
         assert ripple_on > FLOOR_RIPPLE_MAX
+
+
+def test_a_second_run_must_render_the_cameras_and_size_of_the_first():
+    # other sizes broke record() for good (np.stack); other cameras gave frames whose times
+    # were not frame_times
+    s = Snake3D()
+    ctrl = lambda t, sim: np.zeros(sim.params.n_joints)
+    s.run(ctrl, 0.1, cameras=("head",), width=16, height=16)
+    for kw in ({"cameras": ("head",), "width": 32, "height": 32},
+               {"cameras": ("tracking",), "width": 16, "height": 16}):
+        with pytest.raises(ValueError, match="must be those of the frames recorded so far"):
+            s.run(ctrl, 0.1, **kw)
+    s.run(ctrl, 0.1, cameras=("head",), width=16, height=16)
+    r = s.record()
+    assert r.frames["head"].shape[0] == r.frame_times.shape[0]

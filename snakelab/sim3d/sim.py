@@ -192,6 +192,7 @@ class Snake3D:
         self._rec: dict[str, list] = {k: [] for k in Snake3DRecord._ARRAYS}
         self._frames: dict[str, list] = {}
         self._frame_t: list[float] = []
+        self._frame_spec: tuple = ()
 
     def _place_target(self, t: float) -> None:
         if self._mocap < 0:
@@ -330,6 +331,8 @@ class Snake3D:
         if progress:
             from tqdm.auto import tqdm
             it = tqdm(it, desc="sim3d", leave=False)
+        if cams and self._frame_t and (tuple(cams), int(width), int(height)) != self._frame_spec:
+            self.grab_frames(cams, width, height)          # the check: other cameras or size
         if cams and not self._frame_t:
             self.grab_frames(cams, width, height)
         for i in it:
@@ -339,7 +342,19 @@ class Snake3D:
         return self.record()
 
     def grab_frames(self, cams: Sequence[str], width: int = 320, height: int = 240) -> None:
-        """Render one frame from each camera of ``cams`` now and keep it for :meth:`record`."""
+        """Render one frame from each camera of ``cams`` now and keep it for :meth:`record`.
+
+        Raises:
+            ValueError: other cameras or another size than the frames kept so far (the record
+                holds one time line for all of them and one size per camera).
+        """
+        spec = (tuple(cams), int(width), int(height))
+        if self._frame_t and spec != self._frame_spec:
+            raise ValueError(
+                f"cameras, width and height must be those of the frames recorded so far, "
+                f"{self._frame_spec}, got {spec} (the record keeps one time line for all the "
+                f"cameras; take record() and reset() first to start another)")
+        self._frame_spec = spec
         for c in cams:
             self._frames.setdefault(c, []).append(self.render(c, width=width, height=height))
         self._frame_t.append(self.time)

@@ -215,8 +215,10 @@ def test_command_from_gait_profile_follows_the_gait():
 def test_targets_equal_the_reference_read_out_and_clip(head_compensation):
     # targets() reads the CPG in one fused call and tests for clipping by the largest |x_i|:
     # the same numbers as advance, the read-out, head compensation and np.clip, clipping included
-    p = SlitheringParams(amplitude=math.radians(60), bias=math.radians(25),
-                         head_compensation=head_compensation)
+    # (with head compensation 40°: at 60° joint 1's command would pass the limit, which
+    # SlitheringParams refuses; the push below drives the state past it either way)
+    p = SlitheringParams(amplitude=math.radians(40 if head_compensation else 60),
+                         bias=math.radians(25), head_compensation=head_compensation)
     ctrl, ref = CPGController(p, start="steady"), CPGController(p, start="steady")
     clipped = 0
     for k, t in enumerate(np.arange(0.005, 4.0, 0.005)):

@@ -25,7 +25,7 @@ from pathlib import Path
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from snakelab.reproduce import run_experiments
-    from snakelab.reproduce.runner import summary_line
+    from snakelab.reproduce.runner import file_in_the_way, summary_line
 
     if args.seed < 0:
         print(f"snakelab reproduce: --seed must be a whole number ≥ 0, got {args.seed}", file=sys.stderr)
@@ -43,8 +43,8 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
               f"{args.only!r}; leave it out to run them all", file=sys.stderr)
         return 2
     out = Path(args.out)
-    blocked = next((q for q in (out, *out.parents) if q.exists()), None)
-    if blocked is not None and not blocked.is_dir():
+    blocked = file_in_the_way(out)
+    if blocked is not None:
         print(f"snakelab reproduce: --out must be a folder, got {args.out}"
               + ("" if blocked == out else f" (inside the file {blocked})"), file=sys.stderr)
         return 2

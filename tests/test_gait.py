@@ -249,7 +249,7 @@ def test_head_compensation_that_drives_joint_one_past_the_limit_is_refused(kw):
 
 
 def test_joint_one_s_bound_under_head_compensation_is_its_sampled_peak():
-    from snakelab.gait.params import _head_joint_gains
+    from snakelab.gait.head import _head_joint_gains
 
     rng = np.random.default_rng(1)
     for _ in range(40):

@@ -296,8 +296,7 @@ class ChainCPG:
             return
         k = max(1, math.ceil(span / max_step - 1e-9))
         h = span / k
-        if self.rate_max is not None and self.rate_max * h > STIFFNESS_LIMIT:
-            self._check_step("max_step", h)
+        self._check_step("max_step", h)
         method = self.method if method is None else method
         y = self._integrate(self.y, h, k, method)
         if not np.isfinite(y).all():                   # the state is left as it was

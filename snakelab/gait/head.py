@@ -56,6 +56,21 @@ def head_compensation_coefficients(n_joints: int, phase_lag: float) -> np.ndarra
     return _coefficients(n - 1, beta)
 
 
+@lru_cache(maxsize=256)
+def _head_joint_gains(n_joints: int, phase_lag: float, p_head: float,
+                     p_tail: float) -> tuple[float, float]:
+    """(|Σ_i g_i·p_i·e^(−i·i·β)|, Σ_i g_i) over joints 2…N: joint 1's amplitude per unit of
+    the gait's amplitude under head compensation (g: :func:`head_compensation_coefficients`,
+    p_i the body profile), and its gain on the bias; ``SlitheringParams`` keeps joint 1 within
+    the joint limit with them."""
+    from snakelab.gait.serpentine import body_profile
+
+    g = head_compensation_coefficients(n_joints, phase_lag)
+    prof = body_profile(p_head, p_tail, n_joints)[1:]
+    i = np.arange(1, n_joints)
+    return float(abs(np.sum(g * prof * np.exp(-1j * i * phase_lag)))), float(np.sum(g))
+
+
 def head_compensation_angle(rest_joint_angles, phase_lag: float) -> np.ndarray:
     """Angle for joint 1 that points the head along the body's mean heading.
 

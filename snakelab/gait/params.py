@@ -13,26 +13,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
-from functools import lru_cache
 
 import numpy as np
 
 from snakelab import _validate as check
-
-
-@lru_cache(maxsize=256)
-def _head_joint_gains(n_joints: int, phase_lag: float, p_head: float,
-                      p_tail: float) -> tuple[float, float]:
-    """(|Σ_i g_i·p_i·e^(−i·i·β)|, Σ_i g_i) over joints 2…N: joint 1's amplitude per unit of
-    the gait's amplitude under head compensation (g: :func:`snakelab.gait.head.
-    head_compensation_coefficients`, p_i the body profile), and its gain on the bias."""
-    from snakelab.gait.head import head_compensation_coefficients
-    from snakelab.gait.serpentine import body_profile
-
-    g = head_compensation_coefficients(n_joints, phase_lag)
-    prof = body_profile(p_head, p_tail, n_joints)[1:]
-    i = np.arange(1, n_joints)
-    return float(abs(np.sum(g * prof * np.exp(-1j * i * phase_lag)))), float(np.sum(g))
+from snakelab.gait.head import _head_joint_gains
 
 #: Mechanical range of every yaw joint of the planar snake, rad.
 JOINT_LIMIT = math.pi / 2

@@ -470,13 +470,15 @@ def score(exercise: Exercise, run_case: CaseRunner | None, *, verbose: bool = Tr
             if kind == "error" and k == 1 and _not_attempted(got):
                 # the untouched stub raises NotImplementedError in every case; a learner's own
                 # (a case left for later) in some: those are graded as errors, the rest as usual
+                stub = True
                 for j, c in enumerate(cases[1:], start=2):
                     early[j] = run_case(j, c)
                     if not (early[j][0] == "error" and _not_attempted(early[j][1])):
+                        stub = False
                         break
-            if kind == "error" and k == 1 and _not_attempted(got) and (
-                    len(early) == len(cases) - 1
-                    and all(kd == "error" and _not_attempted(g) for kd, g in early.values())):
+            else:
+                stub = False
+            if stub:
                 early.clear()
                 results = [CaseResult(c.label, False, "") for c in cases]
                 results[0] = CaseResult(case.label, False,

@@ -141,8 +141,12 @@ def _grade_calls(source: str) -> list[ast.Call]:
     except SyntaxError:
         return []
     calls = [getattr(stmt, "value", None) for stmt in tree.body]
-    return [c for c in calls if isinstance(c, ast.Call) and isinstance(c.func, ast.Name)
-            and c.func.id == "grade"]
+    return [c for c in calls if _is_grade_call(c)]
+
+
+def _is_grade_call(node) -> bool:
+    """Whether ``node`` (a statement's value) is a call of ``grade(...)``."""
+    return isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == "grade"
 
 
 def _graded_chapter(source: str) -> int | None:
@@ -174,9 +178,8 @@ def without_grade_calls(source: str) -> str | None:
     drop: set[int] = set()
     other: set[int] = set()
     for stmt in body:
-        v = getattr(stmt, "value", None)
         span = set(range(stmt.lineno - 1, stmt.end_lineno or stmt.lineno))
-        if isinstance(v, ast.Call) and isinstance(v.func, ast.Name) and v.func.id == "grade":
+        if _is_grade_call(getattr(stmt, "value", None)):
             drop |= span
         else:
             other |= span

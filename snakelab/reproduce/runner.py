@@ -195,6 +195,13 @@ def _run_all(tasks: list[tuple[str, Context, bool]], reg: dict, jobs: int, dask:
     return runs
 
 
+def file_in_the_way(folder: Path) -> Path | None:
+    """The file that keeps ``folder`` from being a folder (itself, or the first existing
+    parent that is a file), else ``None``."""
+    blocked = next((q for q in (folder, *folder.parents) if q.exists()), None)
+    return None if blocked is None or blocked.is_dir() else blocked
+
+
 def run_experiments(only: Iterable[str] | None = None, quick: bool = False,
                     out_dir: str | Path = "report", seed: int = 0,
                     progress: bool = True, seeds: int | None = None, jobs: int = 1,
@@ -242,8 +249,8 @@ def run_experiments(only: Iterable[str] | None = None, quick: bool = False,
         raise ValueError(f"only must name each experiment once, got {twice} more than once "
                          f"(in {keys})")
     out = Path(out_dir)
-    blocked = next((q for q in (out, *out.parents) if q.exists()), None)
-    if blocked is not None and not blocked.is_dir():
+    blocked = file_in_the_way(out)
+    if blocked is not None:
         raise ValueError(f"out_dir must be a folder, got {str(out)!r}"
                          + ("" if blocked == out else f" (inside the file {str(blocked)!r})"))
     out.mkdir(parents=True, exist_ok=True)

@@ -612,6 +612,8 @@ def _square_mean(a, b):
     with np.errstate(divide="ignore", invalid="ignore"):
         mean = (integral(b) - integral(a)) / width
     return np.where(width < 1e-12, _mod2(np.floor(0.5 * (a + b))), mean)
+
+
 def _span_mean(c, z0, z1, d, hl):
     """The compiled ``_span_mean``'s arithmetic on arrays: the mean of the square wave over
     the range of c + z·(d ± hl), z ∈ {z0, z1}; 0.5 where it is not finite or spans more than

@@ -331,8 +331,8 @@ class Snake3D:
         if progress:
             from tqdm.auto import tqdm
             it = tqdm(it, desc="sim3d", leave=False)
-        if cams and self._frame_t and (tuple(cams), int(width), int(height)) != self._frame_spec:
-            self.grab_frames(cams, width, height)          # the check: other cameras or size
+        if cams:
+            self._check_frame_spec(cams, width, height)
         if cams and not self._frame_t:
             self.grab_frames(cams, width, height)
         for i in it:
@@ -341,6 +341,17 @@ class Snake3D:
                 self.grab_frames(cams, width, height)
         return self.record()
 
+    def _check_frame_spec(self, cams, width, height) -> tuple:
+        """(cameras, width, height) of new frames, which must be those of the frames recorded
+        so far (the record keeps one time line for all the cameras and one size)."""
+        spec = (tuple(cams), int(width), int(height))
+        if self._frame_t and spec != self._frame_spec:
+            raise ValueError(
+                f"cameras, width and height must be those of the frames recorded so far, "
+                f"{self._frame_spec}, got {spec} (the record keeps one time line for all the "
+                f"cameras; take record() and reset() first to start another)")
+        return spec
+
     def grab_frames(self, cams: Sequence[str], width: int = 320, height: int = 240) -> None:
         """Render one frame from each camera of ``cams`` now and keep it for :meth:`record`.
 
@@ -348,13 +359,7 @@ class Snake3D:
             ValueError: other cameras or another size than the frames kept so far (the record
                 holds one time line for all of them and one size per camera).
         """
-        spec = (tuple(cams), int(width), int(height))
-        if self._frame_t and spec != self._frame_spec:
-            raise ValueError(
-                f"cameras, width and height must be those of the frames recorded so far, "
-                f"{self._frame_spec}, got {spec} (the record keeps one time line for all the "
-                f"cameras; take record() and reset() first to start another)")
-        self._frame_spec = spec
+        self._frame_spec = self._check_frame_spec(cams, width, height)
         for c in cams:
             self._frames.setdefault(c, []).append(self.render(c, width=width, height=height))
         self._frame_t.append(self.time)

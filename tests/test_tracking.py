@@ -227,6 +227,24 @@ def test_the_start_faces_the_way_a_target_leaves_after_standing_still():
     assert (x, y, yaw) == (-1.0, 0.0, 0.0)
 
 
+def test_the_start_heading_is_the_tangent_whatever_the_run_length():
+    """The follower faces the track's start tangent, not a chord whose length grew with the
+    run's duration (it was the chord over 5/399 of it: on this sine 44.0° at 120 s, 19.0° at
+    600 s, against the tangent's 45°)."""
+    from snakelab.tasks.scenes import start_heading, tracking_arena
+    from snakelab.tasks.tracks import as_track
+
+    sine = as_track(lambda t: np.stack([0.3 * np.asarray(t),
+                                        np.sin(0.3 * np.asarray(t))], -1))
+    poses = [tracking_arena(sine, duration=d, walls=False).extras["start_pose"]
+             for d in (10.0, 60.0, 120.0, 600.0)]
+    assert all(p == poses[0] for p in poses)
+    assert poses[0][2] == pytest.approx(math.pi / 4, abs=1e-3)        # dy/dx = cos 0 = 1
+    x, y, yaw = poses[0]
+    assert (x, y) == pytest.approx((-math.cos(yaw), -math.sin(yaw)))
+    assert start_heading(_still, 1e4) == 0.0                  # never moves: +x, in chunks
+
+
 @pytest.mark.parametrize("track, words", [
     (lambda t: np.stack([0.3 * np.asarray(t), np.where(np.asarray(t) > 3, np.inf, 0.0)], -1),
      ["track", "finite", "t = 3.05 s"]),

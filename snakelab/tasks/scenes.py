@@ -45,9 +45,9 @@ from snakelab.sim2d.scenes import add_boundary, mirror_y, turtle_polyline
 from snakelab.tasks.tracks import PolylinePath, as_track, training_sine
 
 __all__ = ["CORRIDOR_WIDTH", "MIN_TURN_RADIUS", "TRACKING_GAP", "TWO_ROOMS_OBSTACLES",
-           "arc_polyline", "corridor_length", "corridor_training", "door_training",
+           "START_CHORD", "START_DT", "arc_polyline", "corridor_length", "corridor_training", "door_training",
            "follow_radius", "obstacle_training", "pursuit_curve",
-           "shortened", "target_training", "tracking_arena", "two_rooms", "two_rooms_layouts",
+           "shortened", "start_heading", "target_training", "tracking_arena", "two_rooms", "two_rooms_layouts",
            "LAYOUT_RANGES", "LAYOUT_CLEARANCE"]
 
 
@@ -65,7 +65,8 @@ def tracking_arena(path=None, duration: float = 120.0, margin: float = 8.0,
         walls: add the boundary walls (``False``: an unbounded floor).
 
     Returns:
-        The world; the snake should start 1 m behind the target's start, facing along the path.
+        The world; the snake should start 1 m behind the target's start, facing along the path
+        (:func:`start_heading`: the same for any ``duration``).
     """
     path = as_track(path) if path is not None else training_sine()
     duration = check.real("duration", duration, 0.0, 1e6, lo_open=True, unit="s")
@@ -76,15 +77,43 @@ def tracking_arena(path=None, duration: float = 120.0, margin: float = 8.0,
     if walls:
         add_boundary(w, pts, check.real("margin", margin, 1.0, 1e3, unit="m"),
                      _wall_height(wall_height))
-    d = pts[min(5, len(pts) - 1)] - pts[0]
-    if np.hypot(*d) == 0:                  # a target that stands still at first: face the way
-        moved = np.flatnonzero(np.hypot(*(pts - pts[0]).T) > 0)     # it leaves (+x: never)
-        d = pts[moved[0]] - pts[0] if moved.size else np.array([1.0, 0.0])
-    yaw = math.atan2(d[1], d[0])
+    yaw = start_heading(path, duration)
     w.extras["start_pose"] = (pts[0, 0] - math.cos(yaw), pts[0, 1] - math.sin(yaw), yaw)
     w.extras["path_points"] = pts
     return w
 
+
+#: m, how far the target must have gone for :func:`start_heading`'s chord (a tangent).
+START_CHORD = 1e-3
+#: s, the time step on which :func:`start_heading` looks for that point.
+START_DT = 0.05
+
+
+def start_heading(path, duration: float) -> float:
+    """The yaw (rad) a follower behind the track's start faces: that of the chord from the
+    target's start to its first point :data:`START_CHORD` m or more away, on a grid of
+    :data:`START_DT` s (the start tangent; a target that stands still first is faced the way it
+    leaves). The same for any ``duration`` in which the target gets that far; a target that
+    never does within ``duration`` is faced +x.
+
+    Args:
+        path: callable t -> (x, y), vectorised (:func:`~snakelab.tasks.tracks.as_track`).
+        duration: s, the part of the track the run uses.
+    """
+    duration = check.real("duration", duration, 0.0, 1e6, lo_open=True, unit="s")
+    start = np.asarray(path(np.zeros(1)), float)[0]
+    chunk = 2000
+    for k0 in range(0, max(1, math.ceil(duration / START_DT)), chunk):
+        t = START_DT * np.arange(k0 + 1, k0 + chunk + 1)
+        t = t[t <= duration]
+        if not t.size:
+            break
+        pts = np.asarray(path(t), float)
+        hit = np.flatnonzero(np.hypot(*(pts - start).T) >= START_CHORD)
+        if hit.size:
+            d = pts[hit[0]] - start
+            return math.atan2(d[1], d[0])
+    return 0.0
 
 def _flag(name: str, value) -> bool:
     """``value`` as a bool (``mirrored``, ``walls``): a bool or numpy bool, not a string."""

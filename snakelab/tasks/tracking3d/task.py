@@ -411,13 +411,13 @@ class Tracking3D(TargetEpisodes, Task):
 
     def start_pose(self, track) -> tuple[np.ndarray, float]:
         """(head position (x, y), body heading) for ``track``: the head ``gap`` behind the
-        ball's first point along the direction the track leaves it in, the body across it
+        ball's first point along the direction the track leaves it in
+        (:func:`~snakelab.tasks.scenes.start_heading`), the body across it
         (sidewinding travels to the body's left: heading = direction − π/2)."""
+        from snakelab.tasks.scenes import start_heading
+
         p0 = np.asarray(track(0.0), dtype=float)
-        ts = np.arange(0.05, 60.0, 0.05)
-        far = np.hypot(*(np.asarray(track(ts), dtype=float) - p0).T)
-        k = int(np.argmax(far > 1e-3)) if np.any(far > 1e-3) else None
-        direction = 0.0 if k is None else float(np.arctan2(*(track(ts[k]) - p0)[::-1]))
+        direction = start_heading(track, 60.0)      # the planar arena's rule, in its first 60 s
         head = p0 - self.params.gap * np.array([math.cos(direction), math.sin(direction)])
         return head, direction - math.pi / 2
 

@@ -208,6 +208,9 @@ def test_training_is_balanced_and_keeps_the_wiring():
     assert [e["scene"] for e in tr.episodes] == [0, 1, 2, 3, 0]   # the two pairs in turn
     assert len(tr.steps_per_scene) == 4
     assert tr.steps_per_scene.max() - tr.steps_per_scene.min() <= 101
+    # the steps taken in each scene: an episode's last observation, which ends it, is no step
+    taken = np.bincount([e["scene"] for e in tr.episodes], [e["steps"] for e in tr.episodes], 4)
+    assert tr.steps_per_scene.tolist() == taken.astype(int).tolist() == [200, 100, 100, 100]
     assert np.all(tr.weights[:, ~coward_mask()] == 0)
 
 

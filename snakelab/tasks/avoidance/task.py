@@ -314,7 +314,9 @@ class TrackingWithAvoidance(SceneTask):
     def after_control(self, body, observation, result) -> None:
         """Remember the step in which the avoidance command steered away from the side the
         target was last seen on (and, for ``loss_credit="overruling"``, turned further than
-        the tracking command)."""
+        the tracking command); count the step in its scene (a step taken: an episode's last
+        observation, which ends it, is not one)."""
+        self.steps_per_scene[self.scene_index] += 1
         if self.params.loss_credit == "printed" or result.selected != "avoidance":
             return
         beta = result.commands["avoidance"].bias
@@ -371,7 +373,6 @@ class TrackingWithAvoidance(SceneTask):
         self._last_sides = np.asarray(observation["obstacle_sides"], dtype=int)
         self._seen_steps += self._last_sides
         self._steps += 1
-        self.steps_per_scene[self.scene_index] += 1
         self.teacher.observe(observation["offset"])
 
 

@@ -89,6 +89,13 @@ def test_radius_limit_and_keep_pace():
         pytest.approx(2 * math.pi * 0.05)
 
 
+def test_keep_pace_with_f_max_below_the_default_cruise_says_why():
+    with pytest.raises(ValueError, match=r"f_cruise must be in \[f_min, f_max\] = \[0.05, 0.1\]"
+                                         r" Hz, got 0.2 \(the default"):
+        KeepPace(f_max=0.1)
+    assert KeepPace(f_max=0.1, f_cruise=0.1).f_cruise == 0.1
+
+
 def test_task_rewards_have_opposite_signs_and_episodes_end_when_the_target_is_lost():
     from snakelab.control import SlitheringController
     from snakelab.gait import SlitheringParams

@@ -344,9 +344,11 @@ class TargetEpisodes:
         return None
 
     def metrics(self, record, body) -> dict:
-        """Per episode: mean |d| while the target is in view, the control steps it was in
-        view, the step at which it counted as lost (``None``: never), the side, the head's
-        path length (m) and the head–target distance at every control step (m)."""
+        """Per episode: mean |d| while the target is in view, the observations it was in view
+        in (``steps_in_view``: the start's and one after each control step, so at most
+        steps + 1; the mean is over the same), the step at which it counted as lost
+        (``None``: never), the side, the head's path length (m) and the head–target distance
+        at every observation (m: steps + 1 values)."""
         st = self._stats
         return {"mean_abs_offset": st["abs_d"] / st["in_view"] if st["in_view"] else math.nan,
                 "steps_in_view": st["in_view"],
@@ -426,7 +428,12 @@ class KeepPace:
         self.distance_ref = check.real("distance_ref", distance_ref, 0.0, 100.0, lo_open=True, unit="m")
         self.f_min = check.real("f_min", f_min, 0.0, 2.0, lo_open=True, unit="Hz")
         self.f_max = check.real("f_max", f_max, self.f_min, 2.0, unit="Hz")
-        self.f_cruise = check.real("f_cruise", f_cruise, self.f_min, self.f_max, unit="Hz")
+        f_cruise = check.real("f_cruise", f_cruise, unit="Hz")
+        if not self.f_min <= f_cruise <= self.f_max:
+            raise ValueError(f"f_cruise must be in [f_min, f_max] = [{self.f_min:g}, "
+                             f"{self.f_max:g}] Hz, got {f_cruise!r} (the default is 0.2 Hz: "
+                             f"with f_max below it, pass an f_cruise too)")
+        self.f_cruise = f_cruise
         self.gain = check.real("gain", gain, 0.0, 100.0, unit="Hz/m")
         self.f_turn = check.real("f_turn", f_turn, 0.0, 2.0, unit="Hz")
         self.key, self.offset_key = key, offset_key

@@ -184,6 +184,11 @@ def test_custom_exercise_and_close(capsys):
     out = capsys.readouterr().out
     assert out.count("multiply by two") == 1 and out.count("✗ 0.1 case") == 3
     assert close()("abc", 1.0)[0] is False
+    # a number written as text is not the number (found by a probe: "0.5" scored full marks)
+    for text in ("1.0", ["1.0", "2.0"], np.array(["1.0"]), [1.0, "2.0"], b"1.0"):
+        ok, why = close()(text, 1.0 if np.ndim(text) == 0 else [1.0, 2.0][:len(text)])
+        assert ok is False and "text instead of a number" in why, (text, why)
+    assert close()(np.float32(1.0), 1.0) == (True, "") and close()([1, 2], [1.0, 2.0])[0]
 
 
 def test_a_wrong_number_is_named_once_with_how_far_off_it_is():

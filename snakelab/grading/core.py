@@ -296,10 +296,27 @@ def describe(case: Case, units: Mapping[str, str]) -> str:
     return ", ".join(parts)
 
 
+def _holds_text(value: Any) -> bool:
+    """``value`` is a string or bytes, or an array or list that holds some (``"0.5"`` would
+    otherwise pass as the number 0.5)."""
+    if isinstance(value, (str, bytes, np.str_, np.bytes_)):
+        return True
+    try:
+        arr = np.asarray(value)
+    except (TypeError, ValueError):
+        return False
+    if arr.dtype.kind in "US":
+        return True
+    return arr.dtype.kind == "O" and any(isinstance(v, (str, bytes)) for v in arr.flat)
+
+
 def close(rtol: float = 1e-6, atol: float = 1e-9) -> Callable[[Any, Any], tuple[bool, str]]:
     """A comparison: same shape and every element within ``atol + rtol·|expected|``."""
 
     def compare(got: Any, expected: Any) -> tuple[bool, str]:
+        if _holds_text(got):
+            return False, (f"got {fmt(got)}, text instead of a number: return the number "
+                           f"itself, not its string")
         try:
             g = np.asarray(got, dtype=float)
         except (TypeError, ValueError):

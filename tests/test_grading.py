@@ -121,6 +121,22 @@ def test_partial_credit_counts_the_cases_that_pass():
     assert res.status == "partial"
 
 
+def test_exercise_1_3_tells_the_net_speed_from_the_path_speed():
+    """Summing the path instead of taking the chord fails at least one case (found by a probe:
+    the simulated runs alone could not tell them apart within the tolerance)."""
+    from snakelab.analysis.metrics import whole_periods
+
+    ex = exercise("1.3")
+
+    def path_speed(t, xy, period):
+        m = whole_periods(t, period, t[0])
+        return float(np.hypot(*np.diff(xy[m], axis=0).T).sum() / (t[m][-1] - t[m][0]))
+
+    assert check(ex, ex.reference, verbose=False).status == "passed"
+    res = check(ex, path_speed, verbose=False)
+    assert res.status != "passed" and not res.cases[-1].passed
+
+
 def test_inputs_are_copied_so_a_mutating_answer_cannot_change_the_expectation():
     ex = exercise("3.3")
     from snakelab.gait import head_compensation_angle

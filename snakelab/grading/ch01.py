@@ -74,6 +74,17 @@ def _cases_1_3() -> list[Case]:
         cases.append(Case("simulated run", (t, xy, period),
                           params={"A": math.radians(amp), "ω": omega, "duration": duration,
                                   "period": period}))
+    # a drawn path that turns through 1 rad and wiggles once per period: its path length is
+    # 6 % longer than the chord (and the net speed without the whole-period cut 4 % lower), so
+    # an answer that sums the path fails here
+    period, radius, speed = 2.0, 0.6, 0.15
+    t = np.arange(0.0, 5.3, 0.05)
+    angle = speed * t / radius
+    wiggle = 0.02 * np.sin(2.0 * math.pi * t / period)
+    xy = np.column_stack([(radius - wiggle) * np.sin(angle),
+                          radius - (radius - wiggle) * np.cos(angle)])
+    cases.append(Case("a drawn path that turns", (t, xy, period),
+                      params={"duration": float(t[-1]), "period": period}))
     return cases
 
 

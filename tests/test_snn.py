@@ -618,3 +618,48 @@ def test_initial_weights_must_lie_within_the_bounds_and_plastic_must_be_a_bool()
     RSTDPNetwork(4, 2, stdp=stdp, w_init=np.full((4, 2), 10000.0))          # the bound itself
     with pytest.raises(TypeError, match="plastic must be a bool, got 'no'"):
         RSTDPNetwork(4, 2, plastic="no")
+
+
+# -- long delays: the spike history and the slices (found by a probe) ---------------------------
+def _driven_pair(k, **kw):
+    """Input 0 spikes once at step k while output 0 is driven to fire every 2.1 ms for 1 s:
+    the network's eligibility and eq. 5.5's closed form for the same spikes."""
+    from snakelab.snn.stdp import eligibility_trace
+
+    net = RSTDPNetwork(2, 1, w_init=np.zeros((2, 1)), dopamine="spikes", step_ms=1000.0, **kw)
+    x = np.zeros((10000, 2), dtype=np.int64)
+    x[k, 0] = 1
+    out = net.run(x, drive_ex=np.full((10000, 1), 1e4))
+    post = (np.nonzero(out[:, 0])[0] + 1) * 0.1
+    return net, float(net.eligibility[0, 0]), float(
+        eligibility_trace([(k + 1) * 0.1], post + net.delay, [1000.0])[0])
+
+
+@pytest.mark.parametrize("k, kw", [(4999, dict(delay=100.0)), (4950, dict(delay=200.0)),
+                                   (4999, dict(delay=1.0, deliver_interval=1000)),
+                                   (4950, dict(delay=20.0))])
+def test_long_delays_give_eq_5_5s_eligibility(k, kw):
+    """A 100 ms delay holds about 48 post spikes per output, a 1 s delivery interval 476: the
+    history has room for them (it held 64 and dropped the oldest: c was −5.80 against −0.315),
+    and 1 ms slices send a mid-slice pre spike before the delivery passes it."""
+    net, got, closed = _driven_pair(k, **kw)
+    assert got == pytest.approx(closed, abs=1e-9)
+    assert net.state.archive.t.shape[1] > 64 or kw["delay"] == 20.0
+
+
+def test_the_default_slice_is_one_ms_or_the_delay():
+    assert RSTDPNetwork(2, 1, delay=20.0).min_delay == 1.0
+    assert RSTDPNetwork(2, 1, delay=0.5).min_delay == 0.5
+    assert RSTDPNetwork(2, 1, delay=20.0, min_delay=20.0, step_ms=100.0).min_delay == 20.0
+
+
+def test_a_state_file_whose_history_length_exceeds_its_table_is_refused(tmp_path):
+    net = RSTDPNetwork(2, 1)
+    path = tmp_path / "net.npz"
+    net.save(path)
+    with np.load(path) as f:
+        data = dict(f)
+    data["state_h_len"] = np.array([1000])
+    np.savez(path, **data)
+    with pytest.raises(ValueError, match=r"damaged: state 'h_len' must hold integers in \[0, 64\]"):
+        RSTDPNetwork.load(path)

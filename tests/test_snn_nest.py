@@ -198,3 +198,24 @@ def test_pre_spikes_inside_the_dendritic_delay_with_dopamine_between(kernel, min
     assert np.array_equal(a, b) and a.sum() == 1
     _assert_same_synapses(ours, ref)
     assert np.ptp(ours.weights) > 1e-3                         # the timings led to different changes
+
+
+@pytest.mark.parametrize("delay", [5.0, 20.0])
+def test_a_long_delay_with_a_mid_slice_pre_spike_matches_nest(kernel, delay):
+    """The default 1 ms slices (NEST's for this network) and a history long enough for a driven
+    output: eligibility as NEST's (a 20 ms slice gave −1.26 against NEST's −0.199)."""
+    n_steps, k = 10000, 4950
+    x = np.zeros((n_steps, 2), dtype=np.int64)
+    x[k, 0] = 1
+    dex = np.full((n_steps, 1), 800.0)
+    dex[:int(2 * delay / 0.1) + 2] = 0.0              # NEST cannot schedule the first steps
+    ours = RSTDPNetwork(2, 1, w_init=np.zeros((2, 1)), dopamine="spikes", delay=delay,
+                        step_ms=1000.0)
+    a = ours.run(x, drive_ex=dex)
+    ref = NestRSTDPNetwork(2, 1, w_init=np.zeros((2, 1)), delay=delay, input_delay=delay,
+                           step_ms=1000.0, drive=True)
+    ref.schedule_trains(x, dopamine_spikes=np.zeros(n_steps), drive_ex=dex,
+                        drive_in=np.zeros_like(dex))
+    b = ref.simulate(n_steps)
+    assert np.array_equal(a, b) and a.sum() > 300
+    assert ours.eligibility[0, 0] == pytest.approx(float(ref.eligibility[0, 0]), abs=1e-9)

@@ -313,14 +313,17 @@ def _k_value(j, t, arc, tab, rates):
 
 
 @_jit
-def _set_spiketime(j, t_sp, n_incoming, d, arc, stdp):
-    """NEST's ArchivingNode::set_spiketime: prune read entries, append (t, K₋)."""
+def _set_spiketime(j, t_sp, n_incoming, keep, arc, stdp):
+    """NEST's ArchivingNode::set_spiketime: prune read entries, append (t, K₋). An entry goes
+    once every synapse has read it and the next one lies more than ``keep`` steps before t_sp:
+    the delay plus a slice (a pre spike of this slice, sent after it, reads K₋ at its stamp
+    minus the delay; with the delay alone that entry could be gone)."""
     h_t = arc.t
     h_K = arc.K_minus
     h_cnt = arc.reads
     h_len = arc.length
     while h_len[j] > 1:
-        if h_cnt[j, 0] >= n_incoming and t_sp - h_t[j, 1] > d:
+        if h_cnt[j, 0] >= n_incoming and t_sp - h_t[j, 1] > keep:
             for r in range(h_len[j] - 1):
                 h_t[j, r] = h_t[j, r + 1]
                 h_K[j, r] = h_K[j, r + 1]
@@ -329,12 +332,10 @@ def _set_spiketime(j, t_sp, n_incoming, d, arc, stdp):
         else:
             break
     if h_len[j] >= h_t.shape[1]:
-        # capacity reached (cannot happen while every synapse is updated every slice)
-        for r in range(h_len[j] - 1):
-            h_t[j, r] = h_t[j, r + 1]
-            h_K[j, r] = h_K[j, r + 1]
-            h_cnt[j, r] = h_cnt[j, r + 1]
-        h_len[j] -= 1
+        # never with snakelab.snn.state.archive_capacity's room; dropping an entry would make
+        # the eligibilities wrong without a word
+        raise RuntimeError("an output's spike history is full (snakelab.snn.state."
+                           "archive_capacity is too small for this network)")
     kminus = arc.K_minus_last
     kminus[j] = kminus[j] * _x(stdp.exp_table, E_MINUS, arc.last_spike[j] - t_sp, stdp.exp_rate) + 1.0
     arc.last_spike[j] = t_sp
@@ -488,7 +489,7 @@ def run_kernel(n_steps, t0_step, grid, lif, stdp, inputs, neurons, synapses, arc
             :mod:`snakelab.snn.state` (changed in place).
         pending: (D, n_in) int64 input counts of the previous run's last slice (per lag and
             input); they are delivered first, and this run's last slice is left there.
-        scratch: (5, ARCHIVE_CAPACITY + 1) float scratch space of :func:`_deliver`.
+        scratch: (5, capacity + 1) float scratch space of :func:`_deliver`.
         outputs: plain tuple of :class:`Outputs` (filled in place).
 
     Synapse k = i·n_out + j connects input i to output j. With ``grid.plastic`` False the
@@ -652,7 +653,7 @@ def run_kernel(n_steps, t0_step, grid, lif, stdp, inputs, neurons, synapses, arc
                     out.spikes[loc, j] = True
                     out.counts[j] += 1
                     if plastic:
-                        _set_spiketime(j, step + 1, n_in, d, arc, stdp)
+                        _set_spiketime(j, step + 1, n_in, d + D, arc, stdp)
                 if out.record_v:
                     out.v[loc, j] = u[j] + lif.E_L
             if dopa[loc] > 0.0:

@@ -245,6 +245,12 @@ def set_state(state, arrays: dict, path, sizes: str = "") -> None:
         if arrays[key].shape != ref.shape:
             raise ValueError(f"{path}: state '{key}' has shape {arrays[key].shape}, this network "
                              f"needs {ref.shape}" + (f" ({sizes})" if sizes else ""))
+    for key, table in (("h_len", "h_t"), ("vt_len", "vt_t")):   # lengths index those tables
+        n, cap = np.asarray(arrays[key]), live[table].shape[-1]
+        if n.size and not (np.issubdtype(n.dtype, np.integer) and 0 <= n.min()
+                           and n.max() <= cap):
+            raise ValueError(f"{path} is damaged: state '{key}' must hold integers in [0, "
+                             f"{cap}] (the entries of '{table}'), got {n.tolist()}")
     for key, ref in live.items():
         ref[...] = arrays[key]
 

@@ -61,9 +61,12 @@ from snakelab.snn import _kernel, io
 from snakelab.snn.inputs import check_rates, checked_poisson_events
 from snakelab.snn.lif import Propagators
 from snakelab.snn.params import LIFParams, RSTDPParams, grid_steps
-from snakelab.snn.state import ARCHIVE_CAPACITY, NetworkState
+from snakelab.snn.state import NetworkState, archive_capacity
 
 _MODES = ("write", "hold", "spikes")
+
+#: ms, the default min_delay's ceiling (see :class:`RSTDPNetwork`).
+DEFAULT_MIN_DELAY = 1.0
 
 
 class RSTDPNetwork:
@@ -82,7 +85,12 @@ class RSTDPNetwork:
         step_ms: control step, ms (50).
         delay: synaptic delay of the plastic synapses, ms (≥ dt; NEST default 1.0), counted as
             dendritic by the STDP rule.
-        min_delay: NEST's min_delay (length of a communication slice), ms; ``None`` = ``delay``.
+        min_delay: NEST's min_delay (length of a communication slice), ms; ``None`` = the
+            smaller of ``delay`` and 1 ms, NEST's min_delay for the thesis's network, whose
+            generator → parrot connections take 1 ms (:data:`DEFAULT_MIN_DELAY`). With
+            slices longer than that, a pre spike is sent to its synapses only after the
+            slice's dopamine delivery has brought them past it, as in NEST's event order, and
+            its eligibility then differs from eq. 5.5's (docs/conventions.md, "NEST semantics").
             NEST sets it to the smallest delay in the whole network, e.g. 0.1 ms when spike
             generators feed the parrots with a 0.1 ms delay; it changes when NEST delivers
             spikes to the synapses and hence the STDP numbers.
@@ -114,7 +122,8 @@ class RSTDPNetwork:
             raise ValueError(f"dt must be a multiple of 0.001 ms, got {dt!r}")
         self.delay = check.real("delay", delay, self.dt, 1000.0, unit="ms")
         self.d_steps = grid_steps("delay", self.delay, self.dt)
-        self.min_delay = self.delay if min_delay is None else check.real("min_delay", min_delay, self.dt, self.delay, unit="ms")
+        self.min_delay = (min(self.delay, max(DEFAULT_MIN_DELAY, self.dt)) if min_delay is None
+                          else check.real("min_delay", min_delay, self.dt, self.delay, unit="ms"))
         self.D = grid_steps("min_delay", self.min_delay, self.dt)
         self.step_steps = grid_steps("step_ms", check.real("step_ms", step_ms, 0.0, lo_open=True, unit="ms"), self.dt)
         self.step_ms = step_ms
@@ -135,10 +144,12 @@ class RSTDPNetwork:
                                        W_min=stdp.W_min, W_max=stdp.W_max, tau_c=stdp.tau_c,
                                        tau_s=1.0 / (1.0 / stdp.tau_c + inv_tau_n),
                                        exp_table=tab, exp_rate=rates)
-        self._scr = np.zeros((5, ARCHIVE_CAPACITY + 1))     # per-group factors of a delivery
+        cap = archive_capacity(self.d_steps, self.deliver_every, self.step_steps,
+                               self._P.ref_steps)
+        self._scr = np.zeros((5, cap + 1))                 # per-group factors of a delivery
         self._state = NetworkState.initial(self._initial_weights(w_init), delay_steps=self.d_steps,
                                            min_delay_steps=self.D, deliver_every=self.deliver_every,
-                                           dt=self.dt)
+                                           dt=self.dt, capacity=cap)
         st = self._state
         # the kernel's arguments that never change, as plain tuples (see snakelab.snn._kernel)
         self._constants = _kernel.plain(grid, lif_c, stdp_c)

@@ -35,6 +35,17 @@ import numpy as np
 ARCHIVE_CAPACITY = 64
 
 
+def archive_capacity(delay_steps: int, deliver_every: int, step_steps: int,
+                     ref_steps: int) -> int:
+    """Entries each output's spike history needs: at least :data:`ARCHIVE_CAPACITY`, and room
+    for every spike an output can fire (one per ``ref_steps`` + 1 grid steps) while its entries
+    wait to be read and pruned: within twice the delay (the delay and a slice, which is at
+    most the delay) plus a delivery interval and a control step, with two to spare. NEST's history has no limit; a fixed one dropped the
+    oldest entries and gave wrong eligibilities once a 100 ms delay held more than 64."""
+    window = 2 * delay_steps + deliver_every + step_steps
+    return max(ARCHIVE_CAPACITY, -(-window // (ref_steps + 1)) + 2)
+
+
 class NeuronState(NamedTuple):
     """State of the n output neurons (NEST ``iaf_psc_alpha``, Table A.2).
 
@@ -97,9 +108,10 @@ class SpikeArchive(NamedTuple):
     every incoming synapse has read it and it is older than the delay.
 
     Attributes:
-        t: (n, ARCHIVE_CAPACITY) int64 spike times, grid steps (first ``length`` entries).
-        K_minus: (n, ARCHIVE_CAPACITY) value of K₋ just after each spike.
-        reads: (n, ARCHIVE_CAPACITY) int64 how many synapse updates have read each entry.
+        t: (n, capacity) int64 spike times, grid steps (first ``length`` entries;
+            capacity: :func:`archive_capacity`).
+        K_minus: (n, capacity) value of K₋ just after each spike.
+        reads: (n, capacity) int64 how many synapse updates have read each entry.
         length: (n,) int64 entries in use.
         K_minus_last: (n,) K₋ just after the neuron's last spike.
         last_spike: (n,) int64 time of the last spike, grid steps (−1 ms before the first,
@@ -153,10 +165,12 @@ class NetworkState:
 
     @classmethod
     def initial(cls, weights: np.ndarray, *, delay_steps: int, min_delay_steps: int,
-                deliver_every: int, dt: float) -> "NetworkState":
+                deliver_every: int, dt: float,
+                capacity: int = ARCHIVE_CAPACITY) -> "NetworkState":
         """A network at rest with the given (n_inputs, n_outputs) weights (pA): no spikes
         yet, c = n = K₊ = 0, t = 0 (``delay_steps``, ``min_delay_steps``, ``deliver_every``
-        in grid steps of ``dt`` ms)."""
+        in grid steps of ``dt`` ms; ``capacity``: entries of each output's spike history,
+        :func:`archive_capacity`)."""
         n_in, n_out = weights.shape
         k = n_in * n_out
 
@@ -172,7 +186,7 @@ class NetworkState:
                                 c=zeros(k), n=zeros(k), K_plus=zeros(k),
                                 t_last=zeros(k, dtype=np.int64), n_time=zeros(k, dtype=np.int64),
                                 n_index=zeros(k, dtype=np.int64))
-        h = ARCHIVE_CAPACITY
+        h = int(capacity)
         archive = SpikeArchive(t=zeros(n_out, h, dtype=np.int64), K_minus=zeros(n_out, h),
                                reads=zeros(n_out, h, dtype=np.int64),
                                length=zeros(n_out, dtype=np.int64), K_minus_last=zeros(n_out),

@@ -97,6 +97,7 @@ def _can_create_in(folder) -> bool:
 def _cmd_train(args: argparse.Namespace) -> int:
     import shlex
 
+    from snakelab.snn.io import is_network_file
     from snakelab.tasks import registry
 
     entry = registry.get(args.task)
@@ -110,8 +111,15 @@ def _cmd_train(args: argparse.Namespace) -> int:
         return 2
     out = Path(args.out)
     if out.is_dir():
-        print(f"snakelab train: --out must be a file (.npz), got the folder {args.out}",
+        print(f"snakelab train: --out must be a file (.npz), got the folder {args.out!r}",
               file=sys.stderr)
+        return 2
+    if out.suffix != ".npz":
+        print(f"snakelab train: --out must name an .npz file, got {args.out!r}", file=sys.stderr)
+        return 2
+    if out.exists() and not is_network_file(out):
+        print(f"snakelab train: --out {args.out} exists and is not a network snakelab wrote; "
+              f"it is left alone (remove it or choose another path)", file=sys.stderr)
         return 2
     folder = next((p for p in (out.resolve().parent, *out.resolve().parents) if p.exists()), None)
     if folder is None or not folder.is_dir() or not _can_create_in(folder):
@@ -170,6 +178,16 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         names = ", ".join(sweep_parameters(args.task))
         print(f"snakelab sweep: give at least one --param NAME=V1,V2,... (for {args.task}: "
               f"{names}; --list describes them)", file=sys.stderr)
+        return 2
+    from snakelab.reproduce.runner import file_in_the_way
+
+    out = Path(args.out)
+    blocked = file_in_the_way(out)
+    folder = next((q for q in (out.resolve(), *out.resolve().parents) if q.exists()), None)
+    if blocked is not None or folder is None or not _can_create_in(folder):
+        why = (f"{blocked} is a file" if blocked is not None else f"cannot write in {folder}")
+        print(f"snakelab sweep: --out must be a folder snakelab can write in, got {args.out!r}: "
+              f"{why} (checked before the runs)", file=sys.stderr)
         return 2
     try:
         params: dict[str, list] = {}

@@ -120,8 +120,11 @@ def test_the_train_command_writes_what_the_training_makes(entry, tmp_path, capsy
 def test_an_interrupted_train_command_keeps_the_old_file(entry, tmp_path, capsys, monkeypatch):
     from snakelab.cli import main
 
-    out = tmp_path / "net.npz"
-    out.write_bytes(b"the old network")
+    from snakelab.snn.io import TRAINED_FORMAT
+
+    out = tmp_path / "net.npz"             # an old network file (the CLI overwrites only those)
+    np.savez(out, meta=np.array(json.dumps({"format": TRAINED_FORMAT})))
+    old = out.read_bytes()
 
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt
@@ -131,7 +134,7 @@ def test_an_interrupted_train_command_keeps_the_old_file(entry, tmp_path, capsys
     assert main(["train", entry.name, "--steps", "5", "--out", str(out), "--no-progress"]) == 130
     err = capsys.readouterr().err
     assert "interrupted" in err and f"{out} is unchanged" in err and "Traceback" not in err
-    assert out.read_bytes() == b"the old network"
+    assert out.read_bytes() == old
     fresh = tmp_path / "new.npz"
     assert main(["train", entry.name, "--steps", "5", "--out", str(fresh), "--no-progress"]) == 130
     assert f"{fresh} was not written" in capsys.readouterr().err and not fresh.exists()
@@ -271,6 +274,16 @@ def test_a_bad_out_is_refused_before_training(tmp_path, capsys):
     assert main(["train", "tracking", "--out", str(tmp_path / "a file" / "x.npz"),
                  "--no-progress"]) == 2
     assert "cannot write in" in capsys.readouterr().err
+    # found by a probe: --out /etc/passwd trained for 25,000 steps and replaced the file
+    notes = tmp_path / "notes.txt"
+    notes.write_text("mine")
+    assert main(["train", "tracking", "--out", str(notes), "--no-progress"]) == 2
+    assert "must name an .npz file" in capsys.readouterr().err
+    other = tmp_path / "data.npz"
+    np.savez(other, x=np.zeros(3))
+    assert main(["train", "tracking", "--out", str(other), "--no-progress"]) == 2
+    assert "is not a network snakelab wrote; it is left alone" in capsys.readouterr().err
+    assert notes.read_text() == "mine" and set(np.load(other).files) == {"x"}
 
 
 def test_a_folder_or_a_text_file_is_a_clear_error_when_loading(tmp_path):

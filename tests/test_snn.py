@@ -663,3 +663,26 @@ def test_a_state_file_whose_history_length_exceeds_its_table_is_refused(tmp_path
     np.savez(path, **data)
     with pytest.raises(ValueError, match=r"damaged: state 'h_len' must hold integers in \[0, 64\]"):
         RSTDPNetwork.load(path)
+
+
+def test_network_files_take_numpy_scalars_and_refuse_what_they_cannot_read(tmp_path):
+    """Found by probes: numpy scalars failed only when saving (after a training), ``extra``
+    could overwrite the file's own entries, an empty or .npy file crashed the readers."""
+    from snakelab.snn.io import load_trained, read_trained, save_trained
+
+    net = RSTDPNetwork(4, 2, lif=LIFParams(C_m=np.float32(250.0)), step_ms=np.int64(50))
+    net.save(tmp_path / "state")                               # written as state.npz
+    assert RSTDPNetwork.load(tmp_path / "state").lif.C_m == 250.0
+    save_trained(tmp_path / "t.npz", net, task="demo", seed=np.int64(3),
+                 extra={"steps": np.int64(4699), "rate": np.float32(0.5)})
+    meta, _ = read_trained(tmp_path / "t.npz", "demo")
+    assert meta["seed"] == 3 and meta["steps"] == 4699 and meta["rate"] == 0.5
+    with pytest.raises(ValueError, match=r"extra must not set the file's own entries \['task'\]"):
+        save_trained(tmp_path / "u.npz", net, task="demo", extra={"task": "tracking"})
+    (tmp_path / "empty.npz").write_bytes(b"")
+    np.save(tmp_path / "one.npy", np.zeros(3))
+    for bad in ("empty.npz", "one.npy"):
+        with pytest.raises(ValueError, match="not a"):
+            RSTDPNetwork.load(tmp_path / bad)
+        with pytest.raises(ValueError, match="not a readable snakelab trained-network file"):
+            load_trained(tmp_path / bad, task="demo")

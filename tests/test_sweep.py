@@ -106,6 +106,18 @@ def test_cli_rejects_bad_input_with_exit_2(argv, needle, tmp_path, capsys):
     assert not list(tmp_path.iterdir())
 
 
+def test_cli_refuses_an_out_it_cannot_write_before_the_runs(tmp_path, capsys, monkeypatch):
+    """Found by a probe: a file as --out failed in result.write, after every run."""
+    import snakelab.sweep as sw
+
+    monkeypatch.setattr(sw, "run_sweep", lambda *a, **k: pytest.fail("the runs started"))
+    (tmp_path / "afile").write_text("x")
+    for out in (tmp_path / "afile", tmp_path / "afile" / "sub", "/proc/snakelab-sweep"):
+        argv = ["sweep", "tracking", "--param", "gamma=4", "--out", str(out), "--no-progress"]
+        assert main(argv) == 2
+        assert "--out must be a folder snakelab can write in" in capsys.readouterr().err
+
+
 def test_cli_unknown_task_and_jobs_with_dask_are_usage_errors():
     with pytest.raises(SystemExit):
         main(["sweep", "walking", "--param", "gamma=1"])

@@ -68,6 +68,20 @@ FILE_KEYS = {
 
 
 # -- one writer, one version check -------------------------------------------------------------
+def to_json(data: dict) -> str:
+    """``data`` as JSON, numpy scalars and arrays written as Python numbers and lists (a
+    parameter given as ``np.float32(250)`` or a seed as ``np.int64(3)`` is valid everywhere
+    else, and failed only here, after the training)."""
+    def plain(value):
+        if isinstance(value, np.generic):
+            return value.item()
+        if isinstance(value, np.ndarray):
+            return value.tolist()
+        raise TypeError(f"{type(value).__name__} {value!r} cannot be written to a network file")
+
+    return json.dumps(data, default=plain)
+
+
 def atomic_write(path, write: Callable[[Any], None]) -> None:
     """Write a file through ``write(binary file)`` so that it appears whole or not at all.
 
@@ -185,7 +199,7 @@ def write_state_file(path, config: dict, arrays: dict) -> None:
     if path.suffix != ".npz":
         path = path.with_name(path.name + ".npz")
     atomic_write(path, lambda f: np.savez(f, version=np.array(STATE_VERSION),
-                                          config=np.array(json.dumps(config)), **arrays))
+                                          config=np.array(to_json(config)), **arrays))
 
 
 def read_state_file(path, what: str = "network") -> tuple[dict, dict]:
@@ -197,16 +211,19 @@ def read_state_file(path, what: str = "network") -> tuple[dict, dict]:
             state) or another version.
     """
     p = Path(path)
+    if not p.is_file() and p.suffix != ".npz" and p.with_name(p.name + ".npz").is_file():
+        p = p.with_name(p.name + ".npz")            # as write_state_file named it
     if not p.is_file():
         raise FileNotFoundError(f"path: no {what} state file at {str(p)!r} (file not found)")
     try:
         f = np.load(p, allow_pickle=False)
-    except (ValueError, OSError, zipfile.BadZipFile) as exc:   # a damaged archive: BadZipFile
-        raise ValueError(f"path: {str(p)!r} is not a snakelab {what} state (.npz): {exc}") from exc
+    except (ValueError, OSError, EOFError, zipfile.BadZipFile) as exc:   # damaged or empty
+        why = "not a NumPy file" if "pickle" in str(exc) else f"{type(exc).__name__}: {exc}"
+        raise ValueError(f"path: {str(p)!r} is not a snakelab {what} state (.npz): {why}") from exc
+    if not hasattr(f, "files"):
+        raise ValueError(f"path: {str(p)!r} is not a snakelab {what} state (.npz), it holds "
+                         f"a single array")
     with f:
-        if not hasattr(f, "files"):
-            raise ValueError(f"path: {str(p)!r} is not a snakelab {what} state (.npz), it holds "
-                             f"a single array")
         if "version" not in f or "config" not in f:
             raise ValueError(f"{path} is not a snakelab {what} state (no version/config)")
         version = int(f["version"])
@@ -328,10 +345,36 @@ def save_trained(path, network, *, task: str, seed: int | None = None, command: 
     kind = _kind_of(network, _TRAINED)
     arrays = kind.arrays(network)
     meta = {"format": TRAINED_FORMAT, "version": TRAINED_VERSION, "task": task,
-            "snakelab_version": __version__, "seed": seed, "command": command,
-            "n_inputs": int(network.n_inputs), "n_outputs": int(network.n_outputs),
-            **kind.meta(network), "kind": kind.name, **(extra or {})}
-    atomic_write(path, lambda f: np.savez(f, meta=np.array(json.dumps(meta)), **arrays))
+            "snakelab_version": __version__, "seed": None if seed is None else int(seed),
+            "command": command, "n_inputs": int(network.n_inputs),
+            "n_outputs": int(network.n_outputs), **kind.meta(network), "kind": kind.name}
+    extra = dict(extra or {})
+    clash = sorted(set(extra) & set(meta))
+    if clash:
+        raise ValueError(f"extra must not set the file's own entries {clash} (they say what the "
+                         f"file holds); got extra keys {sorted(extra)}")
+    text = to_json({**meta, **extra})
+    atomic_write(path, lambda f: np.savez(f, meta=np.array(text), **arrays))
+
+
+def is_network_file(path) -> bool:
+    """Whether ``path`` is a file that snakelab wrote (a trained network or a network state):
+    the CLI overwrites only those."""
+    try:
+        f = np.load(Path(path), allow_pickle=False)
+    except Exception:  # noqa: BLE001 - anything unreadable is not ours
+        return False
+    if not hasattr(f, "files"):
+        return False
+    with f:
+        if "version" in f.files and "config" in f.files:
+            return True
+        if "meta" not in f.files:
+            return False
+        try:
+            return json.loads(str(f["meta"])).get("format") == TRAINED_FORMAT
+        except (ValueError, AttributeError):
+            return False
 
 
 def read_trained(path, task: str | tuple[str, ...]) -> tuple[dict, dict[str, np.ndarray]]:
@@ -353,14 +396,16 @@ def read_trained(path, task: str | tuple[str, ...]) -> tuple[dict, dict[str, np.
     if not path.is_file():
         raise FileNotFoundError(f"no trained network at path {str(path)!r}")
     try:
-        with np.load(path, allow_pickle=False) as f:
-            if not hasattr(f, "files"):
-                raise ValueError("it holds a single array, not an .npz archive")
+        f = np.load(path, allow_pickle=False)
+        if not hasattr(f, "files"):
+            raise ValueError("it holds a single array, not an .npz archive")
+        with f:
             meta = json.loads(str(f["meta"]))
             arrays = {"weights": np.array(f["weights"], dtype=float)}
             if "mask" in f.files:
                 arrays["mask"] = np.array(f["mask"])
-    except (KeyError, ValueError, OSError, zipfile.BadZipFile, json.JSONDecodeError) as exc:
+    except (KeyError, ValueError, OSError, EOFError, zipfile.BadZipFile,
+            json.JSONDecodeError) as exc:
         # numpy's message for a file that is no array at all suggests unpickling: not here
         why = ("not a NumPy file" if "pickle" in str(exc)
                else f"{type(exc).__name__}: {exc}")

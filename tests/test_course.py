@@ -53,6 +53,21 @@ def test_malformed_solution_blocks_are_rejected(bad):
         course.strip_solution(bad)
 
 
+def test_nbgrader_style_markers_and_two_exercises_in_a_cell_never_leak():
+    """Found by a probe: ``### BEGIN SOLUTION`` (nbgrader's own) and a marker with text after
+    it were copied into the exercise verbatim; two exercises in one cell both got the first's
+    stub."""
+    src = ("# Exercise 2.1: first\n### BEGIN SOLUTION\nreturn 42  # SECRET\n### END SOLUTION\n"
+           "# Exercise 2.2: second\n# BEGIN SOLUTION (reference)\nreturn 43  # SECRET\n"
+           "# END SOLUTION\n")
+    out = course.strip_solution(src)
+    assert "SECRET" not in out and "SOLUTION" not in out
+    assert out.count('raise NotImplementedError("Exercise 2.1: first")') == 1
+    assert out.count('raise NotImplementedError("Exercise 2.2: second")') == 1
+    with pytest.raises(course.BuildError, match="names a solution marker but is none"):
+        course.strip_solution("# Exercise 1.1: t\nx = 1  # BEGIN SOLUTION\ny = 2  # END SOLUTION\n")
+
+
 def test_committed_exercises_match_a_fresh_build(capsys):
     assert course.main(["build", "--check"]) == 0
     assert "up to date" in capsys.readouterr().out

@@ -29,6 +29,8 @@ from pathlib import Path
 BEGIN = "# BEGIN SOLUTION"
 END = "# END SOLUTION"
 _EXERCISE_RE = re.compile(r"^\s*#\s*Exercise\s+(\d+\.\d+)\s*:\s*(.+?)\s*$", re.MULTILINE)
+#: a marker line as nbgrader writes it too: any number of ``#``, text after it allowed
+_MARKER_RE = re.compile(r"^\s*#+\s*(BEGIN|END) SOLUTION\b")
 
 
 class BuildError(ValueError):
@@ -59,23 +61,26 @@ def strip_solution(source: str, where: str = "cell") -> str:
         BuildError: markers unbalanced or nested, or no ``# Exercise N.k: …`` line in a cell
             that has a marker.
     """
-    if BEGIN not in source and END not in source:
+    if "BEGIN SOLUTION" not in source and "END SOLUTION" not in source:
         return source
-    m = _EXERCISE_RE.search(source)
-    if m is None:
+    first = _EXERCISE_RE.search(source)
+    if first is None:
         raise BuildError(f"{where}: a solution block needs a line '# Exercise N.k: task' in its cell")
-    message = f"Exercise {m.group(1)}: {m.group(2)}"
+    message = f"Exercise {first.group(1)}: {first.group(2)}"
     out: list[str] = []
     inside = False
     for line in source.split("\n"):
-        stripped = line.strip()
-        if stripped == BEGIN:
+        marker = _MARKER_RE.match(line)
+        task = _EXERCISE_RE.match(line)
+        if task is not None and not inside:       # a block stubs the exercise named above it
+            message = f"Exercise {task.group(1)}: {task.group(2)}"
+        if marker is not None and marker.group(1) == "BEGIN":
             if inside:
                 raise BuildError(f"{where}: nested '{BEGIN}'")
             inside = True
             indent = line[: len(line) - len(line.lstrip())]
             out.append(f"{indent}raise NotImplementedError({json.dumps(message, ensure_ascii=False)})")
-        elif stripped == END:
+        elif marker is not None:
             if not inside:
                 raise BuildError(f"{where}: '{END}' without '{BEGIN}'")
             inside = False
@@ -83,6 +88,10 @@ def strip_solution(source: str, where: str = "cell") -> str:
             out.append(line)
     if inside:
         raise BuildError(f"{where}: '{BEGIN}' without '{END}'")
+    left = [ln for ln in out if "BEGIN SOLUTION" in ln or "END SOLUTION" in ln]
+    if left:                                   # a marker the build cannot read: never leak
+        raise BuildError(f"{where}: a line names a solution marker but is none ({left[0].strip()!r}); "
+                         f"write the markers as their own comment lines, '{BEGIN}' … '{END}'")
     return "\n".join(out)
 
 

@@ -56,6 +56,24 @@ def test_cast_rays_returns_nearest_object():
     assert np.isinf(d[0]) and oid[0] == -1
 
 
+@pytest.mark.parametrize("fast", [True, False])
+def test_a_miss_is_minus_one_at_any_range_and_bad_ranges_are_refused(fast, monkeypatch):
+    """Found by a probe: with the default max_range = inf a miss gave object 0's id."""
+    import snakelab.sim2d.rays as rays
+
+    monkeypatch.setattr(rays, "FAST", fast)
+    w = World()
+    w.add_wall([(5.0, -1.0), (5.0, 1.0)])
+    d, oid = cast_rays(w.geometry(), [[0.0, 0.0]], [math.pi])
+    assert np.isinf(d[0]) and oid[0] == -1
+    for bad in (-math.inf, math.nan, "1", 0.0):
+        with pytest.raises((ValueError, TypeError), match="max_range"):
+            cast_rays(w.geometry(), [[0.0, 0.0]], [0.0], max_range=bad)
+    for bad, needle in (([[1.0, 0.0, -0.5]], "radii"), ([[1.0, 0.0]], "shape")):
+        with pytest.raises(ValueError, match=needle):
+            cast_rays(w.geometry(), [[0.0, 0.0]], [0.0], extra_circles=bad)
+
+
 # -- proximity ---------------------------------------------------------------------------------
 def test_proximity_reads_known_distances():
     wall_x = 0.6

@@ -50,9 +50,8 @@ def _nearest(ox, oy, dx, dy, seg, seg_id, circ, circ_id, max_range, dist, ids): 
     """Per ray, the nearest hit among the segments, then the circles (object ids ``seg_id``,
     ``circ_id``), written into ``dist`` and ``ids``: what :func:`cast_rays`'s numpy code
     computes with :func:`_seg_hits`, :func:`_circ_hits` and a first-minimum ``argmin`` over
-    their columns, with the same operations in the same order (a ray that hits nothing keeps
-    the first column's id when that counts as within range, as ``argmin`` of a row of inf
-    does)."""
+    their columns, with the same operations in the same order (a ray that hits nothing is a
+    miss, −1, whatever the range)."""
     for k in range(ox.shape[0]):
         best = math.inf
         bid = seg_id[0] if seg.shape[0] else circ_id[0]
@@ -79,7 +78,7 @@ def _nearest(ox, oy, dx, dy, seg, seg_id, circ, circ_id, max_range, dist, ids): 
             t = t0 if t0 > 0 else t1
             if disc >= 0 and t > 0 and t < best:
                 best, bid = t, circ_id[j]
-        if best <= max_range:
+        if best < math.inf and best <= max_range:
             dist[k], ids[k] = best, bid
         else:
             dist[k], ids[k] = math.inf, -1
@@ -180,8 +179,16 @@ def cast_rays(geometry: Geometry, origins, angles, max_range: float = math.inf,
     check.instance("geometry", geometry, Geometry, "Geometry (World.geometry())")
     o = check.array("origins", origins, shape=(None, 2))
     ang = check.array("angles", angles, shape=(len(o),))
-    max_range = check.real("max_range", max_range, 0.0, math.inf, lo_open=True, unit="m") \
-        if math.isfinite(max_range) else math.inf
+    if not (isinstance(max_range, (int, float, np.integer, np.floating))
+            and not isinstance(max_range, (bool, np.bool_)) and max_range == math.inf):
+        max_range = check.real("max_range", max_range, 0.0, math.inf, lo_open=True, unit="m")
+    max_range = float(max_range)
+    if extra_circles is not None:
+        extra = check.array("extra_circles", extra_circles, shape=(None, 3))
+        if not np.all(extra[:, 2] > 0):
+            raise ValueError(f"extra_circles' radii (third column) must be > 0 m, got "
+                             f"{extra[:, 2].tolist()}")
+        extra_circles = extra
     dx, dy = np.cos(ang), np.sin(ang)
     if FAST and (len(geometry.segments) or len(geometry.circles) or extra_circles is not None):
         circ, circ_id = geometry.circles, geometry.circle_object
@@ -214,5 +221,5 @@ def cast_rays(geometry: Geometry, origins, angles, max_range: float = math.inf,
     oid = np.concatenate(ids)
     k = np.argmin(t, axis=1)
     dist = t[np.arange(len(o)), k]
-    hit = dist <= max_range
+    hit = np.isfinite(dist) & (dist <= max_range)
     return np.where(hit, dist, np.inf), np.where(hit, oid[k], -1)

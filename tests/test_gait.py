@@ -271,3 +271,20 @@ def test_gait3d_preset_names_its_own_arguments(preset, kw, name):
     # caller never set
     with pytest.raises(ValueError, match=rf"^{name} must be in"):
         gait.gait3d_preset(preset, **kw)
+
+
+def test_measured_compensation_runs_in_the_closed_form_controller_too():
+    """Found by a probe: SlitheringController(compensation_source="measured") stopped within
+    0.03–0.15 s (joint 1's target 2.33 rad, past the limit); it now holds at the stop as
+    CPGController's clip does."""
+    from snakelab.control import SlitheringController
+    from snakelab.tasks import run_gait
+
+    p = gait.SlitheringParams(amplitude=math.radians(40.0), head_compensation=True)
+    rec = run_gait(p, 3.0, compensation_source="measured")
+    assert rec.t[-1] == pytest.approx(3.0) and np.all(np.isfinite(rec.com_xy))
+    ctrl = SlitheringController(p, compensation_source="measured")
+    g = gait.head_compensation_coefficients(8, p.phase_lag)
+    measured = np.concatenate([[0.0], 1.5 * np.sign(g)])          # g·measured = 1.5·Σ|g|
+    phi, rate = ctrl.targets(1.0, measured=measured)
+    assert abs(phi[0]) == p.joint_limit and rate[0] == 0.0

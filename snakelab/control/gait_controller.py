@@ -69,7 +69,9 @@ class SlitheringController:
 
     Args:
         params: the gait; ``params.head_compensation`` switches the compensation on.
-        compensation_source: ``"command"`` or ``"measured"`` joint angles for the compensation.
+        compensation_source: ``"command"`` or ``"measured"`` joint angles for the compensation
+            (measured: joint 1's target is held at the joint limit when the weighted sum of the
+            measured angles passes it, with a zero rate).
         t0: start time of the start-up damping, s.
     """
 
@@ -120,6 +122,13 @@ class SlitheringController:
             src = phi if measured is None or self.compensation_source == "command" else measured
             phi[0] = self._g @ src[1:]
             rate[0] = self._g @ rate[1:]
+            lim = p.joint_limit
+            if src is not phi and abs(phi[0]) > lim:
+                # measured angles are not the gait's: their weighted sum can pass the stop
+                # (SlitheringParams bounds only the commanded one); the servo holds at it, as
+                # CPGController's clip does
+                phi[0] = math.copysign(lim, phi[0])
+                rate[0] = 0.0
         return phi, rate
 
     def __call__(self, t: float, snake) -> tuple[np.ndarray, np.ndarray]:

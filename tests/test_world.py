@@ -331,6 +331,29 @@ def test_draw_world_shows_the_part_of_the_path_the_scene_was_built_for():
     plt.close(fig)
 
 
+@pytest.mark.parametrize("path", [lambda t: (0.3 * t, 0.0),
+                                  lambda t: (math.cos(t), math.sin(t))])
+def test_draw_world_and_plot_paths_take_a_path_written_for_a_scalar_time(path):
+    """Found by a probe: set_target documents t -> (x, y), and these two paths, fine for the
+    ball, crashed the drawings, which called them with an array of times."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from snakelab.figures import plot_paths
+    from snakelab.sim2d import draw_world
+
+    w = World()
+    w.set_target(path=path)
+    fig, (a, b) = plt.subplots(1, 2)
+    draw_world(w, ax=a, path_duration=10.0)
+    line = next(ln for ln in a.get_lines() if ln.get_label() == "target path")
+    assert len(line.get_xdata()) == 600
+    assert line.get_xdata()[-1] == pytest.approx(np.asarray(path(10.0), float)[0])
+    plot_paths(b, path, {"head": np.zeros((3, 2))}, duration=10.0)
+    plt.close(fig)
+
+
 def test_a_target_path_of_the_wrong_shape_names_the_path():
     """Found by trying unseen cases: a path returning 3 numbers failed with numpy's 'cannot
     reshape array of size 3 into shape (2,)'."""

@@ -28,7 +28,9 @@ def plot_paths(ax, track, paths: dict, duration: float, title: str = ""):
         duration: s of track to draw.
         title: axes title.
     """
-    pts = np.asarray(track(np.linspace(0.0, duration, 600)))
+    from snakelab.sim2d.world import sample_path
+
+    pts = sample_path(track, np.linspace(0.0, duration, 600))
     ax.plot(pts[:, 0], pts[:, 1], color="tab:blue", lw=2.0, label="target's track")
     ax.plot(*pts[0], "o", color="tab:green", ms=6, label="target's start")
     styles = ["--", ":", "-."]

@@ -27,7 +27,7 @@ import numpy as np
 from snakelab import _validate as check
 from snakelab._jit import ENGINE
 from snakelab._jit import jit as _jit
-from snakelab.sim2d.world import World
+from snakelab.sim2d.world import World, sample_path
 
 __all__ = ["EightMaze", "add_boundary", "check_maze_walls", "check_walls", "draw_world",
            "eight_maze", "mirror_y", "turtle_polyline"]
@@ -348,7 +348,7 @@ def draw_world(world: World, ax=None, snake=None, proximity=None, camera=None,
             pts = world.extras.get("path_points")
             path_duration = None if pts is not None else 200.0
         if path_duration and world.target.path is not None:
-            pts = np.asarray(world.target.path(np.linspace(0.0, path_duration, 600)))
+            pts = sample_path(world.target.path, np.linspace(0.0, path_duration, 600))
         if pts is not None:
             pts = np.asarray(pts)
             ax.plot(pts[:, 0], pts[:, 1], ls="--", color="tab:red", lw=0.8, alpha=0.6,

@@ -185,6 +185,20 @@ class TargetBall:
         return xy.reshape(2)
 
 
+def sample_path(path: Callable, times) -> np.ndarray:
+    """(T, 2) positions of ``path`` (t -> (x, y), m) at ``times`` (s): one vectorised call when
+    the path takes an array of times, else one call per time (a path written for a scalar t,
+    as :meth:`World.set_target` documents, is valid too)."""
+    t = np.asarray(times, dtype=float)
+    try:
+        xy = np.asarray(path(t), dtype=float)
+    except (TypeError, ValueError):
+        xy = None
+    if xy is None or xy.shape != (t.size, 2):
+        xy = np.array([np.asarray(path(float(ti)), dtype=float).reshape(2) for ti in t])
+    return xy.reshape(t.size, 2)
+
+
 @dataclass(frozen=True)
 class Contact:
     """A contact event between a snake module and a scene object.

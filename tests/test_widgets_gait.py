@@ -161,3 +161,24 @@ def test_slip_sweep_draws_the_ratios_against_the_lateral_grip_and_the_thesis_poi
     np.testing.assert_allclose(ax.lines[0].get_ydata(), sweep.ratios[:, 0])
     with pytest.raises(ValueError, match="frictions"):
         slip_sweep_demo([0.0])
+
+
+def test_the_gait_figures_read_true_for_a_standing_wave_and_a_short_run():
+    """Found by a probe: ω = 0 broke wave_figure and bias_figure (a period of inf s), and
+    gait_demo titled a run shorter than a period 'net speed nan m/s'."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from snakelab.widgets import bias_figure, gait_demo, wave_figure
+
+    still = SlitheringParams(temporal_frequency=0.0)
+    for fig in (wave_figure(still), bias_figure(still)):
+        assert np.all(np.isfinite(fig.t)) and fig.t[-1] > 0
+        plt.close(fig.figure)
+    for kw, words in ((dict(frequency_hz=0.0), "ω = 0"), (dict(frequency_hz=0.1), "run ≥ 10.00 s")):
+        demo = gait_demo(duration=2.0, **kw)
+        title = demo.figure.axes[2].get_title()
+        assert "nan" not in title and words in title, title
+        plt.close(demo.figure)

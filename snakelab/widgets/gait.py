@@ -201,6 +201,10 @@ class TimeFigure:
     values_deg: np.ndarray
 
 
+#: s drawn per "period" by :func:`wave_figure` for a gait with ω = 0 (which has none)
+STILL_WINDOW = 5.0
+
+
 def wave_figure(params: SlitheringParams | None = None, periods: float = 2.0,
                 points: int = 300) -> TimeFigure:
     """All joint angles of the gait over ``periods`` periods as a colour map (joint against t);
@@ -208,12 +212,15 @@ def wave_figure(params: SlitheringParams | None = None, periods: float = 2.0,
     import matplotlib.pyplot as plt
 
     params = SlitheringParams() if params is None else params
-    t = np.linspace(0.0, periods * params.period, points)
+    still = not math.isfinite(params.period)             # ω = 0: a standing wave, no period
+    t = np.linspace(0.0, periods * (STILL_WINDOW if still else params.period), points)
     phi = np.degrees(joint_angles(params, t)).T
     fig, ax = plt.subplots(figsize=(8, 3))
     im = ax.imshow(phi, aspect="auto", origin="lower", cmap="coolwarm",
                    extent=(t[0], t[-1], 0.5, params.n_joints + 0.5))
-    ax.set(xlabel="t [s]", ylabel="joint i", title="the joint angles travel from head to tail")
+    ax.set(xlabel="t [s]", ylabel="joint i",
+           title=("ω = 0: the joint angles stand still" if still else
+                  "the joint angles travel from head to tail"))
     fig.colorbar(im, label="φ [deg]")
     return TimeFigure(fig, t, phi)
 
@@ -314,7 +321,9 @@ def gait_demo(amplitude_deg: float = 40.0, frequency_hz: float = 0.75, phase_lag
     plot_top_view(rec, ax=axes[2], snapshots=3, trajectory="com")
     moving = p.temporal_frequency > 0 and duration >= p.period
     speed = forward_speed(rec.t, rec.com_xy, p.period) if moving else float("nan")
-    axes[2].set_title(f"simulated run, net speed {speed:.2f} m/s")
+    axes[2].set_title(f"simulated run, net speed {speed:.2f} m/s" if moving else
+                      "simulated run (no net speed: ω = 0)" if p.temporal_frequency == 0 else
+                      f"simulated run (net speed over whole periods: run ≥ {p.period:.2f} s)")
     fig.tight_layout()
     return GaitDemo(fig, p, rec, speed)
 
@@ -324,7 +333,7 @@ def bias_figure(params: SlitheringParams | None = None, biases_deg=(0, 5, 10),
                 points: int = 200) -> TimeFigure:
     """Joint 1 over one period for a few biases C (degrees); ``values_deg`` has one row per bias."""
     params = SlitheringParams(amplitude=math.radians(30)) if params is None else params
-    t = np.linspace(0.0, params.period, points)
+    t = np.linspace(0.0, params.period if math.isfinite(params.period) else STILL_WINDOW, points)
     return _joint1_figure(t, [(f"C = {c}°", params.with_(bias=math.radians(c)))
                               for c in biases_deg], "the bias shifts the oscillation")
 

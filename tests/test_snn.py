@@ -686,3 +686,16 @@ def test_network_files_take_numpy_scalars_and_refuse_what_they_cannot_read(tmp_p
             RSTDPNetwork.load(tmp_path / bad)
         with pytest.raises(ValueError, match="not a readable snakelab trained-network file"):
             load_trained(tmp_path / bad, task="demo")
+
+
+def test_the_trained_format_keeps_the_timing(tmp_path):
+    """Found by a probe: a network saved with dt 0.5, delay 2 and step_ms 20 came back with the
+    defaults (0.1, 1, 50)."""
+    from snakelab.snn.io import load_trained, save_trained
+
+    net = RSTDPNetwork(6, 2, dt=0.5, delay=2.0, min_delay=1.0, step_ms=20.0, dopamine="spikes",
+                       deliver_interval=2)
+    save_trained(tmp_path / "t.npz", net, task="demo")
+    back, _ = load_trained(tmp_path / "t.npz", task="demo")
+    for name in ("dt", "delay", "min_delay", "step_ms", "dopamine_mode", "deliver_interval"):
+        assert getattr(back, name) == getattr(net, name), name

@@ -492,9 +492,17 @@ def _set_state_arrays(net: RSTDPNetwork, arrays: dict, path, prefix: str = "stat
     io.set_state(net.state, io.strip_prefix(arrays, prefix), path, sizes(net))
 
 
+#: The timing of an R-STDP network, as the trained format keeps it (a file without it: the
+#: defaults, which every network shipped so far has).
+TIMING_FIELDS = ("dt", "step_ms", "delay", "min_delay", "dopamine", "deliver_interval")
+
+
 def trained_meta(net) -> dict:
-    """What the trained format keeps of an R-STDP network's synapses and neurons."""
-    return {"stdp": asdict(net.stdp), "lif": asdict(net.lif)}
+    """What the trained format keeps of an R-STDP network's synapses, neurons and timing."""
+    timing = {"dt": net.dt, "step_ms": net.step_ms, "delay": net.delay,
+              "min_delay": net.min_delay, "dopamine": net.dopamine_mode,
+              "deliver_interval": net.deliver_interval}
+    return {"stdp": asdict(net.stdp), "lif": asdict(net.lif), "timing": timing}
 
 
 def _build_trained(meta: dict, arrays: dict, plastic: bool, rng) -> RSTDPNetwork:
@@ -502,8 +510,13 @@ def _build_trained(meta: dict, arrays: dict, plastic: bool, rng) -> RSTDPNetwork
         raise ValueError("an RSTDPNetwork has no connection mask (this file holds a masked "
                          "network: load it with its own kind)")
     w = arrays["weights"]
+    timing = meta.get("timing", {})
+    unknown = sorted(set(timing) - set(TIMING_FIELDS))
+    if unknown:
+        raise ValueError(f"the file's timing has unknown entries {unknown}")
     return RSTDPNetwork(w.shape[0], w.shape[1], lif=LIFParams(**meta["lif"]),
-                        stdp=RSTDPParams(**meta["stdp"]), w_init=w, rng=rng, plastic=plastic)
+                        stdp=RSTDPParams(**meta["stdp"]), w_init=w, rng=rng, plastic=plastic,
+                        **timing)
 
 
 io.register_state(io.StateKind("rstdp", RSTDPNetwork, _state_config, _state_arrays,

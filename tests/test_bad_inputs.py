@@ -430,6 +430,11 @@ ROWS: dict[str, list[tuple[str, object]]] = {
         ("mode", lambda: sn.rstdp_run(mode="nope")),
         ("tau_c", lambda: sn.rstdp_run(tau_c=-1.0)),
         ("duration_ms", lambda: sn.rstdp_run(duration_ms=NAN)),
+        # found by a probe: 500 ms (before the last pairing) gave an IndexError, 1025 ms ran
+        # 1000 ms, a negative reward named an internal argument
+        ("duration_ms", lambda: sn.rstdp_run(duration_ms=500.0, reward_time_ms=300.0)),
+        ("duration_ms", lambda: sn.rstdp_run(duration_ms=1025.0, reward_time_ms=1020.0)),
+        ("reward", lambda: sn.rstdp_run(reward=-1.0)),
     ],
     "snn.membrane_charging": [
         ("current", lambda: sn.membrane_charging(sn.LIFParams(), NAN, np.arange(3.0))),

@@ -27,6 +27,8 @@ DT = 0.1
 #: output is driven; it fires shortly after each.
 FIG53_PRE = (100.0, 400.0, 712.0)
 FIG53_POST_DRIVE = (104.0, 404.0, 700.0)
+#: ms, the shortest :func:`rstdp_run`: the pairings and a 50 ms step after the last one
+RSTDP_RUN_MIN = 750.0
 
 
 def measured_window(offsets_ms, stdp: RSTDPParams | None = None, lif: LIFParams | None = None,
@@ -116,8 +118,10 @@ def rstdp_run(tau_c: float = 1000.0, tau_n: float = 200.0, reward_time_ms: float
         tau_n: dopamine time constant, ms (> 0; 200 in Tables A.3–A.5).
         reward_time_ms: when the reward comes, ms (in [0, duration]).
         mode: "spikes" or "write".
-        duration_ms: length of the run, ms (in [50, 10000]).
-        reward: size of the reward.
+        duration_ms: length of the run, ms: a whole number of 50 ms control steps in
+            [:data:`RSTDP_RUN_MIN`, 10000] (the last pairing is at 712 ms).
+        reward: size of the reward (≥ 0 for ``"spikes"``: dopamine spikes cannot be negative;
+            a punishment, ``reward`` < 0, is written in ``"write"`` mode).
         reward_ms: how long the reward is written ("write" mode), ms.
 
     Returns:
@@ -128,7 +132,10 @@ def rstdp_run(tau_c: float = 1000.0, tau_n: float = 200.0, reward_time_ms: float
     """
     if mode not in ("spikes", "write"):
         raise ValueError(f"mode must be 'spikes' or 'write', got {mode!r}")
-    T = check.real("duration_ms", duration_ms, 50.0, 10000.0, unit="ms")
+    T = check.real("duration_ms", duration_ms, RSTDP_RUN_MIN, 10000.0, unit="ms")
+    if abs(T / 50.0 - round(T / 50.0)) > 1e-9:
+        raise ValueError(f"duration_ms must be a whole number of 50 ms control steps, got {T!r}")
+    reward = check.real("reward", reward, -1e3 if mode == "write" else 0.0, 1e3)
     tr = check.real("reward_time_ms", reward_time_ms, 0.0, T, unit="ms")
     rms = check.real("reward_ms", reward_ms, 1.0, T, unit="ms")
     stdp = RSTDPParams(tau_c=check.real("tau_c", tau_c, 0.0, lo_open=True, unit="ms"),

@@ -63,6 +63,20 @@ def array(name: str, value, shape: tuple[int | None, ...] | None = None) -> np.n
     return arr
 
 
+def times(name: str, value, min_len: int = 1) -> np.ndarray:
+    """``value`` as a finite (T,) float array of strictly increasing times, T ≥ ``min_len``
+    (a record's clock: reversed or repeated times made speeds negative or divided by zero)."""
+    t = array(name, value, shape=(None,))
+    if t.size < min_len:
+        raise ValueError(f"{name} must hold at least {min_len} time{'s' if min_len > 1 else ''}, "
+                         f"got {t.size}")
+    if t.size > 1 and not np.all(np.diff(t) > 0):
+        k = int(np.argmax(np.diff(t) <= 0))
+        raise ValueError(f"{name} must increase from sample to sample, got {name}[{k}] = "
+                         f"{float(t[k])!r}, then {float(t[k + 1])!r}")
+    return t
+
+
 def instance(name: str, value, types, what: str = ""):
     """Return ``value`` after checking that it is an instance of ``types`` (a class or tuple)."""
     if not isinstance(value, types):

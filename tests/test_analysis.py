@@ -252,3 +252,24 @@ def test_head_quaternions_must_be_unit(q):
         head_roll_turns(q)
     with pytest.raises(ValueError, match="unit quaternions"):
         head_sway(np.linspace(0.0, 1.0, 5), q)
+
+
+def test_degenerate_clocks_are_clear_errors():
+    """Found by a probe: an empty record gave IndexError, equal times ZeroDivisionError or
+    LAPACK's 'SVD did not converge', reversed times a speed of −1 m/s, t0="a" numpy's error."""
+    from snakelab.analysis import motion3d
+
+    line = np.column_stack([np.arange(5.0), np.zeros(5)])
+    q = np.tile([1.0, 0.0, 0.0, 0.0], (5, 1))
+    calls = [lambda: whole_periods([], 1.0, 0.0),
+             lambda: forward_speed([], np.zeros((0, 2)), period=1.0),
+             lambda: forward_speed(np.arange(5.0)[::-1], line),
+             lambda: motion3d.locomotion_speeds(np.zeros(5), line, np.ones((5, 2))),
+             lambda: motion3d.path_turning(np.zeros(5), line, 1.0),
+             lambda: motion3d.head_sway(np.zeros(5), q)]
+    for call in calls:
+        with pytest.raises(ValueError, match=r"^t must"):
+            call()
+    with pytest.raises(TypeError, match="t0 must be a real number"):
+        motion3d.locomotion_speeds(np.arange(5.0), line, np.ones((5, 2)), t0="a")
+    assert forward_speed(np.arange(5.0), line) == pytest.approx(1.0)

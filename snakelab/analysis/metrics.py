@@ -86,7 +86,7 @@ def whole_periods(t, period: float, start: float) -> np.ndarray:
     The window ends at the last sample and reaches back k·period (k as large as fits after
     ``start``). Raises ValueError if not one full period fits.
     """
-    tt = check.array("t", t, shape=(None,))
+    tt = check.times("t", t)
     period = check.real("period", period, 0.0, lo_open=True, unit="s")
     check.real("start", start, unit="s")                          # checked; used as given
     end = tt[-1]
@@ -132,7 +132,7 @@ def forward_speed(t, points, period: float | None = None) -> float:
 
     With ``period`` the window is cut to whole gait periods, so the lateral wiggle cancels.
     """
-    tt = check.array("t", t, shape=(None,))
+    tt = check.times("t", t, min_len=2)
     xy = check.array("points", points, shape=(len(tt), 2))
     if period is not None:
         m = whole_periods(tt, period, tt[0])

@@ -67,11 +67,9 @@ def sideways_speed(t, com_xy, body_axis) -> float:
     Raises:
         ValueError: wrong shapes, or fewer than two increasing times.
     """
-    t = check.array("t", t, shape=(None,))
+    t = check.times("t", t, min_len=2)
     xy = check.array("com_xy", com_xy, shape=(t.size, 2))
     ax = _axes("body_axis", body_axis, t.size)
-    if t.size < 2 or t[-1] <= t[0]:
-        raise ValueError("t must hold at least two increasing times")
     a = ax.mean(axis=0)
     if not np.linalg.norm(a) > 1e-12:
         raise ValueError(f"body_axis must not average to zero over the record, got mean "
@@ -119,7 +117,8 @@ def locomotion_speeds(t, com_xy, body_axis, t0: float = 0.0,
     Raises:
         ValueError: wrong shapes, or fewer samples after ``t0`` than one window.
     """
-    t = check.array("t", t, shape=(None,))
+    t = check.times("t", t)
+    t0 = check.real("t0", t0, unit="s")
     xy_all = check.array("com_xy", com_xy, shape=(t.size, 2))
     ax_all = check.array("body_axis", body_axis, shape=(t.size, 2))
     window = check.real("window", window, 0.0, lo_open=True, unit="s")
@@ -203,7 +202,8 @@ def path_turning(t, com_xy, period: float, t0: float = 0.0) -> PathTurning:
     Raises:
         ValueError: wrong shapes, or fewer than three averaged samples after ``t0``.
     """
-    t = check.array("t", t, shape=(None,))
+    t = check.times("t", t)
+    t0 = check.real("t0", t0, unit="s")
     xy = check.array("com_xy", com_xy, shape=(t.size, 2))
     period = check.real("period", period, 0.0, lo_open=True, unit="s")
     keep = t >= t0
@@ -264,7 +264,8 @@ def head_angles_detrended(t, head_quat, t0: float = 0.0) -> tuple[np.ndarray, np
     Raises:
         ValueError: wrong shapes, or fewer than three samples after ``t0``.
     """
-    t = check.array("t", t, shape=(None,))
+    t = check.times("t", t)
+    t0 = check.real("t0", t0, unit="s")
     q = _quaternions("head_quat", head_quat, t.size)
     keep = t >= t0
     if keep.sum() < 3:

@@ -21,8 +21,10 @@ from :class:`SnakeParams`. The physics, per module and per joint:
   wheels (N + 1 no-slip conditions on 3 free coordinates): its torques were solver noise.
   The available torque follows a DC motor's torque–speed line (stall torque
   ``torque_limit``, no-load speed ``servo_max_speed``).
-- **Joint limits** ±``joint_limit`` (``RotaryLimitJoint``, a hard stop; a joint may enter it by
-  at most about one step of motion, ``servo_max_speed``·dt, before it pushes back).
+- **Joint limits** ±``joint_limit`` (``RotaryLimitJoint``, a hard stop; a joint moving at the
+  servo's speed enters it by about one step of motion, ``servo_max_speed``·dt, before it pushes
+  back; a fast wave that makes the 5 ms step chatter drives it deeper (0.29 rad measured at
+  2 Hz): docs/conventions.md, "Planar servo model").
 
 Conventions as in :mod:`snakelab.gait`: joint angle φ_i = θ_{i−1} − θ_i (front relative to rear).
 Units: SI, rad. The simulation is deterministic: same parameters and commands give bit-identical

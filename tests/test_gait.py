@@ -288,3 +288,17 @@ def test_measured_compensation_runs_in_the_closed_form_controller_too():
     measured = np.concatenate([[0.0], 1.5 * np.sign(g)])          # g·measured = 1.5·Σ|g|
     phi, rate = ctrl.targets(1.0, measured=measured)
     assert abs(phi[0]) == p.joint_limit and rate[0] == 0.0
+
+
+def test_bias_for_radius_refuses_what_the_gait_cannot_take():
+    """Found by a probe: at A = 30° it refused only r < 0.192 m (|C| > π/2), and r in
+    0.192–0.288 m returned a bias SlitheringParams then refused (A + |C| > π/2)."""
+    from snakelab.gait import bias_for_radius
+
+    a, beta, n, l0 = math.radians(30.0), 2 * math.pi / 9, 8, 0.35
+    c = bias_for_radius(0.3, a, beta, n, l0)
+    gait.SlitheringParams(amplitude=a, phase_lag=beta, bias=c)            # takes it
+    with pytest.raises(ValueError, match=r"π/2 − amplitude = 1.05 rad"):
+        bias_for_radius(0.25, a, beta, n, l0)
+    with pytest.raises(ValueError, match="cannot turn"):
+        bias_for_radius(1.0, math.pi / 2, beta, n, l0)

@@ -76,7 +76,9 @@ def bias_for_radius(radius: float, amplitude: float, phase_lag: float, n_joints:
                     module_length: float, reference: Reference = "mean") -> float:
     """Bias C = l_e/(N·r) that steers on a circle of signed radius r (positive = left), rad.
 
-    ``radius = inf`` gives 0 (straight). Raises ValueError if |C| would exceed π/2.
+    ``radius = inf`` gives 0 (straight). Raises ValueError if the gait could not take C: with a
+    wave of ``amplitude`` A on top, |C| ≤ π/2 − A keeps every joint within ±π/2 (what
+    :class:`~snakelab.gait.SlitheringParams` checks for a full body profile).
     """
     if isinstance(radius, bool) or not isinstance(radius, Real | np.floating | np.integer):
         raise TypeError(f"radius must be a non-zero number of metres (inf for straight), "
@@ -88,9 +90,15 @@ def bias_for_radius(radius: float, amplitude: float, phase_lag: float, n_joints:
         return 0.0
     le = effective_length(amplitude, phase_lag, n_joints, module_length, reference)
     c = le / (n_joints * r)
-    if abs(c) > np.pi / 2:
-        rmin = le / (n_joints * np.pi / 2)
-        raise ValueError(f"radius must satisfy |radius| ≥ {rmin:.3g} m for this gait, got {radius!r}")
+    room = np.pi / 2 - abs(float(amplitude))          # the bias the joint limit leaves
+    if abs(c) > room:
+        if room <= 0:
+            raise ValueError(f"amplitude {amplitude!r} rad leaves no room for a bias within the "
+                             f"joint limit π/2: this gait cannot turn")
+        rmin = le / (n_joints * room)
+        raise ValueError(f"radius must satisfy |radius| ≥ {rmin:.3g} m for this gait (|C| ≤ "
+                         f"π/2 − amplitude = {room:.3g} rad keeps the joints within their "
+                         f"limit), got {radius!r}")
     return float(c)
 
 

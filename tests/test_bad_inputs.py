@@ -1255,3 +1255,12 @@ def test_ranges_in_multiples_of_pi_print_as_such_on_both_sides():
         check.real("x", 1.0, -math.pi / 2, math.pi / 4)
     with pytest.raises(ValueError, match=r"\[-3, 0.5\]"):
         check.real("x", 1.0, -3.0, 0.5)
+
+
+def test_the_sensor_drive_refuses_a_frequency_the_gait_cannot_take_by_its_own_name():
+    """Found by a probe: drive() took 2.5 Hz as within [0, 3] Hz, then the gait refused
+    temporal_frequency = 15.7 rad/s."""
+    from snakelab.widgets.sensors import drive, make_scene
+
+    with pytest.raises(ValueError, match=r"frequency_hz must be in \[0, 2\] Hz"):
+        drive(make_scene("tracking_arena"), frequency_hz=2.5)

@@ -354,6 +354,18 @@ def test_draw_world_and_plot_paths_take_a_path_written_for_a_scalar_time(path):
     plt.close(fig)
 
 
+def test_a_target_path_that_gives_nan_names_the_path():
+    """Found by a probe: a NaN position was taken, then the camera failed with 'cannot convert
+    float NaN to integer' and the proximity sensors ignored the ball."""
+    with pytest.raises(ValueError, match=r"path\(t\) must return a finite \(x, y\)"):
+        World().set_target(path=lambda t: (np.nan, 0.0))
+    w = World()
+    w.set_target(path=lambda t: (0.0, 0.0) if t < 1.0 else (np.nan, 0.0))
+    w.time = 2.0
+    with pytest.raises(ValueError, match=r"got \[nan, 0.0\] at t = 2.0 s"):
+        w.target_xy
+
+
 def test_a_target_path_of_the_wrong_shape_names_the_path():
     """Found by trying unseen cases: a path returning 3 numbers failed with numpy's 'cannot
     reshape array of size 3 into shape (2,)'."""

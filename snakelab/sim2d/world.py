@@ -182,6 +182,9 @@ class TargetBall:
         xy = np.asarray(self.path(float(t)), dtype=float)
         if xy.size != 2:
             raise ValueError(f"path(t) must return (x, y), m: got shape {xy.shape} at t = {t!r} s")
+        if not np.all(np.isfinite(xy)):        # a NaN ball crashed the camera deep inside
+            raise ValueError(f"path(t) must return a finite (x, y), m: got {xy.tolist()} at "
+                             f"t = {t!r} s")
         return xy.reshape(2)
 
 

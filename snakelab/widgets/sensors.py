@@ -139,7 +139,7 @@ def drive(world: World, frequency_hz: float = 0.75, bias_deg: float = 0.0, durat
     Returns:
         :class:`SensorRun`; its first sample is the start, before any motion.
     """
-    f = check.real("frequency_hz", frequency_hz, 0.0, 3.0, unit="Hz")
+    f = check.real("frequency_hz", frequency_hz, 0.0, 2.0, unit="Hz")   # ω ≤ 4π: the gait's range
     c = math.radians(check.real("bias_deg", bias_deg, -30.0, 30.0, unit="deg"))
     duration = check.real("duration", duration, 0.0, 600.0, unit="s")
     if world.snake is not None:

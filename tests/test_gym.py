@@ -201,3 +201,14 @@ def test_a_string_action_is_a_clear_type_error(tg):
     env.reset(seed=0)
     with pytest.raises(TypeError, match="action must be numbers"):
         env.step("a")
+
+
+def test_an_r_min_whose_turn_the_gait_cannot_take_is_refused(tg):
+    """Found by a probe: r_min = 0.2 m gave an action box of ±1.51 rad that the gait refused in
+    step() (amplitude + |bias| > π/2), r_min = 1e-6 one of ±301,371 rad."""
+    for r_min in (0.2, 1e-6):
+        with pytest.raises(ValueError, match=r"r_min must be ≥ .* m for this gait"):
+            tg.TrackingEnv(params=SHORT, r_min=r_min)
+    env = tg.TrackingEnv(params=SHORT, r_min=0.5)
+    env.reset(seed=0)
+    env.step(np.array([env.max_bias], np.float32))

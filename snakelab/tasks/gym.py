@@ -210,6 +210,12 @@ class TrackingEnv(gymnasium.Env):
                               snake_params.module_length)
         self.radius_limit = RadiusLimit(le, gait.n_joints, r_min, r_max)
         self.max_bias = self.radius_limit.c_max
+        room = gait.joint_limit - gait.amplitude * max(gait.p_head, gait.p_tail)
+        if self.max_bias > room:                 # an action the gait could not take
+            r_ok = le / (gait.n_joints * room) if room > 0 else math.inf
+            raise ValueError(f"r_min must be ≥ {r_ok:.3g} m for this gait (its tightest turn "
+                             f"needs a bias of {self.max_bias:.3g} rad, and the amplitude leaves "
+                             f"{room:.3g} rad within the joint limit), got {r_min!r}")
         self._agent = _AgentCommand()
         stages = [self._agent, self.radius_limit] + ([self.pace] if action == "bias" else [])
         self.stack = ControllerStack(CPGController(gait, follow_the_leader=False),

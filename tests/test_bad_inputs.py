@@ -1264,3 +1264,14 @@ def test_the_sensor_drive_refuses_a_frequency_the_gait_cannot_take_by_its_own_na
 
     with pytest.raises(ValueError, match=r"frequency_hz must be in \[0, 2\] Hz"):
         drive(make_scene("tracking_arena"), frequency_hz=2.5)
+
+
+@pytest.mark.parametrize("name", ["tau_plus", "tau_c", "tau_n"])
+def test_an_stdp_time_constant_below_the_grid_step_is_refused(name):
+    """Found by a probe: τ_c = 1e-12 ms (in the documented (0, 1e5] ms) overflowed the
+    exponential tables and the weights became NaN."""
+    from snakelab.snn import RSTDPParams
+
+    with pytest.raises(ValueError, match=rf"{name} must be in \[0.1, inf\] ms"):
+        RSTDPParams(**{name: 1e-12})
+    assert getattr(RSTDPParams(**{name: 0.1}), name) == 0.1

@@ -77,6 +77,10 @@ class LIFParams:
                 "I_e": self.I_e, "tau_minus": self.tau_minus, "V_m": self.E_L}
 
 
+#: ms, the shortest STDP time constant (τ₊, τ_c, τ_n): the network's 0.1 ms grid step
+MIN_TAU = 0.1
+
+
 @dataclass(frozen=True)
 class RSTDPParams:
     """Dopamine-modulated STDP, NEST ``stdp_dopamine_synapse`` (eqs. 5.4–5.8, Tables A.3–A.5).
@@ -90,9 +94,9 @@ class RSTDPParams:
     Attributes:
         A_plus: amplitude of pre-before-post pairings (≥ 0).
         A_minus: amplitude of post-before-pre pairings (≥ 0); the thesis uses 1 (NEST: 1.5).
-        tau_plus: time constant of the presynaptic trace K₊, ms (> 0).
-        tau_c: eligibility time constant, ms (> 0).
-        tau_n: dopamine time constant, ms (> 0).
+        tau_plus: time constant of the presynaptic trace K₊, ms (≥ :data:`MIN_TAU`).
+        tau_c: eligibility time constant, ms (≥ :data:`MIN_TAU`).
+        tau_n: dopamine time constant, ms (≥ :data:`MIN_TAU`).
         b: dopamine baseline (the thesis: 0).
         W_min: lower weight bound, pA.
         W_max: upper weight bound, pA (≥ W_min).
@@ -112,9 +116,10 @@ class RSTDPParams:
     def __post_init__(self) -> None:
         check.real("A_plus", self.A_plus, 0.0)
         check.real("A_minus", self.A_minus, 0.0)
-        check.real("tau_plus", self.tau_plus, 0.0, lo_open=True, unit="ms")
-        check.real("tau_c", self.tau_c, 0.0, lo_open=True, unit="ms")
-        check.real("tau_n", self.tau_n, 0.0, lo_open=True, unit="ms")
+        # a trace faster than the 0.1 ms grid step is none on it: at 1e-3 ms the exponential
+        # tables overflowed and the weights became NaN
+        for name in ("tau_plus", "tau_c", "tau_n"):
+            check.real(name, getattr(self, name), MIN_TAU, unit="ms")
         check.real("b", self.b)
         lo = check.real("W_min", self.W_min, unit="pA")
         check.real("W_max", self.W_max, lo, unit="pA")

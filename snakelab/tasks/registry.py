@@ -176,6 +176,8 @@ STDP_FIELDS = ("reward_factor", "W_min", "W_max", "tau_c", "tau_n", "A_plus", "A
 def stdp_parameters(stdp, table: str, lam: str = "") -> dict[str, SweepParameter]:
     """The sweep parameters of a network's R-STDP synapses, their defaults from ``stdp``
     (a :class:`~snakelab.snn.RSTDPParams`); ``table`` names the thesis's table."""
+    from snakelab.snn.params import MIN_TAU
+
     syn = "synapses"
     return {
         "reward_factor": SweepParameter(
@@ -185,9 +187,9 @@ def stdp_parameters(stdp, table: str, lam: str = "") -> dict[str, SweepParameter
                                 doc=f"lower weight bound ({table})"),
         "W_max": SweepParameter("W_max", stdp.W_max, -1e5, 1e5, where=syn, unit="pA",
                                 doc=f"upper weight bound ({table}; ≥ W_min)"),
-        "tau_c": SweepParameter("tau_c", stdp.tau_c, 0.0, 1e5, lo_open=True, where=syn,
+        "tau_c": SweepParameter("tau_c", stdp.tau_c, MIN_TAU, 1e5, where=syn,
                                 unit="ms", doc=f"eligibility-trace time constant τ_c ({table})"),
-        "tau_n": SweepParameter("tau_n", stdp.tau_n, 0.0, 1e5, lo_open=True, where=syn,
+        "tau_n": SweepParameter("tau_n", stdp.tau_n, MIN_TAU, 1e5, where=syn,
                                 unit="ms", doc=f"dopamine time constant τ_n ({table})"),
         "A_plus": SweepParameter("A_plus", stdp.A_plus, 0.0, 100.0, where=syn,
                                  doc="STDP amplitude of pre-before-post pairings A₊ (eq. 5.4)"),

@@ -1275,3 +1275,19 @@ def test_an_stdp_time_constant_below_the_grid_step_is_refused(name):
     with pytest.raises(ValueError, match=rf"{name} must be in \[0.1, inf\] ms"):
         RSTDPParams(**{name: 1e-12})
     assert getattr(RSTDPParams(**{name: 0.1}), name) == 0.1
+
+
+def test_network_flags_and_masks_are_what_they_say():
+    """Found by a probe: hidden_plastic="no" and plastic="no" read as True; a mask of 0.5 as
+    a connection."""
+    from snakelab.snn import HiddenRSTDPNetwork
+    from snakelab.snn.masked import MaskedRSTDPNetwork
+
+    with pytest.raises(TypeError, match="hidden_plastic must be a bool"):
+        HiddenRSTDPNetwork(4, 3, 2, hidden_plastic="no")
+    mask = np.ones((4, 2), bool)
+    with pytest.raises(TypeError, match="plastic must be a bool"):
+        MaskedRSTDPNetwork(mask, plastic="no")
+    with pytest.raises(ValueError, match="mask must hold booleans"):
+        MaskedRSTDPNetwork(np.full((4, 2), 0.5))
+    assert MaskedRSTDPNetwork(mask.astype(int), plastic=np.True_).mask.dtype == bool

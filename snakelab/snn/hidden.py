@@ -75,7 +75,8 @@ class HiddenRSTDPNetwork:
         self.rng = check.generator("rng", rng) if rng is not None else np.random.default_rng(0)
         common = dict(rng=self.rng, dt=dt, step_ms=step_ms, delay=delay, min_delay=min_delay,
                       dopamine=dopamine, deliver_interval=deliver_interval)
-        self.hidden_plastic = bool(hidden_plastic)
+        self.hidden_plastic = bool(check.instance("hidden_plastic", hidden_plastic,
+                                                  (bool, np.bool_), "bool"))
         self.hidden = RSTDPNetwork(n_inputs, n_hidden, lif=lif if hidden_lif is None else hidden_lif,
                                    stdp=stdp if hidden_stdp is None else hidden_stdp, w_init=w_hidden,
                                    plastic=self.hidden_plastic, **common)

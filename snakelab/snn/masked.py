@@ -48,7 +48,12 @@ class MaskedRSTDPNetwork:
 
     def __init__(self, mask, w_init=(500.0, 501.0), rng=0, plastic: bool = True,
                  stdp: RSTDPParams | None = None, lif: LIFParams | None = None) -> None:
-        self.mask = np.asarray(mask, dtype=bool)
+        raw = np.asarray(mask)
+        if raw.dtype != bool and not (np.issubdtype(raw.dtype, np.number)
+                                      and np.all(np.isin(raw, (0, 1)))):
+            raise ValueError(f"mask must hold booleans (or 0/1), got values of type {raw.dtype}"
+                             f"{'' if raw.dtype == object else ' other than 0 and 1'}")
+        self.mask = raw.astype(bool)
         if self.mask.ndim != 2 or self.mask.shape[1] < 1 or self.mask.shape[0] < 1:
             raise ValueError(f"mask must have shape (n_inputs, n_outputs), got {self.mask.shape}")
         if not self.mask.any(axis=0).all():
@@ -61,7 +66,7 @@ class MaskedRSTDPNetwork:
         rng = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(
             check.integer("rng", rng, lo=0))
         self.n_inputs, self.n_outputs = self.mask.shape
-        self.plastic = bool(plastic)
+        self.plastic = bool(check.instance("plastic", plastic, (bool, np.bool_), "bool"))
         if isinstance(w_init, tuple) and len(w_init) == 2 and np.ndim(w_init[0]) == 0:
             lo, hi = (check.real("w_init low", w_init[0], unit="pA"),
                       check.real("w_init high", w_init[1], unit="pA"))

@@ -1291,3 +1291,14 @@ def test_network_flags_and_masks_are_what_they_say():
     with pytest.raises(ValueError, match="mask must hold booleans"):
         MaskedRSTDPNetwork(np.full((4, 2), 0.5))
     assert MaskedRSTDPNetwork(mask.astype(int), plastic=np.True_).mask.dtype == bool
+
+
+def test_a_bad_count_in_a_decoded_sequence_leaves_the_decoder_as_it_was():
+    """Found by a probe: decode() moved the bias with the good counts before refusing a bad
+    one (0.457 rad left behind)."""
+    from snakelab.coding import SteeringDecoder
+
+    dec = SteeringDecoder()
+    with pytest.raises(ValueError, match=r"n_left\[2\] must be in"):
+        dec.decode([25, 25, -1], [0, 0, 0])
+    assert dec.bias == 0.0

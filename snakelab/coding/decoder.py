@@ -83,6 +83,9 @@ class SteeringDecoder:
         if nl.ndim != 1 or nl.shape != nr.shape:
             raise ValueError(f"n_left and n_right must be 1-D of equal length, got shapes "
                              f"{nl.shape} and {nr.shape}")
+        for name, counts in (("n_left", nl), ("n_right", nr)):    # all of them before any step:
+            for k, v in enumerate(counts.tolist()):               # a bad one left the bias moved
+                check.real(f"{name}[{k}]", v, 0.0)
         return np.array([self.update(a, b) for a, b in zip(nl.tolist(), nr.tolist())], dtype=float)
 
 

@@ -13,6 +13,8 @@ from __future__ import annotations
 
 from typing import Any, Callable, Sequence
 
+import numpy as np
+
 __all__ = ["check_jobs", "parallel_map"]
 
 
@@ -22,9 +24,10 @@ def check_jobs(jobs) -> int:
     Raises:
         ValueError: anything else (0, below −1, a bool, a float).
     """
-    if isinstance(jobs, bool) or not isinstance(jobs, int) or not (jobs >= 1 or jobs == -1):
+    if (isinstance(jobs, (bool, np.bool_)) or not isinstance(jobs, (int, np.integer))
+            or not (jobs >= 1 or jobs == -1)):
         raise ValueError(f"jobs must be a whole number ≥ 1, or −1 for one per core, got {jobs!r}")
-    return jobs
+    return int(jobs)
 
 
 def parallel_map(fn: Callable[..., Any], tasks: Sequence[tuple], *, jobs: int = 1,

@@ -48,12 +48,21 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         print(f"snakelab reproduce: --out must be a folder, got {args.out}"
               + ("" if blocked == out else f" (inside the file {blocked})"), file=sys.stderr)
         return 2
+    folder = next((q for q in (out.resolve(), *out.resolve().parents) if q.exists()), None)
+    if folder is None or not _can_create_in(folder):
+        print(f"snakelab reproduce: --out {args.out}: cannot write in {folder} (checked before "
+              f"the runs)", file=sys.stderr)
+        return 2
     try:
         doc = run_experiments(only=only, quick=args.quick, out_dir=args.out, seed=args.seed,
                               progress=not args.no_progress, seeds=args.seeds, jobs=args.jobs,
                               dask=args.dask)
     except ValueError as exc:
         print(f"snakelab reproduce: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:                         # e.g. no Dask scheduler at --dask ADDRESS
+        where = f" (--dask {args.dask})" if args.dask else ""
+        print(f"snakelab reproduce: {type(exc).__name__}: {exc}{where}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f"\nsnakelab reproduce: interrupted; the runs were dropped and no report was "

@@ -212,3 +212,14 @@ def test_an_r_min_whose_turn_the_gait_cannot_take_is_refused(tg):
     env = tg.TrackingEnv(params=SHORT, r_min=0.5)
     env.reset(seed=0)
     env.step(np.array([env.max_bias], np.float32))
+
+
+def test_an_action_that_is_not_numbers_is_a_type_error(tg):
+    """Found by a probe: step("0.1") ran, step(True) gave the largest bias, step(None) said
+    'must be finite'."""
+    env = tg.TrackingEnv(params=SHORT)
+    env.reset(seed=0)
+    for bad in ("0.1", True, None, [True]):
+        with pytest.raises(TypeError, match="action must be numbers"):
+            env.step(bad)
+    env.step(np.array([0.0], np.float32))

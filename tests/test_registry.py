@@ -212,6 +212,19 @@ def test_a_task_of_your_own_is_one_entry(tmp_path, capsys):
             registry.unregister("tracking-zigzag")
 
 
+def test_a_task_is_unregistered_by_its_alias_too():
+    """Found by a probe: unregister("wall following") raised KeyError (get took the alias)."""
+    own = dataclasses.replace(registry.get("wall-following"), name="my-maze",
+                              aliases=("my maze",), shipped=None)
+    registry.register(own)
+    try:
+        registry.unregister("my maze")
+        assert "my-maze" not in registry.names()
+    finally:
+        if "my-maze" in registry.names():
+            registry.unregister("my-maze")
+
+
 def test_each_task_documents_the_same_headings(entry):
     """As Gymnasium's environments do: description, observation, command, reward, start,
     episode end, parameters, in that order, in the task module's docstring."""

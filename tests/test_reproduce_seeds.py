@@ -149,6 +149,22 @@ def test_run_experiments_checks_only_and_out_dir(tmp_path):
     (tmp_path / "f").write_text("")
     with pytest.raises(ValueError, match="out_dir must be a folder"):
         run_experiments(["R9"], out_dir=tmp_path / "f" / "x")
+    # found by a probe: seed 1.9 ran as 1, −1 failed deep in numpy, a non-string key raised
+    # AttributeError, numpy integers were refused
+    for seed in (1.9, -1):
+        with pytest.raises((TypeError, ValueError), match="seed must be"):
+            run_experiments(["R9"], out_dir=tmp_path, seed=seed)
+    with pytest.raises(TypeError, match=r"list of keys \(strings\)"):
+        run_experiments(["R9", 5], out_dir=tmp_path)
+    with pytest.raises(ValueError, match="jobs must be"):
+        run_experiments(["R9"], out_dir=tmp_path, jobs=np.int64(0))
+
+
+def test_cli_rejects_an_out_it_cannot_write_in(capsys):
+    assert main(["reproduce", "--only", "R9", "--out", "/proc/snakelab-report",
+                 "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert "cannot write in" in err and "Traceback" not in err
 
 
 def test_cli_jobs_and_dask_exclude_each_other():

@@ -22,6 +22,7 @@ from typing import Iterable
 import numpy as np
 
 from snakelab import __version__
+from snakelab import _validate as check
 from snakelab._parallel import check_jobs, parallel_map
 from snakelab._versions import lock_status, versions
 from snakelab.reproduce.registry import Context, Outcome, part_key, registry, seeds_needed
@@ -231,12 +232,17 @@ def run_experiments(only: Iterable[str] | None = None, quick: bool = False,
             file.
         TypeError: ``only`` a string instead of a list of keys.
     """
-    if seeds is not None and (isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 1):
+    if seeds is not None and (isinstance(seeds, (bool, np.bool_))
+                              or not isinstance(seeds, (int, np.integer)) or seeds < 1):
         raise ValueError(f"seeds must be a whole number ≥ 1 or None, got {seeds!r}")
-    check_jobs(jobs)
+    seeds = None if seeds is None else int(seeds)
+    jobs = check_jobs(jobs)
+    seed = check.integer("seed", seed, lo=0)       # 1.9 ran as seed 1, −1 failed deep in numpy
     reg = registry()
     if isinstance(only, str):
         raise TypeError(f"only must be a list of keys, e.g. ['R1', 'R3'], got the string {only!r}")
+    if only is not None and not all(isinstance(k, str) for k in only):
+        raise TypeError(f"only must be a list of keys (strings), got {list(only)!r}")
     keys = list(reg) if only is None else [k.strip() for k in only if k.strip()]
     if only is not None and not keys:
         raise ValueError(f"only must name at least one experiment of {sorted(reg)}, got "

@@ -305,6 +305,9 @@ class TrackingEnv(gymnasium.Env):
         """
         if self._obs is None or self._done:
             raise RuntimeError("call reset() before step() (and again after an episode ended)")
+        kind = np.asarray(action).dtype.kind if not isinstance(action, (str, bytes)) else "U"
+        if kind not in "iuf":                # "0.1", True and None read as numbers before
+            raise TypeError(f"action must be numbers ({self.action}), got {action!r}")
         try:
             a = np.asarray(action, dtype=float).reshape(-1)
         except (TypeError, ValueError) as exc:

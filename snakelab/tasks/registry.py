@@ -342,9 +342,8 @@ def register(entry: TaskEntry, *, replace: bool = False) -> TaskEntry:
 
 
 def unregister(name: str) -> None:
-    """Remove the task ``name`` from the registry (a task of your own)."""
-    get(name)
-    del _ENTRIES[name]
+    """Remove the task ``name`` (or one of its aliases) from the registry (a task of your own)."""
+    del _ENTRIES[get(name).name]
 
 
 def names() -> tuple[str, ...]:

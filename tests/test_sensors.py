@@ -359,3 +359,19 @@ def test_compiled_cast_rays_equals_the_numpy_code(monkeypatch):
                 monkeypatch.setattr(rays, "FAST", True)
                 for a, b in zip(fast, ref):
                     assert a.dtype == b.dtype and np.array_equal(a, b), (o, ang, max_range)
+
+
+def test_proximity_params_take_names_and_flags_as_they_are_meant():
+    """Found by a probe: names of the wrong length were replaced by s0… without a word,
+    names="x" was taken, see_target="no" read as True."""
+    from snakelab.sim2d import ProximitySensorParams
+
+    mounts, angles = ((0.1, 0.0), (0.1, 0.05)), (0.0, 0.5)
+    assert ProximitySensorParams(mounts=mounts, angles=angles).names == ("s0", "s1")
+    assert ProximitySensorParams(mounts=mounts, angles=angles, names=("a", "b")).names == ("a", "b")
+    with pytest.raises(ValueError, match="names must name each of the 2 sensors"):
+        ProximitySensorParams(mounts=mounts, angles=angles, names=("a", "b", "c"))
+    with pytest.raises(TypeError, match="names must be a tuple of str"):
+        ProximitySensorParams(names="x")
+    with pytest.raises(TypeError, match="see_target must be a bool"):
+        ProximitySensorParams(see_target="no")

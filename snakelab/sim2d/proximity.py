@@ -29,6 +29,10 @@ def _default_mounts():
     return ((0.0875, 0.05), (-0.0875, 0.05), (0.175, 0.0), (0.0875, -0.05), (-0.0875, -0.05))
 
 
+#: the default sensor names (with other mounts and no names, the sensors are s0, s1, …)
+_DEFAULT_NAMES = ("left_front", "left_rear", "forward", "right_front", "right_rear")
+
+
 @dataclass(frozen=True)
 class ProximitySensorParams:
     """Proximity sensors on the head (thesis Fig. 6.12, Table A.4).
@@ -52,7 +56,7 @@ class ProximitySensorParams:
     min_range: float = 0.1
     max_range: float = 1.0
     see_target: bool = False
-    names: tuple = ("left_front", "left_rear", "forward", "right_front", "right_rear")
+    names: tuple = _DEFAULT_NAMES
 
     def __post_init__(self) -> None:
         m = check.array("mounts", self.mounts, shape=(None, 2))
@@ -63,8 +67,17 @@ class ProximitySensorParams:
         object.__setattr__(self, "angles", tuple(a.tolist()))
         lo = check.real("min_range", self.min_range, 0.0, 1e3, unit="m")
         check.real("max_range", self.max_range, lo, 1e3, lo_open=True, unit="m")
-        if len(self.names) != len(m):
+        if not isinstance(self.see_target, (bool, np.bool_)):      # "no" read as True
+            raise TypeError(f"see_target must be a bool, got {self.see_target!r}")
+        object.__setattr__(self, "see_target", bool(self.see_target))
+        if isinstance(self.names, str) or not all(isinstance(n, str) for n in self.names):
+            raise TypeError(f"names must be a tuple of str, one per sensor, got {self.names!r}")
+        if tuple(self.names) == _DEFAULT_NAMES and len(m) != len(_DEFAULT_NAMES):
             object.__setattr__(self, "names", tuple(f"s{i}" for i in range(len(m))))
+        elif len(self.names) != len(m):
+            raise ValueError(f"names must name each of the {len(m)} sensors, got "
+                             f"{len(self.names)}: {tuple(self.names)!r}")
+        object.__setattr__(self, "names", tuple(self.names))
 
     @property
     def n_sensors(self) -> int:

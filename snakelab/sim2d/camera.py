@@ -84,8 +84,9 @@ class Shading:
             floor_haze with depth, weight exp(−z/(floor_haze_depth·max_depth)) for the
             checkerboard, like haze.
         floor_tint: RGB factors of the floor (slightly yellow, to tell it from grey walls).
-        ball_light: direction (forward, left, up) in the camera frame of the light on the ball
-            (from above, to the left, behind the camera); Lambert shading n·l, clipped at 0.
+        ball_light: the light on the ball as a vector (forward, left, up) in the camera frame
+            (from above, to the left, behind the camera); Lambert shading n·l, clipped at 0. It
+            is not normalised: its length scales the diffuse term (the default's is 0.99).
         ball_ambient, ball_diffuse: the ball's brightness is ball_ambient + ball_diffuse·n·l.
     """
 
@@ -138,7 +139,8 @@ class CameraParams:
         fov: horizontal field of view, rad, in (0, π).
         mount_height: m, height of the optical centre above the floor.
         mount_offset: m, forward offset from the head centre (front of a 0.35 m head).
-        max_depth: m, nothing farther is drawn (the floor fades into the sky).
+        max_depth: m, no wall, obstacle or floor farther is drawn (the floor fades into the
+            sky); the target ball is drawn at any distance.
         stripe: m, period of the wall texture (stripes along, bands up).
         cap: m, height of the dark band along the top edge of walls and obstacles.
         max_layers: how many hits per column are kept for occlusion (the nearest ones).

@@ -385,3 +385,24 @@ def test_git_filter_outside_a_repository_is_a_clear_error(tmp_path, capsys):
 
     assert main(["git-filter", "--root", str(tmp_path)]) == 2
     assert "git work tree" in capsys.readouterr().err
+
+
+def test_the_notebook_cache_treats_a_damaged_copy_as_missing(tmp_path):
+    """Found by a probe: a damaged copy under a current key raised NotJSONError (and the copy
+    was not written atomically, so a cut write left exactly that); a plain dict was stored as
+    an invalid notebook."""
+    import nbformat
+
+    from snakelab.course.notebook_cache import load_executed, store_executed
+
+    src = tmp_path / "nb.ipynb"
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell("1 + 1")])
+    nbformat.write(nb, src)
+    cache = tmp_path / "cache"
+    copy = store_executed(src, nb, cache)
+    assert load_executed(src, cache).cells[0].source == "1 + 1"
+    copy.write_text("{ not json")
+    assert load_executed(src, cache) is None
+    with pytest.raises(TypeError, match="NotebookNode"):
+        store_executed(src, {"cells": []}, cache)
+    assert [p.name for p in cache.iterdir() if p.suffix not in (".ipynb", ".key")] == []

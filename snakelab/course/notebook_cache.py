@@ -84,12 +84,28 @@ def store_executed(path: str | Path, nb: nbformat.NotebookNode,
     Returns:
         The path of the stored copy.
     """
+    import os
+    import tempfile
+
     path = Path(path)
+    if not isinstance(nb, nbformat.NotebookNode):
+        raise TypeError(f"nb must be an nbformat.NotebookNode (an executed notebook), got "
+                        f"{type(nb).__name__}")
+    nbformat.validate(nb)
     folder = Path(cache_dir) if cache_dir is not None else default_cache_dir()
     folder.mkdir(parents=True, exist_ok=True)
     target = folder / path.name
-    nbformat.write(nb, target)
-    target.with_suffix(".key").write_text(cache_key(path) + "\n")
+    key = target.with_suffix(".key")
+    key.unlink(missing_ok=True)           # no key while the copy is written: a cut write is a miss
+    fd, tmp = tempfile.mkstemp(suffix=".ipynb", dir=folder)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            nbformat.write(nb, f)
+        os.replace(tmp, target)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    key.write_text(cache_key(path) + "\n")
     return target
 
 
@@ -110,7 +126,10 @@ def load_executed(path: str | Path, cache_dir: str | Path | None = None,
         return None
     if not allow_stale and key.read_text().strip() != cache_key(path):
         return None
-    return nbformat.read(copy, as_version=4)
+    try:
+        return nbformat.read(copy, as_version=4)
+    except Exception:  # noqa: BLE001 - a damaged copy is no copy: run the notebook again
+        return None
 
 
 def report_cache_dir() -> Path:

@@ -4,6 +4,7 @@
                        [--jobs J | --dask ADDRESS] [--strict] [--no-progress]
     snakelab course build [--check]
     snakelab grade PATH.ipynb [--json] [--timeout S] [--case-timeout S] [--cell-timeout S]
+                   [--cases-seed N | --self-check-cases]
     snakelab train tracking [--steps N] [--seed S] [--out FILE] [--no-progress]
     snakelab train avoidance [--steps N] [--seed S] [--out FILE] [--no-progress]
     snakelab train wall-following [--steps N] [--seed S] [--out FILE] [--no-progress]
@@ -234,8 +235,14 @@ def _cmd_grade(args: argparse.Namespace) -> int:
     from snakelab.grading.notebook import grade_notebook_cli
 
     cell = args.timeout if args.cell_timeout is None else args.cell_timeout
+    if args.cases_seed is not None and args.cases_seed < 0:
+        print(f"snakelab grade: --cases-seed must be a whole number ≥ 0, got {args.cases_seed}",
+              file=sys.stderr)
+        return 2
+    draw = None if args.self_check_cases else args.cases_seed
     return grade_notebook_cli(args.path, as_json=args.json, timeout=cell,
-                              notebook_timeout=args.timeout, case_timeout=args.case_timeout)
+                              notebook_timeout=args.timeout, case_timeout=args.case_timeout,
+                              cases_seed=draw)
 
 
 def _positive_seconds(flag: str):
@@ -300,6 +307,13 @@ def build_parser() -> argparse.ArgumentParser:
                      help="seconds per graded case; the kernel is killed past it (default 10)")
     grd.add_argument("--cell-timeout", type=_positive_seconds("--cell-timeout"), default=None,
                      help="seconds per notebook cell (default: the notebook's --timeout)")
+    draws = grd.add_mutually_exclusive_group()
+    draws.add_argument("--cases-seed", type=int, default=1, metavar="N",
+                     help="draw the graded cases with N (default 1): the self-check's kinds of "
+                          "case with other numbers; a teacher gives a number the learners do "
+                          "not know")
+    draws.add_argument("--self-check-cases", action="store_true",
+                     help="grade on the self-check's cases instead (the ones the notebook shows)")
     grd.set_defaults(func=_cmd_grade)
 
     from snakelab.tasks import registry       # the entries only: no task is imported here

@@ -911,3 +911,40 @@ def test_the_self_check_reads_an_answer_as_the_grader_does():
                 verbose=False)
     assert res.earned == 0.0 and "dtype object cannot be graded" in res.cases[0].message
     assert check(ex, lambda a, b, n: np.linspace(a, b, n), verbose=False).status == "passed"
+
+
+@pytest.mark.slow
+def test_every_exercise_draws_other_cases_for_the_grade_and_its_reference_takes_them():
+    """The grade's draw: the same number of cases, most of them new, each one the reference
+    answers (a drawn case the reference refused would cost every learner that case)."""
+    import copy
+
+    from snakelab.grading.core import case_rng, drawn_cases
+
+    assert case_rng(5).random() == np.random.default_rng(5).random()
+    new = total = 0
+    for exs in CHAPTERS.values():
+        for ex in exs:
+            base = ex.cases()
+            for draw in (1,):                      # the grade's default draw
+                with drawn_cases(draw):
+                    cases = ex.cases()
+                assert len(cases) == len(base), ex.id
+                for c in cases:
+                    ex.reference(*copy.deepcopy(c.args), **copy.deepcopy(c.kwargs))
+                if draw == 1:
+                    total += len(cases)
+                    new += sum(repr(c.args) != repr(b.args) for c, b in zip(cases, base))
+    assert case_rng(5).random() == np.random.default_rng(5).random()     # the draw is undone
+    assert new > 0.75 * total, (new, total)
+    with pytest.raises(ValueError, match="cases_seed must be a whole number"), drawn_cases(-1):
+        pass
+
+
+def test_grade_cli_takes_a_draw_or_the_self_check_cases_not_both(capsys):
+    from snakelab.cli import main
+
+    assert main(["grade", "missing.ipynb", "--cases-seed", "-1"]) == 2
+    assert "--cases-seed must be a whole number ≥ 0" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        main(["grade", "x.ipynb", "--cases-seed", "3", "--self-check-cases"])

@@ -267,3 +267,32 @@ def test_an_answer_beyond_the_wire_s_limit_is_reported_not_parsed(monkeypatch):
     small = SimpleNamespace(displays=[{"metadata": {"token": "t"},
                                        "data": '{"status": "ok", "value": 1.5}'}])
     assert g._answer(small) == ("ok", 1.5)
+
+
+def test_an_answer_that_memorises_the_self_checks_values_gets_nothing_from_the_grade(tmp_path):
+    """The self-check prints its expected values; an answer that looks them up passes every
+    self-check case and, of the grade's, only those both draws share (fixed cases such as the
+    uniform body): the grade draws the same kinds of case with other numbers
+    (GRADE_CASES_SEED, or a teacher's --cases-seed)."""
+    from snakelab.grading import exercise
+
+    ex = exercise("3.1")
+    table = {(round(float(a), 12), round(float(b), 12), int(n)):
+             np.asarray(ex.reference(a, b, n)).tolist() for a, b, n in (c.args for c in ex.cases())}
+    lookup = (f"TABLE = {table!r}\n"
+              "def body_factors(p_head, p_tail, n):\n"
+              "    return np.array(TABLE[(round(float(p_head), 12), round(float(p_tail), 12), int(n))])")
+    assert _score_31(_grade(tmp_path, lookup, cases_seed=None)) == ex.points
+    from snakelab.grading.core import drawn_cases
+
+    with drawn_cases(1):
+        keys = [(round(float(a), 12), round(float(b), 12), int(n)) for a, b, n in
+                (c.args for c in ex.cases())]
+    shared = sum(k in table for k in keys)             # fixed cases (here: the uniform body)
+    assert shared < len(keys) / 2
+    drawn = _grade(tmp_path, lookup)
+    assert drawn["cases_seed"] == 1
+    assert _score_31(drawn) == pytest.approx(ex.points * shared / len(keys))
+    assert _score_31(_grade(tmp_path, RIGHT, cases_seed=12345)) == ex.points
+    with pytest.raises(ValueError, match="cases_seed must be a whole number"):
+        _grade(tmp_path, RIGHT, cases_seed=-1)

@@ -16,14 +16,14 @@ import numpy as np
 
 from snakelab.analysis import forward_speed
 from snakelab.gait import SlitheringParams, joint_angles, serpentine_joint_angles
-from snakelab.grading.core import Case, Exercise, close
+from snakelab.grading.core import Case, Exercise, case_rng, close
 
 #: Units of the slithering gait's parameters (3.8) as the feedback shows them.
 UNITS_GAIT = {"A": "rad", "ω": "rad/s", "β": "rad", "C": "rad", "λ": "1/s", "N": "", "t": "s"}
 
 
 def _cases_1_1() -> list[Case]:
-    rng = np.random.default_rng(101)
+    rng = case_rng(101)
     cases = []
     for _ in range(5):
         alpha = float(rng.uniform(0.3, 1.2))
@@ -37,7 +37,7 @@ def _cases_1_1() -> list[Case]:
 
 def _cases_1_2() -> list[Case]:
     """Seeded gaits; cases 1–2 have no start-up damping, cases 1 and 3 no bias."""
-    rng = np.random.default_rng(102)
+    rng = case_rng(102)
     t = np.linspace(0.0, 3.0, 7)
     cases = []
     for k in range(5):
@@ -64,7 +64,7 @@ def _record_case(amplitude_deg: float, omega: float, duration: float):
 
 
 def _cases_1_3() -> list[Case]:
-    rng = np.random.default_rng(103)
+    rng = case_rng(103)
     cases = []
     for _ in range(4):
         amp = float(rng.uniform(20.0, 50.0))

@@ -16,7 +16,7 @@ import numpy as np
 
 from snakelab.analysis import fit_circle
 from snakelab.gait import bias_for_radius, effective_length
-from snakelab.grading.core import Case, Exercise, close
+from snakelab.grading.core import Case, Exercise, case_rng, close
 
 
 def _gait(rng: np.random.Generator) -> tuple[float, float, int, float]:
@@ -36,12 +36,12 @@ UNITS = {"A": "rad", "β": "rad", "N": "", "l0": "m", "r": "m", "arc": "rad", "r
 
 
 def _cases_2_1() -> list[Case]:
-    rng = np.random.default_rng(201)
+    rng = case_rng(201)
     return [Case("", g, params=_params(*g)) for g in (_gait(rng) for _ in range(5))]
 
 
 def _cases_2_2() -> list[Case]:
-    rng = np.random.default_rng(202)
+    rng = case_rng(202)
     cases = []
     for radius in (2.0, -3.0, 5.5, -8.0, 12.0):
         g = _gait(rng)
@@ -63,7 +63,7 @@ def _circle(points):
 
 
 def _cases_2_3() -> list[Case]:
-    rng = np.random.default_rng(203)
+    rng = case_rng(203)
     cases = []
     for _ in range(5):
         r = float(rng.uniform(1.0, 12.0))

@@ -9,11 +9,9 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from snakelab.analysis import yaw_amplitude
 from snakelab.gait import SlitheringParams, body_profile, head_compensation_angle, joint_angles
-from snakelab.grading.core import Case, Exercise, close
+from snakelab.grading.core import Case, Exercise, case_rng, close
 
 #: Units of the case parameters of chapter 3.
 UNITS = {"p_head": "", "p_tail": "", "N": "", "ω": "rad/s", "duration": "s", "period": "s",
@@ -21,7 +19,7 @@ UNITS = {"p_head": "", "p_tail": "", "N": "", "ω": "rad/s", "duration": "s", "p
 
 
 def _cases_3_1() -> list[Case]:
-    rng = np.random.default_rng(301)
+    rng = case_rng(301)
     cases = [Case("", (1.0, 1.0, 8), params={"p_head": 1.0, "p_tail": 1.0, "N": 8})]
     for _ in range(4):
         ph, pt = (float(v) for v in rng.uniform(0.0, 1.0, 2))
@@ -33,7 +31,7 @@ def _cases_3_1() -> list[Case]:
 def _cases_3_2() -> list[Case]:
     from snakelab.tasks import run_gait
 
-    rng = np.random.default_rng(302)
+    rng = case_rng(302)
     cases = []
     for p_head in (1.0, 0.5, 0.2):
         omega = float(rng.uniform(1.2 * math.pi, 1.8 * math.pi))
@@ -47,7 +45,7 @@ def _cases_3_2() -> list[Case]:
 
 
 def _cases_3_3() -> list[Case]:
-    rng = np.random.default_rng(303)
+    rng = case_rng(303)
     cases = []
     for _ in range(5):
         n = int(rng.integers(6, 13))

@@ -20,7 +20,7 @@ import numpy as np
 
 from snakelab.cpg import (CPGCommand, GradientCPG, GradientCPGParams, coupling_matrices,
                           incidence_matrix, rk4_step)
-from snakelab.grading.core import Case, Exercise, close
+from snakelab.grading.core import Case, Exercise, case_rng, close
 
 
 def phase_velocity(phases, omega, phase_lag, mu) -> np.ndarray:
@@ -64,17 +64,17 @@ def _cases_4_1() -> list[Case]:
 
 
 def _cases_4_2() -> list[Case]:
-    rng = np.random.default_rng(402)
+    rng = case_rng(402)
     return [_phase_case(rng) for _ in range(5)]
 
 
 def _cases_4_3() -> list[Case]:
-    rng = np.random.default_rng(403)
+    rng = case_rng(403)
     return [_phase_case(rng, with_dt=True) for _ in range(5)]
 
 
 def _cases_4_4() -> list[Case]:
-    rng = np.random.default_rng(404)
+    rng = case_rng(404)
     cases = []
     for _ in range(4):
         R = float(rng.uniform(math.radians(10), math.radians(60)))

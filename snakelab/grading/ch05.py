@@ -22,7 +22,7 @@ from snakelab.analysis import track_deviation, transition_torque_ratio
 from snakelab.control import SlitheringController
 from snakelab.control.cpg_controller import CPGController
 from snakelab.gait import SlitheringParams, joint_angles
-from snakelab.grading.core import Case, Exercise, close
+from snakelab.grading.core import Case, Exercise, case_rng, close
 from snakelab.tasks import PLANAR_TRANSITION_GAIT, setpoints, switched_run
 
 
@@ -67,7 +67,7 @@ def _base(rng) -> SlitheringParams:
 
 
 def _cases_5_1() -> list[Case]:
-    rng = np.random.default_rng(501)
+    rng = case_rng(501)
     cases = []
     for kind in ("frequency", "amplitude", "bias", "frequency", "amplitude"):
         p0 = _base(rng)
@@ -78,7 +78,7 @@ def _cases_5_1() -> list[Case]:
 
 
 def _cases_5_2() -> list[Case]:
-    rng = np.random.default_rng(502)
+    rng = case_rng(502)
     cases = []
     for kind in ("frequency", "amplitude", "bias", "frequency"):
         p0 = _base(rng)
@@ -99,7 +99,7 @@ def _torque_record(controller: str, kind: str, t_switch: float):
 
 
 def _cases_5_3() -> list[Case]:
-    rng = np.random.default_rng(503)
+    rng = case_rng(503)
     cases = []
     for controller, kind in (("CPG", "acceleration"), ("sinusoid", "acceleration"),
                              ("CPG", "body shape"), ("sinusoid", "body shape")):
@@ -110,7 +110,7 @@ def _cases_5_3() -> list[Case]:
 
 
 def _cases_5_4() -> list[Case]:
-    rng = np.random.default_rng(504)
+    rng = case_rng(504)
     cases = []
     for k in range(3):                      # random polylines and points around them
         track = np.cumsum(rng.normal(0.0, 1.0, (int(rng.integers(2, 9)), 2)), axis=0)

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from snakelab.grading.core import Case, Exercise, close
+from snakelab.grading.core import Case, Exercise, case_rng, close
 from snakelab.snn import LIFParams, LIFState, fi_curve, lif_rate, rheobase, simulate_lif
 
 
@@ -55,7 +55,7 @@ def _label(p: LIFParams) -> str:
 
 
 def _cases_6_1() -> list[Case]:
-    rng = np.random.default_rng(601)
+    rng = case_rng(601)
     cases = []
     for k, dt in enumerate([0.1, 0.1, 0.5, 1.0, 0.1]):
         p = _random_params(rng, I_e=float(rng.uniform(-100.0, 300.0)))
@@ -71,7 +71,7 @@ def _cases_6_1() -> list[Case]:
 
 
 def _cases_6_2() -> list[Case]:
-    rng = np.random.default_rng(602)
+    rng = case_rng(602)
     cases = []
     for k in range(5):
         p = _random_params(rng, t_ref=float(rng.choice([0.0, 1.0, 2.0, 3.5])))
@@ -84,7 +84,7 @@ def _cases_6_2() -> list[Case]:
 
 
 def _cases_6_3() -> list[Case]:
-    rng = np.random.default_rng(603)
+    rng = case_rng(603)
     cases = []
     for k, dt in enumerate([0.1, 0.1, 0.1, 0.2, 0.5]):
         p = _random_params(rng, t_ref=float(rng.choice([1.0, 2.0, 3.0])))

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from snakelab.grading.core import Case, Exercise, close
+from snakelab.grading.core import Case, Exercise, case_rng, close
 from snakelab.snn import LIFParams, RSTDPParams, eligibility_trace, weight_change_write
 from snakelab.snn import stdp_window as _stdp_window
 
@@ -47,7 +47,7 @@ def write_mode_weights(w0, c0, rewards, step_ms, reward_factor, tau_c, tau_n) ->
 
 # -- cases ------------------------------------------------------------------------------------
 def _cases_7_1() -> list[Case]:
-    rng = np.random.default_rng(701)
+    rng = case_rng(701)
     cases = [Case("thesis values, Δt = −60 … 60 ms", (np.linspace(-60.0, 60.0, 13), 1.0, 1.0, 20.0, 20.0))]
     for _ in range(4):
         a_p, a_m = float(rng.uniform(0.2, 2.0)), float(rng.uniform(0.2, 2.0))
@@ -60,7 +60,7 @@ def _cases_7_1() -> list[Case]:
 
 
 def _cases_7_2() -> list[Case]:
-    rng = np.random.default_rng(702)
+    rng = case_rng(702)
     cases = [Case("one pre at 10 ms, one post at 14 ms, delay 1 ms",
                   (np.array([10.0]), np.array([14.0]), np.array([5.0, 14.5, 15.0, 20.0, 500.0]),
                    1.0, 1000.0, 20.0, 20.0)),
@@ -81,7 +81,7 @@ def _cases_7_2() -> list[Case]:
 
 
 def _cases_7_3() -> list[Case]:
-    rng = np.random.default_rng(703)
+    rng = case_rng(703)
     cases = [Case("thesis values, c0 = 2, rewards 1, 1, 0, −1", (500.0, 2.0, np.array([1.0, 1.0, 0.0, -1.0]),
                                                               50.0, 0.0015, 1000.0, 200.0))]
     for _ in range(4):

@@ -22,7 +22,7 @@ import numpy as np
 
 from snakelab.coding import (DecoderParams, ImageRateParams, ProximityEncoder,
                              ProximityEncoderParams, SteeringDecoder, image_to_rates)
-from snakelab.grading.core import Case, Exercise, close
+from snakelab.grading.core import Case, Exercise, case_rng, close
 from snakelab.sim2d import Camera, CameraParams, dvs_events, ray_segment_hits
 from snakelab.tasks import obstacle_training, tracking_arena
 
@@ -61,7 +61,7 @@ UNITS = {"fov": "rad", "h_c": "m", "offset": "m", "yaw": "rad", "ray": "rad", "a
 
 # -- cases ------------------------------------------------------------------------------------
 def _cases_8_1() -> list[Case]:
-    rng = np.random.default_rng(801)
+    rng = case_rng(801)
     cases = [Case("default camera at the origin, points straight ahead",
                   (np.array([[2.175, 0.0, 0.15], [3.175, 0.5, 0.65], [1.175, -0.2, 0.0]]),
                    np.zeros(3), CameraParams()))]
@@ -86,7 +86,7 @@ def _cases_8_1() -> list[Case]:
 
 
 def _cases_8_2() -> list[Case]:
-    rng = np.random.default_rng(802)
+    rng = case_rng(802)
     cases = []
     kinds = ["hit", "hit", "miss (out of range)", "too close", "hit among many"]
     for kind in kinds:
@@ -117,7 +117,7 @@ def _cases_8_2() -> list[Case]:
 
 
 def _frames(seed: int, size: int, move: str):
-    rng = np.random.default_rng(seed)
+    rng = case_rng(seed)
     world = obstacle_training()
     cam = Camera(CameraParams(width=size, height=size))
     pose = np.array([rng.uniform(-0.5, 1.5), rng.uniform(-0.5, 0.5), rng.uniform(-0.4, 0.4)])
@@ -129,7 +129,7 @@ def _frames(seed: int, size: int, move: str):
 
 
 def _cases_8_3() -> list[Case]:
-    rng = np.random.default_rng(803)
+    rng = case_rng(803)
     cases = []
     for k, move in enumerate(["turn", "forward", "still", "turn"]):
         size = int(rng.integers(16, 40))
@@ -164,7 +164,7 @@ def decode_steering(n_left, n_right, step_ms, t_ref, c_turn) -> np.ndarray:
 
 
 def _cases_8_4() -> list[Case]:
-    rng = np.random.default_rng(804)
+    rng = case_rng(804)
     cases = [Case("thesis values, nothing near (d = d_max) and touching (d → 0)",
                   (np.array([1.0, 1e-9]), 0.2, 0.025, 1.0, 50.0, 0.1)),
              Case("thesis values, invalid readings (NaN, inf, 0, −1, 2)",
@@ -180,7 +180,7 @@ def _cases_8_4() -> list[Case]:
 
 
 def _camera_frame(seed: int, size: int):
-    rng = np.random.default_rng(seed)
+    rng = case_rng(seed)
     world = tracking_arena()
     xy = world.target_state()[0]
     back, yaw = rng.uniform(0.6, 2.5), rng.uniform(-math.pi, math.pi)
@@ -202,7 +202,7 @@ def _cases_8_5() -> list[Case]:
 
 
 def _cases_8_6() -> list[Case]:
-    rng = np.random.default_rng(806)
+    rng = case_rng(806)
     cases = [Case("quiet network: counts 0 keep the bias", (np.array([0, 25, 0, 0]), np.array([0, 0, 0, 5]),
                                                              50.0, 2.0, 0.5))]
     for _ in range(4):

@@ -23,7 +23,7 @@ import math
 import numpy as np
 
 from snakelab.coding import DecoderParams, SteeringDecoder
-from snakelab.grading.core import Case, Exercise, close, num
+from snakelab.grading.core import Case, Exercise, case_rng, close, num
 from snakelab.sim2d import Camera, CameraParams, red_mask
 from snakelab.snn import RSTDPParams, weight_change_write
 from snakelab.tasks import tracking_arena
@@ -66,7 +66,7 @@ def rstdp_step(weights, eligibility, reward, step_ms, reward_factor, tau_c, tau_
 def _tracking_mask(seed: int, width: int = 64, height: int = 64, crop=(0, 0)):
     """The red-target mask of a frame of the tracking arena: the head 0.6–3 m behind the ball,
     turned so that the ball is off the centre (seeded)."""
-    rng = np.random.default_rng(seed)
+    rng = case_rng(seed)
     world = tracking_arena(walls=False)
     xy = world.target_state()[0]
     back, yaw = rng.uniform(0.6, 3.0), rng.uniform(-math.pi, math.pi)
@@ -77,7 +77,7 @@ def _tracking_mask(seed: int, width: int = 64, height: int = 64, crop=(0, 0)):
 
 
 def _cases_9_1() -> list[Case]:
-    rng = np.random.default_rng(901)
+    rng = case_rng(901)
     centre = np.zeros((16, 64), dtype=bool)
     centre[7:9, 31:33] = True                    # a 2×2 target exactly at the centre: d = 0
     left = np.zeros((10, 40), dtype=bool)
@@ -102,7 +102,7 @@ def _cases_9_1() -> list[Case]:
 
 
 def _cases_9_2() -> list[Case]:
-    rng = np.random.default_rng(902)
+    rng = case_rng(902)
     cases = [Case("thesis values (50 ms, t_ref 2 ms: n_max = 25), hand-picked",
                   (np.array([0.2, 0.2, -0.1, 0.0, 0.3, -0.25]), np.array([0, 25, 30, 10, 5, 2]),
                    np.array([0, 0, 5, 10, 20, 40]), 50.0, 2.0, 0.5))]
@@ -126,7 +126,7 @@ def _recorded_eligibility(seed: int, reward_factor: float, weights=None):
     driven by the rates of a camera mask, then one quiet step (nothing left in flight)."""
     net = tracking_network(seed, reward_factor=reward_factor, weights=weights)
     rates = MaskEncoder().encode({"mask": _tracking_mask(seed)})
-    rng = np.random.default_rng(seed)
+    rng = case_rng(seed)
     for _ in range(3):
         r = float(rng.uniform(-1.0, 1.0))
         net.step(rates, np.array([-r, r]))
@@ -137,7 +137,7 @@ def _recorded_eligibility(seed: int, reward_factor: float, weights=None):
 def _cases_9_3() -> list[Case]:
     from snakelab.tasks.registry import load_shipped
 
-    rng = np.random.default_rng(903)
+    rng = case_rng(903)
     w, c = _recorded_eligibility(9030, 0.0015)
     cases = [Case("Table A.3 (λ = 0.0015, τ_c = 1 s, τ_n = 200 ms), recorded c, r = 0.6",
                   (w, c, 0.6, 50.0, 0.0015, 1000.0, 200.0, -2500.0, 2500.0))]

@@ -24,7 +24,7 @@ import math
 
 import numpy as np
 
-from snakelab.grading.core import Case, Exercise, close, num
+from snakelab.grading.core import Case, Exercise, case_rng, close, num
 from snakelab.sim2d import ProximitySensorParams
 from snakelab.tasks.avoidance import choose_angle, coward_mask, obstacle_reward
 
@@ -147,7 +147,7 @@ def _episode(steps: int, left_at=(), right_at=()) -> np.ndarray:
 
 
 def _cases_10_1() -> list[Case]:
-    rng = np.random.default_rng(1001)
+    rng = case_rng(1001)
     cases = [
         Case("collision, only the left output's sensors (the right side) saw the obstacle, "
              "just before the end", (ENDINGS[0], _episode(30, left_at=range(22, 30)), 10)),
@@ -182,7 +182,7 @@ def _cases_10_1() -> list[Case]:
 
 
 def _cases_10_2() -> list[Case]:
-    rng = np.random.default_rng(1002)
+    rng = case_rng(1002)
     # (α_tf, β_oa, obstacle): every branch of Algorithm 3 and its edge case
     table = [(0.3, 0.2, True),      # same sign, tracking larger: the edge case, tracking
              (-0.4, -0.1, True),    # the same to the right
@@ -211,7 +211,7 @@ def _cases_10_2() -> list[Case]:
 
 
 def _cases_10_3() -> list[Case]:
-    rng = np.random.default_rng(1003)
+    rng = case_rng(1003)
     q = math.pi / 4
     cases = [Case("the five rays of Fig. 6.12 (left front, left rear, forward, right front, "
                   "right rear)", (np.array(ProximitySensorParams().angles),)),

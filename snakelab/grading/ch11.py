@@ -26,7 +26,7 @@ import math
 import numpy as np
 
 from snakelab.coding import DVSEncoder, DVSEncoderParams
-from snakelab.grading.core import Case, Exercise, close
+from snakelab.grading.core import Case, Exercise, case_rng, close
 from snakelab.sim2d import DVS, EightMaze, eight_maze
 from snakelab.tasks.wall_following import wall_following_dvs, wall_reward
 
@@ -111,7 +111,7 @@ def _near(rng, line: np.ndarray, n: int, spread: float) -> np.ndarray:
 
 
 def _cases_11_1() -> list[Case]:
-    rng = np.random.default_rng(1101)
+    rng = case_rng(1101)
     straight = np.array([[0.0, 0.0], [10.0, 0.0]])
     corner = np.array([[0.0, 0.0], [6.0, 0.0], [6.0, 6.0]])          # a left turn of 90°
     cases = [
@@ -145,7 +145,7 @@ def _cases_11_1() -> list[Case]:
 
 
 def _cases_11_2() -> list[Case]:
-    rng = np.random.default_rng(1102)
+    rng = case_rng(1102)
     return [
         Case("one distance, d = 1 m, c_r = 0.00025 (Table A.5): shape (2,)", (1.0,)),
         Case("d from −2.5 m to 2.5 m (across the corridor), c_r = 1",
@@ -188,7 +188,7 @@ def _maze_frames(t: int) -> np.ndarray:
 
 
 def _cases_11_3() -> list[Case]:
-    rng = np.random.default_rng(1103)
+    rng = case_rng(1103)
     bottom = np.zeros((4, 128, 128), dtype=np.int8)
     bottom[:, 80:, :] = rng.choice(np.array([-1, 0, 1], dtype=np.int8), (4, 48, 128))
     cases = [

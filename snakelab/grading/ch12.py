@@ -13,9 +13,7 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
-from snakelab.grading.core import Case, Exercise, close, fmt, num
+from snakelab.grading.core import Case, Exercise, case_rng, close, fmt, num
 
 #: Units of the case parameters of chapter 12.
 UNITS = {"N": "", "A_lateral": "rad", "A_dorsal": "rad", "first_lateral": "", "t": "s",
@@ -25,7 +23,7 @@ UNITS = {"N": "", "A_lateral": "rad", "A_dorsal": "rad", "first_lateral": "", "t
 def _cases_12_1() -> list[Case]:
     from snakelab.gait import Gait3DParams
 
-    rng = np.random.default_rng(1201)
+    rng = case_rng(1201)
     cases = []
     for k in range(5):
         n = int(rng.integers(4, 16))
@@ -62,7 +60,7 @@ def _rolling_reference(n_joints, amplitude, frequency):
 
 
 def _cases_12_2() -> list[Case]:
-    rng = np.random.default_rng(1202)
+    rng = case_rng(1202)
     cases = []
     for n in (13, 9, 11):
         amp = float(rng.uniform(math.radians(8.0), math.radians(14.0)))
@@ -121,7 +119,7 @@ def _cases_12_3() -> list[Case]:
     from snakelab.gait import gait3d_preset
     from snakelab.tasks import run_gait_3d
 
-    rng = np.random.default_rng(1203)
+    rng = case_rng(1203)
     cases = []
     for _ in range(3):
         amp = float(rng.uniform(20.0, 40.0))

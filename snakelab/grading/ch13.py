@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-from snakelab.grading.core import Case, Exercise, close
+from snakelab.grading.core import Case, Exercise, case_rng, close
 
 #: Units of the case parameters of chapter 13.
 UNITS = {"N": "", "first_lateral": "", "rows": "", "commands": "", "A": "rad", "β": "rad",
@@ -38,7 +38,7 @@ def _head_angles_reference(joint_angles, lateral_mask):
 
 
 def _cases_13_1() -> list[Case]:
-    rng = np.random.default_rng(1301)
+    rng = case_rng(1301)
     cases = []
     for k in range(6):
         n = 13 if k == 0 else int(rng.integers(9, 16))     # the head's share is small
@@ -93,7 +93,7 @@ def _synthetic_table(rng: np.random.Generator) -> dict:
 def _cases_13_2() -> list[Case]:
     from snakelab.gait import STEERING_TABLE
 
-    rng = np.random.default_rng(1302)
+    rng = case_rng(1302)
     tables = [("the shipped table", STEERING_TABLE[False]),
               ("the shipped table, head compensated", STEERING_TABLE[True])]
     tables += [("a measured table", _synthetic_table(rng)) for _ in range(3)]
@@ -131,7 +131,7 @@ def _cases_13_3() -> list[Case]:
     from snakelab.gait import SidewindingSteering, SlitheringParams
     from snakelab.tasks.common import tracking_gait
 
-    rng = np.random.default_rng(1303)
+    rng = case_rng(1303)
     settings = [(tracking_gait(), SidewindingSteering(head_compensation=True).max_curvature)]
     for _ in range(3):
         g = SlitheringParams(amplitude=math.radians(float(rng.uniform(20.0, 45.0))),

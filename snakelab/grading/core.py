@@ -21,6 +21,8 @@ Scores: every exercise is worth ``points``; a learner earns ``points · passed /
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import copy
 import ctypes
 import math
@@ -29,6 +31,38 @@ from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
+
+# -- the draw of the cases ---------------------------------------------------------------------
+#: the draw the case functions read (None: the self-check's cases, printed in the notebooks)
+_CASE_DRAW: contextvars.ContextVar[int | None] = contextvars.ContextVar("case_draw",
+                                                                         default=None)
+
+
+def case_rng(seed: int) -> np.random.Generator:
+    """The generator a case function draws its cases from: ``default_rng(seed)`` for the
+    self-check, ``default_rng([seed, draw])`` inside :func:`drawn_cases` (``snakelab grade``'s
+    cases, which the self-check never shows)."""
+    draw = _CASE_DRAW.get()
+    return np.random.default_rng(seed if draw is None else [seed, draw])
+
+
+@contextlib.contextmanager
+def drawn_cases(draw: int | None):
+    """Within it, every exercise's cases are drawn with ``draw`` (``None``: the self-check's)."""
+    if draw is not None:
+        draw = _check_draw(draw)
+    token = _CASE_DRAW.set(draw)
+    try:
+        yield
+    finally:
+        _CASE_DRAW.reset(token)
+
+
+def _check_draw(draw) -> int:
+    if isinstance(draw, (bool, np.bool_)) or not isinstance(draw, (int, np.integer)) or draw < 0:
+        raise ValueError(f"cases_seed must be a whole number ≥ 0 (or None for the self-check's "
+                         f"cases), got {draw!r}")
+    return int(draw)
 
 #: Seconds a learner's function may take on one case, by default.
 DEFAULT_TIMEOUT = 5.0

@@ -341,9 +341,17 @@ class _Grader:
                 f"exercise {ex.id}")
 
 
+#: The draw of the cases ``snakelab grade`` uses by default (:func:`~snakelab.grading.core.
+#: drawn_cases`): the same kinds of case as the self-check's, other numbers, so an answer that
+#: memorises the self-check's expected values does not pass. A teacher passes a draw of their
+#: own (``--cases-seed``) so that not even this one is known.
+GRADE_CASES_SEED = 1
+
+
 def grade_notebook(path: str | Path, timeout: float = 600.0, kernel_name: str = "python3", *,
                    notebook_timeout: float = NOTEBOOK_TIMEOUT,
-                   case_timeout: float = CASE_TIMEOUT) -> dict:
+                   case_timeout: float = CASE_TIMEOUT,
+                   cases_seed: int | None = GRADE_CASES_SEED) -> dict:
     """Execute ``path`` in a fresh kernel and grade it from this process.
 
     Args:
@@ -352,6 +360,8 @@ def grade_notebook(path: str | Path, timeout: float = 600.0, kernel_name: str = 
         kernel_name: Jupyter kernel to start.
         notebook_timeout: s allowed for the whole notebook (every wait on the kernel).
         case_timeout: s allowed per case (an exercise with a larger own limit keeps it).
+        cases_seed: the draw of the cases (:data:`GRADE_CASES_SEED`; ``None``: the
+            self-check's cases, as the notebook's ``check`` shows them).
 
     Returns:
         The grade as a dict (see :meth:`snakelab.grading.GradeTable.to_dict`) plus
@@ -373,6 +383,9 @@ def grade_notebook(path: str | Path, timeout: float = 600.0, kernel_name: str = 
                         ("case_timeout", case_timeout)):
         if not (isinstance(value, (int, float)) and value > 0):
             raise ValueError(f"{name} must be a positive number of seconds, got {value!r}")
+    from snakelab.grading.core import _check_draw, drawn_cases
+
+    cases_seed = None if cases_seed is None else _check_draw(cases_seed)
     t_start = time.monotonic()
     nb_path = Path(path)
     try:
@@ -400,29 +413,31 @@ def grade_notebook(path: str | Path, timeout: float = 600.0, kernel_name: str = 
                 raise
             raise NotebookError(f"cannot run {nb_path}: {type(exc).__name__}: {exc}") from exc
         probe = None
-        for ex in exercises:
-            own = [f for f in findings if f.function == ex.name] + everywhere
-            if own:
-                results.append(zero(ex, f"scored 0: the answer delegates to the grader – {own[0]}"
-                                    f"{f' (and {len(own) - 1} more)' if len(own) > 1 else ''}"))
-                continue
-            if probe is None or grader.fresh:
-                probe = grader.probe([e.name for e in exercises])
-            if probe is None:
-                reason = (f"time limit: the notebook's {grader.notebook_timeout:g} s ran out "
-                          f"before exercise {ex.id}" if grader.left <= 0 else
-                          f"kernel died before exercise {ex.id}")
-                results.append(zero(ex, reason))
-                continue
-            if probe.get(ex.name, "None") is not None:
-                results.append(score(ex, None, verbose=False, missing=probe.get(ex.name, "None")))
-                continue
-            limit = max(grader.case_timeout, ex.timeout)
-            results.append(score(ex, grader.case_runner(ex, limit), verbose=False,
-                                 timeout=limit))
+        with drawn_cases(cases_seed):
+            for ex in exercises:
+                own = [f for f in findings if f.function == ex.name] + everywhere
+                if own:
+                    results.append(zero(ex, f"scored 0: the answer delegates to the grader – {own[0]}"
+                                        f"{f' (and {len(own) - 1} more)' if len(own) > 1 else ''}"))
+                    continue
+                if probe is None or grader.fresh:
+                    probe = grader.probe([e.name for e in exercises])
+                if probe is None:
+                    reason = (f"time limit: the notebook's {grader.notebook_timeout:g} s ran out "
+                              f"before exercise {ex.id}" if grader.left <= 0 else
+                              f"kernel died before exercise {ex.id}")
+                    results.append(zero(ex, reason))
+                    continue
+                if probe.get(ex.name, "None") is not None:
+                    results.append(score(ex, None, verbose=False, missing=probe.get(ex.name, "None")))
+                    continue
+                limit = max(grader.case_timeout, ex.timeout)
+                results.append(score(ex, grader.case_runner(ex, limit), verbose=False,
+                                     timeout=limit))
     finally:
         session.kill()
     result = GradeTable(number, results).to_dict()
+    result["cases_seed"] = cases_seed
     result["notebook"] = str(nb_path)
     result["cell_errors"] = grader.cell_errors
     result["delegation"] = [str(f) for f in findings]
@@ -454,7 +469,8 @@ def format_result(result: dict) -> str:
 
 def grade_notebook_cli(path: str, as_json: bool = False, timeout: float = 600.0, *,
                        notebook_timeout: float = NOTEBOOK_TIMEOUT,
-                       case_timeout: float = CASE_TIMEOUT) -> int:
+                       case_timeout: float = CASE_TIMEOUT,
+                       cases_seed: int | None = GRADE_CASES_SEED) -> int:
     """Entry point of ``snakelab grade``: print the grade; exit code 0, or 2 if the notebook
     cannot be run at all (a low score is not an error).
 
@@ -462,11 +478,11 @@ def grade_notebook_cli(path: str, as_json: bool = False, timeout: float = 600.0,
         path: the notebook.
         as_json: print JSON instead of the table.
         timeout: s per cell; notebook_timeout: s for the whole notebook; case_timeout: s per
-            case (see :func:`grade_notebook`).
+            case; cases_seed: the draw of the cases (see :func:`grade_notebook`).
     """
     try:
         result = grade_notebook(path, timeout=timeout, notebook_timeout=notebook_timeout,
-                                case_timeout=case_timeout)
+                                case_timeout=case_timeout, cases_seed=cases_seed)
     except NotebookError as exc:
         print(f"snakelab grade: {exc}", file=sys.stderr)
         return 2

@@ -182,3 +182,25 @@ def test_the_gait_figures_read_true_for_a_standing_wave_and_a_short_run():
         title = demo.figure.axes[2].get_title()
         assert "nan" not in title and words in title, title
         plt.close(demo.figure)
+
+
+def test_steering_straight_and_regulation_with_compensation_draw_what_they_say():
+    """Found by a probe: steering_demo(inf) drew a NaN circle labelled r = inf m; regulation_demo
+    labelled (1, 1) with and without compensation alike and drew the two bars on one spot."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from snakelab.widgets import regulation_demo, steering_demo
+
+    demo = steering_demo(radius=math.inf, duration=3.0)
+    labels = [ln.get_label() for ln in demo.figure.axes[0].get_lines()]
+    assert "predicted: straight ahead (C = 0)" in labels
+    assert all(np.all(np.isfinite(ln.get_xydata())) for ln in demo.figure.axes[0].get_lines())
+    plt.close(demo.figure)
+    reg = regulation_demo(((1.0, 1.0, False), (1.0, 1.0, True)), duration=3.0)
+    assert reg.labels == ["(1.0, 1.0), no comp.", "(1.0, 1.0), comp."]
+    assert len(reg.figure.axes[0].patches) == 2
+    assert len({p.get_x() for p in reg.figure.axes[0].patches}) == 2
+    plt.close(reg.figure)

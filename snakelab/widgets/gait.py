@@ -460,9 +460,12 @@ def steering_demo(radius: float = 3.0, amplitude_deg: float = 30.0,
     measured, fit = circle.radius, circle.fit
     fig, ax = plt.subplots(figsize=(6, 5.5))
     plot_top_view(rec, ax=ax, snapshots=2, trajectory="head")
-    ang = np.linspace(0, 2 * np.pi, 200)
-    ax.plot(*(fit.center[:, None] + abs(predicted) * np.stack([np.cos(ang), np.sin(ang)])), "--",
-            color="tab:orange", label=f"predicted r = {predicted:.2f} m")
+    if math.isfinite(predicted):
+        ang = np.linspace(0, 2 * np.pi, 200)
+        ax.plot(*(fit.center[:, None] + abs(predicted) * np.stack([np.cos(ang), np.sin(ang)])),
+                "--", color="tab:orange", label=f"predicted r = {predicted:.2f} m")
+    else:                                  # C = 0: the prediction is a straight line, no circle
+        ax.plot([], [], "--", color="tab:orange", label="predicted: straight ahead (C = 0)")
     ax.legend(loc="best", fontsize="small")
     ax.set_title(f"C = {math.degrees(c):.2f}°: measured r = {measured:.2f} m "
                  f"(printed (3.16): {printed:.1f} m)", fontsize=10)
@@ -508,11 +511,15 @@ def regulation_demo(settings=((1.0, 1.0, False), (0.5, 1.0, False), (0.2, 1.0, F
     import matplotlib.pyplot as plt
 
     amplitudes = head_yaw_experiment(settings, duration)
-    labels = [f"({ph}, {pt})" for ph, pt, _ in settings]
+    any_comp = any(comp for _, _, comp in settings)
+    labels = [f"({ph}, {pt})" + ((", comp." if comp else ", no comp.") if any_comp else "")
+              for ph, pt, comp in settings]
     fig, ax = plt.subplots()
-    ax.bar(labels, amplitudes, color="tab:blue")
-    ax.set(xlabel="(p_head, p_tail)", ylabel="head yaw amplitude [deg]",
-           title="body regulation calms the head")
+    x = np.arange(len(labels))              # by position: equal labels are still two bars
+    ax.bar(x, amplitudes, color="tab:blue")
+    ax.set_xticks(x, labels)
+    ax.set(xlabel="(p_head, p_tail" + (", head compensation)" if any_comp else ")"),
+           ylabel="head yaw amplitude [deg]", title="body regulation calms the head")
     return RegulationDemo(fig, labels, amplitudes)
 
 

@@ -120,6 +120,9 @@ def _cmd_train(args: argparse.Namespace) -> int:
         print(f"snakelab train: --seed must be a whole number ≥ 0, got {args.seed}", file=sys.stderr)
         return 2
     out = Path(args.out)
+    if not args.out.strip():
+        print("snakelab train: --out must name an .npz file, got ''", file=sys.stderr)
+        return 2
     if out.is_dir():
         print(f"snakelab train: --out must be a file (.npz), got the folder {args.out!r}",
               file=sys.stderr)

@@ -297,6 +297,12 @@ def test_a_bad_out_is_refused_before_training(tmp_path, capsys):
     assert main(["train", "tracking", "--out", str(other), "--no-progress"]) == 2
     assert "is not a network snakelab wrote; it is left alone" in capsys.readouterr().err
     assert notes.read_text() == "mine" and set(np.load(other).files) == {"x"}
+    assert main(["train", "tracking", "--out", "", "--no-progress"]) == 2
+    assert "--out must name an .npz file, got ''" in capsys.readouterr().err
+    from snakelab.snn.io import load_trained
+
+    with pytest.raises(ValueError, match="task must be a task name"):      # was an IndexError
+        load_trained(other, task=())
 
 
 def test_a_folder_or_a_text_file_is_a_clear_error_when_loading(tmp_path):

@@ -390,6 +390,9 @@ def read_trained(path, task: str | tuple[str, ...]) -> tuple[dict, dict[str, np.
         ValueError: not a snakelab trained-network file, a damaged one, another format version,
             a network for another task, or weights (or a mask) of the wrong shape.
     """
+    accepted = (task,) if isinstance(task, str) else tuple(task)
+    if not accepted or not all(isinstance(t, str) and t for t in accepted):
+        raise ValueError(f"task must be a task name or a tuple of names, got {task!r}")
     path = Path(path)
     if path.is_dir():
         raise FileNotFoundError(f"path {str(path)!r} is a folder, not a trained network (.npz)")
@@ -414,7 +417,6 @@ def read_trained(path, task: str | tuple[str, ...]) -> tuple[dict, dict[str, np.
     if not isinstance(meta, dict) or meta.get("format") != TRAINED_FORMAT:
         raise ValueError(f"path {str(path)!r} is not a snakelab trained-network file")
     check_version(meta.get("version"), "trained", path)
-    accepted = (task,) if isinstance(task, str) else tuple(task)
     if meta.get("task") not in accepted:
         raise ValueError(f"path {str(path)!r} holds a network for the task {meta.get('task')!r}, "
                          f"not {accepted[0]!r}")

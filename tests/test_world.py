@@ -386,3 +386,25 @@ def test_a_closed_wall_takes_a_bool_and_no_repeated_end_point():
     with pytest.raises(TypeError, match="closed must be a bool, got 'no'"):
         w.add_wall([(0, 0), (1, 0)], closed="no")
     w.add_wall([(0, 0), (1, 0), (1, 1)], closed=np.True_)
+
+
+def test_drawing_helpers_check_their_counts_and_margins():
+    """Found by a probe: bounds(margin=nan) gave NaN bounds, animate(fps=0) an OverflowError
+    (fps=−5 was taken), plot_top_view(snapshots=10**6) of a 50-step record drew for minutes."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from snakelab.sim2d import Snake2D, animate, plot_top_view
+
+    w = World()
+    w.add_wall([(1.0, 0.0), (2.0, 0.0)])
+    with pytest.raises(ValueError, match="margin must be"):
+        w.bounds(margin=math.nan)
+    rec = Snake2D().run(SlitheringController(gait.SlitheringParams()), 0.25)
+    for fps in (0, -5):
+        with pytest.raises(ValueError, match="fps must be"):
+            animate(rec, fps=fps)
+    ax = plot_top_view(rec, snapshots=10**6)
+    assert len(ax.patches) <= len(rec.t) * 9
+    plt.close(ax.figure)

@@ -79,7 +79,10 @@ def plot_top_view(record: SnakeRecord, ax=None, snapshots: int = 3, module_lengt
         ax.plot(*record.com_xy.T, color="tab:blue", lw=1, label="centre-of-mass path")
     elif trajectory != "none":
         raise ValueError(f"trajectory must be 'head', 'com' or 'none', got {trajectory!r}")
-    idx = np.linspace(0, len(record.t) - 1, max(1, snapshots)).round().astype(int)
+    snapshots = check.integer("snapshots", snapshots, lo=0)
+    # no more snapshots than the record has steps (10⁶ of a 50-step run drew for minutes)
+    idx = np.unique(np.linspace(0, len(record.t) - 1, min(max(1, snapshots), len(record.t)))
+                    .round().astype(int))
     for j, i in enumerate(idx):
         draw_snake(ax, record.positions[i], record.yaw[i], module_length, module_width,
                    alpha=0.35 + 0.65 * (j + 1) / len(idx))
@@ -105,6 +108,8 @@ def animate(record: SnakeRecord, fps: int = 20, max_frames: int = 200, module_le
     _record(record)
     if len(record.t) < 2:
         raise ValueError("record must hold at least two steps to animate")
+    fps = check.real("fps", fps, 0.0, 1e4, lo_open=True, unit="frames/s")
+    max_frames = check.integer("max_frames", max_frames, lo=1)
     dt = record.t[1] - record.t[0]
     every = max(1, int(round(1.0 / (fps * dt))))
     frames = np.arange(0, len(record.t), every)[:max_frames]

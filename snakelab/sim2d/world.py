@@ -446,6 +446,7 @@ class World:
 
     def bounds(self, margin: float = 0.5) -> tuple[float, float, float, float]:
         """(xmin, xmax, ymin, ymax) m of all objects (and the target path start)."""
+        margin = check.real("margin", margin, 0.0, 1e6, unit="m")
         g = self.geometry()
         pts = [g.segments[:, :2], g.segments[:, 2:]]
         if len(g.circles):

@@ -1302,3 +1302,13 @@ def test_a_bad_count_in_a_decoded_sequence_leaves_the_decoder_as_it_was():
     with pytest.raises(ValueError, match=r"n_left\[2\] must be in"):
         dec.decode([25, 25, -1], [0, 0, 0])
     assert dec.bias == 0.0
+
+
+def test_input_counts_beyond_the_most_a_grid_step_holds_are_refused():
+    """Found by a probe: step_spikes with counts of 10⁶ ran the process out of memory."""
+    from snakelab.snn import RSTDPNetwork
+
+    net = RSTDPNetwork(4, 2)
+    with pytest.raises(ValueError, match=r"input_counts must be ≤ 1000 spikes"):
+        net.step_spikes(np.full((500, 4), 10**6))
+    net.step_spikes(np.full((500, 4), 10))                   # MAX_RATE's mean: fine

@@ -68,6 +68,10 @@ _MODES = ("write", "hold", "spikes")
 #: ms, the default min_delay's ceiling (see :class:`RSTDPNetwork`).
 DEFAULT_MIN_DELAY = 1.0
 
+#: Most spikes one input may bring in one grid step (a parrot spike's multiplicity): the
+#: highest input rate, ``snakelab.snn.inputs.MAX_RATE`` (10⁵ Hz), gives 10 per 0.1 ms on average.
+MAX_COUNT = 1000
+
 
 class RSTDPNetwork:
     """Inputs (parrots) → LIF outputs with all-to-all R-STDP synapses, NEST-identical.
@@ -334,6 +338,9 @@ class RSTDPNetwork:
             raise ValueError("input_counts must be integer spike counts")
         if kind != "u" and (x < 0).any():
             raise ValueError("input_counts must be ≥ 0")
+        if x.size and x.max() > MAX_COUNT:           # 10⁶ per step ran out of memory
+            raise ValueError(f"input_counts must be ≤ {MAX_COUNT} spikes per input and grid step "
+                             f"(MAX_COUNT: MAX_RATE gives 10 on average), got {x.max()!r}")
         n_steps = x.shape[0]
         if n_steps % self.D:
             raise ValueError(f"the number of steps ({n_steps}) must be a multiple of min_delay/dt = {self.D}")

@@ -1312,3 +1312,16 @@ def test_input_counts_beyond_the_most_a_grid_step_holds_are_refused():
     with pytest.raises(ValueError, match=r"input_counts must be ≤ 1000 spikes"):
         net.step_spikes(np.full((500, 4), 10**6))
     net.step_spikes(np.full((500, 4), 10))                   # MAX_RATE's mean: fine
+
+
+def test_weights_set_beyond_the_bounds_of_a_plastic_network_are_refused():
+    """Found by a probe: n.weights = 1e6 was taken and clipped to W_max at the first step,
+    where w_init of the same values was refused."""
+    from snakelab.snn import RSTDPNetwork
+
+    net = RSTDPNetwork(4, 2)
+    with pytest.raises(ValueError, match=r"weights must lie within the synapses' bounds"):
+        net.weights = np.full((4, 2), 1e6)
+    frozen = RSTDPNetwork(4, 2, plastic=False)
+    frozen.weights = np.full((4, 2), 1e4)                   # fixed weights are used as given
+    assert frozen.weights.max() == 1e4

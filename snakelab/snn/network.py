@@ -213,6 +213,11 @@ class RSTDPNetwork:
     @weights.setter
     def weights(self, value) -> None:
         w = check.array("weights", value, (self.n_inputs, self.n_outputs))
+        lo, hi = self.stdp.W_min, self.stdp.W_max
+        if self.plastic and w.size and not lo <= w.min() <= w.max() <= hi:
+            # as for a given w_init: the next update would clip them without a word
+            raise ValueError(f"weights must lie within the synapses' bounds [W_min, W_max] = "
+                             f"[{lo:g}, {hi:g}] pA, got weights in [{w.min():g}, {w.max():g}] pA")
         self._state.synapses.w[:] = w.ravel()
 
     @property

@@ -1325,3 +1325,15 @@ def test_weights_set_beyond_the_bounds_of_a_plastic_network_are_refused():
     frozen = RSTDPNetwork(4, 2, plastic=False)
     frozen.weights = np.full((4, 2), 1e4)                   # fixed weights are used as given
     assert frozen.weights.max() == 1e4
+
+
+def test_head_yaw_amplitude_says_what_a_short_run_lacks():
+    """Found by a probe: a 3 s run (settle 5 s) said 't must hold at least 3 samples, got 0',
+    ω = 0 'period must be finite, got inf'."""
+    from snakelab.gait import SlitheringParams
+    from snakelab.tasks.locomotion import head_yaw_amplitude
+
+    with pytest.raises(ValueError, match=r"duration must cover the start-up \(settle = 5 s\)"):
+        head_yaw_amplitude(SlitheringParams(), 3.0)
+    with pytest.raises(ValueError, match="ω = 0 has no head oscillation"):
+        head_yaw_amplitude(SlitheringParams(temporal_frequency=0.0), 10.0)

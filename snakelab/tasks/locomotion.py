@@ -65,6 +65,16 @@ def head_yaw_amplitude(params: gait.SlitheringParams, duration: float,
     Returns:
         (amplitude rad, the whole record).
     """
+    check.instance("params", params, gait.SlitheringParams)
+    settle = check.real("settle", settle, 0.0, unit="s")
+    duration = check.real("duration", duration, 0.0, lo_open=True, unit="s")
+    if not math.isfinite(params.period):
+        raise ValueError("params.temporal_frequency must be > 0: a gait with ω = 0 has no head "
+                         "oscillation to measure")
+    if duration < settle + params.period:
+        raise ValueError(f"duration must cover the start-up (settle = {settle:g} s) and one gait "
+                         f"period ({params.period:.3g} s) after it, ≥ {settle + params.period:.3g} "
+                         f"s, got {duration!r} s")
     rec = run_gait(params, duration, snake)
     part = rec.after(settle)
     return yaw_amplitude(part.t, part.head_yaw, period=params.period), rec

@@ -1337,3 +1337,16 @@ def test_head_yaw_amplitude_says_what_a_short_run_lacks():
         head_yaw_amplitude(SlitheringParams(), 3.0)
     with pytest.raises(ValueError, match="ω = 0 has no head oscillation"):
         head_yaw_amplitude(SlitheringParams(temporal_frequency=0.0), 10.0)
+
+
+def test_parameter_objects_of_the_wrong_kind_are_named():
+    """Found by a probe: these ended in AttributeError deep inside."""
+    from snakelab.coding import ProximityEncoder
+    from snakelab.snn import membrane_charging
+    from snakelab.snn.stdp import weight_change_write
+
+    for call, name in ((lambda: membrane_charging("x", 100.0, [1.0]), "params"),
+                       (lambda: weight_change_write(1.0, 1.0, 10.0, stdp="x"), "stdp"),
+                       (lambda: ProximityEncoder.spike_count([0.5], params="x"), "params")):
+        with pytest.raises(TypeError, match=rf"^{name} must be a"):
+            call()

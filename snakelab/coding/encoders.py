@@ -300,6 +300,7 @@ class ProximityEncoder:
     @staticmethod
     def spike_count(x, params: ProximityEncoderParams = ProximityEncoderParams()) -> np.ndarray:
         """Spikes in one window from u = 0 for inputs x in [0, 1] (closed form on the grid)."""
+        check.instance("params", params, ProximityEncoderParams)
         xv = check.array("x", x)
         if np.any((xv < 0) | (xv > 1)):
             raise ValueError("x must lie in [0, 1]")

@@ -206,6 +206,7 @@ def membrane_charging(params: LIFParams, current: float, t_ms) -> np.ndarray:
     Returns:
         V at ``t_ms``, mV, same shape.
     """
+    check.instance("params", params, LIFParams)
     I = check.real("current", current, unit="pA")
     t = check.array("t_ms", t_ms)
     return params.E_L + I * params.tau_m / params.C_m * -np.expm1(-t / params.tau_m)

@@ -36,8 +36,8 @@ def weight_change_write(c0, n0, duration_ms, stdp: RSTDPParams = RSTDPParams()):
     b c₀ τ_c (1 − e^{−T/τ_c}), τ_s = 1/τ_c + 1/τ_n (no clipping).
     """
     T = check.real("duration_ms", duration_ms, 0.0, unit="ms")
-    ts = 1.0 / stdp.tau_c + 1.0 / stdp.tau_n
     check.instance("stdp", stdp, RSTDPParams)
+    ts = 1.0 / stdp.tau_c + 1.0 / stdp.tau_n
     c0, n0 = check.array("c0", c0), check.array("n0", n0)
     return c0 * n0 * -np.expm1(-ts * T) / ts - stdp.b * c0 * stdp.tau_c * -np.expm1(-T / stdp.tau_c)
 

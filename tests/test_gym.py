@@ -223,3 +223,18 @@ def test_an_action_that_is_not_numbers_is_a_type_error(tg):
         with pytest.raises(TypeError, match="action must be numbers"):
             env.step(bad)
     env.step(np.array([0.0], np.float32))
+
+
+def test_the_env_checks_its_render_size_camera_and_encoder_when_built(tg):
+    """Found by a probe: render_size=(100,) failed in render(), a CameraParams as camera in an
+    AttributeError, a 40×40 grid only at reset()."""
+    from snakelab.coding import MaskEncoder
+    from snakelab.sim2d import CameraParams
+
+    for size in ((100,), (100, 50, 7), 100):
+        with pytest.raises((ValueError, TypeError), match="render_size"):
+            tg.TrackingEnv(params=SHORT, render_size=size)
+    with pytest.raises(TypeError, match="camera must be a Camera"):
+        tg.TrackingEnv(params=SHORT, camera=CameraParams())
+    with pytest.raises(ValueError, match=r"grid \(40, 40\) must split"):
+        tg.TrackingEnv(params=SHORT, encoder=MaskEncoder(grid=(40, 40)))

@@ -175,9 +175,16 @@ class TrackingEnv(gymnasium.Env):
             observation, action, render_mode, params)
         self.frequency_max = check.real("frequency_max", frequency_max, 0.0, 2.0, lo_open=True,
                                         unit="Hz")
+        if isinstance(render_size, (str, bytes)) or np.ndim(render_size) != 1 \
+                or len(render_size) != 2:
+            raise ValueError(f"render_size must be (width, height) in pixels, got {render_size!r}")
         self.render_size = tuple(int(check.integer(n, v, lo=16, hi=4096))
                                  for n, v in zip(("render_size[0]", "render_size[1]"),
                                                  render_size))
+        if camera is not None:
+            from snakelab.sim2d import Camera
+
+            check.instance("camera", camera, Camera, "Camera (e.g. Camera(CameraParams(...)))")
         self.render_extent = check.real("render_extent", render_extent, 0.5, 1e3, unit="m")
 
         # the task, once per side: the environment chooses the side (see reset), not the task
@@ -233,6 +240,13 @@ class TrackingEnv(gymnasium.Env):
         self.encoder = encoder if encoder is not None else MaskEncoder()
         if not isinstance(self.encoder, MaskEncoder):
             raise TypeError(f"encoder must be a MaskEncoder, got {type(self.encoder).__name__}")
+        ep = self.encoder.params
+        top, bottom, left, right = ep.crop
+        h, w = cam.height - top - bottom, cam.width - left - right
+        if h <= 0 or w <= 0 or h % ep.grid[0] or w % ep.grid[1]:   # found at reset() before
+            raise ValueError(f"the encoder's grid {tuple(ep.grid)} must split the camera's "
+                             f"{cam.width}×{cam.height} image, cropped by {tuple(ep.crop)} to "
+                             f"{w}×{h}, into equal blocks")
         if observation == "image":
             self.observation_space = spaces.Box(0, 255, (cam.height, cam.width, 3), np.uint8)
         else:

@@ -699,3 +699,15 @@ def test_the_trained_format_keeps_the_timing(tmp_path):
     back, _ = load_trained(tmp_path / "t.npz", task="demo")
     for name in ("dt", "delay", "min_delay", "step_ms", "dopamine_mode", "deliver_interval"):
         assert getattr(back, name) == getattr(net, name), name
+
+
+def test_loading_a_state_uses_up_no_random_numbers(tmp_path):
+    """Found by a probe: load(path, rng=g) drew throwaway initial weights from g, so the loaded
+    network and the saved one, both continued with default_rng(9), fired differently."""
+    net = RSTDPNetwork(6, 2, rng=np.random.default_rng(3))
+    net.step_spikes(poisson_counts(np.full(6, 300.0), 500, 0.1, np.random.default_rng(4)), [1, -1])
+    net.save(tmp_path / "s.npz")
+    back = RSTDPNetwork.load(tmp_path / "s.npz", rng=np.random.default_rng(9))
+    net.rng = np.random.default_rng(9)
+    rates = np.full(6, 250.0)
+    assert [net.step(rates).tolist() for _ in range(3)] == [back.step(rates).tolist() for _ in range(3)]

@@ -488,8 +488,12 @@ def _state_arrays(net: RSTDPNetwork, prefix: str = "state_") -> dict:
 
 
 def _build_from_state(cfg: dict, rng) -> RSTDPNetwork:
+    stdp = RSTDPParams(**cfg["stdp"])
+    # the saved state sets the weights: a start inside the bounds, not drawn, so that loading
+    # uses up no numbers of ``rng`` (the loaded network then continues as the saved one did)
+    start = np.full((cfg["n_inputs"], cfg["n_outputs"]), min(max(0.0, stdp.W_min), stdp.W_max))
     return RSTDPNetwork(cfg["n_inputs"], cfg["n_outputs"], lif=LIFParams(**cfg["lif"]),
-                        stdp=RSTDPParams(**cfg["stdp"]), rng=rng, dt=cfg["dt"],
+                        stdp=stdp, rng=rng, w_init=start, dt=cfg["dt"],
                         step_ms=cfg["step_ms"], delay=cfg["delay"], min_delay=cfg["min_delay"],
                         dopamine=cfg["dopamine"], plastic=cfg["plastic"],
                         deliver_interval=cfg["deliver_interval"])

@@ -498,6 +498,10 @@ class SnakeRecord:
 class Snake2D:
     """The planar wheeled snake.
 
+    It copies and pickles (``copy.deepcopy``, ``pickle``): a copy of a fresh snake runs as the
+    original bit for bit; a copy of one that has run continues close to it, not exactly, since
+    pymunk's copy starts its solver cold (measured: 0.17 mm apart after 0.5 s, 2.2 mm after 6 s).
+
     Args:
         params: mechanics and numerics.
         head_pose: initial (x, y, yaw) of the head, the body laid straight behind it.

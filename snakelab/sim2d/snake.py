@@ -499,8 +499,9 @@ class Snake2D:
     """The planar wheeled snake.
 
     It copies and pickles (``copy.deepcopy``, ``pickle``): a copy of a fresh snake runs as the
-    original bit for bit; a copy of one that has run continues close to it, not exactly, since
-    pymunk's copy starts its solver cold (measured: 0.17 mm apart after 0.5 s, 2.2 mm after 6 s).
+    original bit for bit; a copy of one that has run continues close to it, not exactly
+    (measured: 0.17 mm apart after 0.5 s, 2.2 mm after 6 s; two copies agree with each other,
+    so pymunk's copy probably leaves out the solver's warm start).
 
     Args:
         params: mechanics and numerics.

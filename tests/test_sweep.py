@@ -288,3 +288,15 @@ def test_quick_picks_the_short_defaults(monkeypatch):
     run_sweep("avoidance", {"margin": [0.0]}, quick=True, steps=7, eval_steps=9)
     assert seen == [(spec.quick_steps, spec.quick_eval_steps), (spec.steps, spec.eval_steps),
                     (7, 9)]
+
+
+def test_a_whole_number_parameter_takes_numpy_floats_that_are_whole():
+    """Found by a probe: np.float64(3.0) was taken, np.float32(3.0) refused."""
+    import numpy as np
+
+    from snakelab.sweep import sweep_parameters
+
+    p = sweep_parameters("tracking")["lost_steps"]
+    assert p.check(np.float32(3.0)) == p.check(np.float64(3.0)) == p.check(3) == 3
+    with pytest.raises(ValueError, match="whole numbers"):
+        p.check(np.float32(3.5))

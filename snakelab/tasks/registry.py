@@ -30,6 +30,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
+import numpy as np
+
 from snakelab import _validate as check
 
 __all__ = ["STDP_FIELDS", "SweepParameter", "SweepSpec", "TaskEntry", "entries", "get",
@@ -89,8 +91,8 @@ class SweepParameter:
     def check(self, value) -> float | int:
         """``value`` as this parameter's number; a ValueError naming it for a bad one."""
         if self.integer:
-            if isinstance(value, float) and value.is_integer():
-                value = int(value)
+            if isinstance(value, (float, np.floating)) and float(value).is_integer():
+                value = int(value)                 # 3.0 as 3, np.float32 as np.float64
             try:
                 return check.integer(self.name, value, int(self.lo), int(self.hi))
             except TypeError as exc:

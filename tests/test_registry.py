@@ -119,7 +119,6 @@ def test_the_train_command_writes_what_the_training_makes(entry, tmp_path, capsy
 
 def test_an_interrupted_train_command_keeps_the_old_file(entry, tmp_path, capsys, monkeypatch):
     from snakelab.cli import main
-
     from snakelab.snn.io import TRAINED_FORMAT
 
     out = tmp_path / "net.npz"             # an old network file (the CLI overwrites only those)

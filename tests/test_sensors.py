@@ -59,7 +59,7 @@ def test_cast_rays_returns_nearest_object():
 @pytest.mark.parametrize("fast", [True, False])
 def test_a_miss_is_minus_one_at_any_range_and_bad_ranges_are_refused(fast, monkeypatch):
     """Found by a probe: with the default max_range = inf a miss gave object 0's id."""
-    import snakelab.sim2d.rays as rays
+    from snakelab.sim2d import rays
 
     monkeypatch.setattr(rays, "FAST", fast)
     w = World()

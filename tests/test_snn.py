@@ -635,9 +635,9 @@ def _driven_pair(k, **kw):
         eligibility_trace([(k + 1) * 0.1], post + net.delay, [1000.0])[0])
 
 
-@pytest.mark.parametrize("k, kw", [(4999, dict(delay=100.0)), (4950, dict(delay=200.0)),
-                                   (4999, dict(delay=1.0, deliver_interval=1000)),
-                                   (4950, dict(delay=20.0))])
+@pytest.mark.parametrize("k, kw", [(4999, {"delay": 100.0}), (4950, {"delay": 200.0}),
+                                   (4999, {"delay": 1.0, "deliver_interval": 1000}),
+                                   (4950, {"delay": 20.0})])
 def test_long_delays_give_eq_5_5s_eligibility(k, kw):
     """A 100 ms delay holds about 48 post spikes per output, a 1 s delivery interval 476: the
     history has room for them (it held 64 and dropped the oldest: c was −5.80 against −0.315),

@@ -177,7 +177,7 @@ def test_the_gait_figures_read_true_for_a_standing_wave_and_a_short_run():
     for fig in (wave_figure(still), bias_figure(still)):
         assert np.all(np.isfinite(fig.t)) and fig.t[-1] > 0
         plt.close(fig.figure)
-    for kw, words in ((dict(frequency_hz=0.0), "ω = 0"), (dict(frequency_hz=0.1), "run ≥ 10.00 s")):
+    for kw, words in (({"frequency_hz": 0.0}, "ω = 0"), ({"frequency_hz": 0.1}, "run ≥ 10.00 s")):
         demo = gait_demo(duration=2.0, **kw)
         title = demo.figure.axes[2].get_title()
         assert "nan" not in title and words in title, title

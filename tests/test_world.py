@@ -363,7 +363,7 @@ def test_a_target_path_that_gives_nan_names_the_path():
     w.set_target(path=lambda t: (0.0, 0.0) if t < 1.0 else (np.nan, 0.0))
     w.time = 2.0
     with pytest.raises(ValueError, match=r"got \[nan, 0.0\] at t = 2.0 s"):
-        w.target_xy
+        _ = w.target_xy
 
 
 def test_a_target_path_of_the_wrong_shape_names_the_path():

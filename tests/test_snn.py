@@ -121,7 +121,12 @@ def test_lif_response_is_simulate_lif_under_the_given_spikes():
     _, v = simulate_lif(p, ex, inh)
     np.testing.assert_array_equal(r.v, v[:, 0])
     assert r.t[0] == pytest.approx(0.1) and r.t.shape == (300,)
-    assert r.i_ex.max() == pytest.approx(2 * 400.0, rel=0.05) and np.all(r.i_in <= 0.0)
+    # the current of what the membrane got: the repeated 5 ms spike once (it was drawn twice)
+    from snakelab.snn.lif import alpha_psc
+
+    once = alpha_psc(r.t - 5.0, 400.0, p.tau_syn_ex) + alpha_psc(r.t - 12.0, 400.0, p.tau_syn_ex)
+    np.testing.assert_allclose(r.i_ex, once, rtol=1e-12, atol=1e-9)
+    assert np.all(r.i_in <= 0.0)
     empty = lif_response(p, [], 0.0, duration_ms=5.0)
     assert empty.i_ex.shape == (50,) and np.all(empty.i_ex == 0.0) and empty.spike_times.size == 0
     with pytest.raises(ValueError, match="weight_in"):
@@ -711,3 +716,15 @@ def test_loading_a_state_uses_up_no_random_numbers(tmp_path):
     net.rng = np.random.default_rng(9)
     rates = np.full(6, 250.0)
     assert [net.step(rates).tolist() for _ in range(3)] == [back.step(rates).tolist() for _ in range(3)]
+
+
+def test_lif_response_draws_the_current_the_membrane_received():
+    """Found by a probe: two spikes at 1.0 ms drew a current of 200 pA where the membrane, as
+    documented, counted one; a spike at 1.04 ms drew its current from 1.04 ms, fed at 1.0."""
+    from snakelab.snn.lif import lif_response
+
+    p = LIFParams()
+    one, two = lif_response(p, [1.0], 100.0), lif_response(p, [1.0, 1.0], 100.0)
+    assert np.array_equal(two.v, one.v) and np.array_equal(two.i_ex, one.i_ex)
+    off = lif_response(p, [1.04], 100.0)
+    assert np.array_equal(off.i_ex, one.i_ex) and np.array_equal(off.v, one.v)

@@ -324,13 +324,18 @@ def lif_response(params: LIFParams, ex_times, weight_ex: float, in_times=(), wei
                              f"arrives at the end of a grid step), got {float(tt.min())!r} ms")
     n = int(round(T / dt))
     ex, inh = np.zeros((n, 1)), np.zeros((n, 1))
+    arrivals = []                     # the grid times the membrane got, for the currents too
     for times, arr, w in ((ex_times, ex, we), (in_times, inh, wi)):
         k = np.round(np.asarray(times, dtype=float) / dt).astype(int) - 1   # arrives at the end of row k
-        arr[k[k < n], 0] += w
+        k = np.unique(k[k < n])
+        arr[k, 0] += w
+        arrivals.append((k + 1) * dt)
     spikes, v = simulate_lif(params, ex, inh, dt=dt)
     t = (np.arange(n) + 1) * dt
-    i_ex = sum((alpha_psc(t - s, we, params.tau_syn_ex) for s in ex_times), np.zeros(n))
-    i_in = sum((alpha_psc(t - s, wi, params.tau_syn_in) for s in in_times), np.zeros(n))
+    # the currents of the spikes the membrane received: on the grid, a repeated one once (its
+    # exact time or a second copy drew a current the membrane never had)
+    i_ex = sum((alpha_psc(t - s, we, params.tau_syn_ex) for s in arrivals[0]), np.zeros(n))
+    i_in = sum((alpha_psc(t - s, wi, params.tau_syn_in) for s in arrivals[1]), np.zeros(n))
     return LIFResponse(t, v[:, 0], i_ex, i_in, t[spikes[:, 0]])
 
 

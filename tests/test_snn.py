@@ -728,3 +728,13 @@ def test_lif_response_draws_the_current_the_membrane_received():
     assert np.array_equal(two.v, one.v) and np.array_equal(two.i_ex, one.i_ex)
     off = lif_response(p, [1.04], 100.0)
     assert np.array_equal(off.i_ex, one.i_ex) and np.array_equal(off.v, one.v)
+
+
+def test_load_state_refuses_a_file_of_another_configuration(tmp_path):
+    """Found by a probe: weights of ~503 pA loaded into a network with W_max = 10 and another
+    τ_m without a word (only the shapes were checked)."""
+    RSTDPNetwork(4, 2).save(tmp_path / "s.npz")
+    other = RSTDPNetwork(4, 2, stdp=RSTDPParams(W_min=-10.0, W_max=10.0), w_init=np.zeros((4, 2)))
+    with pytest.raises(ValueError, match=r"another configuration \(stdp differ"):
+        other.load_state(tmp_path / "s.npz")
+    RSTDPNetwork(4, 2).load_state(tmp_path / "s.npz")        # the same configuration loads

@@ -316,9 +316,21 @@ def load_network(path, rng: np.random.Generator | None = None, *, kind: str | No
 
 
 def load_state(net, path) -> None:
-    """Load the state saved by :func:`save_network` into ``net`` (kind and shapes must match)."""
+    """Load the state saved by :func:`save_network` into ``net``: kind, shapes and configuration
+    (neurons, synapses, timing) must match; a file of another configuration is refused (its
+    weights and traces belong to that one: load it as it was saved with ``load_network``)."""
     kind = _kind_of(net, _STATE)
-    _, _, arrays = _read_kind(path, kind.name)
+    _, cfg, arrays = _read_kind(path, kind.name)
+    mine = json.loads(to_json(kind.config(net)))
+    theirs = {k: v for k, v in cfg.items() if k != "kind"}
+    sizes = {"n_inputs", "n_outputs", "n_hidden"}           # the shape check names those
+    differ = [k for k in sorted((set(mine) | set(theirs)) - sizes) if mine.get(k) != theirs.get(k)]
+    if differ:
+        k = differ[0]
+        raise ValueError(f"{path} holds a network of another configuration ({', '.join(differ)} "
+                         f"differ; {k}: {theirs.get(k)!r} in the file, {mine.get(k)!r} here): "
+                         f"load it as saved with {type(net).__name__}.load or "
+                         f"snakelab.snn.load_network")
     kind.set_arrays(net, arrays, path)
 
 

@@ -1350,3 +1350,12 @@ def test_parameter_objects_of_the_wrong_kind_are_named():
                        (lambda: ProximityEncoder.spike_count([0.5], params="x"), "params")):
         with pytest.raises(TypeError, match=rf"^{name} must be a"):
             call()
+
+
+def test_a_proximity_sweep_over_no_positions_is_refused():
+    """Found by a probe: proximity_sweep(world, []) raised IndexError."""
+    from snakelab.sim2d import World
+    from snakelab.widgets.sensors import proximity_sweep
+
+    with pytest.raises(ValueError, match="xs must hold at least one head position"):
+        proximity_sweep(World(), [])

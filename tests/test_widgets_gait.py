@@ -204,3 +204,15 @@ def test_steering_straight_and_regulation_with_compensation_draw_what_they_say()
     assert len(reg.figure.axes[0].patches) == 2
     assert len({p.get_x() for p in reg.figure.axes[0].patches}) == 2
     plt.close(reg.figure)
+
+
+def test_figure_helpers_refuse_what_they_cannot_draw():
+    """Found by a probe: these raised IndexError (one point, no runs, no radius)."""
+    from snakelab.widgets import radius_experiment, radius_figure, serpentine_curves_figure
+
+    with pytest.raises(ValueError, match="points must be"):
+        serpentine_curves_figure(points=1)
+    with pytest.raises(ValueError, match="at least one radius_experiment"):
+        radius_figure()
+    with pytest.raises(ValueError, match="at least one wanted radius"):
+        radius_figure(radius_experiment([]))

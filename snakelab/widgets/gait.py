@@ -34,6 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from snakelab import _validate as check
 from snakelab.analysis import forward_speed, turning_circle
 from snakelab.config import FAST
 from snakelab.gait import (SlitheringParams, bias_for_radius, body_profile, chain_pose,
@@ -141,6 +142,7 @@ def serpentine_curves_figure(alphas_deg=(20, 45, 70), wavelength: float = 2.0, w
     tangent (cos θ, sin θ) over ``waves`` wavelengths of arc length (``wavelength`` in m)."""
     import matplotlib.pyplot as plt
 
+    points = check.integer("points", points, lo=2)
     s = np.linspace(0.0, waves * wavelength, points)
     ds = s[1] - s[0]
     fig, ax = plt.subplots(figsize=(8, 2.5))
@@ -379,6 +381,11 @@ def radius_figure(*runs: "RadiusExperiment") -> RadiusFigure:
     """Measured against wanted radius for :func:`radius_experiment` runs, with the diagonal."""
     import matplotlib.pyplot as plt
 
+    if not runs:
+        raise ValueError("radius_figure needs at least one radius_experiment(...) run")
+    if any(len(run.wanted) == 0 for run in runs):
+        raise ValueError("every run must hold at least one wanted radius (radius_experiment([]) "
+                         "measured none)")
     fig, ax = plt.subplots(figsize=(5, 4.5))
     for run, marker in zip(runs, "os^v"):
         ax.plot(run.wanted, run.measured, marker, label=f"bias from {run.reference}-referenced l_e")
@@ -650,7 +657,8 @@ def slip_sweep_demo(frictions=(1.5, 2.0, 2.5, 3.0), duration: float | None = Non
         ax.axhline(thesis[k], color=colour, ls="--", lw=1.0,
                    label=f"thesis {label} = {thesis[k]:.2f}")
     ax.axvline(SnakeParams().friction_lateral, color="k", ls=":", lw=0.8, label="default grip")
-    ax.set(xlabel="lateral friction coefficient friction_lateral", ylim=(0, 0.7),
+    top = max(0.7, 1.1 * float(np.nanmax(ratios)))     # no point off the axes
+    ax.set(xlabel="lateral friction coefficient friction_lateral", ylim=(0, top),
            ylabel="head yaw ÷ unregulated head yaw", title="how much slip the thesis's 10° needs")
     ax.legend(fontsize="small")
     return SlipSweep(fig, mus, amps, ratios, thesis)

@@ -398,6 +398,8 @@ def proximity_sweep(world: World, xs, y: float = 1.0, yaw: float = 0.0,
 
     sensors = sensors or ProximitySensors()
     xs = check.array("xs", xs, shape=(None,))
+    if not xs.size:
+        raise ValueError("xs must hold at least one head position, got none")
     y = check.real("y", y, unit="m")
     yaw = check.real("yaw", yaw, unit="rad")
     readings = np.array([sensors.read(world, (x, y, yaw)) for x in xs])

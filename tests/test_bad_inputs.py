@@ -1359,3 +1359,23 @@ def test_a_proximity_sweep_over_no_positions_is_refused():
 
     with pytest.raises(ValueError, match="xs must hold at least one head position"):
         proximity_sweep(World(), [])
+
+
+def test_weight_figures_check_their_arrays():
+    """Found by a probe: a 3-column array used its first two columns, an odd middle column
+    counted in the right half, all-zero weights coloured NaN."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from snakelab.figures import plot_weight_history, plot_weight_map
+
+    fig, axes = plt.subplots(1, 3)
+    with pytest.raises(ValueError, match=r"weights must have shape \(64, 2\)"):
+        plot_weight_map(axes[:2], np.ones((64, 3)))
+    plot_weight_map(axes[:2], np.zeros((64, 2)))
+    w = np.zeros((1, 3, 2))
+    w[0, 1, :] = 9.0                                     # the middle of a 1×3 grid
+    plot_weight_history(axes[2], [0], w, grid=(1, 3))
+    assert all(line.get_ydata()[0] == 0.0 for line in axes[2].get_lines())
+    plt.close(fig)

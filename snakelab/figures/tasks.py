@@ -58,7 +58,12 @@ def plot_weight_map(axes, weights, grid=(4, 16), vmax: float | None = None):
         The image of the last map (for a colour bar).
     """
     w = np.asarray(weights, dtype=float)
+    rows, cols = grid
+    if w.shape != (rows * cols, 2):          # a third column was left out without a word
+        raise ValueError(f"weights must have shape ({rows * cols}, 2) for the grid {tuple(grid)} "
+                         f"and two outputs, got {w.shape}")
     vmax = float(np.abs(w).max()) if vmax is None else vmax
+    vmax = vmax if vmax > 0 else 1.0          # all-zero weights: a flat map, not NaN colours
     im = None
     for ax, k, name in zip(axes, (0, 1), ("left", "right")):
         im = ax.imshow(w[:, k].reshape(grid), cmap="RdBu_r", vmin=-vmax, vmax=vmax,
@@ -69,7 +74,8 @@ def plot_weight_map(axes, weights, grid=(4, 16), vmax: float | None = None):
 
 
 def plot_weight_history(ax, steps, weights, grid=(4, 16)):
-    """Each output's mean weight over the left and the right half of the image, over training.
+    """Each output's mean weight over the left and the right half of the image, over training
+    (with an odd number of columns the middle one belongs to neither half).
 
     Args:
         ax: matplotlib axes.
@@ -77,11 +83,20 @@ def plot_weight_history(ax, steps, weights, grid=(4, 16)):
         weights: (K, rows·cols, 2) weights, pA.
         grid: (rows, cols).
     """
-    w = np.asarray(weights, dtype=float).reshape(len(steps), grid[0], grid[1], 2)
-    half = grid[1] // 2
+    rows, cols = grid
+    w = np.asarray(weights, dtype=float)
+    if w.shape != (len(steps), rows * cols, 2):
+        raise ValueError(f"weights must have shape ({len(steps)}, {rows * cols}, 2) for "
+                         f"{len(steps)} steps, the grid {tuple(grid)} and two outputs, got "
+                         f"{w.shape}")
+    if cols < 2:
+        raise ValueError(f"grid must have at least 2 columns to have halves, got {tuple(grid)}")
+    w = w.reshape(len(steps), rows, cols, 2)
+    # an odd middle column belongs to neither half (it was counted in the right one)
+    left, right = slice(0, cols // 2), slice(cols - cols // 2, cols)
     for k, name in ((0, "left output"), (1, "right output")):
-        ax.plot(steps, w[:, :, :half, k].mean(axis=(1, 2)), label=f"{name}, left half")
-        ax.plot(steps, w[:, :, half:, k].mean(axis=(1, 2)), "--", label=f"{name}, right half")
+        ax.plot(steps, w[:, :, left, k].mean(axis=(1, 2)), label=f"{name}, left half")
+        ax.plot(steps, w[:, :, right, k].mean(axis=(1, 2)), "--", label=f"{name}, right half")
     ax.set(xlabel="training step (50 ms)", ylabel="mean weight [pA]",
            title="weights during training")
     ax.legend(fontsize=8)

@@ -208,7 +208,11 @@ def test_steering_straight_and_regulation_with_compensation_draw_what_they_say()
 
 def test_figure_helpers_refuse_what_they_cannot_draw():
     """Found by a probe: these raised IndexError (one point, no runs, no radius)."""
-    from snakelab.widgets import radius_experiment, radius_figure, serpentine_curves_figure
+    from snakelab.widgets import (
+        radius_experiment,
+        radius_figure,
+        serpentine_curves_figure,
+    )
 
     with pytest.raises(ValueError, match="points must be"):
         serpentine_curves_figure(points=1)

@@ -49,7 +49,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         print(f"snakelab reproduce: --out must be a folder, got {args.out}"
               + ("" if blocked == out else f" (inside the file {blocked})"), file=sys.stderr)
         return 2
-    folder = next((q for q in (out.resolve(), *out.resolve().parents) if q.exists()), None)
+    folder = _existing(out.resolve())
     if folder is None or not _can_create_in(folder):
         print(f"snakelab reproduce: --out {args.out}: cannot write in {folder} (checked before "
               f"the runs)", file=sys.stderr)
@@ -85,6 +85,11 @@ def _cmd_course(args: argparse.Namespace) -> int:
     from snakelab import course
 
     return course.main(["build"] + (["--check"] if args.check else []))
+
+
+def _existing(path: Path) -> Path | None:
+    """``path`` or its nearest existing parent (where an ``--out`` would be made), else None."""
+    return next((q for q in (path, *path.parents) if q.exists()), None)
 
 
 def _can_create_in(folder) -> bool:
@@ -134,7 +139,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
         print(f"snakelab train: --out {args.out} exists and is not a network snakelab wrote; "
               f"it is left alone (remove it or choose another path)", file=sys.stderr)
         return 2
-    folder = next((p for p in (out.resolve().parent, *out.resolve().parents) if p.exists()), None)
+    folder = _existing(out.resolve().parent)
     if folder is None or not folder.is_dir() or not _can_create_in(folder):
         print(f"snakelab train: --out {args.out}: cannot write in {folder} (checked before "
               f"training)", file=sys.stderr)
@@ -196,7 +201,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
     out = Path(args.out)
     blocked = file_in_the_way(out)
-    folder = next((q for q in (out.resolve(), *out.resolve().parents) if q.exists()), None)
+    folder = _existing(out.resolve())
     if blocked is not None or folder is None or not _can_create_in(folder):
         why = (f"{blocked} is a file" if blocked is not None else f"cannot write in {folder}")
         print(f"snakelab sweep: --out must be a folder snakelab can write in, got {args.out!r}: "

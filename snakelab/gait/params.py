@@ -83,6 +83,12 @@ class SlitheringParams:
                     f"lower the amplitude or raise the phase lag")
 
     @property
+    def bias_room(self) -> float:
+        """rad, the largest |bias| the joint limit leaves beside the wave's amplitude (the
+        check above: amplitude·max(p_head, p_tail) + |bias| ≤ joint_limit)."""
+        return self.joint_limit - self.amplitude * max(self.p_head, self.p_tail)
+
+    @property
     def period(self) -> float:
         """Temporal period 2π/ω of the wave, s (inf for ω = 0)."""
         return math.inf if self.temporal_frequency == 0 else 2.0 * math.pi / self.temporal_frequency

@@ -217,7 +217,7 @@ class TrackingEnv(gymnasium.Env):
                               snake_params.module_length)
         self.radius_limit = RadiusLimit(le, gait.n_joints, r_min, r_max)
         self.max_bias = self.radius_limit.c_max
-        room = gait.joint_limit - gait.amplitude * max(gait.p_head, gait.p_tail)
+        room = gait.bias_room
         if self.max_bias > room:                 # an action the gait could not take
             r_ok = le / (gait.n_joints * room) if room > 0 else math.inf
             raise ValueError(f"r_min must be ≥ {r_ok:.3g} m for this gait (its tightest turn "

@@ -462,6 +462,8 @@ ROWS: dict[str, list[tuple[str, object]]] = {
         ("dt", lambda: co.ProximityEncoderParams(dt=0.0)),
         ("window_ms", lambda: co.ProximityEncoderParams(window_ms=NAN)),
         ("a", lambda: co.ProximityEncoderParams(a=-1.0)),
+        ("b", lambda: co.ProximityEncoderParams(b=1e-20)),    # its spike period overflowed
+        ("d_max", lambda: co.ProximityEncoderParams(d_max=1e4)),  # ProximityInput's range
     ],
     "coding.ProximityEncoder": [
         ("params", lambda: co.ProximityEncoder(3, "x")),
@@ -472,6 +474,7 @@ ROWS: dict[str, list[tuple[str, object]]] = {
     ],
     "coding.proximity_input": [
         ("d_max", lambda: co.proximity_input([0.5], d_max=0.0)),
+        ("d_max", lambda: co.proximity_input([0.5], d_max=1e4)),    # as the encoders' range
         ("distances", lambda: co.proximity_input("x")),
     ],
     "coding.EventAccumulator": [
@@ -500,9 +503,13 @@ ROWS: dict[str, list[tuple[str, object]]] = {
     "coding.MaskEncoder": [
         ("grid", lambda: co.MaskEncoder(grid=(0, 16))),
         ("max_rate", lambda: co.MaskEncoder(max_rate=NAN)),
+        ("key", lambda: co.MaskEncoder(key=3)),
+        ("mask", lambda: co.MaskEncoder().encode({"events": np.zeros((64, 64))})),
     ],
     "coding.ProximityInput": [
         ("d_max", lambda: co.ProximityInput(d_max=0.0)),
+        ("key", lambda: co.ProximityInput(key=None)),
+        ("proximity", lambda: co.ProximityInput().encode({"mask": np.zeros(3)})),
     ],
     "coding.EventRateEncoder": [
         ("params", lambda: co.EventRateEncoder(params="p")),

@@ -17,10 +17,28 @@ from __future__ import annotations
 import numpy as np
 
 from snakelab import _validate as check
-from snakelab.coding.encoders import (DVSEncoder, DVSEncoderParams, ImageRateParams,
+from snakelab.coding.encoders import (MAX_RANGE, DVSEncoder, DVSEncoderParams, ImageRateParams,
                                       image_to_rates, proximity_input)
 
 __all__ = ["EventRateEncoder", "MaskEncoder", "ProximityInput"]
+
+
+def _key(key) -> str:
+    """``key`` checked as the name of an observation entry."""
+    if not isinstance(key, str):
+        raise TypeError(f"key must be the name of an observation entry (a str), got {key!r}")
+    return key
+
+
+def _entry(observation, key: str):
+    """The observation's entry ``key``; a ValueError that names the entries it has when it
+    has none of that name."""
+    try:
+        return observation[key]
+    except (KeyError, IndexError, TypeError):
+        have = ", ".join(map(repr, observation)) if hasattr(observation, "keys") else "none"
+        raise ValueError(f"observation has no entry {key!r} (the encoder's key); its entries: "
+                         f"{have}") from None
 
 
 class MaskEncoder:
@@ -37,7 +55,7 @@ class MaskEncoder:
                  key: str = "mask") -> None:
         self.params = ImageRateParams(crop=tuple(crop), grid=tuple(grid), max_rate=max_rate,
                                       full_scale=1.0)
-        self.key = key
+        self.key = _key(key)
 
     @property
     def n_inputs(self) -> int:
@@ -46,7 +64,7 @@ class MaskEncoder:
 
     def encode(self, observation) -> np.ndarray:
         """The input rates, Hz, of the observation's mask."""
-        return image_to_rates(np.asarray(observation[self.key], dtype=float), self.params)
+        return image_to_rates(np.asarray(_entry(observation, self.key), dtype=float), self.params)
 
 
 class ProximityInput:
@@ -59,12 +77,12 @@ class ProximityInput:
     """
 
     def __init__(self, d_max: float = 1.0, key: str = "proximity") -> None:
-        self.d_max = check.real("d_max", d_max, 0.0, 1e3, lo_open=True, unit="m")
-        self.key = key
+        self.d_max = check.real("d_max", d_max, 0.0, MAX_RANGE, lo_open=True, unit="m")
+        self.key = _key(key)
 
     def encode(self, observation) -> np.ndarray:
         """Algorithm 1's x of the observation's proximity readings, in [0, 1]."""
-        return proximity_input(observation[self.key], self.d_max)
+        return proximity_input(_entry(observation, self.key), self.d_max)
 
 
 class EventRateEncoder:
@@ -80,10 +98,8 @@ class EventRateEncoder:
     def __init__(self, params=None, key: str = "events") -> None:
         if params is not None and not isinstance(params, DVSEncoderParams):
             raise TypeError(f"params must be DVSEncoderParams, got {type(params).__name__}")
-        if not isinstance(key, str):
-            raise TypeError(f"key must be the name of an observation entry (a str), got {key!r}")
+        self.key = _key(key)
         self.encoder = DVSEncoder(params if params is not None else DVSEncoderParams())
-        self.key = key
 
     @property
     def params(self):
@@ -101,5 +117,5 @@ class EventRateEncoder:
 
     def encode(self, observation) -> np.ndarray:
         """Add this step's event frame and return the input rates, Hz."""
-        self.encoder.add(observation[self.key])
+        self.encoder.add(_entry(observation, self.key))
         return self.encoder.rates()

@@ -184,6 +184,15 @@ def image_to_rates(image, params: ImageRateParams = ImageRateParams()) -> np.nda
 
 
 # ------------------------------------------------------------------------ proximity
+#: the smallest bias drive per SNN step, b·dt, of :class:`ProximityEncoderParams`: a bias
+#: neuron fires at least once in 10¹² steps (b = 1e-20 1/ms overflowed the spike period)
+MIN_BIAS_STEP = 1e-12
+
+#: m, the longest sensor range ``d_max`` the proximity encoders take (the sensors'
+#: ``ProximitySensorParams.max_range`` has the same bound)
+MAX_RANGE = 1e3
+
+
 @dataclass(frozen=True)
 class ProximityEncoderParams:
     """Proximity → IF encoder (Algorithm 1, Fig. 5.5, Table A.4).
@@ -208,7 +217,7 @@ class ProximityEncoderParams:
     def __post_init__(self) -> None:
         check.real("a", self.a, 0.0, unit="1/ms")
         check.real("b", self.b, 0.0, lo_open=True, unit="1/ms")
-        check.real("d_max", self.d_max, 0.0, lo_open=True, unit="m")
+        check.real("d_max", self.d_max, 0.0, MAX_RANGE, lo_open=True, unit="m")
         w = check.real("window_ms", self.window_ms, 0.0, lo_open=True, unit="ms")
         dt = check.real("dt", self.dt, 0.0, w, lo_open=True, unit="ms")
         # dt is the SNN grid step: the window must hold a whole number of them, or the encoder
@@ -217,6 +226,10 @@ class ProximityEncoderParams:
         if abs(steps - round(steps)) > 1e-6 * max(1.0, steps):
             raise ValueError(f"dt must divide window_ms ({w:g} ms) into a whole number of SNN "
                              f"steps, got dt={self.dt!r} ms ({steps:.4g} steps)")
+        # the slowest drive is the bias alone: its spike period, 1/(b·dt) steps, is an int64
+        if self.b * dt < MIN_BIAS_STEP:
+            raise ValueError(f"b·dt must be ≥ {MIN_BIAS_STEP:g} (a bias neuron that fires at least "
+                             f"once in 10¹² SNN steps), got b={self.b!r} 1/ms with dt={self.dt!r} ms")
 
 
 def proximity_input(distances, d_max: float = 1.0) -> np.ndarray:
@@ -226,7 +239,7 @@ def proximity_input(distances, d_max: float = 1.0) -> np.ndarray:
         TypeError: ``distances`` is not an array of numbers, ``d_max`` not a number.
         ValueError: ``d_max`` is not a finite range > 0 m.
     """
-    check.real("d_max", d_max, 0.0, lo_open=True, unit="m")      # checked; used as given
+    check.real("d_max", d_max, 0.0, MAX_RANGE, lo_open=True, unit="m")   # checked; used as given
     try:
         d = np.asarray(distances, dtype=float)
     except (TypeError, ValueError) as exc:

@@ -625,6 +625,22 @@ def test_initial_weights_must_lie_within_the_bounds_and_plastic_must_be_a_bool()
         RSTDPNetwork(4, 2, plastic="no")
 
 
+def test_a_static_network_drawn_beyond_the_bounds_can_be_frozen():
+    """Found by a probe: static synapses never update, so their weights are not clipped; a
+    ``plastic=False`` network drawn at 500 pA with W_max = 100 pA could not be frozen (its
+    weights, given back, were refused as beyond the bounds). The frozen copy keeps them."""
+    from snakelab.snn import RSTDPNetwork, RSTDPParams
+
+    net = RSTDPNetwork(4, 2, stdp=RSTDPParams(W_max=100.0), plastic=False,
+                       rng=np.random.default_rng(0))
+    assert net.weights.min() >= 500.0
+    frozen = net.frozen(seed=1)
+    np.testing.assert_array_equal(frozen.weights, net.weights)
+    frozen.weights = np.full((4, 2), 700.0)                 # the setter agrees: static weights
+    with pytest.raises(ValueError, match=r"w_init must lie within"):
+        RSTDPNetwork(4, 2, stdp=RSTDPParams(W_max=100.0), w_init=np.full((4, 2), 500.0))
+
+
 # -- long delays: the spike history and the slices (found by a probe) ---------------------------
 def _driven_pair(k, **kw):
     """Input 0 spikes once at step k while output 0 is driven to fire every 2.1 ms for 1 s:
@@ -650,6 +666,18 @@ def test_long_delays_give_eq_5_5s_eligibility(k, kw):
     net, got, closed = _driven_pair(k, **kw)
     assert got == pytest.approx(closed, abs=1e-9)
     assert net.state.archive.t.shape[1] > 64 or kw["delay"] == 20.0
+
+
+@pytest.mark.filterwarnings("error")
+def test_a_long_delay_with_short_time_constants_builds_without_overflow():
+    """Found by a probe: delay and step of 1 s with τ = 0.1 ms made the exponential tables
+    overflow at their far k > 0 end (a RuntimeWarning); those entries are inf, as exp itself,
+    and the looked-up ones stay finite: the weights after a driven step are finite."""
+    stdp = RSTDPParams(tau_plus=0.1, tau_c=0.1, tau_n=0.1)
+    net = RSTDPNetwork(4, 2, stdp=stdp, delay=1000.0, step_ms=1000.0,
+                       rng=np.random.default_rng(0))
+    net.step(np.full(4, 300.0))
+    assert np.isfinite(net.weights).all()
 
 
 def test_the_default_slice_is_one_ms_or_the_delay():

@@ -226,8 +226,12 @@ def exp_tables(h: float, tau_c: float, inv_tau_n: float, tau_plus: float, tau_mi
                       h * (1.0 / tau_c + inv_tau_n), h / tau_c])
     k = np.arange(-k_max, k_max + 1, dtype=float)
     tab = np.empty((6, k.size))
-    tab[:4] = np.exp(k[None, :] * rates[:4, None])
-    tab[4:] = np.expm1(k[None, :] * rates[4:, None])
+    # the kernel looks up k ≤ 0 (an earlier time minus a later one) and small k > 0; for long
+    # delays and short time constants the far k > 0 end is beyond float range: inf, as the
+    # exponential itself (which the kernel would compute there), not a warning
+    with np.errstate(over="ignore"):
+        tab[:4] = np.exp(k[None, :] * rates[:4, None])
+        tab[4:] = np.expm1(k[None, :] * rates[4:, None])
     return tab, rates
 
 

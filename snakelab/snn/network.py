@@ -176,8 +176,10 @@ class RSTDPNetwork:
             return self.rng.uniform(lo, hi, size=(ni, no))
         w = check.array("w_init", w_init, (ni, no))
         lo, hi = self.stdp.W_min, self.stdp.W_max
-        if w.size and not lo <= w.min() <= w.max() <= hi:
-            # given weights beyond the bounds are a mistake the first update would hide
+        if self.plastic and w.size and not lo <= w.min() <= w.max() <= hi:
+            # given weights beyond the bounds are a mistake the first update would hide; static
+            # synapses (plastic=False) never update, so the bounds do not apply to them (and a
+            # network drawn beyond them, without plasticity, can be frozen)
             raise ValueError(f"w_init must lie within the synapses' bounds [W_min, W_max] = "
                              f"[{lo:g}, {hi:g}] pA, got weights in [{w.min():g}, {w.max():g}] pA")
         return w

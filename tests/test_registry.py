@@ -365,3 +365,15 @@ def test_save_network_refuses_a_network_of_another_kind_shape_or_a_bad_seed(tmp_
     with pytest.raises(ValueError, match="seed"):
         save_network("tracking", tmp_path / "c.npz", load_shipped("tracking")[0], seed=-3)
     assert not any(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize("name", ["a_b", "my--maze", "-maze", "maze-", "my/maze", "Maze", "",
+                                  "maze ", "mäze"])
+def test_a_task_name_is_what_its_message_says(name):
+    """Found by a probe: the message asked for lower-case words joined by '-', but "a_b",
+    "my--maze" or "my/maze" (a path in `snakelab train`'s output) were taken."""
+    with pytest.raises(ValueError, match="name must be a lower-case word or words joined by '-'"):
+        dataclasses.replace(registry.get("wall-following"), name=name)
+    with pytest.raises(TypeError, match="aliases must be a tuple of non-empty str"):
+        dataclasses.replace(registry.get("wall-following"), name="my-maze", aliases=("", ))
+    dataclasses.replace(registry.get("wall-following"), name="my-maze-2")

@@ -362,6 +362,11 @@ class RadiusLimit:
     """Clips a decoded bias so that its turning radius r = l_e/(N·|C|) (eq. 3.15) stays in
     [r_min, r_max] (Table A.1: 1–25 m); a zero bias stays zero (straight ahead).
 
+    Both ends clip: a bias stronger than C_max = l_e/(N·r_min) is cut to it, and a bias
+    weaker than C_min = l_e/(N·r_max) (a radius beyond r_max) is *raised* to C_min, with its
+    sign: only an exact zero drives straight, any other bias turns at r_max or tighter
+    (``c_min``, ``c_max``, rad).
+
     Args:
         effective_length: l_e of the gait, m (:func:`snakelab.gait.effective_length`).
         n_joints: N.

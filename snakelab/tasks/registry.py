@@ -26,6 +26,7 @@ A task of your own is one entry::
 from __future__ import annotations
 
 import importlib
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
@@ -209,6 +210,10 @@ def sweep_network_rng(seed: int):
 
 
 # -- the entries ------------------------------------------------------------------------------------
+#: a task's name: lower-case words of letters and digits joined by single '-'
+_NAME = re.compile(r"[a-z0-9]+(?:-[a-z0-9]+)*")
+
+
 @dataclass(frozen=True)
 class TaskEntry:
     """One task, as every tool sees it. The object fields take a string entry point
@@ -257,13 +262,14 @@ class TaskEntry:
     gym_entry_point: str | None = None
 
     def __post_init__(self) -> None:
-        if not isinstance(self.name, str) or not self.name or self.name != self.name.strip() \
-                or " " in self.name or self.name != self.name.lower():
-            raise ValueError(f"name must be a lower-case word or words joined by '-' (one "
-                             f"spelling everywhere), got {self.name!r}")
+        if not isinstance(self.name, str) or not _NAME.fullmatch(self.name):
+            raise ValueError(f"name must be a lower-case word or words joined by '-' (letters "
+                             f"a–z and digits; one spelling everywhere), got {self.name!r}")
         check.integer("train_steps", self.train_steps, lo=1)
-        if not isinstance(self.aliases, tuple):
-            raise TypeError(f"aliases must be a tuple of str, got {self.aliases!r}")
+        if not isinstance(self.aliases, tuple) or not all(
+                isinstance(a, str) and a.strip() for a in self.aliases):
+            raise TypeError(f"aliases must be a tuple of non-empty str (older names of the task "
+                            f"in saved files), got {self.aliases!r}")
 
     def resolve(self, attribute: str):
         """The object of the field ``attribute`` (``"train"``, ``"sweep"``, …)."""

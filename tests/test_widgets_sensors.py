@@ -112,6 +112,12 @@ def test_drive_and_scene_bad_input():
         drive(_box_world(), bias_deg=90.0)
     with pytest.raises(ValueError, match="scene"):
         make_scene("moon")
+    # found by a probe: 0.0074 s sampled every 5 ms without a word
+    with pytest.raises(ValueError, match=r"control_step must be a multiple of the physics step "
+                                         r"0\.005 s, got 0\.0074 s \(the nearest: 0\.005 s\)"):
+        drive(_box_world(), duration=0.1, control_step=0.0074)
+    run = drive(_box_world(), duration=0.1, control_step=0.025)
+    np.testing.assert_allclose(np.diff(run.t), 0.025)
 
 
 def test_sensor_demo_numbers_match_its_run():
@@ -121,6 +127,14 @@ def test_sensor_demo_numbers_match_its_run():
     assert demo.closest == pytest.approx(run.proximity.min())
     np.testing.assert_array_equal(demo.accumulated, run.events[-10:].astype(int).sum(axis=0))
     assert set(SCENES) >= {"obstacle_training", "two_rooms", "tracking_arena", "eight_maze"}
+    assert demo.figure.axes[2].get_title().startswith("DVS: last 10 frames")
+
+
+def test_sensor_demo_says_how_many_frames_a_short_drive_summed():
+    """Found by a probe: a 0.1 s drive has 3 frames, and the title said "last 10 frames"."""
+    demo = sensor_demo(duration=0.1)
+    assert len(demo.run.events) == 3
+    assert demo.figure.axes[2].get_title().startswith("DVS: all 3 frames of the drive")
 
 
 # -- the other figures of part 1 ---------------------------------------------------------------

@@ -147,7 +147,12 @@ def drive(world: World, frequency_hz: float = 0.75, bias_deg: float = 0.0, durat
     pose = world.extras.get("start_pose", (0.0, 0.0, 0.0)) if head_pose is None else head_pose
     pose = tuple(check.array("head_pose", pose, shape=(3,)))
     dt = SnakeParams().dt
-    per = max(1, int(round(check.real("control_step", control_step, dt, 1.0, unit="s") / dt)))
+    step = check.real("control_step", control_step, dt, 1.0, unit="s")
+    per = int(round(step / dt))
+    if abs(per * dt - step) > 1e-9:
+        # it sampled every round(control_step/dt) physics steps without a word (0.0074 s: 5 ms)
+        raise ValueError(f"control_step must be a multiple of the physics step {dt:g} s, got "
+                         f"{control_step!r} s (the nearest: {per * dt:g} s)")
     gait = SlitheringParams(temporal_frequency=2.0 * math.pi * f, bias=c,
                             head_compensation=bool(head_compensation))
     camera = camera or Camera()
@@ -198,8 +203,12 @@ def sensor_demo(frequency_hz: float = 0.75, bias_deg: float = 0.0,
     duration = (3.0 if FAST else 8.0) if duration is None else duration
     run = drive(make_scene(scene), frequency_hz, bias_deg, duration)
     acc = EventAccumulator(check.integer("accumulate", accumulate, lo=1, hi=10000), signed=True)
-    for ev in run.events[-accumulate:]:
+    shown = run.events[-accumulate:]
+    for ev in shown:
         total = acc.push(ev)
+    # a short drive has fewer frames than asked for: the title says how many were summed
+    summed = (f"last {accumulate} frames" if len(shown) == accumulate
+              else f"all {len(shown)} frames of the drive")
     # two rows of two, about as wide as the site's page (a 16-inch row was shown at 45–60 %)
     fig, axes = plt.subplots(2, 2, figsize=(8.5, 7))
     ax = axes.ravel()
@@ -215,7 +224,7 @@ def sensor_demo(frequency_hz: float = 0.75, bias_deg: float = 0.0,
                     f"t = {run.t[-1]:.2f} s", xlabel="column u", ylabel="row v")
     lim = max(1, int(np.abs(total).max()))
     ax[2].imshow(total, cmap="bwr", vmin=-lim, vmax=lim, interpolation="nearest")
-    ax[2].set(title=f"DVS: last {accumulate} frames (red ON, blue OFF)", xlabel="column",
+    ax[2].set(title=f"DVS: {summed} (red ON, blue OFF)", xlabel="column",
               ylabel="row")
     sp = run.sensors.params
     for j, name in enumerate(sp.names):

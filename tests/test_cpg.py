@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from snakelab.cpg import (MODELS, CPGCommand, GradientCPG, GradientCPGParams, HopfCPG, HopfCPGParams,
-                          KuramotoCPGParams, VanDerPolCPG, VanDerPolCPGParams, convergence_time,
+                          KuramotoCPG, KuramotoCPGParams, VanDerPolCPG, VanDerPolCPGParams, convergence_time,
                           convergence_tolerance, coupling_matrices, euler_step, incidence_matrix,
                           phase_difference_paths, potential_grid, printed_matrices, rk4_step)
 from snakelab.cpg.scalar import count_operations, scalar_model
@@ -353,8 +353,10 @@ def test_step_returns_a_new_state_array():
 
 # -- found by trying unseen cases (issue probe11) -------------------------------------------
 @pytest.mark.parametrize("make, max_step, match", [
-    (lambda: HopfCPG(8), 0.2, r"diverged.*max_step"),
-    (lambda: VanDerPolCPG(8), 0.1, r"diverged.*max_step"),
+    # Hopf and Van der Pol know their stiffest rates too (19.75/s and 21.2/s here): refused
+    # before any step (they diverged after some steps, and gave finite garbage before that)
+    (lambda: HopfCPG(8), 0.2, r"max_step = 0.2 s is too long for the hopf CPG's gains"),
+    (lambda: VanDerPolCPG(8), 0.1, r"max_step = 0.1 s is too long for the vanderpol CPG's gains"),
     # the gradient CPG knows its stiffest rate (4·μ = 2,000/s here): refused before any step
     (lambda: GradientCPG(8, params=GradientCPGParams(mu=500.0)), 0.005,
      r"max_step = 0.005 s is too long for the gradient CPG's gains")])
@@ -386,8 +388,34 @@ def test_gradient_gains_too_stiff_for_the_step_are_refused_not_integrated(a):
     assert np.abs(tr.output).max() < 0.7
 
 
+class _HopfOfUnknownRate(HopfCPG):
+    """A model of one's own that does not say its stiffest rate (``rate_max = None``): only
+    the state's divergence can tell that a step was too long."""
+
+    def _prepare(self) -> None:
+        super()._prepare()
+        self.rate_max = None
+
+
+@pytest.mark.parametrize("make, h, rate", [
+    (lambda: HopfCPG(8), 0.2, "19.75"), (lambda: VanDerPolCPG(8), 0.1, "21.22"),
+    (lambda: KuramotoCPG(8, params=KuramotoCPGParams(a=100.0), start="rest"), 0.1, "50")])
+def test_a_single_long_step_is_refused_not_integrated_to_garbage(make, h, rate):
+    """Found by a probe: one step of 1 s gave a finite 7.7e60 (Van der Pol), a Kuramoto filter
+    of a = 100/s from rest with a 0.1 s step a finite 2·10⁷; the models now know their
+    fastest linear rates, and the state is left as it was."""
+    cpg = make()
+    y, t = cpg.y.copy(), cpg.t
+    with pytest.raises(ValueError, match=rf"dt = {h} s is too long .* its fastest rate is "
+                                         rf"{rate} 1/s and an integration step must keep"):
+        cpg.step(h)
+    assert cpg.t == t and np.array_equal(cpg.y, y)
+    cpg.step(0.5 / float(rate))                                     # within the limit: a finite step
+    assert np.isfinite(cpg.y).all()
+
+
 def test_a_step_that_diverges_is_an_error_and_keeps_the_state():
-    cpg = HopfCPG(4)
+    cpg = _HopfOfUnknownRate(4)
     with np.errstate(all="ignore"):
         cpg.step(0.5)
         cpg.step(0.5)

@@ -112,6 +112,11 @@ class VanDerPolCPGParams:
         _positive(self, "alpha", "coupling", "a")
 
 
+def _fastest(*rates) -> float:
+    """1/s, the largest of the rate arrays (the model's ``rate_max``)."""
+    return max(float(np.max(np.abs(r))) if np.size(r) else 0.0 for r in rates)
+
+
 class KuramotoCPG(PhaseAmplitudeChain):
     """Chain of Kuramoto phase oscillators with amplitude filters (Ijspeert style)."""
 
@@ -125,7 +130,11 @@ class KuramotoCPG(PhaseAmplitudeChain):
         self.a4 = self.a / 4.0
 
     def _prepare(self) -> None:
-        pass
+        # the fastest linear rates: the phase coupling's (an edge weight w·R, each phase in two
+        # edges: below 4·w·R), the filters' double pole a/2 (a = 100/s from rest with a 0.1 s
+        # step gave a finite 2·10⁷)
+        wr = (float(np.max(self.w)) if self.w.size else 0.0) * float(np.max(np.abs(self.R)))
+        self.rate_max = _fastest(4.0 * wr, self.a / 2.0)
 
     def _initial_state(self, phases, steady):
         y = np.zeros((5, self.n))
@@ -174,6 +183,9 @@ class HopfCPG(ChainCPG):
         deg[:-1] += self.k
         deg[1:] += self.k
         self.kdeg = deg
+        # the fastest linear rates: the radius's pull 2γR² with the coupling's damping, the
+        # rotation ω, the filters' double pole a/2 (a single long step gave finite garbage)
+        self.rate_max = _fastest(self.gamma * 2.0 * self.R2 + deg, self.omega, self.a / 2.0)
 
     def _initial_state(self, phases, steady):
         rho = self.R if steady else np.full(self.n, REST_RADIUS)
@@ -230,6 +242,9 @@ class VanDerPolCPG(ChainCPG):
         deg[:-1] += self.k
         deg[1:] += self.k
         self.kdeg = deg
+        # the fastest linear rates: the damping α·(R/2)² with the coupling's, the frequency ω,
+        # the filters' double pole a/2 (a single 1 s step gave a finite 7.7e60)
+        self.rate_max = _fastest(self.alpha * self.p2 + deg, self.omega, self.a / 2.0)
 
     def _initial_state(self, phases, steady):
         rho = self.R if steady else np.full(self.n, REST_RADIUS)

@@ -160,7 +160,13 @@ def head_compensation_3d(joint_angles, lateral_mask) -> np.ndarray:
         lateral_mask: (N,) bool, N ≥ 3; joints 1 and 2 must be one lateral and one dorsal.
 
     Returns:
-        (φ_1, φ_2), rad: shape (2,) for one configuration, (T, 2) for many.
+        (φ_1, φ_2), rad: shape (2,) for one configuration, (T, 2) for many. They are the
+        geometric solution, in [−π, π], not limited to a robot's joint range: a strongly
+        curled body whose axis points far off the head's module asks for more than ±π/2 (on
+        random shapes with every joint in ±π/2, the second head joint in 27 % of them, up to
+        3.14 rad; with ±0.5 rad joints, at most 1.44 rad). :meth:`snakelab.sim3d.Snake3D.step`
+        refuses targets beyond its ``joint_limit``: clip or check them where such shapes can
+        occur.
 
     Raises:
         ValueError: bad shapes, non-finite angles, fewer than 3 joints, or joints 1 and 2 of

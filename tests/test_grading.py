@@ -207,6 +207,34 @@ def test_custom_exercise_and_close(capsys):
     assert close()(np.float32(1.0), 1.0) == (True, "") and close()([1, 2], [1.0, 2.0])[0]
 
 
+def test_none_and_text_answers_are_told_what_is_wrong_once():
+    """Found by a probe: a function without ``return`` got "shape () instead of (1,)", a list
+    of None "the answer contains NaN or inf" (numpy reads None as NaN, and the line showed
+    [nan]), and text "got '0.5', … got [0.5], text instead …" (the answer twice)."""
+    ex = Exercise(id="0.3", title="pairs", name="pairs", reference=lambda n: np.arange(n) * 1.0,
+                  cases=lambda: [Case("n=2", (2,))], compare=close(1e-9), hint="h", unit="m")
+    for answer, said, shown in [(None, "the function returned None: is its `return` missing?",
+                                 "got None"),
+                                ([None, 1.0], "the answer holds None where numbers belong",
+                                 "got [None, 1.0]"),
+                                (["0.0", "1.0"], "text instead of a number", "got ['0.0', '1.0']")]:
+        msg = check(ex, lambda n, a=answer: a, verbose=False).cases[0].message
+        assert said in msg and shown in msg and msg.count("got ") == 1, msg
+        assert "nan" not in msg and "shape ()" not in msg, msg
+
+
+def test_the_snake_run_case_of_5_4_is_small_enough_for_a_loop_answer():
+    """A loop over segments and points (the hint's) took 8.3 s on the 1,600 × 200 samples of
+    the snake's run, near the 10 s limit of a case on a loaded machine; the case now takes the
+    head's path every 50 ms and the tail every 20 ms (160 × 50 pairs), still a real run."""
+    from snakelab.grading import ch05
+
+    track, pts = ch05._cases_5_4()[-1].args
+    assert len(track) * len(pts) <= 10_000 and len(track) >= 100 and len(pts) >= 40
+    seg = np.linalg.norm(np.diff(track, axis=0), axis=1)
+    assert 0.0 < np.median(seg) < 0.1                      # a path of 4–5 cm steps, not a sketch
+
+
 def test_a_wrong_number_is_named_once_with_how_far_off_it_is():
     """A scalar's line shows the expected and the given value already: the comparison adds by
     how much they differ, not the two numbers again; an array's adds where it differs most and

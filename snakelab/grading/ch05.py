@@ -122,8 +122,11 @@ def _cases_5_4() -> list[Case]:
     cases.append(Case("track with a zero-length segment, points beyond both ends",
                       (track, np.array([[-1.0, -1.0], [2.0, 2.0], [0.5, 0.25], [1.0, 0.5]]))))
     rec = _torque_record("CPG", "body shape", 6.5)                        # a real snake run
-    head = rec.head_xy[rec.t <= 8.0]
-    tail = rec.positions[(rec.t > 7.0) & (rec.t <= 8.0), -1]
+    # every 50 ms of the head's path (4–5 cm apart) and every 20 ms of the tail: 160 × 50
+    # pairs, so that an honest loop over segments and points (the hint's) ends in well under
+    # the case's time limit (with every 5 ms sample, 1,600 × 200, a loop took 8.3 s)
+    head = rec.head_xy[rec.t <= 8.0][::10]
+    tail = rec.positions[(rec.t > 7.0) & (rec.t <= 8.0), -1][::4]
     cases.append(Case("the snake's tail against its head's path (CPG, A 40° → 60°)", (head, tail)))
     return cases
 

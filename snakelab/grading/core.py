@@ -288,7 +288,9 @@ def _with_unit(text: str, unit: str) -> str:
 def fmt(value: Any, width: int = 60, unit: str = "") -> str:
     """Short one-line rendering of a value for feedback, followed by ``unit`` if it is a
     number or an array of numbers (``[0.1, 0.2, …] rad, shape (7, 5)``); no ``-0``."""
-    if isinstance(value, (np.ndarray, list, tuple)):
+    if isinstance(value, (np.ndarray, list, tuple)) and not (_holds_text(value)
+                                                            or _holds_none(value)):
+        # (text or None in an array is shown as written: as floats it read 0.5 or nan)
         try:
             arr = np.asarray(value, dtype=float)
         except (TypeError, ValueError):
@@ -344,17 +346,30 @@ def _holds_text(value: Any) -> bool:
     return arr.dtype.kind == "O" and any(isinstance(v, (str, bytes)) for v in arr.flat)
 
 
+def _holds_none(value: Any) -> bool:
+    """``value`` is a list or array with a ``None`` in it (numpy would read it as NaN)."""
+    try:
+        arr = np.asarray(value, dtype=object)
+    except (TypeError, ValueError):
+        return False
+    return any(v is None for v in arr.flat)
+
+
 def close(rtol: float = 1e-6, atol: float = 1e-9) -> Callable[[Any, Any], tuple[bool, str]]:
     """A comparison: same shape and every element within ``atol + rtol·|expected|``."""
 
     def compare(got: Any, expected: Any) -> tuple[bool, str]:
+        # the feedback line shows the answer already ("expected …, got …"): say what is wrong
+        if got is None:
+            return False, "the function returned None: is its `return` missing?"
         if _holds_text(got):
-            return False, (f"got {fmt(got)}, text instead of a number: return the number "
-                           f"itself, not its string")
+            return False, "text instead of a number: return the number itself, not its string"
+        if _holds_none(got):
+            return False, "the answer holds None where numbers belong"
         try:
             g = np.asarray(got, dtype=float)
         except (TypeError, ValueError):
-            return False, f"got {fmt(got)}, which is not a number or an array of numbers"
+            return False, "not a number or an array of numbers"
         e = np.asarray(expected, dtype=float)
         if g.shape != e.shape:
             return False, f"shape {g.shape} instead of {e.shape}"

@@ -184,6 +184,14 @@ def test_variants_and_defaults():
     with pytest.raises(ValueError, match="name"):
         wall_following_variant("shiny")
     assert "scene 'faces'" in repr(WallFollowing())
+    # found by a newcomer: the generated repr of the parameters printed the whole event camera
+    # (about 900 characters); it names the scene as WallFollowing's repr does
+    text = repr(WallFollowingParams(wall_height=1.5, turn=math.pi / 6))
+    assert len(text) < 250 and "turn=30°" in text and "wall_height=1.5" in text
+    assert text.endswith("dvs='faces')")
+    assert repr(WallFollowingParams(dvs=wall_following_dvs("plain"))).endswith("dvs='plain')")
+    assert repr(WallFollowingParams(dvs=wall_following_dvs("faces", threshold=0.3))).endswith(
+        "dvs='custom')")
 
 
 # -- the track length (Table 6.1's length) ----------------------------------------------------

@@ -123,6 +123,32 @@ def test_maze_figure_and_animation(run):
         ww.maze_animation(bare)
 
 
+def test_the_maze_figure_draws_the_maze_the_run_was_in(network):
+    """Found by a newcomer: a run in a maze of one's own (30° turns, 8 m segments, 4 m) was drawn
+    on the thesis's maze, with its 16 turns and its centre line's progress; the evaluation now
+    carries its parameters, and the figure draws their maze (20 segments, 20 turns)."""
+    import math
+
+    from snakelab.tasks.wall_following import WallFollowingParams, evaluate_wall_following
+
+    p = WallFollowingParams(turn=math.pi / 6, segment=8.0, width=4.0, wall_height=1.5,
+                            max_steps=30)
+    own = evaluate_wall_following(network, params=p)
+    assert own.params.maze().length == pytest.approx(own.params.maze().segment * 20)
+    fig = ww.maze_figure({"own": own})
+    turns = sorted(line.get_xdata()[0] for line in fig.figure.axes[1].lines
+                   if line.get_linestyle() == "--")
+    np.testing.assert_allclose(turns, 4.0 + 8.0 * np.arange(20))
+    walls = p.world().geometry().segments
+    drawn = np.vstack([np.column_stack(line.get_data()) for line in fig.figure.axes[0].lines])
+    assert np.isclose(drawn[:, None, :], walls[None, :, :2]).all(axis=2).any(axis=0).mean() > 0.9
+    with pytest.raises(ValueError, match="evaluations must be runs in one maze"):
+        ww.maze_figure({"own": own, "thesis": ww.run_maze(network, 2.0, steps=5, events=False,
+                                                           record_body=False)})
+    with pytest.raises(ValueError, match="at least one run"):
+        ww.maze_figure({})
+
+
 def test_height_table_reuses_runs_and_prints_table_6_1(network, run):
     table = ww.height_table(network, heights=(2.0, 0.5), steps=5, runs={2.0: run})
     assert table.evaluations[2.0] is run

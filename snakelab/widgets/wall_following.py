@@ -105,12 +105,20 @@ def render_frames(evaluation: WallFollowingEvaluation, steps) -> np.ndarray:
     :func:`~snakelab.tasks.wall_following.wall_following_dvs` renders them: walls with a face,
     area-sampled, on a plain floor)."""
     rec = evaluation.record
-    world = eight_maze(evaluation.wall_height)
-    dvs = DVS(WallFollowingParams().dvs)
+    params = _params(evaluation)
+    world = params.world()
+    dvs = DVS(params.dvs)
     ks = np.atleast_1d(np.asarray(steps, dtype=int))
     if len(ks) and (ks.min() < 0 or ks.max() >= rec.steps):
         raise ValueError(f"steps must lie in [0, {rec.steps - 1}], got {ks.min()}…{ks.max()}")
     return np.array([dvs.camera.render(world, rec.head_pose[k]) for k in ks])
+
+
+def _params(evaluation: WallFollowingEvaluation) -> WallFollowingParams:
+    """The task's parameters the run had (its maze, walls and camera): the default maze for
+    an evaluation that does not carry them."""
+    p = evaluation.params
+    return p if p is not None else WallFollowingParams(wall_height=evaluation.wall_height)
 
 
 def _events(evaluation: WallFollowingEvaluation) -> np.ndarray:
@@ -382,9 +390,9 @@ def training_demo(steps: int | None = None, seed: int = 0) -> TrainingDemo:
 
 
 # -- 5. runs in the maze ----------------------------------------------------------------------
-def _maze_axes(ax, wall_height: float = 2.0) -> None:
-    maze = EightMaze()
-    plot_scene(ax, eight_maze(wall_height), target_path=False)
+def _maze_axes(ax, params: WallFollowingParams) -> None:
+    maze = params.maze()
+    plot_scene(ax, params.world(), target_path=False)
     closed = np.vstack([maze.vertices, maze.vertices[:1]])
     ax.plot(closed[:, 0], closed[:, 1], color="0.6", lw=0.8, ls=":", label="centre line")
     x, y, yaw = maze.start_pose(1)
@@ -404,18 +412,29 @@ class MazeFigure:
 
 def maze_figure(evaluations: dict) -> MazeFigure:
     """The head's paths in the maze (Fig. 6.26) and d over the distance travelled along the
-    centre line, with the 16 turns marked (Fig. 6.25).
+    centre line, with its turns marked (Fig. 6.25: 16 in the thesis's maze).
 
     Args:
-        evaluations: label -> :class:`~snakelab.tasks.wall_following.WallFollowingEvaluation`.
+        evaluations: label -> :class:`~snakelab.tasks.wall_following.WallFollowingEvaluation`,
+            all in one maze (its own: the thesis's or one of ``WallFollowingParams``' others).
+
+    Raises:
+        ValueError: no evaluations, or runs in mazes of different shapes.
     """
     import matplotlib.pyplot as plt
 
-    maze = EightMaze()
+    if not evaluations:
+        raise ValueError("evaluations must hold at least one run (label -> evaluation)")
+    shapes = {(p.segment, p.width, p.turn) for p in map(_params, evaluations.values())}
+    if len(shapes) > 1:
+        raise ValueError(f"evaluations must be runs in one maze; got mazes of (segment, width, "
+                         f"turn) {sorted(shapes)}")
+    first = _params(next(iter(evaluations.values())))
+    maze = first.maze()
     fig = plt.figure(figsize=(14, 6), layout="constrained")
     grid = fig.add_gridspec(1, 2, width_ratios=[1, 1.6])
     ax_map, ax_d = fig.add_subplot(grid[0]), fig.add_subplot(grid[1])
-    _maze_axes(ax_map)
+    _maze_axes(ax_map, first)
     rows = {}
     for (label, ev), color in zip(evaluations.items(), plt.rcParams["axes.prop_cycle"].by_key()
                                   ["color"]):
@@ -428,11 +447,13 @@ def maze_figure(evaluations: dict) -> MazeFigure:
         ax_d.plot(travelled, rec.sensors["distance"], color=color, lw=1.0, label=label)
         rows[label] = (ev.finished, ev.error, ev.length, ev.steps)
     ax_map.set(xlabel="x [m]", ylabel="y [m]", title="head paths (start: the black bar)")
-    ax_map.legend(fontsize=7, loc="upper right")
-    for j in range(16):               # the start is mid-way along segment 0: a turn every
+    # below the map: inside, it covered the start of the paths (the black bar)
+    ax_map.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2)
+    turns = len(maze.vertices)
+    for j in range(turns):            # the start is mid-way along segment 0: a turn every
         ax_d.axvline((j + 0.5) * maze.segment, color="0.8", lw=0.8, ls="--")  # segment from there
     ax_d.axhline(0.0, color="0.5", lw=0.6)
-    ax_d.set(xlabel="progress along the centre line [m] (dashed: the 16 turns)",
+    ax_d.set(xlabel=f"progress along the centre line [m] (dashed: the {turns} turns)",
              ylabel="d [m] (+ left of travel)", xlim=(0, maze.length),
              title="distance to the centre line over the lap")
     ax_d.legend(fontsize=8)
@@ -491,8 +512,8 @@ def maze_animation(evaluation: WallFollowingEvaluation, frames: int | None = Non
     xy = rec.head_pose[:, :2]
     fig, (ax_map, ax_near, ax_ev) = plt.subplots(1, 3, figsize=(10, 3.9), dpi=dpi,
                                                  gridspec_kw={"width_ratios": [1.5, 1, 1]})
-    _maze_axes(ax_map, evaluation.wall_height)
-    _maze_axes(ax_near, evaluation.wall_height)
+    _maze_axes(ax_map, _params(evaluation))
+    _maze_axes(ax_near, _params(evaluation))
     path, = ax_map.plot([], [], color="tab:red", lw=1.2)
     head, = ax_map.plot([], [], "o", color="tab:red", ms=5)
     trail, = ax_near.plot([], [], color="tab:red", lw=1.0)

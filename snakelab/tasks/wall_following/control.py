@@ -269,6 +269,8 @@ class WallFollowingEvaluation:
         track: the head's path averaged over one gait period
             (:func:`~snakelab.tasks.wall_following.task.track_length`), m.
         middle_path: the middle module's path, m.
+        params: the task's parameters of the run (:class:`WallFollowingParams`: its maze,
+            wall height, step limit and event camera; ``None``: not known).
     """
 
     record: Any
@@ -285,6 +287,7 @@ class WallFollowingEvaluation:
     head_path: float = math.nan
     track: float = math.nan
     middle_path: float = math.nan
+    params: Any = None
 
     def row(self) -> dict[str, Any]:
         """Table 6.1's row: mean (thesis's sign: towards the inner wall), error, length,
@@ -314,6 +317,12 @@ def evaluate_wall_following(network, wall_height: float | None = None,
         record_body: keep the physics record too (for animations).
         gait, encoder: as in :func:`wall_following_stack`.
         sensors: more observation entries to record (e.g. ``("events",)``).
+
+    Returns:
+        :class:`WallFollowingEvaluation`: Table 6.1's numbers (``row()``), how and when the
+        run ended, its record and the parameters it ran under. The run ends with the lap, a
+        wall, a stall or ``params.max_steps`` control steps (15,000 by default; for a shorter
+        run give ``params=WallFollowingParams(max_steps=…)``).
     """
     from snakelab.snn import RSTDPNetwork
     from snakelab.tasks.record import RecordOptions
@@ -341,4 +350,4 @@ def evaluate_wall_following(network, wall_height: float | None = None,
                                    float(m["mean_inner"]), float(m["mean_abs_distance"]),
                                    float(length), int(rec.steps), float(m["laps"]),
                                    float(m["path_length"]), float(m["track_length"]),
-                                   float(m["middle_path"]))
+                                   float(m["middle_path"]), params)

@@ -254,13 +254,20 @@ def wall_following_dvs(scene: str | None = None, *, plain: bool | None = None, *
     return replace(params, **changes) if changes else params
 
 
+def _scene_name(dvs) -> str:
+    """The name in :data:`WALL_SCENES` of an event camera :func:`wall_following_dvs` makes,
+    or ``"custom"``."""
+    return next((k for k in WALL_SCENES if wall_following_dvs(k) == dvs), "custom")
+
+
 @dataclass(frozen=True)
 class WallFollowingParams:
     """Parameters of the wall-following task (thesis §6.5, Table A.5).
 
     Attributes:
         wall_height: m (training: 2; evaluation 0.5–3, Table 6.1).
-        segment: m, length of each of the 16 straight segments (10).
+        segment: m, length of each straight segment (10; the maze has 2k + 8 of them for
+            turn = 180°/k: 16 at the thesis's 45°).
         width: m, distance between the walls' centre lines (5); at most segment / 1.5, and
             narrow enough for ``turn`` that neither wall crosses itself (:func:`check_walls`).
         thickness: m, wall thickness (0.1).
@@ -332,6 +339,29 @@ class WallFollowingParams:
 
         return replace(self, **changes)
 
+    def maze(self):
+        """The maze's centre line (:class:`~snakelab.sim2d.EightMaze`) of these parameters."""
+        from snakelab.sim2d import EightMaze
+
+        return EightMaze(self.segment, self.width, self.turn)
+
+    def world(self):
+        """The maze's walls as a world (:func:`~snakelab.sim2d.scenes.eight_maze`), without a
+        snake."""
+        from snakelab.sim2d import eight_maze
+
+        return eight_maze(self.wall_height, self.segment, self.width, self.thickness, self.turn)
+
+    def __repr__(self) -> str:
+        # the generated repr printed the whole event camera (about 900 characters)
+        scene = repr(_scene_name(self.dvs))
+        return (f"WallFollowingParams(wall_height={self.wall_height:g}, segment={self.segment:g}, "
+                f"width={self.width:g}, thickness={self.thickness:g}, "
+                f"turn={math.degrees(self.turn):.6g}°, direction={self.direction:+d}, "
+                f"alternate={self.alternate}, reset_distance={self.reset_distance!r}, "
+                f"max_steps={self.max_steps}, stall_steps={self.stall_steps}, "
+                f"control_period={self.control_period:g}, dvs={scene})")
+
 
 class WallFollowing(SceneTask):
     """The wall-following task of thesis §6.5 on the planar snake (module docstring: its
@@ -363,7 +393,7 @@ class WallFollowing(SceneTask):
             from snakelab.gait import SlitheringParams
 
             check.instance("gait", gait, SlitheringParams)
-        self.maze = EightMaze(p.segment, p.width, p.turn)     # its walls: checked by p
+        self.maze = p.maze()                                   # its walls: checked by p
         free = p.width - p.thickness
         need = body_width(gait, snake)
         from snakelab.tasks.common import tracking_gait
@@ -414,10 +444,8 @@ class WallFollowing(SceneTask):
                              f"outside the corridor (|d| < {self._inside:.3g} m)")
 
     def _world(self):
-        from snakelab.sim2d import eight_maze
-
         p = self.params
-        world = eight_maze(p.wall_height, p.segment, p.width, p.thickness, p.turn)
+        world = p.world()
         world.extras["start_pose"] = self._pose or self.maze.start_pose(self._direction)
         world.extras["direction"] = self._direction
         return world
@@ -444,7 +472,7 @@ class WallFollowing(SceneTask):
 
     def __repr__(self) -> str:
         p = self.params
-        scene = next((k for k in WALL_SCENES if wall_following_dvs(k) == p.dvs), "custom")
+        scene = _scene_name(p.dvs)
         return (f"WallFollowing(wall_height={p.wall_height:g} m, {len(self.maze.vertices)} "
                 f"segments of {p.segment:g} m, turn {math.degrees(p.turn):g}°, width "
                 f"{p.width:g} m, centre line {self.maze.length:g} m, direction "

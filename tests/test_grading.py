@@ -780,6 +780,26 @@ def test_chapter_11_1_names_the_flipped_and_the_missing_sign():
     assert "carry no sign" in str(res.to_dict())
     pts, line = np.array([[2.0, 1.5], [5.0, -2.0]]), np.array([[0.0, 0.0], [10.0, 0.0]])
     assert explain_11_1(np.array([1.0, 0.0]), np.array([1.5, -2.0]), pts, line) is None
+    # found by a newcomer: the distance to the segments' infinite lines (no clip) is named, and
+    # a case's own hint that every case shares is said once, after the lines
+    res = check("11.1", MISTAKES_11_1["distance to the segment's infinite line (no clipping)"], verbose=False)
+    told = [c.message for c in res.cases if not c.passed]
+    assert told and all("the segments' infinite lines, not to the segments" in m for m in told)
+    lines = res.feedback_lines()
+    assert sum("clip the projection to the segment" in line for line in lines) == 1
+    assert lines[-1].startswith("hint: clip the projection")
+    res = check("11.1", MISTAKES_11_1["sign flipped (+ on the right)"], verbose=False)
+    assert sum("the sign is that of the cross product" in line
+               for line in res.feedback_lines()) == 1
+
+
+def test_feedback_says_a_shared_hint_once_and_keeps_a_case_s_own_in_its_line():
+    from snakelab.grading.core import feedback_lines
+
+    msgs = ["✗ a – hint: H", "✗ b – hint: own", "✗ c – hint: shared", "✗ d – hint: shared", "✓ e"]
+    assert feedback_lines(msgs, "H") == ["✗ a", "✗ b – hint: own", "✗ c", "✗ d", "✓ e",
+                                         "hint: H", "hint: shared"]
+    assert feedback_lines(["✓ a"], "H") == ["✓ a"]
 
 
 # -- chapter 13: the seeded cases catch the common mistakes -----------------------------------

@@ -72,6 +72,13 @@ def explain_11_1(got, expected, points, polyline):
     e = np.asarray(expected, dtype=float)
     if g.shape != e.shape or not np.all(np.isfinite(g)):
         return None
+    lines = _to_lines(points, polyline)
+    if lines is not None and np.allclose(np.abs(g), lines, rtol=1e-9, atol=1e-9) \
+            and not np.allclose(np.abs(g), np.abs(e), rtol=1e-9, atol=1e-9):
+        return ("the distances are those to the segments' infinite lines, not to the segments: "
+                "a point beyond a segment's end is nearer the line than the segment",
+                "clip the projection to the segment, s = clip(((p − a)·(b − a)) / |b − a|², 0, "
+                "1), before taking the distance |p − a − s (b − a)|")
     signed = np.abs(e) > 1e-9                          # points on the line have no sign
     if not signed.any() or not np.allclose(np.abs(g), np.abs(e), rtol=1e-9, atol=1e-9):
         return None
@@ -88,6 +95,21 @@ def explain_11_1(got, expected, points, polyline):
                 "multiply the distance by the sign of the nearest segment's cross product "
                 "(b − a) × (p − a): + on the left, − on the right")
     return None
+
+
+def _to_lines(points, polyline):
+    """|distance| of each point to the nearest of the polyline's segments taken as infinite
+    lines (the projection not clipped): the answer of the slip "no clip" (``None`` when a
+    segment has no length)."""
+    p = np.asarray(points, dtype=float).reshape(-1, 2)
+    v = np.asarray(polyline, dtype=float)
+    a, e = v[:-1], np.diff(v, axis=0)
+    n = np.hypot(e[:, 0], e[:, 1])
+    if not np.all(n > 0):
+        return None
+    rel = p[:, None, :] - a[None]
+    cross = np.abs(e[None, :, 0] * rel[..., 1] - e[None, :, 1] * rel[..., 0]) / n[None]
+    return cross.min(axis=1).reshape(np.shape(points)[:-1])
 
 
 # -- cases ------------------------------------------------------------------------------------

@@ -167,18 +167,23 @@ class ExerciseResult:
 
 def feedback_lines(messages: Sequence[str], hint: str) -> list[str]:
     """``messages`` without the ``" – hint: …"`` tail of the exercise's ``hint``, then
-    ``"hint: …"`` once if any message had it (a case's own hint, from ``explain``, stays in
-    its line)."""
-    tail = f" – hint: {hint}"
-    lines, hinted = [], False
-    for msg in messages:
-        if hint and msg.endswith(tail):
-            hinted = True
-            msg = msg[:-len(tail)]
+    ``"hint: …"`` once if any message had it. A case's own hint (from ``explain``) stays in its
+    line when no other line has it; one that several lines share (every case of an answer
+    with all signs flipped) is said once at the end too, after the exercise's."""
+    sep = " – hint: "
+    tails = [msg.rsplit(sep, 1)[1] if sep in msg else None for msg in messages]
+    shared = {t for t in tails if t is not None and (t == hint or tails.count(t) > 1)}
+    lines, moved = [], []
+    for msg, t in zip(messages, tails):
+        if t in shared:
+            msg = msg[:-len(sep + t)]
+            if t not in moved:
+                moved.append(t)
         lines.append(msg)
-    if hinted:
-        lines.append(f"hint: {hint}")
-    return lines
+    if hint in moved:                               # the exercise's own hint first
+        moved.remove(hint)
+        moved.insert(0, hint)
+    return lines + [f"hint: {t}" for t in moved]
 
 
 @dataclass

@@ -50,6 +50,9 @@ from snakelab.reproduce import criteria
 from snakelab.reproduce.registry import Context, Outcome, experiment, seeds_needed
 from snakelab.tasks import double_sine, ladder_path, registry, training_sine, zigzag_path
 from snakelab.tasks.tracking import baseline_networks, evaluate_tracking, train_tracking
+# R12's tolerances (error ≤ 1.25 × the thesis's, length within ± 5 %): the task's, which
+# notebook 11's figures draw too
+from snakelab.tasks.wall_following import ERROR_FACTOR, LENGTH_TOLERANCE
 
 #: The thesis's mean |d| on the training track (§6.3.5) and the training budget of R10.
 THESIS_MEAN_ABS_D = 0.188
@@ -458,9 +461,6 @@ def r11_obstacle_avoidance(ctx: Context) -> Outcome:
 # --------------------------------------------------------------------------------------------
 #: The wall heights of Table 6.1, m.
 WALL_HEIGHTS = (0.5, 1.0, 1.5, 2.0, 2.5, 3.0)
-#: R12's tolerances: error ≤ 1.25 × the thesis's, lap length within ± 5 % of the thesis's.
-ERROR_FACTOR = 1.25
-LENGTH_TOLERANCE = 0.05
 #: Control steps of a full run's training per seed (``snakelab train wall-following``'s default).
 WALL_TRAINING_STEPS = 30_000
 

@@ -41,8 +41,9 @@ from snakelab.config import FAST
 from snakelab.sim2d import DVS, EightMaze, animation_html, dvs_events, eight_maze
 from snakelab.sim2d.dvs import log_intensity
 from snakelab.figures import plot_scene, plot_weight_map
-from snakelab.tasks.wall_following import (THESIS_TABLE_6_1, WallFollowingEvaluation,
-                                           WallFollowingParams, WallFollowingTraining,
+from snakelab.tasks.wall_following import (ERROR_FACTOR, LENGTH_TOLERANCE, THESIS_TABLE_6_1,
+                                           WallFollowingEvaluation, WallFollowingParams,
+                                           WallFollowingTraining,
                                            evaluate_wall_following, train_wall_following,
                                            wall_reward)
 
@@ -56,8 +57,8 @@ HEIGHTS = tuple(THESIS_TABLE_6_1)
 
 #: Colours of the ways an episode ends.
 END_COLORS = {"lap finished": "tab:green", "left the corridor": "tab:red",
-              "turned back": "tab:orange", "stalled": "tab:purple", "step limit": "0.6",
-              "cut by the budget": "0.85"}
+              "turned back": "tab:orange", "stalled": "tab:purple", "step limit": "0.45",
+              "cut by the budget": "lightsteelblue"}
 
 def _events_rgb(events) -> np.ndarray:
     """An event frame as an RGB image: ON red, OFF blue, no event black."""
@@ -69,8 +70,11 @@ def _events_rgb(events) -> np.ndarray:
 
 
 def _crop_line(ax, crop_rows: int = 80, width: int = 128) -> None:
+    """The crop's dashed line and the cropped rows hatched in white (a dark shade was invisible
+    on the black of an image without events)."""
     ax.axhline(crop_rows - 0.5, color="w", ls="--", lw=1.0)
-    ax.fill_between([-0.5, width - 0.5], crop_rows - 0.5, 127.5, color="k", alpha=0.45, lw=0)
+    ax.fill_between([-0.5, width - 0.5], crop_rows - 0.5, 127.5, facecolor="none",
+                    edgecolor="0.75", hatch="//", lw=0)
 
 
 # -- runs -------------------------------------------------------------------------------------
@@ -250,7 +254,7 @@ def state_image(evaluation: WallFollowingEvaluation, step: int | None = None,
     ax = fig.add_subplot(bottom[0])
     ax.imshow(total, cmap="magma")
     _crop_line(ax)
-    ax.set(title=f"sum of |events| over the last {len(window)} frames\n(shaded: the bottom 48 "
+    ax.set(title=f"sum of |events| over the last {len(window)} frames\n(hatched: the bottom 48 "
                  "rows, cropped)", xticks=[], yticks=[])
     ax = fig.add_subplot(bottom[1])
     im = ax.imshow(counts, cmap="magma")
@@ -363,8 +367,9 @@ def training_demo(steps: int | None = None, seed: int = 0) -> TrainingDemo:
     ax.set(xlabel="episode", ylabel="progress along the centre line [m]",
            xticks=range(len(tr.episodes)),
            title=f"{len(tr.episodes)} episode{'s' if len(tr.episodes) != 1 else ''} in "
-                 f"{tr.steps} steps ({tr.steps * tr.control_period:.0f} s)")
-    ax.legend(handles=handles, fontsize=7, ncol=2)
+                 f"{tr.steps} steps ({tr.steps * tr.control_period:g} s)")
+    # beside the bars, not over them (the first bar is often the tallest)
+    ax.legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))
     ax = fig.add_subplot(grid[0, 2])
     w = tr.weights.reshape(len(tr.weights), 5, 8, 2)
     for out, color in ((0, "tab:blue"), (1, "tab:red")):
@@ -610,12 +615,22 @@ def height_table(network, heights=HEIGHTS, *, steps: int | None = None, seed: in
                label="snakelab")
         ax.bar(x + 0.2, [thesis.get(h, {}).get(key, np.nan) for h in rows], 0.4,
                color="0.65", label="Table 6.1")
+        # R12's criterion at each height: the error at most ERROR_FACTOR × the thesis's, the
+        # length within ± LENGTH_TOLERANCE of it (a bar for the bound, a bracket for the band)
+        ref = np.array([thesis.get(h, {}).get(key, np.nan) for h in rows])
+        if key == "error":
+            ax.hlines(ERROR_FACTOR * ref, x - 0.42, x + 0.42, color="k", lw=1.4,
+                      label=f"R12's bound (≤ {ERROR_FACTOR:g} × Table 6.1)")
+        else:
+            ax.errorbar(x - 0.2, ref, yerr=LENGTH_TOLERANCE * ref, fmt="none", ecolor="k",
+                        elinewidth=1.2, capsize=6,
+                        label=f"R12's band (Table 6.1 ± {100 * LENGTH_TOLERANCE:g} %)")
         for j, r in zip(x, rows.values()):
             if not r["finished"]:
                 ax.text(j - 0.2, r[key], "×", ha="center", va="bottom", color="tab:red")
         ax.set(xticks=x, xticklabels=[f"{h:g}" for h in rows], xlabel="wall height [m]",
                ylabel=f"{key} [{unit}]", title=f"{key} per wall height (×: lap not finished)")
-        ax.legend(fontsize=8)
+        ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(0.0, -0.18), ncol=3)
     return HeightTable(fig, evals, rows, thesis, "\n".join(lines))
 
 

@@ -91,8 +91,8 @@ from snakelab import _validate as check
 from snakelab.sim2d.scenes import check_maze_walls, check_walls
 from snakelab.tasks.runner import SceneTask
 
-__all__ = ["DEFAULT_ENCODING", "DEFAULT_SCENE", "FACE_STRIPE", "PATHWAY", "PLAIN_SHADING_CHANGES",
-           "TABLE_LENGTH", "THESIS_TABLE_6_1", "WALL_SCENES", "WALL_VARIANTS", "WallFollowing",
+__all__ = ["DEFAULT_ENCODING", "DEFAULT_SCENE", "ERROR_FACTOR", "FACE_STRIPE", "LENGTH_TOLERANCE",
+           "PATHWAY", "PLAIN_SHADING_CHANGES", "TABLE_LENGTH", "THESIS_TABLE_6_1", "WALL_SCENES", "WALL_VARIANTS", "WallFollowing",
            "WallFollowingParams", "body_width", "check_walls", "track_length",
            "wall_following_dvs", "wall_reward"]
 
@@ -111,6 +111,11 @@ TABLE_LENGTH = "head"
 THESIS_TABLE_6_1 = {0.5: (0.258, 0.414, 163.75), 1.0: (0.217, 0.280, 163.42),
                     1.5: (-0.008, 0.253, 170.56), 2.0: (0.005, 0.263, 169.48),
                     2.5: (-0.019, 0.291, 170.55), 3.0: (-0.080, 0.359, 172.21)}
+
+#: R12's criterion at each height (issue 23): a finished lap with an error of at most
+#: ERROR_FACTOR × Table 6.1's and a length within ± LENGTH_TOLERANCE of Table 6.1's.
+ERROR_FACTOR = 1.25
+LENGTH_TOLERANCE = 0.05
 
 
 def wall_reward(d, c_r: float = 0.00025) -> np.ndarray:

@@ -32,14 +32,20 @@ def plot_paths(ax, track, paths: dict, duration: float, title: str = ""):
 
     pts = sample_path(track, np.linspace(0.0, duration, 600))
     ax.plot(pts[:, 0], pts[:, 1], color="tab:blue", lw=2.0, label="target's track")
-    ax.plot(*pts[0], "o", color="tab:green", ms=6, label="target's start")
+    ax.plot(*pts[0], "o", color="k", ms=6, label="target's start")
     styles = ["--", ":", "-."]
+    # the heads' colours: none of them the track's blue or the start's black
+    colors = ["tab:red", "tab:green", "tab:purple", "tab:brown", "tab:orange", "tab:olive"]
+    lost_drawn = False
     for k, (label, value) in enumerate(paths.items()):
         xy, lost = value if isinstance(value, tuple) else (value, None)
         xy = np.asarray(xy)
-        line, = ax.plot(xy[:, 0], xy[:, 1], styles[k % 3], lw=1.3, label=label)
+        line, = ax.plot(xy[:, 0], xy[:, 1], styles[k % 3], color=colors[k % len(colors)],
+                        lw=1.3, label=label)
         if lost is not None and len(xy):
-            ax.plot(*xy[-1], "x", color=line.get_color(), ms=9, mew=2)
+            ax.plot(*xy[-1], "x", color=line.get_color(), ms=9, mew=2,
+                    label=None if lost_drawn else "target lost")
+            lost_drawn = True
     ax.set_aspect("equal", adjustable="box")
     ax.set(xlabel="x [m]", ylabel="y [m]", title=title)
     return ax

@@ -131,8 +131,10 @@ def draw_architecture(ax=None) -> ArchitectureFigure:
                 weight="bold")
         ax.text(x + w / 2, y + 0.48 * h, what, ha="center", va="center", fontsize=fontsize)
         short = path.removeprefix("snakelab.")
-        ax.text(x + w / 2, y + 0.14 * h, short.replace("tasks.tracking.", "tasks.tracking.\n")
-                if len(short) > 20 else short, ha="center", va="center", fontsize=6,
+        if len(short) > 20:                  # two lines, split at the last dot: a long path
+            head, _, name = short.rpartition(".")        # ran into its neighbour's box
+            short = f"{head}.\n{name}"
+        ax.text(x + w / 2, y + 0.14 * h, short, ha="center", va="center", fontsize=6,
                 family="monospace")
 
     def arrow(a, b, **kw):
@@ -243,6 +245,8 @@ def mask_demo(turn_deg: float = 15.0, encoder: MaskEncoder | None = None) -> Mas
         im = a.imshow(r.reshape(params.grid), cmap="magma", vmin=0, vmax=params.max_rate,
                       aspect="auto")
         a.set(title=title, xlabel="column block")
+        a.xaxis.get_major_locator().set_params(integer=True)   # whole blocks, no 2.5
+        a.yaxis.get_major_locator().set_params(integer=True)
     ax[3].set_ylabel("row block")
     fig.colorbar(im, ax=ax[3:], shrink=0.8, label="Hz")
     return MaskDemo(fig, image, mask, d, float(red[~mask].mean()),
@@ -276,12 +280,14 @@ def reward_demo(gamma: float = 8.0, n: int = 201) -> RewardDemo:
     d = np.linspace(-1.0, 1.0, check.integer("n", n, lo=3))
     r, r8 = tracking_reward(d, g), tracking_reward(d, 8.0)
     fig, ax = plt.subplots(1, 2, figsize=(11, 3.6))
-    ax[0].plot(d, r, lw=2, label=f"γ = {g:g}")
-    ax[0].plot(d, r8, "--", color="0.5", label="γ = 8 (thesis)")
+    ax[0].plot(d, r, lw=2, label=f"γ = {g:g}" + (" (the thesis's)" if g == 8.0 else ""))
+    if g != 8.0:                                 # the thesis's curve, when it is another one
+        ax[0].plot(d, r8, "--", color="0.5", label="γ = 8 (the thesis's)")
     ax[0].axhline(0, color="0.8", lw=0.8)
     ax[0].axvline(0, color="0.8", lw=0.8)
     ax[0].set(xlabel="offset d of the target (−1: left edge, +1: right edge)",
-              ylabel="reward r", title="r = 2/(1 + e^{−γd}) − 1  (eq. 6.3)", ylim=(-1.05, 1.05))
+              ylabel="reward r", title=r"$r = 2/(1 + e^{-\gamma d}) - 1$  (eq. 6.3)",
+              ylim=(-1.05, 1.05))
     ax[0].legend(fontsize="small")
     ax[1].plot(d, -r, color="tab:blue", label="to the left output: −r")
     ax[1].plot(d, r, color="tab:red", label="to the right output: +r")
@@ -591,9 +597,10 @@ def evaluation_demo(max_rate: float = 300.0, track: str = "double sine",
     ev = evaluate_tracking(net, tracks[track], steps=steps, seed=seed, encoder=enc)
     d = np.asarray(ev.record.sensors["offset"], dtype=float)          # NaN: out of view
     fig, ax = plt.subplots(1, 2, figsize=(14, 3.6), gridspec_kw={"width_ratios": [1.6, 1]})
-    plot_paths(ax[0], ev.track, {"trained": _path(ev)}, ev.record.steps * 0.05,
+    plot_paths(ax[0], ev.track, {"head path": _path(ev)}, ev.record.steps * 0.05,
                title=f"{track}, max rate {max_rate:g} Hz: "
                      + ("kept" if ev.finished else f"lost at step {ev.lost_at}"))
+    ax[0].legend(fontsize="small", loc="best")      # which line is the target's, which the head's
     ax[1].plot(ev.record.t, d, lw=1)
     ax[1].axhline(0, color="0.7", lw=0.8)
     ax[1].set(xlabel="t [s]", ylabel="offset d", ylim=(-1, 1),

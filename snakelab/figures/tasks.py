@@ -139,8 +139,8 @@ CONTROLLER_COLORS = ("tab:blue", "tab:purple", "tab:brown", "tab:gray")
 
 def plot_avoidance_paths(ax, world, evaluations: dict, title: str | None = None,
                          colors=CONTROLLER_COLORS):
-    """Head paths through an obstacle scene (Fig. 6.17): dots where the avoidance command
-    steered, ★ at each collision (the module's position), × where the target was lost.
+    """Head paths through an obstacle scene (Fig. 6.17): rings where the avoidance command
+    steered (one every fifth such step), ★ at each collision (the module's position), × where the target was lost.
 
     Args:
         ax: matplotlib axes.
@@ -155,8 +155,9 @@ def plot_avoidance_paths(ax, world, evaluations: dict, title: str | None = None,
         xy = ev.record.head_pose[:, :2]
         line, = ax.plot(xy[:, 0], xy[:, 1], style, lw=1.2, label=label,
                         color=colors[k % len(colors)])
-        sel = ev.record.selected == "avoidance"
-        ax.plot(xy[sel, 0], xy[sel, 1], ".", ms=3, color=line.get_color())
+        # every fifth step the avoidance command steered (one dot per step drew a thick line)
+        sel = np.flatnonzero(np.asarray(ev.record.selected) == "avoidance")[::5]
+        ax.plot(xy[sel, 0], xy[sel, 1], "o", ms=4, mfc="none", mew=0.9, color=line.get_color())
         hits = ev.record.metrics["collision_events"]
         if hits:
             ax.plot([h[3] for h in hits], [h[4] for h in hits], "*", ms=12, color=line.get_color())
@@ -165,7 +166,7 @@ def plot_avoidance_paths(ax, world, evaluations: dict, title: str | None = None,
     ax.set_aspect("equal", adjustable="box")
     ax.set(xlabel="x [m]", ylabel="y [m]",
            title=title if title is not None else
-           "two rooms (dots: the avoidance command steers; ★ collision; × target lost)")
+           "two rooms (rings: the avoidance command steers; ★ collision; × target lost)")
     ax.legend(fontsize=8, loc="upper left")
     return ax
 

@@ -153,10 +153,13 @@ def _cases_9_3() -> list[Case]:
         w0[rng.random((64, 2)) < 0.1] = w_max - 1.0             # next to the bounds
         w0[rng.random((64, 2)) < 0.1] = -w_max + 1.0
         _, c = _recorded_eligibility(9032 + k, lam)
-        c = c * float(rng.uniform(0.5, 3.0)) + rng.normal(0.0, 20.0, c.shape)
+        scale = float(rng.uniform(0.5, 3.0))
+        c = c * scale + rng.normal(0.0, 20.0, c.shape)
         r = float(rng.choice([-1.0, 1.0]) * rng.uniform(0.2, 1.0))
         step = float(rng.choice([20.0, 50.0, 100.0]))
-        cases.append(Case(f"random weights in ±{w_max:.0f} pA, c of a run ×, r = {num(r, '+.2f')}, "
+        # (the label said "c of a run ×" and lost the factor)
+        cases.append(Case(f"random weights in ±{w_max:.0f} pA, a run's c × {scale:.2f} plus noise, "
+                          f"r = {num(r, '+.2f')}, "
                           f"T = {step:g} ms, λ = {lam:.3f}, τ_c = {tc:.0f} ms, τ_n = {tn:.0f} ms",
                           (w0, c, r, step, lam, tc, tn, -w_max, w_max)))
     return cases

@@ -32,8 +32,10 @@ def stdp_window(dt_ms, stdp: RSTDPParams = RSTDPParams(), lif: LIFParams = LIFPa
 def weight_change_write(c0, n0, duration_ms, stdp: RSTDPParams = RSTDPParams()):
     """Δw over ``duration_ms`` without spikes when n starts at n0 and decays ("write" mode).
 
-    ẇ = c(n − b), c = c₀e^{−t/τ_c}, n = n₀e^{−t/τ_n}: Δw = c₀n₀(1 − e^{−τ_s T})/τ_s −
-    b c₀ τ_c (1 − e^{−T/τ_c}), τ_s = 1/τ_c + 1/τ_n (no clipping).
+    ẇ = c(n − b), c = c₀e^{−t/τ_c}, n = n₀e^{−t/τ_n}: Δw = c₀n₀τ_s(1 − e^{−T/τ_s}) −
+    b c₀ τ_c (1 − e^{−T/τ_c}), with the time constant τ_s of the product c·n,
+    1/τ_s = 1/τ_c + 1/τ_n (ms; no clipping). (The docstring wrote τ_s for the rate 1/τ_s; the
+    formula is the same.)
     """
     T = check.real("duration_ms", duration_ms, 0.0, unit="ms")
     check.instance("stdp", stdp, RSTDPParams)

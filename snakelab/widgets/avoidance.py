@@ -260,8 +260,9 @@ def reward_demo(selection: str = "tracking", mirrored: bool = False, seed: int =
     for i in range(cells.shape[0]):
         for j in range(cells.shape[1]):
             ax0.text(j, i, f"{cells[i, j]:+.0f}", ha="center", va="center", fontsize=8)
-    ax0.set_xticks(range(8), [f"{c}\n→ {o} out" for o in ("left", "right") for c in _CASES],
-                   fontsize=7)
+    ax0.set_xticks(range(8), [f"{c} → {o} out" for o in ("left", "right") for c in _CASES],
+                   fontsize=7, rotation=40, ha="right", rotation_mode="anchor")   # side by side
+                                                                                 # they overlapped
     ax0.set_yticks(range(len(table)), list(table), fontsize=8)
     ax0.set_title("Algorithm 2: reward at the end\n(columns: the sensors that saw an obstacle "
                   "→ the output rewarded)", fontsize=9)
@@ -912,7 +913,7 @@ def compare_controllers(tracking_network=None, avoidance_network=None, *,
     paths += [fig.add_subplot(grid[k, 0], sharex=paths[0], sharey=paths[0]) for k in (1, 2)]
     for k, (name, ev) in enumerate(evals.items()):
         plot_avoidance_paths(paths[k], world, {name: ev}, colors=[colors[k % len(colors)]],
-                             title=f"{name} (dots: the avoidance command steers; ★ collision; "
+                             title=f"{name} (rings: the avoidance command steers; ★ collision; "
                                    f"× target lost)")
         plot_heading_histogram(fig.add_subplot(grid[k, 1]), ev, name,
                                reference=THESIS_MEAN_HEADING_ERROR)

@@ -515,7 +515,8 @@ def maze_animation(evaluation: WallFollowingEvaluation, frames: int | None = Non
     body = rec.body
     rows = np.minimum(np.searchsorted(body.t, rec.t[steps]), len(body.t) - 1)
     xy = rec.head_pose[:, :2]
-    fig, (ax_map, ax_near, ax_ev) = plt.subplots(1, 3, figsize=(10, 3.9), dpi=dpi,
+    # 3.3 in high: the maze's equal aspect left the top quarter of a 3.9 in frame empty
+    fig, (ax_map, ax_near, ax_ev) = plt.subplots(1, 3, figsize=(10, 3.3), dpi=dpi,
                                                  gridspec_kw={"width_ratios": [1.5, 1, 1]})
     _maze_axes(ax_map, _params(evaluation))
     _maze_axes(ax_near, _params(evaluation))
@@ -526,14 +527,14 @@ def maze_animation(evaluation: WallFollowingEvaluation, frames: int | None = Non
     _crop_line(ax_ev)
     ax_ev.set(xticks=[], yticks=[])
     ax_ev.set_xlabel("image column →", fontsize=9)
-    for ax, title in ((ax_map, f"the maze, walls {evaluation.wall_height:g} m"),
-                      (ax_near, f"close-up, {2 * view:g} m across")):
-        ax.set_title(title, fontsize=10)
+    ax_ev.set_ylabel("image row ↓", fontsize=9)
+    ax_map.set_title(f"the maze, walls {evaluation.wall_height:g} m", fontsize=10)
+    for ax in (ax_map, ax_near):
         ax.set_xlabel("x [m]", fontsize=9)
         ax.set_ylabel("y [m]", fontsize=9)
         ax.tick_params(labelsize=8)
-    near_label = ax_near.text(0.02, 0.98, "", transform=ax_near.transAxes, va="top",
-                              fontsize=9, bbox={"fc": "w", "ec": "none", "alpha": 0.8})
+    # the time and d in the close-up's title: a box inside the panel covered the walls
+    near_label = ax_near.set_title("", fontsize=10)
     ev_title = ax_ev.set_title("", fontsize=10)
     drawn: list = []
 
@@ -547,7 +548,8 @@ def maze_animation(evaluation: WallFollowingEvaluation, frames: int | None = Non
         drawn[:] = draw_snake(ax_near, body.positions[r], body.yaw[r], color="tab:gray")
         ax_near.set_xlim(xy[k, 0] - view, xy[k, 0] + view)
         ax_near.set_ylim(xy[k, 1] - view, xy[k, 1] + view)
-        near_label.set_text(f"t = {rec.t[k]:.1f} s, d = {rec.sensors['distance'][k]:+.2f} m")
+        near_label.set_text(f"{2 * view:g} m around the head: t = {rec.t[k]:.1f} s, "
+                            f"d = {rec.sensors['distance'][k]:+.2f} m")
         window = np.abs(events[max(0, k + 1 - n):k + 1].astype(int)).sum(axis=0)
         image.set_data(window)
         ev_title.set_text(f"|events|, last {n} frames: {int(window.sum())}")

@@ -183,13 +183,13 @@ def events_vs_frames(evaluation: WallFollowingEvaluation, step: int | None = Non
     fig.colorbar(im, ax=ax, shrink=0.8)
     ax = fig.add_subplot(grid[0, 3])
     ax.imshow(_events_rgb(ev))
-    ax.set(title=f"events (|Δ log I| > {threshold:g}): {int(np.abs(ev).sum())}\nof "
+    ax.set(title=f"events (|Δ log I| > {threshold:g}):\n{int(np.abs(ev).sum())} of "
                  f"{ev.size} pixels (red ON, blue OFF)", xticks=[], yticks=[])
     ax = fig.add_subplot(grid[1, :])
     t = rec.t
     ax.plot(t, per_step, color="tab:red", lw=1.0, label="pixels with an event (DVS)")
     ax.axhline(ev.size, color="k", ls="--", lw=1.0, label=f"pixels of a frame ({ev.size})")
-    ax.axvline(t[k], color="0.5", lw=0.8)
+    ax.axvline(t[k], color="0.5", lw=0.8, label=f"the step drawn above ({k})")
     ax.set(xlabel="t [s]", ylabel="values sent per step", yscale="log",
            title=f"what each sensor sends every 50 ms: on average {per_step.mean():.0f} events "
                  f"({100 * per_step.mean() / ev.size:.1f} % of the pixels)")
@@ -699,6 +699,7 @@ def event_demo(threshold: float = 0.15, n_frames: int = 10,
     axes[2].set(title=f"|events| of the last {len(window)} frames: {int(total.sum())}",
                 xticks=[], yticks=[])
     im = axes[3].imshow(rates.reshape(5, 8), cmap="magma", vmin=0, vmax=300)
-    axes[3].set(title="the state: rates of the 8 × 5 inputs", xticks=range(8), yticks=range(5))
+    axes[3].set(title="the state: rates of the 8 × 5 inputs", xticks=range(8), yticks=range(5),
+                xlabel="column block", ylabel="row block")
     fig.colorbar(im, ax=axes[3], label="Hz", shrink=0.8)
     return EventDemo(fig, th, n, images, events[-1], per_frame, counts, rates)

@@ -248,6 +248,8 @@ def test_eight_maze_geometry():
     m = EightMaze()
     assert m.length == pytest.approx(160.0)
     assert np.allclose(m.length_seg, 10.0) and len(m.length_seg) == 16
+    # a repr a researcher can read (it was "<… EightMaze object at 0x…>"; found by a newcomer)
+    assert repr(m) == "EightMaze(segment=10 m, width=5 m, turn=45°: 16 segments, centre line 160 m)"
     heading = np.arctan2(m.u[:, 1], m.u[:, 0])
     turns = np.round(np.degrees(np.angle(np.exp(1j * (np.roll(heading, -1) - heading)))))
     assert turns.tolist() == [-45.0] * 6 + [45.0] * 2 + [-45.0] * 6 + [45.0, 45.0]

@@ -153,6 +153,11 @@ class EightMaze:
         """m, one lap along the centre line (160 m by default)."""
         return float(self.length_seg.sum())
 
+    def __repr__(self) -> str:
+        return (f"EightMaze(segment={self.segment:g} m, width={self.width:g} m, "
+                f"turn={math.degrees(self.turn):.6g}°: {len(self.vertices)} segments, centre line "
+                f"{self.length:g} m)")
+
     def walls(self) -> tuple[np.ndarray, np.ndarray]:
         """(n, 2) vertices of the left and the right wall (offset ±width/2, mitred corners)."""
         n_in = np.column_stack([-self.u[:, 1], self.u[:, 0]])          # left normals

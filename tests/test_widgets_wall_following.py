@@ -11,6 +11,7 @@ matplotlib.use("Agg")
 
 from snakelab.coding import DVSEncoder  # noqa: E402
 from snakelab.tasks.wall_following import (THESIS_TABLE_6_1,  # noqa: E402
+                                           WallFollowingParams, evaluate_wall_following,
                                            wall_following_baselines, wall_reward)
 from snakelab.widgets import wall_following as ww  # noqa: E402
 
@@ -127,11 +128,7 @@ def test_the_maze_figure_draws_the_maze_the_run_was_in(network):
     """Found by a newcomer: a run in a maze of one's own (30° turns, 8 m segments, 4 m) was drawn
     on the thesis's maze, with its 16 turns and its centre line's progress; the evaluation now
     carries its parameters, and the figure draws their maze (20 segments, 20 turns)."""
-    import math
-
-    from snakelab.tasks.wall_following import WallFollowingParams, evaluate_wall_following
-
-    p = WallFollowingParams(turn=math.pi / 6, segment=8.0, width=4.0, wall_height=1.5,
+    p = WallFollowingParams(turn=np.pi / 6, segment=8.0, width=4.0, wall_height=1.5,
                             max_steps=30)
     own = evaluate_wall_following(network, params=p)
     assert own.params.maze().length == pytest.approx(own.params.maze().segment * 20)

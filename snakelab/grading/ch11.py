@@ -75,10 +75,10 @@ def explain_11_1(got, expected, points, polyline):
     lines = _to_lines(points, polyline)
     if lines is not None and np.allclose(np.abs(g), lines, rtol=1e-9, atol=1e-9) \
             and not np.allclose(np.abs(g), np.abs(e), rtol=1e-9, atol=1e-9):
-        return ("the distances are those to the segments' infinite lines, not to the segments: "
-                "a point beyond a segment's end is nearer the line than the segment",
-                "clip the projection to the segment, s = clip(((p − a)·(b − a)) / |b − a|², 0, "
-                "1), before taking the distance |p − a − s (b − a)|")
+        return (("the distances are those to the segments' infinite lines, not to the "
+                 "segments: a point beyond a segment's end is nearer the line than the segment"),
+                ("clip the projection to the segment, s = clip(((p − a)·(b − a)) / |b − a|², "
+                 "0, 1), before taking the distance |p − a − s (b − a)|"))
     signed = np.abs(e) > 1e-9                          # points on the line have no sign
     if not signed.any() or not np.allclose(np.abs(g), np.abs(e), rtol=1e-9, atol=1e-9):
         return None

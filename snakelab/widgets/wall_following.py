@@ -38,7 +38,7 @@ import numpy as np
 from snakelab import _validate as check
 from snakelab.coding import DVSEncoder, DVSEncoderParams
 from snakelab.config import FAST
-from snakelab.sim2d import DVS, EightMaze, animation_html, dvs_events, eight_maze
+from snakelab.sim2d import DVS, EightMaze, animation_html, dvs_events
 from snakelab.sim2d.dvs import log_intensity
 from snakelab.figures import plot_scene, plot_weight_map
 from snakelab.tasks.wall_following import (ERROR_FACTOR, LENGTH_TOLERANCE, THESIS_TABLE_6_1,

@@ -387,7 +387,7 @@ class WallFollowing(SceneTask):
 
     def __init__(self, params: WallFollowingParams | None = None, snake=None, gait=None,
                  head_pose=None) -> None:
-        from snakelab.sim2d import DVS, EightMaze, SnakeParams
+        from snakelab.sim2d import DVS, SnakeParams
 
         self.params = p = params if params is not None else WallFollowingParams()
         if not isinstance(p, WallFollowingParams):

@@ -34,11 +34,14 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     if args.seeds is not None and args.seeds < 1:
         print(f"snakelab reproduce: --seeds must be a whole number ≥ 1, got {args.seeds}", file=sys.stderr)
         return 2
+    if args.jobs is None:                          # not given (the default: one per core)
+        args.jobs = -1
     if args.jobs == 0 or args.jobs < -1:
         print(f"snakelab reproduce: --jobs must be a whole number ≥ 1, or -1 for one per core, "
               f"got {args.jobs}", file=sys.stderr)
         return 2
-    only = [k for k in args.only.split(",")] if args.only else None
+    # "" is a list of no results too (it ran them all): only a missing --only means all
+    only = list(args.only.split(",")) if args.only is not None else None
     if only is not None and not any(k.strip() for k in only):
         print(f"snakelab reproduce: --only must name at least one result (e.g. R1,R3), got "
               f"{args.only!r}; leave it out to run them all", file=sys.stderr)
@@ -188,6 +191,8 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
             print(f"snakelab sweep: {flag} must be a whole number ≥ {lo}, got {value}",
                   file=sys.stderr)
             return 2
+    if args.jobs is None:                          # not given (the default: this process)
+        args.jobs = 1
     if args.jobs == 0 or args.jobs < -1:
         print(f"snakelab sweep: --jobs must be a whole number ≥ 1, or -1 for one per core, "
               f"got {args.jobs}", file=sys.stderr)
@@ -219,6 +224,10 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
                            jobs=args.jobs, dask=args.dask, progress=not args.no_progress)
     except ValueError as exc:
         print(f"snakelab sweep: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:                         # e.g. no Dask scheduler at --dask ADDRESS
+        where = f" (--dask {args.dask})" if args.dask else ""
+        print(f"snakelab sweep: {type(exc).__name__}: {exc}{where}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f"\nsnakelab sweep {args.task}: interrupted; the runs were dropped and nothing was "
@@ -286,7 +295,9 @@ def build_parser() -> argparse.ArgumentParser:
                           "their own count (1 quick, 5 full). Default: one seed each, R10-R13 "
                           "their own count")
     par = rep.add_mutually_exclusive_group()
-    par.add_argument("--jobs", type=int, default=-1, metavar="J",
+    # default None: argparse's exclusive group took "--jobs -1 --dask …" (a value that is the
+    # default, as a small int the same object) for --dask alone
+    par.add_argument("--jobs", type=int, default=None, metavar="J",
                      help="worker processes through joblib, one run (result × seed, or one "
                           "part of R4 or R10-R12: a training, an evaluation) each; -1: one per "
                           "core (the default); 1: all in this process. The numbers do not "
@@ -365,7 +376,7 @@ def build_parser() -> argparse.ArgumentParser:
                      help="seeds SEED … SEED+N-1 for every value (default 3)")
     swp.add_argument("--seed", type=int, default=0, help="the first seed (default 0)")
     spar = swp.add_mutually_exclusive_group()
-    spar.add_argument("--jobs", type=int, default=1, metavar="J",
+    spar.add_argument("--jobs", type=int, default=None, metavar="J",                 # as above
                       help="worker processes through joblib, one run (value × seed) each; -1: "
                            "one per core (default 1: all in this process)")
     spar.add_argument("--dask", default=None, metavar="ADDRESS",

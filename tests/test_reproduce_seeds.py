@@ -167,9 +167,41 @@ def test_cli_rejects_an_out_it_cannot_write_in(capsys):
     assert "cannot write in" in err and "Traceback" not in err
 
 
-def test_cli_jobs_and_dask_exclude_each_other():
+@pytest.mark.parametrize("command, jobs", [("reproduce", "2"), ("reproduce", "-1"),
+                                           ("sweep", "2"), ("sweep", "1")])
+def test_cli_jobs_and_dask_exclude_each_other(command, jobs):
+    # found by a probe: a --jobs equal to the default (-1, or the sweep's 1) was taken for
+    # "not given" by argparse's exclusive group, and the --dask run started
+    task = ["tracking", "--param", "gamma=4"] if command == "sweep" else []
     with pytest.raises(SystemExit):
-        main(["reproduce", "--jobs", "2", "--dask", "tcp://localhost:8786"])
+        main([command, *task, "--jobs", jobs, "--dask", "tcp://localhost:8786"])
+
+
+def test_reproduce_with_an_empty_only_is_refused_not_a_full_run(tmp_path, capsys, monkeypatch):
+    """Found by a probe: --only "" ran every result (it was taken for "--only not given")."""
+    import snakelab.reproduce as reproduce
+
+    monkeypatch.setattr(reproduce, "run_experiments", lambda *a, **k: pytest.fail("it ran"))
+    assert main(["reproduce", "--quick", "--only", "", "--out", str(tmp_path),
+                 "--no-progress"]) == 2
+    assert "--only must name at least one result" in capsys.readouterr().err
+
+
+def test_a_sweep_at_an_unreachable_dask_address_says_so_in_one_line(tmp_path, capsys,
+                                                                    monkeypatch):
+    """Found by a probe: reproduce said it in one line, sweep ended in distributed's
+    traceback (its OSError was not caught)."""
+    import snakelab.sweep as sweep
+
+    def refused(*a, **k):
+        raise OSError("Timed out trying to connect to tcp://127.0.0.1:1 after 30 s")
+
+    monkeypatch.setattr(sweep, "run_sweep", refused)
+    assert main(["sweep", "tracking", "--param", "gamma=4", "--out", str(tmp_path / "s"),
+                 "--dask", "tcp://127.0.0.1:1", "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert err.strip() == ("snakelab sweep: OSError: Timed out trying to connect to "
+                           "tcp://127.0.0.1:1 after 30 s (--dask tcp://127.0.0.1:1)")
 
 
 def test_cli_prints_seeds_met(tmp_path, capsys):

@@ -868,6 +868,10 @@ ROWS: dict[str, list[tuple[str, object]]] = {
         ("track", lambda: tk.as_track("t")),
         ("track", lambda: tk.as_track(np.zeros(3))),
         ("speed", lambda: tk.as_track([(0.0, 0.0), (1.0, 0.0)], speed=NAN)),
+        ("track", lambda: tk.as_track(5)),                     # a TypeError, as documented
+        # a (2, T) function passed the check at T = 2 (found by a probe)
+        ("track", lambda: tk.as_track(lambda t: np.array([1.0, 2.0]) if np.ndim(t) == 0 else
+                                      np.stack([np.zeros(np.size(t)), np.ones(np.size(t))]))),
     ],
     "tasks.double_sine": [
         ("speed", lambda: tk.double_sine(speed=NAN)),

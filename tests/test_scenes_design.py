@@ -291,6 +291,17 @@ def test_two_rooms_refuses_a_lane_wider_than_the_loop_radius(kw):
         two_rooms(**kw)
 
 
+@pytest.mark.parametrize("width, lane", [(1.0, 0.1), (1.2, 0.2), (1.4, 0.3), (1.7, 0.45)])
+def test_two_rooms_takes_the_lane_at_its_printed_maximum(width, lane):
+    """Found by a probe: corridor_width/2 − 0.4 in floats (0.09999999999999998 for 1 m) refused
+    lane = 0.1 with "lane must be in [0, 0.1] m, got 0.1"; the lane check takes it now (the
+    loop may still not fit such a corridor: then the loop's own message says so)."""
+    try:
+        two_rooms(corridor_width=width, lane=lane, loop_radius=0.5 + lane)
+    except ValueError as exc:
+        assert "lane must be in" not in str(exc), exc
+
+
 @pytest.mark.parametrize("radius", [4.0, 4.5])
 def test_two_rooms_refuses_a_loop_that_runs_into_the_corridor_walls(radius):
     """A loop radius that fits the room (≤ room/2 − 0.5) but whose first arc begins inside the

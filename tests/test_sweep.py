@@ -66,6 +66,10 @@ def test_unknown_parameter_lists_the_valid_names():
     ("tracking", "start_heading_spread=1", r"start_heading_spread must be in \[0, π/4\]"),
     ("avoidance", "sensor_range=0", "sensor_range must be in"),
     ("wall-following", "max_rate=-3", "max_rate must be in"),
+    # found by a probe: a repeated value passed, though the docstring says it is refused
+    ("tracking", "gamma=4,4", r"gamma: a value is given twice in \[4.0, 4.0\]"),
+    # the width's range is the default maze's (it said [0.1, 100] and the task refused most)
+    ("wall-following", "width=10", r"width must be in \[0.4, 6.66667\]"),
 ])
 def test_bad_values_name_the_parameter_value_and_range(task, text, match):
     with pytest.raises(ValueError, match=match):

@@ -51,6 +51,19 @@ def test_profiled_path_mirrored_keeps_the_profile():
     assert np.allclose(m(t)[:, 0], p(t)[:, 0]) and np.allclose(m(t)[:, 1], -p(t)[:, 1])
 
 
+@pytest.mark.parametrize("straight, heading", [(0.0, 0.0), (1.5, 0.0), (0.0, 1.0), (3.0, -2.0)])
+def test_a_zigzag_mirrored_is_the_zigzag_bending_the_other_way(straight, heading):
+    """Found by a probe: with straight=0 the zigzag's first segment is diagonal, and its mirror
+    image about that segment was the zigzag turned by 67°, not side=−1's."""
+    from snakelab.tasks.tracks import zigzag_path
+
+    z = zigzag_path(straight=straight, heading=heading)
+    np.testing.assert_allclose(z.mirrored().vertices,
+                               zigzag_path(straight=straight, heading=heading, side=-1).vertices,
+                               atol=1e-12)
+    assert z.mirrored().mirrored().axis == z.axis
+
+
 # -- the generated evaluation set ------------------------------------------------------------
 def test_evaluation_tracks_are_built_by_rule_from_the_seed():
     a, b, c = evaluation_tracks(0), evaluation_tracks(0), evaluation_tracks(1)
@@ -274,3 +287,13 @@ def test_gait_averaged_path_refuses_what_no_record_holds(t, xy, w, match):
         gait_averaged_path(np.asarray(t), np.asarray(xy, float), np.asarray(w))
     t_ok, p_ok = gait_averaged_path(np.arange(3) * 0.05, np.zeros((3, 2)), [np.nan, 1.0, 1.0])
     assert t_ok.size == p_ok.shape[0]
+
+
+def test_a_sine_path_keeps_plain_numbers_and_hashes():
+    """Found by a probe: SinePath(origin=[1, 2]) kept the list (the frozen path could not be
+    hashed) and side=np.int64(-1) stayed numpy."""
+    from snakelab.tasks.tracks import SinePath
+
+    p = SinePath(origin=[1, 2], side=np.int64(-1))
+    assert p.origin == (1.0, 2.0) and type(p.side) is int and hash(p) == hash(SinePath(
+        origin=(1.0, 2.0), side=-1))

@@ -327,3 +327,11 @@ def test_texture_filter_must_be_known():
 
     with pytest.raises(ValueError, match="texture_filter"):
         CameraParams(texture_filter="mip")
+
+
+def test_the_turn_message_says_which_turns_a_maze_with_walls_takes_and_bools_are_taken():
+    """Found by a probe: the message listed 90° and 60°, which the walls then refuse; and
+    alternate=np.True_ was refused where TrackingParams takes it."""
+    with pytest.raises(ValueError, match=r"walls around it need k ≥ 4 \(45°, 36°, 30°"):
+        WallFollowingParams(turn=1.0)
+    assert WallFollowingParams(alternate=np.True_).alternate is True

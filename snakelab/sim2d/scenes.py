@@ -127,7 +127,8 @@ class EightMaze:
         if k < 2 or abs(math.pi / k - t) > 1e-6 * t:
             raise ValueError(f"turn must be 180°/k for an integer k ≥ 2 (90°, 60°, 45°, 36°, "
                              f"30°, …) so that the maze closes, got {turn!r} rad "
-                             f"({math.degrees(t):.6g}°)")
+                             f"({math.degrees(t):.6g}°); walls around it need k ≥ 4 (45°, 36°, "
+                             f"30°, …: at 90° and 60° they cross)")
         half = (1,) + (-1,) * (k + 2) + (1,)
         return half + half
 

@@ -158,6 +158,8 @@ def parse_param(text: str, task: str) -> tuple[str, list]:
         except ValueError:
             raise ValueError(f"{key}: {item!r} is not a number (give NAME=V1,V2,...)") from None
         values.append(spec.parameters[key].check(number))
+    if len(set(values)) < len(values):          # as run_sweep refuses it (the docstring's word)
+        raise ValueError(f"{key}: a value is given twice in {values}")
     return key, values
 
 

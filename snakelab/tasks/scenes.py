@@ -440,7 +440,9 @@ def two_rooms(speed: float = 0.3, room: float = 10.0, corridor_length: float = 6
     cw = check.real("corridor_width", corridor_width, 1.0, L - 1.0, unit="m")
     R = follow_radius() if loop_radius is None else check.real(
         "loop_radius", loop_radius, 0.5, 100.0, unit="m")
-    e = check.real("lane", lane, 0.0, cw / 2 - 0.4, unit="m")
+    # the bound rounded to a µm: corridor_width/2 − 0.4 in floats refused its own printed
+    # maximum (1.0 m: 0.09999999999999998 against lane = 0.1)
+    e = check.real("lane", lane, 0.0, round(cw / 2 - 0.4, 6), unit="m")
     wall_height = _wall_height(wall_height)
     h = L / 2
     x1 = L + cl                                   # left edge of the right room
@@ -464,8 +466,8 @@ def two_rooms(speed: float = 0.3, room: float = 10.0, corridor_length: float = 6
     if y_max > cw / 2 - 0.4 + 1e-9:               # the loop begins in the corridor: it must not
         raise ValueError(                         # run into the corridor's walls
             f"loop_radius {R:g} m is too large for a corridor {cw:g} m wide: the loop's arc "
-            f"begins in the corridor and the track reaches |y| = {y_max:.2f} m there, beyond "
-            f"the lane's limit corridor_width/2 − 0.4 = {cw / 2 - 0.4:.2f} m (the corridor's "
+            f"begins in the corridor and the track reaches |y| = {y_max:.4g} m there, beyond "
+            f"the lane's limit corridor_width/2 − 0.4 = {cw / 2 - 0.4:.4g} m (the corridor's "
             f"wall is at {cw / 2:g} m); use a smaller loop_radius or a wider corridor_width")
     track = PolylinePath(pts, speed)
     w = World(name="two rooms")

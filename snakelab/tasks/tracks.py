@@ -95,8 +95,10 @@ class SinePath:
         check.real("amplitude", self.amplitude, 0.0, 1e3, unit="m")
         check.real("half_period", self.half_period, 0.0, 1e6, lo_open=True, unit="s")
         check.real("straight", self.straight, 0.0, 1e6, unit="s")
-        _side(self.side)
-        check.array("origin", self.origin, shape=(2,))
+        # stored as a plain int and a tuple of floats: a list origin made the frozen path
+        # unhashable, a numpy side stayed numpy (found by a probe)
+        object.__setattr__(self, "side", _side(self.side))
+        object.__setattr__(self, "origin", _origin(self.origin))
         check.real("heading", self.heading, unit="rad")
 
     def __call__(self, t) -> np.ndarray:
@@ -133,12 +135,14 @@ class PolylinePath:
     Args:
         vertices: (P, 2) m, P ≥ 2 points (consecutive duplicates are not allowed).
         speed: m/s along the polyline.
+        axis: rad, the direction of the line through the first vertex that :meth:`mirrored`
+            mirrors about (the track's own heading); ``None``: along the first segment.
 
     Calling the path with time(s) ``t`` (s) gives (2,) or (T, 2) positions, m; for t < 0 the
     target sits at the first vertex.
     """
 
-    def __init__(self, vertices, speed: float = 0.3) -> None:
+    def __init__(self, vertices, speed: float = 0.3, axis: float | None = None) -> None:
         v = check.array("vertices", vertices, shape=(None, 2))
         if len(v) < 2:
             raise ValueError(f"vertices must hold at least 2 points, got {len(v)}")
@@ -147,6 +151,7 @@ class PolylinePath:
             raise ValueError("vertices must not repeat consecutively (zero-length segment)")
         self.vertices = v
         self.speed = check.real("speed", speed, 0.0, 100.0, lo_open=True, unit="m/s")
+        self.axis = None if axis is None else check.real("axis", axis, unit="rad")
         self.arc = np.concatenate([[0.0], np.cumsum(seg)])
 
     @property
@@ -166,14 +171,17 @@ class PolylinePath:
         return np.stack([x, y], axis=-1)
 
     def mirrored(self) -> "PolylinePath":
-        """Mirror image about the line through the first vertex along the first segment."""
+        """Mirror image about the line through the first vertex along :attr:`axis` (default:
+        along the first segment)."""
         v = self.vertices
-        d = (v[1] - v[0]) / np.linalg.norm(v[1] - v[0])
+        d = ((v[1] - v[0]) / np.linalg.norm(v[1] - v[0]) if self.axis is None
+             else np.array([math.cos(self.axis), math.sin(self.axis)]))
         rel = v - v[0]
         along = rel @ d
         normal = np.array([-d[1], d[0]])
         across = rel @ normal
-        return PolylinePath(v[0] + np.outer(along, d) - np.outer(across, normal), self.speed)
+        return PolylinePath(v[0] + np.outer(along, d) - np.outer(across, normal), self.speed,
+                            self.axis)
 
     def __repr__(self) -> str:
         return f"PolylinePath({len(self.vertices)} vertices, length={self.length:.3g} m, " \
@@ -203,7 +211,10 @@ def zigzag_path(speed: float = 0.3, amplitude: float = 1.5, wavelength: float = 
     ys = np.concatenate([[0.0, 0.0], side * a * (-1.0) ** k, [0.0]])
     if st == 0.0:
         xs, ys = xs[1:], ys[1:]
-    return PolylinePath(_place(xs, ys, heading, origin), speed)
+    # mirrored about its heading: without a straight start the first segment runs diagonally
+    # (its mirror image was the zigzag turned by 67°; found by a probe)
+    return PolylinePath(_place(xs, ys, heading, origin), speed,
+                        axis=check.real("heading", heading, unit="rad"))
 
 
 def ladder_path(speed: float = 0.3, amplitude: float = 1.5, wavelength: float = 9.0,
@@ -251,17 +262,18 @@ def as_track(track, speed: float = 0.3) -> Callable:
     if callable(track):
         try:
             p0 = np.asarray(track(0.0), dtype=float)
-            pt = np.asarray(track(np.array([0.0, 1.0])), dtype=float)
+            # three times, not two: a function giving (2, T) passed with T = 2 (a probe)
+            pt = np.asarray(track(np.array([0.0, 0.5, 1.0])), dtype=float)
         except Exception as exc:  # a user's function may fail in any way: say which call
             raise ValueError(f"track must accept a time in s (scalar or array); calling it "
                              f"failed: {exc!r}") from exc
-        if p0.shape != (2,) or pt.shape != (2, 2):
+        if p0.shape != (2,) or pt.shape != (3, 2):
             raise ValueError(f"track(t) must return (2,) for a scalar t and (T, 2) for T times, "
                              f"got shapes {p0.shape} and {pt.shape}")
         if not (np.all(np.isfinite(p0)) and np.all(np.isfinite(pt))):
             raise ValueError(f"track(t) must return finite positions, got {p0!r} at t = 0")
         return track
-    if isinstance(track, str) or track is None:
+    if isinstance(track, str) or track is None or np.ndim(track) == 0:     # 5, True, None, "x"
         raise TypeError(f"track must be a callable t -> (x, y) or (P, 2) vertices, got {track!r}")
     try:
         return PolylinePath(track, speed)

@@ -289,8 +289,12 @@ def check_track_3d(track, duration: float, steering, dt: float = 0.05) -> None:
     if t.size > w:
         v = np.hypot(*(xy[w:] - xy[:-w]).T) / (w * dt)
         if v.max() > v_max:
+            # where it first goes too fast (the fastest moment of a track at one speed was
+            # any time along it: "around t = 18.45 s" for a polyline at 0.3 m/s from t = 0)
+            first = int(np.argmax(v > v_max))
             k = int(np.argmax(v))
-            raise ValueError(f"track: the ball moves at {v[k]:.3g} m/s around t = {t[k]:g} s, "
+            raise ValueError(f"track: the ball moves at up to {v[k]:.3g} m/s, from t = "
+                             f"{t[first]:g} s on, "
                              f"faster than the 3-D snake's top speed {v_max:.3g} m/s (valid: "
                              f"[0, {v_max:.3g}] m/s, averaged over 1 s): slow the track down "
                              f"(e.g. speed={GAIT_PACE} m/s, the gait's pace)")

@@ -82,10 +82,13 @@ def sweep_spec() -> SweepSpec:
         "wall_height": SweepParameter("wall_height", p.wall_height, 0.0, 100.0, lo_open=True,
                                       unit="m", doc="height of the maze's walls (§6.5, Table 6.1)"
                                                     ", in training and evaluation"),
-        "width": SweepParameter("width", p.width, 0.1, 100.0, unit="m",
-                                doc="corridor width, between the walls' centre lines (§6.5.1); "
-                                    "also at least 4 × the wall thickness and at most the "
-                                    "segment / 1.5"),
+        # the maze's own bounds at its other defaults: ≥ 4 × the wall thickness, ≤ the
+        # segment / 1.5 (the sweep said [0.1, 100] and the task refused most of it)
+        "width": SweepParameter("width", p.width, max(0.1, 4 * p.thickness), p.segment / 1.5,
+                                unit="m",
+                                doc="corridor width, between the walls' centre lines (§6.5.1): "
+                                    "at least 4 × the wall thickness and at most the segment / "
+                                    "1.5 (the range above is the default maze's)"),
         **stdp_parameters(wall_following_network(0).stdp, "Table A.5",
                           "; it is c_r of eq. 6.4, alias c_r"),
         "max_rate": SweepParameter("max_rate", enc.max_rate, 0.0, 1e4, lo_open=True,

@@ -325,8 +325,9 @@ class WallFollowingParams:
             raise ValueError(f"direction must be the whole number +1 or -1, got "
                              f"{self.direction!r}")
         object.__setattr__(self, "direction", int(self.direction))
-        if not isinstance(self.alternate, bool):
+        if not isinstance(self.alternate, (bool, np.bool_)):        # as TrackingParams takes
             raise TypeError(f"alternate must be a bool, got {self.alternate!r}")
+        object.__setattr__(self, "alternate", bool(self.alternate))
         if self.reset_distance is not None:
             check.real("reset_distance", self.reset_distance, 0.0, self.width / 2,
                        lo_open=True, unit="m")

@@ -367,3 +367,14 @@ def test_scene_flags_must_be_bools(name, kw):
 
     with pytest.raises(TypeError, match=f"{next(iter(kw))} must be a bool"):
         getattr(scenes, name)(**kw)
+
+
+def test_a_cut_obstacle_in_a_room_where_the_follower_cuts_nothing_is_refused():
+    """Found by a probe: in the left room the farthest point of the follower's path from the
+    track was its own start (the run-in behind the target), inside the snake's body, so the
+    scene was refused as the snake starting in the obstacle. The run-in is left out, and a room
+    the follower does not cut says so; the right room's cut is where it was."""
+    with pytest.raises(ValueError, match="the follower does not cut the track in the left room"):
+        two_rooms(obstacles=(("left", "cylinder", "cut", 0.005),))
+    w = two_rooms(obstacles=(("right", "cylinder", "cut", 0.005),))
+    np.testing.assert_allclose(w.objects[-1].center, (20.980472008217532, -1.3195518732948104))

@@ -389,6 +389,11 @@ def corridor_training(mirrored: bool = False, speed: float = 0.3,
 #: puts the obstacle where a follower cuts the track in that room: on the track's
 #: :func:`pursuit_curve` at the point farthest from the track. (Such an obstacle also stands in
 #: the follower's line of sight to the target, which it hides while the follower approaches.)
+#: m, the follower's run-in that a ``"cut"`` position leaves out (the snake's body length,
+#: 9 modules of 0.35 m), and the least distance from the track that counts as a cut.
+CUT_RUN_IN = 3.15
+CUT_MIN = 0.1
+
 TWO_ROOMS_OBSTACLES = (
     ("left", "cylinder", (0.35, 0.28), 0.04),
     ("left", "box", (0.3, -0.3), (0.1, 0.06), 0.4),
@@ -420,7 +425,11 @@ def two_rooms(speed: float = 0.3, room: float = 10.0, corridor_length: float = 6
 
     Args:
         speed: m/s of the target.
-        room: m, side of each room.
+        room: m, side of each room, in [4, 100]. Not every side there makes a scene a snake
+            can run (:func:`~snakelab.tasks.avoidance.check_scene` tells): the default snake's
+            body fits the left room from about 9.15 m, and the default obstacles, which grow
+            with the room while the loop does not, meet the target's path in very large rooms
+            (100 m).
         corridor_length, corridor_width: m.
         wall_height: m.
         obstacles: ((room, kind, position, size...), ...) in fractions of ``room``, position
@@ -488,10 +497,21 @@ def two_rooms(speed: float = 0.3, room: float = 10.0, corridor_length: float = 6
                                  f"got {where!r}")
             if cut is None:
                 cut = pursuit_curve(track, TRACKING_GAP)
+                # without the follower's first body length: it starts off the track, behind
+                # the target, and that run-in is not a cut (in the left room it was the
+                # "farthest" point, inside the snake's own start; found by a probe)
+                run_in = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(cut, axis=0).T))])
+                cut = cut[run_in >= CUT_RUN_IN]
             inside = cut[(cut[:, 0] > x_room + 0.5) & (cut[:, 0] < x_room + L - 0.5)]
             if not len(inside):
                 raise ValueError(f"the follower's path does not enter the {side} room")
-            xy = tuple(inside[int(np.argmax(_distance_to_polyline(inside, pts)))])
+            off = _distance_to_polyline(inside, pts)
+            if off.max() < CUT_MIN:
+                raise ValueError(f"obstacle position 'cut': the follower does not cut the track "
+                                 f"in the {side} room (its path, after its first "
+                                 f"{CUT_RUN_IN:g} m, comes at most {off.max():.3f} m off the "
+                                 f"track, under {CUT_MIN:g} m): give (x, y) fractions there")
+            xy = tuple(inside[int(np.argmax(off))])
         else:
             fx, fy = where
             xy = (x_room + fx * L, fy * L)
@@ -550,7 +570,8 @@ def _obstacle_specs(obstacles) -> list[tuple]:
 #: The ranges :func:`two_rooms_layouts` draws from (uniformly): m, except ``speed`` in m/s and
 #: ``lane`` as a fraction of its largest value, corridor_width / 2 − 0.4 m. Each alone is a
 #: range :func:`two_rooms` accepts (a few combinations it refuses; :func:`two_rooms_layouts`
-#: draws those again); the room side starts at the default 10 m (below about 9.6 m the
+#: draws those again); the room side starts at the default 10 m (below about 9.1 m — 9.15 m
+#: passes, 9.1 m does not — the
 #: snake's 3.15 m body, started 1 m behind the target at 0.45 of the room, does not fit in the
 #: left room: :func:`~snakelab.tasks.avoidance.check_scene` refuses such a scene), the corridor
 #: width at 1.5 m, the narrowest

@@ -299,8 +299,10 @@ class ProfiledPath:
         vertices: (P, 2) m, P ≥ 2 points (no consecutive duplicates).
         times: (K,) s, increasing, K ≥ 1; the last at most 10⁷·``dt`` (10⁵ s at 0.01 s).
         speeds: (K,) m/s, each in [0, :data:`~snakelab.tasks.tracking.MAX_TARGET_SPEED`].
-        dt: s, the step on which s(t) is integrated (exact for a piecewise-linear speed at
-            the knots).
+        dt: s, the step on which s(t) is integrated by trapezoids: exact where every knot time
+            lies on the grid (multiples of ``dt``); a knot between grid points is cut by the
+            grid, off by less than |Δv|·dt/2 in s per knot (at most 1.5 mm at the default
+            0.01 s and 0.3 m/s), and :attr:`duration` is rounded up to the grid.
 
     Calling the path with time(s) ``t`` (s) gives (2,) or (T, 2) positions, m.
     """

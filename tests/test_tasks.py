@@ -245,3 +245,16 @@ def test_a_gait_for_another_body_is_refused_at_reset():
                       tracking_stack(tracking_network(), learn=False))
     with pytest.raises(ValueError, match="gait drives 8 joints but the robot has 5"):
         env.run(steps=2)
+
+
+def test_a_scheduled_command_the_gait_cannot_take_is_refused_when_the_stack_is_built():
+    """Found by a probe: Command(frequency=100.0) was taken and the run failed when it fell
+    due, naming the gait's temporal_frequency, a name the user never wrote."""
+    from snakelab.control import CPGController
+    from snakelab.tasks.stack import Command, ControllerStack
+
+    with pytest.raises(ValueError, match=r"schedule event 1 \(t = 2 s\): temporal_frequency must "
+                                         r"be in .* \(a Command's frequency is the gait's "
+                                         r"temporal_frequency\)"):
+        ControllerStack(CPGController(), schedule=[(0.0, Command(bias=0.1)),
+                                                   (2.0, Command(frequency=100.0))])

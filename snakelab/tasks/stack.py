@@ -401,6 +401,22 @@ class ControllerStack:
         if schedule is not None and not isinstance(schedule, CommandSchedule):
             schedule = CommandSchedule(schedule)
         self.schedule = schedule
+        self._check_schedule()
+
+    def _check_schedule(self) -> None:
+        """Every scheduled command must be one the gait takes: checked here, not at the step it
+        falls due (found by a probe: ``Command(frequency=100.0)`` failed mid-run, naming the
+        gait's ``temporal_frequency``)."""
+        base = getattr(self.gait, "params", None)
+        if self.schedule is None or base is None or not hasattr(base, "with_"):
+            return
+        for k, (t, cmd) in enumerate(self.schedule.events):
+            try:
+                cmd.applied_to(base)
+            except ValueError as exc:
+                alias = (" (a Command's frequency is the gait's temporal_frequency)"
+                         if "temporal_frequency" in str(exc) and cmd.frequency is not None else "")
+                raise ValueError(f"schedule event {k} (t = {t:g} s): {exc}{alias}") from None
 
     def reset(self, rng: np.random.Generator) -> None:
         """Reset every stage for a new episode."""

@@ -99,8 +99,11 @@ def check_track(track, duration: float, dt: float = 0.05) -> None:
                          f"faster than the valid [0, {MAX_TARGET_SPEED:g}] m/s "
                          f"(MAX_TARGET_SPEED): the snake cannot follow it")
     far = np.hypot(*(xy - xy[0]).T)
-    if np.any(far > ARENA_RADIUS):
-        k = int(np.argmax(far > ARENA_RADIUS))
+    # the same relative 1e-9: a track that ends on the arena's edge is inside (a probe saw
+    # "500 m from its start … beyond the valid 500 m")
+    beyond = far > ARENA_RADIUS * (1 + 1e-9)
+    if np.any(beyond):
+        k = int(np.argmax(beyond))
         raise ValueError(f"track leaves the arena: the target is {far[k]:.4g} m from its start "
                          f"at t = {t[k]:g} s, beyond the valid {ARENA_RADIUS:g} m "
                          f"(ARENA_RADIUS); run fewer steps or a track that stays closer")

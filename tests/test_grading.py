@@ -996,3 +996,14 @@ def test_grade_cli_takes_a_draw_or_the_self_check_cases_not_both(capsys):
     assert "--cases-seed must be a whole number ≥ 0" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         main(["grade", "x.ipynb", "--cases-seed", "3", "--self-check-cases"])
+
+
+def test_the_grade_table_holds_every_exercise_title_whole():
+    """Found by a newcomer: the 44-character title column cut eight titles ("one R-STDP update
+    from eligibility and rewa…")."""
+    from snakelab.grading import CHAPTERS, chapter
+
+    for number in CHAPTERS:
+        table = str(grade(number, {}, verbose=False))
+        for ex in chapter(number):
+            assert ex.title in table, (number, ex.title)

@@ -186,6 +186,10 @@ def feedback_lines(messages: Sequence[str], hint: str) -> list[str]:
     return lines + [f"hint: {t}" for t in moved]
 
 
+#: characters of the grade table's title column
+_TITLE_WIDTH = 50
+
+
 @dataclass
 class GradeTable:
     """Scores of every exercise of a chapter; ``str()`` gives the printed table."""
@@ -214,14 +218,17 @@ class GradeTable:
                 "percent": self.percent, "exercises": [r.to_dict() for r in self.results]}
 
     def __str__(self) -> str:
-        head = f"{'exercise':9s} {'title':44s} {'cases':>7s} {'score':>11s}  status"
+        # the title column holds the longest title of the course (48 characters; at 44, eight
+        # were cut, "one R-STDP update from eligibility and rewa…"), longer ones are cut
+        w = _TITLE_WIDTH
+        head = f"{'exercise':9s} {'title':{w}s} {'cases':>7s} {'score':>11s}  status"
         lines = [f"Chapter {self.chapter}: grade", head, "-" * len(head)]
         for r in self.results:
-            title = r.title if len(r.title) <= 44 else r.title[:43] + "…"
-            lines.append(f"{r.id:9s} {title:44s} {r.n_passed:3d}/{len(r.cases):<3d} "
+            title = r.title if len(r.title) <= w else r.title[:w - 1] + "…"
+            lines.append(f"{r.id:9s} {title:{w}s} {r.n_passed:3d}/{len(r.cases):<3d} "
                          f"{r.earned:5.1f}/{r.points:<5.1f}  {r.status}")
         lines.append("-" * len(head))
-        lines.append(f"{'total':9s} {'':44s} {'':7s} {self.earned:5.1f}/{self.total:<5.1f}  "
+        lines.append(f"{'total':9s} {'':{w}s} {'':7s} {self.earned:5.1f}/{self.total:<5.1f}  "
                      f"{self.percent:.0f} %")
         return "\n".join(lines)
 

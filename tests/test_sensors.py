@@ -375,3 +375,31 @@ def test_proximity_params_take_names_and_flags_as_they_are_meant():
         ProximitySensorParams(names="x")
     with pytest.raises(TypeError, match="see_target must be a bool"):
         ProximitySensorParams(see_target="no")
+
+
+@pytest.mark.parametrize("head, kind", [((0.9, 0.0, 0.0), "cylinder"), ((4.9, 0.0, 0.3), "box"),
+                                        ((-0.9, 3.0, 0.0), "ball")])
+def test_a_sensor_inside_an_obstacle_reads_the_least_range(head, kind):
+    """Found by a probe: a mount pressed into an obstacle cast its ray from inside and read the
+    obstacle's far side (farther than a sensor just outside would). It touches the obstacle:
+    min_range. The same scene with the head outside is read as before."""
+    from snakelab.sim2d import World
+
+    w = World()
+    w.add_cylinder((1.0, 0.0), 0.5, 0.8)
+    w.add_box((5.0, 0.0), (1.0, 0.6), 0.3, 0.6)
+    w.set_target(lambda t: np.array([-0.7, 3.0]) if np.ndim(t) == 0 else
+                 np.tile([-0.7, 3.0], (np.size(t), 1)), radius=0.3)
+    sensors = ProximitySensors(ProximitySensorParams(see_target=kind == "ball"))
+    d = sensors.read(w, head)
+    o, _ = sensors.rays(head)
+    inside = {"cylinder": np.hypot(*(o - [1.0, 0.0]).T) < 0.5,
+              "ball": np.hypot(*(o - [-0.7, 3.0]).T) < 0.3}.get(kind)
+    if inside is None:                              # the box, turned by 0.3 rad
+        rel = o - [5.0, 0.0]
+        c, s = np.cos(0.3), np.sin(0.3)
+        inside = (np.abs(rel @ [c, s]) < 0.5) & (np.abs(rel @ [-s, c]) < 0.3)
+    assert inside.any()
+    np.testing.assert_array_equal(d[inside], 0.1)
+    far = sensors.read(w, (head[0] - 3.0, head[1] - 3.0, head[2]))
+    assert np.all(far > 0.1)

@@ -85,6 +85,28 @@ class ProximitySensorParams:
         return len(self.mounts)
 
 
+def _inside_obstacles(world: World, points: np.ndarray, extra=None) -> np.ndarray:
+    """(n,) whether each point lies inside one of the world's cylinders or boxes (or the
+    ``extra`` circles (cx, cy, r)); walls have no inside."""
+    from snakelab.sim2d.world import Box
+
+    pts = np.asarray(points, dtype=float)
+    inside = np.zeros(len(pts), dtype=bool)
+    circles = world.geometry().circles
+    if extra is not None:
+        circles = np.vstack([circles.reshape(-1, 3), np.asarray(extra, dtype=float)])
+    if len(circles):
+        gap = pts[:, None, :] - circles[None, :, :2]
+        inside |= (np.hypot(gap[..., 0], gap[..., 1]) < circles[None, :, 2]).any(axis=1)
+    for obj in world.objects:
+        if isinstance(obj, Box):
+            c, s = math.cos(obj.yaw), math.sin(obj.yaw)
+            rel = pts - np.asarray(obj.center)
+            along, across = rel @ np.array([c, s]), rel @ np.array([-s, c])
+            inside |= (np.abs(along) < obj.size[0] / 2) & (np.abs(across) < obj.size[1] / 2)
+    return inside
+
+
 class ProximitySensors:
     """Ray-cast proximity sensors; :meth:`read` gives distances in [min_range, max_range] m."""
 
@@ -112,7 +134,13 @@ class ProximitySensors:
             xy, r, _, _ = world.target_state()
             extra = [[xy[0], xy[1], r]]
         d, _ = cast_rays(world.geometry(), o, ang, p.max_range, extra)
-        return np.clip(np.where(np.isfinite(d), d, p.max_range), p.min_range, p.max_range)
+        d = np.where(np.isfinite(d), d, p.max_range)
+        # a sensor whose mount lies inside an obstacle (a head pressed into it) touches it: its
+        # ray met the obstacle's far side from within and read that distance (found by a probe)
+        inside = _inside_obstacles(world, o, extra)
+        if inside.any():
+            d = np.where(inside, p.min_range, d)
+        return np.clip(d, p.min_range, p.max_range)
 
     def detected(self, readings) -> np.ndarray:
         """Which readings saw something (reading < max_range)."""

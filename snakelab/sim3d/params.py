@@ -73,7 +73,12 @@ class ModularSnakeParams:
         gear_ratio: reduction of the module gearbox (joint turns 1/ratio per servo turn).
         gear_efficiency: η of the gearbox, in (0, 1].
         kp: N·m/rad, proportional gain of the position servo.
-        kv: N·m·s/rad, derivative gain.
+        kv: N·m·s/rad, derivative gain. The defaults hold a joint still; stiffer gains chatter
+            at the 2 ms ``timestep`` (measured holding 0.5 rad, the last 0.5 s of 2 s: with
+            kv = 0 from kp ≈ 100, ±0.17 rad at kp = 400; with kv = 0.3 stable up to kp = 800,
+            ±0.08 rad at kp = 2,000, ±0.12 rad at kp = 10⁴, still at 10⁴ with a 0.5 ms
+            timestep). The torque limit keeps it finite, not right: shorten ``timestep`` or
+            soften the gains.
         armature: kg·m², reflected rotor inertia per joint.
         friction: isotropic sliding-friction coefficient between modules and ground.
         self_collision: whether modules collide with each other (neighbours never do).

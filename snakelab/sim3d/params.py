@@ -75,9 +75,9 @@ class ModularSnakeParams:
         kp: N·m/rad, proportional gain of the position servo.
         kv: N·m·s/rad, derivative gain. The defaults hold a joint still; stiffer gains chatter
             at the 2 ms ``timestep`` (measured holding 0.5 rad, the last 0.5 s of 2 s: with
-            kv = 0 from kp ≈ 100, ±0.17 rad at kp = 400; with kv = 0.3 stable up to kp = 800,
-            ±0.08 rad at kp = 2,000, ±0.12 rad at kp = 10⁴, still at 10⁴ with a 0.5 ms
-            timestep). The torque limit keeps it finite, not right: shorten ``timestep`` or
+            kv = 0 from kp ≈ 100, a joint's SD 0.17 rad at kp = 400; with kv = 0.3 still up
+            to kp = 800, SD 0.08 rad at kp = 2,000 and 0.12 rad at kp = 10⁴, still at 10⁴
+            with a 0.5 ms timestep). The torque limit keeps it finite, not right: shorten ``timestep`` or
             soften the gains.
         armature: kg·m², reflected rotor inertia per joint.
         friction: isotropic sliding-friction coefficient between modules and ground.

@@ -179,7 +179,7 @@ def test_cli_jobs_and_dask_exclude_each_other(command, jobs):
 
 def test_reproduce_with_an_empty_only_is_refused_not_a_full_run(tmp_path, capsys, monkeypatch):
     """Found by a probe: --only "" ran every result (it was taken for "--only not given")."""
-    import snakelab.reproduce as reproduce
+    from snakelab import reproduce
 
     monkeypatch.setattr(reproduce, "run_experiments", lambda *a, **k: pytest.fail("it ran"))
     assert main(["reproduce", "--quick", "--only", "", "--out", str(tmp_path),
@@ -191,7 +191,7 @@ def test_a_sweep_at_an_unreachable_dask_address_says_so_in_one_line(tmp_path, ca
                                                                     monkeypatch):
     """Found by a probe: reproduce said it in one line, sweep ended in distributed's
     traceback (its OSError was not caught)."""
-    import snakelab.sweep as sweep
+    from snakelab import sweep
 
     def refused(*a, **k):
         raise OSError("Timed out trying to connect to tcp://127.0.0.1:1 after 30 s")

@@ -360,6 +360,8 @@ def _holds_text(value: Any) -> bool:
 
 def _holds_none(value: Any) -> bool:
     """``value`` is a list or array with a ``None`` in it (numpy would read it as NaN)."""
+    if isinstance(value, np.ndarray) and value.dtype.kind != "O":
+        return False                     # a numeric array holds no None (and is not copied)
     try:
         arr = np.asarray(value, dtype=object)
     except (TypeError, ValueError):

@@ -85,25 +85,22 @@ class ProximitySensorParams:
         return len(self.mounts)
 
 
-def _inside_obstacles(world: World, points: np.ndarray, extra=None) -> np.ndarray:
-    """(n,) whether each point lies inside one of the world's cylinders or boxes (or the
+def _inside_obstacles(geometry, points: np.ndarray, extra=None) -> np.ndarray:
+    """(n,) whether each point lies inside one of the geometry's cylinders or boxes (or the
     ``extra`` circles (cx, cy, r)); walls have no inside."""
-    from snakelab.sim2d.world import Box
-
     pts = np.asarray(points, dtype=float)
-    inside = np.zeros(len(pts), dtype=bool)
-    circles = world.geometry().circles
+    circles = geometry.circles
     if extra is not None:
         circles = np.vstack([circles.reshape(-1, 3), np.asarray(extra, dtype=float)])
-    if len(circles):
-        gap = pts[:, None, :] - circles[None, :, :2]
-        inside |= (np.hypot(gap[..., 0], gap[..., 1]) < circles[None, :, 2]).any(axis=1)
-    for obj in world.objects:
-        if isinstance(obj, Box):
-            c, s = math.cos(obj.yaw), math.sin(obj.yaw)
-            rel = pts - np.asarray(obj.center)
-            along, across = rel @ np.array([c, s]), rel @ np.array([-s, c])
-            inside |= (np.abs(along) < obj.size[0] / 2) & (np.abs(across) < obj.size[1] / 2)
+    gap = pts[:, None, :] - circles[None, :, :2]
+    inside = (np.hypot(gap[..., 0], gap[..., 1]) < circles[None, :, 2]).any(axis=1)
+    b = geometry.boxes
+    if len(b):
+        c, s = np.cos(b[:, 4]), np.sin(b[:, 4])
+        rel = pts[:, None, :] - b[None, :, :2]
+        along = rel[..., 0] * c + rel[..., 1] * s
+        across = rel[..., 1] * c - rel[..., 0] * s
+        inside |= ((np.abs(along) < b[:, 2]) & (np.abs(across) < b[:, 3])).any(axis=1)
     return inside
 
 
@@ -133,11 +130,12 @@ class ProximitySensors:
         if p.see_target and world.target is not None:
             xy, r, _, _ = world.target_state()
             extra = [[xy[0], xy[1], r]]
-        d, _ = cast_rays(world.geometry(), o, ang, p.max_range, extra)
+        geometry = world.geometry()
+        d, _ = cast_rays(geometry, o, ang, p.max_range, extra)
         d = np.where(np.isfinite(d), d, p.max_range)
         # a sensor whose mount lies inside an obstacle (a head pressed into it) touches it: its
         # ray met the obstacle's far side from within and read that distance (found by a probe)
-        inside = _inside_obstacles(world, o, extra)
+        inside = _inside_obstacles(geometry, o, extra)
         if inside.any():
             d = np.where(inside, p.min_range, d)
         return np.clip(d, p.min_range, p.max_range)

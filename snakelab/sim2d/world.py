@@ -27,7 +27,7 @@ Units: m, s, rad. Heights are above the floor (z = 0).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
@@ -232,6 +232,8 @@ class Geometry:
         circle_height: (C,) m.
         circle_color: (C, 3) RGB.
         circle_object: (C,) object id.
+        boxes: (B, 5) boxes (cx, cy, half length, half width, yaw), m and rad: their outlines
+            are among the segments; this is their inside (a proximity mount pressed into one).
     """
 
     segments: np.ndarray
@@ -242,6 +244,7 @@ class Geometry:
     circle_height: np.ndarray
     circle_color: np.ndarray
     circle_object: np.ndarray
+    boxes: np.ndarray = field(default_factory=lambda: np.zeros((0, 5)))
 
 
 class World:
@@ -423,7 +426,10 @@ class World:
         """The scene as arrays for ray casting (cached until an object is added)."""
         if self._geometry is None:
             segs, sh, sc, so, circ, ch, cc, co = [], [], [], [], [], [], [], []
+            boxes = []
             for oid, obj in enumerate(self.objects):
+                if isinstance(obj, Box):
+                    boxes.append([*obj.center, obj.size[0] / 2, obj.size[1] / 2, obj.yaw])
                 if isinstance(obj, Wall | Box):
                     s = obj.segments() if isinstance(obj, Wall) else \
                         np.hstack([obj.corners(), np.roll(obj.corners(), -1, axis=0)])
@@ -441,7 +447,8 @@ class World:
                 segment_height=np.asarray(sh, float), segment_color=np.asarray(sc, float).reshape(-1, 3),
                 segment_object=np.asarray(so, int),
                 circles=np.asarray(circ, float).reshape(-1, 3), circle_height=np.asarray(ch, float),
-                circle_color=np.asarray(cc, float).reshape(-1, 3), circle_object=np.asarray(co, int))
+                circle_color=np.asarray(cc, float).reshape(-1, 3), circle_object=np.asarray(co, int),
+                boxes=np.asarray(boxes, float).reshape(-1, 5))
         return self._geometry
 
     def bounds(self, margin: float = 0.5) -> tuple[float, float, float, float]:

@@ -345,13 +345,18 @@ def corridor_length(gap: float = TRACKING_GAP, snake=None) -> float:
         gap: m, the gap the follower keeps (default :data:`TRACKING_GAP`).
         snake: the robot's parameters (:class:`~snakelab.sim2d.SnakeParams`; default robot).
     """
+    g = check.real("gap", gap, 0.0, 100.0, lo_open=True, unit="m")
+    return g + _body_length(snake)
+
+
+def _body_length(snake=None) -> float:
+    """m, the robot's body length, its modules end to end (3.15 m for the default robot)."""
     from snakelab.sim2d import SnakeParams
 
-    g = check.real("gap", gap, 0.0, 100.0, lo_open=True, unit="m")
     p = snake if snake is not None else SnakeParams()
     if not isinstance(p, SnakeParams):
         raise TypeError(f"snake must be SnakeParams, got {type(p).__name__}")
-    return g + p.n_modules * p.module_length
+    return p.n_modules * p.module_length
 
 
 def corridor_training(mirrored: bool = False, speed: float = 0.3,
@@ -389,17 +394,16 @@ def corridor_training(mirrored: bool = False, speed: float = 0.3,
 #: puts the obstacle where a follower cuts the track in that room: on the track's
 #: :func:`pursuit_curve` at the point farthest from the track. (Such an obstacle also stands in
 #: the follower's line of sight to the target, which it hides while the follower approaches.)
-#: m, the follower's run-in that a ``"cut"`` position leaves out (the snake's body length,
-#: 9 modules of 0.35 m), and the least distance from the track that counts as a cut.
-CUT_RUN_IN = 3.15
-CUT_MIN = 0.1
-
 TWO_ROOMS_OBSTACLES = (
     ("left", "cylinder", (0.35, 0.28), 0.04),
     ("left", "box", (0.3, -0.3), (0.1, 0.06), 0.4),
     ("right", "cylinder", (0.5, 0.0), 0.05),
     ("right", "box", (0.5, 0.42), (0.08, 0.08), 0.0),
 )
+
+#: m, the least distance from the track at which the follower's path counts as cutting it (a
+#: ``"cut"`` position; the run-in of the follower's first body length is left out)
+CUT_MIN = 0.1
 
 #: m, the default corridor of :func:`two_rooms`: narrow enough that the tracking network alone
 #: scrapes its walls at the doors (seeds 0–2; with 2.5 m it touched nothing).
@@ -451,7 +455,8 @@ def two_rooms(speed: float = 0.3, room: float = 10.0, corridor_length: float = 6
         "loop_radius", loop_radius, 0.5, 100.0, unit="m")
     # the bound rounded to a µm: corridor_width/2 − 0.4 in floats refused its own printed
     # maximum (1.0 m: 0.09999999999999998 against lane = 0.1)
-    e = check.real("lane", lane, 0.0, round(cw / 2 - 0.4, 6), unit="m")
+    lane_max = cw / 2 - 0.4
+    e = check.real("lane", lane, 0.0, round(lane_max, 6), unit="m")
     wall_height = _wall_height(wall_height)
     h = L / 2
     x1 = L + cl                                   # left edge of the right room
@@ -472,11 +477,11 @@ def two_rooms(speed: float = 0.3, room: float = 10.0, corridor_length: float = 6
     pts = arc_polyline((x_start, e), 0.0, moves)
     in_corridor = pts[(pts[:, 0] > L) & (pts[:, 0] < x1)]
     y_max = float(np.abs(in_corridor[:, 1]).max()) if len(in_corridor) else 0.0
-    if y_max > cw / 2 - 0.4 + 1e-9:               # the loop begins in the corridor: it must not
+    if y_max > lane_max + 1e-9:               # the loop begins in the corridor: it must not
         raise ValueError(                         # run into the corridor's walls
             f"loop_radius {R:g} m is too large for a corridor {cw:g} m wide: the loop's arc "
             f"begins in the corridor and the track reaches |y| = {y_max:.4g} m there, beyond "
-            f"the lane's limit corridor_width/2 − 0.4 = {cw / 2 - 0.4:.4g} m (the corridor's "
+            f"the lane's limit corridor_width/2 − 0.4 = {lane_max:.4g} m (the corridor's "
             f"wall is at {cw / 2:g} m); use a smaller loop_radius or a wider corridor_width")
     track = PolylinePath(pts, speed)
     w = World(name="two rooms")
@@ -501,7 +506,8 @@ def two_rooms(speed: float = 0.3, room: float = 10.0, corridor_length: float = 6
                 # the target, and that run-in is not a cut (in the left room it was the
                 # "farthest" point, inside the snake's own start; found by a probe)
                 run_in = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(cut, axis=0).T))])
-                cut = cut[run_in >= CUT_RUN_IN]
+                body = _body_length()
+                cut = cut[run_in >= body]
             inside = cut[(cut[:, 0] > x_room + 0.5) & (cut[:, 0] < x_room + L - 0.5)]
             if not len(inside):
                 raise ValueError(f"the follower's path does not enter the {side} room")
@@ -509,7 +515,7 @@ def two_rooms(speed: float = 0.3, room: float = 10.0, corridor_length: float = 6
             if off.max() < CUT_MIN:
                 raise ValueError(f"obstacle position 'cut': the follower does not cut the track "
                                  f"in the {side} room (its path, after its first "
-                                 f"{CUT_RUN_IN:g} m, comes at most {off.max():.3f} m off the "
+                                 f"{body:g} m, comes at most {off.max():.3f} m off the "
                                  f"track, under {CUT_MIN:g} m): give (x, y) fractions there")
             xy = tuple(inside[int(np.argmax(off))])
         else:

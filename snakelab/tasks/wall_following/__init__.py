@@ -16,13 +16,15 @@ from snakelab.tasks.wall_following.control import (SHIPPED_PLAIN, WallFollowingE
                                                    wall_following_network, wall_following_stack,
                                                    wall_following_variant)
 from snakelab.tasks.wall_following.task import (DEFAULT_ENCODING, DEFAULT_SCENE, ERROR_FACTOR,
-                                                FACE_STRIPE, LENGTH_TOLERANCE, PATHWAY, PLAIN_SHADING_CHANGES, TABLE_LENGTH,
+                                                FACE_STRIPE, LENGTH_TOLERANCE, PATHWAY,
+                                                PLAIN_SHADING_CHANGES, TABLE_LENGTH,
                                                 THESIS_TABLE_6_1, WALL_SCENES, WALL_VARIANTS,
                                                 WallFollowing, WallFollowingParams, body_width,
                                                 check_walls, track_length, wall_following_dvs,
                                                 wall_reward)
 
-__all__ = ["DEFAULT_ENCODING", "DEFAULT_SCENE", "ERROR_FACTOR", "FACE_STRIPE", "LENGTH_TOLERANCE", "SHIPPED_PLAIN", "TABLE_LENGTH",
+__all__ = ["DEFAULT_ENCODING", "DEFAULT_SCENE", "ERROR_FACTOR", "FACE_STRIPE", "LENGTH_TOLERANCE",
+           "SHIPPED_PLAIN", "TABLE_LENGTH",
            "WALL_SCENES", "WALL_VARIANTS", "wall_following_encoder", "wall_following_variant",
            "EventRateEncoder", "PATHWAY", "PLAIN_SHADING_CHANGES", "THESIS_TABLE_6_1", "WallFollowing",
            "WallFollowingEvaluation", "WallFollowingParams", "WallFollowingTraining",

@@ -92,7 +92,8 @@ from snakelab.sim2d.scenes import check_maze_walls, check_walls
 from snakelab.tasks.runner import SceneTask
 
 __all__ = ["DEFAULT_ENCODING", "DEFAULT_SCENE", "ERROR_FACTOR", "FACE_STRIPE", "LENGTH_TOLERANCE",
-           "PATHWAY", "PLAIN_SHADING_CHANGES", "TABLE_LENGTH", "THESIS_TABLE_6_1", "WALL_SCENES", "WALL_VARIANTS", "WallFollowing",
+           "PATHWAY", "PLAIN_SHADING_CHANGES", "TABLE_LENGTH", "THESIS_TABLE_6_1", "WALL_SCENES",
+           "WALL_VARIANTS", "WallFollowing",
            "WallFollowingParams", "body_width", "check_walls", "track_length",
            "wall_following_dvs", "wall_reward"]
 
@@ -319,7 +320,7 @@ class WallFollowingParams:
         from snakelab.sim2d import EightMaze
 
         EightMaze.turn_order(self.turn)                 # 180°/k, else a clear error
-        check_maze_walls(EightMaze(self.segment, self.width, self.turn))
+        check_maze_walls(self.maze())
         if (self.direction not in (1, -1) or isinstance(self.direction, (bool, np.bool_))
                 or not isinstance(self.direction, (int, np.integer))):
             raise ValueError(f"direction must be the whole number +1 or -1, got "

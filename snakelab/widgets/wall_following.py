@@ -453,7 +453,7 @@ def maze_figure(evaluations: dict) -> MazeFigure:
         rows[label] = (ev.finished, ev.error, ev.length, ev.steps)
     ax_map.set(xlabel="x [m]", ylabel="y [m]", title="head paths (start: the black bar)")
     # below the map: inside, it covered the start of the paths (the black bar)
-    ax_map.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2)
+    ax_map.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2)
     turns = len(maze.vertices)
     for j in range(turns):            # the start is mid-way along segment 0: a turn every
         ax_d.axvline((j + 0.5) * maze.segment, color="0.8", lw=0.8, ls="--")  # segment from there

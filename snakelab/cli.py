@@ -284,7 +284,8 @@ def build_parser() -> argparse.ArgumentParser:
     rep = sub.add_parser("reproduce", help="run the thesis's experiments and write a report")
     rep.add_argument("--quick", action="store_true",
                      help="smaller sweeps and one seed (about 4 minutes on an idle 2-core machine)")
-    rep.add_argument("--only", default="", help="comma-separated keys, e.g. R1,R3")
+    # default None: "" is an --only of no keys, refused above
+    rep.add_argument("--only", default=None, help="comma-separated keys, e.g. R1,R3")
     rep.add_argument("--out", default="report", help="output folder (default: report/)")
     rep.add_argument("--seed", type=int, default=0, help="seed of every random number (default 0)")
     rep.add_argument("--seeds", type=int, default=None, metavar="N",

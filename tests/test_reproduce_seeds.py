@@ -187,6 +187,22 @@ def test_reproduce_with_an_empty_only_is_refused_not_a_full_run(tmp_path, capsys
     assert "--only must name at least one result" in capsys.readouterr().err
 
 
+def test_reproduce_without_only_runs_every_result(tmp_path, monkeypatch):
+    """The README's command, ``snakelab reproduce --quick``: no --only is every result (the
+    refusal of an empty --only refused this too, as --only's default was "")."""
+    from snakelab import reproduce
+
+    seen = {}
+
+    def fake(*args, **kwargs):
+        seen.update(kwargs)
+        return {"results": {}}
+
+    monkeypatch.setattr(reproduce, "run_experiments", fake)
+    main(["reproduce", "--quick", "--out", str(tmp_path), "--no-progress"])
+    assert seen and seen["only"] is None and seen["quick"] is True
+
+
 def test_a_sweep_at_an_unreachable_dask_address_says_so_in_one_line(tmp_path, capsys,
                                                                     monkeypatch):
     """Found by a probe: reproduce said it in one line, sweep ended in distributed's

@@ -89,6 +89,12 @@ def test_the_wheel_ships_the_data_package(wheel):
     source |= {"snakelab/data/" + p.name for p in (ROOT / "data").glob("*.py")}
     shipped = {n for n in names if n.endswith(".py")}
     assert shipped <= source, f"the wheel has modules the source has not: {sorted(shipped - source)}"
+    # the licence travels with the package, declared as an SPDX expression
+    meta = next(n for n in names if n.endswith(".dist-info/METADATA"))
+    with zipfile.ZipFile(wheel) as z:
+        text = z.read(meta).decode()
+    assert "License-Expression: MIT" in text.splitlines()
+    assert any(n.endswith(".dist-info/licenses/LICENSE") for n in names)
 
 
 def test_an_installed_snakelab_loads_its_networks_and_tracks(installed):

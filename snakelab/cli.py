@@ -283,7 +283,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     rep = sub.add_parser("reproduce", help="run the thesis's experiments and write a report")
     rep.add_argument("--quick", action="store_true",
-                     help="smaller sweeps and one seed (about 4 minutes on an idle 2-core machine)")
+                     help="smaller sweeps and one seed (1 to 4 minutes on a 2-core machine)")
     # default None: "" is an --only of no keys, refused above
     rep.add_argument("--only", default=None, help="comma-separated keys, e.g. R1,R3")
     rep.add_argument("--out", default="report", help="output folder (default: report/)")

@@ -5,7 +5,8 @@ scalar right-hand sides and the time per step of the scalar (pure-Python) implem
 of the vectorised numpy classes, all measured in this run, with the ratios to the gradient
 model. The gradient class steps through compiled loops when numba is installed; the numpy
 column times its numpy path, like the peers', and one more line the compiled one.
-Run: ``python benchmarks/bench_cpg.py [steps]``.
+Run: ``python benchmarks/bench_cpg.py [steps]`` (``steps``/25 paired rounds of the scalar
+models, :func:`snakelab.cpg.scalar.time_ratios`; ``steps``/5 numpy steps).
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ import sys
 import time
 
 from snakelab.cpg import MODELS, CPGCommand
-from snakelab.cpg.scalar import count_operations, time_step
+from snakelab.cpg.scalar import count_operations, time_ratios
 
 
 def vector_time(models, steps: int, repeats: int = 5) -> dict[str, float]:
@@ -33,20 +34,23 @@ def main(steps: int = 5000) -> None:
     cmd = CPGCommand(frequency=2 * math.pi, phase_lag=2 * math.pi / 3, amplitude=math.radians(30))
     models = {name: cls(3, cmd) for name, cls in MODELS.items()}
     ops = {k: count_operations(m) for k, m in models.items()}
-    scalar = time_step(models, steps=steps, repeats=7)
+    timing = time_ratios(models, "gradient", steps=100, rounds=max(steps // 25, 20))
+    scalar, ratio = timing.seconds, timing.ratio
     compiled = models["gradient"]._compiled
     models["gradient"]._compiled = False                 # its numpy path, as the peers run
     vector = vector_time(models, steps=max(steps // 5, 200))
     models["gradient"]._compiled = compiled
     fast = vector_time({"gradient": models["gradient"]}, steps=max(steps // 5, 200))["gradient"]
     g = "gradient"
-    print(f"3-oscillator chains, RK4, dt = 5 ms, {steps} steps per round, best of 7 rounds\n")
+    print(f"3-oscillator chains, RK4, dt = 5 ms; scalar: the median of {timing.rounds} paired "
+          f"rounds of {timing.steps} steps (×grad: the median of per-round ratios); numpy: "
+          f"{max(steps // 5, 200)} steps, best of 5 rounds\n")
     print(f"{'model':<10} {'+−':>5} {'×':>5} {'÷':>3} {'sin/cos':>7} {'total':>6} {'ops/grad':>8} "
           f"{'scalar µs':>9} {'×grad':>6} {'numpy µs':>9} {'×grad':>6}")
     for k in models:
         o = ops[k]
         print(f"{k:<10} {o.add:>5} {o.mul:>5} {o.div:>3} {o.trig:>7} {o.total:>6} "
-              f"{o.total / ops[g].total:>8.2f} {scalar[k] * 1e6:>9.2f} {scalar[k] / scalar[g]:>6.2f} "
+              f"{o.total / ops[g].total:>8.2f} {scalar[k] * 1e6:>9.2f} {ratio[k]:>6.2f} "
               f"{vector[k] * 1e6:>9.2f} {vector[k] / vector[g]:>6.2f}")
     if compiled:
         print(f"{'gradient, compiled loops (numba)':<46} {fast * 1e6:>9.2f} µs per step "

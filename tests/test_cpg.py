@@ -11,7 +11,7 @@ from snakelab.cpg import (MODELS, CPGCommand, GradientCPG, GradientCPGParams, Ho
                           KuramotoCPG, KuramotoCPGParams, VanDerPolCPG, VanDerPolCPGParams, convergence_time,
                           convergence_tolerance, coupling_matrices, euler_step, incidence_matrix,
                           phase_difference_paths, potential_grid, printed_matrices, rk4_step)
-from snakelab.cpg.scalar import count_operations, scalar_model
+from snakelab.cpg.scalar import count_operations, scalar_model, time_ratios
 
 
 def test_incidence_matrix_rows():
@@ -152,6 +152,70 @@ def test_operation_counts_are_counted_from_the_code():
     assert g.arithmetic == 4 * 34 + 15 * 12 + 6 and g.trig == 3
     assert ops["kuramoto"].trig == 4 * 2 + 3                        # one sine per edge per stage
     assert ops["hopf"].trig == 0 and ops["vanderpol"].trig == 0
+
+
+class _VirtualMachine:
+    """Scalar models that cost ``cost[name]`` virtual seconds per step on a clock of their own;
+    the reference's steps numbered in ``slow`` run ``factor`` times slower (a moment of load)."""
+
+    def __init__(self, cost, reference, slow=range(0), factor=1.0):
+        self.now, self.cost, self.reference = 0.0, cost, reference
+        self.slow, self.factor, self.ref_steps = slow, factor, 0
+
+    def clock(self):
+        return self.now
+
+    def model(self, cpg, dt):
+        vm, name = self, cpg.name
+
+        class _Model:
+            def step(self):
+                k = 1.0
+                if name == vm.reference:
+                    k = vm.factor if vm.ref_steps in vm.slow else 1.0
+                    vm.ref_steps += 1
+                vm.now += vm.cost[name] * k
+
+        return _Model()
+
+
+def _three_models():
+    cmd = CPGCommand(frequency=2 * math.pi, phase_lag=1.0, amplitude=0.5)
+    return {k: MODELS[k](3, cmd) for k in ("gradient", "kuramoto", "hopf")}
+
+
+def test_time_ratios_are_medians_of_paired_rounds(monkeypatch):
+    import snakelab.cpg.scalar as scalar
+
+    cost = {"gradient": 2.0, "kuramoto": 2.5, "hopf": 3.0}
+    vm = _VirtualMachine(cost, "gradient")
+    monkeypatch.setattr(scalar, "scalar_model", vm.model)
+    r = time_ratios(_three_models(), "gradient", steps=10, rounds=7, clock=vm.clock)
+    assert r.ratio == pytest.approx({"gradient": 1.0, "kuramoto": 1.25, "hopf": 1.5})
+    assert r.seconds == pytest.approx(cost)
+    assert r.quartiles["hopf"] == pytest.approx((1.5, 1.5))
+    assert (r.rounds, r.steps, r.reference) == (7, 10, "gradient")
+    # one round in which the reference alone ran 10× slower (a loaded moment): an outlier
+    # among the per-round ratios, which moves neither their median nor their quartiles
+    vm = _VirtualMachine(cost, "gradient", slow=range(20, 30), factor=10.0)
+    monkeypatch.setattr(scalar, "scalar_model", vm.model)
+    r = time_ratios(_three_models(), "gradient", steps=10, rounds=7, clock=vm.clock)
+    assert r.ratio == pytest.approx({"gradient": 1.0, "kuramoto": 1.25, "hopf": 1.5})
+    assert r.quartiles["kuramoto"] == pytest.approx((1.25, 1.25))
+
+
+def test_time_ratios_refuse_a_reference_not_among_the_models_and_empty_rounds():
+    models = _three_models()
+    with pytest.raises(ValueError, match="reference must name one of the models"):
+        time_ratios(models, "vanderpol", steps=1, rounds=1)
+    with pytest.raises(ValueError, match="rounds must be an integer in"):
+        time_ratios(models, "gradient", steps=1, rounds=0)
+    with pytest.raises(ValueError, match="steps must be an integer in"):
+        time_ratios(models, "gradient", steps=0, rounds=1)
+    with pytest.raises(TypeError, match="models must be a dict"):
+        time_ratios([models["gradient"]], "gradient")
+    with pytest.raises(ValueError, match="taking no time"):
+        time_ratios(models, "gradient", steps=1, rounds=2, clock=lambda: 0.0)
 
 
 def test_convergence_tolerance_and_time():

@@ -14,7 +14,9 @@ Two measurements come from the *same* code:
 - :func:`count_operations` runs one RK4 step on :class:`Counted` numbers, which count every
   addition/subtraction/negation, multiplication, division and sine/cosine they take part in:
   the operation count is taken from the right-hand sides by construction, not estimated;
-- :func:`time_step` times the step on plain floats with :mod:`math`.
+- :func:`time_step` times the step on plain floats with :mod:`math` (the best round of each
+  model), :func:`time_ratios` each model against one of them in paired rounds (the median of
+  per-round ratios: robust to a machine whose speed drifts; R5's verdict uses it).
 
 A test checks that every scalar model gives the same step as its vectorised class.
 Units as in :mod:`snakelab.cpg`.
@@ -365,3 +367,78 @@ def time_step(models: dict[str, ChainCPG], steps: int = 2000, repeats: int = 5,
                 step()
             best[name] = min(best[name], (clock() - t0) / steps)
     return best
+
+
+@dataclass(frozen=True)
+class TimeRatios:
+    """Times per scalar step measured in paired rounds (:func:`time_ratios`).
+
+    Attributes:
+        reference: the model the others are compared with.
+        seconds: name → median seconds per step over the rounds.
+        ratio: name → median over the rounds of (its round's time ÷ the reference's time in
+            the same round); the reference's is 1.
+        quartiles: name → (25th, 75th percentile) of those per-round ratios: their spread.
+        rounds, steps: rounds measured and steps per model in each.
+    """
+
+    reference: str
+    seconds: dict[str, float]
+    ratio: dict[str, float]
+    quartiles: dict[str, tuple[float, float]]
+    rounds: int
+    steps: int
+
+
+def time_ratios(models: dict[str, ChainCPG], reference: str = "gradient", steps: int = 100,
+                rounds: int = 100, dt: float = 0.005,
+                clock: Callable[[], float] = time.perf_counter) -> TimeRatios:
+    """Time per scalar RK4 step of each model against ``reference``'s, in paired rounds.
+
+    Each round times ``steps`` steps of every model, one after the other (the order rotated
+    from round to round), and divides each model's time by the reference's of the same round;
+    the ratio reported is the median of those per-round ratios. A machine whose speed drifts
+    (a shared or throttled core) slows a whole round alike, so the ratio cancels it, where the
+    best round of each model, taken separately (:func:`time_step`), may come from moments of
+    different speed: on the 2-core machine under load the best-round ratios of the same code
+    ranged from 0.64 to 1.89, the paired medians from 1.11 to 1.19 (Hopf against the gradient).
+
+    Args:
+        models: name → vectorised model to time (its scalar reference, :func:`scalar_model`).
+        reference: the name of the model the others are divided by.
+        steps: steps per model and round, ≥ 1.
+        rounds: rounds, ≥ 1.
+        dt: step, s.
+        clock: seconds (a monotonic clock).
+
+    Raises:
+        ValueError: a ``reference`` that is not one of ``models``, steps or rounds below 1.
+    """
+    check.instance("models", models, dict)
+    if reference not in models:
+        raise ValueError(f"reference must name one of the models {sorted(models)}, got {reference!r}")
+    steps = check.integer("steps", steps, lo=1)
+    rounds = check.integer("rounds", rounds, lo=1)
+    names = list(models)
+    scalar = {k: scalar_model(m, dt) for k, m in models.items()}
+    t = {k: np.empty(rounds) for k in names}
+    for r in range(rounds):
+        s = r % len(names)
+        for name in names[s:] + names[:s]:
+            step = scalar[name].step
+            t0 = clock()
+            for _ in range(steps):
+                step()
+            t[name][r] = (clock() - t0) / steps
+    ref = t[reference]
+    if np.any(ref <= 0):
+        raise ValueError(f"clock measured a round of {reference!r} as taking no time: give more "
+                         f"steps per round (steps = {steps})")
+    per_round = {k: t[k] / ref for k in names}
+    return TimeRatios(
+        reference=reference,
+        seconds={k: float(np.median(t[k])) for k in names},
+        ratio={k: float(np.median(v)) for k, v in per_round.items()},
+        quartiles={k: (float(np.percentile(v, 25)), float(np.percentile(v, 75)))
+                   for k, v in per_round.items()},
+        rounds=rounds, steps=steps)

@@ -24,7 +24,7 @@ from snakelab.cpg.convergence import CONVERGENCE_FRACTION
 from snakelab.cpg.convergence import convergence_run  # noqa: F401  (R4; also re-exported)
 from snakelab.cpg import (MODELS, CPGCommand, GradientCPG, GradientCPGParams, convergence_time,
                           convergence_tolerance)
-from snakelab.cpg.scalar import count_operations, time_step
+from snakelab.cpg.scalar import count_operations, time_ratios
 from snakelab.reproduce import criteria
 from snakelab.reproduce.registry import Context, Outcome, experiment, worst_summary
 
@@ -189,7 +189,8 @@ def _r5_cost_lines(ax, gradient_cost: float) -> None:
 @experiment("R5", random=False, title="CPG cost per step",
             thesis="Fig. 4.4: gradient CPG ≥ 3× cheaper per RK4 step than Kuramoto, Hopf, Van der Pol",
             criterion="gradient cheaper than each peer in operations per RK4 step and in scalar time "
-                      f"per step (3-oscillator chains, 5 ms); ratios reported against the "
+                      f"per step (3-oscillator chains, 5 ms; time: the median of paired rounds); "
+                      f"ratios reported against the "
                       f"thesis's {R5_THESIS_RATIO:g}×")
 def r5_cost(ctx: Context) -> Outcome:
     import matplotlib.pyplot as plt
@@ -197,9 +198,12 @@ def r5_cost(ctx: Context) -> Outcome:
     cmd = CPGCommand(frequency=2 * math.pi, phase_lag=2 * math.pi / 3, amplitude=math.radians(30))
     models = {name: cls(3, cmd) for name, cls in MODELS.items()}
     ops = {name: count_operations(m, DT) for name, m in models.items()}
-    secs = time_step(models, steps=1000 if ctx.quick else 5000, repeats=5 if ctx.quick else 9, dt=DT)
+    # paired rounds (the median of per-round ratios): the best round of each model, taken
+    # separately, flipped the verdict from run to run on a loaded machine
+    timing = time_ratios(models, "gradient", steps=100, rounds=300 if ctx.quick else 1000, dt=DT)
+    secs = timing.seconds
     op_ratio = {k: ops[k].total / ops["gradient"].total for k in models}
-    t_ratio = {k: secs[k] / secs["gradient"] for k in models}
+    t_ratio = timing.ratio
     peers = [k for k in models if k != "gradient"]
     passed = all(op_ratio[k] > R5_MIN_RATIO and t_ratio[k] > R5_MIN_RATIO for k in peers)
 
@@ -211,7 +215,8 @@ def r5_cost(ctx: Context) -> Outcome:
     axes[0].set(ylabel="operations per RK4 step", title="counted from the right-hand sides")
     _r5_cost_lines(axes[0], ops["gradient"].total)
     axes[1].bar(names, [secs[k] * 1e6 for k in names])
-    axes[1].set(ylabel="µs per step (pure Python)", title="scalar implementation, same run")
+    axes[1].set(ylabel="µs per step (pure Python)",
+                title=f"scalar implementation, median of {timing.rounds} paired rounds")
     _r5_cost_lines(axes[1], secs["gradient"] * 1e6)
     fig.tight_layout()
     return Outcome(
@@ -219,14 +224,19 @@ def r5_cost(ctx: Context) -> Outcome:
                   "ops_trig": {k: ops[k].trig for k in names},
                   "us_per_step": {k: secs[k] * 1e6 for k in names},
                   "op_ratio_to_gradient": op_ratio, "time_ratio_to_gradient": t_ratio,
+                  "time_ratio_quartiles": {k: list(v) for k, v in timing.quartiles.items()},
+                  "timing_rounds": timing.rounds, "timing_steps_per_round": timing.steps,
                   "thesis_claim_3x_met": all(op_ratio[k] >= R5_THESIS_RATIO
                                              and t_ratio[k] >= R5_THESIS_RATIO for k in peers)},
         passed=passed, figure=fig,
         note=f"Ratios measured here are far below the thesis's ≥ {R5_THESIS_RATIO:g}×: "
              + ", ".join(
-            f"{k} {op_ratio[k]:.2f}× ops / {t_ratio[k]:.2f}× time" for k in peers),
+            f"{k} {op_ratio[k]:.2f}× ops / {t_ratio[k]:.3f}× time (rounds "
+            f"{timing.quartiles[k][0]:.3f}–{timing.quartiles[k][1]:.3f}, quartiles)" for k in peers)
+             + f"; times: the median over {timing.rounds} rounds of {timing.steps} steps of each "
+               "model, each divided by the gradient's of the same round",
         summary="operations ÷ gradient: " + ", ".join(f"{k} {op_ratio[k]:.2f}×" for k in peers)
-                + "; time ÷ gradient: " + ", ".join(f"{k} {t_ratio[k]:.2f}×" for k in peers))
+                + "; time ÷ gradient: " + ", ".join(f"{k} {t_ratio[k]:.3f}×" for k in peers))
 
 
 # --------------------------------------------------------------------------------------------

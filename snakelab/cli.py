@@ -25,7 +25,7 @@ from pathlib import Path
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
-    from snakelab.reproduce import run_experiments
+    from snakelab.reproduce import registry, run_experiments
     from snakelab.reproduce.runner import file_in_the_way, summary_line
 
     if args.seed < 0:
@@ -46,6 +46,19 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         print(f"snakelab reproduce: --only must name at least one result (e.g. R1,R3), got "
               f"{args.only!r}; leave it out to run them all", file=sys.stderr)
         return 2
+    if only is not None:
+        keys, known = [k.strip() for k in only], list(registry())
+        if "" in keys:                             # "R1,,R2" or "R1,": a key left out
+            print(f"snakelab reproduce: --only has an empty item, got {args.only!r} (keys "
+                  f"separated by single commas, e.g. R1,R3)", file=sys.stderr)
+            return 2
+        unknown = [k for k in keys if k not in known]
+        if unknown:
+            near = {k: next((n for n in known if n.lower() == k.lower()), None) for k in unknown}
+            hint = "".join(f" ({k}: did you mean {n}?)" for k, n in near.items() if n)
+            print(f"snakelab reproduce: --only must name registered results, "
+                  f"{', '.join(known)}; got unknown {', '.join(unknown)}{hint}", file=sys.stderr)
+            return 2
     out = Path(args.out)
     blocked = file_in_the_way(out)
     if blocked is not None:
@@ -76,7 +89,8 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     for key, r in doc["results"].items():
         verdict = {True: "pass", False: "FAIL", None: "skipped"}[r["pass"]]
         over = f"  ({r['seeds_met']} of {len(r['seeds'])} seeds)" if "seeds_met" in r else ""
-        print(f"{key:4s} {verdict:7s} {r['seconds']:7.1f} s  {r['title']}{over}")
+        why = f"  ({r['note']})" if r["pass"] is None and r.get("note") else ""
+        print(f"{key:4s} {verdict:7s} {r['seconds']:7.1f} s  {r['title']}{over}{why}")
         if r["pass"] is False:
             failed.append(key)
     print(summary_line(doc["results"]))
@@ -419,9 +433,32 @@ def version_report() -> dict:
     return {**versions(), "lock": lock_status()}
 
 
+def _subcommand_parser(parser: argparse.ArgumentParser, args) -> argparse.ArgumentParser:
+    """The (sub)command's own parser of ``args`` (``course build``: the innermost)."""
+    for dest in ("command", "course_command"):
+        name = getattr(args, dest, None)
+        subs = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+        if name is None or not subs or name not in subs[0].choices:
+            break
+        parser = subs[0].choices[name]
+    return parser
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args, extra = parser.parse_known_args(argv)
+    if extra:
+        # the command's own usage and, for a misspelt option, the nearest ones (argparse's own
+        # error shows the top-level usage and names no command)
+        import difflib
+
+        cmd = _subcommand_parser(parser, args)
+        options = [o for a in cmd._actions for o in a.option_strings
+                   if o.startswith("--") and o != "--help"]
+        near = {e: difflib.get_close_matches(e.split("=")[0], options, n=2, cutoff=0.6)
+                for e in extra if e.startswith("-")}
+        hint = "".join(f"; {e}: did you mean {' or '.join(n)}?" for e, n in near.items() if n)
+        cmd.error(f"unrecognized arguments: {' '.join(extra)}{hint}")
     args.argv = list(sys.argv[1:] if argv is None else argv)
     return int(args.func(args) or 0)
 

@@ -123,7 +123,11 @@ def test_cli_rejects_bad_seeds_and_jobs(bad, tmp_path, capsys):
 
 
 @pytest.mark.parametrize("only, message", [(",", "--only must name at least one"),
-                                           ("R9,R9", "each experiment once")])
+                                           ("R9,R9", "each experiment once"),
+                                           ("R1,,R9", "--only has an empty item"),
+                                           ("R9,", "--only has an empty item"),
+                                           ("r9", "did you mean R9?"),
+                                           ("R99", "R1, R2, R3, R4, R5, R6, R7a, R7b")])
 def test_cli_rejects_an_only_without_keys_or_with_a_key_twice(only, message, tmp_path, capsys):
     assert main(["reproduce", "--only", only, "--out", str(tmp_path / "r"), "--no-progress"]) == 2
     assert message in capsys.readouterr().err
@@ -333,3 +337,35 @@ def test_a_parts_progress_label_is_short_and_plain():
     label = part_label(_square, (np.float64(2.406911957403329), (np.float64(0.5), 3), np.zeros((2, 3)),
                                  "faces", True, object()))
     assert label == "square(2.407, (0.5, 3), array(2, 3), 'faces', True, object)"
+
+
+def test_cli_says_why_a_result_was_skipped(tmp_path, capsys, monkeypatch):
+    """Found by a newcomer: a plain install (no NEST) printed "1 skipped (R8)" and no reason;
+    the reason was only in report.md."""
+    import snakelab.reproduce as reproduce
+
+    note = "skipped: NEST (pip install nest-simulator) is not installed"
+
+    def run(**kwargs):
+        return {"results": {"R8": {"pass": None, "seconds": 0.1, "title": "LIF and R-STDP",
+                                   "note": note, "summary": ""}}}
+
+    monkeypatch.setattr(reproduce, "run_experiments", run)
+    assert main(["reproduce", "--only", "R8", "--out", str(tmp_path), "--no-progress"]) == 0
+    out = capsys.readouterr().out
+    assert "R8   skipped" in out and note in out and "1 skipped (R8)" in out
+
+
+@pytest.mark.parametrize("argv, command, near", [
+    (["train", "tracking", "--stpes", "10"], "snakelab train", "--steps"),
+    (["reproduce", "--qiuck"], "snakelab reproduce", "--quick"),
+    (["course", "build", "--chek"], "snakelab course build", "--check"),
+])
+def test_a_misspelt_option_names_its_command_and_the_nearest_option(argv, command, near, capsys):
+    """Found by a newcomer: argparse's error showed the top-level usage and named no command."""
+    with pytest.raises(SystemExit) as exc:
+        main(argv)
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert f"usage: {command}" in err and f"{command}: error: unrecognized arguments" in err
+    assert f"did you mean {near}" in err and "--help?" not in err

@@ -33,7 +33,8 @@ def episode_counts(episodes) -> tuple[dict, str]:
     the printed "N episodes (k ending, …)"."""
     ends = dict(sorted(Counter(e["termination"] or "budget" for e in episodes).items()))
     n = len(episodes)
-    listed = ", ".join(f"{v} {k}" for k, v in ends.items())
+    listed = ", ".join(f"{v} {'cut by the step budget' if k == 'budget' else k}"
+                       for k, v in ends.items())
     return ends, f"{n} episode{'s' if n != 1 else ''} ({listed})"
 
 

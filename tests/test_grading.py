@@ -1007,3 +1007,39 @@ def test_the_grade_table_holds_every_exercise_title_whole():
         table = str(grade(number, {}, verbose=False))
         for ex in chapter(number):
             assert ex.title in table, (number, ex.title)
+
+
+@dataclasses.dataclass(frozen=True)
+class _Gait:
+    amplitude: float
+    phase_offset: float
+    n: int = 3
+
+
+def test_a_dataclass_answer_is_told_the_fields_that_differ_from_the_reference():
+    """Found by a student (12.2): the feedback printed both parameter sets cut to one line, where
+    they looked the same ("expected Gait3DParams(n_joints=13, amplitude_lateral=0.14…, got
+    Gait3DParams(n_joints=13, amplitude_lateral=0.14…"), and an answer in degrees that still
+    rolled passed without a word."""
+    from snakelab.grading.core import differing_fields
+
+    ref = _Gait(0.2, math.pi / 2)
+    assert differing_fields(_Gait(0.2, 90.0), ref) == "phase_offset 90 (reference 1.5708)"
+    assert differing_fields(_Gait(0.2 * (1 + 1e-12), math.pi / 2), ref) == ""
+    assert differing_fields(_Gait(0.3, 0.0, 4), ref).count("(reference") == 3
+    assert differing_fields(0.2, 0.2) is None and differing_fields(ref, (0.2, 1.0)) is None
+    # a compare that accepts both (a behaviour, as 12.2's rolling): the pass says what differs
+    # (answers cross the wire from the learner's kernel: a snakelab dataclass)
+    from snakelab.gait import gait3d_preset
+
+    gait = gait3d_preset("rolling", n_joints=9, amplitude=0.2, frequency=3.0)
+    ex = Exercise(id="0.4", title="gait", name="gait", reference=lambda: gait,
+                  cases=lambda: [Case("", ())], hint="h",
+                  compare=lambda got, exp: (got.amplitude_lateral > 0.1, "too small"))
+    msg = check(ex, lambda: dataclasses.replace(gait, phase_offset=90.0), verbose=False).cases[0].message
+    assert msg.startswith("✓") and "differs from the reference in phase_offset 90 (reference" in msg
+    assert "reference's values" in check(ex, lambda: gait, verbose=False).cases[0].message
+    small = dataclasses.replace(gait, amplitude_lateral=0.05)
+    msg = check(ex, lambda: small, verbose=False).cases[0].message
+    assert msg.startswith("✗") and "amplitude_lateral 0.05 (reference 0.2)" in msg
+    assert "too small" in msg

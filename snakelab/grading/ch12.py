@@ -100,9 +100,11 @@ def _compare_rolling(got, expected) -> tuple[bool, str]:
     except Exception as exc:  # noqa: BLE001 - a gait the robot cannot take is feedback
         return False, f"the robot could not run this gait ({type(exc).__name__}: {exc})"
     e_side, _, e_turns = rolling_motion(expected)
-    msg = (f"sideways {num(100 * side, '.1f')} cm/s, along {num(100 * along, '.1f')} cm/s, "
-           f"head {num(turns, '.2f')} turns (reference: sideways {100 * abs(e_side):.1f} cm/s, "
-           f"{abs(e_turns):.2f} turns)")
+    # sizes only, in either direction (the criterion's): a signed answer beside an unsigned
+    # reference read as a sign mistake
+    msg = (f"sideways {num(100 * abs(side), '.1f')} cm/s, along {num(100 * abs(along), '.1f')} "
+           f"cm/s, head {num(abs(turns), '.2f')} turns, each in either direction (reference: "
+           f"sideways {100 * abs(e_side):.1f} cm/s, {abs(e_turns):.2f} turns)")
     ok = (abs(side) >= 0.5 * abs(e_side) and abs(along) <= 0.5 * abs(side)
           and abs(turns) >= 0.5 * abs(e_turns))
     return ok, ("" if ok else "the robot does not roll sideways: " + msg)

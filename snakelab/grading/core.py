@@ -25,9 +25,11 @@ import contextlib
 import contextvars
 import copy
 import ctypes
+import dataclasses
 import math
 import threading
 from dataclasses import dataclass, field
+from numbers import Real
 from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
@@ -321,6 +323,31 @@ def fmt(value: Any, width: int = 60, unit: str = "") -> str:
     return text if len(text) <= width else text[: width - 1] + "…"
 
 
+def differing_fields(got: Any, expected: Any, limit: int = 4) -> str | None:
+    """For two dataclass instances of one type: the fields in which ``got`` differs from
+    ``expected`` (``phase_offset 90 (reference 1.571)``; numbers equal to 1e-9 relative count
+    as equal), ``""`` when none does; ``None`` for anything else. (Their reprs, cut to one
+    line, looked the same in the feedback even where a field further on differed.)"""
+    if not (dataclasses.is_dataclass(got) and not isinstance(got, type)
+            and type(got) is type(expected)):
+        return None
+    out = []
+    for f in dataclasses.fields(got):
+        a, b = getattr(got, f.name), getattr(expected, f.name)
+        if isinstance(a, Real) and isinstance(b, Real) and not isinstance(a, bool):
+            same = math.isclose(float(a), float(b), rel_tol=1e-9, abs_tol=1e-12)
+        else:
+            try:
+                same = bool(np.all(np.asarray(a) == np.asarray(b))) if (
+                    isinstance(a, (np.ndarray, tuple, list))) else a == b
+            except (TypeError, ValueError):
+                same = a is b
+        if not same:
+            out.append(f"{f.name} {fmt(a, width=30)} (reference {fmt(b, width=30)})")
+    more = f" and {len(out) - limit} more" if len(out) > limit else ""
+    return ", ".join(out[:limit]) + more
+
+
 def param(name: str, value: Any, unit: str) -> str:
     """One case parameter as the feedback shows it: ``A=0.4189 rad (24°)``, ``t=2.5 s``,
     ``N=8``; an array as :func:`fmt` shows it, with its unit."""
@@ -591,13 +618,18 @@ def score(exercise: Exercise, run_case: CaseRunner | None, *, verbose: bool = Tr
                 ok, why = False, f"could not compare the answer ({type(exc).__name__}: {exc})"
             told = (_in_degrees(ex, got, expected) or _explain(ex, got, expected, case)
                     if not ok else None)
-            if ok:
+            diff = differing_fields(got, expected)
+            if ok and diff is not None:
+                msg = f"✓ {tag}: " + (f"passes, though it differs from the reference in {diff}"
+                                      if diff else "the reference's values")
+            elif ok:
                 msg = f"✓ {tag}: expected {exp_text}, got {fmt(got, unit=ex.unit)}"
             elif told is not None:
                 msg = f"✗ {tag}: {told[0]} – hint: {told[1] or ex.hint}"
             else:
-                msg = (f"✗ {tag}: expected {exp_text}, got {fmt(got, unit=ex.unit)}"
-                       f"{' – ' + why if why else ''} – hint: {ex.hint}")
+                what = (f"expected {exp_text}, got {fmt(got, unit=ex.unit)}" if not diff else
+                        f"differs from the reference in {diff}")
+                msg = f"✗ {tag}: {what}{' – ' + why if why else ''} – hint: {ex.hint}"
             results.append(CaseResult(case.label, bool(ok), msg))
     return _finish(ex, results, status, verbose)
 

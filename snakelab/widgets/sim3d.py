@@ -39,6 +39,10 @@ from snakelab.sim3d import Snake3DRecord
 from snakelab.tasks import (TRANSITION_3D_PERIOD, Environment, Locomotion3D, RecordOptions,
                             run_gait_3d, switch_times, switched_run_3d, transitions_3d)
 
+#: One colour per controller in every figure of the gait switch: the closed-form switch
+#: (``"sinusoid"``) and the two-chain CPG.
+CONTROLLER_COLORS = {"sinusoid": "tab:red", "CPG": "tab:blue"}
+
 GAITS: tuple[str, ...] = ("slithering", "rolling", "sidewinding")
 
 
@@ -201,14 +205,17 @@ def transition_demo(gait: str = "rolling", switch: str = "amplitude", switch_pha
     ts = switch_times(1, first=2.0 * period + switch_phase * period)[0]
     fig, ax = plt.subplots(figsize=(8, 3.6))
     ratios = {}
-    for label, ctrl, color in (("sinusoid", Gait3DController(p0), "tab:red"),
-                               ("CPG", CPG3DController(p0, start="steady"), "tab:blue")):
+    # the period before the switch, whose largest peak each ratio divides by, in the view
+    ax.axvspan(-period, 0.0, color="0.93", lw=0, label="the period before (the ratio's base)")
+    for label, ctrl in (("sinusoid", Gait3DController(p0)),
+                        ("CPG", CPG3DController(p0, start="steady"))):
         rec = switched_run_3d(ctrl, p1, ts)
         ratios[label] = transition_torque_ratio(rec.t, rec.summed_torque_peak, ts, joints="sum",
                                                 reference=(-period, 0.0), tolerance=1e-9)
-        m = rec.t > ts - 1.5
-        ax.plot(rec.t[m] - ts, rec.summed_torque_peak[m], color=color,
-                label=f"{label}: ratio {ratios[label]:.2f}")
+        m = rec.t > ts - period - 0.3
+        ax.plot(rec.t[m] - ts, rec.summed_torque_peak[m], color=CONTROLLER_COLORS[label],
+                label=f"{'sinusoid (closed form)' if label == 'sinusoid' else label}: "
+                      f"ratio {ratios[label]:.2f}")
     ax.axvline(0.0, color="k", lw=0.6, ls=":")
     ax.set(xlabel="time since the switch [s]", ylabel="peak Σ|τ| per step [N·m]",
            title=f"{gait}, {switch} switch at {ts:.2f} s")
@@ -281,7 +288,7 @@ def ratios_figure(data: dict, limit: float = 1.5) -> RatiosFigure:
     x = np.arange(len(cases))
     fig, ax = plt.subplots()
     for dx, label in ((-0.2, "sinusoid"), (0.2, "CPG")):
-        ax.bar(x + dx, worst[label], 0.4, label=label)
+        ax.bar(x + dx, worst[label], 0.4, label=label, color=CONTROLLER_COLORS[label])
     ax.axhline(limit, color="k", ls="--", lw=0.8, label=f"limit {limit:g}")
     ax.set_xticks(x, [f"{g}\n{s}" for g, s in cases])
     ax.set(ylabel="worst peak-torque ratio", title=f"worst of {n_times} switch times per case")

@@ -70,6 +70,12 @@ def test_gait_angles_figure_shows_both_groups():
     assert [ax.get_ylim() for ax in panels] == [(0.5, 5.5), (0.5, 4.5)]
     fig = gait_angles_figure(gait3d_preset("rolling", n_joints=9), duration=2.0, title="rolling")
     assert fig.get_suptitle() == "rolling"
+    # each panel on its own scale: a small dorsal wave is not washed out by the lateral one
+    slither = gait3d_preset("slithering", n_joints=9)
+    panels = [ax for ax in gait_angles_figure(slither, duration=2.0).axes if ax.images]
+    scales = [ax.images[0].get_clim()[1] for ax in panels]
+    peaks = [float(np.abs(ax.images[0].get_array()).max()) for ax in panels]
+    np.testing.assert_allclose(scales, np.maximum(peaks, 1.0))
 
 
 def test_frames_animation_and_bad_frames():
@@ -109,7 +115,10 @@ def test_com_paths_body_path_and_ratios_figures():
         np.testing.assert_allclose(paths.paths[name][0], 0.0)
         np.testing.assert_allclose(paths.paths[name][-1], rec.com[-1, :2] - rec.com[0, :2])
     fig = body_path_figure(runs["rolling"])
-    assert len(fig.axes[0].lines) == 2
+    lines = fig.axes[0].lines
+    assert [ln.get_label() for ln in lines] == ["centre of mass", "body at the end", "head"]
+    np.testing.assert_allclose(lines[2].get_xydata()[0],
+                               runs["rolling"].module_positions[-1, 0, :2])
     data = {("rolling", "amplitude", "CPG"): {"ratios": [1.1, 1.3]},
             ("rolling", "amplitude", "sinusoid"): {"ratios": [3.0, 2.0]},
             ("sidewinding", "frequency", "CPG"): {"ratios": [0.9, 1.0]},

@@ -96,7 +96,8 @@ def robot_figure(width: int = 320, height: int = 240, duration: float = 1.0):
 
 
 def gait_angles_figure(params: Gait3DParams, duration: float = 2 * 8 / 3, title: str = ""):
-    """Lateral and dorsal joint angles of (7.1) over ``duration`` s as two colour maps.
+    """Lateral and dorsal joint angles of (7.1) over ``duration`` s as two colour maps, each
+    on its own scale (its title gives the range).
 
     Each panel's y axis is labelled with the joint numbers n of its own group (odd or even,
     depending on ``params.first_lateral``); ``title`` goes above both panels.
@@ -107,14 +108,16 @@ def gait_angles_figure(params: Gait3DParams, duration: float = 2 * 8 / 3, title:
     phi = np.degrees(gait3d_joint_angles(params, t))
     lat = params.lateral_mask
     idx = np.arange(1, params.n_joints + 1)
-    lim = max(float(np.abs(phi).max()), 1.0)
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.6), layout="constrained")
     for ax, mask, name in ((axes[0], lat, "lateral (yaw)"), (axes[1], ~lat, "dorsal (pitch)")):
+        # a scale per panel: slithering's 7.5° dorsal wave was a faint pastel on the lateral
+        # wave's ±30° (found by a student)
+        lim = max(float(np.abs(phi[:, mask]).max()) if mask.any() else 0.0, 1.0)
         im = ax.imshow(phi[:, mask].T, aspect="auto", origin="lower", cmap="coolwarm",
                        vmin=-lim, vmax=lim, extent=(0, duration, 0.5, mask.sum() + 0.5))
         ax.set_yticks(np.arange(1, mask.sum() + 1), [str(i) for i in idx[mask]])
-        ax.set(xlabel="t [s]", ylabel="joint n", title=f"{name} joints")
-    fig.colorbar(im, ax=axes, label="φ [deg]")
+        ax.set(xlabel="t [s]", ylabel="joint n", title=f"{name} joints (±{lim:.0f}°)")
+        fig.colorbar(im, ax=ax, label="φ [deg]")
     if title:
         fig.suptitle(title)
     return fig
@@ -254,13 +257,16 @@ def com_paths_figure(records: dict, duration_label: str | None = None) -> PathsF
 
 
 def body_path_figure(record: Snake3DRecord):
-    """One run seen from above: the path of the centre of mass and the body at the end."""
+    """One run seen from above: the path of the centre of mass and the body at the end, its
+    head marked red."""
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots()
     ax.plot(record.com[:, 0], record.com[:, 1], label="centre of mass")
     ax.plot(record.module_positions[-1, :, 0], record.module_positions[-1, :, 1], "o-",
             label="body at the end")
+    # the head, as in the lecture's figures (which end is "left" depends on it)
+    ax.plot(*record.module_positions[-1, 0, :2], "o", color="tab:red", ms=7, label="head")
     ax.set_aspect("equal")
     ax.set(xlabel="x [m]", ylabel="y [m]")
     ax.legend()

@@ -30,6 +30,17 @@ def check_jobs(jobs) -> int:
     return int(jobs)
 
 
+def require_cluster_extra():
+    """``distributed.Client``, or a ``ValueError`` saying how to install the ``cluster`` extra
+    (checked before a progress bar is drawn, too)."""
+    try:
+        from distributed import Client
+    except ImportError as exc:           # pragma: no cover - the 'cluster' extra
+        raise ValueError("dask needs the 'cluster' extra: pip install "
+                         "'snakelab[cluster]'") from exc
+    return Client
+
+
 def parallel_map(fn: Callable[..., Any], tasks: Sequence[tuple], *, jobs: int = 1,
                  dask: str | None = None,
                  on_result: Callable[[tuple, Any], None] | None = None) -> list:
@@ -59,11 +70,7 @@ def parallel_map(fn: Callable[..., Any], tasks: Sequence[tuple], *, jobs: int = 
     tasks = list(tasks)
     with ExitStack() as stack:
         if dask is not None:
-            try:
-                from distributed import Client
-            except ImportError as exc:           # pragma: no cover - the 'cluster' extra
-                raise ValueError("dask needs the 'cluster' extra: pip install "
-                                 "'snakelab[cluster]'") from exc
+            Client = require_cluster_extra()
             stack.enter_context(Client(dask))
             stack.enter_context(parallel_config(backend="dask"))
             jobs = -1

@@ -369,3 +369,15 @@ def test_a_misspelt_option_names_its_command_and_the_nearest_option(argv, comman
     err = capsys.readouterr().err
     assert f"usage: {command}" in err and f"{command}: error: unrecognized arguments" in err
     assert f"did you mean {near}" in err and "--help?" not in err
+
+
+def test_dask_without_the_cluster_extra_says_so_before_any_progress_bar(tmp_path, capsys,
+                                                                        monkeypatch):
+    """Found by a newcomer: the bar was drawn, then the extra's message came."""
+    import sys
+
+    monkeypatch.setitem(sys.modules, "distributed", None)       # import distributed fails
+    assert main(["reproduce", "--only", "R9", "--dask", "tcp://127.0.0.1:1",
+                 "--out", str(tmp_path / "r")]) == 2
+    err = capsys.readouterr().err
+    assert "the 'cluster' extra: pip install 'snakelab[cluster]'" in err and "0%" not in err

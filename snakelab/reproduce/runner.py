@@ -23,7 +23,7 @@ import numpy as np
 
 from snakelab import __version__
 from snakelab import _validate as check
-from snakelab._parallel import check_jobs, parallel_map
+from snakelab._parallel import check_jobs, parallel_map, require_cluster_extra
 from snakelab._versions import lock_status, versions
 from snakelab.reproduce.registry import Context, Outcome, part_key, registry, seeds_needed
 
@@ -170,6 +170,8 @@ def _run_all(tasks: list[tuple[str, Context, bool]], reg: dict, jobs: int, dask:
     rest = [k for k in calls if k not in set(heads)]
     first = ([("part", *calls[k]) for k in heads] + [("run", *tasks[i]) for i in plain]
              + [("part", *calls[k]) for k in rest])
+    if dask is not None:                        # the extra's message before any bar is drawn
+        require_cluster_extra()
     bar = None
     if progress:
         from tqdm.auto import tqdm

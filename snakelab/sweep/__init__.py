@@ -345,7 +345,7 @@ def run_sweep(task: str, parameters: dict[str, list], *, seeds: int = 1, seed: i
         ValueError: an unknown task or parameter, a bad value, no values, a value given twice,
             ``seeds`` < 1, a bad ``jobs``.
     """
-    from snakelab._parallel import check_jobs, parallel_map
+    from snakelab._parallel import check_jobs, parallel_map, require_cluster_extra
     from snakelab.config import FAST
 
     spec = sweep_task(task)
@@ -389,6 +389,8 @@ def run_sweep(task: str, parameters: dict[str, list], *, seeds: int = 1, seed: i
                     tasks.append((task, {name: value}, s, steps, eval_steps))
                 keys.append(index[key])
                 rows.append({"parameter": name, "value": value, "seed": s})
+    if dask is not None:                        # the extra's message before any bar is drawn
+        require_cluster_extra()
     bar = None
     if progress:
         from tqdm.auto import tqdm

@@ -163,7 +163,8 @@ class CPGController:
         method: ``"rk4"`` or ``"euler"``.
         follow_the_leader: let new amplitudes and biases travel from head to tail with the
             wave and ramp the frequency (see the module docstring).
-        frequency_time_constant: s, time constant of the frequency ramp (0: a step), in [0, 10].
+        frequency_time_constant: s, time constant of the frequency ramp of a follow-the-leader
+            switch (0: a step; without follow-the-leader the frequency always steps), in [0, 10].
 
     Example:
         >>> from snakelab.sim2d import Snake2D

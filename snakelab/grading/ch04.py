@@ -100,7 +100,8 @@ EXERCISES = [
         reference=rk4_phase_step, cases=_cases_4_3, compare=close(1e-9, 1e-9), units=UNITS,
         unit="rad",
         hint="k1 = f(Φ), k2 = f(Φ + dt/2·k1), k3 = f(Φ + dt/2·k2), k4 = f(Φ + dt·k3); "
-             "Φ + dt/6·(k1 + 2k2 + 2k3 + k4), with f your phase_velocity"),
+             "Φ + dt/6·(k1 + 2k2 + 2k3 + k4), with f your phase_velocity (4.3 is only as right "
+             "as your 4.2: if 4.2 fails, fix it first)"),
     Exercise(
         id="4.4", title="critically damped amplitude filter (4.14)", name="amplitude_response",
         reference=amplitude_response, cases=_cases_4_4, compare=close(1e-6, 1e-7), units=UNITS,

@@ -13,6 +13,7 @@ deterministic) and handed to the learner's function as deep copies.
 
 from __future__ import annotations
 
+import copy
 import math
 from functools import lru_cache
 
@@ -106,6 +107,15 @@ def _cases_5_3() -> list[Case]:
         ts = float(np.round(rng.uniform(6.0, 7.0), 3))   # after the start-up has died out
         cases.append(Case(f"{controller}, {kind}", (_torque_record(controller, kind, ts), ts),
                           params={"t_switch": ts}))
+    # the windows' edges: a sample at exactly t = t_s belongs to the window before, (t_s − 2, t_s],
+    # not to the one after (found by a student: swapped edges, t_s ≤ t < t_s + 1, passed every
+    # case, as no real sample's torque at an edge was a window's peak)
+    rec = copy.deepcopy(_torque_record("CPG", "acceleration", 6.5))
+    k = int(np.argmin(np.abs(rec.t - 6.5)))
+    rec.torques[k, 2] = 3.0 * float(np.abs(rec.torques).max())
+    ts = float(rec.t[k])
+    cases.append(Case("CPG, acceleration, a made-up torque spike at exactly t = t_s",
+                      (rec, ts), params={"t_switch": ts}))
     return cases
 
 

@@ -25,7 +25,7 @@ from pathlib import Path
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
-    from snakelab.reproduce import registry, run_experiments
+    from snakelab.reproduce import run_experiments
     from snakelab.reproduce.runner import file_in_the_way, summary_line
 
     if args.seed < 0:
@@ -46,19 +46,11 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         print(f"snakelab reproduce: --only must name at least one result (e.g. R1,R3), got "
               f"{args.only!r}; leave it out to run them all", file=sys.stderr)
         return 2
-    if only is not None:
-        keys, known = [k.strip() for k in only], list(registry())
-        if "" in keys:                             # "R1,,R2" or "R1,": a key left out
-            print(f"snakelab reproduce: --only has an empty item, got {args.only!r} (keys "
-                  f"separated by single commas, e.g. R1,R3)", file=sys.stderr)
-            return 2
-        unknown = [k for k in keys if k not in known]
-        if unknown:
-            near = {k: next((n for n in known if n.lower() == k.lower()), None) for k in unknown}
-            hint = "".join(f" ({k}: did you mean {n}?)" for k, n in near.items() if n)
-            print(f"snakelab reproduce: --only must name registered results, "
-                  f"{', '.join(known)}; got unknown {', '.join(unknown)}{hint}", file=sys.stderr)
-            return 2
+    if only is not None and "" in (k.strip() for k in only):    # "R1,,R2" or "R1,"
+        print(f"snakelab reproduce: --only has an empty item, got {args.only!r} (keys "
+              f"separated by single commas, e.g. R1,R3)", file=sys.stderr)
+        return 2
+    # unknown keys: run_experiments refuses them (in the registry's order, with a hint)
     out = Path(args.out)
     blocked = file_in_the_way(out)
     if blocked is not None:

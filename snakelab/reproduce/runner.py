@@ -251,7 +251,10 @@ def run_experiments(only: Iterable[str] | None = None, quick: bool = False,
                          f"{list(only)!r} (None runs them all)")
     unknown = [k for k in keys if k not in reg]
     if unknown:
-        raise ValueError(f"only must name registered experiments {sorted(reg)}, got unknown {unknown}")
+        near = {k: next((n for n in reg if n.lower() == k.lower()), None) for k in unknown}
+        hint = "".join(f" ({k}: did you mean {n}?)" for k, n in near.items() if n)
+        raise ValueError(f"only must name registered experiments, {', '.join(reg)}; got unknown "
+                         f"{', '.join(unknown)}{hint}")
     twice = sorted({k for k in keys if keys.count(k) > 1})
     if twice:
         raise ValueError(f"only must name each experiment once, got {twice} more than once "

@@ -77,6 +77,43 @@ def test_torque_demo_cpg_has_the_smaller_peak_ratio():
 
 
 # -- the figures of notebooks 04–05 -----------------------------------------------------------
+def _line_colors(fig) -> dict[str, str]:
+    """label -> colour (hex) of every labelled line of ``fig``."""
+    from matplotlib.colors import to_hex
+
+    return {line.get_label(): to_hex(line.get_color()) for ax in fig.axes for line in ax.lines
+            if not line.get_label().startswith("_")}
+
+
+def test_every_oscillator_of_the_chain_figures_is_named_in_a_legend():
+    """Found by a student (notebook 4): the locking and convergence figures drew one line per
+    oscillator and said nowhere which was which."""
+    from snakelab.widgets.cpg import locking_demo
+
+    lock = locking_demo(n=5, duration=1.0, check_times=(0.5,))
+    outputs, errors = lock.figure.axes
+    assert [t.get_text() for t in outputs.get_legend().get_texts()] == ["x₁", "x₂", "x₃", "x₄", "x₅"]
+    assert [t.get_text() for t in errors.get_legend().get_texts()][0] == "θ₂ − θ₁"
+    assert len(errors.get_legend().get_texts()) == 4
+    conv = convergence_demo(n=3, duration=1.0).figure.axes[0]
+    assert [t.get_text() for t in conv.get_legend().get_texts()] == ["x₁", "x₂", "x₃"]
+
+
+def test_a_controller_keeps_its_colour_in_every_switch_figure():
+    """Found by a student (notebook 5): the closed form and the CPG were C0 and C1 in the
+    ratio scan, and C0 and C1 were then follow-the-leader and all-joints-at-once, two CPGs."""
+    from matplotlib.colors import to_hex
+
+    from snakelab.widgets.cpg import CONTROLLER_COLORS
+
+    colors = {k: to_hex(v) for k, v in CONTROLLER_COLORS.items()}
+    got = _line_colors(transition_demo(t_switch=1.25, frequency_hz=1.0).figure)
+    assert got == {"sinusoid (closed form)": colors["sinusoid"], "CPG": colors["CPG"]}
+    # the CPG follows the leader by default; without it, a colour no other controller has
+    assert colors["follow the leader"] == colors["CPG"]
+    assert colors["all joints at once"] not in {colors["sinusoid"], colors["CPG"]}
+
+
 def test_filter_step_response_is_the_cpg_filter_and_checks_its_input():
     from snakelab.cpg import filter_step_response
     from snakelab.widgets.cpg import filter_figure
@@ -143,9 +180,17 @@ def test_torque_figures_and_follow_the_leader():
     from snakelab.widgets.cpg import (follow_the_leader_demo, startup_scan_figure, torque_figure,
                                       torque_ratio_scan)
 
+    from matplotlib.colors import to_hex
+
+    from snakelab.widgets.cpg import CONTROLLER_COLORS
+
     scan = torque_ratio_scan(p0, p0.with_(temporal_frequency=1.2 * math.pi), [6.5], after=1.5)
     assert scan.ratios["CPG"][0] < scan.ratios["sinusoid"][0]
+    assert _line_colors(scan.figure) == {k: to_hex(CONTROLLER_COLORS[k]) for k in ("sinusoid", "CPG")}
     lead = follow_the_leader_demo(p0, p0.with_(amplitude=math.radians(60)), t_switch=6.5)
+    tails = {k: v for k, v in _line_colors(lead.figure).items() if k.startswith("tail, ")}
+    assert tails == {f"tail, {k}": to_hex(CONTROLLER_COLORS[k])
+                     for k in ("follow the leader", "all joints at once")}
     assert lead.ratios["follow the leader"] < lead.ratios["all joints at once"]
     assert lead.tail_offsets["follow the leader"].mean() < lead.tail_offsets["all joints at once"].mean()
     rec = lead.records["follow the leader"]

@@ -90,13 +90,13 @@ def _cases_1_3() -> list[Case]:
 
 EXERCISES = [
     Exercise(
-        id="1.1", title="joint angles on the serpentine curve (3.5)", name="curve_joint_angles",
+        id="1.1", title="joint angles on the serpentine curve (eq. 3.5)", name="curve_joint_angles",
         reference=serpentine_joint_angles, cases=_cases_1_1, compare=close(1e-6, 1e-9),
         units={"α": "rad", "L": "m", "2l": "m", "N": ""}, unit="rad",
         hint="φ_i = −2α·sin(b·l)·sin((i−1)·β) with b = 2π/L, l = half a module, β = 2·b·l; "
              "i runs from 1, so joint 1 is 0"),
     Exercise(
-        id="1.2", title="travelling wave with bias and start-up (3.8)", name="travelling_wave",
+        id="1.2", title="travelling wave with bias and start-up (eq. 3.8)", name="travelling_wave",
         reference=joint_angles, cases=_cases_1_2, compare=close(1e-6, 1e-9),
         units=UNITS_GAIT, unit="rad",
         hint="A·(1 − e^{−λt})·sin(ωt − (i−1)β) + C, with the factor 1 when λ = 0; return shape "

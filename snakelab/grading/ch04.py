@@ -86,11 +86,11 @@ def _cases_4_4() -> list[Case]:
 
 EXERCISES = [
     Exercise(
-        id="4.1", title="incidence matrix T of the chain (4.4)", name="incidence",
+        id="4.1", title="incidence matrix T of the chain (eq. 4.4)", name="incidence",
         reference=incidence_matrix, cases=_cases_4_1, compare=close(1e-12, 1e-12), units=UNITS,
         hint="shape (n−1, n); row i has +1 in column i and −1 in column i+1, zeros elsewhere"),
     Exercise(
-        id="4.2", title="phase velocity with the corrected A and B (4.11)", name="phase_velocity",
+        id="4.2", title="phase velocity, corrected A and B (eq. 4.11)", name="phase_velocity",
         reference=phase_velocity, cases=_cases_4_2, compare=close(1e-9, 1e-9), units=UNITS,
         unit="rad/s",
         hint="A = −μ·TᵀT and B = μ·Tᵀ (the thesis prints B without μ); "
@@ -103,7 +103,7 @@ EXERCISES = [
              "Φ + dt/6·(k1 + 2k2 + 2k3 + k4), with f your phase_velocity (4.3 is only as right "
              "as your 4.2: if 4.2 fails, fix it first)"),
     Exercise(
-        id="4.4", title="critically damped amplitude filter (4.14)", name="amplitude_response",
+        id="4.4", title="critically damped amplitude filter (eq. 4.14)", name="amplitude_response",
         reference=amplitude_response, cases=_cases_4_4, compare=close(1e-6, 1e-7), units=UNITS,
         unit="rad",
         hint="from r = ṙ = 0: r(t) = R·(1 − (1 + a·t/2)·e^{−a·t/2}); return one value per time"),

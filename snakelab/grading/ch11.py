@@ -237,7 +237,7 @@ EXERCISES = [
              "(s in [0, 1]) and measure the gap; take the smallest; its sign is the sign of the "
              "cross product (b − a) × (p − a) of that segment: + on the left of travel"),
     Exercise(
-        id="11.2", title="the cubic reward of eq. (6.4)", name="cubic_reward",
+        id="11.2", title="the cubic reward (eq. 6.4)", name="cubic_reward",
         reference=cubic_reward, cases=_cases_11_2, compare=close(1e-9, 1e-15),
         hint="r_left = −c_r·d³ and r_right = +c_r·d³ keep the sign of d (d³, not d² or |d|³); "
              "stack them on a new last axis: shape d.shape + (2,), left first"),

@@ -138,7 +138,7 @@ def _cases_12_3() -> list[Case]:
 
 EXERCISES = [
     Exercise(
-        id="12.1", title="joint angles of the 3-D gait equation (7.1)", name="gait_angles",
+        id="12.1", title="joint angles of the 3-D gait (eq. 7.1)", name="gait_angles",
         reference=_gait_angles_reference, cases=_cases_12_1, compare=close(1e-9, 1e-12),
         units=UNITS, unit="rad",
         hint="group index g = (n−1)//2 + 1; lateral joints use C_odd, A_odd, Ω_odd, ω_odd and no "

@@ -62,6 +62,13 @@ from snakelab.gait import SlitheringParams, joint_angles
 from snakelab.sim2d import SnakeRecord
 from snakelab.tasks import PLANAR_TRANSITION_GAIT, SWITCH_BASE_GAIT, setpoints, switched_run
 
+#: One colour per controller in every figure of a gait switch, the planar snake's (notebook 5)
+#: and the 3-D snake's (notebook 12): the closed-form switch (``"sinusoid"``) and the CPG, which
+#: follows the leader by default (``"follow the leader"`` is the same controller); the CPG with
+#: every joint switched at once has a colour of its own.
+CONTROLLER_COLORS = {"sinusoid": "tab:red", "CPG": "tab:blue", "follow the leader": "tab:blue",
+                     "all joints at once": "tab:purple"}
+
 DT = 0.005
 
 
@@ -125,12 +132,38 @@ def locking_demo(n: int = 8, mu: float = 5.0, a: float = 10.0, seed: int = 0,
     errors = np.degrees(np.angle(np.exp(1j * (tr.phase_differences - lag))))
     largest = {tc: float(np.abs(errors[round(tc / DT)]).max()) for tc in check_times}
     fig, axes = plt.subplots(1, 2, figsize=(12, 3.6))
-    axes[0].plot(tr.t, np.degrees(tr.output), lw=0.8)
+    axes[0].plot(tr.t, np.degrees(tr.output), lw=0.8, label=_indexed("x", n))
     axes[0].set(xlabel="t [s]", ylabel="x_i [deg]", title=f"outputs of the {n} oscillators")
-    axes[1].plot(tr.t, errors, lw=0.8)
+    axes[1].plot(tr.t, errors, lw=0.8,
+                 label=[f"θ{_sub(i + 1)} − θ{_sub(i)}" for i in range(1, n)])
     axes[1].set(xlabel="t [s]", ylabel=r"$\theta_i - \tilde{\theta}_i$ [deg]",
-                title="phase errors (wrapped)")
+                title="phase errors (wrapped): each neighbour pair's difference − β")
+    for ax in axes:
+        _oscillator_legend(ax)
+    fig.tight_layout()
     return LockingDemo(fig, tr, errors, largest)
+
+
+_SUBSCRIPTS = str.maketrans("0123456789", "₀₁₂₃₄₅₆₇₈₉")
+
+
+def _sub(i: int) -> str:
+    """``i`` in subscript digits (x₁₂)."""
+    return str(i).translate(_SUBSCRIPTS)
+
+
+def _indexed(symbol: str, n: int) -> list[str]:
+    """The labels x₁ … xₙ of ``n`` oscillators' lines."""
+    return [f"{symbol}{_sub(i)}" for i in range(1, n + 1)]
+
+
+def _oscillator_legend(ax) -> None:
+    """A legend of one line per oscillator beside the axes, where it hides no line (up to 16
+    oscillators)."""
+    n = len(ax.lines)
+    if n <= 16:
+        ax.legend(fontsize="x-small", ncol=1 if n <= 8 else 2, handlelength=1.2,
+                  loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
 
 
 @dataclass
@@ -318,9 +351,10 @@ def convergence_demo(mu: float = 2.0, a: float = 10.0, n: int = 4, amplitude_deg
     tol = convergence_tolerance(tr.output)
     tc = convergence_time(tr.t, tol, 0.01 * amp)
     fig, axes = plt.subplots(1, 2, figsize=(12, 3.8))
-    axes[0].plot(tr.t, np.degrees(tr.output), lw=0.9)
+    axes[0].plot(tr.t, np.degrees(tr.output), lw=0.9, label=_indexed("x", n))
     axes[0].set(xlabel="t [s]", ylabel="x_i [deg]", title=f"{n} oscillators, μ = {mu:g} /s, a = {a:g} /s")
-    axes[1].semilogy(tr.t, np.maximum(tol, 1e-9) / amp)
+    _oscillator_legend(axes[0])
+    axes[1].semilogy(tr.t, np.maximum(tol, 1e-9) / amp, label="tolerance")
     axes[1].axhline(0.01, color="k", ls="--", lw=0.8, label="1 %")
     if math.isfinite(tc):
         axes[1].axvline(tc, color="tab:red", lw=0.8, label=f"converged at {tc:.2f} s")
@@ -440,8 +474,9 @@ def transition_demo(t_switch: float = 1.25, frequency_hz: float = 1.0, amplitude
     t, sin_sp, cpg_sp, d_sin, k, jump, cpg_step, steady = _transition_setpoints(t_switch, p1, after)
     joint = int(d_sin[k].argmax())
     fig, ax = plt.subplots(figsize=(9, 3.6))
-    ax.plot(t, np.degrees(sin_sp[:, joint]), label="sinusoid (closed form)")
-    ax.plot(t, np.degrees(cpg_sp[:, joint]), label="CPG")
+    ax.plot(t, np.degrees(sin_sp[:, joint]), color=CONTROLLER_COLORS["sinusoid"],
+            label="sinusoid (closed form)")
+    ax.plot(t, np.degrees(cpg_sp[:, joint]), color=CONTROLLER_COLORS["CPG"], label="CPG")
     ax.axvline(t_switch, color="k", lw=0.6, ls=":")
     ax.set(xlabel="t [s]", ylabel=f"set-point of joint {joint + 1} [deg]",
            title=f"switch at {t_switch:.2f} s: jump {jump:.1f}° (sinusoid), "
@@ -504,10 +539,11 @@ def torque_demo(t_switch: float = 6.5, frequency_hz: float = 0.6, amplitude_deg:
     fig, axes = plt.subplots(1, 2, figsize=(13, 3.8))
     for label, rec in (("sinusoid", recs["sinusoid"]), ("CPG", recs["CPG"])):
         m = rec.t > t_switch - 2.0
-        axes[0].plot(rec.t[m], np.abs(rec.torques[m]).max(axis=1), lw=0.8,
+        color = CONTROLLER_COLORS[label]
+        axes[0].plot(rec.t[m], np.abs(rec.torques[m]).max(axis=1), lw=0.8, color=color,
                      label=f"{label}: ratio {ratios[label]:.2f}")
-        line, = axes[1].plot(*rec.head_xy.T, label=f"head, {label}")
-        axes[1].plot(*rec.head_xy[np.searchsorted(rec.t, t_switch)], "o", color=line.get_color(), ms=4)
+        axes[1].plot(*rec.head_xy.T, color=color, label=f"head, {label}")
+        axes[1].plot(*rec.head_xy[np.searchsorted(rec.t, t_switch)], "o", color=color, ms=4)
     axes[0].axvline(t_switch, color="k", lw=0.6, ls=":")
     axes[0].set(xlabel="t [s]", ylabel="max |joint torque| [N·m]", title="torque at the switch")
     axes[0].legend(fontsize="small")
@@ -541,8 +577,8 @@ def torque_ratio_scan(p0: SlitheringParams, p1: SlitheringParams, switch_times,
                          for rec, ts in ((switched_run(make(p0), p1, ts, ts + after), ts)
                                          for ts in ts_all)]
     fig, ax = plt.subplots()
-    ax.plot(ts_all, ratios["sinusoid"], "o-", label="sinusoid")
-    ax.plot(ts_all, ratios["CPG"], "o-", label="CPG")
+    for label in ("sinusoid", "CPG"):
+        ax.plot(ts_all, ratios[label], "o-", color=CONTROLLER_COLORS[label], label=label)
     ax.set(xlabel="switch time [s]", ylabel="peak-torque ratio",
            title="planar snake, ω π → 1.2π: peak torque after ÷ before the switch")
     ax.legend()
@@ -578,8 +614,10 @@ def follow_the_leader_demo(p0: SlitheringParams, p1: SlitheringParams,
     fig, axes = plt.subplots(1, 2, figsize=(13, 3.8))
     for label, rec in recs.items():
         m = rec.t > ts - 2.0
-        axes[0].plot(rec.t[m], np.abs(rec.torques[m]).max(axis=1), lw=0.8, label=label)
-        axes[1].plot(*rec.positions[m, -1].T, label=f"tail, {label}")
+        color = CONTROLLER_COLORS[label]
+        axes[0].plot(rec.t[m], np.abs(rec.torques[m]).max(axis=1), lw=0.8, color=color,
+                     label=label)
+        axes[1].plot(*rec.positions[m, -1].T, color=color, label=f"tail, {label}")
     rec = recs["follow the leader"]
     m = rec.t > ts - 2.0
     axes[1].plot(*rec.head_xy[m].T, color="0.6", lw=0.6, label="head (follow the leader)")

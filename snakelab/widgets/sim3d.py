@@ -38,10 +38,7 @@ from snakelab.gait import Gait3DParams, gait3d_joint_angles, gait3d_preset
 from snakelab.sim3d import Snake3DRecord
 from snakelab.tasks import (TRANSITION_3D_PERIOD, Environment, Locomotion3D, RecordOptions,
                             run_gait_3d, switch_times, switched_run_3d, transitions_3d)
-
-#: One colour per controller in every figure of the gait switch: the closed-form switch
-#: (``"sinusoid"``) and the two-chain CPG.
-CONTROLLER_COLORS = {"sinusoid": "tab:red", "CPG": "tab:blue"}
+from snakelab.widgets.cpg import CONTROLLER_COLORS  # one palette for the planar and 3-D switches
 
 GAITS: tuple[str, ...] = ("slithering", "rolling", "sidewinding")
 

@@ -8,6 +8,7 @@ limits. The wire format and the static delegation check are tested without a ker
 from __future__ import annotations
 
 import time
+from pathlib import Path
 
 import nbformat
 import numpy as np
@@ -73,6 +74,27 @@ def test_right_and_zero_answers_and_a_missing_function(tmp_path):
     assert _score_31(result) == 10.0 and result["_by_id"]["3.2"]["status"] == "missing"
     assert result["delegation"] == [] and result["cell_errors"] == []
     assert _score_31(_grade(tmp_path, ZERO)) == 0.0
+
+
+def test_a_large_case_travels_in_a_file_that_is_removed_after(tmp_path, monkeypatch):
+    """Cases above INLINE_CASE_CHARS go to the kernel in a file (a 1.65 MB case of exercise 5.3
+    cost 0.54 s inside the code, 0.05 s from a file); the verdicts are the same, and neither
+    the files nor their folder stay behind. Here every case is "large"."""
+    import tempfile
+
+    import snakelab.grading.notebook as notebook
+
+    before = set(Path(tempfile.gettempdir()).glob("snakelab-cases-*"))
+    monkeypatch.setattr(notebook, "INLINE_CASE_CHARS", 0)
+    sent = []
+    run = notebook._Grader._run
+    monkeypatch.setattr(notebook._Grader, "_run",
+                        lambda self, code, *a, **k: sent.append(code) or run(self, code, *a, **k))
+    result = _grade(tmp_path, RIGHT)
+    assert _score_31(result) == 10.0 and result["cell_errors"] == []
+    assert any(".call_file('body_factors', " in code for code in sent)
+    assert not any(".call('body_factors', " in code for code in sent)
+    assert set(Path(tempfile.gettempdir()).glob("snakelab-cases-*")) == before
 
 
 @pytest.mark.slow

@@ -16,6 +16,8 @@
    call the learner's function and publish the answer as a ``display_data`` message of MIME type
    :data:`ANSWER_MIME` tagged with a random per-run token, and compares that answer with the
    reference computed here. A case past ``case_timeout`` s is stopped by killing the kernel.
+   A case larger than :data:`INLINE_CASE_CHARS` travels in a file of the grader's private
+   temporary folder instead of inside the code the kernel runs (removed when grading ends).
 
 Why ``display_data`` and not a marked line on stdout: the answer then travels on its own
 message, apart from whatever the learner prints (``print('.', end='')`` once hid the marked
@@ -41,7 +43,9 @@ import json
 import os
 import re
 import secrets
+import shutil
 import sys
+import tempfile
 import time
 from pathlib import Path
 from typing import Any
@@ -54,6 +58,10 @@ ANSWER_MIME = "application/x-snakelab-answer"
 CASE_TIMEOUT = 10.0
 #: s, default hard limit for the whole notebook (cells, cases and restarts).
 NOTEBOOK_TIMEOUT = 300.0
+#: Characters of a case's arguments sent inside the code the kernel runs; a larger case goes
+#: through a file in the grader's private folder. IPython echoes, parses and compiles the code
+#: of every run: a 1.65 MB case of exercise 5.3 took 0.54 s that way and 0.05 s from a file.
+INLINE_CASE_CHARS = 65_536
 
 #: Run first in the learner's kernel (``{wire}`` and ``{mime}`` filled in).
 PRELUDE = """\
@@ -89,6 +97,17 @@ def _snakelab_prelude():
             message = {{"status": "error", "ename": type(exc).__name__, "evalue": str(exc)[:300]}}
         publish(message, token)
 
+    def call_file(name, path, token):
+        # a large payload comes in a file: inside the code it costs the kernel ~0.3 s per MB
+        try:
+            with open(path, encoding="utf-8") as f:
+                payload = f.read()
+        except BaseException as exc:
+            publish({{"status": "error", "ename": type(exc).__name__,
+                     "evalue": "the case cannot be read: " + str(exc)[:200]}}, token)
+            return
+        call(name, payload, token)
+
     def probe(names, token):
         found = {{}}
         for name in names:
@@ -99,7 +118,7 @@ def _snakelab_prelude():
     # kept in sys.modules, not only in the notebook's namespace: a student's `%reset -f`
     # clears the namespace, and the grader must still reach its two functions
     grader = types.ModuleType("_snakelab_grader")
-    grader.call, grader.probe = call, probe
+    grader.call, grader.call_file, grader.probe = call, call_file, probe
     sys.modules["_snakelab_grader"] = grader
 
 
@@ -205,6 +224,7 @@ class _Grader:
         self.good: list[tuple[int, str]] = []  # cells that ran to their end (replayed)
         self.cell_errors: list[str] = []
         self.fresh = False                     # the kernel must be restarted before use
+        self._case_dir: str | None = None      # private folder of the large cases' files
 
     @property
     def left(self) -> float:
@@ -320,8 +340,14 @@ class _Grader:
             if self.left <= 0:
                 return "deadline", self._deadline_message(ex)
             payload = wire.dumps((tuple(case.args), dict(case.kwargs)))
-            res = self._run(f"__import__('sys').modules['_snakelab_grader'].call({ex.name!r}, "
-                            f"{payload!r}, {self.token!r})", limit, (ANSWER_MIME,))
+            file = self._case_file(payload) if len(payload) > INLINE_CASE_CHARS else None
+            call, arg = ("call", payload) if file is None else ("call_file", file)
+            try:
+                res = self._run(f"__import__('sys').modules['_snakelab_grader'].{call}("
+                                f"{ex.name!r}, {arg!r}, {self.token!r})", limit, (ANSWER_MIME,))
+            finally:
+                if file is not None:
+                    os.unlink(file)
             if res.status == "ok":
                 return self._answer(res)
             self.fresh = True
@@ -335,6 +361,23 @@ class _Grader:
             return "error", RemoteError(*(res.error or ("Error", "")))
 
         return run_case
+
+    def _case_file(self, payload: str) -> str:
+        """A new file holding ``payload`` in the grader's private folder (made on first use,
+        removed by :meth:`close`); its absolute path."""
+        if self._case_dir is None:
+            self._case_dir = tempfile.mkdtemp(prefix="snakelab-cases-")
+        fd, path = tempfile.mkstemp(suffix=".json", dir=self._case_dir)
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(payload)
+        return path
+
+    def close(self) -> None:
+        """Kill the kernel and remove the cases' folder."""
+        self.session.kill()
+        if self._case_dir is not None:
+            shutil.rmtree(self._case_dir, ignore_errors=True)
+            self._case_dir = None
 
     def _deadline_message(self, ex) -> str:
         return (f"time limit: the notebook's {self.notebook_timeout:g} s ran out during "
@@ -435,7 +478,7 @@ def grade_notebook(path: str | Path, timeout: float = 600.0, kernel_name: str = 
                 results.append(score(ex, grader.case_runner(ex, limit), verbose=False,
                                      timeout=limit))
     finally:
-        session.kill()
+        grader.close()
     result = GradeTable(number, results).to_dict()
     result["cases_seed"] = cases_seed
     result["notebook"] = str(nb_path)

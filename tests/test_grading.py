@@ -989,6 +989,22 @@ def test_every_exercise_draws_other_cases_for_the_grade_and_its_reference_takes_
         pass
 
 
+def test_a_memorised_5_3_answer_earns_only_the_case_the_servo_limit_fixes():
+    """Found by a student: the torque-spike case of 5.3 had a fixed switch time, so the
+    self-check's answer earned it in the grade too. Now only the closed form's body-shape case
+    repeats a self-check answer: its servos saturate at 20 N·m whatever the switch time, so
+    its ratio is 20 N·m over the same steady peak in every draw."""
+    from snakelab.grading.core import drawn_cases
+
+    ex = exercise("5.3")
+    memorised = [ex.reference(*c.args) for c in ex.cases()]
+    with drawn_cases(1):
+        cases = ex.cases()
+    earned = [c.label for c, m in zip(cases, memorised)
+              if math.isclose(ex.reference(*c.args), m, rel_tol=1e-9)]
+    assert earned == ["sinusoid, body shape"]
+
+
 def test_grade_cli_takes_a_draw_or_the_self_check_cases_not_both(capsys):
     from snakelab.cli import main
 

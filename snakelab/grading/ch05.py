@@ -110,9 +110,13 @@ def _cases_5_3() -> list[Case]:
     # the windows' edges: a sample at exactly t = t_s belongs to the window before, (t_s − 2, t_s],
     # not to the one after (found by a student: swapped edges, t_s ≤ t < t_s + 1, passed every
     # case, as no real sample's torque at an edge was a window's peak)
-    rec = copy.deepcopy(_torque_record("CPG", "acceleration", 6.5))
-    k = int(np.argmin(np.abs(rec.t - 6.5)))
-    rec.torques[k, 2] = 3.0 * float(np.abs(rec.torques).max())
+    # (its switch time, joint and height drawn like the others': a fixed case had the same
+    # answer in the self-check and in the grade, so a memorised number earned it)
+    ts = float(np.round(rng.uniform(6.0, 7.0), 3))
+    rec = copy.deepcopy(_torque_record("CPG", "acceleration", ts))
+    k = int(np.argmin(np.abs(rec.t - ts)))
+    joint = int(rng.integers(0, rec.torques.shape[1]))
+    rec.torques[k, joint] = float(rng.uniform(2.0, 4.0)) * float(np.abs(rec.torques).max())
     ts = float(rec.t[k])
     cases.append(Case("CPG, acceleration, a made-up torque spike at exactly t = t_s",
                       (rec, ts), params={"t_switch": ts}))

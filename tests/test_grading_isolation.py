@@ -76,6 +76,39 @@ def test_right_and_zero_answers_and_a_missing_function(tmp_path):
     assert _score_31(_grade(tmp_path, ZERO)) == 0.0
 
 
+def test_a_snakelab_folder_next_to_the_notebook_is_named_as_the_cause(tmp_path):
+    """Found by a student: a copy graded next to a clone of the repository (a folder named
+    snakelab, no __init__.py) noted only "ImportError: cannot import name '__version__' from
+    'snakelab' (unknown location)"; the kernel had imported the folder instead of the package."""
+    import importlib.machinery
+    import os
+    import sys
+
+    from snakelab.grading.notebook import format_result, shadowing_snakelab
+
+    assert shadowing_snakelab(tmp_path) is None
+    (tmp_path / "snakelab").mkdir()
+    # a folder hides only an editable install (found by its own finder, not on the path): a
+    # regular package anywhere on the path wins over a namespace package
+    editable = importlib.machinery.PathFinder.find_spec(
+        "snakelab", [p for p in sys.path if p not in ("", os.getcwd())]) is None
+    if editable:
+        assert shadowing_snakelab(tmp_path) == tmp_path / "snakelab"
+        result = _grade(tmp_path, RIGHT, "from snakelab import __version__")
+        assert _score_31(result) == 10.0
+        assert len(result["warnings"]) == 1 and str(tmp_path / "snakelab") in result["warnings"][0]
+        assert "warning: " + result["warnings"][0] in format_result(result)
+    else:
+        assert shadowing_snakelab(tmp_path) is None
+    (tmp_path / "snakelab").rmdir()
+    (tmp_path / "snakelab.py").write_text("x = 1\n")
+    assert shadowing_snakelab(tmp_path) == tmp_path / "snakelab.py"
+    # the repository's root holds the package itself: nothing hidden
+    import snakelab
+
+    assert shadowing_snakelab(Path(snakelab.__file__).parents[1]) is None
+
+
 def test_a_large_case_travels_in_a_file_that_is_removed_after(tmp_path, monkeypatch):
     """Cases above INLINE_CASE_CHARS go to the kernel in a file (a 1.65 MB case of exercise 5.3
     cost 0.54 s inside the code, 0.05 s from a file); the verdicts are the same, and neither

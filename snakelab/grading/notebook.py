@@ -483,12 +483,46 @@ def grade_notebook(path: str | Path, timeout: float = 600.0, kernel_name: str = 
     result["cases_seed"] = cases_seed
     result["notebook"] = str(nb_path)
     result["cell_errors"] = grader.cell_errors
+    shadow = shadowing_snakelab(nb_path.parent)
+    result["warnings"] = [] if shadow is None else [
+        f"{shadow} hides the installed snakelab from the notebook's kernel (a kernel imports "
+        f"from the notebook's folder first): move the notebook to another folder, or rename "
+        f"that one; until then the cells that import from snakelab itself (its __version__, "
+        f"say) fail"]
     result["delegation"] = [str(f) for f in findings]
     result["limits"] = {"cell": float(timeout), "case": float(case_timeout),
                         "notebook": float(notebook_timeout)}
     result["elapsed"] = round(time.monotonic() - t_start, 2)
     result["kernel_starts"] = session.starts
     return result
+
+
+def shadowing_snakelab(folder: str | Path) -> Path | None:
+    """The ``snakelab`` in ``folder`` that hides the installed package from a kernel started
+    there (a kernel imports from its working directory first), or None.
+
+    Found by a student: a notebook saved next to a clone of the repository (a folder named
+    ``snakelab`` without an ``__init__.py``) imported that folder as a namespace package under an
+    editable install, and ``from snakelab import __version__`` failed in the kernel.
+    """
+    import importlib.machinery
+
+    import snakelab
+
+    folder = Path(folder)
+    # the kernel's import path: its folder, then this interpreter's (without our own folder)
+    here = {"", os.getcwd()}
+    path = [str(folder), *(p for p in sys.path if p not in here)]
+    spec = importlib.machinery.PathFinder.find_spec("snakelab", path)
+    if spec is None:                       # found by the editable install's finder alone
+        return None
+    if spec.origin is None:                # a namespace package: folders named snakelab
+        here = [Path(p) for p in (spec.submodule_search_locations or [])]
+        return next((p for p in here if p.parent.resolve() == folder.resolve()), None)
+    origin = Path(spec.origin).resolve()
+    installed = Path(snakelab.__file__).resolve()
+    return None if origin == installed else (origin.parent if origin.name == "__init__.py"
+                                             else origin)
 
 
 def format_result(result: dict) -> str:
@@ -503,6 +537,8 @@ def format_result(result: dict) -> str:
         for msg in feedback_lines(failed, ex.get("hint", "")):   # the hint once per exercise
             lines.append(f"        {msg}")
     lines.append(f"  total {result['earned']:.1f}/{result['total']:.1f} ({result['percent']:.0f} %)")
+    for warning in result.get("warnings", []):
+        lines.append(f"  warning: {warning}")
     for err in result["cell_errors"]:
         lines.append(f"  note: {err}")
     for finding in result.get("delegation", []):

@@ -46,8 +46,6 @@ def wall_following_encoder(params=None) -> EventRateEncoder:
                             DVSEncoderParams(normalise=DEFAULT_ENCODING))
 
 
-
-
 def wall_following_variant(name: str, **changes):
     """The task's parameters and a fresh event encoder of the variant ``name``
     (:data:`WALL_VARIANTS`).
@@ -69,8 +67,6 @@ def wall_following_variant(name: str, **changes):
     scene, encoding = WALL_VARIANTS[name]
     return (WallFollowingParams(dvs=wall_following_dvs(scene), **changes),
             EventRateEncoder(DVSEncoderParams(normalise=encoding)))
-
-
 
 
 def wall_following_network(seed: int | np.random.Generator = 0, plastic: bool = True,

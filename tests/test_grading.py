@@ -1059,3 +1059,41 @@ def test_a_dataclass_answer_is_told_the_fields_that_differ_from_the_reference():
     msg = check(ex, lambda: small, verbose=False).cases[0].message
     assert msg.startswith("✗") and "amplitude_lateral 0.05 (reference 0.2)" in msg
     assert "too small" in msg
+
+
+# -- chapter 6: the mistakes a student made that earned (nearly) full marks ----------------------
+def _ch06_mistake(name: str):
+    """A wrong answer to 6.1–6.3 built from the reference with one mistake."""
+    from dataclasses import replace
+
+    from snakelab.grading import ch06
+
+    def reset_to_rest(p):
+        return replace(p, V_reset=p.E_L)
+
+    return {
+        "6.1: resets to E_L": lambda v, i, di, w, p, dt: ch06.lif_step(v, i, di, w, reset_to_rest(p), dt),
+        "6.1: no reset": lambda v, i, di, w, p, dt: ch06.lif_step(v, i, di, w, replace(p, V_th=p.V_th + 500.0), dt),
+        "6.2: resets to E_L": lambda c, p: ch06.analytic_rate(c, reset_to_rest(p)),
+        "6.2: forgets t_ref": lambda c, p: ch06.analytic_rate(c, replace(p, t_ref=0.0)),
+        "6.2: t_ref in s": lambda c, p: ch06.analytic_rate(c, replace(p, t_ref=p.t_ref / 1000.0)),
+        "6.3: resets to E_L": lambda c, p, dt: ch06.grid_rate(c, reset_to_rest(p), dt),
+        "6.3: forgets t_ref": lambda c, p, dt: ch06.grid_rate(c, replace(p, t_ref=0.0), dt),
+    }[name]
+
+
+CH06_MISTAKES = ["6.1: resets to E_L", "6.1: no reset", "6.2: resets to E_L", "6.2: forgets t_ref",
+                 "6.2: t_ref in s", "6.3: resets to E_L", "6.3: forgets t_ref"]
+
+
+@pytest.mark.parametrize("mistake", CH06_MISTAKES)
+@pytest.mark.parametrize("draw", [None, 1, 2])
+def test_chapter_6_cases_fail_the_common_mistakes_in_at_least_two_cases(mistake, draw):
+    """A reset to E_L (every case had V_reset = E_L: 10/10), a step without the reset (one
+    crossing case: 8/10) and a rate without t_ref (cases with t_ref = 0: 8/10) each fail at
+    least two cases, in the self-check (``draw`` None) and in the grade's draws."""
+    from snakelab.grading.core import drawn_cases
+
+    with drawn_cases(draw):
+        res = check(mistake.split(":")[0], _ch06_mistake(mistake), verbose=False)
+    assert len(res.cases) - res.n_passed >= 2, (mistake, draw, res.n_passed, len(res.cases))

@@ -177,3 +177,16 @@ def test_eligibility_and_reward_delay_demos():
     delays = reward_delay_demo([150.0, 900.0], tau_cs=(1000.0,))
     w = delays.final_weights[1000.0]
     assert w[1] < w[0]                                       # a late reward teaches less
+
+
+def test_the_reward_delay_figure_shows_what_notebook_7_says_of_it():
+    """Notebook 7: with τ_c = 1 s a reward after the second pre→post pairing teaches more than
+    one after the first; after the post→pre pairing the weight falls, with τ_c = 200 ms below 0."""
+    from snakelab.widgets.snn import reward_delay_demo
+
+    d = reward_delay_demo([150.0, 400.0, 650.0], tau_cs=(200.0, 1000.0))
+    long, short = d.final_weights[1000.0], d.final_weights[200.0]
+    assert long[1] > long[0] and long[2] < long[1]
+    assert short[2] < 0.0
+    ax = d.figure.axes[0]
+    assert "w = 0 (not a bound)" in [t.get_text() for t in ax.get_legend().get_texts()]

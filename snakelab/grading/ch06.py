@@ -19,7 +19,8 @@ from snakelab.snn import LIFParams, LIFState, fi_curve, lif_rate, rheobase, simu
 # -- references (thin wrappers with the exercises' signatures) --------------------------------
 def lif_step(v, i_syn, di_syn, weight, params: LIFParams, dt: float) -> np.ndarray:
     """[V_m (mV), I (pA), dI (pA/ms)] after one grid step of ``dt`` ms of a non-refractory
-    neuron with excitatory current I, its derivative dI, and an input spike of ``weight`` pA
+    neuron with excitatory current I, the alpha current's second variable dI (İ = dI − I/τ_s,
+    the derivative only where I = 0), and an input spike of ``weight`` pA
     (≥ 0) arriving at the end of the step; V_m ≥ V_th resets to V_reset."""
     s = LIFState.rest(1)
     s.u[:] = v - params.E_L
@@ -44,14 +45,21 @@ def _random_params(rng, **fixed) -> LIFParams:
     kw = dict(C_m=float(rng.uniform(100.0, 400.0)), tau_m=float(rng.uniform(5.0, 30.0)),
               tau_syn_ex=float(rng.uniform(0.5, 4.0)), E_L=float(rng.uniform(-75.0, -60.0)))
     kw["V_th"] = kw["E_L"] + float(rng.uniform(10.0, 20.0))
-    kw["V_reset"] = kw["E_L"]
+    # below rest, as Table A.2's is not: with V_reset = E_L in every case, a step or a rate that
+    # reset to E_L instead of V_reset earned full marks (found by a student's wrong answer)
+    kw["V_reset"] = kw["E_L"] - float(rng.uniform(2.0, 8.0))
     kw.update(fixed)
     return LIFParams(**kw)
 
 
 def _label(p: LIFParams) -> str:
     return (f"C={p.C_m:.0f} pF, τ_m={p.tau_m:.1f} ms, τ_s={p.tau_syn_ex:.2f} ms, "
-            f"E_L={p.E_L:.1f} mV")
+            f"E_L={p.E_L:.1f} mV, V_th={p.V_th:.1f} mV, V_reset={p.V_reset:.1f} mV")
+
+
+#: The cases of 6.1 that start just below the threshold with a strong current: they spike and
+#: reset (a step without the reset, or resetting to E_L, fails them).
+CROSSING_6_1 = (2, 4)
 
 
 def _cases_6_1() -> list[Case]:
@@ -62,8 +70,8 @@ def _cases_6_1() -> list[Case]:
         v = p.E_L + float(rng.uniform(-5.0, 0.8 * (p.V_th - p.E_L)))
         i_syn, di_syn = float(rng.uniform(0.0, 500.0)), float(rng.uniform(-200.0, 400.0))
         weight = 0.0 if k == 0 else float(rng.uniform(0.0, 1000.0))
-        if k == 4:                                      # this one crosses the threshold
-            v, i_syn = p.V_th - 0.05, 800.0
+        if k in CROSSING_6_1:                           # these cross the threshold: 3 nA
+            v, i_syn = p.V_th - 0.05, 3000.0            # outrun the leak even at dt = 1 ms
         cases.append(Case(f"{_label(p)}, I_e={p.I_e:.0f} pA, dt={dt} ms, V={v:.2f} mV, "
                           f"I={i_syn:.0f} pA, dI={di_syn:.0f} pA/ms, w={weight:.0f} pA",
                           (v, i_syn, di_syn, weight, p, dt)))
@@ -74,11 +82,14 @@ def _cases_6_2() -> list[Case]:
     rng = case_rng(602)
     cases = []
     for k in range(5):
-        p = _random_params(rng, t_ref=float(rng.choice([0.0, 1.0, 2.0, 3.5])))
-        if k == 3:
+        # one case without a refractory period (k = 1); the others have one, so that a rate
+        # that forgets t_ref (or takes it in s) fails three cases of five, not one
+        t_ref = 0.0 if k == 1 else float(rng.choice([1.0, 2.0, 3.5]))
+        p = _random_params(rng, t_ref=t_ref)
+        if k == 3:                                      # Table A.2's synapses, t_ref 2 ms
             p = LIFParams(V_reset=float(p.E_L - 5.0), E_L=p.E_L, V_th=p.V_th, C_m=p.C_m, tau_m=p.tau_m)
         current = rheobase(p) * (0.7 if k == 0 else float(rng.uniform(1.05, 4.0)))
-        cases.append(Case(f"{_label(p)}, V_reset={p.V_reset:.1f} mV, t_ref={p.t_ref} ms, "
+        cases.append(Case(f"{_label(p)}, t_ref={p.t_ref} ms, "
                           f"I={current:.1f} pA ({current / rheobase(p):.2f}× rheobase)", (current, p)))
     return cases
 

@@ -46,6 +46,12 @@ def write_mode_weights(w0, c0, rewards, step_ms, reward_factor, tau_c, tau_n) ->
 
 
 # -- cases ------------------------------------------------------------------------------------
+def _values(a) -> str:
+    """The values of a short case array, written out (a failing case's inputs can be typed
+    into the notebook again: the labels said only "9 Δt" or "7 pre spikes")."""
+    return "[" + ", ".join(f"{float(x):g}" for x in np.asarray(a).ravel()) + "]"
+
+
 def _cases_7_1() -> list[Case]:
     rng = case_rng(701)
     cases = [Case("thesis values, Δt = −60 … 60 ms", (np.linspace(-60.0, 60.0, 13), 1.0, 1.0, 20.0, 20.0))]
@@ -54,17 +60,17 @@ def _cases_7_1() -> list[Case]:
         t_p, t_m = float(rng.uniform(5.0, 40.0)), float(rng.uniform(5.0, 40.0))
         d = np.round(rng.uniform(-80.0, 80.0, 9), 1)
         d[0] = 0.0
-        cases.append(Case(f"A₊={a_p:.2f}, A₋={a_m:.2f}, τ₊={t_p:.1f} ms, τ₋={t_m:.1f} ms, 9 Δt "
-                          "(one is 0)", (d, a_p, a_m, t_p, t_m)))
+        cases.append(Case(f"A₊={a_p:.2f}, A₋={a_m:.2f}, τ₊={t_p:.1f} ms, τ₋={t_m:.1f} ms, Δt = "
+                          f"{_values(d)} ms", (d, a_p, a_m, t_p, t_m)))
     return cases
 
 
 def _cases_7_2() -> list[Case]:
     rng = case_rng(702)
-    cases = [Case("one pre at 10 ms, one post at 14 ms, delay 1 ms",
+    cases = [Case("one pre at 10 ms, one post at 14 ms, delay 1 ms, t = [5, 14.5, 15, 20, 500] ms",
                   (np.array([10.0]), np.array([14.0]), np.array([5.0, 14.5, 15.0, 20.0, 500.0]),
                    1.0, 1000.0, 20.0, 20.0)),
-             Case("post at 10 ms before pre at 20 ms, delay 1 ms",
+             Case("post at 10 ms before pre at 20 ms, delay 1 ms, t = [12, 19, 20, 300] ms",
                   (np.array([20.0]), np.array([10.0]), np.array([12.0, 19.0, 20.0, 300.0]),
                    1.0, 1000.0, 20.0, 20.0))]
     for _ in range(3):
@@ -74,24 +80,26 @@ def _cases_7_2() -> list[Case]:
         delay = float(rng.choice([0.5, 1.0, 2.0]))
         tau_c = float(rng.uniform(100.0, 1500.0))
         tp, tm = float(rng.uniform(10.0, 30.0)), float(rng.uniform(10.0, 30.0))
-        cases.append(Case(f"{pre.size} pre, {post.size} post spikes, delay {delay} ms, "
-                          f"τ_c={tau_c:.0f} ms, τ₊={tp:.1f} ms, τ₋={tm:.1f} ms",
+        cases.append(Case(f"pre {_values(pre)} ms, post {_values(post)} ms, t = {_values(t)} ms, "
+                          f"delay {delay} ms, τ_c={tau_c:.0f} ms, τ₊={tp:.1f} ms, τ₋={tm:.1f} ms",
                           (pre, post, t, delay, tau_c, tp, tm)))
     return cases
 
 
 def _cases_7_3() -> list[Case]:
     rng = case_rng(703)
-    cases = [Case("thesis values, c0 = 2, rewards 1, 1, 0, −1", (500.0, 2.0, np.array([1.0, 1.0, 0.0, -1.0]),
-                                                              50.0, 0.0015, 1000.0, 200.0))]
+    cases = [Case("thesis values (w0=500 pA, λ=0.0015, τ_c=1000 ms, τ_n=200 ms), c0 = 2, 4 steps "
+                  "of 50 ms, rewards [1, 1, 0, -1]",
+                  (500.0, 2.0, np.array([1.0, 1.0, 0.0, -1.0]), 50.0, 0.0015, 1000.0, 200.0))]
     for _ in range(4):
         k = int(rng.integers(3, 9))
         w0 = float(rng.uniform(-500.0, 500.0))
         c0 = float(rng.choice([-1.0, 1.0]) * rng.uniform(0.5, 3.0))
         lam, tc, tn = float(rng.uniform(0.5, 5.0)), float(rng.uniform(200.0, 2000.0)), float(rng.uniform(20.0, 400.0))
+        rewards = np.round(rng.uniform(-1.0, 1.0, k), 3)
         cases.append(Case(f"w0={w0:.1f} pA, c0={c0:.2f}, {k} steps of 50 ms, λ={lam:.2f}, "
-                          f"τ_c={tc:.0f} ms, τ_n={tn:.0f} ms",
-                          (w0, c0, np.round(rng.uniform(-1.0, 1.0, k), 3), 50.0, lam, tc, tn)))
+                          f"τ_c={tc:.0f} ms, τ_n={tn:.0f} ms, rewards {_values(rewards)}",
+                          (w0, c0, rewards, 50.0, lam, tc, tn)))
     return cases
 
 

@@ -284,9 +284,12 @@ def eligibility_demo(delay_ms: float = 1.0) -> EligibilityDemo:
     ax.plot(run.t, run.c, lw=3, alpha=0.5, label="RSTDPNetwork")
     ax.plot(run.t, closed, "k--", lw=1, label="closed form")
     ax.vlines(run.pre_times, -1.2, -1.0, color="tab:red", label="pre")
-    ax.vlines(run.post_times, -1.0, -0.8, color="tab:green", label="post")
+    ax.vlines(run.post_times, -1.0, -0.8, color="tab:green",
+              label=f"post (at the soma; the synapse sees it {delay_ms:g} ms later)")
     ax.set(xlabel="t [ms]", ylabel="c", title="eligibility of three pairings")
-    ax.legend(fontsize="small", ncol=4)
+    # beside the axes: inside, the legend covered the spike ticks along the bottom
+    ax.legend(fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    fig.tight_layout()
     return EligibilityDemo(fig, run, closed, float(np.abs(run.c - closed).max()))
 
 
@@ -312,9 +315,11 @@ def reward_delay_demo(reward_times, tau_cs=(200.0, 1000.0),
     fig, ax = plt.subplots(figsize=(7, 3.5))
     for tc, w in final.items():
         ax.plot(times, w, "o-", label=f"τ_c = {tc:g} ms")
-    ax.set(xlabel="reward time [ms] (pairs at ≈100, 400, 700 ms)", ylabel="final w [pA]",
-           title="a late reward teaches less")
+    ax.axhline(0.0, color="0.5", lw=0.8, ls="--", label="w = 0 (not a bound)")
+    ax.set(xlabel="reward time [ms] (pre→post ≈100 and 400 ms, post→pre ≈700 ms)",
+           ylabel="final w [pA]", title="the final weight against the time of the reward")
     ax.legend()
+    fig.tight_layout()
     return RewardDelayDemo(fig, times, final)
 
 

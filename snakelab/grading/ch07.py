@@ -119,6 +119,6 @@ EXERCISES = [
         id="7.3", title="weights when the reward is written every step", name="write_mode_weights",
         reference=write_mode_weights, cases=_cases_7_3, compare=close(1e-9, 1e-9), unit="pA",
         hint="in step k: c = c_k·e^{−s/τ_c} with c_k = c0·e^{−k·T/τ_c}, n = λ·r_k·e^{−s/τ_n}, so "
-             "Δw_k = c_k·λ·r_k·(1 − e^{−T/τ_s})·τ_s with 1/τ_s = 1/τ_c + 1/τ_n; return the "
+             "Δw_k = c_k·λ·r_k·(1 − e^{−T/τ_cn})·τ_cn with 1/τ_cn = 1/τ_c + 1/τ_n; return the "
              "running sums w0 + Δw_0 + … (one value per step)"),
 ]

@@ -125,12 +125,15 @@ def psc_demo(weight: float = 500.0, arrival_ms: float = 1.0, duration_ms: float 
     fig, ax = plt.subplots(1, 2, figsize=(11, 3.5))
     for w, tau, col in cases:
         ax[0].plot(t, pscs[(w, tau)], color=col, label=f"w = {w:+.0f} pA, τ_s = {tau:g} ms")
-    ax[0].set(xlabel="t [ms]", ylabel="I [pA]", title="PSCs of one spike at t = 0")
+    ax[0].set(xlabel="t since the spike's arrival [ms]", ylabel="I [pA]",
+              title="the PSC of one spike, for two τ_s")
     ax[0].legend(fontsize="small")
     ax[1].plot(tv, v[:, 0], color="tab:red", label="excitatory")
     ax[1].plot(tv, v[:, 1], color="tab:blue", label="inhibitory")
-    ax[1].set(xlabel="t [ms]", ylabel="V_m [mV]", title="the PSPs they cause")
+    ax[1].set(xlabel="t [ms]", ylabel="V_m [mV]",
+              title=f"the PSPs of ±{weight:g} pA arriving at {arrival_ms:g} ms")
     ax[1].legend(fontsize="small")
+    fig.tight_layout()
     peak = int(np.argmax(v[:, 0]))
     return PSCDemo(fig, t, pscs, v[:, 0], v[:, 1], float(v[peak, 0] - p.E_L), float(tv[peak]))
 
@@ -170,7 +173,8 @@ def exact_vs_euler_demo(weight: float = 800.0, duration_ms: float = 30.0, coarse
             label=f"exact, h = {coarse_dt:g} ms")
     ax.plot((np.arange(n_coarse - 1) + 2) * coarse_dt, euler, "x",
             label=f"Euler, h = {coarse_dt:g} ms")
-    ax.set(xlabel="t [ms]", ylabel="V_m [mV]")
+    ax.set(xlabel="t [ms]", ylabel="V_m [mV]",
+           title=f"one spike of {weight:g} pA at {coarse_dt:g} ms: exact on two grids, and Euler")
     ax.legend()
     return EulerDemo(fig, v_fine[:, 0], v_coarse[:, 0], euler,
                      float(np.abs(v_coarse[:, 0] - on_coarse).max()),

@@ -1097,3 +1097,69 @@ def test_chapter_6_cases_fail_the_common_mistakes_in_at_least_two_cases(mistake,
     with drawn_cases(draw):
         res = check(mistake.split(":")[0], _ch06_mistake(mistake), verbose=False)
     assert len(res.cases) - res.n_passed >= 2, (mistake, draw, res.n_passed, len(res.cases))
+
+
+# -- chapter 8: the wrong answers of a student that earned 10/10 on 8.2 and 8.4 -------------------
+def _reading(origin, angle, segs, lo, hi, *, order=False, line=False, behind=False):
+    """8.2 written out, with one of the student's mistakes switched on."""
+    o = np.asarray(origin, float)
+    d = np.array([np.cos(angle), np.sin(angle)])
+    hits = []
+    for x0, y0, x1, y1 in np.asarray(segs, float):
+        e = np.array([x1 - x0, y1 - y0])
+        den = d[0] * (-e[1]) - d[1] * (-e[0])
+        if abs(den) < 1e-12:
+            continue
+        r = np.array([x0, y0]) - o
+        t = (r[0] * (-e[1]) - r[1] * (-e[0])) / den
+        s = (d[0] * r[1] - d[1] * r[0]) / den
+        if behind:
+            t = abs(t)
+        if (line or 0.0 <= s <= 1.0) and t > 0.0:
+            hits.append(t)
+    if not hits:
+        return float(hi)
+    t = hits[0] if order else min(hits)
+    return float(hi) if t > hi else float(max(t, lo))
+
+
+def _if_spikes(d, a, b, d_max, window, dt, *, tol=1e-9, strict=False, extra_step=0):
+    """8.4 written out as a step-by-step accumulation, with one of the student's mistakes."""
+    d = np.asarray(d, float)
+    valid = np.isfinite(d) & (d > 0) & (d <= d_max)
+    x = np.where(valid, 1.0 - np.where(valid, d, d_max) / d_max, 0.0)
+    inc = (a * x + b) * dt
+    u, n = np.zeros(d.size), np.zeros(d.size, int)
+    for _ in range(int(round(window / dt)) + extra_step):
+        u = u + inc
+        fire = u > 1.0 + 1e-9 if strict else u >= 1.0 - tol
+        n += fire
+        u = np.where(fire, 0.0, u)
+    return n
+
+
+CH08_MISTAKES = {
+    "8.2: the first hit in list order": lambda *a: _reading(*a, order=True),
+    "8.2: walls as infinite lines": lambda *a: _reading(*a, line=True),
+    "8.2: walls behind the sensor count": lambda *a: _reading(*a, behind=True),
+    "8.4: u ≥ 1 without a tolerance": lambda *a: _if_spikes(*a, tol=0.0),
+    "8.4: u > 1": lambda *a: _if_spikes(*a, strict=True),
+    "8.4: one step too many": lambda *a: _if_spikes(*a, extra_step=1),
+}
+
+
+def test_chapter_8_right_answers_written_out_pass():
+    assert check("8.2", lambda *a: _reading(*a), verbose=False).status == "passed"
+    assert check("8.4", lambda *a: _if_spikes(*a), verbose=False).status == "passed"
+
+
+@pytest.mark.parametrize("mistake", list(CH08_MISTAKES))
+@pytest.mark.parametrize("draw", [None, 1, 2])
+def test_chapter_8_cases_catch_the_answers_that_earned_full_marks(mistake, draw):
+    """Each of these earned 10/10 on several seeds before 8.2 had its nearest-of-two, beside
+    and behind cases and 8.4 its rounding and window-edge cases."""
+    from snakelab.grading.core import drawn_cases
+
+    with drawn_cases(draw):
+        res = check(mistake.split(":")[0], CH08_MISTAKES[mistake], verbose=False)
+    assert res.n_passed < len(res.cases), (mistake, draw)

@@ -113,6 +113,30 @@ def _cases_8_2() -> list[Case]:
                           params={"ray": angle}))
     cases.append(Case("no segments crossing: ray parallel to a wall",
                       (np.array([0.0, 0.0]), 0.0, np.array([[-1.0, 0.5, 3.0, 0.5]]), 0.1, 1.0)))
+    # the three hits a student's answer got wrong and still earned 10/10: the first hit in
+    # list order instead of the nearest, a wall's line instead of its segment, a wall behind
+    for kind in ("nearest of two, the farther listed first", "a wall beside the ray (its line "
+                 "crosses the ray, the wall does not)", "a wall behind the sensor"):
+        origin = rng.uniform(-2, 2, 2)
+        angle = float(rng.uniform(-math.pi, math.pi))
+        fwd = np.array([math.cos(angle), math.sin(angle)])
+        left = np.array([-fwd[1], fwd[0]])
+        near, far = float(rng.uniform(0.2, 0.5)), float(rng.uniform(0.6, 0.95))
+
+        def across(dist, lo=-0.5, hi=0.5):
+            """A wall square to the ray at ``dist`` along it, from ``lo`` to ``hi`` m to its left."""
+            p = origin + dist * fwd
+            return np.concatenate([p + lo * left, p + hi * left])
+
+        if kind.startswith("nearest"):
+            segs = [across(far), across(near)]
+        elif kind.startswith("a wall beside"):
+            side = float(rng.choice([-1.0, 1.0]))
+            segs = [across(near, *sorted((side * 0.2, side * 1.0)))]
+        else:
+            segs = [across(-near)]
+        cases.append(Case(f"{kind}: {len(segs)} segment{'s' if len(segs) > 1 else ''}",
+                          (origin, angle, np.array(segs), 0.1, 1.0), params={"ray": angle}))
     return cases
 
 
@@ -176,7 +200,35 @@ def _cases_8_4() -> list[Case]:
         window, dt = float(rng.choice([20.0, 50.0, 100.0])), float(rng.choice([0.1, 0.25, 0.5]))
         cases.append(Case("6 readings", (d, a, b, d_max, window, dt),
                           params={"a": a, "b": b, "d_max": d_max, "window": window, "dt": dt}))
+    # a spike exactly at a step within rounding, and a window that ends one step before a spike:
+    # an answer that compared u ≥ 1 without a tolerance, or u > 1, or ran one step too many,
+    # earned 10/10 on the cases above
+    b, dt, k = _rounding_step(rng)
+    a, d_max, m = float(rng.uniform(0.05, 0.5)), float(rng.uniform(0.5, 2.0)), int(rng.integers(2, 5))
+    d = np.array([d_max, np.nan, float(rng.uniform(0.2, 0.8)) * d_max])
+    for label, n_steps in ((f"(a·x + b)·dt = 1/{k} where x = 0: every {k}th step fires, within "
+                            f"rounding", m * k),
+                           (f"(a·x + b)·dt = 1/{k} where x = 0, a window that ends one step before "
+                            f"a spike", m * k - 1)):
+        window = n_steps * dt
+        cases.append(Case(f"{label}; readings d_max, NaN, one near", (d, a, b, d_max, window, dt),
+                          params={"a": a, "b": b, "d_max": d_max, "window": window, "dt": dt}))
     return cases
+
+
+def _rounding_step(rng) -> tuple[float, float, int]:
+    """(b, dt, k): b·dt = 1/k in decimals, whose k steps add up to just below 1 in floating point
+    (u += b·dt reaches 1 only within rounding), and for which the encoder fires every k steps."""
+    for _ in range(200):
+        k, dt = int(rng.integers(3, 16)), float(rng.choice([0.1, 0.2, 0.25, 0.5]))
+        b = 1.0 / (k * dt)
+        inc, u = (0.0 + b) * dt, 0.0
+        for _ in range(k):
+            u += inc
+        period = proximity_spikes(np.array([1.0]), 0.1, b, 1.0, 4 * k * dt, dt)[0]
+        if u < 1.0 and period == 4:
+            return b, dt, k
+    raise RuntimeError("no increment found that reaches 1 only within rounding")
 
 
 def _camera_frame(seed: int, size: int):

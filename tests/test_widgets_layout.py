@@ -104,8 +104,10 @@ def test_sensor_demo_fits_the_page_and_its_legend_covers_no_reading():
 
     fig = sensor_demo(duration=1.0).figure
     assert fig.get_size_inches()[0] <= PAGE_INCHES
-    proximity = [ax for ax in fig.axes if ax.get_legend() is not None]
-    assert len(proximity) == 1 and _legend_clear_of_lines(proximity[0])
+    # two legends: the top view's (its path, the target's path and its start) and the readings'
+    with_legend = {ax.get_title(): ax for ax in fig.axes if ax.get_legend() is not None}
+    assert len(with_legend) == 2 and "proximity readings" in with_legend
+    assert _legend_clear_of_lines(with_legend["proximity readings"])
 
 
 @pytest.mark.slow

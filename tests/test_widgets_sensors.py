@@ -176,7 +176,10 @@ def test_dvs_turn_demo_still_sees_nothing_turning_sees_edges():
     demo = dvs_turn_demo(w, w.extras["start_pose"], turn_deg=2.0, size=64)
     assert not demo.still.any()
     assert (demo.events > 0).sum() > 10 and (demo.events < 0).sum() > 10
-    assert demo.before.shape == (64, 64, 3) and len(demo.figure.axes) == 3
+    assert demo.before.shape == (64, 64, 3) and len(demo.figure.axes) == 4   # 3 panels, 1 key
+    key = demo.figure.axes[3]
+    assert [t.get_text() for t in key.get_yticklabels()] == ["OFF (darker)", "none", "ON (brighter)"]
+    assert all(a.get_xlabel() == "column [px]" for a in demo.figure.axes[:3])
 
 
 def test_frame_pair_draws_two_frames():

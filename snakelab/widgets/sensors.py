@@ -215,6 +215,7 @@ def sensor_demo(frequency_hz: float = 0.75, bias_deg: float = 0.0,
     draw_world(run.world, ax=ax[0], proximity=run.sensors, camera=run.camera, path_duration=60.0,
                fov_range=2.0)
     ax[0].plot(run.poses[:, 0], run.poses[:, 1], color="tab:blue", lw=1, label="head path")
+    ax[0].legend(fontsize="x-small", loc="upper right")
     x, y, _ = run.poses[-1]
     ax[0].set_aspect("equal", adjustable="box")
     ax[0].set_xlim(x - 4.0, x + 4.0)
@@ -414,11 +415,16 @@ def proximity_sweep(world: World, xs, y: float = 1.0, yaw: float = 0.0,
     readings = np.array([sensors.read(world, (x, y, yaw)) for x in xs])
     show_x = float(np.median(xs)) if show_x is None else check.real("show_x", show_x, unit="m")
     fig, ax = plt.subplots(1, 2, figsize=(11, 4))
+    # markers shrinking from sensor to sensor: readings at the range (nothing seen) coincide,
+    # and a plain line per sensor hid all but the last one drawn there
+    markers = "osD^v<>"
     for j, name in enumerate(sensors.params.names):
-        ax[0].plot(xs, readings[:, j], "o-", label=name)
+        ax[0].plot(xs, readings[:, j], marker=markers[j % len(markers)], ms=10 - 1.5 * min(j, 5),
+                   lw=2.5 - 0.35 * min(j, 5), label=name, alpha=0.85)
     ax[0].set(xlabel=f"head x [m] (y = {y:g} m, yaw = {math.degrees(yaw):.0f}°)",
               ylabel="reading [m]", ylim=(0, 1.1 * sensors.params.max_range))
-    ax[0].legend(fontsize="small")
+    ax[0].legend(fontsize="small", title=f"{sensors.params.max_range:g} m: nothing seen",
+                 title_fontsize="small")
     span = max(float(xs.max() - xs.min()), 1.0)
     scene_view(world, sensors=sensors, pose=(show_x, y, yaw), path_duration=None, ax=ax[1],
                xlim=xlim or (float(xs.min()), float(xs.min()) + span + 0.5),
@@ -463,10 +469,14 @@ def dvs_turn_demo(world: World, pose, turn_deg: float = 2.0, size: int = 128,
     ax[0].set_title("log luminance")
     ax[1].imshow(still, cmap="bwr", vmin=-1, vmax=1)
     ax[1].set_title(f"still: {int(np.abs(still).sum())} events")
-    ax[2].imshow(events, cmap="bwr", vmin=-1, vmax=1)
+    im = ax[2].imshow(events, cmap="bwr", vmin=-1, vmax=1)
     side = "left" if turn >= 0 else "right"
     ax[2].set_title(f"turned {abs(turn_deg):g}° {side}: {int((events > 0).sum())} ON, "
                     f"{int((events < 0).sum())} OFF")
+    for a in ax:
+        a.set(xlabel="column [px]", ylabel="row [px]")
+    bar = fig.colorbar(im, ax=list(ax[1:]), ticks=[-1, 0, 1], shrink=0.8)
+    bar.ax.set_yticklabels(["OFF (darker)", "none", "ON (brighter)"])
     return DVSTurnDemo(fig, before, still, events)
 
 
@@ -605,11 +615,12 @@ def dvs_encoder_demo(events, params: DVSEncoderParams | None = None) -> DVSEncod
     ax[0].set_title(f"|events| per pixel, last {n} frames (red: crop)")
     fig.colorbar(im, ax=ax[0])
     im = ax[1].imshow(counts, cmap="viridis")
-    ax[1].set_title(f"counts per block ({cols}×{rows})")
+    ax[1].set_title(f"counts per block ({rows} rows × {cols} columns)")
     fig.colorbar(im, ax=ax[1])
     im = ax[2].imshow(rates.reshape(rows, cols), cmap="magma", vmin=0, vmax=params.max_rate)
-    ax[2].set_title(f"rates [Hz], {saturated} of {rows * cols} blocks at {params.max_rate:g} Hz")
+    ax[2].set_title(f"rates [Hz]: {saturated} of {rows * cols} blocks at {params.max_rate:g} Hz")
     fig.colorbar(im, ax=ax[2])
+    fig.tight_layout()
     return DVSEncoderDemo(fig, total, counts, rates, saturated)
 
 
@@ -652,11 +663,15 @@ def decoder_demo(n_left, n_right, effective_length: float = 2.5, n_joints: int =
     ax[0].stairs(np.asarray(n_right), edges, label="n_R")
     ax[0].set(xlabel="control step", ylabel="spikes per step")
     ax[0].legend()
-    ax[1].plot(k, np.degrees(bias), "o-", label="bias C")
-    ax[1].set(xlabel="control step", ylabel="bias C [deg]")
+    line, = ax[1].plot(k, np.degrees(bias), "o-", color="tab:blue", label="bias C (left axis)")
+    ax[1].set(xlabel="control step")
+    ax[1].set_ylabel("bias C [deg]", color="tab:blue")
     twin = ax[1].twinx()
-    twin.plot(k, np.where(straight, np.nan, radius), "x:", color="tab:gray", label="radius")
-    twin.set(ylabel=f"radius [m] (l_e = {effective_length:g} m, N = {n_joints})", ylim=(0, 26))
+    crosses, = twin.plot(k, np.where(straight, np.nan, radius), "x:", color="tab:gray",
+                         label="radius (right axis)")
+    twin.set(ylim=(0, 26))
+    twin.set_ylabel(f"radius [m] (l_e = {effective_length:g} m, N = {n_joints})", color="tab:gray")
+    ax[1].legend(handles=[line, crosses], fontsize="small")
     for j in k[straight]:
         ax[1].annotate("straight", (j, 0.0), textcoords="offset points", xytext=(0, 8),
                        ha="center", fontsize="x-small", color="tab:gray")

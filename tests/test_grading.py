@@ -1163,3 +1163,16 @@ def test_chapter_8_cases_catch_the_answers_that_earned_full_marks(mistake, draw)
     with drawn_cases(draw):
         res = check(mistake.split(":")[0], CH08_MISTAKES[mistake], verbose=False)
     assert res.n_passed < len(res.cases), (mistake, draw)
+
+
+@pytest.mark.parametrize("scale, unit", [(100.0, "cm"), (1000.0, "mm")])
+def test_a_length_in_cm_or_mm_is_told_its_unit(scale, unit):
+    """8.2 in cm was told only "off by 28 (9.9e+03 %)"; now as a wrong answer in degrees is."""
+    from snakelab.grading import ch08
+
+    res = check("8.2", lambda *a: scale * ch08.proximity_reading(*a), verbose=False)
+    assert res.n_passed == 0
+    assert all(f"the answer is in {unit}" in c.message and f"return m, not {unit}" in c.message
+               for c in res.cases)
+    off = check("8.2", lambda *a: 3.0 * ch08.proximity_reading(*a), verbose=False)
+    assert not any("the answer is in" in c.message for c in off.cases)

@@ -489,6 +489,33 @@ def _in_degrees(ex: Exercise, got: Any, expected: Any) -> tuple[str, str] | None
     return what, "return radians: np.radians(degrees)"
 
 
+#: Answers in another unit that a wrong answer may be in: the exercise's unit -> (the other
+#: unit, the factor that turns the other unit into the exercise's). A length in cm instead of
+#: m was told only "off by 28 (9.9e+03 %)".
+OTHER_UNITS = {"m": (("cm", 0.01), ("mm", 0.001)), "m/s": (("cm/s", 0.01),),
+               "rad/s": (("°/s", math.pi / 180.0),)}
+
+
+def _in_other_unit(ex: Exercise, got: Any, expected: Any) -> tuple[str, str] | None:
+    """A wrong answer that is right in another unit of :data:`OTHER_UNITS` (cm for m, …): the
+    expected answer and the learner's in that unit, with a hint to convert (``None``: not
+    that)."""
+    for other, factor in OTHER_UNITS.get(ex.unit, ()):
+        try:
+            g = np.asarray(got, dtype=float)
+            e = np.asarray(expected, dtype=float)
+            if g.shape != e.shape or not np.all(np.isfinite(g)) or not np.any(e != 0.0):
+                return None
+            ok, _ = ex.compare(g * factor, expected)
+        except Exception:  # noqa: BLE001 - a strange answer falls back to the usual feedback
+            return None
+        if ok:
+            return (f"expected {fmt(expected, unit=ex.unit)}, got {fmt(got, unit=other)}: the "
+                    f"answer is in {other} (× {factor:g} it is right)",
+                    f"return {ex.unit}, not {other}")
+    return None
+
+
 def check(exercise: Exercise, student_fn: Any, *, verbose: bool = True) -> ExerciseResult:
     """Run the learner's function on every case of ``exercise`` and score it.
 
@@ -616,8 +643,8 @@ def score(exercise: Exercise, run_case: CaseRunner | None, *, verbose: bool = Tr
                 ok, why = ex.compare(got, expected)
             except Exception as exc:  # noqa: BLE001 - a strange return value is feedback too
                 ok, why = False, f"could not compare the answer ({type(exc).__name__}: {exc})"
-            told = (_in_degrees(ex, got, expected) or _explain(ex, got, expected, case)
-                    if not ok else None)
+            told = (_in_degrees(ex, got, expected) or _in_other_unit(ex, got, expected)
+                    or _explain(ex, got, expected, case) if not ok else None)
             diff = differing_fields(got, expected)
             if ok and diff is not None:
                 msg = f"✓ {tag}: " + (f"passes, though it differs from the reference in {diff}"

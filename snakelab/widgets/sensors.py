@@ -228,8 +228,11 @@ def sensor_demo(frequency_hz: float = 0.75, bias_deg: float = 0.0,
     ax[2].set(title=f"DVS: {summed} (red ON, blue OFF)", xlabel="column",
               ylabel="row")
     sp = run.sensors.params
+    # wide to thin, solid to dotted: readings at the range (nothing seen) lie on one another
+    styles = ("-", "--", "-.", ":", (0, (6, 2, 1, 2)))
     for j, name in enumerate(sp.names):
-        ax[3].plot(run.t, run.proximity[:, j], label=name)
+        ax[3].plot(run.t, run.proximity[:, j], label=name, ls=styles[j % len(styles)],
+                   lw=3.2 - 0.5 * min(j, 5))
     ax[3].axhline(sp.max_range, color="0.5", ls=":", lw=1)
     ax[3].axhline(sp.min_range, color="0.5", ls=":", lw=1)
     ax[3].set(title="proximity readings", xlabel="t [s]", ylabel="distance [m]",

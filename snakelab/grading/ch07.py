@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from snakelab.grading.core import Case, Exercise, case_rng, close
+from snakelab.grading.core import Case, Exercise, case_rng, close, num
 from snakelab.snn import LIFParams, RSTDPParams, eligibility_trace, weight_change_write
 from snakelab.snn import stdp_window as _stdp_window
 
@@ -49,7 +49,7 @@ def write_mode_weights(w0, c0, rewards, step_ms, reward_factor, tau_c, tau_n) ->
 def _values(a) -> str:
     """The values of a short case array, written out (a failing case's inputs can be typed
     into the notebook again: the labels said only "9 Δt" or "7 pre spikes")."""
-    return "[" + ", ".join(f"{float(x):g}" for x in np.asarray(a).ravel()) + "]"
+    return "[" + ", ".join(num(x, "g") for x in np.asarray(a).ravel()) + "]"
 
 
 def _cases_7_1() -> list[Case]:

@@ -222,7 +222,7 @@ def _rounding_step(rng) -> tuple[float, float, int]:
     for _ in range(200):
         k, dt = int(rng.integers(3, 16)), float(rng.choice([0.1, 0.2, 0.25, 0.5]))
         b = 1.0 / (k * dt)
-        inc, u = (0.0 + b) * dt, 0.0
+        inc, u = b * dt, 0.0                    # (a·x + b)·dt at x = 0
         for _ in range(k):
             u += inc
         period = proximity_spikes(np.array([1.0]), 0.1, b, 1.0, 4 * k * dt, dt)[0]

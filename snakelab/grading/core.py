@@ -30,7 +30,7 @@ import math
 import threading
 from dataclasses import dataclass, field
 from numbers import Real
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any, Callable, Mapping, NamedTuple, Sequence
 
 import numpy as np
 
@@ -468,51 +468,51 @@ def _explain(ex: Exercise, got: Any, expected: Any, case: Case) -> tuple[str, st
     return None if told is None else (str(told[0]), None if told[1] is None else str(told[1]))
 
 
-def _in_degrees(ex: Exercise, got: Any, expected: Any) -> tuple[str, str] | None:
-    """A wrong answer to an exercise answered in rad that is right in degrees: the expected
-    answer in rad and the learner's in ° (not labelled "rad"), with a hint to convert
-    (``None``: not that)."""
-    if ex.unit != "rad":
+class OtherUnit(NamedTuple):
+    """A unit a wrong answer may be in (see :data:`OTHER_UNITS`): how its values are shown, its
+    name in the feedback, the factor that turns it into the exercise's unit (and that factor
+    as written), and the hint."""
+
+    shown: str
+    name: str
+    factor: float
+    factor_text: str
+    hint: str
+
+
+#: The units a wrong answer may be in instead of the exercise's: an answer right in one of
+#: them is told so (a length in cm instead of m was told only "off by 28 (9.9e+03 %)").
+OTHER_UNITS = {
+    "rad": (OtherUnit("°", "degrees", math.pi / 180.0, "π/180", "return radians: np.radians(degrees)"),),
+    "m": (OtherUnit("cm", "cm", 0.01, "0.01", "return m, not cm"),
+          OtherUnit("mm", "mm", 0.001, "0.001", "return m, not mm")),
+    "m/s": (OtherUnit("cm/s", "cm/s", 0.01, "0.01", "return m/s, not cm/s"),),
+    "rad/s": (OtherUnit("°/s", "°/s", math.pi / 180.0, "π/180", "return rad/s, not °/s"),),
+}
+
+
+def _in_other_unit(ex: Exercise, got: Any, expected: Any) -> tuple[str, str] | None:
+    """A wrong answer that is right in one of :data:`OTHER_UNITS` (degrees for rad, cm for m,
+    …): the expected answer in the exercise's unit and the learner's in the other one (not
+    labelled with the exercise's), with a hint to convert (``None``: not that)."""
+    others = OTHER_UNITS.get(ex.unit, ())
+    if not others:
         return None
     try:
         g = np.asarray(got, dtype=float)
         e = np.asarray(expected, dtype=float)
-        if g.shape != e.shape or not np.all(np.isfinite(g)) or not np.any(e != 0.0):
-            return None
-        ok, _ = ex.compare(np.radians(g), expected)
     except Exception:  # noqa: BLE001 - a strange answer falls back to the usual feedback
         return None
-    if not ok:
+    if g.shape != e.shape or not np.all(np.isfinite(g)) or not np.any(e != 0.0):
         return None
-    what = (f"expected {fmt(expected, unit='rad')}, got {fmt(got, unit='°')}: the answer is "
-            f"in degrees (× π/180 it is right)")
-    return what, "return radians: np.radians(degrees)"
-
-
-#: Answers in another unit that a wrong answer may be in: the exercise's unit -> (the other
-#: unit, the factor that turns the other unit into the exercise's). A length in cm instead of
-#: m was told only "off by 28 (9.9e+03 %)".
-OTHER_UNITS = {"m": (("cm", 0.01), ("mm", 0.001)), "m/s": (("cm/s", 0.01),),
-               "rad/s": (("°/s", math.pi / 180.0),)}
-
-
-def _in_other_unit(ex: Exercise, got: Any, expected: Any) -> tuple[str, str] | None:
-    """A wrong answer that is right in another unit of :data:`OTHER_UNITS` (cm for m, …): the
-    expected answer and the learner's in that unit, with a hint to convert (``None``: not
-    that)."""
-    for other, factor in OTHER_UNITS.get(ex.unit, ()):
+    for other in others:
         try:
-            g = np.asarray(got, dtype=float)
-            e = np.asarray(expected, dtype=float)
-            if g.shape != e.shape or not np.all(np.isfinite(g)) or not np.any(e != 0.0):
-                return None
-            ok, _ = ex.compare(g * factor, expected)
-        except Exception:  # noqa: BLE001 - a strange answer falls back to the usual feedback
+            ok, _ = ex.compare(g * other.factor, expected)
+        except Exception:  # noqa: BLE001
             return None
         if ok:
-            return (f"expected {fmt(expected, unit=ex.unit)}, got {fmt(got, unit=other)}: the "
-                    f"answer is in {other} (× {factor:g} it is right)",
-                    f"return {ex.unit}, not {other}")
+            return (f"expected {fmt(expected, unit=ex.unit)}, got {fmt(got, unit=other.shown)}: "
+                    f"the answer is in {other.name} (× {other.factor_text} it is right)", other.hint)
     return None
 
 
@@ -643,8 +643,8 @@ def score(exercise: Exercise, run_case: CaseRunner | None, *, verbose: bool = Tr
                 ok, why = ex.compare(got, expected)
             except Exception as exc:  # noqa: BLE001 - a strange return value is feedback too
                 ok, why = False, f"could not compare the answer ({type(exc).__name__}: {exc})"
-            told = (_in_degrees(ex, got, expected) or _in_other_unit(ex, got, expected)
-                    or _explain(ex, got, expected, case) if not ok else None)
+            told = (_in_other_unit(ex, got, expected) or _explain(ex, got, expected, case)
+                    if not ok else None)
             diff = differing_fields(got, expected)
             if ok and diff is not None:
                 msg = f"✓ {tag}: " + (f"passes, though it differs from the reference in {diff}"
